@@ -1,0 +1,10 @@
+add_library(vklabel_gpu STATIC
+  context.cpp
+  buffer.cpp
+  image.cpp
+  pipeline.cpp
+)
+target_link_libraries(vklabel_gpu
+  PUBLIC vklabel::types Vulkan::Vulkan vklabel_shaders Threads::Threads
+  PRIVATE vklabel::warnings)
+add_library(vklabel::gpu ALIAS vklabel_gpu)

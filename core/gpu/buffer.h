@@ -1,0 +1,84 @@
+#pragma once
+// Device buffers with one owner (move-only) and explicit upload/readback. Memory is device-local
+// where the device has it; on host-visible memory (lavapipe, UMA) transfers are plain memcpy,
+// otherwise they go through a staging buffer.
+#include <vulkan/vulkan.h>
+
+#include <cstddef>
+#include <algorithm>
+#include <cstring>
+#include <span>
+#include <vector>
+
+#include "core/gpu/context.h"
+#include "core/types/error.h"
+
+namespace vklabel::gpu {
+
+class RawBuffer {
+ public:
+  RawBuffer() = default;
+  // `host` = keep host-visible memory (staging/readback); otherwise device-local preferred.
+  RawBuffer(const Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags extra_usage = 0, bool host = false);
+  ~RawBuffer();
+  RawBuffer(RawBuffer&& o) noexcept { *this = std::move(o); }
+  RawBuffer& operator=(RawBuffer&& o) noexcept;
+  RawBuffer(const RawBuffer&) = delete;
+  RawBuffer& operator=(const RawBuffer&) = delete;
+
+  VkBuffer handle() const { return buffer_; }
+  VkDeviceSize bytes() const { return bytes_; }
+  bool mapped() const { return mapped_ != nullptr; }
+
+  void uploadBytes(const void* src, VkDeviceSize bytes, VkDeviceSize offset = 0);
+  void downloadBytes(void* dst, VkDeviceSize bytes, VkDeviceSize offset = 0) const;
+  // Records a fill of the whole buffer with a 32-bit pattern (before a kernel that accumulates).
+  void recordFill(VkCommandBuffer cmd, uint32_t value) const;
+
+ private:
+  const Context* ctx_ = nullptr;
+  VkBuffer buffer_ = VK_NULL_HANDLE;
+  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  VkDeviceSize bytes_ = 0;
+  void* mapped_ = nullptr;
+  bool coherent_ = true;
+  void release();
+};
+
+// A typed storage buffer of `count` elements of T. T must match the GLSL std430 layout (see
+// shaders/host_device.h for the shared structs).
+template <typename T>
+class Buffer {
+ public:
+  Buffer() = default;
+  Buffer(const Context& ctx, size_t count, VkBufferUsageFlags extra_usage = 0)
+      : raw_(ctx, VkDeviceSize(std::max<size_t>(count, 1) * sizeof(T)), extra_usage), count_(count) {}
+
+  size_t size() const { return count_; }
+  VkBuffer handle() const { return raw_.handle(); }
+  const RawBuffer& raw() const { return raw_; }
+
+  void upload(std::span<const T> values, size_t first = 0) {
+    VKL_CHECK(first + values.size() <= count_) << "upload of " << values.size() << " elements at " << first
+                                               << " overruns a buffer of " << count_;
+    raw_.uploadBytes(values.data(), values.size() * sizeof(T), first * sizeof(T));
+  }
+  std::vector<T> download(size_t count = size_t(-1), size_t first = 0) const {
+    if (count == size_t(-1)) count = count_ - first;
+    VKL_CHECK(first + count <= count_) << "readback of " << count << " elements overruns a buffer of " << count_;
+    std::vector<T> out(count);
+    raw_.downloadBytes(out.data(), count * sizeof(T), first * sizeof(T));
+    return out;
+  }
+  void recordFill(VkCommandBuffer cmd, uint32_t value) const { raw_.recordFill(cmd, value); }
+
+ private:
+  RawBuffer raw_;
+  size_t count_ = 0;
+};
+
+// Execution + memory barrier between consecutive compute (and transfer) work in one command
+// buffer. Global barriers are cheap on every driver we target and avoid per-buffer bookkeeping.
+void computeBarrier(VkCommandBuffer cmd);
+
+}  // namespace vklabel::gpu

@@ -1,0 +1,92 @@
+#pragma once
+// The Vulkan context: instance, one physical device, one compute(+graphics) queue, a command
+// pool, and optional validation. One object owns them all; no globals. Move-only.
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace vklabel::gpu {
+
+struct DeviceInfo {
+  uint32_t index = 0;
+  std::string name;
+  VkPhysicalDeviceType type = VK_PHYSICAL_DEVICE_TYPE_OTHER;
+  uint32_t api_version = 0;
+  std::string driver;
+  uint64_t device_local_bytes = 0;
+  float timestamp_period_ns = 1.0f;  // nanoseconds per timestamp tick
+  bool timestamps = false;           // compute queue supports timestamp queries
+};
+
+const char* deviceTypeName(VkPhysicalDeviceType t);
+// Every Vulkan device the loader sees (creates a short-lived instance).
+std::vector<DeviceInfo> listDevices();
+
+struct ContextOptions {
+  // Device by index ("0") or case-insensitive name substring ("llvmpipe", "H100"); empty means
+  // $VKLABEL_DEVICE, else the first discrete GPU, else the first integrated, else any (lavapipe).
+  std::string device;
+  // Enables VK_LAYER_KHRONOS_validation; every message is recorded (see validationMessages()).
+  bool validation = false;
+};
+
+class Context {
+ public:
+  explicit Context(const ContextOptions& options = {});
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  VkInstance instance() const { return instance_; }
+  VkPhysicalDevice physicalDevice() const { return physical_; }
+  VkDevice device() const { return device_; }
+  VkQueue queue() const { return queue_; }
+  uint32_t queueFamily() const { return queue_family_; }
+  const DeviceInfo& info() const { return info_; }
+  const VkPhysicalDeviceLimits& limits() const { return limits_; }
+
+  // Memory type with all `required` flags; prefers one that also has `preferred`.
+  uint32_t findMemoryType(uint32_t type_bits, VkMemoryPropertyFlags required,
+                          VkMemoryPropertyFlags preferred = 0) const;
+  VkMemoryPropertyFlags memoryTypeFlags(uint32_t type) const;
+
+  // Records commands into a fresh primary command buffer, submits, waits for completion.
+  void submitAndWait(const std::function<void(VkCommandBuffer)>& record) const;
+
+  // Validation messages recorded so far (warnings and errors), if validation is on.
+  std::vector<std::string> validationMessages() const;
+  bool validationEnabled() const { return messenger_ != VK_NULL_HANDLE; }
+
+  PFN_vkCmdPushDescriptorSetKHR cmdPushDescriptorSet = nullptr;
+
+ private:
+  void release();  // destroys the Vulkan handles (also on a failed construction)
+  static VKAPI_ATTR VkBool32 VKAPI_CALL onValidation(VkDebugUtilsMessageSeverityFlagBitsEXT,
+                                                     VkDebugUtilsMessageTypeFlagsEXT,
+                                                     const VkDebugUtilsMessengerCallbackDataEXT*,
+                                                     void*);
+  VkInstance instance_ = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+  VkPhysicalDevice physical_ = VK_NULL_HANDLE;
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkQueue queue_ = VK_NULL_HANDLE;
+  uint32_t queue_family_ = 0;
+  VkCommandPool pool_ = VK_NULL_HANDLE;
+  DeviceInfo info_;
+  VkPhysicalDeviceLimits limits_{};
+  VkPhysicalDeviceMemoryProperties memory_{};
+  mutable std::mutex log_mutex_;
+  std::vector<std::string> validation_log_;
+  mutable std::mutex submit_mutex_;
+};
+
+// The device chosen for `options` among `devices` (throws vklabel::Error listing the
+// candidates when nothing matches). Separate from Context so it is testable without a GPU.
+uint32_t chooseDevice(const std::vector<DeviceInfo>& devices, const std::string& request);
+
+}  // namespace vklabel::gpu

@@ -1,0 +1,160 @@
+#include "core/gpu/pipeline.h"
+
+#include <utility>
+
+#include "core/gpu/check.h"
+#include "shaders/embedded.h"
+
+namespace vklabel::gpu {
+
+ComputePipeline::ComputePipeline(const Context& ctx, const ComputePipelineDesc& desc)
+    : ctx_(&ctx), name_(desc.shader), bindings_(desc.bindings), push_bytes_(desc.push_constant_bytes) {
+  const shaders::Spirv code = shaders::get(desc.shader);
+  std::vector<VkDescriptorSetLayoutBinding> lb;
+  for (uint32_t i = 0; i < desc.bindings.size(); ++i) {
+    VkDescriptorSetLayoutBinding b{};
+    b.binding = i;
+    b.descriptorType = desc.bindings[i] == BindingKind::StorageBuffer ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                                                                      : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+    b.descriptorCount = 1;
+    b.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    lb.push_back(b);
+  }
+  VkDescriptorSetLayoutCreateInfo dl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  dl.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
+  dl.bindingCount = uint32_t(lb.size());
+  dl.pBindings = lb.data();
+  VkShaderModule module = VK_NULL_HANDLE;
+  try {
+    VKL_VK(vkCreateDescriptorSetLayout(ctx.device(), &dl, nullptr, &set_layout_));
+    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_};
+    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    pl.setLayoutCount = 1;
+    pl.pSetLayouts = &set_layout_;
+    pl.pushConstantRangeCount = push_bytes_ ? 1 : 0;
+    pl.pPushConstantRanges = &range;
+    VKL_VK(vkCreatePipelineLayout(ctx.device(), &pl, nullptr, &layout_));
+    VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    mi.codeSize = code.count * sizeof(uint32_t);
+    mi.pCode = code.words;
+    VKL_VK(vkCreateShaderModule(ctx.device(), &mi, nullptr, &module));
+    std::vector<VkSpecializationMapEntry> entries;
+    std::vector<uint32_t> values;
+    for (const auto& sc : desc.spec_constants) {
+      entries.push_back({sc.id, uint32_t(values.size() * sizeof(uint32_t)), sizeof(uint32_t)});
+      values.push_back(sc.value);
+    }
+    VkSpecializationInfo si{uint32_t(entries.size()), entries.data(), values.size() * sizeof(uint32_t),
+                            values.data()};
+    VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    ci.stage.module = module;
+    ci.stage.pName = "main";
+    ci.stage.pSpecializationInfo = entries.empty() ? nullptr : &si;
+    ci.layout = layout_;
+    VkResult r = vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline_);
+    VKL_CHECK(r == VK_SUCCESS) << "cannot build compute pipeline '" << desc.shader << "': " << resultName(r);
+  } catch (...) {
+    if (module) vkDestroyShaderModule(ctx.device(), module, nullptr);
+    release();
+    throw;
+  }
+  vkDestroyShaderModule(ctx.device(), module, nullptr);
+}
+
+ComputePipeline::~ComputePipeline() { release(); }
+
+void ComputePipeline::release() {
+  if (!ctx_) return;
+  if (pipeline_) vkDestroyPipeline(ctx_->device(), pipeline_, nullptr);
+  if (layout_) vkDestroyPipelineLayout(ctx_->device(), layout_, nullptr);
+  if (set_layout_) vkDestroyDescriptorSetLayout(ctx_->device(), set_layout_, nullptr);
+  pipeline_ = VK_NULL_HANDLE;
+  layout_ = VK_NULL_HANDLE;
+  set_layout_ = VK_NULL_HANDLE;
+}
+
+ComputePipeline& ComputePipeline::operator=(ComputePipeline&& o) noexcept {
+  if (this != &o) {
+    release();
+    ctx_ = std::exchange(o.ctx_, nullptr);
+    name_ = std::move(o.name_);
+    bindings_ = std::move(o.bindings_);
+    push_bytes_ = o.push_bytes_;
+    set_layout_ = std::exchange(o.set_layout_, VK_NULL_HANDLE);
+    layout_ = std::exchange(o.layout_, VK_NULL_HANDLE);
+    pipeline_ = std::exchange(o.pipeline_, VK_NULL_HANDLE);
+  }
+  return *this;
+}
+
+void ComputePipeline::dispatch(VkCommandBuffer cmd, std::initializer_list<Resource> resources, const void* push,
+                               uint32_t push_bytes, uint32_t gx, uint32_t gy, uint32_t gz) const {
+  VKL_CHECK(resources.size() == bindings_.size())
+      << "pipeline '" << name_ << "' takes " << bindings_.size() << " resources, got " << resources.size();
+  VKL_CHECK(push_bytes == push_bytes_) << "pipeline '" << name_ << "' takes " << push_bytes_
+                                       << " bytes of push constants, got " << push_bytes;
+  std::vector<VkWriteDescriptorSet> writes(resources.size());
+  std::vector<VkDescriptorBufferInfo> buffers(resources.size());
+  std::vector<VkDescriptorImageInfo> images(resources.size());
+  uint32_t i = 0;
+  for (const Resource& r : resources) {
+    VkWriteDescriptorSet& w = writes[i];
+    w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstBinding = i;
+    w.descriptorCount = 1;
+    if (bindings_[i] == BindingKind::StorageBuffer) {
+      VKL_CHECK(r.buffer) << "pipeline '" << name_ << "': binding " << i << " needs a buffer";
+      buffers[i] = {r.buffer, 0, VK_WHOLE_SIZE};
+      w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      w.pBufferInfo = &buffers[i];
+    } else {
+      VKL_CHECK(r.view) << "pipeline '" << name_ << "': binding " << i << " needs an image";
+      images[i] = {VK_NULL_HANDLE, r.view, VK_IMAGE_LAYOUT_GENERAL};
+      w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+      w.pImageInfo = &images[i];
+    }
+    ++i;
+  }
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
+  ctx_->cmdPushDescriptorSet(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, uint32_t(writes.size()),
+                             writes.data());
+  if (push_bytes_) vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_, push);
+  vkCmdDispatch(cmd, gx, gy, gz);
+}
+
+GpuTimer::GpuTimer(const Context& ctx, uint32_t max_marks) : ctx_(ctx), max_(max_marks) {
+  if (!ctx.info().timestamps) return;
+  VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+  qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
+  qi.queryCount = max_marks;
+  VKL_VK(vkCreateQueryPool(ctx.device(), &qi, nullptr, &pool_));
+}
+
+GpuTimer::~GpuTimer() {
+  if (pool_) vkDestroyQueryPool(ctx_.device(), pool_, nullptr);
+}
+
+void GpuTimer::reset(VkCommandBuffer cmd) {
+  if (pool_) vkCmdResetQueryPool(cmd, pool_, 0, max_);
+}
+
+void GpuTimer::mark(VkCommandBuffer cmd, uint32_t index) {
+  VKL_CHECK(index < max_) << "timestamp index " << index << " >= " << max_;
+  if (pool_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, pool_, index);
+}
+
+std::vector<uint64_t> GpuTimer::read(uint32_t count) const {
+  std::vector<uint64_t> ticks(count, 0);
+  if (pool_ && count)
+    VKL_VK(vkGetQueryPoolResults(ctx_.device(), pool_, 0, count, count * sizeof(uint64_t), ticks.data(),
+                                 sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+  return ticks;
+}
+
+double GpuTimer::elapsedMs(const std::vector<uint64_t>& ticks, uint32_t a, uint32_t b) const {
+  return double(ticks[b] - ticks[a]) * ctx_.info().timestamp_period_ns * 1e-6;
+}
+
+}  // namespace vklabel::gpu

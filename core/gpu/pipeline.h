@@ -1,0 +1,97 @@
+#pragma once
+// Compute pipelines from embedded SPIR-V (shaders are compiled at build time, see
+// cmake/EmbedShaders.cmake). Resources are bound with push descriptors at dispatch time, so a
+// pipeline is just layout + code; kernel variants come from specialization constants.
+#include <vulkan/vulkan.h>
+
+#include <bit>
+#include <cstdint>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include "core/gpu/buffer.h"
+#include "core/gpu/context.h"
+#include "core/gpu/image.h"
+
+namespace vklabel::gpu {
+
+enum class BindingKind { StorageBuffer, StorageImage };
+
+struct SpecConstant {
+  uint32_t id;
+  uint32_t value;  // 32-bit payload; floats via SpecConstant::f()
+  static SpecConstant f(uint32_t id, float v) { return {id, std::bit_cast<uint32_t>(v)}; }
+};
+
+struct ComputePipelineDesc {
+  std::string shader;                 // embedded name, e.g. "bilateral.comp"
+  std::vector<BindingKind> bindings;  // binding i of set 0
+  uint32_t push_constant_bytes = 0;
+  std::vector<SpecConstant> spec_constants;
+};
+
+// One resource for a binding: a buffer (whole range) or a storage image (GENERAL layout).
+struct Resource {
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VkImageView view = VK_NULL_HANDLE;
+  template <typename T>
+  Resource(const Buffer<T>& b) : buffer(b.handle()) {}  // NOLINT: implicit by design
+  Resource(const RawBuffer& b) : buffer(b.handle()) {}  // NOLINT
+  Resource(const Image2D& i) : view(i.view()) {}        // NOLINT
+};
+
+class ComputePipeline {
+ public:
+  ComputePipeline() = default;
+  ComputePipeline(const Context& ctx, const ComputePipelineDesc& desc);
+  ~ComputePipeline();
+  ComputePipeline(ComputePipeline&& o) noexcept { *this = std::move(o); }
+  ComputePipeline& operator=(ComputePipeline&& o) noexcept;
+  ComputePipeline(const ComputePipeline&) = delete;
+  ComputePipeline& operator=(const ComputePipeline&) = delete;
+
+  // Binds, pushes descriptors and constants, dispatches `groups`. The caller places barriers.
+  void dispatch(VkCommandBuffer cmd, std::initializer_list<Resource> resources, const void* push,
+                uint32_t push_bytes, uint32_t gx, uint32_t gy = 1, uint32_t gz = 1) const;
+  template <typename P>
+  void dispatch(VkCommandBuffer cmd, std::initializer_list<Resource> resources, const P& push, uint32_t gx,
+                uint32_t gy = 1, uint32_t gz = 1) const {
+    dispatch(cmd, resources, &push, sizeof(P), gx, gy, gz);
+  }
+  const std::string& name() const { return name_; }
+
+ private:
+  const Context* ctx_ = nullptr;
+  std::string name_;
+  std::vector<BindingKind> bindings_;
+  uint32_t push_bytes_ = 0;
+  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+  VkPipelineLayout layout_ = VK_NULL_HANDLE;
+  VkPipeline pipeline_ = VK_NULL_HANDLE;
+  void release();
+};
+
+inline uint32_t divUp(uint32_t n, uint32_t d) { return (n + d - 1) / d; }
+
+// GPU timestamps: mark() records a timestamp after all prior work; elapsedMs(a, b) reads them.
+class GpuTimer {
+ public:
+  GpuTimer(const Context& ctx, uint32_t max_marks);
+  ~GpuTimer();
+  GpuTimer(const GpuTimer&) = delete;
+  GpuTimer& operator=(const GpuTimer&) = delete;
+  bool supported() const { return pool_ != VK_NULL_HANDLE; }
+  void reset(VkCommandBuffer cmd);
+  void mark(VkCommandBuffer cmd, uint32_t index);
+  // Reads marks 0..count-1 after the submission completed; milliseconds between a and b.
+  std::vector<uint64_t> read(uint32_t count) const;
+  double elapsedMs(const std::vector<uint64_t>& ticks, uint32_t a, uint32_t b) const;
+
+ private:
+  const Context& ctx_;
+  VkQueryPool pool_ = VK_NULL_HANDLE;
+  uint32_t max_ = 0;
+};
+
+}  // namespace vklabel::gpu

@@ -1,0 +1,39 @@
+#pragma once
+// PNG (libpng) and JPEG (libjpeg-turbo) reading and writing. Every failure throws
+// vklabel::Error naming the file and what was wrong (missing, truncated, wrong bit depth...).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/types/image.h"
+
+namespace vklabel::io {
+
+// 16-bit single-channel PNG (depth). An 8-bit grey PNG is rejected: depth must be uint16.
+ImageU16 readPngU16(const std::string& path);
+void writePngU16(const std::string& path, const ImageU16& img);
+
+// 8-bit PNG as RGB (grey and RGBA are converted; 16-bit colour is scaled down).
+ImageRgb8 readPngRgb8(const std::string& path);
+void writePngRgb8(const std::string& path, const ImageRgb8& img);
+// 8-bit single-channel PNG (label images).
+ImageGray8 readPngGray8(const std::string& path);
+void writePngGray8(const std::string& path, const ImageGray8& img);
+
+// In-memory PNG encode of an RGB image (used by writers that do their own atomic file handling).
+std::vector<uint8_t> encodePngRgb8(const ImageRgb8& img);
+
+// JPEG. `what` names the source in error messages (a file path, or "frame 12 of x.klg").
+ImageRgb8 decodeJpeg(const uint8_t* data, size_t size, const std::string& what);
+ImageRgb8 readJpeg(const std::string& path);
+std::vector<uint8_t> encodeJpeg(const ImageRgb8& img, int quality = 90);
+
+// Colour image by extension (.png, .jpg, .jpeg); keeps the stored JPEG bytes in *jpeg_bytes when
+// that pointer is given and the file is JPEG.
+ImageRgb8 readColorImage(const std::string& path, std::vector<uint8_t>* jpeg_bytes = nullptr);
+
+std::vector<uint8_t> readFileBytes(const std::string& path);
+// Writes to "<path>.tmp-<pid>" and renames, so a killed process never leaves a half file.
+void writeFileAtomic(const std::string& path, const void* data, size_t size);
+
+}  // namespace vklabel::io

@@ -1,0 +1,34 @@
+#pragma once
+// Trajectory files. Every reader rejects malformed lines, NaN/Inf values and non-rigid poses
+// with a vklabel::Error "FILE:LINE: what was wrong".
+//
+//  - TUM: one pose a line, "timestamp tx ty tz qx qy qz qw" (quaternion order x y z w,
+//    camera-to-world, metres, seconds); '#' starts a comment.
+//  - 7-Scenes: one file per frame, frame-NNNNNN.pose.txt, a 4x4 row-major camera-to-world
+//    matrix; frame i is at i / fps seconds.
+//  - Redwood .log (Open3D trajectory.log): per pose a header line "id id n" then 4 lines of a
+//    4x4 camera-to-world matrix; pose k is at k / fps seconds.
+#include <string>
+
+#include "core/types/trajectory.h"
+
+namespace vklabel::io {
+
+enum class TrajectoryFormat { Tum, SevenScenes, RedwoodLog };
+
+Trajectory readTumTrajectory(const std::string& path);
+void writeTumTrajectory(const std::string& path, const Trajectory& traj);
+
+// `folder` holds frame-NNNNNN.pose.txt files.
+Trajectory readSevenScenesPoses(const std::string& folder, double fps = 30.0);
+void writeSevenScenesPoses(const std::string& folder, const Trajectory& traj);
+
+Trajectory readRedwoodLog(const std::string& path, double fps = 30.0);
+void writeRedwoodLog(const std::string& path, const Trajectory& traj);
+
+// Chooses by content: a folder of *.pose.txt is 7-Scenes; a file whose first data line has 3
+// integers is Redwood; otherwise TUM.
+TrajectoryFormat detectTrajectoryFormat(const std::string& path);
+Trajectory readTrajectory(const std::string& path, double fps = 30.0);
+
+}  // namespace vklabel::io

@@ -1,0 +1,128 @@
+#include "core/kernels/reduction.h"
+
+#include "shaders/host_device.h"
+
+namespace vklabel::kernels {
+
+namespace L = gpu::layout;
+using gpu::BindingKind;
+
+namespace {
+constexpr uint32_t kReduceThreads = 256;
+
+gpu::ComputePipelineDesc reduceDesc(uint32_t variant) {
+  return {"reduce.comp",
+          {BindingKind::StorageBuffer, BindingKind::StorageBuffer},
+          sizeof(L::ReduceParams),
+          {{VKL_SPEC_WORKGROUP_X, kReduceThreads}, {VKL_SPEC_VARIANT, variant}}};
+}
+
+gpu::ComputePipelineDesc compactDesc(uint32_t pass) {
+  return {"compact.comp",
+          {BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer},
+          sizeof(L::CompactParams),
+          {{VKL_SPEC_VARIANT, pass}}};
+}
+
+void requireSubgroupArithmetic(const gpu::Context& ctx) {
+  VkPhysicalDeviceSubgroupProperties sg{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
+  VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+  props.pNext = &sg;
+  vkGetPhysicalDeviceProperties2(ctx.physicalDevice(), &props);
+  VKL_CHECK((sg.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) &&
+            (sg.supportedOperations & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT) && sg.subgroupSize >= 4)
+      << "device '" << ctx.info().name << "' lacks subgroup arithmetic in compute shaders (needed by reductions)";
+}
+}  // namespace
+
+NormalEquationReducer::NormalEquationReducer(const gpu::Context& ctx)
+    : ctx_(ctx), partials_(ctx, size_t(kGroups) * VKL_REDUCE_STRIDE) {
+  requireSubgroupArithmetic(ctx);
+  rows_pass_ = gpu::ComputePipeline(ctx, reduceDesc(0));
+  final_pass_ = gpu::ComputePipeline(ctx, reduceDesc(1));
+}
+
+void NormalEquationReducer::record(VkCommandBuffer cmd, const gpu::Buffer<NormalEquationRow>& rows,
+                                   uint32_t count, gpu::Buffer<float>& out) const {
+  VKL_CHECK(rows.size() >= count) << "reduction over " << count << " rows of a buffer of " << rows.size();
+  VKL_CHECK(out.size() >= VKL_REDUCE_STRIDE) << "reduction output needs " << VKL_REDUCE_STRIDE << " floats";
+  rows_pass_.dispatch(cmd, {rows.raw(), partials_}, L::ReduceParams{count, kGroups}, kGroups);
+  gpu::computeBarrier(cmd);
+  final_pass_.dispatch(cmd, {partials_, out}, L::ReduceParams{kGroups, 1}, 1);
+  gpu::computeBarrier(cmd);
+}
+
+NormalEquations NormalEquationReducer::unpack(const std::vector<float>& v) {
+  VKL_CHECK(v.size() >= VKL_REDUCE_VALUES) << "reduction result has " << v.size() << " values";
+  NormalEquations ne;
+  int k = 0;
+  for (int a = 0; a < 6; ++a)
+    for (int b = a; b < 6; ++b) {
+      ne.JtJ(a, b) = v[k];
+      ne.JtJ(b, a) = v[k];
+      ++k;
+    }
+  for (int a = 0; a < 6; ++a) ne.Jtr(a) = v[21 + a];
+  ne.weighted_residual_sq = v[27];
+  ne.count = uint64_t(v[28] + 0.5f);
+  return ne;
+}
+
+NormalEquations normalEquationsReference(const std::vector<NormalEquationRow>& rows) {
+  NormalEquations ne;
+  for (const auto& r : rows) {
+    if (!(r.weight > 0.0f)) continue;
+    Eigen::Matrix<double, 6, 1> J;
+    for (int a = 0; a < 6; ++a) J(a) = r.J[a];
+    ne.JtJ += double(r.weight) * J * J.transpose();
+    ne.Jtr += double(r.weight) * J * double(r.residual);
+    ne.weighted_residual_sq += double(r.weight) * double(r.residual) * r.residual;
+    ++ne.count;
+  }
+  return ne;
+}
+
+StreamCompaction::StreamCompaction(const gpu::Context& ctx) : ctx_(ctx) {
+  requireSubgroupArithmetic(ctx);
+  count_ = gpu::ComputePipeline(ctx, compactDesc(VKL_COMPACT_COUNT));
+  scan_ = gpu::ComputePipeline(ctx, compactDesc(VKL_COMPACT_SCAN));
+  scatter_ = gpu::ComputePipeline(ctx, compactDesc(VKL_COMPACT_SCATTER));
+}
+
+uint32_t StreamCompaction::blocks(uint32_t count) { return gpu::divUp(count, VKL_COMPACT_BLOCK); }
+
+void StreamCompaction::record(VkCommandBuffer cmd, const gpu::Buffer<uint32_t>& flags, uint32_t count,
+                              gpu::Buffer<uint32_t>& block_sums, gpu::Buffer<uint32_t>& indices) const {
+  const uint32_t nb = blocks(count);
+  VKL_CHECK(flags.size() >= count && indices.size() >= count && block_sums.size() >= nb + 1)
+      << "stream compaction buffers too small for " << count << " elements";
+  const L::CompactParams p{count, nb};
+  if (nb > 0) {
+    count_.dispatch(cmd, {flags, block_sums, indices}, p, nb);
+    gpu::computeBarrier(cmd);
+  }
+  scan_.dispatch(cmd, {flags, block_sums, indices}, p, 1);
+  gpu::computeBarrier(cmd);
+  if (nb > 0) {
+    scatter_.dispatch(cmd, {flags, block_sums, indices}, p, nb);
+    gpu::computeBarrier(cmd);
+  }
+}
+
+std::vector<uint32_t> StreamCompaction::run(const std::vector<uint32_t>& flags) const {
+  const uint32_t n = uint32_t(flags.size());
+  gpu::Buffer<uint32_t> f(ctx_, n), sums(ctx_, blocks(n) + 1), idx(ctx_, n);
+  f.upload(flags);
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) { record(cmd, f, n, sums, idx); });
+  const uint32_t kept = sums.download(1, blocks(n))[0];
+  return kept ? idx.download(kept) : std::vector<uint32_t>{};
+}
+
+std::vector<uint32_t> streamCompactionReference(const std::vector<uint32_t>& flags) {
+  std::vector<uint32_t> out;
+  for (uint32_t i = 0; i < flags.size(); ++i)
+    if (flags[i]) out.push_back(i);
+  return out;
+}
+
+}  // namespace vklabel::kernels

@@ -1,0 +1,64 @@
+#pragma once
+// Reductions and compaction: the data-parallel primitives the tracker and the surfel map need.
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "core/gpu/buffer.h"
+#include "core/gpu/context.h"
+#include "core/gpu/pipeline.h"
+
+namespace vklabel::kernels {
+
+// One Gauss-Newton row per pixel: Jacobian (6), residual, weight (w <= 0: pixel has no term).
+struct NormalEquationRow {
+  float J[6];
+  float residual;
+  float weight;
+};
+static_assert(sizeof(NormalEquationRow) == 8 * sizeof(float));
+
+// The 6x6 system sum w J J^T x = -sum w J r, accumulated in double on the CPU side.
+struct NormalEquations {
+  Eigen::Matrix<double, 6, 6> JtJ = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> Jtr = Eigen::Matrix<double, 6, 1>::Zero();
+  double weighted_residual_sq = 0.0;
+  uint64_t count = 0;  // rows with w > 0
+};
+
+class NormalEquationReducer {
+ public:
+  static constexpr uint32_t kGroups = 128;  // fixed, so results are reproducible
+  NormalEquationReducer(const gpu::Context& ctx);
+  // Records both passes; the result lands in `out` (VKL_REDUCE_STRIDE floats).
+  void record(VkCommandBuffer cmd, const gpu::Buffer<NormalEquationRow>& rows, uint32_t count,
+              gpu::Buffer<float>& out) const;
+  // Reads the output of record() and unpacks it (27 floats + residual + count).
+  static NormalEquations unpack(const std::vector<float>& values);
+  gpu::Buffer<float>& partials() const { return partials_; }
+
+ private:
+  const gpu::Context& ctx_;
+  gpu::ComputePipeline rows_pass_, final_pass_;
+  mutable gpu::Buffer<float> partials_;
+};
+NormalEquations normalEquationsReference(const std::vector<NormalEquationRow>& rows);
+
+// Stable stream compaction: indices i with flags[i] != 0, ascending, and their count.
+class StreamCompaction {
+ public:
+  explicit StreamCompaction(const gpu::Context& ctx);
+  static uint32_t blocks(uint32_t count);
+  // block_sums needs blocks(count) + 1 entries; the count lands in block_sums[blocks(count)].
+  void record(VkCommandBuffer cmd, const gpu::Buffer<uint32_t>& flags, uint32_t count,
+              gpu::Buffer<uint32_t>& block_sums, gpu::Buffer<uint32_t>& indices) const;
+  // Convenience: uploads, runs, reads back.
+  std::vector<uint32_t> run(const std::vector<uint32_t>& flags) const;
+
+ private:
+  const gpu::Context& ctx_;
+  gpu::ComputePipeline count_, scan_, scatter_;
+};
+std::vector<uint32_t> streamCompactionReference(const std::vector<uint32_t>& flags);
+
+}  // namespace vklabel::kernels

@@ -1,0 +1,1 @@
+# The annotation GUI (vklabel-annotate) lands with its issue; the core never depends on it.

@@ -1,0 +1,87 @@
+// Layouts shared by C++ and GLSL: push-constant blocks, specialization-constant ids and binding
+// numbers. Only 32-bit scalars here (no bare vec3), so std430/push-constant layout equals the C++
+// layout; the C++ side static_asserts the sizes.
+#ifndef VKLABEL_HOST_DEVICE_H
+#define VKLABEL_HOST_DEVICE_H
+
+#ifdef __cplusplus
+#include <cstdint>
+namespace vklabel::gpu::layout {
+using uint = uint32_t;
+#define VKL_STRUCT(name) struct name
+#else
+#define VKL_STRUCT(name) struct name
+#endif
+
+// Specialization constant ids.
+#define VKL_SPEC_WORKGROUP_X 0
+#define VKL_SPEC_WORKGROUP_Y 1
+#define VKL_SPEC_VARIANT 2
+
+// Per-pixel rows for the normal-equation reduction: J[6], residual, weight (0 = no data).
+#define VKL_ROW_FLOATS 8
+// Reduction output per group: 21 upper-triangular JtJ + 6 Jtr + sum(w r^2) + count, padded.
+#define VKL_REDUCE_VALUES 29
+#define VKL_REDUCE_STRIDE 32
+
+// Stream compaction: elements handled by one workgroup of VKL_COMPACT_THREADS threads.
+#define VKL_COMPACT_THREADS 256
+#define VKL_COMPACT_PER_THREAD 4
+#define VKL_COMPACT_BLOCK (VKL_COMPACT_THREADS * VKL_COMPACT_PER_THREAD)
+
+// Pyramid variants (VKL_SPEC_VARIANT).
+#define VKL_PYRAMID_DEPTH 0      // edge-aware: skips neighbours beyond 3 sigma of the centre depth
+#define VKL_PYRAMID_INTENSITY 1  // plain 5x5 Gaussian
+
+// Compaction passes (VKL_SPEC_VARIANT).
+#define VKL_COMPACT_COUNT 0
+#define VKL_COMPACT_SCAN 1
+#define VKL_COMPACT_SCATTER 2
+
+VKL_STRUCT(BilateralParams) {
+  uint width;
+  uint height;
+  int radius;            // window half-size in pixels
+  float inv_2sigma_s2;   // 1 / (2 sigma_space^2), pixels^-2
+  float inv_2sigma_d2;   // 1 / (2 sigma_depth^2), metres^-2
+  float depth_min;       // metres; outside [min, max] -> 0 (invalid)
+  float depth_max;
+};
+
+VKL_STRUCT(PyramidParams) {
+  uint in_width;
+  uint in_height;
+  uint out_width;
+  uint out_height;
+  float max_depth_diff;  // metres (3 sigma_depth); depth variant only
+};
+
+VKL_STRUCT(VertexNormalParams) {
+  uint width;
+  uint height;
+  float fx;
+  float fy;
+  float cx;
+  float cy;
+};
+
+VKL_STRUCT(ReduceParams) {
+  uint count;   // rows (pass 0) or partials (pass 1)
+  uint groups;  // workgroups of pass 0
+};
+
+VKL_STRUCT(CompactParams) {
+  uint count;   // elements
+  uint blocks;  // ceil(count / VKL_COMPACT_BLOCK)
+};
+
+#ifdef __cplusplus
+static_assert(sizeof(BilateralParams) == 28);
+static_assert(sizeof(PyramidParams) == 20);
+static_assert(sizeof(VertexNormalParams) == 24);
+static_assert(sizeof(ReduceParams) == 8);
+static_assert(sizeof(CompactParams) == 8);
+}  // namespace vklabel::gpu::layout
+#endif
+#undef VKL_STRUCT
+#endif

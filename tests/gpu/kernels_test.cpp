@@ -1,0 +1,183 @@
+// CPU reference vs GPU parity for every building block, on random inputs. Tolerances: float
+// kernels agree to 1e-5 m (the GPU's exp/division differ from libm in the last bits); the
+// reduction to 1e-5 relative to the largest entry (float partial sums vs a double reference);
+// compaction exactly (integers).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/kernels/depth_kernels.h"
+#include "core/kernels/reduction.h"
+#include "shaders/host_device.h"
+#include "tests/support/gpu_fixture.h"
+
+namespace vklabel {
+namespace {
+
+using Kernels = test::GpuTest;
+
+// Piecewise-smooth depth with steps, noise and holes: exercises the edge-aware paths.
+ImageF32 randomDepth(int w, int h, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  std::normal_distribution<float> noise(0.0f, 0.003f);
+  ImageF32 d(w, h);
+  const float a = 0.5f + uni(rng), b = uni(rng) * 0.01f, c = uni(rng) * 0.01f;
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      float z = a + b * u + c * v;
+      if (u > w / 2 && v < h / 2) z += 0.3f;  // a depth discontinuity
+      d.at(u, v) = uni(rng) < 0.05f ? 0.0f : z + noise(rng);
+    }
+  return d;
+}
+
+Intrinsics smallCamera(int w, int h) {
+  Intrinsics K;
+  K.width = w;
+  K.height = h;
+  K.fx = 60.0;
+  K.fy = 58.0;
+  K.cx = (w - 1) / 2.0 + 0.3;
+  K.cy = (h - 1) / 2.0 - 0.2;
+  return K;
+}
+
+void expectImagesNear(const std::vector<float>& gpu, const ImageF32& cpu, float tol, const char* what) {
+  ASSERT_EQ(gpu.size(), cpu.data.size()) << what;
+  size_t bad = 0;
+  for (size_t i = 0; i < gpu.size(); ++i)
+    if (!(std::abs(gpu[i] - cpu.data[i]) <= tol)) {
+      if (bad++ < 5) ADD_FAILURE() << what << " pixel " << i << ": gpu " << gpu[i] << " cpu " << cpu.data[i];
+    }
+  EXPECT_EQ(bad, 0u) << what;
+}
+
+TEST_F(Kernels, BilateralFilterMatchesReference) {
+  for (uint32_t seed : {1u, 2u}) {
+    const int w = 67, h = 45;  // not multiples of the 16x16 tile
+    const ImageF32 depth = randomDepth(w, h, seed);
+    kernels::BilateralConfig cfg;
+    cfg.depth_max_m = 1.2f;  // part of the image is beyond the cutoff
+    kernels::BilateralFilter filter(ctx(), cfg);
+    gpu::Buffer<float> in(ctx(), depth.pixels()), out(ctx(), depth.pixels());
+    in.upload(depth.data);
+    ctx().submitAndWait([&](VkCommandBuffer cmd) { filter.record(cmd, in, out, w, h); });
+    expectImagesNear(out.download(), kernels::bilateralFilterReference(depth, cfg), 1e-5f, "bilateral");
+  }
+}
+
+TEST_F(Kernels, BilateralFilterSmoothsNoiseButKeepsEdges) {
+  // Invariant beyond parity: a noisy step keeps its height and loses most of its noise.
+  const int w = 64, h = 32;
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.0f, 0.005f);
+  ImageF32 depth(w, h);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) depth.at(u, v) = (u < w / 2 ? 1.0f : 1.5f) + noise(rng);
+  const ImageF32 f = kernels::bilateralFilterReference(depth);
+  double err_in = 0, err_out = 0;
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const float truth = u < w / 2 ? 1.0f : 1.5f;
+      err_in += std::pow(depth.at(u, v) - truth, 2);
+      err_out += std::pow(f.at(u, v) - truth, 2);
+    }
+  EXPECT_LT(err_out, 0.2 * err_in);
+  EXPECT_NEAR(f.at(w / 2 - 1, h / 2), 1.0f, 0.01f);
+  EXPECT_NEAR(f.at(w / 2, h / 2), 1.5f, 0.01f);
+}
+
+TEST_F(Kernels, ThreeLevelPyramidMatchesReference) {
+  for (auto kind : {kernels::PyramidKind::Depth, kernels::PyramidKind::Intensity}) {
+    const ImageF32 depth = randomDepth(83, 61, 9);
+    kernels::PyramidDown down(ctx(), kind);
+    kernels::PyramidBuffers pyr(ctx(), depth.width, depth.height);
+    pyr.level[0].upload(depth.data);
+    ctx().submitAndWait([&](VkCommandBuffer cmd) { kernels::recordPyramid(cmd, down, pyr); });
+    ImageF32 ref = depth;
+    for (int l = 1; l < kernels::kPyramidLevels; ++l) {
+      ref = kernels::pyramidDownReference(ref, kind);
+      ASSERT_EQ(ref.width, pyr.width[l]);
+      ASSERT_EQ(ref.height, pyr.height[l]);
+      // Compare each level against the reference computed from the GPU's previous level input
+      // chain: both chains start from the same level 0, so errors can only grow by float noise.
+      expectImagesNear(pyr.level[l].download(size_t(pyr.width[l]) * pyr.height[l]), ref, 2e-5f,
+                       kind == kernels::PyramidKind::Depth ? "depth pyramid" : "intensity pyramid");
+    }
+  }
+}
+
+TEST_F(Kernels, VertexNormalMapsMatchReference) {
+  const int w = 50, h = 37;
+  const ImageF32 depth = randomDepth(w, h, 4);
+  const Intrinsics K = smallCamera(w, h);
+  kernels::VertexNormalMap vn(ctx());
+  gpu::Buffer<float> d(ctx(), depth.pixels());
+  gpu::Buffer<Eigen::Vector4f> vb(ctx(), depth.pixels()), nb(ctx(), depth.pixels());
+  d.upload(depth.data);
+  ctx().submitAndWait([&](VkCommandBuffer cmd) { vn.record(cmd, d, K, vb, nb); });
+  std::vector<Eigen::Vector4f> vref, nref;
+  kernels::vertexNormalReference(depth, K, vref, nref);
+  const auto vg = vb.download(), ng = nb.download();
+  size_t valid_normals = 0;
+  for (size_t i = 0; i < vref.size(); ++i) {
+    ASSERT_EQ(vg[i].w(), vref[i].w()) << "vertex validity at " << i;
+    ASSERT_EQ(ng[i].w(), nref[i].w()) << "normal validity at " << i;
+    EXPECT_LT((vg[i] - vref[i]).norm(), 1e-5f) << "vertex " << i;
+    if (nref[i].w() > 0) {
+      ++valid_normals;
+      EXPECT_GT(ng[i].head<3>().dot(nref[i].head<3>()), 1.0f - 1e-4f) << "normal " << i;
+      EXPECT_LT(ng[i].head<3>().dot(vref[i].head<3>()), 0.0f) << "normal faces the camera";
+    }
+  }
+  EXPECT_GT(valid_normals, vref.size() / 2);
+}
+
+std::vector<kernels::NormalEquationRow> randomRows(size_t n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
+  std::vector<kernels::NormalEquationRow> rows(n);
+  for (auto& r : rows) {
+    for (float& j : r.J) j = uni(rng);
+    r.residual = uni(rng) * 0.05f;
+    r.weight = uni(rng) > -0.5f ? 0.5f + 0.5f * uni(rng) : 0.0f;  // ~25 % without data
+  }
+  return rows;
+}
+
+TEST_F(Kernels, NormalEquationReductionMatchesReference) {
+  kernels::NormalEquationReducer reducer(ctx());
+  for (size_t n : {size_t(0), size_t(1), size_t(1000), size_t(76801)}) {
+    const auto rows = randomRows(n, uint32_t(n + 1));
+    gpu::Buffer<kernels::NormalEquationRow> rb(ctx(), n);
+    rb.upload(rows);
+    gpu::Buffer<float> out(ctx(), VKL_REDUCE_STRIDE);
+    ctx().submitAndWait([&](VkCommandBuffer cmd) { reducer.record(cmd, rb, uint32_t(n), out); });
+    const auto gpu_ne = kernels::NormalEquationReducer::unpack(out.download());
+    const auto ref = kernels::normalEquationsReference(rows);
+    EXPECT_EQ(gpu_ne.count, ref.count) << n << " rows";
+    const double scale = std::max(1.0, ref.JtJ.cwiseAbs().maxCoeff());
+    EXPECT_LE((gpu_ne.JtJ - ref.JtJ).cwiseAbs().maxCoeff(), 1e-5 * scale) << n << " rows";
+    EXPECT_LE((gpu_ne.Jtr - ref.Jtr).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, ref.Jtr.cwiseAbs().maxCoeff()));
+    EXPECT_NEAR(gpu_ne.weighted_residual_sq, ref.weighted_residual_sq,
+                1e-5 * std::max(1.0, ref.weighted_residual_sq));
+  }
+}
+
+TEST_F(Kernels, StreamCompactionIsStableAndExact) {
+  kernels::StreamCompaction compaction(ctx());
+  std::mt19937 rng(11);
+  for (size_t n : {size_t(0), size_t(1), size_t(1023), size_t(1024), size_t(1025), size_t(300001)}) {
+    for (double density : {0.0, 0.3, 1.0}) {
+      std::bernoulli_distribution keep(density);
+      std::vector<uint32_t> flags(n);
+      for (auto& f : flags) f = keep(rng) ? 1u + (rng() % 7u) : 0u;  // any non-zero value keeps
+      EXPECT_EQ(compaction.run(flags), kernels::streamCompactionReference(flags))
+          << n << " elements, density " << density;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace vklabel

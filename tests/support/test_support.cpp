@@ -1,0 +1,42 @@
+#include "tests/support/test_support.h"
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <sys/wait.h>
+
+namespace vklabel::test {
+
+std::filesystem::path dataDir() {
+  if (const char* env = std::getenv("VKLABEL_DATA"); env && *env) return env;
+  return VKLABEL_DEFAULT_DATA_DIR;
+}
+
+std::filesystem::path dataPath(const std::string& relative) {
+  std::filesystem::path p = dataDir() / relative;
+  return std::filesystem::exists(p) ? p : std::filesystem::path{};
+}
+
+std::filesystem::path freshOutputDir(const std::string& name) {
+  std::filesystem::path p = std::filesystem::path(VKLABEL_TEST_OUTPUT_DIR) / name;
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p;
+}
+
+std::string vklabelBinary() { return VKLABEL_BINARY; }
+
+int runCommand(const std::string& command, std::string* output) {
+  std::string cmd = command + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return -1;
+  std::array<char, 4096> buf;
+  std::string out;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
+  int status = pclose(pipe);
+  if (output) *output = out;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace vklabel::test

@@ -1,0 +1,19 @@
+#pragma once
+#include <filesystem>
+#include <string>
+
+namespace vklabel::test {
+
+// The real test data (../shared/data): $VKLABEL_DATA overrides the default.
+std::filesystem::path dataDir();
+// A data path; the test is skipped (GTEST_SKIP with the reason) by the caller when missing:
+//   auto p = dataPath("tum-trajectories/x.txt"); if (p.empty()) GTEST_SKIP() << "...";
+std::filesystem::path dataPath(const std::string& relative);
+// A fresh, empty folder under the build tree for this test's outputs.
+std::filesystem::path freshOutputDir(const std::string& name);
+// The vklabel executable, for CLI tests.
+std::string vklabelBinary();
+// Runs a shell command, returns its exit status and captures stdout+stderr into *output.
+int runCommand(const std::string& command, std::string* output);
+
+}  // namespace vklabel::test

@@ -1,0 +1,10 @@
+add_executable(vklabel
+  main.cpp
+  cmd_devices.cpp
+  cmd_bench.cpp
+  cmd_info.cpp
+  cmd_convert.cpp
+  cmd_eval.cpp
+)
+target_link_libraries(vklabel PRIVATE vklabel::warnings vklabel::gpu vklabel::kernels vklabel::io vklabel::eval CLI11::CLI11)
+set_target_properties(vklabel PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

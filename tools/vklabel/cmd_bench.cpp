@@ -1,0 +1,139 @@
+// vklabel bench kernels: GPU time of each building block at a chosen resolution, from
+// timestamp queries (median over repeats). Later issues add `bench fuse` and `bench render`.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "core/gpu/context.h"
+#include "core/gpu/pipeline.h"
+#include "core/kernels/depth_kernels.h"
+#include "core/kernels/reduction.h"
+#include "tools/vklabel/commands.h"
+#include "tools/vklabel/gpu_options.h"
+
+namespace vklabel::cli {
+
+namespace {
+
+struct KernelBenchOptions {
+  int width = 640;
+  int height = 480;
+  int repeats = 50;
+};
+
+// A plausible depth frame: a tilted floor, a sphere, sensor-like noise and holes.
+ImageF32 syntheticDepth(int w, int h, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.0f, 0.002f);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  ImageF32 d(w, h);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      float z = 1.5f + 0.8f * float(v) / float(h);
+      const float du = float(u - w / 2) / float(w), dv = float(v - h / 2) / float(h);
+      const float r2 = du * du + dv * dv;
+      if (r2 < 0.04f) z = std::min(z, 1.0f + 0.5f * std::sqrt(r2));
+      d.at(u, v) = uni(rng) < 0.03f ? 0.0f : z + noise(rng);
+    }
+  return d;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+void benchKernels(const GlobalOptions& global, const KernelBenchOptions& o) {
+  gpu::Context ctx(contextOptions(global));
+  VKL_CHECK(ctx.info().timestamps) << "device '" << ctx.info().name << "' has no timestamp queries";
+  const int w = o.width, h = o.height;
+  const size_t n = size_t(w) * h;
+  Intrinsics K;
+  K.width = w;
+  K.height = h;
+  K.fx = K.fy = 525.0 * w / 640.0;
+  K.cx = (w - 1) / 2.0;
+  K.cy = (h - 1) / 2.0;
+
+  kernels::BilateralFilter bilateral(ctx);
+  kernels::PyramidDown pyr_down(ctx, kernels::PyramidKind::Depth);
+  kernels::VertexNormalMap vnmap(ctx);
+  kernels::NormalEquationReducer reducer(ctx);
+  kernels::StreamCompaction compaction(ctx);
+
+  const ImageF32 depth = syntheticDepth(w, h, 7);
+  gpu::Buffer<float> raw(ctx, n);
+  raw.upload(depth.data);
+  kernels::PyramidBuffers pyr(ctx, w, h);
+  gpu::Buffer<Eigen::Vector4f> vertices(ctx, n), normals(ctx, n);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
+  std::vector<kernels::NormalEquationRow> rows(n);
+  for (auto& r : rows) {
+    for (float& j : r.J) j = uni(rng);
+    r.residual = uni(rng) * 0.01f;
+    r.weight = uni(rng) > -0.6f ? 1.0f : 0.0f;
+  }
+  gpu::Buffer<kernels::NormalEquationRow> row_buf(ctx, n);
+  row_buf.upload(rows);
+  gpu::Buffer<float> reduced(ctx, VKL_REDUCE_STRIDE);
+  std::vector<uint32_t> flags(n);
+  for (auto& f : flags) f = uni(rng) > 0.0f ? 1u : 0u;
+  gpu::Buffer<uint32_t> flag_buf(ctx, n), sums(ctx, kernels::StreamCompaction::blocks(uint32_t(n)) + 1),
+      indices(ctx, n);
+  flag_buf.upload(flags);
+
+  const char* names[] = {"bilateral filter (r=6)", "pyramid, 2 levels down", "vertex+normal map",
+                         "normal-equation reduction", "stable stream compaction"};
+  constexpr int kKernels = 5;
+  std::vector<std::vector<double>> ms(kKernels);
+  gpu::GpuTimer timer(ctx, kKernels + 1);
+  for (int rep = 0; rep < o.repeats + 1; ++rep) {
+    ctx.submitAndWait([&](VkCommandBuffer cmd) {
+      timer.reset(cmd);
+      timer.mark(cmd, 0);
+      bilateral.record(cmd, raw, pyr.level[0], w, h);
+      gpu::computeBarrier(cmd);
+      timer.mark(cmd, 1);
+      kernels::recordPyramid(cmd, pyr_down, pyr);
+      timer.mark(cmd, 2);
+      vnmap.record(cmd, pyr.level[0], K, vertices, normals);
+      gpu::computeBarrier(cmd);
+      timer.mark(cmd, 3);
+      reducer.record(cmd, row_buf, uint32_t(n), reduced);
+      timer.mark(cmd, 4);
+      compaction.record(cmd, flag_buf, uint32_t(n), sums, indices);
+      timer.mark(cmd, 5);
+    });
+    if (rep == 0) continue;  // first run warms caches and the JIT (lavapipe)
+    const auto ticks = timer.read(kKernels + 1);
+    for (int k = 0; k < kKernels; ++k) ms[k].push_back(timer.elapsedMs(ticks, k, k + 1));
+  }
+  std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
+  std::printf("resolution %dx%d, %d repeats, GPU timestamps, median (min) per kernel:\n", w, h, o.repeats);
+  double total = 0.0;
+  for (int k = 0; k < kKernels; ++k) {
+    const double med = median(ms[k]);
+    total += med;
+    std::printf("  %-28s %9.3f ms  (min %.3f)\n", names[k], med, *std::min_element(ms[k].begin(), ms[k].end()));
+  }
+  std::printf("  %-28s %9.3f ms\n", "sum", total);
+}
+
+}  // namespace
+
+void registerBench(CLI::App& app, const GlobalOptions& global) {
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks (GPU timestamps; see docs/benchmarks.md)");
+  bench->require_subcommand(1);
+  static KernelBenchOptions kopt;
+  CLI::App* k = bench->add_subcommand("kernels", "Time each GPU building block (bilateral filter, pyramid, "
+                                                  "vertex/normal maps, normal-equation reduction, compaction)");
+  k->add_option("--width", kopt.width, "Image width")->check(CLI::Range(16, 8192));
+  k->add_option("--height", kopt.height, "Image height")->check(CLI::Range(16, 8192));
+  k->add_option("--repeats", kopt.repeats, "Timed repetitions (median reported)")->check(CLI::Range(1, 100000));
+  k->callback([&global] { benchKernels(global, kopt); });
+}
+
+}  // namespace vklabel::cli
