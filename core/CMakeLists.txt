@@ -6,5 +6,7 @@ add_library(vklabel::types ALIAS vklabel_types)
 
 add_subdirectory(gpu)
 add_subdirectory(kernels)
+add_subdirectory(render)
 add_subdirectory(io)
+add_subdirectory(mesh)
 add_subdirectory(eval)

@@ -6,6 +6,10 @@ vklabel_embed_shaders(
     vertex_normal.comp
     reduce.comp
     compact.comp
+    label.vert
+    label.frag
+    label_finish.comp
+    label_canvas.comp
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host_device.h
 )

@@ -75,7 +75,51 @@ VKL_STRUCT(CompactParams) {
   uint blocks;  // ceil(count / VKL_COMPACT_BLOCK)
 };
 
+// ---- label rasteriser (core/render/label_renderer.*) ----
+// Per-object statistics written by the finish/stats passes (uints, see LabelStat*).
+#define VKL_LABEL_STAT_COUNT_ALL 0        // amodal pixels on the enlarged canvas (BOP px_count_all)
+#define VKL_LABEL_STAT_COUNT_IMAGE 1      // amodal pixels inside the image
+#define VKL_LABEL_STAT_COUNT_VALID 2      // ... of which the sensor depth is valid (px_count_valid)
+#define VKL_LABEL_STAT_COUNT_VISIB 3      // visible pixels (px_count_visib)
+#define VKL_LABEL_STAT_OBJ_BOX 4          // min x, min y, max x, max y on the canvas (4 values)
+#define VKL_LABEL_STAT_VIS_BOX 8          // same for the visible mask, image coordinates
+#define VKL_LABEL_STATS 16                // stride per object
+#define VKL_LABEL_DEPTH_EMPTY 0x7f800000u // +inf as uint: no surface
+
+VKL_STRUCT(LabelDrawParams) {
+  float T_camera_object[16];  // column-major
+  float fx;
+  float fy;
+  float cx;  // principal point in canvas pixels (image cx + margin)
+  float cy;
+  uint canvas_width;
+  uint canvas_height;
+  uint margin_x;  // image origin on the canvas
+  uint margin_y;
+  uint image_width;
+  uint image_height;
+  uint object_slot;  // index of this object within the frame (0..objects-1)
+  float near_m;
+};
+
+VKL_STRUCT(LabelFinishParams) {
+  uint image_width;
+  uint image_height;
+  uint canvas_width;
+  uint canvas_height;
+  uint margin_x;
+  uint margin_y;
+  uint objects;
+  uint has_sensor;       // 1: BOP visibility test against sensor depth; 0: nearest object only
+  float delta_m;         // BOP visibility tolerance (default 0.015)
+  uint frame;            // slot of this frame in a batch
+  uint pad1;
+  uint pad2;
+};
+
 #ifdef __cplusplus
+static_assert(sizeof(LabelDrawParams) == 112);
+static_assert(sizeof(LabelFinishParams) == 48);
 static_assert(sizeof(BilateralParams) == 28);
 static_assert(sizeof(PyramidParams) == 20);
 static_assert(sizeof(VertexNormalParams) == 24);

@@ -3,6 +3,7 @@ add_library(vklabel_gpu STATIC
   buffer.cpp
   image.cpp
   pipeline.cpp
+  graphics.cpp
 )
 target_link_libraries(vklabel_gpu
   PUBLIC vklabel::types Vulkan::Vulkan vklabel_shaders Threads::Threads

@@ -7,26 +7,86 @@
 
 namespace vklabel::gpu {
 
-ComputePipeline::ComputePipeline(const Context& ctx, const ComputePipelineDesc& desc)
-    : ctx_(&ctx), name_(desc.shader), bindings_(desc.bindings), push_bytes_(desc.push_constant_bytes) {
-  const shaders::Spirv code = shaders::get(desc.shader);
+namespace detail {
+
+VkDescriptorSetLayout createPushSetLayout(const Context& ctx, const std::vector<BindingKind>& bindings,
+                                          VkShaderStageFlags stages) {
   std::vector<VkDescriptorSetLayoutBinding> lb;
-  for (uint32_t i = 0; i < desc.bindings.size(); ++i) {
+  for (uint32_t i = 0; i < bindings.size(); ++i) {
     VkDescriptorSetLayoutBinding b{};
     b.binding = i;
-    b.descriptorType = desc.bindings[i] == BindingKind::StorageBuffer ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
-                                                                      : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+    b.descriptorType = bindings[i] == BindingKind::StorageBuffer ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                                                                 : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
     b.descriptorCount = 1;
-    b.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    b.stageFlags = stages;
     lb.push_back(b);
   }
   VkDescriptorSetLayoutCreateInfo dl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   dl.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
   dl.bindingCount = uint32_t(lb.size());
   dl.pBindings = lb.data();
+  VkDescriptorSetLayout layout = VK_NULL_HANDLE;
+  VKL_VK(vkCreateDescriptorSetLayout(ctx.device(), &dl, nullptr, &layout));
+  return layout;
+}
+
+void pushDescriptors(const Context& ctx, VkCommandBuffer cmd, VkPipelineBindPoint point, VkPipelineLayout layout,
+                     const std::vector<BindingKind>& bindings, std::initializer_list<Resource> resources,
+                     const std::string& name) {
+  VKL_CHECK(resources.size() == bindings.size())
+      << "pipeline '" << name << "' takes " << bindings.size() << " resources, got " << resources.size();
+  if (bindings.empty()) return;
+  std::vector<VkWriteDescriptorSet> writes(resources.size());
+  std::vector<VkDescriptorBufferInfo> buffers(resources.size());
+  std::vector<VkDescriptorImageInfo> images(resources.size());
+  uint32_t i = 0;
+  for (const Resource& r : resources) {
+    VkWriteDescriptorSet& w = writes[i];
+    w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstBinding = i;
+    w.descriptorCount = 1;
+    if (bindings[i] == BindingKind::StorageBuffer) {
+      VKL_CHECK(r.buffer) << "pipeline '" << name << "': binding " << i << " needs a buffer";
+      buffers[i] = {r.buffer, 0, VK_WHOLE_SIZE};
+      w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      w.pBufferInfo = &buffers[i];
+    } else {
+      VKL_CHECK(r.view) << "pipeline '" << name << "': binding " << i << " needs an image";
+      images[i] = {VK_NULL_HANDLE, r.view, VK_IMAGE_LAYOUT_GENERAL};
+      w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+      w.pImageInfo = &images[i];
+    }
+    ++i;
+  }
+  ctx.cmdPushDescriptorSet(cmd, point, layout, 0, uint32_t(writes.size()), writes.data());
+}
+
+Specialization::Specialization(const std::vector<SpecConstant>& constants) {
+  for (const auto& sc : constants) {
+    entries.push_back({sc.id, uint32_t(values.size() * sizeof(uint32_t)), sizeof(uint32_t)});
+    values.push_back(sc.value);
+  }
+  info = {uint32_t(entries.size()), entries.data(), values.size() * sizeof(uint32_t), values.data()};
+}
+
+VkShaderModule createShaderModule(const Context& ctx, const std::string& name) {
+  const shaders::Spirv code = shaders::get(name);
+  VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  mi.codeSize = code.count * sizeof(uint32_t);
+  mi.pCode = code.words;
+  VkShaderModule module = VK_NULL_HANDLE;
+  VKL_VK(vkCreateShaderModule(ctx.device(), &mi, nullptr, &module));
+  return module;
+}
+
+}  // namespace detail
+
+ComputePipeline::ComputePipeline(const Context& ctx, const ComputePipelineDesc& desc)
+    : ctx_(&ctx), name_(desc.shader), bindings_(desc.bindings), push_bytes_(desc.push_constant_bytes) {
   VkShaderModule module = VK_NULL_HANDLE;
   try {
-    VKL_VK(vkCreateDescriptorSetLayout(ctx.device(), &dl, nullptr, &set_layout_));
+    module = detail::createShaderModule(ctx, desc.shader);
+    set_layout_ = detail::createPushSetLayout(ctx, bindings_, VK_SHADER_STAGE_COMPUTE_BIT);
     VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_};
     VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     pl.setLayoutCount = 1;
@@ -34,24 +94,13 @@ ComputePipeline::ComputePipeline(const Context& ctx, const ComputePipelineDesc& 
     pl.pushConstantRangeCount = push_bytes_ ? 1 : 0;
     pl.pPushConstantRanges = &range;
     VKL_VK(vkCreatePipelineLayout(ctx.device(), &pl, nullptr, &layout_));
-    VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-    mi.codeSize = code.count * sizeof(uint32_t);
-    mi.pCode = code.words;
-    VKL_VK(vkCreateShaderModule(ctx.device(), &mi, nullptr, &module));
-    std::vector<VkSpecializationMapEntry> entries;
-    std::vector<uint32_t> values;
-    for (const auto& sc : desc.spec_constants) {
-      entries.push_back({sc.id, uint32_t(values.size() * sizeof(uint32_t)), sizeof(uint32_t)});
-      values.push_back(sc.value);
-    }
-    VkSpecializationInfo si{uint32_t(entries.size()), entries.data(), values.size() * sizeof(uint32_t),
-                            values.data()};
+    const detail::Specialization spec(desc.spec_constants);
     VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
     ci.stage.module = module;
     ci.stage.pName = "main";
-    ci.stage.pSpecializationInfo = entries.empty() ? nullptr : &si;
+    ci.stage.pSpecializationInfo = spec.get();
     ci.layout = layout_;
     VkResult r = vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline_);
     VKL_CHECK(r == VK_SUCCESS) << "cannot build compute pipeline '" << desc.shader << "': " << resultName(r);
@@ -91,35 +140,10 @@ ComputePipeline& ComputePipeline::operator=(ComputePipeline&& o) noexcept {
 
 void ComputePipeline::dispatch(VkCommandBuffer cmd, std::initializer_list<Resource> resources, const void* push,
                                uint32_t push_bytes, uint32_t gx, uint32_t gy, uint32_t gz) const {
-  VKL_CHECK(resources.size() == bindings_.size())
-      << "pipeline '" << name_ << "' takes " << bindings_.size() << " resources, got " << resources.size();
   VKL_CHECK(push_bytes == push_bytes_) << "pipeline '" << name_ << "' takes " << push_bytes_
                                        << " bytes of push constants, got " << push_bytes;
-  std::vector<VkWriteDescriptorSet> writes(resources.size());
-  std::vector<VkDescriptorBufferInfo> buffers(resources.size());
-  std::vector<VkDescriptorImageInfo> images(resources.size());
-  uint32_t i = 0;
-  for (const Resource& r : resources) {
-    VkWriteDescriptorSet& w = writes[i];
-    w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    w.dstBinding = i;
-    w.descriptorCount = 1;
-    if (bindings_[i] == BindingKind::StorageBuffer) {
-      VKL_CHECK(r.buffer) << "pipeline '" << name_ << "': binding " << i << " needs a buffer";
-      buffers[i] = {r.buffer, 0, VK_WHOLE_SIZE};
-      w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-      w.pBufferInfo = &buffers[i];
-    } else {
-      VKL_CHECK(r.view) << "pipeline '" << name_ << "': binding " << i << " needs an image";
-      images[i] = {VK_NULL_HANDLE, r.view, VK_IMAGE_LAYOUT_GENERAL};
-      w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-      w.pImageInfo = &images[i];
-    }
-    ++i;
-  }
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
-  ctx_->cmdPushDescriptorSet(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, uint32_t(writes.size()),
-                             writes.data());
+  detail::pushDescriptors(*ctx_, cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, bindings_, resources, name_);
   if (push_bytes_) vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_, push);
   vkCmdDispatch(cmd, gx, gy, gz);
 }

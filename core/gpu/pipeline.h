@@ -72,6 +72,24 @@ class ComputePipeline {
   void release();
 };
 
+namespace detail {
+// Shared by compute and graphics pipelines: a push-descriptor set layout over `bindings`, and
+// the per-draw/dispatch descriptor push.
+VkDescriptorSetLayout createPushSetLayout(const Context& ctx, const std::vector<BindingKind>& bindings,
+                                          VkShaderStageFlags stages);
+void pushDescriptors(const Context& ctx, VkCommandBuffer cmd, VkPipelineBindPoint point, VkPipelineLayout layout,
+                     const std::vector<BindingKind>& bindings, std::initializer_list<Resource> resources,
+                     const std::string& name);
+struct Specialization {
+  std::vector<VkSpecializationMapEntry> entries;
+  std::vector<uint32_t> values;
+  VkSpecializationInfo info{};
+  explicit Specialization(const std::vector<SpecConstant>& constants);
+  const VkSpecializationInfo* get() const { return entries.empty() ? nullptr : &info; }
+};
+VkShaderModule createShaderModule(const Context& ctx, const std::string& name);
+}  // namespace detail
+
 inline uint32_t divUp(uint32_t n, uint32_t d) { return (n + d - 1) / d; }
 
 // GPU timestamps: mark() records a timestamp after all prior work; elapsedMs(a, b) reads them.

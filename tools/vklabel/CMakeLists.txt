@@ -4,6 +4,7 @@ add_executable(vklabel
   cmd_bench.cpp
   cmd_info.cpp
   cmd_convert.cpp
+  log_options.cpp
   cmd_eval.cpp
 )
 target_link_libraries(vklabel PRIVATE vklabel::warnings vklabel::gpu vklabel::kernels vklabel::io vklabel::eval CLI11::CLI11)

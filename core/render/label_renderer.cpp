@@ -1,0 +1,320 @@
+#include "core/render/label_renderer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/gpu/graphics.h"
+#include "core/gpu/pipeline.h"
+#include "shaders/host_device.h"
+
+namespace vklabel::render {
+
+namespace L = gpu::layout;
+using gpu::BindingKind;
+
+namespace {
+
+struct GpuMesh {
+  gpu::Buffer<float> vertices;  // xyz, packed
+  gpu::Buffer<uint32_t> indices;
+  uint32_t index_count = 0;
+};
+
+uint32_t wordsPerRow(uint32_t width) { return (width + 31u) / 32u; }
+
+void unpackMask(const std::vector<uint32_t>& words, size_t offset, int w, int h, ImageGray8& out) {
+  out = ImageGray8(w, h, 0);
+  const uint32_t wpr = wordsPerRow(uint32_t(w));
+  for (int v = 0; v < h; ++v)
+    for (uint32_t k = 0; k < wpr; ++k) {
+      uint32_t bits = words[offset + size_t(v) * wpr + k];
+      while (bits) {
+        const int b = __builtin_ctz(bits);
+        bits &= bits - 1;
+        out.at(int(k * 32 + b), v) = 1;
+      }
+    }
+}
+
+std::array<int, 4> toBox(const uint32_t* box, int offset_x, int offset_y) {
+  if (box[0] == 0xffffffffu) return {-1, -1, -1, -1};
+  return {int(box[0]) - offset_x, int(box[1]) - offset_y, int(box[2]) - int(box[0]), int(box[3]) - int(box[1])};
+}
+
+}  // namespace
+
+struct LabelRenderer::Impl {
+  uint32_t image_w, image_h, canvas_w, canvas_h, margin_x, margin_y;
+  std::vector<GpuMesh> meshes;
+  gpu::RenderTarget target;
+  gpu::GraphicsPipeline draw;
+  gpu::ComputePipeline finish, canvas;
+  gpu::GpuTimer timer;
+  // Sized for (batch frames) x (objects), grown on demand.
+  uint32_t capacity_slots = 0, capacity_frames = 0;
+  gpu::Buffer<uint32_t> object_depth, canvas_bits, masks, stats, stats_init, object_ids, labels;
+  gpu::Buffer<float> sensor, depth;
+
+  Impl(const gpu::Context& ctx, const LabelRendererConfig& c, uint32_t cw, uint32_t ch)
+      : image_w(uint32_t(c.intrinsics.width)),
+        image_h(uint32_t(c.intrinsics.height)),
+        canvas_w(cw),
+        canvas_h(ch),
+        margin_x((cw - image_w) / 2),
+        margin_y((ch - image_h) / 2),
+        target(ctx, cw, ch, {}),
+        draw(ctx, target,
+             {.vertex_shader = "label.vert",
+              .fragment_shader = "label.frag",
+              .vertex_stride = 3 * sizeof(float),
+              .attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0}},
+              .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer},
+              .push_constant_bytes = sizeof(L::LabelDrawParams)}),
+        finish(ctx, {.shader = "label_finish.comp",
+                     .bindings = std::vector<BindingKind>(7, BindingKind::StorageBuffer),
+                     .push_constant_bytes = sizeof(L::LabelFinishParams)}),
+        canvas(ctx, {.shader = "label_canvas.comp",
+                     .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer},
+                     .push_constant_bytes = sizeof(L::LabelFinishParams)}),
+        timer(ctx, 2) {}
+
+  void reserve(const gpu::Context& ctx, uint32_t frames, uint32_t objects) {
+    const uint32_t slots = frames * std::max(objects, 1u);
+    if (slots <= capacity_slots && frames <= capacity_frames) return;
+    capacity_slots = std::max(slots, capacity_slots);
+    capacity_frames = std::max(frames, capacity_frames);
+    const size_t npix = size_t(image_w) * image_h;
+    object_depth = gpu::Buffer<uint32_t>(ctx, capacity_slots * npix);
+    canvas_bits = gpu::Buffer<uint32_t>(ctx, size_t(capacity_slots) * wordsPerRow(canvas_w) * canvas_h);
+    masks = gpu::Buffer<uint32_t>(ctx, size_t(capacity_slots) * 2 * wordsPerRow(image_w) * image_h);
+    stats = gpu::Buffer<uint32_t>(ctx, size_t(capacity_slots) * VKL_LABEL_STATS);
+    std::vector<uint32_t> init(size_t(capacity_slots) * VKL_LABEL_STATS, 0u);
+    for (uint32_t s = 0; s < capacity_slots; ++s) {
+      uint32_t* st = init.data() + size_t(s) * VKL_LABEL_STATS;
+      st[VKL_LABEL_STAT_OBJ_BOX] = st[VKL_LABEL_STAT_OBJ_BOX + 1] = 0xffffffffu;
+      st[VKL_LABEL_STAT_VIS_BOX] = st[VKL_LABEL_STAT_VIS_BOX + 1] = 0xffffffffu;
+    }
+    stats_init = gpu::Buffer<uint32_t>(ctx, init.size());
+    stats_init.upload(init);
+    object_ids = gpu::Buffer<uint32_t>(ctx, capacity_slots);
+    labels = gpu::Buffer<uint32_t>(ctx, capacity_frames * npix);
+    sensor = gpu::Buffer<float>(ctx, capacity_frames * npix);
+    depth = gpu::Buffer<float>(ctx, capacity_frames * npix);
+  }
+};
+
+LabelRenderer::LabelRenderer(const gpu::Context& ctx, const LabelRendererConfig& config)
+    : ctx_(ctx), config_(config) {
+  const Intrinsics& K = config.intrinsics;
+  VKL_CHECK(K.width > 0 && K.height > 0 && K.fx > 0 && K.fy > 0)
+      << "label renderer: invalid intrinsics " << K.width << "x" << K.height << " fx " << K.fx << " fy " << K.fy;
+  VKL_CHECK(config.batch >= 1) << "label renderer: batch must be >= 1";
+  VkPhysicalDeviceFeatures f;
+  vkGetPhysicalDeviceFeatures(ctx.physicalDevice(), &f);
+  VKL_CHECK(f.fragmentStoresAndAtomics)
+      << "device '" << ctx.info().name << "' lacks fragmentStoresAndAtomics, needed by the label rasteriser";
+  const uint32_t scale = config.enlarged_canvas ? 3 : 1;
+  impl_ = std::make_unique<Impl>(ctx, config, uint32_t(K.width) * scale, uint32_t(K.height) * scale);
+}
+
+LabelRenderer::~LabelRenderer() = default;
+
+uint32_t LabelRenderer::addMesh(const Mesh& mesh) {
+  VKL_CHECK(!mesh.triangles.empty()) << "mesh '" << mesh.name << "' has no triangles";
+  GpuMesh g;
+  std::vector<float> v;
+  v.reserve(mesh.positions.size() * 3);
+  for (const auto& p : mesh.positions) v.insert(v.end(), {p.x(), p.y(), p.z()});
+  std::vector<uint32_t> idx;
+  idx.reserve(mesh.triangles.size() * 3);
+  for (const auto& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k)
+      VKL_CHECK(t[k] >= 0 && size_t(t[k]) < mesh.positions.size())
+          << "mesh '" << mesh.name << "': triangle index " << t[k] << " out of range";
+    idx.insert(idx.end(), {uint32_t(t[0]), uint32_t(t[1]), uint32_t(t[2])});
+  }
+  g.vertices = gpu::Buffer<float>(ctx_, v.size(), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+  g.vertices.upload(v);
+  g.indices = gpu::Buffer<uint32_t>(ctx_, idx.size(), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+  g.indices.upload(idx);
+  g.index_count = uint32_t(idx.size());
+  impl_->meshes.push_back(std::move(g));
+  return uint32_t(impl_->meshes.size() - 1);
+}
+
+LabelFrame LabelRenderer::renderOne(const Eigen::Isometry3d& T_world_camera, const std::vector<RenderItem>& items,
+                                    const ImageF32* sensor_depth, bool with_masks) {
+  std::vector<const ImageF32*> sensors;
+  if (sensor_depth) sensors.push_back(sensor_depth);
+  return std::move(render({T_world_camera}, items, sensors, with_masks).front());
+}
+
+std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3d>& T_world_camera,
+                                              const std::vector<RenderItem>& items,
+                                              const std::vector<const ImageF32*>& sensor_depth, bool with_masks) {
+  Impl& m = *impl_;
+  const uint32_t nobj = uint32_t(items.size());
+  const size_t npix = size_t(m.image_w) * m.image_h;
+  const bool has_sensor = !sensor_depth.empty();
+  VKL_CHECK(!has_sensor || sensor_depth.size() == T_world_camera.size())
+      << "label renderer: " << sensor_depth.size() << " sensor depth images for " << T_world_camera.size()
+      << " frames";
+  for (const auto& it : items)
+    VKL_CHECK(it.mesh < m.meshes.size()) << "label renderer: mesh id " << it.mesh << " was never added";
+
+  std::vector<LabelFrame> out;
+  out.reserve(T_world_camera.size());
+  last_gpu_ms_ = 0.0;
+  for (size_t first = 0; first < T_world_camera.size(); first += config_.batch) {
+    const uint32_t frames = uint32_t(std::min<size_t>(config_.batch, T_world_camera.size() - first));
+    m.reserve(ctx_, frames, nobj);
+    std::vector<uint32_t> ids(nobj);
+    for (uint32_t k = 0; k < nobj; ++k) ids[k] = uint32_t(items[k].class_id) | (uint32_t(items[k].instance_id) << 16);
+    if (nobj) m.object_ids.upload(ids);
+    if (has_sensor)
+      for (uint32_t f = 0; f < frames; ++f) {
+        const ImageF32* s = sensor_depth[first + f];
+        VKL_CHECK(s && uint32_t(s->width) == m.image_w && uint32_t(s->height) == m.image_h)
+            << "label renderer: sensor depth of frame " << first + f << " is " << (s ? s->width : 0) << "x"
+            << (s ? s->height : 0) << ", expected " << m.image_w << "x" << m.image_h;
+        m.sensor.upload(s->data, f * npix);
+      }
+    // T_camera_object per frame and object, as float column-major.
+    std::vector<Eigen::Isometry3d> T_co(size_t(frames) * nobj);
+    for (uint32_t f = 0; f < frames; ++f)
+      for (uint32_t k = 0; k < nobj; ++k)
+        T_co[size_t(f) * nobj + k] = T_world_camera[first + f].inverse() * items[k].T_world_object;
+
+    const Intrinsics& K = config_.intrinsics;
+    ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+      m.timer.reset(cmd);
+      m.timer.mark(cmd, 0);
+      m.object_depth.recordFill(cmd, VKL_LABEL_DEPTH_EMPTY);
+      m.canvas_bits.recordFill(cmd, 0);
+      m.masks.recordFill(cmd, 0);
+      VkBufferCopy all{0, 0, m.stats.size() * sizeof(uint32_t)};
+      vkCmdCopyBuffer(cmd, m.stats_init.handle(), m.stats.handle(), 1, &all);
+      gpu::computeBarrier(cmd);
+      for (uint32_t f = 0; f < frames; ++f) {
+        m.target.begin(cmd);
+        m.draw.bind(cmd, {m.object_depth, m.canvas_bits});
+        for (uint32_t k = 0; k < nobj; ++k) {
+          const GpuMesh& mesh = m.meshes[items[k].mesh];
+          L::LabelDrawParams p{};
+          const Eigen::Matrix4f T = T_co[size_t(f) * nobj + k].matrix().cast<float>();
+          std::copy(T.data(), T.data() + 16, p.T_camera_object);
+          p.fx = float(K.fx);
+          p.fy = float(K.fy);
+          p.cx = float(K.cx) + float(m.margin_x);
+          p.cy = float(K.cy) + float(m.margin_y);
+          p.canvas_width = m.canvas_w;
+          p.canvas_height = m.canvas_h;
+          p.margin_x = m.margin_x;
+          p.margin_y = m.margin_y;
+          p.image_width = m.image_w;
+          p.image_height = m.image_h;
+          p.object_slot = f * nobj + k;
+          p.near_m = config_.near_m;
+          m.draw.pushConstants(cmd, p);
+          VkDeviceSize zero = 0;
+          VkBuffer vb = mesh.vertices.handle();
+          vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &zero);
+          vkCmdBindIndexBuffer(cmd, mesh.indices.handle(), 0, VK_INDEX_TYPE_UINT32);
+          vkCmdDrawIndexed(cmd, mesh.index_count, 1, 0, 0, 0);
+        }
+        m.target.end(cmd);
+      }
+      gpu::computeBarrier(cmd);
+      for (uint32_t f = 0; f < frames; ++f) {
+        L::LabelFinishParams fp{m.image_w, m.image_h, m.canvas_w, m.canvas_h, m.margin_x, m.margin_y, nobj,
+                                has_sensor ? 1u : 0u, config_.visibility_delta_m, f, 0, 0};
+        m.finish.dispatch(cmd, {m.object_depth, m.sensor, m.object_ids, m.labels, m.depth, m.masks, m.stats}, fp,
+                          gpu::divUp(m.image_w, 16), gpu::divUp(m.image_h, 16));
+        if (nobj)
+          m.canvas.dispatch(cmd, {m.canvas_bits, m.stats}, fp, gpu::divUp(wordsPerRow(m.canvas_w) * m.canvas_h, 256),
+                            nobj);
+      }
+      gpu::computeBarrier(cmd);
+      m.timer.mark(cmd, 1);
+    });
+    if (m.timer.supported()) last_gpu_ms_ += m.timer.elapsedMs(m.timer.read(2), 0, 1);
+
+    const auto labels = m.labels.download(frames * npix);
+    const auto depth = m.depth.download(frames * npix);
+    const auto stats = m.stats.download(size_t(frames) * nobj * VKL_LABEL_STATS);
+    std::vector<uint32_t> masks;
+    const size_t mask_words = size_t(wordsPerRow(m.image_w)) * m.image_h;
+    if (with_masks && nobj) masks = m.masks.download(size_t(frames) * nobj * 2 * mask_words);
+    for (uint32_t f = 0; f < frames; ++f) {
+      LabelFrame lf;
+      lf.class_ids = ImageU16(int(m.image_w), int(m.image_h));
+      lf.instance_ids = ImageU16(int(m.image_w), int(m.image_h));
+      lf.depth = ImageF32(int(m.image_w), int(m.image_h));
+      for (size_t i = 0; i < npix; ++i) {
+        const uint32_t l = labels[f * npix + i];
+        lf.class_ids.data[i] = uint16_t(l & 0xffffu);
+        lf.instance_ids.data[i] = uint16_t(l >> 16);
+        lf.depth.data[i] = depth[f * npix + i];
+      }
+      for (uint32_t k = 0; k < nobj; ++k) {
+        const uint32_t* st = stats.data() + (size_t(f) * nobj + k) * VKL_LABEL_STATS;
+        ObjectLabel o;
+        o.class_id = items[k].class_id;
+        o.instance_id = items[k].instance_id;
+        o.T_camera_object = T_co[size_t(f) * nobj + k];
+        o.px_count_image = st[VKL_LABEL_STAT_COUNT_IMAGE];
+        o.px_count_all = config_.enlarged_canvas ? st[VKL_LABEL_STAT_COUNT_ALL] : o.px_count_image;
+        o.px_count_valid = st[VKL_LABEL_STAT_COUNT_VALID];
+        o.px_count_visib = st[VKL_LABEL_STAT_COUNT_VISIB];
+        o.visib_fract = o.px_count_all ? double(o.px_count_visib) / o.px_count_all : 0.0;
+        o.bbox_obj = toBox(st + VKL_LABEL_STAT_OBJ_BOX, int(m.margin_x), int(m.margin_y));
+        o.bbox_visib = toBox(st + VKL_LABEL_STAT_VIS_BOX, 0, 0);
+        if (with_masks) {
+          const size_t base = (size_t(f) * nobj + k) * 2 * mask_words;
+          unpackMask(masks, base, int(m.image_w), int(m.image_h), o.mask);
+          unpackMask(masks, base + mask_words, int(m.image_w), int(m.image_h), o.mask_visib);
+        }
+        lf.objects.push_back(std::move(o));
+      }
+      out.push_back(std::move(lf));
+    }
+  }
+  return out;
+}
+
+std::array<uint8_t, 3> labelColor(uint32_t id) {
+  if (id == 0) return {0, 0, 0};
+  // Golden-angle hues: neighbouring ids get clearly different colours.
+  const double h = std::fmod(double(id) * 137.508, 360.0) / 60.0;
+  const double s = 0.85, v = 0.95;
+  const double c = v * s, x = c * (1 - std::abs(std::fmod(h, 2.0) - 1)), mval = v - c;
+  double r = 0, g = 0, b = 0;
+  switch (int(h)) {
+    case 0: r = c, g = x; break;
+    case 1: r = x, g = c; break;
+    case 2: g = c, b = x; break;
+    case 3: g = x, b = c; break;
+    case 4: r = x, b = c; break;
+    default: r = c, b = x; break;
+  }
+  return {uint8_t((r + mval) * 255 + 0.5), uint8_t((g + mval) * 255 + 0.5), uint8_t((b + mval) * 255 + 0.5)};
+}
+
+ImageRgb8 colorLabels(const ImageU16& ids, const ImageRgb8* rgb) {
+  VKL_CHECK(!rgb || (rgb->width == ids.width && rgb->height == ids.height))
+      << "colorLabels: camera image " << rgb->width << "x" << rgb->height << " vs labels " << ids.width << "x"
+      << ids.height;
+  ImageRgb8 out(ids.width, ids.height);
+  for (int v = 0; v < ids.height; ++v)
+    for (int u = 0; u < ids.width; ++u) {
+      const uint16_t id = ids.at(u, v);
+      const auto c = labelColor(id);
+      for (int ch = 0; ch < 3; ++ch) {
+        const int base = rgb ? rgb->at(u, v, ch) : 0;
+        out.at(u, v, ch) = id == 0 ? uint8_t(base) : uint8_t(rgb ? (base + c[ch] + 1) / 2 : c[ch]);
+      }
+    }
+  return out;
+}
+
+}  // namespace vklabel::render

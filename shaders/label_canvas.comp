@@ -1,0 +1,35 @@
+#version 460
+// Label rasteriser, canvas statistics (one thread per canvas mask word and object): amodal
+// pixel count on the enlarged canvas (BOP px_count_all) and the amodal box in canvas pixels.
+#extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_KHR_shader_subgroup_basic : require
+#include "host_device.h"
+
+layout(local_size_x = 256) in;
+layout(std430, binding = 0) readonly buffer CanvasBits { uint canvas_bits[]; };  // [slot][rows][words]
+layout(std430, binding = 1) buffer Stats { uint stats[]; };                       // [slot][VKL_LABEL_STATS]
+layout(push_constant) uniform Push { LabelFinishParams p; };
+
+void main() {
+  uint words_per_row = (p.canvas_width + 31u) / 32u;
+  uint words = words_per_row * p.canvas_height;
+  uint w = gl_GlobalInvocationID.x;
+  uint k = gl_GlobalInvocationID.y;  // object; uniform within a workgroup
+  uint slot = p.frame * p.objects + k;
+  uint bits = w < words ? canvas_bits[slot * words + w] : 0u;
+  uint row = w / words_per_row, x0 = (w % words_per_row) * 32u;
+  uint n = subgroupAdd(bitCount(bits));
+  uint min_x = subgroupMin(bits != 0u ? x0 + uint(findLSB(bits)) : 0xffffffffu);
+  uint max_x = subgroupMax(bits != 0u ? x0 + uint(findMSB(bits)) : 0u);
+  uint min_y = subgroupMin(bits != 0u ? row : 0xffffffffu);
+  uint max_y = subgroupMax(bits != 0u ? row : 0u);
+  if (subgroupElect() && n > 0u) {
+    uint s = slot * VKL_LABEL_STATS;
+    atomicAdd(stats[s + VKL_LABEL_STAT_COUNT_ALL], n);
+    atomicMin(stats[s + VKL_LABEL_STAT_OBJ_BOX + 0], min_x);
+    atomicMin(stats[s + VKL_LABEL_STAT_OBJ_BOX + 1], min_y);
+    atomicMax(stats[s + VKL_LABEL_STAT_OBJ_BOX + 2], max_x);
+    atomicMax(stats[s + VKL_LABEL_STAT_OBJ_BOX + 3], max_y);
+  }
+}

@@ -1,0 +1,208 @@
+// The label rasteriser against an independent CPU ray caster (tests/support/raycast.*):
+// labels IoU >= 0.99 per object, depth within 1 mm on >= 99 % of pixels, BOP visibility against
+// sensor depth, counts and boxes on the enlarged canvas.
+#include <gtest/gtest.h>
+
+#include "core/render/label_renderer.h"
+#include "tests/support/gpu_fixture.h"
+#include "tests/support/raycast.h"
+
+namespace vklabel {
+namespace {
+
+using LabelRendererTest = test::GpuTest;
+
+Eigen::Isometry3d pose(double x, double y, double z, double rx = 0, double ry = 0, double rz = 0) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(rz, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(ry, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(rx, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() << x, y, z;
+  return T;
+}
+
+Intrinsics camera() {
+  Intrinsics K;
+  K.width = 160;
+  K.height = 120;
+  K.fx = 150;
+  K.fy = 152;
+  K.cx = 79.3;
+  K.cy = 60.1;
+  return K;
+}
+
+struct Scene {
+  Mesh box = test::makeBox({0.10f, 0.15f, 0.08f});
+  Mesh sphere = test::makeSphere(0.05f);
+  Mesh slab = test::makeBox({0.30f, 0.20f, 0.02f});
+  Eigen::Isometry3d T_world_camera = pose(0.02, -0.01, 0.0, 0.05, -0.1, 0.02);
+  std::vector<render::RenderItem> items;
+  std::vector<const Mesh*> meshes{&box, &sphere, &slab};
+
+  Scene() {
+    items.push_back({0, T_world_camera * pose(-0.08, 0.0, 0.6, 0.3, 0.4, 0.1), 3, 1});
+    items.push_back({1, T_world_camera * pose(0.05, 0.02, 0.5), 7, 2});
+    items.push_back({2, T_world_camera * pose(0.0, 0.03, 0.8, 0.2, 0.0, 0.0), 3, 3});  // behind, occluded
+  }
+  test::RaycastResult reference(const Intrinsics& K, int mx = 0, int my = 0) const {
+    std::vector<test::RaycastObject> objs;
+    for (const auto& it : items)
+      objs.push_back({meshes[it.mesh], T_world_camera.inverse() * it.T_world_object, it.instance_id});
+    return test::raycast(K, objs, mx, my);
+  }
+};
+
+double iou(const ImageGray8& a, const ImageU16& ids, uint16_t id) {
+  size_t inter = 0, uni = 0;
+  for (size_t i = 0; i < a.data.size(); ++i) {
+    const bool x = a.data[i] != 0, y = ids.data[i] == id;
+    inter += x && y;
+    uni += x || y;
+  }
+  return uni ? double(inter) / double(uni) : 1.0;
+}
+
+TEST_F(LabelRendererTest, MatchesRaycastReference) {
+  Scene s;
+  const Intrinsics K = camera();
+  render::LabelRenderer r(ctx(), {.intrinsics = K});
+  for (const Mesh* m : s.meshes) r.addMesh(*m);
+  const render::LabelFrame f = r.renderOne(s.T_world_camera, s.items);
+  const test::RaycastResult ref = s.reference(K);
+
+  ASSERT_EQ(f.objects.size(), 3u);
+  for (const auto& o : f.objects) {
+    EXPECT_GT(o.px_count_visib, 50u) << "object " << o.instance_id << " should be visible";
+    EXPECT_GE(iou(o.mask_visib, ref.ids, o.instance_id), 0.99) << "visible mask of instance " << o.instance_id;
+  }
+  // Amodal masks against the per-object ray cast (the occluded slab included).
+  for (size_t k = 0; k < f.objects.size(); ++k) {
+    size_t inter = 0, uni = 0;
+    for (size_t i = 0; i < ref.object_depth[k].data.size(); ++i) {
+      const bool x = f.objects[k].mask.data[i] != 0, y = ref.object_depth[k].data[i] > 0;
+      inter += x && y;
+      uni += x || y;
+    }
+    EXPECT_GE(double(inter) / double(uni), 0.99) << "amodal mask " << k;
+    EXPECT_EQ(f.objects[k].px_count_image, size_t(std::count(f.objects[k].mask.data.begin(), f.objects[k].mask.data.end(), 1)));
+  }
+  EXPECT_LT(f.objects[2].px_count_visib, f.objects[2].px_count_all) << "the slab is partly occluded";
+  // Class and instance images agree with each other and the reference.
+  size_t both = 0, close = 0, label_agree = 0;
+  for (size_t i = 0; i < ref.depth.data.size(); ++i) {
+    label_agree += f.instance_ids.data[i] == ref.ids.data[i];
+    if (f.instance_ids.data[i] != 0) {
+      const uint16_t cls = f.class_ids.data[i];
+      EXPECT_EQ(cls, f.instance_ids.data[i] == 2 ? 7 : 3);
+    }
+    if (ref.depth.data[i] > 0 && f.depth.data[i] > 0) {
+      ++both;
+      close += std::abs(ref.depth.data[i] - f.depth.data[i]) <= 0.001f;
+    }
+  }
+  EXPECT_GE(double(label_agree) / double(ref.depth.data.size()), 0.99);
+  EXPECT_GE(double(close) / double(both), 0.99) << "depth within 1 mm";
+  // Pose output: T_camera_object = T_world_camera^-1 T_world_object.
+  EXPECT_TRUE(f.objects[1].T_camera_object.isApprox(pose(0.05, 0.02, 0.5), 1e-9));
+}
+
+TEST_F(LabelRendererTest, SensorDepthExcludesUnmodelledOccluders) {
+  Scene s;
+  const Intrinsics K = camera();
+  render::LabelRenderer r(ctx(), {.intrinsics = K});
+  for (const Mesh* m : s.meshes) r.addMesh(*m);
+  const test::RaycastResult ref = s.reference(K);
+  // The sensor sees the modelled scene, plus a "hand" at 0.3 m over a block, plus a hole.
+  ImageF32 sensor(K.width, K.height, 2.0f);
+  for (size_t i = 0; i < sensor.data.size(); ++i)
+    if (ref.depth.data[i] > 0) sensor.data[i] = ref.depth.data[i] + 0.002f;
+  for (int v = 40; v < 80; ++v)
+    for (int u = 30; u < 60; ++u) sensor.at(u, v) = 0.3f;
+  for (int v = 50; v < 70; ++v)
+    for (int u = 90; u < 110; ++u) sensor.at(u, v) = 0.0f;  // no measurement: visible (BOP)
+  const render::LabelFrame f = r.renderOne(s.T_world_camera, s.items, &sensor);
+  for (size_t k = 0; k < f.objects.size(); ++k) {
+    const auto& o = f.objects[k];
+    uint32_t visib = 0, valid = 0, all = 0;
+    for (size_t i = 0; i < sensor.data.size(); ++i) {
+      const float d = ref.object_depth[k].data[i];
+      if (d <= 0) continue;
+      ++all;
+      valid += sensor.data[i] > 0;
+      visib += (d - sensor.data[i] <= 0.015f) || sensor.data[i] <= 0;
+    }
+    // Rasteriser and ray caster may differ on a few silhouette pixels.
+    EXPECT_NEAR(double(o.px_count_image), all, 0.01 * all + 2) << k;
+    EXPECT_NEAR(double(o.px_count_valid), valid, 0.01 * all + 2) << k;
+    EXPECT_NEAR(double(o.px_count_visib), visib, 0.01 * all + 2) << k;
+  }
+  for (int v = 40; v < 80; ++v)
+    for (int u = 30; u < 60; ++u) EXPECT_EQ(f.class_ids.at(u, v), 0) << "hand pixel " << u << "," << v;
+}
+
+TEST_F(LabelRendererTest, TruncatedObjectCountsOnEnlargedCanvas) {
+  const Intrinsics K = camera();
+  Mesh box = test::makeBox({0.2f, 0.2f, 0.2f});
+  const Eigen::Isometry3d T_wc = Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d T_wo = pose(-0.55, 0.05, 1.0, 0.3, 0.5, 0.0);  // straddles the left edge
+  render::LabelRenderer r(ctx(), {.intrinsics = K});
+  r.addMesh(box);
+  const auto f = r.renderOne(T_wc, {{0, T_wo, 1, 1}});
+  const auto ref = test::raycast(K, {{&box, T_wo, 1}}, K.width, K.height);
+  uint32_t all = 0, inside = 0;
+  int minx = 1 << 30, maxx = -(1 << 30), miny = 1 << 30, maxy = -(1 << 30);
+  for (int v = 0; v < ref.ids.height; ++v)
+    for (int u = 0; u < ref.ids.width; ++u)
+      if (ref.ids.at(u, v)) {
+        ++all;
+        const int x = u - K.width, y = v - K.height;
+        inside += x >= 0 && y >= 0 && x < K.width && y < K.height;
+        minx = std::min(minx, x), maxx = std::max(maxx, x), miny = std::min(miny, y), maxy = std::max(maxy, y);
+      }
+  const auto& o = f.objects[0];
+  ASSERT_GT(all, inside);
+  EXPECT_NEAR(double(o.px_count_all), all, 0.01 * all);
+  EXPECT_NEAR(double(o.px_count_image), inside, 0.01 * inside + 2);
+  EXPECT_NEAR(o.visib_fract, double(inside) / all, 0.01);
+  EXPECT_LT(o.bbox_obj[0], 0) << "amodal box extends past the left edge";
+  EXPECT_NEAR(o.bbox_obj[0], minx, 1);
+  EXPECT_NEAR(o.bbox_obj[1], miny, 1);
+  EXPECT_NEAR(o.bbox_obj[2], maxx - minx, 2);
+  EXPECT_NEAR(o.bbox_obj[3], maxy - miny, 2);
+  EXPECT_EQ(o.bbox_visib[0], 0) << "visible box is clipped to the image";
+}
+
+TEST_F(LabelRendererTest, BatchesGiveTheSameResultAsSingleFrames) {
+  Scene s;
+  const Intrinsics K = camera();
+  render::LabelRenderer single(ctx(), {.intrinsics = K});
+  render::LabelRenderer batched(ctx(), {.intrinsics = K, .batch = 3});
+  for (const Mesh* m : s.meshes) single.addMesh(*m), batched.addMesh(*m);
+  std::vector<Eigen::Isometry3d> poses;
+  for (int i = 0; i < 5; ++i) poses.push_back(s.T_world_camera * pose(0.01 * i, 0, -0.02 * i, 0, 0.02 * i, 0));
+  const auto a = single.render(poses, s.items);
+  const auto b = batched.render(poses, s.items);
+  ASSERT_EQ(a.size(), 5u);
+  ASSERT_EQ(b.size(), 5u);
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].instance_ids.data, b[i].instance_ids.data) << i;
+    EXPECT_EQ(a[i].depth.data, b[i].depth.data) << i;
+    for (size_t k = 0; k < a[i].objects.size(); ++k) EXPECT_EQ(a[i].objects[k].px_count_all, b[i].objects[k].px_count_all);
+  }
+}
+
+TEST_F(LabelRendererTest, EmptySceneAndBadInput) {
+  const Intrinsics K = camera();
+  render::LabelRenderer r(ctx(), {.intrinsics = K});
+  const auto f = r.renderOne(Eigen::Isometry3d::Identity(), {});
+  EXPECT_TRUE(std::all_of(f.class_ids.data.begin(), f.class_ids.data.end(), [](uint16_t x) { return x == 0; }));
+  EXPECT_THROW(r.renderOne(Eigen::Isometry3d::Identity(), {{5, Eigen::Isometry3d::Identity(), 1, 1}}), Error);
+  EXPECT_THROW(r.addMesh(Mesh{}), Error);
+  ImageF32 wrong(10, 10);
+  r.addMesh(test::makeBox({0.1f, 0.1f, 0.1f}));
+  EXPECT_THROW(r.renderOne(Eigen::Isometry3d::Identity(), {{0, pose(0, 0, 1), 1, 1}}, &wrong), Error);
+}
+
+}  // namespace
+}  // namespace vklabel

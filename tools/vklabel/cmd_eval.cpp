@@ -1,0 +1,244 @@
+// vklabel eval ate|rpe: trajectory accuracy against ground truth, TUM RGB-D benchmark method
+// (see docs/evaluation.md).
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "core/eval/plot.h"
+#include "core/eval/trajectory_metrics.h"
+#include "core/io/image_io.h"
+#include "core/io/trajectory_io.h"
+#include "core/types/error.h"
+#include "tools/vklabel/commands.h"
+
+namespace vklabel::cli {
+
+namespace {
+
+struct EvalOptions {
+  std::string gt, est, plot, json;
+  double max_diff = 0.02;
+  double fps = 30.0;
+  bool scale = false;     // ate
+  double delta = 1.0;     // rpe
+  std::string delta_unit = "f";
+};
+
+struct Loaded {
+  Trajectory traj;
+  std::string format;
+};
+
+Loaded load(const std::string& path, double fps) {
+  const io::TrajectoryFormat f = io::detectTrajectoryFormat(path);
+  const char* name = f == io::TrajectoryFormat::Tum           ? "TUM"
+                     : f == io::TrajectoryFormat::SevenScenes ? "7-Scenes poses"
+                                                              : "Redwood log";
+  return {io::readTrajectory(path, fps), name};
+}
+
+std::string baseName(const std::string& path) {
+  std::filesystem::path p(path);
+  if (!p.has_filename()) p = p.parent_path();  // "folder/" names the folder
+  return p.filename().string();
+}
+
+void printInputs(const EvalOptions& o, const Loaded& gt, const Loaded& est, size_t pairs) {
+  std::printf("  ground truth  %s  (%zu poses, %s)\n", o.gt.c_str(), gt.traj.size(), gt.format.c_str());
+  std::printf("  estimate      %s  (%zu poses, %s)\n", o.est.c_str(), est.traj.size(), est.format.c_str());
+  std::printf("  pairs used    %zu  (|t_gt - t_est| <= %.3f s, each pose used at most once)\n", pairs,
+              o.max_diff);
+}
+
+void printStats(const char* heading, const eval::ErrorStats& s, bool metres) {
+  if (metres)
+    std::printf("  %-12s %12s %12s\n", heading, "m", "mm");
+  else
+    std::printf("  %-12s %12s\n", heading, "deg");
+  const std::pair<const char*, double> rows[] = {{"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median},
+                                                 {"std", s.std},   {"min", s.min},   {"max", s.max}};
+  for (const auto& [name, v] : rows) {
+    if (metres)
+      std::printf("    %-10s %12.6f %12.3f\n", name, v, v * 1000.0);
+    else
+      std::printf("    %-10s %12.6f\n", name, v);
+  }
+}
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string jsonStats(const eval::ErrorStats& s) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "{\"count\": %zu, \"rmse\": %.17g, \"mean\": %.17g, \"median\": %.17g, \"std\": %.17g, "
+                "\"min\": %.17g, \"max\": %.17g, \"sse\": %.17g}",
+                s.count, s.rmse, s.mean, s.median, s.std, s.min, s.max, s.sse);
+  return buf;
+}
+
+void writeJson(const std::string& path, const std::string& text) {
+  io::writeFileAtomic(path, text.data(), text.size());
+  std::printf("  json          %s\n", path.c_str());
+}
+
+// Top view of both trajectories (the estimate moved by `align`) and the given error curve.
+void writePlot(const EvalOptions& o, const Loaded& gt, const Loaded& est, const eval::Alignment& align,
+               eval::EvaluationPlot plot) {
+  for (const auto& p : gt.traj.poses) plot.gt_positions.push_back(p.T_world_camera.translation());
+  for (const auto& p : est.traj.poses)
+    plot.est_positions.push_back(align.apply(Eigen::Vector3d(p.T_world_camera.translation())));
+  eval::writeEvaluationPlot(o.plot, plot);
+  std::printf("  plot          %s\n", o.plot.c_str());
+}
+
+void runAte(const EvalOptions& o) {
+  const Loaded gt = load(o.gt, o.fps), est = load(o.est, o.fps);
+  const eval::AteResult r = eval::computeAte(gt.traj, est.traj, {o.max_diff, o.scale});
+
+  std::printf("ATE - absolute trajectory error (TUM RGB-D method: Horn/Umeyama %s alignment)\n",
+              o.scale ? "Sim(3)" : "rigid SE(3)");
+  printInputs(o, gt, est, r.pairs.size());
+  if (o.scale) std::printf("  scale         %.6f\n", r.alignment.scale);
+  printStats("translation", r.translation, true);
+
+  if (!o.json.empty()) {
+    const auto& R = r.alignment.R;
+    const auto& t = r.alignment.t;
+    char align[512];
+    std::snprintf(align, sizeof align,
+                  "{\"rotation\": [[%.17g, %.17g, %.17g], [%.17g, %.17g, %.17g], [%.17g, %.17g, %.17g]], "
+                  "\"translation\": [%.17g, %.17g, %.17g], \"scale\": %.17g}",
+                  R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2), t.x(), t.y(),
+                  t.z(), r.alignment.scale);
+    writeJson(o.json, "{\n  \"metric\": \"ate\",\n  \"ground_truth\": " + jsonString(o.gt) +
+                          ",\n  \"estimate\": " + jsonString(o.est) +
+                          ",\n  \"max_diff_s\": " + std::to_string(o.max_diff) +
+                          ",\n  \"pairs\": " + std::to_string(r.pairs.size()) +
+                          ",\n  \"alignment\": " + align +
+                          ",\n  \"translation_m\": " + jsonStats(r.translation) + "\n}\n");
+  }
+  if (!o.plot.empty()) {
+    eval::EvaluationPlot plot;
+    char title[256];
+    std::snprintf(title, sizeof title, "ATE RMSE %.2f MM, MEAN %.2f, MAX %.2f (%zu PAIRS%s)\nEST %s  GT %s",
+                  r.translation.rmse * 1000.0, r.translation.mean * 1000.0, r.translation.max * 1000.0,
+                  r.pairs.size(), o.scale ? ", SIM3" : "", baseName(o.est).c_str(), baseName(o.gt).c_str());
+    plot.title = title;
+    plot.error_name = "ATE";
+    const double t0 = gt.traj.poses[r.pairs.front().gt].timestamp;
+    for (size_t k = 0; k < r.pairs.size(); ++k) {
+      plot.times.push_back(gt.traj.poses[r.pairs[k].gt].timestamp - t0);
+      plot.errors.push_back(r.errors[k] * 1000.0);
+    }
+    writePlot(o, gt, est, r.alignment, std::move(plot));
+  }
+}
+
+void runRpe(const EvalOptions& o) {
+  const Loaded gt = load(o.gt, o.fps), est = load(o.est, o.fps);
+  const bool frames = o.delta_unit == "f";
+  const eval::RpeResult r = eval::computeRpe(
+      gt.traj, est.traj, {o.delta, frames ? eval::DeltaUnit::Frames : eval::DeltaUnit::Seconds, o.max_diff});
+
+  std::printf("RPE - relative pose error over %g %s (TUM RGB-D method)\n", o.delta, frames ? "frame(s)" : "s");
+  printInputs(o, gt, est, r.pairs.size());
+  std::printf("  intervals     %zu\n", r.intervals.size());
+  printStats("translation", r.translation, true);
+  printStats("rotation", r.rotation_deg, false);
+
+  if (!o.json.empty()) {
+    char delta[128];
+    std::snprintf(delta, sizeof delta, "%.17g,\n  \"delta_unit\": \"%s\"", o.delta, frames ? "f" : "s");
+    writeJson(o.json, "{\n  \"metric\": \"rpe\",\n  \"ground_truth\": " + jsonString(o.gt) +
+                          ",\n  \"estimate\": " + jsonString(o.est) + ",\n  \"delta\": " + delta +
+                          ",\n  \"max_diff_s\": " + std::to_string(o.max_diff) +
+                          ",\n  \"pairs\": " + std::to_string(r.pairs.size()) +
+                          ",\n  \"intervals\": " + std::to_string(r.intervals.size()) +
+                          ",\n  \"translation_m\": " + jsonStats(r.translation) +
+                          ",\n  \"rotation_deg\": " + jsonStats(r.rotation_deg) + "\n}\n");
+  }
+  if (!o.plot.empty()) {
+    eval::EvaluationPlot plot;
+    char title[256];
+    std::snprintf(title, sizeof title, "RPE OVER %g %s: RMSE %.2f MM, %.3f DEG (%zu INTERVALS)\nEST %s  GT %s",
+                  o.delta, frames ? "FRAMES" : "S", r.translation.rmse * 1000.0, r.rotation_deg.rmse,
+                  r.intervals.size(), baseName(o.est).c_str(), baseName(o.gt).c_str());
+    plot.title = title;
+    plot.error_name = "RPE";
+    const double t0 = est.traj.poses[r.pairs.front().est].timestamp;
+    for (size_t k = 0; k < r.intervals.size(); ++k) {
+      plot.times.push_back(est.traj.poses[r.pairs[r.intervals[k].first].est].timestamp - t0);
+      plot.errors.push_back(r.translation_errors[k] * 1000.0);
+    }
+    // RPE needs no alignment; the top view still shows the estimate rigidly aligned.
+    const eval::Alignment align = eval::computeAte(gt.traj, est.traj, {o.max_diff, false}).alignment;
+    writePlot(o, gt, est, align, std::move(plot));
+  }
+}
+
+void addCommon(CLI::App* cmd, EvalOptions& o) {
+  cmd->add_option("GT", o.gt,
+                  "Ground-truth trajectory: TUM file, Redwood .log or 7-Scenes folder (auto-detected)")
+      ->required();
+  cmd->add_option("EST", o.est, "Estimated trajectory, any of the same formats")->required();
+  cmd->add_option("--max-diff", o.max_diff,
+                  "Associate poses whose timestamps differ by at most this many seconds")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--fps", o.fps, "Frame rate that gives timestamps to 7-Scenes and Redwood poses (frame i at i/fps)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--plot", o.plot, "Write a PNG: top view of both trajectories and the error over time");
+  cmd->add_option("--json", o.json, "Write the numbers as JSON");
+}
+
+}  // namespace
+
+void registerEval(CLI::App& app, const GlobalOptions&) {
+  auto* eval = app.add_subcommand(
+      "eval",
+      "Trajectory accuracy against ground truth with the TUM RGB-D benchmark method "
+      "(agrees with evo_ape/evo_rpe; see docs/evaluation.md)");
+  eval->require_subcommand(1);
+  auto opts = std::make_shared<EvalOptions>();
+
+  auto* ate = eval->add_subcommand(
+      "ate",
+      "Absolute trajectory error: associate poses by time, align the estimate to the ground truth "
+      "(least squares, rigid unless --scale), report position error statistics in m and mm");
+  addCommon(ate, *opts);
+  ate->add_flag("--scale", opts->scale, "Also fit a scale (Sim(3) alignment), for monocular estimates");
+  ate->callback([opts] { runAte(*opts); });
+
+  auto* rpe = eval->add_subcommand(
+      "rpe",
+      "Relative pose error: drift of the motion between poses delta apart, translation (m, mm) and "
+      "rotation (deg); no alignment needed");
+  addCommon(rpe, *opts);
+  rpe->add_option("--delta", opts->delta, "Interval between the two poses compared")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  rpe->add_option("--delta-unit", opts->delta_unit,
+                  "f: delta counts associated frames; s: delta is in seconds (closest pose to t + delta)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"f", "s"}));
+  rpe->callback([opts] { runRpe(*opts); });
+}
+
+}  // namespace vklabel::cli
