@@ -10,6 +10,8 @@ vklabel_embed_shaders(
     label.frag
     label_finish.comp
     label_canvas.comp
+    shaded.vert
+    shaded.frag
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host_device.h
 )

@@ -117,7 +117,32 @@ VKL_STRUCT(LabelFinishParams) {
   uint pad2;
 };
 
+// ---- shaded RGB-D rendering for synthetic logs (core/render/scene_renderer.*) ----
+// Interleaved vertex: position xyz, normal xyz, uv, colour rgb (11 floats).
+#define VKL_SHADED_VERTEX_FLOATS 11
+
+VKL_STRUCT(ShadedDrawParams) {
+  float T_camera_object[16];  // column-major
+  float fx;
+  float fy;
+  float cx;
+  float cy;
+  uint width;
+  uint height;
+  uint texture_offset;  // first texel in the texture buffer (RGBA8 packed in uints)
+  uint texture_width;   // 0 = no texture
+  uint texture_height;
+  uint instance_id;
+  uint use_vertex_color;
+  float near_m;
+  uint diffuse_rgba8;  // packed like unpackUnorm4x8
+  float light_x;  // light direction in the camera frame (towards the light), unit
+  float light_y;
+  float light_z;
+};
+
 #ifdef __cplusplus
+static_assert(sizeof(ShadedDrawParams) == 128);  // the minimum maxPushConstantsSize
 static_assert(sizeof(LabelDrawParams) == 112);
 static_assert(sizeof(LabelFinishParams) == 48);
 static_assert(sizeof(BilateralParams) == 28);

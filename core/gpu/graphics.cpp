@@ -144,6 +144,9 @@ GraphicsPipeline::GraphicsPipeline(const Context& ctx, const RenderTarget& targe
     vs = detail::createShaderModule(ctx, desc.vertex_shader);
     fs = detail::createShaderModule(ctx, desc.fragment_shader);
     set_layout_ = detail::createPushSetLayout(ctx, bindings_, stages);
+    VKL_CHECK(push_bytes_ <= ctx.limits().maxPushConstantsSize)
+        << "'" << name_ << "' needs " << push_bytes_ << " bytes of push constants; device '" << ctx.info().name
+        << "' allows " << ctx.limits().maxPushConstantsSize;
     VkPushConstantRange range{stages, 0, push_bytes_};
     VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     pl.setLayoutCount = 1;

@@ -87,6 +87,9 @@ ComputePipeline::ComputePipeline(const Context& ctx, const ComputePipelineDesc& 
   try {
     module = detail::createShaderModule(ctx, desc.shader);
     set_layout_ = detail::createPushSetLayout(ctx, bindings_, VK_SHADER_STAGE_COMPUTE_BIT);
+    VKL_CHECK(push_bytes_ <= ctx.limits().maxPushConstantsSize)
+        << "'" << name_ << "' needs " << push_bytes_ << " bytes of push constants; device '" << ctx.info().name
+        << "' allows " << ctx.limits().maxPushConstantsSize;
     VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_};
     VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     pl.setLayoutCount = 1;

@@ -1,0 +1,67 @@
+#pragma once
+// The scene folder: the unit of work on disk (docs/scene.md). Each stage reads and writes its
+// own documented file, so any stage can be re-run alone:
+//
+//   scene.yaml       log path, camera file, trajectory file, objects file, object library
+//   camera.yaml      intrinsics and depth scale (optional: else the log's camera)
+//   trajectory.txt   TUM format, T_world_camera per log frame (written by fuse / synth)
+//   objects.yaml     placed objects: object name, mesh, class id, instance id, T_world_object
+//   labels/          what `vklabel render` writes (one sub-folder per export format)
+#include <Eigen/Geometry>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/types/intrinsics.h"
+#include "core/types/object.h"
+#include "core/types/trajectory.h"
+
+namespace vklabel::scene {
+
+// Quality of an alignment, stored with the object (alignment stage).
+struct FitStats {
+  double rmse_m = 0.0;
+  double inlier_fraction = 0.0;
+  double overlap = 0.0;
+  bool passed = false;
+  std::string method;  // "3-point", "1-click", "ground truth", ...
+};
+
+struct PlacedObject {
+  ObjectInstance instance;
+  std::string mesh_path;  // absolute after loading (stored relative to the scene folder)
+  std::optional<FitStats> fit;
+};
+
+struct SceneFiles {
+  std::string log;         // RGB-D log (any format FrameSource reads)
+  std::string camera;      // camera file, empty = the log's own
+  std::string trajectory = "trajectory.txt";
+  std::string objects = "objects.yaml";
+  std::string library;     // object_data.yaml, empty = none
+};
+
+struct Scene {
+  std::string folder;  // absolute
+  SceneFiles files;
+  std::optional<Eigen::Isometry3d> T_world_table;  // table-up frame (z up), set by alignment
+
+  std::string path(const std::string& relative) const;  // resolves against the folder
+};
+
+// Reads scene.yaml (errors name the file and key). Paths inside are relative to the folder.
+Scene loadScene(const std::string& folder);
+// Creates the folder if needed and writes scene.yaml atomically.
+void saveScene(const Scene& scene);
+
+// objects.yaml: a list under `objects:`; pose as `T_world_object` 4x4 row-major, metres.
+// Rejects non-rigid poses, ids outside 1..65535 and duplicate instance ids, naming the entry.
+std::vector<PlacedObject> loadObjects(const std::string& path);
+void saveObjects(const std::string& path, const std::vector<PlacedObject>& objects);  // atomic
+
+// Checks a 4x4 matrix is a rigid transform (orthonormal rotation, det +1, last row 0 0 0 1);
+// returns the reason when it is not.
+std::optional<std::string> rigidityProblem(const Eigen::Matrix4d& M, double tol = 1e-4);
+
+}  // namespace vklabel::scene
