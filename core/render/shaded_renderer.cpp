@@ -12,6 +12,27 @@ namespace vklabel::render {
 namespace L = gpu::layout;
 
 namespace {
+
+// Textures are box-filtered down to at most this size: a synthetic frame never shows an object
+// at more texels than this, and the texture buffer must stay under maxStorageBufferRange.
+constexpr int kMaxTextureSize = 1024;
+
+ImageRgb8 downsampleTexture(const ImageRgb8& t) {
+  int f = 1;
+  while (t.width / f > kMaxTextureSize || t.height / f > kMaxTextureSize) f *= 2;
+  if (f == 1) return t;
+  ImageRgb8 out(t.width / f, t.height / f);
+  for (int v = 0; v < out.height; ++v)
+    for (int u = 0; u < out.width; ++u)
+      for (int c = 0; c < 3; ++c) {
+        uint32_t sum = 0;
+        for (int dv = 0; dv < f; ++dv)
+          for (int du = 0; du < f; ++du) sum += t.at(u * f + du, v * f + dv, c);
+        out.at(u, v, c) = uint8_t(sum / uint32_t(f * f));
+      }
+  return out;
+}
+
 struct GpuShadedMesh {
   gpu::Buffer<float> vertices;
   gpu::Buffer<uint32_t> indices;
@@ -81,11 +102,15 @@ uint32_t ShadedRenderer::addMesh(const Mesh& mesh) {
   g.vertex_colors = has_colors;
   g.diffuse = mesh.diffuse;
   if (has_uv) {
+    const ImageRgb8 tex = downsampleTexture(mesh.texture);
+    VKL_CHECK((impl_->texels.size() + tex.pixels()) * 4 <= ctx_.limits().maxStorageBufferRange)
+        << "shaded renderer: textures exceed the device's storage buffer range ("
+        << ctx_.limits().maxStorageBufferRange << " bytes) at mesh '" << mesh.name << "'";
     g.texture_offset = uint32_t(impl_->texels.size());
-    g.texture_width = uint32_t(mesh.texture.width);
-    g.texture_height = uint32_t(mesh.texture.height);
-    for (size_t i = 0; i < mesh.texture.pixels(); ++i) {
-      const uint8_t* px = mesh.texture.data.data() + i * 3;
+    g.texture_width = uint32_t(tex.width);
+    g.texture_height = uint32_t(tex.height);
+    for (size_t i = 0; i < tex.pixels(); ++i) {
+      const uint8_t* px = tex.data.data() + i * 3;
       impl_->texels.push_back(uint32_t(px[0]) | (uint32_t(px[1]) << 8) | (uint32_t(px[2]) << 16) | 0xff000000u);
     }
     impl_->texture_dirty = true;

@@ -10,6 +10,7 @@
 #include "core/gpu/pipeline.h"
 #include "core/kernels/depth_kernels.h"
 #include "core/kernels/reduction.h"
+#include "shaders/host_device.h"
 #include "tools/vklabel/commands.h"
 #include "tools/vklabel/gpu_options.h"
 

@@ -17,5 +17,6 @@ void registerBench(CLI::App& app, const GlobalOptions& global);
 void registerInfo(CLI::App& app, const GlobalOptions& global);
 void registerConvert(CLI::App& app, const GlobalOptions& global);
 void registerEval(CLI::App& app, const GlobalOptions& global);
+void registerSynth(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace vklabel::cli

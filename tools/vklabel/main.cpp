@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   registerInfo(app, global);
   registerConvert(app, global);
   registerEval(app, global);
+  registerSynth(app, global);
   registerBench(app, global);
 
   try {

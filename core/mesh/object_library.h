@@ -1,0 +1,75 @@
+#pragma once
+// The object library: which mesh and label each object class has. The file is LabelFusion's
+// object_data.yaml (a map `name: {mesh: path, label: int}`) plus our optional `class_name` and
+// `symmetry`; see docs/meshes.md.
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/types/mesh.h"
+#include "core/types/object.h"
+
+namespace vklabel::mesh {
+
+// "none" / "discrete" / "continuous"; parseSymmetry throws for anything else (`what` starts the
+// message, e.g. "lib.yaml:4: object 'mug'").
+const char* symmetryName(Symmetry s);
+Symmetry parseSymmetry(std::string_view text, const std::string& what);
+
+class ObjectLibrary {
+ public:
+  ObjectLibrary() = default;
+
+  // Reads a library file; mesh paths resolve relative to its folder and must exist (the meshes
+  // themselves are loaded later, by MeshCache). Labels must be unique and in 1..65535.
+  static ObjectLibrary load(const std::string& path);
+  // One object per subfolder <dir>/<name>/ holding textured.obj (or google_16k/textured.obj, the
+  // YCB download layout), labelled 1..N in sorted name order: for the 21 YCB-Video objects that
+  // is exactly the YCB-Video class numbering. A subfolder without such a mesh is an error, so
+  // the numbering never shifts silently; hidden folders are skipped.
+  static ObjectLibrary fromFolder(const std::string& dir);
+
+  // Writes the library; mesh paths are written relative to the new file's folder.
+  void save(const std::string& path) const;
+
+  // Adds an object after the same checks as load(); mesh_path is made absolute.
+  void add(ObjectClass object);
+
+  const ObjectClass* find(std::string_view name) const;  // nullptr when absent
+  const ObjectClass* findLabel(int label) const;         // nullptr when absent
+  // Like find(), but throws "<library>: unknown object 'x' (known: a, b, ...)".
+  const ObjectClass& get(std::string_view name) const;
+
+  const std::vector<ObjectClass>& objects() const { return objects_; }  // file order
+  size_t size() const { return objects_.size(); }
+  bool empty() const { return objects_.empty(); }
+  const std::string& source() const { return source_; }  // file or folder it came from
+
+ private:
+  // `where` prefixes error messages ("lib.yaml:7" or a folder).
+  void add(ObjectClass object, const std::string& where);
+
+  std::vector<ObjectClass> objects_;
+  std::string source_ = "object library";
+};
+
+// Loads each mesh file once and hands out shared read-only copies. Thread-safe.
+class MeshCache {
+ public:
+  // The mesh at `path` (loadMesh). On the first load only, loader warnings and the unit warning
+  // are appended to *warnings; later calls return the cached mesh silently.
+  std::shared_ptr<const Mesh> get(const std::string& path, std::vector<std::string>* warnings = nullptr);
+  std::shared_ptr<const Mesh> get(const ObjectClass& object, std::vector<std::string>* warnings = nullptr) {
+    return get(object.mesh_path, warnings);
+  }
+  size_t size() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::string, std::shared_ptr<const Mesh>> meshes_;  // by absolute normalised path
+};
+
+}  // namespace vklabel::mesh

@@ -1,0 +1,99 @@
+#pragma once
+// Synthetic RGB-D scenes with exact ground truth (`vklabel synth`): YCB meshes placed without
+// interpenetration on a textured table in a textured room, a smooth camera path around them,
+// rendered RGB-D with a Kinect-like depth noise model, written as a normal TUM RGB-D log plus a
+// scene folder holding the ground-truth trajectory, object poses and label images.
+// Everything is deterministic from the seed.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/gpu/context.h"
+#include "core/types/image.h"
+#include "core/types/intrinsics.h"
+#include "core/types/mesh.h"
+#include "core/types/object.h"
+#include "core/types/trajectory.h"
+
+namespace vklabel::synth {
+
+enum class PathKind { HandHeld, RobotScan };
+
+// Kinect v1-like depth sensor model. Defaults from Nguyen, Izadi & Lovell (3DIMPVT 2012) for the
+// axial noise, Khoshelham & Elberink (Sensors 2012) for the disparity quantisation, and
+// ICL-NUIM (Handa et al. ICRA 2014) for the lateral jitter.
+struct DepthNoiseConfig {
+  bool enabled = true;
+  double range_min_m = 0.4, range_max_m = 4.5;
+  double axial_a = 0.0012, axial_b = 0.0019, axial_z0 = 0.4;  // sigma_z = a + b (z - z0)^2
+  double lateral_sigma_px = 0.5;     // depth sampled at a jittered pixel position
+  double focal_baseline_px_m = 43.5;  // f * b (580 px * 0.075 m): disparity = fb / z
+  double disparity_step_px = 0.125;   // 1/8 pixel disparity quantisation
+  double edge_threshold_m = 0.03;     // depth jump that makes a pixel an edge
+  double edge_dropout = 0.6;          // dropout probability on edges
+  double random_dropout = 0.005;
+  double dark_albedo = 0.12;          // albedo luminance below which depth goes missing
+  double dark_dropout = 0.85;
+  double grazing_deg = 78.0;          // incidence beyond which (shiny, grazing) depth goes missing
+  double color_sigma = 2.0;           // RGB noise, 8-bit levels
+};
+
+struct SynthConfig {
+  std::string models_dir;            // folder of <object>/textured.obj (ycb-models)
+  std::vector<std::string> objects;  // names; empty = a random choice of `num_objects`
+  int num_objects = 5;
+  int frames = 300;
+  double fps = 30.0;
+  Intrinsics intrinsics;             // resolution and camera
+  PathKind path = PathKind::HandHeld;
+  double orbit_radius_m = 0.75;
+  double orbit_degrees = 120.0;      // angle swept by the hand-held orbit
+  double elevation_deg = 40.0;
+  double wobble_m = 0.02;            // hand-held translational wobble amplitude
+  DepthNoiseConfig noise;
+  int motion_blur_samples = 1;       // > 1: colour averaged over sub-frame renders
+  double exposure_frames = 0.5;      // exposure as a fraction of the frame interval
+  uint32_t seed = 1;
+};
+
+struct SynthObject {
+  std::string name;
+  std::string mesh_path;
+  int class_id = 0;
+  int instance_id = 0;
+  Eigen::Isometry3d T_world_object = Eigen::Isometry3d::Identity();
+};
+
+// The generated layout (before rendering): object poses and the camera path.
+struct SynthLayout {
+  std::vector<SynthObject> objects;
+  Trajectory trajectory;           // T_world_camera per frame, t = i / fps
+  Eigen::Isometry3d T_world_table;  // table top frame: z up, origin at the top centre
+  Eigen::Vector2d table_size;       // metres
+};
+
+// Places objects and builds the path (CPU only). Throws when the objects do not fit the table.
+SynthLayout makeLayout(const SynthConfig& config, const std::vector<const Mesh*>& meshes);
+
+// Camera paths, exposed for tests.
+Trajectory handHeldPath(const SynthConfig& c, const Eigen::Vector3d& target);
+Trajectory robotScanPath(const SynthConfig& c, const Eigen::Vector3d& target);
+
+// Applies the depth sensor model to an exact depth image (metres), deterministic per seed.
+ImageF32 applyDepthNoise(const ImageF32& depth, const ImageGray8& albedo, const Intrinsics& K,
+                         const DepthNoiseConfig& c, uint32_t seed);
+
+// Generates the scene into `out_dir`: out_dir/log (TUM RGB-D folder with camera.yaml and
+// groundtruth.txt), scene.yaml, trajectory.txt, objects.yaml, object_data.yaml and
+// gt/NNNNNN-{class,instance}.png (uint16). `progress(done, total)` is called per frame.
+void generate(const gpu::Context& ctx, const SynthConfig& config, const std::string& out_dir,
+              const std::function<void(int, int)>& progress = {});
+
+// Procedural content (exposed for tests): table and room meshes with textures.
+Mesh makeTexturedBox(const Eigen::Vector3f& size, const ImageRgb8& texture, float texture_repeat_m, bool inward);
+ImageRgb8 woodTexture(int size, uint32_t seed);
+ImageRgb8 tileTexture(int size, uint32_t seed);
+
+}  // namespace vklabel::synth
