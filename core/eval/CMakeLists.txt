@@ -1,0 +1,8 @@
+add_library(vklabel_eval STATIC
+  association.cpp
+  alignment.cpp
+  trajectory_metrics.cpp
+  plot.cpp
+)
+target_link_libraries(vklabel_eval PUBLIC vklabel::types vklabel::io PRIVATE vklabel::warnings)
+add_library(vklabel::eval ALIAS vklabel_eval)
