@@ -6,6 +6,7 @@ add_executable(vklabel
   cmd_convert.cpp
   log_options.cpp
   cmd_eval.cpp
+  cmd_synth.cpp
 )
-target_link_libraries(vklabel PRIVATE vklabel::warnings vklabel::gpu vklabel::kernels vklabel::io vklabel::eval CLI11::CLI11)
+target_link_libraries(vklabel PRIVATE vklabel::warnings vklabel::gpu vklabel::kernels vklabel::io vklabel::eval vklabel::synth CLI11::CLI11)
 set_target_properties(vklabel PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

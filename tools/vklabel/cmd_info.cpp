@@ -1,5 +1,6 @@
 // vklabel info LOG: what a log holds, and proof that its first frame decodes.
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -11,6 +12,12 @@
 namespace vklabel::cli {
 
 namespace {
+
+// Shortest text that reads back as the same double (printf's %g would round 1067.487).
+std::string num(double v) {
+  char buf[64];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
 
 struct InfoArgs {
   std::string log;
@@ -26,7 +33,7 @@ void runInfo(const InfoArgs& args) {
   std::printf("format:       %s\n", io::formatName(src->format()));
   std::printf("frames:       %zu\n", n);
   std::printf("resolution:   %dx%d\n", k.width, k.height);
-  std::printf("depth scale:  %g units per metre\n", cam.depth_units_per_metre);
+  std::printf("depth scale:  %s units per metre\n", num(cam.depth_units_per_metre).c_str());
   if (n > 0) {
     const double duration = src->timestamp(n - 1) - src->timestamp(0);
     if (n > 1 && duration > 0)
@@ -35,8 +42,8 @@ void runInfo(const InfoArgs& args) {
     else
       std::printf("duration:     %.3f s (first timestamp %.6f s)\n", duration, src->timestamp(0));
   }
-  std::printf("intrinsics:   fx=%g fy=%g cx=%g cy=%g (%s)\n", k.fx, k.fy, k.cx, k.cy,
-              src->cameraOrigin().c_str());
+  std::printf("intrinsics:   fx=%s fy=%s cx=%s cy=%s (%s)\n", num(k.fx).c_str(), num(k.fy).c_str(),
+              num(k.cx).c_str(), num(k.cy).c_str(), src->cameraOrigin().c_str());
   if (const auto gt = src->groundTruth())
     std::printf("ground truth: %zu poses\n", gt->size());
   else

@@ -15,7 +15,6 @@ void addLogOptions(CLI::App& cmd, io::LogOptions& options) {
   cmd.add_option("--camera", options.camera_file,
                  "Camera file (.yaml/.json, Open3D intrinsic .json, or 7-Scenes K .txt) instead "
                  "of the one beside the log")
-      ->check(CLI::ExistingFile)
       ->group("Camera (overrides the log's camera file or format default)");
   addOverride(cmd, "--width", options.width, "Image width in pixels");
   addOverride(cmd, "--height", options.height, "Image height in pixels");

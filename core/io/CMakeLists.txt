@@ -1,0 +1,14 @@
+add_library(vklabel_io STATIC
+  image_io.cpp
+  camera_file.cpp
+  trajectory_io.cpp
+  frame_source.cpp
+  tum_source.cpp
+  seven_scenes_source.cpp
+  folder_source.cpp
+  klg.cpp
+)
+target_link_libraries(vklabel_io
+  PUBLIC vklabel::types
+  PRIVATE vklabel::warnings PNG::PNG ZLIB::ZLIB PkgConfig::TURBOJPEG yaml-cpp::yaml-cpp nlohmann_json::nlohmann_json)
+add_library(vklabel::io ALIAS vklabel_io)

@@ -1,0 +1,336 @@
+#include "core/io/image_io.h"
+
+#include <png.h>
+#include <turbojpeg.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cerrno>
+#include <csetjmp>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+
+#include "core/types/error.h"
+
+namespace vklabel::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------------------------------------
+// PNG. libpng reports errors by calling our error function, which must not return; we longjmp
+// back to the setjmp in the decoding function (no C++ object is created between the setjmp and
+// the libpng calls, so no destructor is skipped) and throw from there.
+
+struct PngContext {
+  const uint8_t* data = nullptr;  // reading: the whole file in memory
+  size_t size = 0;
+  size_t pos = 0;
+  std::vector<uint8_t>* out = nullptr;  // writing
+  std::jmp_buf jump;
+  char message[256] = {};
+};
+
+void pngError(png_structp png, png_const_charp msg) {
+  auto* ctx = static_cast<PngContext*>(png_get_error_ptr(png));
+  std::snprintf(ctx->message, sizeof ctx->message, "%s", msg);
+  std::longjmp(ctx->jump, 1);
+}
+
+void pngWarning(png_structp, png_const_charp) {}  // e.g. "known incorrect sRGB profile": noise
+
+void pngRead(png_structp png, png_bytep dst, png_size_t n) {
+  auto* ctx = static_cast<PngContext*>(png_get_io_ptr(png));
+  if (ctx->size - ctx->pos < n) png_error(png, "truncated (file ends inside the image data)");
+  std::memcpy(dst, ctx->data + ctx->pos, n);
+  ctx->pos += n;
+}
+
+void pngWrite(png_structp png, png_bytep src, png_size_t n) {
+  auto* ctx = static_cast<PngContext*>(png_get_io_ptr(png));
+  ctx->out->insert(ctx->out->end(), src, src + n);
+}
+
+void pngFlush(png_structp) {}
+
+enum class PngWant { U16Gray, Rgb8, Gray8 };
+
+const char* colorTypeName(int color_type) {
+  switch (color_type) {
+    case PNG_COLOR_TYPE_GRAY: return "grey";
+    case PNG_COLOR_TYPE_GRAY_ALPHA: return "grey+alpha";
+    case PNG_COLOR_TYPE_RGB: return "RGB";
+    case PNG_COLOR_TYPE_RGB_ALPHA: return "RGBA";
+    case PNG_COLOR_TYPE_PALETTE: return "palette";
+    default: return "unknown";
+  }
+}
+
+struct PngHeader {
+  png_uint_32 width = 0, height = 0;
+  int bit_depth = 0, color_type = 0;
+};
+
+// Decodes `bytes` into `pixels` (rows packed, `channels` x `bytes_per_sample` per pixel).
+// Returns an empty string on success, else the problem (the caller adds the file name).
+std::string decodePng(const std::vector<uint8_t>& bytes, PngWant want, PngHeader& hdr,
+                      std::vector<uint8_t>& pixels, std::vector<png_bytep>& rows) {
+  if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0) return "not a PNG file";
+  PngContext ctx;
+  ctx.data = bytes.data();
+  ctx.size = bytes.size();
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &ctx, pngError, pngWarning);
+  if (!png) return "out of memory";
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return "out of memory";
+  }
+  // Everything from here to the end is either C or set up before the longjmp can happen.
+  std::string problem;
+  if (setjmp(ctx.jump)) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return ctx.message;
+  }
+  png_set_read_fn(png, &ctx, pngRead);
+  png_read_info(png, info);
+  hdr.width = png_get_image_width(png, info);
+  hdr.height = png_get_image_height(png, info);
+  hdr.bit_depth = png_get_bit_depth(png, info);
+  hdr.color_type = png_get_color_type(png, info);
+  const bool gray = hdr.color_type == PNG_COLOR_TYPE_GRAY;
+  switch (want) {
+    case PngWant::U16Gray:
+      if (!gray || hdr.bit_depth != 16)
+        problem = "depth PNG must be 16-bit single-channel, got " + std::to_string(hdr.bit_depth) +
+                  "-bit " + colorTypeName(hdr.color_type);
+      else
+        png_set_swap(png);  // PNG stores 16-bit samples big-endian
+      break;
+    case PngWant::Gray8:
+      // Labels: grey or palette indices of up to 8 bits, unpacked without scaling.
+      if ((!gray && hdr.color_type != PNG_COLOR_TYPE_PALETTE) || hdr.bit_depth > 8)
+        problem = "label PNG must be 8-bit single-channel, got " + std::to_string(hdr.bit_depth) +
+                  "-bit " + colorTypeName(hdr.color_type);
+      else
+        png_set_packing(png);
+      break;
+    case PngWant::Rgb8:
+      if (hdr.color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+      if (gray && hdr.bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+      if (png_get_valid(png, info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(png);
+      if (hdr.bit_depth == 16) png_set_scale_16(png);
+      if (gray || hdr.color_type == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(png);
+      png_set_strip_alpha(png);
+      break;
+  }
+  if (problem.empty()) {
+    png_set_interlace_handling(png);
+    png_read_update_info(png, info);
+    const size_t rowbytes = png_get_rowbytes(png, info);
+    const size_t expected = size_t(hdr.width) * (want == PngWant::U16Gray ? 2
+                                                 : want == PngWant::Rgb8  ? 3
+                                                                          : 1);
+    if (rowbytes != expected) {
+      problem = "unexpected PNG layout after conversion";
+    } else {
+      pixels.resize(rowbytes * hdr.height);
+      rows.resize(hdr.height);
+      for (png_uint_32 y = 0; y < hdr.height; ++y) rows[y] = pixels.data() + y * rowbytes;
+      png_read_image(png, rows.data());
+      png_read_end(png, nullptr);
+    }
+  }
+  png_destroy_read_struct(&png, &info, nullptr);
+  return problem;
+}
+
+template <typename ImageT>
+ImageT readPngAs(const std::string& path, PngWant want) {
+  const std::vector<uint8_t> bytes = readFileBytes(path);
+  PngHeader hdr;
+  std::vector<uint8_t> pixels;
+  std::vector<png_bytep> rows;
+  const std::string problem = decodePng(bytes, want, hdr, pixels, rows);
+  VKL_CHECK(problem.empty()) << path << ": " << problem;
+  ImageT img(int(hdr.width), int(hdr.height));
+  std::memcpy(img.data.data(), pixels.data(), pixels.size());
+  return img;
+}
+
+// Encodes rows of `channels` samples of `bit_depth` bits; returns "" or the problem.
+std::string encodePng(const void* data, int width, int height, int bit_depth, int color_type,
+                      size_t rowbytes, std::vector<uint8_t>& out) {
+  PngContext ctx;
+  ctx.out = &out;
+  std::vector<png_bytep> rows(static_cast<size_t>(height));
+  for (int y = 0; y < height; ++y)
+    rows[size_t(y)] = const_cast<png_bytep>(static_cast<const uint8_t*>(data) + y * rowbytes);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &ctx, pngError, pngWarning);
+  if (!png) return "out of memory";
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_write_struct(&png, nullptr);
+    return "out of memory";
+  }
+  if (setjmp(ctx.jump)) {
+    png_destroy_write_struct(&png, &info);
+    return ctx.message;
+  }
+  png_set_write_fn(png, &ctx, pngWrite, pngFlush);
+  png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), bit_depth, color_type,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  // Level 3 is ~3x faster than the default for depth maps and only a few % larger.
+  png_set_compression_level(png, 3);
+  png_write_info(png, info);
+  if (bit_depth == 16) png_set_swap(png);
+  png_write_image(png, rows.data());
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return {};
+}
+
+template <typename ImageT>
+void checkWritable(const std::string& path, const ImageT& img) {
+  VKL_CHECK(img.width > 0 && img.height > 0 && img.data.size() == img.pixels() * ImageT::channels)
+      << path << ": cannot write an empty or inconsistent " << img.width << "x" << img.height
+      << " image";
+}
+
+template <typename ImageT>
+std::vector<uint8_t> encodeOrThrow(const std::string& what, const ImageT& img, int bit_depth,
+                                   int color_type) {
+  checkWritable(what, img);
+  std::vector<uint8_t> out;
+  const size_t rowbytes = size_t(img.width) * ImageT::channels * sizeof(img.data[0]);
+  const std::string problem =
+      encodePng(img.data.data(), img.width, img.height, bit_depth, color_type, rowbytes, out);
+  VKL_CHECK(problem.empty()) << what << ": PNG encoding failed: " << problem;
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// JPEG via TurboJPEG.
+
+struct TjHandle {
+  tjhandle h;
+  explicit TjHandle(tjhandle handle) : h(handle) {}
+  ~TjHandle() {
+    if (h) tjDestroy(h);
+  }
+  TjHandle(const TjHandle&) = delete;
+  TjHandle& operator=(const TjHandle&) = delete;
+};
+
+}  // namespace
+
+ImageU16 readPngU16(const std::string& path) { return readPngAs<ImageU16>(path, PngWant::U16Gray); }
+
+ImageRgb8 readPngRgb8(const std::string& path) { return readPngAs<ImageRgb8>(path, PngWant::Rgb8); }
+
+ImageGray8 readPngGray8(const std::string& path) {
+  return readPngAs<ImageGray8>(path, PngWant::Gray8);
+}
+
+void writePngU16(const std::string& path, const ImageU16& img) {
+  const auto bytes = encodeOrThrow(path, img, 16, PNG_COLOR_TYPE_GRAY);
+  writeFileAtomic(path, bytes.data(), bytes.size());
+}
+
+void writePngRgb8(const std::string& path, const ImageRgb8& img) {
+  const auto bytes = encodeOrThrow(path, img, 8, PNG_COLOR_TYPE_RGB);
+  writeFileAtomic(path, bytes.data(), bytes.size());
+}
+
+void writePngGray8(const std::string& path, const ImageGray8& img) {
+  const auto bytes = encodeOrThrow(path, img, 8, PNG_COLOR_TYPE_GRAY);
+  writeFileAtomic(path, bytes.data(), bytes.size());
+}
+
+std::vector<uint8_t> encodePngRgb8(const ImageRgb8& img) {
+  return encodeOrThrow("PNG encode", img, 8, PNG_COLOR_TYPE_RGB);
+}
+
+ImageRgb8 decodeJpeg(const uint8_t* data, size_t size, const std::string& what) {
+  VKL_CHECK(size >= 4 && data[0] == 0xFF && data[1] == 0xD8) << what << ": not a JPEG image";
+  TjHandle tj(tjInitDecompress());
+  VKL_CHECK(tj.h) << what << ": cannot initialise the JPEG decoder: " << tjGetErrorStr2(nullptr);
+  int w = 0, h = 0, subsamp = 0, colorspace = 0;
+  VKL_CHECK(tjDecompressHeader3(tj.h, data, static_cast<unsigned long>(size), &w, &h, &subsamp,
+                                &colorspace) == 0)
+      << what << ": corrupt JPEG header: " << tjGetErrorStr2(tj.h);
+  VKL_CHECK(w > 0 && h > 0) << what << ": JPEG has no pixels";
+  ImageRgb8 img(w, h);
+  // Warnings ("premature end of JPEG file") count as errors: a half-grey frame is bad data.
+  VKL_CHECK(tjDecompress2(tj.h, data, static_cast<unsigned long>(size), img.data.data(), w, 0, h,
+                          TJPF_RGB, TJFLAG_ACCURATEDCT) == 0)
+      << what << ": corrupt JPEG data: " << tjGetErrorStr2(tj.h);
+  return img;
+}
+
+ImageRgb8 readJpeg(const std::string& path) {
+  const std::vector<uint8_t> bytes = readFileBytes(path);
+  return decodeJpeg(bytes.data(), bytes.size(), path);
+}
+
+std::vector<uint8_t> encodeJpeg(const ImageRgb8& img, int quality) {
+  checkWritable("JPEG encode", img);
+  VKL_CHECK(quality >= 1 && quality <= 100) << "JPEG quality must be 1..100, got " << quality;
+  TjHandle tj(tjInitCompress());
+  VKL_CHECK(tj.h) << "cannot initialise the JPEG encoder: " << tjGetErrorStr2(nullptr);
+  unsigned char* buf = nullptr;
+  unsigned long len = 0;
+  const int rc = tjCompress2(tj.h, img.data.data(), img.width, 0, img.height, TJPF_RGB, &buf, &len,
+                             TJSAMP_420, quality, TJFLAG_ACCURATEDCT);
+  std::unique_ptr<unsigned char, void (*)(unsigned char*)> owned(buf, tjFree);
+  VKL_CHECK(rc == 0) << "JPEG encoding failed: " << tjGetErrorStr2(tj.h);
+  return {buf, buf + len};
+}
+
+ImageRgb8 readColorImage(const std::string& path, std::vector<uint8_t>* jpeg_bytes) {
+  std::string ext = fs::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".png") return readPngRgb8(path);
+  VKL_CHECK(ext == ".jpg" || ext == ".jpeg")
+      << path << ": unsupported colour image type '" << ext << "' (expected .png, .jpg, .jpeg)";
+  std::vector<uint8_t> bytes = readFileBytes(path);
+  ImageRgb8 img = decodeJpeg(bytes.data(), bytes.size(), path);
+  if (jpeg_bytes) *jpeg_bytes = std::move(bytes);
+  return img;
+}
+
+std::vector<uint8_t> readFileBytes(const std::string& path) {
+  std::error_code ec;
+  VKL_CHECK(fs::exists(path, ec)) << path << ": no such file";
+  VKL_CHECK(!fs::is_directory(path, ec)) << path << ": is a folder, expected a file";
+  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), std::fclose);
+  VKL_CHECK(f) << path << ": cannot open: " << std::strerror(errno);
+  std::vector<uint8_t> bytes;
+  uint8_t buf[1 << 16];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f.get())) > 0) bytes.insert(bytes.end(), buf, buf + n);
+  VKL_CHECK(!std::ferror(f.get())) << path << ": read error: " << std::strerror(errno);
+  return bytes;
+}
+
+void writeFileAtomic(const std::string& path, const void* data, size_t size) {
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+  FILE* f = std::fopen(tmp.c_str(), "wb");
+  VKL_CHECK(f) << path << ": cannot create '" << tmp << "': " << std::strerror(errno);
+  const bool wrote = std::fwrite(data, 1, size, f) == size;
+  const int write_errno = errno;
+  const bool closed = std::fclose(f) == 0;
+  if (!wrote || !closed) {
+    std::remove(tmp.c_str());
+    VKL_FAIL() << path << ": write failed: " << std::strerror(wrote ? errno : write_errno);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    std::remove(tmp.c_str());
+    VKL_FAIL() << path << ": cannot rename from '" << tmp << "': " << std::strerror(e);
+  }
+}
+
+}  // namespace vklabel::io

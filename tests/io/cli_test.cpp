@@ -1,0 +1,122 @@
+// `vklabel info` and `vklabel convert` on every RGB-D log of the data folder, and on bad input.
+#include <gtest/gtest.h>
+
+#include "tests/io/io_test_util.h"
+
+namespace vklabel::test {
+namespace {
+
+std::string quoted(const fs::path& p) {
+  std::string s = "'";  // (not "'" + ...: GCC 12 warns falsely on that, -Wrestrict)
+  s += p.string();
+  s += "'";
+  return s;
+}
+
+std::string info(const fs::path& log, int* rc, const std::string& extra = "") {
+  std::string out;
+  *rc = runCommand(vklabelBinary() + " info " + quoted(log) + extra, &out);
+  return out;
+}
+
+void expectContains(const std::string& out, std::initializer_list<std::string> parts) {
+  for (const auto& p : parts)
+    EXPECT_NE(out.find(p), std::string::npos) << "'" << p << "' not in:\n" << out;
+}
+
+// Exit status 1 and exactly one line: "vklabel: error: ...".
+void expectOneLineError(const std::string& command, std::initializer_list<std::string> parts) {
+  std::string out;
+  EXPECT_EQ(runCommand(command, &out), 1) << out;
+  EXPECT_EQ(out.rfind("vklabel: error: ", 0), 0u) << out;
+  ASSERT_FALSE(out.empty());
+  EXPECT_EQ(out.find('\n'), out.size() - 1) << "not one line:\n" << out;
+  expectContains(out, parts);
+}
+
+TEST(CliInfo, SevenScenes) {
+  const fs::path d = dataPath("7scenes-redkitchen-seq01");
+  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  int rc;
+  const std::string out = info(d, &rc);
+  EXPECT_EQ(rc, 0) << out;
+  expectContains(out, {"format:       7-Scenes", "frames:       500", "resolution:   640x480",
+                       "depth scale:  1000 units per metre", "duration:     16.633 s",
+                       "fx=585 fy=585 cx=320 cy=240 (camera-intrinsics.txt)",
+                       "ground truth: 500 poses", "valid depth 89.2%", "..3.493 m"});
+}
+
+TEST(CliInfo, Open3d) {
+  const fs::path d = dataPath("open3d-rgbd");
+  if (d.empty()) GTEST_SKIP() << "Open3D data missing";
+  int rc;
+  const std::string out = info(d, &rc);
+  EXPECT_EQ(rc, 0) << out;
+  expectContains(out, {"format:       Open3D/Redwood", "frames:       5",
+                       "(camera_primesense.json)", "ground truth: 5 poses", "colour 640x480"});
+}
+
+TEST(CliInfo, TumAndYcbvFoldersBuiltFromRealFrames) {
+  const fs::path dir = freshOutputDir("io_cli_folders");
+  const fs::path tum = makeTumLog(dir / "tum");
+  const fs::path ycbv = makeYcbvFolder(dir / "ycbv");
+  if (tum.empty() || ycbv.empty()) GTEST_SKIP() << "TUM or YCB-Video frame missing";
+  int rc;
+  std::string out = info(tum, &rc);
+  EXPECT_EQ(rc, 0) << out;
+  expectContains(out, {"format:       TUM RGB-D", "frames:       3", "depth scale:  5000 units",
+                       "format default (TUM ROS defaults)", "ground truth: 2 poses"});
+  out = info(ycbv, &rc, " --fx 1000 --depth-scale 10000");
+  EXPECT_EQ(rc, 0) << out;
+  expectContains(out, {"format:       plain folder", "frames:       1", "fx=1000 fy=1067.487",
+                       "camera.yaml; command line: fx, depth scale", "ground truth: none"});
+}
+
+TEST(CliConvert, SevenScenesToKlgAndFolder) {
+  const fs::path d = dataPath("7scenes-redkitchen-seq01");
+  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  const fs::path dir = freshOutputDir("io_cli_convert");
+  std::string out;
+  ASSERT_EQ(runCommand(vklabelBinary() + " convert " + quoted(d) + " " + quoted(dir / "k.klg") +
+                           " --start 100 --frames 6",
+                       &out),
+            0)
+      << out;
+  expectContains(out, {"convert: 6/6 frames", "wrote 6 frames"});
+  int rc;
+  out = info(dir / "k.klg", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  expectContains(out, {"format:       ElasticFusion klg", "frames:       6",
+                       "duration:     0.167 s", "fx=585 fy=585 cx=320 cy=240 (k.yaml)"});
+
+  ASSERT_EQ(runCommand(vklabelBinary() + " convert " + quoted(dir / "k.klg") + " " +
+                           quoted(dir / "folder"),
+                       &out),
+            0)
+      << out;
+  out = info(dir / "folder", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  expectContains(out, {"format:       plain folder", "frames:       6", "(camera.yaml)"});
+}
+
+TEST(CliErrors, OneLineMessages) {
+  const std::string bin = vklabelBinary();
+  expectOneLineError(bin + " info /nonexistent/log", {"/nonexistent/log", "no such file"});
+
+  const fs::path dir = freshOutputDir("io_cli_errors");
+  writeText(dir / "tum/rgb.txt", "1.0 rgb/a.png\n1.1 rgb/b.png extra\n");
+  writeText(dir / "tum/depth.txt", "1.0 depth/a.png\n");
+  expectOneLineError(bin + " info " + quoted(dir / "tum"), {"rgb.txt:2:"});
+
+  std::vector<uint8_t> klg = {3, 0, 0, 0, 1, 2, 3};  // 3 frames promised, 3 bytes given
+  writeBytes(dir / "t.klg", klg);
+  expectOneLineError(bin + " info " + quoted(dir / "t.klg"),
+                     {"t.klg: frame 0: truncated (expected 20 bytes, file ends at 7)"});
+
+  expectOneLineError(bin + " convert " + quoted(dir / "t.klg") + " " + quoted(dir / "o.klg"),
+                     {"t.klg: frame 0: truncated"});
+  EXPECT_FALSE(fs::exists(dir / "o.klg"));
+}
+
+}  // namespace
+}  // namespace vklabel::test

@@ -1,0 +1,135 @@
+#include "core/io/image_io.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "tests/io/io_test_util.h"
+
+namespace vklabel::test {
+namespace {
+
+using namespace vklabel::io;
+
+TEST(ImageIo, PngU16RoundTripIsExact) {
+  const fs::path dir = freshOutputDir("io_png_u16");
+  ImageU16 img(7, 5);
+  for (size_t i = 0; i < img.data.size(); ++i) img.data[i] = uint16_t(i * 1871 % 65536);
+  img.data[0] = 0;
+  img.data[1] = 65535;
+  writePngU16((dir / "d.png").string(), img);
+  const ImageU16 back = readPngU16((dir / "d.png").string());
+  EXPECT_EQ(back.width, 7);
+  EXPECT_EQ(back.height, 5);
+  EXPECT_EQ(back.data, img.data);
+  // Atomic write: no temporary file is left behind.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+}
+
+TEST(ImageIo, PngRgbAndGrayRoundTripsAreExact) {
+  const fs::path dir = freshOutputDir("io_png_rgb");
+  ImageRgb8 rgb(9, 4);
+  for (size_t i = 0; i < rgb.data.size(); ++i) rgb.data[i] = uint8_t(i * 37);
+  writePngRgb8((dir / "c.png").string(), rgb);
+  EXPECT_EQ(readPngRgb8((dir / "c.png").string()).data, rgb.data);
+  ImageGray8 gray(3, 3);
+  for (size_t i = 0; i < gray.data.size(); ++i) gray.data[i] = uint8_t(i);
+  writePngGray8((dir / "g.png").string(), gray);
+  EXPECT_EQ(readPngGray8((dir / "g.png").string()).data, gray.data);
+  // A grey PNG read as colour is expanded to three equal channels.
+  const ImageRgb8 expanded = readPngRgb8((dir / "g.png").string());
+  EXPECT_EQ(expanded.at(2, 1, 0), 5);
+  EXPECT_EQ(expanded.at(2, 1, 2), 5);
+}
+
+TEST(ImageIo, ReadsRealDepthAndColour) {
+  const fs::path d = dataPath("7scenes-redkitchen-seq01");
+  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  const ImageU16 depth = readPngU16((d / "frame-000000.depth.png").string());
+  ASSERT_EQ(depth.width, 640);
+  ASSERT_EQ(depth.height, 480);
+  uint16_t max = 0;
+  size_t zeros = 0;
+  for (uint16_t v : depth.data) {
+    max = std::max(max, v);
+    zeros += v == 0;
+  }
+  EXPECT_EQ(max, 3493);     // checked with an independent PNG reader
+  EXPECT_EQ(zeros, 33257u);  // 10.83 % invalid
+  std::vector<uint8_t> jpeg;
+  const ImageRgb8 color = readColorImage((d / "frame-000000.color.jpg").string(), &jpeg);
+  EXPECT_EQ(color.width, 640);
+  EXPECT_EQ(color.height, 480);
+  EXPECT_EQ(jpeg, readBytes(d / "frame-000000.color.jpg"));
+}
+
+TEST(ImageIo, JpegRoundTripIsClose) {
+  ImageRgb8 img(64, 48);
+  for (int v = 0; v < 48; ++v)
+    for (int u = 0; u < 64; ++u) {
+      img.at(u, v, 0) = uint8_t(u * 4);
+      img.at(u, v, 1) = uint8_t(v * 5);
+      img.at(u, v, 2) = 128;
+    }
+  const auto bytes = encodeJpeg(img, 95);
+  const ImageRgb8 back = decodeJpeg(bytes.data(), bytes.size(), "test");
+  ASSERT_EQ(back.width, 64);
+  double err = 0;
+  for (size_t i = 0; i < img.data.size(); ++i)
+    err += std::abs(int(img.data[i]) - int(back.data[i]));
+  EXPECT_LT(err / double(img.data.size()), 2.0);
+}
+
+TEST(ImageIoErrors, MissingFile) {
+  expectError([] { readPngU16("/nonexistent/depth.png"); },
+              {"/nonexistent/depth.png", "no such file"});
+}
+
+TEST(ImageIoErrors, NotAPng) {
+  const fs::path dir = freshOutputDir("io_not_png");
+  writeText(dir / "x.png", "hello, I am text");
+  expectError([&] { readPngRgb8((dir / "x.png").string()); }, {"x.png", "not a PNG"});
+}
+
+TEST(ImageIoErrors, TruncatedPng) {
+  const fs::path d = dataPath("7scenes-redkitchen-seq01");
+  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  const fs::path dir = freshOutputDir("io_trunc_png");
+  auto bytes = readBytes(d / "frame-000000.depth.png");
+  bytes.resize(bytes.size() / 2);
+  writeBytes(dir / "t.png", bytes);
+  expectError([&] { readPngU16((dir / "t.png").string()); }, {"t.png", "truncated"});
+}
+
+TEST(ImageIoErrors, CorruptPngData) {
+  const fs::path d = dataPath("7scenes-redkitchen-seq01");
+  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  const fs::path dir = freshOutputDir("io_corrupt_png");
+  auto bytes = readBytes(d / "frame-000000.depth.png");
+  for (size_t i = 200; i < 400; ++i) bytes[i] ^= 0x5A;  // inside the first IDAT chunk
+  writeBytes(dir / "c.png", bytes);
+  expectError([&] { readPngU16((dir / "c.png").string()); }, {"c.png: "});
+}
+
+TEST(ImageIoErrors, WrongBitDepthForDepth) {
+  const fs::path d = dataPath("ycbv-frames");
+  if (d.empty()) GTEST_SKIP() << "YCB-Video frame missing";
+  const std::string label = (d / "000001-label.png").string();
+  expectError([&] { readPngU16(label); }, {label, "16-bit single-channel", "8-bit grey"});
+  const std::string color = (d / "000001-color.png").string();
+  expectError([&] { readPngU16(color); }, {color, "8-bit RGB"});
+}
+
+TEST(ImageIoErrors, TruncatedJpeg) {
+  const fs::path d = dataPath("7scenes-redkitchen-seq01");
+  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  auto bytes = readBytes(d / "frame-000000.color.jpg");
+  bytes.resize(bytes.size() / 2);
+  expectError([&] { decodeJpeg(bytes.data(), bytes.size(), "frame 3 of x.klg"); },
+              {"frame 3 of x.klg", "corrupt JPEG"});
+  expectError([&] { decodeJpeg(bytes.data() + 10, 100, "frame 4 of x.klg"); },
+              {"frame 4 of x.klg", "not a JPEG"});
+}
+
+}  // namespace
+}  // namespace vklabel::test
