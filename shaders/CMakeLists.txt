@@ -12,6 +12,15 @@ vklabel_embed_shaders(
     label_canvas.comp
     shaded.vert
     shaded.frag
+    predict_splat.comp
+    predict_gather.comp
+    map_subsample.comp
+    track_icp.comp
+    fuse_associate.comp
+    fuse_update.comp
+    fuse_append.comp
+    fuse_cleanup.comp
+    surfel_gather.comp
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host_device.h
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host_device.h ${CMAKE_CURRENT_SOURCE_DIR}/fusion_common.glsl
 )

@@ -141,7 +141,80 @@ VKL_STRUCT(ShadedDrawParams) {
   float light_z;
 };
 
+// ---- surfel fusion (core/fusion/*) ----
+// One surfel in 32 bytes (ElasticFusion keeps 48): position, confidence and radius as halves,
+// octahedral normal, RGB8, creation and last-update frame.
+VKL_STRUCT(Surfel) {
+  float x;
+  float y;
+  float z;
+  uint conf_radius;  // packHalf2x16(confidence, radius in metres)
+  uint normal;       // octahedral encoding, packSnorm2x16
+  uint color;        // RGB8 (+ 8 spare bits)
+  uint init_time;    // frame index of creation
+  uint last_seen;    // frame index of the last fusion
+};
+
+#define VKL_EMPTY_KEY 0xffffffffu
+
+// Model prediction: splat surfels at a pose into depth / index maps.
+// Rigid transforms in push constants are 3x4, column-major (R columns, then t): 12 floats.
+VKL_STRUCT(PredictParams) {
+  float T_camera_world[12];
+  float fx;
+  float fy;
+  float cx;
+  float cy;
+  uint width;
+  uint height;
+  uint surfels;
+  uint time;           // current frame index
+  uint active_window;  // surfels updated within this many frames are active
+  float min_conf;      // surfels below this confidence are not predicted
+  float max_splat_px;  // largest splat half-size in pixels
+  uint pad0;
+};
+
+// Projective ICP + photometric rows at one pyramid level.
+VKL_STRUCT(TrackParams) {
+  float T_world_camera[12];  // current estimate
+  float T_model_world[12];   // world -> prediction camera
+  float fx;
+  float fy;
+  float cx;
+  float cy;
+  uint width;
+  uint height;
+  float dist_threshold;   // metres
+  float cos_angle;        // normal agreement
+};
+
+// Fusion: data association, update, new surfels, cleanup.
+VKL_STRUCT(FuseParams) {
+  float T_world_camera[12];
+  float fx;
+  float fy;
+  float cx;
+  float cy;
+  uint width;
+  uint height;
+  uint surfels;
+  uint time;
+  float depth_window;      // association tolerance along the ray, metres
+  float cos_angle;         // association normal agreement
+  float conf_threshold;    // stable surfels
+  uint unstable_window;    // unstable surfels older than this are removed
+  uint capacity;
+  uint active_window;
+  float max_depth;
+  uint count_slot;  // where the compaction stored the new-pixel count
+};
+
 #ifdef __cplusplus
+static_assert(sizeof(Surfel) == 32);
+static_assert(sizeof(PredictParams) == 96);
+static_assert(sizeof(TrackParams) == 128);
+static_assert(sizeof(FuseParams) == 112);
 static_assert(sizeof(ShadedDrawParams) == 128);  // the minimum maxPushConstantsSize
 static_assert(sizeof(LabelDrawParams) == 112);
 static_assert(sizeof(LabelFinishParams) == 48);

@@ -262,6 +262,12 @@ Context::Context(const ContextOptions& options) {
     pi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
     pi.queueFamilyIndex = queue_family_;
     VKL_VK(vkCreateCommandPool(device_, &pi, nullptr, &pool_));
+    if (info_.timestamps) {
+      VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+      qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
+      qi.queryCount = 2;
+      VKL_VK(vkCreateQueryPool(device_, &qi, nullptr, &profile_pool_));
+    }
   } catch (...) {
     release();
     throw;
@@ -273,6 +279,7 @@ Context::~Context() { release(); }
 void Context::release() {
   if (device_) {
     vkDeviceWaitIdle(device_);
+    if (profile_pool_) vkDestroyQueryPool(device_, profile_pool_, nullptr);
     if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);
     vkDestroyDevice(device_, nullptr);
     device_ = VK_NULL_HANDLE;
@@ -305,8 +312,9 @@ VkMemoryPropertyFlags Context::memoryTypeFlags(uint32_t type) const {
   return memory_.memoryTypes[type].propertyFlags;
 }
 
-void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record) const {
+void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record, const char* label) const {
   std::lock_guard<std::mutex> lock(submit_mutex_);
+  const bool timed = profiling_ && label && profile_pool_;
   VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
   ai.commandPool = pool_;
   ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
@@ -322,7 +330,12 @@ void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record) 
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     VKL_VK(vkBeginCommandBuffer(cmd, &bi));
+    if (timed) {
+      vkCmdResetQueryPool(cmd, profile_pool_, 0, 2);
+      vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, profile_pool_, 0);
+    }
     record(cmd);
+    if (timed) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, profile_pool_, 1);
     VKL_VK(vkEndCommandBuffer(cmd));
     VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     VKL_VK(vkCreateFence(device_, &fi, nullptr, &fence));
@@ -331,11 +344,27 @@ void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record) 
     si.pCommandBuffers = &cmd;
     VKL_VK(vkQueueSubmit(queue_, 1, &si, fence));
     VKL_VK(vkWaitForFences(device_, 1, &fence, VK_TRUE, UINT64_MAX));
+    if (timed) {
+      uint64_t ticks[2];
+      VKL_VK(vkGetQueryPoolResults(device_, profile_pool_, 0, 2, sizeof(ticks), ticks, sizeof(uint64_t),
+                                   VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+      profile_[label] += double(ticks[1] - ticks[0]) * info_.timestamp_period_ns * 1e-6;
+    }
   } catch (...) {
     cleanup();
     throw;
   }
   cleanup();
+}
+
+std::map<std::string, double> Context::profile() const {
+  std::lock_guard<std::mutex> lock(submit_mutex_);
+  return profile_;
+}
+
+void Context::resetProfile() {
+  std::lock_guard<std::mutex> lock(submit_mutex_);
+  profile_.clear();
 }
 
 std::vector<std::string> Context::validationMessages() const {

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -56,7 +57,13 @@ class Context {
   VkMemoryPropertyFlags memoryTypeFlags(uint32_t type) const;
 
   // Records commands into a fresh primary command buffer, submits, waits for completion.
-  void submitAndWait(const std::function<void(VkCommandBuffer)>& record) const;
+  // With profiling on, the GPU time of the submission (timestamps) is added to `label`.
+  void submitAndWait(const std::function<void(VkCommandBuffer)>& record, const char* label = nullptr) const;
+
+  // GPU-time profile by label (milliseconds summed over submissions), for `vklabel bench`.
+  void setProfiling(bool on) { profiling_ = on && info_.timestamps; }
+  std::map<std::string, double> profile() const;
+  void resetProfile();
 
   // Validation messages recorded so far (warnings and errors), if validation is on.
   std::vector<std::string> validationMessages() const;
@@ -83,6 +90,9 @@ class Context {
   mutable std::mutex log_mutex_;
   std::vector<std::string> validation_log_;
   mutable std::mutex submit_mutex_;
+  bool profiling_ = false;
+  VkQueryPool profile_pool_ = VK_NULL_HANDLE;
+  mutable std::map<std::string, double> profile_;
 };
 
 // The device chosen for `options` among `devices` (throws vklabel::Error listing the

@@ -14,6 +14,24 @@ ImageF32 applyDepthNoise(const ImageF32& depth, const ImageGray8& albedo, const 
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   ImageF32 out(w, h, 0.0f);
+  // Smooth unit-variance noise field: Gaussian samples on a coarse grid, bilinearly
+  // interpolated (normalised so the interpolated field keeps unit variance on average).
+  const double cell = std::max(1.0, c.noise_correlation_px);
+  const int gw = int(std::ceil(w / cell)) + 2, gh = int(std::ceil(h / cell)) + 2;
+  std::vector<double> grid(size_t(gw) * gh);
+  for (double& g : grid) g = gauss(rng);
+  auto field = [&](int u, int v) {
+    const double x = u / cell, y = v / cell;
+    const int x0 = int(x), y0 = int(y);
+    const double fx = x - x0, fy = y - y0;
+    auto g = [&](int i, int j) { return grid[size_t(j) * gw + i]; };
+    const double val = (1 - fx) * (1 - fy) * g(x0, y0) + fx * (1 - fy) * g(x0 + 1, y0) + (1 - fx) * fy * g(x0, y0 + 1) +
+                       fx * fy * g(x0 + 1, y0 + 1);
+    const double norm = std::sqrt((1 - fx) * (1 - fx) * (1 - fy) * (1 - fy) + fx * fx * (1 - fy) * (1 - fy) +
+                                  (1 - fx) * (1 - fx) * fy * fy + fx * fx * fy * fy);
+    return val / norm;
+  };
+  const double a_ind = std::sqrt(c.independent_fraction), a_field = std::sqrt(1.0 - c.independent_fraction);
   const double cos_grazing = std::cos(c.grazing_deg * 3.14159265358979 / 180.0);
   auto z_at = [&](int u, int v) { return (u < 0 || v < 0 || u >= w || v >= h) ? 0.0f : depth.at(u, v); };
   for (int v = 0; v < h; ++v)
@@ -46,7 +64,7 @@ ImageF32 applyDepthNoise(const ImageF32& depth, const ImageGray8& albedo, const 
         if (std::abs(n.dot(p.normalized())) < cos_grazing) continue;
       }
       const double sigma = c.axial_a + c.axial_b * (z - c.axial_z0) * (z - c.axial_z0);
-      const double zn = z + sigma * n_axial;
+      const double zn = z + sigma * (a_field * field(u, v) + a_ind * n_axial);
       if (zn <= 0) continue;
       // Disparity quantisation: the sensor measures disparity in 1/8 pixel steps.
       const double disparity = std::round(c.focal_baseline_px_m / zn / c.disparity_step_px) * c.disparity_step_px;

@@ -28,6 +28,11 @@ struct DepthNoiseConfig {
   bool enabled = true;
   double range_min_m = 0.4, range_max_m = 4.5;
   double axial_a = 0.0012, axial_b = 0.0019, axial_z0 = 0.4;  // sigma_z = a + b (z - z0)^2
+  // The sensor correlates ~9x9 pixel windows (Khoshelham & Elberink 2012), so its noise is
+  // spatially smooth: most of sigma_z comes from a field with this correlation length, the rest
+  // is per pixel.
+  double noise_correlation_px = 6.0;
+  double independent_fraction = 0.3;
   double lateral_sigma_px = 0.5;     // depth sampled at a jittered pixel position
   double focal_baseline_px_m = 43.5;  // f * b (580 px * 0.075 m): disparity = fb / z
   double disparity_step_px = 0.125;   // 1/8 pixel disparity quantisation

@@ -7,6 +7,9 @@ add_executable(vklabel
   log_options.cpp
   cmd_eval.cpp
   cmd_synth.cpp
+  cmd_render.cpp
+  bench_render.cpp
+  cmd_fuse.cpp
 )
-target_link_libraries(vklabel PRIVATE vklabel::warnings vklabel::gpu vklabel::kernels vklabel::io vklabel::eval vklabel::synth CLI11::CLI11)
+target_link_libraries(vklabel PRIVATE vklabel::warnings vklabel::gpu vklabel::kernels vklabel::io vklabel::eval vklabel::synth vklabel::export nlohmann_json::nlohmann_json vklabel::fusion vklabel::scene CLI11::CLI11)
 set_target_properties(vklabel PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

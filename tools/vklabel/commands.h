@@ -18,5 +18,11 @@ void registerInfo(CLI::App& app, const GlobalOptions& global);
 void registerConvert(CLI::App& app, const GlobalOptions& global);
 void registerEval(CLI::App& app, const GlobalOptions& global);
 void registerSynth(CLI::App& app, const GlobalOptions& global);
+void registerRender(CLI::App& app, const GlobalOptions& global);
+// `bench render`, added to the `bench` subcommand by registerBench.
+void registerBenchRender(CLI::App& bench, const GlobalOptions& global);
+void registerFuse(CLI::App& app, const GlobalOptions& global);
+// `bench fuse`, attached to the bench subcommand.
+void addBenchFuse(CLI::App& bench, const GlobalOptions& global);
 
 }  // namespace vklabel::cli

@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   registerConvert(app, global);
   registerEval(app, global);
   registerSynth(app, global);
+  registerRender(app, global);
+  registerFuse(app, global);
   registerBench(app, global);
 
   try {

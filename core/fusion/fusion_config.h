@@ -1,0 +1,49 @@
+#pragma once
+// Every threshold of the fusion engine, with ElasticFusion's default (Whelan et al. IJRR'16,
+// github.com/mp3guy/ElasticFusion) next to ours where they differ.
+#include <array>
+#include <cstdint>
+
+namespace vklabel::fusion {
+
+struct FusionConfig {
+  // Preprocessing
+  float depth_cutoff_m = 3.0f;         // EF: 3 m (-d)
+  int bilateral_radius = 6;            // EF/KinFu: 6 px
+  float bilateral_sigma_space_px = 4.5f;
+  float bilateral_sigma_depth_m = 0.03f;
+
+  // Tracking
+  std::array<int, 3> icp_iterations{10, 5, 4};  // EF: levels 0 (finest), 1, 2
+  float icp_dist_threshold_m = 0.10f;           // EF: 0.10 m
+  float icp_angle_threshold_deg = 20.0f;        // EF: sin(20 deg)
+  // ICP row weights (EF: none): inverse axial noise variance sigma(z) = a + b (z - 0.4)^2 of a
+  // Kinect (Nguyen et al. 2012) and a Huber kernel on r / sigma(z).
+  float icp_sigma_a = 0.0012f, icp_sigma_b = 0.0019f, icp_huber_k = 2.0f;
+  // Lost when the finest level has fewer inliers than this fraction of valid pixels, a larger
+  // RMSE, an ill-conditioned system or a jump beyond the motion limits (EF reports tracking
+  // failure from its ICP error and inlier count the same way).
+  float lost_min_inlier_fraction = 0.2f;
+  float lost_max_rmse_m = 0.02f;
+  float lost_max_condition = 1e6f;
+  float lost_max_translation_m = 0.3f;
+  float lost_max_rotation_deg = 30.0f;
+
+  // Model prediction
+  float max_splat_px = 2.0f;  // EF renders full splats; we cap the compute splat size
+
+  // Fusion
+  float confidence_threshold = 10.0f;  // EF: 10 (-c): stable surfels
+  uint32_t active_window = 200;        // EF: timeDelta 200 frames (-t)
+  uint32_t unstable_window = 200;      // EF: unstable surfels older than timeDelta are removed
+  float fuse_depth_window_m = 0.05f;   // association along the ray
+  float fuse_angle_threshold_deg = 45.0f;  // EF: 30 deg; noisy far normals need more
+  uint32_t capacity = 4000000;         // surfels (EF: fixed 3072 x 3072 = 9.4 M)
+  // Tracking predicts surfels fused at least about twice: single-frame noise stays out of the
+  // prediction while young geometry is already used. (ElasticFusion predicts with its
+  // confidence threshold; with weights <= 1 per frame that starves a young map of surfels.)
+  float prediction_min_confidence = 2.0f;
+  uint32_t warmup_frames = 3;          // predict every surfel while the map is this young
+};
+
+}  // namespace vklabel::fusion

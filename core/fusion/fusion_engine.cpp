@@ -1,0 +1,166 @@
+#include "core/fusion/fusion_engine.h"
+
+#include <chrono>
+#include <cstring>
+
+#include "core/fusion/stages.h"
+#include "core/io/image_io.h"
+#include "shaders/host_device.h"
+
+namespace vklabel::fusion {
+
+namespace L = gpu::layout;
+
+const char* statusName(TrackingStatus s) {
+  switch (s) {
+    case TrackingStatus::First: return "first";
+    case TrackingStatus::Tracked: return "tracked";
+    case TrackingStatus::Lost: return "lost";
+  }
+  return "?";
+}
+
+struct FusionEngine::Impl {
+  const gpu::Context& ctx;
+  Intrinsics K;
+  SurfelStore surfels;
+  Preprocessor preprocessor;
+  ModelPredictor predictor;
+  Tracker tracker;
+  Fuser fuser;
+  PreprocessedFrame frame;
+  ModelPrediction prediction;  // at the last fused pose, for tracking
+  ModelPrediction index;       // at the current pose, for fusion
+  Eigen::Isometry3d T_last = Eigen::Isometry3d::Identity();
+  uint32_t time = 0;
+  bool has_map = false;
+
+  Impl(const gpu::Context& c, const Intrinsics& k, const FusionConfig& cfg)
+      : ctx(c), K(k), surfels(c, cfg.capacity), preprocessor(c, cfg), predictor(c, cfg, k), tracker(c, cfg),
+        fuser(c, cfg, k), frame(c, k), prediction(c, k), index(c, k) {}
+};
+
+FusionEngine::FusionEngine(const gpu::Context& ctx, const Intrinsics& K, const FusionConfig& config)
+    : config_(config) {
+  VKL_CHECK(K.width >= 32 && K.height >= 32 && K.width % 4 == 0 && K.height % 4 == 0)
+      << "fusion needs an image size divisible by 4 (3 pyramid levels), got " << K.width << "x" << K.height;
+  VKL_CHECK(config.capacity >= 1) << "fusion: capacity must be at least 1 surfel";
+  impl_ = std::make_unique<Impl>(ctx, K, config);
+}
+
+FusionEngine::~FusionEngine() = default;
+
+uint32_t FusionEngine::surfelCount() const { return impl_->surfels.count; }
+
+FrameResult FusionEngine::processFrame(const Frame& f) {
+  Impl& m = *impl_;
+  using clock = std::chrono::steady_clock;
+  auto ms = [](clock::time_point a, clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
+  FrameResult r;
+  r.index = f.index;
+  r.timestamp = f.timestamp;
+  const auto t0 = clock::now();
+  m.preprocessor.run(f, m.frame);
+  const auto t1 = clock::now();
+  Eigen::Isometry3d T = m.T_last;
+  if (!m.has_map) {
+    r.status = TrackingStatus::First;
+  } else {
+    const TrackingResult tr = m.tracker.run(m.frame, m.prediction, m.T_last);
+    r.icp_rmse_m = tr.rmse_m;
+    r.inlier_fraction = tr.inlier_fraction;
+    r.inliers = tr.inliers;
+    r.condition = tr.condition;
+    r.status = tr.lost ? TrackingStatus::Lost : TrackingStatus::Tracked;
+    r.lost_reason = tr.lost_reason;
+    T = tr.T_world_camera;
+  }
+  const auto t2 = clock::now();
+  r.T_world_camera = T;
+  if (r.status != TrackingStatus::Lost) {
+    m.predictor.run(m.surfels, T, m.time, 0.0f, m.index);
+    const FusionStats fs = m.fuser.run(m.frame, T, m.time, m.index, m.surfels);
+    r.added = fs.added;
+    r.removed = fs.removed;
+    r.map_full = fs.map_full;
+    m.T_last = T;
+    m.has_map = true;
+  }
+  const auto t3 = clock::now();
+  if (r.status != TrackingStatus::Lost) {
+    const float min_conf = m.time < config_.warmup_frames ? 0.0f : config_.prediction_min_confidence;
+    m.predictor.run(m.surfels, T, m.time, min_conf, m.prediction);
+  }
+  const auto t4 = clock::now();
+  ++m.time;
+  r.surfels = m.surfels.count;
+  r.ms_preprocess = ms(t0, t1);
+  r.ms_track = ms(t1, t2);
+  r.ms_fuse = ms(t2, t3);
+  r.ms_predict = ms(t3, t4);
+  return r;
+}
+
+SurfelMap FusionEngine::downloadMap() const {
+  const Impl& m = *impl_;
+  SurfelMap map;
+  if (m.surfels.count == 0) return map;
+  std::vector<L::Surfel> raw(m.surfels.count);
+  m.surfels.map().downloadBytes(raw.data(), raw.size() * sizeof(L::Surfel));
+  map.surfels.reserve(raw.size());
+  auto half = [](uint16_t h) {
+    const uint32_t sign = (h >> 15) & 1, exp = (h >> 10) & 0x1f, mant = h & 0x3ff;
+    float v = exp == 0 ? std::ldexp(float(mant), -24) : std::ldexp(float(mant | 0x400), int(exp) - 25);
+    return sign ? -v : v;
+  };
+  for (const auto& s : raw) {
+    SurfelPoint p;
+    p.position = {s.x, s.y, s.z};
+    // Octahedral decode, as fusion_common.glsl.
+    auto snorm = [](uint16_t v) { return std::max(float(int16_t(v)) / 32767.0f, -1.0f); };
+    Eigen::Vector2f e(snorm(uint16_t(s.normal & 0xffff)), snorm(uint16_t(s.normal >> 16)));
+    Eigen::Vector3f n(e.x(), e.y(), 1.0f - std::abs(e.x()) - std::abs(e.y()));
+    if (n.z() < 0) {
+      const Eigen::Vector2f w((1 - std::abs(e.y())) * (e.x() >= 0 ? 1 : -1), (1 - std::abs(e.x())) * (e.y() >= 0 ? 1 : -1));
+      n.x() = w.x(), n.y() = w.y();
+    }
+    p.normal = n.normalized();
+    p.color = {uint8_t(s.color & 0xff), uint8_t((s.color >> 8) & 0xff), uint8_t((s.color >> 16) & 0xff)};
+    p.confidence = half(uint16_t(s.conf_radius & 0xffff));
+    p.radius = half(uint16_t(s.conf_radius >> 16));
+    p.init_time = s.init_time;
+    p.last_seen = s.last_seen;
+    map.surfels.push_back(p);
+  }
+  return map;
+}
+
+void writeSurfelPly(const std::string& path, const SurfelMap& map, float min_confidence) {
+  size_t n = 0;
+  for (const auto& s : map.surfels) n += s.confidence >= min_confidence;
+  std::string header =
+      "ply\nformat binary_little_endian 1.0\ncomment vklabel surfel map: world = first camera, metres\n"
+      "element vertex " + std::to_string(n) +
+      "\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\n"
+      "property float nz\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "property float radius\nproperty float confidence\nend_header\n";
+  std::vector<uint8_t> bytes(header.begin(), header.end());
+  bytes.reserve(bytes.size() + n * 35);
+  auto put = [&](const void* p, size_t k) {
+    const auto* b = static_cast<const uint8_t*>(p);
+    bytes.insert(bytes.end(), b, b + k);
+  };
+  for (const auto& s : map.surfels) {
+    if (s.confidence < min_confidence) continue;
+    put(s.position.data(), 12);
+    put(s.normal.data(), 12);
+    put(s.color.data(), 3);
+    put(&s.radius, 4);
+    put(&s.confidence, 4);
+  }
+  io::writeFileAtomic(path, bytes.data(), bytes.size());
+}
+
+}  // namespace vklabel::fusion

@@ -1,0 +1,60 @@
+#pragma once
+// Dense surfel fusion (ElasticFusion-style, Whelan et al. RSS'15 / IJRR'16) on Vulkan compute.
+// One public method runs the stages in a fixed order for each frame:
+//   preprocess -> track (against the prediction from the last frame) -> fuse -> predict.
+// World frame = the first camera. A lost frame is reported and not fused.
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+
+#include "core/fusion/fusion_config.h"
+#include "core/gpu/context.h"
+#include "core/types/frame.h"
+#include "core/types/surfel_map.h"
+
+namespace vklabel::fusion {
+
+enum class TrackingStatus { First, Tracked, Lost };
+const char* statusName(TrackingStatus s);
+
+struct FrameResult {
+  int index = 0;
+  double timestamp = 0.0;
+  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
+  TrackingStatus status = TrackingStatus::First;
+  std::string lost_reason;
+  double icp_rmse_m = 0.0;
+  double inlier_fraction = 0.0;
+  uint64_t inliers = 0;
+  double condition = 0.0;
+  uint32_t surfels = 0;
+  uint32_t added = 0, removed = 0;
+  bool map_full = false;
+  double ms_preprocess = 0, ms_track = 0, ms_fuse = 0, ms_predict = 0;  // wall time per stage
+};
+
+class FusionEngine {
+ public:
+  FusionEngine(const gpu::Context& ctx, const Intrinsics& K, const FusionConfig& config = {});
+  ~FusionEngine();
+  FusionEngine(const FusionEngine&) = delete;
+  FusionEngine& operator=(const FusionEngine&) = delete;
+
+  FrameResult processFrame(const Frame& frame);
+
+  uint32_t surfelCount() const;
+  SurfelMap downloadMap() const;  // in creation order
+  const FusionConfig& config() const { return config_; }
+  static constexpr size_t kBytesPerSurfel = 32;
+
+ private:
+  struct Impl;
+  FusionConfig config_;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Binary little-endian PLY: x y z nx ny nz red green blue radius confidence (MeshLab,
+// CloudCompare, Open3D read it).
+void writeSurfelPly(const std::string& path, const SurfelMap& map, float min_confidence = 0.0f);
+
+}  // namespace vklabel::fusion

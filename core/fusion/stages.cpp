@@ -1,0 +1,301 @@
+#include "core/fusion/stages.h"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstring>
+
+#include "shaders/host_device.h"
+
+namespace vklabel::fusion {
+
+namespace L = gpu::layout;
+using gpu::BindingKind;
+using gpu::divUp;
+
+namespace {
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+// 3x4 column-major as the shaders expect (fusion_common.glsl).
+void packTransform(const Eigen::Isometry3d& T, float out[12]) {
+  const Eigen::Matrix<float, 3, 4> M = T.matrix().topRows<3>().cast<float>();
+  std::memcpy(out, M.data(), 12 * sizeof(float));
+}
+
+gpu::ComputePipelineDesc desc(const char* shader, int buffers, uint32_t push, uint32_t variant = 0) {
+  return {shader, std::vector<BindingKind>(size_t(buffers), BindingKind::StorageBuffer), push,
+          {{VKL_SPEC_VARIANT, variant}}};
+}
+
+}  // namespace
+
+SurfelStore::SurfelStore(const gpu::Context& ctx, uint32_t cap) : capacity(cap) {
+  for (auto& b : buffers) b = gpu::RawBuffer(ctx, VkDeviceSize(cap) * sizeof(L::Surfel));
+}
+
+PreprocessedFrame::PreprocessedFrame(const gpu::Context& ctx, const Intrinsics& K0)
+    : raw_depth(ctx, size_t(K0.width) * K0.height), filtered(ctx, K0.width, K0.height),
+      raw_vertex(ctx, size_t(K0.width) * K0.height), raw_normal(ctx, size_t(K0.width) * K0.height), color(ctx, size_t(K0.width) * K0.height) {
+  for (int l = 0; l < kernels::kPyramidLevels; ++l) {
+    K[l] = K0.scaled(l);
+    const size_t n = size_t(filtered.width[l]) * filtered.height[l];
+    K[l].width = filtered.width[l];
+    K[l].height = filtered.height[l];
+    vertex[l] = Vec4Buffer(ctx, n);
+    normal[l] = Vec4Buffer(ctx, n);
+  }
+}
+
+Preprocessor::Preprocessor(const gpu::Context& ctx, const FusionConfig& c)
+    : ctx_(ctx),
+      config_(c),
+      bilateral_(ctx, {.radius = c.bilateral_radius,
+                       .sigma_space_px = c.bilateral_sigma_space_px,
+                       .sigma_depth_m = c.bilateral_sigma_depth_m,
+                       .depth_min_m = 0.0f,
+                       .depth_max_m = c.depth_cutoff_m}),
+      pyramid_(ctx, kernels::PyramidKind::Depth, 3.0f * c.bilateral_sigma_depth_m),
+      vertex_normal_(ctx) {}
+
+void Preprocessor::run(const Frame& frame, PreprocessedFrame& out) const {
+  const Intrinsics& K = out.K[0];
+  VKL_CHECK(frame.depth.width == K.width && frame.depth.height == K.height)
+      << "frame " << frame.index << ": depth is " << frame.depth.width << "x" << frame.depth.height
+      << ", the fusion engine was set up for " << K.width << "x" << K.height;
+  std::vector<float> depth = frame.depth.data;
+  uint32_t valid = 0;
+  for (float& d : depth) {
+    if (!(d > 0.0f && d <= config_.depth_cutoff_m)) d = 0.0f;  // cutoff (and NaN) -> missing
+    valid += d > 0.0f;
+  }
+  out.valid_pixels = valid;
+  out.raw_depth.upload(depth);
+  std::vector<uint32_t> rgb(depth.size(), 0);
+  if (!frame.color.empty() && frame.color.width == K.width && frame.color.height == K.height)
+    for (size_t i = 0; i < rgb.size(); ++i)
+      rgb[i] = uint32_t(frame.color.data[i * 3]) | (uint32_t(frame.color.data[i * 3 + 1]) << 8) |
+               (uint32_t(frame.color.data[i * 3 + 2]) << 16);
+  out.color.upload(rgb);
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    bilateral_.record(cmd, out.raw_depth, out.filtered.level[0], K.width, K.height);
+    gpu::computeBarrier(cmd);
+    kernels::recordPyramid(cmd, pyramid_, out.filtered);
+    for (int l = 0; l < kernels::kPyramidLevels; ++l)
+      vertex_normal_.record(cmd, out.filtered.level[l], out.K[l], out.vertex[l], out.normal[l]);
+    // Positions from raw depth (ElasticFusion fuses unfiltered depth; filtered normals).
+    vertex_normal_.record(cmd, out.raw_depth, K, out.raw_vertex, out.raw_normal);
+    gpu::computeBarrier(cmd);
+  }, "preprocess");
+}
+
+ModelPrediction::ModelPrediction(const gpu::Context& ctx, const Intrinsics& K)
+    : depth_key(ctx, size_t(K.width) * K.height), index_map(ctx, size_t(K.width) * K.height),
+      color(ctx, size_t(K.width) * K.height) {
+  int w = K.width, h = K.height;
+  for (int l = 0; l < kernels::kPyramidLevels; ++l) {
+    vertex[l] = Vec4Buffer(ctx, size_t(w) * h);
+    normal[l] = Vec4Buffer(ctx, size_t(w) * h);
+    w /= 2;
+    h /= 2;
+  }
+}
+
+ModelPredictor::ModelPredictor(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K)
+    : ctx_(ctx),
+      config_(c),
+      K_(K),
+      splat_depth_(ctx, desc("predict_splat.comp", 3, sizeof(L::PredictParams), 0)),
+      splat_index_(ctx, desc("predict_splat.comp", 3, sizeof(L::PredictParams), 1)),
+      gather_(ctx, desc("predict_gather.comp", 5, sizeof(L::PredictParams))),
+      subsample_(ctx, desc("map_subsample.comp", 4, sizeof(L::PyramidParams))) {}
+
+void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time,
+                         float min_conf, ModelPrediction& out) const {
+  out.T_world_camera = T_world_camera;
+  L::PredictParams p{};
+  packTransform(T_world_camera.inverse(), p.T_camera_world);
+  p.fx = float(K_.fx), p.fy = float(K_.fy), p.cx = float(K_.cx), p.cy = float(K_.cy);
+  p.width = uint32_t(K_.width), p.height = uint32_t(K_.height);
+  p.surfels = surfels.count;
+  p.time = time;
+  p.active_window = config_.active_window;
+  p.min_conf = min_conf;
+  p.max_splat_px = config_.max_splat_px;
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    out.depth_key.recordFill(cmd, VKL_EMPTY_KEY);
+    out.index_map.recordFill(cmd, VKL_EMPTY_KEY);
+    gpu::computeBarrier(cmd);
+    if (surfels.count) {
+      splat_depth_.dispatch(cmd, {surfels.map(), out.depth_key, out.index_map}, p, divUp(surfels.count, 256));
+      gpu::computeBarrier(cmd);
+      splat_index_.dispatch(cmd, {surfels.map(), out.depth_key, out.index_map}, p, divUp(surfels.count, 256));
+      gpu::computeBarrier(cmd);
+    }
+    gather_.dispatch(cmd, {surfels.map(), out.index_map, out.vertex[0], out.normal[0], out.color}, p,
+                     divUp(p.width, 16), divUp(p.height, 16));
+    gpu::computeBarrier(cmd);
+    uint32_t w = p.width, h = p.height;
+    for (int l = 1; l < kernels::kPyramidLevels; ++l) {
+      L::PyramidParams pp{w, h, w / 2, h / 2, 0.0f};
+      subsample_.dispatch(cmd, {out.vertex[l - 1], out.normal[l - 1], out.vertex[l], out.normal[l]}, pp,
+                          divUp(w / 2, 16), divUp(h / 2, 16));
+      gpu::computeBarrier(cmd);
+      w /= 2;
+      h /= 2;
+    }
+  }, "predict");
+}
+
+Tracker::Tracker(const gpu::Context& ctx, const FusionConfig& c)
+    : ctx_(ctx),
+      config_(c),
+      icp_(ctx, [&] {
+        auto d = desc("track_icp.comp", 5, sizeof(L::TrackParams));
+        d.spec_constants = {gpu::SpecConstant::f(3, c.icp_sigma_a), gpu::SpecConstant::f(4, c.icp_sigma_b),
+                            gpu::SpecConstant::f(5, c.icp_huber_k)};
+        return d;
+      }()),
+      reducer_(ctx),
+      reduced_(ctx, VKL_REDUCE_STRIDE) {}
+
+TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPrediction& model,
+                            const Eigen::Isometry3d& T_init) const {
+  TrackingResult result;
+  Eigen::Isometry3d T = T_init;
+  const size_t n0 = size_t(frame.K[0].width) * frame.K[0].height;
+  if (rows_.size() < n0) rows_ = gpu::Buffer<kernels::NormalEquationRow>(ctx_, n0);
+  const Eigen::Isometry3d T_model_world = model.T_world_camera.inverse();
+  kernels::NormalEquations last;
+  for (int level = kernels::kPyramidLevels - 1; level >= 0; --level) {
+    const Intrinsics& K = frame.K[level];
+    const uint32_t n = uint32_t(K.width) * uint32_t(K.height);
+    for (int it = 0; it < config_.icp_iterations[size_t(level)]; ++it) {
+      L::TrackParams p{};
+      packTransform(T, p.T_world_camera);
+      packTransform(T_model_world, p.T_model_world);
+      p.fx = float(K.fx), p.fy = float(K.fy), p.cx = float(K.cx), p.cy = float(K.cy);
+      p.width = uint32_t(K.width), p.height = uint32_t(K.height);
+      p.dist_threshold = config_.icp_dist_threshold_m;
+      p.cos_angle = float(std::cos(config_.icp_angle_threshold_deg * kDegToRad));
+      ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+        icp_.dispatch(cmd, {frame.vertex[level], frame.normal[level], model.vertex[level], model.normal[level], rows_},
+                      p, divUp(p.width, 16), divUp(p.height, 16));
+        gpu::computeBarrier(cmd);
+        reducer_.record(cmd, rows_, n, reduced_);
+      }, "track");
+      last = kernels::NormalEquationReducer::unpack(reduced_.download());
+      if (last.count < 6) break;
+      // Solve (J^T J) x = -J^T r in double; x = (t, w), applied as T <- exp(x) T.
+      const Eigen::Matrix<double, 6, 1> x = last.JtJ.ldlt().solve(-last.Jtr);
+      if (!x.allFinite()) break;
+      Eigen::Isometry3d dT = Eigen::Isometry3d::Identity();
+      const double angle = x.tail<3>().norm();
+      if (angle > 1e-12) dT.linear() = Eigen::AngleAxisd(angle, x.tail<3>() / angle).toRotationMatrix();
+      dT.translation() = x.head<3>();
+      T = dT * T;
+      if (x.head<3>().norm() < 1e-6 && angle < 1e-6) break;
+    }
+  }
+  // Re-linearise the final state at level 0 to report its quality.
+  result.T_world_camera = T;
+  result.inliers = last.count;
+  result.inlier_fraction = frame.valid_pixels ? double(last.count) / frame.valid_pixels : 0.0;
+  result.rmse_m = last.count ? std::sqrt(last.weighted_residual_sq / double(last.count)) : 0.0;
+  // Condition of J^T J with rotations in radians x metres (the scene's scale): a single plane or
+  // a corridor shows up as a near-zero eigenvalue.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(last.JtJ);
+  const double emin = eig.eigenvalues().minCoeff(), emax = eig.eigenvalues().maxCoeff();
+  result.condition = emin > 0 ? emax / emin : 1e30;
+  const Eigen::Isometry3d motion = T_init.inverse() * T;
+  const double rot_deg = Eigen::AngleAxisd(motion.linear()).angle() / kDegToRad;
+  if (last.count < 6 || result.inlier_fraction < config_.lost_min_inlier_fraction) {
+    result.lost = true, result.lost_reason = "too few ICP inliers";
+  } else if (result.rmse_m > config_.lost_max_rmse_m) {
+    result.lost = true, result.lost_reason = "ICP residual too large";
+  } else if (result.condition > config_.lost_max_condition) {
+    result.lost = true, result.lost_reason = "ill-conditioned ICP system";
+  } else if (motion.translation().norm() > config_.lost_max_translation_m || rot_deg > config_.lost_max_rotation_deg) {
+    result.lost = true, result.lost_reason = "implausible motion between frames";
+  }
+  if (result.lost) result.T_world_camera = T_init;
+  return result;
+}
+
+Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K)
+    : ctx_(ctx),
+      config_(c),
+      K_(K),
+      associate_(ctx, desc("fuse_associate.comp", 6, sizeof(L::FuseParams))),
+      update_(ctx, desc("fuse_update.comp", 5, sizeof(L::FuseParams))),
+      append_(ctx, desc("fuse_append.comp", 6, sizeof(L::FuseParams))),
+      cleanup_(ctx, desc("fuse_cleanup.comp", 3, sizeof(L::FuseParams))),
+      gather_(ctx, desc("surfel_gather.comp", 4, sizeof(L::CompactParams))),
+      compaction_(ctx) {
+  const size_t n = size_t(K.width) * K.height;
+  claims_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
+  new_flags_ = gpu::Buffer<uint32_t>(ctx, n);
+  new_sums_ = gpu::Buffer<uint32_t>(ctx, kernels::StreamCompaction::blocks(uint32_t(n)) + 1);
+  new_pixels_ = gpu::Buffer<uint32_t>(ctx, n);
+  keep_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
+  keep_sums_ = gpu::Buffer<uint32_t>(ctx, kernels::StreamCompaction::blocks(c.capacity) + 1);
+  keep_indices_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
+}
+
+FusionStats Fuser::run(const PreprocessedFrame& frame, const Eigen::Isometry3d& T_world_camera, uint32_t time,
+                       const ModelPrediction& index, SurfelStore& surfels) const {
+  FusionStats stats;
+  L::FuseParams p{};
+  packTransform(T_world_camera, p.T_world_camera);
+  p.fx = float(K_.fx), p.fy = float(K_.fy), p.cx = float(K_.cx), p.cy = float(K_.cy);
+  p.width = uint32_t(K_.width), p.height = uint32_t(K_.height);
+  p.surfels = surfels.count;
+  p.time = time;
+  p.depth_window = config_.fuse_depth_window_m;
+  p.cos_angle = float(std::cos(config_.fuse_angle_threshold_deg * kDegToRad));
+  p.conf_threshold = config_.confidence_threshold;
+  p.unstable_window = config_.unstable_window;
+  p.capacity = surfels.capacity;
+  p.active_window = config_.active_window;
+  p.max_depth = config_.depth_cutoff_m;
+  const uint32_t npix = p.width * p.height;
+  p.count_slot = kernels::StreamCompaction::blocks(npix);
+  // Association, update and the new-pixel compaction in one submission.
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    claims_.recordFill(cmd, VKL_EMPTY_KEY);
+    gpu::computeBarrier(cmd);
+    associate_.dispatch(cmd, {surfels.map(), index.index_map, frame.raw_vertex, frame.normal[0], claims_, new_flags_},
+                        p, divUp(p.width, 16), divUp(p.height, 16));
+    gpu::computeBarrier(cmd);
+    if (surfels.count)
+      update_.dispatch(cmd, {surfels.map(), frame.raw_vertex, frame.normal[0], frame.color, claims_}, p,
+                       divUp(surfels.count, 256));
+    compaction_.record(cmd, new_flags_, npix, new_sums_, new_pixels_);
+    append_.dispatch(cmd, {surfels.map(), frame.raw_vertex, frame.normal[0], frame.color, new_pixels_, new_sums_}, p,
+                     divUp(npix, 256));
+    gpu::computeBarrier(cmd);
+  }, "fuse");
+  const uint32_t new_count = new_sums_.download(1, p.count_slot)[0];
+  const uint32_t room = surfels.capacity - surfels.count;
+  stats.added = std::min(new_count, room);
+  stats.map_full = new_count > room;
+  surfels.count += stats.added;
+
+  // Cleanup: mark, compact stably into the spare buffer, swap.
+  p.surfels = surfels.count;
+  const uint32_t n = surfels.count;
+  const L::CompactParams cp{n, kernels::StreamCompaction::blocks(n)};
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    cleanup_.dispatch(cmd, {surfels.map(), frame.raw_vertex, keep_}, p, divUp(std::max(n, 1u), 256));
+    gpu::computeBarrier(cmd);
+    compaction_.record(cmd, keep_, n, keep_sums_, keep_indices_);
+    gather_.dispatch(cmd, {surfels.map(), surfels.spare(), keep_indices_, keep_sums_}, cp, divUp(std::max(n, 1u), 256));
+    gpu::computeBarrier(cmd);
+  }, "cleanup");
+  const uint32_t kept = keep_sums_.download(1, cp.blocks)[0];
+  stats.removed = n - kept;
+  surfels.count = kept;
+  surfels.current = 1 - surfels.current;
+  return stats;
+}
+
+}  // namespace vklabel::fusion

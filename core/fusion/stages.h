@@ -1,0 +1,128 @@
+#pragma once
+// The fusion engine's stages (ElasticFusion's pipeline, one class each), run in a fixed order
+// by FusionEngine::processFrame: Preprocessor -> Tracker -> Fuser -> ModelPredictor.
+// All GPU state lives in the stage that owns it; inputs and outputs are explicit.
+#include <Eigen/Geometry>
+#include <memory>
+
+#include "core/fusion/fusion_config.h"
+#include "core/gpu/buffer.h"
+#include "core/gpu/pipeline.h"
+#include "core/kernels/depth_kernels.h"
+#include "core/kernels/reduction.h"
+#include "core/types/frame.h"
+#include "core/types/intrinsics.h"
+
+namespace vklabel::fusion {
+
+using Vec4Buffer = gpu::Buffer<Eigen::Vector4f>;
+
+// GPU surfel storage: two buffers used in turn (cleanup compacts from one into the other).
+struct SurfelStore {
+  SurfelStore(const gpu::Context& ctx, uint32_t capacity);
+  gpu::RawBuffer buffers[2];
+  int current = 0;
+  uint32_t count = 0;
+  uint32_t capacity;
+  const gpu::RawBuffer& map() const { return buffers[current]; }
+  const gpu::RawBuffer& spare() const { return buffers[1 - current]; }
+};
+
+// Per-frame inputs on the GPU: filtered pyramids with vertex/normal maps (camera frame) for
+// tracking, raw-depth vertices for fusion positions (as ElasticFusion), packed colour.
+struct PreprocessedFrame {
+  PreprocessedFrame(const gpu::Context& ctx, const Intrinsics& K);
+  Intrinsics K[kernels::kPyramidLevels];
+  gpu::Buffer<float> raw_depth;
+  kernels::PyramidBuffers filtered;
+  Vec4Buffer vertex[kernels::kPyramidLevels], normal[kernels::kPyramidLevels];
+  Vec4Buffer raw_vertex, raw_normal;  // raw depth: positions for fusion (raw normals are not used)
+  gpu::Buffer<uint32_t> color;  // RGB8 per pixel
+  uint32_t valid_pixels = 0;    // level 0 pixels with depth
+};
+
+class Preprocessor {
+ public:
+  Preprocessor(const gpu::Context& ctx, const FusionConfig& config);
+  // frame (host) -> out (GPU): cutoff, bilateral filter, pyramid, vertex and normal maps.
+  void run(const Frame& frame, PreprocessedFrame& out) const;
+
+ private:
+  const gpu::Context& ctx_;
+  FusionConfig config_;
+  kernels::BilateralFilter bilateral_;
+  kernels::PyramidDown pyramid_;
+  kernels::VertexNormalMap vertex_normal_;
+};
+
+// Predicted model maps at one pose (world frame), as a 3-level pyramid, plus the index map.
+struct ModelPrediction {
+  ModelPrediction(const gpu::Context& ctx, const Intrinsics& K);
+  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();  // where it was predicted
+  gpu::Buffer<uint32_t> depth_key, index_map, color;
+  Vec4Buffer vertex[kernels::kPyramidLevels], normal[kernels::kPyramidLevels];
+};
+
+class ModelPredictor {
+ public:
+  ModelPredictor(const gpu::Context& ctx, const FusionConfig& config, const Intrinsics& K);
+  // surfels (GPU) at T_world_camera -> out; only active surfels with confidence >= min_conf.
+  void run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time, float min_conf,
+           ModelPrediction& out) const;
+
+ private:
+  const gpu::Context& ctx_;
+  FusionConfig config_;
+  Intrinsics K_;
+  gpu::ComputePipeline splat_depth_, splat_index_, gather_, subsample_;
+};
+
+struct TrackingResult {
+  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
+  bool lost = false;
+  const char* lost_reason = "";
+  double rmse_m = 0.0;
+  uint64_t inliers = 0;       // finest level
+  double inlier_fraction = 0.0;
+  double condition = 0.0;     // of the finest-level 6x6 system
+};
+
+class Tracker {
+ public:
+  Tracker(const gpu::Context& ctx, const FusionConfig& config);
+  // Frame-to-model ICP: current frame + model prediction + initial pose -> pose and quality.
+  TrackingResult run(const PreprocessedFrame& frame, const ModelPrediction& model,
+                     const Eigen::Isometry3d& T_world_camera_init) const;
+
+ private:
+  const gpu::Context& ctx_;
+  FusionConfig config_;
+  gpu::ComputePipeline icp_;
+  kernels::NormalEquationReducer reducer_;
+  mutable gpu::Buffer<kernels::NormalEquationRow> rows_;
+  mutable gpu::Buffer<float> reduced_;
+};
+
+struct FusionStats {
+  uint32_t added = 0, removed = 0;
+  bool map_full = false;
+};
+
+class Fuser {
+ public:
+  Fuser(const gpu::Context& ctx, const FusionConfig& config, const Intrinsics& K);
+  // Frame at its tracked pose into the map; `index` is a prediction at that pose (all active
+  // surfels). Updates surfels in place, appends new ones, removes unstable/violating ones.
+  FusionStats run(const PreprocessedFrame& frame, const Eigen::Isometry3d& T_world_camera, uint32_t time,
+                  const ModelPrediction& index, SurfelStore& surfels) const;
+
+ private:
+  const gpu::Context& ctx_;
+  FusionConfig config_;
+  Intrinsics K_;
+  gpu::ComputePipeline associate_, update_, append_, cleanup_, gather_;
+  kernels::StreamCompaction compaction_;
+  mutable gpu::Buffer<uint32_t> claims_, new_flags_, new_sums_, new_pixels_, keep_, keep_sums_, keep_indices_;
+};
+
+}  // namespace vklabel::fusion

@@ -1,0 +1,40 @@
+#version 460
+// Surfel fusion, new surfels: the compacted (order-preserving) list of unexplained pixels is
+// appended after the current map, up to the capacity.
+#extension GL_GOOGLE_include_directive : require
+#include "host_device.h"
+#include "fusion_common.glsl"
+
+layout(local_size_x = 256) in;
+layout(std430, binding = 0) buffer Surfels { Surfel surfels[]; };
+layout(std430, binding = 1) readonly buffer RawVertex { vec4 raw_vertex[]; };
+layout(std430, binding = 2) readonly buffer Normals { vec4 normals[]; };
+layout(std430, binding = 3) readonly buffer Colors { uint colors[]; };
+layout(std430, binding = 4) readonly buffer NewPixels { uint new_pixels[]; };
+layout(std430, binding = 5) readonly buffer NewCount { uint new_count[]; };  // [blocks]: total
+layout(push_constant) uniform Push { FuseParams p; };
+
+void main() {
+  uint k = gl_GlobalInvocationID.x;
+  uint count = new_count[p.count_slot];
+  if (k >= count || p.surfels + k >= p.capacity) return;
+  uint pix = new_pixels[k];
+  vec3 v = raw_vertex[pix].xyz, n = normals[pix].xyz;
+  vec2 c = vec2(p.cx, p.cy);
+  vec2 uv = vec2(float(pix % p.width), float(pix / p.width));
+  float gamma = length(uv - c) / length(c);
+  float w = exp(-gamma * gamma / (2.0 * 0.36));
+  float cosv = max(abs(dot(n, normalize(v))), 0.3);
+  float r = 1.41421356 * v.z / (p.fx * cosv);
+  vec3 vw = transformPoint(p.T_world_camera, v);
+  Surfel s;
+  s.x = vw.x;
+  s.y = vw.y;
+  s.z = vw.z;
+  s.conf_radius = packHalf2x16(vec2(w, r));
+  s.normal = encodeNormal(rotateVector(p.T_world_camera, n));
+  s.color = colors[pix] & 0x00ffffffu;
+  s.init_time = p.time;
+  s.last_seen = p.time;
+  surfels[p.surfels + k] = s;
+}

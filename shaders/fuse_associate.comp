@@ -1,0 +1,56 @@
+#version 460
+// Surfel fusion, data association (ElasticFusion Sec. 4.2 / Keller et al. 3DV'13 Sec. 4.2):
+// each valid pixel looks at the surfels of the index map predicted at the tracked pose in a
+// 3x3 neighbourhood, keeps those within depth_window along the ray and with compatible normals,
+// and picks the most confident (ties: closest to the ray). The pixel claims that surfel with
+// atomicMin on its pixel index, so exactly one (the first) pixel updates a surfel. Pixels with
+// no candidate are flagged to create new surfels.
+#extension GL_GOOGLE_include_directive : require
+#include "host_device.h"
+#include "fusion_common.glsl"
+
+layout(local_size_x = 16, local_size_y = 16) in;
+layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
+layout(std430, binding = 1) readonly buffer IndexMap { uint index_map[]; };
+layout(std430, binding = 2) readonly buffer RawVertex { vec4 raw_vertex[]; };  // camera frame, raw depth
+layout(std430, binding = 3) readonly buffer Normals { vec4 normals[]; };       // camera frame, filtered
+layout(std430, binding = 4) buffer Claims { uint claims[]; };                  // per surfel: winning pixel
+layout(std430, binding = 5) writeonly buffer NewFlags { uint new_flags[]; };   // per pixel
+layout(push_constant) uniform Push { FuseParams p; };
+
+void main() {
+  uvec2 px = gl_GlobalInvocationID.xy;
+  if (px.x >= p.width || px.y >= p.height) return;
+  uint pix = px.y * p.width + px.x;
+  vec4 v = raw_vertex[pix], n = normals[pix];
+  bool valid = v.w > 0.0 && n.w > 0.0 && v.z <= p.max_depth;
+  uint best = VKL_EMPTY_KEY;
+  if (valid) {
+    vec3 vw = transformPoint(p.T_world_camera, v.xyz);
+    vec3 nw = rotateVector(p.T_world_camera, n.xyz);
+    vec3 ray = normalize(vw - vec3(p.T_world_camera[9], p.T_world_camera[10], p.T_world_camera[11]));
+    float best_conf = -1.0, best_dist = 1e30;
+    for (int dv = -1; dv <= 1; ++dv)
+      for (int du = -1; du <= 1; ++du) {
+        int uu = int(px.x) + du, vv = int(px.y) + dv;
+        if (uu < 0 || vv < 0 || uu >= int(p.width) || vv >= int(p.height)) continue;
+        uint id = index_map[uint(vv) * p.width + uint(uu)];
+        if (id == VKL_EMPTY_KEY) continue;
+        Surfel s = surfels[id];
+        vec3 sp = vec3(s.x, s.y, s.z);
+        vec3 d = sp - vw;
+        float along = dot(d, ray);
+        if (abs(along) > p.depth_window) continue;
+        if (dot(decodeNormal(s.normal), nw) < p.cos_angle) continue;
+        float perp = length(d - along * ray);
+        float conf = unpackHalf2x16(s.conf_radius).x;
+        if (conf > best_conf || (conf == best_conf && perp < best_dist)) {
+          best = id;
+          best_conf = conf;
+          best_dist = perp;
+        }
+      }
+    if (best != VKL_EMPTY_KEY) atomicMin(claims[best], pix);
+  }
+  new_flags[pix] = (valid && best == VKL_EMPTY_KEY) ? 1u : 0u;
+}

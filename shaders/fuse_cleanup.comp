@@ -1,0 +1,40 @@
+#version 460
+// Map cleanup (ElasticFusion Sec. 4.2): keep[i] = 0 removes
+//  - unstable surfels (confidence below the threshold) not confirmed within unstable_window
+//    frames of their creation, and
+//  - free-space violations: unstable surfels seen at this frame clearly in front of the
+//    measured surface (the sensor looks through them).
+// Compaction of the keep flags is stable, so the map stays in creation order.
+#extension GL_GOOGLE_include_directive : require
+#include "host_device.h"
+#include "fusion_common.glsl"
+
+layout(local_size_x = 256) in;
+layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
+layout(std430, binding = 1) readonly buffer RawVertex { vec4 raw_vertex[]; };
+layout(std430, binding = 2) writeonly buffer Keep { uint keep[]; };
+layout(push_constant) uniform Push { FuseParams p; };
+
+void main() {
+  uint i = gl_GlobalInvocationID.x;
+  if (i >= p.surfels) return;
+  Surfel s = surfels[i];
+  float conf = unpackHalf2x16(s.conf_radius).x;
+  bool stable = conf >= p.conf_threshold;
+  bool remove = !stable && p.time - s.init_time > p.unstable_window;
+  if (!stable && !remove) {
+    // T_world_camera^-1: R^T (x - t).
+    vec3 d = vec3(s.x, s.y, s.z) - vec3(p.T_world_camera[9], p.T_world_camera[10], p.T_world_camera[11]);
+    vec3 c = vec3(dot(vec3(p.T_world_camera[0], p.T_world_camera[1], p.T_world_camera[2]), d),
+                  dot(vec3(p.T_world_camera[3], p.T_world_camera[4], p.T_world_camera[5]), d),
+                  dot(vec3(p.T_world_camera[6], p.T_world_camera[7], p.T_world_camera[8]), d));
+    if (c.z > 0.0) {
+      int u = int(round(p.fx * c.x / c.z + p.cx)), v = int(round(p.fy * c.y / c.z + p.cy));
+      if (u >= 0 && v >= 0 && u < int(p.width) && v < int(p.height)) {
+        vec4 m = raw_vertex[uint(v) * p.width + uint(u)];
+        remove = m.w > 0.0 && c.z < m.z - p.depth_window && s.last_seen != p.time;
+      }
+    }
+  }
+  keep[i] = remove ? 0u : 1u;
+}

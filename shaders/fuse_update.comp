@@ -1,0 +1,58 @@
+#version 460
+// Surfel fusion, update (ElasticFusion Sec. 4.2, Keller et al. Eq. 5): confidence-weighted
+// running average of position, normal and colour with the claiming pixel's measurement; the
+// measurement weight is exp(-gamma^2 / (2 * 0.6^2)), gamma = normalised distance from the image
+// centre. A measurement much coarser than the surfel (radius > 1.5x) only adds confidence.
+#extension GL_GOOGLE_include_directive : require
+#include "host_device.h"
+#include "fusion_common.glsl"
+
+layout(local_size_x = 256) in;
+layout(std430, binding = 0) buffer Surfels { Surfel surfels[]; };
+layout(std430, binding = 1) readonly buffer RawVertex { vec4 raw_vertex[]; };
+layout(std430, binding = 2) readonly buffer Normals { vec4 normals[]; };
+layout(std430, binding = 3) readonly buffer Colors { uint colors[]; };  // RGB8 per pixel
+layout(std430, binding = 4) readonly buffer Claims { uint claims[]; };
+layout(push_constant) uniform Push { FuseParams p; };
+
+float measurementWeight(uint pix) {
+  vec2 c = vec2(p.cx, p.cy);
+  vec2 uv = vec2(float(pix % p.width), float(pix / p.width));
+  float gamma = length(uv - c) / length(c);
+  return exp(-gamma * gamma / (2.0 * 0.36));
+}
+
+float measurementRadius(vec3 v, vec3 n) {
+  // Surface covered by one pixel, widened at oblique views (Keller et al. Sec. 4.1).
+  float cosv = max(abs(dot(n, normalize(v))), 0.3);
+  return 1.41421356 * v.z / (p.fx * cosv);
+}
+
+void main() {
+  uint i = gl_GlobalInvocationID.x;
+  if (i >= p.surfels) return;
+  uint pix = claims[i];
+  if (pix == VKL_EMPTY_KEY) return;
+  Surfel s = surfels[i];
+  vec3 v = raw_vertex[pix].xyz, n = normals[pix].xyz;
+  float w = measurementWeight(pix);
+  float r = measurementRadius(v, n);
+  vec2 cr = unpackHalf2x16(s.conf_radius);
+  float conf = cr.x, radius = cr.y;
+  if (r <= 1.5 * radius) {
+    vec3 vw = transformPoint(p.T_world_camera, v);
+    vec3 nw = rotateVector(p.T_world_camera, n);
+    float a = conf / (conf + w), b = w / (conf + w);
+    vec3 pos = a * vec3(s.x, s.y, s.z) + b * vw;
+    s.x = pos.x;
+    s.y = pos.y;
+    s.z = pos.z;
+    s.normal = encodeNormal(normalize(a * decodeNormal(s.normal) + b * nw));
+    vec4 c0 = unpackUnorm4x8(s.color), c1 = unpackUnorm4x8(colors[pix]);
+    s.color = packUnorm4x8(vec4(a * c0.rgb + b * c1.rgb, 0.0));
+    radius = min(radius, r);
+  }
+  s.conf_radius = packHalf2x16(vec2(min(conf + w, 60000.0), radius));
+  s.last_seen = p.time;
+  surfels[i] = s;
+}

@@ -1,0 +1,26 @@
+// Helpers shared by the fusion shaders (included after host_device.h).
+vec3 transformPoint(float T[12], vec3 p) {
+  return vec3(T[0], T[1], T[2]) * p.x + vec3(T[3], T[4], T[5]) * p.y + vec3(T[6], T[7], T[8]) * p.z +
+         vec3(T[9], T[10], T[11]);
+}
+vec3 rotateVector(float T[12], vec3 v) {
+  return vec3(T[0], T[1], T[2]) * v.x + vec3(T[3], T[4], T[5]) * v.y + vec3(T[6], T[7], T[8]) * v.z;
+}
+// Octahedral normal encoding (Cigolle et al., JCGT 2014): 2 x snorm16.
+vec2 octWrap(vec2 v) { return (1.0 - abs(v.yx)) * vec2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0); }
+uint encodeNormal(vec3 n) {
+  n /= (abs(n.x) + abs(n.y) + abs(n.z));
+  vec2 e = n.z >= 0.0 ? n.xy : octWrap(n.xy);
+  return packSnorm2x16(e);
+}
+vec3 decodeNormal(uint packed) {
+  vec2 e = unpackSnorm2x16(packed);
+  vec3 n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
+  if (n.z < 0.0) n.xy = octWrap(n.xy);
+  return normalize(n);
+}
+// T^-1 p for a rigid 3x4 T: R^T (p - t).
+vec3 inverseTransformPoint(float T[12], vec3 p) {
+  vec3 d = p - vec3(T[9], T[10], T[11]);
+  return vec3(dot(vec3(T[0], T[1], T[2]), d), dot(vec3(T[3], T[4], T[5]), d), dot(vec3(T[6], T[7], T[8]), d));
+}

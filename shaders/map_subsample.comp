@@ -1,0 +1,20 @@
+#version 460
+// Pyramid of predicted model maps: level l+1 takes pixel (2x, 2y) of level l, as the pixel
+// centres of Intrinsics::scaled() line up with it (ElasticFusion subsamples its model maps).
+#extension GL_GOOGLE_include_directive : require
+#include "host_device.h"
+
+layout(local_size_x = 16, local_size_y = 16) in;
+layout(std430, binding = 0) readonly buffer InVertex { vec4 vin[]; };
+layout(std430, binding = 1) readonly buffer InNormal { vec4 nin[]; };
+layout(std430, binding = 2) writeonly buffer OutVertex { vec4 vout[]; };
+layout(std430, binding = 3) writeonly buffer OutNormal { vec4 nout[]; };
+layout(push_constant) uniform Push { PyramidParams p; };
+
+void main() {
+  uvec2 px = gl_GlobalInvocationID.xy;
+  if (px.x >= p.out_width || px.y >= p.out_height) return;
+  uint src = (2u * px.y) * p.in_width + 2u * px.x;
+  vout[px.y * p.out_width + px.x] = vin[src];
+  nout[px.y * p.out_width + px.x] = nin[src];
+}

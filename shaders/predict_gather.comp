@@ -1,0 +1,36 @@
+#version 460
+// Model prediction, gather: the surfel chosen at each pixel gives the predicted vertex (where
+// the pixel's ray meets the surfel's disc) and normal (world frame, w = 1 valid) and colour.
+#extension GL_GOOGLE_include_directive : require
+#include "host_device.h"
+#include "fusion_common.glsl"
+
+layout(local_size_x = 16, local_size_y = 16) in;
+layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
+layout(std430, binding = 1) readonly buffer IndexMap { uint index_map[]; };
+layout(std430, binding = 2) writeonly buffer Vertex { vec4 vertex[]; };
+layout(std430, binding = 3) writeonly buffer Normal { vec4 normal[]; };
+layout(std430, binding = 4) writeonly buffer Color { uint color[]; };
+layout(push_constant) uniform Push { PredictParams p; };
+
+void main() {
+  uvec2 px = gl_GlobalInvocationID.xy;
+  if (px.x >= p.width || px.y >= p.height) return;
+  uint pix = px.y * p.width + px.x;
+  uint id = index_map[pix];
+  if (id == VKL_EMPTY_KEY) {
+    vertex[pix] = vec4(0.0);
+    normal[pix] = vec4(0.0);
+    color[pix] = 0u;
+    return;
+  }
+  Surfel s = surfels[id];
+  vec3 nw = decodeNormal(s.normal);
+  vec3 c = transformPoint(p.T_camera_world, vec3(s.x, s.y, s.z));
+  vec3 n = rotateVector(p.T_camera_world, nw);
+  vec3 ray = vec3((float(px.x) - p.cx) / p.fx, (float(px.y) - p.cy) / p.fy, 1.0);
+  vec3 hit = (dot(n, c) / dot(n, ray)) * ray;
+  vertex[pix] = vec4(inverseTransformPoint(p.T_camera_world, hit), 1.0);
+  normal[pix] = vec4(nw, 1.0);
+  color[pix] = s.color;
+}

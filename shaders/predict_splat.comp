@@ -1,0 +1,51 @@
+#version 460
+// Model prediction, splat passes over active surfels (ElasticFusion Sec. 4.1 renders the
+// surfel map as discs; we splat in compute). Each surfel is a disc in its tangent plane: a
+// pixel in the square of half-size min(ceil(radius * f / z), max_splat_px) around the
+// projection is covered where its ray meets the plane within the radius, at that ray depth
+// (as ElasticFusion's splat fragment shader), so slanted surfaces are not biased towards the
+// camera.
+//  VARIANT 0: nearest depth per pixel (atomicMin on the float bits).
+//  VARIANT 1: the smallest surfel index whose depth equals that minimum (deterministic ties).
+#extension GL_GOOGLE_include_directive : require
+#include "host_device.h"
+#include "fusion_common.glsl"
+
+layout(local_size_x = 256) in;
+layout(constant_id = VKL_SPEC_VARIANT) const uint PASS = 0;
+layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
+layout(std430, binding = 1) buffer DepthKey { uint depth_key[]; };
+layout(std430, binding = 2) buffer IndexMap { uint index_map[]; };
+layout(push_constant) uniform Push { PredictParams p; };
+
+void main() {
+  uint i = gl_GlobalInvocationID.x;
+  if (i >= p.surfels) return;
+  Surfel s = surfels[i];
+  vec2 cr = unpackHalf2x16(s.conf_radius);
+  if (cr.x < p.min_conf || p.time - s.last_seen > p.active_window) return;
+  vec3 c = transformPoint(p.T_camera_world, vec3(s.x, s.y, s.z));
+  if (c.z <= 0.05) return;
+  float u = p.fx * c.x / c.z + p.cx, v = p.fy * c.y / c.z + p.cy;
+  int half_px = int(min(ceil(cr.y * p.fx / c.z), p.max_splat_px));
+  int u0 = int(round(u)), v0 = int(round(v));
+  vec3 n = rotateVector(p.T_camera_world, decodeNormal(s.normal));
+  float nc = dot(n, c);
+  for (int dv = -half_px; dv <= half_px; ++dv)
+    for (int du = -half_px; du <= half_px; ++du) {
+      int uu = u0 + du, vv = v0 + dv;
+      if (uu < 0 || vv < 0 || uu >= int(p.width) || vv >= int(p.height)) continue;
+      vec3 ray = vec3((float(uu) - p.cx) / p.fx, (float(vv) - p.cy) / p.fy, 1.0);
+      float nd = dot(n, ray);
+      if (abs(nd) < 1e-3) continue;
+      float t = nc / nd;  // ray depth (ray.z = 1) where it meets the disc plane
+      if (t <= 0.05 || distance(t * ray, c) > max(cr.y, 0.5 * c.z / p.fx)) continue;
+      uint key = floatBitsToUint(t);
+      uint pix = uint(vv) * p.width + uint(uu);
+      if (PASS == 0) {
+        atomicMin(depth_key[pix], key);
+      } else if (depth_key[pix] == key) {
+        atomicMin(index_map[pix], i);
+      }
+    }
+}

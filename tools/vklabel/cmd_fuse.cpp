@@ -1,0 +1,200 @@
+// vklabel fuse LOG -o SCENE: dense surfel fusion of an RGB-D log into a scene folder
+// (trajectory.txt, map.ply, fusion_log.csv, scene.yaml), and `vklabel bench fuse LOG`.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "core/fusion/fusion_engine.h"
+#include "core/io/frame_source.h"
+#include "core/io/image_io.h"
+#include "core/io/trajectory_io.h"
+#include "core/scene/scene.h"
+#include "core/types/error.h"
+#include "tools/vklabel/commands.h"
+#include "tools/vklabel/gpu_options.h"
+#include "tools/vklabel/log_options.h"
+
+namespace vklabel::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+void onSigint(int) { g_interrupted = true; }
+
+struct FuseOptions {
+  std::string log, scene;
+  io::LogOptions log_options;
+  int start = 0, frames = -1;
+  uint32_t capacity = 4000000;
+  float depth_cutoff = 3.0f;
+  float confidence = 10.0f;
+  bool quiet = false;
+};
+
+void addFusionOptions(CLI::App* sub, FuseOptions& o) {
+  sub->add_option("--start", o.start, "First frame")->check(CLI::NonNegativeNumber);
+  sub->add_option("--frames", o.frames, "Number of frames (default: all)");
+  sub->add_option("--capacity", o.capacity,
+                  "Map capacity in surfels (32 bytes each); when full, no surfels are added (warning)")
+      ->check(CLI::Range(1u, 200000000u));
+  sub->add_option("--depth-cutoff", o.depth_cutoff, "Ignore depth beyond this many metres (ElasticFusion: 3)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--confidence", o.confidence, "Confidence of stable surfels (ElasticFusion: 10)")
+      ->check(CLI::PositiveNumber);
+  addLogOptions(*sub, o.log_options);
+}
+
+fusion::FusionConfig configFor(const FuseOptions& o) {
+  fusion::FusionConfig c;
+  c.capacity = o.capacity;
+  c.depth_cutoff_m = o.depth_cutoff;
+  c.confidence_threshold = o.confidence;
+  return c;
+}
+
+// Runs the engine over the chosen frames; `each` sees every result. Stops early on Ctrl-C.
+template <typename Each>
+void runFusion(fusion::FusionEngine& engine, io::FrameSource& log, const FuseOptions& o, Each each) {
+  const int total = int(log.size());
+  VKL_CHECK(o.start < total) << log.path() << ": --start " << o.start << " but the log has " << total << " frames";
+  const int end = o.frames < 0 ? total : std::min(total, o.start + o.frames);
+  for (int i = o.start; i < end && !g_interrupted; ++i) {
+    Frame f = log.read(size_t(i));
+    each(engine.processFrame(f), i - o.start + 1, end - o.start);
+  }
+}
+
+void fuse(const GlobalOptions& global, const FuseOptions& o) {
+  auto log = io::openLog(o.log, o.log_options);
+  gpu::Context ctx(contextOptions(global));
+  const Intrinsics K = log->camera().intrinsics;
+  fusion::FusionEngine engine(ctx, K, configFor(o));
+  fs::create_directories(o.scene);
+  std::fprintf(stderr, "vklabel fuse: %s (%zu frames, %dx%d) on %s\n", o.log.c_str(), log->size(), K.width, K.height,
+               ctx.info().name.c_str());
+  std::signal(SIGINT, onSigint);
+  Trajectory traj;
+  std::ostringstream csv, tum_comments;
+  csv << "frame,timestamp,status,icp_rmse_m,inlier_fraction,inliers,condition,surfels,added,removed,map_full,"
+         "ms_preprocess,ms_track,ms_fuse,ms_predict,lost_reason\n";
+  int lost = 0;
+  bool warned_full = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  runFusion(engine, *log, o, [&](const fusion::FrameResult& r, int done, int total) {
+    traj.poses.push_back({r.timestamp, r.T_world_camera});
+    lost += r.status == fusion::TrackingStatus::Lost;
+    char line[512];
+    std::snprintf(line, sizeof(line), "%d,%.6f,%s,%.6f,%.4f,%llu,%.3g,%u,%u,%u,%d,%.2f,%.2f,%.2f,%.2f,%s\n", r.index,
+                  r.timestamp, fusion::statusName(r.status), r.icp_rmse_m, r.inlier_fraction,
+                  (unsigned long long)r.inliers, r.condition, r.surfels, r.added, r.removed, r.map_full ? 1 : 0,
+                  r.ms_preprocess, r.ms_track, r.ms_fuse, r.ms_predict, r.lost_reason.c_str());
+    csv << line;
+    if (r.map_full && !warned_full) {
+      std::fprintf(stderr, "\nvklabel fuse: warning: map full at frame %d (%u surfels): no new surfels are added; "
+                           "raise --capacity\n", r.index, r.surfels);
+      warned_full = true;
+    }
+    if (r.status == fusion::TrackingStatus::Lost)
+      std::fprintf(stderr, "\nvklabel fuse: frame %d lost (%s): not fused\n", r.index, r.lost_reason.c_str());
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (done % 10 == 0 || done == total)
+      std::fprintf(stderr, "\r  frame %d/%d  %.1f fps  %u surfels  %d lost", done, total, done / s, r.surfels, lost);
+  });
+  std::fprintf(stderr, "\n");
+  if (g_interrupted) std::fprintf(stderr, "vklabel fuse: interrupted: saving the %zu frames fused so far\n", traj.size());
+  VKL_CHECK(!traj.empty()) << "vklabel fuse: no frame was processed";
+  const fs::path dir(o.scene);
+  io::writeTumTrajectory((dir / "trajectory.txt").string(), traj);
+  const std::string csv_text = csv.str();
+  io::writeFileAtomic((dir / "fusion_log.csv").string(), csv_text.data(), csv_text.size());
+  const SurfelMap map = engine.downloadMap();
+  fusion::writeSurfelPly((dir / "map.ply").string(), map);
+  scene::Scene s;
+  if (fs::exists(dir / "scene.yaml")) s = scene::loadScene(o.scene);
+  s.folder = fs::absolute(dir).lexically_normal().string();
+  s.files.log = fs::absolute(o.log).lexically_normal().string();
+  s.files.trajectory = "trajectory.txt";
+  scene::saveScene(s);
+  std::printf("fused %zu frames (%d lost) into %s: trajectory.txt, map.ply (%zu surfels), fusion_log.csv\n",
+              traj.size(), lost, o.scene.c_str(), map.surfels.size());
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
+}
+
+void benchFuse(const GlobalOptions& global, const FuseOptions& o) {
+  auto log = io::openLog(o.log, o.log_options);
+  gpu::Context ctx(contextOptions(global));
+  const Intrinsics K = log->camera().intrinsics;
+  fusion::FusionEngine engine(ctx, K, configFor(o));
+  ctx.setProfiling(true);
+  std::vector<double> frame_ms, gpu_ms;
+  std::map<std::string, double> totals;
+  // Frames are decoded before timing each so file I/O is not counted.
+  const int total = int(log->size());
+  const int end = o.frames < 0 ? total : std::min(total, o.start + o.frames);
+  uint32_t surfels = 0;
+  for (int i = o.start; i < end && !g_interrupted; ++i) {
+    Frame f = log->read(size_t(i));
+    ctx.resetProfile();
+    const auto t0 = std::chrono::steady_clock::now();
+    const fusion::FrameResult r = engine.processFrame(f);
+    frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    double g = 0;
+    for (const auto& [k, v] : ctx.profile()) totals[k] += v, g += v;
+    gpu_ms.push_back(g);
+    surfels = r.surfels;
+    if (!o.quiet && (i - o.start + 1) % 25 == 0) std::fprintf(stderr, "\r  frame %d/%d", i - o.start + 1, end - o.start);
+  }
+  std::fprintf(stderr, "\n");
+  const size_t n = frame_ms.size();
+  VKL_CHECK(n > 0) << "bench fuse: no frames";
+  std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
+  std::printf("log: %s, %zu frames at %dx%d\n", o.log.c_str(), n, K.width, K.height);
+  std::printf("wall time per frame (upload, GPU work, CPU solves, readbacks): median %.2f ms, p99 %.2f ms\n",
+              percentile(frame_ms, 0.5), percentile(frame_ms, 0.99));
+  std::printf("GPU time per frame (timestamps): median %.2f ms, p99 %.2f ms\n", percentile(gpu_ms, 0.5),
+              percentile(gpu_ms, 0.99));
+  std::printf("GPU time per stage, mean per frame:\n");
+  for (const auto& [k, v] : totals) std::printf("  %-12s %8.3f ms\n", k.c_str(), v / double(n));
+  std::printf("surfels: %u, %zu bytes per surfel, map %.1f MiB (capacity %u surfels = %.1f MiB, x2 buffers)\n",
+              surfels, fusion::FusionEngine::kBytesPerSurfel,
+              double(surfels) * fusion::FusionEngine::kBytesPerSurfel / (1 << 20), o.capacity,
+              double(o.capacity) * fusion::FusionEngine::kBytesPerSurfel / (1 << 20));
+}
+
+}  // namespace
+
+void registerFuse(CLI::App& app, const GlobalOptions& global) {
+  static FuseOptions o;
+  CLI::App* sub = app.add_subcommand(
+      "fuse",
+      "Dense surfel fusion (ElasticFusion-style, Vulkan compute) of an RGB-D log into a scene folder: "
+      "trajectory.txt (TUM, T_world_camera per frame, world = first camera; lost frames keep the last pose and "
+      "are marked lost in fusion_log.csv), map.ply (surfels: position, normal, colour, radius, confidence), "
+      "fusion_log.csv (per-frame residual, inliers, surfels, status). Ctrl-C saves what exists.");
+  sub->add_option("log", o.log, "RGB-D log (any format `vklabel info` reads)")->required();
+  sub->add_option("-o,--out", o.scene, "Scene folder to write")->required();
+  addFusionOptions(sub, o);
+  sub->callback([&global] { fuse(global, o); });
+}
+
+void addBenchFuse(CLI::App& bench, const GlobalOptions& global) {
+  static FuseOptions o;
+  CLI::App* sub = bench.add_subcommand(
+      "fuse", "Fusion speed on a log: wall and GPU ms/frame (median, p99), GPU time per stage, surfels, memory");
+  sub->add_option("log", o.log, "RGB-D log")->required();
+  addFusionOptions(sub, o);
+  sub->callback([&global] { benchFuse(global, o); });
+}
+
+}  // namespace vklabel::cli
