@@ -7,6 +7,7 @@ add_library(vklabel_io STATIC
   seven_scenes_source.cpp
   folder_source.cpp
   klg.cpp
+  frame_ops.cpp
 )
 target_link_libraries(vklabel_io
   PUBLIC vklabel::types

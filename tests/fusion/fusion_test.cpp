@@ -5,11 +5,15 @@
 
 #include <random>
 
+#include "core/eval/trajectory_metrics.h"
 #include "core/fusion/fusion_engine.h"
+#include "core/io/frame_ops.h"
+#include "core/io/frame_source.h"
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/raycast.h"
+#include "tests/support/test_support.h"
 
 namespace vklabel {
 namespace {
@@ -181,6 +185,28 @@ TEST_F(FusionTest, GarbageFrameIsLostAndNotFused) {
   const auto r = engine.processFrame(garbage);
   EXPECT_EQ(r.status, fusion::TrackingStatus::Lost);
   EXPECT_EQ(engine.surfelCount(), before) << "a lost frame never touches the map";
+}
+
+TEST_F(FusionTest, RealKinectSliceTracksWithinCentimetres) {
+  // Real data, short and downscaled for CI (the full 500-frame figure is in
+  // docs/benchmarks.md, from `vklabel fuse` + `vklabel eval ate`).
+  const auto dir = test::dataPath("7scenes-redkitchen-seq01");
+  if (dir.empty()) GTEST_SKIP() << "needs ../shared/data/7scenes-redkitchen-seq01";
+  auto log = io::openLog(dir.string());
+  const auto gt = log->groundTruth();
+  ASSERT_TRUE(gt.has_value());
+  Frame probe = log->read(0);
+  const Frame small = io::downsampleFrame(probe, 2);
+  fusion::FusionEngine engine(ctx(), small.intrinsics);
+  Trajectory est, truth;
+  for (size_t i = 0; i < 25; ++i) {
+    const auto r = engine.processFrame(io::downsampleFrame(log->read(i), 2));
+    ASSERT_NE(r.status, fusion::TrackingStatus::Lost) << "frame " << i << ": " << r.lost_reason;
+    est.poses.push_back({r.timestamp, r.T_world_camera});
+    truth.poses.push_back(gt->poses[i]);
+  }
+  const auto ate = eval::computeAte(truth, est, {});
+  EXPECT_LT(ate.translation.rmse, 0.02) << "ATE RMSE over 25 frames";
 }
 
 }  // namespace

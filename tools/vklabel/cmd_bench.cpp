@@ -135,7 +135,7 @@ void registerBench(CLI::App& app, const GlobalOptions& global) {
   k->add_option("--height", kopt.height, "Image height")->check(CLI::Range(16, 8192));
   k->add_option("--repeats", kopt.repeats, "Timed repetitions (median reported)")->check(CLI::Range(1, 100000));
   k->callback([&global] { benchKernels(global, kopt); });
-  addBenchFuse(*bench, global);
+  registerBenchFuse(*bench, global);
   registerBenchRender(*bench, global);
 }
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/fusion/fusion_engine.h"
+#include "core/io/frame_ops.h"
 #include "core/io/frame_source.h"
 #include "core/io/image_io.h"
 #include "core/io/trajectory_io.h"
@@ -35,6 +36,7 @@ struct FuseOptions {
   float depth_cutoff = 3.0f;
   float confidence = 10.0f;
   bool quiet = false;
+  int downsample = 1;
 };
 
 void addFusionOptions(CLI::App* sub, FuseOptions& o) {
@@ -47,7 +49,16 @@ void addFusionOptions(CLI::App* sub, FuseOptions& o) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--confidence", o.confidence, "Confidence of stable surfels (ElasticFusion: 10)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--downsample", o.downsample, "Fuse at 1/N resolution (2: 640x480 -> 320x240)")
+      ->check(CLI::Range(1, 8));
   addLogOptions(*sub, o.log_options);
+}
+
+Intrinsics fusedIntrinsics(const io::FrameSource& log, int factor) {
+  Frame probe;
+  probe.intrinsics = log.camera().intrinsics;
+  probe.depth = ImageF32(probe.intrinsics.width, probe.intrinsics.height);
+  return io::downsampleFrame(probe, factor).intrinsics;
 }
 
 fusion::FusionConfig configFor(const FuseOptions& o) {
@@ -65,7 +76,7 @@ void runFusion(fusion::FusionEngine& engine, io::FrameSource& log, const FuseOpt
   VKL_CHECK(o.start < total) << log.path() << ": --start " << o.start << " but the log has " << total << " frames";
   const int end = o.frames < 0 ? total : std::min(total, o.start + o.frames);
   for (int i = o.start; i < end && !g_interrupted; ++i) {
-    Frame f = log.read(size_t(i));
+    const Frame f = io::downsampleFrame(log.read(size_t(i)), o.downsample);
     each(engine.processFrame(f), i - o.start + 1, end - o.start);
   }
 }
@@ -73,7 +84,7 @@ void runFusion(fusion::FusionEngine& engine, io::FrameSource& log, const FuseOpt
 void fuse(const GlobalOptions& global, const FuseOptions& o) {
   auto log = io::openLog(o.log, o.log_options);
   gpu::Context ctx(contextOptions(global));
-  const Intrinsics K = log->camera().intrinsics;
+  const Intrinsics K = fusedIntrinsics(*log, o.downsample);
   fusion::FusionEngine engine(ctx, K, configFor(o));
   fs::create_directories(o.scene);
   std::fprintf(stderr, "vklabel fuse: %s (%zu frames, %dx%d) on %s\n", o.log.c_str(), log->size(), K.width, K.height,
@@ -134,7 +145,7 @@ double percentile(std::vector<double> v, double q) {
 void benchFuse(const GlobalOptions& global, const FuseOptions& o) {
   auto log = io::openLog(o.log, o.log_options);
   gpu::Context ctx(contextOptions(global));
-  const Intrinsics K = log->camera().intrinsics;
+  const Intrinsics K = fusedIntrinsics(*log, o.downsample);
   fusion::FusionEngine engine(ctx, K, configFor(o));
   ctx.setProfiling(true);
   std::vector<double> frame_ms, gpu_ms;
@@ -144,7 +155,7 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o) {
   const int end = o.frames < 0 ? total : std::min(total, o.start + o.frames);
   uint32_t surfels = 0;
   for (int i = o.start; i < end && !g_interrupted; ++i) {
-    Frame f = log->read(size_t(i));
+    const Frame f = io::downsampleFrame(log->read(size_t(i)), o.downsample);
     ctx.resetProfile();
     const auto t0 = std::chrono::steady_clock::now();
     const fusion::FrameResult r = engine.processFrame(f);
@@ -188,7 +199,7 @@ void registerFuse(CLI::App& app, const GlobalOptions& global) {
   sub->callback([&global] { fuse(global, o); });
 }
 
-void addBenchFuse(CLI::App& bench, const GlobalOptions& global) {
+void registerBenchFuse(CLI::App& bench, const GlobalOptions& global) {
   static FuseOptions o;
   CLI::App* sub = bench.add_subcommand(
       "fuse", "Fusion speed on a log: wall and GPU ms/frame (median, p99), GPU time per stage, surfels, memory");

@@ -23,6 +23,6 @@ void registerRender(CLI::App& app, const GlobalOptions& global);
 void registerBenchRender(CLI::App& bench, const GlobalOptions& global);
 void registerFuse(CLI::App& app, const GlobalOptions& global);
 // `bench fuse`, attached to the bench subcommand.
-void addBenchFuse(CLI::App& bench, const GlobalOptions& global);
+void registerBenchFuse(CLI::App& bench, const GlobalOptions& global);
 
 }  // namespace vklabel::cli

@@ -1,0 +1,140 @@
+// COCO instance segmentation (cocodataset.org/#format-data), built the way bop_toolkit's
+// scripts/calc_gt_coco.py converts a BOP scene:
+//   segmentation  uncompressed RLE {"counts", "size": [h, w]} of the visible mask
+//   bbox          [x, y, w, h] of the amodal mask inside the image, w = max_x - min_x + 1
+//                 (pycoco_utils.bbox_from_binary_mask; BOP's own bbox_obj has no + 1)
+//   area          visible pixel count;  iscrowd 0;  ignore = visib_fract < 0.1
+// Objects with an empty visible or amodal mask get no annotation. Image ids are log frame
+// indices; annotation ids count from 1 in image order.
+#include <filesystem>
+
+#include "core/export/output.h"
+#include "core/io/image_io.h"
+#include "core/types/error.h"
+
+namespace vklabel::exporters {
+
+std::vector<uint32_t> cocoRle(const ImageGray8& mask) {
+  std::vector<uint32_t> counts;
+  if (mask.pixels() == 0) return counts;
+  bool current = false;  // runs alternate, starting with zeros
+  uint32_t run = 0;
+  for (int u = 0; u < mask.width; ++u)
+    for (int v = 0; v < mask.height; ++v) {
+      const bool set = mask.at(u, v) != 0;
+      if (set != current) {
+        counts.push_back(run);
+        current = set;
+        run = 0;
+      }
+      ++run;
+    }
+  counts.push_back(run);
+  return counts;
+}
+
+namespace detail {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kIgnoreBelowVisibFract = 0.1;  // calc_gt_coco.py: "objects smaller than 10% visible"
+
+// [x, y, w, h] of the set pixels with inclusive width; nullopt when none.
+std::optional<std::array<int, 4>> inclusiveBox(const ImageGray8& m) {
+  int x0 = m.width, y0 = m.height, x1 = -1, y1 = -1;
+  for (int v = 0; v < m.height; ++v)
+    for (int u = 0; u < m.width; ++u)
+      if (m.at(u, v)) x0 = std::min(x0, u), y0 = std::min(y0, v), x1 = std::max(x1, u), y1 = std::max(y1, v);
+  if (x1 < 0) return std::nullopt;
+  return std::array<int, 4>{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+}
+
+class CocoExporter : public Exporter {
+ public:
+  CocoExporter(const ExportScene& s, const Exporter* images)
+      : scene_(s), dir_((fs::path(s.out_dir) / "coco").string()), images_(images), records_(dir_) {}
+
+  Format format() const override { return Format::Coco; }
+  bool needsMasks() const override { return true; }
+
+  void begin() override {
+    prepareFormatDir(dir_, scene_.fingerprint);
+    if (!images_) fs::create_directories(fs::path(dir_) / "images");
+  }
+
+  std::vector<std::string> frameFiles(int index) const override {
+    std::vector<std::string> files = {records_.path(index)};
+    if (!images_) files.push_back(colorImagePath(index));
+    return files;
+  }
+
+  std::string colorImagePath(int index) const override {
+    if (images_) return images_->colorImagePath(index);
+    return (fs::path(dir_) / "images" / (padded(index, 6) + ".png")).string();
+  }
+
+  void writeFrame(const ExportFrame& f, JobPool& jobs) override {
+    jobs.submit([this, f] {
+      const render::LabelFrame& L = *f.labels;
+      if (!images_) io::writePngRgb8(colorImagePath(f.index), f.frame->color);
+      const int w = L.class_ids.width, h = L.class_ids.height;
+      Json image = {{"id", f.index},
+                    {"file_name", fs::path(colorImagePath(f.index)).lexically_relative(dir_).string()},
+                    {"width", w},
+                    {"height", h}};
+      Json annotations = Json::array();
+      for (const render::ObjectLabel& o : L.objects) {
+        const auto bbox = inclusiveBox(o.mask);
+        if (o.px_count_visib == 0 || !bbox) continue;
+        annotations.push_back({{"image_id", f.index},
+                               {"category_id", int(o.class_id)},
+                               {"iscrowd", 0},
+                               {"area", o.px_count_visib},
+                               {"bbox", Json::array({(*bbox)[0], (*bbox)[1], (*bbox)[2], (*bbox)[3]})},
+                               {"segmentation", {{"counts", cocoRle(o.mask_visib)}, {"size", Json::array({h, w})}}},
+                               {"width", w},
+                               {"height", h},
+                               {"ignore", o.visib_fract < kIgnoreBelowVisibFract}});
+      }
+      records_.write(f.index, {{"image", image}, {"annotations", annotations}});
+    });
+  }
+
+  void finish() override {
+    Json categories = Json::array(), images = Json::array(), annotations = Json::array();
+    for (const ExportClass& c : scene_.classes)
+      categories.push_back({{"id", c.id}, {"name", c.name}, {"supercategory", c.class_name}});
+    int next_id = 1;
+    for (auto& [index, r] : records_.readAll()) {
+      images.push_back(r.at("image"));
+      for (Json& a : r.at("annotations")) {
+        Json entry = {{"id", next_id++}};
+        entry.update(a);
+        annotations.push_back(std::move(entry));
+      }
+    }
+    const Json out = {{"info", {{"description", "vklabel render"}, {"version", "1.0"}}},
+                      {"licenses", Json::array()},
+                      {"categories", categories},
+                      {"images", images},
+                      {"annotations", annotations}};
+    writeJson((fs::path(dir_) / "instances.json").string(), out, 2);
+  }
+
+ private:
+  ExportScene scene_;
+  std::string dir_;
+  const Exporter* images_;
+  FrameRecords records_;
+};
+
+}  // namespace
+
+std::unique_ptr<Exporter> makeCoco(const ExportScene& scene, const Exporter* images) {
+  return std::make_unique<CocoExporter>(scene, images);
+}
+
+}  // namespace detail
+}  // namespace vklabel::exporters

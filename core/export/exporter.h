@@ -1,0 +1,99 @@
+#pragma once
+// Dataset exporters: one class per format behind one small interface. `vklabel render`
+// (render_scene.h) renders every frame once and hands the result to each chosen exporter.
+// Each format writes its own folder under the labels folder (docs/export.md):
+//   labelfusion/  LabelFusion's images/ layout, posegraph.posegraph, registration_result.yaml
+//   bop/          BOP scenewise: models/ in mm and train/000000/ (scene_*.json, rgb, depth, masks)
+//   coco/         COCO instance segmentation (uncompressed RLE of the visible masks)
+// Metres inside; millimetres and integer depth units appear only in the files.
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/export/job_pool.h"
+#include "core/render/label_renderer.h"
+#include "core/types/frame.h"
+#include "core/types/intrinsics.h"
+#include "core/types/mesh.h"
+#include "core/types/trajectory.h"
+
+namespace vklabel::exporters {
+
+enum class Format { LabelFusion, Bop, Coco };
+const char* formatName(Format f);  // "labelfusion", "bop", "coco" (also the folder names)
+// "labelfusion,bop,coco" in any order; unknown or repeated names throw vklabel::Error.
+std::vector<Format> parseFormats(const std::string& list);
+std::vector<Format> allFormats();
+
+// One placed object, in render order (== render::LabelFrame::objects order, == BOP gt_id).
+struct ExportObject {
+  std::string name;  // object library key
+  int class_id = 0;
+  int instance_id = 0;
+  Eigen::Isometry3d T_world_object = Eigen::Isometry3d::Identity();
+  std::string mesh_path;  // absolute
+};
+
+// One object class: BOP obj_id and COCO category (id = class id = library label).
+struct ExportClass {
+  int id = 0;
+  std::string name;        // library key
+  std::string class_name;  // human-readable (library class_name, else name)
+  std::string mesh_path;
+  std::shared_ptr<const Mesh> mesh;  // loaded for classes placed in the scene, else null
+};
+
+struct ExportScene {
+  std::string out_dir;  // labels folder; each format writes out_dir/<formatName>
+  Intrinsics intrinsics;
+  std::vector<ExportObject> objects;
+  std::vector<ExportClass> classes;  // sorted by id
+  // T_world_camera of every log frame, in log order, stamped with the log's timestamps.
+  Trajectory trajectory;
+  std::vector<Format> formats;  // the formats to write (COCO points at another's images)
+  // Digest of everything the labels depend on. A format folder holding frames made from other
+  // inputs is emptied before writing, so old and new frames never mix in a per-scene file.
+  std::string fingerprint;
+};
+
+// One rendered frame. Shared pointers so exporters' jobs can keep the data alive cheaply.
+struct ExportFrame {
+  int index = 0;  // 0-based log frame: BOP im_id, COCO image id; LabelFusion numbers from 1
+  double timestamp = 0.0;
+  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
+  std::shared_ptr<const Frame> frame;  // colour (RGB) and sensor depth (metres)
+  std::shared_ptr<const render::LabelFrame> labels;
+};
+
+class Exporter {
+ public:
+  virtual ~Exporter() = default;
+  virtual Format format() const = 0;
+  // Whether writeFrame needs the per-object masks (LabelRenderer's with_masks).
+  virtual bool needsMasks() const = 0;
+  // Creates the folder and writes the files that do not depend on frames (models, pose graph).
+  virtual void begin() = 0;
+  // Every file that frame `index` produces. Writes are atomic, so a frame whose files all exist
+  // is complete: a resumed run renders exactly the frames with a file missing.
+  virtual std::vector<std::string> frameFiles(int index) const = 0;
+  // The colour image this format writes for frame `index`; empty when it writes none.
+  virtual std::string colorImagePath(int index) const = 0;
+  // Queues the frame's encodes and writes, including its per-frame record (a small JSON in the
+  // format's hidden .frames/ folder from which finish() builds the per-scene files).
+  virtual void writeFrame(const ExportFrame& frame, JobPool& jobs) = 0;
+  // Writes the per-scene files from every per-frame record on disk; call after jobs.wait().
+  virtual void finish() = 0;
+};
+
+// The exporters of scene.formats (COCO last). Checks the scene against each format's limits
+// (e.g. LabelFusion's 8-bit labels) and throws vklabel::Error naming the offending object;
+// writes nothing. COCO refers to the colour images of BOP, else LabelFusion, else writes its own.
+std::vector<std::unique_ptr<Exporter>> makeExporters(const ExportScene& scene);
+
+// COCO's uncompressed RLE of a 0/1 mask, exactly as bop_toolkit's
+// pycoco_utils.binary_mask_to_rle: pixels in column-major (Fortran) order, alternating run
+// lengths starting with a run of zeros (0 when the first pixel is set).
+std::vector<uint32_t> cocoRle(const ImageGray8& mask);
+
+}  // namespace vklabel::exporters

@@ -1,0 +1,146 @@
+#include "core/export/output.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "core/io/image_io.h"
+#include "core/types/error.h"
+
+namespace vklabel::exporters::detail {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void dumpJson(const Json& v, int expand, int indent, std::string& out) {
+  const bool container = v.is_object() || v.is_array();
+  if (!container || expand <= 0 || v.empty()) {
+    out += v.dump();
+    return;
+  }
+  const std::string pad(size_t(indent + 2), ' ');
+  out += v.is_object() ? "{\n" : "[\n";
+  bool first = true;
+  for (auto it = v.begin(); it != v.end(); ++it) {
+    if (!first) out += ",\n";
+    first = false;
+    out += pad;
+    if (v.is_object()) out.append(Json(it.key()).dump()).append(": ");
+    dumpJson(*it, expand - 1, indent + 2, out);
+  }
+  out.append("\n").append(size_t(indent), ' ').append(v.is_object() ? "}" : "]");
+}
+
+}  // namespace
+
+void writeJson(const std::string& path, const Json& value, int expand) {
+  std::string text;
+  dumpJson(value, expand, 0, text);
+  text += "\n";
+  writeText(path, text);
+}
+
+Json readJson(const std::string& path) {
+  std::ifstream in(path);
+  VKL_CHECK(in) << path << ": cannot open";
+  try {
+    return Json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    VKL_FAIL() << path << ": invalid JSON: " << e.what();
+  }
+}
+
+void writeText(const std::string& path, const std::string& text) {
+  io::writeFileAtomic(path, text.data(), text.size());
+}
+
+std::string num(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, r.ptr);
+}
+
+FrameRecords::FrameRecords(const std::string& format_dir) : dir_((fs::path(format_dir) / ".frames").string()) {}
+
+std::string FrameRecords::path(int index) const { return (fs::path(dir_) / (padded(index, 6) + ".json")).string(); }
+
+void FrameRecords::write(int index, const Json& record) const { writeJson(path(index), record, 1); }
+
+std::vector<std::pair<int, Json>> FrameRecords::readAll() const {
+  std::vector<std::pair<int, Json>> out;
+  if (!fs::is_directory(dir_)) return out;
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    const std::string name = e.path().filename().string();
+    int index = 0;
+    const auto r = std::from_chars(name.data(), name.data() + name.size(), index);
+    // Only NNNNNN.json: temporary files of a killed writer and the fingerprint are skipped.
+    if (r.ec != std::errc() || std::string(r.ptr) != ".json") continue;
+    out.emplace_back(index, readJson(e.path().string()));
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  return out;
+}
+
+void prepareFormatDir(const std::string& dir, const std::string& fingerprint) {
+  const fs::path marker = fs::path(dir) / ".frames" / "inputs";
+  if (fs::exists(marker)) {
+    std::ifstream in(marker);
+    std::string old;
+    std::getline(in, old);
+    // Only a folder we wrote (it has the marker) is ever emptied.
+    if (old != fingerprint) fs::remove_all(dir);
+  }
+  // Temporary files of a killed run (io::writeFileAtomic's "<file>.tmp-<pid>") are never complete.
+  if (fs::is_directory(dir)) {
+    std::vector<fs::path> stale;
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+      if (e.is_regular_file() && e.path().filename().string().find(".tmp-") != std::string::npos)
+        stale.push_back(e.path());
+    for (const auto& p : stale) fs::remove(p);
+  }
+  fs::create_directories(marker.parent_path());
+  writeText(marker.string(), fingerprint + "\n");
+}
+
+Eigen::Quaterniond canonicalQuaternion(const Eigen::Matrix3d& R) {
+  Eigen::Quaterniond q(R);
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  return q;
+}
+
+Json rowMajor(const Eigen::Matrix3d& R) {
+  Json a = Json::array();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) a.push_back(R(r, c));
+  return a;
+}
+
+Json millimetres(const Eigen::Vector3d& t_m) {
+  return Json::array({t_m.x() * 1000.0, t_m.y() * 1000.0, t_m.z() * 1000.0});
+}
+
+ImageU16 depthUnits(const ImageF32& depth_m, double units_per_metre) {
+  ImageU16 out(depth_m.width, depth_m.height, 0);
+  for (size_t i = 0; i < depth_m.data.size(); ++i) {
+    const double v = std::round(double(depth_m.data[i]) * units_per_metre);
+    out.data[i] = v > 0 && v < 65535.0 ? uint16_t(v) : 0;  // 65535 reads back as "no reading" (docs/formats.md)
+  }
+  return out;
+}
+
+ImageGray8 mask255(const ImageGray8& mask01) {
+  ImageGray8 out(mask01.width, mask01.height, 0);
+  for (size_t i = 0; i < mask01.data.size(); ++i) out.data[i] = mask01.data[i] ? 255 : 0;
+  return out;
+}
+
+std::string padded(int value, int digits) {
+  std::string s = std::to_string(value);
+  return s.size() < size_t(digits) ? std::string(size_t(digits) - s.size(), '0') + s : s;
+}
+
+}  // namespace vklabel::exporters::detail

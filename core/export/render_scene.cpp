@@ -1,0 +1,259 @@
+#include "core/export/render_scene.h"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "core/export/output.h"
+#include "core/io/frame_source.h"
+#include "core/io/trajectory_io.h"
+#include "core/mesh/object_library.h"
+#include "core/scene/scene.h"
+#include "core/types/error.h"
+
+namespace vklabel::exporters {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kMaxPoseTimeOffsetS = 0.02;  // a pose belongs to a frame within this time
+
+int parseInt(const std::string& s, const std::string& text) {
+  int v = 0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  VKL_CHECK(!s.empty() && r.ec == std::errc() && r.ptr == s.data() + s.size() && v >= 0)
+      << "--frames '" << text << "': expected A:B with frame numbers >= 0";
+  return v;
+}
+
+// FNV-1a: a stable digest (std::hash is not guaranteed stable across builds).
+struct Digest {
+  uint64_t h = 1469598103934665603ull;
+  Digest& operator<<(const std::string& s) {
+    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+    h = (h ^ 0xff) * 1099511628211ull;  // separator, so "ab","c" != "a","bc"
+    return *this;
+  }
+  Digest& operator<<(double v) { return *this << detail::num(v); }
+  Digest& operator<<(const Eigen::Isometry3d& T) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) *this << T.matrix()(r, c);
+    return *this;
+  }
+  std::string hex() const {
+    char buf[20];
+    std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
+    return buf;
+  }
+};
+
+// One pose per log frame: the trajectory pose nearest in time, within kMaxPoseTimeOffsetS.
+Trajectory matchTrajectory(const Trajectory& traj, const io::FrameSource& log, const std::string& path) {
+  VKL_CHECK(traj.size() == log.size())
+      << fs::path(path).filename().string() << " has " << traj.size() << " poses for " << log.size()
+      << " frames (" << path << " needs one pose per frame of " << log.path() << ")";
+  std::vector<size_t> order(traj.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return traj.poses[a].timestamp < traj.poses[b].timestamp; });
+  Trajectory out;
+  for (size_t i = 0; i < log.size(); ++i) {
+    const double t = log.timestamp(i);
+    auto it = std::lower_bound(order.begin(), order.end(), t,
+                               [&](size_t k, double x) { return traj.poses[k].timestamp < x; });
+    size_t best = order.front();
+    double best_dt = 1e300;
+    for (auto c : {it, it == order.begin() ? it : it - 1})
+      if (c != order.end() && std::abs(traj.poses[*c].timestamp - t) < best_dt)
+        best = *c, best_dt = std::abs(traj.poses[*c].timestamp - t);
+    VKL_CHECK(best_dt <= kMaxPoseTimeOffsetS)
+        << path << ": no pose within " << kMaxPoseTimeOffsetS << " s of frame " << i << " (t = " << detail::num(t)
+        << " s; nearest pose is " << detail::num(best_dt) << " s away)";
+    out.poses.push_back({t, traj.poses[best].T_world_camera});
+  }
+  return out;
+}
+
+struct LoadedScene {
+  ExportScene scene;
+  std::unique_ptr<io::FrameSource> log;
+  std::vector<std::shared_ptr<const Mesh>> meshes;  // per object
+};
+
+LoadedScene load(const RenderOptions& o, const RenderObserver& observer) {
+  LoadedScene L;
+  const scene::Scene sc = scene::loadScene(o.scene);
+  io::LogOptions log_options;
+  if (!sc.files.camera.empty()) log_options.camera_file = sc.path(sc.files.camera);
+  L.log = io::openLog(sc.path(sc.files.log), log_options);
+  VKL_CHECK(L.log->size() > 0) << L.log->path() << ": the log has no frames";
+
+  const std::string traj_path = sc.path(sc.files.trajectory);
+  VKL_CHECK(fs::exists(traj_path)) << traj_path << ": no trajectory (run vklabel fuse first)";
+  ExportScene& S = L.scene;
+  S.trajectory = matchTrajectory(io::readTrajectory(traj_path, L.log->camera().fps), *L.log, traj_path);
+  S.intrinsics = L.log->camera().intrinsics;
+
+  const std::string objects_path = sc.path(sc.files.objects);
+  const auto placed = scene::loadObjects(objects_path);
+  VKL_CHECK(!placed.empty()) << objects_path << ": no objects placed (align the objects first)";
+  std::optional<mesh::ObjectLibrary> library;
+  if (!sc.files.library.empty()) library = mesh::ObjectLibrary::load(sc.path(sc.files.library));
+
+  mesh::MeshCache cache;
+  std::map<int, ExportClass> classes;
+  for (size_t k = 0; k < placed.size(); ++k) {
+    const auto& p = placed[k];
+    const std::string where = objects_path + ": object " + std::to_string(k + 1) + " ('" + p.instance.object + "')";
+    std::string class_name = p.instance.object;
+    if (library) {
+      const ObjectClass* c = library->find(p.instance.object);
+      if (!c) {
+        std::string known;
+        for (const auto& e : library->objects()) known += (known.empty() ? "" : ", ") + e.name;
+        VKL_FAIL() << where << ": not in the object library " << library->source() << " (known: " << known << ")";
+      }
+      VKL_CHECK(c->label == p.instance.class_id)
+          << where << ": class_id " << p.instance.class_id << " but the object library " << library->source()
+          << " labels it " << c->label;
+      class_name = c->class_name.empty() ? c->name : c->class_name;
+    }
+    std::vector<std::string> warnings;
+    std::shared_ptr<const Mesh> m;
+    try {
+      m = cache.get(p.mesh_path, &warnings);
+    } catch (const Error& e) {
+      VKL_FAIL() << where << ": mesh cannot be loaded: " << e.what();
+    }
+    for (const auto& w : warnings)
+      if (observer.warning) observer.warning("object '" + p.instance.object + "': " + w);
+    L.meshes.push_back(m);
+    S.objects.push_back({p.instance.object, p.instance.class_id, p.instance.instance_id, p.instance.T_world_object,
+                         p.mesh_path});
+    auto [it, inserted] = classes.try_emplace(p.instance.class_id);
+    if (inserted) {
+      it->second = {p.instance.class_id, p.instance.object, class_name, p.mesh_path, m};
+    } else {
+      VKL_CHECK(it->second.name == p.instance.object)
+          << where << ": class_id " << p.instance.class_id << " is also used by '" << it->second.name << "'";
+    }
+  }
+  // Categories: the whole library when there is one (so scenes share one category list).
+  if (library)
+    for (const ObjectClass& c : library->objects())
+      classes.try_emplace(c.label, ExportClass{c.label, c.name, c.class_name.empty() ? c.name : c.class_name,
+                                               c.mesh_path, nullptr});
+  for (auto& [id, c] : classes) S.classes.push_back(c);
+
+  S.out_dir = o.out_dir.empty() ? (fs::path(sc.folder) / "labels").string() : fs::absolute(o.out_dir).string();
+  S.formats = o.formats;
+  Digest d;
+  d << "vklabel render 1" << o.visibility_delta_m << L.log->path() << std::to_string(L.log->size());
+  const Intrinsics& K = S.intrinsics;
+  d << std::to_string(K.width) << std::to_string(K.height) << K.fx << K.fy << K.cx << K.cy;
+  for (const auto& ob : S.objects)
+    d << ob.name << std::to_string(ob.class_id) << std::to_string(ob.instance_id) << ob.mesh_path << ob.T_world_object;
+  for (const auto& p : S.trajectory.poses) d << p.timestamp << p.T_world_camera;
+  S.fingerprint = d.hex();
+  return L;
+}
+
+}  // namespace
+
+void parseFrameRange(const std::string& text, int* first_frame, int* end_frame) {
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) {
+    *first_frame = parseInt(text, text);
+    *end_frame = *first_frame + 1;
+    return;
+  }
+  const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
+  *first_frame = a.empty() ? 0 : parseInt(a, text);
+  *end_frame = b.empty() ? -1 : parseInt(b, text);
+  VKL_CHECK(*end_frame < 0 || *end_frame > *first_frame) << "--frames '" << text << "': empty range";
+}
+
+RenderSummary renderScene(const gpu::Context& ctx, const RenderOptions& o, const RenderObserver& observer) {
+  const auto t0 = std::chrono::steady_clock::now();
+  LoadedScene L = load(o, observer);
+  const ExportScene& S = L.scene;
+  const int nframes = int(L.log->size());
+  const int first = o.first_frame, end = o.end_frame < 0 ? nframes : o.end_frame;
+  VKL_CHECK(first >= 0 && first < end && end <= nframes)
+      << "--frames " << first << ":" << end << " is outside the log's " << nframes << " frames";
+
+  auto exporters = makeExporters(S);  // checks each format's limits; still nothing written
+  render::LabelRendererConfig config;
+  config.intrinsics = S.intrinsics;
+  config.visibility_delta_m = float(o.visibility_delta_m);
+  config.batch = std::max(1u, o.batch);
+  render::LabelRenderer renderer(ctx, config);
+  std::map<const Mesh*, uint32_t> mesh_ids;
+  std::vector<render::RenderItem> items;
+  for (size_t k = 0; k < S.objects.size(); ++k) {
+    const Mesh* m = L.meshes[k].get();
+    if (!mesh_ids.count(m)) mesh_ids[m] = renderer.addMesh(*m);
+    items.push_back({mesh_ids[m], S.objects[k].T_world_object, uint16_t(S.objects[k].class_id),
+                     uint16_t(S.objects[k].instance_id)});
+  }
+  bool with_masks = false;
+  for (const auto& e : exporters) with_masks |= e->needsMasks();
+
+  for (const auto& e : exporters) e->begin();
+  std::vector<int> todo;
+  for (int i = first; i < end; ++i) {
+    bool complete = true;
+    for (const auto& e : exporters)
+      for (const auto& f : e->frameFiles(i)) complete = complete && fs::exists(f);
+    if (!complete) todo.push_back(i);
+  }
+
+  RenderSummary summary;
+  summary.out_dir = S.out_dir;
+  summary.device = ctx.info().name;
+  summary.frames_in_range = end - first;
+  summary.skipped = summary.frames_in_range - int(todo.size());
+  JobPool jobs(o.jobs);
+  auto since = [](auto t) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count(); };
+  const auto t_render = std::chrono::steady_clock::now();
+  if (observer.start) observer.start({0, int(todo.size()), 0.0});
+  for (size_t start = 0; start < todo.size(); start += config.batch) {
+    const size_t count = std::min<size_t>(config.batch, todo.size() - start);
+    std::vector<std::shared_ptr<const Frame>> frames;
+    std::vector<Eigen::Isometry3d> poses;
+    std::vector<const ImageF32*> depth;
+    for (size_t j = 0; j < count; ++j) {
+      const int i = todo[start + j];
+      auto f = std::make_shared<Frame>(L.log->read(size_t(i)));
+      VKL_CHECK(!f->color.empty()) << "frame " << i << " of " << L.log->path()
+                                   << " has no colour image; the exports need RGB";
+      frames.push_back(f);
+      poses.push_back(S.trajectory.poses[size_t(i)].T_world_camera);
+      depth.push_back(&f->depth);
+    }
+    auto labels = renderer.render(poses, items, depth, with_masks);
+    summary.gpu_ms += renderer.lastGpuMs();
+    for (size_t j = 0; j < count; ++j) {
+      ExportFrame ef;
+      ef.index = todo[start + j];
+      ef.timestamp = S.trajectory.poses[size_t(ef.index)].timestamp;
+      ef.T_world_camera = poses[j];
+      ef.frame = frames[j];
+      ef.labels = std::make_shared<const render::LabelFrame>(std::move(labels[j]));
+      for (const auto& e : exporters) e->writeFrame(ef, jobs);
+    }
+    if (observer.progress) observer.progress({int(start + count), int(todo.size()), since(t_render)});
+  }
+  jobs.wait();
+  for (const auto& e : exporters) e->finish();
+  summary.rendered = int(todo.size());
+  summary.seconds = since(t0);
+  return summary;
+}
+
+}  // namespace vklabel::exporters

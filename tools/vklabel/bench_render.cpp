@@ -1,0 +1,238 @@
+// vklabel bench render: labelled frames per second of the label rasteriser on an in-memory
+// YCB scene (synth::makeLayout), render-only for several batch sizes (wall clock and GPU
+// timestamps), then with PNG writing of labels, depth and visible masks on all cores.
+// --export-poses writes the scene for tools/bench_pyrender.py, which renders the same frames.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "core/export/exporter.h"
+#include "core/io/image_io.h"
+#include "core/mesh/object_library.h"
+#include "core/render/label_renderer.h"
+#include "core/synth/synth.h"
+#include "core/types/error.h"
+#include "tools/vklabel/commands.h"
+#include "tools/vklabel/gpu_options.h"
+
+namespace vklabel::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+struct RenderBenchOptions {
+  int width = 640;
+  int height = 480;
+  int frames = 300;
+  int objects = 6;
+  std::string models = "../shared/data/ycb-models";
+  std::vector<unsigned> batches = {1, 8, 16, 32, 64};
+  unsigned jobs = 0;
+  std::string export_poses;
+  uint32_t seed = 1;
+};
+
+double seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
+
+std::vector<double> rowMajor16(const Eigen::Isometry3d& T) {
+  std::vector<double> v;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) v.push_back(T.matrix()(r, c));
+  return v;
+}
+
+// Intrinsics, meshes, object poses (T_world_object) and camera poses (T_world_camera), 4x4
+// row-major, metres, as JSON for tools/bench_pyrender.py.
+void exportPoses(const std::string& path, const Intrinsics& K, const synth::SynthLayout& layout) {
+  nlohmann::json j = {{"width", K.width}, {"height", K.height}, {"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}};
+  for (const auto& o : layout.objects)
+    j["objects"].push_back({{"mesh", o.mesh_path},
+                            {"class_id", o.class_id},
+                            {"instance_id", o.instance_id},
+                            {"T_world_object", rowMajor16(o.T_world_object)}});
+  for (const auto& p : layout.trajectory.poses) j["T_world_camera"].push_back(rowMajor16(p.T_world_camera));
+  const std::string text = j.dump(1) + "\n";
+  io::writeFileAtomic(path, text.data(), text.size());
+}
+
+void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
+  gpu::Context ctx(contextOptions(global));
+  Intrinsics K;
+  K.width = o.width;
+  K.height = o.height;
+  K.fx = K.fy = 525.0 * o.width / 640.0;
+  K.cx = (o.width - 1) / 2.0;
+  K.cy = (o.height - 1) / 2.0;
+
+  // The same object choice as `vklabel synth --num-objects N --seed S`.
+  const mesh::ObjectLibrary library = mesh::ObjectLibrary::fromFolder(o.models);
+  VKL_CHECK(o.objects >= 1 && size_t(o.objects) <= library.size())
+      << "--objects " << o.objects << " but " << o.models << " has " << library.size() << " objects";
+  std::vector<std::string> names;
+  for (const auto& c : library.objects()) names.push_back(c.name);
+  std::mt19937 rng(o.seed + 101u);
+  std::shuffle(names.begin(), names.end(), rng);
+  names.resize(size_t(o.objects));
+  mesh::MeshCache cache;
+  std::vector<std::shared_ptr<const Mesh>> meshes;
+  std::vector<const Mesh*> mesh_ptrs;
+  size_t triangles = 0;
+  for (const auto& n : names) {
+    meshes.push_back(cache.get(library.get(n)));
+    mesh_ptrs.push_back(meshes.back().get());
+    triangles += meshes.back()->triangles.size();
+  }
+  synth::SynthConfig cfg;
+  cfg.frames = o.frames;
+  cfg.intrinsics = K;
+  cfg.seed = o.seed;
+  synth::SynthLayout layout = synth::makeLayout(cfg, mesh_ptrs);
+  for (size_t k = 0; k < layout.objects.size(); ++k) {
+    const ObjectClass& c = library.get(names[k]);
+    layout.objects[k].name = c.name;
+    layout.objects[k].mesh_path = c.mesh_path;
+    layout.objects[k].class_id = c.label;
+    layout.objects[k].instance_id = int(k + 1);
+  }
+  if (!o.export_poses.empty()) exportPoses(o.export_poses, K, layout);
+  std::vector<Eigen::Isometry3d> poses;
+  for (const auto& p : layout.trajectory.poses) poses.push_back(p.T_world_camera);
+
+  auto makeRenderer = [&](uint32_t batch, bool enlarged_canvas, std::vector<render::RenderItem>& items) {
+    auto r = std::make_unique<render::LabelRenderer>(
+        ctx, render::LabelRendererConfig{.intrinsics = K, .enlarged_canvas = enlarged_canvas, .batch = batch});
+    items.clear();
+    for (size_t k = 0; k < layout.objects.size(); ++k)
+      items.push_back({r->addMesh(*mesh_ptrs[k]), layout.objects[k].T_world_object,
+                       uint16_t(layout.objects[k].class_id), uint16_t(layout.objects[k].instance_id)});
+    return r;
+  };
+  auto slice = [&](size_t first, size_t n) {
+    return std::vector<Eigen::Isometry3d>(poses.begin() + long(first), poses.begin() + long(first + n));
+  };
+
+  std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
+  std::printf("scene: %d YCB objects (%zu triangles), %d frames at %dx%d, visibility against sensor depth\n",
+              o.objects, triangles, o.frames, o.width, o.height);
+  // Sensor depth: the scene's exact depth (an untimed pass), so visibility is tested as on a real log.
+  std::vector<ImageF32> sensor;
+  {
+    std::vector<render::RenderItem> items;
+    auto r = makeRenderer(8, false, items);
+    for (size_t first = 0; first < poses.size(); first += 8)
+      for (auto& f : r->render(slice(first, std::min<size_t>(8, poses.size() - first)), items, {}, false))
+        sensor.push_back(std::move(f.depth));
+  }
+  auto sensorSlice = [&](size_t first, size_t n) {
+    std::vector<const ImageF32*> d;
+    for (size_t i = first; i < first + n; ++i) d.push_back(&sensor[i]);
+    return d;
+  };
+
+  // Frames/s (wall clock) and GPU ms/frame (timestamps) of rendering every frame once.
+  auto measure = [&](uint32_t batch, bool enlarged_canvas) {
+    std::vector<render::RenderItem> items;
+    auto r = makeRenderer(batch, enlarged_canvas, items);
+    const size_t warm = std::min<size_t>(batch, poses.size());
+    r->render(slice(0, warm), items, sensorSlice(0, warm), true);  // pipeline compilation, buffer allocation
+    double gpu_ms = 0.0;
+    const auto t0 = Clock::now();
+    for (size_t first = 0; first < poses.size(); first += batch) {
+      const size_t n = std::min<size_t>(batch, poses.size() - first);
+      r->render(slice(first, n), items, sensorSlice(first, n), true);
+      gpu_ms += r->lastGpuMs();
+    }
+    return std::pair<double, double>(double(poses.size()) / seconds(t0), gpu_ms / double(poses.size()));
+  };
+  std::printf("render only (labels, depth, per-object amodal+visible masks and BOP stats read back):\n");
+  uint32_t best_batch = 1;
+  double best_fps = 0.0;
+  for (unsigned batch : o.batches) {
+    const auto [fps, gpu] = measure(batch, true);
+    std::printf("  batch %3u: %8.1f frames/s   GPU %7.3f ms/frame\n", batch, fps, gpu);
+    if (fps > best_fps) best_fps = fps, best_batch = batch;
+  }
+  // The 3x enlarged canvas (BOP's px_count_all, bbox_obj beyond the image) rasterises 9x the pixels.
+  const auto [fps_image, gpu_image] = measure(best_batch, false);
+  std::printf("  batch %3u without the enlarged canvas: %8.1f frames/s   GPU %7.3f ms/frame\n", best_batch, fps_image,
+              gpu_image);
+
+  // With PNG writing: the exporters of `vklabel render` (all three formats) on all cores, so this
+  // is `vklabel render` less reading the log. The colour image is a stand-in (the label colours).
+  exporters::ExportScene scene;
+  scene.out_dir = (fs::temp_directory_path() / ("vklabel-bench-render-" + std::to_string(::getpid()))).string();
+  scene.intrinsics = K;
+  scene.trajectory = layout.trajectory;
+  scene.formats = exporters::allFormats();
+  scene.fingerprint = "bench";
+  for (size_t k = 0; k < layout.objects.size(); ++k) {
+    const auto& ob = layout.objects[k];
+    scene.objects.push_back({ob.name, ob.class_id, ob.instance_id, ob.T_world_object, ob.mesh_path});
+    scene.classes.push_back({ob.class_id, ob.name, ob.name, ob.mesh_path, meshes[k]});
+  }
+  std::sort(scene.classes.begin(), scene.classes.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+  exporters::JobPool jobs(o.jobs);
+  std::vector<render::RenderItem> items;
+  auto r = makeRenderer(best_batch, true, items);
+  double fps = 0.0;
+  try {
+    auto writers = exporters::makeExporters(scene);
+    for (auto& w : writers) w->begin();  // models: not timed
+    const auto t0 = Clock::now();
+    for (size_t first = 0; first < poses.size(); first += best_batch) {
+      const size_t n = std::min<size_t>(best_batch, poses.size() - first);
+      const auto p = slice(first, n);
+      auto frames = r->render(p, items, sensorSlice(first, n), true);
+      for (size_t j = 0; j < frames.size(); ++j) {
+        exporters::ExportFrame ef;
+        ef.index = int(first + j);
+        ef.timestamp = layout.trajectory.poses[first + j].timestamp;
+        ef.T_world_camera = p[j];
+        auto f = std::make_shared<Frame>();
+        f->depth = sensor[first + j];
+        f->color = render::colorLabels(frames[j].instance_ids);
+        ef.frame = f;
+        ef.labels = std::make_shared<const render::LabelFrame>(std::move(frames[j]));
+        for (auto& w : writers) w->writeFrame(ef, jobs);
+      }
+    }
+    jobs.wait();
+    for (auto& w : writers) w->finish();
+    fps = double(poses.size()) / seconds(t0);
+  } catch (...) {
+    fs::remove_all(scene.out_dir);
+    throw;
+  }
+  fs::remove_all(scene.out_dir);
+  std::printf("with PNG writing (LabelFusion + BOP + COCO exporters, %u threads, batch %u):\n", jobs.threads(),
+              best_batch);
+  std::printf("  %8.1f frames/s\n", fps);
+}
+
+}  // namespace
+
+void registerBenchRender(CLI::App& bench, const GlobalOptions& global) {
+  static RenderBenchOptions opt;
+  CLI::App* c = bench.add_subcommand(
+      "render", "Labelled frames per second of the label rasteriser on an in-memory YCB scene: render only for "
+                "several batch sizes, then with PNG writing on all cores");
+  c->add_option("--width", opt.width, "Image width")->check(CLI::Range(16, 8192));
+  c->add_option("--height", opt.height, "Image height")->check(CLI::Range(16, 8192));
+  c->add_option("--frames", opt.frames, "Frames (camera poses of a hand-held orbit)")->check(CLI::Range(1, 100000));
+  c->add_option("--objects", opt.objects, "YCB objects placed on the table")->check(CLI::Range(1, 21));
+  c->add_option("--models", opt.models, "Folder of <object>/textured.obj meshes");
+  c->add_option("--batch", opt.batches, "Batch sizes to try (frames per GPU submission)")->check(CLI::Range(1, 1024));
+  c->add_option("--jobs", opt.jobs, "PNG encoding threads (default: hardware threads)")->check(CLI::Range(1, 256));
+  c->add_option("--export-poses", opt.export_poses, "Write the scene as JSON for tools/bench_pyrender.py");
+  c->add_option("--seed", opt.seed, "Layout seed (as vklabel synth --seed)");
+  c->callback([&global] { benchRender(global, opt); });
+}
+
+}  // namespace vklabel::cli
