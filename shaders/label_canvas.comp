@@ -4,11 +4,13 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_vote : require
 #include "host_device.h"
 
 layout(local_size_x = 256) in;
 layout(std430, binding = 0) readonly buffer CanvasBits { uint canvas_bits[]; };  // [slot][rows][words]
 layout(std430, binding = 1) buffer Stats { uint stats[]; };                       // [slot][VKL_LABEL_STATS]
+layout(std430, binding = 2) readonly buffer Rects { uvec4 rects[]; };  // see label_finish.comp
 layout(push_constant) uniform Push { LabelFinishParams p; };
 
 void main() {
@@ -17,8 +19,11 @@ void main() {
   uint w = gl_GlobalInvocationID.x;
   uint k = gl_GlobalInvocationID.y;  // object; uniform within a workgroup
   uint slot = p.frame * p.objects + k;
-  uint bits = w < words ? canvas_bits[slot * words + w] : 0u;
   uint row = w / words_per_row, x0 = (w % words_per_row) * 32u;
+  uvec4 r = rects[slot];
+  bool in_rect = w < words && row >= r.y && row <= r.w && x0 + 31u >= r.x && x0 <= r.z;
+  if (!subgroupAny(in_rect)) return;  // whole subgroup leaves together
+  uint bits = in_rect ? canvas_bits[slot * words + w] : 0u;
   uint n = subgroupAdd(bitCount(bits));
   uint min_x = subgroupMin(bits != 0u ? x0 + uint(findLSB(bits)) : 0xffffffffu);
   uint max_x = subgroupMax(bits != 0u ? x0 + uint(findMSB(bits)) : 0u);

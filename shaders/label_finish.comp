@@ -11,6 +11,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_vote : require
 #include "host_device.h"
 
 layout(local_size_x = 16, local_size_y = 16) in;
@@ -21,6 +22,9 @@ layout(std430, binding = 3) writeonly buffer Labels { uint labels[]; };         
 layout(std430, binding = 4) writeonly buffer Depth { float depth_out[]; };         // [frame][pixel]
 layout(std430, binding = 5) buffer Masks { uint masks[]; };      // [slot][2][rows][words]: amodal, visible
 layout(std430, binding = 6) buffer Stats { uint stats[]; };      // [slot][VKL_LABEL_STATS]
+// Per slot: the object's projected bounding box in canvas pixels (x0, y0, x1, y1 inclusive),
+// from its mesh bounds; subgroups entirely outside it skip the object.
+layout(std430, binding = 7) readonly buffer Rects { uvec4 rects[]; };
 layout(push_constant) uniform Push { LabelFinishParams p; };
 
 void main() {
@@ -35,8 +39,11 @@ void main() {
   if (inside && p.has_sensor != 0u) sensor = sensor_depth[p.frame * npix + pix];
   uint nearest = 0xffffffffu;
   float dmin = uintBitsToFloat(VKL_LABEL_DEPTH_EMPTY);
+  uvec2 canvas_px = uvec2(u + p.margin_x, v + p.margin_y);
   if (inside)
     for (uint k = 0; k < p.objects; ++k) {
+      uvec4 r = rects[p.frame * p.objects + k];
+      if (any(lessThan(canvas_px, r.xy)) || any(greaterThan(canvas_px, r.zw))) continue;
       float d = uintBitsToFloat(object_depth[(p.frame * p.objects + k) * npix + pix]);
       if (d < dmin) {
         dmin = d;
@@ -46,7 +53,10 @@ void main() {
 
   for (uint k = 0; k < p.objects; ++k) {
     uint slot = p.frame * p.objects + k;
-    float d = inside ? uintBitsToFloat(object_depth[slot * npix + pix]) : uintBitsToFloat(VKL_LABEL_DEPTH_EMPTY);
+    uvec4 rect = rects[slot];
+    bool in_rect = inside && all(greaterThanEqual(canvas_px, rect.xy)) && all(lessThanEqual(canvas_px, rect.zw));
+    if (!subgroupAny(in_rect)) continue;  // uniform per subgroup: the reductions below stay valid
+    float d = in_rect ? uintBitsToFloat(object_depth[slot * npix + pix]) : uintBitsToFloat(VKL_LABEL_DEPTH_EMPTY);
     bool amodal = d < uintBitsToFloat(VKL_LABEL_DEPTH_EMPTY);
     bool valid = amodal && sensor > 0.0;
     bool visible = amodal && (p.has_sensor != 0u ? (d - sensor <= p.delta_m || sensor <= 0.0) : k == nearest);

@@ -18,7 +18,25 @@ struct GpuMesh {
   gpu::Buffer<float> vertices;  // xyz, packed
   gpu::Buffer<uint32_t> indices;
   uint32_t index_count = 0;
+  Eigen::Vector3d lo, hi;  // bounds in the object frame
 };
+
+// Canvas rectangle (inclusive) covering the projection of the mesh's bounding box, or the
+// whole canvas when the box reaches behind the near plane.
+Eigen::Vector4i projectedRect(const GpuMesh& m, const Eigen::Isometry3d& T_co, const Intrinsics& K, int mx, int my,
+                              int cw, int ch, float near_m) {
+  double u0 = 1e30, v0 = 1e30, u1 = -1e30, v1 = -1e30;
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d c((i & 1) ? m.hi.x() : m.lo.x(), (i & 2) ? m.hi.y() : m.lo.y(), (i & 4) ? m.hi.z() : m.lo.z());
+    const Eigen::Vector3d p = T_co * c;
+    if (p.z() < near_m) return {0, 0, cw - 1, ch - 1};
+    const double u = K.fx * p.x() / p.z() + K.cx + mx, v = K.fy * p.y() / p.z() + K.cy + my;
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+  auto clampi = [](double x, int hi) { return int(std::clamp(x, 0.0, double(hi))); };
+  return {clampi(std::floor(u0) - 1, cw - 1), clampi(std::floor(v0) - 1, ch - 1), clampi(std::ceil(u1) + 1, cw - 1),
+          clampi(std::ceil(v1) + 1, ch - 1)};
+}
 
 uint32_t wordsPerRow(uint32_t width) { return (width + 31u) / 32u; }
 
@@ -52,7 +70,7 @@ struct LabelRenderer::Impl {
   gpu::GpuTimer timer;
   // Sized for (batch frames) x (objects), grown on demand.
   uint32_t capacity_slots = 0, capacity_frames = 0;
-  gpu::Buffer<uint32_t> object_depth, canvas_bits, masks, stats, stats_init, object_ids, labels;
+  gpu::Buffer<uint32_t> object_depth, canvas_bits, masks, stats, stats_init, object_ids, labels, rects;
   gpu::Buffer<float> sensor, depth;
 
   Impl(const gpu::Context& ctx, const LabelRendererConfig& c, uint32_t cw, uint32_t ch)
@@ -71,10 +89,10 @@ struct LabelRenderer::Impl {
               .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer},
               .push_constant_bytes = sizeof(L::LabelDrawParams)}),
         finish(ctx, {.shader = "label_finish.comp",
-                     .bindings = std::vector<BindingKind>(7, BindingKind::StorageBuffer),
+                     .bindings = std::vector<BindingKind>(8, BindingKind::StorageBuffer),
                      .push_constant_bytes = sizeof(L::LabelFinishParams)}),
         canvas(ctx, {.shader = "label_canvas.comp",
-                     .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer},
+                     .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer},
                      .push_constant_bytes = sizeof(L::LabelFinishParams)}),
         timer(ctx, 2) {}
 
@@ -97,6 +115,7 @@ struct LabelRenderer::Impl {
     stats_init = gpu::Buffer<uint32_t>(ctx, init.size());
     stats_init.upload(init);
     object_ids = gpu::Buffer<uint32_t>(ctx, capacity_slots);
+    rects = gpu::Buffer<uint32_t>(ctx, size_t(capacity_slots) * 4);
     labels = gpu::Buffer<uint32_t>(ctx, capacity_frames * npix);
     sensor = gpu::Buffer<float>(ctx, capacity_frames * npix);
     depth = gpu::Buffer<float>(ctx, capacity_frames * npix);
@@ -138,6 +157,8 @@ uint32_t LabelRenderer::addMesh(const Mesh& mesh) {
   g.indices = gpu::Buffer<uint32_t>(ctx_, idx.size(), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
   g.indices.upload(idx);
   g.index_count = uint32_t(idx.size());
+  g.lo = g.hi = mesh.positions.front().cast<double>();
+  for (const auto& p : mesh.positions) g.lo = g.lo.cwiseMin(p.cast<double>()), g.hi = g.hi.cwiseMax(p.cast<double>());
   impl_->meshes.push_back(std::move(g));
   return uint32_t(impl_->meshes.size() - 1);
 }
@@ -186,6 +207,13 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
         T_co[size_t(f) * nobj + k] = T_world_camera[first + f].inverse() * items[k].T_world_object;
 
     const Intrinsics& K = config_.intrinsics;
+    std::vector<uint32_t> rects(size_t(frames) * nobj * 4);
+    for (size_t s = 0; s < size_t(frames) * nobj; ++s) {
+      const Eigen::Vector4i r = projectedRect(m.meshes[items[s % nobj].mesh], T_co[s], K, int(m.margin_x),
+                                              int(m.margin_y), int(m.canvas_w), int(m.canvas_h), config_.near_m);
+      for (int c = 0; c < 4; ++c) rects[s * 4 + c] = uint32_t(r[c]);
+    }
+    if (!rects.empty()) m.rects.upload(rects);
     ctx_.submitAndWait([&](VkCommandBuffer cmd) {
       m.timer.reset(cmd);
       m.timer.mark(cmd, 0);
@@ -228,10 +256,10 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
       for (uint32_t f = 0; f < frames; ++f) {
         L::LabelFinishParams fp{m.image_w, m.image_h, m.canvas_w, m.canvas_h, m.margin_x, m.margin_y, nobj,
                                 has_sensor ? 1u : 0u, config_.visibility_delta_m, f, 0, 0};
-        m.finish.dispatch(cmd, {m.object_depth, m.sensor, m.object_ids, m.labels, m.depth, m.masks, m.stats}, fp,
+        m.finish.dispatch(cmd, {m.object_depth, m.sensor, m.object_ids, m.labels, m.depth, m.masks, m.stats, m.rects}, fp,
                           gpu::divUp(m.image_w, 16), gpu::divUp(m.image_h, 16));
         if (nobj)
-          m.canvas.dispatch(cmd, {m.canvas_bits, m.stats}, fp, gpu::divUp(wordsPerRow(m.canvas_w) * m.canvas_h, 256),
+          m.canvas.dispatch(cmd, {m.canvas_bits, m.stats, m.rects}, fp, gpu::divUp(wordsPerRow(m.canvas_w) * m.canvas_h, 256),
                             nobj);
       }
       gpu::computeBarrier(cmd);
