@@ -156,7 +156,7 @@ Tracker::Tracker(const gpu::Context& ctx, const FusionConfig& c)
         return d;
       }()),
       reducer_(ctx),
-      reduced_(ctx, VKL_REDUCE_STRIDE) {}
+      reduced_(ctx, VKL_REDUCE_STRIDE, 0, gpu::Memory::HostVisible) {}
 
 TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPrediction& model,
                             const Eigen::Isometry3d& T_init) const {
@@ -234,10 +234,11 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
   const size_t n = size_t(K.width) * K.height;
   claims_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
   new_flags_ = gpu::Buffer<uint32_t>(ctx, n);
-  new_sums_ = gpu::Buffer<uint32_t>(ctx, kernels::StreamCompaction::blocks(uint32_t(n)) + 1);
+  // Counters the CPU reads every frame live in host-visible memory.
+  new_sums_ = gpu::Buffer<uint32_t>(ctx, kernels::StreamCompaction::blocks(uint32_t(n)) + 1, 0, gpu::Memory::HostVisible);
   new_pixels_ = gpu::Buffer<uint32_t>(ctx, n);
   keep_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
-  keep_sums_ = gpu::Buffer<uint32_t>(ctx, kernels::StreamCompaction::blocks(c.capacity) + 1);
+  keep_sums_ = gpu::Buffer<uint32_t>(ctx, kernels::StreamCompaction::blocks(c.capacity) + 1, 0, gpu::Memory::HostVisible);
   keep_indices_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
 }
 

@@ -39,7 +39,13 @@ RawBuffer::RawBuffer(const Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags 
 
 RawBuffer::~RawBuffer() { release(); }
 
+RawBuffer& RawBuffer::staging(VkDeviceSize bytes) const {
+  if (!staging_ || staging_->bytes() < bytes) staging_ = std::make_unique<RawBuffer>(*ctx_, bytes, 0, true);
+  return *staging_;
+}
+
 void RawBuffer::release() {
+  staging_.reset();
   if (!ctx_) return;
   if (buffer_) vkDestroyBuffer(ctx_->device(), buffer_, nullptr);
   if (memory_) vkFreeMemory(ctx_->device(), memory_, nullptr);
@@ -57,6 +63,7 @@ RawBuffer& RawBuffer::operator=(RawBuffer&& o) noexcept {
     bytes_ = std::exchange(o.bytes_, 0);
     mapped_ = std::exchange(o.mapped_, nullptr);
     coherent_ = o.coherent_;
+    staging_ = std::move(o.staging_);
   }
   return *this;
 }
@@ -72,11 +79,11 @@ void RawBuffer::uploadBytes(const void* src, VkDeviceSize bytes, VkDeviceSize of
     }
     return;
   }
-  RawBuffer staging(*ctx_, bytes, 0, true);
-  staging.uploadBytes(src, bytes);
+  RawBuffer& stage = staging(bytes);
+  stage.uploadBytes(src, bytes);
   ctx_->submitAndWait([&](VkCommandBuffer cmd) {
     VkBufferCopy region{0, offset, bytes};
-    vkCmdCopyBuffer(cmd, staging.handle(), buffer_, 1, &region);
+    vkCmdCopyBuffer(cmd, stage.handle(), buffer_, 1, &region);
   });
 }
 
@@ -91,12 +98,12 @@ void RawBuffer::downloadBytes(void* dst, VkDeviceSize bytes, VkDeviceSize offset
     std::memcpy(dst, static_cast<const char*>(mapped_) + offset, bytes);
     return;
   }
-  RawBuffer staging(*ctx_, bytes, 0, true);
+  RawBuffer& stage = staging(bytes);
   ctx_->submitAndWait([&](VkCommandBuffer cmd) {
     VkBufferCopy region{offset, 0, bytes};
-    vkCmdCopyBuffer(cmd, buffer_, staging.handle(), 1, &region);
+    vkCmdCopyBuffer(cmd, buffer_, stage.handle(), 1, &region);
   });
-  staging.downloadBytes(dst, bytes);
+  stage.downloadBytes(dst, bytes);
 }
 
 void RawBuffer::recordFill(VkCommandBuffer cmd, uint32_t value) const {

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <algorithm>
 #include <cstring>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -22,6 +23,7 @@ class RawBuffer {
   RawBuffer(const Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags extra_usage = 0, bool host = false);
   ~RawBuffer();
   RawBuffer(RawBuffer&& o) noexcept { *this = std::move(o); }
+  bool hostVisible() const { return mapped_ != nullptr; }
   RawBuffer& operator=(RawBuffer&& o) noexcept;
   RawBuffer(const RawBuffer&) = delete;
   RawBuffer& operator=(const RawBuffer&) = delete;
@@ -42,8 +44,16 @@ class RawBuffer {
   VkDeviceSize bytes_ = 0;
   void* mapped_ = nullptr;
   bool coherent_ = true;
+  // Reused for transfers to/from device-local memory: allocating a staging buffer per
+  // transfer costs far more than the copy on discrete GPUs.
+  mutable std::unique_ptr<RawBuffer> staging_;
+  RawBuffer& staging(VkDeviceSize bytes) const;
   void release();
 };
+
+// Where a typed buffer lives: device-local (default), or host-visible for small buffers the
+// CPU reads every frame (reduction results, counters), so a readback is a memcpy.
+enum class Memory { DeviceLocal, HostVisible };
 
 // A typed storage buffer of `count` elements of T. T must match the GLSL std430 layout (see
 // shaders/host_device.h for the shared structs).
@@ -51,8 +61,9 @@ template <typename T>
 class Buffer {
  public:
   Buffer() = default;
-  Buffer(const Context& ctx, size_t count, VkBufferUsageFlags extra_usage = 0)
-      : raw_(ctx, VkDeviceSize(std::max<size_t>(count, 1) * sizeof(T)), extra_usage), count_(count) {}
+  Buffer(const Context& ctx, size_t count, VkBufferUsageFlags extra_usage = 0, Memory memory = Memory::DeviceLocal)
+      : raw_(ctx, VkDeviceSize(std::max<size_t>(count, 1) * sizeof(T)), extra_usage, memory == Memory::HostVisible),
+        count_(count) {}
 
   size_t size() const { return count_; }
   VkBuffer handle() const { return raw_.handle(); }
