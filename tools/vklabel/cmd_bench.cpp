@@ -137,6 +137,7 @@ void registerBench(CLI::App& app, const GlobalOptions& global) {
   k->callback([&global] { benchKernels(global, kopt); });
   registerBenchFuse(*bench, global);
   registerBenchRender(*bench, global);
+  registerBenchIcp(*bench, global);
 }
 
 }  // namespace vklabel::cli

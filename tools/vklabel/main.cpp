@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   registerSynth(app, global);
   registerRender(app, global);
   registerFuse(app, global);
+  registerAlign(app, global);
   registerBench(app, global);
 
   try {

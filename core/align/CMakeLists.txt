@@ -1,0 +1,27 @@
+# Human-assisted object alignment (docs/alignment.md): scene clouds, table plane, landmark fit,
+# crop, robust point-to-plane ICP, 1-click global search. CPU only.
+find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp)
+if(NOT NANOFLANN_INCLUDE_DIR)
+  message(FATAL_ERROR "vklabel needs nanoflann: install the Debian package 'libnanoflann-dev' (or run tools/setup.sh)")
+endif()
+
+add_library(vklabel_align STATIC
+  point_index.cpp
+  cloud.cpp
+  model.cpp
+  icp.cpp
+  quality.cpp
+  crop.cpp
+  table.cpp
+  landmarks.cpp
+  rotations.cpp
+  refine.cpp
+  one_click.cpp
+  mesh_to_points.cpp
+  scene_objects.cpp
+)
+target_include_directories(vklabel_align PRIVATE ${NANOFLANN_INCLUDE_DIR})
+target_link_libraries(vklabel_align
+  PUBLIC vklabel::types vklabel::scene
+  PRIVATE vklabel::warnings vklabel::mesh vklabel::eval vklabel::io Threads::Threads)
+add_library(vklabel::align ALIAS vklabel_align)

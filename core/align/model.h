@@ -1,0 +1,41 @@
+#pragma once
+// A mesh prepared for alignment: dense surface samples (mesh::sampleSurface, not the vertices,
+// which are sparse on large flat faces) with a KD-tree, in the object frame.
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "core/align/point_index.h"
+#include "core/types/mesh.h"
+
+namespace vklabel::align {
+
+struct ModelCloud {
+  std::string name;
+  std::vector<SurfacePoint> samples;  // object frame
+  // Surface colour at each sample (RGB in [0, 1]) from the texture or the vertex colours; empty
+  // when the mesh has neither.
+  std::vector<Eigen::Vector3f> colors;
+  PointIndex index;                                    // over the sample positions
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of the surface (area-weighted)
+  double radius = 0.0;                                 // largest distance of a sample from the centroid
+  double spacing = 0.0;                                // sampling spacing, metres
+};
+
+// Default 2 mm: a few 10k points for a YCB object, and point-to-plane residuals against the
+// samples' exact triangle normals are then independent of the spacing.
+ModelCloud makeModelCloud(const Mesh& mesh, double spacing_m = 0.002, uint32_t seed = 1);
+
+// How differently two poses place the model's surface: the distances from each posed sample (every
+// `stride`-th) to the nearest point of the surface in the other pose. Their mean is ADD-S
+// (Hinterstoisser et al., ACCV 2012), about zero for poses that differ by a symmetry of the shape.
+// Their 99th percentile also catches poses that differ only in a small part (a mug turned about its
+// axis moves just the handle): a true symmetry keeps it at the scan's noise level.
+struct SurfaceDistance {
+  double mean_m = 0.0;
+  double p99_m = 0.0;
+};
+SurfaceDistance surfaceDistance(const ModelCloud& model, const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b,
+                                size_t stride = 16);
+
+}  // namespace vklabel::align

@@ -1,0 +1,69 @@
+#pragma once
+// 1-click alignment: the user clicks one point on the object and names the mesh. A global search
+// over the click's neighbourhood proposes poses: every rotation of a uniform SO(3) grid, each with
+// two translations (the model surface touching the click along its normal; the model's front
+// centroid on the centroid of the scene segment holding the click), each polished by a short ICP
+// and scored by explained points x overlap (a largest-common-pointset score, as in 4PCS, Aiger et
+// al. 2008, with the overlap term penalising model surface the cameras should have seen but did
+// not). The best few distinct poses are refined (crop + ICP), together with probes around the best
+// one: half turns about the model's principal axes and turns about the least constrained axis.
+// Poses that geometry cannot tell apart (a box turned by 180 degrees) are told apart by colour
+// where model and scene have it. The result is "unsure" when a pose placing the shape differently
+// scores nearly as well and neither colour nor a sign test on the points settles it, or when the
+// best pose fails the quality check: then use 3 clicks. docs/alignment.md has the details.
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/align/refine.h"
+
+namespace vklabel::align {
+
+struct OneClickOptions {
+  int rotations = 180;            // uniformRotations(n): any rotation within ~22 degrees on average
+  double search_voxel_m = 0.003;  // the neighbourhood is downsampled to this grid for the search
+  size_t coarse_points = 150;     // first pass: every hypothesis, 3 cm ICP on this many points
+  double keep_fraction = 0.3;     // best share of hypotheses that goes on to the second pass
+  size_t search_points = 300;     // second pass: 1.5 cm ICP and the score on this many points
+  IcpOptions coarse_icp{.max_distances_m = {0.03}, .max_iterations = 4, .max_points = 0, .threads = 1};
+  IcpOptions search_icp{.max_distances_m = {0.015}, .max_iterations = 6, .max_points = 0, .threads = 1};
+  double score_distance_m = 0.005;  // a point is explained / a model sample supported within this
+  int refine_best = 4;              // hypotheses refined (distinct by 15 degrees or 1.5 cm), besides the probes
+  // Two poses place the shape differently when the 99th percentile of their surface distances
+  // exceeds this (true symmetries of YCB scans stay below ~3 mm; a mug turned by 30 degrees about
+  // its axis moves its handle by 2 cm).
+  double distinct_m = 0.005;
+  double unsure_ratio = 0.9;         // poses scoring at least this x the best compete with it
+  double color_margin = 0.1;         // colour correlation lead that settles a competition
+  double min_color_agreement = 0.2;  // colour ranks poses only when the best correlates at least this well
+  double probe_angle_rad = 0.5;      // turn about the least constrained axis tried both ways (~30 degrees)
+  RefineOptions refine;
+  int threads = 0;  // hypotheses in parallel; 0 = all cores
+};
+
+// One refined pose of the search.
+struct OneClickCandidate {
+  PoseFit fit;
+  double score = 0.0;           // explained x overlap on the click's neighbourhood
+  std::optional<double> color;  // colorAgreement, when both sides have colour
+};
+
+struct OneClickResult {
+  bool sure = false;
+  std::string reason;  // why unsure (empty when sure)
+  PoseFit best;
+  double best_score = 0.0;
+  std::optional<double> best_color;  // colorAgreement of the best pose
+  std::optional<PoseFit> runner_up;  // best pose placing the shape differently from `best`
+  double runner_up_score = 0.0;
+  std::vector<OneClickCandidate> candidates;  // every refined pose, best score first (a GUI can offer them)
+  size_t neighbourhood = 0;                   // scene points searched (after downsampling)
+  int hypotheses = 0;
+};
+
+// Throws when fewer than 30 scene points are near the click or no pose explains them.
+OneClickResult alignOneClick(const AlignTarget& target, const ModelCloud& model, const Eigen::Vector3d& click,
+                             const OneClickOptions& options = {});
+
+}  // namespace vklabel::align

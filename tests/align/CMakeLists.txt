@@ -1,0 +1,14 @@
+# Alignment tests: unit tests, synthetic scenes with exact ground truth (generated on the GPU),
+# the real YCB-Video frame, the CLI.
+vklabel_add_test(vklabel_align_unit_tests
+  SOURCES align_unit_test.cpp
+  LIBS vklabel::align vklabel::mesh vklabel::scene vklabel::io)
+vklabel_add_test(vklabel_align_real_tests
+  SOURCES real_data_test.cpp
+  LIBS vklabel::align vklabel::mesh vklabel::io nlohmann_json::nlohmann_json)
+vklabel_add_test(vklabel_align_synth_tests NEEDS_CLI
+  SOURCES synth_align_test.cpp
+  LIBS vklabel::align vklabel::synth vklabel::mesh vklabel::scene vklabel::io nlohmann_json::nlohmann_json)
+vklabel_add_test(vklabel_align_render_tests
+  SOURCES label_render_real_test.cpp
+  LIBS vklabel::align vklabel::render vklabel::mesh vklabel::io nlohmann_json::nlohmann_json)

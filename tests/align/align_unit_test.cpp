@@ -1,0 +1,520 @@
+// Unit tests of the alignment library on small synthetic inputs with known answers: KD-tree
+// against brute force, PLY clouds, depth back-projection, landmarks (and their errors), crop,
+// ICP (every kernel, with outliers), table plane, rotation sets, visibility, colour agreement,
+// the mesh-to-points frame finder and the scene's objects file.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <random>
+
+#include "core/align/cloud.h"
+#include "core/align/crop.h"
+#include "core/align/icp.h"
+#include "core/align/landmarks.h"
+#include "core/align/mesh_to_points.h"
+#include "core/align/model.h"
+#include "core/align/point_index.h"
+#include "core/align/quality.h"
+#include "core/align/rotations.h"
+#include "core/align/scene_objects.h"
+#include "core/align/table.h"
+#include "core/io/trajectory_io.h"
+#include "core/mesh/sampling.h"
+#include "core/scene/scene.h"
+#include "core/types/error.h"
+#include "tests/support/raycast.h"
+#include "tests/support/test_support.h"
+
+namespace vklabel {
+namespace {
+
+namespace fs = std::filesystem;
+
+Eigen::Isometry3d pose(double x, double y, double z, double angle, const Eigen::Vector3d& axis) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+  T.translation() << x, y, z;
+  return T;
+}
+
+double angleDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd((a.inverse() * b).linear()).angle() * 180.0 / M_PI;
+}
+
+// Throws an Error whose message contains `needle`.
+template <typename Fn>
+void expectError(Fn&& fn, const std::string& needle) {
+  try {
+    fn();
+    ADD_FAILURE() << "no error; expected one mentioning '" << needle << "'";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+// Scene points on the surface of `model` posed by T (samples of a second seed) plus noise.
+std::vector<Eigen::Vector3f> surfacePoints(const Mesh& mesh, const Eigen::Isometry3d& T, double spacing, double noise,
+                                           uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> g(0.0f, float(noise));
+  std::vector<Eigen::Vector3f> out;
+  for (const SurfacePoint& s : mesh::sampleSurface(mesh, spacing, seed))
+    out.push_back(T.cast<float>() * s.position + Eigen::Vector3f(g(rng), g(rng), g(rng)));
+  return out;
+}
+
+TEST(PointIndex, AgreesWithBruteForce) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<Eigen::Vector3f> pts(3000);
+  for (auto& p : pts) p = Eigen::Vector3f(u(rng), u(rng), u(rng));
+  const align::PointIndex index(pts);
+  std::vector<uint32_t> found, knn;
+  for (int q = 0; q < 200; ++q) {
+    const Eigen::Vector3f x(u(rng), u(rng), u(rng));
+    int64_t best = -1;
+    float best_d2 = 1e9f;
+    std::vector<uint32_t> within;
+    for (size_t i = 0; i < pts.size(); ++i) {
+      const float d2 = (pts[i] - x).squaredNorm();
+      if (d2 < best_d2) best_d2 = d2, best = int64_t(i);
+      if (d2 < 0.15f * 0.15f) within.push_back(uint32_t(i));
+    }
+    float d2 = 0;
+    EXPECT_EQ(index.nearest(x, 10.0f, &d2), best);
+    EXPECT_FLOAT_EQ(d2, best_d2);
+    EXPECT_EQ(index.nearest(x, std::sqrt(best_d2) * 0.99f), -1) << "the bound excludes the nearest point";
+    index.withinRadius(x, 0.15f, &found);
+    std::sort(found.begin(), found.end());
+    EXPECT_EQ(found, within);
+    index.nearestK(x, 5, &knn);
+    ASSERT_EQ(knn.size(), 5u);
+    EXPECT_EQ(int64_t(knn.front()), best);
+  }
+  EXPECT_EQ(align::PointIndex().nearest(Eigen::Vector3f::Zero(), 1.0f), -1);
+}
+
+TEST(SceneCloud, PlyRoundTripWithConfidenceFilter) {
+  const fs::path dir = test::freshOutputDir("align-ply");
+  align::SceneCloud c;
+  std::vector<float> conf;
+  for (int i = 0; i < 100; ++i) {
+    c.positions.emplace_back(0.01f * i, -0.02f * i, 1.0f);
+    c.normals.push_back(Eigen::Vector3f(0.0f, 0.6f, -0.8f));
+    c.colors.emplace_back(i / 99.0f, 0.5f, 1.0f);
+    conf.push_back(float(i));
+  }
+  const std::string path = (dir / "map.ply").string();
+  align::writePlyCloud(path, c, &conf);
+  const align::SceneCloud all = align::loadPlyCloud(path);
+  ASSERT_EQ(all.size(), 100u);
+  EXPECT_TRUE(all.positions[42].isApprox(c.positions[42]));
+  EXPECT_TRUE(all.normals[42].isApprox(c.normals[42]));
+  EXPECT_NEAR(all.colors[99].x(), 1.0f, 1e-6);
+  const align::SceneCloud kept = align::loadPlyCloud(path, 60.0);
+  ASSERT_EQ(kept.size(), 40u);
+  EXPECT_TRUE(kept.positions.front().isApprox(c.positions[60]));
+  align::writePlyCloud(path, c);
+  expectError([&] { align::loadPlyCloud(path, 1.0); }, "no 'confidence' property");
+}
+
+TEST(SceneCloud, SceneMapWithTrajectoryViewpoints) {
+  const fs::path dir = test::freshOutputDir("align-scene-map");
+  scene::Scene s;
+  s.folder = dir.string();
+  s.files.log = "log";  // not read: the map is there
+  scene::saveScene(s);
+  align::SceneCloud c;
+  std::vector<float> conf;
+  for (int i = 0; i < 50; ++i) {
+    c.positions.emplace_back(0.01f * i, 0, 1);
+    c.normals.emplace_back(0, 0, -1);
+    conf.push_back(i < 10 ? 1.0f : 20.0f);
+  }
+  align::writePlyCloud((dir / align::kMapFile).string(), c, &conf);
+  Trajectory t;
+  for (int i = 0; i < 100; ++i) {
+    StampedPose p;
+    p.timestamp = i / 30.0;
+    p.T_world_camera.translation() << 0.01 * i, 0, 0;
+    t.poses.push_back(p);
+  }
+  io::writeTumTrajectory((dir / "trajectory.txt").string(), t);
+  std::string source;
+  align::SceneCloudOptions o;
+  o.min_confidence = 10.0;
+  const align::SceneCloud loaded = align::loadSceneCloud(scene::loadScene(dir.string()), o, &source);
+  EXPECT_EQ(loaded.size(), 40u);
+  EXPECT_NE(source.find("map.ply"), std::string::npos) << source;
+  EXPECT_EQ(loaded.viewpoints.size(), 50u) << "at most 64 camera centres, evenly spaced";
+  EXPECT_TRUE(loaded.viewpoints[1].isApprox(Eigen::Vector3d(0.02, 0, 0)));
+  o.frame = 0;  // a frame instead: needs the log
+  expectError([&] { align::loadSceneCloud(scene::loadScene(dir.string()), o); }, "log");
+}
+
+TEST(SceneCloud, ReadsAsciiAndBigEndianPly) {
+  const fs::path dir = test::freshOutputDir("align-ply-formats");
+  {
+    std::ofstream f(dir / "a.ply");
+    f << "ply\nformat ascii 1.0\ncomment x\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+         "property float radius\nproperty float nx\nproperty float ny\nproperty float nz\nproperty uchar red\n"
+         "property uchar green\nproperty uchar blue\nelement face 0\nproperty list uchar int vertex_indices\n"
+         "end_header\n0.1 0.2 0.3 0.004 0 0 2 255 0 51\n1 2 3 0.004 0 0 0 0 0 0\n";
+  }
+  const align::SceneCloud a = align::loadPlyCloud((dir / "a.ply").string());
+  ASSERT_EQ(a.size(), 1u) << "the surfel without a normal is dropped";
+  EXPECT_TRUE(a.positions[0].isApprox(Eigen::Vector3f(0.1f, 0.2f, 0.3f)));
+  EXPECT_TRUE(a.normals[0].isApprox(Eigen::Vector3f(0, 0, 1))) << "normals are normalised";
+  EXPECT_TRUE(a.colors[0].isApprox(Eigen::Vector3f(1.0f, 0.0f, 0.2f)));
+  {
+    std::ofstream f(dir / "b.ply", std::ios::binary);
+    f << "ply\nformat binary_big_endian 1.0\nelement vertex 1\nproperty double x\nproperty double y\n"
+         "property double z\nproperty float nx\nproperty float ny\nproperty float nz\nend_header\n";
+    const auto be = [&](auto v) {
+      unsigned char b[sizeof(v)];
+      std::memcpy(b, &v, sizeof(v));
+      std::reverse(b, b + sizeof(v));
+      f.write(reinterpret_cast<const char*>(b), sizeof(v));
+    };
+    be(1.5), be(-2.0), be(0.25), be(1.0f), be(0.0f), be(0.0f);
+  }
+  const align::SceneCloud b = align::loadPlyCloud((dir / "b.ply").string());
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_TRUE(b.positions[0].isApprox(Eigen::Vector3f(1.5f, -2.0f, 0.25f)));
+  EXPECT_TRUE(b.colors.empty());
+  {
+    std::ofstream f(dir / "c.ply");
+    f << "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 "
+         "2 3\n";
+  }
+  expectError([&] { align::loadPlyCloud((dir / "c.ply").string()); }, "no 'nx' property");
+  {
+    std::ofstream f(dir / "d.ply", std::ios::binary);
+    f << "ply\nformat binary_little_endian 1.0\nelement vertex 10\nproperty float x\nproperty float y\n"
+         "property float z\nproperty float nx\nproperty float ny\nproperty float nz\nend_header\nabc";
+  }
+  expectError([&] { align::loadPlyCloud((dir / "d.ply").string()); }, "file ends early");
+}
+
+TEST(SceneCloud, DepthBackProjectionDropsFlyingPixels) {
+  // A plane at z = 1 m tilted about x, with one "flying pixel" halfway to a background at 2 m.
+  Frame f;
+  f.intrinsics = Intrinsics{.width = 40, .height = 30, .fx = 50, .fy = 50, .cx = 19.5, .cy = 14.5};
+  f.depth = ImageF32(40, 30, 0.0f);
+  for (int v = 0; v < 30; ++v)
+    for (int u = 0; u < 40; ++u) {
+      const double y = (v - 14.5) / 50.0;                               // ray direction component
+      f.depth.at(u, v) = u < 30 ? float(1.0 / (1.0 - 0.5 * y)) : 2.0f;  // plane z = 1 + 0.5 y
+    }
+  f.depth.at(30, 10) = 1.5f;
+  const Eigen::Isometry3d T = pose(0.1, 0.2, 0.3, 0.4, {0, 1, 0});
+  const align::SceneCloud c = align::cloudFromDepth(f, T);
+  ASSERT_GT(c.size(), 900u);
+  const Eigen::Vector3d n_cam = Eigen::Vector3d(0, -0.5, 1).normalized();  // plane normal (z - 0.5 y = 1)
+  size_t on_plane = 0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    const Eigen::Vector3d p = T.inverse() * c.positions[i].cast<double>();
+    EXPECT_FALSE(std::abs(p.z() - 1.5) < 0.2) << "the flying pixel is dropped";
+    if (p.z() > 1.6) continue;  // background
+    ++on_plane;
+    EXPECT_NEAR(p.z() - 0.5 * p.y(), 1.0, 1e-4);
+    const Eigen::Vector3d n = T.linear().transpose() * c.normals[i].cast<double>();
+    EXPECT_NEAR(std::abs(n.dot(n_cam)), 1.0, 1e-3);
+    EXPECT_LT(n.dot(p), 0.0) << "normals face the camera";
+  }
+  EXPECT_GT(on_plane, 800u);
+  EXPECT_EQ(c.viewpoints.size(), 1u);
+  EXPECT_TRUE(c.viewpoints[0].isApprox(T.translation()));
+
+  // Downsampling keeps one averaged point per voxel: two copies of a cloud collapse onto one.
+  const align::SceneCloud twice = align::mergeClouds({c, c});
+  const align::SceneCloud same = align::voxelDownsample(twice, 0.001);
+  ASSERT_EQ(same.size(), c.size());
+  const align::PointIndex merged(same.positions);
+  for (size_t i = 0; i < c.size(); i += 50) {
+    float d2 = 1;
+    merged.nearest(c.positions[i], 0.01f, &d2);
+    EXPECT_LT(d2, 1e-12f);
+  }
+  EXPECT_EQ(same.viewpoints.size(), 2u);
+  EXPECT_LT(align::voxelDownsample(twice, 0.05).size(), c.size() / 2);
+}
+
+TEST(Landmarks, ExactFitAndClearErrors) {
+  const Eigen::Isometry3d T = pose(0.3, -0.1, 0.8, 1.2, {1, 2, 3});
+  const std::vector<Eigen::Vector3d> model = {{0, 0, 0}, {0.1, 0, 0}, {0, 0.05, 0.02}, {0.03, 0.02, 0.08}};
+  std::vector<Eigen::Vector3d> scene;
+  for (const auto& m : model) scene.push_back(T * m);
+  const align::LandmarkFit fit = align::fitLandmarks(scene, model);
+  EXPECT_TRUE(fit.T_world_object.isApprox(T, 1e-9));
+  EXPECT_LT(fit.rms_m, 1e-12);
+  const std::vector<Eigen::Vector3d> three(model.begin(), model.begin() + 3), scene3(scene.begin(), scene.begin() + 3);
+  EXPECT_TRUE(align::fitLandmarks(scene3, three).T_world_object.isApprox(T, 1e-9)) << "three points suffice";
+
+  expectError([&] { align::fitLandmarks(scene, three); }, "4 scene points but 3 model points");
+  expectError([&] { align::fitLandmarks({scene[0], scene[1]}, {model[0], model[1]}); }, "at least 3 point pairs");
+  std::vector<Eigen::Vector3d> same = scene3;
+  same[2] = same[0] + Eigen::Vector3d(0.0005, 0, 0);
+  expectError([&] { align::fitLandmarks(same, three); }, "scene points 1 and 3 coincide");
+  const std::vector<Eigen::Vector3d> line = {{0, 0, 0}, {0.05, 0.05, 0}, {0.1, 0.1001, 0}};
+  expectError([&] { align::fitLandmarks(scene3, line); }, "model points are collinear");
+}
+
+TEST(Crop, UsesTheSurfaceNotTheVertices) {
+  // A 30 cm box has vertices only at its corners: a vertex crop would keep nothing near a face centre.
+  const Mesh box = test::makeBox({0.3f, 0.3f, 0.3f});
+  const align::ModelCloud model = align::makeModelCloud(box);
+  const Eigen::Isometry3d T = pose(1, 2, 0.5, 0.3, {0, 0, 1});
+  const std::vector<Eigen::Vector3f> pts = {(T * Eigen::Vector3d(0, 0, 0.155)).cast<float>(),  // 5 mm off a face centre
+                                            (T * Eigen::Vector3d(0, 0, 0.17)).cast<float>(),   // 2 cm off
+                                            (T * Eigen::Vector3d(0.1, 0.05, 0.0)).cast<float>(),  // inside, 5 cm deep
+                                            (T * Eigen::Vector3d(0.149, 0.1, -0.1)).cast<float>()};
+  EXPECT_EQ(align::cropNearModel(pts, model, T), (std::vector<uint32_t>{0, 3}));
+  EXPECT_EQ(align::cropNearModel(pts, model, T, {.distance_m = 0.03}), (std::vector<uint32_t>{0, 1, 3}));
+  // Largest cluster: two groups 10 cm apart.
+  std::vector<Eigen::Vector3f> two;
+  for (int i = 0; i < 20; ++i) two.emplace_back(0.005f * i, 0, 0);
+  for (int i = 0; i < 5; ++i) two.emplace_back(0.3f + 0.005f * i, 0, 0);
+  std::vector<uint32_t> all(two.size());
+  std::iota(all.begin(), all.end(), 0u);
+  const auto big = align::largestCluster(two, all, 0.01);
+  EXPECT_EQ(big.size(), 20u);
+  EXPECT_EQ(big.front(), 0u);
+}
+
+TEST(Icp, RecoversAKnownPoseWithEveryKernel) {
+  const Mesh mesh = test::makeBox({0.12f, 0.08f, 0.05f});
+  const align::ModelCloud model = align::makeModelCloud(mesh);
+  const Eigen::Isometry3d T = pose(0.4, -0.3, 0.9, 0.8, {0.3, -1, 0.2});
+  const std::vector<Eigen::Vector3f> scene = surfacePoints(mesh, T, 0.002, 0.001, 3);
+  const Eigen::Isometry3d start = T * pose(0.006, -0.004, 0.005, 6.0 * M_PI / 180, {1, 1, 0});
+  for (auto kernel : {align::RobustKernel::None, align::RobustKernel::Huber, align::RobustKernel::Tukey}) {
+    align::IcpOptions o;
+    o.kernel = kernel;
+    const align::IcpResult r = align::icp(scene, model, start, o);
+    EXPECT_LT((r.T_world_object.translation() - T.translation()).norm(), 0.0003) << int(kernel);
+    EXPECT_LT(angleDeg(r.T_world_object, T), 0.1) << int(kernel);
+    EXPECT_TRUE(r.converged) << int(kernel);
+    EXPECT_NEAR(r.rmse_m, 0.001, 0.0003) << "point-to-plane RMS of the noise";
+  }
+  // Noise-free: exact.
+  const align::IcpResult exact = align::icp(surfacePoints(mesh, T, 0.002, 0.0, 4), model, start);
+  EXPECT_LT((exact.T_world_object.translation() - T.translation()).norm(), 2e-5);
+  EXPECT_LT(angleDeg(exact.T_world_object, T), 0.02);
+  expectError([&] { align::icp({Eigen::Vector3f::Zero()}, model, start); }, "at least 6 scene points");
+}
+
+TEST(Icp, TukeyIgnoresOutliersThatPullLeastSquares) {
+  const Mesh mesh = test::makeBox({0.12f, 0.08f, 0.05f});
+  const align::ModelCloud model = align::makeModelCloud(mesh);
+  const Eigen::Isometry3d T = pose(0, 0, 1, 0.5, {0, 0, 1});
+  std::vector<Eigen::Vector3f> scene = surfacePoints(mesh, T, 0.003, 0.0005, 5);
+  // A slab of clutter 1 cm above the top face (e.g. a lid lying on the box), 30 % of the points.
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> u(-0.06f, 0.06f);
+  const size_t n = scene.size();
+  for (size_t i = 0; i < n * 3 / 10; ++i)
+    scene.push_back((T.cast<float>() * Eigen::Vector3f(u(rng), u(rng) * 0.6f, 0.025f + 0.012f)));
+  // One level whose distance takes in the clutter; Tukey's c = 1 cm gives the clutter no weight.
+  align::IcpOptions o;
+  o.max_distances_m = {0.02};
+  o.kernel_fraction = 0.5;
+  const align::IcpResult robust = align::icp(scene, model, T, o);
+  o.kernel = align::RobustKernel::None;
+  const align::IcpResult plain = align::icp(scene, model, T, o);
+  const double e_robust = (robust.T_world_object.translation() - T.translation()).norm();
+  const double e_plain = (plain.T_world_object.translation() - T.translation()).norm();
+  EXPECT_LT(e_robust, 0.0005);
+  EXPECT_GT(e_plain, 2 * e_robust) << "least squares is dragged towards the clutter";
+}
+
+TEST(TablePlane, FitsTheClickedPlaneNotTheObjects) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+  std::normal_distribution<float> g(0.0f, 0.002f);
+  const Eigen::Isometry3d T_wt = pose(0.2, 0.1, -0.7, 0.3, {1, 0.5, 0});
+  align::SceneCloud c;
+  for (int i = 0; i < 20000; ++i) {
+    c.positions.push_back((T_wt * Eigen::Vector3d(u(rng), u(rng), g(rng))).cast<float>());
+    c.normals.push_back(T_wt.linear().col(2).cast<float>());
+  }
+  for (int i = 0; i < 2500; ++i) {  // a box standing on the table near the click (30 % of the points there)
+    c.positions.push_back(
+        (T_wt * Eigen::Vector3d(0.05 + 0.1 * u(rng), 0.1 * u(rng), 0.1 + 0.2 * u(rng))).cast<float>());
+    c.normals.push_back(T_wt.linear().col(0).cast<float>());
+  }
+  c.viewpoints = {T_wt * Eigen::Vector3d(0.5, 0, 0.6), T_wt * Eigen::Vector3d(-0.4, 0.3, 0.5)};
+  const Eigen::Vector3d click = T_wt * Eigen::Vector3d(0.1, 0.0, 0.0);
+  const align::TablePlane t = align::fitTablePlane(c, click);
+  EXPECT_LT(std::acos(std::min(1.0, t.normal.dot(T_wt.linear().col(2)))) * 180 / M_PI, 0.2);
+  EXPECT_NEAR(t.distance(T_wt.translation()), 0.0, 0.0005);
+  EXPECT_NEAR(t.T_world_table.translation().z(), (T_wt * Eigen::Vector3d(0.1, 0, 0)).z(), 0.001);
+  EXPECT_NEAR(t.T_world_table.linear().determinant(), 1.0, 1e-9);
+  // Seen from below, the normal flips; without viewpoints the point normals decide.
+  align::SceneCloud below = c;
+  below.viewpoints = {T_wt * Eigen::Vector3d(0, 0, -1)};
+  EXPECT_LT(align::fitTablePlane(below, click).normal.dot(T_wt.linear().col(2)), -0.99);
+  below.viewpoints.clear();
+  EXPECT_GT(align::fitTablePlane(below, click).normal.dot(T_wt.linear().col(2)), 0.99);
+  // Above-table segmentation keeps the box.
+  EXPECT_NEAR(double(align::aboveTable(c.positions, t.T_world_table).size()), 2500 * 0.975, 150);
+  expectError([&] { align::fitTablePlane(c, Eigen::Vector3d(5, 5, 5)); }, "click on the table");
+}
+
+TEST(Rotations, UniformGridAndAxisGroup) {
+  const auto grid = align::uniformRotations(200);
+  ASSERT_EQ(grid.size(), 200u);
+  // Covering: a random rotation is never far from the grid. Equal balls around 200 rotations
+  // would have a radius of 26 degrees ((t - sin t) / pi = 1/200).
+  // Random rotations do worse: the reference for "spread evenly".
+  std::mt19937 rng(8);
+  std::normal_distribution<double> g;
+  const auto random = [&] {
+    return Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized().toRotationMatrix();
+  };
+  std::vector<Eigen::Matrix3d> iid;
+  for (int k = 0; k < 200; ++k) iid.push_back(random());
+  const auto covering = [&](const std::vector<Eigen::Matrix3d>& set, double& mean) {
+    double worst = 0;
+    mean = 0;
+    std::mt19937 probe_rng(9);
+    std::normal_distribution<double> pg;
+    for (int k = 0; k < 500; ++k) {
+      const Eigen::Matrix3d R = Eigen::Quaterniond(pg(probe_rng), pg(probe_rng), pg(probe_rng), pg(probe_rng))
+                                    .normalized()
+                                    .toRotationMatrix();
+      double best = 10;
+      for (const auto& G : set) best = std::min(best, Eigen::AngleAxisd(G.transpose() * R).angle());
+      worst = std::max(worst, best), mean += best / 500;
+    }
+    return worst * 180 / M_PI;
+  };
+  double mean_grid, mean_iid;
+  const double worst_grid = covering(grid, mean_grid), worst_iid = covering(iid, mean_iid);
+  std::printf("200 rotations: nearest grid rotation %.1f degrees on average, %.1f at worst (random set: %.1f, %.1f)\n",
+              mean_grid * 180 / M_PI, worst_grid, mean_iid * 180 / M_PI, worst_iid);
+  EXPECT_LT(worst_grid, 38.0);
+  EXPECT_LT(worst_grid, worst_iid);
+  EXPECT_LT(mean_grid, mean_iid);
+  const auto axes = align::axisRotations();
+  ASSERT_EQ(axes.size(), 24u);
+  for (size_t i = 0; i < axes.size(); ++i) {
+    EXPECT_NEAR(axes[i].determinant(), 1.0, 1e-12);
+    for (size_t j = 0; j < i; ++j) EXPECT_FALSE(axes[i].isApprox(axes[j]));
+  }
+}
+
+TEST(Model, SurfaceDistanceSeesSymmetries) {
+  const align::ModelCloud box = align::makeModelCloud(test::makeBox({0.1f, 0.06f, 0.04f}));
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+  const auto half = align::surfaceDistance(box, I, pose(0, 0, 0, M_PI, {0, 0, 1}));
+  EXPECT_LT(half.p99_m, 0.003) << "a half turn maps a box onto itself (up to the sample spacing)";
+  const auto quarter = align::surfaceDistance(box, I, pose(0, 0, 0, M_PI / 2, {0, 0, 1}));
+  EXPECT_GT(quarter.p99_m, 0.015);
+  EXPECT_GT(quarter.mean_m, 0.004);
+}
+
+TEST(Visibility, ExpectsOnlyWhatTheCameraCouldSee) {
+  const Mesh mesh = test::makeBox({0.1f, 0.1f, 0.1f});
+  const align::ModelCloud model = align::makeModelCloud(mesh, 0.003);
+  const Eigen::Isometry3d T = pose(0, 0, 1, 0, {0, 0, 1});
+  // The camera at the origin sees the face at z = 0.95; the scene has data behind the box (a wall).
+  align::AlignTarget target;
+  target.viewpoints = {Eigen::Vector3d::Zero()};
+  for (float x = -0.3f; x <= 0.3f; x += 0.004f)
+    for (float y = -0.3f; y <= 0.3f; y += 0.004f) target.all_points.emplace_back(x, y, 1.5f);
+  const align::SceneVisibility vis(target, T * model.centroid, model.radius);
+  const auto expected = vis.expectedSamples(model, T);
+  ASSERT_FALSE(expected.empty());
+  for (uint32_t i : expected) EXPECT_NEAR(model.samples[i].position.z(), -0.05f, 1e-4) << "only the front face";
+  // An occluder 10 cm in front hides the left half of that face.
+  for (float x = -0.3f; x <= 0.0f; x += 0.003f)
+    for (float y = -0.3f; y <= 0.3f; y += 0.003f) target.all_points.emplace_back(x, y, 0.85f);
+  const auto partly = align::SceneVisibility(target, T * model.centroid, model.radius).expectedSamples(model, T);
+  EXPECT_NEAR(double(partly.size()), expected.size() / 2.0, expected.size() * 0.1);
+  // The fit quality against a scene that holds just the front face: overlap about 1.
+  std::vector<Eigen::Vector3f> front;
+  for (uint32_t i : expected) front.push_back(T.cast<float>() * model.samples[i].position);
+  const align::FitQuality q = align::evaluateFit(front, model, T, vis);
+  EXPECT_GT(q.overlap, 0.95);
+  EXPECT_DOUBLE_EQ(q.inlier_fraction, 1.0);
+  EXPECT_TRUE(q.passed);
+}
+
+TEST(Color, AgreementTellsApartPosesGeometryCannot) {
+  // A box coloured along x (vertex colours); a half turn about z looks the same but reverses them.
+  Mesh mesh = test::makeBox({0.12f, 0.06f, 0.06f});
+  for (const auto& p : mesh.positions) mesh.colors.push_back(Eigen::Vector3f::Constant(p.x() > 0 ? 0.9f : 0.1f));
+  const align::ModelCloud model = align::makeModelCloud(mesh);
+  ASSERT_EQ(model.colors.size(), model.samples.size());
+  const Eigen::Isometry3d T = pose(0, 0, 0.5, 0.2, {0, 1, 0});
+  std::vector<Eigen::Vector3f> pts, cols;
+  for (size_t i = 0; i < model.samples.size(); i += 3) {
+    pts.push_back(T.cast<float>() * model.samples[i].position);
+    cols.push_back(model.colors[i] * 0.7f + Eigen::Vector3f::Constant(0.1f));  // other lighting
+  }
+  const auto right = align::colorAgreement(pts, cols, model, T, 0.003);
+  const auto flipped = align::colorAgreement(pts, cols, model, T * pose(0, 0, 0, M_PI, {0, 0, 1}), 0.003);
+  ASSERT_TRUE(right && flipped);
+  EXPECT_GT(*right, 0.95);
+  EXPECT_LT(*flipped, 0.0);
+  EXPECT_FALSE(align::colorAgreement(pts, {}, model, T, 0.003)) << "no scene colours";
+}
+
+TEST(MeshToPoints, FindsTheFixedTransformBetweenFrames) {
+  // An asymmetric object: a box with a smaller box on one corner, as one mesh.
+  Mesh mesh = test::makeBox({0.1f, 0.06f, 0.04f});
+  Mesh knob = test::makeBox({0.03f, 0.02f, 0.02f});
+  const int base = int(mesh.positions.size());
+  for (const auto& p : knob.positions) mesh.positions.push_back(p + Eigen::Vector3f(0.035f, 0.02f, 0.03f));
+  for (const auto& t : knob.triangles) mesh.triangles.push_back(t + Eigen::Vector3i::Constant(base));
+  // The other frame: axes permuted and re-centred, points sampled from the surface.
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() << 0, 0, 1, 1, 0, 0, 0, 1, 0;
+  T = pose(0.01, -0.02, 0.005, 0.05, {1, 1, 1}) * T;
+  std::vector<Eigen::Vector3d> pts;
+  for (const SurfacePoint& s : mesh::sampleSurface(mesh, 0.004, 77)) pts.push_back(T * s.position.cast<double>());
+  const align::MeshToPointsFit fit = align::alignMeshToPoints(mesh, pts);
+  EXPECT_LT((fit.T_points_mesh.translation() - T.translation()).norm(), 0.0005);
+  EXPECT_LT(angleDeg(fit.T_points_mesh, T), 0.3);
+  EXPECT_GT(fit.inlier_fraction, 0.99);
+  expectError([&] { align::alignMeshToPoints(mesh, {pts.begin(), pts.begin() + 5}); }, "at least 10 points");
+}
+
+TEST(SceneObjects, AddsWithNewIdsKeepsOthersAndRemoves) {
+  const fs::path dir = test::freshOutputDir("align-scene-objects");
+  scene::Scene s;
+  s.folder = dir.string();
+  s.files.log = "log";
+  scene::saveScene(s);
+  s = scene::loadScene(dir.string());
+  ObjectClass mug{.name = "025_mug", .mesh_path = (dir / "mug.obj").string(), .label = 14};
+  align::FitQuality q;
+  q.rmse_m = 0.001, q.inlier_fraction = 0.95, q.overlap = 0.9, q.passed = true;
+  const auto a = align::addAlignedObject(s, mug, pose(0.1, 0, 0, 0, {0, 0, 1}), q, "3-point");
+  const auto b = align::addAlignedObject(s, mug, pose(0.3, 0, 0, 0, {0, 0, 1}), q, "1-click");
+  EXPECT_EQ(a.instance.instance_id, 1);
+  EXPECT_EQ(b.instance.instance_id, 2) << "a second instance of the same mesh";
+  auto objects = scene::loadObjects(s.path(s.files.objects));
+  ASSERT_EQ(objects.size(), 2u);
+  EXPECT_EQ(objects[1].instance.class_id, 14);
+  EXPECT_EQ(objects[1].fit->method, "1-click");
+  EXPECT_NEAR(objects[1].fit->overlap, 0.9, 1e-9);
+  align::removeAlignedObject(s, 1);
+  objects = scene::loadObjects(s.path(s.files.objects));
+  ASSERT_EQ(objects.size(), 1u);
+  EXPECT_EQ(objects[0].instance.instance_id, 2);
+  EXPECT_EQ(align::addAlignedObject(s, mug, pose(0, 0, 0, 0, {0, 0, 1}), q, "3-point").instance.instance_id, 1)
+      << "the smallest free id";
+  expectError([&] { align::removeAlignedObject(s, 7); }, "no instance 7 (present: 2, 1)");
+  align::saveTableFrame(s, pose(0, 0, 0.7, 0.1, {1, 0, 0}));
+  EXPECT_TRUE(scene::loadScene(dir.string()).T_world_table->isApprox(pose(0, 0, 0.7, 0.1, {1, 0, 0}), 1e-9));
+}
+
+}  // namespace
+}  // namespace vklabel

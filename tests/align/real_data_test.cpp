@@ -1,0 +1,170 @@
+// Real data: the three objects of YCB-Video frame 000001. Each google_16k mesh is first tied to
+// the YCB-Video model frame (alignMeshToPoints against points/<object>.xyz), then aligned to the
+// scene cloud back-projected from the frame's depth. Acceptance: with 3 clicks taken from the
+// ground-truth pose plus up to 1 cm of noise, pose error <= 5 mm and <= 2 degrees. In this view the
+// mug's handle is hidden behind its body, so nothing in the data fixes the mug's turn about its axis
+// (only the clicks do): for the mug the bound applies to the axis (direction and position) and the
+// turn is reported. 1-click must be right whenever it says it is sure.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+
+#include "core/align/cloud.h"
+#include "core/align/mesh_to_points.h"
+#include "core/align/one_click.h"
+#include "core/align/refine.h"
+#include "core/align/table.h"
+#include "core/mesh/mesh_io.h"
+#include "tests/align/align_test_util.h"
+#include "tests/support/test_support.h"
+
+namespace vklabel {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RealObject {
+  test::YcbvObject gt;
+  Mesh mesh;
+  align::MeshToPointsFit frame_fit;  // T_ycbv_mesh
+  align::ModelCloud model;
+  Eigen::Isometry3d T_camera_mesh;  // ground truth for the mesh
+};
+
+class RealData : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const fs::path frames = test::dataPath("ycbv-frames"), models = test::dataPath("ycb-models");
+    if (frames.empty() || models.empty()) return;
+    frame_ = std::make_unique<test::YcbvFrame>(test::loadYcbvFrame(frames, "000001"));
+    for (const auto& o : frame_->objects) {
+      RealObject r;
+      r.gt = o;
+      r.mesh = mesh::loadMesh((models / o.name / "textured.obj").string());
+      r.frame_fit = align::alignMeshToPoints(r.mesh, test::readXyz(frames / "points" / (o.name + ".xyz")));
+      r.model = align::makeModelCloud(r.mesh);
+      r.T_camera_mesh = o.T_camera_object * r.frame_fit.T_points_mesh;
+      objects_.push_back(std::move(r));
+    }
+  }
+  static void TearDownTestSuite() {
+    objects_.clear();
+    frame_.reset();
+  }
+  void SetUp() override {
+    if (!frame_) GTEST_SKIP() << "needs ../shared/data/ycbv-frames and ycb-models";
+  }
+  static inline std::unique_ptr<test::YcbvFrame> frame_;
+  static inline std::vector<RealObject> objects_;
+};
+
+// The mug's axis in the google_16k frame: z, through the centre of the body, found by a
+// least-squares circle (Kasa 1976) through the samples of a slice below the handle.
+Eigen::Vector3d mugAxisPoint(const align::ModelCloud& m) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (const SurfacePoint& s : m.samples) {
+    if (s.position.z() < 0.005f || s.position.z() > 0.015f) continue;
+    const Eigen::Vector3d row(s.position.x(), s.position.y(), 1.0);
+    A += row * row.transpose();
+    b += row * double(s.position.head<2>().squaredNorm());
+  }
+  const Eigen::Vector3d x = A.ldlt().solve(b);  // x^2 + y^2 = 2 a x + 2 b y + c
+  return Eigen::Vector3d(x[0] / 2, x[1] / 2, 0.04);
+}
+
+TEST_F(RealData, MeshFrameMatchesTheYcbVideoPoints) {
+  for (const RealObject& r : objects_) {
+    std::printf("%-18s mesh -> YCB-Video: RMSE %.2f mm, %.1f %% of the points within 3 mm\n", r.gt.name.c_str(),
+                r.frame_fit.rmse_m * 1000, 100 * r.frame_fit.inlier_fraction);
+    EXPECT_LT(r.frame_fit.rmse_m, 0.001) << r.gt.name;
+    EXPECT_GT(r.frame_fit.inlier_fraction, 0.98) << r.gt.name;
+  }
+}
+
+TEST_F(RealData, ThreeNoisyClicksRecoverTheGroundTruth) {
+  const Frame& f = frame_->frame;
+  const align::AlignTarget target =
+      align::makeTarget(align::cloudFromDepth(f, Eigen::Isometry3d::Identity()), std::nullopt);
+  const Intrinsics& K = f.intrinsics;
+  std::mt19937 rng(5);
+  for (const RealObject& r : objects_) {
+    // Clicks: visible, unoccluded model points at the true pose, perturbed by up to 1 cm.
+    const auto unoccluded = [&](const Eigen::Vector3d& p_obj) {
+      const Eigen::Vector3d p = r.T_camera_mesh * p_obj;
+      const int u = int(std::lround(K.fx * p.x() / p.z() + K.cx)), v = int(std::lround(K.fy * p.y() / p.z() + K.cy));
+      if (u < 0 || v < 0 || u >= K.width || v >= K.height) return false;
+      const float d = f.depth.at(u, v);
+      return d > 0 && std::abs(d - p.z()) < 0.01;
+    };
+    const std::vector<uint32_t> visible =
+        test::facingSamples(r.model, r.T_camera_mesh.inverse().translation(), unoccluded);
+    ASSERT_GT(visible.size(), 100u) << r.gt.name;
+    const bool mug = r.gt.name == "025_mug";
+    for (int trial = 0; trial < 3; ++trial) {
+      const std::vector<Eigen::Vector3d> model_pts = test::spreadTriple(r.model, visible, rng);
+      std::vector<Eigen::Vector3d> scene_pts;
+      for (const auto& p : model_pts) scene_pts.push_back(r.T_camera_mesh * p + test::ballNoise(rng, 0.01));
+      const align::PoseFit fit = align::alignThreePoint(target, r.model, scene_pts, model_pts);
+      const test::PoseError e = test::poseError(fit.T_world_object, r.T_camera_mesh);
+      std::printf("%-18s 3-point: %.2f mm %.2f deg, RMSE %.2f mm inliers %.1f %% overlap %.1f %% %s\n",
+                  r.gt.name.c_str(), e.translation_m * 1000, e.rotation_deg, fit.quality.rmse_m * 1000,
+                  100 * fit.quality.inlier_fraction, 100 * fit.quality.overlap, fit.quality.passed ? "pass" : "FAIL");
+      EXPECT_TRUE(fit.quality.passed) << r.gt.name;
+      if (!mug) {
+        EXPECT_LE(e.translation_m, 0.005) << r.gt.name;
+        EXPECT_LE(e.rotation_deg, 2.0) << r.gt.name;
+        continue;
+      }
+      const Eigen::Vector3d c = mugAxisPoint(r.model);
+      const double shift = (fit.T_world_object * c - r.T_camera_mesh * c).norm();
+      const Eigen::Vector3d z_est = fit.T_world_object.linear().col(2), z_gt = r.T_camera_mesh.linear().col(2);
+      const double tilt = std::acos(std::min(1.0, z_est.dot(z_gt))) * 180 / M_PI;
+      std::printf("%-18s   axis: %.2f mm %.2f deg off (the turn about it is what the clicks gave)\n", "", shift * 1000,
+                  tilt);
+      EXPECT_LE(shift, 0.005);
+      EXPECT_LE(tilt, 2.0);
+    }
+  }
+}
+
+TEST_F(RealData, OneClickIsRightWhenSure) {
+  // As a person would: click the table first (pixel 120, 250 is desk left of the gelatin box).
+  const Frame& f = frame_->frame;
+  const align::SceneCloud cloud = align::cloudFromDepth(f, Eigen::Isometry3d::Identity());
+  const double d = f.depth.at(120, 250);
+  const Eigen::Vector3d table_click((120 - f.intrinsics.cx) / f.intrinsics.fx * d,
+                                    (250 - f.intrinsics.cy) / f.intrinsics.fy * d, d);
+  const align::TablePlane table = align::fitTablePlane(cloud, table_click);
+  std::printf("table: normal [%.3f %.3f %.3f], %zu inliers, RMS %.2f mm\n", table.normal.x(), table.normal.y(),
+              table.normal.z(), table.inliers, table.rms_m * 1000);
+  const align::AlignTarget target = align::makeTarget(cloud, table.T_world_table);
+  std::mt19937 rng(9);
+  int sure = 0;
+  for (const RealObject& r : objects_) {
+    const Eigen::Vector3d eye = r.T_camera_mesh.inverse().translation();
+    const std::vector<uint32_t> visible =
+        test::facingSamples(r.model, eye, [](const Eigen::Vector3d&) { return true; });
+    for (int trial = 0; trial < 2; ++trial) {
+      const uint32_t i = visible[std::uniform_int_distribution<size_t>(0, visible.size() - 1)(rng)];
+      const Eigen::Vector3d click = r.T_camera_mesh * r.model.samples[i].position.cast<double>();
+      const auto t0 = std::chrono::steady_clock::now();
+      const align::OneClickResult oc = align::alignOneClick(target, r.model, click);
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const test::PoseError e = test::poseError(oc.best.T_world_object, r.T_camera_mesh);
+      const align::SurfaceDistance sd = align::surfaceDistance(r.model, oc.best.T_world_object, r.T_camera_mesh, 4);
+      const double adds = sd.mean_m;
+      std::printf("%-18s 1-click: %.2f mm %.2f deg, ADD-S %.2f mm, score %.3f (runner-up %.3f) %s %s (%.0f ms)\n",
+                  r.gt.name.c_str(), e.translation_m * 1000, e.rotation_deg, adds * 1000, oc.best_score,
+                  oc.runner_up_score, oc.sure ? "sure" : "unsure:", oc.reason.c_str(), ms);
+      if (!oc.sure) continue;
+      ++sure;
+      EXPECT_LE(sd.p99_m, 0.005) << r.gt.name << ": a sure answer must place the shape right";
+    }
+  }
+  EXPECT_GE(sure, 1);
+}
+
+}  // namespace
+}  // namespace vklabel

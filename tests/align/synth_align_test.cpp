@@ -1,0 +1,264 @@
+// Alignment on a synthetic scene with exact ground truth (vklabel synth, 320x240, 8 frames, Kinect
+// noise): the scene cloud is the log's frames back-projected with the ground-truth trajectory.
+// Acceptance: table normal within 1 degree and offset within 2 mm; 3 clicks perturbed by up to
+// 1 cm give pose errors <= 3 mm and <= 1 degree for every object; 1-click succeeds for >= 90 % of
+// clicks anywhere on the objects' visible surface.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+
+#include "core/align/cloud.h"
+#include "core/align/crop.h"
+#include "core/align/one_click.h"
+#include "core/align/refine.h"
+#include "core/align/table.h"
+#include "core/mesh/object_library.h"
+#include "core/scene/scene.h"
+#include "tests/align/align_test_util.h"
+#include "tests/align/synth_scene.h"
+
+namespace vklabel {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SynthObjectData {
+  scene::PlacedObject gt;
+  align::ModelCloud model;
+  std::vector<uint32_t> visible;  // cloud points on the object's surface (within 2 mm)
+};
+
+class SynthAlign : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const fs::path models = test::dataPath("ycb-models");
+    if (models.empty()) return;
+    dir_ = test::sharedAlignScene(models);
+    scene_ = std::make_unique<scene::Scene>(scene::loadScene(dir_.string()));
+    cloud_ = align::loadSceneCloud(*scene_, {});
+    mesh::MeshCache meshes;
+    for (const scene::PlacedObject& o : scene::loadObjects(scene_->path(scene_->files.objects))) {
+      SynthObjectData d;
+      d.gt = o;
+      d.model = align::makeModelCloud(*meshes.get(o.mesh_path));
+      d.visible = align::cropNearModel(cloud_.positions, d.model, o.instance.T_world_object, {.distance_m = 0.002});
+      objects_.push_back(std::move(d));
+    }
+  }
+  static void TearDownTestSuite() {
+    objects_.clear();
+    scene_.reset();
+  }
+  void SetUp() override {
+    if (!scene_) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  }
+  static inline fs::path dir_;
+  static inline std::unique_ptr<scene::Scene> scene_;
+  static inline align::SceneCloud cloud_;
+  static inline std::vector<SynthObjectData> objects_;
+};
+
+TEST_F(SynthAlign, TablePlaneFromOneClick) {
+  ASSERT_TRUE(scene_->T_world_table);
+  const Eigen::Isometry3d& T_wt = *scene_->T_world_table;
+  // Click table points away from the objects, in a few places.
+  std::mt19937 rng(3);
+  int clicks = 0;
+  for (size_t i = 0; i < cloud_.size() && clicks < 4; i += 997) {
+    const Eigen::Vector3d p = cloud_.positions[i].cast<double>();
+    const Eigen::Vector3d pt = T_wt.inverse() * p;
+    if (std::abs(pt.z()) > 0.004 || pt.head<2>().norm() > 0.35) continue;
+    bool clear = true;
+    for (const auto& o : objects_)
+      clear = clear && (o.gt.instance.T_world_object.translation() - p).head<2>().norm() > 0.12;
+    if (!clear) continue;
+    ++clicks;
+    const align::TablePlane t = align::fitTablePlane(cloud_, p);
+    const Eigen::Vector3d n_true = T_wt.linear().col(2);
+    const double angle = std::acos(std::min(1.0, t.normal.dot(n_true))) * 180 / M_PI;
+    const double offset = t.distance(T_wt.translation());
+    std::printf("table click %d: normal error %.3f deg, offset error %.2f mm, %zu inliers of %zu, RMS %.2f mm\n",
+                clicks, angle, offset * 1000, t.inliers, t.region, t.rms_m * 1000);
+    EXPECT_LE(angle, 1.0);
+    EXPECT_LE(std::abs(offset), 0.002);
+  }
+  EXPECT_EQ(clicks, 4) << "found table points to click";
+}
+
+TEST_F(SynthAlign, ThreeNoisyClicksGiveMillimetrePoses) {
+  const align::AlignTarget target = align::makeTarget(cloud_, scene_->T_world_table);
+  std::mt19937 rng(17);
+  double worst_t = 0, worst_r = 0;
+  for (const SynthObjectData& o : objects_) {
+    ASSERT_GT(o.visible.size(), 50u) << o.gt.instance.object;
+    const Eigen::Isometry3d& T_gt = o.gt.instance.T_world_object;
+    // Three visible points as a person would click them, on the scene and on the model, each
+    // click off by up to 1 cm.
+    std::vector<uint32_t> candidates;
+    align::ModelCloud picks;  // scene points in the object frame, to reuse spreadTriple
+    for (uint32_t i : o.visible)
+      picks.samples.push_back(
+          {(T_gt.inverse() * cloud_.positions[i].cast<double>()).cast<float>(), Eigen::Vector3f::UnitZ()});
+    for (uint32_t k = 0; k < picks.samples.size(); ++k) candidates.push_back(k);
+    for (int trial = 0; trial < 2; ++trial) {
+      const std::vector<Eigen::Vector3d> exact = test::spreadTriple(picks, candidates, rng);
+      std::vector<Eigen::Vector3d> scene_pts, model_pts;
+      for (const auto& m : exact) {
+        scene_pts.push_back(T_gt * m + test::ballNoise(rng, 0.01));
+        model_pts.push_back(m + test::ballNoise(rng, 0.01));
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      const align::PoseFit fit = align::alignThreePoint(target, o.model, scene_pts, model_pts);
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const test::PoseError e = test::poseError(fit.T_world_object, T_gt);
+      std::printf("%-20s #%d 3-point: %.2f mm %.3f deg  RMSE %.2f mm inliers %.1f %% overlap %.1f %% %s (%.0f ms)\n",
+                  o.gt.instance.object.c_str(), o.gt.instance.instance_id, e.translation_m * 1000, e.rotation_deg,
+                  fit.quality.rmse_m * 1000, 100 * fit.quality.inlier_fraction, 100 * fit.quality.overlap,
+                  fit.quality.passed ? "pass" : "FAIL", ms);
+      EXPECT_LE(e.translation_m, 0.003) << o.gt.instance.object;
+      EXPECT_LE(e.rotation_deg, 1.0) << o.gt.instance.object;
+      EXPECT_TRUE(fit.quality.passed) << o.gt.instance.object;
+      worst_t = std::max(worst_t, e.translation_m), worst_r = std::max(worst_r, e.rotation_deg);
+    }
+  }
+  std::printf("3-point worst: %.2f mm, %.3f deg\n", worst_t * 1000, worst_r);
+}
+
+TEST_F(SynthAlign, OneClickAnywhereOnTheVisibleSurface) {
+  const align::AlignTarget target = align::makeTarget(cloud_, scene_->T_world_table);
+  std::mt19937 rng(23);
+  int runs = 0, successes = 0;
+  for (const SynthObjectData& o : objects_) {
+    const Eigen::Isometry3d& T_gt = o.gt.instance.T_world_object;
+    for (int trial = 0; trial < 3; ++trial) {
+      const uint32_t i = o.visible[std::uniform_int_distribution<size_t>(0, o.visible.size() - 1)(rng)];
+      const auto t0 = std::chrono::steady_clock::now();
+      const align::OneClickResult r = align::alignOneClick(target, o.model, cloud_.positions[i].cast<double>());
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const test::PoseError e = test::poseError(r.best.T_world_object, T_gt);
+      const bool ok = r.sure && e.translation_m <= 0.005 && e.rotation_deg <= 2.0;
+      ++runs;
+      successes += ok;
+      std::printf("%-20s #%d 1-click: %6.2f mm %7.3f deg ADD-S %.2f mm score %.3f / %.3f colour %.2f %s %s (%.0f ms)\n",
+                  o.gt.instance.object.c_str(), o.gt.instance.instance_id, e.translation_m * 1000, e.rotation_deg,
+                  1000 * align::surfaceDistance(o.model, r.best.T_world_object, T_gt, 4).mean_m, r.best_score,
+                  r.runner_up_score, r.best_color.value_or(-9), ok ? "ok" : "MISS", r.reason.c_str(), ms);
+    }
+  }
+  std::printf("1-click: %d of %d succeeded\n", successes, runs);
+  EXPECT_GE(successes, 0.9 * runs);
+}
+
+// Every action through `vklabel align`, on a copy of the scene without its ground-truth objects.
+TEST_F(SynthAlign, CommandLine) {
+  const fs::path dir = test::freshOutputDir("align-cli");  // beside the original: relative mesh paths hold
+  fs::copy(dir_, dir, fs::copy_options::recursive);
+  fs::remove(dir / "objects.yaml");
+  const std::string cli = test::vklabelBinary() + " align " + dir.string() + " ";
+  const auto run = [&](const std::string& args, std::string* out = nullptr) {
+    std::string text;
+    const int rc = test::runCommand(cli + args, &text);
+    if (out) *out = text;
+    return rc;
+  };
+  const auto point = [](const Eigen::Vector3d& p) {
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), "%.6f,%.6f,%.6f", p.x(), p.y(), p.z());
+    return std::string(buf);
+  };
+  std::string out;
+
+  // table: a table point away from the objects.
+  Eigen::Vector3d click = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < cloud_.size(); i += 101) {
+    const Eigen::Vector3d p = cloud_.positions[i].cast<double>();
+    bool clear = std::abs(p.z()) < 0.003 && p.head<2>().norm() < 0.3;
+    for (const auto& o : objects_)
+      clear = clear && (o.gt.instance.T_world_object.translation() - p).head<2>().norm() > 0.12;
+    if (clear) {
+      click = p;
+      break;
+    }
+  }
+  ASSERT_EQ(run("table --click " + point(click), &out), 0) << out;
+  const scene::Scene s = scene::loadScene(dir.string());
+  ASSERT_TRUE(s.T_world_table);
+  EXPECT_GT(s.T_world_table->linear().col(2).z(), 0.9998);
+
+  // 3point on both mugs (two instances of one mesh) and, from a file, the cracker box.
+  std::mt19937 rng(31);
+  std::vector<int> mugs;
+  for (size_t k = 0; k < objects_.size(); ++k)
+    if (objects_[k].gt.instance.object == "025_mug") mugs.push_back(int(k));
+  ASSERT_EQ(mugs.size(), 2u);
+  const auto clicks = [&](const SynthObjectData& o, std::string& scene_arg, std::string& model_arg, std::string& file) {
+    const Eigen::Isometry3d& T = o.gt.instance.T_world_object;
+    std::vector<Eigen::Vector3d> picked;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t i = o.visible[(k * o.visible.size()) / 3 + o.visible.size() / 6];
+      picked.push_back(T.inverse() * cloud_.positions[i].cast<double>());
+    }
+    scene_arg = model_arg = file = "";
+    for (const auto& m : picked) {
+      const Eigen::Vector3d sp = T * m + test::ballNoise(rng, 0.005);
+      scene_arg += (scene_arg.empty() ? "" : ";") + point(sp);
+      model_arg += (model_arg.empty() ? "" : ";") + point(m);
+      file += point(sp) + " " + point(m) + "\n";
+    }
+  };
+  std::string sp, mp, file;
+  for (int k : mugs) {
+    clicks(objects_[size_t(k)], sp, mp, file);
+    ASSERT_EQ(run("3point --object 025_mug --scene-points \"" + sp + "\" --model-points \"" + mp + "\"", &out), 0)
+        << out;
+    EXPECT_NE(out.find("-> pass"), std::string::npos) << out;
+  }
+  clicks(objects_[0], sp, mp, file);
+  ASSERT_EQ(objects_[0].gt.instance.object, "003_cracker_box");
+  const fs::path points_file = dir / "cracker.txt";
+  std::ofstream(points_file) << "# scene x y z, model x y z\n" << file;
+  ASSERT_EQ(run("3point --object 003_cracker_box --points-file " + points_file.string(), &out), 0) << out;
+
+  ASSERT_EQ(run("list", &out), 0) << out;
+  EXPECT_NE(out.find("025_mug"), out.rfind("025_mug")) << "two mug instances listed:\n" << out;
+  auto placed = scene::loadObjects(s.path(s.files.objects));
+  ASSERT_EQ(placed.size(), 3u);
+  EXPECT_EQ(placed[0].instance.instance_id, 1);
+  EXPECT_EQ(placed[1].instance.instance_id, 2);
+  EXPECT_EQ(placed[1].instance.class_id, objects_[size_t(mugs[1])].gt.instance.class_id);
+  for (size_t k = 0; k < 3; ++k) {
+    const SynthObjectData& truth = objects_[size_t(k < 2 ? mugs[k] : 0)];
+    const test::PoseError e = test::poseError(placed[k].instance.T_world_object, truth.gt.instance.T_world_object);
+    EXPECT_LE(e.translation_m, 0.003) << placed[k].instance.object;
+    EXPECT_LE(e.rotation_deg, 1.0) << placed[k].instance.object;
+    ASSERT_TRUE(placed[k].fit);
+    EXPECT_EQ(placed[k].fit->method, "3-point");
+  }
+
+  // remove, then 1click reuses the free id; earlier alignments stay.
+  ASSERT_EQ(run("remove --instance 1", &out), 0) << out;
+  const SynthObjectData& sugar = objects_[1];
+  ASSERT_EQ(sugar.gt.instance.object, "004_sugar_box");
+  const Eigen::Vector3d on_sugar = cloud_.positions[sugar.visible[sugar.visible.size() / 2]].cast<double>();
+  ASSERT_EQ(run("1click --object 004_sugar_box --click " + point(on_sugar), &out), 0) << out;
+  placed = scene::loadObjects(s.path(s.files.objects));
+  ASSERT_EQ(placed.size(), 3u);
+  EXPECT_EQ(placed[2].instance.instance_id, 1);
+  EXPECT_EQ(placed[2].fit->method, "1-click");
+  EXPECT_LE(test::poseError(placed[2].instance.T_world_object, sugar.gt.instance.T_world_object).translation_m, 0.003);
+
+  // Bad input: one-line errors, exit status 1, the objects file untouched.
+  EXPECT_EQ(run("3point --object 025_mug --scene-points \"0,0,0;0.1,0,0;0.2,0,0\" --model-points \"" + mp + "\"", &out),
+            1);
+  EXPECT_NE(out.find("vklabel: error: landmarks: the scene points are collinear"), std::string::npos) << out;
+  EXPECT_EQ(run("3point --object nothing --scene-points \"" + sp + "\" --model-points \"" + mp + "\"", &out), 1);
+  EXPECT_NE(out.find("unknown object 'nothing'"), std::string::npos) << out;
+  EXPECT_EQ(run("remove --instance 99", &out), 1);
+  EXPECT_NE(out.find("no instance 99"), std::string::npos) << out;
+  EXPECT_EQ(scene::loadObjects(s.path(s.files.objects)).size(), 3u);
+}
+
+}  // namespace
+}  // namespace vklabel
