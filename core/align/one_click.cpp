@@ -28,11 +28,13 @@ struct Neighbourhood {
   Eigen::Vector3d normal;                           // surface normal at the click, towards the cameras
   Eigen::Vector3d view;                             // mean direction from the click to the cameras
   std::optional<Eigen::Vector3d> segment_centroid;  // of the points connected to the click
+  Eigen::Vector3f click;
 };
 
 Neighbourhood gatherNeighbourhood(const AlignTarget& target, const ModelCloud& model, const Eigen::Vector3d& click,
                                   const OneClickOptions& o) {
   Neighbourhood nb;
+  nb.click = click.cast<float>();
   const float reach = float(2.0 * model.radius + 0.01);  // any object point is this close to a click on it
   const Eigen::Vector3f c = click.cast<float>();
   SceneCloud near;
@@ -93,6 +95,8 @@ double scorePose(const Neighbourhood& nb, const SceneVisibility& visibility, con
                  const ModelCloud& model, const Eigen::Isometry3d& T, const OneClickOptions& o) {
   const float d = float(o.score_distance_m);
   const Eigen::Isometry3f T_ow = T.inverse().cast<float>(), T_wo = T.cast<float>();
+  // The user clicked the object: a pose whose surface misses the click is another object's.
+  if (model.index.nearest(T_ow * nb.click, float(o.click_distance_m)) < 0) return 0.0;
   size_t explained = 0;
   for (const Eigen::Vector3f& p : nb.subset) explained += model.index.nearest(T_ow * p, d) >= 0;
   const size_t stride = std::max<size_t>(1, model.samples.size() / 600);
@@ -345,6 +349,21 @@ OneClickResult alignOneClick(const AlignTarget& target, const ModelCloud& model,
     for (const Hypothesis& h : picked) known = known || samePose(p, h.T, 15.0 * M_PI / 180.0, 0.015);
     if (!known) starts.push_back(p);
   }
+  // A shape that turns into itself about that axis (a can) is placed by colour alone: sweep the turn
+  // in fine steps, without ICP (the geometry does not change), and refine the best-coloured one.
+  if (!model.colors.empty() && !local.colors.empty()) {
+    const std::vector<uint32_t> some = detail::randomSubset(local.points.size(), 1500, 11);
+    std::vector<Eigen::Vector3f> pts, cols;
+    for (uint32_t i : some) pts.push_back(local.points[i]), cols.push_back(local.colors[i]);
+    double best_color = -2.0;
+    Eigen::Isometry3d best_turn = T_best;
+    for (int k = 1; k < o.color_sweep_steps; ++k) {
+      const Eigen::Isometry3d T = T_best * turnAboutCentroid(model, weak, 2.0 * M_PI * k / o.color_sweep_steps);
+      const std::optional<double> c = colorAgreement(pts, cols, model, T, o.score_distance_m);
+      if (c && *c > best_color) best_color = *c, best_turn = T;
+    }
+    if (best_color > -2.0) starts.push_back(best_turn);
+  }
   refineAll(starts);
 
   // Contenders score within unsure_ratio of the best; colour ranks them when every one has it.
@@ -373,7 +392,11 @@ OneClickResult alignOneClick(const AlignTarget& target, const ModelCloud& model,
   const OneClickCandidate* rival = nullptr;
   bool competes = false;
   for (const OneClickCandidate& c : cands) {
-    if (&c == &best || surfaceDistance(model, c.fit.T_world_object, best.fit.T_world_object, 8).p99_m <= o.distinct_m)
+    if (&c == &best) continue;
+    // A pose placing the shape the same way (a symmetry) competes only when colour can tell them
+    // apart, and only when it is a different answer (turned by more than 20 degrees).
+    const bool twin = surfaceDistance(model, c.fit.T_world_object, best.fit.T_world_object, 8).p99_m <= o.distinct_m;
+    if (twin && (!colored || samePose(c.fit.T_world_object, best.fit.T_world_object, 20.0 * M_PI / 180.0, 0.02)))
       continue;
     const bool contender = c.score >= o.unsure_ratio * top;
     const bool settled = contender && ((colored && *best.color - *c.color >= o.color_margin) ||

@@ -38,6 +38,8 @@ struct OneClickOptions {
   double color_margin = 0.1;         // colour correlation lead that settles a competition
   double min_color_agreement = 0.2;  // colour ranks poses only when the best correlates at least this well
   double probe_angle_rad = 0.5;      // turn about the least constrained axis tried both ways (~30 degrees)
+  int color_sweep_steps = 72;        // turns (5 degrees apart) about that axis scored by colour alone
+  double click_distance_m = 0.01;    // a pose must put its surface this close to the click
   RefineOptions refine;
   int threads = 0;  // hypotheses in parallel; 0 = all cores
 };

@@ -155,20 +155,23 @@ std::optional<double> colorAgreement(const std::vector<Eigen::Vector3f>& points,
                                      const std::vector<Eigen::Vector3f>& colors, const ModelCloud& model,
                                      const Eigen::Isometry3d& T_world_object, double distance_m) {
   if (colors.size() != points.size() || model.colors.empty()) return std::nullopt;
-  const Eigen::Vector3f lum(0.299f, 0.587f, 0.114f);
   const Eigen::Isometry3f T_ow = T_world_object.inverse().cast<float>();
-  double n = 0, sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+  // Per channel sums: the correlation is over the three channels pooled, each centred on its own
+  // mean, so hue differences count as well as brightness.
+  double n = 0;
+  Eigen::Vector3d sa = Eigen::Vector3d::Zero(), sb = sa, saa = sa, sbb = sa, sab = sa;
   for (size_t i = 0; i < points.size(); ++i) {
     const int64_t j = model.index.nearest(T_ow * points[i], float(distance_m));
     if (j < 0) continue;
-    const double a = lum.dot(colors[i]), b = lum.dot(model.colors[size_t(j)]);
-    n += 1, sa += a, sb += b, saa += a * a, sbb += b * b, sab += a * b;
+    const Eigen::Vector3d a = colors[i].cast<double>(), b = model.colors[size_t(j)].cast<double>();
+    n += 1, sa += a, sb += b, saa += a.cwiseProduct(a), sbb += b.cwiseProduct(b), sab += a.cwiseProduct(b);
   }
   if (n < 50) return std::nullopt;
-  const double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
-  constexpr double kUniform = 0.03 * 0.03;  // luminance standard deviation below 3 %: no pattern to compare
+  const double va = (saa / n - (sa / n).cwiseProduct(sa / n)).sum(),
+               vb = (sbb / n - (sb / n).cwiseProduct(sb / n)).sum();
+  constexpr double kUniform = 3 * 0.03 * 0.03;  // colour standard deviation below 3 %: no pattern to compare
   if (vb < kUniform || va <= 0) return std::nullopt;
-  return (sab / n - (sa / n) * (sb / n)) / std::sqrt(va * vb);
+  return (sab / n - (sa / n).cwiseProduct(sb / n)).sum() / std::sqrt(va * vb);
 }
 
 FitQuality evaluateFit(const std::vector<Eigen::Vector3f>& points, const ModelCloud& model,

@@ -74,12 +74,14 @@ TablePlane fitTablePlane(const SceneCloud& cloud, const Eigen::Vector3d& click, 
     best_n = n, best_d = d;
     double sq = 0.0;
     std::vector<double> abs_res;
-    abs_res.reserve(region.size());
-    for (const auto& p : in) sq += (n.dot(p) - d) * (n.dot(p) - d);
-    for (const auto& p : region) abs_res.push_back(std::abs(n.dot(p) - d));
+    abs_res.reserve(in.size());
+    for (const auto& p : in) {
+      sq += (n.dot(p) - d) * (n.dot(p) - d);
+      abs_res.push_back(std::abs(n.dot(p) - d));
+    }
     rms = std::sqrt(sq / double(in.size()));
-    // The median absolute residual over the region ignores what lies off the plane, as long as the
-    // plane holds most of the region's points.
+    // The median absolute residual of the band ignores what lies in it off the plane, as long as
+    // the plane holds most of the band's points.
     std::nth_element(abs_res.begin(), abs_res.begin() + long(abs_res.size() / 2), abs_res.end());
     threshold = std::max(o.min_refine_threshold_m, o.refine_sigmas * 1.4826 * abs_res[abs_res.size() / 2]);
   }

@@ -15,7 +15,7 @@ struct TableOptions {
   double inlier_threshold_m = 0.02;  // RANSAC inlier distance (LabelFusion)
   int iterations = 300;
   // After the least-squares fit on the 2 cm inliers, the fit is repeated on points within
-  // refine_sigmas robust standard deviations (1.4826 x the median absolute residual; at least
+  // refine_sigmas robust standard deviations (1.4826 x the band's median absolute residual; at least
   // min_refine_threshold_m): the 2 cm band includes the bottoms of objects standing on the table
   // and things lying on it (a keyboard), which would tilt and lift the plane.
   double refine_sigmas = 3.0;
