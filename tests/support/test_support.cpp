@@ -1,5 +1,7 @@
 #include "tests/support/test_support.h"
 
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -14,7 +16,12 @@ std::filesystem::path dataDir() {
 
 std::filesystem::path dataPath(const std::string& relative) {
   std::filesystem::path p = dataDir() / relative;
-  return std::filesystem::exists(p) ? p : std::filesystem::path{};
+  if (std::filesystem::exists(p)) return p;
+  // Tests skip when data is missing on a developer's machine; CI always has ../shared/data, so
+  // there a missing file is a failure, never a silent skip.
+  if (const char* ci = std::getenv("CI"); ci && *ci)
+    ADD_FAILURE() << "CI needs the test data, but " << p << " is missing (set VKLABEL_DATA)";
+  return {};
 }
 
 std::filesystem::path freshOutputDir(const std::string& name) {
