@@ -15,7 +15,9 @@ vklabel_embed_shaders(
     predict_splat.comp
     predict_gather.comp
     map_subsample.comp
-    track_icp.comp
+    intensity.comp
+    track_terms.comp
+    track_solve.comp
     fuse_associate.comp
     fuse_update.comp
     fuse_append.comp
@@ -23,4 +25,5 @@ vklabel_embed_shaders(
     surfel_gather.comp
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host_device.h ${CMAKE_CURRENT_SOURCE_DIR}/fusion_common.glsl
+          ${CMAKE_CURRENT_SOURCE_DIR}/reduce_common.glsl
 )

@@ -24,3 +24,8 @@ vec3 inverseTransformPoint(float T[12], vec3 p) {
   vec3 d = p - vec3(T[9], T[10], T[11]);
   return vec3(dot(vec3(T[0], T[1], T[2]), d), dot(vec3(T[3], T[4], T[5]), d), dot(vec3(T[6], T[7], T[8]), d));
 }
+// Intensity in [0, 1] of packed RGB8 (ITU-R BT.601 luma, as OpenCV's grey conversion).
+float luma(uint rgb8) {
+  vec3 c = unpackUnorm4x8(rgb8).rgb;
+  return dot(c, vec3(0.299, 0.587, 0.114));
+}

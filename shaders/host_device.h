@@ -20,9 +20,11 @@ using uint = uint32_t;
 
 // Per-pixel rows for the normal-equation reduction: J[6], residual, weight (0 = no data).
 #define VKL_ROW_FLOATS 8
-// Reduction output per group: 21 upper-triangular JtJ + 6 Jtr + sum(w r^2) + count, padded.
-#define VKL_REDUCE_VALUES 29
+// Reduction output per group: 21 upper-triangular JtJ + 6 Jtr, then sum(w r^2) and count of the
+// primary term (ICP), then the same two of the secondary term (photometric; 0 for plain rows).
+#define VKL_REDUCE_VALUES 31
 #define VKL_REDUCE_STRIDE 32
+#define VKL_REDUCE_GROUPS 128  // fixed, so the summation order (and result) is reproducible
 
 // Stream compaction: elements handled by one workgroup of VKL_COMPACT_THREADS threads.
 #define VKL_COMPACT_THREADS 256
@@ -156,6 +158,9 @@ VKL_STRUCT(Surfel) {
 };
 
 #define VKL_EMPTY_KEY 0xffffffffu
+// The splat index pass keys pixels by (centre distance << VKL_SPLAT_INDEX_BITS) | surfel index,
+// which bounds the map capacity to 2^26 surfels.
+#define VKL_SPLAT_INDEX_BITS 26
 
 // Model prediction: splat surfels at a pose into depth / index maps.
 // Rigid transforms in push constants are 3x4, column-major (R columns, then t): 12 floats.
@@ -172,13 +177,14 @@ VKL_STRUCT(PredictParams) {
   uint active_window;  // surfels updated within this many frames are active
   float min_conf;      // surfels below this confidence are not predicted
   float max_splat_px;  // largest splat half-size in pixels
-  uint pad0;
+  float depth_tolerance;  // relative: surfels this close behind the nearest compete by centre distance
 };
 
-// Projective ICP + photometric rows at one pyramid level.
+// Joint ICP + photometric tracking at one pyramid level (track_terms.comp, track_solve.comp).
+// The pose estimate lives on the GPU in TrackState, so all iterations of a frame run in one
+// submission.
 VKL_STRUCT(TrackParams) {
-  float T_world_camera[12];  // current estimate
-  float T_model_world[12];   // world -> prediction camera
+  float T_model_world[12];  // world -> prediction camera
   float fx;
   float fy;
   float cx;
@@ -187,6 +193,21 @@ VKL_STRUCT(TrackParams) {
   uint height;
   float dist_threshold;   // metres
   float cos_angle;        // normal agreement
+  float rgb_weight;       // photometric rows relative to ICP rows (0: ICP only)
+  float intensity_sigma;  // photometric noise, intensity units [0, 1]
+  float min_step;         // converged when |t| (m) and |w| (rad) of the increment are below this
+  uint groups;            // workgroups of the terms pass
+  uint level_end;         // 1 on a level's last step: the solve clears `skip` for the next level
+};
+
+// The tracker's GPU-resident state: the estimate and the last reduced system.
+VKL_STRUCT(TrackState) {
+  float T_world_camera[12];  // 3x4 column-major, current estimate
+  uint skip;                 // 1: the rest of this pyramid level is skipped (converged / no solution)
+  uint solves;               // increments applied
+  uint pad0;
+  uint pad1;
+  float system[VKL_REDUCE_STRIDE];  // reduction of the last iteration that ran
 };
 
 // Fusion: data association, update, new surfels, cleanup.
@@ -213,7 +234,8 @@ VKL_STRUCT(FuseParams) {
 #ifdef __cplusplus
 static_assert(sizeof(Surfel) == 32);
 static_assert(sizeof(PredictParams) == 96);
-static_assert(sizeof(TrackParams) == 128);
+static_assert(sizeof(TrackParams) == 100);
+static_assert(sizeof(TrackState) == 192);
 static_assert(sizeof(FuseParams) == 112);
 static_assert(sizeof(ShadedDrawParams) == 128);  // the minimum maxPushConstantsSize
 static_assert(sizeof(LabelDrawParams) == 112);

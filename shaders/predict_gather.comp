@@ -1,27 +1,32 @@
 #version 460
 // Model prediction, gather: the surfel chosen at each pixel gives the predicted vertex (where
-// the pixel's ray meets the surfel's disc) and normal (world frame, w = 1 valid) and colour.
+// the pixel's ray meets the surfel's disc) and normal (world frame, w = 1 valid), colour and
+// intensity (as intensity.comp; -1 where nothing is predicted).
 #extension GL_GOOGLE_include_directive : require
 #include "host_device.h"
 #include "fusion_common.glsl"
 
 layout(local_size_x = 16, local_size_y = 16) in;
 layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
-layout(std430, binding = 1) readonly buffer IndexMap { uint index_map[]; };
+layout(std430, binding = 1) buffer IndexMap { uint index_map[]; };  // splat key in, surfel index out
 layout(std430, binding = 2) writeonly buffer Vertex { vec4 vertex[]; };
 layout(std430, binding = 3) writeonly buffer Normal { vec4 normal[]; };
 layout(std430, binding = 4) writeonly buffer Color { uint color[]; };
+layout(std430, binding = 5) writeonly buffer Intensity { float intensity[]; };
 layout(push_constant) uniform Push { PredictParams p; };
 
 void main() {
   uvec2 px = gl_GlobalInvocationID.xy;
   if (px.x >= p.width || px.y >= p.height) return;
   uint pix = px.y * p.width + px.x;
-  uint id = index_map[pix];
+  uint key = index_map[pix];
+  uint id = key == VKL_EMPTY_KEY ? key : key & ((1u << VKL_SPLAT_INDEX_BITS) - 1u);
+  index_map[pix] = id;
   if (id == VKL_EMPTY_KEY) {
     vertex[pix] = vec4(0.0);
     normal[pix] = vec4(0.0);
     color[pix] = 0u;
+    intensity[pix] = -1.0;
     return;
   }
   Surfel s = surfels[id];
@@ -33,4 +38,5 @@ void main() {
   vertex[pix] = vec4(inverseTransformPoint(p.T_camera_world, hit), 1.0);
   normal[pix] = vec4(nw, 1.0);
   color[pix] = s.color;
+  intensity[pix] = luma(s.color);
 }

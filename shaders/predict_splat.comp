@@ -6,7 +6,11 @@
 // (as ElasticFusion's splat fragment shader), so slanted surfaces are not biased towards the
 // camera.
 //  VARIANT 0: nearest depth per pixel (atomicMin on the float bits).
-//  VARIANT 1: the smallest surfel index whose depth equals that minimum (deterministic ties).
+//  VARIANT 1: among surfels within depth_tolerance (relative) of that minimum, the one whose
+//  centre projects nearest the pixel, then the smallest index: key = distance (1/16 px, 6 bits)
+//  above the index (predict_gather.comp decodes it). Without the distance, coplanar surfels tie
+//  and the lowest index (the up-left neighbour, by creation order) wins: colour and fusion
+//  association would be biased by a pixel.
 #extension GL_GOOGLE_include_directive : require
 #include "host_device.h"
 #include "fusion_common.glsl"
@@ -44,8 +48,9 @@ void main() {
       uint pix = uint(vv) * p.width + uint(uu);
       if (PASS == 0) {
         atomicMin(depth_key[pix], key);
-      } else if (depth_key[pix] == key) {
-        atomicMin(index_map[pix], i);
+      } else if (t <= uintBitsToFloat(depth_key[pix]) * (1.0 + p.depth_tolerance)) {
+        uint dq = min(uint(distance(vec2(u, v), vec2(uu, vv)) * 16.0), (1u << (32 - VKL_SPLAT_INDEX_BITS)) - 2u);
+        atomicMin(index_map[pix], (dq << VKL_SPLAT_INDEX_BITS) | i);
       }
     }
 }

@@ -2,8 +2,9 @@
 // One pyramid level down (factor 2) with a 5x5 binomial kernel [1 4 6 4 1]^2 / 256, centred on
 // input pixel (2x, 2y). Depth variant (ElasticFusion pyrDownGaussKernel): missing centre -> 0,
 // neighbours missing or more than max_depth_diff from the centre are skipped and the weights
-// renormalised, so depth edges are not blurred. Intensity variant: plain Gaussian, skipping only
-// pixels outside the image.
+// renormalised, so depth edges are not blurred. Intensity variant: plain Gaussian, skipping
+// pixels outside the image and missing ones (negative: the model prediction's holes), -1 where
+// the centre is missing.
 #extension GL_GOOGLE_include_directive : require
 #include "host_device.h"
 
@@ -20,8 +21,8 @@ void main() {
   if (px.x >= int(p.out_width) || px.y >= int(p.out_height)) return;
   ivec2 c = px * 2;
   float centre = src[c.y * int(p.in_width) + c.x];
-  float result = 0.0;
-  if (VARIANT == VKL_PYRAMID_INTENSITY || centre > 0.0) {
+  float result = VARIANT == VKL_PYRAMID_INTENSITY ? -1.0 : 0.0;
+  if (VARIANT == VKL_PYRAMID_INTENSITY ? centre >= 0.0 : centre > 0.0) {
     float sum = 0.0, wsum = 0.0;
     for (int dy = -2; dy <= 2; ++dy) {
       int v = c.y + dy;
@@ -31,6 +32,7 @@ void main() {
         if (u < 0 || u >= int(p.in_width)) continue;
         float val = src[v * int(p.in_width) + u];
         if (VARIANT == VKL_PYRAMID_DEPTH && (val <= 0.0 || abs(val - centre) > p.max_depth_diff)) continue;
+        if (VARIANT == VKL_PYRAMID_INTENSITY && val < 0.0) continue;
         float w = kBinomial[dx + 2] * kBinomial[dy + 2];
         sum += w * val;
         wsum += w;

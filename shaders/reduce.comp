@@ -1,7 +1,8 @@
 #version 460
 // Parallel reduction of per-pixel Gauss-Newton terms into the 6x6 normal equations
 // (ElasticFusion's ICP/RGB reductions, Whelan et al. IJRR'16 Sec. 4): for every row with
-// weight w > 0, sums w J J^T (upper triangle, row-major, 21), w J r (6), w r^2 and the count.
+// weight w > 0, sums w J J^T (upper triangle, row-major, 21), w J r (6), w r^2 and the count
+// (reduce_common.glsl).
 // Pass 0 (VARIANT 0): rows -> one partial per workgroup, grid-stride over the rows.
 // Pass 1 (VARIANT 1): partials -> final, one workgroup. Fixed group count keeps the summation
 // order, and therefore the result, reproducible run to run.
@@ -17,6 +18,7 @@ layout(std430, binding = 1) writeonly buffer Output { float data_out[]; };
 layout(push_constant) uniform Push { ReduceParams p; };
 
 shared float partial[64][VKL_REDUCE_VALUES];
+#include "reduce_common.glsl"
 
 void main() {
   float acc[VKL_REDUCE_VALUES];
@@ -30,28 +32,13 @@ void main() {
       if (!(w > 0.0)) continue;
       float J[6];
       for (int a = 0; a < 6; ++a) J[a] = data_in[base + a];
-      float r = data_in[base + 6];
-      int k = 0;
-      for (int a = 0; a < 6; ++a)
-        for (int b = a; b < 6; ++b) acc[k++] += w * J[a] * J[b];
-      for (int a = 0; a < 6; ++a) acc[21 + a] += w * J[a] * r;
-      acc[27] += w * r * r;
-      acc[28] += 1.0;
+      accumulateTerm(acc, J, data_in[base + 6], w, 27);
     }
   } else {
     for (uint g = gl_LocalInvocationID.x; g < p.count; g += gl_WorkGroupSize.x)
       for (int k = 0; k < VKL_REDUCE_VALUES; ++k) acc[k] += data_in[g * VKL_REDUCE_STRIDE + k];
   }
 
-  for (int k = 0; k < VKL_REDUCE_VALUES; ++k) {
-    float s = subgroupAdd(acc[k]);
-    if (subgroupElect()) partial[gl_SubgroupID][k] = s;
-  }
-  barrier();
-  uint t = gl_LocalInvocationID.x;
-  if (t < VKL_REDUCE_VALUES) {
-    float s = 0.0;
-    for (uint g = 0; g < gl_NumSubgroups; ++g) s += partial[g][t];
-    data_out[gl_WorkGroupID.x * VKL_REDUCE_STRIDE + t] = s;
-  }
+  float s = workgroupTotal(acc);
+  if (gl_LocalInvocationID.x < VKL_REDUCE_VALUES) data_out[gl_WorkGroupID.x * VKL_REDUCE_STRIDE + gl_LocalInvocationID.x] = s;
 }

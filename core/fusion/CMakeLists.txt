@@ -1,5 +1,6 @@
 add_library(vklabel_fusion STATIC
   stages.cpp
+  tracking_reference.cpp
   fusion_engine.cpp
 )
 target_link_libraries(vklabel_fusion PUBLIC vklabel::gpu vklabel::kernels PRIVATE vklabel::warnings vklabel::io)

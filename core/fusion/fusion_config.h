@@ -20,6 +20,12 @@ struct FusionConfig {
   // ICP row weights (EF: none): inverse axial noise variance sigma(z) = a + b (z - 0.4)^2 of a
   // Kinect (Nguyen et al. 2012) and a Huber kernel on r / sigma(z).
   float icp_sigma_a = 0.0012f, icp_sigma_b = 0.0019f, icp_huber_k = 2.0f;
+  // Photometric term, frame-to-model against the predicted surfel colours. Rows are in units of
+  // ICP rows (residual / noise sigma, Huber-weighted); EF weighs ICP 10 in the residual (-i 10),
+  // i.e. RGB rows 1/100 of ICP rows in the normal equations. 0 turns the term off.
+  float rgb_weight = 0.01f;
+  float intensity_sigma = 0.03f;   // intensity noise in [0, 1] units
+  float icp_min_step = 1e-6f;      // a level stops when |t| (m) and |w| (rad) fall below this
   // Lost when the finest level has fewer inliers than this fraction of valid pixels, a larger
   // RMSE, an ill-conditioned system or a jump beyond the motion limits (EF reports tracking
   // failure from its ICP error and inlier count the same way).
@@ -31,6 +37,9 @@ struct FusionConfig {
 
   // Model prediction
   float max_splat_px = 2.0f;  // EF renders full splats; we cap the compute splat size
+  // Surfels within this relative depth of a pixel's nearest one compete by how close their
+  // centre projects to the pixel (EF: depth test only, so coplanar discs z-fight).
+  float splat_depth_tolerance = 0.01f;
 
   // Fusion
   float confidence_threshold = 10.0f;  // EF: 10 (-c): stable surfels
@@ -38,7 +47,7 @@ struct FusionConfig {
   uint32_t unstable_window = 200;      // EF: unstable surfels older than timeDelta are removed
   float fuse_depth_window_m = 0.05f;   // association along the ray
   float fuse_angle_threshold_deg = 45.0f;  // EF: 30 deg; noisy far normals need more
-  uint32_t capacity = 4000000;         // surfels (EF: fixed 3072 x 3072 = 9.4 M)
+  uint32_t capacity = 4000000;         // surfels (EF: fixed 3072 x 3072 = 9.4 M); at most 2^26
   // Tracking predicts surfels fused at least about twice: single-frame noise stays out of the
   // prediction while young geometry is already used. (ElasticFusion predicts with its
   // confidence threshold; with weights <= 1 per frame that starves a young map of surfels.)

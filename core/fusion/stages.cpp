@@ -35,7 +35,8 @@ SurfelStore::SurfelStore(const gpu::Context& ctx, uint32_t cap) : capacity(cap) 
 
 PreprocessedFrame::PreprocessedFrame(const gpu::Context& ctx, const Intrinsics& K0)
     : raw_depth(ctx, size_t(K0.width) * K0.height), filtered(ctx, K0.width, K0.height),
-      raw_vertex(ctx, size_t(K0.width) * K0.height), raw_normal(ctx, size_t(K0.width) * K0.height), color(ctx, size_t(K0.width) * K0.height) {
+      raw_vertex(ctx, size_t(K0.width) * K0.height), raw_normal(ctx, size_t(K0.width) * K0.height),
+      color(ctx, size_t(K0.width) * K0.height), intensity(ctx, K0.width, K0.height) {
   for (int l = 0; l < kernels::kPyramidLevels; ++l) {
     K[l] = K0.scaled(l);
     const size_t n = size_t(filtered.width[l]) * filtered.height[l];
@@ -55,7 +56,9 @@ Preprocessor::Preprocessor(const gpu::Context& ctx, const FusionConfig& c)
                        .depth_min_m = 0.0f,
                        .depth_max_m = c.depth_cutoff_m}),
       pyramid_(ctx, kernels::PyramidKind::Depth, 3.0f * c.bilateral_sigma_depth_m),
-      vertex_normal_(ctx) {}
+      intensity_pyramid_(ctx, kernels::PyramidKind::Intensity),
+      vertex_normal_(ctx),
+      intensity_(ctx, desc("intensity.comp", 2, sizeof(L::ReduceParams))) {}
 
 void Preprocessor::run(const Frame& frame, PreprocessedFrame& out) const {
   const Intrinsics& K = out.K[0];
@@ -71,7 +74,8 @@ void Preprocessor::run(const Frame& frame, PreprocessedFrame& out) const {
   out.valid_pixels = valid;
   out.raw_depth.upload(depth);
   std::vector<uint32_t> rgb(depth.size(), 0);
-  if (!frame.color.empty() && frame.color.width == K.width && frame.color.height == K.height)
+  out.has_color = !frame.color.empty() && frame.color.width == K.width && frame.color.height == K.height;
+  if (out.has_color)
     for (size_t i = 0; i < rgb.size(); ++i)
       rgb[i] = uint32_t(frame.color.data[i * 3]) | (uint32_t(frame.color.data[i * 3 + 1]) << 8) |
                (uint32_t(frame.color.data[i * 3 + 2]) << 16);
@@ -84,6 +88,12 @@ void Preprocessor::run(const Frame& frame, PreprocessedFrame& out) const {
       vertex_normal_.record(cmd, out.filtered.level[l], out.K[l], out.vertex[l], out.normal[l]);
     // Positions from raw depth (ElasticFusion fuses unfiltered depth; filtered normals).
     vertex_normal_.record(cmd, out.raw_depth, K, out.raw_vertex, out.raw_normal);
+    if (out.has_color) {
+      const uint32_t n = uint32_t(rgb.size());
+      intensity_.dispatch(cmd, {out.color, out.intensity.level[0]}, L::ReduceParams{n, 0}, divUp(n, 256));
+      gpu::computeBarrier(cmd);
+      kernels::recordPyramid(cmd, intensity_pyramid_, out.intensity);
+    }
     gpu::computeBarrier(cmd);
   }, "preprocess");
 }
@@ -95,6 +105,7 @@ ModelPrediction::ModelPrediction(const gpu::Context& ctx, const Intrinsics& K)
   for (int l = 0; l < kernels::kPyramidLevels; ++l) {
     vertex[l] = Vec4Buffer(ctx, size_t(w) * h);
     normal[l] = Vec4Buffer(ctx, size_t(w) * h);
+    intensity[l] = gpu::Buffer<float>(ctx, size_t(w) * h);
     w /= 2;
     h /= 2;
   }
@@ -106,8 +117,9 @@ ModelPredictor::ModelPredictor(const gpu::Context& ctx, const FusionConfig& c, c
       K_(K),
       splat_depth_(ctx, desc("predict_splat.comp", 3, sizeof(L::PredictParams), 0)),
       splat_index_(ctx, desc("predict_splat.comp", 3, sizeof(L::PredictParams), 1)),
-      gather_(ctx, desc("predict_gather.comp", 5, sizeof(L::PredictParams))),
-      subsample_(ctx, desc("map_subsample.comp", 4, sizeof(L::PyramidParams))) {}
+      gather_(ctx, desc("predict_gather.comp", 6, sizeof(L::PredictParams))),
+      subsample_(ctx, desc("map_subsample.comp", 4, sizeof(L::PyramidParams))),
+      intensity_pyramid_(ctx, kernels::PyramidKind::Intensity) {}
 
 void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time,
                          float min_conf, ModelPrediction& out) const {
@@ -121,6 +133,7 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
   p.active_window = config_.active_window;
   p.min_conf = min_conf;
   p.max_splat_px = config_.max_splat_px;
+  p.depth_tolerance = config_.splat_depth_tolerance;
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
     out.depth_key.recordFill(cmd, VKL_EMPTY_KEY);
     out.index_map.recordFill(cmd, VKL_EMPTY_KEY);
@@ -131,7 +144,7 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
       splat_index_.dispatch(cmd, {surfels.map(), out.depth_key, out.index_map}, p, divUp(surfels.count, 256));
       gpu::computeBarrier(cmd);
     }
-    gather_.dispatch(cmd, {surfels.map(), out.index_map, out.vertex[0], out.normal[0], out.color}, p,
+    gather_.dispatch(cmd, {surfels.map(), out.index_map, out.vertex[0], out.normal[0], out.color, out.intensity[0]}, p,
                      divUp(p.width, 16), divUp(p.height, 16));
     gpu::computeBarrier(cmd);
     uint32_t w = p.width, h = p.height;
@@ -139,6 +152,8 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
       L::PyramidParams pp{w, h, w / 2, h / 2, 0.0f};
       subsample_.dispatch(cmd, {out.vertex[l - 1], out.normal[l - 1], out.vertex[l], out.normal[l]}, pp,
                           divUp(w / 2, 16), divUp(h / 2, 16));
+      // Intensity is filtered like the frame's pyramid, so both sides see the same blur.
+      intensity_pyramid_.record(cmd, out.intensity[l - 1], int(w), int(h), out.intensity[l]);
       gpu::computeBarrier(cmd);
       w /= 2;
       h /= 2;
@@ -149,55 +164,61 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
 Tracker::Tracker(const gpu::Context& ctx, const FusionConfig& c)
     : ctx_(ctx),
       config_(c),
-      icp_(ctx, [&] {
-        auto d = desc("track_icp.comp", 5, sizeof(L::TrackParams));
+      terms_(ctx, [&] {
+        auto d = desc("track_terms.comp", 8, sizeof(L::TrackParams));
         d.spec_constants = {gpu::SpecConstant::f(3, c.icp_sigma_a), gpu::SpecConstant::f(4, c.icp_sigma_b),
                             gpu::SpecConstant::f(5, c.icp_huber_k)};
         return d;
       }()),
-      reducer_(ctx),
-      reduced_(ctx, VKL_REDUCE_STRIDE, 0, gpu::Memory::HostVisible) {}
+      solve_(ctx, desc("track_solve.comp", 2, sizeof(L::TrackParams))),
+      partials_(ctx, size_t(VKL_REDUCE_GROUPS) * VKL_REDUCE_STRIDE),
+      state_(ctx, 1, 0, gpu::Memory::HostVisible) {}
 
 TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPrediction& model,
                             const Eigen::Isometry3d& T_init) const {
   TrackingResult result;
-  Eigen::Isometry3d T = T_init;
-  const size_t n0 = size_t(frame.K[0].width) * frame.K[0].height;
-  if (rows_.size() < n0) rows_ = gpu::Buffer<kernels::NormalEquationRow>(ctx_, n0);
+  L::TrackState init{};
+  packTransform(T_init, init.T_world_camera);
+  state_.upload(std::span<const L::TrackState>(&init, 1));
   const Eigen::Isometry3d T_model_world = model.T_world_camera.inverse();
-  kernels::NormalEquations last;
-  for (int level = kernels::kPyramidLevels - 1; level >= 0; --level) {
-    const Intrinsics& K = frame.K[level];
-    const uint32_t n = uint32_t(K.width) * uint32_t(K.height);
-    for (int it = 0; it < config_.icp_iterations[size_t(level)]; ++it) {
-      L::TrackParams p{};
-      packTransform(T, p.T_world_camera);
-      packTransform(T_model_world, p.T_model_world);
-      p.fx = float(K.fx), p.fy = float(K.fy), p.cx = float(K.cx), p.cy = float(K.cy);
-      p.width = uint32_t(K.width), p.height = uint32_t(K.height);
-      p.dist_threshold = config_.icp_dist_threshold_m;
-      p.cos_angle = float(std::cos(config_.icp_angle_threshold_deg * kDegToRad));
-      ctx_.submitAndWait([&](VkCommandBuffer cmd) {
-        icp_.dispatch(cmd, {frame.vertex[level], frame.normal[level], model.vertex[level], model.normal[level], rows_},
-                      p, divUp(p.width, 16), divUp(p.height, 16));
+  const float rgb_weight = frame.has_color ? config_.rgb_weight : 0.0f;
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    for (int level = kernels::kPyramidLevels - 1; level >= 0; --level) {
+      const Intrinsics& K = frame.K[level];
+      const int iterations = config_.icp_iterations[size_t(level)];
+      for (int it = 0; it < iterations; ++it) {
+        L::TrackParams p{};
+        packTransform(T_model_world, p.T_model_world);
+        p.fx = float(K.fx), p.fy = float(K.fy), p.cx = float(K.cx), p.cy = float(K.cy);
+        p.width = uint32_t(K.width), p.height = uint32_t(K.height);
+        p.dist_threshold = config_.icp_dist_threshold_m;
+        p.cos_angle = float(std::cos(config_.icp_angle_threshold_deg * kDegToRad));
+        p.rgb_weight = rgb_weight;
+        p.intensity_sigma = config_.intensity_sigma;
+        p.min_step = config_.icp_min_step;
+        p.groups = VKL_REDUCE_GROUPS;
+        p.level_end = it + 1 == iterations;
+        terms_.dispatch(cmd, {frame.vertex[level], frame.normal[level], frame.intensity.level[level], model.vertex[level],
+                              model.normal[level], model.intensity[level], state_, partials_},
+                        p, VKL_REDUCE_GROUPS);
         gpu::computeBarrier(cmd);
-        reducer_.record(cmd, rows_, n, reduced_);
-      }, "track");
-      last = kernels::NormalEquationReducer::unpack(reduced_.download());
-      if (last.count < 6) break;
-      // Solve (J^T J) x = -J^T r in double; x = (t, w), applied as T <- exp(x) T.
-      const Eigen::Matrix<double, 6, 1> x = last.JtJ.ldlt().solve(-last.Jtr);
-      if (!x.allFinite()) break;
-      Eigen::Isometry3d dT = Eigen::Isometry3d::Identity();
-      const double angle = x.tail<3>().norm();
-      if (angle > 1e-12) dT.linear() = Eigen::AngleAxisd(angle, x.tail<3>() / angle).toRotationMatrix();
-      dT.translation() = x.head<3>();
-      T = dT * T;
-      if (x.head<3>().norm() < 1e-6 && angle < 1e-6) break;
+        solve_.dispatch(cmd, {partials_, state_}, p, 1);
+        gpu::computeBarrier(cmd);
+      }
     }
-  }
-  // Re-linearise the final state at level 0 to report its quality.
+  }, "track");
+  const L::TrackState state = state_.download()[0];
+  Eigen::Matrix<float, 3, 4> M;
+  std::memcpy(M.data(), state.T_world_camera, sizeof(state.T_world_camera));
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(M.leftCols<3>().cast<double>()).normalized().toRotationMatrix();
+  T.translation() = M.col(3).cast<double>();
+  const kernels::NormalEquations last = kernels::NormalEquationReducer::unpack(
+      std::vector<float>(std::begin(state.system), std::end(state.system)));
+  // Quality of the last system (the finest level's last iteration).
   result.T_world_camera = T;
+  result.system = last;
+  result.photometric_terms = last.secondary_count;
   result.inliers = last.count;
   result.inlier_fraction = frame.valid_pixels ? double(last.count) / frame.valid_pixels : 0.0;
   result.rmse_m = last.count ? std::sqrt(last.weighted_residual_sq / double(last.count)) : 0.0;

@@ -12,6 +12,7 @@
 #include "core/kernels/reduction.h"
 #include "core/types/frame.h"
 #include "core/types/intrinsics.h"
+#include "shaders/host_device.h"
 
 namespace vklabel::fusion {
 
@@ -28,8 +29,9 @@ struct SurfelStore {
   const gpu::RawBuffer& spare() const { return buffers[1 - current]; }
 };
 
-// Per-frame inputs on the GPU: filtered pyramids with vertex/normal maps (camera frame) for
-// tracking, raw-depth vertices for fusion positions (as ElasticFusion), packed colour.
+// Per-frame inputs on the GPU: filtered pyramids with vertex/normal maps (camera frame) and an
+// intensity pyramid for tracking, raw-depth vertices for fusion positions (as ElasticFusion),
+// packed colour.
 struct PreprocessedFrame {
   PreprocessedFrame(const gpu::Context& ctx, const Intrinsics& K);
   Intrinsics K[kernels::kPyramidLevels];
@@ -37,8 +39,10 @@ struct PreprocessedFrame {
   kernels::PyramidBuffers filtered;
   Vec4Buffer vertex[kernels::kPyramidLevels], normal[kernels::kPyramidLevels];
   Vec4Buffer raw_vertex, raw_normal;  // raw depth: positions for fusion (raw normals are not used)
-  gpu::Buffer<uint32_t> color;  // RGB8 per pixel
-  uint32_t valid_pixels = 0;    // level 0 pixels with depth
+  gpu::Buffer<uint32_t> color;        // RGB8 per pixel
+  kernels::PyramidBuffers intensity;  // [0, 1]; meaningful only when has_color
+  bool has_color = false;
+  uint32_t valid_pixels = 0;  // level 0 pixels with depth
 };
 
 class Preprocessor {
@@ -51,8 +55,9 @@ class Preprocessor {
   const gpu::Context& ctx_;
   FusionConfig config_;
   kernels::BilateralFilter bilateral_;
-  kernels::PyramidDown pyramid_;
+  kernels::PyramidDown pyramid_, intensity_pyramid_;
   kernels::VertexNormalMap vertex_normal_;
+  gpu::ComputePipeline intensity_;
 };
 
 // Predicted model maps at one pose (world frame), as a 3-level pyramid, plus the index map.
@@ -61,6 +66,7 @@ struct ModelPrediction {
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();  // where it was predicted
   gpu::Buffer<uint32_t> depth_key, index_map, color;
   Vec4Buffer vertex[kernels::kPyramidLevels], normal[kernels::kPyramidLevels];
+  gpu::Buffer<float> intensity[kernels::kPyramidLevels];  // of the surfel colour; -1: nothing predicted
 };
 
 class ModelPredictor {
@@ -75,6 +81,7 @@ class ModelPredictor {
   FusionConfig config_;
   Intrinsics K_;
   gpu::ComputePipeline splat_depth_, splat_index_, gather_, subsample_;
+  kernels::PyramidDown intensity_pyramid_;
 };
 
 struct TrackingResult {
@@ -85,23 +92,40 @@ struct TrackingResult {
   uint64_t inliers = 0;       // finest level
   double inlier_fraction = 0.0;
   double condition = 0.0;     // of the finest-level 6x6 system
+  uint64_t photometric_terms = 0;  // finest level
+  kernels::NormalEquations system;  // the last iteration's (finest level unless it stopped early)
 };
 
 class Tracker {
  public:
   Tracker(const gpu::Context& ctx, const FusionConfig& config);
-  // Frame-to-model ICP: current frame + model prediction + initial pose -> pose and quality.
+  // Frame-to-model joint ICP + photometric tracking: current frame + model prediction + initial
+  // pose -> pose and quality. All iterations run in one GPU submission (the estimate stays on
+  // the GPU); the photometric term is used when the frame has colour and rgb_weight > 0.
   TrackingResult run(const PreprocessedFrame& frame, const ModelPrediction& model,
                      const Eigen::Isometry3d& T_world_camera_init) const;
 
  private:
   const gpu::Context& ctx_;
   FusionConfig config_;
-  gpu::ComputePipeline icp_;
-  kernels::NormalEquationReducer reducer_;
-  mutable gpu::Buffer<kernels::NormalEquationRow> rows_;
-  mutable gpu::Buffer<float> reduced_;
+  gpu::ComputePipeline terms_, solve_;
+  gpu::Buffer<float> partials_;
+  mutable gpu::Buffer<gpu::layout::TrackState> state_;
 };
+
+// CPU references of the tracker's GPU passes (tests compare them with tolerances).
+// Host copies of one pyramid level's maps, laid out as on the GPU.
+struct TrackingMaps {
+  Intrinsics K;
+  std::vector<Eigen::Vector4f> cur_vertex, cur_normal, model_vertex, model_normal;
+  std::vector<float> cur_intensity, model_intensity;
+};
+// track_terms.comp: the joint system at T_world_camera (rgb_weight 0: ICP only).
+kernels::NormalEquations trackingSystemReference(const TrackingMaps& maps, const Eigen::Isometry3d& T_world_camera,
+                                                 const Eigen::Isometry3d& T_model_world, const FusionConfig& config,
+                                                 float rgb_weight);
+// track_solve.comp: one Gauss-Newton step T <- exp(x) T; false (T unchanged) without a solution.
+bool applyTrackingStep(const kernels::NormalEquations& system, Eigen::Isometry3d& T_world_camera);
 
 struct FusionStats {
   uint32_t added = 0, removed = 0;

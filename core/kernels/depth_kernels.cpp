@@ -99,6 +99,10 @@ ImageF32 pyramidDownReference(const ImageF32& in, PyramidKind kind, float max_de
     for (int x = 0; x < out.width; ++x) {
       const float centre = in.at(2 * x, 2 * y);
       if (kind == PyramidKind::Depth && centre <= 0.0f) continue;
+      if (kind == PyramidKind::Intensity && centre < 0.0f) {
+        out.at(x, y) = -1.0f;
+        continue;
+      }
       float sum = 0.0f, wsum = 0.0f;
       for (int dy = -2; dy <= 2; ++dy) {
         const int v = 2 * y + dy;
@@ -108,6 +112,7 @@ ImageF32 pyramidDownReference(const ImageF32& in, PyramidKind kind, float max_de
           if (u < 0 || u >= in.width) continue;
           const float val = in.at(u, v);
           if (kind == PyramidKind::Depth && (val <= 0.0f || std::abs(val - centre) > max_depth_diff_m)) continue;
+          if (kind == PyramidKind::Intensity && val < 0.0f) continue;
           const float w = kBinomial[dx + 2] * kBinomial[dy + 2];
           sum += w * val;
           wsum += w;

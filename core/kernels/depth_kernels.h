@@ -40,7 +40,8 @@ ImageF32 bilateralFilterReference(const ImageF32& depth, const BilateralConfig& 
 enum class PyramidKind { Depth, Intensity };
 
 // One level down by 2 with a 5x5 binomial kernel; the depth kind is edge-aware
-// (ElasticFusion pyrDown: neighbours beyond max_depth_diff of the centre are skipped).
+// (ElasticFusion pyrDown: neighbours beyond max_depth_diff of the centre are skipped); the
+// intensity kind treats negative values as missing.
 class PyramidDown {
  public:
   PyramidDown(const gpu::Context& ctx, PyramidKind kind, float max_depth_diff_m = 0.09f);

@@ -65,6 +65,8 @@ NormalEquations NormalEquationReducer::unpack(const std::vector<float>& v) {
   for (int a = 0; a < 6; ++a) ne.Jtr(a) = v[21 + a];
   ne.weighted_residual_sq = v[27];
   ne.count = uint64_t(v[28] + 0.5f);
+  ne.secondary_residual_sq = v[29];
+  ne.secondary_count = uint64_t(v[30] + 0.5f);
   return ne;
 }
 

@@ -7,6 +7,7 @@
 #include "core/gpu/buffer.h"
 #include "core/gpu/context.h"
 #include "core/gpu/pipeline.h"
+#include "shaders/host_device.h"
 
 namespace vklabel::kernels {
 
@@ -24,16 +25,19 @@ struct NormalEquations {
   Eigen::Matrix<double, 6, 1> Jtr = Eigen::Matrix<double, 6, 1>::Zero();
   double weighted_residual_sq = 0.0;
   uint64_t count = 0;  // rows with w > 0
+  // A second kind of term summed into the same system (the tracker's photometric rows).
+  double secondary_residual_sq = 0.0;
+  uint64_t secondary_count = 0;
 };
 
 class NormalEquationReducer {
  public:
-  static constexpr uint32_t kGroups = 128;  // fixed, so results are reproducible
+  static constexpr uint32_t kGroups = VKL_REDUCE_GROUPS;
   NormalEquationReducer(const gpu::Context& ctx);
   // Records both passes; the result lands in `out` (VKL_REDUCE_STRIDE floats).
   void record(VkCommandBuffer cmd, const gpu::Buffer<NormalEquationRow>& rows, uint32_t count,
               gpu::Buffer<float>& out) const;
-  // Reads the output of record() and unpacks it (27 floats + residual + count).
+  // Unpacks a reduced system (VKL_REDUCE_VALUES floats, layout in host_device.h).
   static NormalEquations unpack(const std::vector<float>& values);
   gpu::Buffer<float>& partials() const { return partials_; }
 

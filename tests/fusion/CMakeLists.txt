@@ -1,3 +1,3 @@
 vklabel_add_test(vklabel_fusion_tests
-  SOURCES fusion_test.cpp
+  SOURCES fusion_test.cpp tracking_test.cpp
   LIBS vklabel::fusion vklabel::render vklabel::synth vklabel::io vklabel::eval)

@@ -1,0 +1,109 @@
+#version 460
+// Joint ICP + photometric Gauss-Newton terms at one pyramid level, reduced in place to one
+// partial system per workgroup (track_solve.comp sums them). The increment x = (t, w) is applied
+// as T <- exp(x) T to the estimate T = T_world_camera held in TrackState.
+//  ICP (KinectFusion Sec. 3.5, ElasticFusion Eq. 1-4), per current pixel with vertex v:
+//    v_w = T v projected into the prediction -> v_m, n_m (world);
+//    r = n_m . (v_w - v_m),  J = [n_m, v_w x n_m]; weight: inverse axial Kinect noise variance
+//    (Nguyen et al. 2012) with a Huber kernel on r / sigma(z).
+//  Photometric (ElasticFusion Eq. 5-7, frame-to-model), per predicted pixel with v_m, I_m:
+//    p = T^-1 v_m projected into the current intensity image at (u, v);
+//    r = I(u, v) - I_m,  J = [-g, g x v_m] with g = R (dI/dp), the image gradient pulled back to
+//    the camera point and rotated to world; Huber kernel on r / intensity_sigma. Points hidden
+//    behind the current depth are skipped.
+#extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_KHR_shader_subgroup_basic : require
+#include "host_device.h"
+#include "fusion_common.glsl"
+
+layout(local_size_x = 256) in;
+layout(std430, binding = 0) readonly buffer CurVertex { vec4 cur_vertex[]; };  // camera frame
+layout(std430, binding = 1) readonly buffer CurNormal { vec4 cur_normal[]; };
+layout(std430, binding = 2) readonly buffer CurIntensity { float cur_intensity[]; };
+layout(std430, binding = 3) readonly buffer ModelVertex { vec4 model_vertex[]; };  // world frame
+layout(std430, binding = 4) readonly buffer ModelNormal { vec4 model_normal[]; };
+layout(std430, binding = 5) readonly buffer ModelIntensity { float model_intensity[]; };
+layout(std430, binding = 6) readonly buffer State { TrackState state; };
+layout(std430, binding = 7) writeonly buffer Partials { float partials[]; };
+layout(push_constant) uniform Push { TrackParams p; };
+layout(constant_id = 3) const float SIGMA_A = 0.0012;
+layout(constant_id = 4) const float SIGMA_B = 0.0019;
+layout(constant_id = 5) const float HUBER_K = 2.0;
+
+shared float partial[64][VKL_REDUCE_VALUES];
+#include "reduce_common.glsl"
+
+float huber(float e) { return e <= HUBER_K ? 1.0 : HUBER_K / e; }
+
+float intensityAt(ivec2 q) { return cur_intensity[uint(q.y) * p.width + uint(q.x)]; }
+
+void icpTerm(uint pix, float T[12], inout float acc[VKL_REDUCE_VALUES]) {
+  vec4 v = cur_vertex[pix], n = cur_normal[pix];
+  if (!(v.w > 0.0 && n.w > 0.0)) return;
+  vec3 vw = transformPoint(T, v.xyz);
+  vec3 nw = rotateVector(T, n.xyz);
+  vec3 pm = transformPoint(p.T_model_world, vw);
+  if (!(pm.z > 0.0)) return;
+  int u = int(round(p.fx * pm.x / pm.z + p.cx)), vv = int(round(p.fy * pm.y / pm.z + p.cy));
+  if (u < 0 || vv < 0 || u >= int(p.width) || vv >= int(p.height)) return;
+  uint m = uint(vv) * p.width + uint(u);
+  vec4 vm = model_vertex[m], nm = model_normal[m];
+  if (!(vm.w > 0.0 && nm.w > 0.0 && distance(vw, vm.xyz) < p.dist_threshold && dot(nw, nm.xyz) > p.cos_angle)) return;
+  vec3 a = cross(vw, nm.xyz);
+  float J[6] = float[6](nm.x, nm.y, nm.z, a.x, a.y, a.z);
+  float r = dot(nm.xyz, vw - vm.xyz);
+  float sigma = SIGMA_A + SIGMA_B * (v.z - 0.4) * (v.z - 0.4);
+  float w = (SIGMA_A / sigma) * (SIGMA_A / sigma) * huber(abs(r) / sigma);
+  accumulateTerm(acc, J, r, w, 27);
+}
+
+void rgbTerm(uint pix, float T[12], inout float acc[VKL_REDUCE_VALUES]) {
+  vec4 vm = model_vertex[pix];
+  float Im = model_intensity[pix];
+  if (!(vm.w > 0.0) || Im < 0.0) return;
+  vec3 c = inverseTransformPoint(T, vm.xyz);
+  if (!(c.z > 0.0)) return;
+  float u = p.fx * c.x / c.z + p.cx, v = p.fy * c.y / c.z + p.cy;
+  // Bilinear samples of central differences need a 1-pixel border (and one more on the right).
+  if (!(u >= 1.0 && v >= 1.0 && u < float(p.width) - 2.0 && v < float(p.height) - 2.0)) return;
+  ivec2 q = ivec2(floor(u), floor(v));
+  vec4 cv = cur_vertex[uint(int(round(v))) * p.width + uint(int(round(u)))];
+  if (!(cv.w > 0.0) || c.z - cv.z > p.dist_threshold) return;  // occluded (or no depth) now
+  vec2 f = vec2(u, v) - vec2(q);
+  // Bilinear intensity and bilinear central-difference gradient (continuous across pixel cells:
+  // the first iteration samples exactly on the pixel grid).
+  float I = 0.0, gx = 0.0, gy = 0.0;
+  for (int dy = 0; dy < 2; ++dy)
+    for (int dx = 0; dx < 2; ++dx) {
+      ivec2 s = q + ivec2(dx, dy);
+      float w = (dx == 1 ? f.x : 1.0 - f.x) * (dy == 1 ? f.y : 1.0 - f.y);
+      I += w * intensityAt(s);
+      gx += w * 0.5 * (intensityAt(s + ivec2(1, 0)) - intensityAt(s - ivec2(1, 0)));
+      gy += w * 0.5 * (intensityAt(s + ivec2(0, 1)) - intensityAt(s - ivec2(0, 1)));
+    }
+  float r = I - Im;
+  float iz = 1.0 / c.z;
+  vec3 g_cam = vec3(gx * p.fx * iz, gy * p.fy * iz, -(gx * p.fx * c.x + gy * p.fy * c.y) * iz * iz);
+  vec3 g = rotateVector(T, g_cam);
+  vec3 a = cross(g, vm.xyz);
+  float J[6] = float[6](-g.x, -g.y, -g.z, a.x, a.y, a.z);
+  float e = abs(r) / p.intensity_sigma;
+  float w = p.rgb_weight * (SIGMA_A / p.intensity_sigma) * (SIGMA_A / p.intensity_sigma) * huber(e);
+  accumulateTerm(acc, J, r, w, 29);
+}
+
+void main() {
+  float acc[VKL_REDUCE_VALUES];
+  for (int k = 0; k < VKL_REDUCE_VALUES; ++k) acc[k] = 0.0;
+  if (state.skip == 0u) {
+    float T[12] = state.T_world_camera;
+    uint n = p.width * p.height, stride = p.groups * gl_WorkGroupSize.x;
+    for (uint pix = gl_GlobalInvocationID.x; pix < n; pix += stride) {
+      icpTerm(pix, T, acc);
+      if (p.rgb_weight > 0.0) rgbTerm(pix, T, acc);
+    }
+  }
+  float s = workgroupTotal(acc);
+  if (gl_LocalInvocationID.x < VKL_REDUCE_VALUES) partials[gl_WorkGroupID.x * VKL_REDUCE_STRIDE + gl_LocalInvocationID.x] = s;
+}

@@ -1,0 +1,173 @@
+// The tracker's GPU passes (track_terms.comp, track_solve.comp) against their CPU references,
+// and the photometric term doing what ICP cannot: tracking a slide along a textured wall.
+#include <gtest/gtest.h>
+
+#include "core/fusion/stages.h"
+#include "core/render/shaded_renderer.h"
+#include "core/synth/synth.h"
+#include "tests/support/gpu_fixture.h"
+#include "tests/support/raycast.h"
+
+namespace vklabel {
+namespace {
+
+using TrackingTest = test::GpuTest;
+using fusion::FusionConfig;
+
+Intrinsics camera() {
+  Intrinsics K;
+  K.width = 160;
+  K.height = 120;
+  K.fx = K.fy = 140;
+  K.cx = 79.5;
+  K.cy = 59.5;
+  return K;
+}
+
+// A room tiled with a 2-D texture (stripes would leave an aperture problem) with a box and a
+// sphere; the camera looks at the far wall from 2 m.
+struct Scene {
+  Mesh room = synth::makeTexturedBox({8.0f, 6.0f, 4.0f}, synth::tileTexture(256, 3), 1.0f, true);
+  Mesh box = test::makeBox({0.3f, 0.2f, 0.25f});
+  Mesh sphere = test::makeSphere(0.15f, 24, 48);
+  render::ShadedRenderer renderer;
+  std::vector<render::ShadedItem> items;
+
+  Scene(const gpu::Context& ctx, bool wall_only) : renderer(ctx, camera()) {
+    items = {{renderer.addMesh(room), Eigen::Isometry3d::Identity(), 0}};
+    if (wall_only) return;
+    Eigen::Isometry3d Tb = Eigen::Isometry3d::Identity(), Ts = Tb;
+    Tb.translation() << 0.3, 0.2, 1.4;
+    Tb.linear() = Eigen::AngleAxisd(0.6, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+    Ts.translation() << -0.35, -0.1, 1.2;
+    items.push_back({renderer.addMesh(box), Tb, 1});
+    items.push_back({renderer.addMesh(sphere), Ts, 2});
+  }
+  Frame frame(const Eigen::Isometry3d& T_world_camera, int index) {
+    const auto f = renderer.render(T_world_camera, items);
+    Frame out;
+    out.index = index;
+    out.depth = f.depth;
+    out.color = f.rgb;
+    out.intrinsics = camera();
+    return out;
+  }
+};
+
+Eigen::Isometry3d shifted(double tx, double ty, double rz_deg) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(rz_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() << tx, ty, 0.0;
+  return T;
+}
+
+// Frame 0 fused at the identity and predicted there; frame 1 preprocessed: the tracker's inputs.
+struct Rig {
+  FusionConfig config;
+  fusion::SurfelStore surfels;
+  fusion::Preprocessor preprocessor;
+  fusion::ModelPredictor predictor;
+  fusion::Fuser fuser;
+  fusion::PreprocessedFrame f0, f1;
+  fusion::ModelPrediction model;
+
+  Rig(const gpu::Context& ctx, Scene& scene, const Eigen::Isometry3d& T1, const FusionConfig& c = {})
+      : config(c), surfels(ctx, 200000), preprocessor(ctx, c), predictor(ctx, c, camera()), fuser(ctx, c, camera()),
+        f0(ctx, camera()), f1(ctx, camera()), model(ctx, camera()) {
+    preprocessor.run(scene.frame(Eigen::Isometry3d::Identity(), 0), f0);
+    predictor.run(surfels, Eigen::Isometry3d::Identity(), 0, 0.0f, model);
+    fuser.run(f0, Eigen::Isometry3d::Identity(), 0, model, surfels);
+    predictor.run(surfels, Eigen::Isometry3d::Identity(), 1, 0.0f, model);
+    preprocessor.run(scene.frame(T1, 1), f1);
+  }
+  fusion::TrackingMaps maps(int level) const {
+    fusion::TrackingMaps m;
+    m.K = f1.K[level];
+    m.cur_vertex = f1.vertex[level].download();
+    m.cur_normal = f1.normal[level].download();
+    m.cur_intensity = f1.intensity.level[level].download();
+    m.model_vertex = model.vertex[level].download();
+    m.model_normal = model.normal[level].download();
+    m.model_intensity = model.intensity[level].download();
+    return m;
+  }
+};
+
+void expectSystemsNear(const kernels::NormalEquations& gpu, const kernels::NormalEquations& cpu) {
+  // Float sums over thousands of rows against double: relative to the largest entry.
+  const double scale = cpu.JtJ.cwiseAbs().maxCoeff();
+  EXPECT_LT((gpu.JtJ - cpu.JtJ).cwiseAbs().maxCoeff(), 2e-3 * scale) << "GPU\n" << gpu.JtJ << "\nCPU\n" << cpu.JtJ;
+  const double bscale = cpu.Jtr.cwiseAbs().maxCoeff() + 1e-3 * scale * 1e-3;
+  EXPECT_LT((gpu.Jtr - cpu.Jtr).cwiseAbs().maxCoeff(), 5e-3 * bscale) << gpu.Jtr.transpose() << "\n" << cpu.Jtr.transpose();
+  // The first step samples exactly on the pixel grid, so float rounding decides a few border
+  // and rounding cases differently from double.
+  EXPECT_NEAR(double(gpu.count), double(cpu.count), 2.0 + 5e-3 * cpu.count);
+  EXPECT_NEAR(double(gpu.secondary_count), double(cpu.secondary_count), 2.0 + 5e-3 * cpu.secondary_count);
+  EXPECT_NEAR(gpu.weighted_residual_sq, cpu.weighted_residual_sq, 5e-3 * cpu.weighted_residual_sq + 1e-12);
+  EXPECT_NEAR(gpu.secondary_residual_sq, cpu.secondary_residual_sq, 5e-3 * cpu.secondary_residual_sq + 1e-12);
+}
+
+TEST_F(TrackingTest, OneStepMatchesTheCpuReferenceOnEveryLevel) {
+  Scene scene(ctx(), false);
+  const Eigen::Isometry3d T1 = shifted(0.01, -0.005, 0.5);
+  for (int level = 0; level < 3; ++level) {
+    FusionConfig c;
+    c.icp_iterations = {0, 0, 0};
+    c.icp_iterations[size_t(level)] = 1;
+    c.rgb_weight = 0.1f;  // both terms matter in the comparison
+    c.lost_min_inlier_fraction = 0.0f;  // a coarse level alone has few inliers
+    Rig rig(ctx(), scene, T1, c);
+    fusion::Tracker tracker(ctx(), c);
+    const fusion::TrackingResult res = tracker.run(rig.f1, rig.model, Eigen::Isometry3d::Identity());
+    const auto cpu = fusion::trackingSystemReference(rig.maps(level), Eigen::Isometry3d::Identity(),
+                                                     Eigen::Isometry3d::Identity(), c, c.rgb_weight);
+    SCOPED_TRACE("level " + std::to_string(level));
+    ASSERT_GT(cpu.count, 100u);
+    ASSERT_GT(cpu.secondary_count, 100u);
+    expectSystemsNear(res.system, cpu);
+    // The solve, on the GPU's own system (a coarse level's step is sensitive to the sums).
+    Eigen::Isometry3d T_cpu = Eigen::Isometry3d::Identity();
+    ASSERT_TRUE(fusion::applyTrackingStep(res.system, T_cpu));
+    EXPECT_LT((res.T_world_camera.translation() - T_cpu.translation()).norm(), 5e-5);
+    EXPECT_LT(Eigen::AngleAxisd(res.T_world_camera.linear().transpose() * T_cpu.linear()).angle(), 1e-4);
+  }
+}
+
+TEST_F(TrackingTest, ConvergedLevelStopsAndTheNextLevelRuns) {
+  // Tracking the same frame: the first step is (near) zero, so each level stops after it; the
+  // solve count shows the skip flag is cleared between levels.
+  Scene scene(ctx(), false);
+  FusionConfig c;
+  c.icp_min_step = 1.0f;  // every step counts as converged
+  Rig rig(ctx(), scene, Eigen::Isometry3d::Identity(), c);
+  fusion::Tracker tracker(ctx(), c);
+  const auto res = tracker.run(rig.f1, rig.model, Eigen::Isometry3d::Identity());
+  EXPECT_FALSE(res.lost) << res.lost_reason;
+  EXPECT_LT(res.T_world_camera.translation().norm(), 1e-3);
+  // The finest level's system is what the result reports.
+  EXPECT_GT(res.inliers, uint64_t(0.5 * 160 * 120));
+}
+
+TEST_F(TrackingTest, PhotometricTermTracksASlideAlongATexturedWall) {
+  // A flat wall constrains only depth, tilt and pan: ICP alone cannot see a slide along it
+  // (its system is rank-deficient and the frame is reported lost), the photometric term can.
+  Scene scene(ctx(), true);
+  const Eigen::Isometry3d truth = shifted(0.02, 0.01, 1.0);
+  {
+    FusionConfig icp_only;
+    icp_only.rgb_weight = 0.0f;
+    Rig rig(ctx(), scene, truth, icp_only);
+    const auto res = fusion::Tracker(ctx(), icp_only).run(rig.f1, rig.model, Eigen::Isometry3d::Identity());
+    EXPECT_TRUE(res.lost || (res.T_world_camera.translation() - truth.translation()).norm() > 0.005)
+        << "ICP alone should not recover a slide along a plane";
+  }
+  FusionConfig joint;
+  Rig rig(ctx(), scene, truth, joint);
+  const auto res = fusion::Tracker(ctx(), joint).run(rig.f1, rig.model, Eigen::Isometry3d::Identity());
+  EXPECT_GT(res.photometric_terms, 1000u);
+  EXPECT_LT((res.T_world_camera.translation() - truth.translation()).norm(), 2e-3) << res.T_world_camera.matrix();
+  EXPECT_LT(Eigen::AngleAxisd(res.T_world_camera.linear().transpose() * truth.linear()).angle() * 180 / M_PI, 0.2);
+}
+
+}  // namespace
+}  // namespace vklabel
