@@ -7,6 +7,9 @@
 namespace vklabel::fusion {
 
 struct FusionConfig {
+  // The splat index key holds 26 bits of surfel index (VKL_SPLAT_INDEX_BITS, host_device.h).
+  static constexpr uint32_t kMaxCapacity = (1u << 26) - 1;
+
   // Preprocessing
   float depth_cutoff_m = 3.0f;         // EF: 3 m (-d)
   int bilateral_radius = 6;            // EF/KinFu: 6 px

@@ -44,9 +44,9 @@ FusionEngine::FusionEngine(const gpu::Context& ctx, const Intrinsics& K, const F
     : config_(config) {
   VKL_CHECK(K.width >= 32 && K.height >= 32 && K.width % 4 == 0 && K.height % 4 == 0)
       << "fusion needs an image size divisible by 4 (3 pyramid levels), got " << K.width << "x" << K.height;
-  VKL_CHECK(config.capacity >= 1 && config.capacity < (1u << VKL_SPLAT_INDEX_BITS))
-      << "fusion: capacity must be between 1 and " << ((1u << VKL_SPLAT_INDEX_BITS) - 1) << " surfels, got "
-      << config.capacity;
+  static_assert(FusionConfig::kMaxCapacity == (1u << VKL_SPLAT_INDEX_BITS) - 1);
+  VKL_CHECK(config.capacity >= 1 && config.capacity <= FusionConfig::kMaxCapacity)
+      << "fusion: capacity must be between 1 and " << FusionConfig::kMaxCapacity << " surfels, got " << config.capacity;
   impl_ = std::make_unique<Impl>(ctx, K, config);
 }
 

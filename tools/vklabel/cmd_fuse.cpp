@@ -35,6 +35,7 @@ struct FuseOptions {
   uint32_t capacity = 4000000;
   float depth_cutoff = 3.0f;
   float confidence = 10.0f;
+  float rgb_weight = fusion::FusionConfig{}.rgb_weight;
   bool quiet = false;
   int downsample = 1;
 };
@@ -44,11 +45,15 @@ void addFusionOptions(CLI::App* sub, FuseOptions& o) {
   sub->add_option("--frames", o.frames, "Number of frames (default: all)");
   sub->add_option("--capacity", o.capacity,
                   "Map capacity in surfels (32 bytes each); when full, no surfels are added (warning)")
-      ->check(CLI::Range(1u, 200000000u));
+      ->check(CLI::Range(1u, fusion::FusionConfig::kMaxCapacity));
   sub->add_option("--depth-cutoff", o.depth_cutoff, "Ignore depth beyond this many metres (ElasticFusion: 3)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--confidence", o.confidence, "Confidence of stable surfels (ElasticFusion: 10)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--rgb-weight", o.rgb_weight,
+                  "Weight of the photometric tracking term relative to ICP in the normal equations; 0 = ICP only "
+                  "(ElasticFusion: ICP weight 10, i.e. 0.01)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--downsample", o.downsample, "Fuse at 1/N resolution (2: 640x480 -> 320x240)")
       ->check(CLI::Range(1, 8));
   addLogOptions(*sub, o.log_options);
@@ -66,6 +71,7 @@ fusion::FusionConfig configFor(const FuseOptions& o) {
   c.capacity = o.capacity;
   c.depth_cutoff_m = o.depth_cutoff;
   c.confidence_threshold = o.confidence;
+  c.rgb_weight = o.rgb_weight;
   return c;
 }
 
