@@ -40,9 +40,10 @@ struct FusionConfig {
 
   // Model prediction
   float max_splat_px = 2.0f;  // EF renders full splats; we cap the compute splat size
-  // Surfels within this relative depth of a pixel's nearest one compete by how close their
-  // centre projects to the pixel (EF: depth test only, so coplanar discs z-fight).
-  float splat_depth_tolerance = 0.01f;
+  // Surfels within this relative depth of a pixel's nearest one (ties: coplanar discs, equal
+  // quantised depths) compete by how close their centre projects to the pixel (EF: depth test
+  // only). Larger values pick discs behind the surface and bias ICP.
+  float splat_depth_tolerance = 1e-4f;
 
   // Fusion
   float confidence_threshold = 10.0f;  // EF: 10 (-c): stable surfels
