@@ -1,0 +1,108 @@
+#pragma once
+// CPU references of the model-prediction and fusion kernels (predict_splat, predict_gather,
+// map_subsample, intensity, fuse_associate, fuse_update, fuse_append, fuse_cleanup,
+// surfel_gather): the same association rules, thresholds and encodings (half-float
+// confidence/radius, octahedral normals, RGB8) in float, one function per kernel pass. They
+// define what the GPU computes; tests/fusion/kernel_parity_test.cpp compares them with
+// tolerances. Maps are row-major, pixel = v * width + u, as on the GPU.
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "core/fusion/fusion_config.h"
+#include "core/fusion/stages.h"
+#include "core/types/intrinsics.h"
+#include "shaders/host_device.h"
+
+namespace vklabel::fusion {
+
+using gpu::layout::Surfel;
+
+// ---- Encodings (GLSL pack/unpack built-ins and fusion_common.glsl) ----
+uint32_t packHalf2(float low, float high);          // packHalf2x16 (round to nearest even)
+Eigen::Vector2f unpackHalf2(uint32_t packed);        // unpackHalf2x16
+uint32_t encodeNormal(const Eigen::Vector3f& n);     // octahedral, 2 x snorm16
+Eigen::Vector3f decodeNormal(uint32_t packed);       // unit length
+float luma(uint32_t rgb8);                           // BT.601, [0, 1]
+
+// A surfel's fields decoded (what the 32 packed bytes mean).
+struct SurfelValues {
+  Eigen::Vector3f position = Eigen::Vector3f::Zero();  // world, metres
+  Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();   // world, unit
+  float confidence = 0.0f;
+  float radius = 0.0f;  // metres
+  uint32_t color = 0;   // RGB8
+  uint32_t init_time = 0, last_seen = 0;
+};
+SurfelValues decodeSurfel(const Surfel& s);
+Surfel encodeSurfel(const SurfelValues& v);
+
+// ---- Model prediction (ModelPredictor::run) ----
+// Which surfels are predicted and where (PredictParams).
+struct PredictView {
+  Intrinsics K;
+  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
+  uint32_t time = 0;
+  float min_conf = 0.0f;
+  FusionConfig config;  // active_window, max_splat_px, splat_depth_tolerance
+};
+// predict_splat.comp, pass 0: per pixel the nearest ray depth (metres) where a predicted
+// surfel's disc meets the pixel's ray; +inf where no disc does.
+std::vector<float> splatDepthReference(const std::vector<Surfel>& surfels, const PredictView& view);
+// predict_splat.comp, pass 1: per pixel the key (centre distance in 1/16 px << 26 | index) of
+// the surfel that wins among discs within depth_tolerance of `nearest_depth` (pass 0's output;
+// a NaN entry admits no surfel); VKL_EMPTY_KEY where none.
+std::vector<uint32_t> splatIndexReference(const std::vector<Surfel>& surfels, const std::vector<float>& nearest_depth,
+                                          const PredictView& view);
+
+// Predicted maps of one level, laid out as ModelPrediction's buffers.
+struct PredictedMaps {
+  std::vector<uint32_t> index;              // surfel index, VKL_EMPTY_KEY: nothing predicted
+  std::vector<Eigen::Vector4f> vertex, normal;  // world frame, w = 1 valid, 0 empty
+  std::vector<uint32_t> color;              // RGB8, 0 empty
+  std::vector<float> intensity;             // luma of the colour, -1 empty
+};
+// predict_gather.comp: the maps at level 0 from pass 1's keys.
+PredictedMaps predictGatherReference(const std::vector<Surfel>& surfels, const std::vector<uint32_t>& keys,
+                                     const PredictView& view);
+// map_subsample.comp: level l+1 takes pixel (2x, 2y) of level l (width x height).
+void mapSubsampleReference(const std::vector<Eigen::Vector4f>& vertex, const std::vector<Eigen::Vector4f>& normal,
+                           int width, int height, std::vector<Eigen::Vector4f>& vertex_out,
+                           std::vector<Eigen::Vector4f>& normal_out);
+// intensity.comp: luma per pixel of packed RGB8.
+std::vector<float> intensityReference(const std::vector<uint32_t>& rgb8);
+
+// ---- Fusion (Fuser::run) ----
+// The frame and pose the fuser sees (FuseParams); maps are level 0, camera frame.
+struct FuseView {
+  Intrinsics K;
+  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
+  uint32_t time = 0;
+  FusionConfig config;  // fuse_depth_window_m, fuse_angle_threshold_deg, confidence_threshold,
+                        // unstable_window, depth_cutoff_m
+  uint32_t capacity = 0;
+  std::vector<Eigen::Vector4f> raw_vertex, normal;  // raw-depth vertices, filtered normals
+  std::vector<uint32_t> color;                      // RGB8
+};
+struct Association {
+  std::vector<uint32_t> claims;     // per surfel: the smallest pixel that chose it, or VKL_EMPTY_KEY
+  std::vector<uint32_t> new_flags;  // per pixel: 1 = valid and unexplained (becomes a new surfel)
+};
+// fuse_associate.comp: per valid pixel the most confident compatible surfel of the index map's
+// 3x3 neighbourhood (within depth_window along the ray, normals within the angle; ties: nearest
+// the ray).
+Association fuseAssociateReference(const std::vector<Surfel>& surfels, const std::vector<uint32_t>& index_map,
+                                   const FuseView& view);
+// fuse_update.comp: each claimed surfel averaged with its pixel's measurement.
+void fuseUpdateReference(std::vector<Surfel>& surfels, const std::vector<uint32_t>& claims, const FuseView& view);
+// fuse_append.comp (after the stable compaction of new_flags): a surfel per flagged pixel in
+// pixel order, appended while there is room; returns how many were added.
+uint32_t fuseAppendReference(std::vector<Surfel>& surfels, const std::vector<uint32_t>& new_flags,
+                             const FuseView& view);
+// fuse_cleanup.comp: keep flags (0: unstable and too old, or a free-space violation).
+std::vector<uint32_t> fuseCleanupReference(const std::vector<Surfel>& surfels, const FuseView& view);
+// surfel_gather.comp (after the stable compaction of keep): the kept surfels in order.
+std::vector<Surfel> surfelGatherReference(const std::vector<Surfel>& surfels, const std::vector<uint32_t>& keep);
+// Fuser::run: associate, update, append, cleanup, gather.
+FusionStats fuseReference(std::vector<Surfel>& surfels, const std::vector<uint32_t>& index_map, const FuseView& view);
+
+}  // namespace vklabel::fusion
