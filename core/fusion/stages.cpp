@@ -265,6 +265,8 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
 
 FusionStats Fuser::run(const PreprocessedFrame& frame, const Eigen::Isometry3d& T_world_camera, uint32_t time,
                        const ModelPrediction& index, SurfelStore& surfels) const {
+  VKL_CHECK(surfels.capacity <= config_.capacity)
+      << "fusion: a map of " << surfels.capacity << " surfels for a fuser set up for " << config_.capacity;
   FusionStats stats;
   L::FuseParams p{};
   packTransform(T_world_camera, p.T_world_camera);

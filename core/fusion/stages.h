@@ -139,6 +139,11 @@ class Fuser {
   // surfels). Updates surfels in place, appends new ones, removes unstable/violating ones.
   FusionStats run(const PreprocessedFrame& frame, const Eigen::Isometry3d& T_world_camera, uint32_t time,
                   const ModelPrediction& index, SurfelStore& surfels) const;
+  // The last run's association, for the kernel parity tests: per surfel the claiming pixel
+  // (VKL_EMPTY_KEY: none), per pixel 1 = new surfel. (After run, surfels.spare() still holds
+  // the map as it was before cleanup: updated surfels, then the appended ones.)
+  const gpu::Buffer<uint32_t>& claims() const { return claims_; }
+  const gpu::Buffer<uint32_t>& newFlags() const { return new_flags_; }
 
  private:
   const gpu::Context& ctx_;
