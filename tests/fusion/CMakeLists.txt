@@ -1,3 +1,6 @@
 vklabel_add_test(vklabel_fusion_tests
   SOURCES fusion_test.cpp tracking_test.cpp
   LIBS vklabel::fusion vklabel::render vklabel::synth vklabel::io vklabel::eval)
+vklabel_add_test(vklabel_fusion_parity_tests
+  SOURCES kernel_parity_test.cpp
+  LIBS vklabel::fusion vklabel::render vklabel::synth)

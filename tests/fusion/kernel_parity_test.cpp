@@ -1,0 +1,508 @@
+// The prediction and fusion kernels against their CPU references (core/fusion/fusion_reference.h).
+// Each kernel is fed the GPU's own inputs (the previous kernel's GPU output), so a difference
+// points at one kernel; tolerances cover float rounding (GPU vs CPU float, half-float and
+// snorm16 quantisation), never different rules.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#include "core/fusion/fusion_reference.h"
+#include "core/fusion/stages.h"
+#include "core/render/shaded_renderer.h"
+#include "core/synth/synth.h"
+#include "tests/support/gpu_fixture.h"
+#include "tests/support/raycast.h"
+
+namespace vklabel {
+namespace {
+
+using KernelParityTest = test::GpuTest;
+using fusion::FusionConfig;
+using fusion::Surfel;
+using fusion::SurfelValues;
+constexpr uint32_t kEmpty = VKL_EMPTY_KEY;
+
+Intrinsics camera() {
+  Intrinsics K;
+  K.width = 160;
+  K.height = 120;
+  K.fx = K.fy = 140;
+  K.cx = 79.5;
+  K.cy = 59.5;
+  return K;
+}
+
+Eigen::Isometry3d pose(double tx, double ty, double tz, double ry_deg) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(ry_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  T.translation() << tx, ty, tz;
+  return T;
+}
+
+// A textured room with a box and a sphere (slanted, curved and occluding surfaces).
+struct Scene {
+  Mesh room = synth::makeTexturedBox({3.0f, 2.5f, 4.0f}, synth::tileTexture(64, 1), 0.5f, true);
+  Mesh box = test::makeBox({0.3f, 0.2f, 0.25f});
+  Mesh sphere = test::makeSphere(0.15f, 24, 48);
+  render::ShadedRenderer renderer;
+  std::vector<render::ShadedItem> items;
+
+  explicit Scene(const gpu::Context& ctx) : renderer(ctx, camera()) {
+    Eigen::Isometry3d Tb = Eigen::Isometry3d::Identity(), Ts = Tb;
+    Tb.translation() << 0.3, 0.2, 1.6;
+    Tb.linear() = Eigen::AngleAxisd(0.6, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+    Ts.translation() << -0.35, -0.1, 1.4;
+    items = {{renderer.addMesh(room), Eigen::Isometry3d::Identity(), 0},
+             {renderer.addMesh(box), Tb, 1},
+             {renderer.addMesh(sphere), Ts, 2}};
+  }
+  Frame frame(const Eigen::Isometry3d& T_world_camera, int index) {
+    const auto f = renderer.render(T_world_camera, items);
+    Frame out;
+    out.index = index;
+    out.depth = f.depth;
+    out.color = f.rgb;
+    out.intrinsics = camera();
+    return out;
+  }
+};
+
+std::vector<Surfel> download(const gpu::RawBuffer& buffer, uint32_t count) {
+  std::vector<Surfel> out(count);
+  if (count) buffer.downloadBytes(out.data(), count * sizeof(Surfel));
+  return out;
+}
+
+void upload(fusion::SurfelStore& store, const std::vector<Surfel>& surfels) {
+  if (!surfels.empty()) store.buffers[store.current].uploadBytes(surfels.data(), surfels.size() * sizeof(Surfel));
+  store.count = uint32_t(surfels.size());
+}
+
+// The fusion stages on one store, as FusionEngine runs them.
+struct Rig {
+  FusionConfig config;
+  fusion::SurfelStore surfels;
+  fusion::Preprocessor preprocessor;
+  fusion::ModelPredictor predictor;
+  fusion::Fuser fuser;
+  fusion::PreprocessedFrame frame;
+  fusion::ModelPrediction index;
+
+  Rig(const gpu::Context& ctx, const FusionConfig& c)
+      : config(c), surfels(ctx, c.capacity), preprocessor(ctx, c), predictor(ctx, c, camera()), fuser(ctx, c, camera()),
+        frame(ctx, camera()), index(ctx, camera()) {}
+  // Preprocesses f and predicts the index map at T (all active surfels), ready for fuser.run.
+  void prepare(const Frame& f, const Eigen::Isometry3d& T, uint32_t time) {
+    preprocessor.run(f, frame);
+    predictor.run(surfels, T, time, 0.0f, index);
+  }
+  fusion::FusionStats fuse(const Frame& f, const Eigen::Isometry3d& T, uint32_t time) {
+    prepare(f, T, time);
+    return fuser.run(frame, T, time, index, surfels);
+  }
+  fusion::FuseView fuseView(const Eigen::Isometry3d& T, uint32_t time) const {
+    fusion::FuseView v;
+    v.K = camera();
+    v.T_world_camera = T;
+    v.time = time;
+    v.config = config;
+    v.capacity = surfels.capacity;
+    v.raw_vertex = frame.raw_vertex.download();
+    v.normal = frame.normal[0].download();
+    v.color = frame.color.download();
+    return v;
+  }
+};
+
+fusion::PredictView predictView(const FusionConfig& c, const Eigen::Isometry3d& T, uint32_t time, float min_conf) {
+  return {camera(), T, time, min_conf, c};
+}
+
+// Field-wise comparison with the quantisation of each encoding as tolerance: position in float
+// (1e-5 m), normals one snorm16 step or so, confidence and radius one half-float step, colour
+// one RGB8 step. Returns the number of surfels that differ (and describes the first few).
+size_t countDifferentSurfels(const std::vector<Surfel>& gpu, const std::vector<Surfel>& cpu, std::string& report) {
+  std::ostringstream os;
+  size_t bad = 0;
+  if (gpu.size() != cpu.size()) os << "GPU has " << gpu.size() << " surfels, CPU " << cpu.size() << "\n";
+  for (size_t i = 0; i < std::min(gpu.size(), cpu.size()); ++i) {
+    const SurfelValues g = fusion::decodeSurfel(gpu[i]), c = fusion::decodeSurfel(cpu[i]);
+    auto rel = [](float a, float b) { return std::abs(a - b) <= 2e-3f * std::max(std::abs(a), std::abs(b)) + 1e-7f; };
+    bool color_ok = true;
+    for (int k = 0; k < 3; ++k)
+      color_ok = color_ok && std::abs(int((g.color >> (8 * k)) & 0xff) - int((c.color >> (8 * k)) & 0xff)) <= 1;
+    const bool ok = (g.position - c.position).norm() < 1e-5f && g.normal.dot(c.normal) > 1.0f - 1e-6f &&
+                    rel(g.confidence, c.confidence) && rel(g.radius, c.radius) && color_ok &&
+                    g.init_time == c.init_time && g.last_seen == c.last_seen;
+    if (!ok && ++bad <= 5)
+      os << "surfel " << i << ": GPU p=" << g.position.transpose() << " n=" << g.normal.transpose()
+         << " conf=" << g.confidence << " r=" << g.radius << " rgb=" << std::hex << g.color << std::dec << " t="
+         << g.init_time << "/" << g.last_seen << "\n          CPU p=" << c.position.transpose()
+         << " n=" << c.normal.transpose() << " conf=" << c.confidence << " r=" << c.radius << " rgb=" << std::hex
+         << c.color << std::dec << " t=" << c.init_time << "/" << c.last_seen << "\n";
+  }
+  report = os.str();
+  return bad + (gpu.size() != cpu.size() ? 1 : 0);
+}
+
+#define EXPECT_SURFELS_NEAR(gpu, cpu)                                        \
+  do {                                                                       \
+    std::string report_;                                                     \
+    EXPECT_EQ(countDifferentSurfels(gpu, cpu, report_), 0u) << report_;      \
+  } while (0)
+
+size_t countDifferent(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b) {
+  size_t n = 0;
+  for (size_t i = 0; i < a.size(); ++i) n += a[i] != b[i];
+  return n;
+}
+
+// ---- encodings ----
+
+TEST_F(KernelParityTest, EncodingsRoundTrip) {
+  for (const Eigen::Vector3f& n : {Eigen::Vector3f(0, 0, 1), Eigen::Vector3f(0, 0, -1), Eigen::Vector3f(1, -2, 0.5),
+                                  Eigen::Vector3f(-0.3f, 0.2f, -1), Eigen::Vector3f(1, 1, 0)}) {
+    EXPECT_LT((fusion::decodeNormal(fusion::encodeNormal(n)) - n.normalized()).norm(), 1e-4f) << n.transpose();
+  }
+  const Eigen::Vector2f cr = fusion::unpackHalf2(fusion::packHalf2(7.3f, 0.0042f));
+  EXPECT_NEAR(cr.x(), 7.3f, 7.3f / 1024);
+  EXPECT_NEAR(cr.y(), 0.0042f, 0.0042f / 1024);
+  EXPECT_FLOAT_EQ(fusion::luma(0xffffff), 1.0f);
+}
+
+// ---- model prediction ----
+
+// A map fused from one frame at `time`, predicted at a moved pose: every kernel of
+// ModelPredictor::run against its reference.
+TEST_F(KernelParityTest, PredictionKernelsMatchOnAFusedMap) {
+  Scene scene(ctx());
+  FusionConfig config;
+  config.capacity = 40000;
+  Rig rig(ctx(), config);
+  rig.fuse(scene.frame(Eigen::Isometry3d::Identity(), 0), Eigen::Isometry3d::Identity(), 0);
+  const std::vector<Surfel> surfels = download(rig.surfels.map(), rig.surfels.count);
+  ASSERT_GT(surfels.size(), 10000u);
+
+  const Eigen::Isometry3d T = pose(0.05, -0.02, 0.03, 4.0);
+  const fusion::PredictView view = predictView(config, T, 1, 0.0f);
+  fusion::ModelPrediction pred(ctx(), camera());
+  rig.predictor.run(rig.surfels, T, 1, 0.0f, pred);
+  const size_t npix = size_t(camera().width) * camera().height;
+
+  // Pass 0: nearest depth (the GPU's depth_key holds float bits, NaN where empty).
+  const std::vector<float> depth_cpu = fusion::splatDepthReference(surfels, view);
+  std::vector<float> depth_gpu;
+  for (uint32_t k : pred.depth_key.download()) depth_gpu.push_back(std::bit_cast<float>(k));
+  size_t covered = 0, coverage_differs = 0, depth_differs = 0;
+  for (size_t i = 0; i < npix; ++i) {
+    const bool g = !std::isnan(depth_gpu[i]), c = std::isfinite(depth_cpu[i]);
+    covered += c;
+    coverage_differs += g != c;
+    if (g && c) depth_differs += std::abs(depth_gpu[i] - depth_cpu[i]) > 1e-5f * depth_cpu[i];
+  }
+  EXPECT_GT(covered, npix * 8 / 10);
+  EXPECT_LE(coverage_differs, 3u) << "pixels at a disc's rim";
+  EXPECT_EQ(depth_differs, 0u);
+
+  // Pass 1 on the GPU's depths, decoded by the gather into surfel indices.
+  const std::vector<uint32_t> keys = fusion::splatIndexReference(surfels, depth_gpu, view);
+  const std::vector<uint32_t> index_gpu = pred.index_map.download();
+  size_t index_differs = 0;
+  for (size_t i = 0; i < npix; ++i) {
+    const uint32_t id = keys[i] == kEmpty ? kEmpty : keys[i] & ((1u << VKL_SPLAT_INDEX_BITS) - 1u);
+    index_differs += id != index_gpu[i];
+  }
+  EXPECT_LE(index_differs, 3u + npix / 1000) << "centre-distance quantisation steps decided differently";
+
+  // Gather on the GPU's index map (surfel indices are keys with distance 0).
+  const fusion::PredictedMaps maps = fusion::predictGatherReference(surfels, index_gpu, view);
+  const auto vertex = pred.vertex[0].download(), normal = pred.normal[0].download();
+  const auto color = pred.color.download();
+  const auto intensity = pred.intensity[0].download();
+  size_t vertex_differs = 0, normal_differs = 0, intensity_differs = 0;
+  for (size_t i = 0; i < npix; ++i) {
+    // The ray-plane intersection loses precision on grazing discs: relative to depth.
+    vertex_differs += (vertex[i] - maps.vertex[i]).norm() > 1e-5f * (1.0f + std::abs(maps.vertex[i].z()));
+    normal_differs += (normal[i] - maps.normal[i]).norm() > 1e-6f;
+    intensity_differs += std::abs(intensity[i] - maps.intensity[i]) > 1e-6f;
+  }
+  EXPECT_LE(vertex_differs, npix / 1000);
+  EXPECT_EQ(normal_differs, 0u);
+  EXPECT_EQ(intensity_differs, 0u);
+  EXPECT_EQ(countDifferent(color, maps.color), 0u);
+
+  // Pyramid levels: map_subsample copies pixel (2x, 2y) of the level above.
+  int w = camera().width, h = camera().height;
+  for (int l = 1; l < kernels::kPyramidLevels; ++l) {
+    std::vector<Eigen::Vector4f> v_cpu, n_cpu;
+    fusion::mapSubsampleReference(pred.vertex[l - 1].download(), pred.normal[l - 1].download(), w, h, v_cpu, n_cpu);
+    EXPECT_TRUE(pred.vertex[l].download() == v_cpu) << "level " << l;
+    EXPECT_TRUE(pred.normal[l].download() == n_cpu) << "level " << l;
+    w /= 2, h /= 2;
+  }
+}
+
+// Hand-built surfels: a fronto-parallel grid of overlapping discs, one per pixel centre,
+// created in reverse order (so the lowest index is the down-right neighbour), a layer 10 cm
+// behind, and surfels that must not be predicted.
+TEST_F(KernelParityTest, SplatKeysPickTheCentredSurfelAndSkipUnpredictedOnes) {
+  const Intrinsics K = camera();
+  FusionConfig config;
+  config.capacity = 4000;
+  const uint32_t time = 500;
+  std::vector<Surfel> surfels;
+  auto add = [&](const Eigen::Vector3f& p, float conf, uint32_t last_seen) {
+    SurfelValues s;
+    s.position = p;
+    s.normal = Eigen::Vector3f(0, 0, -1);
+    s.confidence = conf;
+    s.radius = 2.5f * p.z() / float(K.fx);  // overlapping discs (capped at max_splat_px)
+    s.color = 0x204080u + uint32_t(surfels.size());
+    s.init_time = 0;
+    s.last_seen = last_seen;
+    surfels.push_back(fusion::encodeSurfel(s));
+  };
+  auto at = [&](int u, int v, float z) {
+    return Eigen::Vector3f(float((u - K.cx) / K.fx) * z, float((v - K.cy) / K.fy) * z, z);
+  };
+  for (int v = 20; v < 40; ++v)
+    for (int u = 30; u < 60; ++u) add(at(u, v, 1.1f), 20.0f, time);  // behind: loses everywhere
+  const uint32_t grid_first = uint32_t(surfels.size());
+  for (int v = 39; v >= 20; --v)
+    for (int u = 59; u >= 30; --u) add(at(u, v, 1.0f), 20.0f, time);
+  const uint32_t grid_end = uint32_t(surfels.size());
+  add(at(100, 80, 1.0f), 1.0f, time);                        // below min_conf
+  add(at(110, 80, 1.0f), 20.0f, time - config.active_window - 1);  // inactive
+  add(Eigen::Vector3f(0.1f, 0.0f, -1.0f), 20.0f, time);       // behind the camera
+  add(at(-20, 60, 1.0f), 20.0f, time);                        // outside the view
+  ASSERT_LE(surfels.size(), config.capacity);
+
+  fusion::SurfelStore store(ctx(), config.capacity);
+  upload(store, surfels);
+  fusion::ModelPredictor predictor(ctx(), config, K);
+  fusion::ModelPrediction pred(ctx(), K);
+  predictor.run(store, Eigen::Isometry3d::Identity(), time, 2.0f, pred);
+  const auto index_gpu = pred.index_map.download();
+
+  const fusion::PredictView view = predictView(config, Eigen::Isometry3d::Identity(), time, 2.0f);
+  const std::vector<float> depth = fusion::splatDepthReference(surfels, view);
+  const std::vector<uint32_t> keys = fusion::splatIndexReference(surfels, depth, view);
+  const fusion::PredictedMaps maps = fusion::predictGatherReference(surfels, keys, view);
+  EXPECT_EQ(countDifferent(index_gpu, maps.index), 0u);
+  size_t not_centred = 0;
+  for (int v = 20; v < 40; ++v)
+    for (int u = 30; u < 60; ++u)
+      not_centred += index_gpu[size_t(v) * K.width + u] != grid_first + uint32_t((39 - v) * 30 + (59 - u));
+  EXPECT_EQ(not_centred, 0u) << "grid pixels whose surfel is not the one centred on them";
+  size_t predicted = 0;
+  for (size_t i = 0; i < index_gpu.size(); ++i) {
+    if (index_gpu[i] == kEmpty) continue;
+    ++predicted;
+    EXPECT_TRUE(index_gpu[i] >= grid_first && index_gpu[i] < grid_end) << "pixel " << i << ": " << index_gpu[i];
+  }
+  EXPECT_GT(predicted, 30u * 20u);
+  // Empty pixels: zero maps and intensity -1.
+  const auto intensity = pred.intensity[0].download();
+  const auto vertex = pred.vertex[0].download();
+  EXPECT_EQ(intensity[0], -1.0f);
+  EXPECT_EQ(vertex[0], Eigen::Vector4f::Zero());
+}
+
+TEST_F(KernelParityTest, EmptyMapPredictsNothing) {
+  FusionConfig config;
+  config.capacity = 16;
+  fusion::SurfelStore store(ctx(), config.capacity);
+  fusion::ModelPredictor predictor(ctx(), config, camera());
+  fusion::ModelPrediction pred(ctx(), camera());
+  predictor.run(store, Eigen::Isometry3d::Identity(), 0, 0.0f, pred);
+  const fusion::PredictedMaps maps = fusion::predictGatherReference({}, pred.depth_key.download(),
+                                                                    predictView(config, Eigen::Isometry3d::Identity(), 0, 0));
+  EXPECT_EQ(countDifferent(pred.index_map.download(), maps.index), 0u);
+  EXPECT_TRUE(pred.intensity[0].download() == maps.intensity);
+  EXPECT_TRUE(pred.normal[0].download() == maps.normal);
+}
+
+TEST_F(KernelParityTest, IntensityMatchesLuma) {
+  Scene scene(ctx());
+  FusionConfig config;
+  fusion::Preprocessor preprocessor(ctx(), config);
+  fusion::PreprocessedFrame frame(ctx(), camera());
+  preprocessor.run(scene.frame(Eigen::Isometry3d::Identity(), 0), frame);
+  ASSERT_TRUE(frame.has_color);
+  const auto cpu = fusion::intensityReference(frame.color.download());
+  const auto gpu = frame.intensity.level[0].download();
+  ASSERT_EQ(cpu.size(), gpu.size());
+  float max_diff = 0, max_value = 0;
+  for (size_t i = 0; i < cpu.size(); ++i) {
+    max_diff = std::max(max_diff, std::abs(cpu[i] - gpu[i]));
+    max_value = std::max(max_value, cpu[i]);
+  }
+  EXPECT_LT(max_diff, 1e-6f);
+  EXPECT_GT(max_value, 0.2f) << "a textured, lit frame";
+}
+
+// ---- fusion ----
+
+// Checks every kernel of one Fuser::run against its reference, each on the GPU's inputs:
+// association (claims, new flags) on the map before, update on the GPU's claims, append on the
+// GPU's flags, cleanup + gather on the GPU's map before cleanup; and the stats against a
+// CPU-only fusion step. Returns the GPU's stats.
+fusion::FusionStats fuseAndCompare(Rig& rig, const Frame& f, const Eigen::Isometry3d& T, uint32_t time) {
+  rig.prepare(f, T, time);
+  const std::vector<Surfel> before = download(rig.surfels.map(), rig.surfels.count);
+  const std::vector<uint32_t> index = rig.index.index_map.download();
+  const fusion::FuseView view = rig.fuseView(T, time);
+  const fusion::FusionStats stats = rig.fuser.run(rig.frame, T, time, rig.index, rig.surfels);
+  const uint32_t n_before_cleanup = rig.surfels.count + stats.removed;
+  const std::vector<Surfel> after_append = download(rig.surfels.spare(), n_before_cleanup);
+  const std::vector<Surfel> after = download(rig.surfels.map(), rig.surfels.count);
+
+  // fuse_associate.comp
+  const fusion::Association assoc = fusion::fuseAssociateReference(before, index, view);
+  const std::vector<uint32_t> claims = rig.fuser.claims().download(before.size());
+  const std::vector<uint32_t> new_flags = rig.fuser.newFlags().download();
+  EXPECT_LE(countDifferent(claims, assoc.claims), 2 + before.size() / 2000) << "claims";
+  EXPECT_LE(countDifferent(new_flags, assoc.new_flags), 2 + new_flags.size() / 2000) << "new-surfel flags";
+
+  // fuse_update.comp on the GPU's claims.
+  std::vector<Surfel> cpu = before;
+  fusion::fuseUpdateReference(cpu, claims, view);
+  EXPECT_SURFELS_NEAR(std::vector<Surfel>(after_append.begin(), after_append.begin() + long(before.size())), cpu);
+
+  // fuse_append.comp on the GPU's flags (over the GPU's updated map, so only appends differ).
+  cpu.assign(after_append.begin(), after_append.begin() + long(before.size()));
+  const uint32_t added = fusion::fuseAppendReference(cpu, new_flags, view);
+  EXPECT_EQ(stats.added, added);
+  EXPECT_SURFELS_NEAR(after_append, cpu);
+
+  // fuse_cleanup.comp + surfel_gather.comp on the GPU's map before cleanup.
+  const std::vector<uint32_t> keep = fusion::fuseCleanupReference(after_append, view);
+  EXPECT_EQ(stats.removed, uint32_t(std::count(keep.begin(), keep.end(), 0u)));
+  const std::vector<Surfel> kept = fusion::surfelGatherReference(after_append, keep);
+  EXPECT_EQ(after.size(), kept.size());
+  EXPECT_TRUE(after.size() == kept.size() && std::memcmp(after.data(), kept.data(), after.size() * sizeof(Surfel)) == 0)
+      << "the gather copies surfels unchanged, in order";
+
+  // The whole step on the CPU alone.
+  std::vector<Surfel> cpu_map = before;
+  const fusion::FusionStats cpu_stats = fusion::fuseReference(cpu_map, index, view);
+  EXPECT_NEAR(double(cpu_stats.added), double(stats.added), 2 + 1e-3 * stats.added);
+  EXPECT_NEAR(double(cpu_stats.removed), double(stats.removed), 2 + 1e-3 * stats.removed);
+  EXPECT_EQ(cpu_stats.map_full, stats.map_full);
+  return stats;
+}
+
+const SurfelValues* findNear(const std::vector<SurfelValues>& map, const Eigen::Vector3f& p) {
+  for (const auto& s : map)
+    if ((s.position - p).norm() < 1e-4f) return &s;
+  return nullptr;
+}
+
+TEST_F(KernelParityTest, FusionKernelsMatchWithEdgeCases) {
+  Scene scene(ctx());
+  FusionConfig config;
+  config.capacity = 60000;
+  Rig rig(ctx(), config);
+  const uint32_t t0 = 300;  // late enough for surfels created at frame 50 to be "old"
+
+  // Empty map: every valid pixel becomes a surfel, in pixel order.
+  const fusion::FusionStats s0 = fuseAndCompare(rig, scene.frame(Eigen::Isometry3d::Identity(), 0),
+                                                Eigen::Isometry3d::Identity(), t0);
+  const fusion::FuseView v0 = rig.fuseView(Eigen::Isometry3d::Identity(), t0);
+  uint32_t measured = 0;  // pixels with a vertex and a normal (depth edges have no normal)
+  for (size_t i = 0; i < v0.raw_vertex.size(); ++i) measured += v0.raw_vertex[i].w() > 0 && v0.normal[i].w() > 0;
+  EXPECT_GT(measured, rig.frame.valid_pixels * 9 / 10);
+  EXPECT_EQ(s0.added, measured);
+  EXPECT_EQ(s0.removed, 0u);
+
+  // Hand-built surfels next to the fused ones, in world = first camera coordinates (the wall
+  // is 2 m away, the box and sphere nearer).
+  const Eigen::Isometry3d T1 = pose(0.04, 0.01, 0.02, 3.0);
+  const Eigen::Vector3f out_of_view(3.0f, 0.0f, 1.0f);
+  struct Probe {
+    const char* what;
+    Eigen::Vector3f position;
+    float conf;
+    uint32_t init_time;
+    bool kept;
+  };
+  // 7 cm in front of the wall along the ray of pixel (45, 95) of frame 0: beyond the 5 cm
+  // free-space margin, and too far to be associated.
+  const Eigen::Vector3f wall = v0.raw_vertex[95 * size_t(camera().width) + 45].head<3>();
+  ASSERT_GT(wall.z(), 1.9f) << "pixel (45, 95) sees the far wall";
+  const Probe probes[] = {
+      {"unstable, old, out of view", out_of_view, 3.0f, 50, false},
+      {"stable, old, out of view", out_of_view + Eigen::Vector3f(0, 0.2f, 0), 20.0f, 50, true},
+      {"unstable, young, out of view", out_of_view + Eigen::Vector3f(0, 0.4f, 0), 3.0f, t0, true},
+      {"unstable floater in front of the wall (free space)", Eigen::Vector3f(-0.25f, 0.25f, 1.0f), 3.0f, t0, false},
+      {"stable floater in front of the wall", Eigen::Vector3f(-0.15f, 0.25f, 1.0f), 20.0f, t0, true},
+      {"unstable, 7 cm in front of the wall (free space)", wall * (1.0f - 0.07f / wall.z()), 3.0f, t0, false},
+  };
+  std::vector<Surfel> map = download(rig.surfels.map(), rig.surfels.count);
+  for (const Probe& p : probes) {
+    SurfelValues s;
+    s.position = p.position;
+    s.normal = Eigen::Vector3f(0, 0, -1);
+    s.confidence = p.conf;
+    s.radius = 0.004f;
+    s.color = 0xff00ffu;
+    s.init_time = p.init_time;
+    s.last_seen = t0;
+    map.push_back(fusion::encodeSurfel(s));
+  }
+  upload(rig.surfels, map);
+
+  const fusion::FusionStats s1 = fuseAndCompare(rig, scene.frame(T1, 1), T1, t0 + 1);
+  EXPECT_GT(s1.added, 100u) << "the moved camera sees new surfaces";
+  EXPECT_GE(s1.removed, 2u);
+  std::vector<SurfelValues> after;
+  for (const Surfel& s : download(rig.surfels.map(), rig.surfels.count)) after.push_back(fusion::decodeSurfel(s));
+  for (const Probe& p : probes) {
+    const SurfelValues* s = findNear(after, p.position);
+    EXPECT_EQ(s != nullptr, p.kept) << p.what;
+    if (s) {
+      EXPECT_EQ(s->last_seen, t0) << p.what << ": not fused";
+    }
+  }
+  // Most of the map was seen again and confirmed.
+  size_t updated = 0;
+  for (const auto& s : after) updated += s.last_seen == t0 + 1 && s.init_time == t0;
+  EXPECT_GT(updated, size_t(s0.added) / 2);
+}
+
+TEST_F(KernelParityTest, FullMapAppendsUpToCapacityInPixelOrder) {
+  Scene scene(ctx());
+  FusionConfig config;
+  config.capacity = 5000;  // less than one frame's pixels
+  Rig rig(ctx(), config);
+  const fusion::FusionStats s0 =
+      fuseAndCompare(rig, scene.frame(Eigen::Isometry3d::Identity(), 0), Eigen::Isometry3d::Identity(), 0);
+  EXPECT_TRUE(s0.map_full);
+  EXPECT_EQ(s0.added, config.capacity);
+  EXPECT_EQ(rig.surfels.count, config.capacity);
+  // Full already: the next frame updates and adds nothing.
+  const Eigen::Isometry3d T1 = pose(0.02, 0, 0, 1.0);
+  const fusion::FusionStats s1 = fuseAndCompare(rig, scene.frame(T1, 1), T1, 1);
+  EXPECT_TRUE(s1.map_full);
+  EXPECT_EQ(s1.added, 0u);
+}
+
+TEST_F(KernelParityTest, FrameWithoutDepthOnAnEmptyMapAddsNothing) {
+  FusionConfig config;
+  config.capacity = 1000;
+  Rig rig(ctx(), config);
+  Frame blank;
+  blank.intrinsics = camera();
+  blank.depth = ImageF32(camera().width, camera().height, 0.0f);
+  const fusion::FusionStats s = fuseAndCompare(rig, blank, Eigen::Isometry3d::Identity(), 0);
+  EXPECT_EQ(s.added, 0u);
+  EXPECT_EQ(s.removed, 0u);
+  EXPECT_FALSE(s.map_full);
+  EXPECT_EQ(rig.surfels.count, 0u);
+}
+
+}  // namespace
+}  // namespace vklabel
