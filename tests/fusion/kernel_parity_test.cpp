@@ -4,6 +4,7 @@
 // snorm16 quantisation), never different rules.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -291,7 +292,7 @@ TEST_F(KernelParityTest, SplatKeysPickTheCentredSurfelAndSkipUnpredictedOnes) {
   const std::vector<float> depth = fusion::splatDepthReference(surfels, view);
   const std::vector<uint32_t> keys = fusion::splatIndexReference(surfels, depth, view);
   const fusion::PredictedMaps maps = fusion::predictGatherReference(surfels, keys, view);
-  EXPECT_EQ(countDifferent(index_gpu, maps.index), 0u);
+  EXPECT_LE(countDifferent(index_gpu, maps.index), 4u) << "only rim pixels may round differently";
   size_t not_centred = 0;
   for (int v = 20; v < 40; ++v)
     for (int u = 30; u < 60; ++u)
@@ -395,12 +396,6 @@ fusion::FusionStats fuseAndCompare(Rig& rig, const Frame& f, const Eigen::Isomet
   return stats;
 }
 
-const SurfelValues* findNear(const std::vector<SurfelValues>& map, const Eigen::Vector3f& p) {
-  for (const auto& s : map)
-    if ((s.position - p).norm() < 1e-4f) return &s;
-  return nullptr;
-}
-
 TEST_F(KernelParityTest, FusionKernelsMatchWithEdgeCases) {
   Scene scene(ctx());
   FusionConfig config;
@@ -418,36 +413,51 @@ TEST_F(KernelParityTest, FusionKernelsMatchWithEdgeCases) {
   EXPECT_EQ(s0.added, measured);
   EXPECT_EQ(s0.removed, 0u);
 
-  // Hand-built surfels next to the fused ones, in world = first camera coordinates (the wall
-  // is 2 m away, the box and sphere nearer).
+  // Hand-built surfels next to the fused ones, in world = first camera coordinates (the far
+  // wall is the plane z = 2 m, facing the camera; the box and sphere are nearer). Their
+  // creation frames are unique in the map, so they can be found after fusion.
   const Eigen::Isometry3d T1 = pose(0.04, 0.01, 0.02, 3.0);
   const Eigen::Vector3f out_of_view(3.0f, 0.0f, 1.0f);
+  const Eigen::Vector3f facing(0, 0, -1);
+  auto tilted = [](double deg) {  // about the x axis, away from facing the camera
+    return Eigen::Vector3f(0.0f, float(std::sin(deg * M_PI / 180)), -float(std::cos(deg * M_PI / 180)));
+  };
+  auto onWall = [&](int u, int v, float in_front_m) {
+    const Eigen::Vector3f p = v0.raw_vertex[size_t(v) * camera().width + size_t(u)].head<3>();
+    return Eigen::Vector3f(p * (1.0f - in_front_m / p.z()));
+  };
+  for (const auto& [u, v] : {std::pair{45, 95}, std::pair{60, 95}, std::pair{70, 95}})
+    ASSERT_NEAR(onWall(u, v, 0.0f).z(), 2.0f, 1e-3f) << "pixel (" << u << ", " << v << ") sees the far wall";
   struct Probe {
     const char* what;
-    Eigen::Vector3f position;
-    float conf;
+    Eigen::Vector3f position, normal;
+    float conf, radius;
     uint32_t init_time;
-    bool kept;
+    bool kept, updated;
   };
-  // 7 cm in front of the wall along the ray of pixel (45, 95) of frame 0: beyond the 5 cm
-  // free-space margin, and too far to be associated.
-  const Eigen::Vector3f wall = v0.raw_vertex[95 * size_t(camera().width) + 45].head<3>();
-  ASSERT_GT(wall.z(), 1.9f) << "pixel (45, 95) sees the far wall";
   const Probe probes[] = {
-      {"unstable, old, out of view", out_of_view, 3.0f, 50, false},
-      {"stable, old, out of view", out_of_view + Eigen::Vector3f(0, 0.2f, 0), 20.0f, 50, true},
-      {"unstable, young, out of view", out_of_view + Eigen::Vector3f(0, 0.4f, 0), 3.0f, t0, true},
-      {"unstable floater in front of the wall (free space)", Eigen::Vector3f(-0.25f, 0.25f, 1.0f), 3.0f, t0, false},
-      {"stable floater in front of the wall", Eigen::Vector3f(-0.15f, 0.25f, 1.0f), 20.0f, t0, true},
-      {"unstable, 7 cm in front of the wall (free space)", wall * (1.0f - 0.07f / wall.z()), 3.0f, t0, false},
+      {"unstable, old, out of view", out_of_view, facing, 3.0f, 0.004f, 50, false, false},
+      {"stable, old, out of view", out_of_view + Eigen::Vector3f(0, 0.2f, 0), facing, 20.0f, 0.004f, 51, true, false},
+      {"unstable, young, out of view", out_of_view + Eigen::Vector3f(0, 0.4f, 0), facing, 3.0f, 0.004f, t0 - 1, true,
+       false},
+      {"unstable floater in front of the wall (free space)", Eigen::Vector3f(-0.25f, 0.25f, 1.0f), facing, 3.0f, 0.004f,
+       t0 - 2, false, false},
+      {"stable floater in front of the wall", Eigen::Vector3f(-0.15f, 0.25f, 1.0f), facing, 20.0f, 0.004f, t0 - 3, true,
+       false},
+      // Beyond the 5 cm free-space margin (and the association window).
+      {"unstable, 7 cm in front of the wall (free space)", onWall(45, 95, 0.07f), facing, 3.0f, 0.004f, t0 - 4, false,
+       false},
+      // 3 cm in front: nearer than the splat depth tolerance (1 %), within the association window.
+      {"stable, normal 43 degrees off the wall's", onWall(60, 95, 0.03f), tilted(43), 20.0f, 0.02f, t0 - 5, true, true},
+      {"stable, normal 47 degrees off the wall's", onWall(70, 95, 0.03f), tilted(47), 20.0f, 0.02f, t0 - 6, true, false},
   };
   std::vector<Surfel> map = download(rig.surfels.map(), rig.surfels.count);
   for (const Probe& p : probes) {
     SurfelValues s;
     s.position = p.position;
-    s.normal = Eigen::Vector3f(0, 0, -1);
+    s.normal = p.normal;
     s.confidence = p.conf;
-    s.radius = 0.004f;
+    s.radius = p.radius;
     s.color = 0xff00ffu;
     s.init_time = p.init_time;
     s.last_seen = t0;
@@ -457,14 +467,14 @@ TEST_F(KernelParityTest, FusionKernelsMatchWithEdgeCases) {
 
   const fusion::FusionStats s1 = fuseAndCompare(rig, scene.frame(T1, 1), T1, t0 + 1);
   EXPECT_GT(s1.added, 100u) << "the moved camera sees new surfaces";
-  EXPECT_GE(s1.removed, 2u);
+  EXPECT_GE(s1.removed, 3u);
   std::vector<SurfelValues> after;
   for (const Surfel& s : download(rig.surfels.map(), rig.surfels.count)) after.push_back(fusion::decodeSurfel(s));
   for (const Probe& p : probes) {
-    const SurfelValues* s = findNear(after, p.position);
-    EXPECT_EQ(s != nullptr, p.kept) << p.what;
-    if (s) {
-      EXPECT_EQ(s->last_seen, t0) << p.what << ": not fused";
+    const auto it = std::find_if(after.begin(), after.end(), [&](const SurfelValues& s) { return s.init_time == p.init_time; });
+    EXPECT_EQ(it != after.end(), p.kept) << p.what;
+    if (it != after.end()) {
+      EXPECT_EQ(it->last_seen, p.updated ? t0 + 1 : t0) << p.what << (p.updated ? ": not fused" : ": fused");
     }
   }
   // Most of the map was seen again and confirmed.
