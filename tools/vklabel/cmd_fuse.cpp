@@ -36,6 +36,7 @@ struct FuseOptions {
   float depth_cutoff = 3.0f;
   float confidence = 10.0f;
   float rgb_weight = fusion::FusionConfig{}.rgb_weight;
+  uint32_t active_window = fusion::FusionConfig{}.active_window;
   bool quiet = false;
   int downsample = 1;
 };
@@ -54,6 +55,10 @@ void addFusionOptions(CLI::App* sub, FuseOptions& o) {
                   "Weight of the photometric tracking term relative to ICP in the normal equations; 0 = ICP only "
                   "(ElasticFusion: ICP weight 10, i.e. 0.01)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--active-window", o.active_window,
+                  "Surfels updated within this many frames are active: predicted for tracking and fused "
+                  "(ElasticFusion: 200)")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--downsample", o.downsample, "Fuse at 1/N resolution (2: 640x480 -> 320x240)")
       ->check(CLI::Range(1, 8));
   addLogOptions(*sub, o.log_options);
@@ -72,6 +77,8 @@ fusion::FusionConfig configFor(const FuseOptions& o) {
   c.depth_cutoff_m = o.depth_cutoff;
   c.confidence_threshold = o.confidence;
   c.rgb_weight = o.rgb_weight;
+  c.active_window = o.active_window;
+  c.unstable_window = std::min(c.unstable_window, o.active_window);
   return c;
 }
 
