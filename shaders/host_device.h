@@ -112,9 +112,6 @@ VKL_STRUCT(LabelFinishParams) {
   uint objects;
   uint has_sensor;       // 1: BOP visibility test against sensor depth; 0: nearest object only
   float delta_m;         // BOP visibility tolerance (default 0.015)
-  uint frame;            // slot of this frame in a batch
-  uint pad1;
-  uint pad2;
 };
 
 // ---- shaded RGB-D rendering for synthetic logs (core/render/scene_renderer.*) ----
@@ -217,7 +214,7 @@ static_assert(sizeof(TrackParams) == 128);
 static_assert(sizeof(FuseParams) == 112);
 static_assert(sizeof(ShadedDrawParams) == 128);  // the minimum maxPushConstantsSize
 static_assert(sizeof(LabelDrawParams) == 112);
-static_assert(sizeof(LabelFinishParams) == 48);
+static_assert(sizeof(LabelFinishParams) == 36);
 static_assert(sizeof(BilateralParams) == 28);
 static_assert(sizeof(PyramidParams) == 20);
 static_assert(sizeof(VertexNormalParams) == 24);

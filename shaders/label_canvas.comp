@@ -1,6 +1,7 @@
 #version 460
-// Label rasteriser, canvas statistics (one thread per canvas mask word and object): amodal
-// pixel count on the enlarged canvas (BOP px_count_all) and the amodal box in canvas pixels.
+// Label rasteriser, canvas statistics (one thread per canvas mask word in the object's box, per
+// object and frame of the batch): amodal pixel count on the enlarged canvas (BOP px_count_all)
+// and the amodal box in canvas pixels.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_KHR_shader_subgroup_basic : require
@@ -16,14 +17,17 @@ layout(push_constant) uniform Push { LabelFinishParams p; };
 void main() {
   uint words_per_row = (p.canvas_width + 31u) / 32u;
   uint words = words_per_row * p.canvas_height;
-  uint w = gl_GlobalInvocationID.x;
-  uint k = gl_GlobalInvocationID.y;  // object; uniform within a workgroup
-  uint slot = p.frame * p.objects + k;
-  uint row = w / words_per_row, x0 = (w % words_per_row) * 32u;
+  uint k = gl_GlobalInvocationID.y;                      // object; uniform within a workgroup
+  uint slot = gl_GlobalInvocationID.z * p.objects + k;  // z: frame of the batch
+  // Threads cover the words of the object's projected box only (the dispatch is sized for the
+  // largest box of the batch): the rest of the canvas holds no bit of it.
   uvec4 r = rects[slot];
-  bool in_rect = w < words && row >= r.y && row <= r.w && x0 + 31u >= r.x && x0 <= r.z;
+  uint box_words = r.z / 32u - r.x / 32u + 1u;
+  uint t = gl_GlobalInvocationID.x;
+  uint row = r.y + t / box_words, x0 = (r.x / 32u + t % box_words) * 32u;
+  bool in_rect = row <= r.w;
   if (!subgroupAny(in_rect)) return;  // whole subgroup leaves together
-  uint bits = in_rect ? canvas_bits[slot * words + w] : 0u;
+  uint bits = in_rect ? canvas_bits[slot * words + row * words_per_row + x0 / 32u] : 0u;
   uint n = subgroupAdd(bitCount(bits));
   uint min_x = subgroupMin(bits != 0u ? x0 + uint(findLSB(bits)) : 0xffffffffu);
   uint max_x = subgroupMax(bits != 0u ? x0 + uint(findMSB(bits)) : 0u);

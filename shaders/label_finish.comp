@@ -1,10 +1,14 @@
 #version 460
-// Label rasteriser, finish pass (one thread per image pixel). From the per-object nearest
-// depths it writes, for one frame:
+// Label rasteriser, finish pass. One thread per 32-pixel mask word of one frame's image row
+// (workgroup y = frame of the batch), so a thread owns its mask words and writes them with plain
+// stores; per-object counts and boxes are reduced over the subgroup, then one atomic per value.
+// (One thread per pixel with atomicOr on shared mask words cost ~200 ms/frame on lavapipe,
+// where atomics and subgroup operations run per lane on CPU threads.) From the per-object
+// nearest depths it writes:
 //  - labels: class id (low 16 bits) | instance id (high 16 bits) of the nearest object, where
 //    that object is visible; rendered depth (nearest surface, metres, 0 = none);
 //  - per object amodal and visible masks (bit per pixel, rows padded to words);
-//  - per object counts and boxes (atomics after subgroup reduction).
+//  - per object counts and boxes.
 // Visibility follows bop_toolkit's 'bop19' rule (Hodan et al., BOP 2019) when sensor depth is
 // given: visible where d_object - d_sensor <= delta or the sensor has no depth. Without sensor
 // depth an object is visible where it is the nearest one.
@@ -14,78 +18,119 @@
 #extension GL_KHR_shader_subgroup_vote : require
 #include "host_device.h"
 
-layout(local_size_x = 16, local_size_y = 16) in;
+layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer ObjectDepth { uint object_depth[]; };  // [slot][pixel]
 layout(std430, binding = 1) readonly buffer SensorDepth { float sensor_depth[]; };  // [frame][pixel]
 layout(std430, binding = 2) readonly buffer ObjectIds { uint object_ids[]; };       // [object]
 layout(std430, binding = 3) writeonly buffer Labels { uint labels[]; };            // [frame][pixel]
 layout(std430, binding = 4) writeonly buffer Depth { float depth_out[]; };         // [frame][pixel]
-layout(std430, binding = 5) buffer Masks { uint masks[]; };      // [slot][2][rows][words]: amodal, visible
-layout(std430, binding = 6) buffer Stats { uint stats[]; };      // [slot][VKL_LABEL_STATS]
+layout(std430, binding = 5) writeonly buffer Masks { uint masks[]; };  // [slot][2][rows][words]: amodal, visible
+layout(std430, binding = 6) buffer Stats { uint stats[]; };            // [slot][VKL_LABEL_STATS]
 // Per slot: the object's projected bounding box in canvas pixels (x0, y0, x1, y1 inclusive),
-// from its mesh bounds; subgroups entirely outside it skip the object.
+// from its mesh bounds; the object has no depth outside it, so words outside it skip the object.
 layout(std430, binding = 7) readonly buffer Rects { uvec4 rects[]; };
 layout(push_constant) uniform Push { LabelFinishParams p; };
 
+const uint kNone = 0xffffffffu;
+
+// Reductions over the subgroup, then one atomic per value; every invocation of the subgroup
+// calls these together (callers skip an object only when the whole subgroup does).
+void addAmodal(uint slot, uint amodal, uint n_valid) {
+  uint n_img = subgroupAdd(bitCount(amodal));
+  n_valid = subgroupAdd(n_valid);
+  if (subgroupElect()) {
+    uint s = slot * VKL_LABEL_STATS;
+    if (n_img > 0u) atomicAdd(stats[s + VKL_LABEL_STAT_COUNT_IMAGE], n_img);
+    if (n_valid > 0u) atomicAdd(stats[s + VKL_LABEL_STAT_COUNT_VALID], n_valid);
+  }
+}
+
+void addVisible(uint slot, uint visible, uint u0, uint v) {
+  uint n_vis = subgroupAdd(bitCount(visible));
+  uint min_x = subgroupMin(visible != 0u ? u0 + uint(findLSB(visible)) : kNone);
+  uint max_x = subgroupMax(visible != 0u ? u0 + uint(findMSB(visible)) : 0u);
+  uint min_y = subgroupMin(visible != 0u ? v : kNone);
+  uint max_y = subgroupMax(visible != 0u ? v : 0u);
+  if (subgroupElect() && n_vis > 0u) {
+    uint s = slot * VKL_LABEL_STATS;
+    atomicAdd(stats[s + VKL_LABEL_STAT_COUNT_VISIB], n_vis);
+    atomicMin(stats[s + VKL_LABEL_STAT_VIS_BOX + 0], min_x);
+    atomicMin(stats[s + VKL_LABEL_STAT_VIS_BOX + 1], min_y);
+    atomicMax(stats[s + VKL_LABEL_STAT_VIS_BOX + 2], max_x);
+    atomicMax(stats[s + VKL_LABEL_STAT_VIS_BOX + 3], max_y);
+  }
+}
+
 void main() {
-  uint u = gl_GlobalInvocationID.x, v = gl_GlobalInvocationID.y;
-  bool inside = u < p.image_width && v < p.image_height;
-  uint npix = p.image_width * p.image_height;
-  uint pix = v * p.image_width + u;
   uint words_per_row = (p.image_width + 31u) / 32u;
   uint mask_words = words_per_row * p.image_height;
+  uint npix = p.image_width * p.image_height;
+  uint w = gl_GlobalInvocationID.x;
+  uint frame = gl_WorkGroupID.y;
+  bool in_image = w < mask_words;
+  uint v = in_image ? w / words_per_row : 0u;
+  uint u0 = (w % words_per_row) * 32u;
+  uint n_px = in_image ? min(32u, p.image_width - u0) : 0u;  // the last word of a row may be partial
+  uint first = frame * npix + v * p.image_width + u0;        // this word's first pixel in [frame][pixel]
+  uint cu0 = u0 + p.margin_x, cv = v + p.margin_y;           // ... on the canvas
+  float empty = uintBitsToFloat(VKL_LABEL_DEPTH_EMPTY);
 
-  float sensor = 0.0;
-  if (inside && p.has_sensor != 0u) sensor = sensor_depth[p.frame * npix + pix];
-  uint nearest = 0xffffffffu;
-  float dmin = uintBitsToFloat(VKL_LABEL_DEPTH_EMPTY);
-  uvec2 canvas_px = uvec2(u + p.margin_x, v + p.margin_y);
-  if (inside)
-    for (uint k = 0; k < p.objects; ++k) {
-      uvec4 r = rects[p.frame * p.objects + k];
-      if (any(lessThan(canvas_px, r.xy)) || any(greaterThan(canvas_px, r.zw))) continue;
-      float d = uintBitsToFloat(object_depth[(p.frame * p.objects + k) * npix + pix]);
-      if (d < dmin) {
-        dmin = d;
-        nearest = k;
-      }
-    }
-
-  for (uint k = 0; k < p.objects; ++k) {
-    uint slot = p.frame * p.objects + k;
-    uvec4 rect = rects[slot];
-    bool in_rect = inside && all(greaterThanEqual(canvas_px, rect.xy)) && all(lessThanEqual(canvas_px, rect.zw));
-    if (!subgroupAny(in_rect)) continue;  // uniform per subgroup: the reductions below stay valid
-    float d = in_rect ? uintBitsToFloat(object_depth[slot * npix + pix]) : uintBitsToFloat(VKL_LABEL_DEPTH_EMPTY);
-    bool amodal = d < uintBitsToFloat(VKL_LABEL_DEPTH_EMPTY);
-    bool valid = amodal && sensor > 0.0;
-    bool visible = amodal && (p.has_sensor != 0u ? (d - sensor <= p.delta_m || sensor <= 0.0) : k == nearest);
-    uint word = slot * 2u * mask_words + v * words_per_row + u / 32u;
-    if (amodal) atomicOr(masks[word], 1u << (u % 32u));
-    if (visible) atomicOr(masks[word + mask_words], 1u << (u % 32u));
-    uint n_img = subgroupAdd(amodal ? 1u : 0u);
-    uint n_valid = subgroupAdd(valid ? 1u : 0u);
-    uint n_vis = subgroupAdd(visible ? 1u : 0u);
-    uint min_x = subgroupMin(visible ? u : 0xffffffffu), min_y = subgroupMin(visible ? v : 0xffffffffu);
-    uint max_x = subgroupMax(visible ? u : 0u), max_y = subgroupMax(visible ? v : 0u);
-    if (subgroupElect()) {
-      uint s = slot * VKL_LABEL_STATS;
-      if (n_img > 0u) atomicAdd(stats[s + VKL_LABEL_STAT_COUNT_IMAGE], n_img);
-      if (n_valid > 0u) atomicAdd(stats[s + VKL_LABEL_STAT_COUNT_VALID], n_valid);
-      if (n_vis > 0u) {
-        atomicAdd(stats[s + VKL_LABEL_STAT_COUNT_VISIB], n_vis);
-        atomicMin(stats[s + VKL_LABEL_STAT_VIS_BOX + 0], min_x);
-        atomicMin(stats[s + VKL_LABEL_STAT_VIS_BOX + 1], min_y);
-        atomicMax(stats[s + VKL_LABEL_STAT_VIS_BOX + 2], max_x);
-        atomicMax(stats[s + VKL_LABEL_STAT_VIS_BOX + 3], max_y);
-      }
-    }
+  // Every buffer access costs a per-lane gather on lavapipe, so each value is loaded once and
+  // each object only over the part of this word inside its projected box.
+  float sensor[32], dmin[32];
+  uint nearest[32];
+  for (uint i = 0; i < n_px; ++i) {
+    sensor[i] = p.has_sensor != 0u ? sensor_depth[first + i] : 0.0;
+    dmin[i] = empty;
+    nearest[i] = kNone;
   }
-
-  if (inside) {
-    bool labelled = nearest != 0xffffffffu;
-    if (labelled && p.has_sensor != 0u) labelled = dmin - sensor <= p.delta_m || sensor <= 0.0;
-    labels[p.frame * npix + pix] = labelled ? object_ids[nearest] : 0u;
-    depth_out[p.frame * npix + pix] = nearest != 0xffffffffu ? dmin : 0.0;
+  // Per object: its amodal mask word; with sensor depth also its visible mask word (BOP's test
+  // needs only the object's own depth); the nearest object per pixel.
+  for (uint k = 0; k < p.objects; ++k) {
+    uint slot = frame * p.objects + k;
+    uvec4 r = rects[slot];
+    uint i0 = max(r.x, cu0) - cu0, i1 = min(r.z + 1u, cu0 + n_px) - cu0;
+    bool hit = cv >= r.y && cv <= r.w && r.x < cu0 + n_px && r.z >= cu0;
+    if (!subgroupAny(hit)) continue;  // uniform per subgroup: the reductions stay valid
+    uint amodal = 0u, visible = 0u, n_valid = 0u;
+    if (hit) {
+      uint base = slot * npix + (first - frame * npix);
+      for (uint i = i0; i < i1; ++i) {
+        float d = uintBitsToFloat(object_depth[base + i]);
+        if (!(d < empty)) continue;
+        amodal |= 1u << i;
+        if (d < dmin[i]) {
+          dmin[i] = d;
+          nearest[i] = k;
+        }
+        if (sensor[i] > 0.0) ++n_valid;
+        if (d - sensor[i] <= p.delta_m || sensor[i] <= 0.0) visible |= 1u << i;
+      }
+      uint word = slot * 2u * mask_words + w;
+      masks[word] = amodal;
+      if (p.has_sensor != 0u) masks[word + mask_words] = visible;
+    }
+    addAmodal(slot, amodal, p.has_sensor != 0u ? n_valid : 0u);
+    if (p.has_sensor != 0u) addVisible(slot, visible, u0, v);
+  }
+  // Without sensor depth an object is visible where it is the nearest.
+  if (p.has_sensor == 0u)
+    for (uint k = 0; k < p.objects; ++k) {
+      uint slot = frame * p.objects + k;
+      uvec4 r = rects[slot];
+      bool hit = cv >= r.y && cv <= r.w && r.x < cu0 + n_px && r.z >= cu0;
+      if (!subgroupAny(hit)) continue;
+      uint visible = 0u;
+      for (uint i = 0; i < n_px; ++i)
+        if (nearest[i] == k) visible |= 1u << i;
+      if (hit) masks[slot * 2u * mask_words + mask_words + w] = visible;
+      addVisible(slot, visible, u0, v);
+    }
+  // Labels and rendered depth of the nearest object.
+  for (uint i = 0; i < n_px; ++i) {
+    bool labelled = nearest[i] != kNone;
+    if (labelled && p.has_sensor != 0u) labelled = dmin[i] - sensor[i] <= p.delta_m || sensor[i] <= 0.0;
+    labels[first + i] = labelled ? object_ids[nearest[i]] : 0u;
+    depth_out[first + i] = nearest[i] != kNone ? dmin[i] : 0.0;
   }
 }

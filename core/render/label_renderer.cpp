@@ -94,7 +94,7 @@ struct LabelRenderer::Impl {
         canvas(ctx, {.shader = "label_canvas.comp",
                      .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer},
                      .push_constant_bytes = sizeof(L::LabelFinishParams)}),
-        timer(ctx, 2) {}
+        timer(ctx, 5) {}
 
   void reserve(const gpu::Context& ctx, uint32_t frames, uint32_t objects) {
     const uint32_t slots = frames * std::max(objects, 1u);
@@ -185,7 +185,7 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
 
   std::vector<LabelFrame> out;
   out.reserve(T_world_camera.size());
-  last_gpu_ms_ = 0.0;
+  last_gpu_stages_ms_ = {};
   for (size_t first = 0; first < T_world_camera.size(); first += config_.batch) {
     const uint32_t frames = uint32_t(std::min<size_t>(config_.batch, T_world_camera.size() - first));
     m.reserve(ctx_, frames, nobj);
@@ -208,10 +208,12 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
 
     const Intrinsics& K = config_.intrinsics;
     std::vector<uint32_t> rects(size_t(frames) * nobj * 4);
+    uint32_t max_box_words = 0;  // canvas words in the largest box: the canvas pass's threads per slot
     for (size_t s = 0; s < size_t(frames) * nobj; ++s) {
       const Eigen::Vector4i r = projectedRect(m.meshes[items[s % nobj].mesh], T_co[s], K, int(m.margin_x),
                                               int(m.margin_y), int(m.canvas_w), int(m.canvas_h), config_.near_m);
       for (int c = 0; c < 4; ++c) rects[s * 4 + c] = uint32_t(r[c]);
+      max_box_words = std::max(max_box_words, uint32_t(r[2] / 32 - r[0] / 32 + 1) * uint32_t(r[3] - r[1] + 1));
     }
     if (!rects.empty()) m.rects.upload(rects);
     ctx_.submitAndWait([&](VkCommandBuffer cmd) {
@@ -223,6 +225,7 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
       VkBufferCopy all{0, 0, m.stats.size() * sizeof(uint32_t)};
       vkCmdCopyBuffer(cmd, m.stats_init.handle(), m.stats.handle(), 1, &all);
       gpu::computeBarrier(cmd);
+      m.timer.mark(cmd, 1);
       for (uint32_t f = 0; f < frames; ++f) {
         m.target.begin(cmd);
         m.draw.bind(cmd, {m.object_depth, m.canvas_bits});
@@ -253,19 +256,21 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
         m.target.end(cmd);
       }
       gpu::computeBarrier(cmd);
-      for (uint32_t f = 0; f < frames; ++f) {
-        L::LabelFinishParams fp{m.image_w, m.image_h, m.canvas_w, m.canvas_h, m.margin_x, m.margin_y, nobj,
-                                has_sensor ? 1u : 0u, config_.visibility_delta_m, f, 0, 0};
-        m.finish.dispatch(cmd, {m.object_depth, m.sensor, m.object_ids, m.labels, m.depth, m.masks, m.stats, m.rects}, fp,
-                          gpu::divUp(m.image_w, 16), gpu::divUp(m.image_h, 16));
-        if (nobj)
-          m.canvas.dispatch(cmd, {m.canvas_bits, m.stats, m.rects}, fp, gpu::divUp(wordsPerRow(m.canvas_w) * m.canvas_h, 256),
-                            nobj);
-      }
+      m.timer.mark(cmd, 2);
+      const L::LabelFinishParams fp{m.image_w, m.image_h, m.canvas_w, m.canvas_h, m.margin_x, m.margin_y, nobj,
+                                    has_sensor ? 1u : 0u, config_.visibility_delta_m};
+      m.finish.dispatch(cmd, {m.object_depth, m.sensor, m.object_ids, m.labels, m.depth, m.masks, m.stats, m.rects}, fp,
+                        gpu::divUp(wordsPerRow(m.image_w) * m.image_h, 64), frames);
+      m.timer.mark(cmd, 3);
+      if (nobj)
+        m.canvas.dispatch(cmd, {m.canvas_bits, m.stats, m.rects}, fp, gpu::divUp(max_box_words, 256), nobj, frames);
       gpu::computeBarrier(cmd);
-      m.timer.mark(cmd, 1);
+      m.timer.mark(cmd, 4);
     });
-    if (m.timer.supported()) last_gpu_ms_ += m.timer.elapsedMs(m.timer.read(2), 0, 1);
+    if (m.timer.supported()) {
+      const auto t = m.timer.read(5);
+      for (int i = 0; i < 4; ++i) last_gpu_stages_ms_[i] += m.timer.elapsedMs(t, i, i + 1);
+    }
 
     const auto labels = m.labels.download(frames * npix);
     const auto depth = m.depth.download(frames * npix);

@@ -80,15 +80,19 @@ class LabelRenderer {
   LabelFrame renderOne(const Eigen::Isometry3d& T_world_camera, const std::vector<RenderItem>& items,
                        const ImageF32* sensor_depth = nullptr, bool with_masks = true);
 
-  // Last submission's GPU time in milliseconds (timestamps), 0 if unsupported.
-  double lastGpuMs() const { return last_gpu_ms_; }
+  // GPU time of the last render() call in milliseconds (timestamps; 0 if unsupported), in total
+  // and per stage: clears, draws, finish pass (labels, masks, image statistics), canvas pass
+  // (px_count_all, bbox_obj).
+  enum Stage { kClear, kDraw, kFinish, kCanvas };
+  double lastGpuMs() const { return last_gpu_stages_ms_[0] + last_gpu_stages_ms_[1] + last_gpu_stages_ms_[2] + last_gpu_stages_ms_[3]; }
+  const std::array<double, 4>& lastGpuStagesMs() const { return last_gpu_stages_ms_; }
 
  private:
   struct Impl;
   const gpu::Context& ctx_;
   LabelRendererConfig config_;
   std::unique_ptr<Impl> impl_;
-  double last_gpu_ms_ = 0.0;
+  std::array<double, 4> last_gpu_stages_ms_{};
 };
 
 // Colour overlay of labels on the camera image (LabelFusion's _color_labels.png, here blended

@@ -3,6 +3,7 @@
 // timestamps), then with PNG writing of labels, depth and visible masks on all cores.
 // --export-poses writes the scene for tools/bench_pyrender.py, which renders the same frames.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -142,27 +143,29 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
     auto r = makeRenderer(batch, enlarged_canvas, items);
     const size_t warm = std::min<size_t>(batch, poses.size());
     r->render(slice(0, warm), items, sensorSlice(0, warm), true);  // pipeline compilation, buffer allocation
-    double gpu_ms = 0.0;
+    std::array<double, 4> stages{};
     const auto t0 = Clock::now();
     for (size_t first = 0; first < poses.size(); first += batch) {
       const size_t n = std::min<size_t>(batch, poses.size() - first);
       r->render(slice(first, n), items, sensorSlice(first, n), true);
-      gpu_ms += r->lastGpuMs();
+      for (int i = 0; i < 4; ++i) stages[i] += r->lastGpuStagesMs()[i] / double(poses.size());
     }
-    return std::pair<double, double>(double(poses.size()) / seconds(t0), gpu_ms / double(poses.size()));
+    return std::pair<double, std::array<double, 4>>(double(poses.size()) / seconds(t0), stages);
   };
+  auto total = [](const std::array<double, 4>& s) { return s[0] + s[1] + s[2] + s[3]; };
   std::printf("render only (labels, depth, per-object amodal+visible masks and BOP stats read back):\n");
   uint32_t best_batch = 1;
   double best_fps = 0.0;
   for (unsigned batch : o.batches) {
     const auto [fps, gpu] = measure(batch, true);
-    std::printf("  batch %3u: %8.1f frames/s   GPU %7.3f ms/frame\n", batch, fps, gpu);
+    std::printf("  batch %3u: %8.1f frames/s   GPU %7.3f ms/frame (clear %.3f, draw %.3f, finish %.3f, canvas %.3f)\n",
+                batch, fps, total(gpu), gpu[0], gpu[1], gpu[2], gpu[3]);
     if (fps > best_fps) best_fps = fps, best_batch = batch;
   }
   // The 3x enlarged canvas (BOP's px_count_all, bbox_obj beyond the image) rasterises 9x the pixels.
   const auto [fps_image, gpu_image] = measure(best_batch, false);
   std::printf("  batch %3u without the enlarged canvas: %8.1f frames/s   GPU %7.3f ms/frame\n", best_batch, fps_image,
-              gpu_image);
+              total(gpu_image));
 
   // With PNG writing: the exporters of `vklabel render` (all three formats) on all cores, so this
   // is `vklabel render` less reading the log. The colour image is a stand-in (the label colours).
