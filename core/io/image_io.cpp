@@ -1,6 +1,7 @@
 #include "core/io/image_io.h"
 
 #include <png.h>
+#include <zlib.h>
 #include <turbojpeg.h>
 #include <unistd.h>
 
@@ -162,7 +163,7 @@ ImageT readPngAs(const std::string& path, PngWant want) {
 
 // Encodes rows of `channels` samples of `bit_depth` bits; returns "" or the problem.
 std::string encodePng(const void* data, int width, int height, int bit_depth, int color_type,
-                      size_t rowbytes, std::vector<uint8_t>& out) {
+                      size_t rowbytes, PngContent content, std::vector<uint8_t>& out) {
   PngContext ctx;
   ctx.out = &out;
   std::vector<png_bytep> rows(static_cast<size_t>(height));
@@ -182,8 +183,16 @@ std::string encodePng(const void* data, int width, int height, int bit_depth, in
   png_set_write_fn(png, &ctx, pngWrite, pngFlush);
   png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), bit_depth, color_type,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  // Level 3 is ~3x faster than the default for depth maps and only a few % larger.
-  png_set_compression_level(png, 3);
+  if (content == PngContent::Labels) {
+    // Runs of equal samples: no filter keeps them runs. For bytes, Z_RLE finds them without a
+    // hash search; 16-bit samples repeat at distance 2, which only the default strategy finds.
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+    if (bit_depth == 8) png_set_compression_strategy(png, Z_RLE);
+    png_set_compression_level(png, 1);
+  } else {
+    // Level 3 is ~3x faster than the default for depth maps and only a few % larger.
+    png_set_compression_level(png, 3);
+  }
   png_write_info(png, info);
   if (bit_depth == 16) png_set_swap(png);
   png_write_image(png, rows.data());
@@ -201,12 +210,12 @@ void checkWritable(const std::string& path, const ImageT& img) {
 
 template <typename ImageT>
 std::vector<uint8_t> encodeOrThrow(const std::string& what, const ImageT& img, int bit_depth,
-                                   int color_type) {
+                                   int color_type, PngContent content = PngContent::Photo) {
   checkWritable(what, img);
   std::vector<uint8_t> out;
   const size_t rowbytes = size_t(img.width) * ImageT::channels * sizeof(img.data[0]);
   const std::string problem =
-      encodePng(img.data.data(), img.width, img.height, bit_depth, color_type, rowbytes, out);
+      encodePng(img.data.data(), img.width, img.height, bit_depth, color_type, rowbytes, content, out);
   VKL_CHECK(problem.empty()) << what << ": PNG encoding failed: " << problem;
   return out;
 }
@@ -234,8 +243,8 @@ ImageGray8 readPngGray8(const std::string& path) {
   return readPngAs<ImageGray8>(path, PngWant::Gray8);
 }
 
-void writePngU16(const std::string& path, const ImageU16& img) {
-  const auto bytes = encodeOrThrow(path, img, 16, PNG_COLOR_TYPE_GRAY);
+void writePngU16(const std::string& path, const ImageU16& img, PngContent content) {
+  const auto bytes = encodeOrThrow(path, img, 16, PNG_COLOR_TYPE_GRAY, content);
   writeFileAtomic(path, bytes.data(), bytes.size());
 }
 
@@ -244,8 +253,8 @@ void writePngRgb8(const std::string& path, const ImageRgb8& img) {
   writeFileAtomic(path, bytes.data(), bytes.size());
 }
 
-void writePngGray8(const std::string& path, const ImageGray8& img) {
-  const auto bytes = encodeOrThrow(path, img, 8, PNG_COLOR_TYPE_GRAY);
+void writePngGray8(const std::string& path, const ImageGray8& img, PngContent content) {
+  const auto bytes = encodeOrThrow(path, img, 8, PNG_COLOR_TYPE_GRAY, content);
   writeFileAtomic(path, bytes.data(), bytes.size());
 }
 

@@ -9,16 +9,22 @@
 
 namespace vklabel::io {
 
+// What a PNG holds, for the encoder settings. Labels: label and mask images, a few distinct
+// values in long runs; written with no row filter at zlib level 1 (8-bit: run-length strategy),
+// faster than the Photo settings and about as small for such images. Both are
+// ordinary PNGs that every reader opens.
+enum class PngContent { Photo, Labels };
+
 // 16-bit single-channel PNG (depth). An 8-bit grey PNG is rejected: depth must be uint16.
 ImageU16 readPngU16(const std::string& path);
-void writePngU16(const std::string& path, const ImageU16& img);
+void writePngU16(const std::string& path, const ImageU16& img, PngContent content = PngContent::Photo);
 
 // 8-bit PNG as RGB (grey and RGBA are converted; 16-bit colour is scaled down).
 ImageRgb8 readPngRgb8(const std::string& path);
 void writePngRgb8(const std::string& path, const ImageRgb8& img);
 // 8-bit single-channel PNG (label images).
 ImageGray8 readPngGray8(const std::string& path);
-void writePngGray8(const std::string& path, const ImageGray8& img);
+void writePngGray8(const std::string& path, const ImageGray8& img, PngContent content = PngContent::Photo);
 
 // In-memory PNG encode of an RGB image (used by writers that do their own atomic file handling).
 std::vector<uint8_t> encodePngRgb8(const ImageRgb8& img);

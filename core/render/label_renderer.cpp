@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
+#include <thread>
 
 #include "core/gpu/graphics.h"
 #include "core/gpu/pipeline.h"
@@ -278,8 +280,12 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
     std::vector<uint32_t> masks;
     const size_t mask_words = size_t(wordsPerRow(m.image_w)) * m.image_h;
     if (with_masks && nobj) masks = m.masks.download(size_t(frames) * nobj * 2 * mask_words);
-    for (uint32_t f = 0; f < frames; ++f) {
-      LabelFrame lf;
+    // Unpacking labels and masks costs more CPU per frame than the GPU spends on it (on real GPUs),
+    // so frames of a batch are assembled on several threads.
+    const size_t batch_first = out.size();
+    out.resize(batch_first + frames);
+    auto assemble = [&](uint32_t f) {
+      LabelFrame& lf = out[batch_first + f];
       lf.class_ids = ImageU16(int(m.image_w), int(m.image_h));
       lf.instance_ids = ImageU16(int(m.image_w), int(m.image_h));
       lf.depth = ImageF32(int(m.image_w), int(m.image_h));
@@ -287,8 +293,8 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
         const uint32_t l = labels[f * npix + i];
         lf.class_ids.data[i] = uint16_t(l & 0xffffu);
         lf.instance_ids.data[i] = uint16_t(l >> 16);
-        lf.depth.data[i] = depth[f * npix + i];
       }
+      std::copy(depth.begin() + long(f * npix), depth.begin() + long((f + 1) * npix), lf.depth.data.begin());
       for (uint32_t k = 0; k < nobj; ++k) {
         const uint32_t* st = stats.data() + (size_t(f) * nobj + k) * VKL_LABEL_STATS;
         ObjectLabel o;
@@ -309,7 +315,27 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
         }
         lf.objects.push_back(std::move(o));
       }
-      out.push_back(std::move(lf));
+    };
+    const uint32_t threads = std::min(frames, config_.unpack_threads ? config_.unpack_threads
+                                                                     : std::max(1u, std::thread::hardware_concurrency()));
+    if (threads <= 1) {
+      for (uint32_t f = 0; f < frames; ++f) assemble(f);
+    } else {
+      // assemble() only allocates and copies; an allocation failure ends the worker with the
+      // exception, which is rethrown here once every worker has stopped.
+      std::vector<std::exception_ptr> errors(threads);
+      std::vector<std::thread> workers;
+      for (uint32_t t = 0; t < threads; ++t)
+        workers.emplace_back([&, t] {
+          try {
+            for (uint32_t f = t; f < frames; f += threads) assemble(f);
+          } catch (...) {
+            errors[t] = std::current_exception();
+          }
+        });
+      for (auto& w : workers) w.join();
+      for (const auto& e : errors)
+        if (e) std::rethrow_exception(e);
     }
   }
   return out;

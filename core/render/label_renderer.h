@@ -26,6 +26,7 @@ struct LabelRendererConfig {
   bool enlarged_canvas = true;
   float near_m = 0.01f;
   uint32_t batch = 1;  // frames recorded per submission (throughput on real GPUs)
+  uint32_t unpack_threads = 0;  // threads assembling a batch's frames after readback; 0 = hardware threads
 };
 
 // One object to draw: a mesh added to the renderer, its pose and its ids.

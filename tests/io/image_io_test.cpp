@@ -42,6 +42,21 @@ TEST(ImageIo, PngRgbAndGrayRoundTripsAreExact) {
   EXPECT_EQ(expanded.at(2, 1, 2), 5);
 }
 
+TEST(ImageIo, LabelPngSettingsRoundTripExactlyAndCompressRuns) {
+  const fs::path dir = freshOutputDir("io_png_labels");
+  // A mask-like image: one filled rectangle on zeros, and 16-bit ids in runs.
+  ImageGray8 mask(640, 480, 0);
+  ImageU16 ids(640, 480, 0);
+  for (int v = 100; v < 300; ++v)
+    for (int u = 200; u < 450; ++u) mask.at(u, v) = 255, ids.at(u, v) = uint16_t(u < 300 ? 3 : 0x0105);
+  writePngGray8((dir / "m.png").string(), mask, PngContent::Labels);
+  writePngU16((dir / "i.png").string(), ids, PngContent::Labels);
+  EXPECT_EQ(readPngGray8((dir / "m.png").string()).data, mask.data);
+  EXPECT_EQ(readPngU16((dir / "i.png").string()).data, ids.data);
+  EXPECT_LT(fs::file_size(dir / "m.png"), 8000u);  // 307 kB of pixels in runs
+  EXPECT_LT(fs::file_size(dir / "i.png"), 16000u);
+}
+
 TEST(ImageIo, ReadsRealDepthAndColour) {
   const fs::path d = dataPath("7scenes-redkitchen-seq01");
   if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";

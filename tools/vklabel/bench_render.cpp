@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <random>
+#include <thread>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
@@ -37,8 +40,18 @@ struct RenderBenchOptions {
   std::vector<unsigned> batches = {1, 8, 16, 32, 64};
   unsigned jobs = 0;
   std::string export_poses;
+  std::string pyrender_python;  // empty: no peer
+  std::string pyrender_script = "tools/bench_pyrender.py";
   uint32_t seed = 1;
 };
+
+// /proc/loadavg's first three fields: the machine is shared, numbers need their load beside them.
+std::string loadAverage() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  if (!(f >> a >> b >> c)) return "unknown";
+  return a + " " + b + " " + c + " (1, 5, 15 min; " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads)";
+}
 
 double seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
 
@@ -137,23 +150,28 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
     return d;
   };
 
-  // Frames/s (wall clock) and GPU ms/frame (timestamps) of rendering every frame once.
-  auto measure = [&](uint32_t batch, bool enlarged_canvas) {
+  // Frames/s (wall clock) and GPU ms/frame (timestamps) of rendering every frame once. Full: the
+  // BOP mode (labels, depth, per-object amodal and visible masks read back, BOP statistics on the
+  // enlarged canvas). Otherwise what pyrender produces: labels and depth read back, statistics
+  // inside the image only, no masks read back.
+  auto measure = [&](uint32_t batch, bool full) {
     std::vector<render::RenderItem> items;
-    auto r = makeRenderer(batch, enlarged_canvas, items);
+    auto r = makeRenderer(batch, full, items);
     const size_t warm = std::min<size_t>(batch, poses.size());
-    r->render(slice(0, warm), items, sensorSlice(0, warm), true);  // pipeline compilation, buffer allocation
+    r->render(slice(0, warm), items, sensorSlice(0, warm), full);  // pipeline compilation, buffer allocation
     std::array<double, 4> stages{};
     const auto t0 = Clock::now();
     for (size_t first = 0; first < poses.size(); first += batch) {
       const size_t n = std::min<size_t>(batch, poses.size() - first);
-      r->render(slice(first, n), items, sensorSlice(first, n), true);
+      r->render(slice(first, n), items, sensorSlice(first, n), full);
       for (int i = 0; i < 4; ++i) stages[i] += r->lastGpuStagesMs()[i] / double(poses.size());
     }
     return std::pair<double, std::array<double, 4>>(double(poses.size()) / seconds(t0), stages);
   };
   auto total = [](const std::array<double, 4>& s) { return s[0] + s[1] + s[2] + s[3]; };
-  std::printf("render only (labels, depth, per-object amodal+visible masks and BOP stats read back):\n");
+  std::printf("load average before: %s\n", loadAverage().c_str());
+  std::printf("render only, full BOP mode (labels, depth, per-object amodal+visible masks, BOP stats on the "
+              "enlarged canvas):\n");
   uint32_t best_batch = 1;
   double best_fps = 0.0;
   for (unsigned batch : o.batches) {
@@ -162,10 +180,76 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
                 batch, fps, total(gpu), gpu[0], gpu[1], gpu[2], gpu[3]);
     if (fps > best_fps) best_fps = fps, best_batch = batch;
   }
-  // The 3x enlarged canvas (BOP's px_count_all, bbox_obj beyond the image) rasterises 9x the pixels.
-  const auto [fps_image, gpu_image] = measure(best_batch, false);
-  std::printf("  batch %3u without the enlarged canvas: %8.1f frames/s   GPU %7.3f ms/frame\n", best_batch, fps_image,
-              total(gpu_image));
+  const auto [fps_ld, gpu_ld] = measure(best_batch, false);
+  std::printf("render only, labels + depth (what pyrender produces), batch %u:\n  %8.1f frames/s   GPU %7.3f ms/frame\n",
+              best_batch, fps_ld, total(gpu_ld));
+
+  if (!o.pyrender_python.empty()) {
+    // The peer on the same poses, in this run, so both see the same machine load.
+    const fs::path json = fs::temp_directory_path() / ("vklabel-bench-poses-" + std::to_string(::getpid()) + ".json");
+    exportPoses(json.string(), K, layout);
+    const std::string cmd = o.pyrender_python + " " + o.pyrender_script + " " + json.string() + " 2>&1";
+    std::printf("pyrender peer: %s\n", cmd.c_str());
+    std::fflush(stdout);
+    double peer_fps = 0.0;
+    std::string out;
+    if (FILE* pipe = ::popen(cmd.c_str(), "r")) {
+      char line[1024];
+      while (std::fgets(line, sizeof(line), pipe)) {
+        std::printf("  | %s", line);
+        std::sscanf(line, "label + depth: %lf frames/s", &peer_fps);
+      }
+      const int status = ::pclose(pipe);
+      fs::remove(json);
+      VKL_CHECK(status == 0 && peer_fps > 0.0) << "pyrender peer failed (exit status " << status << "): " << cmd;
+    } else {
+      fs::remove(json);
+      VKL_FAIL() << "cannot run the pyrender peer: " << cmd;
+    }
+    std::printf("load average after the peer: %s\n", loadAverage().c_str());
+    std::printf("ratio to pyrender: labels + depth %.2fx, full BOP mode %.2fx\n", fps_ld / peer_fps,
+                best_fps / peer_fps);
+  }
+
+  // Labelled frames written, labels + depth: per frame the instance label image (16-bit PNG) and
+  // the rendered depth (16-bit PNG, millimetres), encoded on the pool while the next batch renders.
+  const fs::path out_dir = fs::temp_directory_path() / ("vklabel-bench-render-" + std::to_string(::getpid()));
+  exporters::JobPool jobs(o.jobs);
+  double fps_written = 0.0;
+  try {
+    fs::create_directories(out_dir);
+    std::vector<render::RenderItem> items;
+    auto r = makeRenderer(best_batch, false, items);
+    const auto t0 = Clock::now();
+    for (size_t first = 0; first < poses.size(); first += best_batch) {
+      const size_t n = std::min<size_t>(best_batch, poses.size() - first);
+      auto frames = r->render(slice(first, n), items, sensorSlice(first, n), false);
+      for (size_t j = 0; j < n; ++j) {
+        auto f = std::make_shared<render::LabelFrame>(std::move(frames[j]));
+        char name[32];
+        std::snprintf(name, sizeof(name), "%06zu", first + j);
+        const std::string base = (out_dir / name).string();
+        jobs.submit([f, base] {
+          io::writePngU16(base + "_labels.png", f->instance_ids, io::PngContent::Labels);
+          ImageU16 depth_mm(f->depth.width, f->depth.height);
+          for (size_t i = 0; i < depth_mm.data.size(); ++i) {
+            const float mm = std::round(f->depth.data[i] * 1000.0f);
+            depth_mm.data[i] = mm <= 65535.0f ? uint16_t(mm) : 0;  // out of range: no depth
+          }
+          io::writePngU16(base + "_depth.png", depth_mm);
+        });
+      }
+    }
+    jobs.wait();
+    fps_written = double(poses.size()) / seconds(t0);
+  } catch (...) {
+    fs::remove_all(out_dir);
+    throw;
+  }
+  fs::remove_all(out_dir);
+  std::printf("written, labels + depth (2 PNGs per frame: 16-bit instance labels, 16-bit depth mm; %u threads, "
+              "batch %u):\n  %8.1f frames/s\n",
+              jobs.threads(), best_batch, fps_written);
 
   // With PNG writing: the exporters of `vklabel render` (all three formats) on all cores, so this
   // is `vklabel render` less reading the log. The colour image is a stand-in (the label colours).
@@ -181,7 +265,6 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
     scene.classes.push_back({ob.class_id, ob.name, ob.name, ob.mesh_path, meshes[k]});
   }
   std::sort(scene.classes.begin(), scene.classes.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
-  exporters::JobPool jobs(o.jobs);
   std::vector<render::RenderItem> items;
   auto r = makeRenderer(best_batch, true, items);
   double fps = 0.0;
@@ -214,9 +297,10 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
     throw;
   }
   fs::remove_all(scene.out_dir);
-  std::printf("with PNG writing (LabelFusion + BOP + COCO exporters, %u threads, batch %u):\n", jobs.threads(),
-              best_batch);
-  std::printf("  %8.1f frames/s\n", fps);
+  std::printf("written, full export (LabelFusion + BOP + COCO exporters, every file of `vklabel render`; %u "
+              "threads, batch %u):\n  %8.1f frames/s\n",
+              jobs.threads(), best_batch, fps);
+  std::printf("load average after: %s\n", loadAverage().c_str());
 }
 
 }  // namespace
@@ -235,6 +319,9 @@ void registerBenchRender(CLI::App& bench, const GlobalOptions& global) {
   c->add_option("--jobs", opt.jobs, "PNG encoding threads (default: hardware threads)")->check(CLI::Range(1, 256));
   c->add_option("--export-poses", opt.export_poses, "Write the scene as JSON for tools/bench_pyrender.py");
   c->add_option("--seed", opt.seed, "Layout seed (as vklabel synth --seed)");
+  c->add_option("--pyrender", opt.pyrender_python,
+                "Python with pyrender: also runs tools/bench_pyrender.py on the same poses in this run (the peer)");
+  c->add_option("--pyrender-script", opt.pyrender_script, "Path of bench_pyrender.py");
   c->callback([&global] { benchRender(global, opt); });
 }
 
