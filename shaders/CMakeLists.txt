@@ -9,6 +9,7 @@ vklabel_embed_shaders(
     label.vert
     label.frag
     label_finish.comp
+    label_ids.frag
     label_canvas.comp
     shaded.vert
     shaded.frag

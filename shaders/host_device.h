@@ -100,6 +100,7 @@ VKL_STRUCT(LabelDrawParams) {
   uint image_height;
   uint object_slot;  // index of this object within the frame (0..objects-1)
   float near_m;
+  uint object_id;    // class id | instance id << 16 (labels + depth mode)
 };
 
 VKL_STRUCT(LabelFinishParams) {
@@ -213,7 +214,7 @@ static_assert(sizeof(PredictParams) == 96);
 static_assert(sizeof(TrackParams) == 128);
 static_assert(sizeof(FuseParams) == 112);
 static_assert(sizeof(ShadedDrawParams) == 128);  // the minimum maxPushConstantsSize
-static_assert(sizeof(LabelDrawParams) == 112);
+static_assert(sizeof(LabelDrawParams) == 116);
 static_assert(sizeof(LabelFinishParams) == 36);
 static_assert(sizeof(BilateralParams) == 28);
 static_assert(sizeof(PyramidParams) == 20);

@@ -133,18 +133,21 @@ void Image2D::upload(const void* texels, size_t bytes) {
 std::vector<uint8_t> Image2D::download() const {
   const size_t bytes = size_t(width_) * height_ * texelBytes();
   RawBuffer staging(*ctx_, bytes, 0, true);
-  const VkImageAspectFlags aspect = isDepth(format_) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
-  ctx_->submitAndWait([&](VkCommandBuffer cmd) {
-    VkBufferImageCopy region{};
-    region.imageSubresource = {aspect, 0, 0, 1};
-    region.imageExtent = {width_, height_, 1};
-    transition(cmd, image_, aspect, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
-    vkCmdCopyImageToBuffer(cmd, image_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, staging.handle(), 1, &region);
-    transition(cmd, image_, aspect, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL);
-  });
+  ctx_->submitAndWait([&](VkCommandBuffer cmd) { recordCopyTo(cmd, staging.handle(), 0); });
   std::vector<uint8_t> out(bytes);
   staging.downloadBytes(out.data(), bytes);
   return out;
+}
+
+void Image2D::recordCopyTo(VkCommandBuffer cmd, VkBuffer buffer, VkDeviceSize offset) const {
+  const VkImageAspectFlags aspect = isDepth(format_) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
+  VkBufferImageCopy region{};
+  region.bufferOffset = offset;
+  region.imageSubresource = {aspect, 0, 0, 1};
+  region.imageExtent = {width_, height_, 1};
+  transition(cmd, image_, aspect, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+  vkCmdCopyImageToBuffer(cmd, image_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer, 1, &region);
+  transition(cmd, image_, aspect, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL);
 }
 
 }  // namespace vklabel::gpu

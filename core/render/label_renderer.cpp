@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <optional>
+#include <span>
 #include <thread>
 
 #include "core/gpu/graphics.h"
 #include "core/gpu/pipeline.h"
+#include "core/render/draw_items.h"
 #include "shaders/host_device.h"
 
 namespace vklabel::render {
@@ -17,10 +20,8 @@ using gpu::BindingKind;
 namespace {
 
 struct GpuMesh {
-  gpu::Buffer<float> vertices;  // xyz, packed
-  gpu::Buffer<uint32_t> indices;
-  uint32_t index_count = 0;
-  Eigen::Vector3d lo, hi;  // bounds in the object frame
+  detail::MeshBuffers buffers;  // vertices: xyz, packed
+  Eigen::Vector3d lo, hi;       // bounds in the object frame
 };
 
 // Canvas rectangle (inclusive) covering the projection of the mesh's bounding box, or the
@@ -69,6 +70,9 @@ struct LabelRenderer::Impl {
   gpu::RenderTarget target;
   gpu::GraphicsPipeline draw;
   gpu::ComputePipeline finish, canvas;
+  // Labels + depth mode: attachments for object id and depth, with a depth test.
+  std::optional<gpu::RenderTarget> ids_target;
+  std::optional<gpu::GraphicsPipeline> ids_draw;
   gpu::GpuTimer timer;
   // Sized for (batch frames) x (objects), grown on demand.
   uint32_t capacity_slots = 0, capacity_frames = 0;
@@ -96,7 +100,19 @@ struct LabelRenderer::Impl {
         canvas(ctx, {.shader = "label_canvas.comp",
                      .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer},
                      .push_constant_bytes = sizeof(L::LabelFinishParams)}),
-        timer(ctx, 5) {}
+        timer(ctx, 5) {
+    if (c.mode == LabelMode::LabelsDepth) {
+      ids_target.emplace(ctx, image_w, image_h, std::vector<VkFormat>{VK_FORMAT_R32_UINT, VK_FORMAT_R32_SFLOAT},
+                         VK_FORMAT_D32_SFLOAT);
+      ids_draw.emplace(ctx, *ids_target,
+                       gpu::GraphicsPipelineDesc{.vertex_shader = "label.vert",
+                                                 .fragment_shader = "label_ids.frag",
+                                                 .vertex_stride = 3 * sizeof(float),
+                                                 .attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0}},
+                                                 .push_constant_bytes = sizeof(L::LabelDrawParams),
+                                                 .depth_test = true});
+    }
+  }
 
   void reserve(const gpu::Context& ctx, uint32_t frames, uint32_t objects) {
     const uint32_t slots = frames * std::max(objects, 1u);
@@ -134,7 +150,7 @@ LabelRenderer::LabelRenderer(const gpu::Context& ctx, const LabelRendererConfig&
   vkGetPhysicalDeviceFeatures(ctx.physicalDevice(), &f);
   VKL_CHECK(f.fragmentStoresAndAtomics)
       << "device '" << ctx.info().name << "' lacks fragmentStoresAndAtomics, needed by the label rasteriser";
-  const uint32_t scale = config.enlarged_canvas ? 3 : 1;
+  const uint32_t scale = config.enlarged_canvas && config.mode == LabelMode::Full ? 3 : 1;
   impl_ = std::make_unique<Impl>(ctx, config, uint32_t(K.width) * scale, uint32_t(K.height) * scale);
 }
 
@@ -154,11 +170,11 @@ uint32_t LabelRenderer::addMesh(const Mesh& mesh) {
           << "mesh '" << mesh.name << "': triangle index " << t[k] << " out of range";
     idx.insert(idx.end(), {uint32_t(t[0]), uint32_t(t[1]), uint32_t(t[2])});
   }
-  g.vertices = gpu::Buffer<float>(ctx_, v.size(), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-  g.vertices.upload(v);
-  g.indices = gpu::Buffer<uint32_t>(ctx_, idx.size(), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-  g.indices.upload(idx);
-  g.index_count = uint32_t(idx.size());
+  g.buffers.vertices = gpu::Buffer<float>(ctx_, v.size(), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+  g.buffers.vertices.upload(v);
+  g.buffers.indices = gpu::Buffer<uint32_t>(ctx_, idx.size(), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+  g.buffers.indices.upload(idx);
+  g.buffers.index_count = uint32_t(idx.size());
   g.lo = g.hi = mesh.positions.front().cast<double>();
   for (const auto& p : mesh.positions) g.lo = g.lo.cwiseMin(p.cast<double>()), g.hi = g.hi.cwiseMax(p.cast<double>());
   impl_->meshes.push_back(std::move(g));
@@ -178,8 +194,9 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
   Impl& m = *impl_;
   const uint32_t nobj = uint32_t(items.size());
   const size_t npix = size_t(m.image_w) * m.image_h;
-  const bool has_sensor = !sensor_depth.empty();
-  VKL_CHECK(!has_sensor || sensor_depth.size() == T_world_camera.size())
+  const bool full = config_.mode == LabelMode::Full;
+  const bool has_sensor = full && !sensor_depth.empty();  // labels + depth mode: no sensor test
+  VKL_CHECK(sensor_depth.empty() || sensor_depth.size() == T_world_camera.size())
       << "label renderer: " << sensor_depth.size() << " sensor depth images for " << T_world_camera.size()
       << " frames";
   for (const auto& it : items)
@@ -190,10 +207,10 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
   last_gpu_stages_ms_ = {};
   for (size_t first = 0; first < T_world_camera.size(); first += config_.batch) {
     const uint32_t frames = uint32_t(std::min<size_t>(config_.batch, T_world_camera.size() - first));
-    m.reserve(ctx_, frames, nobj);
+    m.reserve(ctx_, frames, full ? nobj : 0);
     std::vector<uint32_t> ids(nobj);
     for (uint32_t k = 0; k < nobj; ++k) ids[k] = uint32_t(items[k].class_id) | (uint32_t(items[k].instance_id) << 16);
-    if (nobj) m.object_ids.upload(ids);
+    if (full && nobj) m.object_ids.upload(ids);
     if (has_sensor)
       for (uint32_t f = 0; f < frames; ++f) {
         const ImageF32* s = sensor_depth[first + f];
@@ -217,25 +234,22 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
       for (int c = 0; c < 4; ++c) rects[s * 4 + c] = uint32_t(r[c]);
       max_box_words = std::max(max_box_words, uint32_t(r[2] / 32 - r[0] / 32 + 1) * uint32_t(r[3] - r[1] + 1));
     }
-    if (!rects.empty()) m.rects.upload(rects);
+    if (full && !rects.empty()) m.rects.upload(rects);
     ctx_.submitAndWait([&](VkCommandBuffer cmd) {
       m.timer.reset(cmd);
       m.timer.mark(cmd, 0);
-      m.object_depth.recordFill(cmd, VKL_LABEL_DEPTH_EMPTY);
-      m.canvas_bits.recordFill(cmd, 0);
-      m.masks.recordFill(cmd, 0);
-      VkBufferCopy all{0, 0, m.stats.size() * sizeof(uint32_t)};
-      vkCmdCopyBuffer(cmd, m.stats_init.handle(), m.stats.handle(), 1, &all);
-      gpu::computeBarrier(cmd);
+      if (full) {
+        m.object_depth.recordFill(cmd, VKL_LABEL_DEPTH_EMPTY);
+        m.canvas_bits.recordFill(cmd, 0);
+        m.masks.recordFill(cmd, 0);
+        VkBufferCopy all{0, 0, m.stats.size() * sizeof(uint32_t)};
+        vkCmdCopyBuffer(cmd, m.stats_init.handle(), m.stats.handle(), 1, &all);
+        gpu::computeBarrier(cmd);
+      }
       m.timer.mark(cmd, 1);
-      for (uint32_t f = 0; f < frames; ++f) {
-        m.target.begin(cmd);
-        m.draw.bind(cmd, {m.object_depth, m.canvas_bits});
-        for (uint32_t k = 0; k < nobj; ++k) {
-          const GpuMesh& mesh = m.meshes[items[k].mesh];
+      auto params = [&](uint32_t f) {
+        return [&, f](size_t k, const GpuMesh&) {
           L::LabelDrawParams p{};
-          const Eigen::Matrix4f T = T_co[size_t(f) * nobj + k].matrix().cast<float>();
-          std::copy(T.data(), T.data() + 16, p.T_camera_object);
           p.fx = float(K.fx);
           p.fy = float(K.fy);
           p.cx = float(K.cx) + float(m.margin_x);
@@ -246,15 +260,34 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
           p.margin_y = m.margin_y;
           p.image_width = m.image_w;
           p.image_height = m.image_h;
-          p.object_slot = f * nobj + k;
+          p.object_slot = f * nobj + uint32_t(k);
           p.near_m = config_.near_m;
-          m.draw.pushConstants(cmd, p);
-          VkDeviceSize zero = 0;
-          VkBuffer vb = mesh.vertices.handle();
-          vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &zero);
-          vkCmdBindIndexBuffer(cmd, mesh.indices.handle(), 0, VK_INDEX_TYPE_UINT32);
-          vkCmdDrawIndexed(cmd, mesh.index_count, 1, 0, 0, 0);
+          p.object_id = ids[k];
+          return p;
+        };
+      };
+      const std::span<const Eigen::Isometry3d> all_T_co(T_co);
+      if (!full) {
+        // Per frame: draw with the depth test, then copy both attachments into the batch buffers.
+        for (uint32_t f = 0; f < frames; ++f) {
+          m.ids_target->begin(cmd);
+          m.ids_draw->bind(cmd, {});
+          detail::drawItems(cmd, *m.ids_draw, items, m.meshes, all_T_co.subspan(size_t(f) * nobj, nobj), params(f));
+          m.ids_target->end(cmd);
+          const VkDeviceSize offset = VkDeviceSize(f) * npix * sizeof(uint32_t);
+          m.ids_target->color(0).recordCopyTo(cmd, m.labels.handle(), offset);
+          m.ids_target->color(1).recordCopyTo(cmd, m.depth.handle(), offset);
+          gpu::computeBarrier(cmd);  // the copies finish before the next frame's pass clears
         }
+        m.timer.mark(cmd, 2);
+        m.timer.mark(cmd, 3);
+        m.timer.mark(cmd, 4);
+        return;
+      }
+      for (uint32_t f = 0; f < frames; ++f) {
+        m.target.begin(cmd);
+        m.draw.bind(cmd, {m.object_depth, m.canvas_bits});
+        detail::drawItems(cmd, m.draw, items, m.meshes, all_T_co.subspan(size_t(f) * nobj, nobj), params(f));
         m.target.end(cmd);
       }
       gpu::computeBarrier(cmd);
@@ -276,10 +309,10 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
 
     const auto labels = m.labels.download(frames * npix);
     const auto depth = m.depth.download(frames * npix);
-    const auto stats = m.stats.download(size_t(frames) * nobj * VKL_LABEL_STATS);
+    const auto stats = full ? m.stats.download(size_t(frames) * nobj * VKL_LABEL_STATS) : std::vector<uint32_t>{};
     std::vector<uint32_t> masks;
     const size_t mask_words = size_t(wordsPerRow(m.image_w)) * m.image_h;
-    if (with_masks && nobj) masks = m.masks.download(size_t(frames) * nobj * 2 * mask_words);
+    if (full && with_masks && nobj) masks = m.masks.download(size_t(frames) * nobj * 2 * mask_words);
     // Unpacking labels and masks costs more CPU per frame than the GPU spends on it (on real GPUs),
     // so frames of a batch are assembled on several threads.
     const size_t batch_first = out.size();
@@ -295,7 +328,7 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
         lf.instance_ids.data[i] = uint16_t(l >> 16);
       }
       std::copy(depth.begin() + long(f * npix), depth.begin() + long((f + 1) * npix), lf.depth.data.begin());
-      for (uint32_t k = 0; k < nobj; ++k) {
+      for (uint32_t k = 0; k < (full ? nobj : 0u); ++k) {
         const uint32_t* st = stats.data() + (size_t(f) * nobj + k) * VKL_LABEL_STATS;
         ObjectLabel o;
         o.class_id = items[k].class_id;

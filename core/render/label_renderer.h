@@ -18,6 +18,11 @@
 
 namespace vklabel::render {
 
+// Full: everything below (BOP mode). LabelsDepth: only class/instance ids and the rendered depth
+// of the nearest object, by a depth-tested draw into attachments (what pyrender's segmentation
+// render gives); LabelFrame::objects stays empty and sensor depth is not used.
+enum class LabelMode { Full, LabelsDepth };
+
 struct LabelRendererConfig {
   Intrinsics intrinsics;
   float visibility_delta_m = 0.015f;  // BOP's delta: 15 mm
@@ -26,6 +31,7 @@ struct LabelRendererConfig {
   bool enlarged_canvas = true;
   float near_m = 0.01f;
   uint32_t batch = 1;  // frames recorded per submission (throughput on real GPUs)
+  LabelMode mode = LabelMode::Full;
   uint32_t unpack_threads = 0;  // threads assembling a batch's frames after readback; 0 = hardware threads
 };
 

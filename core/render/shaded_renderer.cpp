@@ -5,6 +5,7 @@
 
 #include "core/gpu/buffer.h"
 #include "core/gpu/graphics.h"
+#include "core/render/draw_items.h"
 #include "shaders/host_device.h"
 
 namespace vklabel::render {
@@ -34,9 +35,7 @@ ImageRgb8 downsampleTexture(const ImageRgb8& t) {
 }
 
 struct GpuShadedMesh {
-  gpu::Buffer<float> vertices;
-  gpu::Buffer<uint32_t> indices;
-  uint32_t index_count = 0;
+  detail::MeshBuffers buffers;
   uint32_t texture_offset = 0, texture_width = 0, texture_height = 0;
   bool vertex_colors = false;
   Eigen::Vector3f diffuse;
@@ -94,11 +93,11 @@ uint32_t ShadedRenderer::addMesh(const Mesh& mesh) {
     idx.insert(idx.end(), {uint32_t(t[0]), uint32_t(t[1]), uint32_t(t[2])});
   }
   GpuShadedMesh g;
-  g.vertices = gpu::Buffer<float>(ctx_, v.size(), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-  g.vertices.upload(v);
-  g.indices = gpu::Buffer<uint32_t>(ctx_, idx.size(), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-  g.indices.upload(idx);
-  g.index_count = uint32_t(idx.size());
+  g.buffers.vertices = gpu::Buffer<float>(ctx_, v.size(), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+  g.buffers.vertices.upload(v);
+  g.buffers.indices = gpu::Buffer<uint32_t>(ctx_, idx.size(), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+  g.buffers.indices.upload(idx);
+  g.buffers.index_count = uint32_t(idx.size());
   g.vertex_colors = has_colors;
   g.diffuse = mesh.diffuse;
   if (has_uv) {
@@ -130,31 +129,25 @@ ShadedFrame ShadedRenderer::render(const Eigen::Isometry3d& T_world_camera, cons
   for (const auto& it : items) VKL_CHECK(it.mesh < m.meshes.size()) << "shaded renderer: unknown mesh " << it.mesh;
   const Eigen::Isometry3d T_cw = T_world_camera.inverse();
   const Eigen::Vector3f light = (T_cw.linear() * light_world.normalized()).cast<float>();
+  std::vector<Eigen::Isometry3d> T_co;
+  for (const auto& it : items) T_co.push_back(T_cw * it.T_world_object);
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
     const float clear[4] = {0, 0, 0, 0};
     m.target.begin(cmd, clear);
     m.pipeline.bind(cmd, {m.texture_buffer});
-    for (const auto& it : items) {
-      const GpuShadedMesh& g = m.meshes[it.mesh];
+    detail::drawItems(cmd, m.pipeline, items, m.meshes, T_co, [&](size_t k, const GpuShadedMesh& g) {
       L::ShadedDrawParams p{};
-      const Eigen::Matrix4f T = (T_cw * it.T_world_object).matrix().cast<float>();
-      std::copy(T.data(), T.data() + 16, p.T_camera_object);
       p.fx = float(K_.fx), p.fy = float(K_.fy), p.cx = float(K_.cx), p.cy = float(K_.cy);
       p.width = uint32_t(K_.width), p.height = uint32_t(K_.height);
       p.texture_offset = g.texture_offset, p.texture_width = g.texture_width, p.texture_height = g.texture_height;
-      p.instance_id = it.instance_id;
+      p.instance_id = items[k].instance_id;
       p.use_vertex_color = g.vertex_colors ? 1u : 0u;
       p.near_m = near_;
       auto byte = [](float x) { return uint32_t(std::clamp(x, 0.0f, 1.0f) * 255.0f + 0.5f); };
       p.diffuse_rgba8 = byte(g.diffuse.x()) | (byte(g.diffuse.y()) << 8) | (byte(g.diffuse.z()) << 16) | 0xff000000u;
       p.light_x = light.x(), p.light_y = light.y(), p.light_z = light.z();
-      m.pipeline.pushConstants(cmd, p);
-      VkDeviceSize zero = 0;
-      VkBuffer vb = g.vertices.handle();
-      vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &zero);
-      vkCmdBindIndexBuffer(cmd, g.indices.handle(), 0, VK_INDEX_TYPE_UINT32);
-      vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
-    }
+      return p;
+    });
     m.target.end(cmd);
   });
   const int w = K_.width, h = K_.height;

@@ -192,6 +192,34 @@ TEST_F(LabelRendererTest, BatchesGiveTheSameResultAsSingleFrames) {
   }
 }
 
+// The labels + depth mode (depth-tested attachments) gives the full mode's labels and depth
+// without sensor depth, batched, and no per-object data.
+TEST_F(LabelRendererTest, LabelsDepthModeMatchesTheFullMode) {
+  Scene s;
+  const Intrinsics K = camera();
+  render::LabelRenderer full(ctx(), {.intrinsics = K});
+  render::LabelRenderer fast(ctx(), {.intrinsics = K, .batch = 2, .mode = render::LabelMode::LabelsDepth});
+  for (const Mesh* m : s.meshes) full.addMesh(*m), fast.addMesh(*m);
+  std::vector<Eigen::Isometry3d> poses;
+  for (int i = 0; i < 3; ++i) poses.push_back(s.T_world_camera * pose(0.01 * i, 0, -0.02 * i, 0, 0.02 * i, 0));
+  const auto a = full.render(poses, s.items);
+  const auto b = fast.render(poses, s.items);
+  ASSERT_EQ(b.size(), 3u);
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_TRUE(b[i].objects.empty());
+    size_t labelled = 0, differ = 0;
+    for (size_t p = 0; p < a[i].instance_ids.data.size(); ++p) {
+      labelled += a[i].instance_ids.data[p] != 0;
+      // Same rasterisation rule; where two objects' surfaces nearly meet, the depth test on NDC
+      // depth (D32) may pick the other one than the metric-depth atomicMin does.
+      differ += a[i].instance_ids.data[p] != b[i].instance_ids.data[p] || a[i].class_ids.data[p] != b[i].class_ids.data[p] ||
+                std::abs(a[i].depth.data[p] - b[i].depth.data[p]) > 1e-6f;
+    }
+    EXPECT_GT(labelled, 1000u) << i;
+    EXPECT_LE(differ, labelled / 200) << "frame " << i << ": " << differ << " of " << labelled << " pixels differ";
+  }
+}
+
 TEST_F(LabelRendererTest, EmptySceneAndBadInput) {
   const Intrinsics K = camera();
   render::LabelRenderer r(ctx(), {.intrinsics = K});

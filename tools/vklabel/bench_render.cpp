@@ -119,9 +119,13 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   std::vector<Eigen::Isometry3d> poses;
   for (const auto& p : layout.trajectory.poses) poses.push_back(p.T_world_camera);
 
-  auto makeRenderer = [&](uint32_t batch, bool enlarged_canvas, std::vector<render::RenderItem>& items) {
+  // full: the BOP mode (render::LabelMode::Full, enlarged canvas); else labels + depth only.
+  auto makeRenderer = [&](uint32_t batch, bool full, std::vector<render::RenderItem>& items) {
     auto r = std::make_unique<render::LabelRenderer>(
-        ctx, render::LabelRendererConfig{.intrinsics = K, .enlarged_canvas = enlarged_canvas, .batch = batch});
+        ctx, render::LabelRendererConfig{.intrinsics = K,
+                                         .enlarged_canvas = full,
+                                         .batch = batch,
+                                         .mode = full ? render::LabelMode::Full : render::LabelMode::LabelsDepth});
     items.clear();
     for (size_t k = 0; k < layout.objects.size(); ++k)
       items.push_back({r->addMesh(*mesh_ptrs[k]), layout.objects[k].T_world_object,
@@ -152,8 +156,7 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
 
   // Frames/s (wall clock) and GPU ms/frame (timestamps) of rendering every frame once. Full: the
   // BOP mode (labels, depth, per-object amodal and visible masks read back, BOP statistics on the
-  // enlarged canvas). Otherwise what pyrender produces: labels and depth read back, statistics
-  // inside the image only, no masks read back.
+  // enlarged canvas). Otherwise what pyrender produces: labels and depth of the nearest object.
   auto measure = [&](uint32_t batch, bool full) {
     std::vector<render::RenderItem> items;
     auto r = makeRenderer(batch, full, items);

@@ -1,0 +1,42 @@
+#pragma once
+// The per-object draw loop of the label and shaded renderers: for each item the renderer fills
+// its push constants, the item's T_camera_object goes in as a float column-major 4x4, then the
+// item's mesh is bound and drawn.
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <span>
+#include <vector>
+
+#include "core/gpu/buffer.h"
+#include "core/gpu/graphics.h"
+
+namespace vklabel::render::detail {
+
+// One uploaded mesh: vertices at binding 0 (the pipeline's layout) and a uint32 triangle list.
+struct MeshBuffers {
+  gpu::Buffer<float> vertices;
+  gpu::Buffer<uint32_t> indices;
+  uint32_t index_count = 0;
+};
+
+// items[k].mesh indexes meshes (each with a MeshBuffers `buffers`); params(k, mesh) returns item
+// k's push constants (a struct with float T_camera_object[16]).
+template <typename Item, typename Mesh, typename ParamsFn>
+void drawItems(VkCommandBuffer cmd, const gpu::GraphicsPipeline& pipeline, const std::vector<Item>& items,
+               const std::vector<Mesh>& meshes, std::span<const Eigen::Isometry3d> T_camera_object,
+               ParamsFn&& params) {
+  for (size_t k = 0; k < items.size(); ++k) {
+    const Mesh& mesh = meshes[items[k].mesh];
+    auto p = params(k, mesh);
+    const Eigen::Matrix4f T = T_camera_object[k].matrix().cast<float>();
+    std::copy(T.data(), T.data() + 16, p.T_camera_object);
+    pipeline.pushConstants(cmd, p);
+    const VkDeviceSize zero = 0;
+    const VkBuffer vb = mesh.buffers.vertices.handle();
+    vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &zero);
+    vkCmdBindIndexBuffer(cmd, mesh.buffers.indices.handle(), 0, VK_INDEX_TYPE_UINT32);
+    vkCmdDrawIndexed(cmd, mesh.buffers.index_count, 1, 0, 0, 0);
+  }
+}
+
+}  // namespace vklabel::render::detail
