@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
 """Label + depth images with pyrender for the frames of `vklabel bench render`, for comparison.
 
-    vklabel bench render --export-poses scene.json     # the scene: meshes, object and camera poses
+    vklabel bench render --pyrender PYTHON             # runs this script on the same poses, same run
+    vklabel bench render --export-poses scene.json     # or by hand: the scene (meshes, object and camera poses)
     python3 tools/bench_pyrender.py scene.json [--platform egl|osmesa] [--frames N]
 
 pyrender (pip install pyrender) renders headless through EGL (Mesa's llvmpipe without a GPU)
 or OSMesa (Debian libosmesa6). One render per frame gives the label image (segmentation colours:
-class id, instance id) and the depth of the nearest surface; that is less than vklabel's
-renderer produces per frame (no per-object amodal or visible masks, no BOP statistics), so the
-comparison favours pyrender. Prints frames/s.
+class id, instance id) and the depth of the nearest surface: what vklabel's labels + depth mode
+produces (its full BOP mode also gives per-object masks and BOP statistics). Prints frames/s.
 """
 import argparse
 import json

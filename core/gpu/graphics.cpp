@@ -143,17 +143,7 @@ GraphicsPipeline::GraphicsPipeline(const Context& ctx, const RenderTarget& targe
   try {
     vs = detail::createShaderModule(ctx, desc.vertex_shader);
     fs = detail::createShaderModule(ctx, desc.fragment_shader);
-    set_layout_ = detail::createPushSetLayout(ctx, bindings_, stages);
-    VKL_CHECK(push_bytes_ <= ctx.limits().maxPushConstantsSize)
-        << "'" << name_ << "' needs " << push_bytes_ << " bytes of push constants; device '" << ctx.info().name
-        << "' allows " << ctx.limits().maxPushConstantsSize;
-    VkPushConstantRange range{stages, 0, push_bytes_};
-    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pl.setLayoutCount = 1;
-    pl.pSetLayouts = &set_layout_;
-    pl.pushConstantRangeCount = push_bytes_ ? 1 : 0;
-    pl.pPushConstantRanges = &range;
-    VKL_VK(vkCreatePipelineLayout(ctx.device(), &pl, nullptr, &layout_));
+    detail::createPushLayout(ctx, name_, bindings_, stages, push_bytes_, set_layout_, layout_);
 
     const detail::Specialization spec(desc.spec_constants);
     VkPipelineShaderStageCreateInfo st[2]{};

@@ -69,6 +69,22 @@ Specialization::Specialization(const std::vector<SpecConstant>& constants) {
   info = {uint32_t(entries.size()), entries.data(), values.size() * sizeof(uint32_t), values.data()};
 }
 
+void createPushLayout(const Context& ctx, const std::string& name, const std::vector<BindingKind>& bindings,
+                      VkShaderStageFlags stages, uint32_t push_bytes, VkDescriptorSetLayout& set_layout,
+                      VkPipelineLayout& layout) {
+  set_layout = createPushSetLayout(ctx, bindings, stages);
+  VKL_CHECK(push_bytes <= ctx.limits().maxPushConstantsSize)
+      << "'" << name << "' needs " << push_bytes << " bytes of push constants; device '" << ctx.info().name
+      << "' allows " << ctx.limits().maxPushConstantsSize;
+  VkPushConstantRange range{stages, 0, push_bytes};
+  VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  pl.setLayoutCount = 1;
+  pl.pSetLayouts = &set_layout;
+  pl.pushConstantRangeCount = push_bytes ? 1 : 0;
+  pl.pPushConstantRanges = &range;
+  VKL_VK(vkCreatePipelineLayout(ctx.device(), &pl, nullptr, &layout));
+}
+
 VkShaderModule createShaderModule(const Context& ctx, const std::string& name) {
   const shaders::Spirv code = shaders::get(name);
   VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
@@ -86,17 +102,7 @@ ComputePipeline::ComputePipeline(const Context& ctx, const ComputePipelineDesc& 
   VkShaderModule module = VK_NULL_HANDLE;
   try {
     module = detail::createShaderModule(ctx, desc.shader);
-    set_layout_ = detail::createPushSetLayout(ctx, bindings_, VK_SHADER_STAGE_COMPUTE_BIT);
-    VKL_CHECK(push_bytes_ <= ctx.limits().maxPushConstantsSize)
-        << "'" << name_ << "' needs " << push_bytes_ << " bytes of push constants; device '" << ctx.info().name
-        << "' allows " << ctx.limits().maxPushConstantsSize;
-    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_};
-    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pl.setLayoutCount = 1;
-    pl.pSetLayouts = &set_layout_;
-    pl.pushConstantRangeCount = push_bytes_ ? 1 : 0;
-    pl.pPushConstantRanges = &range;
-    VKL_VK(vkCreatePipelineLayout(ctx.device(), &pl, nullptr, &layout_));
+    detail::createPushLayout(ctx, name_, bindings_, VK_SHADER_STAGE_COMPUTE_BIT, push_bytes_, set_layout_, layout_);
     const detail::Specialization spec(desc.spec_constants);
     VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};

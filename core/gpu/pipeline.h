@@ -77,6 +77,13 @@ namespace detail {
 // the per-draw/dispatch descriptor push.
 VkDescriptorSetLayout createPushSetLayout(const Context& ctx, const std::vector<BindingKind>& bindings,
                                           VkShaderStageFlags stages);
+// The push-descriptor set layout over `bindings` and a pipeline layout with it and `push_bytes`
+// of push constants for `stages` (checked against the device limit), for compute and graphics
+// pipelines alike. Writes each handle as soon as it exists, so a caller's clean-up after a throw
+// destroys what was made.
+void createPushLayout(const Context& ctx, const std::string& name, const std::vector<BindingKind>& bindings,
+                      VkShaderStageFlags stages, uint32_t push_bytes, VkDescriptorSetLayout& set_layout,
+                      VkPipelineLayout& layout);
 void pushDescriptors(const Context& ctx, VkCommandBuffer cmd, VkPipelineBindPoint point, VkPipelineLayout layout,
                      const std::vector<BindingKind>& bindings, std::initializer_list<Resource> resources,
                      const std::string& name);

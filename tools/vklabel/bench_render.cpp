@@ -1,7 +1,9 @@
 // vklabel bench render: labelled frames per second of the label rasteriser on an in-memory
-// YCB scene (synth::makeLayout), render-only for several batch sizes (wall clock and GPU
-// timestamps), then with PNG writing of labels, depth and visible masks on all cores.
-// --export-poses writes the scene for tools/bench_pyrender.py, which renders the same frames.
+// YCB scene (synth::makeLayout): render only in the full BOP mode for several batch sizes (wall
+// clock and per-stage GPU timestamps) and in the labels + depth mode; with --pyrender, pyrender on
+// the same poses in the same run (tools/bench_pyrender.py); then written, labels + depth and the
+// full export. docs/benchmarks.md defines each row. --export-poses writes the scene for running
+// tools/bench_pyrender.py by hand.
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -311,8 +313,8 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
 void registerBenchRender(CLI::App& bench, const GlobalOptions& global) {
   static RenderBenchOptions opt;
   CLI::App* c = bench.add_subcommand(
-      "render", "Labelled frames per second of the label rasteriser on an in-memory YCB scene: render only for "
-                "several batch sizes, then with PNG writing on all cores");
+      "render", "Labelled frames per second of the label rasteriser on an in-memory YCB scene: render only (full "
+                "BOP mode per batch size, labels + depth mode), the pyrender peer (--pyrender), then written");
   c->add_option("--width", opt.width, "Image width")->check(CLI::Range(16, 8192));
   c->add_option("--height", opt.height, "Image height")->check(CLI::Range(16, 8192));
   c->add_option("--frames", opt.frames, "Frames (camera poses of a hand-held orbit)")->check(CLI::Range(1, 100000));
