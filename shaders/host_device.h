@@ -102,6 +102,7 @@ VKL_STRUCT(LabelDrawParams) {
   uint image_height;
   uint object_slot;  // index of this object within the frame (0..objects-1)
   float near_m;
+  uint object_id;    // class id | instance id << 16 (labels + depth mode)
 };
 
 VKL_STRUCT(LabelFinishParams) {
@@ -114,9 +115,6 @@ VKL_STRUCT(LabelFinishParams) {
   uint objects;
   uint has_sensor;       // 1: BOP visibility test against sensor depth; 0: nearest object only
   float delta_m;         // BOP visibility tolerance (default 0.015)
-  uint frame;            // slot of this frame in a batch
-  uint pad1;
-  uint pad2;
 };
 
 // ---- shaded RGB-D rendering for synthetic logs (core/render/scene_renderer.*) ----
@@ -238,8 +236,8 @@ static_assert(sizeof(TrackParams) == 100);
 static_assert(sizeof(TrackState) == 192);
 static_assert(sizeof(FuseParams) == 112);
 static_assert(sizeof(ShadedDrawParams) == 128);  // the minimum maxPushConstantsSize
-static_assert(sizeof(LabelDrawParams) == 112);
-static_assert(sizeof(LabelFinishParams) == 48);
+static_assert(sizeof(LabelDrawParams) == 116);
+static_assert(sizeof(LabelFinishParams) == 36);
 static_assert(sizeof(BilateralParams) == 28);
 static_assert(sizeof(PyramidParams) == 20);
 static_assert(sizeof(VertexNormalParams) == 24);

@@ -18,6 +18,11 @@
 
 namespace vklabel::render {
 
+// Full: everything below (BOP mode). LabelsDepth: only class/instance ids and the rendered depth
+// of the nearest object, by a depth-tested draw into attachments (what pyrender's segmentation
+// render gives); LabelFrame::objects stays empty and sensor depth is not used.
+enum class LabelMode { Full, LabelsDepth };
+
 struct LabelRendererConfig {
   Intrinsics intrinsics;
   float visibility_delta_m = 0.015f;  // BOP's delta: 15 mm
@@ -26,6 +31,8 @@ struct LabelRendererConfig {
   bool enlarged_canvas = true;
   float near_m = 0.01f;
   uint32_t batch = 1;  // frames recorded per submission (throughput on real GPUs)
+  LabelMode mode = LabelMode::Full;
+  uint32_t unpack_threads = 0;  // threads assembling a batch's frames after readback; 0 = hardware threads
 };
 
 // One object to draw: a mesh added to the renderer, its pose and its ids.
@@ -80,15 +87,19 @@ class LabelRenderer {
   LabelFrame renderOne(const Eigen::Isometry3d& T_world_camera, const std::vector<RenderItem>& items,
                        const ImageF32* sensor_depth = nullptr, bool with_masks = true);
 
-  // Last submission's GPU time in milliseconds (timestamps), 0 if unsupported.
-  double lastGpuMs() const { return last_gpu_ms_; }
+  // GPU time of the last render() call in milliseconds (timestamps; 0 if unsupported), in total
+  // and per stage: clears, draws, finish pass (labels, masks, image statistics), canvas pass
+  // (px_count_all, bbox_obj).
+  enum Stage { kClear, kDraw, kFinish, kCanvas };
+  double lastGpuMs() const { return last_gpu_stages_ms_[0] + last_gpu_stages_ms_[1] + last_gpu_stages_ms_[2] + last_gpu_stages_ms_[3]; }
+  const std::array<double, 4>& lastGpuStagesMs() const { return last_gpu_stages_ms_; }
 
  private:
   struct Impl;
   const gpu::Context& ctx_;
   LabelRendererConfig config_;
   std::unique_ptr<Impl> impl_;
-  double last_gpu_ms_ = 0.0;
+  std::array<double, 4> last_gpu_stages_ms_{};
 };
 
 // Colour overlay of labels on the camera image (LabelFusion's _color_labels.png, here blended
