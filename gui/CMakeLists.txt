@@ -1,1 +1,25 @@
-# The annotation GUI (vklabel-annotate) lands with its issue; the core never depends on it.
+# The annotation GUI, vklabel-annotate (docs/gui.md). The core never depends on gui/.
+# vklabel_gui_core is headless (offscreen views, the annotation workflow, event replay parsing)
+# and is what the tests drive; the executable adds the GLFW window, swapchain and Dear ImGui.
+find_package(glfw3 QUIET)
+if(NOT glfw3_FOUND)
+  message(FATAL_ERROR "vklabel-annotate needs GLFW: install the Debian package 'libglfw3-dev'")
+endif()
+pkg_check_modules(IMGUI IMPORTED_TARGET imgui)
+if(NOT IMGUI_FOUND)
+  message(FATAL_ERROR "vklabel-annotate needs Dear ImGui: install the Debian package 'libimgui-dev'")
+endif()
+
+add_library(vklabel_gui_core STATIC
+  view_renderer.cpp
+  annotator.cpp
+  replay.cpp
+)
+target_link_libraries(vklabel_gui_core
+  PUBLIC vklabel::gpu vklabel::align vklabel::mesh vklabel::scene vklabel::render vklabel::io
+  PRIVATE vklabel::warnings)
+add_library(vklabel::gui_core ALIAS vklabel_gui_core)
+
+add_executable(vklabel-annotate main.cpp window.cpp)
+target_link_libraries(vklabel-annotate PRIVATE vklabel::warnings vklabel_gui_core glfw PkgConfig::IMGUI CLI11::CLI11)
+set_target_properties(vklabel-annotate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

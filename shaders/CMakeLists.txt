@@ -21,6 +21,13 @@ vklabel_embed_shaders(
     fuse_append.comp
     fuse_cleanup.comp
     surfel_gather.comp
+    view_splat.vert
+    view_splat.frag
+    view_mesh.vert
+    view_mesh.frag
+    view_marker.vert
+    view_marker.frag
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host_device.h ${CMAKE_CURRENT_SOURCE_DIR}/fusion_common.glsl
+          ${CMAKE_CURRENT_SOURCE_DIR}/view_layout.h ${CMAKE_CURRENT_SOURCE_DIR}/view_common.glsl
 )

@@ -60,7 +60,7 @@ bool hasLayer(const char* name) {
                      [&](const VkLayerProperties& l) { return std::strcmp(l.layerName, name) == 0; });
 }
 
-VkInstance createInstance(bool validation) {
+VkInstance createInstance(bool validation, const std::vector<std::string>& extra_extensions = {}) {
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "vklabel";
   app.apiVersion = VK_API_VERSION_1_2;
@@ -72,6 +72,7 @@ VkInstance createInstance(bool validation) {
     layers.push_back(kValidationLayer);
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
   }
+  for (const std::string& e : extra_extensions) extensions.push_back(e.c_str());
   VkInstanceCreateInfo ci{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
   ci.pApplicationInfo = &app;
   ci.enabledLayerCount = uint32_t(layers.size());
@@ -81,7 +82,8 @@ VkInstance createInstance(bool validation) {
   VkInstance instance = VK_NULL_HANDLE;
   VkResult r = vkCreateInstance(&ci, nullptr, &instance);
   VKL_CHECK(r == VK_SUCCESS) << "cannot create a Vulkan instance (" << resultName(r)
-                             << "): is a Vulkan driver installed? (Debian: mesa-vulkan-drivers)";
+                             << "): is a Vulkan driver installed? (Debian: mesa-vulkan-drivers)"
+                             << (extra_extensions.empty() ? "" : "; or an extra instance extension is missing");
   return instance;
 }
 
@@ -193,7 +195,7 @@ VKAPI_ATTR VkBool32 VKAPI_CALL Context::onValidation(VkDebugUtilsMessageSeverity
 }
 
 Context::Context(const ContextOptions& options) {
-  instance_ = createInstance(options.validation);
+  instance_ = createInstance(options.validation, options.instance_extensions);
   try {
     if (options.validation) {
       VkDebugUtilsMessengerCreateInfoEXT mi{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
@@ -233,7 +235,8 @@ Context::Context(const ContextOptions& options) {
     qi.queueCount = 1;
     qi.pQueuePriorities = &priority;
     // Push descriptors keep the pipeline layer free of descriptor-pool bookkeeping.
-    const char* extensions[] = {VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};
+    std::vector<const char*> extensions = {VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};
+    for (const std::string& e : options.device_extensions) extensions.push_back(e.c_str());
     VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
     VkPhysicalDeviceFeatures2 supported{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
     supported.pNext = &f12;
@@ -245,15 +248,19 @@ Context::Context(const ContextOptions& options) {
     want.pNext = &want12;
     want.features.shaderInt64 = supported.features.shaderInt64;
     want.features.fragmentStoresAndAtomics = supported.features.fragmentStoresAndAtomics;
+    // Per-attachment blend state (GraphicsPipelineDesc::color_writes).
+    want.features.independentBlend = supported.features.independentBlend;
     VkDeviceCreateInfo di{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
     di.pNext = &want;
     di.queueCreateInfoCount = 1;
     di.pQueueCreateInfos = &qi;
-    di.enabledExtensionCount = 1;
-    di.ppEnabledExtensionNames = extensions;
+    di.enabledExtensionCount = uint32_t(extensions.size());
+    di.ppEnabledExtensionNames = extensions.data();
     VkResult r = vkCreateDevice(physical_, &di, nullptr, &device_);
+    std::string wanted;
+    for (const char* e : extensions) wanted += std::string(" ") + e;
     VKL_CHECK(r == VK_SUCCESS) << "cannot create a Vulkan device on '" << info_.name << "' (" << resultName(r)
-                               << "); VK_KHR_push_descriptor is required";
+                               << "); required extensions:" << wanted;
     vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
     cmdPushDescriptorSet =
         reinterpret_cast<PFN_vkCmdPushDescriptorSetKHR>(vkGetDeviceProcAddr(device_, "vkCmdPushDescriptorSetKHR"));

@@ -34,6 +34,10 @@ struct ContextOptions {
   std::string device;
   // Enables VK_LAYER_KHRONOS_validation; every message is recorded (see validationMessages()).
   bool validation = false;
+  // Extra extensions to enable, e.g. a window's surface extensions (glfwGetRequiredInstanceExtensions)
+  // and VK_KHR_swapchain; construction fails naming any the instance or device lacks.
+  std::vector<std::string> instance_extensions;
+  std::vector<std::string> device_extensions;
 };
 
 class Context {

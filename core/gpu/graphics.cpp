@@ -193,11 +193,14 @@ GraphicsPipeline::GraphicsPipeline(const Context& ctx, const RenderTarget& targe
     ds.depthWriteEnable = desc.depth_test && target.hasDepth();
     ds.depthCompareOp = VK_COMPARE_OP_LESS;
     std::vector<VkPipelineColorBlendAttachmentState> blends(target.colorCount());
-    for (auto& b : blends) {
+    for (size_t i = 0; i < blends.size(); ++i) {
+      VkPipelineColorBlendAttachmentState& b = blends[i];
       b = {};
-      b.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
-                         VK_COLOR_COMPONENT_A_BIT;
-      if (desc.blend) {
+      const bool written = (desc.color_writes >> i) & 1u;
+      b.colorWriteMask = written ? VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
+                                       VK_COLOR_COMPONENT_A_BIT
+                                 : 0;
+      if (desc.blend && written) {
         b.blendEnable = VK_TRUE;
         b.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
         b.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;

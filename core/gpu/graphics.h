@@ -65,6 +65,9 @@ struct GraphicsPipelineDesc {
   VkCullModeFlags cull = VK_CULL_MODE_NONE;
   bool depth_test = false;
   bool blend = false;  // straight alpha blending on every colour attachment
+  // Bit i set: colour attachment i is written. A transparent pass over an id/position target
+  // leaves the non-blendable attachments as they are.
+  uint32_t color_writes = ~0u;
 };
 
 class GraphicsPipeline {

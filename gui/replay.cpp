@@ -1,0 +1,62 @@
+#include "gui/replay.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "core/types/error.h"
+
+namespace vklabel::gui {
+
+ReplayScript readReplay(const std::string& path) {
+  std::ifstream in(path);
+  VKL_CHECK(in) << path << ": cannot open the replay file";
+  ReplayScript script;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    line = line.substr(0, line.find('#'));
+    std::istringstream ls(line);
+    ReplayEvent e;
+    e.line = n;
+    if (!(ls >> e.kind)) continue;
+    const std::string where = path + ":" + std::to_string(n) + ": ";
+    const auto numbers = [&](size_t count) {
+      for (size_t i = 0; i < count; ++i) {
+        double v;
+        VKL_CHECK(ls >> v) << where << "'" << e.kind << "' takes " << count << " numbers";
+        e.numbers.push_back(v);
+      }
+    };
+    const auto word = [&] { VKL_CHECK(ls >> e.text) << where << "'" << e.kind << "' needs a name"; };
+    if (e.kind == "size") {
+      VKL_CHECK(script.events.empty()) << where << "'size' must come before every event";
+      numbers(2);
+      VKL_CHECK(e.numbers[0] >= 320 && e.numbers[1] >= 240) << where << "window smaller than 320x240";
+      script.width = int(e.numbers[0]), script.height = int(e.numbers[1]);
+      continue;
+    } else if (e.kind == "click") {
+      numbers(2);
+    } else if (e.kind == "drag") {
+      numbers(4);
+      if (!(ls >> e.text)) e.text = "right";
+      VKL_CHECK(e.text == "right" || e.text == "middle") << where << "drag button is 'right' or 'middle'";
+    } else if (e.kind == "scroll") {
+      numbers(3);
+    } else if (e.kind == "key" || e.kind == "object" || e.kind == "screenshot") {
+      word();
+    } else if (e.kind == "select" || e.kind == "frame" || e.kind == "wait") {
+      numbers(1);
+    } else if (e.kind == "camera") {
+      std::string what;
+      VKL_CHECK((ls >> what) && what == "frame") << where << "expected 'camera frame N'";
+      numbers(1);
+    } else if (e.kind != "quit") {
+      VKL_FAIL() << where << "unknown event '" << e.kind << "' (see docs/gui.md)";
+    }
+    std::string rest;
+    VKL_CHECK(!(ls >> rest)) << where << "unexpected '" << rest << "'";
+    script.events.push_back(std::move(e));
+  }
+  return script;
+}
+
+}  // namespace vklabel::gui

@@ -1,0 +1,229 @@
+#include "gui/view_renderer.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "core/gpu/check.h"
+#include "core/types/error.h"
+
+namespace vklabel::gui {
+
+namespace layout = gpu::layout;
+
+bool ViewCamera::project(const Eigen::Vector3d& world, Eigen::Vector2d* pixel) const {
+  const Eigen::Vector3d c = T_world_camera.inverse() * world;
+  if (c.z() <= near_m) return false;
+  *pixel = Eigen::Vector2d(K.fx * c.x() / c.z() + K.cx, K.fy * c.y() / c.z() + K.cy);
+  return true;
+}
+
+Intrinsics viewIntrinsics(int width, int height, double vertical_fov_deg) {
+  Intrinsics K;
+  K.width = width;
+  K.height = height;
+  K.fx = K.fy = 0.5 * height / std::tan(0.5 * vertical_fov_deg * M_PI / 180.0);
+  K.cx = 0.5 * (width - 1);
+  K.cy = 0.5 * (height - 1);
+  return K;
+}
+
+layout::ViewSurfel makeSurfel(const Eigen::Vector3f& position, const Eigen::Vector3f& normal,
+                              const Eigen::Vector3f& rgb, float radius_m) {
+  layout::ViewSurfel s{};
+  s.px = position.x(), s.py = position.y(), s.pz = position.z(), s.radius = radius_m;
+  s.nx = normal.x(), s.ny = normal.y(), s.nz = normal.z();
+  uint32_t packed = 255u << 24;
+  for (int c = 0; c < 3; ++c) packed |= uint32_t(std::lround(std::clamp(rgb[c], 0.0f, 1.0f) * 255.0f)) << (8 * c);
+  s.rgba = packed;
+  return s;
+}
+
+void SceneGpu::setSurfels(const std::vector<layout::ViewSurfel>& surfels) {
+  surfels_ = gpu::Buffer<layout::ViewSurfel>(ctx_, surfels.size());
+  surfels_.upload(surfels);
+  surfel_count_ = surfels.size();
+}
+
+uint32_t SceneGpu::addMesh(const Mesh& mesh) {
+  VKL_CHECK(!mesh.empty() && mesh.normals.size() == mesh.positions.size())
+      << "mesh '" << mesh.name << "': no triangles or no per-vertex normals";
+  std::vector<float> v;
+  v.reserve(mesh.positions.size() * 6);
+  for (size_t i = 0; i < mesh.positions.size(); ++i)
+    for (const Eigen::Vector3f* a : {&mesh.positions[i], &mesh.normals[i]}) v.insert(v.end(), a->data(), a->data() + 3);
+  std::vector<uint32_t> idx;
+  idx.reserve(mesh.triangles.size() * 3);
+  for (const Eigen::Vector3i& t : mesh.triangles) idx.insert(idx.end(), {uint32_t(t[0]), uint32_t(t[1]), uint32_t(t[2])});
+  GpuMesh g;
+  g.vertices = gpu::RawBuffer(ctx_, v.size() * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+  g.vertices.uploadBytes(v.data(), v.size() * sizeof(float));
+  g.indices = gpu::RawBuffer(ctx_, idx.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+  g.indices.uploadBytes(idx.data(), idx.size() * sizeof(uint32_t));
+  g.index_count = uint32_t(idx.size());
+  meshes_.push_back(std::move(g));
+  return uint32_t(meshes_.size() - 1);
+}
+
+namespace {
+
+constexpr VkFormat kColorFormat = VK_FORMAT_R8G8B8A8_UNORM;
+constexpr VkFormat kPickFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
+
+gpu::GraphicsPipelineDesc splatDesc() {
+  gpu::GraphicsPipelineDesc d;
+  d.vertex_shader = "view_splat.vert";
+  d.fragment_shader = "view_splat.frag";
+  d.bindings = {gpu::BindingKind::StorageBuffer, gpu::BindingKind::StorageBuffer};
+  d.depth_test = true;
+  return d;
+}
+
+gpu::GraphicsPipelineDesc meshDesc(bool transparent) {
+  gpu::GraphicsPipelineDesc d;
+  d.vertex_shader = "view_mesh.vert";
+  d.fragment_shader = "view_mesh.frag";
+  d.vertex_stride = 6 * sizeof(float);
+  d.attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, VK_FORMAT_R32G32B32_SFLOAT, 3 * sizeof(float)}};
+  d.bindings = {gpu::BindingKind::StorageBuffer};
+  d.push_constant_bytes = sizeof(layout::ViewDrawParams);
+  d.depth_test = true;
+  if (transparent) {
+    // Blended colour only: the pick target keeps what lies behind, so a proposal can be
+    // seen through and clicked through.
+    d.blend = true;
+    d.color_writes = 1u;
+  }
+  return d;
+}
+
+gpu::GraphicsPipelineDesc markerDesc() {
+  gpu::GraphicsPipelineDesc d;
+  d.vertex_shader = "view_marker.vert";
+  d.fragment_shader = "view_marker.frag";
+  d.bindings = {gpu::BindingKind::StorageBuffer, gpu::BindingKind::StorageBuffer};
+  d.push_constant_bytes = sizeof(layout::ViewDrawParams);
+  d.color_writes = 1u;
+  return d;
+}
+
+void toColumnMajor(const Eigen::Isometry3d& T, float out[16]) {
+  const Eigen::Matrix4f M = T.matrix().cast<float>();
+  std::memcpy(out, M.data(), 16 * sizeof(float));  // Eigen is column-major
+}
+
+layout::ViewDrawParams drawParams(const Eigen::Isometry3d& T_world_object, const Eigen::Vector4f& rgba,
+                                  uint32_t pick_id, float marker_px) {
+  layout::ViewDrawParams p{};
+  toColumnMajor(T_world_object, p.T_world_object);
+  p.r = rgba[0], p.g = rgba[1], p.b = rgba[2], p.a = rgba[3];
+  p.pick_id = pick_id;
+  p.marker_px = marker_px;
+  return p;
+}
+
+}  // namespace
+
+ViewRenderer::ViewRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height)
+    : ctx_(ctx),
+      target_(ctx, width, height, {kColorFormat, kPickFormat}, VK_FORMAT_D32_SFLOAT),
+      splats_(ctx, target_, splatDesc()),
+      meshes_(ctx, target_, meshDesc(false)),
+      transparent_(ctx, target_, meshDesc(true)),
+      markers_(ctx, target_, markerDesc()),
+      params_(ctx, 1, 0, gpu::Memory::HostVisible) {}
+
+ViewRenderer::~ViewRenderer() = default;
+
+void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const ViewContent& content) {
+  VKL_CHECK(camera.K.width == int(width()) && camera.K.height == int(height()))
+      << "view camera " << camera.K.width << "x" << camera.K.height << " for a " << width() << "x" << height()
+      << " view";
+  layout::ViewParams vp{};
+  toColumnMajor(camera.T_world_camera.inverse(), vp.T_camera_world);
+  vp.fx = float(camera.K.fx), vp.fy = float(camera.K.fy), vp.cx = float(camera.K.cx), vp.cy = float(camera.K.cy);
+  vp.width = float(width()), vp.height = float(height());
+  vp.near_m = float(camera.near_m), vp.far_m = float(camera.far_m);
+  vp.mode = uint32_t(content.mode);
+  params_.upload(std::span<const layout::ViewParams>(&vp, 1));
+
+  // Marker points of every set in one buffer; each set draws its range.
+  std::vector<float> points;
+  for (const Markers& m : content.markers)
+    for (const Eigen::Vector3d& p : m.points) points.insert(points.end(), {float(p.x()), float(p.y()), float(p.z()), 0.0f});
+  gpu::Buffer<float> marker_buffer(ctx_, std::max<size_t>(points.size(), 4), 0, gpu::Memory::HostVisible);
+  if (!points.empty()) marker_buffer.upload(points);
+
+  for (const MeshDraw& m : content.meshes)
+    VKL_CHECK(m.mesh < scene.meshes_.size()) << "mesh draw of mesh " << m.mesh << " of " << scene.meshes_.size();
+  mesh_draws_ = content.meshes.size();
+  ctx_.submitAndWait(
+      [&](VkCommandBuffer cmd) {
+        const float clear[4] = {content.background.x(), content.background.y(), content.background.z(), 1.0f};
+        target_.begin(cmd, clear);
+        if (content.show_map && scene.surfel_count_ > 0) {
+          splats_.bind(cmd, {params_, scene.surfels_});
+          vkCmdDraw(cmd, uint32_t(6 * scene.surfel_count_), 1, 0, 0);
+        }
+        for (bool transparent : {false, true}) {
+          const gpu::GraphicsPipeline& pipe = transparent ? transparent_ : meshes_;
+          bool bound = false;
+          for (size_t k = 0; k < content.meshes.size(); ++k) {
+            const MeshDraw& m = content.meshes[k];
+            if ((m.rgba[3] < 1.0f) != transparent) continue;
+            if (!bound) pipe.bind(cmd, {params_}), bound = true;
+            const auto& g = scene.meshes_[m.mesh];
+            pipe.pushConstants(cmd, drawParams(m.T_world_object, m.rgba, uint32_t(VKL_PICK_MESH0 + k), 0.0f));
+            const VkBuffer vb = g.vertices.handle();
+            const VkDeviceSize offset = 0;
+            vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
+            vkCmdBindIndexBuffer(cmd, g.indices.handle(), 0, VK_INDEX_TYPE_UINT32);
+            vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
+          }
+        }
+        uint32_t first = 0;
+        for (const Markers& m : content.markers) {
+          if (!m.points.empty()) {
+            markers_.bind(cmd, {params_, marker_buffer});
+            markers_.pushConstants(cmd, drawParams(Eigen::Isometry3d::Identity(),
+                                                   Eigen::Vector4f(m.rgb.x(), m.rgb.y(), m.rgb.z(), 1.0f), 0,
+                                                   m.radius_px));
+            vkCmdDraw(cmd, uint32_t(6 * m.points.size()), 1, 6 * first, 0);
+          }
+          first += uint32_t(m.points.size());
+        }
+        target_.end(cmd);
+      },
+      "view");
+}
+
+ImageRgb8 ViewRenderer::readColor() const {
+  const std::vector<uint8_t> rgba = target_.color(0).download();
+  ImageRgb8 out(int(width()), int(height()), 0);
+  for (size_t i = 0; i < out.pixels(); ++i)
+    for (int c = 0; c < 3; ++c) out.data[i * 3 + c] = rgba[i * 4 + c];
+  return out;
+}
+
+Pick ViewRenderer::pick(int u, int v) const {
+  Pick p;
+  if (u < 0 || v < 0 || u >= int(width()) || v >= int(height())) return p;
+  gpu::RawBuffer texel(ctx_, 16, 0, true);
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageOffset = {u, v, 0};
+    region.imageExtent = {1, 1, 1};
+    vkCmdCopyImageToBuffer(cmd, target_.color(1).handle(), VK_IMAGE_LAYOUT_GENERAL, texel.handle(), 1, &region);
+  });
+  float value[4];
+  texel.downloadBytes(value, sizeof(value));
+  const int id = int(std::lround(value[3]));
+  if (id == VKL_PICK_NONE) return p;
+  p.hit = true;
+  p.point = Eigen::Vector3d(value[0], value[1], value[2]);
+  p.mesh = id == VKL_PICK_MAP ? -1 : id - VKL_PICK_MESH0;
+  VKL_CHECK(p.mesh < int(mesh_draws_)) << "pick id " << id << " of " << mesh_draws_ << " mesh draws";
+  return p;
+}
+
+}  // namespace vklabel::gui

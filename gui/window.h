@@ -1,0 +1,18 @@
+#pragma once
+// The desktop window of vklabel-annotate: GLFW, a Vulkan swapchain on the core's gpu::Context
+// (with the window's surface extensions), Dear ImGui for the panel. Each frame the Annotator's
+// offscreen views are copied into a window-sized frame image, ImGui draws the panel over it,
+// and the frame is blitted to the swapchain; screenshots read the same frame image.
+#include <string>
+
+#include "core/gpu/context.h"
+#include "gui/replay.h"
+
+namespace vklabel::gui {
+
+// Runs until the window closes, or the replay (when given) ends. Returns the exit status:
+// non-zero when a replay event failed or validation reported anything.
+int runWindow(gpu::ContextOptions options, const std::string& scene_folder, int width, int height,
+              const ReplayScript* replay, const std::string& screenshot_dir);
+
+}  // namespace vklabel::gui

@@ -1,0 +1,54 @@
+// Layouts of the annotation GUI's view renderer (gui/view_renderer.cpp), shared by C++ and GLSL.
+// Only 32-bit scalars, so std430 and push-constant layouts equal the C++ layout.
+#ifndef VKLABEL_VIEW_LAYOUT_H
+#define VKLABEL_VIEW_LAYOUT_H
+
+#ifdef __cplusplus
+#include <cstdint>
+namespace vklabel::gpu::layout {
+using uint = uint32_t;
+#endif
+
+// Surfel colouring (ViewParams::mode).
+#define VKL_VIEW_COLOR 0
+#define VKL_VIEW_NORMALS 1
+
+// Pick target (RGBA32F): xyz = the surface point in the view's world frame, w = what was hit.
+#define VKL_PICK_NONE 0
+#define VKL_PICK_MAP 1
+#define VKL_PICK_MESH0 2  // mesh draw k writes VKL_PICK_MESH0 + k
+
+// The camera of one view (storage buffer, binding 0 of every view pipeline). Pinhole with pixel
+// centres at integers (docs/conventions.md), camera x right, y down, z forward.
+struct ViewParams {
+  float T_camera_world[16];  // column-major
+  float fx, fy, cx, cy;
+  float width, height, near_m, far_m;
+  uint mode;
+  uint pad0, pad1, pad2;
+};
+
+// One splat (storage buffer, binding 1 of the splat pipeline).
+struct ViewSurfel {
+  float px, py, pz, radius;       // world, metres
+  float nx, ny, nz, pad3;         // unit normal
+  uint rgba;                      // 8-bit RGBA, R in the low byte
+  uint pad0, pad1, pad2;
+};
+
+// Push constants of a mesh draw and of a marker draw.
+struct ViewDrawParams {
+  float T_world_object[16];  // column-major
+  float r, g, b, a;          // colour; a < 1 = semi-transparent (selection)
+  uint pick_id;              // written to the pick target's w (meshes)
+  float marker_px;           // marker radius in pixels (markers)
+  uint pad0, pad1;
+};
+
+#ifdef __cplusplus
+static_assert(sizeof(ViewParams) == 112);
+static_assert(sizeof(ViewSurfel) == 48);
+static_assert(sizeof(ViewDrawParams) == 96);
+}  // namespace vklabel::gpu::layout
+#endif
+#endif
