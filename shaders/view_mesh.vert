@@ -18,4 +18,8 @@ void main() {
   point_camera = (T_camera_object * vec4(position, 1.0)).xyz;
   normal_camera = mat3(T_camera_object) * normal;
   gl_Position = projectCamera(point_camera);
+  // Depth as if 5 mm nearer: a mesh in place wins over the surfels of the surface it explains
+  // (they lie within sensor noise of it), so an alignment is seen, not speckled by the map.
+  vec4 pulled = projectCamera(point_camera * max(0.0, 1.0 - 0.005 / length(point_camera)));
+  gl_Position.z = pulled.z / pulled.w * gl_Position.w;
 }

@@ -1,0 +1,290 @@
+// vklabel-annotate end to end, under Xvfb with lavapipe: a replayed session on the synthetic
+// alignment scene (tests/align/synth_scene.h) clicks the table, aligns two objects by 3 clicks
+// and one by 1 click, saves, and reviews a frame. Clicks come from projecting ground-truth
+// surface points through the views' cameras (the same layout and camera functions the GUI
+// uses), checked visible with the CPU ray caster. Acceptance: every stored pose within 3 mm and
+// 1 degree of the ground truth. The replay's screenshots of the map, the mesh side view and the
+// label review are compared with golden PNGs (tests/gui/golden/, at half resolution) with a
+// per-pixel tolerance; on failure the actual and diff images go to <build>/test-output/golden-gui-*.
+// Approval step after an intended change: VKLABEL_UPDATE_GOLDEN=1 build/tests/gui/vklabel_gui_tests,
+// look at the PNGs, commit them.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <random>
+
+#include "core/io/image_io.h"
+#include "core/io/trajectory_io.h"
+#include "core/mesh/object_library.h"
+#include "core/scene/scene.h"
+#include "gui/annotator.h"
+#include "tests/align/align_test_util.h"
+#include "tests/align/synth_scene.h"
+#include "tests/support/raycast.h"
+
+namespace vklabel {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr int kWidth = 1280, kHeight = 800;
+
+// A view's camera, where it is in the window, and the ground truth it sees (CPU ray caster).
+struct CastView {
+  gui::ViewCamera camera;
+  gui::Rect rect;
+  test::RaycastResult truth;
+};
+
+CastView castView(const gui::ViewCamera& camera, const gui::Rect& rect, std::vector<test::RaycastObject> objects_world) {
+  for (auto& o : objects_world) o.T_camera_object = camera.T_world_camera.inverse() * o.T_camera_object;
+  return {camera, rect, test::raycast(camera.K, objects_world)};
+}
+
+// Window pixel of a world point when it is inside the view (with a margin) and is the nearest
+// surface there: ground-truth id `id` (0 = none of the objects) and depth within 3 mm.
+std::optional<Eigen::Vector2i> visiblePixel(const CastView& v, const Eigen::Vector3d& world, uint16_t id) {
+  Eigen::Vector2d px;
+  if (!v.camera.project(world, &px)) return std::nullopt;
+  const Eigen::Vector2i p(int(std::lround(px.x())), int(std::lround(px.y())));
+  if (p.x() < 10 || p.y() < 10 || p.x() >= v.camera.K.width - 10 || p.y() >= v.camera.K.height - 10) return std::nullopt;
+  if (v.truth.ids.at(p.x(), p.y()) != id) return std::nullopt;
+  const double z = (v.camera.T_world_camera.inverse() * world).z();
+  if (id != 0 && std::abs(v.truth.depth.at(p.x(), p.y()) - z) > 0.003) return std::nullopt;
+  return Eigen::Vector2i(p.x() + v.rect.x, p.y() + v.rect.y);
+}
+
+ImageRgb8 crop(const ImageRgb8& img, const gui::Rect& r) {
+  ImageRgb8 out(r.width / 2, r.height / 2, 0);  // half resolution: box filter
+  for (int v = 0; v < out.height; ++v)
+    for (int u = 0; u < out.width; ++u)
+      for (int c = 0; c < 3; ++c) {
+        int s = 0;
+        for (int dv = 0; dv < 2; ++dv)
+          for (int du = 0; du < 2; ++du) s += img.at(r.x + 2 * u + du, r.y + 2 * v + dv, c);
+        out.at(u, v, c) = uint8_t((s + 2) / 4);
+      }
+  return out;
+}
+
+// At most `max_bad_fraction` of the pixels may differ by more than `tolerance` in a channel.
+void expectGolden(const ImageRgb8& actual, const std::string& name, int tolerance, double max_bad_fraction) {
+  const fs::path golden = fs::path(VKLABEL_SOURCE_DIR) / "tests" / "gui" / "golden" / (name + ".png");
+  if (std::getenv("VKLABEL_UPDATE_GOLDEN")) {
+    io::writePngRgb8(golden.string(), actual);
+    std::printf("updated %s\n", golden.c_str());
+    return;
+  }
+  ASSERT_TRUE(fs::exists(golden)) << golden << " missing: run with VKLABEL_UPDATE_GOLDEN=1 to create it";
+  const ImageRgb8 expected = io::readPngRgb8(golden.string());
+  ASSERT_EQ(expected.width, actual.width) << name;
+  ASSERT_EQ(expected.height, actual.height) << name;
+  ImageRgb8 diff(actual.width, actual.height, 0);
+  size_t bad = 0;
+  for (size_t i = 0; i < actual.pixels(); ++i) {
+    int worst = 0;
+    for (int c = 0; c < 3; ++c)
+      worst = std::max(worst, std::abs(int(actual.data[i * 3 + c]) - int(expected.data[i * 3 + c])));
+    const bool off = worst > tolerance;
+    bad += off;
+    diff.data[i * 3] = off ? 255 : uint8_t(expected.data[i * 3] / 4);
+    diff.data[i * 3 + 1] = uint8_t(expected.data[i * 3 + 1] / 4);
+    diff.data[i * 3 + 2] = uint8_t(expected.data[i * 3 + 2] / 4);
+  }
+  std::printf("golden %s: %zu of %zu pixels off by more than %d\n", name.c_str(), bad, actual.pixels(), tolerance);
+  if (double(bad) > max_bad_fraction * double(actual.pixels())) {
+    const fs::path out = test::freshOutputDir("golden-gui-" + name);
+    io::writePngRgb8((out / ("actual-" + name + ".png")).string(), actual);
+    io::writePngRgb8((out / ("diff-" + name + ".png")).string(), diff);
+    ADD_FAILURE() << name << ": " << bad << " pixels differ by more than " << tolerance << "; actual and diff in " << out;
+  }
+}
+
+std::string xvfbRun() {
+  for (const char* dir : {"/usr/bin", "/usr/local/bin"})
+    if (fs::exists(fs::path(dir) / "xvfb-run")) return std::string(dir) + "/xvfb-run";
+  return {};
+}
+
+TEST(GuiReplay, FullSessionOnASyntheticScene) {
+  const std::string xvfb = xvfbRun();
+  if (xvfb.empty()) {
+    if (const char* ci = std::getenv("CI"); ci && *ci) FAIL() << "CI needs xvfb-run (Debian packages xvfb, xauth)";
+    GTEST_SKIP() << "needs xvfb-run (Debian packages xvfb, xauth)";
+  }
+  const fs::path models = test::dataPath("ycb-models");
+  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  const fs::path base = test::sharedAlignScene(models);
+
+  // The scene without its ground-truth objects and table frame (beside the original, so the
+  // relative mesh paths hold).
+  const fs::path dir = test::freshOutputDir("gui-replay-scene");
+  fs::copy(base, dir, fs::copy_options::recursive);
+  fs::remove(dir / "objects.yaml");
+  scene::Scene s = scene::loadScene(dir.string());
+  const Eigen::Isometry3d T_world_table = *s.T_world_table;
+  s.T_world_table.reset();
+  scene::saveScene(s);
+  const auto gt = scene::loadObjects((base / "objects.yaml").string());
+  const Trajectory traj = io::readTrajectory((base / "trajectory.txt").string());
+
+  mesh::MeshCache meshes;
+  std::vector<test::RaycastObject> world;  // ids 1..N in gt order
+  for (size_t k = 0; k < gt.size(); ++k)
+    world.push_back({meshes.get(gt[k].mesh_path).get(), gt[k].instance.T_world_object, uint16_t(k + 1)});
+
+  const gui::Layout full = gui::computeLayout(kWidth, kHeight, false), split = gui::computeLayout(kWidth, kHeight, true);
+  const auto mapCamera = [&](const gui::Layout& l, int frame) {
+    return gui::ViewCamera{gui::viewIntrinsics(l.map.width, l.map.height), traj.poses[frame].T_world_camera};
+  };
+  std::mt19937 rng(7);
+  // Visible surface samples of object k in a map view.
+  const auto visibleSamples = [&](size_t k, const CastView& view, std::vector<uint32_t>* out,
+                                  std::vector<Eigen::Vector2i>* pixels, const align::ModelCloud& model) {
+    for (uint32_t i = 0; i < model.samples.size(); i += 3) {
+      const Eigen::Vector3d w = gt[k].instance.T_world_object * model.samples[i].position.cast<double>();
+      if (auto p = visiblePixel(view, w, uint16_t(k + 1))) out->push_back(i), pixels->push_back(*p);
+    }
+  };
+
+  const std::vector<std::string> three_click = {"003_cracker_box", "004_sugar_box"};
+  const std::string one_click = "006_mustard_bottle";
+  const auto index = [&](const std::string& name) {
+    for (size_t k = 0; k < gt.size(); ++k)
+      if (gt[k].instance.object == name) return k;
+    ADD_FAILURE() << name << " not in the scene";
+    return size_t(0);
+  };
+  std::map<std::string, align::ModelCloud> models_by_name;
+  for (const std::string& n : {three_click[0], three_click[1], one_click})
+    models_by_name.emplace(n, align::makeModelCloud(*meshes.get(gt[index(n)].mesh_path)));
+
+  // For each object, the log frame whose camera (in the view it is clicked in) shows it best.
+  const auto bestFrame = [&](const std::string& name, const gui::Layout& l) {
+    int frame = -1;
+    size_t best = 0;
+    for (int f = 0; f < int(traj.size()); ++f) {
+      std::vector<uint32_t> v;
+      std::vector<Eigen::Vector2i> p;
+      visibleSamples(index(name), castView(mapCamera(l, f), l.map, world), &v, &p, models_by_name.at(name));
+      if (v.size() > best) best = v.size(), frame = f;
+    }
+    EXPECT_GT(best, 30u) << "no frame shows " << name;
+    std::printf("%s: log frame %d (%zu visible samples)\n", name.c_str(), frame, best);
+    return std::max(frame, 0);
+  };
+  const int table_frame = bestFrame(three_click[0], full);
+  std::ostringstream events;
+  events << "size " << kWidth << " " << kHeight << "\ncamera frame " << table_frame << "\nwait 1\n";
+  // Table: a table point away from every object, not hidden by one.
+  {
+    bool found = false;
+    const CastView table_view = castView(mapCamera(full, table_frame), full.map, world);
+    for (int t = 0; t < 2000 && !found; ++t) {
+      std::uniform_real_distribution<double> u(-0.3, 0.3);
+      const Eigen::Vector3d w = T_world_table * Eigen::Vector3d(u(rng), u(rng), 0.0);
+      bool clear = true;
+      for (const auto& o : gt) clear = clear && (o.instance.T_world_object.translation() - w).head<2>().norm() > 0.15;
+      if (!clear) continue;
+      const auto p = visiblePixel(table_view, w, 0);
+      if (!p) continue;
+      events << "key T\nclick " << p->x() << " " << p->y() << "\n";
+      found = true;
+    }
+    ASSERT_TRUE(found) << "no table point to click";
+  }
+  events << "screenshot map-table\n";
+  // Two objects by 3 clicks: 3 spread visible points in the map, the same 3 in the mesh view.
+  for (size_t n = 0; n < three_click.size(); ++n) {
+    const std::string& name = three_click[n];
+    const size_t k = index(name);
+    const align::ModelCloud& model = models_by_name.at(name);
+    std::vector<uint32_t> vis;
+    std::vector<Eigen::Vector2i> map_px;
+    const int frame = bestFrame(name, split);
+    visibleSamples(k, castView(mapCamera(split, frame), split.map, world), &vis, &map_px, model);
+    // ... and visible in the mesh side view.
+    const gui::OrbitCamera mc = gui::meshViewCamera(model);
+    const gui::ViewCamera mesh_cam{gui::viewIntrinsics(split.mesh.width, split.mesh.height), mc.T_world_camera};
+    const CastView mesh_view = castView(mesh_cam, split.mesh, {{world[k].mesh, Eigen::Isometry3d::Identity(), 1}});
+    std::vector<uint32_t> both;
+    std::map<uint32_t, std::pair<Eigen::Vector2i, Eigen::Vector2i>> px;
+    for (size_t j = 0; j < vis.size(); ++j)
+      if (auto p = visiblePixel(mesh_view, model.samples[vis[j]].position.cast<double>(), 1)) {
+        both.push_back(vis[j]);
+        px[vis[j]] = {map_px[j], *p};
+      }
+    ASSERT_GE(both.size(), 10u) << name << ": too few points visible in both views";
+    // The most spread triple of candidates, as a person would click.
+    std::vector<uint32_t> pick;
+    double best_area = -1;
+    std::uniform_int_distribution<size_t> any(0, both.size() - 1);
+    for (int t = 0; t < 400; ++t) {
+      const std::vector<uint32_t> c = {both[any(rng)], both[any(rng)], both[any(rng)]};
+      const Eigen::Vector3f a = model.samples[c[0]].position, b = model.samples[c[1]].position,
+                            d = model.samples[c[2]].position;
+      const double area = (b - a).cross(d - a).norm();
+      if (area > best_area) best_area = area, pick = c;
+    }
+    events << "camera frame " << frame << "\nobject " << name << "\nkey 3\n";
+    for (uint32_t i : pick) events << "click " << px[i].first.x() << " " << px[i].first.y() << "\n";
+    for (uint32_t i : pick) events << "click " << px[i].second.x() << " " << px[i].second.y() << "\n";
+    events << "wait 1\n";
+    if (n == 0) events << "screenshot mesh-view\n";
+    events << "key Enter\n";
+  }
+  // One object by 1 click: a visible point near the middle of its visible surface.
+  int review_frame = 0;
+  {
+    const size_t k = index(one_click);
+    std::vector<uint32_t> vis;
+    std::vector<Eigen::Vector2i> px;
+    review_frame = bestFrame(one_click, full);
+    visibleSamples(k, castView(mapCamera(full, review_frame), full.map, world), &vis, &px, models_by_name.at(one_click));
+    ASSERT_FALSE(vis.empty());
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& p : px) mean += p.cast<double>();
+    mean /= double(px.size());
+    size_t c = 0;
+    for (size_t j = 0; j < px.size(); ++j)
+      if ((px[j].cast<double>() - mean).norm() < (px[c].cast<double>() - mean).norm()) c = j;
+    events << "camera frame " << review_frame << "\nobject " << one_click << "\nkey 1\nclick " << px[c].x() << " " << px[c].y() << "\nwait 1\nkey Enter\n";
+  }
+  events << "key S\nwait 1\nscreenshot map\nkey V\nframe " << review_frame << "\nwait 1\nscreenshot review\nquit\n";
+
+  const fs::path out = test::freshOutputDir("gui-replay");
+  { std::ofstream(out / "events.txt") << events.str(); }
+  const char* device = std::getenv("VKLABEL_TEST_DEVICE");
+  const std::string cmd = xvfb + " -a -s \"-screen 0 " + std::to_string(kWidth) + "x" + std::to_string(kHeight) +
+                          "x24\" " + VKLABEL_ANNOTATE_BINARY + " " + dir.string() + " --replay " +
+                          (out / "events.txt").string() + " --screenshot-dir " + (out / "shots").string() +
+                          " --validation --device " + (device ? device : "llvmpipe");
+  std::string log;
+  const int rc = test::runCommand(cmd, &log);
+  { std::ofstream(out / "log.txt") << log; }
+  ASSERT_EQ(rc, 0) << cmd << "\n" << log;
+
+  // The objects file: three objects, poses within 3 mm / 1 degree of the ground truth.
+  const auto placed = scene::loadObjects((dir / "objects.yaml").string());
+  ASSERT_EQ(placed.size(), 3u) << log;
+  for (const auto& p : placed) {
+    const auto& truth = gt[index(p.instance.object)];
+    const test::PoseError e = test::poseError(p.instance.T_world_object, truth.instance.T_world_object);
+    std::printf("%-20s %s: %.2f mm %.3f deg\n", p.instance.object.c_str(), p.fit ? p.fit->method.c_str() : "-",
+                e.translation_m * 1000, e.rotation_deg);
+    EXPECT_LE(e.translation_m, 0.003) << p.instance.object;
+    EXPECT_LE(e.rotation_deg, 1.0) << p.instance.object;
+  }
+  const scene::Scene after = scene::loadScene(dir.string());
+  ASSERT_TRUE(after.T_world_table);
+  EXPECT_GT(after.T_world_table->linear().col(2).dot(T_world_table.linear().col(2)), std::cos(M_PI / 180));
+
+  // Golden screenshots of the views (the panel's text holds run-dependent numbers).
+  const auto shot = [&](const std::string& name) { return io::readPngRgb8((out / "shots" / (name + ".png")).string()); };
+  expectGolden(crop(shot("map"), full.map), "map", 24, 0.01);
+  expectGolden(crop(shot("mesh-view"), split.mesh), "mesh-view", 24, 0.01);
+  expectGolden(crop(shot("review"), full.review), "review", 24, 0.01);
+}
+
+}  // namespace
+}  // namespace vklabel
