@@ -19,7 +19,8 @@ using namespace vklabel;
 // Median frame time of the map view over a synthetic map of `surfels` splats (a textured
 // floor and a sphere), offscreen at width x height.
 int bench(const gpu::ContextOptions& copt, size_t surfels, int width, int height, int frames) {
-  const gpu::Context ctx(copt);
+  gpu::Context ctx(copt);
+  ctx.setProfiling(true);
   gui::SceneGpu scene(ctx);
   std::vector<gpu::layout::ViewSurfel> s(surfels);
   std::mt19937 rng(1);
@@ -40,18 +41,22 @@ int bench(const gpu::ContextOptions& copt, size_t surfels, int width, int height
   cam.pivot_m = 2.5;
   cam.T_world_camera.linear() << 1, 0, 0, 0, -0.6, -0.8, 0, 0.8, -0.6;
   cam.T_world_camera.translation() = Eigen::Vector3d(0, 0, 0.3) - cam.T_world_camera.linear().col(2) * 2.5;
-  std::vector<double> ms;
+  std::vector<double> ms, gpu_ms;
   for (int f = 0; f < frames + 2; ++f) {
-    cam.orbit(0.02, 0.0);
+    cam.orbit(0.02, 0.0);  // a new camera every frame, as while orbiting
+    const double gpu0 = ctx.profile()["view"];
     const auto t0 = std::chrono::steady_clock::now();
     view.render(scene, {gui::viewIntrinsics(width, height), cam.T_world_camera}, {});
     const double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (f >= 2) ms.push_back(dt);  // the first frames warm up pipelines and caches
+    if (f >= 2) ms.push_back(dt), gpu_ms.push_back(ctx.profile()["view"] - gpu0);  // 2 warm-up frames
   }
   std::sort(ms.begin(), ms.end());
+  std::sort(gpu_ms.begin(), gpu_ms.end());
   const double median = ms[ms.size() / 2];
-  std::printf("bench gui: %zu surfels, %dx%d on %s: median %.2f ms per frame (%.1f fps), min %.2f, max %.2f, %d frames\n",
-              surfels, width, height, ctx.info().name.c_str(), median, 1000.0 / median, ms.front(), ms.back(), frames);
+  std::printf("bench gui: %zu surfels, %dx%d on %s: median %.2f ms per frame wall (%.1f fps; min %.2f, max %.2f), "
+              "GPU %.2f ms, %d frames\n",
+              surfels, width, height, ctx.info().name.c_str(), median, 1000.0 / median, ms.front(), ms.back(),
+              gpu_ms[gpu_ms.size() / 2], frames);
   return 0;
 }
 

@@ -5,6 +5,7 @@
 
 #include "core/gpu/check.h"
 #include "core/types/error.h"
+#include "shaders/host_device.h"
 
 namespace vklabel::gui {
 
@@ -69,12 +70,21 @@ namespace {
 constexpr VkFormat kColorFormat = VK_FORMAT_R8G8B8A8_UNORM;
 constexpr VkFormat kPickFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
 
-gpu::GraphicsPipelineDesc splatDesc() {
+gpu::ComputePipelineDesc splatDesc(uint32_t variant) {
+  gpu::ComputePipelineDesc d;
+  d.shader = "view_splat.comp";
+  d.bindings.assign(4, gpu::BindingKind::StorageBuffer);
+  d.push_constant_bytes = sizeof(layout::ViewSplatParams);
+  d.spec_constants = {{VKL_SPEC_VARIANT, variant}};
+  return d;
+}
+
+gpu::GraphicsPipelineDesc resolveDesc() {
   gpu::GraphicsPipelineDesc d;
-  d.vertex_shader = "view_splat.vert";
-  d.fragment_shader = "view_splat.frag";
-  d.bindings = {gpu::BindingKind::StorageBuffer, gpu::BindingKind::StorageBuffer};
-  d.depth_test = true;
+  d.vertex_shader = "view_resolve.vert";
+  d.fragment_shader = "view_resolve.frag";
+  d.bindings.assign(3, gpu::BindingKind::StorageBuffer);
+  d.depth_test = true;  // gl_FragDepth: the meshes are depth-tested against the map
   return d;
 }
 
@@ -126,11 +136,15 @@ layout::ViewDrawParams drawParams(const Eigen::Isometry3d& T_world_object, const
 ViewRenderer::ViewRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height)
     : ctx_(ctx),
       target_(ctx, width, height, {kColorFormat, kPickFormat}, VK_FORMAT_D32_SFLOAT),
-      splats_(ctx, target_, splatDesc()),
+      splat_depth_(ctx, splatDesc(0)),
+      splat_index_(ctx, splatDesc(1)),
+      resolve_(ctx, target_, resolveDesc()),
       meshes_(ctx, target_, meshDesc(false)),
       transparent_(ctx, target_, meshDesc(true)),
       markers_(ctx, target_, markerDesc()),
-      params_(ctx, 1, 0, gpu::Memory::HostVisible) {}
+      params_(ctx, 1, 0, gpu::Memory::HostVisible),
+      depth_bits_(ctx, size_t(width) * height),
+      surfel_index_(ctx, size_t(width) * height) {}
 
 ViewRenderer::~ViewRenderer() = default;
 
@@ -158,11 +172,22 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
   mesh_draws_ = content.meshes.size();
   ctx_.submitAndWait(
       [&](VkCommandBuffer cmd) {
+        const bool map = content.show_map && scene.surfel_count_ > 0;
+        if (map) {
+          depth_bits_.recordFill(cmd, 0xffffffffu);
+          surfel_index_.recordFill(cmd, 0xffffffffu);
+          gpu::computeBarrier(cmd);
+          const layout::ViewSplatParams sp{uint32_t(scene.surfel_count_), kMaxSplatRadiusPx};
+          const uint32_t groups = gpu::divUp(uint32_t(scene.surfel_count_), 256);
+          splat_depth_.dispatch(cmd, {params_, scene.surfels_, depth_bits_, surfel_index_}, sp, groups);
+          gpu::computeBarrier(cmd);
+          splat_index_.dispatch(cmd, {params_, scene.surfels_, depth_bits_, surfel_index_}, sp, groups);
+        }
         const float clear[4] = {content.background.x(), content.background.y(), content.background.z(), 1.0f};
         target_.begin(cmd, clear);
-        if (content.show_map && scene.surfel_count_ > 0) {
-          splats_.bind(cmd, {params_, scene.surfels_});
-          vkCmdDraw(cmd, uint32_t(6 * scene.surfel_count_), 1, 0, 0);
+        if (map) {
+          resolve_.bind(cmd, {params_, scene.surfels_, surfel_index_});
+          vkCmdDraw(cmd, 3, 1, 0, 0);
         }
         for (bool transparent : {false, true}) {
           const gpu::GraphicsPipeline& pipe = transparent ? transparent_ : meshes_;

@@ -10,6 +10,7 @@
 #include "core/gpu/buffer.h"
 #include "core/gpu/context.h"
 #include "core/gpu/graphics.h"
+#include "core/gpu/pipeline.h"
 #include "core/types/image.h"
 #include "core/types/intrinsics.h"
 #include "core/types/mesh.h"
@@ -69,6 +70,9 @@ struct Markers {
   float radius_px = 6.0f;
 };
 
+// Splats are at most this many pixels in radius (a surfel seen from very near leaves gaps).
+constexpr float kMaxSplatRadiusPx = 6.0f;
+
 struct ViewContent {
   bool show_map = true;
   ColorMode mode = ColorMode::Color;
@@ -101,8 +105,10 @@ class ViewRenderer {
  private:
   const gpu::Context& ctx_;
   gpu::RenderTarget target_;
-  gpu::GraphicsPipeline splats_, meshes_, transparent_, markers_;
+  gpu::ComputePipeline splat_depth_, splat_index_;
+  gpu::GraphicsPipeline resolve_, meshes_, transparent_, markers_;
   gpu::Buffer<gpu::layout::ViewParams> params_;
+  gpu::Buffer<uint32_t> depth_bits_, surfel_index_;  // per pixel, from the splat passes
   size_t mesh_draws_ = 0;
 };
 

@@ -160,6 +160,9 @@ struct Input {
   double press_x = 0, press_y = 0, last_x = 0, last_y = 0;
   int dragging = 0;  // 1 = orbit (right button), 2 = pan (middle button)
   bool left_down = false;
+  // The views are re-rendered only after input: this frame, and the next one, whose panel
+  // (drawn after the views) may have acted on it.
+  int redraw_frames = 2;
 };
 
 std::string keyName(int key, int mods) {
@@ -188,15 +191,17 @@ std::string keyName(int key, int mods) {
 }
 
 void onKey(GLFWwindow* w, int key, int, int action, int mods) {
+  auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
+  in->redraw_frames = 2;
   if (action != GLFW_PRESS && action != GLFW_REPEAT) return;
   if (ImGui::GetIO().WantCaptureKeyboard) return;  // typing in the library search box
-  auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
   const std::string name = keyName(key, mods);
   if (!name.empty()) in->annotator->key(name);
 }
 
 void onMouseButton(GLFWwindow* w, int button, int action, int) {
   auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
+  in->redraw_frames = 2;
   double x, y;
   glfwGetCursorPos(w, &x, &y);
   if (action == GLFW_PRESS && ImGui::GetIO().WantCaptureMouse) return;
@@ -215,11 +220,12 @@ void onMouseButton(GLFWwindow* w, int button, int action, int) {
 
 void onCursor(GLFWwindow* w, double x, double y) {
   auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
-  if (in->dragging) in->annotator->drag(x - in->last_x, y - in->last_y, in->dragging, in->last_x, in->last_y);
+  if (in->dragging) in->redraw_frames = 2, in->annotator->drag(x - in->last_x, y - in->last_y, in->dragging, in->last_x, in->last_y);
   in->last_x = x, in->last_y = y;
 }
 
 void onScroll(GLFWwindow* w, double, double dy) {
+  static_cast<Input*>(glfwGetWindowUserPointer(w))->redraw_frames = 2;
   if (ImGui::GetIO().WantCaptureMouse) return;
   double x, y;
   glfwGetCursorPos(w, &x, &y);
@@ -505,6 +511,7 @@ int runWindow(gpu::ContextOptions options, const std::string& scene_folder, int 
             --wait_frames;
           } else if (next_event < replay->events.size()) {
             const ReplayEvent& e = replay->events[next_event++];
+            input.redraw_frames = 2;
             std::fprintf(stderr, "vklabel-annotate: replay line %d: %s %s\n", e.line, e.kind.c_str(), e.text.c_str());
             if (!applyEvent(annotator, e, &wait_frames, &screenshot)) break;
           } else {
@@ -521,8 +528,12 @@ int runWindow(gpu::ContextOptions options, const std::string& scene_folder, int 
           swapchain.create(fb_w, fb_h);
           frame.create(int(swapchain.extent.width), int(swapchain.extent.height));
           annotator.resize(int(swapchain.extent.width), int(swapchain.extent.height));
+          input.redraw_frames = 2;
         }
-        annotator.renderViews();
+        if (input.redraw_frames > 0) {
+          annotator.renderViews();
+          --input.redraw_frames;
+        }
         ImGui_ImplVulkan_NewFrame();
         ImGui_ImplGlfw_NewFrame();
         ImGui::NewFrame();

@@ -21,8 +21,9 @@ vklabel_embed_shaders(
     fuse_append.comp
     fuse_cleanup.comp
     surfel_gather.comp
-    view_splat.vert
-    view_splat.frag
+    view_splat.comp
+    view_resolve.vert
+    view_resolve.frag
     view_mesh.vert
     view_mesh.frag
     view_marker.vert

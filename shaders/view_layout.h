@@ -28,12 +28,18 @@ struct ViewParams {
   uint pad0, pad1, pad2;
 };
 
-// One splat (storage buffer, binding 1 of the splat pipeline).
+// One surfel (storage buffer, binding 1 of the splat and resolve passes).
 struct ViewSurfel {
   float px, py, pz, radius;       // world, metres
   float nx, ny, nz, pad3;         // unit normal
   uint rgba;                      // 8-bit RGBA, R in the low byte
   uint pad0, pad1, pad2;
+};
+
+// Push constants of the splat compute passes.
+struct ViewSplatParams {
+  uint surfel_count;
+  float max_radius_px;
 };
 
 // Push constants of a mesh draw and of a marker draw.
@@ -49,6 +55,7 @@ struct ViewDrawParams {
 static_assert(sizeof(ViewParams) == 112);
 static_assert(sizeof(ViewSurfel) == 48);
 static_assert(sizeof(ViewDrawParams) == 96);
+static_assert(sizeof(ViewSplatParams) == 8);
 }  // namespace vklabel::gpu::layout
 #endif
 #endif

@@ -1,0 +1,34 @@
+#version 460
+// Shades the splatted surfels (view_splat.comp): colour or normal of the pixel's surfel, and for
+// picking the point where the pixel's ray meets the surfel's disc; depth for the meshes drawn
+// after it.
+#extension GL_GOOGLE_include_directive : require
+#include "view_common.glsl"
+
+layout(std430, binding = 1) readonly buffer Surfels { ViewSurfel surfels[]; };
+layout(std430, binding = 2) readonly buffer Index { uint surfel_index[]; };
+layout(location = 0) out vec4 out_color;
+layout(location = 1) out vec4 out_pick;
+
+void main() {
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  uint i = surfel_index[px.y * int(view.width) + px.x];
+  if (i == 0xffffffffu) discard;
+  ViewSurfel s = surfels[i];
+  vec3 n = vec3(s.nx, s.ny, s.nz), centre = vec3(s.px, s.py, s.pz);
+  mat4 T = toMat4(view.T_camera_world);
+  vec3 n_c = mat3(T) * n, p_c = (T * vec4(centre, 1.0)).xyz;
+  vec3 ray = vec3((float(px.x) - view.cx) / view.fx, (float(px.y) - view.cy) / view.fy, 1.0);
+  // The ray through the pixel centre meets the disc's plane; fall back to the centre when it
+  // grazes the plane or lands outside the disc.
+  float denom = dot(n_c, ray);
+  vec3 hit = p_c;
+  if (abs(denom) > 1e-3) {
+    vec3 x = ray * (dot(n_c, p_c) / denom);
+    if (distance(x, p_c) <= s.radius && x.z > view.near_m) hit = x;
+  }
+  out_color = vec4(view.mode == VKL_VIEW_NORMALS ? 0.5 * n + 0.5 : unpackUnorm4x8(s.rgba).rgb, 1.0);
+  // Back to world without inverting T: offset from the centre, rotated by the transpose.
+  out_pick = vec4(centre + transpose(mat3(T)) * (hit - p_c), float(VKL_PICK_MAP));
+  gl_FragDepth = view.far_m * (hit.z - view.near_m) / ((view.far_m - view.near_m) * hit.z);
+}
