@@ -321,9 +321,17 @@ void drawPanel(Annotator& a, char* filter, size_t filter_size) {
   if (ImGui::Button("Undo (U)")) a.undo();
   ImGui::Separator();
   ImGui::Text("Map colours: %s (M)   Help: H", a.colorMode() == ColorMode::Color ? "RGB" : "normals");
+  ImGui::End();
   if (a.showHelp()) {
-    ImGui::Separator();
-    if (ImGui::BeginTable("help", 2)) {
+    // Over the map view, so the whole table fits at 1280x800.
+    ImGui::SetNextWindowPos(ImVec2(20, 20));
+    ImGui::SetNextWindowSize(ImVec2(std::min(600.0f, float(l.map.width + l.mesh.width) - 40), 0));
+    ImGui::SetNextWindowBgAlpha(0.9f);
+    ImGui::Begin("Shortcuts (H closes)", nullptr,
+                 ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+    if (ImGui::BeginTable("help", 2, ImGuiTableFlags_SizingStretchProp)) {
+      ImGui::TableSetupColumn("key", ImGuiTableColumnFlags_WidthFixed, 150.0f);
+      ImGui::TableSetupColumn("action", ImGuiTableColumnFlags_WidthStretch);
       for (const auto& h : kHelp) {
         ImGui::TableNextRow();
         ImGui::TableNextColumn();
@@ -333,8 +341,8 @@ void drawPanel(Annotator& a, char* filter, size_t filter_size) {
       }
       ImGui::EndTable();
     }
+    ImGui::End();
   }
-  ImGui::End();
 }
 
 // Copies the views (or the scaled review image) into the frame image.

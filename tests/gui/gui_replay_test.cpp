@@ -250,7 +250,7 @@ TEST(GuiReplay, FullSessionOnASyntheticScene) {
       if ((px[j].cast<double>() - mean).norm() < (px[c].cast<double>() - mean).norm()) c = j;
     events << "camera frame " << review_frame << "\nobject " << one_click << "\nkey 1\nclick " << px[c].x() << " " << px[c].y() << "\nwait 1\nkey Enter\n";
   }
-  events << "key S\nkey H\nwait 1\nscreenshot map\nkey V\nframe " << review_frame << "\nwait 1\nscreenshot review\nquit\n";
+  events << "key S\nwait 1\nscreenshot map\nkey H\nwait 1\nscreenshot help\nkey H\nkey V\nframe " << review_frame << "\nwait 1\nscreenshot review\nquit\n";
 
   const fs::path out = test::freshOutputDir("gui-replay");
   { std::ofstream(out / "events.txt") << events.str(); }
