@@ -183,7 +183,8 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
           gpu::computeBarrier(cmd);
           splat_index_.dispatch(cmd, {params_, scene.surfels_, depth_bits_, surfel_index_}, sp, groups);
         }
-        const float clear[4] = {content.background.x(), content.background.y(), content.background.z(), 1.0f};
+        // Alpha 0: the pick target is cleared with the same values, and w = 0 is VKL_PICK_NONE.
+        const float clear[4] = {content.background.x(), content.background.y(), content.background.z(), 0.0f};
         target_.begin(cmd, clear);
         if (map) {
           resolve_.bind(cmd, {params_, scene.surfels_, surfel_index_});

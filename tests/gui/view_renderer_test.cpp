@@ -1,0 +1,124 @@
+// The GUI's offscreen view renderer and replay parser, headless (lavapipe, validation on).
+// Invariants: a pick on a splatted plane returns a point on the plane on the pixel's ray; a
+// pick on a mesh returns the ray-traced point (CPU ray caster); transparent meshes are
+// click-through; markers do not change the pick target.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "core/mesh/geometry.h"
+#include "gui/replay.h"
+#include "gui/view_renderer.h"
+#include "tests/support/gpu_fixture.h"
+#include "tests/support/raycast.h"
+#include "tests/support/test_support.h"
+
+namespace vklabel {
+namespace {
+
+using ViewTest = test::GpuTest;
+
+// The ray through pixel (u, v) of the camera, in world coordinates, at camera depth z.
+Eigen::Vector3d onRay(const gui::ViewCamera& c, int u, int v, double z) {
+  return c.T_world_camera * Eigen::Vector3d((u - c.K.cx) / c.K.fx * z, (v - c.K.cy) / c.K.fy * z, z);
+}
+
+TEST_F(ViewTest, PickOnSplattedPlaneLiesOnThePlaneAndTheRay) {
+  const int W = 160, H = 120;
+  gui::SceneGpu scene(ctx());
+  // A plane at z = 0.6 m facing the camera, filling the view: surfels 2 mm apart, 1.5 mm radius.
+  std::vector<gpu::layout::ViewSurfel> surfels;
+  for (int i = -250; i <= 250; ++i)
+    for (int j = -200; j <= 200; ++j)
+      surfels.push_back(gui::makeSurfel({0.002f * i, 0.002f * j, 0.6f}, {0, 0, -1}, {0.2f, 0.6f, 0.9f}, 0.0015f));
+  scene.setSurfels(surfels);
+  gui::ViewRenderer view(ctx(), W, H);
+  const gui::ViewCamera cam{gui::viewIntrinsics(W, H), Eigen::Isometry3d::Identity()};
+  view.render(scene, cam, {});
+  const ImageRgb8 img = view.readColor();
+  for (auto [u, v] : {std::pair{80, 60}, {10, 10}, {150, 100}, {33, 97}}) {
+    const gui::Pick p = view.pick(u, v);
+    ASSERT_TRUE(p.hit) << u << "," << v;
+    EXPECT_EQ(p.mesh, -1);
+    EXPECT_NEAR(p.point.z(), 0.6, 1e-4);
+    // The pixel holds one surfel whose disc may miss the pixel's ray; then the surfel's centre:
+    // within half a pixel diagonal of the ray at this distance.
+    EXPECT_LT((p.point - onRay(cam, u, v, 0.6)).norm(), 0.71 * 0.6 / cam.K.fx) << u << "," << v;
+    EXPECT_NEAR(img.at(u, v, 2), 0.9 * 255, 2);  // the surfel colour
+  }
+  // Outside the view: no hit.
+  EXPECT_FALSE(view.pick(-1, 5).hit);
+}
+
+TEST_F(ViewTest, PickOnMeshMatchesTheRayCasterAndTransparencyIsClickThrough) {
+  const int W = 128, H = 96;
+  gui::SceneGpu scene(ctx());
+  Mesh box = test::makeBox({0.2f, 0.15f, 0.1f});
+  mesh::computeVertexNormals(box);
+  const uint32_t id = scene.addMesh(box);
+  Eigen::Isometry3d T_world_box = Eigen::Isometry3d::Identity();
+  T_world_box.linear() = Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  T_world_box.translation() << 0.02, -0.01, 0.8;
+  gui::ViewRenderer view(ctx(), W, H);
+  const gui::ViewCamera cam{gui::viewIntrinsics(W, H), Eigen::Isometry3d::Identity()};
+  gui::ViewContent content;
+  content.meshes.push_back({id, T_world_box, {0.8f, 0.3f, 0.3f, 1.0f}});
+  content.markers.push_back({{T_world_box.translation()}, {1, 1, 0}, 5});
+  view.render(scene, cam, content);
+  const test::RaycastResult truth = test::raycast(cam.K, {{&box, T_world_box, 1}});
+  int checked = 0;
+  for (int v = 5; v < H - 5; v += 3)
+    for (int u = 5; u < W - 5; u += 3) {
+      const gui::Pick p = view.pick(u, v);
+      const float z = truth.depth.at(u, v);
+      // Silhouette pixels may go either way.
+      if (z == 0.0f || truth.depth.at(u - 1, v) == 0.0f || truth.depth.at(u + 1, v) == 0.0f) continue;
+      ASSERT_TRUE(p.hit) << u << "," << v;
+      EXPECT_EQ(p.mesh, 0);
+      EXPECT_LT((p.point - onRay(cam, u, v, z)).norm(), 5e-4) << u << "," << v;
+      ++checked;
+    }
+  EXPECT_GT(checked, 10);
+  // The marker covers the box centre's pixel in colour but not in the pick target.
+  Eigen::Vector2d c;
+  ASSERT_TRUE(cam.project(T_world_box.translation(), &c));
+  const ImageRgb8 img = view.readColor();
+  EXPECT_GT(img.at(int(std::lround(c.x())), int(std::lround(c.y())), 1), 200);  // yellow
+  EXPECT_TRUE(view.pick(int(std::lround(c.x())), int(std::lround(c.y()))).hit);
+  // Semi-transparent: drawn, but clicks go through to what is behind (nothing here).
+  content.meshes[0].rgba[3] = 0.5f;
+  content.markers.clear();
+  view.render(scene, cam, content);
+  EXPECT_FALSE(view.pick(int(std::lround(c.x())), int(std::lround(c.y()))).hit);
+  EXPECT_GT(view.readColor().at(int(std::lround(c.x())), int(std::lround(c.y())), 0), 60);
+}
+
+TEST(Replay, ParsesEventsAndNamesBadLines) {
+  const auto dir = test::freshOutputDir("gui-replay-parse");
+  const std::string good = (dir / "good.txt").string(), bad = (dir / "bad.txt").string();
+  std::ofstream(good) << "size 1024 768\n# comment\nclick 10 20\nkey Enter  # accept\ncamera frame 3\n"
+                         "drag 1 2 3 4 middle\nwait 2\nscreenshot a\nquit\n";
+  const gui::ReplayScript s = gui::readReplay(good);
+  EXPECT_EQ(s.width, 1024);
+  EXPECT_EQ(s.height, 768);
+  ASSERT_EQ(s.events.size(), 7u);
+  EXPECT_EQ(s.events[0].kind, "click");
+  EXPECT_EQ(s.events[0].numbers, (std::vector<double>{10, 20}));
+  EXPECT_EQ(s.events[1].text, "Enter");
+  EXPECT_EQ(s.events[2].numbers, (std::vector<double>{3}));
+  EXPECT_EQ(s.events[3].text, "middle");
+  EXPECT_EQ(s.events[3].line, 6);
+  for (const char* text : {"jump 1 2\n", "click 10\n", "key\n", "click 1 2 3\n", "click 1 2\nsize 800 600\n",
+                           "drag 1 2 3 4 left\n"}) {
+    std::ofstream(bad) << text;
+    try {
+      gui::readReplay(bad);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(bad + ":"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace vklabel
