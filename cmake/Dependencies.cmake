@@ -15,6 +15,7 @@ vklabel_require(nlohmann_json nlohmann-json3-dev)
 vklabel_require(yaml-cpp libyaml-cpp-dev)
 vklabel_require(CLI11 libcli11-dev)
 vklabel_require(Threads libc6-dev)
+vklabel_require(Ceres libceres-dev)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TURBOJPEG IMPORTED_TARGET libturbojpeg)

@@ -21,6 +21,9 @@ vklabel_embed_shaders(
     fuse_append.comp
     fuse_cleanup.comp
     surfel_gather.comp
+    surfel_deform.comp
+    surfel_reactivate.comp
+    prediction_to_frame.comp
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host_device.h ${CMAKE_CURRENT_SOURCE_DIR}/fusion_common.glsl
 )

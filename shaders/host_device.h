@@ -172,8 +172,12 @@ VKL_STRUCT(PredictParams) {
   uint active_window;  // surfels updated within this many frames are active
   float min_conf;      // surfels below this confidence are not predicted
   float max_splat_px;  // largest splat half-size in pixels
-  uint pad0;
+  uint surfel_filter;  // VKL_PREDICT_ACTIVE / _INACTIVE / _ALL
 };
+// Which surfels a prediction splats (loop closure predicts the inactive model too).
+#define VKL_PREDICT_ACTIVE 0u    // updated within active_window frames
+#define VKL_PREDICT_INACTIVE 1u  // not updated for more than active_window frames
+#define VKL_PREDICT_ALL 2u
 
 // Projective ICP + photometric rows at one pyramid level.
 VKL_STRUCT(TrackParams) {
@@ -210,8 +214,38 @@ VKL_STRUCT(FuseParams) {
   uint count_slot;  // where the compaction stored the new-pixel count
 };
 
+// ---- loop closure (core/fusion/loop_closure.*, deformation_graph.*) ----
+// A deformation-graph node: v -> R (v - g) + g + t, normals by R^-T. Matrices column-major.
+VKL_STRUCT(DeformNode) {
+  float R[9];
+  float R_inv_t[9];
+  float g[3];
+  float t[3];
+};
+// The nodes deforming one surfel and their weights (sum 1).
+VKL_STRUCT(SurfelNodes) {
+  uint node[4];
+  float weight[4];
+};
+VKL_STRUCT(DeformParams) {
+  uint count;  // surfels (deform) or pixels (reactivate)
+  uint time;   // reactivate: the new last-seen frame
+};
+// A model prediction (world frame) re-expressed in its camera frame, as a tracker input.
+VKL_STRUCT(ViewTransformParams) {
+  float T_camera_world[12];
+  uint width;
+  uint height;
+  uint copy_color;  // level 0: copy the colour too
+  uint pad0;
+};
+
 #ifdef __cplusplus
 static_assert(sizeof(Surfel) == 32);
+static_assert(sizeof(DeformNode) == 96);
+static_assert(sizeof(SurfelNodes) == 32);
+static_assert(sizeof(DeformParams) == 8);
+static_assert(sizeof(ViewTransformParams) == 64);
 static_assert(sizeof(PredictParams) == 96);
 static_assert(sizeof(TrackParams) == 128);
 static_assert(sizeof(FuseParams) == 112);

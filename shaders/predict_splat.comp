@@ -1,5 +1,5 @@
 #version 460
-// Model prediction, splat passes over active surfels (ElasticFusion Sec. 4.1 renders the
+// Model prediction, splat passes over active (or inactive, or all) surfels (ElasticFusion Sec. 4.1 renders the
 // surfel map as discs; we splat in compute). Each surfel is a disc in its tangent plane: a
 // pixel in the square of half-size min(ceil(radius * f / z), max_splat_px) around the
 // projection is covered where its ray meets the plane within the radius, at that ray depth
@@ -23,7 +23,9 @@ void main() {
   if (i >= p.surfels) return;
   Surfel s = surfels[i];
   vec2 cr = unpackHalf2x16(s.conf_radius);
-  if (cr.x < p.min_conf || p.time - s.last_seen > p.active_window) return;
+  bool is_active = p.time - s.last_seen <= p.active_window;
+  if (cr.x < p.min_conf || (p.surfel_filter == VKL_PREDICT_ACTIVE && !is_active) || (p.surfel_filter == VKL_PREDICT_INACTIVE && is_active))
+    return;
   vec3 c = transformPoint(p.T_camera_world, vec3(s.x, s.y, s.z));
   if (c.z <= 0.05) return;
   float u = p.fx * c.x / c.z + p.cx, v = p.fy * c.y / c.z + p.cy;

@@ -4,6 +4,9 @@
 #include <array>
 #include <cstdint>
 
+#include "core/fusion/deformation_graph.h"
+#include "core/fusion/ferns.h"
+
 namespace vklabel::fusion {
 
 struct FusionConfig {
@@ -44,6 +47,31 @@ struct FusionConfig {
   // confidence threshold; with weights <= 1 per frame that starves a young map of surfels.)
   float prediction_min_confidence = 2.0f;
   uint32_t warmup_frames = 3;          // predict every surfel while the map is this young
+
+  // Loop closure and relocalisation (docs/fusion.md "Loop closure"). Surfels not updated
+  // within active_window frames form the inactive model.
+  bool loop_closure = true;    // EF: on (closeLoops)
+  bool relocalisation = true;  // EF: off by default (-rl); lost frames try the fern keyframes
+  // A model-to-model registration (active view against the inactive view) is accepted with at
+  // least this fraction of the active view's pixels as ICP inliers (EF: icpCountThresh 35000
+  // inliers, 11 % of 640x480), an RMSE below this (EF: icpErrThresh 5e-5 of its own error
+  // measure), and a pose covariance (J^T W J)^-1 whose largest diagonal entry (m^2, rad^2; rows
+  // weighted by the noise model) is below loop_max_covariance (EF: covThresh 1e-5 on its
+  // unweighted system).
+  float loop_min_inlier_fraction = 0.3f;
+  float loop_max_rmse_m = 0.01f;
+  float loop_max_covariance = 1e-6f;
+  float loop_min_inactive_fraction = 0.1f;  // the inactive view covers this much of the image
+  // Smaller corrections only reactivate the inactive surfels (the models already agree).
+  float loop_min_correction_m = 0.002f;
+  float loop_min_correction_deg = 0.2f;
+  float loop_max_constraint_error_m = 0.02f;  // a deformation missing its constraints is undone
+  int loop_constraint_grid = 32;  // constraints sampled on a 32 x 24 pixel grid (EF: a grid too)
+  // A fern keyframe at most this dissimilar is a global loop / relocalisation candidate (EF:
+  // fernThresh 0.3095, the same threshold that adds keyframes).
+  float fern_match_dissimilarity = 0.3095f;
+  FernConfig ferns;
+  DeformationConfig deformation;
 };
 
 }  // namespace vklabel::fusion

@@ -16,6 +16,7 @@ const char* statusName(TrackingStatus s) {
     case TrackingStatus::First: return "first";
     case TrackingStatus::Tracked: return "tracked";
     case TrackingStatus::Lost: return "lost";
+    case TrackingStatus::Relocalised: return "relocalised";
   }
   return "?";
 }
@@ -28,6 +29,9 @@ struct FusionEngine::Impl {
   ModelPredictor predictor;
   Tracker tracker;
   Fuser fuser;
+  LoopCloser loop;
+  FernDatabase ferns;
+  std::vector<Eigen::Isometry3d> trajectory;  // per processed frame, corrected by loop closures
   PreprocessedFrame frame;
   ModelPrediction prediction;  // at the last fused pose, for tracking
   ModelPrediction index;       // at the current pose, for fusion
@@ -37,7 +41,7 @@ struct FusionEngine::Impl {
 
   Impl(const gpu::Context& c, const Intrinsics& k, const FusionConfig& cfg)
       : ctx(c), K(k), surfels(c, cfg.capacity), preprocessor(c, cfg), predictor(c, cfg, k), tracker(c, cfg),
-        fuser(c, cfg, k), frame(c, k), prediction(c, k), index(c, k) {}
+        fuser(c, cfg, k), loop(c, cfg, k), ferns(cfg.ferns), frame(c, k), prediction(c, k), index(c, k) {}
 };
 
 FusionEngine::FusionEngine(const gpu::Context& ctx, const Intrinsics& K, const FusionConfig& config)
@@ -61,6 +65,12 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
   FrameResult r;
   r.index = f.index;
   r.timestamp = f.timestamp;
+  const bool use_ferns = config_.loop_closure || config_.relocalisation;
+  std::vector<uint8_t> code;  // fern code of this frame, computed when first needed
+  auto fernCode = [&]() -> const std::vector<uint8_t>& {
+    if (code.empty()) code = m.ferns.encode(f);
+    return code;
+  };
   const auto t0 = clock::now();
   m.preprocessor.run(f, m.frame);
   const auto t1 = clock::now();
@@ -68,40 +78,90 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
   if (!m.has_map) {
     r.status = TrackingStatus::First;
   } else {
-    const TrackingResult tr = m.tracker.run(m.frame, m.prediction, m.T_last);
+    TrackingResult tr = m.tracker.run(m.frame, m.prediction, m.T_last);
+    r.status = tr.lost ? TrackingStatus::Lost : TrackingStatus::Tracked;
+    if (tr.lost && config_.relocalisation && !m.ferns.keyframes().empty()) {
+      // Relocalisation (ElasticFusion Sec. 6): the most similar keyframe's pose, verified by
+      // tracking the frame against the whole map predicted there.
+      const FernMatch fm = m.ferns.bestMatch(fernCode(), m.time);
+      if (fm.keyframe >= 0 && fm.dissimilarity <= config_.fern_match_dissimilarity) {
+        const auto tl = clock::now();
+        const Eigen::Isometry3d T_kf = m.ferns.keyframes()[size_t(fm.keyframe)].T_world_camera;
+        ModelPrediction& view = m.loop.scratch();
+        m.predictor.run(m.surfels, T_kf, m.time, config_.prediction_min_confidence, view, ModelPredictor::Filter::All);
+        const TrackingResult rr = m.tracker.run(m.frame, view, T_kf);
+        if (!rr.lost) {
+          tr = rr;
+          r.status = TrackingStatus::Relocalised;
+          m.loop.deformer().reactivate(m.surfels, view, m.time);  // fuse into the old surface
+          r.loop.kind = LoopKind::Relocalisation;
+          r.loop.correction_m = (rr.T_world_camera.translation() - m.T_last.translation()).norm();
+          r.loop.rmse_m = rr.rmse_m;
+          r.loop.inlier_fraction = rr.inlier_fraction;
+        }
+        r.loop.ms = ms(tl, clock::now());
+      }
+    }
     r.icp_rmse_m = tr.rmse_m;
     r.inlier_fraction = tr.inlier_fraction;
     r.inliers = tr.inliers;
     r.condition = tr.condition;
-    r.status = tr.lost ? TrackingStatus::Lost : TrackingStatus::Tracked;
-    r.lost_reason = tr.lost_reason;
+    r.lost_reason = tr.lost ? tr.lost_reason : "";
     T = tr.T_world_camera;
   }
   const auto t2 = clock::now();
-  r.T_world_camera = T;
-  if (r.status != TrackingStatus::Lost) {
+  const bool fused = r.status != TrackingStatus::Lost;
+  if (fused) {
     m.predictor.run(m.surfels, T, m.time, 0.0f, m.index);
     const FusionStats fs = m.fuser.run(m.frame, T, m.time, m.index, m.surfels);
     r.added = fs.added;
     r.removed = fs.removed;
     r.map_full = fs.map_full;
-    m.T_last = T;
     m.has_map = true;
   }
   const auto t3 = clock::now();
-  if (r.status != TrackingStatus::Lost) {
-    const float min_conf = m.time < config_.warmup_frames ? 0.0f : config_.prediction_min_confidence;
-    m.predictor.run(m.surfels, T, m.time, min_conf, m.prediction);
-  }
+  const float min_conf = m.time < config_.warmup_frames ? 0.0f : config_.prediction_min_confidence;
+  if (fused) m.predictor.run(m.surfels, T, m.time, min_conf, m.prediction);
   const auto t4 = clock::now();
+  // Loop closure (ElasticFusion Sec. 5): only once surfels can have become inactive.
+  if (config_.loop_closure && r.status == TrackingStatus::Tracked && m.time > config_.active_window) {
+    LoopCloser::Result lr = m.loop.close(LoopKind::Local, m.surfels, m.prediction, T, m.time, m.predictor, m.tracker,
+                                         m.trajectory, m.ferns.keyframes());
+    if (!lr.accepted) {
+      // Global: a keyframe from before the active window that looks like this frame.
+      const FernMatch fm = m.ferns.bestMatch(fernCode(), m.time - config_.active_window);
+      if (fm.keyframe >= 0 && fm.dissimilarity <= config_.fern_match_dissimilarity) {
+        const double local_ms = lr.event.ms;
+        lr = m.loop.close(LoopKind::Global, m.surfels, m.prediction,
+                          m.ferns.keyframes()[size_t(fm.keyframe)].T_world_camera, m.time, m.predictor, m.tracker,
+                          m.trajectory, m.ferns.keyframes());
+        lr.event.ms += local_ms;
+      }
+    }
+    r.loop = lr.event;
+    if (lr.accepted) {
+      T = lr.T_world_camera;
+      m.predictor.run(m.surfels, T, m.time, min_conf, m.prediction);
+    }
+  }
+  if (use_ferns && (r.status == TrackingStatus::Tracked || r.status == TrackingStatus::First))
+    r.keyframe = m.ferns.addIfNovel(fernCode(), T, m.time);
+  const auto t5 = clock::now();
+  if (fused) m.T_last = T;
+  m.trajectory.push_back(T);
   ++m.time;
+  r.T_world_camera = T;
   r.surfels = m.surfels.count;
   r.ms_preprocess = ms(t0, t1);
   r.ms_track = ms(t1, t2);
   r.ms_fuse = ms(t2, t3);
   r.ms_predict = ms(t3, t4);
+  r.ms_loop = ms(t4, t5);
   return r;
 }
+
+const std::vector<Eigen::Isometry3d>& FusionEngine::trajectory() const { return impl_->trajectory; }
+size_t FusionEngine::keyframes() const { return impl_->ferns.keyframes().size(); }
 
 SurfelMap FusionEngine::downloadMap() const {
   const Impl& m = *impl_;

@@ -1,20 +1,24 @@
 #pragma once
 // Dense surfel fusion (ElasticFusion-style, Whelan et al. RSS'15 / IJRR'16) on Vulkan compute.
 // One public method runs the stages in a fixed order for each frame:
-//   preprocess -> track (against the prediction from the last frame) -> fuse -> predict.
-// World frame = the first camera. A lost frame is reported and not fused.
+//   preprocess -> track (against the prediction from the last frame; when lost, relocalise
+//   against the fern keyframes) -> fuse -> predict -> loop closure (local, else global).
+// World frame = the first camera. A lost frame is reported and not fused. Loop closure deforms
+// the map and every earlier pose: trajectory() holds the corrected poses.
 #include <Eigen/Geometry>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/fusion/fusion_config.h"
+#include "core/fusion/loop_closure.h"
 #include "core/gpu/context.h"
 #include "core/types/frame.h"
 #include "core/types/surfel_map.h"
 
 namespace vklabel::fusion {
 
-enum class TrackingStatus { First, Tracked, Lost };
+enum class TrackingStatus { First, Tracked, Lost, Relocalised };
 const char* statusName(TrackingStatus s);
 
 struct FrameResult {
@@ -31,6 +35,9 @@ struct FrameResult {
   uint32_t added = 0, removed = 0;
   bool map_full = false;
   double ms_preprocess = 0, ms_track = 0, ms_fuse = 0, ms_predict = 0;  // wall time per stage
+  double ms_loop = 0;  // loop-closure checks and events (all attempts of this frame)
+  LoopEvent loop;      // kind None: no loop closed (loop.rejected says why an attempt failed)
+  bool keyframe = false;  // stored in the fern database
 };
 
 class FusionEngine {
@@ -44,6 +51,10 @@ class FusionEngine {
 
   uint32_t surfelCount() const;
   SurfelMap downloadMap() const;  // in creation order
+  // T_world_camera of every processed frame, corrected by all loop closures so far (lost
+  // frames hold the last tracked pose, deformed with it).
+  const std::vector<Eigen::Isometry3d>& trajectory() const;
+  size_t keyframes() const;
   const FusionConfig& config() const { return config_; }
   static constexpr size_t kBytesPerSurfel = 32;
 

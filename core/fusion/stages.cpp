@@ -16,18 +16,17 @@ namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
-// 3x4 column-major as the shaders expect (fusion_common.glsl).
+}  // namespace
+
 void packTransform(const Eigen::Isometry3d& T, float out[12]) {
   const Eigen::Matrix<float, 3, 4> M = T.matrix().topRows<3>().cast<float>();
   std::memcpy(out, M.data(), 12 * sizeof(float));
 }
 
-gpu::ComputePipelineDesc desc(const char* shader, int buffers, uint32_t push, uint32_t variant = 0) {
+gpu::ComputePipelineDesc desc(const char* shader, int buffers, uint32_t push, uint32_t variant) {
   return {shader, std::vector<BindingKind>(size_t(buffers), BindingKind::StorageBuffer), push,
           {{VKL_SPEC_VARIANT, variant}}};
 }
-
-}  // namespace
 
 SurfelStore::SurfelStore(const gpu::Context& ctx, uint32_t cap) : capacity(cap) {
   for (auto& b : buffers) b = gpu::RawBuffer(ctx, VkDeviceSize(cap) * sizeof(L::Surfel));
@@ -110,7 +109,7 @@ ModelPredictor::ModelPredictor(const gpu::Context& ctx, const FusionConfig& c, c
       subsample_(ctx, desc("map_subsample.comp", 4, sizeof(L::PyramidParams))) {}
 
 void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time,
-                         float min_conf, ModelPrediction& out) const {
+                         float min_conf, ModelPrediction& out, Filter filter) const {
   out.T_world_camera = T_world_camera;
   L::PredictParams p{};
   packTransform(T_world_camera.inverse(), p.T_camera_world);
@@ -121,6 +120,7 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
   p.active_window = config_.active_window;
   p.min_conf = min_conf;
   p.max_splat_px = config_.max_splat_px;
+  p.surfel_filter = uint32_t(filter);
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
     out.depth_key.recordFill(cmd, VKL_EMPTY_KEY);
     out.index_map.recordFill(cmd, VKL_EMPTY_KEY);
@@ -206,6 +206,7 @@ TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPredictio
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(last.JtJ);
   const double emin = eig.eigenvalues().minCoeff(), emax = eig.eigenvalues().maxCoeff();
   result.condition = emin > 0 ? emax / emin : 1e30;
+  result.information = last.JtJ;
   const Eigen::Isometry3d motion = T_init.inverse() * T;
   const double rot_deg = Eigen::AngleAxisd(motion.linear()).angle() / kDegToRad;
   if (last.count < 6 || result.inlier_fraction < config_.lost_min_inlier_fraction) {

@@ -17,6 +17,11 @@ namespace vklabel::fusion {
 
 using Vec4Buffer = gpu::Buffer<Eigen::Vector4f>;
 
+// Helpers shared by the stages and loop closure: a rigid transform as the 3x4 column-major
+// floats the shaders expect (fusion_common.glsl); a pipeline of `buffers` storage buffers.
+void packTransform(const Eigen::Isometry3d& T, float out[12]);
+gpu::ComputePipelineDesc desc(const char* shader, int buffers, uint32_t push, uint32_t variant = 0);
+
 // GPU surfel storage: two buffers used in turn (cleanup compacts from one into the other).
 struct SurfelStore {
   SurfelStore(const gpu::Context& ctx, uint32_t capacity);
@@ -66,9 +71,11 @@ struct ModelPrediction {
 class ModelPredictor {
  public:
   ModelPredictor(const gpu::Context& ctx, const FusionConfig& config, const Intrinsics& K);
-  // surfels (GPU) at T_world_camera -> out; only active surfels with confidence >= min_conf.
+  // surfels (GPU) at T_world_camera -> out; only surfels with confidence >= min_conf that pass
+  // `filter` (active by default; loop closure also predicts the inactive model, relocalisation all).
+  enum class Filter : uint32_t { Active = 0, Inactive = 1, All = 2 };  // = VKL_PREDICT_*
   void run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time, float min_conf,
-           ModelPrediction& out) const;
+           ModelPrediction& out, Filter filter = Filter::Active) const;
 
  private:
   const gpu::Context& ctx_;
@@ -85,6 +92,7 @@ struct TrackingResult {
   uint64_t inliers = 0;       // finest level
   double inlier_fraction = 0.0;
   double condition = 0.0;     // of the finest-level 6x6 system
+  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();  // finest J^T W J
 };
 
 class Tracker {

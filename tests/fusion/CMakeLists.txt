@@ -1,3 +1,7 @@
 vklabel_add_test(vklabel_fusion_tests
   SOURCES fusion_test.cpp
   LIBS vklabel::fusion vklabel::render vklabel::synth vklabel::io vklabel::eval)
+
+vklabel_add_test(vklabel_loop_closure_tests
+  SOURCES deformation_test.cpp
+  LIBS vklabel::fusion)

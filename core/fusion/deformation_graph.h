@@ -1,0 +1,86 @@
+#pragma once
+// Embedded deformation graph (Sumner et al. SIGGRAPH'07) as ElasticFusion closes loops with it
+// (Whelan et al. IJRR'16 Sec. 5): nodes sampled from the surfel map, each an affine transform
+// (R_j, t_j) about its position g_j. A point p with node weights w_j moves to
+//   phi(p) = sum_j w_j (R_j (p - g_j) + g_j + t_j),
+// its normal to normalize(sum_j w_j R_j^-T n). Nodes are ordered by creation time and connected
+// to their neighbours in that order; a point is attached to the nearest nodes among those
+// created closest to it in time, so the surface seen at the start of a loop and the one seen
+// at its end deform independently even where they overlap in space (ElasticFusion Sec. 5.1).
+// The optimisation (Ceres) minimises
+//   w_rot E_rot (R_j orthonormal) + w_reg E_reg (neighbours agree) + w_con E_con (constraints).
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace vklabel::fusion {
+
+struct DeformationConfig {
+  int max_nodes = 256;          // EF samples its graph from the map at a fixed rate
+  int node_neighbours = 4;      // EF: 4 (graph connectivity, in time order)
+  int temporal_candidates = 16; // nodes nearest in creation time searched for a point's 4 nodes
+  double w_rot = 1.0;           // EF: 1
+  double w_reg = 10.0;          // EF: 10
+  double w_con = 100.0;         // EF: 100
+  int max_iterations = 20;      // Levenberg-Marquardt iterations (EF: Gauss-Newton, few)
+};
+
+// The nodes influencing one point and their weights (sum 1); kNodesPerPoint distinct nodes.
+constexpr int kNodesPerPoint = 4;
+struct NodeWeights {
+  std::array<uint32_t, kNodesPerPoint> node{};
+  std::array<float, kNodesPerPoint> weight{};
+};
+
+// phi(source) should equal target (world frame, metres). A pin is a constraint with
+// target == source: that part of the map stays where it is.
+struct DeformationConstraint {
+  Eigen::Vector3d source;
+  uint32_t time = 0;  // creation frame of the surfel at `source` (selects its nodes)
+  Eigen::Vector3d target;
+};
+
+struct DeformationNode {
+  Eigen::Vector3d position;  // g_j, world frame
+  uint32_t time = 0;         // creation frame of the surfel it was sampled from
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+};
+
+struct DeformationSolve {
+  bool usable = false;        // the solver finished and produced finite transforms
+  int iterations = 0;
+  double initial_cost = 0.0, final_cost = 0.0;
+  double max_constraint_error_m = 0.0;  // |phi(source) - target| after the solve
+};
+
+class DeformationGraph {
+ public:
+  // Samples up to config.max_nodes nodes evenly over the points sorted by (creation time,
+  // position), so the graph depends on when and where surfels were created, not on where they
+  // sit in a buffer. Needs more than kNodesPerPoint points.
+  DeformationGraph(const std::vector<Eigen::Vector3f>& positions, const std::vector<uint32_t>& times,
+                   const DeformationConfig& config = {});
+
+  NodeWeights weightsFor(const Eigen::Vector3d& p, uint32_t time) const;
+  // Optimises the node transforms (starting from identity) for the constraints.
+  DeformationSolve optimise(const std::vector<DeformationConstraint>& constraints);
+
+  Eigen::Vector3d deformPoint(const Eigen::Vector3d& p, const NodeWeights& w) const;
+  Eigen::Vector3d deformNormal(const Eigen::Vector3d& n, const NodeWeights& w) const;
+  // A camera pose of frame `time`: its centre moves with the nodes created nearest that time,
+  // its rotation by their (orthonormalised) weighted rotation.
+  Eigen::Isometry3d deformPose(const Eigen::Isometry3d& T_world_camera, uint32_t time) const;
+
+  const std::vector<DeformationNode>& nodes() const { return nodes_; }
+  const DeformationConfig& config() const { return config_; }
+
+ private:
+  // Indices into nodes_ of the candidates nearest in time to `time`.
+  std::pair<size_t, size_t> temporalRange(uint32_t time) const;
+  DeformationConfig config_;
+  std::vector<DeformationNode> nodes_;  // sorted by time
+};
+
+}  // namespace vklabel::fusion

@@ -1,0 +1,183 @@
+#include "core/fusion/loop_closure.h"
+
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "shaders/host_device.h"
+
+namespace vklabel::fusion {
+
+namespace L = gpu::layout;
+using gpu::divUp;
+
+const char* loopKindName(LoopKind k) {
+  switch (k) {
+    case LoopKind::None: return "";
+    case LoopKind::Local: return "local";
+    case LoopKind::Global: return "global";
+    case LoopKind::Relocalisation: return "relocalised";
+  }
+  return "?";
+}
+
+std::vector<L::Surfel> downloadSurfels(const SurfelStore& surfels) {
+  std::vector<L::Surfel> raw(surfels.count);
+  if (!raw.empty()) surfels.map().downloadBytes(raw.data(), raw.size() * sizeof(L::Surfel));
+  return raw;
+}
+
+SurfelDeformer::SurfelDeformer(const gpu::Context& ctx)
+    : ctx_(ctx),
+      deform_(ctx, desc("surfel_deform.comp", 3, sizeof(L::DeformParams))),
+      reactivate_(ctx, desc("surfel_reactivate.comp", 2, sizeof(L::DeformParams))) {}
+
+void SurfelDeformer::apply(const SurfelStore& surfels, const DeformationGraph& graph,
+                           const std::vector<NodeWeights>& weights) const {
+  VKL_CHECK(weights.size() == surfels.count) << "deformation: " << weights.size() << " node weights for "
+                                             << surfels.count << " surfels";
+  if (surfels.count == 0) return;
+  std::vector<L::DeformNode> nodes(graph.nodes().size());
+  for (size_t j = 0; j < nodes.size(); ++j) {
+    const DeformationNode& n = graph.nodes()[j];
+    const Eigen::Matrix3f R = n.R.cast<float>(), Rit = n.R.inverse().transpose().cast<float>();
+    std::memcpy(nodes[j].R, R.data(), sizeof(nodes[j].R));  // column-major, as mat3 in GLSL
+    std::memcpy(nodes[j].R_inv_t, Rit.data(), sizeof(nodes[j].R_inv_t));
+    for (int i = 0; i < 3; ++i) nodes[j].g[i] = float(n.position[i]), nodes[j].t[i] = float(n.t[i]);
+  }
+  std::vector<L::SurfelNodes> packed(weights.size());
+  for (size_t i = 0; i < weights.size(); ++i)
+    for (int j = 0; j < kNodesPerPoint; ++j) {
+      packed[i].node[j] = weights[i].node[size_t(j)];
+      packed[i].weight[j] = weights[i].weight[size_t(j)];
+    }
+  gpu::Buffer<L::DeformNode> node_buffer(ctx_, nodes.size());
+  gpu::Buffer<L::SurfelNodes> weight_buffer(ctx_, packed.size());
+  node_buffer.upload(nodes);
+  weight_buffer.upload(packed);
+  const L::DeformParams p{surfels.count, 0};
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    deform_.dispatch(cmd, {surfels.map(), weight_buffer, node_buffer}, p, divUp(p.count, 256));
+    gpu::computeBarrier(cmd);
+  }, "loop_deform");
+}
+
+void SurfelDeformer::reactivate(const SurfelStore& surfels, const ModelPrediction& view, uint32_t time) const {
+  if (surfels.count == 0) return;
+  const L::DeformParams p{uint32_t(view.index_map.size()), time};
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    reactivate_.dispatch(cmd, {surfels.map(), view.index_map}, p, divUp(p.count, 256));
+    gpu::computeBarrier(cmd);
+  }, "loop_reactivate");
+}
+
+LoopCloser::LoopCloser(const gpu::Context& ctx, const FusionConfig& config, const Intrinsics& K)
+    : ctx_(ctx),
+      config_(config),
+      K_(K),
+      deformer_(ctx),
+      to_frame_(ctx, desc("prediction_to_frame.comp", 6, sizeof(L::ViewTransformParams))),
+      active_frame_(ctx, K),
+      inactive_(ctx, K) {}
+
+LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const ModelPrediction& active,
+                                     const Eigen::Isometry3d& T_guess, uint32_t time, const ModelPredictor& predictor,
+                                     const Tracker& tracker, std::vector<Eigen::Isometry3d>& trajectory,
+                                     std::vector<FernKeyframe>& keyframes) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Result res;
+  LoopEvent& ev = res.event;
+  auto reject = [&](const char* why) {
+    ev.kind = LoopKind::None;
+    ev.rejected = std::string(loopKindName(kind)) + ": " + why;
+    ev.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  };
+  const Eigen::Isometry3d& T_active = active.T_world_camera;
+  predictor.run(surfels, T_guess, time, config_.confidence_threshold, inactive_, ModelPredictor::Filter::Inactive);
+  const std::vector<uint32_t> active_ids = active.index_map.download();
+  const std::vector<uint32_t> inactive_ids = inactive_.index_map.download();
+  size_t n_active = 0, n_inactive = 0;
+  for (size_t i = 0; i < active_ids.size(); ++i) {
+    n_active += active_ids[i] != VKL_EMPTY_KEY;
+    n_inactive += inactive_ids[i] != VKL_EMPTY_KEY;
+  }
+  if (double(n_inactive) < config_.loop_min_inactive_fraction * double(inactive_ids.size()))
+    return reject("too little of the inactive model in view");
+
+  // The active view in its camera frame, as the tracker's input frame.
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    int w = K_.width, h = K_.height;
+    for (int l = 0; l < kernels::kPyramidLevels; ++l) {
+      L::ViewTransformParams p{};
+      packTransform(T_active.inverse(), p.T_camera_world);
+      p.width = uint32_t(w), p.height = uint32_t(h), p.copy_color = l == 0;
+      to_frame_.dispatch(cmd, {active.vertex[l], active.normal[l], active.color, active_frame_.vertex[l],
+                               active_frame_.normal[l], active_frame_.color},
+                         p, divUp(p.width, 16), divUp(p.height, 16));
+      w /= 2, h /= 2;
+    }
+    gpu::computeBarrier(cmd);
+  }, "loop_view");
+  active_frame_.valid_pixels = uint32_t(n_active);
+  const TrackingResult tr = tracker.run(active_frame_, inactive_, T_guess);
+  ev.rmse_m = tr.rmse_m;
+  ev.inlier_fraction = tr.inlier_fraction;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(tr.information);
+  ev.covariance = eig.eigenvalues().minCoeff() > 0 ? tr.information.inverse().diagonal().maxCoeff() : 1e30;
+  if (tr.lost) return reject(tr.lost_reason);
+  if (tr.inlier_fraction < config_.loop_min_inlier_fraction) return reject("too few inliers");
+  if (tr.rmse_m > config_.loop_max_rmse_m) return reject("residual too large");
+  if (ev.covariance > config_.loop_max_covariance) return reject("pose covariance too large");
+
+  // correction maps the active model onto the inactive one (world frame).
+  const Eigen::Isometry3d correction = tr.T_world_camera * T_active.inverse();
+  ev.correction_m = correction.translation().norm();
+  ev.correction_deg = Eigen::AngleAxisd(correction.linear()).angle() * 180.0 / M_PI;
+  ev.kind = kind;
+  res.accepted = true;
+  res.T_world_camera = tr.T_world_camera;
+  if (ev.correction_m >= config_.loop_min_correction_m || ev.correction_deg >= config_.loop_min_correction_deg) {
+    const std::vector<L::Surfel> raw = downloadSurfels(surfels);
+    std::vector<Eigen::Vector3f> positions(raw.size());
+    std::vector<uint32_t> times(raw.size());
+    for (size_t i = 0; i < raw.size(); ++i) positions[i] = {raw[i].x, raw[i].y, raw[i].z}, times[i] = raw[i].init_time;
+    DeformationGraph graph(positions, times, config_.deformation);
+    // Constraints on a pixel grid: active surfels go where the registration put them,
+    // inactive surfels stay (pins).
+    std::vector<DeformationConstraint> constraints;
+    const int step = std::max(1, K_.width / std::max(1, config_.loop_constraint_grid));
+    for (int v = step / 2; v < K_.height; v += step)
+      for (int u = step / 2; u < K_.width; u += step) {
+        const size_t pix = size_t(v) * K_.width + u;
+        auto add = [&](uint32_t id, bool moves) {
+          if (id == VKL_EMPTY_KEY || id >= raw.size()) return;
+          const Eigen::Vector3d p(raw[id].x, raw[id].y, raw[id].z);
+          constraints.push_back({p, raw[id].init_time, moves ? Eigen::Vector3d(correction * p) : p});
+        };
+        add(active_ids[pix], true);
+        add(inactive_ids[pix], false);
+      }
+    const DeformationSolve solve = graph.optimise(constraints);
+    ev.constraints = uint32_t(constraints.size());
+    ev.graph_nodes = int(graph.nodes().size());
+    ev.iterations = solve.iterations;
+    ev.max_constraint_error_m = solve.max_constraint_error_m;
+    if (!solve.usable || solve.max_constraint_error_m > config_.loop_max_constraint_error_m) {
+      res.accepted = false;
+      return reject("deformation misses its constraints");
+    }
+    std::vector<NodeWeights> weights(raw.size());
+    for (size_t i = 0; i < raw.size(); ++i) weights[i] = graph.weightsFor(positions[i].cast<double>(), times[i]);
+    deformer_.apply(surfels, graph, weights);
+    for (size_t t = 0; t < trajectory.size(); ++t) trajectory[t] = graph.deformPose(trajectory[t], uint32_t(t));
+    for (FernKeyframe& k : keyframes) k.T_world_camera = graph.deformPose(k.T_world_camera, k.time);
+    ev.deformed = true;
+  }
+  deformer_.reactivate(surfels, inactive_, time);
+  ev.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace vklabel::fusion

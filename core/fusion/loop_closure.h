@@ -1,0 +1,81 @@
+#pragma once
+// Loop closure for the surfel map (ElasticFusion, Whelan et al. IJRR'16 Sec. 5-6): the active
+// model's view is registered against the inactive model's view (local loop: predicted at the
+// current pose; global loop: at a fern keyframe's pose); an accepted registration becomes
+// constraints on a deformation graph (deformation_graph.h), optimised with Ceres and applied
+// to the surfels on the GPU, to the camera trajectory and to the keyframe poses. The inactive
+// surfels that were matched are reactivated, so fusion continues on the old surface.
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "core/fusion/deformation_graph.h"
+#include "core/fusion/ferns.h"
+#include "core/fusion/stages.h"
+#include "shaders/host_device.h"
+
+namespace vklabel::fusion {
+
+enum class LoopKind { None, Local, Global, Relocalisation };
+const char* loopKindName(LoopKind k);
+
+struct LoopEvent {
+  LoopKind kind = LoopKind::None;
+  bool deformed = false;          // false: the models already agreed, surfels only reactivated
+  std::string rejected;           // why an attempt was refused (kind None)
+  double correction_m = 0.0, correction_deg = 0.0;  // of the current pose
+  double rmse_m = 0.0, inlier_fraction = 0.0, covariance = 0.0;
+  uint32_t constraints = 0;
+  int graph_nodes = 0, iterations = 0;
+  double max_constraint_error_m = 0.0;
+  double ms = 0.0;                // wall time of the whole event (registration, solve, apply)
+};
+
+// Applies a deformation graph to the GPU surfels (shaders/surfel_deform.comp). `weights` has
+// one entry per surfel of `surfels.map()`, in buffer order.
+class SurfelDeformer {
+ public:
+  explicit SurfelDeformer(const gpu::Context& ctx);
+  void apply(const SurfelStore& surfels, const DeformationGraph& graph, const std::vector<NodeWeights>& weights) const;
+  // Surfels visible in `view` (its index map) become active at frame `time`.
+  void reactivate(const SurfelStore& surfels, const ModelPrediction& view, uint32_t time) const;
+
+ private:
+  const gpu::Context& ctx_;
+  gpu::ComputePipeline deform_, reactivate_;
+};
+
+// The surfels (GPU) as CPU copies of the raw layout, in buffer order.
+std::vector<gpu::layout::Surfel> downloadSurfels(const SurfelStore& surfels);
+
+class LoopCloser {
+ public:
+  LoopCloser(const gpu::Context& ctx, const FusionConfig& config, const Intrinsics& K);
+
+  struct Result {
+    bool accepted = false;
+    Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();  // corrected current pose
+    LoopEvent event;
+  };
+  // `active` was predicted (active surfels) at the current pose; the inactive model is
+  // predicted at `T_guess` and the active view registered against it starting from T_guess.
+  // On acceptance the map, `trajectory` (pose per frame time) and `keyframes` are deformed.
+  Result close(LoopKind kind, SurfelStore& surfels, const ModelPrediction& active, const Eigen::Isometry3d& T_guess,
+               uint32_t time, const ModelPredictor& predictor, const Tracker& tracker,
+               std::vector<Eigen::Isometry3d>& trajectory, std::vector<FernKeyframe>& keyframes);
+
+  // A prediction of the whole map at a pose (relocalisation), kept here as scratch space.
+  ModelPrediction& scratch() { return inactive_; }
+  const SurfelDeformer& deformer() const { return deformer_; }
+
+ private:
+  const gpu::Context& ctx_;
+  FusionConfig config_;
+  Intrinsics K_;
+  SurfelDeformer deformer_;
+  gpu::ComputePipeline to_frame_;
+  PreprocessedFrame active_frame_;  // the active view as a tracker input
+  ModelPrediction inactive_;
+};
+
+}  // namespace vklabel::fusion

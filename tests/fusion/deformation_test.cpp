@@ -1,0 +1,217 @@
+// Deformation graph (Ceres) on synthetic point sets, its GPU application against the CPU
+// reference, and the fern keyframe database.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include "core/fusion/deformation_graph.h"
+#include "core/fusion/ferns.h"
+#include "core/fusion/loop_closure.h"
+#include "shaders/host_device.h"
+#include "tests/support/gpu_fixture.h"
+
+namespace vklabel {
+namespace {
+
+using fusion::DeformationConstraint;
+using fusion::DeformationGraph;
+
+// A 2 m x 0.2 m plank scanned along x (creation time grows with x), bent as rotational drift
+// bends a long scan: the point at x is rotated about the z axis through x = 1 m by
+// bend_deg * (x - 1) beyond x = 1 m (1 m straight, then an arc ending bend_deg off).
+struct BentPlank {
+  std::vector<Eigen::Vector3f> straight, bent;
+  std::vector<uint32_t> times;
+  explicit BentPlank(double bend_deg) {
+    for (int i = 0; i <= 200; ++i)
+      for (int j = 0; j <= 10; ++j) {
+        const Eigen::Vector3d p(0.01 * i, 0.02 * j, 0.001 * ((i * 7 + j * 3) % 5));
+        const Eigen::AngleAxisd R(bend_deg * M_PI / 180.0 * std::max(0.0, p.x() - 1.0), Eigen::Vector3d::UnitZ());
+        const Eigen::Vector3d b = R * (p - Eigen::Vector3d(1, 0, 0)) + Eigen::Vector3d(1, 0, 0);
+        straight.push_back(p.cast<float>());
+        bent.push_back(b.cast<float>());
+        times.push_back(uint32_t(i));
+      }
+  }
+};
+
+TEST(DeformationGraph, BentMapIsStraightenedAndConstraintsAreMet) {
+  const BentPlank plank(10.0);
+  DeformationGraph graph(plank.bent, plank.times);
+  ASSERT_EQ(graph.nodes().size(), 256u);
+  // Every 7th point says where it belongs; the left half is pinned by the same rule.
+  std::vector<DeformationConstraint> constraints;
+  for (size_t i = 0; i < plank.bent.size(); i += 7)
+    constraints.push_back({plank.bent[i].cast<double>(), plank.times[i], plank.straight[i].cast<double>()});
+  const auto solve = graph.optimise(constraints);
+  ASSERT_TRUE(solve.usable);
+  EXPECT_LT(solve.final_cost, 1e-3 * solve.initial_cost);
+  EXPECT_LT(solve.max_constraint_error_m, 2e-3);
+  double max_err = 0, max_before = 0;
+  for (size_t i = 0; i < plank.bent.size(); ++i) {
+    const Eigen::Vector3d p = graph.deformPoint(plank.bent[i].cast<double>(),
+                                                graph.weightsFor(plank.bent[i].cast<double>(), plank.times[i]));
+    max_err = std::max(max_err, (p - plank.straight[i].cast<double>()).norm());
+    max_before = std::max(max_before, double((plank.bent[i] - plank.straight[i]).norm()));
+  }
+  EXPECT_GT(max_before, 0.08) << "the bend is large";
+  EXPECT_LT(max_err, 4e-3) << "every point, constrained or not, is back on the straight plank";
+  // Node rotations stay rotations (E_rot).
+  for (const auto& n : graph.nodes()) EXPECT_LT((n.R.transpose() * n.R - Eigen::Matrix3d::Identity()).norm(), 1e-2);
+}
+
+TEST(DeformationGraph, OverlappingSurfacesFromDifferentTimesMoveIndependently) {
+  // The start and the end of a loop see the same wall: early surfels (times 0-99) are pinned,
+  // late ones (times 1000-1099), 1 cm in front, must move 2 cm without dragging the early ones.
+  // In between, the loop scanned something 5 m away.
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<uint32_t> times;
+  for (int t = 100; t < 1000; ++t)
+    for (int k = 0; k < 9; ++k) {
+      pts.push_back({5.0f + 0.01f * float(k), 0.001f * float(t), 1.0f});
+      times.push_back(uint32_t(t));
+    }
+  for (int t = 0; t < 100; ++t)
+    for (int k = 0; k < 20; ++k) {
+      const float x = 0.01f * float(k) + 0.002f * float(t % 10), y = 0.01f * float(t / 10);
+      pts.push_back({x, y, 1.0f});
+      times.push_back(uint32_t(t));
+      pts.push_back({x, y, 0.99f});
+      times.push_back(uint32_t(1000 + t));
+    }
+  DeformationGraph graph(pts, times);
+  std::vector<DeformationConstraint> constraints;
+  const Eigen::Vector3d shift(0.0, 0.0, 0.02);
+  for (size_t i = 0; i < pts.size(); i += 5) {
+    const Eigen::Vector3d p = pts[i].cast<double>();
+    constraints.push_back({p, times[i], times[i] >= 1000 ? Eigen::Vector3d(p + shift) : p});
+  }
+  const auto solve = graph.optimise(constraints);
+  ASSERT_TRUE(solve.usable);
+  EXPECT_LT(solve.max_constraint_error_m, 1e-3);
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3d p = pts[i].cast<double>();
+    const Eigen::Vector3d moved = graph.deformPoint(p, graph.weightsFor(p, times[i]));
+    const Eigen::Vector3d want = times[i] >= 1000 ? Eigen::Vector3d(p + shift) : p;
+    ASSERT_LT((moved - want).norm(), 1e-3) << "point " << i << " time " << times[i];
+  }
+}
+
+TEST(DeformationGraph, NodesDoNotDependOnInputOrder) {
+  const BentPlank plank(0.0);
+  std::vector<size_t> perm(plank.bent.size());
+  std::iota(perm.begin(), perm.end(), size_t(0));
+  std::shuffle(perm.begin(), perm.end(), std::mt19937(3));
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<uint32_t> times;
+  for (size_t i : perm) pts.push_back(plank.bent[i]), times.push_back(plank.times[i]);
+  const DeformationGraph a(plank.bent, plank.times), b(pts, times);
+  ASSERT_EQ(a.nodes().size(), b.nodes().size());
+  for (size_t j = 0; j < a.nodes().size(); ++j) {
+    EXPECT_EQ(a.nodes()[j].position, b.nodes()[j].position);
+    EXPECT_EQ(a.nodes()[j].time, b.nodes()[j].time);
+  }
+}
+
+TEST(DeformationGraph, RejectsTooFewPoints) {
+  EXPECT_THROW(DeformationGraph({{0, 0, 0}, {1, 0, 0}}, {0, 1}), Error);
+}
+
+using DeformationGpuTest = test::GpuTest;
+
+TEST_F(DeformationGpuTest, GpuDeformationMatchesCpuReference) {
+  const BentPlank plank(8.0);
+  DeformationGraph graph(plank.bent, plank.times);
+  std::vector<DeformationConstraint> constraints;
+  for (size_t i = 0; i < plank.bent.size(); i += 11)
+    constraints.push_back({plank.bent[i].cast<double>(), plank.times[i], plank.straight[i].cast<double>()});
+  ASSERT_TRUE(graph.optimise(constraints).usable);
+
+  // Surfels in buffer order with random normals; the store's current buffer is the spare one
+  // to check the deformer follows the store's buffer swap.
+  fusion::SurfelStore store(ctx(), uint32_t(plank.bent.size()) + 10);
+  store.current = 1;
+  std::mt19937 rng(5);
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  std::vector<gpu::layout::Surfel> raw(plank.bent.size());
+  std::vector<Eigen::Vector3f> normals(raw.size());
+  std::vector<fusion::NodeWeights> weights(raw.size());
+  for (size_t i = 0; i < raw.size(); ++i) {
+    raw[i] = {plank.bent[i].x(), plank.bent[i].y(), plank.bent[i].z(), 0x3c003c00u, 0, 0xffu, plank.times[i], 0};
+    normals[i] = Eigen::Vector3f(g(rng), g(rng), g(rng)).normalized();
+    weights[i] = graph.weightsFor(plank.bent[i].cast<double>(), plank.times[i]);
+  }
+  // Normals packed as fusion_common.glsl does (octahedral, 2 x snorm16).
+  auto encode = [](Eigen::Vector3f n) {
+    n /= n.cwiseAbs().sum();
+    Eigen::Vector2f e(n.x(), n.y());
+    if (n.z() < 0) e = Eigen::Vector2f((1 - std::abs(n.y())) * (n.x() >= 0 ? 1 : -1), (1 - std::abs(n.x())) * (n.y() >= 0 ? 1 : -1));
+    auto q = [](float v) { return uint32_t(uint16_t(int16_t(std::lround(std::clamp(v, -1.0f, 1.0f) * 32767.0f)))); };
+    return q(e.x()) | (q(e.y()) << 16);
+  };
+  auto decode = [](uint32_t packed) {
+    auto s = [](uint16_t v) { return std::max(float(int16_t(v)) / 32767.0f, -1.0f); };
+    Eigen::Vector2f e(s(uint16_t(packed & 0xffff)), s(uint16_t(packed >> 16)));
+    Eigen::Vector3f n(e.x(), e.y(), 1 - std::abs(e.x()) - std::abs(e.y()));
+    if (n.z() < 0) n.head<2>() = Eigen::Vector2f((1 - std::abs(e.y())) * (e.x() >= 0 ? 1 : -1), (1 - std::abs(e.x())) * (e.y() >= 0 ? 1 : -1));
+    return n.normalized();
+  };
+  for (size_t i = 0; i < raw.size(); ++i) raw[i].normal = encode(normals[i]);
+  store.buffers[store.current].uploadBytes(raw.data(), raw.size() * sizeof(raw[0]));
+  store.count = uint32_t(raw.size());
+  fusion::SurfelDeformer deformer(ctx());
+  deformer.apply(store, graph, weights);
+  const auto out = fusion::downloadSurfels(store);
+  ASSERT_EQ(out.size(), raw.size());
+  double max_pos = 0, max_normal = 0, max_moved = 0;
+  for (size_t i = 0; i < raw.size(); ++i) {
+    const Eigen::Vector3d want = graph.deformPoint(plank.bent[i].cast<double>(), weights[i]);
+    const Eigen::Vector3d want_n = graph.deformNormal(decode(raw[i].normal).cast<double>(), weights[i]);
+    max_pos = std::max(max_pos, (Eigen::Vector3d(out[i].x, out[i].y, out[i].z) - want).norm());
+    max_normal = std::max(max_normal, (decode(out[i].normal).cast<double>() - want_n).norm());
+    max_moved = std::max(max_moved, (want - plank.bent[i].cast<double>()).norm());
+    EXPECT_EQ(out[i].init_time, raw[i].init_time);
+    EXPECT_EQ(out[i].conf_radius, raw[i].conf_radius);
+  }
+  EXPECT_GT(max_moved, 0.1) << "the deformation is not trivial";
+  EXPECT_LT(max_pos, 1e-5) << "float GPU vs double CPU";
+  EXPECT_LT(max_normal, 1e-3) << "octahedral 16-bit encoding";
+}
+
+Frame patternFrame(int w, int h, double phase) {
+  Frame f;
+  f.depth = ImageF32(w, h);
+  f.color = ImageRgb8(w, h);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const double s = std::sin(0.05 * u + phase) * std::cos(0.07 * v - 2 * phase);
+      f.depth.at(u, v) = float(1.5 + 0.8 * s);
+      for (int c = 0; c < 3; ++c) f.color.at(u, v, c) = uint8_t(127 + 120 * std::sin(0.03 * (u + 2 * v) * (c + 1) + 3 * phase));
+    }
+  return f;
+}
+
+TEST(Ferns, SameViewMatchesDifferentViewDoesNot) {
+  fusion::FernDatabase db;
+  const Frame a = patternFrame(160, 120, 0.0), b = patternFrame(160, 120, 1.3);
+  const auto ca = db.encode(a), cb = db.encode(b);
+  ASSERT_EQ(ca.size(), 500u);
+  Eigen::Isometry3d Ta = Eigen::Isometry3d::Identity();
+  Ta.translation() << 1, 2, 3;
+  EXPECT_TRUE(db.addIfNovel(ca, Ta, 10));
+  EXPECT_FALSE(db.addIfNovel(ca, Ta, 11)) << "a repeated view is not a new keyframe";
+  const auto m = db.bestMatch(ca, 100);
+  EXPECT_EQ(m.keyframe, 0);
+  EXPECT_EQ(m.dissimilarity, 0.0f);
+  EXPECT_EQ(db.bestMatch(ca, 9).keyframe, -1) << "keyframes after max_time are not candidates";
+  EXPECT_GT(db.bestMatch(cb, 100).dissimilarity, 0.3095f);
+  EXPECT_TRUE(db.addIfNovel(cb, Eigen::Isometry3d::Identity(), 12));
+  EXPECT_EQ(db.bestMatch(cb, 100).keyframe, 1);
+  EXPECT_EQ(db.keyframes().size(), 2u);
+  EXPECT_THROW(db.encode(patternFrame(40, 30, 0.0)), Error);
+}
+
+}  // namespace
+}  // namespace vklabel
