@@ -228,8 +228,22 @@ VKL_STRUCT(SurfelNodes) {
   float weight[4];
 };
 VKL_STRUCT(DeformParams) {
-  uint count;  // surfels (deform) or pixels (reactivate)
-  uint time;   // reactivate: the new last-seen frame
+  uint count;  // surfels
+  uint pad0;
+};
+// Reactivation: inactive surfels on the surface of a registered view become active again.
+VKL_STRUCT(ReactivateParams) {
+  float T_camera_world[12];
+  float fx;
+  float fy;
+  float cx;
+  float cy;
+  uint width;
+  uint height;
+  uint surfels;
+  uint time;          // the new last-seen frame
+  float depth_window; // metres along the ray from the view's surface
+  uint pad0;
 };
 // A model prediction (world frame) re-expressed in its camera frame, as a tracker input.
 VKL_STRUCT(ViewTransformParams) {
@@ -245,6 +259,7 @@ static_assert(sizeof(Surfel) == 32);
 static_assert(sizeof(DeformNode) == 96);
 static_assert(sizeof(SurfelNodes) == 32);
 static_assert(sizeof(DeformParams) == 8);
+static_assert(sizeof(ReactivateParams) == 88);
 static_assert(sizeof(ViewTransformParams) == 64);
 static_assert(sizeof(PredictParams) == 96);
 static_assert(sizeof(TrackParams) == 128);

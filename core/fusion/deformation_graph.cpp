@@ -209,25 +209,32 @@ Eigen::Vector3d DeformationGraph::deformNormal(const Eigen::Vector3d& n, const N
   return out.normalized();
 }
 
+namespace {
+
+// Nearest rotation to M (polar decomposition through the SVD).
+Eigen::Matrix3d nearestRotation(const Eigen::Matrix3d& M) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d U = svd.matrixU();
+  if ((U * svd.matrixV().transpose()).determinant() < 0) U.col(2) *= -1;
+  return U * svd.matrixV().transpose();
+}
+
+}  // namespace
+
 Eigen::Isometry3d DeformationGraph::deformPose(const Eigen::Isometry3d& T, uint32_t time) const {
+  // The camera is metres away from its nodes: their transforms are made rigid first, so the
+  // small non-rigidity E_rot allows is not amplified by that lever arm.
   const auto [lo, hi] = temporalRange(time);
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R = Eigen::Matrix3d::Zero();
   for (size_t j = lo; j < hi; ++j) {
     const DeformationNode& nd = nodes_[j];
-    c += nd.R * (T.translation() - nd.position) + nd.position + nd.t;
-    R += nd.R;
-  }
-  // Nearest rotation to the mean (polar decomposition through the SVD).
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d Q = svd.matrixU() * svd.matrixV().transpose();
-  if (Q.determinant() < 0) {
-    Eigen::Matrix3d U = svd.matrixU();
-    U.col(2) *= -1;
-    Q = U * svd.matrixV().transpose();
+    const Eigen::Matrix3d Q = nearestRotation(nd.R);
+    c += Q * (T.translation() - nd.position) + nd.position + nd.t;
+    R += Q;
   }
   Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  out.linear() = Q * T.linear();
+  out.linear() = nearestRotation(R) * T.linear();
   out.translation() = c / double(hi - lo);
   return out;
 }

@@ -19,19 +19,20 @@ FernDatabase::FernDatabase(const FernConfig& c) : config_(c), index_(size_t(std:
 
 std::vector<uint8_t> FernDatabase::encode(const Frame& frame) const {
   const ImageF32& depth = frame.depth;
-  VKL_CHECK(depth.width >= config_.width && depth.height >= config_.height)
-      << "ferns: frame " << frame.index << " is " << depth.width << "x" << depth.height << ", smaller than the "
-      << config_.width << "x" << config_.height << " encoding";
+  VKL_CHECK(depth.width > 0 && depth.height > 0) << "ferns: frame " << frame.index << " has no depth image";
   const bool has_color = frame.color.width == depth.width && frame.color.height == depth.height;
-  // Each fern looks at the mean of its block of the full image (block averaging = 80x60 image).
-  const int bw = depth.width / config_.width, bh = depth.height / config_.height;
+  // Each fern looks at the mean of its cell of the full image (block averaging to 80x60; a
+  // smaller image gives cells of one pixel).
+  auto cell = [](int i, int n, int full) { return std::pair{i * full / n, std::max(i * full / n + 1, (i + 1) * full / n)}; };
   std::vector<uint8_t> code(ferns_.size());
   for (size_t k = 0; k < ferns_.size(); ++k) {
     const Fern& f = ferns_[k];
     double d = 0, rgb[3] = {0, 0, 0};
     int nd = 0, nc = 0;
-    for (int y = f.v * bh; y < (f.v + 1) * bh; ++y)
-      for (int x = f.u * bw; x < (f.u + 1) * bw; ++x) {
+    const auto [x0, x1] = cell(f.u, config_.width, depth.width);
+    const auto [y0, y1] = cell(f.v, config_.height, depth.height);
+    for (int y = y0; y < std::min(y1, depth.height); ++y)
+      for (int x = x0; x < std::min(x1, depth.width); ++x) {
         const float z = depth.at(x, y);
         if (z > 0 && std::isfinite(z)) d += z, ++nd;
         if (has_color) {

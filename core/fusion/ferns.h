@@ -37,7 +37,7 @@ class FernDatabase {
  public:
   explicit FernDatabase(const FernConfig& config = {});
 
-  // The frame's fern codes (depth in metres, 0 invalid; colour may be empty: grey).
+  // The frame's fern codes (any size; depth in metres, 0 invalid; colour may be empty: grey).
   std::vector<uint8_t> encode(const Frame& frame) const;
   // The most similar stored keyframe created at or before `max_time` (none when empty).
   FernMatch bestMatch(const std::vector<uint8_t>& code, uint32_t max_time) const;

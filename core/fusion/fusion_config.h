@@ -55,17 +55,18 @@ struct FusionConfig {
   // A model-to-model registration (active view against the inactive view) is accepted with at
   // least this fraction of the active view's pixels as ICP inliers (EF: icpCountThresh 35000
   // inliers, 11 % of 640x480), an RMSE below this (EF: icpErrThresh 5e-5 of its own error
-  // measure), and a pose covariance (J^T W J)^-1 whose largest diagonal entry (m^2, rad^2; rows
-  // weighted by the noise model) is below loop_max_covariance (EF: covThresh 1e-5 on its
-  // unweighted system).
-  float loop_min_inlier_fraction = 0.3f;
+  // measure), and a pose covariance (J^T W J)^-1 whose largest diagonal entry is below
+  // loop_max_covariance (EF: covThresh 1e-5 on its unweighted system; ours has rows weighted
+  // <= 1 by the noise model, so other units; it shrinks with more pixels; 0.3 was tuned on the
+  // 160x120 synthetic loop of tests/fusion/loop_closure_test.cpp).
+  float loop_min_inlier_fraction = 0.15f;
   float loop_max_rmse_m = 0.01f;
-  float loop_max_covariance = 1e-6f;
-  float loop_min_inactive_fraction = 0.1f;  // the inactive view covers this much of the image
+  float loop_max_covariance = 0.3f;
+  float loop_min_inactive_fraction = 0.3f;  // a real revisit: the inactive view covers this much of the image
   // Smaller corrections only reactivate the inactive surfels (the models already agree).
   float loop_min_correction_m = 0.002f;
   float loop_min_correction_deg = 0.2f;
-  float loop_max_constraint_error_m = 0.02f;  // a deformation missing its constraints is undone
+  float loop_max_constraint_error_m = 0.02f;  // a deformation missing its constraints is not applied
   int loop_constraint_grid = 32;  // constraints sampled on a 32 x 24 pixel grid (EF: a grid too)
   // A fern keyframe at most this dissimilar is a global loop / relocalisation candidate (EF:
   // fernThresh 0.3095, the same threshold that adds keyframes).

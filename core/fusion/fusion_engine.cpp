@@ -93,7 +93,7 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
         if (!rr.lost) {
           tr = rr;
           r.status = TrackingStatus::Relocalised;
-          m.loop.deformer().reactivate(m.surfels, view, m.time);  // fuse into the old surface
+          m.loop.deformer().reactivate(m.surfels, view, m.K, m.time, config_.fuse_depth_window_m);  // the old surface
           r.loop.kind = LoopKind::Relocalisation;
           r.loop.correction_m = (rr.T_world_camera.translation() - m.T_last.translation()).norm();
           r.loop.rmse_m = rr.rmse_m;

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "shaders/host_device.h"
@@ -31,7 +32,7 @@ std::vector<L::Surfel> downloadSurfels(const SurfelStore& surfels) {
 SurfelDeformer::SurfelDeformer(const gpu::Context& ctx)
     : ctx_(ctx),
       deform_(ctx, desc("surfel_deform.comp", 3, sizeof(L::DeformParams))),
-      reactivate_(ctx, desc("surfel_reactivate.comp", 2, sizeof(L::DeformParams))) {}
+      reactivate_(ctx, desc("surfel_reactivate.comp", 2, sizeof(L::ReactivateParams))) {}
 
 void SurfelDeformer::apply(const SurfelStore& surfels, const DeformationGraph& graph,
                            const std::vector<NodeWeights>& weights) const {
@@ -63,11 +64,18 @@ void SurfelDeformer::apply(const SurfelStore& surfels, const DeformationGraph& g
   }, "loop_deform");
 }
 
-void SurfelDeformer::reactivate(const SurfelStore& surfels, const ModelPrediction& view, uint32_t time) const {
+void SurfelDeformer::reactivate(const SurfelStore& surfels, const ModelPrediction& view, const Intrinsics& K,
+                                uint32_t time, float depth_window_m) const {
   if (surfels.count == 0) return;
-  const L::DeformParams p{uint32_t(view.index_map.size()), time};
+  L::ReactivateParams p{};
+  packTransform(view.T_world_camera.inverse(), p.T_camera_world);
+  p.fx = float(K.fx), p.fy = float(K.fy), p.cx = float(K.cx), p.cy = float(K.cy);
+  p.width = uint32_t(K.width), p.height = uint32_t(K.height);
+  p.surfels = surfels.count;
+  p.time = time;
+  p.depth_window = depth_window_m;
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
-    reactivate_.dispatch(cmd, {surfels.map(), view.index_map}, p, divUp(p.count, 256));
+    reactivate_.dispatch(cmd, {surfels.map(), view.vertex[0]}, p, divUp(p.surfels, 256));
     gpu::computeBarrier(cmd);
   }, "loop_reactivate");
 }
@@ -90,12 +98,17 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
   LoopEvent& ev = res.event;
   auto reject = [&](const char* why) {
     ev.kind = LoopKind::None;
-    ev.rejected = std::string(loopKindName(kind)) + ": " + why;
+    char detail[160];
+    std::snprintf(detail, sizeof(detail), " (inliers %.2f, rmse %.1f mm, covariance %.2g)", ev.inlier_fraction,
+                  1e3 * ev.rmse_m, ev.covariance);
+    ev.rejected = std::string(loopKindName(kind)) + ": " + why + detail;
     ev.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return res;
   };
   const Eigen::Isometry3d& T_active = active.T_world_camera;
-  predictor.run(surfels, T_guess, time, config_.confidence_threshold, inactive_, ModelPredictor::Filter::Inactive);
+  // The inactive model with the same confidence as the tracking prediction (EF: its confidence
+  // threshold for both).
+  predictor.run(surfels, T_guess, time, config_.prediction_min_confidence, inactive_, ModelPredictor::Filter::Inactive);
   const std::vector<uint32_t> active_ids = active.index_map.download();
   const std::vector<uint32_t> inactive_ids = inactive_.index_map.download();
   size_t n_active = 0, n_inactive = 0;
@@ -175,7 +188,8 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
     for (FernKeyframe& k : keyframes) k.T_world_camera = graph.deformPose(k.T_world_camera, k.time);
     ev.deformed = true;
   }
-  deformer_.reactivate(surfels, inactive_, time);
+  // The inactive surfels were pinned, so the view predicted at T_guess still matches them.
+  deformer_.reactivate(surfels, inactive_, K_, time, config_.fuse_depth_window_m);
   ev.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

@@ -37,8 +37,10 @@ class SurfelDeformer {
  public:
   explicit SurfelDeformer(const gpu::Context& ctx);
   void apply(const SurfelStore& surfels, const DeformationGraph& graph, const std::vector<NodeWeights>& weights) const;
-  // Surfels visible in `view` (its index map) become active at frame `time`.
-  void reactivate(const SurfelStore& surfels, const ModelPrediction& view, uint32_t time) const;
+  // Surfels within depth_window_m of the surface of `view` (predicted at view.T_world_camera
+  // with intrinsics K) become active at frame `time`.
+  void reactivate(const SurfelStore& surfels, const ModelPrediction& view, const Intrinsics& K, uint32_t time,
+                  float depth_window_m) const;
 
  private:
   const gpu::Context& ctx_;

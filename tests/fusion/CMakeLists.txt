@@ -3,5 +3,5 @@ vklabel_add_test(vklabel_fusion_tests
   LIBS vklabel::fusion vklabel::render vklabel::synth vklabel::io vklabel::eval)
 
 vklabel_add_test(vklabel_loop_closure_tests
-  SOURCES deformation_test.cpp
-  LIBS vklabel::fusion)
+  SOURCES deformation_test.cpp loop_closure_test.cpp
+  LIBS vklabel::fusion vklabel::render vklabel::synth vklabel::eval)

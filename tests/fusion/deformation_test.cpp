@@ -210,7 +210,8 @@ TEST(Ferns, SameViewMatchesDifferentViewDoesNot) {
   EXPECT_TRUE(db.addIfNovel(cb, Eigen::Isometry3d::Identity(), 12));
   EXPECT_EQ(db.bestMatch(cb, 100).keyframe, 1);
   EXPECT_EQ(db.keyframes().size(), 2u);
-  EXPECT_THROW(db.encode(patternFrame(40, 30, 0.0)), Error);
+  EXPECT_EQ(db.encode(patternFrame(40, 30, 0.0)).size(), 500u) << "smaller than 80x60 works too";
+  EXPECT_THROW(db.bestMatch(std::vector<uint8_t>(3, 0), 100), Error);
 }
 
 }  // namespace

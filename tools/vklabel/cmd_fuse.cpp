@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "core/eval/trajectory_metrics.h"
 #include "core/fusion/fusion_engine.h"
 #include "core/io/frame_ops.h"
 #include "core/io/frame_source.h"
@@ -37,6 +38,7 @@ struct FuseOptions {
   float confidence = 10.0f;
   bool quiet = false;
   int downsample = 1;
+  bool no_loop_closure = false, no_relocalisation = false;
 };
 
 void addFusionOptions(CLI::App* sub, FuseOptions& o) {
@@ -51,6 +53,10 @@ void addFusionOptions(CLI::App* sub, FuseOptions& o) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--downsample", o.downsample, "Fuse at 1/N resolution (2: 640x480 -> 320x240)")
       ->check(CLI::Range(1, 8));
+  sub->add_flag("--no-loop-closure", o.no_loop_closure,
+                "No local/global loop closure (the map is never deformed; ElasticFusion's -nc)");
+  sub->add_flag("--no-relocalisation", o.no_relocalisation,
+                "Lost frames do not try to relocalise against the fern keyframes");
   addLogOptions(*sub, o.log_options);
 }
 
@@ -66,6 +72,8 @@ fusion::FusionConfig configFor(const FuseOptions& o) {
   c.capacity = o.capacity;
   c.depth_cutoff_m = o.depth_cutoff;
   c.confidence_threshold = o.confidence;
+  c.loop_closure = !o.no_loop_closure;
+  c.relocalisation = !o.no_relocalisation;
   return c;
 }
 
@@ -93,19 +101,30 @@ void fuse(const GlobalOptions& global, const FuseOptions& o) {
   Trajectory traj;
   std::ostringstream csv, tum_comments;
   csv << "frame,timestamp,status,icp_rmse_m,inlier_fraction,inliers,condition,surfels,added,removed,map_full,"
-         "ms_preprocess,ms_track,ms_fuse,ms_predict,lost_reason\n";
-  int lost = 0;
+         "ms_preprocess,ms_track,ms_fuse,ms_predict,ms_loop,loop,loop_deformed,loop_correction_mm,loop_correction_deg,"
+         "loop_constraints,loop_ms,keyframe,lost_reason,loop_note\n";
+  int lost = 0, loops = 0;
+  std::vector<double> timestamps;
   bool warned_full = false;
   const auto t0 = std::chrono::steady_clock::now();
   runFusion(engine, *log, o, [&](const fusion::FrameResult& r, int done, int total) {
-    traj.poses.push_back({r.timestamp, r.T_world_camera});
+    timestamps.push_back(r.timestamp);
     lost += r.status == fusion::TrackingStatus::Lost;
-    char line[512];
-    std::snprintf(line, sizeof(line), "%d,%.6f,%s,%.6f,%.4f,%llu,%.3g,%u,%u,%u,%d,%.2f,%.2f,%.2f,%.2f,%s\n", r.index,
-                  r.timestamp, fusion::statusName(r.status), r.icp_rmse_m, r.inlier_fraction,
+    const bool loop = r.loop.kind != fusion::LoopKind::None;
+    loops += loop;
+    char line[768];
+    std::snprintf(line, sizeof(line),
+                  "%d,%.6f,%s,%.6f,%.4f,%llu,%.3g,%u,%u,%u,%d,%.2f,%.2f,%.2f,%.2f,%.2f,%s,%d,%.2f,%.3f,%u,%.2f,%d,%s,%s\n",
+                  r.index, r.timestamp, fusion::statusName(r.status), r.icp_rmse_m, r.inlier_fraction,
                   (unsigned long long)r.inliers, r.condition, r.surfels, r.added, r.removed, r.map_full ? 1 : 0,
-                  r.ms_preprocess, r.ms_track, r.ms_fuse, r.ms_predict, r.lost_reason.c_str());
+                  r.ms_preprocess, r.ms_track, r.ms_fuse, r.ms_predict, r.ms_loop, fusion::loopKindName(r.loop.kind),
+                  r.loop.deformed ? 1 : 0, 1e3 * r.loop.correction_m, r.loop.correction_deg, r.loop.constraints,
+                  r.loop.ms, r.keyframe ? 1 : 0, r.lost_reason.c_str(), r.loop.rejected.c_str());
     csv << line;
+    if (loop)
+      std::fprintf(stderr, "\nvklabel fuse: frame %d: %s loop closure (%s, correction %.1f mm / %.2f deg, %.0f ms)\n",
+                   r.index, fusion::loopKindName(r.loop.kind), r.loop.deformed ? "map deformed" : "models agreed",
+                   1e3 * r.loop.correction_m, r.loop.correction_deg, r.loop.ms);
     if (r.map_full && !warned_full) {
       std::fprintf(stderr, "\nvklabel fuse: warning: map full at frame %d (%u surfels): no new surfels are added; "
                            "raise --capacity\n", r.index, r.surfels);
@@ -115,8 +134,12 @@ void fuse(const GlobalOptions& global, const FuseOptions& o) {
       std::fprintf(stderr, "\nvklabel fuse: frame %d lost (%s): not fused\n", r.index, r.lost_reason.c_str());
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (done % 10 == 0 || done == total)
-      std::fprintf(stderr, "\r  frame %d/%d  %.1f fps  %u surfels  %d lost", done, total, done / s, r.surfels, lost);
+      std::fprintf(stderr, "\r  frame %d/%d  %.1f fps  %u surfels  %d lost  %d loops", done, total, done / s,
+                   r.surfels, lost, loops);
   });
+  // The trajectory as corrected by every loop closure (not the poses as first tracked).
+  const auto& corrected = engine.trajectory();
+  for (size_t i = 0; i < timestamps.size(); ++i) traj.poses.push_back({timestamps[i], corrected[i]});
   std::fprintf(stderr, "\n");
   if (g_interrupted) std::fprintf(stderr, "vklabel fuse: interrupted: saving the %zu frames fused so far\n", traj.size());
   VKL_CHECK(!traj.empty()) << "vklabel fuse: no frame was processed";
@@ -132,8 +155,8 @@ void fuse(const GlobalOptions& global, const FuseOptions& o) {
   s.files.log = fs::absolute(o.log).lexically_normal().string();
   s.files.trajectory = "trajectory.txt";
   scene::saveScene(s);
-  std::printf("fused %zu frames (%d lost) into %s: trajectory.txt, map.ply (%zu surfels), fusion_log.csv\n",
-              traj.size(), lost, o.scene.c_str(), map.surfels.size());
+  std::printf("fused %zu frames (%d lost, %d loop closures) into %s: trajectory.txt, map.ply (%zu surfels), "
+              "fusion_log.csv\n", traj.size(), lost, loops, o.scene.c_str(), map.surfels.size());
 }
 
 double percentile(std::vector<double> v, double q) {
@@ -154,6 +177,9 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o) {
   const int total = int(log->size());
   const int end = o.frames < 0 ? total : std::min(total, o.start + o.frames);
   uint32_t surfels = 0;
+  std::vector<double> loop_check_ms, event_ms, timestamps;
+  std::map<std::string, int> events;
+  int lost = 0;
   for (int i = o.start; i < end && !g_interrupted; ++i) {
     const Frame f = io::downsampleFrame(log->read(size_t(i)), o.downsample);
     ctx.resetProfile();
@@ -164,6 +190,13 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o) {
     for (const auto& [k, v] : ctx.profile()) totals[k] += v, g += v;
     gpu_ms.push_back(g);
     surfels = r.surfels;
+    timestamps.push_back(r.timestamp);
+    lost += r.status == fusion::TrackingStatus::Lost;
+    loop_check_ms.push_back(r.ms_loop);
+    if (r.loop.kind != fusion::LoopKind::None) {
+      ++events[std::string(fusion::loopKindName(r.loop.kind)) + (r.loop.deformed ? " (deformed)" : " (agreed)")];
+      event_ms.push_back(r.loop.ms);
+    }
     if (!o.quiet && (i - o.start + 1) % 25 == 0) std::fprintf(stderr, "\r  frame %d/%d", i - o.start + 1, end - o.start);
   }
   std::fprintf(stderr, "\n");
@@ -177,6 +210,28 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o) {
               percentile(gpu_ms, 0.99));
   std::printf("GPU time per stage, mean per frame:\n");
   for (const auto& [k, v] : totals) std::printf("  %-12s %8.3f ms\n", k.c_str(), v / double(n));
+  std::printf("loop closure %s, relocalisation %s: %zu events", o.no_loop_closure ? "off" : "on",
+              o.no_relocalisation ? "off" : "on", event_ms.size());
+  for (const auto& [k, v] : events) std::printf(", %d %s", v, k.c_str());
+  std::printf("\n");
+  if (!event_ms.empty()) {
+    double sum = 0;
+    for (double v : event_ms) sum += v;
+    std::printf("loop-closure cost per event (wall: registration, Ceres solve, GPU deformation): mean %.1f ms, "
+                "median %.1f ms, max %.1f ms\n", sum / double(event_ms.size()), percentile(event_ms, 0.5),
+                percentile(event_ms, 1.0));
+  }
+  std::printf("loop checks per frame (wall, included above): median %.2f ms, p99 %.2f ms; %d lost frames\n",
+              percentile(loop_check_ms, 0.5), percentile(loop_check_ms, 0.99), lost);
+  if (const auto gt = log->groundTruth(); gt && gt->size() >= 3) {
+    Trajectory est;
+    const auto& corrected = engine.trajectory();
+    for (size_t i = 0; i < timestamps.size(); ++i) est.poses.push_back({timestamps[i], corrected[i]});
+    const auto ate = eval::computeAte(*gt, est);
+    std::printf("ATE (corrected trajectory vs ground truth, %zu poses): RMSE %.1f mm, mean %.1f mm, max %.1f mm\n",
+                ate.translation.count, 1e3 * ate.translation.rmse, 1e3 * ate.translation.mean,
+                1e3 * ate.translation.max);
+  }
   std::printf("surfels: %u, %zu bytes per surfel, map %.1f MiB (capacity %u surfels = %.1f MiB, x2 buffers)\n",
               surfels, fusion::FusionEngine::kBytesPerSurfel,
               double(surfels) * fusion::FusionEngine::kBytesPerSurfel / (1 << 20), o.capacity,
@@ -192,7 +247,8 @@ void registerFuse(CLI::App& app, const GlobalOptions& global) {
       "Dense surfel fusion (ElasticFusion-style, Vulkan compute) of an RGB-D log into a scene folder: "
       "trajectory.txt (TUM, T_world_camera per frame, world = first camera; lost frames keep the last pose and "
       "are marked lost in fusion_log.csv), map.ply (surfels: position, normal, colour, radius, confidence), "
-      "fusion_log.csv (per-frame residual, inliers, surfels, status). Ctrl-C saves what exists.");
+      "fusion_log.csv (per-frame residual, inliers, surfels, status, loop-closure events). Loop closure deforms "
+      "the map and the trajectory; trajectory.txt is the corrected one. Ctrl-C saves what exists.");
   sub->add_option("log", o.log, "RGB-D log (any format `vklabel info` reads)")->required();
   sub->add_option("-o,--out", o.scene, "Scene folder to write")->required();
   addFusionOptions(sub, o);
@@ -202,7 +258,8 @@ void registerFuse(CLI::App& app, const GlobalOptions& global) {
 void registerBenchFuse(CLI::App& bench, const GlobalOptions& global) {
   static FuseOptions o;
   CLI::App* sub = bench.add_subcommand(
-      "fuse", "Fusion speed on a log: wall and GPU ms/frame (median, p99), GPU time per stage, surfels, memory");
+      "fuse", "Fusion speed on a log: wall and GPU ms/frame (median, p99), GPU time per stage, loop-closure events "
+              "and cost per event, ATE when the log has ground truth, surfels, memory");
   sub->add_option("log", o.log, "RGB-D log")->required();
   addFusionOptions(sub, o);
   sub->callback([&global] { benchFuse(global, o); });
