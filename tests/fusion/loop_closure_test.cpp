@@ -169,8 +169,8 @@ TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
     out.end_error = (engine.trajectory().back().translation() - truth.back().translation()).norm();
     out.to_truth = surfelToTruth(engine.downloadMap(), scene.truth, engine.config().confidence_threshold);
     std::printf("loop closure %s: ATE %.2f mm, error at the end of the loop %.1f mm, surfel-to-truth at the start "
-                "(%zu surfels) median %.1f mm, 80 %% %.1f mm, 90 %% %.1f mm, %d loop events (%d deformed)\n", loop_closure ? "on" : "off", 1e3 * out.ate,
-                out.to_truth.size(), 1e3 * quantile(out.to_truth, 0.5), 1e3 * quantile(out.to_truth, 0.8),
+                "(%zu surfels) median %.1f mm, 80 %% %.1f mm, 90 %% %.1f mm, %d loop events (%d deformed)\n",
+                loop_closure ? "on" : "off", 1e3 * out.ate, 1e3 * out.end_error, out.to_truth.size(), 1e3 * quantile(out.to_truth, 0.5), 1e3 * quantile(out.to_truth, 0.8),
                 1e3 * quantile(out.to_truth, 0.9), out.loops, out.deformations);
     return out;
   };
