@@ -99,7 +99,7 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
   auto reject = [&](const char* why) {
     ev.kind = LoopKind::None;
     char detail[160];
-    std::snprintf(detail, sizeof(detail), " (inliers %.2f, rmse %.1f mm, covariance %.2g)", ev.inlier_fraction,
+    std::snprintf(detail, sizeof(detail), " (inliers %.2f; rmse %.1f mm; covariance %.2g)", ev.inlier_fraction,
                   1e3 * ev.rmse_m, ev.covariance);
     ev.rejected = std::string(loopKindName(kind)) + ": " + why + detail;
     ev.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -22,7 +22,7 @@ const char* loopKindName(LoopKind k);
 struct LoopEvent {
   LoopKind kind = LoopKind::None;
   bool deformed = false;          // false: the models already agreed, surfels only reactivated
-  std::string rejected;           // why an attempt was refused (kind None)
+  std::string rejected;           // why an attempt was refused (kind None); no commas (CSV)
   double correction_m = 0.0, correction_deg = 0.0;  // of the current pose
   double rmse_m = 0.0, inlier_fraction = 0.0, covariance = 0.0;
   uint32_t constraints = 0;
