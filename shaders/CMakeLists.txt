@@ -31,6 +31,9 @@ vklabel_embed_shaders(
     view_mesh.frag
     view_marker.vert
     view_marker.frag
+    surfel_deform.comp
+    surfel_reactivate.comp
+    prediction_to_frame.comp
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host_device.h ${CMAKE_CURRENT_SOURCE_DIR}/fusion_common.glsl
           ${CMAKE_CURRENT_SOURCE_DIR}/reduce_common.glsl

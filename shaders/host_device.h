@@ -176,7 +176,12 @@ VKL_STRUCT(PredictParams) {
   float min_conf;      // surfels below this confidence are not predicted
   float max_splat_px;  // largest splat half-size in pixels
   float depth_tolerance;  // relative: surfels this close behind the nearest compete by centre distance
+  uint surfel_filter;  // VKL_PREDICT_ACTIVE / _INACTIVE / _ALL
 };
+// Which surfels a prediction splats (loop closure predicts the inactive model too).
+#define VKL_PREDICT_ACTIVE 0u    // updated within active_window frames
+#define VKL_PREDICT_INACTIVE 1u  // not updated for more than active_window frames
+#define VKL_PREDICT_ALL 2u
 
 // Joint ICP + photometric tracking at one pyramid level (track_terms.comp, track_solve.comp).
 // The pose estimate lives on the GPU in TrackState, so all iterations of a frame run in one
@@ -229,9 +234,54 @@ VKL_STRUCT(FuseParams) {
   uint count_slot;  // where the compaction stored the new-pixel count
 };
 
+// ---- loop closure (core/fusion/loop_closure.*, deformation_graph.*) ----
+// A deformation-graph node: v -> R (v - g) + g + t, normals by R^-T. Matrices column-major.
+VKL_STRUCT(DeformNode) {
+  float R[9];
+  float R_inv_t[9];
+  float g[3];
+  float t[3];
+};
+// The nodes deforming one surfel and their weights (sum 1).
+VKL_STRUCT(SurfelNodes) {
+  uint node[4];
+  float weight[4];
+};
+VKL_STRUCT(DeformParams) {
+  uint count;  // surfels
+  uint pad0;
+};
+// Reactivation: inactive surfels on the surface of a registered view become active again.
+VKL_STRUCT(ReactivateParams) {
+  float T_camera_world[12];
+  float fx;
+  float fy;
+  float cx;
+  float cy;
+  uint width;
+  uint height;
+  uint surfels;
+  uint time;          // the new last-seen frame
+  float depth_window; // metres along the ray from the view's surface
+  uint pad0;
+};
+// A model prediction (world frame) re-expressed in its camera frame, as a tracker input.
+VKL_STRUCT(ViewTransformParams) {
+  float T_camera_world[12];
+  uint width;
+  uint height;
+  uint copy_color;  // level 0: copy the colour too
+  uint pad0;
+};
+
 #ifdef __cplusplus
 static_assert(sizeof(Surfel) == 32);
-static_assert(sizeof(PredictParams) == 96);
+static_assert(sizeof(DeformNode) == 96);
+static_assert(sizeof(SurfelNodes) == 32);
+static_assert(sizeof(DeformParams) == 8);
+static_assert(sizeof(ReactivateParams) == 88);
+static_assert(sizeof(ViewTransformParams) == 64);
+static_assert(sizeof(PredictParams) == 100);
 static_assert(sizeof(TrackParams) == 100);
 static_assert(sizeof(TrackState) == 192);
 static_assert(sizeof(FuseParams) == 112);

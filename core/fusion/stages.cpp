@@ -16,18 +16,17 @@ namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
-// 3x4 column-major as the shaders expect (fusion_common.glsl).
+}  // namespace
+
 void packTransform(const Eigen::Isometry3d& T, float out[12]) {
   const Eigen::Matrix<float, 3, 4> M = T.matrix().topRows<3>().cast<float>();
   std::memcpy(out, M.data(), 12 * sizeof(float));
 }
 
-gpu::ComputePipelineDesc desc(const char* shader, int buffers, uint32_t push, uint32_t variant = 0) {
+gpu::ComputePipelineDesc desc(const char* shader, int buffers, uint32_t push, uint32_t variant) {
   return {shader, std::vector<BindingKind>(size_t(buffers), BindingKind::StorageBuffer), push,
           {{VKL_SPEC_VARIANT, variant}}};
 }
-
-}  // namespace
 
 SurfelStore::SurfelStore(const gpu::Context& ctx, uint32_t cap) : capacity(cap) {
   for (auto& b : buffers) b = gpu::RawBuffer(ctx, VkDeviceSize(cap) * sizeof(L::Surfel));
@@ -122,7 +121,7 @@ ModelPredictor::ModelPredictor(const gpu::Context& ctx, const FusionConfig& c, c
       intensity_pyramid_(ctx, kernels::PyramidKind::Intensity) {}
 
 void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time,
-                         float min_conf, ModelPrediction& out) const {
+                         float min_conf, ModelPrediction& out, Filter filter) const {
   out.T_world_camera = T_world_camera;
   L::PredictParams p{};
   packTransform(T_world_camera.inverse(), p.T_camera_world);
@@ -134,6 +133,7 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
   p.min_conf = min_conf;
   p.max_splat_px = config_.max_splat_px;
   p.depth_tolerance = config_.splat_depth_tolerance;
+  p.surfel_filter = uint32_t(filter);
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
     out.depth_key.recordFill(cmd, VKL_EMPTY_KEY);
     out.index_map.recordFill(cmd, VKL_EMPTY_KEY);
