@@ -9,6 +9,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_KHR_shader_subgroup_basic : require
+#extension GL_EXT_control_flow_attributes : require
 #include "host_device.h"
 
 layout(local_size_x_id = VKL_SPEC_WORKGROUP_X) in;
@@ -22,7 +23,7 @@ shared float partial[64][VKL_REDUCE_VALUES];
 
 void main() {
   float acc[VKL_REDUCE_VALUES];
-  for (int k = 0; k < VKL_REDUCE_VALUES; ++k) acc[k] = 0.0;
+  [[unroll]] for (int k = 0; k < VKL_REDUCE_VALUES; ++k) acc[k] = 0.0;
 
   if (VARIANT == 0) {
     uint stride = p.groups * gl_WorkGroupSize.x;

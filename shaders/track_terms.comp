@@ -14,6 +14,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_KHR_shader_subgroup_basic : require
+#extension GL_EXT_control_flow_attributes : require
 #include "host_device.h"
 #include "fusion_common.glsl"
 
@@ -74,8 +75,8 @@ void rgbTerm(uint pix, float T[12], inout float acc[VKL_REDUCE_VALUES]) {
   // Bilinear intensity and bilinear central-difference gradient (continuous across pixel cells:
   // the first iteration samples exactly on the pixel grid).
   float I = 0.0, gx = 0.0, gy = 0.0;
-  for (int dy = 0; dy < 2; ++dy)
-    for (int dx = 0; dx < 2; ++dx) {
+  [[unroll]] for (int dy = 0; dy < 2; ++dy)
+    [[unroll]] for (int dx = 0; dx < 2; ++dx) {
       ivec2 s = q + ivec2(dx, dy);
       float w = (dx == 1 ? f.x : 1.0 - f.x) * (dy == 1 ? f.y : 1.0 - f.y);
       I += w * intensityAt(s);
@@ -95,7 +96,7 @@ void rgbTerm(uint pix, float T[12], inout float acc[VKL_REDUCE_VALUES]) {
 
 void main() {
   float acc[VKL_REDUCE_VALUES];
-  for (int k = 0; k < VKL_REDUCE_VALUES; ++k) acc[k] = 0.0;
+  [[unroll]] for (int k = 0; k < VKL_REDUCE_VALUES; ++k) acc[k] = 0.0;
   if (state.skip == 0u) {
     float T[12] = state.T_world_camera;
     uint n = p.width * p.height, stride = p.groups * gl_WorkGroupSize.x;
