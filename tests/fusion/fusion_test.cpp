@@ -20,15 +20,7 @@ namespace {
 
 using FusionTest = test::GpuTest;
 
-Intrinsics camera() {
-  Intrinsics K;
-  K.width = 160;
-  K.height = 120;
-  K.fx = K.fy = 140;
-  K.cx = 79.5;
-  K.cy = 59.5;
-  return K;
-}
+Intrinsics camera() { return test::centredCamera(160, 120, 140); }
 
 // A room corner with boxes and a sphere: enough structure to constrain all 6 DoF.
 struct TestScene {

@@ -15,6 +15,7 @@
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
 #include "tests/support/gpu_fixture.h"
+#include "tests/support/test_support.h"
 #include "tests/support/raycast.h"
 
 namespace vklabel {
@@ -26,15 +27,7 @@ using fusion::Surfel;
 using fusion::SurfelValues;
 constexpr uint32_t kEmpty = VKL_EMPTY_KEY;
 
-Intrinsics camera() {
-  Intrinsics K;
-  K.width = 160;
-  K.height = 120;
-  K.fx = K.fy = 140;
-  K.cx = 79.5;
-  K.cy = 59.5;
-  return K;
-}
+Intrinsics camera() { return test::centredCamera(160, 120, 140); }
 
 Eigen::Isometry3d pose(double tx, double ty, double tz, double ry_deg) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

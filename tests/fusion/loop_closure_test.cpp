@@ -11,6 +11,7 @@
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
 #include "tests/support/gpu_fixture.h"
+#include "tests/support/test_support.h"
 #include "tests/support/raycast.h"
 
 namespace vklabel {
@@ -18,15 +19,7 @@ namespace {
 
 using LoopTest = test::GpuTest;
 
-Intrinsics camera() {
-  Intrinsics K;
-  K.width = 160;
-  K.height = 120;
-  K.fx = K.fy = 120;
-  K.cx = 79.5;
-  K.cy = 59.5;
-  return K;
-}
+Intrinsics camera() { return test::centredCamera(160, 120, 120); }
 
 // A textured room (3 x 2.5 x 3 m, y down) with boxes and spheres all around its centre, so a
 // camera turning on the spot always sees corners and objects. Poses given to frame() are in

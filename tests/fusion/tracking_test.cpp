@@ -6,6 +6,7 @@
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
 #include "tests/support/gpu_fixture.h"
+#include "tests/support/test_support.h"
 #include "tests/support/raycast.h"
 
 namespace vklabel {
@@ -14,15 +15,7 @@ namespace {
 using TrackingTest = test::GpuTest;
 using fusion::FusionConfig;
 
-Intrinsics camera() {
-  Intrinsics K;
-  K.width = 160;
-  K.height = 120;
-  K.fx = K.fy = 140;
-  K.cx = 79.5;
-  K.cy = 59.5;
-  return K;
-}
+Intrinsics camera() { return test::centredCamera(160, 120, 140); }
 
 // A room tiled with a 2-D texture (stripes would leave an aperture problem) with a box and a
 // sphere; the camera looks at the far wall from 2 m.

@@ -2,6 +2,8 @@
 #include <filesystem>
 #include <string>
 
+#include "core/types/intrinsics.h"
+
 namespace vklabel::test {
 
 // The real test data (../shared/data): $VKLABEL_DATA overrides the default.
@@ -15,5 +17,16 @@ std::filesystem::path freshOutputDir(const std::string& name);
 std::string vklabelBinary();
 // Runs a shell command, returns its exit status and captures stdout+stderr into *output.
 int runCommand(const std::string& command, std::string* output);
+
+// A pinhole camera with square pixels and the principal point at the image centre.
+inline Intrinsics centredCamera(int width, int height, double f) {
+  Intrinsics K;
+  K.width = width;
+  K.height = height;
+  K.fx = K.fy = f;
+  K.cx = 0.5 * (width - 1);
+  K.cy = 0.5 * (height - 1);
+  return K;
+}
 
 }  // namespace vklabel::test
