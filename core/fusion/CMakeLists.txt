@@ -1,4 +1,5 @@
 add_library(vklabel_fusion STATIC
+  fusion_config.cpp
   stages.cpp
   tracking_reference.cpp
   fusion_reference.cpp

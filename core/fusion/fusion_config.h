@@ -3,6 +3,8 @@
 // github.com/mp3guy/ElasticFusion) next to ours where they differ.
 #include <array>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "core/fusion/deformation_graph.h"
 #include "core/fusion/ferns.h"
@@ -87,5 +89,12 @@ struct FusionConfig {
   FernConfig ferns;
   DeformationConfig deformation;
 };
+
+// Parameters by member name ("icp_huber_k", "icp_iterations_0", "deformation_w_con", ...), for
+// `vklabel fuse --set NAME=VALUE`: the names, the value as text, and NAME=VALUE assignment
+// (throws on an unknown name or a malformed value).
+std::vector<std::string> parameterNames();
+std::string parameterValue(const FusionConfig& config, const std::string& name);
+void setParameter(FusionConfig& config, const std::string& assignment);
 
 }  // namespace vklabel::fusion

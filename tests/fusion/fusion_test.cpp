@@ -62,6 +62,27 @@ double rotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) 
   return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() * 180.0 / M_PI;
 }
 
+// `vklabel fuse --set NAME=VALUE` reaches every named member and rejects what it cannot apply.
+TEST(FusionParameters, SetByNameAndRejectBadInput) {
+  fusion::FusionConfig c;
+  fusion::setParameter(c, "icp_huber_k=3.5");
+  fusion::setParameter(c, "icp_iterations_2=7");
+  fusion::setParameter(c, "active_window=150");
+  fusion::setParameter(c, "deformation_w_con=50");
+  EXPECT_FLOAT_EQ(c.icp_huber_k, 3.5f);
+  EXPECT_EQ(c.icp_iterations[2], 7);
+  EXPECT_EQ(c.active_window, 150u);
+  EXPECT_DOUBLE_EQ(c.deformation.w_con, 50.0);
+  EXPECT_EQ(fusion::parameterValue(c, "icp_iterations_2"), "7");
+  EXPECT_EQ(fusion::parameterValue(fusion::FusionConfig{}, "confidence_threshold"), "10");
+  for (const auto& name : fusion::parameterNames()) EXPECT_NO_THROW(fusion::parameterValue(c, name)) << name;
+  EXPECT_THROW(fusion::setParameter(c, "no_such_thing=1"), Error);
+  EXPECT_THROW(fusion::setParameter(c, "icp_huber_k"), Error);
+  EXPECT_THROW(fusion::setParameter(c, "icp_huber_k=2x"), Error);
+  EXPECT_THROW(fusion::setParameter(c, "active_window=-3"), Error);
+  EXPECT_FLOAT_EQ(c.icp_huber_k, 3.5f);  // a rejected value leaves the member alone
+}
+
 TEST_F(FusionTest, SameViewTwiceAddsNothingAndTracksExactly) {
   TestScene scene(ctx());
   fusion::FusionEngine engine(ctx(), camera());

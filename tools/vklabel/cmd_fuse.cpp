@@ -41,6 +41,7 @@ struct FuseOptions {
   bool quiet = false;
   int downsample = 1;
   bool no_loop_closure = false, no_relocalisation = false;
+  std::vector<std::string> set;  // NAME=VALUE, applied last
 };
 
 void addFusionOptions(CLI::App* sub, FuseOptions& o) {
@@ -67,6 +68,14 @@ void addFusionOptions(CLI::App* sub, FuseOptions& o) {
                 "No local/global loop closure (the map is never deformed; ElasticFusion's -nc)");
   sub->add_flag("--no-relocalisation", o.no_relocalisation,
                 "Lost frames do not try to relocalise against the fern keyframes");
+  std::string names;
+  for (const auto& n : fusion::parameterNames())
+    names += (names.empty() ? "" : ", ") + n + " (" + fusion::parameterValue(fusion::FusionConfig{}, n) + ")";
+  sub->add_option("--set", o.set,
+                  "Set any fusion parameter, NAME=VALUE (repeatable; applied after the flags above). Each is "
+                  "documented with ElasticFusion's default in core/fusion/fusion_config.h. Names (defaults): " +
+                      names)
+      ->allow_extra_args(false);
   addLogOptions(*sub, o.log_options);
 }
 
@@ -87,6 +96,7 @@ fusion::FusionConfig configFor(const FuseOptions& o) {
   c.unstable_window = std::min(c.unstable_window, o.active_window);
   c.loop_closure = !o.no_loop_closure;
   c.relocalisation = !o.no_relocalisation;
+  for (const auto& a : o.set) fusion::setParameter(c, a);
   return c;
 }
 
