@@ -1,9 +1,7 @@
 #version 460
 // Pyramid of predicted model maps: level l+1 takes pixel (2x, 2y) of level l (ElasticFusion
 // subsamples its model maps), the pixel the frame's pyramids centre their kernel on
-// (pyramid.comp). Per Intrinsics::scaled() that pixel's ray is half a level-l pixel up-left of
-// the level-(l+1) pixel's; the vertex moves along the surface, which point-to-plane ICP does not
-// see (core/fusion/fusion_reference.h: mapSubsampleReference).
+// (pyramid.comp); Intrinsics::pyramidLevel() gives the coarse levels exactly those rays.
 #extension GL_GOOGLE_include_directive : require
 #include "host_device.h"
 
