@@ -106,6 +106,15 @@ void RawBuffer::downloadBytes(void* dst, VkDeviceSize bytes, VkDeviceSize offset
   stage.downloadBytes(dst, bytes);
 }
 
+const void* RawBuffer::hostData() const {
+  VKL_CHECK(mapped_) << "hostData() of a GPU buffer that is not host-visible";
+  if (!coherent_) {
+    VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, nullptr, memory_, 0, VK_WHOLE_SIZE};
+    VKL_VK(vkInvalidateMappedMemoryRanges(ctx_->device(), 1, &range));
+  }
+  return mapped_;
+}
+
 void RawBuffer::recordFill(VkCommandBuffer cmd, uint32_t value) const {
   vkCmdFillBuffer(cmd, buffer_, 0, VK_WHOLE_SIZE, value);
 }

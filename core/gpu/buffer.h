@@ -34,6 +34,9 @@ class RawBuffer {
 
   void uploadBytes(const void* src, VkDeviceSize bytes, VkDeviceSize offset = 0);
   void downloadBytes(void* dst, VkDeviceSize bytes, VkDeviceSize offset = 0) const;
+  // The memory of a host-visible buffer, to read in place (a readback without a copy) once the
+  // GPU work writing it has completed; non-coherent memory is invalidated first.
+  const void* hostData() const;
   // Records a fill of the whole buffer with a 32-bit pattern (before a kernel that accumulates).
   void recordFill(VkCommandBuffer cmd, uint32_t value) const;
 
@@ -81,6 +84,8 @@ class Buffer {
     raw_.downloadBytes(out.data(), count * sizeof(T), first * sizeof(T));
     return out;
   }
+  // Host-visible buffers only (Memory::HostVisible): the elements in place, see RawBuffer::hostData.
+  std::span<const T> hostView() const { return {static_cast<const T*>(raw_.hostData()), count_}; }
   void recordFill(VkCommandBuffer cmd, uint32_t value) const { raw_.recordFill(cmd, value); }
 
  private:

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
+#include <utility>
 
 #include "core/gpu/check.h"
 
@@ -362,6 +363,79 @@ void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record, 
     throw;
   }
   cleanup();
+}
+
+void Context::submit(VkCommandBuffer cmd, VkFence fence) const {
+  std::lock_guard<std::mutex> lock(submit_mutex_);
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &cmd;
+  VKL_VK(vkQueueSubmit(queue_, 1, &si, fence));
+}
+
+InFlightCommands::InFlightCommands(const Context& ctx) : ctx_(&ctx) {
+  try {
+    VkCommandPoolCreateInfo pi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    pi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    pi.queueFamilyIndex = ctx.queueFamily();
+    VKL_VK(vkCreateCommandPool(ctx.device(), &pi, nullptr, &pool_));
+    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    ai.commandPool = pool_;
+    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    ai.commandBufferCount = 1;
+    VKL_VK(vkAllocateCommandBuffers(ctx.device(), &ai, &cmd_));
+    VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    VKL_VK(vkCreateFence(ctx.device(), &fi, nullptr, &fence_));
+  } catch (...) {
+    release();
+    throw;
+  }
+}
+
+InFlightCommands::~InFlightCommands() { release(); }
+
+InFlightCommands& InFlightCommands::operator=(InFlightCommands&& o) noexcept {
+  if (this != &o) {
+    release();
+    ctx_ = std::exchange(o.ctx_, nullptr);
+    pool_ = std::exchange(o.pool_, VK_NULL_HANDLE);
+    cmd_ = std::exchange(o.cmd_, VK_NULL_HANDLE);
+    fence_ = std::exchange(o.fence_, VK_NULL_HANDLE);
+    pending_ = std::exchange(o.pending_, false);
+  }
+  return *this;
+}
+
+void InFlightCommands::release() {
+  if (!ctx_) return;
+  // The command buffer and fence may still be in use by the GPU: wait before destroying them.
+  if (pending_ && fence_) vkWaitForFences(ctx_->device(), 1, &fence_, VK_TRUE, UINT64_MAX);
+  if (fence_) vkDestroyFence(ctx_->device(), fence_, nullptr);
+  if (pool_) vkDestroyCommandPool(ctx_->device(), pool_, nullptr);  // frees cmd_
+  ctx_ = nullptr;
+  pool_ = VK_NULL_HANDLE;
+  cmd_ = VK_NULL_HANDLE;
+  fence_ = VK_NULL_HANDLE;
+  pending_ = false;
+}
+
+void InFlightCommands::submit(const std::function<void(VkCommandBuffer)>& record) {
+  wait();
+  VKL_VK(vkResetCommandBuffer(cmd_, 0));
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  VKL_VK(vkBeginCommandBuffer(cmd_, &bi));
+  record(cmd_);
+  VKL_VK(vkEndCommandBuffer(cmd_));
+  VKL_VK(vkResetFences(ctx_->device(), 1, &fence_));
+  ctx_->submit(cmd_, fence_);
+  pending_ = true;
+}
+
+void InFlightCommands::wait() const {
+  if (!pending_) return;
+  VKL_VK(vkWaitForFences(ctx_->device(), 1, &fence_, VK_TRUE, UINT64_MAX));
+  pending_ = false;
 }
 
 std::map<std::string, double> Context::profile() const {

@@ -63,6 +63,9 @@ class Context {
   // Records commands into a fresh primary command buffer, submits, waits for completion.
   // With profiling on, the GPU time of the submission (timestamps) is added to `label`.
   void submitAndWait(const std::function<void(VkCommandBuffer)>& record, const char* label = nullptr) const;
+  // Submits a recorded command buffer that signals `fence` on completion and returns at once
+  // (see InFlightCommands). Shares submitAndWait's queue lock.
+  void submit(VkCommandBuffer cmd, VkFence fence) const;
 
   // GPU-time profile by label (milliseconds summed over submissions), for `vklabel bench`.
   void setProfiling(bool on) { profiling_ = on && info_.timestamps; }
@@ -97,6 +100,34 @@ class Context {
   bool profiling_ = false;
   VkQueryPool profile_pool_ = VK_NULL_HANDLE;
   mutable std::map<std::string, double> profile_;
+};
+
+// One reusable command buffer with its own pool and fence, for work kept in flight while the
+// CPU does something else: submit() returns once the work is queued, wait() blocks until it has
+// completed. Several of these queue batches back to back on the context's one queue, which
+// runs them in submission order (a barrier at the start of a command buffer also orders it
+// after the earlier submissions). Not thread-safe by itself; move-only.
+class InFlightCommands {
+ public:
+  explicit InFlightCommands(const Context& ctx);
+  ~InFlightCommands();  // waits for the last submission
+  InFlightCommands(InFlightCommands&& o) noexcept { *this = std::move(o); }
+  InFlightCommands& operator=(InFlightCommands&& o) noexcept;
+  InFlightCommands(const InFlightCommands&) = delete;
+  InFlightCommands& operator=(const InFlightCommands&) = delete;
+
+  // Waits for the previous submission, records with `record` and submits.
+  void submit(const std::function<void(VkCommandBuffer)>& record);
+  void wait() const;  // no-op when nothing was submitted since the last wait
+  bool pending() const { return pending_; }
+
+ private:
+  void release();
+  const Context* ctx_ = nullptr;
+  VkCommandPool pool_ = VK_NULL_HANDLE;
+  VkCommandBuffer cmd_ = VK_NULL_HANDLE;
+  VkFence fence_ = VK_NULL_HANDLE;
+  mutable bool pending_ = false;
 };
 
 // The device chosen for `options` among `devices` (throws vklabel::Error listing the

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
 #include <exception>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <thread>
@@ -43,12 +46,12 @@ Eigen::Vector4i projectedRect(const GpuMesh& m, const Eigen::Isometry3d& T_co, c
 
 uint32_t wordsPerRow(uint32_t width) { return (width + 31u) / 32u; }
 
-void unpackMask(const std::vector<uint32_t>& words, size_t offset, int w, int h, ImageGray8& out) {
+void unpackMask(const uint32_t* words, int w, int h, ImageGray8& out) {
   out = ImageGray8(w, h, 0);
   const uint32_t wpr = wordsPerRow(uint32_t(w));
   for (int v = 0; v < h; ++v)
     for (uint32_t k = 0; k < wpr; ++k) {
-      uint32_t bits = words[offset + size_t(v) * wpr + k];
+      uint32_t bits = words[size_t(v) * wpr + k];
       while (bits) {
         const int b = __builtin_ctz(bits);
         bits &= bits - 1;
@@ -62,7 +65,93 @@ std::array<int, 4> toBox(const uint32_t* box, int offset_x, int offset_y) {
   return {int(box[0]) - offset_x, int(box[1]) - offset_y, int(box[2]) - int(box[0]), int(box[3]) - int(box[1])};
 }
 
+// Grows a host-visible buffer of a slot; only called while no GPU work uses the slot.
+template <typename T>
+void ensure(const gpu::Context& ctx, gpu::Buffer<T>& b, size_t count) {
+  if (b.size() < count) b = gpu::Buffer<T>(ctx, count, 0, gpu::Memory::HostVisible);
+}
+
+void recordCopy(VkCommandBuffer cmd, VkBuffer src, VkBuffer dst, VkDeviceSize bytes) {
+  if (bytes == 0) return;
+  const VkBufferCopy region{0, 0, bytes};
+  vkCmdCopyBuffer(cmd, src, dst, 1, &region);
+}
+
 }  // namespace
+
+namespace detail {
+
+// One batch in flight: host-visible memory for its inputs (copied to the renderer's working
+// buffers when its commands start) and its results (copied back when they end), its own
+// command buffer, fence and timestamps, and what a LabelBatch needs to read the results.
+struct LabelSlot {
+  explicit LabelSlot(const gpu::Context& ctx) : commands(ctx), timer(ctx, 5) {}
+  gpu::InFlightCommands commands;
+  gpu::GpuTimer timer;
+  gpu::Buffer<float> sensor, depth;
+  gpu::Buffer<uint32_t> object_ids, rects, labels, stats, masks;
+
+  size_t first = 0;
+  uint32_t frames = 0, image_w = 0, image_h = 0, margin_x = 0, margin_y = 0;
+  bool full = false, with_masks = false, enlarged_canvas = false;
+  std::vector<RenderItem> items;
+  std::vector<Eigen::Isometry3d> T_co;  // [frame][object]
+  // Guarded by the renderer's mutex. queued: taken by the stream (being filled, on the GPU, or
+  // waiting to be handed out); held: handed out, some LabelBatch pointer is still alive.
+  bool queued = false, held = false;
+};
+
+}  // namespace detail
+
+size_t LabelBatch::first() const { return slot_.first; }
+uint32_t LabelBatch::size() const { return slot_.frames; }
+
+LabelView LabelBatch::view(uint32_t f) const {
+  const detail::LabelSlot& s = slot_;
+  VKL_CHECK(f < s.frames) << "label batch: frame " << f << " of " << s.frames;
+  const size_t npix = size_t(s.image_w) * s.image_h;
+  return {int(s.image_w), int(s.image_h), s.labels.hostView().data() + f * npix, s.depth.hostView().data() + f * npix};
+}
+
+LabelFrame LabelBatch::frame(uint32_t f) const {
+  const detail::LabelSlot& s = slot_;
+  const LabelView v = view(f);
+  const size_t npix = size_t(v.width) * v.height;
+  LabelFrame lf;
+  lf.class_ids = ImageU16(v.width, v.height);
+  lf.instance_ids = ImageU16(v.width, v.height);
+  lf.depth = ImageF32(v.width, v.height);
+  for (size_t i = 0; i < npix; ++i) {
+    lf.class_ids.data[i] = LabelView::classId(v.ids[i]);
+    lf.instance_ids.data[i] = LabelView::instanceId(v.ids[i]);
+  }
+  std::copy(v.depth, v.depth + npix, lf.depth.data.begin());
+  if (!s.full) return lf;
+  const size_t nobj = s.items.size();
+  const size_t mask_words = size_t(wordsPerRow(s.image_w)) * s.image_h;
+  for (size_t k = 0; k < nobj; ++k) {
+    const size_t slot = f * nobj + k;
+    const uint32_t* st = s.stats.hostView().data() + slot * VKL_LABEL_STATS;
+    ObjectLabel o;
+    o.class_id = s.items[k].class_id;
+    o.instance_id = s.items[k].instance_id;
+    o.T_camera_object = s.T_co[slot];
+    o.px_count_image = st[VKL_LABEL_STAT_COUNT_IMAGE];
+    o.px_count_all = s.enlarged_canvas ? st[VKL_LABEL_STAT_COUNT_ALL] : o.px_count_image;
+    o.px_count_valid = st[VKL_LABEL_STAT_COUNT_VALID];
+    o.px_count_visib = st[VKL_LABEL_STAT_COUNT_VISIB];
+    o.visib_fract = o.px_count_all ? double(o.px_count_visib) / o.px_count_all : 0.0;
+    o.bbox_obj = toBox(st + VKL_LABEL_STAT_OBJ_BOX, int(s.margin_x), int(s.margin_y));
+    o.bbox_visib = toBox(st + VKL_LABEL_STAT_VIS_BOX, 0, 0);
+    if (s.with_masks) {
+      const uint32_t* words = s.masks.hostView().data() + slot * 2 * mask_words;
+      unpackMask(words, v.width, v.height, o.mask);
+      unpackMask(words + mask_words, v.width, v.height, o.mask_visib);
+    }
+    lf.objects.push_back(std::move(o));
+  }
+  return lf;
+}
 
 struct LabelRenderer::Impl {
   uint32_t image_w, image_h, canvas_w, canvas_h, margin_x, margin_y;
@@ -73,11 +162,15 @@ struct LabelRenderer::Impl {
   // Labels + depth mode: attachments for object id and depth, with a depth test.
   std::optional<gpu::RenderTarget> ids_target;
   std::optional<gpu::GraphicsPipeline> ids_draw;
-  gpu::GpuTimer timer;
-  // Sized for (batch frames) x (objects), grown on demand.
+  // Working buffers of the full mode, device-local, sized for (batch frames) x (objects) and
+  // grown on demand; every batch in flight uses them in turn (one queue, barriers between).
   uint32_t capacity_slots = 0, capacity_frames = 0;
   gpu::Buffer<uint32_t> object_depth, canvas_bits, masks, stats, stats_init, object_ids, labels, rects;
   gpu::Buffer<float> sensor, depth;
+  // Batches in flight (at most config.in_flight), created as the stream first needs them.
+  std::vector<std::unique_ptr<detail::LabelSlot>> slots;
+  std::mutex mutex;  // slot states: consumers on other threads release batches
+  std::condition_variable released;
 
   Impl(const gpu::Context& ctx, const LabelRendererConfig& c, uint32_t cw, uint32_t ch)
       : image_w(uint32_t(c.intrinsics.width)),
@@ -99,8 +192,7 @@ struct LabelRenderer::Impl {
                      .push_constant_bytes = sizeof(L::LabelFinishParams)}),
         canvas(ctx, {.shader = "label_canvas.comp",
                      .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer},
-                     .push_constant_bytes = sizeof(L::LabelFinishParams)}),
-        timer(ctx, 5) {
+                     .push_constant_bytes = sizeof(L::LabelFinishParams)}) {
     if (c.mode == LabelMode::LabelsDepth) {
       ids_target.emplace(ctx, image_w, image_h, std::vector<VkFormat>{VK_FORMAT_R32_UINT, VK_FORMAT_R32_SFLOAT},
                          VK_FORMAT_D32_SFLOAT);
@@ -114,10 +206,11 @@ struct LabelRenderer::Impl {
     }
   }
 
+  // Only between streams: no batch in flight uses the working buffers then.
   void reserve(const gpu::Context& ctx, uint32_t frames, uint32_t objects) {
-    const uint32_t slots = frames * std::max(objects, 1u);
-    if (slots <= capacity_slots && frames <= capacity_frames) return;
-    capacity_slots = std::max(slots, capacity_slots);
+    const uint32_t slots_needed = frames * std::max(objects, 1u);
+    if (slots_needed <= capacity_slots && frames <= capacity_frames) return;
+    capacity_slots = std::max(slots_needed, capacity_slots);
     capacity_frames = std::max(frames, capacity_frames);
     const size_t npix = size_t(image_w) * image_h;
     object_depth = gpu::Buffer<uint32_t>(ctx, capacity_slots * npix);
@@ -138,6 +231,14 @@ struct LabelRenderer::Impl {
     sensor = gpu::Buffer<float>(ctx, capacity_frames * npix);
     depth = gpu::Buffer<float>(ctx, capacity_frames * npix);
   }
+
+  void release(detail::LabelSlot& slot) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      slot.held = false;
+    }
+    released.notify_all();
+  }
 };
 
 LabelRenderer::LabelRenderer(const gpu::Context& ctx, const LabelRendererConfig& config)
@@ -146,6 +247,7 @@ LabelRenderer::LabelRenderer(const gpu::Context& ctx, const LabelRendererConfig&
   VKL_CHECK(K.width > 0 && K.height > 0 && K.fx > 0 && K.fy > 0)
       << "label renderer: invalid intrinsics " << K.width << "x" << K.height << " fx " << K.fx << " fy " << K.fy;
   VKL_CHECK(config.batch >= 1) << "label renderer: batch must be >= 1";
+  VKL_CHECK(config.in_flight >= 1) << "label renderer: in_flight must be >= 1";
   VkPhysicalDeviceFeatures f;
   vkGetPhysicalDeviceFeatures(ctx.physicalDevice(), &f);
   VKL_CHECK(f.fragmentStoresAndAtomics)
@@ -191,9 +293,45 @@ LabelFrame LabelRenderer::renderOne(const Eigen::Isometry3d& T_world_camera, con
 std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3d>& T_world_camera,
                                               const std::vector<RenderItem>& items,
                                               const std::vector<const ImageF32*>& sensor_depth, bool with_masks) {
+  std::vector<LabelFrame> out(T_world_camera.size());
+  // Unpacking labels and masks costs more CPU per frame than the GPU spends on it (on real GPUs),
+  // so frames of a batch are assembled on several threads.
+  const uint32_t max_threads =
+      config_.unpack_threads ? config_.unpack_threads : std::max(1u, std::thread::hardware_concurrency());
+  renderStream(T_world_camera, items, sensor_depth, with_masks, [&](std::shared_ptr<const LabelBatch> batch) {
+    const uint32_t frames = batch->size(), threads = std::min(frames, max_threads);
+    auto assemble = [&](uint32_t f) { out[batch->first() + f] = batch->frame(f); };
+    if (threads <= 1) {
+      for (uint32_t f = 0; f < frames; ++f) assemble(f);
+      return;
+    }
+    // assemble() only allocates and copies; an allocation failure ends the worker with the
+    // exception, which is rethrown here once every worker has stopped.
+    std::vector<std::exception_ptr> errors(threads);
+    std::vector<std::thread> workers;
+    for (uint32_t t = 0; t < threads; ++t)
+      workers.emplace_back([&, t] {
+        try {
+          for (uint32_t f = t; f < frames; f += threads) assemble(f);
+        } catch (...) {
+          errors[t] = std::current_exception();
+        }
+      });
+    for (auto& w : workers) w.join();
+    for (const auto& e : errors)
+      if (e) std::rethrow_exception(e);
+  });
+  return out;
+}
+
+void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_camera,
+                                 const std::vector<RenderItem>& items,
+                                 const std::vector<const ImageF32*>& sensor_depth, bool with_masks,
+                                 const BatchConsumer& consume) {
   Impl& m = *impl_;
   const uint32_t nobj = uint32_t(items.size());
   const size_t npix = size_t(m.image_w) * m.image_h;
+  const size_t mask_words = size_t(wordsPerRow(m.image_w)) * m.image_h;
   const bool full = config_.mode == LabelMode::Full;
   const bool has_sensor = full && !sensor_depth.empty();  // labels + depth mode: no sensor test
   VKL_CHECK(sensor_depth.empty() || sensor_depth.size() == T_world_camera.size())
@@ -201,177 +339,196 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
       << " frames";
   for (const auto& it : items)
     VKL_CHECK(it.mesh < m.meshes.size()) << "label renderer: mesh id " << it.mesh << " was never added";
-
-  std::vector<LabelFrame> out;
-  out.reserve(T_world_camera.size());
-  last_gpu_stages_ms_ = {};
-  for (size_t first = 0; first < T_world_camera.size(); first += config_.batch) {
-    const uint32_t frames = uint32_t(std::min<size_t>(config_.batch, T_world_camera.size() - first));
-    m.reserve(ctx_, frames, full ? nobj : 0);
-    std::vector<uint32_t> ids(nobj);
-    for (uint32_t k = 0; k < nobj; ++k) ids[k] = uint32_t(items[k].class_id) | (uint32_t(items[k].instance_id) << 16);
-    if (full && nobj) m.object_ids.upload(ids);
-    if (has_sensor)
-      for (uint32_t f = 0; f < frames; ++f) {
-        const ImageF32* s = sensor_depth[first + f];
-        VKL_CHECK(s && uint32_t(s->width) == m.image_w && uint32_t(s->height) == m.image_h)
-            << "label renderer: sensor depth of frame " << first + f << " is " << (s ? s->width : 0) << "x"
-            << (s ? s->height : 0) << ", expected " << m.image_w << "x" << m.image_h;
-        m.sensor.upload(s->data, f * npix);
-      }
-    // T_camera_object per frame and object, as float column-major.
-    std::vector<Eigen::Isometry3d> T_co(size_t(frames) * nobj);
-    for (uint32_t f = 0; f < frames; ++f)
-      for (uint32_t k = 0; k < nobj; ++k)
-        T_co[size_t(f) * nobj + k] = T_world_camera[first + f].inverse() * items[k].T_world_object;
-
-    const Intrinsics& K = config_.intrinsics;
-    std::vector<uint32_t> rects(size_t(frames) * nobj * 4);
-    uint32_t max_box_words = 0;  // canvas words in the largest box: the canvas pass's threads per slot
-    for (size_t s = 0; s < size_t(frames) * nobj; ++s) {
-      const Eigen::Vector4i r = projectedRect(m.meshes[items[s % nobj].mesh], T_co[s], K, int(m.margin_x),
-                                              int(m.margin_y), int(m.canvas_w), int(m.canvas_h), config_.near_m);
-      for (int c = 0; c < 4; ++c) rects[s * 4 + c] = uint32_t(r[c]);
-      max_box_words = std::max(max_box_words, uint32_t(r[2] / 32 - r[0] / 32 + 1) * uint32_t(r[3] - r[1] + 1));
-    }
-    if (full && !rects.empty()) m.rects.upload(rects);
-    ctx_.submitAndWait([&](VkCommandBuffer cmd) {
-      m.timer.reset(cmd);
-      m.timer.mark(cmd, 0);
-      if (full) {
-        m.object_depth.recordFill(cmd, VKL_LABEL_DEPTH_EMPTY);
-        m.canvas_bits.recordFill(cmd, 0);
-        m.masks.recordFill(cmd, 0);
-        VkBufferCopy all{0, 0, m.stats.size() * sizeof(uint32_t)};
-        vkCmdCopyBuffer(cmd, m.stats_init.handle(), m.stats.handle(), 1, &all);
-        gpu::computeBarrier(cmd);
-      }
-      m.timer.mark(cmd, 1);
-      auto params = [&](uint32_t f) {
-        return [&, f](size_t k, const GpuMesh&) {
-          L::LabelDrawParams p{};
-          p.fx = float(K.fx);
-          p.fy = float(K.fy);
-          p.cx = float(K.cx) + float(m.margin_x);
-          p.cy = float(K.cy) + float(m.margin_y);
-          p.canvas_width = m.canvas_w;
-          p.canvas_height = m.canvas_h;
-          p.margin_x = m.margin_x;
-          p.margin_y = m.margin_y;
-          p.image_width = m.image_w;
-          p.image_height = m.image_h;
-          p.object_slot = f * nobj + uint32_t(k);
-          p.near_m = config_.near_m;
-          p.object_id = ids[k];
-          return p;
-        };
-      };
-      const std::span<const Eigen::Isometry3d> all_T_co(T_co);
-      if (!full) {
-        // Per frame: draw with the depth test, then copy both attachments into the batch buffers.
-        for (uint32_t f = 0; f < frames; ++f) {
-          m.ids_target->begin(cmd);
-          m.ids_draw->bind(cmd, {});
-          detail::drawItems(cmd, *m.ids_draw, items, m.meshes, all_T_co.subspan(size_t(f) * nobj, nobj), params(f));
-          m.ids_target->end(cmd);
-          const VkDeviceSize offset = VkDeviceSize(f) * npix * sizeof(uint32_t);
-          m.ids_target->color(0).recordCopyTo(cmd, m.labels.handle(), offset);
-          m.ids_target->color(1).recordCopyTo(cmd, m.depth.handle(), offset);
-          gpu::computeBarrier(cmd);  // the copies finish before the next frame's pass clears
-        }
-        m.timer.mark(cmd, 2);
-        m.timer.mark(cmd, 3);
-        m.timer.mark(cmd, 4);
-        return;
-      }
-      for (uint32_t f = 0; f < frames; ++f) {
-        m.target.begin(cmd);
-        m.draw.bind(cmd, {m.object_depth, m.canvas_bits});
-        detail::drawItems(cmd, m.draw, items, m.meshes, all_T_co.subspan(size_t(f) * nobj, nobj), params(f));
-        m.target.end(cmd);
-      }
-      gpu::computeBarrier(cmd);
-      m.timer.mark(cmd, 2);
-      const L::LabelFinishParams fp{m.image_w, m.image_h, m.canvas_w, m.canvas_h, m.margin_x, m.margin_y, nobj,
-                                    has_sensor ? 1u : 0u, config_.visibility_delta_m};
-      m.finish.dispatch(cmd, {m.object_depth, m.sensor, m.object_ids, m.labels, m.depth, m.masks, m.stats, m.rects}, fp,
-                        gpu::divUp(wordsPerRow(m.image_w) * m.image_h, 64), frames);
-      m.timer.mark(cmd, 3);
-      if (nobj)
-        m.canvas.dispatch(cmd, {m.canvas_bits, m.stats, m.rects}, fp, gpu::divUp(max_box_words, 256), nobj, frames);
-      gpu::computeBarrier(cmd);
-      m.timer.mark(cmd, 4);
-    });
-    if (m.timer.supported()) {
-      const auto t = m.timer.read(5);
-      for (int i = 0; i < 4; ++i) last_gpu_stages_ms_[i] += m.timer.elapsedMs(t, i, i + 1);
-    }
-
-    const auto labels = m.labels.download(frames * npix);
-    const auto depth = m.depth.download(frames * npix);
-    const auto stats = full ? m.stats.download(size_t(frames) * nobj * VKL_LABEL_STATS) : std::vector<uint32_t>{};
-    std::vector<uint32_t> masks;
-    const size_t mask_words = size_t(wordsPerRow(m.image_w)) * m.image_h;
-    if (full && with_masks && nobj) masks = m.masks.download(size_t(frames) * nobj * 2 * mask_words);
-    // Unpacking labels and masks costs more CPU per frame than the GPU spends on it (on real GPUs),
-    // so frames of a batch are assembled on several threads.
-    const size_t batch_first = out.size();
-    out.resize(batch_first + frames);
-    auto assemble = [&](uint32_t f) {
-      LabelFrame& lf = out[batch_first + f];
-      lf.class_ids = ImageU16(int(m.image_w), int(m.image_h));
-      lf.instance_ids = ImageU16(int(m.image_w), int(m.image_h));
-      lf.depth = ImageF32(int(m.image_w), int(m.image_h));
-      for (size_t i = 0; i < npix; ++i) {
-        const uint32_t l = labels[f * npix + i];
-        lf.class_ids.data[i] = uint16_t(l & 0xffffu);
-        lf.instance_ids.data[i] = uint16_t(l >> 16);
-      }
-      std::copy(depth.begin() + long(f * npix), depth.begin() + long((f + 1) * npix), lf.depth.data.begin());
-      for (uint32_t k = 0; k < (full ? nobj : 0u); ++k) {
-        const uint32_t* st = stats.data() + (size_t(f) * nobj + k) * VKL_LABEL_STATS;
-        ObjectLabel o;
-        o.class_id = items[k].class_id;
-        o.instance_id = items[k].instance_id;
-        o.T_camera_object = T_co[size_t(f) * nobj + k];
-        o.px_count_image = st[VKL_LABEL_STAT_COUNT_IMAGE];
-        o.px_count_all = config_.enlarged_canvas ? st[VKL_LABEL_STAT_COUNT_ALL] : o.px_count_image;
-        o.px_count_valid = st[VKL_LABEL_STAT_COUNT_VALID];
-        o.px_count_visib = st[VKL_LABEL_STAT_COUNT_VISIB];
-        o.visib_fract = o.px_count_all ? double(o.px_count_visib) / o.px_count_all : 0.0;
-        o.bbox_obj = toBox(st + VKL_LABEL_STAT_OBJ_BOX, int(m.margin_x), int(m.margin_y));
-        o.bbox_visib = toBox(st + VKL_LABEL_STAT_VIS_BOX, 0, 0);
-        if (with_masks) {
-          const size_t base = (size_t(f) * nobj + k) * 2 * mask_words;
-          unpackMask(masks, base, int(m.image_w), int(m.image_h), o.mask);
-          unpackMask(masks, base + mask_words, int(m.image_w), int(m.image_h), o.mask_visib);
-        }
-        lf.objects.push_back(std::move(o));
-      }
-    };
-    const uint32_t threads = std::min(frames, config_.unpack_threads ? config_.unpack_threads
-                                                                     : std::max(1u, std::thread::hardware_concurrency()));
-    if (threads <= 1) {
-      for (uint32_t f = 0; f < frames; ++f) assemble(f);
-    } else {
-      // assemble() only allocates and copies; an allocation failure ends the worker with the
-      // exception, which is rethrown here once every worker has stopped.
-      std::vector<std::exception_ptr> errors(threads);
-      std::vector<std::thread> workers;
-      for (uint32_t t = 0; t < threads; ++t)
-        workers.emplace_back([&, t] {
-          try {
-            for (uint32_t f = t; f < frames; f += threads) assemble(f);
-          } catch (...) {
-            errors[t] = std::current_exception();
-          }
-        });
-      for (auto& w : workers) w.join();
-      for (const auto& e : errors)
-        if (e) std::rethrow_exception(e);
-    }
+  for (size_t i = 0; i < (has_sensor ? sensor_depth.size() : 0); ++i) {
+    const ImageF32* s = sensor_depth[i];
+    VKL_CHECK(s && uint32_t(s->width) == m.image_w && uint32_t(s->height) == m.image_h)
+        << "label renderer: sensor depth of frame " << i << " is " << (s ? s->width : 0) << "x"
+        << (s ? s->height : 0) << ", expected " << m.image_w << "x" << m.image_h;
   }
-  return out;
+  if (full) m.reserve(ctx_, uint32_t(std::min<size_t>(config_.batch, T_world_camera.size())), nobj);
+  std::vector<uint32_t> ids(nobj);
+  for (uint32_t k = 0; k < nobj; ++k) ids[k] = uint32_t(items[k].class_id) | (uint32_t(items[k].instance_id) << 16);
+  last_gpu_stages_ms_ = {};
+
+  std::deque<detail::LabelSlot*> queued;  // submitted, in frame order, not yet handed out
+  auto deliver = [&] {
+    detail::LabelSlot& s = *queued.front();
+    s.commands.wait();
+    if (s.timer.supported()) {
+      const auto t = s.timer.read(5);
+      for (int i = 0; i < 4; ++i) last_gpu_stages_ms_[size_t(i)] += s.timer.elapsedMs(t, uint32_t(i), uint32_t(i) + 1);
+    }
+    {
+      std::lock_guard<std::mutex> lock(m.mutex);
+      s.queued = false;
+      s.held = true;
+    }
+    queued.pop_front();
+    consume(std::shared_ptr<const LabelBatch>(new LabelBatch(s), [&m, &s](const LabelBatch* b) {
+      delete b;
+      m.release(s);
+    }));
+  };
+  // A slot free of GPU work and of consumers. When there is none, hands out the oldest batch in
+  // flight (its consumers free it later), or waits for a consumer to release one.
+  auto acquire = [&]() -> detail::LabelSlot& {
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lock(m.mutex);
+        for (auto& s : m.slots)
+          if (!s->queued && !s->held) {
+            s->queued = true;
+            return *s;
+          }
+        if (m.slots.size() < config_.in_flight) {
+          m.slots.push_back(std::make_unique<detail::LabelSlot>(ctx_));
+          m.slots.back()->queued = true;
+          return *m.slots.back();
+        }
+        if (queued.empty()) {
+          m.released.wait(lock);
+          continue;
+        }
+      }
+      deliver();
+    }
+  };
+
+  try {
+    for (size_t first = 0; first < T_world_camera.size(); first += config_.batch) {
+      detail::LabelSlot& s = acquire();
+      queued.push_back(&s);
+      const uint32_t frames = uint32_t(std::min<size_t>(config_.batch, T_world_camera.size() - first));
+      s.first = first;
+      s.frames = frames;
+      s.image_w = m.image_w;
+      s.image_h = m.image_h;
+      s.margin_x = m.margin_x;
+      s.margin_y = m.margin_y;
+      s.full = full;
+      s.with_masks = full && with_masks && nobj;
+      s.enlarged_canvas = config_.enlarged_canvas;
+      s.items = items;
+      // T_camera_object per frame and object.
+      s.T_co.resize(size_t(frames) * nobj);
+      for (uint32_t f = 0; f < frames; ++f)
+        for (uint32_t k = 0; k < nobj; ++k)
+          s.T_co[size_t(f) * nobj + k] = T_world_camera[first + f].inverse() * items[k].T_world_object;
+      ensure(ctx_, s.labels, frames * npix);
+      ensure(ctx_, s.depth, frames * npix);
+      if (full) {
+        ensure(ctx_, s.object_ids, nobj);
+        ensure(ctx_, s.rects, size_t(frames) * nobj * 4);
+        ensure(ctx_, s.stats, size_t(frames) * nobj * VKL_LABEL_STATS);
+        if (s.with_masks) ensure(ctx_, s.masks, size_t(frames) * nobj * 2 * mask_words);
+        if (has_sensor) ensure(ctx_, s.sensor, frames * npix);
+      }
+
+      const Intrinsics& K = config_.intrinsics;
+      uint32_t max_box_words = 0;  // canvas words in the largest box: the canvas pass's threads per slot
+      if (full) {
+        if (nobj) s.object_ids.upload(ids);
+        std::vector<uint32_t> rects(size_t(frames) * nobj * 4);
+        for (size_t o = 0; o < size_t(frames) * nobj; ++o) {
+          const Eigen::Vector4i r = projectedRect(m.meshes[items[o % nobj].mesh], s.T_co[o], K, int(m.margin_x),
+                                                  int(m.margin_y), int(m.canvas_w), int(m.canvas_h), config_.near_m);
+          for (int c = 0; c < 4; ++c) rects[o * 4 + size_t(c)] = uint32_t(r[c]);
+          max_box_words = std::max(max_box_words, uint32_t(r[2] / 32 - r[0] / 32 + 1) * uint32_t(r[3] - r[1] + 1));
+        }
+        if (!rects.empty()) s.rects.upload(rects);
+        if (has_sensor)
+          for (uint32_t f = 0; f < frames; ++f) s.sensor.upload(sensor_depth[first + f]->data, f * npix);
+      }
+
+      s.commands.submit([&](VkCommandBuffer cmd) {
+        gpu::GpuTimer& timer = s.timer;
+        // After the previous batch's use of the working buffers (submission order).
+        gpu::computeBarrier(cmd);
+        timer.reset(cmd);
+        timer.mark(cmd, 0);
+        if (full) {
+          recordCopy(cmd, s.object_ids.handle(), m.object_ids.handle(), nobj * sizeof(uint32_t));
+          recordCopy(cmd, s.rects.handle(), m.rects.handle(), size_t(frames) * nobj * 4 * sizeof(uint32_t));
+          if (has_sensor) recordCopy(cmd, s.sensor.handle(), m.sensor.handle(), frames * npix * sizeof(float));
+          m.object_depth.recordFill(cmd, VKL_LABEL_DEPTH_EMPTY);
+          m.canvas_bits.recordFill(cmd, 0);
+          m.masks.recordFill(cmd, 0);
+          recordCopy(cmd, m.stats_init.handle(), m.stats.handle(), m.stats.size() * sizeof(uint32_t));
+          gpu::computeBarrier(cmd);
+        }
+        timer.mark(cmd, 1);
+        auto params = [&](uint32_t f) {
+          return [&, f](size_t k, const GpuMesh&) {
+            L::LabelDrawParams p{};
+            p.fx = float(K.fx);
+            p.fy = float(K.fy);
+            p.cx = float(K.cx) + float(m.margin_x);
+            p.cy = float(K.cy) + float(m.margin_y);
+            p.canvas_width = m.canvas_w;
+            p.canvas_height = m.canvas_h;
+            p.margin_x = m.margin_x;
+            p.margin_y = m.margin_y;
+            p.image_width = m.image_w;
+            p.image_height = m.image_h;
+            p.object_slot = f * nobj + uint32_t(k);
+            p.near_m = config_.near_m;
+            p.object_id = ids[k];
+            return p;
+          };
+        };
+        const std::span<const Eigen::Isometry3d> all_T_co(s.T_co);
+        if (!full) {
+          // Per frame: draw with the depth test, then copy both attachments into the slot.
+          for (uint32_t f = 0; f < frames; ++f) {
+            m.ids_target->begin(cmd);
+            m.ids_draw->bind(cmd, {});
+            detail::drawItems(cmd, *m.ids_draw, items, m.meshes, all_T_co.subspan(size_t(f) * nobj, nobj), params(f));
+            m.ids_target->end(cmd);
+            const VkDeviceSize offset = VkDeviceSize(f) * npix * sizeof(uint32_t);
+            m.ids_target->color(0).recordCopyTo(cmd, s.labels.handle(), offset);
+            m.ids_target->color(1).recordCopyTo(cmd, s.depth.handle(), offset);
+            gpu::computeBarrier(cmd);  // the copies finish before the next frame's pass clears; host reads
+          }
+          timer.mark(cmd, 2);
+          timer.mark(cmd, 3);
+          timer.mark(cmd, 4);
+          return;
+        }
+        for (uint32_t f = 0; f < frames; ++f) {
+          m.target.begin(cmd);
+          m.draw.bind(cmd, {m.object_depth, m.canvas_bits});
+          detail::drawItems(cmd, m.draw, items, m.meshes, all_T_co.subspan(size_t(f) * nobj, nobj), params(f));
+          m.target.end(cmd);
+        }
+        gpu::computeBarrier(cmd);
+        timer.mark(cmd, 2);
+        const L::LabelFinishParams fp{m.image_w, m.image_h, m.canvas_w, m.canvas_h, m.margin_x, m.margin_y, nobj,
+                                      has_sensor ? 1u : 0u, config_.visibility_delta_m};
+        m.finish.dispatch(cmd, {m.object_depth, m.sensor, m.object_ids, m.labels, m.depth, m.masks, m.stats, m.rects},
+                          fp, gpu::divUp(wordsPerRow(m.image_w) * m.image_h, 64), frames);
+        timer.mark(cmd, 3);
+        if (nobj)
+          m.canvas.dispatch(cmd, {m.canvas_bits, m.stats, m.rects}, fp, gpu::divUp(max_box_words, 256), nobj, frames);
+        gpu::computeBarrier(cmd);
+        timer.mark(cmd, 4);
+        recordCopy(cmd, m.labels.handle(), s.labels.handle(), frames * npix * sizeof(uint32_t));
+        recordCopy(cmd, m.depth.handle(), s.depth.handle(), frames * npix * sizeof(float));
+        recordCopy(cmd, m.stats.handle(), s.stats.handle(), size_t(frames) * nobj * VKL_LABEL_STATS * sizeof(uint32_t));
+        if (s.with_masks)
+          recordCopy(cmd, m.masks.handle(), s.masks.handle(), size_t(frames) * nobj * 2 * mask_words * sizeof(uint32_t));
+        gpu::computeBarrier(cmd);  // host reads
+      });
+    }
+    while (!queued.empty()) deliver();
+  } catch (...) {
+    // The GPU may still write into the slots in flight: wait for it before they are reused.
+    for (detail::LabelSlot* s : queued) {
+      s->commands.wait();
+      std::lock_guard<std::mutex> lock(m.mutex);
+      s->queued = false;
+    }
+    throw;
+  }
 }
 
 std::array<uint8_t, 3> labelColor(uint32_t id) {

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -31,6 +32,9 @@ struct LabelRendererConfig {
   bool enlarged_canvas = true;
   float near_m = 0.01f;
   uint32_t batch = 1;  // frames recorded per submission (throughput on real GPUs)
+  // Batches with their own readback memory (batch frames each): while the GPU renders into one,
+  // the CPU reads the others (2 = double buffering). Allocated as the stream first needs them.
+  uint32_t in_flight = 3;
   LabelMode mode = LabelMode::Full;
   uint32_t unpack_threads = 0;  // threads assembling a batch's frames after readback; 0 = hardware threads
 };
@@ -68,6 +72,35 @@ struct LabelFrame {
   std::vector<ObjectLabel> objects;  // in RenderItem order
 };
 
+// One frame of a LabelBatch, read in place from the renderer's readback memory (no copy).
+struct LabelView {
+  int width = 0, height = 0;
+  const uint32_t* ids = nullptr;  // per pixel, row-major: class_id | instance_id << 16 (0 = background)
+  const float* depth = nullptr;   // rendered depth of the nearest object, metres, 0 = none
+  static uint16_t classId(uint32_t id) { return uint16_t(id & 0xffffu); }
+  static uint16_t instanceId(uint32_t id) { return uint16_t(id >> 16); }
+};
+
+namespace detail {
+struct LabelSlot;
+}
+
+// The frames of one submission, in the renderer's readback memory. Consumers share it through
+// a shared_ptr; the renderer reuses the memory once the last copy is gone. It must not outlive
+// the renderer.
+class LabelBatch {
+ public:
+  explicit LabelBatch(const detail::LabelSlot& slot) : slot_(slot) {}
+  size_t first() const;   // index of the batch's first frame among the render call's poses
+  uint32_t size() const;  // frames
+  LabelView view(uint32_t f) const;
+  // Frame f as owned images with its objects (statistics; masks when rendered with masks).
+  LabelFrame frame(uint32_t f) const;
+
+ private:
+  const detail::LabelSlot& slot_;
+};
+
 class LabelRenderer {
  public:
   LabelRenderer(const gpu::Context& ctx, const LabelRendererConfig& config);
@@ -87,7 +120,17 @@ class LabelRenderer {
   LabelFrame renderOne(const Eigen::Isometry3d& T_world_camera, const std::vector<RenderItem>& items,
                        const ImageF32* sensor_depth = nullptr, bool with_masks = true);
 
-  // GPU time of the last render() call in milliseconds (timestamps; 0 if unsupported), in total
+  // Renders what render() renders, batch by batch with up to config.in_flight batches submitted
+  // ahead, and calls consume(batch) on this thread in frame order as each one completes: the
+  // GPU renders the next batches while consumers read this one, and the CPU never waits for a
+  // submission it could do without. Consumers may hand the batch to other threads (one encode
+  // job per frame); a batch's memory is reused only after every copy of the pointer is gone, so
+  // keeping in_flight batches beyond the call would stall the next one.
+  using BatchConsumer = std::function<void(std::shared_ptr<const LabelBatch>)>;
+  void renderStream(const std::vector<Eigen::Isometry3d>& T_world_camera, const std::vector<RenderItem>& items,
+                    const std::vector<const ImageF32*>& sensor_depth, bool with_masks, const BatchConsumer& consume);
+
+  // GPU time of the last render() or renderStream() call in milliseconds (timestamps; 0 if unsupported), in total
   // and per stage: clears, draws, finish pass (labels, masks, image statistics), canvas pass
   // (px_count_all, bbox_obj).
   enum Stage { kClear, kDraw, kFinish, kCanvas };

@@ -3,6 +3,9 @@
 // sensor depth, counts and boxes on the enlarged canvas.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include "core/render/label_renderer.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/raycast.h"
@@ -218,6 +221,55 @@ TEST_F(LabelRendererTest, LabelsDepthModeMatchesTheFullMode) {
     EXPECT_GT(labelled, 1000u) << i;
     EXPECT_LE(differ, labelled / 200) << "frame " << i << ": " << differ << " of " << labelled << " pixels differ";
   }
+}
+
+// renderStream hands out batches in frame order; consumers on other threads keep them while the
+// next ones render, so with more batches than in_flight slots the stream must wait for their
+// release and reuse the memory. The frames equal render()'s, one frame per submission.
+TEST_F(LabelRendererTest, StreamedBatchesMatchRenderAndRecycleTheirMemory) {
+  Scene s;
+  const Intrinsics K = camera();
+  render::LabelRenderer single(ctx(), {.intrinsics = K, .in_flight = 1});
+  render::LabelRenderer streamed(ctx(), {.intrinsics = K, .batch = 2, .in_flight = 2});
+  for (const Mesh* m : s.meshes) single.addMesh(*m), streamed.addMesh(*m);
+  std::vector<Eigen::Isometry3d> poses;
+  for (int i = 0; i < 7; ++i) poses.push_back(s.T_world_camera * pose(0.01 * i, 0, -0.02 * i, 0, 0.02 * i, 0));
+  const auto expected = single.render(poses, s.items);
+
+  std::vector<render::LabelFrame> got(poses.size());
+  std::vector<size_t> firsts;
+  std::vector<std::thread> readers;
+  streamed.renderStream(poses, s.items, {}, true, [&](std::shared_ptr<const render::LabelBatch> batch) {
+    firsts.push_back(batch->first());
+    readers.emplace_back([&got, batch] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // still held when the next batch wants a slot
+      for (uint32_t f = 0; f < batch->size(); ++f) {
+        const render::LabelView v = batch->view(f);
+        got[batch->first() + f] = batch->frame(f);
+        const render::LabelFrame& lf = got[batch->first() + f];
+        for (size_t p = 0; p < lf.instance_ids.data.size(); ++p)
+          ASSERT_EQ(v.ids[p], uint32_t(lf.class_ids.data[p]) | uint32_t(lf.instance_ids.data[p]) << 16);
+      }
+    });
+  });
+  for (auto& t : readers) t.join();
+  EXPECT_EQ(firsts, (std::vector<size_t>{0, 2, 4, 6}));
+  for (size_t i = 0; i < poses.size(); ++i) {
+    EXPECT_EQ(got[i].instance_ids.data, expected[i].instance_ids.data) << i;
+    EXPECT_EQ(got[i].depth.data, expected[i].depth.data) << i;
+    ASSERT_EQ(got[i].objects.size(), expected[i].objects.size());
+    for (size_t k = 0; k < got[i].objects.size(); ++k) {
+      EXPECT_EQ(got[i].objects[k].px_count_visib, expected[i].objects[k].px_count_visib) << i;
+      EXPECT_EQ(got[i].objects[k].mask_visib.data, expected[i].objects[k].mask_visib.data) << i;
+    }
+  }
+
+  // A consumer's exception ends the stream; the renderer stays usable.
+  EXPECT_THROW(streamed.renderStream(poses, s.items, {}, false,
+                                     [](std::shared_ptr<const render::LabelBatch>) { throw Error("consumer failed"); }),
+               Error);
+  const auto again = streamed.render(poses, s.items);
+  EXPECT_EQ(again.back().instance_ids.data, expected.back().instance_ids.data);
 }
 
 TEST_F(LabelRendererTest, EmptySceneAndBadInput) {

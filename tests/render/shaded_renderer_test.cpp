@@ -66,7 +66,9 @@ TEST_F(ShadedRendererTest, DepthAndIdsMatchRaycast) {
   EXPECT_GT(bright, 50);
   for (int v = 0; v < K.height; ++v)
     for (int u = 0; u < K.width; ++u)
-      if (f.ids.at(u, v) == 1) EXPECT_GT(f.rgb.at(u, v, 0), f.rgb.at(u, v, 1));
+      if (f.ids.at(u, v) == 1) {
+        EXPECT_GT(f.rgb.at(u, v, 0), f.rgb.at(u, v, 1));
+      }
 }
 
 }  // namespace
