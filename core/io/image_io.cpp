@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <memory>
 
 #include "core/types/error.h"
@@ -161,14 +162,12 @@ ImageT readPngAs(const std::string& path, PngWant want) {
   return img;
 }
 
-// Encodes rows of `channels` samples of `bit_depth` bits; returns "" or the problem.
-std::string encodePng(const void* data, int width, int height, int bit_depth, int color_type,
-                      size_t rowbytes, PngContent content, std::vector<uint8_t>& out) {
+// Encodes `height` rows, row(y) giving row y in PNG byte order (16-bit samples big-endian); row
+// must not throw (it runs between libpng's calls). Returns "" or the problem.
+std::string encodePng(int width, int height, int bit_depth, int color_type, PngContent content,
+                      const std::function<const uint8_t*(int)>& row, std::vector<uint8_t>& out) {
   PngContext ctx;
   ctx.out = &out;
-  std::vector<png_bytep> rows(static_cast<size_t>(height));
-  for (int y = 0; y < height; ++y)
-    rows[size_t(y)] = const_cast<png_bytep>(static_cast<const uint8_t*>(data) + y * rowbytes);
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &ctx, pngError, pngWarning);
   if (!png) return "out of memory";
   png_infop info = png_create_info_struct(png);
@@ -183,22 +182,41 @@ std::string encodePng(const void* data, int width, int height, int bit_depth, in
   png_set_write_fn(png, &ctx, pngWrite, pngFlush);
   png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), bit_depth, color_type,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  if (content == PngContent::Labels) {
-    // Runs of equal samples: no filter keeps them runs. For bytes, Z_RLE finds them without a
-    // hash search; 16-bit samples repeat at distance 2, which only the default strategy finds.
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
-    if (bit_depth == 8) png_set_compression_strategy(png, Z_RLE);
-    png_set_compression_level(png, 1);
-  } else {
-    // Level 3 is ~3x faster than the default for depth maps and only a few % larger.
-    png_set_compression_level(png, 3);
+  switch (content) {
+    case PngContent::Labels:
+      // Runs of equal samples: no filter keeps them runs. For bytes, Z_RLE finds them without a
+      // hash search; 16-bit samples repeat at distance 2, which only the default strategy finds.
+      png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+      if (bit_depth == 8) png_set_compression_strategy(png, Z_RLE);
+      png_set_compression_level(png, 1);
+      break;
+    case PngContent::Depth:
+      png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+      png_set_compression_strategy(png, Z_RLE);
+      png_set_compression_level(png, 1);
+      break;
+    case PngContent::Photo:
+      // Level 3 is ~3x faster than the default for depth maps and only a few % larger.
+      png_set_compression_level(png, 3);
+      break;
   }
   png_write_info(png, info);
-  if (bit_depth == 16) png_set_swap(png);
-  png_write_image(png, rows.data());
+  for (int y = 0; y < height; ++y) png_write_row(png, row(y));
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   return {};
+}
+
+// Rows of 16-bit samples in PNG byte order, each filled by fill(y, values) and swapped in a row
+// buffer here: libpng's own swap (png_set_swap) costs ~12 instructions per sample, this loop about one.
+std::function<const uint8_t*(int)> bigEndianRows(int width, const std::function<void(int, uint16_t*)>& fill,
+                                                 std::vector<uint16_t>& buffer) {
+  buffer.resize(size_t(width));
+  return [&fill, &buffer](int y) {
+    fill(y, buffer.data());
+    for (uint16_t& v : buffer) v = uint16_t(v >> 8 | v << 8);
+    return reinterpret_cast<const uint8_t*>(buffer.data());
+  };
 }
 
 template <typename ImageT>
@@ -213,9 +231,15 @@ std::vector<uint8_t> encodeOrThrow(const std::string& what, const ImageT& img, i
                                    int color_type, PngContent content = PngContent::Photo) {
   checkWritable(what, img);
   std::vector<uint8_t> out;
-  const size_t rowbytes = size_t(img.width) * ImageT::channels * sizeof(img.data[0]);
-  const std::string problem =
-      encodePng(img.data.data(), img.width, img.height, bit_depth, color_type, rowbytes, content, out);
+  std::string problem;
+  if constexpr (sizeof(img.data[0]) == 2) {
+    std::vector<uint16_t> buffer;
+    const auto fill = [&](int y, uint16_t* values) { std::memcpy(values, img.row(y), size_t(img.width) * 2); };
+    problem = encodePng(img.width, img.height, bit_depth, color_type, content, bigEndianRows(img.width, fill, buffer), out);
+  } else {
+    const auto row = [&](int y) { return reinterpret_cast<const uint8_t*>(img.row(y)); };
+    problem = encodePng(img.width, img.height, bit_depth, color_type, content, row, out);
+  }
   VKL_CHECK(problem.empty()) << what << ": PNG encoding failed: " << problem;
   return out;
 }
@@ -256,6 +280,16 @@ void writePngRgb8(const std::string& path, const ImageRgb8& img) {
 void writePngGray8(const std::string& path, const ImageGray8& img, PngContent content) {
   const auto bytes = encodeOrThrow(path, img, 8, PNG_COLOR_TYPE_GRAY, content);
   writeFileAtomic(path, bytes.data(), bytes.size());
+}
+
+void encodePngU16(int width, int height, PngContent content, const std::function<void(int, uint16_t*)>& row,
+                  std::vector<uint8_t>& out) {
+  VKL_CHECK(width > 0 && height > 0) << "cannot encode an empty " << width << "x" << height << " PNG";
+  out.clear();
+  thread_local std::vector<uint16_t> buffer;  // one row; kept, so no allocation per image
+  const std::string problem =
+      encodePng(width, height, 16, PNG_COLOR_TYPE_GRAY, content, bigEndianRows(width, row, buffer), out);
+  VKL_CHECK(problem.empty()) << "PNG encoding failed: " << problem;
 }
 
 std::vector<uint8_t> encodePngRgb8(const ImageRgb8& img) {

@@ -2,6 +2,7 @@
 // PNG (libpng) and JPEG (libjpeg-turbo) reading and writing. Every failure throws
 // vklabel::Error naming the file and what was wrong (missing, truncated, wrong bit depth...).
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -9,15 +10,25 @@
 
 namespace vklabel::io {
 
-// What a PNG holds, for the encoder settings. Labels: label and mask images, a few distinct
-// values in long runs; written with no row filter at zlib level 1 (8-bit: run-length strategy),
-// faster than the Photo settings and about as small for such images. Both are
-// ordinary PNGs that every reader opens.
-enum class PngContent { Photo, Labels };
+// What a PNG holds, for the encoder settings. All are ordinary PNGs that every reader opens.
+// Labels: label and mask images, a few distinct values in long runs; written with no row filter
+// at zlib level 1 (8-bit: run-length strategy), faster than the Photo settings and about as
+// small for such images. Depth: rendered depth, zero where no object is and smooth on the
+// objects; the Sub filter turns both into runs of zero bytes and small residuals, which zlib's
+// run-length strategy codes without a hash search (3x fewer instructions than Photo on the
+// 6-object YCB scene, and smaller). Photo: anything else (sensor depth, colour).
+enum class PngContent { Photo, Labels, Depth };
 
 // 16-bit single-channel PNG (depth). An 8-bit grey PNG is rejected: depth must be uint16.
 ImageU16 readPngU16(const std::string& path);
 void writePngU16(const std::string& path, const ImageU16& img, PngContent content = PngContent::Photo);
+
+// 16-bit single-channel PNG encoded row by row: row(y, values) fills the `width` values of row y
+// (so a caller converts its own layout, e.g. packed ids or float depth, without an intermediate
+// image; row must not throw). The file's bytes replace `out`'s contents; its capacity is kept, so a caller that
+// reuses `out` (one per thread) does not allocate per image.
+void encodePngU16(int width, int height, PngContent content, const std::function<void(int y, uint16_t* values)>& row,
+                  std::vector<uint8_t>& out);
 
 // 8-bit PNG as RGB (grey and RGBA are converted; 16-bit colour is scaled down).
 ImageRgb8 readPngRgb8(const std::string& path);

@@ -57,6 +57,34 @@ TEST(ImageIo, LabelPngSettingsRoundTripExactlyAndCompressRuns) {
   EXPECT_LT(fs::file_size(dir / "i.png"), 16000u);
 }
 
+// The row-by-row 16-bit encoder with each content's settings (Depth: Sub filter + Z_RLE) gives
+// PNGs that decode to exactly the values given, whatever they are: zero background, a smooth
+// surface, noise, the extremes, and odd sizes; the output buffer is reused across images.
+TEST(ImageIo, RowEncodedU16PngsRoundTripExactly) {
+  const fs::path dir = freshOutputDir("io_png_rows");
+  std::vector<uint8_t> bytes;
+  for (const auto& [w, h] : {std::pair{640, 480}, std::pair{1, 1}, std::pair{3, 7}, std::pair{33, 2}}) {
+    ImageU16 img(w, h, 0);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        if (u > w / 4 && u < 3 * w / 4) img.at(u, v) = uint16_t(700 + u / 3 + v / 5);  // smooth, in mm
+        if (v % 11 == 3) img.at(u, v) = uint16_t((u * 2654435761u + uint32_t(v)) >> 16);  // noise
+      }
+    img.data.back() = 65535;
+    img.data.front() = 1;
+    for (PngContent content : {PngContent::Depth, PngContent::Labels, PngContent::Photo}) {
+      encodePngU16(w, h, content, [&](int y, uint16_t* row) { std::copy(img.row(y), img.row(y) + w, row); }, bytes);
+      const std::string path = (dir / ("d" + std::to_string(w) + "-" + std::to_string(int(content)) + ".png")).string();
+      writeFileAtomic(path, bytes.data(), bytes.size());
+      const ImageU16 back = readPngU16(path);
+      ASSERT_EQ(back.width, w);
+      ASSERT_EQ(back.height, h);
+      EXPECT_EQ(back.data, img.data) << w << "x" << h << " content " << int(content);
+    }
+  }
+  EXPECT_THROW(encodePngU16(0, 4, PngContent::Depth, [](int, uint16_t*) {}, bytes), Error);
+}
+
 TEST(ImageIo, ReadsRealDepthAndColour) {
   const fs::path d = dataPath("7scenes-redkitchen-seq01");
   if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
