@@ -84,8 +84,8 @@ class BopExporter : public Exporter {
       Json gt = Json::array(), gt_info = Json::array();
       for (size_t k = 0; k < L.objects.size(); ++k) {
         const render::ObjectLabel& o = L.objects[k];
-        io::writePngGray8(mask("mask", f.index, int(k)), mask255(o.mask), io::PngContent::Labels);
-        io::writePngGray8(mask("mask_visib", f.index, int(k)), mask255(o.mask_visib), io::PngContent::Labels);
+        io::writePngGray8(mask("mask", f.index, int(k)), mask255(o.mask), io::PngContent::Runs);
+        io::writePngGray8(mask("mask_visib", f.index, int(k)), mask255(o.mask_visib), io::PngContent::Runs);
         gt.push_back({{"cam_R_m2c", rowMajor(o.T_camera_object.rotation())},
                       {"cam_t_m2c", millimetres(o.T_camera_object.translation())},
                       {"obj_id", int(o.class_id)}});

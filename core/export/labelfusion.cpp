@@ -93,7 +93,7 @@ class LabelFusionExporter : public Exporter {
       ImageGray8 labels(L.class_ids.width, L.class_ids.height);
       // Class ids <= 255: checked in the constructor.
       for (size_t i = 0; i < labels.data.size(); ++i) labels.data[i] = uint8_t(L.class_ids.data[i]);
-      io::writePngGray8(b + "_labels.png", labels, io::PngContent::Labels);
+      io::writePngGray8(b + "_labels.png", labels, io::PngContent::Runs);
       io::writePngRgb8(b + "_color_labels.png", render::colorLabels(L.class_ids, &f.frame->color));
       writeText(b + "_poses.yaml", posesYaml(L));
       writeText(b + "_utime.txt", std::to_string(utime(f.timestamp)) + "\n");

@@ -1,5 +1,6 @@
 add_library(vklabel_io STATIC
   image_io.cpp
+  png_runs.cpp
   camera_file.cpp
   trajectory_io.cpp
   frame_source.cpp

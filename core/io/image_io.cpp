@@ -14,6 +14,7 @@
 #include <functional>
 #include <memory>
 
+#include "core/io/png_runs.h"
 #include "core/types/error.h"
 
 namespace vklabel::io {
@@ -162,10 +163,10 @@ ImageT readPngAs(const std::string& path, PngWant want) {
   return img;
 }
 
-// Encodes `height` rows, row(y) giving row y in PNG byte order (16-bit samples big-endian); row
-// must not throw (it runs between libpng's calls). Returns "" or the problem.
-std::string encodePng(int width, int height, int bit_depth, int color_type, PngContent content,
-                      const std::function<const uint8_t*(int)>& row, std::vector<uint8_t>& out) {
+// libpng (PngContent::Photo): encodes `height` rows, row(y) giving row y in PNG byte order (16-bit
+// samples big-endian); row must not throw (it runs between libpng's calls). Returns "" or the problem.
+std::string encodePhotoPng(int width, int height, int bit_depth, int color_type,
+                           const std::function<const uint8_t*(int)>& row, std::vector<uint8_t>& out) {
   PngContext ctx;
   ctx.out = &out;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &ctx, pngError, pngWarning);
@@ -182,29 +183,26 @@ std::string encodePng(int width, int height, int bit_depth, int color_type, PngC
   png_set_write_fn(png, &ctx, pngWrite, pngFlush);
   png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), bit_depth, color_type,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  switch (content) {
-    case PngContent::Labels:
-      // Runs of equal samples: no filter keeps them runs. For bytes, Z_RLE finds them without a
-      // hash search; 16-bit samples repeat at distance 2, which only the default strategy finds.
-      png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
-      if (bit_depth == 8) png_set_compression_strategy(png, Z_RLE);
-      png_set_compression_level(png, 1);
-      break;
-    case PngContent::Depth:
-      png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
-      png_set_compression_strategy(png, Z_RLE);
-      png_set_compression_level(png, 1);
-      break;
-    case PngContent::Photo:
-      // Level 3 is ~3x faster than the default for depth maps and only a few % larger.
-      png_set_compression_level(png, 3);
-      break;
-  }
+  // Level 3 is ~3x faster than the default for depth maps and only a few % larger.
+  png_set_compression_level(png, 3);
   png_write_info(png, info);
   for (int y = 0; y < height; ++y) png_write_row(png, row(y));
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   return {};
+}
+
+// Either encoder by content; `out` is replaced. Throws naming `what`.
+void encodePng(const std::string& what, int width, int height, int bit_depth, int color_type, PngContent content,
+               const std::function<const uint8_t*(int)>& row, std::vector<uint8_t>& out) {
+  out.clear();
+  if (content == PngContent::Runs) {
+    VKL_CHECK(color_type == PNG_COLOR_TYPE_GRAY) << what << ": run-length PNGs are single-channel";
+    detail::encodeRunsPng(width, height, bit_depth / 8, row, out);
+    return;
+  }
+  const std::string problem = encodePhotoPng(width, height, bit_depth, color_type, row, out);
+  VKL_CHECK(problem.empty()) << what << ": PNG encoding failed: " << problem;
 }
 
 // Rows of 16-bit samples in PNG byte order, each filled by fill(y, values) and swapped in a row
@@ -231,16 +229,14 @@ std::vector<uint8_t> encodeOrThrow(const std::string& what, const ImageT& img, i
                                    int color_type, PngContent content = PngContent::Photo) {
   checkWritable(what, img);
   std::vector<uint8_t> out;
-  std::string problem;
   if constexpr (sizeof(img.data[0]) == 2) {
     std::vector<uint16_t> buffer;
     const auto fill = [&](int y, uint16_t* values) { std::memcpy(values, img.row(y), size_t(img.width) * 2); };
-    problem = encodePng(img.width, img.height, bit_depth, color_type, content, bigEndianRows(img.width, fill, buffer), out);
+    encodePng(what, img.width, img.height, bit_depth, color_type, content, bigEndianRows(img.width, fill, buffer), out);
   } else {
     const auto row = [&](int y) { return reinterpret_cast<const uint8_t*>(img.row(y)); };
-    problem = encodePng(img.width, img.height, bit_depth, color_type, content, row, out);
+    encodePng(what, img.width, img.height, bit_depth, color_type, content, row, out);
   }
-  VKL_CHECK(problem.empty()) << what << ": PNG encoding failed: " << problem;
   return out;
 }
 
@@ -285,11 +281,8 @@ void writePngGray8(const std::string& path, const ImageGray8& img, PngContent co
 void encodePngU16(int width, int height, PngContent content, const std::function<void(int, uint16_t*)>& row,
                   std::vector<uint8_t>& out) {
   VKL_CHECK(width > 0 && height > 0) << "cannot encode an empty " << width << "x" << height << " PNG";
-  out.clear();
   thread_local std::vector<uint16_t> buffer;  // one row; kept, so no allocation per image
-  const std::string problem =
-      encodePng(width, height, 16, PNG_COLOR_TYPE_GRAY, content, bigEndianRows(width, row, buffer), out);
-  VKL_CHECK(problem.empty()) << "PNG encoding failed: " << problem;
+  encodePng("PNG encode", width, height, 16, PNG_COLOR_TYPE_GRAY, content, bigEndianRows(width, row, buffer), out);
 }
 
 std::vector<uint8_t> encodePngRgb8(const ImageRgb8& img) {

@@ -10,14 +10,12 @@
 
 namespace vklabel::io {
 
-// What a PNG holds, for the encoder settings. All are ordinary PNGs that every reader opens.
-// Labels: label and mask images, a few distinct values in long runs; written with no row filter
-// at zlib level 1 (8-bit: run-length strategy), faster than the Photo settings and about as
-// small for such images. Depth: rendered depth, zero where no object is and smooth on the
-// objects; the Sub filter turns both into runs of zero bytes and small residuals, which zlib's
-// run-length strategy codes without a hash search (3x fewer instructions than Photo on the
-// 6-object YCB scene, and smaller). Photo: anything else (sensor depth, colour).
-enum class PngContent { Photo, Labels, Depth };
+// What a PNG holds, for the encoder. Both give ordinary PNGs that every reader opens.
+// Photo: anything (colour, sensor depth): libpng at zlib level 3. Runs: single-channel images
+// made of runs, such as label ids, masks and rendered depth (zero where no object is, smooth on
+// the objects): the Sub filter and a run-length DEFLATE coder (png_runs.h), ~15x fewer
+// instructions than zlib needs for them at a similar size.
+enum class PngContent { Photo, Runs };
 
 // 16-bit single-channel PNG (depth). An 8-bit grey PNG is rejected: depth must be uint16.
 ImageU16 readPngU16(const std::string& path);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <functional>
 
 #include "tests/io/io_test_util.h"
 
@@ -49,16 +50,16 @@ TEST(ImageIo, LabelPngSettingsRoundTripExactlyAndCompressRuns) {
   ImageU16 ids(640, 480, 0);
   for (int v = 100; v < 300; ++v)
     for (int u = 200; u < 450; ++u) mask.at(u, v) = 255, ids.at(u, v) = uint16_t(u < 300 ? 3 : 0x0105);
-  writePngGray8((dir / "m.png").string(), mask, PngContent::Labels);
-  writePngU16((dir / "i.png").string(), ids, PngContent::Labels);
+  writePngGray8((dir / "m.png").string(), mask, PngContent::Runs);
+  writePngU16((dir / "i.png").string(), ids, PngContent::Runs);
   EXPECT_EQ(readPngGray8((dir / "m.png").string()).data, mask.data);
   EXPECT_EQ(readPngU16((dir / "i.png").string()).data, ids.data);
   EXPECT_LT(fs::file_size(dir / "m.png"), 8000u);  // 307 kB of pixels in runs
   EXPECT_LT(fs::file_size(dir / "i.png"), 16000u);
 }
 
-// The row-by-row 16-bit encoder with each content's settings (Depth: Sub filter + Z_RLE) gives
-// PNGs that decode to exactly the values given, whatever they are: zero background, a smooth
+// The row-by-row 16-bit encoder with both encoders gives PNGs that decode (libpng, zlib's
+// inflate checking the Adler-32) to exactly the values given: zero background, a smooth
 // surface, noise, the extremes, and odd sizes; the output buffer is reused across images.
 TEST(ImageIo, RowEncodedU16PngsRoundTripExactly) {
   const fs::path dir = freshOutputDir("io_png_rows");
@@ -72,7 +73,7 @@ TEST(ImageIo, RowEncodedU16PngsRoundTripExactly) {
       }
     img.data.back() = 65535;
     img.data.front() = 1;
-    for (PngContent content : {PngContent::Depth, PngContent::Labels, PngContent::Photo}) {
+    for (PngContent content : {PngContent::Runs, PngContent::Photo}) {
       encodePngU16(w, h, content, [&](int y, uint16_t* row) { std::copy(img.row(y), img.row(y) + w, row); }, bytes);
       const std::string path = (dir / ("d" + std::to_string(w) + "-" + std::to_string(int(content)) + ".png")).string();
       writeFileAtomic(path, bytes.data(), bytes.size());
@@ -82,7 +83,41 @@ TEST(ImageIo, RowEncodedU16PngsRoundTripExactly) {
       EXPECT_EQ(back.data, img.data) << w << "x" << h << " content " << int(content);
     }
   }
-  EXPECT_THROW(encodePngU16(0, 4, PngContent::Depth, [](int, uint16_t*) {}, bytes), Error);
+  EXPECT_THROW(encodePngU16(0, 4, PngContent::Runs, [](int, uint16_t*) {}, bytes), Error);
+}
+
+// The run-length encoder on what is hard for it: incompressible noise (every byte value a
+// literal, deep Huffman trees), runs longer than a match (258), runs of every length around the
+// minimum match, two-valued and constant images, one-row and one-column images; 8 and 16 bits.
+TEST(ImageIo, RunLengthPngEncoderRoundTripsEdgeCases) {
+  const fs::path dir = freshOutputDir("io_png_runs");
+  uint32_t state = 12345;
+  auto rnd = [&] { return state = state * 1664525u + 1013904223u; };
+  std::vector<std::function<uint16_t(int, int, int)>> patterns = {
+      [&](int, int, int) { return uint16_t(rnd() >> 16); },                         // noise
+      [](int, int, int) { return uint16_t(0); },                                    // all zero
+      [](int, int, int) { return uint16_t(0xabcd); },                               // constant
+      [](int u, int v, int) { return uint16_t((u / 7 + v) % 2 ? 0xffff : 0); },     // two values
+      [](int u, int v, int w) { return uint16_t((u + v * w) % 11 < 3 ? u : 0); },   // runs of 1..8
+      [&](int u, int, int) { return uint16_t(u % 600 < 520 ? 0 : rnd() % 4); },     // > 258 runs
+      [&](int, int, int) { return uint16_t(rnd() % 3 == 0 ? rnd() >> 24 : 0); },     // sparse
+  };
+  const std::vector<std::pair<int, int>> sizes = {{1, 1}, {1, 37}, {1031, 1}, {5, 3}, {640, 48}, {2000, 9}};
+  std::vector<uint8_t> bytes;
+  int k = 0;
+  for (const auto& pattern : patterns)
+    for (const auto& [w, h] : sizes) {
+      ImageU16 img(w, h);
+      ImageGray8 img8(w, h);
+      for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u) img.at(u, v) = pattern(u, v, w), img8.at(u, v) = uint8_t(img.at(u, v) * 0x9e37u >> 8);
+      const std::string p16 = (dir / ("a" + std::to_string(k) + ".png")).string();
+      const std::string p8 = (dir / ("b" + std::to_string(k++) + ".png")).string();
+      writePngU16(p16, img, PngContent::Runs);
+      writePngGray8(p8, img8, PngContent::Runs);
+      ASSERT_EQ(readPngU16(p16).data, img.data) << p16;
+      ASSERT_EQ(readPngGray8(p8).data, img8.data) << p8;
+    }
 }
 
 TEST(ImageIo, ReadsRealDepthAndColour) {
