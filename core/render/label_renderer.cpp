@@ -1,6 +1,7 @@
 #include "core/render/label_renderer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <deque>
@@ -349,11 +350,18 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
   std::vector<uint32_t> ids(nobj);
   for (uint32_t k = 0; k < nobj; ++k) ids[k] = uint32_t(items[k].class_id) | (uint32_t(items[k].instance_id) << 16);
   last_gpu_stages_ms_ = {};
+  last_stream_times_ = {};
+  using Clock = std::chrono::steady_clock;
+  auto addSince = [](double& ms, Clock::time_point t0) {
+    ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  };
 
   std::deque<detail::LabelSlot*> queued;  // submitted, in frame order, not yet handed out
   auto deliver = [&] {
     detail::LabelSlot& s = *queued.front();
+    const auto t_wait = Clock::now();
     s.commands.wait();
+    addSince(last_stream_times_.gpu_wait_ms, t_wait);
     if (s.timer.supported()) {
       const auto t = s.timer.read(5);
       for (int i = 0; i < 4; ++i) last_gpu_stages_ms_[size_t(i)] += s.timer.elapsedMs(t, uint32_t(i), uint32_t(i) + 1);
@@ -364,10 +372,12 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
       s.held = true;
     }
     queued.pop_front();
+    const auto t_consume = Clock::now();
     consume(std::shared_ptr<const LabelBatch>(new LabelBatch(s), [&m, &s](const LabelBatch* b) {
       delete b;
       m.release(s);
     }));
+    addSince(last_stream_times_.consume_ms, t_consume);
   };
   // A slot free of GPU work and of consumers. When there is none, hands out the oldest batch in
   // flight (its consumers free it later), or waits for a consumer to release one.
@@ -386,7 +396,9 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
           return *m.slots.back();
         }
         if (queued.empty()) {
+          const auto t_wait = Clock::now();
           m.released.wait(lock);
+          addSince(last_stream_times_.slot_wait_ms, t_wait);
           continue;
         }
       }
@@ -398,6 +410,7 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
     for (size_t first = 0; first < T_world_camera.size(); first += config_.batch) {
       detail::LabelSlot& s = acquire();
       queued.push_back(&s);
+      const auto t_record = Clock::now();
       const uint32_t frames = uint32_t(std::min<size_t>(config_.batch, T_world_camera.size() - first));
       s.first = first;
       s.frames = frames;
@@ -518,6 +531,7 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
           recordCopy(cmd, m.masks.handle(), s.masks.handle(), size_t(frames) * nobj * 2 * mask_words * sizeof(uint32_t));
         gpu::computeBarrier(cmd);  // host reads
       });
+      addSince(last_stream_times_.record_ms, t_record);
     }
     while (!queued.empty()) deliver();
   } catch (...) {

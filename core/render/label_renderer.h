@@ -137,12 +137,21 @@ class LabelRenderer {
   double lastGpuMs() const { return last_gpu_stages_ms_[0] + last_gpu_stages_ms_[1] + last_gpu_stages_ms_[2] + last_gpu_stages_ms_[3]; }
   const std::array<double, 4>& lastGpuStagesMs() const { return last_gpu_stages_ms_; }
 
+  // Where the calling thread spent the last renderStream() (or render()) call, wall-clock ms:
+  // recording and submitting batches, waiting for the GPU to finish the oldest batch, waiting
+  // for consumers to release a slot, and in consume() itself. Shows which side is the limit.
+  struct StreamTimes {
+    double record_ms = 0, gpu_wait_ms = 0, slot_wait_ms = 0, consume_ms = 0;
+  };
+  const StreamTimes& lastStreamTimes() const { return last_stream_times_; }
+
  private:
   struct Impl;
   const gpu::Context& ctx_;
   LabelRendererConfig config_;
   std::unique_ptr<Impl> impl_;
   std::array<double, 4> last_gpu_stages_ms_{};
+  StreamTimes last_stream_times_;
 };
 
 // Colour overlay of labels on the camera image (LabelFusion's _color_labels.png, here blended

@@ -6,9 +6,11 @@
 // tools/bench_pyrender.py by hand.
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -40,6 +42,8 @@ struct RenderBenchOptions {
   int objects = 6;
   std::string models = "../shared/data/ycb-models";
   std::vector<unsigned> batches = {1, 8, 16, 32, 64};
+  unsigned write_batch = 0;  // 0: the fastest of `batches` in the full BOP mode
+  unsigned in_flight = 3;
   unsigned jobs = 0;
   std::string export_poses;
   std::string pyrender_python;  // empty: no peer
@@ -56,6 +60,13 @@ std::string loadAverage() {
 }
 
 double seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
+
+// CPU time of the calling thread (not wall time: it excludes time the thread waited for a core).
+int64_t threadCpuNs() {
+  timespec t{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return int64_t(t.tv_sec) * 1000000000 + t.tv_nsec;
+}
 
 std::vector<double> rowMajor16(const Eigen::Isometry3d& T) {
   std::vector<double> v;
@@ -127,6 +138,7 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
         ctx, render::LabelRendererConfig{.intrinsics = K,
                                          .enlarged_canvas = full,
                                          .batch = batch,
+                                         .in_flight = o.in_flight,
                                          .mode = full ? render::LabelMode::Full : render::LabelMode::LabelsDepth});
     items.clear();
     for (size_t k = 0; k < layout.objects.size(); ++k)
@@ -157,26 +169,29 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   };
 
   // Frames/s (wall clock) and GPU ms/frame (timestamps) of rendering every frame once. Full: the
-  // BOP mode (labels, depth, per-object amodal and visible masks read back, BOP statistics on the
-  // enlarged canvas). Otherwise what pyrender produces: labels and depth of the nearest object.
+  // BOP mode through render() (labels, depth, per-object amodal and visible masks unpacked into
+  // owned images, BOP statistics on the enlarged canvas). Otherwise what pyrender produces: labels
+  // and depth of the nearest object, in host memory (renderStream, read in place).
   auto measure = [&](uint32_t batch, bool full) {
     std::vector<render::RenderItem> items;
     auto r = makeRenderer(batch, full, items);
     const size_t warm = std::min<size_t>(batch, poses.size());
     r->render(slice(0, warm), items, sensorSlice(0, warm), full);  // pipeline compilation, buffer allocation
-    std::array<double, 4> stages{};
     const auto t0 = Clock::now();
-    for (size_t first = 0; first < poses.size(); first += batch) {
-      const size_t n = std::min<size_t>(batch, poses.size() - first);
-      r->render(slice(first, n), items, sensorSlice(first, n), full);
-      for (int i = 0; i < 4; ++i) stages[i] += r->lastGpuStagesMs()[i] / double(poses.size());
-    }
-    return std::pair<double, std::array<double, 4>>(double(poses.size()) / seconds(t0), stages);
+    if (full)
+      r->render(poses, items, sensorSlice(0, poses.size()), true);
+    else
+      r->renderStream(poses, items, {}, false, [](std::shared_ptr<const render::LabelBatch>) {});
+    const double fps = double(poses.size()) / seconds(t0);
+    std::array<double, 4> stages = r->lastGpuStagesMs();
+    for (double& x : stages) x /= double(poses.size());
+    return std::pair<double, std::array<double, 4>>(fps, stages);
   };
   auto total = [](const std::array<double, 4>& s) { return s[0] + s[1] + s[2] + s[3]; };
   std::printf("load average before: %s\n", loadAverage().c_str());
   std::printf("render only, full BOP mode (labels, depth, per-object amodal+visible masks, BOP stats on the "
-              "enlarged canvas):\n");
+              "enlarged canvas; %u batches in flight):\n",
+              o.in_flight);
   uint32_t best_batch = 1;
   double best_fps = 0.0;
   for (unsigned batch : o.batches) {
@@ -185,9 +200,11 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
                 batch, fps, total(gpu), gpu[0], gpu[1], gpu[2], gpu[3]);
     if (fps > best_fps) best_fps = fps, best_batch = batch;
   }
-  const auto [fps_ld, gpu_ld] = measure(best_batch, false);
-  std::printf("render only, labels + depth (what pyrender produces), batch %u:\n  %8.1f frames/s   GPU %7.3f ms/frame\n",
-              best_batch, fps_ld, total(gpu_ld));
+  const uint32_t write_batch = o.write_batch ? o.write_batch : best_batch;
+  const auto [fps_ld, gpu_ld] = measure(write_batch, false);
+  std::printf("render only, labels + depth (what pyrender produces, in host memory), batch %u:\n  %8.1f frames/s   GPU "
+              "%7.3f ms/frame\n",
+              write_batch, fps_ld, total(gpu_ld));
 
   if (!o.pyrender_python.empty()) {
     // The peer on the same poses, in this run, so both see the same machine load.
@@ -217,44 +234,73 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   }
 
   // Labelled frames written, labels + depth: per frame the instance label image (16-bit PNG) and
-  // the rendered depth (16-bit PNG, millimetres), encoded on the pool while the next batch renders.
+  // the rendered depth (16-bit PNG, millimetres), one job per frame on the pool, read in place
+  // from the batch while the GPU renders the next ones. Each stage's CPU time (the thread's CPU
+  // clock, so other processes on a shared machine do not inflate it) is summed over the threads:
+  // threads / (CPU ms per frame) is the frame rate the pool could sustain on idle cores.
   const fs::path out_dir = fs::temp_directory_path() / ("vklabel-bench-render-" + std::to_string(::getpid()));
+  std::vector<render::RenderItem> items_ld;
+  auto r_ld = makeRenderer(write_batch, false, items_ld);  // before the pool: outlives its jobs' batches
   exporters::JobPool jobs(o.jobs);
-  double fps_written = 0.0;
+  double fps_written = 0.0, gpu_written = 0.0;
+  render::LabelRenderer::StreamTimes stream{};
+  std::atomic<int64_t> labels_ns{0}, depth_ns{0}, write_ns{0};
   try {
     fs::create_directories(out_dir);
-    std::vector<render::RenderItem> items;
-    auto r = makeRenderer(best_batch, false, items);
+    r_ld->render(slice(0, 1), items_ld, {}, false);  // pipeline compilation
     const auto t0 = Clock::now();
-    for (size_t first = 0; first < poses.size(); first += best_batch) {
-      const size_t n = std::min<size_t>(best_batch, poses.size() - first);
-      auto frames = r->render(slice(first, n), items, sensorSlice(first, n), false);
-      for (size_t j = 0; j < n; ++j) {
-        auto f = std::make_shared<render::LabelFrame>(std::move(frames[j]));
-        char name[32];
-        std::snprintf(name, sizeof(name), "%06zu", first + j);
-        const std::string base = (out_dir / name).string();
-        jobs.submit([f, base] {
-          io::writePngU16(base + "_labels.png", f->instance_ids, io::PngContent::Labels);
-          ImageU16 depth_mm(f->depth.width, f->depth.height);
-          for (size_t i = 0; i < depth_mm.data.size(); ++i) {
-            const float mm = std::round(f->depth.data[i] * 1000.0f);
-            depth_mm.data[i] = mm <= 65535.0f ? uint16_t(mm) : 0;  // out of range: no depth
-          }
-          io::writePngU16(base + "_depth.png", depth_mm);
+    r_ld->renderStream(poses, items_ld, {}, false, [&](std::shared_ptr<const render::LabelBatch> batch) {
+      for (uint32_t j = 0; j < batch->size(); ++j)
+        jobs.submit([&, batch, j] {
+          thread_local std::vector<uint8_t> png;  // reused: no allocation per image
+          char name[32];
+          std::snprintf(name, sizeof(name), "%06zu", batch->first() + j);
+          const std::string base = (out_dir / name).string();
+          const render::LabelView v = batch->view(j);
+          const size_t w = size_t(v.width);
+          const int64_t t_start = threadCpuNs();
+          io::encodePngU16(v.width, v.height, io::PngContent::Runs, [&](int y, uint16_t* row) {
+            const uint32_t* ids = v.ids + size_t(y) * w;
+            for (size_t x = 0; x < w; ++x) row[x] = render::LabelView::instanceId(ids[x]);
+          }, png);
+          const int64_t t_labels = threadCpuNs();
+          io::writeFileAtomic(base + "_labels.png", png.data(), png.size());
+          const int64_t t_write1 = threadCpuNs();
+          io::encodePngU16(v.width, v.height, io::PngContent::Runs, [&](int y, uint16_t* row) {
+            const float* d = v.depth + size_t(y) * w;
+            for (size_t x = 0; x < w; ++x) {
+              const float mm = d[x] * 1000.0f + 0.5f;  // rounded; depth >= 0
+              row[x] = mm < 65535.5f ? uint16_t(mm) : 0;  // out of range: no depth
+            }
+          }, png);
+          const int64_t t_depth = threadCpuNs();
+          io::writeFileAtomic(base + "_depth.png", png.data(), png.size());
+          labels_ns += t_labels - t_start;
+          depth_ns += t_depth - t_write1;
+          write_ns += t_write1 - t_labels + threadCpuNs() - t_depth;
         });
-      }
-    }
+    });
     jobs.wait();
     fps_written = double(poses.size()) / seconds(t0);
+    gpu_written = r_ld->lastGpuMs() / double(poses.size());
+    stream = r_ld->lastStreamTimes();
   } catch (...) {
     fs::remove_all(out_dir);
     throw;
   }
   fs::remove_all(out_dir);
+  const double n = double(poses.size());
+  const double cpu_frame = double(labels_ns + depth_ns + write_ns) * 1e-6 / n;
   std::printf("written, labels + depth (2 PNGs per frame: 16-bit instance labels, 16-bit depth mm; %u threads, "
-              "batch %u):\n  %8.1f frames/s\n",
-              jobs.threads(), best_batch, fps_written);
+              "batch %u, %u in flight):\n  %8.1f frames/s   GPU %.3f ms/frame\n",
+              jobs.threads(), write_batch, o.in_flight, fps_written, gpu_written);
+  std::printf("  pool, CPU ms/frame (thread CPU time summed over threads): labels PNG %.3f, depth PNG %.3f, file writes %.3f; total %.3f "
+              "(%u threads allow %.0f frames/s)\n",
+              double(labels_ns) * 1e-6 / n, double(depth_ns) * 1e-6 / n, double(write_ns) * 1e-6 / n, cpu_frame,
+              jobs.threads(), cpu_frame > 0 ? jobs.threads() / cpu_frame * 1e3 : 0.0);
+  std::printf("  render thread, ms/frame: record + submit %.3f, wait for GPU %.3f, wait for a free slot %.3f, queue "
+              "jobs %.3f (blocked while the pool is full)\n",
+              stream.record_ms / n, stream.gpu_wait_ms / n, stream.slot_wait_ms / n, stream.consume_ms / n);
 
   // With PNG writing: the exporters of `vklabel render` (all three formats) on all cores, so this
   // is `vklabel render` less reading the log. The colour image is a stand-in (the label colours).
@@ -321,6 +367,11 @@ void registerBenchRender(CLI::App& bench, const GlobalOptions& global) {
   c->add_option("--objects", opt.objects, "YCB objects placed on the table")->check(CLI::Range(1, 21));
   c->add_option("--models", opt.models, "Folder of <object>/textured.obj meshes");
   c->add_option("--batch", opt.batches, "Batch sizes to try (frames per GPU submission)")->check(CLI::Range(1, 1024));
+  c->add_option("--write-batch", opt.write_batch,
+                "Batch of the labels + depth and written rows (default: the fastest --batch in the full BOP mode)")
+      ->check(CLI::Range(1, 1024));
+  c->add_option("--in-flight", opt.in_flight, "Batches in flight, each with its own readback memory")
+      ->check(CLI::Range(1, 16));
   c->add_option("--jobs", opt.jobs, "PNG encoding threads (default: hardware threads)")->check(CLI::Range(1, 256));
   c->add_option("--export-poses", opt.export_poses, "Write the scene as JSON for tools/bench_pyrender.py");
   c->add_option("--seed", opt.seed, "Layout seed (as vklabel synth --seed)");
