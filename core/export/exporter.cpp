@@ -16,6 +16,16 @@ const char* formatName(Format f) {
   return "?";
 }
 
+void queueExports(std::shared_ptr<const render::LabelBatch> batch, const std::function<ExportFrame(uint32_t)>& frame,
+                  const std::vector<std::unique_ptr<Exporter>>& exporters, JobPool& jobs) {
+  for (uint32_t f = 0; f < batch->size(); ++f)
+    jobs.submit([&exporters, &jobs, batch, f, ef = frame(f)]() mutable {
+      ef.labels = std::make_shared<const render::LabelFrame>(batch->frame(f));
+      batch.reset();  // the renderer may reuse the memory once every frame of the batch is unpacked
+      for (const auto& e : exporters) e->writeFrame(ef, jobs);
+    });
+}
+
 std::vector<Format> allFormats() { return {Format::LabelFusion, Format::Bop, Format::Coco}; }
 
 std::vector<Format> parseFormats(const std::string& list) {

@@ -7,6 +7,7 @@
 //   coco/         COCO instance segmentation (uncompressed RLE of the visible masks)
 // Metres inside; millimetres and integer depth units appear only in the files.
 #include <Eigen/Geometry>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -85,6 +86,12 @@ class Exporter {
   // Writes the per-scene files from every per-frame record on disk; call after jobs.wait().
   virtual void finish() = 0;
 };
+
+// Queues one job per frame of a rendered batch (LabelRenderer::renderStream): the job unpacks
+// the frame's labels from the batch, lets the batch's memory go, and runs every exporter on it
+// (their writes run on that job's thread). frame(f) gives frame f of the batch without labels.
+void queueExports(std::shared_ptr<const render::LabelBatch> batch, const std::function<ExportFrame(uint32_t)>& frame,
+                  const std::vector<std::unique_ptr<Exporter>>& exporters, JobPool& jobs);
 
 // The exporters of scene.formats (COCO last). Checks the scene against each format's limits
 // (e.g. LabelFusion's 8-bit labels) and throws vklabel::Error naming the offending object;

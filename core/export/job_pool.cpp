@@ -4,6 +4,10 @@
 
 namespace vklabel::exporters {
 
+namespace {
+thread_local const JobPool* current_pool = nullptr;  // the pool whose worker this thread is
+}
+
 JobPool::JobPool(unsigned threads, size_t max_queued) {
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   max_queued_ = max_queued ? max_queued : 4 * size_t(threads);
@@ -29,6 +33,10 @@ void JobPool::rethrowLocked(std::unique_lock<std::mutex>& lock) {
 }
 
 void JobPool::submit(std::function<void()> job) {
+  if (current_pool == this) {
+    job();  // an exception fails the calling job
+    return;
+  }
   std::unique_lock<std::mutex> lock(mutex_);
   space_.wait(lock, [&] { return queue_.size() < max_queued_ || error_; });
   rethrowLocked(lock);
@@ -44,6 +52,7 @@ void JobPool::wait() {
 }
 
 void JobPool::run() {
+  current_pool = this;
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
     work_.wait(lock, [&] { return stop_ || !queue_.empty(); });

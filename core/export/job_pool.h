@@ -2,7 +2,9 @@
 // A small fixed thread pool for the exporters' PNG encodes and file writes. submit() blocks
 // while the queue is full, so a fast renderer cannot pile up frames in memory; the first job
 // that throws is remembered and rethrown by the next submit() or wait(), after which the
-// remaining queued jobs are dropped (a failed export must stop, not write on).
+// remaining queued jobs are dropped (a failed export must stop, not write on). A job may submit
+// jobs itself (a frame's job calling the exporters): those run at once on its thread, since a
+// worker waiting for queue space that only workers make could wait forever.
 #include <condition_variable>
 #include <deque>
 #include <exception>
@@ -21,7 +23,7 @@ class JobPool {
   JobPool(const JobPool&) = delete;
   JobPool& operator=(const JobPool&) = delete;
 
-  void submit(std::function<void()> job);
+  void submit(std::function<void()> job);  // from a worker of this pool: runs job at once
   // Returns when every submitted job has finished; rethrows the first job's exception.
   void wait();
   unsigned threads() const { return unsigned(workers_.size()); }

@@ -218,12 +218,15 @@ RenderSummary renderScene(const gpu::Context& ctx, const RenderOptions& o, const
   summary.device = ctx.info().name;
   summary.frames_in_range = end - first;
   summary.skipped = summary.frames_in_range - int(todo.size());
-  JobPool jobs(o.jobs);
+  JobPool jobs(o.jobs);  // after the renderer: destroyed first, so no job outlives its batch
   auto since = [](auto t) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count(); };
   const auto t_render = std::chrono::steady_clock::now();
   if (observer.start) observer.start({0, int(todo.size()), 0.0});
-  for (size_t start = 0; start < todo.size(); start += config.batch) {
-    const size_t count = std::min<size_t>(config.batch, todo.size() - start);
+  // The log is read in chunks of as many frames as the renderer keeps in flight; within a chunk
+  // the GPU renders ahead while each frame's job unpacks its labels and runs the exporters.
+  const size_t chunk = size_t(config.batch) * config.in_flight;
+  for (size_t start = 0; start < todo.size(); start += chunk) {
+    const size_t count = std::min(chunk, todo.size() - start);
     std::vector<std::shared_ptr<const Frame>> frames;
     std::vector<Eigen::Isometry3d> poses;
     std::vector<const ImageF32*> depth;
@@ -236,18 +239,19 @@ RenderSummary renderScene(const gpu::Context& ctx, const RenderOptions& o, const
       poses.push_back(S.trajectory.poses[size_t(i)].T_world_camera);
       depth.push_back(&f->depth);
     }
-    auto labels = renderer.render(poses, items, depth, with_masks);
+    renderer.renderStream(poses, items, depth, with_masks, [&](std::shared_ptr<const render::LabelBatch> batch) {
+      const size_t first = batch->first(), n = batch->size();
+      queueExports(std::move(batch), [&](uint32_t f) {
+        ExportFrame ef;
+        ef.index = todo[start + first + f];
+        ef.timestamp = S.trajectory.poses[size_t(ef.index)].timestamp;
+        ef.T_world_camera = poses[first + f];
+        ef.frame = frames[first + f];
+        return ef;
+      }, exporters, jobs);
+      if (observer.progress) observer.progress({int(start + first + n), int(todo.size()), since(t_render)});
+    });
     summary.gpu_ms += renderer.lastGpuMs();
-    for (size_t j = 0; j < count; ++j) {
-      ExportFrame ef;
-      ef.index = todo[start + j];
-      ef.timestamp = S.trajectory.poses[size_t(ef.index)].timestamp;
-      ef.T_world_camera = poses[j];
-      ef.frame = frames[j];
-      ef.labels = std::make_shared<const render::LabelFrame>(std::move(labels[j]));
-      for (const auto& e : exporters) e->writeFrame(ef, jobs);
-    }
-    if (observer.progress) observer.progress({int(start + count), int(todo.size()), since(t_render)});
   }
   jobs.wait();
   for (const auto& e : exporters) e->finish();

@@ -239,8 +239,10 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   // clock, so other processes on a shared machine do not inflate it) is summed over the threads:
   // threads / (CPU ms per frame) is the frame rate the pool could sustain on idle cores.
   const fs::path out_dir = fs::temp_directory_path() / ("vklabel-bench-render-" + std::to_string(::getpid()));
-  std::vector<render::RenderItem> items_ld;
-  auto r_ld = makeRenderer(write_batch, false, items_ld);  // before the pool: outlives its jobs' batches
+  // The renderers of both written rows before the pool: they outlive its jobs' batches.
+  std::vector<render::RenderItem> items_ld, items_full;
+  auto r_ld = makeRenderer(write_batch, false, items_ld);
+  auto r_full = makeRenderer(write_batch, true, items_full);
   exporters::JobPool jobs(o.jobs);
   double fps_written = 0.0, gpu_written = 0.0;
   render::LabelRenderer::StreamTimes stream{};
@@ -302,8 +304,9 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
               "jobs %.3f (blocked while the pool is full)\n",
               stream.record_ms / n, stream.gpu_wait_ms / n, stream.slot_wait_ms / n, stream.consume_ms / n);
 
-  // With PNG writing: the exporters of `vklabel render` (all three formats) on all cores, so this
-  // is `vklabel render` less reading the log. The colour image is a stand-in (the label colours).
+  // With PNG writing: the exporters of `vklabel render` (all three formats) on all cores, fed as
+  // `vklabel render` feeds them (exporters::queueExports), so this is `vklabel render` less
+  // reading the log.
   exporters::ExportScene scene;
   scene.out_dir = (fs::temp_directory_path() / ("vklabel-bench-render-" + std::to_string(::getpid()))).string();
   scene.intrinsics = K;
@@ -316,30 +319,28 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
     scene.classes.push_back({ob.class_id, ob.name, ob.name, ob.mesh_path, meshes[k]});
   }
   std::sort(scene.classes.begin(), scene.classes.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
-  std::vector<render::RenderItem> items;
-  auto r = makeRenderer(best_batch, true, items);
+  // One colour stand-in for every frame (frame 0's label colours), made before the clock starts.
+  auto color = std::make_shared<const ImageRgb8>(render::colorLabels(r_full->renderOne(poses[0], items_full).instance_ids));
   double fps = 0.0;
   try {
     auto writers = exporters::makeExporters(scene);
     for (auto& w : writers) w->begin();  // models: not timed
     const auto t0 = Clock::now();
-    for (size_t first = 0; first < poses.size(); first += best_batch) {
-      const size_t n = std::min<size_t>(best_batch, poses.size() - first);
-      const auto p = slice(first, n);
-      auto frames = r->render(p, items, sensorSlice(first, n), true);
-      for (size_t j = 0; j < frames.size(); ++j) {
-        exporters::ExportFrame ef;
-        ef.index = int(first + j);
-        ef.timestamp = layout.trajectory.poses[first + j].timestamp;
-        ef.T_world_camera = p[j];
-        auto f = std::make_shared<Frame>();
-        f->depth = sensor[first + j];
-        f->color = render::colorLabels(frames[j].instance_ids);
-        ef.frame = f;
-        ef.labels = std::make_shared<const render::LabelFrame>(std::move(frames[j]));
-        for (auto& w : writers) w->writeFrame(ef, jobs);
-      }
-    }
+    r_full->renderStream(poses, items_full, sensorSlice(0, poses.size()), true,
+                         [&](std::shared_ptr<const render::LabelBatch> batch) {
+                           const size_t first = batch->first();
+                           exporters::queueExports(std::move(batch), [&](uint32_t f) {
+                             exporters::ExportFrame ef;
+                             ef.index = int(first + f);
+                             ef.timestamp = layout.trajectory.poses[first + f].timestamp;
+                             ef.T_world_camera = poses[first + f];
+                             auto frame = std::make_shared<Frame>();
+                             frame->depth = sensor[first + f];
+                             frame->color = *color;
+                             ef.frame = frame;
+                             return ef;
+                           }, writers, jobs);
+                         });
     jobs.wait();
     for (auto& w : writers) w->finish();
     fps = double(poses.size()) / seconds(t0);
@@ -350,7 +351,7 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   fs::remove_all(scene.out_dir);
   std::printf("written, full export (LabelFusion + BOP + COCO exporters, every file of `vklabel render`; %u "
               "threads, batch %u):\n  %8.1f frames/s\n",
-              jobs.threads(), best_batch, fps);
+              jobs.threads(), write_batch, fps);
   std::printf("load average after: %s\n", loadAverage().c_str());
 }
 
