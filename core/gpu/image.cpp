@@ -1,5 +1,6 @@
 #include "core/gpu/image.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "core/gpu/buffer.h"
@@ -139,12 +140,12 @@ std::vector<uint8_t> Image2D::download() const {
   return out;
 }
 
-void Image2D::recordCopyTo(VkCommandBuffer cmd, VkBuffer buffer, VkDeviceSize offset) const {
+void Image2D::recordCopyTo(VkCommandBuffer cmd, VkBuffer buffer, VkDeviceSize offset, uint32_t rows) const {
   const VkImageAspectFlags aspect = isDepth(format_) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
   VkBufferImageCopy region{};
   region.bufferOffset = offset;
   region.imageSubresource = {aspect, 0, 0, 1};
-  region.imageExtent = {width_, height_, 1};
+  region.imageExtent = {width_, rows ? std::min(rows, height_) : height_, 1};
   transition(cmd, image_, aspect, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
   vkCmdCopyImageToBuffer(cmd, image_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer, 1, &region);
   transition(cmd, image_, aspect, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL);

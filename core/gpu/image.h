@@ -31,9 +31,9 @@ class Image2D {
   // Tightly packed rows, width * height * texelBytes() bytes.
   void upload(const void* texels, size_t bytes);
   std::vector<uint8_t> download() const;
-  // Records a copy of the tightly packed texels into `buffer` at byte `offset` (transfer layout
-  // and back to GENERAL); the caller places barriers around it.
-  void recordCopyTo(VkCommandBuffer cmd, VkBuffer buffer, VkDeviceSize offset) const;
+  // Records a copy of the tightly packed texels of the first `rows` rows (0: all) into `buffer` at
+  // byte `offset` (transfer layout and back to GENERAL); the caller places barriers around it.
+  void recordCopyTo(VkCommandBuffer cmd, VkBuffer buffer, VkDeviceSize offset, uint32_t rows = 0) const;
 
  private:
   const Context* ctx_ = nullptr;

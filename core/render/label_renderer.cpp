@@ -160,7 +160,10 @@ struct LabelRenderer::Impl {
   gpu::RenderTarget target;
   gpu::GraphicsPipeline draw;
   gpu::ComputePipeline finish, canvas;
-  // Labels + depth mode: attachments for object id and depth, with a depth test.
+  // Labels + depth mode: attachments for object id and depth, with a depth test, as an atlas of
+  // `tiles` frames stacked vertically: one render pass and one copy per attachment serve `tiles`
+  // frames, instead of a pass, two copies and their barriers per frame (GPU time on real GPUs).
+  uint32_t tiles = 1;
   std::optional<gpu::RenderTarget> ids_target;
   std::optional<gpu::GraphicsPipeline> ids_draw;
   // Working buffers of the full mode, device-local, sized for (batch frames) x (objects) and
@@ -195,8 +198,10 @@ struct LabelRenderer::Impl {
                      .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer},
                      .push_constant_bytes = sizeof(L::LabelFinishParams)}) {
     if (c.mode == LabelMode::LabelsDepth) {
-      ids_target.emplace(ctx, image_w, image_h, std::vector<VkFormat>{VK_FORMAT_R32_UINT, VK_FORMAT_R32_SFLOAT},
-                         VK_FORMAT_D32_SFLOAT);
+      tiles = std::clamp(ctx.limits().maxImageDimension2D / image_h, 1u, c.batch);
+      if (c.frames_per_pass) tiles = std::min(tiles, c.frames_per_pass);
+      ids_target.emplace(ctx, image_w, image_h * tiles,
+                         std::vector<VkFormat>{VK_FORMAT_R32_UINT, VK_FORMAT_R32_SFLOAT}, VK_FORMAT_D32_SFLOAT);
       ids_draw.emplace(ctx, *ids_target,
                        gpu::GraphicsPipelineDesc{.vertex_shader = "label.vert",
                                                  .fragment_shader = "label_ids.frag",
@@ -491,28 +496,39 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
         };
         const std::span<const Eigen::Isometry3d> all_T_co(s.T_co);
         if (!full) {
-          // Per frame: draw with the depth test, then copy both attachments into the slot.
-          for (uint32_t f = 0; f < frames; ++f) {
+          // Per group of `tiles` frames: one pass, frame f drawn with the depth test into its own
+          // rows (viewport and scissor), then both attachments copied into the slot at once (the
+          // atlas rows are the slot's [frame][row] layout).
+          for (uint32_t group = 0; group < frames; group += m.tiles) {
+            const uint32_t n = std::min(m.tiles, frames - group);
             m.ids_target->begin(cmd);
             m.ids_draw->bind(cmd, {});
-            detail::drawItems(cmd, *m.ids_draw, items, m.meshes, all_T_co.subspan(size_t(f) * nobj, nobj), params(f));
+            for (uint32_t t = 0; t < n; ++t) {
+              const VkViewport vp{0.0f, float(t * m.image_h), float(m.image_w), float(m.image_h), 0.0f, 1.0f};
+              const VkRect2D sc{{0, int32_t(t * m.image_h)}, {m.image_w, m.image_h}};
+              vkCmdSetViewport(cmd, 0, 1, &vp);
+              vkCmdSetScissor(cmd, 0, 1, &sc);
+              const uint32_t f = group + t;
+              detail::drawItems(cmd, *m.ids_draw, items, m.meshes, all_T_co.subspan(size_t(f) * nobj, nobj), params(f));
+            }
             m.ids_target->end(cmd);
-            const VkDeviceSize offset = VkDeviceSize(f) * npix * sizeof(uint32_t);
-            m.ids_target->color(0).recordCopyTo(cmd, s.labels.handle(), offset);
-            m.ids_target->color(1).recordCopyTo(cmd, s.depth.handle(), offset);
-            gpu::computeBarrier(cmd);  // the copies finish before the next frame's pass clears; host reads
+            const VkDeviceSize offset = VkDeviceSize(group) * npix * sizeof(uint32_t);
+            m.ids_target->color(0).recordCopyTo(cmd, s.labels.handle(), offset, n * m.image_h);
+            m.ids_target->color(1).recordCopyTo(cmd, s.depth.handle(), offset, n * m.image_h);
+            gpu::computeBarrier(cmd);  // the copies finish before the next group's pass clears; host reads
           }
           timer.mark(cmd, 2);
           timer.mark(cmd, 3);
           timer.mark(cmd, 4);
           return;
         }
-        for (uint32_t f = 0; f < frames; ++f) {
-          m.target.begin(cmd);
-          m.draw.bind(cmd, {m.object_depth, m.canvas_bits});
+        // One pass for the whole batch: with no attachments, each draw only writes its own slot of
+        // the storage buffers, so frames need no pass (and no barrier) of their own.
+        m.target.begin(cmd);
+        m.draw.bind(cmd, {m.object_depth, m.canvas_bits});
+        for (uint32_t f = 0; f < frames; ++f)
           detail::drawItems(cmd, m.draw, items, m.meshes, all_T_co.subspan(size_t(f) * nobj, nobj), params(f));
-          m.target.end(cmd);
-        }
+        m.target.end(cmd);
         gpu::computeBarrier(cmd);
         timer.mark(cmd, 2);
         const L::LabelFinishParams fp{m.image_w, m.image_h, m.canvas_w, m.canvas_h, m.margin_x, m.margin_y, nobj,

@@ -36,6 +36,9 @@ struct LabelRendererConfig {
   // the CPU reads the others (2 = double buffering). Allocated as the stream first needs them.
   uint32_t in_flight = 3;
   LabelMode mode = LabelMode::Full;
+  // Labels + depth mode: frames drawn into one atlas render target per pass; 0 = as many as the
+  // device's largest image holds (at most batch). Bounds the atlas's memory.
+  uint32_t frames_per_pass = 0;
   uint32_t unpack_threads = 0;  // threads assembling a batch's frames after readback; 0 = hardware threads
 };
 

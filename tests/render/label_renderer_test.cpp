@@ -272,6 +272,33 @@ TEST_F(LabelRendererTest, StreamedBatchesMatchRenderAndRecycleTheirMemory) {
   EXPECT_EQ(again.back().instance_ids.data, expected.back().instance_ids.data);
 }
 
+// The labels + depth mode's atlas (several frames per pass, each in its own rows) gives what one
+// frame per pass gives, also for a last pass with fewer frames; only subpixel snapping at the
+// offset rows may flip a few edge pixels.
+TEST_F(LabelRendererTest, LabelsDepthAtlasMatchesOneFramePerPass) {
+  Scene s;
+  const Intrinsics K = camera();
+  render::LabelRenderer one(ctx(), {.intrinsics = K, .mode = render::LabelMode::LabelsDepth});
+  render::LabelRenderer atlas(ctx(), {.intrinsics = K, .batch = 5, .mode = render::LabelMode::LabelsDepth,
+                                      .frames_per_pass = 2});
+  for (const Mesh* m : s.meshes) one.addMesh(*m), atlas.addMesh(*m);
+  std::vector<Eigen::Isometry3d> poses;
+  for (int i = 0; i < 7; ++i) poses.push_back(s.T_world_camera * pose(0.01 * i, -0.005 * i, -0.02 * i, 0, 0.02 * i, 0));
+  const auto a = one.render(poses, s.items, {}, false);
+  const auto b = atlas.render(poses, s.items, {}, false);
+  ASSERT_EQ(b.size(), poses.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    size_t labelled = 0, differ = 0;
+    for (size_t p = 0; p < a[i].instance_ids.data.size(); ++p) {
+      labelled += a[i].instance_ids.data[p] != 0;
+      differ += a[i].instance_ids.data[p] != b[i].instance_ids.data[p] ||
+                std::abs(a[i].depth.data[p] - b[i].depth.data[p]) > 1e-6f;
+    }
+    EXPECT_GT(labelled, 1000u) << i;
+    EXPECT_LE(differ, labelled / 200) << "frame " << i << ": " << differ << " of " << labelled << " pixels differ";
+  }
+}
+
 TEST_F(LabelRendererTest, EmptySceneAndBadInput) {
   const Intrinsics K = camera();
   render::LabelRenderer r(ctx(), {.intrinsics = K});
