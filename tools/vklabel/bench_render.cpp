@@ -169,19 +169,22 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   };
 
   // Frames/s (wall clock) and GPU ms/frame (timestamps) of rendering every frame once. Full: the
-  // BOP mode through render() (labels, depth, per-object amodal and visible masks unpacked into
-  // owned images, BOP statistics on the enlarged canvas). Otherwise what pyrender produces: labels
-  // and depth of the nearest object, in host memory (renderStream, read in place).
+  // BOP mode (labels, depth, per-object amodal and visible masks, BOP statistics on the enlarged
+  // canvas), each frame unpacked into owned images on the pool as `vklabel render` does, then
+  // dropped. Otherwise what pyrender produces: labels and depth of the nearest object, in host
+  // memory (renderStream's batches, read in place).
   auto measure = [&](uint32_t batch, bool full) {
     std::vector<render::RenderItem> items;
     auto r = makeRenderer(batch, full, items);
+    exporters::JobPool unpack(o.jobs);  // after the renderer: no job outlives its batch
     const size_t warm = std::min<size_t>(batch, poses.size());
     r->render(slice(0, warm), items, sensorSlice(0, warm), full);  // pipeline compilation, buffer allocation
     const auto t0 = Clock::now();
-    if (full)
-      r->render(poses, items, sensorSlice(0, poses.size()), true);
-    else
-      r->renderStream(poses, items, {}, false, [](std::shared_ptr<const render::LabelBatch>) {});
+    r->renderStream(poses, items, full ? sensorSlice(0, poses.size()) : std::vector<const ImageF32*>{}, full,
+                    [&](std::shared_ptr<const render::LabelBatch> b) {
+                      for (uint32_t f = 0; full && f < b->size(); ++f) unpack.submit([b, f] { b->frame(f); });
+                    });
+    unpack.wait();
     const double fps = double(poses.size()) / seconds(t0);
     std::array<double, 4> stages = r->lastGpuStagesMs();
     for (double& x : stages) x /= double(poses.size());
