@@ -41,22 +41,29 @@ int bench(const gpu::ContextOptions& copt, size_t surfels, int width, int height
   cam.pivot_m = 2.5;
   cam.T_world_camera.linear() << 1, 0, 0, 0, -0.6, -0.8, 0, 0.8, -0.6;
   cam.T_world_camera.translation() = Eigen::Vector3d(0, 0, 0.3) - cam.T_world_camera.linear().col(2) * 2.5;
-  std::vector<double> ms, gpu_ms;
+  std::vector<double> ms, gpu_ms, splat_ms, resolve_ms;
   for (int f = 0; f < frames + 2; ++f) {
     cam.orbit(0.02, 0.0);  // a new camera every frame, as while orbiting
     const double gpu0 = ctx.profile()["view"];
     const auto t0 = std::chrono::steady_clock::now();
     view.render(scene, {gui::viewIntrinsics(width, height), cam.T_world_camera}, {});
     const double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (f >= 2) ms.push_back(dt), gpu_ms.push_back(ctx.profile()["view"] - gpu0);  // 2 warm-up frames
+    if (f < 2) continue;  // warm-up
+    ms.push_back(dt);
+    gpu_ms.push_back(ctx.profile()["view"] - gpu0);
+    splat_ms.push_back(view.stageTimes().splat_ms);
+    resolve_ms.push_back(view.stageTimes().resolve_ms);
   }
-  std::sort(ms.begin(), ms.end());
-  std::sort(gpu_ms.begin(), gpu_ms.end());
-  const double median = ms[ms.size() / 2];
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  const double wall = median(ms);
   std::printf("bench gui: %zu surfels, %dx%d on %s: median %.2f ms per frame wall (%.1f fps; min %.2f, max %.2f), "
-              "GPU %.2f ms, %d frames\n",
-              surfels, width, height, ctx.info().name.c_str(), median, 1000.0 / median, ms.front(), ms.back(),
-              gpu_ms[gpu_ms.size() / 2], frames);
+              "GPU %.2f ms (splat %.2f, resolve %.2f), %d frames\n",
+              surfels, width, height, ctx.info().name.c_str(), wall, 1000.0 / wall,
+              *std::min_element(ms.begin(), ms.end()), *std::max_element(ms.begin(), ms.end()), median(gpu_ms),
+              median(splat_ms), median(resolve_ms), frames);
   return 0;
 }
 

@@ -144,7 +144,8 @@ ViewRenderer::ViewRenderer(const gpu::Context& ctx, uint32_t width, uint32_t hei
       markers_(ctx, target_, markerDesc()),
       params_(ctx, 1, 0, gpu::Memory::HostVisible),
       depth_bits_(ctx, size_t(width) * height),
-      surfel_index_(ctx, size_t(width) * height) {}
+      surfel_index_(ctx, size_t(width) * height),
+      timer_(ctx, 4) {}
 
 ViewRenderer::~ViewRenderer() = default;
 
@@ -172,6 +173,8 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
   mesh_draws_ = content.meshes.size();
   ctx_.submitAndWait(
       [&](VkCommandBuffer cmd) {
+        timer_.reset(cmd);
+        timer_.mark(cmd, 0);
         const bool map = content.show_map && scene.surfel_count_ > 0;
         if (map) {
           depth_bits_.recordFill(cmd, 0xffffffffu);
@@ -183,6 +186,7 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
           gpu::computeBarrier(cmd);
           splat_index_.dispatch(cmd, {params_, scene.surfels_, depth_bits_, surfel_index_}, sp, groups);
         }
+        timer_.mark(cmd, 1);
         // Alpha 0: the pick target is cleared with the same values, and w = 0 is VKL_PICK_NONE.
         const float clear[4] = {content.background.x(), content.background.y(), content.background.z(), 0.0f};
         target_.begin(cmd, clear);
@@ -190,6 +194,7 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
           resolve_.bind(cmd, {params_, scene.surfels_, surfel_index_});
           vkCmdDraw(cmd, 3, 1, 0, 0);
         }
+        timer_.mark(cmd, 2);
         for (bool transparent : {false, true}) {
           const gpu::GraphicsPipeline& pipe = transparent ? transparent_ : meshes_;
           bool bound = false;
@@ -218,8 +223,13 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
           first += uint32_t(m.points.size());
         }
         target_.end(cmd);
+        timer_.mark(cmd, 3);
       },
       "view");
+  if (timer_.supported()) {
+    const std::vector<uint64_t> t = timer_.read(4);
+    stage_times_ = {timer_.elapsedMs(t, 0, 1), timer_.elapsedMs(t, 1, 2), timer_.elapsedMs(t, 2, 3)};
+  }
 }
 
 ImageRgb8 ViewRenderer::readColor() const {

@@ -101,6 +101,13 @@ class ViewRenderer {
   ImageRgb8 readColor() const;
   // Reads back the pick target at pixel (u, v) of the last render.
   Pick pick(int u, int v) const;
+  // GPU time of the last render's stages (zeros where the queue has no timestamps), for --bench.
+  struct StageTimes {
+    double splat_ms = 0;    // clearing and splatting the map (compute)
+    double resolve_ms = 0;  // shading the splats (full-view fragment pass)
+    double draw_ms = 0;     // meshes and markers
+  };
+  const StageTimes& stageTimes() const { return stage_times_; }
 
  private:
   const gpu::Context& ctx_;
@@ -110,6 +117,8 @@ class ViewRenderer {
   gpu::Buffer<gpu::layout::ViewParams> params_;
   gpu::Buffer<uint32_t> depth_bits_, surfel_index_;  // per pixel, from the splat passes
   size_t mesh_draws_ = 0;
+  gpu::GpuTimer timer_;
+  StageTimes stage_times_;
 };
 
 }  // namespace vklabel::gui
