@@ -70,12 +70,15 @@ namespace {
 constexpr VkFormat kColorFormat = VK_FORMAT_R8G8B8A8_UNORM;
 constexpr VkFormat kPickFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
 
-gpu::ComputePipelineDesc splatDesc(uint32_t variant) {
+gpu::ComputePipelineDesc splatDesc(const gpu::Context& ctx) {
+  VKL_CHECK(ctx.info().int64_atomics)
+      << "device '" << ctx.info().name
+      << "' has no 64-bit buffer atomics (shaderInt64 and shaderBufferInt64Atomics), which the map view's "
+         "splatting needs";
   gpu::ComputePipelineDesc d;
   d.shader = "view_splat.comp";
-  d.bindings.assign(4, gpu::BindingKind::StorageBuffer);
+  d.bindings.assign(3, gpu::BindingKind::StorageBuffer);
   d.push_constant_bytes = sizeof(layout::ViewSplatParams);
-  d.spec_constants = {{VKL_SPEC_VARIANT, variant}};
   return d;
 }
 
@@ -136,15 +139,13 @@ layout::ViewDrawParams drawParams(const Eigen::Isometry3d& T_world_object, const
 ViewRenderer::ViewRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height)
     : ctx_(ctx),
       target_(ctx, width, height, {kColorFormat, kPickFormat}, VK_FORMAT_D32_SFLOAT),
-      splat_depth_(ctx, splatDesc(0)),
-      splat_index_(ctx, splatDesc(1)),
+      splat_(ctx, splatDesc(ctx)),
       resolve_(ctx, target_, resolveDesc()),
       meshes_(ctx, target_, meshDesc(false)),
       transparent_(ctx, target_, meshDesc(true)),
       markers_(ctx, target_, markerDesc()),
       params_(ctx, 1, 0, gpu::Memory::HostVisible),
-      depth_bits_(ctx, size_t(width) * height),
-      surfel_index_(ctx, size_t(width) * height),
+      nearest_(ctx, size_t(width) * height),
       timer_(ctx, 4) {}
 
 ViewRenderer::~ViewRenderer() = default;
@@ -177,21 +178,17 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
         timer_.mark(cmd, 0);
         const bool map = content.show_map && scene.surfel_count_ > 0;
         if (map) {
-          depth_bits_.recordFill(cmd, 0xffffffffu);
-          surfel_index_.recordFill(cmd, 0xffffffffu);
+          nearest_.recordFill(cmd, 0xffffffffu);  // no surfel, farthest depth
           gpu::computeBarrier(cmd);
           const layout::ViewSplatParams sp{uint32_t(scene.surfel_count_), kMaxSplatRadiusPx};
-          const uint32_t groups = gpu::divUp(uint32_t(scene.surfel_count_), 256);
-          splat_depth_.dispatch(cmd, {params_, scene.surfels_, depth_bits_, surfel_index_}, sp, groups);
-          gpu::computeBarrier(cmd);
-          splat_index_.dispatch(cmd, {params_, scene.surfels_, depth_bits_, surfel_index_}, sp, groups);
+          splat_.dispatch(cmd, {params_, scene.surfels_, nearest_}, sp, gpu::divUp(uint32_t(scene.surfel_count_), 256));
         }
         timer_.mark(cmd, 1);
         // Alpha 0: the pick target is cleared with the same values, and w = 0 is VKL_PICK_NONE.
         const float clear[4] = {content.background.x(), content.background.y(), content.background.z(), 0.0f};
         target_.begin(cmd, clear);
         if (map) {
-          resolve_.bind(cmd, {params_, scene.surfels_, surfel_index_});
+          resolve_.bind(cmd, {params_, scene.surfels_, nearest_});
           vkCmdDraw(cmd, 3, 1, 0, 0);
         }
         timer_.mark(cmd, 2);

@@ -112,10 +112,10 @@ class ViewRenderer {
  private:
   const gpu::Context& ctx_;
   gpu::RenderTarget target_;
-  gpu::ComputePipeline splat_depth_, splat_index_;
+  gpu::ComputePipeline splat_;
   gpu::GraphicsPipeline resolve_, meshes_, transparent_, markers_;
   gpu::Buffer<gpu::layout::ViewParams> params_;
-  gpu::Buffer<uint32_t> depth_bits_, surfel_index_;  // per pixel, from the splat passes
+  gpu::Buffer<uint64_t> nearest_;  // per pixel: depth bits << 32 | surfel index (view_splat.comp)
   size_t mesh_draws_ = 0;
   gpu::GpuTimer timer_;
   StageTimes stage_times_;

@@ -3,16 +3,17 @@
 // picking the point where the pixel's ray meets the surfel's disc; depth for the meshes drawn
 // after it.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #include "view_common.glsl"
 
 layout(std430, binding = 1) readonly buffer Surfels { ViewSurfel surfels[]; };
-layout(std430, binding = 2) readonly buffer Index { uint surfel_index[]; };
+layout(std430, binding = 2) readonly buffer Nearest { uint64_t nearest[]; };  // depth bits, index
 layout(location = 0) out vec4 out_color;
 layout(location = 1) out vec4 out_pick;
 
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
-  uint i = surfel_index[px.y * int(view.width) + px.x];
+  uint i = uint(nearest[px.y * int(view.width) + px.x]);  // the low half
   if (i == 0xffffffffu) discard;
   ViewSurfel s = surfels[i];
   vec3 n = vec3(s.nx, s.ny, s.nz), centre = vec3(s.px, s.py, s.pz);

@@ -1,18 +1,18 @@
 #version 460
 // Surfel splats in compute (rasterising two triangles per surfel is set-up bound on CPU Vulkan):
-// each surfel covers the pixels within its projected radius. Variant 0 keeps the nearest depth
-// per pixel (atomicMin on the float bits, which order like the floats for positive values);
-// variant 1 then writes the index of the surfel holding that depth. view_resolve.frag shades.
+// each surfel covers the pixels of its projected disc. One pass: a 64-bit atomicMin on
+// (depth bits << 32 | surfel index) keeps the nearest surfel of every pixel, and of equal depths
+// the smaller index, so the result does not depend on the order the threads run in (the float
+// bits of a positive depth order like the floats). view_resolve.frag shades.
 #extension GL_GOOGLE_include_directive : require
-#include "host_device.h"
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_shader_atomic_int64 : require
 #include "view_common.glsl"
 
 layout(local_size_x = 256) in;
-layout(constant_id = VKL_SPEC_VARIANT) const uint kVariant = 0;
 
 layout(std430, binding = 1) readonly buffer Surfels { ViewSurfel surfels[]; };
-layout(std430, binding = 2) buffer Depth { uint depth_bits[]; };
-layout(std430, binding = 3) buffer Index { uint surfel_index[]; };
+layout(std430, binding = 2) buffer Nearest { uint64_t nearest[]; };  // cleared to all ones
 layout(push_constant) uniform Push { ViewSplatParams p; };
 
 void main() {
@@ -25,20 +25,20 @@ void main() {
   // At least the centre pixel; at most max_radius_px (very near surfels leave gaps, not stalls).
   float r = min(surfels[i].radius * view.fx / c.z, p.max_radius_px);
   if (u + r < -0.5 || v + r < -0.5 || u - r > view.width - 0.5 || v - r > view.height - 0.5) return;
-  int ri = int(ceil(r));
   int w = int(view.width), h = int(view.height);
   int cu = int(round(u)), cv = int(round(v));
-  uint bits = floatBitsToUint(c.z);
-  for (int dv = -ri; dv <= ri; ++dv)
-    for (int du = -ri; du <= ri; ++du) {
-      int x = cu + du, y = cv + dv;
-      if (x < 0 || y < 0 || x >= w || y >= h) continue;
-      if ((du != 0 || dv != 0) && float(du * du + dv * dv) > r * r) continue;
-      uint pixel = uint(y * w + x);
-      if (kVariant == 0) {
-        atomicMin(depth_bits[pixel], bits);
-      } else if (depth_bits[pixel] == bits) {
-        surfel_index[pixel] = i;
-      }
-    }
+  uint64_t key = (uint64_t(floatBitsToUint(c.z)) << 32) | uint64_t(i);
+  // The pixels at integer offsets (du, dv) from the centre pixel with du^2 + dv^2 <= r^2, row by
+  // row: only the disc is visited, not its bounding square (at 1.4 px, 5 or 9 pixels of 25).
+  float r2 = r * r;
+  int rows = int(r);
+  for (int dv = max(-rows, -cv); dv <= min(rows, h - 1 - cv); ++dv) {
+    float left = r2 - float(dv * dv);
+    int span = int(sqrt(left));
+    if (float(span * span) > left) --span;  // sqrt rounded up
+    if (float((span + 1) * (span + 1)) <= left) ++span;  // ... or down
+    uint row = uint((cv + dv) * w);
+    // No plain read to skip hidden pixels first: on lavapipe it costs as much as the atomic.
+    for (int x = max(cu - span, 0); x <= min(cu + span, w - 1); ++x) atomicMin(nearest[row + uint(x)], key);
+  }
 }

@@ -118,6 +118,13 @@ DeviceInfo describe(VkPhysicalDevice pd, uint32_t index) {
     if (mem.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
       info.device_local_bytes = std::max<uint64_t>(info.device_local_bytes, mem.memoryHeaps[h].size);
   info.timestamp_period_ns = props.properties.limits.timestampPeriod;
+  if (info.api_version >= VK_API_VERSION_1_2) {  // older devices are refused; their features stay unasked
+    VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+    features.pNext = &f12;
+    vkGetPhysicalDeviceFeatures2(pd, &features);
+    info.int64_atomics = features.features.shaderInt64 && f12.shaderBufferInt64Atomics;
+  }
   int fam = computeQueueFamily(pd);
   if (fam >= 0) {
     uint32_t n = 0;
@@ -244,6 +251,7 @@ Context::Context(const ContextOptions& options) {
     VkPhysicalDeviceVulkan12Features want12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
     want12.scalarBlockLayout = f12.scalarBlockLayout;
     want12.hostQueryReset = f12.hostQueryReset;
+    want12.shaderBufferInt64Atomics = f12.shaderBufferInt64Atomics;
     VkPhysicalDeviceFeatures2 want{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
     want.pNext = &want12;
     want.features.shaderInt64 = supported.features.shaderInt64;

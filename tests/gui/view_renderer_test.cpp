@@ -1,10 +1,12 @@
 // The GUI's offscreen view renderer and replay parser, headless (lavapipe, validation on).
+// The splat kernel against a CPU reference (the nearest surfel whose disc covers the pixel).
 // Invariants: a pick on a splatted plane returns a point on the plane on the pixel's ray; a
 // pick on a mesh returns the ray-traced point (CPU ray caster); transparent meshes are
 // click-through; markers do not change the pick target.
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
 
 #include "core/mesh/geometry.h"
 #include "gui/replay.h"
@@ -21,6 +23,81 @@ using ViewTest = test::GpuTest;
 // The ray through pixel (u, v) of the camera, in world coordinates, at camera depth z.
 Eigen::Vector3d onRay(const gui::ViewCamera& c, int u, int v, double z) {
   return c.T_world_camera * Eigen::Vector3d((u - c.K.cx) / c.K.fx * z, (v - c.K.cy) / c.K.fy * z, z);
+}
+
+// view_splat.comp: every pixel shows the nearest surfel among those whose projected disc covers it
+// (integer offsets (du, dv) from the pixel nearest the projected centre with du^2 + dv^2 <= r^2,
+// r = radius f / z clamped to kMaxSplatRadiusPx; the centre pixel always). Each surfel's colour is
+// its id. Pixels where float rounding could decide otherwise (a centre half-way between pixels,
+// an offset on the disc's rim, two depths within 1e-5) are not compared.
+TEST_F(ViewTest, SplatShowsTheNearestCoveringSurfelAsTheCpuReference) {
+  const int W = 96, H = 72;
+  const gui::ViewCamera cam{gui::viewIntrinsics(W, H), Eigen::Isometry3d::Identity()};
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  struct Ref {
+    double u, v, r, z;
+  };
+  std::vector<gpu::layout::ViewSurfel> surfels;
+  std::vector<Ref> ref;
+  for (uint32_t id = 0; id < 400; ++id) {
+    const double z = 0.5 + uni(rng), u = -4 + (W + 8) * uni(rng), v = -4 + (H + 8) * uni(rng);
+    const double r_px = 0.3 + 7.5 * uni(rng) * uni(rng);  // mostly small; some above the clamp
+    const Eigen::Vector3f p(float((u - cam.K.cx) * z / cam.K.fx), float((v - cam.K.cy) * z / cam.K.fy), float(z));
+    const Eigen::Vector3f rgb = Eigen::Vector3f(float(id & 255), float(id >> 8), 0.0f) / 255.0f;
+    surfels.push_back(gui::makeSurfel(p, {0, 0, -1}, rgb, float(r_px * z / cam.K.fx)));
+    // From the stored floats, as the shader sees them.
+    const gpu::layout::ViewSurfel& s = surfels.back();
+    ref.push_back({cam.K.fx * s.px / s.pz + cam.K.cx, cam.K.fy * s.py / s.pz + cam.K.cy,
+                   std::min(double(s.radius) * cam.K.fx / s.pz, double(gui::kMaxSplatRadiusPx)), double(s.pz)});
+  }
+  gui::SceneGpu scene(ctx());
+  scene.setSurfels(surfels);
+  gui::ViewRenderer view(ctx(), W, H);
+  gui::ViewContent content;
+  content.background = {1, 1, 1};  // id 0xffff: no surfel
+  view.render(scene, cam, content);
+  const ImageRgb8 img = view.readColor();
+
+  // Per pixel: the nearest sure cover, and whether a doubtful one (or a near tie) could win.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::vector<double> sure_z(W * H, kInf), doubt_z(W * H, kInf);
+  std::vector<int> sure_id(W * H, -1);
+  for (size_t id = 0; id < ref.size(); ++id) {
+    const Ref& s = ref[id];
+    const bool centre_doubt = std::abs(std::abs(s.u - std::floor(s.u)) - 0.5) < 1e-3 ||
+                              std::abs(std::abs(s.v - std::floor(s.v)) - 0.5) < 1e-3;
+    const int cu = int(std::lround(s.u)), cv = int(std::lround(s.v)), ri = int(std::ceil(s.r)) + 1;
+    for (int dv = -ri; dv <= ri; ++dv)
+      for (int du = -ri; du <= ri; ++du) {
+        const int x = cu + du, y = cv + dv;
+        if (x < 0 || y < 0 || x >= W || y >= H) continue;
+        const double d2 = du * du + dv * dv, r2 = s.r * s.r;
+        const bool inside = d2 <= r2 || (du == 0 && dv == 0);
+        const bool rim = std::abs(d2 - r2) < 1e-3 * std::max(1.0, r2);
+        const size_t px = size_t(y) * W + size_t(x);
+        if ((centre_doubt && d2 <= (s.r + 1.5) * (s.r + 1.5)) || (rim && !(du == 0 && dv == 0))) {
+          doubt_z[px] = std::min(doubt_z[px], s.z);
+        } else if (inside) {
+          if (std::abs(s.z - sure_z[px]) < 1e-5) doubt_z[px] = std::min(doubt_z[px], s.z);
+          if (s.z < sure_z[px]) sure_z[px] = s.z, sure_id[px] = int(id);
+        }
+      }
+  }
+  int compared = 0, covered = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const size_t px = size_t(y) * W + size_t(x);
+      if (doubt_z[px] < kInf && doubt_z[px] <= sure_z[px] + 1e-5) continue;
+      const int gpu_id = img.at(x, y, 0) | img.at(x, y, 1) << 8;
+      EXPECT_EQ(gpu_id, sure_id[px] < 0 ? 0xffff : sure_id[px]) << "pixel " << x << "," << y;
+      ++compared;
+      covered += sure_id[px] >= 0;
+    }
+  std::printf("splat vs CPU reference: %d of %d pixels compared, %d covered\n", compared, W * H, covered);
+  EXPECT_GT(compared, W * H * 9 / 10);
+  EXPECT_GT(covered, compared / 2);
+  EXPECT_LT(covered, compared);  // some background left between the discs
 }
 
 TEST_F(ViewTest, PickOnSplattedPlaneLiesOnThePlaneAndTheRay) {
