@@ -77,8 +77,8 @@ gpu::ComputePipelineDesc splatDesc(const gpu::Context& ctx) {
          "splatting needs";
   gpu::ComputePipelineDesc d;
   d.shader = "view_splat.comp";
-  d.bindings.assign(3, gpu::BindingKind::StorageBuffer);
-  d.push_constant_bytes = sizeof(layout::ViewSplatParams);
+  d.bindings.assign(2, gpu::BindingKind::StorageBuffer);
+  d.push_constant_bytes = sizeof(layout::ViewMapParams);
   return d;
 }
 
@@ -86,7 +86,8 @@ gpu::GraphicsPipelineDesc resolveDesc() {
   gpu::GraphicsPipelineDesc d;
   d.vertex_shader = "view_resolve.vert";
   d.fragment_shader = "view_resolve.frag";
-  d.bindings.assign(3, gpu::BindingKind::StorageBuffer);
+  d.bindings.assign(2, gpu::BindingKind::StorageBuffer);
+  d.push_constant_bytes = sizeof(layout::ViewMapParams);
   d.depth_test = true;  // gl_FragDepth: the meshes are depth-tested against the map
   return d;
 }
@@ -161,6 +162,7 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
   vp.near_m = float(camera.near_m), vp.far_m = float(camera.far_m);
   vp.mode = uint32_t(content.mode);
   params_.upload(std::span<const layout::ViewParams>(&vp, 1));
+  const layout::ViewMapParams map_params{vp, uint32_t(scene.surfel_count_), kMaxSplatRadiusPx};
 
   // Marker points of every set in one buffer; each set draws its range.
   std::vector<float> points;
@@ -180,15 +182,15 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
         if (map) {
           nearest_.recordFill(cmd, 0xffffffffu);  // no surfel, farthest depth
           gpu::computeBarrier(cmd);
-          const layout::ViewSplatParams sp{uint32_t(scene.surfel_count_), kMaxSplatRadiusPx};
-          splat_.dispatch(cmd, {params_, scene.surfels_, nearest_}, sp, gpu::divUp(uint32_t(scene.surfel_count_), 256));
+          splat_.dispatch(cmd, {scene.surfels_, nearest_}, map_params, gpu::divUp(uint32_t(scene.surfel_count_), 256));
         }
         timer_.mark(cmd, 1);
         // Alpha 0: the pick target is cleared with the same values, and w = 0 is VKL_PICK_NONE.
         const float clear[4] = {content.background.x(), content.background.y(), content.background.z(), 0.0f};
         target_.begin(cmd, clear);
         if (map) {
-          resolve_.bind(cmd, {params_, scene.surfels_, nearest_});
+          resolve_.bind(cmd, {scene.surfels_, nearest_});
+          resolve_.pushConstants(cmd, map_params);
           vkCmdDraw(cmd, 3, 1, 0, 0);
         }
         timer_.mark(cmd, 2);

@@ -18,8 +18,9 @@ using uint = uint32_t;
 #define VKL_PICK_MAP 1
 #define VKL_PICK_MESH0 2  // mesh draw k writes VKL_PICK_MESH0 + k
 
-// The camera of one view (storage buffer, binding 0 of every view pipeline). Pinhole with pixel
-// centres at integers (docs/conventions.md), camera x right, y down, z forward.
+// The camera of one view: a storage buffer (binding 0) for the mesh and marker draws, in the push
+// constants of the splat and resolve passes (ViewMapParams). Pinhole with pixel centres at
+// integers (docs/conventions.md), camera x right, y down, z forward.
 struct ViewParams {
   float T_camera_world[16];  // column-major
   float fx, fy, cx, cy;
@@ -28,7 +29,7 @@ struct ViewParams {
   uint pad0, pad1, pad2;
 };
 
-// One surfel (storage buffer, binding 1 of the splat and resolve passes).
+// One surfel (storage buffer, binding 0 of the splat and resolve passes).
 struct ViewSurfel {
   float px, py, pz, radius;       // world, metres
   float nx, ny, nz, pad3;         // unit normal
@@ -36,8 +37,11 @@ struct ViewSurfel {
   uint pad0, pad1, pad2;
 };
 
-// Push constants of the splat compute passes.
-struct ViewSplatParams {
+// Push constants of the splat and resolve passes, which run once per surfel or pixel: in push
+// constants the camera is read once per group of invocations on CPU Vulkan (lavapipe), where a
+// storage-buffer read costs a load per invocation even at a constant offset.
+struct ViewMapParams {
+  ViewParams view;
   uint surfel_count;
   float max_radius_px;
 };
@@ -55,7 +59,7 @@ struct ViewDrawParams {
 static_assert(sizeof(ViewParams) == 112);
 static_assert(sizeof(ViewSurfel) == 48);
 static_assert(sizeof(ViewDrawParams) == 96);
-static_assert(sizeof(ViewSplatParams) == 8);
+static_assert(sizeof(ViewMapParams) == 120);  // within the 128 bytes every device allows
 }  // namespace vklabel::gpu::layout
 #endif
 #endif

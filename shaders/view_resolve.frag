@@ -6,30 +6,31 @@
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #include "view_common.glsl"
 
-layout(std430, binding = 1) readonly buffer Surfels { ViewSurfel surfels[]; };
-layout(std430, binding = 2) readonly buffer Nearest { uint64_t nearest[]; };  // depth bits, index
+layout(std430, binding = 0) readonly buffer Surfels { ViewSurfel surfels[]; };
+layout(std430, binding = 1) readonly buffer Nearest { uint64_t nearest[]; };  // depth bits, index
+layout(push_constant) uniform Push { ViewMapParams p; };
 layout(location = 0) out vec4 out_color;
 layout(location = 1) out vec4 out_pick;
 
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
-  uint i = uint(nearest[px.y * int(view.width) + px.x]);  // the low half
+  uint i = uint(nearest[px.y * int(p.view.width) + px.x]);  // the low half
   if (i == 0xffffffffu) discard;
   ViewSurfel s = surfels[i];
   vec3 n = vec3(s.nx, s.ny, s.nz), centre = vec3(s.px, s.py, s.pz);
-  mat4 T = toMat4(view.T_camera_world);
+  mat4 T = toMat4(p.view.T_camera_world);
   vec3 n_c = mat3(T) * n, p_c = (T * vec4(centre, 1.0)).xyz;
-  vec3 ray = vec3((float(px.x) - view.cx) / view.fx, (float(px.y) - view.cy) / view.fy, 1.0);
+  vec3 ray = vec3((float(px.x) - p.view.cx) / p.view.fx, (float(px.y) - p.view.cy) / p.view.fy, 1.0);
   // The ray through the pixel centre meets the disc's plane; fall back to the centre when it
   // grazes the plane or lands outside the disc.
   float denom = dot(n_c, ray);
   vec3 hit = p_c;
   if (abs(denom) > 1e-3) {
     vec3 x = ray * (dot(n_c, p_c) / denom);
-    if (distance(x, p_c) <= s.radius && x.z > view.near_m) hit = x;
+    if (distance(x, p_c) <= s.radius && x.z > p.view.near_m) hit = x;
   }
-  out_color = vec4(view.mode == VKL_VIEW_NORMALS ? 0.5 * n + 0.5 : unpackUnorm4x8(s.rgba).rgb, 1.0);
+  out_color = vec4(p.view.mode == VKL_VIEW_NORMALS ? 0.5 * n + 0.5 : unpackUnorm4x8(s.rgba).rgb, 1.0);
   // Back to world without inverting T: offset from the centre, rotated by the transpose.
   out_pick = vec4(centre + transpose(mat3(T)) * (hit - p_c), float(VKL_PICK_MAP));
-  gl_FragDepth = view.far_m * (hit.z - view.near_m) / ((view.far_m - view.near_m) * hit.z);
+  gl_FragDepth = p.view.far_m * (hit.z - p.view.near_m) / ((p.view.far_m - p.view.near_m) * hit.z);
 }
