@@ -1,5 +1,6 @@
 #include "gui/view_renderer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -39,10 +40,41 @@ layout::ViewSurfel makeSurfel(const Eigen::Vector3f& position, const Eigen::Vect
   return s;
 }
 
+namespace {
+
+// Spreads the low 21 bits of x to every third bit (Morton codes).
+uint64_t spreadBits(uint64_t x) {
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffff;
+  x = (x | x << 16) & 0x1f0000ff0000ff;
+  x = (x | x << 8) & 0x100f00f00f00f00f;
+  x = (x | x << 4) & 0x10c30c30c30c30c3;
+  x = (x | x << 2) & 0x1249249249249249;
+  return x;
+}
+
+}  // namespace
+
 void SceneGpu::setSurfels(const std::vector<layout::ViewSurfel>& surfels) {
-  surfels_ = gpu::Buffer<layout::ViewSurfel>(ctx_, surfels.size());
-  surfels_.upload(surfels);
-  surfel_count_ = surfels.size();
+  // In Morton (z-curve) order of their positions: surfels near in memory are near on screen, so
+  // the splat pass's per-pixel atomics and the resolve pass's surfel reads stay in cache. The
+  // order is the renderer's own; nothing outside it sees surfel indices.
+  Eigen::AlignedBox3f box;
+  for (const auto& s : surfels) box.extend(Eigen::Vector3f(s.px, s.py, s.pz));
+  const Eigen::Vector3f scale = Eigen::Vector3f::Constant(float((1 << 21) - 1)).cwiseQuotient(
+      box.sizes().cwiseMax(1e-6f));
+  std::vector<std::pair<uint64_t, uint32_t>> order(surfels.size());
+  for (size_t i = 0; i < surfels.size(); ++i) {
+    const Eigen::Vector3f q = (Eigen::Vector3f(surfels[i].px, surfels[i].py, surfels[i].pz) - box.min()).cwiseProduct(scale);
+    order[i] = {spreadBits(uint64_t(q.x())) | spreadBits(uint64_t(q.y())) << 1 | spreadBits(uint64_t(q.z())) << 2,
+                uint32_t(i)};
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<layout::ViewSurfel> sorted(surfels.size());
+  for (size_t i = 0; i < order.size(); ++i) sorted[i] = surfels[order[i].second];
+  surfels_ = gpu::Buffer<layout::ViewSurfel>(ctx_, sorted.size());
+  surfels_.upload(sorted);
+  surfel_count_ = sorted.size();
 }
 
 uint32_t SceneGpu::addMesh(const Mesh& mesh) {
