@@ -221,7 +221,8 @@ SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confi
     VKL_CHECK(slot[s] >= 0) << path << ": vertex has no '" << kSlotNames[s]
                             << "' property (a scene cloud needs x y z nx ny nz)";
   const bool has_color = slot[6] >= 0 && slot[7] >= 0 && slot[8] >= 0;
-  VKL_CHECK(!min_confidence || slot[9] >= 0)
+  const bool has_confidence = slot[9] >= 0;
+  VKL_CHECK(!min_confidence || has_confidence)
       << path << ": a confidence threshold was given but the vertices have no 'confidence' property";
   for (const PlyProperty& p : vertex->props)
     VKL_CHECK(!p.list || format == Format::Ascii)
@@ -231,6 +232,7 @@ SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confi
   cloud.positions.reserve(vertex->count);
   cloud.normals.reserve(vertex->count);
   if (has_color) cloud.colors.reserve(vertex->count);
+  if (has_confidence) cloud.confidences.reserve(vertex->count);
   std::vector<double> v(vertex->props.size());
   const auto keep = [&](size_t row) {
     for (int s = 0; s < 6; ++s)
@@ -247,6 +249,7 @@ SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confi
         c[k] = float(v[size_t(slot[6 + k])] / colorScale(vertex->props[size_t(slot[6 + k])].type));
       cloud.colors.push_back(c.cwiseMax(0.0f).cwiseMin(1.0f));
     }
+    if (has_confidence) cloud.confidences.push_back(float(v[size_t(slot[9])]));
   };
 
   if (format == Format::Ascii) {

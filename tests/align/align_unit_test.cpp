@@ -116,10 +116,14 @@ TEST(SceneCloud, PlyRoundTripWithConfidenceFilter) {
   EXPECT_TRUE(all.positions[42].isApprox(c.positions[42]));
   EXPECT_TRUE(all.normals[42].isApprox(c.normals[42]));
   EXPECT_NEAR(all.colors[99].x(), 1.0f, 1e-6);
+  EXPECT_EQ(all.confidences, conf);
   const align::SceneCloud kept = align::loadPlyCloud(path, 60.0);
   ASSERT_EQ(kept.size(), 40u);
   EXPECT_TRUE(kept.positions.front().isApprox(c.positions[60]));
+  ASSERT_EQ(kept.confidences.size(), 40u);
+  EXPECT_EQ(kept.confidences.front(), 60.0f);
   align::writePlyCloud(path, c);
+  EXPECT_TRUE(align::loadPlyCloud(path).confidences.empty());
   expectError([&] { align::loadPlyCloud(path, 1.0); }, "no 'confidence' property");
 }
 
