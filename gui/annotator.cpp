@@ -110,7 +110,7 @@ Annotator::Annotator(const gpu::Context& ctx, const std::string& scene_folder, c
   for (size_t i = 0; i < cloud_.size(); ++i)
     surfels[i] = makeSurfel(cloud_.positions[i], cloud_.normals[i],
                             cloud_.colors.empty() ? Eigen::Vector3f(0.7f, 0.7f, 0.7f) : cloud_.colors[i],
-                            options_.splat_radius_m);
+                            options_.splat_radius_m, hasConfidence() ? cloud_.confidences[i] : 0.0f);
   scene_gpu_->setSurfels(surfels);
   table_mesh_ = scene_gpu_->addMesh(tableSquare());
   if (!library_.empty()) chosen_ = library_.objects().front().name;
@@ -407,8 +407,22 @@ void Annotator::save() {
   setStatus("saved " + std::to_string(objects_.size()) + " objects to " + scene_.files.objects);
 }
 
+void Annotator::setColorMode(ColorMode mode) {
+  if (mode == ColorMode::Confidence && !hasConfidence())
+    return setStatus("the scene cloud has no confidence (map.ply from vklabel fuse has it)");
+  color_mode_ = mode;
+  setStatus(std::string("map colours: ") + colorModeName(mode));
+}
+
 void Annotator::cycleColorMode() {
-  color_mode_ = color_mode_ == ColorMode::Color ? ColorMode::Normals : ColorMode::Color;
+  switch (color_mode_) {
+    case ColorMode::Color:
+      return setColorMode(ColorMode::Normals);
+    case ColorMode::Normals:
+      return setColorMode(hasConfidence() ? ColorMode::Confidence : ColorMode::Color);
+    case ColorMode::Confidence:
+      return setColorMode(ColorMode::Color);
+  }
 }
 
 void Annotator::setReview(bool on) {
@@ -468,6 +482,7 @@ void Annotator::key(const std::string& k) {
 ViewContent Annotator::mapContent() {
   ViewContent c;
   c.mode = color_mode_;
+  c.stable_confidence = options_.stable_confidence;
   // Placed objects first: their draw index is their pick index (see clickMap).
   for (const auto& o : objects_)
     c.meshes.push_back({meshId(o.mesh_path), o.instance.T_world_object,

@@ -60,6 +60,9 @@ struct AnnotatorOptions {
   float splat_radius_m = 0.0025f;  // surfels of a merged-frame cloud (3 mm voxels) cover the surface
   double nudge_m = 0.005;
   double nudge_deg = 5.0;
+  // map.ply's confidence of stable surfels, marked by the confidence view (`vklabel fuse
+  // --confidence`, ElasticFusion's 10).
+  float stable_confidence = 10.0f;
 };
 
 class Annotator {
@@ -89,7 +92,8 @@ class Annotator {
   void save();
   void setReview(bool on);
   void setReviewFrame(int frame);
-  void cycleColorMode();
+  void setColorMode(ColorMode mode);  // confidence only when the scene cloud has it
+  void cycleColorMode();              // RGB -> normals -> confidence (when there) -> RGB
   void setMapCameraToFrame(int frame);  // a log frame's camera (needs the trajectory)
 
   // --- rendering ---
@@ -121,6 +125,8 @@ class Annotator {
   const std::optional<Proposal>& proposal() const { return proposal_; }
   const std::string& status() const { return status_; }
   ColorMode colorMode() const { return color_mode_; }
+  bool hasConfidence() const { return !cloud_.confidences.empty(); }
+  const AnnotatorOptions& options() const { return options_; }
   bool showHelp() const { return show_help_; }
   void toggleHelp() { show_help_ = !show_help_; }
 

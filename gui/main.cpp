@@ -80,6 +80,10 @@ int main(int argc, char** argv) {
   app.add_option("--screenshot-dir", shots, "Folder for the replay's screenshots");
   app.add_option("--device", device, "Vulkan device (index or name substring)");
   app.add_flag("--validation", validation, "Vulkan validation layer; messages are printed and fail the run");
+  gui::AnnotatorOptions annotator;
+  app.add_option("--stable-confidence", annotator.stable_confidence,
+                 "map.ply confidence of stable surfels, marked by the confidence view (vklabel fuse --confidence)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--width", width, "Window width")->check(CLI::Range(640, 8192));
   app.add_option("--height", height, "Window height")->check(CLI::Range(480, 8192));
   app.add_flag("--bench", run_bench, "Time the map view offscreen (no window, no scene) and exit");
@@ -95,7 +99,7 @@ int main(int argc, char** argv) {
       script = gui::readReplay(replay);
       width = script.width, height = script.height;
     }
-    return gui::runWindow(copt, scene, width, height, replay.empty() ? nullptr : &script, shots);
+    return gui::runWindow(copt, scene, annotator, width, height, replay.empty() ? nullptr : &script, shots);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vklabel-annotate: error: %s\n", e.what());
     return 1;

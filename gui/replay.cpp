@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/types/error.h"
+#include "gui/view_renderer.h"
 
 namespace vklabel::gui {
 
@@ -43,6 +44,9 @@ ReplayScript readReplay(const std::string& path) {
       numbers(3);
     } else if (e.kind == "key" || e.kind == "object" || e.kind == "screenshot") {
       word();
+    } else if (e.kind == "colors") {
+      word();
+      VKL_CHECK(colorModeByName(e.text)) << where << "colors are 'rgb', 'normals' or 'confidence'";
     } else if (e.kind == "select" || e.kind == "frame" || e.kind == "wait") {
       numbers(1);
     } else if (e.kind == "camera") {

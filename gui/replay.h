@@ -7,6 +7,7 @@
 //   drag X0 Y0 X1 Y1 [BUTTON] drag with right (orbit, default) or middle (pan)
 //   scroll X Y STEPS          mouse wheel at (X, Y); positive zooms in
 //   key NAME                  a shortcut key (T, 1, 3, Enter, R, U, Delete, ...)
+//   colors MODE               map colours: rgb, normals or confidence (the panel's buttons)
 //   object NAME               choose a library object (the library list)
 //   select ID                 select a placed instance (the object list)
 //   frame N                   label review frame (the slider)

@@ -29,11 +29,35 @@ Intrinsics viewIntrinsics(int width, int height, double vertical_fov_deg) {
   return K;
 }
 
+const char* colorModeName(ColorMode mode) {
+  switch (mode) {
+    case ColorMode::Color:
+      return "rgb";
+    case ColorMode::Normals:
+      return "normals";
+    case ColorMode::Confidence:
+      return "confidence";
+  }
+  return "";
+}
+
+std::optional<ColorMode> colorModeByName(const std::string& name) {
+  for (ColorMode m : {ColorMode::Color, ColorMode::Normals, ColorMode::Confidence})
+    if (name == colorModeName(m)) return m;
+  return std::nullopt;
+}
+
+Eigen::Vector3f confidenceColor(float c, float stable) {
+  const auto mix = [](const Eigen::Vector3f& a, const Eigen::Vector3f& b, float t) { return a + t * (b - a); };
+  if (c < stable) return mix({VKL_CONF_LOW}, {VKL_CONF_UNSTABLE}, std::max(c, 0.0f) / stable);
+  return mix({VKL_CONF_STABLE}, {VKL_CONF_HIGH}, std::min((c - stable) / ((VKL_CONF_TOP - 1.0f) * stable), 1.0f));
+}
+
 layout::ViewSurfel makeSurfel(const Eigen::Vector3f& position, const Eigen::Vector3f& normal,
-                              const Eigen::Vector3f& rgb, float radius_m) {
+                              const Eigen::Vector3f& rgb, float radius_m, float confidence) {
   layout::ViewSurfel s{};
   s.px = position.x(), s.py = position.y(), s.pz = position.z(), s.radius = radius_m;
-  s.nx = normal.x(), s.ny = normal.y(), s.nz = normal.z();
+  s.nx = normal.x(), s.ny = normal.y(), s.nz = normal.z(), s.confidence = confidence;
   uint32_t packed = 255u << 24;
   for (int c = 0; c < 3; ++c) packed |= uint32_t(std::lround(std::clamp(rgb[c], 0.0f, 1.0f) * 255.0f)) << (8 * c);
   s.rgba = packed;
@@ -193,6 +217,8 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
   vp.width = float(width()), vp.height = float(height());
   vp.near_m = float(camera.near_m), vp.far_m = float(camera.far_m);
   vp.mode = uint32_t(content.mode);
+  VKL_CHECK(content.stable_confidence > 0) << "stable confidence " << content.stable_confidence << " is not positive";
+  vp.stable_confidence = content.stable_confidence;
   params_.upload(std::span<const layout::ViewParams>(&vp, 1));
   const layout::ViewMapParams map_params{vp, uint32_t(scene.surfel_count_), kMaxSplatRadiusPx};
 

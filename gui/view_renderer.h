@@ -1,10 +1,12 @@
 #pragma once
-// The annotation GUI's offscreen view renderer (no window): the surfel map as splats (colour
-// or normals), meshes in place (semi-transparent ones for a selection or a proposal),
+// The annotation GUI's offscreen view renderer (no window): the surfel map as splats (colour,
+// normals or confidence), meshes in place (semi-transparent ones for a selection or a proposal),
 // clicked points as markers, and a pick target holding the 3-D point and what was hit under every
 // pixel, read back for clicks. The window only shows the colour image; tests render headless.
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "core/gpu/buffer.h"
@@ -31,7 +33,13 @@ struct ViewCamera {
 // Square pixels with a vertical field of view, principal point in the centre.
 Intrinsics viewIntrinsics(int width, int height, double vertical_fov_deg = 50.0);
 
-enum class ColorMode { Color = VKL_VIEW_COLOR, Normals = VKL_VIEW_NORMALS };
+enum class ColorMode { Color = VKL_VIEW_COLOR, Normals = VKL_VIEW_NORMALS, Confidence = VKL_VIEW_CONFIDENCE };
+// "rgb", "normals", "confidence" (the replay's `colors` event and the panel).
+const char* colorModeName(ColorMode mode);
+std::optional<ColorMode> colorModeByName(const std::string& name);
+
+// The confidence ramp of view_resolve.frag (view_layout.h), for the panel's legend and tests.
+Eigen::Vector3f confidenceColor(float confidence, float stable_confidence);
 
 // The map and the meshes, on the GPU, shared by every view.
 class SceneGpu {
@@ -56,7 +64,7 @@ class SceneGpu {
 
 // One surfel for the view: colour RGB in [0, 1].
 gpu::layout::ViewSurfel makeSurfel(const Eigen::Vector3f& position, const Eigen::Vector3f& normal,
-                                   const Eigen::Vector3f& rgb, float radius_m);
+                                   const Eigen::Vector3f& rgb, float radius_m, float confidence = 0.0f);
 
 struct MeshDraw {
   uint32_t mesh = 0;
@@ -76,6 +84,7 @@ constexpr float kMaxSplatRadiusPx = 6.0f;
 struct ViewContent {
   bool show_map = true;
   ColorMode mode = ColorMode::Color;
+  float stable_confidence = 10.0f;  // ColorMode::Confidence: where the ramp marks stable surfels
   std::vector<MeshDraw> meshes;
   std::vector<Markers> markers;
   Eigen::Vector3f background{0.12f, 0.12f, 0.14f};

@@ -246,11 +246,30 @@ const char* kHelp[][2] = {
     {"N", "rename: selected object becomes the chosen mesh"},
     {"S", "save the objects file again"},
     {"V", "label review on/off;  [ ] previous/next frame"},
-    {"M", "map colours: RGB / normals"},
+    {"M", "map colours: RGB / normals / confidence (blue: unstable, yellow to red: stable)"},
     {"Escape", "leave the current tool"},
     {"H / F1", "this help"},
     {"mouse", "left: click/pick, right drag: orbit, middle drag: pan, wheel: zoom"},
 };
+
+// The confidence ramp (gui::confidenceColor) as a bar, the stable threshold C marked.
+void drawConfidenceLegend(float stable) {
+  const ImVec2 p = ImGui::GetCursorScreenPos();
+  const float w = ImGui::GetContentRegionAvail().x, h = 14.0f, at_c = w / VKL_CONF_TOP;
+  const auto color = [&](float c) {
+    const Eigen::Vector3f rgb = confidenceColor(c, stable);
+    return ImU32(ImColor(rgb.x(), rgb.y(), rgb.z()));
+  };
+  ImDrawList* d = ImGui::GetWindowDrawList();
+  // Both ramps are linear, so two gradients draw them exactly.
+  d->AddRectFilledMultiColor(p, ImVec2(p.x + at_c, p.y + h), color(0), color(0.999f * stable), color(0.999f * stable),
+                             color(0));
+  d->AddRectFilledMultiColor(ImVec2(p.x + at_c, p.y), ImVec2(p.x + w, p.y + h), color(stable),
+                             color(VKL_CONF_TOP * stable), color(VKL_CONF_TOP * stable), color(stable));
+  d->AddLine(ImVec2(p.x + at_c, p.y - 2), ImVec2(p.x + at_c, p.y + h + 2), IM_COL32(255, 255, 255, 255), 2.0f);
+  ImGui::Dummy(ImVec2(w, h));
+  ImGui::Text("0          stable from %g          %g and more", stable, VKL_CONF_TOP * stable);
+}
 
 void drawPanel(Annotator& a, char* filter, size_t filter_size) {
   const Layout& l = a.layout();
@@ -320,7 +339,15 @@ void drawPanel(Annotator& a, char* filter, size_t filter_size) {
   ImGui::SameLine();
   if (ImGui::Button("Undo (U)")) a.undo();
   ImGui::Separator();
-  ImGui::Text("Map colours: %s (M)   Help: H", a.colorMode() == ColorMode::Color ? "RGB" : "normals");
+  ImGui::TextUnformatted("Map colours (M):");
+  for (ColorMode m : {ColorMode::Color, ColorMode::Normals, ColorMode::Confidence}) {
+    ImGui::SameLine();
+    ImGui::BeginDisabled(m == ColorMode::Confidence && !a.hasConfidence());
+    if (ImGui::RadioButton(colorModeName(m), a.colorMode() == m)) a.setColorMode(m);
+    ImGui::EndDisabled();
+  }
+  if (a.colorMode() == ColorMode::Confidence) drawConfidenceLegend(a.options().stable_confidence);
+  ImGui::TextUnformatted("Help: H");
   ImGui::End();
   if (a.showHelp()) {
     // Over the map view, so the whole table fits at 1280x800.
@@ -404,6 +431,7 @@ bool applyEvent(Annotator& a, const ReplayEvent& e, int* wait_frames, std::strin
              n[0] + (n[2] - n[0]) * i / steps, n[1] + (n[3] - n[1]) * i / steps);
   } else if (e.kind == "scroll") a.scroll(n[0], n[1], n[2]);
   else if (e.kind == "key") a.key(e.text);
+  else if (e.kind == "colors") a.setColorMode(*colorModeByName(e.text));  // checked by readReplay
   else if (e.kind == "object") a.chooseObject(e.text);
   else if (e.kind == "select") a.selectInstance(int(n[0]));
   else if (e.kind == "frame") a.setReviewFrame(int(n[0]));
@@ -416,8 +444,8 @@ bool applyEvent(Annotator& a, const ReplayEvent& e, int* wait_frames, std::strin
 
 }  // namespace
 
-int runWindow(gpu::ContextOptions options, const std::string& scene_folder, int width, int height,
-              const ReplayScript* replay, const std::string& screenshot_dir) {
+int runWindow(gpu::ContextOptions options, const std::string& scene_folder, const AnnotatorOptions& annotator_options,
+              int width, int height, const ReplayScript* replay, const std::string& screenshot_dir) {
   VKL_CHECK(glfwInit()) << "cannot open a window: no display (set DISPLAY, or run under xvfb-run)";
   struct GlfwGuard {
     ~GlfwGuard() { glfwTerminate(); }
@@ -464,7 +492,7 @@ int runWindow(gpu::ContextOptions options, const std::string& scene_folder, int 
     swapchain.create(fb_w, fb_h);
     Frame frame{ctx};
     frame.create(int(swapchain.extent.width), int(swapchain.extent.height));
-    Annotator annotator(ctx, scene_folder);
+    Annotator annotator(ctx, scene_folder, annotator_options);
     annotator.resize(int(swapchain.extent.width), int(swapchain.extent.height));
 
     Input input{&annotator};

@@ -6,13 +6,14 @@
 #include <string>
 
 #include "core/gpu/context.h"
+#include "gui/annotator.h"
 #include "gui/replay.h"
 
 namespace vklabel::gui {
 
 // Runs until the window closes, or the replay (when given) ends. Returns the exit status:
 // non-zero when a replay event failed or validation reported anything.
-int runWindow(gpu::ContextOptions options, const std::string& scene_folder, int width, int height,
-              const ReplayScript* replay, const std::string& screenshot_dir);
+int runWindow(gpu::ContextOptions options, const std::string& scene_folder, const AnnotatorOptions& annotator_options,
+              int width, int height, const ReplayScript* replay, const std::string& screenshot_dir);
 
 }  // namespace vklabel::gui

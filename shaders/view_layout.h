@@ -12,6 +12,18 @@ using uint = uint32_t;
 // Surfel colouring (ViewParams::mode).
 #define VKL_VIEW_COLOR 0
 #define VKL_VIEW_NORMALS 1
+#define VKL_VIEW_CONFIDENCE 2
+
+// Confidence colouring, against the confidence C of stable surfels (ViewParams::stable_confidence,
+// ElasticFusion's threshold, `vklabel fuse --confidence`): unstable surfels on a blue ramp from
+// VKL_CONF_LOW at 0 to VKL_CONF_UNSTABLE at C, stable ones on a yellow-to-red ramp from
+// VKL_CONF_STABLE at C to VKL_CONF_HIGH at VKL_CONF_TOP x C and above, so the jump from light blue
+// to yellow marks the threshold. Colours as r, g, b lists for vec3(...) and C++ constructors.
+#define VKL_CONF_LOW 0.10f, 0.12f, 0.45f
+#define VKL_CONF_UNSTABLE 0.45f, 0.75f, 1.00f
+#define VKL_CONF_STABLE 1.00f, 0.90f, 0.20f
+#define VKL_CONF_HIGH 0.80f, 0.10f, 0.10f
+#define VKL_CONF_TOP 4.0f
 
 // Pick target (RGBA32F): xyz = the surface point in the view's world frame, w = what was hit.
 #define VKL_PICK_NONE 0
@@ -26,13 +38,14 @@ struct ViewParams {
   float fx, fy, cx, cy;
   float width, height, near_m, far_m;
   uint mode;
-  uint pad0, pad1, pad2;
+  float stable_confidence;  // VKL_VIEW_CONFIDENCE
+  uint pad0, pad1;
 };
 
 // One surfel (storage buffer, binding 0 of the splat and resolve passes).
 struct ViewSurfel {
   float px, py, pz, radius;       // world, metres
-  float nx, ny, nz, pad3;         // unit normal
+  float nx, ny, nz, confidence;   // unit normal; the map's confidence (0 when it has none)
   uint rgba;                      // 8-bit RGBA, R in the low byte
   uint pad0, pad1, pad2;
 };

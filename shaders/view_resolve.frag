@@ -1,7 +1,7 @@
 #version 460
-// Shades the splatted surfels (view_splat.comp): colour or normal of the pixel's surfel, and for
-// picking the point where the pixel's ray meets the surfel's disc; depth for the meshes drawn
-// after it.
+// Shades the splatted surfels (view_splat.comp): colour, normal or confidence of the pixel's
+// surfel, and for picking the point where the pixel's ray meets the surfel's disc; depth for the
+// meshes drawn after it.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #include "view_common.glsl"
@@ -11,6 +11,12 @@ layout(std430, binding = 1) readonly buffer Nearest { uint64_t nearest[]; };  //
 layout(push_constant) uniform Push { ViewMapParams p; };
 layout(location = 0) out vec4 out_color;
 layout(location = 1) out vec4 out_pick;
+
+// VKL_VIEW_CONFIDENCE (view_layout.h); gui::confidenceColor is the same on the CPU.
+vec3 confidenceColor(float c, float stable) {
+  if (c < stable) return mix(vec3(VKL_CONF_LOW), vec3(VKL_CONF_UNSTABLE), max(c, 0.0) / stable);
+  return mix(vec3(VKL_CONF_STABLE), vec3(VKL_CONF_HIGH), min((c - stable) / ((VKL_CONF_TOP - 1.0) * stable), 1.0));
+}
 
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
@@ -29,7 +35,10 @@ void main() {
     vec3 x = ray * (dot(n_c, p_c) / denom);
     if (distance(x, p_c) <= s.radius && x.z > p.view.near_m) hit = x;
   }
-  out_color = vec4(p.view.mode == VKL_VIEW_NORMALS ? 0.5 * n + 0.5 : unpackUnorm4x8(s.rgba).rgb, 1.0);
+  vec3 rgb = unpackUnorm4x8(s.rgba).rgb;
+  if (p.view.mode == VKL_VIEW_NORMALS) rgb = 0.5 * n + 0.5;
+  if (p.view.mode == VKL_VIEW_CONFIDENCE) rgb = confidenceColor(s.confidence, p.view.stable_confidence);
+  out_color = vec4(rgb, 1.0);
   // Back to world without inverting T: offset from the centre, rotated by the transpose.
   out_pick = vec4(centre + transpose(mat3(T)) * (hit - p_c), float(VKL_PICK_MAP));
   gl_FragDepth = p.view.far_m * (hit.z - p.view.near_m) / ((p.view.far_m - p.view.near_m) * hit.z);

@@ -127,6 +127,53 @@ TEST_F(ViewTest, PickOnSplattedPlaneLiesOnThePlaneAndTheRay) {
   EXPECT_FALSE(view.pick(-1, 5).hit);
 }
 
+// The three colour modes on a plane of surfels facing the camera whose confidence grows from 0
+// to 50 left to right (stable from 10): RGB is the surfel colour, normals are 0.5 n + 0.5, and
+// confidence follows gui::confidenceColor, with the jump from blue to yellow at the threshold.
+TEST_F(ViewTest, ColourModesShowColourNormalAndConfidence) {
+  const int W = 160, H = 120;
+  gui::SceneGpu scene(ctx());
+  std::vector<gpu::layout::ViewSurfel> surfels;
+  const auto confidence = [](double x) { return float(50.0 * (x + 0.5)); };  // x in [-0.5, 0.5]
+  for (int i = -250; i <= 250; ++i)
+    for (int j = -200; j <= 200; ++j)
+      surfels.push_back(gui::makeSurfel({0.002f * i, 0.002f * j, 0.6f}, {0, 0, -1}, {0.2f, 0.6f, 0.9f}, 0.0015f,
+                                        confidence(0.002 * i)));
+  scene.setSurfels(surfels);
+  gui::ViewRenderer view(ctx(), W, H);
+  const gui::ViewCamera cam{gui::viewIntrinsics(W, H), Eigen::Isometry3d::Identity()};
+  gui::ViewContent content;
+  content.stable_confidence = 10.0f;
+  const auto expectPixel = [&](const ImageRgb8& img, int u, int v, const Eigen::Vector3f& rgb, const char* what) {
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(img.at(u, v, c), rgb[c] * 255, 2.5) << what << " at " << u << "," << v;
+  };
+  content.mode = gui::ColorMode::Color;
+  view.render(scene, cam, content);
+  expectPixel(view.readColor(), 80, 60, {0.2f, 0.6f, 0.9f}, "rgb");
+  content.mode = gui::ColorMode::Normals;
+  view.render(scene, cam, content);
+  expectPixel(view.readColor(), 80, 60, {0.5f, 0.5f, 0.0f}, "normals");
+  content.mode = gui::ColorMode::Confidence;
+  view.render(scene, cam, content);
+  const ImageRgb8 img = view.readColor();
+  int below = 0, above = 0;
+  for (int u = 2; u < W - 2; u += 3) {
+    const gui::Pick p = view.pick(u, 60);
+    ASSERT_TRUE(p.hit);
+    // The pixel's surfel is within a surfel spacing (2 mm, 0.1 of confidence) of the pick point.
+    const float c = confidence(p.point.x());
+    if (std::abs(c - content.stable_confidence) < 0.2f) continue;
+    expectPixel(img, u, 60, gui::confidenceColor(c, content.stable_confidence), "confidence");
+    (c < content.stable_confidence ? below : above)++;
+  }
+  EXPECT_GT(below, 3);
+  EXPECT_GT(above, 3);
+  // The threshold is a visible step: light blue just below, yellow just above.
+  EXPECT_GT(gui::confidenceColor(9.9f, 10.0f).z(), 0.9f);
+  EXPECT_LT(gui::confidenceColor(10.0f, 10.0f).z(), 0.3f);
+  EXPECT_GT(gui::confidenceColor(10.0f, 10.0f).x(), 0.9f);
+}
+
 TEST_F(ViewTest, PickOnMeshMatchesTheRayCasterAndTransparencyIsClickThrough) {
   const int W = 128, H = 96;
   gui::SceneGpu scene(ctx());
@@ -174,19 +221,20 @@ TEST(Replay, ParsesEventsAndNamesBadLines) {
   const auto dir = test::freshOutputDir("gui-replay-parse");
   const std::string good = (dir / "good.txt").string(), bad = (dir / "bad.txt").string();
   std::ofstream(good) << "size 1024 768\n# comment\nclick 10 20\nkey Enter  # accept\ncamera frame 3\n"
-                         "drag 1 2 3 4 middle\nwait 2\nscreenshot a\nquit\n";
+                         "drag 1 2 3 4 middle\nwait 2\nscreenshot a\ncolors confidence\nquit\n";
   const gui::ReplayScript s = gui::readReplay(good);
   EXPECT_EQ(s.width, 1024);
   EXPECT_EQ(s.height, 768);
-  ASSERT_EQ(s.events.size(), 7u);
+  ASSERT_EQ(s.events.size(), 8u);
   EXPECT_EQ(s.events[0].kind, "click");
   EXPECT_EQ(s.events[0].numbers, (std::vector<double>{10, 20}));
   EXPECT_EQ(s.events[1].text, "Enter");
   EXPECT_EQ(s.events[2].numbers, (std::vector<double>{3}));
   EXPECT_EQ(s.events[3].text, "middle");
   EXPECT_EQ(s.events[3].line, 6);
+  EXPECT_EQ(s.events[6].text, "confidence");
   for (const char* text : {"jump 1 2\n", "click 10\n", "key\n", "click 1 2 3\n", "click 1 2\nsize 800 600\n",
-                           "drag 1 2 3 4 left\n"}) {
+                           "drag 1 2 3 4 left\n", "colors purple\n"}) {
     std::ofstream(bad) << text;
     try {
       gui::readReplay(bad);
