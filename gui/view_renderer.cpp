@@ -166,10 +166,11 @@ gpu::GraphicsPipelineDesc meshDesc(bool transparent) {
   return d;
 }
 
-gpu::GraphicsPipelineDesc markerDesc() {
+// Markers and lines: screen-space shapes from a buffer of world points, on top, colour only.
+gpu::GraphicsPipelineDesc overlayDesc(const char* vertex_shader, const char* fragment_shader) {
   gpu::GraphicsPipelineDesc d;
-  d.vertex_shader = "view_marker.vert";
-  d.fragment_shader = "view_marker.frag";
+  d.vertex_shader = vertex_shader;
+  d.fragment_shader = fragment_shader;
   d.bindings = {gpu::BindingKind::StorageBuffer, gpu::BindingKind::StorageBuffer};
   d.push_constant_bytes = sizeof(layout::ViewDrawParams);
   d.color_writes = 1u;
@@ -182,12 +183,12 @@ void toColumnMajor(const Eigen::Isometry3d& T, float out[16]) {
 }
 
 layout::ViewDrawParams drawParams(const Eigen::Isometry3d& T_world_object, const Eigen::Vector4f& rgba,
-                                  uint32_t pick_id, float marker_px) {
+                                  uint32_t pick_id, float size_px) {
   layout::ViewDrawParams p{};
   toColumnMajor(T_world_object, p.T_world_object);
   p.r = rgba[0], p.g = rgba[1], p.b = rgba[2], p.a = rgba[3];
   p.pick_id = pick_id;
-  p.marker_px = marker_px;
+  p.size_px = size_px;
   return p;
 }
 
@@ -200,7 +201,8 @@ ViewRenderer::ViewRenderer(const gpu::Context& ctx, uint32_t width, uint32_t hei
       resolve_(ctx, target_, resolveDesc()),
       meshes_(ctx, target_, meshDesc(false)),
       transparent_(ctx, target_, meshDesc(true)),
-      markers_(ctx, target_, markerDesc()),
+      markers_(ctx, target_, overlayDesc("view_marker.vert", "view_marker.frag")),
+      lines_(ctx, target_, overlayDesc("view_line.vert", "view_line.frag")),
       params_(ctx, 1, 0, gpu::Memory::HostVisible),
       nearest_(ctx, size_t(width) * height),
       timer_(ctx, 4) {}
@@ -222,12 +224,22 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
   params_.upload(std::span<const layout::ViewParams>(&vp, 1));
   const layout::ViewMapParams map_params{vp, uint32_t(scene.surfel_count_), kMaxSplatRadiusPx};
 
-  // Marker points of every set in one buffer; each set draws its range.
+  // The points of every line and marker set in one buffer (vec4 each); each set draws its range.
+  // Lines first: two points per segment, so every line set starts at an even point.
   std::vector<float> points;
-  for (const Markers& m : content.markers)
-    for (const Eigen::Vector3d& p : m.points) points.insert(points.end(), {float(p.x()), float(p.y()), float(p.z()), 0.0f});
-  gpu::Buffer<float> marker_buffer(ctx_, std::max<size_t>(points.size(), 4), 0, gpu::Memory::HostVisible);
-  if (!points.empty()) marker_buffer.upload(points);
+  const auto append = [&](const std::vector<Eigen::Vector3d>& set) {
+    const uint32_t first = uint32_t(points.size() / 4);
+    for (const Eigen::Vector3d& p : set) points.insert(points.end(), {float(p.x()), float(p.y()), float(p.z()), 0.0f});
+    return first;
+  };
+  std::vector<uint32_t> line_first, marker_first;
+  for (const Lines& l : content.lines) {
+    VKL_CHECK(l.points.size() % 2 == 0) << "a line set of " << l.points.size() << " points (two per segment)";
+    line_first.push_back(append(l.points));
+  }
+  for (const Markers& m : content.markers) marker_first.push_back(append(m.points));
+  gpu::Buffer<float> point_buffer(ctx_, std::max<size_t>(points.size(), 4), 0, gpu::Memory::HostVisible);
+  if (!points.empty()) point_buffer.upload(points);
 
   for (const MeshDraw& m : content.meshes)
     VKL_CHECK(m.mesh < scene.meshes_.size()) << "mesh draw of mesh " << m.mesh << " of " << scene.meshes_.size();
@@ -268,16 +280,22 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
             vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
           }
         }
-        uint32_t first = 0;
-        for (const Markers& m : content.markers) {
-          if (!m.points.empty()) {
-            markers_.bind(cmd, {params_, marker_buffer});
-            markers_.pushConstants(cmd, drawParams(Eigen::Isometry3d::Identity(),
-                                                   Eigen::Vector4f(m.rgb.x(), m.rgb.y(), m.rgb.z(), 1.0f), 0,
-                                                   m.radius_px));
-            vkCmdDraw(cmd, uint32_t(6 * m.points.size()), 1, 6 * first, 0);
-          }
-          first += uint32_t(m.points.size());
+        // Six vertices per shape: a line's vertex i is of segment i / 6, a marker's of point i / 6.
+        const auto overlay = [&](const gpu::GraphicsPipeline& pipe, const Eigen::Vector3f& rgb, float size_px,
+                                 uint32_t shapes, uint32_t first_shape) {
+          if (!shapes) return;
+          pipe.bind(cmd, {params_, point_buffer});
+          const Eigen::Vector4f rgba(rgb.x(), rgb.y(), rgb.z(), 1.0f);
+          pipe.pushConstants(cmd, drawParams(Eigen::Isometry3d::Identity(), rgba, 0, size_px));
+          vkCmdDraw(cmd, 6 * shapes, 1, 6 * first_shape, 0);
+        };
+        for (size_t k = 0; k < content.lines.size(); ++k) {
+          const Lines& l = content.lines[k];
+          overlay(lines_, l.rgb, l.width_px, uint32_t(l.points.size() / 2), line_first[k] / 2);
+        }
+        for (size_t k = 0; k < content.markers.size(); ++k) {
+          const Markers& m = content.markers[k];
+          overlay(markers_, m.rgb, m.radius_px, uint32_t(m.points.size()), marker_first[k]);
         }
         target_.end(cmd);
         timer_.mark(cmd, 3);

@@ -1,8 +1,9 @@
 #pragma once
 // The annotation GUI's offscreen view renderer (no window): the surfel map as splats (colour,
 // normals or confidence), meshes in place (semi-transparent ones for a selection or a proposal),
-// clicked points as markers, and a pick target holding the 3-D point and what was hit under every
-// pixel, read back for clicks. The window only shows the colour image; tests render headless.
+// clicked points as markers, line segments (the gizmo), and a pick target holding the 3-D point
+// and what was hit under every pixel, read back for clicks. The window only shows the colour
+// image; tests render headless.
 #include <Eigen/Geometry>
 #include <memory>
 #include <optional>
@@ -78,6 +79,14 @@ struct Markers {
   float radius_px = 6.0f;
 };
 
+// World line segments drawn on top, width_px wide on screen, colour only (not in the pick
+// target): the gizmo.
+struct Lines {
+  std::vector<Eigen::Vector3d> points;  // world, two per segment
+  Eigen::Vector3f rgb{1.0f, 1.0f, 1.0f};
+  float width_px = 3.0f;
+};
+
 // Splats are at most this many pixels in radius (a surfel seen from very near leaves gaps).
 constexpr float kMaxSplatRadiusPx = 6.0f;
 
@@ -87,6 +96,7 @@ struct ViewContent {
   float stable_confidence = 10.0f;  // ColorMode::Confidence: where the ramp marks stable surfels
   std::vector<MeshDraw> meshes;
   std::vector<Markers> markers;
+  std::vector<Lines> lines;  // under the markers
   Eigen::Vector3f background{0.12f, 0.12f, 0.14f};
 };
 
@@ -122,7 +132,7 @@ class ViewRenderer {
   const gpu::Context& ctx_;
   gpu::RenderTarget target_;
   gpu::ComputePipeline splat_;
-  gpu::GraphicsPipeline resolve_, meshes_, transparent_, markers_;
+  gpu::GraphicsPipeline resolve_, meshes_, transparent_, markers_, lines_;
   gpu::Buffer<gpu::layout::ViewParams> params_;
   gpu::Buffer<uint64_t> nearest_;  // per pixel: depth bits << 32 | surfel index (view_splat.comp)
   size_t mesh_draws_ = 0;

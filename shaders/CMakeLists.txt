@@ -31,6 +31,8 @@ vklabel_embed_shaders(
     view_mesh.frag
     view_marker.vert
     view_marker.frag
+    view_line.vert
+    view_line.frag
     surfel_deform.comp
     surfel_reactivate.comp
     prediction_to_frame.comp

@@ -59,12 +59,12 @@ struct ViewMapParams {
   float max_radius_px;
 };
 
-// Push constants of a mesh draw and of a marker draw.
+// Push constants of a mesh, marker or line draw.
 struct ViewDrawParams {
   float T_world_object[16];  // column-major
   float r, g, b, a;          // colour; a < 1 = semi-transparent (selection)
   uint pick_id;              // written to the pick target's w (meshes)
-  float marker_px;           // marker radius in pixels (markers)
+  float size_px;             // marker radius / line width in pixels (markers, lines)
   uint pad0, pad1;
 };
 

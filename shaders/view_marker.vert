@@ -1,5 +1,5 @@
 #version 460
-// Clicked points: a screen-space disc of marker_px pixels radius at each point, drawn on top.
+// Clicked points: a screen-space disc of size_px pixels radius at each point, drawn on top.
 #extension GL_GOOGLE_include_directive : require
 #include "view_common.glsl"
 
@@ -15,7 +15,7 @@ void main() {
   corner = kCorners[gl_VertexIndex % 6];
   vec3 w = (toMat4(p.T_world_object) * vec4(points[gl_VertexIndex / 6].xyz, 1.0)).xyz;
   vec4 c = projectWorld(view, w);
-  c.xy += corner * p.marker_px * 2.0 / vec2(view.width, view.height) * c.w;
+  c.xy += corner * p.size_px * 2.0 / vec2(view.width, view.height) * c.w;
   c.z = 0.0;  // always on top
   gl_Position = c;
 }
