@@ -12,6 +12,7 @@ endif()
 
 add_library(vklabel_gui_core STATIC
   view_renderer.cpp
+  gizmo.cpp
   annotator.cpp
   replay.cpp
 )
