@@ -198,6 +198,8 @@ void Annotator::setTool(Tool tool) {
   scene_clicks_.clear();
   model_clicks_.clear();
   proposal_.reset();
+  proposal_moves_.clear();
+  drag_.reset();
   if (tool == Tool::ThreeClick && !chosen_.empty() && mesh_camera_for_ != chosen_) {
     mesh_camera_ = meshViewCamera(model(chosen_));
     mesh_camera_for_ = chosen_;
@@ -226,6 +228,37 @@ void Annotator::click(double x, double y) {
     model_clicks_.push_back(p.point);
     runThreeClick();
   }
+}
+
+void Annotator::mouseDown(double x, double y) {
+  press_.reset();
+  if (!review_ && layout_.map.contains(x, y))
+    if (const std::optional<Gizmo> g = gizmo()) {
+      const Eigen::Vector2d px(x - layout_.map.x, y - layout_.map.y);
+      if (const auto handle = hitGizmo(*g, mapCamera(), px)) {
+        drag_ = GizmoDrag{*g, *handle, px};
+        return;
+      }
+    }
+  press_ = Eigen::Vector2d(x, y);
+}
+
+void Annotator::mouseMove(double x, double y) {
+  if (drag_)
+    drag_->motion = dragGizmo(drag_->gizmo, mapCamera(), drag_->handle, drag_->from,
+                              Eigen::Vector2d(x - layout_.map.x, y - layout_.map.y));
+}
+
+void Annotator::mouseUp(double x, double y) {
+  if (drag_) {
+    mouseMove(x, y);
+    const Eigen::Isometry3d motion = drag_->motion;
+    drag_.reset();
+    if (!motion.isApprox(Eigen::Isometry3d::Identity())) moveTarget(motion);
+    return;
+  }
+  if (press_ && (Eigen::Vector2d(x, y) - *press_).norm() < 4) click(x, y);
+  press_.reset();
 }
 
 void Annotator::clickMap(const Pick& pick) {
@@ -284,6 +317,7 @@ void Annotator::runThreeClick() {
 
 void Annotator::propose(const align::PoseFit& fit, const std::string& method, const std::string& note) {
   proposal_ = Proposal{fit, method, note};
+  proposal_moves_.clear();
   char buf[200];
   std::snprintf(buf, sizeof(buf), "%s: RMSE %.2f mm, inliers %.1f %%, overlap %.1f %% -> %s. Enter accepts, R retries",
                 method.c_str(), fit.quality.rmse_m * 1000, 100 * fit.quality.inlier_fraction,
@@ -336,6 +370,11 @@ void Annotator::undo() {
     scene_clicks_.pop_back();
     return setStatus("removed the last scene point");
   }
+  if (proposal_ && !proposal_moves_.empty()) {
+    proposal_->fit.T_world_object = proposal_moves_.back();
+    proposal_moves_.pop_back();
+    return setStatus("undid the last move of the proposal");
+  }
   if (proposal_) {
     proposal_.reset();
     if (!model_clicks_.empty()) model_clicks_.pop_back();
@@ -344,31 +383,93 @@ void Annotator::undo() {
   if (history_.empty()) return setStatus("nothing to undo");
   restore(history_.back());
   history_.pop_back();
-  selected_ = 0;
+  // The selection stays when the undone step kept its object (a move, a rename).
+  const auto kept = [&](const scene::PlacedObject& o) { return o.instance.instance_id == selected_; };
+  if (std::none_of(objects_.begin(), objects_.end(), kept)) selected_ = 0;
   setStatus("undone (saved)");
 }
 
-void Annotator::rerunIcp() {
-  if (!proposal_) return setStatus("no proposal to refine");
-  try {
-    propose(align::refinePose(target_, model(chosen_), proposal_->fit.T_world_object), proposal_->method,
-            "refined after a nudge");
-  } catch (const Error& e) {
-    setStatus(std::string("ICP failed: ") + e.what());
+std::optional<Annotator::EditTarget> Annotator::editTarget() const {
+  if (proposal_) return EditTarget{proposal_->fit.T_world_object, chosen_};
+  if (tool_ != Tool::None) return std::nullopt;
+  for (const auto& o : objects_)
+    if (o.instance.instance_id == selected_) return EditTarget{o.instance.T_world_object, o.instance.object};
+  return std::nullopt;
+}
+
+Eigen::Matrix3d Annotator::frameAxes() const {
+  return scene_.T_world_table ? scene_.T_world_table->linear() : Eigen::Matrix3d(Eigen::Matrix3d::Identity());
+}
+
+void Annotator::replaceSelectedPose(const Eigen::Isometry3d& T_world_object,
+                                    const std::optional<scene::FitStats>& fit) {
+  pushHistory();
+  std::vector<scene::PlacedObject> objects = objects_;
+  for (auto& o : objects)
+    if (o.instance.instance_id == selected_) o.instance.T_world_object = T_world_object, o.fit = fit;
+  scene::saveObjects(scene_.path(scene_.files.objects), objects);
+  reloadObjects();
+}
+
+std::optional<Gizmo> Annotator::gizmo() {
+  const std::optional<EditTarget> t = editTarget();
+  if (!t || review_) return std::nullopt;
+  const Eigen::Isometry3d T = drag_ ? drag_->motion * t->T_world_object : t->T_world_object;
+  return makeGizmo(T * model(t->object).centroid, frameAxes(), mapCamera());
+}
+
+void Annotator::moveTarget(const Eigen::Isometry3d& motion) {
+  const std::optional<EditTarget> t = editTarget();
+  if (!t) return setStatus("no proposal or selected object to move");
+  const Eigen::Vector3d c = t->T_world_object * model(t->object).centroid;
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "moved %.1f mm, turned %.1f deg", (motion * c - c).norm() * 1000,
+                Eigen::AngleAxisd(motion.linear()).angle() * 180 / M_PI);
+  if (proposal_) {
+    proposal_moves_.push_back(proposal_->fit.T_world_object);
+    proposal_->fit.T_world_object = motion * proposal_->fit.T_world_object;
+    return setStatus(std::string("proposal ") + buf + "; I re-runs ICP from here, Enter accepts, U undoes");
   }
+  // The stored fit described the pose before; the objects list shows '-' until ICP runs again.
+  replaceSelectedPose(motion * t->T_world_object, std::nullopt);
+  setStatus("instance " + std::to_string(selected_) + " " + buf + " (saved; I re-runs ICP, U undoes)");
 }
 
 void Annotator::nudge(const Eigen::Vector3d& table_translation_m, double table_yaw_rad) {
-  if (!proposal_) return setStatus("no proposal to nudge");
-  const Eigen::Matrix3d R_wt =
-      scene_.T_world_table ? scene_.T_world_table->linear() : Eigen::Matrix3d(Eigen::Matrix3d::Identity());
-  Eigen::Isometry3d& T = proposal_->fit.T_world_object;
+  const std::optional<EditTarget> t = editTarget();
+  if (!t) return setStatus("no proposal or selected object to nudge");
+  const Eigen::Matrix3d R_wt = frameAxes();
   // Turn about the object's own vertical axis through its centroid, move in the table frame.
-  const Eigen::Vector3d c = T * model(chosen_).centroid;
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(table_yaw_rad, R_wt.col(2)).toRotationMatrix();
-  T.linear() = R * T.linear();
-  T.translation() = R * (T.translation() - c) + c + R_wt * table_translation_m;
-  setStatus("nudged; I re-runs ICP from here, Enter accepts");
+  const Eigen::Vector3d c = t->T_world_object * model(t->object).centroid;
+  Eigen::Isometry3d M = Eigen::Isometry3d::Identity();
+  M.linear() = Eigen::AngleAxisd(table_yaw_rad, R_wt.col(2)).toRotationMatrix();
+  M.translation() = c - M.linear() * c + R_wt * table_translation_m;
+  moveTarget(M);
+}
+
+void Annotator::rerunIcp() {
+  const std::optional<EditTarget> t = editTarget();
+  if (!t) return setStatus("no proposal or selected object to refine");
+  try {
+    const align::PoseFit fit = align::refinePose(target_, model(t->object), t->T_world_object);
+    if (proposal_) {
+      // U after I goes back to the pose ICP started from.
+      std::vector<Eigen::Isometry3d> moves = std::move(proposal_moves_);
+      moves.push_back(proposal_->fit.T_world_object);
+      propose(fit, proposal_->method, "refined from the moved pose");
+      proposal_moves_ = std::move(moves);
+      return;
+    }
+    const align::FitQuality& q = fit.quality;
+    replaceSelectedPose(fit.T_world_object, scene::FitStats{q.rmse_m, q.inlier_fraction, q.overlap, q.passed, "ICP"});
+    char buf[160];
+    std::snprintf(buf, sizeof(buf),
+                  "instance %d refined by ICP: RMSE %.2f mm, inliers %.1f %%, overlap %.1f %% -> %s (saved; U undoes)",
+                  selected_, q.rmse_m * 1000, 100 * q.inlier_fraction, 100 * q.overlap, q.passed ? "pass" : "FAIL");
+    setStatus(buf);
+  } catch (const Error& e) {
+    setStatus(std::string("ICP failed: ") + e.what());
+  }
 }
 
 void Annotator::selectInstance(int instance_id) {
@@ -483,16 +584,23 @@ ViewContent Annotator::mapContent() {
   ViewContent c;
   c.mode = color_mode_;
   c.stable_confidence = options_.stable_confidence;
+  // While the gizmo is dragged, what it moves is drawn where it would go.
+  const Eigen::Isometry3d drag = drag_ ? drag_->motion : Eigen::Isometry3d::Identity();
   // Placed objects first: their draw index is their pick index (see clickMap).
-  for (const auto& o : objects_)
-    c.meshes.push_back({meshId(o.mesh_path), o.instance.T_world_object,
-                        objectColor(o.instance.instance_id, o.instance.instance_id == selected_ ? 0.5f : 1.0f)});
+  for (const auto& o : objects_) {
+    const bool selected = o.instance.instance_id == selected_;
+    const Eigen::Isometry3d moving = selected && !proposal_ ? drag : Eigen::Isometry3d::Identity();
+    c.meshes.push_back({meshId(o.mesh_path), moving * o.instance.T_world_object,
+                        objectColor(o.instance.instance_id, selected ? 0.5f : 1.0f)});
+  }
   if (scene_.T_world_table && tool_ == Tool::Table) c.meshes.push_back({table_mesh_, *scene_.T_world_table, {0.2f, 0.6f, 1.0f, 0.35f}});
   if (proposal_)
-    c.meshes.push_back({meshId(library_.get(chosen_).mesh_path), proposal_->fit.T_world_object,
+    c.meshes.push_back({meshId(library_.get(chosen_).mesh_path), drag * proposal_->fit.T_world_object,
                         proposal_->fit.quality.passed ? Eigen::Vector4f(0.2f, 1.0f, 0.3f, 0.55f)
                                                       : Eigen::Vector4f(1.0f, 0.4f, 0.2f, 0.55f)});
   c.markers.push_back({scene_clicks_, {1.0f, 0.9f, 0.1f}, 6.0f});
+  if (const std::optional<Gizmo> g = gizmo())
+    c.lines = gizmoLines(*g, drag_ ? std::optional<GizmoHandle>(drag_->handle) : std::nullopt);
   return c;
 }
 

@@ -19,6 +19,7 @@
 #include "core/mesh/object_library.h"
 #include "core/render/label_renderer.h"
 #include "core/scene/scene.h"
+#include "gui/gizmo.h"
 #include "gui/view_renderer.h"
 
 namespace vklabel::gui {
@@ -73,6 +74,11 @@ class Annotator {
   // --- input (window coordinates) ---
   void resize(int width, int height);
   void click(double x, double y);            // left click: the active tool, or select a placed object
+  // Left button: a press on the gizmo drags it (the object follows; one undoable move on
+  // release); otherwise a press and release in about the same place is a click.
+  void mouseDown(double x, double y);
+  void mouseMove(double x, double y);
+  void mouseUp(double x, double y);
   void drag(double dx, double dy, int button, double x, double y);  // 1 = orbit, 2 = pan (right, middle)
   void scroll(double x, double y, double steps);
   // Named keys (docs/gui.md): "T", "1", "3", "Enter", "R", "U", "Delete", "N", "I", "Left", ...
@@ -84,8 +90,11 @@ class Annotator {
   void accept();
   void retry();
   void undo();
+  // The gizmo, the nudge keys and ICP act on the proposal, else (no tool active) the selected
+  // placed object, whose new pose is saved at once.
   void rerunIcp();
   void nudge(const Eigen::Vector3d& table_translation_m, double table_yaw_rad);
+  void moveTarget(const Eigen::Isometry3d& motion);  // new pose = motion * pose (world)
   void selectInstance(int instance_id);
   void deleteSelected();
   void renameSelected();  // the selected instance becomes the chosen library object (pose kept)
@@ -104,6 +113,9 @@ class Annotator {
   const gpu::Image2D* reviewImage() const { return review_ ? review_image_.get() : nullptr; }
   ViewCamera mapCamera() const;
   ViewCamera meshCamera() const;
+  // The map view's gizmo (map view pixels) on what moveTarget moves, at its centroid, along the
+  // table frame's axes (the world's without a table frame); none when there is nothing to move.
+  std::optional<Gizmo> gizmo();
 
   // --- state, for the panel and tests ---
   const scene::Scene& scene() const { return scene_; }
@@ -135,6 +147,13 @@ class Annotator {
     std::vector<scene::PlacedObject> objects;
     std::optional<Eigen::Isometry3d> T_world_table;
   };
+  struct EditTarget {
+    Eigen::Isometry3d T_world_object;
+    std::string object;  // library name
+  };
+  std::optional<EditTarget> editTarget() const;
+  Eigen::Matrix3d frameAxes() const;
+  void replaceSelectedPose(const Eigen::Isometry3d& T_world_object, const std::optional<scene::FitStats>& fit);
   void pushHistory();
   void restore(const History& h);
   void reloadObjects();
@@ -174,6 +193,15 @@ class Annotator {
   std::optional<Proposal> proposal_;
   int selected_ = 0;  // instance id, 0 = none
   std::vector<History> history_;
+  std::vector<Eigen::Isometry3d> proposal_moves_;  // the proposal's poses before each move, for undo
+  struct GizmoDrag {
+    Gizmo gizmo;  // as at the press
+    GizmoHandle handle;
+    Eigen::Vector2d from;  // map view pixel of the press
+    Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+  };
+  std::optional<GizmoDrag> drag_;
+  std::optional<Eigen::Vector2d> press_;  // window pixel of a left press off the gizmo
   ColorMode color_mode_ = ColorMode::Color;
   bool show_help_ = false;
 

@@ -34,7 +34,7 @@ ReplayScript readReplay(const std::string& path) {
       VKL_CHECK(e.numbers[0] >= 320 && e.numbers[1] >= 240) << where << "window smaller than 320x240";
       script.width = int(e.numbers[0]), script.height = int(e.numbers[1]);
       continue;
-    } else if (e.kind == "click") {
+    } else if (e.kind == "click" || e.kind == "press" || e.kind == "move" || e.kind == "release") {
       numbers(2);
     } else if (e.kind == "drag") {
       numbers(4);

@@ -4,6 +4,7 @@
 //
 //   size W H                  window size (first line only; default 1280 800)
 //   click X Y                 left click at window pixel (X, Y)
+//   press X Y, move X Y, release X Y   left button down, moved, up (drags the gizmo)
 //   drag X0 Y0 X1 Y1 [BUTTON] drag with right (orbit, default) or middle (pan)
 //   scroll X Y STEPS          mouse wheel at (X, Y); positive zooms in
 //   key NAME                  a shortcut key (T, 1, 3, Enter, R, U, Delete, ...)

@@ -7,7 +7,6 @@
 #include <backends/imgui_impl_vulkan.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -154,12 +153,13 @@ struct Frame {
   }
 };
 
-// Mouse state for turning GLFW events into clicks, drags and wheel steps on the Annotator.
+// Mouse state for turning GLFW events into left-button presses, camera drags and wheel steps on
+// the Annotator.
 struct Input {
   Annotator* annotator = nullptr;
-  double press_x = 0, press_y = 0, last_x = 0, last_y = 0;
+  double last_x = 0, last_y = 0;
   int dragging = 0;  // 1 = orbit (right button), 2 = pan (middle button)
-  bool left_down = false;
+  bool left_down = false;  // pressed outside the panel
   // The views are re-rendered only after input: this frame, and the next one, whose panel
   // (drawn after the views) may have acted on it.
   int redraw_frames = 2;
@@ -206,11 +206,8 @@ void onMouseButton(GLFWwindow* w, int button, int action, int) {
   glfwGetCursorPos(w, &x, &y);
   if (action == GLFW_PRESS && ImGui::GetIO().WantCaptureMouse) return;
   if (button == GLFW_MOUSE_BUTTON_LEFT) {
-    if (action == GLFW_PRESS) in->left_down = true, in->press_x = x, in->press_y = y;
-    // A click is a press and release in about the same place.
-    if (action == GLFW_RELEASE && in->left_down && std::hypot(x - in->press_x, y - in->press_y) < 4)
-      in->annotator->click(x, y);
-    if (action == GLFW_RELEASE) in->left_down = false;
+    if (action == GLFW_PRESS) in->left_down = true, in->annotator->mouseDown(x, y);
+    if (action == GLFW_RELEASE && in->left_down) in->left_down = false, in->annotator->mouseUp(x, y);
   } else {
     const int kind = button == GLFW_MOUSE_BUTTON_RIGHT ? 1 : button == GLFW_MOUSE_BUTTON_MIDDLE ? 2 : 0;
     in->dragging = action == GLFW_PRESS ? kind : 0;
@@ -220,6 +217,7 @@ void onMouseButton(GLFWwindow* w, int button, int action, int) {
 
 void onCursor(GLFWwindow* w, double x, double y) {
   auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
+  if (in->left_down) in->redraw_frames = 2, in->annotator->mouseMove(x, y);
   if (in->dragging) in->redraw_frames = 2, in->annotator->drag(x - in->last_x, y - in->last_y, in->dragging, in->last_x, in->last_y);
   in->last_x = x, in->last_y = y;
 }
@@ -239,9 +237,10 @@ const char* kHelp[][2] = {
     {"Enter", "accept the proposal (saved at once)"},
     {"R / Backspace", "retry: clear clicks and proposal"},
     {"U / Ctrl+Z", "undo (clicks, proposal, saved changes)"},
-    {"Arrows, PgUp/PgDn", "nudge the proposal 5 mm (table frame)"},
-    {"Q / E", "turn the proposal 5 degrees about the table normal"},
-    {"I", "re-run ICP from the nudged pose"},
+    {"gizmo (left drag)", "on the proposal or the selected object: arrows move along the axis, rings turn about it"},
+    {"Arrows, PgUp/PgDn", "nudge the proposal or the selected object 5 mm (table frame)"},
+    {"Q / E", "turn it 5 degrees about the table normal"},
+    {"I", "re-run ICP from the moved pose"},
     {"Delete", "delete the selected object"},
     {"N", "rename: selected object becomes the chosen mesh"},
     {"S", "save the objects file again"},
@@ -424,6 +423,9 @@ void writeScreenshot(const gpu::Image2D& frame, const fs::path& path) {
 bool applyEvent(Annotator& a, const ReplayEvent& e, int* wait_frames, std::string* screenshot) {
   const auto& n = e.numbers;
   if (e.kind == "click") a.click(n[0], n[1]);
+  else if (e.kind == "press") a.mouseDown(n[0], n[1]);
+  else if (e.kind == "move") a.mouseMove(n[0], n[1]);
+  else if (e.kind == "release") a.mouseUp(n[0], n[1]);
   else if (e.kind == "drag") {
     const int steps = 10;
     for (int i = 0; i < steps; ++i)

@@ -32,7 +32,8 @@ TEST_F(AnnotatorTest, ConfidenceViewColoursTheMapByItsConfidence) {
 
   const align::SceneCloud cloud = align::loadSceneCloud(scene::loadScene(dir.string()), {});
   double x0 = 1e9, x1 = -1e9, mean = 0;
-  for (const auto& p : cloud.positions) x0 = std::min(x0, double(p.x())), x1 = std::max(x1, double(p.x())), mean += p.x();
+  for (const auto& p : cloud.positions)
+    x0 = std::min(x0, double(p.x())), x1 = std::max(x1, double(p.x())), mean += p.x();
   mean /= double(cloud.size());
   // 10 (stable) at the mean, 40 units of confidence across the scene.
   const auto confidence = [&](double x) { return float(std::max(0.0, 10.0 + 40.0 * (x - mean) / (x1 - x0))); };
@@ -58,7 +59,8 @@ TEST_F(AnnotatorTest, ConfidenceViewColoursTheMapByItsConfidence) {
       const float c = confidence(p.point.x());
       if (std::abs(c - stable) < 0.5f) continue;
       const Eigen::Vector3f rgb = gui::confidenceColor(c, stable);
-      for (int k = 0; k < 3; ++k) EXPECT_NEAR(img.at(u, v, k), rgb[k] * 255, 4.0) << u << "," << v << " confidence " << c;
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(img.at(u, v, k), rgb[k] * 255, 4.0) << u << "," << v << " confidence " << c;
       ++compared;
       stable_pixels += c >= stable;
     }

@@ -3,8 +3,9 @@
 // and one by 1 click, saves, and reviews a frame. Clicks come from projecting ground-truth
 // surface points through the views' cameras (the same layout and camera functions the GUI
 // uses), checked visible with the CPU ray caster. Acceptance: every stored pose within 3 mm and
-// 1 degree of the ground truth. The replay's screenshots of the map, the mesh side view and the
-// label review are compared with golden PNGs (tests/gui/golden/, at half resolution) with a
+// 1 degree of the ground truth. A second test drags the gizmo of placed objects (see its
+// comment). The replays' screenshots of the map, the mesh side view, the label review and the
+// gizmo are compared with golden PNGs (tests/gui/golden/, at half resolution) with a
 // per-pixel tolerance; on failure the actual and diff images go to <build>/test-output/golden-gui-*.
 // Approval step after an intended change: VKLABEL_UPDATE_GOLDEN=1 build/tests/gui/vklabel_gui_tests,
 // look at the PNGs, commit them.
@@ -19,6 +20,7 @@
 #include "core/mesh/object_library.h"
 #include "core/scene/scene.h"
 #include "gui/annotator.h"
+#include "gui/gizmo.h"
 #include "tests/align/align_test_util.h"
 #include "tests/align/synth_scene.h"
 #include "tests/support/raycast.h"
@@ -106,15 +108,40 @@ std::string xvfbRun() {
   return {};
 }
 
-TEST(GuiReplay, FullSessionOnASyntheticScene) {
-  const std::string xvfb = xvfbRun();
-  if (xvfb.empty()) {
-    if (const char* ci = std::getenv("CI"); ci && *ci) FAIL() << "CI needs xvfb-run (Debian packages xvfb, xauth)";
-    GTEST_SKIP() << "needs xvfb-run (Debian packages xvfb, xauth)";
+// Runs vklabel-annotate on `scene` under Xvfb with the replay `events`, written to out/events.txt;
+// screenshots go to out/shots, the log to out/log.txt. Returns the exit status; *log gets the output.
+int runReplay(const std::string& xvfb, const fs::path& scene, const std::string& events, const fs::path& out,
+              std::string* log) {
+  { std::ofstream(out / "events.txt") << events; }
+  const char* device = std::getenv("VKLABEL_TEST_DEVICE");
+  const std::string cmd = xvfb + " -a -s \"-screen 0 " + std::to_string(kWidth) + "x" + std::to_string(kHeight) +
+                          "x24\" " + VKLABEL_ANNOTATE_BINARY + " " + scene.string() + " --replay " +
+                          (out / "events.txt").string() + " --screenshot-dir " + (out / "shots").string() +
+                          " --validation --device " + (device ? device : "llvmpipe");
+  const int rc = test::runCommand(cmd, log);
+  { std::ofstream(out / "log.txt") << *log; }
+  return rc;
+}
+
+// Replays under Xvfb on the synthetic alignment scene; without xvfb-run a failure under CI=true,
+// else a skip.
+class GuiReplay : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    xvfb_ = xvfbRun();
+    if (xvfb_.empty()) {
+      if (const char* ci = std::getenv("CI"); ci && *ci) FAIL() << "CI needs xvfb-run (Debian packages xvfb, xauth)";
+      GTEST_SKIP() << "needs xvfb-run (Debian packages xvfb, xauth)";
+    }
+    models_ = test::dataPath("ycb-models");
+    if (models_.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
   }
-  const fs::path models = test::dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
-  const fs::path base = test::sharedAlignScene(models);
+  std::string xvfb_;
+  fs::path models_;
+};
+
+TEST_F(GuiReplay, FullSessionOnASyntheticScene) {
+  const fs::path base = test::sharedAlignScene(models_);
 
   // The scene without its ground-truth objects and table frame (beside the original, so the
   // relative mesh paths hold).
@@ -253,16 +280,8 @@ TEST(GuiReplay, FullSessionOnASyntheticScene) {
   events << "key S\nwait 1\nscreenshot map\nkey H\nwait 1\nscreenshot help\nkey H\nkey V\nframe " << review_frame << "\nwait 1\nscreenshot review\nquit\n";
 
   const fs::path out = test::freshOutputDir("gui-replay");
-  { std::ofstream(out / "events.txt") << events.str(); }
-  const char* device = std::getenv("VKLABEL_TEST_DEVICE");
-  const std::string cmd = xvfb + " -a -s \"-screen 0 " + std::to_string(kWidth) + "x" + std::to_string(kHeight) +
-                          "x24\" " + VKLABEL_ANNOTATE_BINARY + " " + dir.string() + " --replay " +
-                          (out / "events.txt").string() + " --screenshot-dir " + (out / "shots").string() +
-                          " --validation --device " + (device ? device : "llvmpipe");
   std::string log;
-  const int rc = test::runCommand(cmd, &log);
-  { std::ofstream(out / "log.txt") << log; }
-  ASSERT_EQ(rc, 0) << cmd << "\n" << log;
+  ASSERT_EQ(runReplay(xvfb_, dir, events.str(), out, &log), 0) << log;
 
   // The objects file: three objects, poses within 3 mm / 1 degree of the ground truth.
   const auto placed = scene::loadObjects((dir / "objects.yaml").string());
@@ -284,6 +303,166 @@ TEST(GuiReplay, FullSessionOnASyntheticScene) {
   expectGolden(crop(shot("map"), full.map), "map", 24, 0.01);
   expectGolden(crop(shot("mesh-view"), split.mesh), "mesh-view", 24, 0.01);
   expectGolden(crop(shot("review"), full.review), "review", 24, 0.01);
+}
+
+// The gizmo, on the scene with its ground-truth objects and table frame: a replay selects objects
+// and drags their gizmo (press, move, release at pixels from the view camera and gui::makeGizmo,
+// where the GUI draws it). Acceptance, from the objects file: an arrow drag moves the object along
+// the table axis so that the grabbed point ends under the release pixel (0.05 px); a ring drag
+// turns it by the angle between the ring points under press and release (0.05 degrees) about the
+// table normal through its centroid; a drag undone with U leaves the object as it was. A second
+// replay re-runs ICP (I) on an object moved 1 cm: back within 3 mm and 1 degree of the truth.
+TEST_F(GuiReplay, GizmoMovesTurnsAndIcpRefinesTheSelectedObject) {
+  const fs::path base = test::sharedAlignScene(models_);
+  const fs::path dir = test::freshOutputDir("gui-gizmo-scene");
+  fs::copy(base, dir, fs::copy_options::recursive);
+  const scene::Scene sc = scene::loadScene(dir.string());
+  const Eigen::Isometry3d T_world_table = *sc.T_world_table;
+  const auto gt = scene::loadObjects(sc.path(sc.files.objects));
+  const Trajectory traj = io::readTrajectory(sc.path(sc.files.trajectory));
+  const mesh::ObjectLibrary library = mesh::ObjectLibrary::load(sc.path(sc.files.library));
+  mesh::MeshCache meshes;
+  const gui::Layout full = gui::computeLayout(kWidth, kHeight, false);
+  const Eigen::Matrix3d axes = T_world_table.linear();
+
+  struct Case {
+    std::string object;
+    int instance = 0, frame = 0;
+    Eigen::Isometry3d T_before;
+    Eigen::Vector3d centroid;  // world, before
+    gui::ViewCamera camera;
+    gui::Gizmo gizmo;
+  };
+  // The object's gizmo seen from the log frame that shows its centroid nearest the view centre.
+  const auto prepare = [&](const std::string& name) {
+    Case c;
+    c.object = name;
+    for (const auto& o : gt)
+      if (o.instance.object == name) c.instance = o.instance.instance_id, c.T_before = o.instance.T_world_object;
+    EXPECT_NE(c.instance, 0) << name;
+    c.centroid = c.T_before * align::makeModelCloud(*meshes.get(library.get(name).mesh_path)).centroid;
+    double best = 1e9;
+    for (int f = 0; f < int(traj.size()); ++f) {
+      const gui::ViewCamera cam{gui::viewIntrinsics(full.map.width, full.map.height), traj.poses[f].T_world_camera};
+      Eigen::Vector2d px;
+      if (!cam.project(c.centroid, &px)) continue;
+      const double d = (px - Eigen::Vector2d(cam.K.cx, cam.K.cy)).norm();
+      if (d < best) best = d, c.frame = f, c.camera = cam;
+    }
+    c.gizmo = gui::makeGizmo(c.centroid, axes, c.camera);
+    return c;
+  };
+  const auto pixel = [](const gui::ViewCamera& cam, const Eigen::Vector3d& w) {
+    Eigen::Vector2d p;
+    EXPECT_TRUE(cam.project(w, &p));
+    return p;
+  };
+  std::ostringstream events;
+  events.precision(10);
+  events << "size " << kWidth << " " << kHeight << "\n";
+  // A drag in the map view (full layout: view pixels are window pixels), in three moves.
+  const auto drag = [&](const Case& c, const gui::GizmoHandle& h, const Eigen::Vector2d& from,
+                        const Eigen::Vector2d& to) {
+    const auto hit = gui::hitGizmo(c.gizmo, c.camera, from);
+    EXPECT_TRUE(hit && *hit == h) << c.object << ": the press does not grab the intended handle";
+    events << "camera frame " << c.frame << "\nselect " << c.instance << "\nwait 1\npress " << from.x() << " "
+           << from.y() << "\n";
+    for (double t : {0.3, 0.7, 1.0}) {
+      const Eigen::Vector2d p = from + t * (to - from);
+      events << "move " << p.x() << " " << p.y() << "\n";
+    }
+    events << "release " << to.x() << " " << to.y() << "\n";
+  };
+  // An arrow grab where nothing else is drawn within the grab distance.
+  const auto arrowGrab = [&](const Case& c, int axis) {
+    for (double f : {0.6, 0.7, 0.5, 0.9, 0.4}) {
+      const Eigen::Vector3d w = c.gizmo.centre + f * c.gizmo.arrow_m * axes.col(axis);
+      const auto hit = gui::hitGizmo(c.gizmo, c.camera, pixel(c.camera, w));
+      if (hit && *hit == gui::GizmoHandle{gui::GizmoHandle::Move, axis}) return w;
+    }
+    ADD_FAILURE() << c.object << ": no clear grab on arrow " << axis;
+    return c.gizmo.centre;
+  };
+
+  // Moved along the table's x by what the cursor's travel along the arrow gives (about 2 cm).
+  const Case moved = prepare("006_mustard_bottle");
+  const Eigen::Vector3d grab_move = arrowGrab(moved, 0);
+  const Eigen::Vector2d move_from = pixel(moved.camera, grab_move),
+                        move_to = pixel(moved.camera, grab_move + 0.02 * axes.col(0));
+  drag(moved, {gui::GizmoHandle::Move, 0}, move_from, move_to);
+  // Turned 25 degrees about the table normal: from a ring point clear of the arrows.
+  const Case turned = prepare("021_bleach_cleanser");
+  const auto ringPoint = [&](const Case& c, double angle) {
+    return c.gizmo.centre + c.gizmo.ring_m * (std::cos(angle) * axes.col(0) + std::sin(angle) * axes.col(1));
+  };
+  double ring_from = 0;
+  for (double deg : {45.0, 135.0, 225.0, 315.0, 70.0, 160.0, 250.0, 340.0}) {
+    const Eigen::Vector2d px = pixel(turned.camera, ringPoint(turned, deg * M_PI / 180));
+    const auto hit = gui::hitGizmo(turned.gizmo, turned.camera, px);
+    if (hit && *hit == gui::GizmoHandle{gui::GizmoHandle::Turn, 2}) {
+      ring_from = deg * M_PI / 180;
+      break;
+    }
+  }
+  const double turn = 25.0 * M_PI / 180;
+  drag(turned, {gui::GizmoHandle::Turn, 2}, pixel(turned.camera, ringPoint(turned, ring_from)),
+       pixel(turned.camera, ringPoint(turned, ring_from + turn)));
+  // Moved 1 cm along the table's y, for ICP in the second replay; shown with its gizmo.
+  const Case refined = prepare("003_cracker_box");
+  const Eigen::Vector3d grab_refined = arrowGrab(refined, 1);
+  drag(refined, {gui::GizmoHandle::Move, 1}, pixel(refined.camera, grab_refined),
+       pixel(refined.camera, grab_refined + 0.01 * axes.col(1)));
+  events << "wait 1\nscreenshot gizmo\n";
+  // Moved, then undone.
+  const Case undone = prepare("004_sugar_box");
+  const Eigen::Vector3d grab_undone = arrowGrab(undone, 0);
+  drag(undone, {gui::GizmoHandle::Move, 0}, pixel(undone.camera, grab_undone),
+       pixel(undone.camera, grab_undone - 0.015 * axes.col(0)));
+  events << "key U\nquit\n";
+
+  const fs::path out = test::freshOutputDir("gui-gizmo");
+  std::string log;
+  ASSERT_EQ(runReplay(xvfb_, dir, events.str(), out, &log), 0) << log;
+  const auto placed = [&](int instance) {
+    for (const auto& o : scene::loadObjects((dir / "objects.yaml").string()))
+      if (o.instance.instance_id == instance) return o;
+    ADD_FAILURE() << "instance " << instance << " missing";
+    return scene::PlacedObject{};
+  };
+  {
+    const scene::PlacedObject p = placed(moved.instance);
+    const Eigen::Isometry3d M = p.instance.T_world_object * moved.T_before.inverse();
+    EXPECT_LT(Eigen::AngleAxisd(M.linear()).angle(), 1e-6);
+    EXPECT_LT(M.translation().cross(axes.col(0)).norm(), 1e-6) << "not along the table's x";
+    EXPECT_LT((pixel(moved.camera, M * grab_move) - move_to).norm(), 0.05);
+    EXPECT_NEAR(M.translation().norm(), 0.02, 1e-3);
+    EXPECT_FALSE(p.fit) << "a moved object keeps the fit of its old pose";
+    std::printf("arrow drag: moved %.2f mm\n", M.translation().norm() * 1000);
+  }
+  {
+    const Eigen::Isometry3d M = placed(turned.instance).instance.T_world_object * turned.T_before.inverse();
+    const Eigen::AngleAxisd r(M.linear());
+    EXPECT_NEAR(r.angle() * r.axis().dot(axes.col(2)), turn, 0.05 * M_PI / 180);
+    EXPECT_LT((M * turned.centroid - turned.centroid).norm(), 1e-6) << "the centroid moved";
+    std::printf("ring drag: turned %.3f deg\n", r.angle() * 180 / M_PI);
+  }
+  const Eigen::Isometry3d refined_moved = placed(refined.instance).instance.T_world_object;
+  EXPECT_NEAR(test::poseError(refined_moved, refined.T_before).translation_m, 0.01, 1e-3);
+  EXPECT_TRUE(placed(undone.instance).instance.T_world_object.isApprox(undone.T_before, 1e-12)) << "U did not undo";
+  expectGolden(crop(io::readPngRgb8((out / "shots" / "gizmo.png").string()), full.map), "gizmo", 24, 0.01);
+
+  // ICP from the moved pose.
+  const fs::path out2 = test::freshOutputDir("gui-gizmo-icp");
+  ASSERT_EQ(runReplay(xvfb_, dir, "select " + std::to_string(refined.instance) + "\nkey I\nquit\n", out2, &log), 0)
+      << log;
+  const scene::PlacedObject p = placed(refined.instance);
+  const test::PoseError e = test::poseError(p.instance.T_world_object, refined.T_before);
+  std::printf("ICP after a 10 mm gizmo move: %.2f mm %.3f deg from the truth\n", e.translation_m * 1000,
+              e.rotation_deg);
+  EXPECT_LE(e.translation_m, 0.003);
+  EXPECT_LE(e.rotation_deg, 1.0);
+  ASSERT_TRUE(p.fit);
+  EXPECT_EQ(p.fit->method, "ICP");
 }
 
 }  // namespace

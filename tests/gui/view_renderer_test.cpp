@@ -221,11 +221,12 @@ TEST(Replay, ParsesEventsAndNamesBadLines) {
   const auto dir = test::freshOutputDir("gui-replay-parse");
   const std::string good = (dir / "good.txt").string(), bad = (dir / "bad.txt").string();
   std::ofstream(good) << "size 1024 768\n# comment\nclick 10 20\nkey Enter  # accept\ncamera frame 3\n"
-                         "drag 1 2 3 4 middle\nwait 2\nscreenshot a\ncolors confidence\nquit\n";
+                         "drag 1 2 3 4 middle\nwait 2\nscreenshot a\ncolors confidence\npress 5.5 6\nmove 7 8.25\n"
+                         "release 7 8.25\nquit\n";
   const gui::ReplayScript s = gui::readReplay(good);
   EXPECT_EQ(s.width, 1024);
   EXPECT_EQ(s.height, 768);
-  ASSERT_EQ(s.events.size(), 8u);
+  ASSERT_EQ(s.events.size(), 11u);
   EXPECT_EQ(s.events[0].kind, "click");
   EXPECT_EQ(s.events[0].numbers, (std::vector<double>{10, 20}));
   EXPECT_EQ(s.events[1].text, "Enter");
@@ -233,8 +234,10 @@ TEST(Replay, ParsesEventsAndNamesBadLines) {
   EXPECT_EQ(s.events[3].text, "middle");
   EXPECT_EQ(s.events[3].line, 6);
   EXPECT_EQ(s.events[6].text, "confidence");
+  EXPECT_EQ(s.events[7].kind, "press");
+  EXPECT_EQ(s.events[8].numbers, (std::vector<double>{7, 8.25}));
   for (const char* text : {"jump 1 2\n", "click 10\n", "key\n", "click 1 2 3\n", "click 1 2\nsize 800 600\n",
-                           "drag 1 2 3 4 left\n", "colors purple\n"}) {
+                           "drag 1 2 3 4 left\n", "colors purple\n", "press 1\n"}) {
     std::ofstream(bad) << text;
     try {
       gui::readReplay(bad);
