@@ -6,7 +6,6 @@
 
 #include "core/gpu/check.h"
 #include "core/types/error.h"
-#include "shaders/host_device.h"
 
 namespace vklabel::gui {
 
