@@ -19,6 +19,7 @@
 #include "core/mesh/object_library.h"
 #include "core/render/label_renderer.h"
 #include "core/scene/scene.h"
+#include "gui/gizmo.h"
 #include "gui/view_renderer.h"
 
 namespace vklabel::gui {
@@ -60,6 +61,9 @@ struct AnnotatorOptions {
   float splat_radius_m = 0.0025f;  // surfels of a merged-frame cloud (3 mm voxels) cover the surface
   double nudge_m = 0.005;
   double nudge_deg = 5.0;
+  // map.ply's confidence of stable surfels, marked by the confidence view (`vklabel fuse
+  // --confidence`, ElasticFusion's 10).
+  float stable_confidence = 10.0f;
 };
 
 class Annotator {
@@ -70,6 +74,11 @@ class Annotator {
   // --- input (window coordinates) ---
   void resize(int width, int height);
   void click(double x, double y);            // left click: the active tool, or select a placed object
+  // Left button: a press on the gizmo drags it (the object follows; one undoable move on
+  // release); otherwise a press and release in about the same place is a click.
+  void mouseDown(double x, double y);
+  void mouseMove(double x, double y);
+  void mouseUp(double x, double y);
   void drag(double dx, double dy, int button, double x, double y);  // 1 = orbit, 2 = pan (right, middle)
   void scroll(double x, double y, double steps);
   // Named keys (docs/gui.md): "T", "1", "3", "Enter", "R", "U", "Delete", "N", "I", "Left", ...
@@ -81,15 +90,19 @@ class Annotator {
   void accept();
   void retry();
   void undo();
+  // The gizmo, the nudge keys and ICP act on the proposal, else (no tool active) the selected
+  // placed object, whose new pose is saved at once.
   void rerunIcp();
   void nudge(const Eigen::Vector3d& table_translation_m, double table_yaw_rad);
+  void moveTarget(const Eigen::Isometry3d& motion);  // new pose = motion * pose (world)
   void selectInstance(int instance_id);
   void deleteSelected();
   void renameSelected();  // the selected instance becomes the chosen library object (pose kept)
   void save();
   void setReview(bool on);
   void setReviewFrame(int frame);
-  void cycleColorMode();
+  void setColorMode(ColorMode mode);  // confidence only when the scene cloud has it
+  void cycleColorMode();              // RGB -> normals -> confidence (when there) -> RGB
   void setMapCameraToFrame(int frame);  // a log frame's camera (needs the trajectory)
 
   // --- rendering ---
@@ -100,6 +113,9 @@ class Annotator {
   const gpu::Image2D* reviewImage() const { return review_ ? review_image_.get() : nullptr; }
   ViewCamera mapCamera() const;
   ViewCamera meshCamera() const;
+  // The map view's gizmo (map view pixels) on what moveTarget moves, at its centroid, along the
+  // table frame's axes (the world's without a table frame); none when there is nothing to move.
+  std::optional<Gizmo> gizmo();
 
   // --- state, for the panel and tests ---
   const scene::Scene& scene() const { return scene_; }
@@ -121,6 +137,8 @@ class Annotator {
   const std::optional<Proposal>& proposal() const { return proposal_; }
   const std::string& status() const { return status_; }
   ColorMode colorMode() const { return color_mode_; }
+  bool hasConfidence() const { return !cloud_.confidences.empty(); }
+  const AnnotatorOptions& options() const { return options_; }
   bool showHelp() const { return show_help_; }
   void toggleHelp() { show_help_ = !show_help_; }
 
@@ -129,6 +147,13 @@ class Annotator {
     std::vector<scene::PlacedObject> objects;
     std::optional<Eigen::Isometry3d> T_world_table;
   };
+  struct EditTarget {
+    Eigen::Isometry3d T_world_object;
+    std::string object;  // library name
+  };
+  std::optional<EditTarget> editTarget() const;
+  Eigen::Matrix3d frameAxes() const;
+  void replaceSelectedPose(const Eigen::Isometry3d& T_world_object, const std::optional<scene::FitStats>& fit);
   void pushHistory();
   void restore(const History& h);
   void reloadObjects();
@@ -168,6 +193,15 @@ class Annotator {
   std::optional<Proposal> proposal_;
   int selected_ = 0;  // instance id, 0 = none
   std::vector<History> history_;
+  std::vector<Eigen::Isometry3d> proposal_moves_;  // the proposal's poses before each move, for undo
+  struct GizmoDrag {
+    Gizmo gizmo;  // as at the press
+    GizmoHandle handle;
+    Eigen::Vector2d from;  // map view pixel of the press
+    Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+  };
+  std::optional<GizmoDrag> drag_;
+  std::optional<Eigen::Vector2d> press_;  // window pixel of a left press off the gizmo
   ColorMode color_mode_ = ColorMode::Color;
   bool show_help_ = false;
 

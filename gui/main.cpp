@@ -41,22 +41,29 @@ int bench(const gpu::ContextOptions& copt, size_t surfels, int width, int height
   cam.pivot_m = 2.5;
   cam.T_world_camera.linear() << 1, 0, 0, 0, -0.6, -0.8, 0, 0.8, -0.6;
   cam.T_world_camera.translation() = Eigen::Vector3d(0, 0, 0.3) - cam.T_world_camera.linear().col(2) * 2.5;
-  std::vector<double> ms, gpu_ms;
+  std::vector<double> ms, gpu_ms, splat_ms, resolve_ms;
   for (int f = 0; f < frames + 2; ++f) {
     cam.orbit(0.02, 0.0);  // a new camera every frame, as while orbiting
     const double gpu0 = ctx.profile()["view"];
     const auto t0 = std::chrono::steady_clock::now();
     view.render(scene, {gui::viewIntrinsics(width, height), cam.T_world_camera}, {});
     const double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (f >= 2) ms.push_back(dt), gpu_ms.push_back(ctx.profile()["view"] - gpu0);  // 2 warm-up frames
+    if (f < 2) continue;  // warm-up
+    ms.push_back(dt);
+    gpu_ms.push_back(ctx.profile()["view"] - gpu0);
+    splat_ms.push_back(view.stageTimes().splat_ms);
+    resolve_ms.push_back(view.stageTimes().resolve_ms);
   }
-  std::sort(ms.begin(), ms.end());
-  std::sort(gpu_ms.begin(), gpu_ms.end());
-  const double median = ms[ms.size() / 2];
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  const double wall = median(ms);
   std::printf("bench gui: %zu surfels, %dx%d on %s: median %.2f ms per frame wall (%.1f fps; min %.2f, max %.2f), "
-              "GPU %.2f ms, %d frames\n",
-              surfels, width, height, ctx.info().name.c_str(), median, 1000.0 / median, ms.front(), ms.back(),
-              gpu_ms[gpu_ms.size() / 2], frames);
+              "GPU %.2f ms (splat %.2f, resolve %.2f), %d frames\n",
+              surfels, width, height, ctx.info().name.c_str(), wall, 1000.0 / wall,
+              *std::min_element(ms.begin(), ms.end()), *std::max_element(ms.begin(), ms.end()), median(gpu_ms),
+              median(splat_ms), median(resolve_ms), frames);
   return 0;
 }
 
@@ -73,6 +80,10 @@ int main(int argc, char** argv) {
   app.add_option("--screenshot-dir", shots, "Folder for the replay's screenshots");
   app.add_option("--device", device, "Vulkan device (index or name substring)");
   app.add_flag("--validation", validation, "Vulkan validation layer; messages are printed and fail the run");
+  gui::AnnotatorOptions annotator;
+  app.add_option("--stable-confidence", annotator.stable_confidence,
+                 "map.ply confidence of stable surfels, marked by the confidence view (vklabel fuse --confidence)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--width", width, "Window width")->check(CLI::Range(640, 8192));
   app.add_option("--height", height, "Window height")->check(CLI::Range(480, 8192));
   app.add_flag("--bench", run_bench, "Time the map view offscreen (no window, no scene) and exit");
@@ -88,7 +99,7 @@ int main(int argc, char** argv) {
       script = gui::readReplay(replay);
       width = script.width, height = script.height;
     }
-    return gui::runWindow(copt, scene, width, height, replay.empty() ? nullptr : &script, shots);
+    return gui::runWindow(copt, scene, annotator, width, height, replay.empty() ? nullptr : &script, shots);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vklabel-annotate: error: %s\n", e.what());
     return 1;

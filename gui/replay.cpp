@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/types/error.h"
+#include "gui/view_renderer.h"
 
 namespace vklabel::gui {
 
@@ -33,7 +34,7 @@ ReplayScript readReplay(const std::string& path) {
       VKL_CHECK(e.numbers[0] >= 320 && e.numbers[1] >= 240) << where << "window smaller than 320x240";
       script.width = int(e.numbers[0]), script.height = int(e.numbers[1]);
       continue;
-    } else if (e.kind == "click") {
+    } else if (e.kind == "click" || e.kind == "press" || e.kind == "move" || e.kind == "release") {
       numbers(2);
     } else if (e.kind == "drag") {
       numbers(4);
@@ -43,6 +44,9 @@ ReplayScript readReplay(const std::string& path) {
       numbers(3);
     } else if (e.kind == "key" || e.kind == "object" || e.kind == "screenshot") {
       word();
+    } else if (e.kind == "colors") {
+      word();
+      VKL_CHECK(colorModeByName(e.text)) << where << "colors are 'rgb', 'normals' or 'confidence'";
     } else if (e.kind == "select" || e.kind == "frame" || e.kind == "wait") {
       numbers(1);
     } else if (e.kind == "camera") {

@@ -1,11 +1,11 @@
 #include "gui/view_renderer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include "core/gpu/check.h"
 #include "core/types/error.h"
-#include "shaders/host_device.h"
 
 namespace vklabel::gui {
 
@@ -28,21 +28,76 @@ Intrinsics viewIntrinsics(int width, int height, double vertical_fov_deg) {
   return K;
 }
 
+const char* colorModeName(ColorMode mode) {
+  switch (mode) {
+    case ColorMode::Color:
+      return "rgb";
+    case ColorMode::Normals:
+      return "normals";
+    case ColorMode::Confidence:
+      return "confidence";
+  }
+  return "";
+}
+
+std::optional<ColorMode> colorModeByName(const std::string& name) {
+  for (ColorMode m : {ColorMode::Color, ColorMode::Normals, ColorMode::Confidence})
+    if (name == colorModeName(m)) return m;
+  return std::nullopt;
+}
+
+Eigen::Vector3f confidenceColor(float c, float stable) {
+  const auto mix = [](const Eigen::Vector3f& a, const Eigen::Vector3f& b, float t) { return a + t * (b - a); };
+  if (c < stable) return mix({VKL_CONF_LOW}, {VKL_CONF_UNSTABLE}, std::max(c, 0.0f) / stable);
+  return mix({VKL_CONF_STABLE}, {VKL_CONF_HIGH}, std::min((c - stable) / ((VKL_CONF_TOP - 1.0f) * stable), 1.0f));
+}
+
 layout::ViewSurfel makeSurfel(const Eigen::Vector3f& position, const Eigen::Vector3f& normal,
-                              const Eigen::Vector3f& rgb, float radius_m) {
+                              const Eigen::Vector3f& rgb, float radius_m, float confidence) {
   layout::ViewSurfel s{};
   s.px = position.x(), s.py = position.y(), s.pz = position.z(), s.radius = radius_m;
-  s.nx = normal.x(), s.ny = normal.y(), s.nz = normal.z();
+  s.nx = normal.x(), s.ny = normal.y(), s.nz = normal.z(), s.confidence = confidence;
   uint32_t packed = 255u << 24;
   for (int c = 0; c < 3; ++c) packed |= uint32_t(std::lround(std::clamp(rgb[c], 0.0f, 1.0f) * 255.0f)) << (8 * c);
   s.rgba = packed;
   return s;
 }
 
+namespace {
+
+// Spreads the low 21 bits of x to every third bit (Morton codes).
+uint64_t spreadBits(uint64_t x) {
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffff;
+  x = (x | x << 16) & 0x1f0000ff0000ff;
+  x = (x | x << 8) & 0x100f00f00f00f00f;
+  x = (x | x << 4) & 0x10c30c30c30c30c3;
+  x = (x | x << 2) & 0x1249249249249249;
+  return x;
+}
+
+}  // namespace
+
 void SceneGpu::setSurfels(const std::vector<layout::ViewSurfel>& surfels) {
-  surfels_ = gpu::Buffer<layout::ViewSurfel>(ctx_, surfels.size());
-  surfels_.upload(surfels);
-  surfel_count_ = surfels.size();
+  // In Morton (z-curve) order of their positions: surfels near in memory are near on screen, so
+  // the splat pass's per-pixel atomics and the resolve pass's surfel reads stay in cache. The
+  // order is the renderer's own; nothing outside it sees surfel indices.
+  Eigen::AlignedBox3f box;
+  for (const auto& s : surfels) box.extend(Eigen::Vector3f(s.px, s.py, s.pz));
+  const Eigen::Vector3f scale = Eigen::Vector3f::Constant(float((1 << 21) - 1)).cwiseQuotient(
+      box.sizes().cwiseMax(1e-6f));
+  std::vector<std::pair<uint64_t, uint32_t>> order(surfels.size());
+  for (size_t i = 0; i < surfels.size(); ++i) {
+    const Eigen::Vector3f q = (Eigen::Vector3f(surfels[i].px, surfels[i].py, surfels[i].pz) - box.min()).cwiseProduct(scale);
+    order[i] = {spreadBits(uint64_t(q.x())) | spreadBits(uint64_t(q.y())) << 1 | spreadBits(uint64_t(q.z())) << 2,
+                uint32_t(i)};
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<layout::ViewSurfel> sorted(surfels.size());
+  for (size_t i = 0; i < order.size(); ++i) sorted[i] = surfels[order[i].second];
+  surfels_ = gpu::Buffer<layout::ViewSurfel>(ctx_, sorted.size());
+  surfels_.upload(sorted);
+  surfel_count_ = sorted.size();
 }
 
 uint32_t SceneGpu::addMesh(const Mesh& mesh) {
@@ -70,12 +125,15 @@ namespace {
 constexpr VkFormat kColorFormat = VK_FORMAT_R8G8B8A8_UNORM;
 constexpr VkFormat kPickFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
 
-gpu::ComputePipelineDesc splatDesc(uint32_t variant) {
+gpu::ComputePipelineDesc splatDesc(const gpu::Context& ctx) {
+  VKL_CHECK(ctx.info().int64_atomics)
+      << "device '" << ctx.info().name
+      << "' has no 64-bit buffer atomics (shaderInt64 and shaderBufferInt64Atomics), which the map view's "
+         "splatting needs";
   gpu::ComputePipelineDesc d;
   d.shader = "view_splat.comp";
-  d.bindings.assign(4, gpu::BindingKind::StorageBuffer);
-  d.push_constant_bytes = sizeof(layout::ViewSplatParams);
-  d.spec_constants = {{VKL_SPEC_VARIANT, variant}};
+  d.bindings.assign(2, gpu::BindingKind::StorageBuffer);
+  d.push_constant_bytes = sizeof(layout::ViewMapParams);
   return d;
 }
 
@@ -83,7 +141,8 @@ gpu::GraphicsPipelineDesc resolveDesc() {
   gpu::GraphicsPipelineDesc d;
   d.vertex_shader = "view_resolve.vert";
   d.fragment_shader = "view_resolve.frag";
-  d.bindings.assign(3, gpu::BindingKind::StorageBuffer);
+  d.bindings.assign(2, gpu::BindingKind::StorageBuffer);
+  d.push_constant_bytes = sizeof(layout::ViewMapParams);
   d.depth_test = true;  // gl_FragDepth: the meshes are depth-tested against the map
   return d;
 }
@@ -106,10 +165,11 @@ gpu::GraphicsPipelineDesc meshDesc(bool transparent) {
   return d;
 }
 
-gpu::GraphicsPipelineDesc markerDesc() {
+// Markers and lines: screen-space shapes from a buffer of world points, on top, colour only.
+gpu::GraphicsPipelineDesc overlayDesc(const char* vertex_shader, const char* fragment_shader) {
   gpu::GraphicsPipelineDesc d;
-  d.vertex_shader = "view_marker.vert";
-  d.fragment_shader = "view_marker.frag";
+  d.vertex_shader = vertex_shader;
+  d.fragment_shader = fragment_shader;
   d.bindings = {gpu::BindingKind::StorageBuffer, gpu::BindingKind::StorageBuffer};
   d.push_constant_bytes = sizeof(layout::ViewDrawParams);
   d.color_writes = 1u;
@@ -122,12 +182,12 @@ void toColumnMajor(const Eigen::Isometry3d& T, float out[16]) {
 }
 
 layout::ViewDrawParams drawParams(const Eigen::Isometry3d& T_world_object, const Eigen::Vector4f& rgba,
-                                  uint32_t pick_id, float marker_px) {
+                                  uint32_t pick_id, float size_px) {
   layout::ViewDrawParams p{};
   toColumnMajor(T_world_object, p.T_world_object);
   p.r = rgba[0], p.g = rgba[1], p.b = rgba[2], p.a = rgba[3];
   p.pick_id = pick_id;
-  p.marker_px = marker_px;
+  p.size_px = size_px;
   return p;
 }
 
@@ -136,15 +196,15 @@ layout::ViewDrawParams drawParams(const Eigen::Isometry3d& T_world_object, const
 ViewRenderer::ViewRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height)
     : ctx_(ctx),
       target_(ctx, width, height, {kColorFormat, kPickFormat}, VK_FORMAT_D32_SFLOAT),
-      splat_depth_(ctx, splatDesc(0)),
-      splat_index_(ctx, splatDesc(1)),
+      splat_(ctx, splatDesc(ctx)),
       resolve_(ctx, target_, resolveDesc()),
       meshes_(ctx, target_, meshDesc(false)),
       transparent_(ctx, target_, meshDesc(true)),
-      markers_(ctx, target_, markerDesc()),
+      markers_(ctx, target_, overlayDesc("view_marker.vert", "view_marker.frag")),
+      lines_(ctx, target_, overlayDesc("view_line.vert", "view_line.frag")),
       params_(ctx, 1, 0, gpu::Memory::HostVisible),
-      depth_bits_(ctx, size_t(width) * height),
-      surfel_index_(ctx, size_t(width) * height) {}
+      nearest_(ctx, size_t(width) * height),
+      timer_(ctx, 4) {}
 
 ViewRenderer::~ViewRenderer() = default;
 
@@ -158,38 +218,51 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
   vp.width = float(width()), vp.height = float(height());
   vp.near_m = float(camera.near_m), vp.far_m = float(camera.far_m);
   vp.mode = uint32_t(content.mode);
+  VKL_CHECK(content.stable_confidence > 0) << "stable confidence " << content.stable_confidence << " is not positive";
+  vp.stable_confidence = content.stable_confidence;
   params_.upload(std::span<const layout::ViewParams>(&vp, 1));
+  const layout::ViewMapParams map_params{vp, uint32_t(scene.surfel_count_), kMaxSplatRadiusPx};
 
-  // Marker points of every set in one buffer; each set draws its range.
+  // The points of every line and marker set in one buffer (vec4 each); each set draws its range.
+  // Lines first: two points per segment, so every line set starts at an even point.
   std::vector<float> points;
-  for (const Markers& m : content.markers)
-    for (const Eigen::Vector3d& p : m.points) points.insert(points.end(), {float(p.x()), float(p.y()), float(p.z()), 0.0f});
-  gpu::Buffer<float> marker_buffer(ctx_, std::max<size_t>(points.size(), 4), 0, gpu::Memory::HostVisible);
-  if (!points.empty()) marker_buffer.upload(points);
+  const auto append = [&](const std::vector<Eigen::Vector3d>& set) {
+    const uint32_t first = uint32_t(points.size() / 4);
+    for (const Eigen::Vector3d& p : set) points.insert(points.end(), {float(p.x()), float(p.y()), float(p.z()), 0.0f});
+    return first;
+  };
+  std::vector<uint32_t> line_first, marker_first;
+  for (const Lines& l : content.lines) {
+    VKL_CHECK(l.points.size() % 2 == 0) << "a line set of " << l.points.size() << " points (two per segment)";
+    line_first.push_back(append(l.points));
+  }
+  for (const Markers& m : content.markers) marker_first.push_back(append(m.points));
+  gpu::Buffer<float> point_buffer(ctx_, std::max<size_t>(points.size(), 4), 0, gpu::Memory::HostVisible);
+  if (!points.empty()) point_buffer.upload(points);
 
   for (const MeshDraw& m : content.meshes)
     VKL_CHECK(m.mesh < scene.meshes_.size()) << "mesh draw of mesh " << m.mesh << " of " << scene.meshes_.size();
   mesh_draws_ = content.meshes.size();
   ctx_.submitAndWait(
       [&](VkCommandBuffer cmd) {
+        timer_.reset(cmd);
+        timer_.mark(cmd, 0);
         const bool map = content.show_map && scene.surfel_count_ > 0;
         if (map) {
-          depth_bits_.recordFill(cmd, 0xffffffffu);
-          surfel_index_.recordFill(cmd, 0xffffffffu);
+          nearest_.recordFill(cmd, 0xffffffffu);  // no surfel, farthest depth
           gpu::computeBarrier(cmd);
-          const layout::ViewSplatParams sp{uint32_t(scene.surfel_count_), kMaxSplatRadiusPx};
-          const uint32_t groups = gpu::divUp(uint32_t(scene.surfel_count_), 256);
-          splat_depth_.dispatch(cmd, {params_, scene.surfels_, depth_bits_, surfel_index_}, sp, groups);
-          gpu::computeBarrier(cmd);
-          splat_index_.dispatch(cmd, {params_, scene.surfels_, depth_bits_, surfel_index_}, sp, groups);
+          splat_.dispatch(cmd, {scene.surfels_, nearest_}, map_params, gpu::divUp(uint32_t(scene.surfel_count_), 256));
         }
+        timer_.mark(cmd, 1);
         // Alpha 0: the pick target is cleared with the same values, and w = 0 is VKL_PICK_NONE.
         const float clear[4] = {content.background.x(), content.background.y(), content.background.z(), 0.0f};
         target_.begin(cmd, clear);
         if (map) {
-          resolve_.bind(cmd, {params_, scene.surfels_, surfel_index_});
+          resolve_.bind(cmd, {scene.surfels_, nearest_});
+          resolve_.pushConstants(cmd, map_params);
           vkCmdDraw(cmd, 3, 1, 0, 0);
         }
+        timer_.mark(cmd, 2);
         for (bool transparent : {false, true}) {
           const gpu::GraphicsPipeline& pipe = transparent ? transparent_ : meshes_;
           bool bound = false;
@@ -206,20 +279,31 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
             vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
           }
         }
-        uint32_t first = 0;
-        for (const Markers& m : content.markers) {
-          if (!m.points.empty()) {
-            markers_.bind(cmd, {params_, marker_buffer});
-            markers_.pushConstants(cmd, drawParams(Eigen::Isometry3d::Identity(),
-                                                   Eigen::Vector4f(m.rgb.x(), m.rgb.y(), m.rgb.z(), 1.0f), 0,
-                                                   m.radius_px));
-            vkCmdDraw(cmd, uint32_t(6 * m.points.size()), 1, 6 * first, 0);
-          }
-          first += uint32_t(m.points.size());
+        // Six vertices per shape: a line's vertex i is of segment i / 6, a marker's of point i / 6.
+        const auto overlay = [&](const gpu::GraphicsPipeline& pipe, const Eigen::Vector3f& rgb, float size_px,
+                                 uint32_t shapes, uint32_t first_shape) {
+          if (!shapes) return;
+          pipe.bind(cmd, {params_, point_buffer});
+          const Eigen::Vector4f rgba(rgb.x(), rgb.y(), rgb.z(), 1.0f);
+          pipe.pushConstants(cmd, drawParams(Eigen::Isometry3d::Identity(), rgba, 0, size_px));
+          vkCmdDraw(cmd, 6 * shapes, 1, 6 * first_shape, 0);
+        };
+        for (size_t k = 0; k < content.lines.size(); ++k) {
+          const Lines& l = content.lines[k];
+          overlay(lines_, l.rgb, l.width_px, uint32_t(l.points.size() / 2), line_first[k] / 2);
+        }
+        for (size_t k = 0; k < content.markers.size(); ++k) {
+          const Markers& m = content.markers[k];
+          overlay(markers_, m.rgb, m.radius_px, uint32_t(m.points.size()), marker_first[k]);
         }
         target_.end(cmd);
+        timer_.mark(cmd, 3);
       },
       "view");
+  if (timer_.supported()) {
+    const std::vector<uint64_t> t = timer_.read(4);
+    stage_times_ = {timer_.elapsedMs(t, 0, 1), timer_.elapsedMs(t, 1, 2), timer_.elapsedMs(t, 2, 3)};
+  }
 }
 
 ImageRgb8 ViewRenderer::readColor() const {

@@ -1,10 +1,13 @@
 #pragma once
-// The annotation GUI's offscreen view renderer (no window): the surfel map as splats (colour
-// or normals), meshes in place (semi-transparent ones for a selection or a proposal),
-// clicked points as markers, and a pick target holding the 3-D point and what was hit under every
-// pixel, read back for clicks. The window only shows the colour image; tests render headless.
+// The annotation GUI's offscreen view renderer (no window): the surfel map as splats (colour,
+// normals or confidence), meshes in place (semi-transparent ones for a selection or a proposal),
+// clicked points as markers, line segments (the gizmo), and a pick target holding the 3-D point
+// and what was hit under every pixel, read back for clicks. The window only shows the colour
+// image; tests render headless.
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "core/gpu/buffer.h"
@@ -31,7 +34,13 @@ struct ViewCamera {
 // Square pixels with a vertical field of view, principal point in the centre.
 Intrinsics viewIntrinsics(int width, int height, double vertical_fov_deg = 50.0);
 
-enum class ColorMode { Color = VKL_VIEW_COLOR, Normals = VKL_VIEW_NORMALS };
+enum class ColorMode { Color = VKL_VIEW_COLOR, Normals = VKL_VIEW_NORMALS, Confidence = VKL_VIEW_CONFIDENCE };
+// "rgb", "normals", "confidence" (the replay's `colors` event and the panel).
+const char* colorModeName(ColorMode mode);
+std::optional<ColorMode> colorModeByName(const std::string& name);
+
+// The confidence ramp of view_resolve.frag (view_layout.h), for the panel's legend and tests.
+Eigen::Vector3f confidenceColor(float confidence, float stable_confidence);
 
 // The map and the meshes, on the GPU, shared by every view.
 class SceneGpu {
@@ -56,7 +65,7 @@ class SceneGpu {
 
 // One surfel for the view: colour RGB in [0, 1].
 gpu::layout::ViewSurfel makeSurfel(const Eigen::Vector3f& position, const Eigen::Vector3f& normal,
-                                   const Eigen::Vector3f& rgb, float radius_m);
+                                   const Eigen::Vector3f& rgb, float radius_m, float confidence = 0.0f);
 
 struct MeshDraw {
   uint32_t mesh = 0;
@@ -70,14 +79,24 @@ struct Markers {
   float radius_px = 6.0f;
 };
 
+// World line segments drawn on top, width_px wide on screen, colour only (not in the pick
+// target): the gizmo.
+struct Lines {
+  std::vector<Eigen::Vector3d> points;  // world, two per segment
+  Eigen::Vector3f rgb{1.0f, 1.0f, 1.0f};
+  float width_px = 3.0f;
+};
+
 // Splats are at most this many pixels in radius (a surfel seen from very near leaves gaps).
 constexpr float kMaxSplatRadiusPx = 6.0f;
 
 struct ViewContent {
   bool show_map = true;
   ColorMode mode = ColorMode::Color;
+  float stable_confidence = 10.0f;  // ColorMode::Confidence: where the ramp marks stable surfels
   std::vector<MeshDraw> meshes;
   std::vector<Markers> markers;
+  std::vector<Lines> lines;  // under the markers
   Eigen::Vector3f background{0.12f, 0.12f, 0.14f};
 };
 
@@ -101,15 +120,24 @@ class ViewRenderer {
   ImageRgb8 readColor() const;
   // Reads back the pick target at pixel (u, v) of the last render.
   Pick pick(int u, int v) const;
+  // GPU time of the last render's stages (zeros where the queue has no timestamps), for --bench.
+  struct StageTimes {
+    double splat_ms = 0;    // clearing and splatting the map (compute)
+    double resolve_ms = 0;  // shading the splats (full-view fragment pass)
+    double draw_ms = 0;     // meshes and markers
+  };
+  const StageTimes& stageTimes() const { return stage_times_; }
 
  private:
   const gpu::Context& ctx_;
   gpu::RenderTarget target_;
-  gpu::ComputePipeline splat_depth_, splat_index_;
-  gpu::GraphicsPipeline resolve_, meshes_, transparent_, markers_;
+  gpu::ComputePipeline splat_;
+  gpu::GraphicsPipeline resolve_, meshes_, transparent_, markers_, lines_;
   gpu::Buffer<gpu::layout::ViewParams> params_;
-  gpu::Buffer<uint32_t> depth_bits_, surfel_index_;  // per pixel, from the splat passes
+  gpu::Buffer<uint64_t> nearest_;  // per pixel: depth bits << 32 | surfel index (view_splat.comp)
   size_t mesh_draws_ = 0;
+  gpu::GpuTimer timer_;
+  StageTimes stage_times_;
 };
 
 }  // namespace vklabel::gui

@@ -7,7 +7,6 @@
 #include <backends/imgui_impl_vulkan.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -154,12 +153,13 @@ struct Frame {
   }
 };
 
-// Mouse state for turning GLFW events into clicks, drags and wheel steps on the Annotator.
+// Mouse state for turning GLFW events into left-button presses, camera drags and wheel steps on
+// the Annotator.
 struct Input {
   Annotator* annotator = nullptr;
-  double press_x = 0, press_y = 0, last_x = 0, last_y = 0;
+  double last_x = 0, last_y = 0;
   int dragging = 0;  // 1 = orbit (right button), 2 = pan (middle button)
-  bool left_down = false;
+  bool left_down = false;  // pressed outside the panel
   // The views are re-rendered only after input: this frame, and the next one, whose panel
   // (drawn after the views) may have acted on it.
   int redraw_frames = 2;
@@ -206,11 +206,8 @@ void onMouseButton(GLFWwindow* w, int button, int action, int) {
   glfwGetCursorPos(w, &x, &y);
   if (action == GLFW_PRESS && ImGui::GetIO().WantCaptureMouse) return;
   if (button == GLFW_MOUSE_BUTTON_LEFT) {
-    if (action == GLFW_PRESS) in->left_down = true, in->press_x = x, in->press_y = y;
-    // A click is a press and release in about the same place.
-    if (action == GLFW_RELEASE && in->left_down && std::hypot(x - in->press_x, y - in->press_y) < 4)
-      in->annotator->click(x, y);
-    if (action == GLFW_RELEASE) in->left_down = false;
+    if (action == GLFW_PRESS) in->left_down = true, in->annotator->mouseDown(x, y);
+    if (action == GLFW_RELEASE && in->left_down) in->left_down = false, in->annotator->mouseUp(x, y);
   } else {
     const int kind = button == GLFW_MOUSE_BUTTON_RIGHT ? 1 : button == GLFW_MOUSE_BUTTON_MIDDLE ? 2 : 0;
     in->dragging = action == GLFW_PRESS ? kind : 0;
@@ -220,6 +217,7 @@ void onMouseButton(GLFWwindow* w, int button, int action, int) {
 
 void onCursor(GLFWwindow* w, double x, double y) {
   auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
+  if (in->left_down) in->redraw_frames = 2, in->annotator->mouseMove(x, y);
   if (in->dragging) in->redraw_frames = 2, in->annotator->drag(x - in->last_x, y - in->last_y, in->dragging, in->last_x, in->last_y);
   in->last_x = x, in->last_y = y;
 }
@@ -239,18 +237,38 @@ const char* kHelp[][2] = {
     {"Enter", "accept the proposal (saved at once)"},
     {"R / Backspace", "retry: clear clicks and proposal"},
     {"U / Ctrl+Z", "undo (clicks, proposal, saved changes)"},
-    {"Arrows, PgUp/PgDn", "nudge the proposal 5 mm (table frame)"},
-    {"Q / E", "turn the proposal 5 degrees about the table normal"},
-    {"I", "re-run ICP from the nudged pose"},
+    {"gizmo (left drag)", "on the proposal or the selected object: arrows move along the axis, rings turn about it"},
+    {"Arrows, PgUp/PgDn", "nudge the proposal or the selected object 5 mm (table frame)"},
+    {"Q / E", "turn it 5 degrees about the table normal"},
+    {"I", "re-run ICP from the moved pose"},
     {"Delete", "delete the selected object"},
     {"N", "rename: selected object becomes the chosen mesh"},
     {"S", "save the objects file again"},
     {"V", "label review on/off;  [ ] previous/next frame"},
-    {"M", "map colours: RGB / normals"},
+    {"M", "map colours: RGB / normals / confidence (blue: unstable, yellow to red: stable)"},
     {"Escape", "leave the current tool"},
     {"H / F1", "this help"},
     {"mouse", "left: click/pick, right drag: orbit, middle drag: pan, wheel: zoom"},
 };
+
+// The confidence ramp (gui::confidenceColor) as a bar, the stable threshold C marked.
+void drawConfidenceLegend(float stable) {
+  const ImVec2 p = ImGui::GetCursorScreenPos();
+  const float w = ImGui::GetContentRegionAvail().x, h = 14.0f, at_c = w / VKL_CONF_TOP;
+  const auto color = [&](float c) {
+    const Eigen::Vector3f rgb = confidenceColor(c, stable);
+    return ImU32(ImColor(rgb.x(), rgb.y(), rgb.z()));
+  };
+  ImDrawList* d = ImGui::GetWindowDrawList();
+  // Both ramps are linear, so two gradients draw them exactly.
+  d->AddRectFilledMultiColor(p, ImVec2(p.x + at_c, p.y + h), color(0), color(0.999f * stable), color(0.999f * stable),
+                             color(0));
+  d->AddRectFilledMultiColor(ImVec2(p.x + at_c, p.y), ImVec2(p.x + w, p.y + h), color(stable),
+                             color(VKL_CONF_TOP * stable), color(VKL_CONF_TOP * stable), color(stable));
+  d->AddLine(ImVec2(p.x + at_c, p.y - 2), ImVec2(p.x + at_c, p.y + h + 2), IM_COL32(255, 255, 255, 255), 2.0f);
+  ImGui::Dummy(ImVec2(w, h));
+  ImGui::Text("0          stable from %g          %g and more", stable, VKL_CONF_TOP * stable);
+}
 
 void drawPanel(Annotator& a, char* filter, size_t filter_size) {
   const Layout& l = a.layout();
@@ -320,7 +338,15 @@ void drawPanel(Annotator& a, char* filter, size_t filter_size) {
   ImGui::SameLine();
   if (ImGui::Button("Undo (U)")) a.undo();
   ImGui::Separator();
-  ImGui::Text("Map colours: %s (M)   Help: H", a.colorMode() == ColorMode::Color ? "RGB" : "normals");
+  ImGui::TextUnformatted("Map colours (M):");
+  for (ColorMode m : {ColorMode::Color, ColorMode::Normals, ColorMode::Confidence}) {
+    ImGui::SameLine();
+    ImGui::BeginDisabled(m == ColorMode::Confidence && !a.hasConfidence());
+    if (ImGui::RadioButton(colorModeName(m), a.colorMode() == m)) a.setColorMode(m);
+    ImGui::EndDisabled();
+  }
+  if (a.colorMode() == ColorMode::Confidence) drawConfidenceLegend(a.options().stable_confidence);
+  ImGui::TextUnformatted("Help: H");
   ImGui::End();
   if (a.showHelp()) {
     // Over the map view, so the whole table fits at 1280x800.
@@ -397,6 +423,9 @@ void writeScreenshot(const gpu::Image2D& frame, const fs::path& path) {
 bool applyEvent(Annotator& a, const ReplayEvent& e, int* wait_frames, std::string* screenshot) {
   const auto& n = e.numbers;
   if (e.kind == "click") a.click(n[0], n[1]);
+  else if (e.kind == "press") a.mouseDown(n[0], n[1]);
+  else if (e.kind == "move") a.mouseMove(n[0], n[1]);
+  else if (e.kind == "release") a.mouseUp(n[0], n[1]);
   else if (e.kind == "drag") {
     const int steps = 10;
     for (int i = 0; i < steps; ++i)
@@ -404,6 +433,7 @@ bool applyEvent(Annotator& a, const ReplayEvent& e, int* wait_frames, std::strin
              n[0] + (n[2] - n[0]) * i / steps, n[1] + (n[3] - n[1]) * i / steps);
   } else if (e.kind == "scroll") a.scroll(n[0], n[1], n[2]);
   else if (e.kind == "key") a.key(e.text);
+  else if (e.kind == "colors") a.setColorMode(*colorModeByName(e.text));  // checked by readReplay
   else if (e.kind == "object") a.chooseObject(e.text);
   else if (e.kind == "select") a.selectInstance(int(n[0]));
   else if (e.kind == "frame") a.setReviewFrame(int(n[0]));
@@ -416,8 +446,8 @@ bool applyEvent(Annotator& a, const ReplayEvent& e, int* wait_frames, std::strin
 
 }  // namespace
 
-int runWindow(gpu::ContextOptions options, const std::string& scene_folder, int width, int height,
-              const ReplayScript* replay, const std::string& screenshot_dir) {
+int runWindow(gpu::ContextOptions options, const std::string& scene_folder, const AnnotatorOptions& annotator_options,
+              int width, int height, const ReplayScript* replay, const std::string& screenshot_dir) {
   VKL_CHECK(glfwInit()) << "cannot open a window: no display (set DISPLAY, or run under xvfb-run)";
   struct GlfwGuard {
     ~GlfwGuard() { glfwTerminate(); }
@@ -464,7 +494,7 @@ int runWindow(gpu::ContextOptions options, const std::string& scene_folder, int 
     swapchain.create(fb_w, fb_h);
     Frame frame{ctx};
     frame.create(int(swapchain.extent.width), int(swapchain.extent.height));
-    Annotator annotator(ctx, scene_folder);
+    Annotator annotator(ctx, scene_folder, annotator_options);
     annotator.resize(int(swapchain.extent.width), int(swapchain.extent.height));
 
     Input input{&annotator};
