@@ -1,7 +1,9 @@
 #version 460
 // Pyramid of predicted model maps: level l+1 takes pixel (2x, 2y) of level l (ElasticFusion
 // subsamples its model maps), the pixel the frame's pyramids centre their kernel on
-// (pyramid.comp); Intrinsics::pyramidLevel() gives the coarse levels exactly those rays.
+// (pyramid.comp). Per Intrinsics::scaled() that pixel's ray is half a level-l pixel up-left of
+// the level-(l+1) pixel's; the vertex moves along the surface, which point-to-plane ICP does not
+// see (core/fusion/fusion_reference.h: mapSubsampleReference).
 #extension GL_GOOGLE_include_directive : require
 #include "host_device.h"
 

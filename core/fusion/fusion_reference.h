@@ -64,8 +64,10 @@ struct PredictedMaps {
 // predict_gather.comp: the maps at level 0 from pass 1's keys.
 PredictedMaps predictGatherReference(const std::vector<Surfel>& surfels, const std::vector<uint32_t>& keys,
                                      const PredictView& view);
-// map_subsample.comp: level l+1 takes pixel (2x, 2y) of level l (width x height), the ray of
-// level-(l+1) pixel x under Intrinsics::pyramidLevel().
+// map_subsample.comp: level l+1 takes pixel (2x, 2y) of level l (width x height). With
+// Intrinsics::scaled(), level-(l+1) pixel x is level-l coordinate 2x + 0.5, so the sampled
+// vertex lies on the ray half a level-l pixel up-left of the pixel's own (on the surface, so
+// point-to-plane residuals are unaffected).
 void mapSubsampleReference(const std::vector<Eigen::Vector4f>& vertex, const std::vector<Eigen::Vector4f>& normal,
                            int width, int height, std::vector<Eigen::Vector4f>& vertex_out,
                            std::vector<Eigen::Vector4f>& normal_out);

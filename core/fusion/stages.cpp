@@ -37,7 +37,7 @@ PreprocessedFrame::PreprocessedFrame(const gpu::Context& ctx, const Intrinsics& 
       raw_vertex(ctx, size_t(K0.width) * K0.height), raw_normal(ctx, size_t(K0.width) * K0.height),
       color(ctx, size_t(K0.width) * K0.height), intensity(ctx, K0.width, K0.height) {
   for (int l = 0; l < kernels::kPyramidLevels; ++l) {
-    K[l] = K0.pyramidLevel(l);
+    K[l] = K0.scaled(l);
     const size_t n = size_t(filtered.width[l]) * filtered.height[l];
     K[l].width = filtered.width[l];
     K[l].height = filtered.height[l];

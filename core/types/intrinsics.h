@@ -31,16 +31,6 @@ struct Intrinsics {
     s.cy = (cy + 0.5) * f - 0.5;
     return s;
   }
-  // Intrinsics of a pyramid level whose pixel x samples level-0 pixel 2^level x (kernels centred
-  // on every 2^level-th pixel, as pyramid.comp and ElasticFusion's pyrDown): the rays of those
-  // pixels, so cx / 2^level rather than the block-average centre of scaled().
-  Intrinsics pyramidLevel(int level) const {
-    Intrinsics s = scaled(level);
-    const double f = 1.0 / double(1 << level);
-    s.cx = cx * f;
-    s.cy = cy * f;
-    return s;
-  }
 };
 
 // Everything a reader needs to turn stored pixels into metric frames.

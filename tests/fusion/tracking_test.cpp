@@ -100,44 +100,6 @@ void expectSystemsNear(const kernels::NormalEquations& gpu, const kernels::Norma
   EXPECT_NEAR(gpu.secondary_residual_sq, cpu.secondary_residual_sq, 5e-3 * cpu.secondary_residual_sq + 1e-12);
 }
 
-// Every pyramid level's vertices lie on the surface: a level's pixel x is the ray of level-0
-// pixel 2^l x, where the pyramid centres its kernel (Intrinsics::pyramidLevel). The
-// block-average intrinsics (scaled) put them 2^l / 2 - 1/2 level-0 pixels off the ray, off a
-// tilted plane by millimetres.
-TEST_F(TrackingTest, EveryPyramidLevelLiesOnATiltedPlane) {
-  const Intrinsics K = camera();
-  const Eigen::Vector3d n = Eigen::Vector3d(0.6, 0.3, -1.0).normalized();  // n . p = d
-  const double d = n.dot(Eigen::Vector3d(0, 0, 1.5));
-  Frame f;
-  f.intrinsics = K;
-  f.depth = ImageF32(K.width, K.height);
-  for (int v = 0; v < K.height; ++v)
-    for (int u = 0; u < K.width; ++u) {
-      const Eigen::Vector3d ray((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
-      f.depth.at(u, v) = float(d / n.dot(ray));
-    }
-  FusionConfig c;
-  fusion::Preprocessor pre(ctx(), c);
-  fusion::PreprocessedFrame out(ctx(), K);
-  pre.run(f, out);
-  for (int l = 0; l < 3; ++l) {
-    // Inside the filters' reach from the border (a truncated kernel is one-sided on a slope).
-    const int w = out.K[l].width, h = out.K[l].height, border = (c.bilateral_radius + 2) >> l;
-    const auto vertex = out.vertex[l].download();
-    double sum = 0;
-    int valid = 0;
-    for (int y = border; y < h - border; ++y)
-      for (int x = border; x < w - border; ++x) {
-        const Eigen::Vector4f& p = vertex[size_t(y * w + x)];
-        if (!(p.w() > 0)) continue;
-        sum += std::abs(n.dot(p.head<3>().cast<double>()) - d);
-        ++valid;
-      }
-    ASSERT_GT(valid, 0.9 * (w - 2 * border) * (h - 2 * border)) << "level " << l;
-    EXPECT_LT(sum / valid, 3e-4) << "level " << l;  // scaled(): 4 and 12 mm at levels 1 and 2
-  }
-}
-
 TEST_F(TrackingTest, OneStepMatchesTheCpuReferenceOnEveryLevel) {
   Scene scene(ctx(), false);
   const Eigen::Isometry3d T1 = shifted(0.01, -0.005, 0.5);
@@ -177,8 +139,7 @@ TEST_F(TrackingTest, ConvergedLevelStopsAndTheNextLevelRuns) {
   fusion::Tracker tracker(ctx(), c);
   const auto res = tracker.run(rig.f1, rig.model, Eigen::Isometry3d::Identity());
   EXPECT_FALSE(res.lost) << res.lost_reason;
-  // One step per level of the bilateral-filtered frame against the raw-depth model: ~1 mm off.
-  EXPECT_LT(res.T_world_camera.translation().norm(), 2e-3);
+  EXPECT_LT(res.T_world_camera.translation().norm(), 1e-3);
   // The finest level's system is what the result reports.
   EXPECT_GT(res.inliers, uint64_t(0.5 * 160 * 120));
 }

@@ -143,7 +143,7 @@ TEST_F(SynthTest, GroundTruthAgreesWithRaycastAndIsDeterministic) {
       ro.push_back({&meshes[k], gt.poses[f].T_world_camera.inverse() * objects[k].instance.T_world_object,
                     uint16_t(objects[k].instance.instance_id)});
     const auto ref = test::raycast(c.intrinsics, ro);
-    char name[32];
+    char name[48];  // room for any size_t
     std::snprintf(name, sizeof(name), "%06zu-instance.png", f);
     const ImageU16 inst = io::readPngU16((out / "gt" / name).string());
     const Frame frame = log->read(f);
