@@ -2,7 +2,7 @@
 
 #include <ceres/ceres.h>
 
-#include <Eigen/SVD>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <numeric>
@@ -134,7 +134,8 @@ NodeWeights DeformationGraph::weightsFor(const Eigen::Vector3d& p, uint32_t time
   return w;
 }
 
-DeformationSolve DeformationGraph::optimise(const std::vector<DeformationConstraint>& constraints) {
+DeformationSolve DeformationGraph::optimise(const std::vector<DeformationConstraint>& constraints,
+                                            std::optional<uint32_t> fixed_through) {
   DeformationSolve out;
   std::vector<std::array<double, kNodeParams>> x(nodes_.size());
   for (auto& v : x) v = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
@@ -154,8 +155,12 @@ DeformationSolve DeformationGraph::optimise(const std::vector<DeformationConstra
                                nullptr, x[j].data(), x[m].data());
     }
   }
+  auto fixed = [&](uint32_t j) { return fixed_through && nodes_[j].time <= *fixed_through; };
+  std::vector<const DeformationConstraint*> used;
   for (const auto& c : constraints) {
     const NodeWeights w = weightsFor(c.source, c.time);
+    if (std::all_of(w.node.begin(), w.node.end(), fixed)) continue;
+    used.push_back(&c);
     auto* cost = new ConstraintCost{c.source, c.target, {}, {}, std::sqrt(config_.w_con)};
     for (int j = 0; j < kNodesPerPoint; ++j) {
       cost->g[size_t(j)] = nodes_[w.node[size_t(j)]].position;
@@ -165,6 +170,8 @@ DeformationSolve DeformationGraph::optimise(const std::vector<DeformationConstra
         new ceres::AutoDiffCostFunction<ConstraintCost, 3, kNodeParams, kNodeParams, kNodeParams, kNodeParams>(cost),
         nullptr, x[w.node[0]].data(), x[w.node[1]].data(), x[w.node[2]].data(), x[w.node[3]].data());
   }
+  for (size_t j = 0; j < nodes_.size(); ++j)
+    if (fixed(uint32_t(j))) problem.SetParameterBlockConstant(x[j].data());
   ceres::Solver::Options options;
   options.max_num_iterations = config_.max_iterations;
   options.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
@@ -187,9 +194,10 @@ DeformationSolve DeformationGraph::optimise(const std::vector<DeformationConstra
     nodes_[j].t = t;
   }
   out.usable = finite;
-  for (const auto& c : constraints)
+  out.constraints = used.size();
+  for (const DeformationConstraint* c : used)
     out.max_constraint_error_m =
-        std::max(out.max_constraint_error_m, (deformPoint(c.source, weightsFor(c.source, c.time)) - c.target).norm());
+        std::max(out.max_constraint_error_m, (deformPoint(c->source, weightsFor(c->source, c->time)) - c->target).norm());
   return out;
 }
 
@@ -209,34 +217,36 @@ Eigen::Vector3d DeformationGraph::deformNormal(const Eigen::Vector3d& n, const N
   return out.normalized();
 }
 
-namespace {
-
-// Nearest rotation to M (polar decomposition through the SVD).
-Eigen::Matrix3d nearestRotation(const Eigen::Matrix3d& M) {
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d U = svd.matrixU();
-  if ((U * svd.matrixV().transpose()).determinant() < 0) U.col(2) *= -1;
-  return U * svd.matrixV().transpose();
-}
-
-}  // namespace
-
-Eigen::Isometry3d DeformationGraph::deformPose(const Eigen::Isometry3d& T, uint32_t time) const {
-  // The camera is metres away from its nodes: their transforms are made rigid first, so the
-  // small non-rigidity E_rot allows is not amplified by that lever arm.
-  const auto [lo, hi] = temporalRange(time);
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d R = Eigen::Matrix3d::Zero();
-  for (size_t j = lo; j < hi; ++j) {
+Eigen::Isometry3d DeformationGraph::deformPose(const Eigen::Isometry3d& T, uint32_t time,
+                                              const CameraView& view) const {
+  // A rigid fit over the nodes rather than the nodes' own transforms applied at the camera
+  // centre (ElasticFusion's applyGraphToPoses): the camera is metres from its nodes, and the
+  // small rotation of each node about its own position, poorly determined by E_reg, would move
+  // it by centimetres over that lever arm; the nodes' translations, spread over the view,
+  // determine its rotation well.
+  const Eigen::Isometry3d T_camera_world = T.inverse();
+  std::vector<size_t> seen;
+  for (size_t j = 0; j < nodes_.size(); ++j) {
     const DeformationNode& nd = nodes_[j];
-    const Eigen::Matrix3d Q = nearestRotation(nd.R);
-    c += Q * (T.translation() - nd.position) + nd.position + nd.t;
-    R += Q;
+    if (nd.time > time || time - nd.time > view.window) continue;
+    const Eigen::Vector3d p = T_camera_world * nd.position;
+    if (p.z() <= 0 || p.z() > view.max_depth_m) continue;
+    const double u = view.K.fx * p.x() / p.z() + view.K.cx, v = view.K.fy * p.y() / p.z() + view.K.cy;
+    if (u >= -0.5 && v >= -0.5 && u < view.K.width - 0.5 && v < view.K.height - 0.5) seen.push_back(j);
   }
-  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  out.linear() = nearestRotation(R) * T.linear();
-  out.translation() = c / double(hi - lo);
-  return out;
+  if (seen.size() < size_t(kNodesPerPoint)) {
+    const auto [lo, hi] = temporalRange(time);
+    seen.resize(hi - lo);
+    std::iota(seen.begin(), seen.end(), lo);
+  }
+  Eigen::Matrix3Xd before(3, seen.size()), after(3, seen.size());
+  for (size_t k = 0; k < seen.size(); ++k) {
+    const DeformationNode& nd = nodes_[seen[k]];
+    before.col(Eigen::Index(k)) = nd.position;
+    after.col(Eigen::Index(k)) = nd.position + nd.t;
+  }
+  const Eigen::Isometry3d motion(Eigen::umeyama(before, after, false));
+  return motion * T;
 }
 
 }  // namespace vklabel::fusion

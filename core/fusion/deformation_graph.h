@@ -12,7 +12,10 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
+
+#include "core/types/intrinsics.h"
 
 namespace vklabel::fusion {
 
@@ -48,11 +51,22 @@ struct DeformationNode {
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
 };
 
+// What a camera saw when it was tracked, for moving its pose with the map: the nodes in front of
+// it, up to max_depth_m, that project into its image and were created at most `window` frames
+// before its frame (the active model it was tracked against: later nodes did not exist yet,
+// older ones were inactive, e.g. the first copy of a surface when the loop end sees it).
+struct CameraView {
+  Intrinsics K;
+  double max_depth_m = 3.0;
+  uint32_t window = 200;
+};
+
 struct DeformationSolve {
   bool usable = false;        // the solver finished and produced finite transforms
   int iterations = 0;
   double initial_cost = 0.0, final_cost = 0.0;
-  double max_constraint_error_m = 0.0;  // |phi(source) - target| after the solve
+  size_t constraints = 0;               // used: those with a node that is not fixed
+  double max_constraint_error_m = 0.0;  // |phi(source) - target| after the solve, over those used
 };
 
 class DeformationGraph {
@@ -64,14 +78,20 @@ class DeformationGraph {
                    const DeformationConfig& config = {});
 
   NodeWeights weightsFor(const Eigen::Vector3d& p, uint32_t time) const;
-  // Optimises the node transforms (starting from identity) for the constraints.
-  DeformationSolve optimise(const std::vector<DeformationConstraint>& constraints);
+  // Optimises the node transforms (starting from identity) for the constraints. Nodes created
+  // at or before `fixed_through` keep the identity, and constraints on fixed nodes only are
+  // dropped (ElasticFusion's lastDeformTime: a local loop moves only what was created since
+  // the last one, which already made the older map consistent).
+  DeformationSolve optimise(const std::vector<DeformationConstraint>& constraints,
+                            std::optional<uint32_t> fixed_through = std::nullopt);
 
   Eigen::Vector3d deformPoint(const Eigen::Vector3d& p, const NodeWeights& w) const;
   Eigen::Vector3d deformNormal(const Eigen::Vector3d& n, const NodeWeights& w) const;
-  // A camera pose of frame `time`: its centre moves with the nodes created nearest that time,
-  // its rotation by their (orthonormalised) weighted rotation.
-  Eigen::Isometry3d deformPose(const Eigen::Isometry3d& T_world_camera, uint32_t time) const;
+  // A camera pose of frame `time` moves with the surfaces it saw: by the rigid transform that
+  // best maps the nodes it saw (`view`) onto their deformed positions g_j + t_j (least
+  // squares, Umeyama 1991), so the camera sees them where it saw them before. With fewer than
+  // kNodesPerPoint nodes in view, the nodes created nearest its time are used.
+  Eigen::Isometry3d deformPose(const Eigen::Isometry3d& T_world_camera, uint32_t time, const CameraView& view) const;
 
   const std::vector<DeformationNode>& nodes() const { return nodes_; }
   const DeformationConfig& config() const { return config_; }

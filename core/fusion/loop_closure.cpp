@@ -172,21 +172,25 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
         add(active_ids[pix], true);
         add(inactive_ids[pix], false);
       }
-    const DeformationSolve solve = graph.optimise(constraints);
-    ev.constraints = uint32_t(constraints.size());
+    // A global loop relaxes the whole graph (ElasticFusion: lastDeformTime 0 for fern matches).
+    const DeformationSolve solve =
+        graph.optimise(constraints, kind == LoopKind::Local ? last_local_deformation_ : std::nullopt);
+    ev.constraints = uint32_t(solve.constraints);
     ev.graph_nodes = int(graph.nodes().size());
     ev.iterations = solve.iterations;
     ev.max_constraint_error_m = solve.max_constraint_error_m;
-    if (!solve.usable || solve.max_constraint_error_m > config_.loop_max_constraint_error_m) {
+    if (!solve.usable || solve.constraints == 0 || solve.max_constraint_error_m > config_.loop_max_constraint_error_m) {
       res.accepted = false;
       return reject("deformation misses its constraints");
     }
     std::vector<NodeWeights> weights(raw.size());
     for (size_t i = 0; i < raw.size(); ++i) weights[i] = graph.weightsFor(positions[i].cast<double>(), times[i]);
     deformer_.apply(surfels, graph, weights);
-    for (size_t t = 0; t < trajectory.size(); ++t) trajectory[t] = graph.deformPose(trajectory[t], uint32_t(t));
-    for (FernKeyframe& k : keyframes) k.T_world_camera = graph.deformPose(k.T_world_camera, k.time);
+    const CameraView view{K_, config_.depth_cutoff_m, config_.active_window};
+    for (size_t t = 0; t < trajectory.size(); ++t) trajectory[t] = graph.deformPose(trajectory[t], uint32_t(t), view);
+    for (FernKeyframe& k : keyframes) k.T_world_camera = graph.deformPose(k.T_world_camera, k.time, view);
     ev.deformed = true;
+    if (kind == LoopKind::Local) last_local_deformation_ = time;
   }
   // The inactive surfels were pinned, so the view predicted at T_guess still matches them.
   deformer_.reactivate(surfels, inactive_, K_, time, config_.fuse_depth_window_m);

@@ -6,6 +6,7 @@
 // to the surfels on the GPU, to the camera trajectory and to the keyframe poses. The inactive
 // surfels that were matched are reactivated, so fusion continues on the old surface.
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,7 @@ class LoopCloser {
   SurfelDeformer deformer_;
   gpu::ComputePipeline to_frame_;
   PreprocessedFrame active_frame_;  // the active view as a tracker input
+  std::optional<uint32_t> last_local_deformation_;  // frame of the last deforming local loop
   ModelPrediction inactive_;
 };
 

@@ -11,6 +11,7 @@
 #include "core/fusion/loop_closure.h"
 #include "shaders/host_device.h"
 #include "tests/support/gpu_fixture.h"
+#include "tests/support/test_support.h"
 
 namespace vklabel {
 namespace {
@@ -62,6 +63,32 @@ TEST(DeformationGraph, BentMapIsStraightenedAndConstraintsAreMet) {
   for (const auto& n : graph.nodes()) EXPECT_LT((n.R.transpose() * n.R - Eigen::Matrix3d::Identity()).norm(), 1e-2);
 }
 
+TEST(DeformationGraph, NodesUpToTheLastLocalLoopStayFixed) {
+  // As a second local loop sees it: the plank up to x = 1.2 m (times <= 120) was made
+  // consistent by the first loop and stays; constraints only on its nodes are dropped.
+  const BentPlank plank(10.0);
+  DeformationGraph graph(plank.bent, plank.times);
+  std::vector<DeformationConstraint> constraints;
+  for (size_t i = 0; i < plank.bent.size(); i += 7)
+    constraints.push_back({plank.bent[i].cast<double>(), plank.times[i], plank.straight[i].cast<double>()});
+  const auto solve = graph.optimise(constraints, 120u);
+  ASSERT_TRUE(solve.usable);
+  EXPECT_GT(solve.constraints, 0u);
+  EXPECT_LT(solve.constraints, constraints.size());
+  for (const auto& n : graph.nodes()) {
+    if (n.time > 120) continue;
+    EXPECT_EQ(n.R, Eigen::Matrix3d::Identity());
+    EXPECT_EQ(n.t, Eigen::Vector3d::Zero());
+  }
+  double max_err = 0;
+  for (size_t i = 0; i < plank.bent.size(); ++i)
+    if (plank.times[i] > 140) {
+      const Eigen::Vector3d p = plank.bent[i].cast<double>();
+      max_err = std::max(max_err, (graph.deformPoint(p, graph.weightsFor(p, plank.times[i])) - plank.straight[i].cast<double>()).norm());
+    }
+  EXPECT_LT(max_err, 4e-3) << "the free part is still straightened";
+}
+
 TEST(DeformationGraph, OverlappingSurfacesFromDifferentTimesMoveIndependently) {
   // The start and the end of a loop see the same wall: early surfels (times 0-99) are pinned,
   // late ones (times 1000-1099), 1 cm in front, must move 2 cm without dragging the early ones.
@@ -97,6 +124,127 @@ TEST(DeformationGraph, OverlappingSurfacesFromDifferentTimesMoveIndependently) {
     const Eigen::Vector3d want = times[i] >= 1000 ? Eigen::Vector3d(p + shift) : p;
     ASSERT_LT((moved - want).norm(), 1e-3) << "point " << i << " time " << times[i];
   }
+}
+
+// A camera on the spot turning through half a turn, scanning a cylindrical wall 1.5 m around
+// it: the wall at azimuth a (degrees) was created at frame a. A loop closure found that the
+// wall of frames >= 150 must move by `fix` (1 degree about the vertical through the camera
+// and 2.2 cm) while that of frames < 30 stays; in between, the graph interpolates.
+struct HalfTurn {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<uint32_t> times;
+  static Eigen::Isometry3d fix() {
+    Eigen::Isometry3d A = Eigen::Isometry3d::Identity();
+    A.linear() = Eigen::AngleAxisd(M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    A.translation() << 0.02, 0.0, -0.01;
+    return A;
+  }
+  static Eigen::Isometry3d camera(uint32_t frame) {  // looking at azimuth `frame`, x right, y down
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(frame * M_PI / 180.0, -Eigen::Vector3d::UnitY()).toRotationMatrix();
+    return T;
+  }
+  HalfTurn() {
+    for (int a = 0; a < 180; ++a)
+      for (int k = 0; k < 40; ++k) {
+        const double az = (a + 0.025 * k) * M_PI / 180.0;
+        points.push_back(Eigen::Vector3f(float(-1.5 * std::sin(az)), -0.5f + 0.025f * float(k), float(1.5 * std::cos(az))));
+        times.push_back(uint32_t(a));
+      }
+  }
+};
+
+double angleDeg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() * 180.0 / M_PI; }
+
+TEST(DeformationGraph, CameraPoseFollowsTheSurfacesItSaw) {
+  const HalfTurn scan;
+  DeformationGraph graph(scan.points, scan.times);
+  std::vector<DeformationConstraint> constraints;
+  for (size_t i = 0; i < scan.points.size(); i += 7) {
+    const Eigen::Vector3d p = scan.points[i].cast<double>();
+    if (scan.times[i] < 30) constraints.push_back({p, scan.times[i], p});
+    if (scan.times[i] >= 150) constraints.push_back({p, scan.times[i], HalfTurn::fix() * p});
+  }
+  ASSERT_TRUE(graph.optimise(constraints).usable);
+  const fusion::CameraView view{test::centredCamera(160, 120, 120), 3.0, 30};
+  // Where the wall it saw (within the 30-frame window) moved rigidly, the camera moves with it.
+  for (uint32_t frame : {20u, 175u}) {
+    const Eigen::Isometry3d T = HalfTurn::camera(frame), want = (frame < 30 ? Eigen::Isometry3d::Identity() : HalfTurn::fix()) * T;
+    const Eigen::Isometry3d got = graph.deformPose(T, frame, view);
+    EXPECT_LT((got.translation() - want.translation()).norm(), 1e-3) << "frame " << frame;
+    EXPECT_LT(angleDeg(got.linear() * want.linear().transpose()), 0.05) << "frame " << frame;
+  }
+  // In between the wall bends; the camera still sees the wall it saw where it saw it, as well
+  // as a rigid motion can (the least-squares fit over the points). It is 1.5 m from its
+  // nodes: a node's own rotation applied at the camera centre would move it by 2.6 cm per
+  // degree of error.
+  for (uint32_t frame : {60u, 90u, 120u}) {
+    const Eigen::Isometry3d T = HalfTurn::camera(frame);
+    std::vector<Eigen::Vector3d> seen, moved;
+    for (size_t i = 0; i < scan.points.size(); ++i) {
+      const Eigen::Vector3d p = scan.points[i].cast<double>(), q = T.inverse() * p;
+      const double u = view.K.fx * q.x() / q.z() + view.K.cx, v = view.K.fy * q.y() / q.z() + view.K.cy;
+      if (scan.times[i] <= frame && scan.times[i] + view.window >= frame && q.z() > 0 && u >= -0.5 && v >= -0.5 &&
+          u < view.K.width - 0.5 && v < view.K.height - 0.5) {
+        seen.push_back(p);
+        moved.push_back(graph.deformPoint(p, graph.weightsFor(p, scan.times[i])));
+      }
+    }
+    ASSERT_GT(seen.size(), 100u);
+    auto rms = [&](const Eigen::Isometry3d& T_new) {
+      double sum = 0;
+      for (size_t k = 0; k < seen.size(); ++k) sum += (T_new.inverse() * moved[k] - T.inverse() * seen[k]).squaredNorm();
+      return std::sqrt(sum / double(seen.size()));
+    };
+    Eigen::Matrix3Xd before(3, seen.size()), after(3, seen.size());
+    for (size_t k = 0; k < seen.size(); ++k) before.col(Eigen::Index(k)) = seen[k], after.col(Eigen::Index(k)) = moved[k];
+    const double best = rms(Eigen::Isometry3d(Eigen::umeyama(before, after, false)) * T);
+    const Eigen::Isometry3d got = graph.deformPose(T, frame, view);
+    EXPECT_LT(rms(got), 1.5 * best + 5e-4) << "frame " << frame << ": best rigid fit " << 1e3 * best << " mm";
+    EXPECT_GT(rms(T), 2.0 * rms(got)) << "frame " << frame << ": the wall it saw moved";
+  }
+}
+
+TEST(DeformationGraph, CameraPoseIgnoresSurfacesItDidNotTrackAgainst) {
+  // The loop of OverlappingSurfacesFromDifferentTimesMoveIndependently seen by a camera 1 m in
+  // front of the wall: at the end of the loop (time 1050) it was tracked against the late copy
+  // only, which moves 2 cm; at the start (time 50) against the early one, which stays. A camera
+  // that saw no node follows the nodes created nearest its time.
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<uint32_t> times;
+  for (int t = 100; t < 1000; ++t)
+    for (int k = 0; k < 9; ++k) {
+      pts.push_back({5.0f + 0.01f * float(k), 0.001f * float(t), 1.0f});
+      times.push_back(uint32_t(t));
+    }
+  for (int t = 0; t < 100; ++t)
+    for (int k = 0; k < 20; ++k) {
+      const float x = 0.05f * float(k), y = 0.1f * float(t / 10);
+      pts.push_back({x, y, 1.0f});
+      times.push_back(uint32_t(t));
+      pts.push_back({x, y, 0.99f});
+      times.push_back(uint32_t(1000 + t));
+    }
+  DeformationGraph graph(pts, times);
+  const Eigen::Vector3d shift(0.0, 0.0, 0.02);
+  std::vector<DeformationConstraint> constraints;
+  for (size_t i = 0; i < pts.size(); i += 5) {
+    const Eigen::Vector3d p = pts[i].cast<double>();
+    constraints.push_back({p, times[i], times[i] >= 1000 ? Eigen::Vector3d(p + shift) : p});
+  }
+  ASSERT_TRUE(graph.optimise(constraints).usable);
+  const fusion::CameraView view{test::centredCamera(160, 120, 120), 3.0, 200};
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() << 0.5, 0.45, 0.0;  // looking at the loop's wall along +z
+  const Eigen::Isometry3d end = graph.deformPose(T, 1050, view), start = graph.deformPose(T, 50, view);
+  EXPECT_LT((end.translation() - (T.translation() + shift)).norm(), 1e-3);
+  EXPECT_LT(angleDeg(end.linear() * T.linear().transpose()), 0.05);
+  EXPECT_LT((start.translation() - T.translation()).norm(), 1e-3);
+  EXPECT_LT(angleDeg(start.linear() * T.linear().transpose()), 0.05);
+  Eigen::Isometry3d away = T;
+  away.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  EXPECT_LT((graph.deformPose(away, 1050, view).translation() - (T.translation() + shift)).norm(), 2e-3)
+      << "no node in view: the late nodes";
 }
 
 TEST(DeformationGraph, NodesDoNotDependOnInputOrder) {

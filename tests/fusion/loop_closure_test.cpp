@@ -95,15 +95,16 @@ Trajectory asTrajectory(const std::vector<Eigen::Isometry3d>& poses) {
   return t;
 }
 
-// Distances (metres) of the stable surfels seen from the first camera to the true surface:
-// the gap along the surfel's ray from that camera, projected on the surfel normal (object
-// edges excluded). Sorted.
-std::vector<double> surfelToTruth(const SurfelMap& map, const std::vector<test::RaycastObject>& truth, float min_conf) {
+// Distances (metres) of the surfels seen from the first camera (confidence >= min_conf,
+// created at frame min_time or later) to the true surface: the gap along the surfel's ray from
+// that camera, projected on the surfel normal (object edges excluded). Sorted.
+std::vector<double> surfelToTruth(const SurfelMap& map, const std::vector<test::RaycastObject>& truth, float min_conf,
+                                  uint32_t min_time = 0) {
   const Intrinsics K = camera();
   const auto rc = test::raycast(K, truth);
   std::vector<double> out;
   for (const auto& s : map.surfels) {
-    if (s.confidence < min_conf || s.position.z() <= 0.2f) continue;
+    if (s.confidence < min_conf || s.init_time < min_time || s.position.z() <= 0.2f) continue;
     const Eigen::Vector3d p = s.position.cast<double>();
     const double u = K.fx * p.x() / p.z() + K.cx, v = K.fy * p.y() / p.z() + K.cy;
     const int ui = int(std::lround(u)), vi = int(std::lround(v));
@@ -141,7 +142,7 @@ TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
   const auto truth = turnPath(90);
   struct Run {
     double ate = 0, end_error = 0;  // metres
-    std::vector<double> to_truth;
+    std::vector<double> to_truth, loop_to_truth;
     int loops = 0, deformations = 0;
   };
   auto run = [&](bool loop_closure) {
@@ -160,27 +161,36 @@ TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
     }
     out.ate = eval::computeAte(asTrajectory(truth), asTrajectory(engine.trajectory())).translation.rmse;
     out.end_error = (engine.trajectory().back().translation() - truth.back().translation()).norm();
-    out.to_truth = surfelToTruth(engine.downloadMap(), scene.truth, engine.config().confidence_threshold);
+    const SurfelMap map = engine.downloadMap();
+    out.to_truth = surfelToTruth(map, scene.truth, engine.config().confidence_threshold);
+    // The surface fused on the way back to the start (from frame 70, 280 degrees round; with
+    // the confidence tracking uses): a second copy of the start without loop closure.
+    out.loop_to_truth = surfelToTruth(map, scene.truth, engine.config().prediction_min_confidence, 70);
     std::printf("loop closure %s: ATE %.2f mm, error at the end of the loop %.1f mm, surfel-to-truth at the start "
-                "(%zu surfels) median %.1f mm, 80 %% %.1f mm, 90 %% %.1f mm, %d loop events (%d deformed)\n",
-                loop_closure ? "on" : "off", 1e3 * out.ate, 1e3 * out.end_error, out.to_truth.size(), 1e3 * quantile(out.to_truth, 0.5), 1e3 * quantile(out.to_truth, 0.8),
-                1e3 * quantile(out.to_truth, 0.9), out.loops, out.deformations);
+                "(%zu surfels) median %.1f mm, 80 %% %.1f mm, 90 %% %.1f mm; of the surface fused from frame 70 "
+                "(%zu surfels) median %.1f mm, 80 %% %.1f mm, 90 %% %.1f mm; %d loop events (%d deformed)\n",
+                loop_closure ? "on" : "off", 1e3 * out.ate, 1e3 * out.end_error, out.to_truth.size(),
+                1e3 * quantile(out.to_truth, 0.5), 1e3 * quantile(out.to_truth, 0.8), 1e3 * quantile(out.to_truth, 0.9),
+                out.loop_to_truth.size(), 1e3 * quantile(out.loop_to_truth, 0.5), 1e3 * quantile(out.loop_to_truth, 0.8),
+                1e3 * quantile(out.loop_to_truth, 0.9), out.loops, out.deformations);
     return out;
   };
   const Run on = run(true), off = run(false);
   EXPECT_EQ(off.loops, 0);
   EXPECT_GE(on.deformations, 1) << "the loop was closed";
-  // Measured on lavapipe with joint ICP + photometric tracking: end error 11.3 vs 31.4 mm, ATE
-  // 8.9 vs 14.2 mm (-37 %); surfel-to-truth median 3.8 vs 4.5 mm, 90 % 10.4 vs 9.2 mm. The
-  // issue's target (ATE halved) is not met: the drift of this sequence is mostly a step at a
-  // quarter turn that the smooth deformation spreads over the loop (docs/fusion.md).
+  // Issue #7's acceptance. Measured on lavapipe: ATE 6.2 vs 14.2 mm (-57 %), end error 11.5 vs
+  // 31.4 mm; the surface fused from frame 70 median 3.2 vs 9.0 mm, 90 % 10.0 vs 32.6 mm (without
+  // loop closure it is a second copy, 2-3 cm off); all stable surfels at the start median 3.8
+  // vs 4.5 mm, 90 % 7.8 vs 9.2 mm.
+  EXPECT_LE(on.ate, 0.5 * off.ate) << "loop closure at least halves the ATE";
   EXPECT_LE(on.end_error, 0.5 * off.end_error) << "the drift at the loop is at least halved";
-  EXPECT_LE(on.ate, off.ate) << "loop closure does not make the trajectory worse";
+  ASSERT_GT(on.loop_to_truth.size(), 500u);
+  EXPECT_LE(quantile(on.loop_to_truth, 0.5), 0.005) << "the surface fused at the end of the loop lies on the truth";
+  EXPECT_LT(quantile(on.loop_to_truth, 0.9), 0.015) << "no second, offset copy of the start";
+  EXPECT_GT(quantile(off.loop_to_truth, 0.9), 0.015) << "the sequence drifts enough to test that";
   ASSERT_GT(on.to_truth.size(), 1000u);
   EXPECT_LE(quantile(on.to_truth, 0.5), 0.005) << "the surface seen at the loop lies on the truth";
-  // A second copy of the start, offset by the ~3 cm drift at the loop, would put the upper
-  // decile well beyond the noise of a 160x120 noisy map (~1 cm).
-  EXPECT_LT(quantile(on.to_truth, 0.9), 0.015) << "no second, offset copy of the start";
+  EXPECT_LT(quantile(on.to_truth, 0.9), 0.015);
 }
 
 TEST_F(LoopTest, RelocalisesAfterGarbageAndKeepsOneMap) {
