@@ -133,11 +133,12 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
       // Global: a keyframe from before the active window that looks like this frame.
       const FernMatch fm = m.ferns.bestMatch(fernCode(), m.time - config_.active_window);
       if (fm.keyframe >= 0 && fm.dissimilarity <= config_.fern_match_dissimilarity) {
-        const double local_ms = lr.event.ms;
+        const LoopEvent local = lr.event;
         lr = m.loop.close(LoopKind::Global, m.surfels, m.prediction,
                           m.ferns.keyframes()[size_t(fm.keyframe)].T_world_camera, m.time, m.predictor, m.tracker,
                           m.trajectory, m.ferns.keyframes());
-        lr.event.ms += local_ms;
+        lr.event.ms += local.ms;
+        lr.event.cost += local.cost;
       }
     }
     r.loop = lr.event;

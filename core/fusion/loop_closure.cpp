@@ -23,6 +23,12 @@ const char* loopKindName(LoopKind k) {
   return "?";
 }
 
+LoopCost& LoopCost::operator+=(const LoopCost& o) {
+  inactive += o.inactive, registration += o.registration, map_download += o.map_download, graph += o.graph;
+  solve += o.solve, node_weights += o.node_weights, deform += o.deform, poses += o.poses, reactivate += o.reactivate;
+  return *this;
+}
+
 std::vector<L::Surfel> downloadSurfels(const SurfelStore& surfels) {
   std::vector<L::Surfel> raw(surfels.count);
   if (!raw.empty()) surfels.map().downloadBytes(raw.data(), raw.size() * sizeof(L::Surfel));
@@ -93,16 +99,23 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
                                      const Eigen::Isometry3d& T_guess, uint32_t time, const ModelPredictor& predictor,
                                      const Tracker& tracker, std::vector<Eigen::Isometry3d>& trajectory,
                                      std::vector<FernKeyframe>& keyframes) {
-  const auto t0 = std::chrono::steady_clock::now();
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
   Result res;
   LoopEvent& ev = res.event;
+  auto last = t0;
+  auto lap = [&](double& step) {
+    const auto now = clock::now();
+    step += std::chrono::duration<double, std::milli>(now - last).count();
+    last = now;
+  };
   auto reject = [&](const char* why) {
     ev.kind = LoopKind::None;
     char detail[160];
     std::snprintf(detail, sizeof(detail), " (inliers %.2f; rmse %.1f mm; covariance %.2g)", ev.inlier_fraction,
                   1e3 * ev.rmse_m, ev.covariance);
     ev.rejected = std::string(loopKindName(kind)) + ": " + why + detail;
-    ev.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ev.ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
     return res;
   };
   const Eigen::Isometry3d& T_active = active.T_world_camera;
@@ -116,6 +129,7 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
     n_active += active_ids[i] != VKL_EMPTY_KEY;
     n_inactive += inactive_ids[i] != VKL_EMPTY_KEY;
   }
+  lap(ev.cost.inactive);
   if (double(n_inactive) < config_.loop_min_inactive_fraction * double(inactive_ids.size()))
     return reject("too little of the inactive model in view");
 
@@ -135,6 +149,7 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
   }, "loop_view");
   active_frame_.valid_pixels = uint32_t(n_active);
   const TrackingResult tr = tracker.run(active_frame_, inactive_, T_guess);
+  lap(ev.cost.registration);
   ev.rmse_m = tr.rmse_m;
   ev.inlier_fraction = tr.inlier_fraction;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(tr.system.JtJ);
@@ -156,6 +171,7 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
     std::vector<Eigen::Vector3f> positions(raw.size());
     std::vector<uint32_t> times(raw.size());
     for (size_t i = 0; i < raw.size(); ++i) positions[i] = {raw[i].x, raw[i].y, raw[i].z}, times[i] = raw[i].init_time;
+    lap(ev.cost.map_download);
     DeformationGraph graph(positions, times, config_.deformation);
     // Constraints on a pixel grid: active surfels go where the registration put them,
     // inactive surfels stay (pins).
@@ -172,9 +188,11 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
         add(active_ids[pix], true);
         add(inactive_ids[pix], false);
       }
+    lap(ev.cost.graph);
     // A global loop relaxes the whole graph (ElasticFusion: lastDeformTime 0 for fern matches).
     const DeformationSolve solve =
         graph.optimise(constraints, kind == LoopKind::Local ? last_local_deformation_ : std::nullopt);
+    lap(ev.cost.solve);
     ev.constraints = uint32_t(solve.constraints);
     ev.graph_nodes = int(graph.nodes().size());
     ev.iterations = solve.iterations;
@@ -185,16 +203,20 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
     }
     std::vector<NodeWeights> weights(raw.size());
     for (size_t i = 0; i < raw.size(); ++i) weights[i] = graph.weightsFor(positions[i].cast<double>(), times[i]);
+    lap(ev.cost.node_weights);
     deformer_.apply(surfels, graph, weights);
+    lap(ev.cost.deform);
     const CameraView view{K_, config_.depth_cutoff_m, config_.active_window};
     for (size_t t = 0; t < trajectory.size(); ++t) trajectory[t] = graph.deformPose(trajectory[t], uint32_t(t), view);
     for (FernKeyframe& k : keyframes) k.T_world_camera = graph.deformPose(k.T_world_camera, k.time, view);
+    lap(ev.cost.poses);
     ev.deformed = true;
     if (kind == LoopKind::Local) last_local_deformation_ = time;
   }
   // The inactive surfels were pinned, so the view predicted at T_guess still matches them.
   deformer_.reactivate(surfels, inactive_, K_, time, config_.fuse_depth_window_m);
-  ev.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  lap(ev.cost.reactivate);
+  ev.ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
   return res;
 }
 

@@ -20,6 +20,20 @@ namespace vklabel::fusion {
 enum class LoopKind { None, Local, Global, Relocalisation };
 const char* loopKindName(LoopKind k);
 
+// Wall time (ms) of one loop-closure attempt by step; steps not reached stay 0.
+struct LoopCost {
+  double inactive = 0;      // inactive-model prediction, index-map readbacks
+  double registration = 0;  // active view as a tracker frame, model-to-model ICP
+  double map_download = 0;  // every surfel to the CPU (graph nodes, constraints, node weights)
+  double graph = 0;         // node sampling and constraints
+  double solve = 0;         // Ceres
+  double node_weights = 0;  // per-surfel node weights on the CPU
+  double deform = 0;        // node weights and nodes uploaded, surfel_deform.comp
+  double poses = 0;         // trajectory and keyframe poses
+  double reactivate = 0;    // surfel_reactivate.comp
+  LoopCost& operator+=(const LoopCost& o);
+};
+
 struct LoopEvent {
   LoopKind kind = LoopKind::None;
   bool deformed = false;          // false: the models already agreed, surfels only reactivated
@@ -30,6 +44,7 @@ struct LoopEvent {
   int graph_nodes = 0, iterations = 0;
   double max_constraint_error_m = 0.0;
   double ms = 0.0;                // wall time of the whole event (registration, solve, apply)
+  LoopCost cost;                  // ms by step
 };
 
 // Applies a deformation graph to the GPU surfels (shaders/surfel_deform.comp). `weights` has

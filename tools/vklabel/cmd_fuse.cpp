@@ -178,76 +178,110 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
 }
 
-void benchFuse(const GlobalOptions& global, const FuseOptions& o) {
-  auto log = io::openLog(o.log, o.log_options);
-  gpu::Context ctx(contextOptions(global));
-  const Intrinsics K = fusedIntrinsics(*log, o.downsample);
-  fusion::FusionEngine engine(ctx, K, configFor(o));
-  ctx.setProfiling(true);
-  std::vector<double> frame_ms, gpu_ms;
-  std::map<std::string, double> totals;
-  // Frames are decoded before timing each so file I/O is not counted.
-  const int total = int(log->size());
-  const int end = o.frames < 0 ? total : std::min(total, o.start + o.frames);
-  uint32_t surfels = 0;
-  std::vector<double> loop_check_ms, event_ms, timestamps;
-  std::map<std::string, int> events;
+// One benchmark pass of the engine over the chosen frames.
+struct BenchRun {
+  std::vector<double> frame_ms, gpu_ms, loop_check_ms, event_ms, deformed_ms;
+  std::map<std::string, double> gpu_totals;  // per GPU stage, summed over frames
+  std::map<std::string, int> events;         // per kind of loop event
+  fusion::LoopCost deformed_cost;            // summed over the events that deformed the map
   int lost = 0;
+  uint32_t surfels = 0;
+  Trajectory trajectory;  // as corrected by every loop closure
+  SurfelMap map;
+};
+
+BenchRun runBench(gpu::Context& ctx, io::FrameSource& log, const Intrinsics& K, const FuseOptions& o) {
+  fusion::FusionEngine engine(ctx, K, configFor(o));
+  BenchRun run;
+  std::vector<double> timestamps;
+  const int total = int(log.size());
+  const int end = o.frames < 0 ? total : std::min(total, o.start + o.frames);
   for (int i = o.start; i < end && !g_interrupted; ++i) {
-    const Frame f = io::downsampleFrame(log->read(size_t(i)), o.downsample);
+    // Frames are decoded before timing each so file I/O is not counted.
+    const Frame f = io::downsampleFrame(log.read(size_t(i)), o.downsample);
     ctx.resetProfile();
     const auto t0 = std::chrono::steady_clock::now();
     const fusion::FrameResult r = engine.processFrame(f);
-    frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    run.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     double g = 0;
-    for (const auto& [k, v] : ctx.profile()) totals[k] += v, g += v;
-    gpu_ms.push_back(g);
-    surfels = r.surfels;
+    for (const auto& [k, v] : ctx.profile()) run.gpu_totals[k] += v, g += v;
+    run.gpu_ms.push_back(g);
+    run.surfels = r.surfels;
     timestamps.push_back(r.timestamp);
-    lost += r.status == fusion::TrackingStatus::Lost;
-    loop_check_ms.push_back(r.ms_loop);
+    run.lost += r.status == fusion::TrackingStatus::Lost;
+    run.loop_check_ms.push_back(r.ms_loop);
     if (r.loop.kind != fusion::LoopKind::None) {
-      ++events[std::string(fusion::loopKindName(r.loop.kind)) + (r.loop.deformed ? " (deformed)" : " (agreed)")];
-      event_ms.push_back(r.loop.ms);
+      ++run.events[std::string(fusion::loopKindName(r.loop.kind)) + (r.loop.deformed ? " (deformed)" : " (agreed)")];
+      run.event_ms.push_back(r.loop.ms);
+      if (r.loop.deformed) run.deformed_ms.push_back(r.loop.ms), run.deformed_cost += r.loop.cost;
+      if (!o.quiet)
+        std::fprintf(stderr, "\n  frame %d: %s loop (%s, correction %.1f mm / %.2f deg, %.0f ms)", r.index,
+                     fusion::loopKindName(r.loop.kind), r.loop.deformed ? "map deformed" : "models agreed",
+                     1e3 * r.loop.correction_m, r.loop.correction_deg, r.loop.ms);
     }
     if (!o.quiet && (i - o.start + 1) % 25 == 0) std::fprintf(stderr, "\r  frame %d/%d", i - o.start + 1, end - o.start);
   }
   std::fprintf(stderr, "\n");
-  const size_t n = frame_ms.size();
-  VKL_CHECK(n > 0) << "bench fuse: no frames";
+  VKL_CHECK(!run.frame_ms.empty()) << "bench: no frames";
+  const auto& corrected = engine.trajectory();
+  for (size_t i = 0; i < timestamps.size(); ++i) run.trajectory.poses.push_back({timestamps[i], corrected[i]});
+  run.map = engine.downloadMap();
+  return run;
+}
+
+void printLoopEvents(const BenchRun& run, const FuseOptions& o) {
+  std::printf("loop closure %s, relocalisation %s: %zu events", o.no_loop_closure ? "off" : "on",
+              o.no_relocalisation ? "off" : "on", run.event_ms.size());
+  for (const auto& [k, v] : run.events) std::printf(", %d %s", v, k.c_str());
+  std::printf("\n");
+  if (!run.event_ms.empty()) {
+    double sum = 0;
+    for (double v : run.event_ms) sum += v;
+    std::printf("loop-closure cost per event (wall, all events): mean %.1f ms, median %.1f ms, max %.1f ms\n",
+                sum / double(run.event_ms.size()), percentile(run.event_ms, 0.5), percentile(run.event_ms, 1.0));
+  }
+  if (!run.deformed_ms.empty()) {
+    const double k = 1.0 / double(run.deformed_ms.size());
+    const fusion::LoopCost& c = run.deformed_cost;
+    std::printf("per deforming event (%zu; wall, mean ms by step; median total %.1f ms):\n", run.deformed_ms.size(),
+                percentile(run.deformed_ms, 0.5));
+    const std::pair<const char*, double> steps[] = {
+        {"inactive prediction + readback", c.inactive}, {"registration (model-to-model ICP)", c.registration},
+        {"map download", c.map_download},               {"graph nodes + constraints", c.graph},
+        {"Ceres solve", c.solve},                       {"node weights on the CPU", c.node_weights},
+        {"GPU deformation (upload + kernel)", c.deform}, {"trajectory + keyframe poses", c.poses},
+        {"reactivation", c.reactivate}};
+    for (const auto& [name, ms] : steps) std::printf("  %-36s %9.1f ms\n", name, k * ms);
+  }
+  std::printf("loop checks per frame (wall, included above): median %.2f ms, p99 %.2f ms; %d lost frames\n",
+              percentile(run.loop_check_ms, 0.5), percentile(run.loop_check_ms, 0.99), run.lost);
+}
+
+void benchFuse(const GlobalOptions& global, const FuseOptions& o) {
+  auto log = io::openLog(o.log, o.log_options);
+  gpu::Context ctx(contextOptions(global));
+  const Intrinsics K = fusedIntrinsics(*log, o.downsample);
+  ctx.setProfiling(true);
+  const BenchRun run = runBench(ctx, *log, K, o);
+  const size_t n = run.frame_ms.size();
   std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
   std::printf("log: %s, %zu frames at %dx%d\n", o.log.c_str(), n, K.width, K.height);
   std::printf("wall time per frame (upload, GPU work, CPU solves, readbacks): median %.2f ms, p99 %.2f ms\n",
-              percentile(frame_ms, 0.5), percentile(frame_ms, 0.99));
-  std::printf("GPU time per frame (timestamps): median %.2f ms, p99 %.2f ms\n", percentile(gpu_ms, 0.5),
-              percentile(gpu_ms, 0.99));
+              percentile(run.frame_ms, 0.5), percentile(run.frame_ms, 0.99));
+  std::printf("GPU time per frame (timestamps): median %.2f ms, p99 %.2f ms\n", percentile(run.gpu_ms, 0.5),
+              percentile(run.gpu_ms, 0.99));
   std::printf("GPU time per stage, mean per frame:\n");
-  for (const auto& [k, v] : totals) std::printf("  %-12s %8.3f ms\n", k.c_str(), v / double(n));
-  std::printf("loop closure %s, relocalisation %s: %zu events", o.no_loop_closure ? "off" : "on",
-              o.no_relocalisation ? "off" : "on", event_ms.size());
-  for (const auto& [k, v] : events) std::printf(", %d %s", v, k.c_str());
-  std::printf("\n");
-  if (!event_ms.empty()) {
-    double sum = 0;
-    for (double v : event_ms) sum += v;
-    std::printf("loop-closure cost per event (wall: registration, Ceres solve, GPU deformation): mean %.1f ms, "
-                "median %.1f ms, max %.1f ms\n", sum / double(event_ms.size()), percentile(event_ms, 0.5),
-                percentile(event_ms, 1.0));
-  }
-  std::printf("loop checks per frame (wall, included above): median %.2f ms, p99 %.2f ms; %d lost frames\n",
-              percentile(loop_check_ms, 0.5), percentile(loop_check_ms, 0.99), lost);
+  for (const auto& [k, v] : run.gpu_totals) std::printf("  %-12s %8.3f ms\n", k.c_str(), v / double(n));
+  printLoopEvents(run, o);
   if (const auto gt = log->groundTruth(); gt && gt->size() >= 3) {
-    Trajectory est;
-    const auto& corrected = engine.trajectory();
-    for (size_t i = 0; i < timestamps.size(); ++i) est.poses.push_back({timestamps[i], corrected[i]});
-    const auto ate = eval::computeAte(*gt, est);
+    const auto ate = eval::computeAte(*gt, run.trajectory);
     std::printf("ATE (corrected trajectory vs ground truth, %zu poses): RMSE %.1f mm, mean %.1f mm, max %.1f mm\n",
                 ate.translation.count, 1e3 * ate.translation.rmse, 1e3 * ate.translation.mean,
                 1e3 * ate.translation.max);
   }
   std::printf("surfels: %u, %zu bytes per surfel, map %.1f MiB (capacity %u surfels = %.1f MiB, x2 buffers)\n",
-              surfels, fusion::FusionEngine::kBytesPerSurfel,
-              double(surfels) * fusion::FusionEngine::kBytesPerSurfel / (1 << 20), o.capacity,
+              run.surfels, fusion::FusionEngine::kBytesPerSurfel,
+              double(run.surfels) * fusion::FusionEngine::kBytesPerSurfel / (1 << 20), o.capacity,
               double(o.capacity) * fusion::FusionEngine::kBytesPerSurfel / (1 << 20));
 }
 
