@@ -2,6 +2,7 @@ add_library(vklabel_eval STATIC
   association.cpp
   alignment.cpp
   trajectory_metrics.cpp
+  map_metrics.cpp
   plot.cpp
 )
 target_link_libraries(vklabel_eval PUBLIC vklabel::types vklabel::io PRIVATE vklabel::warnings)

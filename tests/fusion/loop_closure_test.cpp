@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <random>
 
+#include "core/eval/map_metrics.h"
 #include "core/eval/trajectory_metrics.h"
 #include "core/fusion/fusion_engine.h"
 #include "core/render/shaded_renderer.h"
@@ -96,34 +97,15 @@ Trajectory asTrajectory(const std::vector<Eigen::Isometry3d>& poses) {
 }
 
 // Distances (metres) of the surfels seen from the first camera (confidence >= min_conf,
-// created at frame min_time or later) to the true surface: the gap along the surfel's ray from
-// that camera, projected on the surfel normal (object edges excluded). Sorted.
+// created at frame min_time or later) to the true surface, ray-cast from that camera (the
+// engine's world). Sorted.
 std::vector<double> surfelToTruth(const SurfelMap& map, const std::vector<test::RaycastObject>& truth, float min_conf,
                                   uint32_t min_time = 0) {
-  const Intrinsics K = camera();
-  const auto rc = test::raycast(K, truth);
-  std::vector<double> out;
-  for (const auto& s : map.surfels) {
-    if (s.confidence < min_conf || s.init_time < min_time || s.position.z() <= 0.2f) continue;
-    const Eigen::Vector3d p = s.position.cast<double>();
-    const double u = K.fx * p.x() / p.z() + K.cx, v = K.fy * p.y() / p.z() + K.cy;
-    const int ui = int(std::lround(u)), vi = int(std::lround(v));
-    if (ui < 3 || vi < 3 || ui >= K.width - 3 || vi >= K.height - 3) continue;
-    bool edge = false;
-    for (int dv = -3; dv <= 3; ++dv)
-      for (int du = -3; du <= 3; ++du) edge = edge || rc.ids.at(ui + du, vi + dv) != rc.ids.at(ui, vi);
-    if (edge || rc.depth.at(ui, vi) <= 0) continue;
-    const Eigen::Vector3d ray = (p / p.z()).normalized();
-    const double along = (rc.depth.at(ui, vi) - p.z()) * (p / p.z()).norm();
-    out.push_back(std::abs(along * s.normal.cast<double>().dot(ray)));
-  }
-  std::sort(out.begin(), out.end());
-  return out;
+  return eval::surfelToDepthDistances(map, test::raycast(camera(), truth).depth, camera(), Eigen::Isometry3d::Identity(),
+                                      {.min_confidence = min_conf, .min_init_time = min_time});
 }
 
-double quantile(const std::vector<double>& sorted, double q) {
-  return sorted.empty() ? 1e9 : sorted[size_t(q * double(sorted.size() - 1))];
-}
+double quantile(const std::vector<double>& sorted, double q) { return eval::sortedQuantile(sorted, q); }
 
 fusion::FusionConfig loopConfig(bool loop_closure) {
   fusion::FusionConfig c;
@@ -179,7 +161,7 @@ TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
   EXPECT_EQ(off.loops, 0);
   EXPECT_GE(on.deformations, 1) << "the loop was closed";
   // Issue #7's acceptance. Measured on lavapipe: ATE 6.2 vs 14.2 mm (-57 %), end error 11.5 vs
-  // 31.4 mm; the surface fused from frame 70 median 3.2 vs 9.0 mm, 90 % 10.0 vs 32.6 mm (without
+  // 31.4 mm; the surface fused from frame 70 median 3.2 vs 8.9 mm, 90 % 10.2 vs 31.3 mm (without
   // loop closure it is a second copy, 2-3 cm off); all stable surfels at the start median 3.8
   // vs 4.5 mm, 90 % 7.8 vs 9.2 mm.
   EXPECT_LE(on.ate, 0.5 * off.ate) << "loop closure at least halves the ATE";
