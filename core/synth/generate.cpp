@@ -144,10 +144,11 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
         writes.erase(writes.begin());
       }
       writes.push_back(std::async(std::launch::async, [dir, name = std::string(name), rgb = std::move(f.rgb),
-                                                       depth = toDepthPng(noisy), cls = labels.class_ids,
-                                                       inst = labels.instance_ids] {
+                                                       depth = toDepthPng(noisy), exact = toDepthPng(f.depth),
+                                                       cls = labels.class_ids, inst = labels.instance_ids] {
         io::writePngRgb8((dir / "log" / "rgb" / (name + ".png")).string(), rgb);
         io::writePngU16((dir / "log" / "depth" / (name + ".png")).string(), depth);
+        io::writePngU16((dir / "gt" / (name + "-depth.png")).string(), exact);
         io::writePngU16((dir / "gt" / (name + "-class.png")).string(), cls);
         io::writePngU16((dir / "gt" / (name + "-instance.png")).string(), inst);
       }));

@@ -91,8 +91,9 @@ ImageF32 applyDepthNoise(const ImageF32& depth, const ImageGray8& albedo, const 
                          const DepthNoiseConfig& c, uint32_t seed);
 
 // Generates the scene into `out_dir`: out_dir/log (TUM RGB-D folder with camera.yaml and
-// groundtruth.txt), scene.yaml, trajectory.txt, objects.yaml, object_data.yaml and
-// gt/NNNNNN-{class,instance}.png (uint16). `progress(done, total)` is called per frame.
+// groundtruth.txt), scene.yaml, trajectory.txt, objects.yaml, object_data.yaml,
+// gt/NNNNNN-{class,instance}.png (uint16) and gt/NNNNNN-depth.png (the exact depth before the
+// sensor model, uint16, 1/5000 m as the log's). `progress(done, total)` is called per frame.
 void generate(const gpu::Context& ctx, const SynthConfig& config, const std::string& out_dir,
               const std::function<void(int, int)>& progress = {});
 

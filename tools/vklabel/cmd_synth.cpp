@@ -16,7 +16,7 @@ void registerSynth(CLI::App& app, const GlobalOptions& global) {
       "synth",
       "Generate a synthetic RGB-D scene: YCB meshes on a textured table in a textured room, a smooth camera "
       "path, Kinect-like depth noise. Writes OUT/log (TUM RGB-D folder), OUT/scene.yaml, trajectory.txt, "
-      "objects.yaml (ground truth) and OUT/gt/ label images. Deterministic from --seed.");
+      "objects.yaml (ground truth) and OUT/gt/ label and exact depth images. Deterministic from --seed.");
   sub->add_option("out", out, "Output scene folder (must not exist or be empty)")->required();
   sub->add_option("--models", cfg.models_dir, "Folder of <object>/textured.obj meshes (e.g. ../shared/data/ycb-models)")
       ->required();
