@@ -31,6 +31,7 @@ vklabel_embed_shaders(
     view_mesh.frag
     view_marker.vert
     view_marker.frag
+    surfel_node_weights.comp
     surfel_deform.comp
     surfel_reactivate.comp
     prediction_to_frame.comp

@@ -251,6 +251,19 @@ VKL_STRUCT(DeformParams) {
   uint count;  // surfels
   uint pad0;
 };
+// A node's position and creation frame, for choosing each surfel's nodes on the GPU.
+VKL_STRUCT(NodePoint) {
+  float x;
+  float y;
+  float z;
+  uint time;
+};
+VKL_STRUCT(NodeWeightParams) {
+  uint surfels;
+  uint nodes;       // sorted by time
+  uint candidates;  // nodes nearest in time searched (<= nodes)
+  uint pad0;
+};
 // Reactivation: inactive surfels on the surface of a registered view become active again.
 VKL_STRUCT(ReactivateParams) {
   float T_camera_world[12];
@@ -279,6 +292,8 @@ static_assert(sizeof(Surfel) == 32);
 static_assert(sizeof(DeformNode) == 96);
 static_assert(sizeof(SurfelNodes) == 32);
 static_assert(sizeof(DeformParams) == 8);
+static_assert(sizeof(NodePoint) == 16);
+static_assert(sizeof(NodeWeightParams) == 16);
 static_assert(sizeof(ReactivateParams) == 88);
 static_assert(sizeof(ViewTransformParams) == 64);
 static_assert(sizeof(PredictParams) == 100);

@@ -1,6 +1,7 @@
 #include "core/fusion/loop_closure.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,7 +26,7 @@ const char* loopKindName(LoopKind k) {
 
 LoopCost& LoopCost::operator+=(const LoopCost& o) {
   inactive += o.inactive, registration += o.registration, map_download += o.map_download, graph += o.graph;
-  solve += o.solve, node_weights += o.node_weights, deform += o.deform, poses += o.poses, reactivate += o.reactivate;
+  solve += o.solve, deform += o.deform, poses += o.poses, reactivate += o.reactivate;
   return *this;
 }
 
@@ -37,13 +38,42 @@ std::vector<L::Surfel> downloadSurfels(const SurfelStore& surfels) {
 
 SurfelDeformer::SurfelDeformer(const gpu::Context& ctx)
     : ctx_(ctx),
+      weights_(ctx, desc("surfel_node_weights.comp", 3, sizeof(L::NodeWeightParams))),
       deform_(ctx, desc("surfel_deform.comp", 3, sizeof(L::DeformParams))),
       reactivate_(ctx, desc("surfel_reactivate.comp", 2, sizeof(L::ReactivateParams))) {}
 
-void SurfelDeformer::apply(const SurfelStore& surfels, const DeformationGraph& graph,
-                           const std::vector<NodeWeights>& weights) const {
-  VKL_CHECK(weights.size() == surfels.count) << "deformation: " << weights.size() << " node weights for "
-                                             << surfels.count << " surfels";
+void SurfelDeformer::computeWeights(const SurfelStore& surfels, const DeformationGraph& graph,
+                                    gpu::Buffer<L::SurfelNodes>& out) const {
+  std::vector<L::NodePoint> points(graph.nodes().size());
+  for (size_t j = 0; j < points.size(); ++j) {
+    const DeformationNode& n = graph.nodes()[j];
+    points[j] = {float(n.position.x()), float(n.position.y()), float(n.position.z()), n.time};
+  }
+  gpu::Buffer<L::NodePoint> node_buffer(ctx_, points.size());
+  node_buffer.upload(points);
+  const L::NodeWeightParams p{surfels.count, uint32_t(points.size()),
+                              uint32_t(std::min(points.size(), size_t(graph.config().temporal_candidates))), 0};
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    weights_.dispatch(cmd, {surfels.map(), node_buffer, out}, p, divUp(p.surfels, 256));
+    gpu::computeBarrier(cmd);
+  }, "loop_node_weights");
+}
+
+std::vector<NodeWeights> SurfelDeformer::weights(const SurfelStore& surfels, const DeformationGraph& graph) const {
+  if (surfels.count == 0) return {};
+  gpu::Buffer<L::SurfelNodes> buffer(ctx_, surfels.count);
+  computeWeights(surfels, graph, buffer);
+  const std::vector<L::SurfelNodes> packed = buffer.download();
+  std::vector<NodeWeights> out(packed.size());
+  for (size_t i = 0; i < packed.size(); ++i)
+    for (int j = 0; j < kNodesPerPoint; ++j) {
+      out[i].node[size_t(j)] = packed[i].node[j];
+      out[i].weight[size_t(j)] = packed[i].weight[j];
+    }
+  return out;
+}
+
+void SurfelDeformer::apply(const SurfelStore& surfels, const DeformationGraph& graph) const {
   if (surfels.count == 0) return;
   std::vector<L::DeformNode> nodes(graph.nodes().size());
   for (size_t j = 0; j < nodes.size(); ++j) {
@@ -53,16 +83,10 @@ void SurfelDeformer::apply(const SurfelStore& surfels, const DeformationGraph& g
     std::memcpy(nodes[j].R_inv_t, Rit.data(), sizeof(nodes[j].R_inv_t));
     for (int i = 0; i < 3; ++i) nodes[j].g[i] = float(n.position[i]), nodes[j].t[i] = float(n.t[i]);
   }
-  std::vector<L::SurfelNodes> packed(weights.size());
-  for (size_t i = 0; i < weights.size(); ++i)
-    for (int j = 0; j < kNodesPerPoint; ++j) {
-      packed[i].node[j] = weights[i].node[size_t(j)];
-      packed[i].weight[j] = weights[i].weight[size_t(j)];
-    }
   gpu::Buffer<L::DeformNode> node_buffer(ctx_, nodes.size());
-  gpu::Buffer<L::SurfelNodes> weight_buffer(ctx_, packed.size());
+  gpu::Buffer<L::SurfelNodes> weight_buffer(ctx_, surfels.count);
   node_buffer.upload(nodes);
-  weight_buffer.upload(packed);
+  computeWeights(surfels, graph, weight_buffer);
   const L::DeformParams p{surfels.count, 0};
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
     deform_.dispatch(cmd, {surfels.map(), weight_buffer, node_buffer}, p, divUp(p.count, 256));
@@ -201,10 +225,7 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
       res.accepted = false;
       return reject("deformation misses its constraints");
     }
-    std::vector<NodeWeights> weights(raw.size());
-    for (size_t i = 0; i < raw.size(); ++i) weights[i] = graph.weightsFor(positions[i].cast<double>(), times[i]);
-    lap(ev.cost.node_weights);
-    deformer_.apply(surfels, graph, weights);
+    deformer_.apply(surfels, graph);
     lap(ev.cost.deform);
     const CameraView view{K_, config_.depth_cutoff_m, config_.active_window};
     for (size_t t = 0; t < trajectory.size(); ++t) trajectory[t] = graph.deformPose(trajectory[t], uint32_t(t), view);

@@ -24,11 +24,10 @@ const char* loopKindName(LoopKind k);
 struct LoopCost {
   double inactive = 0;      // inactive-model prediction, index-map readbacks
   double registration = 0;  // active view as a tracker frame, model-to-model ICP
-  double map_download = 0;  // every surfel to the CPU (graph nodes, constraints, node weights)
+  double map_download = 0;  // every surfel to the CPU (graph nodes, constraints)
   double graph = 0;         // node sampling and constraints
   double solve = 0;         // Ceres
-  double node_weights = 0;  // per-surfel node weights on the CPU
-  double deform = 0;        // node weights and nodes uploaded, surfel_deform.comp
+  double deform = 0;        // nodes uploaded, surfel_node_weights.comp, surfel_deform.comp
   double poses = 0;         // trajectory and keyframe poses
   double reactivate = 0;    // surfel_reactivate.comp
   LoopCost& operator+=(const LoopCost& o);
@@ -47,20 +46,26 @@ struct LoopEvent {
   LoopCost cost;                  // ms by step
 };
 
-// Applies a deformation graph to the GPU surfels (shaders/surfel_deform.comp). `weights` has
-// one entry per surfel of `surfels.map()`, in buffer order.
+// Applies a deformation graph to the GPU surfels.
 class SurfelDeformer {
  public:
   explicit SurfelDeformer(const gpu::Context& ctx);
-  void apply(const SurfelStore& surfels, const DeformationGraph& graph, const std::vector<NodeWeights>& weights) const;
+  // Every surfel of `surfels.map()` moves by the graph: its nodes and weights are chosen on the
+  // GPU (shaders/surfel_node_weights.comp; CPU reference DeformationGraph::weightsFor), then
+  // applied (surfel_deform.comp; reference deformPoint, deformNormal).
+  void apply(const SurfelStore& surfels, const DeformationGraph& graph) const;
+  // The nodes and weights surfel_node_weights.comp gives each surfel, in buffer order.
+  std::vector<NodeWeights> weights(const SurfelStore& surfels, const DeformationGraph& graph) const;
   // Surfels within depth_window_m of the surface of `view` (predicted at view.T_world_camera
   // with intrinsics K) become active at frame `time`.
   void reactivate(const SurfelStore& surfels, const ModelPrediction& view, const Intrinsics& K, uint32_t time,
                   float depth_window_m) const;
 
  private:
+  void computeWeights(const SurfelStore& surfels, const DeformationGraph& graph,
+                      gpu::Buffer<gpu::layout::SurfelNodes>& out) const;
   const gpu::Context& ctx_;
-  gpu::ComputePipeline deform_, reactivate_;
+  gpu::ComputePipeline weights_, deform_, reactivate_;
 };
 
 // The surfels (GPU) as CPU copies of the raw layout, in buffer order.

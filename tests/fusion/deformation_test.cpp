@@ -269,7 +269,7 @@ TEST(DeformationGraph, RejectsTooFewPoints) {
 
 using DeformationGpuTest = test::GpuTest;
 
-TEST_F(DeformationGpuTest, GpuDeformationMatchesCpuReference) {
+TEST_F(DeformationGpuTest, GpuNodeWeightsAndDeformationMatchCpuReference) {
   const BentPlank plank(8.0);
   DeformationGraph graph(plank.bent, plank.times);
   std::vector<DeformationConstraint> constraints;
@@ -277,19 +277,21 @@ TEST_F(DeformationGpuTest, GpuDeformationMatchesCpuReference) {
     constraints.push_back({plank.bent[i].cast<double>(), plank.times[i], plank.straight[i].cast<double>()});
   ASSERT_TRUE(graph.optimise(constraints).usable);
 
-  // Surfels in buffer order with random normals; the store's current buffer is the spare one
-  // to check the deformer follows the store's buffer swap.
+  // Surfels in shuffled buffer order with random normals; the store's current buffer is the
+  // spare one to check the deformer follows the store's buffer swap.
   fusion::SurfelStore store(ctx(), uint32_t(plank.bent.size()) + 10);
   store.current = 1;
   std::mt19937 rng(5);
+  std::vector<size_t> order(plank.bent.size());
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::shuffle(order.begin(), order.end(), rng);
   std::normal_distribution<float> g(0.0f, 1.0f);
   std::vector<gpu::layout::Surfel> raw(plank.bent.size());
   std::vector<Eigen::Vector3f> normals(raw.size());
-  std::vector<fusion::NodeWeights> weights(raw.size());
   for (size_t i = 0; i < raw.size(); ++i) {
-    raw[i] = {plank.bent[i].x(), plank.bent[i].y(), plank.bent[i].z(), 0x3c003c00u, 0, 0xffu, plank.times[i], 0};
+    const size_t k = order[i];
+    raw[i] = {plank.bent[k].x(), plank.bent[k].y(), plank.bent[k].z(), 0x3c003c00u, 0, 0xffu, plank.times[k], 0};
     normals[i] = Eigen::Vector3f(g(rng), g(rng), g(rng)).normalized();
-    weights[i] = graph.weightsFor(plank.bent[i].cast<double>(), plank.times[i]);
   }
   // Normals packed as fusion_common.glsl does (octahedral, 2 x snorm16).
   auto encode = [](Eigen::Vector3f n) {
@@ -310,16 +312,44 @@ TEST_F(DeformationGpuTest, GpuDeformationMatchesCpuReference) {
   store.buffers[store.current].uploadBytes(raw.data(), raw.size() * sizeof(raw[0]));
   store.count = uint32_t(raw.size());
   fusion::SurfelDeformer deformer(ctx());
-  deformer.apply(store, graph, weights);
+
+  // The nodes and weights: the same nodes unless two candidates are equally far (float vs
+  // double), then the same weights.
+  const std::vector<fusion::NodeWeights> gpu_weights = deformer.weights(store, graph);
+  ASSERT_EQ(gpu_weights.size(), raw.size());
+  std::vector<fusion::NodeWeights> cpu_weights(raw.size());
+  size_t same_nodes = 0;
+  double max_weight = 0;
+  for (size_t i = 0; i < raw.size(); ++i) {
+    const Eigen::Vector3d p(raw[i].x, raw[i].y, raw[i].z);
+    cpu_weights[i] = graph.weightsFor(p, raw[i].init_time);
+    if (gpu_weights[i].node == cpu_weights[i].node) {
+      ++same_nodes;
+      for (int j = 0; j < fusion::kNodesPerPoint; ++j)
+        max_weight = std::max(max_weight, double(std::abs(gpu_weights[i].weight[size_t(j)] - cpu_weights[i].weight[size_t(j)])));
+      continue;
+    }
+    // A different choice: the distances of the differing nodes tie within float precision.
+    for (int j = 0; j <= fusion::kNodesPerPoint - 1; ++j) {
+      const double dg = (graph.nodes()[gpu_weights[i].node[size_t(j)]].position - p).norm();
+      const double dc = (graph.nodes()[cpu_weights[i].node[size_t(j)]].position - p).norm();
+      ASSERT_NEAR(dg, dc, 1e-6) << "surfel " << i << " node " << j;
+    }
+  }
+  EXPECT_GT(same_nodes, raw.size() * 99 / 100);
+  EXPECT_LT(max_weight, 1e-5);
+
+  deformer.apply(store, graph);
   const auto out = fusion::downloadSurfels(store);
   ASSERT_EQ(out.size(), raw.size());
   double max_pos = 0, max_normal = 0, max_moved = 0;
   for (size_t i = 0; i < raw.size(); ++i) {
-    const Eigen::Vector3d want = graph.deformPoint(plank.bent[i].cast<double>(), weights[i]);
-    const Eigen::Vector3d want_n = graph.deformNormal(decode(raw[i].normal).cast<double>(), weights[i]);
+    const Eigen::Vector3d p(raw[i].x, raw[i].y, raw[i].z);
+    const Eigen::Vector3d want = graph.deformPoint(p, cpu_weights[i]);
+    const Eigen::Vector3d want_n = graph.deformNormal(decode(raw[i].normal).cast<double>(), cpu_weights[i]);
     max_pos = std::max(max_pos, (Eigen::Vector3d(out[i].x, out[i].y, out[i].z) - want).norm());
     max_normal = std::max(max_normal, (decode(out[i].normal).cast<double>() - want_n).norm());
-    max_moved = std::max(max_moved, (want - plank.bent[i].cast<double>()).norm());
+    max_moved = std::max(max_moved, (want - p).norm());
     EXPECT_EQ(out[i].init_time, raw[i].init_time);
     EXPECT_EQ(out[i].conf_radius, raw[i].conf_radius);
   }

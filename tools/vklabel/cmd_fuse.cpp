@@ -248,9 +248,8 @@ void printLoopEvents(const BenchRun& run, const FuseOptions& o) {
     const std::pair<const char*, double> steps[] = {
         {"inactive prediction + readback", c.inactive}, {"registration (model-to-model ICP)", c.registration},
         {"map download", c.map_download},               {"graph nodes + constraints", c.graph},
-        {"Ceres solve", c.solve},                       {"node weights on the CPU", c.node_weights},
-        {"GPU deformation (upload + kernel)", c.deform}, {"trajectory + keyframe poses", c.poses},
-        {"reactivation", c.reactivate}};
+        {"Ceres solve", c.solve},                       {"GPU node weights + deformation", c.deform},
+        {"trajectory + keyframe poses", c.poses},       {"reactivation", c.reactivate}};
     for (const auto& [name, ms] : steps) std::printf("  %-36s %9.1f ms\n", name, k * ms);
   }
   std::printf("loop checks per frame (wall, included above): median %.2f ms, p99 %.2f ms; %d lost frames\n",
