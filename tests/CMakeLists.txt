@@ -7,7 +7,7 @@ include(GoogleTest)
 # Shared test helpers: the data folder (VKLABEL_DATA, default ../shared/data next to the
 # checkout), temporary folders, Vulkan contexts with validation.
 add_library(vklabel_test_support STATIC support/test_support.cpp support/raycast.cpp)
-target_link_libraries(vklabel_test_support PUBLIC vklabel::types GTest::gtest)
+target_link_libraries(vklabel_test_support PUBLIC vklabel::types vklabel::synth GTest::gtest)
 target_compile_definitions(vklabel_test_support PUBLIC
   VKLABEL_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   VKLABEL_BINARY="$<TARGET_FILE:vklabel>"

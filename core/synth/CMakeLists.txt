@@ -3,6 +3,7 @@ add_library(vklabel_synth STATIC
   layout.cpp
   depth_noise.cpp
   generate.cpp
+  loop_room.cpp
 )
 target_link_libraries(vklabel_synth
   PUBLIC vklabel::types vklabel::gpu

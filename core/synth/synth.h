@@ -7,10 +7,12 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/gpu/context.h"
+#include "core/types/frame.h"
 #include "core/types/image.h"
 #include "core/types/intrinsics.h"
 #include "core/types/mesh.h"
@@ -97,7 +99,40 @@ ImageF32 applyDepthNoise(const ImageF32& depth, const ImageGray8& albedo, const 
 void generate(const gpu::Context& ctx, const SynthConfig& config, const std::string& out_dir,
               const std::function<void(int, int)>& progress = {});
 
-// Procedural content (exposed for tests): table and room meshes with textures.
+// The sequence loop closure is measured on (issue #7: tests/fusion/loop_closure_test.cpp,
+// `vklabel bench loop`): a textured room (3 x 2.5 x 3 m, y down) with boxes and spheres all
+// around its centre, so a camera turning on the spot always sees corners and objects. The
+// camera makes a full turn on a 0.25 m circle, looking outwards and 20 degrees down, and ends
+// where it started. Poses are T_world_camera with world = the first camera (the fusion
+// engine's world).
+class LoopRoom {
+ public:
+  LoopRoom(const gpu::Context& ctx, const Intrinsics& K);
+  ~LoopRoom();
+  LoopRoom(const LoopRoom&) = delete;
+  LoopRoom& operator=(const LoopRoom&) = delete;
+  // frames + 1 poses evenly round the turn; the last is the first.
+  static std::vector<Eigen::Isometry3d> path(int frames);
+  // Rendered RGB-D, timestamp index / 30 s; with the Kinect depth noise model (its pixel
+  // quantities scaled to this image width), deterministic per index.
+  Frame frame(const Eigen::Isometry3d& T_world_camera, int index, bool noise = true);
+  // The geometry in the world frame (for ray casting the true surface).
+  struct Object {
+    const Mesh* mesh;
+    Eigen::Isometry3d T_world_object;
+  };
+  const std::vector<Object>& objects() const;
+
+ private:
+  struct Impl;
+  Intrinsics K_;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Procedural content (exposed for tests): table and room meshes with textures; closed boxes
+// and spheres (counter-clockwise outward triangles, metres, centred at the origin).
+Mesh makeBox(const Eigen::Vector3f& size);
+Mesh makeSphere(float radius, int rings = 16, int segments = 32);
 Mesh makeTexturedBox(const Eigen::Vector3f& size, const ImageRgb8& texture, float texture_repeat_m, bool inward);
 ImageRgb8 woodTexture(int size, uint32_t seed);
 ImageRgb8 tileTexture(int size, uint32_t seed);

@@ -1,6 +1,7 @@
 // Loop closure and relocalisation of the fusion engine on rendered sequences with ground
-// truth: a full turn that returns to its start with drift from Kinect-like depth noise, and
-// a sequence interrupted by a second of garbage frames after which the camera has moved.
+// truth (synth::LoopRoom): a full turn that returns to its start with drift from Kinect-like
+// depth noise, and a sequence interrupted by a second of garbage frames after which the camera
+// has moved.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,7 +10,6 @@
 #include "core/eval/map_metrics.h"
 #include "core/eval/trajectory_metrics.h"
 #include "core/fusion/fusion_engine.h"
-#include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
@@ -22,74 +22,6 @@ using LoopTest = test::GpuTest;
 
 Intrinsics camera() { return test::centredCamera(160, 120, 120); }
 
-// A textured room (3 x 2.5 x 3 m, y down) with boxes and spheres all around its centre, so a
-// camera turning on the spot always sees corners and objects. Poses given to frame() are in
-// the frame of the first camera of turnPath() (the engine's world); the room is rendered in
-// its own frame, T_room_world away.
-struct RoomScene {
-  Mesh room = synth::makeTexturedBox({3.0f, 2.5f, 3.0f}, synth::tileTexture(64, 3), 0.4f, true);
-  Mesh box = test::makeBox({0.35f, 0.5f, 0.3f});
-  Mesh sphere = test::makeSphere(0.2f, 16, 32);
-  Eigen::Isometry3d T_room_world;
-  std::vector<render::ShadedItem> items;
-  std::vector<test::RaycastObject> truth;  // the same geometry for the ray caster (world frame)
-  std::unique_ptr<render::ShadedRenderer> renderer;
-
-  explicit RoomScene(const gpu::Context& ctx) : renderer(std::make_unique<render::ShadedRenderer>(ctx, camera())) {
-    // The camera looks 20 degrees down, so the floor and the room corners are in view.
-    T_room_world = Eigen::Isometry3d(Eigen::AngleAxisd(-0.35, Eigen::Vector3d::UnitX()));
-    items.push_back({renderer->addMesh(room), Eigen::Isometry3d::Identity(), 0});
-    truth.push_back({&room, T_room_world.inverse(), 1});
-    for (int k = 0; k < 8; ++k) {
-      const double a = 2 * M_PI * (k + 0.3) / 8, r = 0.8 + 0.2 * (k % 3);
-      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-      T.translation() << r * std::sin(a), 0.3 + 0.3 * (k % 2), r * std::cos(a);
-      T.linear() = Eigen::AngleAxisd(0.5 + 0.4 * k, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
-      const Mesh& m = (k % 2) ? sphere : box;
-      items.push_back({renderer->addMesh(m), T, uint16_t(k + 1)});
-      truth.push_back({&m, T_room_world.inverse() * T, uint16_t(k + 2)});
-    }
-  }
-
-  // Rendered RGB-D with the Kinect noise model (core/synth), deterministic per frame.
-  Frame frame(const Eigen::Isometry3d& T_world_camera, int index, bool noise = true) {
-    const auto f = renderer->render(T_room_world * T_world_camera, items);
-    Frame out;
-    out.index = index;
-    out.timestamp = index / 30.0;
-    out.color = f.rgb;
-    out.intrinsics = camera();
-    out.depth = f.depth;
-    if (noise) {
-      ImageGray8 albedo(f.rgb.width, f.rgb.height);
-      for (size_t i = 0; i < albedo.data.size(); ++i)
-        albedo.data[i] = uint8_t((f.rgb.data[3 * i] + f.rgb.data[3 * i + 1] + f.rgb.data[3 * i + 2]) / 3);
-      // The sensor model's pixel quantities are for 640x480; this camera has 1/4 of that width.
-      synth::DepthNoiseConfig nc;
-      nc.noise_correlation_px /= 4;
-      nc.lateral_sigma_px /= 4;
-      out.depth = synth::applyDepthNoise(f.depth, albedo, camera(), nc, uint32_t(1000 + index));
-    }
-    return out;
-  }
-};
-
-// A full turn on a 0.25 m circle, looking outwards, ending where it started; world = first camera.
-std::vector<Eigen::Isometry3d> turnPath(int frames) {
-  std::vector<Eigen::Isometry3d> poses;
-  for (int i = 0; i <= frames; ++i) {
-    const double a = 2 * M_PI * i / frames;
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    // About the room's vertical (y after the 20-degree pitch of the first camera).
-    const Eigen::Vector3d up = Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitX()) * Eigen::Vector3d::UnitY();
-    T.linear() = Eigen::AngleAxisd(a, -up).toRotationMatrix();
-    T.translation() = Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitX()) *
-                      Eigen::Vector3d(0.25 * std::sin(a), 0.02 * std::sin(3 * a), 0.25 * (1 - std::cos(a)));
-    poses.push_back(T);
-  }
-  return poses;
-}
-
 Trajectory asTrajectory(const std::vector<Eigen::Isometry3d>& poses) {
   Trajectory t;
   for (size_t i = 0; i < poses.size(); ++i) t.poses.push_back({double(i) / 30.0, poses[i]});
@@ -99,8 +31,10 @@ Trajectory asTrajectory(const std::vector<Eigen::Isometry3d>& poses) {
 // Distances (metres) of the surfels seen from the first camera (confidence >= min_conf,
 // created at frame min_time or later) to the true surface, ray-cast from that camera (the
 // engine's world). Sorted.
-std::vector<double> surfelToTruth(const SurfelMap& map, const std::vector<test::RaycastObject>& truth, float min_conf,
+std::vector<double> surfelToTruth(const SurfelMap& map, const synth::LoopRoom& room, float min_conf,
                                   uint32_t min_time = 0) {
+  std::vector<test::RaycastObject> truth;
+  for (const auto& o : room.objects()) truth.push_back({o.mesh, o.T_world_object, uint16_t(truth.size() + 1)});
   return eval::surfelToDepthDistances(map, test::raycast(camera(), truth).depth, camera(), Eigen::Isometry3d::Identity(),
                                       {.min_confidence = min_conf, .min_init_time = min_time});
 }
@@ -120,8 +54,8 @@ fusion::FusionConfig loopConfig(bool loop_closure) {
 }
 
 TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
-  RoomScene scene(ctx());
-  const auto truth = turnPath(90);
+  synth::LoopRoom scene(ctx(), camera());
+  const auto truth = synth::LoopRoom::path(90);
   struct Run {
     double ate = 0, end_error = 0;  // metres
     std::vector<double> to_truth, loop_to_truth;
@@ -144,10 +78,10 @@ TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
     out.ate = eval::computeAte(asTrajectory(truth), asTrajectory(engine.trajectory())).translation.rmse;
     out.end_error = (engine.trajectory().back().translation() - truth.back().translation()).norm();
     const SurfelMap map = engine.downloadMap();
-    out.to_truth = surfelToTruth(map, scene.truth, engine.config().confidence_threshold);
+    out.to_truth = surfelToTruth(map, scene, engine.config().confidence_threshold);
     // The surface fused on the way back to the start (from frame 70, 280 degrees round; with
     // the confidence tracking uses): a second copy of the start without loop closure.
-    out.loop_to_truth = surfelToTruth(map, scene.truth, engine.config().prediction_min_confidence, 70);
+    out.loop_to_truth = surfelToTruth(map, scene, engine.config().prediction_min_confidence, 70);
     std::printf("loop closure %s: ATE %.2f mm, error at the end of the loop %.1f mm, surfel-to-truth at the start "
                 "(%zu surfels) median %.1f mm, 80 %% %.1f mm, 90 %% %.1f mm; of the surface fused from frame 70 "
                 "(%zu surfels) median %.1f mm, 80 %% %.1f mm, 90 %% %.1f mm; %d loop events (%d deformed)\n",
@@ -179,8 +113,8 @@ TEST_F(LoopTest, RelocalisesAfterGarbageAndKeepsOneMap) {
   // A 45-degree turn, a second (30 frames) of garbage depth, then the camera is back near the
   // start (a kidnap: 40 degrees from the last tracked pose). Tracking from the last pose cannot
   // bridge that; the fern keyframes can, and fusion resumes into the same map.
-  RoomScene scene(ctx());
-  const auto truth = turnPath(360);  // 1 degree per frame
+  synth::LoopRoom scene(ctx(), camera());
+  const auto truth = synth::LoopRoom::path(360);  // 1 degree per frame
   std::vector<int> sequence;         // truth index per frame, -1: garbage
   for (int i = 0; i < 45; ++i) sequence.push_back(i);
   for (int i = 0; i < 30; ++i) sequence.push_back(-1);
@@ -205,7 +139,7 @@ TEST_F(LoopTest, RelocalisesAfterGarbageAndKeepsOneMap) {
   }
   EXPECT_EQ(first_relocalised, 75) << "the first good frame after the gap relocalises";
   EXPECT_EQ(lost, 30) << "exactly the garbage frames are lost";
-  const auto to_truth = surfelToTruth(engine.downloadMap(), scene.truth, cfg.confidence_threshold);
+  const auto to_truth = surfelToTruth(engine.downloadMap(), scene, cfg.confidence_threshold);
   ASSERT_GT(to_truth.size(), 1000u);
   std::printf("surfel-to-truth (%zu surfels): median %.1f mm, 80 %% %.1f mm, 90 %% %.1f mm\n", to_truth.size(),
               1e3 * quantile(to_truth, 0.5), 1e3 * quantile(to_truth, 0.8), 1e3 * quantile(to_truth, 0.9));

@@ -65,39 +65,4 @@ RaycastResult raycast(const Intrinsics& K, const std::vector<RaycastObject>& obj
   return r;
 }
 
-Mesh makeBox(const Eigen::Vector3f& size) {
-  Mesh m;
-  m.name = "box";
-  const Eigen::Vector3f h = size / 2;
-  for (int i = 0; i < 8; ++i)
-    m.positions.emplace_back((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(), (i & 4) ? h.z() : -h.z());
-  const int f[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& q : f) {
-    m.triangles.emplace_back(q[0], q[1], q[2]);
-    m.triangles.emplace_back(q[0], q[2], q[3]);
-  }
-  return m;
-}
-
-Mesh makeSphere(float radius, int rings, int segments) {
-  Mesh m;
-  m.name = "sphere";
-  for (int r = 0; r <= rings; ++r) {
-    const float th = float(M_PI) * r / rings;
-    for (int s = 0; s < segments; ++s) {
-      const float ph = 2.0f * float(M_PI) * s / segments;
-      m.positions.emplace_back(radius * std::sin(th) * std::cos(ph), radius * std::sin(th) * std::sin(ph),
-                               radius * std::cos(th));
-    }
-  }
-  for (int r = 0; r < rings; ++r)
-    for (int s = 0; s < segments; ++s) {
-      const int a = r * segments + s, b = r * segments + (s + 1) % segments;
-      const int c = (r + 1) * segments + s, d = (r + 1) * segments + (s + 1) % segments;
-      m.triangles.emplace_back(a, c, b);
-      m.triangles.emplace_back(b, c, d);
-    }
-  return m;
-}
-
 }  // namespace vklabel::test

@@ -7,6 +7,7 @@
 
 #include "core/types/image.h"
 #include "core/types/intrinsics.h"
+#include "core/synth/synth.h"
 #include "core/types/mesh.h"
 
 namespace vklabel::test {
@@ -29,7 +30,7 @@ RaycastResult raycast(const Intrinsics& K, const std::vector<RaycastObject>& obj
                       int margin_y = 0);
 
 // Small closed test meshes (counter-clockwise outward triangles), metres.
-Mesh makeBox(const Eigen::Vector3f& size);
-Mesh makeSphere(float radius, int rings = 16, int segments = 32);
+using synth::makeBox;
+using synth::makeSphere;
 
 }  // namespace vklabel::test
