@@ -136,8 +136,8 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
   auto reject = [&](const char* why) {
     ev.kind = LoopKind::None;
     char detail[160];
-    std::snprintf(detail, sizeof(detail), " (inliers %.2f; rmse %.1f mm; covariance %.2g)", ev.inlier_fraction,
-                  1e3 * ev.rmse_m, ev.covariance);
+    std::snprintf(detail, sizeof(detail), " (inactive view %.2f; inliers %.2f; rmse %.1f mm; covariance %.2g)",
+                  ev.inactive_fraction, ev.inlier_fraction, 1e3 * ev.rmse_m, ev.covariance);
     ev.rejected = std::string(loopKindName(kind)) + ": " + why + detail;
     ev.ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
     return res;
@@ -154,7 +154,8 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
     n_inactive += inactive_ids[i] != VKL_EMPTY_KEY;
   }
   lap(ev.cost.inactive);
-  if (double(n_inactive) < config_.loop_min_inactive_fraction * double(inactive_ids.size()))
+  ev.inactive_fraction = double(n_inactive) / double(inactive_ids.size());
+  if (ev.inactive_fraction < config_.loop_min_inactive_fraction)
     return reject("too little of the inactive model in view");
 
   // The active view in its camera frame, as the tracker's input frame.

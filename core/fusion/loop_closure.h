@@ -39,6 +39,7 @@ struct LoopEvent {
   std::string rejected;           // why an attempt was refused (kind None); no commas (CSV)
   double correction_m = 0.0, correction_deg = 0.0;  // of the current pose
   double rmse_m = 0.0, inlier_fraction = 0.0, covariance = 0.0;
+  double inactive_fraction = 0.0;  // of the image covered by the inactive model's view
   uint32_t constraints = 0;
   int graph_nodes = 0, iterations = 0;
   double max_constraint_error_m = 0.0;
