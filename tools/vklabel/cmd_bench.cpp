@@ -136,6 +136,7 @@ void registerBench(CLI::App& app, const GlobalOptions& global) {
   k->add_option("--repeats", kopt.repeats, "Timed repetitions (median reported)")->check(CLI::Range(1, 100000));
   k->callback([&global] { benchKernels(global, kopt); });
   registerBenchFuse(*bench, global);
+  registerBenchLoop(*bench, global);
   registerBenchRender(*bench, global);
   registerBenchIcp(*bench, global);
 }

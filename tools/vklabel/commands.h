@@ -24,6 +24,8 @@ void registerBenchRender(CLI::App& bench, const GlobalOptions& global);
 void registerFuse(CLI::App& app, const GlobalOptions& global);
 // `bench fuse`, attached to the bench subcommand.
 void registerBenchFuse(CLI::App& bench, const GlobalOptions& global);
+// `bench loop`, attached to the bench subcommand.
+void registerBenchLoop(CLI::App& bench, const GlobalOptions& global);
 void registerAlign(CLI::App& app, const GlobalOptions& global);
 // `bench icp`, added to the `bench` subcommand by registerBench.
 void registerBenchIcp(CLI::App& bench, const GlobalOptions& global);
