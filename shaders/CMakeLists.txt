@@ -33,6 +33,7 @@ vklabel_embed_shaders(
     view_marker.frag
     view_line.vert
     view_line.frag
+    surfel_node_weights.comp
     surfel_deform.comp
     surfel_reactivate.comp
     prediction_to_frame.comp

@@ -1,6 +1,7 @@
 #include "core/fusion/loop_closure.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,6 +24,12 @@ const char* loopKindName(LoopKind k) {
   return "?";
 }
 
+LoopCost& LoopCost::operator+=(const LoopCost& o) {
+  inactive += o.inactive, registration += o.registration, map_download += o.map_download, graph += o.graph;
+  solve += o.solve, deform += o.deform, poses += o.poses, reactivate += o.reactivate;
+  return *this;
+}
+
 std::vector<L::Surfel> downloadSurfels(const SurfelStore& surfels) {
   std::vector<L::Surfel> raw(surfels.count);
   if (!raw.empty()) surfels.map().downloadBytes(raw.data(), raw.size() * sizeof(L::Surfel));
@@ -31,13 +38,42 @@ std::vector<L::Surfel> downloadSurfels(const SurfelStore& surfels) {
 
 SurfelDeformer::SurfelDeformer(const gpu::Context& ctx)
     : ctx_(ctx),
+      weights_(ctx, desc("surfel_node_weights.comp", 3, sizeof(L::NodeWeightParams))),
       deform_(ctx, desc("surfel_deform.comp", 3, sizeof(L::DeformParams))),
       reactivate_(ctx, desc("surfel_reactivate.comp", 2, sizeof(L::ReactivateParams))) {}
 
-void SurfelDeformer::apply(const SurfelStore& surfels, const DeformationGraph& graph,
-                           const std::vector<NodeWeights>& weights) const {
-  VKL_CHECK(weights.size() == surfels.count) << "deformation: " << weights.size() << " node weights for "
-                                             << surfels.count << " surfels";
+void SurfelDeformer::computeWeights(const SurfelStore& surfels, const DeformationGraph& graph,
+                                    gpu::Buffer<L::SurfelNodes>& out) const {
+  std::vector<L::NodePoint> points(graph.nodes().size());
+  for (size_t j = 0; j < points.size(); ++j) {
+    const DeformationNode& n = graph.nodes()[j];
+    points[j] = {float(n.position.x()), float(n.position.y()), float(n.position.z()), n.time};
+  }
+  gpu::Buffer<L::NodePoint> node_buffer(ctx_, points.size());
+  node_buffer.upload(points);
+  const L::NodeWeightParams p{surfels.count, uint32_t(points.size()),
+                              uint32_t(std::min(points.size(), size_t(graph.config().temporal_candidates))), 0};
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    weights_.dispatch(cmd, {surfels.map(), node_buffer, out}, p, divUp(p.surfels, 256));
+    gpu::computeBarrier(cmd);
+  }, "loop_node_weights");
+}
+
+std::vector<NodeWeights> SurfelDeformer::weights(const SurfelStore& surfels, const DeformationGraph& graph) const {
+  if (surfels.count == 0) return {};
+  gpu::Buffer<L::SurfelNodes> buffer(ctx_, surfels.count);
+  computeWeights(surfels, graph, buffer);
+  const std::vector<L::SurfelNodes> packed = buffer.download();
+  std::vector<NodeWeights> out(packed.size());
+  for (size_t i = 0; i < packed.size(); ++i)
+    for (int j = 0; j < kNodesPerPoint; ++j) {
+      out[i].node[size_t(j)] = packed[i].node[j];
+      out[i].weight[size_t(j)] = packed[i].weight[j];
+    }
+  return out;
+}
+
+void SurfelDeformer::apply(const SurfelStore& surfels, const DeformationGraph& graph) const {
   if (surfels.count == 0) return;
   std::vector<L::DeformNode> nodes(graph.nodes().size());
   for (size_t j = 0; j < nodes.size(); ++j) {
@@ -47,16 +83,10 @@ void SurfelDeformer::apply(const SurfelStore& surfels, const DeformationGraph& g
     std::memcpy(nodes[j].R_inv_t, Rit.data(), sizeof(nodes[j].R_inv_t));
     for (int i = 0; i < 3; ++i) nodes[j].g[i] = float(n.position[i]), nodes[j].t[i] = float(n.t[i]);
   }
-  std::vector<L::SurfelNodes> packed(weights.size());
-  for (size_t i = 0; i < weights.size(); ++i)
-    for (int j = 0; j < kNodesPerPoint; ++j) {
-      packed[i].node[j] = weights[i].node[size_t(j)];
-      packed[i].weight[j] = weights[i].weight[size_t(j)];
-    }
   gpu::Buffer<L::DeformNode> node_buffer(ctx_, nodes.size());
-  gpu::Buffer<L::SurfelNodes> weight_buffer(ctx_, packed.size());
+  gpu::Buffer<L::SurfelNodes> weight_buffer(ctx_, surfels.count);
   node_buffer.upload(nodes);
-  weight_buffer.upload(packed);
+  computeWeights(surfels, graph, weight_buffer);
   const L::DeformParams p{surfels.count, 0};
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
     deform_.dispatch(cmd, {surfels.map(), weight_buffer, node_buffer}, p, divUp(p.count, 256));
@@ -93,16 +123,23 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
                                      const Eigen::Isometry3d& T_guess, uint32_t time, const ModelPredictor& predictor,
                                      const Tracker& tracker, std::vector<Eigen::Isometry3d>& trajectory,
                                      std::vector<FernKeyframe>& keyframes) {
-  const auto t0 = std::chrono::steady_clock::now();
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
   Result res;
   LoopEvent& ev = res.event;
+  auto last = t0;
+  auto lap = [&](double& step) {
+    const auto now = clock::now();
+    step += std::chrono::duration<double, std::milli>(now - last).count();
+    last = now;
+  };
   auto reject = [&](const char* why) {
     ev.kind = LoopKind::None;
     char detail[160];
-    std::snprintf(detail, sizeof(detail), " (inliers %.2f; rmse %.1f mm; covariance %.2g)", ev.inlier_fraction,
-                  1e3 * ev.rmse_m, ev.covariance);
+    std::snprintf(detail, sizeof(detail), " (inactive view %.2f; inliers %.2f; rmse %.1f mm; covariance %.2g)",
+                  ev.inactive_fraction, ev.inlier_fraction, 1e3 * ev.rmse_m, ev.covariance);
     ev.rejected = std::string(loopKindName(kind)) + ": " + why + detail;
-    ev.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ev.ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
     return res;
   };
   const Eigen::Isometry3d& T_active = active.T_world_camera;
@@ -116,7 +153,9 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
     n_active += active_ids[i] != VKL_EMPTY_KEY;
     n_inactive += inactive_ids[i] != VKL_EMPTY_KEY;
   }
-  if (double(n_inactive) < config_.loop_min_inactive_fraction * double(inactive_ids.size()))
+  lap(ev.cost.inactive);
+  ev.inactive_fraction = double(n_inactive) / double(inactive_ids.size());
+  if (ev.inactive_fraction < config_.loop_min_inactive_fraction)
     return reject("too little of the inactive model in view");
 
   // The active view in its camera frame, as the tracker's input frame.
@@ -135,6 +174,7 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
   }, "loop_view");
   active_frame_.valid_pixels = uint32_t(n_active);
   const TrackingResult tr = tracker.run(active_frame_, inactive_, T_guess);
+  lap(ev.cost.registration);
   ev.rmse_m = tr.rmse_m;
   ev.inlier_fraction = tr.inlier_fraction;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(tr.system.JtJ);
@@ -156,6 +196,7 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
     std::vector<Eigen::Vector3f> positions(raw.size());
     std::vector<uint32_t> times(raw.size());
     for (size_t i = 0; i < raw.size(); ++i) positions[i] = {raw[i].x, raw[i].y, raw[i].z}, times[i] = raw[i].init_time;
+    lap(ev.cost.map_download);
     DeformationGraph graph(positions, times, config_.deformation);
     // Constraints on a pixel grid: active surfels go where the registration put them,
     // inactive surfels stay (pins).
@@ -172,25 +213,32 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
         add(active_ids[pix], true);
         add(inactive_ids[pix], false);
       }
-    const DeformationSolve solve = graph.optimise(constraints);
-    ev.constraints = uint32_t(constraints.size());
+    lap(ev.cost.graph);
+    // A global loop relaxes the whole graph (ElasticFusion: lastDeformTime 0 for fern matches).
+    const DeformationSolve solve =
+        graph.optimise(constraints, kind == LoopKind::Local ? last_local_deformation_ : std::nullopt);
+    lap(ev.cost.solve);
+    ev.constraints = uint32_t(solve.constraints);
     ev.graph_nodes = int(graph.nodes().size());
     ev.iterations = solve.iterations;
     ev.max_constraint_error_m = solve.max_constraint_error_m;
-    if (!solve.usable || solve.max_constraint_error_m > config_.loop_max_constraint_error_m) {
+    if (!solve.usable || solve.constraints == 0 || solve.max_constraint_error_m > config_.loop_max_constraint_error_m) {
       res.accepted = false;
       return reject("deformation misses its constraints");
     }
-    std::vector<NodeWeights> weights(raw.size());
-    for (size_t i = 0; i < raw.size(); ++i) weights[i] = graph.weightsFor(positions[i].cast<double>(), times[i]);
-    deformer_.apply(surfels, graph, weights);
-    for (size_t t = 0; t < trajectory.size(); ++t) trajectory[t] = graph.deformPose(trajectory[t], uint32_t(t));
-    for (FernKeyframe& k : keyframes) k.T_world_camera = graph.deformPose(k.T_world_camera, k.time);
+    deformer_.apply(surfels, graph);
+    lap(ev.cost.deform);
+    const CameraView view{K_, config_.depth_cutoff_m, config_.active_window};
+    for (size_t t = 0; t < trajectory.size(); ++t) trajectory[t] = graph.deformPose(trajectory[t], uint32_t(t), view);
+    for (FernKeyframe& k : keyframes) k.T_world_camera = graph.deformPose(k.T_world_camera, k.time, view);
+    lap(ev.cost.poses);
     ev.deformed = true;
+    if (kind == LoopKind::Local) last_local_deformation_ = time;
   }
   // The inactive surfels were pinned, so the view predicted at T_guess still matches them.
   deformer_.reactivate(surfels, inactive_, K_, time, config_.fuse_depth_window_m);
-  ev.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  lap(ev.cost.reactivate);
+  ev.ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
   return res;
 }
 

@@ -6,6 +6,7 @@
 // to the surfels on the GPU, to the camera trajectory and to the keyframe poses. The inactive
 // surfels that were matched are reactivated, so fusion continues on the old surface.
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,32 +20,53 @@ namespace vklabel::fusion {
 enum class LoopKind { None, Local, Global, Relocalisation };
 const char* loopKindName(LoopKind k);
 
+// Wall time (ms) of one loop-closure attempt by step; steps not reached stay 0.
+struct LoopCost {
+  double inactive = 0;      // inactive-model prediction, index-map readbacks
+  double registration = 0;  // active view as a tracker frame, model-to-model ICP
+  double map_download = 0;  // every surfel to the CPU (graph nodes, constraints)
+  double graph = 0;         // node sampling and constraints
+  double solve = 0;         // Ceres
+  double deform = 0;        // nodes uploaded, surfel_node_weights.comp, surfel_deform.comp
+  double poses = 0;         // trajectory and keyframe poses
+  double reactivate = 0;    // surfel_reactivate.comp
+  LoopCost& operator+=(const LoopCost& o);
+};
+
 struct LoopEvent {
   LoopKind kind = LoopKind::None;
   bool deformed = false;          // false: the models already agreed, surfels only reactivated
   std::string rejected;           // why an attempt was refused (kind None); no commas (CSV)
   double correction_m = 0.0, correction_deg = 0.0;  // of the current pose
   double rmse_m = 0.0, inlier_fraction = 0.0, covariance = 0.0;
+  double inactive_fraction = 0.0;  // of the image covered by the inactive model's view
   uint32_t constraints = 0;
   int graph_nodes = 0, iterations = 0;
   double max_constraint_error_m = 0.0;
   double ms = 0.0;                // wall time of the whole event (registration, solve, apply)
+  LoopCost cost;                  // ms by step
 };
 
-// Applies a deformation graph to the GPU surfels (shaders/surfel_deform.comp). `weights` has
-// one entry per surfel of `surfels.map()`, in buffer order.
+// Applies a deformation graph to the GPU surfels.
 class SurfelDeformer {
  public:
   explicit SurfelDeformer(const gpu::Context& ctx);
-  void apply(const SurfelStore& surfels, const DeformationGraph& graph, const std::vector<NodeWeights>& weights) const;
+  // Every surfel of `surfels.map()` moves by the graph: its nodes and weights are chosen on the
+  // GPU (shaders/surfel_node_weights.comp; CPU reference DeformationGraph::weightsFor), then
+  // applied (surfel_deform.comp; reference deformPoint, deformNormal).
+  void apply(const SurfelStore& surfels, const DeformationGraph& graph) const;
+  // The nodes and weights surfel_node_weights.comp gives each surfel, in buffer order.
+  std::vector<NodeWeights> weights(const SurfelStore& surfels, const DeformationGraph& graph) const;
   // Surfels within depth_window_m of the surface of `view` (predicted at view.T_world_camera
   // with intrinsics K) become active at frame `time`.
   void reactivate(const SurfelStore& surfels, const ModelPrediction& view, const Intrinsics& K, uint32_t time,
                   float depth_window_m) const;
 
  private:
+  void computeWeights(const SurfelStore& surfels, const DeformationGraph& graph,
+                      gpu::Buffer<gpu::layout::SurfelNodes>& out) const;
   const gpu::Context& ctx_;
-  gpu::ComputePipeline deform_, reactivate_;
+  gpu::ComputePipeline weights_, deform_, reactivate_;
 };
 
 // The surfels (GPU) as CPU copies of the raw layout, in buffer order.
@@ -77,6 +99,7 @@ class LoopCloser {
   SurfelDeformer deformer_;
   gpu::ComputePipeline to_frame_;
   PreprocessedFrame active_frame_;  // the active view as a tracker input
+  std::optional<uint32_t> last_local_deformation_;  // frame of the last deforming local loop
   ModelPrediction inactive_;
 };
 

@@ -1,14 +1,15 @@
 // Loop closure and relocalisation of the fusion engine on rendered sequences with ground
-// truth: a full turn that returns to its start with drift from Kinect-like depth noise, and
-// a sequence interrupted by a second of garbage frames after which the camera has moved.
+// truth (synth::LoopRoom): a full turn that returns to its start with drift from Kinect-like
+// depth noise, and a sequence interrupted by a second of garbage frames after which the camera
+// has moved.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <random>
 
+#include "core/eval/map_metrics.h"
 #include "core/eval/trajectory_metrics.h"
 #include "core/fusion/fusion_engine.h"
-#include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
@@ -21,108 +22,24 @@ using LoopTest = test::GpuTest;
 
 Intrinsics camera() { return test::centredCamera(160, 120, 120); }
 
-// A textured room (3 x 2.5 x 3 m, y down) with boxes and spheres all around its centre, so a
-// camera turning on the spot always sees corners and objects. Poses given to frame() are in
-// the frame of the first camera of turnPath() (the engine's world); the room is rendered in
-// its own frame, T_room_world away.
-struct RoomScene {
-  Mesh room = synth::makeTexturedBox({3.0f, 2.5f, 3.0f}, synth::tileTexture(64, 3), 0.4f, true);
-  Mesh box = test::makeBox({0.35f, 0.5f, 0.3f});
-  Mesh sphere = test::makeSphere(0.2f, 16, 32);
-  Eigen::Isometry3d T_room_world;
-  std::vector<render::ShadedItem> items;
-  std::vector<test::RaycastObject> truth;  // the same geometry for the ray caster (world frame)
-  std::unique_ptr<render::ShadedRenderer> renderer;
-
-  explicit RoomScene(const gpu::Context& ctx) : renderer(std::make_unique<render::ShadedRenderer>(ctx, camera())) {
-    // The camera looks 20 degrees down, so the floor and the room corners are in view.
-    T_room_world = Eigen::Isometry3d(Eigen::AngleAxisd(-0.35, Eigen::Vector3d::UnitX()));
-    items.push_back({renderer->addMesh(room), Eigen::Isometry3d::Identity(), 0});
-    truth.push_back({&room, T_room_world.inverse(), 1});
-    for (int k = 0; k < 8; ++k) {
-      const double a = 2 * M_PI * (k + 0.3) / 8, r = 0.8 + 0.2 * (k % 3);
-      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-      T.translation() << r * std::sin(a), 0.3 + 0.3 * (k % 2), r * std::cos(a);
-      T.linear() = Eigen::AngleAxisd(0.5 + 0.4 * k, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
-      const Mesh& m = (k % 2) ? sphere : box;
-      items.push_back({renderer->addMesh(m), T, uint16_t(k + 1)});
-      truth.push_back({&m, T_room_world.inverse() * T, uint16_t(k + 2)});
-    }
-  }
-
-  // Rendered RGB-D with the Kinect noise model (core/synth), deterministic per frame.
-  Frame frame(const Eigen::Isometry3d& T_world_camera, int index, bool noise = true) {
-    const auto f = renderer->render(T_room_world * T_world_camera, items);
-    Frame out;
-    out.index = index;
-    out.timestamp = index / 30.0;
-    out.color = f.rgb;
-    out.intrinsics = camera();
-    out.depth = f.depth;
-    if (noise) {
-      ImageGray8 albedo(f.rgb.width, f.rgb.height);
-      for (size_t i = 0; i < albedo.data.size(); ++i)
-        albedo.data[i] = uint8_t((f.rgb.data[3 * i] + f.rgb.data[3 * i + 1] + f.rgb.data[3 * i + 2]) / 3);
-      // The sensor model's pixel quantities are for 640x480; this camera has 1/4 of that width.
-      synth::DepthNoiseConfig nc;
-      nc.noise_correlation_px /= 4;
-      nc.lateral_sigma_px /= 4;
-      out.depth = synth::applyDepthNoise(f.depth, albedo, camera(), nc, uint32_t(1000 + index));
-    }
-    return out;
-  }
-};
-
-// A full turn on a 0.25 m circle, looking outwards, ending where it started; world = first camera.
-std::vector<Eigen::Isometry3d> turnPath(int frames) {
-  std::vector<Eigen::Isometry3d> poses;
-  for (int i = 0; i <= frames; ++i) {
-    const double a = 2 * M_PI * i / frames;
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    // About the room's vertical (y after the 20-degree pitch of the first camera).
-    const Eigen::Vector3d up = Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitX()) * Eigen::Vector3d::UnitY();
-    T.linear() = Eigen::AngleAxisd(a, -up).toRotationMatrix();
-    T.translation() = Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitX()) *
-                      Eigen::Vector3d(0.25 * std::sin(a), 0.02 * std::sin(3 * a), 0.25 * (1 - std::cos(a)));
-    poses.push_back(T);
-  }
-  return poses;
-}
-
 Trajectory asTrajectory(const std::vector<Eigen::Isometry3d>& poses) {
   Trajectory t;
   for (size_t i = 0; i < poses.size(); ++i) t.poses.push_back({double(i) / 30.0, poses[i]});
   return t;
 }
 
-// Distances (metres) of the stable surfels seen from the first camera to the true surface:
-// the gap along the surfel's ray from that camera, projected on the surfel normal (object
-// edges excluded). Sorted.
-std::vector<double> surfelToTruth(const SurfelMap& map, const std::vector<test::RaycastObject>& truth, float min_conf) {
-  const Intrinsics K = camera();
-  const auto rc = test::raycast(K, truth);
-  std::vector<double> out;
-  for (const auto& s : map.surfels) {
-    if (s.confidence < min_conf || s.position.z() <= 0.2f) continue;
-    const Eigen::Vector3d p = s.position.cast<double>();
-    const double u = K.fx * p.x() / p.z() + K.cx, v = K.fy * p.y() / p.z() + K.cy;
-    const int ui = int(std::lround(u)), vi = int(std::lround(v));
-    if (ui < 3 || vi < 3 || ui >= K.width - 3 || vi >= K.height - 3) continue;
-    bool edge = false;
-    for (int dv = -3; dv <= 3; ++dv)
-      for (int du = -3; du <= 3; ++du) edge = edge || rc.ids.at(ui + du, vi + dv) != rc.ids.at(ui, vi);
-    if (edge || rc.depth.at(ui, vi) <= 0) continue;
-    const Eigen::Vector3d ray = (p / p.z()).normalized();
-    const double along = (rc.depth.at(ui, vi) - p.z()) * (p / p.z()).norm();
-    out.push_back(std::abs(along * s.normal.cast<double>().dot(ray)));
-  }
-  std::sort(out.begin(), out.end());
-  return out;
+// Distances (metres) of the surfels seen from the first camera (confidence >= min_conf,
+// created at frame min_time or later) to the true surface, ray-cast from that camera (the
+// engine's world). Sorted.
+std::vector<double> surfelToTruth(const SurfelMap& map, const synth::LoopRoom& room, float min_conf,
+                                  uint32_t min_time = 0) {
+  std::vector<test::RaycastObject> truth;
+  for (const auto& o : room.objects()) truth.push_back({o.mesh, o.T_world_object, uint16_t(truth.size() + 1)});
+  return eval::surfelToDepthDistances(map, test::raycast(camera(), truth).depth, camera(), Eigen::Isometry3d::Identity(),
+                                      {.min_confidence = min_conf, .min_init_time = min_time});
 }
 
-double quantile(const std::vector<double>& sorted, double q) {
-  return sorted.empty() ? 1e9 : sorted[size_t(q * double(sorted.size() - 1))];
-}
+double quantile(const std::vector<double>& sorted, double q) { return eval::sortedQuantile(sorted, q); }
 
 fusion::FusionConfig loopConfig(bool loop_closure) {
   fusion::FusionConfig c;
@@ -137,11 +54,11 @@ fusion::FusionConfig loopConfig(bool loop_closure) {
 }
 
 TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
-  RoomScene scene(ctx());
-  const auto truth = turnPath(90);
+  synth::LoopRoom scene(ctx(), camera());
+  const auto truth = synth::LoopRoom::path(90);
   struct Run {
     double ate = 0, end_error = 0;  // metres
-    std::vector<double> to_truth;
+    std::vector<double> to_truth, loop_to_truth;
     int loops = 0, deformations = 0;
   };
   auto run = [&](bool loop_closure) {
@@ -160,35 +77,44 @@ TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
     }
     out.ate = eval::computeAte(asTrajectory(truth), asTrajectory(engine.trajectory())).translation.rmse;
     out.end_error = (engine.trajectory().back().translation() - truth.back().translation()).norm();
-    out.to_truth = surfelToTruth(engine.downloadMap(), scene.truth, engine.config().confidence_threshold);
+    const SurfelMap map = engine.downloadMap();
+    out.to_truth = surfelToTruth(map, scene, engine.config().confidence_threshold);
+    // The surface fused on the way back to the start (from frame 70, 280 degrees round; with
+    // the confidence tracking uses): a second copy of the start without loop closure.
+    out.loop_to_truth = surfelToTruth(map, scene, engine.config().prediction_min_confidence, 70);
     std::printf("loop closure %s: ATE %.2f mm, error at the end of the loop %.1f mm, surfel-to-truth at the start "
-                "(%zu surfels) median %.1f mm, 80 %% %.1f mm, 90 %% %.1f mm, %d loop events (%d deformed)\n",
-                loop_closure ? "on" : "off", 1e3 * out.ate, 1e3 * out.end_error, out.to_truth.size(), 1e3 * quantile(out.to_truth, 0.5), 1e3 * quantile(out.to_truth, 0.8),
-                1e3 * quantile(out.to_truth, 0.9), out.loops, out.deformations);
+                "(%zu surfels) median %.1f mm, 80 %% %.1f mm, 90 %% %.1f mm; of the surface fused from frame 70 "
+                "(%zu surfels) median %.1f mm, 80 %% %.1f mm, 90 %% %.1f mm; %d loop events (%d deformed)\n",
+                loop_closure ? "on" : "off", 1e3 * out.ate, 1e3 * out.end_error, out.to_truth.size(),
+                1e3 * quantile(out.to_truth, 0.5), 1e3 * quantile(out.to_truth, 0.8), 1e3 * quantile(out.to_truth, 0.9),
+                out.loop_to_truth.size(), 1e3 * quantile(out.loop_to_truth, 0.5), 1e3 * quantile(out.loop_to_truth, 0.8),
+                1e3 * quantile(out.loop_to_truth, 0.9), out.loops, out.deformations);
     return out;
   };
   const Run on = run(true), off = run(false);
   EXPECT_EQ(off.loops, 0);
   EXPECT_GE(on.deformations, 1) << "the loop was closed";
-  // Measured on lavapipe with joint ICP + photometric tracking: end error 11.3 vs 31.4 mm, ATE
-  // 8.9 vs 14.2 mm (-37 %); surfel-to-truth median 3.8 vs 4.5 mm, 90 % 10.4 vs 9.2 mm. The
-  // issue's target (ATE halved) is not met: the drift of this sequence is mostly a step at a
-  // quarter turn that the smooth deformation spreads over the loop (docs/fusion.md).
+  // Issue #7's acceptance. Measured on lavapipe: ATE 6.2 vs 14.2 mm (-57 %), end error 11.5 vs
+  // 31.4 mm; the surface fused from frame 70 median 3.2 vs 8.9 mm, 90 % 10.2 vs 31.3 mm (without
+  // loop closure it is a second copy, 2-3 cm off); all stable surfels at the start median 3.8
+  // vs 4.5 mm, 90 % 7.8 vs 9.2 mm.
+  EXPECT_LE(on.ate, 0.5 * off.ate) << "loop closure at least halves the ATE";
   EXPECT_LE(on.end_error, 0.5 * off.end_error) << "the drift at the loop is at least halved";
-  EXPECT_LE(on.ate, off.ate) << "loop closure does not make the trajectory worse";
+  ASSERT_GT(on.loop_to_truth.size(), 500u);
+  EXPECT_LE(quantile(on.loop_to_truth, 0.5), 0.005) << "the surface fused at the end of the loop lies on the truth";
+  EXPECT_LT(quantile(on.loop_to_truth, 0.9), 0.015) << "no second, offset copy of the start";
+  EXPECT_GT(quantile(off.loop_to_truth, 0.9), 0.015) << "the sequence drifts enough to test that";
   ASSERT_GT(on.to_truth.size(), 1000u);
   EXPECT_LE(quantile(on.to_truth, 0.5), 0.005) << "the surface seen at the loop lies on the truth";
-  // A second copy of the start, offset by the ~3 cm drift at the loop, would put the upper
-  // decile well beyond the noise of a 160x120 noisy map (~1 cm).
-  EXPECT_LT(quantile(on.to_truth, 0.9), 0.015) << "no second, offset copy of the start";
+  EXPECT_LT(quantile(on.to_truth, 0.9), 0.015);
 }
 
 TEST_F(LoopTest, RelocalisesAfterGarbageAndKeepsOneMap) {
   // A 45-degree turn, a second (30 frames) of garbage depth, then the camera is back near the
   // start (a kidnap: 40 degrees from the last tracked pose). Tracking from the last pose cannot
   // bridge that; the fern keyframes can, and fusion resumes into the same map.
-  RoomScene scene(ctx());
-  const auto truth = turnPath(360);  // 1 degree per frame
+  synth::LoopRoom scene(ctx(), camera());
+  const auto truth = synth::LoopRoom::path(360);  // 1 degree per frame
   std::vector<int> sequence;         // truth index per frame, -1: garbage
   for (int i = 0; i < 45; ++i) sequence.push_back(i);
   for (int i = 0; i < 30; ++i) sequence.push_back(-1);
@@ -213,7 +139,7 @@ TEST_F(LoopTest, RelocalisesAfterGarbageAndKeepsOneMap) {
   }
   EXPECT_EQ(first_relocalised, 75) << "the first good frame after the gap relocalises";
   EXPECT_EQ(lost, 30) << "exactly the garbage frames are lost";
-  const auto to_truth = surfelToTruth(engine.downloadMap(), scene.truth, cfg.confidence_threshold);
+  const auto to_truth = surfelToTruth(engine.downloadMap(), scene, cfg.confidence_threshold);
   ASSERT_GT(to_truth.size(), 1000u);
   std::printf("surfel-to-truth (%zu surfels): median %.1f mm, 80 %% %.1f mm, 90 %% %.1f mm\n", to_truth.size(),
               1e3 * quantile(to_truth, 0.5), 1e3 * quantile(to_truth, 0.8), 1e3 * quantile(to_truth, 0.9));
