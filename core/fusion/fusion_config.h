@@ -70,8 +70,9 @@ struct FusionConfig {
   // inliers, 11 % of 640x480), an RMSE below this (EF: icpErrThresh 5e-5 of its own error
   // measure), and a pose covariance (J^T W J)^-1 whose largest diagonal entry is below
   // loop_max_covariance (EF: covThresh 1e-5 on its unweighted system; ours has rows weighted
-  // <= 1 by the noise model, so other units; it shrinks with more pixels; 0.3 was tuned on the
-  // 160x120 synthetic loop of tests/fusion/loop_closure_test.cpp).
+  // <= 1 by the noise model, so other units, and is scaled to a 160x120 image: multiplied by
+  // the pixel count / 19200, since more pixels shrink it without making a narrow overlap better
+  // determined; 0.3 was tuned on the 160x120 synthetic loop of tests/fusion/loop_closure_test.cpp).
   float loop_min_inlier_fraction = 0.15f;
   float loop_max_rmse_m = 0.01f;
   float loop_max_covariance = 0.3f;

@@ -178,7 +178,11 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
   ev.rmse_m = tr.rmse_m;
   ev.inlier_fraction = tr.inlier_fraction;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(tr.system.JtJ);
-  ev.covariance = eig.eigenvalues().minCoeff() > 0 ? tr.system.JtJ.inverse().diagonal().maxCoeff() : 1e30;
+  // Per 160x120 image: more pixels shrink (J^T W J)^-1, but not the uncertainty of a narrow
+  // overlap as much, since the sensor noise is correlated over a fixed share of the image.
+  const double pixels = double(K_.width) * double(K_.height) / (160.0 * 120.0);
+  ev.covariance =
+      eig.eigenvalues().minCoeff() > 0 ? pixels * tr.system.JtJ.inverse().diagonal().maxCoeff() : 1e30;
   if (tr.lost) return reject(tr.lost_reason);
   if (tr.inlier_fraction < config_.loop_min_inlier_fraction) return reject("too few inliers");
   if (tr.rmse_m > config_.loop_max_rmse_m) return reject("residual too large");
