@@ -352,6 +352,7 @@ void benchLoop(gpu::Context& ctx, LoopSequence seq, bool quiet) {
   std::snprintf(back_label, sizeof(back_label), "surfels in the first view created from frame %u (the return)",
                 return_from);
   std::printf("%-60s %14s %14s\n", "", "loop closure", "without");
+  std::printf("%-60s %14u %14u\n", "surfels at the end", with.surfels, without.surfels);
   std::printf("%-60s %14.2f %14.2f\n", "ATE RMSE (corrected trajectory), mm", 1e3 * a.ate, 1e3 * b.ate);
   std::printf("%-60s %14.2f %14.2f\n", "pose error over the loop (last vs first frame), mm", 1e3 * a.loop_error,
               1e3 * b.loop_error);
