@@ -17,6 +17,7 @@ vklabel_embed_shaders(
     predict_gather.comp
     map_subsample.comp
     intensity.comp
+    intensity_gradient.comp
     track_terms.comp
     track_solve.comp
     fuse_associate.comp

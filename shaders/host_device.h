@@ -24,7 +24,7 @@ using uint = uint32_t;
 // primary term (ICP), then the same two of the secondary term (photometric; 0 for plain rows).
 #define VKL_REDUCE_VALUES 31
 #define VKL_REDUCE_STRIDE 32
-#define VKL_REDUCE_GROUPS 128  // fixed, so the summation order (and result) is reproducible
+#define VKL_REDUCE_MAX_GROUPS 128  // partial systems of a reduction's first pass (kernels::reduceGroups)
 
 // Stream compaction: elements handled by one workgroup of VKL_COMPACT_THREADS threads.
 #define VKL_COMPACT_THREADS 256
@@ -70,6 +70,11 @@ VKL_STRUCT(VertexNormalParams) {
 VKL_STRUCT(ReduceParams) {
   uint count;   // rows (pass 0) or partials (pass 1)
   uint groups;  // workgroups of pass 0
+};
+
+VKL_STRUCT(ImageParams) {
+  uint width;
+  uint height;
 };
 
 VKL_STRUCT(CompactParams) {
@@ -307,6 +312,7 @@ static_assert(sizeof(BilateralParams) == 28);
 static_assert(sizeof(PyramidParams) == 20);
 static_assert(sizeof(VertexNormalParams) == 24);
 static_assert(sizeof(ReduceParams) == 8);
+static_assert(sizeof(ImageParams) == 8);
 static_assert(sizeof(CompactParams) == 8);
 }  // namespace vklabel::gpu::layout
 #endif

@@ -22,24 +22,25 @@ shared float partial[64][VKL_REDUCE_VALUES];
 #include "reduce_common.glsl"
 
 void main() {
-  float acc[VKL_REDUCE_VALUES];
-  [[unroll]] for (int k = 0; k < VKL_REDUCE_VALUES; ++k) acc[k] = 0.0;
-
+  float s;
   if (VARIANT == 0) {
+    Terms t = zeroTerms();
     uint stride = p.groups * gl_WorkGroupSize.x;
     for (uint i = gl_GlobalInvocationID.x; i < p.count; i += stride) {
       uint base = i * VKL_ROW_FLOATS;
       float w = data_in[base + 7];
       if (!(w > 0.0)) continue;
-      float J[6];
-      for (int a = 0; a < 6; ++a) J[a] = data_in[base + a];
-      accumulateTerm(acc, J, data_in[base + 6], w, 27);
+      vec3 j0 = vec3(data_in[base], data_in[base + 1], data_in[base + 2]);
+      vec3 j1 = vec3(data_in[base + 3], data_in[base + 4], data_in[base + 5]);
+      accumulateTerm(t, j0, j1, data_in[base + 6], w, false);
     }
+    s = workgroupTotal(t);
   } else {
+    float acc[VKL_REDUCE_VALUES];
+    [[unroll]] for (int k = 0; k < VKL_REDUCE_VALUES; ++k) acc[k] = 0.0;
     for (uint g = gl_LocalInvocationID.x; g < p.count; g += gl_WorkGroupSize.x)
-      for (int k = 0; k < VKL_REDUCE_VALUES; ++k) acc[k] += data_in[g * VKL_REDUCE_STRIDE + k];
+      [[unroll]] for (int k = 0; k < VKL_REDUCE_VALUES; ++k) acc[k] += data_in[g * VKL_REDUCE_STRIDE + k];
+    s = workgroupTotal(acc);
   }
-
-  float s = workgroupTotal(acc);
   if (gl_LocalInvocationID.x < VKL_REDUCE_VALUES) data_out[gl_WorkGroupID.x * VKL_REDUCE_STRIDE + gl_LocalInvocationID.x] = s;
 }

@@ -4,19 +4,40 @@
 // `shared float partial[64][VKL_REDUCE_VALUES]` declared by the including shader, and
 // GL_EXT_control_flow_attributes.
 
-// acc += w J J^T (upper triangle, row-major), w J r, and the term's residual and count
-// (slots 27/28 for the primary term, 29/30 for the secondary one).
-void accumulateTerm(inout float acc[VKL_REDUCE_VALUES], float J[6], float r, float w, int slot) {
-  // Unrolled so every index is a constant: acc stays in registers (lavapipe would otherwise
-  // keep it in memory and scatter per SIMD lane).
-  [[unroll]] for (int a = 0; a < 6; ++a)
-    [[unroll]] for (int b = a; b < 6; ++b) acc[a * 6 - (a * (a - 1)) / 2 + (b - a)] += w * J[a] * J[b];
-  [[unroll]] for (int a = 0; a < 6; ++a) acc[21 + a] += w * J[a] * r;
-  acc[slot] += w * r * r;
-  acc[slot + 1] += 1.0;
+// Running sums of w J J^T, w J r, w r^2 and counts, with J = (j0 (translation), j1 (rotation)).
+// Held as whole 3x3 blocks and vectors rather than a float[31]: lavapipe keeps a local array
+// that large in memory and gathers/scatters it per SIMD lane, which made a reduction 3-4x
+// slower; matrices stay in registers. The lower block j1 j0^T is B^T and not summed.
+struct Terms {
+  mat3 A;   // sum w j0 j0^T
+  mat3 B;   // sum w j0 j1^T
+  mat3 C;   // sum w j1 j1^T
+  vec3 b0;  // sum w j0 r
+  vec3 b1;  // sum w j1 r
+  vec4 e;   // primary term: sum w r^2, count; secondary term: sum w r^2, count
+};
+
+Terms zeroTerms() { return Terms(mat3(0.0), mat3(0.0), mat3(0.0), vec3(0.0), vec3(0.0), vec4(0.0)); }
+
+// Adds one row; `secondary` books its residual and count in the second pair of e.
+void accumulateTerm(inout Terms t, vec3 j0, vec3 j1, float r, float w, bool secondary) {
+  vec3 wj0 = w * j0, wj1 = w * j1;
+  t.A += outerProduct(j0, wj0);
+  t.B += outerProduct(wj0, j1);  // column-major: B[c][r] = w j0[r] j1[c]
+  t.C += outerProduct(j1, wj1);
+  t.b0 += r * wj0;
+  t.b1 += r * wj1;
+  t.e += secondary ? vec4(0.0, 0.0, w * r * r, 1.0) : vec4(w * r * r, 1.0, 0.0, 0.0);
 }
 
-// Sums acc over the workgroup; invocations 0..VKL_REDUCE_VALUES-1 return the totals.
+// Entry (r, c), r <= c, of the upper triangle of J^T J.
+float jtjEntry(Terms t, int r, int c) {
+  if (c < 3) return t.A[c][r];
+  if (r < 3) return t.B[c - 3][r];
+  return t.C[c - 3][r - 3];
+}
+
+// Sums the packed values over the workgroup; invocations 0..VKL_REDUCE_VALUES-1 return the totals.
 float workgroupTotal(float acc[VKL_REDUCE_VALUES]) {
   [[unroll]] for (int k = 0; k < VKL_REDUCE_VALUES; ++k) {
     float s = subgroupAdd(acc[k]);
@@ -28,4 +49,14 @@ float workgroupTotal(float acc[VKL_REDUCE_VALUES]) {
   if (t < VKL_REDUCE_VALUES)
     for (uint g = 0; g < gl_NumSubgroups; ++g) s += partial[g][t];
   return s;
+}
+
+// The packed system: the upper triangle of J^T J row-major (21), J^T r (6), then e (27-30).
+float workgroupTotal(Terms t) {
+  float acc[VKL_REDUCE_VALUES];
+  [[unroll]] for (int r = 0; r < 6; ++r)
+    [[unroll]] for (int c = r; c < 6; ++c) acc[r * 6 - (r * (r - 1)) / 2 + (c - r)] = jtjEntry(t, r, c);
+  [[unroll]] for (int k = 0; k < 3; ++k) acc[21 + k] = t.b0[k], acc[24 + k] = t.b1[k];
+  [[unroll]] for (int k = 0; k < 4; ++k) acc[27 + k] = t.e[k];
+  return workgroupTotal(acc);
 }

@@ -21,7 +21,7 @@
 layout(local_size_x = 256) in;
 layout(std430, binding = 0) readonly buffer CurVertex { vec4 cur_vertex[]; };  // camera frame
 layout(std430, binding = 1) readonly buffer CurNormal { vec4 cur_normal[]; };
-layout(std430, binding = 2) readonly buffer CurIntensity { float cur_intensity[]; };
+layout(std430, binding = 2) readonly buffer CurGradient { vec4 cur_gradient[]; };  // (I, dI/du, dI/dv, 0)
 layout(std430, binding = 3) readonly buffer ModelVertex { vec4 model_vertex[]; };  // world frame
 layout(std430, binding = 4) readonly buffer ModelNormal { vec4 model_normal[]; };
 layout(std430, binding = 5) readonly buffer ModelIntensity { float model_intensity[]; };
@@ -37,9 +37,7 @@ shared float partial[64][VKL_REDUCE_VALUES];
 
 float huber(float e) { return e <= HUBER_K ? 1.0 : HUBER_K / e; }
 
-float intensityAt(ivec2 q) { return cur_intensity[uint(q.y) * p.width + uint(q.x)]; }
-
-void icpTerm(uint pix, float T[12], inout float acc[VKL_REDUCE_VALUES]) {
+void icpTerm(uint pix, float T[12], inout Terms acc) {
   vec4 v = cur_vertex[pix], n = cur_normal[pix];
   if (!(v.w > 0.0 && n.w > 0.0)) return;
   vec3 vw = transformPoint(T, v.xyz);
@@ -51,15 +49,13 @@ void icpTerm(uint pix, float T[12], inout float acc[VKL_REDUCE_VALUES]) {
   uint m = uint(vv) * p.width + uint(u);
   vec4 vm = model_vertex[m], nm = model_normal[m];
   if (!(vm.w > 0.0 && nm.w > 0.0 && distance(vw, vm.xyz) < p.dist_threshold && dot(nw, nm.xyz) > p.cos_angle)) return;
-  vec3 a = cross(vw, nm.xyz);
-  float J[6] = float[6](nm.x, nm.y, nm.z, a.x, a.y, a.z);
   float r = dot(nm.xyz, vw - vm.xyz);
   float sigma = SIGMA_A + SIGMA_B * (v.z - 0.4) * (v.z - 0.4);
   float w = (SIGMA_A / sigma) * (SIGMA_A / sigma) * huber(abs(r) / sigma);
-  accumulateTerm(acc, J, r, w, 27);
+  accumulateTerm(acc, nm.xyz, cross(vw, nm.xyz), r, w, false);
 }
 
-void rgbTerm(uint pix, float T[12], inout float acc[VKL_REDUCE_VALUES]) {
+void rgbTerm(uint pix, float T[12], inout Terms acc) {
   vec4 vm = model_vertex[pix];
   float Im = model_intensity[pix];
   if (!(vm.w > 0.0) || Im < 0.0) return;
@@ -74,29 +70,20 @@ void rgbTerm(uint pix, float T[12], inout float acc[VKL_REDUCE_VALUES]) {
   vec2 f = vec2(u, v) - vec2(q);
   // Bilinear intensity and bilinear central-difference gradient (continuous across pixel cells:
   // the first iteration samples exactly on the pixel grid).
-  float I = 0.0, gx = 0.0, gy = 0.0;
-  [[unroll]] for (int dy = 0; dy < 2; ++dy)
-    [[unroll]] for (int dx = 0; dx < 2; ++dx) {
-      ivec2 s = q + ivec2(dx, dy);
-      float w = (dx == 1 ? f.x : 1.0 - f.x) * (dy == 1 ? f.y : 1.0 - f.y);
-      I += w * intensityAt(s);
-      gx += w * 0.5 * (intensityAt(s + ivec2(1, 0)) - intensityAt(s - ivec2(1, 0)));
-      gy += w * 0.5 * (intensityAt(s + ivec2(0, 1)) - intensityAt(s - ivec2(0, 1)));
-    }
-  float r = I - Im;
+  uint s = uint(q.y) * p.width + uint(q.x);
+  vec3 Ig = mix(mix(cur_gradient[s].xyz, cur_gradient[s + 1].xyz, f.x),
+                mix(cur_gradient[s + p.width].xyz, cur_gradient[s + p.width + 1].xyz, f.x), f.y);
+  float r = Ig.x - Im, gx = Ig.y, gy = Ig.z;
   float iz = 1.0 / c.z;
   vec3 g_cam = vec3(gx * p.fx * iz, gy * p.fy * iz, -(gx * p.fx * c.x + gy * p.fy * c.y) * iz * iz);
   vec3 g = rotateVector(T, g_cam);
-  vec3 a = cross(g, vm.xyz);
-  float J[6] = float[6](-g.x, -g.y, -g.z, a.x, a.y, a.z);
   float e = abs(r) / p.intensity_sigma;
   float w = p.rgb_weight * (SIGMA_A / p.intensity_sigma) * (SIGMA_A / p.intensity_sigma) * huber(e);
-  accumulateTerm(acc, J, r, w, 29);
+  accumulateTerm(acc, -g, cross(g, vm.xyz), r, w, true);
 }
 
 void main() {
-  float acc[VKL_REDUCE_VALUES];
-  [[unroll]] for (int k = 0; k < VKL_REDUCE_VALUES; ++k) acc[k] = 0.0;
+  Terms acc = zeroTerms();
   if (state.skip == 0u) {
     float T[12] = state.T_world_camera;
     uint n = p.width * p.height, stride = p.groups * gl_WorkGroupSize.x;

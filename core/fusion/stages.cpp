@@ -43,6 +43,7 @@ PreprocessedFrame::PreprocessedFrame(const gpu::Context& ctx, const Intrinsics& 
     K[l].height = filtered.height[l];
     vertex[l] = Vec4Buffer(ctx, n);
     normal[l] = Vec4Buffer(ctx, n);
+    intensity_gradient[l] = Vec4Buffer(ctx, n);
   }
 }
 
@@ -57,7 +58,8 @@ Preprocessor::Preprocessor(const gpu::Context& ctx, const FusionConfig& c)
       pyramid_(ctx, kernels::PyramidKind::Depth, 3.0f * c.bilateral_sigma_depth_m),
       intensity_pyramid_(ctx, kernels::PyramidKind::Intensity),
       vertex_normal_(ctx),
-      intensity_(ctx, desc("intensity.comp", 2, sizeof(L::ReduceParams))) {}
+      intensity_(ctx, desc("intensity.comp", 2, sizeof(L::ReduceParams))),
+      intensity_gradient_(ctx, desc("intensity_gradient.comp", 2, sizeof(L::ImageParams))) {}
 
 void Preprocessor::run(const Frame& frame, PreprocessedFrame& out) const {
   const Intrinsics& K = out.K[0];
@@ -92,6 +94,11 @@ void Preprocessor::run(const Frame& frame, PreprocessedFrame& out) const {
       intensity_.dispatch(cmd, {out.color, out.intensity.level[0]}, L::ReduceParams{n, 0}, divUp(n, 256));
       gpu::computeBarrier(cmd);
       kernels::recordPyramid(cmd, intensity_pyramid_, out.intensity);
+      for (int l = 0; l < kernels::kPyramidLevels; ++l) {
+        const auto w = uint32_t(out.intensity.width[l]), h = uint32_t(out.intensity.height[l]);
+        intensity_gradient_.dispatch(cmd, {out.intensity.level[l], out.intensity_gradient[l]}, L::ImageParams{w, h},
+                                     divUp(w, 16), divUp(h, 16));
+      }
     }
     gpu::computeBarrier(cmd);
   }, "preprocess");
@@ -171,7 +178,8 @@ Tracker::Tracker(const gpu::Context& ctx, const FusionConfig& c)
         return d;
       }()),
       solve_(ctx, desc("track_solve.comp", 2, sizeof(L::TrackParams))),
-      partials_(ctx, size_t(VKL_REDUCE_GROUPS) * VKL_REDUCE_STRIDE),
+      groups_(kernels::reduceGroups(ctx)),
+      partials_(ctx, size_t(groups_) * VKL_REDUCE_STRIDE),
       state_(ctx, 1, 0, gpu::Memory::HostVisible) {}
 
 TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPrediction& model,
@@ -196,11 +204,11 @@ TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPredictio
         p.rgb_weight = rgb_weight;
         p.intensity_sigma = config_.intensity_sigma;
         p.min_step = config_.icp_min_step;
-        p.groups = VKL_REDUCE_GROUPS;
+        p.groups = groups_;
         p.level_end = it + 1 == iterations;
-        terms_.dispatch(cmd, {frame.vertex[level], frame.normal[level], frame.intensity.level[level], model.vertex[level],
+        terms_.dispatch(cmd, {frame.vertex[level], frame.normal[level], frame.intensity_gradient[level], model.vertex[level],
                               model.normal[level], model.intensity[level], state_, partials_},
-                        p, VKL_REDUCE_GROUPS);
+                        p, groups_);
         gpu::computeBarrier(cmd);
         solve_.dispatch(cmd, {partials_, state_}, p, 1);
         gpu::computeBarrier(cmd);

@@ -46,6 +46,7 @@ struct PreprocessedFrame {
   Vec4Buffer raw_vertex, raw_normal;  // raw depth: positions for fusion (raw normals are not used)
   gpu::Buffer<uint32_t> color;        // RGB8 per pixel
   kernels::PyramidBuffers intensity;  // [0, 1]; meaningful only when has_color
+  Vec4Buffer intensity_gradient[kernels::kPyramidLevels];  // (I, dI/du, dI/dv, 0), intensity_gradient.comp
   bool has_color = false;
   uint32_t valid_pixels = 0;  // level 0 pixels with depth
 };
@@ -62,7 +63,7 @@ class Preprocessor {
   kernels::BilateralFilter bilateral_;
   kernels::PyramidDown pyramid_, intensity_pyramid_;
   kernels::VertexNormalMap vertex_normal_;
-  gpu::ComputePipeline intensity_;
+  gpu::ComputePipeline intensity_, intensity_gradient_;
 };
 
 // Predicted model maps at one pose (world frame), as a 3-level pyramid, plus the index map.
@@ -116,6 +117,7 @@ class Tracker {
   const gpu::Context& ctx_;
   FusionConfig config_;
   gpu::ComputePipeline terms_, solve_;
+  uint32_t groups_;  // kernels::reduceGroups
   gpu::Buffer<float> partials_;
   mutable gpu::Buffer<gpu::layout::TrackState> state_;
 };

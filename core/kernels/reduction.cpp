@@ -35,8 +35,12 @@ void requireSubgroupArithmetic(const gpu::Context& ctx) {
 }
 }  // namespace
 
+uint32_t reduceGroups(const gpu::Context& ctx) {
+  return ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16u : VKL_REDUCE_MAX_GROUPS;
+}
+
 NormalEquationReducer::NormalEquationReducer(const gpu::Context& ctx)
-    : ctx_(ctx), partials_(ctx, size_t(kGroups) * VKL_REDUCE_STRIDE) {
+    : ctx_(ctx), groups_(reduceGroups(ctx)), partials_(ctx, size_t(groups_) * VKL_REDUCE_STRIDE) {
   requireSubgroupArithmetic(ctx);
   rows_pass_ = gpu::ComputePipeline(ctx, reduceDesc(0));
   final_pass_ = gpu::ComputePipeline(ctx, reduceDesc(1));
@@ -46,9 +50,9 @@ void NormalEquationReducer::record(VkCommandBuffer cmd, const gpu::Buffer<Normal
                                    uint32_t count, gpu::Buffer<float>& out) const {
   VKL_CHECK(rows.size() >= count) << "reduction over " << count << " rows of a buffer of " << rows.size();
   VKL_CHECK(out.size() >= VKL_REDUCE_STRIDE) << "reduction output needs " << VKL_REDUCE_STRIDE << " floats";
-  rows_pass_.dispatch(cmd, {rows.raw(), partials_}, L::ReduceParams{count, kGroups}, kGroups);
+  rows_pass_.dispatch(cmd, {rows.raw(), partials_}, L::ReduceParams{count, groups_}, groups_);
   gpu::computeBarrier(cmd);
-  final_pass_.dispatch(cmd, {partials_, out}, L::ReduceParams{kGroups, 1}, 1);
+  final_pass_.dispatch(cmd, {partials_, out}, L::ReduceParams{groups_, 1}, 1);
   gpu::computeBarrier(cmd);
 }
 

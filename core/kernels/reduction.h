@@ -30,9 +30,14 @@ struct NormalEquations {
   uint64_t secondary_count = 0;
 };
 
+// Workgroups of a reduction's first pass on this device: fixed per device, so the summation
+// order, and the result, is the same run to run. 128 fill a GPU; a CPU device (lavapipe) runs
+// each workgroup on one thread and pays about 0.2 ms per workgroup that waits at a barrier, so
+// 16 (a few per core) make a tracker iteration at 160x120 4x cheaper there.
+uint32_t reduceGroups(const gpu::Context& ctx);
+
 class NormalEquationReducer {
  public:
-  static constexpr uint32_t kGroups = VKL_REDUCE_GROUPS;
   NormalEquationReducer(const gpu::Context& ctx);
   // Records both passes; the result lands in `out` (VKL_REDUCE_STRIDE floats).
   void record(VkCommandBuffer cmd, const gpu::Buffer<NormalEquationRow>& rows, uint32_t count,
@@ -43,6 +48,7 @@ class NormalEquationReducer {
 
  private:
   const gpu::Context& ctx_;
+  uint32_t groups_;
   gpu::ComputePipeline rows_pass_, final_pass_;
   mutable gpu::Buffer<float> partials_;
 };
