@@ -1,11 +1,11 @@
 #version 460
 // Stable (order-preserving) stream compaction: the indices i with flag[i] != 0, in increasing
-// order, plus their count. Three passes over blocks of VKL_COMPACT_BLOCK elements
+// order, plus their count. Three passes over blocks of BLOCK elements
 // (a classic scan-then-scatter, Blelloch 1990 / GPU Gems 3 ch. 39):
 //   COUNT:   flags -> per-block totals
 //   SCAN:    per-block totals -> exclusive block offsets (one workgroup, chunked), total at [blocks]
 //   SCATTER: flags + block offsets -> out[offset + rank] = i
-// Each thread owns VKL_COMPACT_PER_THREAD consecutive elements, so rank order equals index order.
+// Each thread owns PER_THREAD consecutive elements, so rank order equals index order.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_KHR_shader_subgroup_basic : require
@@ -13,6 +13,8 @@
 
 layout(local_size_x = VKL_COMPACT_THREADS) in;
 layout(constant_id = VKL_SPEC_VARIANT) const uint PASS = VKL_COMPACT_COUNT;
+layout(constant_id = VKL_SPEC_COMPACT_PER_THREAD) const uint PER_THREAD = 4;
+const uint BLOCK = VKL_COMPACT_THREADS * PER_THREAD;
 layout(std430, binding = 0) readonly buffer Flags { uint flags[]; };
 layout(std430, binding = 1) buffer BlockSums { uint block_sums[]; };  // blocks + 1
 layout(std430, binding = 2) writeonly buffer Indices { uint indices[]; };
@@ -38,7 +40,7 @@ uint workgroupExclusiveSum(uint value, out uint total) {
 
 uint flagCount(uint first) {
   uint n = 0;
-  for (uint k = 0; k < VKL_COMPACT_PER_THREAD; ++k) {
+  for (uint k = 0; k < PER_THREAD; ++k) {
     uint i = first + k;
     if (i < p.count && flags[i] != 0u) ++n;
   }
@@ -49,7 +51,7 @@ void main() {
   uint t = gl_LocalInvocationID.x;
   if (PASS == VKL_COMPACT_COUNT) {
     uint total;
-    workgroupExclusiveSum(flagCount(gl_WorkGroupID.x * VKL_COMPACT_BLOCK + t * VKL_COMPACT_PER_THREAD), total);
+    workgroupExclusiveSum(flagCount(gl_WorkGroupID.x * BLOCK + t * PER_THREAD), total);
     if (t == 0) block_sums[gl_WorkGroupID.x] = total;
   } else if (PASS == VKL_COMPACT_SCAN) {
     uint carry = 0;
@@ -63,10 +65,10 @@ void main() {
     }
     if (t == 0) block_sums[p.blocks] = carry;
   } else {
-    uint first = gl_WorkGroupID.x * VKL_COMPACT_BLOCK + t * VKL_COMPACT_PER_THREAD;
+    uint first = gl_WorkGroupID.x * BLOCK + t * PER_THREAD;
     uint total;
     uint rank = block_sums[gl_WorkGroupID.x] + workgroupExclusiveSum(flagCount(first), total);
-    for (uint k = 0; k < VKL_COMPACT_PER_THREAD; ++k) {
+    for (uint k = 0; k < PER_THREAD; ++k) {
       uint i = first + k;
       if (i < p.count && flags[i] != 0u) indices[rank++] = i;
     }

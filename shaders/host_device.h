@@ -26,10 +26,10 @@ using uint = uint32_t;
 #define VKL_REDUCE_STRIDE 32
 #define VKL_REDUCE_MAX_GROUPS 128  // partial systems of a reduction's first pass (kernels::reduceGroups)
 
-// Stream compaction: elements handled by one workgroup of VKL_COMPACT_THREADS threads.
+// Stream compaction: a workgroup of VKL_COMPACT_THREADS threads handles a block of
+// VKL_COMPACT_THREADS x (elements per thread, a specialisation constant: StreamCompaction).
 #define VKL_COMPACT_THREADS 256
-#define VKL_COMPACT_PER_THREAD 4
-#define VKL_COMPACT_BLOCK (VKL_COMPACT_THREADS * VKL_COMPACT_PER_THREAD)
+#define VKL_SPEC_COMPACT_PER_THREAD 3
 
 // Pyramid variants (VKL_SPEC_VARIANT).
 #define VKL_PYRAMID_DEPTH 0      // edge-aware: skips neighbours beyond 3 sigma of the centre depth
@@ -79,7 +79,7 @@ VKL_STRUCT(ImageParams) {
 
 VKL_STRUCT(CompactParams) {
   uint count;   // elements
-  uint blocks;  // ceil(count / VKL_COMPACT_BLOCK)
+  uint blocks;  // ceil(count / block size)
 };
 
 // ---- label rasteriser (core/render/label_renderer.*) ----

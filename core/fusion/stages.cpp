@@ -264,10 +264,10 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
   claims_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
   new_flags_ = gpu::Buffer<uint32_t>(ctx, n);
   // Counters the CPU reads every frame live in host-visible memory.
-  new_sums_ = gpu::Buffer<uint32_t>(ctx, kernels::StreamCompaction::blocks(uint32_t(n)) + 1, 0, gpu::Memory::HostVisible);
+  new_sums_ = gpu::Buffer<uint32_t>(ctx, compaction_.blocks(uint32_t(n)) + 1, 0, gpu::Memory::HostVisible);
   new_pixels_ = gpu::Buffer<uint32_t>(ctx, n);
   keep_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
-  keep_sums_ = gpu::Buffer<uint32_t>(ctx, kernels::StreamCompaction::blocks(c.capacity) + 1, 0, gpu::Memory::HostVisible);
+  keep_sums_ = gpu::Buffer<uint32_t>(ctx, compaction_.blocks(c.capacity) + 1, 0, gpu::Memory::HostVisible);
   keep_indices_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
 }
 
@@ -290,7 +290,7 @@ FusionStats Fuser::run(const PreprocessedFrame& frame, const Eigen::Isometry3d& 
   p.active_window = config_.active_window;
   p.max_depth = config_.depth_cutoff_m;
   const uint32_t npix = p.width * p.height;
-  p.count_slot = kernels::StreamCompaction::blocks(npix);
+  p.count_slot = compaction_.blocks(npix);
   // Association, update and the new-pixel compaction in one submission.
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
     claims_.recordFill(cmd, VKL_EMPTY_KEY);
@@ -315,7 +315,7 @@ FusionStats Fuser::run(const PreprocessedFrame& frame, const Eigen::Isometry3d& 
   // Cleanup: mark, compact stably into the spare buffer, swap.
   p.surfels = surfels.count;
   const uint32_t n = surfels.count;
-  const L::CompactParams cp{n, kernels::StreamCompaction::blocks(n)};
+  const L::CompactParams cp{n, compaction_.blocks(n)};
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
     cleanup_.dispatch(cmd, {surfels.map(), frame.raw_vertex, keep_}, p, divUp(std::max(n, 1u), 256));
     gpu::computeBarrier(cmd);

@@ -17,11 +17,11 @@ gpu::ComputePipelineDesc reduceDesc(uint32_t variant) {
           {{VKL_SPEC_WORKGROUP_X, kReduceThreads}, {VKL_SPEC_VARIANT, variant}}};
 }
 
-gpu::ComputePipelineDesc compactDesc(uint32_t pass) {
+gpu::ComputePipelineDesc compactDesc(uint32_t pass, uint32_t per_thread) {
   return {"compact.comp",
           {BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer},
           sizeof(L::CompactParams),
-          {{VKL_SPEC_VARIANT, pass}}};
+          {{VKL_SPEC_VARIANT, pass}, {VKL_SPEC_COMPACT_PER_THREAD, per_thread}}};
 }
 
 void requireSubgroupArithmetic(const gpu::Context& ctx) {
@@ -88,14 +88,15 @@ NormalEquations normalEquationsReference(const std::vector<NormalEquationRow>& r
   return ne;
 }
 
-StreamCompaction::StreamCompaction(const gpu::Context& ctx) : ctx_(ctx) {
+StreamCompaction::StreamCompaction(const gpu::Context& ctx)
+    : ctx_(ctx), per_thread_(ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 32u : 4u) {
   requireSubgroupArithmetic(ctx);
-  count_ = gpu::ComputePipeline(ctx, compactDesc(VKL_COMPACT_COUNT));
-  scan_ = gpu::ComputePipeline(ctx, compactDesc(VKL_COMPACT_SCAN));
-  scatter_ = gpu::ComputePipeline(ctx, compactDesc(VKL_COMPACT_SCATTER));
+  count_ = gpu::ComputePipeline(ctx, compactDesc(VKL_COMPACT_COUNT, per_thread_));
+  scan_ = gpu::ComputePipeline(ctx, compactDesc(VKL_COMPACT_SCAN, per_thread_));
+  scatter_ = gpu::ComputePipeline(ctx, compactDesc(VKL_COMPACT_SCATTER, per_thread_));
 }
 
-uint32_t StreamCompaction::blocks(uint32_t count) { return gpu::divUp(count, VKL_COMPACT_BLOCK); }
+uint32_t StreamCompaction::blocks(uint32_t count) const { return gpu::divUp(count, VKL_COMPACT_THREADS * per_thread_); }
 
 void StreamCompaction::record(VkCommandBuffer cmd, const gpu::Buffer<uint32_t>& flags, uint32_t count,
                               gpu::Buffer<uint32_t>& block_sums, gpu::Buffer<uint32_t>& indices) const {

@@ -57,8 +57,10 @@ NormalEquations normalEquationsReference(const std::vector<NormalEquationRow>& r
 // Stable stream compaction: indices i with flags[i] != 0, ascending, and their count.
 class StreamCompaction {
  public:
+  // Elements per thread: 4 on a GPU (many small blocks); 32 on a CPU device, where every
+  // workgroup that meets a barrier costs lavapipe about 0.2 ms (compaction of 307 k flags 35 -> 10 ms).
   explicit StreamCompaction(const gpu::Context& ctx);
-  static uint32_t blocks(uint32_t count);
+  uint32_t blocks(uint32_t count) const;
   // block_sums needs blocks(count) + 1 entries; the count lands in block_sums[blocks(count)].
   void record(VkCommandBuffer cmd, const gpu::Buffer<uint32_t>& flags, uint32_t count,
               gpu::Buffer<uint32_t>& block_sums, gpu::Buffer<uint32_t>& indices) const;
@@ -67,6 +69,7 @@ class StreamCompaction {
 
  private:
   const gpu::Context& ctx_;
+  uint32_t per_thread_;
   gpu::ComputePipeline count_, scan_, scatter_;
 };
 std::vector<uint32_t> streamCompactionReference(const std::vector<uint32_t>& flags);

@@ -82,7 +82,7 @@ void benchKernels(const GlobalOptions& global, const KernelBenchOptions& o) {
   gpu::Buffer<float> reduced(ctx, VKL_REDUCE_STRIDE);
   std::vector<uint32_t> flags(n);
   for (auto& f : flags) f = uni(rng) > 0.0f ? 1u : 0u;
-  gpu::Buffer<uint32_t> flag_buf(ctx, n), sums(ctx, kernels::StreamCompaction::blocks(uint32_t(n)) + 1),
+  gpu::Buffer<uint32_t> flag_buf(ctx, n), sums(ctx, compaction.blocks(uint32_t(n)) + 1),
       indices(ctx, n);
   flag_buf.upload(flags);
 
