@@ -29,7 +29,7 @@ layout(std430, binding = 6) readonly buffer State { TrackState state; };
 layout(std430, binding = 7) writeonly buffer Partials { float partials[]; };
 layout(push_constant) uniform Push { TrackParams p; };
 layout(constant_id = 3) const float SIGMA_A = 0.0012;
-layout(constant_id = 4) const float SIGMA_B = 0.0019;
+layout(constant_id = 4) const float SIGMA_B = 0.006;
 layout(constant_id = 5) const float HUBER_K = 2.0;
 
 shared float partial[64][VKL_REDUCE_VALUES];

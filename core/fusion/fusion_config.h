@@ -25,9 +25,14 @@ struct FusionConfig {
   std::array<int, 3> icp_iterations{10, 5, 4};  // EF: levels 0 (finest), 1, 2
   float icp_dist_threshold_m = 0.10f;           // EF: 0.10 m
   float icp_angle_threshold_deg = 20.0f;        // EF: sin(20 deg)
-  // ICP row weights (EF: none): inverse axial noise variance sigma(z) = a + b (z - 0.4)^2 of a
-  // Kinect (Nguyen et al. 2012) and a Huber kernel on r / sigma(z).
-  float icp_sigma_a = 0.0012f, icp_sigma_b = 0.0019f, icp_huber_k = 2.0f;
+  // ICP row weights (EF: none): inverse variance of sigma(z) = a + b (z - 0.4)^2 and a Huber
+  // kernel on r / sigma(z). a is the Kinect's axial noise (Nguyen et al. 2012: a = 0.0012,
+  // b = 0.0019); b is 3x theirs because a frame-to-model residual at range also carries the
+  // model's and the depth calibration's error: on 7-Scenes RedKitchen (500 frames, H100) ATE was
+  // 38.2 mm at b = 0.0019, 32.5 at 0.003, 27.4 at 0.006, 26.1 at 0.012, 27.0 at 0.02. 0.012 and
+  // up weigh a room's far walls too little: the synthetic LoopRoom loop (walls at 2-4 m) then
+  // tracked worse than with 0.0019, 0.006 did not. docs/benchmarks.md has the sweep.
+  float icp_sigma_a = 0.0012f, icp_sigma_b = 0.006f, icp_huber_k = 2.0f;
   // Photometric term, frame-to-model against the predicted surfel colours. Rows are in units of
   // ICP rows (residual / noise sigma, Huber-weighted); EF weighs ICP 10 in the residual (-i 10),
   // i.e. RGB rows 1/100 of ICP rows in the normal equations. 0 turns the term off.

@@ -139,7 +139,9 @@ TEST_F(TrackingTest, ConvergedLevelStopsAndTheNextLevelRuns) {
   fusion::Tracker tracker(ctx(), c);
   const auto res = tracker.run(rig.f1, rig.model, Eigen::Isometry3d::Identity());
   EXPECT_FALSE(res.lost) << res.lost_reason;
-  EXPECT_LT(res.T_world_camera.translation().norm(), 1e-3);
+  // Not exactly zero: the map holds raw depth, tracking uses filtered depth (1.5 mm with the
+  // default noise weights).
+  EXPECT_LT(res.T_world_camera.translation().norm(), 2e-3);
   // The finest level's system is what the result reports.
   EXPECT_GT(res.inliers, uint64_t(0.5 * 160 * 120));
 }
