@@ -49,6 +49,7 @@ std::vector<Named> fields(FusionConfig& c) {
       {"fuse_angle_threshold_deg", &c.fuse_angle_threshold_deg},
       {"prediction_min_confidence", &c.prediction_min_confidence},
       {"warmup_frames", &c.warmup_frames},
+      {"loop_check_interval", &c.loop_check_interval},
       {"loop_min_inlier_fraction", &c.loop_min_inlier_fraction},
       {"loop_max_rmse_m", &c.loop_max_rmse_m},
       {"loop_max_covariance", &c.loop_max_covariance},

@@ -80,6 +80,10 @@ struct FusionConfig {
   // <= 1 by the noise model, so other units, and is scaled to a 160x120 image: multiplied by
   // the pixel count / 19200, since more pixels shrink it without making a narrow overlap better
   // determined; 0.3 was tuned on the 160x120 synthetic loop of tests/fusion/loop_closure_test.cpp).
+  // Loop checks (local, then global) run on every n-th tracked frame (EF: every frame). Each check
+  // predicts the inactive model over the whole map and, with enough of it in view, registers the
+  // active view against it; a revisit lasts many frames, so checking every few loses little.
+  uint32_t loop_check_interval = 1;
   float loop_min_inlier_fraction = 0.15f;
   float loop_max_rmse_m = 0.01f;
   float loop_max_covariance = 0.3f;

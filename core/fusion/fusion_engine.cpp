@@ -126,7 +126,8 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
   if (fused) m.predictor.run(m.surfels, T, m.time, min_conf, m.prediction);
   const auto t4 = clock::now();
   // Loop closure (ElasticFusion Sec. 5): only once surfels can have become inactive.
-  if (config_.loop_closure && r.status == TrackingStatus::Tracked && m.time > config_.active_window) {
+  if (config_.loop_closure && r.status == TrackingStatus::Tracked && m.time > config_.active_window &&
+      m.time % std::max(config_.loop_check_interval, 1u) == 0) {
     LoopCloser::Result lr = m.loop.close(LoopKind::Local, m.surfels, m.prediction, T, m.time, m.predictor, m.tracker,
                                          m.trajectory, m.ferns.keyframes());
     if (!lr.accepted) {

@@ -53,6 +53,25 @@ fusion::FusionConfig loopConfig(bool loop_closure) {
   return c;
 }
 
+TEST_F(LoopTest, LoopChecksRunOnEveryNthFrameOnly) {
+  const Intrinsics K = test::centredCamera(80, 60, 60);
+  synth::LoopRoom scene(ctx(), K);
+  const auto path = synth::LoopRoom::path(90);
+  fusion::FusionConfig c = loopConfig(true);
+  c.active_window = 4;
+  c.loop_check_interval = 3;
+  fusion::FusionEngine engine(ctx(), K, c);
+  int checks = 0;
+  for (int i = 0; i < 16; ++i) {
+    const auto r = engine.processFrame(scene.frame(path[size_t(i)], i));
+    const bool checked = r.loop.kind != fusion::LoopKind::None || !r.loop.rejected.empty();
+    const bool due = r.status == fusion::TrackingStatus::Tracked && uint32_t(i) > c.active_window && i % 3 == 0;
+    EXPECT_EQ(checked, due) << "frame " << i << (checked ? ": " + r.loop.rejected : "");
+    checks += checked;
+  }
+  EXPECT_GE(checks, 3);
+}
+
 TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
   synth::LoopRoom scene(ctx(), camera());
   const auto truth = synth::LoopRoom::path(90);
