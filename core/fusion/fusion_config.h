@@ -100,6 +100,17 @@ struct FusionConfig {
   DeformationConfig deformation;
 };
 
+// The settings synth::LoopRoom is fused with, by the loop-closure test and `vklabel bench loop`:
+// a short sequence (the start is inactive after a third of the turn) and a fast turn (4 degrees
+// per frame at 90 frames), whose young, low-confidence surfels at the leading edge of every view
+// tracking needs; weaker tracking, so it drifts (and lavapipe is faster).
+inline void useLoopRoomSettings(FusionConfig& c) {
+  c.active_window = 30;
+  c.prediction_min_confidence = 0.5f;
+  c.lost_min_inlier_fraction = 0.1f;
+  c.icp_iterations = {4, 3, 2};
+}
+
 // Parameters by member name ("icp_huber_k", "icp_iterations_0", "deformation_w_con", ...), for
 // `vklabel fuse --set NAME=VALUE`: the names, the value as text, and NAME=VALUE assignment
 // (throws on an unknown name or a malformed value).

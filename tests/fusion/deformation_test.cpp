@@ -89,17 +89,22 @@ TEST(DeformationGraph, NodesUpToTheLastLocalLoopStayFixed) {
   EXPECT_LT(max_err, 4e-3) << "the free part is still straightened";
 }
 
+// The middle of a loop (times 100-999): a strip 5 m away from the wall seen at its ends.
+void appendFarScan(std::vector<Eigen::Vector3f>& pts, std::vector<uint32_t>& times) {
+  for (int t = 100; t < 1000; ++t)
+    for (int k = 0; k < 9; ++k) {
+      pts.push_back({5.0f + 0.01f * float(k), 0.001f * float(t), 1.0f});
+      times.push_back(uint32_t(t));
+    }
+}
+
 TEST(DeformationGraph, OverlappingSurfacesFromDifferentTimesMoveIndependently) {
   // The start and the end of a loop see the same wall: early surfels (times 0-99) are pinned,
   // late ones (times 1000-1099), 1 cm in front, must move 2 cm without dragging the early ones.
   // In between, the loop scanned something 5 m away.
   std::vector<Eigen::Vector3f> pts;
   std::vector<uint32_t> times;
-  for (int t = 100; t < 1000; ++t)
-    for (int k = 0; k < 9; ++k) {
-      pts.push_back({5.0f + 0.01f * float(k), 0.001f * float(t), 1.0f});
-      times.push_back(uint32_t(t));
-    }
+  appendFarScan(pts, times);
   for (int t = 0; t < 100; ++t)
     for (int k = 0; k < 20; ++k) {
       const float x = 0.01f * float(k) + 0.002f * float(t % 10), y = 0.01f * float(t / 10);
@@ -212,11 +217,7 @@ TEST(DeformationGraph, CameraPoseIgnoresSurfacesItDidNotTrackAgainst) {
   // that saw no node follows the nodes created nearest its time.
   std::vector<Eigen::Vector3f> pts;
   std::vector<uint32_t> times;
-  for (int t = 100; t < 1000; ++t)
-    for (int k = 0; k < 9; ++k) {
-      pts.push_back({5.0f + 0.01f * float(k), 0.001f * float(t), 1.0f});
-      times.push_back(uint32_t(t));
-    }
+  appendFarScan(pts, times);
   for (int t = 0; t < 100; ++t)
     for (int k = 0; k < 20; ++k) {
       const float x = 0.05f * float(k), y = 0.1f * float(t / 10);

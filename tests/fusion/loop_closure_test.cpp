@@ -44,12 +44,7 @@ double quantile(const std::vector<double>& sorted, double q) { return eval::sort
 fusion::FusionConfig loopConfig(bool loop_closure) {
   fusion::FusionConfig c;
   c.loop_closure = loop_closure;
-  c.active_window = 30;  // a short sequence: the start is inactive after a quarter turn
-  // A fast turn (4 degrees per frame) leaves young, low-confidence surfels at the leading edge
-  // of every view: predict them for tracking, and accept lower overlap.
-  c.prediction_min_confidence = 0.5f;
-  c.lost_min_inlier_fraction = 0.1f;
-  c.icp_iterations = {4, 3, 2};  // weaker tracking: faster on lavapipe, and it drifts more
+  fusion::useLoopRoomSettings(c);
   return c;
 }
 

@@ -404,13 +404,7 @@ void benchLoop(const GlobalOptions& global, const BenchLoopOptions& o) {
     seq.frame = [&room, path](int k) { return room->frame(path[size_t(k)], k); };
     seq.first_depth = room->frame(path.front(), 0, false).depth;
     seq.config = configFor(o.fuse);
-    // The test's settings: a short sequence (the start is inactive after a third of the turn)
-    // and a fast turn (4 degrees per frame at 90 frames), whose young, low-confidence surfels
-    // at the leading edge of every view tracking needs; weaker tracking, so it drifts.
-    seq.config.active_window = 30;
-    seq.config.prediction_min_confidence = 0.5f;
-    seq.config.lost_min_inlier_fraction = 0.1f;
-    seq.config.icp_iterations = {4, 3, 2};
+    fusion::useLoopRoomSettings(seq.config);
   } else {
     const FuseOptions& f = o.fuse;
     const fs::path scene(f.log);
