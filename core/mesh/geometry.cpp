@@ -33,17 +33,54 @@ double surfaceArea(const Mesh& mesh) {
   return area;
 }
 
+namespace {
+
+// Per vertex, the index of its distinct position (bitwise-identical positions welded); `count`
+// receives the number of distinct positions.
+std::vector<int> weldedPositions(const Mesh& mesh, size_t& count) {
+  std::unordered_map<detail::PositionKey, int, detail::PositionKeyHash> group_of;
+  group_of.reserve(mesh.positions.size());
+  std::vector<int> group(mesh.positions.size());
+  for (size_t i = 0; i < mesh.positions.size(); ++i)
+    group[i] = group_of.try_emplace(detail::PositionKey(mesh.positions[i]), int(group_of.size())).first->second;
+  count = group_of.size();
+  return group;
+}
+
+}  // namespace
+
+bool isClosedAndOutward(const Mesh& mesh) {
+  if (mesh.triangles.empty()) return false;
+  size_t count = 0;
+  const std::vector<int> id = weldedPositions(mesh, count);
+  // Directed edge (a, b) -> times used; closed and consistent: each used once, its reverse once.
+  std::unordered_map<uint64_t, int> uses;
+  uses.reserve(mesh.triangles.size() * 3);
+  auto key = [](int a, int b) { return (uint64_t(uint32_t(a)) << 32) | uint32_t(b); };
+  double volume6 = 0.0;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const int w[3] = {id[size_t(t[0])], id[size_t(t[1])], id[size_t(t[2])]};
+    if (w[0] == w[1] || w[1] == w[2] || w[2] == w[0]) continue;  // no area (a sphere's pole): no fragments
+    for (int k = 0; k < 3; ++k)
+      if (++uses[key(w[k], w[(k + 1) % 3])] > 1) return false;
+    const Eigen::Vector3d a = mesh.positions[size_t(t[0])].cast<double>();
+    const Eigen::Vector3d b = mesh.positions[size_t(t[1])].cast<double>();
+    const Eigen::Vector3d c = mesh.positions[size_t(t[2])].cast<double>();
+    volume6 += a.dot(b.cross(c));
+  }
+  for (const auto& edge : uses)
+    if (!uses.contains((edge.first << 32) | (edge.first >> 32))) return false;
+  return volume6 > 0.0;
+}
+
 namespace detail {
 
 std::vector<Eigen::Vector3f> areaWeightedNormals(const Mesh& mesh) {
   // Accumulate per distinct position: the cross product's length is twice the triangle area, so
   // summing unnormalised cross products is the area weighting.
-  std::unordered_map<PositionKey, int, PositionKeyHash> group_of;
-  group_of.reserve(mesh.positions.size());
-  std::vector<int> group(mesh.positions.size());
-  for (size_t i = 0; i < mesh.positions.size(); ++i)
-    group[i] = group_of.try_emplace(PositionKey(mesh.positions[i]), int(group_of.size())).first->second;
-  std::vector<Eigen::Vector3d> sum(group_of.size(), Eigen::Vector3d::Zero());
+  size_t count = 0;
+  const std::vector<int> group = weldedPositions(mesh, count);
+  std::vector<Eigen::Vector3d> sum(count, Eigen::Vector3d::Zero());
   for (const Eigen::Vector3i& t : mesh.triangles) {
     const Eigen::Vector3d a = mesh.positions[size_t(t[0])].cast<double>();
     const Eigen::Vector3d b = mesh.positions[size_t(t[1])].cast<double>();

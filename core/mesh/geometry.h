@@ -21,6 +21,13 @@ double surfaceArea(const Mesh& mesh);
 // (the copies an unwelded OBJ makes along UV seams) share one normal so seams stay smooth.
 void computeVertexNormals(Mesh& mesh);
 
+// True when the surface is closed and consistently wound with outward normals (counter-clockwise
+// seen from outside): after welding bitwise-identical positions every edge joins exactly two
+// triangles that traverse it in opposite directions (triangles with two welded corners, which
+// have no area, are ignored), and the signed volume is positive. Then every back face is hidden behind a front face from any viewpoint
+// outside the mesh, so a renderer may cull back faces.
+bool isClosedAndOutward(const Mesh& mesh);
+
 // A warning text when the mesh's size says it is not in metres: a bounding-box diagonal above
 // 3 m (millimetres, most likely) or below 5 mm. nullopt for plausible object sizes.
 std::optional<std::string> unitWarning(const Mesh& mesh);

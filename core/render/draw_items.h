@@ -20,13 +20,15 @@ struct MeshBuffers {
 };
 
 // items[k].mesh indexes meshes (each with a MeshBuffers `buffers`); params(k, mesh) returns item
-// k's push constants (a struct with float T_camera_object[16]).
+// k's push constants (a struct with float T_camera_object[16]). With `keep`, only the items whose
+// mesh it accepts are drawn (k stays the item's index).
 template <typename Item, typename Mesh, typename ParamsFn>
 void drawItems(VkCommandBuffer cmd, const gpu::GraphicsPipeline& pipeline, const std::vector<Item>& items,
                const std::vector<Mesh>& meshes, std::span<const Eigen::Isometry3d> T_camera_object,
-               ParamsFn&& params) {
+               ParamsFn&& params, bool (*keep)(const Mesh&) = nullptr) {
   for (size_t k = 0; k < items.size(); ++k) {
     const Mesh& mesh = meshes[items[k].mesh];
+    if (keep && !keep(mesh)) continue;
     auto p = params(k, mesh);
     const Eigen::Matrix4f T = T_camera_object[k].matrix().cast<float>();
     std::copy(T.data(), T.data() + 16, p.T_camera_object);

@@ -13,6 +13,7 @@
 
 #include "core/gpu/graphics.h"
 #include "core/gpu/pipeline.h"
+#include "core/mesh/geometry.h"
 #include "core/render/draw_items.h"
 #include "shaders/host_device.h"
 
@@ -26,7 +27,19 @@ namespace {
 struct GpuMesh {
   detail::MeshBuffers buffers;  // vertices: xyz, packed
   Eigen::Vector3d lo, hi;       // bounds in the object frame
+  bool cull = false;            // closed and outward: drawn without back faces
 };
+
+bool culled(const GpuMesh& m) { return m.cull; }
+bool twoSided(const GpuMesh& m) { return !m.cull; }
+
+// The pipeline's front face is clockwise, which after the y-down projection are the faces
+// turned away from the camera: culling FRONT drops those (checked by the culling test against
+// two-sided rendering).
+gpu::GraphicsPipelineDesc culledDesc(gpu::GraphicsPipelineDesc d) {
+  d.cull = VK_CULL_MODE_FRONT_BIT;
+  return d;
+}
 
 // Canvas rectangle (inclusive) covering the projection of the mesh's bounding box, or the
 // whole canvas when the box reaches behind the near plane.
@@ -158,14 +171,15 @@ struct LabelRenderer::Impl {
   uint32_t image_w, image_h, canvas_w, canvas_h, margin_x, margin_y;
   std::vector<GpuMesh> meshes;
   gpu::RenderTarget target;
-  gpu::GraphicsPipeline draw;
+  gpu::GraphicsPipelineDesc draw_desc;
+  gpu::GraphicsPipeline draw, draw_culled;
   gpu::ComputePipeline finish, canvas;
   // Labels + depth mode: attachments for object id and depth, with a depth test, as an atlas of
   // `tiles` frames stacked vertically: one render pass and one copy per attachment serve `tiles`
   // frames, instead of a pass, two copies and their barriers per frame (GPU time on real GPUs).
   uint32_t tiles = 1;
   std::optional<gpu::RenderTarget> ids_target;
-  std::optional<gpu::GraphicsPipeline> ids_draw;
+  std::optional<gpu::GraphicsPipeline> ids_draw, ids_draw_culled;
   // Working buffers of the full mode, device-local, sized for (batch frames) x (objects) and
   // grown on demand; every batch in flight uses them in turn (one queue, barriers between).
   uint32_t capacity_slots = 0, capacity_frames = 0;
@@ -184,13 +198,14 @@ struct LabelRenderer::Impl {
         margin_x((cw - image_w) / 2),
         margin_y((ch - image_h) / 2),
         target(ctx, cw, ch, {}),
-        draw(ctx, target,
-             {.vertex_shader = "label.vert",
-              .fragment_shader = "label.frag",
-              .vertex_stride = 3 * sizeof(float),
-              .attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0}},
-              .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer},
-              .push_constant_bytes = sizeof(L::LabelDrawParams)}),
+        draw_desc{.vertex_shader = "label.vert",
+                  .fragment_shader = "label.frag",
+                  .vertex_stride = 3 * sizeof(float),
+                  .attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0}},
+                  .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer},
+                  .push_constant_bytes = sizeof(L::LabelDrawParams)},
+        draw(ctx, target, draw_desc),
+        draw_culled(ctx, target, culledDesc(draw_desc)),
         finish(ctx, {.shader = "label_finish.comp",
                      .bindings = std::vector<BindingKind>(8, BindingKind::StorageBuffer),
                      .push_constant_bytes = sizeof(L::LabelFinishParams)}),
@@ -202,13 +217,14 @@ struct LabelRenderer::Impl {
       if (c.frames_per_pass) tiles = std::min(tiles, c.frames_per_pass);
       ids_target.emplace(ctx, image_w, image_h * tiles,
                          std::vector<VkFormat>{VK_FORMAT_R32_UINT, VK_FORMAT_R32_SFLOAT}, VK_FORMAT_D32_SFLOAT);
-      ids_draw.emplace(ctx, *ids_target,
-                       gpu::GraphicsPipelineDesc{.vertex_shader = "label.vert",
-                                                 .fragment_shader = "label_ids.frag",
-                                                 .vertex_stride = 3 * sizeof(float),
-                                                 .attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0}},
-                                                 .push_constant_bytes = sizeof(L::LabelDrawParams),
-                                                 .depth_test = true});
+      const gpu::GraphicsPipelineDesc ids_desc{.vertex_shader = "label.vert",
+                                               .fragment_shader = "label_ids.frag",
+                                               .vertex_stride = 3 * sizeof(float),
+                                               .attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0}},
+                                               .push_constant_bytes = sizeof(L::LabelDrawParams),
+                                               .depth_test = true};
+      ids_draw.emplace(ctx, *ids_target, ids_desc);
+      ids_draw_culled.emplace(ctx, *ids_target, culledDesc(ids_desc));
     }
   }
 
@@ -285,6 +301,7 @@ uint32_t LabelRenderer::addMesh(const Mesh& mesh) {
   g.buffers.index_count = uint32_t(idx.size());
   g.lo = g.hi = mesh.positions.front().cast<double>();
   for (const auto& p : mesh.positions) g.lo = g.lo.cwiseMin(p.cast<double>()), g.hi = g.hi.cwiseMax(p.cast<double>());
+  g.cull = config_.cull_closed_meshes && mesh::isClosedAndOutward(mesh);
   impl_->meshes.push_back(std::move(g));
   return uint32_t(impl_->meshes.size() - 1);
 }
@@ -495,6 +512,8 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
           };
         };
         const std::span<const Eigen::Isometry3d> all_T_co(s.T_co);
+        const bool any_culled = std::any_of(items.begin(), items.end(), [&](const RenderItem& it) { return m.meshes[it.mesh].cull; });
+        const bool any_two_sided = std::any_of(items.begin(), items.end(), [&](const RenderItem& it) { return !m.meshes[it.mesh].cull; });
         if (!full) {
           // Per group of `tiles` frames: one pass, frame f drawn with the depth test into its own
           // rows (viewport and scissor), then both attachments copied into the slot at once (the
@@ -502,14 +521,19 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
           for (uint32_t group = 0; group < frames; group += m.tiles) {
             const uint32_t n = std::min(m.tiles, frames - group);
             m.ids_target->begin(cmd);
-            m.ids_draw->bind(cmd, {});
-            for (uint32_t t = 0; t < n; ++t) {
-              const VkViewport vp{0.0f, float(t * m.image_h), float(m.image_w), float(m.image_h), 0.0f, 1.0f};
-              const VkRect2D sc{{0, int32_t(t * m.image_h)}, {m.image_w, m.image_h}};
-              vkCmdSetViewport(cmd, 0, 1, &vp);
-              vkCmdSetScissor(cmd, 0, 1, &sc);
-              const uint32_t f = group + t;
-              detail::drawItems(cmd, *m.ids_draw, items, m.meshes, all_T_co.subspan(size_t(f) * nobj, nobj), params(f));
+            for (const bool cull : {true, false}) {
+              if (!(cull ? any_culled : any_two_sided)) continue;
+              const gpu::GraphicsPipeline& pipeline = cull ? *m.ids_draw_culled : *m.ids_draw;
+              pipeline.bind(cmd, {});
+              for (uint32_t t = 0; t < n; ++t) {
+                const VkViewport vp{0.0f, float(t * m.image_h), float(m.image_w), float(m.image_h), 0.0f, 1.0f};
+                const VkRect2D sc{{0, int32_t(t * m.image_h)}, {m.image_w, m.image_h}};
+                vkCmdSetViewport(cmd, 0, 1, &vp);
+                vkCmdSetScissor(cmd, 0, 1, &sc);
+                const uint32_t f = group + t;
+                detail::drawItems(cmd, pipeline, items, m.meshes, all_T_co.subspan(size_t(f) * nobj, nobj), params(f),
+                                  cull ? culled : twoSided);
+              }
             }
             m.ids_target->end(cmd);
             const VkDeviceSize offset = VkDeviceSize(group) * npix * sizeof(uint32_t);
@@ -525,9 +549,14 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
         // One pass for the whole batch: with no attachments, each draw only writes its own slot of
         // the storage buffers, so frames need no pass (and no barrier) of their own.
         m.target.begin(cmd);
-        m.draw.bind(cmd, {m.object_depth, m.canvas_bits});
-        for (uint32_t f = 0; f < frames; ++f)
-          detail::drawItems(cmd, m.draw, items, m.meshes, all_T_co.subspan(size_t(f) * nobj, nobj), params(f));
+        for (const bool cull : {true, false}) {
+          if (!(cull ? any_culled : any_two_sided)) continue;
+          const gpu::GraphicsPipeline& pipeline = cull ? m.draw_culled : m.draw;
+          pipeline.bind(cmd, {m.object_depth, m.canvas_bits});
+          for (uint32_t f = 0; f < frames; ++f)
+            detail::drawItems(cmd, pipeline, items, m.meshes, all_T_co.subspan(size_t(f) * nobj, nobj), params(f),
+                              cull ? culled : twoSided);
+        }
         m.target.end(cmd);
         gpu::computeBarrier(cmd);
         timer.mark(cmd, 2);

@@ -95,10 +95,12 @@ Mesh makeSphere(float radius, int rings, int segments) {
   m.name = "sphere";
   for (int r = 0; r <= rings; ++r) {
     const float th = float(M_PI) * r / rings;
+    // Exact poles: sin(float(pi)) is not 0, which would leave a hole of 1e-8 m at the bottom.
+    const float ring = (r == 0 || r == rings) ? 0.0f : radius * std::sin(th);
+    const float z = r == 0 ? radius : r == rings ? -radius : radius * std::cos(th);
     for (int s = 0; s < segments; ++s) {
       const float ph = 2.0f * float(M_PI) * s / segments;
-      m.positions.emplace_back(radius * std::sin(th) * std::cos(ph), radius * std::sin(th) * std::sin(ph),
-                               radius * std::cos(th));
+      m.positions.emplace_back(ring * std::cos(ph), ring * std::sin(ph), z);
     }
   }
   for (int r = 0; r < rings; ++r)

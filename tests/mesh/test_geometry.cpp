@@ -23,6 +23,34 @@ Mesh boxMesh() {
   return m;
 }
 
+TEST(MeshGeometry, ClosedAndOutwardOnlyForAWatertightOutwardSurface) {
+  Mesh box = boxMesh();
+  EXPECT_TRUE(mesh::isClosedAndOutward(box));
+  // Unwelded (every triangle with its own vertex copies, as an OBJ with UV seams): still closed.
+  Mesh split = box;
+  split.positions.clear();
+  split.triangles.clear();
+  for (const auto& t : box.triangles) {
+    const int base = int(split.positions.size());
+    for (int k = 0; k < 3; ++k) split.positions.push_back(box.positions[size_t(t[k])]);
+    split.triangles.emplace_back(base, base + 1, base + 2);
+  }
+  EXPECT_TRUE(mesh::isClosedAndOutward(split));
+  Mesh open = box;  // one face missing
+  open.triangles.resize(10);
+  EXPECT_FALSE(mesh::isClosedAndOutward(open));
+  Mesh inside_out = box;
+  for (auto& t : inside_out.triangles) std::swap(t[1], t[2]);
+  EXPECT_FALSE(mesh::isClosedAndOutward(inside_out));
+  Mesh flipped_one = box;  // inconsistent winding
+  std::swap(flipped_one.triangles[3][1], flipped_one.triangles[3][2]);
+  EXPECT_FALSE(mesh::isClosedAndOutward(flipped_one));
+  Mesh doubled = box;  // a face twice: edges shared by four triangles
+  doubled.triangles.push_back(box.triangles[0]);
+  EXPECT_FALSE(mesh::isClosedAndOutward(doubled));
+  EXPECT_FALSE(mesh::isClosedAndOutward(Mesh{}));
+}
+
 double bruteForceDiameter(const std::vector<Eigen::Vector3f>& p) {
   double best = 0;
   for (size_t i = 0; i < p.size(); ++i)

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <thread>
 
+#include "core/mesh/geometry.h"
 #include "core/render/label_renderer.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/raycast.h"
@@ -192,6 +193,43 @@ TEST_F(LabelRendererTest, BatchesGiveTheSameResultAsSingleFrames) {
     EXPECT_EQ(a[i].instance_ids.data, b[i].instance_ids.data) << i;
     EXPECT_EQ(a[i].depth.data, b[i].depth.data) << i;
     for (size_t k = 0; k < a[i].objects.size(); ++k) EXPECT_EQ(a[i].objects[k].px_count_all, b[i].objects[k].px_count_all);
+  }
+}
+
+// Back faces of closed meshes are culled (LabelRendererConfig::cull_closed_meshes): labels,
+// depth and per-object statistics stay those of two-sided drawing, in both modes. A box with
+// one face missing, seen through the hole, keeps its inside (drawn two-sided).
+TEST_F(LabelRendererTest, CullingClosedMeshesChangesNothing) {
+  Scene s;
+  ASSERT_TRUE(mesh::isClosedAndOutward(s.box));
+  ASSERT_TRUE(mesh::isClosedAndOutward(s.sphere));
+  Mesh open = s.slab;
+  open.triangles.resize(open.triangles.size() - 2);
+  ASSERT_FALSE(mesh::isClosedAndOutward(open));
+  s.meshes[2] = &open;
+  const Intrinsics K = camera();
+  std::vector<Eigen::Isometry3d> poses;
+  for (int i = 0; i < 3; ++i) poses.push_back(s.T_world_camera * pose(0.01 * i, 0, -0.02 * i, 0, 0.3 * i, 0));
+  for (const auto mode : {render::LabelMode::Full, render::LabelMode::LabelsDepth}) {
+    render::LabelRenderer culled(ctx(), {.intrinsics = K, .batch = 3, .mode = mode});
+    render::LabelRenderer two_sided(ctx(), {.intrinsics = K, .batch = 3, .mode = mode, .cull_closed_meshes = false});
+    for (const Mesh* m : s.meshes) culled.addMesh(*m), two_sided.addMesh(*m);
+    const auto a = culled.render(poses, s.items);
+    const auto b = two_sided.render(poses, s.items);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].instance_ids.data, b[i].instance_ids.data) << i;
+      size_t depth_differs = 0;
+      for (size_t p = 0; p < a[i].depth.data.size(); ++p) depth_differs += std::abs(a[i].depth.data[p] - b[i].depth.data[p]) > 1e-6f;
+      EXPECT_EQ(depth_differs, 0u) << i;
+      ASSERT_EQ(a[i].objects.size(), b[i].objects.size());
+      for (size_t k = 0; k < a[i].objects.size(); ++k) {
+        EXPECT_EQ(a[i].objects[k].px_count_all, b[i].objects[k].px_count_all) << i << " " << k;
+        EXPECT_EQ(a[i].objects[k].px_count_visib, b[i].objects[k].px_count_visib) << i << " " << k;
+        EXPECT_EQ(a[i].objects[k].mask_visib.data, b[i].objects[k].mask_visib.data) << i << " " << k;
+        EXPECT_EQ(a[i].objects[k].mask.data, b[i].objects[k].mask.data) << i << " " << k;
+      }
+    }
   }
 }
 
