@@ -90,7 +90,8 @@ Intrinsics fusedIntrinsics(const io::FrameSource& log, int factor) {
   return io::downsampleFrame(probe, factor).intrinsics;
 }
 
-fusion::FusionConfig configFor(const FuseOptions& o) {
+// The flags, then `scenario` (a sequence's own settings), then --set, which wins over both.
+fusion::FusionConfig configFor(const FuseOptions& o, void (*scenario)(fusion::FusionConfig&) = nullptr) {
   fusion::FusionConfig c;
   c.capacity = o.capacity;
   c.depth_cutoff_m = o.depth_cutoff;
@@ -100,6 +101,7 @@ fusion::FusionConfig configFor(const FuseOptions& o) {
   c.unstable_window = std::min(c.unstable_window, o.active_window);
   c.loop_closure = !o.no_loop_closure;
   c.relocalisation = !o.no_relocalisation;
+  if (scenario) scenario(c);
   for (const auto& a : o.set) fusion::setParameter(c, a);
   return c;
 }
@@ -403,8 +405,7 @@ void benchLoop(const GlobalOptions& global, const BenchLoopOptions& o) {
     for (size_t i = 0; i < path.size(); ++i) seq.truth.poses.push_back({double(i) / 30.0, path[i]});
     seq.frame = [&room, path](int k) { return room->frame(path[size_t(k)], k); };
     seq.first_depth = room->frame(path.front(), 0, false).depth;
-    seq.config = configFor(o.fuse);
-    fusion::useLoopRoomSettings(seq.config);
+    seq.config = configFor(o.fuse, fusion::useLoopRoomSettings);
   } else {
     const FuseOptions& f = o.fuse;
     const fs::path scene(f.log);
