@@ -6,6 +6,7 @@ vklabel_embed_shaders(
     vertex_normal.comp
     reduce.comp
     compact.comp
+    count_keys.comp
     label.vert
     label.frag
     label_finish.comp

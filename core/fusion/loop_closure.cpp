@@ -116,6 +116,7 @@ LoopCloser::LoopCloser(const gpu::Context& ctx, const FusionConfig& config, cons
       K_(K),
       deformer_(ctx),
       to_frame_(ctx, desc("prediction_to_frame.comp", 6, sizeof(L::ViewTransformParams))),
+      key_counter_(ctx),
       active_frame_(ctx, K),
       inactive_(ctx, K) {}
 
@@ -146,15 +147,12 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
   // The inactive model with the same confidence as the tracking prediction (EF: its confidence
   // threshold for both).
   predictor.run(surfels, T_guess, time, config_.prediction_min_confidence, inactive_, ModelPredictor::Filter::Inactive);
-  const std::vector<uint32_t> active_ids = active.index_map.download();
-  const std::vector<uint32_t> inactive_ids = inactive_.index_map.download();
-  size_t n_active = 0, n_inactive = 0;
-  for (size_t i = 0; i < active_ids.size(); ++i) {
-    n_active += active_ids[i] != VKL_EMPTY_KEY;
-    n_inactive += inactive_ids[i] != VKL_EMPTY_KEY;
-  }
+  // Only the coverage is needed here (8 bytes back, not both maps); the maps are read only when a
+  // deformation needs their surfels.
+  const uint32_t npix = uint32_t(K_.width) * uint32_t(K_.height);
+  const auto [n_active, n_inactive] = key_counter_.run(active.index_map, inactive_.index_map, npix);
   lap(ev.cost.inactive);
-  ev.inactive_fraction = double(n_inactive) / double(inactive_ids.size());
+  ev.inactive_fraction = double(n_inactive) / double(npix);
   if (ev.inactive_fraction < config_.loop_min_inactive_fraction)
     return reject("too little of the inactive model in view");
 
@@ -197,6 +195,8 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
   res.T_world_camera = tr.T_world_camera;
   if (ev.correction_m >= config_.loop_min_correction_m || ev.correction_deg >= config_.loop_min_correction_deg) {
     const std::vector<L::Surfel> raw = downloadSurfels(surfels);
+    const std::vector<uint32_t> active_ids = active.index_map.download();
+    const std::vector<uint32_t> inactive_ids = inactive_.index_map.download();
     std::vector<Eigen::Vector3f> positions(raw.size());
     std::vector<uint32_t> times(raw.size());
     for (size_t i = 0; i < raw.size(); ++i) positions[i] = {raw[i].x, raw[i].y, raw[i].z}, times[i] = raw[i].init_time;

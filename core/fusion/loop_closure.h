@@ -98,6 +98,7 @@ class LoopCloser {
   Intrinsics K_;
   SurfelDeformer deformer_;
   gpu::ComputePipeline to_frame_;
+  kernels::KeyCounter key_counter_;
   PreprocessedFrame active_frame_;  // the active view as a tracker input
   std::optional<uint32_t> last_local_deformation_;  // frame of the last deforming local loop
   ModelPrediction inactive_;

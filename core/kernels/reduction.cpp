@@ -125,6 +125,39 @@ std::vector<uint32_t> StreamCompaction::run(const std::vector<uint32_t>& flags) 
   return kept ? idx.download(kept) : std::vector<uint32_t>{};
 }
 
+KeyCounter::KeyCounter(const gpu::Context& ctx)
+    : ctx_(ctx),
+      pipeline_(ctx, {"count_keys.comp",
+                      {BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer},
+                      sizeof(L::ReduceParams)}),
+      counts_(ctx, 2, 0, gpu::Memory::HostVisible) {
+  requireSubgroupArithmetic(ctx);
+}
+
+void KeyCounter::record(VkCommandBuffer cmd, const gpu::Buffer<uint32_t>& a, const gpu::Buffer<uint32_t>& b,
+                        uint32_t count, gpu::Buffer<uint32_t>& counts) const {
+  VKL_CHECK(a.size() >= count && b.size() >= count && counts.size() >= 2)
+      << "key count over " << count << " entries: buffers too small";
+  counts.recordFill(cmd, 0u);
+  gpu::computeBarrier(cmd);
+  if (count > 0) pipeline_.dispatch(cmd, {a, b, counts}, L::ReduceParams{count, 0}, gpu::divUp(count, 256u));
+  gpu::computeBarrier(cmd);
+}
+
+std::array<uint32_t, 2> KeyCounter::run(const gpu::Buffer<uint32_t>& a, const gpu::Buffer<uint32_t>& b,
+                                        uint32_t count) const {
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) { record(cmd, a, b, count, counts_); }, "count_keys");
+  const std::vector<uint32_t> c = counts_.download();
+  return {c[0], c[1]};
+}
+
+std::array<uint32_t, 2> countKeysReference(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b) {
+  std::array<uint32_t, 2> n{0, 0};
+  for (uint32_t k : a) n[0] += k != VKL_EMPTY_KEY;
+  for (uint32_t k : b) n[1] += k != VKL_EMPTY_KEY;
+  return n;
+}
+
 std::vector<uint32_t> streamCompactionReference(const std::vector<uint32_t>& flags) {
   std::vector<uint32_t> out;
   for (uint32_t i = 0; i < flags.size(); ++i)

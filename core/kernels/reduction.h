@@ -1,6 +1,7 @@
 #pragma once
 // Reductions and compaction: the data-parallel primitives the tracker and the surfel map need.
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -73,5 +74,23 @@ class StreamCompaction {
   gpu::ComputePipeline count_, scan_, scatter_;
 };
 std::vector<uint32_t> streamCompactionReference(const std::vector<uint32_t>& flags);
+
+// How many entries of two key maps hold a key (!= VKL_EMPTY_KEY), counted on the GPU so that a
+// caller needing only the coverage of an index map reads back 8 bytes instead of the map.
+class KeyCounter {
+ public:
+  explicit KeyCounter(const gpu::Context& ctx);
+  // counts (2 uints) receives {keys in a, keys in b} over the first `count` entries of each.
+  void record(VkCommandBuffer cmd, const gpu::Buffer<uint32_t>& a, const gpu::Buffer<uint32_t>& b, uint32_t count,
+              gpu::Buffer<uint32_t>& counts) const;
+  // Convenience: runs on device buffers and reads the two counts back.
+  std::array<uint32_t, 2> run(const gpu::Buffer<uint32_t>& a, const gpu::Buffer<uint32_t>& b, uint32_t count) const;
+
+ private:
+  const gpu::Context& ctx_;
+  gpu::ComputePipeline pipeline_;
+  mutable gpu::Buffer<uint32_t> counts_;  // run()'s result, host-visible
+};
+std::array<uint32_t, 2> countKeysReference(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b);
 
 }  // namespace vklabel::kernels

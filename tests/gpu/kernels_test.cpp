@@ -180,5 +180,22 @@ TEST_F(Kernels, StreamCompactionIsStableAndExact) {
   }
 }
 
+TEST_F(Kernels, KeyCounterMatchesReference) {
+  kernels::KeyCounter counter(ctx());
+  std::mt19937 rng(5);
+  for (size_t n : {size_t(1), size_t(255), size_t(256), size_t(257), size_t(76800)}) {
+    for (double density : {0.0, 0.4, 1.0}) {
+      std::bernoulli_distribution has_key(density);
+      std::vector<uint32_t> a(n), b(n);
+      for (auto& k : a) k = has_key(rng) ? uint32_t(rng() % 1000u) : VKL_EMPTY_KEY;
+      for (auto& k : b) k = has_key(rng) ? uint32_t(rng() % 1000u) : VKL_EMPTY_KEY;
+      gpu::Buffer<uint32_t> ga(ctx(), n), gb(ctx(), n);
+      ga.upload(a);
+      gb.upload(b);
+      EXPECT_EQ(counter.run(ga, gb, uint32_t(n)), kernels::countKeysReference(a, b)) << n << " entries, density " << density;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace vklabel
