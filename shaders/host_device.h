@@ -17,6 +17,7 @@ using uint = uint32_t;
 #define VKL_SPEC_WORKGROUP_X 0
 #define VKL_SPEC_WORKGROUP_Y 1
 #define VKL_SPEC_VARIANT 2
+#define VKL_SPEC_BILATERAL_RUN 3  // pixels per invocation of bilateral.comp (kernels::BilateralFilter)
 
 // Per-pixel rows for the normal-equation reduction: J[6], residual, weight (0 = no data).
 #define VKL_ROW_FLOATS 8

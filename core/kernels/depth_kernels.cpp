@@ -37,7 +37,9 @@ Eigen::Vector3f backProject(const Intrinsics& K, int u, int v, float d) {
 // ---- bilateral filter ----
 
 BilateralFilter::BilateralFilter(const gpu::Context& ctx, const BilateralConfig& config)
-    : config_(config), pipeline_(ctx, imageKernel("bilateral.comp", 2, sizeof(L::BilateralParams))) {}
+    : config_(config),
+      run_(ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : 1u),
+      pipeline_(ctx, imageKernel("bilateral.comp", 2, sizeof(L::BilateralParams), {{VKL_SPEC_BILATERAL_RUN, run_}})) {}
 
 void BilateralFilter::record(VkCommandBuffer cmd, const gpu::Buffer<float>& in, gpu::Buffer<float>& out,
                              int width, int height) const {
@@ -48,7 +50,7 @@ void BilateralFilter::record(VkCommandBuffer cmd, const gpu::Buffer<float>& in, 
                        1.0f / (2.0f * config_.sigma_depth_m * config_.sigma_depth_m),
                        config_.depth_min_m,
                        config_.depth_max_m};
-  pipeline_.dispatch(cmd, {in, out}, p, divUp(uint32_t(width), kTile), divUp(uint32_t(height), kTile));
+  pipeline_.dispatch(cmd, {in, out}, p, divUp(uint32_t(width), kTile * run_), divUp(uint32_t(height), kTile));
 }
 
 ImageF32 bilateralFilterReference(const ImageF32& depth, const BilateralConfig& c) {
