@@ -237,8 +237,10 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
     line_first.push_back(append(l.points));
   }
   for (const Markers& m : content.markers) marker_first.push_back(append(m.points));
-  gpu::Buffer<float> point_buffer(ctx_, std::max<size_t>(points.size(), 4), 0, gpu::Memory::HostVisible);
-  if (!points.empty()) point_buffer.upload(points);
+  // render() waits for the GPU before returning, so the buffer is free to refill.
+  if (points_.size() < std::max<size_t>(points.size(), 4))
+    points_ = gpu::Buffer<float>(ctx_, std::max<size_t>(points.size(), 256), 0, gpu::Memory::HostVisible);
+  if (!points.empty()) points_.upload(points);
 
   for (const MeshDraw& m : content.meshes)
     VKL_CHECK(m.mesh < scene.meshes_.size()) << "mesh draw of mesh " << m.mesh << " of " << scene.meshes_.size();
@@ -283,7 +285,7 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
         const auto overlay = [&](const gpu::GraphicsPipeline& pipe, const Eigen::Vector3f& rgb, float size_px,
                                  uint32_t shapes, uint32_t first_shape) {
           if (!shapes) return;
-          pipe.bind(cmd, {params_, point_buffer});
+          pipe.bind(cmd, {params_, points_});
           const Eigen::Vector4f rgba(rgb.x(), rgb.y(), rgb.z(), 1.0f);
           pipe.pushConstants(cmd, drawParams(Eigen::Isometry3d::Identity(), rgba, 0, size_px));
           vkCmdDraw(cmd, 6 * shapes, 1, 6 * first_shape, 0);

@@ -135,6 +135,7 @@ class ViewRenderer {
   gpu::GraphicsPipeline resolve_, meshes_, transparent_, markers_, lines_;
   gpu::Buffer<gpu::layout::ViewParams> params_;
   gpu::Buffer<uint64_t> nearest_;  // per pixel: depth bits << 32 | surfel index (view_splat.comp)
+  gpu::Buffer<float> points_;      // line and marker points of the last render; grown, not reallocated per frame
   size_t mesh_draws_ = 0;
   gpu::GpuTimer timer_;
   StageTimes stage_times_;

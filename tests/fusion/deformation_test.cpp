@@ -98,6 +98,20 @@ void appendFarScan(std::vector<Eigen::Vector3f>& pts, std::vector<uint32_t>& tim
     }
 }
 
+// The loop's ends see one wall: at z = 1 m at times 0-99 (20 x 10 points per 10 frames, spaced
+// dx by dy, shifted by jitter per frame) and again 1 cm in front at times 1000-1099.
+void appendWallTwice(std::vector<Eigen::Vector3f>& pts, std::vector<uint32_t>& times, float dx, float jitter,
+                     float dy) {
+  for (int t = 0; t < 100; ++t)
+    for (int k = 0; k < 20; ++k) {
+      const float x = dx * float(k) + jitter * float(t % 10), y = dy * float(t / 10);
+      pts.push_back({x, y, 1.0f});
+      times.push_back(uint32_t(t));
+      pts.push_back({x, y, 0.99f});
+      times.push_back(uint32_t(1000 + t));
+    }
+}
+
 TEST(DeformationGraph, OverlappingSurfacesFromDifferentTimesMoveIndependently) {
   // The start and the end of a loop see the same wall: early surfels (times 0-99) are pinned,
   // late ones (times 1000-1099), 1 cm in front, must move 2 cm without dragging the early ones.
@@ -105,14 +119,7 @@ TEST(DeformationGraph, OverlappingSurfacesFromDifferentTimesMoveIndependently) {
   std::vector<Eigen::Vector3f> pts;
   std::vector<uint32_t> times;
   appendFarScan(pts, times);
-  for (int t = 0; t < 100; ++t)
-    for (int k = 0; k < 20; ++k) {
-      const float x = 0.01f * float(k) + 0.002f * float(t % 10), y = 0.01f * float(t / 10);
-      pts.push_back({x, y, 1.0f});
-      times.push_back(uint32_t(t));
-      pts.push_back({x, y, 0.99f});
-      times.push_back(uint32_t(1000 + t));
-    }
+  appendWallTwice(pts, times, 0.01f, 0.002f, 0.01f);
   DeformationGraph graph(pts, times);
   std::vector<DeformationConstraint> constraints;
   const Eigen::Vector3d shift(0.0, 0.0, 0.02);
@@ -218,14 +225,7 @@ TEST(DeformationGraph, CameraPoseIgnoresSurfacesItDidNotTrackAgainst) {
   std::vector<Eigen::Vector3f> pts;
   std::vector<uint32_t> times;
   appendFarScan(pts, times);
-  for (int t = 0; t < 100; ++t)
-    for (int k = 0; k < 20; ++k) {
-      const float x = 0.05f * float(k), y = 0.1f * float(t / 10);
-      pts.push_back({x, y, 1.0f});
-      times.push_back(uint32_t(t));
-      pts.push_back({x, y, 0.99f});
-      times.push_back(uint32_t(1000 + t));
-    }
+  appendWallTwice(pts, times, 0.05f, 0.0f, 0.1f);
   DeformationGraph graph(pts, times);
   const Eigen::Vector3d shift(0.0, 0.0, 0.02);
   std::vector<DeformationConstraint> constraints;
