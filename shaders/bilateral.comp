@@ -12,14 +12,14 @@
 #include "host_device.h"
 
 layout(local_size_x_id = VKL_SPEC_WORKGROUP_X, local_size_y_id = VKL_SPEC_WORKGROUP_Y) in;
-layout(std430, binding = 0) readonly buffer InDepth { float depth_in[]; };
+layout(binding = 0) uniform samplerBuffer depth_in;
 layout(std430, binding = 1) writeonly buffer OutDepth { float depth_out[]; };
 layout(push_constant) uniform Push { BilateralParams p; };
 
 layout(constant_id = VKL_SPEC_BILATERAL_RUN) const int RUN = 1;
 
 float fetch(int u, int v) {
-  float d = depth_in[v * int(p.width) + u];
+  float d = texelFetch(depth_in, v * int(p.width) + u).x;
   return (d >= p.depth_min && d <= p.depth_max) ? d : 0.0;
 }
 

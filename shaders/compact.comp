@@ -15,7 +15,7 @@ layout(local_size_x = VKL_COMPACT_THREADS) in;
 layout(constant_id = VKL_SPEC_VARIANT) const uint PASS = VKL_COMPACT_COUNT;
 layout(constant_id = VKL_SPEC_COMPACT_PER_THREAD) const uint PER_THREAD = 4;
 const uint BLOCK = VKL_COMPACT_THREADS * PER_THREAD;
-layout(std430, binding = 0) readonly buffer Flags { uint flags[]; };
+layout(binding = 0) uniform usamplerBuffer flags;
 layout(std430, binding = 1) buffer BlockSums { uint block_sums[]; };  // blocks + 1
 layout(std430, binding = 2) writeonly buffer Indices { uint indices[]; };
 layout(push_constant) uniform Push { CompactParams p; };
@@ -42,7 +42,7 @@ uint flagCount(uint first) {
   uint n = 0;
   for (uint k = 0; k < PER_THREAD; ++k) {
     uint i = first + k;
-    if (i < p.count && flags[i] != 0u) ++n;
+    if (i < p.count && texelFetch(flags, int(i)).x != 0u) ++n;
   }
   return n;
 }
@@ -70,7 +70,7 @@ void main() {
     uint rank = block_sums[gl_WorkGroupID.x] + workgroupExclusiveSum(flagCount(first), total);
     for (uint k = 0; k < PER_THREAD; ++k) {
       uint i = first + k;
-      if (i < p.count && flags[i] != 0u) indices[rank++] = i;
+      if (i < p.count && texelFetch(flags, int(i)).x != 0u) indices[rank++] = i;
     }
   }
 }

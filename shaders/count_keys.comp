@@ -8,16 +8,16 @@
 #include "host_device.h"
 
 layout(local_size_x = 256) in;
-layout(std430, binding = 0) readonly buffer KeysA { uint keys_a[]; };
-layout(std430, binding = 1) readonly buffer KeysB { uint keys_b[]; };
+layout(binding = 0) uniform usamplerBuffer keys_a;
+layout(binding = 1) uniform usamplerBuffer keys_b;
 layout(std430, binding = 2) buffer Counts { uint counts[]; };
 layout(push_constant) uniform Push { ReduceParams p; };  // count = entries of each map
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
   bool in_range = i < p.count;
-  uint a = subgroupAdd(in_range && keys_a[min(i, p.count - 1)] != VKL_EMPTY_KEY ? 1u : 0u);
-  uint b = subgroupAdd(in_range && keys_b[min(i, p.count - 1)] != VKL_EMPTY_KEY ? 1u : 0u);
+  uint a = subgroupAdd(in_range && texelFetch(keys_a, int(min(i, p.count - 1))).x != VKL_EMPTY_KEY ? 1u : 0u);
+  uint b = subgroupAdd(in_range && texelFetch(keys_b, int(min(i, p.count - 1))).x != VKL_EMPTY_KEY ? 1u : 0u);
   if (subgroupElect()) {
     if (a > 0u) atomicAdd(counts[0], a);
     if (b > 0u) atomicAdd(counts[1], b);

@@ -7,10 +7,10 @@
 
 layout(local_size_x = 256) in;
 layout(std430, binding = 0) buffer Surfels { Surfel surfels[]; };
-layout(std430, binding = 1) readonly buffer RawVertex { vec4 raw_vertex[]; };
-layout(std430, binding = 2) readonly buffer Normals { vec4 normals[]; };
-layout(std430, binding = 3) readonly buffer Colors { uint colors[]; };
-layout(std430, binding = 4) readonly buffer NewPixels { uint new_pixels[]; };
+layout(binding = 1) uniform samplerBuffer raw_vertex;
+layout(binding = 2) uniform samplerBuffer normals;
+layout(binding = 3) uniform usamplerBuffer colors;
+layout(binding = 4) uniform usamplerBuffer new_pixels;
 layout(std430, binding = 5) readonly buffer NewCount { uint new_count[]; };  // [blocks]: total
 layout(push_constant) uniform Push { FuseParams p; };
 
@@ -18,8 +18,8 @@ void main() {
   uint k = gl_GlobalInvocationID.x;
   uint count = new_count[p.count_slot];
   if (k >= count || p.surfels + k >= p.capacity) return;
-  uint pix = new_pixels[k];
-  vec3 v = raw_vertex[pix].xyz, n = normals[pix].xyz;
+  uint pix = texelFetch(new_pixels, int(k)).x;
+  vec3 v = texelFetch(raw_vertex, int(pix)).xyz, n = texelFetch(normals, int(pix)).xyz;
   vec2 c = vec2(p.cx, p.cy);
   vec2 uv = vec2(float(pix % p.width), float(pix / p.width));
   float gamma = length(uv - c) / length(c);
@@ -33,7 +33,7 @@ void main() {
   s.z = vw.z;
   s.conf_radius = packHalf2x16(vec2(w, r));
   s.normal = encodeNormal(rotateVector(p.T_world_camera, n));
-  s.color = colors[pix] & 0x00ffffffu;
+  s.color = texelFetch(colors, int(pix)).x & 0x00ffffffu;
   s.init_time = p.time;
   s.last_seen = p.time;
   surfels[p.surfels + k] = s;

@@ -10,10 +10,10 @@
 #include "fusion_common.glsl"
 
 layout(local_size_x = 16, local_size_y = 16) in;
-layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
-layout(std430, binding = 1) readonly buffer IndexMap { uint index_map[]; };
-layout(std430, binding = 2) readonly buffer RawVertex { vec4 raw_vertex[]; };  // camera frame, raw depth
-layout(std430, binding = 3) readonly buffer Normals { vec4 normals[]; };       // camera frame, filtered
+layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[] read as texels (fetchSurfel)
+layout(binding = 1) uniform usamplerBuffer index_map;
+layout(binding = 2) uniform samplerBuffer raw_vertex;  // camera frame, raw depth
+layout(binding = 3) uniform samplerBuffer normals;     // camera frame, filtered
 layout(std430, binding = 4) buffer Claims { uint claims[]; };                  // per surfel: winning pixel
 layout(std430, binding = 5) writeonly buffer NewFlags { uint new_flags[]; };   // per pixel
 layout(push_constant) uniform Push { FuseParams p; };
@@ -22,7 +22,7 @@ void main() {
   uvec2 px = gl_GlobalInvocationID.xy;
   if (px.x >= p.width || px.y >= p.height) return;
   uint pix = px.y * p.width + px.x;
-  vec4 v = raw_vertex[pix], n = normals[pix];
+  vec4 v = texelFetch(raw_vertex, int(pix)), n = texelFetch(normals, int(pix));
   bool valid = v.w > 0.0 && n.w > 0.0 && v.z <= p.max_depth;
   uint best = VKL_EMPTY_KEY;
   if (valid) {
@@ -34,9 +34,9 @@ void main() {
       for (int du = -1; du <= 1; ++du) {
         int uu = int(px.x) + du, vv = int(px.y) + dv;
         if (uu < 0 || vv < 0 || uu >= int(p.width) || vv >= int(p.height)) continue;
-        uint id = index_map[uint(vv) * p.width + uint(uu)];
+        uint id = texelFetch(index_map, int(uint(vv) * p.width + uint(uu))).x;
         if (id == VKL_EMPTY_KEY) continue;
-        Surfel s = surfels[id];
+        Surfel s = fetchSurfel(surfels, id);
         vec3 sp = vec3(s.x, s.y, s.z);
         vec3 d = sp - vw;
         float along = dot(d, ray);

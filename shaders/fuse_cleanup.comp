@@ -10,15 +10,15 @@
 #include "fusion_common.glsl"
 
 layout(local_size_x = 256) in;
-layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
-layout(std430, binding = 1) readonly buffer RawVertex { vec4 raw_vertex[]; };
+layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[] read as texels (fetchSurfel)
+layout(binding = 1) uniform samplerBuffer raw_vertex;
 layout(std430, binding = 2) writeonly buffer Keep { uint keep[]; };
 layout(push_constant) uniform Push { FuseParams p; };
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= p.surfels) return;
-  Surfel s = surfels[i];
+  Surfel s = fetchSurfel(surfels, i);
   float conf = unpackHalf2x16(s.conf_radius).x;
   bool stable = conf >= p.conf_threshold;
   bool remove = !stable && p.time - s.init_time > p.unstable_window;
@@ -31,7 +31,7 @@ void main() {
     if (c.z > 0.0) {
       int u = int(round(p.fx * c.x / c.z + p.cx)), v = int(round(p.fy * c.y / c.z + p.cy));
       if (u >= 0 && v >= 0 && u < int(p.width) && v < int(p.height)) {
-        vec4 m = raw_vertex[uint(v) * p.width + uint(u)];
+        vec4 m = texelFetch(raw_vertex, int(uint(v) * p.width + uint(u)));
         remove = m.w > 0.0 && c.z < m.z - p.depth_window && s.last_seen != p.time;
       }
     }

@@ -9,10 +9,10 @@
 
 layout(local_size_x = 256) in;
 layout(std430, binding = 0) buffer Surfels { Surfel surfels[]; };
-layout(std430, binding = 1) readonly buffer RawVertex { vec4 raw_vertex[]; };
-layout(std430, binding = 2) readonly buffer Normals { vec4 normals[]; };
-layout(std430, binding = 3) readonly buffer Colors { uint colors[]; };  // RGB8 per pixel
-layout(std430, binding = 4) readonly buffer Claims { uint claims[]; };
+layout(binding = 1) uniform samplerBuffer raw_vertex;
+layout(binding = 2) uniform samplerBuffer normals;
+layout(binding = 3) uniform usamplerBuffer colors;  // RGB8 per pixel
+layout(binding = 4) uniform usamplerBuffer claims;
 layout(push_constant) uniform Push { FuseParams p; };
 
 float measurementWeight(uint pix) {
@@ -31,10 +31,10 @@ float measurementRadius(vec3 v, vec3 n) {
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= p.surfels) return;
-  uint pix = claims[i];
+  uint pix = texelFetch(claims, int(i)).x;
   if (pix == VKL_EMPTY_KEY) return;
   Surfel s = surfels[i];
-  vec3 v = raw_vertex[pix].xyz, n = normals[pix].xyz;
+  vec3 v = texelFetch(raw_vertex, int(pix)).xyz, n = texelFetch(normals, int(pix)).xyz;
   float w = measurementWeight(pix);
   float r = measurementRadius(v, n);
   vec2 cr = unpackHalf2x16(s.conf_radius);
@@ -48,7 +48,7 @@ void main() {
     s.y = pos.y;
     s.z = pos.z;
     s.normal = encodeNormal(normalize(a * decodeNormal(s.normal) + b * nw));
-    vec4 c0 = unpackUnorm4x8(s.color), c1 = unpackUnorm4x8(colors[pix]);
+    vec4 c0 = unpackUnorm4x8(s.color), c1 = unpackUnorm4x8(texelFetch(colors, int(pix)).x);
     s.color = packUnorm4x8(vec4(a * c0.rgb + b * c1.rgb, 0.0));
     radius = min(radius, r);
   }

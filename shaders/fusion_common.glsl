@@ -19,6 +19,11 @@ vec3 decodeNormal(uint packed) {
   if (n.z < 0.0) n.xy = octWrap(n.xy);
   return normalize(n);
 }
+// A surfel of a map bound as BindingKind::TexelUvec4 (read-only): two texels of 16 bytes.
+Surfel fetchSurfel(usamplerBuffer map, uint i) {
+  uvec4 a = texelFetch(map, int(2u * i)), b = texelFetch(map, int(2u * i + 1u));
+  return Surfel(uintBitsToFloat(a.x), uintBitsToFloat(a.y), uintBitsToFloat(a.z), a.w, b.x, b.y, b.z, b.w);
+}
 // T^-1 p for a rigid 3x4 T: R^T (p - t).
 vec3 inverseTransformPoint(float T[12], vec3 p) {
   vec3 d = p - vec3(T[9], T[10], T[11]);

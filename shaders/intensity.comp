@@ -5,11 +5,11 @@
 #include "fusion_common.glsl"
 
 layout(local_size_x = 256) in;
-layout(std430, binding = 0) readonly buffer Color { uint color[]; };
+layout(binding = 0) uniform usamplerBuffer color;
 layout(std430, binding = 1) writeonly buffer Intensity { float intensity[]; };
 layout(push_constant) uniform Push { ReduceParams p; };  // count = pixels
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  if (i < p.count) intensity[i] = luma(color[i]);
+  if (i < p.count) intensity[i] = luma(texelFetch(color, int(i)).x);
 }

@@ -7,11 +7,11 @@
 #include "host_device.h"
 
 layout(local_size_x = 16, local_size_y = 16) in;
-layout(std430, binding = 0) readonly buffer Intensity { float intensity[]; };
+layout(binding = 0) uniform samplerBuffer intensity;
 layout(std430, binding = 1) writeonly buffer Gradient { vec4 gradient[]; };
 layout(push_constant) uniform Push { ImageParams p; };
 
-float at(uint x, uint y) { return intensity[y * p.width + x]; }
+float at(uint x, uint y) { return texelFetch(intensity, int(y * p.width + x)).x; }
 
 void main() {
   uvec2 q = gl_GlobalInvocationID.xy;

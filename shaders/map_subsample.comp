@@ -8,8 +8,8 @@
 #include "host_device.h"
 
 layout(local_size_x = 16, local_size_y = 16) in;
-layout(std430, binding = 0) readonly buffer InVertex { vec4 vin[]; };
-layout(std430, binding = 1) readonly buffer InNormal { vec4 nin[]; };
+layout(binding = 0) uniform samplerBuffer vin;
+layout(binding = 1) uniform samplerBuffer nin;
 layout(std430, binding = 2) writeonly buffer OutVertex { vec4 vout[]; };
 layout(std430, binding = 3) writeonly buffer OutNormal { vec4 nout[]; };
 layout(push_constant) uniform Push { PyramidParams p; };
@@ -18,6 +18,6 @@ void main() {
   uvec2 px = gl_GlobalInvocationID.xy;
   if (px.x >= p.out_width || px.y >= p.out_height) return;
   uint src = (2u * px.y) * p.in_width + 2u * px.x;
-  vout[px.y * p.out_width + px.x] = vin[src];
-  nout[px.y * p.out_width + px.x] = nin[src];
+  vout[px.y * p.out_width + px.x] = texelFetch(vin, int(src));
+  nout[px.y * p.out_width + px.x] = texelFetch(nin, int(src));
 }

@@ -7,7 +7,7 @@
 #include "fusion_common.glsl"
 
 layout(local_size_x = 16, local_size_y = 16) in;
-layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
+layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[] read as texels (fetchSurfel)
 layout(std430, binding = 1) buffer IndexMap { uint index_map[]; };  // splat key in, surfel index out
 layout(std430, binding = 2) writeonly buffer Vertex { vec4 vertex[]; };
 layout(std430, binding = 3) writeonly buffer Normal { vec4 normal[]; };
@@ -29,7 +29,7 @@ void main() {
     intensity[pix] = -1.0;
     return;
   }
-  Surfel s = surfels[id];
+  Surfel s = fetchSurfel(surfels, id);
   vec3 nw = decodeNormal(s.normal);
   vec3 c = transformPoint(p.T_camera_world, vec3(s.x, s.y, s.z));
   vec3 n = rotateVector(p.T_camera_world, nw);

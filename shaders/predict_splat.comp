@@ -17,7 +17,7 @@
 
 layout(local_size_x = 256) in;
 layout(constant_id = VKL_SPEC_VARIANT) const uint PASS = 0;
-layout(std430, binding = 0) readonly buffer Surfels { Surfel surfels[]; };
+layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[] read as texels (fetchSurfel)
 layout(std430, binding = 1) buffer DepthKey { uint depth_key[]; };
 layout(std430, binding = 2) buffer IndexMap { uint index_map[]; };
 layout(push_constant) uniform Push { PredictParams p; };
@@ -25,7 +25,7 @@ layout(push_constant) uniform Push { PredictParams p; };
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= p.surfels) return;
-  Surfel s = surfels[i];
+  Surfel s = fetchSurfel(surfels, i);
   vec2 cr = unpackHalf2x16(s.conf_radius);
   bool is_active = p.time - s.last_seen <= p.active_window;
   if (cr.x < p.min_conf || (p.surfel_filter == VKL_PREDICT_ACTIVE && !is_active) || (p.surfel_filter == VKL_PREDICT_INACTIVE && is_active))

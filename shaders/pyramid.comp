@@ -10,7 +10,7 @@
 
 layout(local_size_x_id = VKL_SPEC_WORKGROUP_X, local_size_y_id = VKL_SPEC_WORKGROUP_Y) in;
 layout(constant_id = VKL_SPEC_VARIANT) const uint VARIANT = VKL_PYRAMID_DEPTH;
-layout(std430, binding = 0) readonly buffer InImage { float src[]; };
+layout(binding = 0) uniform samplerBuffer src;
 layout(std430, binding = 1) writeonly buffer OutImage { float dst[]; };
 layout(push_constant) uniform Push { PyramidParams p; };
 
@@ -20,7 +20,7 @@ void main() {
   ivec2 px = ivec2(gl_GlobalInvocationID.xy);
   if (px.x >= int(p.out_width) || px.y >= int(p.out_height)) return;
   ivec2 c = px * 2;
-  float centre = src[c.y * int(p.in_width) + c.x];
+  float centre = texelFetch(src, int(c.y * int(p.in_width) + c.x)).x;
   float result = VARIANT == VKL_PYRAMID_INTENSITY ? -1.0 : 0.0;
   if (VARIANT == VKL_PYRAMID_INTENSITY ? centre >= 0.0 : centre > 0.0) {
     float sum = 0.0, wsum = 0.0;
@@ -30,7 +30,7 @@ void main() {
       for (int dx = -2; dx <= 2; ++dx) {
         int u = c.x + dx;
         if (u < 0 || u >= int(p.in_width)) continue;
-        float val = src[v * int(p.in_width) + u];
+        float val = texelFetch(src, int(v * int(p.in_width) + u)).x;
         if (VARIANT == VKL_PYRAMID_DEPTH && (val <= 0.0 || abs(val - centre) > p.max_depth_diff)) continue;
         if (VARIANT == VKL_PYRAMID_INTENSITY && val < 0.0) continue;
         float w = kBinomial[dx + 2] * kBinomial[dy + 2];

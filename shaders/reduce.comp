@@ -14,7 +14,7 @@
 
 layout(local_size_x_id = VKL_SPEC_WORKGROUP_X) in;
 layout(constant_id = VKL_SPEC_VARIANT) const uint VARIANT = 0;
-layout(std430, binding = 0) readonly buffer Input { float data_in[]; };
+layout(binding = 0) uniform samplerBuffer data_in;
 layout(std430, binding = 1) writeonly buffer Output { float data_out[]; };
 layout(push_constant) uniform Push { ReduceParams p; };
 
@@ -28,18 +28,18 @@ void main() {
     uint stride = p.groups * gl_WorkGroupSize.x;
     for (uint i = gl_GlobalInvocationID.x; i < p.count; i += stride) {
       uint base = i * VKL_ROW_FLOATS;
-      float w = data_in[base + 7];
+      float w = texelFetch(data_in, int(base + 7)).x;
       if (!(w > 0.0)) continue;
-      vec3 j0 = vec3(data_in[base], data_in[base + 1], data_in[base + 2]);
-      vec3 j1 = vec3(data_in[base + 3], data_in[base + 4], data_in[base + 5]);
-      accumulateTerm(t, j0, j1, data_in[base + 6], w, false);
+      vec3 j0 = vec3(texelFetch(data_in, int(base)).x, texelFetch(data_in, int(base + 1)).x, texelFetch(data_in, int(base + 2)).x);
+      vec3 j1 = vec3(texelFetch(data_in, int(base + 3)).x, texelFetch(data_in, int(base + 4)).x, texelFetch(data_in, int(base + 5)).x);
+      accumulateTerm(t, j0, j1, texelFetch(data_in, int(base + 6)).x, w, false);
     }
     s = workgroupTotal(t);
   } else {
     float acc[VKL_REDUCE_VALUES];
     [[unroll]] for (int k = 0; k < VKL_REDUCE_VALUES; ++k) acc[k] = 0.0;
     for (uint g = gl_LocalInvocationID.x; g < p.count; g += gl_WorkGroupSize.x)
-      [[unroll]] for (int k = 0; k < VKL_REDUCE_VALUES; ++k) acc[k] += data_in[g * VKL_REDUCE_STRIDE + k];
+      [[unroll]] for (int k = 0; k < VKL_REDUCE_VALUES; ++k) acc[k] += texelFetch(data_in, int(g * VKL_REDUCE_STRIDE + k)).x;
     s = workgroupTotal(acc);
   }
   if (gl_LocalInvocationID.x < VKL_REDUCE_VALUES) data_out[gl_WorkGroupID.x * VKL_REDUCE_STRIDE + gl_LocalInvocationID.x] = s;

@@ -19,12 +19,13 @@
 #include "fusion_common.glsl"
 
 layout(local_size_x = 256) in;
-layout(std430, binding = 0) readonly buffer CurVertex { vec4 cur_vertex[]; };  // camera frame
-layout(std430, binding = 1) readonly buffer CurNormal { vec4 cur_normal[]; };
-layout(std430, binding = 2) readonly buffer CurGradient { vec4 cur_gradient[]; };  // (I, dI/du, dI/dv, 0)
-layout(std430, binding = 3) readonly buffer ModelVertex { vec4 model_vertex[]; };  // world frame
-layout(std430, binding = 4) readonly buffer ModelNormal { vec4 model_normal[]; };
-layout(std430, binding = 5) readonly buffer ModelIntensity { float model_intensity[]; };
+// The maps are read as texel buffers (BindingKind::Texel*): the gathers are most of the work.
+layout(binding = 0) uniform samplerBuffer cur_vertex;    // camera frame
+layout(binding = 1) uniform samplerBuffer cur_normal;
+layout(binding = 2) uniform samplerBuffer cur_gradient;  // (I, dI/du, dI/dv, 0)
+layout(binding = 3) uniform samplerBuffer model_vertex;  // world frame
+layout(binding = 4) uniform samplerBuffer model_normal;
+layout(binding = 5) uniform samplerBuffer model_intensity;
 layout(std430, binding = 6) readonly buffer State { TrackState state; };
 layout(std430, binding = 7) writeonly buffer Partials { float partials[]; };
 layout(push_constant) uniform Push { TrackParams p; };
@@ -38,7 +39,7 @@ shared float partial[64][VKL_REDUCE_VALUES];
 float huber(float e) { return e <= HUBER_K ? 1.0 : HUBER_K / e; }
 
 void icpTerm(uint pix, float T[12], inout Terms acc) {
-  vec4 v = cur_vertex[pix], n = cur_normal[pix];
+  vec4 v = texelFetch(cur_vertex, int(pix)), n = texelFetch(cur_normal, int(pix));
   if (!(v.w > 0.0 && n.w > 0.0)) return;
   vec3 vw = transformPoint(T, v.xyz);
   vec3 nw = rotateVector(T, n.xyz);
@@ -47,7 +48,7 @@ void icpTerm(uint pix, float T[12], inout Terms acc) {
   int u = int(round(p.fx * pm.x / pm.z + p.cx)), vv = int(round(p.fy * pm.y / pm.z + p.cy));
   if (u < 0 || vv < 0 || u >= int(p.width) || vv >= int(p.height)) return;
   uint m = uint(vv) * p.width + uint(u);
-  vec4 vm = model_vertex[m], nm = model_normal[m];
+  vec4 vm = texelFetch(model_vertex, int(m)), nm = texelFetch(model_normal, int(m));
   if (!(vm.w > 0.0 && nm.w > 0.0 && distance(vw, vm.xyz) < p.dist_threshold && dot(nw, nm.xyz) > p.cos_angle)) return;
   float r = dot(nm.xyz, vw - vm.xyz);
   float sigma = SIGMA_A + SIGMA_B * (v.z - 0.4) * (v.z - 0.4);
@@ -56,8 +57,8 @@ void icpTerm(uint pix, float T[12], inout Terms acc) {
 }
 
 void rgbTerm(uint pix, float T[12], inout Terms acc) {
-  vec4 vm = model_vertex[pix];
-  float Im = model_intensity[pix];
+  vec4 vm = texelFetch(model_vertex, int(pix));
+  float Im = texelFetch(model_intensity, int(pix)).x;
   if (!(vm.w > 0.0) || Im < 0.0) return;
   vec3 c = inverseTransformPoint(T, vm.xyz);
   if (!(c.z > 0.0)) return;
@@ -65,14 +66,14 @@ void rgbTerm(uint pix, float T[12], inout Terms acc) {
   // Bilinear samples of central differences need a 1-pixel border (and one more on the right).
   if (!(u >= 1.0 && v >= 1.0 && u < float(p.width) - 2.0 && v < float(p.height) - 2.0)) return;
   ivec2 q = ivec2(floor(u), floor(v));
-  vec4 cv = cur_vertex[uint(int(round(v))) * p.width + uint(int(round(u)))];
+  vec4 cv = texelFetch(cur_vertex, int(uint(int(round(v))) * p.width + uint(int(round(u)))));
   if (!(cv.w > 0.0) || c.z - cv.z > p.dist_threshold) return;  // occluded (or no depth) now
   vec2 f = vec2(u, v) - vec2(q);
   // Bilinear intensity and bilinear central-difference gradient (continuous across pixel cells:
   // the first iteration samples exactly on the pixel grid).
   uint s = uint(q.y) * p.width + uint(q.x);
-  vec3 Ig = mix(mix(cur_gradient[s].xyz, cur_gradient[s + 1].xyz, f.x),
-                mix(cur_gradient[s + p.width].xyz, cur_gradient[s + p.width + 1].xyz, f.x), f.y);
+  vec3 Ig = mix(mix(texelFetch(cur_gradient, int(s)).xyz, texelFetch(cur_gradient, int(s + 1)).xyz, f.x),
+                mix(texelFetch(cur_gradient, int(s + p.width)).xyz, texelFetch(cur_gradient, int(s + p.width + 1)).xyz, f.x), f.y);
   float r = Ig.x - Im, gx = Ig.y, gy = Ig.z;
   float iz = 1.0 / c.z;
   vec3 g_cam = vec3(gx * p.fx * iz, gy * p.fy * iz, -(gx * p.fx * c.x + gy * p.fy * c.y) * iz * iz);

@@ -7,7 +7,7 @@
 #include "host_device.h"
 
 layout(local_size_x_id = VKL_SPEC_WORKGROUP_X, local_size_y_id = VKL_SPEC_WORKGROUP_Y) in;
-layout(std430, binding = 0) readonly buffer InDepth { float depth[]; };
+layout(binding = 0) uniform samplerBuffer depth;
 layout(std430, binding = 1) writeonly buffer OutVertex { vec4 vertex[]; };
 layout(std430, binding = 2) writeonly buffer OutNormal { vec4 normal[]; };
 layout(push_constant) uniform Push { VertexNormalParams p; };
@@ -20,14 +20,14 @@ void main() {
   ivec2 px = ivec2(gl_GlobalInvocationID.xy);
   if (px.x >= int(p.width) || px.y >= int(p.height)) return;
   int i = px.y * int(p.width) + px.x;
-  float d = depth[i];
+  float d = texelFetch(depth, int(i)).x;
   vec4 vout = vec4(0.0), nout = vec4(0.0);
   if (d > 0.0) {
     vec3 v00 = backProject(px.x, px.y, d);
     vout = vec4(v00, 1.0);
     if (px.x + 1 < int(p.width) && px.y + 1 < int(p.height)) {
-      float d10 = depth[i + 1];
-      float d01 = depth[i + int(p.width)];
+      float d10 = texelFetch(depth, int(i + 1)).x;
+      float d01 = texelFetch(depth, int(i + int(p.width))).x;
       if (d10 > 0.0 && d01 > 0.0) {
         vec3 n = cross(backProject(px.x + 1, px.y, d10) - v00, backProject(px.x, px.y + 1, d01) - v00);
         float len = length(n);

@@ -15,6 +15,9 @@ using gpu::divUp;
 namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+// predict_splat.comp: the map read as texels, the depth and index keys as storage (atomics).
+using K = BindingKind;
+const std::vector<BindingKind> kSplatBindings{K::TexelUvec4, K::StorageBuffer, K::StorageBuffer};
 
 }  // namespace
 
@@ -23,9 +26,13 @@ void packTransform(const Eigen::Isometry3d& T, float out[12]) {
   std::memcpy(out, M.data(), 12 * sizeof(float));
 }
 
+gpu::ComputePipelineDesc desc(const char* shader, std::vector<BindingKind> bindings, uint32_t push,
+                              uint32_t variant) {
+  return {shader, std::move(bindings), push, {{VKL_SPEC_VARIANT, variant}}};
+}
+
 gpu::ComputePipelineDesc desc(const char* shader, int buffers, uint32_t push, uint32_t variant) {
-  return {shader, std::vector<BindingKind>(size_t(buffers), BindingKind::StorageBuffer), push,
-          {{VKL_SPEC_VARIANT, variant}}};
+  return desc(shader, std::vector<BindingKind>(size_t(buffers), BindingKind::StorageBuffer), push, variant);
 }
 
 SurfelStore::SurfelStore(const gpu::Context& ctx, uint32_t cap) : capacity(cap) {
@@ -58,8 +65,8 @@ Preprocessor::Preprocessor(const gpu::Context& ctx, const FusionConfig& c)
       pyramid_(ctx, kernels::PyramidKind::Depth, 3.0f * c.bilateral_sigma_depth_m),
       intensity_pyramid_(ctx, kernels::PyramidKind::Intensity),
       vertex_normal_(ctx),
-      intensity_(ctx, desc("intensity.comp", 2, sizeof(L::ReduceParams))),
-      intensity_gradient_(ctx, desc("intensity_gradient.comp", 2, sizeof(L::ImageParams))) {}
+      intensity_(ctx, desc("intensity.comp", {K::TexelUint, K::StorageBuffer}, sizeof(L::ReduceParams))),
+      intensity_gradient_(ctx, desc("intensity_gradient.comp", {K::TexelFloat, K::StorageBuffer}, sizeof(L::ImageParams))) {}
 
 void Preprocessor::run(const Frame& frame, PreprocessedFrame& out) const {
   const Intrinsics& K = out.K[0];
@@ -121,10 +128,10 @@ ModelPredictor::ModelPredictor(const gpu::Context& ctx, const FusionConfig& c, c
     : ctx_(ctx),
       config_(c),
       K_(K),
-      splat_depth_(ctx, desc("predict_splat.comp", 3, sizeof(L::PredictParams), 0)),
-      splat_index_(ctx, desc("predict_splat.comp", 3, sizeof(L::PredictParams), 1)),
-      gather_(ctx, desc("predict_gather.comp", 6, sizeof(L::PredictParams))),
-      subsample_(ctx, desc("map_subsample.comp", 4, sizeof(L::PyramidParams))),
+      splat_depth_(ctx, desc("predict_splat.comp", kSplatBindings, sizeof(L::PredictParams), 0)),
+      splat_index_(ctx, desc("predict_splat.comp", kSplatBindings, sizeof(L::PredictParams), 1)),
+      gather_(ctx, desc("predict_gather.comp", {K::TexelUvec4, K::StorageBuffer, K::StorageBuffer, K::StorageBuffer, K::StorageBuffer, K::StorageBuffer}, sizeof(L::PredictParams))),
+      subsample_(ctx, desc("map_subsample.comp", {K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer}, sizeof(L::PyramidParams))),
       intensity_pyramid_(ctx, kernels::PyramidKind::Intensity) {}
 
 void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time,
@@ -172,7 +179,10 @@ Tracker::Tracker(const gpu::Context& ctx, const FusionConfig& c)
     : ctx_(ctx),
       config_(c),
       terms_(ctx, [&] {
-        auto d = desc("track_terms.comp", 8, sizeof(L::TrackParams));
+        auto d = desc("track_terms.comp",
+                      {K::TexelVec4, K::TexelVec4, K::TexelVec4, K::TexelVec4, K::TexelVec4, K::TexelFloat,
+                       K::StorageBuffer, K::StorageBuffer},
+                      sizeof(L::TrackParams));
         d.spec_constants = {gpu::SpecConstant::f(3, c.icp_sigma_a), gpu::SpecConstant::f(4, c.icp_sigma_b),
                             gpu::SpecConstant::f(5, c.icp_huber_k)};
         return d;
@@ -254,11 +264,11 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
     : ctx_(ctx),
       config_(c),
       K_(K),
-      associate_(ctx, desc("fuse_associate.comp", 6, sizeof(L::FuseParams))),
-      update_(ctx, desc("fuse_update.comp", 5, sizeof(L::FuseParams))),
-      append_(ctx, desc("fuse_append.comp", 6, sizeof(L::FuseParams))),
-      cleanup_(ctx, desc("fuse_cleanup.comp", 3, sizeof(L::FuseParams))),
-      gather_(ctx, desc("surfel_gather.comp", 4, sizeof(L::CompactParams))),
+      associate_(ctx, desc("fuse_associate.comp", {K::TexelUvec4, K::TexelUint, K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer}, sizeof(L::FuseParams))),
+      update_(ctx, desc("fuse_update.comp", {K::StorageBuffer, K::TexelVec4, K::TexelVec4, K::TexelUint, K::TexelUint}, sizeof(L::FuseParams))),
+      append_(ctx, desc("fuse_append.comp", {K::StorageBuffer, K::TexelVec4, K::TexelVec4, K::TexelUint, K::TexelUint, K::StorageBuffer}, sizeof(L::FuseParams))),
+      cleanup_(ctx, desc("fuse_cleanup.comp", {K::TexelUvec4, K::TexelVec4, K::StorageBuffer}, sizeof(L::FuseParams))),
+      gather_(ctx, desc("surfel_gather.comp", {K::TexelUvec4, K::StorageBuffer, K::TexelUint, K::StorageBuffer}, sizeof(L::CompactParams))),
       compaction_(ctx) {
   const size_t n = size_t(K.width) * K.height;
   claims_ = gpu::Buffer<uint32_t>(ctx, c.capacity);

@@ -22,6 +22,9 @@ using Vec4Buffer = gpu::Buffer<Eigen::Vector4f>;
 // floats the shaders expect (fusion_common.glsl); a pipeline of `buffers` storage buffers.
 void packTransform(const Eigen::Isometry3d& T, float out[12]);
 gpu::ComputePipelineDesc desc(const char* shader, int buffers, uint32_t push, uint32_t variant = 0);
+// With the binding kinds spelled out (texel bindings for the gathers of hot kernels).
+gpu::ComputePipelineDesc desc(const char* shader, std::vector<gpu::BindingKind> bindings, uint32_t push,
+                              uint32_t variant = 0);
 
 // GPU surfel storage: two buffers used in turn (cleanup compacts from one into the other).
 struct SurfelStore {

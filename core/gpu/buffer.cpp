@@ -11,7 +11,7 @@ RawBuffer::RawBuffer(const Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags 
   VkBufferCreateInfo bi{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   bi.size = bytes;
   bi.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-             VK_BUFFER_USAGE_TRANSFER_DST_BIT | extra_usage;
+             VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | extra_usage;
   bi.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   VKL_VK(vkCreateBuffer(ctx.device(), &bi, nullptr, &buffer_));
   VkMemoryRequirements req;
@@ -47,6 +47,8 @@ RawBuffer& RawBuffer::staging(VkDeviceSize bytes) const {
 void RawBuffer::release() {
   staging_.reset();
   if (!ctx_) return;
+  for (const auto& [format, view] : texel_views_) vkDestroyBufferView(ctx_->device(), view, nullptr);
+  texel_views_.clear();
   if (buffer_) vkDestroyBuffer(ctx_->device(), buffer_, nullptr);
   if (memory_) vkFreeMemory(ctx_->device(), memory_, nullptr);
   buffer_ = VK_NULL_HANDLE;
@@ -64,6 +66,7 @@ RawBuffer& RawBuffer::operator=(RawBuffer&& o) noexcept {
     mapped_ = std::exchange(o.mapped_, nullptr);
     coherent_ = o.coherent_;
     staging_ = std::move(o.staging_);
+    texel_views_ = std::exchange(o.texel_views_, {});
   }
   return *this;
 }
@@ -117,6 +120,20 @@ const void* RawBuffer::hostData() const {
 
 void RawBuffer::recordFill(VkCommandBuffer cmd, uint32_t value) const {
   vkCmdFillBuffer(cmd, buffer_, 0, VK_WHOLE_SIZE, value);
+}
+
+VkBufferView RawBuffer::texelView(VkFormat format) const {
+  for (const auto& [f, view] : texel_views_)
+    if (f == format) return view;
+  VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+  vi.buffer = buffer_;
+  vi.format = format;
+  vi.offset = 0;
+  vi.range = VK_WHOLE_SIZE;
+  VkBufferView view = VK_NULL_HANDLE;
+  VKL_VK(vkCreateBufferView(ctx_->device(), &vi, nullptr, &view));
+  texel_views_.emplace_back(format, view);
+  return view;
 }
 
 void computeBarrier(VkCommandBuffer cmd) {

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "core/gpu/context.h"
@@ -39,6 +40,10 @@ class RawBuffer {
   const void* hostData() const;
   // Records a fill of the whole buffer with a 32-bit pattern (before a kernel that accumulates).
   void recordFill(VkCommandBuffer cmd, uint32_t value) const;
+  // A view of the whole buffer as a uniform texel buffer of `format`, made on first use and kept
+  // with the buffer (for BindingKind::Texel*: lavapipe fetches texels with vector code, where a
+  // storage-buffer load at a per-invocation index is a branchy loop over the SIMD lanes).
+  VkBufferView texelView(VkFormat format) const;
 
  private:
   const Context* ctx_ = nullptr;
@@ -50,6 +55,7 @@ class RawBuffer {
   // Reused for transfers to/from device-local memory: allocating a staging buffer per
   // transfer costs far more than the copy on discrete GPUs.
   mutable std::unique_ptr<RawBuffer> staging_;
+  mutable std::vector<std::pair<VkFormat, VkBufferView>> texel_views_;
   RawBuffer& staging(VkDeviceSize bytes) const;
   void release();
 };

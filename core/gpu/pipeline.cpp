@@ -7,6 +7,25 @@
 
 namespace vklabel::gpu {
 
+namespace {
+VkDescriptorType descriptorType(BindingKind kind) {
+  switch (kind) {
+    case BindingKind::StorageBuffer: return VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    case BindingKind::StorageImage: return VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+    default: return VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+  }
+}
+VkFormat texelFormat(BindingKind kind) {
+  switch (kind) {
+    case BindingKind::TexelFloat: return VK_FORMAT_R32_SFLOAT;
+    case BindingKind::TexelVec4: return VK_FORMAT_R32G32B32A32_SFLOAT;
+    case BindingKind::TexelUint: return VK_FORMAT_R32_UINT;
+    case BindingKind::TexelUvec4: return VK_FORMAT_R32G32B32A32_UINT;
+    default: return VK_FORMAT_UNDEFINED;
+  }
+}
+}  // namespace
+
 namespace detail {
 
 VkDescriptorSetLayout createPushSetLayout(const Context& ctx, const std::vector<BindingKind>& bindings,
@@ -15,8 +34,7 @@ VkDescriptorSetLayout createPushSetLayout(const Context& ctx, const std::vector<
   for (uint32_t i = 0; i < bindings.size(); ++i) {
     VkDescriptorSetLayoutBinding b{};
     b.binding = i;
-    b.descriptorType = bindings[i] == BindingKind::StorageBuffer ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
-                                                                 : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+    b.descriptorType = descriptorType(bindings[i]);
     b.descriptorCount = 1;
     b.stageFlags = stages;
     lb.push_back(b);
@@ -39,22 +57,26 @@ void pushDescriptors(const Context& ctx, VkCommandBuffer cmd, VkPipelineBindPoin
   std::vector<VkWriteDescriptorSet> writes(resources.size());
   std::vector<VkDescriptorBufferInfo> buffers(resources.size());
   std::vector<VkDescriptorImageInfo> images(resources.size());
+  std::vector<VkBufferView> texels(resources.size());
   uint32_t i = 0;
   for (const Resource& r : resources) {
     VkWriteDescriptorSet& w = writes[i];
     w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     w.dstBinding = i;
     w.descriptorCount = 1;
+    w.descriptorType = descriptorType(bindings[i]);
     if (bindings[i] == BindingKind::StorageBuffer) {
       VKL_CHECK(r.buffer) << "pipeline '" << name << "': binding " << i << " needs a buffer";
       buffers[i] = {r.buffer, 0, VK_WHOLE_SIZE};
-      w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
       w.pBufferInfo = &buffers[i];
-    } else {
+    } else if (bindings[i] == BindingKind::StorageImage) {
       VKL_CHECK(r.view) << "pipeline '" << name << "': binding " << i << " needs an image";
       images[i] = {VK_NULL_HANDLE, r.view, VK_IMAGE_LAYOUT_GENERAL};
-      w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
       w.pImageInfo = &images[i];
+    } else {
+      VKL_CHECK(r.raw) << "pipeline '" << name << "': binding " << i << " needs a buffer (read as texels)";
+      texels[i] = r.raw->texelView(texelFormat(bindings[i]));
+      w.pTexelBufferView = &texels[i];
     }
     ++i;
   }

@@ -16,7 +16,11 @@
 
 namespace vklabel::gpu {
 
-enum class BindingKind { StorageBuffer, StorageImage };
+// Texel*: a storage buffer read through a uniform texel buffer view of it (GLSL `samplerBuffer` /
+// `usamplerBuffer` with texelFetch) of 32-bit floats, vec4s, uints or uvec4s. Same data, but lavapipe
+// fetches texels with vector code, while a storage-buffer load at a per-invocation index is a
+// branchy loop over the SIMD lanes: use it for gathers in hot CPU-device kernels.
+enum class BindingKind { StorageBuffer, StorageImage, TexelFloat, TexelVec4, TexelUint, TexelUvec4 };
 
 struct SpecConstant {
   uint32_t id;
@@ -34,10 +38,11 @@ struct ComputePipelineDesc {
 // One resource for a binding: a buffer (whole range) or a storage image (GENERAL layout).
 struct Resource {
   VkBuffer buffer = VK_NULL_HANDLE;
+  const RawBuffer* raw = nullptr;  // for texel views
   VkImageView view = VK_NULL_HANDLE;
   template <typename T>
-  Resource(const Buffer<T>& b) : buffer(b.handle()) {}  // NOLINT: implicit by design
-  Resource(const RawBuffer& b) : buffer(b.handle()) {}  // NOLINT
+  Resource(const Buffer<T>& b) : buffer(b.handle()), raw(&b.raw()) {}  // NOLINT: implicit by design
+  Resource(const RawBuffer& b) : buffer(b.handle()), raw(&b) {}        // NOLINT
   Resource(const Image2D& i) : view(i.view()) {}        // NOLINT
 };
 

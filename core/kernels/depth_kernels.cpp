@@ -13,11 +13,13 @@ using gpu::divUp;
 namespace {
 constexpr uint32_t kTile = 16;  // 16x16 threads per workgroup for image kernels
 
+// Image-shaped kernels read their input image (binding 0) as texels and write storage buffers.
 gpu::ComputePipelineDesc imageKernel(const char* shader, int buffers, uint32_t push_bytes,
                                      std::vector<gpu::SpecConstant> extra = {}) {
   gpu::ComputePipelineDesc d;
   d.shader = shader;
   d.bindings.assign(size_t(buffers), BindingKind::StorageBuffer);
+  d.bindings[0] = BindingKind::TexelFloat;
   d.push_constant_bytes = push_bytes;
   d.spec_constants = {{VKL_SPEC_WORKGROUP_X, kTile}, {VKL_SPEC_WORKGROUP_Y, kTile}};
   d.spec_constants.insert(d.spec_constants.end(), extra.begin(), extra.end());

@@ -12,14 +12,14 @@ constexpr uint32_t kReduceThreads = 256;
 
 gpu::ComputePipelineDesc reduceDesc(uint32_t variant) {
   return {"reduce.comp",
-          {BindingKind::StorageBuffer, BindingKind::StorageBuffer},
+          {BindingKind::TexelFloat, BindingKind::StorageBuffer},
           sizeof(L::ReduceParams),
           {{VKL_SPEC_WORKGROUP_X, kReduceThreads}, {VKL_SPEC_VARIANT, variant}}};
 }
 
 gpu::ComputePipelineDesc compactDesc(uint32_t pass, uint32_t per_thread) {
   return {"compact.comp",
-          {BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer},
+          {BindingKind::TexelUint, BindingKind::StorageBuffer, BindingKind::StorageBuffer},
           sizeof(L::CompactParams),
           {{VKL_SPEC_VARIANT, pass}, {VKL_SPEC_COMPACT_PER_THREAD, per_thread}}};
 }
@@ -128,7 +128,7 @@ std::vector<uint32_t> StreamCompaction::run(const std::vector<uint32_t>& flags) 
 KeyCounter::KeyCounter(const gpu::Context& ctx)
     : ctx_(ctx),
       pipeline_(ctx, {"count_keys.comp",
-                      {BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer},
+                      {BindingKind::TexelUint, BindingKind::TexelUint, BindingKind::StorageBuffer},
                       sizeof(L::ReduceParams)}),
       counts_(ctx, 2, 0, gpu::Memory::HostVisible) {
   requireSubgroupArithmetic(ctx);
