@@ -1,7 +1,8 @@
 #version 460
 // Model prediction, gather: the surfel chosen at each pixel gives the predicted vertex (where
 // the pixel's ray meets the surfel's disc) and normal (world frame, w = 1 valid), colour and
-// intensity (as intensity.comp; -1 where nothing is predicted).
+// intensity (as intensity.comp; -1 where nothing is predicted). VARIANT 1 only turns the splat
+// keys into surfel indices (fusion's index map).
 #extension GL_GOOGLE_include_directive : require
 #include "host_device.h"
 #include "fusion_common.glsl"
@@ -14,6 +15,7 @@ layout(std430, binding = 3) writeonly buffer Normal { vec4 normal[]; };
 layout(std430, binding = 4) writeonly buffer Color { uint color[]; };
 layout(std430, binding = 5) writeonly buffer Intensity { float intensity[]; };
 layout(push_constant) uniform Push { PredictParams p; };
+layout(constant_id = VKL_SPEC_VARIANT) const uint INDEX_ONLY = 0;
 
 void main() {
   uvec2 px = gl_GlobalInvocationID.xy;
@@ -22,6 +24,7 @@ void main() {
   uint key = index_map[pix];
   uint id = key == VKL_EMPTY_KEY ? key : key & ((1u << VKL_SPLAT_INDEX_BITS) - 1u);
   index_map[pix] = id;
+  if (INDEX_ONLY != 0u) return;
   if (id == VKL_EMPTY_KEY) {
     vertex[pix] = vec4(0.0);
     normal[pix] = vec4(0.0);

@@ -114,7 +114,8 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
   const auto t2 = clock::now();
   const bool fused = r.status != TrackingStatus::Lost;
   if (fused) {
-    m.predictor.run(m.surfels, T, m.time, 0.0f, m.index);
+    m.predictor.run(m.surfels, T, m.time, 0.0f, m.index, ModelPredictor::Filter::Active,
+                    ModelPredictor::Maps::IndexOnly);
     const FusionStats fs = m.fuser.run(m.frame, T, m.time, m.index, m.surfels);
     r.added = fs.added;
     r.removed = fs.removed;

@@ -18,6 +18,8 @@ constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 // predict_splat.comp: the map read as texels, the depth and index keys as storage (atomics).
 using K = BindingKind;
 const std::vector<BindingKind> kSplatBindings{K::TexelUvec4, K::StorageBuffer, K::StorageBuffer};
+const std::vector<BindingKind> kGatherBindings{K::TexelUvec4,     K::StorageBuffer, K::StorageBuffer,
+                                               K::StorageBuffer, K::StorageBuffer, K::StorageBuffer};
 
 }  // namespace
 
@@ -130,12 +132,13 @@ ModelPredictor::ModelPredictor(const gpu::Context& ctx, const FusionConfig& c, c
       K_(K),
       splat_depth_(ctx, desc("predict_splat.comp", kSplatBindings, sizeof(L::PredictParams), 0)),
       splat_index_(ctx, desc("predict_splat.comp", kSplatBindings, sizeof(L::PredictParams), 1)),
-      gather_(ctx, desc("predict_gather.comp", {K::TexelUvec4, K::StorageBuffer, K::StorageBuffer, K::StorageBuffer, K::StorageBuffer, K::StorageBuffer}, sizeof(L::PredictParams))),
+      gather_(ctx, desc("predict_gather.comp", kGatherBindings, sizeof(L::PredictParams), 0)),
+      gather_index_(ctx, desc("predict_gather.comp", kGatherBindings, sizeof(L::PredictParams), 1)),
       subsample_(ctx, desc("map_subsample.comp", {K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer}, sizeof(L::PyramidParams))),
       intensity_pyramid_(ctx, kernels::PyramidKind::Intensity) {}
 
 void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time,
-                         float min_conf, ModelPrediction& out, Filter filter) const {
+                         float min_conf, ModelPrediction& out, Filter filter, Maps maps) const {
   out.T_world_camera = T_world_camera;
   L::PredictParams p{};
   packTransform(T_world_camera.inverse(), p.T_camera_world);
@@ -158,9 +161,11 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
       splat_index_.dispatch(cmd, {surfels.map(), out.depth_key, out.index_map}, p, divUp(surfels.count, 256));
       gpu::computeBarrier(cmd);
     }
-    gather_.dispatch(cmd, {surfels.map(), out.index_map, out.vertex[0], out.normal[0], out.color, out.intensity[0]}, p,
-                     divUp(p.width, 16), divUp(p.height, 16));
+    (maps == Maps::All ? gather_ : gather_index_)
+        .dispatch(cmd, {surfels.map(), out.index_map, out.vertex[0], out.normal[0], out.color, out.intensity[0]}, p,
+                  divUp(p.width, 16), divUp(p.height, 16));
     gpu::computeBarrier(cmd);
+    if (maps == Maps::IndexOnly) return;
     uint32_t w = p.width, h = p.height;
     for (int l = 1; l < kernels::kPyramidLevels; ++l) {
       L::PyramidParams pp{w, h, w / 2, h / 2, 0.0f};

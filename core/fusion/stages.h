@@ -84,14 +84,17 @@ class ModelPredictor {
   // surfels (GPU) at T_world_camera -> out; only surfels with confidence >= min_conf that pass
   // `filter` (active by default; loop closure also predicts the inactive model, relocalisation all).
   enum class Filter : uint32_t { Active = 0, Inactive = 1, All = 2 };  // = VKL_PREDICT_*
+  // IndexOnly writes only out.index_map (fusion's data association needs nothing else; the other
+  // maps keep what they held): no vertex/normal/colour maps, no pyramid.
+  enum class Maps { All, IndexOnly };
   void run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time, float min_conf,
-           ModelPrediction& out, Filter filter = Filter::Active) const;
+           ModelPrediction& out, Filter filter = Filter::Active, Maps maps = Maps::All) const;
 
  private:
   const gpu::Context& ctx_;
   FusionConfig config_;
   Intrinsics K_;
-  gpu::ComputePipeline splat_depth_, splat_index_, gather_, subsample_;
+  gpu::ComputePipeline splat_depth_, splat_index_, gather_, gather_index_, subsample_;
   kernels::PyramidDown intensity_pyramid_;
 };
 

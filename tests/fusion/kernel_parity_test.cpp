@@ -210,6 +210,11 @@ TEST_F(KernelParityTest, PredictionKernelsMatchOnAFusedMap) {
     index_differs += id != index_gpu[i];
   }
   EXPECT_LE(index_differs, 3u + npix / 1000) << "centre-distance quantisation steps decided differently";
+  // Fusion's index-only prediction gives the same index map.
+  fusion::ModelPrediction index_only(ctx(), camera());
+  rig.predictor.run(rig.surfels, T, 1, 0.0f, index_only, fusion::ModelPredictor::Filter::Active,
+                    fusion::ModelPredictor::Maps::IndexOnly);
+  EXPECT_EQ(countDifferent(index_only.index_map.download(), index_gpu), 0u);
 
   // Gather on the GPU's index map (surfel indices are keys with distance 0).
   const fusion::PredictedMaps maps = fusion::predictGatherReference(surfels, index_gpu, view);
