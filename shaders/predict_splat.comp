@@ -20,6 +20,7 @@ layout(constant_id = VKL_SPEC_VARIANT) const uint PASS = 0;
 layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[] read as texels (fetchSurfel)
 layout(std430, binding = 1) buffer DepthKey { uint depth_key[]; };
 layout(std430, binding = 2) buffer IndexMap { uint index_map[]; };
+layout(binding = 3) uniform usamplerBuffer depth_key_in;  // pass 1: pass 0's keys, read as texels
 layout(push_constant) uniform Push { PredictParams p; };
 
 void main() {
@@ -50,7 +51,7 @@ void main() {
       uint pix = uint(vv) * p.width + uint(uu);
       if (PASS == 0) {
         atomicMin(depth_key[pix], key);
-      } else if (t <= uintBitsToFloat(depth_key[pix]) * (1.0 + p.depth_tolerance)) {
+      } else if (t <= uintBitsToFloat(texelFetch(depth_key_in, int(pix)).x) * (1.0 + p.depth_tolerance)) {
         uint dq = min(uint(distance(vec2(u, v), vec2(uu, vv)) * 16.0), (1u << (32 - VKL_SPLAT_INDEX_BITS)) - 2u);
         atomicMin(index_map[pix], (dq << VKL_SPLAT_INDEX_BITS) | i);
       }

@@ -17,7 +17,7 @@ namespace {
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 // predict_splat.comp: the map read as texels, the depth and index keys as storage (atomics).
 using K = BindingKind;
-const std::vector<BindingKind> kSplatBindings{K::TexelUvec4, K::StorageBuffer, K::StorageBuffer};
+const std::vector<BindingKind> kSplatBindings{K::TexelUvec4, K::StorageBuffer, K::StorageBuffer, K::TexelUint};
 const std::vector<BindingKind> kGatherBindings{K::TexelUvec4,     K::StorageBuffer, K::StorageBuffer,
                                                K::StorageBuffer, K::StorageBuffer, K::StorageBuffer};
 
@@ -156,9 +156,11 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
     out.index_map.recordFill(cmd, VKL_EMPTY_KEY);
     gpu::computeBarrier(cmd);
     if (surfels.count) {
-      splat_depth_.dispatch(cmd, {surfels.map(), out.depth_key, out.index_map}, p, divUp(surfels.count, 256));
+      splat_depth_.dispatch(cmd, {surfels.map(), out.depth_key, out.index_map, out.depth_key}, p,
+                            divUp(surfels.count, 256));
       gpu::computeBarrier(cmd);
-      splat_index_.dispatch(cmd, {surfels.map(), out.depth_key, out.index_map}, p, divUp(surfels.count, 256));
+      splat_index_.dispatch(cmd, {surfels.map(), out.depth_key, out.index_map, out.depth_key}, p,
+                            divUp(surfels.count, 256));
       gpu::computeBarrier(cmd);
     }
     (maps == Maps::All ? gather_ : gather_index_)
