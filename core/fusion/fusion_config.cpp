@@ -35,6 +35,7 @@ std::vector<Named> fields(FusionConfig& c) {
       {"rgb_weight", &c.rgb_weight},
       {"intensity_sigma", &c.intensity_sigma},
       {"icp_min_step", &c.icp_min_step},
+      {"track_groups", &c.track_groups},
       {"lost_min_inlier_fraction", &c.lost_min_inlier_fraction},
       {"lost_max_rmse_m", &c.lost_max_rmse_m},
       {"lost_max_condition", &c.lost_max_condition},

@@ -39,6 +39,10 @@ struct FusionConfig {
   float rgb_weight = 0.01f;
   float intensity_sigma = 0.03f;   // intensity noise in [0, 1] units
   float icp_min_step = 1e-6f;      // a level stops when |t| (m) and |w| (rad) fall below this
+  // Workgroups of the tracker's terms pass, i.e. partial systems per iteration (each loops over
+  // its share of pixels); 0 = the device's reduction default (kernels::reduceGroups: 16 on a CPU
+  // device, where a workgroup costs, 128 on a GPU). Sums are reproducible for a fixed value.
+  uint32_t track_groups = 0;
   // Lost when the finest level has fewer inliers than this fraction of valid pixels, a larger
   // RMSE, an ill-conditioned system or a jump beyond the motion limits (EF reports tracking
   // failure from its ICP error and inlier count the same way).

@@ -195,9 +195,13 @@ Tracker::Tracker(const gpu::Context& ctx, const FusionConfig& c)
         return d;
       }()),
       solve_(ctx, desc("track_solve.comp", 2, sizeof(L::TrackParams))),
-      groups_(kernels::reduceGroups(ctx)),
+      groups_(c.track_groups ? c.track_groups : kernels::reduceGroups(ctx)),
       partials_(ctx, size_t(groups_) * VKL_REDUCE_STRIDE),
-      state_(ctx, 1, 0, gpu::Memory::HostVisible) {}
+      state_(ctx, 1, 0, gpu::Memory::HostVisible) {
+  VKL_CHECK(groups_ <= ctx.limits().maxComputeWorkGroupCount[0])
+      << "fusion parameter track_groups: " << groups_ << " exceeds the device's "
+      << ctx.limits().maxComputeWorkGroupCount[0] << " workgroups per dispatch";
+}
 
 TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPrediction& model,
                             const Eigen::Isometry3d& T_init) const {
