@@ -125,6 +125,10 @@ void RawBuffer::recordFill(VkCommandBuffer cmd, uint32_t value) const {
 VkBufferView RawBuffer::texelView(VkFormat format) const {
   for (const auto& [f, view] : texel_views_)
     if (f == format) return view;
+  const VkDeviceSize texel_bytes = format == VK_FORMAT_R32G32B32A32_SFLOAT || format == VK_FORMAT_R32G32B32A32_UINT ? 16 : 4;
+  VKL_CHECK(bytes_ / texel_bytes <= ctx_->limits().maxTexelBufferElements)
+      << "a GPU buffer of " << bytes_ << " bytes is " << bytes_ / texel_bytes << " texels; device '" << ctx_->info().name
+      << "' reads at most " << ctx_->limits().maxTexelBufferElements << " through a texel view";
   VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
   vi.buffer = buffer_;
   vi.format = format;
