@@ -132,7 +132,7 @@ gpu::ComputePipelineDesc splatDesc(const gpu::Context& ctx) {
          "splatting needs";
   gpu::ComputePipelineDesc d;
   d.shader = "view_splat.comp";
-  d.bindings.assign(2, gpu::BindingKind::StorageBuffer);
+  d.bindings = {gpu::BindingKind::TexelUvec4, gpu::BindingKind::StorageBuffer};
   d.push_constant_bytes = sizeof(layout::ViewMapParams);
   return d;
 }
@@ -141,7 +141,7 @@ gpu::GraphicsPipelineDesc resolveDesc() {
   gpu::GraphicsPipelineDesc d;
   d.vertex_shader = "view_resolve.vert";
   d.fragment_shader = "view_resolve.frag";
-  d.bindings.assign(2, gpu::BindingKind::StorageBuffer);
+  d.bindings = {gpu::BindingKind::TexelUvec4, gpu::BindingKind::TexelUint};
   d.push_constant_bytes = sizeof(layout::ViewMapParams);
   d.depth_test = true;  // gl_FragDepth: the meshes are depth-tested against the map
   return d;

@@ -9,9 +9,9 @@
 #include "host_device.h"
 
 layout(local_size_x = 256) in;
-layout(std430, binding = 0) readonly buffer CanvasBits { uint canvas_bits[]; };  // [slot][rows][words]
+layout(binding = 0) uniform usamplerBuffer canvas_bits;  // [slot][rows][words]
 layout(std430, binding = 1) buffer Stats { uint stats[]; };                       // [slot][VKL_LABEL_STATS]
-layout(std430, binding = 2) readonly buffer Rects { uvec4 rects[]; };  // see label_finish.comp
+layout(binding = 2) uniform usamplerBuffer rects;  // see label_finish.comp
 layout(push_constant) uniform Push { LabelFinishParams p; };
 
 void main() {
@@ -21,13 +21,13 @@ void main() {
   uint slot = gl_GlobalInvocationID.z * p.objects + k;  // z: frame of the batch
   // Threads cover the words of the object's projected box only (the dispatch is sized for the
   // largest box of the batch): the rest of the canvas holds no bit of it.
-  uvec4 r = rects[slot];
+  uvec4 r = texelFetch(rects, int(slot));
   uint box_words = r.z / 32u - r.x / 32u + 1u;
   uint t = gl_GlobalInvocationID.x;
   uint row = r.y + t / box_words, x0 = (r.x / 32u + t % box_words) * 32u;
   bool in_rect = row <= r.w;
   if (!subgroupAny(in_rect)) return;  // whole subgroup leaves together
-  uint bits = in_rect ? canvas_bits[slot * words + row * words_per_row + x0 / 32u] : 0u;
+  uint bits = in_rect ? texelFetch(canvas_bits, int(slot * words + row * words_per_row + x0 / 32u)).x : 0u;
   uint n = subgroupAdd(bitCount(bits));
   uint min_x = subgroupMin(bits != 0u ? x0 + uint(findLSB(bits)) : 0xffffffffu);
   uint max_x = subgroupMax(bits != 0u ? x0 + uint(findMSB(bits)) : 0u);

@@ -19,16 +19,17 @@
 #include "host_device.h"
 
 layout(local_size_x = 64) in;
-layout(std430, binding = 0) readonly buffer ObjectDepth { uint object_depth[]; };  // [slot][pixel]
-layout(std430, binding = 1) readonly buffer SensorDepth { float sensor_depth[]; };  // [frame][pixel]
-layout(std430, binding = 2) readonly buffer ObjectIds { uint object_ids[]; };       // [object]
+// Inputs read as texels (gpu::BindingKind::Texel*).
+layout(binding = 0) uniform usamplerBuffer object_depth;  // [slot][pixel]
+layout(binding = 1) uniform samplerBuffer sensor_depth;   // [frame][pixel]
+layout(binding = 2) uniform usamplerBuffer object_ids;    // [object]
 layout(std430, binding = 3) writeonly buffer Labels { uint labels[]; };            // [frame][pixel]
 layout(std430, binding = 4) writeonly buffer Depth { float depth_out[]; };         // [frame][pixel]
 layout(std430, binding = 5) writeonly buffer Masks { uint masks[]; };  // [slot][2][rows][words]: amodal, visible
 layout(std430, binding = 6) buffer Stats { uint stats[]; };            // [slot][VKL_LABEL_STATS]
 // Per slot: the object's projected bounding box in canvas pixels (x0, y0, x1, y1 inclusive),
 // from its mesh bounds; the object has no depth outside it, so words outside it skip the object.
-layout(std430, binding = 7) readonly buffer Rects { uvec4 rects[]; };
+layout(binding = 7) uniform usamplerBuffer rects;
 layout(push_constant) uniform Push { LabelFinishParams p; };
 
 const uint kNone = 0xffffffffu;
@@ -80,7 +81,7 @@ void main() {
   float sensor[32], dmin[32];
   uint nearest[32];
   for (uint i = 0; i < n_px; ++i) {
-    sensor[i] = p.has_sensor != 0u ? sensor_depth[first + i] : 0.0;
+    sensor[i] = p.has_sensor != 0u ? texelFetch(sensor_depth, int(first + i)).x : 0.0;
     dmin[i] = empty;
     nearest[i] = kNone;
   }
@@ -88,7 +89,7 @@ void main() {
   // needs only the object's own depth); the nearest object per pixel.
   for (uint k = 0; k < p.objects; ++k) {
     uint slot = frame * p.objects + k;
-    uvec4 r = rects[slot];
+    uvec4 r = texelFetch(rects, int(slot));
     uint i0 = max(r.x, cu0) - cu0, i1 = min(r.z + 1u, cu0 + n_px) - cu0;
     bool hit = cv >= r.y && cv <= r.w && r.x < cu0 + n_px && r.z >= cu0;
     if (!subgroupAny(hit)) continue;  // uniform per subgroup: the reductions stay valid
@@ -96,7 +97,7 @@ void main() {
     if (hit) {
       uint base = slot * npix + (first - frame * npix);
       for (uint i = i0; i < i1; ++i) {
-        float d = uintBitsToFloat(object_depth[base + i]);
+        float d = uintBitsToFloat(texelFetch(object_depth, int(base + i)).x);
         if (!(d < empty)) continue;
         amodal |= 1u << i;
         if (d < dmin[i]) {
@@ -117,7 +118,7 @@ void main() {
   if (p.has_sensor == 0u)
     for (uint k = 0; k < p.objects; ++k) {
       uint slot = frame * p.objects + k;
-      uvec4 r = rects[slot];
+      uvec4 r = texelFetch(rects, int(slot));
       bool hit = cv >= r.y && cv <= r.w && r.x < cu0 + n_px && r.z >= cu0;
       if (!subgroupAny(hit)) continue;
       uint visible = 0u;
@@ -130,7 +131,7 @@ void main() {
   for (uint i = 0; i < n_px; ++i) {
     bool labelled = nearest[i] != kNone;
     if (labelled && p.has_sensor != 0u) labelled = dmin[i] - sensor[i] <= p.delta_m || sensor[i] <= 0.0;
-    labels[first + i] = labelled ? object_ids[nearest[i]] : 0u;
+    labels[first + i] = labelled ? texelFetch(object_ids, int(nearest[i])).x : 0u;
     depth_out[first + i] = nearest[i] != kNone ? dmin[i] : 0.0;
   }
 }

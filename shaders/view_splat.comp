@@ -11,19 +11,20 @@
 
 layout(local_size_x = 256) in;
 
-layout(std430, binding = 0) readonly buffer Surfels { ViewSurfel surfels[]; };
+layout(binding = 0) uniform usamplerBuffer surfels;  // ViewSurfel[] as texels: 3 per surfel
 layout(std430, binding = 1) buffer Nearest { uint64_t nearest[]; };  // cleared to all ones
 layout(push_constant) uniform Push { ViewMapParams p; };
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= p.surfel_count) return;
-  // Only position and radius: most of the struct is for the resolve pass.
-  vec3 c = (toMat4(p.view.T_camera_world) * vec4(surfels[i].px, surfels[i].py, surfels[i].pz, 1.0)).xyz;
+  // Only position and radius (the first texel): the rest is for the resolve pass.
+  vec4 s = uintBitsToFloat(texelFetch(surfels, int(3u * i)));
+  vec3 c = (toMat4(p.view.T_camera_world) * vec4(s.xyz, 1.0)).xyz;
   if (c.z <= p.view.near_m || c.z >= p.view.far_m) return;
   float u = p.view.fx * c.x / c.z + p.view.cx, v = p.view.fy * c.y / c.z + p.view.cy;
   // At least the centre pixel; at most max_radius_px (very near surfels leave gaps, not stalls).
-  float r = min(surfels[i].radius * p.view.fx / c.z, p.max_radius_px);
+  float r = min(s.w * p.view.fx / c.z, p.max_radius_px);
   if (u + r < -0.5 || v + r < -0.5 || u - r > p.view.width - 0.5 || v - r > p.view.height - 0.5) return;
   int w = int(p.view.width), h = int(p.view.height);
   int cu = int(round(u)), cv = int(round(v));

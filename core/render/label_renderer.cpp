@@ -207,10 +207,12 @@ struct LabelRenderer::Impl {
         draw(ctx, target, draw_desc),
         draw_culled(ctx, target, culledDesc(draw_desc)),
         finish(ctx, {.shader = "label_finish.comp",
-                     .bindings = std::vector<BindingKind>(8, BindingKind::StorageBuffer),
+                     .bindings = {BindingKind::TexelUint, BindingKind::TexelFloat, BindingKind::TexelUint,
+                                  BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer,
+                                  BindingKind::StorageBuffer, BindingKind::TexelUvec4},
                      .push_constant_bytes = sizeof(L::LabelFinishParams)}),
         canvas(ctx, {.shader = "label_canvas.comp",
-                     .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer},
+                     .bindings = {BindingKind::TexelUint, BindingKind::StorageBuffer, BindingKind::TexelUvec4},
                      .push_constant_bytes = sizeof(L::LabelFinishParams)}) {
     if (c.mode == LabelMode::LabelsDepth) {
       tiles = std::clamp(ctx.limits().maxImageDimension2D / image_h, 1u, c.batch);
