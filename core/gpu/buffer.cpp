@@ -122,10 +122,9 @@ void RawBuffer::recordFill(VkCommandBuffer cmd, uint32_t value) const {
   vkCmdFillBuffer(cmd, buffer_, 0, VK_WHOLE_SIZE, value);
 }
 
-VkBufferView RawBuffer::texelView(VkFormat format) const {
+VkBufferView RawBuffer::texelView(VkFormat format, uint32_t texel_bytes) const {
   for (const auto& [f, view] : texel_views_)
     if (f == format) return view;
-  const VkDeviceSize texel_bytes = format == VK_FORMAT_R32G32B32A32_SFLOAT || format == VK_FORMAT_R32G32B32A32_UINT ? 16 : 4;
   VKL_CHECK(bytes_ / texel_bytes <= ctx_->limits().maxTexelBufferElements)
       << "a GPU buffer of " << bytes_ << " bytes is " << bytes_ / texel_bytes << " texels; device '" << ctx_->info().name
       << "' reads at most " << ctx_->limits().maxTexelBufferElements << " through a texel view";

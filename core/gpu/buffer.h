@@ -43,7 +43,8 @@ class RawBuffer {
   // A view of the whole buffer as a uniform texel buffer of `format`, made on first use and kept
   // with the buffer (for BindingKind::Texel*: lavapipe fetches texels with vector code, where a
   // storage-buffer load at a per-invocation index is a branchy loop over the SIMD lanes).
-  VkBufferView texelView(VkFormat format) const;
+  // texel_bytes: the format's size, to check the device's texel count limit.
+  VkBufferView texelView(VkFormat format, uint32_t texel_bytes) const;
 
  private:
   const Context* ctx_ = nullptr;

@@ -15,13 +15,17 @@ VkDescriptorType descriptorType(BindingKind kind) {
     default: return VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
   }
 }
-VkFormat texelFormat(BindingKind kind) {
+struct TexelFormat {
+  VkFormat format;
+  uint32_t bytes;
+};
+TexelFormat texelFormat(BindingKind kind) {
   switch (kind) {
-    case BindingKind::TexelFloat: return VK_FORMAT_R32_SFLOAT;
-    case BindingKind::TexelVec4: return VK_FORMAT_R32G32B32A32_SFLOAT;
-    case BindingKind::TexelUint: return VK_FORMAT_R32_UINT;
-    case BindingKind::TexelUvec4: return VK_FORMAT_R32G32B32A32_UINT;
-    default: return VK_FORMAT_UNDEFINED;
+    case BindingKind::TexelFloat: return {VK_FORMAT_R32_SFLOAT, 4};
+    case BindingKind::TexelVec4: return {VK_FORMAT_R32G32B32A32_SFLOAT, 16};
+    case BindingKind::TexelUint: return {VK_FORMAT_R32_UINT, 4};
+    case BindingKind::TexelUvec4: return {VK_FORMAT_R32G32B32A32_UINT, 16};
+    default: return {VK_FORMAT_UNDEFINED, 0};
   }
 }
 }  // namespace
@@ -75,7 +79,8 @@ void pushDescriptors(const Context& ctx, VkCommandBuffer cmd, VkPipelineBindPoin
       w.pImageInfo = &images[i];
     } else {
       VKL_CHECK(r.raw) << "pipeline '" << name << "': binding " << i << " needs a buffer (read as texels)";
-      texels[i] = r.raw->texelView(texelFormat(bindings[i]));
+      const TexelFormat t = texelFormat(bindings[i]);
+      texels[i] = r.raw->texelView(t.format, t.bytes);
       w.pTexelBufferView = &texels[i];
     }
     ++i;
