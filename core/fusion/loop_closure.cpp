@@ -146,7 +146,9 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
   const Eigen::Isometry3d& T_active = active.T_world_camera;
   // The inactive model with the same confidence as the tracking prediction (EF: its confidence
   // threshold for both).
-  predictor.run(surfels, T_guess, time, config_.prediction_min_confidence, inactive_, ModelPredictor::Filter::Inactive);
+  // Index map first: most checks end at the coverage test.
+  predictor.run(surfels, T_guess, time, config_.prediction_min_confidence, inactive_, ModelPredictor::Filter::Inactive,
+                ModelPredictor::Maps::IndexOnly);
   // Only the coverage is needed here (8 bytes back, not both maps); the maps are read only when a
   // deformation needs their surfels.
   const uint32_t npix = uint32_t(K_.width) * uint32_t(K_.height);
@@ -155,6 +157,7 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
   ev.inactive_fraction = double(n_inactive) / double(npix);
   if (ev.inactive_fraction < config_.loop_min_inactive_fraction)
     return reject("too little of the inactive model in view");
+  predictor.completeMaps(surfels, inactive_);
 
   // The active view in its camera frame, as the tracker's input frame.
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {

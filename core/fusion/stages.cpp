@@ -137,14 +137,42 @@ ModelPredictor::ModelPredictor(const gpu::Context& ctx, const FusionConfig& c, c
       subsample_(ctx, desc("map_subsample.comp", {K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer}, sizeof(L::PyramidParams))),
       intensity_pyramid_(ctx, kernels::PyramidKind::Intensity) {}
 
-void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time,
-                         float min_conf, ModelPrediction& out, Filter filter, Maps maps) const {
-  out.T_world_camera = T_world_camera;
+L::PredictParams ModelPredictor::params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const {
   L::PredictParams p{};
   packTransform(T_world_camera.inverse(), p.T_camera_world);
   p.fx = float(K_.fx), p.fy = float(K_.fy), p.cx = float(K_.cx), p.cy = float(K_.cy);
   p.width = uint32_t(K_.width), p.height = uint32_t(K_.height);
   p.surfels = surfels.count;
+  return p;
+}
+
+void ModelPredictor::recordMaps(VkCommandBuffer cmd, const SurfelStore& surfels, const L::PredictParams& p,
+                                ModelPrediction& out) const {
+  gather_.dispatch(cmd, {surfels.map(), out.index_map, out.vertex[0], out.normal[0], out.color, out.intensity[0]}, p,
+                   divUp(p.width, 16), divUp(p.height, 16));
+  gpu::computeBarrier(cmd);
+  uint32_t w = p.width, h = p.height;
+  for (int l = 1; l < kernels::kPyramidLevels; ++l) {
+    L::PyramidParams pp{w, h, w / 2, h / 2, 0.0f};
+    subsample_.dispatch(cmd, {out.vertex[l - 1], out.normal[l - 1], out.vertex[l], out.normal[l]}, pp,
+                        divUp(w / 2, 16), divUp(h / 2, 16));
+    // Intensity is filtered like the frame's pyramid, so both sides see the same blur.
+    intensity_pyramid_.record(cmd, out.intensity[l - 1], int(w), int(h), out.intensity[l]);
+    gpu::computeBarrier(cmd);
+    w /= 2;
+    h /= 2;
+  }
+}
+
+void ModelPredictor::completeMaps(const SurfelStore& surfels, ModelPrediction& out) const {
+  const L::PredictParams p = params(surfels, out.T_world_camera);
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) { recordMaps(cmd, surfels, p, out); }, "predict");
+}
+
+void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time,
+                         float min_conf, ModelPrediction& out, Filter filter, Maps maps) const {
+  out.T_world_camera = T_world_camera;
+  L::PredictParams p = params(surfels, T_world_camera);
   p.time = time;
   p.active_window = config_.active_window;
   p.min_conf = min_conf;
@@ -163,22 +191,13 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
                             divUp(surfels.count, 256));
       gpu::computeBarrier(cmd);
     }
-    (maps == Maps::All ? gather_ : gather_index_)
-        .dispatch(cmd, {surfels.map(), out.index_map, out.vertex[0], out.normal[0], out.color, out.intensity[0]}, p,
-                  divUp(p.width, 16), divUp(p.height, 16));
-    gpu::computeBarrier(cmd);
-    if (maps == Maps::IndexOnly) return;
-    uint32_t w = p.width, h = p.height;
-    for (int l = 1; l < kernels::kPyramidLevels; ++l) {
-      L::PyramidParams pp{w, h, w / 2, h / 2, 0.0f};
-      subsample_.dispatch(cmd, {out.vertex[l - 1], out.normal[l - 1], out.vertex[l], out.normal[l]}, pp,
-                          divUp(w / 2, 16), divUp(h / 2, 16));
-      // Intensity is filtered like the frame's pyramid, so both sides see the same blur.
-      intensity_pyramid_.record(cmd, out.intensity[l - 1], int(w), int(h), out.intensity[l]);
-      gpu::computeBarrier(cmd);
-      w /= 2;
-      h /= 2;
+    if (maps == Maps::All) {
+      recordMaps(cmd, surfels, p, out);
+      return;
     }
+    gather_index_.dispatch(cmd, {surfels.map(), out.index_map, out.vertex[0], out.normal[0], out.color, out.intensity[0]},
+                           p, divUp(p.width, 16), divUp(p.height, 16));
+    gpu::computeBarrier(cmd);
   }, "predict");
 }
 

@@ -89,6 +89,9 @@ class ModelPredictor {
   enum class Maps { All, IndexOnly };
   void run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time, float min_conf,
            ModelPrediction& out, Filter filter = Filter::Active, Maps maps = Maps::All) const;
+  // The rest of an IndexOnly prediction (the map unchanged since): the same maps as Maps::All
+  // (the gather's key decoding leaves surfel indices as they are).
+  void completeMaps(const SurfelStore& surfels, ModelPrediction& out) const;
 
  private:
   const gpu::Context& ctx_;
@@ -96,6 +99,9 @@ class ModelPredictor {
   Intrinsics K_;
   gpu::ComputePipeline splat_depth_, splat_index_, gather_, gather_index_, subsample_;
   kernels::PyramidDown intensity_pyramid_;
+  gpu::layout::PredictParams params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const;
+  void recordMaps(VkCommandBuffer cmd, const SurfelStore& surfels, const gpu::layout::PredictParams& p,
+                  ModelPrediction& out) const;
 };
 
 struct TrackingResult {

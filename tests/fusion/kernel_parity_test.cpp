@@ -215,6 +215,15 @@ TEST_F(KernelParityTest, PredictionKernelsMatchOnAFusedMap) {
   rig.predictor.run(rig.surfels, T, 1, 0.0f, index_only, fusion::ModelPredictor::Filter::Active,
                     fusion::ModelPredictor::Maps::IndexOnly);
   EXPECT_EQ(countDifferent(index_only.index_map.download(), index_gpu), 0u);
+  // ... and completing it gives the same maps as the whole prediction.
+  rig.predictor.completeMaps(rig.surfels, index_only);
+  EXPECT_EQ(countDifferent(index_only.index_map.download(), index_gpu), 0u);
+  EXPECT_EQ(countDifferent(index_only.color.download(), pred.color.download()), 0u);
+  for (int l = 0; l < kernels::kPyramidLevels; ++l) {
+    EXPECT_TRUE(index_only.vertex[l].download() == pred.vertex[l].download()) << "level " << l;
+    EXPECT_TRUE(index_only.normal[l].download() == pred.normal[l].download()) << "level " << l;
+    EXPECT_TRUE(index_only.intensity[l].download() == pred.intensity[l].download()) << "level " << l;
+  }
 
   // Gather on the GPU's index map (surfel indices are keys with distance 0).
   const fusion::PredictedMaps maps = fusion::predictGatherReference(surfels, index_gpu, view);
