@@ -6,6 +6,8 @@
 #include <random>
 #include <vector>
 
+#include "core/fusion/fusion_reference.h"
+#include "core/fusion/stages.h"
 #include "core/gpu/context.h"
 #include "core/gpu/pipeline.h"
 #include "core/kernels/depth_kernels.h"
@@ -44,6 +46,46 @@ ImageF32 syntheticDepth(int w, int h, uint32_t seed) {
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// Model prediction (both splat passes, gather, pyramids) of a map with `layers` surfels per
+// valid pixel of the depth frame, each layer 2 mm behind the last and shifted by a third of a
+// pixel (a fused map holds several overlapping surfels per pixel), seen from the camera.
+void benchPrediction(gpu::Context& ctx, const Intrinsics& K, const ImageF32& depth, int repeats) {
+  constexpr int kLayers = 3;
+  std::vector<gpu::layout::Surfel> map;
+  for (int layer = 0; layer < kLayers; ++layer)
+    for (int v = 0; v < depth.height; ++v)
+      for (int u = 0; u < depth.width; ++u) {
+        const float z = depth.at(u, v);
+        if (z <= 0.0f) continue;
+        fusion::SurfelValues s;
+        const float uu = float(u) + float(layer) / 3.0f, vv = float(v) + float(layer) / 3.0f, zz = z + 0.002f * layer;
+        s.position = {float((uu - K.cx) / K.fx) * zz, float((vv - K.cy) / K.fy) * zz, zz};
+        s.normal = -s.position.normalized();
+        s.radius = 1.41421356f * zz / float(K.fx);  // ElasticFusion's initial radius, facing the camera
+        s.confidence = 10.0f;
+        s.color = 0x808080u;
+        map.push_back(fusion::encodeSurfel(s));
+      }
+  fusion::FusionConfig config;
+  fusion::SurfelStore store(ctx, uint32_t(map.size()));
+  store.buffers[0].uploadBytes(map.data(), map.size() * sizeof(gpu::layout::Surfel));
+  store.count = uint32_t(map.size());
+  fusion::ModelPredictor predictor(ctx, config, K);
+  fusion::ModelPrediction out(ctx, K);
+  std::vector<double> all, index_only;
+  ctx.setProfiling(true);
+  for (int rep = 0; rep < repeats + 1; ++rep)
+    for (const auto maps : {fusion::ModelPredictor::Maps::All, fusion::ModelPredictor::Maps::IndexOnly}) {
+      ctx.resetProfile();
+      predictor.run(store, Eigen::Isometry3d::Identity(), 1, 0.0f, out, fusion::ModelPredictor::Filter::Active, maps);
+      if (rep > 0) (maps == fusion::ModelPredictor::Maps::All ? all : index_only).push_back(ctx.profile()["predict"]);
+    }
+  ctx.setProfiling(false);
+  std::printf("model prediction, %zu surfels (%d per valid pixel):\n", map.size(), kLayers);
+  std::printf("  %-28s %9.3f ms\n", "splats + gather + pyramids", median(all));
+  std::printf("  %-28s %9.3f ms\n", "splats + index map only", median(index_only));
 }
 
 void benchKernels(const GlobalOptions& global, const KernelBenchOptions& o) {
@@ -121,6 +163,7 @@ void benchKernels(const GlobalOptions& global, const KernelBenchOptions& o) {
     std::printf("  %-28s %9.3f ms  (min %.3f)\n", names[k], med, *std::min_element(ms[k].begin(), ms[k].end()));
   }
   std::printf("  %-28s %9.3f ms\n", "sum", total);
+  benchPrediction(ctx, K, depth, o.repeats);
 }
 
 }  // namespace
