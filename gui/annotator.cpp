@@ -110,7 +110,8 @@ Annotator::Annotator(const gpu::Context& ctx, const std::string& scene_folder, c
   for (size_t i = 0; i < cloud_.size(); ++i)
     surfels[i] = makeSurfel(cloud_.positions[i], cloud_.normals[i],
                             cloud_.colors.empty() ? Eigen::Vector3f(0.7f, 0.7f, 0.7f) : cloud_.colors[i],
-                            options_.splat_radius_m, hasConfidence() ? cloud_.confidences[i] : 0.0f);
+                            cloud_.radii.empty() ? options_.splat_radius_m : cloud_.radii[i],
+                            hasConfidence() ? cloud_.confidences[i] : 0.0f);
   scene_gpu_->setSurfels(surfels);
   table_mesh_ = scene_gpu_->addMesh(tableSquare());
   if (!library_.empty()) chosen_ = library_.objects().front().name;

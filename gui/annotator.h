@@ -58,7 +58,9 @@ enum class Tool { None, Table, ThreeClick, OneClick };
 
 struct AnnotatorOptions {
   align::SceneCloudOptions cloud;
-  float splat_radius_m = 0.0025f;  // surfels of a merged-frame cloud (3 mm voxels) cover the surface
+  // Splat radius of clouds without per-point radii (a map.ply has them): surfels of a
+  // merged-frame cloud (3 mm voxels) cover the surface.
+  float splat_radius_m = 0.0025f;
   double nudge_m = 0.005;
   double nudge_deg = 5.0;
   // map.ply's confidence of stable surfels, marked by the confidence view (`vklabel fuse

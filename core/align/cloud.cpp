@@ -206,9 +206,10 @@ SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confi
     }
   }
   VKL_CHECK(vertex) << path << ": no 'vertex' element";
-  int slot[11];  // x y z nx ny nz red green blue confidence (index into props, or -1)
-  static constexpr const char* kSlotNames[] = {"x", "y", "z", "nx", "ny", "nz", "red", "green", "blue", "confidence"};
-  constexpr int kSlots = 10;
+  constexpr int kSlots = 11;
+  int slot[kSlots];  // x y z nx ny nz red green blue confidence radius (index into props, or -1)
+  static constexpr const char* kSlotNames[kSlots] = {"x",   "y",     "z",    "nx",         "ny",    "nz",
+                                                     "red", "green", "blue", "confidence", "radius"};
   for (int s = 0; s < kSlots; ++s) {
     slot[s] = -1;
     for (size_t k = 0; k < vertex->props.size(); ++k)
@@ -221,7 +222,7 @@ SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confi
     VKL_CHECK(slot[s] >= 0) << path << ": vertex has no '" << kSlotNames[s]
                             << "' property (a scene cloud needs x y z nx ny nz)";
   const bool has_color = slot[6] >= 0 && slot[7] >= 0 && slot[8] >= 0;
-  const bool has_confidence = slot[9] >= 0;
+  const bool has_confidence = slot[9] >= 0, has_radius = slot[10] >= 0;
   VKL_CHECK(!min_confidence || has_confidence)
       << path << ": a confidence threshold was given but the vertices have no 'confidence' property";
   for (const PlyProperty& p : vertex->props)
@@ -233,6 +234,7 @@ SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confi
   cloud.normals.reserve(vertex->count);
   if (has_color) cloud.colors.reserve(vertex->count);
   if (has_confidence) cloud.confidences.reserve(vertex->count);
+  if (has_radius) cloud.radii.reserve(vertex->count);
   std::vector<double> v(vertex->props.size());
   const auto keep = [&](size_t row) {
     for (int s = 0; s < 6; ++s)
@@ -250,6 +252,11 @@ SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confi
       cloud.colors.push_back(c.cwiseMax(0.0f).cwiseMin(1.0f));
     }
     if (has_confidence) cloud.confidences.push_back(float(v[size_t(slot[9])]));
+    if (has_radius) {
+      const double r = v[size_t(slot[10])];
+      VKL_CHECK(std::isfinite(r) && r >= 0.0) << path << ": vertex " << row << ": radius " << r << " is not a length";
+      cloud.radii.push_back(float(r));
+    }
   };
 
   if (format == Format::Ascii) {

@@ -21,6 +21,7 @@ struct SceneCloud {
   std::vector<Eigen::Vector3f> normals;     // unit, facing the cameras that saw the point
   std::vector<Eigen::Vector3f> colors;      // RGB in [0, 1]; empty when the source has none
   std::vector<float> confidences;           // a PLY's 'confidence' (the surfel map's); else empty
+  std::vector<float> radii;                 // a PLY's 'radius' (the surfel map's, metres); else empty
   std::vector<Eigen::Vector3d> viewpoints;  // camera centres (world) the cloud was seen from
 
   size_t size() const { return positions.size(); }
@@ -28,8 +29,8 @@ struct SceneCloud {
 };
 
 // A PLY point cloud with per-vertex normals: `element vertex` with float/double x y z nx ny nz,
-// optional red green blue (uchar, or float in [0, 1]) and confidence (kept in `confidences`); other
-// properties (radius, ...) and later elements are ignored. ascii, binary_little_endian and binary_big_endian.
+// optional red green blue (uchar, or float in [0, 1]), confidence and radius (kept in `confidences`,
+// `radii`); other properties and later elements are ignored. ascii, binary_little_endian and binary_big_endian.
 // Vertices whose confidence is below min_confidence are dropped (the property must then exist).
 // Errors name the file and what is wrong.
 SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confidence = std::nullopt);
@@ -58,7 +59,8 @@ SceneCloud cloudFromDepth(const Frame& frame, const Eigen::Isometry3d& T_world_c
 
 // Averages the points of each voxel (positions, colours; normals summed and renormalised), so
 // merged views of one surface become one point per voxel, in voxel-key order. Viewpoints are kept;
-// confidences are not (this and mergeClouds make clouds of back-projected frames, which have none).
+// confidences and radii are not (this and mergeClouds make clouds of back-projected frames, which
+// have none).
 SceneCloud voxelDownsample(const SceneCloud& cloud, double voxel_m);
 
 // Concatenates clouds (viewpoints too); all must agree on having colours.

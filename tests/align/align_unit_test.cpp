@@ -127,6 +127,27 @@ TEST(SceneCloud, PlyRoundTripWithConfidenceFilter) {
   expectError([&] { align::loadPlyCloud(path, 1.0); }, "no 'confidence' property");
 }
 
+// A surfel map's radius property (vklabel fuse writes one) is kept per point; a bad one is an error.
+TEST(SceneCloud, PlyRadiiAreKeptAndChecked) {
+  const fs::path dir = test::freshOutputDir("align-ply-radius");
+  const std::string path = (dir / "map.ply").string();
+  auto write = [&](const char* second_radius) {
+    std::ofstream f(path);
+    f << "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+         "property float nx\nproperty float ny\nproperty float nz\nproperty float radius\nend_header\n"
+         "0 0 1 0 0 -1 0.004\n0.1 0 1 0 0 -1 "
+      << second_radius << "\n";
+  };
+  write("0.0125");
+  const align::SceneCloud c = align::loadPlyCloud(path);
+  ASSERT_EQ(c.radii.size(), 2u);
+  EXPECT_FLOAT_EQ(c.radii[0], 0.004f);
+  EXPECT_FLOAT_EQ(c.radii[1], 0.0125f);
+  EXPECT_TRUE(c.confidences.empty());
+  write("-0.01");
+  expectError([&] { align::loadPlyCloud(path); }, "vertex 1: radius -0.01 is not a length");
+}
+
 TEST(SceneCloud, SceneMapWithTrajectoryViewpoints) {
   const fs::path dir = test::freshOutputDir("align-scene-map");
   scene::Scene s;
