@@ -76,8 +76,8 @@ void main() {
   uint cu0 = u0 + p.margin_x, cv = v + p.margin_y;           // ... on the canvas
   float empty = uintBitsToFloat(VKL_LABEL_DEPTH_EMPTY);
 
-  // Every buffer access costs a per-lane gather on lavapipe, so each value is loaded once and
-  // each object only over the part of this word inside its projected box.
+  // Every buffer access costs a gather on lavapipe (a store, a per-lane loop), so each value is
+  // loaded once and each object only over the part of this word inside its projected box.
   float sensor[32], dmin[32];
   uint nearest[32];
   for (uint i = 0; i < n_px; ++i) {

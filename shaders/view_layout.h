@@ -42,7 +42,7 @@ struct ViewParams {
   uint pad0, pad1;
 };
 
-// One surfel (storage buffer, binding 0 of the splat and resolve passes).
+// One surfel (binding 0 of the splat and resolve passes, read as 3 uvec4 texels).
 struct ViewSurfel {
   float px, py, pz, radius;       // world, metres
   float nx, ny, nz, confidence;   // unit normal; the map's confidence (0 when it has none)
