@@ -73,7 +73,7 @@ class BopExporter : public Exporter {
   void writeFrame(const ExportFrame& f, JobPool& jobs) override {
     jobs.submit([this, f] {
       const render::LabelFrame& L = *f.labels;
-      io::writePngRgb8(image("rgb", f.index), f.frame->color);
+      writeColorPng(image("rgb", f.index), f);
       io::writePngU16(image("depth", f.index), depthUnits(f.frame->depth, kDepthUnitsPerMetre));
       const Intrinsics& K = scene_.intrinsics;
       const Eigen::Isometry3d T_cw = f.T_world_camera.inverse();

@@ -78,7 +78,7 @@ class CocoExporter : public Exporter {
   void writeFrame(const ExportFrame& f, JobPool& jobs) override {
     jobs.submit([this, f] {
       const render::LabelFrame& L = *f.labels;
-      if (!images_) io::writePngRgb8(colorImagePath(f.index), f.frame->color);
+      if (!images_) writeColorPng(colorImagePath(f.index), f);
       const int w = L.class_ids.width, h = L.class_ids.height;
       Json image = {{"id", f.index},
                     {"file_name", fs::path(colorImagePath(f.index)).lexically_relative(dir_).string()},

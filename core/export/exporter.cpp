@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/export/output.h"
+#include "core/io/image_io.h"
 #include "core/types/error.h"
 
 namespace vklabel::exporters {
@@ -21,9 +22,15 @@ void queueExports(std::shared_ptr<const render::LabelBatch> batch, const std::fu
   for (uint32_t f = 0; f < batch->size(); ++f)
     jobs.submit([&exporters, &jobs, batch, f, ef = frame(f)]() mutable {
       ef.labels = std::make_shared<const render::LabelFrame>(batch->frame(f));
+      ef.color_png = std::make_shared<const ColorPng>(ef.frame);
       batch.reset();  // the renderer may reuse the memory once every frame of the batch is unpacked
       for (const auto& e : exporters) e->writeFrame(ef, jobs);
     });
+}
+
+const std::vector<uint8_t>& ColorPng::bytes() const {
+  std::call_once(once_, [this] { bytes_ = io::encodePngRgb8(frame_->color); });
+  return bytes_;
 }
 
 std::vector<Format> allFormats() { return {Format::LabelFusion, Format::Bop, Format::Coco}; }

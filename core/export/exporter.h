@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -59,12 +60,26 @@ struct ExportScene {
 };
 
 // One rendered frame. Shared pointers so exporters' jobs can keep the data alive cheaply.
+// A frame's colour image as PNG bytes, encoded on first use and shared by every format that
+// writes it (LabelFusion's _rgb.png and BOP's rgb/ are the same file). Thread-safe.
+class ColorPng {
+ public:
+  explicit ColorPng(std::shared_ptr<const Frame> frame) : frame_(std::move(frame)) {}
+  const std::vector<uint8_t>& bytes() const;
+
+ private:
+  std::shared_ptr<const Frame> frame_;
+  mutable std::once_flag once_;
+  mutable std::vector<uint8_t> bytes_;
+};
+
 struct ExportFrame {
   int index = 0;  // 0-based log frame: BOP im_id, COCO image id; LabelFusion numbers from 1
   double timestamp = 0.0;
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
   std::shared_ptr<const Frame> frame;  // colour (RGB) and sensor depth (metres)
   std::shared_ptr<const render::LabelFrame> labels;
+  std::shared_ptr<const ColorPng> color_png;  // of `frame`; set by queueExports
 };
 
 class Exporter {
@@ -89,7 +104,8 @@ class Exporter {
 
 // Queues one job per frame of a rendered batch (LabelRenderer::renderStream): the job unpacks
 // the frame's labels from the batch, lets the batch's memory go, and runs every exporter on it
-// (their writes run on that job's thread). frame(f) gives frame f of the batch without labels.
+// (their writes run on that job's thread). frame(f) gives frame f of the batch without labels
+// or colour PNG.
 void queueExports(std::shared_ptr<const render::LabelBatch> batch, const std::function<ExportFrame(uint32_t)>& frame,
                   const std::vector<std::unique_ptr<Exporter>>& exporters, JobPool& jobs);
 

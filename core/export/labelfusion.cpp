@@ -88,7 +88,7 @@ class LabelFusionExporter : public Exporter {
     jobs.submit([this, f] {
       const std::string b = base(f.index);
       const render::LabelFrame& L = *f.labels;
-      io::writePngRgb8(b + "_rgb.png", f.frame->color);
+      writeColorPng(b + "_rgb.png", f);
       io::writePngU16(b + "_depth.png", depthUnits(f.frame->depth, 1000.0));  // uint16 millimetres
       ImageGray8 labels(L.class_ids.width, L.class_ids.height);
       // Class ids <= 255: checked in the constructor.

@@ -123,6 +123,12 @@ Json millimetres(const Eigen::Vector3d& t_m) {
   return Json::array({t_m.x() * 1000.0, t_m.y() * 1000.0, t_m.z() * 1000.0});
 }
 
+void writeColorPng(const std::string& path, const ExportFrame& f) {
+  if (!f.color_png) return io::writePngRgb8(path, f.frame->color);
+  const std::vector<uint8_t>& png = f.color_png->bytes();
+  io::writeFileAtomic(path, png.data(), png.size());
+}
+
 ImageU16 depthUnits(const ImageF32& depth_m, double units_per_metre) {
   ImageU16 out(depth_m.width, depth_m.height, 0);
   for (size_t i = 0; i < depth_m.data.size(); ++i) {

@@ -50,6 +50,9 @@ Json millimetres(const Eigen::Vector3d& t_m);
 // Depth in metres as integer units (value = round(d * units_per_metre)); 0 stays 0 and a depth
 // beyond 65534 units becomes 0 ("no measurement") rather than a wrong clamped value.
 ImageU16 depthUnits(const ImageF32& depth_m, double units_per_metre);
+// The frame's colour image as a PNG at `path` (atomic): its shared encoding (ExportFrame::color_png)
+// when queueExports made one, else encoded here.
+void writeColorPng(const std::string& path, const ExportFrame& f);
 // A 0/1 mask as the 0/255 PNG image BOP stores.
 ImageGray8 mask255(const ImageGray8& mask01);
 // "%06d"-style zero padding.
