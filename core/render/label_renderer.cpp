@@ -265,6 +265,14 @@ struct LabelRenderer::Impl {
   }
 };
 
+uint32_t detail::fullModeBatch(uint32_t batch, uint32_t objects, size_t texels_per_object, size_t max_texels) {
+  if (objects == 0) return batch;
+  const size_t per_frame = size_t(objects) * texels_per_object;
+  VKL_CHECK(per_frame <= max_texels) << "label renderer: " << objects << " objects need " << per_frame
+                                     << " texels per frame in the full mode; the device reads at most " << max_texels;
+  return uint32_t(std::clamp<size_t>(max_texels / per_frame, 1, batch));
+}
+
 LabelRenderer::LabelRenderer(const gpu::Context& ctx, const LabelRendererConfig& config)
     : ctx_(ctx), config_(config) {
   const Intrinsics& K = config.intrinsics;
@@ -370,7 +378,11 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
         << "label renderer: sensor depth of frame " << i << " is " << (s ? s->width : 0) << "x"
         << (s ? s->height : 0) << ", expected " << m.image_w << "x" << m.image_h;
   }
-  if (full) m.reserve(ctx_, uint32_t(std::min<size_t>(config_.batch, T_world_camera.size())), nobj);
+  const uint32_t batch =
+      full ? detail::fullModeBatch(config_.batch, nobj, std::max(npix, size_t(wordsPerRow(m.canvas_w)) * m.canvas_h),
+                                   ctx_.limits().maxTexelBufferElements)
+           : config_.batch;
+  if (full) m.reserve(ctx_, uint32_t(std::min<size_t>(batch, T_world_camera.size())), nobj);
   std::vector<uint32_t> ids(nobj);
   for (uint32_t k = 0; k < nobj; ++k) ids[k] = uint32_t(items[k].class_id) | (uint32_t(items[k].instance_id) << 16);
   last_gpu_stages_ms_ = {};
@@ -431,11 +443,11 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
   };
 
   try {
-    for (size_t first = 0; first < T_world_camera.size(); first += config_.batch) {
+    for (size_t first = 0; first < T_world_camera.size(); first += batch) {
       detail::LabelSlot& s = acquire();
       queued.push_back(&s);
       const auto t_record = Clock::now();
-      const uint32_t frames = uint32_t(std::min<size_t>(config_.batch, T_world_camera.size() - first));
+      const uint32_t frames = uint32_t(std::min<size_t>(batch, T_world_camera.size() - first));
       s.first = first;
       s.frames = frames;
       s.image_w = m.image_w;

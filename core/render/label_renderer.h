@@ -31,7 +31,9 @@ struct LabelRendererConfig {
   // side), as bop_toolkit's calc_gt_info does for px_count_all and bbox_obj.
   bool enlarged_canvas = true;
   float near_m = 0.01f;
-  uint32_t batch = 1;  // frames recorded per submission (throughput on real GPUs)
+  // Frames recorded per submission (throughput on real GPUs); the full mode takes fewer when its
+  // per-object buffers would exceed the device's texel-buffer limit (maxTexelBufferElements).
+  uint32_t batch = 1;
   // Batches with their own readback memory (batch frames each): while the GPU renders into one,
   // the CPU reads the others (2 = double buffering). Allocated as the stream first needs them.
   uint32_t in_flight = 3;
@@ -92,6 +94,10 @@ struct LabelView {
 
 namespace detail {
 struct LabelSlot;
+// Frames per submission in the full mode: `batch`, fewer when `objects` per-object buffers of
+// `texels_per_object` each (read as texels by the finish and canvas passes) would exceed
+// `max_texels` (the device's maxTexelBufferElements); an error when one frame does.
+uint32_t fullModeBatch(uint32_t batch, uint32_t objects, size_t texels_per_object, size_t max_texels);
 }
 
 // The frames of one submission, in the renderer's readback memory. Consumers share it through

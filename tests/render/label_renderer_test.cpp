@@ -261,6 +261,15 @@ TEST_F(LabelRendererTest, LabelsDepthModeMatchesTheFullMode) {
   }
 }
 
+// The full mode's batch shrinks to keep its per-object texel views within the device's limit.
+TEST(LabelRendererBatch, FullModeBatchKeepsTexelViewsWithinTheLimit) {
+  EXPECT_EQ(render::detail::fullModeBatch(64, 6, 640 * 480, size_t(1) << 27), 64u);    // 72 would fit
+  EXPECT_EQ(render::detail::fullModeBatch(256, 6, 640 * 480, size_t(1) << 27), 72u);   // 256 would not
+  EXPECT_EQ(render::detail::fullModeBatch(8, 0, 640 * 480, 1000), 8u);                 // nothing drawn
+  EXPECT_EQ(render::detail::fullModeBatch(8, 2, 500, 1000), 1u);                       // exactly one frame
+  EXPECT_THROW(render::detail::fullModeBatch(8, 3, 500, 1000), Error);                 // not even one
+}
+
 // renderStream hands out batches in frame order; consumers on other threads keep them while the
 // next ones render, so with more batches than in_flight slots the stream must wait for their
 // release and reuse the memory. The frames equal render()'s, one frame per submission.
