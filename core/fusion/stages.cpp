@@ -68,7 +68,8 @@ Preprocessor::Preprocessor(const gpu::Context& ctx, const FusionConfig& c)
       intensity_pyramid_(ctx, kernels::PyramidKind::Intensity),
       vertex_normal_(ctx),
       intensity_(ctx, desc("intensity.comp", {K::TexelUint, K::StorageBuffer}, sizeof(L::ReduceParams))),
-      intensity_gradient_(ctx, desc("intensity_gradient.comp", {K::TexelFloat, K::StorageBuffer}, sizeof(L::ImageParams))) {}
+      intensity_gradient_(ctx,
+                          desc("intensity_gradient.comp", {K::TexelFloat, K::StorageBuffer}, sizeof(L::ImageParams))) {}
 
 void Preprocessor::run(const Frame& frame, PreprocessedFrame& out) const {
   const Intrinsics& K = out.K[0];
@@ -134,7 +135,8 @@ ModelPredictor::ModelPredictor(const gpu::Context& ctx, const FusionConfig& c, c
       splat_index_(ctx, desc("predict_splat.comp", kSplatBindings, sizeof(L::PredictParams), 1)),
       gather_(ctx, desc("predict_gather.comp", kGatherBindings, sizeof(L::PredictParams), 0)),
       gather_index_(ctx, desc("predict_gather.comp", kGatherBindings, sizeof(L::PredictParams), 1)),
-      subsample_(ctx, desc("map_subsample.comp", {K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer}, sizeof(L::PyramidParams))),
+      subsample_(ctx, desc("map_subsample.comp", {K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer},
+                           sizeof(L::PyramidParams))),
       intensity_pyramid_(ctx, kernels::PyramidKind::Intensity) {}
 
 L::PredictParams ModelPredictor::params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const {
@@ -147,10 +149,12 @@ L::PredictParams ModelPredictor::params(const SurfelStore& surfels, const Eigen:
 }
 
 void ModelPredictor::recordMaps(VkCommandBuffer cmd, const SurfelStore& surfels, const L::PredictParams& p,
-                                ModelPrediction& out) const {
-  gather_.dispatch(cmd, {surfels.map(), out.index_map, out.vertex[0], out.normal[0], out.color, out.intensity[0]}, p,
-                   divUp(p.width, 16), divUp(p.height, 16));
+                                ModelPrediction& out, Maps maps) const {
+  (maps == Maps::All ? gather_ : gather_index_)
+      .dispatch(cmd, {surfels.map(), out.index_map, out.vertex[0], out.normal[0], out.color, out.intensity[0]}, p,
+                divUp(p.width, 16), divUp(p.height, 16));
   gpu::computeBarrier(cmd);
+  if (maps == Maps::IndexOnly) return;
   uint32_t w = p.width, h = p.height;
   for (int l = 1; l < kernels::kPyramidLevels; ++l) {
     L::PyramidParams pp{w, h, w / 2, h / 2, 0.0f};
@@ -166,7 +170,7 @@ void ModelPredictor::recordMaps(VkCommandBuffer cmd, const SurfelStore& surfels,
 
 void ModelPredictor::completeMaps(const SurfelStore& surfels, ModelPrediction& out) const {
   const L::PredictParams p = params(surfels, out.T_world_camera);
-  ctx_.submitAndWait([&](VkCommandBuffer cmd) { recordMaps(cmd, surfels, p, out); }, "predict");
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) { recordMaps(cmd, surfels, p, out, Maps::All); }, "predict");
 }
 
 void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time,
@@ -191,13 +195,7 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
                             divUp(surfels.count, 256));
       gpu::computeBarrier(cmd);
     }
-    if (maps == Maps::All) {
-      recordMaps(cmd, surfels, p, out);
-      return;
-    }
-    gather_index_.dispatch(cmd, {surfels.map(), out.index_map, out.vertex[0], out.normal[0], out.color, out.intensity[0]},
-                           p, divUp(p.width, 16), divUp(p.height, 16));
-    gpu::computeBarrier(cmd);
+    recordMaps(cmd, surfels, p, out, maps);
   }, "predict");
 }
 
@@ -294,11 +292,17 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
     : ctx_(ctx),
       config_(c),
       K_(K),
-      associate_(ctx, desc("fuse_associate.comp", {K::TexelUvec4, K::TexelUint, K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer}, sizeof(L::FuseParams))),
-      update_(ctx, desc("fuse_update.comp", {K::StorageBuffer, K::TexelVec4, K::TexelVec4, K::TexelUint, K::TexelUint}, sizeof(L::FuseParams))),
-      append_(ctx, desc("fuse_append.comp", {K::StorageBuffer, K::TexelVec4, K::TexelVec4, K::TexelUint, K::TexelUint, K::StorageBuffer}, sizeof(L::FuseParams))),
+      associate_(ctx, desc("fuse_associate.comp",
+                           {K::TexelUvec4, K::TexelUint, K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer},
+                           sizeof(L::FuseParams))),
+      update_(ctx, desc("fuse_update.comp", {K::StorageBuffer, K::TexelVec4, K::TexelVec4, K::TexelUint, K::TexelUint},
+                        sizeof(L::FuseParams))),
+      append_(ctx, desc("fuse_append.comp",
+                        {K::StorageBuffer, K::TexelVec4, K::TexelVec4, K::TexelUint, K::TexelUint, K::StorageBuffer},
+                        sizeof(L::FuseParams))),
       cleanup_(ctx, desc("fuse_cleanup.comp", {K::TexelUvec4, K::TexelVec4, K::StorageBuffer}, sizeof(L::FuseParams))),
-      gather_(ctx, desc("surfel_gather.comp", {K::TexelUvec4, K::StorageBuffer, K::TexelUint, K::StorageBuffer}, sizeof(L::CompactParams))),
+      gather_(ctx, desc("surfel_gather.comp", {K::TexelUvec4, K::StorageBuffer, K::TexelUint, K::StorageBuffer},
+                        sizeof(L::CompactParams))),
       compaction_(ctx) {
   const size_t n = size_t(K.width) * K.height;
   claims_ = gpu::Buffer<uint32_t>(ctx, c.capacity);

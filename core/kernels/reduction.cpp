@@ -147,7 +147,7 @@ void KeyCounter::record(VkCommandBuffer cmd, const gpu::Buffer<uint32_t>& a, con
 std::array<uint32_t, 2> KeyCounter::run(const gpu::Buffer<uint32_t>& a, const gpu::Buffer<uint32_t>& b,
                                         uint32_t count) const {
   ctx_.submitAndWait([&](VkCommandBuffer cmd) { record(cmd, a, b, count, counts_); }, "count_keys");
-  const std::vector<uint32_t> c = counts_.download();
+  const std::span<const uint32_t> c = counts_.hostView();  // host-visible: read in place, every frame
   return {c[0], c[1]};
 }
 
