@@ -11,6 +11,7 @@ vklabel_embed_shaders(
     label.frag
     label_finish.comp
     label_ids.frag
+    label_raster.comp
     label_canvas.comp
     shaded.vert
     shaded.frag

@@ -111,6 +111,25 @@ VKL_STRUCT(LabelDrawParams) {
   uint object_id;    // class id | instance id << 16 (labels + depth mode)
 };
 
+// Compute rasteriser (label_raster.comp): one dispatch per object, a workgroup per work item.
+VKL_STRUCT(LabelRasterParams) {
+  float fx;
+  float fy;
+  float cx;
+  float cy;
+  float inv_fx;  // 1 / fx
+  float inv_fy;
+  uint image_width;
+  uint image_height;
+  float near_m;
+  uint object;          // pose of frame f: T_camera_object[f * objects + object]
+  uint objects;
+  uint object_id;       // class id | instance id << 16
+  uint triangle_count;
+  uint cull_back_faces; // 1: skip back faces (closed, outward-wound mesh)
+  uint work_first;      // this object's first work item (cluster | frame << 22)
+};
+
 VKL_STRUCT(LabelFinishParams) {
   uint image_width;
   uint image_height;
@@ -308,6 +327,7 @@ static_assert(sizeof(TrackState) == 192);
 static_assert(sizeof(FuseParams) == 112);
 static_assert(sizeof(ShadedDrawParams) == 128);  // the minimum maxPushConstantsSize
 static_assert(sizeof(LabelDrawParams) == 116);
+static_assert(sizeof(LabelRasterParams) == 60);
 static_assert(sizeof(LabelFinishParams) == 36);
 static_assert(sizeof(BilateralParams) == 28);
 static_assert(sizeof(PyramidParams) == 20);

@@ -1,5 +1,6 @@
 add_library(vklabel_render STATIC
   label_renderer.cpp
+  raster_clusters.cpp
   shaded_renderer.cpp
 )
 target_link_libraries(vklabel_render PUBLIC vklabel::gpu PRIVATE vklabel::warnings vklabel::mesh)

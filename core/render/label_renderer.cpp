@@ -15,6 +15,7 @@
 #include "core/gpu/pipeline.h"
 #include "core/mesh/geometry.h"
 #include "core/render/draw_items.h"
+#include "core/render/raster_clusters.h"
 #include "shaders/host_device.h"
 
 namespace vklabel::render {
@@ -25,8 +26,11 @@ using gpu::BindingKind;
 namespace {
 
 struct GpuMesh {
-  detail::MeshBuffers buffers;  // vertices: xyz, packed
-  Eigen::Vector3d lo, hi;       // bounds in the object frame
+  detail::MeshBuffers buffers;  // graphics: vertices xyz, packed
+  gpu::Buffer<uint32_t> packed;  // compute rasteriser: detail::PackedMesh::words
+  std::vector<detail::Cluster> clusters;
+  uint32_t triangles = 0;
+  Eigen::Vector3d lo, hi;        // bounds in the object frame
   bool cull = false;            // closed and outward: drawn without back faces
 };
 
@@ -102,12 +106,15 @@ struct LabelSlot {
   explicit LabelSlot(const gpu::Context& ctx) : commands(ctx), timer(ctx, 5) {}
   gpu::InFlightCommands commands;
   gpu::GpuTimer timer;
-  gpu::Buffer<float> sensor, depth;
+  gpu::Buffer<float> sensor, depth, poses;  // poses: T_camera_object rows for the compute rasteriser
   gpu::Buffer<uint32_t> object_ids, rects, labels, stats, masks;
+  gpu::Buffer<uint32_t> work;  // compute rasteriser: cluster | frame << 22 per workgroup
+  std::vector<uint32_t> work_first, work_count;  // per object, in work
 
   size_t first = 0;
   uint32_t frames = 0, image_w = 0, image_h = 0, margin_x = 0, margin_y = 0;
   bool full = false, with_masks = false, enlarged_canvas = false;
+  bool keys = false;  // labels holds the compute rasteriser's 64-bit keys (see LabelView)
   std::vector<RenderItem> items;
   std::vector<Eigen::Isometry3d> T_co;  // [frame][object]
   // Guarded by the renderer's mutex. queued: taken by the stream (being filled, on the GPU, or
@@ -124,7 +131,9 @@ LabelView LabelBatch::view(uint32_t f) const {
   const detail::LabelSlot& s = slot_;
   VKL_CHECK(f < s.frames) << "label batch: frame " << f << " of " << s.frames;
   const size_t npix = size_t(s.image_w) * s.image_h;
-  return {int(s.image_w), int(s.image_h), s.labels.hostView().data() + f * npix, s.depth.hostView().data() + f * npix};
+  const int w = int(s.image_w), h = int(s.image_h);
+  if (s.keys) return {w, h, reinterpret_cast<const uint64_t*>(s.labels.hostView().data()) + f * npix};
+  return {w, h, s.labels.hostView().data() + f * npix, s.depth.hostView().data() + f * npix};
 }
 
 LabelFrame LabelBatch::frame(uint32_t f) const {
@@ -136,10 +145,11 @@ LabelFrame LabelBatch::frame(uint32_t f) const {
   lf.instance_ids = ImageU16(v.width, v.height);
   lf.depth = ImageF32(v.width, v.height);
   for (size_t i = 0; i < npix; ++i) {
-    lf.class_ids.data[i] = LabelView::classId(v.ids[i]);
-    lf.instance_ids.data[i] = LabelView::instanceId(v.ids[i]);
+    const uint32_t id = v.id(i);
+    lf.class_ids.data[i] = LabelView::classId(id);
+    lf.instance_ids.data[i] = LabelView::instanceId(id);
+    lf.depth.data[i] = v.depth(i);
   }
-  std::copy(v.depth, v.depth + npix, lf.depth.data.begin());
   if (!s.full) return lf;
   const size_t nobj = s.items.size();
   const size_t mask_words = size_t(wordsPerRow(s.image_w)) * s.image_h;
@@ -180,6 +190,8 @@ struct LabelRenderer::Impl {
   uint32_t tiles = 1;
   std::optional<gpu::RenderTarget> ids_target;
   std::optional<gpu::GraphicsPipeline> ids_draw, ids_draw_culled;
+  // ... or the compute rasteriser (LabelRaster::Compute), straight into the slot's memory.
+  std::optional<gpu::ComputePipeline> raster;
   // Working buffers of the full mode, device-local, sized for (batch frames) x (objects) and
   // grown on demand; every batch in flight uses them in turn (one queue, barriers between).
   uint32_t capacity_slots = 0, capacity_frames = 0;
@@ -214,7 +226,13 @@ struct LabelRenderer::Impl {
         canvas(ctx, {.shader = "label_canvas.comp",
                      .bindings = {BindingKind::TexelUint, BindingKind::StorageBuffer, BindingKind::TexelUvec4},
                      .push_constant_bytes = sizeof(L::LabelFinishParams)}) {
-    if (c.mode == LabelMode::LabelsDepth) {
+    if (c.mode == LabelMode::LabelsDepth && computeRaster(ctx, c.raster)) {
+      raster.emplace(ctx, gpu::ComputePipelineDesc{
+                              .shader = "label_raster.comp",
+                              .bindings = {BindingKind::TexelUvec4, BindingKind::TexelVec4, BindingKind::TexelUint,
+                                           BindingKind::StorageBuffer},
+                              .push_constant_bytes = sizeof(L::LabelRasterParams)});
+    } else if (c.mode == LabelMode::LabelsDepth) {
       tiles = std::clamp(ctx.limits().maxImageDimension2D / image_h, 1u, c.batch);
       if (c.frames_per_pass) tiles = std::min(tiles, c.frames_per_pass);
       ids_target.emplace(ctx, image_w, image_h * tiles,
@@ -228,6 +246,15 @@ struct LabelRenderer::Impl {
       ids_draw.emplace(ctx, *ids_target, ids_desc);
       ids_draw_culled.emplace(ctx, *ids_target, culledDesc(ids_desc));
     }
+  }
+
+  static bool computeRaster(const gpu::Context& ctx, LabelRaster r) {
+    if (r == LabelRaster::Graphics) return false;
+    const bool cpu = ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
+    if (r == LabelRaster::Auto) return cpu && ctx.info().int64_atomics;
+    VKL_CHECK(ctx.info().int64_atomics) << "device '" << ctx.info().name
+                                        << "' lacks 64-bit buffer atomics, needed by the compute label rasteriser";
+    return true;
   }
 
   // Only between streams: no batch in flight uses the working buffers then.
@@ -265,6 +292,9 @@ struct LabelRenderer::Impl {
   }
 };
 
+// A work item of the compute rasteriser: cluster | frame << 22 (one workgroup each).
+constexpr uint32_t kMaxClusters = 1u << 22, kMaxRasterFrames = 1u << 10;
+
 uint32_t detail::fullModeBatch(uint32_t batch, uint32_t objects, size_t texels_per_object, size_t max_texels) {
   if (objects == 0) return batch;
   const size_t per_frame = size_t(objects) * texels_per_object;
@@ -286,32 +316,45 @@ LabelRenderer::LabelRenderer(const gpu::Context& ctx, const LabelRendererConfig&
       << "device '" << ctx.info().name << "' lacks fragmentStoresAndAtomics, needed by the label rasteriser";
   const uint32_t scale = config.enlarged_canvas && config.mode == LabelMode::Full ? 3 : 1;
   impl_ = std::make_unique<Impl>(ctx, config, uint32_t(K.width) * scale, uint32_t(K.height) * scale);
+  VKL_CHECK(!impl_->raster || config.batch <= kMaxRasterFrames)
+      << "label renderer: the compute rasteriser takes batches of at most " << kMaxRasterFrames << " frames, got "
+      << config.batch;
 }
 
 LabelRenderer::~LabelRenderer() = default;
 
 uint32_t LabelRenderer::addMesh(const Mesh& mesh) {
   VKL_CHECK(!mesh.triangles.empty()) << "mesh '" << mesh.name << "' has no triangles";
-  GpuMesh g;
-  std::vector<float> v;
-  v.reserve(mesh.positions.size() * 3);
-  for (const auto& p : mesh.positions) v.insert(v.end(), {p.x(), p.y(), p.z()});
-  std::vector<uint32_t> idx;
-  idx.reserve(mesh.triangles.size() * 3);
-  for (const auto& t : mesh.triangles) {
+  for (const auto& t : mesh.triangles)
     for (int k = 0; k < 3; ++k)
       VKL_CHECK(t[k] >= 0 && size_t(t[k]) < mesh.positions.size())
           << "mesh '" << mesh.name << "': triangle index " << t[k] << " out of range";
-    idx.insert(idx.end(), {uint32_t(t[0]), uint32_t(t[1]), uint32_t(t[2])});
-  }
-  g.buffers.vertices = gpu::Buffer<float>(ctx_, v.size(), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-  g.buffers.vertices.upload(v);
-  g.buffers.indices = gpu::Buffer<uint32_t>(ctx_, idx.size(), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-  g.buffers.indices.upload(idx);
-  g.buffers.index_count = uint32_t(idx.size());
+  GpuMesh g;
   g.lo = g.hi = mesh.positions.front().cast<double>();
   for (const auto& p : mesh.positions) g.lo = g.lo.cwiseMin(p.cast<double>()), g.hi = g.hi.cwiseMax(p.cast<double>());
   g.cull = config_.cull_closed_meshes && mesh::isClosedAndOutward(mesh);
+  g.triangles = uint32_t(mesh.triangles.size());
+  if (impl_->raster) {
+    detail::PackedMesh packed = detail::packMesh(mesh);
+    VKL_CHECK(packed.clusters.size() <= kMaxClusters)
+        << "mesh '" << mesh.name << "' has " << mesh.triangles.size() << " triangles; the compute label rasteriser takes "
+        << kMaxClusters * detail::kClusterTriangles;
+    g.packed = gpu::Buffer<uint32_t>(ctx_, packed.words.size());
+    g.packed.upload(packed.words);
+    g.clusters = std::move(packed.clusters);
+  } else {
+    std::vector<float> v;
+    v.reserve(mesh.positions.size() * 3);
+    for (const auto& p : mesh.positions) v.insert(v.end(), {p.x(), p.y(), p.z()});
+    std::vector<uint32_t> idx;
+    idx.reserve(mesh.triangles.size() * 3);
+    for (const auto& t : mesh.triangles) idx.insert(idx.end(), {uint32_t(t[0]), uint32_t(t[1]), uint32_t(t[2])});
+    g.buffers.vertices = gpu::Buffer<float>(ctx_, v.size(), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    g.buffers.vertices.upload(v);
+    g.buffers.indices = gpu::Buffer<uint32_t>(ctx_, idx.size(), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    g.buffers.indices.upload(idx);
+    g.buffers.index_count = uint32_t(idx.size());
+  }
   impl_->meshes.push_back(std::move(g));
   return uint32_t(impl_->meshes.size() - 1);
 }
@@ -457,14 +500,45 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
       s.full = full;
       s.with_masks = full && with_masks && nobj;
       s.enlarged_canvas = config_.enlarged_canvas;
+      s.keys = m.raster.has_value();
       s.items = items;
       // T_camera_object per frame and object.
       s.T_co.resize(size_t(frames) * nobj);
       for (uint32_t f = 0; f < frames; ++f)
         for (uint32_t k = 0; k < nobj; ++k)
           s.T_co[size_t(f) * nobj + k] = T_world_camera[first + f].inverse() * items[k].T_world_object;
-      ensure(ctx_, s.labels, frames * npix);
-      ensure(ctx_, s.depth, frames * npix);
+      ensure(ctx_, s.labels, frames * npix * (s.keys ? 2 : 1));
+      if (!s.keys) ensure(ctx_, s.depth, frames * npix);
+      if (s.keys && nobj) {
+        std::vector<float> poses(s.T_co.size() * 12);
+        for (size_t o = 0; o < s.T_co.size(); ++o) {
+          // Steps to metres (detail::PackedMesh), then object to camera.
+          const GpuMesh& mesh = m.meshes[items[o % nobj].mesh];
+          Eigen::Matrix<double, 4, 4> S = Eigen::Matrix4d::Identity();
+          S.topLeftCorner<3, 3>() = ((mesh.hi - mesh.lo) / double(detail::kPackedMax)).asDiagonal();
+          S.topRightCorner<3, 1>() = mesh.lo;
+          const Eigen::Matrix<float, 3, 4, Eigen::RowMajor> T = (s.T_co[o].matrix() * S).topRows<3>().cast<float>();
+          std::copy(T.data(), T.data() + 12, poses.begin() + ptrdiff_t(o * 12));
+        }
+        ensure(ctx_, s.poses, poses.size());
+        s.poses.upload(poses);
+        // Per object the clusters that may show a pixel, frame by frame: the dispatch's workgroups.
+        std::vector<uint32_t> work;
+        s.work_first.assign(nobj, 0);
+        s.work_count.assign(nobj, 0);
+        for (uint32_t k = 0; k < nobj; ++k) {
+          const GpuMesh& mesh = m.meshes[items[k].mesh];
+          s.work_first[k] = uint32_t(work.size());
+          for (uint32_t f = 0; f < frames; ++f)
+            for (uint32_t c = 0; c < mesh.clusters.size(); ++c)
+              if (detail::clusterVisible(mesh.clusters[c], s.T_co[size_t(f) * nobj + k], config_.intrinsics,
+                                         config_.near_m, mesh.cull))
+                work.push_back(c | f << 22);
+          s.work_count[k] = uint32_t(work.size()) - s.work_first[k];
+        }
+        ensure(ctx_, s.work, std::max<size_t>(work.size(), 1));
+        if (!work.empty()) s.work.upload(work);
+      }
       if (full) {
         ensure(ctx_, s.object_ids, nobj);
         ensure(ctx_, s.rects, size_t(frames) * nobj * 4);
@@ -505,6 +579,10 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
           recordCopy(cmd, m.stats_init.handle(), m.stats.handle(), m.stats.size() * sizeof(uint32_t));
           gpu::computeBarrier(cmd);
         }
+        if (m.raster) {
+          vkCmdFillBuffer(cmd, s.labels.handle(), 0, VkDeviceSize(frames) * npix * sizeof(uint64_t), ~0u);
+          gpu::computeBarrier(cmd);
+        }
         timer.mark(cmd, 1);
         auto params = [&](uint32_t f) {
           return [&, f](size_t k, const GpuMesh&) {
@@ -528,6 +606,23 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
         const std::span<const Eigen::Isometry3d> all_T_co(s.T_co);
         const bool any_culled = std::any_of(items.begin(), items.end(), [&](const RenderItem& it) { return m.meshes[it.mesh].cull; });
         const bool any_two_sided = std::any_of(items.begin(), items.end(), [&](const RenderItem& it) { return !m.meshes[it.mesh].cull; });
+        if (m.raster) {
+          // Per object one dispatch over its triangles and the batch's frames, into the slot's keys.
+          for (uint32_t k = 0; k < nobj; ++k) {
+            if (s.work_count[k] == 0) continue;
+            const GpuMesh& mesh = m.meshes[items[k].mesh];
+            const L::LabelRasterParams p{float(K.fx),         float(K.fy),     float(K.cx), float(K.cy),
+                                         float(1.0 / K.fx),   float(1.0 / K.fy), m.image_w, m.image_h,
+                                         config_.near_m,      k,               nobj,        ids[k],
+                                         mesh.triangles,      mesh.cull ? 1u : 0u, s.work_first[k]};
+            m.raster->dispatch(cmd, {mesh.packed, s.poses, s.work, s.labels}, p, s.work_count[k]);
+          }
+          gpu::computeBarrier(cmd);  // host reads
+          timer.mark(cmd, 2);
+          timer.mark(cmd, 3);
+          timer.mark(cmd, 4);
+          return;
+        }
         if (!full) {
           // Per group of `tiles` frames: one pass, frame f drawn with the depth test into its own
           // rows (viewport and scissor), then both attachments copied into the slot at once (the

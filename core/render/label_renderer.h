@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <bit>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -23,6 +24,14 @@ namespace vklabel::render {
 // of the nearest object, by a depth-tested draw into attachments (what pyrender's segmentation
 // render gives); LabelFrame::objects stays empty and sensor depth is not used.
 enum class LabelMode { Full, LabelsDepth };
+
+// How the labels + depth mode rasterises. Graphics: the depth-tested draw above. Compute: one
+// compute invocation per triangle (label_raster.comp), for CPU devices, where the graphics
+// front end (vertex processing, set-up, binning) runs on one thread while a compute dispatch
+// uses every core. Same coverage rule (pixel centres) and depth; a pixel whose centre lies
+// within float rounding of a triangle edge may go to the other side. Auto: compute on CPU
+// devices, graphics elsewhere.
+enum class LabelRaster { Auto, Graphics, Compute };
 
 struct LabelRendererConfig {
   Intrinsics intrinsics;
@@ -41,6 +50,7 @@ struct LabelRendererConfig {
   // Labels + depth mode: frames drawn into one atlas render target per pass; 0 = as many as the
   // device's largest image holds (at most batch). Bounds the atlas's memory.
   uint32_t frames_per_pass = 0;
+  LabelRaster raster = LabelRaster::Auto;
   uint32_t unpack_threads = 0;  // threads assembling a batch's frames after readback; 0 = hardware threads
   // Skip the back faces of meshes that are closed and wound outwards (mesh::isClosedAndOutward):
   // they are hidden behind front faces, so labels, depth and masks are the same, for 1.7x less
@@ -83,13 +93,32 @@ struct LabelFrame {
   std::vector<ObjectLabel> objects;  // in RenderItem order
 };
 
-// One frame of a LabelBatch, read in place from the renderer's readback memory (no copy).
-struct LabelView {
+// One frame of a LabelBatch, read in place from the renderer's readback memory (no copy): the
+// graphics path's id and depth arrays, or the compute rasteriser's 64-bit key per pixel (low
+// word ~id, high word ~(float bits of 1 / depth): the nearest surface is the smallest key, and
+// the all-ones clear value reads as background), decoded here.
+class LabelView {
+ public:
+  LabelView() = default;
+  LabelView(int width, int height, const uint32_t* ids, const float* depth)
+      : width(width), height(height), ids_(ids), depth_(depth) {}
+  LabelView(int width, int height, const uint64_t* keys) : width(width), height(height), keys_(keys) {}
   int width = 0, height = 0;
-  const uint32_t* ids = nullptr;  // per pixel, row-major: class_id | instance_id << 16 (0 = background)
-  const float* depth = nullptr;   // rendered depth of the nearest object, metres, 0 = none
+  // Pixel i, row-major: class_id | instance_id << 16 (0 = background).
+  uint32_t id(size_t i) const { return keys_ ? ~uint32_t(keys_[i]) : ids_[i]; }
+  // Rendered depth of the nearest object at pixel i, metres, 0 = none.
+  float depth(size_t i) const {
+    if (!keys_) return depth_[i];
+    const float inverse = std::bit_cast<float>(~uint32_t(keys_[i] >> 32));
+    return inverse > 0.0f ? 1.0f / inverse : 0.0f;
+  }
   static uint16_t classId(uint32_t id) { return uint16_t(id & 0xffffu); }
   static uint16_t instanceId(uint32_t id) { return uint16_t(id >> 16); }
+
+ private:
+  const uint32_t* ids_ = nullptr;
+  const float* depth_ = nullptr;
+  const uint64_t* keys_ = nullptr;
 };
 
 namespace detail {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <set>
 #include <thread>
 
 #include "core/mesh/geometry.h"
@@ -210,9 +211,13 @@ TEST_F(LabelRendererTest, CullingClosedMeshesChangesNothing) {
   const Intrinsics K = camera();
   std::vector<Eigen::Isometry3d> poses;
   for (int i = 0; i < 3; ++i) poses.push_back(s.T_world_camera * pose(0.01 * i, 0, -0.02 * i, 0, 0.3 * i, 0));
-  for (const auto mode : {render::LabelMode::Full, render::LabelMode::LabelsDepth}) {
-    render::LabelRenderer culled(ctx(), {.intrinsics = K, .batch = 3, .mode = mode});
-    render::LabelRenderer two_sided(ctx(), {.intrinsics = K, .batch = 3, .mode = mode, .cull_closed_meshes = false});
+  using render::LabelMode, render::LabelRaster;
+  for (const auto& [mode, raster] : {std::pair{LabelMode::Full, LabelRaster::Graphics},
+                                     std::pair{LabelMode::LabelsDepth, LabelRaster::Graphics},
+                                     std::pair{LabelMode::LabelsDepth, LabelRaster::Compute}}) {
+    render::LabelRenderer culled(ctx(), {.intrinsics = K, .batch = 3, .mode = mode, .raster = raster});
+    render::LabelRenderer two_sided(
+        ctx(), {.intrinsics = K, .batch = 3, .mode = mode, .raster = raster, .cull_closed_meshes = false});
     for (const Mesh* m : s.meshes) culled.addMesh(*m), two_sided.addMesh(*m);
     const auto a = culled.render(poses, s.items);
     const auto b = two_sided.render(poses, s.items);
@@ -233,13 +238,15 @@ TEST_F(LabelRendererTest, CullingClosedMeshesChangesNothing) {
   }
 }
 
-// The labels + depth mode (depth-tested attachments) gives the full mode's labels and depth
-// without sensor depth, batched, and no per-object data.
+// The labels + depth mode (depth-tested attachments, or the compute rasteriser) gives the full
+// mode's labels and depth without sensor depth, batched, and no per-object data.
 TEST_F(LabelRendererTest, LabelsDepthModeMatchesTheFullMode) {
+  for (const auto raster : {render::LabelRaster::Graphics, render::LabelRaster::Compute}) {
+  SCOPED_TRACE(raster == render::LabelRaster::Graphics ? "graphics" : "compute");
   Scene s;
   const Intrinsics K = camera();
   render::LabelRenderer full(ctx(), {.intrinsics = K});
-  render::LabelRenderer fast(ctx(), {.intrinsics = K, .batch = 2, .mode = render::LabelMode::LabelsDepth});
+  render::LabelRenderer fast(ctx(), {.intrinsics = K, .batch = 2, .mode = render::LabelMode::LabelsDepth, .raster = raster});
   for (const Mesh* m : s.meshes) full.addMesh(*m), fast.addMesh(*m);
   std::vector<Eigen::Isometry3d> poses;
   for (int i = 0; i < 3; ++i) poses.push_back(s.T_world_camera * pose(0.01 * i, 0, -0.02 * i, 0, 0.02 * i, 0));
@@ -259,6 +266,94 @@ TEST_F(LabelRendererTest, LabelsDepthModeMatchesTheFullMode) {
     EXPECT_GT(labelled, 1000u) << i;
     EXPECT_LE(differ, labelled / 200) << "frame " << i << ": " << differ << " of " << labelled << " pixels differ";
   }
+  }
+}
+
+// The compute rasteriser (LabelRaster::Compute, the default on CPU devices) against the graphics
+// path and the CPU ray caster, in views that exercise its host-side cluster culling and clipping:
+// objects cut by the image border, one wholly outside, a two-sided open mesh seen from behind,
+// over batches of 3 (so the last is short); then the open mesh tilted through the near plane
+// (its part in front is drawn, nothing nearer than near_m). Same pixel-centre rule: only centres within rounding of
+// an edge may differ.
+TEST_F(LabelRendererTest, ComputeRasteriserMatchesGraphicsAndRaycast) {
+  const Intrinsics K = camera();
+  Mesh box = test::makeBox({0.10f, 0.15f, 0.08f});
+  Mesh sphere = test::makeSphere(0.05f);
+  Mesh open = test::makeBox({0.30f, 0.20f, 0.02f});
+  open.triangles.resize(open.triangles.size() - 2);
+  const std::vector<const Mesh*> meshes{&box, &sphere, &open};
+  const std::vector<render::RenderItem> items{
+      {0, pose(-0.24, 0.0, 0.6, 0.3, 0.4, 0.1), 3, 1},    // cut by the left border
+      {1, pose(0.04, 0.02, 0.5), 7, 2},                   // inside
+      {2, pose(0.0, 0.03, 0.8, 3.0, 0.0, 0.0), 3, 3},     // open mesh, turned around
+      {1, pose(2.0, 0.0, 0.5), 7, 4},                     // outside the view
+  };
+  std::vector<Eigen::Isometry3d> poses;
+  for (int i = 0; i < 4; ++i) poses.push_back(pose(0.01 * i, 0.005 * i, 0.0, 0.0, 0.02 * i, 0.0));
+  render::LabelRenderer graphics(ctx(), {.intrinsics = K, .batch = 4, .mode = render::LabelMode::LabelsDepth,
+                                         .raster = render::LabelRaster::Graphics});
+  render::LabelRenderer compute(ctx(), {.intrinsics = K, .batch = 3, .mode = render::LabelMode::LabelsDepth,
+                                        .raster = render::LabelRaster::Compute});
+  for (const Mesh* m : meshes) graphics.addMesh(*m), compute.addMesh(*m);
+  auto countDiffering = [](const render::LabelFrame& a, const render::LabelFrame& b) {
+    size_t differ = 0;
+    for (size_t p = 0; p < a.instance_ids.data.size(); ++p)
+      differ += a.instance_ids.data[p] != b.instance_ids.data[p] || a.class_ids.data[p] != b.class_ids.data[p] ||
+                std::abs(a.depth.data[p] - b.depth.data[p]) > 1e-5f * std::max(1.0f, a.depth.data[p]);
+    return differ;
+  };
+  auto idIou = [](const ImageU16& a, const ImageU16& b, uint16_t id) {
+    size_t inter = 0, uni = 0;
+    for (size_t i = 0; i < a.data.size(); ++i) inter += a.data[i] == id && b.data[i] == id, uni += a.data[i] == id || b.data[i] == id;
+    return uni ? double(inter) / double(uni) : 1.0;
+  };
+  const auto a = graphics.render(poses, items, {}, false);
+  const auto b = compute.render(poses, items, {}, false);
+  ASSERT_EQ(b.size(), poses.size());
+  for (size_t i = 0; i < poses.size(); ++i) {
+    std::vector<test::RaycastObject> objs;
+    for (const auto& it : items) objs.push_back({meshes[it.mesh], poses[i].inverse() * it.T_world_object, it.instance_id});
+    const test::RaycastResult ref = test::raycast(K, objs);
+    size_t labelled = 0, both = 0, close = 0;
+    std::set<uint16_t> seen;
+    for (size_t p = 0; p < a[i].instance_ids.data.size(); ++p) {
+      const uint16_t id = b[i].instance_ids.data[p];
+      labelled += a[i].instance_ids.data[p] != 0;
+      seen.insert(id);
+      EXPECT_EQ(id == 0, b[i].depth.data[p] == 0.0f) << p;
+      if (ref.depth.data[p] > 0 && b[i].depth.data[p] > 0) {
+        ++both;
+        close += std::abs(ref.depth.data[p] - b[i].depth.data[p]) <= 0.001f;
+      }
+    }
+    EXPECT_GT(labelled, 1000u) << i;
+    const size_t differ = countDiffering(a[i], b[i]);
+    EXPECT_LE(differ, labelled / 200) << "frame " << i << ": " << differ << " of " << labelled << " pixels differ";
+    for (uint16_t id : {1, 2, 3}) {
+      EXPECT_TRUE(seen.count(id)) << "frame " << i << ": object " << id << " not drawn";
+      EXPECT_GE(idIou(ref.ids, b[i].instance_ids, id), 0.99) << "frame " << i << " object " << id;
+    }
+    EXPECT_FALSE(seen.count(4)) << "object outside the view drawn";
+    EXPECT_GE(double(close) / double(both), 0.99) << "depth within 1 mm, frame " << i;
+  }
+
+  const std::vector<render::RenderItem> cut{{2, pose(0.0, 0.06, 0.06, 0.6, 0.0, 0.0), 5, 5}};  // 5 mm from the camera
+  const auto c = graphics.render(poses, cut, {}, false);
+  const auto d = compute.render(poses, cut, {}, false);
+  float nearest = 1e9f;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    size_t labelled = 0;
+    for (size_t p = 0; p < d[i].depth.data.size(); ++p) {
+      labelled += c[i].instance_ids.data[p] != 0;
+      if (!d[i].instance_ids.data[p]) continue;
+      nearest = std::min(nearest, d[i].depth.data[p]);
+      EXPECT_GE(d[i].depth.data[p], 0.01f) << "nearer than the near plane, pixel " << p;
+    }
+    EXPECT_GT(labelled, 1000u) << i;
+    const size_t differ = countDiffering(c[i], d[i]);
+    EXPECT_LE(differ, labelled / 200) << "near plane, frame " << i << ": " << differ << " of " << labelled << " differ";
+  }
+  EXPECT_LT(nearest, 0.012f) << "the mesh should reach the near plane in view";
 }
 
 // The full mode's batch shrinks to keep its per-object texel views within the device's limit.
@@ -295,7 +390,7 @@ TEST_F(LabelRendererTest, StreamedBatchesMatchRenderAndRecycleTheirMemory) {
         got[batch->first() + f] = batch->frame(f);
         const render::LabelFrame& lf = got[batch->first() + f];
         for (size_t p = 0; p < lf.instance_ids.data.size(); ++p)
-          ASSERT_EQ(v.ids[p], uint32_t(lf.class_ids.data[p]) | uint32_t(lf.instance_ids.data[p]) << 16);
+          ASSERT_EQ(v.id(p), uint32_t(lf.class_ids.data[p]) | uint32_t(lf.instance_ids.data[p]) << 16);
       }
     });
   });
@@ -325,9 +420,10 @@ TEST_F(LabelRendererTest, StreamedBatchesMatchRenderAndRecycleTheirMemory) {
 TEST_F(LabelRendererTest, LabelsDepthAtlasMatchesOneFramePerPass) {
   Scene s;
   const Intrinsics K = camera();
-  render::LabelRenderer one(ctx(), {.intrinsics = K, .mode = render::LabelMode::LabelsDepth});
+  render::LabelRenderer one(ctx(), {.intrinsics = K, .mode = render::LabelMode::LabelsDepth,
+                                    .raster = render::LabelRaster::Graphics});
   render::LabelRenderer atlas(ctx(), {.intrinsics = K, .batch = 5, .mode = render::LabelMode::LabelsDepth,
-                                      .frames_per_pass = 2});
+                                      .frames_per_pass = 2, .raster = render::LabelRaster::Graphics});
   for (const Mesh* m : s.meshes) one.addMesh(*m), atlas.addMesh(*m);
   std::vector<Eigen::Isometry3d> poses;
   for (int i = 0; i < 7; ++i) poses.push_back(s.T_world_camera * pose(0.01 * i, -0.005 * i, -0.02 * i, 0, 0.02 * i, 0));

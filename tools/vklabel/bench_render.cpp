@@ -172,23 +172,27 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   // BOP mode (labels, depth, per-object amodal and visible masks, BOP statistics on the enlarged
   // canvas), each frame unpacked into owned images on the pool as `vklabel render` does, then
   // dropped. Otherwise what pyrender produces: labels and depth of the nearest object, in host
-  // memory (renderStream's batches, read in place).
-  auto measure = [&](uint32_t batch, bool full) {
+  // memory (renderStream's batches, read in place). The median of `passes` runs over all poses.
+  auto measure = [&](uint32_t batch, bool full, int passes) {
     std::vector<render::RenderItem> items;
     auto r = makeRenderer(batch, full, items);
     exporters::JobPool unpack(o.jobs);  // after the renderer: no job outlives its batch
     const size_t warm = std::min<size_t>(batch, poses.size());
     r->render(slice(0, warm), items, sensorSlice(0, warm), full);  // pipeline compilation, buffer allocation
-    const auto t0 = Clock::now();
-    r->renderStream(poses, items, full ? sensorSlice(0, poses.size()) : std::vector<const ImageF32*>{}, full,
-                    [&](std::shared_ptr<const render::LabelBatch> b) {
-                      for (uint32_t f = 0; full && f < b->size(); ++f) unpack.submit([b, f] { b->frame(f); });
-                    });
-    unpack.wait();
-    const double fps = double(poses.size()) / seconds(t0);
-    std::array<double, 4> stages = r->lastGpuStagesMs();
-    for (double& x : stages) x /= double(poses.size());
-    return std::pair<double, std::array<double, 4>>(fps, stages);
+    std::vector<std::pair<double, std::array<double, 4>>> runs;
+    for (int pass = 0; pass < passes; ++pass) {
+      const auto t0 = Clock::now();
+      r->renderStream(poses, items, full ? sensorSlice(0, poses.size()) : std::vector<const ImageF32*>{}, full,
+                      [&](std::shared_ptr<const render::LabelBatch> b) {
+                        for (uint32_t f = 0; full && f < b->size(); ++f) unpack.submit([b, f] { b->frame(f); });
+                      });
+      unpack.wait();
+      std::array<double, 4> stages = r->lastGpuStagesMs();
+      for (double& x : stages) x /= double(poses.size());
+      runs.emplace_back(double(poses.size()) / seconds(t0), stages);
+    }
+    std::sort(runs.begin(), runs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    return runs[runs.size() / 2];
   };
   auto total = [](const std::array<double, 4>& s) { return s[0] + s[1] + s[2] + s[3]; };
   std::printf("load average before: %s\n", loadAverage().c_str());
@@ -198,15 +202,16 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   uint32_t best_batch = 1;
   double best_fps = 0.0;
   for (unsigned batch : o.batches) {
-    const auto [fps, gpu] = measure(batch, true);
+    const auto [fps, gpu] = measure(batch, true, 1);
     std::printf("  batch %3u: %8.1f frames/s   GPU %7.3f ms/frame (clear %.3f, draw %.3f, finish %.3f, canvas %.3f)\n",
                 batch, fps, total(gpu), gpu[0], gpu[1], gpu[2], gpu[3]);
     if (fps > best_fps) best_fps = fps, best_batch = batch;
   }
   const uint32_t write_batch = o.write_batch ? o.write_batch : best_batch;
-  const auto [fps_ld, gpu_ld] = measure(write_batch, false);
-  std::printf("render only, labels + depth (what pyrender produces, in host memory), batch %u:\n  %8.1f frames/s   GPU "
-              "%7.3f ms/frame\n",
+  // Fast enough on every device for five passes: the median steadies the peer's ratio.
+  const auto [fps_ld, gpu_ld] = measure(write_batch, false, 5);
+  std::printf("render only, labels + depth (what pyrender produces, in host memory), batch %u, median of 5 passes:\n"
+              "  %8.1f frames/s   GPU %7.3f ms/frame\n",
               write_batch, fps_ld, total(gpu_ld));
 
   if (!o.pyrender_python.empty()) {
@@ -265,16 +270,16 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
           const size_t w = size_t(v.width);
           const int64_t t_start = threadCpuNs();
           io::encodePngU16(v.width, v.height, io::PngContent::Runs, [&](int y, uint16_t* row) {
-            const uint32_t* ids = v.ids + size_t(y) * w;
-            for (size_t x = 0; x < w; ++x) row[x] = render::LabelView::instanceId(ids[x]);
+            const size_t i0 = size_t(y) * w;
+            for (size_t x = 0; x < w; ++x) row[x] = render::LabelView::instanceId(v.id(i0 + x));
           }, png);
           const int64_t t_labels = threadCpuNs();
           io::writeFileAtomic(base + "_labels.png", png.data(), png.size());
           const int64_t t_write1 = threadCpuNs();
           io::encodePngU16(v.width, v.height, io::PngContent::Runs, [&](int y, uint16_t* row) {
-            const float* d = v.depth + size_t(y) * w;
+            const size_t i0 = size_t(y) * w;
             for (size_t x = 0; x < w; ++x) {
-              const float mm = d[x] * 1000.0f + 0.5f;  // rounded; depth >= 0
+              const float mm = v.depth(i0 + x) * 1000.0f + 0.5f;  // rounded; depth >= 0
               row[x] = mm < 65535.5f ? uint16_t(mm) : 0;  // out of range: no depth
             }
           }, png);
