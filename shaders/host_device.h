@@ -112,6 +112,8 @@ VKL_STRUCT(LabelDrawParams) {
 };
 
 // Compute rasteriser (label_raster.comp): one dispatch per object, a workgroup per work item.
+// VKL_SPEC_VARIANT: 1 for the clusters the near plane may cut (their triangles are clipped),
+// 0 for those wholly in front of it.
 VKL_STRUCT(LabelRasterParams) {
   float fx;
   float fy;

@@ -12,8 +12,8 @@
 // shared edge belongs to exactly one of its triangles (the edge's plane normals are exact
 // negatives, and ties go by the normal's sign), so meshes are watertight. Depth is the exact
 // ray-plane intersection, the perspective-correct value the graphics path interpolates.
-// Triangles crossing the near plane are clipped for their box; pixels nearer than near_m are
-// dropped, as the graphics clip does.
+// In the CLIP variant (clusters the near plane may cut) triangles crossing it are clipped for
+// their box; pixels nearer than near_m are dropped, as the graphics clip does.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
@@ -22,6 +22,7 @@
 // One workgroup per cluster of triangles and frame (render::detail::kClusterTriangles), from the
 // host's list of clusters that may show a pixel in that frame.
 layout(local_size_x = 64) in;
+layout(constant_id = VKL_SPEC_VARIANT) const bool CLIP = true;
 
 // Per triangle two texels: its vertices in 21-bit steps of the mesh's box
 // (render::detail::PackedMesh).
@@ -54,8 +55,12 @@ vec3 vertex(vec4 r0, vec4 r1, vec4 r2, uvec4 a, uvec4 b, int k) {
 // the triangle's part in front of it.
 void growEdge(vec3 a, vec3 b, inout vec4 box) {
   vec2 f = vec2(p.fx, p.fy), c = vec2(p.cx, p.cy);
-  vec2 qa = f * a.xy / a.z + c;
-  vec2 qx = f * mix(a.xy, b.xy, (p.near_m - a.z) / (b.z - a.z)) / p.near_m + c;
+  vec2 qa = f * a.xy * (1.0 / a.z) + c;
+  if (!CLIP) {  // the host saw the whole cluster in front of the near plane
+    box = vec4(min(box.xy, qa), max(box.zw, qa));
+    return;
+  }
+  vec2 qx = f * mix(a.xy, b.xy, (p.near_m - a.z) / (b.z - a.z)) * (1.0 / p.near_m) + c;
   bool fa = a.z >= p.near_m, fb = b.z >= p.near_m;
   vec2 lo = min(fa ? qa : box.xy, fa != fb ? qx : box.xy), hi = max(fa ? qa : box.zw, fa != fb ? qx : box.zw);
   box = vec4(min(box.xy, lo), max(box.zw, hi));

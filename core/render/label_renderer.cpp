@@ -109,7 +109,7 @@ struct LabelSlot {
   gpu::Buffer<float> sensor, depth, poses;  // poses: T_camera_object rows for the compute rasteriser
   gpu::Buffer<uint32_t> object_ids, rects, labels, stats, masks;
   gpu::Buffer<uint32_t> work;  // compute rasteriser: cluster | frame << 22 per workgroup
-  std::vector<uint32_t> work_first, work_count;  // per object, in work
+  std::vector<uint32_t> work_first, work_count, work_cut;  // per object, in work: in front, then cut
 
   size_t first = 0;
   uint32_t frames = 0, image_w = 0, image_h = 0, margin_x = 0, margin_y = 0;
@@ -190,8 +190,9 @@ struct LabelRenderer::Impl {
   uint32_t tiles = 1;
   std::optional<gpu::RenderTarget> ids_target;
   std::optional<gpu::GraphicsPipeline> ids_draw, ids_draw_culled;
-  // ... or the compute rasteriser (LabelRaster::Compute), straight into the slot's memory.
-  std::optional<gpu::ComputePipeline> raster;
+  // ... or the compute rasteriser (LabelRaster::Compute), straight into the slot's memory:
+  // for clusters in front of the near plane, and for those it may cut (clipping).
+  std::optional<gpu::ComputePipeline> raster, raster_clip;
   // Working buffers of the full mode, device-local, sized for (batch frames) x (objects) and
   // grown on demand; every batch in flight uses them in turn (one queue, barriers between).
   uint32_t capacity_slots = 0, capacity_frames = 0;
@@ -227,11 +228,14 @@ struct LabelRenderer::Impl {
                      .bindings = {BindingKind::TexelUint, BindingKind::StorageBuffer, BindingKind::TexelUvec4},
                      .push_constant_bytes = sizeof(L::LabelFinishParams)}) {
     if (c.mode == LabelMode::LabelsDepth && computeRaster(ctx, c.raster)) {
-      raster.emplace(ctx, gpu::ComputePipelineDesc{
+      for (const uint32_t clip : {0u, 1u})
+        (clip ? raster_clip : raster)
+            .emplace(ctx, gpu::ComputePipelineDesc{
                               .shader = "label_raster.comp",
                               .bindings = {BindingKind::TexelUvec4, BindingKind::TexelVec4, BindingKind::TexelUint,
                                            BindingKind::StorageBuffer},
-                              .push_constant_bytes = sizeof(L::LabelRasterParams)});
+                              .push_constant_bytes = sizeof(L::LabelRasterParams),
+                              .spec_constants = {{VKL_SPEC_VARIANT, clip}}});
     } else if (c.mode == LabelMode::LabelsDepth) {
       tiles = std::clamp(ctx.limits().maxImageDimension2D / image_h, 1u, c.batch);
       if (c.frames_per_pass) tiles = std::min(tiles, c.frames_per_pass);
@@ -522,19 +526,26 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
         }
         ensure(ctx_, s.poses, poses.size());
         s.poses.upload(poses);
-        // Per object the clusters that may show a pixel, frame by frame: the dispatch's workgroups.
-        std::vector<uint32_t> work;
+        // Per object the clusters that may show a pixel, frame by frame: the dispatches'
+        // workgroups, those in front of the near plane first, then those it may cut.
+        std::vector<uint32_t> work, cut;
         s.work_first.assign(nobj, 0);
         s.work_count.assign(nobj, 0);
+        s.work_cut.assign(nobj, 0);
         for (uint32_t k = 0; k < nobj; ++k) {
           const GpuMesh& mesh = m.meshes[items[k].mesh];
           s.work_first[k] = uint32_t(work.size());
+          cut.clear();
           for (uint32_t f = 0; f < frames; ++f)
-            for (uint32_t c = 0; c < mesh.clusters.size(); ++c)
-              if (detail::clusterVisible(mesh.clusters[c], s.T_co[size_t(f) * nobj + k], config_.intrinsics,
-                                         config_.near_m, mesh.cull))
-                work.push_back(c | f << 22);
+            for (uint32_t c = 0; c < mesh.clusters.size(); ++c) {
+              const auto seen = detail::clusterView(mesh.clusters[c], s.T_co[size_t(f) * nobj + k], config_.intrinsics,
+                                                    config_.near_m, mesh.cull);
+              if (seen != detail::ClusterView::Hidden)
+                (seen == detail::ClusterView::InFront ? work : cut).push_back(c | f << 22);
+            }
           s.work_count[k] = uint32_t(work.size()) - s.work_first[k];
+          s.work_cut[k] = uint32_t(cut.size());
+          work.insert(work.end(), cut.begin(), cut.end());
         }
         ensure(ctx_, s.work, std::max<size_t>(work.size(), 1));
         if (!work.empty()) s.work.upload(work);
@@ -609,13 +620,14 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
         if (m.raster) {
           // Per object one dispatch over its triangles and the batch's frames, into the slot's keys.
           for (uint32_t k = 0; k < nobj; ++k) {
-            if (s.work_count[k] == 0) continue;
             const GpuMesh& mesh = m.meshes[items[k].mesh];
-            const L::LabelRasterParams p{float(K.fx),         float(K.fy),     float(K.cx), float(K.cy),
-                                         float(1.0 / K.fx),   float(1.0 / K.fy), m.image_w, m.image_h,
-                                         config_.near_m,      k,               nobj,        ids[k],
-                                         mesh.triangles,      mesh.cull ? 1u : 0u, s.work_first[k]};
-            m.raster->dispatch(cmd, {mesh.packed, s.poses, s.work, s.labels}, p, s.work_count[k]);
+            L::LabelRasterParams p{float(K.fx),       float(K.fy),       float(K.cx), float(K.cy),
+                                   float(1.0 / K.fx), float(1.0 / K.fy), m.image_w,   m.image_h,
+                                   config_.near_m,    k,                 nobj,        ids[k],
+                                   mesh.triangles,    mesh.cull ? 1u : 0u, s.work_first[k]};
+            if (s.work_count[k]) m.raster->dispatch(cmd, {mesh.packed, s.poses, s.work, s.labels}, p, s.work_count[k]);
+            p.work_first += s.work_count[k];
+            if (s.work_cut[k]) m.raster_clip->dispatch(cmd, {mesh.packed, s.poses, s.work, s.labels}, p, s.work_cut[k]);
           }
           gpu::computeBarrier(cmd);  // host reads
           timer.mark(cmd, 2);

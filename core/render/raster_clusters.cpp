@@ -97,29 +97,30 @@ PackedMesh packMesh(const Mesh& mesh) {
   return out;
 }
 
-bool clusterVisible(const Cluster& c, const Eigen::Isometry3d& T_camera_object, const Intrinsics& K, double near_m,
-                    bool back_faces_hidden) {
+ClusterView clusterView(const Cluster& c, const Eigen::Isometry3d& T_camera_object, const Intrinsics& K, double near_m,
+                        bool back_faces_hidden) {
   const Eigen::Vector3d centre = T_camera_object * c.centre;
-  if (centre.z() + c.radius < near_m) return false;
+  if (centre.z() + c.radius < near_m) return ClusterView::Hidden;
+  const ClusterView shown = centre.z() - c.radius >= near_m ? ClusterView::InFront : ClusterView::CutByNear;
   // The four side planes through the camera centre and the image's outer pixel borders (pixel u
   // spans u +- 0.5): outside when the whole sphere is beyond one of them.
   const double left = K.cx + 0.5, right = K.width - 0.5 - K.cx, top = K.cy + 0.5, bottom = K.height - 0.5 - K.cy;
   const Eigen::Vector3d planes[4] = {{K.fx, 0, left}, {-K.fx, 0, right}, {0, K.fy, top}, {0, -K.fy, bottom}};
   for (const auto& n : planes)
-    if (n.dot(centre) < -c.radius * n.norm()) return false;
-  if (!back_faces_hidden || c.spread >= std::numbers::pi / 2) return true;
+    if (n.dot(centre) < -c.radius * n.norm()) return ClusterView::Hidden;
+  if (!back_faces_hidden || c.spread >= std::numbers::pi / 2) return shown;
   // Every triangle faces away when n . (p - eye) > 0 for all its normals n and points p: with
   // d = centre - eye, n . (p - eye) >= |d| cos(angle(axis, d) + spread) - radius.
   // The camera centre in the object frame: -R^T t.
   const Eigen::Vector3d eye = -(T_camera_object.linear().transpose() * T_camera_object.translation());
   const Eigen::Vector3d d = c.centre - eye;
   const double L = d.norm();
-  if (L <= c.radius) return true;
+  if (L <= c.radius) return shown;
   const double cos_a = std::clamp(c.axis.dot(d) / L, -1.0, 1.0), sin_a = std::sqrt(1.0 - cos_a * cos_a);
   // cos(angle + spread), with angle + spread < pi / 2 (cos_a > 0 and sum of angles below 90 deg).
   const double cos_sum = cos_a * c.cos_spread - sin_a * c.sin_spread;
   const bool below_right_angle = cos_a > 0 && cos_sum > 0;
-  return !(below_right_angle && L * cos_sum > c.radius);
+  return below_right_angle && L * cos_sum > c.radius ? ClusterView::Hidden : shown;
 }
 
 }  // namespace vklabel::render::detail

@@ -35,10 +35,12 @@ struct PackedMesh {
 
 PackedMesh packMesh(const Mesh& mesh);
 
-// False only when no triangle of the cluster can cover a pixel centre: its sphere lies outside the
-// view frustum of K (pixel centres 0..width-1 and their half-pixel borders) or behind near_m, or
-// (back_faces_hidden) every triangle faces away from the camera.
-bool clusterVisible(const Cluster& c, const Eigen::Isometry3d& T_camera_object, const Intrinsics& K, double near_m,
-                    bool back_faces_hidden);
+// Hidden only when no triangle of the cluster can cover a pixel centre: its sphere lies outside
+// the view frustum of K (pixel centres 0..width-1 and their half-pixel borders) or behind near_m,
+// or (back_faces_hidden) every triangle faces away from the camera. Otherwise InFront when the
+// sphere is wholly in front of the near plane (no triangle needs clipping), else CutByNear.
+enum class ClusterView { Hidden, InFront, CutByNear };
+ClusterView clusterView(const Cluster& c, const Eigen::Isometry3d& T_camera_object, const Intrinsics& K, double near_m,
+                        bool back_faces_hidden);
 
 }  // namespace vklabel::render::detail

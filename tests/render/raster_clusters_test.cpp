@@ -1,7 +1,8 @@
 // The compute rasteriser's packed clusters (core/render/raster_clusters.*): the packing keeps
 // every triangle (decoded positions within a step of the mesh's), and the host-side culling only
 // drops clusters none of whose triangles can show a pixel, checked triangle by triangle over
-// random views; it must also drop a fair share, or it buys nothing.
+// random views (and a cluster said to be in front of the near plane is); it must also drop a fair
+// share, or it buys nothing.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -80,9 +81,15 @@ TEST(RasterClusters, CullingIsConservative) {
       for (const bool back_faces_hidden : {true, false})
         for (size_t c = 0; c < pm.clusters.size(); ++c) {
           tested += back_faces_hidden;
-          if (render::detail::clusterVisible(pm.clusters[c], T_co, K, near_m, back_faces_hidden)) continue;
-          culled += back_faces_hidden;
+          const auto seen = render::detail::clusterView(pm.clusters[c], T_co, K, near_m, back_faces_hidden);
           const size_t end = std::min(mesh.triangles.size(), (c + 1) * kClusterTriangles);
+          if (seen == render::detail::ClusterView::InFront) {
+            for (size_t t = c * kClusterTriangles; t < end; ++t)
+              for (int k = 0; k < 3; ++k)
+                ASSERT_GE((T_co * decode(pm, t, k)).z(), near_m) << "view " << view << " triangle " << t << " needs clipping";
+          }
+          if (seen != render::detail::ClusterView::Hidden) continue;
+          culled += back_faces_hidden;
           for (size_t t = c * kClusterTriangles; t < end; ++t) {
             Eigen::Vector3d v[3];
             for (int k = 0; k < 3; ++k) v[k] = T_co * decode(pm, t, k);

@@ -133,13 +133,15 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   for (const auto& p : layout.trajectory.poses) poses.push_back(p.T_world_camera);
 
   // full: the BOP mode (render::LabelMode::Full, enlarged canvas); else labels + depth only.
-  auto makeRenderer = [&](uint32_t batch, bool full, std::vector<render::RenderItem>& items) {
+  auto makeRenderer = [&](uint32_t batch, bool full, std::vector<render::RenderItem>& items,
+                          render::LabelRaster raster = render::LabelRaster::Auto) {
     auto r = std::make_unique<render::LabelRenderer>(
         ctx, render::LabelRendererConfig{.intrinsics = K,
                                          .enlarged_canvas = full,
                                          .batch = batch,
                                          .in_flight = o.in_flight,
-                                         .mode = full ? render::LabelMode::Full : render::LabelMode::LabelsDepth});
+                                         .mode = full ? render::LabelMode::Full : render::LabelMode::LabelsDepth,
+                                         .raster = raster});
     items.clear();
     for (size_t k = 0; k < layout.objects.size(); ++k)
       items.push_back({r->addMesh(*mesh_ptrs[k]), layout.objects[k].T_world_object,
@@ -173,9 +175,9 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   // canvas), each frame unpacked into owned images on the pool as `vklabel render` does, then
   // dropped. Otherwise what pyrender produces: labels and depth of the nearest object, in host
   // memory (renderStream's batches, read in place). The median of `passes` runs over all poses.
-  auto measure = [&](uint32_t batch, bool full, int passes) {
+  auto measure = [&](uint32_t batch, bool full, int passes, render::LabelRaster raster = render::LabelRaster::Auto) {
     std::vector<render::RenderItem> items;
-    auto r = makeRenderer(batch, full, items);
+    auto r = makeRenderer(batch, full, items, raster);
     exporters::JobPool unpack(o.jobs);  // after the renderer: no job outlives its batch
     const size_t warm = std::min<size_t>(batch, poses.size());
     r->render(slice(0, warm), items, sensorSlice(0, warm), full);  // pipeline compilation, buffer allocation
@@ -209,10 +211,17 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   }
   const uint32_t write_batch = o.write_batch ? o.write_batch : best_batch;
   // Fast enough on every device for five passes: the median steadies the peer's ratio.
+  // On CPU devices the default is the compute rasteriser; the graphics pipeline's row beside it.
+  const bool cpu = ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
   const auto [fps_ld, gpu_ld] = measure(write_batch, false, 5);
-  std::printf("render only, labels + depth (what pyrender produces, in host memory), batch %u, median of 5 passes:\n"
-              "  %8.1f frames/s   GPU %7.3f ms/frame\n",
-              write_batch, fps_ld, total(gpu_ld));
+  std::printf("render only, labels + depth (what pyrender produces, in host memory; %s rasteriser), batch %u, median "
+              "of 5 passes:\n  %8.1f frames/s   GPU %7.3f ms/frame\n",
+              cpu ? "compute" : "graphics", write_batch, fps_ld, total(gpu_ld));
+  if (cpu) {
+    const auto [fps_g, gpu_g] = measure(write_batch, false, 5, render::LabelRaster::Graphics);
+    std::printf("  graphics pipeline instead (LabelRaster::Graphics): %8.1f frames/s   GPU %7.3f ms/frame\n", fps_g,
+                total(gpu_g));
+  }
 
   if (!o.pyrender_python.empty()) {
     // The peer on the same poses, in this run, so both see the same machine load.
