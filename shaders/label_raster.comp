@@ -109,7 +109,7 @@ void main() {
   if (x0 > x1 || y0 > y1) return;
 
   // Depth along the ray of pixel (u, v): z = (n . v0) / (n . ray), with n . ray = a u + b v + c.
-  vec3 dz = edgeFn(n) / facing;
+  vec3 dz = edgeFn(n) * (1.0 / facing);
   bool t0 = tieInside(e0), t1 = tieInside(e1), t2 = tieInside(e2);
   uint64_t id_bits = uint64_t(~p.object_id);
   uint base = frame * uint(w * h);

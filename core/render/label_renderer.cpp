@@ -110,6 +110,9 @@ struct LabelSlot {
   gpu::Buffer<uint32_t> object_ids, rects, labels, stats, masks;
   gpu::Buffer<uint32_t> work;  // compute rasteriser: cluster | frame << 22 per workgroup
   std::vector<uint32_t> work_first, work_count, work_cut;  // per object, in work: in front, then cut
+  // Compute rasteriser, per frame of the slot: the rows [first, last] its last use may have
+  // written, which the next use clears (the rest still holds the all-ones clear value).
+  std::vector<std::array<uint32_t, 2>> dirty_rows;
 
   size_t first = 0;
   uint32_t frames = 0, image_w = 0, image_h = 0, margin_x = 0, margin_y = 0;
@@ -511,7 +514,24 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
       for (uint32_t f = 0; f < frames; ++f)
         for (uint32_t k = 0; k < nobj; ++k)
           s.T_co[size_t(f) * nobj + k] = T_world_camera[first + f].inverse() * items[k].T_world_object;
+      const size_t label_count = s.labels.size();
       ensure(ctx_, s.labels, frames * npix * (s.keys ? 2 : 1));
+      std::vector<std::array<uint32_t, 2>> clear_rows;  // compute rasteriser: rows to clear per frame
+      if (s.keys) {
+        if (s.labels.size() != label_count) s.dirty_rows.clear();  // new memory: all dirty
+        s.dirty_rows.resize(std::max<size_t>(s.dirty_rows.size(), frames), {0u, m.image_h - 1});
+        clear_rows.assign(s.dirty_rows.begin(), s.dirty_rows.begin() + frames);
+        for (uint32_t f = 0; f < frames; ++f) {
+          uint32_t r0 = m.image_h, r1 = 0;  // rows the objects' projected boxes cover
+          for (uint32_t k = 0; k < nobj; ++k) {
+            const Eigen::Vector4i r = projectedRect(m.meshes[items[k].mesh], s.T_co[size_t(f) * nobj + k],
+                                                    config_.intrinsics, 0, 0, int(m.image_w), int(m.image_h),
+                                                    config_.near_m);
+            r0 = std::min(r0, uint32_t(r[1])), r1 = std::max(r1, uint32_t(r[3]));
+          }
+          s.dirty_rows[f] = {r0, r1};
+        }
+      }
       if (!s.keys) ensure(ctx_, s.depth, frames * npix);
       if (s.keys && nobj) {
         std::vector<float> poses(s.T_co.size() * 12);
@@ -591,7 +611,11 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
           gpu::computeBarrier(cmd);
         }
         if (m.raster) {
-          vkCmdFillBuffer(cmd, s.labels.handle(), 0, VkDeviceSize(frames) * npix * sizeof(uint64_t), ~0u);
+          const VkDeviceSize row_bytes = VkDeviceSize(m.image_w) * sizeof(uint64_t);
+          for (uint32_t f = 0; f < frames; ++f)
+            if (clear_rows[f][0] <= clear_rows[f][1])
+              vkCmdFillBuffer(cmd, s.labels.handle(), (VkDeviceSize(f) * m.image_h + clear_rows[f][0]) * row_bytes,
+                              VkDeviceSize(clear_rows[f][1] - clear_rows[f][0] + 1) * row_bytes, ~0u);
           gpu::computeBarrier(cmd);
         }
         timer.mark(cmd, 1);

@@ -272,7 +272,7 @@ TEST_F(LabelRendererTest, LabelsDepthModeMatchesTheFullMode) {
 // The compute rasteriser (LabelRaster::Compute, the default on CPU devices) against the graphics
 // path and the CPU ray caster, in views that exercise its host-side cluster culling and clipping:
 // objects cut by the image border, one wholly outside, a two-sided open mesh seen from behind,
-// over batches of 3 (so the last is short); then the open mesh tilted through the near plane
+// over batches of 3 (so the last is short) in one reused slot; then the open mesh tilted through the near plane
 // (its part in front is drawn, nothing nearer than near_m). Same pixel-centre rule: only centres within rounding of
 // an edge may differ.
 TEST_F(LabelRendererTest, ComputeRasteriserMatchesGraphicsAndRaycast) {
@@ -292,8 +292,9 @@ TEST_F(LabelRendererTest, ComputeRasteriserMatchesGraphicsAndRaycast) {
   for (int i = 0; i < 4; ++i) poses.push_back(pose(0.01 * i, 0.005 * i, 0.0, 0.0, 0.02 * i, 0.0));
   render::LabelRenderer graphics(ctx(), {.intrinsics = K, .batch = 4, .mode = render::LabelMode::LabelsDepth,
                                          .raster = render::LabelRaster::Graphics});
-  render::LabelRenderer compute(ctx(), {.intrinsics = K, .batch = 3, .mode = render::LabelMode::LabelsDepth,
-                                        .raster = render::LabelRaster::Compute});
+  // One slot: every batch reuses the memory the last one drew into (only its drawn rows are cleared).
+  render::LabelRenderer compute(ctx(), {.intrinsics = K, .batch = 3, .in_flight = 1,
+                                        .mode = render::LabelMode::LabelsDepth, .raster = render::LabelRaster::Compute});
   for (const Mesh* m : meshes) graphics.addMesh(*m), compute.addMesh(*m);
   auto countDiffering = [](const render::LabelFrame& a, const render::LabelFrame& b) {
     size_t differ = 0;
