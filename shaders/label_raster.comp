@@ -113,13 +113,16 @@ void main() {
   bool t0 = tieInside(e0), t1 = tieInside(e1), t2 = tieInside(e2);
   uint64_t id_bits = uint64_t(~p.object_id);
   uint base = frame * uint(w * h);
-  for (int u = x0, v = y0; v <= y1;) {
-    float fu = float(u), fv = float(v);
+  // The box's pixels row by row; (fu, fv) the centre, i its key.
+  float fx0 = float(x0), fx1 = float(x1), fy1 = float(y1);
+  uint i = base + uint(y0 * w + x0), row_skip = uint(w - (x1 - x0));
+  for (float fu = fx0, fv = float(y0); fv <= fy1; ++i) {
     if (inside(e0, t0, fu, fv) && inside(e1, t1, fu, fv) && inside(e2, t2, fu, fv)) {
       float iz = dz.x * fu + dz.y * fv + dz.z;
-      if (iz > 0.0 && iz * p.near_m <= 1.0)
-        atomicMin(keys[base + uint(v * w + u)], (uint64_t(~floatBitsToUint(iz)) << 32) | id_bits);
+      // In front of the near plane: always so for a cluster the host saw wholly in front.
+      if (!CLIP || (iz > 0.0 && iz * p.near_m <= 1.0))
+        atomicMin(keys[i], (uint64_t(~floatBitsToUint(iz)) << 32) | id_bits);
     }
-    if (++u > x1) u = x0, ++v;
+    if (++fu > fx1) fu = fx0, ++fv, i += row_skip - 1u;
   }
 }
