@@ -42,7 +42,7 @@ struct RenderBenchOptions {
   int objects = 6;
   std::string models = "../shared/data/ycb-models";
   std::vector<unsigned> batches = {1, 8, 16, 32, 64};
-  unsigned write_batch = 0;  // 0: the fastest of `batches` in the full BOP mode
+  unsigned write_batch = 0;  // 0: the fastest of `batches` in each mode
   unsigned in_flight = 3;
   unsigned jobs = 0;
   std::string export_poses;
@@ -213,12 +213,19 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   // Fast enough on every device for five passes: the median steadies the peer's ratio.
   // On CPU devices the default is the compute rasteriser; the graphics pipeline's row beside it.
   const bool cpu = ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
-  const auto [fps_ld, gpu_ld] = measure(write_batch, false, 5);
-  std::printf("render only, labels + depth (what pyrender produces, in host memory; %s rasteriser), batch %u, median "
-              "of 5 passes:\n  %8.1f frames/s   GPU %7.3f ms/frame\n",
-              cpu ? "compute" : "graphics", write_batch, fps_ld, total(gpu_ld));
+  std::printf("render only, labels + depth (what pyrender produces, in host memory; %s rasteriser; median of 5 "
+              "passes):\n",
+              cpu ? "compute" : "graphics");
+  uint32_t ld_batch = 1;
+  double fps_ld = 0.0;
+  for (unsigned batch : o.batches) {
+    const auto [fps, gpu] = measure(batch, false, 5);
+    std::printf("  batch %3u: %8.1f frames/s   GPU %7.3f ms/frame\n", batch, fps, total(gpu));
+    if (fps > fps_ld) fps_ld = fps, ld_batch = batch;
+  }
+  if (o.write_batch) ld_batch = o.write_batch;
   if (cpu) {
-    const auto [fps_g, gpu_g] = measure(write_batch, false, 5, render::LabelRaster::Graphics);
+    const auto [fps_g, gpu_g] = measure(ld_batch, false, 5, render::LabelRaster::Graphics);
     std::printf("  graphics pipeline instead (LabelRaster::Graphics): %8.1f frames/s   GPU %7.3f ms/frame\n", fps_g,
                 total(gpu_g));
   }
@@ -258,7 +265,7 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   const fs::path out_dir = fs::temp_directory_path() / ("vklabel-bench-render-" + std::to_string(::getpid()));
   // The renderers of both written rows before the pool: they outlive its jobs' batches.
   std::vector<render::RenderItem> items_ld, items_full;
-  auto r_ld = makeRenderer(write_batch, false, items_ld);
+  auto r_ld = makeRenderer(ld_batch, false, items_ld);
   auto r_full = makeRenderer(write_batch, true, items_full);
   exporters::JobPool jobs(o.jobs);
   double fps_written = 0.0, gpu_written = 0.0;
@@ -312,7 +319,7 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   const double cpu_frame = double(labels_ns + depth_ns + write_ns) * 1e-6 / n;
   std::printf("written, labels + depth (2 PNGs per frame: 16-bit instance labels, 16-bit depth mm; %u threads, "
               "batch %u, %u in flight):\n  %8.1f frames/s   GPU %.3f ms/frame\n",
-              jobs.threads(), write_batch, o.in_flight, fps_written, gpu_written);
+              jobs.threads(), ld_batch, o.in_flight, fps_written, gpu_written);
   std::printf("  pool, CPU ms/frame (thread CPU time summed over threads): labels PNG %.3f, depth PNG %.3f, file writes %.3f; total %.3f "
               "(%u threads allow %.0f frames/s)\n",
               double(labels_ns) * 1e-6 / n, double(depth_ns) * 1e-6 / n, double(write_ns) * 1e-6 / n, cpu_frame,
@@ -386,7 +393,7 @@ void registerBenchRender(CLI::App& bench, const GlobalOptions& global) {
   c->add_option("--models", opt.models, "Folder of <object>/textured.obj meshes");
   c->add_option("--batch", opt.batches, "Batch sizes to try (frames per GPU submission)")->check(CLI::Range(1, 1024));
   c->add_option("--write-batch", opt.write_batch,
-                "Batch of the labels + depth and written rows (default: the fastest --batch in the full BOP mode)")
+                "Batch of the written rows (default: the fastest --batch of each mode, labels + depth and full BOP)")
       ->check(CLI::Range(1, 1024));
   c->add_option("--in-flight", opt.in_flight, "Batches in flight, each with its own readback memory")
       ->check(CLI::Range(1, 16));
