@@ -264,6 +264,64 @@ struct LabelRenderer::Impl {
     return true;
   }
 
+  // Compute rasteriser, per batch: the slot's key memory, the poses as texels, per object the
+  // clusters that may show a pixel (the dispatches' workgroups: those in front of the near plane
+  // first, then those it may cut), and the rows each frame must clear before drawing (those its
+  // last use drew into; all of them in new memory).
+  std::vector<std::array<uint32_t, 2>> prepareRaster(const gpu::Context& ctx, const LabelRendererConfig& c,
+                                                     detail::LabelSlot& s, size_t batch_pixels) {
+    const uint32_t frames = s.frames, nobj = uint32_t(s.items.size());
+    const size_t label_count = s.labels.size();
+    ensure(ctx, s.labels, batch_pixels * 2);  // a uint64 key per pixel
+    if (s.labels.size() != label_count) s.dirty_rows.clear();
+    s.dirty_rows.resize(std::max<size_t>(s.dirty_rows.size(), frames), {0u, image_h - 1});
+    std::vector<std::array<uint32_t, 2>> clear_rows(s.dirty_rows.begin(), s.dirty_rows.begin() + frames);
+    for (uint32_t f = 0; f < frames; ++f) {
+      uint32_t r0 = image_h, r1 = 0;  // rows the objects' projected boxes cover
+      for (uint32_t k = 0; k < nobj; ++k) {
+        const Eigen::Vector4i r = projectedRect(meshes[s.items[k].mesh], s.T_co[size_t(f) * nobj + k], c.intrinsics,
+                                                0, 0, int(image_w), int(image_h), c.near_m);
+        r0 = std::min(r0, uint32_t(r[1])), r1 = std::max(r1, uint32_t(r[3]));
+      }
+      s.dirty_rows[f] = {r0, r1};
+    }
+    if (nobj == 0) return clear_rows;
+    std::vector<float> poses(s.T_co.size() * 12);
+    for (size_t o = 0; o < s.T_co.size(); ++o) {
+      // Steps to metres (detail::PackedMesh), then object to camera.
+      const GpuMesh& mesh = meshes[s.items[o % nobj].mesh];
+      Eigen::Matrix4d S = Eigen::Matrix4d::Identity();
+      S.topLeftCorner<3, 3>() = ((mesh.hi - mesh.lo) / double(detail::kPackedMax)).asDiagonal();
+      S.topRightCorner<3, 1>() = mesh.lo;
+      const Eigen::Matrix<float, 3, 4, Eigen::RowMajor> T = (s.T_co[o].matrix() * S).topRows<3>().cast<float>();
+      std::copy(T.data(), T.data() + 12, poses.begin() + ptrdiff_t(o * 12));
+    }
+    ensure(ctx, s.poses, poses.size());
+    s.poses.upload(poses);
+    std::vector<uint32_t> work, cut;
+    s.work_first.assign(nobj, 0);
+    s.work_count.assign(nobj, 0);
+    s.work_cut.assign(nobj, 0);
+    for (uint32_t k = 0; k < nobj; ++k) {
+      const GpuMesh& mesh = meshes[s.items[k].mesh];
+      s.work_first[k] = uint32_t(work.size());
+      cut.clear();
+      for (uint32_t f = 0; f < frames; ++f)
+        for (uint32_t cl = 0; cl < mesh.clusters.size(); ++cl) {
+          const auto seen =
+              detail::clusterView(mesh.clusters[cl], s.T_co[size_t(f) * nobj + k], c.intrinsics, c.near_m, mesh.cull);
+          if (seen != detail::ClusterView::Hidden)
+            (seen == detail::ClusterView::InFront ? work : cut).push_back(cl | f << 22);
+        }
+      s.work_count[k] = uint32_t(work.size()) - s.work_first[k];
+      s.work_cut[k] = uint32_t(cut.size());
+      work.insert(work.end(), cut.begin(), cut.end());
+    }
+    ensure(ctx, s.work, std::max<size_t>(work.size(), 1));
+    if (!work.empty()) s.work.upload(work);
+    return clear_rows;
+  }
+
   // Only between streams: no batch in flight uses the working buffers then.
   void reserve(const gpu::Context& ctx, uint32_t frames, uint32_t objects) {
     const uint32_t slots_needed = frames * std::max(objects, 1u);
@@ -514,61 +572,12 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
       for (uint32_t f = 0; f < frames; ++f)
         for (uint32_t k = 0; k < nobj; ++k)
           s.T_co[size_t(f) * nobj + k] = T_world_camera[first + f].inverse() * items[k].T_world_object;
-      const size_t label_count = s.labels.size();
-      ensure(ctx_, s.labels, frames * npix * (s.keys ? 2 : 1));
       std::vector<std::array<uint32_t, 2>> clear_rows;  // compute rasteriser: rows to clear per frame
       if (s.keys) {
-        if (s.labels.size() != label_count) s.dirty_rows.clear();  // new memory: all dirty
-        s.dirty_rows.resize(std::max<size_t>(s.dirty_rows.size(), frames), {0u, m.image_h - 1});
-        clear_rows.assign(s.dirty_rows.begin(), s.dirty_rows.begin() + frames);
-        for (uint32_t f = 0; f < frames; ++f) {
-          uint32_t r0 = m.image_h, r1 = 0;  // rows the objects' projected boxes cover
-          for (uint32_t k = 0; k < nobj; ++k) {
-            const Eigen::Vector4i r = projectedRect(m.meshes[items[k].mesh], s.T_co[size_t(f) * nobj + k],
-                                                    config_.intrinsics, 0, 0, int(m.image_w), int(m.image_h),
-                                                    config_.near_m);
-            r0 = std::min(r0, uint32_t(r[1])), r1 = std::max(r1, uint32_t(r[3]));
-          }
-          s.dirty_rows[f] = {r0, r1};
-        }
-      }
-      if (!s.keys) ensure(ctx_, s.depth, frames * npix);
-      if (s.keys && nobj) {
-        std::vector<float> poses(s.T_co.size() * 12);
-        for (size_t o = 0; o < s.T_co.size(); ++o) {
-          // Steps to metres (detail::PackedMesh), then object to camera.
-          const GpuMesh& mesh = m.meshes[items[o % nobj].mesh];
-          Eigen::Matrix<double, 4, 4> S = Eigen::Matrix4d::Identity();
-          S.topLeftCorner<3, 3>() = ((mesh.hi - mesh.lo) / double(detail::kPackedMax)).asDiagonal();
-          S.topRightCorner<3, 1>() = mesh.lo;
-          const Eigen::Matrix<float, 3, 4, Eigen::RowMajor> T = (s.T_co[o].matrix() * S).topRows<3>().cast<float>();
-          std::copy(T.data(), T.data() + 12, poses.begin() + ptrdiff_t(o * 12));
-        }
-        ensure(ctx_, s.poses, poses.size());
-        s.poses.upload(poses);
-        // Per object the clusters that may show a pixel, frame by frame: the dispatches'
-        // workgroups, those in front of the near plane first, then those it may cut.
-        std::vector<uint32_t> work, cut;
-        s.work_first.assign(nobj, 0);
-        s.work_count.assign(nobj, 0);
-        s.work_cut.assign(nobj, 0);
-        for (uint32_t k = 0; k < nobj; ++k) {
-          const GpuMesh& mesh = m.meshes[items[k].mesh];
-          s.work_first[k] = uint32_t(work.size());
-          cut.clear();
-          for (uint32_t f = 0; f < frames; ++f)
-            for (uint32_t c = 0; c < mesh.clusters.size(); ++c) {
-              const auto seen = detail::clusterView(mesh.clusters[c], s.T_co[size_t(f) * nobj + k], config_.intrinsics,
-                                                    config_.near_m, mesh.cull);
-              if (seen != detail::ClusterView::Hidden)
-                (seen == detail::ClusterView::InFront ? work : cut).push_back(c | f << 22);
-            }
-          s.work_count[k] = uint32_t(work.size()) - s.work_first[k];
-          s.work_cut[k] = uint32_t(cut.size());
-          work.insert(work.end(), cut.begin(), cut.end());
-        }
-        ensure(ctx_, s.work, std::max<size_t>(work.size(), 1));
-        if (!work.empty()) s.work.upload(work);
+        clear_rows = m.prepareRaster(ctx_, config_, s, frames * npix);
+      } else {
+        ensure(ctx_, s.labels, frames * npix);
+        ensure(ctx_, s.depth, frames * npix);
       }
       if (full) {
         ensure(ctx_, s.object_ids, nobj);
