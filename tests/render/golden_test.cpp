@@ -1,4 +1,4 @@
-// Golden images of the label rasteriser: class/instance colours and depth of a fixed scene,
+// Golden images of the label rasteriser (graphics pipeline and compute rasteriser): class/instance colours and depth of a fixed scene,
 // compared with the PNGs in tests/render/golden/ with a per-pixel tolerance. On failure the
 // actual and diff images are written to <build>/test-output/golden/. Approval step after an
 // intended change: run with VKLABEL_UPDATE_GOLDEN=1, look at the new PNGs, commit them.
@@ -22,10 +22,12 @@ using GoldenTest = test::GpuTest;
 const fs::path kGoldenDir = fs::path(VKLABEL_SOURCE_DIR) / "tests" / "render" / "golden";
 
 // Compares `actual` with the golden PNG `name`: at most `max_bad` pixels may differ by more
-// than `tolerance` in any channel.
-void expectGolden(const ImageRgb8& actual, const std::string& name, int tolerance, size_t max_bad) {
+// than `tolerance` in any channel. `tag` names the renderer in the failure output; only the
+// first (untagged) one updates the golden images.
+void expectGolden(const ImageRgb8& actual, const std::string& name, int tolerance, size_t max_bad,
+                  const std::string& tag = "") {
   const fs::path golden = kGoldenDir / name;
-  if (std::getenv("VKLABEL_UPDATE_GOLDEN")) {
+  if (std::getenv("VKLABEL_UPDATE_GOLDEN") && tag.empty()) {
     io::writePngRgb8(golden.string(), actual);
     GTEST_SKIP() << "updated " << golden;
   }
@@ -45,7 +47,7 @@ void expectGolden(const ImageRgb8& actual, const std::string& name, int toleranc
     diff.data[i * 3 + 2] = uint8_t(expected.data[i * 3 + 2] / 4);
   }
   if (bad > max_bad) {
-    const fs::path out = test::freshOutputDir("golden-" + name);
+    const fs::path out = test::freshOutputDir("golden-" + tag + name);
     io::writePngRgb8((out / ("actual-" + name)).string(), actual);
     io::writePngRgb8((out / ("diff-" + name)).string(), diff);
     ADD_FAILURE() << name << ": " << bad << " pixels differ by more than " << tolerance << " (allowed " << max_bad
@@ -73,14 +75,21 @@ TEST_F(GoldenTest, LabelsAndDepthOfAFixedScene) {
     T.translation() << x, y, z;
     return T;
   };
-  render::LabelRenderer r(ctx(), {.intrinsics = K});
-  r.addMesh(box), r.addMesh(sphere), r.addMesh(slab);
-  const auto f = r.renderOne(Eigen::Isometry3d::Identity(),
-                             {{0, pose(-0.07, 0.0, 0.55, 0.7), 1, 1}, {1, pose(0.06, 0.03, 0.5, 0.0), 2, 2},
-                              {2, pose(0.0, 0.02, 0.75, 0.3), 3, 3}});
-  // Edges may move by a pixel between drivers: allow a thin band of differing pixels.
-  expectGolden(render::colorLabels(f.instance_ids), "instances.png", 0, 40);
-  expectGolden(depthImage(f.depth, 0.4f, 0.9f), "depth.png", 2, 40);
+  // The full mode (graphics pipeline), then the labels + depth mode's compute rasteriser against
+  // the same images.
+  for (const auto& [tag, config] :
+       {std::pair<std::string, render::LabelRendererConfig>{"", {.intrinsics = K}},
+        std::pair<std::string, render::LabelRendererConfig>{
+            "compute-", {.intrinsics = K, .mode = render::LabelMode::LabelsDepth, .raster = render::LabelRaster::Compute}}}) {
+    render::LabelRenderer r(ctx(), config);
+    r.addMesh(box), r.addMesh(sphere), r.addMesh(slab);
+    const auto f = r.renderOne(Eigen::Isometry3d::Identity(),
+                               {{0, pose(-0.07, 0.0, 0.55, 0.7), 1, 1}, {1, pose(0.06, 0.03, 0.5, 0.0), 2, 2},
+                                {2, pose(0.0, 0.02, 0.75, 0.3), 3, 3}});
+    // Edges may move by a pixel between drivers: allow a thin band of differing pixels.
+    expectGolden(render::colorLabels(f.instance_ids), "instances.png", 0, 40, tag);
+    expectGolden(depthImage(f.depth, 0.4f, 0.9f), "depth.png", 2, 40, tag);
+  }
 }
 
 }  // namespace
