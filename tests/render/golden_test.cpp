@@ -1,5 +1,6 @@
-// Golden images of the label rasteriser (graphics pipeline and compute rasteriser): class/instance colours and depth of a fixed scene,
-// compared with the PNGs in tests/render/golden/ with a per-pixel tolerance. On failure the
+// Golden images of the label rasteriser (graphics pipeline and compute rasteriser): class and
+// instance colours and depth of a fixed scene, compared with the PNGs in tests/render/golden/
+// with a per-pixel tolerance. On failure the
 // actual and diff images are written to <build>/test-output/golden/. Approval step after an
 // intended change: run with VKLABEL_UPDATE_GOLDEN=1, look at the new PNGs, commit them.
 #include <gtest/gtest.h>
