@@ -1,5 +1,6 @@
 #pragma once
-// Headless label rasteriser (Vulkan graphics pipeline, no window, no colour attachments).
+// Headless label rasteriser (Vulkan graphics pipeline, no window, no colour attachments; the
+// labels + depth mode also has a compute rasteriser for CPU devices, see LabelRaster).
 // For every frame and object it renders, in one pass, the object's amodal silhouette and
 // nearest depth; a compute pass then derives the class/instance label images, the rendered
 // depth, per-object visible masks (bop_toolkit's rule against the sensor depth, so unmodelled
@@ -21,8 +22,9 @@
 namespace vklabel::render {
 
 // Full: everything below (BOP mode). LabelsDepth: only class/instance ids and the rendered depth
-// of the nearest object, by a depth-tested draw into attachments (what pyrender's segmentation
-// render gives); LabelFrame::objects stays empty and sensor depth is not used.
+// of the nearest object (what pyrender's segmentation render gives), by a depth-tested draw into
+// attachments or the compute rasteriser (LabelRaster); LabelFrame::objects stays empty and
+// sensor depth is not used.
 enum class LabelMode { Full, LabelsDepth };
 
 // How the labels + depth mode rasterises. Graphics: the depth-tested draw above. Compute: one
