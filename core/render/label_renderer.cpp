@@ -29,6 +29,7 @@ struct GpuMesh {
   detail::MeshBuffers buffers;  // graphics: vertices xyz, packed
   gpu::Buffer<uint32_t> packed;  // compute rasteriser: detail::PackedMesh::words
   std::vector<detail::Cluster> clusters;
+  Eigen::Matrix4d steps_to_object = Eigen::Matrix4d::Identity();  // packed 21-bit steps -> metres
   uint32_t triangles = 0;
   Eigen::Vector3d lo, hi;        // bounds in the object frame
   bool cull = false;            // closed and outward: drawn without back faces
@@ -267,15 +268,18 @@ struct LabelRenderer::Impl {
   // Compute rasteriser, per batch: the slot's key memory, the poses as texels, per object the
   // clusters that may show a pixel (the dispatches' workgroups: those in front of the near plane
   // first, then those it may cut), and the rows each frame must clear before drawing (those its
-  // last use drew into; all of them in new memory).
-  std::vector<std::array<uint32_t, 2>> prepareRaster(const gpu::Context& ctx, const LabelRendererConfig& c,
-                                                     detail::LabelSlot& s, size_t batch_pixels) {
+  // last use drew into; all of them in new memory) in clear_rows. The host vectors are reused
+  // from batch to batch (one thread records).
+  std::vector<std::array<uint32_t, 2>> clear_rows;
+  std::vector<float> raster_poses;
+  std::vector<uint32_t> raster_work, raster_cut;
+  void prepareRaster(const gpu::Context& ctx, const LabelRendererConfig& c, detail::LabelSlot& s, size_t batch_pixels) {
     const uint32_t frames = s.frames, nobj = uint32_t(s.items.size());
     const size_t label_count = s.labels.size();
     ensure(ctx, s.labels, batch_pixels * 2);  // a uint64 key per pixel
     if (s.labels.size() != label_count) s.dirty_rows.clear();
     s.dirty_rows.resize(std::max<size_t>(s.dirty_rows.size(), frames), {0u, image_h - 1});
-    std::vector<std::array<uint32_t, 2>> clear_rows(s.dirty_rows.begin(), s.dirty_rows.begin() + frames);
+    clear_rows.assign(s.dirty_rows.begin(), s.dirty_rows.begin() + frames);
     for (uint32_t f = 0; f < frames; ++f) {
       uint32_t r0 = image_h, r1 = 0;  // rows the objects' projected boxes cover
       for (uint32_t k = 0; k < nobj; ++k) {
@@ -285,20 +289,20 @@ struct LabelRenderer::Impl {
       }
       s.dirty_rows[f] = {r0, r1};
     }
-    if (nobj == 0) return clear_rows;
-    std::vector<float> poses(s.T_co.size() * 12);
+    if (nobj == 0) return;
+    std::vector<float>& poses = raster_poses;
+    poses.resize(s.T_co.size() * 12);
     for (size_t o = 0; o < s.T_co.size(); ++o) {
-      // Steps to metres (detail::PackedMesh), then object to camera.
-      const GpuMesh& mesh = meshes[s.items[o % nobj].mesh];
-      Eigen::Matrix4d S = Eigen::Matrix4d::Identity();
-      S.topLeftCorner<3, 3>() = ((mesh.hi - mesh.lo) / double(detail::kPackedMax)).asDiagonal();
-      S.topRightCorner<3, 1>() = mesh.lo;
-      const Eigen::Matrix<float, 3, 4, Eigen::RowMajor> T = (s.T_co[o].matrix() * S).topRows<3>().cast<float>();
+      // Steps to metres, then object to camera.
+      const Eigen::Matrix<float, 3, 4, Eigen::RowMajor> T =
+          (s.T_co[o].matrix() * meshes[s.items[o % nobj].mesh].steps_to_object).topRows<3>().cast<float>();
       std::copy(T.data(), T.data() + 12, poses.begin() + ptrdiff_t(o * 12));
     }
     ensure(ctx, s.poses, poses.size());
     s.poses.upload(poses);
-    std::vector<uint32_t> work, cut;
+    std::vector<uint32_t>& work = raster_work;
+    std::vector<uint32_t>& cut = raster_cut;
+    work.clear();
     s.work_first.assign(nobj, 0);
     s.work_count.assign(nobj, 0);
     s.work_cut.assign(nobj, 0);
@@ -319,7 +323,6 @@ struct LabelRenderer::Impl {
     }
     ensure(ctx, s.work, std::max<size_t>(work.size(), 1));
     if (!work.empty()) s.work.upload(work);
-    return clear_rows;
   }
 
   // Only between streams: no batch in flight uses the working buffers then.
@@ -395,8 +398,6 @@ uint32_t LabelRenderer::addMesh(const Mesh& mesh) {
       VKL_CHECK(t[k] >= 0 && size_t(t[k]) < mesh.positions.size())
           << "mesh '" << mesh.name << "': triangle index " << t[k] << " out of range";
   GpuMesh g;
-  g.lo = g.hi = mesh.positions.front().cast<double>();
-  for (const auto& p : mesh.positions) g.lo = g.lo.cwiseMin(p.cast<double>()), g.hi = g.hi.cwiseMax(p.cast<double>());
   g.cull = config_.cull_closed_meshes && mesh::isClosedAndOutward(mesh);
   g.triangles = uint32_t(mesh.triangles.size());
   if (impl_->raster) {
@@ -407,7 +408,12 @@ uint32_t LabelRenderer::addMesh(const Mesh& mesh) {
     g.packed = gpu::Buffer<uint32_t>(ctx_, packed.words.size());
     g.packed.upload(packed.words);
     g.clusters = std::move(packed.clusters);
+    g.lo = packed.lo, g.hi = packed.hi;
+    g.steps_to_object.topLeftCorner<3, 3>() = ((packed.hi - packed.lo) / double(detail::kPackedMax)).asDiagonal();
+    g.steps_to_object.topRightCorner<3, 1>() = packed.lo;
   } else {
+    g.lo = g.hi = mesh.positions.front().cast<double>();
+    for (const auto& p : mesh.positions) g.lo = g.lo.cwiseMin(p.cast<double>()), g.hi = g.hi.cwiseMax(p.cast<double>());
     std::vector<float> v;
     v.reserve(mesh.positions.size() * 3);
     for (const auto& p : mesh.positions) v.insert(v.end(), {p.x(), p.y(), p.z()});
@@ -572,9 +578,8 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
       for (uint32_t f = 0; f < frames; ++f)
         for (uint32_t k = 0; k < nobj; ++k)
           s.T_co[size_t(f) * nobj + k] = T_world_camera[first + f].inverse() * items[k].T_world_object;
-      std::vector<std::array<uint32_t, 2>> clear_rows;  // compute rasteriser: rows to clear per frame
       if (s.keys) {
-        clear_rows = m.prepareRaster(ctx_, config_, s, frames * npix);
+        m.prepareRaster(ctx_, config_, s, frames * npix);  // m.clear_rows: rows to clear per frame
       } else {
         ensure(ctx_, s.labels, frames * npix);
         ensure(ctx_, s.depth, frames * npix);
@@ -622,9 +627,9 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
         if (m.raster) {
           const VkDeviceSize row_bytes = VkDeviceSize(m.image_w) * sizeof(uint64_t);
           for (uint32_t f = 0; f < frames; ++f)
-            if (clear_rows[f][0] <= clear_rows[f][1])
-              vkCmdFillBuffer(cmd, s.labels.handle(), (VkDeviceSize(f) * m.image_h + clear_rows[f][0]) * row_bytes,
-                              VkDeviceSize(clear_rows[f][1] - clear_rows[f][0] + 1) * row_bytes, ~0u);
+            if (const auto& rows = m.clear_rows[f]; rows[0] <= rows[1])
+              vkCmdFillBuffer(cmd, s.labels.handle(), (VkDeviceSize(f) * m.image_h + rows[0]) * row_bytes,
+                              VkDeviceSize(rows[1] - rows[0] + 1) * row_bytes, ~0u);
           gpu::computeBarrier(cmd);
         }
         timer.mark(cmd, 1);
