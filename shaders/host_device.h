@@ -18,6 +18,7 @@ using uint = uint32_t;
 #define VKL_SPEC_WORKGROUP_Y 1
 #define VKL_SPEC_VARIANT 2
 #define VKL_SPEC_BILATERAL_RUN 3  // pixels per invocation of bilateral.comp (kernels::BilateralFilter)
+#define VKL_SPEC_BILATERAL_RADIUS 4  // its window half-size: constant, so the window loops unroll
 
 // Per-pixel rows for the normal-equation reduction: J[6], residual, weight (0 = no data).
 #define VKL_ROW_FLOATS 8
@@ -44,7 +45,6 @@ using uint = uint32_t;
 VKL_STRUCT(BilateralParams) {
   uint width;
   uint height;
-  int radius;            // window half-size in pixels
   float inv_2sigma_s2;   // 1 / (2 sigma_space^2), pixels^-2
   float inv_2sigma_d2;   // 1 / (2 sigma_depth^2), metres^-2
   float depth_min;       // metres; outside [min, max] -> 0 (invalid)
@@ -331,7 +331,7 @@ static_assert(sizeof(ShadedDrawParams) == 128);  // the minimum maxPushConstants
 static_assert(sizeof(LabelDrawParams) == 116);
 static_assert(sizeof(LabelRasterParams) == 60);
 static_assert(sizeof(LabelFinishParams) == 36);
-static_assert(sizeof(BilateralParams) == 28);
+static_assert(sizeof(BilateralParams) == 24);
 static_assert(sizeof(PyramidParams) == 20);
 static_assert(sizeof(VertexNormalParams) == 24);
 static_assert(sizeof(ReduceParams) == 8);

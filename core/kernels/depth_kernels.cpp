@@ -31,6 +31,12 @@ float bilateralDepth(const ImageF32& img, int u, int v, const BilateralConfig& c
   return (d >= c.depth_min_m && d <= c.depth_max_m) ? d : 0.0f;
 }
 
+// The radius specialises the shader (its window loops unroll), so it is bounded.
+uint32_t checkedRadius(int radius) {
+  VKL_CHECK(radius >= 0 && radius <= 15) << "bilateral filter: radius must be 0..15 px, got " << radius;
+  return uint32_t(radius);
+}
+
 Eigen::Vector3f backProject(const Intrinsics& K, int u, int v, float d) {
   return {float((u - K.cx) / K.fx) * d, float((v - K.cy) / K.fy) * d, d};
 }
@@ -41,13 +47,13 @@ Eigen::Vector3f backProject(const Intrinsics& K, int u, int v, float d) {
 BilateralFilter::BilateralFilter(const gpu::Context& ctx, const BilateralConfig& config)
     : config_(config),
       run_(ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : 1u),
-      pipeline_(ctx, imageKernel("bilateral.comp", 2, sizeof(L::BilateralParams), {{VKL_SPEC_BILATERAL_RUN, run_}})) {}
+      pipeline_(ctx, imageKernel("bilateral.comp", 2, sizeof(L::BilateralParams),
+                                      {{VKL_SPEC_BILATERAL_RUN, run_}, {VKL_SPEC_BILATERAL_RADIUS, checkedRadius(config.radius)}})) {}
 
 void BilateralFilter::record(VkCommandBuffer cmd, const gpu::Buffer<float>& in, gpu::Buffer<float>& out,
                              int width, int height) const {
   L::BilateralParams p{uint32_t(width),
                        uint32_t(height),
-                       config_.radius,
                        1.0f / (2.0f * config_.sigma_space_px * config_.sigma_space_px),
                        1.0f / (2.0f * config_.sigma_depth_m * config_.sigma_depth_m),
                        config_.depth_min_m,

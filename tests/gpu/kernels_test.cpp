@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <utility>
 
 #include "core/kernels/depth_kernels.h"
 #include "core/kernels/reduction.h"
@@ -54,10 +55,12 @@ void expectImagesNear(const std::vector<float>& gpu, const ImageF32& cpu, float 
 }
 
 TEST_F(Kernels, BilateralFilterMatchesReference) {
-  for (uint32_t seed : {1u, 2u}) {
-    const int w = 67, h = 45;  // not multiples of the 16x16 tile
+  // The radius specialises the shader: the default (6) and another one.
+  for (auto [seed, radius] : {std::pair{1u, 6}, std::pair{2u, 6}, std::pair{3u, 2}}) {
+    const int w = 67, h = 45;  // not multiples of the 16x16 tile (or of a CPU device's run of 8)
     const ImageF32 depth = randomDepth(w, h, seed);
     kernels::BilateralConfig cfg;
+    cfg.radius = radius;
     cfg.depth_max_m = 1.2f;  // part of the image is beyond the cutoff
     kernels::BilateralFilter filter(ctx(), cfg);
     gpu::Buffer<float> in(ctx(), depth.pixels()), out(ctx(), depth.pixels());
@@ -65,6 +68,9 @@ TEST_F(Kernels, BilateralFilterMatchesReference) {
     ctx().submitAndWait([&](VkCommandBuffer cmd) { filter.record(cmd, in, out, w, h); });
     expectImagesNear(out.download(), kernels::bilateralFilterReference(depth, cfg), 1e-5f, "bilateral");
   }
+  kernels::BilateralConfig too_wide;
+  too_wide.radius = 16;
+  EXPECT_THROW(kernels::BilateralFilter(ctx(), too_wide), std::exception);
 }
 
 TEST_F(Kernels, BilateralFilterSmoothsNoiseButKeepsEdges) {
