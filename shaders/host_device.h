@@ -202,7 +202,7 @@ VKL_STRUCT(PredictParams) {
   uint active_window;  // surfels updated within this many frames are active
   float min_conf;      // surfels below this confidence are not predicted
   float max_splat_px;  // largest splat half-size in pixels
-  float depth_tolerance;  // relative: surfels this close behind the nearest compete by centre distance
+  uint depth_drop_bits;  // low bits of the ray depth's float left out of the splat key (splatDepthDropBits)
   uint surfel_filter;  // VKL_PREDICT_ACTIVE / _INACTIVE / _ALL
 };
 // Which surfels a prediction splats (loop closure predicts the inactive model too).

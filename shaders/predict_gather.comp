@@ -9,11 +9,12 @@
 
 layout(local_size_x = 16, local_size_y = 16) in;
 layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[] read as texels (fetchSurfel)
-layout(std430, binding = 1) buffer IndexMap { uint index_map[]; };  // splat key in, surfel index out
-layout(std430, binding = 2) writeonly buffer Vertex { vec4 vertex[]; };
-layout(std430, binding = 3) writeonly buffer Normal { vec4 normal[]; };
-layout(std430, binding = 4) writeonly buffer Color { uint color[]; };
-layout(std430, binding = 5) writeonly buffer Intensity { float intensity[]; };
+layout(binding = 1) uniform usamplerBuffer keys;  // the splat's 64-bit keys as 32-bit texels: low word first
+layout(std430, binding = 2) writeonly buffer IndexMap { uint index_map[]; };  // surfel index
+layout(std430, binding = 3) writeonly buffer Vertex { vec4 vertex[]; };
+layout(std430, binding = 4) writeonly buffer Normal { vec4 normal[]; };
+layout(std430, binding = 5) writeonly buffer Color { uint color[]; };
+layout(std430, binding = 6) writeonly buffer Intensity { float intensity[]; };
 layout(push_constant) uniform Push { PredictParams p; };
 layout(constant_id = VKL_SPEC_VARIANT) const uint INDEX_ONLY = 0;
 
@@ -21,7 +22,7 @@ void main() {
   uvec2 px = gl_GlobalInvocationID.xy;
   if (px.x >= p.width || px.y >= p.height) return;
   uint pix = px.y * p.width + px.x;
-  uint key = index_map[pix];
+  uint key = texelFetch(keys, int(2u * pix)).x;  // centre distance and index; all ones: empty
   uint id = key == VKL_EMPTY_KEY ? key : key & ((1u << VKL_SPLAT_INDEX_BITS) - 1u);
   index_map[pix] = id;
   if (INDEX_ONLY != 0u) return;

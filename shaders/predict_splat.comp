@@ -1,26 +1,27 @@
 #version 460
-// Model prediction, splat passes over active (or inactive, or all) surfels (ElasticFusion Sec. 4.1 renders the
-// surfel map as discs; we splat in compute). Each surfel is a disc in its tangent plane: a
-// pixel in the square of half-size min(ceil(radius * f / z), max_splat_px) around the
-// projection is covered where its ray meets the plane within the radius, at that ray depth
-// (as ElasticFusion's splat fragment shader), so slanted surfaces are not biased towards the
-// camera.
-//  VARIANT 0: nearest depth per pixel (atomicMin on the float bits).
-//  VARIANT 1: among surfels within depth_tolerance (relative) of that minimum, the one whose
-//  centre projects nearest the pixel, then the smallest index: key = distance (1/16 px, 6 bits)
-//  above the index (predict_gather.comp decodes it). Without the distance, coplanar surfels tie
-//  and the lowest index (the up-left neighbour, by creation order) wins: colour and fusion
-//  association would be biased by a pixel.
+// Model prediction, one splat pass over active (or inactive, or all) surfels (ElasticFusion
+// Sec. 4.1 renders the surfel map as discs; we splat in compute). Each surfel is a disc in its
+// tangent plane: a pixel in the square of half-size min(ceil(radius * f / z), max_splat_px)
+// around the projection is covered where its ray meets the plane within the radius, at that ray
+// depth (as ElasticFusion's splat fragment shader), so slanted surfaces are not biased towards
+// the camera.
+// Per pixel one 64-bit atomicMin keeps the winner: key = ray depth with its float's low
+// depth_drop_bits bits dropped (above; a relative bin of about splat_depth_tolerance), then the
+// distance from the surfel's centre to the pixel (1/16 px, 6 bits), then the surfel index
+// (predict_gather.comp decodes it). The nearest surface wins; within it, discs that tie in depth
+// (coplanar surfels) compete by centre distance. Without the distance the lowest index (the
+// up-left neighbour, by creation order) would win, and colour and fusion association would be
+// biased by a pixel. One pass instead of a depth pass and an index pass: on lavapipe every
+// scattered atomic costs about as much as the splat's arithmetic.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_shader_atomic_int64 : require
 #include "host_device.h"
 #include "fusion_common.glsl"
 
 layout(local_size_x = 256) in;
-layout(constant_id = VKL_SPEC_VARIANT) const uint PASS = 0;
 layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[] read as texels (fetchSurfel)
-layout(std430, binding = 1) buffer DepthKey { uint depth_key[]; };
-layout(std430, binding = 2) buffer IndexMap { uint index_map[]; };
-layout(binding = 3) uniform usamplerBuffer depth_key_in;  // pass 1: pass 0's keys, read as texels
+layout(std430, binding = 1) buffer Keys { uint64_t keys[]; };
 layout(push_constant) uniform Push { PredictParams p; };
 
 void main() {
@@ -61,13 +62,8 @@ void main() {
       if (abs(nd) < 1e-3) continue;
       float t = nc / nd;  // ray depth (ray.z = 1) where it meets the disc plane
       if (t <= 0.05 || distance(t * ray, c) > rad) continue;
-      uint key = floatBitsToUint(t);
-      uint pix = uint(vv) * p.width + uint(uu);
-      if (PASS == 0) {
-        atomicMin(depth_key[pix], key);
-      } else if (t <= uintBitsToFloat(texelFetch(depth_key_in, int(pix)).x) * (1.0 + p.depth_tolerance)) {
-        uint dq = min(uint(distance(vec2(u, v), vec2(uu, vv)) * 16.0), (1u << (32 - VKL_SPLAT_INDEX_BITS)) - 2u);
-        atomicMin(index_map[pix], (dq << VKL_SPLAT_INDEX_BITS) | i);
-      }
+      uint dq = min(uint(distance(vec2(u, v), vec2(uu, vv)) * 16.0), (1u << (32 - VKL_SPLAT_INDEX_BITS)) - 2u);
+      uint64_t key = (uint64_t(floatBitsToUint(t) >> p.depth_drop_bits) << 32) | uint64_t((dq << VKL_SPLAT_INDEX_BITS) | i);
+      atomicMin(keys[uint(vv) * p.width + uint(uu)], key);
     }
 }

@@ -1,5 +1,7 @@
 #include "core/fusion/fusion_config.h"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <variant>
 
@@ -121,6 +123,11 @@ void setParameter(FusionConfig& config, const std::string& assignment) {
   std::string all;
   for (const auto& n : parameterNames()) all += (all.empty() ? "" : ", ") + n;
   VKL_FAIL() << "unknown fusion parameter '" << name << "'; known: " << all;
+}
+
+uint32_t splatDepthDropBits(float tolerance) {
+  if (!(tolerance > 0.0f)) return 0;
+  return uint32_t(std::clamp(std::lround(23.0 + std::log2(double(tolerance))), 0L, 23L));
 }
 
 }  // namespace vklabel::fusion

@@ -54,9 +54,10 @@ struct FusionConfig {
 
   // Model prediction
   float max_splat_px = 2.0f;  // EF renders full splats; we cap the compute splat size
-  // Surfels within this relative depth of a pixel's nearest one (ties: coplanar discs, equal
-  // quantised depths) compete by how close their centre projects to the pixel (EF: depth test
-  // only). Larger values pick discs behind the surface and bias ICP.
+  // Discs whose ray depths at a pixel agree to about this relative precision (coplanar surfels)
+  // compete by how close their centre projects to the pixel (EF: depth test only); the splat key
+  // drops the depth's low float bits, so the bin is the nearest power of two (1e-4 -> 2^-13).
+  // Larger values pick discs behind the surface and bias ICP.
   float splat_depth_tolerance = 1e-4f;
 
   // Fusion
@@ -114,6 +115,10 @@ inline void useLoopRoomSettings(FusionConfig& c) {
   c.lost_min_inlier_fraction = 0.1f;
   c.icp_iterations = {4, 3, 2};
 }
+
+// Low bits of a positive float's 23-bit mantissa that leave relative steps of about `tolerance`
+// (predict_splat.comp's depth key; 0 keeps the whole float).
+uint32_t splatDepthDropBits(float tolerance);
 
 // Parameters by member name ("icp_huber_k", "icp_iterations_0", "deformation_w_con", ...), for
 // `vklabel fuse --set NAME=VALUE`: the names, the value as text, and NAME=VALUE assignment

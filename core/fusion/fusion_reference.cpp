@@ -49,7 +49,7 @@ bool predicted(const SurfelValues& s, const PredictView& view) {
   return !(s.confidence < view.min_conf) && view.time - s.last_seen <= view.config.active_window;
 }
 
-// predict_splat.comp's loop, shared by both passes: calls hit(pixel, surfel index, ray depth,
+// predict_splat.comp's loop: calls hit(pixel, surfel index, ray depth,
 // centre distance in pixels) for every pixel whose ray meets a predicted surfel's disc.
 template <class Hit>
 void forEachSplatPixel(const std::vector<Surfel>& surfels, const PredictView& view, Hit&& hit) {
@@ -143,21 +143,14 @@ Surfel encodeSurfel(const SurfelValues& v) {
                 encodeNormal(v.normal), v.color, v.init_time, v.last_seen};
 }
 
-std::vector<float> splatDepthReference(const std::vector<Surfel>& surfels, const PredictView& view) {
-  std::vector<float> depth(size_t(view.K.width) * view.K.height, std::numeric_limits<float>::infinity());
-  forEachSplatPixel(surfels, view, [&](size_t pix, uint32_t, float t, float) { depth[pix] = std::min(depth[pix], t); });
-  return depth;
-}
-
-std::vector<uint32_t> splatIndexReference(const std::vector<Surfel>& surfels, const std::vector<float>& nearest_depth,
-                                          const PredictView& view) {
-  std::vector<uint32_t> keys(size_t(view.K.width) * view.K.height, kEmpty);
-  const float tolerance = 1.0f + view.config.splat_depth_tolerance;
-  const uint32_t max_dq = (1u << (32 - VKL_SPLAT_INDEX_BITS)) - 2u;  // the key stays below VKL_EMPTY_KEY
+std::vector<uint64_t> splatKeysReference(const std::vector<Surfel>& surfels, const PredictView& view) {
+  std::vector<uint64_t> keys(size_t(view.K.width) * view.K.height, ~uint64_t(0));
+  const uint32_t drop = splatDepthDropBits(view.config.splat_depth_tolerance);
+  const uint32_t max_dq = (1u << (32 - VKL_SPLAT_INDEX_BITS)) - 2u;  // the low word stays below VKL_EMPTY_KEY
   forEachSplatPixel(surfels, view, [&](size_t pix, uint32_t i, float t, float centre_px) {
-    if (!(t <= nearest_depth[pix] * tolerance)) return;  // clearly behind the nearest disc
     const uint32_t dq = std::min(uint32_t(centre_px * 16.0f), max_dq);
-    keys[pix] = std::min(keys[pix], (dq << VKL_SPLAT_INDEX_BITS) | i);
+    const uint64_t key = (uint64_t(std::bit_cast<uint32_t>(t) >> drop) << 32) | ((dq << VKL_SPLAT_INDEX_BITS) | i);
+    keys[pix] = std::min(keys[pix], key);
   });
   return keys;
 }

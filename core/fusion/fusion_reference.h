@@ -45,14 +45,10 @@ struct PredictView {
   float min_conf = 0.0f;
   FusionConfig config;  // active_window, max_splat_px, splat_depth_tolerance
 };
-// predict_splat.comp, pass 0: per pixel the nearest ray depth (metres) where a predicted
-// surfel's disc meets the pixel's ray; +inf where no disc does.
-std::vector<float> splatDepthReference(const std::vector<Surfel>& surfels, const PredictView& view);
-// predict_splat.comp, pass 1: per pixel the key (centre distance in 1/16 px << 26 | index) of
-// the surfel that wins among discs within depth_tolerance of `nearest_depth` (pass 0's output;
-// a NaN entry admits no surfel); VKL_EMPTY_KEY where none.
-std::vector<uint32_t> splatIndexReference(const std::vector<Surfel>& surfels, const std::vector<float>& nearest_depth,
-                                          const PredictView& view);
+// predict_splat.comp: per pixel the smallest key (ray depth's float bits >> depth_drop_bits) << 32
+// | centre distance in 1/16 px << 26 | index, over the predicted surfels whose disc meets the
+// pixel's ray; all ones where none does.
+std::vector<uint64_t> splatKeysReference(const std::vector<Surfel>& surfels, const PredictView& view);
 
 // Predicted maps of one level, laid out as ModelPrediction's buffers.
 struct PredictedMaps {
@@ -61,7 +57,8 @@ struct PredictedMaps {
   std::vector<uint32_t> color;              // RGB8, 0 empty
   std::vector<float> intensity;             // luma of the colour, -1 empty
 };
-// predict_gather.comp: the maps at level 0 from pass 1's keys.
+// predict_gather.comp: the maps at level 0 from the splat keys' low words (centre distance << 26 |
+// index; a surfel index alone is such a word).
 PredictedMaps predictGatherReference(const std::vector<Surfel>& surfels, const std::vector<uint32_t>& keys,
                                      const PredictView& view);
 // map_subsample.comp: level l+1 takes pixel (2x, 2y) of level l (width x height). With

@@ -15,11 +15,19 @@ using gpu::divUp;
 namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-// predict_splat.comp: the map read as texels, the depth and index keys as storage (atomics).
+// predict_splat.comp: the map read as texels, the keys as storage (atomics); the gather reads
+// the keys as texels and writes the maps.
 using K = BindingKind;
-const std::vector<BindingKind> kSplatBindings{K::TexelUvec4, K::StorageBuffer, K::StorageBuffer, K::TexelUint};
-const std::vector<BindingKind> kGatherBindings{K::TexelUvec4,     K::StorageBuffer, K::StorageBuffer,
+const std::vector<BindingKind> kSplatBindings{K::TexelUvec4, K::StorageBuffer};
+const std::vector<BindingKind> kGatherBindings{K::TexelUvec4,     K::TexelUint,     K::StorageBuffer, K::StorageBuffer,
                                                K::StorageBuffer, K::StorageBuffer, K::StorageBuffer};
+
+// The splat keeps each pixel's winner with a 64-bit atomicMin.
+const gpu::Context& withInt64Atomics(const gpu::Context& ctx) {
+  VKL_CHECK(ctx.info().int64_atomics) << "model prediction needs a Vulkan device with shaderInt64 and "
+                                         "shaderBufferInt64Atomics; '" << ctx.info().name << "' has not";
+  return ctx;
+}
 
 }  // namespace
 
@@ -115,7 +123,7 @@ void Preprocessor::run(const Frame& frame, PreprocessedFrame& out) const {
 }
 
 ModelPrediction::ModelPrediction(const gpu::Context& ctx, const Intrinsics& K)
-    : depth_key(ctx, size_t(K.width) * K.height), index_map(ctx, size_t(K.width) * K.height),
+    : splat_key(ctx, size_t(K.width) * K.height), index_map(ctx, size_t(K.width) * K.height),
       color(ctx, size_t(K.width) * K.height) {
   int w = K.width, h = K.height;
   for (int l = 0; l < kernels::kPyramidLevels; ++l) {
@@ -128,11 +136,10 @@ ModelPrediction::ModelPrediction(const gpu::Context& ctx, const Intrinsics& K)
 }
 
 ModelPredictor::ModelPredictor(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K)
-    : ctx_(ctx),
+    : ctx_(withInt64Atomics(ctx)),
       config_(c),
       K_(K),
-      splat_depth_(ctx, desc("predict_splat.comp", kSplatBindings, sizeof(L::PredictParams), 0)),
-      splat_index_(ctx, desc("predict_splat.comp", kSplatBindings, sizeof(L::PredictParams), 1)),
+      splat_(ctx, desc("predict_splat.comp", kSplatBindings, sizeof(L::PredictParams), 0)),
       gather_(ctx, desc("predict_gather.comp", kGatherBindings, sizeof(L::PredictParams), 0)),
       gather_index_(ctx, desc("predict_gather.comp", kGatherBindings, sizeof(L::PredictParams), 1)),
       subsample_(ctx, desc("map_subsample.comp", {K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer},
@@ -151,7 +158,7 @@ L::PredictParams ModelPredictor::params(const SurfelStore& surfels, const Eigen:
 void ModelPredictor::recordMaps(VkCommandBuffer cmd, const SurfelStore& surfels, const L::PredictParams& p,
                                 ModelPrediction& out, Maps maps) const {
   (maps == Maps::All ? gather_ : gather_index_)
-      .dispatch(cmd, {surfels.map(), out.index_map, out.vertex[0], out.normal[0], out.color, out.intensity[0]}, p,
+      .dispatch(cmd, {surfels.map(), out.splat_key, out.index_map, out.vertex[0], out.normal[0], out.color, out.intensity[0]}, p,
                 divUp(p.width, 16), divUp(p.height, 16));
   gpu::computeBarrier(cmd);
   if (maps == Maps::IndexOnly) return;
@@ -181,18 +188,13 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
   p.active_window = config_.active_window;
   p.min_conf = min_conf;
   p.max_splat_px = config_.max_splat_px;
-  p.depth_tolerance = config_.splat_depth_tolerance;
+  p.depth_drop_bits = splatDepthDropBits(config_.splat_depth_tolerance);
   p.surfel_filter = uint32_t(filter);
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
-    out.depth_key.recordFill(cmd, VKL_EMPTY_KEY);
-    out.index_map.recordFill(cmd, VKL_EMPTY_KEY);
+    out.splat_key.recordFill(cmd, VKL_EMPTY_KEY);
     gpu::computeBarrier(cmd);
     if (surfels.count) {
-      splat_depth_.dispatch(cmd, {surfels.map(), out.depth_key, out.index_map, out.depth_key}, p,
-                            divUp(surfels.count, 256));
-      gpu::computeBarrier(cmd);
-      splat_index_.dispatch(cmd, {surfels.map(), out.depth_key, out.index_map, out.depth_key}, p,
-                            divUp(surfels.count, 256));
+      splat_.dispatch(cmd, {surfels.map(), out.splat_key}, p, divUp(surfels.count, 256));
       gpu::computeBarrier(cmd);
     }
     recordMaps(cmd, surfels, p, out, maps);

@@ -73,7 +73,8 @@ class Preprocessor {
 struct ModelPrediction {
   ModelPrediction(const gpu::Context& ctx, const Intrinsics& K);
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();  // where it was predicted
-  gpu::Buffer<uint32_t> depth_key, index_map, color;
+  gpu::Buffer<uint64_t> splat_key;  // per pixel the winning splat key (predict_splat.comp); all ones: none
+  gpu::Buffer<uint32_t> index_map, color;
   Vec4Buffer vertex[kernels::kPyramidLevels], normal[kernels::kPyramidLevels];
   gpu::Buffer<float> intensity[kernels::kPyramidLevels];  // of the surfel colour; -1: nothing predicted
 };
@@ -89,15 +90,15 @@ class ModelPredictor {
   enum class Maps { All, IndexOnly };
   void run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time, float min_conf,
            ModelPrediction& out, Filter filter = Filter::Active, Maps maps = Maps::All) const;
-  // The rest of an IndexOnly prediction (the map unchanged since): the same maps as Maps::All
-  // (the gather's key decoding leaves surfel indices as they are).
+  // The rest of an IndexOnly prediction (the map unchanged since): the same maps as Maps::All,
+  // gathered from the splat keys the prediction left in `out`.
   void completeMaps(const SurfelStore& surfels, ModelPrediction& out) const;
 
  private:
   const gpu::Context& ctx_;
   FusionConfig config_;
   Intrinsics K_;
-  gpu::ComputePipeline splat_depth_, splat_index_, gather_, gather_index_, subsample_;
+  gpu::ComputePipeline splat_, gather_, gather_index_, subsample_;
   kernels::PyramidDown intensity_pyramid_;
   gpu::layout::PredictParams params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const;
   // The gather (and for Maps::All the pyramids) after the splat passes.

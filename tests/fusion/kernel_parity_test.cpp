@@ -186,30 +186,27 @@ TEST_F(KernelParityTest, PredictionKernelsMatchOnAFusedMap) {
   rig.predictor.run(rig.surfels, T, 1, 0.0f, pred);
   const size_t npix = size_t(camera().width) * camera().height;
 
-  // Pass 0: nearest depth (the GPU's depth_key holds float bits, NaN where empty).
-  const std::vector<float> depth_cpu = fusion::splatDepthReference(surfels, view);
-  std::vector<float> depth_gpu;
-  for (uint32_t k : pred.depth_key.download()) depth_gpu.push_back(std::bit_cast<float>(k));
-  size_t covered = 0, coverage_differs = 0, depth_differs = 0;
+  // The splat's keys: coverage, the depth bin of the nearest disc, and the winner, decoded by the
+  // gather into surfel indices.
+  const std::vector<uint64_t> keys_cpu = fusion::splatKeysReference(surfels, view);
+  const std::vector<uint64_t> keys_gpu = pred.splat_key.download();
+  const uint32_t drop = fusion::splatDepthDropBits(config.splat_depth_tolerance);
+  ASSERT_EQ(drop, 10u) << "the default tolerance 1e-4 is a bin of 2^-13";
+  const std::vector<uint32_t> index_gpu = pred.index_map.download();
+  size_t covered = 0, coverage_differs = 0, depth_differs = 0, index_differs = 0;
   for (size_t i = 0; i < npix; ++i) {
-    const bool g = !std::isnan(depth_gpu[i]), c = std::isfinite(depth_cpu[i]);
+    const bool g = keys_gpu[i] != ~uint64_t(0), c = keys_cpu[i] != ~uint64_t(0);
     covered += c;
     coverage_differs += g != c;
-    if (g && c) depth_differs += std::abs(depth_gpu[i] - depth_cpu[i]) > 1e-5f * depth_cpu[i];
+    // Ray depths at a bin's edge may round into the next bin.
+    if (g && c) depth_differs += std::abs(int64_t(keys_gpu[i] >> 32) - int64_t(keys_cpu[i] >> 32)) > 1;
+    const uint32_t id = c ? uint32_t(keys_cpu[i]) & ((1u << VKL_SPLAT_INDEX_BITS) - 1u) : kEmpty;
+    index_differs += id != index_gpu[i];
   }
   EXPECT_GT(covered, npix * 8 / 10);
   EXPECT_LE(coverage_differs, 3u) << "pixels at a disc's rim";
   EXPECT_EQ(depth_differs, 0u);
-
-  // Pass 1 on the GPU's depths, decoded by the gather into surfel indices.
-  const std::vector<uint32_t> keys = fusion::splatIndexReference(surfels, depth_gpu, view);
-  const std::vector<uint32_t> index_gpu = pred.index_map.download();
-  size_t index_differs = 0;
-  for (size_t i = 0; i < npix; ++i) {
-    const uint32_t id = keys[i] == kEmpty ? kEmpty : keys[i] & ((1u << VKL_SPLAT_INDEX_BITS) - 1u);
-    index_differs += id != index_gpu[i];
-  }
-  EXPECT_LE(index_differs, 3u + npix / 1000) << "centre-distance quantisation steps decided differently";
+  EXPECT_LE(index_differs, 3u + npix / 1000) << "depth bins or centre-distance steps decided differently";
   // Fusion's index-only prediction gives the same index map.
   fusion::ModelPrediction index_only(ctx(), camera());
   rig.predictor.run(rig.surfels, T, 1, 0.0f, index_only, fusion::ModelPredictor::Filter::Active,
@@ -296,8 +293,8 @@ TEST_F(KernelParityTest, SplatKeysPickTheCentredSurfelAndSkipUnpredictedOnes) {
   const auto index_gpu = pred.index_map.download();
 
   const fusion::PredictView view = predictView(config, Eigen::Isometry3d::Identity(), time, 2.0f);
-  const std::vector<float> depth = fusion::splatDepthReference(surfels, view);
-  const std::vector<uint32_t> keys = fusion::splatIndexReference(surfels, depth, view);
+  std::vector<uint32_t> keys;
+  for (uint64_t k : fusion::splatKeysReference(surfels, view)) keys.push_back(uint32_t(k));
   const fusion::PredictedMaps maps = fusion::predictGatherReference(surfels, keys, view);
   EXPECT_LE(countDifferent(index_gpu, maps.index), 4u) << "only rim pixels may round differently";
   size_t not_centred = 0;
@@ -326,8 +323,10 @@ TEST_F(KernelParityTest, EmptyMapPredictsNothing) {
   fusion::ModelPredictor predictor(ctx(), config, camera());
   fusion::ModelPrediction pred(ctx(), camera());
   predictor.run(store, Eigen::Isometry3d::Identity(), 0, 0.0f, pred);
-  const fusion::PredictedMaps maps = fusion::predictGatherReference({}, pred.depth_key.download(),
-                                                                    predictView(config, Eigen::Isometry3d::Identity(), 0, 0));
+  std::vector<uint32_t> keys;
+  for (uint64_t k : pred.splat_key.download()) keys.push_back(uint32_t(k));
+  const fusion::PredictedMaps maps =
+      fusion::predictGatherReference({}, keys, predictView(config, Eigen::Isometry3d::Identity(), 0, 0));
   EXPECT_EQ(countDifferent(pred.index_map.download(), maps.index), 0u);
   EXPECT_TRUE(pred.intensity[0].download() == maps.intensity);
   EXPECT_TRUE(pred.normal[0].download() == maps.normal);
