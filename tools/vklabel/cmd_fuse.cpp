@@ -197,7 +197,7 @@ double percentile(std::vector<double> v, double q) {
 // One benchmark pass of the engine over the chosen frames.
 struct BenchRun {
   std::vector<double> frame_ms, gpu_ms, loop_check_ms, event_ms, deformed_ms;
-  std::map<std::string, double> gpu_totals;  // per GPU stage, summed over frames
+  std::map<std::string, std::vector<double>> gpu_stage_ms;  // per GPU stage, per frame it ran in
   std::map<std::string, int> events;         // per kind of loop event
   fusion::LoopCost deformed_cost;            // summed over the events that deformed the map
   int lost = 0;
@@ -220,7 +220,7 @@ BenchRun runBench(gpu::Context& ctx, const Intrinsics& K, const fusion::FusionCo
     const fusion::FrameResult r = engine.processFrame(f);
     run.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     double g = 0;
-    for (const auto& [k, v] : ctx.profile()) run.gpu_totals[k] += v, g += v;
+    for (const auto& [k, v] : ctx.profile()) run.gpu_stage_ms[k].push_back(v), g += v;
     run.gpu_ms.push_back(g);
     run.surfels = r.surfels;
     timestamps.push_back(r.timestamp);
@@ -288,8 +288,13 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o) {
               percentile(run.frame_ms, 0.5), percentile(run.frame_ms, 0.99));
   std::printf("GPU time per frame (timestamps): median %.2f ms, p99 %.2f ms\n", percentile(run.gpu_ms, 0.5),
               percentile(run.gpu_ms, 0.99));
-  std::printf("GPU time per stage, mean per frame:\n");
-  for (const auto& [k, v] : run.gpu_totals) std::printf("  %-12s %8.3f ms\n", k.c_str(), v / double(n));
+  std::printf("GPU time per stage: mean over all frames; median, p99 over the frames it ran in:\n");
+  for (const auto& [k, v] : run.gpu_stage_ms) {
+    double sum = 0;
+    for (double x : v) sum += x;
+    std::printf("  %-12s mean %8.3f ms, median %8.3f ms, p99 %8.3f ms (%zu frames)\n", k.c_str(), sum / double(n),
+                percentile(v, 0.5), percentile(v, 0.99), v.size());
+  }
   printLoopEvents(run, configFor(o));
   if (const auto gt = log->groundTruth(); gt && gt->size() >= 3) {
     const auto ate = eval::computeAte(*gt, run.trajectory);
