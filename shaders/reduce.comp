@@ -29,10 +29,13 @@ void main() {
     for (uint i = gl_GlobalInvocationID.x; i < p.count; i += stride) {
       uint base = i * VKL_ROW_FLOATS;
       float w = texelFetch(data_in, int(base + 7)).x;
-      if (!(w > 0.0)) continue;
       vec3 j0 = vec3(texelFetch(data_in, int(base)).x, texelFetch(data_in, int(base + 1)).x, texelFetch(data_in, int(base + 2)).x);
       vec3 j1 = vec3(texelFetch(data_in, int(base + 3)).x, texelFetch(data_in, int(base + 4)).x, texelFetch(data_in, int(base + 5)).x);
-      accumulateTerm(t, j0, j1, texelFetch(data_in, int(base + 6)).x, w, false);
+      float r = texelFetch(data_in, int(base + 6)).x;
+      // A row without data (w <= 0; its other values may be anything) adds zeros: accumulated
+      // rather than skipped, since lavapipe makes every update under a branch a masked store.
+      bool data = w > 0.0;
+      accumulateTerm(t, data ? j0 : vec3(0.0), data ? j1 : vec3(0.0), data ? r : 0.0, data ? w : 0.0, false);
     }
     s = workgroupTotal(t);
   } else {

@@ -29,6 +29,7 @@ layout(binding = 5) uniform samplerBuffer model_intensity;
 layout(std430, binding = 6) readonly buffer State { TrackState state; };
 layout(std430, binding = 7) writeonly buffer Partials { float partials[]; };
 layout(push_constant) uniform Push { TrackParams p; };
+layout(constant_id = VKL_SPEC_VARIANT) const uint PHOTOMETRIC = 1;  // 0: ICP rows only
 layout(constant_id = 3) const float SIGMA_A = 0.0012;
 layout(constant_id = 4) const float SIGMA_B = 0.006;
 layout(constant_id = 5) const float HUBER_K = 2.0;
@@ -38,36 +39,43 @@ shared float partial[64][VKL_REDUCE_VALUES];
 
 float huber(float e) { return e <= HUBER_K ? 1.0 : HUBER_K / e; }
 
-void icpTerm(uint pix, float T[12], inout Terms acc) {
+// One Gauss-Newton row; w = 0: no term at this pixel.
+struct Row {
+  vec3 j0, j1;
+  float r, w;
+};
+const Row kNoRow = Row(vec3(0.0), vec3(0.0), 0.0, 0.0);
+
+Row icpRow(uint pix, float T[12]) {
   vec4 v = texelFetch(cur_vertex, int(pix)), n = texelFetch(cur_normal, int(pix));
-  if (!(v.w > 0.0 && n.w > 0.0)) return;
+  if (!(v.w > 0.0 && n.w > 0.0)) return kNoRow;
   vec3 vw = transformPoint(T, v.xyz);
   vec3 nw = rotateVector(T, n.xyz);
   vec3 pm = transformPoint(p.T_model_world, vw);
-  if (!(pm.z > 0.0)) return;
+  if (!(pm.z > 0.0)) return kNoRow;
   int u = int(round(p.fx * pm.x / pm.z + p.cx)), vv = int(round(p.fy * pm.y / pm.z + p.cy));
-  if (u < 0 || vv < 0 || u >= int(p.width) || vv >= int(p.height)) return;
+  if (u < 0 || vv < 0 || u >= int(p.width) || vv >= int(p.height)) return kNoRow;
   uint m = uint(vv) * p.width + uint(u);
   vec4 vm = texelFetch(model_vertex, int(m)), nm = texelFetch(model_normal, int(m));
-  if (!(vm.w > 0.0 && nm.w > 0.0 && distance(vw, vm.xyz) < p.dist_threshold && dot(nw, nm.xyz) > p.cos_angle)) return;
+  if (!(vm.w > 0.0 && nm.w > 0.0 && distance(vw, vm.xyz) < p.dist_threshold && dot(nw, nm.xyz) > p.cos_angle)) return kNoRow;
   float r = dot(nm.xyz, vw - vm.xyz);
   float sigma = SIGMA_A + SIGMA_B * (v.z - 0.4) * (v.z - 0.4);
   float w = (SIGMA_A / sigma) * (SIGMA_A / sigma) * huber(abs(r) / sigma);
-  accumulateTerm(acc, nm.xyz, cross(vw, nm.xyz), r, w, false);
+  return Row(nm.xyz, cross(vw, nm.xyz), r, w);
 }
 
-void rgbTerm(uint pix, float T[12], inout Terms acc) {
+Row rgbRow(uint pix, float T[12]) {
   vec4 vm = texelFetch(model_vertex, int(pix));
   float Im = texelFetch(model_intensity, int(pix)).x;
-  if (!(vm.w > 0.0) || Im < 0.0) return;
+  if (!(vm.w > 0.0) || Im < 0.0) return kNoRow;
   vec3 c = inverseTransformPoint(T, vm.xyz);
-  if (!(c.z > 0.0)) return;
+  if (!(c.z > 0.0)) return kNoRow;
   float u = p.fx * c.x / c.z + p.cx, v = p.fy * c.y / c.z + p.cy;
   // Bilinear samples of central differences need a 1-pixel border (and one more on the right).
-  if (!(u >= 1.0 && v >= 1.0 && u < float(p.width) - 2.0 && v < float(p.height) - 2.0)) return;
+  if (!(u >= 1.0 && v >= 1.0 && u < float(p.width) - 2.0 && v < float(p.height) - 2.0)) return kNoRow;
   ivec2 q = ivec2(floor(u), floor(v));
   vec4 cv = texelFetch(cur_vertex, int(uint(int(round(v))) * p.width + uint(int(round(u)))));
-  if (!(cv.w > 0.0) || c.z - cv.z > p.dist_threshold) return;  // occluded (or no depth) now
+  if (!(cv.w > 0.0) || c.z - cv.z > p.dist_threshold) return kNoRow;  // occluded (or no depth) now
   vec2 f = vec2(u, v) - vec2(q);
   // Bilinear intensity and bilinear central-difference gradient (continuous across pixel cells:
   // the first iteration samples exactly on the pixel grid).
@@ -80,7 +88,7 @@ void rgbTerm(uint pix, float T[12], inout Terms acc) {
   vec3 g = rotateVector(T, g_cam);
   float e = abs(r) / p.intensity_sigma;
   float w = p.rgb_weight * (SIGMA_A / p.intensity_sigma) * (SIGMA_A / p.intensity_sigma) * huber(e);
-  accumulateTerm(acc, -g, cross(g, vm.xyz), r, w, true);
+  return Row(-g, cross(g, vm.xyz), r, w);
 }
 
 void main() {
@@ -89,8 +97,15 @@ void main() {
     float T[12] = state.T_world_camera;
     uint n = p.width * p.height, stride = p.groups * gl_WorkGroupSize.x;
     for (uint pix = gl_GlobalInvocationID.x; pix < n; pix += stride) {
-      icpTerm(pix, T, acc);
-      if (p.rgb_weight > 0.0) rgbTerm(pix, T, acc);
+      // The rows come back with w = 0 where a test fails, and are accumulated outside any branch:
+      // lavapipe turns every accumulator update inside divergent control flow into a masked
+      // load-select-store, which made a terms pass 1.5x slower.
+      Row icp = icpRow(pix, T);
+      accumulateTerm(acc, icp.j0, icp.j1, icp.r, icp.w, false);
+      if (PHOTOMETRIC != 0u) {
+        Row rgb = rgbRow(pix, T);
+        accumulateTerm(acc, rgb.j0, rgb.j1, rgb.r, rgb.w, true);
+      }
     }
   }
   float s = workgroupTotal(acc);

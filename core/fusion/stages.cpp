@@ -29,6 +29,19 @@ const gpu::Context& withInt64Atomics(const gpu::Context& ctx) {
   return ctx;
 }
 
+// track_terms.comp with or without the photometric term (a specialization constant: on lavapipe
+// a branch on a push constant costs as much as the work it skips).
+gpu::ComputePipeline termsPipeline(const gpu::Context& ctx, const FusionConfig& c, bool photometric) {
+  gpu::ComputePipelineDesc d;
+  d.shader = "track_terms.comp";
+  d.bindings = {K::TexelVec4, K::TexelVec4, K::TexelVec4,     K::TexelVec4,
+                K::TexelVec4, K::TexelFloat, K::StorageBuffer, K::StorageBuffer};
+  d.push_constant_bytes = sizeof(L::TrackParams);
+  d.spec_constants = {{VKL_SPEC_VARIANT, photometric ? 1u : 0u}, gpu::SpecConstant::f(3, c.icp_sigma_a),
+                      gpu::SpecConstant::f(4, c.icp_sigma_b), gpu::SpecConstant::f(5, c.icp_huber_k)};
+  return gpu::ComputePipeline(ctx, d);
+}
+
 }  // namespace
 
 void packTransform(const Eigen::Isometry3d& T, float out[12]) {
@@ -204,15 +217,7 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
 Tracker::Tracker(const gpu::Context& ctx, const FusionConfig& c)
     : ctx_(ctx),
       config_(c),
-      terms_(ctx, [&] {
-        auto d = desc("track_terms.comp",
-                      {K::TexelVec4, K::TexelVec4, K::TexelVec4, K::TexelVec4, K::TexelVec4, K::TexelFloat,
-                       K::StorageBuffer, K::StorageBuffer},
-                      sizeof(L::TrackParams));
-        d.spec_constants = {gpu::SpecConstant::f(3, c.icp_sigma_a), gpu::SpecConstant::f(4, c.icp_sigma_b),
-                            gpu::SpecConstant::f(5, c.icp_huber_k)};
-        return d;
-      }()),
+      terms_{termsPipeline(ctx, c, false), termsPipeline(ctx, c, true)},
       solve_(ctx, desc("track_solve.comp", 2, sizeof(L::TrackParams))),
       groups_(c.track_groups ? c.track_groups : kernels::reduceGroups(ctx)),
       partials_(ctx, size_t(groups_) * VKL_REDUCE_STRIDE),
@@ -246,7 +251,7 @@ TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPredictio
         p.min_step = config_.icp_min_step;
         p.groups = groups_;
         p.level_end = it + 1 == iterations;
-        terms_.dispatch(cmd, {frame.vertex[level], frame.normal[level], frame.intensity_gradient[level], model.vertex[level],
+        terms_[rgb_weight > 0.0f].dispatch(cmd, {frame.vertex[level], frame.normal[level], frame.intensity_gradient[level], model.vertex[level],
                               model.normal[level], model.intensity[level], state_, partials_},
                         p, groups_);
         gpu::computeBarrier(cmd);

@@ -130,7 +130,7 @@ class Tracker {
  private:
   const gpu::Context& ctx_;
   FusionConfig config_;
-  gpu::ComputePipeline terms_, solve_;
+  gpu::ComputePipeline terms_[2], solve_;  // terms_[1]: with the photometric term
   uint32_t groups_;  // kernels::reduceGroups
   gpu::Buffer<float> partials_;
   mutable gpu::Buffer<gpu::layout::TrackState> state_;

@@ -48,7 +48,7 @@ double median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
-// Model prediction (both splat passes, gather, pyramids) of a map with `layers` surfels per
+// Model prediction (splat, gather, pyramids) of a map with `layers` surfels per
 // valid pixel of the depth frame, each layer 2 mm behind the last and shifted by a third of a
 // pixel (a fused map holds several overlapping surfels per pixel), seen from the camera.
 void benchPrediction(gpu::Context& ctx, const Intrinsics& K, const ImageF32& depth, int repeats) {
@@ -82,10 +82,42 @@ void benchPrediction(gpu::Context& ctx, const Intrinsics& K, const ImageF32& dep
       predictor.run(store, Eigen::Isometry3d::Identity(), 1, 0.0f, out, fusion::ModelPredictor::Filter::Active, maps);
       if (rep > 0) (maps == fusion::ModelPredictor::Maps::All ? all : index_only).push_back(ctx.profile()["predict"]);
     }
-  ctx.setProfiling(false);
   std::printf("model prediction, %zu surfels (%d per valid pixel):\n", map.size(), kLayers);
   std::printf("  %-28s %9.3f ms\n", "splats + gather + pyramids", median(all));
   std::printf("  %-28s %9.3f ms\n", "splats + index map only", median(index_only));
+
+  // Tracking of the depth frame (with a colour pattern) against that prediction from a pose
+  // 1 cm and 0.5 degrees away: one level-0 terms pass + solve, and the whole coarse-to-fine run.
+  Frame f;
+  f.depth = depth;
+  f.intrinsics = K;
+  f.color = ImageRgb8(depth.width, depth.height);
+  for (int v = 0; v < depth.height; ++v)
+    for (int u = 0; u < depth.width; ++u) {
+      const auto g = uint8_t(128 + 100 * std::sin(0.11 * u) * std::cos(0.07 * v));
+      for (int c = 0; c < 3; ++c) f.color.at(u, v, c) = g;
+    }
+  fusion::Preprocessor preprocessor(ctx, config);
+  fusion::PreprocessedFrame frame(ctx, K);
+  preprocessor.run(f, frame);
+  predictor.run(store, Eigen::Isometry3d::Identity(), 1, 0.0f, out);
+  Eigen::Isometry3d T_init = Eigen::Isometry3d::Identity();
+  T_init.translation() = Eigen::Vector3d(0.01, 0.0, 0.0);
+  T_init.linear() = Eigen::AngleAxisd(0.5 * 3.14159265358979 / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  fusion::FusionConfig one = config;
+  one.icp_iterations = {1, 0, 0};
+  std::printf("tracking (ICP + photometric), %zu valid pixels:\n", size_t(frame.valid_pixels));
+  for (const auto& [name, c] : {std::pair{"one level-0 iteration", one}, std::pair{"all levels (10/5/4)", config}}) {
+    fusion::Tracker tracker(ctx, c);
+    std::vector<double> ms;
+    for (int rep = 0; rep < repeats + 1; ++rep) {
+      ctx.resetProfile();
+      tracker.run(frame, out, T_init);
+      if (rep > 0) ms.push_back(ctx.profile()["track"]);
+    }
+    std::printf("  %-28s %9.3f ms\n", name, median(ms));
+  }
+  ctx.setProfiling(false);
 }
 
 void benchKernels(const GlobalOptions& global, const KernelBenchOptions& o) {
