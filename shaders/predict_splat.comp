@@ -22,6 +22,7 @@
 layout(local_size_x = 256) in;
 layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[] read as texels (fetchSurfel)
 layout(std430, binding = 1) buffer Keys { uint64_t keys[]; };
+layout(binding = 2) uniform usamplerBuffer keys_seen;  // the same keys as 32-bit texels
 layout(push_constant) uniform Push { PredictParams p; };
 
 void main() {
@@ -62,8 +63,10 @@ void main() {
       if (abs(nd) < 1e-3) continue;
       float t = nc / nd;  // ray depth (ray.z = 1) where it meets the disc plane
       if (t <= 0.05 || distance(t * ray, c) > rad) continue;
+      uint pix = uint(vv) * p.width + uint(uu), depth_bin = floatBitsToUint(t) >> p.depth_drop_bits;
+      if (depth_bin > texelFetch(keys_seen, int(2u * pix + 1u)).x) continue;
       uint dq = min(uint(distance(vec2(u, v), vec2(uu, vv)) * 16.0), (1u << (32 - VKL_SPLAT_INDEX_BITS)) - 2u);
-      uint64_t key = (uint64_t(floatBitsToUint(t) >> p.depth_drop_bits) << 32) | uint64_t((dq << VKL_SPLAT_INDEX_BITS) | i);
-      atomicMin(keys[uint(vv) * p.width + uint(uu)], key);
+      uint64_t key = (uint64_t(depth_bin) << 32) | uint64_t((dq << VKL_SPLAT_INDEX_BITS) | i);
+      atomicMin(keys[pix], key);
     }
 }

@@ -18,7 +18,7 @@ constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 // predict_splat.comp: the map read as texels, the keys as storage (atomics); the gather reads
 // the keys as texels and writes the maps.
 using K = BindingKind;
-const std::vector<BindingKind> kSplatBindings{K::TexelUvec4, K::StorageBuffer};
+const std::vector<BindingKind> kSplatBindings{K::TexelUvec4, K::StorageBuffer, K::TexelUint};
 const std::vector<BindingKind> kGatherBindings{K::TexelUvec4,     K::TexelUint,     K::StorageBuffer, K::StorageBuffer,
                                                K::StorageBuffer, K::StorageBuffer, K::StorageBuffer};
 
@@ -207,7 +207,7 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
     out.splat_key.recordFill(cmd, VKL_EMPTY_KEY);
     gpu::computeBarrier(cmd);
     if (surfels.count) {
-      splat_.dispatch(cmd, {surfels.map(), out.splat_key}, p, divUp(surfels.count, 256));
+      splat_.dispatch(cmd, {surfels.map(), out.splat_key, out.splat_key}, p, divUp(surfels.count, 256));
       gpu::computeBarrier(cmd);
     }
     recordMaps(cmd, surfels, p, out, maps);
