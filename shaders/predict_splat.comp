@@ -54,19 +54,25 @@ void main() {
     dv0 = max(dv0, int(ceil(v - rv)) - v0);
     dv1 = min(dv1, int(floor(v + rv)) - v0);
   }
-  for (int dv = dv0; dv <= dv1; ++dv)
-    for (int du = du0; du <= du1; ++du) {
-      int uu = u0 + du, vv = v0 + dv;
-      if (uu < 0 || vv < 0 || uu >= int(p.width) || vv >= int(p.height)) continue;
-      vec3 ray = vec3((float(uu) - p.cx) / p.fx, (float(vv) - p.cy) / p.fy, 1.0);
-      float nd = dot(n, ray);
-      if (abs(nd) < 1e-3) continue;
-      float t = nc / nd;  // ray depth (ray.z = 1) where it meets the disc plane
-      if (t <= 0.05 || distance(t * ray, c) > rad) continue;
-      uint pix = uint(vv) * p.width + uint(uu), depth_bin = floatBitsToUint(t) >> p.depth_drop_bits;
-      if (depth_bin > texelFetch(keys_seen, int(2u * pix + 1u)).x) continue;
-      uint dq = min(uint(distance(vec2(u, v), vec2(uu, vv)) * 16.0), (1u << (32 - VKL_SPLAT_INDEX_BITS)) - 2u);
-      uint64_t key = (uint64_t(depth_bin) << 32) | uint64_t((dq << VKL_SPLAT_INDEX_BITS) | i);
-      atomicMin(keys[pix], key);
-    }
+  // One loop over the box's pixels, row by row, rather than two nested loops: lavapipe masks
+  // every loop level per lane, and one level is 1.2x faster.
+  int count = max(du1 - du0 + 1, 0) * max(dv1 - dv0 + 1, 0);
+  int du = du0, dv = dv0;
+  for (int k = 0; k < count; ++k) {
+    int uu = u0 + du, vv = v0 + dv;
+    bool last = du == du1;
+    du = last ? du0 : du + 1;
+    dv = last ? dv + 1 : dv;
+    if (uu < 0 || vv < 0 || uu >= int(p.width) || vv >= int(p.height)) continue;
+    vec3 ray = vec3((float(uu) - p.cx) / p.fx, (float(vv) - p.cy) / p.fy, 1.0);
+    float nd = dot(n, ray);
+    if (abs(nd) < 1e-3) continue;
+    float t = nc / nd;  // ray depth (ray.z = 1) where it meets the disc plane
+    if (t <= 0.05 || distance(t * ray, c) > rad) continue;
+    uint pix = uint(vv) * p.width + uint(uu), depth_bin = floatBitsToUint(t) >> p.depth_drop_bits;
+    if (depth_bin > texelFetch(keys_seen, int(2u * pix + 1u)).x) continue;
+    uint dq = min(uint(distance(vec2(u, v), vec2(uu, vv)) * 16.0), (1u << (32 - VKL_SPLAT_INDEX_BITS)) - 2u);
+    uint64_t key = (uint64_t(depth_bin) << 32) | uint64_t((dq << VKL_SPLAT_INDEX_BITS) | i);
+    atomicMin(keys[pix], key);
+  }
 }
