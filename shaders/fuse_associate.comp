@@ -6,6 +6,7 @@
 // atomicMin on its pixel index, so exactly one (the first) pixel updates a surfel. Pixels with
 // no candidate are flagged to create new surfels.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #include "host_device.h"
 #include "fusion_common.glsl"
 
@@ -30,25 +31,27 @@ void main() {
     vec3 nw = rotateVector(p.T_world_camera, n.xyz);
     vec3 ray = normalize(vw - vec3(p.T_world_camera[9], p.T_world_camera[10], p.T_world_camera[11]));
     float best_conf = -1.0, best_dist = 1e30;
-    for (int dv = -1; dv <= 1; ++dv)
-      for (int du = -1; du <= 1; ++du) {
+    // The candidate tests fold into one bool and the best is kept by selects: lavapipe runs
+    // skipped code anyway and pays for every update made under a branch.
+    [[unroll]] for (int dv = -1; dv <= 1; ++dv)
+      [[unroll]] for (int du = -1; du <= 1; ++du) {
         int uu = int(px.x) + du, vv = int(px.y) + dv;
-        if (uu < 0 || vv < 0 || uu >= int(p.width) || vv >= int(p.height)) continue;
-        uint id = texelFetch(index_map, int(uint(vv) * p.width + uint(uu))).x;
-        if (id == VKL_EMPTY_KEY) continue;
-        Surfel s = fetchSurfel(surfels, id);
-        vec3 sp = vec3(s.x, s.y, s.z);
-        vec3 d = sp - vw;
+        bool inside = uu >= 0 && vv >= 0 && uu < int(p.width) && vv < int(p.height);
+        uint id = inside ? texelFetch(index_map, int(uint(vv) * p.width + uint(uu))).x : VKL_EMPTY_KEY;
+        bool found = id != VKL_EMPTY_KEY;
+        Surfel s = fetchSurfel(surfels, found ? id : 0u);
+        vec3 d = vec3(s.x, s.y, s.z) - vw;
         float along = dot(d, ray);
-        if (abs(along) > p.depth_window) continue;
-        if (dot(decodeNormal(s.normal), nw) < p.cos_angle) continue;
+        bool near = abs(along) <= p.depth_window, aligned = dot(decodeNormal(s.normal), nw) >= p.cos_angle;
         float perp = length(d - along * ray);
         float conf = unpackHalf2x16(s.conf_radius).x;
-        if (conf > best_conf || (conf == best_conf && perp < best_dist)) {
-          best = id;
-          best_conf = conf;
-          best_dist = perp;
-        }
+        bool better = conf > best_conf || (conf == best_conf && perp < best_dist);
+        bool take = found && near;
+        take = take && aligned;
+        take = take && better;
+        best = take ? id : best;
+        best_conf = take ? conf : best_conf;
+        best_dist = take ? perp : best_dist;
       }
     if (best != VKL_EMPTY_KEY) atomicMin(claims[best], pix);
   }
