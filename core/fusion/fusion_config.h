@@ -38,7 +38,10 @@ struct FusionConfig {
   // i.e. RGB rows 1/100 of ICP rows in the normal equations. 0 turns the term off.
   float rgb_weight = 0.01f;
   float intensity_sigma = 0.03f;   // intensity noise in [0, 1] units
-  float icp_min_step = 1e-6f;      // a level stops when |t| (m) and |w| (rad) fall below this
+  // A level stops when |t| (m) and |w| (rad) of a step fall below this (EF: no early stop, every
+  // iteration runs). 20 um / 20 urad is far below the depth noise; on 7-Scenes it left the ATE
+  // unchanged and cut the tracker's iterations by a third (docs/benchmarks.md, session 7).
+  float icp_min_step = 2e-5f;
   // Workgroups of the tracker's terms pass, i.e. partial systems per iteration (each loops over
   // its share of pixels); 0 = the device's reduction default (kernels::reduceGroups: 16 on a CPU
   // device, where a workgroup costs, 128 on a GPU). Sums are reproducible for a fixed value.
