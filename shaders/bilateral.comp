@@ -30,33 +30,26 @@ float fetch(int u, int v) {
 void main() {
   int x0 = int(gl_GlobalInvocationID.x) * RUN, y = int(gl_GlobalInvocationID.y);
   if (x0 >= int(p.width) || y >= int(p.height)) return;
-  float centre[RUN], sum[RUN], wsum[RUN], row[SPAN], column_w[2 * R + 1];
+  float centre[RUN], sum[RUN], wsum[RUN], row[SPAN];
   [[unroll]] for (int j = 0; j < RUN; ++j) {
     centre[j] = x0 + j < int(p.width) ? fetch(x0 + j, y) : 0.0;
     sum[j] = 0.0;
     wsum[j] = 0.0;
   }
-  // The spatial weight factors into a column part (per du, computed once) and a row part (per
-  // row, applied to the row's sums), so a tap evaluates one exp2, of the depth term only.
-  [[unroll]] for (int du = -R; du <= R; ++du) column_w[du + R] = exp(-float(du * du) * p.inv_2sigma_s2);
-  float k_depth = -p.inv_2sigma_d2 * 1.44269504;  // exp(x) = exp2(x log2(e))
   for (int v = max(y - R, 0); v <= min(y + R, int(p.height) - 1); ++v) {
+    float dv2 = float((v - y) * (v - y));
     [[unroll]] for (int k = 0; k < SPAN; ++k) {
       int u = x0 - R + k;  // columns outside the image count as missing
       row[k] = u >= 0 && u < int(p.width) ? fetch(u, v) : 0.0;
     }
-    float row_w = exp(-float((v - y) * (v - y)) * p.inv_2sigma_s2);
-    [[unroll]] for (int j = 0; j < RUN; ++j) {
-      float row_sum = 0.0, row_wsum = 0.0;
+    [[unroll]] for (int j = 0; j < RUN; ++j)
       [[unroll]] for (int du = -R; du <= R; ++du) {
         float d = row[j + du + R], dd = d - centre[j];
-        float w = d > 0.0 ? column_w[du + R] * exp2(dd * dd * k_depth) : 0.0;
-        row_sum += w * d;
-        row_wsum += w;
+        float w = exp(-(float(du * du) + dv2) * p.inv_2sigma_s2 - dd * dd * p.inv_2sigma_d2);
+        w = d > 0.0 ? w : 0.0;
+        sum[j] += w * d;
+        wsum[j] += w;
       }
-      sum[j] += row_w * row_sum;
-      wsum[j] += row_w * row_wsum;
-    }
   }
   [[unroll]] for (int j = 0; j < RUN; ++j)
     if (x0 + j < int(p.width)) depth_out[y * int(p.width) + x0 + j] = centre[j] > 0.0 ? sum[j] / wsum[j] : 0.0;
