@@ -42,7 +42,9 @@ uint flagCount(uint first) {
   uint n = 0;
   for (uint k = 0; k < PER_THREAD; ++k) {
     uint i = first + k;
-    if (i < p.count && texelFetch(flags, int(i)).x != 0u) ++n;
+    // Counted without a branch (lavapipe would mask the update); the fetch stays in range.
+    uint flag = texelFetch(flags, int(min(i, max(p.count, 1u) - 1u))).x;
+    n += i < p.count && flag != 0u ? 1u : 0u;
   }
   return n;
 }

@@ -89,7 +89,7 @@ NormalEquations normalEquationsReference(const std::vector<NormalEquationRow>& r
 }
 
 StreamCompaction::StreamCompaction(const gpu::Context& ctx)
-    : ctx_(ctx), per_thread_(ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 32u : 4u) {
+    : ctx_(ctx), per_thread_(ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 128u : 4u) {
   requireSubgroupArithmetic(ctx);
   count_ = gpu::ComputePipeline(ctx, compactDesc(VKL_COMPACT_COUNT, per_thread_));
   scan_ = gpu::ComputePipeline(ctx, compactDesc(VKL_COMPACT_SCAN, per_thread_));

@@ -58,8 +58,9 @@ NormalEquations normalEquationsReference(const std::vector<NormalEquationRow>& r
 // Stable stream compaction: indices i with flags[i] != 0, ascending, and their count.
 class StreamCompaction {
  public:
-  // Elements per thread: 4 on a GPU (many small blocks); 32 on a CPU device, where every
-  // workgroup that meets a barrier costs lavapipe about 0.2 ms (compaction of 307 k flags 35 -> 10 ms).
+  // Elements per thread: 4 on a GPU (many small blocks); 128 on a CPU device, where every
+  // workgroup that meets a barrier costs lavapipe about 0.2 ms (compaction of 307 k flags: 35 ms
+  // at 4, 6.1 ms at 32, 3.9 ms at 128, 4.2 ms at 512, which leaves too few blocks for the threads).
   explicit StreamCompaction(const gpu::Context& ctx);
   uint32_t blocks(uint32_t count) const;
   // block_sums needs blocks(count) + 1 entries; the count lands in block_sums[blocks(count)].

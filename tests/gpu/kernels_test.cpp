@@ -174,8 +174,8 @@ TEST_F(Kernels, NormalEquationReductionMatchesReference) {
 TEST_F(Kernels, StreamCompactionIsStableAndExact) {
   kernels::StreamCompaction compaction(ctx());
   std::mt19937 rng(11);
-  // Block edges of a GPU (1024 elements a block) and of a CPU device (8192).
-  for (size_t n : {0, 1, 1023, 1024, 1025, 8191, 8192, 8193, 300001}) {
+  // Block edges of a GPU (1024 elements a block) and of a CPU device (32768).
+  for (size_t n : {0, 1, 1023, 1024, 1025, 32767, 32768, 32769, 300001}) {
     for (double density : {0.0, 0.3, 1.0}) {
       std::bernoulli_distribution keep(density);
       std::vector<uint32_t> flags(n);
