@@ -8,7 +8,8 @@
 #include "fusion_common.glsl"
 
 layout(local_size_x = 256) in;
-layout(std430, binding = 0) buffer Surfels { Surfel surfels[]; };
+layout(std430, binding = 0) writeonly buffer Surfels { Surfel surfels[]; };
+layout(binding = 5) uniform usamplerBuffer surfels_in;  // the same map read as texels (fetchSurfel)
 layout(binding = 1) uniform samplerBuffer raw_vertex;
 layout(binding = 2) uniform samplerBuffer normals;
 layout(binding = 3) uniform usamplerBuffer colors;  // RGB8 per pixel
@@ -33,7 +34,7 @@ void main() {
   if (i >= p.surfels) return;
   uint pix = texelFetch(claims, int(i)).x;
   if (pix == VKL_EMPTY_KEY) return;
-  Surfel s = surfels[i];
+  Surfel s = fetchSurfel(surfels_in, i);
   vec3 v = texelFetch(raw_vertex, int(pix)).xyz, n = texelFetch(normals, int(pix)).xyz;
   float w = measurementWeight(pix);
   float r = measurementRadius(v, n);

@@ -302,7 +302,8 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
       associate_(ctx, desc("fuse_associate.comp",
                            {K::TexelUvec4, K::TexelUint, K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer},
                            sizeof(L::FuseParams))),
-      update_(ctx, desc("fuse_update.comp", {K::StorageBuffer, K::TexelVec4, K::TexelVec4, K::TexelUint, K::TexelUint},
+      update_(ctx, desc("fuse_update.comp",
+                        {K::StorageBuffer, K::TexelVec4, K::TexelVec4, K::TexelUint, K::TexelUint, K::TexelUvec4},
                         sizeof(L::FuseParams))),
       append_(ctx, desc("fuse_append.comp",
                         {K::StorageBuffer, K::TexelVec4, K::TexelVec4, K::TexelUint, K::TexelUint, K::StorageBuffer},
@@ -350,7 +351,7 @@ FusionStats Fuser::run(const PreprocessedFrame& frame, const Eigen::Isometry3d& 
                         p, divUp(p.width, 16), divUp(p.height, 16));
     gpu::computeBarrier(cmd);
     if (surfels.count)
-      update_.dispatch(cmd, {surfels.map(), frame.raw_vertex, frame.normal[0], frame.color, claims_}, p,
+      update_.dispatch(cmd, {surfels.map(), frame.raw_vertex, frame.normal[0], frame.color, claims_, surfels.map()}, p,
                        divUp(surfels.count, 256));
     compaction_.record(cmd, new_flags_, npix, new_sums_, new_pixels_);
     append_.dispatch(cmd, {surfels.map(), frame.raw_vertex, frame.normal[0], frame.color, new_pixels_, new_sums_}, p,
