@@ -183,11 +183,11 @@ VKL_STRUCT(Surfel) {
 };
 
 #define VKL_EMPTY_KEY 0xffffffffu
-// The splat index pass keys pixels by (centre distance << VKL_SPLAT_INDEX_BITS) | surfel index,
-// which bounds the map capacity to 2^26 surfels.
+// The splat key's low word is (centre distance << VKL_SPLAT_INDEX_BITS) | surfel index (its high
+// word the depth bin), which bounds the map capacity to 2^26 surfels.
 #define VKL_SPLAT_INDEX_BITS 26
 
-// Model prediction: splat surfels at a pose into depth / index maps.
+// Model prediction: splat surfels at a pose into per-pixel keys, then gather the maps.
 // Rigid transforms in push constants are 3x4, column-major (R columns, then t): 12 floats.
 VKL_STRUCT(PredictParams) {
   float T_camera_world[12];

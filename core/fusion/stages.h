@@ -101,7 +101,7 @@ class ModelPredictor {
   gpu::ComputePipeline splat_, gather_, gather_index_, subsample_;
   kernels::PyramidDown intensity_pyramid_;
   gpu::layout::PredictParams params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const;
-  // The gather (and for Maps::All the pyramids) after the splat passes.
+  // The gather (and for Maps::All the pyramids) after the splat.
   void recordMaps(VkCommandBuffer cmd, const SurfelStore& surfels, const gpu::layout::PredictParams& p,
                   ModelPrediction& out, Maps maps) const;
 };

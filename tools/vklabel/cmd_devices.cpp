@@ -20,8 +20,9 @@ void registerDevices(CLI::App& app, const GlobalOptions& global) {
       std::printf("      type %s, Vulkan %u.%u.%u, driver %s\n", gpu::deviceTypeName(d.type),
                   VK_API_VERSION_MAJOR(d.api_version), VK_API_VERSION_MINOR(d.api_version),
                   VK_API_VERSION_PATCH(d.api_version), d.driver.c_str());
-      std::printf("      %.1f GiB device-local memory, timestamps %s\n", double(d.device_local_bytes) / (1 << 30),
-                  d.timestamps ? "yes" : "no");
+      std::printf("      %.1f GiB device-local memory, timestamps %s, 64-bit atomics %s (fusion needs them)\n",
+                  double(d.device_local_bytes) / (1 << 30), d.timestamps ? "yes" : "no",
+                  d.int64_atomics ? "yes" : "no");
     }
     std::printf("* = chosen (%s)\n", request.empty() ? "automatic: discrete GPU first, else lavapipe"
                                                      : ("--device/VKLABEL_DEVICE '" + request + "'").c_str());
