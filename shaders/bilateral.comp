@@ -4,8 +4,9 @@
 // w = exp(-|p-q|^2 / (2 s_s^2) - (D(p)-D(q))^2 / (2 s_d^2)), over valid neighbours in a
 // (2r+1)^2 window. Depth outside [depth_min, depth_max] counts as missing (0).
 // Each invocation filters RUN horizontally adjacent pixels: their windows share most columns, so
-// each neighbour is loaded once for all of them. A CPU device runs 8 (lavapipe pays for every
-// scattered load: 169 per pixel alone, 33 in a run of 8); a GPU 1 (its caches serve the
+// each neighbour is loaded once for all of them. A CPU device runs 16 (lavapipe pays for every
+// scattered load: 169 per pixel alone, 33 in a run of 8, 23 in a run of 16; lavapipe 640x480:
+// 65 / 53 / 49 / 57 ms for runs of 4 / 8 / 16 / 32); a GPU 1 (its caches serve the
 // overlap, and it wants the threads). The radius is a specialization constant so that the
 // column loops unroll: a window row then lives in registers and every pixel evaluates only its
 // own 2r+1 taps (lavapipe runs both sides of a branch, so a skipped tap costs as much as one done).

@@ -46,7 +46,7 @@ Eigen::Vector3f backProject(const Intrinsics& K, int u, int v, float d) {
 
 BilateralFilter::BilateralFilter(const gpu::Context& ctx, const BilateralConfig& config)
     : config_(config),
-      run_(ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : 1u),
+      run_(ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16u : 1u),
       pipeline_(ctx, imageKernel("bilateral.comp", 2, sizeof(L::BilateralParams),
                                       {{VKL_SPEC_BILATERAL_RUN, run_}, {VKL_SPEC_BILATERAL_RADIUS, checkedRadius(config.radius)}})) {}
 

@@ -33,7 +33,7 @@ class BilateralFilter {
 
  private:
   BilateralConfig config_;
-  uint32_t run_;  // pixels per invocation: 8 on a CPU device (bilateral.comp), else 1
+  uint32_t run_;  // pixels per invocation: 16 on a CPU device (bilateral.comp), else 1
   gpu::ComputePipeline pipeline_;
 };
 ImageF32 bilateralFilterReference(const ImageF32& depth, const BilateralConfig& config = {});
