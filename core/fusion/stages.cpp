@@ -171,8 +171,10 @@ L::PredictParams ModelPredictor::params(const SurfelStore& surfels, const Eigen:
 void ModelPredictor::recordMaps(VkCommandBuffer cmd, const SurfelStore& surfels, const L::PredictParams& p,
                                 ModelPrediction& out, Maps maps) const {
   (maps == Maps::All ? gather_ : gather_index_)
-      .dispatch(cmd, {surfels.map(), out.splat_key, out.index_map, out.vertex[0], out.normal[0], out.color, out.intensity[0]}, p,
-                divUp(p.width, 16), divUp(p.height, 16));
+      .dispatch(cmd,
+                {surfels.map(), out.splat_key, out.index_map, out.vertex[0], out.normal[0], out.color,
+                 out.intensity[0]},
+                p, divUp(p.width, 16), divUp(p.height, 16));
   gpu::computeBarrier(cmd);
   if (maps == Maps::IndexOnly) return;
   uint32_t w = p.width, h = p.height;
@@ -251,9 +253,11 @@ TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPredictio
         p.min_step = config_.icp_min_step;
         p.groups = groups_;
         p.level_end = it + 1 == iterations;
-        terms_[rgb_weight > 0.0f].dispatch(cmd, {frame.vertex[level], frame.normal[level], frame.intensity_gradient[level], model.vertex[level],
-                              model.normal[level], model.intensity[level], state_, partials_},
-                        p, groups_);
+        terms_[rgb_weight > 0.0f].dispatch(cmd,
+                                           {frame.vertex[level], frame.normal[level],
+                                            frame.intensity_gradient[level], model.vertex[level], model.normal[level],
+                                            model.intensity[level], state_, partials_},
+                                           p, groups_);
         gpu::computeBarrier(cmd);
         solve_.dispatch(cmd, {partials_, state_}, p, 1);
         gpu::computeBarrier(cmd);

@@ -48,7 +48,8 @@ BilateralFilter::BilateralFilter(const gpu::Context& ctx, const BilateralConfig&
     : config_(config),
       run_(ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16u : 1u),
       pipeline_(ctx, imageKernel("bilateral.comp", 2, sizeof(L::BilateralParams),
-                                      {{VKL_SPEC_BILATERAL_RUN, run_}, {VKL_SPEC_BILATERAL_RADIUS, checkedRadius(config.radius)}})) {}
+                                 {{VKL_SPEC_BILATERAL_RUN, run_},
+                                  {VKL_SPEC_BILATERAL_RADIUS, checkedRadius(config.radius)}})) {}
 
 void BilateralFilter::record(VkCommandBuffer cmd, const gpu::Buffer<float>& in, gpu::Buffer<float>& out,
                              int width, int height) const {
