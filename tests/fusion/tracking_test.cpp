@@ -103,11 +103,14 @@ void expectSystemsNear(const kernels::NormalEquations& gpu, const kernels::Norma
 TEST_F(TrackingTest, OneStepMatchesTheCpuReferenceOnEveryLevel) {
   Scene scene(ctx(), false);
   const Eigen::Isometry3d T1 = shifted(0.01, -0.005, 0.5);
-  for (int level = 0; level < 3; ++level) {
+  // Both pipeline variants: with the photometric term and ICP only (a specialization constant).
+  for (int run = 0; run < 6; ++run) {
+    const float rgb_weight = run < 3 ? 0.1f : 0.0f;
+    const int level = run % 3;
     FusionConfig c;
     c.icp_iterations = {0, 0, 0};
     c.icp_iterations[size_t(level)] = 1;
-    c.rgb_weight = 0.1f;  // both terms matter in the comparison
+    c.rgb_weight = rgb_weight;  // 0.1: both terms matter in the comparison
     c.lost_min_inlier_fraction = 0.0f;  // a coarse level alone has few inliers
     Rig rig(ctx(), scene, T1, c);
     fusion::Tracker tracker(ctx(), c);
@@ -117,9 +120,12 @@ TEST_F(TrackingTest, OneStepMatchesTheCpuReferenceOnEveryLevel) {
     const fusion::TrackingResult res = tracker.run(rig.f1, rig.model, T0);
     const auto cpu = fusion::trackingSystemReference(rig.maps(level), T0,
                                                      Eigen::Isometry3d::Identity(), c, c.rgb_weight);
-    SCOPED_TRACE("level " + std::to_string(level));
+    SCOPED_TRACE("level " + std::to_string(level) + ", rgb_weight " + std::to_string(rgb_weight));
     ASSERT_GT(cpu.count, 100u);
-    ASSERT_GT(cpu.secondary_count, 100u);
+    if (rgb_weight > 0.0f)
+      ASSERT_GT(cpu.secondary_count, 100u);
+    else
+      ASSERT_EQ(res.system.secondary_count, 0u);
     expectSystemsNear(res.system, cpu);
     // The solve, on the GPU's own system (a coarse level's step is sensitive to the sums).
     Eigen::Isometry3d T_cpu = T0;
