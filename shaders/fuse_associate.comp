@@ -17,6 +17,7 @@ layout(binding = 2) uniform samplerBuffer raw_vertex;  // camera frame, raw dept
 layout(binding = 3) uniform samplerBuffer normals;     // camera frame, filtered
 layout(std430, binding = 4) buffer Claims { uint claims[]; };                  // per surfel: winning pixel
 layout(std430, binding = 5) writeonly buffer NewFlags { uint new_flags[]; };   // per pixel
+layout(std430, binding = 6) writeonly buffer Chosen { uint chosen[]; };        // per pixel: its surfel or none
 layout(push_constant) uniform Push { FuseParams p; };
 
 void main() {
@@ -56,4 +57,5 @@ void main() {
     if (best != VKL_EMPTY_KEY) atomicMin(claims[best], pix);
   }
   new_flags[pix] = (valid && best == VKL_EMPTY_KEY) ? 1u : 0u;
+  chosen[pix] = best;
 }

@@ -13,7 +13,8 @@ layout(binding = 5) uniform usamplerBuffer surfels_in;  // the same map read as 
 layout(binding = 1) uniform samplerBuffer raw_vertex;
 layout(binding = 2) uniform samplerBuffer normals;
 layout(binding = 3) uniform usamplerBuffer colors;  // RGB8 per pixel
-layout(binding = 4) uniform usamplerBuffer claims;
+layout(binding = 4) uniform usamplerBuffer claims;   // per surfel: the pixel that updates it
+layout(binding = 6) uniform usamplerBuffer chosen;   // per pixel: the surfel it chose (fuse_associate)
 layout(push_constant) uniform Push { FuseParams p; };
 
 float measurementWeight(uint pix) {
@@ -29,11 +30,13 @@ float measurementRadius(vec3 v, vec3 n) {
   return 1.41421356 * v.z / (p.fx * cosv);
 }
 
+// One invocation per pixel, not per surfel: the work stays that of a frame as the map grows.
+// The pixel updates the surfel it chose if its claim won (claims[i] = the smallest pixel index).
 void main() {
-  uint i = gl_GlobalInvocationID.x;
-  if (i >= p.surfels) return;
-  uint pix = texelFetch(claims, int(i)).x;
-  if (pix == VKL_EMPTY_KEY) return;
+  uint pix = gl_GlobalInvocationID.x;
+  if (pix >= p.width * p.height) return;
+  uint i = texelFetch(chosen, int(pix)).x;
+  if (i == VKL_EMPTY_KEY || texelFetch(claims, int(i)).x != pix) return;
   Surfel s = fetchSurfel(surfels_in, i);
   vec3 v = texelFetch(raw_vertex, int(pix)).xyz, n = texelFetch(normals, int(pix)).xyz;
   float w = measurementWeight(pix);

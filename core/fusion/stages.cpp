@@ -304,10 +304,12 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
       config_(c),
       K_(K),
       associate_(ctx, desc("fuse_associate.comp",
-                           {K::TexelUvec4, K::TexelUint, K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer},
+                           {K::TexelUvec4, K::TexelUint, K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer,
+                            K::StorageBuffer},
                            sizeof(L::FuseParams))),
       update_(ctx, desc("fuse_update.comp",
-                        {K::StorageBuffer, K::TexelVec4, K::TexelVec4, K::TexelUint, K::TexelUint, K::TexelUvec4},
+                        {K::StorageBuffer, K::TexelVec4, K::TexelVec4, K::TexelUint, K::TexelUint, K::TexelUvec4,
+                         K::TexelUint},
                         sizeof(L::FuseParams))),
       append_(ctx, desc("fuse_append.comp",
                         {K::StorageBuffer, K::TexelVec4, K::TexelVec4, K::TexelUint, K::TexelUint, K::StorageBuffer},
@@ -319,6 +321,7 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
   const size_t n = size_t(K.width) * K.height;
   claims_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
   new_flags_ = gpu::Buffer<uint32_t>(ctx, n);
+  chosen_ = gpu::Buffer<uint32_t>(ctx, n);
   // Counters the CPU reads every frame live in host-visible memory.
   new_sums_ = gpu::Buffer<uint32_t>(ctx, compaction_.blocks(uint32_t(n)) + 1, 0, gpu::Memory::HostVisible);
   new_pixels_ = gpu::Buffer<uint32_t>(ctx, n);
@@ -351,12 +354,14 @@ FusionStats Fuser::run(const PreprocessedFrame& frame, const Eigen::Isometry3d& 
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
     claims_.recordFill(cmd, VKL_EMPTY_KEY);
     gpu::computeBarrier(cmd);
-    associate_.dispatch(cmd, {surfels.map(), index.index_map, frame.raw_vertex, frame.normal[0], claims_, new_flags_},
+    associate_.dispatch(cmd,
+                        {surfels.map(), index.index_map, frame.raw_vertex, frame.normal[0], claims_, new_flags_, chosen_},
                         p, divUp(p.width, 16), divUp(p.height, 16));
     gpu::computeBarrier(cmd);
     if (surfels.count)
-      update_.dispatch(cmd, {surfels.map(), frame.raw_vertex, frame.normal[0], frame.color, claims_, surfels.map()}, p,
-                       divUp(surfels.count, 256));
+      update_.dispatch(cmd,
+                       {surfels.map(), frame.raw_vertex, frame.normal[0], frame.color, claims_, surfels.map(), chosen_},
+                       p, divUp(npix, 256));
     compaction_.record(cmd, new_flags_, npix, new_sums_, new_pixels_);
     append_.dispatch(cmd, {surfels.map(), frame.raw_vertex, frame.normal[0], frame.color, new_pixels_, new_sums_}, p,
                      divUp(npix, 256));

@@ -174,7 +174,7 @@ class Fuser {
   Intrinsics K_;
   gpu::ComputePipeline associate_, update_, append_, cleanup_, gather_;
   kernels::StreamCompaction compaction_;
-  mutable gpu::Buffer<uint32_t> claims_, new_flags_, new_sums_, new_pixels_, keep_, keep_sums_, keep_indices_;
+  mutable gpu::Buffer<uint32_t> claims_, new_flags_, chosen_, new_sums_, new_pixels_, keep_, keep_sums_, keep_indices_;
 };
 
 }  // namespace vklabel::fusion
