@@ -152,6 +152,7 @@ ModelPredictor::ModelPredictor(const gpu::Context& ctx, const FusionConfig& c, c
     : ctx_(withInt64Atomics(ctx)),
       config_(c),
       K_(K),
+      depth_drop_bits_(splatDepthDropBits(c.splat_depth_tolerance)),
       splat_(ctx, desc("predict_splat.comp", kSplatBindings, sizeof(L::PredictParams), 0)),
       gather_(ctx, desc("predict_gather.comp", kGatherBindings, sizeof(L::PredictParams), 0)),
       gather_index_(ctx, desc("predict_gather.comp", kGatherBindings, sizeof(L::PredictParams), 1)),
@@ -203,7 +204,7 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
   p.active_window = config_.active_window;
   p.min_conf = min_conf;
   p.max_splat_px = config_.max_splat_px;
-  p.depth_drop_bits = splatDepthDropBits(config_.splat_depth_tolerance);
+  p.depth_drop_bits = depth_drop_bits_;
   p.surfel_filter = uint32_t(filter);
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
     out.splat_key.recordFill(cmd, VKL_EMPTY_KEY);
@@ -352,7 +353,7 @@ FusionStats Fuser::run(const PreprocessedFrame& frame, const Eigen::Isometry3d& 
   p.count_slot = compaction_.blocks(npix);
   // Association, update and the new-pixel compaction in one submission.
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
-    claims_.recordFill(cmd, VKL_EMPTY_KEY);
+    claims_.recordFill(cmd, VKL_EMPTY_KEY, surfels.count);  // only claims of existing surfels are read
     gpu::computeBarrier(cmd);
     associate_.dispatch(cmd,
                         {surfels.map(), index.index_map, frame.raw_vertex, frame.normal[0], claims_, new_flags_, chosen_},

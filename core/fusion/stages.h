@@ -98,6 +98,7 @@ class ModelPredictor {
   const gpu::Context& ctx_;
   FusionConfig config_;
   Intrinsics K_;
+  uint32_t depth_drop_bits_;  // splatDepthDropBits(splat_depth_tolerance), once
   gpu::ComputePipeline splat_, gather_, gather_index_, subsample_;
   kernels::PyramidDown intensity_pyramid_;
   gpu::layout::PredictParams params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const;

@@ -118,8 +118,8 @@ const void* RawBuffer::hostData() const {
   return mapped_;
 }
 
-void RawBuffer::recordFill(VkCommandBuffer cmd, uint32_t value) const {
-  vkCmdFillBuffer(cmd, buffer_, 0, VK_WHOLE_SIZE, value);
+void RawBuffer::recordFill(VkCommandBuffer cmd, uint32_t value, VkDeviceSize bytes) const {
+  if (bytes != 0) vkCmdFillBuffer(cmd, buffer_, 0, bytes, value);
 }
 
 VkBufferView RawBuffer::texelView(VkFormat format, uint32_t texel_bytes) const {

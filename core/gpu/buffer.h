@@ -38,8 +38,9 @@ class RawBuffer {
   // The memory of a host-visible buffer, to read in place (a readback without a copy) once the
   // GPU work writing it has completed; non-coherent memory is invalidated first.
   const void* hostData() const;
-  // Records a fill of the whole buffer with a 32-bit pattern (before a kernel that accumulates).
-  void recordFill(VkCommandBuffer cmd, uint32_t value) const;
+  // Records a fill with a 32-bit pattern (before a kernel that accumulates): the whole buffer,
+  // or its first `bytes` (a multiple of 4; 0 records nothing).
+  void recordFill(VkCommandBuffer cmd, uint32_t value, VkDeviceSize bytes = VK_WHOLE_SIZE) const;
   // A view of the whole buffer as a uniform texel buffer of `format`, made on first use and kept
   // with the buffer (for BindingKind::Texel*: lavapipe fetches texels with vector code, where a
   // storage-buffer load at a per-invocation index is a branchy loop over the SIMD lanes).
@@ -94,6 +95,10 @@ class Buffer {
   // Host-visible buffers only (Memory::HostVisible): the elements in place, see RawBuffer::hostData.
   std::span<const T> hostView() const { return {static_cast<const T*>(raw_.hostData()), count_}; }
   void recordFill(VkCommandBuffer cmd, uint32_t value) const { raw_.recordFill(cmd, value); }
+  // The first `count` elements only.
+  void recordFill(VkCommandBuffer cmd, uint32_t value, size_t count) const {
+    raw_.recordFill(cmd, value, VkDeviceSize(std::min(count, count_)) * sizeof(T));
+  }
 
  private:
   RawBuffer raw_;
