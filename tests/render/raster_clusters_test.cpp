@@ -9,6 +9,7 @@
 
 #include "core/render/raster_clusters.h"
 #include "tests/support/raycast.h"
+#include "tests/support/test_support.h"
 
 namespace vklabel {
 namespace {
@@ -27,16 +28,6 @@ Eigen::Vector3d decode(const render::detail::PackedMesh& pm, size_t t, int k) {
     p[axis] = pm.lo[axis] + double(q & kPackedMax) * step[axis];
   }
   return p;
-}
-
-Intrinsics camera() {
-  Intrinsics K;
-  K.width = 160;
-  K.height = 120;
-  K.fx = K.fy = 150;
-  K.cx = 79.5;
-  K.cy = 59.5;
-  return K;
 }
 
 TEST(RasterClusters, PackingKeepsEveryTriangle) {
@@ -64,7 +55,7 @@ TEST(RasterClusters, PackingKeepsEveryTriangle) {
 }
 
 TEST(RasterClusters, CullingIsConservative) {
-  const Intrinsics K = camera();
+  const Intrinsics K = test::centredCamera(160, 120, 150);
   const double near_m = 0.01;
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);

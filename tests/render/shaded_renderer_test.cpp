@@ -5,6 +5,7 @@
 #include "core/render/shaded_renderer.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/raycast.h"
+#include "tests/support/test_support.h"
 
 namespace vklabel {
 namespace {
@@ -12,12 +13,7 @@ namespace {
 using ShadedRendererTest = test::GpuTest;
 
 TEST_F(ShadedRendererTest, DepthAndIdsMatchRaycast) {
-  Intrinsics K;
-  K.width = 96;
-  K.height = 72;
-  K.fx = K.fy = 90;
-  K.cx = 47.5;
-  K.cy = 35.5;
+  const Intrinsics K = test::centredCamera(96, 72, 90);
   Mesh box = test::makeBox({0.12f, 0.1f, 0.1f});
   box.diffuse = {0.8f, 0.2f, 0.2f};
   Mesh sphere = test::makeSphere(0.06f);
