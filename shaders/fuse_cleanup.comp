@@ -1,7 +1,7 @@
 #version 460
 // Map cleanup (ElasticFusion Sec. 4.2): keep[i] = 0 removes
-//  - unstable surfels (confidence below the threshold) not confirmed within unstable_window
-//    frames of their creation, and
+//  - unstable surfels (confidence below the threshold) not updated within unstable_window
+//    frames (ElasticFusion's copy_unstable: 20), and
 //  - free-space violations: unstable surfels seen at this frame clearly in front of the
 //    measured surface (the sensor looks through them).
 // Compaction of the keep flags is stable, so the map stays in creation order.
@@ -21,7 +21,7 @@ void main() {
   Surfel s = fetchSurfel(surfels, i);
   float conf = unpackHalf2x16(s.conf_radius).x;
   bool stable = conf >= p.conf_threshold;
-  bool remove = !stable && p.time - s.init_time > p.unstable_window;
+  bool remove = !stable && p.time - s.last_seen > p.unstable_window;
   if (!stable && !remove) {
     // T_world_camera^-1: R^T (x - t).
     vec3 d = vec3(s.x, s.y, s.z) - vec3(p.T_world_camera[9], p.T_world_camera[10], p.T_world_camera[11]);

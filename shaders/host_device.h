@@ -254,7 +254,7 @@ VKL_STRUCT(FuseParams) {
   float depth_window;      // association tolerance along the ray, metres
   float cos_angle;         // association normal agreement
   float conf_threshold;    // stable surfels
-  uint unstable_window;    // unstable surfels older than this are removed
+  uint unstable_window;    // unstable surfels not updated for longer are removed
   uint capacity;
   uint active_window;
   float max_depth;

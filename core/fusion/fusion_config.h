@@ -66,7 +66,7 @@ struct FusionConfig {
   // Fusion
   float confidence_threshold = 10.0f;  // EF: 10 (-c): stable surfels
   uint32_t active_window = 200;        // EF: timeDelta 200 frames (-t)
-  uint32_t unstable_window = 200;      // EF: unstable surfels older than timeDelta are removed
+  uint32_t unstable_window = 20;       // EF: 20: unstable surfels not updated for longer are removed
   float fuse_depth_window_m = 0.05f;   // association along the ray
   float fuse_angle_threshold_deg = 45.0f;  // EF: 30 deg; noisy far normals need more
   uint32_t capacity = 4000000;         // surfels (EF: fixed 3072 x 3072 = 9.4 M); at most 2^26
@@ -111,9 +111,12 @@ struct FusionConfig {
 // The settings synth::LoopRoom is fused with, by the loop-closure test and `vklabel bench loop`:
 // a short sequence (the start is inactive after a third of the turn) and a fast turn (4 degrees
 // per frame at 90 frames), whose young, low-confidence surfels at the leading edge of every view
-// tracking needs; weaker tracking, so it drifts (and lavapipe is faster).
+// tracking needs; weaker tracking, so it drifts (and lavapipe is faster). A surface is in view
+// for about 15 frames, too few to reach the stable confidence, so unstable surfels are kept for
+// the whole sequence: otherwise the start would be gone when the loop comes back to it.
 inline void useLoopRoomSettings(FusionConfig& c) {
   c.active_window = 30;
+  c.unstable_window = 200;
   c.prediction_min_confidence = 0.5f;
   c.lost_min_inlier_fraction = 0.1f;
   c.icp_iterations = {4, 3, 2};

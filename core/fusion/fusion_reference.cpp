@@ -299,7 +299,7 @@ std::vector<uint32_t> fuseCleanupReference(const std::vector<Surfel>& surfels, c
   for (size_t i = 0; i < surfels.size(); ++i) {
     const SurfelValues s = decodeSurfel(surfels[i]);
     if (s.confidence >= c.confidence_threshold) continue;  // stable surfels stay
-    if (view.time - s.init_time > c.unstable_window) {     // never confirmed in time
+    if (view.time - s.last_seen > c.unstable_window) {     // not confirmed in time
       keep[i] = 0;
       continue;
     }

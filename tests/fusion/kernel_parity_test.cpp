@@ -407,7 +407,7 @@ TEST_F(KernelParityTest, FusionKernelsMatchWithEdgeCases) {
   FusionConfig config;
   config.capacity = 60000;
   Rig rig(ctx(), config);
-  const uint32_t t0 = 300;  // late enough for surfels created at frame 50 to be "old"
+  const uint32_t t0 = 300;  // late enough for surfels last updated at frame 50 to be "old"
 
   // Empty map: every valid pixel becomes a surfel, in pixel order.
   const fusion::FusionStats s0 = fuseAndCompare(rig, scene.frame(Eigen::Isometry3d::Identity(), 0),
@@ -438,24 +438,27 @@ TEST_F(KernelParityTest, FusionKernelsMatchWithEdgeCases) {
     const char* what;
     Eigen::Vector3f position, normal;
     float conf, radius;
-    uint32_t init_time;
+    uint32_t init_time, last_seen;
     bool kept, updated;
   };
   const Probe probes[] = {
-      {"unstable, old, out of view", out_of_view, facing, 3.0f, 0.004f, 50, false, false},
-      {"stable, old, out of view", out_of_view + Eigen::Vector3f(0, 0.2f, 0), facing, 20.0f, 0.004f, 51, true, false},
-      {"unstable, young, out of view", out_of_view + Eigen::Vector3f(0, 0.4f, 0), facing, 3.0f, 0.004f, t0 - 1, true,
+      {"unstable, old, out of view", out_of_view, facing, 3.0f, 0.004f, 50, 50, false, false},
+      {"stable, old, out of view", out_of_view + Eigen::Vector3f(0, 0.2f, 0), facing, 20.0f, 0.004f, 51, 51, true,
+       false},
+      {"unstable, created long ago, updated at t0", out_of_view + Eigen::Vector3f(0, 0.6f, 0), facing, 3.0f, 0.004f, 52,
+       t0, true, false},
+      {"unstable, young, out of view", out_of_view + Eigen::Vector3f(0, 0.4f, 0), facing, 3.0f, 0.004f, t0 - 1, t0, true,
        false},
       {"unstable floater in front of the wall (free space)", Eigen::Vector3f(-0.25f, 0.25f, 1.0f), facing, 3.0f, 0.004f,
-       t0 - 2, false, false},
-      {"stable floater in front of the wall", Eigen::Vector3f(-0.15f, 0.25f, 1.0f), facing, 20.0f, 0.004f, t0 - 3, true,
+       t0 - 2, t0, false, false},
+      {"stable floater in front of the wall", Eigen::Vector3f(-0.15f, 0.25f, 1.0f), facing, 20.0f, 0.004f, t0 - 3, t0, true,
        false},
       // Beyond the 5 cm free-space margin (and the association window).
-      {"unstable, 7 cm in front of the wall (free space)", onWall(45, 95, 0.07f), facing, 3.0f, 0.004f, t0 - 4, false,
+      {"unstable, 7 cm in front of the wall (free space)", onWall(45, 95, 0.07f), facing, 3.0f, 0.004f, t0 - 4, t0, false,
        false},
       // 3 cm in front: nearer than the splat depth tolerance (1 %), within the association window.
-      {"stable, normal 43 degrees off the wall's", onWall(60, 95, 0.03f), tilted(43), 20.0f, 0.02f, t0 - 5, true, true},
-      {"stable, normal 47 degrees off the wall's", onWall(70, 95, 0.03f), tilted(47), 20.0f, 0.02f, t0 - 6, true, false},
+      {"stable, normal 43 degrees off the wall's", onWall(60, 95, 0.03f), tilted(43), 20.0f, 0.02f, t0 - 5, t0, true, true},
+      {"stable, normal 47 degrees off the wall's", onWall(70, 95, 0.03f), tilted(47), 20.0f, 0.02f, t0 - 6, t0, true, false},
   };
   std::vector<Surfel> map = download(rig.surfels.map(), rig.surfels.count);
   for (const Probe& p : probes) {
@@ -466,7 +469,7 @@ TEST_F(KernelParityTest, FusionKernelsMatchWithEdgeCases) {
     s.radius = p.radius;
     s.color = 0xff00ffu;
     s.init_time = p.init_time;
-    s.last_seen = t0;
+    s.last_seen = p.last_seen;
     map.push_back(fusion::encodeSurfel(s));
   }
   upload(rig.surfels, map);
@@ -480,7 +483,7 @@ TEST_F(KernelParityTest, FusionKernelsMatchWithEdgeCases) {
     const auto it = std::find_if(after.begin(), after.end(), [&](const SurfelValues& s) { return s.init_time == p.init_time; });
     EXPECT_EQ(it != after.end(), p.kept) << p.what;
     if (it != after.end()) {
-      EXPECT_EQ(it->last_seen, p.updated ? t0 + 1 : t0) << p.what << (p.updated ? ": not fused" : ": fused");
+      EXPECT_EQ(it->last_seen, p.updated ? t0 + 1 : p.last_seen) << p.what << (p.updated ? ": not fused" : ": fused");
     }
   }
   // Most of the map was seen again and confirmed.
