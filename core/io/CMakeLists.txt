@@ -9,8 +9,9 @@ add_library(vklabel_io STATIC
   folder_source.cpp
   klg.cpp
   frame_ops.cpp
+  frame_prefetcher.cpp
 )
 target_link_libraries(vklabel_io
   PUBLIC vklabel::types
-  PRIVATE vklabel::warnings PNG::PNG ZLIB::ZLIB PkgConfig::TURBOJPEG yaml-cpp::yaml-cpp nlohmann_json::nlohmann_json)
+  PRIVATE vklabel::warnings Threads::Threads PNG::PNG ZLIB::ZLIB PkgConfig::TURBOJPEG yaml-cpp::yaml-cpp nlohmann_json::nlohmann_json)
 add_library(vklabel::io ALIAS vklabel_io)

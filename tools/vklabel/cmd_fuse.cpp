@@ -14,6 +14,7 @@
 #include "core/eval/trajectory_metrics.h"
 #include "core/fusion/fusion_engine.h"
 #include "core/io/frame_ops.h"
+#include "core/io/frame_prefetcher.h"
 #include "core/io/frame_source.h"
 #include "core/io/image_io.h"
 #include "core/io/trajectory_io.h"
@@ -83,6 +84,12 @@ void addFusionOptions(CLI::App* sub, FuseOptions& o) {
   addLogOptions(*sub, o.log_options);
 }
 
+// What the frame reader applies to each frame: the --downsample factor.
+std::function<Frame(Frame)> downsampler(int factor) {
+  if (factor == 1) return {};
+  return [factor](Frame f) { return io::downsampleFrame(f, factor); };
+}
+
 Intrinsics fusedIntrinsics(const io::FrameSource& log, int factor) {
   Frame probe;
   probe.intrinsics = log.camera().intrinsics;
@@ -112,10 +119,8 @@ void runFusion(fusion::FusionEngine& engine, io::FrameSource& log, const FuseOpt
   const int total = int(log.size());
   VKL_CHECK(o.start < total) << log.path() << ": --start " << o.start << " but the log has " << total << " frames";
   const int end = o.frames < 0 ? total : std::min(total, o.start + o.frames);
-  for (int i = o.start; i < end && !g_interrupted; ++i) {
-    const Frame f = io::downsampleFrame(log.read(size_t(i)), o.downsample);
-    each(engine.processFrame(f), i - o.start + 1, end - o.start);
-  }
+  io::FramePrefetcher frames(log, size_t(o.start), size_t(end), 4, downsampler(o.downsample));
+  for (int i = o.start; i < end && !g_interrupted; ++i) each(engine.processFrame(frames.next()), i - o.start + 1, end - o.start);
 }
 
 void fuse(const GlobalOptions& global, const FuseOptions& o) {
@@ -278,9 +283,8 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o) {
   const Intrinsics K = fusedIntrinsics(*log, o.downsample);
   ctx.setProfiling(true);
   const int end = o.frames < 0 ? int(log->size()) : std::min(int(log->size()), o.start + o.frames);
-  const BenchRun run = runBench(ctx, K, configFor(o), end - o.start, [&](int k) {
-    return io::downsampleFrame(log->read(size_t(o.start + k)), o.downsample);
-  }, o.quiet);
+  io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, downsampler(o.downsample));
+  const BenchRun run = runBench(ctx, K, configFor(o), end - o.start, [&](int) { return frames.next(); }, o.quiet);
   const size_t n = run.frame_ms.size();
   std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
   std::printf("log: %s, %zu frames at %dx%d\n", o.log.c_str(), n, K.width, K.height);
