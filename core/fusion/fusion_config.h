@@ -39,9 +39,10 @@ struct FusionConfig {
   float rgb_weight = 0.01f;
   float intensity_sigma = 0.03f;   // intensity noise in [0, 1] units
   // A level stops when |t| (m) and |w| (rad) of a step fall below this (EF: no early stop, every
-  // iteration runs). 20 um / 20 urad is far below the depth noise; on 7-Scenes it left the ATE
-  // unchanged and cut the tracker's iterations by a third (docs/benchmarks.md, session 7).
-  float icp_min_step = 2e-5f;
+  // iteration runs). 0.1 mm / 0.1 mrad is far below the depth noise; on 7-Scenes (500 frames) the
+  // ATE moved from 27.5 to 27.6 mm against 2e-5, and tracking took a quarter less time; at 3e-4
+  // the LoopRoom loop closure no longer halved the drift (docs/benchmarks.md, sessions 7-8).
+  float icp_min_step = 1e-4f;
   // Workgroups of the tracker's terms pass, i.e. partial systems per iteration (each loops over
   // its share of pixels); 0 = the device's reduction default (kernels::reduceGroups: 16 on a CPU
   // device, where a workgroup costs, 128 on a GPU). Sums are reproducible for a fixed value.

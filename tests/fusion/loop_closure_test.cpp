@@ -108,9 +108,9 @@ TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
   const Run on = run(true), off = run(false);
   EXPECT_EQ(off.loops, 0);
   EXPECT_GE(on.deformations, 1) << "the loop was closed";
-  // Issue #7's acceptance. Measured on lavapipe (session 8): ATE 5.7 vs 13.0 mm (-57 %), end
-  // error 11.2 vs 28.6 mm; the surface fused from frame 70 median 3.3 vs 9.1 mm, 90 % 10.3 vs
-  // 34.6 mm (without loop closure it is a second copy, 2-3 cm off); all stable surfels at the
+  // Issue #7's acceptance. Measured on lavapipe (session 8): ATE 5.2 vs 12.9 mm (-60 %), end
+  // error 10.9 vs 28.0 mm; the surface fused from frame 70 median 3.2 vs 8.7 mm, 90 % 10.3 vs
+  // 33.7 mm (without loop closure it is a second copy, 2-3 cm off); all stable surfels at the
   // start median 3.1 vs 3.9 mm, 90 % 6.6 vs 8.0 mm.
   EXPECT_LE(on.ate, 0.5 * off.ate) << "loop closure at least halves the ATE";
   EXPECT_LE(on.end_error, 0.5 * off.end_error) << "the drift at the loop is at least halved";
