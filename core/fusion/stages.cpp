@@ -193,7 +193,8 @@ void ModelPredictor::recordMaps(VkCommandBuffer cmd, const SurfelStore& surfels,
 
 void ModelPredictor::completeMaps(const SurfelStore& surfels, ModelPrediction& out) const {
   const L::PredictParams p = params(surfels, out.T_world_camera);
-  ctx_.submitAndWait([&](VkCommandBuffer cmd) { recordMaps(cmd, surfels, p, out, Maps::All); }, "predict");
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) { recordMaps(cmd, surfels, p, out, Maps::All); },
+                     profileLabel(Maps::All));
 }
 
 void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time,
@@ -214,7 +215,7 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
       gpu::computeBarrier(cmd);
     }
     recordMaps(cmd, surfels, p, out, maps);
-  }, "predict");
+  }, profileLabel(maps));
 }
 
 Tracker::Tracker(const gpu::Context& ctx, const FusionConfig& c)

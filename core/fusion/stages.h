@@ -88,6 +88,8 @@ class ModelPredictor {
   // IndexOnly writes only out.index_map (fusion's data association needs nothing else; the other
   // maps keep what they held): no vertex/normal/colour maps, no pyramid.
   enum class Maps { All, IndexOnly };
+  // The GPU profile label of a run (`vklabel bench fuse` times the two kinds apart).
+  static const char* profileLabel(Maps maps) { return maps == Maps::IndexOnly ? "predict_index" : "predict"; }
   void run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time, float min_conf,
            ModelPrediction& out, Filter filter = Filter::Active, Maps maps = Maps::All) const;
   // The rest of an IndexOnly prediction (the map unchanged since): the same maps as Maps::All,

@@ -80,7 +80,9 @@ void benchPrediction(gpu::Context& ctx, const Intrinsics& K, const ImageF32& dep
     for (const auto maps : {fusion::ModelPredictor::Maps::All, fusion::ModelPredictor::Maps::IndexOnly}) {
       ctx.resetProfile();
       predictor.run(store, Eigen::Isometry3d::Identity(), 1, 0.0f, out, fusion::ModelPredictor::Filter::Active, maps);
-      if (rep > 0) (maps == fusion::ModelPredictor::Maps::All ? all : index_only).push_back(ctx.profile()["predict"]);
+      if (rep > 0)
+        (maps == fusion::ModelPredictor::Maps::All ? all : index_only)
+            .push_back(ctx.profile()[fusion::ModelPredictor::profileLabel(maps)]);
     }
   std::printf("model prediction, %zu surfels (%d per valid pixel):\n", map.size(), kLayers);
   std::printf("  %-28s %9.3f ms\n", "splats + gather + pyramids", median(all));
