@@ -7,7 +7,7 @@
 
 layout(local_size_x = 256) in;
 layout(std430, binding = 0) buffer Surfels { Surfel surfels[]; };
-layout(binding = 1) uniform samplerBuffer raw_vertex;
+layout(binding = 1) uniform samplerBuffer raw_depth;  // metres, 0: none
 layout(binding = 2) uniform samplerBuffer normals;
 layout(binding = 3) uniform usamplerBuffer colors;
 layout(binding = 4) uniform usamplerBuffer new_pixels;
@@ -19,7 +19,8 @@ void main() {
   uint count = new_count[p.count_slot];
   if (k >= count || p.surfels + k >= p.capacity) return;
   uint pix = texelFetch(new_pixels, int(k)).x;
-  vec3 v = texelFetch(raw_vertex, int(pix)).xyz, n = texelFetch(normals, int(pix)).xyz;
+  vec3 v = rawVertex(texelFetch(raw_depth, int(pix)).x, pix, p.width, p.fx, p.fy, p.cx, p.cy).xyz;
+  vec3 n = texelFetch(normals, int(pix)).xyz;
   vec2 c = vec2(p.cx, p.cy);
   vec2 uv = vec2(float(pix % p.width), float(pix / p.width));
   float gamma = length(uv - c) / length(c);

@@ -13,7 +13,7 @@
 layout(local_size_x = 16, local_size_y = 16) in;
 layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[] read as texels (fetchSurfel)
 layout(binding = 1) uniform usamplerBuffer index_map;
-layout(binding = 2) uniform samplerBuffer raw_vertex;  // camera frame, raw depth
+layout(binding = 2) uniform samplerBuffer raw_depth;  // metres, 0: none
 layout(binding = 3) uniform samplerBuffer normals;     // camera frame, filtered
 layout(std430, binding = 4) buffer Claims { uint claims[]; };                  // per surfel: winning pixel
 layout(std430, binding = 5) writeonly buffer NewFlags { uint new_flags[]; };   // per pixel
@@ -24,7 +24,8 @@ void main() {
   uvec2 px = gl_GlobalInvocationID.xy;
   if (px.x >= p.width || px.y >= p.height) return;
   uint pix = px.y * p.width + px.x;
-  vec4 v = texelFetch(raw_vertex, int(pix)), n = texelFetch(normals, int(pix));
+  vec4 v = rawVertex(texelFetch(raw_depth, int(pix)).x, pix, p.width, p.fx, p.fy, p.cx, p.cy);
+  vec4 n = texelFetch(normals, int(pix));
   bool valid = v.w > 0.0 && n.w > 0.0 && v.z <= p.max_depth;
   uint best = VKL_EMPTY_KEY;
   if (valid) {

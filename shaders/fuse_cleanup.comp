@@ -11,7 +11,7 @@
 
 layout(local_size_x = 256) in;
 layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[] read as texels (fetchSurfel)
-layout(binding = 1) uniform samplerBuffer raw_vertex;
+layout(binding = 1) uniform samplerBuffer raw_depth;  // metres, 0: none
 layout(std430, binding = 2) writeonly buffer Keep { uint keep[]; };
 layout(push_constant) uniform Push { FuseParams p; };
 
@@ -31,8 +31,8 @@ void main() {
     if (c.z > 0.0) {
       int u = int(round(p.fx * c.x / c.z + p.cx)), v = int(round(p.fy * c.y / c.z + p.cy));
       if (u >= 0 && v >= 0 && u < int(p.width) && v < int(p.height)) {
-        vec4 m = texelFetch(raw_vertex, int(uint(v) * p.width + uint(u)));
-        remove = m.w > 0.0 && c.z < m.z - p.depth_window && s.last_seen != p.time;
+        float m = texelFetch(raw_depth, int(uint(v) * p.width + uint(u))).x;
+        remove = m > 0.0 && c.z < m - p.depth_window && s.last_seen != p.time;
       }
     }
   }

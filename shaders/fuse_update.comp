@@ -10,7 +10,7 @@
 layout(local_size_x = 256) in;
 layout(std430, binding = 0) writeonly buffer Surfels { Surfel surfels[]; };
 layout(binding = 5) uniform usamplerBuffer surfels_in;  // the same map read as texels (fetchSurfel)
-layout(binding = 1) uniform samplerBuffer raw_vertex;
+layout(binding = 1) uniform samplerBuffer raw_depth;  // metres, 0: none
 layout(binding = 2) uniform samplerBuffer normals;
 layout(binding = 3) uniform usamplerBuffer colors;  // RGB8 per pixel
 layout(binding = 4) uniform usamplerBuffer claims;   // per surfel: the pixel that updates it
@@ -38,7 +38,8 @@ void main() {
   uint i = texelFetch(chosen, int(pix)).x;
   if (i == VKL_EMPTY_KEY || texelFetch(claims, int(i)).x != pix) return;
   Surfel s = fetchSurfel(surfels_in, i);
-  vec3 v = texelFetch(raw_vertex, int(pix)).xyz, n = texelFetch(normals, int(pix)).xyz;
+  vec3 v = rawVertex(texelFetch(raw_depth, int(pix)).x, pix, p.width, p.fx, p.fy, p.cx, p.cy).xyz;
+  vec3 n = texelFetch(normals, int(pix)).xyz;
   float w = measurementWeight(pix);
   float r = measurementRadius(v, n);
   vec2 cr = unpackHalf2x16(s.conf_radius);

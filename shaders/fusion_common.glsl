@@ -6,6 +6,14 @@ vec3 transformPoint(float T[12], vec3 p) {
 vec3 rotateVector(float T[12], vec3 v) {
   return vec3(T[0], T[1], T[2]) * v.x + vec3(T[3], T[4], T[5]) * v.y + vec3(T[6], T[7], T[8]) * v.z;
 }
+// Camera-frame point of pixel `pix` (row-major, `width` wide) at raw depth d, with w = 1;
+// (0,0,0,0) where d is 0 (missing or cut off). The back-projection of vertex_normal.comp: fusion
+// reads the raw depth and back-projects where it needs a position (ElasticFusion fuses raw
+// positions), instead of a raw vertex map written for every frame.
+vec4 rawVertex(float d, uint pix, uint width, float fx, float fy, float cx, float cy) {
+  float u = float(pix % width), v = float(pix / width);
+  return d > 0.0 ? vec4((u - cx) / fx * d, (v - cy) / fy * d, d, 1.0) : vec4(0.0);
+}
 // Octahedral normal encoding (Cigolle et al., JCGT 2014): 2 x snorm16.
 vec2 octWrap(vec2 v) { return (1.0 - abs(v.yx)) * vec2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0); }
 uint encodeNormal(vec3 n) {

@@ -64,7 +64,6 @@ SurfelStore::SurfelStore(const gpu::Context& ctx, uint32_t cap) : capacity(cap) 
 
 PreprocessedFrame::PreprocessedFrame(const gpu::Context& ctx, const Intrinsics& K0)
     : raw_depth(ctx, size_t(K0.width) * K0.height), filtered(ctx, K0.width, K0.height),
-      raw_vertex(ctx, size_t(K0.width) * K0.height), raw_normal(ctx, size_t(K0.width) * K0.height),
       color(ctx, size_t(K0.width) * K0.height), intensity(ctx, K0.width, K0.height) {
   for (int l = 0; l < kernels::kPyramidLevels; ++l) {
     K[l] = K0.scaled(l);
@@ -118,8 +117,6 @@ void Preprocessor::run(const Frame& frame, PreprocessedFrame& out) const {
     kernels::recordPyramid(cmd, pyramid_, out.filtered);
     for (int l = 0; l < kernels::kPyramidLevels; ++l)
       vertex_normal_.record(cmd, out.filtered.level[l], out.K[l], out.vertex[l], out.normal[l]);
-    // Positions from raw depth (ElasticFusion fuses unfiltered depth; filtered normals).
-    vertex_normal_.record(cmd, out.raw_depth, K, out.raw_vertex, out.raw_normal);
     if (out.has_color) {
       const uint32_t n = uint32_t(rgb.size());
       intensity_.dispatch(cmd, {out.color, out.intensity.level[0]}, L::ReduceParams{n, 0}, divUp(n, 256));
@@ -306,17 +303,17 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
       config_(c),
       K_(K),
       associate_(ctx, desc("fuse_associate.comp",
-                           {K::TexelUvec4, K::TexelUint, K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer,
+                           {K::TexelUvec4, K::TexelUint, K::TexelFloat, K::TexelVec4, K::StorageBuffer, K::StorageBuffer,
                             K::StorageBuffer},
                            sizeof(L::FuseParams))),
       update_(ctx, desc("fuse_update.comp",
-                        {K::StorageBuffer, K::TexelVec4, K::TexelVec4, K::TexelUint, K::TexelUint, K::TexelUvec4,
+                        {K::StorageBuffer, K::TexelFloat, K::TexelVec4, K::TexelUint, K::TexelUint, K::TexelUvec4,
                          K::TexelUint},
                         sizeof(L::FuseParams))),
       append_(ctx, desc("fuse_append.comp",
-                        {K::StorageBuffer, K::TexelVec4, K::TexelVec4, K::TexelUint, K::TexelUint, K::StorageBuffer},
+                        {K::StorageBuffer, K::TexelFloat, K::TexelVec4, K::TexelUint, K::TexelUint, K::StorageBuffer},
                         sizeof(L::FuseParams))),
-      cleanup_(ctx, desc("fuse_cleanup.comp", {K::TexelUvec4, K::TexelVec4, K::StorageBuffer}, sizeof(L::FuseParams))),
+      cleanup_(ctx, desc("fuse_cleanup.comp", {K::TexelUvec4, K::TexelFloat, K::StorageBuffer}, sizeof(L::FuseParams))),
       gather_(ctx, desc("surfel_gather.comp", {K::TexelUvec4, K::StorageBuffer, K::TexelUint, K::StorageBuffer},
                         sizeof(L::CompactParams))),
       compaction_(ctx) {
@@ -357,15 +354,15 @@ FusionStats Fuser::run(const PreprocessedFrame& frame, const Eigen::Isometry3d& 
     claims_.recordFill(cmd, VKL_EMPTY_KEY, surfels.count);  // only claims of existing surfels are read
     gpu::computeBarrier(cmd);
     associate_.dispatch(cmd,
-                        {surfels.map(), index.index_map, frame.raw_vertex, frame.normal[0], claims_, new_flags_, chosen_},
+                        {surfels.map(), index.index_map, frame.raw_depth, frame.normal[0], claims_, new_flags_, chosen_},
                         p, divUp(p.width, 16), divUp(p.height, 16));
     gpu::computeBarrier(cmd);
     if (surfels.count)
       update_.dispatch(cmd,
-                       {surfels.map(), frame.raw_vertex, frame.normal[0], frame.color, claims_, surfels.map(), chosen_},
+                       {surfels.map(), frame.raw_depth, frame.normal[0], frame.color, claims_, surfels.map(), chosen_},
                        p, divUp(npix, 256));
     compaction_.record(cmd, new_flags_, npix, new_sums_, new_pixels_);
-    append_.dispatch(cmd, {surfels.map(), frame.raw_vertex, frame.normal[0], frame.color, new_pixels_, new_sums_}, p,
+    append_.dispatch(cmd, {surfels.map(), frame.raw_depth, frame.normal[0], frame.color, new_pixels_, new_sums_}, p,
                      divUp(npix, 256));
     gpu::computeBarrier(cmd);
   }, "fuse");
@@ -380,7 +377,7 @@ FusionStats Fuser::run(const PreprocessedFrame& frame, const Eigen::Isometry3d& 
   const uint32_t n = surfels.count;
   const L::CompactParams cp{n, compaction_.blocks(n)};
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
-    cleanup_.dispatch(cmd, {surfels.map(), frame.raw_vertex, keep_}, p, divUp(std::max(n, 1u), 256));
+    cleanup_.dispatch(cmd, {surfels.map(), frame.raw_depth, keep_}, p, divUp(std::max(n, 1u), 256));
     gpu::computeBarrier(cmd);
     compaction_.record(cmd, keep_, n, keep_sums_, keep_indices_);
     gather_.dispatch(cmd, {surfels.map(), surfels.spare(), keep_indices_, keep_sums_}, cp, divUp(std::max(n, 1u), 256));

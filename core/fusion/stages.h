@@ -38,15 +38,14 @@ struct SurfelStore {
 };
 
 // Per-frame inputs on the GPU: filtered pyramids with vertex/normal maps (camera frame) and an
-// intensity pyramid for tracking, raw-depth vertices for fusion positions (as ElasticFusion),
-// packed colour.
+// intensity pyramid for tracking, the raw depth that fusion back-projects for positions (as
+// ElasticFusion: unfiltered positions, filtered normals), packed colour.
 struct PreprocessedFrame {
   PreprocessedFrame(const gpu::Context& ctx, const Intrinsics& K);
   Intrinsics K[kernels::kPyramidLevels];
   gpu::Buffer<float> raw_depth;
   kernels::PyramidBuffers filtered;
   Vec4Buffer vertex[kernels::kPyramidLevels], normal[kernels::kPyramidLevels];
-  Vec4Buffer raw_vertex, raw_normal;  // raw depth: positions for fusion (raw normals are not used)
   gpu::Buffer<uint32_t> color;        // RGB8 per pixel
   kernels::PyramidBuffers intensity;  // [0, 1]; meaningful only when has_color
   Vec4Buffer intensity_gradient[kernels::kPyramidLevels];  // (I, dI/du, dI/dv, 0), intensity_gradient.comp

@@ -104,7 +104,11 @@ struct Rig {
     v.time = time;
     v.config = config;
     v.capacity = surfels.capacity;
-    v.raw_vertex = frame.raw_vertex.download();
+    // The raw-depth vertices the fusion kernels back-project on the fly, here on the CPU.
+    ImageF32 raw_depth(v.K.width, v.K.height);
+    raw_depth.data = frame.raw_depth.download();
+    std::vector<Eigen::Vector4f> raw_normals;  // not used by fusion
+    kernels::vertexNormalReference(raw_depth, v.K, v.raw_vertex, raw_normals);
     v.normal = frame.normal[0].download();
     v.color = frame.color.download();
     return v;
