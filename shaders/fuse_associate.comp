@@ -48,9 +48,7 @@ void main() {
         float perp = length(d - along * ray);
         float conf = unpackHalf2x16(s.conf_radius).x;
         bool better = conf > best_conf || (conf == best_conf && perp < best_dist);
-        bool take = found && near;
-        take = take && aligned;
-        take = take && better;
+        bool take = found && near && aligned && better;
         best = take ? id : best;
         best_conf = take ? conf : best_conf;
         best_dist = take ? perp : best_dist;

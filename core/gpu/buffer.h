@@ -94,10 +94,9 @@ class Buffer {
   }
   // Host-visible buffers only (Memory::HostVisible): the elements in place, see RawBuffer::hostData.
   std::span<const T> hostView() const { return {static_cast<const T*>(raw_.hostData()), count_}; }
-  void recordFill(VkCommandBuffer cmd, uint32_t value) const { raw_.recordFill(cmd, value); }
-  // The first `count` elements only.
-  void recordFill(VkCommandBuffer cmd, uint32_t value, size_t count) const {
-    raw_.recordFill(cmd, value, VkDeviceSize(std::min(count, count_)) * sizeof(T));
+  // All elements, or the first `count`.
+  void recordFill(VkCommandBuffer cmd, uint32_t value, size_t count = SIZE_MAX) const {
+    raw_.recordFill(cmd, value, count >= count_ ? VK_WHOLE_SIZE : VkDeviceSize(count) * sizeof(T));
   }
 
  private:
