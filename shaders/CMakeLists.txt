@@ -17,6 +17,7 @@ vklabel_embed_shaders(
     shaded.frag
     predict_splat.comp
     predict_gather.comp
+    predict_refresh.comp
     map_subsample.comp
     intensity.comp
     intensity_gradient.comp

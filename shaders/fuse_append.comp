@@ -1,6 +1,7 @@
 #version 460
 // Surfel fusion, new surfels: the compacted (order-preserving) list of unexplained pixels is
-// appended after the current map, up to the capacity.
+// appended after the current map, up to the capacity. Each such pixel records its new surfel in
+// pixel_surfels (where fuse_associate left none), for the refreshed prediction.
 #extension GL_GOOGLE_include_directive : require
 #include "host_device.h"
 #include "fusion_common.glsl"
@@ -12,6 +13,7 @@ layout(binding = 2) uniform samplerBuffer normals;
 layout(binding = 3) uniform usamplerBuffer colors;
 layout(binding = 4) uniform usamplerBuffer new_pixels;
 layout(std430, binding = 5) readonly buffer NewCount { uint new_count[]; };  // [blocks]: total
+layout(std430, binding = 6) writeonly buffer PixelSurfels { uint pixel_surfels[]; };
 layout(push_constant) uniform Push { FuseParams p; };
 
 void main() {
@@ -38,4 +40,5 @@ void main() {
   s.init_time = p.time;
   s.last_seen = p.time;
   surfels[p.surfels + k] = s;
+  pixel_surfels[pix] = p.surfels + k;
 }

@@ -210,6 +210,13 @@ VKL_STRUCT(PredictParams) {
 #define VKL_PREDICT_INACTIVE 1u  // not updated for more than active_window frames
 #define VKL_PREDICT_ALL 2u
 
+// The tracking prediction refreshed from fusion's index splat (predict_refresh.comp).
+VKL_STRUCT(PredictRefreshParams) {
+  uint pixels;
+  uint first_new;  // the first surfel the frame created (its index before cleanup)
+  float min_conf;  // surfels below this confidence (after fusion) are not predicted
+};
+
 // Joint ICP + photometric tracking at one pyramid level (track_terms.comp, track_solve.comp).
 // The pose estimate lives on the GPU in TrackState, so all iterations of a frame run in one
 // submission.
@@ -337,6 +344,7 @@ static_assert(sizeof(VertexNormalParams) == 24);
 static_assert(sizeof(ReduceParams) == 8);
 static_assert(sizeof(ImageParams) == 8);
 static_assert(sizeof(CompactParams) == 8);
+static_assert(sizeof(PredictRefreshParams) == 12);
 }  // namespace vklabel::gpu::layout
 #endif
 #undef VKL_STRUCT

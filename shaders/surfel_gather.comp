@@ -1,5 +1,7 @@
 #version 460
-// Copies the kept surfels (compacted, order-preserving index list) into the other map buffer.
+// Copies the kept surfels (compacted, order-preserving index list) into the other map buffer,
+// and records each one's new index at its old one (remap, filled with VKL_EMPTY_KEY before: the
+// removed surfels keep that).
 #extension GL_GOOGLE_include_directive : require
 #include "host_device.h"
 #include "fusion_common.glsl"
@@ -9,10 +11,13 @@ layout(binding = 0) uniform usamplerBuffer src;
 layout(std430, binding = 1) writeonly buffer Dst { Surfel dst[]; };
 layout(binding = 2) uniform usamplerBuffer indices;
 layout(std430, binding = 3) readonly buffer Count { uint count[]; };  // [blocks]: total
+layout(std430, binding = 4) writeonly buffer Remap { uint remap[]; };
 layout(push_constant) uniform Push { CompactParams p; };
 
 void main() {
   uint k = gl_GlobalInvocationID.x;
   if (k >= count[p.blocks]) return;
-  dst[k] = fetchSurfel(src, texelFetch(indices, int(k)).x);
+  uint i = texelFetch(indices, int(k)).x;
+  dst[k] = fetchSurfel(src, i);
+  remap[i] = k;
 }

@@ -76,6 +76,11 @@ struct FusionConfig {
   // confidence threshold; with weights <= 1 per frame that starves a young map of surfels.)
   float prediction_min_confidence = 2.0f;
   uint32_t warmup_frames = 3;          // predict every surfel while the map is this young
+  // The tracking prediction reuses fusion's splat at the same pose, refreshed with the fused
+  // surfels and the frame's new ones (ModelPredictor::refresh), instead of splatting the map
+  // again after fusion (EF: renders again, i.e. false). A splat is the dearest pass after
+  // tracking; docs/fusion.md says what the two differ in, docs/benchmarks.md what it saves.
+  bool reuse_fusion_splat = true;
 
   // Loop closure and relocalisation (docs/fusion.md "Loop closure"). Surfels not updated
   // within active_window frames form the inactive model.

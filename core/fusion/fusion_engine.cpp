@@ -113,6 +113,7 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
   }
   const auto t2 = clock::now();
   const bool fused = r.status != TrackingStatus::Lost;
+  const uint32_t first_new = m.surfels.count;  // the index of the frame's first new surfel
   if (fused) {
     m.predictor.run(m.surfels, T, m.time, 0.0f, m.index, ModelPredictor::Filter::Active,
                     ModelPredictor::Maps::IndexOnly);
@@ -124,7 +125,11 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
   }
   const auto t3 = clock::now();
   const float min_conf = m.time < config_.warmup_frames ? 0.0f : config_.prediction_min_confidence;
-  if (fused) m.predictor.run(m.surfels, T, m.time, min_conf, m.prediction);
+  if (fused && config_.reuse_fusion_splat)
+    m.predictor.refresh(m.surfels, m.index, m.fuser.pixelSurfels(), m.fuser.surfelRemap(), first_new, min_conf,
+                        m.prediction);
+  else if (fused)
+    m.predictor.run(m.surfels, T, m.time, min_conf, m.prediction);
   const auto t4 = clock::now();
   // Loop closure (ElasticFusion Sec. 5): only once surfels can have become inactive.
   if (config_.loop_closure && r.status == TrackingStatus::Tracked && m.time > config_.active_window &&

@@ -197,6 +197,23 @@ void mapSubsampleReference(const std::vector<Eigen::Vector4f>& vertex, const std
     }
 }
 
+std::vector<uint32_t> predictRefreshReference(const std::vector<Surfel>& surfels, const std::vector<uint32_t>& keys,
+                                              const std::vector<uint32_t>& pixel_surfels,
+                                              const std::vector<uint32_t>& remap, uint32_t first_new, float min_conf) {
+  auto predicted = [&](uint32_t before) {
+    if (before == kEmpty || remap[before] == kEmpty) return kEmpty;
+    return decodeSurfel(surfels[remap[before]]).confidence >= min_conf ? remap[before] : kEmpty;
+  };
+  std::vector<uint32_t> out(keys.size());
+  for (size_t pix = 0; pix < keys.size(); ++pix) {
+    const uint32_t own = pixel_surfels[pix];
+    uint32_t id = predicted(own != kEmpty && own >= first_new ? own : kEmpty);
+    if (id == kEmpty) id = predicted(keys[pix] == kEmpty ? kEmpty : keys[pix] & ((1u << VKL_SPLAT_INDEX_BITS) - 1u));
+    out[pix] = id;
+  }
+  return out;
+}
+
 std::vector<float> intensityReference(const std::vector<uint32_t>& rgb8) {
   std::vector<float> out(rgb8.size());
   std::transform(rgb8.begin(), rgb8.end(), out.begin(), luma);
@@ -213,6 +230,7 @@ Association fuseAssociateReference(const std::vector<Surfel>& surfels, const std
   Association a;
   a.claims.assign(surfels.size(), kEmpty);
   a.new_flags.assign(size_t(W) * H, 0u);
+  a.chosen.assign(size_t(W) * H, kEmpty);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const uint32_t pix = uint32_t(y * W + x);
@@ -241,6 +259,7 @@ Association fuseAssociateReference(const std::vector<Surfel>& surfels, const std
             best_dist = perp;
           }
         }
+      a.chosen[pix] = best;
       if (best == kEmpty)
         a.new_flags[pix] = 1u;
       else
@@ -291,6 +310,14 @@ uint32_t fuseAppendReference(std::vector<Surfel>& surfels, const std::vector<uin
   return added;
 }
 
+std::vector<uint32_t> pixelSurfelsReference(const Association& a, uint32_t first_new, uint32_t added) {
+  std::vector<uint32_t> out = a.chosen;
+  uint32_t rank = 0;
+  for (size_t pix = 0; pix < out.size() && rank < added; ++pix)
+    if (a.new_flags[pix]) out[pix] = first_new + rank++;
+  return out;
+}
+
 std::vector<uint32_t> fuseCleanupReference(const std::vector<Surfel>& surfels, const FuseView& view) {
   const Intrinsics& K = view.K;
   const FusionConfig& c = view.config;
@@ -321,6 +348,14 @@ std::vector<Surfel> surfelGatherReference(const std::vector<Surfel>& surfels, co
   for (size_t i = 0; i < surfels.size(); ++i)
     if (keep[i]) out.push_back(surfels[i]);
   return out;
+}
+
+std::vector<uint32_t> surfelRemapReference(const std::vector<uint32_t>& keep) {
+  std::vector<uint32_t> remap(keep.size(), kEmpty);
+  uint32_t kept = 0;
+  for (size_t i = 0; i < keep.size(); ++i)
+    if (keep[i]) remap[i] = kept++;
+  return remap;
 }
 
 FusionStats fuseReference(std::vector<Surfel>& surfels, const std::vector<uint32_t>& index_map, const FuseView& view) {

@@ -1,6 +1,6 @@
 #pragma once
 // CPU references of the model-prediction and fusion kernels (predict_splat, predict_gather,
-// map_subsample, intensity, fuse_associate, fuse_update, fuse_append, fuse_cleanup,
+// predict_refresh, map_subsample, intensity, fuse_associate, fuse_update, fuse_append, fuse_cleanup,
 // surfel_gather): the same association rules, thresholds and encodings (half-float
 // confidence/radius, octahedral normals, RGB8) in float, one function per kernel pass. They
 // define what the GPU computes; tests/fusion/kernel_parity_test.cpp compares them with
@@ -61,6 +61,13 @@ struct PredictedMaps {
 // index; a surfel index alone is such a word).
 PredictedMaps predictGatherReference(const std::vector<Surfel>& surfels, const std::vector<uint32_t>& keys,
                                      const PredictView& view);
+// predict_refresh.comp (ModelPredictor::refresh): per pixel the surfel index (after cleanup) it
+// predicts, or VKL_EMPTY_KEY: its own new surfel (pixel_surfels >= first_new) if kept and at
+// least min_conf confident, else the splat key's winner on the same terms. `surfels` is the map
+// after cleanup, `keys` the splat keys' low words, pixel_surfels and remap as Fuser's.
+std::vector<uint32_t> predictRefreshReference(const std::vector<Surfel>& surfels, const std::vector<uint32_t>& keys,
+                                              const std::vector<uint32_t>& pixel_surfels,
+                                              const std::vector<uint32_t>& remap, uint32_t first_new, float min_conf);
 // map_subsample.comp: level l+1 takes pixel (2x, 2y) of level l (width x height). With
 // Intrinsics::scaled(), level-(l+1) pixel x is level-l coordinate 2x + 0.5, so the sampled
 // vertex lies on the ray half a level-l pixel up-left of the pixel's own (on the surface, so
@@ -86,6 +93,7 @@ struct FuseView {
 struct Association {
   std::vector<uint32_t> claims;     // per surfel: the smallest pixel that chose it, or VKL_EMPTY_KEY
   std::vector<uint32_t> new_flags;  // per pixel: 1 = valid and unexplained (becomes a new surfel)
+  std::vector<uint32_t> chosen;     // per pixel: the surfel it chose, or VKL_EMPTY_KEY
 };
 // fuse_associate.comp: per valid pixel the most confident compatible surfel of the index map's
 // 3x3 neighbourhood (within depth_window along the ray, normals within the angle; ties: nearest
@@ -98,10 +106,16 @@ void fuseUpdateReference(std::vector<Surfel>& surfels, const std::vector<uint32_
 // pixel order, appended while there is room; returns how many were added.
 uint32_t fuseAppendReference(std::vector<Surfel>& surfels, const std::vector<uint32_t>& new_flags,
                              const FuseView& view);
+// Fuser::pixelSurfels: the association's chosen surfels, and at each flagged pixel (in pixel
+// order) the surfel fuse_append created, first_new + rank, for the first `added` of them.
+std::vector<uint32_t> pixelSurfelsReference(const Association& a, uint32_t first_new, uint32_t added);
 // fuse_cleanup.comp: keep flags (0: unstable and too old, or a free-space violation).
 std::vector<uint32_t> fuseCleanupReference(const std::vector<Surfel>& surfels, const FuseView& view);
 // surfel_gather.comp (after the stable compaction of keep): the kept surfels in order.
 std::vector<Surfel> surfelGatherReference(const std::vector<Surfel>& surfels, const std::vector<uint32_t>& keep);
+// surfel_gather.comp's remap (Fuser::surfelRemap): per surfel its index among the kept ones, or
+// VKL_EMPTY_KEY where keep is 0.
+std::vector<uint32_t> surfelRemapReference(const std::vector<uint32_t>& keep);
 // Fuser::run: associate, update, append, cleanup, gather.
 FusionStats fuseReference(std::vector<Surfel>& surfels, const std::vector<uint32_t>& index_map, const FuseView& view);
 

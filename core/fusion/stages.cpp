@@ -155,6 +155,9 @@ ModelPredictor::ModelPredictor(const gpu::Context& ctx, const FusionConfig& c, c
       gather_index_(ctx, desc("predict_gather.comp", kGatherBindings, sizeof(L::PredictParams), 1)),
       subsample_(ctx, desc("map_subsample.comp", {K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer},
                            sizeof(L::PyramidParams))),
+      refresh_(ctx, desc("predict_refresh.comp",
+                         {K::TexelUvec4, K::TexelUint, K::TexelUint, K::TexelUint, K::StorageBuffer},
+                         sizeof(L::PredictRefreshParams))),
       intensity_pyramid_(ctx, kernels::PyramidKind::Intensity) {}
 
 L::PredictParams ModelPredictor::params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const {
@@ -192,6 +195,21 @@ void ModelPredictor::completeMaps(const SurfelStore& surfels, ModelPrediction& o
   const L::PredictParams p = params(surfels, out.T_world_camera);
   ctx_.submitAndWait([&](VkCommandBuffer cmd) { recordMaps(cmd, surfels, p, out, Maps::All); },
                      profileLabel(Maps::All));
+}
+
+void ModelPredictor::refresh(const SurfelStore& surfels, const ModelPrediction& index,
+                             const gpu::Buffer<uint32_t>& pixel_surfels, const gpu::Buffer<uint32_t>& remap,
+                             uint32_t first_new, float min_conf, ModelPrediction& out) const {
+  VKL_CHECK(&out != &index) << "ModelPredictor::refresh: the output must not be the index prediction it reads";
+  out.T_world_camera = index.T_world_camera;
+  const L::PredictParams p = params(surfels, out.T_world_camera);
+  const L::PredictRefreshParams rp{p.width * p.height, first_new, min_conf};
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    refresh_.dispatch(cmd, {surfels.map(), index.splat_key, pixel_surfels, remap, out.splat_key}, rp,
+                      divUp(rp.pixels, 256));
+    gpu::computeBarrier(cmd);
+    recordMaps(cmd, surfels, p, out, Maps::All);
+  }, profileLabel(Maps::All));
 }
 
 void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time,
@@ -311,10 +329,12 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
                          K::TexelUint},
                         sizeof(L::FuseParams))),
       append_(ctx, desc("fuse_append.comp",
-                        {K::StorageBuffer, K::TexelFloat, K::TexelVec4, K::TexelUint, K::TexelUint, K::StorageBuffer},
+                        {K::StorageBuffer, K::TexelFloat, K::TexelVec4, K::TexelUint, K::TexelUint, K::StorageBuffer,
+                         K::StorageBuffer},
                         sizeof(L::FuseParams))),
       cleanup_(ctx, desc("fuse_cleanup.comp", {K::TexelUvec4, K::TexelFloat, K::StorageBuffer}, sizeof(L::FuseParams))),
-      gather_(ctx, desc("surfel_gather.comp", {K::TexelUvec4, K::StorageBuffer, K::TexelUint, K::StorageBuffer},
+      gather_(ctx, desc("surfel_gather.comp",
+                        {K::TexelUvec4, K::StorageBuffer, K::TexelUint, K::StorageBuffer, K::StorageBuffer},
                         sizeof(L::CompactParams))),
       compaction_(ctx) {
   const size_t n = size_t(K.width) * K.height;
@@ -362,8 +382,9 @@ FusionStats Fuser::run(const PreprocessedFrame& frame, const Eigen::Isometry3d& 
                        {surfels.map(), frame.raw_depth, frame.normal[0], frame.color, claims_, surfels.map(), chosen_},
                        p, divUp(npix, 256));
     compaction_.record(cmd, new_flags_, npix, new_sums_, new_pixels_);
-    append_.dispatch(cmd, {surfels.map(), frame.raw_depth, frame.normal[0], frame.color, new_pixels_, new_sums_}, p,
-                     divUp(npix, 256));
+    append_.dispatch(cmd,
+                     {surfels.map(), frame.raw_depth, frame.normal[0], frame.color, new_pixels_, new_sums_, chosen_},
+                     p, divUp(npix, 256));
     gpu::computeBarrier(cmd);
   }, "fuse");
   const uint32_t new_count = new_sums_.download(1, p.count_slot)[0];
@@ -380,7 +401,10 @@ FusionStats Fuser::run(const PreprocessedFrame& frame, const Eigen::Isometry3d& 
     cleanup_.dispatch(cmd, {surfels.map(), frame.raw_depth, keep_}, p, divUp(std::max(n, 1u), 256));
     gpu::computeBarrier(cmd);
     compaction_.record(cmd, keep_, n, keep_sums_, keep_indices_);
-    gather_.dispatch(cmd, {surfels.map(), surfels.spare(), keep_indices_, keep_sums_}, cp, divUp(std::max(n, 1u), 256));
+    keep_.recordFill(cmd, VKL_EMPTY_KEY, n);  // the flags are spent: keep_ becomes the remap
+    gpu::computeBarrier(cmd);
+    gather_.dispatch(cmd, {surfels.map(), surfels.spare(), keep_indices_, keep_sums_, keep_}, cp,
+                     divUp(std::max(n, 1u), 256));
     gpu::computeBarrier(cmd);
   }, "cleanup");
   const uint32_t kept = keep_sums_.download(1, cp.blocks)[0];

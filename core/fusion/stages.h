@@ -94,13 +94,23 @@ class ModelPredictor {
   // The rest of an IndexOnly prediction (the map unchanged since): the same maps as Maps::All,
   // gathered from the splat keys the prediction left in `out`.
   void completeMaps(const SurfelStore& surfels, ModelPrediction& out) const;
+  // The tracking prediction after fusion, from fusion's own IndexOnly prediction `index` at the
+  // same pose instead of a second splat (predict_refresh.comp): each pixel predicts, with its
+  // fused values, the surfel it created this frame (index >= first_new before cleanup, from
+  // Fuser::pixelSurfels), else the splat's winner, at its index after cleanup
+  // (Fuser::surfelRemap); surfels removed by cleanup or below min_conf are not predicted. All
+  // maps, as run(); out's splat_key then holds bare surfel indices. What a second splat would
+  // differ in: a new surfel covers only its pixel, and a winner below min_conf hides a confident
+  // surface (often coplanar) rather than letting it through.
+  void refresh(const SurfelStore& surfels, const ModelPrediction& index, const gpu::Buffer<uint32_t>& pixel_surfels,
+               const gpu::Buffer<uint32_t>& remap, uint32_t first_new, float min_conf, ModelPrediction& out) const;
 
  private:
   const gpu::Context& ctx_;
   FusionConfig config_;
   Intrinsics K_;
   uint32_t depth_drop_bits_;  // splatDepthDropBits(splat_depth_tolerance), once
-  gpu::ComputePipeline splat_, gather_, gather_index_, subsample_;
+  gpu::ComputePipeline splat_, gather_, gather_index_, subsample_, refresh_;
   kernels::PyramidDown intensity_pyramid_;
   gpu::layout::PredictParams params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const;
   // The gather (and for Maps::All the pyramids) after the splat.
@@ -169,6 +179,11 @@ class Fuser {
   // the map as it was before cleanup: updated surfels, then the appended ones.)
   const gpu::Buffer<uint32_t>& claims() const { return claims_; }
   const gpu::Buffer<uint32_t>& newFlags() const { return new_flags_; }
+  // Also for ModelPredictor::refresh: per pixel the surfel it chose or created (its index before
+  // cleanup; VKL_EMPTY_KEY: none), and per surfel before cleanup its index after (VKL_EMPTY_KEY:
+  // removed), the first surfels.count + added entries.
+  const gpu::Buffer<uint32_t>& pixelSurfels() const { return chosen_; }
+  const gpu::Buffer<uint32_t>& surfelRemap() const { return keep_; }
 
  private:
   const gpu::Context& ctx_;
@@ -176,6 +191,7 @@ class Fuser {
   Intrinsics K_;
   gpu::ComputePipeline associate_, update_, append_, cleanup_, gather_;
   kernels::StreamCompaction compaction_;
+  // keep_: cleanup's keep flags, then (once compacted) the remap.
   mutable gpu::Buffer<uint32_t> claims_, new_flags_, chosen_, new_sums_, new_pixels_, keep_, keep_sums_, keep_indices_;
 };
 

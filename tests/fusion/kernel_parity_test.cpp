@@ -83,11 +83,11 @@ struct Rig {
   fusion::ModelPredictor predictor;
   fusion::Fuser fuser;
   fusion::PreprocessedFrame frame;
-  fusion::ModelPrediction index;
+  fusion::ModelPrediction index, prediction;  // fusion's index map; the tracking prediction refreshed from it
 
   Rig(const gpu::Context& ctx, const FusionConfig& c)
       : config(c), surfels(ctx, c.capacity), preprocessor(ctx, c), predictor(ctx, c, camera()), fuser(ctx, c, camera()),
-        frame(ctx, camera()), index(ctx, camera()) {}
+        frame(ctx, camera()), index(ctx, camera()), prediction(ctx, camera()) {}
   // Preprocesses f and predicts the index map at T (all active surfels), ready for fuser.run.
   void prepare(const Frame& f, const Eigen::Isometry3d& T, uint32_t time) {
     preprocessor.run(f, frame);
@@ -96,6 +96,10 @@ struct Rig {
   fusion::FusionStats fuse(const Frame& f, const Eigen::Isometry3d& T, uint32_t time) {
     prepare(f, T, time);
     return fuser.run(frame, T, time, index, surfels);
+  }
+  // The tracking prediction after fuse(), as FusionEngine refreshes it.
+  void refresh(uint32_t first_new, float min_conf) {
+    predictor.refresh(surfels, index, fuser.pixelSurfels(), fuser.surfelRemap(), first_new, min_conf, prediction);
   }
   fusion::FuseView fuseView(const Eigen::Isometry3d& T, uint32_t time) const {
     fusion::FuseView v;
@@ -397,6 +401,37 @@ fusion::FusionStats fuseAndCompare(Rig& rig, const Frame& f, const Eigen::Isomet
   EXPECT_TRUE(after.size() == kept.size() && std::memcmp(after.data(), kept.data(), after.size() * sizeof(Surfel)) == 0)
       << "the gather copies surfels unchanged, in order";
 
+  // The pixels' surfels (fuse_associate's choices, fuse_append's new surfels) on the GPU's
+  // new-surfel flags, and surfel_gather.comp's remap.
+  const uint32_t first_new = uint32_t(before.size());
+  fusion::Association on_gpu_flags = assoc;
+  on_gpu_flags.new_flags = new_flags;
+  const std::vector<uint32_t> pixel_surfels = rig.fuser.pixelSurfels().download();
+  EXPECT_LE(countDifferent(pixel_surfels, fusion::pixelSurfelsReference(on_gpu_flags, first_new, stats.added)),
+            2 + new_flags.size() / 2000)
+      << "pixel surfels";
+  const std::vector<uint32_t> remap = rig.fuser.surfelRemap().download(n_before_cleanup);
+  EXPECT_EQ(countDifferent(remap, fusion::surfelRemapReference(keep)), 0u) << "remap";
+
+  // predict_refresh.comp on the GPU's splat keys, pixel surfels and remap, then the gather.
+  constexpr float kMinConf = 0.5f;  // new surfels near the image centre pass, those further out not
+  rig.refresh(first_new, kMinConf);
+  std::vector<uint32_t> keys;
+  for (uint64_t k : rig.index.splat_key.download()) keys.push_back(uint32_t(k));
+  const std::vector<uint32_t> ids =
+      fusion::predictRefreshReference(after, keys, pixel_surfels, remap, first_new, kMinConf);
+  EXPECT_EQ(countDifferent(rig.prediction.index_map.download(), ids), 0u) << "refreshed prediction";
+  const fusion::PredictedMaps maps = fusion::predictGatherReference(after, ids, predictView(rig.config, T, time, kMinConf));
+  const auto vertex = rig.prediction.vertex[0].download(), normal = rig.prediction.normal[0].download();
+  size_t vertex_differs = 0, normal_differs = 0;
+  for (size_t i = 0; i < vertex.size(); ++i) {
+    vertex_differs += (vertex[i] - maps.vertex[i]).norm() > 1e-5f * (1.0f + std::abs(maps.vertex[i].z()));
+    normal_differs += (normal[i] - maps.normal[i]).norm() > 1e-6f;
+  }
+  EXPECT_LE(vertex_differs, vertex.size() / 1000) << "refreshed prediction: vertices";
+  EXPECT_EQ(normal_differs, 0u) << "refreshed prediction: normals";
+  EXPECT_EQ(countDifferent(rig.prediction.color.download(), maps.color), 0u) << "refreshed prediction: colours";
+
   // The whole step on the CPU alone.
   std::vector<Surfel> cpu_map = before;
   const fusion::FusionStats cpu_stats = fusion::fuseReference(cpu_map, index, view);
@@ -494,6 +529,44 @@ TEST_F(KernelParityTest, FusionKernelsMatchWithEdgeCases) {
   size_t updated = 0;
   for (const auto& s : after) updated += s.last_seen == t0 + 1 && s.init_time == t0;
   EXPECT_GT(updated, size_t(s0.added) / 2);
+}
+
+// The refreshed tracking prediction (ModelPredictor::refresh) against a second splat of the
+// fused map at the same pose, as ElasticFusion renders it: the same surfaces where both predict,
+// nearly the same coverage.
+TEST_F(KernelParityTest, RefreshedPredictionAgreesWithASecondSplat) {
+  Scene scene(ctx());
+  FusionConfig config;
+  config.capacity = 80000;
+  Rig rig(ctx(), config);
+  const Eigen::Isometry3d poses[] = {Eigen::Isometry3d::Identity(), pose(0.03, 0.0, 0.01, 2.0),
+                                     pose(0.06, 0.01, 0.02, 4.0), pose(0.08, 0.01, 0.03, 6.0)};
+  fusion::ModelPrediction splat(ctx(), camera());
+  for (uint32_t t = 0; t < 4; ++t) {
+    const uint32_t first_new = rig.surfels.count;
+    rig.fuse(scene.frame(poses[t], int(t)), poses[t], t);
+    for (const float min_conf : {0.0f, 1.0f}) {
+      if (t == 0 && min_conf > 0.0f) continue;  // one frame's weights stay below 1
+      rig.refresh(first_new, min_conf);
+      rig.predictor.run(rig.surfels, poses[t], t, min_conf, splat);
+      const auto ids_r = rig.prediction.index_map.download(), ids_s = splat.index_map.download();
+      const auto v_r = rig.prediction.vertex[0].download(), v_s = splat.vertex[0].download();
+      size_t by_splat = 0, by_both = 0, close = 0;
+      for (size_t i = 0; i < ids_r.size(); ++i) {
+        by_splat += ids_s[i] != kEmpty;
+        if (ids_s[i] == kEmpty || ids_r[i] == kEmpty) continue;
+        ++by_both;
+        close += (v_r[i] - v_s[i]).norm() < 0.005f;
+      }
+      // Measured: both predict at 98.5-98.7 % of the splat's pixels at min_conf 0, 93-94 % at 1
+      // (young coplanar winners hide confident discs); 96.8-99.2 % of them within 5 mm (the least
+      // on frame 0, where every surfel is new and a splat's discs reach past depth edges).
+      const std::string at = "frame " + std::to_string(t) + ", min_conf " + std::to_string(min_conf);
+      EXPECT_GE(double(by_both), (min_conf > 0.0f ? 0.9 : 0.97) * double(by_splat)) << at;
+      EXPECT_GE(double(close), 0.95 * double(by_both)) << at;
+      EXPECT_GT(by_splat, ids_s.size() / 2) << at;
+    }
+  }
 }
 
 TEST_F(KernelParityTest, FullMapAppendsUpToCapacityInPixelOrder) {
