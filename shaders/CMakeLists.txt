@@ -21,6 +21,7 @@ vklabel_embed_shaders(
     map_subsample.comp
     intensity.comp
     intensity_gradient.comp
+    track_select.comp
     track_terms.comp
     track_solve.comp
     fuse_associate.comp

@@ -235,6 +235,15 @@ VKL_STRUCT(TrackParams) {
   float min_step;         // converged when |t| (m) and |w| (rad) of the increment are below this
   uint groups;            // workgroups of the terms pass
   uint level_end;         // 1 on a level's last step: the solve clears `skip` for the next level
+  uint rgb_count_slot;    // where the photometric pixels' compaction stored their count, or:
+};
+#define VKL_RGB_ALL_PIXELS 0xffffffffu  // no list: the photometric term visits every pixel
+
+// Photometric pixels of a model prediction level (track_select.comp).
+VKL_STRUCT(TrackSelectParams) {
+  uint width;
+  uint height;
+  float min_gradient;  // |grad I| per pixel, intensity units [0, 1]; <= 0: every predicted pixel
 };
 
 // The tracker's GPU-resident state: the estimate and the last reduced system.
@@ -331,7 +340,8 @@ static_assert(sizeof(NodeWeightParams) == 16);
 static_assert(sizeof(ReactivateParams) == 88);
 static_assert(sizeof(ViewTransformParams) == 64);
 static_assert(sizeof(PredictParams) == 100);
-static_assert(sizeof(TrackParams) == 100);
+static_assert(sizeof(TrackParams) == 104);
+static_assert(sizeof(TrackSelectParams) == 12);
 static_assert(sizeof(TrackState) == 192);
 static_assert(sizeof(FuseParams) == 112);
 static_assert(sizeof(ShadedDrawParams) == 128);  // the minimum maxPushConstantsSize

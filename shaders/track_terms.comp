@@ -6,7 +6,8 @@
 //    v_w = T v projected into the prediction -> v_m, n_m (world);
 //    r = n_m . (v_w - v_m),  J = [n_m, v_w x n_m]; weight: inverse axial Kinect noise variance
 //    (Nguyen et al. 2012) with a Huber kernel on r / sigma(z).
-//  Photometric (ElasticFusion Eq. 5-7, frame-to-model), per predicted pixel with v_m, I_m:
+//  Photometric (ElasticFusion Eq. 5-7, frame-to-model), per predicted pixel with v_m, I_m that
+//  has texture (the prediction's list, track_select.comp):
 //    p = T^-1 v_m projected into the current intensity image at (u, v);
 //    r = I(u, v) - I_m,  J = [-g, g x v_m] with g = R (dI/dp), the image gradient pulled back to
 //    the camera point and rotated to world; Huber kernel on r / intensity_sigma. Points hidden
@@ -28,6 +29,8 @@ layout(binding = 4) uniform samplerBuffer model_normal;
 layout(binding = 5) uniform samplerBuffer model_intensity;
 layout(std430, binding = 6) readonly buffer State { TrackState state; };
 layout(std430, binding = 7) writeonly buffer Partials { float partials[]; };
+layout(binding = 8) uniform usamplerBuffer rgb_pixels;  // the photometric term's pixels (track_select.comp)
+layout(std430, binding = 9) readonly buffer RgbCount { uint rgb_count[]; };  // [rgb_count_slot]: how many
 layout(push_constant) uniform Push { TrackParams p; };
 layout(constant_id = VKL_SPEC_VARIANT) const uint PHOTOMETRIC = 1;  // 0: ICP rows only
 layout(constant_id = 3) const float SIGMA_A = 0.0012;
@@ -96,14 +99,18 @@ void main() {
   if (state.skip == 0u) {
     float T[12] = state.T_world_camera;
     uint n = p.width * p.height, stride = p.groups * gl_WorkGroupSize.x;
+    // The rows come back with w = 0 where a test fails, and are accumulated outside any branch:
+    // lavapipe turns every accumulator update inside divergent control flow into a masked
+    // load-select-store, which made a terms pass 1.5x slower.
     for (uint pix = gl_GlobalInvocationID.x; pix < n; pix += stride) {
-      // The rows come back with w = 0 where a test fails, and are accumulated outside any branch:
-      // lavapipe turns every accumulator update inside divergent control flow into a masked
-      // load-select-store, which made a terms pass 1.5x slower.
       Row icp = icpRow(pix, T);
       accumulateTerm(acc, icp.j0, icp.j1, icp.r, icp.w, false);
-      if (PHOTOMETRIC != 0u) {
-        Row rgb = rgbRow(pix, T);
+    }
+    if (PHOTOMETRIC != 0u) {
+      bool listed = p.rgb_count_slot != VKL_RGB_ALL_PIXELS;  // uniform
+      uint m = listed ? rgb_count[p.rgb_count_slot] : n;
+      for (uint k = gl_GlobalInvocationID.x; k < m; k += stride) {
+        Row rgb = rgbRow(listed ? texelFetch(rgb_pixels, int(k)).x : k, T);
         accumulateTerm(acc, rgb.j0, rgb.j1, rgb.r, rgb.w, true);
       }
     }

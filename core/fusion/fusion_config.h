@@ -38,6 +38,14 @@ struct FusionConfig {
   // i.e. RGB rows 1/100 of ICP rows in the normal equations. 0 turns the term off.
   float rgb_weight = 0.01f;
   float intensity_sigma = 0.03f;   // intensity noise in [0, 1] units
+  // The photometric term uses the predicted pixels whose model intensity gradient reaches this,
+  // in grey levels (0-255) per pixel, finest level first; 0: every predicted pixel (EF:
+  // minimumGradientMagnitudes 5, 3, 1, tested on the current image at the projected pixel).
+  // Flat pixels add little to the system; skipping them at the finest level (where 20-35 % of a
+  // 7-Scenes frame reaches 5) made tracking a third cheaper. The coarse levels cost little and
+  // keep every pixel: thinned like EF's, the LoopRoom loop closure lost accuracy (ATE 9.9 mm at
+  // 5 / 3 / 1, 6.3 at 3 / 0 / 0, 6.8 at 5 / 0 / 0; docs/benchmarks.md, session 9).
+  std::array<float, 3> rgb_min_gradient{3.0f, 0.0f, 0.0f};
   // A level stops when |t| (m) and |w| (rad) of a step fall below this (EF: no early stop, every
   // iteration runs). 0.1 mm / 0.1 mrad is far below the depth noise; on 7-Scenes (500 frames) the
   // ATE moved from 27.5 to 27.6 mm against 2e-5, and tracking took a quarter less time; at 3e-4

@@ -34,8 +34,8 @@ const gpu::Context& withInt64Atomics(const gpu::Context& ctx) {
 gpu::ComputePipeline termsPipeline(const gpu::Context& ctx, const FusionConfig& c, bool photometric) {
   gpu::ComputePipelineDesc d;
   d.shader = "track_terms.comp";
-  d.bindings = {K::TexelVec4, K::TexelVec4, K::TexelVec4,     K::TexelVec4,
-                K::TexelVec4, K::TexelFloat, K::StorageBuffer, K::StorageBuffer};
+  d.bindings = {K::TexelVec4,     K::TexelVec4,     K::TexelVec4, K::TexelVec4,    K::TexelVec4,
+                K::TexelFloat,    K::StorageBuffer, K::StorageBuffer, K::TexelUint, K::StorageBuffer};
   d.push_constant_bytes = sizeof(L::TrackParams);
   d.spec_constants = {{VKL_SPEC_VARIANT, photometric ? 1u : 0u}, gpu::SpecConstant::f(3, c.icp_sigma_a),
                       gpu::SpecConstant::f(4, c.icp_sigma_b), gpu::SpecConstant::f(5, c.icp_huber_k)};
@@ -140,6 +140,9 @@ ModelPrediction::ModelPrediction(const gpu::Context& ctx, const Intrinsics& K)
     vertex[l] = Vec4Buffer(ctx, size_t(w) * h);
     normal[l] = Vec4Buffer(ctx, size_t(w) * h);
     intensity[l] = gpu::Buffer<float>(ctx, size_t(w) * h);
+    rgb_pixels[l] = gpu::Buffer<uint32_t>(ctx, size_t(w) * h);
+    // Block sums of the compaction: at most one per 4 x VKL_COMPACT_THREADS elements, and the count.
+    rgb_counts[l] = gpu::Buffer<uint32_t>(ctx, gpu::divUp(uint32_t(w * h), 4 * VKL_COMPACT_THREADS) + 1);
     w /= 2;
     h /= 2;
   }
@@ -158,7 +161,11 @@ ModelPredictor::ModelPredictor(const gpu::Context& ctx, const FusionConfig& c, c
       refresh_(ctx, desc("predict_refresh.comp",
                          {K::TexelUvec4, K::TexelUint, K::TexelUint, K::TexelUint, K::StorageBuffer},
                          sizeof(L::PredictRefreshParams))),
-      intensity_pyramid_(ctx, kernels::PyramidKind::Intensity) {}
+      select_(ctx, desc("track_select.comp", {K::TexelVec4, K::TexelFloat, K::StorageBuffer},
+                        sizeof(L::TrackSelectParams))),
+      intensity_pyramid_(ctx, kernels::PyramidKind::Intensity),
+      compaction_(ctx),
+      rgb_flags_(ctx, size_t(K.width) * K.height) {}
 
 L::PredictParams ModelPredictor::params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const {
   L::PredictParams p{};
@@ -188,6 +195,19 @@ void ModelPredictor::recordMaps(VkCommandBuffer cmd, const SurfelStore& surfels,
     gpu::computeBarrier(cmd);
     w /= 2;
     h /= 2;
+  }
+  w = p.width, h = p.height;
+  for (int l = 0; l < kernels::kPyramidLevels; ++l, w /= 2, h /= 2) {
+    // A level without a threshold keeps every pixel: no list (the compaction costs as much as
+    // it would save there).
+    out.rgb_count_slot[l] = VKL_RGB_ALL_PIXELS;
+    if (!(config_.rgb_min_gradient[size_t(l)] > 0.0f)) continue;
+    // EF's thresholds are grey levels (0-255) per pixel; the intensities here are [0, 1].
+    const L::TrackSelectParams sp{w, h, config_.rgb_min_gradient[size_t(l)] / 255.0f};
+    select_.dispatch(cmd, {out.vertex[l], out.intensity[l], rgb_flags_}, sp, divUp(w, 16), divUp(h, 16));
+    gpu::computeBarrier(cmd);
+    compaction_.record(cmd, rgb_flags_, w * h, out.rgb_counts[l], out.rgb_pixels[l]);
+    out.rgb_count_slot[l] = compaction_.blocks(w * h);
   }
 }
 
@@ -270,11 +290,13 @@ TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPredictio
         p.min_step = config_.icp_min_step;
         p.groups = groups_;
         p.level_end = it + 1 == iterations;
-        terms_[rgb_weight > 0.0f].dispatch(cmd,
-                                           {frame.vertex[level], frame.normal[level],
-                                            frame.intensity_gradient[level], model.vertex[level], model.normal[level],
-                                            model.intensity[level], state_, partials_},
-                                           p, groups_);
+        p.rgb_count_slot = model.rgb_count_slot[level];
+        terms_[rgb_weight > 0.0f].dispatch(
+            cmd,
+            {frame.vertex[level], frame.normal[level], frame.intensity_gradient[level], model.vertex[level],
+             model.normal[level], model.intensity[level], state_, partials_, model.rgb_pixels[level],
+             model.rgb_counts[level]},
+            p, groups_);
         gpu::computeBarrier(cmd);
         solve_.dispatch(cmd, {partials_, state_}, p, 1);
         gpu::computeBarrier(cmd);

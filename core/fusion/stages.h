@@ -76,6 +76,11 @@ struct ModelPrediction {
   gpu::Buffer<uint32_t> index_map, color;
   Vec4Buffer vertex[kernels::kPyramidLevels], normal[kernels::kPyramidLevels];
   gpu::Buffer<float> intensity[kernels::kPyramidLevels];  // of the surfel colour; -1: nothing predicted
+  // Per level the pixels the photometric term uses (track_select.comp, rgb_min_gradient), in
+  // pixel order; their count lands in rgb_counts[l][rgb_count_slot[l]]. A level without a
+  // threshold has no list (slot VKL_RGB_ALL_PIXELS): the term visits every pixel.
+  gpu::Buffer<uint32_t> rgb_pixels[kernels::kPyramidLevels], rgb_counts[kernels::kPyramidLevels];
+  uint32_t rgb_count_slot[kernels::kPyramidLevels] = {};
 };
 
 class ModelPredictor {
@@ -110,10 +115,12 @@ class ModelPredictor {
   FusionConfig config_;
   Intrinsics K_;
   uint32_t depth_drop_bits_;  // splatDepthDropBits(splat_depth_tolerance), once
-  gpu::ComputePipeline splat_, gather_, gather_index_, subsample_, refresh_;
+  gpu::ComputePipeline splat_, gather_, gather_index_, subsample_, refresh_, select_;
   kernels::PyramidDown intensity_pyramid_;
+  kernels::StreamCompaction compaction_;
+  mutable gpu::Buffer<uint32_t> rgb_flags_;  // track_select.comp's output, one level at a time
   gpu::layout::PredictParams params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const;
-  // The gather (and for Maps::All the pyramids) after the splat.
+  // The gather (and for Maps::All the pyramids and the photometric pixels) after the splat.
   void recordMaps(VkCommandBuffer cmd, const SurfelStore& surfels, const gpu::layout::PredictParams& p,
                   ModelPrediction& out, Maps maps) const;
 };
@@ -152,6 +159,7 @@ class Tracker {
 // Host copies of one pyramid level's maps, laid out as on the GPU.
 struct TrackingMaps {
   Intrinsics K;
+  int level = 0;  // the pyramid level (its rgb_min_gradient)
   std::vector<Eigen::Vector4f> cur_vertex, cur_normal, model_vertex, model_normal;
   std::vector<float> cur_intensity, model_intensity;
 };

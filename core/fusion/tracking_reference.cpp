@@ -1,5 +1,6 @@
 // CPU references of track_terms.comp and track_solve.comp (same association, weights and
 // Jacobians, in double). They define what the GPU passes compute; tests/fusion compares them.
+#include <algorithm>
 #include <cmath>
 
 #include "core/fusion/stages.h"
@@ -63,6 +64,16 @@ kernels::NormalEquations trackingSystemReference(const TrackingMaps& m, const Ei
     const Eigen::Vector4f& vm = m.model_vertex[size_t(pix)];
     const float Im = m.model_intensity[size_t(pix)];
     if (!(vm.w() > 0) || Im < 0) continue;
+    // Only textured model pixels (track_select.comp).
+    const float min_gradient = c.rgb_min_gradient[size_t(m.level)] / 255.0f;
+    if (min_gradient > 0) {
+      const int x = pix % W, y = pix / W;
+      if (x == 0 || y == 0 || x + 1 == W || y + 1 == H) continue;
+      auto Im_at = [&](int xx, int yy) { return m.model_intensity[size_t(yy * W + xx)]; };
+      const float l = Im_at(x - 1, y), r = Im_at(x + 1, y), u = Im_at(x, y - 1), d = Im_at(x, y + 1);
+      const float gx = 0.5f * (r - l), gy = 0.5f * (d - u);
+      if (std::min(std::min(l, r), std::min(u, d)) < 0 || gx * gx + gy * gy < min_gradient * min_gradient) continue;
+    }
     const Eigen::Vector3d vmw = vm.head<3>().cast<double>();
     const Eigen::Vector3d p = T.inverse() * vmw;
     if (!(p.z() > 0)) continue;

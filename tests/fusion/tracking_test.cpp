@@ -76,6 +76,7 @@ struct Rig {
   fusion::TrackingMaps maps(int level) const {
     fusion::TrackingMaps m;
     m.K = f1.K[level];
+    m.level = level;
     m.cur_vertex = f1.vertex[level].download();
     m.cur_normal = f1.normal[level].download();
     m.cur_intensity = f1.intensity.level[level].download();
