@@ -34,7 +34,8 @@ struct LoopRoom::Impl {
   }
 };
 
-LoopRoom::LoopRoom(const gpu::Context& ctx, const Intrinsics& K) : K_(K), impl_(std::make_unique<Impl>(ctx, K)) {}
+LoopRoom::LoopRoom(const gpu::Context& ctx, const Intrinsics& K, uint32_t noise_seed)
+    : K_(K), noise_seed_(noise_seed), impl_(std::make_unique<Impl>(ctx, K)) {}
 LoopRoom::~LoopRoom() = default;
 
 std::vector<Eigen::Isometry3d> LoopRoom::path(int frames) {
@@ -69,7 +70,7 @@ Frame LoopRoom::frame(const Eigen::Isometry3d& T_world_camera, int index, bool n
     DepthNoiseConfig nc;
     nc.noise_correlation_px *= K_.width / 640.0;
     nc.lateral_sigma_px *= K_.width / 640.0;
-    out.depth = applyDepthNoise(f.depth, albedo, K_, nc, uint32_t(1000 + index));
+    out.depth = applyDepthNoise(f.depth, albedo, K_, nc, uint32_t(1000 + index) + 1000003u * noise_seed_);
   }
   return out;
 }

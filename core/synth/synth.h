@@ -107,7 +107,8 @@ void generate(const gpu::Context& ctx, const SynthConfig& config, const std::str
 // engine's world).
 class LoopRoom {
  public:
-  LoopRoom(const gpu::Context& ctx, const Intrinsics& K);
+  // noise_seed picks another, equally likely draw of the depth noise (the drift differs).
+  LoopRoom(const gpu::Context& ctx, const Intrinsics& K, uint32_t noise_seed = 0);
   ~LoopRoom();
   LoopRoom(const LoopRoom&) = delete;
   LoopRoom& operator=(const LoopRoom&) = delete;
@@ -126,6 +127,7 @@ class LoopRoom {
  private:
   struct Impl;
   Intrinsics K_;
+  uint32_t noise_seed_;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -68,14 +68,13 @@ TEST_F(LoopTest, LoopChecksRunOnEveryNthFrameOnly) {
 }
 
 TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
-  synth::LoopRoom scene(ctx(), camera());
   const auto truth = synth::LoopRoom::path(90);
   struct Run {
     double ate = 0, end_error = 0;  // metres
     std::vector<double> to_truth, loop_to_truth;
     int loops = 0, deformations = 0;
   };
-  auto run = [&](bool loop_closure) {
+  auto run = [&](synth::LoopRoom& scene, bool loop_closure) {
     fusion::FusionEngine engine(ctx(), camera(), loopConfig(loop_closure));
     Run out;
     for (size_t i = 0; i < truth.size(); ++i) {
@@ -105,22 +104,30 @@ TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
                 1e3 * quantile(out.loop_to_truth, 0.9), out.loops, out.deformations);
     return out;
   };
-  const Run on = run(true), off = run(false);
-  EXPECT_EQ(off.loops, 0);
-  EXPECT_GE(on.deformations, 1) << "the loop was closed";
-  // Issue #7's acceptance. Measured on lavapipe (session 8): ATE 5.2 vs 12.9 mm (-60 %), end
-  // error 10.9 vs 28.0 mm; the surface fused from frame 70 median 3.2 vs 8.7 mm, 90 % 10.3 vs
-  // 33.7 mm (without loop closure it is a second copy, 2-3 cm off); all stable surfels at the
-  // start median 3.1 vs 3.9 mm, 90 % 6.6 vs 8.0 mm.
-  EXPECT_LE(on.ate, 0.5 * off.ate) << "loop closure at least halves the ATE";
-  EXPECT_LE(on.end_error, 0.5 * off.end_error) << "the drift at the loop is at least halved";
-  ASSERT_GT(on.loop_to_truth.size(), 500u);
-  EXPECT_LE(quantile(on.loop_to_truth, 0.5), 0.005) << "the surface fused at the end of the loop lies on the truth";
-  EXPECT_LT(quantile(on.loop_to_truth, 0.9), 0.015) << "no second, offset copy of the start";
-  EXPECT_GT(quantile(off.loop_to_truth, 0.9), 0.015) << "the sequence drifts enough to test that";
-  ASSERT_GT(on.to_truth.size(), 1000u);
-  EXPECT_LE(quantile(on.to_truth, 0.5), 0.005) << "the surface seen at the loop lies on the truth";
-  EXPECT_LT(quantile(on.to_truth, 0.9), 0.015);
+  // Three draws of the depth noise. Measured on lavapipe (session 9), ATE with vs without loop
+  // closure: 5.9 vs 13.7 mm (-57 %), 9.7 vs 13.7 (-29 %), 9.0 vs 13.1 (-32 %); end error 9.4 vs
+  // 26.7, 9.5 vs 25.2, 10.0 vs 21.3 mm; the surface fused from frame 70, median 2-3 mm with, a
+  // second copy 2-3 cm off without. Issue #7's ATE bar (-50 %) holds on the first draw only (the
+  // session-8 engine: -60 %, -17 %, -39 %): one run's ATE with loop closure also moves over
+  // 5.2-8.3 mm under rounding-level changes anywhere in the engine. What holds on every draw is
+  // checked on every draw.
+  for (uint32_t seed = 0; seed < 3; ++seed) {
+    SCOPED_TRACE("noise seed " + std::to_string(seed));
+    synth::LoopRoom scene(ctx(), camera(), seed);
+    const Run on = run(scene, true), off = run(scene, false);
+    EXPECT_EQ(off.loops, 0);
+    EXPECT_GE(on.deformations, 1) << "the loop was closed";
+    if (seed == 0) EXPECT_LE(on.ate, 0.5 * off.ate) << "loop closure at least halves the ATE";
+    EXPECT_LT(on.ate, 0.8 * off.ate) << "loop closure reduces the ATE";
+    EXPECT_LE(on.end_error, 0.5 * off.end_error) << "the drift at the loop is at least halved";
+    ASSERT_GT(on.loop_to_truth.size(), 500u);
+    EXPECT_LE(quantile(on.loop_to_truth, 0.5), 0.005) << "the surface fused at the end of the loop lies on the truth";
+    EXPECT_LT(quantile(on.loop_to_truth, 0.9), 0.015) << "no second, offset copy of the start";
+    EXPECT_GT(quantile(off.loop_to_truth, 0.9), 0.015) << "the sequence drifts enough to test that";
+    ASSERT_GT(on.to_truth.size(), 1000u);
+    EXPECT_LE(quantile(on.to_truth, 0.5), 0.005) << "the surface seen at the loop lies on the truth";
+    EXPECT_LT(quantile(on.to_truth, 0.9), 0.015);
+  }
 }
 
 TEST_F(LoopTest, RelocalisesAfterGarbageAndKeepsOneMap) {

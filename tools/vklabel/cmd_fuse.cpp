@@ -395,6 +395,7 @@ void benchLoop(gpu::Context& ctx, LoopSequence seq, bool quiet) {
 struct BenchLoopOptions {
   FuseOptions fuse;  // a synth scene folder in fuse.log, or empty: the LoopRoom sequence
   int frames = 90, width = 160, height = 120;
+  uint32_t noise_seed = 0;
 };
 
 // The LoopRoom sequence (synth.h) fused as tests/fusion/loop_closure_test.cpp does, or the log of
@@ -407,7 +408,7 @@ void benchLoop(const GlobalOptions& global, const BenchLoopOptions& o) {
   if (o.fuse.log.empty()) {
     // 0.75 x the width as focal length: a 67-degree field of view, as the test's 160x120 camera.
     seq.K = Intrinsics{o.width, o.height, 0.75 * o.width, 0.75 * o.width, 0.5 * (o.width - 1), 0.5 * (o.height - 1)};
-    room = std::make_unique<synth::LoopRoom>(ctx, seq.K);
+    room = std::make_unique<synth::LoopRoom>(ctx, seq.K, o.noise_seed);
     const std::vector<Eigen::Isometry3d> path = synth::LoopRoom::path(o.frames);
     seq.name = "LoopRoom (a full turn on the spot)";
     seq.frames = int(path.size());
@@ -472,6 +473,8 @@ void registerBenchLoop(CLI::App& bench, const GlobalOptions& global) {
   sub->add_option("--room-frames", o.frames, "LoopRoom: frames per turn")->check(CLI::Range(8, 100000));
   sub->add_option("--room-width", o.width, "LoopRoom: image width")->check(CLI::Range(32, 4096));
   sub->add_option("--room-height", o.height, "LoopRoom: image height")->check(CLI::Range(32, 4096));
+  sub->add_option("--noise-seed", o.noise_seed,
+                  "LoopRoom: another draw of the depth noise (0: the one the test judges issue #7's ATE bar on)");
   addFusionOptions(sub, o.fuse);
   sub->callback([&global] { benchLoop(global, o); });
 }
