@@ -20,6 +20,9 @@ struct FusionConfig {
   int bilateral_radius = 6;            // EF/KinFu: 6 px
   float bilateral_sigma_space_px = 4.5f;
   float bilateral_sigma_depth_m = 0.03f;
+  // Only the window taps with du + dv even (kernels::BilateralConfig::checkerboard; EF: all):
+  // preprocessing 77 -> 61 ms on lavapipe at 640x480; 7-Scenes ATE in docs/benchmarks.md.
+  bool bilateral_checkerboard = true;
 
   // Tracking
   std::array<int, 3> icp_iterations{10, 5, 4};  // EF: levels 0 (finest), 1, 2

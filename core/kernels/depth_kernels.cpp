@@ -49,7 +49,8 @@ BilateralFilter::BilateralFilter(const gpu::Context& ctx, const BilateralConfig&
       run_(ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16u : 1u),
       pipeline_(ctx, imageKernel("bilateral.comp", 2, sizeof(L::BilateralParams),
                                  {{VKL_SPEC_BILATERAL_RUN, run_},
-                                  {VKL_SPEC_BILATERAL_RADIUS, checkedRadius(config.radius)}})) {}
+                                  {VKL_SPEC_BILATERAL_RADIUS, checkedRadius(config.radius)},
+                                  {VKL_SPEC_BILATERAL_CHECKERBOARD, config.checkerboard ? 1u : 0u}})) {}
 
 void BilateralFilter::record(VkCommandBuffer cmd, const gpu::Buffer<float>& in, gpu::Buffer<float>& out,
                              int width, int height) const {
@@ -73,6 +74,7 @@ ImageF32 bilateralFilterReference(const ImageF32& depth, const BilateralConfig& 
       float sum = 0.0f, wsum = 0.0f;
       for (int v = std::max(y - c.radius, 0); v <= std::min(y + c.radius, depth.height - 1); ++v)
         for (int u = std::max(x - c.radius, 0); u <= std::min(x + c.radius, depth.width - 1); ++u) {
+          if (c.checkerboard && ((u - x) + (v - y)) % 2 != 0) continue;
           const float d = bilateralDepth(depth, u, v, c);
           if (d <= 0.0f) continue;
           const float ds = float((u - x) * (u - x) + (v - y) * (v - y));

@@ -22,6 +22,9 @@ struct BilateralConfig {
   float sigma_depth_m = 0.03f;
   float depth_min_m = 0.0f;   // depth outside [min, max] is treated as missing
   float depth_max_m = 10.0f;  // ElasticFusion's depth cutoff is 3 m by default; set per log
+  // Only the window taps with du + dv even (bilateral.comp): the same Gaussians sampled on a
+  // checkerboard lattice, half the work (ElasticFusion: every tap).
+  bool checkerboard = true;
 };
 
 class BilateralFilter {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <tuple>
 #include <utility>
 
 #include "core/kernels/depth_kernels.h"
@@ -55,12 +56,14 @@ void expectImagesNear(const std::vector<float>& gpu, const ImageF32& cpu, float 
 }
 
 TEST_F(Kernels, BilateralFilterMatchesReference) {
-  // The radius specialises the shader: the default (6) and another one.
-  for (auto [seed, radius] : {std::pair{1u, 6}, std::pair{2u, 6}, std::pair{3u, 2}}) {
-    const int w = 67, h = 45;  // not multiples of the 16x16 tile (or of a CPU device's run of 8)
+  // The radius and the checkerboard specialise the shader: the default (6) and others, odd too.
+  for (auto [seed, radius, checkerboard] : {std::tuple{1u, 6, true}, std::tuple{2u, 6, false}, std::tuple{3u, 2, true},
+                                            std::tuple{4u, 3, true}, std::tuple{5u, 3, false}}) {
+    const int w = 67, h = 45;  // not multiples of the 16x16 tile (or of a CPU device's run of 16)
     const ImageF32 depth = randomDepth(w, h, seed);
     kernels::BilateralConfig cfg;
     cfg.radius = radius;
+    cfg.checkerboard = checkerboard;
     cfg.depth_max_m = 1.2f;  // part of the image is beyond the cutoff
     kernels::BilateralFilter filter(ctx(), cfg);
     gpu::Buffer<float> in(ctx(), depth.pixels()), out(ctx(), depth.pixels());
@@ -68,6 +71,18 @@ TEST_F(Kernels, BilateralFilterMatchesReference) {
     ctx().submitAndWait([&](VkCommandBuffer cmd) { filter.record(cmd, in, out, w, h); });
     expectImagesNear(out.download(), kernels::bilateralFilterReference(depth, cfg), 1e-5f, "bilateral");
   }
+  // The checkerboard is a different filter, but not far from the whole window.
+  const ImageF32 depth = randomDepth(67, 45, 6);
+  kernels::BilateralConfig full;
+  full.checkerboard = false;
+  const ImageF32 a = kernels::bilateralFilterReference(depth), b = kernels::bilateralFilterReference(depth, full);
+  size_t differ = 0, far = 0;
+  for (size_t i = 0; i < a.data.size(); ++i) {
+    differ += a.data[i] != b.data[i];
+    far += std::abs(a.data[i] - b.data[i]) > 0.01f;
+  }
+  EXPECT_GT(differ, a.data.size() / 2);
+  EXPECT_LT(far, a.data.size() / 100);
   kernels::BilateralConfig too_wide;
   too_wide.radius = 16;
   EXPECT_THROW(kernels::BilateralFilter(ctx(), too_wide), std::exception);
