@@ -21,7 +21,7 @@ struct FusionConfig {
   float bilateral_sigma_space_px = 4.5f;
   float bilateral_sigma_depth_m = 0.03f;
   // Only the window taps with du + dv even (kernels::BilateralConfig::checkerboard; EF: all):
-  // preprocessing 77 -> 61 ms on lavapipe at 640x480; 7-Scenes ATE in docs/benchmarks.md.
+  // preprocessing 76 -> 60 ms on lavapipe at 640x480; 7-Scenes ATE in docs/benchmarks.md.
   bool bilateral_checkerboard = true;
 
   // Tracking
@@ -44,10 +44,11 @@ struct FusionConfig {
   // The photometric term uses the predicted pixels whose model intensity gradient reaches this,
   // in grey levels (0-255) per pixel, finest level first; 0: every predicted pixel (EF:
   // minimumGradientMagnitudes 5, 3, 1, tested on the current image at the projected pixel).
-  // Flat pixels add little to the system; skipping them at the finest level (where 20-35 % of a
-  // 7-Scenes frame reaches 5) made tracking a third cheaper. The coarse levels cost little and
-  // keep every pixel: thinned like EF's, the LoopRoom loop closure lost accuracy (ATE 9.9 mm at
-  // 5 / 3 / 1, 6.3 at 3 / 0 / 0, 6.8 at 5 / 0 / 0; docs/benchmarks.md, session 9).
+  // Flat pixels add little to the system; skipping them at the finest level (where 18-36 % of
+  // a 7-Scenes frame reaches 5) made tracking a quarter cheaper (500 frames: 115 -> 89 ms; ATE
+  // 25.3 -> 25.2 mm; the synthetic 320x240 orbit 1.9 -> 2.2 mm). The coarse levels cost little
+  // and keep every pixel: thinned like EF's, the LoopRoom loop closure lost accuracy (ATE 9.9 mm
+  // at 5 / 3 / 1, 6.3 at 3 / 0 / 0, 6.8 at 5 / 0 / 0; docs/benchmarks.md, session 9).
   std::array<float, 3> rgb_min_gradient{3.0f, 0.0f, 0.0f};
   // A level stops when |t| (m) and |w| (rad) of a step fall below this (EF: no early stop, every
   // iteration runs). 0.1 mm / 0.1 mrad is far below the depth noise; on 7-Scenes (500 frames) the
