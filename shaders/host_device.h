@@ -244,7 +244,7 @@ VKL_STRUCT(TrackParams) {
 VKL_STRUCT(TrackSelectParams) {
   uint width;
   uint height;
-  float min_gradient;  // |grad I| per pixel, intensity units [0, 1]; <= 0: every predicted pixel
+  float min_gradient;  // |grad I| per pixel, intensity units [0, 1]
 };
 
 // The tracker's GPU-resident state: the estimate and the last reduced system.

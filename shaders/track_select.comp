@@ -6,7 +6,7 @@
 // 1-pixel border). EF tests the current image at the projected pixel, which moves every
 // iteration; the model's own gradient fixes the set once a frame, so track_terms.comp iterates
 // over a compacted list and skips flat regions instead of masking them (lavapipe runs masked
-// lanes anyway). min_gradient <= 0: every predicted pixel (rgbRow's own tests decide).
+// lanes anyway). Run only for a level with a threshold (ModelPredictor::recordMaps).
 #extension GL_GOOGLE_include_directive : require
 #include "host_device.h"
 
@@ -22,13 +22,11 @@ void main() {
   uvec2 q = gl_GlobalInvocationID.xy;
   if (q.x >= p.width || q.y >= p.height) return;
   uint pix = q.y * p.width + q.x;
-  bool ok = texelFetch(model_vertex, int(pix)).w > 0.0 && at(q.x, q.y) >= 0.0;
-  if (ok && p.min_gradient > 0.0) {
-    bool inside = q.x > 0 && q.y > 0 && q.x + 1 < p.width && q.y + 1 < p.height;
-    float l = inside ? at(q.x - 1, q.y) : -1.0, r = inside ? at(q.x + 1, q.y) : -1.0;
-    float u = inside ? at(q.x, q.y - 1) : -1.0, d = inside ? at(q.x, q.y + 1) : -1.0;
-    vec2 g = 0.5 * vec2(r - l, d - u);
-    ok = min(min(l, r), min(u, d)) >= 0.0 && dot(g, g) >= p.min_gradient * p.min_gradient;
-  }
+  bool inside = q.x > 0 && q.y > 0 && q.x + 1 < p.width && q.y + 1 < p.height;
+  float l = inside ? at(q.x - 1, q.y) : -1.0, r = inside ? at(q.x + 1, q.y) : -1.0;
+  float u = inside ? at(q.x, q.y - 1) : -1.0, d = inside ? at(q.x, q.y + 1) : -1.0;
+  vec2 g = 0.5 * vec2(r - l, d - u);
+  bool ok = texelFetch(model_vertex, int(pix)).w > 0.0 && at(q.x, q.y) >= 0.0 && min(min(l, r), min(u, d)) >= 0.0 &&
+            dot(g, g) >= p.min_gradient * p.min_gradient;
   flags[pix] = ok ? 1u : 0u;
 }

@@ -144,6 +144,7 @@ ModelPrediction::ModelPrediction(const gpu::Context& ctx, const Intrinsics& K)
     rgb_pixels[l] = gpu::Buffer<uint32_t>(ctx, size_t(w) * h);
     // Block sums of the compaction: at most one per 4 x VKL_COMPACT_THREADS elements, and the count.
     rgb_counts[l] = gpu::Buffer<uint32_t>(ctx, gpu::divUp(uint32_t(w * h), 4 * VKL_COMPACT_THREADS) + 1);
+    rgb_count_slot[l] = VKL_RGB_ALL_PIXELS;
     w /= 2;
     h /= 2;
   }

@@ -80,7 +80,7 @@ struct ModelPrediction {
   // pixel order; their count lands in rgb_counts[l][rgb_count_slot[l]]. A level without a
   // threshold has no list (slot VKL_RGB_ALL_PIXELS): the term visits every pixel.
   gpu::Buffer<uint32_t> rgb_pixels[kernels::kPyramidLevels], rgb_counts[kernels::kPyramidLevels];
-  uint32_t rgb_count_slot[kernels::kPyramidLevels] = {};
+  uint32_t rgb_count_slot[kernels::kPyramidLevels];  // VKL_RGB_ALL_PIXELS until a prediction lists pixels
 };
 
 class ModelPredictor {
