@@ -23,12 +23,7 @@ void main() {
   uint pix = texelFetch(new_pixels, int(k)).x;
   vec3 v = rawVertex(texelFetch(raw_depth, int(pix)).x, pix, p.width, p.fx, p.fy, p.cx, p.cy).xyz;
   vec3 n = texelFetch(normals, int(pix)).xyz;
-  vec2 c = vec2(p.cx, p.cy);
-  vec2 uv = vec2(float(pix % p.width), float(pix / p.width));
-  float gamma = length(uv - c) / length(c);
-  float w = exp(-gamma * gamma / (2.0 * 0.36));
-  float cosv = max(abs(dot(n, normalize(v))), 0.3);
-  float r = 1.41421356 * v.z / (p.fx * cosv);
+  float w = measurementWeight(pix, p.width, p.cx, p.cy), r = measurementRadius(v, n, p.fx);
   vec3 vw = transformPoint(p.T_world_camera, v);
   Surfel s;
   s.x = vw.x;

@@ -1,8 +1,8 @@
 #version 460
 // Surfel fusion, update (ElasticFusion Sec. 4.2, Keller et al. Eq. 5): confidence-weighted
-// running average of position, normal and colour with the claiming pixel's measurement; the
-// measurement weight is exp(-gamma^2 / (2 * 0.6^2)), gamma = normalised distance from the image
-// centre. A measurement much coarser than the surfel (radius > 1.5x) only adds confidence.
+// running average of position, normal and colour with the claiming pixel's measurement, weighted
+// by measurementWeight (fusion_common.glsl). A measurement much coarser than the surfel (radius >
+// 1.5x) only adds confidence.
 #extension GL_GOOGLE_include_directive : require
 #include "host_device.h"
 #include "fusion_common.glsl"
@@ -17,19 +17,6 @@ layout(binding = 4) uniform usamplerBuffer claims;   // per surfel: the pixel th
 layout(binding = 6) uniform usamplerBuffer chosen;   // per pixel: the surfel it chose (fuse_associate)
 layout(push_constant) uniform Push { FuseParams p; };
 
-float measurementWeight(uint pix) {
-  vec2 c = vec2(p.cx, p.cy);
-  vec2 uv = vec2(float(pix % p.width), float(pix / p.width));
-  float gamma = length(uv - c) / length(c);
-  return exp(-gamma * gamma / (2.0 * 0.36));
-}
-
-float measurementRadius(vec3 v, vec3 n) {
-  // Surface covered by one pixel, widened at oblique views (Keller et al. Sec. 4.1).
-  float cosv = max(abs(dot(n, normalize(v))), 0.3);
-  return 1.41421356 * v.z / (p.fx * cosv);
-}
-
 // One invocation per pixel, not per surfel: the work stays that of a frame as the map grows.
 // The pixel updates the surfel it chose if its claim won (claims[i] = the smallest pixel index).
 void main() {
@@ -40,8 +27,8 @@ void main() {
   Surfel s = fetchSurfel(surfels_in, i);
   vec3 v = rawVertex(texelFetch(raw_depth, int(pix)).x, pix, p.width, p.fx, p.fy, p.cx, p.cy).xyz;
   vec3 n = texelFetch(normals, int(pix)).xyz;
-  float w = measurementWeight(pix);
-  float r = measurementRadius(v, n);
+  float w = measurementWeight(pix, p.width, p.cx, p.cy);
+  float r = measurementRadius(v, n, p.fx);
   vec2 cr = unpackHalf2x16(s.conf_radius);
   float conf = cr.x, radius = cr.y;
   if (r <= 1.5 * radius) {

@@ -14,6 +14,20 @@ vec4 rawVertex(float d, uint pix, uint width, float fx, float fy, float cx, floa
   float u = float(pix % width), v = float(pix / width);
   return d > 0.0 ? vec4((u - cx) / fx * d, (v - cy) / fy * d, d, 1.0) : vec4(0.0);
 }
+// A measurement's fusion weight (ElasticFusion, Keller et al. Eq. 5): exp(-gamma^2 / (2 * 0.6^2)),
+// gamma = the pixel's distance from the image centre (cx, cy), normalised by that centre's.
+float measurementWeight(uint pix, uint width, float cx, float cy) {
+  vec2 c = vec2(cx, cy);
+  vec2 uv = vec2(float(pix % width), float(pix / width));
+  float gamma = length(uv - c) / length(c);
+  return exp(-gamma * gamma / (2.0 * 0.36));
+}
+// Surface covered by one pixel at camera point v with normal n, widened at oblique views (Keller
+// et al. Sec. 4.1).
+float measurementRadius(vec3 v, vec3 n, float fx) {
+  float cosv = max(abs(dot(n, normalize(v))), 0.3);
+  return 1.41421356 * v.z / (fx * cosv);
+}
 // Octahedral normal encoding (Cigolle et al., JCGT 2014): 2 x snorm16.
 vec2 octWrap(vec2 v) { return (1.0 - abs(v.yx)) * vec2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0); }
 uint encodeNormal(vec3 n) {

@@ -97,7 +97,8 @@ void Preprocessor::run(const Frame& frame, PreprocessedFrame& out) const {
   VKL_CHECK(frame.depth.width == K.width && frame.depth.height == K.height)
       << "frame " << frame.index << ": depth is " << frame.depth.width << "x" << frame.depth.height
       << ", the fusion engine was set up for " << K.width << "x" << K.height;
-  std::vector<float> depth = frame.depth.data;
+  std::vector<float>& depth = depth_;
+  depth.assign(frame.depth.data.begin(), frame.depth.data.end());
   uint32_t valid = 0;
   for (float& d : depth) {
     if (!(d > 0.0f && d <= config_.depth_cutoff_m)) d = 0.0f;  // cutoff (and NaN) -> missing
@@ -105,7 +106,8 @@ void Preprocessor::run(const Frame& frame, PreprocessedFrame& out) const {
   }
   out.valid_pixels = valid;
   out.raw_depth.upload(depth);
-  std::vector<uint32_t> rgb(depth.size(), 0);
+  std::vector<uint32_t>& rgb = rgb_;
+  rgb.assign(depth.size(), 0u);
   out.has_color = !frame.color.empty() && frame.color.width == K.width && frame.color.height == K.height;
   if (out.has_color)
     for (size_t i = 0; i < rgb.size(); ++i)

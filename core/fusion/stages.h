@@ -4,6 +4,7 @@
 // All GPU state lives in the stage that owns it; inputs and outputs are explicit.
 #include <Eigen/Geometry>
 #include <memory>
+#include <vector>
 
 #include "core/fusion/fusion_config.h"
 #include "core/gpu/buffer.h"
@@ -66,6 +67,8 @@ class Preprocessor {
   kernels::PyramidDown pyramid_, intensity_pyramid_;
   kernels::VertexNormalMap vertex_normal_;
   gpu::ComputePipeline intensity_, intensity_gradient_;
+  mutable std::vector<float> depth_;     // per-frame scratch, kept to avoid 2 allocations a frame
+  mutable std::vector<uint32_t> rgb_;
 };
 
 // Predicted model maps at one pose (world frame), as a 3-level pyramid, plus the index map.

@@ -120,7 +120,8 @@ void runFusion(fusion::FusionEngine& engine, io::FrameSource& log, const FuseOpt
   VKL_CHECK(o.start < total) << log.path() << ": --start " << o.start << " but the log has " << total << " frames";
   const int end = o.frames < 0 ? total : std::min(total, o.start + o.frames);
   io::FramePrefetcher frames(log, size_t(o.start), size_t(end), 4, downsampler(o.downsample));
-  for (int i = o.start; i < end && !g_interrupted; ++i) each(engine.processFrame(frames.next()), i - o.start + 1, end - o.start);
+  for (int i = o.start; i < end && !g_interrupted; ++i)
+    each(engine.processFrame(frames.next()), i - o.start + 1, end - o.start);
 }
 
 void fuse(const GlobalOptions& global, const FuseOptions& o) {
