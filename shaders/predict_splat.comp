@@ -54,6 +54,11 @@ void main() {
     dv0 = max(dv0, int(ceil(v - rv)) - v0);
     dv1 = min(dv1, int(floor(v + rv)) - v0);
   }
+  // Clipped to the image: a surfel out of view (most of an inactive room) costs no iterations.
+  du0 = max(du0, -u0);
+  du1 = min(du1, int(p.width) - 1 - u0);
+  dv0 = max(dv0, -v0);
+  dv1 = min(dv1, int(p.height) - 1 - v0);
   // One loop over the box's pixels, row by row, rather than two nested loops: lavapipe masks
   // every loop level per lane, and one level is 1.2x faster.
   int count = max(du1 - du0 + 1, 0) * max(dv1 - dv0 + 1, 0);
@@ -63,7 +68,6 @@ void main() {
     bool last = du == du1;
     du = last ? du0 : du + 1;
     dv = last ? dv + 1 : dv;
-    if (uu < 0 || vv < 0 || uu >= int(p.width) || vv >= int(p.height)) continue;
     vec3 ray = vec3((float(uu) - p.cx) / p.fx, (float(vv) - p.cy) / p.fy, 1.0);
     float nd = dot(n, ray);
     if (abs(nd) < 1e-3) continue;
