@@ -8,3 +8,7 @@ vklabel_add_test(vklabel_fusion_parity_tests
 vklabel_add_test(vklabel_loop_closure_tests
   SOURCES deformation_test.cpp loop_closure_test.cpp
   LIBS vklabel::fusion vklabel::render vklabel::synth vklabel::eval)
+
+vklabel_add_test(vklabel_fuse_cli_tests NEEDS_CLI
+  SOURCES fuse_cli_test.cpp
+  LIBS vklabel::io)

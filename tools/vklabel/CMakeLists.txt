@@ -9,6 +9,7 @@ add_executable(vklabel
   cmd_synth.cpp
   cmd_render.cpp
   bench_render.cpp
+  peer.cpp
   cmd_fuse.cpp
   cmd_align.cpp
   bench_icp.cpp

@@ -27,6 +27,7 @@
 #include "core/types/error.h"
 #include "tools/vklabel/commands.h"
 #include "tools/vklabel/gpu_options.h"
+#include "tools/vklabel/peer.h"
 
 namespace vklabel::cli {
 
@@ -50,14 +51,6 @@ struct RenderBenchOptions {
   std::string pyrender_script = "tools/bench_pyrender.py";
   uint32_t seed = 1;
 };
-
-// /proc/loadavg's first three fields: the machine is shared, numbers need their load beside them.
-std::string loadAverage() {
-  std::ifstream f("/proc/loadavg");
-  std::string a, b, c;
-  if (!(f >> a >> b >> c)) return "unknown";
-  return a + " " + b + " " + c + " (1, 5, 15 min; " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads)";
-}
 
 double seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
 
@@ -234,24 +227,16 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
     // The peer on the same poses, in this run, so both see the same machine load.
     const fs::path json = fs::temp_directory_path() / ("vklabel-bench-poses-" + std::to_string(::getpid()) + ".json");
     exportPoses(json.string(), K, layout);
-    const std::string cmd = o.pyrender_python + " " + o.pyrender_script + " " + json.string() + " 2>&1";
-    std::printf("pyrender peer: %s\n", cmd.c_str());
-    std::fflush(stdout);
     double peer_fps = 0.0;
-    std::string out;
-    if (FILE* pipe = ::popen(cmd.c_str(), "r")) {
-      char line[1024];
-      while (std::fgets(line, sizeof(line), pipe)) {
-        std::printf("  | %s", line);
-        std::sscanf(line, "label + depth: %lf frames/s", &peer_fps);
-      }
-      const int status = ::pclose(pipe);
+    try {
+      peer_fps = runPeer("pyrender", o.pyrender_python + " " + o.pyrender_script + " " + json.string(),
+                         "label + depth: %lf frames/s");
+    } catch (...) {
       fs::remove(json);
-      VKL_CHECK(status == 0 && peer_fps > 0.0) << "pyrender peer failed (exit status " << status << "): " << cmd;
-    } else {
-      fs::remove(json);
-      VKL_FAIL() << "cannot run the pyrender peer: " << cmd;
+      throw;
     }
+    fs::remove(json);
+    VKL_CHECK(peer_fps > 0.0) << "pyrender peer reported " << peer_fps << " frames/s";
     std::printf("load average after the peer: %s\n", loadAverage().c_str());
     std::printf("ratio to pyrender: labels + depth %.2fx, full BOP mode %.2fx\n", fps_ld / peer_fps,
                 best_fps / peer_fps);

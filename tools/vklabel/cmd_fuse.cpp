@@ -15,6 +15,7 @@
 #include "core/fusion/fusion_engine.h"
 #include "core/io/frame_ops.h"
 #include "core/io/frame_prefetcher.h"
+#include "core/io/folder_writer.h"
 #include "core/io/frame_source.h"
 #include "core/io/image_io.h"
 #include "core/io/trajectory_io.h"
@@ -24,6 +25,7 @@
 #include "tools/vklabel/commands.h"
 #include "tools/vklabel/gpu_options.h"
 #include "tools/vklabel/log_options.h"
+#include "tools/vklabel/peer.h"
 
 namespace vklabel::cli {
 
@@ -278,7 +280,59 @@ void printLoopEvents(const BenchRun& run, const fusion::FusionConfig& config) {
               percentile(run.loop_check_ms, 0.5), percentile(run.loop_check_ms, 0.99), run.lost);
 }
 
-void benchFuse(const GlobalOptions& global, const FuseOptions& o) {
+// bench fuse --open3d: Open3D's tensor dense SLAM (tools/bench_open3d.py) as the peer.
+struct Open3dPeerOptions {
+  std::string python;  // empty: no peer
+  std::string script = "tools/bench_open3d.py";
+  double voxel_m = 0.01;
+};
+
+void printAte(const char* what, const Trajectory& gt, const Trajectory& est) {
+  const auto ate = eval::computeAte(gt, est);
+  std::printf("ATE (%s vs ground truth, %zu poses): RMSE %.1f mm, mean %.1f mm, max %.1f mm\n", what,
+              ate.translation.count, 1e3 * ate.translation.rmse, 1e3 * ate.translation.mean, 1e3 * ate.translation.max);
+}
+
+// The peer on the same frames (as fused: after --downsample), in this run, written to a plain
+// folder first because the peer reads image files; returns its median ms per frame.
+double runOpen3dPeer(const Open3dPeerOptions& peer, io::FrameSource& log, const Intrinsics& K, int begin,
+                     int end, int downsample) {
+  const fs::path dir = fs::temp_directory_path() / ("vklabel-bench-open3d-" + std::to_string(::getpid()));
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() {
+      std::error_code e;
+      fs::remove_all(dir, e);
+    }
+  } cleanup{dir};
+  std::fprintf(stderr, "open3d peer: writing frames %d-%d to %s\n", begin, end - 1, dir.c_str());
+  CameraModel camera = log.camera();
+  camera.intrinsics = K;
+  {
+    io::FolderWriter writer(dir.string(), camera);
+    if (const auto gt = log.groundTruth()) writer.setGroundTruth(*gt);
+    const auto down = downsampler(downsample);
+    for (int i = begin; i < end && !g_interrupted; ++i) {
+      Frame f = log.read(size_t(i));
+      writer.write(down ? down(std::move(f)) : f);
+    }
+    writer.close();
+  }
+  const fs::path trajectory = dir / "open3d-trajectory.txt";
+  char voxel[32];
+  std::snprintf(voxel, sizeof voxel, "%g", peer.voxel_m);
+  const double ms = runPeer("open3d",
+                            peer.python + " " + peer.script + " " + dir.string() + " --voxel " + voxel +
+                                " --trajectory " + trajectory.string(),
+                            "open3d slam.Model per frame: median %lf ms");
+  if (const auto gt = log.groundTruth(); gt && gt->size() >= 3)
+    printAte("open3d slam.Model", *gt, io::readTumTrajectory(trajectory.string()));
+  return ms;
+}
+
+void benchFuse(const GlobalOptions& global, const FuseOptions& o, const Open3dPeerOptions& peer) {
   auto log = io::openLog(o.log, o.log_options);
   gpu::Context ctx(contextOptions(global));
   const Intrinsics K = fusedIntrinsics(*log, o.downsample);
@@ -301,16 +355,18 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o) {
                 percentile(v, 0.5), percentile(v, 0.99), v.size());
   }
   printLoopEvents(run, configFor(o));
-  if (const auto gt = log->groundTruth(); gt && gt->size() >= 3) {
-    const auto ate = eval::computeAte(*gt, run.trajectory);
-    std::printf("ATE (corrected trajectory vs ground truth, %zu poses): RMSE %.1f mm, mean %.1f mm, max %.1f mm\n",
-                ate.translation.count, 1e3 * ate.translation.rmse, 1e3 * ate.translation.mean,
-                1e3 * ate.translation.max);
-  }
+  if (const auto gt = log->groundTruth(); gt && gt->size() >= 3) printAte("corrected trajectory", *gt, run.trajectory);
   std::printf("surfels: %u, %zu bytes per surfel, map %.1f MiB (capacity %u surfels = %.1f MiB, x2 buffers)\n",
               run.surfels, fusion::FusionEngine::kBytesPerSurfel,
               double(run.surfels) * fusion::FusionEngine::kBytesPerSurfel / (1 << 20), o.capacity,
               double(o.capacity) * fusion::FusionEngine::kBytesPerSurfel / (1 << 20));
+  if (!peer.python.empty() && !g_interrupted) {
+    std::printf("load average before the peer: %s\n", loadAverage().c_str());
+    const double peer_ms = runOpen3dPeer(peer, *log, K, o.start, o.start + int(n), o.downsample);
+    std::printf("load average after the peer: %s\n", loadAverage().c_str());
+    std::printf("vklabel / open3d, median ms per frame: GPU time %.2fx, wall time %.2fx (below 1: vklabel is faster)\n",
+                percentile(run.gpu_ms, 0.5) / peer_ms, percentile(run.frame_ms, 0.5) / peer_ms);
+  }
 }
 
 // What bench loop fuses twice (loop closure on, then off), with its truth.
@@ -482,12 +538,19 @@ void registerBenchLoop(CLI::App& bench, const GlobalOptions& global) {
 
 void registerBenchFuse(CLI::App& bench, const GlobalOptions& global) {
   static FuseOptions o;
+  static Open3dPeerOptions peer;
   CLI::App* sub = bench.add_subcommand(
       "fuse", "Fusion speed on a log: wall and GPU ms/frame (median, p99), GPU time per stage, loop-closure events "
-              "and cost per event, ATE when the log has ground truth, surfels, memory");
+              "and cost per event, ATE when the log has ground truth, surfels, memory; with --open3d, Open3D's "
+              "dense SLAM on the same frames in the same run");
   sub->add_option("log", o.log, "RGB-D log")->required();
   addFusionOptions(sub, o);
-  sub->callback([&global] { benchFuse(global, o); });
+  sub->add_option("--open3d", peer.python,
+                  "Python with open3d (pip install open3d): afterwards runs tools/bench_open3d.py, Open3D's tensor "
+                  "slam.Model, on the same frames (the peer), and prints its ms/frame, ATE and the ratio");
+  sub->add_option("--open3d-script", peer.script, "Path of bench_open3d.py");
+  sub->add_option("--open3d-voxel", peer.voxel_m, "The peer's TSDF voxel size in metres")->check(CLI::PositiveNumber);
+  sub->callback([&global] { benchFuse(global, o, peer); });
 }
 
 }  // namespace vklabel::cli

@@ -1,0 +1,70 @@
+// `vklabel bench fuse --open3d`: the peer plumbing (frames written as a plain folder, the peer's
+// ms/frame parsed, its trajectory scored, the ratio printed, its failure reported), with a stub
+// in place of Open3D so that the test needs no open3d wheel.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "tests/support/test_support.h"
+
+namespace fs = std::filesystem;
+using namespace vklabel;
+
+namespace {
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// A stand-in for tools/bench_open3d.py with its command line and output: it checks the folder,
+// reports `ms` per frame and returns the ground truth of its frames as its trajectory (ATE 0),
+// or fails.
+fs::path writeStubPeer(const fs::path& dir, const std::string& ms, int exit_code) {
+  const fs::path stub = dir / "stub_peer.py";
+  std::ofstream f(stub);
+  f << "import os, sys\n"
+       "folder, traj = sys.argv[1], sys.argv[sys.argv.index('--trajectory') + 1]\n"
+       "assert sys.argv[sys.argv.index('--voxel') + 1] == '0.02'\n"
+       "cam = open(os.path.join(folder, 'camera.yaml')).read()\n"
+       "assert 'width: 160' in cam and 'depth_units_per_metre: 1000' in cam, cam\n"
+       "depth = sorted(os.listdir(os.path.join(folder, 'depth')))\n"
+       "stamps = [l for l in open(os.path.join(folder, 'timestamps.txt')) if not l.startswith('#')]\n"
+       "print('stub peer: %d depth images, %d colour, %d timestamps' % (len(depth), "
+       "len(os.listdir(os.path.join(folder, 'color'))), len(stamps)))\n"
+       "ts = [float(t) for t in stamps]\n"
+       "gt = [l for l in open(os.path.join(folder, 'groundtruth.txt')) if not l.startswith('#') and "
+       "min(abs(float(l.split()[0]) - t) for t in ts) < 1e-6]\n"
+       "open(traj, 'w').writelines(gt)\n"
+       "print('open3d slam.Model per frame: median "
+    << ms << " ms, p99 0 ms')\n"
+       "sys.exit("
+    << exit_code << ")\n";
+  return stub;
+}
+
+}  // namespace
+
+TEST(BenchFuseCli, Open3dPeerRunsOnTheSameFramesAndIsScored) {
+  const fs::path log = test::dataPath("7scenes-redkitchen-seq01");
+  if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  const fs::path dir = test::freshOutputDir("bench_fuse_open3d");
+  const std::string bench = test::vklabelBinary() + " bench fuse '" + log.string() +
+                            "' --start 10 --frames 4 --downsample 4 --no-loop-closure --open3d python3 "
+                            "--open3d-voxel 0.02 --open3d-script ";
+  std::string out;
+  ASSERT_EQ(test::runCommand(bench + "'" + writeStubPeer(dir, "1000.0", 0).string() + "'", &out), 0) << out;
+  EXPECT_TRUE(contains(out, "stub peer: 4 depth images, 4 colour, 4 timestamps")) << out;
+  EXPECT_TRUE(contains(out, "ATE (open3d slam.Model vs ground truth, 4 poses): RMSE 0.0 mm")) << out;
+  // GPU time / 1000 ms: a 160x120 frame takes well under a second, and more than nothing.
+  const size_t at = out.find("vklabel / open3d, median ms per frame: GPU time ");
+  ASSERT_NE(at, std::string::npos) << out;
+  const double ratio = std::stod(out.substr(at + std::string("vklabel / open3d, median ms per frame: GPU time ").size()));
+  EXPECT_GT(ratio, 0.0);
+  EXPECT_LT(ratio, 1.0);
+  // The frames' folder is gone afterwards.
+  for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
+    EXPECT_FALSE(contains(e.path().filename().string(), "vklabel-bench-open3d-")) << e.path();
+
+  // A failing peer fails the benchmark, naming it.
+  ASSERT_NE(test::runCommand(bench + "'" + writeStubPeer(dir, "1.0", 3).string() + "'", &out), 0) << out;
+  EXPECT_TRUE(contains(out, "open3d peer failed (exit status")) << out;
+}
