@@ -95,24 +95,26 @@ Row rgbRow(uint pix, float T[12]) {
 }
 
 void main() {
+  // A level that converged (or failed) skips its remaining iterations; the solve ignores the
+  // partials then. Returning before the workgroup sum halves what such an iteration costs on
+  // lavapipe. `skip` is the same for every invocation, so no barrier is left waiting.
+  if (state.skip != 0u) return;
   Terms acc = zeroTerms();
-  if (state.skip == 0u) {
-    float T[12] = state.T_world_camera;
-    uint n = p.width * p.height, stride = p.groups * gl_WorkGroupSize.x;
-    // The rows come back with w = 0 where a test fails, and are accumulated outside any branch:
-    // lavapipe turns every accumulator update inside divergent control flow into a masked
-    // load-select-store, which made a terms pass 1.5x slower.
-    for (uint pix = gl_GlobalInvocationID.x; pix < n; pix += stride) {
-      Row icp = icpRow(pix, T);
-      accumulateTerm(acc, icp.j0, icp.j1, icp.r, icp.w, false);
-    }
-    if (PHOTOMETRIC != 0u) {
-      bool listed = p.rgb_count_slot != VKL_RGB_ALL_PIXELS;  // uniform
-      uint m = listed ? rgb_count[p.rgb_count_slot] : n;
-      for (uint k = gl_GlobalInvocationID.x; k < m; k += stride) {
-        Row rgb = rgbRow(listed ? texelFetch(rgb_pixels, int(k)).x : k, T);
-        accumulateTerm(acc, rgb.j0, rgb.j1, rgb.r, rgb.w, true);
-      }
+  float T[12] = state.T_world_camera;
+  uint n = p.width * p.height, stride = p.groups * gl_WorkGroupSize.x;
+  // The rows come back with w = 0 where a test fails, and are accumulated outside any branch:
+  // lavapipe turns every accumulator update inside divergent control flow into a masked
+  // load-select-store, which made a terms pass 1.5x slower.
+  for (uint pix = gl_GlobalInvocationID.x; pix < n; pix += stride) {
+    Row icp = icpRow(pix, T);
+    accumulateTerm(acc, icp.j0, icp.j1, icp.r, icp.w, false);
+  }
+  if (PHOTOMETRIC != 0u) {
+    bool listed = p.rgb_count_slot != VKL_RGB_ALL_PIXELS;  // uniform
+    uint m = listed ? rgb_count[p.rgb_count_slot] : n;
+    for (uint k = gl_GlobalInvocationID.x; k < m; k += stride) {
+      Row rgb = rgbRow(listed ? texelFetch(rgb_pixels, int(k)).x : k, T);
+      accumulateTerm(acc, rgb.j0, rgb.j1, rgb.r, rgb.w, true);
     }
   }
   float s = workgroupTotal(acc);

@@ -56,7 +56,7 @@ struct FusionConfig {
   // the LoopRoom loop closure no longer halved the drift (docs/benchmarks.md, sessions 7-8).
   float icp_min_step = 1e-4f;
   // Workgroups of the tracker's terms pass, i.e. partial systems per iteration (each loops over
-  // its share of pixels); 0 = the device's reduction default (kernels::reduceGroups: 16 on a CPU
+  // its share of pixels); 0 = the device's reduction default (kernels::reduceGroups: 4 on a CPU
   // device, where a workgroup costs, 128 on a GPU). Sums are reproducible for a fixed value.
   uint32_t track_groups = 0;
   // Lost when the finest level has fewer inliers than this fraction of valid pixels, a larger

@@ -36,7 +36,7 @@ void requireSubgroupArithmetic(const gpu::Context& ctx) {
 }  // namespace
 
 uint32_t reduceGroups(const gpu::Context& ctx) {
-  return ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16u : VKL_REDUCE_MAX_GROUPS;
+  return ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 4u : VKL_REDUCE_MAX_GROUPS;
 }
 
 NormalEquationReducer::NormalEquationReducer(const gpu::Context& ctx)

@@ -32,9 +32,10 @@ struct NormalEquations {
 };
 
 // Workgroups of a reduction's first pass on this device: fixed per device, so the summation
-// order, and the result, is the same run to run. 128 fill a GPU; a CPU device (lavapipe) runs
-// each workgroup on one thread and pays about 0.2 ms per workgroup that waits at a barrier, so
-// 16 (a few per core) make a tracker iteration at 160x120 4x cheaper there.
+// order, and the result, is the same run to run. 128 fill a GPU. A CPU device (lavapipe) runs
+// each workgroup on one thread and pays for every workgroup that waits at a barrier (about
+// 0.12 ms each at 256 threads, even with nothing to sum), so 4 (two per core of the 2-core
+// machine) make the tracker's 19 iterations on 7-Scenes 640x480 a quarter cheaper than 16.
 uint32_t reduceGroups(const gpu::Context& ctx);
 
 class NormalEquationReducer {
