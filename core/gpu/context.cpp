@@ -296,6 +296,7 @@ void Context::release() {
   if (device_) {
     vkDeviceWaitIdle(device_);
     if (profile_pool_) vkDestroyQueryPool(device_, profile_pool_, nullptr);
+    if (kernel_pool_) vkDestroyQueryPool(device_, kernel_pool_, nullptr);
     if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);
     vkDestroyDevice(device_, nullptr);
     device_ = VK_NULL_HANDLE;
@@ -328,6 +329,28 @@ VkMemoryPropertyFlags Context::memoryTypeFlags(uint32_t type) const {
   return memory_.memoryTypes[type].propertyFlags;
 }
 
+void Context::setKernelProfiling(bool on) {
+  if (on && !kernel_pool_ && info_.timestamps) {
+    VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    qi.queryCount = kKernelMarks;
+    VKL_VK(vkCreateQueryPool(device_, &qi, nullptr, &kernel_pool_));
+  } else if (!on && kernel_pool_) {
+    vkDestroyQueryPool(device_, kernel_pool_, nullptr);
+    kernel_pool_ = VK_NULL_HANDLE;
+  }
+}
+
+void Context::markKernel(VkCommandBuffer cmd, const std::string& kernel, bool end) const {
+  if (cmd != kernel_cmd_ || kernel_cmd_ == VK_NULL_HANDLE) return;
+  // Past the pool's size the rest of the submission goes untimed (counted in the label only).
+  if (!end && 2 * kernel_marks_.size() + 2 > kKernelMarks) return;
+  if (end && (kernel_marks_.empty() || 2 * kernel_marks_.size() > kKernelMarks)) return;
+  if (!end) kernel_marks_.push_back(kernel);
+  vkCmdWriteTimestamp(cmd, end ? VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT : VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT,
+                      kernel_pool_, uint32_t(2 * kernel_marks_.size() - (end ? 1 : 2)));
+}
+
 void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record, const char* label) const {
   std::lock_guard<std::mutex> lock(submit_mutex_);
   const bool timed = profiling_ && label && profile_pool_;
@@ -348,9 +371,20 @@ void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record, 
     VKL_VK(vkBeginCommandBuffer(cmd, &bi));
     if (timed) {
       vkCmdResetQueryPool(cmd, profile_pool_, 0, 2);
+      if (kernel_pool_) {
+        vkCmdResetQueryPool(cmd, kernel_pool_, 0, kKernelMarks);
+        kernel_cmd_ = cmd;
+        kernel_marks_.clear();
+      }
       vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, profile_pool_, 0);
     }
-    record(cmd);
+    try {
+      record(cmd);
+    } catch (...) {
+      kernel_cmd_ = VK_NULL_HANDLE;
+      throw;
+    }
+    kernel_cmd_ = VK_NULL_HANDLE;
     if (timed) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, profile_pool_, 1);
     VKL_VK(vkEndCommandBuffer(cmd));
     VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
@@ -365,6 +399,16 @@ void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record, 
       VKL_VK(vkGetQueryPoolResults(device_, profile_pool_, 0, 2, sizeof(ticks), ticks, sizeof(uint64_t),
                                    VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
       profile_[label] += double(ticks[1] - ticks[0]) * info_.timestamp_period_ns * 1e-6;
+      if (kernel_pool_ && !kernel_marks_.empty()) {
+        std::vector<uint64_t> marks(2 * kernel_marks_.size());
+        VKL_VK(vkGetQueryPoolResults(device_, kernel_pool_, 0, uint32_t(marks.size()), marks.size() * sizeof(uint64_t),
+                                     marks.data(), sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+        for (size_t k = 0; k < kernel_marks_.size(); ++k) {
+          KernelTime& t = kernel_profile_[kernel_marks_[k]];
+          t.ms += double(marks[2 * k + 1] - marks[2 * k]) * info_.timestamp_period_ns * 1e-6;
+          ++t.dispatches;
+        }
+      }
     }
   } catch (...) {
     cleanup();

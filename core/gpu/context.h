@@ -72,6 +72,19 @@ class Context {
   void setProfiling(bool on) { profiling_ = on && info_.timestamps; }
   std::map<std::string, double> profile() const;
   void resetProfile();
+  // With kernel profiling on as well, every compute dispatch recorded inside a labelled
+  // submitAndWait is timed on its own (timestamps around it): milliseconds and dispatches per
+  // kernel (shader name, with its variant), summed until resetKernelProfile.
+  struct KernelTime {
+    double ms = 0.0;
+    uint64_t dispatches = 0;
+  };
+  void setKernelProfiling(bool on);
+  std::map<std::string, KernelTime> kernelProfile() const { return kernel_profile_; }
+  void resetKernelProfile() { kernel_profile_.clear(); }
+  // Called by ComputePipeline::dispatch around vkCmdDispatch; does nothing unless `cmd` is the
+  // command buffer a timed submitAndWait is recording.
+  void markKernel(VkCommandBuffer cmd, const std::string& kernel, bool end) const;
 
   // Validation messages recorded so far (warnings and errors), if validation is on.
   std::vector<std::string> validationMessages() const;
@@ -101,6 +114,11 @@ class Context {
   bool profiling_ = false;
   VkQueryPool profile_pool_ = VK_NULL_HANDLE;
   mutable std::map<std::string, double> profile_;
+  static constexpr uint32_t kKernelMarks = 4096;  // timestamps per submission (2 per dispatch)
+  VkQueryPool kernel_pool_ = VK_NULL_HANDLE;     // non-null: kernel profiling on
+  mutable VkCommandBuffer kernel_cmd_ = VK_NULL_HANDLE;  // the submission being recorded, timed
+  mutable std::vector<std::string> kernel_marks_;       // its dispatches so far
+  mutable std::map<std::string, KernelTime> kernel_profile_;
 };
 
 // One reusable command buffer with its own pool and fence, for work kept in flight while the

@@ -4,6 +4,7 @@
 
 #include "core/gpu/check.h"
 #include "shaders/embedded.h"
+#include "shaders/host_device.h"
 
 namespace vklabel::gpu {
 
@@ -125,7 +126,10 @@ VkShaderModule createShaderModule(const Context& ctx, const std::string& name) {
 }  // namespace detail
 
 ComputePipeline::ComputePipeline(const Context& ctx, const ComputePipelineDesc& desc)
-    : ctx_(&ctx), name_(desc.shader), bindings_(desc.bindings), push_bytes_(desc.push_constant_bytes) {
+    : ctx_(&ctx), name_(desc.shader), profile_name_(desc.shader), bindings_(desc.bindings),
+      push_bytes_(desc.push_constant_bytes) {
+  for (const SpecConstant& c : desc.spec_constants)
+    if (c.id == VKL_SPEC_VARIANT) profile_name_ += " [" + std::to_string(c.value) + "]";
   VkShaderModule module = VK_NULL_HANDLE;
   try {
     module = detail::createShaderModule(ctx, desc.shader);
@@ -165,6 +169,7 @@ ComputePipeline& ComputePipeline::operator=(ComputePipeline&& o) noexcept {
     release();
     ctx_ = std::exchange(o.ctx_, nullptr);
     name_ = std::move(o.name_);
+    profile_name_ = std::move(o.profile_name_);
     bindings_ = std::move(o.bindings_);
     push_bytes_ = o.push_bytes_;
     set_layout_ = std::exchange(o.set_layout_, VK_NULL_HANDLE);
@@ -181,7 +186,9 @@ void ComputePipeline::dispatch(VkCommandBuffer cmd, std::initializer_list<Resour
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
   detail::pushDescriptors(*ctx_, cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, bindings_, resources, name_);
   if (push_bytes_) vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_, push);
+  ctx_->markKernel(cmd, profile_name_, false);
   vkCmdDispatch(cmd, gx, gy, gz);
+  ctx_->markKernel(cmd, profile_name_, true);
 }
 
 GpuTimer::GpuTimer(const Context& ctx, uint32_t max_marks) : ctx_(ctx), max_(max_marks) {

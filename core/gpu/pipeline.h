@@ -69,6 +69,7 @@ class ComputePipeline {
  private:
   const Context* ctx_ = nullptr;
   std::string name_;
+  std::string profile_name_;  // name_ and its variant (VKL_SPEC_VARIANT), for kernel profiling
   std::vector<BindingKind> bindings_;
   uint32_t push_bytes_ = 0;
   VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;

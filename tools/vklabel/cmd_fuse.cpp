@@ -206,6 +206,7 @@ double percentile(std::vector<double> v, double q) {
 struct BenchRun {
   std::vector<double> frame_ms, gpu_ms, loop_check_ms, event_ms, deformed_ms;
   std::map<std::string, std::vector<double>> gpu_stage_ms;  // per GPU stage, per frame it ran in
+  std::map<std::string, gpu::Context::KernelTime> kernels;  // summed over all frames (kernel profiling)
   std::map<std::string, int> events;         // per kind of loop event
   fusion::LoopCost deformed_cost;            // summed over the events that deformed the map
   int lost = 0;
@@ -220,6 +221,7 @@ BenchRun runBench(gpu::Context& ctx, const Intrinsics& K, const fusion::FusionCo
                   const std::function<Frame(int)>& frame, bool quiet) {
   fusion::FusionEngine engine(ctx, K, config);
   BenchRun run;
+  ctx.resetKernelProfile();
   std::vector<double> timestamps;
   for (int k = 0; k < frames && !g_interrupted; ++k) {
     const Frame f = frame(k);
@@ -250,6 +252,7 @@ BenchRun runBench(gpu::Context& ctx, const Intrinsics& K, const fusion::FusionCo
   const auto& corrected = engine.trajectory();
   for (size_t i = 0; i < timestamps.size(); ++i) run.trajectory.poses.push_back({timestamps[i], corrected[i]});
   run.map = engine.downloadMap();
+  run.kernels = ctx.kernelProfile();
   return run;
 }
 
@@ -332,11 +335,18 @@ double runOpen3dPeer(const Open3dPeerOptions& peer, io::FrameSource& log, const 
   return ms;
 }
 
-void benchFuse(const GlobalOptions& global, const FuseOptions& o, const Open3dPeerOptions& peer) {
+struct BenchFuseOptions {
+  bool kernels = false;  // time every dispatch too
+  Open3dPeerOptions open3d;
+};
+
+void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFuseOptions& bo) {
+  const Open3dPeerOptions& peer = bo.open3d;
   auto log = io::openLog(o.log, o.log_options);
   gpu::Context ctx(contextOptions(global));
   const Intrinsics K = fusedIntrinsics(*log, o.downsample);
   ctx.setProfiling(true);
+  ctx.setKernelProfiling(bo.kernels);
   const int end = o.frames < 0 ? int(log->size()) : std::min(int(log->size()), o.start + o.frames);
   io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, downsampler(o.downsample));
   const BenchRun run = runBench(ctx, K, configFor(o), end - o.start, [&](int) { return frames.next(); }, o.quiet);
@@ -353,6 +363,18 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const Open3dPe
     for (double x : v) sum += x;
     std::printf("  %-12s mean %8.3f ms, median %8.3f ms, p99 %8.3f ms (%zu frames)\n", k.c_str(), sum / double(n),
                 percentile(v, 0.5), percentile(v, 0.99), v.size());
+  }
+  if (bo.kernels) {
+    // Sorted by time; each dispatch is timed alone, so the sum exceeds the stages' by the gaps.
+    std::vector<std::pair<std::string, gpu::Context::KernelTime>> kernels(run.kernels.begin(), run.kernels.end());
+    std::sort(kernels.begin(), kernels.end(), [](const auto& a, const auto& b) { return a.second.ms > b.second.ms; });
+    double sum = 0;
+    for (const auto& [k, t] : kernels) sum += t.ms;
+    std::printf("GPU time per kernel (each dispatch timed alone), mean per frame over all frames: %.2f ms in all\n",
+                sum / double(n));
+    for (const auto& [k, t] : kernels)
+      std::printf("  %-34s %8.3f ms %5.1f %%  %6.1f dispatches\n", k.c_str(), t.ms / double(n), 100.0 * t.ms / sum,
+                  double(t.dispatches) / double(n));
   }
   printLoopEvents(run, configFor(o));
   if (const auto gt = log->groundTruth(); gt && gt->size() >= 3) printAte("corrected trajectory", *gt, run.trajectory);
@@ -538,19 +560,22 @@ void registerBenchLoop(CLI::App& bench, const GlobalOptions& global) {
 
 void registerBenchFuse(CLI::App& bench, const GlobalOptions& global) {
   static FuseOptions o;
-  static Open3dPeerOptions peer;
+  static BenchFuseOptions bo;
   CLI::App* sub = bench.add_subcommand(
       "fuse", "Fusion speed on a log: wall and GPU ms/frame (median, p99), GPU time per stage, loop-closure events "
               "and cost per event, ATE when the log has ground truth, surfels, memory; with --open3d, Open3D's "
               "dense SLAM on the same frames in the same run");
   sub->add_option("log", o.log, "RGB-D log")->required();
   addFusionOptions(sub, o);
-  sub->add_option("--open3d", peer.python,
+  sub->add_flag("--kernels", bo.kernels,
+               "Also time every compute dispatch on its own and print GPU time per kernel (adds a little time)");
+  sub->add_option("--open3d", bo.open3d.python,
                   "Python with open3d (pip install open3d): afterwards runs tools/bench_open3d.py, Open3D's tensor "
                   "slam.Model, on the same frames (the peer), and prints its ms/frame, ATE and the ratio");
-  sub->add_option("--open3d-script", peer.script, "Path of bench_open3d.py");
-  sub->add_option("--open3d-voxel", peer.voxel_m, "The peer's TSDF voxel size in metres")->check(CLI::PositiveNumber);
-  sub->callback([&global] { benchFuse(global, o, peer); });
+  sub->add_option("--open3d-script", bo.open3d.script, "Path of bench_open3d.py");
+  sub->add_option("--open3d-voxel", bo.open3d.voxel_m, "The peer's TSDF voxel size in metres")
+      ->check(CLI::PositiveNumber);
+  sub->callback([&global] { benchFuse(global, o, bo); });
 }
 
 }  // namespace vklabel::cli
