@@ -295,6 +295,7 @@ TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPredictio
         p.groups = groups_;
         p.level_end = it + 1 == iterations;
         p.rgb_count_slot = model.rgb_count_slot[level];
+        p.icp_checkerboard = level == 0 && K.width * K.height >= config_.icp_checkerboard_min_pixels;
         terms_[rgb_weight > 0.0f].dispatch(
             cmd,
             {frame.vertex[level], frame.normal[level], frame.intensity_gradient[level], model.vertex[level],

@@ -2,6 +2,8 @@
 // and the photometric term doing what ICP cannot: tracking a slide along a textured wall.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "core/fusion/stages.h"
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
@@ -104,11 +106,14 @@ void expectSystemsNear(const kernels::NormalEquations& gpu, const kernels::Norma
 TEST_F(TrackingTest, OneStepMatchesTheCpuReferenceOnEveryLevel) {
   Scene scene(ctx(), false);
   const Eigen::Isometry3d T1 = shifted(0.01, -0.005, 0.5);
-  // Both pipeline variants: with the photometric term and ICP only (a specialization constant).
-  for (int run = 0; run < 6; ++run) {
-    const float rgb_weight = run < 3 ? 0.1f : 0.0f;
-    const int level = run % 3;
+  // Both pipeline variants: with the photometric term and ICP only (a specialization constant);
+  // then level 0 with its ICP rows on the checkerboard, with both.
+  for (int run = 0; run < 8; ++run) {
+    const float rgb_weight = run < 3 || run == 6 ? 0.1f : 0.0f;
+    const int level = run < 6 ? run % 3 : 0;
+    const bool checker = run >= 6;
     FusionConfig c;
+    c.icp_checkerboard_min_pixels = checker ? 0 : std::numeric_limits<int>::max();
     c.icp_iterations = {0, 0, 0};
     c.icp_iterations[size_t(level)] = 1;
     c.rgb_weight = rgb_weight;  // 0.1: both terms matter in the comparison
@@ -121,7 +126,8 @@ TEST_F(TrackingTest, OneStepMatchesTheCpuReferenceOnEveryLevel) {
     const fusion::TrackingResult res = tracker.run(rig.f1, rig.model, T0);
     const auto cpu = fusion::trackingSystemReference(rig.maps(level), T0,
                                                      Eigen::Isometry3d::Identity(), c, c.rgb_weight);
-    SCOPED_TRACE("level " + std::to_string(level) + ", rgb_weight " + std::to_string(rgb_weight));
+    SCOPED_TRACE("level " + std::to_string(level) + ", rgb_weight " + std::to_string(rgb_weight) +
+                 (checker ? ", ICP on the checkerboard" : ""));
     ASSERT_GT(cpu.count, 100u);
     if (rgb_weight > 0.0f)
       ASSERT_GT(cpu.secondary_count, 100u);
