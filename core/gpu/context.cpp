@@ -343,12 +343,17 @@ void Context::setKernelProfiling(bool on) {
 
 void Context::markKernel(VkCommandBuffer cmd, const std::string& kernel, bool end) const {
   if (cmd != kernel_cmd_ || kernel_cmd_ == VK_NULL_HANDLE) return;
+  if (end) {
+    if (kernel_open_)
+      vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, kernel_pool_, uint32_t(2 * kernel_marks_.size() - 1));
+    kernel_open_ = false;
+    return;
+  }
   // Past the pool's size the rest of the submission goes untimed (counted in the label only).
-  if (!end && 2 * kernel_marks_.size() + 2 > kKernelMarks) return;
-  if (end && (kernel_marks_.empty() || 2 * kernel_marks_.size() > kKernelMarks)) return;
-  if (!end) kernel_marks_.push_back(kernel);
-  vkCmdWriteTimestamp(cmd, end ? VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT : VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT,
-                      kernel_pool_, uint32_t(2 * kernel_marks_.size() - (end ? 1 : 2)));
+  kernel_open_ = 2 * kernel_marks_.size() + 2 <= kKernelMarks;
+  if (!kernel_open_) return;
+  kernel_marks_.push_back(kernel);
+  vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, kernel_pool_, uint32_t(2 * kernel_marks_.size() - 2));
 }
 
 void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record, const char* label) const {
@@ -375,6 +380,7 @@ void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record, 
         vkCmdResetQueryPool(cmd, kernel_pool_, 0, kKernelMarks);
         kernel_cmd_ = cmd;
         kernel_marks_.clear();
+        kernel_open_ = false;
       }
       vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, profile_pool_, 0);
     }

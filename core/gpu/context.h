@@ -118,6 +118,7 @@ class Context {
   VkQueryPool kernel_pool_ = VK_NULL_HANDLE;     // non-null: kernel profiling on
   mutable VkCommandBuffer kernel_cmd_ = VK_NULL_HANDLE;  // the submission being recorded, timed
   mutable std::vector<std::string> kernel_marks_;       // its dispatches so far
+  mutable bool kernel_open_ = false;                    // the last dispatch's start was timed
   mutable std::map<std::string, KernelTime> kernel_profile_;
 };
 

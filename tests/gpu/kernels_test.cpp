@@ -233,6 +233,23 @@ TEST_F(Kernels, KernelProfilingTimesEachDispatchOfALabelledSubmission) {
   EXPECT_LE(sum, c.profile()["twice"] * 1.01 + 1e-3) << "the dispatches lie within their submissions";
   const uint32_t kept = sums.download(1, compaction.blocks(n))[0];
   EXPECT_EQ(idx.download(kept), kernels::streamCompactionReference(flags));
+  // More dispatches than the timestamp pool holds: the first 2048 are timed, the rest not.
+  c.resetKernelProfile();
+  c.submitAndWait([&](VkCommandBuffer cmd) {
+    for (int k = 0; k < 700; ++k) {
+      compaction.record(cmd, f, 1000, sums, idx);
+      gpu::computeBarrier(cmd);
+    }
+  }, "many");
+  uint64_t timed = 0;
+  double many_ms = 0;
+  for (const auto& [k, t] : c.kernelProfile()) {
+    timed += t.dispatches;
+    many_ms += t.ms;
+    EXPECT_GE(t.ms, 0.0) << k;
+  }
+  EXPECT_EQ(timed, 2048u);
+  EXPECT_LE(many_ms, c.profile()["many"] * 1.01 + 1e-3);
   c.setKernelProfiling(false);
   c.resetKernelProfile();
   c.submitAndWait(compact, "off");
