@@ -326,9 +326,14 @@ double runOpen3dPeer(const Open3dPeerOptions& peer, io::FrameSource& log, const 
   const fs::path trajectory = dir / "open3d-trajectory.txt";
   char voxel[32];
   std::snprintf(voxel, sizeof voxel, "%g", peer.voxel_m);
+  auto quoted = [](const std::string& s) {  // for the shell: '...' with each ' as '\''
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
   const double ms = runPeer("open3d",
-                            peer.python + " " + peer.script + " " + dir.string() + " --voxel " + voxel +
-                                " --trajectory " + trajectory.string(),
+                            peer.python + " " + quoted(peer.script) + " " + quoted(dir.string()) + " --voxel " + voxel +
+                                " --trajectory " + quoted(trajectory.string()),
                             "open3d slam.Model per frame: median %lf ms");
   if (const auto gt = log.groundTruth(); gt && gt->size() >= 3)
     printAte("open3d slam.Model", *gt, io::readTumTrajectory(trajectory.string()));
@@ -365,7 +370,8 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
                 percentile(v, 0.5), percentile(v, 0.99), v.size());
   }
   if (bo.kernels) {
-    // Sorted by time; each dispatch is timed alone, so the sum exceeds the stages' by the gaps.
+    // Sorted by time; each dispatch is timed alone, so the sum falls short of the stages' total by
+    // the gaps between dispatches (barriers, copies, fills).
     std::vector<std::pair<std::string, gpu::Context::KernelTime>> kernels(run.kernels.begin(), run.kernels.end());
     std::sort(kernels.begin(), kernels.end(), [](const auto& a, const auto& b) { return a.second.ms > b.second.ms; });
     double sum = 0;
