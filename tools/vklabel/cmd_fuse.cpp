@@ -353,8 +353,10 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   ctx.setProfiling(true);
   ctx.setKernelProfiling(bo.kernels);
   const int end = o.frames < 0 ? int(log->size()) : std::min(int(log->size()), o.start + o.frames);
-  io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, downsampler(o.downsample));
-  const BenchRun run = runBench(ctx, K, configFor(o), end - o.start, [&](int) { return frames.next(); }, o.quiet);
+  const BenchRun run = [&] {  // the reader thread is joined before the peer reads the log again
+    io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, downsampler(o.downsample));
+    return runBench(ctx, K, configFor(o), end - o.start, [&](int) { return frames.next(); }, o.quiet);
+  }();
   const size_t n = run.frame_ms.size();
   std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
   std::printf("log: %s, %zu frames at %dx%d\n", o.log.c_str(), n, K.width, K.height);
