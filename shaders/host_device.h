@@ -205,7 +205,14 @@ VKL_STRUCT(PredictParams) {
   float max_splat_px;  // largest splat half-size in pixels
   uint depth_drop_bits;  // low bits of the ray depth's float left out of the splat key (splatDepthDropBits)
   uint surfel_filter;  // VKL_PREDICT_ACTIVE / _INACTIVE / _ALL
+  // With surfel_filter VKL_PREDICT_ACTIVE and mark_inactive 1, each inactive surfel of confidence
+  // >= mark_min_conf whose splat box meets the image sets the bit of the VKL_COVERAGE_CELL_PX
+  // cell of its (clamped) centre pixel (ModelPredictor::inactiveCoverageBound).
+  uint mark_inactive;
+  float mark_min_conf;
+  uint cells_x;  // cells per row, ceil(width / VKL_COVERAGE_CELL_PX)
 };
+#define VKL_COVERAGE_CELL_PX 4u
 // Which surfels a prediction splats (loop closure predicts the inactive model too).
 #define VKL_PREDICT_ACTIVE 0u    // updated within active_window frames
 #define VKL_PREDICT_INACTIVE 1u  // not updated for more than active_window frames
@@ -341,7 +348,7 @@ static_assert(sizeof(NodePoint) == 16);
 static_assert(sizeof(NodeWeightParams) == 16);
 static_assert(sizeof(ReactivateParams) == 88);
 static_assert(sizeof(ViewTransformParams) == 64);
-static_assert(sizeof(PredictParams) == 100);
+static_assert(sizeof(PredictParams) == 112);
 static_assert(sizeof(TrackParams) == 108);
 static_assert(sizeof(TrackSelectParams) == 12);
 static_assert(sizeof(TrackState) == 192);

@@ -23,7 +23,26 @@ layout(local_size_x = 256) in;
 layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[] read as texels (fetchSurfel)
 layout(std430, binding = 1) buffer Keys { uint64_t keys[]; };
 layout(binding = 2) uniform usamplerBuffer keys_seen;  // the same keys as 32-bit texels
+layout(std430, binding = 3) buffer Cells { uint cell_bits[]; };  // mark_inactive: one bit per cell
 layout(push_constant) uniform Push { PredictParams p; };
+
+// Loop closure's coverage pre-test, in fusion's splat of the active model: an inactive surfel
+// marks the cell of its centre pixel (clamped to the image) when its splat box, at most
+// max_splat_px a side, meets the image. Every pixel an inactive prediction at this pose would
+// cover then lies within max_splat_px of a marked cell, for a few atomics instead of a second
+// splat over the whole map.
+void markInactive(Surfel s, float radius) {
+  vec3 c = transformPoint(p.T_camera_world, vec3(s.x, s.y, s.z));
+  if (c.z <= 0.05) return;
+  int half_px = int(min(ceil(radius * p.fx / c.z), p.max_splat_px));
+  int u0 = int(round(p.fx * c.x / c.z + p.cx)), v0 = int(round(p.fy * c.y / c.z + p.cy));
+  if (u0 + half_px < 0 || v0 + half_px < 0 || u0 - half_px >= int(p.width) || v0 - half_px >= int(p.height)) return;
+  uint cell = uint(clamp(v0, 0, int(p.height) - 1)) / VKL_COVERAGE_CELL_PX * p.cells_x +
+              uint(clamp(u0, 0, int(p.width) - 1)) / VKL_COVERAGE_CELL_PX;
+  uint bit = 1u << (cell & 31u);
+  // Most cells hold many surfels: a plain read first skips the atomic once the bit is set.
+  if ((cell_bits[cell >> 5] & bit) == 0u) atomicOr(cell_bits[cell >> 5], bit);
+}
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
@@ -31,6 +50,10 @@ void main() {
   Surfel s = fetchSurfel(surfels, i);
   vec2 cr = unpackHalf2x16(s.conf_radius);
   bool is_active = p.time - s.last_seen <= p.active_window;
+  if (p.mark_inactive != 0u && !is_active) {
+    if (cr.x >= p.mark_min_conf) markInactive(s, cr.y);
+    return;
+  }
   if (cr.x < p.min_conf || (p.surfel_filter == VKL_PREDICT_ACTIVE && !is_active) || (p.surfel_filter == VKL_PREDICT_INACTIVE && is_active))
     return;
   vec3 c = transformPoint(p.T_camera_world, vec3(s.x, s.y, s.z));

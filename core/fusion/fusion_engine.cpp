@@ -114,9 +114,15 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
   const auto t2 = clock::now();
   const bool fused = r.status != TrackingStatus::Lost;
   const uint32_t first_new = m.surfels.count;  // the index of the frame's first new surfel
+  // Loop closure (ElasticFusion Sec. 5): only once surfels can have become inactive.
+  const bool loop_check = config_.loop_closure && r.status == TrackingStatus::Tracked &&
+                          m.time > config_.active_window &&
+                          m.time % std::max(config_.loop_check_interval, 1u) == 0;
   if (fused) {
+    // The local loop check's coverage test comes from this splat, at the same pose.
     m.predictor.run(m.surfels, T, m.time, 0.0f, m.index, ModelPredictor::Filter::Active,
-                    ModelPredictor::Maps::IndexOnly);
+                    ModelPredictor::Maps::IndexOnly,
+                    loop_check ? std::optional(config_.prediction_min_confidence) : std::nullopt);
     const FusionStats fs = m.fuser.run(m.frame, T, m.time, m.index, m.surfels);
     r.added = fs.added;
     r.removed = fs.removed;
@@ -131,11 +137,9 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
   else if (fused)
     m.predictor.run(m.surfels, T, m.time, min_conf, m.prediction);
   const auto t4 = clock::now();
-  // Loop closure (ElasticFusion Sec. 5): only once surfels can have become inactive.
-  if (config_.loop_closure && r.status == TrackingStatus::Tracked && m.time > config_.active_window &&
-      m.time % std::max(config_.loop_check_interval, 1u) == 0) {
+  if (loop_check) {
     LoopCloser::Result lr = m.loop.close(LoopKind::Local, m.surfels, m.prediction, T, m.time, m.predictor, m.tracker,
-                                         m.trajectory, m.ferns.keyframes());
+                                         m.trajectory, m.ferns.keyframes(), m.predictor.inactiveCoverageBound(T));
     if (!lr.accepted) {
       // Global: a keyframe from before the active window that looks like this frame.
       const FernMatch fm = m.ferns.bestMatch(fernCode(), m.time - config_.active_window);

@@ -123,7 +123,7 @@ LoopCloser::LoopCloser(const gpu::Context& ctx, const FusionConfig& config, cons
 LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const ModelPrediction& active,
                                      const Eigen::Isometry3d& T_guess, uint32_t time, const ModelPredictor& predictor,
                                      const Tracker& tracker, std::vector<Eigen::Isometry3d>& trajectory,
-                                     std::vector<FernKeyframe>& keyframes) {
+                                     std::vector<FernKeyframe>& keyframes, std::optional<double> inactive_bound) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   Result res;
@@ -134,16 +134,24 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
     step += std::chrono::duration<double, std::milli>(now - last).count();
     last = now;
   };
+  bool bound_only = false;  // ev.inactive_fraction is inactive_bound, not the predicted view's
   auto reject = [&](const char* why) {
     ev.kind = LoopKind::None;
     char detail[160];
-    std::snprintf(detail, sizeof(detail), " (inactive view %.2f; inliers %.2f; rmse %.1f mm; covariance %.2g)",
-                  ev.inactive_fraction, ev.inlier_fraction, 1e3 * ev.rmse_m, ev.covariance);
+    std::snprintf(detail, sizeof(detail), " (inactive view %s%.2f; inliers %.2f; rmse %.1f mm; covariance %.2g)",
+                  bound_only ? "at most " : "", ev.inactive_fraction, ev.inlier_fraction, 1e3 * ev.rmse_m,
+                  ev.covariance);
     ev.rejected = std::string(loopKindName(kind)) + ": " + why + detail;
     ev.ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
     return res;
   };
   const Eigen::Isometry3d& T_active = active.T_world_camera;
+  if (inactive_bound && *inactive_bound < config_.loop_min_inactive_fraction) {
+    bound_only = true;
+    ev.inactive_fraction = *inactive_bound;
+    lap(ev.cost.inactive);
+    return reject("too little of the inactive model in view");
+  }
   // The inactive model with the same confidence as the tracking prediction (EF: its confidence
   // threshold for both).
   // Index map first: most checks end at the coverage test.

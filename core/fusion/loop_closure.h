@@ -39,7 +39,7 @@ struct LoopEvent {
   std::string rejected;           // why an attempt was refused (kind None); no commas (CSV)
   double correction_m = 0.0, correction_deg = 0.0;  // of the current pose
   double rmse_m = 0.0, inlier_fraction = 0.0, covariance = 0.0;
-  double inactive_fraction = 0.0;  // of the image covered by the inactive model's view
+  double inactive_fraction = 0.0;  // of the image covered by the inactive model's view (or its bound, see close)
   uint32_t constraints = 0;
   int graph_nodes = 0, iterations = 0;
   double max_constraint_error_m = 0.0;
@@ -84,9 +84,13 @@ class LoopCloser {
   // `active` was predicted (active surfels) at the current pose; the inactive model is
   // predicted at `T_guess` and the active view registered against it starting from T_guess.
   // On acceptance the map, `trajectory` (pose per frame time) and `keyframes` are deformed.
+  // inactive_bound, when known, bounds the inactive view's coverage from above
+  // (ModelPredictor::inactiveCoverageBound at T_guess): below loop_min_inactive_fraction the
+  // attempt ends there, without predicting the inactive model.
   Result close(LoopKind kind, SurfelStore& surfels, const ModelPrediction& active, const Eigen::Isometry3d& T_guess,
                uint32_t time, const ModelPredictor& predictor, const Tracker& tracker,
-               std::vector<Eigen::Isometry3d>& trajectory, std::vector<FernKeyframe>& keyframes);
+               std::vector<Eigen::Isometry3d>& trajectory, std::vector<FernKeyframe>& keyframes,
+               std::optional<double> inactive_bound = std::nullopt);
 
   // A prediction of the whole map at a pose (relocalisation), kept here as scratch space.
   ModelPrediction& scratch() { return inactive_; }

@@ -18,7 +18,7 @@ constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 // predict_splat.comp: the map read as texels, the keys as storage (atomics); the gather reads
 // the keys as texels and writes the maps.
 using K = BindingKind;
-const std::vector<BindingKind> kSplatBindings{K::TexelUvec4, K::StorageBuffer, K::TexelUint};
+const std::vector<BindingKind> kSplatBindings{K::TexelUvec4, K::StorageBuffer, K::TexelUint, K::StorageBuffer};
 const std::vector<BindingKind> kGatherBindings{K::TexelUvec4,     K::TexelUint,     K::StorageBuffer, K::StorageBuffer,
                                                K::StorageBuffer, K::StorageBuffer, K::StorageBuffer};
 
@@ -169,7 +169,10 @@ ModelPredictor::ModelPredictor(const gpu::Context& ctx, const FusionConfig& c, c
                         sizeof(L::TrackSelectParams))),
       intensity_pyramid_(ctx, kernels::PyramidKind::Intensity),
       compaction_(ctx),
-      rgb_flags_(ctx, size_t(K.width) * K.height) {}
+      rgb_flags_(ctx, size_t(K.width) * K.height),
+      cells_x_(divUp(uint32_t(K.width), VKL_COVERAGE_CELL_PX)),
+      cells_y_(divUp(uint32_t(K.height), VKL_COVERAGE_CELL_PX)),
+      inactive_cells_(ctx, divUp(cells_x_ * cells_y_, 32u), 0, gpu::Memory::HostVisible) {}
 
 L::PredictParams ModelPredictor::params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const {
   L::PredictParams p{};
@@ -237,7 +240,10 @@ void ModelPredictor::refresh(const SurfelStore& surfels, const ModelPrediction& 
 }
 
 void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time,
-                         float min_conf, ModelPrediction& out, Filter filter, Maps maps) const {
+                         float min_conf, ModelPrediction& out, Filter filter, Maps maps,
+                         std::optional<float> mark_inactive_min_conf) const {
+  VKL_CHECK(!mark_inactive_min_conf || filter == Filter::Active)
+      << "ModelPredictor::run: inactive surfels are marked only in a prediction of the active model";
   out.T_world_camera = T_world_camera;
   L::PredictParams p = params(surfels, T_world_camera);
   p.time = time;
@@ -246,15 +252,56 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
   p.max_splat_px = config_.max_splat_px;
   p.depth_drop_bits = depth_drop_bits_;
   p.surfel_filter = uint32_t(filter);
+  p.mark_inactive = mark_inactive_min_conf.has_value();
+  p.mark_min_conf = mark_inactive_min_conf.value_or(0.0f);
+  p.cells_x = cells_x_;
+  marked_T_world_camera_ = mark_inactive_min_conf ? std::optional(T_world_camera) : std::nullopt;
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
     out.splat_key.recordFill(cmd, VKL_EMPTY_KEY);
+    if (p.mark_inactive) inactive_cells_.recordFill(cmd, 0);
     gpu::computeBarrier(cmd);
     if (surfels.count) {
-      splat_.dispatch(cmd, {surfels.map(), out.splat_key, out.splat_key}, p, divUp(surfels.count, 256));
+      splat_.dispatch(cmd, {surfels.map(), out.splat_key, out.splat_key, inactive_cells_}, p,
+                      divUp(surfels.count, 256));
       gpu::computeBarrier(cmd);
     }
     recordMaps(cmd, surfels, p, out, maps);
   }, profileLabel(maps));
+}
+
+double ModelPredictor::inactiveCoverageBound(const Eigen::Isometry3d& T_world_camera) const {
+  VKL_CHECK(marked_T_world_camera_ && marked_T_world_camera_->matrix() == T_world_camera.matrix())
+      << "ModelPredictor::inactiveCoverageBound: the last prediction did not mark inactive surfels at this pose";
+  const std::span<const uint32_t> bits = inactive_cells_.hostView();
+  return coverageBound(bits, cells_x_, cells_y_, K_.width, K_.height, int(std::ceil(config_.max_splat_px)));
+}
+
+double coverageBound(std::span<const uint32_t> cell_bits, uint32_t cells_x, uint32_t cells_y, int width, int height,
+                     int dilation_px) {
+  VKL_CHECK(cell_bits.size() * 32 >= size_t(cells_x) * cells_y) << "coverageBound: too few cell bits";
+  const int C = int(VKL_COVERAGE_CELL_PX);
+  auto marked = [&](int cx, int cy) {
+    const size_t cell = size_t(cy) * cells_x + size_t(cx);
+    return (cell_bits[cell >> 5] >> (cell & 31)) & 1u;
+  };
+  // Per cell row, the pixel columns within dilation_px of a marked cell of that row; then a pixel
+  // counts when a cell row within dilation_px of its row marks its column.
+  std::vector<std::vector<uint8_t>> near_columns(cells_y, std::vector<uint8_t>(size_t(width), 0));
+  for (uint32_t cy = 0; cy < cells_y; ++cy)
+    for (uint32_t cx = 0; cx < cells_x; ++cx)
+      if (marked(int(cx), int(cy)))
+        for (int u = std::max(0, int(cx) * C - dilation_px); u < std::min(width, (int(cx) + 1) * C + dilation_px); ++u)
+          near_columns[cy][size_t(u)] = 1;
+  size_t covered = 0;
+  for (int v = 0; v < height; ++v) {
+    const int cy0 = std::max(0, v - dilation_px) / C, cy1 = std::min(height - 1, v + dilation_px) / C;
+    for (int u = 0; u < width; ++u) {
+      bool near = false;
+      for (int cy = cy0; cy <= cy1 && !near; ++cy) near = near_columns[size_t(cy)][size_t(u)];
+      covered += near;
+    }
+  }
+  return double(covered) / (double(width) * height);
 }
 
 Tracker::Tracker(const gpu::Context& ctx, const FusionConfig& c)

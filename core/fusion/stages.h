@@ -4,6 +4,8 @@
 // All GPU state lives in the stage that owns it; inputs and outputs are explicit.
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
+#include <span>
 #include <vector>
 
 #include "core/fusion/fusion_config.h"
@@ -97,8 +99,16 @@ class ModelPredictor {
   enum class Maps { All, IndexOnly };
   // The GPU profile label of a run (`vklabel bench fuse` times the two kinds apart).
   static const char* profileLabel(Maps maps) { return maps == Maps::IndexOnly ? "predict_index" : "predict"; }
+  // With mark_inactive_min_conf (Filter::Active only), the splat also marks where the inactive
+  // surfels of at least that confidence project, for inactiveCoverageBound.
   void run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time, float min_conf,
-           ModelPrediction& out, Filter filter = Filter::Active, Maps maps = Maps::All) const;
+           ModelPrediction& out, Filter filter = Filter::Active, Maps maps = Maps::All,
+           std::optional<float> mark_inactive_min_conf = std::nullopt) const;
+  // After a run that marked inactive surfels at T_world_camera: an upper bound on the share of
+  // the image an inactive prediction there (Filter::Inactive, the same confidence) covers, for
+  // the surfels unchanged or removed since (loop closure rejects most checks on it, without
+  // splatting the inactive model).
+  double inactiveCoverageBound(const Eigen::Isometry3d& T_world_camera) const;
   // The rest of an IndexOnly prediction (the map unchanged since): the same maps as Maps::All,
   // gathered from the splat keys the prediction left in `out`.
   void completeMaps(const SurfelStore& surfels, ModelPrediction& out) const;
@@ -122,11 +132,19 @@ class ModelPredictor {
   kernels::PyramidDown intensity_pyramid_;
   kernels::StreamCompaction compaction_;
   mutable gpu::Buffer<uint32_t> rgb_flags_;  // track_select.comp's output, one level at a time
+  uint32_t cells_x_, cells_y_;               // VKL_COVERAGE_CELL_PX cells of the image
+  gpu::Buffer<uint32_t> inactive_cells_;     // one bit per cell (predict_splat.comp's markInactive)
+  mutable std::optional<Eigen::Isometry3d> marked_T_world_camera_;  // the pose of the last marking run
   gpu::layout::PredictParams params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const;
   // The gather (and for Maps::All the pyramids and the photometric pixels) after the splat.
   void recordMaps(VkCommandBuffer cmd, const SurfelStore& surfels, const gpu::layout::PredictParams& p,
                   ModelPrediction& out, Maps maps) const;
 };
+
+// The share of a width x height image within dilation_px (Chebyshev) of a marked cell
+// (VKL_COVERAGE_CELL_PX pixels a side, row-major bits, cells_x per row).
+double coverageBound(std::span<const uint32_t> cell_bits, uint32_t cells_x, uint32_t cells_y, int width, int height,
+                     int dilation_px);
 
 struct TrackingResult {
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();

@@ -324,6 +324,77 @@ TEST_F(KernelParityTest, SplatKeysPickTheCentredSurfelAndSkipUnpredictedOnes) {
   EXPECT_EQ(vertex[0], Eigen::Vector4f::Zero());
 }
 
+TEST(InactiveCoverage, BoundCountsThePixelsNearMarkedCells) {
+  const int w = 40, h = 24;  // 10 x 6 cells of 4 px
+  const uint32_t cx = 10, cy = 6;
+  std::vector<uint32_t> bits(2, 0u);
+  auto mark = [&](uint32_t x, uint32_t y) { bits[(y * cx + x) >> 5] |= 1u << ((y * cx + x) & 31u); };
+  EXPECT_EQ(fusion::coverageBound(bits, cx, cy, w, h, 2), 0.0);
+  mark(4, 3);  // inside: the cell and 2 px around it
+  EXPECT_DOUBLE_EQ(fusion::coverageBound(bits, cx, cy, w, h, 2), 8.0 * 8.0 / (w * h));
+  mark(0, 0);  // a corner: the image clips the border
+  EXPECT_DOUBLE_EQ(fusion::coverageBound(bits, cx, cy, w, h, 2), (64.0 + 36.0) / (w * h));
+  EXPECT_DOUBLE_EQ(fusion::coverageBound(bits, cx, cy, w, h, 0), (16.0 + 16.0) / (w * h));
+  std::fill(bits.begin(), bits.end(), ~0u);
+  EXPECT_DOUBLE_EQ(fusion::coverageBound(bits, cx, cy, w, h, 2), 1.0);
+}
+
+// Fusion's splat marks where inactive surfels project; the bound it gives must hold the share
+// of the image an inactive prediction at the same pose covers (loop closure rejects checks on
+// it), and be close to it for a compact patch. Marking leaves the active index map as it was.
+TEST_F(KernelParityTest, InactiveCoverageBoundsTheInactivePrediction) {
+  const Intrinsics K = camera();
+  FusionConfig config;
+  config.capacity = 20000;
+  const uint32_t time = 500, old = time - config.active_window - 1;
+  const float min_conf = config.prediction_min_confidence;
+  std::vector<Surfel> surfels;
+  auto add = [&](int u, int v, float z, float conf, uint32_t last_seen) {
+    SurfelValues s;
+    s.position = {float((u - K.cx) / K.fx) * z, float((v - K.cy) / K.fy) * z, z};
+    s.normal = Eigen::Vector3f(0, 0, -1);
+    s.confidence = conf;
+    s.radius = 1.5f * z / float(K.fx);
+    s.color = 0x808080u;
+    s.init_time = 0;
+    s.last_seen = last_seen;
+    surfels.push_back(fusion::encodeSurfel(s));
+  };
+  for (int v = 20; v < 60; ++v)
+    for (int u = 30; u < 90; ++u) add(u, v, 1.0f, 20.0f, old);  // the inactive patch
+  for (int v = 70; v < 110; v += 2)
+    for (int u = 10; u < 150; u += 2) {
+      add(u, v, 1.2f, 20.0f, time);      // active: not marked
+      add(u + 1, v, 1.3f, 1.0f, old);    // inactive below the confidence: not marked
+    }
+  add(-6, 50, 1.0f, 20.0f, old);   // centre 6 px left of the image: its splat misses it
+  ASSERT_LE(surfels.size(), config.capacity);
+  fusion::SurfelStore store(ctx(), config.capacity);
+  upload(store, surfels);
+  fusion::ModelPredictor predictor(ctx(), config, K);
+  fusion::ModelPrediction plain(ctx(), K), marked(ctx(), K), inactive(ctx(), K);
+  using F = fusion::ModelPredictor::Filter;
+  using M = fusion::ModelPredictor::Maps;
+  const Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  predictor.run(store, T, time, 0.0f, plain, F::Active, M::IndexOnly);
+  predictor.run(store, T, time, 0.0f, marked, F::Active, M::IndexOnly, min_conf);
+  EXPECT_EQ(countDifferent(plain.index_map.download(), marked.index_map.download()), 0u);
+  const double bound = predictor.inactiveCoverageBound(T);
+  predictor.run(store, T, time, min_conf, inactive, F::Inactive, M::IndexOnly);
+  size_t covered = 0;
+  for (uint32_t id : inactive.index_map.download()) covered += id != kEmpty;
+  const double share = double(covered) / (double(K.width) * K.height);
+  EXPECT_GT(share, 0.12);  // the 60 x 40 patch of 160 x 120
+  EXPECT_GE(bound, share);
+  EXPECT_LE(bound, share + 0.05);
+  EXPECT_THROW(predictor.inactiveCoverageBound(pose(0.1, 0, 0, 0)), std::exception) << "marked at another pose";
+  // Out of view at another pose: nothing marked.
+  const Eigen::Isometry3d away = pose(0, 0, 0, 180);
+  predictor.run(store, away, time, 0.0f, marked, F::Active, M::IndexOnly, min_conf);
+  EXPECT_EQ(predictor.inactiveCoverageBound(away), 0.0);
+  EXPECT_THROW(predictor.run(store, T, time, 0.0f, marked, F::All, M::IndexOnly, min_conf), std::exception);
+}
+
 TEST_F(KernelParityTest, EmptyMapPredictsNothing) {
   FusionConfig config;
   config.capacity = 16;
