@@ -4,13 +4,15 @@
 // Jacobi-scaled system (unit diagonal keeps float accurate: the scaled condition is what
 // matters), and applies T <- exp(x) T. CPU reference: fusion::solveTrackingStep (stages.h).
 // Below 6 ICP inliers, or on a non-finite step, it applies nothing and skips the rest of the level;
-// a converged step also skips the rest of the level.
+// a converged step also skips the rest of the level: the next terms pass, dispatched
+// indirectly, then gets no workgroups (next_groups), until the level's last step clears `skip`.
 #extension GL_GOOGLE_include_directive : require
 #include "host_device.h"
 
 layout(local_size_x = 32) in;
 layout(std430, binding = 0) readonly buffer Partials { float partials[]; };
 layout(std430, binding = 1) buffer State { TrackState state; };
+layout(std430, binding = 2) writeonly buffer Next { uint next_groups[3]; };  // VkDispatchIndirectCommand
 layout(push_constant) uniform Push { TrackParams p; };
 
 shared float total[VKL_REDUCE_VALUES];
@@ -28,7 +30,9 @@ void step();
 void main() {
   if (state.skip == 0u) step();
   barrier();
-  if (gl_LocalInvocationID.x == 0u && p.level_end != 0u) state.skip = 0u;
+  if (gl_LocalInvocationID.x != 0u) return;
+  if (p.level_end != 0u) state.skip = 0u;
+  next_groups[0] = state.skip != 0u ? 0u : p.groups;
 }
 
 void step() {

@@ -97,10 +97,6 @@ Row rgbRow(uint pix, float T[12]) {
 }
 
 void main() {
-  // A level that converged (or failed) skips its remaining iterations; the solve ignores the
-  // partials then. Returning before the workgroup sum halves what such an iteration costs on
-  // lavapipe. `skip` is the same for every invocation, so no barrier is left waiting.
-  if (state.skip != 0u) return;
   Terms acc = zeroTerms();
   float T[12] = state.T_world_camera;
   uint n = p.width * p.height, stride = p.groups * gl_WorkGroupSize.x;

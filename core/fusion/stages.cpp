@@ -308,10 +308,11 @@ Tracker::Tracker(const gpu::Context& ctx, const FusionConfig& c)
     : ctx_(ctx),
       config_(c),
       terms_{termsPipeline(ctx, c, false), termsPipeline(ctx, c, true)},
-      solve_(ctx, desc("track_solve.comp", 2, sizeof(L::TrackParams))),
+      solve_(ctx, desc("track_solve.comp", 3, sizeof(L::TrackParams))),
       groups_(c.track_groups ? c.track_groups : kernels::reduceGroups(ctx)),
       partials_(ctx, size_t(groups_) * VKL_REDUCE_STRIDE),
-      state_(ctx, 1, 0, gpu::Memory::HostVisible) {
+      state_(ctx, 1, 0, gpu::Memory::HostVisible),
+      terms_groups_(ctx, 3, VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, gpu::Memory::HostVisible) {
   VKL_CHECK(groups_ <= ctx.limits().maxComputeWorkGroupCount[0])
       << "fusion parameter track_groups: " << groups_ << " exceeds the device's "
       << ctx.limits().maxComputeWorkGroupCount[0] << " workgroups per dispatch";
@@ -323,6 +324,8 @@ TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPredictio
   L::TrackState init{};
   packTransform(T_init, init.T_world_camera);
   state_.upload(std::span<const L::TrackState>(&init, 1));
+  const uint32_t groups[3] = {groups_, 1, 1};
+  terms_groups_.upload(groups);
   const Eigen::Isometry3d T_model_world = model.T_world_camera.inverse();
   const float rgb_weight = frame.has_color ? config_.rgb_weight : 0.0f;
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
@@ -343,14 +346,16 @@ TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPredictio
         p.level_end = it + 1 == iterations;
         p.rgb_count_slot = model.rgb_count_slot[level];
         p.icp_checkerboard = level == 0 && K.width * K.height >= config_.icp_checkerboard_min_pixels;
-        terms_[rgb_weight > 0.0f].dispatch(
+        // Indirect: after a converged step the solve sets 0 workgroups for the rest of the level,
+        // which then costs nothing (on lavapipe a workgroup that does nothing costs ~0.1 ms).
+        terms_[rgb_weight > 0.0f].dispatchIndirect(
             cmd,
             {frame.vertex[level], frame.normal[level], frame.intensity_gradient[level], model.vertex[level],
              model.normal[level], model.intensity[level], state_, partials_, model.rgb_pixels[level],
              model.rgb_counts[level]},
-            p, groups_);
+            p, terms_groups_.raw());
         gpu::computeBarrier(cmd);
-        solve_.dispatch(cmd, {partials_, state_}, p, 1);
+        solve_.dispatch(cmd, {partials_, state_, terms_groups_}, p, 1);
         gpu::computeBarrier(cmd);
       }
     }

@@ -174,6 +174,7 @@ class Tracker {
   uint32_t groups_;  // kernels::reduceGroups
   gpu::Buffer<float> partials_;
   mutable gpu::Buffer<gpu::layout::TrackState> state_;
+  mutable gpu::Buffer<uint32_t> terms_groups_;  // the terms pass's indirect group counts (track_solve.comp)
 };
 
 // CPU references of the tracker's GPU passes (tests compare them with tolerances).

@@ -105,7 +105,7 @@ class Buffer {
 };
 
 // Execution + memory barrier between consecutive compute (and transfer) work in one command
-// buffer. Global barriers are cheap on every driver we target and avoid per-buffer bookkeeping.
+// buffer, indirect dispatch arguments included. Global barriers are cheap on every driver we target and avoid per-buffer bookkeeping.
 void computeBarrier(VkCommandBuffer cmd);
 
 }  // namespace vklabel::gpu

@@ -179,13 +179,18 @@ ComputePipeline& ComputePipeline::operator=(ComputePipeline&& o) noexcept {
   return *this;
 }
 
-void ComputePipeline::dispatch(VkCommandBuffer cmd, std::initializer_list<Resource> resources, const void* push,
-                               uint32_t push_bytes, uint32_t gx, uint32_t gy, uint32_t gz) const {
+void ComputePipeline::bind(VkCommandBuffer cmd, std::initializer_list<Resource> resources, const void* push,
+                           uint32_t push_bytes) const {
   VKL_CHECK(push_bytes == push_bytes_) << "pipeline '" << name_ << "' takes " << push_bytes_
                                        << " bytes of push constants, got " << push_bytes;
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
   detail::pushDescriptors(*ctx_, cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, bindings_, resources, name_);
   if (push_bytes_) vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_, push);
+}
+
+void ComputePipeline::dispatch(VkCommandBuffer cmd, std::initializer_list<Resource> resources, const void* push,
+                               uint32_t push_bytes, uint32_t gx, uint32_t gy, uint32_t gz) const {
+  bind(cmd, resources, push, push_bytes);
   ctx_->markKernel(cmd, profile_name_, false);
   vkCmdDispatch(cmd, gx, gy, gz);
   ctx_->markKernel(cmd, profile_name_, true);

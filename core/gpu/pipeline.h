@@ -64,9 +64,22 @@ class ComputePipeline {
                 uint32_t gy = 1, uint32_t gz = 1) const {
     dispatch(cmd, resources, &push, sizeof(P), gx, gy, gz);
   }
+  // The same with the group counts read by the device from `args` at `offset` (three uints,
+  // VkDispatchIndirectCommand; the buffer needs VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT): a kernel
+  // can size (or, with 0, cancel) a later dispatch of the same submission.
+  template <typename P>
+  void dispatchIndirect(VkCommandBuffer cmd, std::initializer_list<Resource> resources, const P& push,
+                        const RawBuffer& args, VkDeviceSize offset = 0) const {
+    bind(cmd, resources, &push, sizeof(P));
+    ctx_->markKernel(cmd, profile_name_, false);
+    vkCmdDispatchIndirect(cmd, args.handle(), offset);
+    ctx_->markKernel(cmd, profile_name_, true);
+  }
   const std::string& name() const { return name_; }
 
  private:
+  void bind(VkCommandBuffer cmd, std::initializer_list<Resource> resources, const void* push,
+            uint32_t push_bytes) const;
   const Context* ctx_ = nullptr;
   std::string name_;
   std::string profile_name_;  // name_ and its variant (VKL_SPEC_VARIANT), for kernel profiling
