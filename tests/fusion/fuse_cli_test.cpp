@@ -68,3 +68,22 @@ TEST(BenchFuseCli, Open3dPeerRunsOnTheSameFramesAndIsScored) {
   ASSERT_NE(test::runCommand(bench + "'" + writeStubPeer(dir, "1.0", 3).string() + "'", &out), 0) << out;
   EXPECT_TRUE(contains(out, "open3d peer failed (exit status")) << out;
 }
+
+// Frames decoded inline (the default) or on the reader thread (--prefetch) are the same frames:
+// the same trajectory and map.
+TEST(BenchFuseCli, PrefetchFusesTheSameFrames) {
+  const fs::path log = test::dataPath("7scenes-redkitchen-seq01");
+  if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  const std::string bench =
+      test::vklabelBinary() + " bench fuse '" + log.string() + "' --start 20 --frames 6 --downsample 4 --no-loop-closure";
+  auto result = [](const std::string& out) {
+    const size_t a = out.find("ATE (corrected trajectory"), b = out.find(" bytes per surfel");
+    return a == std::string::npos || b == std::string::npos ? std::string() : out.substr(a, b - a);
+  };
+  std::string inline_out, prefetch_out;
+  ASSERT_EQ(test::runCommand(bench, &inline_out), 0) << inline_out;
+  ASSERT_EQ(test::runCommand(bench + " --prefetch", &prefetch_out), 0) << prefetch_out;
+  ASSERT_FALSE(result(inline_out).empty()) << inline_out;
+  EXPECT_EQ(result(inline_out), result(prefetch_out));
+  EXPECT_TRUE(contains(inline_out, "6 frames at 160x120")) << inline_out;
+}

@@ -342,6 +342,7 @@ double runOpen3dPeer(const Open3dPeerOptions& peer, io::FrameSource& log, const 
 
 struct BenchFuseOptions {
   bool kernels = false;  // time every dispatch too
+  bool prefetch = false;  // decode on a reader thread during fusion, as `fuse` does
   Open3dPeerOptions open3d;
 };
 
@@ -354,6 +355,15 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   ctx.setKernelProfiling(bo.kernels);
   const int end = o.frames < 0 ? int(log->size()) : std::min(int(log->size()), o.start + o.frames);
   const BenchRun run = [&] {  // the reader thread is joined before the peer reads the log again
+    // By default each frame is decoded before its timers start and not during fusion, as the
+    // Open3D peer does: on a CPU device a decoder thread takes cores from the fusion kernels.
+    if (!bo.prefetch) {
+      const auto down = downsampler(o.downsample);
+      return runBench(ctx, K, configFor(o), end - o.start, [&](int k) {
+        Frame f = log->read(size_t(o.start + k));
+        return down ? down(std::move(f)) : f;
+      }, o.quiet);
+    }
     io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, downsampler(o.downsample));
     return runBench(ctx, K, configFor(o), end - o.start, [&](int) { return frames.next(); }, o.quiet);
   }();
@@ -577,6 +587,10 @@ void registerBenchFuse(CLI::App& bench, const GlobalOptions& global) {
   addFusionOptions(sub, o);
   sub->add_flag("--kernels", bo.kernels,
                "Also time every compute dispatch on its own and print GPU time per kernel (adds a little time)");
+  sub->add_flag("--prefetch", bo.prefetch,
+               "Decode the next frames on a reader thread during fusion, as `vklabel fuse` does (default: each "
+               "frame is decoded before its timers start, as the Open3D peer does; on a CPU device the reader "
+               "takes cores from the fusion kernels)");
   sub->add_option("--open3d", bo.open3d.python,
                   "Python with open3d (pip install open3d): afterwards runs tools/bench_open3d.py, Open3D's tensor "
                   "slam.Model, on the same frames (the peer), and prints its ms/frame, ATE and the ratio");
