@@ -244,7 +244,7 @@ VKL_STRUCT(TrackParams) {
   uint groups;            // workgroups of the terms pass
   uint level_end;         // 1 on a level's last step: the solve clears `skip` for the next level
   uint rgb_count_slot;    // where the photometric pixels' compaction stored their count, or:
-  uint icp_checkerboard;  // 1: ICP rows at the pixels with u + v even only, each weighted twice
+  uint checkerboard;  // 1: ICP and photometric rows at the pixels with u + v even only, each weighted twice
 };
 #define VKL_RGB_ALL_PIXELS 0xffffffffu  // no list: the photometric term visits every pixel
 
@@ -253,6 +253,7 @@ VKL_STRUCT(TrackSelectParams) {
   uint width;
   uint height;
   float min_gradient;  // |grad I| per pixel, intensity units [0, 1]
+  uint checkerboard;   // 1: only the pixels with x + y even (TrackParams::checkerboard)
 };
 
 // The tracker's GPU-resident state: the estimate and the last reduced system.
@@ -350,7 +351,7 @@ static_assert(sizeof(ReactivateParams) == 88);
 static_assert(sizeof(ViewTransformParams) == 64);
 static_assert(sizeof(PredictParams) == 112);
 static_assert(sizeof(TrackParams) == 108);
-static_assert(sizeof(TrackSelectParams) == 12);
+static_assert(sizeof(TrackSelectParams) == 16);
 static_assert(sizeof(TrackState) == 192);
 static_assert(sizeof(FuseParams) == 112);
 static_assert(sizeof(ShadedDrawParams) == 128);  // the minimum maxPushConstantsSize

@@ -6,7 +6,8 @@
 // 1-pixel border). EF tests the current image at the projected pixel, which moves every
 // iteration; the model's own gradient fixes the set once a frame, so track_terms.comp iterates
 // over a compacted list and skips flat regions instead of masking them (lavapipe runs masked
-// lanes anyway). Run only for a level with a threshold (ModelPredictor::recordMaps).
+// lanes anyway). Run only for a level with a threshold (ModelPredictor::recordMaps). On the
+// tracker's checkerboard (FusionConfig::icp_checkerboard_min_pixels) only pixels with x + y even.
 #extension GL_GOOGLE_include_directive : require
 #include "host_device.h"
 
@@ -27,6 +28,6 @@ void main() {
   float u = inside ? at(q.x, q.y - 1) : -1.0, d = inside ? at(q.x, q.y + 1) : -1.0;
   vec2 g = 0.5 * vec2(r - l, d - u);
   bool ok = texelFetch(model_vertex, int(pix)).w > 0.0 && at(q.x, q.y) >= 0.0 && min(min(l, r), min(u, d)) >= 0.0 &&
-            dot(g, g) >= p.min_gradient * p.min_gradient;
+            dot(g, g) >= p.min_gradient * p.min_gradient && (p.checkerboard == 0u || ((q.x + q.y) & 1u) == 0u);
   flags[pix] = ok ? 1u : 0u;
 }

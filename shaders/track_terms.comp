@@ -5,9 +5,9 @@
 //  ICP (KinectFusion Sec. 3.5, ElasticFusion Eq. 1-4), per current pixel with vertex v:
 //    v_w = T v projected into the prediction -> v_m, n_m (world);
 //    r = n_m . (v_w - v_m),  J = [n_m, v_w x n_m]; weight: inverse axial Kinect noise variance
-//    (Nguyen et al. 2012) with a Huber kernel on r / sigma(z). With icp_checkerboard, only the
+//    (Nguyen et al. 2012) with a Huber kernel on r / sigma(z). With `checkerboard`, only the
 //    pixels with u + v even, at twice the weight, each inlier counted twice
-//    (FusionConfig::icp_checkerboard_min_pixels).
+//    (FusionConfig::icp_checkerboard_min_pixels); the photometric rows likewise.
 //  Photometric (ElasticFusion Eq. 5-7, frame-to-model), per predicted pixel with v_m, I_m that
 //  has texture (the prediction's list, track_select.comp):
 //    p = T^-1 v_m projected into the current intensity image at (u, v);
@@ -96,32 +96,36 @@ Row rgbRow(uint pix, float T[12]) {
   return Row(-g, cross(g, vm.xyz), r, w);
 }
 
+// Row k of the checkerboard: pixel 2k, moved right by one on odd lines.
+uint checkerPixel(uint k) { return 2u * k + ((2u * k / p.width) & 1u); }
+
 void main() {
   Terms acc = zeroTerms();
   float T[12] = state.T_world_camera;
   uint n = p.width * p.height, stride = p.groups * gl_WorkGroupSize.x;
   // On the checkerboard (the width is even), row k is pixel 2k, moved right by one on odd lines;
-  // doubled weights keep the system's scale and its balance with the photometric rows.
-  bool checker = p.icp_checkerboard != 0u;  // uniform
-  uint icp_rows = checker ? n / 2u : n;
-  float icp_weight = checker ? 2.0 : 1.0;
+  // doubled weights keep the system's scale. Both terms are thinned alike, so their balance
+  // stays.
+  bool checker = p.checkerboard != 0u;  // uniform
+  uint half_rows = checker ? n / 2u : n;
+  float row_weight = checker ? 2.0 : 1.0;
   // The rows come back with w = 0 where a test fails, and are accumulated outside any branch:
   // lavapipe turns every accumulator update inside divergent control flow into a masked
   // load-select-store, which made a terms pass 1.5x slower.
-  for (uint k = gl_GlobalInvocationID.x; k < icp_rows; k += stride) {
-    uint pix = checker ? 2u * k + ((2u * k / p.width) & 1u) : k;
-    Row icp = icpRow(pix, T);
-    accumulateTerm(acc, icp.j0, icp.j1, icp.r, icp_weight * icp.w, false);
+  for (uint k = gl_GlobalInvocationID.x; k < half_rows; k += stride) {
+    Row icp = icpRow(checker ? checkerPixel(k) : k, T);
+    accumulateTerm(acc, icp.j0, icp.j1, icp.r, row_weight * icp.w, false);
   }
-  acc.e.y *= icp_weight;  // the inliers, as pixels: each row stands for icp_weight of them
   if (PHOTOMETRIC != 0u) {
+    // A listed level has the checkerboard in its list already (track_select.comp).
     bool listed = p.rgb_count_slot != VKL_RGB_ALL_PIXELS;  // uniform
-    uint m = listed ? rgb_count[p.rgb_count_slot] : n;
+    uint m = listed ? rgb_count[p.rgb_count_slot] : half_rows;
     for (uint k = gl_GlobalInvocationID.x; k < m; k += stride) {
-      Row rgb = rgbRow(listed ? texelFetch(rgb_pixels, int(k)).x : k, T);
-      accumulateTerm(acc, rgb.j0, rgb.j1, rgb.r, rgb.w, true);
+      Row rgb = rgbRow(listed ? texelFetch(rgb_pixels, int(k)).x : (checker ? checkerPixel(k) : k), T);
+      accumulateTerm(acc, rgb.j0, rgb.j1, rgb.r, row_weight * rgb.w, true);
     }
   }
+  acc.e.yw *= row_weight;  // rows counted as pixels: each stands for row_weight of them
   float s = workgroupTotal(acc);
   if (gl_LocalInvocationID.x < VKL_REDUCE_VALUES) partials[gl_WorkGroupID.x * VKL_REDUCE_STRIDE + gl_LocalInvocationID.x] = s;
 }

@@ -26,12 +26,13 @@ struct FusionConfig {
 
   // Tracking
   std::array<int, 3> icp_iterations{10, 5, 4};  // EF: levels 0 (finest), 1, 2
-  // The finest level's ICP rows at the pixels with u + v even only, each weighted twice, when it
-  // has at least this many pixels (EF: every pixel, i.e. a huge value). At 640x480 that is 150 k
-  // rows instead of 300 k, far more than 6 unknowns need, and tracking about 30 % cheaper on
-  // lavapipe; smaller images keep every row, as their rows are few and cheap (at 160x120 the
-  // LoopRoom loop closure moved, docs/benchmarks.md). Inliers are counted as pixels (twice the
-  // rows) for the lost-frame tests.
+  // The finest level's ICP and photometric rows at the pixels with u + v even only, each
+  // weighted twice, when it has at least this many pixels (EF: every pixel, i.e. a huge value).
+  // At 640x480 that is 150 k ICP rows instead of 300 k, far more than 6 unknowns need, and
+  // tracking about 30 % cheaper on lavapipe (the photometric rows, session 11, a further
+  // part: docs/benchmarks.md); smaller images keep every row, as their rows are few and cheap (at
+  // 160x120 the LoopRoom loop closure moved, docs/benchmarks.md). Inliers are counted as pixels
+  // (twice the rows) for the lost-frame tests.
   int icp_checkerboard_min_pixels = 200000;
   float icp_dist_threshold_m = 0.10f;           // EF: 0.10 m
   float icp_angle_threshold_deg = 20.0f;        // EF: sin(20 deg)

@@ -210,7 +210,8 @@ void ModelPredictor::recordMaps(VkCommandBuffer cmd, const SurfelStore& surfels,
     out.rgb_count_slot[l] = VKL_RGB_ALL_PIXELS;
     if (!(config_.rgb_min_gradient[size_t(l)] > 0.0f)) continue;
     // EF's thresholds are grey levels (0-255) per pixel; the intensities here are [0, 1].
-    const L::TrackSelectParams sp{w, h, config_.rgb_min_gradient[size_t(l)] / 255.0f};
+    const L::TrackSelectParams sp{w, h, config_.rgb_min_gradient[size_t(l)] / 255.0f,
+                                  onCheckerboard(config_, l, int(w), int(h))};
     select_.dispatch(cmd, {out.vertex[l], out.intensity[l], rgb_flags_}, sp, divUp(w, 16), divUp(h, 16));
     gpu::computeBarrier(cmd);
     compaction_.record(cmd, rgb_flags_, w * h, out.rgb_counts[l], out.rgb_pixels[l]);
@@ -304,6 +305,10 @@ double coverageBound(std::span<const uint32_t> cell_bits, uint32_t cells_x, uint
   return double(covered) / (double(width) * height);
 }
 
+bool onCheckerboard(const FusionConfig& config, int level, int width, int height) {
+  return level == 0 && width * height >= config.icp_checkerboard_min_pixels;
+}
+
 Tracker::Tracker(const gpu::Context& ctx, const FusionConfig& c)
     : ctx_(ctx),
       config_(c),
@@ -345,7 +350,7 @@ TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPredictio
         p.groups = groups_;
         p.level_end = it + 1 == iterations;
         p.rgb_count_slot = model.rgb_count_slot[level];
-        p.icp_checkerboard = level == 0 && K.width * K.height >= config_.icp_checkerboard_min_pixels;
+        p.checkerboard = onCheckerboard(config_, level, K.width, K.height);
         // Indirect: after a converged step the solve sets 0 workgroups for the rest of the level,
         // which then costs nothing (on lavapipe a workgroup that does nothing costs ~0.1 ms).
         terms_[rgb_weight > 0.0f].dispatchIndirect(

@@ -179,6 +179,10 @@ class Tracker {
 
 // CPU references of the tracker's GPU passes (tests compare them with tolerances).
 // Host copies of one pyramid level's maps, laid out as on the GPU.
+// Whether tracking at pyramid `level` of a width x height image takes its ICP and photometric
+// rows on the checkerboard (FusionConfig::icp_checkerboard_min_pixels; finest level only).
+bool onCheckerboard(const FusionConfig& config, int level, int width, int height);
+
 struct TrackingMaps {
   Intrinsics K;
   int level = 0;  // the pyramid level (its rgb_min_gradient)

@@ -34,13 +34,14 @@ kernels::NormalEquations trackingSystemReference(const TrackingMaps& m, const Ei
   const int W = K.width, H = K.height;
   const double cos_angle = std::cos(c.icp_angle_threshold_deg * 3.14159265358979323846 / 180.0);
   const double sa = c.icp_sigma_a, sb = c.icp_sigma_b;
-  const bool checker = m.level == 0 && W * H >= c.icp_checkerboard_min_pixels;
-  const double icp_weight = checker ? 2.0 : 1.0;
+  const bool checker = onCheckerboard(c, m.level, W, H);
+  const double row_weight = checker ? 2.0 : 1.0;
   for (int pix = 0; pix < W * H; ++pix) {
+    if (checker && (pix % W + pix / W) % 2 != 0) continue;
     // ICP term of the current pixel.
     const Eigen::Vector4f& v = m.cur_vertex[size_t(pix)];
     const Eigen::Vector4f& n = m.cur_normal[size_t(pix)];
-    if (v.w() > 0 && n.w() > 0 && !(checker && (pix % W + pix / W) % 2 != 0)) {
+    if (v.w() > 0 && n.w() > 0) {
       const Eigen::Vector3d vw = T * v.head<3>().cast<double>();
       const Eigen::Vector3d nw = T.linear() * n.head<3>().cast<double>();
       const Eigen::Vector3d pm = T_model_world * vw;
@@ -56,7 +57,7 @@ kernels::NormalEquations trackingSystemReference(const TrackingMaps& m, const Ei
             J << nmw, vw.cross(nmw);
             const double r = nmw.dot(vw - vmw);
             const double sigma = sa + sb * (v.z() - 0.4) * (v.z() - 0.4);
-            accumulate(ne, J, r, icp_weight * (sa / sigma) * (sa / sigma) * huber(std::abs(r) / sigma, c.icp_huber_k),
+            accumulate(ne, J, r, row_weight * (sa / sigma) * (sa / sigma) * huber(std::abs(r) / sigma, c.icp_huber_k),
                        false);
           }
         }
@@ -103,9 +104,10 @@ kernels::NormalEquations trackingSystemReference(const TrackingMaps& m, const Ei
     Eigen::Matrix<double, 6, 1> J;
     J << -g, g.cross(vmw);
     const double si = c.intensity_sigma;
-    accumulate(ne, J, r, rgb_weight * (sa / si) * (sa / si) * huber(std::abs(r) / si, c.icp_huber_k), true);
+    accumulate(ne, J, r, row_weight * rgb_weight * (sa / si) * (sa / si) * huber(std::abs(r) / si, c.icp_huber_k),
+               true);
   }
-  if (checker) ne.count *= 2;  // each ICP row stands for two pixels, as on the GPU
+  if (checker) ne.count *= 2, ne.secondary_count *= 2;  // each row stands for two pixels, as on the GPU
   return ne;
 }
 
