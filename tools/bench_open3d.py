@@ -10,7 +10,8 @@ voxel-hashed TSDF, integration, and the raycast for the next frame (Open3D's
 examples/python/t_reconstruction_system/dense_slam.py, with its defaults except the voxel size:
 1 cm, as the issue's figure). `pip install open3d` (CPU wheels; Debian 12 also needs
 libusb-1.0-0 and libgomp1). Frames are decoded before each frame's timer starts and not during
-it, as `vklabel bench fuse` does; the time per frame covers tracking, integration and raycasting. Prints the
+it, as `vklabel bench fuse` does on a CPU device; the time per frame covers tracking, integration
+and raycasting. Prints the
 median and p99 ms per frame and writes the trajectory (TUM format: t tx ty tz qx qy qz qw,
 quaternion x y z w; world = first camera) for the caller's ATE.
 """

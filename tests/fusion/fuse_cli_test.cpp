@@ -69,9 +69,9 @@ TEST(BenchFuseCli, Open3dPeerRunsOnTheSameFramesAndIsScored) {
   EXPECT_TRUE(contains(out, "open3d peer failed (exit status")) << out;
 }
 
-// Frames decoded inline (the default) or on the reader thread (--prefetch) are the same frames:
-// the same trajectory and map.
-TEST(BenchFuseCli, PrefetchFusesTheSameFrames) {
+// Frames decoded inline or on the reader thread (--frame-reader) are the same frames: the same
+// trajectory and map.
+TEST(BenchFuseCli, FrameReadersFuseTheSameFrames) {
   const fs::path log = test::dataPath("7scenes-redkitchen-seq01");
   if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
   const std::string bench =
@@ -80,10 +80,13 @@ TEST(BenchFuseCli, PrefetchFusesTheSameFrames) {
     const size_t a = out.find("ATE (corrected trajectory"), b = out.find(" bytes per surfel");
     return a == std::string::npos || b == std::string::npos ? std::string() : out.substr(a, b - a);
   };
-  std::string inline_out, prefetch_out;
-  ASSERT_EQ(test::runCommand(bench, &inline_out), 0) << inline_out;
-  ASSERT_EQ(test::runCommand(bench + " --prefetch", &prefetch_out), 0) << prefetch_out;
+  std::string inline_out, thread_out, bad_out;
+  ASSERT_EQ(test::runCommand(bench + " --frame-reader inline", &inline_out), 0) << inline_out;
+  ASSERT_EQ(test::runCommand(bench + " --frame-reader thread", &thread_out), 0) << thread_out;
   ASSERT_FALSE(result(inline_out).empty()) << inline_out;
-  EXPECT_EQ(result(inline_out), result(prefetch_out));
-  EXPECT_TRUE(contains(inline_out, "6 frames at 160x120")) << inline_out;
+  EXPECT_EQ(result(inline_out), result(thread_out));
+  EXPECT_TRUE(contains(inline_out, "6 frames at 160x120; frames decoded before each frame's timers")) << inline_out;
+  EXPECT_TRUE(contains(thread_out, "frames decoded on a reader thread")) << thread_out;
+  EXPECT_NE(test::runCommand(bench + " --frame-reader sometimes", &bad_out), 0) << bad_out;
+  EXPECT_TRUE(contains(bad_out, "--frame-reader")) << bad_out;
 }

@@ -342,7 +342,7 @@ double runOpen3dPeer(const Open3dPeerOptions& peer, io::FrameSource& log, const 
 
 struct BenchFuseOptions {
   bool kernels = false;  // time every dispatch too
-  bool prefetch = false;  // decode on a reader thread during fusion, as `fuse` does
+  std::string reader = "auto";  // auto | thread | inline: where frames are decoded
   Open3dPeerOptions open3d;
 };
 
@@ -354,10 +354,14 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   ctx.setProfiling(true);
   ctx.setKernelProfiling(bo.kernels);
   const int end = o.frames < 0 ? int(log->size()) : std::min(int(log->size()), o.start + o.frames);
+  // inline: each frame is decoded before its timers start and not during fusion, as the Open3D
+  // peer does; the default on a CPU device, where a decoder thread takes cores from the fusion
+  // kernels. thread: on a reader thread during fusion, as `fuse` does; the default on a GPU,
+  // which would otherwise idle between frames and clock down (docs/benchmarks.md).
+  const bool inline_reader =
+      bo.reader == "inline" || (bo.reader == "auto" && ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU);
   const BenchRun run = [&] {  // the reader thread is joined before the peer reads the log again
-    // By default each frame is decoded before its timers start and not during fusion, as the
-    // Open3D peer does: on a CPU device a decoder thread takes cores from the fusion kernels.
-    if (!bo.prefetch) {
+    if (inline_reader) {
       const auto down = downsampler(o.downsample);
       return runBench(ctx, K, configFor(o), end - o.start, [&](int k) {
         Frame f = log->read(size_t(o.start + k));
@@ -369,7 +373,9 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   }();
   const size_t n = run.frame_ms.size();
   std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
-  std::printf("log: %s, %zu frames at %dx%d\n", o.log.c_str(), n, K.width, K.height);
+  std::printf("log: %s, %zu frames at %dx%d; frames decoded %s\n", o.log.c_str(), n, K.width, K.height,
+              inline_reader ? "before each frame's timers (--frame-reader inline)"
+                            : "on a reader thread during fusion (--frame-reader thread)");
   std::printf("wall time per frame (upload, GPU work, CPU solves, readbacks): median %.2f ms, p99 %.2f ms\n",
               percentile(run.frame_ms, 0.5), percentile(run.frame_ms, 0.99));
   std::printf("GPU time per frame (timestamps): median %.2f ms, p99 %.2f ms\n", percentile(run.gpu_ms, 0.5),
@@ -587,10 +593,13 @@ void registerBenchFuse(CLI::App& bench, const GlobalOptions& global) {
   addFusionOptions(sub, o);
   sub->add_flag("--kernels", bo.kernels,
                "Also time every compute dispatch on its own and print GPU time per kernel (adds a little time)");
-  sub->add_flag("--prefetch", bo.prefetch,
-               "Decode the next frames on a reader thread during fusion, as `vklabel fuse` does (default: each "
-               "frame is decoded before its timers start, as the Open3D peer does; on a CPU device the reader "
-               "takes cores from the fusion kernels)");
+  sub->add_option("--frame-reader", bo.reader,
+                  "Where frames are decoded: 'thread' (a reader thread during fusion, as `vklabel fuse` does), "
+                  "'inline' (each frame before its timers start, as the Open3D peer does) or 'auto' (inline on a "
+                  "CPU device, whose cores the fusion kernels use; thread on a GPU, which would clock down between "
+                  "frames otherwise)")
+      ->check(CLI::IsMember({"auto", "thread", "inline"}))
+      ->capture_default_str();
   sub->add_option("--open3d", bo.open3d.python,
                   "Python with open3d (pip install open3d): afterwards runs tools/bench_open3d.py, Open3D's tensor "
                   "slam.Model, on the same frames (the peer), and prints its ms/frame, ATE and the ratio");
