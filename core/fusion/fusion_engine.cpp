@@ -118,11 +118,12 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
   const bool loop_check = config_.loop_closure && r.status == TrackingStatus::Tracked &&
                           m.time > config_.active_window &&
                           m.time % std::max(config_.loop_check_interval, 1u) == 0;
+  std::optional<double> inactive_bound;  // the local loop check's coverage test, from fusion's splat
   if (fused) {
-    // The local loop check's coverage test comes from this splat, at the same pose.
     m.predictor.run(m.surfels, T, m.time, 0.0f, m.index, ModelPredictor::Filter::Active,
                     ModelPredictor::Maps::IndexOnly,
                     loop_check ? std::optional(config_.prediction_min_confidence) : std::nullopt);
+    if (loop_check) inactive_bound = m.predictor.inactiveCoverageBound(T);
     const FusionStats fs = m.fuser.run(m.frame, T, m.time, m.index, m.surfels);
     r.added = fs.added;
     r.removed = fs.removed;
@@ -139,7 +140,7 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
   const auto t4 = clock::now();
   if (loop_check) {
     LoopCloser::Result lr = m.loop.close(LoopKind::Local, m.surfels, m.prediction, T, m.time, m.predictor, m.tracker,
-                                         m.trajectory, m.ferns.keyframes(), m.predictor.inactiveCoverageBound(T));
+                                         m.trajectory, m.ferns.keyframes(), inactive_bound);
     if (!lr.accepted) {
       // Global: a keyframe from before the active window that looks like this frame.
       const FernMatch fm = m.ferns.bestMatch(fernCode(), m.time - config_.active_window);

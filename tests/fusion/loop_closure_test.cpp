@@ -55,16 +55,21 @@ TEST_F(LoopTest, LoopChecksRunOnEveryNthFrameOnly) {
   fusion::FusionConfig c = loopConfig(true);
   c.active_window = 4;
   c.loop_check_interval = 3;
-  fusion::FusionEngine engine(ctx(), K, c);
-  int checks = 0;
-  for (int i = 0; i < 16; ++i) {
-    const auto r = engine.processFrame(scene.frame(path[size_t(i)], i));
-    const bool checked = r.loop.kind != fusion::LoopKind::None || !r.loop.rejected.empty();
-    const bool due = r.status == fusion::TrackingStatus::Tracked && uint32_t(i) > c.active_window && i % 3 == 0;
-    EXPECT_EQ(checked, due) << "frame " << i << (checked ? ": " + r.loop.rejected : "");
-    checks += checked;
+  // Also with a second splat for the tracking prediction: the checks' coverage bound still
+  // comes from fusion's splat.
+  for (const bool reuse : {true, false}) {
+    c.reuse_fusion_splat = reuse;
+    fusion::FusionEngine engine(ctx(), K, c);
+    int checks = 0;
+    for (int i = 0; i < 16; ++i) {
+      const auto r = engine.processFrame(scene.frame(path[size_t(i)], i));
+      const bool checked = r.loop.kind != fusion::LoopKind::None || !r.loop.rejected.empty();
+      const bool due = r.status == fusion::TrackingStatus::Tracked && uint32_t(i) > c.active_window && i % 3 == 0;
+      EXPECT_EQ(checked, due) << "frame " << i << (checked ? ": " + r.loop.rejected : "") << ", reuse " << reuse;
+      checks += checked;
+    }
+    EXPECT_GE(checks, 3) << "reuse " << reuse;
   }
-  EXPECT_GE(checks, 3);
 }
 
 TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
