@@ -27,15 +27,11 @@ layout(std430, binding = 3) buffer Cells { uint cell_bits[]; };  // mark_inactiv
 layout(push_constant) uniform Push { PredictParams p; };
 
 // Loop closure's coverage pre-test, in fusion's splat of the active model: an inactive surfel
-// marks the cell of its centre pixel (clamped to the image) when its splat box, at most
+// marks the cell of its centre pixel (u0, v0; clamped to the image) when its splat box, at most
 // max_splat_px a side, meets the image. Every pixel an inactive prediction at this pose would
 // cover then lies within max_splat_px of a marked cell, for a few atomics instead of a second
 // splat over the whole map.
-void markInactive(Surfel s, float radius) {
-  vec3 c = transformPoint(p.T_camera_world, vec3(s.x, s.y, s.z));
-  if (c.z <= 0.05) return;
-  int half_px = int(min(ceil(radius * p.fx / c.z), p.max_splat_px));
-  int u0 = int(round(p.fx * c.x / c.z + p.cx)), v0 = int(round(p.fy * c.y / c.z + p.cy));
+void markCell(int u0, int v0, int half_px) {
   if (u0 + half_px < 0 || v0 + half_px < 0 || u0 - half_px >= int(p.width) || v0 - half_px >= int(p.height)) return;
   uint cell = uint(clamp(v0, 0, int(p.height) - 1)) / VKL_COVERAGE_CELL_PX * p.cells_x +
               uint(clamp(u0, 0, int(p.width) - 1)) / VKL_COVERAGE_CELL_PX;
@@ -50,17 +46,20 @@ void main() {
   Surfel s = fetchSurfel(surfels, i);
   vec2 cr = unpackHalf2x16(s.conf_radius);
   bool is_active = p.time - s.last_seen <= p.active_window;
-  if (p.mark_inactive != 0u && !is_active) {
-    if (cr.x >= p.mark_min_conf) markInactive(s, cr.y);
-    return;
-  }
-  if (cr.x < p.min_conf || (p.surfel_filter == VKL_PREDICT_ACTIVE && !is_active) || (p.surfel_filter == VKL_PREDICT_INACTIVE && is_active))
+  bool mark = p.mark_inactive != 0u && !is_active;  // only marked, not splatted
+  if (mark ? cr.x < p.mark_min_conf
+           : (cr.x < p.min_conf || (p.surfel_filter == VKL_PREDICT_ACTIVE && !is_active) ||
+              (p.surfel_filter == VKL_PREDICT_INACTIVE && is_active)))
     return;
   vec3 c = transformPoint(p.T_camera_world, vec3(s.x, s.y, s.z));
   if (c.z <= 0.05) return;
   float u = p.fx * c.x / c.z + p.cx, v = p.fy * c.y / c.z + p.cy;
   int half_px = int(min(ceil(cr.y * p.fx / c.z), p.max_splat_px));
   int u0 = int(round(u)), v0 = int(round(v));
+  if (mark) {
+    markCell(u0, v0, half_px);
+    return;
+  }
   vec3 n = rotateVector(p.T_camera_world, decodeNormal(s.normal));
   float nc = dot(n, c);
   float rad = max(cr.y, 0.5 * c.z / p.fx);

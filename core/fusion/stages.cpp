@@ -285,22 +285,28 @@ double coverageBound(std::span<const uint32_t> cell_bits, uint32_t cells_x, uint
     const size_t cell = size_t(cy) * cells_x + size_t(cx);
     return (cell_bits[cell >> 5] >> (cell & 31)) & 1u;
   };
-  // Per cell row, the pixel columns within dilation_px of a marked cell of that row; then a pixel
-  // counts when a cell row within dilation_px of its row marks its column.
-  std::vector<std::vector<uint8_t>> near_columns(cells_y, std::vector<uint8_t>(size_t(width), 0));
+  // Per cell row, the pixel columns within dilation_px of one of its marked cells. A pixel row
+  // sees the cell rows within dilation_px of it, a range shared by runs of rows: each range's
+  // column count is taken once (read on the CPU at every loop check).
+  std::vector<uint8_t> near(size_t(cells_y) * size_t(width), 0);
   for (uint32_t cy = 0; cy < cells_y; ++cy)
     for (uint32_t cx = 0; cx < cells_x; ++cx)
       if (marked(int(cx), int(cy)))
         for (int u = std::max(0, int(cx) * C - dilation_px); u < std::min(width, (int(cx) + 1) * C + dilation_px); ++u)
-          near_columns[cy][size_t(u)] = 1;
-  size_t covered = 0;
+          near[cy * size_t(width) + size_t(u)] = 1;
+  size_t covered = 0, range_count = 0;
+  int range0 = -1, range1 = -1;
   for (int v = 0; v < height; ++v) {
     const int cy0 = std::max(0, v - dilation_px) / C, cy1 = std::min(height - 1, v + dilation_px) / C;
-    for (int u = 0; u < width; ++u) {
-      bool near = false;
-      for (int cy = cy0; cy <= cy1 && !near; ++cy) near = near_columns[size_t(cy)][size_t(u)];
-      covered += near;
+    if (cy0 != range0 || cy1 != range1) {
+      range0 = cy0, range1 = cy1, range_count = 0;
+      for (int u = 0; u < width; ++u) {
+        bool any = false;
+        for (int cy = cy0; cy <= cy1 && !any; ++cy) any = near[size_t(cy) * size_t(width) + size_t(u)];
+        range_count += any;
+      }
     }
+    covered += range_count;
   }
   return double(covered) / (double(width) * height);
 }

@@ -92,6 +92,12 @@ std::function<Frame(Frame)> downsampler(int factor) {
   return [factor](Frame f) { return io::downsampleFrame(f, factor); };
 }
 
+// Frame i of the log as fusion takes it (downsampled by `factor`), read on the calling thread.
+Frame readDownsampled(io::FrameSource& log, size_t i, int factor) {
+  Frame f = log.read(i);
+  return factor == 1 ? f : io::downsampleFrame(f, factor);
+}
+
 Intrinsics fusedIntrinsics(const io::FrameSource& log, int factor) {
   Frame probe;
   probe.intrinsics = log.camera().intrinsics;
@@ -316,11 +322,7 @@ double runOpen3dPeer(const Open3dPeerOptions& peer, io::FrameSource& log, const 
   {
     io::FolderWriter writer(dir.string(), camera);
     if (const auto gt = log.groundTruth()) writer.setGroundTruth(*gt);
-    const auto down = downsampler(downsample);
-    for (int i = begin; i < end && !g_interrupted; ++i) {
-      Frame f = log.read(size_t(i));
-      writer.write(down ? down(std::move(f)) : f);
-    }
+    for (int i = begin; i < end && !g_interrupted; ++i) writer.write(readDownsampled(log, size_t(i), downsample));
     writer.close();
   }
   const fs::path trajectory = dir / "open3d-trajectory.txt";
@@ -361,13 +363,9 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   const bool inline_reader =
       bo.reader == "inline" || (bo.reader == "auto" && ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU);
   const BenchRun run = [&] {  // the reader thread is joined before the peer reads the log again
-    if (inline_reader) {
-      const auto down = downsampler(o.downsample);
-      return runBench(ctx, K, configFor(o), end - o.start, [&](int k) {
-        Frame f = log->read(size_t(o.start + k));
-        return down ? down(std::move(f)) : f;
-      }, o.quiet);
-    }
+    if (inline_reader)
+      return runBench(ctx, K, configFor(o), end - o.start,
+                      [&](int k) { return readDownsampled(*log, size_t(o.start + k), o.downsample); }, o.quiet);
     io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, downsampler(o.downsample));
     return runBench(ctx, K, configFor(o), end - o.start, [&](int) { return frames.next(); }, o.quiet);
   }();
