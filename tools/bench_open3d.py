@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Open3D's tensor dense SLAM (`open3d.t.pipelines.slam.Model`) on a plain log folder, for comparison.
 
-    vklabel bench fuse LOG --open3d PYTHON            # runs this script on the same frames, same run
+    vklabel bench fuse LOG --open3d PYTHON            # runs this script on the same frames, taking turns
     vklabel convert LOG FOLDER                        # or by hand: any log to a plain folder
     python3 tools/bench_open3d.py FOLDER [--voxel 0.01] [--device CPU:0] [--trajectory OUT.txt]
 
@@ -11,7 +11,8 @@ examples/python/t_reconstruction_system/dense_slam.py, with its defaults except 
 1 cm, as the issue's figure). `pip install open3d` (CPU wheels; Debian 12 also needs
 libusb-1.0-0 and libgomp1). Frames are decoded before each frame's timer starts and not during
 it, as `vklabel bench fuse` does on a CPU device; the time per frame covers tracking, integration
-and raycasting. Prints the
+and raycasting. With --step it waits on stdin between runs of frames while the caller fuses the
+same frames, so that both meet the machine at the same speed. Prints the
 median and p99 ms per frame and writes the trajectory (TUM format: t tx ty tz qx qy qz qw,
 quaternion x y z w; world = first camera) for the caller's ATE.
 """
@@ -59,6 +60,10 @@ def main():
     ap.add_argument("--depth-max", type=float, default=3.0, help="depth cutoff in metres (default 3)")
     ap.add_argument("--block-count", type=int, default=40000, help="hash-map capacity in 16^3 blocks")
     ap.add_argument("--trajectory", help="write the estimated trajectory here (TUM format)")
+    ap.add_argument("--step", type=int, default=0,
+                    help="take turns with the caller: before the first frame and after every STEP frames, print "
+                         "'step: waiting' and wait for a line on stdin; each run of frames ends with 'step: frames "
+                         "A-B: median X ms' (vklabel bench fuse --interleave)")
     args = ap.parse_args()
 
     import numpy as np
@@ -93,8 +98,20 @@ def main():
     raycast_frame = o3d.t.pipelines.slam.Frame(h, w, K, device)
     depth_min, trunc, odometry_distance = 0.1, 8.0, 0.07
 
+    def end_step(begin, end):
+        print("step: frames %d-%d: median %.3f ms" % (begin, end - 1, float(np.median(ms[begin:end]))), flush=True)
+
+    def wait_step(i):
+        print("step: waiting before frame %d" % i, flush=True)
+        if not sys.stdin.readline():
+            sys.exit("step: the caller closed stdin before frame %d" % i)
+
     poses, ms, lost = [], [], 0
     for i, name in enumerate(depth_files):
+        if args.step > 0 and i % args.step == 0:
+            if i > 0:
+                end_step(i - args.step, i)
+            wait_step(i)
         depth = o3d.t.io.read_image(os.path.join(depth_dir, name)).to(device)
         color = o3d.t.io.read_image(os.path.join(color_dir, color_files[i])).to(device) if color_files else None
         t0 = time.perf_counter()
@@ -116,6 +133,8 @@ def main():
         if (i + 1) % 50 == 0:
             print("  frame %d/%d: %.1f ms" % (i + 1, len(depth_files), ms[-1]), file=sys.stderr, flush=True)
 
+    if args.step > 0 and ms:
+        end_step((len(ms) - 1) // args.step * args.step, len(ms))
     if args.trajectory:
         with open(args.trajectory, "w") as f:
             f.write("# open3d slam.Model: timestamp tx ty tz qx qy qz qw (world = first camera, metres)\n")

@@ -1,6 +1,6 @@
 // `vklabel bench fuse --open3d`: the peer plumbing (frames written as a plain folder, the peer's
-// ms/frame parsed, its trajectory scored, the ratio printed, its failure reported), with a stub
-// in place of Open3D so that the test needs no open3d wheel.
+// ms/frame parsed, its trajectory scored, the ratio printed, its failure reported, the turns of
+// --interleave), with a stub in place of Open3D so that the test needs no open3d wheel.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -17,11 +17,12 @@ bool contains(const std::string& s, const std::string& part) { return s.find(par
 
 // A stand-in for tools/bench_open3d.py with its command line and output: it checks the folder,
 // reports `ms` per frame and returns the ground truth of its frames as its trajectory (ATE 0),
-// or fails.
+// or fails. With --step it takes turns as bench_open3d.py does (and gives up after a minute
+// without a turn).
 fs::path writeStubPeer(const fs::path& dir, const std::string& ms, int exit_code) {
   const fs::path stub = dir / "stub_peer.py";
   std::ofstream f(stub);
-  f << "import os, sys\n"
+  f << "import os, select, sys\n"
        "folder, traj = sys.argv[1], sys.argv[sys.argv.index('--trajectory') + 1]\n"
        "assert sys.argv[sys.argv.index('--voxel') + 1] == '0.02'\n"
        "cam = open(os.path.join(folder, 'camera.yaml')).read()\n"
@@ -34,6 +35,16 @@ fs::path writeStubPeer(const fs::path& dir, const std::string& ms, int exit_code
        "gt = [l for l in open(os.path.join(folder, 'groundtruth.txt')) if not l.startswith('#') and "
        "min(abs(float(l.split()[0]) - t) for t in ts) < 1e-6]\n"
        "open(traj, 'w').writelines(gt)\n"
+       "step = int(sys.argv[sys.argv.index('--step') + 1]) if '--step' in sys.argv else 0\n"
+       "n = len(depth)\n"
+       "for i in range(n):\n"
+       "  if step and i % step == 0:\n"
+       "    if i: print('step: frames %d-%d: median "
+    << ms << " ms' % (i - step, i - 1), flush=True)\n"
+       "    print('step: waiting before frame %d' % i, flush=True)\n"
+       "    if not select.select([sys.stdin], [], [], 60)[0] or not sys.stdin.readline(): sys.exit(5)\n"
+       "if step: print('step: frames %d-%d: median "
+    << ms << " ms' % ((n - 1) // step * step, n - 1))\n"
        "print('open3d slam.Model per frame: median "
     << ms << " ms, p99 0 ms')\n"
        "sys.exit("
@@ -48,11 +59,12 @@ TEST(BenchFuseCli, Open3dPeerRunsOnTheSameFramesAndIsScored) {
   if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
   const fs::path dir = test::freshOutputDir("bench_fuse_open3d");
   const std::string bench = test::vklabelBinary() + " bench fuse '" + log.string() +
-                            "' --start 10 --frames 4 --downsample 4 --no-loop-closure --open3d python3 "
+                            "' --start 10 --frames 4 --downsample 4 --no-loop-closure --interleave 0 --open3d python3 "
                             "--open3d-voxel 0.02 --open3d-script ";
   std::string out;
   ASSERT_EQ(test::runCommand(bench + "'" + writeStubPeer(dir, "1000.0", 0).string() + "'", &out), 0) << out;
   EXPECT_TRUE(contains(out, "stub peer: 4 depth images, 4 colour, 4 timestamps")) << out;
+  EXPECT_FALSE(contains(out, "--step")) << out;  // --interleave 0: the peer runs afterwards
   EXPECT_TRUE(contains(out, "ATE (open3d slam.Model vs ground truth, 4 poses): RMSE 0.0 mm")) << out;
   // GPU time / 1000 ms: a 160x120 frame takes well under a second, and more than nothing.
   const size_t at = out.find("vklabel / open3d, median ms per frame: GPU time ");
@@ -67,6 +79,41 @@ TEST(BenchFuseCli, Open3dPeerRunsOnTheSameFramesAndIsScored) {
   // A failing peer fails the benchmark, naming it.
   ASSERT_NE(test::runCommand(bench + "'" + writeStubPeer(dir, "1.0", 3).string() + "'", &out), 0) << out;
   EXPECT_TRUE(contains(out, "open3d peer failed (exit status")) << out;
+}
+
+// --interleave: the peer waits before its first frame and after each turn of 2 frames for
+// vklabel to fuse them; the ratio per turn is printed.
+TEST(BenchFuseCli, InterleavedPeerTakesTurns) {
+  const fs::path log = test::dataPath("7scenes-redkitchen-seq01");
+  if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  const fs::path dir = test::freshOutputDir("bench_fuse_open3d_turns");
+  const std::string bench = test::vklabelBinary() + " bench fuse '" + log.string() +
+                            "' --start 10 --frames 5 --downsample 4 --no-loop-closure --open3d python3 "
+                            "--open3d-voxel 0.02 --open3d-script ";
+  std::string out;
+  ASSERT_EQ(test::runCommand(bench + "'" + writeStubPeer(dir, "1000.0", 0).string() + "' --interleave 2", &out), 0)
+      << out;
+  EXPECT_TRUE(contains(out, "--step 2")) << out;
+  // Turns [0, 2), [2, 4), [4, 5): three waits, three medians, in that order.
+  size_t at = 0;
+  for (const char* line : {"step: waiting before frame 0", "step: frames 0-1: median", "step: waiting before frame 2",
+                           "step: frames 2-3: median", "step: waiting before frame 4", "step: frames 4-4: median",
+                           "open3d slam.Model per frame"}) {
+    const size_t next = out.find(line, at);
+    ASSERT_NE(next, std::string::npos) << line << " after offset " << at << ":\n" << out;
+    at = next;
+  }
+  const std::string per_turn = "vklabel / open3d per turn (each side's median ms over the same frames), 3 turns: "
+                               "GPU time median ";
+  const size_t r = out.find(per_turn);
+  ASSERT_NE(r, std::string::npos) << out;
+  const double ratio = std::stod(out.substr(r + per_turn.size()));
+  EXPECT_GT(ratio, 0.0);
+  EXPECT_LT(ratio, 1.0);
+  EXPECT_TRUE(contains(out, "ATE (open3d slam.Model vs ground truth, 5 poses): RMSE 0.0 mm")) << out;
+  // A peer that ends before its turns fails the benchmark, naming it.
+  ASSERT_NE(test::runCommand(bench + "'" + writeStubPeer(dir, "1.0", 3).string() + "' --interleave 9", &out), 0);
+  EXPECT_TRUE(contains(out, "open3d peer failed (exit status 3)")) << out;
 }
 
 // Frames decoded inline or on the reader thread (--frame-reader) are the same frames: the same

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "core/eval/map_metrics.h"
@@ -294,6 +295,7 @@ struct Open3dPeerOptions {
   std::string python;  // empty: no peer
   std::string script = "tools/bench_open3d.py";
   double voxel_m = 0.01;
+  int interleave = 25;  // frames per turn; 0: the peer runs after vklabel
 };
 
 void printAte(const char* what, const Trajectory& gt, const Trajectory& est) {
@@ -302,30 +304,33 @@ void printAte(const char* what, const Trajectory& gt, const Trajectory& est) {
               ate.translation.count, 1e3 * ate.translation.rmse, 1e3 * ate.translation.mean, 1e3 * ate.translation.max);
 }
 
-// The peer on the same frames (as fused: after --downsample), in this run, written to a plain
-// folder first because the peer reads image files; returns its median ms per frame.
-double runOpen3dPeer(const Open3dPeerOptions& peer, io::FrameSource& log, const Intrinsics& K, int begin,
-                     int end, int downsample) {
-  const fs::path dir = fs::temp_directory_path() / ("vklabel-bench-open3d-" + std::to_string(::getpid()));
-  std::error_code ec;
-  fs::remove_all(dir, ec);
-  struct Cleanup {
-    fs::path dir;
-    ~Cleanup() {
-      std::error_code e;
-      fs::remove_all(dir, e);
-    }
-  } cleanup{dir};
-  std::fprintf(stderr, "open3d peer: writing frames %d-%d to %s\n", begin, end - 1, dir.c_str());
-  CameraModel camera = log.camera();
-  camera.intrinsics = K;
-  {
+// The peer's frames as fused (after --downsample), in a plain folder because the peer reads
+// image files; removed with this.
+struct PeerFolder {
+  fs::path dir = fs::temp_directory_path() / ("vklabel-bench-open3d-" + std::to_string(::getpid()));
+  PeerFolder(io::FrameSource& log, const Intrinsics& K, int begin, int end, int downsample) {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    std::fprintf(stderr, "open3d peer: writing frames %d-%d to %s\n", begin, end - 1, dir.c_str());
+    CameraModel camera = log.camera();
+    camera.intrinsics = K;
     io::FolderWriter writer(dir.string(), camera);
     if (const auto gt = log.groundTruth()) writer.setGroundTruth(*gt);
     for (int i = begin; i < end && !g_interrupted; ++i) writer.write(readDownsampled(log, size_t(i), downsample));
     writer.close();
   }
-  const fs::path trajectory = dir / "open3d-trajectory.txt";
+  ~PeerFolder() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  PeerFolder(const PeerFolder&) = delete;
+  PeerFolder& operator=(const PeerFolder&) = delete;
+  fs::path trajectory() const { return dir / "open3d-trajectory.txt"; }
+};
+
+constexpr const char* kOpen3dResult = "open3d slam.Model per frame: median %lf ms";
+
+std::string open3dCommand(const Open3dPeerOptions& peer, const PeerFolder& folder) {
   char voxel[32];
   std::snprintf(voxel, sizeof voxel, "%g", peer.voxel_m);
   auto quoted = [](const std::string& s) {  // for the shell: '...' with each ' as '\''
@@ -333,13 +338,69 @@ double runOpen3dPeer(const Open3dPeerOptions& peer, io::FrameSource& log, const 
     for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
     return q + "'";
   };
-  const double ms = runPeer("open3d",
-                            peer.python + " " + quoted(peer.script) + " " + quoted(dir.string()) + " --voxel " + voxel +
-                                " --trajectory " + quoted(trajectory.string()),
-                            "open3d slam.Model per frame: median %lf ms");
-  if (const auto gt = log.groundTruth(); gt && gt->size() >= 3)
-    printAte("open3d slam.Model", *gt, io::readTumTrajectory(trajectory.string()));
-  return ms;
+  std::string cmd = peer.python + " " + quoted(peer.script) + " " + quoted(folder.dir.string()) + " --voxel " + voxel +
+                    " --trajectory " + quoted(folder.trajectory().string());
+  if (peer.interleave > 0) cmd += " --step " + std::to_string(peer.interleave);
+  return cmd;
+}
+
+// The peer taking turns with vklabel (--interleave): it waits before its first frame and after
+// every `interleave` frames for vklabel's run of the same frames, so that both meet the same
+// machine whatever its speed does meanwhile.
+class InterleavedPeer {
+ public:
+  InterleavedPeer(const Open3dPeerOptions& peer, const PeerFolder& folder)
+      : interleave_(peer.interleave), process_("open3d", open3dCommand(peer, folder), kOpen3dResult) {
+    VKL_CHECK(process_.readUntil("step: waiting")) << "the open3d peer ended before its first frame";
+  }
+  // Before vklabel's frame k: at the end of a turn, the peer fuses the frames vklabel just did.
+  void beforeFrame(int k) {
+    if (k == 0 || k % interleave_ != 0) return;
+    process_.send("go");
+    VKL_CHECK(process_.readUntil("step: waiting")) << "the open3d peer ended before frame " << k;
+  }
+  // The peer's last turn and its result (median ms per frame).
+  double finish() {
+    process_.send("go");
+    return process_.finish();
+  }
+  struct Turn {
+    int begin = 0, end = 0;  // frames [begin, end)
+    double peer_ms = 0;      // the peer's median over them
+  };
+  std::vector<Turn> turns() const {
+    std::vector<Turn> t;
+    for (const std::string& line : process_.lines()) {
+      Turn turn;
+      int last = 0;
+      if (std::sscanf(line.c_str(), "step: frames %d-%d: median %lf ms", &turn.begin, &last, &turn.peer_ms) == 3)
+        turn.end = last + 1, t.push_back(turn);
+    }
+    return t;
+  }
+
+ private:
+  int interleave_;
+  PeerProcess process_;
+};
+
+// Per turn, vklabel's median over the same frames against the peer's: the median, least and
+// greatest ratio.
+void printTurnRatios(const std::vector<InterleavedPeer::Turn>& turns, const BenchRun& run) {
+  std::vector<double> gpu, wall;
+  for (const auto& t : turns) {
+    if (t.begin < 0 || t.end > int(run.gpu_ms.size()) || t.begin >= t.end || !(t.peer_ms > 0)) continue;
+    auto median = [&](const std::vector<double>& v) {
+      return percentile(std::vector<double>(v.begin() + t.begin, v.begin() + t.end), 0.5);
+    };
+    gpu.push_back(median(run.gpu_ms) / t.peer_ms);
+    wall.push_back(median(run.frame_ms) / t.peer_ms);
+  }
+  VKL_CHECK(!gpu.empty()) << "the open3d peer reported no turns";
+  std::printf("vklabel / open3d per turn (each side's median ms over the same frames), %zu turns: GPU time median "
+              "%.2fx (%.2f-%.2fx), wall time median %.2fx (%.2f-%.2fx)\n",
+              gpu.size(), percentile(gpu, 0.5), percentile(gpu, 0.0), percentile(gpu, 1.0), percentile(wall, 0.5),
+              percentile(wall, 0.0), percentile(wall, 1.0));
 }
 
 struct BenchFuseOptions {
@@ -356,6 +417,15 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   ctx.setProfiling(true);
   ctx.setKernelProfiling(bo.kernels);
   const int end = o.frames < 0 ? int(log->size()) : std::min(int(log->size()), o.start + o.frames);
+  std::optional<PeerFolder> peer_folder;
+  std::optional<InterleavedPeer> interleaved;
+  if (!peer.python.empty()) {
+    peer_folder.emplace(*log, K, o.start, end, o.downsample);
+    if (peer.interleave > 0 && !g_interrupted) interleaved.emplace(peer, *peer_folder);
+  }
+  auto beforeFrame = [&](int k) {
+    if (interleaved) interleaved->beforeFrame(k);
+  };
   // inline: each frame is decoded before its timers start and not during fusion, as the Open3D
   // peer does; the default on a CPU device, where a decoder thread takes cores from the fusion
   // kernels. thread: on a reader thread during fusion, as `fuse` does; the default on a GPU,
@@ -365,9 +435,18 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   const BenchRun run = [&] {  // the reader thread is joined before the peer reads the log again
     if (inline_reader)
       return runBench(ctx, K, configFor(o), end - o.start,
-                      [&](int k) { return readDownsampled(*log, size_t(o.start + k), o.downsample); }, o.quiet);
+                      [&](int k) {
+                        beforeFrame(k);
+                        return readDownsampled(*log, size_t(o.start + k), o.downsample);
+                      },
+                      o.quiet);
     io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, downsampler(o.downsample));
-    return runBench(ctx, K, configFor(o), end - o.start, [&](int) { return frames.next(); }, o.quiet);
+    return runBench(ctx, K, configFor(o), end - o.start,
+                    [&](int k) {
+                      beforeFrame(k);
+                      return frames.next();
+                    },
+                    o.quiet);
   }();
   const size_t n = run.frame_ms.size();
   std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
@@ -404,12 +483,16 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
               run.surfels, fusion::FusionEngine::kBytesPerSurfel,
               double(run.surfels) * fusion::FusionEngine::kBytesPerSurfel / (1 << 20), o.capacity,
               double(o.capacity) * fusion::FusionEngine::kBytesPerSurfel / (1 << 20));
-  if (!peer.python.empty() && !g_interrupted) {
-    std::printf("load average before the peer: %s\n", loadAverage().c_str());
-    const double peer_ms = runOpen3dPeer(peer, *log, K, o.start, o.start + int(n), o.downsample);
+  if (peer_folder && !g_interrupted) {
+    std::printf("load average before the peer's %s: %s\n", interleaved ? "last turn" : "run", loadAverage().c_str());
+    const double peer_ms =
+        interleaved ? interleaved->finish() : runPeer("open3d", open3dCommand(peer, *peer_folder), kOpen3dResult);
     std::printf("load average after the peer: %s\n", loadAverage().c_str());
+    if (const auto gt = log->groundTruth(); gt && gt->size() >= 3)
+      printAte("open3d slam.Model", *gt, io::readTumTrajectory(peer_folder->trajectory().string()));
     std::printf("vklabel / open3d, median ms per frame: GPU time %.2fx, wall time %.2fx (below 1: vklabel is faster)\n",
                 percentile(run.gpu_ms, 0.5) / peer_ms, percentile(run.frame_ms, 0.5) / peer_ms);
+    if (interleaved) printTurnRatios(interleaved->turns(), run);
   }
 }
 
@@ -599,11 +682,18 @@ void registerBenchFuse(CLI::App& bench, const GlobalOptions& global) {
       ->check(CLI::IsMember({"auto", "thread", "inline"}))
       ->capture_default_str();
   sub->add_option("--open3d", bo.open3d.python,
-                  "Python with open3d (pip install open3d): afterwards runs tools/bench_open3d.py, Open3D's tensor "
-                  "slam.Model, on the same frames (the peer), and prints its ms/frame, ATE and the ratio");
+                  "Python with open3d (pip install open3d): runs tools/bench_open3d.py, Open3D's tensor slam.Model, "
+                  "on the same frames (the peer), taking turns with vklabel (--interleave), and prints its ms/frame, "
+                  "ATE and the ratios");
   sub->add_option("--open3d-script", bo.open3d.script, "Path of bench_open3d.py");
   sub->add_option("--open3d-voxel", bo.open3d.voxel_m, "The peer's TSDF voxel size in metres")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--interleave", bo.open3d.interleave,
+                  "With --open3d: vklabel and the peer take turns of this many frames each, so that both see the "
+                  "machine at the same speed (a shared machine's drifts by tens of percent within minutes); also "
+                  "prints the ratio per turn. 0: the peer runs after vklabel")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub->callback([&global] { benchFuse(global, o, bo); });
 }
 
