@@ -245,6 +245,7 @@ VKL_STRUCT(TrackParams) {
   uint level_end;         // 1 on a level's last step: the solve clears `skip` for the next level
   uint rgb_count_slot;    // where the photometric pixels' compaction stored their count, or:
   uint checkerboard;  // 1: ICP and photometric rows at the pixels with u + v even only, each weighted twice
+  uint level;         // the pyramid level (0: finest), where TrackState counts the step
 };
 #define VKL_RGB_ALL_PIXELS 0xffffffffu  // no list: the photometric term visits every pixel
 
@@ -260,9 +261,7 @@ VKL_STRUCT(TrackSelectParams) {
 VKL_STRUCT(TrackState) {
   float T_world_camera[12];  // 3x4 column-major, current estimate
   uint skip;                 // 1: the rest of this pyramid level is skipped (converged / no solution)
-  uint solves;               // increments applied
-  uint pad0;
-  uint pad1;
+  uint solves[3];            // increments applied per pyramid level (0: finest)
   float system[VKL_REDUCE_STRIDE];  // reduction of the last iteration that ran
 };
 
@@ -350,7 +349,7 @@ static_assert(sizeof(NodeWeightParams) == 16);
 static_assert(sizeof(ReactivateParams) == 88);
 static_assert(sizeof(ViewTransformParams) == 64);
 static_assert(sizeof(PredictParams) == 112);
-static_assert(sizeof(TrackParams) == 108);
+static_assert(sizeof(TrackParams) == 112);
 static_assert(sizeof(TrackSelectParams) == 16);
 static_assert(sizeof(TrackState) == 192);
 static_assert(sizeof(FuseParams) == 112);

@@ -107,6 +107,6 @@ void step() {
   vec3 c2 = cross(c0, c1);
   float outT[12] = float[12](c0.x, c0.y, c0.z, c1.x, c1.y, c1.z, c2.x, c2.y, c2.z, tr.x, tr.y, tr.z);
   state.T_world_camera = outT;
-  state.solves += 1u;
+  state.solves[p.level] += 1u;
   if (length(dt) < p.min_step && length(dw) < p.min_step) state.skip = 1u;
 }

@@ -108,6 +108,7 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
     r.inlier_fraction = tr.inlier_fraction;
     r.inliers = tr.inliers;
     r.condition = tr.condition;
+    r.track_steps = tr.steps;
     r.lost_reason = tr.lost ? tr.lost_reason : "";
     T = tr.T_world_camera;
   }

@@ -6,6 +6,7 @@
 // World frame = the first camera. A lost frame is reported and not fused. Loop closure deforms
 // the map and every earlier pose: trajectory() holds the corrected poses.
 #include <Eigen/Geometry>
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +32,7 @@ struct FrameResult {
   double inlier_fraction = 0.0;
   uint64_t inliers = 0;
   double condition = 0.0;
+  std::array<uint32_t, 3> track_steps{};  // Gauss-Newton steps applied per pyramid level (0: finest)
   uint32_t surfels = 0;
   uint32_t added = 0, removed = 0;
   bool map_full = false;

@@ -357,6 +357,7 @@ TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPredictio
         p.level_end = it + 1 == iterations;
         p.rgb_count_slot = model.rgb_count_slot[level];
         p.checkerboard = onCheckerboard(config_, level, K.width, K.height);
+        p.level = uint32_t(level);
         // Indirect: after a converged step the solve sets 0 workgroups for the rest of the level,
         // which then costs nothing (on lavapipe a workgroup that does nothing costs ~0.1 ms).
         terms_[rgb_weight > 0.0f].dispatchIndirect(
@@ -381,6 +382,7 @@ TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPredictio
       std::vector<float>(std::begin(state.system), std::end(state.system)));
   // Quality of the last system (the finest level's last iteration).
   result.T_world_camera = T;
+  std::copy(std::begin(state.solves), std::end(state.solves), result.steps.begin());
   result.system = last;
   result.photometric_terms = last.secondary_count;
   result.inliers = last.count;

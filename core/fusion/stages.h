@@ -3,6 +3,7 @@
 // by FusionEngine::processFrame: Preprocessor -> Tracker -> Fuser -> ModelPredictor.
 // All GPU state lives in the stage that owns it; inputs and outputs are explicit.
 #include <Eigen/Geometry>
+#include <array>
 #include <memory>
 #include <optional>
 #include <span>
@@ -155,6 +156,7 @@ struct TrackingResult {
   double inlier_fraction = 0.0;
   double condition = 0.0;     // of the finest-level 6x6 system
   uint64_t photometric_terms = 0;  // finest level
+  std::array<uint32_t, kernels::kPyramidLevels> steps{};  // Gauss-Newton steps applied per level (0: finest)
   kernels::NormalEquations system;  // the last iteration's (finest level unless it stopped early)
 };
 

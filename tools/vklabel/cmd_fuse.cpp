@@ -217,6 +217,8 @@ struct BenchRun {
   std::map<std::string, int> events;         // per kind of loop event
   fusion::LoopCost deformed_cost;            // summed over the events that deformed the map
   int lost = 0;
+  std::array<double, 3> track_steps{};  // Gauss-Newton steps per pyramid level, summed over tracked frames
+  int tracked = 0;
   uint32_t surfels = 0;
   Trajectory trajectory;  // as corrected by every loop closure
   SurfelMap map;
@@ -242,6 +244,10 @@ BenchRun runBench(gpu::Context& ctx, const Intrinsics& K, const fusion::FusionCo
     run.surfels = r.surfels;
     timestamps.push_back(r.timestamp);
     run.lost += r.status == fusion::TrackingStatus::Lost;
+    if (r.status == fusion::TrackingStatus::Tracked) {
+      ++run.tracked;
+      for (size_t l = 0; l < r.track_steps.size(); ++l) run.track_steps[l] += r.track_steps[l];
+    }
     run.loop_check_ms.push_back(r.ms_loop);
     if (r.loop.kind != fusion::LoopKind::None) {
       ++run.events[std::string(fusion::loopKindName(r.loop.kind)) + (r.loop.deformed ? " (deformed)" : " (agreed)")];
@@ -288,6 +294,12 @@ void printLoopEvents(const BenchRun& run, const fusion::FusionConfig& config) {
   }
   std::printf("loop checks per frame (wall, included above): median %.2f ms, p99 %.2f ms; %d lost frames\n",
               percentile(run.loop_check_ms, 0.5), percentile(run.loop_check_ms, 0.99), run.lost);
+  if (run.tracked) {
+    const double k = 1.0 / run.tracked;
+    std::printf("Gauss-Newton steps per tracked frame, mean, levels 0 / 1 / 2 (at most %d / %d / %d): %.2f / %.2f / "
+                "%.2f\n", config.icp_iterations[0], config.icp_iterations[1], config.icp_iterations[2],
+                k * run.track_steps[0], k * run.track_steps[1], k * run.track_steps[2]);
+  }
 }
 
 // bench fuse --open3d: Open3D's tensor dense SLAM (tools/bench_open3d.py) as the peer.
