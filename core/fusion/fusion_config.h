@@ -59,10 +59,12 @@ struct FusionConfig {
   // at 5 / 3 / 1, 6.3 at 3 / 0 / 0, 6.8 at 5 / 0 / 0; docs/benchmarks.md, session 9).
   std::array<float, 3> rgb_min_gradient{3.0f, 0.0f, 0.0f};
   // A level stops when |t| (m) and |w| (rad) of a step fall below this (EF: no early stop, every
-  // iteration runs). 0.1 mm / 0.1 mrad is far below the depth noise; on 7-Scenes (500 frames) the
-  // ATE moved from 27.5 to 27.6 mm against 2e-5, and tracking took a quarter less time; at 3e-4
-  // the LoopRoom loop closure no longer halved the drift (docs/benchmarks.md, sessions 7-8).
-  float icp_min_step = 1e-4f;
+  // iteration runs). 1 mm / 1 mrad is below the depth noise, and the step that falls below it is
+  // still applied. Against 1e-4, on 7-Scenes (500 frames) the finest level's steps fell from 4.0
+  // to 1.8 a frame and tracking cost 40 % less, with the ATE 24.8 -> 24.7 mm; the synthetic
+  // 640x480 orbit stayed at 0.7 mm (docs/benchmarks.md, session 12). The LoopRoom scenario keeps
+  // 1e-4 (useLoopRoomSettings).
+  float icp_min_step = 1e-3f;
   // Workgroups of the tracker's terms pass, i.e. partial systems per iteration (each loops over
   // its share of pixels); 0 = the device's reduction default (kernels::reduceGroups: 4 on a CPU
   // device, where a workgroup costs, 128 on a GPU). Sums are reproducible for a fixed value.
@@ -146,6 +148,10 @@ inline void useLoopRoomSettings(FusionConfig& c) {
   c.prediction_min_confidence = 0.5f;
   c.lost_min_inlier_fraction = 0.1f;
   c.icp_iterations = {4, 3, 2};
+  // With 1e-3 its tracking drifted as much (ATE without loop closure 12.63 -> 12.88 mm, draw 0),
+  // but the loop closure landed elsewhere: 5.57 -> 9.00 mm, short of the test's -50 % bar (draws
+  // 1 and 2: 11.18 -> 7.44, 9.24 -> 9.78 mm).
+  c.icp_min_step = 1e-4f;
 }
 
 // Low bits of a positive float's 23-bit mantissa that leave relative steps of about `tolerance`
