@@ -144,7 +144,7 @@ TEST_F(TrackingTest, OneStepMatchesTheCpuReferenceOnEveryLevel) {
 
 TEST_F(TrackingTest, ConvergedLevelStopsAndTheNextLevelRuns) {
   // Tracking the same frame: the first step is (near) zero, so each level stops after it; the
-  // solve count shows the skip flag is cleared between levels.
+  // step counts per level show the skip flag is cleared between levels.
   Scene scene(ctx(), false);
   FusionConfig c;
   c.icp_min_step = 1.0f;  // every step counts as converged
@@ -157,6 +157,14 @@ TEST_F(TrackingTest, ConvergedLevelStopsAndTheNextLevelRuns) {
   EXPECT_LT(res.T_world_camera.translation().norm(), 2e-3);
   // The finest level's system is what the result reports.
   EXPECT_GT(res.inliers, uint64_t(0.5 * 160 * 120));
+  // One step per level, each level's first.
+  EXPECT_EQ(res.steps, (std::array<uint32_t, 3>{1, 1, 1}));
+  // Without a stop step every iteration applies its step.
+  FusionConfig all = c;
+  all.icp_min_step = 0.0f;
+  const auto every = fusion::Tracker(ctx(), all).run(rig.f1, rig.model, Eigen::Isometry3d::Identity());
+  EXPECT_EQ(every.steps, (std::array<uint32_t, 3>{uint32_t(all.icp_iterations[0]), uint32_t(all.icp_iterations[1]),
+                                                  uint32_t(all.icp_iterations[2])}));
 }
 
 TEST_F(TrackingTest, PhotometricTermTracksASlideAlongATexturedWall) {
