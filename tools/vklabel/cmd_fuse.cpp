@@ -400,13 +400,16 @@ class InterleavedPeer {
 // greatest ratio.
 void printTurnRatios(const std::vector<InterleavedPeer::Turn>& turns, const BenchRun& run) {
   std::vector<double> gpu, wall;
+  std::printf("turns (median ms per frame): frames, vklabel GPU time, vklabel wall time, open3d\n");
   for (const auto& t : turns) {
     if (t.begin < 0 || t.end > int(run.gpu_ms.size()) || t.begin >= t.end || !(t.peer_ms > 0)) continue;
     auto median = [&](const std::vector<double>& v) {
       return percentile(std::vector<double>(v.begin() + t.begin, v.begin() + t.end), 0.5);
     };
-    gpu.push_back(median(run.gpu_ms) / t.peer_ms);
-    wall.push_back(median(run.frame_ms) / t.peer_ms);
+    const double g = median(run.gpu_ms), w = median(run.frame_ms);
+    std::printf("  %4d-%-4d %9.2f %9.2f %9.2f\n", t.begin, t.end - 1, g, w, t.peer_ms);
+    gpu.push_back(g / t.peer_ms);
+    wall.push_back(w / t.peer_ms);
   }
   VKL_CHECK(!gpu.empty()) << "the open3d peer reported no turns";
   std::printf("vklabel / open3d per turn (each side's median ms over the same frames), %zu turns: GPU time median "
