@@ -79,7 +79,14 @@ struct FusionConfig {
   float lost_max_rotation_deg = 30.0f;
 
   // Model prediction
-  float max_splat_px = 2.0f;  // EF renders full splats; we cap the compute splat size
+  // Half-size cap of a splat's pixel square (EF renders whole discs). Surfels are created one
+  // per pixel with a radius of 1.41 px / cos(view angle), so a 3x3 square still covers every
+  // pixel several times over in the view they came from, and fusion's association searches 3x3
+  // pixels of the index map besides. Against 2 (5x5), on 7-Scenes (300 frames) the index splat
+  // took 18.6 instead of 28-31 ms a frame, with the same ATE over 500 frames (24.7 mm) and 4 %
+  // fewer surfels (docs/benchmarks.md, session 12). The LoopRoom scenario keeps 2
+  // (useLoopRoomSettings).
+  float max_splat_px = 1.0f;
   // Discs whose ray depths at a pixel agree to about this relative precision (coplanar surfels)
   // compete by how close their centre projects to the pixel (EF: depth test only); the splat key
   // drops the depth's low float bits, so the bin is the nearest power of two (1e-4 -> 2^-13).
@@ -152,6 +159,9 @@ inline void useLoopRoomSettings(FusionConfig& c) {
   // but the loop closure landed elsewhere: 5.57 -> 9.00 mm, short of the test's -50 % bar (draws
   // 1 and 2: 11.18 -> 7.44, 9.24 -> 9.78 mm).
   c.icp_min_step = 1e-4f;
+  // With 1 its loop closure also landed elsewhere (draw 0: 5.57 -> 10.52 mm, the drift without
+  // loop closure 12.63 -> 12.77; draws 1 and 2 improved: 11.18 -> 10.15, 9.24 -> 7.73 mm).
+  c.max_splat_px = 2.0f;
 }
 
 // Low bits of a positive float's 23-bit mantissa that leave relative steps of about `tolerance`
