@@ -21,7 +21,7 @@ function(vklabel_embed_shaders)
     set(cpp ${out_dir}/${fname}.cpp)
     add_custom_command(
       OUTPUT ${cpp}
-      COMMAND ${GLSLC} --target-env=vulkan1.2 -O -Werror ${include_flags} -MD -MF ${spv}.d
+      COMMAND ${GLSLC} --target-env=vulkan1.2 -O -Werror ${include_flags} -MD -MF ${spv}.d -MT ${cpp}
               -o ${spv} ${CMAKE_CURRENT_SOURCE_DIR}/${src}
       COMMAND ${CMAKE_COMMAND} -DSPV=${spv} -DOUT=${cpp} -DIDENT=${ident} -DNAME=${fname}
               -P ${VKLABEL_EMBED_SCRIPT}
