@@ -16,7 +16,7 @@ namespace {
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 // A stand-in for tools/bench_open3d.py with its command line and output: it checks the folder,
-// reports `ms` per frame and returns the ground truth of its frames as its trajectory (ATE 0),
+// prints a long line, reports `ms` per frame and returns the ground truth of its frames as its trajectory (ATE 0),
 // or fails. With --step it takes turns as bench_open3d.py does (and gives up after a minute
 // without a turn).
 fs::path writeStubPeer(const fs::path& dir, const std::string& ms, int exit_code) {
@@ -45,6 +45,7 @@ fs::path writeStubPeer(const fs::path& dir, const std::string& ms, int exit_code
        "    if not select.select([sys.stdin], [], [], 60)[0] or not sys.stdin.readline(): sys.exit(5)\n"
        "if step: print('step: frames %d-%d: median "
     << ms << " ms' % ((n - 1) // step * step, n - 1))\n"
+       "print('x' * 3000)\n"  // a line longer than any fixed buffer
        "print('open3d slam.Model per frame: median "
     << ms << " ms, p99 0 ms')\n"
        "sys.exit("
@@ -65,6 +66,7 @@ TEST(BenchFuseCli, Open3dPeerRunsOnTheSameFramesAndIsScored) {
   ASSERT_EQ(test::runCommand(bench + "'" + writeStubPeer(dir, "1000.0", 0).string() + "'", &out), 0) << out;
   EXPECT_TRUE(contains(out, "stub peer: 4 depth images, 4 colour, 4 timestamps")) << out;
   EXPECT_FALSE(contains(out, "--step")) << out;  // --interleave 0: the peer runs afterwards
+  EXPECT_TRUE(contains(out, "  | " + std::string(3000, 'x') + "\n"));  // echoed whole, as one line
   EXPECT_TRUE(contains(out, "ATE (open3d slam.Model vs ground truth, 4 poses): RMSE 0.0 mm")) << out;
   // GPU time / 1000 ms: a 160x120 frame takes well under a second, and more than nothing.
   const size_t at = out.find("vklabel / open3d, median ms per frame: GPU time ");
@@ -72,9 +74,13 @@ TEST(BenchFuseCli, Open3dPeerRunsOnTheSameFramesAndIsScored) {
   const double ratio = std::stod(out.substr(at + std::string("vklabel / open3d, median ms per frame: GPU time ").size()));
   EXPECT_GT(ratio, 0.0);
   EXPECT_LT(ratio, 1.0);
-  // The frames' folder is gone afterwards.
-  for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
-    EXPECT_FALSE(contains(e.path().filename().string(), "vklabel-bench-open3d-")) << e.path();
+  // The frames' folder (named on the terminal; other runs may have their own) is gone afterwards.
+  const std::string writing = "open3d peer: writing frames 10-13 to ";
+  const size_t w = out.find(writing);
+  ASSERT_NE(w, std::string::npos) << out;
+  const fs::path folder = out.substr(w + writing.size(), out.find('\n', w) - w - writing.size());
+  EXPECT_TRUE(contains(folder.filename().string(), "vklabel-bench-open3d-")) << folder;
+  EXPECT_FALSE(fs::exists(folder)) << folder;
 
   // A failing peer fails the benchmark, naming it.
   ASSERT_NE(test::runCommand(bench + "'" + writeStubPeer(dir, "1.0", 3).string() + "'", &out), 0) << out;

@@ -1,6 +1,7 @@
 #include "tools/vklabel/peer.h"
 
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -52,12 +53,15 @@ PeerProcess::~PeerProcess() {
 }
 
 bool PeerProcess::readLine() {
-  char buf[1024];
-  if (!from_peer_ || !std::fgets(buf, sizeof(buf), from_peer_)) return false;
-  std::printf("  | %s", buf);
+  char* buf = nullptr;  // getline: lines of any length
+  size_t size = 0;
+  const ssize_t n = from_peer_ ? ::getline(&buf, &size, from_peer_) : -1;
+  std::string line = n > 0 ? std::string(buf, size_t(n)) : std::string();
+  std::free(buf);
+  if (n <= 0) return false;
+  if (line.back() == '\n') line.pop_back();
+  std::printf("  | %s\n", line.c_str());
   std::fflush(stdout);
-  std::string line(buf);
-  if (!line.empty() && line.back() == '\n') line.pop_back();
   if (!found_) found_ = std::sscanf(line.c_str(), scan_format_, &value_) == 1;
   lines_.push_back(std::move(line));
   return true;
