@@ -76,6 +76,7 @@ void addFusionOptions(CLI::App* sub, FuseOptions& o) {
                 "No local/global loop closure (the map is never deformed; ElasticFusion's -nc)");
   sub->add_flag("--no-relocalisation", o.no_relocalisation,
                 "Lost frames do not try to relocalise against the fern keyframes");
+  sub->add_flag("--quiet", o.quiet, "No progress line on the terminal (warnings and lost frames still print)");
   std::string names;
   for (const auto& n : fusion::parameterNames())
     names += (names.empty() ? "" : ", ") + n + " (" + fusion::parameterValue(fusion::FusionConfig{}, n) + ")";
@@ -177,7 +178,7 @@ void fuse(const GlobalOptions& global, const FuseOptions& o) {
     if (r.status == fusion::TrackingStatus::Lost)
       std::fprintf(stderr, "\nvklabel fuse: frame %d lost (%s): not fused\n", r.index, r.lost_reason.c_str());
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (done % 10 == 0 || done == total)
+    if (!o.quiet && (done % 10 == 0 || done == total))
       std::fprintf(stderr, "\r  frame %d/%d  %.1f fps  %u surfels  %d lost  %d loops", done, total, done / s,
                    r.surfels, lost, loops);
   });
@@ -441,6 +442,8 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   auto beforeFrame = [&](int k) {
     if (interleaved) interleaved->beforeFrame(k);
   };
+  // An interleaved peer's turn lines show the progress; vklabel's own counter would run into them.
+  const bool quiet = o.quiet || interleaved.has_value();
   // inline: each frame is decoded before its timers start and not during fusion, as the Open3D
   // peer does; the default on a CPU device, where a decoder thread takes cores from the fusion
   // kernels. thread: on a reader thread during fusion, as `fuse` does; the default on a GPU,
@@ -454,14 +457,14 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
                         beforeFrame(k);
                         return readDownsampled(*log, size_t(o.start + k), o.downsample);
                       },
-                      o.quiet);
+                      quiet);
     io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, downsampler(o.downsample));
     return runBench(ctx, K, configFor(o), end - o.start,
                     [&](int k) {
                       beforeFrame(k);
                       return frames.next();
                     },
-                    o.quiet);
+                    quiet);
   }();
   const size_t n = run.frame_ms.size();
   std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
