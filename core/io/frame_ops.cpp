@@ -6,7 +6,7 @@
 
 namespace vklabel::io {
 
-Frame downsampleFrame(const Frame& f, int factor) {
+Frame downsampleFrame(Frame f, int factor) {
   VKL_CHECK(factor >= 1) << "downsample factor must be >= 1, got " << factor;
   if (factor == 1) return f;
   VKL_CHECK(f.depth.width % factor == 0 && f.depth.height % factor == 0)

@@ -91,14 +91,11 @@ void addFusionOptions(CLI::App* sub, FuseOptions& o) {
 // What the frame reader applies to each frame: the --downsample factor.
 std::function<Frame(Frame)> downsampler(int factor) {
   if (factor == 1) return {};
-  return [factor](Frame f) { return io::downsampleFrame(f, factor); };
+  return [factor](Frame f) { return io::downsampleFrame(std::move(f), factor); };
 }
 
 // Frame i of the log as fusion takes it (downsampled by `factor`), read on the calling thread.
-Frame readDownsampled(io::FrameSource& log, size_t i, int factor) {
-  Frame f = log.read(i);
-  return factor == 1 ? f : io::downsampleFrame(f, factor);
-}
+Frame readDownsampled(io::FrameSource& log, size_t i, int factor) { return io::downsampleFrame(log.read(i), factor); }
 
 Intrinsics fusedIntrinsics(const io::FrameSource& log, int factor) {
   Frame probe;
@@ -640,7 +637,7 @@ void benchLoop(const GlobalOptions& global, const BenchLoopOptions& o) {
     seq.config = configFor(f);
     seq.frames = (f.frames < 0 ? int(log->size()) : std::min(int(log->size()), f.start + f.frames)) - f.start;
     seq.truth = *gt;
-    seq.frame = [&log, f](int k) { return io::downsampleFrame(log->read(size_t(f.start + k)), f.downsample); };
+    seq.frame = [&log, f](int k) { return readDownsampled(*log, size_t(f.start + k), f.downsample); };
   }
   seq.config.loop_closure = true;
   benchLoop(ctx, std::move(seq), o.fuse.quiet);
