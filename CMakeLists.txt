@@ -20,7 +20,6 @@ add_library(vklabel_warnings INTERFACE)
 target_compile_options(vklabel_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 add_library(vklabel::warnings ALIAS vklabel_warnings)
 
-add_subdirectory(shaders)
 add_subdirectory(core)
 add_subdirectory(tools)
 add_subdirectory(gui)

@@ -1,7 +1,6 @@
-# Script mode: turn one .spv file into a C++ array of 32-bit words.
+# Script mode: turn one .spv file into a C++ definition of a named gpu::ShaderCode.
 file(READ ${SPV} hex HEX)
 string(LENGTH "${hex}" nchars)
-math(EXPR nwords "${nchars} / 8")
 set(body "")
 set(i 0)
 while(i LESS nchars)
@@ -18,4 +17,13 @@ while(i LESS nchars)
     string(APPEND body "\n")
   endif()
 endwhile()
-file(WRITE ${OUT} "// Generated from ${NAME}. Do not edit.\n#include <cstddef>\n#include <cstdint>\nnamespace vklabel::shaders {\nextern const uint32_t spv_${IDENT}[];\nextern const size_t spv_${IDENT}_count;\nextern const char spv_${IDENT}_name[];\nconst uint32_t spv_${IDENT}[] = {\n${body}};\nconst size_t spv_${IDENT}_count = ${nwords};\nconst char spv_${IDENT}_name[] = \"${NAME}\";\n}\n")
+file(WRITE ${OUT} "// Generated from ${NAME}. Do not edit.
+#include \"${HEADER}\"
+namespace ${NAMESPACE} {
+namespace {
+const uint32_t kWords[] = {
+${body}};
+}  // namespace
+const gpu::ShaderCode ${IDENT}{\"${NAME}\", kWords};
+}  // namespace ${NAMESPACE}
+")

@@ -19,6 +19,21 @@ add_library(vklabel_gui_core STATIC
 target_link_libraries(vklabel_gui_core
   PUBLIC vklabel::gpu vklabel::align vklabel::mesh vklabel::scene vklabel::render vklabel::io
   PRIVATE vklabel::warnings)
+vklabel_add_shaders(
+  TARGET vklabel_gui_core
+  NAMESPACE vklabel::gui::shaders
+  HEADER gui/shaders.h
+  SHADERS
+    shaders/view_line.frag
+    shaders/view_line.vert
+    shaders/view_marker.frag
+    shaders/view_marker.vert
+    shaders/view_mesh.frag
+    shaders/view_mesh.vert
+    shaders/view_resolve.frag
+    shaders/view_resolve.vert
+    shaders/view_splat.comp
+)
 add_library(vklabel::gui_core ALIAS vklabel_gui_core)
 
 add_executable(vklabel-annotate main.cpp window.cpp)

@@ -106,7 +106,7 @@ Annotator::Annotator(const gpu::Context& ctx, const std::string& scene_folder, c
   updateTarget();
 
   scene_gpu_ = std::make_unique<SceneGpu>(ctx_);
-  std::vector<gpu::layout::ViewSurfel> surfels(cloud_.size());
+  std::vector<gui::layout::ViewSurfel> surfels(cloud_.size());
   for (size_t i = 0; i < cloud_.size(); ++i)
     surfels[i] = makeSurfel(cloud_.positions[i], cloud_.normals[i],
                             cloud_.colors.empty() ? Eigen::Vector3f(0.7f, 0.7f, 0.7f) : cloud_.colors[i],

@@ -22,7 +22,7 @@ int bench(const gpu::ContextOptions& copt, size_t surfels, int width, int height
   gpu::Context ctx(copt);
   ctx.setProfiling(true);
   gui::SceneGpu scene(ctx);
-  std::vector<gpu::layout::ViewSurfel> s(surfels);
+  std::vector<gui::layout::ViewSurfel> s(surfels);
   std::mt19937 rng(1);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   for (size_t i = 0; i < surfels; ++i) {

@@ -6,10 +6,11 @@
 
 #include "core/gpu/check.h"
 #include "core/types/error.h"
+#include "gui/shaders.h"
 
 namespace vklabel::gui {
 
-namespace layout = gpu::layout;
+namespace layout = gui::layout;
 
 bool ViewCamera::project(const Eigen::Vector3d& world, Eigen::Vector2d* pixel) const {
   const Eigen::Vector3d c = T_world_camera.inverse() * world;
@@ -131,7 +132,7 @@ gpu::ComputePipelineDesc splatDesc(const gpu::Context& ctx) {
       << "' has no 64-bit buffer atomics (shaderInt64 and shaderBufferInt64Atomics), which the map view's "
          "splatting needs";
   gpu::ComputePipelineDesc d;
-  d.shader = "view_splat.comp";
+  d.shader = shaders::view_splat_comp;
   d.bindings = {gpu::BindingKind::TexelUvec4, gpu::BindingKind::StorageBuffer};
   d.push_constant_bytes = sizeof(layout::ViewMapParams);
   return d;
@@ -139,8 +140,8 @@ gpu::ComputePipelineDesc splatDesc(const gpu::Context& ctx) {
 
 gpu::GraphicsPipelineDesc resolveDesc() {
   gpu::GraphicsPipelineDesc d;
-  d.vertex_shader = "view_resolve.vert";
-  d.fragment_shader = "view_resolve.frag";
+  d.vertex_shader = shaders::view_resolve_vert;
+  d.fragment_shader = shaders::view_resolve_frag;
   d.bindings = {gpu::BindingKind::TexelUvec4, gpu::BindingKind::TexelUint};
   d.push_constant_bytes = sizeof(layout::ViewMapParams);
   d.depth_test = true;  // gl_FragDepth: the meshes are depth-tested against the map
@@ -149,8 +150,8 @@ gpu::GraphicsPipelineDesc resolveDesc() {
 
 gpu::GraphicsPipelineDesc meshDesc(bool transparent) {
   gpu::GraphicsPipelineDesc d;
-  d.vertex_shader = "view_mesh.vert";
-  d.fragment_shader = "view_mesh.frag";
+  d.vertex_shader = shaders::view_mesh_vert;
+  d.fragment_shader = shaders::view_mesh_frag;
   d.vertex_stride = 6 * sizeof(float);
   d.attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, VK_FORMAT_R32G32B32_SFLOAT, 3 * sizeof(float)}};
   d.bindings = {gpu::BindingKind::StorageBuffer};
@@ -166,7 +167,7 @@ gpu::GraphicsPipelineDesc meshDesc(bool transparent) {
 }
 
 // Markers and lines: screen-space shapes from a buffer of world points, on top, colour only.
-gpu::GraphicsPipelineDesc overlayDesc(const char* vertex_shader, const char* fragment_shader) {
+gpu::GraphicsPipelineDesc overlayDesc(const gpu::ShaderCode& vertex_shader, const gpu::ShaderCode& fragment_shader) {
   gpu::GraphicsPipelineDesc d;
   d.vertex_shader = vertex_shader;
   d.fragment_shader = fragment_shader;
@@ -200,8 +201,8 @@ ViewRenderer::ViewRenderer(const gpu::Context& ctx, uint32_t width, uint32_t hei
       resolve_(ctx, target_, resolveDesc()),
       meshes_(ctx, target_, meshDesc(false)),
       transparent_(ctx, target_, meshDesc(true)),
-      markers_(ctx, target_, overlayDesc("view_marker.vert", "view_marker.frag")),
-      lines_(ctx, target_, overlayDesc("view_line.vert", "view_line.frag")),
+      markers_(ctx, target_, overlayDesc(shaders::view_marker_vert, shaders::view_marker_frag)),
+      lines_(ctx, target_, overlayDesc(shaders::view_line_vert, shaders::view_line_frag)),
       params_(ctx, 1, 0, gpu::Memory::HostVisible),
       nearest_(ctx, size_t(width) * height),
       timer_(ctx, 4) {}

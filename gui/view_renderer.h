@@ -17,7 +17,7 @@
 #include "core/types/image.h"
 #include "core/types/intrinsics.h"
 #include "core/types/mesh.h"
-#include "shaders/view_layout.h"
+#include "gui/layout.h"
 
 namespace vklabel::gui {
 
@@ -39,14 +39,14 @@ enum class ColorMode { Color = VKL_VIEW_COLOR, Normals = VKL_VIEW_NORMALS, Confi
 const char* colorModeName(ColorMode mode);
 std::optional<ColorMode> colorModeByName(const std::string& name);
 
-// The confidence ramp of view_resolve.frag (view_layout.h), for the panel's legend and tests.
+// The confidence ramp of view_resolve.frag (gui/layout.h), for the panel's legend and tests.
 Eigen::Vector3f confidenceColor(float confidence, float stable_confidence);
 
 // The map and the meshes, on the GPU, shared by every view.
 class SceneGpu {
  public:
   explicit SceneGpu(const gpu::Context& ctx) : ctx_(ctx) {}
-  void setSurfels(const std::vector<gpu::layout::ViewSurfel>& surfels);
+  void setSurfels(const std::vector<gui::layout::ViewSurfel>& surfels);
   size_t surfelCount() const { return surfel_count_; }
   uint32_t addMesh(const Mesh& mesh);  // returns its id for MeshDraw::mesh
 
@@ -58,13 +58,13 @@ class SceneGpu {
     uint32_t index_count = 0;
   };
   const gpu::Context& ctx_;
-  gpu::Buffer<gpu::layout::ViewSurfel> surfels_;
+  gpu::Buffer<gui::layout::ViewSurfel> surfels_;
   size_t surfel_count_ = 0;
   std::vector<GpuMesh> meshes_;
 };
 
 // One surfel for the view: colour RGB in [0, 1].
-gpu::layout::ViewSurfel makeSurfel(const Eigen::Vector3f& position, const Eigen::Vector3f& normal,
+gui::layout::ViewSurfel makeSurfel(const Eigen::Vector3f& position, const Eigen::Vector3f& normal,
                                    const Eigen::Vector3f& rgb, float radius_m, float confidence = 0.0f);
 
 struct MeshDraw {
@@ -133,7 +133,7 @@ class ViewRenderer {
   gpu::RenderTarget target_;
   gpu::ComputePipeline splat_;
   gpu::GraphicsPipeline resolve_, meshes_, transparent_, markers_, lines_;
-  gpu::Buffer<gpu::layout::ViewParams> params_;
+  gpu::Buffer<gui::layout::ViewParams> params_;
   gpu::Buffer<uint64_t> nearest_;  // per pixel: depth bits << 32 | surfel index (view_splat.comp)
   gpu::Buffer<float> points_;      // line and marker points of the last render; grown, not reallocated per frame
   size_t mesh_draws_ = 0;

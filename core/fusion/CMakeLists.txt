@@ -9,4 +9,28 @@ add_library(vklabel_fusion STATIC
   loop_closure.cpp
 )
 target_link_libraries(vklabel_fusion PUBLIC vklabel::gpu vklabel::kernels PRIVATE vklabel::warnings vklabel::io Ceres::ceres)
+vklabel_add_shaders(
+  TARGET vklabel_fusion
+  NAMESPACE vklabel::fusion::shaders
+  HEADER core/fusion/shaders.h
+  SHADERS
+    shaders/fuse_append.comp
+    shaders/fuse_associate.comp
+    shaders/fuse_cleanup.comp
+    shaders/fuse_update.comp
+    shaders/intensity.comp
+    shaders/intensity_gradient.comp
+    shaders/map_subsample.comp
+    shaders/predict_gather.comp
+    shaders/predict_refresh.comp
+    shaders/predict_splat.comp
+    shaders/prediction_to_frame.comp
+    shaders/surfel_deform.comp
+    shaders/surfel_gather.comp
+    shaders/surfel_node_weights.comp
+    shaders/surfel_reactivate.comp
+    shaders/track_select.comp
+    shaders/track_solve.comp
+    shaders/track_terms.comp
+)
 add_library(vklabel::fusion ALIAS vklabel_fusion)

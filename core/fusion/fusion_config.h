@@ -12,7 +12,7 @@
 namespace vklabel::fusion {
 
 struct FusionConfig {
-  // The splat index key holds 26 bits of surfel index (VKL_SPLAT_INDEX_BITS, host_device.h).
+  // The splat index key holds 26 bits of surfel index (VKL_SPLAT_INDEX_BITS, core/fusion/layout.h).
   static constexpr uint32_t kMaxCapacity = (1u << 26) - 1;
 
   // Preprocessing

@@ -5,11 +5,11 @@
 
 #include "core/fusion/stages.h"
 #include "core/io/image_io.h"
-#include "shaders/host_device.h"
+#include "core/fusion/layout.h"
 
 namespace vklabel::fusion {
 
-namespace L = gpu::layout;
+namespace L = fusion::layout;
 
 const char* statusName(TrackingStatus s) {
   switch (s) {

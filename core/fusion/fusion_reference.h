@@ -11,11 +11,11 @@
 #include "core/fusion/fusion_config.h"
 #include "core/fusion/stages.h"
 #include "core/types/intrinsics.h"
-#include "shaders/host_device.h"
+#include "core/fusion/layout.h"
 
 namespace vklabel::fusion {
 
-using gpu::layout::Surfel;
+using fusion::layout::Surfel;
 
 // ---- Encodings (GLSL pack/unpack built-ins and fusion_common.glsl) ----
 uint32_t packHalf2(float low, float high);          // packHalf2x16 (round to nearest even)

@@ -7,11 +7,12 @@
 #include <cstdio>
 #include <cstring>
 
-#include "shaders/host_device.h"
+#include "core/fusion/layout.h"
+#include "core/fusion/shaders.h"
 
 namespace vklabel::fusion {
 
-namespace L = gpu::layout;
+namespace L = fusion::layout;
 using gpu::divUp;
 
 const char* loopKindName(LoopKind k) {
@@ -38,9 +39,9 @@ std::vector<L::Surfel> downloadSurfels(const SurfelStore& surfels) {
 
 SurfelDeformer::SurfelDeformer(const gpu::Context& ctx)
     : ctx_(ctx),
-      weights_(ctx, desc("surfel_node_weights.comp", 3, sizeof(L::NodeWeightParams))),
-      deform_(ctx, desc("surfel_deform.comp", 3, sizeof(L::DeformParams))),
-      reactivate_(ctx, desc("surfel_reactivate.comp", 2, sizeof(L::ReactivateParams))) {}
+      weights_(ctx, desc(shaders::surfel_node_weights_comp, 3, sizeof(L::NodeWeightParams))),
+      deform_(ctx, desc(shaders::surfel_deform_comp, 3, sizeof(L::DeformParams))),
+      reactivate_(ctx, desc(shaders::surfel_reactivate_comp, 2, sizeof(L::ReactivateParams))) {}
 
 void SurfelDeformer::computeWeights(const SurfelStore& surfels, const DeformationGraph& graph,
                                     gpu::Buffer<L::SurfelNodes>& out) const {
@@ -115,7 +116,7 @@ LoopCloser::LoopCloser(const gpu::Context& ctx, const FusionConfig& config, cons
       config_(config),
       K_(K),
       deformer_(ctx),
-      to_frame_(ctx, desc("prediction_to_frame.comp", 6, sizeof(L::ViewTransformParams))),
+      to_frame_(ctx, desc(shaders::prediction_to_frame_comp, 6, sizeof(L::ViewTransformParams))),
       key_counter_(ctx),
       active_frame_(ctx, K),
       inactive_(ctx, K) {}

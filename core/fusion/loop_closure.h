@@ -13,7 +13,7 @@
 #include "core/fusion/deformation_graph.h"
 #include "core/fusion/ferns.h"
 #include "core/fusion/stages.h"
-#include "shaders/host_device.h"
+#include "core/fusion/layout.h"
 
 namespace vklabel::fusion {
 
@@ -64,13 +64,13 @@ class SurfelDeformer {
 
  private:
   void computeWeights(const SurfelStore& surfels, const DeformationGraph& graph,
-                      gpu::Buffer<gpu::layout::SurfelNodes>& out) const;
+                      gpu::Buffer<fusion::layout::SurfelNodes>& out) const;
   const gpu::Context& ctx_;
   gpu::ComputePipeline weights_, deform_, reactivate_;
 };
 
 // The surfels (GPU) as CPU copies of the raw layout, in buffer order.
-std::vector<gpu::layout::Surfel> downloadSurfels(const SurfelStore& surfels);
+std::vector<fusion::layout::Surfel> downloadSurfels(const SurfelStore& surfels);
 
 class LoopCloser {
  public:

@@ -4,11 +4,12 @@
 #include <cmath>
 #include <cstring>
 
-#include "shaders/host_device.h"
+#include "core/fusion/layout.h"
+#include "core/fusion/shaders.h"
 
 namespace vklabel::fusion {
 
-namespace L = gpu::layout;
+namespace L = fusion::layout;
 using gpu::BindingKind;
 using gpu::divUp;
 
@@ -33,7 +34,7 @@ const gpu::Context& withInt64Atomics(const gpu::Context& ctx) {
 // a branch on a push constant costs as much as the work it skips).
 gpu::ComputePipeline termsPipeline(const gpu::Context& ctx, const FusionConfig& c, bool photometric) {
   gpu::ComputePipelineDesc d;
-  d.shader = "track_terms.comp";
+  d.shader = shaders::track_terms_comp;
   d.bindings = {K::TexelVec4,     K::TexelVec4,     K::TexelVec4, K::TexelVec4,    K::TexelVec4,
                 K::TexelFloat,    K::StorageBuffer, K::StorageBuffer, K::TexelUint, K::StorageBuffer};
   d.push_constant_bytes = sizeof(L::TrackParams);
@@ -49,12 +50,12 @@ void packTransform(const Eigen::Isometry3d& T, float out[12]) {
   std::memcpy(out, M.data(), 12 * sizeof(float));
 }
 
-gpu::ComputePipelineDesc desc(const char* shader, std::vector<BindingKind> bindings, uint32_t push,
+gpu::ComputePipelineDesc desc(const gpu::ShaderCode& shader, std::vector<BindingKind> bindings, uint32_t push,
                               uint32_t variant) {
   return {shader, std::move(bindings), push, {{VKL_SPEC_VARIANT, variant}}};
 }
 
-gpu::ComputePipelineDesc desc(const char* shader, int buffers, uint32_t push, uint32_t variant) {
+gpu::ComputePipelineDesc desc(const gpu::ShaderCode& shader, int buffers, uint32_t push, uint32_t variant) {
   return desc(shader, std::vector<BindingKind>(size_t(buffers), BindingKind::StorageBuffer), push, variant);
 }
 
@@ -88,9 +89,9 @@ Preprocessor::Preprocessor(const gpu::Context& ctx, const FusionConfig& c)
       pyramid_(ctx, kernels::PyramidKind::Depth, 3.0f * c.bilateral_sigma_depth_m),
       intensity_pyramid_(ctx, kernels::PyramidKind::Intensity),
       vertex_normal_(ctx),
-      intensity_(ctx, desc("intensity.comp", {K::TexelUint, K::StorageBuffer}, sizeof(L::ReduceParams))),
+      intensity_(ctx, desc(shaders::intensity_comp, {K::TexelUint, K::StorageBuffer}, sizeof(L::ReduceParams))),
       intensity_gradient_(ctx,
-                          desc("intensity_gradient.comp", {K::TexelFloat, K::StorageBuffer}, sizeof(L::ImageParams))) {}
+                          desc(shaders::intensity_gradient_comp, {K::TexelFloat, K::StorageBuffer}, sizeof(L::ImageParams))) {}
 
 void Preprocessor::run(const Frame& frame, PreprocessedFrame& out) const {
   const Intrinsics& K = out.K[0];
@@ -157,15 +158,15 @@ ModelPredictor::ModelPredictor(const gpu::Context& ctx, const FusionConfig& c, c
       config_(c),
       K_(K),
       depth_drop_bits_(splatDepthDropBits(c.splat_depth_tolerance)),
-      splat_(ctx, desc("predict_splat.comp", kSplatBindings, sizeof(L::PredictParams), 0)),
-      gather_(ctx, desc("predict_gather.comp", kGatherBindings, sizeof(L::PredictParams), 0)),
-      gather_index_(ctx, desc("predict_gather.comp", kGatherBindings, sizeof(L::PredictParams), 1)),
-      subsample_(ctx, desc("map_subsample.comp", {K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer},
+      splat_(ctx, desc(shaders::predict_splat_comp, kSplatBindings, sizeof(L::PredictParams), 0)),
+      gather_(ctx, desc(shaders::predict_gather_comp, kGatherBindings, sizeof(L::PredictParams), 0)),
+      gather_index_(ctx, desc(shaders::predict_gather_comp, kGatherBindings, sizeof(L::PredictParams), 1)),
+      subsample_(ctx, desc(shaders::map_subsample_comp, {K::TexelVec4, K::TexelVec4, K::StorageBuffer, K::StorageBuffer},
                            sizeof(L::PyramidParams))),
-      refresh_(ctx, desc("predict_refresh.comp",
+      refresh_(ctx, desc(shaders::predict_refresh_comp,
                          {K::TexelUvec4, K::TexelUint, K::TexelUint, K::TexelUint, K::StorageBuffer},
                          sizeof(L::PredictRefreshParams))),
-      select_(ctx, desc("track_select.comp", {K::TexelVec4, K::TexelFloat, K::StorageBuffer},
+      select_(ctx, desc(shaders::track_select_comp, {K::TexelVec4, K::TexelFloat, K::StorageBuffer},
                         sizeof(L::TrackSelectParams))),
       intensity_pyramid_(ctx, kernels::PyramidKind::Intensity),
       compaction_(ctx),
@@ -319,7 +320,7 @@ Tracker::Tracker(const gpu::Context& ctx, const FusionConfig& c)
     : ctx_(ctx),
       config_(c),
       terms_{termsPipeline(ctx, c, false), termsPipeline(ctx, c, true)},
-      solve_(ctx, desc("track_solve.comp", 3, sizeof(L::TrackParams))),
+      solve_(ctx, desc(shaders::track_solve_comp, 3, sizeof(L::TrackParams))),
       groups_(c.track_groups ? c.track_groups : kernels::reduceGroups(ctx)),
       partials_(ctx, size_t(groups_) * VKL_REDUCE_STRIDE),
       state_(ctx, 1, 0, gpu::Memory::HostVisible),
@@ -412,20 +413,20 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
     : ctx_(ctx),
       config_(c),
       K_(K),
-      associate_(ctx, desc("fuse_associate.comp",
+      associate_(ctx, desc(shaders::fuse_associate_comp,
                            {K::TexelUvec4, K::TexelUint, K::TexelFloat, K::TexelVec4, K::StorageBuffer, K::StorageBuffer,
                             K::StorageBuffer},
                            sizeof(L::FuseParams))),
-      update_(ctx, desc("fuse_update.comp",
+      update_(ctx, desc(shaders::fuse_update_comp,
                         {K::StorageBuffer, K::TexelFloat, K::TexelVec4, K::TexelUint, K::TexelUint, K::TexelUvec4,
                          K::TexelUint},
                         sizeof(L::FuseParams))),
-      append_(ctx, desc("fuse_append.comp",
+      append_(ctx, desc(shaders::fuse_append_comp,
                         {K::StorageBuffer, K::TexelFloat, K::TexelVec4, K::TexelUint, K::TexelUint, K::StorageBuffer,
                          K::StorageBuffer},
                         sizeof(L::FuseParams))),
-      cleanup_(ctx, desc("fuse_cleanup.comp", {K::TexelUvec4, K::TexelFloat, K::StorageBuffer}, sizeof(L::FuseParams))),
-      gather_(ctx, desc("surfel_gather.comp",
+      cleanup_(ctx, desc(shaders::fuse_cleanup_comp, {K::TexelUvec4, K::TexelFloat, K::StorageBuffer}, sizeof(L::FuseParams))),
+      gather_(ctx, desc(shaders::surfel_gather_comp,
                         {K::TexelUvec4, K::StorageBuffer, K::TexelUint, K::StorageBuffer, K::StorageBuffer},
                         sizeof(L::CompactParams))),
       compaction_(ctx) {

@@ -16,7 +16,7 @@
 #include "core/kernels/reduction.h"
 #include "core/types/frame.h"
 #include "core/types/intrinsics.h"
-#include "shaders/host_device.h"
+#include "core/fusion/layout.h"
 
 namespace vklabel::fusion {
 
@@ -25,9 +25,9 @@ using Vec4Buffer = gpu::Buffer<Eigen::Vector4f>;
 // Helpers shared by the stages and loop closure: a rigid transform as the 3x4 column-major
 // floats the shaders expect (fusion_common.glsl); a pipeline of `buffers` storage buffers.
 void packTransform(const Eigen::Isometry3d& T, float out[12]);
-gpu::ComputePipelineDesc desc(const char* shader, int buffers, uint32_t push, uint32_t variant = 0);
+gpu::ComputePipelineDesc desc(const gpu::ShaderCode& shader, int buffers, uint32_t push, uint32_t variant = 0);
 // With the binding kinds spelled out (texel bindings for the gathers of hot kernels).
-gpu::ComputePipelineDesc desc(const char* shader, std::vector<gpu::BindingKind> bindings, uint32_t push,
+gpu::ComputePipelineDesc desc(const gpu::ShaderCode& shader, std::vector<gpu::BindingKind> bindings, uint32_t push,
                               uint32_t variant = 0);
 
 // GPU surfel storage: two buffers used in turn (cleanup compacts from one into the other).
@@ -136,9 +136,9 @@ class ModelPredictor {
   uint32_t cells_x_, cells_y_;               // VKL_COVERAGE_CELL_PX cells of the image
   gpu::Buffer<uint32_t> inactive_cells_;     // one bit per cell (predict_splat.comp's markInactive)
   mutable std::optional<Eigen::Isometry3d> marked_T_world_camera_;  // the pose of the last marking run
-  gpu::layout::PredictParams params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const;
+  fusion::layout::PredictParams params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const;
   // The gather (and for Maps::All the pyramids and the photometric pixels) after the splat.
-  void recordMaps(VkCommandBuffer cmd, const SurfelStore& surfels, const gpu::layout::PredictParams& p,
+  void recordMaps(VkCommandBuffer cmd, const SurfelStore& surfels, const fusion::layout::PredictParams& p,
                   ModelPrediction& out, Maps maps) const;
 };
 
@@ -175,7 +175,7 @@ class Tracker {
   gpu::ComputePipeline terms_[2], solve_;  // terms_[1]: with the photometric term
   uint32_t groups_;  // kernels::reduceGroups
   gpu::Buffer<float> partials_;
-  mutable gpu::Buffer<gpu::layout::TrackState> state_;
+  mutable gpu::Buffer<fusion::layout::TrackState> state_;
   mutable gpu::Buffer<uint32_t> terms_groups_;  // the terms pass's indirect group counts (track_solve.comp)
 };
 

@@ -6,6 +6,6 @@ add_library(vklabel_gpu STATIC
   graphics.cpp
 )
 target_link_libraries(vklabel_gpu
-  PUBLIC vklabel::types Vulkan::Vulkan vklabel_shaders Threads::Threads
+  PUBLIC vklabel::types Vulkan::Vulkan Threads::Threads
   PRIVATE vklabel::warnings)
 add_library(vklabel::gpu ALIAS vklabel_gpu)

@@ -67,7 +67,7 @@ class RawBuffer {
 enum class Memory { DeviceLocal, HostVisible };
 
 // A typed storage buffer of `count` elements of T. T must match the GLSL std430 layout (see
-// shaders/host_device.h for the shared structs).
+// each module's layout.h for the shared structs).
 template <typename T>
 class Buffer {
  public:

@@ -132,7 +132,7 @@ void RenderTarget::begin(VkCommandBuffer cmd, const float clear_color[4]) const 
 void RenderTarget::end(VkCommandBuffer cmd) const { vkCmdEndRenderPass(cmd); }
 
 GraphicsPipeline::GraphicsPipeline(const Context& ctx, const RenderTarget& target, const GraphicsPipelineDesc& desc)
-    : ctx_(ctx), name_(desc.vertex_shader + "+" + desc.fragment_shader), bindings_(desc.bindings),
+    : ctx_(ctx), name_(std::string(desc.vertex_shader.name) + "+" + std::string(desc.fragment_shader.name)), bindings_(desc.bindings),
       push_bytes_(desc.push_constant_bytes) {
   const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
   VkShaderModule vs = VK_NULL_HANDLE, fs = VK_NULL_HANDLE;

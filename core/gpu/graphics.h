@@ -54,8 +54,8 @@ struct VertexAttribute {
 };
 
 struct GraphicsPipelineDesc {
-  std::string vertex_shader;    // embedded names
-  std::string fragment_shader;
+  ShaderCode vertex_shader;
+  ShaderCode fragment_shader;
   uint32_t vertex_stride = 0;   // one interleaved vertex buffer at binding 0 (0 = none)
   std::vector<VertexAttribute> attributes;
   std::vector<BindingKind> bindings;  // descriptor set 0, visible to both stages

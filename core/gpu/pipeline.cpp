@@ -3,8 +3,7 @@
 #include <utility>
 
 #include "core/gpu/check.h"
-#include "shaders/embedded.h"
-#include "shaders/host_device.h"
+#include "shaders/common.h"
 
 namespace vklabel::gpu {
 
@@ -113,11 +112,11 @@ void createPushLayout(const Context& ctx, const std::string& name, const std::ve
   VKL_VK(vkCreatePipelineLayout(ctx.device(), &pl, nullptr, &layout));
 }
 
-VkShaderModule createShaderModule(const Context& ctx, const std::string& name) {
-  const shaders::Spirv code = shaders::get(name);
+VkShaderModule createShaderModule(const Context& ctx, const ShaderCode& code) {
+  VKL_CHECK(!code.words.empty()) << "shader '" << code.name << "' has no SPIR-V";
   VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  mi.codeSize = code.count * sizeof(uint32_t);
-  mi.pCode = code.words;
+  mi.codeSize = code.words.size_bytes();
+  mi.pCode = code.words.data();
   VkShaderModule module = VK_NULL_HANDLE;
   VKL_VK(vkCreateShaderModule(ctx.device(), &mi, nullptr, &module));
   return module;
@@ -126,7 +125,7 @@ VkShaderModule createShaderModule(const Context& ctx, const std::string& name) {
 }  // namespace detail
 
 ComputePipeline::ComputePipeline(const Context& ctx, const ComputePipelineDesc& desc)
-    : ctx_(&ctx), name_(desc.shader), profile_name_(desc.shader), bindings_(desc.bindings),
+    : ctx_(&ctx), name_(desc.shader.name), profile_name_(desc.shader.name), bindings_(desc.bindings),
       push_bytes_(desc.push_constant_bytes) {
   for (const SpecConstant& c : desc.spec_constants)
     if (c.id == VKL_SPEC_VARIANT) profile_name_ += " [" + std::to_string(c.value) + "]";
@@ -143,7 +142,7 @@ ComputePipeline::ComputePipeline(const Context& ctx, const ComputePipelineDesc& 
     ci.stage.pSpecializationInfo = spec.get();
     ci.layout = layout_;
     VkResult r = vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline_);
-    VKL_CHECK(r == VK_SUCCESS) << "cannot build compute pipeline '" << desc.shader << "': " << resultName(r);
+    VKL_CHECK(r == VK_SUCCESS) << "cannot build compute pipeline '" << name_ << "': " << resultName(r);
   } catch (...) {
     if (module) vkDestroyShaderModule(ctx.device(), module, nullptr);
     release();

@@ -1,6 +1,6 @@
 #pragma once
-// Compute pipelines from embedded SPIR-V (shaders are compiled at build time, see
-// cmake/EmbedShaders.cmake). Resources are bound with push descriptors at dispatch time, so a
+// Compute pipelines from embedded SPIR-V (each module's shaders are compiled at build time into
+// named ShaderCode constants, see cmake/EmbedShaders.cmake). Resources are bound with push descriptors at dispatch time, so a
 // pipeline is just layout + code; kernel variants come from specialization constants.
 #include <vulkan/vulkan.h>
 
@@ -13,6 +13,7 @@
 #include "core/gpu/buffer.h"
 #include "core/gpu/context.h"
 #include "core/gpu/image.h"
+#include "core/gpu/shader_code.h"
 
 namespace vklabel::gpu {
 
@@ -29,7 +30,7 @@ struct SpecConstant {
 };
 
 struct ComputePipelineDesc {
-  std::string shader;                 // embedded name, e.g. "bilateral.comp"
+  ShaderCode shader;                  // e.g. kernels::shaders::bilateral_comp
   std::vector<BindingKind> bindings;  // binding i of set 0
   uint32_t push_constant_bytes = 0;
   std::vector<SpecConstant> spec_constants;
@@ -113,7 +114,7 @@ struct Specialization {
   explicit Specialization(const std::vector<SpecConstant>& constants);
   const VkSpecializationInfo* get() const { return entries.empty() ? nullptr : &info; }
 };
-VkShaderModule createShaderModule(const Context& ctx, const std::string& name);
+VkShaderModule createShaderModule(const Context& ctx, const ShaderCode& code);
 }  // namespace detail
 
 inline uint32_t divUp(uint32_t n, uint32_t d) { return (n + d - 1) / d; }

@@ -3,4 +3,16 @@ add_library(vklabel_kernels STATIC
   reduction.cpp
 )
 target_link_libraries(vklabel_kernels PUBLIC vklabel::gpu PRIVATE vklabel::warnings)
+vklabel_add_shaders(
+  TARGET vklabel_kernels
+  NAMESPACE vklabel::kernels::shaders
+  HEADER core/kernels/shaders.h
+  SHADERS
+    shaders/bilateral.comp
+    shaders/compact.comp
+    shaders/count_keys.comp
+    shaders/pyramid.comp
+    shaders/reduce.comp
+    shaders/vertex_normal.comp
+)
 add_library(vklabel::kernels ALIAS vklabel_kernels)

@@ -2,11 +2,12 @@
 
 #include <cmath>
 
-#include "shaders/host_device.h"
+#include "core/kernels/layout.h"
+#include "core/kernels/shaders.h"
 
 namespace vklabel::kernels {
 
-namespace L = gpu::layout;
+namespace L = kernels::layout;
 using gpu::BindingKind;
 using gpu::divUp;
 
@@ -14,7 +15,7 @@ namespace {
 constexpr uint32_t kTile = 16;  // 16x16 threads per workgroup for image kernels
 
 // Image-shaped kernels read their input image (binding 0) as texels and write storage buffers.
-gpu::ComputePipelineDesc imageKernel(const char* shader, int buffers, uint32_t push_bytes,
+gpu::ComputePipelineDesc imageKernel(const gpu::ShaderCode& shader, int buffers, uint32_t push_bytes,
                                      std::vector<gpu::SpecConstant> extra = {}) {
   gpu::ComputePipelineDesc d;
   d.shader = shader;
@@ -47,7 +48,7 @@ Eigen::Vector3f backProject(const Intrinsics& K, int u, int v, float d) {
 BilateralFilter::BilateralFilter(const gpu::Context& ctx, const BilateralConfig& config)
     : config_(config),
       run_(ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16u : 1u),
-      pipeline_(ctx, imageKernel("bilateral.comp", 2, sizeof(L::BilateralParams),
+      pipeline_(ctx, imageKernel(shaders::bilateral_comp, 2, sizeof(L::BilateralParams),
                                  {{VKL_SPEC_BILATERAL_RUN, run_},
                                   {VKL_SPEC_BILATERAL_RADIUS, checkedRadius(config.radius)},
                                   {VKL_SPEC_BILATERAL_CHECKERBOARD, config.checkerboard ? 1u : 0u}})) {}
@@ -93,7 +94,7 @@ ImageF32 bilateralFilterReference(const ImageF32& depth, const BilateralConfig& 
 PyramidDown::PyramidDown(const gpu::Context& ctx, PyramidKind kind, float max_depth_diff_m)
     : kind_(kind),
       max_depth_diff_(max_depth_diff_m),
-      pipeline_(ctx, imageKernel("pyramid.comp", 2, sizeof(L::PyramidParams),
+      pipeline_(ctx, imageKernel(shaders::pyramid_comp, 2, sizeof(L::PyramidParams),
                                  {{VKL_SPEC_VARIANT, kind == PyramidKind::Depth ? uint32_t(VKL_PYRAMID_DEPTH)
                                                                                 : uint32_t(VKL_PYRAMID_INTENSITY)}})) {}
 
@@ -157,7 +158,7 @@ void recordPyramid(VkCommandBuffer cmd, const PyramidDown& down, PyramidBuffers&
 // ---- vertex and normal maps ----
 
 VertexNormalMap::VertexNormalMap(const gpu::Context& ctx)
-    : pipeline_(ctx, imageKernel("vertex_normal.comp", 3, sizeof(L::VertexNormalParams))) {}
+    : pipeline_(ctx, imageKernel(shaders::vertex_normal_comp, 3, sizeof(L::VertexNormalParams))) {}
 
 void VertexNormalMap::record(VkCommandBuffer cmd, const gpu::Buffer<float>& depth, const Intrinsics& K,
                              gpu::Buffer<Eigen::Vector4f>& vertices, gpu::Buffer<Eigen::Vector4f>& normals) const {

@@ -1,24 +1,25 @@
 #include "core/kernels/reduction.h"
 
-#include "shaders/host_device.h"
+#include "core/kernels/layout.h"
+#include "core/kernels/shaders.h"
 
 namespace vklabel::kernels {
 
-namespace L = gpu::layout;
+namespace L = kernels::layout;
 using gpu::BindingKind;
 
 namespace {
 constexpr uint32_t kReduceThreads = 256;
 
 gpu::ComputePipelineDesc reduceDesc(uint32_t variant) {
-  return {"reduce.comp",
+  return {shaders::reduce_comp,
           {BindingKind::TexelFloat, BindingKind::StorageBuffer},
           sizeof(L::ReduceParams),
           {{VKL_SPEC_WORKGROUP_X, kReduceThreads}, {VKL_SPEC_VARIANT, variant}}};
 }
 
 gpu::ComputePipelineDesc compactDesc(uint32_t pass, uint32_t per_thread) {
-  return {"compact.comp",
+  return {shaders::compact_comp,
           {BindingKind::TexelUint, BindingKind::StorageBuffer, BindingKind::StorageBuffer},
           sizeof(L::CompactParams),
           {{VKL_SPEC_VARIANT, pass}, {VKL_SPEC_COMPACT_PER_THREAD, per_thread}}};
@@ -127,7 +128,7 @@ std::vector<uint32_t> StreamCompaction::run(const std::vector<uint32_t>& flags) 
 
 KeyCounter::KeyCounter(const gpu::Context& ctx)
     : ctx_(ctx),
-      pipeline_(ctx, {"count_keys.comp",
+      pipeline_(ctx, {shaders::count_keys_comp,
                       {BindingKind::TexelUint, BindingKind::TexelUint, BindingKind::StorageBuffer},
                       sizeof(L::ReduceParams)}),
       counts_(ctx, 2, 0, gpu::Memory::HostVisible) {

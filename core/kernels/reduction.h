@@ -8,7 +8,7 @@
 #include "core/gpu/buffer.h"
 #include "core/gpu/context.h"
 #include "core/gpu/pipeline.h"
-#include "shaders/host_device.h"
+#include "core/kernels/layout.h"
 
 namespace vklabel::kernels {
 
@@ -44,7 +44,7 @@ class NormalEquationReducer {
   // Records both passes; the result lands in `out` (VKL_REDUCE_STRIDE floats).
   void record(VkCommandBuffer cmd, const gpu::Buffer<NormalEquationRow>& rows, uint32_t count,
               gpu::Buffer<float>& out) const;
-  // Unpacks a reduced system (VKL_REDUCE_VALUES floats, layout in host_device.h).
+  // Unpacks a reduced system (VKL_REDUCE_VALUES floats, layout in core/kernels/layout.h).
   static NormalEquations unpack(const std::vector<float>& values);
   gpu::Buffer<float>& partials() const { return partials_; }
 

@@ -16,11 +16,12 @@
 #include "core/mesh/geometry.h"
 #include "core/render/draw_items.h"
 #include "core/render/raster_clusters.h"
-#include "shaders/host_device.h"
+#include "core/render/layout.h"
+#include "core/render/shaders.h"
 
 namespace vklabel::render {
 
-namespace L = gpu::layout;
+namespace L = render::layout;
 using gpu::BindingKind;
 
 namespace {
@@ -215,27 +216,27 @@ struct LabelRenderer::Impl {
         margin_x((cw - image_w) / 2),
         margin_y((ch - image_h) / 2),
         target(ctx, cw, ch, {}),
-        draw_desc{.vertex_shader = "label.vert",
-                  .fragment_shader = "label.frag",
+        draw_desc{.vertex_shader = shaders::label_vert,
+                  .fragment_shader = shaders::label_frag,
                   .vertex_stride = 3 * sizeof(float),
                   .attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0}},
                   .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer},
                   .push_constant_bytes = sizeof(L::LabelDrawParams)},
         draw(ctx, target, draw_desc),
         draw_culled(ctx, target, culledDesc(draw_desc)),
-        finish(ctx, {.shader = "label_finish.comp",
+        finish(ctx, {.shader = shaders::label_finish_comp,
                      .bindings = {BindingKind::TexelUint, BindingKind::TexelFloat, BindingKind::TexelUint,
                                   BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer,
                                   BindingKind::StorageBuffer, BindingKind::TexelUvec4},
                      .push_constant_bytes = sizeof(L::LabelFinishParams)}),
-        canvas(ctx, {.shader = "label_canvas.comp",
+        canvas(ctx, {.shader = shaders::label_canvas_comp,
                      .bindings = {BindingKind::TexelUint, BindingKind::StorageBuffer, BindingKind::TexelUvec4},
                      .push_constant_bytes = sizeof(L::LabelFinishParams)}) {
     if (c.mode == LabelMode::LabelsDepth && computeRaster(ctx, c.raster)) {
       for (const uint32_t clip : {0u, 1u})
         (clip ? raster_clip : raster)
             .emplace(ctx, gpu::ComputePipelineDesc{
-                              .shader = "label_raster.comp",
+                              .shader = shaders::label_raster_comp,
                               .bindings = {BindingKind::TexelUvec4, BindingKind::TexelVec4, BindingKind::TexelUint,
                                            BindingKind::StorageBuffer},
                               .push_constant_bytes = sizeof(L::LabelRasterParams),
@@ -245,8 +246,8 @@ struct LabelRenderer::Impl {
       if (c.frames_per_pass) tiles = std::min(tiles, c.frames_per_pass);
       ids_target.emplace(ctx, image_w, image_h * tiles,
                          std::vector<VkFormat>{VK_FORMAT_R32_UINT, VK_FORMAT_R32_SFLOAT}, VK_FORMAT_D32_SFLOAT);
-      const gpu::GraphicsPipelineDesc ids_desc{.vertex_shader = "label.vert",
-                                               .fragment_shader = "label_ids.frag",
+      const gpu::GraphicsPipelineDesc ids_desc{.vertex_shader = shaders::label_vert,
+                                               .fragment_shader = shaders::label_ids_frag,
                                                .vertex_stride = 3 * sizeof(float),
                                                .attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0}},
                                                .push_constant_bytes = sizeof(L::LabelDrawParams),

@@ -6,11 +6,12 @@
 #include "core/gpu/buffer.h"
 #include "core/gpu/graphics.h"
 #include "core/render/draw_items.h"
-#include "shaders/host_device.h"
+#include "core/render/layout.h"
+#include "core/render/shaders.h"
 
 namespace vklabel::render {
 
-namespace L = gpu::layout;
+namespace L = render::layout;
 
 namespace {
 
@@ -54,8 +55,8 @@ struct ShadedRenderer::Impl {
       : target(ctx, uint32_t(K.width), uint32_t(K.height),
                {VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_R32_SFLOAT, VK_FORMAT_R32_UINT}, VK_FORMAT_D32_SFLOAT),
         pipeline(ctx, target,
-                 {.vertex_shader = "shaded.vert",
-                  .fragment_shader = "shaded.frag",
+                 {.vertex_shader = shaders::shaded_vert,
+                  .fragment_shader = shaders::shaded_frag,
                   .vertex_stride = VKL_SHADED_VERTEX_FLOATS * sizeof(float),
                   .attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0},
                                  {1, VK_FORMAT_R32G32B32_SFLOAT, 3 * sizeof(float)},

@@ -9,7 +9,7 @@
 #include "core/fusion/deformation_graph.h"
 #include "core/fusion/ferns.h"
 #include "core/fusion/loop_closure.h"
-#include "shaders/host_device.h"
+#include "core/fusion/layout.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
 
@@ -287,7 +287,7 @@ TEST_F(DeformationGpuTest, GpuNodeWeightsAndDeformationMatchCpuReference) {
   std::iota(order.begin(), order.end(), size_t(0));
   std::shuffle(order.begin(), order.end(), rng);
   std::normal_distribution<float> g(0.0f, 1.0f);
-  std::vector<gpu::layout::Surfel> raw(plank.bent.size());
+  std::vector<fusion::layout::Surfel> raw(plank.bent.size());
   std::vector<Eigen::Vector3f> normals(raw.size());
   for (size_t i = 0; i < raw.size(); ++i) {
     const size_t k = order[i];

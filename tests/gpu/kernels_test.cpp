@@ -10,7 +10,7 @@
 
 #include "core/kernels/depth_kernels.h"
 #include "core/kernels/reduction.h"
-#include "shaders/host_device.h"
+#include "core/kernels/layout.h"
 #include "tests/support/gpu_fixture.h"
 
 namespace vklabel {

@@ -101,8 +101,8 @@ TEST_F(Runtime, TimestampsAreMonotonic) {
   EXPECT_GE(timer.elapsedMs(ticks, 0, 1), 0.0);
 }
 
-TEST_F(Runtime, UnknownShaderIsAClearError) {
-  EXPECT_THROW(gpu::ComputePipeline(ctx(), {.shader = "nope.comp"}), std::runtime_error);
+TEST_F(Runtime, EmptyShaderIsAClearError) {
+  EXPECT_THROW(gpu::ComputePipeline(ctx(), {.shader = {"empty.comp", {}}}), std::runtime_error);
 }
 
 }  // namespace

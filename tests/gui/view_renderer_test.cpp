@@ -38,7 +38,7 @@ TEST_F(ViewTest, SplatShowsTheNearestCoveringSurfelAsTheCpuReference) {
   struct Ref {
     double u, v, r, z;
   };
-  std::vector<gpu::layout::ViewSurfel> surfels;
+  std::vector<gui::layout::ViewSurfel> surfels;
   std::vector<Ref> ref;
   for (uint32_t id = 0; id < 400; ++id) {
     const double z = 0.5 + uni(rng), u = -4 + (W + 8) * uni(rng), v = -4 + (H + 8) * uni(rng);
@@ -47,7 +47,7 @@ TEST_F(ViewTest, SplatShowsTheNearestCoveringSurfelAsTheCpuReference) {
     const Eigen::Vector3f rgb = Eigen::Vector3f(float(id & 255), float(id >> 8), 0.0f) / 255.0f;
     surfels.push_back(gui::makeSurfel(p, {0, 0, -1}, rgb, float(r_px * z / cam.K.fx)));
     // From the stored floats, as the shader sees them.
-    const gpu::layout::ViewSurfel& s = surfels.back();
+    const gui::layout::ViewSurfel& s = surfels.back();
     ref.push_back({cam.K.fx * s.px / s.pz + cam.K.cx, cam.K.fy * s.py / s.pz + cam.K.cy,
                    std::min(double(s.radius) * cam.K.fx / s.pz, double(gui::kMaxSplatRadiusPx)), double(s.pz)});
   }
@@ -104,7 +104,7 @@ TEST_F(ViewTest, PickOnSplattedPlaneLiesOnThePlaneAndTheRay) {
   const int W = 160, H = 120;
   gui::SceneGpu scene(ctx());
   // A plane at z = 0.6 m facing the camera, filling the view: surfels 2 mm apart, 1.5 mm radius.
-  std::vector<gpu::layout::ViewSurfel> surfels;
+  std::vector<gui::layout::ViewSurfel> surfels;
   for (int i = -250; i <= 250; ++i)
     for (int j = -200; j <= 200; ++j)
       surfels.push_back(gui::makeSurfel({0.002f * i, 0.002f * j, 0.6f}, {0, 0, -1}, {0.2f, 0.6f, 0.9f}, 0.0015f));
@@ -133,7 +133,7 @@ TEST_F(ViewTest, PickOnSplattedPlaneLiesOnThePlaneAndTheRay) {
 TEST_F(ViewTest, ColourModesShowColourNormalAndConfidence) {
   const int W = 160, H = 120;
   gui::SceneGpu scene(ctx());
-  std::vector<gpu::layout::ViewSurfel> surfels;
+  std::vector<gui::layout::ViewSurfel> surfels;
   const auto confidence = [](double x) { return float(50.0 * (x + 0.5)); };  // x in [-0.5, 0.5]
   for (int i = -250; i <= 250; ++i)
     for (int j = -200; j <= 200; ++j)

@@ -12,7 +12,7 @@
 #include "core/gpu/pipeline.h"
 #include "core/kernels/depth_kernels.h"
 #include "core/kernels/reduction.h"
-#include "shaders/host_device.h"
+#include "core/fusion/layout.h"
 #include "tools/vklabel/commands.h"
 #include "tools/vklabel/gpu_options.h"
 
@@ -53,7 +53,7 @@ double median(std::vector<double> v) {
 // pixel (a fused map holds several overlapping surfels per pixel), seen from the camera.
 void benchPrediction(gpu::Context& ctx, const Intrinsics& K, const ImageF32& depth, int repeats) {
   constexpr int kLayers = 3;
-  std::vector<gpu::layout::Surfel> map;
+  std::vector<fusion::layout::Surfel> map;
   for (int layer = 0; layer < kLayers; ++layer)
     for (int v = 0; v < depth.height; ++v)
       for (int u = 0; u < depth.width; ++u) {
@@ -70,7 +70,7 @@ void benchPrediction(gpu::Context& ctx, const Intrinsics& K, const ImageF32& dep
       }
   fusion::FusionConfig config;
   fusion::SurfelStore store(ctx, uint32_t(map.size()));
-  store.buffers[0].uploadBytes(map.data(), map.size() * sizeof(gpu::layout::Surfel));
+  store.buffers[0].uploadBytes(map.data(), map.size() * sizeof(fusion::layout::Surfel));
   store.count = uint32_t(map.size());
   fusion::ModelPredictor predictor(ctx, config, K);
   fusion::ModelPrediction out(ctx, K);
