@@ -10,7 +10,7 @@
 
 #include "core/align/table.h"
 #include "core/io/frame_source.h"
-#include "core/io/image_io.h"
+#include "core/io/files.h"
 #include "core/io/trajectory_io.h"
 #include "core/scene/scene.h"
 #include "core/types/error.h"

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/io/files.h"
 #include "core/io/image_io.h"
 #include "core/types/error.h"
 

@@ -4,7 +4,7 @@
 #include <cstring>
 
 #include "core/fusion/stages.h"
-#include "core/io/image_io.h"
+#include "core/io/files.h"
 #include "core/fusion/layout.h"
 
 namespace vklabel::fusion {

@@ -1,4 +1,5 @@
 add_library(vklabel_io STATIC
+  files.cpp
   image_io.cpp
   png_runs.cpp
   camera_file.cpp

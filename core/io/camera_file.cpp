@@ -10,7 +10,7 @@
 #include <sstream>
 #include <vector>
 
-#include "core/io/image_io.h"
+#include "core/io/files.h"
 #include "core/io/text_util.h"
 #include "core/types/error.h"
 

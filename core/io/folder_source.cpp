@@ -11,6 +11,7 @@
 
 #include "core/io/camera_file.h"
 #include "core/io/folder_writer.h"
+#include "core/io/files.h"
 #include "core/io/image_io.h"
 #include "core/io/sources.h"
 #include "core/io/trajectory_io.h"

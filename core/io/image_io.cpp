@@ -3,7 +3,6 @@
 #include <png.h>
 #include <zlib.h>
 #include <turbojpeg.h>
-#include <unistd.h>
 
 #include <cctype>
 #include <cerrno>
@@ -14,6 +13,7 @@
 #include <functional>
 #include <memory>
 
+#include "core/io/files.h"
 #include "core/io/png_runs.h"
 #include "core/types/error.h"
 
@@ -335,38 +335,6 @@ ImageRgb8 readColorImage(const std::string& path, std::vector<uint8_t>* jpeg_byt
   ImageRgb8 img = decodeJpeg(bytes.data(), bytes.size(), path);
   if (jpeg_bytes) *jpeg_bytes = std::move(bytes);
   return img;
-}
-
-std::vector<uint8_t> readFileBytes(const std::string& path) {
-  std::error_code ec;
-  VKL_CHECK(fs::exists(path, ec)) << path << ": no such file";
-  VKL_CHECK(!fs::is_directory(path, ec)) << path << ": is a folder, expected a file";
-  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), std::fclose);
-  VKL_CHECK(f) << path << ": cannot open: " << std::strerror(errno);
-  std::vector<uint8_t> bytes;
-  uint8_t buf[1 << 16];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f.get())) > 0) bytes.insert(bytes.end(), buf, buf + n);
-  VKL_CHECK(!std::ferror(f.get())) << path << ": read error: " << std::strerror(errno);
-  return bytes;
-}
-
-void writeFileAtomic(const std::string& path, const void* data, size_t size) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  VKL_CHECK(f) << path << ": cannot create '" << tmp << "': " << std::strerror(errno);
-  const bool wrote = std::fwrite(data, 1, size, f) == size;
-  const int write_errno = errno;
-  const bool closed = std::fclose(f) == 0;
-  if (!wrote || !closed) {
-    std::remove(tmp.c_str());
-    VKL_FAIL() << path << ": write failed: " << std::strerror(wrote ? errno : write_errno);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    std::remove(tmp.c_str());
-    VKL_FAIL() << path << ": cannot rename from '" << tmp << "': " << std::strerror(e);
-  }
 }
 
 }  // namespace vklabel::io

@@ -47,8 +47,4 @@ std::vector<uint8_t> encodeJpeg(const ImageRgb8& img, int quality = 90);
 // that pointer is given and the file is JPEG.
 ImageRgb8 readColorImage(const std::string& path, std::vector<uint8_t>* jpeg_bytes = nullptr);
 
-std::vector<uint8_t> readFileBytes(const std::string& path);
-// Writes to "<path>.tmp-<pid>" and renames, so a killed process never leaves a half file.
-void writeFileAtomic(const std::string& path, const void* data, size_t size);
-
 }  // namespace vklabel::io

@@ -11,8 +11,10 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <utility>
 
 #include "core/io/camera_file.h"
+#include "core/io/files.h"
 #include "core/io/image_io.h"
 #include "core/io/sources.h"
 #include "core/types/error.h"
@@ -211,7 +213,7 @@ std::unique_ptr<FrameSource> openKlg(const std::string& path, const LogOptions& 
 KlgWriter::KlgWriter(std::string path, const CameraModel& camera, KlgWriterOptions options)
     : path_(std::move(path)), camera_(camera), options_(options) {
   camera_.depth_units_per_metre = 1000.0;  // ElasticFusion reads millimetres
-  tmp_ = path_ + ".tmp-" + std::to_string(::getpid());
+  tmp_ = tempPathFor(path_);
   file_ = std::fopen(tmp_.c_str(), "wb");
   VKL_CHECK(file_) << path_ << ": cannot create '" << tmp_ << "': " << std::strerror(errno);
   const int32_t zero = 0;  // patched by close()
@@ -297,18 +299,8 @@ void KlgWriter::close() {
   VKL_CHECK(file_) << path_ << ": closed twice";
   const int32_t count = int32_t(frames_);
   const bool ok = std::fseek(file_, 0, SEEK_SET) == 0 && std::fwrite(&count, 4, 1, file_) == 1;
-  const int write_errno = errno;
-  const bool closed = std::fclose(file_) == 0;
-  file_ = nullptr;
-  if (!ok || !closed) {
-    std::remove(tmp_.c_str());
-    VKL_FAIL() << path_ << ": write failed: " << std::strerror(ok ? errno : write_errno);
-  }
-  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
-    const int e = errno;
-    std::remove(tmp_.c_str());
-    VKL_FAIL() << path_ << ": cannot rename from '" << tmp_ << "': " << std::strerror(e);
-  }
+  std::FILE* file = std::exchange(file_, nullptr);
+  commitTempFile(file, tmp_, path_, ok, errno);
   CameraFile cam = CameraFile::fromModel(camera_);
   cam.klg_jpeg_channels = options_.keep_jpeg ? "rgb" : "bgr";
   writeCameraFile(fs::path(path_).replace_extension(".yaml").string(), cam);

@@ -15,7 +15,7 @@
 
 #include <Eigen/SVD>
 
-#include "core/io/image_io.h"
+#include "core/io/files.h"
 #include "core/types/error.h"
 
 namespace vklabel::io {

@@ -23,8 +23,6 @@ Mesh parseStl(const std::string& path);
 // Area-weighted vertex normals (geometry.cpp), shared by computeVertexNormals and loadMesh.
 std::vector<Eigen::Vector3f> areaWeightedNormals(const Mesh& mesh);
 
-std::string readTextFile(const std::string& path);
-
 inline bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f'; }
 
 inline std::string_view trim(std::string_view s) {

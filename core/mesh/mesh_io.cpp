@@ -4,21 +4,12 @@
 #include <cmath>
 #include <filesystem>
 
-#include "core/io/image_io.h"
+#include "core/io/files.h"
 #include "core/mesh/mesh_detail.h"
 #include "core/types/error.h"
 
 namespace vklabel::mesh {
 namespace fs = std::filesystem;
-
-namespace detail {
-
-std::string readTextFile(const std::string& path) {
-  const std::vector<uint8_t> bytes = io::readFileBytes(path);
-  return std::string(bytes.begin(), bytes.end());
-}
-
-}  // namespace detail
 
 namespace {
 

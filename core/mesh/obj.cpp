@@ -4,6 +4,7 @@
 #include <map>
 #include <unordered_map>
 
+#include "core/io/files.h"
 #include "core/io/image_io.h"
 #include "core/mesh/mesh_detail.h"
 #include "core/types/error.h"
@@ -48,7 +49,7 @@ void parseMtl(const std::string& mtl_path, std::map<std::string, Material>& mate
     warnings.push_back(mtl_path + ": material file not found; the mesh gets the default colour");
     return;
   }
-  const std::string text = readTextFile(mtl_path);
+  const std::string text = io::readTextFile(mtl_path);
   const fs::path dir = fs::path(mtl_path).parent_path();
   LineReader lines(text);
   std::string_view line;
@@ -98,7 +99,7 @@ class ObjParser {
   ObjParser(const std::string& path, std::vector<std::string>& warnings) : path_(path), warnings_(warnings) {}
 
   Mesh parse() {
-    const std::string text = readTextFile(path_);
+    const std::string text = io::readTextFile(path_);
     LineReader lines(text);
     std::string_view line;
     while (lines.next(line)) {

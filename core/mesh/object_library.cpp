@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "core/io/image_io.h"
+#include "core/io/files.h"
 #include "core/mesh/geometry.h"
 #include "core/mesh/mesh_detail.h"
 #include "core/mesh/mesh_io.h"
@@ -38,7 +38,7 @@ Symmetry parseSymmetry(std::string_view text, const std::string& what) {
 }
 
 ObjectLibrary ObjectLibrary::load(const std::string& path) {
-  const std::string text = detail::readTextFile(path);
+  const std::string text = io::readTextFile(path);
   YAML::Node root;
   try {
     root = YAML::Load(text);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 
+#include "core/io/files.h"
 #include "core/mesh/mesh_detail.h"
 #include "core/types/error.h"
 
@@ -142,7 +143,7 @@ class BodyReader {
 }  // namespace
 
 Mesh parsePly(const std::string& path) {
-  const std::string text = readTextFile(path);
+  const std::string text = io::readTextFile(path);
   LineReader lines(text);
   std::string_view line;
   VKL_CHECK(lines.next(line) && trim(line) == "ply") << path << ": not a PLY file (no 'ply' on the first line)";

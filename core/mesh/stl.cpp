@@ -3,6 +3,7 @@
 // exporters often write zeros, and loadMesh computes vertex normals from the winding anyway.
 #include <unordered_map>
 
+#include "core/io/files.h"
 #include "core/mesh/mesh_detail.h"
 #include "core/types/error.h"
 
@@ -74,7 +75,7 @@ void parseAscii(const std::string& path, std::string_view text, Mesh& mesh) {
 }  // namespace
 
 Mesh parseStl(const std::string& path) {
-  const std::string data = readTextFile(path);
+  const std::string data = io::readTextFile(path);
   Mesh mesh;
   // Binary first: its 80-byte header may well start with "solid" too; the size is the tell.
   uint32_t count = 0;

@@ -6,7 +6,7 @@
 #include <set>
 #include <sstream>
 
-#include "core/io/image_io.h"
+#include "core/io/files.h"
 #include "core/types/error.h"
 
 namespace vklabel::scene {

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/io/camera_file.h"
+#include "core/io/files.h"
 #include "core/io/image_io.h"
 #include "core/io/trajectory_io.h"
 #include "core/mesh/object_library.h"

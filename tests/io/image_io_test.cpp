@@ -1,3 +1,4 @@
+#include "core/io/files.h"
 #include "core/io/image_io.h"
 
 #include <gtest/gtest.h>

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/export/exporter.h"
+#include "core/io/files.h"
 #include "core/io/image_io.h"
 #include "core/mesh/object_library.h"
 #include "core/render/label_renderer.h"

@@ -7,7 +7,7 @@
 
 #include "core/eval/plot.h"
 #include "core/eval/trajectory_metrics.h"
-#include "core/io/image_io.h"
+#include "core/io/files.h"
 #include "core/io/trajectory_io.h"
 #include "core/types/error.h"
 #include "tools/vklabel/commands.h"

@@ -18,6 +18,7 @@
 #include "core/io/frame_prefetcher.h"
 #include "core/io/folder_writer.h"
 #include "core/io/frame_source.h"
+#include "core/io/files.h"
 #include "core/io/image_io.h"
 #include "core/io/trajectory_io.h"
 #include "core/scene/scene.h"
