@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "core/io/files.h"
-#include "core/io/text_util.h"
+#include "core/io/text_parse.h"
 #include "core/types/error.h"
 
 namespace vklabel::io {

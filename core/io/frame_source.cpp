@@ -6,7 +6,7 @@
 
 #include "core/io/image_io.h"
 #include "core/io/sources.h"
-#include "core/io/text_util.h"
+#include "core/io/text_parse.h"
 #include "core/types/error.h"
 
 namespace vklabel::io {

@@ -7,7 +7,7 @@
 #include <tuple>
 
 #include "core/io/sources.h"
-#include "core/io/text_util.h"
+#include "core/io/text_parse.h"
 #include "core/io/trajectory_io.h"
 #include "core/types/error.h"
 

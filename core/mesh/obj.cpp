@@ -6,6 +6,7 @@
 
 #include "core/io/files.h"
 #include "core/io/image_io.h"
+#include "core/io/text_parse.h"
 #include "core/mesh/mesh_detail.h"
 #include "core/types/error.h"
 
@@ -23,18 +24,18 @@ struct Material {
 // map_Kd [-option args...] file: options start with '-' and take on/off or number arguments;
 // what remains is the file name (which may contain spaces).
 std::string textureFileName(std::string_view args) {
-  args = trim(args);
+  args = io::trim(args);
   while (!args.empty() && args.front() == '-') {
     std::string_view rest = args;
-    nextToken(rest);  // the option
+    io::nextToken(rest);  // the option
     for (;;) {
       std::string_view peek = rest;
-      const std::string_view tok = nextToken(peek);
+      const std::string_view tok = io::nextToken(peek);
       double number;
-      if (tok.empty() || !(tok == "on" || tok == "off" || parseNumber(tok, number))) break;
+      if (tok.empty() || !(tok == "on" || tok == "off" || io::parseNumber(tok, number))) break;
       rest = peek;
     }
-    args = trim(rest);
+    args = io::trim(rest);
   }
   std::string name(args);
   for (char& c : name)
@@ -51,14 +52,14 @@ void parseMtl(const std::string& mtl_path, std::map<std::string, Material>& mate
   }
   const std::string text = io::readTextFile(mtl_path);
   const fs::path dir = fs::path(mtl_path).parent_path();
-  LineReader lines(text);
+  io::LineReader lines(text);
   std::string_view line;
   Material* current = nullptr;
   while (lines.next(line)) {
     std::string_view rest = line.substr(0, line.find('#'));
-    const std::string_view key = nextToken(rest);
+    const std::string_view key = io::nextToken(rest);
     if (key == "newmtl") {
-      current = &materials[std::string(trim(rest))];
+      current = &materials[std::string(io::trim(rest))];
       *current = Material{};
       current->mtl = mtl_path;
       continue;
@@ -67,9 +68,9 @@ void parseMtl(const std::string& mtl_path, std::map<std::string, Material>& mate
     VKL_CHECK(current) << mtl_path << ":" << lines.number() << ": '" << key << "' before any newmtl";
     if (key == "Kd") {
       for (int i = 0; i < 3; ++i) {
-        const std::string_view tok = nextToken(rest);
-        VKL_CHECK(parseNumber(tok, current->kd[i]))
-            << mtl_path << ":" << lines.number() << ": expected 'Kd r g b', got '" << trim(line) << "'";
+        const std::string_view tok = io::nextToken(rest);
+        VKL_CHECK(io::parseNumber(tok, current->kd[i]))
+            << mtl_path << ":" << lines.number() << ": expected 'Kd r g b', got '" << io::trim(line) << "'";
       }
     } else {
       const std::string name = textureFileName(rest);
@@ -100,18 +101,18 @@ class ObjParser {
 
   Mesh parse() {
     const std::string text = io::readTextFile(path_);
-    LineReader lines(text);
+    io::LineReader lines(text);
     std::string_view line;
     while (lines.next(line)) {
       line_ = line;
       line_number_ = lines.number();
       std::string_view rest = line.substr(0, line.find('#'));
-      const std::string_view key = nextToken(rest);
+      const std::string_view key = io::nextToken(rest);
       if (key == "v") {
         positions_.push_back(readVector<3>(rest));
         // "v x y z w" (w ignored) or "v x y z r g b", the vertex-colour extension of MeshLab & co.
         int extra = 0;
-        for (std::string_view peek = rest; !nextToken(peek).empty();) ++extra;
+        for (std::string_view peek = rest; !io::nextToken(peek).empty();) ++extra;
         if (extra == 3) {
           colors_.resize(positions_.size(), Eigen::Vector3f::Ones());
           colors_.back() = readVector<3>(rest);
@@ -128,11 +129,11 @@ class ObjParser {
       } else if (key == "f") {
         readFace(rest);
       } else if (key == "usemtl") {
-        material_ = std::string(trim(rest));
+        material_ = std::string(io::trim(rest));
       } else if (key == "mtllib") {
         // Several files may be listed; names with spaces are not supported by this keyword.
         const fs::path dir = fs::path(path_).parent_path();
-        for (std::string_view name = nextToken(rest); !name.empty(); name = nextToken(rest))
+        for (std::string_view name = io::nextToken(rest); !name.empty(); name = io::nextToken(rest))
           parseMtl((dir / name).lexically_normal().string(), materials_, warnings_);
       }
       // Everything else (o, g, s, l, p, free-form geometry) does not affect a triangle mesh.
@@ -150,23 +151,23 @@ class ObjParser {
 
  private:
   [[noreturn]] void fail(const std::string& what) const {
-    VKL_FAIL() << path_ << ":" << line_number_ << ": " << what << " in '" << trim(line_) << "'";
+    VKL_FAIL() << path_ << ":" << line_number_ << ": " << what << " in '" << io::trim(line_) << "'";
   }
 
   template <int N>
   Eigen::Matrix<float, N, 1> readVector(std::string_view& rest, bool allow_nonfinite = false) const {
     Eigen::Matrix<float, N, 1> out;
     for (int i = 0; i < N; ++i) {
-      const std::string_view tok = nextToken(rest);
+      const std::string_view tok = io::nextToken(rest);
       if (tok.empty()) fail("expected " + std::to_string(N) + " numbers");
-      if (!parseNumber(tok, out[i], allow_nonfinite)) fail("bad number '" + std::string(tok) + "'");
+      if (!io::parseNumber(tok, out[i], allow_nonfinite)) fail("bad number '" + std::string(tok) + "'");
     }
     return out;
   }
 
   int resolve(std::string_view tok, size_t count, const char* what) const {
     int i = 0;
-    if (!parseNumber(tok, i) || i == 0) fail(std::string("bad ") + what + " index '" + std::string(tok) + "'");
+    if (!io::parseNumber(tok, i) || i == 0) fail(std::string("bad ") + what + " index '" + std::string(tok) + "'");
     const long long resolved = i > 0 ? i - 1LL : static_cast<long long>(count) + i;
     if (resolved < 0 || resolved >= static_cast<long long>(count))
       fail(std::string(what) + " index " + std::to_string(i) + " out of range (" + std::to_string(count) +
@@ -201,7 +202,7 @@ class ObjParser {
 
   void readFace(std::string_view rest) {
     corners_.clear();
-    for (std::string_view tok = nextToken(rest); !tok.empty(); tok = nextToken(rest))
+    for (std::string_view tok = io::nextToken(rest); !tok.empty(); tok = io::nextToken(rest))
       corners_.push_back(vertexOf(readCorner(tok)));
     if (corners_.size() < 3) fail("a face needs at least 3 vertices");
     for (size_t i = 1; i + 1 < corners_.size(); ++i)

@@ -7,6 +7,7 @@
 
 #include "core/io/files.h"
 #include "core/mesh/geometry.h"
+#include "core/io/text_parse.h"
 #include "core/mesh/mesh_detail.h"
 #include "core/mesh/mesh_io.h"
 #include "core/types/error.h"
@@ -67,7 +68,7 @@ ObjectLibrary ObjectLibrary::load(const std::string& path) {
         obj.mesh_path = absoluteNormal(fs::path(value).is_absolute() ? fs::path(value) : dir / value);
         has_mesh = true;
       } else if (key == "label") {
-        VKL_CHECK(detail::parseNumber(value, obj.label)) << at << ": label '" << value << "' is not an integer";
+        VKL_CHECK(io::parseNumber(value, obj.label)) << at << ": label '" << value << "' is not an integer";
         has_label = true;
       } else if (key == "class_name") {
         obj.class_name = value;

@@ -4,6 +4,7 @@
 #include <array>
 
 #include "core/io/files.h"
+#include "core/io/text_parse.h"
 #include "core/mesh/mesh_detail.h"
 #include "core/types/error.h"
 
@@ -120,14 +121,14 @@ class BodyReader {
   }
 
   double readAscii() {
-    while (pos_ < body_.size() && isSpace(body_[pos_])) line_ += body_[pos_++] == '\n';
+    while (pos_ < body_.size() && io::isSpace(body_[pos_])) line_ += body_[pos_++] == '\n';
     size_t end = pos_;
-    while (end < body_.size() && !isSpace(body_[end])) ++end;
+    while (end < body_.size() && !io::isSpace(body_[end])) ++end;
     if (end == pos_) fail("file ends early");
     const std::string_view tok = body_.substr(pos_, end - pos_);
     pos_ = end;
     double v;
-    if (!parseNumber(tok, v)) fail("bad number '" + std::string(tok) + "'");
+    if (!io::parseNumber(tok, v)) fail("bad number '" + std::string(tok) + "'");
     return v;
   }
 
@@ -144,18 +145,18 @@ class BodyReader {
 
 Mesh parsePly(const std::string& path) {
   const std::string text = io::readTextFile(path);
-  LineReader lines(text);
+  io::LineReader lines(text);
   std::string_view line;
-  VKL_CHECK(lines.next(line) && trim(line) == "ply") << path << ": not a PLY file (no 'ply' on the first line)";
+  VKL_CHECK(lines.next(line) && io::trim(line) == "ply") << path << ": not a PLY file (no 'ply' on the first line)";
   std::vector<Element> elements;
   Format format = Format::Ascii;
   bool has_format = false, has_end = false;
   while (!has_end && lines.next(line)) {
-    auto bad = [&](const std::string& what) { VKL_FAIL() << path << ":" << lines.number() << ": " << what << ": '" << trim(line) << "'"; };
+    auto bad = [&](const std::string& what) { VKL_FAIL() << path << ":" << lines.number() << ": " << what << ": '" << io::trim(line) << "'"; };
     std::string_view rest = line;
-    const std::string_view key = nextToken(rest);
+    const std::string_view key = io::nextToken(rest);
     if (key == "format") {
-      const std::string_view f = nextToken(rest);
+      const std::string_view f = io::nextToken(rest);
       if (f == "ascii") format = Format::Ascii;
       else if (f == "binary_little_endian") format = Format::BinaryLittle;
       else if (f == "binary_big_endian") format = Format::BinaryBig;
@@ -163,20 +164,20 @@ Mesh parsePly(const std::string& path) {
       has_format = true;
     } else if (key == "element") {
       Element e;
-      e.name = std::string(nextToken(rest));
-      if (e.name.empty() || !parseNumber(nextToken(rest), e.count)) bad("expected 'element <name> <count>'");
+      e.name = std::string(io::nextToken(rest));
+      if (e.name.empty() || !io::parseNumber(io::nextToken(rest), e.count)) bad("expected 'element <name> <count>'");
       elements.push_back(std::move(e));
     } else if (key == "property") {
       if (elements.empty()) bad("property before any element");
       Property p;
-      std::string_view type = nextToken(rest);
+      std::string_view type = io::nextToken(rest);
       if (type == "list") {
         p.list = true;
-        if (!parseType(nextToken(rest), p.count_type)) bad("unknown list count type");
-        type = nextToken(rest);
+        if (!parseType(io::nextToken(rest), p.count_type)) bad("unknown list count type");
+        type = io::nextToken(rest);
       }
       if (!parseType(type, p.type)) bad("unknown property type");
-      p.name = std::string(nextToken(rest));
+      p.name = std::string(io::nextToken(rest));
       if (p.name.empty()) bad("property without a name");
       if (elements.back().name == "vertex" && !p.list) {
         p.slot = slotOf(p.name);

@@ -4,6 +4,7 @@
 #include <unordered_map>
 
 #include "core/io/files.h"
+#include "core/io/text_parse.h"
 #include "core/mesh/mesh_detail.h"
 #include "core/types/error.h"
 
@@ -43,21 +44,21 @@ void parseBinary(const std::string& path, std::string_view data, uint32_t count,
 
 void parseAscii(const std::string& path, std::string_view text, Mesh& mesh) {
   Welder weld(mesh);
-  LineReader lines(text);
+  io::LineReader lines(text);
   std::string_view line;
   std::vector<int> loop;
   bool in_loop = false;
   while (lines.next(line)) {
     auto bad = [&](const std::string& what) {
-      VKL_FAIL() << path << ":" << lines.number() << ": " << what << ": '" << trim(line) << "'";
+      VKL_FAIL() << path << ":" << lines.number() << ": " << what << ": '" << io::trim(line) << "'";
     };
     std::string_view rest = line;
-    const std::string_view key = nextToken(rest);
+    const std::string_view key = io::nextToken(rest);
     if (key == "vertex") {
       if (!in_loop) bad("vertex outside 'outer loop'");
       Eigen::Vector3f p;
       for (int i = 0; i < 3; ++i)
-        if (!parseNumber(nextToken(rest), p[i])) bad("expected 'vertex x y z'");
+        if (!io::parseNumber(io::nextToken(rest), p[i])) bad("expected 'vertex x y z'");
       loop.push_back(weld.add(p));
     } else if (key == "outer") {
       in_loop = true;
@@ -84,7 +85,7 @@ Mesh parseStl(const std::string& path) {
     parseBinary(path, data, count, mesh);
   } else {
     std::string_view head = data;
-    VKL_CHECK(nextToken(head) == "solid")
+    VKL_CHECK(io::nextToken(head) == "solid")
         << path << ": not an STL file (no 'solid' for ascii; size " << data.size()
         << " is not 84 + 50 x triangle count for binary)";
     parseAscii(path, data, mesh);
