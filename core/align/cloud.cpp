@@ -1,16 +1,12 @@
 #include "core/align/cloud.h"
 
 #include <algorithm>
-#include <bit>
-#include <charconv>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <string_view>
 
 #include "core/align/table.h"
 #include "core/io/frame_source.h"
-#include "core/io/files.h"
+#include "core/io/ply.h"
 #include "core/io/trajectory_io.h"
 #include "core/scene/scene.h"
 #include "core/types/error.h"
@@ -19,283 +15,41 @@ namespace vklabel::align {
 
 namespace fs = std::filesystem;
 
-// ---------------------------------------------------------------------------------------------
-// PLY point clouds. The mesh loader (core/mesh) needs triangles and drops per-vertex extras such as
-// confidence, so point clouds get this small reader of the vertex element.
-
-namespace {
-
-enum class PlyType { I8, U8, I16, U16, I32, U32, F32, F64 };
-
-bool plyType(std::string_view name, PlyType& t) {
-  static constexpr std::pair<std::string_view, PlyType> kNames[] = {
-      {"char", PlyType::I8},   {"int8", PlyType::I8},     {"uchar", PlyType::U8},   {"uint8", PlyType::U8},
-      {"short", PlyType::I16}, {"int16", PlyType::I16},   {"ushort", PlyType::U16}, {"uint16", PlyType::U16},
-      {"int", PlyType::I32},   {"int32", PlyType::I32},   {"uint", PlyType::U32},   {"uint32", PlyType::U32},
-      {"float", PlyType::F32}, {"float32", PlyType::F32}, {"double", PlyType::F64}, {"float64", PlyType::F64}};
-  for (const auto& [n, type] : kNames)
-    if (n == name) return t = type, true;
-  return false;
-}
-
-size_t plySize(PlyType t) {
-  switch (t) {
-    case PlyType::I8:
-    case PlyType::U8:
-      return 1;
-    case PlyType::I16:
-    case PlyType::U16:
-      return 2;
-    case PlyType::I32:
-    case PlyType::U32:
-    case PlyType::F32:
-      return 4;
-    case PlyType::F64:
-      return 8;
-  }
-  return 0;
-}
-
-// Full-scale value of an integer colour type (floats are already in [0, 1]).
-double colorScale(PlyType t) {
-  switch (t) {
-    case PlyType::U8:
-      return 255.0;
-    case PlyType::U16:
-      return 65535.0;
-    default:
-      return 1.0;
-  }
-}
-
-template <typename T>
-double loadAs(const unsigned char* p, bool swap) {
-  unsigned char b[sizeof(T)];
-  std::memcpy(b, p, sizeof(T));
-  if (swap) std::reverse(b, b + sizeof(T));
-  T v;
-  std::memcpy(&v, b, sizeof(T));
-  return double(v);
-}
-
-double decode(PlyType t, const unsigned char* p, bool swap) {
-  switch (t) {
-    case PlyType::I8:
-      return loadAs<int8_t>(p, swap);
-    case PlyType::U8:
-      return loadAs<uint8_t>(p, swap);
-    case PlyType::I16:
-      return loadAs<int16_t>(p, swap);
-    case PlyType::U16:
-      return loadAs<uint16_t>(p, swap);
-    case PlyType::I32:
-      return loadAs<int32_t>(p, swap);
-    case PlyType::U32:
-      return loadAs<uint32_t>(p, swap);
-    case PlyType::F32:
-      return loadAs<float>(p, swap);
-    case PlyType::F64:
-      return loadAs<double>(p, swap);
-  }
-  return 0.0;
-}
-
-struct PlyProperty {
-  std::string name;
-  PlyType type = PlyType::F32;
-  bool list = false;
-};
-
-struct PlyElement {
-  std::string name;
-  size_t count = 0;
-  std::vector<PlyProperty> props;
-};
-
-std::vector<std::string_view> splitWords(std::string_view line) {
-  std::vector<std::string_view> words;
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
-    size_t j = i;
-    while (j < line.size() && !std::isspace(static_cast<unsigned char>(line[j]))) ++j;
-    if (j > i) words.push_back(line.substr(i, j - i));
-    i = j;
-  }
-  return words;
-}
-
-}  // namespace
-
 SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confidence) {
-  const std::vector<uint8_t> bytes = io::readFileBytes(path);
-  const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-  VKL_CHECK(text.starts_with("ply")) << path << ": not a PLY file (no 'ply' magic)";
-
-  // Header.
-  enum class Format { Ascii, Little, Big } format = Format::Ascii;
-  bool have_format = false;
-  std::vector<PlyElement> elements;
-  size_t pos = 0, body = std::string_view::npos;
-  int line_no = 0;
-  while (pos < text.size()) {
-    const size_t nl = text.find('\n', pos);
-    VKL_CHECK(nl != std::string_view::npos) << path << ": header has no end_header line";
-    const std::string_view line = text.substr(pos, nl - pos);
-    pos = nl + 1;
-    ++line_no;
-    const auto w = splitWords(line);
-    if (w.empty() || w[0] == "comment" || w[0] == "obj_info" || w[0] == "ply") continue;
-    if (w[0] == "end_header") {
-      body = pos;
-      break;
-    }
-    if (w[0] == "format") {
-      VKL_CHECK(w.size() >= 2) << path << ":" << line_no << ": format line needs a format name";
-      if (w[1] == "ascii")
-        format = Format::Ascii;
-      else if (w[1] == "binary_little_endian")
-        format = Format::Little;
-      else if (w[1] == "binary_big_endian")
-        format = Format::Big;
-      else
-        VKL_FAIL() << path << ":" << line_no << ": unknown PLY format '" << w[1] << "'";
-      have_format = true;
-    } else if (w[0] == "element") {
-      VKL_CHECK(w.size() == 3) << path << ":" << line_no << ": element line needs a name and a count";
-      PlyElement e;
-      e.name = std::string(w[1]);
-      const auto r = std::from_chars(w[2].data(), w[2].data() + w[2].size(), e.count);
-      VKL_CHECK(r.ec == std::errc() && r.ptr == w[2].data() + w[2].size())
-          << path << ":" << line_no << ": bad element count '" << w[2] << "'";
-      elements.push_back(std::move(e));
-    } else if (w[0] == "property") {
-      VKL_CHECK(!elements.empty()) << path << ":" << line_no << ": property before any element";
-      PlyProperty p;
-      if (w.size() == 5 && w[1] == "list") {
-        p.list = true;
-        VKL_CHECK(plyType(w[2], p.type) && plyType(w[3], p.type)) << path << ":" << line_no << ": unknown list types";
-        p.name = std::string(w[4]);
-      } else {
-        VKL_CHECK(w.size() == 3 && plyType(w[1], p.type))
-            << path << ":" << line_no << ": bad property line '" << line << "'";
-        p.name = std::string(w[2]);
-      }
-      elements.back().props.push_back(p);
-    } else {
-      VKL_FAIL() << path << ":" << line_no << ": unexpected header line '" << line << "'";
-    }
-  }
-  VKL_CHECK(body != std::string_view::npos) << path << ": header has no end_header line";
-  VKL_CHECK(have_format) << path << ": header has no format line";
-
-  // Only the vertex element is read; elements before it are skipped (they must have fixed size
-  // in binary files), elements after it are ignored.
-  size_t skip_rows = 0, skip_bytes = 0;
-  const PlyElement* vertex = nullptr;
-  for (const PlyElement& e : elements) {
-    if (e.name == "vertex") {
-      vertex = &e;
-      break;
-    }
-    skip_rows += e.count;
-    for (const PlyProperty& p : e.props) {
-      VKL_CHECK(!p.list || format == Format::Ascii)
-          << path << ": element '" << e.name << "' before the vertices has a list property; cannot skip it";
-      skip_bytes += e.count * plySize(p.type);
-    }
-  }
-  VKL_CHECK(vertex) << path << ": no 'vertex' element";
-  constexpr int kSlots = 11;
-  int slot[kSlots];  // x y z nx ny nz red green blue confidence radius (index into props, or -1)
-  static constexpr const char* kSlotNames[kSlots] = {"x",   "y",     "z",    "nx",         "ny",    "nz",
-                                                     "red", "green", "blue", "confidence", "radius"};
-  for (int s = 0; s < kSlots; ++s) {
-    slot[s] = -1;
-    for (size_t k = 0; k < vertex->props.size(); ++k)
-      if (vertex->props[k].name == kSlotNames[s]) {
-        VKL_CHECK(!vertex->props[k].list) << path << ": vertex property '" << kSlotNames[s] << "' is a list";
-        slot[s] = int(k);
-      }
-  }
-  for (int s = 0; s < 6; ++s)
-    VKL_CHECK(slot[s] >= 0) << path << ": vertex has no '" << kSlotNames[s]
-                            << "' property (a scene cloud needs x y z nx ny nz)";
-  const bool has_color = slot[6] >= 0 && slot[7] >= 0 && slot[8] >= 0;
-  const bool has_confidence = slot[9] >= 0, has_radius = slot[10] >= 0;
-  VKL_CHECK(!min_confidence || has_confidence)
+  const io::PlyData ply = io::readPly(path);
+  static constexpr const char* kNeeded[] = {"x", "y", "z", "nx", "ny", "nz"};
+  for (const char* name : kNeeded)
+    VKL_CHECK(ply.hasVertexProperty(name)) << path << ": vertex has no '" << name
+                                           << "' property (a scene cloud needs x y z nx ny nz)";
+  const bool has_color = ply.hasVertexProperty("red") && ply.hasVertexProperty("green") && ply.hasVertexProperty("blue");
+  const io::PlyScalar* confidence = ply.scalar("confidence");
+  const io::PlyScalar* radius = ply.scalar("radius");
+  VKL_CHECK(!min_confidence || confidence)
       << path << ": a confidence threshold was given but the vertices have no 'confidence' property";
-  for (const PlyProperty& p : vertex->props)
-    VKL_CHECK(!p.list || format == Format::Ascii)
-        << path << ": vertex list property '" << p.name << "' is not supported";
 
   SceneCloud cloud;
-  cloud.positions.reserve(vertex->count);
-  cloud.normals.reserve(vertex->count);
-  if (has_color) cloud.colors.reserve(vertex->count);
-  if (has_confidence) cloud.confidences.reserve(vertex->count);
-  if (has_radius) cloud.radii.reserve(vertex->count);
-  std::vector<double> v(vertex->props.size());
-  const auto keep = [&](size_t row) {
-    for (int s = 0; s < 6; ++s)
-      VKL_CHECK(std::isfinite(v[size_t(slot[s])])) << path << ": vertex " << row << ": non-finite " << kSlotNames[s];
-    if (min_confidence && v[size_t(slot[9])] < *min_confidence) return;
-    Eigen::Vector3f n(float(v[size_t(slot[3])]), float(v[size_t(slot[4])]), float(v[size_t(slot[5])]));
-    const float len = n.norm();
-    if (!(len > 1e-6f)) return;  // surfels without a normal carry no surface
-    cloud.positions.emplace_back(float(v[size_t(slot[0])]), float(v[size_t(slot[1])]), float(v[size_t(slot[2])]));
-    cloud.normals.push_back(n / len);
-    if (has_color) {
-      Eigen::Vector3f c;
-      for (int k = 0; k < 3; ++k)
-        c[k] = float(v[size_t(slot[6 + k])] / colorScale(vertex->props[size_t(slot[6 + k])].type));
-      cloud.colors.push_back(c.cwiseMax(0.0f).cwiseMin(1.0f));
-    }
-    if (has_confidence) cloud.confidences.push_back(float(v[size_t(slot[9])]));
-    if (has_radius) {
-      const double r = v[size_t(slot[10])];
-      VKL_CHECK(std::isfinite(r) && r >= 0.0) << path << ": vertex " << row << ": radius " << r << " is not a length";
-      cloud.radii.push_back(float(r));
-    }
-  };
-
-  if (format == Format::Ascii) {
-    std::string_view rest = text.substr(body);
-    int line = line_no;
-    auto nextLine = [&]() -> std::string_view {
-      VKL_CHECK(!rest.empty()) << path << ": file ends early (line " << line << ")";
-      const size_t nl = rest.find('\n');
-      const std::string_view l = rest.substr(0, nl);
-      rest.remove_prefix(nl == std::string_view::npos ? rest.size() : nl + 1);
-      ++line;
-      return l;
-    };
-    for (size_t i = 0; i < skip_rows; ++i) nextLine();
-    for (size_t row = 0; row < vertex->count; ++row) {
-      const auto w = splitWords(nextLine());
-      VKL_CHECK(w.size() >= v.size()) << path << ":" << line << ": vertex " << row << " has " << w.size()
-                                      << " values, expected " << v.size();
-      for (size_t k = 0; k < v.size(); ++k) {
-        std::string_view tok = w[k];
-        if (tok.starts_with('+')) tok.remove_prefix(1);
-        const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v[k]);
-        VKL_CHECK(r.ec == std::errc() && r.ptr == tok.data() + tok.size())
-            << path << ":" << line << ": bad number '" << w[k] << "'";
-      }
-      keep(row);
-    }
-  } else {
-    const bool swap = (format == Format::Big) == (std::endian::native == std::endian::little);
-    size_t stride = 0;
-    std::vector<size_t> offset;
-    for (const PlyProperty& p : vertex->props) offset.push_back(stride), stride += plySize(p.type);
-    const size_t start = body + skip_bytes;
-    VKL_CHECK(start + stride * vertex->count <= bytes.size())
-        << path << ": file ends early (" << vertex->count << " vertices of " << stride << " bytes announced)";
-    for (size_t row = 0; row < vertex->count; ++row) {
-      const unsigned char* p = bytes.data() + start + row * stride;
-      for (size_t k = 0; k < v.size(); ++k) v[k] = decode(vertex->props[k].type, p + offset[k], swap);
-      keep(row);
+  const size_t n = ply.positions.size();
+  cloud.positions.reserve(n);
+  cloud.normals.reserve(n);
+  if (has_color) cloud.colors.reserve(n);
+  if (confidence) cloud.confidences.reserve(n);
+  if (radius) cloud.radii.reserve(n);
+  for (size_t row = 0; row < n; ++row) {
+    const Eigen::Vector3f& p = ply.positions[row];
+    const Eigen::Vector3f& normal = ply.normals[row];
+    for (int k = 0; k < 6; ++k)
+      VKL_CHECK(std::isfinite(k < 3 ? p[k] : normal[k - 3])) << path << ": vertex " << row << ": non-finite " << kNeeded[k];
+    if (min_confidence && confidence->values[row] < *min_confidence) continue;
+    const float len = normal.norm();
+    if (!(len > 1e-6f)) continue;  // surfels without a normal carry no surface
+    cloud.positions.push_back(p);
+    cloud.normals.push_back(normal / len);
+    if (has_color) cloud.colors.push_back(ply.colors[row].cwiseMax(0.0f).cwiseMin(1.0f));
+    if (confidence) cloud.confidences.push_back(confidence->values[row]);
+    if (radius) {
+      const float r = radius->values[row];
+      VKL_CHECK(std::isfinite(r) && r >= 0.0f) << path << ": vertex " << row << ": radius " << r << " is not a length";
+      cloud.radii.push_back(r);
     }
   }
   return cloud;
@@ -304,25 +58,13 @@ SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confi
 void writePlyCloud(const std::string& path, const SceneCloud& cloud, const std::vector<float>* confidence) {
   VKL_CHECK(!confidence || confidence->size() == cloud.size())
       << path << ": " << confidence->size() << " confidences for " << cloud.size() << " points";
-  std::string header = "ply\nformat binary_little_endian 1.0\ncomment vklabel scene cloud\nelement vertex " +
-                       std::to_string(cloud.size()) +
-                       "\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\n"
-                       "property float nz\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n";
-  if (confidence) header += "property float confidence\n";
-  header += "end_header\n";
-  std::vector<uint8_t> out(header.begin(), header.end());
-  const size_t stride = 27 + (confidence ? 4 : 0);
-  out.resize(header.size() + stride * cloud.size());
-  static_assert(std::endian::native == std::endian::little, "writePlyCloud assumes a little-endian host");
-  uint8_t* p = out.data() + header.size();
-  for (size_t i = 0; i < cloud.size(); ++i, p += stride) {
-    std::memcpy(p, cloud.positions[i].data(), 12);
-    std::memcpy(p + 12, cloud.normals[i].data(), 12);
-    const Eigen::Vector3f c = cloud.colors.empty() ? Eigen::Vector3f(0.5f, 0.5f, 0.5f) : cloud.colors[i];
-    for (int k = 0; k < 3; ++k) p[24 + k] = uint8_t(std::lround(std::clamp(c[k], 0.0f, 1.0f) * 255.0f));
-    if (confidence) std::memcpy(p + 27, &(*confidence)[i], 4);
-  }
-  io::writeFileAtomic(path, out.data(), out.size());
+  io::PlyData ply;
+  ply.positions = cloud.positions;
+  ply.normals = cloud.normals;
+  ply.colors = cloud.colors.empty() ? std::vector<Eigen::Vector3f>(cloud.size(), Eigen::Vector3f::Constant(0.5f))
+                                    : cloud.colors;
+  if (confidence) ply.scalars.push_back({.name = "confidence", .values = *confidence});
+  io::writePly(path, ply, {.comment = "vklabel scene cloud"});
 }
 
 // ---------------------------------------------------------------------------------------------

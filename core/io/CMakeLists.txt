@@ -2,6 +2,7 @@ add_library(vklabel_io STATIC
   files.cpp
   image_io.cpp
   png_runs.cpp
+  ply.cpp
   camera_file.cpp
   trajectory_io.cpp
   frame_source.cpp

@@ -2,7 +2,6 @@
 add_library(vklabel_mesh STATIC
   mesh_io.cpp
   obj.cpp
-  ply.cpp
   stl.cpp
   geometry.cpp
   sampling.cpp

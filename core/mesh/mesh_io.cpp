@@ -4,7 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "core/io/files.h"
+#include "core/io/ply.h"
 #include "core/mesh/mesh_detail.h"
 #include "core/types/error.h"
 
@@ -45,13 +45,22 @@ Eigen::Vector3f vertexColor(const Mesh& mesh, size_t i) {
   return Eigen::Vector3f(t.at(u, v, 0), t.at(u, v, 1), t.at(u, v, 2)) / 255.0f;
 }
 
-template <typename T>
-void put(std::vector<uint8_t>& out, T value) {  // little-endian host
-  const auto* p = reinterpret_cast<const uint8_t*>(&value);
-  out.insert(out.end(), p, p + sizeof value);
+}  // namespace
+
+namespace detail {
+
+Mesh parsePly(const std::string& path) {
+  io::PlyData ply = io::readPly(path);
+  Mesh mesh;
+  mesh.positions = std::move(ply.positions);
+  mesh.normals = std::move(ply.normals);
+  mesh.colors = std::move(ply.colors);
+  mesh.uvs = std::move(ply.uvs);
+  mesh.triangles = std::move(ply.triangles);
+  return mesh;
 }
 
-}  // namespace
+}  // namespace detail
 
 Mesh loadMesh(const std::string& path, std::vector<std::string>* warnings) {
   std::string ext = fs::path(path).extension().string();
@@ -70,32 +79,19 @@ Mesh loadMesh(const std::string& path, std::vector<std::string>* warnings) {
 }
 
 void writePly(const std::string& path, const Mesh& mesh, double scale) {
-  const bool has_uv = !mesh.uvs.empty();
-  std::string header =
-      "ply\nformat binary_little_endian 1.0\ncomment written by vklabel\n"
-      "element vertex " + std::to_string(mesh.positions.size()) +
-      "\nproperty float x\nproperty float y\nproperty float z\n"
-      "property float nx\nproperty float ny\nproperty float nz\n"
-      "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-  if (has_uv) header += "property float texture_u\nproperty float texture_v\n";
-  header += "element face " + std::to_string(mesh.triangles.size()) +
-            "\nproperty list uchar int vertex_indices\nend_header\n";
-  std::vector<uint8_t> out(header.begin(), header.end());
-  out.reserve(out.size() + mesh.positions.size() * 35 + mesh.triangles.size() * 13);
-  for (size_t i = 0; i < mesh.positions.size(); ++i) {
-    const Eigen::Vector3f p = (mesh.positions[i].cast<double>() * scale).cast<float>();
-    const Eigen::Vector3f n = i < mesh.normals.size() ? mesh.normals[i] : Eigen::Vector3f::Zero();
-    for (int k = 0; k < 3; ++k) put(out, p[k]);
-    for (int k = 0; k < 3; ++k) put(out, n[k]);
-    const Eigen::Vector3f c = vertexColor(mesh, i);
-    for (int k = 0; k < 3; ++k) put(out, uint8_t(std::lround(std::clamp(c[k], 0.0f, 1.0f) * 255.0f)));
-    if (has_uv) put(out, mesh.uvs[i].x()), put(out, mesh.uvs[i].y());
+  io::PlyData ply;
+  const size_t n = mesh.positions.size();
+  ply.positions.reserve(n);
+  ply.normals.reserve(n);
+  ply.colors.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    ply.positions.push_back((mesh.positions[i].cast<double>() * scale).cast<float>());
+    ply.normals.push_back(i < mesh.normals.size() ? mesh.normals[i] : Eigen::Vector3f::Zero());
+    ply.colors.push_back(vertexColor(mesh, i));
   }
-  for (const Eigen::Vector3i& t : mesh.triangles) {
-    put(out, uint8_t(3));
-    for (int k = 0; k < 3; ++k) put(out, int32_t(t[k]));
-  }
-  io::writeFileAtomic(path, out.data(), out.size());
+  ply.uvs = mesh.uvs;
+  ply.triangles = mesh.triangles;
+  io::writePly(path, ply, {.comment = "written by vklabel", .face_element = true});
 }
 
 }  // namespace vklabel::mesh

@@ -1,14 +1,17 @@
-// Stanford PLY: ascii, binary_little_endian and binary_big_endian. Vertex x y z with optional
-// normals, colours and UVs; face index lists become triangle fans; other elements are skipped.
+#include "core/io/ply.h"
+
 #include <algorithm>
 #include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "core/io/files.h"
 #include "core/io/text_parse.h"
-#include "core/mesh/mesh_detail.h"
 #include "core/types/error.h"
 
-namespace vklabel::mesh::detail {
+namespace vklabel::io {
 namespace {
 
 enum class Type { I8, U8, I16, U16, I32, U32, F32, F64 };
@@ -56,6 +59,7 @@ struct Property {
   bool list = false;
   Type count_type = Type::U8;
   int slot = kIgnored;
+  int scalar = -1;     // index into PlyData::scalars for other vertex properties
   double scale = 1.0;  // integer colours are scaled to [0, 1]
 };
 
@@ -121,14 +125,14 @@ class BodyReader {
   }
 
   double readAscii() {
-    while (pos_ < body_.size() && io::isSpace(body_[pos_])) line_ += body_[pos_++] == '\n';
+    while (pos_ < body_.size() && isSpace(body_[pos_])) line_ += body_[pos_++] == '\n';
     size_t end = pos_;
-    while (end < body_.size() && !io::isSpace(body_[end])) ++end;
+    while (end < body_.size() && !isSpace(body_[end])) ++end;
     if (end == pos_) fail("file ends early");
     const std::string_view tok = body_.substr(pos_, end - pos_);
     pos_ = end;
     double v;
-    if (!io::parseNumber(tok, v)) fail("bad number '" + std::string(tok) + "'");
+    if (!parseNumber(tok, v)) fail("bad number '" + std::string(tok) + "'");
     return v;
   }
 
@@ -143,20 +147,34 @@ class BodyReader {
 
 }  // namespace
 
-Mesh parsePly(const std::string& path) {
-  const std::string text = io::readTextFile(path);
-  io::LineReader lines(text);
+
+bool PlyData::hasVertexProperty(std::string_view name) const {
+  return std::find(vertex_properties.begin(), vertex_properties.end(), name) != vertex_properties.end();
+}
+
+const PlyScalar* PlyData::scalar(std::string_view name) const {
+  for (const PlyScalar& s : scalars)
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+PlyData readPly(const std::string& path) {
+  const std::string text = readTextFile(path);
+  LineReader lines(text);
   std::string_view line;
-  VKL_CHECK(lines.next(line) && io::trim(line) == "ply") << path << ": not a PLY file (no 'ply' on the first line)";
+  VKL_CHECK(lines.next(line) && trim(line) == "ply") << path << ": not a PLY file (no 'ply' on the first line)";
+  PlyData ply;
   std::vector<Element> elements;
   Format format = Format::Ascii;
   bool has_format = false, has_end = false;
+  constexpr size_t kNone = size_t(-1);
+  size_t vertex_element = kNone;  // the first element called vertex: the one that is read
   while (!has_end && lines.next(line)) {
-    auto bad = [&](const std::string& what) { VKL_FAIL() << path << ":" << lines.number() << ": " << what << ": '" << io::trim(line) << "'"; };
+    auto bad = [&](const std::string& what) { VKL_FAIL() << path << ":" << lines.number() << ": " << what << ": '" << trim(line) << "'"; };
     std::string_view rest = line;
-    const std::string_view key = io::nextToken(rest);
+    const std::string_view key = nextToken(rest);
     if (key == "format") {
-      const std::string_view f = io::nextToken(rest);
+      const std::string_view f = nextToken(rest);
       if (f == "ascii") format = Format::Ascii;
       else if (f == "binary_little_endian") format = Format::BinaryLittle;
       else if (f == "binary_big_endian") format = Format::BinaryBig;
@@ -164,25 +182,31 @@ Mesh parsePly(const std::string& path) {
       has_format = true;
     } else if (key == "element") {
       Element e;
-      e.name = std::string(io::nextToken(rest));
-      if (e.name.empty() || !io::parseNumber(io::nextToken(rest), e.count)) bad("expected 'element <name> <count>'");
+      e.name = std::string(nextToken(rest));
+      if (e.name.empty() || !parseNumber(nextToken(rest), e.count)) bad("expected 'element <name> <count>'");
+      if (e.name == "vertex" && vertex_element == kNone) vertex_element = elements.size();
       elements.push_back(std::move(e));
     } else if (key == "property") {
       if (elements.empty()) bad("property before any element");
       Property p;
-      std::string_view type = io::nextToken(rest);
+      std::string_view type = nextToken(rest);
       if (type == "list") {
         p.list = true;
-        if (!parseType(io::nextToken(rest), p.count_type)) bad("unknown list count type");
-        type = io::nextToken(rest);
+        if (!parseType(nextToken(rest), p.count_type)) bad("unknown list count type");
+        type = nextToken(rest);
       }
       if (!parseType(type, p.type)) bad("unknown property type");
-      p.name = std::string(io::nextToken(rest));
+      p.name = std::string(nextToken(rest));
       if (p.name.empty()) bad("property without a name");
-      if (elements.back().name == "vertex" && !p.list) {
+      if (elements.size() - 1 == vertex_element && !p.list) {
+        ply.vertex_properties.push_back(p.name);
         p.slot = slotOf(p.name);
         if (p.slot >= kRed && p.slot <= kBlue)
           p.scale = p.type == Type::U8 ? 1.0 / 255 : p.type == Type::U16 ? 1.0 / 65535 : 1.0;
+        if (p.slot == kIgnored) {
+          p.scalar = int(ply.scalars.size());
+          ply.scalars.push_back(PlyScalar{.name = p.name});
+        }
       }
       elements.back().props.push_back(std::move(p));
     } else if (key == "end_header") {
@@ -194,18 +218,24 @@ Mesh parsePly(const std::string& path) {
   VKL_CHECK(has_end) << path << ": PLY header has no end_header";
   VKL_CHECK(has_format) << path << ": PLY header has no format line";
 
-  const auto vertex_it = std::find_if(elements.begin(), elements.end(), [](const Element& e) { return e.name == "vertex"; });
-  VKL_CHECK(vertex_it != elements.end()) << path << ": no vertex element";
+  VKL_CHECK(vertex_element != kNone) << path << ": no vertex element";
+  const auto vertex_it = elements.begin() + std::ptrdiff_t(vertex_element);
   bool present[kSlots] = {};
   for (const Property& p : vertex_it->props)
     if (p.slot != kIgnored) present[p.slot] = true;
   VKL_CHECK(present[kX] && present[kY] && present[kZ]) << path << ": vertex element lacks x, y or z";
   const size_t n_vertices = vertex_it->count;
+  const bool has_normals = present[kNx] || present[kNy] || present[kNz];
+  const bool has_colors = present[kRed] || present[kGreen] || present[kBlue];
+  const bool has_uvs = present[kU] || present[kV];
 
-  Mesh mesh;
   BodyReader body(path, lines.rest(), format, lines.number() + 1);
   const size_t reserve = std::min(n_vertices, lines.rest().size());
-  mesh.positions.reserve(reserve);
+  ply.positions.reserve(reserve);
+  if (has_normals) ply.normals.reserve(reserve);
+  if (has_colors) ply.colors.reserve(reserve);
+  if (has_uvs) ply.uvs.reserve(reserve);
+  for (PlyScalar& s : ply.scalars) s.values.reserve(reserve);
   for (const Element& e : elements) {
     const bool is_vertex = &e == &*vertex_it;
     const bool is_face = e.name == "face";
@@ -215,7 +245,9 @@ Mesh parsePly(const std::string& path) {
       for (const Property& p : e.props) {
         if (!p.list) {
           const double value = body.read(p.type);
-          if (is_vertex && p.slot != kIgnored) v[p.slot] = value * p.scale;
+          if (!is_vertex) continue;
+          if (p.slot != kIgnored) v[p.slot] = value * p.scale;
+          else ply.scalars[size_t(p.scalar)].values.push_back(float(value));
           continue;
         }
         const size_t n = body.readIndex(p.count_type, "list length");
@@ -231,18 +263,66 @@ Mesh parsePly(const std::string& path) {
           if (index >= n_vertices)
             body.fail("vertex index " + std::to_string(index) + " out of range (" + std::to_string(n_vertices) + " vertices)");
           if (i == 0) first = int(index);
-          if (i >= 2) mesh.triangles.emplace_back(first, prev, int(index));
+          if (i >= 2) ply.triangles.emplace_back(first, prev, int(index));
           prev = int(index);
         }
       }
       if (!is_vertex) continue;
-      mesh.positions.emplace_back(float(v[kX]), float(v[kY]), float(v[kZ]));
-      if (present[kNx] || present[kNy] || present[kNz]) mesh.normals.emplace_back(float(v[kNx]), float(v[kNy]), float(v[kNz]));
-      if (present[kRed] || present[kGreen] || present[kBlue]) mesh.colors.emplace_back(float(v[kRed]), float(v[kGreen]), float(v[kBlue]));
-      if (present[kU] || present[kV]) mesh.uvs.emplace_back(float(v[kU]), float(v[kV]));
+      ply.positions.emplace_back(float(v[kX]), float(v[kY]), float(v[kZ]));
+      if (has_normals) ply.normals.emplace_back(float(v[kNx]), float(v[kNy]), float(v[kNz]));
+      if (has_colors) ply.colors.emplace_back(float(v[kRed]), float(v[kGreen]), float(v[kBlue]));
+      if (has_uvs) ply.uvs.emplace_back(float(v[kU]), float(v[kV]));
     }
   }
-  return mesh;
+  return ply;
 }
 
-}  // namespace vklabel::mesh::detail
+void writePly(const std::string& path, const PlyData& data, const PlyWriteOptions& options) {
+  static_assert(std::endian::native == std::endian::little, "writePly writes the host's bytes as little-endian");
+  const size_t n = data.positions.size();
+  const auto check = [&](size_t size, const char* what) {
+    VKL_CHECK(size == 0 || size == n) << path << ": " << size << " " << what << " for " << n << " vertices";
+  };
+  check(data.normals.size(), "normals");
+  check(data.colors.size(), "colours");
+  check(data.uvs.size(), "texture coordinates");
+  for (const PlyScalar& s : data.scalars) check(s.values.size(), s.name.c_str());
+
+  std::string header = "ply\nformat binary_little_endian 1.0\ncomment " + options.comment + "\nelement vertex " +
+                       std::to_string(n) + "\nproperty float x\nproperty float y\nproperty float z\n";
+  size_t stride = 12;
+  if (!data.normals.empty()) header += "property float nx\nproperty float ny\nproperty float nz\n", stride += 12;
+  if (!data.colors.empty()) header += "property uchar red\nproperty uchar green\nproperty uchar blue\n", stride += 3;
+  if (!data.uvs.empty()) header += "property float texture_u\nproperty float texture_v\n", stride += 8;
+  for (const PlyScalar& s : data.scalars) header += "property float " + s.name + "\n", stride += 4;
+  if (options.face_element)
+    header += "element face " + std::to_string(data.triangles.size()) + "\nproperty list uchar int vertex_indices\n";
+  header += "end_header\n";
+
+  std::vector<uint8_t> out(header.size() + n * stride + (options.face_element ? data.triangles.size() * 13 : 0));
+  std::memcpy(out.data(), header.data(), header.size());
+  uint8_t* p = out.data() + header.size();
+  const auto put = [&p](const void* src, size_t bytes) {
+    std::memcpy(p, src, bytes);
+    p += bytes;
+  };
+  for (size_t i = 0; i < n; ++i) {
+    put(data.positions[i].data(), 12);
+    if (!data.normals.empty()) put(data.normals[i].data(), 12);
+    if (!data.colors.empty())
+      for (int k = 0; k < 3; ++k) *p++ = uint8_t(std::lround(std::clamp(data.colors[i][k], 0.0f, 1.0f) * 255.0f));
+    if (!data.uvs.empty()) put(data.uvs[i].data(), 8);
+    for (const PlyScalar& s : data.scalars) put(&s.values[i], 4);
+  }
+  if (options.face_element)
+    for (const Eigen::Vector3i& t : data.triangles) {
+      *p++ = 3;
+      for (int k = 0; k < 3; ++k) {
+        const int32_t index = t[k];
+        put(&index, 4);
+      }
+    }
+  writeFileAtomic(path, out.data(), out.size());
+}
+
+}  // namespace vklabel::io
