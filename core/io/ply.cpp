@@ -12,6 +12,10 @@
 #include "core/types/error.h"
 
 namespace vklabel::io {
+
+// binary_little_endian bodies are read and written in the host's byte order.
+static_assert(std::endian::native == std::endian::little, "the PLY reader and writer assume a little-endian host");
+
 namespace {
 
 enum class Type { I8, U8, I16, U16, I32, U32, F32, F64 };
@@ -82,10 +86,11 @@ class BodyReader {
     if (format_ == Format::Ascii) return readAscii();
     const size_t n = sizeOf(t);
     if (body_.size() - pos_ < n) fail("file ends early");
-    std::array<unsigned char, 8> b{};
-    std::memcpy(b.data(), body_.data() + pos_, n);
+    const auto* p = reinterpret_cast<const unsigned char*>(body_.data()) + pos_;
     pos_ += n;
-    if (format_ == Format::BinaryBig) std::reverse(b.begin(), b.begin() + n);  // files -> host (LE)
+    if (format_ == Format::BinaryLittle) return decode(t, p);
+    std::array<unsigned char, 8> b{};
+    std::reverse_copy(p, p + n, b.begin());
     return decode(t, b.data());
   }
 
@@ -159,8 +164,8 @@ const PlyScalar* PlyData::scalar(std::string_view name) const {
 }
 
 PlyData readPly(const std::string& path) {
-  const std::string text = readTextFile(path);
-  LineReader lines(text);
+  const std::vector<uint8_t> bytes = readFileBytes(path);
+  LineReader lines(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
   std::string_view line;
   VKL_CHECK(lines.next(line) && trim(line) == "ply") << path << ": not a PLY file (no 'ply' on the first line)";
   PlyData ply;
@@ -278,7 +283,6 @@ PlyData readPly(const std::string& path) {
 }
 
 void writePly(const std::string& path, const PlyData& data, const PlyWriteOptions& options) {
-  static_assert(std::endian::native == std::endian::little, "writePly writes the host's bytes as little-endian");
   const size_t n = data.positions.size();
   const auto check = [&](size_t size, const char* what) {
     VKL_CHECK(size == 0 || size == n) << path << ": " << size << " " << what << " for " << n << " vertices";
