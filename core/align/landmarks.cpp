@@ -3,7 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
-#include "core/eval/alignment.h"
+#include "core/eval/umeyama.h"
 #include "core/types/error.h"
 
 namespace vklabel::align {
@@ -40,7 +40,7 @@ LandmarkFit fitLandmarks(const std::vector<Eigen::Vector3d>& scene_points,
   VKL_CHECK(scene_points.size() >= 3) << "landmarks: need at least 3 point pairs, got " << scene_points.size();
   checkSpread(scene_points, "scene", o);
   checkSpread(model_points, "model", o);
-  const eval::Alignment a = eval::alignUmeyama(model_points, scene_points, false);
+  const eval::Similarity a = eval::alignUmeyama(model_points, scene_points, false);
   LandmarkFit fit;
   fit.T_world_object.linear() = a.R;
   fit.T_world_object.translation() = a.t;

@@ -1,6 +1,6 @@
 add_library(vklabel_eval STATIC
   association.cpp
-  alignment.cpp
+  umeyama.cpp
   trajectory_metrics.cpp
   map_metrics.cpp
   plot.cpp

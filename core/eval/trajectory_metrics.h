@@ -5,7 +5,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/eval/alignment.h"
+#include "core/eval/umeyama.h"
 #include "core/eval/association.h"
 #include "core/types/trajectory.h"
 
@@ -31,7 +31,7 @@ struct AteOptions {
 
 struct AteResult {
   std::vector<PosePair> pairs;  // sorted by time
-  Alignment alignment;          // estimate frame -> ground-truth frame
+  Similarity alignment;         // estimate frame -> ground-truth frame
   std::vector<double> errors;   // per pair |p_gt - alignment(p_est)|, metres
   ErrorStats translation;
 };

@@ -98,7 +98,7 @@ void writeJson(const std::string& path, const std::string& text) {
 }
 
 // Top view of both trajectories (the estimate moved by `align`) and the given error curve.
-void writePlot(const EvalOptions& o, const Loaded& gt, const Loaded& est, const eval::Alignment& align,
+void writePlot(const EvalOptions& o, const Loaded& gt, const Loaded& est, const eval::Similarity& align,
                eval::EvaluationPlot plot) {
   for (const auto& p : gt.traj.poses) plot.gt_positions.push_back(p.T_world_camera.translation());
   for (const auto& p : est.traj.poses)
@@ -187,7 +187,7 @@ void runRpe(const EvalOptions& o) {
       plot.errors.push_back(r.translation_errors[k] * 1000.0);
     }
     // RPE needs no alignment; the top view still shows the estimate rigidly aligned.
-    const eval::Alignment align = eval::computeAte(gt.traj, est.traj, {o.max_diff, false}).alignment;
+    const eval::Similarity align = eval::computeAte(gt.traj, est.traj, {o.max_diff, false}).alignment;
     writePlot(o, gt, est, align, std::move(plot));
   }
 }

@@ -1,4 +1,4 @@
-#include "core/eval/alignment.h"
+#include "core/eval/umeyama.h"
 
 #include <Eigen/SVD>
 
@@ -6,15 +6,15 @@
 
 namespace vklabel::eval {
 
-Eigen::Isometry3d Alignment::apply(const Eigen::Isometry3d& T) const {
+Eigen::Isometry3d Similarity::apply(const Eigen::Isometry3d& T) const {
   Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
   out.linear() = R * T.rotation();
   out.translation() = apply(Eigen::Vector3d(T.translation()));
   return out;
 }
 
-Alignment alignUmeyama(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& y,
-                       bool with_scale) {
+Similarity alignUmeyama(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& y,
+                        bool with_scale) {
   VKL_CHECK(x.size() == y.size()) << "alignment: " << x.size() << " source points but " << y.size()
                                   << " target points";
   VKL_CHECK(x.size() >= 3) << "alignment: needs at least 3 point pairs, got " << x.size();
@@ -45,7 +45,7 @@ Alignment alignUmeyama(const std::vector<Eigen::Vector3d>& x, const std::vector<
   Eigen::Vector3d s(1.0, 1.0, 1.0);
   if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0.0) s(2) = -1.0;
 
-  Alignment a;
+  Similarity a;
   a.R = svd.matrixU() * s.asDiagonal() * svd.matrixV().transpose();
   if (with_scale) {
     VKL_CHECK(var_x > 0.0) << "alignment: cannot estimate a scale, all source points coincide";
