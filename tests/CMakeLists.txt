@@ -25,6 +25,10 @@ function(vklabel_add_test name)
                        PROPERTIES TIMEOUT 600)
 endfunction()
 
+# Private headers (core/<module>/detail/) are included only by their module and its tests.
+add_test(NAME private_headers
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckPrivateHeaders.cmake)
+
 add_subdirectory(io)
 add_subdirectory(eval)
 add_subdirectory(gpu)

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "core/align/detail.h"
+#include "core/align/detail/helpers.h"
 #include "core/align/point_index.h"
 #include "core/types/error.h"
 

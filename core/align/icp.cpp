@@ -3,7 +3,7 @@
 #include <Eigen/Cholesky>
 #include <cmath>
 
-#include "core/align/detail.h"
+#include "core/align/detail/helpers.h"
 #include "core/types/error.h"
 
 namespace vklabel::align {

@@ -1,6 +1,6 @@
 #include "core/align/mesh_to_points.h"
 
-#include "core/align/detail.h"
+#include "core/align/detail/helpers.h"
 #include "core/align/icp.h"
 #include "core/align/model.h"
 #include "core/align/quality.h"

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "core/align/crop.h"
-#include "core/align/detail.h"
+#include "core/align/detail/helpers.h"
 #include "core/align/rotations.h"
 #include "core/types/error.h"
 

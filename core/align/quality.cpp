@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "core/align/detail.h"
+#include "core/align/detail/helpers.h"
 #include "core/align/point_index.h"
 
 namespace vklabel::align {

@@ -5,8 +5,8 @@
 #include <utility>
 #include <vector>
 
-#include "core/eval/umeyama.h"
 #include "core/eval/association.h"
+#include "core/eval/umeyama.h"
 #include "core/types/trajectory.h"
 
 namespace vklabel::eval {

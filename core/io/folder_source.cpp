@@ -10,10 +10,10 @@
 #include <filesystem>
 
 #include "core/io/camera_file.h"
-#include "core/io/folder_writer.h"
+#include "core/io/detail/sources.h"
 #include "core/io/files.h"
+#include "core/io/folder_writer.h"
 #include "core/io/image_io.h"
-#include "core/io/sources.h"
 #include "core/io/trajectory_io.h"
 #include "core/types/error.h"
 

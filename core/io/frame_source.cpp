@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/io/detail/sources.h"
 #include "core/io/image_io.h"
-#include "core/io/sources.h"
 #include "core/io/text_parse.h"
 #include "core/types/error.h"
 

@@ -13,8 +13,8 @@
 #include <functional>
 #include <memory>
 
+#include "core/io/detail/png_runs.h"
 #include "core/io/files.h"
-#include "core/io/png_runs.h"
 #include "core/types/error.h"
 
 namespace vklabel::io {

@@ -14,9 +14,9 @@
 #include <utility>
 
 #include "core/io/camera_file.h"
+#include "core/io/detail/sources.h"
 #include "core/io/files.h"
 #include "core/io/image_io.h"
-#include "core/io/sources.h"
 #include "core/types/error.h"
 
 // The file stores native x86 integers; reading them with memcpy is only right on little-endian.

@@ -1,4 +1,4 @@
-#include "core/io/png_runs.h"
+#include "core/io/detail/png_runs.h"
 
 #include <zlib.h>
 

@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "core/io/sources.h"
+#include "core/io/detail/sources.h"
 #include "core/io/trajectory_io.h"
 #include "core/types/error.h"
 

@@ -6,7 +6,7 @@
 #include <set>
 #include <tuple>
 
-#include "core/io/sources.h"
+#include "core/io/detail/sources.h"
 #include "core/io/text_parse.h"
 #include "core/io/trajectory_io.h"
 #include "core/types/error.h"

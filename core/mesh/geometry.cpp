@@ -7,7 +7,7 @@
 #include <numeric>
 #include <unordered_map>
 
-#include "core/mesh/mesh_detail.h"
+#include "core/mesh/detail/helpers.h"
 
 namespace vklabel::mesh {
 

@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "core/io/ply.h"
-#include "core/mesh/mesh_detail.h"
+#include "core/mesh/detail/helpers.h"
 #include "core/types/error.h"
 
 namespace vklabel::mesh {

@@ -6,9 +6,9 @@
 #include <filesystem>
 
 #include "core/io/files.h"
-#include "core/mesh/geometry.h"
 #include "core/io/text_parse.h"
-#include "core/mesh/mesh_detail.h"
+#include "core/mesh/detail/helpers.h"
+#include "core/mesh/geometry.h"
 #include "core/mesh/mesh_io.h"
 #include "core/types/error.h"
 

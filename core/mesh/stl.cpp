@@ -5,7 +5,7 @@
 
 #include "core/io/files.h"
 #include "core/io/text_parse.h"
-#include "core/mesh/mesh_detail.h"
+#include "core/mesh/detail/helpers.h"
 #include "core/types/error.h"
 
 namespace vklabel::mesh::detail {

@@ -3,8 +3,8 @@
 
 #include <random>
 
-#include "core/eval/umeyama.h"
 #include "core/eval/trajectory_metrics.h"
+#include "core/eval/umeyama.h"
 #include "core/types/error.h"
 
 using namespace vklabel;

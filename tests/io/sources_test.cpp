@@ -1,10 +1,10 @@
 // The folder readers on the real data, TUM association, and bad input.
 #include <gtest/gtest.h>
 
+#include "core/io/detail/sources.h"
 #include "core/io/folder_writer.h"
 #include "core/io/frame_source.h"
 #include "core/io/image_io.h"
-#include "core/io/sources.h"
 #include "tests/io/io_test_util.h"
 
 namespace vklabel::test {

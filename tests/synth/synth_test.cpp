@@ -8,8 +8,8 @@
 #include <random>
 #include <sstream>
 
-#include "core/io/frame_source.h"
 #include "core/io/files.h"
+#include "core/io/frame_source.h"
 #include "core/io/image_io.h"
 #include "core/io/trajectory_io.h"
 #include "core/mesh/mesh_io.h"

@@ -1,0 +1,32 @@
+# Private headers live in a `detail/` folder of their module (core/<module>/detail/, gui/detail/)
+# and may be included only by that module's own files and its tests (tests/<module>/). Run as
+#   cmake -DROOT=<source dir> -P cmake/CheckPrivateHeaders.cmake
+# (the ctest `private_headers`); it fails listing every include that breaks the rule.
+if(NOT ROOT)
+  message(FATAL_ERROR "CheckPrivateHeaders: pass -DROOT=<source dir>")
+endif()
+file(GLOB_RECURSE sources RELATIVE "${ROOT}"
+  "${ROOT}/core/*.h" "${ROOT}/core/*.cpp" "${ROOT}/gui/*.h" "${ROOT}/gui/*.cpp"
+  "${ROOT}/tools/*.h" "${ROOT}/tools/*.cpp" "${ROOT}/tests/*.h" "${ROOT}/tests/*.cpp")
+set(violations "")
+foreach(source IN LISTS sources)
+  file(STRINGS "${ROOT}/${source}" includes REGEX "^[ \t]*#[ \t]*include[ \t]*\"[^\"]*/detail/")
+  foreach(line IN LISTS includes)
+    string(REGEX MATCH "\"((core/[^/\"]+)|gui)/" _ "${line}")
+    set(module_root "${CMAKE_MATCH_1}")
+    if(module_root STREQUAL "")
+      continue()
+    endif()
+    get_filename_component(module "${module_root}" NAME)
+    if(NOT source MATCHES "^${module_root}/" AND NOT source MATCHES "^tests/${module}/")
+      string(STRIP "${line}" line)
+      list(APPEND violations "  ${source}: ${line}")
+    endif()
+  endforeach()
+endforeach()
+if(violations)
+  list(JOIN violations "\n" text)
+  message(FATAL_ERROR "Private headers included from outside their module:\n${text}")
+endif()
+list(LENGTH sources count)
+message(STATUS "private headers: ${count} files checked, no include from outside a module")
