@@ -11,7 +11,7 @@
 #include "core/io/image_io.h"
 #include "core/mesh/mesh_io.h"
 #include "core/render/label_renderer.h"
-#include "tests/align/align_test_util.h"
+#include "tests/support/align_test_util.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
 

@@ -16,7 +16,7 @@
 #include "core/align/refine.h"
 #include "core/align/table.h"
 #include "core/mesh/mesh_io.h"
-#include "tests/align/align_test_util.h"
+#include "tests/support/align_test_util.h"
 #include "tests/support/test_support.h"
 
 namespace vklabel {

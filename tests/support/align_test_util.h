@@ -1,5 +1,5 @@
 #pragma once
-// Helpers of the alignment tests: pose errors, the real YCB-Video frame, clicks on visible surface.
+// Helpers of the alignment and GUI tests: pose errors, the real YCB-Video frame, clicks on visible surface.
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <fstream>

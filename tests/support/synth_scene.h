@@ -1,5 +1,5 @@
 #pragma once
-// One small synthetic scene shared by the alignment tests: generated on first use (GPU, lavapipe in
+// One small synthetic scene shared by the alignment and GUI tests: generated on first use (GPU, lavapipe in
 // CI) into the test output folder and reused by later test processes while it is newer than the
 // test binary. A file lock serialises concurrent ctest processes.
 #include <fcntl.h>
