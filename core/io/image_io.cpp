@@ -183,7 +183,7 @@ std::string encodePhotoPng(int width, int height, int bit_depth, int color_type,
   png_set_write_fn(png, &ctx, pngWrite, pngFlush);
   png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), bit_depth, color_type,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  // Level 3 is ~3x faster than the default for depth maps and only a few % larger.
+  // Level 3: much faster than the default on depth maps, files barely larger (docs/benchmarks.md).
   png_set_compression_level(png, 3);
   png_write_info(png, info);
   for (int y = 0; y < height; ++y) png_write_row(png, row(y));
@@ -206,7 +206,8 @@ void encodePng(const std::string& what, int width, int height, int bit_depth, in
 }
 
 // Rows of 16-bit samples in PNG byte order, each filled by fill(y, values) and swapped in a row
-// buffer here: libpng's own swap (png_set_swap) costs ~12 instructions per sample, this loop about one.
+// buffer here: libpng's own swap (png_set_swap) works sample by sample and costs several times this
+// loop (docs/benchmarks.md).
 std::function<const uint8_t*(int)> bigEndianRows(int width, const std::function<void(int, uint16_t*)>& fill,
                                                  std::vector<uint16_t>& buffer) {
   buffer.resize(size_t(width));

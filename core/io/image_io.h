@@ -13,8 +13,8 @@ namespace vklabel::io {
 // What a PNG holds, for the encoder. Both give ordinary PNGs that every reader opens.
 // Photo: anything (colour, sensor depth): libpng at zlib level 3. Runs: single-channel images
 // made of runs, such as label ids, masks and rendered depth (zero where no object is, smooth on
-// the objects): the Sub filter and a run-length DEFLATE coder (png_runs.h), ~15x fewer
-// instructions than zlib needs for them at a similar size.
+// the objects): the Sub filter and a run-length DEFLATE coder (detail/png_runs.h), far fewer
+// instructions than zlib needs for them at a similar size (docs/benchmarks.md).
 enum class PngContent { Photo, Runs };
 
 // 16-bit single-channel PNG (depth). An 8-bit grey PNG is rejected: depth must be uint16.

@@ -246,7 +246,7 @@ TEST(MeshIo, RealYcbMesh) {
   EXPECT_NEAR(b.min.z(), 0.0, 0.005);
   EXPECT_FALSE(mesh::unitWarning(m).has_value());
   // The load time is printed, not asserted: speed is checked by benchmark commands, and a timed
-  // assertion fails on this shared machine under load (255 ms vs a 250 ms bound at load 8).
+  // assertion fails on a shared machine under load.
 }
 
 TEST(MeshIo, UnitWarning) {

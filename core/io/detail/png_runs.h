@@ -3,9 +3,9 @@
 // no object is, smooth on the objects). Each row gets the Sub filter (a run of equal samples
 // becomes a run of zero bytes), then the rows are compressed as zlib's Z_RLE strategy does,
 // literals and matches at distance 1 only, in one DEFLATE block with its own Huffman codes.
-// zlib spends ~30 instructions per input byte on such images (hash slides, per-byte tallies,
-// Adler-32 byte by byte); here runs are found 8 bytes at a time and their Adler-32 is one step,
-// about 2 instructions per byte. The output is an ordinary PNG (RFC 1950/1951, PNG 1.2).
+// zlib spends many instructions per input byte on such images (hash slides, per-byte tallies,
+// Adler-32 byte by byte); here runs are found 8 bytes at a time and their Adler-32 is one step
+// (docs/benchmarks.md has the counts). The output is an ordinary PNG (RFC 1950/1951, PNG 1.2).
 #include <cstdint>
 #include <functional>
 #include <vector>
