@@ -1,7 +1,7 @@
 # Alignment tests: unit tests, synthetic scenes with exact ground truth (generated on the GPU),
 # the real YCB-Video frame, the CLI.
 vklabel_add_test(vklabel_align_unit_tests
-  SOURCES align_unit_test.cpp
+  SOURCES align_unit_test.cpp cloud_test.cpp
   LIBS vklabel::align vklabel::mesh vklabel::scene vklabel::io)
 vklabel_add_test(vklabel_align_real_tests
   SOURCES real_data_test.cpp
