@@ -41,6 +41,22 @@ struct Where {
 
 std::ostream& operator<<(std::ostream& os, const Where& w) { return os << w.path << ":" << w.line; }
 
+// Splits on blanks, tabs and commas (TUM's own scripts accept commas). A '#' ends the data.
+std::vector<std::string_view> splitFields(std::string_view line) {
+  if (size_t hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
+  std::vector<std::string_view> fields;
+  size_t i = 0;
+  auto sep = [](char c) { return c == ' ' || c == '\t' || c == ','; };
+  while (i < line.size()) {
+    while (i < line.size() && sep(line[i])) ++i;
+    size_t j = i;
+    while (j < line.size() && !sep(line[j])) ++j;
+    if (j > i) fields.push_back(line.substr(i, j - i));
+    i = j;
+  }
+  return fields;
+}
+
 // Reads a text file line by line, counting lines from 1.
 class LineReader {
  public:
@@ -58,6 +74,14 @@ class LineReader {
     if (!line.empty() && line.back() == '\r') line.pop_back();  // files written on Windows
     return true;
   }
+  // The next line that holds data (not blank, not only a comment), and its fields.
+  bool nextFields(std::string& line, std::vector<std::string_view>& fields) {
+    while (next(line)) {
+      fields = splitFields(line);
+      if (!fields.empty()) return true;
+    }
+    return false;
+  }
   Where where() const { return {path_, line_}; }
 
  private:
@@ -65,22 +89,6 @@ class LineReader {
   std::ifstream in_;
   int line_ = 0;
 };
-
-// Splits on blanks, tabs and commas (TUM's own scripts accept commas). A '#' ends the data.
-std::vector<std::string_view> splitFields(std::string_view line) {
-  if (size_t hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
-  std::vector<std::string_view> fields;
-  size_t i = 0;
-  auto sep = [](char c) { return c == ' ' || c == '\t' || c == ','; };
-  while (i < line.size()) {
-    while (i < line.size() && sep(line[i])) ++i;
-    size_t j = i;
-    while (j < line.size() && !sep(line[j])) ++j;
-    if (j > i) fields.push_back(line.substr(i, j - i));
-    i = j;
-  }
-  return fields;
-}
 
 double parseNumber(std::string_view tok, const Where& where, const char* what) {
   // from_chars rejects a leading '+'; accept it as strtod would.
@@ -129,8 +137,6 @@ void parseMatrixRow(const std::string& line, const Where& where, int r, Eigen::M
                            << " values, expected 4";
   for (int c = 0; c < 4; ++c) M(r, c) = parseNumber(f[c], where, "matrix value");
 }
-
-bool isBlankOrComment(std::string_view line) { return splitFields(line).empty(); }
 
 // Shortest text that reads back as exactly the same double.
 std::string formatNumber(double v, std::chars_format fmt = std::chars_format::general) {
@@ -188,9 +194,8 @@ Trajectory readTumTrajectory(const std::string& path) {
   LineReader reader(path);
   Trajectory traj;
   std::string line;
-  while (reader.next(line)) {
-    const auto f = splitFields(line);
-    if (f.empty()) continue;
+  std::vector<std::string_view> f;
+  while (reader.nextFields(line, f)) {
     const Where where = reader.where();
     VKL_CHECK(f.size() == 8) << where << ": " << f.size()
                              << " values, expected 8 (timestamp tx ty tz qx qy qz qw)";
@@ -246,8 +251,8 @@ Trajectory readSevenScenesPoses(const std::string& folder, double fps) {
     Eigen::Matrix4d M;
     int rows = 0, first_line = 1;
     std::string line;
-    while (reader.next(line)) {
-      if (isBlankOrComment(line)) continue;
+    std::vector<std::string_view> fields;
+    while (reader.nextFields(line, fields)) {
       if (rows == 0) first_line = reader.where().line;
       VKL_CHECK(rows < 4) << reader.where() << ": extra line after the 4x4 matrix";
       parseMatrixRow(line, reader.where(), rows++, M);
@@ -284,19 +289,17 @@ Trajectory readRedwoodLog(const std::string& path, double fps) {
   LineReader reader(path);
   Trajectory traj;
   std::string line;
-  while (reader.next(line)) {
-    const auto f = splitFields(line);
-    if (f.empty()) continue;
+  std::vector<std::string_view> f;
+  while (reader.nextFields(line, f)) {
     const int header_line = reader.where().line;
     const Where header{path, header_line};
     VKL_CHECK(f.size() == 3 && parseInteger(f[0]) && parseInteger(f[1]) && parseInteger(f[2]))
         << header << ": expected a pose header of 3 integers 'id id n', got '" << line << "'";
     Eigen::Matrix4d M;
     for (int r = 0; r < 4; ++r) {
-      bool got = reader.next(line);
-      while (got && isBlankOrComment(line)) got = reader.next(line);
-      VKL_CHECK(got) << reader.where() << ": file ends inside the matrix of the pose whose header is on line "
-                     << header_line;
+      std::vector<std::string_view> row;
+      VKL_CHECK(reader.nextFields(line, row))
+          << reader.where() << ": file ends inside the matrix of the pose whose header is on line " << header_line;
       parseMatrixRow(line, reader.where(), r, M);
     }
     StampedPose p;
@@ -327,9 +330,8 @@ TrajectoryFormat detectTrajectoryFormat(const std::string& path) {
   }
   LineReader reader(path);
   std::string line;
-  while (reader.next(line)) {
-    const auto f = splitFields(line);
-    if (f.empty()) continue;
+  std::vector<std::string_view> f;
+  if (reader.nextFields(line, f)) {
     const bool redwood = f.size() == 3 && std::all_of(f.begin(), f.end(), [](std::string_view t) {
                            return parseInteger(t).has_value();
                          });
