@@ -179,20 +179,25 @@ Frame ImageListSource::read(size_t index) {
   return f;
 }
 
-std::vector<double> readTimestampList(const std::string& path) {
+void forEachListLine(const std::string& path,
+                     const std::function<void(const std::vector<std::string>&, int, const std::string&)>& fn) {
   std::ifstream in(path);
   VKL_CHECK(in) << path << ": cannot open";
-  std::vector<double> out;
   std::string line;
   for (int lineno = 1; std::getline(in, line); ++lineno) {
     const auto tokens = splitWhitespace(stripComment(line));
-    if (tokens.empty()) continue;
+    if (!tokens.empty()) fn(tokens, lineno, line);
+  }
+}
+
+std::vector<double> readTimestampList(const std::string& path) {
+  std::vector<double> out;
+  forEachListLine(path, [&](const std::vector<std::string>& tokens, int lineno, const std::string& line) {
     const auto t = tokens.size() == 1 ? parseDouble(tokens[0]) : std::nullopt;
     VKL_CHECK(t && std::isfinite(*t))
-        << path << ":" << lineno << ": expected one timestamp in seconds, got '" << trim(line)
-        << "'";
+        << path << ":" << lineno << ": expected one timestamp in seconds, got '" << trim(line) << "'";
     out.push_back(*t);
-  }
+  });
   return out;
 }
 

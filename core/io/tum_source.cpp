@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <tuple>
 
@@ -16,21 +15,15 @@ namespace vklabel::io::detail {
 namespace fs = std::filesystem;
 
 std::vector<StampedFile> readTumFileList(const std::string& path) {
-  std::ifstream in(path);
-  VKL_CHECK(in) << path << ": cannot open";
   std::vector<StampedFile> out;
   std::set<double> seen;
-  std::string line;
-  for (int lineno = 1; std::getline(in, line); ++lineno) {
-    const auto tokens = splitWhitespace(stripComment(line));
-    if (tokens.empty()) continue;
+  forEachListLine(path, [&](const std::vector<std::string>& tokens, int lineno, const std::string& line) {
     const auto t = tokens.size() == 2 ? parseDouble(tokens[0]) : std::nullopt;
     VKL_CHECK(t && std::isfinite(*t))
         << path << ":" << lineno << ": expected 'timestamp filename', got '" << trim(line) << "'";
-    VKL_CHECK(seen.insert(*t).second)
-        << path << ":" << lineno << ": duplicate timestamp " << tokens[0];
+    VKL_CHECK(seen.insert(*t).second) << path << ":" << lineno << ": duplicate timestamp " << tokens[0];
     out.push_back({*t, tokens[1]});
-  }
+  });
   return out;
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 // Private to vklabel_io: the per-format openers behind openLog() and what they share.
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -77,6 +78,12 @@ std::vector<StampedFile> readTumFileList(const std::string& path);
 std::vector<std::pair<size_t, size_t>> associateTimestamps(const std::vector<double>& rgb,
                                                            const std::vector<double>& depth,
                                                            double max_difference = 0.02);
+
+// The data lines of a list file (rgb.txt, timestamps.txt): fn(tokens, line number, line) for every
+// line with tokens before any '#'. Throws "<path>: cannot open".
+void forEachListLine(const std::string& path,
+                     const std::function<void(const std::vector<std::string>& tokens, int line_number,
+                                              const std::string& line)>& fn);
 
 // Reads "one timestamp per line" files (timestamps.txt): '#' comments, blank lines skipped.
 std::vector<double> readTimestampList(const std::string& path);
