@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "core/gpu/check.h"
+#include "core/gpu/image.h"
 #include "core/types/error.h"
 #include "gui/shaders.h"
 
@@ -327,23 +328,10 @@ Pick ViewRenderer::pick(int u, int v) const {
     region.imageOffset = {u, v, 0};
     region.imageExtent = {1, 1, 1};
     // The pick image rests in GENERAL (gpu::Image2D); the copy reads it in TRANSFER_SRC.
-    VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-    b.srcAccessMask = VK_ACCESS_MEMORY_WRITE_BIT;
-    b.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
-    b.oldLayout = VK_IMAGE_LAYOUT_GENERAL;
-    b.newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b.image = target_.color(1).handle();
-    b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    const auto barrier = [&] {
-      vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr,
-                           0, nullptr, 1, &b);
-    };
-    barrier();
-    vkCmdCopyImageToBuffer(cmd, target_.color(1).handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, texel.handle(), 1,
-                           &region);
-    std::swap(b.oldLayout, b.newLayout);
-    barrier();
+    const VkImage image = target_.color(1).handle();
+    gpu::recordLayoutTransition(cmd, image, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, texel.handle(), 1, &region);
+    gpu::recordLayoutTransition(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL);
   });
   float value[4];
   texel.downloadBytes(value, sizeof(value));

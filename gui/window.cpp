@@ -12,6 +12,7 @@
 #include <memory>
 
 #include "core/gpu/check.h"
+#include "core/gpu/image.h"
 #include "core/io/image_io.h"
 #include "core/types/error.h"
 #include "gui/annotator.h"
@@ -79,19 +80,6 @@ struct Swapchain {
   }
   ~Swapchain() { destroy(); }
 };
-
-void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to) {
-  VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-  b.srcAccessMask = VK_ACCESS_MEMORY_WRITE_BIT;
-  b.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
-  b.oldLayout = from;
-  b.newLayout = to;
-  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.image = image;
-  b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr, 0,
-                       nullptr, 1, &b);
-}
 
 // The window-sized frame image and the render pass ImGui draws into (keeping the views).
 struct Frame {
@@ -375,20 +363,20 @@ void drawPanel(Annotator& a, char* filter, size_t filter_size) {
 void composeViews(VkCommandBuffer cmd, const Annotator& a, const gpu::Image2D& frame) {
   // Images rest in GENERAL (gpu::Image2D); copies use the transfer layouts and go back.
   constexpr VkImageLayout kSrc = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, kDst = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-  imageBarrier(cmd, frame.handle(), VK_IMAGE_LAYOUT_GENERAL, kDst);
+  gpu::recordLayoutTransition(cmd, frame.handle(), VK_IMAGE_LAYOUT_GENERAL, kDst);
   VkClearColorValue bg{{0.08f, 0.08f, 0.09f, 1.0f}};
   VkImageSubresourceRange range{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
   vkCmdClearColorImage(cmd, frame.handle(), kDst, &bg, 1, &range);
-  imageBarrier(cmd, frame.handle(), kDst, kDst);
+  gpu::recordLayoutTransition(cmd, frame.handle(), kDst, kDst);
   const auto copy = [&](const ViewRenderer* v, const Rect& r) {
     if (!v) return;
     VkImageCopy c{};
     c.srcSubresource = c.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     c.dstOffset = {r.x, r.y, 0};
     c.extent = {v->width(), v->height(), 1};
-    imageBarrier(cmd, v->colorImage().handle(), VK_IMAGE_LAYOUT_GENERAL, kSrc);
+    gpu::recordLayoutTransition(cmd, v->colorImage().handle(), VK_IMAGE_LAYOUT_GENERAL, kSrc);
     vkCmdCopyImage(cmd, v->colorImage().handle(), kSrc, frame.handle(), kDst, 1, &c);
-    imageBarrier(cmd, v->colorImage().handle(), kSrc, VK_IMAGE_LAYOUT_GENERAL);
+    gpu::recordLayoutTransition(cmd, v->colorImage().handle(), kSrc, VK_IMAGE_LAYOUT_GENERAL);
   };
   if (const gpu::Image2D* review = a.reviewImage()) {
     const Rect& r = a.layout().review;
@@ -400,14 +388,14 @@ void composeViews(VkCommandBuffer cmd, const Annotator& a, const gpu::Image2D& f
     b.srcOffsets[1] = {int(review->width()), int(review->height()), 1};
     b.dstOffsets[0] = {x0, y0, 0};
     b.dstOffsets[1] = {x0 + w, y0 + h, 1};
-    imageBarrier(cmd, review->handle(), VK_IMAGE_LAYOUT_GENERAL, kSrc);
+    gpu::recordLayoutTransition(cmd, review->handle(), VK_IMAGE_LAYOUT_GENERAL, kSrc);
     vkCmdBlitImage(cmd, review->handle(), kSrc, frame.handle(), kDst, 1, &b, VK_FILTER_LINEAR);
-    imageBarrier(cmd, review->handle(), kSrc, VK_IMAGE_LAYOUT_GENERAL);
+    gpu::recordLayoutTransition(cmd, review->handle(), kSrc, VK_IMAGE_LAYOUT_GENERAL);
   } else {
     copy(a.mapView(), a.layout().map);
     copy(a.meshView(), a.layout().mesh);
   }
-  imageBarrier(cmd, frame.handle(), kDst, VK_IMAGE_LAYOUT_GENERAL);
+  gpu::recordLayoutTransition(cmd, frame.handle(), kDst, VK_IMAGE_LAYOUT_GENERAL);
 }
 
 void writeScreenshot(const gpu::Image2D& frame, const fs::path& path) {
@@ -597,18 +585,18 @@ int runWindow(gpu::ContextOptions options, const std::string& scene_folder, cons
         VKL_CHECK(r == VK_SUCCESS || r == VK_SUBOPTIMAL_KHR) << "vkAcquireNextImageKHR: " << gpu::resultName(r);
         VKL_VK(vkWaitForFences(ctx.device(), 1, &acquired, VK_TRUE, UINT64_MAX));
         VKL_VK(vkResetFences(ctx.device(), 1, &acquired));
-        const VkImage target = swapchain.images[index];
+        const VkImage target = swapchain.images[index], source = frame.image->handle();
         ctx.submitAndWait([&](VkCommandBuffer cmd) {
-          imageBarrier(cmd, target, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+          constexpr VkImageLayout kSrc = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, kDst = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+          gpu::recordLayoutTransition(cmd, target, VK_IMAGE_LAYOUT_UNDEFINED, kDst);
           VkImageBlit b{};
           b.srcSubresource = b.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
           b.srcOffsets[1] = {int(frame.image->width()), int(frame.image->height()), 1};
           b.dstOffsets[1] = {int(swapchain.extent.width), int(swapchain.extent.height), 1};
-          imageBarrier(cmd, frame.image->handle(), VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
-          vkCmdBlitImage(cmd, frame.image->handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
-                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &b, VK_FILTER_NEAREST);
-          imageBarrier(cmd, frame.image->handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL);
-          imageBarrier(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
+          gpu::recordLayoutTransition(cmd, source, VK_IMAGE_LAYOUT_GENERAL, kSrc);
+          vkCmdBlitImage(cmd, source, kSrc, target, kDst, 1, &b, VK_FILTER_NEAREST);
+          gpu::recordLayoutTransition(cmd, source, kSrc, VK_IMAGE_LAYOUT_GENERAL);
+          gpu::recordLayoutTransition(cmd, target, kDst, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
         });
         // The blit has completed (submitAndWait), so presenting needs no semaphore.
         VkPresentInfoKHR present_info{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};

@@ -28,9 +28,10 @@ size_t bytesOf(VkFormat f) {
 
 bool isDepth(VkFormat f) { return f == VK_FORMAT_D32_SFLOAT; }
 
-// Layout transition with a full memory dependency (copies are rare; simplicity wins).
-void transition(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,
-                VkImageLayout to) {
+}  // namespace
+
+void recordLayoutTransition(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to,
+                            VkImageAspectFlags aspect) {
   VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
   b.srcAccessMask = from == VK_IMAGE_LAYOUT_UNDEFINED ? 0 : VK_ACCESS_MEMORY_WRITE_BIT;
   b.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
@@ -39,12 +40,10 @@ void transition(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, V
   b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
   b.image = image;
   b.subresourceRange = {aspect, 0, 1, 0, 1};
-  // From a defined layout the transition waits for every earlier command (a copy, a render pass).
   const VkPipelineStageFlags src =
       from == VK_IMAGE_LAYOUT_UNDEFINED ? VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT : VK_PIPELINE_STAGE_ALL_COMMANDS_BIT;
   vkCmdPipelineBarrier(cmd, src, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr, 0, nullptr, 1, &b);
 }
-}  // namespace
 
 size_t Image2D::texelBytes() const { return bytesOf(format_); }
 
@@ -87,7 +86,7 @@ Image2D::Image2D(const Context& ctx, uint32_t width, uint32_t height, VkFormat f
   vi.subresourceRange = {aspect, 0, 1, 0, 1};
   VKL_VK(vkCreateImageView(ctx.device(), &vi, nullptr, &view_));
   ctx.submitAndWait([&](VkCommandBuffer cmd) {
-    transition(cmd, image_, aspect, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL);
+    recordLayoutTransition(cmd, image_, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL, aspect);
   });
 }
 
@@ -127,9 +126,9 @@ void Image2D::upload(const void* texels, size_t bytes) {
     VkBufferImageCopy region{};
     region.imageSubresource = {aspect, 0, 0, 1};
     region.imageExtent = {width_, height_, 1};
-    transition(cmd, image_, aspect, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    recordLayoutTransition(cmd, image_, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, aspect);
     vkCmdCopyBufferToImage(cmd, staging.handle(), image_, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
-    transition(cmd, image_, aspect, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL);
+    recordLayoutTransition(cmd, image_, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL, aspect);
   });
 }
 
@@ -148,9 +147,9 @@ void Image2D::recordCopyTo(VkCommandBuffer cmd, VkBuffer buffer, VkDeviceSize of
   region.bufferOffset = offset;
   region.imageSubresource = {aspect, 0, 0, 1};
   region.imageExtent = {width_, rows ? std::min(rows, height_) : height_, 1};
-  transition(cmd, image_, aspect, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+  recordLayoutTransition(cmd, image_, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, aspect);
   vkCmdCopyImageToBuffer(cmd, image_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer, 1, &region);
-  transition(cmd, image_, aspect, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL);
+  recordLayoutTransition(cmd, image_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL, aspect);
 }
 
 }  // namespace vklabel::gpu

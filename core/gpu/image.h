@@ -10,6 +10,12 @@
 
 namespace vklabel::gpu {
 
+// Records a layout transition of `image` (one mip level, one layer) with a full memory
+// dependency: copies and layout changes are rare, so simplicity wins over tight stage masks.
+// From a defined layout it waits for every earlier command (a copy, a render pass).
+void recordLayoutTransition(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to,
+                            VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT);
+
 class Image2D {
  public:
   Image2D() = default;
