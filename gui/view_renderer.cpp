@@ -113,11 +113,11 @@ uint32_t SceneGpu::addMesh(const Mesh& mesh) {
   idx.reserve(mesh.triangles.size() * 3);
   for (const Eigen::Vector3i& t : mesh.triangles) idx.insert(idx.end(), {uint32_t(t[0]), uint32_t(t[1]), uint32_t(t[2])});
   GpuMesh g;
-  g.vertices = gpu::RawBuffer(ctx_, v.size() * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-  g.vertices.uploadBytes(v.data(), v.size() * sizeof(float));
-  g.indices = gpu::RawBuffer(ctx_, idx.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-  g.indices.uploadBytes(idx.data(), idx.size() * sizeof(uint32_t));
-  g.index_count = uint32_t(idx.size());
+  g.buffers.vertices = gpu::Buffer<float>(ctx_, v.size(), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+  g.buffers.vertices.upload(v);
+  g.buffers.indices = gpu::Buffer<uint32_t>(ctx_, idx.size(), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+  g.buffers.indices.upload(idx);
+  g.buffers.index_count = uint32_t(idx.size());
   meshes_.push_back(std::move(g));
   return uint32_t(meshes_.size() - 1);
 }
@@ -183,10 +183,11 @@ void toColumnMajor(const Eigen::Isometry3d& T, float out[16]) {
   std::memcpy(out, M.data(), 16 * sizeof(float));  // Eigen is column-major
 }
 
-layout::ViewDrawParams drawParams(const Eigen::Isometry3d& T_world_object, const Eigen::Vector4f& rgba,
-                                  uint32_t pick_id, float size_px) {
+// T_world_object stays the identity for the overlays (their points are in world); the mesh draws
+// get theirs from render::detail::drawItems.
+layout::ViewDrawParams drawParams(const Eigen::Vector4f& rgba, uint32_t pick_id, float size_px) {
   layout::ViewDrawParams p{};
-  toColumnMajor(T_world_object, p.T_world_object);
+  toColumnMajor(Eigen::Isometry3d::Identity(), p.T_world_object);
   p.r = rgba[0], p.g = rgba[1], p.b = rgba[2], p.a = rgba[3];
   p.pick_id = pick_id;
   p.size_px = size_px;
@@ -247,6 +248,18 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
   for (const MeshDraw& m : content.meshes)
     VKL_CHECK(m.mesh < scene.meshes_.size()) << "mesh draw of mesh " << m.mesh << " of " << scene.meshes_.size();
   mesh_draws_ = content.meshes.size();
+  // The opaque meshes [0], then the semi-transparent ones [1] over them; a draw's pick id is of its
+  // index in content.meshes.
+  std::vector<MeshDraw> draws[2];
+  std::vector<Eigen::Isometry3d> T_world_object[2];
+  std::vector<uint32_t> pick_ids[2];
+  for (size_t k = 0; k < content.meshes.size(); ++k) {
+    const MeshDraw& m = content.meshes[k];
+    const int t = m.rgba[3] < 1.0f ? 1 : 0;
+    draws[t].push_back(m);
+    T_world_object[t].push_back(m.T_world_object);
+    pick_ids[t].push_back(uint32_t(VKL_PICK_MESH0 + k));
+  }
   ctx_.submitAndWait(
       [&](VkCommandBuffer cmd) {
         timer_.reset(cmd);
@@ -267,21 +280,14 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
           vkCmdDraw(cmd, 3, 1, 0, 0);
         }
         timer_.mark(cmd, 2);
-        for (bool transparent : {false, true}) {
-          const gpu::GraphicsPipeline& pipe = transparent ? transparent_ : meshes_;
-          bool bound = false;
-          for (size_t k = 0; k < content.meshes.size(); ++k) {
-            const MeshDraw& m = content.meshes[k];
-            if ((m.rgba[3] < 1.0f) != transparent) continue;
-            if (!bound) pipe.bind(cmd, {params_}), bound = true;
-            const auto& g = scene.meshes_[m.mesh];
-            pipe.pushConstants(cmd, drawParams(m.T_world_object, m.rgba, uint32_t(VKL_PICK_MESH0 + k), 0.0f));
-            const VkBuffer vb = g.vertices.handle();
-            const VkDeviceSize offset = 0;
-            vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
-            vkCmdBindIndexBuffer(cmd, g.indices.handle(), 0, VK_INDEX_TYPE_UINT32);
-            vkCmdDrawIndexed(cmd, g.index_count, 1, 0, 0, 0);
-          }
+        for (int t : {0, 1}) {
+          if (draws[t].empty()) continue;
+          const gpu::GraphicsPipeline& pipe = t ? transparent_ : meshes_;
+          pipe.bind(cmd, {params_});
+          render::detail::drawItems(cmd, pipe, draws[t], scene.meshes_, T_world_object[t],
+                                    &layout::ViewDrawParams::T_world_object, [&](size_t k, const auto&) {
+                                      return drawParams(draws[t][k].rgba, pick_ids[t][k], 0.0f);
+                                    });
         }
         // Six vertices per shape: a line's vertex i is of segment i / 6, a marker's of point i / 6.
         const auto overlay = [&](const gpu::GraphicsPipeline& pipe, const Eigen::Vector3f& rgb, float size_px,
@@ -289,7 +295,7 @@ void ViewRenderer::render(const SceneGpu& scene, const ViewCamera& camera, const
           if (!shapes) return;
           pipe.bind(cmd, {params_, points_});
           const Eigen::Vector4f rgba(rgb.x(), rgb.y(), rgb.z(), 1.0f);
-          pipe.pushConstants(cmd, drawParams(Eigen::Isometry3d::Identity(), rgba, 0, size_px));
+          pipe.pushConstants(cmd, drawParams(rgba, 0, size_px));
           vkCmdDraw(cmd, 6 * shapes, 1, 6 * first_shape, 0);
         };
         for (size_t k = 0; k < content.lines.size(); ++k) {

@@ -14,6 +14,7 @@
 #include "core/gpu/context.h"
 #include "core/gpu/graphics.h"
 #include "core/gpu/pipeline.h"
+#include "core/render/draw_items.h"
 #include "core/types/image.h"
 #include "core/types/intrinsics.h"
 #include "core/types/mesh.h"
@@ -53,9 +54,7 @@ class SceneGpu {
  private:
   friend class ViewRenderer;
   struct GpuMesh {
-    gpu::RawBuffer vertices;  // position, normal (6 floats)
-    gpu::RawBuffer indices;
-    uint32_t index_count = 0;
+    render::detail::MeshBuffers buffers;  // vertices: position, normal (6 floats)
   };
   const gpu::Context& ctx_;
   gpu::Buffer<gui::layout::ViewSurfel> surfels_;
