@@ -13,6 +13,11 @@ endif()
 add_library(vklabel_gui_core STATIC
   view_renderer.cpp
   gizmo.cpp
+  orbit_camera.cpp
+  document.cpp
+  tools.cpp
+  views.cpp
+  label_review.cpp
   annotator.cpp
   replay.cpp
 )

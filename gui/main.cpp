@@ -8,8 +8,10 @@
 #include <random>
 
 #include "core/types/error.h"
-#include "gui/annotator.h"
+#include "gui/annotator_options.h"
+#include "gui/orbit_camera.h"
 #include "gui/replay.h"
+#include "gui/view_renderer.h"
 #include "gui/window.h"
 
 namespace {

@@ -259,58 +259,62 @@ void drawConfidenceLegend(float stable) {
 }
 
 void drawPanel(Annotator& a, char* filter, size_t filter_size) {
-  const Layout& l = a.layout();
+  Tools& tools = a.tools();
+  Views& views = a.views();
+  const Document& doc = a.document();
+  const Layout& l = views.layout();
   ImGui::SetNextWindowPos(ImVec2(float(l.panel.x), 0));
   ImGui::SetNextWindowSize(ImVec2(float(l.panel.width), float(l.panel.height)));
   ImGui::Begin("vklabel-annotate", nullptr,
                ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   ImGui::TextWrapped("%s", a.status().c_str());
   ImGui::Separator();
-  if (ImGui::Button("Table (T)")) a.setTool(Tool::Table);
+  if (ImGui::Button("Table (T)")) tools.setTool(Tool::Table);
   ImGui::SameLine();
-  if (ImGui::Button("3 clicks (3)")) a.setTool(Tool::ThreeClick);
+  if (ImGui::Button("3 clicks (3)")) tools.setTool(Tool::ThreeClick);
   ImGui::SameLine();
-  if (ImGui::Button("1 click (1)")) a.setTool(Tool::OneClick);
+  if (ImGui::Button("1 click (1)")) tools.setTool(Tool::OneClick);
   ImGui::SameLine();
-  if (ImGui::Button(a.review() ? "Map (V)" : "Review (V)")) a.setReview(!a.review());
-  if (a.review() && a.frameCount() > 0) {
-    int frame = a.reviewFrame();
-    if (ImGui::SliderInt("frame", &frame, 0, a.frameCount() - 1)) a.setReviewFrame(frame);
+  if (ImGui::Button(views.reviewing() ? "Map (V)" : "Review (V)")) views.setReview(!views.reviewing());
+  if (views.reviewing() && doc.frameCount() > 0) {
+    int frame = a.review().frame();
+    if (ImGui::SliderInt("frame", &frame, 0, doc.frameCount() - 1)) a.review().setFrame(frame);
   }
-  if (const auto& p = a.proposal()) {
+  if (const auto& p = tools.proposal()) {
     ImGui::Separator();
-    ImGui::Text("%s of %s", p->method.c_str(), a.chosenObject().c_str());
+    ImGui::Text("%s of %s", p->method.c_str(), tools.chosenObject().c_str());
     ImGui::Text("RMSE %.2f mm  inliers %.1f %%  overlap %.1f %%  %s", p->fit.quality.rmse_m * 1000,
                 100 * p->fit.quality.inlier_fraction, 100 * p->fit.quality.overlap,
                 p->fit.quality.passed ? "pass" : "FAIL");
     if (!p->note.empty()) ImGui::TextWrapped("%s", p->note.c_str());
-    if (ImGui::Button("Accept (Enter)")) a.accept();
+    if (ImGui::Button("Accept (Enter)")) tools.accept();
     ImGui::SameLine();
-    if (ImGui::Button("Retry (R)")) a.retry();
+    if (ImGui::Button("Retry (R)")) tools.retry();
     ImGui::SameLine();
-    if (ImGui::Button("ICP (I)")) a.rerunIcp();
+    if (ImGui::Button("ICP (I)")) tools.rerunIcp();
   }
   ImGui::Separator();
-  ImGui::Text("Library (%zu meshes)", a.library().size());
+  ImGui::Text("Library (%zu meshes)", doc.library().size());
   ImGui::InputText("search", filter, filter_size);
   if (ImGui::BeginListBox("##library", ImVec2(-1, 150))) {
-    for (const ObjectClass& o : a.library().objects()) {
+    for (const ObjectClass& o : doc.library().objects()) {
       if (filter[0] && o.name.find(filter) == std::string::npos) continue;
-      if (ImGui::Selectable(o.name.c_str(), o.name == a.chosenObject())) a.chooseObject(o.name);
+      if (ImGui::Selectable(o.name.c_str(), o.name == tools.chosenObject())) tools.chooseObject(o.name);
     }
     ImGui::EndListBox();
   }
   ImGui::Separator();
-  ImGui::Text("Objects (%zu)", a.objects().size());
+  ImGui::Text("Objects (%zu)", doc.objects().size());
   if (ImGui::BeginTable("objects", 4, ImGuiTableFlags_Borders | ImGuiTableFlags_ScrollY, ImVec2(-1, 180))) {
     for (const char* h : {"inst", "object", "class", "fit"}) ImGui::TableSetupColumn(h);
     ImGui::TableHeadersRow();
-    for (const auto& o : a.objects()) {
+    for (const auto& o : doc.objects()) {
       ImGui::TableNextRow();
       ImGui::TableNextColumn();
       const std::string id = std::to_string(o.instance.instance_id);
-      if (ImGui::Selectable(id.c_str(), o.instance.instance_id == a.selected(), ImGuiSelectableFlags_SpanAllColumns))
-        a.selectInstance(o.instance.instance_id);
+      const bool selected = o.instance.instance_id == tools.selected();
+      if (ImGui::Selectable(id.c_str(), selected, ImGuiSelectableFlags_SpanAllColumns))
+        tools.selectInstance(o.instance.instance_id);
       ImGui::TableNextColumn();
       ImGui::TextUnformatted(o.instance.object.c_str());
       ImGui::TableNextColumn();
@@ -320,20 +324,20 @@ void drawPanel(Annotator& a, char* filter, size_t filter_size) {
     }
     ImGui::EndTable();
   }
-  if (ImGui::Button("Delete (Del)")) a.deleteSelected();
+  if (ImGui::Button("Delete (Del)")) tools.deleteSelected();
   ImGui::SameLine();
-  if (ImGui::Button("Rename (N)")) a.renameSelected();
+  if (ImGui::Button("Rename (N)")) tools.renameSelected();
   ImGui::SameLine();
-  if (ImGui::Button("Undo (U)")) a.undo();
+  if (ImGui::Button("Undo (U)")) tools.undo();
   ImGui::Separator();
   ImGui::TextUnformatted("Map colours (M):");
   for (ColorMode m : {ColorMode::Color, ColorMode::Normals, ColorMode::Confidence}) {
     ImGui::SameLine();
-    ImGui::BeginDisabled(m == ColorMode::Confidence && !a.hasConfidence());
-    if (ImGui::RadioButton(colorModeName(m), a.colorMode() == m)) a.setColorMode(m);
+    ImGui::BeginDisabled(m == ColorMode::Confidence && !doc.hasConfidence());
+    if (ImGui::RadioButton(colorModeName(m), views.colorMode() == m)) views.setColorMode(m);
     ImGui::EndDisabled();
   }
-  if (a.colorMode() == ColorMode::Confidence) drawConfidenceLegend(a.options().stable_confidence);
+  if (views.colorMode() == ColorMode::Confidence) drawConfidenceLegend(a.options().stable_confidence);
   ImGui::TextUnformatted("Help: H");
   ImGui::End();
   if (a.showHelp()) {
@@ -360,7 +364,7 @@ void drawPanel(Annotator& a, char* filter, size_t filter_size) {
 }
 
 // Copies the views (or the scaled review image) into the frame image.
-void composeViews(VkCommandBuffer cmd, const Annotator& a, const gpu::Image2D& frame) {
+void composeViews(VkCommandBuffer cmd, const Views& views, const gpu::Image2D& frame) {
   // Images rest in GENERAL (gpu::Image2D); copies use the transfer layouts and go back.
   constexpr VkImageLayout kSrc = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, kDst = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
   gpu::recordLayoutTransition(cmd, frame.handle(), VK_IMAGE_LAYOUT_GENERAL, kDst);
@@ -378,8 +382,8 @@ void composeViews(VkCommandBuffer cmd, const Annotator& a, const gpu::Image2D& f
     vkCmdCopyImage(cmd, v->colorImage().handle(), kSrc, frame.handle(), kDst, 1, &c);
     gpu::recordLayoutTransition(cmd, v->colorImage().handle(), kSrc, VK_IMAGE_LAYOUT_GENERAL);
   };
-  if (const gpu::Image2D* review = a.reviewImage()) {
-    const Rect& r = a.layout().review;
+  if (const gpu::Image2D* review = views.reviewImage()) {
+    const Rect& r = views.layout().review;
     const double s = std::min(double(r.width) / review->width(), double(r.height) / review->height());
     const int w = int(review->width() * s), h = int(review->height() * s);
     const int x0 = r.x + (r.width - w) / 2, y0 = r.y + (r.height - h) / 2;
@@ -392,8 +396,8 @@ void composeViews(VkCommandBuffer cmd, const Annotator& a, const gpu::Image2D& f
     vkCmdBlitImage(cmd, review->handle(), kSrc, frame.handle(), kDst, 1, &b, VK_FILTER_LINEAR);
     gpu::recordLayoutTransition(cmd, review->handle(), kSrc, VK_IMAGE_LAYOUT_GENERAL);
   } else {
-    copy(a.mapView(), a.layout().map);
-    copy(a.meshView(), a.layout().mesh);
+    copy(views.mapView(), views.layout().map);
+    copy(views.meshView(), views.layout().mesh);
   }
   gpu::recordLayoutTransition(cmd, frame.handle(), kDst, VK_IMAGE_LAYOUT_GENERAL);
 }
@@ -421,11 +425,11 @@ bool applyEvent(Annotator& a, const ReplayEvent& e, int* wait_frames, std::strin
              n[0] + (n[2] - n[0]) * i / steps, n[1] + (n[3] - n[1]) * i / steps);
   } else if (e.kind == "scroll") a.scroll(n[0], n[1], n[2]);
   else if (e.kind == "key") a.key(e.text);
-  else if (e.kind == "colors") a.setColorMode(*colorModeByName(e.text));  // checked by readReplay
-  else if (e.kind == "object") a.chooseObject(e.text);
-  else if (e.kind == "select") a.selectInstance(int(n[0]));
-  else if (e.kind == "frame") a.setReviewFrame(int(n[0]));
-  else if (e.kind == "camera") a.setMapCameraToFrame(int(n[0]));
+  else if (e.kind == "colors") a.views().setColorMode(*colorModeByName(e.text));  // checked by readReplay
+  else if (e.kind == "object") a.tools().chooseObject(e.text);
+  else if (e.kind == "select") a.tools().selectInstance(int(n[0]));
+  else if (e.kind == "frame") a.review().setFrame(int(n[0]));
+  else if (e.kind == "camera") a.views().setMapCameraToFrame(int(n[0]));
   else if (e.kind == "wait") *wait_frames = int(n[0]);
   else if (e.kind == "screenshot") *screenshot = e.text;
   else if (e.kind == "quit") return false;
@@ -567,7 +571,7 @@ int runWindow(gpu::ContextOptions options, const std::string& scene_folder, cons
         ImGui::Render();
         ctx.submitAndWait(
             [&](VkCommandBuffer cmd) {
-              composeViews(cmd, annotator, *frame.image);
+              composeViews(cmd, annotator.views(), *frame.image);
               VkRenderPassBeginInfo bi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
               bi.renderPass = frame.pass;
               bi.framebuffer = frame.framebuffer;

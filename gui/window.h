@@ -6,7 +6,7 @@
 #include <string>
 
 #include "core/gpu/context.h"
-#include "gui/annotator.h"
+#include "gui/annotator_options.h"
 #include "gui/replay.h"
 
 namespace vklabel::gui {

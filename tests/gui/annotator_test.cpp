@@ -24,9 +24,9 @@ TEST_F(AnnotatorTest, ConfidenceViewColoursTheMapByItsConfidence) {
   fs::copy(test::sharedAlignScene(models), dir, fs::copy_options::recursive);
   {
     gui::Annotator plain(ctx(), dir.string());
-    EXPECT_FALSE(plain.hasConfidence());
-    plain.setColorMode(gui::ColorMode::Confidence);
-    EXPECT_EQ(plain.colorMode(), gui::ColorMode::Color);
+    EXPECT_FALSE(plain.document().hasConfidence());
+    plain.views().setColorMode(gui::ColorMode::Confidence);
+    EXPECT_EQ(plain.views().colorMode(), gui::ColorMode::Color);
     EXPECT_NE(plain.status().find("no confidence"), std::string::npos) << plain.status();
   }
 
@@ -42,12 +42,12 @@ TEST_F(AnnotatorTest, ConfidenceViewColoursTheMapByItsConfidence) {
   align::writePlyCloud((dir / align::kMapFile).string(), cloud, &conf);
 
   gui::Annotator a(ctx(), dir.string());
-  ASSERT_TRUE(a.hasConfidence());
-  a.setColorMode(gui::ColorMode::Confidence);
-  ASSERT_EQ(a.colorMode(), gui::ColorMode::Confidence);
-  a.setMapCameraToFrame(0);
+  ASSERT_TRUE(a.document().hasConfidence());
+  a.views().setColorMode(gui::ColorMode::Confidence);
+  ASSERT_EQ(a.views().colorMode(), gui::ColorMode::Confidence);
+  a.views().setMapCameraToFrame(0);
   a.renderViews();
-  const gui::ViewRenderer& view = *a.mapView();
+  const gui::ViewRenderer& view = *a.views().mapView();
   const ImageRgb8 img = view.readColor();
   const float stable = a.options().stable_confidence;
   int compared = 0, stable_pixels = 0;
