@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/types/error.h"
+#include "gui/annotator.h"
 #include "gui/view_renderer.h"
 
 namespace vklabel::gui {
@@ -61,6 +62,30 @@ ReplayScript readReplay(const std::string& path) {
     script.events.push_back(std::move(e));
   }
   return script;
+}
+
+bool applyReplayEvent(Annotator& a, const ReplayEvent& e, int* wait_frames, std::string* screenshot) {
+  const auto& n = e.numbers;
+  if (e.kind == "click") a.click(n[0], n[1]);
+  else if (e.kind == "press") a.mouseDown(n[0], n[1]);
+  else if (e.kind == "move") a.mouseMove(n[0], n[1]);
+  else if (e.kind == "release") a.mouseUp(n[0], n[1]);
+  else if (e.kind == "drag") {
+    const int steps = 10;
+    for (int i = 0; i < steps; ++i)
+      a.drag((n[2] - n[0]) / steps, (n[3] - n[1]) / steps, e.text == "middle" ? 2 : 1,
+             n[0] + (n[2] - n[0]) * i / steps, n[1] + (n[3] - n[1]) * i / steps);
+  } else if (e.kind == "scroll") a.scroll(n[0], n[1], n[2]);
+  else if (e.kind == "key") a.key(e.text);
+  else if (e.kind == "colors") a.views().setColorMode(*colorModeByName(e.text));  // checked by readReplay
+  else if (e.kind == "object") a.tools().chooseObject(e.text);
+  else if (e.kind == "select") a.tools().selectInstance(int(n[0]));
+  else if (e.kind == "frame") a.review().setFrame(int(n[0]));
+  else if (e.kind == "camera") a.views().setMapCameraToFrame(int(n[0]));
+  else if (e.kind == "wait") *wait_frames = int(n[0]);
+  else if (e.kind == "screenshot") *screenshot = e.text;
+  else if (e.kind == "quit") return false;
+  return true;
 }
 
 }  // namespace vklabel::gui

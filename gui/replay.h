@@ -37,4 +37,11 @@ struct ReplayScript {
 // Throws vklabel::Error naming file:line and what is wrong.
 ReplayScript readReplay(const std::string& path);
 
+class Annotator;
+
+// Applies one event of a script from readReplay to the annotator. `wait` and `screenshot` are the
+// window's to carry out: they set *wait_frames (frames to render without input) and *screenshot
+// (the PNG's name). Returns false for `quit`.
+bool applyReplayEvent(Annotator& annotator, const ReplayEvent& event, int* wait_frames, std::string* screenshot);
+
 }  // namespace vklabel::gui
