@@ -41,6 +41,6 @@ vklabel_add_shaders(
 )
 add_library(vklabel::gui_core ALIAS vklabel_gui_core)
 
-add_executable(vklabel-annotate main.cpp window.cpp panel.cpp)
+add_executable(vklabel-annotate main.cpp window.cpp swapchain.cpp frame_image.cpp panel.cpp)
 target_link_libraries(vklabel-annotate PRIVATE vklabel::warnings vklabel_gui_core glfw PkgConfig::IMGUI CLI11::CLI11)
 set_target_properties(vklabel-annotate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -16,7 +16,9 @@
 #include "core/io/image_io.h"
 #include "core/types/error.h"
 #include "gui/annotator.h"
+#include "gui/frame_image.h"
 #include "gui/panel.h"
+#include "gui/swapchain.h"
 
 namespace vklabel::gui {
 
@@ -24,123 +26,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+constexpr VkImageLayout kSrc = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, kDst = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+
 void checkVk(VkResult r) {
   if (r != VK_SUCCESS) std::fprintf(stderr, "vklabel-annotate: ImGui Vulkan call failed: %s\n", gpu::resultName(r));
 }
-
-// The swapchain: a blit destination only (the frame is composed offscreen).
-struct Swapchain {
-  const gpu::Context& ctx;
-  VkSurfaceKHR surface;
-  VkSwapchainKHR handle = VK_NULL_HANDLE;
-  VkFormat format = VK_FORMAT_UNDEFINED;
-  VkExtent2D extent{};
-  std::vector<VkImage> images;
-
-  void create(int width, int height) {
-    VkSurfaceCapabilitiesKHR caps;
-    VKL_VK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(ctx.physicalDevice(), surface, &caps));
-    VKL_CHECK(caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_DST_BIT)
-        << "the window's swapchain images cannot be blitted to on '" << ctx.info().name << "'";
-    uint32_t n = 0;
-    VKL_VK(vkGetPhysicalDeviceSurfaceFormatsKHR(ctx.physicalDevice(), surface, &n, nullptr));
-    std::vector<VkSurfaceFormatKHR> formats(n);
-    VKL_VK(vkGetPhysicalDeviceSurfaceFormatsKHR(ctx.physicalDevice(), surface, &n, formats.data()));
-    VKL_CHECK(!formats.empty()) << "the window surface offers no formats";
-    // UNORM: the views are already display colours; an sRGB swapchain would brighten them.
-    VkSurfaceFormatKHR chosen = formats.front();
-    for (const auto& f : formats)
-      if (f.format == VK_FORMAT_B8G8R8A8_UNORM || f.format == VK_FORMAT_R8G8B8A8_UNORM) chosen = f;
-    format = chosen.format;
-    extent = caps.currentExtent.width != UINT32_MAX ? caps.currentExtent : VkExtent2D{uint32_t(width), uint32_t(height)};
-    VkSwapchainCreateInfoKHR ci{VK_STRUCTURE_TYPE_SWAPCHAIN_CREATE_INFO_KHR};
-    ci.surface = surface;
-    ci.minImageCount = caps.maxImageCount ? std::min(caps.minImageCount + 1, caps.maxImageCount) : caps.minImageCount + 1;
-    ci.imageFormat = chosen.format;
-    ci.imageColorSpace = chosen.colorSpace;
-    ci.imageExtent = extent;
-    ci.imageArrayLayers = 1;
-    ci.imageUsage = VK_IMAGE_USAGE_TRANSFER_DST_BIT;
-    ci.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    ci.preTransform = caps.currentTransform;
-    ci.compositeAlpha = VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR;
-    ci.presentMode = VK_PRESENT_MODE_FIFO_KHR;  // always available
-    ci.clipped = VK_TRUE;
-    ci.oldSwapchain = handle;
-    VkSwapchainKHR created = VK_NULL_HANDLE;
-    VKL_VK(vkCreateSwapchainKHR(ctx.device(), &ci, nullptr, &created));
-    destroy();
-    handle = created;
-    VKL_VK(vkGetSwapchainImagesKHR(ctx.device(), handle, &n, nullptr));
-    images.resize(n);
-    VKL_VK(vkGetSwapchainImagesKHR(ctx.device(), handle, &n, images.data()));
-  }
-  void destroy() {
-    if (handle) vkDestroySwapchainKHR(ctx.device(), handle, nullptr);
-    handle = VK_NULL_HANDLE;
-  }
-  ~Swapchain() { destroy(); }
-};
-
-// The window-sized frame image and the render pass ImGui draws into (keeping the views).
-struct Frame {
-  const gpu::Context& ctx;
-  std::unique_ptr<gpu::Image2D> image;
-  VkRenderPass pass = VK_NULL_HANDLE;
-  VkFramebuffer framebuffer = VK_NULL_HANDLE;
-
-  void create(int width, int height) {
-    destroyFramebuffer();
-    image = std::make_unique<gpu::Image2D>(ctx, uint32_t(width), uint32_t(height), VK_FORMAT_R8G8B8A8_UNORM,
-                                           VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
-    if (!pass) {
-      VkAttachmentDescription a{};
-      a.format = VK_FORMAT_R8G8B8A8_UNORM;
-      a.samples = VK_SAMPLE_COUNT_1_BIT;
-      a.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
-      a.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-      a.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-      a.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-      a.initialLayout = VK_IMAGE_LAYOUT_GENERAL;
-      a.finalLayout = VK_IMAGE_LAYOUT_GENERAL;
-      VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
-      VkSubpassDescription sub{};
-      sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-      sub.colorAttachmentCount = 1;
-      sub.pColorAttachments = &ref;
-      VkSubpassDependency deps[2]{};
-      deps[0] = {VK_SUBPASS_EXTERNAL, 0, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_GRAPHICS_BIT,
-                 VK_ACCESS_MEMORY_WRITE_BIT, VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT, 0};
-      deps[1] = {0, VK_SUBPASS_EXTERNAL, VK_PIPELINE_STAGE_ALL_GRAPHICS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
-                 VK_ACCESS_MEMORY_WRITE_BIT, VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT, 0};
-      VkRenderPassCreateInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-      rp.attachmentCount = 1;
-      rp.pAttachments = &a;
-      rp.subpassCount = 1;
-      rp.pSubpasses = &sub;
-      rp.dependencyCount = 2;
-      rp.pDependencies = deps;
-      VKL_VK(vkCreateRenderPass(ctx.device(), &rp, nullptr, &pass));
-    }
-    const VkImageView view = image->view();
-    VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-    fb.renderPass = pass;
-    fb.attachmentCount = 1;
-    fb.pAttachments = &view;
-    fb.width = uint32_t(width);
-    fb.height = uint32_t(height);
-    fb.layers = 1;
-    VKL_VK(vkCreateFramebuffer(ctx.device(), &fb, nullptr, &framebuffer));
-  }
-  void destroyFramebuffer() {
-    if (framebuffer) vkDestroyFramebuffer(ctx.device(), framebuffer, nullptr);
-    framebuffer = VK_NULL_HANDLE;
-  }
-  ~Frame() {
-    destroyFramebuffer();
-    if (pass) vkDestroyRenderPass(ctx.device(), pass, nullptr);
-  }
-};
 
 // Mouse state for turning GLFW events into left-button presses, camera drags and wheel steps on
 // the Annotator.
@@ -222,7 +112,6 @@ void onScroll(GLFWwindow* w, double, double dy) {
 // Copies the views (or the scaled review image) into the frame image.
 void composeViews(VkCommandBuffer cmd, const Views& views, const gpu::Image2D& frame) {
   // Images rest in GENERAL (gpu::Image2D); copies use the transfer layouts and go back.
-  constexpr VkImageLayout kSrc = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, kDst = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
   gpu::recordLayoutTransition(cmd, frame.handle(), VK_IMAGE_LAYOUT_GENERAL, kDst);
   VkClearColorValue bg{{0.08f, 0.08f, 0.09f, 1.0f}};
   VkImageSubresourceRange range{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
@@ -315,7 +204,7 @@ int runWindow(gpu::ContextOptions options, const std::string& scene_folder, cons
     glfwGetFramebufferSize(window, &fb_w, &fb_h);
     Swapchain swapchain{ctx, surface};
     swapchain.create(fb_w, fb_h);
-    Frame frame{ctx};
+    FrameImage frame{ctx};
     frame.create(int(swapchain.extent.width), int(swapchain.extent.height));
     Annotator annotator(ctx, scene_folder, annotator_options);
     annotator.resize(int(swapchain.extent.width), int(swapchain.extent.height));
@@ -422,7 +311,6 @@ int runWindow(gpu::ContextOptions options, const std::string& scene_folder, cons
         VKL_VK(vkResetFences(ctx.device(), 1, &acquired));
         const VkImage target = swapchain.images[index], source = frame.image->handle();
         ctx.submitAndWait([&](VkCommandBuffer cmd) {
-          constexpr VkImageLayout kSrc = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, kDst = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
           gpu::recordLayoutTransition(cmd, target, VK_IMAGE_LAYOUT_UNDEFINED, kDst);
           VkImageBlit b{};
           b.srcSubresource = b.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
