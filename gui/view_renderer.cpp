@@ -112,13 +112,7 @@ uint32_t SceneGpu::addMesh(const Mesh& mesh) {
   std::vector<uint32_t> idx;
   idx.reserve(mesh.triangles.size() * 3);
   for (const Eigen::Vector3i& t : mesh.triangles) idx.insert(idx.end(), {uint32_t(t[0]), uint32_t(t[1]), uint32_t(t[2])});
-  GpuMesh g;
-  g.buffers.vertices = gpu::Buffer<float>(ctx_, v.size(), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-  g.buffers.vertices.upload(v);
-  g.buffers.indices = gpu::Buffer<uint32_t>(ctx_, idx.size(), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-  g.buffers.indices.upload(idx);
-  g.buffers.index_count = uint32_t(idx.size());
-  meshes_.push_back(std::move(g));
+  meshes_.push_back({render::detail::uploadMeshBuffers(ctx_, v, idx)});
   return uint32_t(meshes_.size() - 1);
 }
 

@@ -20,6 +20,18 @@ struct MeshBuffers {
   uint32_t index_count = 0;
 };
 
+// Device-local copies of a mesh's vertices (in the pipeline's layout) and triangle list.
+inline MeshBuffers uploadMeshBuffers(const gpu::Context& ctx, const std::vector<float>& vertices,
+                                     const std::vector<uint32_t>& indices) {
+  MeshBuffers b;
+  b.vertices = gpu::Buffer<float>(ctx, vertices.size(), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+  b.vertices.upload(vertices);
+  b.indices = gpu::Buffer<uint32_t>(ctx, indices.size(), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+  b.indices.upload(indices);
+  b.index_count = uint32_t(indices.size());
+  return b;
+}
+
 // items[k].mesh indexes meshes (each with a MeshBuffers `buffers`); params(k, mesh) returns item
 // k's push constants, whose float[16] field `transform` gets T[k] (column-major). With `keep`, only
 // the items whose mesh it accepts are drawn (k stays the item's index).
