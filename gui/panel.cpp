@@ -3,10 +3,27 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <functional>
+#include <initializer_list>
 
 namespace vklabel::gui {
 
 namespace {
+
+struct PanelButton {
+  const char* label;
+  std::function<void()> action;
+};
+
+// Buttons side by side; a pressed one runs its action at once, as a key would.
+void buttonRow(std::initializer_list<PanelButton> row) {
+  bool first = true;
+  for (const PanelButton& b : row) {
+    if (!first) ImGui::SameLine();
+    first = false;
+    if (ImGui::Button(b.label)) b.action();
+  }
+}
 
 const char* kHelp[][2] = {
     {"T", "table: click a table point"},
@@ -61,13 +78,10 @@ void drawPanel(Annotator& a, char* filter, size_t filter_size) {
                ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   ImGui::TextWrapped("%s", a.status().c_str());
   ImGui::Separator();
-  if (ImGui::Button("Table (T)")) tools.setTool(Tool::Table);
-  ImGui::SameLine();
-  if (ImGui::Button("3 clicks (3)")) tools.setTool(Tool::ThreeClick);
-  ImGui::SameLine();
-  if (ImGui::Button("1 click (1)")) tools.setTool(Tool::OneClick);
-  ImGui::SameLine();
-  if (ImGui::Button(views.reviewing() ? "Map (V)" : "Review (V)")) views.setReview(!views.reviewing());
+  buttonRow({{"Table (T)", [&] { tools.setTool(Tool::Table); }},
+             {"3 clicks (3)", [&] { tools.setTool(Tool::ThreeClick); }},
+             {"1 click (1)", [&] { tools.setTool(Tool::OneClick); }},
+             {views.reviewing() ? "Map (V)" : "Review (V)", [&] { views.setReview(!views.reviewing()); }}});
   if (views.reviewing() && doc.frameCount() > 0) {
     int frame = a.review().frame();
     if (ImGui::SliderInt("frame", &frame, 0, doc.frameCount() - 1)) a.review().setFrame(frame);
@@ -79,11 +93,9 @@ void drawPanel(Annotator& a, char* filter, size_t filter_size) {
                 100 * p->fit.quality.inlier_fraction, 100 * p->fit.quality.overlap,
                 p->fit.quality.passed ? "pass" : "FAIL");
     if (!p->note.empty()) ImGui::TextWrapped("%s", p->note.c_str());
-    if (ImGui::Button("Accept (Enter)")) tools.accept();
-    ImGui::SameLine();
-    if (ImGui::Button("Retry (R)")) tools.retry();
-    ImGui::SameLine();
-    if (ImGui::Button("ICP (I)")) tools.rerunIcp();
+    buttonRow({{"Accept (Enter)", [&] { tools.accept(); }},
+               {"Retry (R)", [&] { tools.retry(); }},
+               {"ICP (I)", [&] { tools.rerunIcp(); }}});
   }
   ImGui::Separator();
   ImGui::Text("Library (%zu meshes)", doc.library().size());
@@ -116,11 +128,9 @@ void drawPanel(Annotator& a, char* filter, size_t filter_size) {
     }
     ImGui::EndTable();
   }
-  if (ImGui::Button("Delete (Del)")) tools.deleteSelected();
-  ImGui::SameLine();
-  if (ImGui::Button("Rename (N)")) tools.renameSelected();
-  ImGui::SameLine();
-  if (ImGui::Button("Undo (U)")) tools.undo();
+  buttonRow({{"Delete (Del)", [&] { tools.deleteSelected(); }},
+             {"Rename (N)", [&] { tools.renameSelected(); }},
+             {"Undo (U)", [&] { tools.undo(); }}});
   ImGui::Separator();
   ImGui::TextUnformatted("Map colours (M):");
   for (ColorMode m : {ColorMode::Color, ColorMode::Normals, ColorMode::Confidence}) {
