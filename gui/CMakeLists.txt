@@ -13,6 +13,11 @@ endif()
 add_library(vklabel_gui_core STATIC
   view_renderer.cpp
   gizmo.cpp
+  orbit_camera.cpp
+  document.cpp
+  tools.cpp
+  views.cpp
+  label_review.cpp
   annotator.cpp
   replay.cpp
 )
@@ -36,6 +41,6 @@ vklabel_add_shaders(
 )
 add_library(vklabel::gui_core ALIAS vklabel_gui_core)
 
-add_executable(vklabel-annotate main.cpp window.cpp)
+add_executable(vklabel-annotate main.cpp window.cpp swapchain.cpp frame_image.cpp panel.cpp)
 target_link_libraries(vklabel-annotate PRIVATE vklabel::warnings vklabel_gui_core glfw PkgConfig::IMGUI CLI11::CLI11)
 set_target_properties(vklabel-annotate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
