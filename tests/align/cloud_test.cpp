@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "core/align/cloud.h"
+#include "core/align/point_index.h"
 #include "core/io/trajectory_io.h"
 #include "core/scene/scene.h"
 #include "tests/align/align_unit_util.h"
