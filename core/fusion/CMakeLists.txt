@@ -1,6 +1,11 @@
 add_library(vklabel_fusion STATIC
   fusion_config.cpp
-  stages.cpp
+  maps.cpp
+  pipeline_desc.cpp
+  preprocess.cpp
+  predict.cpp
+  track.cpp
+  fuse.cpp
   tracking_reference.cpp
   fusion_reference.cpp
   fusion_engine.cpp

@@ -3,7 +3,10 @@
 #include <chrono>
 #include <cstring>
 
-#include "core/fusion/stages.h"
+#include "core/fusion/fuse.h"
+#include "core/fusion/predict.h"
+#include "core/fusion/preprocess.h"
+#include "core/fusion/track.h"
 #include "core/io/image_io.h"
 #include "core/fusion/layout.h"
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "core/fusion/fusion_config.h"
-#include "core/fusion/stages.h"
+#include "core/fusion/fuse.h"
 #include "core/types/intrinsics.h"
 #include "core/fusion/layout.h"
 

@@ -12,7 +12,9 @@
 
 #include "core/fusion/deformation_graph.h"
 #include "core/fusion/ferns.h"
-#include "core/fusion/stages.h"
+#include "core/fusion/maps.h"
+#include "core/fusion/predict.h"
+#include "core/fusion/track.h"
 #include "core/fusion/layout.h"
 
 namespace vklabel::fusion {

@@ -1,9 +1,9 @@
-// CPU references of track_terms.comp and track_solve.comp (same association, weights and
-// Jacobians, in double). They define what the GPU passes compute; tests/fusion compares them.
+#include "core/fusion/tracking_reference.h"
+
 #include <algorithm>
 #include <cmath>
 
-#include "core/fusion/stages.h"
+#include "core/fusion/track.h"
 
 namespace vklabel::fusion {
 

@@ -11,7 +11,9 @@
 #include <sstream>
 
 #include "core/fusion/fusion_reference.h"
-#include "core/fusion/stages.h"
+#include "core/fusion/fuse.h"
+#include "core/fusion/predict.h"
+#include "core/fusion/preprocess.h"
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
 #include "tests/support/gpu_fixture.h"

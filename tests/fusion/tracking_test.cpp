@@ -4,7 +4,11 @@
 
 #include <limits>
 
-#include "core/fusion/stages.h"
+#include "core/fusion/fuse.h"
+#include "core/fusion/predict.h"
+#include "core/fusion/preprocess.h"
+#include "core/fusion/track.h"
+#include "core/fusion/tracking_reference.h"
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
 #include "tests/support/gpu_fixture.h"

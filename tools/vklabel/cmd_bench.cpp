@@ -7,7 +7,9 @@
 #include <vector>
 
 #include "core/fusion/fusion_reference.h"
-#include "core/fusion/stages.h"
+#include "core/fusion/predict.h"
+#include "core/fusion/preprocess.h"
+#include "core/fusion/track.h"
 #include "core/gpu/context.h"
 #include "core/gpu/pipeline.h"
 #include "core/kernels/depth_kernels.h"

@@ -2,7 +2,7 @@
 // One Gauss-Newton step of the tracker, on the GPU so the iterations need no CPU round trip:
 // sums the terms pass's partial systems (fixed order), solves (J^T J) x = -J^T r by LDL^T on the
 // Jacobi-scaled system (unit diagonal keeps float accurate: the scaled condition is what
-// matters), and applies T <- exp(x) T. CPU reference: fusion::solveTrackingStep (stages.h).
+// matters), and applies T <- exp(x) T. CPU reference: fusion::applyTrackingStep (tracking_reference.h).
 // Below 6 ICP inliers, or on a non-finite step, it applies nothing and skips the rest of the level;
 // a converged step also skips the rest of the level: the next terms pass, dispatched
 // indirectly, then gets no workgroups (next_groups), until the level's last step clears `skip`.

@@ -1,0 +1,114 @@
+#include "core/fusion/fuse.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/fusion/layout.h"
+#include "core/fusion/pipeline_desc.h"
+#include "core/fusion/shaders.h"
+
+namespace vklabel::fusion {
+
+namespace L = fusion::layout;
+using gpu::divUp;
+using K = gpu::BindingKind;
+
+Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K)
+    : ctx_(ctx),
+      config_(c),
+      K_(K),
+      associate_(ctx, desc(shaders::fuse_associate_comp,
+                           {K::TexelUvec4, K::TexelUint, K::TexelFloat, K::TexelVec4, K::StorageBuffer, K::StorageBuffer,
+                            K::StorageBuffer},
+                           sizeof(L::FuseParams))),
+      update_(ctx, desc(shaders::fuse_update_comp,
+                        {K::StorageBuffer, K::TexelFloat, K::TexelVec4, K::TexelUint, K::TexelUint, K::TexelUvec4,
+                         K::TexelUint},
+                        sizeof(L::FuseParams))),
+      append_(ctx, desc(shaders::fuse_append_comp,
+                        {K::StorageBuffer, K::TexelFloat, K::TexelVec4, K::TexelUint, K::TexelUint, K::StorageBuffer,
+                         K::StorageBuffer},
+                        sizeof(L::FuseParams))),
+      cleanup_(ctx, desc(shaders::fuse_cleanup_comp, {K::TexelUvec4, K::TexelFloat, K::StorageBuffer}, sizeof(L::FuseParams))),
+      gather_(ctx, desc(shaders::surfel_gather_comp,
+                        {K::TexelUvec4, K::StorageBuffer, K::TexelUint, K::StorageBuffer, K::StorageBuffer},
+                        sizeof(L::CompactParams))),
+      compaction_(ctx) {
+  const size_t n = size_t(K.width) * K.height;
+  claims_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
+  new_flags_ = gpu::Buffer<uint32_t>(ctx, n);
+  chosen_ = gpu::Buffer<uint32_t>(ctx, n);
+  // Counters the CPU reads every frame live in host-visible memory.
+  new_sums_ = gpu::Buffer<uint32_t>(ctx, compaction_.blocks(uint32_t(n)) + 1, 0, gpu::Memory::HostVisible);
+  new_pixels_ = gpu::Buffer<uint32_t>(ctx, n);
+  keep_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
+  keep_sums_ = gpu::Buffer<uint32_t>(ctx, compaction_.blocks(c.capacity) + 1, 0, gpu::Memory::HostVisible);
+  keep_indices_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
+}
+
+FusionStats Fuser::run(const PreprocessedFrame& frame, const Eigen::Isometry3d& T_world_camera, uint32_t time,
+                       const ModelPrediction& index, SurfelStore& surfels) const {
+  VKL_CHECK(surfels.capacity <= config_.capacity)
+      << "fusion: a map of " << surfels.capacity << " surfels for a fuser set up for " << config_.capacity;
+  FusionStats stats;
+  L::FuseParams p{};
+  packTransform(T_world_camera, p.T_world_camera);
+  p.fx = float(K_.fx), p.fy = float(K_.fy), p.cx = float(K_.cx), p.cy = float(K_.cy);
+  p.width = uint32_t(K_.width), p.height = uint32_t(K_.height);
+  p.surfels = surfels.count;
+  p.time = time;
+  p.depth_window = config_.fuse_depth_window_m;
+  p.cos_angle = float(std::cos(config_.fuse_angle_threshold_deg * kDegToRad));
+  p.conf_threshold = config_.confidence_threshold;
+  p.unstable_window = config_.unstable_window;
+  p.capacity = surfels.capacity;
+  p.active_window = config_.active_window;
+  p.max_depth = config_.depth_cutoff_m;
+  const uint32_t npix = p.width * p.height;
+  p.count_slot = compaction_.blocks(npix);
+  // Association, update and the new-pixel compaction in one submission.
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    claims_.recordFill(cmd, VKL_EMPTY_KEY, surfels.count);  // only claims of existing surfels are read
+    gpu::computeBarrier(cmd);
+    associate_.dispatch(cmd,
+                        {surfels.map(), index.index_map, frame.raw_depth, frame.normal[0], claims_, new_flags_, chosen_},
+                        p, divUp(p.width, 16), divUp(p.height, 16));
+    gpu::computeBarrier(cmd);
+    if (surfels.count)
+      update_.dispatch(cmd,
+                       {surfels.map(), frame.raw_depth, frame.normal[0], frame.color, claims_, surfels.map(), chosen_},
+                       p, divUp(npix, 256));
+    compaction_.record(cmd, new_flags_, npix, new_sums_, new_pixels_);
+    append_.dispatch(cmd,
+                     {surfels.map(), frame.raw_depth, frame.normal[0], frame.color, new_pixels_, new_sums_, chosen_},
+                     p, divUp(npix, 256));
+    gpu::computeBarrier(cmd);
+  }, "fuse");
+  const uint32_t new_count = new_sums_.download(1, p.count_slot)[0];
+  const uint32_t room = surfels.capacity - surfels.count;
+  stats.added = std::min(new_count, room);
+  stats.map_full = new_count > room;
+  surfels.count += stats.added;
+
+  // Cleanup: mark, compact stably into the spare buffer, swap.
+  p.surfels = surfels.count;
+  const uint32_t n = surfels.count;
+  const L::CompactParams cp{n, compaction_.blocks(n)};
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    cleanup_.dispatch(cmd, {surfels.map(), frame.raw_depth, keep_}, p, divUp(std::max(n, 1u), 256));
+    gpu::computeBarrier(cmd);
+    compaction_.record(cmd, keep_, n, keep_sums_, keep_indices_);
+    keep_.recordFill(cmd, VKL_EMPTY_KEY, n);  // the flags are spent: keep_ becomes the remap
+    gpu::computeBarrier(cmd);
+    gather_.dispatch(cmd, {surfels.map(), surfels.spare(), keep_indices_, keep_sums_, keep_}, cp,
+                     divUp(std::max(n, 1u), 256));
+    gpu::computeBarrier(cmd);
+  }, "cleanup");
+  const uint32_t kept = keep_sums_.download(1, cp.blocks)[0];
+  stats.removed = n - kept;
+  surfels.count = kept;
+  surfels.current = 1 - surfels.current;
+  return stats;
+}
+
+}  // namespace vklabel::fusion
