@@ -6,12 +6,10 @@ add_library(vklabel_fusion STATIC
   predict.cpp
   track.cpp
   fuse.cpp
-  tracking_reference.cpp
-  fusion_reference.cpp
   fusion_engine.cpp
-  deformation_graph.cpp
-  ferns.cpp
-  loop_closure.cpp
+  loop/deformation_graph.cpp
+  loop/ferns.cpp
+  loop/loop_closure.cpp
 )
 target_link_libraries(vklabel_fusion PUBLIC vklabel::gpu vklabel::kernels PRIVATE vklabel::warnings vklabel::io Ceres::ceres)
 vklabel_add_shaders(
@@ -39,3 +37,5 @@ vklabel_add_shaders(
     shaders/track_terms.comp
 )
 add_library(vklabel::fusion ALIAS vklabel_fusion)
+
+add_subdirectory(reference)

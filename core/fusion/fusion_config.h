@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "core/fusion/deformation_graph.h"
-#include "core/fusion/ferns.h"
+#include "core/fusion/loop/deformation_graph.h"
+#include "core/fusion/loop/ferns.h"
 
 namespace vklabel::fusion {
 
@@ -122,7 +122,7 @@ struct FusionConfig {
   // loop_max_covariance (EF: covThresh 1e-5 on its unweighted system; ours has rows weighted
   // <= 1 by the noise model, so other units, and is scaled to a 160x120 image: multiplied by
   // the pixel count / 19200, since more pixels shrink it without making a narrow overlap better
-  // determined; 0.3 was tuned on the 160x120 synthetic loop of tests/fusion/loop_closure_test.cpp).
+  // determined; 0.3 was tuned on the 160x120 synthetic loop of tests/fusion/loop/loop_closure_test.cpp).
   // Loop checks (local, then global) run on every n-th tracked frame (EF: every frame). Each check
   // predicts the inactive model over the whole map and, with enough of it in view, registers the
   // active view against it; a revisit lasts many frames, so checking every few loses little.

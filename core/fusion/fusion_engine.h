@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "core/fusion/fusion_config.h"
-#include "core/fusion/loop_closure.h"
+#include "core/fusion/loop/loop_closure.h"
 #include "core/gpu/context.h"
 #include "core/types/frame.h"
 #include "core/types/surfel_map.h"

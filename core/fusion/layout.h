@@ -131,7 +131,7 @@ VKL_STRUCT(FuseParams) {
   uint count_slot;  // where the compaction stored the new-pixel count
 };
 
-// ---- loop closure (core/fusion/loop_closure.*, deformation_graph.*) ----
+// ---- loop closure (core/fusion/loop/loop_closure.*, deformation_graph.*) ----
 // A deformation-graph node: v -> R (v - g) + g + t, normals by R^-T. Matrices column-major.
 VKL_STRUCT(DeformNode) {
   float R[9];

@@ -99,7 +99,7 @@ ImageF32 applyDepthNoise(const ImageF32& depth, const ImageGray8& albedo, const 
 void generate(const gpu::Context& ctx, const SynthConfig& config, const std::string& out_dir,
               const std::function<void(int, int)>& progress = {});
 
-// The sequence loop closure is measured on (issue #7: tests/fusion/loop_closure_test.cpp,
+// The sequence loop closure is measured on (issue #7: tests/fusion/loop/loop_closure_test.cpp,
 // `vklabel bench loop`): a textured room (3 x 2.5 x 3 m, y down) with boxes and spheres all
 // around its centre, so a camera turning on the spot always sees corners and objects. The
 // camera makes a full turn on a 0.25 m circle, looking outwards and 20 degrees down, and ends

@@ -1,4 +1,4 @@
-// The prediction and fusion kernels against their CPU references (core/fusion/fusion_reference.h).
+// The prediction and fusion kernels against their CPU references (core/fusion/reference/fusion_reference.h).
 // Each kernel is fed the GPU's own inputs (the previous kernel's GPU output), so a difference
 // points at one kernel; tolerances cover float rounding (GPU vs CPU float, half-float and
 // snorm16 quantisation), never different rules.
@@ -10,7 +10,7 @@
 #include <cstring>
 #include <sstream>
 
-#include "core/fusion/fusion_reference.h"
+#include "core/fusion/reference/fusion_reference.h"
 #include "core/fusion/fuse.h"
 #include "core/fusion/predict.h"
 #include "core/fusion/preprocess.h"

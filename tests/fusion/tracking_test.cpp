@@ -8,7 +8,7 @@
 #include "core/fusion/predict.h"
 #include "core/fusion/preprocess.h"
 #include "core/fusion/track.h"
-#include "core/fusion/tracking_reference.h"
+#include "core/fusion/reference/tracking_reference.h"
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
 #include "tests/support/gpu_fixture.h"

@@ -14,5 +14,5 @@ add_executable(vklabel
   cmd_align.cpp
   bench_icp.cpp
 )
-target_link_libraries(vklabel PRIVATE vklabel::warnings vklabel::gpu vklabel::kernels vklabel::io vklabel::eval vklabel::synth vklabel::export nlohmann_json::nlohmann_json vklabel::fusion vklabel::scene vklabel::align vklabel::mesh CLI11::CLI11)
+target_link_libraries(vklabel PRIVATE vklabel::warnings vklabel::gpu vklabel::kernels vklabel::io vklabel::eval vklabel::synth vklabel::export nlohmann_json::nlohmann_json vklabel::fusion vklabel::fusion_reference vklabel::scene vklabel::align vklabel::mesh CLI11::CLI11)
 set_target_properties(vklabel PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "core/fusion/fusion_reference.h"
+#include "core/fusion/reference/fusion_reference.h"
 #include "core/fusion/predict.h"
 #include "core/fusion/preprocess.h"
 #include "core/fusion/track.h"

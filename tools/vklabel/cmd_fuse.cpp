@@ -597,7 +597,7 @@ struct BenchLoopOptions {
   uint32_t noise_seed = 0;
 };
 
-// The LoopRoom sequence (synth.h) fused as tests/fusion/loop_closure_test.cpp does, or the log of
+// The LoopRoom sequence (synth.h) fused as tests/fusion/loop/loop_closure_test.cpp does, or the log of
 // a `vklabel synth` scene folder with its fusion options.
 void benchLoop(const GlobalOptions& global, const BenchLoopOptions& o) {
   gpu::Context ctx(contextOptions(global));

@@ -3,7 +3,7 @@
 // subsamples its model maps), the pixel the frame's pyramids centre their kernel on
 // (pyramid.comp). Per Intrinsics::scaled() that pixel's ray is half a level-l pixel up-left of
 // the level-(l+1) pixel's; the vertex moves along the surface, which point-to-plane ICP does not
-// see (core/fusion/fusion_reference.h: mapSubsampleReference).
+// see (core/fusion/reference/fusion_reference.h: mapSubsampleReference).
 #extension GL_GOOGLE_include_directive : require
 #include "core/fusion/layout.h"
 

@@ -1,4 +1,4 @@
-#include "core/fusion/loop_closure.h"
+#include "core/fusion/loop/loop_closure.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>

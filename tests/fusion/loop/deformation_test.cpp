@@ -6,9 +6,9 @@
 #include <numeric>
 #include <random>
 
-#include "core/fusion/deformation_graph.h"
-#include "core/fusion/ferns.h"
-#include "core/fusion/loop_closure.h"
+#include "core/fusion/loop/deformation_graph.h"
+#include "core/fusion/loop/ferns.h"
+#include "core/fusion/loop/loop_closure.h"
 #include "core/fusion/layout.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"

@@ -1,4 +1,4 @@
-#include "core/fusion/tracking_reference.h"
+#include "core/fusion/reference/tracking_reference.h"
 
 #include <algorithm>
 #include <cmath>

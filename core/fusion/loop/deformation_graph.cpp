@@ -1,4 +1,4 @@
-#include "core/fusion/deformation_graph.h"
+#include "core/fusion/loop/deformation_graph.h"
 
 #include <ceres/ceres.h>
 

@@ -1,6 +1,6 @@
 // CPU references of the prediction and fusion kernels (see fusion_reference.h). Each function
 // follows its shader step by step in float, so a reader can check one against the other.
-#include "core/fusion/fusion_reference.h"
+#include "core/fusion/reference/fusion_reference.h"
 
 #include <algorithm>
 #include <bit>

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "core/fusion/deformation_graph.h"
-#include "core/fusion/ferns.h"
+#include "core/fusion/loop/deformation_graph.h"
+#include "core/fusion/loop/ferns.h"
 #include "core/fusion/maps.h"
 #include "core/fusion/predict.h"
 #include "core/fusion/track.h"

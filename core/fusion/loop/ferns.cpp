@@ -1,4 +1,4 @@
-#include "core/fusion/ferns.h"
+#include "core/fusion/loop/ferns.h"
 
 #include <algorithm>
 #include <random>
