@@ -21,28 +21,27 @@ struct FusionConfig {
   float bilateral_sigma_space_px = 4.5f;
   float bilateral_sigma_depth_m = 0.03f;
   // Only the window taps with du + dv even (kernels::BilateralConfig::checkerboard; EF: all):
-  // preprocessing 76 -> 60 ms on lavapipe at 640x480; 7-Scenes ATE in docs/benchmarks.md.
+  // the same Gaussians on a lattice at half the taps, for a cheaper preprocessing at the same
+  // accuracy (docs/benchmarks.md).
   bool bilateral_checkerboard = true;
 
   // Tracking
   std::array<int, 3> icp_iterations{10, 5, 4};  // EF: levels 0 (finest), 1, 2
   // The finest level's ICP and photometric rows at the pixels with u + v even only, each
   // weighted twice, when it has at least this many pixels (EF: every pixel, i.e. a huge value).
-  // At 640x480 that is 150 k ICP rows instead of 300 k, far more than 6 unknowns need, and
-  // tracking about 30 % cheaper on lavapipe (the photometric rows, session 11, a further
-  // part: docs/benchmarks.md); smaller images keep every row, as their rows are few and cheap (at
-  // 160x120 the LoopRoom loop closure moved, docs/benchmarks.md). Inliers are counted as pixels
-  // (twice the rows) for the lost-frame tests.
+  // Half the rows of a full-size frame are still far more than 6 unknowns need, and tracking
+  // gets cheaper; smaller images keep every row, as their rows are few and cheap (thinned, the
+  // small LoopRoom loop closure moved; docs/benchmarks.md has both). Inliers are counted as
+  // pixels (twice the rows) for the lost-frame tests.
   int icp_checkerboard_min_pixels = 200000;
   float icp_dist_threshold_m = 0.10f;           // EF: 0.10 m
   float icp_angle_threshold_deg = 20.0f;        // EF: sin(20 deg)
   // ICP row weights (EF: none): inverse variance of sigma(z) = a + b (z - 0.4)^2 and a Huber
-  // kernel on r / sigma(z). a is the Kinect's axial noise (Nguyen et al. 2012: a = 0.0012,
-  // b = 0.0019); b is 3x theirs because a frame-to-model residual at range also carries the
-  // model's and the depth calibration's error: on 7-Scenes RedKitchen (500 frames, H100) ATE was
-  // 38.2 mm at b = 0.0019, 32.5 at 0.003, 27.4 at 0.006, 26.1 at 0.012, 27.0 at 0.02. 0.012 and
-  // up weigh a room's far walls too little: the synthetic LoopRoom loop (walls at 2-4 m) then
-  // tracked worse than with 0.0019, 0.006 did not. docs/benchmarks.md has the sweep.
+  // kernel on r / sigma(z). a is the Kinect's axial noise (Nguyen et al. 2012); b is larger than
+  // theirs because a frame-to-model residual at range also carries the model's and the depth
+  // calibration's error, which a real log's ATE shows. Much larger values weigh a room's far
+  // walls too little (the synthetic LoopRoom loop then tracks worse). docs/benchmarks.md has the
+  // sweep.
   float icp_sigma_a = 0.0012f, icp_sigma_b = 0.006f, icp_huber_k = 2.0f;
   // Photometric term, frame-to-model against the predicted surfel colours. Rows are in units of
   // ICP rows (residual / noise sigma, Huber-weighted); EF weighs ICP 10 in the residual (-i 10),
@@ -52,22 +51,19 @@ struct FusionConfig {
   // The photometric term uses the predicted pixels whose model intensity gradient reaches this,
   // in grey levels (0-255) per pixel, finest level first; 0: every predicted pixel (EF:
   // minimumGradientMagnitudes 5, 3, 1, tested on the current image at the projected pixel).
-  // Flat pixels add little to the system; skipping them at the finest level (where 18-36 % of
-  // a 7-Scenes frame reaches 5) made tracking a quarter cheaper (500 frames: 115 -> 89 ms; ATE
-  // 25.3 -> 25.2 mm; the synthetic 320x240 orbit 1.9 -> 2.2 mm). The coarse levels cost little
-  // and keep every pixel: thinned like EF's, the LoopRoom loop closure lost accuracy (ATE 9.9 mm
-  // at 5 / 3 / 1, 6.3 at 3 / 0 / 0, 6.8 at 5 / 0 / 0; docs/benchmarks.md, session 9).
+  // Flat pixels add little to the system; skipping them at the finest level (where a minority
+  // of a real frame's pixels are textured) makes tracking cheaper at the same accuracy. The
+  // coarse levels cost little and keep every pixel: thinned like EF's, the LoopRoom loop
+  // closure lost accuracy (docs/benchmarks.md).
   std::array<float, 3> rgb_min_gradient{3.0f, 0.0f, 0.0f};
   // A level stops when |t| (m) and |w| (rad) of a step fall below this (EF: no early stop, every
   // iteration runs). 1 mm / 1 mrad is below the depth noise, and the step that falls below it is
-  // still applied. Against 1e-4, on 7-Scenes (500 frames) the finest level's steps fell from 4.0
-  // to 1.8 a frame and tracking cost 40 % less, with the ATE 24.8 -> 24.7 mm; the synthetic
-  // 640x480 orbit stayed at 0.7 mm (docs/benchmarks.md, session 12). The LoopRoom scenario keeps
-  // 1e-4 (useLoopRoomSettings).
+  // still applied; most frames then need far fewer finest-level steps at the same accuracy
+  // (docs/benchmarks.md). The LoopRoom scenario keeps 1e-4 (useLoopRoomSettings).
   float icp_min_step = 1e-3f;
   // Workgroups of the tracker's terms pass, i.e. partial systems per iteration (each loops over
-  // its share of pixels); 0 = the device's reduction default (kernels::reduceGroups: 4 on a CPU
-  // device, where a workgroup costs, 128 on a GPU). Sums are reproducible for a fixed value.
+  // its share of pixels); 0 = the device's reduction default (kernels::reduceGroups: few on a
+  // CPU device, where a workgroup costs, many on a GPU). Sums are reproducible for a fixed value.
   uint32_t track_groups = 0;
   // Lost when the finest level has fewer inliers than this fraction of valid pixels, a larger
   // RMSE, an ill-conditioned system or a jump beyond the motion limits (EF reports tracking
@@ -82,9 +78,8 @@ struct FusionConfig {
   // Half-size cap of a splat's pixel square (EF renders whole discs). Surfels are created one
   // per pixel with a radius of 1.41 px / cos(view angle), so a 3x3 square still covers every
   // pixel several times over in the view they came from, and fusion's association searches 3x3
-  // pixels of the index map besides. Against 2 (5x5), on 7-Scenes (300 frames) the index splat
-  // took 18.6 instead of 28-31 ms a frame, with the same ATE over 500 frames (24.7 mm) and 4 %
-  // fewer surfels (docs/benchmarks.md, session 12). The LoopRoom scenario keeps 2
+  // pixels of the index map besides. Against 2 (5x5) the index splat is much cheaper, with the
+  // same ATE and slightly fewer surfels (docs/benchmarks.md). The LoopRoom scenario keeps 2
   // (useLoopRoomSettings).
   float max_splat_px = 1.0f;
   // Discs whose ray depths at a pixel agree to about this relative precision (coplanar surfels)
@@ -122,7 +117,7 @@ struct FusionConfig {
   // loop_max_covariance (EF: covThresh 1e-5 on its unweighted system; ours has rows weighted
   // <= 1 by the noise model, so other units, and is scaled to a 160x120 image: multiplied by
   // the pixel count / 19200, since more pixels shrink it without making a narrow overlap better
-  // determined; 0.3 was tuned on the 160x120 synthetic loop of tests/fusion/loop/loop_closure_test.cpp).
+  // determined; tuned on the 160x120 synthetic loop of tests/fusion/loop/loop_closure_test.cpp).
   // Loop checks (local, then global) run on every n-th tracked frame (EF: every frame). Each check
   // predicts the inactive model over the whole map and, with enough of it in view, registers the
   // active view against it; a revisit lasts many frames, so checking every few loses little.
@@ -146,21 +141,19 @@ struct FusionConfig {
 // The settings synth::LoopRoom is fused with, by the loop-closure test and `vklabel bench loop`:
 // a short sequence (the start is inactive after a third of the turn) and a fast turn (4 degrees
 // per frame at 90 frames), whose young, low-confidence surfels at the leading edge of every view
-// tracking needs; weaker tracking, so it drifts (and lavapipe is faster). A surface is in view
-// for about 15 frames, too few to reach the stable confidence, so unstable surfels are kept for
-// the whole sequence: otherwise the start would be gone when the loop comes back to it.
+// tracking needs; weaker tracking, so it drifts (and runs faster on lavapipe). A surface is in
+// view for too few frames to reach the stable confidence, so unstable surfels are kept for the
+// whole sequence: otherwise the start would be gone when the loop comes back to it.
 inline void useLoopRoomSettings(FusionConfig& c) {
   c.active_window = 30;
   c.unstable_window = 200;
   c.prediction_min_confidence = 0.5f;
   c.lost_min_inlier_fraction = 0.1f;
   c.icp_iterations = {4, 3, 2};
-  // With 1e-3 its tracking drifted as much (ATE without loop closure 12.63 -> 12.88 mm, draw 0),
-  // but the loop closure landed elsewhere: 5.57 -> 9.00 mm, short of the test's -50 % bar (draws
-  // 1 and 2: 11.18 -> 7.44, 9.24 -> 9.78 mm).
+  // With 1e-3 its tracking drifted as much, but the loop closure landed elsewhere, short of the
+  // test's ATE bar (docs/benchmarks.md).
   c.icp_min_step = 1e-4f;
-  // With 1 its loop closure also landed elsewhere (draw 0: 5.57 -> 10.52 mm, the drift without
-  // loop closure 12.63 -> 12.77; draws 1 and 2 improved: 11.18 -> 10.15, 9.24 -> 7.73 mm).
+  // With 1 its loop closure also landed elsewhere on the test's noise draw (docs/benchmarks.md).
   c.max_splat_px = 2.0f;
 }
 

@@ -79,7 +79,7 @@ TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPredictio
         p.checkerboard = onCheckerboard(config_, level, K.width, K.height);
         p.level = uint32_t(level);
         // Indirect: after a converged step the solve sets 0 workgroups for the rest of the level,
-        // which then costs nothing (on lavapipe a workgroup that does nothing costs ~0.1 ms).
+        // which then costs nothing (on lavapipe even a workgroup that does nothing costs time).
         terms_[rgb_weight > 0.0f].dispatchIndirect(
             cmd,
             {frame.vertex[level], frame.normal[level], frame.intensity_gradient[level], model.vertex[level],

@@ -88,8 +88,7 @@ DeformationGraph::DeformationGraph(const std::vector<Eigen::Vector3f>& positions
   // Order by creation time, ties (surfels of one frame) by position, so the nodes do not
   // depend on buffer order. Only the sampled ranks are needed: the points are put in time order
   // (the map already is, being kept in creation order), then only the runs of equal times that
-  // hold a sampled rank are ordered by position (for 1.5 M surfels of 640x480 frames, 0.25 s
-  // instead of 0.56 s for ordering all on the loaded 2-core machine).
+  // hold a sampled rank are ordered by position (much cheaper than ordering all on a large map).
   std::vector<uint32_t> order(positions.size());
   std::iota(order.begin(), order.end(), 0u);
   auto earlier = [&](uint32_t a, uint32_t b) { return times[a] < times[b]; };

@@ -4,7 +4,7 @@
 // reduced to a small RGB-D image (80x60); each fern tests R, G, B and depth at one random pixel
 // against random thresholds, giving a 4-bit code. Two frames are dissimilar by the fraction of
 // ferns whose codes differ. A frame becomes a keyframe when it is dissimilar enough from every
-// stored one. CPU only: at 80x60 encoding and lookup take well under a millisecond.
+// stored one. CPU only: at 80x60 encoding and lookup are cheap.
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>

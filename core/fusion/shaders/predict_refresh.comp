@@ -5,8 +5,7 @@
 // pixel_surfels), else the splat's winner; either at its index after cleanup (remap), and none
 // where cleanup removed it or its fused confidence is below min_conf. (Falling back to the
 // surfel the pixel fused into, where a young winner is below min_conf, covered more pixels but
-// tracked the LoopRoom sequence unlike a second splat: 10.4 instead of 12.9 mm ATE without loop
-// closure.) Out: keys whose low word is the surfel index (centre distance 0; all ones: none), for
+// tracked the LoopRoom sequence unlike a second splat; docs/benchmarks.md.) Out: keys whose low word is the surfel index (centre distance 0; all ones: none), for
 // predict_gather.comp.
 #extension GL_GOOGLE_include_directive : require
 #include "core/fusion/layout.h"

@@ -66,7 +66,7 @@ void main() {
   // Only the pixels whose rays can meet the disc: covered points lie within rad of c, so they
   // project within f rad |(c_x, c_z)| / (c_z (c_z - rad)) of u (Cauchy-Schwarz on the
   // projection's numerator), likewise in v; about 3 a side instead of the square's 5. The same
-  // pixels as the whole square (fusion_reference.cpp walks the square), 1.6x faster on lavapipe.
+  // pixels as the whole square (fusion_reference.cpp walks the square), at fewer iterations.
   int du0 = -half_px, du1 = half_px, dv0 = -half_px, dv1 = half_px;
   if (c.z > 2.0 * rad) {
     float k = rad / (c.z * (c.z - rad));
@@ -82,7 +82,7 @@ void main() {
   dv0 = max(dv0, -v0);
   dv1 = min(dv1, int(p.height) - 1 - v0);
   // One loop over the box's pixels, row by row, rather than two nested loops: lavapipe masks
-  // every loop level per lane, and one level is 1.2x faster.
+  // every loop level per lane, so one level is faster.
   int count = max(du1 - du0 + 1, 0) * max(dv1 - dv0 + 1, 0);
   int du = du0, dv = dv0;
   for (int k = 0; k < count; ++k) {

@@ -111,7 +111,7 @@ void main() {
   float row_weight = checker ? 2.0 : 1.0;
   // The rows come back with w = 0 where a test fails, and are accumulated outside any branch:
   // lavapipe turns every accumulator update inside divergent control flow into a masked
-  // load-select-store, which made a terms pass 1.5x slower.
+  // load-select-store, which made a terms pass markedly slower.
   for (uint k = gl_GlobalInvocationID.x; k < half_rows; k += stride) {
     Row icp = icpRow(checker ? checkerPixel(k) : k, T);
     accumulateTerm(acc, icp.j0, icp.j1, icp.r, row_weight * icp.w, false);
