@@ -7,11 +7,12 @@ add_library(vklabel_fusion STATIC
   track.cpp
   fuse.cpp
   fusion_engine.cpp
+  fuse_job.cpp
   loop/deformation_graph.cpp
   loop/ferns.cpp
   loop/loop_closure.cpp
 )
-target_link_libraries(vklabel_fusion PUBLIC vklabel::gpu vklabel::kernels PRIVATE vklabel::warnings vklabel::io Ceres::ceres)
+target_link_libraries(vklabel_fusion PUBLIC vklabel::gpu vklabel::kernels vklabel::io PRIVATE vklabel::warnings vklabel::scene Ceres::ceres)
 vklabel_add_shaders(
   TARGET vklabel_fusion
   NAMESPACE vklabel::fusion::shaders

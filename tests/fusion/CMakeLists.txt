@@ -12,3 +12,7 @@ vklabel_add_test(vklabel_fusion_loop_tests
 vklabel_add_test(vklabel_fusion_cli_tests NEEDS_CLI
   SOURCES fuse_cli_test.cpp
   LIBS vklabel::io)
+
+vklabel_add_test(vklabel_fusion_job_tests NEEDS_CLI
+  SOURCES fuse_job_test.cpp
+  LIBS vklabel::fusion vklabel::io vklabel::scene)

@@ -11,6 +11,9 @@ add_executable(vklabel
   bench_render.cpp
   peer.cpp
   cmd_fuse.cpp
+  fuse_options.cpp
+  bench/bench_fuse.cpp
+  bench/bench_loop.cpp
   cmd_align.cpp
   bench_icp.cpp
 )

@@ -1,0 +1,362 @@
+// vklabel bench fuse LOG: fusion speed on a log (wall and GPU time per frame, per stage and per
+// kernel, loop-closure cost, ATE), optionally against Open3D's dense SLAM taking turns with it.
+#include "tools/vklabel/bench/bench_fuse.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <unistd.h>
+
+#include "core/eval/trajectory_metrics.h"
+#include "core/fusion/fuse_job.h"
+#include "core/io/folder_writer.h"
+#include "core/io/frame_ops.h"
+#include "core/io/frame_prefetcher.h"
+#include "core/io/trajectory_io.h"
+#include "core/types/error.h"
+#include "tools/vklabel/commands.h"
+#include "tools/vklabel/fuse_options.h"
+#include "tools/vklabel/gpu_options.h"
+#include "tools/vklabel/peer.h"
+
+namespace vklabel::cli {
+
+namespace fs = std::filesystem;
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
+}
+
+Frame readDownsampled(io::FrameSource& log, size_t i, int factor) { return io::downsampleFrame(log.read(i), factor); }
+
+BenchRun runBench(gpu::Context& ctx, const Intrinsics& K, const fusion::FusionConfig& config, int frames,
+                  const std::function<Frame(int)>& frame, bool quiet) {
+  fusion::FusionEngine engine(ctx, K, config);
+  BenchRun run;
+  ctx.resetKernelProfile();
+  std::vector<double> timestamps;
+  for (int k = 0; k < frames; ++k) {
+    const Frame f = frame(k);
+    ctx.resetProfile();
+    const auto t0 = std::chrono::steady_clock::now();
+    const fusion::FrameResult r = engine.processFrame(f);
+    run.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    double g = 0;
+    for (const auto& [k, v] : ctx.profile()) run.gpu_stage_ms[k].push_back(v), g += v;
+    run.gpu_ms.push_back(g);
+    run.surfels = r.surfels;
+    timestamps.push_back(r.timestamp);
+    run.lost += r.status == fusion::TrackingStatus::Lost;
+    if (r.status == fusion::TrackingStatus::Tracked) {
+      ++run.tracked;
+      for (size_t l = 0; l < r.track_steps.size(); ++l) run.track_steps[l] += r.track_steps[l];
+    }
+    run.loop_check_ms.push_back(r.ms_loop);
+    if (r.loop.kind != fusion::LoopKind::None) {
+      ++run.events[std::string(fusion::loopKindName(r.loop.kind)) + (r.loop.deformed ? " (deformed)" : " (agreed)")];
+      run.event_ms.push_back(r.loop.ms);
+      if (r.loop.deformed) run.deformed_ms.push_back(r.loop.ms), run.deformed_cost += r.loop.cost;
+      if (!quiet)
+        std::fprintf(stderr, "\n  frame %d: %s loop (%s, correction %.1f mm / %.2f deg, %.0f ms)", r.index,
+                     fusion::loopKindName(r.loop.kind), r.loop.deformed ? "map deformed" : "models agreed",
+                     1e3 * r.loop.correction_m, r.loop.correction_deg, r.loop.ms);
+    }
+    if (!quiet && (k + 1) % 25 == 0) std::fprintf(stderr, "\r  frame %d/%d", k + 1, frames);
+  }
+  std::fprintf(stderr, "\n");
+  VKL_CHECK(!run.frame_ms.empty()) << "bench: no frames";
+  const auto& corrected = engine.trajectory();
+  for (size_t i = 0; i < timestamps.size(); ++i) run.trajectory.poses.push_back({timestamps[i], corrected[i]});
+  run.map = engine.downloadMap();
+  run.kernels = ctx.kernelProfile();
+  return run;
+}
+
+void printLoopEvents(const BenchRun& run, const fusion::FusionConfig& config) {
+  std::printf("loop closure %s, relocalisation %s: %zu events", config.loop_closure ? "on" : "off",
+              config.relocalisation ? "on" : "off", run.event_ms.size());
+  for (const auto& [k, v] : run.events) std::printf(", %d %s", v, k.c_str());
+  std::printf("\n");
+  if (!run.event_ms.empty()) {
+    double sum = 0;
+    for (double v : run.event_ms) sum += v;
+    std::printf("loop-closure cost per event (wall, all events): mean %.1f ms, median %.1f ms, max %.1f ms\n",
+                sum / double(run.event_ms.size()), percentile(run.event_ms, 0.5), percentile(run.event_ms, 1.0));
+  }
+  if (!run.deformed_ms.empty()) {
+    const double k = 1.0 / double(run.deformed_ms.size());
+    const fusion::LoopCost& c = run.deformed_cost;
+    std::printf("per deforming event (%zu; wall, mean ms by step; median total %.1f ms):\n", run.deformed_ms.size(),
+                percentile(run.deformed_ms, 0.5));
+    const std::pair<const char*, double> steps[] = {
+        {"inactive prediction + readback", c.inactive}, {"registration (model-to-model ICP)", c.registration},
+        {"map download", c.map_download},               {"graph nodes + constraints", c.graph},
+        {"Ceres solve", c.solve},                       {"GPU node weights + deformation", c.deform},
+        {"trajectory + keyframe poses", c.poses},       {"reactivation", c.reactivate}};
+    for (const auto& [name, ms] : steps) std::printf("  %-36s %9.1f ms\n", name, k * ms);
+  }
+  std::printf("loop checks per frame (wall, included above): median %.2f ms, p99 %.2f ms; %d lost frames\n",
+              percentile(run.loop_check_ms, 0.5), percentile(run.loop_check_ms, 0.99), run.lost);
+  if (run.tracked) {
+    const double k = 1.0 / run.tracked;
+    std::printf("Gauss-Newton steps per tracked frame, mean, levels 0 / 1 / 2 (at most %d / %d / %d): %.2f / %.2f / "
+                "%.2f\n", config.icp_iterations[0], config.icp_iterations[1], config.icp_iterations[2],
+                k * run.track_steps[0], k * run.track_steps[1], k * run.track_steps[2]);
+  }
+}
+
+namespace {
+
+// bench fuse --open3d: Open3D's tensor dense SLAM (tools/bench_open3d.py) as the peer.
+struct Open3dPeerOptions {
+  std::string python;  // empty: no peer
+  std::string script = "tools/bench_open3d.py";
+  double voxel_m = 0.01;
+  int interleave = 25;  // frames per turn; 0: the peer runs after vklabel
+};
+
+void printAte(const char* what, const Trajectory& gt, const Trajectory& est) {
+  const auto ate = eval::computeAte(gt, est);
+  std::printf("ATE (%s vs ground truth, %zu poses): RMSE %.1f mm, mean %.1f mm, max %.1f mm\n", what,
+              ate.translation.count, 1e3 * ate.translation.rmse, 1e3 * ate.translation.mean, 1e3 * ate.translation.max);
+}
+
+// The peer's frames as fused (after --downsample), in a plain folder because the peer reads
+// image files; removed with this.
+struct PeerFolder {
+  fs::path dir = fs::temp_directory_path() / ("vklabel-bench-open3d-" + std::to_string(::getpid()));
+  PeerFolder(io::FrameSource& log, const Intrinsics& K, int begin, int end, int downsample) {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    std::fprintf(stderr, "open3d peer: writing frames %d-%d to %s\n", begin, end - 1, dir.c_str());
+    CameraModel camera = log.camera();
+    camera.intrinsics = K;
+    io::FolderWriter writer(dir.string(), camera);
+    if (const auto gt = log.groundTruth()) writer.setGroundTruth(*gt);
+    for (int i = begin; i < end; ++i) writer.write(readDownsampled(log, size_t(i), downsample));
+    writer.close();
+  }
+  ~PeerFolder() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  PeerFolder(const PeerFolder&) = delete;
+  PeerFolder& operator=(const PeerFolder&) = delete;
+  fs::path trajectory() const { return dir / "open3d-trajectory.txt"; }
+};
+
+constexpr const char* kOpen3dResult = "open3d slam.Model per frame: median %lf ms";
+
+std::string open3dCommand(const Open3dPeerOptions& peer, const PeerFolder& folder) {
+  char voxel[32];
+  std::snprintf(voxel, sizeof voxel, "%g", peer.voxel_m);
+  auto quoted = [](const std::string& s) {  // for the shell: '...' with each ' as '\''
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
+  std::string cmd = peer.python + " " + quoted(peer.script) + " " + quoted(folder.dir.string()) + " --voxel " + voxel +
+                    " --trajectory " + quoted(folder.trajectory().string());
+  if (peer.interleave > 0) cmd += " --step " + std::to_string(peer.interleave);
+  return cmd;
+}
+
+// The peer taking turns with vklabel (--interleave): it waits before its first frame and after
+// every `interleave` frames for vklabel's run of the same frames, so that both meet the same
+// machine whatever its speed does meanwhile.
+class InterleavedPeer {
+ public:
+  InterleavedPeer(const Open3dPeerOptions& peer, const PeerFolder& folder)
+      : interleave_(peer.interleave), process_("open3d", open3dCommand(peer, folder), kOpen3dResult) {
+    VKL_CHECK(process_.readUntil("step: waiting")) << "the open3d peer ended before its first frame";
+  }
+  // Before vklabel's frame k: at the end of a turn, the peer fuses the frames vklabel just did.
+  void beforeFrame(int k) {
+    if (k == 0 || k % interleave_ != 0) return;
+    process_.send("go");
+    VKL_CHECK(process_.readUntil("step: waiting")) << "the open3d peer ended before frame " << k;
+  }
+  // The peer's last turn and its result (median ms per frame).
+  double finish() {
+    process_.send("go");
+    return process_.finish();
+  }
+  struct Turn {
+    int begin = 0, end = 0;  // frames [begin, end)
+    double peer_ms = 0;      // the peer's median over them
+  };
+  std::vector<Turn> turns() const {
+    std::vector<Turn> t;
+    for (const std::string& line : process_.lines()) {
+      Turn turn;
+      int last = 0;
+      if (std::sscanf(line.c_str(), "step: frames %d-%d: median %lf ms", &turn.begin, &last, &turn.peer_ms) == 3)
+        turn.end = last + 1, t.push_back(turn);
+    }
+    return t;
+  }
+
+ private:
+  int interleave_;
+  PeerProcess process_;
+};
+
+// Per turn, vklabel's median over the same frames against the peer's: the median, least and
+// greatest ratio.
+void printTurnRatios(const std::vector<InterleavedPeer::Turn>& turns, const BenchRun& run) {
+  std::vector<double> gpu, wall;
+  std::printf("turns (median ms per frame): frames, vklabel GPU time, vklabel wall time, open3d\n");
+  for (const auto& t : turns) {
+    if (t.begin < 0 || t.end > int(run.gpu_ms.size()) || t.begin >= t.end || !(t.peer_ms > 0)) continue;
+    auto median = [&](const std::vector<double>& v) {
+      return percentile(std::vector<double>(v.begin() + t.begin, v.begin() + t.end), 0.5);
+    };
+    const double g = median(run.gpu_ms), w = median(run.frame_ms);
+    std::printf("  %4d-%-4d %9.2f %9.2f %9.2f\n", t.begin, t.end - 1, g, w, t.peer_ms);
+    gpu.push_back(g / t.peer_ms);
+    wall.push_back(w / t.peer_ms);
+  }
+  VKL_CHECK(!gpu.empty()) << "the open3d peer reported no turns";
+  std::printf("vklabel / open3d per turn (each side's median ms over the same frames), %zu turns: GPU time median "
+              "%.2fx (%.2f-%.2fx), wall time median %.2fx (%.2f-%.2fx)\n",
+              gpu.size(), percentile(gpu, 0.5), percentile(gpu, 0.0), percentile(gpu, 1.0), percentile(wall, 0.5),
+              percentile(wall, 0.0), percentile(wall, 1.0));
+}
+
+struct BenchFuseOptions {
+  bool kernels = false;  // time every dispatch too
+  std::string reader = "auto";  // auto | thread | inline: where frames are decoded
+  Open3dPeerOptions open3d;
+};
+
+void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFuseOptions& bo) {
+  const Open3dPeerOptions& peer = bo.open3d;
+  auto log = io::openLog(o.log, o.log_options);
+  gpu::Context ctx(contextOptions(global));
+  const Intrinsics K = fusion::fusedIntrinsics(*log, o.downsample);
+  ctx.setProfiling(true);
+  ctx.setKernelProfiling(bo.kernels);
+  const int end = o.frames < 0 ? int(log->size()) : std::min(int(log->size()), o.start + o.frames);
+  std::optional<PeerFolder> peer_folder;
+  std::optional<InterleavedPeer> interleaved;
+  if (!peer.python.empty()) {
+    peer_folder.emplace(*log, K, o.start, end, o.downsample);
+    if (peer.interleave > 0) interleaved.emplace(peer, *peer_folder);
+  }
+  auto beforeFrame = [&](int k) {
+    if (interleaved) interleaved->beforeFrame(k);
+  };
+  // An interleaved peer's turn lines show the progress; vklabel's own counter would run into them.
+  const bool quiet = o.quiet || interleaved.has_value();
+  // inline: each frame is decoded before its timers start and not during fusion, as the Open3D
+  // peer does; the default on a CPU device, where a decoder thread takes cores from the fusion
+  // kernels. thread: on a reader thread during fusion, as `fuse` does; the default on a GPU,
+  // which would otherwise idle between frames and clock down (docs/benchmarks.md).
+  const bool inline_reader =
+      bo.reader == "inline" || (bo.reader == "auto" && ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU);
+  const BenchRun run = [&] {  // the reader thread is joined before the peer reads the log again
+    if (inline_reader)
+      return runBench(ctx, K, configFor(o), end - o.start,
+                      [&](int k) {
+                        beforeFrame(k);
+                        return readDownsampled(*log, size_t(o.start + k), o.downsample);
+                      },
+                      quiet);
+    io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, fusion::downsampler(o.downsample));
+    return runBench(ctx, K, configFor(o), end - o.start,
+                    [&](int k) {
+                      beforeFrame(k);
+                      return frames.next();
+                    },
+                    quiet);
+  }();
+  const size_t n = run.frame_ms.size();
+  std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
+  std::printf("log: %s, %zu frames at %dx%d; frames decoded %s\n", o.log.c_str(), n, K.width, K.height,
+              inline_reader ? "before each frame's timers (--frame-reader inline)"
+                            : "on a reader thread during fusion (--frame-reader thread)");
+  std::printf("wall time per frame (upload, GPU work, CPU solves, readbacks): median %.2f ms, p99 %.2f ms\n",
+              percentile(run.frame_ms, 0.5), percentile(run.frame_ms, 0.99));
+  std::printf("GPU time per frame (timestamps): median %.2f ms, p99 %.2f ms\n", percentile(run.gpu_ms, 0.5),
+              percentile(run.gpu_ms, 0.99));
+  std::printf("GPU time per stage: mean over all frames; median, p99 over the frames it ran in:\n");
+  for (const auto& [k, v] : run.gpu_stage_ms) {
+    double sum = 0;
+    for (double x : v) sum += x;
+    std::printf("  %-12s mean %8.3f ms, median %8.3f ms, p99 %8.3f ms (%zu frames)\n", k.c_str(), sum / double(n),
+                percentile(v, 0.5), percentile(v, 0.99), v.size());
+  }
+  if (bo.kernels) {
+    // Sorted by time; each dispatch is timed alone, so the sum falls short of the stages' total by
+    // the gaps between dispatches (barriers, copies, fills).
+    std::vector<std::pair<std::string, gpu::Context::KernelTime>> kernels(run.kernels.begin(), run.kernels.end());
+    std::sort(kernels.begin(), kernels.end(), [](const auto& a, const auto& b) { return a.second.ms > b.second.ms; });
+    double sum = 0;
+    for (const auto& [k, t] : kernels) sum += t.ms;
+    std::printf("GPU time per kernel (each dispatch timed alone), mean per frame over all frames: %.2f ms in all\n",
+                sum / double(n));
+    for (const auto& [k, t] : kernels)
+      std::printf("  %-34s %8.3f ms %5.1f %%  %6.1f dispatches\n", k.c_str(), t.ms / double(n), 100.0 * t.ms / sum,
+                  double(t.dispatches) / double(n));
+  }
+  printLoopEvents(run, configFor(o));
+  if (const auto gt = log->groundTruth(); gt && gt->size() >= 3) printAte("corrected trajectory", *gt, run.trajectory);
+  std::printf("surfels: %u, %zu bytes per surfel, map %.1f MiB (capacity %u surfels = %.1f MiB, x2 buffers)\n",
+              run.surfels, fusion::FusionEngine::kBytesPerSurfel,
+              double(run.surfels) * fusion::FusionEngine::kBytesPerSurfel / (1 << 20), o.capacity,
+              double(o.capacity) * fusion::FusionEngine::kBytesPerSurfel / (1 << 20));
+  if (peer_folder) {
+    std::printf("load average before the peer's %s: %s\n", interleaved ? "last turn" : "run", loadAverage().c_str());
+    const double peer_ms =
+        interleaved ? interleaved->finish() : runPeer("open3d", open3dCommand(peer, *peer_folder), kOpen3dResult);
+    std::printf("load average after the peer: %s\n", loadAverage().c_str());
+    if (const auto gt = log->groundTruth(); gt && gt->size() >= 3)
+      printAte("open3d slam.Model", *gt, io::readTumTrajectory(peer_folder->trajectory().string()));
+    std::printf("vklabel / open3d, median ms per frame: GPU time %.2fx, wall time %.2fx (below 1: vklabel is faster)\n",
+                percentile(run.gpu_ms, 0.5) / peer_ms, percentile(run.frame_ms, 0.5) / peer_ms);
+    if (interleaved) printTurnRatios(interleaved->turns(), run);
+  }
+}
+
+}  // namespace
+
+void registerBenchFuse(CLI::App& bench, const GlobalOptions& global) {
+  auto o = std::make_shared<FuseOptions>();
+  auto bo = std::make_shared<BenchFuseOptions>();
+  CLI::App* sub = bench.add_subcommand(
+      "fuse", "Fusion speed on a log: wall and GPU ms/frame (median, p99), GPU time per stage, loop-closure events "
+              "and cost per event, ATE when the log has ground truth, surfels, memory; with --open3d, Open3D's "
+              "dense SLAM on the same frames in the same run");
+  sub->add_option("log", o->log, "RGB-D log")->required();
+  addFusionOptions(sub, *o);
+  sub->add_flag("--kernels", bo->kernels,
+               "Also time every compute dispatch on its own and print GPU time per kernel (adds a little time)");
+  sub->add_option("--frame-reader", bo->reader,
+                  "Where frames are decoded: 'thread' (a reader thread during fusion, as `vklabel fuse` does), "
+                  "'inline' (each frame before its timers start, as the Open3D peer does) or 'auto' (inline on a "
+                  "CPU device, whose cores the fusion kernels use; thread on a GPU, which would clock down between "
+                  "frames otherwise)")
+      ->check(CLI::IsMember({"auto", "thread", "inline"}))
+      ->capture_default_str();
+  sub->add_option("--open3d", bo->open3d.python,
+                  "Python with open3d (pip install open3d): runs tools/bench_open3d.py, Open3D's tensor slam.Model, "
+                  "on the same frames (the peer), taking turns with vklabel (--interleave), and prints its ms/frame, "
+                  "ATE and the ratios");
+  sub->add_option("--open3d-script", bo->open3d.script, "Path of bench_open3d.py");
+  sub->add_option("--open3d-voxel", bo->open3d.voxel_m, "The peer's TSDF voxel size in metres")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--interleave", bo->open3d.interleave,
+                  "With --open3d: vklabel and the peer take turns of this many frames each, so that both see the "
+                  "machine at the same speed (a shared machine's drifts by tens of percent within minutes); also "
+                  "prints the ratio per turn. 0: the peer runs after vklabel")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->callback([&global, o, bo] { benchFuse(global, *o, *bo); });
+}
+
+}  // namespace vklabel::cli

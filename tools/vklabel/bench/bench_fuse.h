@@ -1,0 +1,47 @@
+#pragma once
+// What `bench fuse` and `bench loop` share: one timed pass of the fusion engine over a sequence,
+// and its loop-closure report.
+#include <array>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/fusion/fusion_engine.h"
+#include "core/gpu/context.h"
+#include "core/io/frame_source.h"
+#include "core/types/surfel_map.h"
+#include "core/types/trajectory.h"
+
+namespace vklabel::cli {
+
+// The value at quantile q (0..1) of v, nearest rank; 0 for none.
+double percentile(std::vector<double> v, double q);
+
+// One benchmark pass of the engine over the chosen frames.
+struct BenchRun {
+  std::vector<double> frame_ms, gpu_ms, loop_check_ms, event_ms, deformed_ms;
+  std::map<std::string, std::vector<double>> gpu_stage_ms;  // per GPU stage, per frame it ran in
+  std::map<std::string, gpu::Context::KernelTime> kernels;  // summed over all frames (kernel profiling)
+  std::map<std::string, int> events;         // per kind of loop event
+  fusion::LoopCost deformed_cost;            // summed over the events that deformed the map
+  int lost = 0;
+  std::array<double, 3> track_steps{};  // Gauss-Newton steps per pyramid level, summed over tracked frames
+  int tracked = 0;
+  uint32_t surfels = 0;
+  Trajectory trajectory;  // as corrected by every loop closure
+  SurfelMap map;
+};
+
+// `frame(k)` gives the k-th of `frames` frames; it is read (decoded, rendered) before the frame's
+// timing starts.
+BenchRun runBench(gpu::Context& ctx, const Intrinsics& K, const fusion::FusionConfig& config, int frames,
+                  const std::function<Frame(int)>& frame, bool quiet);
+
+// The run's loop events and their cost by step, its lost frames and Gauss-Newton steps.
+void printLoopEvents(const BenchRun& run, const fusion::FusionConfig& config);
+
+// Frame i of the log as fusion takes it (downsampled by `factor`), read on the calling thread.
+Frame readDownsampled(io::FrameSource& log, size_t i, int factor);
+
+}  // namespace vklabel::cli
