@@ -61,6 +61,17 @@ struct CountingObserver final : fusion::FuseObserver {
   size_t log_frames = 0;
 };
 
+// Frames 10-15 of the log at 160x120, as the CLI call below fuses them.
+fusion::FuseJobOptions shortRun(const fs::path& log, const fs::path& scene) {
+  fusion::FuseJobOptions o;
+  o.log = log.string();
+  o.scene = scene.string();
+  o.start = 10;
+  o.frames = 6;
+  o.downsample = 4;
+  return o;
+}
+
 class FuseJobTest : public test::GpuTest {};
 
 }  // namespace
@@ -69,9 +80,8 @@ TEST_F(FuseJobTest, WritesWhatTheCommandWrites) {
   const fs::path log = test::dataPath("7scenes-redkitchen-seq01");
   if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
   const fs::path job_dir = test::freshOutputDir("fuse_job"), cli_dir = test::freshOutputDir("fuse_job_cli");
-  fusion::FuseJobOptions o{.log = log.string(), .log_options = {}, .scene = job_dir.string(), .start = 10, .frames = 6, .downsample = 4};
   CountingObserver observer(0);
-  const fusion::FuseResult r = fusion::fuseLog(ctx(), o, &observer);
+  const fusion::FuseResult r = fusion::fuseLog(ctx(), shortRun(log, job_dir), &observer);
   EXPECT_EQ(r.frames, 6u);
   EXPECT_FALSE(r.stopped);
   EXPECT_EQ(r.K.width, 160);
@@ -95,7 +105,7 @@ TEST_F(FuseJobTest, WritesWhatTheCommandWrites) {
   EXPECT_EQ(job_csv.size(), 7u);  // the header and a row per frame
   EXPECT_EQ(job_csv, csvWithoutTimes(cli_dir / "fusion_log.csv"));
   const scene::Scene job_scene = scene::loadScene(job_dir.string()), cli_scene = scene::loadScene(cli_dir.string());
-  EXPECT_EQ(job_scene.files.log, fs::absolute(log).lexically_normal().string());
+  EXPECT_TRUE(fs::equivalent(job_scene.path(job_scene.files.log), log)) << job_scene.files.log;
   EXPECT_EQ(job_scene.files.log, cli_scene.files.log);
   EXPECT_EQ(job_scene.files.trajectory, "trajectory.txt");
   EXPECT_EQ(io::readTumTrajectory((job_dir / "trajectory.txt").string()).size(), 6u);
@@ -106,8 +116,7 @@ TEST_F(FuseJobTest, ObserverStopsTheJobWhichSavesWhatWasFused) {
   if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
   const fs::path dir = test::freshOutputDir("fuse_job_stopped");
   CountingObserver observer(2);
-  const fusion::FuseResult r = fusion::fuseLog(
-      ctx(), {.log = log.string(), .log_options = {}, .scene = dir.string(), .start = 10, .frames = 6, .downsample = 4}, &observer);
+  const fusion::FuseResult r = fusion::fuseLog(ctx(), shortRun(log, dir), &observer);
   EXPECT_TRUE(r.stopped);
   EXPECT_EQ(r.frames, 2u);
   EXPECT_EQ(observer.seen, 2);
