@@ -16,6 +16,7 @@
 #include "core/fusion/preprocess.h"
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
+#include "tests/fusion/room_scene.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
 #include "tests/support/raycast.h"
@@ -39,31 +40,8 @@ Eigen::Isometry3d pose(double tx, double ty, double tz, double ry_deg) {
 }
 
 // A textured room with a box and a sphere (slanted, curved and occluding surfaces).
-struct Scene {
-  Mesh room = synth::makeTexturedBox({3.0f, 2.5f, 4.0f}, synth::tileTexture(64, 1), 0.5f, true);
-  Mesh box = test::makeBox({0.3f, 0.2f, 0.25f});
-  Mesh sphere = test::makeSphere(0.15f, 24, 48);
-  render::ShadedRenderer renderer;
-  std::vector<render::ShadedItem> items;
-
-  explicit Scene(const gpu::Context& ctx) : renderer(ctx, camera()) {
-    Eigen::Isometry3d Tb = Eigen::Isometry3d::Identity(), Ts = Tb;
-    Tb.translation() << 0.3, 0.2, 1.6;
-    Tb.linear() = Eigen::AngleAxisd(0.6, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
-    Ts.translation() << -0.35, -0.1, 1.4;
-    items = {{renderer.addMesh(room), Eigen::Isometry3d::Identity(), 0},
-             {renderer.addMesh(box), Tb, 1},
-             {renderer.addMesh(sphere), Ts, 2}};
-  }
-  Frame frame(const Eigen::Isometry3d& T_world_camera, int index) {
-    const auto f = renderer.render(T_world_camera, items);
-    Frame out;
-    out.index = index;
-    out.depth = f.depth;
-    out.color = f.rgb;
-    out.intrinsics = camera();
-    return out;
-  }
+struct Scene : test::RoomScene {
+  explicit Scene(const gpu::Context& ctx) : RoomScene(ctx, camera(), {.size = {3.0f, 2.5f, 4.0f}}) {}
 };
 
 std::vector<Surfel> download(const gpu::RawBuffer& buffer, uint32_t count) {

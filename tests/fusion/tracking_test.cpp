@@ -11,6 +11,7 @@
 #include "core/fusion/reference/tracking_reference.h"
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
+#include "tests/fusion/room_scene.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
 #include "tests/support/raycast.h"
@@ -25,32 +26,16 @@ Intrinsics camera() { return test::centredCamera(160, 120, 140); }
 
 // A room tiled with a 2-D texture (stripes would leave an aperture problem) with a box and a
 // sphere; the camera looks at the far wall from 2 m.
-struct Scene {
-  Mesh room = synth::makeTexturedBox({8.0f, 6.0f, 4.0f}, synth::tileTexture(256, 3), 1.0f, true);
-  Mesh box = test::makeBox({0.3f, 0.2f, 0.25f});
-  Mesh sphere = test::makeSphere(0.15f, 24, 48);
-  render::ShadedRenderer renderer;
-  std::vector<render::ShadedItem> items;
-
-  Scene(const gpu::Context& ctx, bool wall_only) : renderer(ctx, camera()) {
-    items = {{renderer.addMesh(room), Eigen::Isometry3d::Identity(), 0}};
-    if (wall_only) return;
-    Eigen::Isometry3d Tb = Eigen::Isometry3d::Identity(), Ts = Tb;
-    Tb.translation() << 0.3, 0.2, 1.4;
-    Tb.linear() = Eigen::AngleAxisd(0.6, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
-    Ts.translation() << -0.35, -0.1, 1.2;
-    items.push_back({renderer.addMesh(box), Tb, 1});
-    items.push_back({renderer.addMesh(sphere), Ts, 2});
-  }
-  Frame frame(const Eigen::Isometry3d& T_world_camera, int index) {
-    const auto f = renderer.render(T_world_camera, items);
-    Frame out;
-    out.index = index;
-    out.depth = f.depth;
-    out.color = f.rgb;
-    out.intrinsics = camera();
-    return out;
-  }
+struct Scene : test::RoomScene {
+  Scene(const gpu::Context& ctx, bool wall_only)
+      : RoomScene(ctx, camera(),
+                  {.size = {8.0f, 6.0f, 4.0f},
+                   .texture_px = 256,
+                   .texture_seed = 3,
+                   .texture_repeat_m = 1.0f,
+                   .box_z = 1.4,
+                   .sphere_z = 1.2,
+                   .wall_only = wall_only}) {}
 };
 
 Eigen::Isometry3d shifted(double tx, double ty, double rz_deg) {
