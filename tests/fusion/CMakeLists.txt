@@ -2,7 +2,7 @@ vklabel_add_test(vklabel_fusion_tests
   SOURCES fusion_test.cpp tracking_test.cpp
   LIBS vklabel::fusion vklabel::fusion_reference vklabel::render vklabel::synth vklabel::io vklabel::eval)
 vklabel_add_test(vklabel_fusion_parity_tests
-  SOURCES kernel_parity_test.cpp
+  SOURCES predict_parity_test.cpp fuse_parity_test.cpp
   LIBS vklabel::fusion vklabel::fusion_reference vklabel::render vklabel::synth)
 
 vklabel_add_test(vklabel_fusion_loop_tests

@@ -3,7 +3,7 @@
 // predict_refresh, map_subsample, intensity, fuse_associate, fuse_update, fuse_append, fuse_cleanup,
 // surfel_gather): the same association rules, thresholds and encodings (half-float
 // confidence/radius, octahedral normals, RGB8) in float, one function per kernel pass. They
-// define what the GPU computes; tests/fusion/kernel_parity_test.cpp compares them with
+// define what the GPU computes; tests/fusion/{predict,fuse}_parity_test.cpp compare them with
 // tolerances. Maps are row-major, pixel = v * width + u, as on the GPU.
 #include <Eigen/Geometry>
 #include <vector>
