@@ -15,7 +15,7 @@
 #include "core/fusion/preprocess.h"
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
-#include "tests/fusion/room_scene.h"
+#include "tests/fusion/stage_fixtures.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
 #include "tests/support/raycast.h"
@@ -54,18 +54,13 @@ inline void upload(fusion::SurfelStore& store, const std::vector<Surfel>& surfel
 }
 
 // The fusion stages on one store, as FusionEngine runs them.
-struct Rig {
-  FusionConfig config;
-  fusion::SurfelStore surfels;
-  fusion::Preprocessor preprocessor;
-  fusion::ModelPredictor predictor;
-  fusion::Fuser fuser;
+struct Rig : test::FusionStages {
   fusion::PreprocessedFrame frame;
   fusion::ModelPrediction index, prediction;  // fusion's index map; the tracking prediction refreshed from it
 
   Rig(const gpu::Context& ctx, const FusionConfig& c)
-      : config(c), surfels(ctx, c.capacity), preprocessor(ctx, c), predictor(ctx, c, camera()), fuser(ctx, c, camera()),
-        frame(ctx, camera()), index(ctx, camera()), prediction(ctx, camera()) {}
+      : FusionStages(ctx, c, camera(), c.capacity), frame(ctx, camera()), index(ctx, camera()),
+        prediction(ctx, camera()) {}
   // Preprocesses f and predicts the index map at T (all active surfels), ready for fuser.run.
   void prepare(const Frame& f, const Eigen::Isometry3d& T, uint32_t time) {
     preprocessor.run(f, frame);

@@ -11,7 +11,7 @@
 #include "core/fusion/reference/tracking_reference.h"
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
-#include "tests/fusion/room_scene.h"
+#include "tests/fusion/stage_fixtures.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
 #include "tests/support/raycast.h"
@@ -46,18 +46,12 @@ Eigen::Isometry3d shifted(double tx, double ty, double rz_deg) {
 }
 
 // Frame 0 fused at the identity and predicted there; frame 1 preprocessed: the tracker's inputs.
-struct Rig {
-  FusionConfig config;
-  fusion::SurfelStore surfels;
-  fusion::Preprocessor preprocessor;
-  fusion::ModelPredictor predictor;
-  fusion::Fuser fuser;
+struct Rig : test::FusionStages {
   fusion::PreprocessedFrame f0, f1;
   fusion::ModelPrediction model;
 
   Rig(const gpu::Context& ctx, Scene& scene, const Eigen::Isometry3d& T1, const FusionConfig& c = {})
-      : config(c), surfels(ctx, 200000), preprocessor(ctx, c), predictor(ctx, c, camera()), fuser(ctx, c, camera()),
-        f0(ctx, camera()), f1(ctx, camera()), model(ctx, camera()) {
+      : FusionStages(ctx, c, camera(), 200000), f0(ctx, camera()), f1(ctx, camera()), model(ctx, camera()) {
     preprocessor.run(scene.frame(Eigen::Isometry3d::Identity(), 0), f0);
     predictor.run(surfels, Eigen::Isometry3d::Identity(), 0, 0.0f, model);
     fuser.run(f0, Eigen::Isometry3d::Identity(), 0, model, surfels);

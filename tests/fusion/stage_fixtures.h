@@ -1,10 +1,16 @@
 #pragma once
-// A textured room with a box and a sphere (slanted, curved and occluding surfaces), rendered as
-// RGB-D frames by the shaded renderer, for the stage tests (kernel parity, tracking).
+// What the stage tests (kernel parity, tracking) share: a textured room with a box and a sphere
+// (slanted, curved and occluding surfaces) rendered as RGB-D frames, and the stages that build
+// a map on one surfel store.
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <vector>
 
+#include "core/fusion/fuse.h"
+#include "core/fusion/fusion_config.h"
+#include "core/fusion/maps.h"
+#include "core/fusion/predict.h"
+#include "core/fusion/preprocess.h"
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
 #include "core/types/frame.h"
@@ -50,6 +56,18 @@ struct RoomScene {
     out.intrinsics = K;
     return out;
   }
+};
+
+// The stages up to fusion on one surfel store of `capacity` surfels, for frames of K.
+struct FusionStages {
+  fusion::FusionConfig config;
+  fusion::SurfelStore surfels;
+  fusion::Preprocessor preprocessor;
+  fusion::ModelPredictor predictor;
+  fusion::Fuser fuser;
+
+  FusionStages(const gpu::Context& ctx, const fusion::FusionConfig& c, const Intrinsics& K, uint32_t capacity)
+      : config(c), surfels(ctx, capacity), preprocessor(ctx, c), predictor(ctx, c, K), fuser(ctx, c, K) {}
 };
 
 }  // namespace vklabel::test
