@@ -1,14 +1,18 @@
 add_library(vklabel_fusion STATIC
   fusion_config.cpp
-  stages.cpp
-  tracking_reference.cpp
-  fusion_reference.cpp
+  maps.cpp
+  pipeline_desc.cpp
+  preprocess.cpp
+  predict.cpp
+  track.cpp
+  fuse.cpp
   fusion_engine.cpp
-  deformation_graph.cpp
-  ferns.cpp
-  loop_closure.cpp
+  fuse_job.cpp
+  loop/deformation_graph.cpp
+  loop/ferns.cpp
+  loop/loop_closure.cpp
 )
-target_link_libraries(vklabel_fusion PUBLIC vklabel::gpu vklabel::kernels PRIVATE vklabel::warnings vklabel::io Ceres::ceres)
+target_link_libraries(vklabel_fusion PUBLIC vklabel::gpu vklabel::kernels vklabel::io PRIVATE vklabel::warnings vklabel::scene Ceres::ceres)
 vklabel_add_shaders(
   TARGET vklabel_fusion
   NAMESPACE vklabel::fusion::shaders
@@ -34,3 +38,5 @@ vklabel_add_shaders(
     shaders/track_terms.comp
 )
 add_library(vklabel::fusion ALIAS vklabel_fusion)
+
+add_subdirectory(reference)

@@ -11,8 +11,11 @@ add_executable(vklabel
   bench_render.cpp
   peer.cpp
   cmd_fuse.cpp
+  fuse_options.cpp
+  bench/bench_fuse.cpp
+  bench/bench_loop.cpp
   cmd_align.cpp
   bench_icp.cpp
 )
-target_link_libraries(vklabel PRIVATE vklabel::warnings vklabel::gpu vklabel::kernels vklabel::io vklabel::eval vklabel::synth vklabel::export nlohmann_json::nlohmann_json vklabel::fusion vklabel::scene vklabel::align vklabel::mesh CLI11::CLI11)
+target_link_libraries(vklabel PRIVATE vklabel::warnings vklabel::gpu vklabel::kernels vklabel::io vklabel::eval vklabel::synth vklabel::export nlohmann_json::nlohmann_json vklabel::fusion vklabel::fusion_reference vklabel::scene vklabel::align vklabel::mesh CLI11::CLI11)
 set_target_properties(vklabel PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

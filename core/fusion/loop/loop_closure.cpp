@@ -1,4 +1,4 @@
-#include "core/fusion/loop_closure.h"
+#include "core/fusion/loop/loop_closure.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "core/fusion/layout.h"
+#include "core/fusion/pipeline_desc.h"
 #include "core/fusion/shaders.h"
 
 namespace vklabel::fusion {
