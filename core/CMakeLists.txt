@@ -4,6 +4,7 @@ target_include_directories(vklabel_types INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vklabel_types INTERFACE Eigen3::Eigen)
 add_library(vklabel::types ALIAS vklabel_types)
 
+add_subdirectory(util)
 add_subdirectory(gpu)
 add_subdirectory(kernels)
 add_subdirectory(render)

@@ -25,6 +25,7 @@ function(vklabel_add_test name)
                        PROPERTIES TIMEOUT 600)
 endfunction()
 
+add_subdirectory(util)
 add_subdirectory(io)
 add_subdirectory(eval)
 add_subdirectory(gpu)

@@ -23,5 +23,5 @@ add_library(vklabel_align STATIC
 target_include_directories(vklabel_align PRIVATE ${NANOFLANN_INCLUDE_DIR})
 target_link_libraries(vklabel_align
   PUBLIC vklabel::types vklabel::scene
-  PRIVATE vklabel::warnings vklabel::mesh vklabel::eval vklabel::io Threads::Threads)
+  PRIVATE vklabel::warnings vklabel::mesh vklabel::eval vklabel::io vklabel::util)
 add_library(vklabel::align ALIAS vklabel_align)

@@ -70,7 +70,7 @@ class BopExporter : public Exporter {
 
   std::string colorImagePath(int index) const override { return image("rgb", index); }
 
-  void writeFrame(const ExportFrame& f, JobPool& jobs) override {
+  void writeFrame(const ExportFrame& f, util::ThreadPool& jobs) override {
     jobs.submit([this, f] {
       const render::LabelFrame& L = *f.labels;
       writeColorPng(image("rgb", f.index), f);

@@ -75,7 +75,7 @@ class CocoExporter : public Exporter {
     return (fs::path(dir_) / "images" / (padded(index, 6) + ".png")).string();
   }
 
-  void writeFrame(const ExportFrame& f, JobPool& jobs) override {
+  void writeFrame(const ExportFrame& f, util::ThreadPool& jobs) override {
     jobs.submit([this, f] {
       const render::LabelFrame& L = *f.labels;
       if (!images_) writeColorPng(colorImagePath(f.index), f);

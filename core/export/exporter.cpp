@@ -18,7 +18,7 @@ const char* formatName(Format f) {
 }
 
 void queueExports(std::shared_ptr<const render::LabelBatch> batch, const std::function<ExportFrame(uint32_t)>& frame,
-                  const std::vector<std::unique_ptr<Exporter>>& exporters, JobPool& jobs) {
+                  const std::vector<std::unique_ptr<Exporter>>& exporters, util::ThreadPool& jobs) {
   for (uint32_t f = 0; f < batch->size(); ++f)
     jobs.submit([&exporters, &jobs, batch, f, ef = frame(f)]() mutable {
       ef.labels = std::make_shared<const render::LabelFrame>(batch->frame(f));

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "core/export/job_pool.h"
+#include "core/util/thread_pool.h"
 #include "core/render/label_renderer.h"
 #include "core/types/frame.h"
 #include "core/types/intrinsics.h"
@@ -97,7 +97,7 @@ class Exporter {
   virtual std::string colorImagePath(int index) const = 0;
   // Queues the frame's encodes and writes, including its per-frame record (a small JSON in the
   // format's hidden .frames/ folder from which finish() builds the per-scene files).
-  virtual void writeFrame(const ExportFrame& frame, JobPool& jobs) = 0;
+  virtual void writeFrame(const ExportFrame& frame, util::ThreadPool& jobs) = 0;
   // Writes the per-scene files from every per-frame record on disk; call after jobs.wait().
   virtual void finish() = 0;
 };
@@ -107,7 +107,7 @@ class Exporter {
 // (their writes run on that job's thread). frame(f) gives frame f of the batch without labels
 // or colour PNG.
 void queueExports(std::shared_ptr<const render::LabelBatch> batch, const std::function<ExportFrame(uint32_t)>& frame,
-                  const std::vector<std::unique_ptr<Exporter>>& exporters, JobPool& jobs);
+                  const std::vector<std::unique_ptr<Exporter>>& exporters, util::ThreadPool& jobs);
 
 // The exporters of scene.formats (COCO last). Checks the scene against each format's limits
 // (e.g. LabelFusion's 8-bit labels) and throws vklabel::Error naming the offending object;

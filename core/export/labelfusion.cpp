@@ -84,7 +84,7 @@ class LabelFusionExporter : public Exporter {
 
   std::string colorImagePath(int index) const override { return base(index) + "_rgb.png"; }
 
-  void writeFrame(const ExportFrame& f, JobPool& jobs) override {
+  void writeFrame(const ExportFrame& f, util::ThreadPool& jobs) override {
     jobs.submit([this, f] {
       const std::string b = base(f.index);
       const render::LabelFrame& L = *f.labels;

@@ -218,7 +218,7 @@ RenderSummary renderScene(const gpu::Context& ctx, const RenderOptions& o, const
   summary.device = ctx.info().name;
   summary.frames_in_range = end - first;
   summary.skipped = summary.frames_in_range - int(todo.size());
-  JobPool jobs(o.jobs);  // after the renderer: destroyed first, so no job outlives its batch
+  util::ThreadPool jobs(o.jobs);  // after the renderer: destroyed first, so no job outlives its batch
   auto since = [](auto t) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count(); };
   const auto t_render = std::chrono::steady_clock::now();
   if (observer.start) observer.start({0, int(todo.size()), 0.0});

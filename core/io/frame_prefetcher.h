@@ -4,6 +4,9 @@
 // instead of leaving the GPU idle between frames. Frames come back in order. An error while
 // reading a frame is rethrown by the next() call that would have returned it, after the frames
 // before it; the reader then stops.
+// Its own thread rather than util::ThreadPool: it is one long-lived producer that reads the log
+// in order (a FrameSource is read by one thread), held back by the consumer, not a set of
+// independent jobs.
 #include <condition_variable>
 #include <cstddef>
 #include <deque>

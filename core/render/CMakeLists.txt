@@ -3,7 +3,7 @@ add_library(vklabel_render STATIC
   raster_clusters.cpp
   shaded_renderer.cpp
 )
-target_link_libraries(vklabel_render PUBLIC vklabel::gpu PRIVATE vklabel::warnings vklabel::mesh)
+target_link_libraries(vklabel_render PUBLIC vklabel::gpu PRIVATE vklabel::warnings vklabel::mesh vklabel::util)
 vklabel_add_shaders(
   TARGET vklabel_render
   NAMESPACE vklabel::render::shaders

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <condition_variable>
 #include <deque>
-#include <exception>
 #include <mutex>
 #include <optional>
 #include <span>
@@ -18,6 +17,7 @@
 #include "core/render/raster_clusters.h"
 #include "core/render/layout.h"
 #include "core/render/shaders.h"
+#include "core/util/thread_pool.h"
 
 namespace vklabel::render {
 
@@ -444,30 +444,19 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
   std::vector<LabelFrame> out(T_world_camera.size());
   // Unpacking labels and masks costs more CPU per frame than the GPU spends on it (on real GPUs),
   // so frames of a batch are assembled on several threads.
-  const uint32_t max_threads =
-      config_.unpack_threads ? config_.unpack_threads : std::max(1u, std::thread::hardware_concurrency());
+  const uint32_t threads = std::min(
+      config_.batch, config_.unpack_threads ? config_.unpack_threads : std::max(1u, std::thread::hardware_concurrency()));
+  std::optional<util::ThreadPool> pool;
+  if (threads > 1) pool.emplace(threads);
   renderStream(T_world_camera, items, sensor_depth, with_masks, [&](std::shared_ptr<const LabelBatch> batch) {
-    const uint32_t frames = batch->size(), threads = std::min(frames, max_threads);
+    const uint32_t frames = batch->size();
     auto assemble = [&](uint32_t f) { out[batch->first() + f] = batch->frame(f); };
-    if (threads <= 1) {
+    if (!pool || frames <= 1) {
       for (uint32_t f = 0; f < frames; ++f) assemble(f);
       return;
     }
-    // assemble() only allocates and copies; an allocation failure ends the worker with the
-    // exception, which is rethrown here once every worker has stopped.
-    std::vector<std::exception_ptr> errors(threads);
-    std::vector<std::thread> workers;
-    for (uint32_t t = 0; t < threads; ++t)
-      workers.emplace_back([&, t] {
-        try {
-          for (uint32_t f = t; f < frames; f += threads) assemble(f);
-        } catch (...) {
-          errors[t] = std::current_exception();
-        }
-      });
-    for (auto& w : workers) w.join();
-    for (const auto& e : errors)
-      if (e) std::rethrow_exception(e);
+    for (uint32_t f = 0; f < frames; ++f) pool->submit([&assemble, f] { assemble(f); });
+    pool->wait();  // before the batch's memory goes back to the renderer
   });
   return out;
 }

@@ -7,5 +7,5 @@ add_library(vklabel_synth STATIC
 )
 target_link_libraries(vklabel_synth
   PUBLIC vklabel::types vklabel::gpu
-  PRIVATE vklabel::warnings vklabel::render vklabel::io vklabel::mesh vklabel::scene)
+  PRIVATE vklabel::warnings vklabel::render vklabel::io vklabel::mesh vklabel::scene vklabel::util)
 add_library(vklabel::synth ALIAS vklabel_synth)

@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <future>
 #include <random>
 
 #include "core/io/camera_file.h"
@@ -14,6 +13,7 @@
 #include "core/scene/scene.h"
 #include "core/synth/synth.h"
 #include "core/types/error.h"
+#include "core/util/thread_pool.h"
 
 namespace vklabel::synth {
 
@@ -106,7 +106,7 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
 
     std::string rgb_txt = "# color images\n# file: vklabel synth\n# timestamp filename\n";
     std::string depth_txt = "# depth maps\n# file: vklabel synth\n# timestamp filename\n";
-    std::vector<std::future<void>> writes;
+    util::ThreadPool writes(2, 1);  // PNG encoding on two threads, one more frame waiting
     std::mt19937 color_rng(c.seed + 7u);
     for (int i = 0; i < c.frames; ++i) {
       const Eigen::Isometry3d& T_wc = layout.trajectory.poses[size_t(i)].T_world_camera;
@@ -138,23 +138,17 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
       rgb_txt += line;
       std::snprintf(line, sizeof(line), "%.6f depth/%s.png\n", t, name);
       depth_txt += line;
-      // PNG encoding on worker threads; at most two frames in flight.
-      if (writes.size() >= 2) {
-        writes.front().get();
-        writes.erase(writes.begin());
-      }
-      writes.push_back(std::async(std::launch::async, [dir, name = std::string(name), rgb = std::move(f.rgb),
-                                                       depth = toDepthPng(noisy), exact = toDepthPng(f.depth),
-                                                       cls = labels.class_ids, inst = labels.instance_ids] {
+      writes.submit([dir, name = std::string(name), rgb = std::move(f.rgb), depth = toDepthPng(noisy),
+                     exact = toDepthPng(f.depth), cls = labels.class_ids, inst = labels.instance_ids] {
         io::writePngRgb8((dir / "log" / "rgb" / (name + ".png")).string(), rgb);
         io::writePngU16((dir / "log" / "depth" / (name + ".png")).string(), depth);
         io::writePngU16((dir / "gt" / (name + "-depth.png")).string(), exact);
         io::writePngU16((dir / "gt" / (name + "-class.png")).string(), cls);
         io::writePngU16((dir / "gt" / (name + "-instance.png")).string(), inst);
-      }));
+      });
       if (progress) progress(i + 1, c.frames);
     }
-    for (auto& w : writes) w.get();
+    writes.wait();
     writeText((dir / "log" / "rgb.txt").string(), rgb_txt);
     writeText((dir / "log" / "depth.txt").string(), depth_txt);
     io::writeTumTrajectory((dir / "log" / "groundtruth.txt").string(), layout.trajectory);

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
-#include <atomic>
 #include <set>
 
 #include "core/export/exporter.h"
@@ -159,21 +158,6 @@ TEST(ExportFormats, CocoRleIsColumnMajorStartingWithZeros) {
   EXPECT_EQ(exporters::cocoRle(m), (std::vector<uint32_t>{0, 5, 1}));
   EXPECT_EQ(exporters::cocoRle(ImageGray8(3, 2, 0)), (std::vector<uint32_t>{6}));
   EXPECT_EQ(exporters::cocoRle(ImageGray8(3, 2, 1)), (std::vector<uint32_t>{0, 6}));
-}
-
-// Jobs that submit jobs (a frame's job running the exporters) finish even with a queue of one
-// that the outer jobs keep full; an inner job's exception fails its outer job and reaches wait().
-TEST(ExportJobPool, JobsSubmittedFromJobsRunOnTheirThread) {
-  exporters::JobPool jobs(2, 1);
-  std::atomic<int> inner{0};
-  for (int i = 0; i < 20; ++i)
-    jobs.submit([&] {
-      for (int k = 0; k < 3; ++k) jobs.submit([&] { ++inner; });
-    });
-  jobs.wait();
-  EXPECT_EQ(inner, 60);
-  jobs.submit([&] { jobs.submit([] { throw Error("inner job failed"); }); });
-  EXPECT_THROW(jobs.wait(), Error);
 }
 
 TEST_F(ExportTest, LabelFusionFilesAndPosesAreTheGroundTruth) {

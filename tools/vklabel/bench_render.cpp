@@ -171,7 +171,7 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   auto measure = [&](uint32_t batch, bool full, int passes, render::LabelRaster raster = render::LabelRaster::Auto) {
     std::vector<render::RenderItem> items;
     auto r = makeRenderer(batch, full, items, raster);
-    exporters::JobPool unpack(o.jobs);  // after the renderer: no job outlives its batch
+    util::ThreadPool unpack(o.jobs);  // after the renderer: no job outlives its batch
     const size_t warm = std::min<size_t>(batch, poses.size());
     r->render(slice(0, warm), items, sensorSlice(0, warm), full);  // pipeline compilation, buffer allocation
     std::vector<std::pair<double, std::array<double, 4>>> runs;
@@ -252,7 +252,7 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   std::vector<render::RenderItem> items_ld, items_full;
   auto r_ld = makeRenderer(ld_batch, false, items_ld);
   auto r_full = makeRenderer(write_batch, true, items_full);
-  exporters::JobPool jobs(o.jobs);
+  util::ThreadPool jobs(o.jobs);
   double fps_written = 0.0, gpu_written = 0.0;
   render::LabelRenderer::StreamTimes stream{};
   std::atomic<int64_t> labels_ns{0}, depth_ns{0}, write_ns{0};

@@ -1,20 +1,20 @@
-#include "core/export/job_pool.h"
+#include "core/util/thread_pool.h"
 
 #include <algorithm>
 
-namespace vklabel::exporters {
+namespace vklabel::util {
 
 namespace {
-thread_local const JobPool* current_pool = nullptr;  // the pool whose worker this thread is
+thread_local const ThreadPool* current_pool = nullptr;  // the pool whose worker this thread is
 }
 
-JobPool::JobPool(unsigned threads, size_t max_queued) {
+ThreadPool::ThreadPool(unsigned threads, size_t max_queued) {
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   max_queued_ = max_queued ? max_queued : 4 * size_t(threads);
   for (unsigned i = 0; i < threads; ++i) workers_.emplace_back([this] { run(); });
 }
 
-JobPool::~JobPool() {
+ThreadPool::~ThreadPool() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     stop_ = true;
@@ -24,7 +24,7 @@ JobPool::~JobPool() {
   for (auto& t : workers_) t.join();
 }
 
-void JobPool::rethrowLocked(std::unique_lock<std::mutex>& lock) {
+void ThreadPool::rethrowLocked(std::unique_lock<std::mutex>& lock) {
   if (!error_) return;
   std::exception_ptr e = error_;
   error_ = nullptr;  // reported once; the pool stays usable for clean-up
@@ -32,7 +32,7 @@ void JobPool::rethrowLocked(std::unique_lock<std::mutex>& lock) {
   std::rethrow_exception(e);
 }
 
-void JobPool::submit(std::function<void()> job) {
+void ThreadPool::submit(std::function<void()> job) {
   if (current_pool == this) {
     job();  // an exception fails the calling job
     return;
@@ -45,13 +45,13 @@ void JobPool::submit(std::function<void()> job) {
   work_.notify_one();
 }
 
-void JobPool::wait() {
+void ThreadPool::wait() {
   std::unique_lock<std::mutex> lock(mutex_);
   idle_.wait(lock, [&] { return (queue_.empty() && running_ == 0) || (error_ && running_ == 0); });
   rethrowLocked(lock);
 }
 
-void JobPool::run() {
+void ThreadPool::run() {
   current_pool = this;
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
@@ -80,4 +80,32 @@ void JobPool::run() {
   }
 }
 
-}  // namespace vklabel::exporters
+int workerCount(int threads, size_t items, size_t min_per_worker) {
+  const int hw = std::max(1, int(std::thread::hardware_concurrency()));
+  const int want = threads > 0 ? threads : hw;
+  const size_t by_size = std::max<size_t>(1, items / std::max<size_t>(1, min_per_worker));
+  return int(std::min<size_t>(size_t(want), by_size));
+}
+
+void parallelChunks(size_t n, int workers, const std::function<void(size_t, size_t, int)>& fn) {
+  if (workers <= 1 || n < 2) {
+    fn(size_t(0), n, 0);
+    return;
+  }
+  ThreadPool pool(unsigned(workers - 1), size_t(workers));
+  const size_t chunk = (n + size_t(workers) - 1) / size_t(workers);
+  for (int w = 1; w < workers; ++w) {
+    const size_t b = std::min(n, size_t(w) * chunk), e = std::min(n, b + chunk);
+    pool.submit([&fn, b, e, w] { fn(b, e, w); });
+  }
+  std::exception_ptr failed;
+  try {
+    fn(size_t(0), std::min(n, chunk), 0);
+  } catch (...) {
+    failed = std::current_exception();
+  }
+  pool.wait();  // the other chunks use fn's captures: they end before an exception leaves
+  if (failed) std::rethrow_exception(failed);
+}
+
+}  // namespace vklabel::util
