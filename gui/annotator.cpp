@@ -141,7 +141,7 @@ void Annotator::setStatus(const std::string& text) {
 
 void Annotator::reloadObjects() {
   const std::string path = scene_.path(scene_.files.objects);
-  objects_ = fs::exists(path) ? scene::loadObjects(path) : std::vector<scene::PlacedObject>{};
+  objects_ = fs::exists(path) ? scene::loadObjects(path) : std::vector<ObjectInstance>{};
 }
 
 void Annotator::updateTarget() { target_ = align::makeTarget(cloud_, scene_.T_world_table); }
@@ -295,7 +295,7 @@ void Annotator::clickMap(const Pick& pick) {
   if (pick.mesh >= 0) {
     int k = 0;
     for (const auto& o : objects_)
-      if (k++ == pick.mesh) return selectInstance(o.instance.instance_id);
+      if (k++ == pick.mesh) return selectInstance(o.instance_id);
   }
   selected_ = 0;
 }
@@ -329,13 +329,13 @@ void Annotator::propose(const align::PoseFit& fit, const std::string& method, co
 void Annotator::accept() {
   if (!proposal_) return setStatus("nothing to accept");
   pushHistory();
-  const scene::PlacedObject p =
+  const ObjectInstance p =
       align::addAlignedObject(scene_, library_.get(chosen_), proposal_->fit.T_world_object, proposal_->fit.quality,
                               proposal_->method);
   reloadObjects();
-  selected_ = p.instance.instance_id;
+  selected_ = p.instance_id;
   setTool(Tool::None);
-  setStatus("accepted instance " + std::to_string(p.instance.instance_id) + " (" + p.instance.object +
+  setStatus("accepted instance " + std::to_string(p.instance_id) + " (" + p.object +
             "), saved to " + scene_.files.objects);
 }
 
@@ -385,7 +385,7 @@ void Annotator::undo() {
   restore(history_.back());
   history_.pop_back();
   // The selection stays when the undone step kept its object (a move, a rename).
-  const auto kept = [&](const scene::PlacedObject& o) { return o.instance.instance_id == selected_; };
+  const auto kept = [&](const ObjectInstance& o) { return o.instance_id == selected_; };
   if (std::none_of(objects_.begin(), objects_.end(), kept)) selected_ = 0;
   setStatus("undone (saved)");
 }
@@ -394,7 +394,7 @@ std::optional<Annotator::EditTarget> Annotator::editTarget() const {
   if (proposal_) return EditTarget{proposal_->fit.T_world_object, chosen_};
   if (tool_ != Tool::None) return std::nullopt;
   for (const auto& o : objects_)
-    if (o.instance.instance_id == selected_) return EditTarget{o.instance.T_world_object, o.instance.object};
+    if (o.instance_id == selected_) return EditTarget{o.T_world_object, o.object};
   return std::nullopt;
 }
 
@@ -403,11 +403,11 @@ Eigen::Matrix3d Annotator::frameAxes() const {
 }
 
 void Annotator::replaceSelectedPose(const Eigen::Isometry3d& T_world_object,
-                                    const std::optional<scene::FitStats>& fit) {
+                                    const std::optional<FitStats>& fit) {
   pushHistory();
-  std::vector<scene::PlacedObject> objects = objects_;
+  std::vector<ObjectInstance> objects = objects_;
   for (auto& o : objects)
-    if (o.instance.instance_id == selected_) o.instance.T_world_object = T_world_object, o.fit = fit;
+    if (o.instance_id == selected_) o.T_world_object = T_world_object, o.fit = fit;
   scene::saveObjects(scene_.path(scene_.files.objects), objects);
   reloadObjects();
 }
@@ -462,7 +462,7 @@ void Annotator::rerunIcp() {
       return;
     }
     const align::FitQuality& q = fit.quality;
-    replaceSelectedPose(fit.T_world_object, scene::FitStats{q.rmse_m, q.inlier_fraction, q.overlap, q.passed, "ICP"});
+    replaceSelectedPose(fit.T_world_object, FitStats{q.rmse_m, q.inlier_fraction, q.overlap, q.passed, "ICP"});
     char buf[160];
     std::snprintf(buf, sizeof(buf),
                   "instance %d refined by ICP: RMSE %.2f mm, inliers %.1f %%, overlap %.1f %% -> %s (saved; U undoes)",
@@ -476,27 +476,27 @@ void Annotator::rerunIcp() {
 void Annotator::selectInstance(int instance_id) {
   selected_ = instance_id;
   for (const auto& o : objects_)
-    if (o.instance.instance_id == instance_id) return setStatus("selected instance " + std::to_string(instance_id) + " (" + o.instance.object + ")");
+    if (o.instance_id == instance_id) return setStatus("selected instance " + std::to_string(instance_id) + " (" + o.object + ")");
 }
 
 void Annotator::deleteSelected() {
   if (!selected_) return setStatus("select an object first");
   pushHistory();
-  const scene::PlacedObject p = align::removeAlignedObject(scene_, selected_);
+  const ObjectInstance p = align::removeAlignedObject(scene_, selected_);
   reloadObjects();
   selected_ = 0;
-  setStatus("deleted instance " + std::to_string(p.instance.instance_id) + " (saved; U undoes)");
+  setStatus("deleted instance " + std::to_string(p.instance_id) + " (saved; U undoes)");
 }
 
 void Annotator::renameSelected() {
   if (!selected_ || chosen_.empty()) return setStatus("select an object and choose the new object in the library");
   const ObjectClass& object = library_.get(chosen_);
   pushHistory();
-  std::vector<scene::PlacedObject> objects = objects_;
+  std::vector<ObjectInstance> objects = objects_;
   for (auto& o : objects)
-    if (o.instance.instance_id == selected_) {
-      o.instance.object = object.name;
-      o.instance.class_id = object.label;
+    if (o.instance_id == selected_) {
+      o.object = object.name;
+      o.class_id = object.label;
       o.mesh_path = object.mesh_path;
     }
   scene::saveObjects(scene_.path(scene_.files.objects), objects);
@@ -589,10 +589,10 @@ ViewContent Annotator::mapContent() {
   const Eigen::Isometry3d drag = drag_ ? drag_->motion : Eigen::Isometry3d::Identity();
   // Placed objects first: their draw index is their pick index (see clickMap).
   for (const auto& o : objects_) {
-    const bool selected = o.instance.instance_id == selected_;
+    const bool selected = o.instance_id == selected_;
     const Eigen::Isometry3d moving = selected && !proposal_ ? drag : Eigen::Isometry3d::Identity();
-    c.meshes.push_back({meshId(o.mesh_path), moving * o.instance.T_world_object,
-                        objectColor(o.instance.instance_id, selected ? 0.5f : 1.0f)});
+    c.meshes.push_back({meshId(o.mesh_path), moving * o.T_world_object,
+                        objectColor(o.instance_id, selected ? 0.5f : 1.0f)});
   }
   if (scene_.T_world_table && tool_ == Tool::Table) c.meshes.push_back({table_mesh_, *scene_.T_world_table, {0.2f, 0.6f, 1.0f, 0.35f}});
   if (proposal_)
@@ -635,7 +635,7 @@ void Annotator::renderReview() {
   for (const auto& o : objects_) {
     auto it = label_mesh_ids_.find(o.mesh_path);
     if (it == label_mesh_ids_.end()) it = label_mesh_ids_.emplace(o.mesh_path, labels_->addMesh(*meshes_.get(o.mesh_path))).first;
-    items.push_back({it->second, o.instance.T_world_object, uint16_t(o.instance.class_id), uint16_t(o.instance.instance_id)});
+    items.push_back({it->second, o.T_world_object, uint16_t(o.class_id), uint16_t(o.instance_id)});
   }
   const render::LabelFrame lf =
       labels_->renderOne(trajectory_->poses[size_t(review_frame_)].T_world_camera, items, &frame.depth, false);

@@ -122,7 +122,7 @@ class Annotator {
   // --- state, for the panel and tests ---
   const scene::Scene& scene() const { return scene_; }
   const mesh::ObjectLibrary& library() const { return library_; }
-  const std::vector<scene::PlacedObject>& objects() const { return objects_; }
+  const std::vector<ObjectInstance>& objects() const { return objects_; }
   Tool tool() const { return tool_; }
   const std::string& chosenObject() const { return chosen_; }
   int selected() const { return selected_; }
@@ -146,7 +146,7 @@ class Annotator {
 
  private:
   struct History {
-    std::vector<scene::PlacedObject> objects;
+    std::vector<ObjectInstance> objects;
     std::optional<Eigen::Isometry3d> T_world_table;
   };
   struct EditTarget {
@@ -155,7 +155,7 @@ class Annotator {
   };
   std::optional<EditTarget> editTarget() const;
   Eigen::Matrix3d frameAxes() const;
-  void replaceSelectedPose(const Eigen::Isometry3d& T_world_object, const std::optional<scene::FitStats>& fit);
+  void replaceSelectedPose(const Eigen::Isometry3d& T_world_object, const std::optional<FitStats>& fit);
   void pushHistory();
   void restore(const History& h);
   void reloadObjects();
@@ -178,7 +178,7 @@ class Annotator {
   align::SceneCloud cloud_;
   align::AlignTarget target_;
   std::optional<Trajectory> trajectory_;
-  std::vector<scene::PlacedObject> objects_;
+  std::vector<ObjectInstance> objects_;
   std::map<std::string, align::ModelCloud> models_;  // by library name
   std::map<std::string, uint32_t> mesh_ids_;         // by mesh path, in scene_gpu_
   std::unique_ptr<SceneGpu> scene_gpu_;

@@ -320,13 +320,13 @@ void drawPanel(Annotator& a, char* filter, size_t filter_size) {
     for (const auto& o : a.objects()) {
       ImGui::TableNextRow();
       ImGui::TableNextColumn();
-      const std::string id = std::to_string(o.instance.instance_id);
-      if (ImGui::Selectable(id.c_str(), o.instance.instance_id == a.selected(), ImGuiSelectableFlags_SpanAllColumns))
-        a.selectInstance(o.instance.instance_id);
+      const std::string id = std::to_string(o.instance_id);
+      if (ImGui::Selectable(id.c_str(), o.instance_id == a.selected(), ImGuiSelectableFlags_SpanAllColumns))
+        a.selectInstance(o.instance_id);
       ImGui::TableNextColumn();
-      ImGui::TextUnformatted(o.instance.object.c_str());
+      ImGui::TextUnformatted(o.object.c_str());
       ImGui::TableNextColumn();
-      ImGui::Text("%d", o.instance.class_id);
+      ImGui::Text("%d", o.class_id);
       ImGui::TableNextColumn();
       ImGui::TextUnformatted(o.fit ? (o.fit->passed ? o.fit->method.c_str() : "FAIL") : "-");
     }

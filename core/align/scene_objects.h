@@ -13,15 +13,15 @@
 namespace vklabel::align {
 
 // The smallest instance id (1..65535) not used by `objects`; throws when all are taken.
-int nextInstanceId(const std::vector<scene::PlacedObject>& objects);
+int nextInstanceId(const std::vector<ObjectInstance>& objects);
 
 // Appends the object with a new instance id and writes the objects file; returns what was added.
-scene::PlacedObject addAlignedObject(const scene::Scene& scene, const ObjectClass& object,
-                                     const Eigen::Isometry3d& T_world_object, const FitQuality& quality,
-                                     const std::string& method);
+ObjectInstance addAlignedObject(const scene::Scene& scene, const ObjectClass& object,
+                                const Eigen::Isometry3d& T_world_object, const FitQuality& quality,
+                                const std::string& method);
 
 // Removes one instance; throws naming the ids present when there is no such instance.
-scene::PlacedObject removeAlignedObject(const scene::Scene& scene, int instance_id);
+ObjectInstance removeAlignedObject(const scene::Scene& scene, int instance_id);
 
 // Stores the table-up frame in scene.yaml (atomic), keeping everything else.
 void saveTableFrame(const scene::Scene& scene, const Eigen::Isometry3d& T_world_table);

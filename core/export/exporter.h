@@ -18,6 +18,7 @@
 #include "core/types/frame.h"
 #include "core/types/intrinsics.h"
 #include "core/types/mesh.h"
+#include "core/types/object.h"
 #include "core/types/trajectory.h"
 
 namespace vklabel::exporters {
@@ -27,15 +28,6 @@ const char* formatName(Format f);  // "labelfusion", "bop", "coco" (also the fol
 // "labelfusion,bop,coco" in any order; unknown or repeated names throw vklabel::Error.
 std::vector<Format> parseFormats(const std::string& list);
 std::vector<Format> allFormats();
-
-// One placed object, in render order (== render::LabelFrame::objects order, == BOP gt_id).
-struct ExportObject {
-  std::string name;  // object library key
-  int class_id = 0;
-  int instance_id = 0;
-  Eigen::Isometry3d T_world_object = Eigen::Isometry3d::Identity();
-  std::string mesh_path;  // absolute
-};
 
 // One object class: BOP obj_id and COCO category (id = class id = library label).
 struct ExportClass {
@@ -49,7 +41,7 @@ struct ExportClass {
 struct ExportScene {
   std::string out_dir;  // labels folder; each format writes out_dir/<formatName>
   Intrinsics intrinsics;
-  std::vector<ExportObject> objects;
+  std::vector<ObjectInstance> objects;  // in render order
   std::vector<ExportClass> classes;  // sorted by id
   // T_world_camera of every log frame, in log order, stamped with the log's timestamps.
   Trajectory trajectory;

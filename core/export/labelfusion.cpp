@@ -35,16 +35,16 @@ class LabelFusionExporter : public Exporter {
   explicit LabelFusionExporter(const ExportScene& s) : scene_(s), dir_((fs::path(s.out_dir) / "labelfusion").string()) {
     for (const auto& o : s.objects)
       VKL_CHECK(o.class_id >= 1 && o.class_id <= 255)
-          << "labelfusion: object '" << o.name << "' (instance " << o.instance_id << ") has class id " << o.class_id
+          << "labelfusion: object '" << o.object << "' (instance " << o.instance_id << ") has class id " << o.class_id
           << ", but LabelFusion's _labels.png is 8-bit (class ids 1..255); renumber the object library or choose "
              "--format bop,coco";
     VKL_CHECK(!s.trajectory.empty()) << "labelfusion: no camera poses";
     // _poses.yaml and registration_result.yaml are keyed by object name; an object placed twice
     // gets "<name>_<instance id>" for each of its instances.
     std::map<std::string, int> uses;
-    for (const auto& o : s.objects) ++uses[o.name];
+    for (const auto& o : s.objects) ++uses[o.object];
     for (const auto& o : s.objects)
-      keys_.push_back(uses[o.name] > 1 ? o.name + "_" + std::to_string(o.instance_id) : o.name);
+      keys_.push_back(uses[o.object] > 1 ? o.object + "_" + std::to_string(o.instance_id) : o.object);
     T_cam0_world_ = s.trajectory.poses.front().T_world_camera.inverse();
   }
 

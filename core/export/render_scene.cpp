@@ -109,17 +109,17 @@ LoadedScene load(const RenderOptions& o, const RenderObserver& observer) {
   std::map<int, ExportClass> classes;
   for (size_t k = 0; k < placed.size(); ++k) {
     const auto& p = placed[k];
-    const std::string where = objects_path + ": object " + std::to_string(k + 1) + " ('" + p.instance.object + "')";
-    std::string class_name = p.instance.object;
+    const std::string where = objects_path + ": object " + std::to_string(k + 1) + " ('" + p.object + "')";
+    std::string class_name = p.object;
     if (library) {
-      const ObjectClass* c = library->find(p.instance.object);
+      const ObjectClass* c = library->find(p.object);
       if (!c) {
         std::string known;
         for (const auto& e : library->objects()) known += (known.empty() ? "" : ", ") + e.name;
         VKL_FAIL() << where << ": not in the object library " << library->source() << " (known: " << known << ")";
       }
-      VKL_CHECK(c->label == p.instance.class_id)
-          << where << ": class_id " << p.instance.class_id << " but the object library " << library->source()
+      VKL_CHECK(c->label == p.class_id)
+          << where << ": class_id " << p.class_id << " but the object library " << library->source()
           << " labels it " << c->label;
       class_name = c->class_name.empty() ? c->name : c->class_name;
     }
@@ -131,16 +131,15 @@ LoadedScene load(const RenderOptions& o, const RenderObserver& observer) {
       VKL_FAIL() << where << ": mesh cannot be loaded: " << e.what();
     }
     for (const auto& w : warnings)
-      if (observer.warning) observer.warning("object '" + p.instance.object + "': " + w);
+      if (observer.warning) observer.warning("object '" + p.object + "': " + w);
     L.meshes.push_back(m);
-    S.objects.push_back({p.instance.object, p.instance.class_id, p.instance.instance_id, p.instance.T_world_object,
-                         p.mesh_path});
-    auto [it, inserted] = classes.try_emplace(p.instance.class_id);
+    S.objects.push_back(p);
+    auto [it, inserted] = classes.try_emplace(p.class_id);
     if (inserted) {
-      it->second = {p.instance.class_id, p.instance.object, class_name, p.mesh_path, m};
+      it->second = {p.class_id, p.object, class_name, p.mesh_path, m};
     } else {
-      VKL_CHECK(it->second.name == p.instance.object)
-          << where << ": class_id " << p.instance.class_id << " is also used by '" << it->second.name << "'";
+      VKL_CHECK(it->second.name == p.object)
+          << where << ": class_id " << p.class_id << " is also used by '" << it->second.name << "'";
     }
   }
   // Categories: the whole library when there is one (so scenes share one category list).
@@ -157,7 +156,7 @@ LoadedScene load(const RenderOptions& o, const RenderObserver& observer) {
   const Intrinsics& K = S.intrinsics;
   d << std::to_string(K.width) << std::to_string(K.height) << K.fx << K.fy << K.cx << K.cy;
   for (const auto& ob : S.objects)
-    d << ob.name << std::to_string(ob.class_id) << std::to_string(ob.instance_id) << ob.mesh_path << ob.T_world_object;
+    d << ob.object << std::to_string(ob.class_id) << std::to_string(ob.instance_id) << ob.mesh_path << ob.T_world_object;
   for (const auto& p : S.trajectory.poses) d << p.timestamp << p.T_world_camera;
   S.fingerprint = d.hex();
   return L;

@@ -111,8 +111,8 @@ void saveScene(const Scene& s) {
   writeYamlAtomic((fs::path(s.folder) / "scene.yaml").string(), out);
 }
 
-std::vector<PlacedObject> loadObjects(const std::string& path) {
-  std::vector<PlacedObject> objects;
+std::vector<ObjectInstance> loadObjects(const std::string& path) {
+  std::vector<ObjectInstance> objects;
   if (!fs::exists(path)) return objects;  // no alignment yet
   const YAML::Node y = loadYaml(path);
   const fs::path dir = fs::path(path).parent_path();
@@ -124,26 +124,26 @@ std::vector<PlacedObject> loadObjects(const std::string& path) {
     const YAML::Node n = list[i];
     const std::string where = path + ": object " + std::to_string(i + 1);
     try {
-      PlacedObject o;
+      ObjectInstance o;
       VKL_CHECK(n["object"] && n["mesh"] && n["class_id"] && n["instance_id"] && n["T_world_object"])
           << where << ": needs object, mesh, class_id, instance_id and T_world_object";
-      o.instance.object = n["object"].as<std::string>();
+      o.object = n["object"].as<std::string>();
       const fs::path mesh = n["mesh"].as<std::string>();
       o.mesh_path = (mesh.is_absolute() ? mesh : dir / mesh).lexically_normal().string();
-      o.instance.class_id = n["class_id"].as<int>();
-      o.instance.instance_id = n["instance_id"].as<int>();
-      VKL_CHECK(o.instance.class_id >= 1 && o.instance.class_id <= 65535)
-          << where << " ('" << o.instance.object << "'): class_id " << o.instance.class_id << " outside 1..65535";
-      VKL_CHECK(o.instance.instance_id >= 1 && o.instance.instance_id <= 65535)
-          << where << " ('" << o.instance.object << "'): instance_id " << o.instance.instance_id
+      o.class_id = n["class_id"].as<int>();
+      o.instance_id = n["instance_id"].as<int>();
+      VKL_CHECK(o.class_id >= 1 && o.class_id <= 65535)
+          << where << " ('" << o.object << "'): class_id " << o.class_id << " outside 1..65535";
+      VKL_CHECK(o.instance_id >= 1 && o.instance_id <= 65535)
+          << where << " ('" << o.object << "'): instance_id " << o.instance_id
           << " outside 1..65535";
-      VKL_CHECK(instance_ids.insert(o.instance.instance_id).second)
-          << where << " ('" << o.instance.object << "'): duplicate instance_id " << o.instance.instance_id;
+      VKL_CHECK(instance_ids.insert(o.instance_id).second)
+          << where << " ('" << o.object << "'): duplicate instance_id " << o.instance_id;
       const auto v = n["T_world_object"].as<std::vector<double>>();
       VKL_CHECK(v.size() == 16) << where << ": T_world_object needs 16 values (4x4 row-major), got " << v.size();
       const Eigen::Matrix4d M = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(v.data());
-      if (auto why = rigidityProblem(M)) VKL_FAIL() << where << " ('" << o.instance.object << "'): " << *why;
-      o.instance.T_world_object = Eigen::Isometry3d(M);
+      if (auto why = rigidityProblem(M)) VKL_FAIL() << where << " ('" << o.object << "'): " << *why;
+      o.T_world_object = Eigen::Isometry3d(M);
       if (const YAML::Node f = n["fit"]) {
         FitStats fit;
         fit.rmse_m = f["rmse_m"].as<double>(0.0);
@@ -161,7 +161,7 @@ std::vector<PlacedObject> loadObjects(const std::string& path) {
   return objects;
 }
 
-void saveObjects(const std::string& path, const std::vector<PlacedObject>& objects) {
+void saveObjects(const std::string& path, const std::vector<ObjectInstance>& objects) {
   const std::string dir = fs::path(path).parent_path().string();
   YAML::Emitter out;
   out << YAML::BeginMap;
@@ -169,11 +169,11 @@ void saveObjects(const std::string& path, const std::vector<PlacedObject>& objec
   out << YAML::Key << "objects" << YAML::Value << YAML::BeginSeq;
   for (const auto& o : objects) {
     out << YAML::BeginMap;
-    out << YAML::Key << "object" << YAML::Value << o.instance.object;
+    out << YAML::Key << "object" << YAML::Value << o.object;
     out << YAML::Key << "mesh" << YAML::Value << relativeTo(o.mesh_path, dir);
-    out << YAML::Key << "class_id" << YAML::Value << o.instance.class_id;
-    out << YAML::Key << "instance_id" << YAML::Value << o.instance.instance_id;
-    const Eigen::Matrix<double, 4, 4, Eigen::RowMajor> M = o.instance.T_world_object.matrix();
+    out << YAML::Key << "class_id" << YAML::Value << o.class_id;
+    out << YAML::Key << "instance_id" << YAML::Value << o.instance_id;
+    const Eigen::Matrix<double, 4, 4, Eigen::RowMajor> M = o.T_world_object.matrix();
     out << YAML::Key << "T_world_object" << YAML::Value << YAML::Flow << std::vector<double>(M.data(), M.data() + 16);
     if (o.fit) {
       out << YAML::Key << "fit" << YAML::Value << YAML::BeginMap;

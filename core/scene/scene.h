@@ -19,21 +19,6 @@
 
 namespace vklabel::scene {
 
-// Quality of an alignment, stored with the object (alignment stage).
-struct FitStats {
-  double rmse_m = 0.0;
-  double inlier_fraction = 0.0;
-  double overlap = 0.0;
-  bool passed = false;
-  std::string method;  // "3-point", "1-click", "ground truth", ...
-};
-
-struct PlacedObject {
-  ObjectInstance instance;
-  std::string mesh_path;  // absolute after loading (stored relative to the scene folder)
-  std::optional<FitStats> fit;
-};
-
 struct SceneFiles {
   std::string log;         // RGB-D log (any format FrameSource reads)
   std::string camera;      // camera file, empty = the log's own
@@ -57,8 +42,8 @@ void saveScene(const Scene& scene);
 
 // objects.yaml: a list under `objects:`; pose as `T_world_object` 4x4 row-major, metres.
 // Rejects non-rigid poses, ids outside 1..65535 and duplicate instance ids, naming the entry.
-std::vector<PlacedObject> loadObjects(const std::string& path);
-void saveObjects(const std::string& path, const std::vector<PlacedObject>& objects);  // atomic
+std::vector<ObjectInstance> loadObjects(const std::string& path);
+void saveObjects(const std::string& path, const std::vector<ObjectInstance>& objects);  // atomic
 
 // Checks a 4x4 matrix is a rigid transform (orthonormal rotation, det +1, last row 0 0 0 1);
 // returns the reason when it is not.

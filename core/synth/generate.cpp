@@ -67,7 +67,7 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
   SynthLayout layout = makeLayout(c, mesh_ptrs);
   for (size_t i = 0; i < layout.objects.size(); ++i) {
     const ObjectClass& cls = library.get(names[i]);
-    layout.objects[i].name = cls.name;
+    layout.objects[i].object = cls.name;
     layout.objects[i].mesh_path = cls.mesh_path;
     layout.objects[i].class_id = cls.label;
     layout.objects[i].instance_id = int(i + 1);
@@ -160,13 +160,11 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
 
     // Scene folder: ground truth as if fused and aligned perfectly.
     mesh::ObjectLibrary used;
-    std::vector<scene::PlacedObject> placed;
+    std::vector<ObjectInstance> placed;
     for (const auto& o : layout.objects) {
-      if (!used.find(o.name)) used.add(library.get(o.name));
-      scene::PlacedObject p;
-      p.instance = {o.name, o.class_id, o.instance_id, o.T_world_object};
-      p.mesh_path = o.mesh_path;
-      p.fit = scene::FitStats{0.0, 1.0, 1.0, true, "ground truth"};
+      if (!used.find(o.object)) used.add(library.get(o.object));
+      ObjectInstance p = o;
+      p.fit = FitStats{0.0, 1.0, 1.0, true, "ground truth"};
       placed.push_back(p);
     }
     used.save((dir / "object_data.yaml").string());

@@ -135,8 +135,8 @@ SynthLayout makeLayout(const SynthConfig& c, const std::vector<const Mesh*>& mes
       for (const Disc& d : placed) clear = clear && (d.centre - centre).norm() > d.radius + radius + 0.01;
       if (!clear) continue;
       placed.push_back({centre, radius});
-      SynthObject o;
-      o.name = m.name;
+      ObjectInstance o;
+      o.object = m.name;
       Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
       T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
       T.translation() << pos.x(), pos.y(), -double(lo.z());  // resting on the table top (z = 0)

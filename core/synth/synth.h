@@ -65,17 +65,9 @@ struct SynthConfig {
   uint32_t seed = 1;
 };
 
-struct SynthObject {
-  std::string name;
-  std::string mesh_path;
-  int class_id = 0;
-  int instance_id = 0;
-  Eigen::Isometry3d T_world_object = Eigen::Isometry3d::Identity();
-};
-
 // The generated layout (before rendering): object poses and the camera path.
 struct SynthLayout {
-  std::vector<SynthObject> objects;
+  std::vector<ObjectInstance> objects;  // no fit: placed, not aligned
   Trajectory trajectory;           // T_world_camera per frame, t = i / fps
   Eigen::Isometry3d T_world_table;  // table top frame: z up, origin at the top centre
   Eigen::Vector2d table_size;       // metres

@@ -1,6 +1,7 @@
 #pragma once
 // Objects of a scene: which mesh, which labels, where (T_world_object).
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 
 namespace vklabel {
@@ -17,12 +18,25 @@ struct ObjectClass {
   Symmetry symmetry = Symmetry::None;
 };
 
-// One placed object in a scene.
+// Quality of an alignment, stored with the object (alignment stage).
+struct FitStats {
+  double rmse_m = 0.0;
+  double inlier_fraction = 0.0;
+  double overlap = 0.0;
+  bool passed = false;
+  std::string method;  // "3-point", "1-click", "ground truth", ...
+};
+
+// One placed object in a scene: the one record the scene file, the aligner, synth, the label job,
+// the exporters and the GUI share. In a scene's list, its position is the render order
+// (== LabelFrame::objects order, == BOP gt_id).
 struct ObjectInstance {
   std::string object;  // ObjectClass::name
   int class_id = 0;    // == ObjectClass::label
   int instance_id = 0; // unique in the scene, 1..65535
   Eigen::Isometry3d T_world_object = Eigen::Isometry3d::Identity();
+  std::string mesh_path;  // absolute after loading (objects.yaml stores it relative to the scene folder)
+  std::optional<FitStats> fit;  // how it was aligned; none for objects placed without a fit
 };
 
 }  // namespace vklabel

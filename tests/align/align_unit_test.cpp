@@ -523,18 +523,18 @@ TEST(SceneObjects, AddsWithNewIdsKeepsOthersAndRemoves) {
   q.rmse_m = 0.001, q.inlier_fraction = 0.95, q.overlap = 0.9, q.passed = true;
   const auto a = align::addAlignedObject(s, mug, pose(0.1, 0, 0, 0, {0, 0, 1}), q, "3-point");
   const auto b = align::addAlignedObject(s, mug, pose(0.3, 0, 0, 0, {0, 0, 1}), q, "1-click");
-  EXPECT_EQ(a.instance.instance_id, 1);
-  EXPECT_EQ(b.instance.instance_id, 2) << "a second instance of the same mesh";
+  EXPECT_EQ(a.instance_id, 1);
+  EXPECT_EQ(b.instance_id, 2) << "a second instance of the same mesh";
   auto objects = scene::loadObjects(s.path(s.files.objects));
   ASSERT_EQ(objects.size(), 2u);
-  EXPECT_EQ(objects[1].instance.class_id, 14);
+  EXPECT_EQ(objects[1].class_id, 14);
   EXPECT_EQ(objects[1].fit->method, "1-click");
   EXPECT_NEAR(objects[1].fit->overlap, 0.9, 1e-9);
   align::removeAlignedObject(s, 1);
   objects = scene::loadObjects(s.path(s.files.objects));
   ASSERT_EQ(objects.size(), 1u);
-  EXPECT_EQ(objects[0].instance.instance_id, 2);
-  EXPECT_EQ(align::addAlignedObject(s, mug, pose(0, 0, 0, 0, {0, 0, 1}), q, "3-point").instance.instance_id, 1)
+  EXPECT_EQ(objects[0].instance_id, 2);
+  EXPECT_EQ(align::addAlignedObject(s, mug, pose(0, 0, 0, 0, {0, 0, 1}), q, "3-point").instance_id, 1)
       << "the smallest free id";
   expectError([&] { align::removeAlignedObject(s, 7); }, "no instance 7 (present: 2, 1)");
   align::saveTableFrame(s, pose(0, 0, 0.7, 0.1, {1, 0, 0}));

@@ -25,7 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct SynthObjectData {
-  scene::PlacedObject gt;
+  ObjectInstance gt;
   align::ModelCloud model;
   std::vector<uint32_t> visible;  // cloud points on the object's surface (within 2 mm)
 };
@@ -39,11 +39,11 @@ class SynthAlign : public ::testing::Test {
     scene_ = std::make_unique<scene::Scene>(scene::loadScene(dir_.string()));
     cloud_ = align::loadSceneCloud(*scene_, {});
     mesh::MeshCache meshes;
-    for (const scene::PlacedObject& o : scene::loadObjects(scene_->path(scene_->files.objects))) {
+    for (const ObjectInstance& o : scene::loadObjects(scene_->path(scene_->files.objects))) {
       SynthObjectData d;
       d.gt = o;
       d.model = align::makeModelCloud(*meshes.get(o.mesh_path));
-      d.visible = align::cropNearModel(cloud_.positions, d.model, o.instance.T_world_object, {.distance_m = 0.002});
+      d.visible = align::cropNearModel(cloud_.positions, d.model, o.T_world_object, {.distance_m = 0.002});
       objects_.push_back(std::move(d));
     }
   }
@@ -72,7 +72,7 @@ TEST_F(SynthAlign, TablePlaneFromOneClick) {
     if (std::abs(pt.z()) > 0.004 || pt.head<2>().norm() > 0.35) continue;
     bool clear = true;
     for (const auto& o : objects_)
-      clear = clear && (o.gt.instance.T_world_object.translation() - p).head<2>().norm() > 0.12;
+      clear = clear && (o.gt.T_world_object.translation() - p).head<2>().norm() > 0.12;
     if (!clear) continue;
     ++clicks;
     const align::TablePlane t = align::fitTablePlane(cloud_, p);
@@ -92,8 +92,8 @@ TEST_F(SynthAlign, ThreeNoisyClicksGiveMillimetrePoses) {
   std::mt19937 rng(17);
   double worst_t = 0, worst_r = 0;
   for (const SynthObjectData& o : objects_) {
-    ASSERT_GT(o.visible.size(), 50u) << o.gt.instance.object;
-    const Eigen::Isometry3d& T_gt = o.gt.instance.T_world_object;
+    ASSERT_GT(o.visible.size(), 50u) << o.gt.object;
+    const Eigen::Isometry3d& T_gt = o.gt.T_world_object;
     // Three visible points as a person would click them, on the scene and on the model, each
     // click off by up to 1 cm.
     std::vector<uint32_t> candidates;
@@ -114,12 +114,12 @@ TEST_F(SynthAlign, ThreeNoisyClicksGiveMillimetrePoses) {
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       const test::PoseError e = test::poseError(fit.T_world_object, T_gt);
       std::printf("%-20s #%d 3-point: %.2f mm %.3f deg  RMSE %.2f mm inliers %.1f %% overlap %.1f %% %s (%.0f ms)\n",
-                  o.gt.instance.object.c_str(), o.gt.instance.instance_id, e.translation_m * 1000, e.rotation_deg,
+                  o.gt.object.c_str(), o.gt.instance_id, e.translation_m * 1000, e.rotation_deg,
                   fit.quality.rmse_m * 1000, 100 * fit.quality.inlier_fraction, 100 * fit.quality.overlap,
                   fit.quality.passed ? "pass" : "FAIL", ms);
-      EXPECT_LE(e.translation_m, 0.003) << o.gt.instance.object;
-      EXPECT_LE(e.rotation_deg, 1.0) << o.gt.instance.object;
-      EXPECT_TRUE(fit.quality.passed) << o.gt.instance.object;
+      EXPECT_LE(e.translation_m, 0.003) << o.gt.object;
+      EXPECT_LE(e.rotation_deg, 1.0) << o.gt.object;
+      EXPECT_TRUE(fit.quality.passed) << o.gt.object;
       worst_t = std::max(worst_t, e.translation_m), worst_r = std::max(worst_r, e.rotation_deg);
     }
   }
@@ -131,7 +131,7 @@ TEST_F(SynthAlign, OneClickAnywhereOnTheVisibleSurface) {
   std::mt19937 rng(23);
   int runs = 0, successes = 0;
   for (const SynthObjectData& o : objects_) {
-    const Eigen::Isometry3d& T_gt = o.gt.instance.T_world_object;
+    const Eigen::Isometry3d& T_gt = o.gt.T_world_object;
     for (int trial = 0; trial < 3; ++trial) {
       const uint32_t i = o.visible[std::uniform_int_distribution<size_t>(0, o.visible.size() - 1)(rng)];
       const auto t0 = std::chrono::steady_clock::now();
@@ -142,7 +142,7 @@ TEST_F(SynthAlign, OneClickAnywhereOnTheVisibleSurface) {
       ++runs;
       successes += ok;
       std::printf("%-20s #%d 1-click: %6.2f mm %7.3f deg ADD-S %.2f mm score %.3f / %.3f colour %.2f %s %s (%.0f ms)\n",
-                  o.gt.instance.object.c_str(), o.gt.instance.instance_id, e.translation_m * 1000, e.rotation_deg,
+                  o.gt.object.c_str(), o.gt.instance_id, e.translation_m * 1000, e.rotation_deg,
                   1000 * align::surfaceDistance(o.model, r.best.T_world_object, T_gt, 4).mean_m, r.best_score,
                   r.runner_up_score, r.best_color.value_or(-9), ok ? "ok" : "MISS", r.reason.c_str(), ms);
     }
@@ -176,7 +176,7 @@ TEST_F(SynthAlign, CommandLine) {
     const Eigen::Vector3d p = cloud_.positions[i].cast<double>();
     bool clear = std::abs(p.z()) < 0.003 && p.head<2>().norm() < 0.3;
     for (const auto& o : objects_)
-      clear = clear && (o.gt.instance.T_world_object.translation() - p).head<2>().norm() > 0.12;
+      clear = clear && (o.gt.T_world_object.translation() - p).head<2>().norm() > 0.12;
     if (clear) {
       click = p;
       break;
@@ -191,10 +191,10 @@ TEST_F(SynthAlign, CommandLine) {
   std::mt19937 rng(31);
   std::vector<int> mugs;
   for (size_t k = 0; k < objects_.size(); ++k)
-    if (objects_[k].gt.instance.object == "025_mug") mugs.push_back(int(k));
+    if (objects_[k].gt.object == "025_mug") mugs.push_back(int(k));
   ASSERT_EQ(mugs.size(), 2u);
   const auto clicks = [&](const SynthObjectData& o, std::string& scene_arg, std::string& model_arg, std::string& file) {
-    const Eigen::Isometry3d& T = o.gt.instance.T_world_object;
+    const Eigen::Isometry3d& T = o.gt.T_world_object;
     std::vector<Eigen::Vector3d> picked;
     for (int k = 0; k < 3; ++k) {
       const uint32_t i = o.visible[(k * o.visible.size()) / 3 + o.visible.size() / 6];
@@ -216,7 +216,7 @@ TEST_F(SynthAlign, CommandLine) {
     EXPECT_NE(out.find("-> pass"), std::string::npos) << out;
   }
   clicks(objects_[0], sp, mp, file);
-  ASSERT_EQ(objects_[0].gt.instance.object, "003_cracker_box");
+  ASSERT_EQ(objects_[0].gt.object, "003_cracker_box");
   const fs::path points_file = dir / "cracker.txt";
   std::ofstream(points_file) << "# scene x y z, model x y z\n" << file;
   ASSERT_EQ(run("3point --object 003_cracker_box --points-file " + points_file.string(), &out), 0) << out;
@@ -225,14 +225,14 @@ TEST_F(SynthAlign, CommandLine) {
   EXPECT_NE(out.find("025_mug"), out.rfind("025_mug")) << "two mug instances listed:\n" << out;
   auto placed = scene::loadObjects(s.path(s.files.objects));
   ASSERT_EQ(placed.size(), 3u);
-  EXPECT_EQ(placed[0].instance.instance_id, 1);
-  EXPECT_EQ(placed[1].instance.instance_id, 2);
-  EXPECT_EQ(placed[1].instance.class_id, objects_[size_t(mugs[1])].gt.instance.class_id);
+  EXPECT_EQ(placed[0].instance_id, 1);
+  EXPECT_EQ(placed[1].instance_id, 2);
+  EXPECT_EQ(placed[1].class_id, objects_[size_t(mugs[1])].gt.class_id);
   for (size_t k = 0; k < 3; ++k) {
     const SynthObjectData& truth = objects_[size_t(k < 2 ? mugs[k] : 0)];
-    const test::PoseError e = test::poseError(placed[k].instance.T_world_object, truth.gt.instance.T_world_object);
-    EXPECT_LE(e.translation_m, 0.003) << placed[k].instance.object;
-    EXPECT_LE(e.rotation_deg, 1.0) << placed[k].instance.object;
+    const test::PoseError e = test::poseError(placed[k].T_world_object, truth.gt.T_world_object);
+    EXPECT_LE(e.translation_m, 0.003) << placed[k].object;
+    EXPECT_LE(e.rotation_deg, 1.0) << placed[k].object;
     ASSERT_TRUE(placed[k].fit);
     EXPECT_EQ(placed[k].fit->method, "3-point");
   }
@@ -240,14 +240,14 @@ TEST_F(SynthAlign, CommandLine) {
   // remove, then 1click reuses the free id; earlier alignments stay.
   ASSERT_EQ(run("remove --instance 1", &out), 0) << out;
   const SynthObjectData& sugar = objects_[1];
-  ASSERT_EQ(sugar.gt.instance.object, "004_sugar_box");
+  ASSERT_EQ(sugar.gt.object, "004_sugar_box");
   const Eigen::Vector3d on_sugar = cloud_.positions[sugar.visible[sugar.visible.size() / 2]].cast<double>();
   ASSERT_EQ(run("1click --object 004_sugar_box --click " + point(on_sugar), &out), 0) << out;
   placed = scene::loadObjects(s.path(s.files.objects));
   ASSERT_EQ(placed.size(), 3u);
-  EXPECT_EQ(placed[2].instance.instance_id, 1);
+  EXPECT_EQ(placed[2].instance_id, 1);
   EXPECT_EQ(placed[2].fit->method, "1-click");
-  EXPECT_LE(test::poseError(placed[2].instance.T_world_object, sugar.gt.instance.T_world_object).translation_m, 0.003);
+  EXPECT_LE(test::poseError(placed[2].T_world_object, sugar.gt.T_world_object).translation_m, 0.003);
 
   // Bad input: one-line errors, exit status 1, the objects file untouched.
   EXPECT_EQ(run("3point --object 025_mug --scene-points \"0,0,0;0.1,0,0;0.2,0,0\" --model-points \"" + mp + "\"", &out),

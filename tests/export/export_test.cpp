@@ -50,11 +50,11 @@ class ExportTest : public test::GpuTest {
   static Eigen::Isometry3d truth(size_t i, size_t k) {
     const Trajectory t = io::readTumTrajectory((scene_ / "trajectory.txt").string());
     const auto objects = scene::loadObjects((scene_ / "objects.yaml").string());
-    return t.poses[i].T_world_camera.inverse() * objects[k].instance.T_world_object;
+    return t.poses[i].T_world_camera.inverse() * objects[k].T_world_object;
   }
 
   // A copy of the scene folder's files (the log is shared by absolute path) with changes.
-  using ObjectsEdit = std::function<void(std::vector<scene::PlacedObject>&)>;
+  using ObjectsEdit = std::function<void(std::vector<ObjectInstance>&)>;
   static fs::path variant(const std::string& name, const ObjectsEdit& edit_objects, bool keep_library = true,
                           int trajectory_poses = -1) {
     const fs::path dir = test::freshOutputDir("export-bad-" + name) / "scene";
@@ -206,7 +206,7 @@ TEST_F(ExportTest, LabelFusionFilesAndPosesAreTheGroundTruth) {
     const YAML::Node poses = YAML::LoadFile(base + "_poses.yaml");
     size_t listed = 0;
     for (size_t k = 0; k < objects.size(); ++k) {
-      const auto& o = objects[k].instance;
+      const auto& o = objects[k];
       if (!count.count(o.class_id)) {
         EXPECT_FALSE(poses[o.object]) << o.object << " has no pixels in frame " << i;
         continue;
@@ -258,7 +258,7 @@ TEST_F(ExportTest, BopFollowsTheDocumentedFormat) {
     ASSERT_EQ(info.at(id).size(), size_t(kObjects));
     for (int k = 0; k < kObjects; ++k) {
       const json& g = gt.at(id)[size_t(k)];
-      EXPECT_EQ(g.at("obj_id").get<int>(), objects[size_t(k)].instance.class_id);
+      EXPECT_EQ(g.at("obj_id").get<int>(), objects[size_t(k)].class_id);
       expectPoseNear(fromBop(g.at("cam_R_m2c"), g.at("cam_t_m2c")), truth(size_t(i), size_t(k)), 1e-9, "cam_*_m2c");
       const json& gi = info.at(id)[size_t(k)];
       for (const char* key :
@@ -294,12 +294,12 @@ TEST_F(ExportTest, BopFollowsTheDocumentedFormat) {
   // Models in millimetres, with models_info in millimetres.
   const json models = test::readJsonFile(bop / "models" / "models_info.json");
   std::set<int> classes;
-  for (const auto& o : objects) classes.insert(o.instance.class_id);
+  for (const auto& o : objects) classes.insert(o.class_id);
   ASSERT_EQ(models.size(), classes.size());
   for (const auto& o : objects) {
-    const json& mi = models.at(std::to_string(o.instance.class_id));
+    const json& mi = models.at(std::to_string(o.class_id));
     const Mesh metres = mesh::loadMesh(o.mesh_path);
-    const Mesh mm = mesh::loadMesh((bop / "models" / ("obj_" + pad(o.instance.class_id, 6) + ".ply")).string());
+    const Mesh mm = mesh::loadMesh((bop / "models" / ("obj_" + pad(o.class_id, 6) + ".ply")).string());
     EXPECT_NEAR(mi.at("diameter").get<double>(), mesh::diameter(metres) * 1000.0, 1e-6);
     EXPECT_NEAR(mesh::diameter(mm), mi.at("diameter").get<double>(), 1e-3) << "PLY in mm";
     const MeshBounds b = mesh::bounds(metres);
@@ -322,7 +322,7 @@ TEST_F(ExportTest, CocoAnnotationsAreTheVisibleMasks) {
     EXPECT_EQ(img.at("file_name").get<std::string>(), "../bop/train/000000/rgb/" + pad(im, 6) + ".png");
     EXPECT_TRUE(fs::exists(clean_ / "coco" / img.at("file_name").get<std::string>()));
     size_t k = 0;
-    while (objects[k].instance.class_id != a.at("category_id").get<int>()) ++k;
+    while (objects[k].class_id != a.at("category_id").get<int>()) ++k;
     // Decode the RLE (column-major, runs alternate starting with zeros) and compare.
     const ImageGray8 mask = io::readPngGray8(
         (clean_ / "bop" / "train" / "000000" / "mask_visib" / (pad(im, 6) + "_" + pad(int(k), 6) + ".png")).string());
@@ -430,7 +430,7 @@ TEST_F(ExportTest, FrameRangeAndSingleFormats) {
 
 TEST_F(ExportTest, ClassIdBeyondLabelFusionsEightBits) {
   const fs::path s = variant(
-      "classid", [](auto& objects) { objects[1].instance.class_id = 300; }, /*keep_library=*/false);
+      "classid", [](auto& objects) { objects[1].class_id = 300; }, /*keep_library=*/false);
   expectBadInput(s, {Format::Bop, Format::LabelFusion},
                  {"labelfusion", "005_tomato_soup_can", "class id 300", "1..255"});
   // BOP and COCO take 16-bit class ids.
@@ -451,7 +451,7 @@ TEST_F(ExportTest, TrajectoryShorterThanTheLog) {
 TEST_F(ExportTest, MissingMeshLibraryEntryAndNonRigidPose) {
   const fs::path mesh = variant("mesh", [](auto& objects) { objects[2].mesh_path = "/nonexistent/mug.obj"; });
   expectBadInput(mesh, exporters::allFormats(), {"object 3", "025_mug", "/nonexistent/mug.obj"});
-  const fs::path lib = variant("library", [](auto& objects) { objects[0].instance.object = "999_unknown"; });
+  const fs::path lib = variant("library", [](auto& objects) { objects[0].object = "999_unknown"; });
   expectBadInput(lib, exporters::allFormats(), {"object 1", "999_unknown", "not in the object library"});
   // A scaled pose in objects.yaml (written by hand: saveObjects only takes rigid poses).
   const fs::path rigid = variant("rigid", [](auto&) {});

@@ -158,7 +158,7 @@ TEST_F(GuiReplay, FullSessionOnASyntheticScene) {
   mesh::MeshCache meshes;
   std::vector<test::RaycastObject> world;  // ids 1..N in gt order
   for (size_t k = 0; k < gt.size(); ++k)
-    world.push_back({meshes.get(gt[k].mesh_path).get(), gt[k].instance.T_world_object, uint16_t(k + 1)});
+    world.push_back({meshes.get(gt[k].mesh_path).get(), gt[k].T_world_object, uint16_t(k + 1)});
 
   const gui::Layout full = gui::computeLayout(kWidth, kHeight, false), split = gui::computeLayout(kWidth, kHeight, true);
   const auto mapCamera = [&](const gui::Layout& l, int frame) {
@@ -169,7 +169,7 @@ TEST_F(GuiReplay, FullSessionOnASyntheticScene) {
   const auto visibleSamples = [&](size_t k, const CastView& view, std::vector<uint32_t>* out,
                                   std::vector<Eigen::Vector2i>* pixels, const align::ModelCloud& model) {
     for (uint32_t i = 0; i < model.samples.size(); i += 3) {
-      const Eigen::Vector3d w = gt[k].instance.T_world_object * model.samples[i].position.cast<double>();
+      const Eigen::Vector3d w = gt[k].T_world_object * model.samples[i].position.cast<double>();
       if (auto p = visiblePixel(view, w, uint16_t(k + 1))) out->push_back(i), pixels->push_back(*p);
     }
   };
@@ -178,7 +178,7 @@ TEST_F(GuiReplay, FullSessionOnASyntheticScene) {
   const std::string one_click = "006_mustard_bottle";
   const auto index = [&](const std::string& name) {
     for (size_t k = 0; k < gt.size(); ++k)
-      if (gt[k].instance.object == name) return k;
+      if (gt[k].object == name) return k;
     ADD_FAILURE() << name << " not in the scene";
     return size_t(0);
   };
@@ -211,7 +211,7 @@ TEST_F(GuiReplay, FullSessionOnASyntheticScene) {
       std::uniform_real_distribution<double> u(-0.3, 0.3);
       const Eigen::Vector3d w = T_world_table * Eigen::Vector3d(u(rng), u(rng), 0.0);
       bool clear = true;
-      for (const auto& o : gt) clear = clear && (o.instance.T_world_object.translation() - w).head<2>().norm() > 0.15;
+      for (const auto& o : gt) clear = clear && (o.T_world_object.translation() - w).head<2>().norm() > 0.15;
       if (!clear) continue;
       const auto p = visiblePixel(table_view, w, 0);
       if (!p) continue;
@@ -287,12 +287,12 @@ TEST_F(GuiReplay, FullSessionOnASyntheticScene) {
   const auto placed = scene::loadObjects((dir / "objects.yaml").string());
   ASSERT_EQ(placed.size(), 3u) << log;
   for (const auto& p : placed) {
-    const auto& truth = gt[index(p.instance.object)];
-    const test::PoseError e = test::poseError(p.instance.T_world_object, truth.instance.T_world_object);
-    std::printf("%-20s %s: %.2f mm %.3f deg\n", p.instance.object.c_str(), p.fit ? p.fit->method.c_str() : "-",
+    const auto& truth = gt[index(p.object)];
+    const test::PoseError e = test::poseError(p.T_world_object, truth.T_world_object);
+    std::printf("%-20s %s: %.2f mm %.3f deg\n", p.object.c_str(), p.fit ? p.fit->method.c_str() : "-",
                 e.translation_m * 1000, e.rotation_deg);
-    EXPECT_LE(e.translation_m, 0.003) << p.instance.object;
-    EXPECT_LE(e.rotation_deg, 1.0) << p.instance.object;
+    EXPECT_LE(e.translation_m, 0.003) << p.object;
+    EXPECT_LE(e.rotation_deg, 1.0) << p.object;
   }
   const scene::Scene after = scene::loadScene(dir.string());
   ASSERT_TRUE(after.T_world_table);
@@ -338,7 +338,7 @@ TEST_F(GuiReplay, GizmoMovesTurnsAndIcpRefinesTheSelectedObject) {
     Case c;
     c.object = name;
     for (const auto& o : gt)
-      if (o.instance.object == name) c.instance = o.instance.instance_id, c.T_before = o.instance.T_world_object;
+      if (o.object == name) c.instance = o.instance_id, c.T_before = o.T_world_object;
     EXPECT_NE(c.instance, 0) << name;
     c.centroid = c.T_before * align::makeModelCloud(*meshes.get(library.get(name).mesh_path)).centroid;
     double best = 1e9;
@@ -425,13 +425,13 @@ TEST_F(GuiReplay, GizmoMovesTurnsAndIcpRefinesTheSelectedObject) {
   ASSERT_EQ(runReplay(xvfb_, dir, events.str(), out, &log), 0) << log;
   const auto placed = [&](int instance) {
     for (const auto& o : scene::loadObjects((dir / "objects.yaml").string()))
-      if (o.instance.instance_id == instance) return o;
+      if (o.instance_id == instance) return o;
     ADD_FAILURE() << "instance " << instance << " missing";
-    return scene::PlacedObject{};
+    return ObjectInstance{};
   };
   {
-    const scene::PlacedObject p = placed(moved.instance);
-    const Eigen::Isometry3d M = p.instance.T_world_object * moved.T_before.inverse();
+    const ObjectInstance p = placed(moved.instance);
+    const Eigen::Isometry3d M = p.T_world_object * moved.T_before.inverse();
     EXPECT_LT(Eigen::AngleAxisd(M.linear()).angle(), 1e-6);
     EXPECT_LT(M.translation().cross(axes.col(0)).norm(), 1e-6) << "not along the table's x";
     EXPECT_LT((pixel(moved.camera, M * grab_move) - move_to).norm(), 0.05);
@@ -440,23 +440,23 @@ TEST_F(GuiReplay, GizmoMovesTurnsAndIcpRefinesTheSelectedObject) {
     std::printf("arrow drag: moved %.2f mm\n", M.translation().norm() * 1000);
   }
   {
-    const Eigen::Isometry3d M = placed(turned.instance).instance.T_world_object * turned.T_before.inverse();
+    const Eigen::Isometry3d M = placed(turned.instance).T_world_object * turned.T_before.inverse();
     const Eigen::AngleAxisd r(M.linear());
     EXPECT_NEAR(r.angle() * r.axis().dot(axes.col(2)), turn, 0.05 * M_PI / 180);
     EXPECT_LT((M * turned.centroid - turned.centroid).norm(), 1e-6) << "the centroid moved";
     std::printf("ring drag: turned %.3f deg\n", r.angle() * 180 / M_PI);
   }
-  const Eigen::Isometry3d refined_moved = placed(refined.instance).instance.T_world_object;
+  const Eigen::Isometry3d refined_moved = placed(refined.instance).T_world_object;
   EXPECT_NEAR(test::poseError(refined_moved, refined.T_before).translation_m, 0.01, 1e-3);
-  EXPECT_TRUE(placed(undone.instance).instance.T_world_object.isApprox(undone.T_before, 1e-12)) << "U did not undo";
+  EXPECT_TRUE(placed(undone.instance).T_world_object.isApprox(undone.T_before, 1e-12)) << "U did not undo";
   expectGolden(crop(io::readPngRgb8((out / "shots" / "gizmo.png").string()), full.map), "gizmo", 24, 0.01);
 
   // ICP from the moved pose.
   const fs::path out2 = test::freshOutputDir("gui-gizmo-icp");
   ASSERT_EQ(runReplay(xvfb_, dir, "select " + std::to_string(refined.instance) + "\nkey I\nquit\n", out2, &log), 0)
       << log;
-  const scene::PlacedObject p = placed(refined.instance);
-  const test::PoseError e = test::poseError(p.instance.T_world_object, refined.T_before);
+  const ObjectInstance p = placed(refined.instance);
+  const test::PoseError e = test::poseError(p.T_world_object, refined.T_before);
   std::printf("ICP after a 10 mm gizmo move: %.2f mm %.3f deg from the truth\n", e.translation_m * 1000,
               e.rotation_deg);
   EXPECT_LE(e.translation_m, 0.003);

@@ -140,22 +140,22 @@ TEST_F(SynthTest, GroundTruthAgreesWithRaycastAndIsDeterministic) {
   for (size_t f = 0; f < gt.size(); f += 3) {
     std::vector<test::RaycastObject> ro;
     for (size_t k = 0; k < objects.size(); ++k)
-      ro.push_back({&meshes[k], gt.poses[f].T_world_camera.inverse() * objects[k].instance.T_world_object,
-                    uint16_t(objects[k].instance.instance_id)});
+      ro.push_back({&meshes[k], gt.poses[f].T_world_camera.inverse() * objects[k].T_world_object,
+                    uint16_t(objects[k].instance_id)});
     const auto ref = test::raycast(c.intrinsics, ro);
     char name[48];  // room for any size_t
     std::snprintf(name, sizeof(name), "%06zu-instance.png", f);
     const ImageU16 inst = io::readPngU16((out / "gt" / name).string());
     const Frame frame = log->read(f);
     for (size_t k = 0; k < objects.size(); ++k) {
-      const uint16_t id = uint16_t(objects[k].instance.instance_id);
+      const uint16_t id = uint16_t(objects[k].instance_id);
       size_t inter = 0, uni = 0;
       for (size_t i = 0; i < inst.data.size(); ++i) {
         inter += inst.data[i] == id && ref.ids.data[i] == id;
         uni += inst.data[i] == id || ref.ids.data[i] == id;
       }
       if (uni < 30) continue;  // out of view in this frame
-      EXPECT_GE(double(inter) / uni, 0.99) << "frame " << f << " object " << objects[k].instance.object;
+      EXPECT_GE(double(inter) / uni, 0.99) << "frame " << f << " object " << objects[k].object;
     }
     // Noise-free depth of the log equals the ray cast on object pixels (within the 0.2 mm PNG step).
     size_t both = 0, close = 0;

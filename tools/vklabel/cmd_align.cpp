@@ -111,10 +111,10 @@ void printFit(const char* what, const align::FitQuality& q) {
               q.passed ? "pass" : "FAIL (check it, or redo with other points)");
 }
 
-void printAdded(const scene::PlacedObject& p) {
-  const Eigen::Vector3d t = p.instance.T_world_object.translation();
-  std::printf("added instance %d: %s (class %d) at [%.4f %.4f %.4f]\n", p.instance.instance_id,
-              p.instance.object.c_str(), p.instance.class_id, t.x(), t.y(), t.z());
+void printAdded(const ObjectInstance& p) {
+  const Eigen::Vector3d t = p.T_world_object.translation();
+  std::printf("added instance %d: %s (class %d) at [%.4f %.4f %.4f]\n", p.instance_id,
+              p.object.c_str(), p.class_id, t.x(), t.y(), t.z());
 }
 
 }  // namespace
@@ -228,10 +228,10 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
     std::printf("%-8s %-24s %5s  %-12s %8s %8s %8s %5s  %s\n", "instance", "object", "class", "method", "rmse_mm",
                 "inliers", "overlap", "pass", "position");
     for (const auto& o : objects) {
-      const Eigen::Vector3d t = o.instance.T_world_object.translation();
-      const scene::FitStats f = o.fit.value_or(scene::FitStats{});
-      std::printf("%-8d %-24s %5d  %-12s %8.2f %7.1f%% %7.1f%% %5s  [%.4f %.4f %.4f]\n", o.instance.instance_id,
-                  o.instance.object.c_str(), o.instance.class_id, o.fit ? f.method.c_str() : "-", f.rmse_m * 1000,
+      const Eigen::Vector3d t = o.T_world_object.translation();
+      const FitStats f = o.fit.value_or(FitStats{});
+      std::printf("%-8d %-24s %5d  %-12s %8.2f %7.1f%% %7.1f%% %5s  [%.4f %.4f %.4f]\n", o.instance_id,
+                  o.object.c_str(), o.class_id, o.fit ? f.method.c_str() : "-", f.rmse_m * 1000,
                   100 * f.inlier_fraction, 100 * f.overlap, o.fit ? (f.passed ? "yes" : "no") : "-", t.x(), t.y(),
                   t.z());
     }
@@ -244,8 +244,8 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
   remove->add_option("--instance", remove_id, "Instance id (see 'align SCENE list')")->required();
   remove->callback([] {
     const scene::Scene s = scene::loadScene(folder);
-    const scene::PlacedObject p = align::removeAlignedObject(s, remove_id);
-    std::printf("removed instance %d (%s)\n", p.instance.instance_id, p.instance.object.c_str());
+    const ObjectInstance p = align::removeAlignedObject(s, remove_id);
+    std::printf("removed instance %d (%s)\n", p.instance_id, p.object.c_str());
   });
 }
 
