@@ -8,6 +8,7 @@
 #include "core/align/one_click.h"
 #include "core/align/scene_objects.h"
 #include "core/align/table.h"
+#include "core/export/label_colors.h"
 #include "core/io/trajectory_io.h"
 #include "core/mesh/mesh_io.h"
 #include "core/types/error.h"
@@ -76,7 +77,7 @@ Mesh tableSquare() {
 }
 
 Eigen::Vector4f objectColor(int instance_id, float alpha) {
-  const auto c = render::labelColor(uint32_t(instance_id));
+  const auto c = exporters::labelColor(uint32_t(instance_id));
   return {c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f, alpha};
 }
 
@@ -637,9 +638,9 @@ void Annotator::renderReview() {
     if (it == label_mesh_ids_.end()) it = label_mesh_ids_.emplace(o.mesh_path, labels_->addMesh(*meshes_.get(o.mesh_path))).first;
     items.push_back({it->second, o.T_world_object, uint16_t(o.class_id), uint16_t(o.instance_id)});
   }
-  const render::LabelFrame lf =
+  const LabelFrame lf =
       labels_->renderOne(trajectory_->poses[size_t(review_frame_)].T_world_camera, items, &frame.depth, false);
-  const ImageRgb8 overlay = render::colorLabels(lf.instance_ids, frame.color.empty() ? nullptr : &frame.color);
+  const ImageRgb8 overlay = exporters::colorLabels(lf.instance_ids, frame.color.empty() ? nullptr : &frame.color);
   if (!review_image_ || int(review_image_->width()) != overlay.width || int(review_image_->height()) != overlay.height)
     review_image_ = std::make_unique<gpu::Image2D>(ctx_, uint32_t(overlay.width), uint32_t(overlay.height),
                                                    VK_FORMAT_R8G8B8A8_UNORM);

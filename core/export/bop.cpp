@@ -72,7 +72,7 @@ class BopExporter : public Exporter {
 
   void writeFrame(const ExportFrame& f, util::ThreadPool& jobs) override {
     jobs.submit([this, f] {
-      const render::LabelFrame& L = *f.labels;
+      const LabelFrame& L = *f.labels;
       writeColorPng(image("rgb", f.index), f);
       io::writePngU16(image("depth", f.index), depthUnits(f.frame->depth, kDepthUnitsPerMetre));
       const Intrinsics& K = scene_.intrinsics;
@@ -83,7 +83,7 @@ class BopExporter : public Exporter {
                      {"cam_t_w2c", millimetres(T_cw.translation())}};
       Json gt = Json::array(), gt_info = Json::array();
       for (size_t k = 0; k < L.objects.size(); ++k) {
-        const render::ObjectLabel& o = L.objects[k];
+        const ObjectLabel& o = L.objects[k];
         io::writePngGray8(mask("mask", f.index, int(k)), mask255(o.mask), io::PngContent::Runs);
         io::writePngGray8(mask("mask_visib", f.index, int(k)), mask255(o.mask_visib), io::PngContent::Runs);
         gt.push_back({{"cam_R_m2c", rowMajor(o.T_camera_object.rotation())},

@@ -77,7 +77,7 @@ class CocoExporter : public Exporter {
 
   void writeFrame(const ExportFrame& f, util::ThreadPool& jobs) override {
     jobs.submit([this, f] {
-      const render::LabelFrame& L = *f.labels;
+      const LabelFrame& L = *f.labels;
       if (!images_) writeColorPng(colorImagePath(f.index), f);
       const int w = L.class_ids.width, h = L.class_ids.height;
       Json image = {{"id", f.index},
@@ -85,7 +85,7 @@ class CocoExporter : public Exporter {
                     {"width", w},
                     {"height", h}};
       Json annotations = Json::array();
-      for (const render::ObjectLabel& o : L.objects) {
+      for (const ObjectLabel& o : L.objects) {
         const auto bbox = inclusiveBox(o.mask);
         if (o.px_count_visib == 0 || !bbox) continue;
         annotations.push_back({{"image_id", f.index},

@@ -1,6 +1,7 @@
 #include "core/export/exporter.h"
 
 #include <algorithm>
+#include <charconv>
 
 #include "core/export/output.h"
 #include "core/io/image_io.h"
@@ -17,15 +18,10 @@ const char* formatName(Format f) {
   return "?";
 }
 
-void queueExports(std::shared_ptr<const render::LabelBatch> batch, const std::function<ExportFrame(uint32_t)>& frame,
-                  const std::vector<std::unique_ptr<Exporter>>& exporters, util::ThreadPool& jobs) {
-  for (uint32_t f = 0; f < batch->size(); ++f)
-    jobs.submit([&exporters, &jobs, batch, f, ef = frame(f)]() mutable {
-      ef.labels = std::make_shared<const render::LabelFrame>(batch->frame(f));
-      ef.color_png = std::make_shared<const ColorPng>(ef.frame);
-      batch.reset();  // the renderer may reuse the memory once every frame of the batch is unpacked
-      for (const auto& e : exporters) e->writeFrame(ef, jobs);
-    });
+std::string num(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, r.ptr);
 }
 
 const std::vector<uint8_t>& ColorPng::bytes() const {

@@ -1,6 +1,6 @@
 #pragma once
-// Dataset exporters: one class per format behind one small interface. `vklabel render`
-// (render_scene.h) renders every frame once and hands the result to each chosen exporter.
+// Dataset exporters: one class per format behind one small interface. The label job
+// (core/render/label_job.h) renders every frame once and hands the result to each chosen exporter.
 // Each format writes its own folder under the labels folder (docs/export.md):
 //   labelfusion/  LabelFusion's images/ layout, posegraph.posegraph, registration_result.yaml
 //   bop/          BOP scenewise: models/ in mm and train/000000/ (scene_*.json, rgb, depth, masks)
@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "core/util/thread_pool.h"
-#include "core/render/label_renderer.h"
 #include "core/types/frame.h"
 #include "core/types/intrinsics.h"
+#include "core/types/labels.h"
 #include "core/types/mesh.h"
 #include "core/types/object.h"
 #include "core/types/trajectory.h"
@@ -28,6 +28,10 @@ const char* formatName(Format f);  // "labelfusion", "bop", "coco" (also the fol
 // "labelfusion,bop,coco" in any order; unknown or repeated names throw vklabel::Error.
 std::vector<Format> parseFormats(const std::string& list);
 std::vector<Format> allFormats();
+
+// Shortest decimal text that reads back as the same double (locale-independent): how the formats
+// write numbers.
+std::string num(double v);
 
 // One object class: BOP obj_id and COCO category (id = class id = library label).
 struct ExportClass {
@@ -70,8 +74,8 @@ struct ExportFrame {
   double timestamp = 0.0;
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
   std::shared_ptr<const Frame> frame;  // colour (RGB) and sensor depth (metres)
-  std::shared_ptr<const render::LabelFrame> labels;
-  std::shared_ptr<const ColorPng> color_png;  // of `frame`; set by queueExports
+  std::shared_ptr<const LabelFrame> labels;
+  std::shared_ptr<const ColorPng> color_png;  // of `frame`, shared by the formats; may be null
 };
 
 class Exporter {
@@ -93,13 +97,6 @@ class Exporter {
   // Writes the per-scene files from every per-frame record on disk; call after jobs.wait().
   virtual void finish() = 0;
 };
-
-// Queues one job per frame of a rendered batch (LabelRenderer::renderStream): the job unpacks
-// the frame's labels from the batch, lets the batch's memory go, and runs every exporter on it
-// (their writes run on that job's thread). frame(f) gives frame f of the batch without labels
-// or colour PNG.
-void queueExports(std::shared_ptr<const render::LabelBatch> batch, const std::function<ExportFrame(uint32_t)>& frame,
-                  const std::vector<std::unique_ptr<Exporter>>& exporters, util::ThreadPool& jobs);
 
 // The exporters of scene.formats (COCO last). Checks the scene against each format's limits
 // (e.g. LabelFusion's 8-bit labels) and throws vklabel::Error naming the offending object;

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <map>
 
+#include "core/export/label_colors.h"
 #include "core/export/output.h"
 #include "core/io/image_io.h"
 #include "core/types/error.h"
@@ -87,14 +88,14 @@ class LabelFusionExporter : public Exporter {
   void writeFrame(const ExportFrame& f, util::ThreadPool& jobs) override {
     jobs.submit([this, f] {
       const std::string b = base(f.index);
-      const render::LabelFrame& L = *f.labels;
+      const LabelFrame& L = *f.labels;
       writeColorPng(b + "_rgb.png", f);
       io::writePngU16(b + "_depth.png", depthUnits(f.frame->depth, 1000.0));  // uint16 millimetres
       ImageGray8 labels(L.class_ids.width, L.class_ids.height);
       // Class ids <= 255: checked in the constructor.
       for (size_t i = 0; i < labels.data.size(); ++i) labels.data[i] = uint8_t(L.class_ids.data[i]);
       io::writePngGray8(b + "_labels.png", labels, io::PngContent::Runs);
-      io::writePngRgb8(b + "_color_labels.png", render::colorLabels(L.class_ids, &f.frame->color));
+      io::writePngRgb8(b + "_color_labels.png", colorLabels(L.class_ids, &f.frame->color));
       writeText(b + "_poses.yaml", posesYaml(L));
       writeText(b + "_utime.txt", std::to_string(utime(f.timestamp)) + "\n");
     });
@@ -117,7 +118,7 @@ class LabelFusionExporter : public Exporter {
   static long long utime(double t) { return (long long)(std::strtod(stampText(t).c_str(), nullptr) * 1e6); }
 
   // Per object visible in the label image: label, num_pixels (its label pixels), pose T_camera_object.
-  std::string posesYaml(const render::LabelFrame& L) const {
+  std::string posesYaml(const LabelFrame& L) const {
     std::map<uint16_t, size_t> pixels;  // by instance id
     for (uint16_t id : L.instance_ids.data)
       if (id) ++pixels[id];
@@ -129,7 +130,7 @@ class LabelFusionExporter : public Exporter {
                      [&](size_t a, size_t b) { return L.objects[a].class_id < L.objects[b].class_id; });
     std::string y;
     for (size_t k : order) {
-      const render::ObjectLabel& o = L.objects[k];
+      const ObjectLabel& o = L.objects[k];
       y += keys_[k] + ":\n  label: " + std::to_string(o.class_id) + "\n  num_pixels: " +
            std::to_string(pixels[o.instance_id]) + "\n  pose: " + poseText(o.T_camera_object) + "\n";
     }

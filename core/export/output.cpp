@@ -57,12 +57,6 @@ void writeText(const std::string& path, const std::string& text) {
   io::writeFileAtomic(path, text.data(), text.size());
 }
 
-std::string num(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
-  return std::string(buf, r.ptr);
-}
-
 FrameRecords::FrameRecords(const std::string& format_dir) : dir_((fs::path(format_dir) / ".frames").string()) {}
 
 std::string FrameRecords::path(int index) const { return (fs::path(dir_) / (padded(index, 6) + ".json")).string(); }

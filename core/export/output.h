@@ -21,9 +21,6 @@ void writeJson(const std::string& path, const Json& value, int expand = 2);
 Json readJson(const std::string& path);
 void writeText(const std::string& path, const std::string& text);  // atomic
 
-// Shortest decimal text that reads back as the same double (locale-independent).
-std::string num(double v);
-
 // The format folder's per-frame records: DIR/.frames/NNNNNN.json.
 class FrameRecords {
  public:
@@ -51,7 +48,7 @@ Json millimetres(const Eigen::Vector3d& t_m);
 // beyond 65534 units becomes 0 ("no measurement") rather than a wrong clamped value.
 ImageU16 depthUnits(const ImageF32& depth_m, double units_per_metre);
 // The frame's colour image as a PNG at `path` (atomic): its shared encoding (ExportFrame::color_png)
-// when queueExports made one, else encoded here.
+// when there is one, else encoded here.
 void writeColorPng(const std::string& path, const ExportFrame& f);
 // A 0/1 mask as the 0/255 PNG image BOP stores.
 ImageGray8 mask255(const ImageGray8& mask01);

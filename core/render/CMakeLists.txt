@@ -1,9 +1,14 @@
+# The label rasteriser (label_renderer), the shaded renderer synth uses, and the label job that
+# runs the rasteriser over a scene folder and feeds the format writers (core/export).
 add_library(vklabel_render STATIC
   label_renderer.cpp
+  label_job.cpp
   raster_clusters.cpp
   shaded_renderer.cpp
 )
-target_link_libraries(vklabel_render PUBLIC vklabel::gpu PRIVATE vklabel::warnings vklabel::mesh vklabel::util)
+target_link_libraries(vklabel_render
+  PUBLIC vklabel::gpu vklabel::export vklabel::util
+  PRIVATE vklabel::warnings vklabel::mesh vklabel::io vklabel::scene)
 vklabel_add_shaders(
   TARGET vklabel_render
   NAMESPACE vklabel::render::shaders

@@ -17,6 +17,7 @@
 #include "core/gpu/context.h"
 #include "core/types/image.h"
 #include "core/types/intrinsics.h"
+#include "core/types/labels.h"
 #include "core/types/mesh.h"
 
 namespace vklabel::render {
@@ -68,31 +69,6 @@ struct RenderItem {
   Eigen::Isometry3d T_world_object = Eigen::Isometry3d::Identity();
   uint16_t class_id = 0;
   uint16_t instance_id = 0;
-};
-
-// Boxes are [x, y, width, height] in image pixels with width = max_x - min_x, as
-// bop_toolkit's misc.calc_2d_bbox; [-1, -1, -1, -1] when empty. bbox_obj may extend beyond
-// the image (it is measured on the enlarged canvas).
-struct ObjectLabel {
-  uint16_t class_id = 0;
-  uint16_t instance_id = 0;
-  Eigen::Isometry3d T_camera_object = Eigen::Isometry3d::Identity();
-  uint32_t px_count_all = 0;    // amodal, on the enlarged canvas (== px_count_image without it)
-  uint32_t px_count_image = 0;  // amodal, inside the image
-  uint32_t px_count_valid = 0;  // amodal inside the image with valid sensor depth
-  uint32_t px_count_visib = 0;  // visible
-  double visib_fract = 0.0;     // px_count_visib / px_count_all (0 when px_count_all = 0)
-  std::array<int, 4> bbox_obj{-1, -1, -1, -1};
-  std::array<int, 4> bbox_visib{-1, -1, -1, -1};
-  ImageGray8 mask;        // amodal silhouette inside the image, 0/1 (empty unless masks requested)
-  ImageGray8 mask_visib;  // visible mask, 0/1
-};
-
-struct LabelFrame {
-  ImageU16 class_ids;     // 0 = background
-  ImageU16 instance_ids;  // 0 = background
-  ImageF32 depth;         // rendered depth of the nearest object, metres, 0 = none
-  std::vector<ObjectLabel> objects;  // in RenderItem order
 };
 
 // One frame of a LabelBatch, read in place from the renderer's readback memory (no copy): the
@@ -199,11 +175,5 @@ class LabelRenderer {
   std::array<double, 4> last_gpu_stages_ms_{};
   StreamTimes last_stream_times_;
 };
-
-// Colour overlay of labels on the camera image (LabelFusion's _color_labels.png, here blended
-// at 50 % over the RGB image so a person sees both). Colours come from a fixed palette by id.
-ImageRgb8 colorLabels(const ImageU16& ids, const ImageRgb8* rgb = nullptr);
-// The palette colour used for id (0 = black).
-std::array<uint8_t, 3> labelColor(uint32_t id);
 
 }  // namespace vklabel::render

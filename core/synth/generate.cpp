@@ -129,7 +129,7 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
       }
       // Ground-truth labels: visibility against the exact scene depth, so the table and room
       // occlude objects where they should.
-      const render::LabelFrame labels = labeller.renderOne(T_wc, label_items, &f.depth, false);
+      const LabelFrame labels = labeller.renderOne(T_wc, label_items, &f.depth, false);
       char name[32];
       std::snprintf(name, sizeof(name), "%06d", i);
       const double t = layout.trajectory.poses[size_t(i)].timestamp;

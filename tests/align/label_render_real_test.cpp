@@ -34,7 +34,7 @@ TEST_F(LabelRenderRealTest, MatchesTheYcbVideoLabels) {
     items.push_back({renderer.addMesh(mesh), o.T_camera_object * fit.T_points_mesh, uint16_t(o.class_id),
                      uint16_t(items.size() + 1)});
   }
-  const render::LabelFrame out = renderer.renderOne(Eigen::Isometry3d::Identity(), items, &f.frame.depth, false);
+  const LabelFrame out = renderer.renderOne(Eigen::Isometry3d::Identity(), items, &f.frame.depth, false);
   ASSERT_EQ(out.class_ids.width, truth.width);
   for (const test::YcbvObject& o : f.objects) {
     size_t inter = 0, uni = 0;

@@ -2,7 +2,7 @@
 # check of the COCO output with pycocotools in a virtual environment of the build tree.
 vklabel_add_test(test_export
   SOURCES export_test.cpp
-  LIBS vklabel::export vklabel::synth vklabel::io vklabel::mesh vklabel::scene yaml-cpp::yaml-cpp
+  LIBS vklabel::render vklabel::export vklabel::synth vklabel::io vklabel::mesh vklabel::scene yaml-cpp::yaml-cpp
        nlohmann_json::nlohmann_json)
 vklabel_add_test(test_export_cli NEEDS_CLI
   SOURCES export_cli_test.cpp

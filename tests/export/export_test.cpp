@@ -7,7 +7,7 @@
 #include <set>
 
 #include "core/export/exporter.h"
-#include "core/export/render_scene.h"
+#include "core/render/label_job.h"
 #include "core/io/frame_source.h"
 #include "core/io/image_io.h"
 #include "core/io/trajectory_io.h"
@@ -37,11 +37,11 @@ class ExportTest : public test::GpuTest {
     const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
     const fs::path dir = test::freshOutputDir("export-scene-" + name);
     synth::generate(ctx(), test::tinySceneConfig(models), (dir / "scene").string());
-    exporters::RenderOptions o;
+    render::LabelJobOptions o;
     o.scene = (dir / "scene").string();
     o.out_dir = (dir / "clean").string();
     o.jobs = 2;
-    summary_ = exporters::renderScene(ctx(), o);
+    summary_ = render::runLabelJob(ctx(), o);
     scene_ = dir / "scene";
     clean_ = dir / "clean";
   }
@@ -74,11 +74,11 @@ class ExportTest : public test::GpuTest {
 
   // Renders `scene` and expects an Error mentioning every part, with no labels folder left.
   void expectBadInput(const fs::path& scene, std::vector<Format> formats, std::initializer_list<std::string> parts) {
-    exporters::RenderOptions o;
+    render::LabelJobOptions o;
     o.scene = scene.string();
     o.formats = formats;
     try {
-      exporters::renderScene(ctx(), o);
+      render::runLabelJob(ctx(), o);
       ADD_FAILURE() << "no error for " << scene;
     } catch (const Error& e) {
       const std::string msg = e.what();
@@ -89,7 +89,7 @@ class ExportTest : public test::GpuTest {
   }
 
   static inline fs::path scene_, clean_;
-  static inline exporters::RenderSummary summary_;
+  static inline render::LabelJobResult summary_;
   static constexpr int kFrames = 5;
   static constexpr int kObjects = 3;
 };
@@ -133,20 +133,20 @@ TEST(ExportFormats, ParsesFormatsAndFrameRanges) {
   EXPECT_THROW(exporters::parseFormats("yolo"), Error);
   EXPECT_THROW(exporters::parseFormats(""), Error);
   int a = -5, b = -5;
-  exporters::parseFrameRange("3:7", &a, &b);
+  render::parseFrameRange("3:7", &a, &b);
   EXPECT_EQ(a, 3);
   EXPECT_EQ(b, 7);
-  exporters::parseFrameRange("4:", &a, &b);
+  render::parseFrameRange("4:", &a, &b);
   EXPECT_EQ(a, 4);
   EXPECT_EQ(b, -1);
-  exporters::parseFrameRange(":2", &a, &b);
+  render::parseFrameRange(":2", &a, &b);
   EXPECT_EQ(a, 0);
   EXPECT_EQ(b, 2);
-  exporters::parseFrameRange("9", &a, &b);
+  render::parseFrameRange("9", &a, &b);
   EXPECT_EQ(a, 9);
   EXPECT_EQ(b, 10);
   for (const char* bad : {"5:5", "7:3", "a:b", "-1:4", "1:2:3"})
-    EXPECT_THROW(exporters::parseFrameRange(bad, &a, &b), Error) << bad;
+    EXPECT_THROW(render::parseFrameRange(bad, &a, &b), Error) << bad;
 }
 
 TEST(ExportFormats, CocoRleIsColumnMajorStartingWithZeros) {
@@ -352,11 +352,11 @@ TEST_F(ExportTest, CocoAnnotationsAreTheVisibleMasks) {
 
 TEST_F(ExportTest, ResumeWritesExactlyTheMissingFrames) {
   const fs::path out = test::freshOutputDir("export-resume");
-  exporters::RenderOptions o;
+  render::LabelJobOptions o;
   o.scene = scene_.string();
   o.out_dir = out.string();
   o.jobs = 2;
-  exporters::renderScene(ctx(), o);
+  render::runLabelJob(ctx(), o);
   // As if killed: frame 1 lost a BOP mask, frame 3 its LabelFusion poses, frame 4 its COCO record;
   // the per-scene files were never written.
   fs::remove(out / "bop" / "train" / "000000" / "mask_visib" / "000001_000002.png");
@@ -368,7 +368,7 @@ TEST_F(ExportTest, ResumeWritesExactlyTheMissingFrames) {
   const fs::path stale = out / "bop" / "train" / "000000" / "rgb" / "000001.png.tmp-12345";  // a killed write
   std::ofstream(stale) << "half a PNG";
   const auto before = test::fileTimes(out);
-  const auto s = exporters::renderScene(ctx(), o);
+  const auto s = render::runLabelJob(ctx(), o);
   EXPECT_FALSE(fs::exists(stale));
   EXPECT_EQ(s.rendered, 3);
   EXPECT_EQ(s.skipped, 2);
@@ -395,21 +395,21 @@ TEST_F(ExportTest, ResumeWritesExactlyTheMissingFrames) {
     EXPECT_EQ(test::readText(out / f), test::readText(clean_ / f)) << f;
   EXPECT_EQ(test::fileTimes(out).size(), test::fileTimes(clean_).size());
   // A complete export is not rendered again.
-  EXPECT_EQ(exporters::renderScene(ctx(), o).rendered, 0);
+  EXPECT_EQ(render::runLabelJob(ctx(), o).rendered, 0);
   // Other inputs (here the visibility delta) invalidate every frame.
   o.visibility_delta_m = 0.03;
-  EXPECT_EQ(exporters::renderScene(ctx(), o).rendered, kFrames);
+  EXPECT_EQ(render::runLabelJob(ctx(), o).rendered, kFrames);
 }
 
 TEST_F(ExportTest, FrameRangeAndSingleFormats) {
   const fs::path out = test::freshOutputDir("export-range");
-  exporters::RenderOptions o;
+  render::LabelJobOptions o;
   o.scene = scene_.string();
   o.out_dir = out.string();
   o.formats = {Format::Coco};
   o.first_frame = 1;
   o.end_frame = 3;
-  exporters::renderScene(ctx(), o);
+  render::runLabelJob(ctx(), o);
   EXPECT_FALSE(fs::exists(out / "bop"));
   EXPECT_FALSE(fs::exists(out / "labelfusion"));
   const json coco = test::readJsonFile(out / "coco" / "instances.json");
@@ -421,11 +421,11 @@ TEST_F(ExportTest, FrameRangeAndSingleFormats) {
   // COCO beside LabelFusion points at its _rgb.png.
   o.formats = {Format::LabelFusion, Format::Coco};
   o.out_dir = test::freshOutputDir("export-range-lf").string();
-  exporters::renderScene(ctx(), o);
+  render::runLabelJob(ctx(), o);
   EXPECT_EQ(test::readJsonFile(fs::path(o.out_dir) / "coco" / "instances.json").at("images")[0].at("file_name"),
             "../labelfusion/images/0000000002_rgb.png");
   o.end_frame = 99;
-  EXPECT_THROW(exporters::renderScene(ctx(), o), Error);
+  EXPECT_THROW(render::runLabelJob(ctx(), o), Error);
 }
 
 TEST_F(ExportTest, ClassIdBeyondLabelFusionsEightBits) {
@@ -434,12 +434,12 @@ TEST_F(ExportTest, ClassIdBeyondLabelFusionsEightBits) {
   expectBadInput(s, {Format::Bop, Format::LabelFusion},
                  {"labelfusion", "005_tomato_soup_can", "class id 300", "1..255"});
   // BOP and COCO take 16-bit class ids.
-  exporters::RenderOptions o;
+  render::LabelJobOptions o;
   o.scene = s.string();
   o.formats = {Format::Bop, Format::Coco};
   o.first_frame = 0;
   o.end_frame = 1;
-  exporters::renderScene(ctx(), o);
+  render::runLabelJob(ctx(), o);
   EXPECT_TRUE(fs::exists(s / "labels" / "bop" / "models" / "obj_000300.ply"));
 }
 

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "core/export/label_colors.h"
 #include "core/io/image_io.h"
 #include "core/render/label_renderer.h"
 #include "tests/support/gpu_fixture.h"
@@ -88,7 +89,7 @@ TEST_F(GoldenTest, LabelsAndDepthOfAFixedScene) {
                                {{0, pose(-0.07, 0.0, 0.55, 0.7), 1, 1}, {1, pose(0.06, 0.03, 0.5, 0.0), 2, 2},
                                 {2, pose(0.0, 0.02, 0.75, 0.3), 3, 3}});
     // Edges may move by a pixel between drivers: allow a thin band of differing pixels.
-    expectGolden(render::colorLabels(f.instance_ids), "instances.png", 0, 40, tag);
+    expectGolden(exporters::colorLabels(f.instance_ids), "instances.png", 0, 40, tag);
     expectGolden(depthImage(f.depth, 0.4f, 0.9f), "depth.png", 2, 40, tag);
   }
 }

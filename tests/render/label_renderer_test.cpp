@@ -73,7 +73,7 @@ TEST_F(LabelRendererTest, MatchesRaycastReference) {
   const Intrinsics K = camera();
   render::LabelRenderer r(ctx(), {.intrinsics = K});
   for (const Mesh* m : s.meshes) r.addMesh(*m);
-  const render::LabelFrame f = r.renderOne(s.T_world_camera, s.items);
+  const LabelFrame f = r.renderOne(s.T_world_camera, s.items);
   const test::RaycastResult ref = s.reference(K);
 
   ASSERT_EQ(f.objects.size(), 3u);
@@ -126,7 +126,7 @@ TEST_F(LabelRendererTest, SensorDepthExcludesUnmodelledOccluders) {
     for (int u = 30; u < 60; ++u) sensor.at(u, v) = 0.3f;
   for (int v = 50; v < 70; ++v)
     for (int u = 90; u < 110; ++u) sensor.at(u, v) = 0.0f;  // no measurement: visible (BOP)
-  const render::LabelFrame f = r.renderOne(s.T_world_camera, s.items, &sensor);
+  const LabelFrame f = r.renderOne(s.T_world_camera, s.items, &sensor);
   for (size_t k = 0; k < f.objects.size(); ++k) {
     const auto& o = f.objects[k];
     uint32_t visib = 0, valid = 0, all = 0;
@@ -296,7 +296,7 @@ TEST_F(LabelRendererTest, ComputeRasteriserMatchesGraphicsAndRaycast) {
   render::LabelRenderer compute(ctx(), {.intrinsics = K, .batch = 3, .in_flight = 1,
                                         .mode = render::LabelMode::LabelsDepth, .raster = render::LabelRaster::Compute});
   for (const Mesh* m : meshes) graphics.addMesh(*m), compute.addMesh(*m);
-  auto countDiffering = [](const render::LabelFrame& a, const render::LabelFrame& b) {
+  auto countDiffering = [](const LabelFrame& a, const LabelFrame& b) {
     size_t differ = 0;
     for (size_t p = 0; p < a.instance_ids.data.size(); ++p)
       differ += a.instance_ids.data[p] != b.instance_ids.data[p] || a.class_ids.data[p] != b.class_ids.data[p] ||
@@ -379,7 +379,7 @@ TEST_F(LabelRendererTest, StreamedBatchesMatchRenderAndRecycleTheirMemory) {
   for (int i = 0; i < 7; ++i) poses.push_back(s.T_world_camera * pose(0.01 * i, 0, -0.02 * i, 0, 0.02 * i, 0));
   const auto expected = single.render(poses, s.items);
 
-  std::vector<render::LabelFrame> got(poses.size());
+  std::vector<LabelFrame> got(poses.size());
   std::vector<size_t> firsts;
   std::vector<std::thread> readers;
   streamed.renderStream(poses, s.items, {}, true, [&](std::shared_ptr<const render::LabelBatch> batch) {
@@ -389,7 +389,7 @@ TEST_F(LabelRendererTest, StreamedBatchesMatchRenderAndRecycleTheirMemory) {
       for (uint32_t f = 0; f < batch->size(); ++f) {
         const render::LabelView v = batch->view(f);
         got[batch->first() + f] = batch->frame(f);
-        const render::LabelFrame& lf = got[batch->first() + f];
+        const LabelFrame& lf = got[batch->first() + f];
         for (size_t p = 0; p < lf.instance_ids.data.size(); ++p)
           ASSERT_EQ(v.id(p), uint32_t(lf.class_ids.data[p]) | uint32_t(lf.instance_ids.data[p]) << 16);
       }

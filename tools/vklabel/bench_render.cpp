@@ -20,8 +20,10 @@
 #include <nlohmann/json.hpp>
 
 #include "core/export/exporter.h"
+#include "core/export/label_colors.h"
 #include "core/io/image_io.h"
 #include "core/mesh/object_library.h"
+#include "core/render/label_job.h"
 #include "core/render/label_renderer.h"
 #include "core/synth/synth.h"
 #include "core/types/error.h"
@@ -314,7 +316,7 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
               stream.record_ms / n, stream.gpu_wait_ms / n, stream.slot_wait_ms / n, stream.consume_ms / n);
 
   // With PNG writing: the exporters of `vklabel render` (all three formats) on all cores, fed as
-  // `vklabel render` feeds them (exporters::queueExports), so this is `vklabel render` less
+  // `vklabel render` feeds them (render::queueExports), so this is `vklabel render` less
   // reading the log.
   exporters::ExportScene scene;
   scene.out_dir = (fs::temp_directory_path() / ("vklabel-bench-render-" + std::to_string(::getpid()))).string();
@@ -324,12 +326,12 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   scene.fingerprint = "bench";
   for (size_t k = 0; k < layout.objects.size(); ++k) {
     const auto& ob = layout.objects[k];
-    scene.objects.push_back({ob.name, ob.class_id, ob.instance_id, ob.T_world_object, ob.mesh_path});
-    scene.classes.push_back({ob.class_id, ob.name, ob.name, ob.mesh_path, meshes[k]});
+    scene.objects.push_back(ob);
+    scene.classes.push_back({ob.class_id, ob.object, ob.object, ob.mesh_path, meshes[k]});
   }
   std::sort(scene.classes.begin(), scene.classes.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
   // One colour stand-in for every frame (frame 0's label colours), made before the clock starts.
-  auto color = std::make_shared<const ImageRgb8>(render::colorLabels(r_full->renderOne(poses[0], items_full).instance_ids));
+  auto color = std::make_shared<const ImageRgb8>(exporters::colorLabels(r_full->renderOne(poses[0], items_full).instance_ids));
   double fps = 0.0;
   try {
     auto writers = exporters::makeExporters(scene);
@@ -338,7 +340,7 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
     r_full->renderStream(poses, items_full, sensorSlice(0, poses.size()), true,
                          [&](std::shared_ptr<const render::LabelBatch> batch) {
                            const size_t first = batch->first();
-                           exporters::queueExports(std::move(batch), [&](uint32_t f) {
+                           render::queueExports(std::move(batch), [&](uint32_t f) {
                              exporters::ExportFrame ef;
                              ef.index = int(first + f);
                              ef.timestamp = layout.trajectory.poses[first + f].timestamp;

@@ -1,16 +1,16 @@
 // vklabel render: labels for every frame of a scene, written as LabelFusion, BOP and COCO
-// datasets (core/export, docs/export.md).
+// datasets: the label job (core/render/label_job.h, docs/export.md).
 #include <cstdio>
 #include <thread>
 
-#include "core/export/render_scene.h"
+#include "core/render/label_job.h"
 #include "tools/vklabel/commands.h"
 #include "tools/vklabel/gpu_options.h"
 
 namespace vklabel::cli {
 
 void registerRender(CLI::App& app, const GlobalOptions& global) {
-  static exporters::RenderOptions opt;
+  static render::LabelJobOptions opt;
   static std::string formats = "labelfusion,bop,coco", frames;
   CLI::App* sub = app.add_subcommand(
       "render",
@@ -29,23 +29,23 @@ void registerRender(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--batch", opt.batch, "Frames per GPU submission")->check(CLI::Range(1, 256));
   sub->callback([&global] {
     opt.formats = exporters::parseFormats(formats);
-    if (!frames.empty()) exporters::parseFrameRange(frames, &opt.first_frame, &opt.end_frame);
+    if (!frames.empty()) render::parseFrameRange(frames, &opt.first_frame, &opt.end_frame);
     gpu::Context ctx(contextOptions(global));
-    exporters::RenderObserver observer;
+    render::LabelJobObserver observer;
     // Printed once the input passed every check, so a bad-input error stays the only line.
-    observer.start = [&ctx](const exporters::RenderProgress& p) {
+    observer.start = [&ctx](const render::LabelJobProgress& p) {
       const unsigned jobs = opt.jobs ? opt.jobs : std::max(1u, std::thread::hardware_concurrency());
       std::fprintf(stderr, "vklabel render: %s, %d frames to render on %s, %u encode threads\n", formats.c_str(),
                    p.todo, ctx.info().name.c_str(), jobs);
     };
     observer.warning = [](const std::string& w) { std::fprintf(stderr, "vklabel render: warning: %s\n", w.c_str()); };
-    observer.progress = [](const exporters::RenderProgress& p) {
+    observer.progress = [](const render::LabelJobProgress& p) {
       const double fps = p.elapsed_s > 0 ? p.done / p.elapsed_s : 0.0;
       const double eta = fps > 0 ? (p.todo - p.done) / fps : 0.0;
       std::fprintf(stderr, "\r  frame %d / %d  %.1f frames/s  ETA %.0f s   ", p.done, p.todo, fps, eta);
       if (p.done == p.todo) std::fprintf(stderr, "\n");
     };
-    const auto s = exporters::renderScene(ctx, opt, observer);
+    const auto s = render::runLabelJob(ctx, opt, observer);
     std::printf("wrote %d frames to %s (%d of %d already complete), %.1f s\n", s.rendered, s.out_dir.c_str(),
                 s.skipped, s.frames_in_range, s.seconds);
   });

@@ -1,6 +1,7 @@
 #pragma once
-// `vklabel render`: labels every frame of a scene folder (docs/scene.md) with the label
-// rasteriser and writes the chosen dataset formats (docs/export.md).
+// The label job (`vklabel render`, the GUI, a Python binding): labels every frame of a scene
+// folder (docs/scene.md) with the label rasteriser and writes the chosen dataset formats
+// (docs/export.md). Options in, an observer for progress, the result out.
 //
 // Everything is read and checked before the first file is written: the scene, its log and
 // camera, the trajectory (one pose per log frame, matched by timestamp), the objects, the object
@@ -9,17 +10,20 @@
 // after a kill writes exactly the missing frames; per-scene files are rebuilt from per-frame
 // records, so a resumed export is byte-identical to an uninterrupted one.
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/export/exporter.h"
 #include "core/gpu/context.h"
+#include "core/render/label_renderer.h"
+#include "core/util/thread_pool.h"
 
-namespace vklabel::exporters {
+namespace vklabel::render {
 
-struct RenderOptions {
+struct LabelJobOptions {
   std::string scene;  // scene folder
-  std::vector<Format> formats = allFormats();
+  std::vector<exporters::Format> formats = exporters::allFormats();
   int first_frame = 0;  // frames [first_frame, end_frame) of the log, 0-based
   int end_frame = -1;   // -1 = to the end of the log
   double visibility_delta_m = 0.015;  // BOP's delta (bop_toolkit calc_gt_info: 15 mm)
@@ -31,20 +35,20 @@ struct RenderOptions {
 // "A:B" (frames A..B-1), "A:" (A to the end), ":B", or "A" (one frame). Throws on anything else.
 void parseFrameRange(const std::string& text, int* first_frame, int* end_frame);
 
-struct RenderProgress {
+struct LabelJobProgress {
   int done = 0;  // frames handed to the writers so far in this run
   int todo = 0;  // frames this run renders (the range less the complete ones)
   double elapsed_s = 0.0;  // since the first frame started (loading and checks excluded)
 };
 
-struct RenderObserver {
+struct LabelJobObserver {
   std::function<void(const std::string&)> warning;  // e.g. a mesh that does not look like metres
   // After every check passed, before the first frame (done = 0; todo = frames to render).
-  std::function<void(const RenderProgress&)> start;
-  std::function<void(const RenderProgress&)> progress;  // after each batch of frames
+  std::function<void(const LabelJobProgress&)> start;
+  std::function<void(const LabelJobProgress&)> progress;  // after each batch of frames
 };
 
-struct RenderSummary {
+struct LabelJobResult {
   std::string out_dir;
   std::string device;
   int frames_in_range = 0;
@@ -54,6 +58,14 @@ struct RenderSummary {
   double gpu_ms = 0.0;  // summed GPU time of the label rasteriser (0 if no timestamps)
 };
 
-RenderSummary renderScene(const gpu::Context& ctx, const RenderOptions& options, const RenderObserver& observer = {});
+LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& options,
+                           const LabelJobObserver& observer = {});
 
-}  // namespace vklabel::exporters
+// The job's step per rendered batch (LabelRenderer::renderStream), public so the render benchmark
+// feeds the writers the same way: one pool job per frame unpacks the frame's labels from the
+// batch, lets the batch's memory go, and runs every exporter on it (their writes run on that
+// job's thread). frame(f) gives frame f of the batch without labels or colour PNG.
+void queueExports(std::shared_ptr<const LabelBatch> batch, const std::function<exporters::ExportFrame(uint32_t)>& frame,
+                  const std::vector<std::unique_ptr<exporters::Exporter>>& writers, util::ThreadPool& jobs);
+
+}  // namespace vklabel::render

@@ -1,4 +1,4 @@
-#include "core/export/render_scene.h"
+#include "core/render/label_job.h"
 
 #include <algorithm>
 #include <charconv>
@@ -8,14 +8,18 @@
 #include <map>
 #include <set>
 
-#include "core/export/output.h"
 #include "core/io/frame_source.h"
 #include "core/io/trajectory_io.h"
 #include "core/mesh/object_library.h"
 #include "core/scene/scene.h"
 #include "core/types/error.h"
 
-namespace vklabel::exporters {
+namespace vklabel::render {
+
+using exporters::ExportClass;
+using exporters::ExportFrame;
+using exporters::ExportScene;
+using exporters::num;
 
 namespace fs = std::filesystem;
 
@@ -39,7 +43,7 @@ struct Digest {
     h = (h ^ 0xff) * 1099511628211ull;  // separator, so "ab","c" != "a","bc"
     return *this;
   }
-  Digest& operator<<(double v) { return *this << detail::num(v); }
+  Digest& operator<<(double v) { return *this << num(v); }
   Digest& operator<<(const Eigen::Isometry3d& T) {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c) *this << T.matrix()(r, c);
@@ -72,8 +76,8 @@ Trajectory matchTrajectory(const Trajectory& traj, const io::FrameSource& log, c
       if (c != order.end() && std::abs(traj.poses[*c].timestamp - t) < best_dt)
         best = *c, best_dt = std::abs(traj.poses[*c].timestamp - t);
     VKL_CHECK(best_dt <= kMaxPoseTimeOffsetS)
-        << path << ": no pose within " << kMaxPoseTimeOffsetS << " s of frame " << i << " (t = " << detail::num(t)
-        << " s; nearest pose is " << detail::num(best_dt) << " s away)";
+        << path << ": no pose within " << kMaxPoseTimeOffsetS << " s of frame " << i << " (t = " << num(t)
+        << " s; nearest pose is " << num(best_dt) << " s away)";
     out.poses.push_back({t, traj.poses[best].T_world_camera});
   }
   return out;
@@ -85,7 +89,7 @@ struct LoadedScene {
   std::vector<std::shared_ptr<const Mesh>> meshes;  // per object
 };
 
-LoadedScene load(const RenderOptions& o, const RenderObserver& observer) {
+LoadedScene load(const LabelJobOptions& o, const LabelJobObserver& observer) {
   LoadedScene L;
   const scene::Scene sc = scene::loadScene(o.scene);
   io::LogOptions log_options;
@@ -177,7 +181,7 @@ void parseFrameRange(const std::string& text, int* first_frame, int* end_frame) 
   VKL_CHECK(*end_frame < 0 || *end_frame > *first_frame) << "--frames '" << text << "': empty range";
 }
 
-RenderSummary renderScene(const gpu::Context& ctx, const RenderOptions& o, const RenderObserver& observer) {
+LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, const LabelJobObserver& observer) {
   const auto t0 = std::chrono::steady_clock::now();
   LoadedScene L = load(o, observer);
   const ExportScene& S = L.scene;
@@ -186,14 +190,14 @@ RenderSummary renderScene(const gpu::Context& ctx, const RenderOptions& o, const
   VKL_CHECK(first >= 0 && first < end && end <= nframes)
       << "--frames " << first << ":" << end << " is outside the log's " << nframes << " frames";
 
-  auto exporters = makeExporters(S);  // checks each format's limits; still nothing written
-  render::LabelRendererConfig config;
+  auto writers = exporters::makeExporters(S);  // checks each format's limits; still nothing written
+  LabelRendererConfig config;
   config.intrinsics = S.intrinsics;
   config.visibility_delta_m = float(o.visibility_delta_m);
   config.batch = std::max(1u, o.batch);
-  render::LabelRenderer renderer(ctx, config);
+  LabelRenderer renderer(ctx, config);
   std::map<const Mesh*, uint32_t> mesh_ids;
-  std::vector<render::RenderItem> items;
+  std::vector<RenderItem> items;
   for (size_t k = 0; k < S.objects.size(); ++k) {
     const Mesh* m = L.meshes[k].get();
     if (!mesh_ids.count(m)) mesh_ids[m] = renderer.addMesh(*m);
@@ -201,18 +205,18 @@ RenderSummary renderScene(const gpu::Context& ctx, const RenderOptions& o, const
                      uint16_t(S.objects[k].instance_id)});
   }
   bool with_masks = false;
-  for (const auto& e : exporters) with_masks |= e->needsMasks();
+  for (const auto& e : writers) with_masks |= e->needsMasks();
 
-  for (const auto& e : exporters) e->begin();
+  for (const auto& e : writers) e->begin();
   std::vector<int> todo;
   for (int i = first; i < end; ++i) {
     bool complete = true;
-    for (const auto& e : exporters)
+    for (const auto& e : writers)
       for (const auto& f : e->frameFiles(i)) complete = complete && fs::exists(f);
     if (!complete) todo.push_back(i);
   }
 
-  RenderSummary summary;
+  LabelJobResult summary;
   summary.out_dir = S.out_dir;
   summary.device = ctx.info().name;
   summary.frames_in_range = end - first;
@@ -238,7 +242,7 @@ RenderSummary renderScene(const gpu::Context& ctx, const RenderOptions& o, const
       poses.push_back(S.trajectory.poses[size_t(i)].T_world_camera);
       depth.push_back(&f->depth);
     }
-    renderer.renderStream(poses, items, depth, with_masks, [&](std::shared_ptr<const render::LabelBatch> batch) {
+    renderer.renderStream(poses, items, depth, with_masks, [&](std::shared_ptr<const LabelBatch> batch) {
       const size_t first = batch->first(), n = batch->size();
       queueExports(std::move(batch), [&](uint32_t f) {
         ExportFrame ef;
@@ -247,16 +251,27 @@ RenderSummary renderScene(const gpu::Context& ctx, const RenderOptions& o, const
         ef.T_world_camera = poses[first + f];
         ef.frame = frames[first + f];
         return ef;
-      }, exporters, jobs);
+      }, writers, jobs);
       if (observer.progress) observer.progress({int(start + first + n), int(todo.size()), since(t_render)});
     });
     summary.gpu_ms += renderer.lastGpuMs();
   }
   jobs.wait();
-  for (const auto& e : exporters) e->finish();
+  for (const auto& e : writers) e->finish();
   summary.rendered = int(todo.size());
   summary.seconds = since(t0);
   return summary;
 }
 
-}  // namespace vklabel::exporters
+void queueExports(std::shared_ptr<const LabelBatch> batch, const std::function<ExportFrame(uint32_t)>& frame,
+                  const std::vector<std::unique_ptr<exporters::Exporter>>& writers, util::ThreadPool& jobs) {
+  for (uint32_t f = 0; f < batch->size(); ++f)
+    jobs.submit([&writers, &jobs, batch, f, ef = frame(f)]() mutable {
+      ef.labels = std::make_shared<const LabelFrame>(batch->frame(f));
+      ef.color_png = std::make_shared<const exporters::ColorPng>(ef.frame);
+      batch.reset();  // the renderer may reuse the memory once every frame of the batch is unpacked
+      for (const auto& e : writers) e->writeFrame(ef, jobs);
+    });
+}
+
+}  // namespace vklabel::render
