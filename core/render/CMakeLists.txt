@@ -2,6 +2,8 @@
 # runs the rasteriser over a scene folder and feeds the format writers (core/export).
 add_library(vklabel_render STATIC
   label_renderer.cpp
+  label_raster.cpp
+  label_batch.cpp
   label_job.cpp
   raster_clusters.cpp
   shaded_renderer.cpp

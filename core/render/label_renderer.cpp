@@ -1,20 +1,17 @@
+// The label renderer: the stream of batches in flight and the graphics path (the full mode's
+// silhouette pass with its finish and canvas passes, and the labels + depth mode's depth-tested
+// draw). The compute rasteriser is in label_raster.cpp, reading batches back in label_batch.cpp.
 #include "core/render/label_renderer.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <deque>
-#include <mutex>
-#include <optional>
 #include <span>
 #include <thread>
 
-#include "core/gpu/graphics.h"
-#include "core/gpu/pipeline.h"
 #include "core/mesh/geometry.h"
-#include "core/render/draw_items.h"
-#include "core/render/raster_clusters.h"
+#include "core/render/label_renderer_impl.h"
 #include "core/render/layout.h"
 #include "core/render/shaders.h"
 #include "core/util/thread_pool.h"
@@ -23,34 +20,10 @@ namespace vklabel::render {
 
 namespace L = render::layout;
 using gpu::BindingKind;
+using namespace detail;
 
-namespace {
-
-struct GpuMesh {
-  detail::MeshBuffers buffers;  // graphics: vertices xyz, packed
-  gpu::Buffer<uint32_t> packed;  // compute rasteriser: detail::PackedMesh::words
-  std::vector<detail::Cluster> clusters;
-  Eigen::Matrix4d steps_to_object = Eigen::Matrix4d::Identity();  // packed 21-bit steps -> metres
-  uint32_t triangles = 0;
-  Eigen::Vector3d lo, hi;        // bounds in the object frame
-  bool cull = false;            // closed and outward: drawn without back faces
-};
-
-bool culled(const GpuMesh& m) { return m.cull; }
-bool twoSided(const GpuMesh& m) { return !m.cull; }
-
-// The pipeline's front face is clockwise, which after the y-down projection are the faces
-// turned away from the camera: culling FRONT drops those (checked by the culling test against
-// two-sided rendering).
-gpu::GraphicsPipelineDesc culledDesc(gpu::GraphicsPipelineDesc d) {
-  d.cull = VK_CULL_MODE_FRONT_BIT;
-  return d;
-}
-
-// Canvas rectangle (inclusive) covering the projection of the mesh's bounding box, or the
-// whole canvas when the box reaches behind the near plane.
-Eigen::Vector4i projectedRect(const GpuMesh& m, const Eigen::Isometry3d& T_co, const Intrinsics& K, int mx, int my,
-                              int cw, int ch, float near_m) {
+Eigen::Vector4i detail::projectedRect(const GpuMesh& m, const Eigen::Isometry3d& T_co, const Intrinsics& K, int mx,
+                                      int my, int cw, int ch, float near_m) {
   double u0 = 1e30, v0 = 1e30, u1 = -1e30, v1 = -1e30;
   for (int i = 0; i < 8; ++i) {
     const Eigen::Vector3d c((i & 1) ? m.hi.x() : m.lo.x(), (i & 2) ? m.hi.y() : m.lo.y(), (i & 4) ? m.hi.z() : m.lo.z());
@@ -64,302 +37,97 @@ Eigen::Vector4i projectedRect(const GpuMesh& m, const Eigen::Isometry3d& T_co, c
           clampi(std::ceil(v1) + 1, ch - 1)};
 }
 
-uint32_t wordsPerRow(uint32_t width) { return (width + 31u) / 32u; }
-
-void unpackMask(const uint32_t* words, int w, int h, ImageGray8& out) {
-  out = ImageGray8(w, h, 0);
-  const uint32_t wpr = wordsPerRow(uint32_t(w));
-  for (int v = 0; v < h; ++v)
-    for (uint32_t k = 0; k < wpr; ++k) {
-      uint32_t bits = words[size_t(v) * wpr + k];
-      while (bits) {
-        const int b = __builtin_ctz(bits);
-        bits &= bits - 1;
-        out.at(int(k * 32 + b), v) = 1;
-      }
-    }
+LabelRenderer::Impl::Impl(const gpu::Context& ctx, const LabelRendererConfig& c, uint32_t cw, uint32_t ch)
+    : image_w(uint32_t(c.intrinsics.width)),
+      image_h(uint32_t(c.intrinsics.height)),
+      canvas_w(cw),
+      canvas_h(ch),
+      margin_x((cw - image_w) / 2),
+      margin_y((ch - image_h) / 2),
+      target(ctx, cw, ch, {}),
+      draw_desc{.vertex_shader = shaders::label_vert,
+                .fragment_shader = shaders::label_frag,
+                .vertex_stride = 3 * sizeof(float),
+                .attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0}},
+                .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer},
+                .push_constant_bytes = sizeof(L::LabelDrawParams)},
+      draw(ctx, target, draw_desc),
+      draw_culled(ctx, target, culledDesc(draw_desc)),
+      finish(ctx, {.shader = shaders::label_finish_comp,
+                   .bindings = {BindingKind::TexelUint, BindingKind::TexelFloat, BindingKind::TexelUint,
+                                BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer,
+                                BindingKind::StorageBuffer, BindingKind::TexelUvec4},
+                   .push_constant_bytes = sizeof(L::LabelFinishParams)}),
+      canvas(ctx, {.shader = shaders::label_canvas_comp,
+                   .bindings = {BindingKind::TexelUint, BindingKind::StorageBuffer, BindingKind::TexelUvec4},
+                   .push_constant_bytes = sizeof(L::LabelFinishParams)}) {
+  if (c.mode == LabelMode::LabelsDepth && computeRaster(ctx, c.raster)) {
+    for (const uint32_t clip : {0u, 1u})
+      (clip ? raster_clip : raster)
+          .emplace(ctx, gpu::ComputePipelineDesc{
+                            .shader = shaders::label_raster_comp,
+                            .bindings = {BindingKind::TexelUvec4, BindingKind::TexelVec4, BindingKind::TexelUint,
+                                         BindingKind::StorageBuffer},
+                            .push_constant_bytes = sizeof(L::LabelRasterParams),
+                            .spec_constants = {{VKL_SPEC_VARIANT, clip}}});
+  } else if (c.mode == LabelMode::LabelsDepth) {
+    tiles = std::clamp(ctx.limits().maxImageDimension2D / image_h, 1u, c.batch);
+    if (c.frames_per_pass) tiles = std::min(tiles, c.frames_per_pass);
+    ids_target.emplace(ctx, image_w, image_h * tiles,
+                       std::vector<VkFormat>{VK_FORMAT_R32_UINT, VK_FORMAT_R32_SFLOAT}, VK_FORMAT_D32_SFLOAT);
+    const gpu::GraphicsPipelineDesc ids_desc{.vertex_shader = shaders::label_vert,
+                                             .fragment_shader = shaders::label_ids_frag,
+                                             .vertex_stride = 3 * sizeof(float),
+                                             .attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0}},
+                                             .push_constant_bytes = sizeof(L::LabelDrawParams),
+                                             .depth_test = true};
+    ids_draw.emplace(ctx, *ids_target, ids_desc);
+    ids_draw_culled.emplace(ctx, *ids_target, culledDesc(ids_desc));
+  }
 }
 
-std::array<int, 4> toBox(const uint32_t* box, int offset_x, int offset_y) {
-  if (box[0] == 0xffffffffu) return {-1, -1, -1, -1};
-  return {int(box[0]) - offset_x, int(box[1]) - offset_y, int(box[2]) - int(box[0]), int(box[3]) - int(box[1])};
+bool LabelRenderer::Impl::computeRaster(const gpu::Context& ctx, LabelRaster r) {
+  if (r == LabelRaster::Graphics) return false;
+  const bool cpu = ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
+  if (r == LabelRaster::Auto) return cpu && ctx.info().int64_atomics;
+  VKL_CHECK(ctx.info().int64_atomics) << "device '" << ctx.info().name
+                                      << "' lacks 64-bit buffer atomics, needed by the compute label rasteriser";
+  return true;
 }
 
-// Grows a host-visible buffer of a slot; only called while no GPU work uses the slot.
-template <typename T>
-void ensure(const gpu::Context& ctx, gpu::Buffer<T>& b, size_t count) {
-  if (b.size() < count) b = gpu::Buffer<T>(ctx, count, 0, gpu::Memory::HostVisible);
+// Only between streams: no batch in flight uses the working buffers then.
+void LabelRenderer::Impl::reserve(const gpu::Context& ctx, uint32_t frames, uint32_t objects) {
+  const uint32_t slots_needed = frames * std::max(objects, 1u);
+  if (slots_needed <= capacity_slots && frames <= capacity_frames) return;
+  capacity_slots = std::max(slots_needed, capacity_slots);
+  capacity_frames = std::max(frames, capacity_frames);
+  const size_t npix = size_t(image_w) * image_h;
+  object_depth = gpu::Buffer<uint32_t>(ctx, capacity_slots * npix);
+  canvas_bits = gpu::Buffer<uint32_t>(ctx, size_t(capacity_slots) * wordsPerRow(canvas_w) * canvas_h);
+  masks = gpu::Buffer<uint32_t>(ctx, size_t(capacity_slots) * 2 * wordsPerRow(image_w) * image_h);
+  stats = gpu::Buffer<uint32_t>(ctx, size_t(capacity_slots) * VKL_LABEL_STATS);
+  std::vector<uint32_t> init(size_t(capacity_slots) * VKL_LABEL_STATS, 0u);
+  for (uint32_t s = 0; s < capacity_slots; ++s) {
+    uint32_t* st = init.data() + size_t(s) * VKL_LABEL_STATS;
+    st[VKL_LABEL_STAT_OBJ_BOX] = st[VKL_LABEL_STAT_OBJ_BOX + 1] = 0xffffffffu;
+    st[VKL_LABEL_STAT_VIS_BOX] = st[VKL_LABEL_STAT_VIS_BOX + 1] = 0xffffffffu;
+  }
+  stats_init = gpu::Buffer<uint32_t>(ctx, init.size());
+  stats_init.upload(init);
+  object_ids = gpu::Buffer<uint32_t>(ctx, capacity_slots);
+  rects = gpu::Buffer<uint32_t>(ctx, size_t(capacity_slots) * 4);
+  labels = gpu::Buffer<uint32_t>(ctx, capacity_frames * npix);
+  sensor = gpu::Buffer<float>(ctx, capacity_frames * npix);
+  depth = gpu::Buffer<float>(ctx, capacity_frames * npix);
 }
 
-void recordCopy(VkCommandBuffer cmd, VkBuffer src, VkBuffer dst, VkDeviceSize bytes) {
-  if (bytes == 0) return;
-  const VkBufferCopy region{0, 0, bytes};
-  vkCmdCopyBuffer(cmd, src, dst, 1, &region);
+void LabelRenderer::Impl::release(detail::LabelSlot& slot) {
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    slot.held = false;
+  }
+  released.notify_all();
 }
-
-}  // namespace
-
-namespace detail {
-
-// One batch in flight: host-visible memory for its inputs (copied to the renderer's working
-// buffers when its commands start) and its results (copied back when they end), its own
-// command buffer, fence and timestamps, and what a LabelBatch needs to read the results.
-struct LabelSlot {
-  explicit LabelSlot(const gpu::Context& ctx) : commands(ctx), timer(ctx, 5) {}
-  gpu::InFlightCommands commands;
-  gpu::GpuTimer timer;
-  gpu::Buffer<float> sensor, depth, poses;  // poses: T_camera_object rows for the compute rasteriser
-  gpu::Buffer<uint32_t> object_ids, rects, labels, stats, masks;
-  gpu::Buffer<uint32_t> work;  // compute rasteriser: cluster | frame << 22 per workgroup
-  std::vector<uint32_t> work_first, work_count, work_cut;  // per object, in work: in front, then cut
-  // Compute rasteriser, per frame of the slot: the rows [first, last] its last use may have
-  // written, which the next use clears (the rest still holds the all-ones clear value).
-  std::vector<std::array<uint32_t, 2>> dirty_rows;
-
-  size_t first = 0;
-  uint32_t frames = 0, image_w = 0, image_h = 0, margin_x = 0, margin_y = 0;
-  bool full = false, with_masks = false, enlarged_canvas = false;
-  bool keys = false;  // labels holds the compute rasteriser's 64-bit keys (see LabelView)
-  std::vector<RenderItem> items;
-  std::vector<Eigen::Isometry3d> T_co;  // [frame][object]
-  // Guarded by the renderer's mutex. queued: taken by the stream (being filled, on the GPU, or
-  // waiting to be handed out); held: handed out, some LabelBatch pointer is still alive.
-  bool queued = false, held = false;
-};
-
-}  // namespace detail
-
-size_t LabelBatch::first() const { return slot_.first; }
-uint32_t LabelBatch::size() const { return slot_.frames; }
-
-LabelView LabelBatch::view(uint32_t f) const {
-  const detail::LabelSlot& s = slot_;
-  VKL_CHECK(f < s.frames) << "label batch: frame " << f << " of " << s.frames;
-  const size_t npix = size_t(s.image_w) * s.image_h;
-  const int w = int(s.image_w), h = int(s.image_h);
-  if (s.keys) return {w, h, reinterpret_cast<const uint64_t*>(s.labels.hostView().data()) + f * npix};
-  return {w, h, s.labels.hostView().data() + f * npix, s.depth.hostView().data() + f * npix};
-}
-
-LabelFrame LabelBatch::frame(uint32_t f) const {
-  const detail::LabelSlot& s = slot_;
-  const LabelView v = view(f);
-  const size_t npix = size_t(v.width) * v.height;
-  LabelFrame lf;
-  lf.class_ids = ImageU16(v.width, v.height);
-  lf.instance_ids = ImageU16(v.width, v.height);
-  lf.depth = ImageF32(v.width, v.height);
-  for (size_t i = 0; i < npix; ++i) {
-    const uint32_t id = v.id(i);
-    lf.class_ids.data[i] = LabelView::classId(id);
-    lf.instance_ids.data[i] = LabelView::instanceId(id);
-    lf.depth.data[i] = v.depth(i);
-  }
-  if (!s.full) return lf;
-  const size_t nobj = s.items.size();
-  const size_t mask_words = size_t(wordsPerRow(s.image_w)) * s.image_h;
-  for (size_t k = 0; k < nobj; ++k) {
-    const size_t slot = f * nobj + k;
-    const uint32_t* st = s.stats.hostView().data() + slot * VKL_LABEL_STATS;
-    ObjectLabel o;
-    o.class_id = s.items[k].class_id;
-    o.instance_id = s.items[k].instance_id;
-    o.T_camera_object = s.T_co[slot];
-    o.px_count_image = st[VKL_LABEL_STAT_COUNT_IMAGE];
-    o.px_count_all = s.enlarged_canvas ? st[VKL_LABEL_STAT_COUNT_ALL] : o.px_count_image;
-    o.px_count_valid = st[VKL_LABEL_STAT_COUNT_VALID];
-    o.px_count_visib = st[VKL_LABEL_STAT_COUNT_VISIB];
-    o.visib_fract = o.px_count_all ? double(o.px_count_visib) / o.px_count_all : 0.0;
-    o.bbox_obj = toBox(st + VKL_LABEL_STAT_OBJ_BOX, int(s.margin_x), int(s.margin_y));
-    o.bbox_visib = toBox(st + VKL_LABEL_STAT_VIS_BOX, 0, 0);
-    if (s.with_masks) {
-      const uint32_t* words = s.masks.hostView().data() + slot * 2 * mask_words;
-      unpackMask(words, v.width, v.height, o.mask);
-      unpackMask(words + mask_words, v.width, v.height, o.mask_visib);
-    }
-    lf.objects.push_back(std::move(o));
-  }
-  return lf;
-}
-
-struct LabelRenderer::Impl {
-  uint32_t image_w, image_h, canvas_w, canvas_h, margin_x, margin_y;
-  std::vector<GpuMesh> meshes;
-  gpu::RenderTarget target;
-  gpu::GraphicsPipelineDesc draw_desc;
-  gpu::GraphicsPipeline draw, draw_culled;
-  gpu::ComputePipeline finish, canvas;
-  // Labels + depth mode: attachments for object id and depth, with a depth test, as an atlas of
-  // `tiles` frames stacked vertically: one render pass and one copy per attachment serve `tiles`
-  // frames, instead of a pass, two copies and their barriers per frame (GPU time on real GPUs).
-  uint32_t tiles = 1;
-  std::optional<gpu::RenderTarget> ids_target;
-  std::optional<gpu::GraphicsPipeline> ids_draw, ids_draw_culled;
-  // ... or the compute rasteriser (LabelRaster::Compute), straight into the slot's memory:
-  // for clusters in front of the near plane, and for those it may cut (clipping).
-  std::optional<gpu::ComputePipeline> raster, raster_clip;
-  // Working buffers of the full mode, device-local, sized for (batch frames) x (objects) and
-  // grown on demand; every batch in flight uses them in turn (one queue, barriers between).
-  uint32_t capacity_slots = 0, capacity_frames = 0;
-  gpu::Buffer<uint32_t> object_depth, canvas_bits, masks, stats, stats_init, object_ids, labels, rects;
-  gpu::Buffer<float> sensor, depth;
-  // Batches in flight (at most config.in_flight), created as the stream first needs them.
-  std::vector<std::unique_ptr<detail::LabelSlot>> slots;
-  std::mutex mutex;  // slot states: consumers on other threads release batches
-  std::condition_variable released;
-
-  Impl(const gpu::Context& ctx, const LabelRendererConfig& c, uint32_t cw, uint32_t ch)
-      : image_w(uint32_t(c.intrinsics.width)),
-        image_h(uint32_t(c.intrinsics.height)),
-        canvas_w(cw),
-        canvas_h(ch),
-        margin_x((cw - image_w) / 2),
-        margin_y((ch - image_h) / 2),
-        target(ctx, cw, ch, {}),
-        draw_desc{.vertex_shader = shaders::label_vert,
-                  .fragment_shader = shaders::label_frag,
-                  .vertex_stride = 3 * sizeof(float),
-                  .attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0}},
-                  .bindings = {BindingKind::StorageBuffer, BindingKind::StorageBuffer},
-                  .push_constant_bytes = sizeof(L::LabelDrawParams)},
-        draw(ctx, target, draw_desc),
-        draw_culled(ctx, target, culledDesc(draw_desc)),
-        finish(ctx, {.shader = shaders::label_finish_comp,
-                     .bindings = {BindingKind::TexelUint, BindingKind::TexelFloat, BindingKind::TexelUint,
-                                  BindingKind::StorageBuffer, BindingKind::StorageBuffer, BindingKind::StorageBuffer,
-                                  BindingKind::StorageBuffer, BindingKind::TexelUvec4},
-                     .push_constant_bytes = sizeof(L::LabelFinishParams)}),
-        canvas(ctx, {.shader = shaders::label_canvas_comp,
-                     .bindings = {BindingKind::TexelUint, BindingKind::StorageBuffer, BindingKind::TexelUvec4},
-                     .push_constant_bytes = sizeof(L::LabelFinishParams)}) {
-    if (c.mode == LabelMode::LabelsDepth && computeRaster(ctx, c.raster)) {
-      for (const uint32_t clip : {0u, 1u})
-        (clip ? raster_clip : raster)
-            .emplace(ctx, gpu::ComputePipelineDesc{
-                              .shader = shaders::label_raster_comp,
-                              .bindings = {BindingKind::TexelUvec4, BindingKind::TexelVec4, BindingKind::TexelUint,
-                                           BindingKind::StorageBuffer},
-                              .push_constant_bytes = sizeof(L::LabelRasterParams),
-                              .spec_constants = {{VKL_SPEC_VARIANT, clip}}});
-    } else if (c.mode == LabelMode::LabelsDepth) {
-      tiles = std::clamp(ctx.limits().maxImageDimension2D / image_h, 1u, c.batch);
-      if (c.frames_per_pass) tiles = std::min(tiles, c.frames_per_pass);
-      ids_target.emplace(ctx, image_w, image_h * tiles,
-                         std::vector<VkFormat>{VK_FORMAT_R32_UINT, VK_FORMAT_R32_SFLOAT}, VK_FORMAT_D32_SFLOAT);
-      const gpu::GraphicsPipelineDesc ids_desc{.vertex_shader = shaders::label_vert,
-                                               .fragment_shader = shaders::label_ids_frag,
-                                               .vertex_stride = 3 * sizeof(float),
-                                               .attributes = {{0, VK_FORMAT_R32G32B32_SFLOAT, 0}},
-                                               .push_constant_bytes = sizeof(L::LabelDrawParams),
-                                               .depth_test = true};
-      ids_draw.emplace(ctx, *ids_target, ids_desc);
-      ids_draw_culled.emplace(ctx, *ids_target, culledDesc(ids_desc));
-    }
-  }
-
-  static bool computeRaster(const gpu::Context& ctx, LabelRaster r) {
-    if (r == LabelRaster::Graphics) return false;
-    const bool cpu = ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
-    if (r == LabelRaster::Auto) return cpu && ctx.info().int64_atomics;
-    VKL_CHECK(ctx.info().int64_atomics) << "device '" << ctx.info().name
-                                        << "' lacks 64-bit buffer atomics, needed by the compute label rasteriser";
-    return true;
-  }
-
-  // Compute rasteriser, per batch: the slot's key memory, the poses as texels, per object the
-  // clusters that may show a pixel (the dispatches' workgroups: those in front of the near plane
-  // first, then those it may cut), and the rows each frame must clear before drawing (those its
-  // last use drew into; all of them in new memory) in clear_rows. The host vectors are reused
-  // from batch to batch (one thread records).
-  std::vector<std::array<uint32_t, 2>> clear_rows;
-  std::vector<float> raster_poses;
-  std::vector<uint32_t> raster_work, raster_cut;
-  void prepareRaster(const gpu::Context& ctx, const LabelRendererConfig& c, detail::LabelSlot& s, size_t batch_pixels) {
-    const uint32_t frames = s.frames, nobj = uint32_t(s.items.size());
-    const size_t label_count = s.labels.size();
-    ensure(ctx, s.labels, batch_pixels * 2);  // a uint64 key per pixel
-    if (s.labels.size() != label_count) s.dirty_rows.clear();
-    s.dirty_rows.resize(std::max<size_t>(s.dirty_rows.size(), frames), {0u, image_h - 1});
-    clear_rows.assign(s.dirty_rows.begin(), s.dirty_rows.begin() + frames);
-    for (uint32_t f = 0; f < frames; ++f) {
-      uint32_t r0 = image_h, r1 = 0;  // rows the objects' projected boxes cover
-      for (uint32_t k = 0; k < nobj; ++k) {
-        const Eigen::Vector4i r = projectedRect(meshes[s.items[k].mesh], s.T_co[size_t(f) * nobj + k], c.intrinsics,
-                                                0, 0, int(image_w), int(image_h), c.near_m);
-        r0 = std::min(r0, uint32_t(r[1])), r1 = std::max(r1, uint32_t(r[3]));
-      }
-      s.dirty_rows[f] = {r0, r1};
-    }
-    if (nobj == 0) return;
-    std::vector<float>& poses = raster_poses;
-    poses.resize(s.T_co.size() * 12);
-    for (size_t o = 0; o < s.T_co.size(); ++o) {
-      // Steps to metres, then object to camera.
-      const Eigen::Matrix<float, 3, 4, Eigen::RowMajor> T =
-          (s.T_co[o].matrix() * meshes[s.items[o % nobj].mesh].steps_to_object).topRows<3>().cast<float>();
-      std::copy(T.data(), T.data() + 12, poses.begin() + ptrdiff_t(o * 12));
-    }
-    ensure(ctx, s.poses, poses.size());
-    s.poses.upload(poses);
-    std::vector<uint32_t>& work = raster_work;
-    std::vector<uint32_t>& cut = raster_cut;
-    work.clear();
-    s.work_first.assign(nobj, 0);
-    s.work_count.assign(nobj, 0);
-    s.work_cut.assign(nobj, 0);
-    for (uint32_t k = 0; k < nobj; ++k) {
-      const GpuMesh& mesh = meshes[s.items[k].mesh];
-      s.work_first[k] = uint32_t(work.size());
-      cut.clear();
-      for (uint32_t f = 0; f < frames; ++f)
-        for (uint32_t cl = 0; cl < mesh.clusters.size(); ++cl) {
-          const auto seen =
-              detail::clusterView(mesh.clusters[cl], s.T_co[size_t(f) * nobj + k], c.intrinsics, c.near_m, mesh.cull);
-          if (seen != detail::ClusterView::Hidden)
-            (seen == detail::ClusterView::InFront ? work : cut).push_back(cl | f << 22);
-        }
-      s.work_count[k] = uint32_t(work.size()) - s.work_first[k];
-      s.work_cut[k] = uint32_t(cut.size());
-      work.insert(work.end(), cut.begin(), cut.end());
-    }
-    ensure(ctx, s.work, std::max<size_t>(work.size(), 1));
-    if (!work.empty()) s.work.upload(work);
-  }
-
-  // Only between streams: no batch in flight uses the working buffers then.
-  void reserve(const gpu::Context& ctx, uint32_t frames, uint32_t objects) {
-    const uint32_t slots_needed = frames * std::max(objects, 1u);
-    if (slots_needed <= capacity_slots && frames <= capacity_frames) return;
-    capacity_slots = std::max(slots_needed, capacity_slots);
-    capacity_frames = std::max(frames, capacity_frames);
-    const size_t npix = size_t(image_w) * image_h;
-    object_depth = gpu::Buffer<uint32_t>(ctx, capacity_slots * npix);
-    canvas_bits = gpu::Buffer<uint32_t>(ctx, size_t(capacity_slots) * wordsPerRow(canvas_w) * canvas_h);
-    masks = gpu::Buffer<uint32_t>(ctx, size_t(capacity_slots) * 2 * wordsPerRow(image_w) * image_h);
-    stats = gpu::Buffer<uint32_t>(ctx, size_t(capacity_slots) * VKL_LABEL_STATS);
-    std::vector<uint32_t> init(size_t(capacity_slots) * VKL_LABEL_STATS, 0u);
-    for (uint32_t s = 0; s < capacity_slots; ++s) {
-      uint32_t* st = init.data() + size_t(s) * VKL_LABEL_STATS;
-      st[VKL_LABEL_STAT_OBJ_BOX] = st[VKL_LABEL_STAT_OBJ_BOX + 1] = 0xffffffffu;
-      st[VKL_LABEL_STAT_VIS_BOX] = st[VKL_LABEL_STAT_VIS_BOX + 1] = 0xffffffffu;
-    }
-    stats_init = gpu::Buffer<uint32_t>(ctx, init.size());
-    stats_init.upload(init);
-    object_ids = gpu::Buffer<uint32_t>(ctx, capacity_slots);
-    rects = gpu::Buffer<uint32_t>(ctx, size_t(capacity_slots) * 4);
-    labels = gpu::Buffer<uint32_t>(ctx, capacity_frames * npix);
-    sensor = gpu::Buffer<float>(ctx, capacity_frames * npix);
-    depth = gpu::Buffer<float>(ctx, capacity_frames * npix);
-  }
-
-  void release(detail::LabelSlot& slot) {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      slot.held = false;
-    }
-    released.notify_all();
-  }
-};
 
 // A work item of the compute rasteriser: cluster | frame << 22 (one workgroup each).
 constexpr uint32_t kMaxClusters = 1u << 22, kMaxRasterFrames = 1u << 10;
@@ -604,6 +372,7 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
         gpu::computeBarrier(cmd);
         timer.reset(cmd);
         timer.mark(cmd, 0);
+        if (m.raster) return m.recordRaster(cmd, s, config_, ids);  // the labels + depth mode on CPU devices
         if (full) {
           recordCopy(cmd, s.object_ids.handle(), m.object_ids.handle(), nobj * sizeof(uint32_t));
           recordCopy(cmd, s.rects.handle(), m.rects.handle(), size_t(frames) * nobj * 4 * sizeof(uint32_t));
@@ -612,14 +381,6 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
           m.canvas_bits.recordFill(cmd, 0);
           m.masks.recordFill(cmd, 0);
           recordCopy(cmd, m.stats_init.handle(), m.stats.handle(), m.stats.size() * sizeof(uint32_t));
-          gpu::computeBarrier(cmd);
-        }
-        if (m.raster) {
-          const VkDeviceSize row_bytes = VkDeviceSize(m.image_w) * sizeof(uint64_t);
-          for (uint32_t f = 0; f < frames; ++f)
-            if (const auto& rows = m.clear_rows[f]; rows[0] <= rows[1])
-              vkCmdFillBuffer(cmd, s.labels.handle(), (VkDeviceSize(f) * m.image_h + rows[0]) * row_bytes,
-                              VkDeviceSize(rows[1] - rows[0] + 1) * row_bytes, ~0u);
           gpu::computeBarrier(cmd);
         }
         timer.mark(cmd, 1);
@@ -645,24 +406,6 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
         const std::span<const Eigen::Isometry3d> all_T_co(s.T_co);
         const bool any_culled = std::any_of(items.begin(), items.end(), [&](const RenderItem& it) { return m.meshes[it.mesh].cull; });
         const bool any_two_sided = std::any_of(items.begin(), items.end(), [&](const RenderItem& it) { return !m.meshes[it.mesh].cull; });
-        if (m.raster) {
-          // Per object one dispatch over its triangles and the batch's frames, into the slot's keys.
-          for (uint32_t k = 0; k < nobj; ++k) {
-            const GpuMesh& mesh = m.meshes[items[k].mesh];
-            L::LabelRasterParams p{float(K.fx),       float(K.fy),       float(K.cx), float(K.cy),
-                                   float(1.0 / K.fx), float(1.0 / K.fy), m.image_w,   m.image_h,
-                                   config_.near_m,    k,                 nobj,        ids[k],
-                                   mesh.triangles,    mesh.cull ? 1u : 0u, s.work_first[k]};
-            if (s.work_count[k]) m.raster->dispatch(cmd, {mesh.packed, s.poses, s.work, s.labels}, p, s.work_count[k]);
-            p.work_first += s.work_count[k];
-            if (s.work_cut[k]) m.raster_clip->dispatch(cmd, {mesh.packed, s.poses, s.work, s.labels}, p, s.work_cut[k]);
-          }
-          gpu::computeBarrier(cmd);  // host reads
-          timer.mark(cmd, 2);
-          timer.mark(cmd, 3);
-          timer.mark(cmd, 4);
-          return;
-        }
         if (!full) {
           // Per group of `tiles` frames: one pass, frame f drawn with the depth test into its own
           // rows (viewport and scissor), then both attachments copied into the slot at once (the

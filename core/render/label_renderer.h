@@ -56,8 +56,8 @@ struct LabelRendererConfig {
   LabelRaster raster = LabelRaster::Auto;
   uint32_t unpack_threads = 0;  // threads assembling a batch's frames after readback; 0 = hardware threads
   // Skip the back faces of meshes that are closed and wound outwards (mesh::isClosedAndOutward):
-  // they are hidden behind front faces, so labels, depth and masks are the same, for 1.7x less
-  // rasterising on lavapipe. Open or inconsistently wound meshes (scans) are drawn two-sided.
+  // they are hidden behind front faces, so labels, depth and masks are the same for less
+  // rasterising (docs/benchmarks.md). Open or inconsistently wound meshes (scans) are drawn two-sided.
   // Differs only where the camera is inside a closed mesh or the near plane cuts one (its inside
   // is then not drawn).
   bool cull_closed_meshes = true;
