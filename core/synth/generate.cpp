@@ -65,13 +65,9 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
     mesh_ptrs.push_back(meshes.back().get());
   }
   SynthLayout layout = makeLayout(c, mesh_ptrs);
-  for (size_t i = 0; i < layout.objects.size(); ++i) {
-    const ObjectClass& cls = library.get(names[i]);
-    layout.objects[i].object = cls.name;
-    layout.objects[i].mesh_path = cls.mesh_path;
-    layout.objects[i].class_id = cls.label;
-    layout.objects[i].instance_id = int(i + 1);
-  }
+  std::vector<const ObjectClass*> classes;
+  for (const auto& n : names) classes.push_back(&library.get(n));
+  assignClasses(layout, classes);
 
   // Build in a sibling folder and rename at the end: an interrupted run leaves no half scene.
   const fs::path final_dir = fs::absolute(out_dir).lexically_normal();

@@ -152,4 +152,16 @@ SynthLayout makeLayout(const SynthConfig& c, const std::vector<const Mesh*>& mes
   return layout;
 }
 
+void assignClasses(SynthLayout& layout, const std::vector<const ObjectClass*>& classes) {
+  VKL_CHECK(classes.size() == layout.objects.size())
+      << "synth: " << classes.size() << " classes for " << layout.objects.size() << " placed objects";
+  for (size_t k = 0; k < layout.objects.size(); ++k) {
+    ObjectInstance& o = layout.objects[k];
+    o.object = classes[k]->name;
+    o.mesh_path = classes[k]->mesh_path;
+    o.class_id = classes[k]->label;
+    o.instance_id = int(k + 1);
+  }
+}
+
 }  // namespace vklabel::synth

@@ -75,6 +75,8 @@ struct SynthLayout {
 
 // Places objects and builds the path (CPU only). Throws when the objects do not fit the table.
 SynthLayout makeLayout(const SynthConfig& config, const std::vector<const Mesh*>& meshes);
+// Gives placed object k the name, mesh and class id of classes[k] and instance id k + 1.
+void assignClasses(SynthLayout& layout, const std::vector<const ObjectClass*>& classes);
 
 // Camera paths, exposed for tests.
 Trajectory handHeldPath(const SynthConfig& c, const Eigen::Vector3d& target);
@@ -91,7 +93,7 @@ ImageF32 applyDepthNoise(const ImageF32& depth, const ImageGray8& albedo, const 
 void generate(const gpu::Context& ctx, const SynthConfig& config, const std::string& out_dir,
               const std::function<void(int, int)>& progress = {});
 
-// The sequence loop closure is measured on (issue #7: tests/fusion/loop_closure_test.cpp,
+// The sequence loop closure is measured on (tests/fusion/loop_closure_test.cpp,
 // `vklabel bench loop`): a textured room (3 x 2.5 x 3 m, y down) with boxes and spheres all
 // around its centre, so a camera turning on the spot always sees corners and objects. The
 // camera makes a full turn on a 0.25 m circle, looking outwards and 20 degrees down, and ends

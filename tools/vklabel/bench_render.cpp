@@ -116,13 +116,9 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   cfg.intrinsics = K;
   cfg.seed = o.seed;
   synth::SynthLayout layout = synth::makeLayout(cfg, mesh_ptrs);
-  for (size_t k = 0; k < layout.objects.size(); ++k) {
-    const ObjectClass& c = library.get(names[k]);
-    layout.objects[k].name = c.name;
-    layout.objects[k].mesh_path = c.mesh_path;
-    layout.objects[k].class_id = c.label;
-    layout.objects[k].instance_id = int(k + 1);
-  }
+  std::vector<const ObjectClass*> classes;
+  for (const auto& n : names) classes.push_back(&library.get(n));
+  synth::assignClasses(layout, classes);
   if (!o.export_poses.empty()) exportPoses(o.export_poses, K, layout);
   std::vector<Eigen::Isometry3d> poses;
   for (const auto& p : layout.trajectory.poses) poses.push_back(p.T_world_camera);
