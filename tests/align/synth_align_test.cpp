@@ -17,7 +17,7 @@
 #include "core/mesh/object_library.h"
 #include "core/scene/scene.h"
 #include "tests/align/align_test_util.h"
-#include "tests/align/synth_scene.h"
+#include "tests/support/synth_scene.h"
 
 namespace vklabel {
 namespace {

@@ -1,12 +1,9 @@
-# Export tests: the render pipeline and exporters (GPU, validation on), the CLI, and a Python
-# check of the COCO output with pycocotools in a virtual environment of the build tree.
-vklabel_add_test(test_export
+# The format writers on a scene the label job rendered (GPU, validation on), and a Python check of
+# the COCO output with pycocotools in a virtual environment of the build tree.
+vklabel_add_test(vklabel_export_tests
   SOURCES export_test.cpp
   LIBS vklabel::render vklabel::export vklabel::synth vklabel::io vklabel::mesh vklabel::scene yaml-cpp::yaml-cpp
        nlohmann_json::nlohmann_json)
-vklabel_add_test(test_export_cli NEEDS_CLI
-  SOURCES export_cli_test.cpp
-  LIBS vklabel::synth nlohmann_json::nlohmann_json)
 
 # The venv is made once (pycocotools, numpy, Pillow from PyPI); later runs only check imports.
 find_package(Python3 COMPONENTS Interpreter)

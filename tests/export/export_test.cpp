@@ -1,6 +1,6 @@
-// `vklabel render`'s pipeline and exporters on a tiny synthetic scene (ground truth known):
+// The format writers on a tiny synthetic scene the label job rendered (ground truth known):
 // LabelFusion files and poses, BOP's documented structure and units, COCO RLE against the BOP
-// masks, exact resume, and bad input that must fail before anything is written.
+// masks, and each format's limits.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -15,7 +15,7 @@
 #include "core/mesh/mesh_io.h"
 #include "core/scene/scene.h"
 #include "core/types/error.h"
-#include "tests/export/export_test_util.h"
+#include "tests/support/label_scene.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
 
@@ -25,74 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using exporters::Format;
-
-class ExportTest : public test::GpuTest {
- protected:
-  // The scene and a clean export of it, made once per process in a folder named after the first
-  // test that needs it: ctest runs each test in its own process, in parallel.
-  void SetUp() override {
-    if (!scene_.empty()) return;
-    const fs::path models = test::dataPath("ycb-models");
-    if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
-    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    const fs::path dir = test::freshOutputDir("export-scene-" + name);
-    synth::generate(ctx(), test::tinySceneConfig(models), (dir / "scene").string());
-    render::LabelJobOptions o;
-    o.scene = (dir / "scene").string();
-    o.out_dir = (dir / "clean").string();
-    o.jobs = 2;
-    summary_ = render::runLabelJob(ctx(), o);
-    scene_ = dir / "scene";
-    clean_ = dir / "clean";
-  }
-
-  // T_camera_object of object k in frame i from the ground truth (trajectory.txt, objects.yaml).
-  static Eigen::Isometry3d truth(size_t i, size_t k) {
-    const Trajectory t = io::readTumTrajectory((scene_ / "trajectory.txt").string());
-    const auto objects = scene::loadObjects((scene_ / "objects.yaml").string());
-    return t.poses[i].T_world_camera.inverse() * objects[k].T_world_object;
-  }
-
-  // A copy of the scene folder's files (the log is shared by absolute path) with changes.
-  using ObjectsEdit = std::function<void(std::vector<ObjectInstance>&)>;
-  static fs::path variant(const std::string& name, const ObjectsEdit& edit_objects, bool keep_library = true,
-                          int trajectory_poses = -1) {
-    const fs::path dir = test::freshOutputDir("export-bad-" + name) / "scene";
-    scene::Scene s = scene::loadScene(scene_.string());
-    auto objects = scene::loadObjects(s.path(s.files.objects));
-    edit_objects(objects);
-    Trajectory traj = io::readTumTrajectory(s.path(s.files.trajectory));
-    if (trajectory_poses >= 0) traj.poses.resize(size_t(trajectory_poses));
-    s.files.log = s.path(s.files.log);
-    s.files.library = keep_library ? s.path(s.files.library) : "";
-    s.folder = dir.string();
-    scene::saveScene(s);
-    scene::saveObjects((dir / "objects.yaml").string(), objects);
-    io::writeTumTrajectory((dir / "trajectory.txt").string(), traj);
-    return dir;
-  }
-
-  // Renders `scene` and expects an Error mentioning every part, with no labels folder left.
-  void expectBadInput(const fs::path& scene, std::vector<Format> formats, std::initializer_list<std::string> parts) {
-    render::LabelJobOptions o;
-    o.scene = scene.string();
-    o.formats = formats;
-    try {
-      render::runLabelJob(ctx(), o);
-      ADD_FAILURE() << "no error for " << scene;
-    } catch (const Error& e) {
-      const std::string msg = e.what();
-      for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
-      EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line: " << msg;
-    }
-    EXPECT_FALSE(fs::exists(scene / "labels")) << "nothing may be written on bad input";
-  }
-
-  static inline fs::path scene_, clean_;
-  static inline render::LabelJobResult summary_;
-  static constexpr int kFrames = 5;
-  static constexpr int kObjects = 3;
-};
+using test::LabelSceneTest;
 
 void expectPoseNear(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double tol, const std::string& what) {
   EXPECT_LT((a.matrix() - b.matrix()).cwiseAbs().maxCoeff(), tol)
@@ -126,27 +59,12 @@ std::string pad(int v, int n) {
   return std::string(size_t(n) - s.size(), '0') + s;
 }
 
-TEST(ExportFormats, ParsesFormatsAndFrameRanges) {
+TEST(ExportFormats, ParsesFormats) {
   EXPECT_EQ(exporters::parseFormats("coco,bop"), (std::vector<Format>{Format::Coco, Format::Bop}));
   EXPECT_EQ(exporters::parseFormats("labelfusion").size(), 1u);
   EXPECT_THROW(exporters::parseFormats("bop,bop"), Error);
   EXPECT_THROW(exporters::parseFormats("yolo"), Error);
   EXPECT_THROW(exporters::parseFormats(""), Error);
-  int a = -5, b = -5;
-  render::parseFrameRange("3:7", &a, &b);
-  EXPECT_EQ(a, 3);
-  EXPECT_EQ(b, 7);
-  render::parseFrameRange("4:", &a, &b);
-  EXPECT_EQ(a, 4);
-  EXPECT_EQ(b, -1);
-  render::parseFrameRange(":2", &a, &b);
-  EXPECT_EQ(a, 0);
-  EXPECT_EQ(b, 2);
-  render::parseFrameRange("9", &a, &b);
-  EXPECT_EQ(a, 9);
-  EXPECT_EQ(b, 10);
-  for (const char* bad : {"5:5", "7:3", "a:b", "-1:4", "1:2:3"})
-    EXPECT_THROW(render::parseFrameRange(bad, &a, &b), Error) << bad;
 }
 
 TEST(ExportFormats, CocoRleIsColumnMajorStartingWithZeros) {
@@ -160,7 +78,7 @@ TEST(ExportFormats, CocoRleIsColumnMajorStartingWithZeros) {
   EXPECT_EQ(exporters::cocoRle(ImageGray8(3, 2, 1)), (std::vector<uint32_t>{0, 6}));
 }
 
-TEST_F(ExportTest, LabelFusionFilesAndPosesAreTheGroundTruth) {
+TEST_F(LabelSceneTest, LabelFusionFilesAndPosesAreTheGroundTruth) {
   EXPECT_EQ(summary_.rendered, kFrames);
   const fs::path lf = clean_ / "labelfusion";
   const Trajectory traj = io::readTumTrajectory((scene_ / "trajectory.txt").string());
@@ -228,7 +146,7 @@ TEST_F(ExportTest, LabelFusionFilesAndPosesAreTheGroundTruth) {
   }
 }
 
-TEST_F(ExportTest, BopFollowsTheDocumentedFormat) {
+TEST_F(LabelSceneTest, BopFollowsTheDocumentedFormat) {
   const fs::path bop = clean_ / "bop", sc = bop / "train" / "000000";
   const json cam = test::readJsonFile(sc / "scene_camera.json");
   const json gt = test::readJsonFile(sc / "scene_gt.json");
@@ -308,7 +226,7 @@ TEST_F(ExportTest, BopFollowsTheDocumentedFormat) {
   }
 }
 
-TEST_F(ExportTest, CocoAnnotationsAreTheVisibleMasks) {
+TEST_F(LabelSceneTest, CocoAnnotationsAreTheVisibleMasks) {
   const json coco = test::readJsonFile(clean_ / "coco" / "instances.json");
   const json info = test::readJsonFile(clean_ / "bop" / "train" / "000000" / "scene_gt_info.json");
   ASSERT_EQ(coco.at("images").size(), size_t(kFrames));
@@ -350,85 +268,7 @@ TEST_F(ExportTest, CocoAnnotationsAreTheVisibleMasks) {
   EXPECT_GT(expected_id, kFrames) << "most objects are visible in most frames";
 }
 
-TEST_F(ExportTest, ResumeWritesExactlyTheMissingFrames) {
-  const fs::path out = test::freshOutputDir("export-resume");
-  render::LabelJobOptions o;
-  o.scene = scene_.string();
-  o.out_dir = out.string();
-  o.jobs = 2;
-  render::runLabelJob(ctx(), o);
-  // As if killed: frame 1 lost a BOP mask, frame 3 its LabelFusion poses, frame 4 its COCO record;
-  // the per-scene files were never written.
-  fs::remove(out / "bop" / "train" / "000000" / "mask_visib" / "000001_000002.png");
-  fs::remove(out / "labelfusion" / "images" / "0000000004_poses.yaml");
-  fs::remove(out / "coco" / ".frames" / "000004.json");
-  for (const char* f : {"bop/train/000000/scene_gt.json", "bop/train/000000/scene_gt_info.json",
-                        "bop/train/000000/scene_camera.json", "coco/instances.json"})
-    fs::remove(out / f);
-  const fs::path stale = out / "bop" / "train" / "000000" / "rgb" / "000001.png.tmp-12345";  // a killed write
-  std::ofstream(stale) << "half a PNG";
-  const auto before = test::fileTimes(out);
-  const auto s = render::runLabelJob(ctx(), o);
-  EXPECT_FALSE(fs::exists(stale));
-  EXPECT_EQ(s.rendered, 3);
-  EXPECT_EQ(s.skipped, 2);
-  const auto after = test::fileTimes(out);
-  auto frameOf = [](const std::string& rel) -> int {  // log frame of a per-frame file, -1 otherwise
-    const std::string name = fs::path(rel).filename().string();
-    if (rel.rfind("labelfusion/images/", 0) == 0) return std::stoi(name.substr(0, 10)) - 1;
-    if (rel.find("/rgb/") != std::string::npos || rel.find("/depth/") != std::string::npos ||
-        rel.find("/mask") != std::string::npos || rel.find(".frames/0") != std::string::npos)
-      return std::stoi(name.substr(0, 6));
-    return -1;
-  };
-  for (const auto& [rel, t] : after) {
-    const int f = frameOf(rel);
-    EXPECT_EQ(rel.find(".tmp-"), std::string::npos) << rel;
-    if (f < 0) continue;
-    const bool rewritten = !before.count(rel) || before.at(rel) != t;
-    EXPECT_EQ(rewritten, f == 1 || f == 3 || f == 4) << rel;
-  }
-  // The per-scene files equal an uninterrupted run's, byte for byte.
-  for (const char* f : {"bop/train/000000/scene_gt.json", "bop/train/000000/scene_gt_info.json",
-                        "bop/train/000000/scene_camera.json", "bop/models/models_info.json", "coco/instances.json",
-                        "labelfusion/posegraph.posegraph", "labelfusion/registration_result.yaml"})
-    EXPECT_EQ(test::readText(out / f), test::readText(clean_ / f)) << f;
-  EXPECT_EQ(test::fileTimes(out).size(), test::fileTimes(clean_).size());
-  // A complete export is not rendered again.
-  EXPECT_EQ(render::runLabelJob(ctx(), o).rendered, 0);
-  // Other inputs (here the visibility delta) invalidate every frame.
-  o.visibility_delta_m = 0.03;
-  EXPECT_EQ(render::runLabelJob(ctx(), o).rendered, kFrames);
-}
-
-TEST_F(ExportTest, FrameRangeAndSingleFormats) {
-  const fs::path out = test::freshOutputDir("export-range");
-  render::LabelJobOptions o;
-  o.scene = scene_.string();
-  o.out_dir = out.string();
-  o.formats = {Format::Coco};
-  o.first_frame = 1;
-  o.end_frame = 3;
-  render::runLabelJob(ctx(), o);
-  EXPECT_FALSE(fs::exists(out / "bop"));
-  EXPECT_FALSE(fs::exists(out / "labelfusion"));
-  const json coco = test::readJsonFile(out / "coco" / "instances.json");
-  ASSERT_EQ(coco.at("images").size(), 2u);
-  EXPECT_EQ(coco.at("images")[0].at("id"), 1);
-  // Without BOP or LabelFusion COCO writes its own images.
-  EXPECT_EQ(coco.at("images")[1].at("file_name"), "images/000002.png");
-  EXPECT_EQ(test::pngType(out / "coco" / "images" / "000002.png"), (test::PngType{8, 2}));
-  // COCO beside LabelFusion points at its _rgb.png.
-  o.formats = {Format::LabelFusion, Format::Coco};
-  o.out_dir = test::freshOutputDir("export-range-lf").string();
-  render::runLabelJob(ctx(), o);
-  EXPECT_EQ(test::readJsonFile(fs::path(o.out_dir) / "coco" / "instances.json").at("images")[0].at("file_name"),
-            "../labelfusion/images/0000000002_rgb.png");
-  o.end_frame = 99;
-  EXPECT_THROW(render::runLabelJob(ctx(), o), Error);
-}
-
-TEST_F(ExportTest, ClassIdBeyondLabelFusionsEightBits) {
+TEST_F(LabelSceneTest, ClassIdBeyondLabelFusionsEightBits) {
   const fs::path s = variant(
       "classid", [](auto& objects) { objects[1].class_id = 300; }, /*keep_library=*/false);
   expectBadInput(s, {Format::Bop, Format::LabelFusion},
@@ -441,25 +281,6 @@ TEST_F(ExportTest, ClassIdBeyondLabelFusionsEightBits) {
   o.end_frame = 1;
   render::runLabelJob(ctx(), o);
   EXPECT_TRUE(fs::exists(s / "labels" / "bop" / "models" / "obj_000300.ply"));
-}
-
-TEST_F(ExportTest, TrajectoryShorterThanTheLog) {
-  const fs::path s = variant("trajectory", [](auto&) {}, true, 3);
-  expectBadInput(s, exporters::allFormats(), {"trajectory.txt has 3 poses for 5 frames"});
-}
-
-TEST_F(ExportTest, MissingMeshLibraryEntryAndNonRigidPose) {
-  const fs::path mesh = variant("mesh", [](auto& objects) { objects[2].mesh_path = "/nonexistent/mug.obj"; });
-  expectBadInput(mesh, exporters::allFormats(), {"object 3", "025_mug", "/nonexistent/mug.obj"});
-  const fs::path lib = variant("library", [](auto& objects) { objects[0].object = "999_unknown"; });
-  expectBadInput(lib, exporters::allFormats(), {"object 1", "999_unknown", "not in the object library"});
-  // A scaled pose in objects.yaml (written by hand: saveObjects only takes rigid poses).
-  const fs::path rigid = variant("rigid", [](auto&) {});
-  std::string text = test::readText(rigid / "objects.yaml");
-  const size_t at = text.find("T_world_object: [") + 17;
-  text.replace(at, text.find(',', at) - at, "2");
-  std::ofstream(rigid / "objects.yaml") << text;
-  expectBadInput(rigid, exporters::allFormats(), {"object 1", "not orthonormal"});
 }
 
 }  // namespace

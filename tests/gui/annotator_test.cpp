@@ -1,11 +1,11 @@
 // The Annotator headless (offscreen views, lavapipe, validation on) on the synthetic alignment
-// scene (tests/align/synth_scene.h): the confidence view of a map.ply.
+// scene (tests/support/synth_scene.h): the confidence view of a map.ply.
 #include <gtest/gtest.h>
 
 #include "core/align/cloud.h"
 #include "core/scene/scene.h"
 #include "gui/annotator.h"
-#include "tests/align/synth_scene.h"
+#include "tests/support/synth_scene.h"
 #include "tests/support/gpu_fixture.h"
 
 namespace vklabel {

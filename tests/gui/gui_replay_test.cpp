@@ -1,5 +1,5 @@
 // vklabel-annotate end to end, under Xvfb with lavapipe: a replayed session on the synthetic
-// alignment scene (tests/align/synth_scene.h) clicks the table, aligns two objects by 3 clicks
+// alignment scene (tests/support/synth_scene.h) clicks the table, aligns two objects by 3 clicks
 // and one by 1 click, saves, and reviews a frame. Clicks come from projecting ground-truth
 // surface points through the views' cameras (the same layout and camera functions the GUI
 // uses), checked visible with the CPU ray caster. Acceptance: every stored pose within 3 mm and
@@ -22,7 +22,7 @@
 #include "gui/annotator.h"
 #include "gui/gizmo.h"
 #include "tests/align/align_test_util.h"
-#include "tests/align/synth_scene.h"
+#include "tests/support/synth_scene.h"
 #include "tests/support/raycast.h"
 
 namespace vklabel {

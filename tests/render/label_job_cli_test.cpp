@@ -1,7 +1,7 @@
 // `vklabel render` as a user runs it: a synth scene, an export, a resume, and one-line errors.
 #include <gtest/gtest.h>
 
-#include "tests/export/export_test_util.h"
+#include "tests/support/label_scene.h"
 #include "tests/support/test_support.h"
 
 namespace vklabel::test {

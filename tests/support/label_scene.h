@@ -1,14 +1,25 @@
 #pragma once
-// Helpers shared by the export tests: the tiny synthetic scene, PNG header checks, file maps.
+// Helpers shared by the label job's and the writers' tests (tests/render, tests/export): the tiny
+// synthetic scene and a fixture that renders it once, PNG header checks, file maps.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <initializer_list>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
+#include "core/export/exporter.h"
+#include "core/io/trajectory_io.h"
+#include "core/render/label_job.h"
+#include "core/scene/scene.h"
 #include "core/synth/synth.h"
+#include "core/types/error.h"
+#include "tests/support/gpu_fixture.h"
+#include "tests/support/test_support.h"
 
 namespace vklabel::test {
 
@@ -21,11 +32,7 @@ inline synth::SynthConfig tinySceneConfig(const fs::path& models) {
   c.models_dir = models.string();
   c.objects = {"003_cracker_box", "005_tomato_soup_can", "025_mug"};
   c.frames = 5;
-  c.intrinsics.width = 160;
-  c.intrinsics.height = 120;
-  c.intrinsics.fx = c.intrinsics.fy = 131.25;
-  c.intrinsics.cx = 79.5;
-  c.intrinsics.cy = 59.5;
+  c.intrinsics = centredCamera(160, 120, 131.25);
   c.seed = 3;
   return c;
 }
@@ -64,5 +71,75 @@ inline std::map<std::string, fs::file_time_type> fileTimes(const fs::path& dir) 
     if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = e.last_write_time();
   return out;
 }
+
+// A tiny synthetic scene and a clean label-job export of it, for the label job's and the
+// writers' tests.
+class LabelSceneTest : public GpuTest {
+ protected:
+  // The scene and a clean export of it, made once per process in a folder named after the first
+  // test that needs it: ctest runs each test in its own process, in parallel.
+  void SetUp() override {
+    if (!scene_.empty()) return;
+    const fs::path models = dataPath("ycb-models");
+    if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    const fs::path dir = freshOutputDir("export-scene-" + name);
+    synth::generate(ctx(), tinySceneConfig(models), (dir / "scene").string());
+    render::LabelJobOptions o;
+    o.scene = (dir / "scene").string();
+    o.out_dir = (dir / "clean").string();
+    o.jobs = 2;
+    summary_ = render::runLabelJob(ctx(), o);
+    scene_ = dir / "scene";
+    clean_ = dir / "clean";
+  }
+
+  // T_camera_object of object k in frame i from the ground truth (trajectory.txt, objects.yaml).
+  static Eigen::Isometry3d truth(size_t i, size_t k) {
+    const Trajectory t = io::readTumTrajectory((scene_ / "trajectory.txt").string());
+    const auto objects = scene::loadObjects((scene_ / "objects.yaml").string());
+    return t.poses[i].T_world_camera.inverse() * objects[k].T_world_object;
+  }
+
+  // A copy of the scene folder's files (the log is shared by absolute path) with changes.
+  using ObjectsEdit = std::function<void(std::vector<ObjectInstance>&)>;
+  static fs::path variant(const std::string& name, const ObjectsEdit& edit_objects, bool keep_library = true,
+                          int trajectory_poses = -1) {
+    const fs::path dir = freshOutputDir("export-bad-" + name) / "scene";
+    scene::Scene s = scene::loadScene(scene_.string());
+    auto objects = scene::loadObjects(s.path(s.files.objects));
+    edit_objects(objects);
+    Trajectory traj = io::readTumTrajectory(s.path(s.files.trajectory));
+    if (trajectory_poses >= 0) traj.poses.resize(size_t(trajectory_poses));
+    s.files.log = s.path(s.files.log);
+    s.files.library = keep_library ? s.path(s.files.library) : "";
+    s.folder = dir.string();
+    scene::saveScene(s);
+    scene::saveObjects((dir / "objects.yaml").string(), objects);
+    io::writeTumTrajectory((dir / "trajectory.txt").string(), traj);
+    return dir;
+  }
+
+  // Renders `scene` and expects an Error mentioning every part, with no labels folder left.
+  void expectBadInput(const fs::path& scene, std::vector<exporters::Format> formats, std::initializer_list<std::string> parts) {
+    render::LabelJobOptions o;
+    o.scene = scene.string();
+    o.formats = formats;
+    try {
+      render::runLabelJob(ctx(), o);
+      ADD_FAILURE() << "no error for " << scene;
+    } catch (const Error& e) {
+      const std::string msg = e.what();
+      for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+      EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line: " << msg;
+    }
+    EXPECT_FALSE(fs::exists(scene / "labels")) << "nothing may be written on bad input";
+  }
+
+  static inline fs::path scene_, clean_;
+  static inline render::LabelJobResult summary_;
+  static constexpr int kFrames = 5;
+  static constexpr int kObjects = 3;
+};
 
 }  // namespace vklabel::test

@@ -1,5 +1,5 @@
 #pragma once
-// One small synthetic scene shared by the alignment tests: generated on first use (GPU, lavapipe in
+// One small synthetic scene shared by the alignment and GUI tests: generated on first use (GPU, lavapipe in
 // CI) into the test output folder and reused by later test processes while it is newer than the
 // test binary. A file lock serialises concurrent ctest processes.
 #include <fcntl.h>
@@ -25,11 +25,7 @@ inline synth::SynthConfig alignSceneConfig(const std::filesystem::path& models) 
   c.objects = {"003_cracker_box", "004_sugar_box", "006_mustard_bottle", "021_bleach_cleanser", "035_power_drill",
                "025_mug",         "025_mug"};
   c.frames = 16;
-  c.intrinsics.width = 320;
-  c.intrinsics.height = 240;
-  c.intrinsics.fx = c.intrinsics.fy = 262.5;
-  c.intrinsics.cx = 159.5;
-  c.intrinsics.cy = 119.5;
+  c.intrinsics = test::centredCamera(320, 240, 262.5);
   c.orbit_degrees = 330.0;  // round the table, as a person labelling a scene records it
   c.seed = 5;
   return c;  // noise on (the default sensor model)

@@ -16,6 +16,7 @@
 #include "core/scene/scene.h"
 #include "core/synth/synth.h"
 #include "tests/support/gpu_fixture.h"
+#include "tests/support/label_scene.h"
 #include "tests/support/raycast.h"
 #include "tests/support/test_support.h"
 
@@ -24,20 +25,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using SynthTest = test::GpuTest;
-
-synth::SynthConfig smallConfig(const fs::path& models) {
-  synth::SynthConfig c;
-  c.models_dir = models.string();
-  c.objects = {"003_cracker_box", "005_tomato_soup_can", "025_mug"};
-  c.frames = 4;
-  c.intrinsics.width = 160;
-  c.intrinsics.height = 120;
-  c.intrinsics.fx = c.intrinsics.fy = 131.25;
-  c.intrinsics.cx = 79.5;
-  c.intrinsics.cy = 59.5;
-  c.seed = 3;
-  return c;
-}
 
 TEST(SynthLayout, ObjectsDoNotOverlapAndRestOnTheTable) {
   const Mesh a = test::makeBox({0.1f, 0.2f, 0.1f}), b = test::makeSphere(0.06f);
@@ -124,7 +111,8 @@ TEST_F(SynthTest, GroundTruthAgreesWithRaycastAndIsDeterministic) {
   const fs::path models = test::dataPath("ycb-models");
   if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
   const fs::path out = test::freshOutputDir("synth") / "scene";
-  synth::SynthConfig c = smallConfig(models);
+  synth::SynthConfig c = test::tinySceneConfig(models);
+  c.frames = 4;
   c.noise.enabled = false;
   synth::generate(ctx(), c, out.string());
   const auto objects = scene::loadObjects((out / "objects.yaml").string());

@@ -1,0 +1,134 @@
+// The label job on a tiny synthetic scene: frame ranges, exact resume, and bad input that must
+// fail before anything is written.
+#include <gtest/gtest.h>
+
+#include "core/export/exporter.h"
+#include "core/render/label_job.h"
+#include "core/types/error.h"
+#include "tests/support/label_scene.h"
+
+namespace vklabel {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using exporters::Format;
+using test::LabelSceneTest;
+
+TEST(LabelJob, ParsesFrameRanges) {
+  int a = -5, b = -5;
+  render::parseFrameRange("3:7", &a, &b);
+  EXPECT_EQ(a, 3);
+  EXPECT_EQ(b, 7);
+  render::parseFrameRange("4:", &a, &b);
+  EXPECT_EQ(a, 4);
+  EXPECT_EQ(b, -1);
+  render::parseFrameRange(":2", &a, &b);
+  EXPECT_EQ(a, 0);
+  EXPECT_EQ(b, 2);
+  render::parseFrameRange("9", &a, &b);
+  EXPECT_EQ(a, 9);
+  EXPECT_EQ(b, 10);
+  for (const char* bad : {"5:5", "7:3", "a:b", "-1:4", "1:2:3"})
+    EXPECT_THROW(render::parseFrameRange(bad, &a, &b), Error) << bad;
+}
+
+TEST_F(LabelSceneTest, ResumeWritesExactlyTheMissingFrames) {
+  const fs::path out = test::freshOutputDir("export-resume");
+  render::LabelJobOptions o;
+  o.scene = scene_.string();
+  o.out_dir = out.string();
+  o.jobs = 2;
+  render::runLabelJob(ctx(), o);
+  // As if killed: frame 1 lost a BOP mask, frame 3 its LabelFusion poses, frame 4 its COCO record;
+  // the per-scene files were never written.
+  fs::remove(out / "bop" / "train" / "000000" / "mask_visib" / "000001_000002.png");
+  fs::remove(out / "labelfusion" / "images" / "0000000004_poses.yaml");
+  fs::remove(out / "coco" / ".frames" / "000004.json");
+  for (const char* f : {"bop/train/000000/scene_gt.json", "bop/train/000000/scene_gt_info.json",
+                        "bop/train/000000/scene_camera.json", "coco/instances.json"})
+    fs::remove(out / f);
+  const fs::path stale = out / "bop" / "train" / "000000" / "rgb" / "000001.png.tmp-12345";  // a killed write
+  std::ofstream(stale) << "half a PNG";
+  const auto before = test::fileTimes(out);
+  const auto s = render::runLabelJob(ctx(), o);
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_EQ(s.rendered, 3);
+  EXPECT_EQ(s.skipped, 2);
+  const auto after = test::fileTimes(out);
+  auto frameOf = [](const std::string& rel) -> int {  // log frame of a per-frame file, -1 otherwise
+    const std::string name = fs::path(rel).filename().string();
+    if (rel.rfind("labelfusion/images/", 0) == 0) return std::stoi(name.substr(0, 10)) - 1;
+    if (rel.find("/rgb/") != std::string::npos || rel.find("/depth/") != std::string::npos ||
+        rel.find("/mask") != std::string::npos || rel.find(".frames/0") != std::string::npos)
+      return std::stoi(name.substr(0, 6));
+    return -1;
+  };
+  for (const auto& [rel, t] : after) {
+    const int f = frameOf(rel);
+    EXPECT_EQ(rel.find(".tmp-"), std::string::npos) << rel;
+    if (f < 0) continue;
+    const bool rewritten = !before.count(rel) || before.at(rel) != t;
+    EXPECT_EQ(rewritten, f == 1 || f == 3 || f == 4) << rel;
+  }
+  // The per-scene files equal an uninterrupted run's, byte for byte.
+  for (const char* f : {"bop/train/000000/scene_gt.json", "bop/train/000000/scene_gt_info.json",
+                        "bop/train/000000/scene_camera.json", "bop/models/models_info.json", "coco/instances.json",
+                        "labelfusion/posegraph.posegraph", "labelfusion/registration_result.yaml"})
+    EXPECT_EQ(test::readText(out / f), test::readText(clean_ / f)) << f;
+  EXPECT_EQ(test::fileTimes(out).size(), test::fileTimes(clean_).size());
+  // A complete export is not rendered again.
+  EXPECT_EQ(render::runLabelJob(ctx(), o).rendered, 0);
+  // Other inputs (here the visibility delta) invalidate every frame.
+  o.visibility_delta_m = 0.03;
+  EXPECT_EQ(render::runLabelJob(ctx(), o).rendered, kFrames);
+}
+
+TEST_F(LabelSceneTest, FrameRangeAndSingleFormats) {
+  const fs::path out = test::freshOutputDir("export-range");
+  render::LabelJobOptions o;
+  o.scene = scene_.string();
+  o.out_dir = out.string();
+  o.formats = {Format::Coco};
+  o.first_frame = 1;
+  o.end_frame = 3;
+  render::runLabelJob(ctx(), o);
+  EXPECT_FALSE(fs::exists(out / "bop"));
+  EXPECT_FALSE(fs::exists(out / "labelfusion"));
+  const json coco = test::readJsonFile(out / "coco" / "instances.json");
+  ASSERT_EQ(coco.at("images").size(), 2u);
+  EXPECT_EQ(coco.at("images")[0].at("id"), 1);
+  // Without BOP or LabelFusion COCO writes its own images.
+  EXPECT_EQ(coco.at("images")[1].at("file_name"), "images/000002.png");
+  EXPECT_EQ(test::pngType(out / "coco" / "images" / "000002.png"), (test::PngType{8, 2}));
+  // COCO beside LabelFusion points at its _rgb.png.
+  o.formats = {Format::LabelFusion, Format::Coco};
+  o.out_dir = test::freshOutputDir("export-range-lf").string();
+  render::runLabelJob(ctx(), o);
+  EXPECT_EQ(test::readJsonFile(fs::path(o.out_dir) / "coco" / "instances.json").at("images")[0].at("file_name"),
+            "../labelfusion/images/0000000002_rgb.png");
+  o.end_frame = 99;
+  EXPECT_THROW(render::runLabelJob(ctx(), o), Error);
+}
+
+TEST_F(LabelSceneTest, TrajectoryShorterThanTheLog) {
+  const fs::path s = variant("trajectory", [](auto&) {}, true, 3);
+  expectBadInput(s, exporters::allFormats(), {"trajectory.txt has 3 poses for 5 frames"});
+}
+
+TEST_F(LabelSceneTest, MissingMeshLibraryEntryAndNonRigidPose) {
+  const fs::path mesh = variant("mesh", [](auto& objects) { objects[2].mesh_path = "/nonexistent/mug.obj"; });
+  expectBadInput(mesh, exporters::allFormats(), {"object 3", "025_mug", "/nonexistent/mug.obj"});
+  const fs::path lib = variant("library", [](auto& objects) { objects[0].object = "999_unknown"; });
+  expectBadInput(lib, exporters::allFormats(), {"object 1", "999_unknown", "not in the object library"});
+  // A scaled pose in objects.yaml (written by hand: saveObjects only takes rigid poses).
+  const fs::path rigid = variant("rigid", [](auto&) {});
+  std::string text = test::readText(rigid / "objects.yaml");
+  const size_t at = text.find("T_world_object: [") + 17;
+  text.replace(at, text.find(',', at) - at, "2");
+  std::ofstream(rigid / "objects.yaml") << text;
+  expectBadInput(rigid, exporters::allFormats(), {"object 1", "not orthonormal"});
+}
+
+}  // namespace
+}  // namespace vklabel
