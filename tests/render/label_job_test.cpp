@@ -7,13 +7,12 @@
 #include "core/types/error.h"
 #include "tests/support/label_scene.h"
 
-namespace vklabel {
+namespace vklabel::test {
 namespace {
 
 namespace fs = std::filesystem;
-using nlohmann::json;
 using exporters::Format;
-using test::LabelSceneTest;
+using nlohmann::json;
 
 TEST(LabelJob, ParsesFrameRanges) {
   int a = -5, b = -5;
@@ -131,4 +130,4 @@ TEST_F(LabelSceneTest, MissingMeshLibraryEntryAndNonRigidPose) {
 }
 
 }  // namespace
-}  // namespace vklabel
+}  // namespace vklabel::test
