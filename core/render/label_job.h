@@ -1,7 +1,7 @@
 #pragma once
-// The label job (`vklabel render`, the GUI, a Python binding): labels every frame of a scene
-// folder (docs/scene.md) with the label rasteriser and writes the chosen dataset formats
-// (docs/export.md). Options in, an observer for progress, the result out.
+// The label job: labels every frame of a scene folder (docs/scene.md) with the label rasteriser
+// and writes the chosen dataset formats (docs/export.md). A library call, so `vklabel render`, the
+// GUI or a Python binding run the same job: options in, an observer for progress, the result out.
 //
 // Everything is read and checked before the first file is written: the scene, its log and
 // camera, the trajectory (one pose per log frame, matched by timestamp), the objects, the object
