@@ -25,9 +25,9 @@ Document::Document(const std::string& scene_folder, const align::SceneCloudOptio
   updateTarget();
 }
 
-const scene::PlacedObject* Document::object(int instance_id) const {
+const ObjectInstance* Document::object(int instance_id) const {
   for (const auto& o : objects_)
-    if (o.instance.instance_id == instance_id) return &o;
+    if (o.instance_id == instance_id) return &o;
   return nullptr;
 }
 
@@ -47,38 +47,38 @@ void Document::setTable(const Eigen::Isometry3d& T_world_table) {
   updateTarget();
 }
 
-scene::PlacedObject Document::addObject(const std::string& name, const align::PoseFit& fit,
+ObjectInstance Document::addObject(const std::string& name, const align::PoseFit& fit,
                                         const std::string& method) {
   pushHistory();
-  const scene::PlacedObject p =
+  const ObjectInstance p =
       align::addAlignedObject(scene_, library_.get(name), fit.T_world_object, fit.quality, method);
   reloadObjects();
   return p;
 }
 
-scene::PlacedObject Document::removeObject(int instance_id) {
+ObjectInstance Document::removeObject(int instance_id) {
   pushHistory();
-  const scene::PlacedObject p = align::removeAlignedObject(scene_, instance_id);
+  const ObjectInstance p = align::removeAlignedObject(scene_, instance_id);
   reloadObjects();
   return p;
 }
 
 void Document::setPose(int instance_id, const Eigen::Isometry3d& T_world_object,
-                       const std::optional<scene::FitStats>& fit) {
+                       const std::optional<FitStats>& fit) {
   pushHistory();
-  std::vector<scene::PlacedObject> objects = objects_;
+  std::vector<ObjectInstance> objects = objects_;
   for (auto& o : objects)
-    if (o.instance.instance_id == instance_id) o.instance.T_world_object = T_world_object, o.fit = fit;
+    if (o.instance_id == instance_id) o.T_world_object = T_world_object, o.fit = fit;
   saveObjects(objects);
 }
 
 void Document::setObject(int instance_id, const ObjectClass& object) {
   pushHistory();
-  std::vector<scene::PlacedObject> objects = objects_;
+  std::vector<ObjectInstance> objects = objects_;
   for (auto& o : objects)
-    if (o.instance.instance_id == instance_id) {
-      o.instance.object = object.name;
-      o.instance.class_id = object.label;
+    if (o.instance_id == instance_id) {
+      o.object = object.name;
+      o.class_id = object.label;
       o.mesh_path = object.mesh_path;
     }
   saveObjects(objects);
@@ -106,14 +106,14 @@ void Document::save() { scene::saveObjects(scene_.path(scene_.files.objects), ob
 
 void Document::pushHistory() { history_.push_back({objects_, scene_.T_world_table}); }
 
-void Document::saveObjects(const std::vector<scene::PlacedObject>& objects) {
+void Document::saveObjects(const std::vector<ObjectInstance>& objects) {
   scene::saveObjects(scene_.path(scene_.files.objects), objects);
   reloadObjects();
 }
 
 void Document::reloadObjects() {
   const std::string path = scene_.path(scene_.files.objects);
-  objects_ = fs::exists(path) ? scene::loadObjects(path) : std::vector<scene::PlacedObject>{};
+  objects_ = fs::exists(path) ? scene::loadObjects(path) : std::vector<ObjectInstance>{};
 }
 
 void Document::updateTarget() { target_ = align::makeTarget(cloud_, scene_.T_world_table); }

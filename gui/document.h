@@ -31,8 +31,8 @@ class Document {
   const align::AlignTarget& target() const { return target_; }
   const std::optional<Trajectory>& trajectory() const { return trajectory_; }
   int frameCount() const { return trajectory_ ? int(trajectory_->size()) : 0; }
-  const std::vector<scene::PlacedObject>& objects() const { return objects_; }
-  const scene::PlacedObject* object(int instance_id) const;  // nullptr when not placed
+  const std::vector<ObjectInstance>& objects() const { return objects_; }
+  const ObjectInstance* object(int instance_id) const;  // nullptr when not placed
 
   // Model clouds by library name and meshes by path, each loaded once.
   const align::ModelCloud& model(const std::string& name);
@@ -40,10 +40,10 @@ class Document {
 
   // --- edits: each saved at once and one undo step ---
   void setTable(const Eigen::Isometry3d& T_world_table);
-  scene::PlacedObject addObject(const std::string& name, const align::PoseFit& fit, const std::string& method);
-  scene::PlacedObject removeObject(int instance_id);
+  ObjectInstance addObject(const std::string& name, const align::PoseFit& fit, const std::string& method);
+  ObjectInstance removeObject(int instance_id);
   // fit: of the new pose, or none when it was moved by hand (the stored fit described the old one).
-  void setPose(int instance_id, const Eigen::Isometry3d& T_world_object, const std::optional<scene::FitStats>& fit);
+  void setPose(int instance_id, const Eigen::Isometry3d& T_world_object, const std::optional<FitStats>& fit);
   void setObject(int instance_id, const ObjectClass& object);  // what the instance is; pose kept
   // Restores the files as they were before the last edit; false when there is none.
   bool undo();
@@ -53,11 +53,11 @@ class Document {
 
  private:
   struct History {
-    std::vector<scene::PlacedObject> objects;
+    std::vector<ObjectInstance> objects;
     std::optional<Eigen::Isometry3d> T_world_table;
   };
   void pushHistory();
-  void saveObjects(const std::vector<scene::PlacedObject>& objects);
+  void saveObjects(const std::vector<ObjectInstance>& objects);
   void reloadObjects();
   void updateTarget();
 
@@ -67,7 +67,7 @@ class Document {
   align::SceneCloud cloud_;
   align::AlignTarget target_;
   std::optional<Trajectory> trajectory_;
-  std::vector<scene::PlacedObject> objects_;
+  std::vector<ObjectInstance> objects_;
   std::map<std::string, align::ModelCloud> models_;  // by library name
   std::vector<History> history_;
 };

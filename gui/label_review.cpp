@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/export/label_colors.h"
 #include "core/types/error.h"
 
 namespace vklabel::gui {
@@ -35,12 +36,12 @@ void LabelReview::render() {
     auto it = label_mesh_ids_.find(o.mesh_path);
     if (it == label_mesh_ids_.end())
       it = label_mesh_ids_.emplace(o.mesh_path, labels_->addMesh(*document_.meshes().get(o.mesh_path))).first;
-    items.push_back({it->second, o.instance.T_world_object, uint16_t(o.instance.class_id),
-                     uint16_t(o.instance.instance_id)});
+    items.push_back({it->second, o.T_world_object, uint16_t(o.class_id),
+                     uint16_t(o.instance_id)});
   }
-  const render::LabelFrame lf =
+  const LabelFrame lf =
       labels_->renderOne(trajectory.poses[size_t(frame_)].T_world_camera, items, &frame.depth, false);
-  const ImageRgb8 overlay = render::colorLabels(lf.instance_ids, frame.color.empty() ? nullptr : &frame.color);
+  const ImageRgb8 overlay = exporters::colorLabels(lf.instance_ids, frame.color.empty() ? nullptr : &frame.color);
   if (!image_ || int(image_->width()) != overlay.width || int(image_->height()) != overlay.height)
     image_ = std::make_unique<gpu::Image2D>(ctx_, uint32_t(overlay.width), uint32_t(overlay.height),
                                             VK_FORMAT_R8G8B8A8_UNORM);

@@ -1,7 +1,7 @@
 #pragma once
 // The label review: the camera image of one log frame with the labels that the label rasteriser
 // (render::LabelRenderer, as `vklabel render` uses it) draws for the placed objects, blended as
-// render::colorLabels does. The log and the renderer are opened on first use.
+// exporters::colorLabels does. The log and the renderer are opened on first use.
 #include <map>
 #include <memory>
 #include <string>

@@ -115,14 +115,14 @@ void drawPanel(Annotator& a, char* filter, size_t filter_size) {
     for (const auto& o : doc.objects()) {
       ImGui::TableNextRow();
       ImGui::TableNextColumn();
-      const std::string id = std::to_string(o.instance.instance_id);
-      const bool selected = o.instance.instance_id == tools.selected();
+      const std::string id = std::to_string(o.instance_id);
+      const bool selected = o.instance_id == tools.selected();
       if (ImGui::Selectable(id.c_str(), selected, ImGuiSelectableFlags_SpanAllColumns))
-        tools.selectInstance(o.instance.instance_id);
+        tools.selectInstance(o.instance_id);
       ImGui::TableNextColumn();
-      ImGui::TextUnformatted(o.instance.object.c_str());
+      ImGui::TextUnformatted(o.object.c_str());
       ImGui::TableNextColumn();
-      ImGui::Text("%d", o.instance.class_id);
+      ImGui::Text("%d", o.class_id);
       ImGui::TableNextColumn();
       ImGui::TextUnformatted(o.fit ? (o.fit->passed ? o.fit->method.c_str() : "FAIL") : "-");
     }

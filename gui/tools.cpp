@@ -72,7 +72,7 @@ std::optional<Eigen::Vector3d> Tools::clickMap(const Pick& pick) {
   }
   // No tool: a click on a placed object selects it.
   if (pick.mesh >= 0 && size_t(pick.mesh) < document_.objects().size()) {
-    selectInstance(document_.objects()[size_t(pick.mesh)].instance.instance_id);
+    selectInstance(document_.objects()[size_t(pick.mesh)].instance_id);
     return std::nullopt;
   }
   selected_ = 0;
@@ -114,10 +114,10 @@ void Tools::propose(const align::PoseFit& fit, const std::string& method, const 
 
 void Tools::accept() {
   if (!proposal_) return status_.set("nothing to accept");
-  const scene::PlacedObject p = document_.addObject(chosen_, proposal_->fit, proposal_->method);
-  selected_ = p.instance.instance_id;
+  const ObjectInstance p = document_.addObject(chosen_, proposal_->fit, proposal_->method);
+  selected_ = p.instance_id;
   setTool(Tool::None);
-  status_.set("accepted instance " + std::to_string(p.instance.instance_id) + " (" + p.instance.object +
+  status_.set("accepted instance " + std::to_string(p.instance_id) + " (" + p.object +
               "), saved to " + document_.scene().files.objects);
 }
 
@@ -154,7 +154,7 @@ void Tools::undo() {
 std::optional<Tools::EditTarget> Tools::editTarget() const {
   if (proposal_) return EditTarget{proposal_->fit.T_world_object, chosen_};
   if (tool_ != Tool::None) return std::nullopt;
-  if (const scene::PlacedObject* o = document_.object(selected_))
+  if (const ObjectInstance* o = document_.object(selected_))
     return EditTarget{o->instance.T_world_object, o->instance.object};
   return std::nullopt;
 }
@@ -208,7 +208,7 @@ void Tools::rerunIcp() {
     }
     const align::FitQuality& q = fit.quality;
     document_.setPose(selected_, fit.T_world_object,
-                      scene::FitStats{q.rmse_m, q.inlier_fraction, q.overlap, q.passed, "ICP"});
+                      FitStats{q.rmse_m, q.inlier_fraction, q.overlap, q.passed, "ICP"});
     char buf[160];
     std::snprintf(buf, sizeof(buf),
                   "instance %d refined by ICP: RMSE %.2f mm, inliers %.1f %%, overlap %.1f %% -> %s (saved; U undoes)",
@@ -221,15 +221,15 @@ void Tools::rerunIcp() {
 
 void Tools::selectInstance(int instance_id) {
   selected_ = instance_id;
-  if (const scene::PlacedObject* o = document_.object(instance_id))
+  if (const ObjectInstance* o = document_.object(instance_id))
     status_.set("selected instance " + std::to_string(instance_id) + " (" + o->instance.object + ")");
 }
 
 void Tools::deleteSelected() {
   if (!selected_) return status_.set("select an object first");
-  const scene::PlacedObject p = document_.removeObject(selected_);
+  const ObjectInstance p = document_.removeObject(selected_);
   selected_ = 0;
-  status_.set("deleted instance " + std::to_string(p.instance.instance_id) + " (saved; U undoes)");
+  status_.set("deleted instance " + std::to_string(p.instance_id) + " (saved; U undoes)");
 }
 
 void Tools::renameSelected() {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/export/label_colors.h"
 #include "core/render/label_renderer.h"
 #include "core/types/error.h"
 
@@ -37,7 +38,7 @@ Mesh tableSquare() {
 }
 
 Eigen::Vector4f objectColor(int instance_id, float alpha) {
-  const auto c = render::labelColor(uint32_t(instance_id));
+  const auto c = exporters::labelColor(uint32_t(instance_id));
   return {c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f, alpha};
 }
 
@@ -179,10 +180,10 @@ ViewContent Views::mapContent() {
   const Eigen::Isometry3d motion = drag ? drag->motion : Eigen::Isometry3d::Identity();
   // Placed objects first: their draw index is their pick index (Tools::clickMap).
   for (const auto& o : document_.objects()) {
-    const bool selected = o.instance.instance_id == tools_.selected();
+    const bool selected = o.instance_id == tools_.selected();
     const Eigen::Isometry3d moving = selected && !proposal ? motion : Eigen::Isometry3d::Identity();
-    c.meshes.push_back({meshId(o.mesh_path), moving * o.instance.T_world_object,
-                        objectColor(o.instance.instance_id, selected ? 0.5f : 1.0f)});
+    c.meshes.push_back({meshId(o.mesh_path), moving * o.T_world_object,
+                        objectColor(o.instance_id, selected ? 0.5f : 1.0f)});
   }
   const auto& T_world_table = document_.scene().T_world_table;
   if (T_world_table && tools_.tool() == Tool::Table)

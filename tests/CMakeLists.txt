@@ -29,6 +29,7 @@ endfunction()
 add_test(NAME private_headers
          COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckPrivateHeaders.cmake)
 
+add_subdirectory(util)
 add_subdirectory(io)
 add_subdirectory(eval)
 add_subdirectory(gpu)

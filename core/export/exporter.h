@@ -1,6 +1,6 @@
 #pragma once
-// Dataset exporters: one class per format behind one small interface. `vklabel render`
-// (render_scene.h) renders every frame once and hands the result to each chosen exporter.
+// Dataset exporters: one class per format behind one small interface. The label job
+// (core/render/label_job.h) renders every frame once and hands the result to each chosen exporter.
 // Each format writes its own folder under the labels folder (docs/export.md):
 //   labelfusion/  LabelFusion's images/ layout, posegraph.posegraph, registration_result.yaml
 //   bop/          BOP scenewise: models/ in mm and train/000000/ (scene_*.json, rgb, depth, masks)
@@ -13,11 +13,12 @@
 #include <string>
 #include <vector>
 
-#include "core/export/job_pool.h"
-#include "core/render/label_renderer.h"
+#include "core/util/thread_pool.h"
 #include "core/types/frame.h"
 #include "core/types/intrinsics.h"
+#include "core/types/labels.h"
 #include "core/types/mesh.h"
+#include "core/types/object.h"
 #include "core/types/trajectory.h"
 
 namespace vklabel::exporters {
@@ -28,14 +29,9 @@ const char* formatName(Format f);  // "labelfusion", "bop", "coco" (also the fol
 std::vector<Format> parseFormats(const std::string& list);
 std::vector<Format> allFormats();
 
-// One placed object, in render order (== render::LabelFrame::objects order, == BOP gt_id).
-struct ExportObject {
-  std::string name;  // object library key
-  int class_id = 0;
-  int instance_id = 0;
-  Eigen::Isometry3d T_world_object = Eigen::Isometry3d::Identity();
-  std::string mesh_path;  // absolute
-};
+// Shortest decimal text that reads back as the same double (locale-independent): how the formats
+// write numbers.
+std::string num(double v);
 
 // One object class: BOP obj_id and COCO category (id = class id = library label).
 struct ExportClass {
@@ -49,7 +45,7 @@ struct ExportClass {
 struct ExportScene {
   std::string out_dir;  // labels folder; each format writes out_dir/<formatName>
   Intrinsics intrinsics;
-  std::vector<ExportObject> objects;
+  std::vector<ObjectInstance> objects;  // in render order
   std::vector<ExportClass> classes;  // sorted by id
   // T_world_camera of every log frame, in log order, stamped with the log's timestamps.
   Trajectory trajectory;
@@ -78,8 +74,8 @@ struct ExportFrame {
   double timestamp = 0.0;
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
   std::shared_ptr<const Frame> frame;  // colour (RGB) and sensor depth (metres)
-  std::shared_ptr<const render::LabelFrame> labels;
-  std::shared_ptr<const ColorPng> color_png;  // of `frame`; set by queueExports
+  std::shared_ptr<const LabelFrame> labels;
+  std::shared_ptr<const ColorPng> color_png;  // of `frame`, shared by the formats; may be null
 };
 
 class Exporter {
@@ -97,17 +93,10 @@ class Exporter {
   virtual std::string colorImagePath(int index) const = 0;
   // Queues the frame's encodes and writes, including its per-frame record (a small JSON in the
   // format's hidden .frames/ folder from which finish() builds the per-scene files).
-  virtual void writeFrame(const ExportFrame& frame, JobPool& jobs) = 0;
+  virtual void writeFrame(const ExportFrame& frame, util::ThreadPool& jobs) = 0;
   // Writes the per-scene files from every per-frame record on disk; call after jobs.wait().
   virtual void finish() = 0;
 };
-
-// Queues one job per frame of a rendered batch (LabelRenderer::renderStream): the job unpacks
-// the frame's labels from the batch, lets the batch's memory go, and runs every exporter on it
-// (their writes run on that job's thread). frame(f) gives frame f of the batch without labels
-// or colour PNG.
-void queueExports(std::shared_ptr<const render::LabelBatch> batch, const std::function<ExportFrame(uint32_t)>& frame,
-                  const std::vector<std::unique_ptr<Exporter>>& exporters, JobPool& jobs);
 
 // The exporters of scene.formats (COCO last). Checks the scene against each format's limits
 // (e.g. LabelFusion's 8-bit labels) and throws vklabel::Error naming the offending object;

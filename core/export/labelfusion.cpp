@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <map>
 
+#include "core/export/label_colors.h"
 #include "core/export/output.h"
 #include "core/io/image_io.h"
 #include "core/types/error.h"
@@ -35,16 +36,16 @@ class LabelFusionExporter : public Exporter {
   explicit LabelFusionExporter(const ExportScene& s) : scene_(s), dir_((fs::path(s.out_dir) / "labelfusion").string()) {
     for (const auto& o : s.objects)
       VKL_CHECK(o.class_id >= 1 && o.class_id <= 255)
-          << "labelfusion: object '" << o.name << "' (instance " << o.instance_id << ") has class id " << o.class_id
+          << "labelfusion: object '" << o.object << "' (instance " << o.instance_id << ") has class id " << o.class_id
           << ", but LabelFusion's _labels.png is 8-bit (class ids 1..255); renumber the object library or choose "
              "--format bop,coco";
     VKL_CHECK(!s.trajectory.empty()) << "labelfusion: no camera poses";
     // _poses.yaml and registration_result.yaml are keyed by object name; an object placed twice
     // gets "<name>_<instance id>" for each of its instances.
     std::map<std::string, int> uses;
-    for (const auto& o : s.objects) ++uses[o.name];
+    for (const auto& o : s.objects) ++uses[o.object];
     for (const auto& o : s.objects)
-      keys_.push_back(uses[o.name] > 1 ? o.name + "_" + std::to_string(o.instance_id) : o.name);
+      keys_.push_back(uses[o.object] > 1 ? o.object + "_" + std::to_string(o.instance_id) : o.object);
     T_cam0_world_ = s.trajectory.poses.front().T_world_camera.inverse();
   }
 
@@ -84,17 +85,17 @@ class LabelFusionExporter : public Exporter {
 
   std::string colorImagePath(int index) const override { return base(index) + "_rgb.png"; }
 
-  void writeFrame(const ExportFrame& f, JobPool& jobs) override {
+  void writeFrame(const ExportFrame& f, util::ThreadPool& jobs) override {
     jobs.submit([this, f] {
       const std::string b = base(f.index);
-      const render::LabelFrame& L = *f.labels;
+      const LabelFrame& L = *f.labels;
       writeColorPng(b + "_rgb.png", f);
       io::writePngU16(b + "_depth.png", depthUnits(f.frame->depth, 1000.0));  // uint16 millimetres
       ImageGray8 labels(L.class_ids.width, L.class_ids.height);
       // Class ids <= 255: checked in the constructor.
       for (size_t i = 0; i < labels.data.size(); ++i) labels.data[i] = uint8_t(L.class_ids.data[i]);
       io::writePngGray8(b + "_labels.png", labels, io::PngContent::Runs);
-      io::writePngRgb8(b + "_color_labels.png", render::colorLabels(L.class_ids, &f.frame->color));
+      io::writePngRgb8(b + "_color_labels.png", colorLabels(L.class_ids, &f.frame->color));
       writeText(b + "_poses.yaml", posesYaml(L));
       writeText(b + "_utime.txt", std::to_string(utime(f.timestamp)) + "\n");
     });
@@ -117,7 +118,7 @@ class LabelFusionExporter : public Exporter {
   static long long utime(double t) { return (long long)(std::strtod(stampText(t).c_str(), nullptr) * 1e6); }
 
   // Per object visible in the label image: label, num_pixels (its label pixels), pose T_camera_object.
-  std::string posesYaml(const render::LabelFrame& L) const {
+  std::string posesYaml(const LabelFrame& L) const {
     std::map<uint16_t, size_t> pixels;  // by instance id
     for (uint16_t id : L.instance_ids.data)
       if (id) ++pixels[id];
@@ -129,7 +130,7 @@ class LabelFusionExporter : public Exporter {
                      [&](size_t a, size_t b) { return L.objects[a].class_id < L.objects[b].class_id; });
     std::string y;
     for (size_t k : order) {
-      const render::ObjectLabel& o = L.objects[k];
+      const ObjectLabel& o = L.objects[k];
       y += keys_[k] + ":\n  label: " + std::to_string(o.class_id) + "\n  num_pixels: " +
            std::to_string(pixels[o.instance_id]) + "\n  pose: " + poseText(o.T_camera_object) + "\n";
     }

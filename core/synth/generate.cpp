@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <future>
 #include <random>
 
 #include "core/io/camera_file.h"
@@ -15,6 +14,7 @@
 #include "core/scene/scene.h"
 #include "core/synth/synth.h"
 #include "core/types/error.h"
+#include "core/util/thread_pool.h"
 
 namespace vklabel::synth {
 
@@ -66,13 +66,9 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
     mesh_ptrs.push_back(meshes.back().get());
   }
   SynthLayout layout = makeLayout(c, mesh_ptrs);
-  for (size_t i = 0; i < layout.objects.size(); ++i) {
-    const ObjectClass& cls = library.get(names[i]);
-    layout.objects[i].name = cls.name;
-    layout.objects[i].mesh_path = cls.mesh_path;
-    layout.objects[i].class_id = cls.label;
-    layout.objects[i].instance_id = int(i + 1);
-  }
+  std::vector<const ObjectClass*> classes;
+  for (const auto& n : names) classes.push_back(&library.get(n));
+  assignClasses(layout, classes);
 
   // Build in a sibling folder and rename at the end: an interrupted run leaves no half scene.
   const fs::path final_dir = fs::absolute(out_dir).lexically_normal();
@@ -107,7 +103,7 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
 
     std::string rgb_txt = "# color images\n# file: vklabel synth\n# timestamp filename\n";
     std::string depth_txt = "# depth maps\n# file: vklabel synth\n# timestamp filename\n";
-    std::vector<std::future<void>> writes;
+    util::ThreadPool writes(2, 1);  // PNG encoding on two threads, one more frame waiting
     std::mt19937 color_rng(c.seed + 7u);
     for (int i = 0; i < c.frames; ++i) {
       const Eigen::Isometry3d& T_wc = layout.trajectory.poses[size_t(i)].T_world_camera;
@@ -130,7 +126,7 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
       }
       // Ground-truth labels: visibility against the exact scene depth, so the table and room
       // occlude objects where they should.
-      const render::LabelFrame labels = labeller.renderOne(T_wc, label_items, &f.depth, false);
+      const LabelFrame labels = labeller.renderOne(T_wc, label_items, &f.depth, false);
       char name[32];
       std::snprintf(name, sizeof(name), "%06d", i);
       const double t = layout.trajectory.poses[size_t(i)].timestamp;
@@ -139,23 +135,17 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
       rgb_txt += line;
       std::snprintf(line, sizeof(line), "%.6f depth/%s.png\n", t, name);
       depth_txt += line;
-      // PNG encoding on worker threads; at most two frames in flight.
-      if (writes.size() >= 2) {
-        writes.front().get();
-        writes.erase(writes.begin());
-      }
-      writes.push_back(std::async(std::launch::async, [dir, name = std::string(name), rgb = std::move(f.rgb),
-                                                       depth = toDepthPng(noisy), exact = toDepthPng(f.depth),
-                                                       cls = labels.class_ids, inst = labels.instance_ids] {
+      writes.submit([dir, name = std::string(name), rgb = std::move(f.rgb), depth = toDepthPng(noisy),
+                     exact = toDepthPng(f.depth), cls = labels.class_ids, inst = labels.instance_ids] {
         io::writePngRgb8((dir / "log" / "rgb" / (name + ".png")).string(), rgb);
         io::writePngU16((dir / "log" / "depth" / (name + ".png")).string(), depth);
         io::writePngU16((dir / "gt" / (name + "-depth.png")).string(), exact);
         io::writePngU16((dir / "gt" / (name + "-class.png")).string(), cls);
         io::writePngU16((dir / "gt" / (name + "-instance.png")).string(), inst);
-      }));
+      });
       if (progress) progress(i + 1, c.frames);
     }
-    for (auto& w : writes) w.get();
+    writes.wait();
     writeText((dir / "log" / "rgb.txt").string(), rgb_txt);
     writeText((dir / "log" / "depth.txt").string(), depth_txt);
     io::writeTumTrajectory((dir / "log" / "groundtruth.txt").string(), layout.trajectory);
@@ -167,13 +157,11 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
 
     // Scene folder: ground truth as if fused and aligned perfectly.
     mesh::ObjectLibrary used;
-    std::vector<scene::PlacedObject> placed;
+    std::vector<ObjectInstance> placed;
     for (const auto& o : layout.objects) {
-      if (!used.find(o.name)) used.add(library.get(o.name));
-      scene::PlacedObject p;
-      p.instance = {o.name, o.class_id, o.instance_id, o.T_world_object};
-      p.mesh_path = o.mesh_path;
-      p.fit = scene::FitStats{0.0, 1.0, 1.0, true, "ground truth"};
+      if (!used.find(o.object)) used.add(library.get(o.object));
+      ObjectInstance p = o;
+      p.fit = FitStats{0.0, 1.0, 1.0, true, "ground truth"};
       placed.push_back(p);
     }
     used.save((dir / "object_data.yaml").string());

@@ -135,8 +135,8 @@ SynthLayout makeLayout(const SynthConfig& c, const std::vector<const Mesh*>& mes
       for (const Disc& d : placed) clear = clear && (d.centre - centre).norm() > d.radius + radius + 0.01;
       if (!clear) continue;
       placed.push_back({centre, radius});
-      SynthObject o;
-      o.name = m.name;
+      ObjectInstance o;
+      o.object = m.name;
       Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
       T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
       T.translation() << pos.x(), pos.y(), -double(lo.z());  // resting on the table top (z = 0)
@@ -150,6 +150,18 @@ SynthLayout makeLayout(const SynthConfig& c, const std::vector<const Mesh*>& mes
   Eigen::Vector3d target(0, 0, 0.05);
   layout.trajectory = c.path == PathKind::HandHeld ? handHeldPath(c, target) : robotScanPath(c, target);
   return layout;
+}
+
+void assignClasses(SynthLayout& layout, const std::vector<const ObjectClass*>& classes) {
+  VKL_CHECK(classes.size() == layout.objects.size())
+      << "synth: " << classes.size() << " classes for " << layout.objects.size() << " placed objects";
+  for (size_t k = 0; k < layout.objects.size(); ++k) {
+    ObjectInstance& o = layout.objects[k];
+    o.object = classes[k]->name;
+    o.mesh_path = classes[k]->mesh_path;
+    o.class_id = classes[k]->label;
+    o.instance_id = int(k + 1);
+  }
 }
 
 }  // namespace vklabel::synth

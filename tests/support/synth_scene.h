@@ -25,11 +25,7 @@ inline synth::SynthConfig alignSceneConfig(const std::filesystem::path& models) 
   c.objects = {"003_cracker_box", "004_sugar_box", "006_mustard_bottle", "021_bleach_cleanser", "035_power_drill",
                "025_mug",         "025_mug"};
   c.frames = 16;
-  c.intrinsics.width = 320;
-  c.intrinsics.height = 240;
-  c.intrinsics.fx = c.intrinsics.fy = 262.5;
-  c.intrinsics.cx = 159.5;
-  c.intrinsics.cy = 119.5;
+  c.intrinsics = test::centredCamera(320, 240, 262.5);
   c.orbit_degrees = 330.0;  // round the table, as a person labelling a scene records it
   c.seed = 5;
   return c;  // noise on (the default sensor model)

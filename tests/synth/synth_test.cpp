@@ -17,6 +17,7 @@
 #include "core/scene/scene.h"
 #include "core/synth/synth.h"
 #include "tests/support/gpu_fixture.h"
+#include "tests/support/label_scene.h"
 #include "tests/support/raycast.h"
 #include "tests/support/test_support.h"
 
@@ -25,20 +26,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using SynthTest = test::GpuTest;
-
-synth::SynthConfig smallConfig(const fs::path& models) {
-  synth::SynthConfig c;
-  c.models_dir = models.string();
-  c.objects = {"003_cracker_box", "005_tomato_soup_can", "025_mug"};
-  c.frames = 4;
-  c.intrinsics.width = 160;
-  c.intrinsics.height = 120;
-  c.intrinsics.fx = c.intrinsics.fy = 131.25;
-  c.intrinsics.cx = 79.5;
-  c.intrinsics.cy = 59.5;
-  c.seed = 3;
-  return c;
-}
 
 TEST(SynthLayout, ObjectsDoNotOverlapAndRestOnTheTable) {
   const Mesh a = test::makeBox({0.1f, 0.2f, 0.1f}), b = test::makeSphere(0.06f);
@@ -125,7 +112,8 @@ TEST_F(SynthTest, GroundTruthAgreesWithRaycastAndIsDeterministic) {
   const fs::path models = test::dataPath("ycb-models");
   if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
   const fs::path out = test::freshOutputDir("synth") / "scene";
-  synth::SynthConfig c = smallConfig(models);
+  synth::SynthConfig c = test::tinySceneConfig(models);
+  c.frames = 4;
   c.noise.enabled = false;
   synth::generate(ctx(), c, out.string());
   const auto objects = scene::loadObjects((out / "objects.yaml").string());
@@ -141,22 +129,22 @@ TEST_F(SynthTest, GroundTruthAgreesWithRaycastAndIsDeterministic) {
   for (size_t f = 0; f < gt.size(); f += 3) {
     std::vector<test::RaycastObject> ro;
     for (size_t k = 0; k < objects.size(); ++k)
-      ro.push_back({&meshes[k], gt.poses[f].T_world_camera.inverse() * objects[k].instance.T_world_object,
-                    uint16_t(objects[k].instance.instance_id)});
+      ro.push_back({&meshes[k], gt.poses[f].T_world_camera.inverse() * objects[k].T_world_object,
+                    uint16_t(objects[k].instance_id)});
     const auto ref = test::raycast(c.intrinsics, ro);
     char name[48];  // room for any size_t
     std::snprintf(name, sizeof(name), "%06zu-instance.png", f);
     const ImageU16 inst = io::readPngU16((out / "gt" / name).string());
     const Frame frame = log->read(f);
     for (size_t k = 0; k < objects.size(); ++k) {
-      const uint16_t id = uint16_t(objects[k].instance.instance_id);
+      const uint16_t id = uint16_t(objects[k].instance_id);
       size_t inter = 0, uni = 0;
       for (size_t i = 0; i < inst.data.size(); ++i) {
         inter += inst.data[i] == id && ref.ids.data[i] == id;
         uni += inst.data[i] == id || ref.ids.data[i] == id;
       }
       if (uni < 30) continue;  // out of view in this frame
-      EXPECT_GE(double(inter) / uni, 0.99) << "frame " << f << " object " << objects[k].instance.object;
+      EXPECT_GE(double(inter) / uni, 0.99) << "frame " << f << " object " << objects[k].object;
     }
     // Noise-free depth of the log equals the ray cast on object pixels (within the 0.2 mm PNG step).
     size_t both = 0, close = 0;

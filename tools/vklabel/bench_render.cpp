@@ -20,9 +20,10 @@
 #include <nlohmann/json.hpp>
 
 #include "core/export/exporter.h"
-#include "core/io/files.h"
+#include "core/export/label_colors.h"
 #include "core/io/image_io.h"
 #include "core/mesh/object_library.h"
+#include "core/render/label_job.h"
 #include "core/render/label_renderer.h"
 #include "core/synth/synth.h"
 #include "core/types/error.h"
@@ -115,13 +116,9 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   cfg.intrinsics = K;
   cfg.seed = o.seed;
   synth::SynthLayout layout = synth::makeLayout(cfg, mesh_ptrs);
-  for (size_t k = 0; k < layout.objects.size(); ++k) {
-    const ObjectClass& c = library.get(names[k]);
-    layout.objects[k].name = c.name;
-    layout.objects[k].mesh_path = c.mesh_path;
-    layout.objects[k].class_id = c.label;
-    layout.objects[k].instance_id = int(k + 1);
-  }
+  std::vector<const ObjectClass*> classes;
+  for (const auto& n : names) classes.push_back(&library.get(n));
+  synth::assignClasses(layout, classes);
   if (!o.export_poses.empty()) exportPoses(o.export_poses, K, layout);
   std::vector<Eigen::Isometry3d> poses;
   for (const auto& p : layout.trajectory.poses) poses.push_back(p.T_world_camera);
@@ -172,7 +169,7 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   auto measure = [&](uint32_t batch, bool full, int passes, render::LabelRaster raster = render::LabelRaster::Auto) {
     std::vector<render::RenderItem> items;
     auto r = makeRenderer(batch, full, items, raster);
-    exporters::JobPool unpack(o.jobs);  // after the renderer: no job outlives its batch
+    util::ThreadPool unpack(o.jobs);  // after the renderer: no job outlives its batch
     const size_t warm = std::min<size_t>(batch, poses.size());
     r->render(slice(0, warm), items, sensorSlice(0, warm), full);  // pipeline compilation, buffer allocation
     std::vector<std::pair<double, std::array<double, 4>>> runs;
@@ -253,7 +250,7 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   std::vector<render::RenderItem> items_ld, items_full;
   auto r_ld = makeRenderer(ld_batch, false, items_ld);
   auto r_full = makeRenderer(write_batch, true, items_full);
-  exporters::JobPool jobs(o.jobs);
+  util::ThreadPool jobs(o.jobs);
   double fps_written = 0.0, gpu_written = 0.0;
   render::LabelRenderer::StreamTimes stream{};
   std::atomic<int64_t> labels_ns{0}, depth_ns{0}, write_ns{0};
@@ -315,7 +312,7 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
               stream.record_ms / n, stream.gpu_wait_ms / n, stream.slot_wait_ms / n, stream.consume_ms / n);
 
   // With PNG writing: the exporters of `vklabel render` (all three formats) on all cores, fed as
-  // `vklabel render` feeds them (exporters::queueExports), so this is `vklabel render` less
+  // `vklabel render` feeds them (render::queueExports), so this is `vklabel render` less
   // reading the log.
   exporters::ExportScene scene;
   scene.out_dir = (fs::temp_directory_path() / ("vklabel-bench-render-" + std::to_string(::getpid()))).string();
@@ -325,12 +322,12 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   scene.fingerprint = "bench";
   for (size_t k = 0; k < layout.objects.size(); ++k) {
     const auto& ob = layout.objects[k];
-    scene.objects.push_back({ob.name, ob.class_id, ob.instance_id, ob.T_world_object, ob.mesh_path});
-    scene.classes.push_back({ob.class_id, ob.name, ob.name, ob.mesh_path, meshes[k]});
+    scene.objects.push_back(ob);
+    scene.classes.push_back({ob.class_id, ob.object, ob.object, ob.mesh_path, meshes[k]});
   }
   std::sort(scene.classes.begin(), scene.classes.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
   // One colour stand-in for every frame (frame 0's label colours), made before the clock starts.
-  auto color = std::make_shared<const ImageRgb8>(render::colorLabels(r_full->renderOne(poses[0], items_full).instance_ids));
+  auto color = std::make_shared<const ImageRgb8>(exporters::colorLabels(r_full->renderOne(poses[0], items_full).instance_ids));
   double fps = 0.0;
   try {
     auto writers = exporters::makeExporters(scene);
@@ -339,7 +336,7 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
     r_full->renderStream(poses, items_full, sensorSlice(0, poses.size()), true,
                          [&](std::shared_ptr<const render::LabelBatch> batch) {
                            const size_t first = batch->first();
-                           exporters::queueExports(std::move(batch), [&](uint32_t f) {
+                           render::queueExports(std::move(batch), [&](uint32_t f) {
                              exporters::ExportFrame ef;
                              ef.index = int(first + f);
                              ef.timestamp = layout.trajectory.poses[first + f].timestamp;
