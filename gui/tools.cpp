@@ -155,7 +155,7 @@ std::optional<Tools::EditTarget> Tools::editTarget() const {
   if (proposal_) return EditTarget{proposal_->fit.T_world_object, chosen_};
   if (tool_ != Tool::None) return std::nullopt;
   if (const ObjectInstance* o = document_.object(selected_))
-    return EditTarget{o->instance.T_world_object, o->instance.object};
+    return EditTarget{o->T_world_object, o->object};
   return std::nullopt;
 }
 
@@ -222,7 +222,7 @@ void Tools::rerunIcp() {
 void Tools::selectInstance(int instance_id) {
   selected_ = instance_id;
   if (const ObjectInstance* o = document_.object(instance_id))
-    status_.set("selected instance " + std::to_string(instance_id) + " (" + o->instance.object + ")");
+    status_.set("selected instance " + std::to_string(instance_id) + " (" + o->object + ")");
 }
 
 void Tools::deleteSelected() {
