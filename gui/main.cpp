@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <random>
 
+#include "core/gpu/timing.h"
 #include "core/types/error.h"
 #include "gui/annotator.h"
 #include "gui/replay.h"
@@ -20,7 +21,7 @@ using namespace vklabel;
 // floor and a sphere), offscreen at width x height.
 int bench(const gpu::ContextOptions& copt, size_t surfels, int width, int height, int frames) {
   gpu::Context ctx(copt);
-  ctx.setProfiling(true);
+  gpu::Profiler profiler(ctx);
   gui::SceneGpu scene(ctx);
   std::vector<gui::layout::ViewSurfel> s(surfels);
   std::mt19937 rng(1);
@@ -44,13 +45,13 @@ int bench(const gpu::ContextOptions& copt, size_t surfels, int width, int height
   std::vector<double> ms, gpu_ms, splat_ms, resolve_ms;
   for (int f = 0; f < frames + 2; ++f) {
     cam.orbit(0.02, 0.0);  // a new camera every frame, as while orbiting
-    const double gpu0 = ctx.profile()["view"];
+    const double gpu0 = profiler.submissionMs()["view"];
     const auto t0 = std::chrono::steady_clock::now();
     view.render(scene, {gui::viewIntrinsics(width, height), cam.T_world_camera}, {});
     const double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (f < 2) continue;  // warm-up
     ms.push_back(dt);
-    gpu_ms.push_back(ctx.profile()["view"] - gpu0);
+    gpu_ms.push_back(profiler.submissionMs()["view"] - gpu0);
     splat_ms.push_back(view.stageTimes().splat_ms);
     resolve_ms.push_back(view.stageTimes().resolve_ms);
   }

@@ -14,6 +14,7 @@
 #include "core/gpu/context.h"
 #include "core/gpu/graphics.h"
 #include "core/gpu/pipeline.h"
+#include "core/gpu/timing.h"
 #include "core/types/image.h"
 #include "core/types/intrinsics.h"
 #include "core/types/mesh.h"

@@ -1,5 +1,6 @@
 add_library(vklabel_gpu STATIC
   context.cpp
+  timing.cpp
   buffer.cpp
   image.cpp
   pipeline.cpp

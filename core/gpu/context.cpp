@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "core/gpu/check.h"
+#include "core/gpu/timing.h"
 
 namespace vklabel::gpu {
 
@@ -278,12 +279,6 @@ Context::Context(const ContextOptions& options) {
     pi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
     pi.queueFamilyIndex = queue_family_;
     VKL_VK(vkCreateCommandPool(device_, &pi, nullptr, &pool_));
-    if (info_.timestamps) {
-      VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-      qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
-      qi.queryCount = 2;
-      VKL_VK(vkCreateQueryPool(device_, &qi, nullptr, &profile_pool_));
-    }
   } catch (...) {
     release();
     throw;
@@ -295,8 +290,6 @@ Context::~Context() { release(); }
 void Context::release() {
   if (device_) {
     vkDeviceWaitIdle(device_);
-    if (profile_pool_) vkDestroyQueryPool(device_, profile_pool_, nullptr);
-    if (kernel_pool_) vkDestroyQueryPool(device_, kernel_pool_, nullptr);
     if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);
     vkDestroyDevice(device_, nullptr);
     device_ = VK_NULL_HANDLE;
@@ -329,36 +322,9 @@ VkMemoryPropertyFlags Context::memoryTypeFlags(uint32_t type) const {
   return memory_.memoryTypes[type].propertyFlags;
 }
 
-void Context::setKernelProfiling(bool on) {
-  if (on && !kernel_pool_ && info_.timestamps) {
-    VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-    qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
-    qi.queryCount = kKernelMarks;
-    VKL_VK(vkCreateQueryPool(device_, &qi, nullptr, &kernel_pool_));
-  } else if (!on && kernel_pool_) {
-    vkDestroyQueryPool(device_, kernel_pool_, nullptr);
-    kernel_pool_ = VK_NULL_HANDLE;
-  }
-}
-
-void Context::markKernel(VkCommandBuffer cmd, const std::string& kernel, bool end) const {
-  if (cmd != kernel_cmd_ || kernel_cmd_ == VK_NULL_HANDLE) return;
-  if (end) {
-    if (kernel_open_)
-      vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, kernel_pool_, uint32_t(2 * kernel_marks_.size() - 1));
-    kernel_open_ = false;
-    return;
-  }
-  // Past the pool's size the rest of the submission goes untimed (counted in the label only).
-  kernel_open_ = 2 * kernel_marks_.size() + 2 <= kKernelMarks;
-  if (!kernel_open_) return;
-  kernel_marks_.push_back(kernel);
-  vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, kernel_pool_, uint32_t(2 * kernel_marks_.size() - 2));
-}
-
 void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record, const char* label) const {
   std::lock_guard<std::mutex> lock(submit_mutex_);
-  const bool timed = profiling_ && label && profile_pool_;
+  Profiler* const timing = label && profiler_ && profiler_->supported() ? profiler_ : nullptr;
   VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
   ai.commandPool = pool_;
   ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
@@ -374,24 +340,14 @@ void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record, 
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     VKL_VK(vkBeginCommandBuffer(cmd, &bi));
-    if (timed) {
-      vkCmdResetQueryPool(cmd, profile_pool_, 0, 2);
-      if (kernel_pool_) {
-        vkCmdResetQueryPool(cmd, kernel_pool_, 0, kKernelMarks);
-        kernel_cmd_ = cmd;
-        kernel_marks_.clear();
-        kernel_open_ = false;
-      }
-      vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, profile_pool_, 0);
-    }
+    if (timing) timing->beginSubmission(cmd);
     try {
       record(cmd);
     } catch (...) {
-      kernel_cmd_ = VK_NULL_HANDLE;
+      if (timing) timing->cancelSubmission();
       throw;
     }
-    kernel_cmd_ = VK_NULL_HANDLE;
-    if (timed) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, profile_pool_, 1);
+    if (timing) timing->endSubmission(cmd);
     VKL_VK(vkEndCommandBuffer(cmd));
     VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     VKL_VK(vkCreateFence(device_, &fi, nullptr, &fence));
@@ -400,22 +356,7 @@ void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record, 
     si.pCommandBuffers = &cmd;
     VKL_VK(vkQueueSubmit(queue_, 1, &si, fence));
     VKL_VK(vkWaitForFences(device_, 1, &fence, VK_TRUE, UINT64_MAX));
-    if (timed) {
-      uint64_t ticks[2];
-      VKL_VK(vkGetQueryPoolResults(device_, profile_pool_, 0, 2, sizeof(ticks), ticks, sizeof(uint64_t),
-                                   VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-      profile_[label] += double(ticks[1] - ticks[0]) * info_.timestamp_period_ns * 1e-6;
-      if (kernel_pool_ && !kernel_marks_.empty()) {
-        std::vector<uint64_t> marks(2 * kernel_marks_.size());
-        VKL_VK(vkGetQueryPoolResults(device_, kernel_pool_, 0, uint32_t(marks.size()), marks.size() * sizeof(uint64_t),
-                                     marks.data(), sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-        for (size_t k = 0; k < kernel_marks_.size(); ++k) {
-          KernelTime& t = kernel_profile_[kernel_marks_[k]];
-          t.ms += double(marks[2 * k + 1] - marks[2 * k]) * info_.timestamp_period_ns * 1e-6;
-          ++t.dispatches;
-        }
-      }
-    }
+    if (timing) timing->collect(label);
   } catch (...) {
     cleanup();
     throw;
@@ -494,16 +435,6 @@ void InFlightCommands::wait() const {
   if (!pending_) return;
   VKL_VK(vkWaitForFences(ctx_->device(), 1, &fence_, VK_TRUE, UINT64_MAX));
   pending_ = false;
-}
-
-std::map<std::string, double> Context::profile() const {
-  std::lock_guard<std::mutex> lock(submit_mutex_);
-  return profile_;
-}
-
-void Context::resetProfile() {
-  std::lock_guard<std::mutex> lock(submit_mutex_);
-  profile_.clear();
 }
 
 std::vector<std::string> Context::validationMessages() const {

@@ -5,13 +5,14 @@
 
 #include <cstdint>
 #include <functional>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
 
 namespace vklabel::gpu {
+
+class Profiler;
 
 struct DeviceInfo {
   uint32_t index = 0;
@@ -62,29 +63,14 @@ class Context {
   VkMemoryPropertyFlags memoryTypeFlags(uint32_t type) const;
 
   // Records commands into a fresh primary command buffer, submits, waits for completion.
-  // With profiling on, the GPU time of the submission (timestamps) is added to `label`.
+  // With a Profiler attached, the GPU time of the submission is added to `label`.
   void submitAndWait(const std::function<void(VkCommandBuffer)>& record, const char* label = nullptr) const;
   // Submits a recorded command buffer that signals `fence` on completion and returns at once
   // (see InFlightCommands). Shares submitAndWait's queue lock.
   void submit(VkCommandBuffer cmd, VkFence fence) const;
 
-  // GPU-time profile by label (milliseconds summed over submissions), for `vklabel bench`.
-  void setProfiling(bool on) { profiling_ = on && info_.timestamps; }
-  std::map<std::string, double> profile() const;
-  void resetProfile();
-  // With kernel profiling on as well, every compute dispatch recorded inside a labelled
-  // submitAndWait is timed on its own (timestamps around it): milliseconds and dispatches per
-  // kernel (shader name, with its variant), summed until resetKernelProfile.
-  struct KernelTime {
-    double ms = 0.0;
-    uint64_t dispatches = 0;
-  };
-  void setKernelProfiling(bool on);
-  std::map<std::string, KernelTime> kernelProfile() const { return kernel_profile_; }
-  void resetKernelProfile() { kernel_profile_.clear(); }
-  // Called by ComputePipeline::dispatch around vkCmdDispatch; does nothing unless `cmd` is the
-  // command buffer a timed submitAndWait is recording.
-  void markKernel(VkCommandBuffer cmd, const std::string& kernel, bool end) const;
+  // The profiler attached to this context (gpu::Profiler attaches itself), or null.
+  Profiler* profiler() const { return profiler_; }
 
   // Validation messages recorded so far (warnings and errors), if validation is on.
   std::vector<std::string> validationMessages() const;
@@ -111,15 +97,8 @@ class Context {
   mutable std::mutex log_mutex_;
   std::vector<std::string> validation_log_;
   mutable std::mutex submit_mutex_;
-  bool profiling_ = false;
-  VkQueryPool profile_pool_ = VK_NULL_HANDLE;
-  mutable std::map<std::string, double> profile_;
-  static constexpr uint32_t kKernelMarks = 4096;  // timestamps per submission (2 per dispatch)
-  VkQueryPool kernel_pool_ = VK_NULL_HANDLE;     // non-null: kernel profiling on
-  mutable VkCommandBuffer kernel_cmd_ = VK_NULL_HANDLE;  // the submission being recorded, timed
-  mutable std::vector<std::string> kernel_marks_;       // its dispatches so far
-  mutable bool kernel_open_ = false;                    // the last dispatch's start was timed
-  mutable std::map<std::string, KernelTime> kernel_profile_;
+  friend class Profiler;
+  Profiler* profiler_ = nullptr;
 };
 
 // One reusable command buffer with its own pool and fence, for work kept in flight while the

@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "core/gpu/check.h"
+#include "core/gpu/timing.h"
 #include "shaders/common.h"
 
 namespace vklabel::gpu {
@@ -153,6 +154,14 @@ ComputePipeline::ComputePipeline(const Context& ctx, const ComputePipelineDesc& 
 
 ComputePipeline::~ComputePipeline() { release(); }
 
+template <typename Record>
+void ComputePipeline::timed(VkCommandBuffer cmd, Record record) const {
+  Profiler* const profiler = ctx_->profiler();
+  if (profiler) profiler->beginDispatch(cmd, profile_name_);
+  record();
+  if (profiler) profiler->endDispatch(cmd);
+}
+
 void ComputePipeline::release() {
   if (!ctx_) return;
   if (pipeline_) vkDestroyPipeline(ctx_->device(), pipeline_, nullptr);
@@ -190,42 +199,11 @@ void ComputePipeline::bind(VkCommandBuffer cmd, std::initializer_list<Resource> 
 void ComputePipeline::dispatch(VkCommandBuffer cmd, std::initializer_list<Resource> resources, const void* push,
                                uint32_t push_bytes, uint32_t gx, uint32_t gy, uint32_t gz) const {
   bind(cmd, resources, push, push_bytes);
-  ctx_->markKernel(cmd, profile_name_, false);
-  vkCmdDispatch(cmd, gx, gy, gz);
-  ctx_->markKernel(cmd, profile_name_, true);
+  timed(cmd, [&] { vkCmdDispatch(cmd, gx, gy, gz); });
 }
 
-GpuTimer::GpuTimer(const Context& ctx, uint32_t max_marks) : ctx_(ctx), max_(max_marks) {
-  if (!ctx.info().timestamps) return;
-  VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-  qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
-  qi.queryCount = max_marks;
-  VKL_VK(vkCreateQueryPool(ctx.device(), &qi, nullptr, &pool_));
-}
-
-GpuTimer::~GpuTimer() {
-  if (pool_) vkDestroyQueryPool(ctx_.device(), pool_, nullptr);
-}
-
-void GpuTimer::reset(VkCommandBuffer cmd) {
-  if (pool_) vkCmdResetQueryPool(cmd, pool_, 0, max_);
-}
-
-void GpuTimer::mark(VkCommandBuffer cmd, uint32_t index) {
-  VKL_CHECK(index < max_) << "timestamp index " << index << " >= " << max_;
-  if (pool_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, pool_, index);
-}
-
-std::vector<uint64_t> GpuTimer::read(uint32_t count) const {
-  std::vector<uint64_t> ticks(count, 0);
-  if (pool_ && count)
-    VKL_VK(vkGetQueryPoolResults(ctx_.device(), pool_, 0, count, count * sizeof(uint64_t), ticks.data(),
-                                 sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-  return ticks;
-}
-
-double GpuTimer::elapsedMs(const std::vector<uint64_t>& ticks, uint32_t a, uint32_t b) const {
-  return double(ticks[b] - ticks[a]) * ctx_.info().timestamp_period_ns * 1e-6;
+void ComputePipeline::recordIndirect(VkCommandBuffer cmd, const RawBuffer& args, VkDeviceSize offset) const {
+  timed(cmd, [&] { vkCmdDispatchIndirect(cmd, args.handle(), offset); });
 }
 
 }  // namespace vklabel::gpu

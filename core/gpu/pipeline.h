@@ -72,15 +72,16 @@ class ComputePipeline {
   void dispatchIndirect(VkCommandBuffer cmd, std::initializer_list<Resource> resources, const P& push,
                         const RawBuffer& args, VkDeviceSize offset = 0) const {
     bind(cmd, resources, &push, sizeof(P));
-    ctx_->markKernel(cmd, profile_name_, false);
-    vkCmdDispatchIndirect(cmd, args.handle(), offset);
-    ctx_->markKernel(cmd, profile_name_, true);
+    recordIndirect(cmd, args, offset);
   }
   const std::string& name() const { return name_; }
 
  private:
   void bind(VkCommandBuffer cmd, std::initializer_list<Resource> resources, const void* push,
             uint32_t push_bytes) const;
+  void recordIndirect(VkCommandBuffer cmd, const RawBuffer& args, VkDeviceSize offset) const;
+  template <typename Record>
+  void timed(VkCommandBuffer cmd, Record record) const;  // between the attached profiler's marks
   const Context* ctx_ = nullptr;
   std::string name_;
   std::string profile_name_;  // name_ and its variant (VKL_SPEC_VARIANT), for kernel profiling
@@ -118,25 +119,5 @@ VkShaderModule createShaderModule(const Context& ctx, const ShaderCode& code);
 }  // namespace detail
 
 inline uint32_t divUp(uint32_t n, uint32_t d) { return (n + d - 1) / d; }
-
-// GPU timestamps: mark() records a timestamp after all prior work; elapsedMs(a, b) reads them.
-class GpuTimer {
- public:
-  GpuTimer(const Context& ctx, uint32_t max_marks);
-  ~GpuTimer();
-  GpuTimer(const GpuTimer&) = delete;
-  GpuTimer& operator=(const GpuTimer&) = delete;
-  bool supported() const { return pool_ != VK_NULL_HANDLE; }
-  void reset(VkCommandBuffer cmd);
-  void mark(VkCommandBuffer cmd, uint32_t index);
-  // Reads marks 0..count-1 after the submission completed; milliseconds between a and b.
-  std::vector<uint64_t> read(uint32_t count) const;
-  double elapsedMs(const std::vector<uint64_t>& ticks, uint32_t a, uint32_t b) const;
-
- private:
-  const Context& ctx_;
-  VkQueryPool pool_ = VK_NULL_HANDLE;
-  uint32_t max_ = 0;
-};
 
 }  // namespace vklabel::gpu

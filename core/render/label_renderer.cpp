@@ -13,6 +13,7 @@
 
 #include "core/gpu/graphics.h"
 #include "core/gpu/pipeline.h"
+#include "core/gpu/timing.h"
 #include "core/mesh/geometry.h"
 #include "core/render/draw_items.h"
 #include "core/render/raster_clusters.h"

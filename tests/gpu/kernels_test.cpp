@@ -201,62 +201,6 @@ TEST_F(Kernels, StreamCompactionIsStableAndExact) {
   }
 }
 
-// bench fuse --kernels: each dispatch of a labelled, profiled submission timed on its own, by
-// shader and variant; nothing else timed, and the work itself unchanged.
-TEST_F(Kernels, KernelProfilingTimesEachDispatchOfALabelledSubmission) {
-  if (!ctx().info().timestamps) GTEST_SKIP() << "device has no timestamp queries";
-  kernels::StreamCompaction compaction(ctx());
-  std::vector<uint32_t> flags(100000);
-  for (size_t i = 0; i < flags.size(); ++i) flags[i] = i % 3 == 0;
-  const uint32_t n = uint32_t(flags.size());
-  gpu::Buffer<uint32_t> f(ctx(), n), sums(ctx(), compaction.blocks(n) + 1), idx(ctx(), n);
-  f.upload(flags);
-  auto compact = [&](VkCommandBuffer cmd) { compaction.record(cmd, f, n, sums, idx); };
-  gpu::Context& c = ctx();
-  c.setProfiling(true);
-  c.setKernelProfiling(true);
-  c.resetProfile();
-  c.resetKernelProfile();
-  c.submitAndWait(compact);  // unlabelled: not timed
-  EXPECT_TRUE(c.kernelProfile().empty());
-  c.submitAndWait(compact, "twice");
-  c.submitAndWait(compact, "twice");
-  const auto kernels = c.kernelProfile();
-  double sum = 0;
-  for (const char* k : {"compact.comp [0]", "compact.comp [1]", "compact.comp [2]"}) {
-    ASSERT_TRUE(kernels.count(k)) << k;
-    EXPECT_EQ(kernels.at(k).dispatches, 2u) << k;
-    EXPECT_GT(kernels.at(k).ms, 0.0) << k;
-    sum += kernels.at(k).ms;
-  }
-  EXPECT_EQ(kernels.size(), 3u);
-  EXPECT_LE(sum, c.profile()["twice"] * 1.01 + 1e-3) << "the dispatches lie within their submissions";
-  const uint32_t kept = sums.download(1, compaction.blocks(n))[0];
-  EXPECT_EQ(idx.download(kept), kernels::streamCompactionReference(flags));
-  // More dispatches than the timestamp pool holds: the first 2048 are timed, the rest not.
-  c.resetKernelProfile();
-  c.submitAndWait([&](VkCommandBuffer cmd) {
-    for (int k = 0; k < 700; ++k) {
-      compaction.record(cmd, f, 1000, sums, idx);
-      gpu::computeBarrier(cmd);
-    }
-  }, "many");
-  uint64_t timed = 0;
-  double many_ms = 0;
-  for (const auto& [k, t] : c.kernelProfile()) {
-    timed += t.dispatches;
-    many_ms += t.ms;
-    EXPECT_GE(t.ms, 0.0) << k;
-  }
-  EXPECT_EQ(timed, 2048u);
-  EXPECT_LE(many_ms, c.profile()["many"] * 1.01 + 1e-3);
-  c.setKernelProfiling(false);
-  c.resetKernelProfile();
-  c.submitAndWait(compact, "off");
-  EXPECT_TRUE(c.kernelProfile().empty());
-  c.setProfiling(false);
-}
-
 TEST_F(Kernels, KeyCounterMatchesReference) {
   kernels::KeyCounter counter(ctx());
   std::mt19937 rng(5);

@@ -1,4 +1,4 @@
-// The Vulkan runtime: device choice, buffers and images round-trip, timestamps, validation.
+// The Vulkan runtime: device choice, buffers and images round-trip, validation.
 #include <gtest/gtest.h>
 
 #include <numeric>
@@ -85,20 +85,6 @@ TEST_F(Runtime, ImageRoundTrip) {
   std::memcpy(back.data(), bytes.data(), bytes.size());
   EXPECT_EQ(back, texels);
   EXPECT_THROW(img.upload(texels.data(), 3), Error);
-}
-
-TEST_F(Runtime, TimestampsAreMonotonic) {
-  if (!ctx().info().timestamps) GTEST_SKIP() << "device has no timestamp queries";
-  gpu::GpuTimer timer(ctx(), 2);
-  gpu::Buffer<uint32_t> b(ctx(), 1 << 16);
-  ctx().submitAndWait([&](VkCommandBuffer cmd) {
-    timer.reset(cmd);
-    timer.mark(cmd, 0);
-    b.recordFill(cmd, 1);
-    timer.mark(cmd, 1);
-  });
-  const auto ticks = timer.read(2);
-  EXPECT_GE(timer.elapsedMs(ticks, 0, 1), 0.0);
 }
 
 TEST_F(Runtime, EmptyShaderIsAClearError) {

@@ -10,6 +10,7 @@
 #include "core/fusion/stages.h"
 #include "core/gpu/context.h"
 #include "core/gpu/pipeline.h"
+#include "core/gpu/timing.h"
 #include "core/kernels/depth_kernels.h"
 #include "core/kernels/reduction.h"
 #include "core/fusion/layout.h"
@@ -75,14 +76,14 @@ void benchPrediction(gpu::Context& ctx, const Intrinsics& K, const ImageF32& dep
   fusion::ModelPredictor predictor(ctx, config, K);
   fusion::ModelPrediction out(ctx, K);
   std::vector<double> all, index_only;
-  ctx.setProfiling(true);
+  gpu::Profiler profiler(ctx);
   for (int rep = 0; rep < repeats + 1; ++rep)
     for (const auto maps : {fusion::ModelPredictor::Maps::All, fusion::ModelPredictor::Maps::IndexOnly}) {
-      ctx.resetProfile();
+      profiler.resetSubmissions();
       predictor.run(store, Eigen::Isometry3d::Identity(), 1, 0.0f, out, fusion::ModelPredictor::Filter::Active, maps);
       if (rep > 0)
         (maps == fusion::ModelPredictor::Maps::All ? all : index_only)
-            .push_back(ctx.profile()[fusion::ModelPredictor::profileLabel(maps)]);
+            .push_back(profiler.submissionMs()[fusion::ModelPredictor::profileLabel(maps)]);
     }
   std::printf("model prediction, %zu surfels (%d per valid pixel):\n", map.size(), kLayers);
   std::printf("  %-28s %9.3f ms\n", "splats + gather + pyramids", median(all));
@@ -113,13 +114,12 @@ void benchPrediction(gpu::Context& ctx, const Intrinsics& K, const ImageF32& dep
     fusion::Tracker tracker(ctx, c);
     std::vector<double> ms;
     for (int rep = 0; rep < repeats + 1; ++rep) {
-      ctx.resetProfile();
+      profiler.resetSubmissions();
       tracker.run(frame, out, T_init);
-      if (rep > 0) ms.push_back(ctx.profile()["track"]);
+      if (rep > 0) ms.push_back(profiler.submissionMs()["track"]);
     }
     std::printf("  %-28s %9.3f ms\n", name, median(ms));
   }
-  ctx.setProfiling(false);
 }
 
 void benchKernels(const GlobalOptions& global, const KernelBenchOptions& o) {
