@@ -14,6 +14,7 @@
 #include "core/eval/map_metrics.h"
 #include "core/eval/trajectory_metrics.h"
 #include "core/fusion/fusion_engine.h"
+#include "core/gpu/timing.h"
 #include "core/io/frame_ops.h"
 #include "core/io/frame_prefetcher.h"
 #include "core/io/folder_writer.h"
@@ -211,7 +212,7 @@ double percentile(std::vector<double> v, double q) {
 struct BenchRun {
   std::vector<double> frame_ms, gpu_ms, loop_check_ms, event_ms, deformed_ms;
   std::map<std::string, std::vector<double>> gpu_stage_ms;  // per GPU stage, per frame it ran in
-  std::map<std::string, gpu::Context::KernelTime> kernels;  // summed over all frames (kernel profiling)
+  std::map<std::string, gpu::KernelTime> kernels;  // summed over all frames (kernel profiling)
   std::map<std::string, int> events;         // per kind of loop event
   fusion::LoopCost deformed_cost;            // summed over the events that deformed the map
   int lost = 0;
@@ -224,20 +225,20 @@ struct BenchRun {
 
 // `frame(k)` gives the k-th of `frames` frames; it is read (decoded, rendered) before the frame's
 // timing starts.
-BenchRun runBench(gpu::Context& ctx, const Intrinsics& K, const fusion::FusionConfig& config, int frames,
+BenchRun runBench(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& K, const fusion::FusionConfig& config, int frames,
                   const std::function<Frame(int)>& frame, bool quiet) {
   fusion::FusionEngine engine(ctx, K, config);
   BenchRun run;
-  ctx.resetKernelProfile();
+  profiler.resetKernelTimes();
   std::vector<double> timestamps;
   for (int k = 0; k < frames && !g_interrupted; ++k) {
     const Frame f = frame(k);
-    ctx.resetProfile();
+    profiler.resetSubmissions();
     const auto t0 = std::chrono::steady_clock::now();
     const fusion::FrameResult r = engine.processFrame(f);
     run.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     double g = 0;
-    for (const auto& [k, v] : ctx.profile()) run.gpu_stage_ms[k].push_back(v), g += v;
+    for (const auto& [k, v] : profiler.submissionMs()) run.gpu_stage_ms[k].push_back(v), g += v;
     run.gpu_ms.push_back(g);
     run.surfels = r.surfels;
     timestamps.push_back(r.timestamp);
@@ -263,7 +264,7 @@ BenchRun runBench(gpu::Context& ctx, const Intrinsics& K, const fusion::FusionCo
   const auto& corrected = engine.trajectory();
   for (size_t i = 0; i < timestamps.size(); ++i) run.trajectory.poses.push_back({timestamps[i], corrected[i]});
   run.map = engine.downloadMap();
-  run.kernels = ctx.kernelProfile();
+  run.kernels = profiler.kernelTimes();
   return run;
 }
 
@@ -427,8 +428,8 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   auto log = io::openLog(o.log, o.log_options);
   gpu::Context ctx(contextOptions(global));
   const Intrinsics K = fusedIntrinsics(*log, o.downsample);
-  ctx.setProfiling(true);
-  ctx.setKernelProfiling(bo.kernels);
+  gpu::Profiler profiler(ctx);
+  profiler.setKernelTiming(bo.kernels);
   const int end = o.frames < 0 ? int(log->size()) : std::min(int(log->size()), o.start + o.frames);
   std::optional<PeerFolder> peer_folder;
   std::optional<InterleavedPeer> interleaved;
@@ -449,14 +450,14 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
       bo.reader == "inline" || (bo.reader == "auto" && ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU);
   const BenchRun run = [&] {  // the reader thread is joined before the peer reads the log again
     if (inline_reader)
-      return runBench(ctx, K, configFor(o), end - o.start,
+      return runBench(ctx, profiler, K, configFor(o), end - o.start,
                       [&](int k) {
                         beforeFrame(k);
                         return readDownsampled(*log, size_t(o.start + k), o.downsample);
                       },
                       quiet);
     io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, downsampler(o.downsample));
-    return runBench(ctx, K, configFor(o), end - o.start,
+    return runBench(ctx, profiler, K, configFor(o), end - o.start,
                     [&](int k) {
                       beforeFrame(k);
                       return frames.next();
@@ -482,7 +483,7 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   if (bo.kernels) {
     // Sorted by time; each dispatch is timed alone, so the sum falls short of the stages' total by
     // the gaps between dispatches (barriers, copies, fills).
-    std::vector<std::pair<std::string, gpu::Context::KernelTime>> kernels(run.kernels.begin(), run.kernels.end());
+    std::vector<std::pair<std::string, gpu::KernelTime>> kernels(run.kernels.begin(), run.kernels.end());
     std::sort(kernels.begin(), kernels.end(), [](const auto& a, const auto& b) { return a.second.ms > b.second.ms; });
     double sum = 0;
     for (const auto& [k, t] : kernels) sum += t.ms;
@@ -527,13 +528,13 @@ struct LoopSequence {
 // those created in the last quarter of the frames, on the way back (without loop closure a
 // second copy of the start, offset by the drift).
 void benchLoop(gpu::Context& ctx, LoopSequence seq, bool quiet) {
-  ctx.setProfiling(true);
+  gpu::Profiler profiler(ctx);
   fusion::FusionConfig off_config = seq.config;
   off_config.loop_closure = false;
   std::fprintf(stderr, "vklabel bench loop: %s, %d frames at %dx%d on %s, loop closure on, then off\n",
                seq.name.c_str(), seq.frames, seq.K.width, seq.K.height, ctx.info().name.c_str());
-  const BenchRun with = runBench(ctx, seq.K, seq.config, seq.frames, seq.frame, quiet);
-  const BenchRun without = runBench(ctx, seq.K, off_config, seq.frames, seq.frame, quiet);
+  const BenchRun with = runBench(ctx, profiler, seq.K, seq.config, seq.frames, seq.frame, quiet);
+  const BenchRun without = runBench(ctx, profiler, seq.K, off_config, seq.frames, seq.frame, quiet);
   const uint32_t return_from = uint32_t(3 * with.frame_ms.size() / 4);
   struct Measure {
     double ate = 0, loop_error = 0;
