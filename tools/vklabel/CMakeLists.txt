@@ -1,18 +1,16 @@
+add_subdirectory(bench)
+
 add_executable(vklabel
   main.cpp
   cmd_devices.cpp
-  cmd_bench.cpp
   cmd_info.cpp
   cmd_convert.cpp
   log_options.cpp
   cmd_eval.cpp
   cmd_synth.cpp
   cmd_render.cpp
-  bench_render.cpp
-  peer.cpp
   cmd_fuse.cpp
   cmd_align.cpp
-  bench_icp.cpp
 )
-target_link_libraries(vklabel PRIVATE vklabel::warnings vklabel::gpu vklabel::kernels vklabel::io vklabel::eval vklabel::synth vklabel::export nlohmann_json::nlohmann_json vklabel::fusion vklabel::scene vklabel::align vklabel::mesh CLI11::CLI11)
+target_link_libraries(vklabel PRIVATE vklabel::warnings vklabel_bench vklabel::gpu vklabel::kernels vklabel::io vklabel::eval vklabel::synth vklabel::export nlohmann_json::nlohmann_json vklabel::fusion vklabel::scene vklabel::align vklabel::mesh CLI11::CLI11)
 set_target_properties(vklabel PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

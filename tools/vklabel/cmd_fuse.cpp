@@ -27,7 +27,7 @@
 #include "tools/vklabel/commands.h"
 #include "tools/vklabel/gpu_options.h"
 #include "tools/vklabel/log_options.h"
-#include "tools/vklabel/peer.h"
+#include "tools/vklabel/bench/peer.h"
 
 namespace vklabel::cli {
 

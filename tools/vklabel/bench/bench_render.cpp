@@ -27,7 +27,7 @@
 #include "core/types/error.h"
 #include "tools/vklabel/commands.h"
 #include "tools/vklabel/gpu_options.h"
-#include "tools/vklabel/peer.h"
+#include "tools/vklabel/bench/peer.h"
 
 namespace vklabel::cli {
 

@@ -1,4 +1,4 @@
-#include "tools/vklabel/peer.h"
+#include "tools/vklabel/bench/peer.h"
 
 #include <csignal>
 #include <cstdlib>

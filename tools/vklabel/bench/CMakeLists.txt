@@ -1,0 +1,11 @@
+# The benchmarks of `vklabel bench`, and the peers they run beside vklabel (pyrender, Open3D).
+add_library(vklabel_bench STATIC
+  bench_kernels.cpp
+  bench_render.cpp
+  bench_icp.cpp
+  peer.cpp
+)
+target_link_libraries(vklabel_bench
+  PUBLIC CLI11::CLI11
+  PRIVATE vklabel::warnings vklabel::gpu vklabel::kernels vklabel::fusion vklabel::render vklabel::export
+          vklabel::synth vklabel::mesh vklabel::align vklabel::io nlohmann_json::nlohmann_json)
