@@ -3,6 +3,7 @@ add_subdirectory(bench)
 add_executable(vklabel
   main.cpp
   cmd_devices.cpp
+  cmd_bench.cpp
   cmd_info.cpp
   cmd_convert.cpp
   log_options.cpp

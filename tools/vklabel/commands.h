@@ -13,21 +13,14 @@ struct GlobalOptions {
 };
 
 void registerDevices(CLI::App& app, const GlobalOptions& global);
+// `bench` and its subcommands (tools/vklabel/bench/bench.h).
 void registerBench(CLI::App& app, const GlobalOptions& global);
 void registerInfo(CLI::App& app, const GlobalOptions& global);
 void registerConvert(CLI::App& app, const GlobalOptions& global);
 void registerEval(CLI::App& app, const GlobalOptions& global);
 void registerSynth(CLI::App& app, const GlobalOptions& global);
 void registerRender(CLI::App& app, const GlobalOptions& global);
-// `bench render`, added to the `bench` subcommand by registerBench.
-void registerBenchRender(CLI::App& bench, const GlobalOptions& global);
 void registerFuse(CLI::App& app, const GlobalOptions& global);
-// `bench fuse`, attached to the bench subcommand.
-void registerBenchFuse(CLI::App& bench, const GlobalOptions& global);
-// `bench loop`, attached to the bench subcommand.
-void registerBenchLoop(CLI::App& bench, const GlobalOptions& global);
 void registerAlign(CLI::App& app, const GlobalOptions& global);
-// `bench icp`, added to the `bench` subcommand by registerBench.
-void registerBenchIcp(CLI::App& bench, const GlobalOptions& global);
 
 }  // namespace vklabel::cli

@@ -17,7 +17,7 @@
 #include "core/mesh/mesh_io.h"
 #include "core/mesh/sampling.h"
 #include "core/types/error.h"
-#include "tools/vklabel/commands.h"
+#include "tools/vklabel/bench/bench.h"
 
 namespace vklabel::cli {
 

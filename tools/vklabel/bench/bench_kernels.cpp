@@ -1,5 +1,5 @@
 // vklabel bench kernels: GPU time of each building block at a chosen resolution, from
-// timestamp queries (median over repeats). Later issues add `bench fuse` and `bench render`.
+// timestamp queries (median over repeats), then model prediction and tracking on the same frame.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,7 +14,7 @@
 #include "core/kernels/depth_kernels.h"
 #include "core/kernels/reduction.h"
 #include "core/fusion/layout.h"
-#include "tools/vklabel/commands.h"
+#include "tools/vklabel/bench/bench.h"
 #include "tools/vklabel/gpu_options.h"
 
 namespace vklabel::cli {
@@ -202,20 +202,14 @@ void benchKernels(const GlobalOptions& global, const KernelBenchOptions& o) {
 
 }  // namespace
 
-void registerBench(CLI::App& app, const GlobalOptions& global) {
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks (GPU timestamps; see docs/benchmarks.md)");
-  bench->require_subcommand(1);
+void registerBenchKernels(CLI::App& bench, const GlobalOptions& global) {
   static KernelBenchOptions kopt;
-  CLI::App* k = bench->add_subcommand("kernels", "Time each GPU building block (bilateral filter, pyramid, "
-                                                  "vertex/normal maps, normal-equation reduction, compaction)");
+  CLI::App* k = bench.add_subcommand("kernels", "Time each GPU building block (bilateral filter, pyramid, "
+                                                 "vertex/normal maps, normal-equation reduction, compaction)");
   k->add_option("--width", kopt.width, "Image width")->check(CLI::Range(16, 8192));
   k->add_option("--height", kopt.height, "Image height")->check(CLI::Range(16, 8192));
   k->add_option("--repeats", kopt.repeats, "Timed repetitions (median reported)")->check(CLI::Range(1, 100000));
   k->callback([&global] { benchKernels(global, kopt); });
-  registerBenchFuse(*bench, global);
-  registerBenchLoop(*bench, global);
-  registerBenchRender(*bench, global);
-  registerBenchIcp(*bench, global);
 }
 
 }  // namespace vklabel::cli

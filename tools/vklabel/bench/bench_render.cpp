@@ -25,7 +25,7 @@
 #include "core/render/label_renderer.h"
 #include "core/synth/synth.h"
 #include "core/types/error.h"
-#include "tools/vklabel/commands.h"
+#include "tools/vklabel/bench/bench.h"
 #include "tools/vklabel/gpu_options.h"
 #include "tools/vklabel/bench/peer.h"
 
