@@ -3,6 +3,7 @@
 // the table frame goes to scene.yaml.
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -117,134 +118,145 @@ void printAdded(const scene::PlacedObject& p) {
               p.instance.object.c_str(), p.instance.class_id, t.x(), t.y(), t.z());
 }
 
+// Each subcommand's options, and the scene folder they share.
+struct AlignOptions {
+  std::string folder;
+  struct {
+    CloudArgs cloud;
+    std::string click;
+    align::TableOptions options;
+  } table;
+  struct {
+    CloudArgs cloud;
+    std::string object, scene_points, model_points, points_file;
+    align::RefineOptions refine;
+  } three_point;
+  struct {
+    CloudArgs cloud;
+    std::string object, click;
+    bool accept_unsure = false;
+  } one_click;
+  int remove_instance = 0;
+};
+
 }  // namespace
 
 void registerAlign(CLI::App& app, const GlobalOptions&) {
-  static std::string folder;
+  auto o = std::make_shared<AlignOptions>();
   CLI::App* align = app.add_subcommand(
       "align",
       "Place object meshes in a scene (docs/alignment.md): table plane, 3-point landmark fit, 1-click search, "
       "each refined by ICP. Results go to the scene's objects file.");
-  align->add_option("scene", folder, "Scene folder")->required();
+  align->add_option("scene", o->folder, "Scene folder")->required();
   align->require_subcommand(1);
 
   // table
-  static CloudArgs table_cloud;
-  static std::string table_click;
-  static align::TableOptions table_opt;
   CLI::App* table = align->add_subcommand("table",
                                           "Fit the table plane around a clicked table point; store the table-up "
                                           "frame T_world_table in scene.yaml");
-  table->add_option("--click", table_click, "A point on the table, x,y,z (world, metres)")->required();
-  table->add_option("--radius", table_opt.seed_radius_m, "RANSAC region around the click (m)")
+  table->add_option("--click", o->table.click, "A point on the table, x,y,z (world, metres)")->required();
+  table->add_option("--radius", o->table.options.seed_radius_m, "RANSAC region around the click (m)")
       ->check(CLI::PositiveNumber);
-  table->add_option("--threshold", table_opt.inlier_threshold_m, "RANSAC inlier distance (m)")
+  table->add_option("--threshold", o->table.options.inlier_threshold_m, "RANSAC inlier distance (m)")
       ->check(CLI::PositiveNumber);
-  addCloudOptions(table, table_cloud);
-  table->callback([] {
-    const scene::Scene s = scene::loadScene(folder);
-    const align::SceneCloud cloud = loadCloud(s, table_cloud);
-    const align::TablePlane t = align::fitTablePlane(cloud, parsePoint(table_click, "--click"), table_opt);
+  addCloudOptions(table, o->table.cloud);
+  table->callback([o] {
+    const scene::Scene s = scene::loadScene(o->folder);
+    const align::SceneCloud cloud = loadCloud(s, o->table.cloud);
+    const align::TablePlane t = align::fitTablePlane(cloud, parsePoint(o->table.click, "--click"), o->table.options);
     align::saveTableFrame(s, t.T_world_table);
     std::printf("table: normal [%.4f %.4f %.4f], offset %.4f m, %zu of %zu points within %.0f mm, RMS %.2f mm\n",
                 t.normal.x(), t.normal.y(), t.normal.z(), t.offset, t.inliers, t.region,
-                table_opt.inlier_threshold_m * 1000, t.rms_m * 1000);
+                o->table.options.inlier_threshold_m * 1000, t.rms_m * 1000);
     std::printf("saved T_world_table to %s/scene.yaml\n", s.folder.c_str());
   });
 
   // 3point
-  static CloudArgs tp_cloud;
-  static std::string tp_object, tp_scene, tp_model, tp_file;
-  static align::RefineOptions tp_refine;
   CLI::App* three = align->add_subcommand("3point",
                                           "Landmark fit from >= 3 scene points and the same points on the mesh, "
                                           "then crop + ICP; adds a new instance");
-  three->add_option("--object", tp_object, "Object name in the scene's library")->required();
-  three->add_option("--scene-points", tp_scene, "Scene points \"x,y,z;x,y,z;x,y,z\" (world, metres)");
-  three->add_option("--model-points", tp_model, "The same points on the mesh, in its frame, same order");
-  three->add_option("--points-file", tp_file, "File of pairs, one a line: sx sy sz mx my mz");
-  three->add_option("--crop", tp_refine.crop.distance_m, "Crop distance around the placed model (m)")
+  three->add_option("--object", o->three_point.object, "Object name in the scene's library")->required();
+  three->add_option("--scene-points", o->three_point.scene_points, "Scene points \"x,y,z;x,y,z;x,y,z\" (world, metres)");
+  three->add_option("--model-points", o->three_point.model_points, "The same points on the mesh, in its frame, same order");
+  three->add_option("--points-file", o->three_point.points_file, "File of pairs, one a line: sx sy sz mx my mz");
+  three->add_option("--crop", o->three_point.refine.crop.distance_m, "Crop distance around the placed model (m)")
       ->check(CLI::PositiveNumber);
-  three->add_flag("--largest-cluster", tp_refine.crop.largest_cluster,
+  three->add_flag("--largest-cluster", o->three_point.refine.crop.largest_cluster,
                   "Keep only the largest connected part of the crop");
-  addCloudOptions(three, tp_cloud);
-  three->callback([] {
+  addCloudOptions(three, o->three_point.cloud);
+  three->callback([o] {
     std::vector<Eigen::Vector3d> scene_pts, model_pts;
-    VKL_CHECK(tp_file.empty() != (tp_scene.empty() && tp_model.empty()))
+    VKL_CHECK(o->three_point.points_file.empty() != (o->three_point.scene_points.empty() && o->three_point.model_points.empty()))
         << "3point: give --scene-points and --model-points, or --points-file";
-    if (!tp_file.empty()) {
-      readPointsFile(tp_file, scene_pts, model_pts);
+    if (!o->three_point.points_file.empty()) {
+      readPointsFile(o->three_point.points_file, scene_pts, model_pts);
     } else {
-      scene_pts = parsePoints(tp_scene, "--scene-points");
-      model_pts = parsePoints(tp_model, "--model-points");
+      scene_pts = parsePoints(o->three_point.scene_points, "--scene-points");
+      model_pts = parsePoints(o->three_point.model_points, "--model-points");
     }
-    const scene::Scene s = scene::loadScene(folder);
+    const scene::Scene s = scene::loadScene(o->folder);
     const mesh::ObjectLibrary lib = loadLibrary(s);
-    const ObjectClass& object = lib.get(tp_object);
+    const ObjectClass& object = lib.get(o->three_point.object);
     const align::ModelCloud model = loadModel(object);
-    const align::AlignTarget target = align::makeTarget(loadCloud(s, tp_cloud), s.T_world_table);
+    const align::AlignTarget target = align::makeTarget(loadCloud(s, o->three_point.cloud), s.T_world_table);
     double landmark_rms = 0.0;
-    const align::PoseFit fit = align::alignThreePoint(target, model, scene_pts, model_pts, tp_refine, &landmark_rms);
+    const align::PoseFit fit = align::alignThreePoint(target, model, scene_pts, model_pts, o->three_point.refine, &landmark_rms);
     std::printf("landmarks: %zu pairs, residual %.1f mm after the rigid fit\n", scene_pts.size(), landmark_rms * 1000);
     printFit("ICP", fit.quality);
     printAdded(align::addAlignedObject(s, object, fit.T_world_object, fit.quality, "3-point"));
   });
 
   // 1click
-  static CloudArgs oc_cloud;
-  static std::string oc_object, oc_click;
-  static bool oc_accept = false;
   CLI::App* one = align->add_subcommand("1click",
                                         "Global pose search around one clicked object point, then ICP; adds a "
                                         "new instance unless unsure");
-  one->add_option("--object", oc_object, "Object name in the scene's library")->required();
-  one->add_option("--click", oc_click, "A point on the object's surface, x,y,z (world, metres)")->required();
-  one->add_flag("--accept-unsure", oc_accept, "Store the best pose even when the search is unsure");
-  addCloudOptions(one, oc_cloud);
-  one->callback([] {
-    const scene::Scene s = scene::loadScene(folder);
+  one->add_option("--object", o->one_click.object, "Object name in the scene's library")->required();
+  one->add_option("--click", o->one_click.click, "A point on the object's surface, x,y,z (world, metres)")->required();
+  one->add_flag("--accept-unsure", o->one_click.accept_unsure, "Store the best pose even when the search is unsure");
+  addCloudOptions(one, o->one_click.cloud);
+  one->callback([o] {
+    const scene::Scene s = scene::loadScene(o->folder);
     const mesh::ObjectLibrary lib = loadLibrary(s);
-    const ObjectClass& object = lib.get(oc_object);
+    const ObjectClass& object = lib.get(o->one_click.object);
     const align::ModelCloud model = loadModel(object);
     if (!s.T_world_table)
       std::fprintf(stderr,
                    "vklabel align: warning: no table frame yet (run 'align SCENE table'); the search "
                    "then cannot drop the table's points\n");
-    const align::AlignTarget target = align::makeTarget(loadCloud(s, oc_cloud), s.T_world_table);
-    const align::OneClickResult r = align::alignOneClick(target, model, parsePoint(oc_click, "--click"));
+    const align::AlignTarget target = align::makeTarget(loadCloud(s, o->one_click.cloud), s.T_world_table);
+    const align::OneClickResult r = align::alignOneClick(target, model, parsePoint(o->one_click.click, "--click"));
     std::printf("1-click: %d hypotheses over %zu points; best score %.3f, runner-up %.3f\n", r.hypotheses,
                 r.neighbourhood, r.best_score, r.runner_up_score);
     printFit("ICP", r.best.quality);
-    VKL_CHECK(r.sure || oc_accept) << "1click: unsure: use 3 clicks (" << r.reason << ")";
+    VKL_CHECK(r.sure || o->one_click.accept_unsure) << "1click: unsure: use 3 clicks (" << r.reason << ")";
     if (!r.sure) std::printf("unsure (%s); stored anyway (--accept-unsure)\n", r.reason.c_str());
     printAdded(align::addAlignedObject(s, object, r.best.T_world_object, r.best.quality, "1-click"));
   });
 
   // list
   CLI::App* list = align->add_subcommand("list", "List the placed objects with their fit statistics");
-  list->callback([] {
-    const scene::Scene s = scene::loadScene(folder);
+  list->callback([o] {
+    const scene::Scene s = scene::loadScene(o->folder);
     const auto objects = scene::loadObjects(s.path(s.files.objects));
     std::printf("%-8s %-24s %5s  %-12s %8s %8s %8s %5s  %s\n", "instance", "object", "class", "method", "rmse_mm",
                 "inliers", "overlap", "pass", "position");
-    for (const auto& o : objects) {
-      const Eigen::Vector3d t = o.instance.T_world_object.translation();
-      const scene::FitStats f = o.fit.value_or(scene::FitStats{});
-      std::printf("%-8d %-24s %5d  %-12s %8.2f %7.1f%% %7.1f%% %5s  [%.4f %.4f %.4f]\n", o.instance.instance_id,
-                  o.instance.object.c_str(), o.instance.class_id, o.fit ? f.method.c_str() : "-", f.rmse_m * 1000,
-                  100 * f.inlier_fraction, 100 * f.overlap, o.fit ? (f.passed ? "yes" : "no") : "-", t.x(), t.y(),
+    for (const auto& p : objects) {
+      const Eigen::Vector3d t = p.instance.T_world_object.translation();
+      const scene::FitStats f = p.fit.value_or(scene::FitStats{});
+      std::printf("%-8d %-24s %5d  %-12s %8.2f %7.1f%% %7.1f%% %5s  [%.4f %.4f %.4f]\n", p.instance.instance_id,
+                  p.instance.object.c_str(), p.instance.class_id, p.fit ? f.method.c_str() : "-", f.rmse_m * 1000,
+                  100 * f.inlier_fraction, 100 * f.overlap, p.fit ? (f.passed ? "yes" : "no") : "-", t.x(), t.y(),
                   t.z());
     }
     if (objects.empty()) std::printf("(no objects placed)\n");
   });
 
   // remove
-  static int remove_id = 0;
   CLI::App* remove = align->add_subcommand("remove", "Remove one placed instance");
-  remove->add_option("--instance", remove_id, "Instance id (see 'align SCENE list')")->required();
-  remove->callback([] {
-    const scene::Scene s = scene::loadScene(folder);
-    const scene::PlacedObject p = align::removeAlignedObject(s, remove_id);
+  remove->add_option("--instance", o->remove_instance, "Instance id (see 'align SCENE list')")->required();
+  remove->callback([o] {
+    const scene::Scene s = scene::loadScene(o->folder);
+    const scene::PlacedObject p = align::removeAlignedObject(s, o->remove_instance);
     std::printf("removed instance %d (%s)\n", p.instance.instance_id, p.instance.object.c_str());
   });
 }

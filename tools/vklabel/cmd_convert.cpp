@@ -18,7 +18,7 @@ namespace vklabel::cli {
 
 namespace {
 
-struct ConvertArgs {
+struct ConvertOptions {
   std::string log, out;
   io::LogOptions log_options;
   int start = 0;
@@ -54,7 +54,7 @@ void copyFrames(io::FrameSource& src, Writer& writer, size_t start, size_t count
   writer.close();
 }
 
-void runConvert(const ConvertArgs& args) {
+void runConvert(const ConvertOptions& args) {
   auto src = io::openLog(args.log, args.log_options);
   const size_t n = src->size();
   VKL_CHECK(args.start >= 0 && size_t(args.start) < n)
@@ -82,7 +82,7 @@ void runConvert(const ConvertArgs& args) {
 }  // namespace
 
 void registerConvert(CLI::App& app, const GlobalOptions&) {
-  auto args = std::make_shared<ConvertArgs>();
+  auto args = std::make_shared<ConvertOptions>();
   CLI::App* cmd = app.add_subcommand(
       "convert",
       "Convert an RGB-D log to an ElasticFusion .klg (OUT ends in .klg) or a plain folder");

@@ -19,12 +19,12 @@ std::string num(double v) {
   return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
 }
 
-struct InfoArgs {
+struct InfoOptions {
   std::string log;
   io::LogOptions log_options;
 };
 
-void runInfo(const InfoArgs& args) {
+void runInfo(const InfoOptions& args) {
   auto src = io::openLog(args.log, args.log_options);
   const CameraModel& cam = src->camera();
   const Intrinsics& k = cam.intrinsics;
@@ -74,7 +74,7 @@ void runInfo(const InfoArgs& args) {
 }  // namespace
 
 void registerInfo(CLI::App& app, const GlobalOptions&) {
-  auto args = std::make_shared<InfoArgs>();
+  auto args = std::make_shared<InfoOptions>();
   CLI::App* cmd = app.add_subcommand(
       "info", "Print an RGB-D log's format, frames, camera and ground truth, and decode frame 0");
   cmd->add_option("LOG", args->log, "Log: a .klg file or a TUM / 7-Scenes / Open3D / plain folder")

@@ -1,6 +1,8 @@
 // vklabel render: labels for every frame of a scene, written as LabelFusion, BOP and COCO
 // datasets (core/export, docs/export.md).
 #include <cstdio>
+#include <memory>
+#include <string>
 #include <thread>
 
 #include "core/export/render_scene.h"
@@ -9,17 +11,25 @@
 
 namespace vklabel::cli {
 
+namespace {
+struct RenderCommandOptions {
+  exporters::RenderOptions render;
+  std::string formats = "labelfusion,bop,coco";
+  std::string frames;  // A:B, empty: all
+};
+}  // namespace
+
 void registerRender(CLI::App& app, const GlobalOptions& global) {
-  static exporters::RenderOptions opt;
-  static std::string formats = "labelfusion,bop,coco", frames;
+  auto o = std::make_shared<RenderCommandOptions>();
+  exporters::RenderOptions& opt = o->render;
   CLI::App* sub = app.add_subcommand(
       "render",
       "Render per-pixel labels and poses for every frame of a scene folder (log, trajectory.txt, objects.yaml) "
       "and write them as LabelFusion, BOP and COCO datasets under SCENE/labels. Re-running after an "
       "interruption writes only the missing frames.");
   sub->add_option("scene", opt.scene, "Scene folder (scene.yaml)")->required();
-  sub->add_option("--format", formats, "Comma-separated formats: labelfusion, bop, coco (default all)");
-  sub->add_option("--frames", frames, "Frame range A:B (0-based, B exclusive; A: or :B open), default all");
+  sub->add_option("--format", o->formats, "Comma-separated formats: labelfusion, bop, coco (default all)");
+  sub->add_option("--frames", o->frames, "Frame range A:B (0-based, B exclusive; A: or :B open), default all");
   sub->add_option("--delta", opt.visibility_delta_m,
                   "Visibility tolerance in metres: an object pixel is visible where it is at most this far "
                   "behind the sensor depth (BOP's delta)")
@@ -27,15 +37,16 @@ void registerRender(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--jobs", opt.jobs, "PNG encoding threads (default: hardware threads)")->check(CLI::Range(1, 256));
   sub->add_option("--out", opt.out_dir, "Output folder (default SCENE/labels)");
   sub->add_option("--batch", opt.batch, "Frames per GPU submission")->check(CLI::Range(1, 256));
-  sub->callback([&global] {
-    opt.formats = exporters::parseFormats(formats);
-    if (!frames.empty()) exporters::parseFrameRange(frames, &opt.first_frame, &opt.end_frame);
+  sub->callback([&global, o] {
+    exporters::RenderOptions& opt = o->render;
+    opt.formats = exporters::parseFormats(o->formats);
+    if (!o->frames.empty()) exporters::parseFrameRange(o->frames, &opt.first_frame, &opt.end_frame);
     gpu::Context ctx(contextOptions(global));
     exporters::RenderObserver observer;
     // Printed once the input passed every check, so a bad-input error stays the only line.
-    observer.start = [&ctx](const exporters::RenderProgress& p) {
+    observer.start = [&ctx, &opt, o](const exporters::RenderProgress& p) {
       const unsigned jobs = opt.jobs ? opt.jobs : std::max(1u, std::thread::hardware_concurrency());
-      std::fprintf(stderr, "vklabel render: %s, %d frames to render on %s, %u encode threads\n", formats.c_str(),
+      std::fprintf(stderr, "vklabel render: %s, %d frames to render on %s, %u encode threads\n", o->formats.c_str(),
                    p.todo, ctx.info().name.c_str(), jobs);
     };
     observer.warning = [](const std::string& w) { std::fprintf(stderr, "vklabel render: warning: %s\n", w.c_str()); };

@@ -1,5 +1,7 @@
 // vklabel synth: synthetic RGB-D scenes with exact ground truth (core/synth).
 #include <cstdio>
+#include <memory>
+#include <string>
 
 #include "core/synth/synth.h"
 #include "tools/vklabel/commands.h"
@@ -7,17 +9,24 @@
 
 namespace vklabel::cli {
 
+namespace {
+struct SynthOptions {
+  synth::SynthConfig config;
+  std::string out, path = "handheld";
+  int width = 640, height = 480;
+  double fx = 0;  // 0: 525 * width / 640
+};
+}  // namespace
+
 void registerSynth(CLI::App& app, const GlobalOptions& global) {
-  static synth::SynthConfig cfg;
-  static std::string out, path = "handheld";
-  static int width = 640, height = 480;
-  static double fx = 0;
+  auto o = std::make_shared<SynthOptions>();
+  synth::SynthConfig& cfg = o->config;
   CLI::App* sub = app.add_subcommand(
       "synth",
       "Generate a synthetic RGB-D scene: YCB meshes on a textured table in a textured room, a smooth camera "
       "path, Kinect-like depth noise. Writes OUT/log (TUM RGB-D folder), OUT/scene.yaml, trajectory.txt, "
       "objects.yaml (ground truth) and OUT/gt/ label and exact depth images. Deterministic from --seed.");
-  sub->add_option("out", out, "Output scene folder (must not exist or be empty)")->required();
+  sub->add_option("out", o->out, "Output scene folder (must not exist or be empty)")->required();
   sub->add_option("--models", cfg.models_dir, "Folder of <object>/textured.obj meshes (e.g. ../shared/data/ycb-models)")
       ->required();
   sub->add_option("--objects", cfg.objects, "Object names to place (default: --num-objects random ones)");
@@ -25,10 +34,10 @@ void registerSynth(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::Range(1, 21));
   sub->add_option("--frames", cfg.frames, "Frames to render")->check(CLI::Range(1, 100000));
   sub->add_option("--fps", cfg.fps, "Frame rate (timestamps)")->check(CLI::PositiveNumber);
-  sub->add_option("--width", width, "Image width")->check(CLI::Range(16, 4096));
-  sub->add_option("--height", height, "Image height")->check(CLI::Range(16, 4096));
-  sub->add_option("--fx", fx, "Focal length in pixels (default 525 * width / 640; fy = fx)");
-  sub->add_option("--path", path, "Camera path: handheld (smooth orbit with hand wobble) or robot (raster scan)")
+  sub->add_option("--width", o->width, "Image width")->check(CLI::Range(16, 4096));
+  sub->add_option("--height", o->height, "Image height")->check(CLI::Range(16, 4096));
+  sub->add_option("--fx", o->fx, "Focal length in pixels (default 525 * width / 640; fy = fx)");
+  sub->add_option("--path", o->path, "Camera path: handheld (smooth orbit with hand wobble) or robot (raster scan)")
       ->check(CLI::IsMember({"handheld", "robot"}));
   sub->add_option("--orbit-degrees", cfg.orbit_degrees, "Azimuth swept by the path");
   sub->add_option("--radius", cfg.orbit_radius_m, "Camera distance from the table centre, metres");
@@ -36,13 +45,16 @@ void registerSynth(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--motion-blur", cfg.motion_blur_samples, "Sub-frame renders averaged per colour frame (1 = off)")
       ->check(CLI::Range(1, 64));
   sub->add_option("--seed", cfg.seed, "Random seed (layout, path, noise)");
-  sub->callback([&global] {
+  sub->callback([&global, o] {
+    synth::SynthConfig& cfg = o->config;
+    const int width = o->width, height = o->height;
+    const std::string& out = o->out;
     cfg.intrinsics.width = width;
     cfg.intrinsics.height = height;
-    cfg.intrinsics.fx = cfg.intrinsics.fy = fx > 0 ? fx : 525.0 * width / 640.0;
+    cfg.intrinsics.fx = cfg.intrinsics.fy = o->fx > 0 ? o->fx : 525.0 * width / 640.0;
     cfg.intrinsics.cx = (width - 1) / 2.0;
     cfg.intrinsics.cy = (height - 1) / 2.0;
-    cfg.path = path == "robot" ? synth::PathKind::RobotScan : synth::PathKind::HandHeld;
+    cfg.path = o->path == "robot" ? synth::PathKind::RobotScan : synth::PathKind::HandHeld;
     gpu::Context ctx(contextOptions(global));
     std::fprintf(stderr, "vklabel synth: %d frames at %dx%d on %s\n", cfg.frames, width, height, ctx.info().name.c_str());
     synth::generate(ctx, cfg, out, [](int done, int total) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <random>
 #include <thread>
 #include <vector>
@@ -113,17 +114,17 @@ void benchIcp(const IcpBenchOptions& o) {
 }  // namespace
 
 void registerBenchIcp(CLI::App& bench, const GlobalOptions&) {
-  static IcpBenchOptions opt;
+  auto o = std::make_shared<IcpBenchOptions>();
   CLI::App* b = bench.add_subcommand("icp",
                                      "Time the alignment ICP: one YCB object against a cropped scene of ~50k "
                                      "points (CPU)");
-  b->add_option("--models", opt.models, "Folder of <object>/textured.obj (e.g. ../shared/data/ycb-models)")->required();
-  b->add_option("--object", opt.object, "Object to align");
-  b->add_option("--points", opt.points, "Scene points in the crop")->check(CLI::Range(100, 10000000));
-  b->add_option("--repeats", opt.repeats, "Timed repetitions (median reported)")->check(CLI::Range(1, 100000));
-  b->add_option("--noise", opt.noise_m, "Scene noise sigma per axis (m)")->check(CLI::NonNegativeNumber);
-  b->add_flag("--all-points", opt.all_points, "ICP on every scene point (default: a random 3000 per level)");
-  b->callback([] { benchIcp(opt); });
+  b->add_option("--models", o->models, "Folder of <object>/textured.obj (e.g. ../shared/data/ycb-models)")->required();
+  b->add_option("--object", o->object, "Object to align");
+  b->add_option("--points", o->points, "Scene points in the crop")->check(CLI::Range(100, 10000000));
+  b->add_option("--repeats", o->repeats, "Timed repetitions (median reported)")->check(CLI::Range(1, 100000));
+  b->add_option("--noise", o->noise_m, "Scene noise sigma per axis (m)")->check(CLI::NonNegativeNumber);
+  b->add_flag("--all-points", o->all_points, "ICP on every scene point (default: a random 3000 per level)");
+  b->callback([o] { benchIcp(*o); });
 }
 
 }  // namespace vklabel::cli

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -203,13 +204,13 @@ void benchKernels(const GlobalOptions& global, const KernelBenchOptions& o) {
 }  // namespace
 
 void registerBenchKernels(CLI::App& bench, const GlobalOptions& global) {
-  static KernelBenchOptions kopt;
+  auto o = std::make_shared<KernelBenchOptions>();
   CLI::App* k = bench.add_subcommand("kernels", "Time each GPU building block (bilateral filter, pyramid, "
                                                  "vertex/normal maps, normal-equation reduction, compaction)");
-  k->add_option("--width", kopt.width, "Image width")->check(CLI::Range(16, 8192));
-  k->add_option("--height", kopt.height, "Image height")->check(CLI::Range(16, 8192));
-  k->add_option("--repeats", kopt.repeats, "Timed repetitions (median reported)")->check(CLI::Range(1, 100000));
-  k->callback([&global] { benchKernels(global, kopt); });
+  k->add_option("--width", o->width, "Image width")->check(CLI::Range(16, 8192));
+  k->add_option("--height", o->height, "Image height")->check(CLI::Range(16, 8192));
+  k->add_option("--repeats", o->repeats, "Timed repetitions (median reported)")->check(CLI::Range(1, 100000));
+  k->callback([&global, o] { benchKernels(global, *o); });
 }
 
 }  // namespace vklabel::cli

@@ -13,6 +13,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <thread>
 #include <unistd.h>
@@ -367,28 +368,28 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
 }  // namespace
 
 void registerBenchRender(CLI::App& bench, const GlobalOptions& global) {
-  static RenderBenchOptions opt;
+  auto o = std::make_shared<RenderBenchOptions>();
   CLI::App* c = bench.add_subcommand(
       "render", "Labelled frames per second of the label rasteriser on an in-memory YCB scene: render only (full "
                 "BOP mode per batch size, labels + depth mode), the pyrender peer (--pyrender), then written");
-  c->add_option("--width", opt.width, "Image width")->check(CLI::Range(16, 8192));
-  c->add_option("--height", opt.height, "Image height")->check(CLI::Range(16, 8192));
-  c->add_option("--frames", opt.frames, "Frames (camera poses of a hand-held orbit)")->check(CLI::Range(1, 100000));
-  c->add_option("--objects", opt.objects, "YCB objects placed on the table")->check(CLI::Range(1, 21));
-  c->add_option("--models", opt.models, "Folder of <object>/textured.obj meshes");
-  c->add_option("--batch", opt.batches, "Batch sizes to try (frames per GPU submission)")->check(CLI::Range(1, 1024));
-  c->add_option("--write-batch", opt.write_batch,
+  c->add_option("--width", o->width, "Image width")->check(CLI::Range(16, 8192));
+  c->add_option("--height", o->height, "Image height")->check(CLI::Range(16, 8192));
+  c->add_option("--frames", o->frames, "Frames (camera poses of a hand-held orbit)")->check(CLI::Range(1, 100000));
+  c->add_option("--objects", o->objects, "YCB objects placed on the table")->check(CLI::Range(1, 21));
+  c->add_option("--models", o->models, "Folder of <object>/textured.obj meshes");
+  c->add_option("--batch", o->batches, "Batch sizes to try (frames per GPU submission)")->check(CLI::Range(1, 1024));
+  c->add_option("--write-batch", o->write_batch,
                 "Batch of the written rows (default: the fastest --batch of each mode, labels + depth and full BOP)")
       ->check(CLI::Range(1, 1024));
-  c->add_option("--in-flight", opt.in_flight, "Batches in flight, each with its own readback memory")
+  c->add_option("--in-flight", o->in_flight, "Batches in flight, each with its own readback memory")
       ->check(CLI::Range(1, 16));
-  c->add_option("--jobs", opt.jobs, "PNG encoding threads (default: hardware threads)")->check(CLI::Range(1, 256));
-  c->add_option("--export-poses", opt.export_poses, "Write the scene as JSON for tools/bench_pyrender.py");
-  c->add_option("--seed", opt.seed, "Layout seed (as vklabel synth --seed)");
-  c->add_option("--pyrender", opt.pyrender_python,
+  c->add_option("--jobs", o->jobs, "PNG encoding threads (default: hardware threads)")->check(CLI::Range(1, 256));
+  c->add_option("--export-poses", o->export_poses, "Write the scene as JSON for tools/bench_pyrender.py");
+  c->add_option("--seed", o->seed, "Layout seed (as vklabel synth --seed)");
+  c->add_option("--pyrender", o->pyrender_python,
                 "Python with pyrender: also runs tools/bench_pyrender.py on the same poses in this run (the peer)");
-  c->add_option("--pyrender-script", opt.pyrender_script, "Path of bench_pyrender.py");
-  c->callback([&global] { benchRender(global, opt); });
+  c->add_option("--pyrender-script", o->pyrender_script, "Path of bench_pyrender.py");
+  c->callback([&global, o] { benchRender(global, *o); });
 }
 
 }  // namespace vklabel::cli
