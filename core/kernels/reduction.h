@@ -32,10 +32,9 @@ struct NormalEquations {
 };
 
 // Workgroups of a reduction's first pass on this device: fixed per device, so the summation
-// order, and the result, is the same run to run. 128 fill a GPU. A CPU device (lavapipe) runs
-// each workgroup on one thread and pays for every workgroup that waits at a barrier (about
-// 0.12 ms each at 256 threads, even with nothing to sum), so 4 (two per core of the 2-core
-// machine) make the tracker's 19 iterations on 7-Scenes 640x480 a quarter cheaper than 16.
+// order, and the result, is the same run to run. A GPU gets enough to fill it; a CPU device
+// (lavapipe) a few, because it runs each workgroup on one thread and pays for every workgroup
+// that waits at a barrier, even with nothing to sum (docs/benchmarks.md, "Fusion").
 uint32_t reduceGroups(const gpu::Context& ctx);
 
 class NormalEquationReducer {
@@ -59,9 +58,9 @@ NormalEquations normalEquationsReference(const std::vector<NormalEquationRow>& r
 // Stable stream compaction: indices i with flags[i] != 0, ascending, and their count.
 class StreamCompaction {
  public:
-  // Elements per thread: 4 on a GPU (many small blocks); 128 on a CPU device, where every
-  // workgroup that meets a barrier costs lavapipe about 0.2 ms (compaction of 307 k flags: 35 ms
-  // at 4, 6.1 ms at 32, 3.9 ms at 128, 4.2 ms at 512, which leaves too few blocks for the threads).
+  // Elements per thread: few on a GPU (many small blocks); many on a CPU device, where every
+  // workgroup that meets a barrier costs lavapipe a fixed price, but not so many that too few
+  // blocks are left for its threads (docs/benchmarks.md, "GPU building blocks").
   explicit StreamCompaction(const gpu::Context& ctx);
   uint32_t blocks(uint32_t count) const;
   // block_sums needs blocks(count) + 1 entries; the count lands in block_sums[blocks(count)].

@@ -4,16 +4,15 @@
 // w = exp(-|p-q|^2 / (2 s_s^2) - (D(p)-D(q))^2 / (2 s_d^2)), over valid neighbours in a
 // (2r+1)^2 window. Depth outside [depth_min, depth_max] counts as missing (0).
 // Each invocation filters RUN horizontally adjacent pixels: their windows share most columns, so
-// each neighbour is loaded once for all of them. A CPU device runs 16 (lavapipe pays for every
-// scattered load: 169 per pixel alone, 33 in a run of 8, 23 in a run of 16; lavapipe 640x480:
-// 65 / 53 / 49 / 57 ms for runs of 4 / 8 / 16 / 32); a GPU 1 (its caches serve the
-// overlap, and it wants the threads). The radius is a specialization constant so that the
-// column loops unroll: a window row then lives in registers and every pixel evaluates only its
-// own 2r+1 taps (lavapipe runs both sides of a branch, so a skipped tap costs as much as one done).
+// each neighbour is loaded once for all of them. A CPU device runs a long run (lavapipe pays for
+// every scattered load: 169 per pixel alone, 33 in a run of 8, 23 in a run of 16; the run
+// lengths tried are in docs/benchmarks.md); a GPU 1 (its caches serve the overlap, and it wants
+// the threads). The radius is a specialization constant so that the column loops unroll: a
+// window row then lives in registers and every pixel evaluates only its own 2r+1 taps (lavapipe
+// runs both sides of a branch, so a skipped tap costs as much as one done).
 // CHECKERBOARD keeps only the taps with du + dv even (85 of 169 at r = 6): the spatial Gaussian
-// (sigma 4.5 px) is as well sampled on that lattice, with half the weights to evaluate (lavapipe
-// 640x480: 49 -> 33 ms). Rows go in pairs so that each row's parity is a constant and its
-// skipped taps are compiled out.
+// (sigma 4.5 px) is as well sampled on that lattice, with half the weights to evaluate. Rows go
+// in pairs so that each row's parity is a constant and its skipped taps are compiled out.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "core/kernels/layout.h"
