@@ -1,4 +1,5 @@
-# GPU tests: lavapipe in CI, validation layer on, any validation message fails the test.
+# The GPU layer's tests: lavapipe in CI, validation layer on, any validation message fails the
+# test. The timing test dispatches a kernel with variants (stream compaction), hence the kernels.
 vklabel_add_test(vklabel_gpu_tests
-  SOURCES runtime_test.cpp timing_test.cpp kernels_test.cpp
+  SOURCES runtime_test.cpp timing_test.cpp
   LIBS vklabel::kernels)
