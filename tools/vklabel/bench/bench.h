@@ -3,9 +3,16 @@
 // subcommand by registerBench (tools/vklabel/cmd_bench.cpp).
 #include <CLI/CLI.hpp>
 
+#include "core/types/intrinsics.h"
 #include "tools/vklabel/commands.h"
 
 namespace vklabel::cli {
+
+// The benchmarks' camera: a Kinect's focal length (525 px at 640 wide) scaled to `width`, the
+// principal point at the image centre.
+inline Intrinsics benchIntrinsics(int width, int height) {
+  return {width, height, 525.0 * width / 640.0, 525.0 * width / 640.0, (width - 1) / 2.0, (height - 1) / 2.0};
+}
 
 void registerBenchKernels(CLI::App& bench, const GlobalOptions& global);
 void registerBenchFuse(CLI::App& bench, const GlobalOptions& global);

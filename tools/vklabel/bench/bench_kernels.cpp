@@ -128,12 +128,7 @@ void benchKernels(const GlobalOptions& global, const KernelBenchOptions& o) {
   VKL_CHECK(ctx.info().timestamps) << "device '" << ctx.info().name << "' has no timestamp queries";
   const int w = o.width, h = o.height;
   const size_t n = size_t(w) * h;
-  Intrinsics K;
-  K.width = w;
-  K.height = h;
-  K.fx = K.fy = 525.0 * w / 640.0;
-  K.cx = (w - 1) / 2.0;
-  K.cy = (h - 1) / 2.0;
+  const Intrinsics K = benchIntrinsics(w, h);
 
   kernels::BilateralFilter bilateral(ctx);
   kernels::PyramidDown pyr_down(ctx, kernels::PyramidKind::Depth);

@@ -85,12 +85,7 @@ void exportPoses(const std::string& path, const Intrinsics& K, const synth::Synt
 
 void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   gpu::Context ctx(contextOptions(global));
-  Intrinsics K;
-  K.width = o.width;
-  K.height = o.height;
-  K.fx = K.fy = 525.0 * o.width / 640.0;
-  K.cx = (o.width - 1) / 2.0;
-  K.cy = (o.height - 1) / 2.0;
+  const Intrinsics K = benchIntrinsics(o.width, o.height);
 
   // The same object choice as `vklabel synth --num-objects N --seed S`.
   const mesh::ObjectLibrary library = mesh::ObjectLibrary::fromFolder(o.models);
