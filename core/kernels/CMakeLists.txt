@@ -16,3 +16,11 @@ vklabel_add_shaders(
     shaders/vertex_normal.comp
 )
 add_library(vklabel::kernels ALIAS vklabel_kernels)
+
+# The kernels' CPU references, which define what the GPU versions compute: linked by tests only.
+add_library(vklabel_kernels_reference STATIC
+  reference/depth_kernels_reference.cpp
+  reference/reduction_reference.cpp
+)
+target_link_libraries(vklabel_kernels_reference PUBLIC vklabel::kernels PRIVATE vklabel::warnings)
+add_library(vklabel::kernels_reference ALIAS vklabel_kernels_reference)

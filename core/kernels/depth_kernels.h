@@ -1,6 +1,6 @@
 #pragma once
-// GPU building blocks for per-frame depth preprocessing, each with its CPU reference (the
-// references define the semantics; tests/gpu compares the two with stated tolerances).
+// GPU building blocks for per-frame depth preprocessing. Each has a CPU reference that defines
+// its semantics (core/kernels/reference, linked by tests only; tests/kernels compares the two).
 // Images live in storage buffers, row-major, float metres (0 = missing), as the shaders expect.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -39,7 +39,6 @@ class BilateralFilter {
   uint32_t run_;  // pixels per invocation: 16 on a CPU device (bilateral.comp), else 1
   gpu::ComputePipeline pipeline_;
 };
-ImageF32 bilateralFilterReference(const ImageF32& depth, const BilateralConfig& config = {});
 
 enum class PyramidKind { Depth, Intensity };
 
@@ -58,7 +57,6 @@ class PyramidDown {
   float max_depth_diff_;
   gpu::ComputePipeline pipeline_;
 };
-ImageF32 pyramidDownReference(const ImageF32& in, PyramidKind kind, float max_depth_diff_m = 0.09f);
 
 // A 3-level pyramid (level 0 = the input): the shape the tracker works on, coarse to fine.
 constexpr int kPyramidLevels = 3;
@@ -80,7 +78,5 @@ class VertexNormalMap {
  private:
   gpu::ComputePipeline pipeline_;
 };
-void vertexNormalReference(const ImageF32& depth, const Intrinsics& K, std::vector<Eigen::Vector4f>& vertices,
-                           std::vector<Eigen::Vector4f>& normals);
 
 }  // namespace vklabel::kernels

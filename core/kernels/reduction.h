@@ -1,5 +1,6 @@
 #pragma once
 // Reductions and compaction: the data-parallel primitives the tracker and the surfel map need.
+// Their CPU references are in core/kernels/reference (linked by tests only).
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
@@ -53,7 +54,6 @@ class NormalEquationReducer {
   gpu::ComputePipeline rows_pass_, final_pass_;
   mutable gpu::Buffer<float> partials_;
 };
-NormalEquations normalEquationsReference(const std::vector<NormalEquationRow>& rows);
 
 // Stable stream compaction: indices i with flags[i] != 0, ascending, and their count.
 class StreamCompaction {
@@ -74,7 +74,6 @@ class StreamCompaction {
   uint32_t per_thread_;
   gpu::ComputePipeline count_, scan_, scatter_;
 };
-std::vector<uint32_t> streamCompactionReference(const std::vector<uint32_t>& flags);
 
 // How many entries of two key maps hold a key (!= VKL_EMPTY_KEY), counted on the GPU so that a
 // caller needing only the coverage of an index map reads back 8 bytes instead of the map.
@@ -92,6 +91,5 @@ class KeyCounter {
   gpu::ComputePipeline pipeline_;
   mutable gpu::Buffer<uint32_t> counts_;  // run()'s result, host-visible
 };
-std::array<uint32_t, 2> countKeysReference(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b);
 
 }  // namespace vklabel::kernels

@@ -3,7 +3,7 @@ vklabel_add_test(vklabel_fusion_tests
   LIBS vklabel::fusion vklabel::render vklabel::synth vklabel::io vklabel::eval)
 vklabel_add_test(vklabel_fusion_parity_tests
   SOURCES kernel_parity_test.cpp
-  LIBS vklabel::fusion vklabel::render vklabel::synth)
+  LIBS vklabel::fusion vklabel::render vklabel::synth vklabel::kernels_reference)
 
 vklabel_add_test(vklabel_loop_closure_tests
   SOURCES deformation_test.cpp loop_closure_test.cpp

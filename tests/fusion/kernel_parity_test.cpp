@@ -12,6 +12,7 @@
 
 #include "core/fusion/fusion_reference.h"
 #include "core/fusion/stages.h"
+#include "core/kernels/reference/depth_kernels_reference.h"
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
 #include "tests/support/gpu_fixture.h"

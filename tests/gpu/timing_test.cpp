@@ -7,6 +7,7 @@
 #include "core/gpu/buffer.h"
 #include "core/gpu/timing.h"
 #include "core/kernels/reduction.h"
+#include "core/kernels/reference/reduction_reference.h"
 #include "core/types/error.h"
 #include "tests/support/gpu_fixture.h"
 

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "core/kernels/depth_kernels.h"
+#include "core/kernels/reference/depth_kernels_reference.h"
 #include "tests/support/gpu_fixture.h"
 
 namespace vklabel {

@@ -8,6 +8,7 @@
 
 #include "core/kernels/layout.h"
 #include "core/kernels/reduction.h"
+#include "core/kernels/reference/reduction_reference.h"
 #include "tests/support/gpu_fixture.h"
 
 namespace vklabel {
