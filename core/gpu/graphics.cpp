@@ -9,6 +9,19 @@ bool isIntegerFormat(VkFormat f) {
   return f == VK_FORMAT_R32_UINT || f == VK_FORMAT_R16_UINT || f == VK_FORMAT_R8_UINT ||
          f == VK_FORMAT_R8G8B8A8_UINT;
 }
+
+// Cleared at the start of the pass and stored at its end. Images rest in GENERAL (see Image2D),
+// so the pass starts and ends there.
+VkAttachmentDescription clearedAttachment(VkFormat format) {
+  return {.format = format,
+          .samples = VK_SAMPLE_COUNT_1_BIT,
+          .loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR,
+          .storeOp = VK_ATTACHMENT_STORE_OP_STORE,
+          .stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE,
+          .stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE,
+          .initialLayout = VK_IMAGE_LAYOUT_GENERAL,
+          .finalLayout = VK_IMAGE_LAYOUT_GENERAL};
+}
 }  // namespace
 
 RenderTarget::RenderTarget(const Context& ctx, uint32_t width, uint32_t height, std::vector<VkFormat> color,
@@ -23,34 +36,15 @@ RenderTarget::RenderTarget(const Context& ctx, uint32_t width, uint32_t height, 
   std::vector<VkImageView> views;
   for (VkFormat f : color) {
     color_.emplace_back(ctx, width, height, f, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
-    VkAttachmentDescription a{};
-    a.format = f;
-    a.samples = VK_SAMPLE_COUNT_1_BIT;
-    a.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-    a.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    a.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    a.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    // Images rest in GENERAL (see Image2D), so the pass starts and ends there.
-    a.initialLayout = VK_IMAGE_LAYOUT_GENERAL;
-    a.finalLayout = VK_IMAGE_LAYOUT_GENERAL;
     color_refs.push_back({uint32_t(atts.size()), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL});
-    atts.push_back(a);
+    atts.push_back(clearedAttachment(f));
     views.push_back(color_.back().view());
   }
   VkAttachmentReference depth_ref{};
   if (depth != VK_FORMAT_UNDEFINED) {
     depth_.emplace(ctx, width, height, depth, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
-    VkAttachmentDescription a{};
-    a.format = depth;
-    a.samples = VK_SAMPLE_COUNT_1_BIT;
-    a.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-    a.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    a.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    a.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    a.initialLayout = VK_IMAGE_LAYOUT_GENERAL;
-    a.finalLayout = VK_IMAGE_LAYOUT_GENERAL;
     depth_ref = {uint32_t(atts.size()), VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
-    atts.push_back(a);
+    atts.push_back(clearedAttachment(depth));
     views.push_back(depth_->view());
   }
   VkSubpassDescription sub{};

@@ -45,15 +45,21 @@ Profiler::Profiler(Context& ctx) : ctx_(ctx), submissions_(ctx, 2) {
 
 Profiler::~Profiler() { ctx_.profiler_ = nullptr; }
 
-std::map<std::string, double> Profiler::submissionMs() const {
+template <typename Results>
+Results Profiler::snapshot(const Results& results) const {
   std::lock_guard<std::mutex> lock(results_mutex_);
-  return submission_ms_;
+  return results;
 }
 
-void Profiler::resetSubmissions() {
+template <typename Results>
+void Profiler::clear(Results& results) {
   std::lock_guard<std::mutex> lock(results_mutex_);
-  submission_ms_.clear();
+  results.clear();
 }
+
+std::map<std::string, double> Profiler::submissionMs() const { return snapshot(submission_ms_); }
+
+void Profiler::resetSubmissions() { clear(submission_ms_); }
 
 void Profiler::setKernelTiming(bool on) {
   if (on && !kernel_timer_)
@@ -62,15 +68,9 @@ void Profiler::setKernelTiming(bool on) {
     kernel_timer_.reset();
 }
 
-std::map<std::string, KernelTime> Profiler::kernelTimes() const {
-  std::lock_guard<std::mutex> lock(results_mutex_);
-  return kernel_times_;
-}
+std::map<std::string, KernelTime> Profiler::kernelTimes() const { return snapshot(kernel_times_); }
 
-void Profiler::resetKernelTimes() {
-  std::lock_guard<std::mutex> lock(results_mutex_);
-  kernel_times_.clear();
-}
+void Profiler::resetKernelTimes() { clear(kernel_times_); }
 
 void Profiler::beginSubmission(VkCommandBuffer cmd) {
   submissions_.reset(cmd);

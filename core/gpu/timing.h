@@ -76,6 +76,11 @@ class Profiler {
   // No-ops unless `cmd` is the submission being timed with kernel timing on.
   void beginDispatch(VkCommandBuffer cmd, const std::string& kernel);
   void endDispatch(VkCommandBuffer cmd);
+  // A copy of, or clearing, one of the results under results_mutex_.
+  template <typename Results>
+  Results snapshot(const Results& results) const;
+  template <typename Results>
+  void clear(Results& results);
 
   // Timestamps per submission for kernel timing, two per dispatch; the dispatches past it go
   // untimed (they still count in their submission's time).

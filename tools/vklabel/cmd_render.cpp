@@ -21,22 +21,21 @@ struct RenderCommandOptions {
 
 void registerRender(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<RenderCommandOptions>();
-  exporters::RenderOptions& opt = o->render;
   CLI::App* sub = app.add_subcommand(
       "render",
       "Render per-pixel labels and poses for every frame of a scene folder (log, trajectory.txt, objects.yaml) "
       "and write them as LabelFusion, BOP and COCO datasets under SCENE/labels. Re-running after an "
       "interruption writes only the missing frames.");
-  sub->add_option("scene", opt.scene, "Scene folder (scene.yaml)")->required();
+  sub->add_option("scene", o->render.scene, "Scene folder (scene.yaml)")->required();
   sub->add_option("--format", o->formats, "Comma-separated formats: labelfusion, bop, coco (default all)");
   sub->add_option("--frames", o->frames, "Frame range A:B (0-based, B exclusive; A: or :B open), default all");
-  sub->add_option("--delta", opt.visibility_delta_m,
+  sub->add_option("--delta", o->render.visibility_delta_m,
                   "Visibility tolerance in metres: an object pixel is visible where it is at most this far "
                   "behind the sensor depth (BOP's delta)")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--jobs", opt.jobs, "PNG encoding threads (default: hardware threads)")->check(CLI::Range(1, 256));
-  sub->add_option("--out", opt.out_dir, "Output folder (default SCENE/labels)");
-  sub->add_option("--batch", opt.batch, "Frames per GPU submission")->check(CLI::Range(1, 256));
+  sub->add_option("--jobs", o->render.jobs, "PNG encoding threads (default: hardware threads)")->check(CLI::Range(1, 256));
+  sub->add_option("--out", o->render.out_dir, "Output folder (default SCENE/labels)");
+  sub->add_option("--batch", o->render.batch, "Frames per GPU submission")->check(CLI::Range(1, 256));
   sub->callback([&global, o] {
     exporters::RenderOptions& opt = o->render;
     opt.formats = exporters::parseFormats(o->formats);
