@@ -15,6 +15,7 @@
 #include "core/gpu/graphics.h"
 #include "core/gpu/pipeline.h"
 #include "core/render/draw_items.h"
+#include "core/gpu/timing.h"
 #include "core/types/image.h"
 #include "core/types/intrinsics.h"
 #include "core/types/mesh.h"

@@ -10,6 +10,7 @@
 #include <span>
 #include <thread>
 
+#include "core/gpu/timing.h"
 #include "core/mesh/geometry.h"
 #include "core/render/label_renderer_impl.h"
 #include "core/render/layout.h"

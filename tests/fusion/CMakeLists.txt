@@ -3,7 +3,7 @@ vklabel_add_test(vklabel_fusion_tests
   LIBS vklabel::fusion vklabel::fusion_reference vklabel::render vklabel::synth vklabel::io vklabel::eval)
 vklabel_add_test(vklabel_fusion_parity_tests
   SOURCES predict_parity_test.cpp fuse_parity_test.cpp
-  LIBS vklabel::fusion vklabel::fusion_reference vklabel::render vklabel::synth)
+  LIBS vklabel::fusion vklabel::fusion_reference vklabel::render vklabel::synth vklabel::kernels_reference)
 
 vklabel_add_test(vklabel_fusion_loop_tests
   SOURCES loop/deformation_test.cpp loop/loop_closure_test.cpp

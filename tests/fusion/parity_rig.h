@@ -13,6 +13,7 @@
 #include "core/fusion/fuse.h"
 #include "core/fusion/predict.h"
 #include "core/fusion/preprocess.h"
+#include "core/kernels/reference/depth_kernels_reference.h"
 #include "core/render/shaded_renderer.h"
 #include "core/synth/synth.h"
 #include "tests/fusion/stage_fixtures.h"

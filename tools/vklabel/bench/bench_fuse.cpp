@@ -17,10 +17,10 @@
 #include "core/io/frame_prefetcher.h"
 #include "core/io/trajectory_io.h"
 #include "core/types/error.h"
-#include "tools/vklabel/commands.h"
+#include "tools/vklabel/bench/bench.h"
 #include "tools/vklabel/fuse_options.h"
 #include "tools/vklabel/gpu_options.h"
-#include "tools/vklabel/peer.h"
+#include "tools/vklabel/bench/peer.h"
 
 namespace vklabel::cli {
 
@@ -34,20 +34,20 @@ double percentile(std::vector<double> v, double q) {
 
 Frame readDownsampled(io::FrameSource& log, size_t i, int factor) { return io::downsampleFrame(log.read(i), factor); }
 
-BenchRun runBench(gpu::Context& ctx, const Intrinsics& K, const fusion::FusionConfig& config, int frames,
+BenchRun runBench(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& K, const fusion::FusionConfig& config, int frames,
                   const std::function<Frame(int)>& frame, bool quiet) {
   fusion::FusionEngine engine(ctx, K, config);
   BenchRun run;
-  ctx.resetKernelProfile();
+  profiler.resetKernelTimes();
   std::vector<double> timestamps;
   for (int k = 0; k < frames; ++k) {
     const Frame f = frame(k);
-    ctx.resetProfile();
+    profiler.resetSubmissions();
     const auto t0 = std::chrono::steady_clock::now();
     const fusion::FrameResult r = engine.processFrame(f);
     run.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     double g = 0;
-    for (const auto& [k, v] : ctx.profile()) run.gpu_stage_ms[k].push_back(v), g += v;
+    for (const auto& [k, v] : profiler.submissionMs()) run.gpu_stage_ms[k].push_back(v), g += v;
     run.gpu_ms.push_back(g);
     run.surfels = r.surfels;
     timestamps.push_back(r.timestamp);
@@ -73,7 +73,7 @@ BenchRun runBench(gpu::Context& ctx, const Intrinsics& K, const fusion::FusionCo
   const auto& corrected = engine.trajectory();
   for (size_t i = 0; i < timestamps.size(); ++i) run.trajectory.poses.push_back({timestamps[i], corrected[i]});
   run.map = engine.downloadMap();
-  run.kernels = ctx.kernelProfile();
+  run.kernels = profiler.kernelTimes();
   return run;
 }
 
@@ -239,8 +239,8 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   auto log = io::openLog(o.log, o.log_options);
   gpu::Context ctx(contextOptions(global));
   const Intrinsics K = fusion::fusedIntrinsics(*log, o.downsample);
-  ctx.setProfiling(true);
-  ctx.setKernelProfiling(bo.kernels);
+  gpu::Profiler profiler(ctx);
+  profiler.setKernelTiming(bo.kernels);
   const int end = o.frames < 0 ? int(log->size()) : std::min(int(log->size()), o.start + o.frames);
   std::optional<PeerFolder> peer_folder;
   std::optional<InterleavedPeer> interleaved;
@@ -261,14 +261,14 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
       bo.reader == "inline" || (bo.reader == "auto" && ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU);
   const BenchRun run = [&] {  // the reader thread is joined before the peer reads the log again
     if (inline_reader)
-      return runBench(ctx, K, configFor(o), end - o.start,
+      return runBench(ctx, profiler, K, configFor(o), end - o.start,
                       [&](int k) {
                         beforeFrame(k);
                         return readDownsampled(*log, size_t(o.start + k), o.downsample);
                       },
                       quiet);
     io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, fusion::downsampler(o.downsample));
-    return runBench(ctx, K, configFor(o), end - o.start,
+    return runBench(ctx, profiler, K, configFor(o), end - o.start,
                     [&](int k) {
                       beforeFrame(k);
                       return frames.next();
@@ -294,7 +294,7 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   if (bo.kernels) {
     // Sorted by time; each dispatch is timed alone, so the sum falls short of the stages' total by
     // the gaps between dispatches (barriers, copies, fills).
-    std::vector<std::pair<std::string, gpu::Context::KernelTime>> kernels(run.kernels.begin(), run.kernels.end());
+    std::vector<std::pair<std::string, gpu::KernelTime>> kernels(run.kernels.begin(), run.kernels.end());
     std::sort(kernels.begin(), kernels.end(), [](const auto& a, const auto& b) { return a.second.ms > b.second.ms; });
     double sum = 0;
     for (const auto& [k, t] : kernels) sum += t.ms;

@@ -9,6 +9,7 @@
 
 #include "core/fusion/fusion_engine.h"
 #include "core/gpu/context.h"
+#include "core/gpu/timing.h"
 #include "core/io/frame_source.h"
 #include "core/types/surfel_map.h"
 #include "core/types/trajectory.h"
@@ -22,7 +23,7 @@ double percentile(std::vector<double> v, double q);
 struct BenchRun {
   std::vector<double> frame_ms, gpu_ms, loop_check_ms, event_ms, deformed_ms;
   std::map<std::string, std::vector<double>> gpu_stage_ms;  // per GPU stage, per frame it ran in
-  std::map<std::string, gpu::Context::KernelTime> kernels;  // summed over all frames (kernel profiling)
+  std::map<std::string, gpu::KernelTime> kernels;  // summed over all frames (kernel profiling)
   std::map<std::string, int> events;         // per kind of loop event
   fusion::LoopCost deformed_cost;            // summed over the events that deformed the map
   int lost = 0;
@@ -35,7 +36,7 @@ struct BenchRun {
 
 // `frame(k)` gives the k-th of `frames` frames; it is read (decoded, rendered) before the frame's
 // timing starts.
-BenchRun runBench(gpu::Context& ctx, const Intrinsics& K, const fusion::FusionConfig& config, int frames,
+BenchRun runBench(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& K, const fusion::FusionConfig& config, int frames,
                   const std::function<Frame(int)>& frame, bool quiet);
 
 // The run's loop events and their cost by step, its lost frames and Gauss-Newton steps.

@@ -12,7 +12,7 @@
 #include "core/synth/synth.h"
 #include "core/types/error.h"
 #include "tools/vklabel/bench/bench_fuse.h"
-#include "tools/vklabel/commands.h"
+#include "tools/vklabel/bench/bench.h"
 #include "tools/vklabel/fuse_options.h"
 #include "tools/vklabel/gpu_options.h"
 
@@ -38,13 +38,13 @@ struct LoopSequence {
 // those created in the last quarter of the frames, on the way back (without loop closure a
 // second copy of the start, offset by the drift).
 void benchLoop(gpu::Context& ctx, LoopSequence seq, bool quiet) {
-  ctx.setProfiling(true);
+  gpu::Profiler profiler(ctx);
   fusion::FusionConfig off_config = seq.config;
   off_config.loop_closure = false;
   std::fprintf(stderr, "vklabel bench loop: %s, %d frames at %dx%d on %s, loop closure on, then off\n",
                seq.name.c_str(), seq.frames, seq.K.width, seq.K.height, ctx.info().name.c_str());
-  const BenchRun with = runBench(ctx, seq.K, seq.config, seq.frames, seq.frame, quiet);
-  const BenchRun without = runBench(ctx, seq.K, off_config, seq.frames, seq.frame, quiet);
+  const BenchRun with = runBench(ctx, profiler, seq.K, seq.config, seq.frames, seq.frame, quiet);
+  const BenchRun without = runBench(ctx, profiler, seq.K, off_config, seq.frames, seq.frame, quiet);
   const uint32_t return_from = uint32_t(3 * with.frame_ms.size() / 4);
   struct Measure {
     double ate = 0, loop_error = 0;

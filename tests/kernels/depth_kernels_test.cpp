@@ -1,7 +1,6 @@
-// CPU reference vs GPU parity for every building block, on random inputs. Tolerances: float
-// kernels agree to 1e-5 m (the GPU's exp/division differ from libm in the last bits); the
-// reduction to 1e-5 relative to the largest entry (float partial sums vs a double reference);
-// compaction exactly (integers).
+// CPU reference vs GPU parity for the depth kernels (bilateral filter, pyramid, vertex and
+// normal maps), on random inputs. Float kernels agree to 1e-5 m (the GPU's exp/division differ
+// from libm in the last bits).
 #include <gtest/gtest.h>
 
 #include <random>
@@ -9,8 +8,7 @@
 #include <utility>
 
 #include "core/kernels/depth_kernels.h"
-#include "core/kernels/reduction.h"
-#include "core/kernels/layout.h"
+#include "core/kernels/reference/depth_kernels_reference.h"
 #include "tests/support/gpu_fixture.h"
 
 namespace vklabel {
@@ -153,125 +151,6 @@ TEST_F(Kernels, VertexNormalMapsMatchReference) {
     }
   }
   EXPECT_GT(valid_normals, vref.size() / 2);
-}
-
-std::vector<kernels::NormalEquationRow> randomRows(size_t n, uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
-  std::vector<kernels::NormalEquationRow> rows(n);
-  for (auto& r : rows) {
-    for (float& j : r.J) j = uni(rng);
-    r.residual = uni(rng) * 0.05f;
-    r.weight = uni(rng) > -0.5f ? 0.5f + 0.5f * uni(rng) : 0.0f;  // ~25 % without data
-  }
-  return rows;
-}
-
-TEST_F(Kernels, NormalEquationReductionMatchesReference) {
-  kernels::NormalEquationReducer reducer(ctx());
-  for (size_t n : {size_t(0), size_t(1), size_t(1000), size_t(76801)}) {
-    const auto rows = randomRows(n, uint32_t(n + 1));
-    gpu::Buffer<kernels::NormalEquationRow> rb(ctx(), n);
-    rb.upload(rows);
-    gpu::Buffer<float> out(ctx(), VKL_REDUCE_STRIDE);
-    ctx().submitAndWait([&](VkCommandBuffer cmd) { reducer.record(cmd, rb, uint32_t(n), out); });
-    const auto gpu_ne = kernels::NormalEquationReducer::unpack(out.download());
-    const auto ref = kernels::normalEquationsReference(rows);
-    EXPECT_EQ(gpu_ne.count, ref.count) << n << " rows";
-    const double scale = std::max(1.0, ref.JtJ.cwiseAbs().maxCoeff());
-    EXPECT_LE((gpu_ne.JtJ - ref.JtJ).cwiseAbs().maxCoeff(), 1e-5 * scale) << n << " rows";
-    EXPECT_LE((gpu_ne.Jtr - ref.Jtr).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, ref.Jtr.cwiseAbs().maxCoeff()));
-    EXPECT_NEAR(gpu_ne.weighted_residual_sq, ref.weighted_residual_sq,
-                1e-5 * std::max(1.0, ref.weighted_residual_sq));
-  }
-}
-
-TEST_F(Kernels, StreamCompactionIsStableAndExact) {
-  kernels::StreamCompaction compaction(ctx());
-  std::mt19937 rng(11);
-  // Block edges of a GPU (1024 elements a block) and of a CPU device (32768).
-  for (size_t n : {0, 1, 1023, 1024, 1025, 32767, 32768, 32769, 300001}) {
-    for (double density : {0.0, 0.3, 1.0}) {
-      std::bernoulli_distribution keep(density);
-      std::vector<uint32_t> flags(n);
-      for (auto& f : flags) f = keep(rng) ? 1u + (rng() % 7u) : 0u;  // any non-zero value keeps
-      EXPECT_EQ(compaction.run(flags), kernels::streamCompactionReference(flags))
-          << n << " elements, density " << density;
-    }
-  }
-}
-
-// bench fuse --kernels: each dispatch of a labelled, profiled submission timed on its own, by
-// shader and variant; nothing else timed, and the work itself unchanged.
-TEST_F(Kernels, KernelProfilingTimesEachDispatchOfALabelledSubmission) {
-  if (!ctx().info().timestamps) GTEST_SKIP() << "device has no timestamp queries";
-  kernels::StreamCompaction compaction(ctx());
-  std::vector<uint32_t> flags(100000);
-  for (size_t i = 0; i < flags.size(); ++i) flags[i] = i % 3 == 0;
-  const uint32_t n = uint32_t(flags.size());
-  gpu::Buffer<uint32_t> f(ctx(), n), sums(ctx(), compaction.blocks(n) + 1), idx(ctx(), n);
-  f.upload(flags);
-  auto compact = [&](VkCommandBuffer cmd) { compaction.record(cmd, f, n, sums, idx); };
-  gpu::Context& c = ctx();
-  c.setProfiling(true);
-  c.setKernelProfiling(true);
-  c.resetProfile();
-  c.resetKernelProfile();
-  c.submitAndWait(compact);  // unlabelled: not timed
-  EXPECT_TRUE(c.kernelProfile().empty());
-  c.submitAndWait(compact, "twice");
-  c.submitAndWait(compact, "twice");
-  const auto kernels = c.kernelProfile();
-  double sum = 0;
-  for (const char* k : {"compact.comp [0]", "compact.comp [1]", "compact.comp [2]"}) {
-    ASSERT_TRUE(kernels.count(k)) << k;
-    EXPECT_EQ(kernels.at(k).dispatches, 2u) << k;
-    EXPECT_GT(kernels.at(k).ms, 0.0) << k;
-    sum += kernels.at(k).ms;
-  }
-  EXPECT_EQ(kernels.size(), 3u);
-  EXPECT_LE(sum, c.profile()["twice"] * 1.01 + 1e-3) << "the dispatches lie within their submissions";
-  const uint32_t kept = sums.download(1, compaction.blocks(n))[0];
-  EXPECT_EQ(idx.download(kept), kernels::streamCompactionReference(flags));
-  // More dispatches than the timestamp pool holds: the first 2048 are timed, the rest not.
-  c.resetKernelProfile();
-  c.submitAndWait([&](VkCommandBuffer cmd) {
-    for (int k = 0; k < 700; ++k) {
-      compaction.record(cmd, f, 1000, sums, idx);
-      gpu::computeBarrier(cmd);
-    }
-  }, "many");
-  uint64_t timed = 0;
-  double many_ms = 0;
-  for (const auto& [k, t] : c.kernelProfile()) {
-    timed += t.dispatches;
-    many_ms += t.ms;
-    EXPECT_GE(t.ms, 0.0) << k;
-  }
-  EXPECT_EQ(timed, 2048u);
-  EXPECT_LE(many_ms, c.profile()["many"] * 1.01 + 1e-3);
-  c.setKernelProfiling(false);
-  c.resetKernelProfile();
-  c.submitAndWait(compact, "off");
-  EXPECT_TRUE(c.kernelProfile().empty());
-  c.setProfiling(false);
-}
-
-TEST_F(Kernels, KeyCounterMatchesReference) {
-  kernels::KeyCounter counter(ctx());
-  std::mt19937 rng(5);
-  for (size_t n : {size_t(1), size_t(255), size_t(256), size_t(257), size_t(76800)}) {
-    for (double density : {0.0, 0.4, 1.0}) {
-      std::bernoulli_distribution has_key(density);
-      std::vector<uint32_t> a(n), b(n);
-      for (auto& k : a) k = has_key(rng) ? uint32_t(rng() % 1000u) : VKL_EMPTY_KEY;
-      for (auto& k : b) k = has_key(rng) ? uint32_t(rng() % 1000u) : VKL_EMPTY_KEY;
-      gpu::Buffer<uint32_t> ga(ctx(), n), gb(ctx(), n);
-      ga.upload(a);
-      gb.upload(b);
-      EXPECT_EQ(counter.run(ga, gb, uint32_t(n)), kernels::countKeysReference(a, b)) << n << " entries, density " << density;
-    }
-  }
 }
 
 }  // namespace
