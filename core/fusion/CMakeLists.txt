@@ -1,11 +1,12 @@
 add_library(vklabel_fusion STATIC
   fusion_config.cpp
   maps.cpp
-  pipeline_desc.cpp
+  detail/pipeline_desc.cpp
   preprocess.cpp
   predict.cpp
   track.cpp
   fuse.cpp
+  surfel_codec.cpp
   fusion_engine.cpp
   fuse_job.cpp
   loop/deformation_graph.cpp

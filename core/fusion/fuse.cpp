@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "core/fusion/layout.h"
-#include "core/fusion/pipeline_desc.h"
+#include "core/fusion/detail/pipeline_desc.h"
 #include "core/fusion/shaders.h"
 
 namespace vklabel::fusion {

@@ -7,8 +7,9 @@
 #include "core/fusion/predict.h"
 #include "core/fusion/preprocess.h"
 #include "core/fusion/track.h"
-#include "core/io/files.h"
+#include "core/io/ply.h"
 #include "core/fusion/layout.h"
+#include "core/fusion/surfel_codec.h"
 
 namespace vklabel::fusion {
 
@@ -189,57 +190,34 @@ SurfelMap FusionEngine::downloadMap() const {
   std::vector<L::Surfel> raw(m.surfels.count);
   m.surfels.map().downloadBytes(raw.data(), raw.size() * sizeof(L::Surfel));
   map.surfels.reserve(raw.size());
-  auto half = [](uint16_t h) {
-    const uint32_t sign = (h >> 15) & 1, exp = (h >> 10) & 0x1f, mant = h & 0x3ff;
-    float v = exp == 0 ? std::ldexp(float(mant), -24) : std::ldexp(float(mant | 0x400), int(exp) - 25);
-    return sign ? -v : v;
-  };
   for (const auto& s : raw) {
+    const SurfelValues v = decodeSurfel(s);
     SurfelPoint p;
-    p.position = {s.x, s.y, s.z};
-    // Octahedral decode, as fusion_common.glsl.
-    auto snorm = [](uint16_t v) { return std::max(float(int16_t(v)) / 32767.0f, -1.0f); };
-    Eigen::Vector2f e(snorm(uint16_t(s.normal & 0xffff)), snorm(uint16_t(s.normal >> 16)));
-    Eigen::Vector3f n(e.x(), e.y(), 1.0f - std::abs(e.x()) - std::abs(e.y()));
-    if (n.z() < 0) {
-      const Eigen::Vector2f w((1 - std::abs(e.y())) * (e.x() >= 0 ? 1 : -1), (1 - std::abs(e.x())) * (e.y() >= 0 ? 1 : -1));
-      n.x() = w.x(), n.y() = w.y();
-    }
-    p.normal = n.normalized();
-    p.color = {uint8_t(s.color & 0xff), uint8_t((s.color >> 8) & 0xff), uint8_t((s.color >> 16) & 0xff)};
-    p.confidence = half(uint16_t(s.conf_radius & 0xffff));
-    p.radius = half(uint16_t(s.conf_radius >> 16));
-    p.init_time = s.init_time;
-    p.last_seen = s.last_seen;
+    p.position = v.position;
+    p.normal = v.normal;
+    p.color = {uint8_t(v.color & 0xff), uint8_t((v.color >> 8) & 0xff), uint8_t((v.color >> 16) & 0xff)};
+    p.confidence = v.confidence;
+    p.radius = v.radius;
+    p.init_time = v.init_time;
+    p.last_seen = v.last_seen;
     map.surfels.push_back(p);
   }
   return map;
 }
 
 void writeSurfelPly(const std::string& path, const SurfelMap& map, float min_confidence) {
-  size_t n = 0;
-  for (const auto& s : map.surfels) n += s.confidence >= min_confidence;
-  std::string header =
-      "ply\nformat binary_little_endian 1.0\ncomment vklabel surfel map: world = first camera, metres\n"
-      "element vertex " + std::to_string(n) +
-      "\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\n"
-      "property float nz\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
-      "property float radius\nproperty float confidence\nend_header\n";
-  std::vector<uint8_t> bytes(header.begin(), header.end());
-  bytes.reserve(bytes.size() + n * 35);
-  auto put = [&](const void* p, size_t k) {
-    const auto* b = static_cast<const uint8_t*>(p);
-    bytes.insert(bytes.end(), b, b + k);
-  };
-  for (const auto& s : map.surfels) {
+  io::PlyData ply;
+  io::PlyScalar radius{.name = "radius"}, confidence{.name = "confidence"};
+  for (const SurfelPoint& s : map.surfels) {
     if (s.confidence < min_confidence) continue;
-    put(s.position.data(), 12);
-    put(s.normal.data(), 12);
-    put(s.color.data(), 3);
-    put(&s.radius, 4);
-    put(&s.confidence, 4);
+    ply.positions.push_back(s.position);
+    ply.normals.push_back(s.normal);
+    ply.colors.push_back(s.color.cast<float>() / 255.0f);
+    radius.values.push_back(s.radius);
+    confidence.values.push_back(s.confidence);
   }
-  io::writeFileAtomic(path, bytes.data(), bytes.size());
+  ply.scalars = {std::move(radius), std::move(confidence)};
+  io::writePly(path, ply, {.comment = "vklabel surfel map: world = first camera, metres"});
 }
 
 }  // namespace vklabel::fusion

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "core/fusion/layout.h"
-#include "core/fusion/pipeline_desc.h"
+#include "core/fusion/detail/pipeline_desc.h"
 #include "core/fusion/shaders.h"
 #include "core/fusion/track.h"
 

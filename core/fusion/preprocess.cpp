@@ -1,7 +1,7 @@
 #include "core/fusion/preprocess.h"
 
 #include "core/fusion/layout.h"
-#include "core/fusion/pipeline_desc.h"
+#include "core/fusion/detail/pipeline_desc.h"
 #include "core/fusion/shaders.h"
 
 namespace vklabel::fusion {

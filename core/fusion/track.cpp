@@ -5,7 +5,7 @@
 #include <cstring>
 
 #include "core/fusion/layout.h"
-#include "core/fusion/pipeline_desc.h"
+#include "core/fusion/detail/pipeline_desc.h"
 #include "core/fusion/shaders.h"
 
 namespace vklabel::fusion {

@@ -2,7 +2,7 @@
 // statistics, boxes and masks from the readback memory.
 #include <algorithm>
 
-#include "core/render/label_renderer_impl.h"
+#include "core/render/detail/label_renderer_impl.h"
 #include "core/render/layout.h"
 
 namespace vklabel::render {

@@ -2,7 +2,7 @@
 // clusters each object may show and the rows to clear, then one dispatch per object.
 #include <algorithm>
 
-#include "core/render/label_renderer_impl.h"
+#include "core/render/detail/label_renderer_impl.h"
 #include "core/render/layout.h"
 
 namespace vklabel::render {

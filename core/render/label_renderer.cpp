@@ -10,9 +10,8 @@
 #include <span>
 #include <thread>
 
-#include "core/gpu/timing.h"
 #include "core/mesh/geometry.h"
-#include "core/render/label_renderer_impl.h"
+#include "core/render/detail/label_renderer_impl.h"
 #include "core/render/layout.h"
 #include "core/render/shaders.h"
 #include "core/util/thread_pool.h"

@@ -23,22 +23,14 @@ struct RigidF {
   Eigen::Vector3f inversePoint(const Eigen::Vector3f& p) const { return R.transpose() * (p - t); }
 };
 
-// GLSL's pack built-ins round to nearest (lavapipe: to even), as nearbyint does by default.
-int16_t packSnorm(float v) { return int16_t(std::nearbyint(std::clamp(v, -1.0f, 1.0f) * 32767.0f)); }
-float unpackSnorm(uint16_t v) { return std::max(float(int16_t(v)) / 32767.0f, -1.0f); }
-
 Eigen::Vector3f unpackRgb(uint32_t rgb8) {
   return Eigen::Vector3f(float(rgb8 & 0xff), float((rgb8 >> 8) & 0xff), float((rgb8 >> 16) & 0xff)) / 255.0f;
 }
+// Rounds to nearest as GLSL's pack built-ins do.
 uint32_t packRgb(const Eigen::Vector3f& c) {
   uint32_t out = 0;
   for (int k = 0; k < 3; ++k) out |= uint32_t(std::nearbyint(std::clamp(c[k], 0.0f, 1.0f) * 255.0f)) << (8 * k);
   return out;
-}
-
-Eigen::Vector2f octWrap(const Eigen::Vector2f& v) {
-  return Eigen::Vector2f((1.0f - std::abs(v.y())) * (v.x() >= 0.0f ? 1.0f : -1.0f),
-                         (1.0f - std::abs(v.x())) * (v.y() >= 0.0f ? 1.0f : -1.0f));
 }
 
 Eigen::Vector3f unitRay(const Intrinsics& K, int u, int v) {
@@ -101,47 +93,7 @@ float measurementRadius(const Intrinsics& K, const Eigen::Vector3f& v, const Eig
 
 }  // namespace
 
-uint32_t packHalf2(float low, float high) {
-  return uint32_t(std::bit_cast<uint16_t>(Eigen::half(low))) | (uint32_t(std::bit_cast<uint16_t>(Eigen::half(high))) << 16);
-}
-
-Eigen::Vector2f unpackHalf2(uint32_t packed) {
-  return Eigen::Vector2f(float(std::bit_cast<Eigen::half>(uint16_t(packed & 0xffff))),
-                         float(std::bit_cast<Eigen::half>(uint16_t(packed >> 16))));
-}
-
-uint32_t encodeNormal(const Eigen::Vector3f& n_in) {
-  const Eigen::Vector3f n = n_in / (std::abs(n_in.x()) + std::abs(n_in.y()) + std::abs(n_in.z()));
-  const Eigen::Vector2f e = n.z() >= 0.0f ? Eigen::Vector2f(n.head<2>()) : octWrap(n.head<2>());
-  return uint32_t(uint16_t(packSnorm(e.x()))) | (uint32_t(uint16_t(packSnorm(e.y()))) << 16);
-}
-
-Eigen::Vector3f decodeNormal(uint32_t packed) {
-  const Eigen::Vector2f e(unpackSnorm(uint16_t(packed & 0xffff)), unpackSnorm(uint16_t(packed >> 16)));
-  Eigen::Vector3f n(e.x(), e.y(), 1.0f - std::abs(e.x()) - std::abs(e.y()));
-  if (n.z() < 0.0f) n.head<2>() = octWrap(n.head<2>());
-  return n.normalized();
-}
-
 float luma(uint32_t rgb8) { return unpackRgb(rgb8).dot(Eigen::Vector3f(0.299f, 0.587f, 0.114f)); }
-
-SurfelValues decodeSurfel(const Surfel& s) {
-  SurfelValues v;
-  v.position = {s.x, s.y, s.z};
-  v.normal = decodeNormal(s.normal);
-  const Eigen::Vector2f cr = unpackHalf2(s.conf_radius);
-  v.confidence = cr.x();
-  v.radius = cr.y();
-  v.color = s.color;
-  v.init_time = s.init_time;
-  v.last_seen = s.last_seen;
-  return v;
-}
-
-Surfel encodeSurfel(const SurfelValues& v) {
-  return Surfel{v.position.x(), v.position.y(), v.position.z(), packHalf2(v.confidence, v.radius),
-                encodeNormal(v.normal), v.color, v.init_time, v.last_seen};
-}
 
 std::vector<uint64_t> splatKeysReference(const std::vector<Surfel>& surfels, const PredictView& view) {
   std::vector<uint64_t> keys(size_t(view.K.width) * view.K.height, ~uint64_t(0));

@@ -12,29 +12,14 @@
 #include "core/fusion/fuse.h"
 #include "core/types/intrinsics.h"
 #include "core/fusion/layout.h"
+#include "core/fusion/surfel_codec.h"
 
 namespace vklabel::fusion {
 
 using fusion::layout::Surfel;
 
-// ---- Encodings (GLSL pack/unpack built-ins and fusion_common.glsl) ----
-uint32_t packHalf2(float low, float high);          // packHalf2x16 (round to nearest even)
-Eigen::Vector2f unpackHalf2(uint32_t packed);        // unpackHalf2x16
-uint32_t encodeNormal(const Eigen::Vector3f& n);     // octahedral, 2 x snorm16
-Eigen::Vector3f decodeNormal(uint32_t packed);       // unit length
-float luma(uint32_t rgb8);                           // BT.601, [0, 1]
-
-// A surfel's fields decoded (what the 32 packed bytes mean).
-struct SurfelValues {
-  Eigen::Vector3f position = Eigen::Vector3f::Zero();  // world, metres
-  Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();   // world, unit
-  float confidence = 0.0f;
-  float radius = 0.0f;  // metres
-  uint32_t color = 0;   // RGB8
-  uint32_t init_time = 0, last_seen = 0;
-};
-SurfelValues decodeSurfel(const Surfel& s);
-Surfel encodeSurfel(const SurfelValues& v);
+// ---- Encodings beyond the surfel codec (core/fusion/surfel_codec.h) ----
+float luma(uint32_t rgb8);  // BT.601, [0, 1]
 
 // ---- Model prediction (ModelPredictor::run) ----
 // Which surfels are predicted and where (PredictParams).

@@ -9,5 +9,5 @@ add_library(vklabel_bench STATIC
 )
 target_link_libraries(vklabel_bench
   PUBLIC CLI11::CLI11
-  PRIVATE vklabel::warnings vklabel_cli_options vklabel::gpu vklabel::kernels vklabel::fusion vklabel::fusion_reference vklabel::eval vklabel::scene vklabel::render vklabel::export
+  PRIVATE vklabel::warnings vklabel_cli_options vklabel::gpu vklabel::kernels vklabel::fusion vklabel::eval vklabel::scene vklabel::render vklabel::export
           vklabel::synth vklabel::mesh vklabel::align vklabel::io nlohmann_json::nlohmann_json)

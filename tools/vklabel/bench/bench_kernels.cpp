@@ -9,7 +9,7 @@
 
 #include "core/fusion/predict.h"
 #include "core/fusion/preprocess.h"
-#include "core/fusion/reference/fusion_reference.h"
+#include "core/fusion/surfel_codec.h"
 #include "core/fusion/track.h"
 #include "core/gpu/context.h"
 #include "core/gpu/pipeline.h"

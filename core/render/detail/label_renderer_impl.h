@@ -11,6 +11,7 @@
 
 #include "core/gpu/graphics.h"
 #include "core/gpu/pipeline.h"
+#include "core/gpu/timing.h"
 #include "core/render/draw_items.h"
 #include "core/render/label_renderer.h"
 #include "core/render/raster_clusters.h"

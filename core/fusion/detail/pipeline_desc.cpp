@@ -1,4 +1,4 @@
-#include "core/fusion/pipeline_desc.h"
+#include "core/fusion/detail/pipeline_desc.h"
 
 #include <cstring>
 
