@@ -16,6 +16,7 @@ vklabel_require(yaml-cpp libyaml-cpp-dev)
 vklabel_require(CLI11 libcli11-dev)
 vklabel_require(Threads libc6-dev)
 vklabel_require(Ceres libceres-dev)
+vklabel_require(nanoflann libnanoflann-dev)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TURBOJPEG IMPORTED_TARGET libturbojpeg)
