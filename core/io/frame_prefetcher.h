@@ -1,6 +1,6 @@
 #pragma once
 // Reads a span of a log's frames on a background thread, a few frames ahead of the consumer, so
-// decoding (PNG depth, JPEG colour: 10-20 ms a 640x480 frame) overlaps the consumer's work
+// decoding (PNG depth, JPEG colour) overlaps the consumer's work
 // instead of leaving the GPU idle between frames. Frames come back in order. An error while
 // reading a frame is rethrown by the next() call that would have returned it, after the frames
 // before it; the reader then stops.

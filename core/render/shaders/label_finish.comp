@@ -2,8 +2,8 @@
 // Label rasteriser, finish pass. One thread per 32-pixel mask word of one frame's image row
 // (workgroup y = frame of the batch), so a thread owns its mask words and writes them with plain
 // stores; per-object counts and boxes are reduced over the subgroup, then one atomic per value.
-// (One thread per pixel with atomicOr on shared mask words cost ~200 ms/frame on lavapipe,
-// where atomics and subgroup operations run per lane on CPU threads.) From the per-object
+// (One thread per pixel with atomicOr on shared mask words is much slower on lavapipe, where
+// atomics and subgroup operations run per lane on CPU threads; docs/benchmarks.md.) From the per-object
 // nearest depths it writes:
 //  - labels: class id (low 16 bits) | instance id (high 16 bits) of the nearest object, where
 //    that object is visible; rendered depth (nearest surface, metres, 0 = none);
