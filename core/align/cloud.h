@@ -28,13 +28,15 @@ struct SceneCloud {
   bool empty() const { return positions.empty(); }
 };
 
-// A PLY point cloud with per-vertex normals: `element vertex` with float/double x y z nx ny nz,
-// optional red green blue (uchar, or float in [0, 1]), confidence and radius (kept in `confidences`,
-// `radii`); other properties and later elements are ignored. ascii, binary_little_endian and binary_big_endian.
+// A PLY point cloud (io::readPly) with per-vertex normals: `element vertex` with float/double
+// x y z nx ny nz, optional red green blue (uchar, or float in [0, 1]), confidence and radius (kept in
+// `confidences`, `radii`); other properties and elements are ignored. ascii, binary_little_endian
+// and binary_big_endian.
 // Vertices whose confidence is below min_confidence are dropped (the property must then exist).
 // Errors name the file and what is wrong.
 SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confidence = std::nullopt);
-// Binary little-endian x y z nx ny nz red green blue (+ float confidence when given, one per point).
+// Binary little-endian x y z nx ny nz red green blue (+ float confidence when given, one per point),
+// through io::writePly.
 void writePlyCloud(const std::string& path, const SceneCloud& cloud, const std::vector<float>* confidence = nullptr);
 
 struct DepthCloudOptions {
