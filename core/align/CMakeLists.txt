@@ -3,6 +3,7 @@
 
 add_library(vklabel_align STATIC
   point_index.cpp
+  pick.cpp
   cloud.cpp
   model.cpp
   icp.cpp

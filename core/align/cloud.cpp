@@ -191,10 +191,6 @@ AlignTarget makeTarget(const SceneCloud& cloud, const std::optional<Eigen::Isome
   return t;
 }
 
-namespace {
-
-// The trajectory pose of log frame i: by index when there is one pose per frame, else by the
-// nearest timestamp (within 20 ms).
 Eigen::Isometry3d poseOfFrame(const Trajectory& traj, const io::FrameSource& log, size_t i, const std::string& what) {
   if (traj.size() == log.size()) return traj.poses[i].T_world_camera;
   const double t = log.timestamp(i);
@@ -208,6 +204,8 @@ Eigen::Isometry3d poseOfFrame(const Trajectory& traj, const io::FrameSource& log
   return best->T_world_camera;
 }
 
+namespace {
+
 std::vector<Eigen::Vector3d> cameraCentres(const Trajectory& traj, size_t max_count) {
   std::vector<Eigen::Vector3d> c;
   const size_t n = traj.size(), step = std::max<size_t>(1, (n + max_count - 1) / max_count);
@@ -216,6 +214,17 @@ std::vector<Eigen::Vector3d> cameraCentres(const Trajectory& traj, size_t max_co
 }
 
 }  // namespace
+
+std::vector<Eigen::Isometry3d> sceneCameraPoses(const scene::Scene& scene, size_t max_count) {
+  const std::string traj_path = scene.path(scene.files.trajectory);
+  if (traj_path.empty() || !fs::exists(traj_path)) return {Eigen::Isometry3d::Identity()};
+  const Trajectory traj = io::readTrajectory(traj_path);
+  VKL_CHECK(!traj.empty()) << traj_path << ": no poses";
+  std::vector<Eigen::Isometry3d> poses;
+  const size_t n = traj.size(), step = std::max<size_t>(1, (n + max_count - 1) / max_count);
+  for (size_t i = 0; i < n; i += step) poses.push_back(traj.poses[i].T_world_camera);
+  return poses;
+}
 
 SceneCloud loadSceneCloud(const scene::Scene& scene, const SceneCloudOptions& o, std::string* source) {
   const std::string traj_path = scene.path(scene.files.trajectory);

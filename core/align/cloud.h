@@ -9,9 +9,13 @@
 #include <vector>
 
 #include "core/types/frame.h"
+#include "core/types/trajectory.h"
 
 namespace vklabel::scene {
 struct Scene;
+}
+namespace vklabel::io {
+class FrameSource;
 }
 
 namespace vklabel::align {
@@ -91,6 +95,15 @@ struct AlignTarget {
 // on the table top is a few mm).
 AlignTarget makeTarget(const SceneCloud& cloud, const std::optional<Eigen::Isometry3d>& T_world_table,
                        double table_clearance_m = 0.005);
+
+// T_world_camera of log frame i: by index when the trajectory has one pose per frame, else the
+// pose nearest in time (within 20 ms). `what` (the trajectory's path) names it in errors.
+Eigen::Isometry3d poseOfFrame(const Trajectory& trajectory, const io::FrameSource& log, size_t i,
+                              const std::string& what);
+
+// T_world_camera of at most max_count views evenly spread over the scene's trajectory; the
+// identity (frame 0 is the world frame) when the scene has no trajectory yet.
+std::vector<Eigen::Isometry3d> sceneCameraPoses(const scene::Scene& scene, size_t max_count = 64);
 
 // The surfel map written by `vklabel fuse`, relative to the scene folder.
 inline constexpr const char* kMapFile = "map.ply";
