@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "core/align/detail/helpers.h"
 #include "core/align/point_index.h"
@@ -201,6 +202,19 @@ FitQuality evaluateFit(const std::vector<Eigen::Vector3f>& points, const ModelCl
   q.passed = q.points > 0 && q.rmse_m <= o.max_rmse_m && q.inlier_fraction >= o.min_inlier_fraction &&
              q.overlap >= o.min_overlap;
   return q;
+}
+
+std::string qualityProblems(const FitQuality& q, const QualityOptions& o) {
+  std::ostringstream why;
+  why.setf(std::ios::fixed);
+  why.precision(1);
+  const auto item = [&]() -> std::ostringstream& { return why.tellp() > 0 ? (why << "; ", why) : why; };
+  if (q.points == 0) item() << "no scene points near the pose";
+  if (q.rmse_m > o.max_rmse_m) item() << "RMSE " << q.rmse_m * 1000 << " mm > " << o.max_rmse_m * 1000 << " mm";
+  if (q.inlier_fraction < o.min_inlier_fraction)
+    item() << "inliers " << 100 * q.inlier_fraction << " % < " << 100 * o.min_inlier_fraction << " %";
+  if (q.overlap < o.min_overlap) item() << "overlap " << 100 * q.overlap << " % < " << 100 * o.min_overlap << " %";
+  return why.str();
 }
 
 }  // namespace vklabel::align

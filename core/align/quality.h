@@ -6,6 +6,7 @@
 // face it still touches perfectly, but leaves faces the cameras saw empty.
 #include <Eigen/Geometry>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/align/cloud.h"
@@ -72,6 +73,10 @@ struct Residuals {
   size_t points = 0, inliers = 0;
   double rmse_m = 0.0;  // point-to-plane, inliers only
 };
+
+// Which thresholds of `options` a quality fails, as one line ("RMSE 4.1 mm > 3.0 mm; ..."); empty
+// when it passes them all.
+std::string qualityProblems(const FitQuality& quality, const QualityOptions& options = {});
 
 // Residuals of scene points against the posed model surface.
 Residuals residuals(const std::vector<Eigen::Vector3f>& scene_points, const ModelCloud& model,

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <sstream>
 
 #include "core/types/error.h"
 
@@ -107,6 +108,31 @@ TablePlane fitTablePlane(const SceneCloud& cloud, const Eigen::Vector3d& click, 
   t.T_world_table.linear().col(2) = best_n;
   t.T_world_table.translation() = click - t.distance(click) * best_n;
   return t;
+}
+
+TableVerdict checkTablePlane(const TablePlane& table, const std::vector<Eigen::Isometry3d>& T_world_cameras,
+                             const TableChecks& c) {
+  VKL_CHECK(!T_world_cameras.empty()) << "table: no camera poses to check the plane against";
+  TableVerdict v;
+  v.inlier_fraction = table.region ? double(table.inliers) / double(table.region) : 0.0;
+  std::vector<double> tilts;
+  for (const Eigen::Isometry3d& T : T_world_cameras) {
+    const Eigen::Vector3d up = -T.linear().col(1);
+    tilts.push_back(std::acos(std::clamp(up.dot(table.normal), -1.0, 1.0)) * 180.0 / M_PI);
+  }
+  std::nth_element(tilts.begin(), tilts.begin() + long(tilts.size() / 2), tilts.end());
+  v.tilt_deg = tilts[tilts.size() / 2];
+  std::ostringstream why;
+  if (v.inlier_fraction < c.min_inlier_fraction)
+    why << "only " << std::lround(100 * v.inlier_fraction) << " % of the points near the click lie on the plane (at least "
+        << std::lround(100 * c.min_inlier_fraction) << " % expected): click open table, away from objects and edges";
+  if (v.tilt_deg > c.max_tilt_deg)
+    why << (why.tellp() > 0 ? "; " : "") << "the plane's normal is " << std::lround(v.tilt_deg)
+        << " degrees from the cameras' up direction (at most " << std::lround(c.max_tilt_deg)
+        << "): it faces the camera like a wall, not up like a table";
+  v.reason = why.str();
+  v.passed = v.reason.empty();
+  return v;
 }
 
 std::vector<uint32_t> aboveTable(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& T_world_table,

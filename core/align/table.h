@@ -4,6 +4,7 @@
 // towards the cameras, and a table-up frame for the scene.
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/align/cloud.h"
@@ -40,6 +41,30 @@ struct TablePlane {
 // to agree with the normals of the inlier points (which face the cameras). Throws when fewer than
 // 10 points are near the click or no plane passes near it.
 TablePlane fitTablePlane(const SceneCloud& cloud, const Eigen::Vector3d& click, const TableOptions& options = {});
+
+// What a table fit must satisfy to be stored (docs/alignment.md has the measurements behind the
+// thresholds).
+struct TableChecks {
+  // Of the seed region's points, the share within the inlier threshold of the plane: a table top
+  // holds most of the region even with objects on it; a plane through clutter or a corner does not.
+  double min_inlier_fraction = 0.5;
+  // The plane must be seen from above: the angle between its normal and the cameras' up direction
+  // (minus the image's v axis) at most this. A wall or cabinet front facing a camera that looks
+  // ahead or down is at 90 degrees or more; a table under a camera pitched down by p degrees is at p.
+  double max_tilt_deg = 60.0;
+};
+
+struct TableVerdict {
+  bool passed = false;
+  std::string reason;            // why it failed (empty when passed)
+  double inlier_fraction = 0.0;  // inliers / region
+  double tilt_deg = 0.0;         // median over the cameras of the angle between normal and camera up
+};
+
+// T_world_cameras: the views the scene was recorded from (the trajectory; identity for a scene of
+// one frame), at least one.
+TableVerdict checkTablePlane(const TablePlane& table, const std::vector<Eigen::Isometry3d>& T_world_cameras,
+                             const TableChecks& checks = {});
 
 // Indices of the points between min_height_m and max_height_m above the table (table-frame z).
 std::vector<uint32_t> aboveTable(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& T_world_table,
