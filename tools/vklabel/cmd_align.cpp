@@ -11,6 +11,7 @@
 #include "core/align/cloud.h"
 #include "core/align/model.h"
 #include "core/align/one_click.h"
+#include "core/align/pick.h"
 #include "core/align/refine.h"
 #include "core/align/scene_objects.h"
 #include "core/align/table.h"
@@ -75,9 +76,60 @@ struct CloudArgs {
   double min_confidence = -1.0;
 };
 
+// A scene point given as world coordinates or as a pixel of a log frame (`align SCENE pick`).
+struct PointArgs {
+  std::string world;   // "x,y,z"
+  std::string pixels;  // "u,v" or "u,v;u,v;..."
+  int frame = -1;
+};
+
+// `world_option` names the option of world points; `pixel_option` the one of pixels.
+void addPointOptions(CLI::App* sub, PointArgs& a, const std::string& world_option, const std::string& world_help,
+                     const std::string& pixel_option, const std::string& pixel_help) {
+  sub->add_option(world_option, a.world, world_help);
+  sub->add_option(pixel_option, a.pixels, pixel_help + " of log frame --frame (instead of " + world_option + ")");
+  sub->add_option("--frame", a.frame, "Log frame the pixels are from (posed by the scene's trajectory)")
+      ->check(CLI::NonNegativeNumber);
+}
+
+// The world points of `a`: parsed, or picked from the frame's depth (each printed, so a script's
+// log shows what a pixel meant).
+std::vector<Eigen::Vector3d> resolvePoints(const scene::Scene& s, const PointArgs& a, const std::string& world_option,
+                                           const std::string& pixel_option) {
+  VKL_CHECK(a.world.empty() != a.pixels.empty())
+      << "give " << world_option << " (world x,y,z) or " << pixel_option << " with --frame N (image u,v)";
+  if (!a.world.empty()) return parsePoints(a.world, world_option);
+  VKL_CHECK(a.frame >= 0) << pixel_option << " needs --frame N, the log frame the pixels are from";
+  std::vector<Eigen::Vector3d> pts;
+  for (const align::PixelPick& p : align::pickScenePixels(s, a.frame, align::parsePixels(a.pixels, pixel_option))) {
+    std::fprintf(stderr, "vklabel align: frame %d pixel %g,%g -> %.4f,%.4f,%.4f (depth %.4f m)\n", a.frame,
+                 p.pixel.x(), p.pixel.y(), p.p_world.x(), p.p_world.y(), p.p_world.z(), p.depth_m);
+    pts.push_back(p.p_world);
+  }
+  return pts;
+}
+
+// One click: exactly one point.
+Eigen::Vector3d resolveClick(const scene::Scene& s, const PointArgs& a) {
+  const std::vector<Eigen::Vector3d> pts = resolvePoints(s, a, "--click", "--pixel");
+  VKL_CHECK(pts.size() == 1) << (a.world.empty() ? "--pixel" : "--click") << ": one point expected, got "
+                             << pts.size();
+  return pts.front();
+}
+
+// The one policy for results that fail their checks: refused (exit status 1, nothing stored)
+// unless --accept-failed, then stored with a warning.
+void refuseUnlessAccepted(const std::string& what, const std::string& reason, bool accept_failed) {
+  if (reason.empty()) return;
+  VKL_CHECK(accept_failed) << what << ": refused, nothing stored: " << reason
+                           << " (--accept-failed stores it anyway, marked as failed)";
+  std::fprintf(stderr, "vklabel align: warning: %s failed its checks (%s); stored anyway (--accept-failed)\n",
+               what.c_str(), reason.c_str());
+}
+
 void addCloudOptions(CLI::App* sub, CloudArgs& a) {
   sub->add_option("--cloud", a.options.cloud_path, "Scene cloud PLY (default: the scene's map.ply, else log frames)");
-  sub->add_option("--frame", a.frame, "Back-project this one log frame instead of the map");
+  sub->add_option("--cloud-frame", a.frame, "Back-project this one log frame instead of the map");
   sub->add_option("--frames", a.options.frames, "Log frames merged when the scene has no map.ply")
       ->check(CLI::Range(1, 100000));
   sub->add_option("--voxel", a.options.voxel_m, "Voxel size (m) of merged log frames")->check(CLI::PositiveNumber);
@@ -109,7 +161,7 @@ align::ModelCloud loadModel(const ObjectClass& object) {
 void printFit(const char* what, const align::FitQuality& q) {
   std::printf("%s: RMSE %.2f mm, inliers %.1f %%, overlap %.1f %% -> %s\n", what, q.rmse_m * 1000,
               100 * q.inlier_fraction, 100 * q.overlap,
-              q.passed ? "pass" : "FAIL (check it, or redo with other points)");
+              q.passed ? "pass" : "FAIL");
 }
 
 void printAdded(const ObjectInstance& p) {
@@ -122,19 +174,29 @@ void printAdded(const ObjectInstance& p) {
 struct AlignOptions {
   std::string folder;
   struct {
+    int frame = -1;
+    std::vector<std::string> pixels;
+    bool json = false;
+  } pick;
+  struct {
     CloudArgs cloud;
-    std::string click;
+    PointArgs click;
     align::TableOptions options;
+    align::TableChecks checks;
+    bool accept_failed = false;
   } table;
   struct {
     CloudArgs cloud;
-    std::string object, scene_points, model_points, points_file;
+    PointArgs scene_points;
+    std::string object, model_points, points_file;
     align::RefineOptions refine;
+    bool accept_failed = false;
   } three_point;
   struct {
     CloudArgs cloud;
-    std::string object, click;
-    bool accept_unsure = false;
+    PointArgs click;
+    std::string object;
+    bool accept_failed = false;
   } one_click;
   int remove_instance = 0;
 };
@@ -150,72 +212,121 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
   align->add_option("scene", o->folder, "Scene folder")->required();
   align->require_subcommand(1);
 
+  // pick
+  CLI::App* pick = align->add_subcommand("pick",
+                                         "Map pixels of a log frame to world points (the frame's depth, median "
+                                         "of a 5x5 window, and its trajectory pose); prints x,y,z lines");
+  pick->add_option("--frame", o->pick.frame, "Log frame the pixels are from")->required()->check(CLI::NonNegativeNumber);
+  pick->add_option("--pixel", o->pick.pixels, "Pixel u,v (column, row; pixel centres at integers); repeatable")
+      ->required();
+  pick->add_flag("--json", o->pick.json, "Print JSON: frame, and per pixel its depth and world point");
+  pick->callback([o] {
+    const scene::Scene s = scene::loadScene(o->folder);
+    std::vector<Eigen::Vector2d> pixels;
+    for (const std::string& text : o->pick.pixels)
+      for (const Eigen::Vector2d& px : align::parsePixels(text, "--pixel")) pixels.push_back(px);
+    const std::vector<align::PixelPick> picks = align::pickScenePixels(s, o->pick.frame, pixels);
+    if (!o->pick.json) {
+      for (const align::PixelPick& p : picks) std::printf("%.6f,%.6f,%.6f\n", p.p_world.x(), p.p_world.y(), p.p_world.z());
+      return;
+    }
+    std::printf("{\"frame\": %d, \"points\": [", o->pick.frame);
+    for (size_t i = 0; i < picks.size(); ++i) {
+      const align::PixelPick& p = picks[i];
+      std::printf("%s\n  {\"pixel\": [%.17g, %.17g], \"depth_m\": %.9g, \"valid_depths\": %d, "
+                  "\"world\": [%.9f, %.9f, %.9f]}",
+                  i ? "," : "", p.pixel.x(), p.pixel.y(), p.depth_m, p.valid_depths, p.p_world.x(), p.p_world.y(),
+                  p.p_world.z());
+    }
+    std::printf("\n]}\n");
+  });
+
   // table
   CLI::App* table = align->add_subcommand("table",
                                           "Fit the table plane around a clicked table point; store the table-up "
-                                          "frame T_world_table in scene.yaml");
-  table->add_option("--click", o->table.click, "A point on the table, x,y,z (world, metres)")->required();
+                                          "frame T_world_table in scene.yaml unless the fit fails its checks");
+  addPointOptions(table, o->table.click, "--click", "A point on the table, x,y,z (world, metres)", "--pixel",
+                  "A table pixel u,v");
   table->add_option("--radius", o->table.options.seed_radius_m, "RANSAC region around the click (m)")
-      ->check(CLI::PositiveNumber);
+      ->capture_default_str()->check(CLI::PositiveNumber);
   table->add_option("--threshold", o->table.options.inlier_threshold_m, "RANSAC inlier distance (m)")
-      ->check(CLI::PositiveNumber);
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  table->add_option("--min-inliers", o->table.checks.min_inlier_fraction,
+                    "Least share of the region's points on the plane")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  table->add_option("--max-tilt", o->table.checks.max_tilt_deg,
+                    "Largest angle (degrees) between the plane's normal and the cameras' up direction")
+      ->capture_default_str()->check(CLI::Range(0.0, 180.0));
+  table->add_flag("--accept-failed", o->table.accept_failed, "Store the plane even when it fails its checks");
   addCloudOptions(table, o->table.cloud);
   table->callback([o] {
     const scene::Scene s = scene::loadScene(o->folder);
+    const Eigen::Vector3d click = resolveClick(s, o->table.click);
     const align::SceneCloud cloud = loadCloud(s, o->table.cloud);
-    const align::TablePlane t = align::fitTablePlane(cloud, parsePoint(o->table.click, "--click"), o->table.options);
+    const align::TablePlane t = align::fitTablePlane(cloud, click, o->table.options);
+    const align::TableVerdict v = align::checkTablePlane(t, align::sceneCameraPoses(s), o->table.checks);
+    std::printf("table: normal [%.4f %.4f %.4f], offset %.4f m, %zu of %zu points (%.1f %%) within %.0f mm, "
+                "RMS %.2f mm, %.1f degrees from the cameras' up -> %s\n",
+                t.normal.x(), t.normal.y(), t.normal.z(), t.offset, t.inliers, t.region, 100 * v.inlier_fraction,
+                o->table.options.inlier_threshold_m * 1000, t.rms_m * 1000, v.tilt_deg, v.passed ? "pass" : "FAIL");
+    refuseUnlessAccepted("table", v.reason, o->table.accept_failed);
     align::saveTableFrame(s, t.T_world_table);
-    std::printf("table: normal [%.4f %.4f %.4f], offset %.4f m, %zu of %zu points within %.0f mm, RMS %.2f mm\n",
-                t.normal.x(), t.normal.y(), t.normal.z(), t.offset, t.inliers, t.region,
-                o->table.options.inlier_threshold_m * 1000, t.rms_m * 1000);
     std::printf("saved T_world_table to %s/scene.yaml\n", s.folder.c_str());
   });
 
   // 3point
   CLI::App* three = align->add_subcommand("3point",
                                           "Landmark fit from >= 3 scene points and the same points on the mesh, "
-                                          "then crop + ICP; adds a new instance");
+                                          "then crop + ICP; adds a new instance unless the fit fails its checks");
   three->add_option("--object", o->three_point.object, "Object name in the scene's library")->required();
-  three->add_option("--scene-points", o->three_point.scene_points, "Scene points \"x,y,z;x,y,z;x,y,z\" (world, metres)");
+  addPointOptions(three, o->three_point.scene_points, "--scene-points",
+                  "Scene points \"x,y,z;x,y,z;x,y,z\" (world, metres)", "--pixels", "Scene pixels \"u,v;u,v;u,v\"");
   three->add_option("--model-points", o->three_point.model_points, "The same points on the mesh, in its frame, same order");
   three->add_option("--points-file", o->three_point.points_file, "File of pairs, one a line: sx sy sz mx my mz");
   three->add_option("--crop", o->three_point.refine.crop.distance_m, "Crop distance around the placed model (m)")
-      ->check(CLI::PositiveNumber);
+      ->capture_default_str()->check(CLI::PositiveNumber);
   three->add_flag("--largest-cluster", o->three_point.refine.crop.largest_cluster,
                   "Keep only the largest connected part of the crop");
+  three->add_flag("--accept-failed", o->three_point.accept_failed, "Store the pose even when it fails the quality check");
   addCloudOptions(three, o->three_point.cloud);
   three->callback([o] {
-    std::vector<Eigen::Vector3d> scene_pts, model_pts;
-    VKL_CHECK(o->three_point.points_file.empty() != (o->three_point.scene_points.empty() && o->three_point.model_points.empty()))
-        << "3point: give --scene-points and --model-points, or --points-file";
-    if (!o->three_point.points_file.empty()) {
-      readPointsFile(o->three_point.points_file, scene_pts, model_pts);
-    } else {
-      scene_pts = parsePoints(o->three_point.scene_points, "--scene-points");
-      model_pts = parsePoints(o->three_point.model_points, "--model-points");
-    }
+    auto& a = o->three_point;
+    const bool given = !a.scene_points.world.empty() || !a.scene_points.pixels.empty() || !a.model_points.empty();
+    VKL_CHECK(a.points_file.empty() == given)
+        << "3point: give --scene-points (or --frame N --pixels) with --model-points, or --points-file";
     const scene::Scene s = scene::loadScene(o->folder);
+    std::vector<Eigen::Vector3d> scene_pts, model_pts;
+    if (!a.points_file.empty()) {
+      readPointsFile(a.points_file, scene_pts, model_pts);
+    } else {
+      scene_pts = resolvePoints(s, a.scene_points, "--scene-points", "--pixels");
+      model_pts = parsePoints(a.model_points, "--model-points");
+    }
     const mesh::ObjectLibrary lib = loadLibrary(s);
-    const ObjectClass& object = lib.get(o->three_point.object);
+    const ObjectClass& object = lib.get(a.object);
     const align::ModelCloud model = loadModel(object);
-    const align::AlignTarget target = align::makeTarget(loadCloud(s, o->three_point.cloud), s.T_world_table);
+    const align::AlignTarget target = align::makeTarget(loadCloud(s, a.cloud), s.T_world_table);
     double landmark_rms = 0.0;
-    const align::PoseFit fit = align::alignThreePoint(target, model, scene_pts, model_pts, o->three_point.refine, &landmark_rms);
+    const align::PoseFit fit = align::alignThreePoint(target, model, scene_pts, model_pts, a.refine, &landmark_rms);
     std::printf("landmarks: %zu pairs, residual %.1f mm after the rigid fit\n", scene_pts.size(), landmark_rms * 1000);
     printFit("ICP", fit.quality);
+    refuseUnlessAccepted("3point", align::qualityProblems(fit.quality), a.accept_failed);
     printAdded(align::addAlignedObject(s, object, fit.T_world_object, fit.quality, "3-point"));
   });
 
   // 1click
   CLI::App* one = align->add_subcommand("1click",
                                         "Global pose search around one clicked object point, then ICP; adds a "
-                                        "new instance unless unsure");
+                                        "new instance unless unsure or failed");
   one->add_option("--object", o->one_click.object, "Object name in the scene's library")->required();
-  one->add_option("--click", o->one_click.click, "A point on the object's surface, x,y,z (world, metres)")->required();
-  one->add_flag("--accept-unsure", o->one_click.accept_unsure, "Store the best pose even when the search is unsure");
+  addPointOptions(one, o->one_click.click, "--click", "A point on the object's surface, x,y,z (world, metres)",
+                  "--pixel", "A pixel u,v on the object");
+  one->add_flag("--accept-failed,--accept-unsure", o->one_click.accept_failed,
+                "Store the best pose even when the search is unsure or it fails the quality check");
   addCloudOptions(one, o->one_click.cloud);
   one->callback([o] {
     const scene::Scene s = scene::loadScene(o->folder);
+    const Eigen::Vector3d click = resolveClick(s, o->one_click.click);
     const mesh::ObjectLibrary lib = loadLibrary(s);
     const ObjectClass& object = lib.get(o->one_click.object);
     const align::ModelCloud model = loadModel(object);
@@ -224,12 +335,11 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
                    "vklabel align: warning: no table frame yet (run 'align SCENE table'); the search "
                    "then cannot drop the table's points\n");
     const align::AlignTarget target = align::makeTarget(loadCloud(s, o->one_click.cloud), s.T_world_table);
-    const align::OneClickResult r = align::alignOneClick(target, model, parsePoint(o->one_click.click, "--click"));
+    const align::OneClickResult r = align::alignOneClick(target, model, click);
     std::printf("1-click: %d hypotheses over %zu points; best score %.3f, runner-up %.3f\n", r.hypotheses,
                 r.neighbourhood, r.best_score, r.runner_up_score);
     printFit("ICP", r.best.quality);
-    VKL_CHECK(r.sure || o->one_click.accept_unsure) << "1click: unsure: use 3 clicks (" << r.reason << ")";
-    if (!r.sure) std::printf("unsure (%s); stored anyway (--accept-unsure)\n", r.reason.c_str());
+    refuseUnlessAccepted("1click", r.sure ? "" : "unsure, use 3 clicks: " + r.reason, o->one_click.accept_failed);
     printAdded(align::addAlignedObject(s, object, r.best.T_world_object, r.best.quality, "1-click"));
   });
 
