@@ -12,3 +12,6 @@ vklabel_add_test(vklabel_align_synth_tests NEEDS_CLI
 vklabel_add_test(vklabel_align_render_tests
   SOURCES label_render_real_test.cpp
   LIBS vklabel::align vklabel::render vklabel::mesh vklabel::io nlohmann_json::nlohmann_json)
+vklabel_add_test(vklabel_align_pick_tests NEEDS_CLI
+  SOURCES pick_test.cpp
+  LIBS vklabel::align vklabel::scene vklabel::io)
