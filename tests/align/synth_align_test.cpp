@@ -8,12 +8,15 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 
 #include "core/align/cloud.h"
 #include "core/align/crop.h"
 #include "core/align/one_click.h"
 #include "core/align/refine.h"
 #include "core/align/table.h"
+#include "core/io/frame_source.h"
+#include "core/io/trajectory_io.h"
 #include "core/mesh/object_library.h"
 #include "core/scene/scene.h"
 #include "tests/support/align_test_util.h"
@@ -258,6 +261,142 @@ TEST_F(SynthAlign, CommandLine) {
   EXPECT_EQ(run("remove --instance 99", &out), 1);
   EXPECT_NE(out.find("no instance 99"), std::string::npos) << out;
   EXPECT_EQ(scene::loadObjects(s.path(s.files.objects)).size(), 3u);
+}
+
+// Alignment scripted from images: pixels of one log frame through `pick`, `3point --pixels` and
+// `1click --pixel`, and the policy for failed fits (exit 1, nothing stored, unless --accept-failed).
+TEST_F(SynthAlign, PixelWorkflow) {
+  const fs::path dir = test::freshOutputDir("align-pixels");  // beside the original: relative mesh paths hold
+  fs::copy(dir_, dir, fs::copy_options::recursive);
+  fs::remove(dir / "objects.yaml");
+  const scene::Scene s = scene::loadScene(dir.string());
+  const auto run = [&](const std::string& args, std::string* out) {
+    return test::runCommand(test::vklabelBinary() + " align " + dir.string() + " " + args, out);
+  };
+  const auto log = io::openLog(s.path(s.files.log));
+  const Trajectory traj = io::readTrajectory(s.path(s.files.trajectory));
+  ASSERT_EQ(traj.size(), log->size());
+
+  // Pixels of frame f on an object's visible surface away from its edges (the 5x5 window within 5
+  // mm of the centre's depth), each with its world point: the centre's depth through the pose.
+  struct Pixel {
+    int u, v;
+    Eigen::Vector3d world;
+  };
+  const auto objectPixels = [&](const SynthObjectData& o, const Frame& f, const Eigen::Isometry3d& T_wc) {
+    std::vector<Pixel> out;
+    const Intrinsics& K = f.intrinsics;
+    for (uint32_t i : o.visible) {
+      const Eigen::Vector3d c = T_wc.inverse() * cloud_.positions[i].cast<double>();
+      const int u = int(std::lround(K.fx * c.x() / c.z() + K.cx)), v = int(std::lround(K.fy * c.y() / c.z() + K.cy));
+      if (u < 2 || v < 2 || u >= K.width - 2 || v >= K.height - 2) continue;
+      const double d = f.depth.at(u, v);
+      bool smooth = std::abs(d - c.z()) < 0.003;
+      for (int dv = -2; dv <= 2 && smooth; ++dv)
+        for (int du = -2; du <= 2; ++du) smooth = smooth && std::abs(f.depth.at(u + du, v + dv) - d) < 0.005;
+      if (smooth)
+        out.push_back({u, v, T_wc * Eigen::Vector3d((u - K.cx) / K.fx * d, (v - K.cy) / K.fy * d, d)});
+    }
+    return out;
+  };
+  // The frame that sees most of the object.
+  const auto bestFrame = [&](const SynthObjectData& o, std::vector<Pixel>& pixels) {
+    int best = -1;
+    for (size_t k = 0; k < log->size(); ++k) {
+      std::vector<Pixel> p = objectPixels(o, log->read(k), traj.poses[k].T_world_camera);
+      if (p.size() > pixels.size()) pixels = std::move(p), best = int(k);
+    }
+    return best;
+  };
+  // Three pixels far apart and far from collinear, "u,v;u,v;u,v", and their points on the model.
+  const auto spread = [](const std::vector<Pixel>& p, const Eigen::Isometry3d& T_gt, std::string& pixels,
+                         std::string& model_points) {
+    size_t a = 0, b = 0, c = 0;
+    for (size_t i = 0; i < p.size(); ++i)
+      if ((p[i].world - p[a].world).norm() > (p[b].world - p[a].world).norm()) b = i;
+    const Eigen::Vector3d ab = (p[b].world - p[a].world).normalized();
+    const auto off = [&](size_t i) { return ((p[i].world - p[a].world) - (p[i].world - p[a].world).dot(ab) * ab).norm(); };
+    for (size_t i = 0; i < p.size(); ++i)
+      if (off(i) > off(c)) c = i;
+    pixels = model_points = "";
+    for (size_t i : {a, b, c}) {
+      const Eigen::Vector3d m = T_gt.inverse() * p[i].world;
+      char buf[128];
+      std::snprintf(buf, sizeof(buf), "%s%d,%d", pixels.empty() ? "" : ";", p[i].u, p[i].v);
+      pixels += buf;
+      std::snprintf(buf, sizeof(buf), "%s%.6f,%.6f,%.6f", model_points.empty() ? "" : ";", m.x(), m.y(), m.z());
+      model_points += buf;
+    }
+  };
+  std::string out;
+
+  // pick: the world points of the pixels.
+  const SynthObjectData& cracker = objects_[0];
+  ASSERT_EQ(cracker.gt.object, "003_cracker_box");
+  std::vector<Pixel> pixels;
+  const int f = bestFrame(cracker, pixels);
+  ASSERT_GT(pixels.size(), 200u);
+  const Pixel& px = pixels[pixels.size() / 2];
+  ASSERT_EQ(run("pick --frame " + std::to_string(f) + " --pixel " + std::to_string(px.u) + "," + std::to_string(px.v), &out), 0)
+      << out;
+  Eigen::Vector3d picked;
+  char comma;
+  std::istringstream(out) >> picked.x() >> comma >> picked.y() >> comma >> picked.z();
+  EXPECT_LT((picked - px.world).norm(), 0.003) << out;
+
+  // 3point from three pixels: the cracker box within the 3-point tolerances.
+  std::string scene_pixels, model_points;
+  spread(pixels, cracker.gt.T_world_object, scene_pixels, model_points);
+  const std::string frame_arg = " --frame " + std::to_string(f);
+  ASSERT_EQ(run("3point --object 003_cracker_box" + frame_arg + " --pixels \"" + scene_pixels + "\" --model-points \"" +
+                    model_points + "\"",
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("-> pass"), std::string::npos) << out;
+  auto placed = scene::loadObjects(s.path(s.files.objects));
+  ASSERT_EQ(placed.size(), 1u);
+  test::PoseError e = test::poseError(placed[0].T_world_object, cracker.gt.T_world_object);
+  EXPECT_LE(e.translation_m, 0.003) << out;
+  EXPECT_LE(e.rotation_deg, 1.0) << out;
+
+  // 1click from one pixel on the sugar box.
+  const SynthObjectData& sugar = objects_[1];
+  ASSERT_EQ(sugar.gt.object, "004_sugar_box");
+  std::vector<Pixel> sugar_pixels;
+  const int f_sugar = bestFrame(sugar, sugar_pixels);
+  ASSERT_GT(sugar_pixels.size(), 50u);
+  const Pixel& sp = sugar_pixels[sugar_pixels.size() / 2];
+  ASSERT_EQ(run("1click --object 004_sugar_box --frame " + std::to_string(f_sugar) + " --pixel " + std::to_string(sp.u) + "," +
+                    std::to_string(sp.v),
+                &out),
+            0)
+      << out;
+  placed = scene::loadObjects(s.path(s.files.objects));
+  ASSERT_EQ(placed.size(), 2u);
+  e = test::poseError(placed[1].T_world_object, sugar.gt.T_world_object);
+  EXPECT_LE(e.translation_m, 0.003) << out;
+  EXPECT_LE(e.rotation_deg, 1.0) << out;
+
+  // A failing 3-point fit (the sugar box's pixels, the cracker box's model points): refused,
+  // nothing stored; with --accept-failed stored, marked failed.
+  std::string sugar_pixel_arg, unused;
+  spread(sugar_pixels, sugar.gt.T_world_object, sugar_pixel_arg, unused);
+  const std::string wrong = "3point --object 003_cracker_box --frame " + std::to_string(f_sugar) + " --pixels \"" +
+                            sugar_pixel_arg + "\" --model-points \"" + model_points + "\"";
+  EXPECT_EQ(run(wrong, &out), 1) << out;
+  EXPECT_NE(out.find("3point: refused, nothing stored"), std::string::npos) << out;
+  EXPECT_EQ(scene::loadObjects(s.path(s.files.objects)).size(), 2u);
+  ASSERT_EQ(run(wrong + " --accept-failed", &out), 0) << out;
+  EXPECT_NE(out.find("warning: 3point failed its checks"), std::string::npos) << out;
+  placed = scene::loadObjects(s.path(s.files.objects));
+  ASSERT_EQ(placed.size(), 3u);
+  ASSERT_TRUE(placed[2].fit);
+  EXPECT_FALSE(placed[2].fit->passed);
+
+  // Points must come one way: world coordinates or pixels with their frame.
+  EXPECT_EQ(run("1click --object 004_sugar_box --pixel 10,10", &out), 1);
+  EXPECT_NE(out.find("--pixel needs --frame N"), std::string::npos) << out;
 }
 
 }  // namespace
