@@ -394,6 +394,13 @@ TEST_F(SynthAlign, PixelWorkflow) {
   ASSERT_TRUE(placed[2].fit);
   EXPECT_FALSE(placed[2].fit->passed);
 
+  // 1click of the wrong mesh on the sugar box: unsure or failed, refused, nothing stored.
+  const std::string sugar_pixel = " --frame " + std::to_string(f_sugar) + " --pixel " + std::to_string(sp.u) + "," +
+                                  std::to_string(sp.v);
+  EXPECT_EQ(run("1click --object 003_cracker_box" + sugar_pixel, &out), 1) << out;
+  EXPECT_NE(out.find("1click: refused, nothing stored: unsure, use 3 clicks"), std::string::npos) << out;
+  EXPECT_EQ(scene::loadObjects(s.path(s.files.objects)).size(), 3u);
+
   // Points must come one way: world coordinates or pixels with their frame.
   EXPECT_EQ(run("1click --object 004_sugar_box --pixel 10,10", &out), 1);
   EXPECT_NE(out.find("--pixel needs --frame N"), std::string::npos) << out;
