@@ -404,6 +404,8 @@ TEST_F(SynthAlign, PixelWorkflow) {
   // Points must come one way: world coordinates or pixels with their frame.
   EXPECT_EQ(run("1click --object 004_sugar_box --pixel 10,10", &out), 1);
   EXPECT_NE(out.find("--pixel needs --frame N"), std::string::npos) << out;
+  EXPECT_EQ(run("1click --object 004_sugar_box --frame 0 --click 0,0,0", &out), 1);
+  EXPECT_NE(out.find("with --click give no --frame"), std::string::npos) << out;
 }
 
 }  // namespace

@@ -98,6 +98,9 @@ std::vector<Eigen::Vector3d> resolvePoints(const scene::Scene& s, const PointArg
                                            const std::string& pixel_option) {
   VKL_CHECK(a.world.empty() != a.pixels.empty())
       << "give " << world_option << " (world x,y,z) or " << pixel_option << " with --frame N (image u,v)";
+  VKL_CHECK(a.world.empty() || a.frame < 0)
+      << "--frame N names the frame of " << pixel_option << "; with " << world_option
+      << " give no --frame (one log frame as the cloud is --cloud-frame)";
   if (!a.world.empty()) return parsePoints(a.world, world_option);
   VKL_CHECK(a.frame >= 0) << pixel_option << " needs --frame N, the log frame the pixels are from";
   std::vector<Eigen::Vector3d> pts;
@@ -300,6 +303,8 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
     const scene::Scene s = scene::loadScene(o->folder);
     std::vector<Eigen::Vector3d> scene_pts, model_pts;
     if (!a.points_file.empty()) {
+      VKL_CHECK(a.scene_points.frame < 0) << "3point: --frame names the frame of --pixels, not of --points-file "
+                                             "(one log frame as the cloud is --cloud-frame)";
       readPointsFile(a.points_file, scene_pts, model_pts);
     } else {
       scene_pts = resolvePoints(s, a.scene_points, "--scene-points", "--pixels");
