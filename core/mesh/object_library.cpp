@@ -3,7 +3,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <filesystem>
+#include <optional>
 
 #include "core/io/files.h"
 #include "core/io/text_parse.h"
@@ -38,6 +40,145 @@ Symmetry parseSymmetry(std::string_view text, const std::string& what) {
   VKL_FAIL() << what << ": symmetry '" << text << "' is not one of none, discrete, continuous";
 }
 
+namespace {
+
+// The symmetry data keys of one library entry, as read, checked against `symmetry` at the end.
+struct SymmetryKeys {
+  std::optional<Eigen::Vector3d> axis, offset;
+  std::optional<std::vector<Eigen::Isometry3d>> transforms;
+  std::string axis_at, offset_at, transforms_at;  // "file:line: object 'x'" of each key
+
+  static bool reads(const std::string& key) {
+    return key == "symmetry_axis" || key == "symmetry_offset" || key == "symmetry_transforms";
+  }
+};
+
+// `count` numbers from a YAML list (`what` names the key for the message).
+std::vector<double> numberList(const YAML::Node& node, size_t count, const std::string& at, const std::string& what) {
+  VKL_CHECK(node.IsSequence() && node.size() == count)
+      << at << ": " << what << " must be a list of " << count << " numbers"
+      << (node.IsSequence() ? " (it has " + std::to_string(node.size()) + ")" : "");
+  std::vector<double> out(count);
+  for (size_t i = 0; i < count; ++i)
+    VKL_CHECK(node[i].IsScalar() && io::parseNumber(node[i].Scalar(), out[i]))
+        << at << ": " << what << ": element " << i + 1 << " is not a number";
+  return out;
+}
+
+void readSymmetryKey(SymmetryKeys& keys, const std::string& key, const YAML::Node& value, const std::string& at) {
+  if (key == "symmetry_axis" || key == "symmetry_offset") {
+    const std::vector<double> v = numberList(value, 3, at, "'" + key + "' ([x, y, z], object frame)");
+    const Eigen::Vector3d p(v[0], v[1], v[2]);
+    if (key == "symmetry_axis") {
+      VKL_CHECK(p.norm() > 1e-9) << at << ": 'symmetry_axis' is zero; give the axis direction, e.g. [0, 0, 1]";
+      keys.axis = p;
+      keys.axis_at = at;
+    } else {
+      keys.offset = p;
+      keys.offset_at = at;
+    }
+    return;
+  }
+  VKL_CHECK(value.IsSequence() && value.size() > 0)
+      << at << ": 'symmetry_transforms' must be a list of 4x4 transforms, each 16 numbers row-major (metres)";
+  keys.transforms.emplace();
+  keys.transforms_at = at;
+  for (size_t i = 0; i < value.size(); ++i) {
+    const std::string entry = "'symmetry_transforms' entry " + std::to_string(i + 1);
+    const std::vector<double> v = numberList(value[i], 16, at, entry + " (4x4 row-major, metres)");
+    const Eigen::Matrix4d M = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(v.data());
+    const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
+    // The same tolerance objects.yaml applies to poses: printed matrices are rounded.
+    constexpr double kTol = 1e-4;
+    VKL_CHECK((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < kTol &&
+              std::abs(R.determinant() - 1) < kTol)
+        << at << ": " << entry << " is not a rotation (its 3x3 part must be orthonormal with determinant +1)";
+    VKL_CHECK(M.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), kTol))
+        << at << ": " << entry << ": the last row must be 0 0 0 1";
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = R;
+    T.translation() = M.topRightCorner<3, 1>();
+    keys.transforms->push_back(T);
+  }
+}
+
+// Puts the keys into the object after checking they fit its `symmetry`.
+void applySymmetryKeys(ObjectClass& obj, const SymmetryKeys& keys) {
+  if (obj.symmetry != Symmetry::Continuous) {
+    VKL_CHECK(!keys.axis) << keys.axis_at << ": 'symmetry_axis' needs 'symmetry: continuous'";
+    VKL_CHECK(!keys.offset) << keys.offset_at << ": 'symmetry_offset' needs 'symmetry: continuous'";
+  }
+  VKL_CHECK(!keys.transforms || obj.symmetry != Symmetry::None)
+      << keys.transforms_at << ": 'symmetry_transforms' needs 'symmetry: discrete' (or continuous)";
+  obj.symmetries = {};
+  if (keys.transforms) obj.symmetries.discrete = *keys.transforms;
+  obj.symmetry_offset_at_bounds_centre = false;
+  if (obj.symmetry == Symmetry::Continuous) {
+    obj.symmetries.continuous.push_back({keys.axis.value_or(Eigen::Vector3d::UnitZ()),
+                                         keys.offset.value_or(Eigen::Vector3d::Zero())});
+    obj.symmetry_offset_at_bounds_centre = !keys.offset;
+  }
+}
+
+// An object added in code with only `symmetry` set gets the file's defaults (z axis through the
+// bounding box centre); symmetry data on an object declared without symmetry is refused.
+void completeSymmetries(ObjectClass& o, const std::string& where) {
+  VKL_CHECK(o.symmetry != Symmetry::None || o.symmetries.empty())
+      << where << ": symmetry transforms given, but the symmetry is 'none'";
+  VKL_CHECK(o.symmetry == Symmetry::Continuous || o.symmetries.continuous.empty())
+      << where << ": a continuous symmetry axis given, but the symmetry is '" << symmetryName(o.symmetry) << "'";
+  if (o.symmetry == Symmetry::Continuous && o.symmetries.continuous.empty()) {
+    o.symmetries.continuous.push_back({});
+    o.symmetry_offset_at_bounds_centre = true;
+  }
+}
+
+// The data keys, only where they differ from the defaults; numbers round-trip exactly.
+void saveSymmetryKeys(YAML::Emitter& out, const ObjectClass& o) {
+  const auto list = [&out](const auto& values) {
+    out << YAML::Flow << YAML::BeginSeq;
+    for (double v : values) {
+      char buf[32];
+      const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;  // shortest text that reads back as v
+      out << std::string(buf, end);
+    }
+    out << YAML::EndSeq;
+  };
+  if (!o.symmetries.continuous.empty()) {
+    const ContinuousSymmetry& c = o.symmetries.continuous.front();
+    if (c.axis != Eigen::Vector3d::UnitZ()) {
+      out << YAML::Key << "symmetry_axis" << YAML::Value;
+      list(std::vector<double>(c.axis.data(), c.axis.data() + 3));
+    }
+    if (!o.symmetry_offset_at_bounds_centre) {
+      out << YAML::Key << "symmetry_offset" << YAML::Value;
+      list(std::vector<double>(c.offset.data(), c.offset.data() + 3));
+    }
+  }
+  if (!o.symmetries.discrete.empty()) {
+    out << YAML::Key << "symmetry_transforms" << YAML::Value << YAML::BeginSeq;
+    for (const Eigen::Isometry3d& T : o.symmetries.discrete) {
+      std::vector<double> m;
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) m.push_back(T.matrix()(r, c));
+      list(m);
+    }
+    out << YAML::EndSeq;
+  }
+}
+
+}  // namespace
+
+ObjectSymmetries objectSymmetries(const ObjectClass& object, const Mesh& mesh) {
+  ObjectSymmetries s = object.symmetries;
+  if (object.symmetry_offset_at_bounds_centre) {
+    const MeshBounds b = bounds(mesh);
+    const Eigen::Vector3d centre = 0.5 * (b.min + b.max).cast<double>();
+    for (ContinuousSymmetry& c : s.continuous) c.offset = centre;
+  }
+  return s;
+}
+
 ObjectLibrary ObjectLibrary::load(const std::string& path) {
   const std::string text = io::readTextFile(path);
   YAML::Node root;
@@ -58,9 +199,14 @@ ObjectLibrary ObjectLibrary::load(const std::string& path) {
     ObjectClass obj;
     obj.name = name;
     bool has_mesh = false, has_label = false;
+    SymmetryKeys symmetry_keys;
     for (const auto& field : kv.second) {
       const std::string key = field.first.Scalar();
       const std::string at = path + ":" + std::to_string(field.first.Mark().line + 1) + ": object '" + name + "'";
+      if (SymmetryKeys::reads(key)) {
+        readSymmetryKey(symmetry_keys, key, field.second, at);
+        continue;
+      }
       VKL_CHECK(field.second.IsScalar()) << at << ": '" << key << "' must be a single value";
       const std::string value = field.second.Scalar();
       if (key == "mesh") {
@@ -75,9 +221,11 @@ ObjectLibrary ObjectLibrary::load(const std::string& path) {
       } else if (key == "symmetry") {
         obj.symmetry = parseSymmetry(value, at);
       } else {
-        VKL_FAIL() << at << ": unknown key '" << key << "' (expected mesh, label, class_name, symmetry)";
+        VKL_FAIL() << at << ": unknown key '" << key << "' (expected mesh, label, class_name, symmetry, symmetry_axis, symmetry_offset, "
+                      "symmetry_transforms)";
       }
     }
+    applySymmetryKeys(obj, symmetry_keys);
     VKL_CHECK(has_mesh) << where << ": missing 'mesh'";
     VKL_CHECK(has_label) << where << ": missing 'label'";
     lib.add(std::move(obj), where);
@@ -124,6 +272,7 @@ void ObjectLibrary::add(ObjectClass object, const std::string& where) {
   VKL_CHECK(fs::is_regular_file(object.mesh_path, ec)) << where << ": mesh file '" << object.mesh_path << "' not found";
   object.mesh_path = absoluteNormal(object.mesh_path);
   if (object.class_name.empty()) object.class_name = object.name;
+  completeSymmetries(object, where);
   objects_.push_back(std::move(object));
 }
 
@@ -157,6 +306,7 @@ void ObjectLibrary::save(const std::string& path) const {
     out << YAML::Key << "label" << YAML::Value << o.label;
     if (o.class_name != o.name) out << YAML::Key << "class_name" << YAML::Value << o.class_name;
     if (o.symmetry != Symmetry::None) out << YAML::Key << "symmetry" << YAML::Value << symmetryName(o.symmetry);
+    saveSymmetryKeys(out, o);
     out << YAML::EndMap;
   }
   out << YAML::EndMap;

@@ -1,7 +1,8 @@
 #pragma once
 // The object library: which mesh and label each object class has. The file is LabelFusion's
-// object_data.yaml (a map `name: {mesh: path, label: int}`) plus our optional `class_name` and
-// `symmetry`; see docs/meshes.md.
+// object_data.yaml (a map `name: {mesh: path, label: int}`) plus our optional `class_name`,
+// `symmetry` and its data (`symmetry_axis`, `symmetry_offset`, `symmetry_transforms`); see
+// docs/meshes.md.
 #include <map>
 #include <memory>
 #include <mutex>
@@ -18,6 +19,9 @@ namespace vklabel::mesh {
 // message, e.g. "lib.yaml:4: object 'mug'").
 const char* symmetryName(Symmetry s);
 Symmetry parseSymmetry(std::string_view text, const std::string& what);
+// The object's symmetries in its mesh's frame, metres: the library's, with a continuous axis
+// that has no symmetry_offset placed through the centre of the mesh's bounding box.
+ObjectSymmetries objectSymmetries(const ObjectClass& object, const Mesh& mesh);
 
 class ObjectLibrary {
  public:

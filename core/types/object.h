@@ -4,9 +4,12 @@
 #include <optional>
 #include <string>
 
+#include "core/types/symmetry.h"
+
 namespace vklabel {
 
-// Symmetry of an object class, for evaluation and for the aligner's pose search.
+// Kind of symmetry of an object class (the library's `symmetry` key), for evaluation and for the
+// aligner's pose search; ObjectClass::symmetries holds the transforms.
 enum class Symmetry { None, Discrete, Continuous };
 
 // One entry of the object library (LabelFusion object_data.yaml plus our fields).
@@ -16,6 +19,13 @@ struct ObjectClass {
   int label = 0;           // class id written to label images (1..65535; 0 = background)
   std::string class_name;  // human-readable class, defaults to name
   Symmetry symmetry = Symmetry::None;
+  // The library's symmetry data (docs/meshes.md): a continuous one about symmetry_axis (default
+  // z), discrete ones from symmetry_transforms. `symmetry: discrete` with no transforms is
+  // allowed (older libraries) and then lists none.
+  ObjectSymmetries symmetries;
+  // No symmetry_offset given: the continuous axis passes through the centre of the mesh's
+  // bounding box, known once the mesh is loaded (mesh::objectSymmetries).
+  bool symmetry_offset_at_bounds_centre = false;
 };
 
 // Quality of an alignment, stored with the object (alignment stage).
