@@ -4,7 +4,8 @@
 //   bop/train/000000/{rgb,depth}/IIIIII.png, {mask,mask_visib}/IIIIII_GGGGGG.png (0/255)
 // im_id = log frame index, gt_id = the object's position in objects.yaml, obj_id = class id.
 // Every placed object is listed in every image (as BOP datasets list a scene's objects);
-// out-of-view ones have px_count_all 0 and empty masks.
+// out-of-view ones have px_count_all 0 and empty masks. models_info.json carries the library's
+// symmetries (symmetries_discrete / symmetries_continuous) for the evaluation of symmetric objects.
 #include <filesystem>
 
 #include "core/export/output.h"
@@ -28,6 +29,32 @@ constexpr const char* kSplit = "train";
 constexpr int kSceneId = 0;
 
 Json box(const std::array<int, 4>& b) { return Json::array({b[0], b[1], b[2], b[3]}); }
+
+// models_info.json's symmetry keys as BOP datasets store them (read by bop_toolkit's
+// misc.get_symmetry_transformations): discrete ones as 16 numbers of a row-major 4x4 with the
+// translation in millimetres, continuous ones as {axis, offset (mm)}. Keys only when there are any.
+void addSymmetries(Json& info, const ObjectSymmetries& symmetries) {
+  if (!symmetries.discrete.empty()) {
+    Json discrete = Json::array();
+    for (const Eigen::Isometry3d& T : symmetries.discrete) {
+      Eigen::Matrix4d M = T.matrix();
+      M.topRightCorner<3, 1>() *= 1000.0;
+      Json m = Json::array();
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) m.push_back(M(r, c));
+      discrete.push_back(m);
+    }
+    info["symmetries_discrete"] = discrete;
+  }
+  if (!symmetries.continuous.empty()) {
+    Json continuous = Json::array();
+    for (const ContinuousSymmetry& c : symmetries.continuous) {
+      const Eigen::Vector3d axis = c.axis.normalized();
+      continuous.push_back({{"axis", Json::array({axis.x(), axis.y(), axis.z()})}, {"offset", millimetres(c.offset)}});
+    }
+    info["symmetries_continuous"] = continuous;
+  }
+}
 
 class BopExporter : public Exporter {
  public:
@@ -55,6 +82,7 @@ class BopExporter : public Exporter {
       info[std::to_string(c.id)] = {{"diameter", mesh::diameter(*c.mesh) * 1000.0},
                                     {"min_x", lo.x()}, {"min_y", lo.y()}, {"min_z", lo.z()},
                                     {"size_x", size.x()}, {"size_y", size.y()}, {"size_z", size.z()}};
+      addSymmetries(info[std::to_string(c.id)], c.symmetries);
     }
     writeJson((models / "models_info.json").string(), info, 1);
   }

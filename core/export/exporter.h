@@ -40,6 +40,7 @@ struct ExportClass {
   std::string class_name;  // human-readable (library class_name, else name)
   std::string mesh_path;
   std::shared_ptr<const Mesh> mesh;  // loaded for classes placed in the scene, else null
+  ObjectSymmetries symmetries;       // the library's, in the mesh frame (mesh::objectSymmetries)
 };
 
 struct ExportScene {

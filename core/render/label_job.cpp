@@ -115,6 +115,7 @@ LoadedScene load(const LabelJobOptions& o, const LabelJobObserver& observer) {
     const auto& p = placed[k];
     const std::string where = objects_path + ": object " + std::to_string(k + 1) + " ('" + p.object + "')";
     std::string class_name = p.object;
+    const ObjectClass* library_class = nullptr;
     if (library) {
       const ObjectClass* c = library->find(p.object);
       if (!c) {
@@ -126,6 +127,7 @@ LoadedScene load(const LabelJobOptions& o, const LabelJobObserver& observer) {
           << where << ": class_id " << p.class_id << " but the object library " << library->source()
           << " labels it " << c->label;
       class_name = c->class_name.empty() ? c->name : c->class_name;
+      library_class = c;
     }
     std::vector<std::string> warnings;
     std::shared_ptr<const Mesh> m;
@@ -140,7 +142,8 @@ LoadedScene load(const LabelJobOptions& o, const LabelJobObserver& observer) {
     S.objects.push_back(p);
     auto [it, inserted] = classes.try_emplace(p.class_id);
     if (inserted) {
-      it->second = {p.class_id, p.object, class_name, p.mesh_path, m};
+      it->second = {p.class_id, p.object, class_name, p.mesh_path, m,
+                    library_class ? mesh::objectSymmetries(*library_class, *m) : ObjectSymmetries{}};
     } else {
       VKL_CHECK(it->second.name == p.object)
           << where << ": class_id " << p.class_id << " is also used by '" << it->second.name << "'";

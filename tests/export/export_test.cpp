@@ -13,6 +13,7 @@
 #include "core/io/trajectory_io.h"
 #include "core/mesh/geometry.h"
 #include "core/mesh/mesh_io.h"
+#include "core/mesh/object_library.h"
 #include "core/scene/scene.h"
 #include "core/types/error.h"
 #include "tests/support/label_scene.h"
@@ -281,6 +282,58 @@ TEST_F(LabelSceneTest, ClassIdBeyondLabelFusionsEightBits) {
   o.end_frame = 1;
   render::runLabelJob(ctx(), o);
   EXPECT_TRUE(fs::exists(s / "labels" / "bop" / "models" / "obj_000300.ply"));
+}
+
+// models_info.json carries the library's symmetries in BOP's units: a box with a discrete half
+// turn (translation in mm), a can with the default continuous axis (z through its bounding box
+// centre, offset in mm), and none for an object without symmetry.
+TEST_F(LabelSceneTest, BopModelsInfoHasTheLibrarysSymmetries) {
+  const fs::path s = variant("symmetries", [](auto&) {});
+  const scene::Scene sc = scene::loadScene(s.string());
+  const mesh::ObjectLibrary original = mesh::ObjectLibrary::load(sc.path(sc.files.library));
+  mesh::ObjectLibrary lib;
+  Eigen::Isometry3d half_turn = Eigen::Isometry3d::Identity();
+  half_turn.linear() = Eigen::Vector3d(-1, -1, 1).asDiagonal();
+  half_turn.translation() = Eigen::Vector3d(0.02, 0.04, 0);
+  for (ObjectClass c : original.objects()) {
+    if (c.name == "003_cracker_box") {
+      c.symmetry = Symmetry::Discrete;
+      c.symmetries.discrete = {half_turn};
+    } else if (c.name == "005_tomato_soup_can") {
+      c.symmetry = Symmetry::Continuous;
+    }
+    lib.add(c);
+  }
+  lib.save((s / "symmetric_library.yaml").string());
+  scene::Scene edited = sc;
+  edited.files.library = "symmetric_library.yaml";
+  scene::saveScene(edited);
+  render::LabelJobOptions o;
+  o.scene = s.string();
+  o.formats = {Format::Bop};
+  o.end_frame = 1;
+  render::runLabelJob(ctx(), o);
+
+  const json models = test::readJsonFile(s / "labels" / "bop" / "models" / "models_info.json");
+  const json& box = models.at(std::to_string(lib.get("003_cracker_box").label));
+  ASSERT_TRUE(box.contains("symmetries_discrete")) << box.dump();
+  EXPECT_FALSE(box.contains("symmetries_continuous"));
+  const std::vector<double> expected = {-1, 0, 0, 20, 0, -1, 0, 40, 0, 0, 1, 0, 0, 0, 0, 1};
+  EXPECT_EQ(box.at("symmetries_discrete"), json::array({expected}));
+
+  const ObjectClass& can_class = lib.get("005_tomato_soup_can");
+  const json& can = models.at(std::to_string(can_class.label));
+  ASSERT_TRUE(can.contains("symmetries_continuous")) << can.dump();
+  EXPECT_FALSE(can.contains("symmetries_discrete"));
+  ASSERT_EQ(can.at("symmetries_continuous").size(), 1u);
+  const json& axis = can.at("symmetries_continuous")[0];
+  EXPECT_EQ(axis.at("axis"), json::array({0.0, 0.0, 1.0}));
+  const MeshBounds b = mesh::bounds(mesh::loadMesh(can_class.mesh_path));
+  const Eigen::Vector3d centre_mm = 500.0 * (b.min + b.max).cast<double>();
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(axis.at("offset")[i].get<double>(), centre_mm[i], 1e-9) << i;
+
+  const json& mug = models.at(std::to_string(lib.get("025_mug").label));
+  EXPECT_FALSE(mug.contains("symmetries_discrete") || mug.contains("symmetries_continuous")) << mug.dump();
 }
 
 }  // namespace
