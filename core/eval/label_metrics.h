@@ -22,4 +22,8 @@ struct LabelScore {
 // Throws vklabel::Error when the sizes differ.
 std::vector<LabelScore> labelScores(const ImageU16& predicted, const ImageU16& reference);
 
+// Scores of several images taken together: the pixel counts of each label summed, the ratios
+// recomputed from the sums (so large views weigh more, as one image of all frames would).
+std::vector<LabelScore> sumScores(const std::vector<std::vector<LabelScore>>& per_image);
+
 }  // namespace vklabel::eval

@@ -1,5 +1,5 @@
 // vklabel eval ate|rpe: trajectory accuracy against ground truth, TUM RGB-D benchmark method
-// (see docs/evaluation.md).
+// (see docs/evaluation.md); eval poses|labels are in cmd_eval_scores.cpp.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -11,6 +11,7 @@
 #include "core/io/trajectory_io.h"
 #include "core/types/error.h"
 #include "tools/vklabel/commands.h"
+#include "tools/vklabel/eval_scores.h"
 
 namespace vklabel::cli {
 
@@ -210,11 +211,12 @@ void addCommon(CLI::App* cmd, EvalOptions& o) {
 
 }  // namespace
 
-void registerEval(CLI::App& app, const GlobalOptions&) {
+void registerEval(CLI::App& app, const GlobalOptions& global) {
   auto* eval = app.add_subcommand(
       "eval",
-      "Trajectory accuracy against ground truth with the TUM RGB-D benchmark method "
-      "(agrees with evo_ape/evo_rpe; see docs/evaluation.md)");
+      "Accuracy against ground truth: trajectories with the TUM RGB-D benchmark method (ate, rpe; agrees "
+      "with evo_ape/evo_rpe), object poses with BOP's errors (poses), label images (labels); see "
+      "docs/evaluation.md");
   eval->require_subcommand(1);
   auto opts = std::make_shared<EvalOptions>();
 
@@ -239,6 +241,8 @@ void registerEval(CLI::App& app, const GlobalOptions&) {
       ->capture_default_str()
       ->check(CLI::IsMember({"f", "s"}));
   rpe->callback([opts] { runRpe(*opts); });
+
+  registerEvalScores(*eval, global);
 }
 
 }  // namespace vklabel::cli
