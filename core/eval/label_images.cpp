@@ -62,7 +62,8 @@ ImageU16 readLabelImage(const std::string& path) {
 
 std::map<int, std::string> findLabelImages(const std::string& path, LabelKind kind) {
   std::error_code ec;
-  if (fs::is_regular_file(path, ec)) return {{0, path}};
+  if (fs::is_regular_file(path, ec))
+    return {{frameOf(fs::path(path).filename().string(), kind).value_or(0), path}};
   VKL_CHECK(fs::is_directory(path, ec)) << path << ": no such label image or folder";
   std::map<int, std::string> out;
   for (const fs::directory_entry& e : fs::directory_iterator(path)) {

@@ -20,7 +20,8 @@ enum class LabelKind { Class, Instance };
 //   NNNNNN-label.png (YCB-Video), NNNNNN-class.png (synth gt/, class kind),
 //   NNNNNN-instance.png (instance kind), NNNNNNNNNN_labels.png (LabelFusion, numbered from 1:
 //   log frame i is image i + 1, so it maps to frame N - 1).
-// A single file maps to frame 0 of a one-image set. Throws when nothing matches.
+// A single file is a one-image set, at the frame its name gives (else 0). Throws when nothing
+// matches.
 std::map<int, std::string> findLabelImages(const std::string& path, LabelKind kind);
 
 struct FrameLabelScores {

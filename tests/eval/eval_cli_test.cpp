@@ -1,9 +1,12 @@
-// `vklabel eval ate|rpe` end to end: printed numbers, --plot PNG, --json, and one-line errors.
+// `vklabel eval ate|rpe|poses|labels` end to end: printed numbers, --plot PNG, --json, and
+// one-line errors.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "core/io/image_io.h"
 #include "tests/support/test_support.h"
@@ -21,6 +24,11 @@ std::string readText(const fs::path& p) {
 }
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+std::string device() {
+  const char* d = std::getenv("VKLABEL_TEST_DEVICE");
+  return std::string(" --device '") + (d ? d : "llvmpipe") + "'";
+}
 
 }  // namespace
 
@@ -98,4 +106,67 @@ TEST(EvalCli, BadInputIsOneLineError) {
   rc = test::runCommand(test::vklabelBinary() + " eval rpe a b --delta-unit x", &out);
   EXPECT_NE(rc, 0) << out;
   EXPECT_TRUE(contains(out, "--delta-unit")) << out;
+}
+
+TEST(EvalCli, LabelsOfTheYcbVideoFrameAgainstItself) {
+  const fs::path label = test::dataPath("ycbv-frames/000001-label.png");
+  if (label.empty()) GTEST_SKIP() << "test data missing";
+  const fs::path json_path = test::freshOutputDir("eval_cli_labels") / "labels.json";
+  std::string out;
+  // The file against the folder it lies in: paired as frame 1.
+  const int rc = test::runCommand(test::vklabelBinary() + " eval labels '" + label.string() + "' '" +
+                                      label.parent_path().string() + "' --json '" + json_path.string() + "'",
+                                  &out);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_TRUE(contains(out, "frames        1 in both")) << out;
+  const nlohmann::json j = nlohmann::json::parse(readText(json_path));
+  // The frame shows 3 objects (000001-meta.json); each scores 1.
+  ASSERT_EQ(j.at("overall").size(), 3u) << out;
+  for (const auto& s : j.at("overall")) {
+    EXPECT_EQ(s.at("iou").get<double>(), 1.0) << s.dump();
+    EXPECT_EQ(s.at("precision").get<double>(), 1.0);
+    EXPECT_EQ(s.at("recall").get<double>(), 1.0);
+    EXPECT_GT(s.at("reference_px").get<int>(), 100);
+  }
+  ASSERT_EQ(j.at("frames").size(), 1u);
+  EXPECT_EQ(j.at("frames")[0].at("frame").get<int>(), 1);
+  EXPECT_TRUE(contains(out, "1.0000     1.0000   1.0000")) << out;
+
+  const int bad = test::runCommand(test::vklabelBinary() + " eval labels '" + label.string() + "' '" +
+                                       test::dataPath("ycbv-frames/000001-color.png").string() + "'",
+                                   &out);
+  EXPECT_EQ(bad, 1) << out;
+  EXPECT_TRUE(contains(out, "000001-color.png: a label image must be a grey PNG")) << out;
+}
+
+TEST(EvalCli, PosesOfASynthSceneAgainstItself) {
+  const fs::path models = test::dataPath("ycb-models");
+  if (models.empty()) GTEST_SKIP() << "test data missing";
+  const fs::path dir = test::freshOutputDir("eval_cli_poses");
+  std::string out;
+  int rc = test::runCommand(test::vklabelBinary() + device() + " synth '" + (dir / "gt").string() + "' --models '" +
+                                models.string() + "' --frames 3 --width 80 --height 60 --objects 025_mug",
+                            &out);
+  ASSERT_EQ(rc, 0) << out;
+  const fs::path json_path = dir / "poses.json";
+  rc = test::runCommand(test::vklabelBinary() + device() + " eval poses '" + (dir / "gt").string() + "' '" +
+                            (dir / "gt").string() + "' --frames 1:3 --json '" + json_path.string() + "'",
+                        &out);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_TRUE(contains(out, "frames        1:3 (2)")) << out;
+  EXPECT_TRUE(contains(out, "objects matched by instance id: 1")) << out;
+  EXPECT_TRUE(contains(out, "025_mug                     1     1     0.000     0.000     0.000")) << out;
+  const nlohmann::json j = nlohmann::json::parse(readText(json_path));
+  ASSERT_EQ(j.at("objects").size(), 1u);
+  const auto& mug = j.at("objects")[0];
+  EXPECT_EQ(mug.at("add_m").at("max").get<double>(), 0.0);
+  ASSERT_EQ(mug.at("frames").size(), 2u);
+  EXPECT_EQ(mug.at("frames")[0].at("frame").get<int>(), 1);
+  EXPECT_EQ(j.at("vsd_taus").size(), 10u);
+
+  rc = test::runCommand(test::vklabelBinary() + device() + " eval poses '" + (dir / "gt").string() + "' '" +
+                            (dir / "gt").string() + "' --frames 2:9",
+                        &out);
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_TRUE(contains(out, "--frames 2:9 is outside the 3 frames of")) << out;
 }
