@@ -30,7 +30,8 @@ constexpr Pattern kPatterns[] = {
 std::optional<int> frameOf(const std::string& name, LabelKind kind) {
   for (const Pattern& p : kPatterns) {
     const std::string suffix = p.suffix;
-    if (p.kind != kind || name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix))
+    if (p.kind != kind || name.size() <= suffix.size() ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix))
       continue;
     const std::string digits = name.substr(0, name.size() - suffix.size());
     int n = 0;
@@ -52,7 +53,8 @@ ImageU16 readLabelImage(const std::string& path) {
   const int bit_depth = uint8_t(h[24]), color_type = uint8_t(h[25]);
   VKL_CHECK(color_type == 0 && (bit_depth == 8 || bit_depth == 16))
       << path << ": a label image must be a grey PNG of 8 or 16 bits (this one has colour type " << color_type
-      << ", bit depth " << bit_depth << "); colour label images such as LabelFusion's _color_labels.png are for viewing";
+      << ", bit depth " << bit_depth
+      << "); colour label images such as LabelFusion's _color_labels.png are for viewing";
   if (bit_depth == 16) return io::readPngU16(path);
   const ImageGray8 g = io::readPngGray8(path);
   ImageU16 out(g.width, g.height);
@@ -83,7 +85,8 @@ std::map<int, std::string> findLabelImages(const std::string& path, LabelKind ki
 LabelEvaluation evaluateLabels(const std::string& predicted, const std::string& reference, LabelKind kind) {
   const std::map<int, std::string> pred = findLabelImages(predicted, kind), ref = findLabelImages(reference, kind);
   // Two single files are one pair, whatever their names say.
-  const bool single = pred.size() == 1 && ref.size() == 1 && fs::is_regular_file(predicted) && fs::is_regular_file(reference);
+  const bool single =
+      pred.size() == 1 && ref.size() == 1 && fs::is_regular_file(predicted) && fs::is_regular_file(reference);
   LabelEvaluation result;
   std::vector<std::vector<LabelScore>> all;
   for (const auto& [frame, file] : pred) {

@@ -31,11 +31,13 @@ std::vector<Eigen::Isometry3d> framePoses(const scene::Scene& sc, const io::Fram
   for (int i = first; i < end; ++i) frame_t.push_back(log.timestamp(size_t(i)));
   for (const auto& p : traj.poses) pose_t.push_back(p.timestamp);
   std::vector<std::optional<Eigen::Isometry3d>> found(frame_t.size());
-  for (const PosePair& p : associate(frame_t, pose_t, kMaxPoseTimeOffsetS)) found[p.gt] = traj.poses[p.est].T_world_camera;
+  for (const PosePair& p : associate(frame_t, pose_t, kMaxPoseTimeOffsetS))
+    found[p.gt] = traj.poses[p.est].T_world_camera;
   std::vector<Eigen::Isometry3d> poses;
   for (size_t k = 0; k < found.size(); ++k) {
     VKL_CHECK(found[k]) << path << ": no pose within " << kMaxPoseTimeOffsetS << " s of log frame " << first + int(k)
-                        << " (t = " << frame_t[k] << " s of " << log.path() << "); limit --frames to the frames it covers";
+                        << " (t = " << frame_t[k] << " s of " << log.path()
+                        << "); limit --frames to the frames it covers";
     poses.push_back(*found[k]);
   }
   return poses;
@@ -87,7 +89,8 @@ ScenePoseEvaluation evaluateScenePoses(const gpu::Context& ctx, const ScenePoseO
   std::optional<mesh::ObjectLibrary> library;
   for (const scene::Scene* sc : {&gt_scene, &est_scene})
     if (!library && !sc->files.library.empty()) library = mesh::ObjectLibrary::load(sc->path(sc->files.library));
-  if (!library) result.warnings.push_back("neither scene has an object library: every object is scored as not symmetric");
+  if (!library)
+    result.warnings.push_back("neither scene has an object library: every object is scored as not symmetric");
 
   render::LabelRendererConfig config;
   config.intrinsics = K;
@@ -188,7 +191,8 @@ ScenePoseEvaluation evaluateScenePoses(const gpu::Context& ctx, const ScenePoseO
       if (e.mspd) summarise(errors.mspd, *e.mspd);
       for (double v : e.vsd) summarise(errors.vsd, v);
     }
-    for (ErrorSummary* s : {&errors.add, &errors.add_s, &errors.mssd, &errors.mspd, &errors.re_deg, &errors.te, &errors.vsd})
+    for (ErrorSummary* s :
+         {&errors.add, &errors.add_s, &errors.mssd, &errors.mspd, &errors.re_deg, &errors.te, &errors.vsd})
       finish(*s);
   }
   return result;

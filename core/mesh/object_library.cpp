@@ -221,7 +221,8 @@ ObjectLibrary ObjectLibrary::load(const std::string& path) {
       } else if (key == "symmetry") {
         obj.symmetry = parseSymmetry(value, at);
       } else {
-        VKL_FAIL() << at << ": unknown key '" << key << "' (expected mesh, label, class_name, symmetry, symmetry_axis, symmetry_offset, "
+        VKL_FAIL() << at << ": unknown key '" << key
+                   << "' (expected mesh, label, class_name, symmetry, symmetry_axis, symmetry_offset, "
                       "symmetry_transforms)";
       }
     }

@@ -63,8 +63,8 @@ TEST(LabelImages, FoldersPairByFrameAndScoresSum) {
   ASSERT_EQ(inst.size(), 1u);
   EXPECT_EQ(inst.begin()->first, 0);
   // Two single files are one pair, whatever their numbers.
-  const eval::LabelEvaluation one = eval::evaluateLabels((pred / "0000000002_labels.png").string(),
-                                                         (dir / "ref" / "000007-class.png").string(), eval::LabelKind::Class);
+  const eval::LabelEvaluation one = eval::evaluateLabels(
+      (pred / "0000000002_labels.png").string(), (dir / "ref" / "000007-class.png").string(), eval::LabelKind::Class);
   ASSERT_EQ(one.overall.size(), 1u);
   EXPECT_EQ(one.overall[0].iou, 1.0);
 }
@@ -84,11 +84,12 @@ TEST(LabelImages, ErrorsNameTheFile) {
   };
   expectError([&] { eval::readLabelImage((dir / "000000-label.png").string()); },
               "000000-label.png: a label image must be a grey PNG of 8 or 16 bits (this one has colour type 2");
-  expectError([&] {
-    eval::evaluateLabels((dir / "000000-class.png").string(), (dir / "000001-class.png").string(), eval::LabelKind::Class);
-  }, "000000-class.png is 3x1 but its reference");
-  expectError([&] { eval::findLabelImages((dir / "nope").string(), eval::LabelKind::Class); }, "no such label image or folder");
-  expectError([&] { eval::findLabelImages(dir.string(), eval::LabelKind::Instance); }, "no label images (NNNNNN-instance.png)");
+  const auto kClass = eval::LabelKind::Class;
+  const std::string small = (dir / "000000-class.png").string(), large = (dir / "000001-class.png").string();
+  expectError([&] { eval::evaluateLabels(small, large, kClass); }, "000000-class.png is 3x1 but its reference");
+  expectError([&] { eval::findLabelImages((dir / "nope").string(), kClass); }, "no such label image or folder");
+  expectError([&] { eval::findLabelImages(dir.string(), eval::LabelKind::Instance); },
+              "no label images (NNNNNN-instance.png)");
 }
 
 }  // namespace

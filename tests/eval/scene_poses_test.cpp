@@ -77,7 +77,10 @@ TEST_F(LabelSceneTest, EvalPosesOfAContinuousCanTurnedAboutItsAxis) {
   const double angle = 26 * 2 * M_PI / std::ceil(M_PI / 0.01);  // about 30 degrees
   const Eigen::Isometry3d turn =
       Eigen::Translation3d(centre) * Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()) * Eigen::Translation3d(-centre);
-  const fs::path turned = variant("eval-turned", [&](auto& objects) { objects[1].T_world_object = objects[1].T_world_object * turn; });
+  const auto turn_can = [&](std::vector<ObjectInstance>& objects) {
+    objects[1].T_world_object = objects[1].T_world_object * turn;
+  };
+  const fs::path turned = variant("eval-turned", turn_can);
   const scene::Scene sc = scene::loadScene(turned.string());
   const mesh::ObjectLibrary original = mesh::ObjectLibrary::load(sc.path(sc.files.library));
   mesh::ObjectLibrary lib;
@@ -102,9 +105,7 @@ TEST_F(LabelSceneTest, EvalPosesOfAContinuousCanTurnedAboutItsAxis) {
   EXPECT_EQ(find(r, "003_cracker_box").symmetry_transforms, 1u);
 
   // Without the declaration the turn is an error like any other.
-  const eval::ScenePoseEvaluation plain = evaluate(ctx(), gt, variant("eval-turned-plain", [&](auto& objects) {
-    objects[1].T_world_object = objects[1].T_world_object * turn;
-  }, false));
+  const eval::ScenePoseEvaluation plain = evaluate(ctx(), gt, variant("eval-turned-plain", turn_can, false));
   EXPECT_GT(find(plain, "005_tomato_soup_can").mssd.max, 0.01);
   EXPECT_FALSE(plain.warnings.empty()) << "no library: a warning says so";
 }
@@ -120,13 +121,14 @@ TEST_F(LabelSceneTest, EvalPosesMatchesByInstanceId) {
   EXPECT_EQ(r.missing, (std::vector<std::string>{"003_cracker_box (instance 1)", "025_mug (instance 3)"}));
   EXPECT_EQ(r.extra, (std::vector<std::string>{"025_mug (instance 9)"}));
 
-  const fs::path swapped = variant("eval-swapped", [](auto& objects) { std::swap(objects[0].instance_id, objects[1].instance_id); });
+  const fs::path swapped =
+      variant("eval-swapped", [](auto& objects) { std::swap(objects[0].instance_id, objects[1].instance_id); });
   try {
     evaluate(ctx(), scene_, swapped);
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("objects.yaml: instance 1 is '005_tomato_soup_can', but '003_cracker_box' in "), std::string::npos)
-        << e.what();
+    const std::string expected = "objects.yaml: instance 1 is '005_tomato_soup_can', but '003_cracker_box' in ";
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
   }
   const fs::path short_traj = variant("eval-short", [](auto&) {}, true, 3);
   try {

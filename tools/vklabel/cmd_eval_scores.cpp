@@ -105,8 +105,8 @@ void runLabels(const ScoreOptions& o) {
     for (const auto& f : r.frames)
       for (const eval::LabelScore& fs : f.scores)
         if (fs.label == s.label && fs.iou < worst_iou) worst = &f, worst_iou = fs.iou;
-    std::printf("  %6d %8.4f %10.4f %8.4f %12zu %12zu   %d (%.4f)\n", s.label, s.iou, s.precision, s.recall, s.predicted,
-                s.reference, worst ? worst->frame : -1, worst_iou);
+    std::printf("  %6d %8.4f %10.4f %8.4f %12zu %12zu   %d (%.4f)\n", s.label, s.iou, s.precision, s.recall,
+                s.predicted, s.reference, worst ? worst->frame : -1, worst_iou);
   }
   std::printf("  (overall: pixel counts summed over the frames; per-frame scores in --json)\n");
 
