@@ -3,7 +3,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <iomanip>
+#include <sstream>
 
 #include "core/io/files.h"
 #include "core/io/text_parse.h"
@@ -18,8 +21,35 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kMaxLabel = 65535;  // label images are uint16; 0 is background
+// Larger than any object one labels on a table: a mesh this size is in other units (mm, most likely).
+constexpr double kMaxObjectExtent_m = 5.0;
 
 std::string absoluteNormal(const fs::path& p) { return fs::absolute(p).lexically_normal().string(); }
+
+bool isMeshFile(const fs::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext == ".obj" || ext == ".ply" || ext == ".stl" || ext == ".vtp";
+}
+
+// The mesh of an object folder: textured.obj, google_16k/textured.obj (the YCB download layout),
+// else its only mesh file. Anything else is an error, so the numbering never shifts silently.
+fs::path findObjectMesh(const fs::path& folder) {
+  std::error_code ec;
+  for (const fs::path& p : {folder / "textured.obj", folder / "google_16k" / "textured.obj"})
+    if (fs::is_regular_file(p, ec)) return p;
+  std::vector<fs::path> found;
+  for (const fs::directory_entry& e : fs::directory_iterator(folder))
+    if (e.is_regular_file() && isMeshFile(e.path())) found.push_back(e.path());
+  VKL_CHECK(!found.empty()) << folder.string()
+                            << ": no textured.obj (or google_16k/textured.obj, or one .obj/.ply/.stl/.vtp file); "
+                               "add the object's mesh or move the folder out";
+  std::sort(found.begin(), found.end());
+  VKL_CHECK(found.size() == 1) << folder.string() << ": " << found.size() << " mesh files ('"
+                               << found[0].filename().string() << "', '" << found[1].filename().string()
+                               << "', ...) and no textured.obj; keep one, or add the object with vklabel library add";
+  return found[0];
+}
 
 }  // namespace
 
@@ -70,12 +100,17 @@ ObjectLibrary ObjectLibrary::load(const std::string& path) {
       } else if (key == "label") {
         VKL_CHECK(io::parseNumber(value, obj.label)) << at << ": label '" << value << "' is not an integer";
         has_label = true;
+      } else if (key == "scale") {
+        double scale = 0;
+        VKL_CHECK(io::parseNumber(value, scale) && scale > 0 && std::isfinite(scale))
+            << at << ": scale '" << value << "' is not a positive number (mesh units to metres, e.g. 0.001 for mm)";
+        obj.scale = scale;
       } else if (key == "class_name") {
         obj.class_name = value;
       } else if (key == "symmetry") {
         obj.symmetry = parseSymmetry(value, at);
       } else {
-        VKL_FAIL() << at << ": unknown key '" << key << "' (expected mesh, label, class_name, symmetry)";
+        VKL_FAIL() << at << ": unknown key '" << key << "' (expected mesh, label, scale, class_name, symmetry)";
       }
     }
     VKL_CHECK(has_mesh) << where << ": missing 'mesh'";
@@ -85,24 +120,39 @@ ObjectLibrary ObjectLibrary::load(const std::string& path) {
   return lib;
 }
 
-ObjectLibrary ObjectLibrary::fromFolder(const std::string& dir) {
+ObjectLibrary ObjectLibrary::fromFolder(const std::string& dir, std::optional<double> scale) {
   std::error_code ec;
   VKL_CHECK(fs::is_directory(dir, ec)) << dir << ": no such folder";
-  std::vector<fs::path> subdirs;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir))
-    if (e.is_directory() && e.path().filename().string().front() != '.') subdirs.push_back(e.path());
-  std::sort(subdirs.begin(), subdirs.end());
-  VKL_CHECK(!subdirs.empty()) << dir << ": no object folders (<name>/textured.obj)";
+  // name -> mesh: <name>/textured.obj (or google_16k/textured.obj), <name>/<one mesh file>, or a
+  // loose <name>.<ext>. The map keeps them in sorted name order, which fixes the labels.
+  std::map<std::string, fs::path> meshes;
+  std::vector<fs::directory_entry> entries(fs::directory_iterator(dir), fs::directory_iterator{});
+  for (const fs::directory_entry& e : entries) {
+    const std::string file = e.path().filename().string();
+    if (file.front() == '.') continue;
+    fs::path mesh;
+    std::string name = file;
+    if (e.is_directory()) {
+      mesh = findObjectMesh(e.path());
+    } else if (isMeshFile(e.path())) {
+      mesh = e.path();
+      name = e.path().stem().string();
+    } else {
+      continue;
+    }
+    VKL_CHECK(!meshes.count(name)) << dir << ": object '" << name << "' has two meshes: '" << meshes[name].string()
+                                   << "' and '" << mesh.string() << "'; keep one";
+    meshes[name] = mesh;
+  }
+  VKL_CHECK(!meshes.empty()) << dir << ": no meshes (expected <name>/textured.obj, <name>/<mesh> or <name>.obj|ply|stl|vtp)";
   ObjectLibrary lib;
   lib.source_ = dir;
-  for (const fs::path& sub : subdirs) {
-    fs::path mesh = sub / "textured.obj";
-    if (!fs::exists(mesh, ec)) mesh = sub / "google_16k" / "textured.obj";
-    VKL_CHECK(fs::exists(mesh, ec)) << sub.string() << ": no textured.obj (or google_16k/textured.obj)";
+  for (const auto& [name, mesh] : meshes) {
     ObjectClass obj;
-    obj.name = sub.filename().string();
+    obj.name = name;
     obj.mesh_path = absoluteNormal(mesh);
     obj.label = int(lib.size()) + 1;
+    obj.scale = scale;
     lib.add(std::move(obj), dir);
   }
   return lib;
@@ -147,7 +197,7 @@ const ObjectClass& ObjectLibrary::get(std::string_view name) const {
 void ObjectLibrary::save(const std::string& path) const {
   const fs::path dir = fs::path(absoluteNormal(path)).parent_path();
   YAML::Emitter out;
-  out << YAML::Comment("vklabel object library: LabelFusion object_data.yaml + class_name, symmetry");
+  out << YAML::Comment("vklabel object library: LabelFusion object_data.yaml + scale, class_name, symmetry");
   out << YAML::BeginMap;
   for (const ObjectClass& o : objects_) {
     // Relative paths keep the library valid when its folder moves with the meshes.
@@ -155,6 +205,7 @@ void ObjectLibrary::save(const std::string& path) const {
     out << YAML::Key << o.name << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "mesh" << YAML::Value << (rel.empty() ? o.mesh_path : rel.generic_string());
     out << YAML::Key << "label" << YAML::Value << o.label;
+    if (o.scale) out << YAML::Key << "scale" << YAML::Value << *o.scale;
     if (o.class_name != o.name) out << YAML::Key << "class_name" << YAML::Value << o.class_name;
     if (o.symmetry != Symmetry::None) out << YAML::Key << "symmetry" << YAML::Value << symmetryName(o.symmetry);
     out << YAML::EndMap;
@@ -163,6 +214,25 @@ void ObjectLibrary::save(const std::string& path) const {
   VKL_CHECK(out.good()) << path << ": cannot write the library: " << out.GetLastError();
   const std::string text = std::string(out.c_str()) + "\n";
   io::writeFileAtomic(path, text.data(), text.size());
+}
+
+Mesh loadObjectMesh(const ObjectClass& object, std::vector<std::string>* warnings) {
+  Mesh mesh = loadMesh(object.mesh_path, warnings);
+  if (object.scale) {
+    // A uniform positive scale keeps unit normals and the winding.
+    for (Eigen::Vector3f& p : mesh.positions) p = (p.cast<double>() * *object.scale).cast<float>();
+  } else {
+    const Eigen::Vector3f extent = bounds(mesh).extent();
+    VKL_CHECK(extent.maxCoeff() <= kMaxObjectExtent_m)
+        << "object '" << object.name << "': mesh '" << object.mesh_path << "' is " << extent.x() << " x "
+        << extent.y() << " x " << extent.z() << " m, too large for an object in metres; if the mesh is in "
+        << "millimetres add 'scale: 0.001' to its library entry (vklabel library add LIB " << object.name
+        << " MESH --scale 0.001 --label " << object.label << ")";
+  }
+  mesh.name = object.name;
+  if (warnings)
+    if (auto w = unitWarning(mesh)) warnings->push_back("object '" + object.name + "': " + *w);
+  return mesh;
 }
 
 std::shared_ptr<const Mesh> MeshCache::get(const std::string& path, std::vector<std::string>* warnings) {
@@ -174,6 +244,18 @@ std::shared_ptr<const Mesh> MeshCache::get(const std::string& path, std::vector<
   if (auto w = unitWarning(*mesh)) local.push_back(path + ": " + *w);
   if (warnings) warnings->insert(warnings->end(), local.begin(), local.end());
   meshes_.emplace(key, mesh);
+  return mesh;
+}
+
+std::shared_ptr<const Mesh> MeshCache::get(const ObjectClass& object, std::vector<std::string>* warnings) {
+  // The scale is part of the key: one file may serve entries in different units.
+  std::ostringstream key;
+  key << absoluteNormal(object.mesh_path) << (object.scale ? " scale " : "") << std::setprecision(17)
+      << object.scale.value_or(0);
+  std::lock_guard lock(mutex_);
+  if (const auto it = meshes_.find(key.str()); it != meshes_.end()) return it->second;
+  auto mesh = std::make_shared<const Mesh>(loadObjectMesh(object, warnings));
+  meshes_.emplace(key.str(), mesh);
   return mesh;
 }
 

@@ -1,10 +1,11 @@
 #pragma once
 // The object library: which mesh and label each object class has. The file is LabelFusion's
-// object_data.yaml (a map `name: {mesh: path, label: int}`) plus our optional `class_name` and
-// `symmetry`; see docs/meshes.md.
+// object_data.yaml (a map `name: {mesh: path, label: int}`) plus our optional `scale`,
+// `class_name` and `symmetry`; see docs/meshes.md.
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,11 +27,12 @@ class ObjectLibrary {
   // Reads a library file; mesh paths resolve relative to its folder and must exist (the meshes
   // themselves are loaded later, by MeshCache). Labels must be unique and in 1..65535.
   static ObjectLibrary load(const std::string& path);
-  // One object per subfolder <dir>/<name>/ holding textured.obj (or google_16k/textured.obj, the
-  // YCB download layout), labelled 1..N in sorted name order: for the 21 YCB-Video objects that
-  // is exactly the YCB-Video class numbering. A subfolder without such a mesh is an error, so
-  // the numbering never shifts silently; hidden folders are skipped.
-  static ObjectLibrary fromFolder(const std::string& dir);
+  // One object per mesh in `dir`, labelled 1..N in sorted name order: a subfolder <name>/ holding
+  // textured.obj, google_16k/textured.obj (the YCB download layout) or exactly one mesh file, or a
+  // loose <name>.obj|ply|stl|vtp. For the 21 YCB-Video objects that is exactly the YCB-Video class
+  // numbering. A subfolder without a mesh is an error, so the numbering never shifts silently;
+  // hidden entries and other files are skipped. `scale` is set on every entry.
+  static ObjectLibrary fromFolder(const std::string& dir, std::optional<double> scale = std::nullopt);
 
   // Writes the library; mesh paths are written relative to the new file's folder.
   void save(const std::string& path) const;
@@ -56,15 +58,20 @@ class ObjectLibrary {
   std::string source_ = "object library";
 };
 
+// A library object's mesh in metres: loadMesh, then the entry's scale. Without a scale, a mesh
+// more than 5 m across is refused with a message that names the object and suggests
+// 'scale: 0.001' (a millimetre mesh would otherwise fail much later, in sampling or rendering).
+// Mesh::name is the object name; loader and unit warnings go to *warnings.
+Mesh loadObjectMesh(const ObjectClass& object, std::vector<std::string>* warnings = nullptr);
+
 // Loads each mesh file once and hands out shared read-only copies. Thread-safe.
 class MeshCache {
  public:
   // The mesh at `path` (loadMesh). On the first load only, loader warnings and the unit warning
   // are appended to *warnings; later calls return the cached mesh silently.
   std::shared_ptr<const Mesh> get(const std::string& path, std::vector<std::string>* warnings = nullptr);
-  std::shared_ptr<const Mesh> get(const ObjectClass& object, std::vector<std::string>* warnings = nullptr) {
-    return get(object.mesh_path, warnings);
-  }
+  // A library object's mesh in metres (loadObjectMesh), once per file and scale.
+  std::shared_ptr<const Mesh> get(const ObjectClass& object, std::vector<std::string>* warnings = nullptr);
   size_t size() const;
 
  private:

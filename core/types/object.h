@@ -13,6 +13,9 @@ enum class Symmetry { None, Discrete, Continuous };
 struct ObjectClass {
   std::string name;        // library key, e.g. "003_cracker_box"
   std::string mesh_path;   // absolute, resolved relative to the library file
+  // Mesh file units to metres ('scale' key, e.g. 0.001 for millimetres), applied on load; none =
+  // the file is metres, and a mesh too large for that is refused (mesh::loadObjectMesh).
+  std::optional<double> scale;
   int label = 0;           // class id written to label images (1..65535; 0 = background)
   std::string class_name;  // human-readable class, defaults to name
   Symmetry symmetry = Symmetry::None;
