@@ -71,7 +71,8 @@ Mesh loadMesh(const std::string& path, std::vector<std::string>* warnings) {
   if (ext == ".obj") mesh = detail::parseObj(path, w);
   else if (ext == ".ply") mesh = detail::parsePly(path);
   else if (ext == ".stl") mesh = detail::parseStl(path);
-  else VKL_FAIL() << path << ": unsupported mesh format '" << ext << "' (expected .obj, .ply or .stl)";
+  else if (ext == ".vtp") mesh = detail::parseVtp(path);
+  else VKL_FAIL() << path << ": unsupported mesh format '" << ext << "' (expected .obj, .ply, .stl or .vtp)";
   VKL_CHECK(!mesh.triangles.empty()) << path << ": mesh has no triangles";
   mesh.name = fs::path(path).stem().string();
   finishNormals(mesh);

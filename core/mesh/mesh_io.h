@@ -1,6 +1,6 @@
 #pragma once
-// Mesh files: OBJ (+ MTL and texture), PLY (ascii / binary, either endianness) and STL (ascii /
-// binary), all in metres. Loaders never print: non-fatal problems (a missing texture, a material
+// Mesh files: OBJ (+ MTL and texture), PLY (ascii / binary, either endianness), STL (ascii /
+// binary) and VTK XML PolyData (.vtp: ascii, base64, appended, zlib), all in metres. Loaders never print: non-fatal problems (a missing texture, a material
 // that cannot be kept) are appended to *warnings for the caller to show. Bad input throws
 // vklabel::Error naming the file and the line or element. See docs/meshes.md.
 #include <string>
@@ -10,7 +10,7 @@
 
 namespace vklabel::mesh {
 
-// Loads .obj, .ply or .stl by extension (case-insensitive). The result always has unit
+// Loads .obj, .ply, .stl or .vtp by extension (case-insensitive). The result always has unit
 // per-vertex normals (area-weighted from the triangles where the file has none) and at least one
 // triangle ("x.obj: mesh has no triangles" otherwise). Mesh::name is the file stem.
 Mesh loadMesh(const std::string& path, std::vector<std::string>* warnings = nullptr);

@@ -15,6 +15,7 @@ namespace vklabel::mesh::detail {
 Mesh parseObj(const std::string& path, std::vector<std::string>& warnings);
 Mesh parsePly(const std::string& path);
 Mesh parseStl(const std::string& path);
+Mesh parseVtp(const std::string& path);
 
 // Area-weighted vertex normals (geometry.cpp), shared by computeVertexNormals and loadMesh.
 std::vector<Eigen::Vector3f> areaWeightedNormals(const Mesh& mesh);
