@@ -216,6 +216,12 @@ void ObjectLibrary::save(const std::string& path) const {
   io::writeFileAtomic(path, text.data(), text.size());
 }
 
+std::string libraryFile(const std::string& file_or_folder) {
+  std::error_code ec;
+  return fs::is_directory(file_or_folder, ec) ? (fs::path(file_or_folder) / "object_data.yaml").string()
+                                              : file_or_folder;
+}
+
 Mesh loadObjectMesh(const ObjectClass& object, std::vector<std::string>* warnings) {
   Mesh mesh = loadMesh(object.mesh_path, warnings);
   if (object.scale) {
@@ -226,8 +232,8 @@ Mesh loadObjectMesh(const ObjectClass& object, std::vector<std::string>* warning
     VKL_CHECK(extent.maxCoeff() <= kMaxObjectExtent_m)
         << "object '" << object.name << "': mesh '" << object.mesh_path << "' is " << extent.x() << " x "
         << extent.y() << " x " << extent.z() << " m, too large for an object in metres; if the mesh is in "
-        << "millimetres add 'scale: 0.001' to its library entry (vklabel library add LIB " << object.name
-        << " MESH --scale 0.001 --label " << object.label << ")";
+        << "millimetres, give its library entry 'scale: 0.001' (or make the library with "
+        << "'vklabel library init|add ... --scale 0.001')";
   }
   mesh.name = object.name;
   if (warnings)

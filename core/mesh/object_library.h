@@ -58,6 +58,9 @@ class ObjectLibrary {
   std::string source_ = "object library";
 };
 
+// A library named on a command line: the YAML file itself, or a folder holding object_data.yaml.
+std::string libraryFile(const std::string& file_or_folder);
+
 // A library object's mesh in metres: loadMesh, then the entry's scale. Without a scale, a mesh
 // more than 5 m across is refused with a message that names the object and suggests
 // 'scale: 0.001' (a millimetre mesh would otherwise fail much later, in sampling or rendering).

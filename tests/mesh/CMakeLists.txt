@@ -1,4 +1,4 @@
-# mesh tests: every loader format, real YCB meshes, the PLY writer, geometry, sampling, the object library.
+# mesh tests: every loader format (.vtp in every encoding), real YCB meshes, the PLY writer, geometry, sampling, the object library.
 vklabel_add_test(vklabel_mesh_tests
-  SOURCES mesh_io_test.cpp geometry_test.cpp object_library_test.cpp
-  LIBS vklabel::mesh vklabel::io nlohmann_json::nlohmann_json)
+  SOURCES mesh_io_test.cpp geometry_test.cpp object_library_test.cpp library_units_test.cpp vtp_test.cpp
+  LIBS vklabel::mesh vklabel::io nlohmann_json::nlohmann_json ZLIB::ZLIB)
