@@ -13,9 +13,7 @@ namespace fs = std::filesystem;
 
 Document::Document(const std::string& scene_folder, const align::SceneCloudOptions& cloud_options)
     : scene_(scene::loadScene(scene_folder)) {
-  VKL_CHECK(!scene_.files.library.empty())
-      << scene_.folder << "/scene.yaml: no 'library' (object_data.yaml) to take meshes and class ids from";
-  library_ = mesh::ObjectLibrary::load(scene_.path(scene_.files.library));
+  library_ = mesh::ObjectLibrary::load(scene::libraryPath(scene_));
   std::string source;
   cloud_ = align::loadSceneCloud(scene_, cloud_options, &source);
   std::fprintf(stderr, "vklabel-annotate: scene cloud from %s\n", source.c_str());
@@ -34,10 +32,14 @@ const ObjectInstance* Document::object(int instance_id) const {
 const align::ModelCloud& Document::model(const std::string& name) {
   auto it = models_.find(name);
   if (it != models_.end()) return it->second;
+  return models_.emplace(name, align::makeModelCloud(*mesh(name))).first->second;
+}
+
+std::shared_ptr<const Mesh> Document::mesh(const std::string& name) {
   std::vector<std::string> warnings;
-  const auto mesh = meshes_.get(library_.get(name), &warnings);
+  auto m = meshes_.get(library_.get(name), &warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "vklabel-annotate: warning: %s\n", w.c_str());
-  return models_.emplace(name, align::makeModelCloud(*mesh)).first->second;
+  return m;
 }
 
 void Document::setTable(const Eigen::Isometry3d& T_world_table) {

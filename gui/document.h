@@ -34,9 +34,9 @@ class Document {
   const std::vector<ObjectInstance>& objects() const { return objects_; }
   const ObjectInstance* object(int instance_id) const;  // nullptr when not placed
 
-  // Model clouds by library name and meshes by path, each loaded once.
+  // Model clouds and meshes (in metres: the library's scale applied) by library name, each loaded once.
   const align::ModelCloud& model(const std::string& name);
-  mesh::MeshCache& meshes() { return meshes_; }
+  std::shared_ptr<const Mesh> mesh(const std::string& name);
 
   // --- edits: each saved at once and one undo step ---
   void setTable(const Eigen::Isometry3d& T_world_table);

@@ -33,9 +33,9 @@ void LabelReview::render() {
   const Frame frame = log_->read(size_t(frame_));
   std::vector<render::RenderItem> items;
   for (const auto& o : document_.objects()) {
-    auto it = label_mesh_ids_.find(o.mesh_path);
+    auto it = label_mesh_ids_.find(o.object);
     if (it == label_mesh_ids_.end())
-      it = label_mesh_ids_.emplace(o.mesh_path, labels_->addMesh(*document_.meshes().get(o.mesh_path))).first;
+      it = label_mesh_ids_.emplace(o.object, labels_->addMesh(*document_.mesh(o.object))).first;
     items.push_back({it->second, o.T_world_object, uint16_t(o.class_id),
                      uint16_t(o.instance_id)});
   }

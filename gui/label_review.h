@@ -31,7 +31,7 @@ class LabelReview {
   int frame_ = 0;
   std::unique_ptr<io::FrameSource> log_;
   std::unique_ptr<render::LabelRenderer> labels_;
-  std::map<std::string, uint32_t> label_mesh_ids_;  // by mesh path, in labels_
+  std::map<std::string, uint32_t> label_mesh_ids_;  // by object name, in labels_
   std::unique_ptr<gpu::Image2D> image_;
 };
 

@@ -162,11 +162,11 @@ void Views::cycleColorMode() {
   }
 }
 
-uint32_t Views::meshId(const std::string& mesh_path) {
-  auto it = mesh_ids_.find(mesh_path);
+uint32_t Views::meshId(const std::string& object_name) {
+  auto it = mesh_ids_.find(object_name);
   if (it != mesh_ids_.end()) return it->second;
-  const uint32_t id = scene_gpu_->addMesh(*document_.meshes().get(mesh_path));
-  mesh_ids_[mesh_path] = id;
+  const uint32_t id = scene_gpu_->addMesh(*document_.mesh(object_name));
+  mesh_ids_[object_name] = id;
   return id;
 }
 
@@ -182,14 +182,14 @@ ViewContent Views::mapContent() {
   for (const auto& o : document_.objects()) {
     const bool selected = o.instance_id == tools_.selected();
     const Eigen::Isometry3d moving = selected && !proposal ? motion : Eigen::Isometry3d::Identity();
-    c.meshes.push_back({meshId(o.mesh_path), moving * o.T_world_object,
+    c.meshes.push_back({meshId(o.object), moving * o.T_world_object,
                         objectColor(o.instance_id, selected ? 0.5f : 1.0f)});
   }
   const auto& T_world_table = document_.scene().T_world_table;
   if (T_world_table && tools_.tool() == Tool::Table)
     c.meshes.push_back({table_mesh_, *T_world_table, {0.2f, 0.6f, 1.0f, 0.35f}});
   if (proposal)
-    c.meshes.push_back({meshId(document_.library().get(tools_.chosenObject()).mesh_path),
+    c.meshes.push_back({meshId(tools_.chosenObject()),
                         motion * proposal->fit.T_world_object,
                         proposal->fit.quality.passed ? Eigen::Vector4f(0.2f, 1.0f, 0.3f, 0.55f)
                                                      : Eigen::Vector4f(1.0f, 0.4f, 0.2f, 0.55f)});
@@ -202,7 +202,7 @@ ViewContent Views::mapContent() {
 ViewContent Views::meshContent() {
   ViewContent c;
   c.show_map = false;
-  c.meshes.push_back({meshId(document_.library().get(tools_.chosenObject()).mesh_path), Eigen::Isometry3d::Identity(),
+  c.meshes.push_back({meshId(tools_.chosenObject()), Eigen::Isometry3d::Identity(),
                       {0.75f, 0.75f, 0.7f, 1.0f}});
   c.markers.push_back({tools_.modelClicks(), {1.0f, 0.9f, 0.1f}, 6.0f});
   return c;

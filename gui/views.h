@@ -69,7 +69,7 @@ class Views {
 
  private:
   void relayout();
-  uint32_t meshId(const std::string& mesh_path);
+  uint32_t meshId(const std::string& object_name);
   ViewContent mapContent();
   ViewContent meshContent();
 
@@ -80,7 +80,7 @@ class Views {
   StatusLine& status_;
   float stable_confidence_;
   std::unique_ptr<SceneGpu> scene_gpu_;
-  std::map<std::string, uint32_t> mesh_ids_;  // by mesh path, in scene_gpu_
+  std::map<std::string, uint32_t> mesh_ids_;  // by object name, in scene_gpu_
   uint32_t table_mesh_ = 0;
   std::unique_ptr<ViewRenderer> map_view_, mesh_view_;
   OrbitCamera map_camera_, mesh_camera_;

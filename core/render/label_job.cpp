@@ -115,6 +115,7 @@ LoadedScene load(const LabelJobOptions& o, const LabelJobObserver& observer) {
     const auto& p = placed[k];
     const std::string where = objects_path + ": object " + std::to_string(k + 1) + " ('" + p.object + "')";
     std::string class_name = p.object;
+    ObjectClass entry{.name = p.object, .mesh_path = p.mesh_path};  // the placed mesh, in the library's units
     if (library) {
       const ObjectClass* c = library->find(p.object);
       if (!c) {
@@ -126,11 +127,12 @@ LoadedScene load(const LabelJobOptions& o, const LabelJobObserver& observer) {
           << where << ": class_id " << p.class_id << " but the object library " << library->source()
           << " labels it " << c->label;
       class_name = c->class_name.empty() ? c->name : c->class_name;
+      entry.scale = c->scale;
     }
     std::vector<std::string> warnings;
     std::shared_ptr<const Mesh> m;
     try {
-      m = cache.get(p.mesh_path, &warnings);
+      m = cache.get(entry, &warnings);
     } catch (const Error& e) {
       VKL_FAIL() << where << ": mesh cannot be loaded: " << e.what();
     }

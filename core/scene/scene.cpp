@@ -19,6 +19,14 @@ std::string Scene::path(const std::string& relative) const {
   return (p.is_absolute() ? p : fs::path(folder) / p).lexically_normal().string();
 }
 
+std::string libraryPath(const Scene& s) {
+  VKL_CHECK(!s.files.library.empty())
+      << s.folder << "/scene.yaml: no 'library' (object_data.yaml) to take meshes and class ids from; set one with "
+      << "'vklabel library use " << s.folder << " LIB', make one with 'vklabel library init LIB --meshes DIR --scene "
+      << s.folder << "', or fuse with 'vklabel fuse LOG -o " << s.folder << " --library LIB'";
+  return s.path(s.files.library);
+}
+
 namespace {
 
 YAML::Node loadYaml(const std::string& path) {

@@ -35,6 +35,10 @@ struct Scene {
   std::string path(const std::string& relative) const;  // resolves against the folder
 };
 
+// The object library file of the scene (absolute). Throws, naming the commands that set one
+// (`vklabel library use`, `library init --scene`, `fuse --library`), when scene.yaml has none.
+std::string libraryPath(const Scene& scene);
+
 // Reads scene.yaml (errors name the file and key). Paths inside are relative to the folder.
 Scene loadScene(const std::string& folder);
 // Creates the folder if needed and writes scene.yaml atomically.

@@ -94,14 +94,12 @@ align::SceneCloud loadCloud(const scene::Scene& s, CloudArgs a) {
 }
 
 mesh::ObjectLibrary loadLibrary(const scene::Scene& s) {
-  VKL_CHECK(!s.files.library.empty())
-      << s.folder << "/scene.yaml: no 'library' (object_data.yaml) to take meshes and class ids from";
-  return mesh::ObjectLibrary::load(s.path(s.files.library));
+  return mesh::ObjectLibrary::load(scene::libraryPath(s));
 }
 
 align::ModelCloud loadModel(const ObjectClass& object) {
   std::vector<std::string> warnings;
-  const Mesh m = mesh::loadMesh(object.mesh_path, &warnings);
+  const Mesh m = mesh::loadObjectMesh(object, &warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "vklabel align: warning: %s\n", w.c_str());
   return align::makeModelCloud(m);
 }
