@@ -22,5 +22,6 @@ void registerSynth(CLI::App& app, const GlobalOptions& global);
 void registerRender(CLI::App& app, const GlobalOptions& global);
 void registerFuse(CLI::App& app, const GlobalOptions& global);
 void registerAlign(CLI::App& app, const GlobalOptions& global);
+void registerLibrary(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace vklabel::cli

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   registerRender(app, global);
   registerFuse(app, global);
   registerAlign(app, global);
+  registerLibrary(app, global);
   registerBench(app, global);
 
   try {
