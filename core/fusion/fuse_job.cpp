@@ -37,13 +37,14 @@ std::string csvLine(const FrameResult& r) {
   return line;
 }
 
-// scene.yaml: an existing one keeps what later stages wrote; the log and trajectory are set.
-void updateScene(const fs::path& dir, const std::string& log) {
+// scene.yaml: an existing one keeps what later stages wrote; the log, trajectory and library are set.
+void updateScene(const fs::path& dir, const std::string& log, const std::string& library) {
   scene::Scene s;
   if (fs::exists(dir / "scene.yaml")) s = scene::loadScene(dir.string());
   s.folder = fs::absolute(dir).lexically_normal().string();
   s.files.log = fs::absolute(log).lexically_normal().string();
   s.files.trajectory = "trajectory.txt";
+  if (!library.empty()) s.files.library = fs::absolute(library).lexically_normal().string();
   scene::saveScene(s);
 }
 
@@ -63,6 +64,8 @@ std::function<Frame(Frame)> downsampler(int downsample) {
 
 FuseResult fuseLog(const gpu::Context& ctx, const FuseJobOptions& o, FuseObserver* observer) {
   auto log = io::openLog(o.log, o.log_options);
+  VKL_CHECK(o.library.empty() || fs::is_regular_file(o.library))
+      << o.library << ": object library not found (make one with 'vklabel library init')";
   FuseResult result;
   result.K = fusedIntrinsics(*log, o.downsample);
   FusionEngine engine(ctx, result.K, o.config);
@@ -99,7 +102,7 @@ FuseResult fuseLog(const gpu::Context& ctx, const FuseJobOptions& o, FuseObserve
   const SurfelMap map = engine.downloadMap();
   writeSurfelPly((dir / "map.ply").string(), map);
   result.surfels = map.surfels.size();
-  updateScene(dir, o.log);
+  updateScene(dir, o.log, o.library);
   return result;
 }
 

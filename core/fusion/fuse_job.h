@@ -6,7 +6,7 @@
 //                   keep the last pose (and are marked lost in fusion_log.csv)
 //   map.ply         the surfels (writeSurfelPly)
 //   fusion_log.csv  per frame: status, ICP quality, surfels, stage wall times, loop events
-//   scene.yaml      created, or updated with the log and the trajectory
+//   scene.yaml      created, or updated with the log, the trajectory and the library (if given)
 // Progress and stopping go through a FuseObserver.
 #include <cstddef>
 #include <functional>
@@ -25,6 +25,7 @@ struct FuseJobOptions {
   std::string log;  // any format io::openLog reads
   io::LogOptions log_options;
   std::string scene;   // the scene folder, created if missing
+  std::string library; // object_data.yaml to record in scene.yaml; empty keeps the scene's
   int start = 0;       // the first frame
   int frames = -1;     // how many; negative: to the end of the log
   int downsample = 1;  // fuse at 1/N resolution (io::downsampleFrame)

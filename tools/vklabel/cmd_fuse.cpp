@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "core/fusion/fuse_job.h"
+#include "core/mesh/object_library.h"
 #include "tools/vklabel/commands.h"
 #include "tools/vklabel/fuse_options.h"
 #include "tools/vklabel/gpu_options.h"
@@ -61,12 +62,16 @@ class TerminalProgress final : public fusion::FuseObserver {
 };
 
 void fuse(const GlobalOptions& global, const FuseOptions& o) {
+  // Checked before fusing, which takes minutes: a bad library fails now.
+  const std::string library = o.library.empty() ? "" : mesh::libraryFile(o.library);
+  if (!library.empty()) mesh::ObjectLibrary::load(library);
   gpu::Context ctx(contextOptions(global));
   TerminalProgress progress(o, ctx);
   const fusion::FuseResult r = fusion::fuseLog(ctx,
                                                {.log = o.log,
                                                 .log_options = o.log_options,
                                                 .scene = o.scene,
+                                                .library = library,
                                                 .start = o.start,
                                                 .frames = o.frames,
                                                 .downsample = o.downsample,
@@ -76,6 +81,7 @@ void fuse(const GlobalOptions& global, const FuseOptions& o) {
   if (r.stopped) std::fprintf(stderr, "vklabel fuse: interrupted: saved the %zu frames fused so far\n", r.frames);
   std::printf("fused %zu frames (%d lost, %d loop closures) into %s: trajectory.txt, map.ply (%zu surfels), "
               "fusion_log.csv\n", r.frames, r.lost, r.loops, o.scene.c_str(), r.surfels);
+  if (!library.empty()) std::printf("scene.yaml: library %s\n", library.c_str());
 }
 
 }  // namespace
@@ -91,6 +97,9 @@ void registerFuse(CLI::App& app, const GlobalOptions& global) {
       "the map and the trajectory; trajectory.txt is the corrected one. Ctrl-C saves what exists.");
   sub->add_option("log", o->log, "RGB-D log (any format `vklabel info` reads)")->required();
   sub->add_option("-o,--out", o->scene, "Scene folder to write")->required();
+  sub->add_option("--library", o->library,
+                  "Object library (object_data.yaml or its folder; see 'vklabel library') to record in scene.yaml, "
+                  "so 'align' can run next; default: keep the scene's");
   addFusionOptions(sub, *o);
   sub->callback([&global, o] { fuse(global, *o); });
 }

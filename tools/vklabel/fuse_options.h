@@ -11,6 +11,7 @@ namespace vklabel::cli {
 
 struct FuseOptions {
   std::string log, scene;
+  std::string library;  // fuse --library: object_data.yaml recorded in scene.yaml
   io::LogOptions log_options;
   int start = 0, frames = -1;
   uint32_t capacity = 4000000;
