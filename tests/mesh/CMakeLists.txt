@@ -2,7 +2,7 @@
 vklabel_add_test(vklabel_mesh_tests
   SOURCES mesh_io_test.cpp geometry_test.cpp object_library_test.cpp library_units_test.cpp vtp_test.cpp
   LIBS vklabel::mesh vklabel::io nlohmann_json::nlohmann_json ZLIB::ZLIB)
-# `vklabel library` and `fuse --library`, run as commands.
+# `vklabel library`, `fuse --library` and render with a scaled library, run as commands.
 vklabel_add_test(vklabel_mesh_cli_tests NEEDS_CLI
   SOURCES library_cli_test.cpp
-  LIBS vklabel::mesh vklabel::scene)
+  LIBS vklabel::mesh vklabel::scene nlohmann_json::nlohmann_json)

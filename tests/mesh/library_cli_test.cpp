@@ -5,7 +5,9 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
+#include "core/mesh/mesh_io.h"
 #include "core/mesh/object_library.h"
 #include "core/scene/scene.h"
 #include "tests/mesh/mesh_test_util.h"
@@ -125,6 +127,49 @@ TEST(LibraryCli, FuseRecordsTheLibrary) {
   expectHas(run(fuse + q(dir / "lib"), 0), "scene.yaml: library");
   EXPECT_TRUE(fs::equivalent(scene::libraryPath(scene::loadScene((dir / "scene").string())),
                              dir / "lib" / "object_data.yaml"));
+}
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The label job sees the library's scale: a millimetre copy of a mesh with `scale: 0.001` renders
+// the same masks and BOP models_info as the metre copy, and without the key it is refused.
+TEST(LibraryCli, RenderAppliesTheScale) {
+  const fs::path models = test::dataPath("ycb-models");
+  if (models.empty()) GTEST_SKIP() << "ycb-models not in the test data";
+  const fs::path dir = test::freshOutputDir("mesh_library_cli_render"), s = dir / "s";
+  const char* dev = std::getenv("VKLABEL_TEST_DEVICE");
+  const std::string device = "--device '" + std::string(dev ? dev : "llvmpipe") + "' ";
+  run(device + "synth " + q(s) + " --models " + q(models) +
+          " --objects 003_cracker_box --frames 1 --width 64 --height 48 --no-noise", 0);
+  const Mesh box = mesh::loadMesh((models / "003_cracker_box" / "textured.obj").string());
+  mesh::writePly((dir / "box_m.ply").string(), box);
+  mesh::writePly((dir / "box_mm.ply").string(), box, 1000.0);
+  std::vector<ObjectInstance> objects = scene::loadObjects((s / "objects.yaml").string());
+  ASSERT_EQ(objects.size(), 1u);
+  const auto render = [&](const std::string& mesh, const std::string& scale, const std::string& out, int rc) {
+    test::writeFile(s / "object_data.yaml", "003_cracker_box:\n  mesh: " + (dir / mesh).string() + "\n  label: " +
+                                                std::to_string(objects[0].class_id) + "\n" + scale);
+    objects[0].mesh_path = (dir / mesh).string();
+    scene::saveObjects((s / "objects.yaml").string(), objects);
+    return run(device + "render " + q(s) + " --format bop --out " + q(dir / out), rc);
+  };
+  render("box_m.ply", "", "metres", 0);
+  render("box_mm.ply", "  scale: 0.001\n", "mm", 0);
+  const std::string mask = "bop/train/000000/mask/000000_000000.png";
+  ASSERT_TRUE(fs::exists(dir / "metres" / mask));
+  EXPECT_EQ(readFile(dir / "metres" / mask), readFile(dir / "mm" / mask));
+  const auto diameter = [&](const char* out) {
+    const auto info = nlohmann::json::parse(readFile(dir / out / "bop/models/models_info.json"));
+    return info.begin().value()["diameter"].get<double>();
+  };
+  EXPECT_GT(diameter("metres"), 100.0);  // millimetres in BOP
+  EXPECT_NEAR(diameter("mm"), diameter("metres"), 1e-3);
+  const std::string out = render("box_mm.ply", "", "refused", 1);
+  expectHas(out, "object '003_cracker_box'");
+  expectHas(out, "'scale: 0.001'");
 }
 
 }  // namespace
