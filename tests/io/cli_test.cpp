@@ -118,5 +118,31 @@ TEST(CliErrors, OneLineMessages) {
   EXPECT_FALSE(fs::exists(dir / "o.klg"));
 }
 
+TEST(CliHelp, ShowsDefaults) {
+  const std::string bin = vklabelBinary();
+  std::string out;
+  ASSERT_EQ(runCommand(bin + " fuse --help", &out), 0) << out;
+  expectContains(out, {"--start INT:NONNEGATIVE=0", "--capacity UINT:UINT in [1 - 67108863]=4000000",
+                       "--depth-cutoff FLOAT:POSITIVE=3", "--downsample INT:INT in [1 - 8]=1"});
+  // A sentinel (-1 = all frames, an empty list) shows as the words the help gives, not as a value.
+  EXPECT_EQ(out.find("=-1"), std::string::npos) << out;
+  EXPECT_EQ(out.find("=[]"), std::string::npos) << out;
+  ASSERT_EQ(runCommand(bin + " render --help", &out), 0) << out;
+  expectContains(out, {"--delta FLOAT:NONNEGATIVE=0.015", "--batch UINT:INT in [1 - 256]=8"});
+  ASSERT_EQ(runCommand(bin + " align S 3point --help", &out), 0) << out;
+  expectContains(out, {"--crop FLOAT:POSITIVE=0.01", "--voxel FLOAT:POSITIVE=0.003"});
+  ASSERT_EQ(runCommand(bin + " bench fuse --help", &out), 0) << out;
+  expectContains(out, {"--interleave INT:NONNEGATIVE=25", "--frame-reader TEXT:{auto,thread,inline}=auto"});
+}
+
+TEST(CliErrors, UnknownCommandsAreNamed) {
+  const std::string bin = vklabelBinary();
+  expectOneLineError(bin + " fuze", {"unknown command 'fuze'; did you mean 'fuse'?"});
+  expectOneLineError(bin + " align S tabel", {"unknown align command 'tabel'; did you mean 'table'?"});
+  expectOneLineError(bin + " bench rendr", {"unknown bench command 'rendr'; did you mean 'render'?"});
+  expectOneLineError(bin + " xyzzy", {"unknown command 'xyzzy'; commands: devices, info,", "(vklabel --help)"});
+  expectOneLineError(bin + " align S", {"vklabel align needs a command: table, 3point", "(vklabel align --help)"});
+}
+
 }  // namespace
 }  // namespace vklabel::test
