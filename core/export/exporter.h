@@ -47,7 +47,8 @@ struct ExportScene {
   Intrinsics intrinsics;
   std::vector<ObjectInstance> objects;  // in render order
   std::vector<ExportClass> classes;  // sorted by id
-  // T_world_camera of every log frame, in log order, stamped with the log's timestamps.
+  // T_world_camera of every log frame that has a pose (all of them, or the range fused), in log
+  // order, stamped with the log's timestamps.
   Trajectory trajectory;
   std::vector<Format> formats;  // the formats to write (COCO points at another's images)
   // Digest of everything the labels depend on. A format folder holding frames made from other

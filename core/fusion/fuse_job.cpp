@@ -62,13 +62,18 @@ std::function<Frame(Frame)> downsampler(int downsample) {
 }
 
 FuseResult fuseLog(const gpu::Context& ctx, const FuseJobOptions& o, FuseObserver* observer) {
+  VKL_CHECK(o.start >= 0) << "--start " << o.start << ": expected a frame number >= 0";
+  VKL_CHECK(o.frames > 0 || o.frames == -1)
+      << "--frames " << o.frames << ": expected a positive number of frames (leave it out for the whole log)";
   auto log = io::openLog(o.log, o.log_options);
+  if (observer) observer->logOpened(*log);
   FuseResult result;
   result.K = fusedIntrinsics(*log, o.downsample);
   FusionEngine engine(ctx, result.K, o.config);
   fs::create_directories(o.scene);
   if (observer) observer->started(log->size(), result.K);
   const int total = int(log->size());
+  result.log_frames = log->size();
   VKL_CHECK(o.start < total) << log->path() << ": start frame " << o.start << " but the log has " << total
                              << " frames";
   const int end = o.frames < 0 ? total : std::min(total, o.start + o.frames);

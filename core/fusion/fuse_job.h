@@ -26,14 +26,15 @@ struct FuseJobOptions {
   io::LogOptions log_options;
   std::string scene;   // the scene folder, created if missing
   int start = 0;       // the first frame
-  int frames = -1;     // how many; negative: to the end of the log
+  int frames = -1;     // how many; -1: to the end of the log. `vklabel render` renders the range fused.
   int downsample = 1;  // fuse at 1/N resolution (io::downsampleFrame)
   FusionConfig config;
 };
 
 struct FuseResult {
   Intrinsics K;              // as fused, after downsampling
-  size_t frames = 0;         // processed (the trajectory's poses)
+  size_t frames = 0;         // processed (the trajectory's poses): log frames start..start + frames - 1
+  size_t log_frames = 0;     // in the log
   int lost = 0, loops = 0;   // lost frames, loop-closure events
   size_t surfels = 0;        // in map.ply
   bool stopped = false;      // the observer asked to stop
@@ -42,6 +43,9 @@ struct FuseResult {
 class FuseObserver {
  public:
   virtual ~FuseObserver() = default;
+  // The log is open: where its camera came from (cameraOrigin) and, when format defaults stand in
+  // for a missing camera file, the warning to show (cameraWarning).
+  virtual void logOpened(const io::FrameSource& log) { (void)log; }
   // The log is open (log_frames frames), the engine set up for K, the scene folder exists.
   virtual void started(size_t log_frames, const Intrinsics& K) {
     (void)log_frames;
@@ -53,7 +57,7 @@ class FuseObserver {
 };
 
 // Runs the job; observer may be null. Throws vklabel::Error on bad input (an unreadable log, a
-// start past its end) and when no frame was processed.
+// start past its end, an empty range) and when no frame was processed.
 FuseResult fuseLog(const gpu::Context& ctx, const FuseJobOptions& options, FuseObserver* observer = nullptr);
 
 // The log's intrinsics as fused at 1/downsample resolution.

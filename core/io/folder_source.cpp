@@ -68,7 +68,7 @@ std::unique_ptr<FrameSource> openImageFolder(const std::string& folder, LogForma
   defaults.depth_units_per_metre = 1000.0;
   defaults.fps = 30.0;
   ResolvedCamera camera = resolveCamera(
-      folder, defaults, "format default (Open3D PrimeSense: fx=fy=525, cx=319.5, cy=239.5)",
+      folder, defaults, "format default (Open3D PrimeSense)",
       {(dir / "camera.yaml").string(), (dir / "camera.json").string(),
        (dir / "camera_primesense.json").string(), (dir / "camera_intrinsic.json").string()},
       options);

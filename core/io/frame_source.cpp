@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "core/io/detail/sources.h"
 #include "core/io/image_io.h"
@@ -119,6 +120,17 @@ ResolvedCamera resolveCamera(const std::string& log, const CameraModel& defaults
   apply(options.depth_units_per_metre, r.model.depth_units_per_metre, "depth scale");
   apply(options.fps, r.model.fps, "fps");
   if (!overridden.empty()) r.origin += "; command line: " + overridden;
+  if (file.empty() && !(options.fx && options.fy && options.cx && options.cy)) {
+    std::string looked_for;
+    for (const std::string& c : candidates) looked_for += (looked_for.empty() ? "" : ", ") + fs::path(c).filename().string();
+    std::ostringstream w;
+    w << log << ": no camera file (looked for " << looked_for << "): using the " << r.origin << ": " << k.width
+      << "x" << k.height << " fx=" << k.fx << " fy=" << k.fy << " cx=" << k.cx << " cy=" << k.cy << ", "
+      << r.model.depth_units_per_metre << " depth units per metre; if this is not the sensor's calibration, write "
+      << (candidates.empty() ? std::string("a camera file") : candidates.front())
+      << " (docs/formats.md) or pass --camera FILE";
+    r.warning = w.str();
+  }
   VKL_CHECK(k.width > 0 && k.height > 0 && k.fx > 0 && k.fy > 0 && std::isfinite(k.cx) &&
             std::isfinite(k.cy))
       << log << ": invalid camera (" << r.origin << "): " << k.width << "x" << k.height

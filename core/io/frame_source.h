@@ -44,6 +44,10 @@ class FrameSource {
   virtual std::optional<Trajectory> groundTruth() const = 0;
   // Where the intrinsics came from ("camera.yaml", "format default", ...), for `vklabel info`.
   virtual std::string cameraOrigin() const = 0;
+  // Set when no camera file was found and the format's defaults stand in for the sensor's
+  // calibration: names the files looked for, the defaults used and how to give the real camera.
+  // Commands print it once; empty otherwise (and for sources without camera files).
+  virtual std::string cameraWarning() const { return {}; }
 };
 
 LogFormat detectLogFormat(const std::string& path);

@@ -91,7 +91,7 @@ class KlgSource final : public FrameSource {
         << " frames the header counts (a recording that was not closed?)";
 
     camera_ = detail::resolveCamera(
-        path, klgDefaultCamera(), "format default (ElasticFusion: fx=fy=528, cx=320, cy=240)",
+        path, klgDefaultCamera(), "format default (ElasticFusion)",
         klgCameraCandidates(path), options);
     bgr_jpeg_ = !(camera_.file && camera_.file->klg_jpeg_channels == "rgb");
   }
@@ -102,6 +102,7 @@ class KlgSource final : public FrameSource {
   const CameraModel& camera() const override { return camera_.model; }
   std::optional<Trajectory> groundTruth() const override { return std::nullopt; }
   std::string cameraOrigin() const override { return camera_.origin; }
+  std::string cameraWarning() const override { return camera_.warning; }
 
   double timestamp(size_t index) const override {
     checkIndex(index);

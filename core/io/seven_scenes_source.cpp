@@ -42,7 +42,7 @@ std::unique_ptr<FrameSource> openSevenScenes(const std::string& folder, const Lo
   defaults.depth_units_per_metre = 1000.0;
   defaults.fps = 30.0;
   ResolvedCamera camera = resolveCamera(
-      folder, defaults, "format default (7-Scenes Kinect: fx=fy=585, cx=320, cy=240)",
+      folder, defaults, "format default (7-Scenes Kinect)",
       {(dir / "camera.yaml").string(), (dir / "camera.json").string(),
        (dir / "camera-intrinsics.txt").string()},
       options);

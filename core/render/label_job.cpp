@@ -56,36 +56,42 @@ struct Digest {
   }
 };
 
-// One pose per log frame: the trajectory pose nearest in time, within kMaxPoseTimeOffsetS.
-Trajectory matchTrajectory(const Trajectory& traj, const io::FrameSource& log, const std::string& path) {
-  VKL_CHECK(traj.size() == log.size())
-      << fs::path(path).filename().string() << " has " << traj.size() << " poses for " << log.size()
-      << " frames (" << path << " needs one pose per frame of " << log.path() << ")";
+// The trajectory pose of each log frame: the one nearest in time within kMaxPoseTimeOffsetS, -1
+// where there is none. A trajectory may cover part of the log (`fuse --start/--frames`), but each of
+// its poses must belong to a frame of this log, else it was made from another log.
+std::vector<int> posesOfFrames(const Trajectory& traj, const io::FrameSource& log, const std::string& path) {
+  VKL_CHECK(!traj.empty()) << path << ": no poses (run vklabel fuse first)";
   std::vector<size_t> order(traj.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(),
             [&](size_t a, size_t b) { return traj.poses[a].timestamp < traj.poses[b].timestamp; });
-  Trajectory out;
+  std::vector<int> pose(log.size(), -1);
+  std::vector<bool> claimed(traj.size(), false);
   for (size_t i = 0; i < log.size(); ++i) {
     const double t = log.timestamp(i);
     auto it = std::lower_bound(order.begin(), order.end(), t,
                                [&](size_t k, double x) { return traj.poses[k].timestamp < x; });
-    size_t best = order.front();
-    double best_dt = 1e300;
-    for (auto c : {it, it == order.begin() ? it : it - 1})
-      if (c != order.end() && std::abs(traj.poses[*c].timestamp - t) < best_dt)
-        best = *c, best_dt = std::abs(traj.poses[*c].timestamp - t);
-    VKL_CHECK(best_dt <= kMaxPoseTimeOffsetS)
-        << path << ": no pose within " << kMaxPoseTimeOffsetS << " s of frame " << i << " (t = " << num(t)
-        << " s; nearest pose is " << num(best_dt) << " s away)";
-    out.poses.push_back({t, traj.poses[best].T_world_camera});
+    for (auto c : {it, it == order.begin() ? it : it - 1}) {
+      if (c == order.end() || std::abs(traj.poses[*c].timestamp - t) > kMaxPoseTimeOffsetS) continue;
+      if (pose[i] < 0 || std::abs(traj.poses[*c].timestamp - t) < std::abs(traj.poses[size_t(pose[i])].timestamp - t))
+        pose[i] = int(*c);
+    }
+    if (pose[i] >= 0) claimed[size_t(pose[i])] = true;
   }
-  return out;
+  for (size_t k = 0; k < traj.size(); ++k)
+    VKL_CHECK(claimed[k]) << path << ": pose " << k + 1 << " (t = " << num(traj.poses[k].timestamp)
+                          << " s) is not within " << kMaxPoseTimeOffsetS << " s of any frame of " << log.path()
+                          << " (" << log.size() << " frames, t = " << num(log.timestamp(0)) << ".."
+                          << num(log.timestamp(log.size() - 1)) << " s): is it this log's trajectory?";
+  return pose;
 }
 
 struct LoadedScene {
   ExportScene scene;
   std::unique_ptr<io::FrameSource> log;
+  std::string trajectory_path;
+  std::vector<int> pose_of_frame;  // index into scene.trajectory per log frame, -1: no pose
+  int first_posed = 0, end_posed = 0;  // the frames from the first to the last with a pose
   std::vector<std::shared_ptr<const Mesh>> meshes;  // per object
 };
 
@@ -95,12 +101,26 @@ LoadedScene load(const LabelJobOptions& o, const LabelJobObserver& observer) {
   io::LogOptions log_options;
   if (!sc.files.camera.empty()) log_options.camera_file = sc.path(sc.files.camera);
   L.log = io::openLog(sc.path(sc.files.log), log_options);
+  if (observer.camera) observer.camera(L.log->cameraOrigin());
+  if (const std::string w = L.log->cameraWarning(); !w.empty() && observer.warning) observer.warning(w);
   VKL_CHECK(L.log->size() > 0) << L.log->path() << ": the log has no frames";
 
   const std::string traj_path = sc.path(sc.files.trajectory);
   VKL_CHECK(fs::exists(traj_path)) << traj_path << ": no trajectory (run vklabel fuse first)";
   ExportScene& S = L.scene;
-  S.trajectory = matchTrajectory(io::readTrajectory(traj_path, L.log->camera().fps), *L.log, traj_path);
+  L.trajectory_path = traj_path;
+  const Trajectory traj = io::readTrajectory(traj_path, L.log->camera().fps);
+  L.pose_of_frame = posesOfFrames(traj, *L.log, traj_path);
+  // The frames with a pose, in log order and stamped with the log's times; independent of the
+  // range rendered, so exports of several ranges share their per-scene files.
+  for (size_t i = 0; i < L.pose_of_frame.size(); ++i) {
+    int& k = L.pose_of_frame[i];
+    if (k < 0) continue;
+    if (S.trajectory.empty()) L.first_posed = int(i);
+    L.end_posed = int(i) + 1;
+    S.trajectory.poses.push_back({L.log->timestamp(i), traj.poses[size_t(k)].T_world_camera});
+    k = int(S.trajectory.size()) - 1;
+  }
   S.intrinsics = L.log->camera().intrinsics;
 
   const std::string objects_path = sc.path(sc.files.objects);
@@ -166,6 +186,40 @@ LoadedScene load(const LabelJobOptions& o, const LabelJobObserver& observer) {
   return L;
 }
 
+// The frames to render: the range asked for, or the frames with poses. Every frame of it needs a
+// pose; a range the trajectory does not serve is refused naming the frames without one.
+std::pair<int, int> frameRange(const LabelJobOptions& o, const LoadedScene& L, const LabelJobObserver& observer) {
+  const int nframes = int(L.log->size());
+  const int first = o.first_frame < 0 ? L.first_posed : o.first_frame;
+  const int end = o.end_frame < 0 ? std::max(first + 1, L.end_posed) : o.end_frame;
+  VKL_CHECK(first < end && end <= nframes)
+      << "--frames " << first << ":" << end << " is outside the log's " << nframes << " frames";
+  const std::string posed = "frames " + std::to_string(L.first_posed) + ":" + std::to_string(L.end_posed);
+  std::string missing;  // "A:B" per run of frames without a pose, "A" for one frame
+  int runs = 0, count = 0;
+  for (int i = first; i < end; ++i) {
+    if (L.pose_of_frame[size_t(i)] >= 0) continue;
+    int j = i;
+    while (j + 1 < end && L.pose_of_frame[size_t(j) + 1] < 0) ++j;
+    count += j - i + 1;
+    if (++runs <= 3) missing += (missing.empty() ? "" : ", ") + (j > i ? std::to_string(i) + ":" + std::to_string(j + 1)
+                                                                      : std::to_string(i));
+    else if (runs == 4) missing += ", ...";
+    i = j;
+  }
+  const bool asked = o.first_frame >= 0 || o.end_frame >= 0;
+  VKL_CHECK(missing.empty()) << (asked ? "--frames " + std::to_string(first) + ":" + std::to_string(end)
+                                       : "the frames of " + L.trajectory_path)
+                             << (count > 1 ? ": frames " : ": frame ") << missing
+                             << (count > 1 ? " have no pose in " : " has no pose in ") << L.trajectory_path << " (its "
+                             << L.scene.trajectory.size() << " poses are for " << posed << " of the log's "
+                             << nframes << "); choose --frames within " << posed << ", or fuse those frames";
+  if (!asked && (first > 0 || end < nframes) && observer.warning)
+    observer.warning(L.trajectory_path + " has poses for " + posed + " of the log's " + std::to_string(nframes) +
+                     ": rendering those");
+  return {first, end};
+}
+
 }  // namespace
 
 void parseFrameRange(const std::string& text, int* first_frame, int* end_frame) {
@@ -185,10 +239,7 @@ LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, co
   const auto t0 = std::chrono::steady_clock::now();
   LoadedScene L = load(o, observer);
   const ExportScene& S = L.scene;
-  const int nframes = int(L.log->size());
-  const int first = o.first_frame, end = o.end_frame < 0 ? nframes : o.end_frame;
-  VKL_CHECK(first >= 0 && first < end && end <= nframes)
-      << "--frames " << first << ":" << end << " is outside the log's " << nframes << " frames";
+  const auto [first, end] = frameRange(o, L, observer);
 
   auto writers = exporters::makeExporters(S);  // checks each format's limits; still nothing written
   LabelRendererConfig config;
@@ -239,7 +290,7 @@ LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, co
       VKL_CHECK(!f->color.empty()) << "frame " << i << " of " << L.log->path()
                                    << " has no colour image; the exports need RGB";
       frames.push_back(f);
-      poses.push_back(S.trajectory.poses[size_t(i)].T_world_camera);
+      poses.push_back(S.trajectory.poses[size_t(L.pose_of_frame[size_t(i)])].T_world_camera);
       depth.push_back(&f->depth);
     }
     renderer.renderStream(poses, items, depth, with_masks, [&](std::shared_ptr<const LabelBatch> batch) {
@@ -247,7 +298,7 @@ LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, co
       queueExports(std::move(batch), [&](uint32_t f) {
         ExportFrame ef;
         ef.index = todo[start + first + f];
-        ef.timestamp = S.trajectory.poses[size_t(ef.index)].timestamp;
+        ef.timestamp = L.log->timestamp(size_t(ef.index));
         ef.T_world_camera = poses[first + f];
         ef.frame = frames[first + f];
         return ef;

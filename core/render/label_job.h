@@ -4,8 +4,9 @@
 // GUI or a Python binding run the same job: options in, an observer for progress, the result out.
 //
 // Everything is read and checked before the first file is written: the scene, its log and
-// camera, the trajectory (one pose per log frame, matched by timestamp), the objects, the object
-// library, every mesh, and each format's limits. Bad input throws vklabel::Error naming the item.
+// camera, the trajectory (poses matched to log frames by timestamp; it may cover part of the log,
+// as `fuse --start/--frames` writes it), the frame range (every frame in it needs a pose), the
+// objects, the object library, every mesh, and each format's limits. Bad input throws vklabel::Error naming the item.
 // Frames are written atomically and a frame whose files all exist is skipped, so re-running
 // after a kill writes exactly the missing frames; per-scene files are rebuilt from per-frame
 // records, so a resumed export is byte-identical to an uninterrupted one.
@@ -24,15 +25,17 @@ namespace vklabel::render {
 struct LabelJobOptions {
   std::string scene;  // scene folder
   std::vector<exporters::Format> formats = exporters::allFormats();
-  int first_frame = 0;  // frames [first_frame, end_frame) of the log, 0-based
-  int end_frame = -1;   // -1 = to the end of the log
+  // Frames [first_frame, end_frame) of the log, 0-based; each needs a pose in the trajectory.
+  int first_frame = -1;  // -1: the first frame with a pose
+  int end_frame = -1;    // -1: after the last frame with a pose
   double visibility_delta_m = 0.015;  // BOP's delta (bop_toolkit calc_gt_info: 15 mm)
   unsigned jobs = 0;    // PNG encode threads, 0 = one per hardware thread
   std::string out_dir;  // empty = SCENE/labels
   uint32_t batch = 8;   // frames per GPU submission (LabelRendererConfig::batch)
 };
 
-// "A:B" (frames A..B-1), "A:" (A to the end), ":B", or "A" (one frame). Throws on anything else.
+// "A:B" (frames A..B-1), "A:" (A to the last frame with a pose: end_frame -1), ":B" (from 0), or
+// "A" (one frame). Throws on anything else.
 void parseFrameRange(const std::string& text, int* first_frame, int* end_frame);
 
 struct LabelJobProgress {
@@ -42,7 +45,10 @@ struct LabelJobProgress {
 };
 
 struct LabelJobObserver {
-  std::function<void(const std::string&)> warning;  // e.g. a mesh that does not look like metres
+  // e.g. a mesh that does not look like metres, a camera from format defaults (cameraWarning)
+  std::function<void(const std::string&)> warning;
+  // Where the log's camera came from (the scene's camera file, the log's, format defaults).
+  std::function<void(const std::string& origin)> camera;
   // After every check passed, before the first frame (done = 0; todo = frames to render).
   std::function<void(const LabelJobProgress&)> start;
   std::function<void(const LabelJobProgress&)> progress;  // after each batch of frames

@@ -72,6 +72,19 @@ TEST(CliInfo, TumAndYcbvFoldersBuiltFromRealFrames) {
                        "camera.yaml; command line: fx, depth scale", "ground truth: none"});
 }
 
+TEST(CliInfo, WarnsWhenNoCameraFileIsFound) {
+  const fs::path d = dataPath("open3d-rgbd");
+  if (d.empty()) GTEST_SKIP() << "Open3D data missing";
+  const fs::path dir = freshOutputDir("io_cli_no_camera");
+  linkTo(d / "color", dir / "log" / "color");
+  linkTo(d / "depth", dir / "log" / "depth");
+  int rc;
+  const std::string out = info(dir / "log", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  expectContains(out, {"vklabel info: warning: ", "no camera file (looked for camera.yaml, camera.json,",
+                       "fx=525 fy=525 cx=319.5 cy=239.5 (format default (Open3D PrimeSense))"});
+}
+
 TEST(CliConvert, SevenScenesToKlgAndFolder) {
   const fs::path d = dataPath("7scenes-redkitchen-seq01");
   if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";

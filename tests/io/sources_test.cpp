@@ -47,6 +47,27 @@ TEST(SevenScenes, ReadsRealSequence) {
   EXPECT_NEAR(validFraction(f.depth), 1.0 - 0.10826, 1e-4);
 }
 
+// The same frames without a camera file: the format's defaults, and one warning that says so.
+TEST(Open3d, WarnsWhenDefaultsStandInForTheCamera) {
+  const fs::path d = dataPath("open3d-rgbd");
+  if (d.empty()) GTEST_SKIP() << "Open3D data missing";
+  const fs::path dir = freshOutputDir("io_open3d_no_camera");
+  linkTo(d / "color", dir / "color");
+  linkTo(d / "depth", dir / "depth");
+  auto src = openLog(dir.string());
+  EXPECT_EQ(src->cameraOrigin(), "format default (Open3D PrimeSense)");
+  const std::string w = src->cameraWarning();
+  for (const char* part : {"no camera file (looked for camera.yaml, camera.json, camera_primesense.json, "
+                           "camera_intrinsic.json): using the format default (Open3D PrimeSense): 640x480 fx=525 "
+                           "fy=525 cx=319.5 cy=239.5, 1000 depth units per metre", "/camera.yaml", "--camera FILE"})
+    EXPECT_NE(w.find(part), std::string::npos) << w;
+  // The four intrinsics on the command line are a calibration: no warning.
+  LogOptions given;
+  given.fx = given.fy = 500.0;
+  given.cx = given.cy = 200.0;
+  EXPECT_EQ(openLog(dir.string(), given)->cameraWarning(), "");
+}
+
 TEST(Open3d, ReadsRealFolder) {
   const fs::path d = dataPath("open3d-rgbd");
   if (d.empty()) GTEST_SKIP() << "Open3D data missing";
@@ -54,6 +75,7 @@ TEST(Open3d, ReadsRealFolder) {
   auto src = openLog(d.string());
   ASSERT_EQ(src->size(), 5u);
   EXPECT_EQ(src->cameraOrigin(), "camera_primesense.json");
+  EXPECT_EQ(src->cameraWarning(), "");
   EXPECT_EQ(src->camera().intrinsics.cy, 239.5);
   ASSERT_TRUE(src->groundTruth());
   EXPECT_EQ(src->groundTruth()->size(), 5u);

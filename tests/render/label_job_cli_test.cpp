@@ -57,11 +57,33 @@ TEST(RenderCli, ExportsResumesAndRejectsBadInput) {
   expectOneLineError(render + " --format yolo", "unknown format 'yolo'");
   expectOneLineError(render + " --frames 3:1", "empty range");
   expectOneLineError(render + " --frames 2:9", "outside the log's 4 frames");
-  // A trajectory that lost its last pose.
+  // A trajectory of the first three frames (`fuse --frames 3`): they render; the fourth is refused.
   std::string traj = readText(scene / "trajectory.txt");
   traj.erase(traj.rfind('\n', traj.size() - 2) + 1);
   std::ofstream(scene / "trajectory.txt") << traj;
-  expectOneLineError(render, "trajectory.txt has 3 poses for 4 frames");
+  out = run(render + " --format bop", &rc);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("warning: " + (scene / "trajectory.txt").string() +
+                     " has poses for frames 0:3 of the log's 4: rendering those"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("wrote 3 frames"), std::string::npos) << out;
+  expectOneLineError(render + " --frames 2:4", "--frames 2:4: frame 3 has no pose in");
+
+  // `fuse --start 1 --frames 2` makes a scene whose two frames render, by default and when asked.
+  out = run("fuse '" + (scene / "log").string() + "' -o '" + scene.string() + "' --start 1 --frames 2 --quiet", &rc);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("fused 2 frames (frames 1:3 of the log's 4;"), std::string::npos) << out;
+  EXPECT_NE(out.find("camera: camera.yaml"), std::string::npos) << out;
+  EXPECT_EQ(out.find("warning"), std::string::npos) << out;
+  out = run(render + " --format bop --frames 1:3", &rc);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("wrote 2 frames"), std::string::npos) << out;
+  out = run(render + " --format bop", &rc);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("(2 of 2 already complete)"), std::string::npos) << out;
+  const auto gt = readJsonFile(labels / "bop" / "train" / "000000" / "scene_gt.json");
+  EXPECT_TRUE(gt.size() == 2 && gt.contains("1") && gt.contains("2")) << gt.dump();
 }
 
 }  // namespace

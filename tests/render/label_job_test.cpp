@@ -110,9 +110,56 @@ TEST_F(LabelSceneTest, FrameRangeAndSingleFormats) {
   EXPECT_THROW(render::runLabelJob(ctx(), o), Error);
 }
 
-TEST_F(LabelSceneTest, TrajectoryShorterThanTheLog) {
-  const fs::path s = variant("trajectory", [](auto&) {}, true, 3);
-  expectBadInput(s, exporters::allFormats(), {"trajectory.txt has 3 poses for 5 frames"});
+// A trajectory of part of the log, as `fuse --start 1 --frames 3` writes: its frames render by
+// default and when asked for, with the labels of the whole log's export; a range with frames it
+// has no pose for is refused naming them, and a trajectory of another log is refused.
+TEST_F(LabelSceneTest, TrajectoryOfPartOfTheLog) {
+  const fs::path s = variant("partial", [](auto&) {});
+  Trajectory traj = io::readTumTrajectory((s / "trajectory.txt").string());
+  traj.poses = {traj.poses.begin() + 1, traj.poses.begin() + 4};
+  io::writeTumTrajectory((s / "trajectory.txt").string(), traj);
+  render::LabelJobOptions o;
+  o.scene = s.string();
+  std::vector<std::string> warnings;
+  render::LabelJobObserver observer;
+  observer.warning = [&](const std::string& w) { warnings.push_back(w); };
+  const auto r = render::runLabelJob(ctx(), o, observer);
+  EXPECT_EQ(r.rendered, 3);
+  EXPECT_EQ(r.frames_in_range, 3);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("has poses for frames 1:4 of the log's 5: rendering those"), std::string::npos)
+      << warnings[0];
+  const fs::path out = s / "labels";
+  const json gt = test::readJsonFile(out / "bop" / "train" / "000000" / "scene_gt.json");
+  EXPECT_EQ(gt.size(), 3u);
+  EXPECT_TRUE(gt.contains("1") && gt.contains("3") && !gt.contains("0") && !gt.contains("4")) << gt.dump();
+  for (const char* f : {"bop/train/000000/mask_visib/000002_000001.png", "labelfusion/images/0000000003_labels.png"})
+    EXPECT_EQ(test::readText(out / f), test::readText(clean_ / f)) << f;
+  // LabelFusion's world is the first camera with a pose; the pose graph lists the posed frames.
+  const std::string graph = test::readText(out / "labelfusion" / "posegraph.posegraph");
+  EXPECT_EQ(std::count(graph.begin(), graph.end(), '\n'), 3);
+  o.first_frame = 2;
+  o.end_frame = 4;
+  EXPECT_EQ(render::runLabelJob(ctx(), o).frames_in_range, 2);
+
+  o.first_frame = 0;
+  o.end_frame = 5;
+  try {
+    render::runLabelJob(ctx(), o);
+    ADD_FAILURE() << "no error for frames without poses";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    for (const char* part : {"--frames 0:5: frames 0, 4 have no pose in", "trajectory.txt (its 3 poses are for "
+                             "frames 1:4 of the log's 5); choose --frames within frames 1:4"})
+      EXPECT_NE(msg.find(part), std::string::npos) << msg;
+  }
+
+  const fs::path other = variant("other-log", [](auto&) {});
+  traj = io::readTumTrajectory((other / "trajectory.txt").string());
+  for (auto& p : traj.poses) p.timestamp += 100.0;
+  io::writeTumTrajectory((other / "trajectory.txt").string(), traj);
+  expectBadInput(other, exporters::allFormats(), {"trajectory.txt: pose 1 (t = ", "is not within 0.02 s of any frame",
+                                                 "is it this log's trajectory?"});
 }
 
 TEST_F(LabelSceneTest, MissingMeshLibraryEntryAndNonRigidPose) {

@@ -23,9 +23,15 @@ class TerminalProgress final : public fusion::FuseObserver {
  public:
   TerminalProgress(const FuseOptions& o, const gpu::Context& ctx) : o_(o), ctx_(ctx) {}
 
+  void logOpened(const io::FrameSource& log) override {
+    camera_ = log.cameraOrigin();
+    if (const std::string w = log.cameraWarning(); !w.empty())
+      std::fprintf(stderr, "vklabel fuse: warning: %s\n", w.c_str());
+  }
+
   void started(size_t log_frames, const Intrinsics& K) override {
-    std::fprintf(stderr, "vklabel fuse: %s (%zu frames, %dx%d) on %s\n", o_.log.c_str(), log_frames, K.width,
-                 K.height, ctx_.info().name.c_str());
+    std::fprintf(stderr, "vklabel fuse: %s (%zu frames, %dx%d, camera: %s) on %s\n", o_.log.c_str(), log_frames,
+                 K.width, K.height, camera_.c_str(), ctx_.info().name.c_str());
     std::signal(SIGINT, onSigint);
     t0_ = std::chrono::steady_clock::now();
   }
@@ -55,6 +61,7 @@ class TerminalProgress final : public fusion::FuseObserver {
  private:
   const FuseOptions& o_;
   const gpu::Context& ctx_;
+  std::string camera_;  // the log's cameraOrigin()
   std::chrono::steady_clock::time_point t0_;
   int lost_ = 0, loops_ = 0;
   bool warned_full_ = false;
@@ -74,8 +81,10 @@ void fuse(const GlobalOptions& global, const FuseOptions& o) {
                                                &progress);
   std::fprintf(stderr, "\n");
   if (r.stopped) std::fprintf(stderr, "vklabel fuse: interrupted: saved the %zu frames fused so far\n", r.frames);
-  std::printf("fused %zu frames (%d lost, %d loop closures) into %s: trajectory.txt, map.ply (%zu surfels), "
-              "fusion_log.csv\n", r.frames, r.lost, r.loops, o.scene.c_str(), r.surfels);
+  // The range in `render --frames` syntax: render renders exactly these frames of the log.
+  std::printf("fused %zu frames (frames %d:%zu of the log's %zu; %d lost, %d loop closures) into %s: trajectory.txt, "
+              "map.ply (%zu surfels), fusion_log.csv\n", r.frames, o.start, size_t(o.start) + r.frames, r.log_frames,
+              r.lost, r.loops, o.scene.c_str(), r.surfels);
 }
 
 }  // namespace

@@ -26,6 +26,7 @@ struct InfoOptions {
 
 void runInfo(const InfoOptions& args) {
   auto src = io::openLog(args.log, args.log_options);
+  if (const std::string w = src->cameraWarning(); !w.empty()) std::fprintf(stderr, "vklabel info: warning: %s\n", w.c_str());
   const CameraModel& cam = src->camera();
   const Intrinsics& k = cam.intrinsics;
   const size_t n = src->size();

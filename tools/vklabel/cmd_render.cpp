@@ -28,7 +28,9 @@ void registerRender(CLI::App& app, const GlobalOptions& global) {
       "interruption writes only the missing frames.");
   sub->add_option("scene", o->render.scene, "Scene folder (scene.yaml)")->required();
   sub->add_option("--format", o->formats, "Comma-separated formats: labelfusion, bop, coco (default all)");
-  sub->add_option("--frames", o->frames, "Frame range A:B (0-based, B exclusive; A: or :B open), default all");
+  sub->add_option("--frames", o->frames,
+                  "Frame range A:B (0-based, B exclusive; A: to the last frame with a pose, :B from 0); every "
+                  "frame in it needs a pose in trajectory.txt (default: the frames with poses)");
   sub->add_option("--delta", o->render.visibility_delta_m,
                   "Visibility tolerance in metres: an object pixel is visible where it is at most this far "
                   "behind the sensor depth (BOP's delta)")
@@ -42,11 +44,13 @@ void registerRender(CLI::App& app, const GlobalOptions& global) {
     if (!o->frames.empty()) render::parseFrameRange(o->frames, &opt.first_frame, &opt.end_frame);
     gpu::Context ctx(contextOptions(global));
     render::LabelJobObserver observer;
+    auto camera = std::make_shared<std::string>();
+    observer.camera = [camera](const std::string& origin) { *camera = origin; };
     // Printed once the input passed every check, so a bad-input error stays the only line.
-    observer.start = [&ctx, &opt, o](const render::LabelJobProgress& p) {
+    observer.start = [&ctx, &opt, o, camera](const render::LabelJobProgress& p) {
       const unsigned jobs = opt.jobs ? opt.jobs : std::max(1u, std::thread::hardware_concurrency());
-      std::fprintf(stderr, "vklabel render: %s, %d frames to render on %s, %u encode threads\n", o->formats.c_str(),
-                   p.todo, ctx.info().name.c_str(), jobs);
+      std::fprintf(stderr, "vklabel render: %s, %d frames to render (camera: %s) on %s, %u encode threads\n",
+                   o->formats.c_str(), p.todo, camera->c_str(), ctx.info().name.c_str(), jobs);
     };
     observer.warning = [](const std::string& w) { std::fprintf(stderr, "vklabel render: warning: %s\n", w.c_str()); };
     observer.progress = [](const render::LabelJobProgress& p) {

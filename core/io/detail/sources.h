@@ -19,6 +19,7 @@ struct ResolvedCamera {
   std::string origin;               // for `vklabel info`
   std::optional<CameraFile> file;   // the camera file that was read, if any
   std::string file_path;            // and its path
+  std::string warning;              // FrameSource::cameraWarning()
 };
 ResolvedCamera resolveCamera(const std::string& log, const CameraModel& defaults,
                              const std::string& default_origin,
@@ -50,6 +51,7 @@ class ImageListSource final : public FrameSource {
   const CameraModel& camera() const override { return camera_.model; }
   std::optional<Trajectory> groundTruth() const override { return ground_truth_; }
   std::string cameraOrigin() const override { return camera_.origin; }
+  std::string cameraWarning() const override { return camera_.warning; }
 
  private:
   LogFormat format_;
