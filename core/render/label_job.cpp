@@ -176,7 +176,8 @@ LoadedScene load(const LabelJobOptions& o, const LabelJobObserver& observer) {
   S.out_dir = o.out_dir.empty() ? (fs::path(sc.folder) / "labels").string() : fs::absolute(o.out_dir).string();
   S.formats = o.formats;
   Digest d;
-  d << "vklabel render 1" << o.visibility_delta_m << L.log->path() << std::to_string(L.log->size());
+  d << "vklabel render 1" << o.visibility_delta_m << L.log->path() << std::to_string(L.log->size())
+    << std::string(o.pixel_centre == PixelCentre::Half ? "half" : "integer");
   const Intrinsics& K = S.intrinsics;
   d << std::to_string(K.width) << std::to_string(K.height) << K.fx << K.fy << K.cx << K.cy;
   for (const auto& ob : S.objects)
@@ -244,6 +245,10 @@ LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, co
   auto writers = exporters::makeExporters(S);  // checks each format's limits; still nothing written
   LabelRendererConfig config;
   config.intrinsics = S.intrinsics;
+  if (o.pixel_centre == PixelCentre::Half) {  // the one place the convention acts (label_job.h)
+    config.intrinsics.cx -= 0.5;
+    config.intrinsics.cy -= 0.5;
+  }
   config.visibility_delta_m = float(o.visibility_delta_m);
   config.batch = std::max(1u, o.batch);
   LabelRenderer renderer(ctx, config);

@@ -22,6 +22,12 @@
 
 namespace vklabel::render {
 
+// Where the camera matrix K puts pixel centres. Integer: pixel (i, j) is centred on u = i, v = j
+// (OpenCV, and the convention of vklabel's renderers and fusion). Half: centred on u = i + 0.5,
+// v = j + 0.5, as bop_toolkit's OpenGL renderers rasterise (docs/conventions.md); rendering so is
+// rendering with integer centres and a principal point moved by (-0.5, -0.5).
+enum class PixelCentre { Integer, Half };
+
 struct LabelJobOptions {
   std::string scene;  // scene folder
   std::vector<exporters::Format> formats = exporters::allFormats();
@@ -32,6 +38,7 @@ struct LabelJobOptions {
   unsigned jobs = 0;    // PNG encode threads, 0 = one per hardware thread
   std::string out_dir;  // empty = SCENE/labels
   uint32_t batch = 8;   // frames per GPU submission (LabelRendererConfig::batch)
+  PixelCentre pixel_centre = PixelCentre::Integer;  // the written cam_K stays the log's either way
 };
 
 // "A:B" (frames A..B-1), "A:" (A to the last frame with a pose: end_frame -1), ":B" (from 0), or

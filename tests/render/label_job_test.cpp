@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/export/exporter.h"
+#include "core/io/camera_file.h"
 #include "core/render/label_job.h"
 #include "core/types/error.h"
 #include "tests/support/label_scene.h"
@@ -160,6 +161,44 @@ TEST_F(LabelSceneTest, TrajectoryOfPartOfTheLog) {
   io::writeTumTrajectory((other / "trajectory.txt").string(), traj);
   expectBadInput(other, exporters::allFormats(), {"trajectory.txt: pose 1 (t = ", "is not within 0.02 s of any frame",
                                                  "is it this log's trajectory?"});
+}
+
+// --pixel-centre half renders as the integer convention does with the principal point moved by
+// (-0.5, -0.5): the same labels and masks, byte for byte, and not those of the default.
+TEST_F(LabelSceneTest, HalfPixelCentresShiftThePrincipalPoint) {
+  render::LabelJobOptions half;
+  half.scene = scene_.string();
+  half.out_dir = test::freshOutputDir("export-half").string();
+  half.formats = {Format::Bop, Format::LabelFusion};
+  half.pixel_centre = render::PixelCentre::Half;
+  render::runLabelJob(ctx(), half);
+
+  const fs::path shifted = variant("shifted-camera", [](auto&) {});
+  scene::Scene sc = scene::loadScene(shifted.string());
+  io::CameraFile cam = io::readCameraFile((fs::path(sc.path(sc.files.log)) / "camera.yaml").string());
+  cam.cx -= 0.5;
+  cam.cy -= 0.5;
+  io::writeCameraFile((shifted / "camera.yaml").string(), cam);
+  sc.files.camera = "camera.yaml";
+  scene::saveScene(sc);
+  render::LabelJobOptions moved = half;
+  moved.scene = shifted.string();
+  moved.out_dir = test::freshOutputDir("export-shifted").string();
+  moved.pixel_centre = render::PixelCentre::Integer;
+  render::runLabelJob(ctx(), moved);
+
+  int compared = 0, differ_from_integer = 0;
+  for (const auto& [rel, t] : test::fileTimes(half.out_dir)) {
+    if (rel.find("mask") == std::string::npos && rel.find("_labels.png") == std::string::npos) continue;
+    ++compared;
+    EXPECT_EQ(test::readText(fs::path(half.out_dir) / rel), test::readText(fs::path(moved.out_dir) / rel)) << rel;
+    differ_from_integer += test::readText(fs::path(half.out_dir) / rel) != test::readText(clean_ / rel);
+  }
+  EXPECT_EQ(compared, kFrames * (2 * kObjects + 2));  // mask, mask_visib per object; _labels, _color_labels
+  EXPECT_GT(differ_from_integer, 0);
+  // The written camera is the log's in both conventions.
+  EXPECT_EQ(test::readText(fs::path(half.out_dir) / "bop/train/000000/scene_camera.json"),
+            test::readText(clean_ / "bop/train/000000/scene_camera.json"));
 }
 
 TEST_F(LabelSceneTest, MissingMeshLibraryEntryAndNonRigidPose) {

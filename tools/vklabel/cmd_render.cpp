@@ -16,6 +16,7 @@ struct RenderCommandOptions {
   render::LabelJobOptions render;
   std::string formats = "labelfusion,bop,coco";
   std::string frames;  // A:B, empty: all
+  std::string pixel_centre = "integer";
 };
 }  // namespace
 
@@ -37,10 +38,15 @@ void registerRender(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--jobs", o->render.jobs, "PNG encoding threads (default: hardware threads)")->check(CLI::Range(1, 256));
   sub->add_option("--out", o->render.out_dir, "Output folder (default SCENE/labels)");
+  sub->add_option("--pixel-centre", o->pixel_centre,
+                  "Where K puts pixel centres: 'integer' (pixel i at u = i; OpenCV, vklabel) or 'half' (at u = i + "
+                  "0.5, as bop_toolkit's renderers: masks match theirs; docs/conventions.md)")
+      ->check(CLI::IsMember({"integer", "half"}));
   sub->add_option("--batch", o->render.batch, "Frames per GPU submission")->check(CLI::Range(1, 256));
   sub->callback([&global, o] {
     render::LabelJobOptions& opt = o->render;
     opt.formats = exporters::parseFormats(o->formats);
+    opt.pixel_centre = o->pixel_centre == "half" ? render::PixelCentre::Half : render::PixelCentre::Integer;
     if (!o->frames.empty()) render::parseFrameRange(o->frames, &opt.first_frame, &opt.end_frame);
     gpu::Context ctx(contextOptions(global));
     render::LabelJobObserver observer;
