@@ -210,7 +210,7 @@ std::pair<int, int> frameRange(const LabelJobOptions& o, const LoadedScene& L, c
   }
   const bool asked = o.first_frame >= 0 || o.end_frame >= 0;
   VKL_CHECK(missing.empty()) << (asked ? "--frames " + std::to_string(first) + ":" + std::to_string(end)
-                                       : "the frames of " + L.trajectory_path)
+                                       : "rendering " + posed)
                              << (count > 1 ? ": frames " : ": frame ") << missing
                              << (count > 1 ? " have no pose in " : " has no pose in ") << L.trajectory_path << " (its "
                              << L.scene.trajectory.size() << " poses are for " << posed << " of the log's "
