@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/export/exporter.h"
+#include "core/io/camera_file.h"
 #include "core/render/label_job.h"
 #include "core/types/error.h"
 #include "tests/support/label_scene.h"
@@ -110,9 +111,94 @@ TEST_F(LabelSceneTest, FrameRangeAndSingleFormats) {
   EXPECT_THROW(render::runLabelJob(ctx(), o), Error);
 }
 
-TEST_F(LabelSceneTest, TrajectoryShorterThanTheLog) {
-  const fs::path s = variant("trajectory", [](auto&) {}, true, 3);
-  expectBadInput(s, exporters::allFormats(), {"trajectory.txt has 3 poses for 5 frames"});
+// A trajectory of part of the log, as `fuse --start 1 --frames 3` writes: its frames render by
+// default and when asked for, with the labels of the whole log's export; a range with frames it
+// has no pose for is refused naming them, and a trajectory of another log is refused.
+TEST_F(LabelSceneTest, TrajectoryOfPartOfTheLog) {
+  const fs::path s = variant("partial", [](auto&) {});
+  Trajectory traj = io::readTumTrajectory((s / "trajectory.txt").string());
+  traj.poses = {traj.poses.begin() + 1, traj.poses.begin() + 4};
+  io::writeTumTrajectory((s / "trajectory.txt").string(), traj);
+  render::LabelJobOptions o;
+  o.scene = s.string();
+  std::vector<std::string> warnings;
+  render::LabelJobObserver observer;
+  observer.warning = [&](const std::string& w) { warnings.push_back(w); };
+  const auto r = render::runLabelJob(ctx(), o, observer);
+  EXPECT_EQ(r.rendered, 3);
+  EXPECT_EQ(r.frames_in_range, 3);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("has poses for frames 1:4 of the log's 5: rendering those"), std::string::npos)
+      << warnings[0];
+  const fs::path out = s / "labels";
+  const json gt = test::readJsonFile(out / "bop" / "train" / "000000" / "scene_gt.json");
+  EXPECT_EQ(gt.size(), 3u);
+  EXPECT_TRUE(gt.contains("1") && gt.contains("3") && !gt.contains("0") && !gt.contains("4")) << gt.dump();
+  for (const char* f : {"bop/train/000000/mask_visib/000002_000001.png", "labelfusion/images/0000000003_labels.png"})
+    EXPECT_EQ(test::readText(out / f), test::readText(clean_ / f)) << f;
+  // LabelFusion's world is the first camera with a pose; the pose graph lists the posed frames.
+  const std::string graph = test::readText(out / "labelfusion" / "posegraph.posegraph");
+  EXPECT_EQ(std::count(graph.begin(), graph.end(), '\n'), 3);
+  o.first_frame = 2;
+  o.end_frame = 4;
+  EXPECT_EQ(render::runLabelJob(ctx(), o).frames_in_range, 2);
+
+  o.first_frame = 0;
+  o.end_frame = 5;
+  try {
+    render::runLabelJob(ctx(), o);
+    ADD_FAILURE() << "no error for frames without poses";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    for (const char* part : {"--frames 0:5: frames 0, 4 have no pose in", "trajectory.txt (its 3 poses are for "
+                             "frames 1:4 of the log's 5); choose --frames within frames 1:4"})
+      EXPECT_NE(msg.find(part), std::string::npos) << msg;
+  }
+
+  const fs::path other = variant("other-log", [](auto&) {});
+  traj = io::readTumTrajectory((other / "trajectory.txt").string());
+  for (auto& p : traj.poses) p.timestamp += 100.0;
+  io::writeTumTrajectory((other / "trajectory.txt").string(), traj);
+  expectBadInput(other, exporters::allFormats(), {"trajectory.txt: pose 1 (t = ", "is not within 0.02 s of any frame",
+                                                 "is it this log's trajectory?"});
+}
+
+// --pixel-centre half renders as the integer convention does with the principal point moved by
+// (-0.5, -0.5): the same labels and masks, byte for byte, and not those of the default.
+TEST_F(LabelSceneTest, HalfPixelCentresShiftThePrincipalPoint) {
+  render::LabelJobOptions half;
+  half.scene = scene_.string();
+  half.out_dir = test::freshOutputDir("export-half").string();
+  half.formats = {Format::Bop, Format::LabelFusion};
+  half.pixel_centre = render::PixelCentre::Half;
+  render::runLabelJob(ctx(), half);
+
+  const fs::path shifted = variant("shifted-camera", [](auto&) {});
+  scene::Scene sc = scene::loadScene(shifted.string());
+  io::CameraFile cam = io::readCameraFile((fs::path(sc.path(sc.files.log)) / "camera.yaml").string());
+  cam.cx -= 0.5;
+  cam.cy -= 0.5;
+  io::writeCameraFile((shifted / "camera.yaml").string(), cam);
+  sc.files.camera = "camera.yaml";
+  scene::saveScene(sc);
+  render::LabelJobOptions moved = half;
+  moved.scene = shifted.string();
+  moved.out_dir = test::freshOutputDir("export-shifted").string();
+  moved.pixel_centre = render::PixelCentre::Integer;
+  render::runLabelJob(ctx(), moved);
+
+  int compared = 0, differ_from_integer = 0;
+  for (const auto& [rel, t] : test::fileTimes(half.out_dir)) {
+    if (rel.find("mask") == std::string::npos && rel.find("_labels.png") == std::string::npos) continue;
+    ++compared;
+    EXPECT_EQ(test::readText(fs::path(half.out_dir) / rel), test::readText(fs::path(moved.out_dir) / rel)) << rel;
+    differ_from_integer += test::readText(fs::path(half.out_dir) / rel) != test::readText(clean_ / rel);
+  }
+  EXPECT_EQ(compared, kFrames * (2 * kObjects + 2));  // mask, mask_visib per object; _labels, _color_labels
+  EXPECT_GT(differ_from_integer, 0);
+  // The written camera is the log's in both conventions.
+  EXPECT_EQ(test::readText(fs::path(half.out_dir) / "bop/train/000000/scene_camera.json"),
+            test::readText(clean_ / "bop/train/000000/scene_camera.json"));
 }
 
 TEST_F(LabelSceneTest, MissingMeshLibraryEntryAndNonRigidPose) {

@@ -16,6 +16,7 @@ struct RenderCommandOptions {
   render::LabelJobOptions render;
   std::string formats = "labelfusion,bop,coco";
   std::string frames;  // A:B, empty: all
+  std::string pixel_centre = "integer";
 };
 }  // namespace
 
@@ -28,25 +29,34 @@ void registerRender(CLI::App& app, const GlobalOptions& global) {
       "interruption writes only the missing frames.");
   sub->add_option("scene", o->render.scene, "Scene folder (scene.yaml)")->required();
   sub->add_option("--format", o->formats, "Comma-separated formats: labelfusion, bop, coco (default all)");
-  sub->add_option("--frames", o->frames, "Frame range A:B (0-based, B exclusive; A: or :B open), default all");
+  sub->add_option("--frames", o->frames,
+                  "Frame range A:B (0-based, B exclusive; A: to the last frame with a pose, :B from 0); every "
+                  "frame in it needs a pose in trajectory.txt (default: the frames with poses)");
   sub->add_option("--delta", o->render.visibility_delta_m,
                   "Visibility tolerance in metres: an object pixel is visible where it is at most this far "
                   "behind the sensor depth (BOP's delta)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--jobs", o->render.jobs, "PNG encoding threads (default: hardware threads)")->check(CLI::Range(1, 256));
   sub->add_option("--out", o->render.out_dir, "Output folder (default SCENE/labels)");
+  sub->add_option("--pixel-centre", o->pixel_centre,
+                  "Where K puts pixel centres: 'integer' (pixel i at u = i; OpenCV, vklabel) or 'half' (at u = i + "
+                  "0.5, as bop_toolkit's renderers: masks match theirs; docs/conventions.md)")
+      ->check(CLI::IsMember({"integer", "half"}));
   sub->add_option("--batch", o->render.batch, "Frames per GPU submission")->check(CLI::Range(1, 256));
   sub->callback([&global, o] {
     render::LabelJobOptions& opt = o->render;
     opt.formats = exporters::parseFormats(o->formats);
+    opt.pixel_centre = o->pixel_centre == "half" ? render::PixelCentre::Half : render::PixelCentre::Integer;
     if (!o->frames.empty()) render::parseFrameRange(o->frames, &opt.first_frame, &opt.end_frame);
     gpu::Context ctx(contextOptions(global));
     render::LabelJobObserver observer;
+    auto camera = std::make_shared<std::string>();
+    observer.camera = [camera](const std::string& origin) { *camera = origin; };
     // Printed once the input passed every check, so a bad-input error stays the only line.
-    observer.start = [&ctx, &opt, o](const render::LabelJobProgress& p) {
+    observer.start = [&ctx, &opt, o, camera](const render::LabelJobProgress& p) {
       const unsigned jobs = opt.jobs ? opt.jobs : std::max(1u, std::thread::hardware_concurrency());
-      std::fprintf(stderr, "vklabel render: %s, %d frames to render on %s, %u encode threads\n", o->formats.c_str(),
-                   p.todo, ctx.info().name.c_str(), jobs);
+      std::fprintf(stderr, "vklabel render: %s, %d frames to render (camera: %s) on %s, %u encode threads\n",
+                   o->formats.c_str(), p.todo, camera->c_str(), ctx.info().name.c_str(), jobs);
     };
     observer.warning = [](const std::string& w) { std::fprintf(stderr, "vklabel render: warning: %s\n", w.c_str()); };
     observer.progress = [](const render::LabelJobProgress& p) {
