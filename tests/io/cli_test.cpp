@@ -154,7 +154,7 @@ TEST(CliErrors, UnknownCommandsAreNamed) {
   expectOneLineError(bin + " align S tabel", {"unknown align command 'tabel'; did you mean 'table'?"});
   expectOneLineError(bin + " bench rendr", {"unknown bench command 'rendr'; did you mean 'render'?"});
   expectOneLineError(bin + " xyzzy", {"unknown command 'xyzzy'; commands: devices, info,", "(vklabel --help)"});
-  expectOneLineError(bin + " align S", {"vklabel align needs a command: table, 3point", "(vklabel align --help)"});
+  expectOneLineError(bin + " align S", {"vklabel align needs a command: pick, table, 3point", "(vklabel align --help)"});
 }
 
 }  // namespace
