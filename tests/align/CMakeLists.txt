@@ -11,7 +11,7 @@ vklabel_add_test(vklabel_align_synth_tests NEEDS_CLI
   LIBS vklabel::align vklabel::synth vklabel::mesh vklabel::scene vklabel::io nlohmann_json::nlohmann_json)
 vklabel_add_test(vklabel_align_render_tests
   SOURCES label_render_real_test.cpp
-  LIBS vklabel::align vklabel::render vklabel::mesh vklabel::io nlohmann_json::nlohmann_json)
+  LIBS vklabel::align vklabel::render vklabel::mesh vklabel::io vklabel::eval nlohmann_json::nlohmann_json)
 vklabel_add_test(vklabel_align_pick_tests NEEDS_CLI
   SOURCES pick_test.cpp
   LIBS vklabel::align vklabel::scene vklabel::io)

@@ -1,13 +1,15 @@
 // The label rasteriser on real data: the three objects of YCB-Video frame 000001 rendered at their
 // ground-truth poses, each google_16k mesh composed with its mesh -> YCB-Video transform found by
 // align::alignMeshToPoints, the frame's depth as sensor depth (occlusion by unmodelled things),
-// compared with the dataset's label image: IoU >= 0.9 per object.
+// compared with the dataset's label image: IoU >= 0.99 per object (eval::labelScores, what
+// `vklabel eval labels` reports).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdio>
 
 #include "core/align/mesh_to_points.h"
+#include "core/eval/label_metrics.h"
 #include "core/io/image_io.h"
 #include "core/mesh/mesh_io.h"
 #include "core/render/label_renderer.h"
@@ -36,17 +38,15 @@ TEST_F(LabelRenderRealTest, MatchesTheYcbVideoLabels) {
   }
   const LabelFrame out = renderer.renderOne(Eigen::Isometry3d::Identity(), items, &f.frame.depth, false);
   ASSERT_EQ(out.class_ids.width, truth.width);
+  ImageU16 reference(truth.width, truth.height);
+  std::copy(truth.data.begin(), truth.data.end(), reference.data.begin());
+  const std::vector<eval::LabelScore> scores = eval::labelScores(out.class_ids, reference);
   for (const test::YcbvObject& o : f.objects) {
-    size_t inter = 0, uni = 0;
-    for (size_t i = 0; i < truth.data.size(); ++i) {
-      const bool a = out.class_ids.data[i] == o.class_id, b = truth.data[i] == o.class_id;
-      inter += a && b;
-      uni += a || b;
-    }
-    const double iou = uni ? double(inter) / double(uni) : 0.0;
-    std::printf("%-18s class %2d: IoU %.3f (%zu pixels in the label image)\n", o.name.c_str(), o.class_id, iou,
-                size_t(std::count(truth.data.begin(), truth.data.end(), uint8_t(o.class_id))));
-    EXPECT_GE(iou, 0.9) << o.name;
+    const auto s = std::find_if(scores.begin(), scores.end(), [&](const eval::LabelScore& x) { return x.label == o.class_id; });
+    ASSERT_NE(s, scores.end()) << o.name << " is in neither label image";
+    std::printf("%-18s class %2d: IoU %.3f, precision %.3f, recall %.3f (%zu pixels in the label image)\n",
+                o.name.c_str(), o.class_id, s->iou, s->precision, s->recall, s->reference);
+    EXPECT_GE(s->iou, 0.99) << o.name;
   }
 }
 
