@@ -79,24 +79,48 @@ std::vector<PixelPick> pickScenePixels(const scene::Scene& scene, int frame_inde
   return picks;
 }
 
-Eigen::Vector2d parsePixel(const std::string& text, const std::string& what) {
+namespace {
+
+// N numbers separated by commas or spaces; the error says what `text` should have been.
+template <int N>
+Eigen::Matrix<double, N, 1> parseNumbers(const std::string& text, const std::string& what, const char* expected) {
   std::string t = text;
   std::replace(t.begin(), t.end(), ',', ' ');
   std::istringstream in(t);
-  Eigen::Vector2d p;
+  Eigen::Matrix<double, N, 1> v;
+  for (int k = 0; k < N; ++k) in >> v[k];
   std::string rest;
-  VKL_CHECK((in >> p.x() >> p.y()) && !(in >> rest) && p.allFinite())
-      << what << ": '" << text << "' is not a pixel u,v (column, row; pixel centres at integers)";
-  return p;
+  VKL_CHECK(in && !(in >> rest) && v.allFinite()) << what << ": '" << text << "' is not " << expected;
+  return v;
 }
 
-std::vector<Eigen::Vector2d> parsePixels(const std::string& text, const std::string& what) {
-  std::vector<Eigen::Vector2d> pixels;
+// ';'-separated items of `parse`; blank items are skipped.
+template <typename Parse>
+auto parseList(const std::string& text, const std::string& what, Parse parse) {
+  std::vector<decltype(parse(text, what))> out;
   std::stringstream in(text);
   std::string item;
   while (std::getline(in, item, ';'))
-    if (item.find_first_not_of(" \t") != std::string::npos) pixels.push_back(parsePixel(item, what));
-  return pixels;
+    if (item.find_first_not_of(" \t") != std::string::npos) out.push_back(parse(item, what));
+  return out;
+}
+
+}  // namespace
+
+Eigen::Vector2d parsePixel(const std::string& text, const std::string& what) {
+  return parseNumbers<2>(text, what, "a pixel u,v (column, row; pixel centres at integers)");
+}
+
+std::vector<Eigen::Vector2d> parsePixels(const std::string& text, const std::string& what) {
+  return parseList(text, what, parsePixel);
+}
+
+Eigen::Vector3d parsePoint(const std::string& text, const std::string& what) {
+  return parseNumbers<3>(text, what, "a point x,y,z (metres)");
+}
+
+std::vector<Eigen::Vector3d> parsePoints(const std::string& text, const std::string& what) {
+  return parseList(text, what, parsePoint);
 }
 
 }  // namespace vklabel::align

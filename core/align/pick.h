@@ -44,5 +44,8 @@ std::vector<PixelPick> pickScenePixels(const scene::Scene& scene, int frame_inde
 Eigen::Vector2d parsePixel(const std::string& text, const std::string& what);
 // "u,v;u,v;..." as pixels.
 std::vector<Eigen::Vector2d> parsePixels(const std::string& text, const std::string& what);
+// "x,y,z" as a world point (metres), and "x,y,z;x,y,z;..." as points, the same way.
+Eigen::Vector3d parsePoint(const std::string& text, const std::string& what);
+std::vector<Eigen::Vector3d> parsePoints(const std::string& text, const std::string& what);
 
 }  // namespace vklabel::align

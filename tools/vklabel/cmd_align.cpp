@@ -25,29 +25,6 @@ namespace vklabel::cli {
 
 namespace {
 
-// "x,y,z" (commas or spaces) as a point; `what` names the option in errors.
-Eigen::Vector3d parsePoint(const std::string& text, const std::string& what) {
-  std::string t = text;
-  for (char& c : t)
-    if (c == ',') c = ' ';
-  std::istringstream in(t);
-  Eigen::Vector3d p;
-  std::string rest;
-  VKL_CHECK((in >> p.x() >> p.y() >> p.z()) && !(in >> rest) && p.allFinite())
-      << what << ": '" << text << "' is not a point x,y,z (metres)";
-  return p;
-}
-
-// "x,y,z;x,y,z;..." as points.
-std::vector<Eigen::Vector3d> parsePoints(const std::string& text, const std::string& what) {
-  std::vector<Eigen::Vector3d> pts;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ';'))
-    if (item.find_first_not_of(" \t") != std::string::npos) pts.push_back(parsePoint(item, what));
-  return pts;
-}
-
 // Landmark pairs from a file: one pair a line, "sx sy sz mx my mz" (scene point, then the same
 // point on the model; commas allowed), '#' starts a comment.
 void readPointsFile(const std::string& path, std::vector<Eigen::Vector3d>& scene_pts,
@@ -101,7 +78,7 @@ std::vector<Eigen::Vector3d> resolvePoints(const scene::Scene& s, const PointArg
   VKL_CHECK(a.world.empty() || a.frame < 0)
       << "--frame N names the frame of " << pixel_option << "; with " << world_option
       << " give no --frame (one log frame as the cloud is --cloud-frame)";
-  if (!a.world.empty()) return parsePoints(a.world, world_option);
+  if (!a.world.empty()) return align::parsePoints(a.world, world_option);
   VKL_CHECK(a.frame >= 0) << pixel_option << " needs --frame N, the log frame the pixels are from";
   std::vector<Eigen::Vector3d> pts;
   for (const align::PixelPick& p : align::pickScenePixels(s, a.frame, align::parsePixels(a.pixels, pixel_option))) {
@@ -306,7 +283,7 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
       readPointsFile(a.points_file, scene_pts, model_pts);
     } else {
       scene_pts = resolvePoints(s, a.scene_points, "--scene-points", "--pixels");
-      model_pts = parsePoints(a.model_points, "--model-points");
+      model_pts = align::parsePoints(a.model_points, "--model-points");
     }
     const mesh::ObjectLibrary lib = loadLibrary(s);
     const ObjectClass& object = lib.get(a.object);
