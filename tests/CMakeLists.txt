@@ -31,6 +31,7 @@ add_test(NAME private_headers
 
 add_subdirectory(util)
 add_subdirectory(io)
+add_subdirectory(capture)
 add_subdirectory(eval)
 add_subdirectory(gpu)
 add_subdirectory(kernels)

@@ -1,0 +1,3 @@
+vklabel_add_test(vklabel_capture_tests
+  SOURCES frame_mailbox_test.cpp
+  LIBS vklabel::capture)
