@@ -73,6 +73,15 @@ struct Element {
   std::vector<Property> props;
 };
 
+// The fewest body bytes one row of e can take: binary rows hold every scalar and every list's
+// count; an ascii row at least one character per property.
+size_t minRowBytes(const Element& e, Format format) {
+  if (format == Format::Ascii) return e.props.size();
+  size_t bytes = 0;
+  for (const Property& p : e.props) bytes += sizeOf(p.list ? p.count_type : p.type);
+  return bytes;
+}
+
 // Reads the values of the body one at a time, in any of the three encodings. Errors name the
 // file, the element row and (ascii) the line.
 class BodyReader {
@@ -241,6 +250,22 @@ PlyData readPly(const std::string& path) {
   if (has_colors) ply.colors.reserve(reserve);
   if (has_uvs) ply.uvs.reserve(reserve);
   for (PlyScalar& s : ply.scalars) s.values.reserve(reserve);
+  // Each row takes at least minRowBytes of the body: a count the file cannot hold is refused
+  // before the loop, which would otherwise spin through rows of nothing (an element with no
+  // properties) or reserve memory the header asked for.
+  size_t body_left = lines.rest().size();
+  for (const Element& e : elements) {
+    const size_t row_bytes = minRowBytes(e, format);
+    if (e.count == 0) continue;
+    if (row_bytes == 0)
+      VKL_FAIL() << path << ": element '" << e.name << "' has " << e.count
+                 << " rows but no properties; remove the element or give it properties";
+    if (e.count > body_left / row_bytes)
+      VKL_FAIL() << path << ": element '" << e.name << "' declares " << e.count << " rows, but the " << body_left
+                 << " bytes after the header hold at most " << body_left / row_bytes
+                 << "; the file is truncated or its header is wrong";
+    body_left -= e.count * row_bytes;
+  }
   for (const Element& e : elements) {
     const bool is_vertex = &e == &*vertex_it;
     const bool is_face = e.name == "face";
@@ -273,6 +298,8 @@ PlyData readPly(const std::string& path) {
         }
       }
       if (!is_vertex) continue;
+      for (int slot = 0; slot < kSlots; ++slot)
+        if (!std::isfinite(v[slot])) body.fail("a value that is not a finite number (NaN or infinity)");
       ply.positions.emplace_back(float(v[kX]), float(v[kY]), float(v[kZ]));
       if (has_normals) ply.normals.emplace_back(float(v[kNx]), float(v[kNy]), float(v[kNz]));
       if (has_colors) ply.colors.emplace_back(float(v[kRed]), float(v[kGreen]), float(v[kBlue]));

@@ -4,11 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <string>
 
 #include "core/io/files.h"
 #include "core/io/ply.h"
+#include "core/types/error.h"
 #include "tests/support/test_support.h"
 
 namespace vklabel {
@@ -89,6 +92,48 @@ TEST(Ply, AsciiAliasesAndPolygons) {
   EXPECT_EQ(r.triangles, (std::vector<Eigen::Vector3i>{{0, 1, 2}, {0, 2, 3}})) << "a quad becomes a fan";
   ASSERT_NE(r.scalar("intensity"), nullptr);
   EXPECT_EQ(r.scalar("intensity")->values, (std::vector<float>{0.5f, 1, 2, 4}));
+}
+
+// Hostile headers (issue #27's bad-input campaign): each is refused at once with the file named,
+// never a spin through rows of nothing or an allocation sized from the header.
+std::string readError(const fs::path& path) {
+  try {
+    io::readPly(path.string());
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+TEST(Ply, RowCountsTheFileCannotHoldAreRefused) {
+  const fs::path dir = test::freshOutputDir("io-ply-counts");
+  const std::string vertex = "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n";
+  std::ofstream(dir / "junk.ply") << "ply\nformat binary_little_endian 1.0\n" << vertex
+                                  << "element junk 18446744073709551615\nend_header\n" << std::string(12, '\0');
+  EXPECT_NE(readError(dir / "junk.ply").find("'junk' has 18446744073709551615 rows but no properties"), std::string::npos)
+      << readError(dir / "junk.ply");
+  std::ofstream(dir / "huge.ply") << "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\n"
+                                     "property float x\nproperty float y\nproperty float z\nend_header\n"
+                                  << std::string(24, '\0');
+  const std::string huge = readError(dir / "huge.ply");
+  EXPECT_NE(huge.find("huge.ply: element 'vertex' declares 4000000000 rows"), std::string::npos) << huge;
+  EXPECT_NE(huge.find("hold at most 2"), std::string::npos) << huge;
+  std::ofstream(dir / "ascii.ply") << "ply\nformat ascii 1.0\n" << vertex << "element face 99999999999\n"
+                                   << "property list uchar int vertex_indices\nend_header\n0 0 0\n";
+  EXPECT_NE(readError(dir / "ascii.ply").find("declares 99999999999 rows"), std::string::npos);
+}
+
+TEST(Ply, NonFiniteBinaryVerticesAreRefusedAsInAscii) {
+  const fs::path dir = test::freshOutputDir("io-ply-nan");
+  io::PlyData ply;
+  ply.positions = {{0, 0, 1}, {std::nanf(""), 0, 1}};
+  io::writePly((dir / "nan.ply").string(), ply);
+  const std::string nan = readError(dir / "nan.ply");
+  EXPECT_NE(nan.find("nan.ply: vertex 1: a value that is not a finite number"), std::string::npos) << nan;
+  ply.positions[1] = {0, 0, 1};
+  ply.normals = {{0, 0, 1}, {0, std::numeric_limits<float>::infinity(), 0}};
+  io::writePly((dir / "inf.ply").string(), ply);
+  EXPECT_NE(readError(dir / "inf.ply").find("vertex 1: a value that is not a finite number"), std::string::npos);
 }
 
 }  // namespace
