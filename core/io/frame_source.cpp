@@ -47,7 +47,7 @@ bool hasSevenScenesFrames(const fs::path& dir) {
 
 }  // namespace
 
-LogFormat detectLogFormat(const std::string& path) {
+LogFormat detectLogFormat(const std::string& path, const LogOptions& options) {
   const fs::path p(path);
   std::error_code ec;
   VKL_CHECK(fs::exists(p, ec)) << path << ": no such file or folder";
@@ -56,12 +56,23 @@ LogFormat detectLogFormat(const std::string& path) {
         << path << ": not a recognised RGB-D log (expected a .klg file or a log folder)";
     return LogFormat::Klg;
   }
-  if (isFile(p / "rgb.txt") && isFile(p / "depth.txt")) return LogFormat::Tum;
+  // A folder with half of one format's markers is refused rather than read as another format
+  // with that format's defaults (a TUM folder without rgb.txt would be Redwood at 1000 units/m:
+  // depth 5x too far).
+  const bool tum_rgb = isFile(p / "rgb.txt"), tum_depth = isFile(p / "depth.txt");
+  if (tum_rgb && tum_depth) return LogFormat::Tum;
+  VKL_CHECK(!tum_rgb && !tum_depth) << path << ": a TUM folder needs rgb.txt and depth.txt; it has "
+                                    << (tum_rgb ? "rgb.txt" : "depth.txt") << " but no "
+                                    << (tum_rgb ? "depth.txt" : "rgb.txt")
+                                    << " (restore it from the sequence's archive)";
   if (hasSevenScenesFrames(p)) return LogFormat::SevenScenes;
   const bool has_depth = isDir(p / "depth");
   const bool has_color = isDir(p / "color") || isDir(p / "rgb") || isDir(p / "image");
-  if (has_depth && (isFile(p / "camera.yaml") || isFile(p / "camera.json")))
+  if (has_depth && (isFile(p / "camera.yaml") || isFile(p / "camera.json") || !options.camera_file.empty()))
     return LogFormat::Folder;
+  VKL_CHECK(!(has_depth && isFile(p / "timestamps.txt")))
+      << path << ": a plain folder (depth/ and timestamps.txt, as `vklabel convert` writes) needs its camera.yaml"
+      << " or camera.json; it has none. Put the camera file back or pass --camera FILE";
   if (has_depth && has_color) return LogFormat::Redwood;
   VKL_FAIL() << path
              << ": not a recognised RGB-D log folder (expected rgb.txt + depth.txt (TUM), "
@@ -70,7 +81,7 @@ LogFormat detectLogFormat(const std::string& path) {
 }
 
 std::unique_ptr<FrameSource> openLog(const std::string& path, const LogOptions& options) {
-  const LogFormat format = detectLogFormat(path);
+  const LogFormat format = detectLogFormat(path, options);
   switch (format) {
     case LogFormat::Tum: return detail::openTum(path, options);
     case LogFormat::SevenScenes: return detail::openSevenScenes(path, options);

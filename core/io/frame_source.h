@@ -50,7 +50,9 @@ class FrameSource {
   virtual std::string cameraWarning() const { return {}; }
 };
 
-LogFormat detectLogFormat(const std::string& path);
+// Refuses folders holding part of one format (what is missing is named); a camera file in
+// options makes a depth/ folder a plain folder.
+LogFormat detectLogFormat(const std::string& path, const LogOptions& options = {});
 std::unique_ptr<FrameSource> openLog(const std::string& path, const LogOptions& options = {});
 
 }  // namespace vklabel::io

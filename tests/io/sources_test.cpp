@@ -201,6 +201,28 @@ TEST(PlainFolder, WriterRoundTripIsExact) {
 
 // --- Bad input ---------------------------------------------------------------------------------
 
+// Half of one format's markers is refused with what is missing, not read as another format with
+// that format's defaults (issue #27: a TUM folder without rgb.txt was Redwood at 1000 units/m).
+TEST(SourceErrors, PartialFoldersAreRefusedNotGuessed) {
+  const fs::path tum = makeTumLog(freshOutputDir("io_partial_tum") / "log");
+  if (tum.empty()) GTEST_SKIP() << "TUM frame missing";
+  fs::remove(tum / "rgb.txt");
+  expectError([&] { detectLogFormat(tum.string()); },
+              {tum.string(), "a TUM folder needs rgb.txt and depth.txt", "has depth.txt but no rgb.txt"});
+  const fs::path plain = makeYcbvFolder(freshOutputDir("io_partial_plain") / "log");
+  writeText(plain / "timestamps.txt", "0\n");
+  fs::remove(plain / "camera.yaml");
+  expectError([&] { openLog(plain.string()); }, {plain.string(), "needs its camera.yaml", "--camera FILE"});
+  // Given the camera, the same folder is a plain folder.
+  const fs::path camera = freshOutputDir("io_partial_camera") / "camera.yaml";
+  writeText(camera, "width: 640\nheight: 480\nfx: 1066.778\nfy: 1067.487\ncx: 312.9869\ncy: 241.3109\n"
+                    "depth_units_per_metre: 10000\n");
+  LogOptions options;
+  options.camera_file = camera.string();
+  EXPECT_EQ(detectLogFormat(plain.string(), options), LogFormat::Folder);
+  EXPECT_EQ(openLog(plain.string(), options)->camera().depth_units_per_metre, 10000.0);
+}
+
 TEST(SourceErrors, MissingLog) {
   expectError([] { openLog("/nonexistent/log"); }, {"/nonexistent/log", "no such file"});
 }
