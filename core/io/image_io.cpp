@@ -136,8 +136,14 @@ std::string decodePng(const std::vector<uint8_t>& bytes, PngWant want, PngHeader
     const size_t expected = size_t(hdr.width) * (want == PngWant::U16Gray ? 2
                                                  : want == PngWant::Rgb8  ? 3
                                                                           : 1);
+    // Deflate expands at most ~1032:1, so a header declaring more pixels than the file can hold
+    // is refused before the pixels are allocated (a 69-byte PNG declaring 20000x20000 took 790 MB).
+    const double decoded_bytes = double(rowbytes) * double(hdr.height);
     if (rowbytes != expected) {
       problem = "unexpected PNG layout after conversion";
+    } else if (decoded_bytes > double(bytes.size()) * 1100.0 + 65536.0) {
+      problem = "the header declares " + std::to_string(hdr.width) + "x" + std::to_string(hdr.height) +
+                " pixels, more than its " + std::to_string(bytes.size()) + " bytes can hold (a corrupt or hostile file)";
     } else {
       pixels.resize(rowbytes * hdr.height);
       rows.resize(hdr.height);

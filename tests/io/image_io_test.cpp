@@ -190,6 +190,32 @@ TEST(ImageIoErrors, CorruptPngData) {
   expectError([&] { readPngU16((dir / "c.png").string()); }, {"c.png: "});
 }
 
+// A header may not size the allocation: a tiny PNG declaring 20000x20000 is refused before its
+// pixels are allocated (issue #27: a 69-byte file took ~790 MB).
+TEST(ImageIoErrors, HeaderLargerThanTheFileCanHoldIsRefused) {
+  const fs::path dir = freshOutputDir("io_png_bomb");
+  ImageU16 one(1, 1);
+  one.data[0] = 7;
+  writePngU16((dir / "one.png").string(), one);
+  auto bytes = readBytes(dir / "one.png");
+  // IHDR is the first chunk: length (4) "IHDR" (4) width (4) height (4) ... CRC over type + data.
+  ASSERT_EQ(std::string(bytes.begin() + 12, bytes.begin() + 16), "IHDR");
+  for (size_t at : {16u, 20u}) {
+    const uint32_t v = 20000;
+    for (int k = 0; k < 4; ++k) bytes[at + size_t(k)] = uint8_t(v >> (24 - 8 * k));
+  }
+  uint32_t crc = 0xFFFFFFFFu;  // CRC-32 of PNG (ISO 3309), over "IHDR" and its 13 bytes
+  for (size_t i = 12; i < 12 + 4 + 13; ++i) {
+    crc ^= bytes[i];
+    for (int b = 0; b < 8; ++b) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  crc ^= 0xFFFFFFFFu;
+  for (int k = 0; k < 4; ++k) bytes[29 + size_t(k)] = uint8_t(crc >> (24 - 8 * k));
+  writeBytes(dir / "bomb.png", bytes);
+  expectError([&] { readPngU16((dir / "bomb.png").string()); },
+              {"bomb.png", "declares 20000x20000 pixels, more than its"});
+}
+
 TEST(ImageIoErrors, WrongBitDepthForDepth) {
   const fs::path d = dataPath("ycbv-frames");
   if (d.empty()) GTEST_SKIP() << "YCB-Video frame missing";
