@@ -65,6 +65,9 @@ class KlgSource final : public FrameSource {
 
     // Walk the headers once: random access later, and truncation is found at open.
     uint64_t offset = 4;
+    VKL_CHECK(uint64_t(count) <= (file_size - 4) / kHeaderBytes)
+        << path << ": the header counts " << count << " frames, but " << file_size
+        << " bytes hold at most " << (file_size - 4) / kHeaderBytes << " (not a klg file, or a corrupt one)";
     index_.reserve(size_t(count));
     for (int32_t k = 0; k < count; ++k) {
       VKL_CHECK(offset + kHeaderBytes <= file_size)
@@ -286,6 +289,10 @@ void KlgWriter::write(const Frame& frame) {
     if (image_size == pixels * 3) image_data = frame.color.data.data();
   }
 
+  // .klg stores int64 microseconds; llround of anything outside that range is undefined.
+  VKL_CHECK(std::isfinite(frame.timestamp) && std::abs(frame.timestamp) < 9.2e12)
+      << path_ << ": frame " << frames_ << ": timestamp " << frame.timestamp
+      << " s does not fit .klg's 64-bit microseconds (fix the source log's timestamps)";
   const int64_t timestamp_us = std::llround(frame.timestamp * 1e6);
   const int32_t ds = int32_t(depth_size), is = int32_t(image_size);
   const bool ok = std::fwrite(&timestamp_us, 8, 1, file_) == 1 &&

@@ -331,5 +331,20 @@ TEST(KlgErrors, WriterChecksSizeAndCleansUp) {
   EXPECT_TRUE(fs::is_empty(dir));
 }
 
+// Issue #27: a frame count of 2^31-1 reserved memory for it (bad_alloc without the file name);
+// a timestamp of 1e300 was written as INT64_MIN.
+TEST(KlgErrors, CountAndTimestampOutsideWhatTheFileHolds) {
+  const fs::path dir = freshOutputDir("io_klg_count");
+  writeSmallKlg(dir / "x.klg");
+  auto bytes = readBytes(dir / "x.klg");
+  for (int k = 0; k < 4; ++k) bytes[size_t(k)] = k < 3 ? 0xFF : 0x7F;  // int32 2147483647, little-endian
+  writeBytes(dir / "x.klg", bytes);
+  expectError([&] { openLog((dir / "x.klg").string()); },
+              {"x.klg: the header counts 2147483647 frames, but", "bytes hold at most"});
+  KlgWriter kw((dir / "t.klg").string(), smallCamera(32, 24));
+  expectError([&] { kw.write(syntheticFrame(32, 24, 0, 1e300)); },
+              {"t.klg: frame 0: timestamp 1e+300 s does not fit"});
+}
+
 }  // namespace
 }  // namespace vklabel::test
