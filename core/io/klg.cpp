@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <cmath>
@@ -65,10 +66,9 @@ class KlgSource final : public FrameSource {
 
     // Walk the headers once: random access later, and truncation is found at open.
     uint64_t offset = 4;
-    VKL_CHECK(uint64_t(count) <= (file_size - 4) / kHeaderBytes)
-        << path << ": the header counts " << count << " frames, but " << file_size
-        << " bytes hold at most " << (file_size - 4) / kHeaderBytes << " (not a klg file, or a corrupt one)";
-    index_.reserve(size_t(count));
+    // Reserve no more than the file can hold: the walk below names the frame where a count the
+    // file does not hold runs out.
+    index_.reserve(std::min(size_t(count), size_t((file_size - 4) / kHeaderBytes)));
     for (int32_t k = 0; k < count; ++k) {
       VKL_CHECK(offset + kHeaderBytes <= file_size)
           << path << ": frame " << k << ": truncated (expected " << offset + kHeaderBytes

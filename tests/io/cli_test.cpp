@@ -131,6 +131,22 @@ TEST(CliErrors, OneLineMessages) {
   EXPECT_FALSE(fs::exists(dir / "o.klg"));
 }
 
+// CLI11's number checks pass NaN and infinity; every floating-point option refuses them, and a
+// negative frame count is not "all frames" (issue #27).
+TEST(CliErrors, NonFiniteNumbersAndNegativeCountsAreRefused) {
+  const std::string bin = vklabelBinary();
+  for (const std::string& args : {std::string(" render /nonexistent --delta nan"),
+                                  std::string(" eval rpe a b --max-diff nan"),
+                                  std::string(" fuse /nonexistent -o /nonexistent --rgb-weight -nan")}) {
+    std::string out;
+    EXPECT_NE(runCommand(bin + args, &out), 0) << args;
+    EXPECT_NE(out.find("is not a finite number"), std::string::npos) << args << ":\n" << out;
+  }
+  std::string out;
+  EXPECT_NE(runCommand(bin + " fuse /nonexistent -o /nonexistent --frames -5", &out), 0);
+  EXPECT_NE(out.find("--frames: Value -5 not in range 1"), std::string::npos) << out;
+}
+
 TEST(CliHelp, ShowsDefaults) {
   const std::string bin = vklabelBinary();
   std::string out;

@@ -1,5 +1,7 @@
 #include "tools/vklabel/fuse_options.h"
 
+#include <limits>
+
 #include <algorithm>
 
 #include "tools/vklabel/log_options.h"
@@ -8,7 +10,8 @@ namespace vklabel::cli {
 
 void addFusionOptions(CLI::App* sub, FuseOptions& o) {
   sub->add_option("--start", o.start, "First frame")->check(CLI::NonNegativeNumber);
-  sub->add_option("--frames", o.frames, "Number of frames (default: all)");
+  sub->add_option("--frames", o.frames, "Number of frames (default: all)")
+      ->check(CLI::Range(1, std::numeric_limits<int>::max()));
   sub->add_option("--capacity", o.capacity,
                   "Map capacity in surfels (32 bytes each); when full, no surfels are added (warning)")
       ->check(CLI::Range(1u, fusion::FusionConfig::kMaxCapacity));

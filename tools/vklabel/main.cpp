@@ -1,5 +1,7 @@
 // vklabel: RGB-D logs in, labelled training data out. One command, many subcommands.
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -76,6 +78,22 @@ void hideSentinelDefaults(CLI::App& app) {
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) hideSentinelDefaults(*sub);
 }
 
+// CLI11's number checks let NaN and infinity through (every comparison with NaN is false), so every
+// floating-point option of every command refuses them here, in one place.
+void requireFiniteNumbers(CLI::App& app) {
+  const CLI::Validator finite(
+      [](const std::string& value) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(value.c_str(), &end);
+        if (end == value.c_str() || *end != '\0' || std::isfinite(v)) return {};
+        return "'" + value + "' is not a finite number";
+      },
+      "", "finite");
+  for (CLI::Option* o : app.get_options())
+    if (o->get_type_name().find("FLOAT") != std::string::npos) o->check(finite);
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) requireFiniteNumbers(*sub);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -105,6 +123,7 @@ int main(int argc, char** argv) {
   registerLibrary(app, global);
   registerBench(app, global);
   hideSentinelDefaults(app);
+  requireFiniteNumbers(app);
 
   try {
     app.parse(argc, argv);
