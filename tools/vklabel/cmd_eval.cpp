@@ -5,6 +5,8 @@
 #include <memory>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "core/eval/plot.h"
 #include "core/eval/trajectory_metrics.h"
 #include "core/io/files.h"
@@ -16,6 +18,8 @@
 namespace vklabel::cli {
 
 namespace {
+
+using nlohmann::json;
 
 struct EvalOptions {
   std::string gt, est, plot, json;
@@ -67,33 +71,14 @@ void printStats(const char* heading, const eval::ErrorStats& s, bool metres) {
   }
 }
 
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
+// nlohmann::json writes doubles that round-trip and NaN / infinity as null: never bare inf or nan.
+json jsonStats(const eval::ErrorStats& s) {
+  return {{"count", s.count}, {"rmse", s.rmse}, {"mean", s.mean},   {"median", s.median},
+          {"std", s.std},     {"min", s.min},   {"max", s.max},     {"sse", s.sse}};
 }
 
-std::string jsonStats(const eval::ErrorStats& s) {
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "{\"count\": %zu, \"rmse\": %.17g, \"mean\": %.17g, \"median\": %.17g, \"std\": %.17g, "
-                "\"min\": %.17g, \"max\": %.17g, \"sse\": %.17g}",
-                s.count, s.rmse, s.mean, s.median, s.std, s.min, s.max, s.sse);
-  return buf;
-}
-
-void writeJson(const std::string& path, const std::string& text) {
+void writeJson(const std::string& path, const json& j) {
+  const std::string text = j.dump(2) + "\n";
   io::writeFileAtomic(path, text.data(), text.size());
   std::printf("  json          %s\n", path.c_str());
 }
@@ -121,18 +106,15 @@ void runAte(const EvalOptions& o) {
   if (!o.json.empty()) {
     const auto& R = r.alignment.R;
     const auto& t = r.alignment.t;
-    char align[512];
-    std::snprintf(align, sizeof align,
-                  "{\"rotation\": [[%.17g, %.17g, %.17g], [%.17g, %.17g, %.17g], [%.17g, %.17g, %.17g]], "
-                  "\"translation\": [%.17g, %.17g, %.17g], \"scale\": %.17g}",
-                  R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2), t.x(), t.y(),
-                  t.z(), r.alignment.scale);
-    writeJson(o.json, "{\n  \"metric\": \"ate\",\n  \"ground_truth\": " + jsonString(o.gt) +
-                          ",\n  \"estimate\": " + jsonString(o.est) +
-                          ",\n  \"max_diff_s\": " + std::to_string(o.max_diff) +
-                          ",\n  \"pairs\": " + std::to_string(r.pairs.size()) +
-                          ",\n  \"alignment\": " + align +
-                          ",\n  \"translation_m\": " + jsonStats(r.translation) + "\n}\n");
+    const json rotation = {{R(0, 0), R(0, 1), R(0, 2)}, {R(1, 0), R(1, 1), R(1, 2)}, {R(2, 0), R(2, 1), R(2, 2)}};
+    writeJson(o.json, {{"metric", "ate"},
+                       {"ground_truth", o.gt},
+                       {"estimate", o.est},
+                       {"max_diff_s", o.max_diff},
+                       {"pairs", r.pairs.size()},
+                       {"alignment", {{"rotation", rotation}, {"translation", {t.x(), t.y(), t.z()}},
+                                      {"scale", r.alignment.scale}}},
+                       {"translation_m", jsonStats(r.translation)}});
   }
   if (!o.plot.empty()) {
     eval::EvaluationPlot plot;
@@ -163,17 +145,17 @@ void runRpe(const EvalOptions& o) {
   printStats("translation", r.translation, true);
   printStats("rotation", r.rotation_deg, false);
 
-  if (!o.json.empty()) {
-    char delta[128];
-    std::snprintf(delta, sizeof delta, "%.17g,\n  \"delta_unit\": \"%s\"", o.delta, frames ? "f" : "s");
-    writeJson(o.json, "{\n  \"metric\": \"rpe\",\n  \"ground_truth\": " + jsonString(o.gt) +
-                          ",\n  \"estimate\": " + jsonString(o.est) + ",\n  \"delta\": " + delta +
-                          ",\n  \"max_diff_s\": " + std::to_string(o.max_diff) +
-                          ",\n  \"pairs\": " + std::to_string(r.pairs.size()) +
-                          ",\n  \"intervals\": " + std::to_string(r.intervals.size()) +
-                          ",\n  \"translation_m\": " + jsonStats(r.translation) +
-                          ",\n  \"rotation_deg\": " + jsonStats(r.rotation_deg) + "\n}\n");
-  }
+  if (!o.json.empty())
+    writeJson(o.json, {{"metric", "rpe"},
+                       {"ground_truth", o.gt},
+                       {"estimate", o.est},
+                       {"delta", o.delta},
+                       {"delta_unit", frames ? "f" : "s"},
+                       {"max_diff_s", o.max_diff},
+                       {"pairs", r.pairs.size()},
+                       {"intervals", r.intervals.size()},
+                       {"translation_m", jsonStats(r.translation)},
+                       {"rotation_deg", jsonStats(r.rotation_deg)}});
   if (!o.plot.empty()) {
     eval::EvaluationPlot plot;
     char title[256];
