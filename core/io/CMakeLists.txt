@@ -3,6 +3,7 @@ add_library(vklabel_io STATIC
   image_io.cpp
   png_runs.cpp
   ply.cpp
+  yaml_file.cpp
   camera_file.cpp
   trajectory_io.cpp
   frame_source.cpp
@@ -14,6 +15,6 @@ add_library(vklabel_io STATIC
   frame_prefetcher.cpp
 )
 target_link_libraries(vklabel_io
-  PUBLIC vklabel::types
-  PRIVATE vklabel::warnings Threads::Threads PNG::PNG ZLIB::ZLIB PkgConfig::TURBOJPEG yaml-cpp::yaml-cpp nlohmann_json::nlohmann_json)
+  PUBLIC vklabel::types yaml-cpp::yaml-cpp
+  PRIVATE vklabel::warnings Threads::Threads PNG::PNG ZLIB::ZLIB PkgConfig::TURBOJPEG nlohmann_json::nlohmann_json)
 add_library(vklabel::io ALIAS vklabel_io)

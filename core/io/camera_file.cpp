@@ -1,7 +1,5 @@
 #include "core/io/camera_file.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -11,6 +9,7 @@
 #include <vector>
 
 #include "core/io/files.h"
+#include "core/io/yaml_file.h"
 #include "core/io/text_parse.h"
 #include "core/types/error.h"
 
@@ -26,12 +25,7 @@ struct Value {
 using Fields = std::map<std::string, Value>;
 
 Fields fieldsFromYaml(const std::string& path, const std::string& text) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    VKL_FAIL() << path << ":" << e.mark.line + 1 << ": YAML syntax error: " << e.msg;
-  }
+  const YAML::Node root = parseYaml(path, text);
   VKL_CHECK(root.IsMap()) << path << ": expected a YAML mapping of camera keys";
   Fields fields;
   for (const auto& kv : root) {

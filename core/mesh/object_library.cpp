@@ -1,7 +1,5 @@
 #include "core/mesh/object_library.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -11,6 +9,7 @@
 #include <sstream>
 
 #include "core/io/files.h"
+#include "core/io/yaml_file.h"
 #include "core/io/text_parse.h"
 #include "core/mesh/detail/helpers.h"
 #include "core/mesh/geometry.h"
@@ -210,13 +209,7 @@ ObjectSymmetries objectSymmetries(const ObjectClass& object, const Mesh& mesh) {
 }
 
 ObjectLibrary ObjectLibrary::load(const std::string& path) {
-  const std::string text = io::readTextFile(path);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    VKL_FAIL() << path << ":" << e.mark.line + 1 << ": YAML syntax error: " << e.msg;
-  }
+  const YAML::Node root = io::loadYamlFile(path);
   VKL_CHECK(root.IsMap() && root.size() > 0)
       << path << ": expected a map of objects 'name: {mesh: path, label: id}'";
   ObjectLibrary lib;

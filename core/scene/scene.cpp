@@ -1,12 +1,11 @@
 #include "core/scene/scene.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <filesystem>
 #include <set>
 #include <sstream>
 
 #include "core/io/files.h"
+#include "core/io/yaml_file.h"
 #include "core/types/error.h"
 
 namespace vklabel::scene {
@@ -31,11 +30,7 @@ namespace {
 
 YAML::Node loadYaml(const std::string& path) {
   VKL_CHECK(fs::exists(path)) << path << ": file not found";
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    VKL_FAIL() << path << ":" << e.mark.line + 1 << ": YAML error: " << e.msg;
-  }
+  return io::loadYamlFile(path);
 }
 
 std::string relativeTo(const std::string& path, const std::string& folder) {

@@ -146,7 +146,7 @@ TEST(SceneCloud, ReadsAsciiAndBigEndianPly) {
     f << "ply\nformat binary_little_endian 1.0\nelement vertex 10\nproperty float x\nproperty float y\n"
          "property float z\nproperty float nx\nproperty float ny\nproperty float nz\nend_header\nabc";
   }
-  expectError([&] { align::loadPlyCloud((dir / "d.ply").string()); }, "file ends early");
+  expectError([&] { align::loadPlyCloud((dir / "d.ply").string()); }, "the file is truncated or its header is wrong");
 }
 
 TEST(SceneCloud, DepthBackProjectionDropsFlyingPixels) {

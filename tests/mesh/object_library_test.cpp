@@ -105,7 +105,7 @@ TEST(ObjectLibrary, Errors) {
   expectError("a: {mesh: meshes/nope.obj, label: 1}\n", "nope.obj' not found");
   expectError("a: {mesh: meshes/a.obj, label: 1, symmetry: radial}\n", "object 'a': symmetry 'radial' is not one of");
   expectError("a: {mesh: meshes/a.obj, label: 1, colour: red}\n", "object 'a': unknown key 'colour'");
-  expectError("a: {mesh: meshes/a.obj, label: 1}\na: {mesh: meshes/b.obj, label: 2}\n", "object 'a' appears twice");
+  expectError("a: {mesh: meshes/a.obj, label: 1}\na: {mesh: meshes/b.obj, label: 2}\n", "object_data.yaml:2: duplicate key 'a' (first at line 1)");
   expectError("a: [1, 2]\n", "object 'a': expected a map");
   expectError("- a\n- b\n", "expected a map of objects");
   expectError("a: {mesh: [unclosed\n", "YAML syntax error");
