@@ -1,5 +1,6 @@
 #include "core/scene/scene.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <set>
 #include <sstream>
@@ -40,10 +41,30 @@ std::string relativeTo(const std::string& path, const std::string& folder) {
   return ec || rel.empty() ? path : rel.string();
 }
 
+// The previous version stays beside the new one as FILE.bak: a save the user did not mean (a GUI
+// session on the wrong scene) can be undone by hand.
 void writeYamlAtomic(const std::string& path, const YAML::Emitter& out) {
   std::string text = out.c_str();
   text += "\n";
+  std::error_code ec;
+  if (fs::exists(path, ec)) {
+    fs::copy_file(path, path + ".bak", fs::copy_options::overwrite_existing, ec);
+    VKL_CHECK(!ec) << path << ": cannot keep a backup as " << path << ".bak: " << ec.message();
+  }
   io::writeFileAtomic(path, text.data(), text.size());
+}
+
+// Keys a file of ours may hold: anything else is refused with its line rather than read past
+// and then dropped by the next save.
+void refuseUnknownKeys(const YAML::Node& map, const std::string& where, std::initializer_list<const char*> known) {
+  for (const auto& kv : map) {
+    const std::string key = kv.first.as<std::string>();
+    if (std::find_if(known.begin(), known.end(), [&](const char* k) { return key == k; }) != known.end()) continue;
+    std::string list;
+    for (const char* k : known) list += std::string(list.empty() ? "" : ", ") + k;
+    VKL_FAIL() << where << ":" << kv.first.Mark().line + 1 << ": unknown key '" << key << "' (known: " << list
+               << "); remove it or fix its spelling";
+  }
 }
 
 }  // namespace
@@ -68,6 +89,8 @@ Scene loadScene(const std::string& folder) {
   const std::string file = (fs::path(s.folder) / "scene.yaml").string();
   VKL_CHECK(fs::is_directory(s.folder)) << folder << ": not a scene folder (no such directory)";
   const YAML::Node y = loadYaml(file);
+  VKL_CHECK(y.IsMap()) << file << ": expected a mapping of scene keys (docs/scene.md)";
+  refuseUnknownKeys(y, file, {"log", "camera", "trajectory", "objects", "library", "T_world_table"});
   auto str = [&](const char* key, std::string& out, bool required) {
     if (y[key]) {
       out = y[key].as<std::string>();
@@ -119,15 +142,23 @@ std::vector<ObjectInstance> loadObjects(const std::string& path) {
   if (!fs::exists(path)) return objects;  // no alignment yet
   const YAML::Node y = loadYaml(path);
   const fs::path dir = fs::path(path).parent_path();
+  if (y.IsNull()) return objects;  // an empty file
+  // A file of objects without the top-level key was read as "no objects", and the next save
+  // replaced it with an empty list.
+  VKL_CHECK(y.IsMap() && y["objects"])
+      << path << ": expected a top-level 'objects:' list (docs/scene.md); the file has "
+      << (y.IsMap() ? "none" : "no mapping at its top");
+  refuseUnknownKeys(y, path, {"objects"});
   const YAML::Node list = y["objects"];
-  if (!list) return objects;
-  VKL_CHECK(list.IsSequence()) << path << ": 'objects' must be a list";
+  VKL_CHECK(list.IsSequence() || list.IsNull()) << path << ": 'objects' must be a list";
   std::set<int> instance_ids;
   for (size_t i = 0; i < list.size(); ++i) {
     const YAML::Node n = list[i];
     const std::string where = path + ": object " + std::to_string(i + 1);
     try {
       ObjectInstance o;
+      VKL_CHECK(n.IsMap()) << where << ": expected a mapping (object, mesh, class_id, instance_id, T_world_object)";
+      refuseUnknownKeys(n, path, {"object", "mesh", "class_id", "instance_id", "T_world_object", "fit"});
       VKL_CHECK(n["object"] && n["mesh"] && n["class_id"] && n["instance_id"] && n["T_world_object"])
           << where << ": needs object, mesh, class_id, instance_id and T_world_object";
       o.object = n["object"].as<std::string>();
@@ -148,6 +179,7 @@ std::vector<ObjectInstance> loadObjects(const std::string& path) {
       if (auto why = rigidityProblem(M)) VKL_FAIL() << where << " ('" << o.object << "'): " << *why;
       o.T_world_object = Eigen::Isometry3d(M);
       if (const YAML::Node f = n["fit"]) {
+        refuseUnknownKeys(f, path, {"method", "rmse_m", "inlier_fraction", "overlap", "passed"});
         FitStats fit;
         fit.rmse_m = f["rmse_m"].as<double>(0.0);
         fit.inlier_fraction = f["inlier_fraction"].as<double>(0.0);

@@ -296,7 +296,7 @@ TEST(MeshIo, BadInputNamesFileAndLine) {
   has(e, "range.ply:13: face 0: vertex index 3 out of range (3 vertices)");
   e = load("short.ply", std::string("ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\n"
                                     "property float y\nproperty float z\nend_header\n") + std::string(12, '\0'));
-  has(e, "short.ply: vertex 1: file ends early");
+  has(e, "short.ply: element 'vertex' declares 2 rows, but the 12 bytes after the header hold at most 1");
   e = load("fmt.ply", "ply\nformat binary_middle_endian 1.0\nend_header\n");
   has(e, "fmt.ply:2: unknown format");
   e = load("x.off", "OFF\n");
