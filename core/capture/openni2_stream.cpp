@@ -2,6 +2,7 @@
 
 #include <OpenNI.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -160,7 +161,6 @@ Openni2Stream::Impl::Impl(const Openni2Options& o) : options(o) {
       << fail("cannot open") << " (`vklabel devices --sensors` lists the devices)";
   is_file = device.isFile();
   if (is_file) device.getPlaybackControl()->setRepeatEnabled(false);
-  openni::OpenNI::addDeviceDisconnectedListener(this);
 
   openStream(depth, openni::SENSOR_DEPTH, true);
   has_color = device.hasSensor(openni::SENSOR_COLOR);
@@ -184,6 +184,8 @@ Openni2Stream::Impl::Impl(const Openni2Options& o) : options(o) {
     << " Hz, " << (has_color ? "colour" : "no colour") << ", registration "
     << (registered ? "on" : "off") << ", frame sync " << (synced ? "on" : "off");
   description = d.str();
+  // Last: a constructor that throws runs no destructor to remove the listener.
+  openni::OpenNI::addDeviceDisconnectedListener(this);
   thread = std::thread([this] { capture(); });
 }
 
@@ -270,11 +272,12 @@ void Openni2Stream::Impl::capture() {
           openni::OpenNI::waitForAnyStream(streams, has_color ? 2 : 1, &ready, timeout_ms);
       if (rc == openni::STATUS_TIME_OUT) {
         const double idle = std::chrono::duration<double>(Clock::now() - last_frame).count();
-        if (is_file && (idle > options.timeout_s || (file_frames > 0 && int(depth_frames) >= file_frames)))
+        // Sensors take a moment to send their first frame after start().
+        const double limit = depth_frames == 0 ? std::max(5.0, options.timeout_s) : options.timeout_s;
+        if (is_file && (idle > limit || (file_frames > 0 && int(depth_frames) >= file_frames)))
           break;  // the recording has ended
-        VKL_CHECK(idle < options.timeout_s)
-            << "OpenNI2 device '" << uri << "': no frame for " << options.timeout_s
-            << " s (disconnected?)";
+        VKL_CHECK(idle < limit) << "OpenNI2 device '" << uri << "': no frame for " << limit
+                                << " s (disconnected?)";
         continue;
       }
       VKL_CHECK(rc == openni::STATUS_OK) << fail("waiting for frames failed");

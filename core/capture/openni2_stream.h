@@ -31,7 +31,7 @@ struct Openni2Options {
   int width = 640, height = 480, fps = 30;
   // A camera file (docs/formats.md) for the intrinsics; empty = from the device's fields of view.
   std::string camera_file;
-  // Seconds without a frame before the device counts as gone.
+  // Seconds without a frame before the device counts as gone (at least 5 before the first).
   double timeout_s = 2.0;
 };
 

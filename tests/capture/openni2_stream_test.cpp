@@ -157,6 +157,20 @@ TEST_F(VirtualSensor, OniPlaysBackThroughTheFileDriverWithIdenticalFrames) {
   }
 }
 
+TEST_F(VirtualSensor, CtrlCStopsAndClosesTheFile) {
+  const fs::path out = test::freshOutputDir("openni2_ctrl_c") / "rec.klg";
+  std::string text;
+  // The sensor would stream for 10 s; Ctrl-C after one.
+  const int rc = vklabel("record first " + out.string() + " 2>&1 & pid=$!; sleep 1; kill -INT $pid; wait $pid",
+                         &text, "", 300);
+  EXPECT_EQ(rc, 0) << text;
+  auto rec = io::openLog(out.string());
+  EXPECT_GT(rec->size(), 0u);
+  EXPECT_LT(rec->size(), 300u);
+  EXPECT_NE(text.find(std::to_string(rec->size()) + " frames written"), std::string::npos) << text;
+  for (size_t i = 0; i < rec->size(); ++i) EXPECT_EQ(depthMm(rec->read(i)).data, sourceDepthMm(i).data);
+}
+
 TEST_F(VirtualSensor, DisconnectClosesTheRecordingWithOneMessage) {
   const fs::path out = test::freshOutputDir("openni2_disconnect") / "rec.klg";
   std::string text;
