@@ -261,7 +261,12 @@ void Openni2Stream::Impl::capture() {
   const int file_frames = is_file ? device.getPlaybackControl()->getNumberOfFrames(depth) : 0;
   openni::VideoStream* streams[2] = {&depth, &color};
   std::optional<openni::VideoFrameRef> pending_depth, pending_color;
-  std::optional<int> first_index, last_index;
+  struct Posted {
+    int device_index;
+    uint64_t timestamp_us;
+    int sequence;  // StreamFrame's frame.index
+  };
+  std::optional<Posted> last;
   uint64_t depth_frames = 0;
   auto last_frame = Clock::now();
   try {
@@ -299,10 +304,16 @@ void Openni2Stream::Impl::capture() {
       }
       const openni::VideoFrameRef& d = *pending_depth;
       const int index = d.getFrameIndex();
-      if (!first_index) first_index = index;
       uint64_t lost = 0;
-      if (last_index && index > *last_index + 1) lost = uint64_t(index - *last_index - 1);
-      last_index = index;
+      if (last && index > last->device_index) {
+        lost = uint64_t(index - last->device_index - 1);
+      } else if (last && d.getTimestamp() > last->timestamp_us) {
+        // A driver that does not number its frames: gaps in time count.
+        const double periods = double(d.getTimestamp() - last->timestamp_us) * 1e-6 * camera.fps;
+        lost = uint64_t(std::max(0L, std::lround(periods) - 1));
+      }
+      const int sequence = last ? last->sequence + 1 + int(lost) : 0;
+      last = Posted{index, d.getTimestamp(), sequence};
 
       StreamFrame out;
       out.arrival = last_frame;
@@ -313,7 +324,7 @@ void Openni2Stream::Impl::capture() {
                     static_cast<const uint8_t*>(d.getData()) + size_t(v) * d.getStrideInBytes(),
                     size_t(w) * 2);
       Frame& f = out.frame;
-      f.index = index - *first_index;
+      f.index = sequence;
       f.timestamp = double(d.getTimestamp()) * 1e-6;
       f.intrinsics = camera.intrinsics;
       f.depth = ImageF32(w, h);

@@ -31,6 +31,7 @@ class VirtualSensor : public ::testing::Test {
     ::setenv("VKLABEL_VSENSOR_LOG", log_.c_str(), 1);
     ::setenv("VKLABEL_VSENSOR_FRAMES", std::to_string(kFrames).c_str(), 1);
     ::unsetenv("VKLABEL_VSENSOR_DISCONNECT_AFTER");
+    ::unsetenv("VKLABEL_VSENSOR_DROP_EVERY");
     source_ = io::openLog(log_.string());
   }
 
@@ -124,6 +125,21 @@ TEST_F(VirtualSensor, StreamsTheLogWithDeviceIntrinsicsAndTimestamps) {
   EXPECT_EQ(s.received, uint64_t(kFrames));
   EXPECT_EQ(s.lost, 0u);
   EXPECT_EQ(s.taken + s.skipped, s.received);
+}
+
+TEST_F(VirtualSensor, FramesTheDeviceLostAreCountedAndKeepTheirNumbers) {
+  ::setenv("VKLABEL_VSENSOR_DROP_EVERY", "3", 1);  // the device loses frames 2 and 5 of 0..7
+  Openni2Stream stream({});
+  ::unsetenv("VKLABEL_VSENSOR_DROP_EVERY");
+  while (auto f = stream.next()) {
+    const size_t i = size_t(f->frame.index);
+    EXPECT_NE(i % 3, 2u) << "a lost frame's number was reused";
+    EXPECT_EQ(f->raw_depth.data, sourceDepthMm(i).data) << "frame " << i;
+    if (i + 1 == size_t(kFrames)) break;
+  }
+  const StreamStats s = stream.stats();
+  EXPECT_EQ(s.received, 6u);
+  EXPECT_EQ(s.lost, 2u);
 }
 
 TEST_F(VirtualSensor, RecordsKlgWithBitIdenticalDepth) {

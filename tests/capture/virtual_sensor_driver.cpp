@@ -6,6 +6,7 @@
 //   VKLABEL_VSENSOR_LOG               the log (any format vklabel reads); unset = no device
 //   VKLABEL_VSENSOR_FRAMES            frames to stream (default: the log's; more loops it)
 //   VKLABEL_VSENSOR_DISCONNECT_AFTER  the device unplugs itself after this many frames
+//   VKLABEL_VSENSOR_DROP_EVERY        every Nth frame is lost on the device (its number skipped)
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -82,6 +83,7 @@ class VirtualDevice final : public oni::driver::DeviceBase {
     }
     frames_ = size_t(envInt("VKLABEL_VSENSOR_FRAMES", long(log_->size())));
     disconnect_after_ = envInt("VKLABEL_VSENSOR_DISCONNECT_AFTER", -1);
+    drop_every_ = envInt("VKLABEL_VSENSOR_DROP_EVERY", 0);
   }
   ~VirtualDevice() override { halt(); }
 
@@ -141,6 +143,7 @@ class VirtualDevice final : public oni::driver::DeviceBase {
         disconnected_(&info_, cookie_);
         return;
       }
+      if (drop_every_ > 0 && (k + 1) % size_t(drop_every_) == 0) continue;
       const double t = log_->timestamp(k % n) - t0 + double(k / n) * loop_s;
       const Frame frame = log_->read(k % n);
       std::this_thread::sleep_until(start + std::chrono::duration<double>(t));
@@ -158,7 +161,7 @@ class VirtualDevice final : public oni::driver::DeviceBase {
   OniVideoMode modes_[2];
   OniSensorInfo sensors_[2];
   size_t frames_ = 0;
-  long disconnect_after_ = -1;
+  long disconnect_after_ = -1, drop_every_ = 0;
   int registration_ = ONI_IMAGE_REGISTRATION_OFF;
   std::mutex mutex_;
   VirtualStream* streams_[2] = {nullptr, nullptr};
