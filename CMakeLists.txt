@@ -20,6 +20,21 @@ add_library(vklabel_warnings INTERFACE)
 target_compile_options(vklabel_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 add_library(vklabel::warnings ALIAS vklabel_warnings)
 
+# The reliability build (tools/fuzz.sh): the file readers alone, with ASan + UBSan, and a libFuzzer
+# target for each (tests/fuzz).
+option(VKLABEL_FUZZ "Build only the file readers, sanitized, and their fuzz targets (needs clang)" OFF)
+if(VKLABEL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VKLABEL_FUZZ needs clang (Debian: clang libclang-rt-14-dev): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_compile_options(${sanitizers} -fsanitize=fuzzer-no-link)
+  add_link_options(${sanitizers})
+  add_subdirectory(core)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
 add_subdirectory(core)
 add_subdirectory(tools)
 add_subdirectory(gui)
