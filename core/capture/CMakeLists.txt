@@ -6,3 +6,5 @@ target_link_libraries(vklabel_capture
   PUBLIC vklabel::types Threads::Threads
   PRIVATE vklabel::warnings)
 add_library(vklabel::capture ALIAS vklabel_capture)
+target_sources(vklabel_capture PRIVATE log_replay.cpp)
+target_link_libraries(vklabel_capture PUBLIC vklabel::io)
