@@ -41,3 +41,5 @@ vklabel_add_shaders(
 add_library(vklabel::fusion ALIAS vklabel_fusion)
 
 add_subdirectory(reference)
+target_link_libraries(vklabel_fusion PUBLIC vklabel::capture)
+target_sources(vklabel_fusion PRIVATE scan_stats.cpp)

@@ -2,8 +2,13 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 #include "core/io/frame_ops.h"
@@ -37,6 +42,14 @@ std::string csvLine(const FrameResult& r) {
   return line;
 }
 
+// A frame that was not fused: status `skipped`, the map's size, why in lost_reason.
+std::string skippedLine(int index, double timestamp, uint32_t surfels, const char* why) {
+  char line[256];
+  std::snprintf(line, sizeof(line), "%d,%.6f,skipped,0,0,0,0,%u,0,0,0,0,0,0,0,0,,0,0,0,0,0,0,%s,\n", index, timestamp,
+                surfels, why);
+  return line;
+}
+
 // scene.yaml: an existing one keeps what later stages wrote; the log, trajectory and library are set.
 void updateScene(const fs::path& dir, const std::string& log, const std::string& library) {
   scene::Scene s;
@@ -48,13 +61,171 @@ void updateScene(const fs::path& dir, const std::string& log, const std::string&
   scene::saveScene(s);
 }
 
+Eigen::Isometry3d interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(a.linear()).slerp(s, Eigen::Quaterniond(b.linear())).toRotationMatrix();
+  T.translation() = (1 - s) * a.translation() + s * b.translation();
+  return T;
+}
+
+// One run of the engine over frames in order, and the scene it writes: the per-frame step
+// `fuse` and `scan` share.
+class Run {
+ public:
+  Run(const gpu::Context& ctx, const Intrinsics& K, const FusionConfig& config) : ctx_(ctx), K_(K), config_(config) {
+    reset();
+  }
+
+  void reset() {
+    engine_.reset();  // its GPU memory goes before the new engine's is allocated
+    engine_ = std::make_unique<FusionEngine>(ctx_, K_, config_);
+    rows_.clear();
+    fused_ = lost_ = loops_ = 0;
+    skipped_ = 0;
+  }
+
+  const FrameResult& fuse(const Frame& frame) {
+    last_ = engine_->processFrame(frame);
+    rows_.push_back({last_.index, last_.timestamp, int(fused_++), csvLine(last_)});
+    lost_ += last_.status == TrackingStatus::Lost;
+    loops_ += last_.loop.kind != LoopKind::None;
+    return last_;
+  }
+
+  void skip(int index, double timestamp, const char* why) {
+    rows_.push_back({index, timestamp, -1, skippedLine(index, timestamp, engine_->surfelCount(), why)});
+    ++skipped_;
+  }
+
+  const FusionEngine& engine() const { return *engine_; }
+  size_t fused() const { return fused_; }
+  size_t skipped() const { return skipped_; }
+
+  // Writes the scene; rows before the first and after the last fused frame have no pose.
+  void write(const fs::path& dir, const std::string& log, const std::string& library, FuseResult& result) const {
+    const auto& corrected = engine_->trajectory();
+    std::vector<size_t> fused_rows;
+    for (size_t i = 0; i < rows_.size(); ++i)
+      if (rows_[i].pose >= 0) fused_rows.push_back(i);
+    VKL_CHECK(!fused_rows.empty()) << "fuse: no frame was processed";
+    Trajectory traj;
+    std::ostringstream csv;
+    csv << kCsvHeader;
+    for (size_t k = 0; k + 1 <= fused_rows.size(); ++k) {
+      const Row& a = rows_[fused_rows[k]];
+      traj.poses.push_back({a.timestamp, corrected[size_t(a.pose)]});
+      if (k + 1 == fused_rows.size()) break;
+      const Row& b = rows_[fused_rows[k + 1]];
+      for (size_t i = fused_rows[k] + 1; i < fused_rows[k + 1]; ++i) {
+        const double span = b.timestamp - a.timestamp;
+        const double s = span > 0 ? std::clamp((rows_[i].timestamp - a.timestamp) / span, 0.0, 1.0) : 0.0;
+        traj.poses.push_back({rows_[i].timestamp, interpolate(corrected[size_t(a.pose)], corrected[size_t(b.pose)], s)});
+      }
+    }
+    for (const Row& r : rows_) csv << r.csv;
+    result.frames = traj.size();
+    result.lost = lost_;
+    result.loops = loops_;
+    result.skipped = skipped_;
+    io::writeTumTrajectory((dir / "trajectory.txt").string(), traj);
+    const std::string csv_text = csv.str();
+    io::writeFileAtomic((dir / "fusion_log.csv").string(), csv_text.data(), csv_text.size());
+    const SurfelMap map = engine_->downloadMap();
+    writeSurfelPly((dir / "map.ply").string(), map);
+    result.surfels = map.surfels.size();
+    updateScene(dir, log, library);
+  }
+
+ private:
+  struct Row {
+    int index;
+    double timestamp;
+    int pose;  // index into the engine's trajectory; -1: not fused
+    std::string csv;
+  };
+  const gpu::Context& ctx_;
+  const Intrinsics K_;
+  const FusionConfig config_;
+  std::unique_ptr<FusionEngine> engine_;
+  std::vector<Row> rows_;
+  FrameResult last_;
+  size_t fused_ = 0, skipped_ = 0;
+  int lost_ = 0, loops_ = 0;
+};
+
+// A frame for the loop: from a log, or from a stream with its arrival time.
+struct Input {
+  Frame frame;
+  std::optional<capture::Clock::time_point> arrival;
+};
+
+// The per-frame loop. `next` returns the next frame (nullopt at the end), having listed in the
+// run the frames skipped before it; `stream` is set for stream jobs (pause, reset, save, progress).
+void fuseFrames(Run& run, const std::function<std::optional<Input>(Run&)>& next, FuseObserver* observer, int total,
+                capture::FrameStream* stream, const std::function<void(const Run&)>& save, FuseResult& result) {
+  while (true) {
+    if (stream && observer && observer->takeReset()) run.reset();
+    if (stream && observer && observer->takeSave() && run.fused() > 0) save(run);
+    std::optional<Input> in = next(run);
+    if (!in) return;
+    if (stream && observer && observer->paused()) {
+      run.skip(in->frame.index, in->frame.timestamp, "paused");
+      continue;
+    }
+    const FrameResult& r = run.fuse(in->frame);
+    if (stream && observer) {
+      const double latency_ms =
+          in->arrival ? std::chrono::duration<double, std::milli>(capture::Clock::now() - *in->arrival).count() : 0.0;
+      observer->streamProgress({r, in->frame, run.engine(), latency_ms, run.skipped(), stream->stats()});
+    }
+    if (observer && !observer->frameDone(r, int(run.fused()), total)) {
+      result.stopped = true;
+      if (stream) stream->stop();
+      return;
+    }
+  }
+}
+
+// Between the stream and the recorder: notes every delivered frame, so that the frames the
+// consumer never took are listed with their timestamps, and passes each on.
+class DeliveredFrames final : public capture::FrameSink {
+ public:
+  explicit DeliveredFrames(capture::FrameSink* recorder) : recorder_(recorder) {}
+  void push(const capture::StreamFrame& f) override {
+    {
+      std::lock_guard lock(mutex_);
+      delivered_.emplace_back(f.frame.index, f.frame.timestamp);
+    }
+    if (recorder_) recorder_->push(f);
+  }
+  // The frames delivered before `index` and not yet listed, oldest first; forgets `index` too.
+  std::vector<std::pair<int, double>> before(int index) {
+    std::lock_guard lock(mutex_);
+    std::vector<std::pair<int, double>> out;
+    while (!delivered_.empty() && delivered_.front().first <= index) {
+      if (delivered_.front().first < index) out.push_back(delivered_.front());
+      delivered_.pop_front();
+    }
+    return out;
+  }
+
+ private:
+  capture::FrameSink* const recorder_;
+  std::mutex mutex_;
+  std::deque<std::pair<int, double>> delivered_;
+};
+
 }  // namespace
 
-Intrinsics fusedIntrinsics(const io::FrameSource& log, int downsample) {
+Intrinsics fusedIntrinsics(const Intrinsics& K, int downsample) {
   Frame probe;
-  probe.intrinsics = log.camera().intrinsics;
-  probe.depth = ImageF32(probe.intrinsics.width, probe.intrinsics.height);
+  probe.intrinsics = K;
+  probe.depth = ImageF32(K.width, K.height);
   return io::downsampleFrame(probe, downsample).intrinsics;
+}
+
+Intrinsics fusedIntrinsics(const io::FrameSource& log, int downsample) {
+  return fusedIntrinsics(log.camera().intrinsics, downsample);
 }
 
 std::function<Frame(Frame)> downsampler(int downsample) {
@@ -72,7 +243,7 @@ FuseResult fuseLog(const gpu::Context& ctx, const FuseJobOptions& o, FuseObserve
   if (observer) observer->logOpened(*log);
   FuseResult result;
   result.K = fusedIntrinsics(*log, o.downsample);
-  FusionEngine engine(ctx, result.K, o.config);
+  Run run(ctx, result.K, o.config);
   fs::create_directories(o.scene);
   if (observer) observer->started(log->size(), result.K);
   const int total = int(log->size());
@@ -80,34 +251,52 @@ FuseResult fuseLog(const gpu::Context& ctx, const FuseJobOptions& o, FuseObserve
   VKL_CHECK(o.start < total) << log->path() << ": start frame " << o.start << " but the log has " << total
                              << " frames";
   const int end = o.frames < 0 ? total : std::min(total, o.start + o.frames);
-  std::ostringstream csv;
-  csv << kCsvHeader;
-  std::vector<double> timestamps;
   {  // the reader thread ends before the files are written
     io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, downsampler(o.downsample));
-    for (int i = o.start; i < end && !result.stopped; ++i) {
-      const FrameResult r = engine.processFrame(frames.next());
-      timestamps.push_back(r.timestamp);
-      result.lost += r.status == TrackingStatus::Lost;
-      result.loops += r.loop.kind != LoopKind::None;
-      csv << csvLine(r);
-      result.stopped = observer && !observer->frameDone(r, i - o.start + 1, end - o.start);
-    }
+    int i = o.start;
+    fuseFrames(run, [&](Run&) -> std::optional<Input> {
+      if (i == end) return std::nullopt;
+      ++i;
+      return Input{frames.next(), std::nullopt};
+    }, observer, end - o.start, nullptr, {}, result);
   }
-  // The trajectory as corrected by every loop closure (not the poses as first tracked).
-  Trajectory traj;
-  const auto& corrected = engine.trajectory();
-  for (size_t i = 0; i < timestamps.size(); ++i) traj.poses.push_back({timestamps[i], corrected[i]});
-  VKL_CHECK(!traj.empty()) << "fuse: no frame was processed";
-  result.frames = traj.size();
-  const fs::path dir(o.scene);
-  io::writeTumTrajectory((dir / "trajectory.txt").string(), traj);
-  const std::string csv_text = csv.str();
-  io::writeFileAtomic((dir / "fusion_log.csv").string(), csv_text.data(), csv_text.size());
-  const SurfelMap map = engine.downloadMap();
-  writeSurfelPly((dir / "map.ply").string(), map);
-  result.surfels = map.surfels.size();
-  updateScene(dir, o.log, o.library);
+  run.write(o.scene, o.log, o.library, result);
+  return result;
+}
+
+FuseResult fuseStream(const gpu::Context& ctx, capture::FrameStream& stream, const StreamJobOptions& o,
+                      FuseObserver* observer, capture::FrameSink* recorder) {
+  VKL_CHECK(o.library.empty() || fs::is_regular_file(o.library))
+      << o.library << ": object library not found (make one with 'vklabel library init')";
+  FuseResult result;
+  result.K = fusedIntrinsics(stream.camera().intrinsics, o.downsample);
+  Run run(ctx, result.K, o.config);
+  fs::create_directories(o.scene);
+  if (observer) observer->started(size_t(o.expected_frames), result.K);
+  DeliveredFrames delivered(recorder);
+  stream.attach(&delivered);
+  const auto down = downsampler(o.downsample);
+  std::exception_ptr error;
+  try {
+    fuseFrames(run, [&](Run& r) -> std::optional<Input> {
+      std::optional<capture::StreamFrame> f = stream.next();
+      if (!f) return std::nullopt;
+      for (const auto& [index, timestamp] : delivered.before(f->frame.index)) r.skip(index, timestamp, "fusion behind");
+      return Input{down ? down(std::move(f->frame)) : std::move(f->frame), f->arrival};
+    }, observer, o.expected_frames, &stream, [&](const Run& r) {
+      FuseResult saved;
+      r.write(o.scene, o.log, o.library, saved);
+    }, result);
+  } catch (const Error&) {
+    error = std::current_exception();
+  }
+  // The recorder keeps every frame until the caller stops the stream; `delivered` goes now.
+  stream.attach(recorder);
+  result.stream = stream.stats();
+  result.log_frames = size_t(result.stream.received);
+  if (error && run.fused() == 0) std::rethrow_exception(error);
+  run.write(o.scene, o.log, o.library, result);
+  if (error) std::rethrow_exception(error);
   return result;
 }
 

@@ -1,17 +1,22 @@
 #pragma once
-// The fuse job (`vklabel fuse`, and any caller that needs a scene from a log): an RGB-D log
-// fused over a range of frames into a scene folder:
-//   trajectory.txt  TUM (timestamp tx ty tz qx qy qz qw), T_world_camera per processed frame,
-//                   world = the first camera, as corrected by every loop closure; lost frames
-//                   keep the last pose (and are marked lost in fusion_log.csv)
+// The fuse job (`vklabel fuse`, `vklabel scan`, and any caller that needs a scene from frames):
+// a log read frame by frame, or a live FrameStream, fused into a scene folder by one per-frame
+// loop:
+//   trajectory.txt  TUM (timestamp tx ty tz qx qy qz qw), T_world_camera per frame from the first
+//                   fused one to the last, world = the first camera, as corrected by every loop
+//                   closure; lost frames keep the last pose (marked lost in fusion_log.csv);
+//                   frames a stream skipped because fusion fell behind (or was paused) get the
+//                   pose interpolated between the fused frames around them (marked skipped), so
+//                   `vklabel render` renders every frame of the range
 //   map.ply         the surfels (writeSurfelPly)
 //   fusion_log.csv  per frame: status, ICP quality, surfels, stage wall times, loop events
 //   scene.yaml      created, or updated with the log, the trajectory and the library (if given)
-// Progress and stopping go through a FuseObserver.
+// Progress, pausing, resetting and stopping go through a FuseObserver.
 #include <cstddef>
 #include <functional>
 #include <string>
 
+#include "core/capture/frame_stream.h"
 #include "core/fusion/fusion_config.h"
 #include "core/fusion/fusion_engine.h"
 #include "core/gpu/context.h"
@@ -32,37 +37,76 @@ struct FuseJobOptions {
   FusionConfig config;
 };
 
+struct StreamJobOptions {
+  // The log scene.yaml names: the replayed log, or the recording the stream is written to.
+  std::string log;
+  std::string scene, library;  // as FuseJobOptions
+  int downsample = 1;          // applied on the job's thread (a sensor delivers full frames)
+  int expected_frames = -1;    // for progress only (a replayed log's range); -1: unknown
+  FusionConfig config;
+};
+
 struct FuseResult {
   Intrinsics K;              // as fused, after downsampling
-  size_t frames = 0;         // processed (the trajectory's poses): log frames start..start + frames - 1
-  size_t log_frames = 0;     // in the log
+  size_t frames = 0;         // the trajectory's poses: log frames start..start + frames - 1 for a log
+  size_t log_frames = 0;     // in the log (a stream: frames it delivered)
   int lost = 0, loops = 0;   // lost frames, loop-closure events
+  size_t skipped = 0;        // stream frames not fused (fusion behind or paused), in trajectory.txt interpolated
   size_t surfels = 0;        // in map.ply
   bool stopped = false;      // the observer asked to stop
+  capture::StreamStats stream;  // a stream's counts at the end
+};
+
+// What a stream job reports after each fused frame, on the job's thread.
+struct StreamProgress {
+  const FrameResult& result;
+  const Frame& frame;           // as fused (downsampled)
+  const FusionEngine& engine;   // the map so far: read it (downloadMap) on this thread only
+  double latency_ms = 0;        // from the frame's arrival to its pose
+  size_t skipped = 0;           // frames of this run not fused so far
+  capture::StreamStats stats;   // the stream's counts
 };
 
 class FuseObserver {
  public:
   virtual ~FuseObserver() = default;
   // The log is open: where its camera came from (cameraOrigin) and, when format defaults stand in
-  // for a missing camera file, the warning to show (cameraWarning).
+  // for a missing camera file, the warning to show (cameraWarning). Logs only.
   virtual void logOpened(const io::FrameSource& log) { (void)log; }
-  // The log is open (log_frames frames), the engine set up for K, the scene folder exists.
+  // The input is open (log_frames frames, -1 cast for a stream of unknown length), the engine
+  // set up for K, the scene folder exists.
   virtual void started(size_t log_frames, const Intrinsics& K) {
     (void)log_frames;
     (void)K;
   }
-  // After each frame, the done-th of total; false stops the job, which then writes what was
-  // fused so far.
+  // Streams: after each fused frame, before frameDone.
+  virtual void streamProgress(const StreamProgress& progress) { (void)progress; }
+  // After each fused frame, the done-th of total (-1: unknown); false stops the job, which then
+  // writes what was fused so far.
   virtual bool frameDone(const FrameResult& result, int done, int total) = 0;
+  // Streams, polled before each frame: while paused, frames are taken and not fused (skipped,
+  // as when fusion falls behind); reset (read once) starts a new map from the next frame,
+  // dropping what was fused.
+  virtual bool paused() { return false; }
+  virtual bool takeReset() { return false; }
+  // Streams, polled before each frame: true writes the scene as it is now (the save key).
+  virtual bool takeSave() { return false; }
 };
 
 // Runs the job; observer may be null. Throws vklabel::Error on bad input (an unreadable log, a
 // start past its end, an empty range) and when no frame was processed.
 FuseResult fuseLog(const gpu::Context& ctx, const FuseJobOptions& options, FuseObserver* observer = nullptr);
 
+// Fuses the stream's frames until it ends (or the observer stops the job: the stream is stopped)
+// and writes the scene. `recorder`, when given, is attached to the stream and sees every frame it
+// delivers, fused or not. Throws what the stream throws (a device failure) after writing the
+// scene so far, when at least one frame was fused.
+FuseResult fuseStream(const gpu::Context& ctx, capture::FrameStream& stream, const StreamJobOptions& options,
+                      FuseObserver* observer = nullptr, capture::FrameSink* recorder = nullptr);
+
 // The log's intrinsics as fused at 1/downsample resolution.
 Intrinsics fusedIntrinsics(const io::FrameSource& log, int downsample);
+Intrinsics fusedIntrinsics(const Intrinsics& K, int downsample);
 // What the job's frame reader applies to each frame for `downsample` (empty for 1).
 std::function<Frame(Frame)> downsampler(int downsample);
 
