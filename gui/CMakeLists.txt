@@ -41,6 +41,14 @@ vklabel_add_shaders(
 )
 add_library(vklabel::gui_core ALIAS vklabel_gui_core)
 
-add_executable(vklabel-annotate main.cpp window.cpp swapchain.cpp frame_image.cpp panel.cpp)
-target_link_libraries(vklabel-annotate PRIVATE vklabel::warnings vklabel_gui_core glfw PkgConfig::IMGUI CLI11::CLI11)
+# The desktop window both GUIs run on (GLFW, swapchain, Dear ImGui), and the scan window of
+# `vklabel scan`, which observes the fuse job running on its own thread.
+add_library(vklabel_gui_window STATIC window_host.cpp swapchain.cpp frame_image.cpp scan_window.cpp)
+target_link_libraries(vklabel_gui_window
+  PUBLIC vklabel_gui_core vklabel::fusion vklabel::capture glfw PkgConfig::IMGUI
+  PRIVATE vklabel::warnings)
+add_library(vklabel::gui_window ALIAS vklabel_gui_window)
+
+add_executable(vklabel-annotate main.cpp window.cpp panel.cpp)
+target_link_libraries(vklabel-annotate PRIVATE vklabel::warnings vklabel_gui_window CLI11::CLI11)
 set_target_properties(vklabel-annotate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -3,22 +3,17 @@
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
 #include <imgui.h>
-#include <backends/imgui_impl_glfw.h>
-#include <backends/imgui_impl_vulkan.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <memory>
 
 #include "core/gpu/check.h"
 #include "core/gpu/image.h"
-#include "core/io/image_io.h"
 #include "core/types/error.h"
 #include "gui/annotator.h"
-#include "gui/frame_image.h"
 #include "gui/panel.h"
-#include "gui/swapchain.h"
+#include "gui/window_host.h"
 
 namespace vklabel::gui {
 
@@ -27,10 +22,6 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr VkImageLayout kSrc = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, kDst = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-
-void checkVk(VkResult r) {
-  if (r != VK_SUCCESS) std::fprintf(stderr, "vklabel-annotate: ImGui Vulkan call failed: %s\n", gpu::resultName(r));
-}
 
 // Mouse state for turning GLFW events into left-button presses, camera drags and wheel steps on
 // the Annotator.
@@ -147,114 +138,37 @@ void composeViews(VkCommandBuffer cmd, const Views& views, const gpu::Image2D& f
   gpu::recordLayoutTransition(cmd, frame.handle(), kDst, VK_IMAGE_LAYOUT_GENERAL);
 }
 
-void writeScreenshot(const gpu::Image2D& frame, const fs::path& path) {
-  const std::vector<uint8_t> rgba = frame.download();
-  ImageRgb8 img(int(frame.width()), int(frame.height()), 0);
-  for (size_t i = 0; i < img.pixels(); ++i)
-    for (int c = 0; c < 3; ++c) img.data[i * 3 + c] = rgba[i * 4 + c];
-  io::writePngRgb8(path.string(), img);
-  std::fprintf(stderr, "vklabel-annotate: screenshot %s\n", path.c_str());
-}
-
 }  // namespace
 
 int runWindow(gpu::ContextOptions options, const std::string& scene_folder, const AnnotatorOptions& annotator_options,
               int width, int height, const ReplayScript* replay, const std::string& screenshot_dir) {
-  VKL_CHECK(glfwInit()) << "cannot open a window: no display (set DISPLAY, or run under xvfb-run)";
-  struct GlfwGuard {
-    ~GlfwGuard() { glfwTerminate(); }
-  } glfw_guard;
-  VKL_CHECK(glfwVulkanSupported()) << "GLFW finds no Vulkan loader/driver for windows";
-  uint32_t count = 0;
-  const char** extensions = glfwGetRequiredInstanceExtensions(&count);
-  VKL_CHECK(extensions) << "GLFW reports no Vulkan surface extensions for this display";
-  options.instance_extensions.assign(extensions, extensions + count);
-  options.device_extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
   if (replay) {
     const bool shots = std::any_of(replay->events.begin(), replay->events.end(),
                                    [](const ReplayEvent& e) { return e.kind == "screenshot"; });
     VKL_CHECK(!shots || !screenshot_dir.empty()) << "the replay takes screenshots: give --screenshot-dir";
   }
   if (!screenshot_dir.empty()) fs::create_directories(screenshot_dir);
-
-  gpu::Context ctx(options);
-  glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
-  glfwWindowHint(GLFW_RESIZABLE, replay ? GLFW_FALSE : GLFW_TRUE);  // a replay's layout is fixed
-  GLFWwindow* window = glfwCreateWindow(width, height, "vklabel-annotate", nullptr, nullptr);
-  VKL_CHECK(window) << "cannot create a " << width << "x" << height << " window";
-  VkSurfaceKHR surface = VK_NULL_HANDLE;
-  // Destroyed before the context, also when loading the scene throws.
-  struct WindowGuard {
-    const gpu::Context& ctx;
-    GLFWwindow* window;
-    VkSurfaceKHR& surface;
-    ~WindowGuard() {
-      if (surface) vkDestroySurfaceKHR(ctx.instance(), surface, nullptr);
-      glfwDestroyWindow(window);
-    }
-  } window_guard{ctx, window, surface};
-  VKL_VK(glfwCreateWindowSurface(ctx.instance(), window, nullptr, &surface));
-  VkBool32 present = VK_FALSE;
-  VKL_VK(vkGetPhysicalDeviceSurfaceSupportKHR(ctx.physicalDevice(), ctx.queueFamily(), surface, &present));
-  VKL_CHECK(present) << "'" << ctx.info().name << "' cannot present to this window from its compute/graphics queue";
-
+  // A replay's layout is fixed: not resizable, and it ignores the real mouse and keyboard.
+  WindowHost host(std::move(options), "vklabel-annotate", width, height, !replay, [](GLFWwindow* window) {
+    glfwSetKeyCallback(window, onKey);
+    glfwSetMouseButtonCallback(window, onMouseButton);
+    glfwSetCursorPosCallback(window, onCursor);
+    glfwSetScrollCallback(window, onScroll);
+  });
+  const gpu::Context& ctx = host.ctx();
   int status = 0;
   {
-    int fb_w, fb_h;
-    glfwGetFramebufferSize(window, &fb_w, &fb_h);
-    Swapchain swapchain{ctx, surface};
-    swapchain.create(fb_w, fb_h);
-    FrameImage frame{ctx};
-    frame.create(int(swapchain.extent.width), int(swapchain.extent.height));
     Annotator annotator(ctx, scene_folder, annotator_options);
-    annotator.resize(int(swapchain.extent.width), int(swapchain.extent.height));
-
+    annotator.resize(host.width(), host.height());
     Input input{&annotator};
-    glfwSetWindowUserPointer(window, &input);
-    if (!replay) {  // a replay ignores the real mouse and keyboard
-      glfwSetKeyCallback(window, onKey);
-      glfwSetMouseButtonCallback(window, onMouseButton);
-      glfwSetCursorPosCallback(window, onCursor);
-      glfwSetScrollCallback(window, onScroll);
-    }
-
-    VkDescriptorPool pool = VK_NULL_HANDLE;
-    VkDescriptorPoolSize sizes{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 8};
-    VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pi.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
-    pi.maxSets = 8;
-    pi.poolSizeCount = 1;
-    pi.pPoolSizes = &sizes;
-    VKL_VK(vkCreateDescriptorPool(ctx.device(), &pi, nullptr, &pool));
-    IMGUI_CHECKVERSION();
-    ImGui::CreateContext();
-    ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini: the layout is fixed
-    ImGui::StyleColorsDark();
-    ImGui_ImplGlfw_InitForVulkan(window, !replay);
-    ImGui_ImplVulkan_InitInfo ii{};
-    ii.Instance = ctx.instance();
-    ii.PhysicalDevice = ctx.physicalDevice();
-    ii.Device = ctx.device();
-    ii.QueueFamily = ctx.queueFamily();
-    ii.Queue = ctx.queue();
-    ii.DescriptorPool = pool;
-    ii.MinImageCount = 2;
-    ii.ImageCount = 2;
-    ii.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
-    ii.CheckVkResultFn = checkVk;
-    ImGui_ImplVulkan_Init(&ii, frame.pass);
-    ctx.submitAndWait([](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
-    ImGui_ImplVulkan_DestroyFontUploadObjects();
-
-    VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    VkFence acquired = VK_NULL_HANDLE;
-    VKL_VK(vkCreateFence(ctx.device(), &fi, nullptr, &acquired));
+    glfwSetWindowUserPointer(host.window(), &input);  // before the first poll, which calls the callbacks
     char filter[64] = "";
     size_t next_event = 0;
     int wait_frames = 0;
     try {
-      while (!glfwWindowShouldClose(window)) {
-        glfwPollEvents();
+      while (!host.shouldClose()) {
+        bool resized = false;
+        if (!host.beginFrame(&resized)) continue;
         std::string screenshot;
         if (replay) {
           if (wait_frames > 0) {
@@ -268,79 +182,24 @@ int runWindow(gpu::ContextOptions options, const std::string& scene_folder, cons
             break;
           }
         }
-        glfwGetFramebufferSize(window, &fb_w, &fb_h);
-        if (fb_w == 0 || fb_h == 0) {  // minimised
-          glfwWaitEvents();
-          continue;
-        }
-        if (uint32_t(fb_w) != frame.image->width() || uint32_t(fb_h) != frame.image->height()) {
-          vkDeviceWaitIdle(ctx.device());
-          swapchain.create(fb_w, fb_h);
-          frame.create(int(swapchain.extent.width), int(swapchain.extent.height));
-          annotator.resize(int(swapchain.extent.width), int(swapchain.extent.height));
+        if (resized) {
+          annotator.resize(host.width(), host.height());
           input.redraw_frames = 2;
         }
         if (input.redraw_frames > 0) {
           annotator.renderViews();
           --input.redraw_frames;
         }
-        ImGui_ImplVulkan_NewFrame();
-        ImGui_ImplGlfw_NewFrame();
-        ImGui::NewFrame();
+        host.newImGuiFrame();
         drawPanel(annotator, filter, sizeof(filter));
-        ImGui::Render();
-        ctx.submitAndWait(
-            [&](VkCommandBuffer cmd) {
-              composeViews(cmd, annotator.views(), *frame.image);
-              VkRenderPassBeginInfo bi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
-              bi.renderPass = frame.pass;
-              bi.framebuffer = frame.framebuffer;
-              bi.renderArea = {{0, 0}, {frame.image->width(), frame.image->height()}};
-              vkCmdBeginRenderPass(cmd, &bi, VK_SUBPASS_CONTENTS_INLINE);
-              ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
-              vkCmdEndRenderPass(cmd);
-            },
-            "frame");
-        if (!screenshot.empty()) writeScreenshot(*frame.image, fs::path(screenshot_dir) / (screenshot + ".png"));
-
-        uint32_t index = 0;
-        VkResult r = vkAcquireNextImageKHR(ctx.device(), swapchain.handle, UINT64_MAX, VK_NULL_HANDLE, acquired, &index);
-        if (r == VK_ERROR_OUT_OF_DATE_KHR) continue;  // resized: recreated next frame
-        VKL_CHECK(r == VK_SUCCESS || r == VK_SUBOPTIMAL_KHR) << "vkAcquireNextImageKHR: " << gpu::resultName(r);
-        VKL_VK(vkWaitForFences(ctx.device(), 1, &acquired, VK_TRUE, UINT64_MAX));
-        VKL_VK(vkResetFences(ctx.device(), 1, &acquired));
-        const VkImage target = swapchain.images[index], source = frame.image->handle();
-        ctx.submitAndWait([&](VkCommandBuffer cmd) {
-          gpu::recordLayoutTransition(cmd, target, VK_IMAGE_LAYOUT_UNDEFINED, kDst);
-          VkImageBlit b{};
-          b.srcSubresource = b.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-          b.srcOffsets[1] = {int(frame.image->width()), int(frame.image->height()), 1};
-          b.dstOffsets[1] = {int(swapchain.extent.width), int(swapchain.extent.height), 1};
-          gpu::recordLayoutTransition(cmd, source, VK_IMAGE_LAYOUT_GENERAL, kSrc);
-          vkCmdBlitImage(cmd, source, kSrc, target, kDst, 1, &b, VK_FILTER_NEAREST);
-          gpu::recordLayoutTransition(cmd, source, kSrc, VK_IMAGE_LAYOUT_GENERAL);
-          gpu::recordLayoutTransition(cmd, target, kDst, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
-        });
-        // The blit has completed (submitAndWait), so presenting needs no semaphore.
-        VkPresentInfoKHR present_info{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
-        present_info.swapchainCount = 1;
-        present_info.pSwapchains = &swapchain.handle;
-        present_info.pImageIndices = &index;
-        r = vkQueuePresentKHR(ctx.queue(), &present_info);
-        VKL_CHECK(r == VK_SUCCESS || r == VK_SUBOPTIMAL_KHR || r == VK_ERROR_OUT_OF_DATE_KHR)
-            << "vkQueuePresentKHR: " << gpu::resultName(r);
+        host.present([&](VkCommandBuffer cmd, const gpu::Image2D& frame) { composeViews(cmd, annotator.views(), frame); },
+                     screenshot.empty() ? "" : (fs::path(screenshot_dir) / (screenshot + ".png")).string());
       }
     } catch (const std::exception& e) {
       std::fprintf(stderr, "vklabel-annotate: error: %s\n", e.what());
       status = 1;
     }
     vkDeviceWaitIdle(ctx.device());
-    vkDestroyFence(ctx.device(), acquired, nullptr);
-    ImGui_ImplVulkan_Shutdown();
-    ImGui_ImplGlfw_Shutdown();
-    ImGui::DestroyContext();
-    vkDestroyDescriptorPool(ctx.device(), pool, nullptr);
-    swapchain.destroy();
   }
   for (const std::string& m : ctx.validationMessages()) {
     std::fprintf(stderr, "vklabel-annotate: Vulkan validation: %s\n", m.c_str());

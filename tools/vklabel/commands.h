@@ -21,6 +21,7 @@ void registerEval(CLI::App& app, const GlobalOptions& global);
 void registerSynth(CLI::App& app, const GlobalOptions& global);
 void registerRender(CLI::App& app, const GlobalOptions& global);
 void registerFuse(CLI::App& app, const GlobalOptions& global);
+void registerScan(CLI::App& app, const GlobalOptions& global);
 void registerAlign(CLI::App& app, const GlobalOptions& global);
 void registerLibrary(CLI::App& app, const GlobalOptions& global);
 

@@ -101,6 +101,7 @@ int main(int argc, char** argv) {
   registerSynth(app, global);
   registerRender(app, global);
   registerFuse(app, global);
+  registerScan(app, global);
   registerAlign(app, global);
   registerLibrary(app, global);
   registerBench(app, global);
