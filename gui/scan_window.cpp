@@ -189,9 +189,12 @@ void onCursor(GLFWwindow* w, double x, double y) {
 }
 void onScroll(GLFWwindow* w, double, double dy) { static_cast<Input*>(glfwGetWindowUserPointer(w))->scroll(dy); }
 
-// The view behind and above the camera, looking where it looks: the map grows in front of it.
+// The view from behind and above the camera, looking at a point ahead of it: the map grows in
+// front of the view, with the camera's surroundings in sight.
 Eigen::Isometry3d followPose(const Eigen::Isometry3d& T_world_camera) {
-  return T_world_camera * Eigen::Translation3d(0.0, -0.25, -0.8) * Eigen::AngleAxisd(-0.25, Eigen::Vector3d::UnitX());
+  const Eigen::Vector3d eye = T_world_camera * Eigen::Vector3d(0.0, -0.3, -0.8);
+  const Eigen::Vector3d at = T_world_camera * Eigen::Vector3d(0.0, 0.0, 1.5);
+  return lookAt(eye, at, T_world_camera.linear().col(1));  // lookAt puts image y along its third argument
 }
 
 void blitInto(VkCommandBuffer cmd, const gpu::Image2D& src, const gpu::Image2D& frame, int x, int y, int w, int h) {
@@ -290,7 +293,8 @@ ScanWindowResult runScanWindow(gpu::ContextOptions options, capture::FrameStream
     while (!host.shouldClose() && !quit) {
       bool resized = false;
       if (!host.beginFrame(&resized)) continue;
-      const int W = host.width(), H = host.height(), side = W / 3, map_w = W - side, image_h = side * 3 / 4;
+      const int W = host.width(), H = host.height(), side = W / 3, map_w = W - side;
+      const int image_h = std::min(side * 3 / 4, H * 3 / 10);  // colour, depth, then the panel
       if (!view || resized) view = std::make_unique<ViewRenderer>(ctx, uint32_t(map_w), uint32_t(H));
       std::string screenshot;
       if (replay) {
@@ -334,7 +338,7 @@ ScanWindowResult runScanWindow(gpu::ContextOptions options, capture::FrameStream
       });
       if (follow) {
         orbit.T_world_camera = followPose(pose);
-        orbit.pivot_m = 1.0;
+        orbit.pivot_m = 2.3;  // the point looked at: orbiting starts about it
       }
       ViewContent content;
       content.show_map = map_shown;
