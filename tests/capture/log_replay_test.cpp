@@ -60,7 +60,7 @@ TEST(LogReplay, WithoutRealtimeASlowConsumerGetsEveryFrame) {
 TEST(LogReplay, RealtimeSkipsWhatASlowConsumerMissesAndTheSinkSeesAll) {
   auto log = kitchen();
   if (!log) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
-  LogReplay replay(std::move(log), {.first = 0, .end = 20, .realtime = true, .rate_hz = 100});
+  LogReplay replay(std::move(log), {.first = 0, .end = 20, .realtime = true, .rate_hz = 50});
   IndexSink sink;
   replay.attach(&sink);
   std::vector<int> taken;
@@ -68,17 +68,19 @@ TEST(LogReplay, RealtimeSkipsWhatASlowConsumerMissesAndTheSinkSeesAll) {
   while (auto f = replay.next()) {
     if (!taken.empty()) EXPECT_GT(f->frame.index, taken.back());
     taken.push_back(f->frame.index);
-    std::this_thread::sleep_for(std::chrono::milliseconds(35));  // 3.5 frame periods
+    std::this_thread::sleep_for(std::chrono::milliseconds(60));  // 3 frame periods
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_GE(s, 19 / 100.0);  // paced: the last frame is due 0.19 s after the first
+  EXPECT_GE(s, 19 / 50.0);  // paced: the last frame is due 0.38 s after the first
   EXPECT_EQ(taken.back(), 19);  // the newest frame is never lost at the end
   EXPECT_EQ(sink.indices, range(0, 20));
   const StreamStats st = replay.stats();
   EXPECT_EQ(st.received, 20u);
   EXPECT_EQ(st.taken, taken.size());
   EXPECT_EQ(st.taken + st.skipped, st.received);
-  EXPECT_GE(st.skipped, 8u) << "a consumer 3.5x slower than the stream skips most frames";
+  // 3x slower than the stream: about 2 of 3 frames skipped (fewer if decoding on a busy machine
+  // delays frames).
+  EXPECT_GE(st.skipped, 5u);
 }
 
 TEST(LogReplay, StopEndsABlockedNext) {

@@ -7,3 +7,12 @@ add_dependencies(vklabel_gui_tests vklabel-annotate)
 target_compile_definitions(vklabel_gui_tests PRIVATE
   VKLABEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VKLABEL_ANNOTATE_BINARY="$<TARGET_FILE:vklabel-annotate>")
+
+# The scan window of `vklabel scan` under Xvfb: a replayed session and a golden screenshot.
+vklabel_add_test(vklabel_gui_scan_tests NEEDS_CLI
+  SOURCES scan_window_test.cpp
+  LIBS vklabel::io vklabel::scene)
+add_dependencies(vklabel_gui_scan_tests vklabel-annotate)
+target_compile_definitions(vklabel_gui_scan_tests PRIVATE
+  VKLABEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  VKLABEL_ANNOTATE_BINARY="$<TARGET_FILE:vklabel-annotate>")

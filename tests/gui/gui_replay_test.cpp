@@ -25,6 +25,7 @@
 #include "tests/support/align_test_util.h"
 #include "tests/support/synth_scene.h"
 #include "tests/support/raycast.h"
+#include "tests/gui/golden_util.h"
 
 namespace vklabel {
 namespace {
@@ -57,6 +58,9 @@ std::optional<Eigen::Vector2i> visiblePixel(const CastView& v, const Eigen::Vect
   return Eigen::Vector2i(p.x() + v.rect.x, p.y() + v.rect.y);
 }
 
+using test::expectGolden;
+using test::xvfbRun;
+
 ImageRgb8 crop(const ImageRgb8& img, const gui::Rect& r) {
   ImageRgb8 out(r.width / 2, r.height / 2, 0);  // half resolution: box filter
   for (int v = 0; v < out.height; ++v)
@@ -68,45 +72,6 @@ ImageRgb8 crop(const ImageRgb8& img, const gui::Rect& r) {
         out.at(u, v, c) = uint8_t((s + 2) / 4);
       }
   return out;
-}
-
-// At most `max_bad_fraction` of the pixels may differ by more than `tolerance` in a channel.
-void expectGolden(const ImageRgb8& actual, const std::string& name, int tolerance, double max_bad_fraction) {
-  const fs::path golden = fs::path(VKLABEL_SOURCE_DIR) / "tests" / "gui" / "golden" / (name + ".png");
-  if (std::getenv("VKLABEL_UPDATE_GOLDEN")) {
-    io::writePngRgb8(golden.string(), actual);
-    std::printf("updated %s\n", golden.c_str());
-    return;
-  }
-  ASSERT_TRUE(fs::exists(golden)) << golden << " missing: run with VKLABEL_UPDATE_GOLDEN=1 to create it";
-  const ImageRgb8 expected = io::readPngRgb8(golden.string());
-  ASSERT_EQ(expected.width, actual.width) << name;
-  ASSERT_EQ(expected.height, actual.height) << name;
-  ImageRgb8 diff(actual.width, actual.height, 0);
-  size_t bad = 0;
-  for (size_t i = 0; i < actual.pixels(); ++i) {
-    int worst = 0;
-    for (int c = 0; c < 3; ++c)
-      worst = std::max(worst, std::abs(int(actual.data[i * 3 + c]) - int(expected.data[i * 3 + c])));
-    const bool off = worst > tolerance;
-    bad += off;
-    diff.data[i * 3] = off ? 255 : uint8_t(expected.data[i * 3] / 4);
-    diff.data[i * 3 + 1] = uint8_t(expected.data[i * 3 + 1] / 4);
-    diff.data[i * 3 + 2] = uint8_t(expected.data[i * 3 + 2] / 4);
-  }
-  std::printf("golden %s: %zu of %zu pixels off by more than %d\n", name.c_str(), bad, actual.pixels(), tolerance);
-  if (double(bad) > max_bad_fraction * double(actual.pixels())) {
-    const fs::path out = test::freshOutputDir("golden-gui-" + name);
-    io::writePngRgb8((out / ("actual-" + name + ".png")).string(), actual);
-    io::writePngRgb8((out / ("diff-" + name + ".png")).string(), diff);
-    ADD_FAILURE() << name << ": " << bad << " pixels differ by more than " << tolerance << "; actual and diff in " << out;
-  }
-}
-
-std::string xvfbRun() {
-  for (const char* dir : {"/usr/bin", "/usr/local/bin"})
-    if (fs::exists(fs::path(dir) / "xvfb-run")) return std::string(dir) + "/xvfb-run";
-  return {};
 }
 
 // Runs vklabel-annotate on `scene` under Xvfb with the replay `events`, written to out/events.txt;
