@@ -16,3 +16,7 @@ vklabel_add_test(vklabel_fusion_cli_tests NEEDS_CLI
 vklabel_add_test(vklabel_fusion_job_tests NEEDS_CLI
   SOURCES fuse_job_test.cpp
   LIBS vklabel::fusion vklabel::io vklabel::scene)
+
+vklabel_add_test(vklabel_fusion_scan_tests NEEDS_CLI
+  SOURCES scan_test.cpp
+  LIBS vklabel::fusion vklabel::capture vklabel::io)

@@ -120,6 +120,7 @@ void scan(const GlobalOptions& global, const ScanOptions& o) {
     StatusLines lines(o);
     std::signal(SIGINT, onSigint);
     const fusion::FuseResult r = fusion::fuseStream(ctx, *stream, job, &lines, recorder);
+    std::printf("%s\n", lines.stats().statusLine().c_str());  // the last frame's
     printSummary(o, r, *stream);
     writeStats(o.stats_json, lines.stats().json());
     return;
