@@ -314,6 +314,7 @@ ScanWindowResult runScanWindow(gpu::ContextOptions options, capture::FrameStream
           quit = true;
         }
       }
+      if (o.close_at_end && monitor.isFinished()) quit = true;
       fusion::ScanStats stats;
       monitor.read([&](const fusion::ScanStats& st, const Eigen::Isometry3d& T, const std::vector<layout::ViewSurfel>* s,
                        const ImageRgb8* c, const ImageF32* d) {

@@ -23,6 +23,7 @@ struct ScanWindowOptions {
   const ReplayScript* replay = nullptr;
   std::string screenshot_dir;
   double map_refresh_s = 0.25;  // how often the job snapshots the map for the view
+  bool close_at_end = false;    // close when the stream ends (benchmarks, scripts); else on Escape
 };
 
 struct ScanWindowResult {

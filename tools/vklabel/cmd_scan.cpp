@@ -25,7 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct ScanOptions : FuseOptions {
-  bool headless = false, realtime = false;
+  bool headless = false, realtime = false, close_at_end = false;
   double rate = 0;
   double status_every = 1.0;
   std::string stats_json;
@@ -130,6 +130,7 @@ void scan(const GlobalOptions& global, const ScanOptions& o) {
   w.height = replay ? replay->height : o.height;
   w.replay = replay ? &*replay : nullptr;
   w.screenshot_dir = o.screenshot_dir;
+  w.close_at_end = o.close_at_end;
   const gui::ScanWindowResult r = gui::runScanWindow(contextOptions(global), *stream, job, recorder, w);
   if (r.fused) printSummary(o, *r.fused, *stream);
   writeStats(o.stats_json, r.stats_json);
@@ -165,6 +166,8 @@ void registerScan(CLI::App& app, const GlobalOptions& global) {
         o->width = std::stoi(r.at(0)), o->height = std::stoi(r.at(1));
         return o->width >= 320 && o->height >= 240;
       }, "Window width and height in pixels (default 1280 800)")->expected(2);
+  sub->add_flag("--close-at-end", o->close_at_end,
+                "Close the window when the stream ends (benchmarks, scripts); default: keep it open until Escape");
   sub->add_option("--replay", o->replay, "Replay file of keys and waits for the window (docs/capture.md)");
   sub->add_option("--screenshot-dir", o->screenshot_dir, "Where the replay's screenshots go");
   addFusionOptions(sub, *o);
