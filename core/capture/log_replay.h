@@ -41,7 +41,6 @@ class LogReplay final : public FrameStream {
   std::optional<StreamFrame> next() override;
   void stop() override;
   StreamStats stats() const override { return mailbox_.stats(); }
-  const io::FrameSource& log() const { return *log_; }
 
  private:
   void run();

@@ -111,7 +111,7 @@ class Run {
     Trajectory traj;
     std::ostringstream csv;
     csv << kCsvHeader;
-    for (size_t k = 0; k + 1 <= fused_rows.size(); ++k) {
+    for (size_t k = 0; k < fused_rows.size(); ++k) {
       const Row& a = rows_[fused_rows[k]];
       traj.poses.push_back({a.timestamp, corrected[size_t(a.pose)]});
       if (k + 1 == fused_rows.size()) break;
@@ -124,6 +124,7 @@ class Run {
     }
     for (const Row& r : rows_) csv << r.csv;
     result.frames = traj.size();
+    result.fused = fused_;
     result.lost = lost_;
     result.loops = loops_;
     result.skipped = skipped_;

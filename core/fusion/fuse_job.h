@@ -49,6 +49,7 @@ struct StreamJobOptions {
 struct FuseResult {
   Intrinsics K;              // as fused, after downsampling
   size_t frames = 0;         // the trajectory's poses: log frames start..start + frames - 1 for a log
+  size_t fused = 0;          // frames fused (a log: all of them; a stream: the poses less the interpolated)
   size_t log_frames = 0;     // in the log (a stream: frames it delivered)
   int lost = 0, loops = 0;   // lost frames, loop-closure events
   size_t skipped = 0;        // stream frames not fused (fusion behind or paused), in trajectory.txt interpolated

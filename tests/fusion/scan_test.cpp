@@ -2,7 +2,9 @@
 // map byte for byte, the per-frame log but for wall times); replayed in real time, a rate fusion
 // keeps up with skips < 5 % of the frames, while at 30 Hz on lavapipe the skipped frames are
 // reported (fusion_log.csv, counts), the map stays one map, the recorder sink still gets every
-// frame, and skipped frames get poses interpolated between their fused neighbours.
+// frame, and skipped frames get poses interpolated between their fused neighbours. A device that
+// fails mid-stream leaves the scene fused so far and its one error; a source that is not a log
+// is refused naming the missing OpenNI2 support.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +17,7 @@
 #include "core/capture/log_replay.h"
 #include "core/fusion/fuse_job.h"
 #include "core/io/trajectory_io.h"
+#include "core/types/error.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
 
@@ -76,6 +79,25 @@ struct Timing final : fusion::FuseObserver {
   }
 };
 
+// A device that fails after `good` frames, as a sensor that is unplugged.
+class FailingStream final : public capture::FrameStream {
+ public:
+  FailingStream(std::unique_ptr<io::FrameSource> log, int good) : inner_(std::move(log), {}), good_(good) {}
+  std::string describe() const override { return "test sensor"; }
+  const CameraModel& camera() const override { return inner_.camera(); }
+  void attach(capture::FrameSink* sink) override { inner_.attach(sink); }
+  std::optional<capture::StreamFrame> next() override {
+    VKL_CHECK(taken_++ < good_) << "test sensor: disconnected";
+    return inner_.next();
+  }
+  void stop() override { inner_.stop(); }
+  capture::StreamStats stats() const override { return inner_.stats(); }
+
+ private:
+  capture::LogReplay inner_;
+  int good_, taken_ = 0;
+};
+
 class ScanTest : public test::GpuTest {
  protected:
   void SetUp() override {
@@ -110,6 +132,33 @@ TEST_F(ScanTest, WithoutSkipsScanWritesWhatFuseWrites) {
   }
   EXPECT_EQ(withoutTimes(csvRows(scan_dir / "fusion_log.csv")), withoutTimes(csvRows(fuse_dir / "fusion_log.csv")));
   EXPECT_TRUE(fs::exists(scan_dir / "scene.yaml"));
+}
+
+TEST_F(ScanTest, AFailingDeviceLeavesTheSceneSoFarAndItsError) {
+  const fs::path dir = test::freshOutputDir("scan_device_failure");
+  FailingStream stream(io::openLog(log_.string()), 4);
+  try {
+    fusion::fuseStream(ctx(), stream, {.log = log_.string(), .scene = dir.string(), .downsample = 4});
+    FAIL() << "expected the device's error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("test sensor: disconnected"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(io::readTumTrajectory((dir / "trajectory.txt").string()).size(), 4u);
+  EXPECT_EQ(csvRows(dir / "fusion_log.csv").size(), 4u);
+  EXPECT_TRUE(fs::exists(dir / "map.ply"));
+  EXPECT_TRUE(fs::exists(dir / "scene.yaml"));
+}
+
+TEST_F(ScanTest, ASourceThatIsNoLogNamesTheMissingSensorSupport) {
+  const char* dev = std::getenv("VKLABEL_TEST_DEVICE");
+  const std::string common = test::vklabelBinary() + " --device '" + (dev ? dev : "llvmpipe") + "' scan ";
+  const fs::path dir = test::freshOutputDir("scan_bad_source");
+  std::string out;
+  EXPECT_EQ(test::runCommand(common + "1d27/0601@1/5 -o '" + dir.string() + "' --headless", &out), 1);
+  EXPECT_NE(out.find("'1d27/0601@1/5' is not a log on disk"), std::string::npos) << out;
+  EXPECT_NE(out.find("OpenNI2 sensors: not in this build"), std::string::npos) << out;
+  EXPECT_EQ(test::runCommand(common + "'" + log_.string() + "' -o '" + dir.string() + "' --headless --rate 10", &out), 1);
+  EXPECT_NE(out.find("--rate 10 paces a real-time replay: add --realtime"), std::string::npos) << out;
 }
 
 TEST_F(ScanTest, ARealtimeReplayFusionKeepsUpWithSkipsUnder5Percent) {

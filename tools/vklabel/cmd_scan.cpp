@@ -89,7 +89,7 @@ void printSummary(const ScanOptions& o, const fusion::FuseResult& r, const captu
   std::printf("scanned %s into %s: %zu frames fused of %llu delivered, %zu skipped (fusion behind or paused; "
               "interpolated in trajectory.txt, 'skipped' in fusion_log.csv), %llu dropped by the source, %d lost, "
               "%d loop closures; map.ply %zu surfels\n",
-              stream.describe().c_str(), o.scene.c_str(), r.frames - r.skipped, (unsigned long long)r.stream.received,
+              stream.describe().c_str(), o.scene.c_str(), r.fused, (unsigned long long)r.stream.received,
               r.skipped, (unsigned long long)r.stream.lost, r.lost, r.loops, r.surfels);
 }
 
