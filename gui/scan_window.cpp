@@ -174,7 +174,7 @@ void onKey(GLFWwindow* w, int key, int, int action, int) {
   const char* name = key == GLFW_KEY_SPACE ? "Space" : key == GLFW_KEY_ESCAPE ? "Escape" : glfwGetKeyName(key, 0);
   if (name) {
     std::string n = name;
-    if (n.size() == 1) n[0] = char(std::toupper(n[0]));
+    if (n.size() == 1) n[0] = char(std::toupper((unsigned char)n[0]));
     in->key(n);
   }
 }
