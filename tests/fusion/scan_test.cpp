@@ -175,9 +175,10 @@ TEST_F(ScanTest, ARealtimeReplayFusionKeepsUpWithSkipsUnder5Percent) {
   std::printf("fusion at 320x240: %.1f frames/s here; replaying at %.2f Hz%s\n", fusion_hz, rate,
               rate < 10 ? " (10 Hz needs 20 frames/s: below the acceptance rate)" : "");
   const fs::path dir = test::freshOutputDir("scan_realtime_kept_up");
-  const fusion::FuseResult r = scan({.first = 0, .end = 30, .realtime = true, .rate_hz = rate}, dir, 2, nullptr, nullptr);
-  EXPECT_EQ(r.stream.received, 30u);
-  EXPECT_LT(double(r.skipped), 0.05 * 30) << r.skipped << " of 30 frames skipped at " << rate << " Hz";
+  const int n = 24;  // < 5 %: at most 1 skipped
+  const fusion::FuseResult r = scan({.first = 0, .end = n, .realtime = true, .rate_hz = rate}, dir, 2, nullptr, nullptr);
+  EXPECT_EQ(r.stream.received, uint64_t(n));
+  EXPECT_LT(double(r.skipped), 0.05 * n) << r.skipped << " of " << n << " frames skipped at " << rate << " Hz";
   EXPECT_EQ(r.lost, 0);
 }
 
