@@ -15,3 +15,5 @@ target_link_libraries(vklabel_capture
   PRIVATE vklabel::warnings)
 target_link_libraries(vklabel_capture PUBLIC vklabel::io PRIVATE PkgConfig::OPENNI2)
 add_library(vklabel::capture ALIAS vklabel_capture)
+target_sources(vklabel_capture PRIVATE log_replay.cpp)
+target_link_libraries(vklabel_capture PUBLIC vklabel::io)

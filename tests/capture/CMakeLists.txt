@@ -30,3 +30,6 @@ add_dependencies(vklabel_capture_openni2_tests vklabel_virtual_sensor)
 set_target_properties(vklabel_capture_openni2_tests PROPERTIES BUILD_RPATH ${VKLABEL_TEST_OPENNI2_DIR})
 target_compile_definitions(vklabel_capture_openni2_tests PRIVATE
   VKLABEL_TEST_OPENNI2_DIR="${VKLABEL_TEST_OPENNI2_DIR}")
+vklabel_add_test(vklabel_capture_replay_tests
+  SOURCES log_replay_test.cpp
+  LIBS vklabel::capture vklabel::io)
