@@ -12,7 +12,9 @@
 #include <string>
 
 #include "core/capture/openni2_stream.h"
+#include "core/io/files.h"
 #include "core/io/frame_source.h"
+#include "core/io/trajectory_io.h"
 #include "tests/support/test_support.h"
 
 namespace vklabel::capture {
@@ -199,6 +201,33 @@ TEST_F(VirtualSensor, DisconnectClosesTheRecordingWithOneMessage) {
   auto rec = io::openLog(out.string());
   EXPECT_EQ(rec->size(), 5u);
   for (size_t i = 0; i < rec->size(); ++i) EXPECT_EQ(depthMm(rec->read(i)).data, sourceDepthMm(i).data);
+}
+
+// `vklabel scan first`: the sensor fused live until Ctrl-C, every frame it delivered from the start
+// of fusion recorded to SCENE/log.klg without a gap (skipped ones too), the scene complete and its
+// log the recording.
+TEST_F(VirtualSensor, ScanRecordsTheSensorIntoACompleteScene) {
+  const char* dev = std::getenv("VKLABEL_TEST_DEVICE");
+  const std::string device = std::string("--device '") + (dev ? dev : "llvmpipe") + "' ";
+  const fs::path scene = test::freshOutputDir("openni2_scan") / "scene";
+  std::string text;
+  // The device streams (looping the log) until the scan is interrupted.
+  const int rc = test::runCommand("LD_LIBRARY_PATH=" VKLABEL_TEST_OPENNI2_DIR " VKLABEL_VSENSOR_LOG='" + log_.string() +
+                                      "' VKLABEL_VSENSOR_FRAMES=100000 timeout --preserve-status -s INT 12 " + test::vklabelBinary() +
+                                      " " + device + "scan first -o " + scene.string() + " --headless --downsample 4",
+                                  &text);
+  ASSERT_EQ(rc, 0) << text;
+  auto rec = io::openLog((scene / "log.klg").string());
+  ASSERT_GT(rec->size(), 0u) << text;
+  EXPECT_NE(text.find("recorded " + std::to_string(rec->size()) + " frames"), std::string::npos) << text;
+  for (size_t i = 0; i < rec->size(); ++i) {
+    const double t = rec->timestamp(i);
+    if (i > 0) EXPECT_NEAR(t - rec->timestamp(i - 1), 1.0 / 30.0, 1e-4) << "a gap at recorded frame " << i;
+    EXPECT_EQ(depthMm(rec->read(i)).data, sourceDepthMm(size_t(std::lround(t * 30.0)) % source_->size()).data);
+  }
+  EXPECT_NE(io::readTextFile((scene / "scene.yaml").string()).find("log: log.klg"), std::string::npos);
+  EXPECT_GT(io::readTumTrajectory((scene / "trajectory.txt").string()).size(), 0u);
+  EXPECT_TRUE(fs::exists(scene / "map.ply"));
 }
 
 }  // namespace

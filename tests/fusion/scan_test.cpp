@@ -149,14 +149,15 @@ TEST_F(ScanTest, AFailingDeviceLeavesTheSceneSoFarAndItsError) {
   EXPECT_TRUE(fs::exists(dir / "scene.yaml"));
 }
 
-TEST_F(ScanTest, ASourceThatIsNoLogNamesTheMissingSensorSupport) {
+TEST_F(ScanTest, ASourceThatIsNoLogIsASensorThatMustOpen) {
   const char* dev = std::getenv("VKLABEL_TEST_DEVICE");
   const std::string common = test::vklabelBinary() + " --device '" + (dev ? dev : "llvmpipe") + "' scan ";
   const fs::path dir = test::freshOutputDir("scan_bad_source");
   std::string out;
   EXPECT_EQ(test::runCommand(common + "1d27/0601@1/5 -o '" + dir.string() + "' --headless", &out), 1);
-  EXPECT_NE(out.find("'1d27/0601@1/5' is not a log on disk"), std::string::npos) << out;
-  EXPECT_NE(out.find("OpenNI2 sensors: not in this build"), std::string::npos) << out;
+  EXPECT_NE(out.find("'1d27/0601@1/5' is not a log on disk, so it names a sensor, and the sensor did not open"),
+            std::string::npos) << out;
+  EXPECT_NE(out.find("vklabel devices --sensors"), std::string::npos) << out;
   EXPECT_EQ(test::runCommand(common + "'" + log_.string() + "' -o '" + dir.string() + "' --headless --rate 10", &out), 1);
   EXPECT_NE(out.find("--rate 10 paces a real-time replay: add --realtime"), std::string::npos) << out;
 }

@@ -8,6 +8,8 @@
 #include <memory>
 
 #include "core/capture/log_replay.h"
+#include "core/capture/openni2_stream.h"
+#include "core/capture/recorder.h"
 #include "core/fusion/fuse_job.h"
 #include "core/fusion/scan_stats.h"
 #include "core/io/files.h"
@@ -30,6 +32,7 @@ struct ScanOptions : FuseOptions {
   double status_every = 1.0;
   std::string stats_json;
   std::string replay, screenshot_dir;
+  std::string record;  // the recording of what was scanned; empty = none for a log, SCENE/log.klg for a sensor
   int width = 1280, height = 800;
 };
 
@@ -37,12 +40,23 @@ struct ScanOptions : FuseOptions {
 std::atomic<bool> interrupted{false};
 void onSigint(int) { interrupted = true; }
 
-// The source as a stream: a log on disk is replayed; anything else names a sensor.
+// A log on disk is replayed; "first", a .oni recording or anything else that is not on disk names
+// an OpenNI2 sensor (`vklabel devices --sensors`).
+bool namesSensor(const std::string& source) {
+  return source == "first" || fs::path(source).extension() == ".oni" || !fs::exists(source);
+}
+
 std::unique_ptr<capture::FrameStream> openStream(const ScanOptions& o) {
-  // A sensor URI: `vklabel devices --sensors` lists them once the OpenNI2 stream is in the build.
-  VKL_CHECK(!o.log.empty() && fs::exists(o.log))
-      << "'" << o.log << "' is not a log on disk, so it would name a sensor: OpenNI2 sensors: not in this build "
-      << "(give a log: a TUM, 7-Scenes, Open3D or plain folder, or a .klg file)";
+  if (namesSensor(o.log)) {
+    try {
+      return std::make_unique<capture::Openni2Stream>(capture::Openni2Options{
+          .uri = o.log == "first" ? "" : o.log, .camera_file = o.log_options.camera_file});
+    } catch (const Error& e) {
+      VKL_FAIL() << "'" << o.log << "' is not a log on disk, so it names a sensor, and the sensor did not open: "
+                 << e.what() << " ('vklabel devices --sensors' lists the sensors; a log is a TUM, 7-Scenes, Open3D "
+                 << "or plain folder, or a .klg file)";
+    }
+  }
   auto log = io::openLog(o.log, o.log_options);
   if (const std::string w = log->cameraWarning(); !w.empty()) std::fprintf(stderr, "vklabel scan: warning: %s\n", w.c_str());
   VKL_CHECK(size_t(o.start) < log->size())
@@ -106,9 +120,26 @@ void scan(const GlobalOptions& global, const ScanOptions& o) {
   if (!o.replay.empty()) replay = gui::readReplay(o.replay);
   VKL_CHECK(!o.headless || !replay) << "--replay drives the window: leave out --headless";
   std::unique_ptr<capture::FrameStream> stream = openStream(o);
-  // The recorder (`scan --record`) attaches here: every delivered frame reaches it.
-  capture::FrameSink* recorder = nullptr;
-  const fusion::StreamJobOptions job{.log = o.log,
+  // A sensor's scene needs its frames on disk: recorded to SCENE/log.klg unless --record says
+  // where. The recorder receives every frame the stream delivers, the skipped ones too.
+  std::string record = o.record;
+  if (record.empty() && namesSensor(o.log)) record = (fs::path(o.scene) / "log.klg").string();
+  std::unique_ptr<capture::Recorder> recorder;
+  if (!record.empty()) {
+    if (const fs::path parent = fs::path(record).parent_path(); !parent.empty()) fs::create_directories(parent);
+    recorder = capture::openRecorder(
+        record, stream->camera(),
+        {.source = stream.get(),
+         .warn = [](const std::string& w) { std::fprintf(stderr, "vklabel scan: warning: %s\n", w.c_str()); }});
+    std::fprintf(stderr, "vklabel scan: recording to %s\n", record.c_str());
+  }
+  const auto closeRecording = [&] {
+    if (!recorder) return;
+    const capture::RecorderStats r = recorder->close();
+    std::printf("recorded %llu frames to %s, %llu dropped (the disk could not keep up)\n",
+                (unsigned long long)r.written, record.c_str(), (unsigned long long)r.dropped);
+  };
+  const fusion::StreamJobOptions job{.log = record.empty() ? o.log : record,
                                      .scene = o.scene,
                                      .library = library,
                                      .downsample = o.downsample,
@@ -119,7 +150,14 @@ void scan(const GlobalOptions& global, const ScanOptions& o) {
     gpu::Context ctx(contextOptions(global));
     StatusLines lines(o);
     std::signal(SIGINT, onSigint);
-    const fusion::FuseResult r = fusion::fuseStream(ctx, *stream, job, &lines, recorder);
+    fusion::FuseResult r;
+    try {
+      r = fusion::fuseStream(ctx, *stream, job, &lines, recorder.get());
+    } catch (const Error&) {
+      closeRecording();  // a sensor that failed mid-scan: the frames so far stay recorded, beside the scene so far
+      throw;
+    }
+    closeRecording();
     std::printf("%s\n", lines.stats().statusLine().c_str());  // the last frame's
     printSummary(o, r, *stream);
     writeStats(o.stats_json, lines.stats().json());
@@ -131,7 +169,8 @@ void scan(const GlobalOptions& global, const ScanOptions& o) {
   w.replay = replay ? &*replay : nullptr;
   w.screenshot_dir = o.screenshot_dir;
   w.close_at_end = o.close_at_end;
-  const gui::ScanWindowResult r = gui::runScanWindow(contextOptions(global), *stream, job, recorder, w);
+  const gui::ScanWindowResult r = gui::runScanWindow(contextOptions(global), *stream, job, recorder.get(), w);
+  closeRecording();
   if (r.fused) printSummary(o, *r.fused, *stream);
   writeStats(o.stats_json, r.stats_json);
   VKL_CHECK(r.status == 0) << "the scan window failed (see the messages above)";
@@ -148,9 +187,15 @@ void registerScan(CLI::App& app, const GlobalOptions& global) {
       "--realtime at its timestamps, skipping frames when fusion falls behind (listed as 'skipped' in "
       "fusion_log.csv, their poses interpolated in trajectory.txt); without it every frame is fused. "
       "Keys: Space pause, R reset, S save, F follow/orbit, Escape stop (docs/capture.md). Ctrl-C saves what exists.");
-  sub->add_option("source", o->log, "A log (any format `vklabel info` reads), or a sensor URI")->required();
+  sub->add_option("source", o->log,
+                  "A log (any format `vklabel info` reads), or an OpenNI2 sensor: 'first', a URI from "
+                  "'vklabel devices --sensors', or a .oni recording")
+      ->required();
   sub->add_option("-o,--out", o->scene, "Scene folder to write")->required();
   sub->add_flag("--headless", o->headless, "No window: status lines on stdout");
+  sub->add_option("--record", o->record,
+                  "Record every frame the stream delivers to X.klg, X.oni (sensors) or a folder; the scene's log is "
+                  "then the recording (default: SCENE/log.klg for a sensor, none for a log)");
   sub->add_flag("--realtime", o->realtime,
                 "Replay the log at its timestamps, as a sensor: frames fusion is too slow for are skipped");
   sub->add_option("--rate", o->rate, "With --realtime: replay at this many frames per second (default: at the log's timestamps)")
