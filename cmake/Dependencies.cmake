@@ -17,6 +17,7 @@ vklabel_require(CLI11 libcli11-dev)
 vklabel_require(Threads libc6-dev)
 vklabel_require(Ceres libceres-dev)
 vklabel_require(nanoflann libnanoflann-dev)
+vklabel_require(meshoptimizer libmeshoptimizer-dev)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TURBOJPEG IMPORTED_TARGET libturbojpeg)

@@ -33,6 +33,16 @@ void finishNormals(Mesh& mesh) {
     if (mesh.normals[i].isZero()) mesh.normals[i] = computed[i];
 }
 
+std::string lowerExtension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext;
+}
+
+}  // namespace
+
+namespace detail {
+
 Eigen::Vector3f vertexColor(const Mesh& mesh, size_t i) {
   if (!mesh.colors.empty()) return mesh.colors[i];
   if (mesh.texture.empty() || mesh.uvs.empty()) return mesh.diffuse;
@@ -44,10 +54,6 @@ Eigen::Vector3f vertexColor(const Mesh& mesh, size_t i) {
   const ImageRgb8& t = mesh.texture;
   return Eigen::Vector3f(t.at(u, v, 0), t.at(u, v, 1), t.at(u, v, 2)) / 255.0f;
 }
-
-}  // namespace
-
-namespace detail {
 
 Mesh parsePly(const std::string& path) {
   io::PlyData ply = io::readPly(path);
@@ -63,8 +69,7 @@ Mesh parsePly(const std::string& path) {
 }  // namespace detail
 
 Mesh loadMesh(const std::string& path, std::vector<std::string>* warnings) {
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  const std::string ext = lowerExtension(path);
   std::vector<std::string> local;
   std::vector<std::string>& w = warnings ? *warnings : local;
   Mesh mesh;
@@ -88,11 +93,19 @@ void writePly(const std::string& path, const Mesh& mesh, double scale) {
   for (size_t i = 0; i < n; ++i) {
     ply.positions.push_back((mesh.positions[i].cast<double>() * scale).cast<float>());
     ply.normals.push_back(i < mesh.normals.size() ? mesh.normals[i] : Eigen::Vector3f::Zero());
-    ply.colors.push_back(vertexColor(mesh, i));
+    ply.colors.push_back(detail::vertexColor(mesh, i));
   }
   ply.uvs = mesh.uvs;
   ply.triangles = mesh.triangles;
   io::writePly(path, ply, {.comment = "written by vklabel", .face_element = true});
+}
+
+void saveMesh(const std::string& path, const Mesh& mesh) {
+  VKL_CHECK(!mesh.triangles.empty()) << path << ": refusing to write a mesh without triangles";
+  const std::string ext = lowerExtension(path);
+  if (ext == ".ply") writePly(path, mesh);
+  else if (ext == ".obj") detail::writeObj(path, mesh);
+  else VKL_FAIL() << path << ": cannot write meshes as '" << ext << "' (use .ply or .obj)";
 }
 
 }  // namespace vklabel::mesh

@@ -21,4 +21,10 @@ Mesh loadMesh(const std::string& path, std::vector<std::string>* warnings = null
 // BOP exporters pass 1000 to write millimetres.
 void writePly(const std::string& path, const Mesh& mesh, double scale = 1.0);
 
+// Writes by extension (case-insensitive), metres: .ply as writePly; .obj as OBJ + MTL named after
+// the OBJ (<stem>.mtl, material <stem>) with `vt` and `vn` when the mesh has UVs and normals, the
+// texture as <stem>.png (map_Kd) when it has one, else vertex colours as `v x y z r g b` when it
+// has them, else the diffuse colour as the material's Kd. Existing files are replaced atomically.
+void saveMesh(const std::string& path, const Mesh& mesh);
+
 }  // namespace vklabel::mesh

@@ -65,6 +65,26 @@ class ObjectLibrary {
 // A library named on a command line: the YAML file itself, or a folder holding object_data.yaml.
 std::string libraryFile(const std::string& file_or_folder);
 
+// An entry as added to a library file, and its mesh as align and render load it (metres).
+struct AddedObject {
+  ObjectClass object;
+  Mesh mesh;
+};
+
+// `vklabel library add`: adds `object` to the library file (created when missing). Label 0 takes
+// one above the largest in use. A name or label the library has already is refused, naming the
+// file and the fix. The mesh is loaded as align and render will (loadObjectMesh; its warnings go
+// to *warnings) before the file is saved, so a broken mesh never enters the library.
+AddedObject addToLibrary(const std::string& library_file, ObjectClass object,
+                         std::vector<std::string>* warnings = nullptr);
+
+// `vklabel mesh --object`: writes `mesh` (metres) next to the library file as
+// <name>/<name>.<extension> (extension "ply" or "obj", saveMesh; an older file there is replaced)
+// and adds it with addToLibrary. object.mesh_path and object.scale are set here. The name and
+// label are checked before anything is written.
+AddedObject addMeshToLibrary(const std::string& library_file, ObjectClass object, const Mesh& mesh,
+                             const std::string& extension = "ply", std::vector<std::string>* warnings = nullptr);
+
 // A library object's mesh in metres: loadMesh, then the entry's scale. Without a scale, a mesh
 // more than 5 m across is refused with a message that names the object and suggests
 // 'scale: 0.001' (a millimetre mesh would otherwise fail much later, in sampling or rendering).

@@ -25,6 +25,7 @@ struct SceneFiles {
   std::string trajectory = "trajectory.txt";
   std::string objects = "objects.yaml";
   std::string library;     // object_data.yaml, empty = none
+  std::string mesh;  // triangle mesh of the scene (vklabel mesh), empty = none
 };
 
 struct Scene {

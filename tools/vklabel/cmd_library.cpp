@@ -1,6 +1,5 @@
 // vklabel library init|add|list|use: make, extend and inspect an object library
 // (object_data.yaml, core/mesh/object_library.h) and attach it to a scene.
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -65,29 +64,17 @@ void add(const LibraryOptions& o) {
   std::error_code ec;
   VKL_CHECK(fs::is_regular_file(o.mesh, ec))
       << o.mesh << ": no such mesh file; give the path of object '" << o.name << "''s .obj, .ply, .stl or .vtp";
-  mesh::ObjectLibrary lib;
-  if (fs::exists(file, ec)) lib = mesh::ObjectLibrary::load(file);
   ObjectClass c;
   c.name = o.name;
   c.mesh_path = fs::absolute(o.mesh).lexically_normal().string();
   c.class_name = o.class_name;
   c.scale = o.scale;
-  if (o.label) {
-    c.label = *o.label;
-  } else {
-    for (const ObjectClass& e : lib.objects()) c.label = std::max(c.label, e.label);
-    ++c.label;
-  }
-  if (const ObjectClass* other = lib.find(c.name))
-    VKL_FAIL() << file << ": object '" << c.name << "' exists (label " << other->label
-               << "); pick another name, or edit the file to change it";
-  if (const ObjectClass* other = lib.findLabel(c.label))
-    VKL_FAIL() << file << ": label " << c.label << " is already used by object '" << other->name
-               << "'; pass another --label, or leave it out to take the next free one";
-  lib.add(c);
-  const Mesh m = checkMesh(*lib.find(c.name));
-  lib.save(file);
-  std::printf("added %s (label %d, %zu triangles) to %s\n", c.name.c_str(), c.label, m.triangles.size(), file.c_str());
+  c.label = o.label.value_or(0);  // 0: the next free label
+  std::vector<std::string> warnings;
+  const mesh::AddedObject added = mesh::addToLibrary(file, c, &warnings);
+  for (const auto& w : warnings) std::fprintf(stderr, "vklabel library: warning: %s\n", w.c_str());
+  std::printf("added %s (label %d, %zu triangles) to %s\n", c.name.c_str(), added.object.label,
+              added.mesh.triangles.size(), file.c_str());
 }
 
 void list(const LibraryOptions& o) {

@@ -1,5 +1,6 @@
 #pragma once
-// Private helpers of the mesh library: the format parsers, vertex normals, position keys for welding.
+// Private helpers of the mesh library: the format parsers and the OBJ writer, vertex colours and
+// normals, position keys for welding.
 #include <Eigen/Core>
 #include <cstdint>
 #include <cstring>
@@ -16,6 +17,12 @@ Mesh parseObj(const std::string& path, std::vector<std::string>& warnings);
 Mesh parsePly(const std::string& path);
 Mesh parseStl(const std::string& path);
 Mesh parseVtp(const std::string& path);
+// OBJ + MTL named after the OBJ's stem (+ <stem>.png when the mesh has a texture and UVs), next to it.
+void writeObj(const std::string& path, const Mesh& mesh);
+
+// The colour of vertex i: its vertex colour, else the texture's nearest texel at its UV, else the
+// diffuse colour (mesh_io.cpp; the PLY writer and the object cut-out).
+Eigen::Vector3f vertexColor(const Mesh& mesh, size_t i);
 
 // Area-weighted vertex normals (geometry.cpp), shared by computeVertexNormals and loadMesh.
 std::vector<Eigen::Vector3f> areaWeightedNormals(const Mesh& mesh);
