@@ -104,19 +104,29 @@ int findRoot(std::vector<int>& parent, int i) {
   return i;
 }
 
-// The connected part (shared vertices) with the most triangles, vertices compacted.
+// The connected part (shared vertices) with the largest area, vertices compacted. Area, not the
+// triangle count: a finely meshed neighbour's edge in the crop must not beat a coarse object.
 TableMesh largestPart(const TableMesh& in, size_t& dropped_parts, size_t& dropped_triangles) {
   std::vector<int> parent(in.positions.size());
   std::iota(parent.begin(), parent.end(), 0);
   for (const Eigen::Vector3i& t : in.triangles)
     for (int k = 1; k < 3; ++k) parent[size_t(findRoot(parent, t[k]))] = findRoot(parent, t[0]);
-  std::unordered_map<int, size_t> count;
-  for (const Eigen::Vector3i& t : in.triangles) ++count[findRoot(parent, t[0])];
-  const auto best = std::max_element(count.begin(), count.end(), [](const auto& a, const auto& b) {
-    return a.second < b.second || (a.second == b.second && a.first > b.first);  // ties: deterministic
+  struct Part {
+    double area = 0;
+    size_t triangles = 0;
+  };
+  std::unordered_map<int, Part> parts;
+  for (const Eigen::Vector3i& t : in.triangles) {
+    Part& p = parts[findRoot(parent, t[0])];
+    const Eigen::Vector3d &a = in.positions[size_t(t[0])], &b = in.positions[size_t(t[1])], &c = in.positions[size_t(t[2])];
+    p.area += 0.5 * (b - a).cross(c - a).norm();
+    ++p.triangles;
+  }
+  const auto best = std::max_element(parts.begin(), parts.end(), [](const auto& a, const auto& b) {
+    return a.second.area < b.second.area || (a.second.area == b.second.area && a.first > b.first);  // ties: deterministic
   });
-  dropped_parts = count.size() - 1;
-  dropped_triangles = in.triangles.size() - best->second;
+  dropped_parts = parts.size() - 1;
+  dropped_triangles = in.triangles.size() - best->second.triangles;
   TableMesh out;
   std::vector<int> remap(in.positions.size(), -1);
   for (const Eigen::Vector3i& t : in.triangles) {

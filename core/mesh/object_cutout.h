@@ -34,7 +34,7 @@ struct ObjectCutout {
   Mesh mesh;  // object frame (origin at the bottom centre on the table, z up), metres, vertex colours
   Eigen::Isometry3d T_world_object = Eigen::Isometry3d::Identity();  // the object in the scanned scene
   size_t cropped_triangles = 0;   // in the crop and above the table, before the largest part was chosen
-  size_t dropped_parts = 0;       // connected parts other than the largest
+  size_t dropped_parts = 0;       // connected parts other than the largest (by area)
   size_t dropped_triangles = 0;   // their triangles
   size_t bottom_loops = 0;        // holes closed at table height
   size_t triangles_before_simplify = 0;

@@ -7,3 +7,7 @@ vklabel_add_test(vklabel_mesh_tests
 vklabel_add_test(vklabel_mesh_cli_tests NEEDS_CLI
   SOURCES library_cli_test.cpp
   LIBS vklabel::mesh vklabel::scene nlohmann_json::nlohmann_json)
+# The object cut-out of `vklabel mesh --object` on shapes made in the test, and the OBJ/PLY writers.
+vklabel_add_test(vklabel_mesh_cutout_tests
+  SOURCES object_cutout_test.cpp
+  LIBS vklabel::mesh vklabel::align vklabel::synth)
