@@ -22,7 +22,7 @@ Mesh loadMesh(const std::string& path, std::vector<std::string>* warnings = null
 void writePly(const std::string& path, const Mesh& mesh, double scale = 1.0);
 
 // Writes by extension (case-insensitive), metres: .ply as writePly; .obj as OBJ + MTL named after
-// the OBJ (<stem>.mtl, material <stem>) with `vt` and `vn` when the mesh has UVs and normals, the
+// the OBJ (<stem>.mtl, material <stem>, spaces in <stem> made '_') with `vt` and `vn` when the mesh has UVs and normals, the
 // texture as <stem>.png (map_Kd) when it has one, else vertex colours as `v x y z r g b` when it
 // has them, else the diffuse colour as the material's Kd. Existing files are replaced atomically.
 void saveMesh(const std::string& path, const Mesh& mesh);

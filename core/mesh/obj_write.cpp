@@ -1,5 +1,6 @@
 // The OBJ writer: OBJ + MTL (+ the texture as PNG), read back by parseObj, Open3D, MeshLab and
 // Blender. Vertex colours use the `v x y z r g b` extension those readers understand.
+#include <algorithm>
 #include <charconv>
 #include <filesystem>
 #include <string>
@@ -35,7 +36,9 @@ void writeObj(const std::string& path, const Mesh& mesh) {
   VKL_CHECK(mesh.uvs.empty() || mesh.uvs.size() == n) << path << ": " << mesh.uvs.size() << " UVs for " << n << " vertices";
   VKL_CHECK(mesh.colors.empty() || mesh.colors.size() == n) << path << ": " << mesh.colors.size() << " colours for " << n << " vertices";
   const fs::path obj(path);
-  const std::string stem = obj.stem().string();
+  // OBJ readers split `mtllib` at spaces, so the side files get a name without them.
+  std::string stem = obj.stem().string();
+  std::replace(stem.begin(), stem.end(), ' ', '_');
   const bool textured = !mesh.texture.empty() && !mesh.uvs.empty();
   const bool has_uvs = !mesh.uvs.empty(), has_normals = !mesh.normals.empty();
 
