@@ -84,19 +84,22 @@ inline Mesh transformed(const Mesh& m, const Eigen::Isometry3d& T) {
 }
 
 // Mean distance from samples of `a` (spacing_m apart) to the surface of `b`, measured to samples of
-// `b` four times denser, which biases it by about spacing_m / 10.
-inline double meanDistance(const Mesh& a, const Mesh& b, double spacing_m) {
+// `b` four times denser, which biases it by about spacing_m / 10. Samples of `a` below min_z are
+// not counted.
+inline double meanDistance(const Mesh& a, const Mesh& b, double spacing_m, float min_z = -1e30f) {
   std::vector<Eigen::Vector3f> pb;
   for (const SurfacePoint& s : mesh::sampleSurface(b, spacing_m / 4, 2)) pb.push_back(s.position);
   const align::PointIndex index(std::move(pb));
   double sum = 0;
-  const std::vector<SurfacePoint> pa = mesh::sampleSurface(a, spacing_m, 1);
-  for (const SurfacePoint& s : pa) {
+  size_t count = 0;
+  for (const SurfacePoint& s : mesh::sampleSurface(a, spacing_m, 1)) {
+    if (s.position.z() < min_z) continue;
     float d2 = 0;
     index.nearest(s.position, 1.0f, &d2);
     sum += std::sqrt(double(d2));
+    ++count;
   }
-  return sum / double(pa.size());
+  return sum / double(count);
 }
 
 // Edges used by one triangle only (positions welded bitwise) whose ends are both at z <= z_max:
