@@ -53,13 +53,18 @@ TableMesh weldInTable(const Mesh& mesh, const Eigen::Isometry3d& T_table_world) 
 // Triangles with every corner in the crop, clipped to z > height. Cut edges share their new
 // vertex, so the rim is one connected boundary.
 TableMesh cropAndClip(const TableMesh& in, const CutoutCrop& crop, const Eigen::Vector3d& click_table, double height) {
-  const auto inCrop = [&](const Eigen::Vector3d& p) {
-    if (crop.box_table) return crop.box_table->contains(p);
-    return (p.head<2>() - click_table.head<2>()).norm() <= crop.radius_m;
-  };
   // No vertex exactly on the plane, so every corner is strictly above or below it.
   for (const Eigen::Vector3d& p : in.positions)
     if (p.z() == height) height = std::nextafter(height, 1.0);
+  // Corners below the cut are not held to the box's height range: a box from z = 0 must not lose
+  // the walls whose lowest corners are a rounding error below the table.
+  const auto inCrop = [&](const Eigen::Vector3d& p) {
+    if (!crop.box_table) return (p.head<2>() - click_table.head<2>()).norm() <= crop.radius_m;
+    const Eigen::AlignedBox3d& b = *crop.box_table;
+    return (p.head<2>().array() >= b.min().head<2>().array()).all() &&
+           (p.head<2>().array() <= b.max().head<2>().array()).all() &&
+           (p.z() < height || (p.z() >= b.min().z() && p.z() <= b.max().z()));
+  };
   TableMesh out;
   std::vector<int> kept(in.positions.size(), -1);
   std::unordered_map<uint64_t, int> cut_vertex;

@@ -11,3 +11,7 @@ vklabel_add_test(vklabel_mesh_cli_tests NEEDS_CLI
 vklabel_add_test(vklabel_mesh_cutout_tests
   SOURCES object_cutout_test.cpp mesh_write_test.cpp object_cutout_synth_test.cpp
   LIBS vklabel::mesh vklabel::align vklabel::synth)
+# The option parsing and run of `vklabel mesh --object` (tools/vklabel/mesh_object.cpp).
+vklabel_add_test(vklabel_mesh_object_tests
+  SOURCES mesh_object_test.cpp
+  LIBS vklabel_cli_options vklabel::mesh vklabel::scene vklabel::align vklabel::synth)
