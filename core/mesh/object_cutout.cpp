@@ -226,13 +226,13 @@ ObjectCutout cutOutObject(const Mesh& scene_mesh, const Eigen::Isometry3d& T_wor
     xy[i] = part.positions[i].head<2>();
   }
   for (const std::array<int, 3>& t : detail::fillPolygons(xy, loops)) part.triangles.emplace_back(t[0], t[2], t[1]);
-  if (loops.empty())
+  if (loops.empty() && open_chains == 0)
     result.warnings.push_back(crop.describe() + ": the object does not reach the table (no rim at table height), so "
                                                 "its bottom stays as scanned");
   if (open_chains > 0)
     result.warnings.push_back(crop.describe() + ": " + std::to_string(open_chains) +
-                              " pieces of the rim at table height do not close into loops (holes in the scan "
-                              "there); the bottom has gaps");
+                              " pieces of the rim at table height do not close into loops (a side the scan did not "
+                              "see, or holes in it there), so the bottom is left open along them");
 
   // Object frame: bottom centre (the footprint's bounding-box centre, on the table), table axes.
   Eigen::Vector2d lo = xy.front(), hi = lo;

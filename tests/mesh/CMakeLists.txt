@@ -9,7 +9,7 @@ vklabel_add_test(vklabel_mesh_cli_tests NEEDS_CLI
   LIBS vklabel::mesh vklabel::scene nlohmann_json::nlohmann_json)
 # The object cut-out of `vklabel mesh --object` on shapes made in the test, and the OBJ/PLY writers.
 vklabel_add_test(vklabel_mesh_cutout_tests
-  SOURCES object_cutout_test.cpp mesh_write_test.cpp object_cutout_synth_test.cpp
+  SOURCES object_cutout_test.cpp mesh_write_test.cpp object_cutout_synth_test.cpp object_cutout_real_test.cpp
   LIBS vklabel::mesh vklabel::align vklabel::synth)
 # The option parsing and run of `vklabel mesh --object` (tools/vklabel/mesh_object.cpp).
 vklabel_add_test(vklabel_mesh_object_tests
