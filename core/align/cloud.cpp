@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "core/align/model.h"
 #include "core/align/table.h"
 #include "core/io/frame_source.h"
 #include "core/io/ply.h"
@@ -15,8 +16,32 @@ namespace vklabel::align {
 
 namespace fs = std::filesystem;
 
-SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confidence) {
+namespace {
+
+SceneCloud meshCloud(const std::string& path, const io::PlyData& ply, double spacing_m) {
+  Mesh mesh;
+  mesh.name = path;
+  mesh.positions = ply.positions;
+  mesh.colors = ply.colors;
+  mesh.triangles = ply.triangles;
+  const ModelCloud samples = makeModelCloud(mesh, spacing_m);
+  SceneCloud cloud;
+  for (const SurfacePoint& p : samples.samples) {
+    cloud.positions.push_back(p.position);
+    cloud.normals.push_back(p.normal);
+  }
+  cloud.colors = samples.colors;
+  return cloud;
+}
+
+}  // namespace
+
+SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confidence, double mesh_spacing_m) {
   const io::PlyData ply = io::readPly(path);
+  if (!ply.triangles.empty()) {
+    VKL_CHECK(!min_confidence) << path << ": a triangle mesh has no confidences; drop --min-confidence";
+    return meshCloud(path, ply, mesh_spacing_m);
+  }
   static constexpr const char* kNeeded[] = {"x", "y", "z", "nx", "ny", "nz"};
   for (const char* name : kNeeded)
     VKL_CHECK(ply.hasVertexProperty(name)) << path << ": vertex has no '" << name
@@ -230,9 +255,14 @@ SceneCloud loadSceneCloud(const scene::Scene& scene, const SceneCloudOptions& o,
   const std::string traj_path = scene.path(scene.files.trajectory);
   const bool has_traj = !traj_path.empty() && fs::exists(traj_path);
   const std::string map = scene.path(kMapFile);
-  if (!o.cloud_path.empty() || (!o.frame && fs::exists(map))) {
-    const std::string path = o.cloud_path.empty() ? map : o.cloud_path;
-    SceneCloud cloud = loadPlyCloud(path, o.min_confidence);
+  const std::string mesh = scene.files.mesh.empty() ? "" : scene.path(scene.files.mesh);
+  VKL_CHECK(o.cloud_path != "mesh" || !mesh.empty())
+      << scene.folder << "/scene.yaml: no 'mesh' for --cloud mesh; make one with 'vklabel mesh " << scene.folder << "'";
+  if (!o.cloud_path.empty() || (!o.frame && (fs::exists(map) || !mesh.empty()))) {
+    const std::string path = o.cloud_path == "mesh" || (o.cloud_path.empty() && !fs::exists(map)) ? mesh
+                             : o.cloud_path.empty()                                              ? map
+                                                                                                 : o.cloud_path;
+    SceneCloud cloud = loadPlyCloud(path, o.min_confidence, o.voxel_m);
     VKL_CHECK(!cloud.empty()) << path << ": no points" << (o.min_confidence ? " above the confidence threshold" : "");
     if (has_traj) cloud.viewpoints = cameraCentres(io::readTrajectory(traj_path), 64);
     if (source) *source = path + " (" + std::to_string(cloud.size()) + " points)";

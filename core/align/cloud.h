@@ -37,8 +37,11 @@ struct SceneCloud {
 // `confidences`, `radii`); other properties and elements are ignored. ascii, binary_little_endian
 // and binary_big_endian.
 // Vertices whose confidence is below min_confidence are dropped (the property must then exist).
+// A PLY with faces (a triangle mesh: `vklabel mesh`'s mesh.ply) is sampled instead, about
+// mesh_spacing_m apart, with face normals and interpolated colours (makeModelCloud).
 // Errors name the file and what is wrong.
-SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confidence = std::nullopt);
+SceneCloud loadPlyCloud(const std::string& path, std::optional<double> min_confidence = std::nullopt,
+                        double mesh_spacing_m = 0.003);
 // Binary little-endian x y z nx ny nz red green blue (+ float confidence when given, one per point),
 // through io::writePly.
 void writePlyCloud(const std::string& path, const SceneCloud& cloud, const std::vector<float>* confidence = nullptr);
@@ -74,11 +77,13 @@ SceneCloud mergeClouds(const std::vector<SceneCloud>& clouds);
 
 // How `vklabel align` gets a scene's cloud.
 struct SceneCloudOptions {
-  std::string cloud_path;                // explicit PLY; empty = the scene's map.ply when it exists
+  // Explicit PLY (points, or a mesh); "mesh" = the scene's mesh (scene.yaml 'mesh'); empty = the
+  // scene's map.ply when it exists, else its mesh when it has one.
+  std::string cloud_path;
   std::optional<double> min_confidence;  // for PLY clouds with a confidence property
   std::optional<int> frame;              // back-project this one log frame instead of the map
   int frames = 16;                       // log frames merged (evenly spaced) when there is no map
-  double voxel_m = 0.003;                // downsampling of merged frames
+  double voxel_m = 0.003;                // downsampling of merged frames; sample spacing of a mesh
   DepthCloudOptions depth;
 };
 
@@ -110,8 +115,8 @@ std::vector<Eigen::Isometry3d> sceneCameraPoses(const scene::Scene& scene, size_
 // The surfel map written by `vklabel fuse`, relative to the scene folder.
 inline constexpr const char* kMapFile = "map.ply";
 
-// The scene's cloud: `cloud_path`, else map.ply, else log frames back-projected with the scene's
-// trajectory. Viewpoints come from the trajectory when the scene has one (a single frame without a
+// The scene's cloud: `cloud_path`, else map.ply, else the scene's mesh, else log frames
+// back-projected with the scene's trajectory. Viewpoints come from the trajectory when the scene has one (a single frame without a
 // trajectory is the world origin, docs/conventions.md). `source` (optional) receives a one-line
 // description for messages.
 SceneCloud loadSceneCloud(const scene::Scene& scene, const SceneCloudOptions& options, std::string* source = nullptr);

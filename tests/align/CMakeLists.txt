@@ -15,3 +15,7 @@ vklabel_add_test(vklabel_align_render_tests
 vklabel_add_test(vklabel_align_pick_tests NEEDS_CLI
   SOURCES pick_test.cpp
   LIBS vklabel::align vklabel::scene vklabel::io)
+# A scene mesh (vklabel mesh) as the scene cloud.
+vklabel_add_test(vklabel_align_mesh_cloud_tests
+  SOURCES mesh_cloud_test.cpp
+  LIBS vklabel::align vklabel::mesh vklabel::scene vklabel::synth)

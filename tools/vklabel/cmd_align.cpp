@@ -108,12 +108,14 @@ void refuseUnlessAccepted(const std::string& what, const std::string& reason, bo
 }
 
 void addCloudOptions(CLI::App* sub, CloudArgs& a) {
-  sub->add_option("--cloud", a.options.cloud_path, "Scene cloud PLY (default: the scene's map.ply, else log frames)");
+  sub->add_option("--cloud", a.options.cloud_path,
+                  "Scene cloud PLY (points, or a mesh: sampled), or 'mesh' for scene.yaml's mesh (default: the "
+                  "scene's map.ply, else its mesh, else log frames)");
   sub->add_option("--cloud-frame", a.frame, "Back-project this one log frame instead of the map");
   sub->add_option("--frames", a.options.frames, "Log frames merged when the scene has no map.ply")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  sub->add_option("--voxel", a.options.voxel_m, "Voxel size (m) of merged log frames")
+  sub->add_option("--voxel", a.options.voxel_m, "Voxel size (m) of merged log frames; sample spacing of a mesh cloud")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   sub->add_option("--min-confidence", a.min_confidence, "Drop map surfels below this confidence");
