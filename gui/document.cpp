@@ -5,6 +5,7 @@
 
 #include "core/align/scene_objects.h"
 #include "core/io/trajectory_io.h"
+#include "core/mesh/mesh_io.h"
 #include "core/types/error.h"
 
 namespace vklabel::gui {
@@ -17,6 +18,15 @@ Document::Document(const std::string& scene_folder, const align::SceneCloudOptio
   std::string source;
   cloud_ = align::loadSceneCloud(scene_, cloud_options, &source);
   std::fprintf(stderr, "vklabel-annotate: scene cloud from %s\n", source.c_str());
+  if (!scene_.files.mesh.empty()) {
+    // Only shown, never needed: a missing file is a warning.
+    const std::string path = scene_.path(scene_.files.mesh);
+    if (fs::exists(path))
+      scene_mesh_ = std::make_shared<const Mesh>(mesh::loadMesh(path));
+    else
+      std::fprintf(stderr, "vklabel-annotate: warning: %s (scene.yaml 'mesh') not found; no scene mesh to show\n",
+                   path.c_str());
+  }
   const std::string traj = scene_.path(scene_.files.trajectory);
   if (fs::exists(traj)) trajectory_ = io::readTrajectory(traj);
   reloadObjects();

@@ -1,11 +1,12 @@
 #pragma once
 // The scene being annotated: the scene folder's files (scene.yaml with the table frame, the
-// objects file), its cloud and the alignment target made from it, the trajectory, the object
+// objects file), its cloud, its triangle mesh when scene.yaml has one (`vklabel mesh`) and the alignment target made from it, the trajectory, the object
 // library with its meshes and model clouds, and the undo history. Every edit is saved at once,
 // atomically (align::addAlignedObject and friends, the calls `vklabel align` makes), and is one
 // undo step, so a crash loses nothing and an undo rewrites the files as they were.
 #include <Eigen/Geometry>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,6 +27,8 @@ class Document {
   const scene::Scene& scene() const { return scene_; }
   const mesh::ObjectLibrary& library() const { return library_; }
   const align::SceneCloud& cloud() const { return cloud_; }
+  // scene.yaml's `mesh` (world frame), loaded once; nullptr when there is none.
+  const Mesh* sceneMesh() const { return scene_mesh_.get(); }
   bool hasConfidence() const { return !cloud_.confidences.empty(); }
   // What alignment fits against (align::makeTarget of the cloud and the table frame).
   const align::AlignTarget& target() const { return target_; }
@@ -65,6 +68,7 @@ class Document {
   mesh::ObjectLibrary library_;
   mesh::MeshCache meshes_;
   align::SceneCloud cloud_;
+  std::shared_ptr<const Mesh> scene_mesh_;
   align::AlignTarget target_;
   std::optional<Trajectory> trajectory_;
   std::vector<ObjectInstance> objects_;

@@ -140,6 +140,10 @@ void drawPanel(Annotator& a, char* filter, size_t filter_size) {
     ImGui::EndDisabled();
   }
   if (views.colorMode() == ColorMode::Confidence) drawConfidenceLegend(a.options().stable_confidence);
+  bool mesh_shown = views.sceneMeshShown();
+  ImGui::BeginDisabled(!doc.sceneMesh());
+  if (ImGui::Checkbox("Scene mesh instead of the map", &mesh_shown)) views.setSceneMeshShown(mesh_shown);
+  ImGui::EndDisabled();
   ImGui::TextUnformatted("Help: H");
   ImGui::End();
   if (a.showHelp()) {

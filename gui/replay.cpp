@@ -48,6 +48,9 @@ ReplayScript readReplay(const std::string& path) {
     } else if (e.kind == "colors") {
       word();
       VKL_CHECK(colorModeByName(e.text)) << where << "colors are 'rgb', 'normals' or 'confidence'";
+    } else if (e.kind == "scene-mesh") {
+      word();
+      VKL_CHECK(e.text == "on" || e.text == "off") << where << "expected 'scene-mesh on' or 'scene-mesh off'";
     } else if (e.kind == "select" || e.kind == "frame" || e.kind == "wait") {
       numbers(1);
     } else if (e.kind == "camera") {
@@ -78,6 +81,7 @@ bool applyReplayEvent(Annotator& a, const ReplayEvent& e, int* wait_frames, std:
   } else if (e.kind == "scroll") a.scroll(n[0], n[1], n[2]);
   else if (e.kind == "key") a.key(e.text);
   else if (e.kind == "colors") a.views().setColorMode(*colorModeByName(e.text));  // checked by readReplay
+  else if (e.kind == "scene-mesh") a.views().setSceneMeshShown(e.text == "on");
   else if (e.kind == "object") a.tools().chooseObject(e.text);
   else if (e.kind == "select") a.tools().selectInstance(int(n[0]));
   else if (e.kind == "frame") a.review().setFrame(int(n[0]));

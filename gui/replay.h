@@ -9,6 +9,7 @@
 //   scroll X Y STEPS          mouse wheel at (X, Y); positive zooms in
 //   key NAME                  a shortcut key (T, 1, 3, Enter, R, U, Delete, ...)
 //   colors MODE               map colours: rgb, normals or confidence (the panel's buttons)
+//   scene-mesh on|off         the scene mesh instead of the map (the panel's checkbox)
 //   object NAME               choose a library object (the library list)
 //   select ID                 select a placed instance (the object list)
 //   frame N                   label review frame (the slider)

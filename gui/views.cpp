@@ -162,6 +162,14 @@ void Views::cycleColorMode() {
   }
 }
 
+void Views::setSceneMeshShown(bool on) {
+  if (on && !document_.sceneMesh())
+    return status_.set("the scene has no mesh (scene.yaml 'mesh', written by vklabel mesh)");
+  if (on && !scene_mesh_) scene_mesh_ = scene_gpu_->addMesh(*document_.sceneMesh());
+  scene_mesh_shown_ = on;
+  status_.set(on ? "showing the scene mesh" : "showing the map");
+}
+
 uint32_t Views::meshId(const std::string& object_name) {
   auto it = mesh_ids_.find(object_name);
   if (it != mesh_ids_.end()) return it->second;
@@ -184,6 +192,10 @@ ViewContent Views::mapContent() {
     const Eigen::Isometry3d moving = selected && !proposal ? motion : Eigen::Isometry3d::Identity();
     c.meshes.push_back({meshId(o.object), moving * o.T_world_object,
                         objectColor(o.instance_id, selected ? 0.5f : 1.0f)});
+  }
+  if (scene_mesh_shown_) {
+    c.show_map = false;
+    c.meshes.push_back({*scene_mesh_, Eigen::Isometry3d::Identity(), {0.72f, 0.72f, 0.68f, 1.0f}});
   }
   const auto& T_world_table = document_.scene().T_world_table;
   if (T_world_table && tools_.tool() == Tool::Table)

@@ -6,6 +6,7 @@
 // window (the Layout) follows the Tools' state; clicks are read from the pick targets rendered here.
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "core/gpu/context.h"
@@ -61,6 +62,10 @@ class Views {
   ColorMode colorMode() const { return color_mode_; }
   void setColorMode(ColorMode mode);  // confidence only when the scene cloud has it
   void cycleColorMode();              // RGB -> normals -> confidence (when there) -> RGB
+  // The scene mesh (shaded, pickable like the map) instead of the map's splats; only when the
+  // document has one.
+  bool sceneMeshShown() const { return scene_mesh_shown_; }
+  void setSceneMeshShown(bool on);
 
   void render();  // map (+ mesh side view) or label review, at the current layout
   const ViewRenderer* mapView() const { return map_view_.get(); }
@@ -82,6 +87,8 @@ class Views {
   std::unique_ptr<SceneGpu> scene_gpu_;
   std::map<std::string, uint32_t> mesh_ids_;  // by object name, in scene_gpu_
   uint32_t table_mesh_ = 0;
+  std::optional<uint32_t> scene_mesh_;  // in scene_gpu_, uploaded when first shown
+  bool scene_mesh_shown_ = false;
   std::unique_ptr<ViewRenderer> map_view_, mesh_view_;
   OrbitCamera map_camera_, mesh_camera_;
   std::string mesh_camera_for_;  // the model mesh_camera_ frames

@@ -1,9 +1,12 @@
 // The Annotator headless (offscreen views, lavapipe, validation on) on the synthetic alignment
-// scene (tests/support/synth_scene.h): the confidence view of a map.ply.
+// scene (tests/support/synth_scene.h): the confidence view of a map.ply, the scene mesh view.
 #include <gtest/gtest.h>
 
 #include "core/align/cloud.h"
+#include "core/io/trajectory_io.h"
+#include "core/mesh/mesh_io.h"
 #include "core/scene/scene.h"
+#include "core/synth/synth.h"
 #include "gui/annotator.h"
 #include "tests/support/synth_scene.h"
 #include "tests/support/gpu_fixture.h"
@@ -68,6 +71,50 @@ TEST_F(AnnotatorTest, ConfidenceViewColoursTheMapByItsConfidence) {
   EXPECT_GT(compared, 100);
   EXPECT_GT(stable_pixels, 10);
   EXPECT_LT(stable_pixels, compared - 10);
+}
+
+// scene.yaml's mesh (a box 0.5 m in front of the first camera) shown instead of the map: the
+// view's centre hits the mesh draw after the placed objects, in its shaded grey; off, the map is
+// back. A scene without a mesh refuses the view.
+TEST_F(AnnotatorTest, SceneMeshIsShownInsteadOfTheMap) {
+  const fs::path models = test::dataPath("ycb-models");
+  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  const fs::path dir = test::freshOutputDir("gui-scene-mesh");
+  fs::copy(test::sharedAlignScene(models), dir, fs::copy_options::recursive);
+  {
+    gui::Annotator plain(ctx(), dir.string());
+    EXPECT_EQ(plain.document().sceneMesh(), nullptr);
+    plain.views().setSceneMeshShown(true);
+    EXPECT_FALSE(plain.views().sceneMeshShown());
+    EXPECT_NE(plain.status().find("no mesh"), std::string::npos) << plain.status();
+  }
+  scene::Scene s = scene::loadScene(dir.string());
+  const Eigen::Isometry3d T_world_camera = io::readTrajectory(s.path(s.files.trajectory)).poses[0].T_world_camera;
+  Mesh box = synth::makeBox({0.3f, 0.3f, 0.3f});
+  for (Eigen::Vector3f& p : box.positions) p = (T_world_camera * (p.cast<double>() + Eigen::Vector3d(0, 0, 0.5))).cast<float>();
+  mesh::saveMesh((dir / "mesh.ply").string(), box);
+  s.files.mesh = "mesh.ply";
+  scene::saveScene(s);
+
+  gui::Annotator a(ctx(), dir.string());
+  ASSERT_NE(a.document().sceneMesh(), nullptr);
+  a.views().setMapCameraToFrame(0);
+  a.views().setSceneMeshShown(true);
+  ASSERT_TRUE(a.views().sceneMeshShown());
+  a.renderViews();
+  const gui::ViewRenderer& view = *a.views().mapView();
+  const int u = int(view.width()) / 2, v = int(view.height()) / 2;
+  gui::Pick p = view.pick(u, v);
+  ASSERT_TRUE(p.hit);
+  EXPECT_EQ(p.mesh, int(a.document().objects().size()));  // after the placed objects
+  EXPECT_NEAR((T_world_camera.inverse() * p.point).z(), 0.35, 0.01);  // the box's near face
+  const ImageRgb8 img = view.readColor();
+  EXPECT_NEAR(img.at(u, v, 0), img.at(u, v, 1), 6);  // grey, not the map's colours
+  EXPECT_GT(img.at(u, v, 0), 60);
+  a.views().setSceneMeshShown(false);
+  a.renderViews();
+  p = view.pick(u, v);
+  EXPECT_TRUE(!p.hit || p.mesh != int(a.document().objects().size()));
 }
 
 }  // namespace
