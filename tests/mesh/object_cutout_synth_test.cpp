@@ -3,6 +3,8 @@
 // the bar of issue #24 for a scanned object) with its frame at the true bottom centre.
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include "core/mesh/geometry.h"
 #include "core/mesh/mesh_io.h"
 #include "core/mesh/object_cutout.h"
@@ -31,6 +33,7 @@ TEST(ObjectCutoutSynth, YcbObjectsOnTheTableComeBackAsTheirTrueMeshes) {
   scene.name = "synth scene";
   test::appendMesh(scene, test::tableGrid(0.5f, 50), layout.T_world_table);
   for (size_t k = 0; k < meshes.size(); ++k) test::appendMesh(scene, meshes[k], layout.objects[k].T_world_object);
+  std::printf("scene mesh: %zu triangles\n", scene.triangles.size());
 
   const Eigen::Isometry3d T_table_world = layout.T_world_table.inverse();
   for (size_t k = 0; k < meshes.size(); ++k) {
@@ -42,7 +45,9 @@ TEST(ObjectCutoutSynth, YcbObjectsOnTheTableComeBackAsTheirTrueMeshes) {
     mesh::CutoutCrop crop;
     crop.click_world = layout.T_world_table * Eigen::Vector3d(centre.x(), centre.y(), b.max.z());
     crop.radius_m = 0.5 * b.extent().head<2>().norm() + 0.01;
+    const auto start = std::chrono::steady_clock::now();
     const mesh::ObjectCutout cut = mesh::cutOutObject(scene, layout.T_world_table, crop);
+    const double cut_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     for (const std::string& w : cut.warnings) ADD_FAILURE() << w;
 
     const Eigen::Isometry3d T_table_object = T_table_world * cut.T_world_object;
@@ -59,13 +64,27 @@ TEST(ObjectCutoutSynth, YcbObjectsOnTheTableComeBackAsTheirTrueMeshes) {
     // flat cap replaces: no scan sees a bottom, so it is measured on the truth above the table too.
     const float clearance = float(mesh::CutoutOptions{}.table_clearance_m);
     const double from_seen_truth = test::meanDistance(truth_object, cut.mesh, 0.002, clearance);
-    std::printf("%-20s %6zu triangles (%zu before), %zu parts dropped, %zu bottom loops, chamfer %.3f / %.3f mm "
-                "(truth above %.0f mm: %.3f mm)\n",
-                names[k].c_str(), cut.mesh.triangles.size(), cut.triangles_before_simplify, cut.dropped_parts,
+    std::printf("%-20s %.0f ms, %6zu triangles (%zu before), %zu parts dropped, %zu bottom loops, chamfer %.3f / "
+                "%.3f mm (truth above %.0f mm: %.3f mm)\n",
+                names[k].c_str(), cut_ms, cut.mesh.triangles.size(), cut.triangles_before_simplify, cut.dropped_parts,
                 cut.bottom_loops, 1e3 * to_truth, 1e3 * from_truth, 1e3 * clearance, 1e3 * from_seen_truth);
     EXPECT_LE(to_truth, 0.002);
     EXPECT_LE(0.5 * (to_truth + from_seen_truth), 0.002);
     if (names[k] != "024_bowl") EXPECT_LE(0.5 * (to_truth + from_truth), 0.002);
+
+    // Simplified to 2000 triangles (a seventh), the shape holds within the same bar.
+    mesh::CutoutOptions small;
+    small.simplify->target_triangles = 2000;
+    const mesh::ObjectCutout cut_small = mesh::cutOutObject(scene, layout.T_world_table, crop, small);
+    EXPECT_LE(cut_small.mesh.triangles.size(), 2000u);
+    EXPECT_EQ(test::openEdgesBelow(cut_small.mesh, 0.001f), 0u) << "the simplified bottom is open";
+    const Mesh truth_small = test::transformed(truth_table, (T_table_world * cut_small.T_world_object).inverse());
+    const double small_to = test::meanDistance(cut_small.mesh, truth_small, 0.002);
+    const double small_from = test::meanDistance(truth_small, cut_small.mesh, 0.002, clearance);
+    std::printf("%-20s at %zu triangles (error %.2f mm): chamfer %.3f / %.3f mm (truth above %.0f mm)\n", "",
+                cut_small.mesh.triangles.size(), 1e3 * cut_small.simplify_error_m, 1e3 * small_to, 1e3 * small_from,
+                1e3 * clearance);
+    EXPECT_LE(0.5 * (small_to + small_from), 0.002);
   }
 }
 
