@@ -215,8 +215,8 @@ ObjectCutout cutOutObject(const Mesh& scene_mesh, const Eigen::Isometry3d& T_wor
   TableMesh part = largestPart(cropped, result.dropped_parts, result.dropped_triangles);
 
   // Close the bottom: the rim drops to the table (extending the walls straight down) and each rim
-  // loop gets a cap facing down. Outer rims run counter-clockwise seen from above; rims of holes
-  // in the footprint (a ring foot) clockwise, and the cap leaves them open.
+  // loop gets a cap facing down. Outer rims run counter-clockwise seen from above, rims of holes
+  // in the footprint (a ring foot) clockwise; the cap is the region between them.
   size_t open_chains = 0;
   const std::vector<std::vector<int>> loops = rimLoops(part, &open_chains);
   result.bottom_loops = loops.size();
@@ -232,7 +232,8 @@ ObjectCutout cutOutObject(const Mesh& scene_mesh, const Eigen::Isometry3d& T_wor
   if (open_chains > 0)
     result.warnings.push_back(crop.describe() + ": " + std::to_string(open_chains) +
                               " pieces of the rim at table height do not close into loops (a side the scan did not "
-                              "see, or holes in it there), so the bottom is left open along them");
+                              "see, holes in it there, or a crop that cuts through the object: widen it), so the "
+                              "bottom is left open along them");
 
   // Object frame: bottom centre (the footprint's bounding-box centre, on the table), table axes.
   Eigen::Vector2d lo = xy.front(), hi = lo;
