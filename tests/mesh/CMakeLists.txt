@@ -7,7 +7,8 @@ vklabel_add_test(vklabel_mesh_tests
 vklabel_add_test(vklabel_mesh_cli_tests NEEDS_CLI
   SOURCES library_cli_test.cpp
   LIBS vklabel::mesh vklabel::scene nlohmann_json::nlohmann_json)
-# The object cut-out of `vklabel mesh --object` on shapes made in the test, and the OBJ/PLY writers.
+# The object cut-out of `vklabel mesh --object` (shapes made in the test, synth's YCB layout, the real
+# YCB-Video frame) and the OBJ/PLY writers.
 vklabel_add_test(vklabel_mesh_cutout_tests
   SOURCES object_cutout_test.cpp mesh_write_test.cpp object_cutout_synth_test.cpp object_cutout_real_test.cpp
   LIBS vklabel::mesh vklabel::align vklabel::synth)
