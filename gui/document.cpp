@@ -32,7 +32,7 @@ const ObjectInstance* Document::object(int instance_id) const {
 const align::ModelCloud& Document::model(const std::string& name) {
   auto it = models_.find(name);
   if (it != models_.end()) return it->second;
-  return models_.emplace(name, align::makeModelCloud(*mesh(name))).first->second;
+  return models_.emplace(name, align::makeObjectModel(library_.get(name), *mesh(name))).first->second;
 }
 
 std::shared_ptr<const Mesh> Document::mesh(const std::string& name) {

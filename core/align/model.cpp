@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/eval/pose_errors.h"
+#include "core/mesh/object_library.h"
 #include "core/mesh/sampling.h"
 #include "core/types/error.h"
 
@@ -89,6 +91,12 @@ ModelCloud makeModelCloud(const Mesh& mesh, double spacing_m, uint32_t seed) {
   return m;
 }
 
+ModelCloud makeObjectModel(const ObjectClass& object, const Mesh& mesh) {
+  ModelCloud m = makeModelCloud(mesh);
+  m.symmetries = mesh::objectSymmetries(object, mesh);
+  return m;
+}
+
 SurfaceDistance surfaceDistance(const ModelCloud& model, const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b,
                                 size_t stride) {
   const Eigen::Isometry3f T_ba = (T_b.inverse() * T_a).cast<float>();
@@ -108,6 +116,17 @@ SurfaceDistance surfaceDistance(const ModelCloud& model, const Eigen::Isometry3d
   std::nth_element(d.begin(), d.begin() + long(k), d.end());
   out.p99_m = d[k];
   return out;
+}
+
+double symmetricAdd(const ModelCloud& model, const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b,
+                    size_t stride) {
+  std::vector<Eigen::Vector3d> pts;
+  for (size_t i = 0; i < model.samples.size(); i += std::max<size_t>(1, stride))
+    pts.push_back(model.samples[i].position.cast<double>());
+  double best = std::numeric_limits<double>::infinity();
+  for (const Eigen::Isometry3d& S : eval::symmetryTransforms(model.symmetries))
+    best = std::min(best, eval::add(T_a, T_b * S, pts));
+  return best;
 }
 
 }  // namespace vklabel::align

@@ -7,6 +7,8 @@
 
 #include "core/align/point_index.h"
 #include "core/types/mesh.h"
+#include "core/types/object.h"
+#include "core/types/symmetry.h"
 
 namespace vklabel::align {
 
@@ -20,11 +22,16 @@ struct ModelCloud {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of the surface (area-weighted)
   double radius = 0.0;                                 // largest distance of a sample from the centroid
   double spacing = 0.0;                                // sampling spacing, metres
+  // The library's symmetries (mesh::objectSymmetries), object frame: poses equal up to one of
+  // them are one answer to the aligner. Empty from makeModelCloud, set by makeObjectModel.
+  ObjectSymmetries symmetries;
 };
 
 // Default 2 mm: a few 10k points for a YCB object, and point-to-plane residuals against the
 // samples' exact triangle normals are then independent of the spacing.
 ModelCloud makeModelCloud(const Mesh& mesh, double spacing_m = 0.002, uint32_t seed = 1);
+// The same for a library object (mesh loaded by mesh::loadObjectMesh): with its symmetries.
+ModelCloud makeObjectModel(const ObjectClass& object, const Mesh& mesh);
 
 // How differently two poses place the model's surface: the distances from each posed sample (every
 // `stride`-th) to the nearest point of the surface in the other pose. Their mean is ADD-S
@@ -37,5 +44,12 @@ struct SurfaceDistance {
 };
 SurfaceDistance surfaceDistance(const ModelCloud& model, const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b,
                                 size_t stride = 16);
+
+// How far apart two poses are as answers: ADD (the mean distance of each posed sample, every
+// `stride`-th, to itself in the other pose; Hinterstoisser et al. 2012) minimised over the
+// model's declared symmetries, as BOP's MSSD minimises (eval::symmetryTransforms). Unlike
+// surfaceDistance it tells a box from its half-turned twin unless the library declares the turn.
+double symmetricAdd(const ModelCloud& model, const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b,
+                    size_t stride = 32);
 
 }  // namespace vklabel::align

@@ -234,6 +234,27 @@ bool clearlyBetter(const std::vector<Eigen::Vector3f>& points, const ModelCloud&
   return only_a - only_b >= 3.0 * std::sqrt(only_a + only_b + 1.0);
 }
 
+// A model with a declared continuous symmetry looks the same at every turn about its axis, but
+// its colours (a can's label) do not: T is turned to the step of `steps` about the axis whose
+// colours agree best with the scene's (on `points`, a subset), which returns that agreement.
+// Without it colour could not tell a can from its upside-down twin: both would be at some turn.
+std::optional<double> bestColourTurn(const std::vector<Eigen::Vector3f>& points,
+                                     const std::vector<Eigen::Vector3f>& colors, const ModelCloud& model,
+                                     Eigen::Isometry3d& T, double distance_m, int steps) {
+  const ContinuousSymmetry& c = model.symmetries.continuous.front();
+  std::optional<double> best;
+  Eigen::Isometry3d best_T = T;
+  for (int k = 0; k < steps; ++k) {
+    Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
+    turn.linear() = Eigen::AngleAxisd(2.0 * M_PI * k / steps, c.axis.normalized()).toRotationMatrix();
+    turn.translation() = c.offset - turn.linear() * c.offset;
+    const std::optional<double> a = colorAgreement(points, colors, model, T * turn, distance_m);
+    if (a && (!best || *a > *best)) best = a, best_T = T * turn;
+  }
+  T = best_T;
+  return best;
+}
+
 bool samePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double max_angle_rad, double max_shift_m) {
   const Eigen::Isometry3d d = a.inverse() * b;
   return Eigen::AngleAxisd(d.linear()).angle() <= max_angle_rad &&
@@ -301,6 +322,13 @@ OneClickResult alignOneClick(const AlignTarget& target, const ModelCloud& model,
   ro.icp.threads = 1;
   ro.quality.threads = 1;
   std::vector<OneClickCandidate> cands;
+  // Colour is compared on a subset of the local points (enough for a correlation, cheap to sweep).
+  std::vector<Eigen::Vector3f> color_points, color_values;
+  const bool colored_scene = !model.colors.empty() && !local.colors.empty();
+  if (colored_scene)
+    for (uint32_t i : detail::randomSubset(local.points.size(), 1500, 11))
+      color_points.push_back(local.points[i]), color_values.push_back(local.colors[i]);
+  const bool turn_by_colour = colored_scene && !model.symmetries.continuous.empty();
   const auto refineAll = [&](const std::vector<Eigen::Isometry3d>& starts) {
     std::vector<std::optional<OneClickCandidate>> refined(starts.size());
     detail::parallelChunks(
@@ -310,7 +338,10 @@ OneClickResult alignOneClick(const AlignTarget& target, const ModelCloud& model,
               OneClickCandidate c;
               c.fit = refinePose(local, model, starts[k], ro, &visibility);
               c.score = scorePose(nb, visibility, target, model, c.fit.T_world_object, o);
-              c.color = colorAgreement(local.points, local.colors, model, c.fit.T_world_object, o.score_distance_m);
+              c.color = turn_by_colour ? bestColourTurn(color_points, color_values, model, c.fit.T_world_object,
+                                                        o.score_distance_m, o.color_sweep_steps)
+                                       : colorAgreement(local.points, local.colors, model, c.fit.T_world_object,
+                                                        o.score_distance_m);
               refined[k] = c;
             } catch (const Error&) {
               // The start lost its points during refinement: not a candidate.
@@ -351,15 +382,13 @@ OneClickResult alignOneClick(const AlignTarget& target, const ModelCloud& model,
   }
   // A shape that turns into itself about that axis (a can) is placed by colour alone: sweep the turn
   // in fine steps, without ICP (the geometry does not change), and refine the best-coloured one.
-  if (!model.colors.empty() && !local.colors.empty()) {
-    const std::vector<uint32_t> some = detail::randomSubset(local.points.size(), 1500, 11);
-    std::vector<Eigen::Vector3f> pts, cols;
-    for (uint32_t i : some) pts.push_back(local.points[i]), cols.push_back(local.colors[i]);
+  // Where the library declares the turn a symmetry, every candidate is turned so (bestColourTurn).
+  if (colored_scene && !turn_by_colour) {
     double best_color = -2.0;
     Eigen::Isometry3d best_turn = T_best;
     for (int k = 1; k < o.color_sweep_steps; ++k) {
       const Eigen::Isometry3d T = T_best * turnAboutCentroid(model, weak, 2.0 * M_PI * k / o.color_sweep_steps);
-      const std::optional<double> c = colorAgreement(pts, cols, model, T, o.score_distance_m);
+      const std::optional<double> c = colorAgreement(color_points, color_values, model, T, o.score_distance_m);
       if (c && *c > best_color) best_color = *c, best_turn = T;
     }
     if (best_color > -2.0) starts.push_back(best_turn);
@@ -388,16 +417,15 @@ OneClickResult alignOneClick(const AlignTarget& target, const ModelCloud& model,
   }
   res.best_score = best.score;
   res.best_color = best.color;
-  // The strongest pose that places the shape differently, and whether it really competes.
+  // The strongest pose that is a different answer, and whether it really competes. Poses equal up
+  // to a declared symmetry are one answer; a near-symmetric twin the library does not declare (a
+  // box turned by 180 degrees) is another answer, however alike the shapes: only colour or the
+  // points one of them alone explains can rule it out.
   const OneClickCandidate* rival = nullptr;
   bool competes = false;
   for (const OneClickCandidate& c : cands) {
     if (&c == &best) continue;
-    // A pose placing the shape the same way (a symmetry) competes only when colour can tell them
-    // apart, and only when it is a different answer (turned by more than 20 degrees).
-    const bool twin = surfaceDistance(model, c.fit.T_world_object, best.fit.T_world_object, 8).p99_m <= o.distinct_m;
-    if (twin && (!colored || samePose(c.fit.T_world_object, best.fit.T_world_object, 20.0 * M_PI / 180.0, 0.02)))
-      continue;
+    if (symmetricAdd(model, c.fit.T_world_object, best.fit.T_world_object) <= o.same_answer_m) continue;
     const bool contender = c.score >= o.unsure_ratio * top;
     const bool settled = contender && ((colored && *best.color - *c.color >= o.color_margin) ||
                                        clearlyBetter(nb.points, model, best.fit.T_world_object, c.fit.T_world_object,

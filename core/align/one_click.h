@@ -7,10 +7,12 @@
 // al. 2008, with the overlap term penalising model surface the cameras should have seen but did
 // not). The best few distinct poses are refined (crop + ICP), together with probes around the best
 // one: half turns about the model's principal axes and turns about the least constrained axis.
-// Poses that geometry cannot tell apart (a box turned by 180 degrees) are told apart by colour
-// where model and scene have it. The result is "unsure" when a pose placing the shape differently
-// scores nearly as well and neither colour nor a sign test on the points settles it, or when the
-// best pose fails the quality check: then use 3 clicks. docs/alignment.md has the details.
+// Poses equal up to a symmetry the library declares (ModelCloud::symmetries) are one answer; poses
+// that geometry alone cannot tell apart but the library does not declare alike (a box turned by
+// 180 degrees) are different answers, told apart by colour where model and scene have it. The
+// result is "unsure" when a different answer scores nearly as well and neither colour nor a sign
+// test on the points settles it, or when the best pose fails the quality check: then use 3
+// clicks. docs/alignment.md has the details.
 #include <Eigen/Geometry>
 #include <optional>
 #include <string>
@@ -30,10 +32,9 @@ struct OneClickOptions {
   IcpOptions search_icp{.max_distances_m = {0.015}, .max_iterations = 6, .max_points = 0, .threads = 1};
   double score_distance_m = 0.005;  // a point is explained / a model sample supported within this
   int refine_best = 4;              // hypotheses refined (distinct by 15 degrees or 1.5 cm), besides the probes
-  // Two poses place the shape differently when the 99th percentile of their surface distances
-  // exceeds this (true symmetries of YCB scans stay below ~3 mm; a mug turned by 30 degrees about
-  // its axis moves its handle by 2 cm).
-  double distinct_m = 0.005;
+  // Two poses are one answer when their ADD, minimised over the model's declared symmetries
+  // (symmetricAdd), is at most this: half the 10 mm a stored 1-click pose may be off.
+  double same_answer_m = 0.005;
   double unsure_ratio = 0.9;         // poses scoring at least this x the best compete with it
   double color_margin = 0.1;         // colour correlation lead that settles a competition
   double min_color_agreement = 0.2;  // colour ranks poses only when the best correlates at least this well
@@ -57,7 +58,7 @@ struct OneClickResult {
   PoseFit best;
   double best_score = 0.0;
   std::optional<double> best_color;  // colorAgreement of the best pose
-  std::optional<PoseFit> runner_up;  // best pose placing the shape differently from `best`
+  std::optional<PoseFit> runner_up;  // best pose that is a different answer (symmetricAdd > same_answer_m)
   double runner_up_score = 0.0;
   std::vector<OneClickCandidate> candidates;  // every refined pose, best score first (a GUI can offer them)
   size_t neighbourhood = 0;                   // scene points searched (after downsampling)

@@ -5,13 +5,19 @@ vklabel_add_test(vklabel_align_unit_tests
   LIBS vklabel::align vklabel::mesh vklabel::scene vklabel::io)
 vklabel_add_test(vklabel_align_real_tests
   SOURCES real_data_test.cpp
-  LIBS vklabel::align vklabel::mesh vklabel::io nlohmann_json::nlohmann_json)
+  LIBS vklabel::align vklabel::mesh vklabel::io vklabel::eval nlohmann_json::nlohmann_json)
 vklabel_add_test(vklabel_align_synth_tests NEEDS_CLI
   SOURCES synth_align_test.cpp
-  LIBS vklabel::align vklabel::synth vklabel::mesh vklabel::scene vklabel::io nlohmann_json::nlohmann_json)
+  LIBS vklabel::align vklabel::synth vklabel::mesh vklabel::scene vklabel::io vklabel::eval nlohmann_json::nlohmann_json)
 vklabel_add_test(vklabel_align_render_tests
   SOURCES label_render_real_test.cpp
   LIBS vklabel::align vklabel::render vklabel::mesh vklabel::io vklabel::eval nlohmann_json::nlohmann_json)
 vklabel_add_test(vklabel_align_pick_tests NEEDS_CLI
   SOURCES pick_test.cpp
   LIBS vklabel::align vklabel::scene vklabel::io)
+vklabel_add_test(vklabel_align_e2e_tests NEEDS_CLI
+  SOURCES e2e_synth_test.cpp
+  LIBS vklabel::align vklabel::synth vklabel::eval vklabel::eval_scene vklabel::scene vklabel::io vklabel::gpu)
+vklabel_add_test(vklabel_align_one_click_tests NEEDS_CLI
+  SOURCES one_click_test.cpp
+  LIBS vklabel::align vklabel::synth vklabel::eval vklabel::mesh vklabel::scene vklabel::io vklabel::gpu)

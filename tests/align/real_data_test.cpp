@@ -15,6 +15,7 @@
 #include "core/align/one_click.h"
 #include "core/align/refine.h"
 #include "core/align/table.h"
+#include "core/eval/pose_errors.h"
 #include "core/mesh/mesh_io.h"
 #include "tests/support/align_test_util.h"
 #include "tests/support/test_support.h"
@@ -74,6 +75,13 @@ Eigen::Vector3d mugAxisPoint(const align::ModelCloud& m) {
   return Eigen::Vector3d(x[0] / 2, x[1] / 2, 0.04);
 }
 
+// ADD (core/eval) over every 8th surface sample; none of the three objects is symmetric.
+double addError(const align::ModelCloud& m, const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt) {
+  std::vector<Eigen::Vector3d> pts;
+  for (size_t i = 0; i < m.samples.size(); i += 8) pts.push_back(m.samples[i].position.cast<double>());
+  return eval::add(T_est, T_gt, pts);
+}
+
 TEST_F(RealData, MeshFrameMatchesTheYcbVideoPoints) {
   for (const RealObject& r : objects_) {
     std::printf("%-18s mesh -> YCB-Video: RMSE %.2f mm, %.1f %% of the points within 3 mm\n", r.gt.name.c_str(),
@@ -108,10 +116,12 @@ TEST_F(RealData, ThreeNoisyClicksRecoverTheGroundTruth) {
       for (const auto& p : model_pts) scene_pts.push_back(r.T_camera_mesh * p + test::ballNoise(rng, 0.01));
       const align::PoseFit fit = align::alignThreePoint(target, r.model, scene_pts, model_pts);
       const test::PoseError e = test::poseError(fit.T_world_object, r.T_camera_mesh);
-      std::printf("%-18s 3-point: %.2f mm %.2f deg, RMSE %.2f mm inliers %.1f %% overlap %.1f %% %s\n",
-                  r.gt.name.c_str(), e.translation_m * 1000, e.rotation_deg, fit.quality.rmse_m * 1000,
+      const double add = addError(r.model, fit.T_world_object, r.T_camera_mesh);
+      std::printf("%-18s 3-point: %.2f mm %.2f deg, ADD %.2f mm, RMSE %.2f mm inliers %.1f %% overlap %.1f %% %s\n",
+                  r.gt.name.c_str(), e.translation_m * 1000, e.rotation_deg, add * 1000, fit.quality.rmse_m * 1000,
                   100 * fit.quality.inlier_fraction, 100 * fit.quality.overlap, fit.quality.passed ? "pass" : "FAIL");
       EXPECT_TRUE(fit.quality.passed) << r.gt.name;
+      EXPECT_LE(add, 0.005) << r.gt.name;
       if (!mug) {
         EXPECT_LE(e.translation_m, 0.005) << r.gt.name;
         EXPECT_LE(e.rotation_deg, 2.0) << r.gt.name;
@@ -139,32 +149,36 @@ TEST_F(RealData, OneClickIsRightWhenSure) {
   const align::TablePlane table = align::fitTablePlane(cloud, table_click);
   std::printf("table: normal [%.3f %.3f %.3f], %zu inliers, RMS %.2f mm\n", table.normal.x(), table.normal.y(),
               table.normal.z(), table.inliers, table.rms_m * 1000);
-  const align::AlignTarget target = align::makeTarget(cloud, table.T_world_table);
-  std::mt19937 rng(9);
-  int sure = 0;
-  for (const RealObject& r : objects_) {
-    const Eigen::Vector3d eye = r.T_camera_mesh.inverse().translation();
-    const std::vector<uint32_t> visible =
-        test::facingSamples(r.model, eye, [](const Eigen::Vector3d&) { return true; });
-    for (int trial = 0; trial < 2; ++trial) {
-      const uint32_t i = visible[std::uniform_int_distribution<size_t>(0, visible.size() - 1)(rng)];
-      const Eigen::Vector3d click = r.T_camera_mesh * r.model.samples[i].position.cast<double>();
-      const auto t0 = std::chrono::steady_clock::now();
-      const align::OneClickResult oc = align::alignOneClick(target, r.model, click);
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      const test::PoseError e = test::poseError(oc.best.T_world_object, r.T_camera_mesh);
-      const align::SurfaceDistance sd = align::surfaceDistance(r.model, oc.best.T_world_object, r.T_camera_mesh, 4);
-      const double adds = sd.mean_m;
-      std::printf("%-18s 1-click: %.2f mm %.2f deg, ADD-S %.2f mm, score %.3f (runner-up %.3f) %s %s (%.0f ms)\n",
-                  r.gt.name.c_str(), e.translation_m * 1000, e.rotation_deg, adds * 1000, oc.best_score,
-                  oc.runner_up_score, oc.sure ? "sure" : "unsure:", oc.reason.c_str(), ms);
-      if (!oc.sure) continue;
-      ++sure;
-      EXPECT_LE(sd.p99_m, 0.005) << r.gt.name << ": a sure answer must place the shape right";
+  // With colour, and without it (a depth-only sensor; no scene colour means no colour term): none
+  // of the three is declared symmetric, so a twin that only colour tells apart must leave it unsure.
+  for (const bool colour : {true, false}) {
+    align::AlignTarget target = align::makeTarget(cloud, table.T_world_table);
+    if (!colour) target.colors.clear();
+    std::mt19937 rng(9);
+    int sure = 0;
+    for (const RealObject& r : objects_) {
+      const Eigen::Vector3d eye = r.T_camera_mesh.inverse().translation();
+      const std::vector<uint32_t> visible =
+          test::facingSamples(r.model, eye, [](const Eigen::Vector3d&) { return true; });
+      for (int trial = 0; trial < 2; ++trial) {
+        const uint32_t i = visible[std::uniform_int_distribution<size_t>(0, visible.size() - 1)(rng)];
+        const Eigen::Vector3d click = r.T_camera_mesh * r.model.samples[i].position.cast<double>();
+        const auto t0 = std::chrono::steady_clock::now();
+        const align::OneClickResult oc = align::alignOneClick(target, r.model, click);
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        const test::PoseError e = test::poseError(oc.best.T_world_object, r.T_camera_mesh);
+        const double add = addError(r.model, oc.best.T_world_object, r.T_camera_mesh);
+        std::printf("%-9s %-18s 1-click: %.2f mm %.2f deg, ADD %.2f mm, score %.3f (runner-up %.3f) %s %s (%.0f ms)\n",
+                    colour ? "colour" : "no colour", r.gt.name.c_str(), e.translation_m * 1000, e.rotation_deg,
+                    add * 1000, oc.best_score, oc.runner_up_score, oc.sure ? "sure" : "unsure:", oc.reason.c_str(), ms);
+        if (!oc.sure) continue;
+        ++sure;
+        EXPECT_LE(add, 0.010) << r.gt.name << ": a sure answer must be right";
+      }
     }
+    std::printf("1-click %s: %d of %d answers sure (a single view leaves these three ambiguous or nearly)\n",
+                colour ? "with colour" : "without colour", sure, 2 * int(objects_.size()));
   }
-  std::printf("1-click: %d of %d answers sure (a single view leaves these three ambiguous or nearly)\n", sure,
-              2 * int(objects_.size()));
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "core/align/one_click.h"
 #include "core/align/refine.h"
 #include "core/align/table.h"
+#include "core/eval/pose_errors.h"
 #include "core/io/frame_source.h"
 #include "core/io/trajectory_io.h"
 #include "core/mesh/object_library.h"
@@ -62,6 +63,13 @@ class SynthAlign : public ::testing::Test {
   static inline align::SceneCloud cloud_;
   static inline std::vector<SynthObjectData> objects_;
 };
+
+// ADD (core/eval) over every 8th surface sample; no object of this scene is declared symmetric.
+double addError(const align::ModelCloud& m, const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt) {
+  std::vector<Eigen::Vector3d> pts;
+  for (size_t i = 0; i < m.samples.size(); i += 8) pts.push_back(m.samples[i].position.cast<double>());
+  return eval::add(T_est, T_gt, pts);
+}
 
 TEST_F(SynthAlign, TablePlaneFromOneClick) {
   ASSERT_TRUE(scene_->T_world_table);
@@ -122,6 +130,7 @@ TEST_F(SynthAlign, ThreeNoisyClicksGiveMillimetrePoses) {
                   fit.quality.passed ? "pass" : "FAIL", ms);
       EXPECT_LE(e.translation_m, 0.003) << o.gt.object;
       EXPECT_LE(e.rotation_deg, 1.0) << o.gt.object;
+      EXPECT_LE(addError(o.model, fit.T_world_object, T_gt), 0.005) << o.gt.object;
       EXPECT_TRUE(fit.quality.passed) << o.gt.object;
       worst_t = std::max(worst_t, e.translation_m), worst_r = std::max(worst_r, e.rotation_deg);
     }
@@ -142,6 +151,8 @@ TEST_F(SynthAlign, OneClickAnywhereOnTheVisibleSurface) {
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       const test::PoseError e = test::poseError(r.best.T_world_object, T_gt);
       const bool ok = r.sure && e.translation_m <= 0.005 && e.rotation_deg <= 2.0;
+      const double add = addError(o.model, r.best.T_world_object, T_gt);
+      EXPECT_TRUE(!r.sure || add <= 0.010) << o.gt.object << ": sure and wrong, ADD " << add * 1000 << " mm";
       ++runs;
       successes += ok;
       std::printf("%-20s #%d 1-click: %6.2f mm %7.3f deg ADD-S %.2f mm score %.3f / %.3f colour %.2f %s %s (%.0f ms)\n",

@@ -136,7 +136,7 @@ align::ModelCloud loadModel(const ObjectClass& object) {
   std::vector<std::string> warnings;
   const Mesh m = mesh::loadObjectMesh(object, &warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "vklabel align: warning: %s\n", w.c_str());
-  return align::makeModelCloud(m);
+  return align::makeObjectModel(object, m);  // with the library's symmetries
 }
 
 void printFit(const char* what, const align::FitQuality& q) {

@@ -1,0 +1,170 @@
+// 1-click with the library's symmetries, on a synthetic scene of cans, the bowl and boxes
+// (vklabel synth, 320x240, 16 frames round the table, Kinect noise; the cloud is the frames
+// back-projected with the ground-truth trajectory). Acceptance: objects declared symmetric (cans,
+// the bowl) succeed by 1-click (with colour, as an RGB-D camera gives it); no 1-click answer is sure
+// with an ADD (minimised over the declared symmetries) above 10 mm, with colour and without it
+// (then near-symmetric twins the library does not declare, a box turned by 180 degrees or a can
+// upside down, must leave it unsure).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <random>
+
+#include "core/align/cloud.h"
+#include "core/align/crop.h"
+#include "core/align/one_click.h"
+#include "core/eval/pose_errors.h"
+#include "core/mesh/mesh_io.h"
+#include "core/mesh/object_library.h"
+#include "core/scene/scene.h"
+#include "core/synth/synth.h"
+#include "tests/support/align_test_util.h"
+#include "tests/support/gpu_fixture.h"
+#include "tests/support/test_support.h"
+
+namespace vklabel {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Placed {
+  ObjectInstance gt;
+  align::ModelCloud model;        // with the library's symmetries
+  std::vector<uint32_t> visible;  // cloud points on the object's surface (within 2 mm)
+};
+
+bool declaredSymmetric(const std::string& name) { return name.find("_can") != std::string::npos || name == "024_bowl"; }
+
+class OneClickSymmetry : public test::GpuTest {
+ protected:
+  static void SetUpTestSuite() {
+    GpuTest::SetUpTestSuite();
+    const fs::path models = test::dataPath("ycb-models");
+    if (models.empty()) return;
+    const fs::path dir = test::freshOutputDir("align-one-click");
+    synth::SynthConfig c;
+    c.models_dir = models.string();
+    c.objects = {"002_master_chef_can", "005_tomato_soup_can", "007_tuna_fish_can", "024_bowl", "009_gelatin_box",
+                 "061_foam_brick"};
+    c.frames = 16;
+    c.intrinsics = test::centredCamera(320, 240, 262.5);
+    c.orbit_degrees = 330.0;
+    c.seed = 3;
+    synth::generate(*ctx_, c, dir.string());
+    // The library a user would write: cans and the bowl turn freely about their axis (z through
+    // the bounding box centre, the key's default).
+    const scene::Scene s = scene::loadScene(dir.string());
+    const mesh::ObjectLibrary generated = mesh::ObjectLibrary::load(scene::libraryPath(s));
+    mesh::ObjectLibrary library;
+    for (ObjectClass o : generated.objects()) {
+      if (declaredSymmetric(o.name)) o.symmetry = Symmetry::Continuous;
+      library.add(o);
+    }
+    library.save(scene::libraryPath(s));
+    dir_ = dir;
+    cloud_ = align::loadSceneCloud(s, {});
+    table_ = s.T_world_table;
+    const mesh::ObjectLibrary lib = mesh::ObjectLibrary::load(scene::libraryPath(s));
+    for (const ObjectInstance& o : scene::loadObjects(s.path(s.files.objects))) {
+      Placed p;
+      p.gt = o;
+      const Mesh m = mesh::loadMesh(o.mesh_path);
+      p.model = align::makeObjectModel(lib.get(o.object), m);
+      p.visible = align::cropNearModel(cloud_.positions, p.model, o.T_world_object, {.distance_m = 0.002});
+      objects_.push_back(std::move(p));
+    }
+  }
+  static void TearDownTestSuite() {
+    objects_.clear();
+    GpuTest::TearDownTestSuite();
+  }
+  void SetUp() override {
+    if (objects_.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  }
+
+  // ADD minimised over the object's declared symmetries, as BOP scores symmetric objects.
+  static double add(const Placed& p, const Eigen::Isometry3d& T) {
+    std::vector<Eigen::Vector3d> pts;
+    for (size_t i = 0; i < p.model.samples.size(); i += 8) pts.push_back(p.model.samples[i].position.cast<double>());
+    double best = 1e9;
+    for (const Eigen::Isometry3d& S : eval::symmetryTransforms(p.model.symmetries))
+      best = std::min(best, eval::add(T, p.gt.T_world_object * S, pts));
+    return best;
+  }
+
+  static inline fs::path dir_;
+  static inline align::SceneCloud cloud_;
+  static inline std::optional<Eigen::Isometry3d> table_;
+  static inline std::vector<Placed> objects_;
+};
+
+TEST_F(OneClickSymmetry, TheDeclaredAxisIsASymmetryOfTheMesh) {
+  // The key's default axis must fit these scans, or the test would prove nothing.
+  for (const Placed& p : objects_) {
+    if (!declaredSymmetric(p.gt.object)) continue;
+    ASSERT_EQ(p.model.symmetries.continuous.size(), 1u) << p.gt.object;
+    const ObjectSymmetries& s = p.model.symmetries;
+    Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
+    turn.linear() = Eigen::AngleAxisd(1.0, s.continuous[0].axis.normalized()).toRotationMatrix();
+    turn.translation() = s.continuous[0].offset - turn.linear() * s.continuous[0].offset;
+    const align::SurfaceDistance d = align::surfaceDistance(p.model, Eigen::Isometry3d::Identity(), turn, 4);
+    std::printf("%-20s turned 57 degrees about its axis: surface distance mean %.2f mm, p99 %.2f mm\n",
+                p.gt.object.c_str(), d.mean_m * 1000, d.p99_m * 1000);
+    EXPECT_LT(d.mean_m, 0.0015) << p.gt.object;  // the scans' noise and seams, not a wrong axis (cm)
+  }
+}
+
+TEST_F(OneClickSymmetry, NeverSureAndWrongAndSymmetricObjectsSucceed) {
+  std::mt19937 rng(29);
+  for (const bool colour : {true, false}) {
+    align::AlignTarget target = align::makeTarget(cloud_, table_);
+    if (!colour) target.colors.clear();  // a depth-only sensor: no colour term at all
+    int symmetric_runs = 0, symmetric_ok = 0, sure = 0, runs = 0;
+    for (const Placed& p : objects_) {
+      for (int trial = 0; trial < 3; ++trial) {
+        const uint32_t i = p.visible[std::uniform_int_distribution<size_t>(0, p.visible.size() - 1)(rng)];
+        const align::OneClickResult r = align::alignOneClick(target, p.model, cloud_.positions[i].cast<double>());
+        const double e = add(p, r.best.T_world_object);
+        std::printf("%s %-20s 1-click: ADD %6.2f mm, score %.3f / %.3f %s %s\n", colour ? "colour" : "no colour",
+                    p.gt.object.c_str(), e * 1000, r.best_score, r.runner_up_score, r.sure ? "sure" : "unsure:",
+                    r.reason.c_str());
+        ++runs;
+        sure += r.sure;
+        EXPECT_TRUE(!r.sure || e <= 0.010) << p.gt.object << ": sure and wrong, ADD " << e * 1000 << " mm";
+        if (declaredSymmetric(p.gt.object)) ++symmetric_runs, symmetric_ok += r.sure && e <= 0.005;
+      }
+    }
+    std::printf("%s: %d of %d sure; declared symmetric: %d of %d sure and right\n", colour ? "colour" : "no colour",
+                sure, runs, symmetric_ok, symmetric_runs);
+    // Without colour a can is unsure: upside down it has nearly the same shape, and the library
+    // declares only the turn.
+    if (colour) {
+      EXPECT_GE(symmetric_ok, 0.9 * symmetric_runs);
+    }
+  }
+}
+
+// The command passes the library's symmetry on: a can is stored by 1-click.
+TEST_F(OneClickSymmetry, CommandLineStoresACan) {
+  const Placed& can = objects_[0];
+  ASSERT_EQ(can.gt.object, "002_master_chef_can");
+  const fs::path dir = test::freshOutputDir("align-one-click-cli");
+  fs::copy(dir_, dir, fs::copy_options::recursive);
+  fs::remove(dir / "objects.yaml");
+  const Eigen::Vector3d click = cloud_.positions[can.visible[can.visible.size() / 2]].cast<double>();
+  char arg[96];
+  std::snprintf(arg, sizeof(arg), "%.6f,%.6f,%.6f", click.x(), click.y(), click.z());
+  std::string out;
+  ASSERT_EQ(test::runCommand(test::vklabelBinary() + " align " + dir.string() +
+                                 " 1click --object 002_master_chef_can --click " + arg,
+                             &out),
+            0)
+      << out;
+  const scene::Scene s = scene::loadScene(dir.string());
+  const std::vector<ObjectInstance> placed = scene::loadObjects(s.path(s.files.objects));
+  ASSERT_EQ(placed.size(), 1u);
+  EXPECT_LE(add(can, placed[0].T_world_object), 0.005) << out;
+}
+
+}  // namespace
+}  // namespace vklabel
