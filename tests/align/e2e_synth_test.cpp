@@ -59,6 +59,7 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
 
   const auto vk = [&](const std::string& args) {
     std::string out;
+    std::printf("vklabel %s\n", args.c_str());  // the recipe, to repeat by hand
     const int rc = test::runCommand(test::vklabelBinary() + " " + args, &out);
     EXPECT_EQ(rc, 0) << args << "\n" << out;
     return out;
