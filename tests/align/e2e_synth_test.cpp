@@ -66,10 +66,12 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
   c.seed = 4;  // a layout with every object in every view of the short orbit
   synth::generate(ctx(), c, truth.string());
 
+  const char* device = std::getenv("VKLABEL_TEST_DEVICE");  // the commands run where the test's context does
+  const std::string device_arg = std::string("--device ") + (device && *device ? device : "llvmpipe") + " ";
   const auto vk = [&](const std::string& args) {
     std::string out;
     std::printf("vklabel %s\n", args.c_str());  // the recipe, to repeat by hand
-    const int rc = test::runCommand(test::vklabelBinary() + " " + args, &out);
+    const int rc = test::runCommand(test::vklabelBinary() + " " + device_arg + args, &out);
     EXPECT_EQ(rc, 0) << args << "\n" << out;
     return out;
   };
