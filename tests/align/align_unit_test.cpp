@@ -252,6 +252,21 @@ TEST(Model, SurfaceDistanceSeesSymmetries) {
   EXPECT_GT(quarter.mean_m, 0.004);
 }
 
+TEST(Model, SymmetricAddCountsOnlyDeclaredSymmetries) {
+  align::ModelCloud box = align::makeModelCloud(test::makeBox({0.1f, 0.06f, 0.04f}));
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity(), half = pose(0, 0, 0, M_PI, {0, 0, 1});
+  // Undeclared, the half-turned twin is another answer however alike the shapes.
+  EXPECT_GT(align::symmetricAdd(box, I, half), 0.02);
+  box.symmetries.discrete.push_back(half);
+  EXPECT_LT(align::symmetricAdd(box, I, half), 1e-9);
+  EXPECT_GT(align::symmetricAdd(box, I, pose(0, 0, 0, M_PI / 2, {0, 0, 1})), 0.01);
+  // A continuous symmetry about z through the origin: any turn about it is one answer, a shift is not.
+  box.symmetries = {};
+  box.symmetries.continuous.push_back({});
+  EXPECT_LT(align::symmetricAdd(box, I, pose(0, 0, 0, 1.0, {0, 0, 1})), 0.0005);
+  EXPECT_NEAR(align::symmetricAdd(box, I, pose(0, 0, 0.004, 0, {0, 0, 1})), 0.004, 1e-6);
+}
+
 TEST(Visibility, ExpectsOnlyWhatTheCameraCouldSee) {
   const Mesh mesh = test::makeBox({0.1f, 0.1f, 0.1f});
   const align::ModelCloud model = align::makeModelCloud(mesh, 0.003);
