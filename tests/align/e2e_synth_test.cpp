@@ -67,7 +67,9 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
   synth::generate(ctx(), c, truth.string());
 
   const char* device = std::getenv("VKLABEL_TEST_DEVICE");  // the commands run where the test's context does
-  const std::string device_arg = std::string("--device ") + (device && *device ? device : "llvmpipe") + " ";
+  std::string device_arg = "--device ";
+  device_arg += device && *device ? device : "llvmpipe";
+  device_arg += ' ';
   const auto vk = [&](const std::string& args) {
     std::string out;
     std::printf("vklabel %s\n", args.c_str());  // the recipe, to repeat by hand
@@ -163,10 +165,11 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
     // The same points on the mesh: where the ground truth puts the picked scene points.
     std::string pixel_arg, model_arg;
     for (const align::PixelPick& p : align::pickScenePixels(gt_scene, best, picked)) {
-      pixel_arg += (pixel_arg.empty() ? "" : ";") + std::to_string(int(p.pixel.x())) + "," +
-                   std::to_string(int(p.pixel.y()));
-      model_arg += (model_arg.empty() ? "" : ";") +
-                   point(o.T_world_object.inverse() * p.p_world + test::ballNoise(rng, 0.003));
+      char px[32];
+      std::snprintf(px, sizeof(px), "%s%d,%d", pixel_arg.empty() ? "" : ";", int(p.pixel.x()), int(p.pixel.y()));
+      pixel_arg += px;
+      if (!model_arg.empty()) model_arg += ';';
+      model_arg += point(o.T_world_object.inverse() * p.p_world + test::ballNoise(rng, 0.003));
     }
     vk("align " + fused.string() + " 3point --object " + o.object + " --frame " + std::to_string(best) +
        " --pixels \"" + pixel_arg + "\" --model-points \"" + model_arg + "\"");
