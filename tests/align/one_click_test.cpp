@@ -98,7 +98,8 @@ class OneClickSymmetry : public test::GpuTest {
   static inline std::vector<Placed> objects_;
 };
 
-TEST_F(OneClickSymmetry, TheDeclaredAxisIsASymmetryOfTheMesh) {
+// One test, so that ctest's parallel processes do not each generate (and race on) the scene.
+TEST_F(OneClickSymmetry, DeclaredSymmetricObjectsSucceedAndNoneIsSureAndWrong) {
   // The key's default axis must fit these scans, or the test would prove nothing.
   for (const Placed& p : objects_) {
     if (!declaredSymmetric(p.gt.object)) continue;
@@ -112,9 +113,7 @@ TEST_F(OneClickSymmetry, TheDeclaredAxisIsASymmetryOfTheMesh) {
                 p.gt.object.c_str(), d.mean_m * 1000, d.p99_m * 1000);
     EXPECT_LT(d.mean_m, 0.0015) << p.gt.object;  // the scans' noise and seams, not a wrong axis (cm)
   }
-}
 
-TEST_F(OneClickSymmetry, NeverSureAndWrongAndSymmetricObjectsSucceed) {
   std::mt19937 rng(29);
   for (const bool colour : {true, false}) {
     align::AlignTarget target = align::makeTarget(cloud_, table_);
@@ -142,10 +141,8 @@ TEST_F(OneClickSymmetry, NeverSureAndWrongAndSymmetricObjectsSucceed) {
       EXPECT_GE(symmetric_ok, 0.9 * symmetric_runs);
     }
   }
-}
 
-// The command passes the library's symmetry on: a can is stored by 1-click.
-TEST_F(OneClickSymmetry, CommandLineStoresACan) {
+  // The command passes the library's symmetry on: a can is stored by 1-click.
   const Placed& can = objects_[0];
   ASSERT_EQ(can.gt.object, "002_master_chef_can");
   const fs::path dir = test::freshOutputDir("align-one-click-cli");
