@@ -349,4 +349,39 @@ Trajectory readTrajectory(const std::string& path, double fps) {
   return readTumTrajectory(path);
 }
 
+namespace {
+std::string shortest(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, r.ptr);
+}
+}  // namespace
+
+std::vector<int> posesOfFrames(const Trajectory& traj, const FrameSource& log, const std::string& path) {
+  VKL_CHECK(!traj.empty()) << path << ": no poses (run vklabel fuse first)";
+  std::vector<size_t> order(traj.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return traj.poses[a].timestamp < traj.poses[b].timestamp; });
+  std::vector<int> pose(log.size(), -1);
+  std::vector<bool> claimed(traj.size(), false);
+  for (size_t i = 0; i < log.size(); ++i) {
+    const double t = log.timestamp(i);
+    auto it = std::lower_bound(order.begin(), order.end(), t,
+                               [&](size_t k, double x) { return traj.poses[k].timestamp < x; });
+    for (auto c : {it, it == order.begin() ? it : it - 1}) {
+      if (c == order.end() || std::abs(traj.poses[*c].timestamp - t) > kMaxPoseTimeOffsetS) continue;
+      if (pose[i] < 0 || std::abs(traj.poses[*c].timestamp - t) < std::abs(traj.poses[size_t(pose[i])].timestamp - t))
+        pose[i] = int(*c);
+    }
+    if (pose[i] >= 0) claimed[size_t(pose[i])] = true;
+  }
+  for (size_t k = 0; k < traj.size(); ++k)
+    VKL_CHECK(claimed[k]) << path << ": pose " << k + 1 << " (t = " << shortest(traj.poses[k].timestamp)
+                          << " s) is not within " << kMaxPoseTimeOffsetS << " s of any frame of " << log.path()
+                          << " (" << log.size() << " frames, t = " << shortest(log.timestamp(0)) << ".."
+                          << shortest(log.timestamp(log.size() - 1)) << " s): is it this log's trajectory?";
+  return pose;
+}
+
 }  // namespace vklabel::io

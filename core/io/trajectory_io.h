@@ -9,7 +9,9 @@
 //  - Redwood .log (Open3D trajectory.log): per pose a header line "id id n" then 4 lines of a
 //    4x4 camera-to-world matrix; pose k is at k / fps seconds.
 #include <string>
+#include <vector>
 
+#include "core/io/frame_source.h"
 #include "core/types/trajectory.h"
 
 namespace vklabel::io {
@@ -30,5 +32,13 @@ void writeRedwoodLog(const std::string& path, const Trajectory& traj);
 // integers is Redwood; otherwise TUM.
 TrajectoryFormat detectTrajectoryFormat(const std::string& path);
 Trajectory readTrajectory(const std::string& path, double fps = 30.0);
+
+// A pose belongs to a log frame within this time.
+constexpr double kMaxPoseTimeOffsetS = 0.02;
+// The trajectory pose of each log frame: the one nearest in time within kMaxPoseTimeOffsetS, -1
+// where there is none. A trajectory may cover part of the log (`fuse --start/--frames`), but each
+// of its poses must belong to a frame of this log, else it was made from another log (throws,
+// naming `path`, the pose and the log's time span).
+std::vector<int> posesOfFrames(const Trajectory& traj, const FrameSource& log, const std::string& path);
 
 }  // namespace vklabel::io

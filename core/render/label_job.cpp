@@ -25,8 +25,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kMaxPoseTimeOffsetS = 0.02;  // a pose belongs to a frame within this time
-
 int parseInt(const std::string& s, const std::string& text) {
   int v = 0;
   const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
@@ -56,36 +54,6 @@ struct Digest {
   }
 };
 
-// The trajectory pose of each log frame: the one nearest in time within kMaxPoseTimeOffsetS, -1
-// where there is none. A trajectory may cover part of the log (`fuse --start/--frames`), but each of
-// its poses must belong to a frame of this log, else it was made from another log.
-std::vector<int> posesOfFrames(const Trajectory& traj, const io::FrameSource& log, const std::string& path) {
-  VKL_CHECK(!traj.empty()) << path << ": no poses (run vklabel fuse first)";
-  std::vector<size_t> order(traj.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(),
-            [&](size_t a, size_t b) { return traj.poses[a].timestamp < traj.poses[b].timestamp; });
-  std::vector<int> pose(log.size(), -1);
-  std::vector<bool> claimed(traj.size(), false);
-  for (size_t i = 0; i < log.size(); ++i) {
-    const double t = log.timestamp(i);
-    auto it = std::lower_bound(order.begin(), order.end(), t,
-                               [&](size_t k, double x) { return traj.poses[k].timestamp < x; });
-    for (auto c : {it, it == order.begin() ? it : it - 1}) {
-      if (c == order.end() || std::abs(traj.poses[*c].timestamp - t) > kMaxPoseTimeOffsetS) continue;
-      if (pose[i] < 0 || std::abs(traj.poses[*c].timestamp - t) < std::abs(traj.poses[size_t(pose[i])].timestamp - t))
-        pose[i] = int(*c);
-    }
-    if (pose[i] >= 0) claimed[size_t(pose[i])] = true;
-  }
-  for (size_t k = 0; k < traj.size(); ++k)
-    VKL_CHECK(claimed[k]) << path << ": pose " << k + 1 << " (t = " << num(traj.poses[k].timestamp)
-                          << " s) is not within " << kMaxPoseTimeOffsetS << " s of any frame of " << log.path()
-                          << " (" << log.size() << " frames, t = " << num(log.timestamp(0)) << ".."
-                          << num(log.timestamp(log.size() - 1)) << " s): is it this log's trajectory?";
-  return pose;
-}
-
 struct LoadedScene {
   ExportScene scene;
   std::unique_ptr<io::FrameSource> log;
@@ -110,7 +78,7 @@ LoadedScene load(const LabelJobOptions& o, const LabelJobObserver& observer) {
   ExportScene& S = L.scene;
   L.trajectory_path = traj_path;
   const Trajectory traj = io::readTrajectory(traj_path, L.log->camera().fps);
-  L.pose_of_frame = posesOfFrames(traj, *L.log, traj_path);
+  L.pose_of_frame = io::posesOfFrames(traj, *L.log, traj_path);
   // The frames with a pose, in log order and stamped with the log's times; independent of the
   // range rendered, so exports of several ranges share their per-scene files.
   for (size_t i = 0; i < L.pose_of_frame.size(); ++i) {

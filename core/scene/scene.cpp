@@ -86,6 +86,7 @@ Scene loadScene(const std::string& folder) {
     str("trajectory", s.files.trajectory, false);
     str("objects", s.files.objects, false);
     str("library", s.files.library, false);
+    str("mesh", s.files.mesh, false);
     if (y["T_world_table"]) {
       const auto v = y["T_world_table"].as<std::vector<double>>();
       VKL_CHECK(v.size() == 16) << file << ": T_world_table needs 16 values (4x4 row-major), got " << v.size();
@@ -110,6 +111,7 @@ void saveScene(const Scene& s) {
   out << YAML::Key << "objects" << YAML::Value << s.files.objects;
   if (!s.files.library.empty())
     out << YAML::Key << "library" << YAML::Value << relativeTo(s.path(s.files.library), s.folder);
+  if (!s.files.mesh.empty()) out << YAML::Key << "mesh" << YAML::Value << relativeTo(s.path(s.files.mesh), s.folder);
   if (s.T_world_table) {
     const Eigen::Matrix<double, 4, 4, Eigen::RowMajor> M = s.T_world_table->matrix();
     out << YAML::Key << "T_world_table" << YAML::Value << YAML::Flow

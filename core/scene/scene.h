@@ -6,6 +6,7 @@
 //   camera.yaml      intrinsics and depth scale (optional: else the log's camera)
 //   trajectory.txt   TUM format, T_world_camera per log frame (written by fuse / synth)
 //   objects.yaml     placed objects: object name, mesh, class id, instance id, T_world_object
+//   mesh.ply         the scene's TSDF mesh (written by `vklabel mesh`, optional)
 //   labels/          what `vklabel render` writes (one sub-folder per export format)
 #include <Eigen/Geometry>
 #include <map>
@@ -25,6 +26,7 @@ struct SceneFiles {
   std::string trajectory = "trajectory.txt";
   std::string objects = "objects.yaml";
   std::string library;     // object_data.yaml, empty = none
+  std::string mesh;        // the scene mesh (`vklabel mesh`: mesh.ply, world frame, metres), empty = none
 };
 
 struct Scene {

@@ -1,0 +1,25 @@
+#pragma once
+// Stage 2 of integration: every voxel of the frame's listed blocks takes the frame's projective
+// truncated distance and colour into its running average (tsdf_dispatch_args.comp,
+// tsdf_integrate.comp).
+#include <vulkan/vulkan.h>
+
+#include "core/gpu/pipeline.h"
+#include "core/tsdf/depth_frame.h"
+#include "core/tsdf/volume.h"
+
+namespace vklabel::tsdf {
+
+class Integrator {
+ public:
+  explicit Integrator(const gpu::Context& ctx);
+  // Records into `cmd`, after BlockAllocator::record: in: frame at params' pose, the volume's
+  // block list; out: the listed blocks' voxels.
+  void record(VkCommandBuffer cmd, const DepthFrame& frame, const layout::FrameParams& params,
+              const TsdfVolume& volume) const;
+
+ private:
+  gpu::ComputePipeline args_, integrate_;
+};
+
+}  // namespace vklabel::tsdf

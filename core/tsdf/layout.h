@@ -1,0 +1,111 @@
+// GPU layouts of core/tsdf (the sparse TSDF volume and marching cubes), shared by C++ and GLSL.
+#ifndef VKLABEL_TSDF_LAYOUT_H
+#define VKLABEL_TSDF_LAYOUT_H
+
+#include "shaders/common.h"
+
+#ifdef __cplusplus
+namespace vklabel::tsdf::layout {
+using uint = uint32_t;
+#endif
+
+// Voxel blocks of 8^3 voxels (InfiniTAM's SDF_BLOCK_SIZE, Open3D's default block resolution).
+#define VKL_TSDF_BLOCK_SIDE 8u
+#define VKL_TSDF_BLOCK_VOXELS 512u
+// A block key packs the block coordinates, each biased by VKL_TSDF_KEY_BIAS into 10 bits:
+// (x << 20) | (y << 10) | z. Blocks cover [-512, 511] block sides around the world origin
+// (+-20 m at 5 mm voxels); VKL_TSDF_EMPTY has its two top bits set, so it is no key.
+#define VKL_TSDF_KEY_BITS 10
+#define VKL_TSDF_KEY_BIAS 512
+#define VKL_TSDF_EMPTY 0xffffffffu
+
+// One open-addressing hash slot (Niessner et al. 2013, voxel hashing, with linear probing):
+// the block key, the block's index in the voxel pool (VKL_TSDF_EMPTY until assigned) and the
+// last frame that touched it (so each frame lists a block once).
+VKL_STRUCT(HashSlot) {
+  uint key;
+  uint block;
+  uint frame;
+  uint pad;
+};
+
+// Curless & Levoy 1996: the truncated signed distance in units of the truncation (free space
+// positive), its weight, and the running mean colour as RGB8.
+VKL_STRUCT(Voxel) {
+  float tsdf;
+  float weight;
+  uint color;
+};
+
+// The grey (8-bit level) of surfaces integrated from a log without colour.
+#define VKL_TSDF_NO_COLOR 180.0
+
+// Set once per volume (a storage buffer): the grid, the crop box and the sensor range.
+VKL_STRUCT(VolumeParams) {
+  float T_box_world[12];  // world -> crop box frame, 3x4 column-major
+  float box_min[4];       // crop box corners in its frame (xyz, w unused)
+  float box_max[4];
+  float voxel_m;
+  float truncation_m;
+  float min_depth_m;
+  float max_depth_m;
+  float max_weight;
+  uint hash_mask;   // slots - 1 (a power of two)
+  uint capacity;    // voxel blocks in the pool
+  uint crop;        // 1: integrate only inside the box
+};
+
+// Per frame (push constants).
+VKL_STRUCT(FrameParams) {
+  float T_world_camera[12];  // 3x4 column-major
+  float fx;
+  float fy;
+  float cx;
+  float cy;
+  uint width;
+  uint height;
+  uint frame;  // integration counter, marks the blocks this frame lists
+  uint has_color;
+};
+
+// Marching cubes output: a vertex in world metres with its RGB8 colour.
+VKL_STRUCT(MeshVertex) {
+  float x;
+  float y;
+  float z;
+  uint color;
+};
+
+VKL_STRUCT(ExtractParams) {
+  uint blocks;              // allocated blocks to walk
+  uint vertex_capacity;
+  uint triangle_capacity;
+  uint max_triangles_case;  // triangles per cube case the table holds at most (McTable::kMaxTriangles)
+};
+
+// Counters (one host-visible buffer of uints, also the indirect dispatch arguments). A frame
+// clears the first one, an extraction the first three.
+#define VKL_TSDF_VISIBLE 0u          // blocks this frame listed
+#define VKL_TSDF_VERTICES 1u         // marching cubes vertices asked for
+#define VKL_TSDF_TRIANGLES 2u        // marching cubes triangles asked for
+#define VKL_TSDF_BLOCKS 3u           // blocks asked for so far (past capacity: the pool is full)
+#define VKL_TSDF_HASH_FULL 4u        // insertions that found no free slot
+#define VKL_TSDF_VISIBLE_DROPPED 5u  // listed blocks beyond the list's size
+#define VKL_TSDF_OUT_OF_RANGE 6u     // samples outside the key range (+-512 blocks)
+#define VKL_TSDF_INTEGRATE_ARGS 7u   // 3 uints: tsdf_integrate's groups (one per listed block)
+#define VKL_TSDF_COUNTERS 10u
+
+// Per-block dispatches are two-dimensional, VKL_TSDF_GROUPS_X workgroups per row (a dispatch
+// has at most 65535 in x): block = group.x + VKL_TSDF_GROUPS_X * group.y.
+#define VKL_TSDF_GROUPS_X 32768u
+
+#ifdef __cplusplus
+static_assert(sizeof(HashSlot) == 16);
+static_assert(sizeof(Voxel) == 12);
+static_assert(sizeof(VolumeParams) == 112);
+static_assert(sizeof(FrameParams) == 80);
+static_assert(sizeof(MeshVertex) == 16);
+static_assert(sizeof(ExtractParams) == 16);
+}  // namespace vklabel::tsdf::layout
+#endif
+#endif

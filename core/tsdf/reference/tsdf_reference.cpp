@@ -1,0 +1,150 @@
+#include "core/tsdf/reference/tsdf_reference.h"
+
+#include <cmath>
+#include <set>
+
+#include "core/mesh/geometry.h"
+#include "core/tsdf/mc_table.h"
+
+namespace vklabel::tsdf::reference {
+
+namespace L = layout;
+
+namespace {
+
+constexpr int kSide = int(VKL_TSDF_BLOCK_SIDE);
+
+bool insideCrop(const TsdfConfig& c, const Eigen::Vector3f& p) {
+  if (!c.crop) return true;
+  const Eigen::Vector3f q = c.crop->T_box_world.cast<float>() * p;
+  return (q.array() >= c.crop->min_m.cast<float>().array()).all() &&
+         (q.array() <= c.crop->max_m.cast<float>().array()).all();
+}
+
+Eigen::Vector3f unpack(uint32_t c) { return {float(c & 0xff), float((c >> 8) & 0xff), float((c >> 16) & 0xff)}; }
+uint32_t pack(const Eigen::Vector3f& c) {
+  const Eigen::Vector3f v = (c.array() + 0.5f).cwiseMax(0.0f).cwiseMin(255.0f);
+  return uint32_t(v.x()) | (uint32_t(v.y()) << 8) | (uint32_t(v.z()) << 16);
+}
+
+Eigen::Vector3i cornerOffset(int c) { return {c & 1, (c >> 1) & 1, (c >> 2) & 1}; }
+
+}  // namespace
+
+ReferenceVolume::ReferenceVolume(const TsdfConfig& config) : config_(config) { validate(config); }
+
+void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world_camera) {
+  const Intrinsics& K = f.intrinsics;
+  const Eigen::Isometry3f T = T_world_camera.cast<float>();
+  const float voxel = float(config_.voxel_m), trunc = float(config_.truncation());
+  const float min_d = float(config_.min_depth_m), max_d = float(config_.max_depth_m);
+  const float block_m = voxel * float(kSide), step = 2.0f * voxel;
+  const float fx = float(K.fx), fy = float(K.fy), cx = float(K.cx), cy = float(K.cy);
+  std::set<BlockCoords, BlockLess> touched;
+  for (int v = 0; v < K.height; ++v) {
+    for (int u = 0; u < K.width; ++u) {
+      const float d = f.depth.at(u, v);
+      if (!(d >= min_d && d <= max_d)) continue;
+      const Eigen::Vector3f ray((float(u) - cx) / fx, (float(v) - cy) / fy, 1.0f);
+      const float near = std::max(d - trunc, 0.0f), far = d + trunc;
+      const int steps = int(std::ceil((far - near) / step));
+      for (int i = 0; i <= steps; ++i) {
+        const Eigen::Vector3f q = T * (ray * std::min(near + float(i) * step, far));
+        if (!insideCrop(config_, q)) continue;
+        const BlockCoords b((q / block_m).array().floor().cast<int>());
+        if (blockKey(b) != VKL_TSDF_EMPTY && touched.insert(b).second && !blocks_.count(b) &&
+            blocks_.size() < config_.max_blocks)
+          blocks_[b].assign(VKL_TSDF_BLOCK_VOXELS, L::Voxel{0.0f, 0.0f, 0u});
+      }
+    }
+  }
+  const Eigen::Isometry3f T_camera_world = T.inverse();
+  for (const BlockCoords& b : touched) {
+    auto it = blocks_.find(b);
+    if (it == blocks_.end()) continue;  // the pool was full
+    for (int z = 0; z < kSide; ++z)
+      for (int y = 0; y < kSide; ++y)
+        for (int x = 0; x < kSide; ++x) {
+          const Eigen::Vector3f q = (b * kSide + Eigen::Vector3i(x, y, z)).cast<float>() * voxel;
+          if (!insideCrop(config_, q)) continue;
+          const Eigen::Vector3f c = T_camera_world * q;
+          if (c.z() <= 0.0f) continue;
+          const int pu = int(std::round(fx * c.x() / c.z() + cx)), pv = int(std::round(fy * c.y() / c.z() + cy));
+          if (pu < 0 || pv < 0 || pu >= K.width || pv >= K.height) continue;
+          const float d = f.depth.at(pu, pv);
+          if (!(d >= min_d && d <= max_d)) continue;
+          const float sdf = d - c.z();
+          if (sdf < -trunc) continue;
+          L::Voxel& vox = it->second[size_t(x + kSide * (y + kSide * z))];
+          const float w1 = vox.weight + 1.0f;
+          vox.tsdf = (vox.tsdf * vox.weight + std::min(1.0f, sdf / trunc)) / w1;
+          const Eigen::Vector3f rgb = f.color.empty() ? Eigen::Vector3f::Constant(float(VKL_TSDF_NO_COLOR))
+                                                      : Eigen::Vector3f(f.color.at(pu, pv, 0), f.color.at(pu, pv, 1),
+                                                                        f.color.at(pu, pv, 2));
+          vox.color = pack((unpack(vox.color) * vox.weight + rgb) / w1);
+          vox.weight = std::min(w1, config_.max_weight);
+        }
+  }
+}
+
+Mesh ReferenceVolume::extractMesh() const {
+  const McTable& table = mcTable();
+  const float voxel = float(config_.voxel_m);
+  // The voxel at global coordinates g, null where unallocated.
+  auto voxelAt = [&](const Eigen::Vector3i& g) -> const L::Voxel* {
+    const Eigen::Vector3i b(int(std::floor(float(g.x()) / kSide)), int(std::floor(float(g.y()) / kSide)),
+                            int(std::floor(float(g.z()) / kSide)));
+    const auto it = blocks_.find(b);
+    if (it == blocks_.end()) return nullptr;
+    const Eigen::Vector3i l = g - b * kSide;
+    return &it->second[size_t(l.x() + kSide * (l.y() + kSide * l.z()))];
+  };
+  Mesh mesh;
+  mesh.name = "tsdf reference";
+  // Vertex per (voxel, axis) edge, made on first use.
+  std::map<std::pair<BlockCoords, int>, int, bool (*)(const std::pair<BlockCoords, int>&, const std::pair<BlockCoords, int>&)>
+      vertex_of([](const std::pair<BlockCoords, int>& a, const std::pair<BlockCoords, int>& b) {
+        return BlockLess{}(a.first, b.first) || (a.first == b.first && a.second < b.second);
+      });
+  auto vertex = [&](const Eigen::Vector3i& g, int axis) {
+    const auto key = std::make_pair(BlockCoords(g), axis);
+    if (auto it = vertex_of.find(key); it != vertex_of.end()) return it->second;
+    const L::Voxel& a = *voxelAt(g);
+    Eigen::Vector3i n = g;
+    n[axis] += 1;
+    const L::Voxel& o = *voxelAt(n);
+    const float t = a.tsdf / (a.tsdf - o.tsdf);
+    Eigen::Vector3f p = g.cast<float>();
+    p[axis] += t;
+    mesh.positions.push_back(p * voxel);
+    const Eigen::Vector3f ca = unpack(a.color), co = unpack(o.color);
+    mesh.colors.push_back(unpack(pack(ca + (co - ca) * t)) / 255.0f);
+    vertex_of[key] = int(mesh.positions.size() - 1);
+    return int(mesh.positions.size() - 1);
+  };
+  for (const auto& [b, voxels] : blocks_) {
+    for (int i = 0; i < int(VKL_TSDF_BLOCK_VOXELS); ++i) {
+      const Eigen::Vector3i g = b * kSide + Eigen::Vector3i(i % kSide, (i / kSide) % kSide, i / (kSide * kSide));
+      int cube = 0;
+      bool complete = true;
+      for (int c = 0; c < 8 && complete; ++c) {
+        const L::Voxel* x = voxelAt(g + cornerOffset(c));
+        complete = x && x->weight > 0.0f;
+        if (complete && x->tsdf < 0.0f) cube |= 1 << c;
+      }
+      if (!complete) continue;
+      for (int t = 0; t < table.triangles(cube); ++t) {
+        Eigen::Vector3i tri;
+        for (int k = 0; k < 3; ++k) {
+          const int e = table.edge(cube, t, k);
+          tri[k] = vertex(g + cornerOffset(edgeStart(e)), e / 4);
+        }
+        mesh.triangles.push_back(tri);
+      }
+    }
+  }
+  mesh::computeVertexNormals(mesh);
+  return mesh;
+}
+
+}  // namespace vklabel::tsdf::reference

@@ -1,0 +1,70 @@
+#version 460
+// Marching cubes, triangles: each voxel is the lowest corner of a cube; when all eight corners
+// are observed, the sign pattern picks the case (McTable, core/tsdf/mc_table.h) and its
+// triangles take the vertices of the edges from mc_vertices.comp, owned by the cube's corners
+// (some in the +x/+y/+z neighbour blocks).
+#extension GL_GOOGLE_include_directive : require
+#include "core/tsdf/layout.h"
+#include "tsdf_common.glsl"
+
+layout(local_size_x = 8, local_size_y = 8, local_size_z = 8) in;  // one workgroup per block
+layout(std430, binding = 0) readonly buffer Volume { VolumeParams vol; };
+layout(std430, binding = 1) readonly buffer Slots { HashSlot slots[]; };
+layout(std430, binding = 2) readonly buffer Keys { uint block_keys[]; };
+layout(std430, binding = 3) readonly buffer Voxels { Voxel voxels[]; };
+layout(std430, binding = 4) readonly buffer EdgeVertices { uint edge_vertex[]; };
+layout(std430, binding = 5) readonly buffer Table { int mc_table[]; };  // McTable::cases
+layout(std430, binding = 6) writeonly buffer Triangles { uint triangles[]; };  // 3 vertex indices each
+layout(std430, binding = 7) buffer Counters { uint counters[]; };
+layout(push_constant) uniform Push { ExtractParams p; };
+
+#include "tsdf_lookup.glsl"
+
+shared uint neighbour[8];  // by offset bits (x | y << 1 | z << 2): the block itself at 0
+
+ivec3 cornerOffset(int c) { return ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1); }
+int edgeStart(int e) {
+  int axis = e / 4, a = e % 4 & 1, c = (e % 4) >> 1;
+  if (axis == 0) return (a << 1) | (c << 2);
+  if (axis == 1) return a | (c << 2);
+  return a | (c << 1);
+}
+
+// The block and voxel of the voxel at v + offset (offset in {0,1}^3), VKL_TSDF_EMPTY: unallocated.
+uvec2 voxelAt(ivec3 v, ivec3 offset) {
+  ivec3 n = v + offset;
+  ivec3 over = ivec3(greaterThanEqual(n, ivec3(VKL_TSDF_BLOCK_SIDE)));
+  uint nb = neighbour[over.x | (over.y << 1) | (over.z << 2)];
+  n -= over * int(VKL_TSDF_BLOCK_SIDE);
+  return uvec2(nb, uint(n.x + 8 * (n.y + 8 * n.z)));
+}
+
+void main() {
+  uint b = gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y;
+  if (b >= p.blocks) return;  // the whole workgroup: no barrier is skipped by part of it
+  ivec3 block = blockOfKey(block_keys[b]);
+  uint local = gl_LocalInvocationIndex;
+  if (local < 8u)
+    neighbour[local] = local == 0u ? b : lookupBlock(blockKey(block + cornerOffset(int(local))), vol.hash_mask);
+  barrier();
+  ivec3 v = ivec3(gl_LocalInvocationID);
+  int cube = 0;
+  for (int c = 0; c < 8; ++c) {
+    uvec2 at = voxelAt(v, cornerOffset(c));
+    if (at.x == VKL_TSDF_EMPTY) return;
+    Voxel x = voxels[at.x * VKL_TSDF_BLOCK_VOXELS + at.y];
+    if (!(x.weight > 0.0)) return;
+    if (x.tsdf < 0.0) cube |= 1 << c;
+  }
+  int base = cube * int(1u + 3u * p.max_triangles_case);
+  uint n = uint(mc_table[base]);
+  if (n == 0u) return;
+  uint first = atomicAdd(counters[VKL_TSDF_TRIANGLES], n);
+  for (uint t = 0u; t < n && first + t < p.triangle_capacity; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      int e = mc_table[base + 1 + 3 * int(t) + k];
+      uvec2 at = voxelAt(v, cornerOffset(edgeStart(e)));
+      triangles[3u * (first + t) + uint(k)] = edge_vertex[(at.x * VKL_TSDF_BLOCK_VOXELS + at.y) * 3u + uint(e / 4)];
+    }
+  }
+}

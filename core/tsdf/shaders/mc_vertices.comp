@@ -1,0 +1,63 @@
+#version 460
+// Marching cubes, vertices (Lorensen & Cline 1987): each voxel owns the three edges to its +x,
+// +y and +z neighbours and places a vertex where the TSDF changes sign along one, both ends
+// observed, by linear interpolation of the distance (and the colour). The vertex index is kept
+// per owned edge, so the triangles of the cubes sharing an edge share its vertex.
+#extension GL_GOOGLE_include_directive : require
+#include "core/tsdf/layout.h"
+#include "tsdf_common.glsl"
+
+layout(local_size_x = 8, local_size_y = 8, local_size_z = 8) in;  // one workgroup per block
+layout(std430, binding = 0) readonly buffer Volume { VolumeParams vol; };
+layout(std430, binding = 1) readonly buffer Slots { HashSlot slots[]; };
+layout(std430, binding = 2) readonly buffer Keys { uint block_keys[]; };
+layout(std430, binding = 3) readonly buffer Voxels { Voxel voxels[]; };
+layout(std430, binding = 4) writeonly buffer EdgeVertices { uint edge_vertex[]; };  // per block voxel and axis
+layout(std430, binding = 5) writeonly buffer Vertices { MeshVertex vertices[]; };
+layout(std430, binding = 6) buffer Counters { uint counters[]; };
+layout(push_constant) uniform Push { ExtractParams p; };
+
+#include "tsdf_lookup.glsl"
+
+shared uint neighbour[3];  // the blocks at +x, +y, +z
+
+void main() {
+  uint b = gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y;
+  if (b >= p.blocks) return;  // the whole workgroup: no barrier is skipped by part of it
+  ivec3 block = blockOfKey(block_keys[b]);
+  uint local = gl_LocalInvocationIndex;
+  if (local < 3u) {
+    ivec3 d = ivec3(0);
+    d[local] = 1;
+    neighbour[local] = lookupBlock(blockKey(block + d), vol.hash_mask);
+  }
+  barrier();
+  ivec3 v = ivec3(gl_LocalInvocationID);
+  uint i = b * VKL_TSDF_BLOCK_VOXELS + local;
+  Voxel a = voxels[i];
+  for (int axis = 0; axis < 3; ++axis) {
+    uint vertex = VKL_TSDF_EMPTY;
+    ivec3 n = v;
+    n[axis] += 1;
+    uint nb = b;
+    if (n[axis] == int(VKL_TSDF_BLOCK_SIDE)) {
+      n[axis] = 0;
+      nb = neighbour[axis];
+    }
+    if (a.weight > 0.0 && nb != VKL_TSDF_EMPTY) {
+      Voxel o = voxels[nb * VKL_TSDF_BLOCK_VOXELS + uint(n.x + 8 * (n.y + 8 * n.z))];
+      if (o.weight > 0.0 && (a.tsdf < 0.0) != (o.tsdf < 0.0)) {
+        float t = a.tsdf / (a.tsdf - o.tsdf);
+        vec3 g = vec3(block * int(VKL_TSDF_BLOCK_SIDE) + v);
+        g[axis] += t;
+        vec3 q = g * vol.voxel_m;
+        uint k = atomicAdd(counters[VKL_TSDF_VERTICES], 1u);
+        if (k < p.vertex_capacity) {
+          vertex = k;
+          vertices[k] = MeshVertex(q.x, q.y, q.z, packRgb8(mix(unpackRgb8(a.color), unpackRgb8(o.color), t)));
+        }
+      }
+    }
+    edge_vertex[i * 3u + uint(axis)] = vertex;
+  }
+}

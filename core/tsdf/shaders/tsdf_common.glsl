@@ -1,0 +1,39 @@
+// Shared by the TSDF kernels: transforms (3x4 column-major), block keys and the hash lookup.
+vec3 transformPoint(float T[12], vec3 p) {
+  return vec3(T[0], T[1], T[2]) * p.x + vec3(T[3], T[4], T[5]) * p.y + vec3(T[6], T[7], T[8]) * p.z +
+         vec3(T[9], T[10], T[11]);
+}
+vec3 inverseTransformPoint(float T[12], vec3 p) {
+  vec3 d = p - vec3(T[9], T[10], T[11]);
+  return vec3(dot(vec3(T[0], T[1], T[2]), d), dot(vec3(T[3], T[4], T[5]), d), dot(vec3(T[6], T[7], T[8]), d));
+}
+
+// VKL_TSDF_EMPTY when the block lies outside the key range.
+uint blockKey(ivec3 b) {
+  ivec3 k = b + VKL_TSDF_KEY_BIAS;
+  if (any(lessThan(k, ivec3(0))) || any(greaterThanEqual(k, ivec3(1 << VKL_TSDF_KEY_BITS)))) return VKL_TSDF_EMPTY;
+  return (uint(k.x) << (2 * VKL_TSDF_KEY_BITS)) | (uint(k.y) << VKL_TSDF_KEY_BITS) | uint(k.z);
+}
+ivec3 blockOfKey(uint key) {
+  uint m = (1u << VKL_TSDF_KEY_BITS) - 1u;
+  return ivec3(int(key >> (2 * VKL_TSDF_KEY_BITS)), int((key >> VKL_TSDF_KEY_BITS) & m), int(key & m)) -
+         VKL_TSDF_KEY_BIAS;
+}
+// Teschner et al. 2003 spatial hash on the packed key (a multiplicative mix of its bits).
+uint slotOfKey(uint key, uint mask) {
+  uint h = key * 2654435761u;
+  return (h ^ (h >> 15)) & mask;
+}
+
+bool insideCrop(VolumeParams vol, vec3 p_world) {
+  if (vol.crop == 0u) return true;
+  vec3 q = transformPoint(vol.T_box_world, p_world);
+  return all(greaterThanEqual(q, vec3(vol.box_min[0], vol.box_min[1], vol.box_min[2]))) &&
+         all(lessThanEqual(q, vec3(vol.box_max[0], vol.box_max[1], vol.box_max[2])));
+}
+
+uint packRgb8(vec3 c) {
+  uvec3 u = uvec3(clamp(c + 0.5, vec3(0.0), vec3(255.0)));
+  return u.r | (u.g << 8) | (u.b << 16);
+}
+vec3 unpackRgb8(uint c) { return vec3(float(c & 0xffu), float((c >> 8) & 0xffu), float((c >> 16) & 0xffu)); }

@@ -1,0 +1,47 @@
+#version 460
+// TSDF integration (Curless & Levoy 1996; Newcombe et al. 2011, KinectFusion Eq. 6-7): each
+// voxel of a listed block projects into the depth image (nearest pixel, centres at integer
+// coordinates), takes the projective signed distance d - z, truncates it to [-mu, mu] (voxels
+// more than mu behind the surface are left alone) and averages it, with weight 1 per frame up to
+// max_weight, into the voxel; the colour of that pixel is averaged alike.
+#extension GL_GOOGLE_include_directive : require
+#include "core/tsdf/layout.h"
+#include "tsdf_common.glsl"
+
+layout(local_size_x = 8, local_size_y = 8, local_size_z = 8) in;  // one workgroup per listed block
+layout(std430, binding = 0) readonly buffer Volume { VolumeParams vol; };
+layout(binding = 1) uniform samplerBuffer depth;    // metres, 0: none
+layout(binding = 2) uniform usamplerBuffer colors;  // RGB8 per pixel
+layout(std430, binding = 3) readonly buffer Slots { HashSlot slots[]; };
+layout(std430, binding = 4) readonly buffer Visible { uint visible[]; };
+layout(std430, binding = 5) buffer Voxels { Voxel voxels[]; };
+layout(std430, binding = 6) readonly buffer Counters { uint counters[]; };
+layout(push_constant) uniform Push { FrameParams p; };
+
+void main() {
+  uint listed = gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y;
+  if (listed >= min(counters[VKL_TSDF_VISIBLE], vol.capacity)) return;
+  HashSlot slot = slots[visible[listed]];
+  if (slot.block == VKL_TSDF_EMPTY) return;  // the pool was full
+  ivec3 v = ivec3(gl_LocalInvocationID);
+  vec3 q = vec3(blockOfKey(slot.key) * int(VKL_TSDF_BLOCK_SIDE) + v) * vol.voxel_m;
+  if (!insideCrop(vol, q)) return;
+  vec3 c = inverseTransformPoint(p.T_world_camera, q);
+  if (c.z <= 0.0) return;
+  int u = int(round(p.fx * c.x / c.z + p.cx)), w = int(round(p.fy * c.y / c.z + p.cy));
+  if (u < 0 || w < 0 || u >= int(p.width) || w >= int(p.height)) return;
+  int pix = w * int(p.width) + u;
+  float d = texelFetch(depth, pix).x;
+  if (!(d >= vol.min_depth_m && d <= vol.max_depth_m)) return;
+  float sdf = d - c.z;
+  if (sdf < -vol.truncation_m) return;
+  float tsdf = min(1.0, sdf / vol.truncation_m);
+  uint i = slot.block * VKL_TSDF_BLOCK_VOXELS + uint(v.x + 8 * (v.y + 8 * v.z));
+  Voxel vox = voxels[i];
+  float w1 = vox.weight + 1.0;
+  vox.tsdf = (vox.tsdf * vox.weight + tsdf) / w1;
+  vec3 rgb = p.has_color != 0u ? unpackRgb8(texelFetch(colors, pix).x) : vec3(VKL_TSDF_NO_COLOR);
+  vox.color = packRgb8((unpackRgb8(vox.color) * vox.weight + rgb) / w1);
+  vox.weight = min(w1, vol.max_weight);
+  voxels[i] = vox;
+}

@@ -1,0 +1,49 @@
+#pragma once
+// Parameters of a sparse TSDF volume (docs/meshing.md): voxel size, truncation, sensor range,
+// the voxel-block pool and an optional crop box.
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace vklabel::tsdf {
+
+// An oriented box: points p_world with min_m <= T_box_world * p_world <= max_m are kept.
+// `--bounds` gives an axis-aligned box in the world frame; a caller cropping an object passes
+// the table frame (T_box_world = T_world_table^-1).
+struct CropBox {
+  Eigen::Isometry3d T_box_world = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d min_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max_m = Eigen::Vector3d::Zero();
+};
+
+struct TsdfConfig {
+  double voxel_m = 0.005;
+  double truncation_m = 0.0;  // 0: four voxels (truncation())
+  double min_depth_m = 0.1;
+  double max_depth_m = 3.0;  // Open3D's depth_max default
+  float max_weight = 128.0f;
+  // Voxel blocks (8^3 voxels, 6 KiB each) in the pool; the hash table has twice as many slots,
+  // rounded up to a power of two.
+  uint32_t max_blocks = 65536;
+  std::optional<CropBox> crop;
+
+  double truncation() const { return truncation_m > 0 ? truncation_m : 4.0 * voxel_m; }
+  double blockSide() const { return 8.0 * voxel_m; }
+};
+
+// Throws vklabel::Error naming the option (--voxel, --truncation, --max-blocks, ...) and the
+// valid range when a value is out of it.
+void validate(const TsdfConfig& config);
+
+// Hash slots for the config's pool: twice the blocks, rounded up to a power of two.
+uint32_t hashSlots(const TsdfConfig& config);
+// Bytes the volume allocates on the device for `config` (pool, hash table, block list).
+size_t volumeBytes(const TsdfConfig& config);
+
+// "xmin,ymin,zmin,xmax,ymax,zmax" (metres, world frame) as an axis-aligned CropBox; throws,
+// naming `option`, on anything else or on an empty box.
+CropBox parseBounds(const std::string& text, const std::string& option = "--bounds");
+
+}  // namespace vklabel::tsdf
