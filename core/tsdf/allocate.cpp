@@ -23,7 +23,7 @@ void BlockAllocator::record(VkCommandBuffer cmd, const DepthFrame& frame, const 
   gpu::computeBarrier(cmd);
   // Over the whole list's room: threads past the frame's count return at once, which costs
   // less than sizing the dispatch on the device.
-  assign_.dispatch(cmd, {v.params(), v.hash(), v.listed(), v.blockKeys(), v.counters()}, nullptr, 0,
+  assign_.dispatch(cmd, {v.params(), v.hash(), v.listed(), v.blockKeys(), v.counters()}, static_cast<const void*>(nullptr), 0,
                    divUp(v.capacity(), 64));
   gpu::computeBarrier(cmd);
 }

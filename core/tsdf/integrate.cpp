@@ -15,7 +15,7 @@ Integrator::Integrator(const gpu::Context& ctx)
 
 void Integrator::record(VkCommandBuffer cmd, const DepthFrame& frame, const layout::FrameParams& p,
                         const TsdfVolume& v) const {
-  args_.dispatch(cmd, {v.params(), v.counters()}, nullptr, 0, 1);
+  args_.dispatch(cmd, {v.params(), v.counters()}, static_cast<const void*>(nullptr), 0, 1);
   gpu::computeBarrier(cmd);
   integrate_.dispatchIndirect(cmd, {v.params(), frame.depth(), frame.color(), v.hash(), v.listed(), v.voxels(), v.counters()},
                               p,

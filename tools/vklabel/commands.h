@@ -23,5 +23,6 @@ void registerRender(CLI::App& app, const GlobalOptions& global);
 void registerFuse(CLI::App& app, const GlobalOptions& global);
 void registerAlign(CLI::App& app, const GlobalOptions& global);
 void registerLibrary(CLI::App& app, const GlobalOptions& global);
+void registerMesh(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace vklabel::cli

@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
   registerFuse(app, global);
   registerAlign(app, global);
   registerLibrary(app, global);
+  registerMesh(app, global);
   registerBench(app, global);
   hideSentinelDefaults(app);
 

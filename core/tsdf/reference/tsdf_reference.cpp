@@ -69,7 +69,7 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
           if (!insideCrop(config_, q)) continue;
           const Eigen::Vector3f c = T_camera_world * q;
           if (c.z() <= 0.0f) continue;
-          const int pu = int(std::round(fx * c.x() / c.z() + cx)), pv = int(std::round(fy * c.y() / c.z() + cy));
+          const int pu = int(std::floor(fx * c.x() / c.z() + cx + 0.5f)), pv = int(std::floor(fy * c.y() / c.z() + cy + 0.5f));
           if (pu < 0 || pv < 0 || pu >= K.width || pv >= K.height) continue;
           const float d = f.depth.at(pu, pv);
           if (!(d >= min_d && d <= max_d)) continue;

@@ -28,7 +28,7 @@ void main() {
   if (!insideCrop(vol, q)) return;
   vec3 c = inverseTransformPoint(p.T_world_camera, q);
   if (c.z <= 0.0) return;
-  int u = int(round(p.fx * c.x / c.z + p.cx)), w = int(round(p.fy * c.y / c.z + p.cy));
+  int u = int(floor(p.fx * c.x / c.z + p.cx + 0.5)), w = int(floor(p.fy * c.y / c.z + p.cy + 0.5));
   if (u < 0 || w < 0 || u >= int(p.width) || w >= int(p.height)) return;
   int pix = w * int(p.width) + u;
   float d = texelFetch(depth, pix).x;

@@ -1,0 +1,120 @@
+// `vklabel mesh` end to end on a tiny synthetic scene: the mesh file (binary PLY with faces and
+// colours, or OBJ), its record in scene.yaml, the surface where the true depth is; and bad input
+// named with the fix.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/io/image_io.h"
+#include "core/io/ply.h"
+#include "core/io/trajectory_io.h"
+#include "core/mesh/mesh_io.h"
+#include "core/scene/scene.h"
+#include "tests/support/test_support.h"
+
+namespace fs = std::filesystem;
+using namespace vklabel;
+
+namespace {
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// Generated once per test process: one object, 8 frames at 160x120.
+const fs::path& tinyScene() {
+  static const fs::path dir = [] {
+    const fs::path models = test::dataPath("ycb-models");
+    if (models.empty()) return fs::path();
+    const fs::path d = test::freshOutputDir("mesh-cli") / "scene";
+    std::string out;
+    const int rc = test::runCommand(test::vklabelBinary() + " synth " + d.string() + " --models " + models.string() +
+                                        " --objects 003_cracker_box --frames 8 --width 160 --height 120 --seed 3",
+                                    &out);
+    EXPECT_EQ(rc, 0) << out;
+    return d;
+  }();
+  return dir;
+}
+
+std::string run(const std::string& args, int* rc) {
+  std::string out;
+  *rc = test::runCommand(test::vklabelBinary() + " mesh " + args, &out);
+  return out;
+}
+
+}  // namespace
+
+TEST(MeshCli, WritesAColouredPlyAndRecordsItInTheScene) {
+  const fs::path& scene = tinyScene();
+  if (scene.empty()) GTEST_SKIP() << "no ycb-models in the data folder";
+  int rc = 0;
+  const std::string out = run(scene.string() + " --voxel 0.01 --frames 0:8 --quiet", &rc);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_TRUE(contains(out, "from 8 frames")) << out;
+  EXPECT_TRUE(contains(out, "memory: ")) << out;
+  EXPECT_TRUE(contains(out, " blocks (")) << out;
+  const io::PlyData ply = io::readPly((scene / "mesh.ply").string());
+  ASSERT_GT(ply.triangles.size(), 1000u);
+  EXPECT_EQ(ply.colors.size(), ply.positions.size());
+  EXPECT_EQ(ply.normals.size(), ply.positions.size());
+  EXPECT_EQ(scene::loadScene(scene.string()).files.mesh, "mesh.ply");
+  // The mesh lies on the true surface: of the vertices on the table and object that frame 0
+  // sees (nearer than 1.2 m, within 5 cm of its exact depth, from its true pose), nearly all are
+  // within a voxel of it. (The room's walls, 2-3 m away, have a depth noise of about a voxel.)
+  const ImageU16 gt = io::readPngU16((scene / "gt" / "000000-depth.png").string());
+  ASSERT_EQ(gt.width, 160);
+  const Eigen::Isometry3d T_camera_world =
+      io::readTumTrajectory((scene / "trajectory.txt").string()).poses[0].T_world_camera.inverse();
+  const double f = 525.0 * 160 / 640, cx = 79.5, cy = 59.5;
+  size_t seen = 0, near = 0;
+  for (const auto& p : ply.positions) {
+    const Eigen::Vector3d c = T_camera_world * p.cast<double>();
+    const int u = int(std::lround(f * c.x() / c.z() + cx)), v = int(std::lround(f * c.y() / c.z() + cy));
+    if (c.z() <= 0 || c.z() > 1.2 || u < 0 || v < 0 || u >= 160 || v >= 120 || gt.at(u, v) == 0) continue;
+    const double gap = std::abs(gt.at(u, v) / 5000.0 - c.z());
+    seen += gap < 0.05;
+    near += gap < 0.01;
+  }
+  ASSERT_GT(seen, 500u);
+  EXPECT_GT(double(near), 0.95 * double(seen)) << near << " of " << seen;
+}
+
+TEST(MeshCli, WritesObjWithinBounds) {
+  const fs::path& scene = tinyScene();
+  if (scene.empty()) GTEST_SKIP() << "no ycb-models in the data folder";
+  const fs::path obj = scene / "table.obj";
+  int rc = 0;
+  const std::string out =
+      run(scene.string() + " --voxel 0.01 --bounds -0.5,-0.4,-0.05,0.5,0.4,0.3 -o " + obj.string() + " --quiet", &rc);
+  ASSERT_EQ(rc, 0) << out;
+  const Mesh m = mesh::loadMesh(obj.string());
+  ASSERT_GT(m.triangles.size(), 500u);
+  for (const auto& p : m.positions) {
+    ASSERT_TRUE(p.x() >= -0.5f - 1e-5f && p.x() <= 0.5f + 1e-5f && p.z() >= -0.05f - 1e-5f && p.z() <= 0.3f + 1e-5f)
+        << p.transpose();
+  }
+}
+
+TEST(MeshCli, BadInputIsNamed) {
+  const fs::path& scene = tinyScene();
+  if (scene.empty()) GTEST_SKIP() << "no ycb-models in the data folder";
+  int rc = 0;
+  std::string out = run(scene.string() + " --voxel 0", &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_TRUE(contains(out, "--voxel 0: expected a voxel size")) << out;
+  out = run(scene.string() + " --frames 5:100", &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_TRUE(contains(out, "--frames 5:100: outside the log")) << out;
+  out = run(scene.string() + " -o " + (scene / "m.stl").string(), &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_TRUE(contains(out, "unknown mesh format '.stl' (write .ply or .obj)")) << out;
+  out = run(scene.string() + " --bounds 1,2,3", &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_TRUE(contains(out, "--bounds '1,2,3': expected six numbers")) << out;
+  out = run((scene / "nope").string(), &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_TRUE(contains(out, "not a scene folder")) << out;
+  out = run(scene.string() + " --bounds 5,5,5,6,6,6", &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_TRUE(contains(out, "the volume holds no surface")) << out;
+}

@@ -1,0 +1,97 @@
+// Invariants of the scene mesh: a sphere and a box seen from all round become closed,
+// consistently outward-wound surfaces close to the true one, in a volume far smaller than a
+// dense grid of their bounds; and the volume reports a full pool instead of failing silently.
+#include <gtest/gtest.h>
+
+#include "core/mesh/geometry.h"
+#include "core/tsdf/tsdf_engine.h"
+#include "tests/support/gpu_fixture.h"
+#include "tests/support/test_support.h"
+#include "tests/tsdf/analytic_views.h"
+
+using namespace vklabel;
+
+namespace {
+
+class TsdfSurface : public test::GpuTest {
+ protected:
+  Mesh meshOf(const test::AnalyticScene& s, const tsdf::TsdfConfig& config, tsdf::VolumeCounts* counts = nullptr) {
+    const Intrinsics K = test::centredCamera(96, 72, 90.0);
+    tsdf::TsdfEngine engine(ctx(), K, config);
+    const auto views = test::viewsAround(0.6, 3, 8);
+    for (size_t i = 0; i < views.size(); ++i) engine.integrate(test::renderView(s, K, views[i], int(i)), views[i]);
+    if (counts) *counts = engine.volume().counts();
+    return engine.extractMesh();
+  }
+};
+
+void expectNearSurface(const Mesh& m, const test::AnalyticScene& s, double mean_m, double max_m) {
+  double sum = 0, worst = 0;
+  for (const auto& p : m.positions) {
+    const double d = s.distance(p.cast<double>());
+    sum += d, worst = std::max(worst, d);
+  }
+  EXPECT_LT(sum / double(m.positions.size()), mean_m);
+  EXPECT_LT(worst, max_m);
+}
+
+}  // namespace
+
+TEST_F(TsdfSurface, SphereIsClosedOutwardAndOnTheSurface) {
+  const test::AnalyticScene sphere;
+  tsdf::VolumeCounts counts;
+  const Mesh m = meshOf(sphere, {.voxel_m = 0.01, .max_blocks = 4096}, &counts);
+  ASSERT_GT(m.triangles.size(), 1000u);
+  EXPECT_TRUE(mesh::isClosedAndOutward(m));
+  expectNearSurface(m, sphere, 0.0015, 0.005);  // 0.15 and 0.5 voxels
+  EXPECT_EQ(counts.blocks, counts.blocks_wanted);
+  EXPECT_EQ(counts.hash_full, 0u);
+  for (const auto& c : m.colors) ASSERT_TRUE((c.array() >= 0.0f).all() && (c.array() <= 1.0f).all());
+}
+
+TEST_F(TsdfSurface, BoxIsClosedOutwardAndOnTheSurface) {
+  test::AnalyticScene box;
+  box.sphere = false;
+  const Mesh m = meshOf(box, {.voxel_m = 0.008, .max_blocks = 4096});
+  ASSERT_GT(m.triangles.size(), 1000u);
+  EXPECT_TRUE(mesh::isClosedAndOutward(m));
+  // Projective distances are poor beside edges, and marching cubes rounds edges and corners:
+  // a coarser bound than on the sphere.
+  expectNearSurface(m, box, 0.004, 0.016);  // 0.5 and 2 voxels
+}
+
+TEST_F(TsdfSurface, TheVolumeHoldsTheSurfaceBandOnly) {
+  tsdf::VolumeCounts counts;
+  const Mesh m = meshOf(test::AnalyticScene{}, {.voxel_m = 0.004, .max_blocks = 8192}, &counts);
+  ASSERT_FALSE(m.empty());
+  // Blocks (3.2 cm) meeting the sphere's bounding cube with the truncation band (+-1.6 cm).
+  const double dense = std::pow(std::ceil(2 * (0.15 + 0.016) / 0.032) + 1, 3);
+  EXPECT_LT(double(counts.blocks), 0.5 * dense) << counts.blocks << " blocks of " << dense;
+}
+
+TEST_F(TsdfSurface, AFullPoolIsReported) {
+  tsdf::VolumeCounts counts;
+  const Mesh m = meshOf(test::AnalyticScene{}, {.voxel_m = 0.01, .max_blocks = 16}, &counts);
+  EXPECT_EQ(counts.blocks, 16u);
+  EXPECT_GT(counts.blocks_wanted, 16u);
+}
+
+TEST(TsdfConfig, BadValuesNameTheOption) {
+  auto message = [](const tsdf::TsdfConfig& c) {
+    try {
+      tsdf::validate(c);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message({.voxel_m = 0}).find("--voxel 0: expected"), std::string::npos);
+  EXPECT_NE(message({.voxel_m = 0.01, .truncation_m = 0.001}).find("--truncation"), std::string::npos);
+  EXPECT_NE(message({.max_blocks = 0}).find("--max-blocks"), std::string::npos);
+  EXPECT_THROW(tsdf::parseBounds("0,0,0,1,1"), Error);
+  EXPECT_THROW(tsdf::parseBounds("0,0,0,1,1,-1"), Error);
+  EXPECT_THROW(tsdf::parseBounds("a,0,0,1,1,1"), Error);
+  const tsdf::CropBox b = tsdf::parseBounds("-1,-2,-3,1,2,3.5");
+  EXPECT_EQ(b.min_m, Eigen::Vector3d(-1, -2, -3));
+  EXPECT_EQ(b.max_m, Eigen::Vector3d(1, 2, 3.5));
+}
