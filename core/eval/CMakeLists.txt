@@ -3,6 +3,7 @@ add_library(vklabel_eval STATIC
   umeyama.cpp
   trajectory_metrics.cpp
   map_metrics.cpp
+  mesh_metrics.cpp
   plot.cpp
   pose_errors.cpp
   label_metrics.cpp

@@ -18,8 +18,8 @@ void BlockAllocator::record(VkCommandBuffer cmd, const DepthFrame& frame, const 
                             const TsdfVolume& v) const {
   v.counters().recordFill(cmd, 0, VKL_TSDF_VISIBLE + 1);  // the frame's list starts empty
   gpu::computeBarrier(cmd);
-  allocate_.dispatch(cmd, {v.params(), frame.depth(), v.hash(), v.listed(), v.counters()}, p, divUp(p.width, 16),
-                     divUp(p.height, 16));
+  allocate_.dispatch(cmd, {v.params(), frame.depth(), v.hash(), v.listed(), v.counters()}, p,
+                     divUp(divUp(p.width, p.alloc_stride), 16), divUp(divUp(p.height, p.alloc_stride), 16));
   gpu::computeBarrier(cmd);
   // Over the whole list's room: threads past the frame's count return at once, which costs
   // less than sizing the dispatch on the device.

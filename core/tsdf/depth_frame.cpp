@@ -25,7 +25,8 @@ void DepthFrame::upload(const Frame& f) {
   color_.upload(packed_);
 }
 
-layout::FrameParams DepthFrame::params(const Eigen::Isometry3d& T_world_camera, uint32_t frame) const {
+layout::FrameParams DepthFrame::params(const Eigen::Isometry3d& T_world_camera, uint32_t frame,
+                                       const TsdfConfig& config) const {
   layout::FrameParams p{};
   const Eigen::Matrix<float, 3, 4> M = T_world_camera.matrix().topRows<3>().cast<float>();
   std::memcpy(p.T_world_camera, M.data(), sizeof(p.T_world_camera));
@@ -33,6 +34,7 @@ layout::FrameParams DepthFrame::params(const Eigen::Isometry3d& T_world_camera, 
   p.width = uint32_t(K_.width), p.height = uint32_t(K_.height);
   p.frame = frame;
   p.has_color = has_color_ ? 1 : 0;
+  p.alloc_stride = allocationStride(config, K_);
   return p;
 }
 

@@ -6,6 +6,7 @@
 
 #include "core/gpu/buffer.h"
 #include "core/tsdf/layout.h"
+#include "core/tsdf/tsdf_config.h"
 #include "core/types/frame.h"
 #include "core/types/intrinsics.h"
 
@@ -21,7 +22,7 @@ class DepthFrame {
   const gpu::Buffer<float>& depth() const { return depth_; }      // metres, 0: none
   const gpu::Buffer<uint32_t>& color() const { return color_; }  // r | g << 8 | b << 16
   // The push constants of a frame at T_world_camera; `frame` numbers the integration.
-  layout::FrameParams params(const Eigen::Isometry3d& T_world_camera, uint32_t frame) const;
+  layout::FrameParams params(const Eigen::Isometry3d& T_world_camera, uint32_t frame, const TsdfConfig& config) const;
 
  private:
   Intrinsics K_;

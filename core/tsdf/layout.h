@@ -53,6 +53,7 @@ VKL_STRUCT(VolumeParams) {
   uint hash_mask;   // slots - 1 (a power of two)
   uint capacity;    // voxel blocks in the pool
   uint crop;        // 1: integrate only inside the box
+  float min_weight; // marching cubes takes voxels of at least this weight as observed
 };
 
 // Per frame (push constants).
@@ -66,6 +67,7 @@ VKL_STRUCT(FrameParams) {
   uint height;
   uint frame;  // integration counter, marks the blocks this frame lists
   uint has_color;
+  uint alloc_stride;  // allocation walks the rays of every n-th pixel in x and y (allocationStride)
 };
 
 // Marching cubes output: a vertex in world metres with its RGB8 colour.
@@ -102,8 +104,8 @@ VKL_STRUCT(ExtractParams) {
 #ifdef __cplusplus
 static_assert(sizeof(HashSlot) == 16);
 static_assert(sizeof(Voxel) == 12);
-static_assert(sizeof(VolumeParams) == 112);
-static_assert(sizeof(FrameParams) == 80);
+static_assert(sizeof(VolumeParams) == 116);
+static_assert(sizeof(FrameParams) == 84);
 static_assert(sizeof(MeshVertex) == 16);
 static_assert(sizeof(ExtractParams) == 16);
 }  // namespace vklabel::tsdf::layout

@@ -1,6 +1,8 @@
 #include "core/tsdf/tsdf_config.h"
 
+#include <algorithm>
 #include <bit>
+#include <cmath>
 #include <charconv>
 #include <vector>
 
@@ -17,6 +19,8 @@ void validate(const TsdfConfig& c) {
       << 64 * c.voxel_m << " m), or 0 for four voxels";
   VKL_CHECK(c.min_depth_m >= 0.0 && c.max_depth_m > c.min_depth_m)
       << "--max-depth " << c.max_depth_m << ": expected more than the minimum depth " << c.min_depth_m << " m";
+  VKL_CHECK(c.min_weight >= 1.0f && c.min_weight <= c.max_weight)
+      << "--min-weight " << c.min_weight << ": expected 1 to " << c.max_weight << " frames";
   VKL_CHECK(c.max_weight >= 1.0f) << "max weight " << c.max_weight << ": expected at least 1";
   VKL_CHECK(c.max_blocks >= 1 && c.max_blocks <= (1u << 24))
       << "--max-blocks " << c.max_blocks << ": expected 1 to " << (1u << 24) << " blocks (6 KiB each)";
@@ -26,6 +30,11 @@ void validate(const TsdfConfig& c) {
         << "--bounds: the box's max corner (" << b.max_m.transpose() << ") must exceed its min corner ("
         << b.min_m.transpose() << ") on every axis";
   }
+}
+
+uint32_t allocationStride(const TsdfConfig& c, const Intrinsics& K) {
+  const double block_px = c.blockSide() * std::min(K.fx, K.fy) / c.max_depth_m;
+  return uint32_t(std::clamp(std::floor(0.5 * block_px), 1.0, 8.0));
 }
 
 uint32_t hashSlots(const TsdfConfig& c) { return std::bit_ceil(2 * c.max_blocks); }

@@ -7,6 +7,8 @@
 #include <optional>
 #include <string>
 
+#include "core/types/intrinsics.h"
+
 namespace vklabel::tsdf {
 
 // An oriented box: points p_world with min_m <= T_box_world * p_world <= max_m are kept.
@@ -24,6 +26,9 @@ struct TsdfConfig {
   double min_depth_m = 0.1;
   double max_depth_m = 3.0;  // Open3D's depth_max default
   float max_weight = 128.0f;
+  // Marching cubes takes a voxel as observed from this weight (frames) on; more drops surface
+  // seen once, most of it noise at grazing angles and depth edges (Open3D's weight_threshold).
+  float min_weight = 1.0f;
   // Voxel blocks (8^3 voxels, 6 KiB each) in the pool; the hash table has twice as many slots,
   // rounded up to a power of two.
   uint32_t max_blocks = 65536;
@@ -32,6 +37,11 @@ struct TsdfConfig {
   double truncation() const { return truncation_m > 0 ? truncation_m : 4.0 * voxel_m; }
   double blockSide() const { return 8.0 * voxel_m; }
 };
+
+// The pixel step of block allocation: the rays of neighbouring pixels meet the same blocks, so
+// allocation walks every n-th pixel, n such that n pixels span at most half a block at the
+// maximum depth (so no block a surface crosses is missed).
+uint32_t allocationStride(const TsdfConfig& config, const Intrinsics& K);
 
 // Throws vklabel::Error naming the option (--voxel, --truncation, --max-blocks, ...) and the
 // valid range when a value is out of it.

@@ -7,7 +7,7 @@ TsdfEngine::TsdfEngine(const gpu::Context& ctx, const Intrinsics& K, const TsdfC
 
 void TsdfEngine::integrate(const Frame& frame, const Eigen::Isometry3d& T_world_camera) {
   frame_.upload(frame);
-  const layout::FrameParams p = frame_.params(T_world_camera, frames_++);
+  const layout::FrameParams p = frame_.params(T_world_camera, frames_++, volume_.config());
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
     allocator_.record(cmd, frame_, p, volume_);
     integrator_.record(cmd, frame_, p, volume_);

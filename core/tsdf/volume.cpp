@@ -35,6 +35,7 @@ L::VolumeParams volumeParams(const TsdfConfig& c, uint32_t slots) {
   p.max_weight = c.max_weight;
   p.hash_mask = slots - 1;
   p.capacity = c.max_blocks;
+  p.min_weight = c.min_weight;
   return p;
 }
 

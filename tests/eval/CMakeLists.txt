@@ -3,6 +3,7 @@
 vklabel_add_test(vklabel_eval_tests
   SOURCES association_test.cpp umeyama_test.cpp trajectory_metrics_test.cpp map_metrics_test.cpp
           pose_errors_test.cpp label_metrics_test.cpp label_images_test.cpp
+          mesh_metrics_test.cpp
   LIBS vklabel::eval)
 vklabel_add_test(vklabel_eval_scene_tests
   SOURCES scene_poses_test.cpp

@@ -12,6 +12,7 @@ void registerBench(CLI::App& app, const GlobalOptions& global) {
   registerBenchLoop(*bench, global);
   registerBenchRender(*bench, global);
   registerBenchIcp(*bench, global);
+  registerBenchMesh(*bench, global);
 }
 
 }  // namespace vklabel::cli

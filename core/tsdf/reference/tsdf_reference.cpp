@@ -41,8 +41,9 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
   const float block_m = voxel * float(kSide), step = 2.0f * voxel;
   const float fx = float(K.fx), fy = float(K.fy), cx = float(K.cx), cy = float(K.cy);
   std::set<BlockCoords, BlockLess> touched;
-  for (int v = 0; v < K.height; ++v) {
-    for (int u = 0; u < K.width; ++u) {
+  const int stride = int(allocationStride(config_, K));
+  for (int v = 0; v < K.height; v += stride) {
+    for (int u = 0; u < K.width; u += stride) {
       const float d = f.depth.at(u, v);
       if (!(d >= min_d && d <= max_d)) continue;
       const Eigen::Vector3f ray((float(u) - cx) / fx, (float(v) - cy) / fy, 1.0f);
@@ -129,7 +130,7 @@ Mesh ReferenceVolume::extractMesh() const {
       bool complete = true;
       for (int c = 0; c < 8 && complete; ++c) {
         const L::Voxel* x = voxelAt(g + cornerOffset(c));
-        complete = x && x->weight > 0.0f;
+        complete = x && x->weight >= config_.min_weight;
         if (complete && x->tsdf < 0.0f) cube |= 1 << c;
       }
       if (!complete) continue;

@@ -53,7 +53,7 @@ void main() {
     uvec2 at = voxelAt(v, cornerOffset(c));
     if (at.x == VKL_TSDF_EMPTY) return;
     Voxel x = voxels[at.x * VKL_TSDF_BLOCK_VOXELS + at.y];
-    if (!(x.weight > 0.0)) return;
+    if (!(x.weight >= vol.min_weight)) return;
     if (x.tsdf < 0.0) cube |= 1 << c;
   }
   int base = cube * int(1u + 3u * p.max_triangles_case);

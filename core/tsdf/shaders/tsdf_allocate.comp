@@ -21,7 +21,9 @@ void touch(uint key) {
     uint k = slots[s].key;
     if (k == VKL_TSDF_EMPTY) k = atomicCompSwap(slots[s].key, VKL_TSDF_EMPTY, key);
     if (k == VKL_TSDF_EMPTY || k == key) {
-      if (atomicExchange(slots[s].frame, p.frame) != p.frame) {
+      // A plain read first: most samples meet a block another pixel already listed, and an
+      // atomic on a contended slot costs far more than a load.
+      if (slots[s].frame != p.frame && atomicExchange(slots[s].frame, p.frame) != p.frame) {
         uint i = atomicAdd(counters[VKL_TSDF_VISIBLE], 1u);
         if (i < vol.capacity) visible[i] = s;
         else atomicAdd(counters[VKL_TSDF_VISIBLE_DROPPED], 1u);
@@ -34,7 +36,7 @@ void touch(uint key) {
 }
 
 void main() {
-  uvec2 px = gl_GlobalInvocationID.xy;
+  uvec2 px = gl_GlobalInvocationID.xy * p.alloc_stride;
   if (px.x >= p.width || px.y >= p.height) return;
   float d = texelFetch(depth, int(px.y * p.width + px.x)).x;
   if (!(d >= vol.min_depth_m && d <= vol.max_depth_m)) return;

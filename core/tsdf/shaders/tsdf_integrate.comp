@@ -18,10 +18,13 @@ layout(std430, binding = 5) buffer Voxels { Voxel voxels[]; };
 layout(std430, binding = 6) readonly buffer Counters { uint counters[]; };
 layout(push_constant) uniform Push { FrameParams p; };
 
+shared HashSlot slot;  // the workgroup's block, loaded once (a per-invocation load is a loop on CPU devices)
+
 void main() {
   uint listed = gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y;
-  if (listed >= min(counters[VKL_TSDF_VISIBLE], vol.capacity)) return;
-  HashSlot slot = slots[visible[listed]];
+  if (listed >= min(counters[VKL_TSDF_VISIBLE], vol.capacity)) return;  // the whole workgroup
+  if (gl_LocalInvocationIndex == 0u) slot = slots[visible[listed]];
+  barrier();
   if (slot.block == VKL_TSDF_EMPTY) return;  // the pool was full
   ivec3 v = ivec3(gl_LocalInvocationID);
   vec3 q = vec3(blockOfKey(slot.key) * int(VKL_TSDF_BLOCK_SIDE) + v) * vol.voxel_m;

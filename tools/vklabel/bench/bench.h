@@ -19,5 +19,6 @@ void registerBenchFuse(CLI::App& bench, const GlobalOptions& global);
 void registerBenchLoop(CLI::App& bench, const GlobalOptions& global);
 void registerBenchRender(CLI::App& bench, const GlobalOptions& global);
 void registerBenchIcp(CLI::App& bench, const GlobalOptions& global);
+void registerBenchMesh(CLI::App& bench, const GlobalOptions& global);
 
 }  // namespace vklabel::cli
