@@ -26,9 +26,10 @@ struct TsdfConfig {
   double min_depth_m = 0.1;
   double max_depth_m = 3.0;  // Open3D's depth_max default
   float max_weight = 128.0f;
-  // Marching cubes takes a voxel as observed from this weight (frames) on; more drops surface
-  // seen once, most of it noise at grazing angles and depth edges (Open3D's weight_threshold).
-  float min_weight = 1.0f;
+  // Marching cubes takes a voxel as observed from this weight (frames) on: surface seen in
+  // fewer frames is mostly noise at grazing angles and depth edges (Open3D's weight_threshold,
+  // same default).
+  float min_weight = 3.0f;
   // Voxel blocks (8^3 voxels, 6 KiB each) in the pool; the hash table has twice as many slots,
   // rounded up to a power of two.
   uint32_t max_blocks = 65536;

@@ -28,7 +28,7 @@ int64_t cell(const Eigen::Vector3f& p, const Eigen::Vector3i& d) {
 TEST_F(TsdfParity, IntegrationAndMarchingCubesMatchTheReference) {
   Intrinsics K = test::centredCamera(80, 60, 70.0);
   K.cx += 0.23, K.cy -= 0.17;  // off the grid's symmetry, as real cameras are
-  tsdf::TsdfConfig config{.voxel_m = 0.01, .max_blocks = 4096};
+  tsdf::TsdfConfig config{.voxel_m = 0.01, .min_weight = 1, .max_blocks = 4096};
   test::AnalyticScene sphere;
   tsdf::TsdfEngine gpu(ctx(), K, config);
   tsdf::reference::ReferenceVolume cpu(config);
@@ -78,7 +78,7 @@ TEST_F(TsdfParity, ACropKeepsOnlyTheBox) {
   tsdf::CropBox box;
   box.min_m = Eigen::Vector3d(-1, -1, 0.0);
   box.max_m = Eigen::Vector3d(1, 1, 1);
-  tsdf::TsdfConfig config{.voxel_m = 0.01, .max_blocks = 4096, .crop = box};
+  tsdf::TsdfConfig config{.voxel_m = 0.01, .min_weight = 1, .max_blocks = 4096, .crop = box};
   tsdf::TsdfEngine gpu(ctx(), K, config);
   tsdf::reference::ReferenceVolume cpu(config);
   for (const auto& T : test::viewsAround(0.5, 1, 4)) {

@@ -40,7 +40,7 @@ void expectNearSurface(const Mesh& m, const test::AnalyticScene& s, double mean_
 TEST_F(TsdfSurface, SphereIsClosedOutwardAndOnTheSurface) {
   const test::AnalyticScene sphere;
   tsdf::VolumeCounts counts;
-  const Mesh m = meshOf(sphere, {.voxel_m = 0.01, .max_blocks = 4096}, &counts);
+  const Mesh m = meshOf(sphere, {.voxel_m = 0.01, .min_weight = 1, .max_blocks = 4096}, &counts);
   ASSERT_GT(m.triangles.size(), 1000u);
   EXPECT_TRUE(mesh::isClosedAndOutward(m));
   expectNearSurface(m, sphere, 0.0015, 0.005);  // 0.15 and 0.5 voxels
@@ -52,7 +52,7 @@ TEST_F(TsdfSurface, SphereIsClosedOutwardAndOnTheSurface) {
 TEST_F(TsdfSurface, BoxIsClosedOutwardAndOnTheSurface) {
   test::AnalyticScene box;
   box.sphere = false;
-  const Mesh m = meshOf(box, {.voxel_m = 0.008, .max_blocks = 4096});
+  const Mesh m = meshOf(box, {.voxel_m = 0.008, .min_weight = 1, .max_blocks = 4096});
   ASSERT_GT(m.triangles.size(), 1000u);
   EXPECT_TRUE(mesh::isClosedAndOutward(m));
   // Projective distances are poor beside edges, and marching cubes rounds edges and corners:
@@ -62,7 +62,7 @@ TEST_F(TsdfSurface, BoxIsClosedOutwardAndOnTheSurface) {
 
 TEST_F(TsdfSurface, TheVolumeHoldsTheSurfaceBandOnly) {
   tsdf::VolumeCounts counts;
-  const Mesh m = meshOf(test::AnalyticScene{}, {.voxel_m = 0.004, .max_blocks = 8192}, &counts);
+  const Mesh m = meshOf(test::AnalyticScene{}, {.voxel_m = 0.004, .min_weight = 1, .max_blocks = 8192}, &counts);
   ASSERT_FALSE(m.empty());
   // Blocks (3.2 cm) meeting the sphere's bounding cube with the truncation band (+-1.6 cm).
   const double dense = std::pow(std::ceil(2 * (0.15 + 0.016) / 0.032) + 1, 3);
@@ -71,7 +71,7 @@ TEST_F(TsdfSurface, TheVolumeHoldsTheSurfaceBandOnly) {
 
 TEST_F(TsdfSurface, AFullPoolIsReported) {
   tsdf::VolumeCounts counts;
-  const Mesh m = meshOf(test::AnalyticScene{}, {.voxel_m = 0.01, .max_blocks = 16}, &counts);
+  const Mesh m = meshOf(test::AnalyticScene{}, {.voxel_m = 0.01, .min_weight = 1, .max_blocks = 16}, &counts);
   EXPECT_EQ(counts.blocks, 16u);
   EXPECT_GT(counts.blocks_wanted, 16u);
 }
@@ -94,4 +94,13 @@ TEST(TsdfConfig, BadValuesNameTheOption) {
   const tsdf::CropBox b = tsdf::parseBounds("-1,-2,-3,1,2,3.5");
   EXPECT_EQ(b.min_m, Eigen::Vector3d(-1, -2, -3));
   EXPECT_EQ(b.max_m, Eigen::Vector3d(1, 2, 3.5));
+}
+
+TEST_F(TsdfSurface, TheWeightThresholdDropsSurfaceSeenInFewerFrames) {
+  const Mesh all = meshOf(test::AnalyticScene{}, {.voxel_m = 0.01, .min_weight = 1, .max_blocks = 4096});
+  const Mesh some = meshOf(test::AnalyticScene{}, {.voxel_m = 0.01, .min_weight = 6, .max_blocks = 4096});
+  const Mesh none = meshOf(test::AnalyticScene{}, {.voxel_m = 0.01, .max_weight = 128, .min_weight = 100, .max_blocks = 4096});
+  EXPECT_LT(some.triangles.size(), all.triangles.size());
+  EXPECT_GT(some.triangles.size(), 0u);
+  EXPECT_TRUE(none.empty());
 }
