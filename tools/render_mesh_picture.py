@@ -5,7 +5,7 @@
 
 The camera sits where the pose (a 4x4 camera-to-world matrix, x right, y down, z forward: a
 7-Scenes pose file) puts it, moved --back metres backwards, and looks along its z axis; without a
-pose it looks at the mesh's centre from its -z side. Unlit: the vertex colours as integrated.
+pose it looks at the mesh's centre from its -z side. Lit by the vertex normals, coloured by the vertex colours.
 """
 import argparse
 import sys
@@ -30,7 +30,7 @@ def main():
     w, h = (int(v) for v in args.size.split("x"))
     r = rendering.OffscreenRenderer(w, h)
     material = rendering.MaterialRecord()
-    material.shader = "defaultUnlit"
+    material.shader = "defaultLit"
     r.scene.add_geometry("mesh", mesh, material)
     r.scene.set_background([1, 1, 1, 1])
     centre = mesh.get_axis_aligned_bounding_box().get_center()
