@@ -90,7 +90,7 @@ Scene loadScene(const std::string& folder) {
   VKL_CHECK(fs::is_directory(s.folder)) << folder << ": not a scene folder (no such directory)";
   const YAML::Node y = loadYaml(file);
   VKL_CHECK(y.IsMap()) << file << ": expected a mapping of scene keys (docs/scene.md)";
-  refuseUnknownKeys(y, file, {"log", "camera", "trajectory", "objects", "library", "T_world_table"});
+  refuseUnknownKeys(y, file, {"log", "camera", "trajectory", "objects", "library", "mesh", "T_world_table"});
   auto str = [&](const char* key, std::string& out, bool required) {
     if (y[key]) {
       out = y[key].as<std::string>();
@@ -129,7 +129,7 @@ void saveScene(const Scene& s) {
   out << YAML::Key << "objects" << YAML::Value << s.files.objects;
   if (!s.files.library.empty())
     out << YAML::Key << "library" << YAML::Value << relativeTo(s.path(s.files.library), s.folder);
-  if (!s.files.mesh.empty()) out << YAML::Key << "mesh" << YAML::Value << s.files.mesh;
+  if (!s.files.mesh.empty()) out << YAML::Key << "mesh" << YAML::Value << relativeTo(s.path(s.files.mesh), s.folder);
   if (s.T_world_table) {
     const Eigen::Matrix<double, 4, 4, Eigen::RowMajor> M = s.T_world_table->matrix();
     out << YAML::Key << "T_world_table" << YAML::Value << YAML::Flow

@@ -25,5 +25,6 @@ void registerScan(CLI::App& app, const GlobalOptions& global);
 void registerAlign(CLI::App& app, const GlobalOptions& global);
 void registerLibrary(CLI::App& app, const GlobalOptions& global);
 void registerRecord(CLI::App& app, const GlobalOptions& global);
+void registerMesh(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace vklabel::cli

@@ -123,6 +123,7 @@ int main(int argc, char** argv) {
   registerAlign(app, global);
   registerLibrary(app, global);
   registerRecord(app, global);
+  registerMesh(app, global);
   registerBench(app, global);
   hideSentinelDefaults(app);
   requireFiniteNumbers(app);
