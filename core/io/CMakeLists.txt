@@ -12,6 +12,7 @@ add_library(vklabel_io STATIC
   klg.cpp
   frame_ops.cpp
   frame_prefetcher.cpp
+  sequence_view.cpp
 )
 target_link_libraries(vklabel_io
   PUBLIC vklabel::types

@@ -201,6 +201,7 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
 
   // correction maps the active model onto the inactive one (world frame).
   const Eigen::Isometry3d correction = tr.T_world_camera * T_active.inverse();
+  ev.correction = correction;
   ev.correction_m = correction.translation().norm();
   ev.correction_deg = Eigen::AngleAxisd(correction.linear()).angle() * 180.0 / M_PI;
   ev.kind = kind;

@@ -40,6 +40,8 @@ struct LoopEvent {
   bool deformed = false;          // false: the models already agreed, surfels only reactivated
   std::string rejected;           // why an attempt was refused (kind None); no commas (CSV)
   double correction_m = 0.0, correction_deg = 0.0;  // of the current pose
+  // World frame, the active model onto the inactive one: pose after = correction * pose before.
+  Eigen::Isometry3d correction = Eigen::Isometry3d::Identity();
   double rmse_m = 0.0, inlier_fraction = 0.0, covariance = 0.0;
   double inactive_fraction = 0.0;  // of the image covered by the inactive model's view (or its bound, see close)
   uint32_t constraints = 0;

@@ -5,6 +5,7 @@ add_library(vklabel_bench STATIC
   bench_icp.cpp
   bench_fuse.cpp
   bench_loop.cpp
+  loop_sequences.cpp
   peer.cpp
 )
 target_link_libraries(vklabel_bench

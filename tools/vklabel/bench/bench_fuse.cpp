@@ -57,6 +57,7 @@ BenchRun runBench(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& 
       for (size_t l = 0; l < r.track_steps.size(); ++l) run.track_steps[l] += r.track_steps[l];
     }
     run.loop_check_ms.push_back(r.ms_loop);
+    run.results.push_back(r);
     if (r.loop.kind != fusion::LoopKind::None) {
       ++run.events[std::string(fusion::loopKindName(r.loop.kind)) + (r.loop.deformed ? " (deformed)" : " (agreed)")];
       run.event_ms.push_back(r.loop.ms);

@@ -31,6 +31,7 @@ struct BenchRun {
   int tracked = 0;
   uint32_t surfels = 0;
   Trajectory trajectory;  // as corrected by every loop closure
+  std::vector<fusion::FrameResult> results;  // per frame, as the engine returned it (pose at that time)
   SurfelMap map;
 };
 

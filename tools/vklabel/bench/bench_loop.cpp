@@ -1,7 +1,10 @@
 // vklabel bench loop [SCENE]: loop closure measured on a loop with ground truth, fused with and
-// without it (issue #7's acceptance).
+// without it: the synthetic LoopRoom (issue #7's acceptance), a `vklabel synth` scene, or a real
+// log played as a loop (--sequence, issue #25's acceptance).
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <sstream>
 #include <memory>
 
 #include "core/eval/map_metrics.h"
@@ -9,10 +12,12 @@
 #include "core/fusion/fuse_job.h"
 #include "core/io/frame_ops.h"
 #include "core/io/image_io.h"
+#include "core/io/sequence_view.h"
 #include "core/synth/synth.h"
 #include "core/types/error.h"
 #include "tools/vklabel/bench/bench_fuse.h"
 #include "tools/vklabel/bench/bench.h"
+#include "tools/vklabel/bench/loop_sequences.h"
 #include "tools/vklabel/fuse_options.h"
 #include "tools/vklabel/gpu_options.h"
 
@@ -106,12 +111,110 @@ struct BenchLoopOptions {
   FuseOptions fuse;  // a synth scene folder in fuse.log, or empty: the LoopRoom sequence
   int frames = 90, width = 160, height = 120;
   uint32_t noise_seed = 0;
+  std::string sequence;  // a real log in fuse.log played in this order (loopSequenceFrames)
+  int stride = 1;        // every stride-th frame of the sequence
 };
+
+// Issue #25's acceptance on a real log played as a loop: loops fired, ATE with and without loop
+// closure, one surface at the revisit, every accepted event against the truth, recovery after
+// jumps.
+void benchRealLoop(gpu::Context& ctx, const BenchLoopOptions& o) {
+  const FuseOptions& f = o.fuse;
+  std::vector<size_t> order = loopSequenceFrames(o.sequence);
+  if (o.stride > 1) {
+    std::vector<size_t> thinned;
+    for (size_t k = 0; k < order.size(); k += size_t(o.stride)) thinned.push_back(order[k]);
+    order = std::move(thinned);
+  }
+  auto base = io::openLog(f.log, f.log_options);
+  const double fps = base->camera().fps > 0 ? base->camera().fps : 30.0;
+  auto log = io::sequenceView(std::move(base), order, fps);
+  const auto truth = log->groundTruth();
+  VKL_CHECK(truth && truth->size() == order.size())
+      << f.log << ": --sequence needs a ground-truth pose for every frame it plays (" << (truth ? truth->size() : 0)
+      << " of " << order.size() << ")";
+  const Intrinsics K = fusion::fusedIntrinsics(*log, f.downsample);
+  fusion::FusionConfig config = configFor(f);
+  config.loop_closure = true;
+  fusion::FusionConfig off_config = config;
+  off_config.loop_closure = false;
+  const int n = int(order.size());
+  std::fprintf(stderr, "vklabel bench loop: %s as '%s' (%d frames, stride %d) at %dx%d on %s, loop closure on, then "
+               "off\n", f.log.c_str(), o.sequence.c_str(), n, o.stride, K.width, K.height, ctx.info().name.c_str());
+  gpu::Profiler profiler(ctx);
+  auto frame = [&](int k) { return readDownsampled(*log, size_t(k), f.downsample); };
+  const BenchRun with = runBench(ctx, profiler, K, config, n, frame, f.quiet);
+  const BenchRun without = runBench(ctx, profiler, K, off_config, n, frame, f.quiet);
+  const uint32_t way_out = uint32_t(wayOutLength(order, size_t(o.stride)));
+
+  std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
+  std::printf("sequence: %s as '%s', %d frames (stride %d; the way out: the first %u) at %dx%d\n", f.log.c_str(),
+              o.sequence.c_str(), n, o.stride, way_out, K.width, K.height);
+  printLoopEvents(with, config);
+  // Why the checks that reached a registration were refused (the coverage test ends most others).
+  std::map<std::string, std::vector<std::string>> refused;  // reason -> the attempts' full notes
+  for (const fusion::FrameResult& r : with.results) {
+    std::stringstream notes(r.loop.rejected);
+    for (std::string note; std::getline(notes, note, ';');) {
+      if (note.starts_with(" ")) note.erase(0, 1);
+      if (note.find("too little of the inactive") == std::string::npos)
+        refused[note.substr(0, note.find(" ("))].push_back("frame " + std::to_string(r.index) + ": " + note);
+    }
+  }
+  for (const auto& [why, notes] : refused) {
+    std::printf("  refused %zu times: %s; e.g. %s\n", notes.size(), why.c_str(), notes[notes.size() / 2].c_str());
+    if (!f.quiet)
+      for (const std::string& n : notes) std::fprintf(stderr, "    %s\n", n.c_str());
+  }
+  const std::vector<EventCheck> checks = checkLoopEvents(with, order, *truth);
+  int wrong = 0, wrong_deformed = 0;
+  for (const EventCheck& c : checks) {
+    wrong += c.wrong, wrong_deformed += c.wrong && c.deformed;
+    if (c.wrong || !f.quiet)
+      std::printf("  event at frame %d (log frame %zu): %s%s, pose error %.1f mm / %.2f deg (reference %.1f mm / "
+                  "%.2f deg)%s\n", c.frame, order[size_t(c.frame)], c.kind.c_str(), c.deformed ? ", deformed" : "",
+                  1e3 * c.after.m, c.after.deg, 1e3 * c.reference.m, c.reference.deg, c.wrong ? ": WRONG" : "");
+  }
+  std::printf("wrong events (pose moved away from the truth by > 30 mm or 3 deg): %d, of them deforming: %d\n", wrong,
+              wrong_deformed);
+  for (const JumpRecovery& j : jumpRecoveries(with, order, *truth, size_t(o.stride)))
+    std::printf("jump at frame %d (log frame %zu -> %zu): %s after %d frames; %d frames fused > 10 cm from the "
+                "truth before\n", j.at, order[size_t(j.at) - 1], order[size_t(j.at)],
+                j.frames < 0 ? "never recovered" : "recovered", j.frames, j.fused_wrong);
+  const double ate_on = eval::computeAte(*truth, with.trajectory).translation.rmse;
+  const double ate_off = eval::computeAte(*truth, without.trajectory).translation.rmse;
+  const std::vector<double> d_on = revisitSurfaceDistances(with.map, way_out);
+  const std::vector<double> d_off = revisitSurfaceDistances(without.map, way_out);
+  auto q = [](const std::vector<double>& v, double p) { return v.empty() ? 0.0 : 1e3 * eval::sortedQuantile(v, p); };
+  std::printf("%-62s %14s %14s\n", "", "loop closure", "without");
+  std::printf("%-62s %14u %14u\n", "surfels at the end", with.surfels, without.surfels);
+  std::printf("%-62s %14.2f %14.2f\n", "ATE RMSE (corrected trajectory), mm", 1e3 * ate_on, 1e3 * ate_off);
+  std::printf("%-62s %14zu %14zu\n", "surfels of the way back beside a way-out surfel (sampled)", d_on.size(),
+              d_off.size());
+  std::printf("%-62s %6.1f / %5.1f %6.1f / %5.1f\n", "  distance to the way-out surface, median / 90 %, mm",
+              q(d_on, 0.5), q(d_on, 0.9), q(d_off, 0.5), q(d_off, 0.9));
+  std::printf("wall time per frame with / without loop closure: median %.2f / %.2f ms, p99 %.2f / %.2f ms\n",
+              percentile(with.frame_ms, 0.5), percentile(without.frame_ms, 0.5), percentile(with.frame_ms, 0.99),
+              percentile(without.frame_ms, 0.99));
+  std::printf("GPU time per frame with loop closure: median %.2f ms, p99 %.2f ms\n", percentile(with.gpu_ms, 0.5),
+              percentile(with.gpu_ms, 0.99));
+  int closed = 0;
+  for (const auto& [kind, count] : with.events) closed += kind.starts_with("relocalised") ? 0 : count;
+  std::printf("acceptance (issue #25): loops closed %d (>= 1: %s); ATE with / without %.0f %% (<= 70 %%: %s); "
+              "one surface at the revisit (median <= 5 mm): %s; no wrong event: %s\n", closed,
+              closed >= 1 ? "yes" : "no", 100.0 * ate_on / ate_off, ate_on <= 0.7 * ate_off ? "yes" : "no",
+              !d_on.empty() && eval::sortedQuantile(d_on, 0.5) <= 0.005 ? "yes" : "no", wrong == 0 ? "yes" : "no");
+}
 
 // The LoopRoom sequence (synth.h) fused as tests/fusion/loop/loop_closure_test.cpp does, or the log of
 // a `vklabel synth` scene folder with its fusion options.
 void benchLoop(const GlobalOptions& global, const BenchLoopOptions& o) {
   gpu::Context ctx(contextOptions(global));
+  if (!o.sequence.empty()) {
+    VKL_CHECK(!o.fuse.log.empty()) << "bench loop --sequence " << o.sequence
+                                   << ": give the log to play (e.g. ../shared/data/7scenes-redkitchen-seq01)";
+    return benchRealLoop(ctx, o);
+  }
   LoopSequence seq;
   std::unique_ptr<synth::LoopRoom> room;
   std::unique_ptr<io::FrameSource> log;
@@ -164,7 +267,16 @@ void registerBenchLoop(CLI::App& bench, const GlobalOptions& global) {
               "the return), loop events and their cost by step. Without SCENE: the LoopRoom sequence (a full turn "
               "on the spot in a room with objects, Kinect-like noise) as the loop-closure test fuses it; with "
               "SCENE: the log of a `vklabel synth` scene folder (e.g. --orbit-degrees 360)");
-  sub->add_option("scene", o->fuse.log, "Scene folder written by vklabel synth (log/, gt/); empty: LoopRoom");
+  sub->add_option("scene", o->fuse.log,
+                  "Scene folder written by vklabel synth (log/, gt/); with --sequence a log with ground truth; empty: "
+                  "LoopRoom");
+  sub->add_option("--sequence", o->sequence,
+                  std::string("Play the log SCENE as a loop: a preset, ") + loopSequencePresets() +
+                      ", or a frame list such as 0-300,120-0; fused with and without loop closure and judged "
+                      "against the log's ground truth (issue #25)");
+  sub->add_option("--stride", o->stride, "--sequence: every N-th frame of it (a quicker, coarser loop)")
+      ->check(CLI::Range(1, 10))
+      ->capture_default_str();
   sub->add_option("--room-frames", o->frames, "LoopRoom: frames per turn")->check(CLI::Range(8, 100000));
   sub->add_option("--room-width", o->width, "LoopRoom: image width")->check(CLI::Range(32, 4096));
   sub->add_option("--room-height", o->height, "LoopRoom: image height")->check(CLI::Range(32, 4096));

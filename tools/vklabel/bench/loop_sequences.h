@@ -1,0 +1,60 @@
+#pragma once
+// Real loops with ground truth for `vklabel bench loop --sequence`: a straight log played there
+// and back, with a jump back or a kidnap (io::sequenceView), and what the loop closure did on
+// them, judged against the log's ground truth.
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "core/types/surfel_map.h"
+#include "core/types/trajectory.h"
+#include "tools/vklabel/bench/bench_fuse.h"
+
+namespace vklabel::cli {
+
+// A preset name (there-and-back, jump-back, kidnap) or a frame list ("0-300,120-0") -> the base
+// log's frames in play order. Throws naming the presets when neither.
+std::vector<size_t> loopSequenceFrames(const std::string& name_or_list);
+const char* loopSequencePresets();  // "there-and-back (0-499,499-0), ..." for --help
+
+// The first frames that run straight (each the previous + stride): "the way out"; the rest
+// revisits.
+size_t wayOutLength(const std::vector<size_t>& frames, size_t stride = 1);
+
+// Pose error of T (fusion world = the first camera) against the truth G (G0: the first frame's).
+struct PoseError {
+  double m = 0, deg = 0;
+};
+PoseError poseError(const Eigen::Isometry3d& G0, const Eigen::Isometry3d& G, const Eigen::Isometry3d& T);
+
+// Every accepted loop event (local, global, relocalised) checked against the truth: wrong when the
+// pose it gave is farther from the truth than both the pose before it (local and global loops)
+// and the pose of the first visit to the same frame, by more than tolerance_m or tolerance_deg.
+struct EventCheck {
+  int frame = 0;
+  std::string kind;
+  bool deformed = false;
+  PoseError after, reference;
+  bool wrong = false;
+};
+std::vector<EventCheck> checkLoopEvents(const BenchRun& run, const std::vector<size_t>& frames,
+                                        const Trajectory& truth, double tolerance_m = 0.03,
+                                        double tolerance_deg = 3.0);
+
+// Frames after each jump (frames[k] and frames[k-1] more than stride apart) until the engine
+// relocalised or closed a loop there; -1: never.
+struct JumpRecovery {
+  int at = 0;         // sequence position of the jump
+  int frames = -1;    // until relocalised / loop closed
+  int fused_wrong = 0;  // frames fused before that with a pose > 10 cm from the truth
+};
+std::vector<JumpRecovery> jumpRecoveries(const BenchRun& run, const std::vector<size_t>& frames,
+                                         const Trajectory& truth, size_t stride = 1);
+
+// Duplicated surface at the revisit: for each surfel created on the way back (creation frame >=
+// way_out) with a surfel of the way out within 5 cm whose normal agrees within 45 degrees, the
+// distance to that surfel's plane. Sorted; one surface gives millimetres, a second copy offset by
+// the drift gives the drift. At most max_queries surfels of the way back are sampled (evenly).
+std::vector<double> revisitSurfaceDistances(const SurfelMap& map, uint32_t way_out, size_t max_queries = 50000);
+
+}  // namespace vklabel::cli
