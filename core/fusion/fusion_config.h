@@ -110,21 +110,23 @@ struct FusionConfig {
   // within active_window frames form the inactive model.
   bool loop_closure = true;    // EF: on (closeLoops)
   bool relocalisation = true;  // EF: off by default (-rl); lost frames try the fern keyframes
-  // A model-to-model registration (active view against the inactive view) is accepted with at
-  // least this fraction of the active view's pixels as ICP inliers (EF: icpCountThresh 35000
-  // inliers, 11 % of 640x480), an RMSE below this (EF: icpErrThresh 5e-5 of its own error
-  // measure), and a pose covariance (J^T W J)^-1 whose largest diagonal entry is below
-  // loop_max_covariance (EF: covThresh 1e-5 on its unweighted system; ours has rows weighted
-  // <= 1 by the noise model, so other units, and is scaled to a 160x120 image: multiplied by
-  // the pixel count / 19200, since more pixels shrink it without making a narrow overlap better
-  // determined; tuned on the 160x120 synthetic loop of tests/fusion/loop/loop_closure_test.cpp).
+  // A model-to-model registration (active view against the inactive view) is accepted when it
+  // has at least loop_min_inlier_fraction of the smaller view's pixels as ICP inliers (EF:
+  // icpCountThresh 35000 inliers, 11 % of 640x480, a third of a revisit's usual overlap), an
+  // RMSE below loop_max_rmse_m (EF: icpErrThresh 5e-5 of its own error measure) and a relative
+  // pose covariance (relativePoseCovariance, loop_closure.h: (J^T W J)^-1 per mean information
+  // of a direction) below loop_max_covariance. EF gates (J^T J)^-1 at covThresh 1e-5 on its
+  // unweighted system with ICP rows weighted 100, about 12-35 in these units. The absolute
+  // covariance gated before shrank with the pixel count and grew with range through the noise
+  // weights, so every real revisit failed it; real revisits and a degenerate sliver of overlap
+  // lie far apart in the relative one (docs/fusion.md, "Why real revisits were refused").
   // Loop checks (local, then global) run on every n-th tracked frame (EF: every frame). Each check
   // predicts the inactive model over the whole map and, with enough of it in view, registers the
   // active view against it; a revisit lasts many frames, so checking every few loses little.
   uint32_t loop_check_interval = 1;
-  float loop_min_inlier_fraction = 0.15f;
+  float loop_min_inlier_fraction = 0.25f;
   float loop_max_rmse_m = 0.01f;
-  float loop_max_covariance = 0.3f;
+  float loop_max_covariance = 100.0f;
   float loop_min_inactive_fraction = 0.3f;  // a real revisit: the inactive view covers this much of the image
   // Smaller corrections only reactivate the inactive surfels (the models already agree).
   float loop_min_correction_m = 0.002f;

@@ -156,7 +156,7 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
                           m.trajectory, m.ferns.keyframes());
         lr.event.ms += local.ms;
         lr.event.cost += local.cost;
-        if (!lr.accepted) lr.event.rejected = local.rejected + "; " + lr.event.rejected;
+        if (!lr.accepted) lr.event.rejected = local.rejected + " | " + lr.event.rejected;
       }
     }
     r.loop = lr.event;

@@ -26,6 +26,13 @@ const char* loopKindName(LoopKind k) {
   return "?";
 }
 
+double relativePoseCovariance(const Eigen::Matrix<double, 6, 6>& JtJ) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(JtJ);
+  if (!(eig.eigenvalues().minCoeff() > 0)) return 1e30;
+  const double mean_information = JtJ.topLeftCorner<3, 3>().trace() / 3.0;
+  return mean_information * JtJ.inverse().diagonal().maxCoeff();
+}
+
 LoopCost& LoopCost::operator+=(const LoopCost& o) {
   inactive += o.inactive, registration += o.registration, map_download += o.map_download, graph += o.graph;
   solve += o.solve, deform += o.deform, poses += o.poses, reactivate += o.reactivate;
@@ -183,17 +190,15 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
     }
     gpu::computeBarrier(cmd);
   }, "loop_view");
-  active_frame_.valid_pixels = uint32_t(n_active);
+  // Inliers count against the smaller view: only where both have surface can pixels match, and a
+  // revisit seen at its edge overlaps only a third of the image (the tracker's own lost test and
+  // loop_min_inlier_fraction then judge the overlap, not the image).
+  active_frame_.valid_pixels = uint32_t(std::min(n_active, n_inactive));
   const TrackingResult tr = tracker.run(active_frame_, inactive_, T_guess);
   lap(ev.cost.registration);
   ev.rmse_m = tr.rmse_m;
   ev.inlier_fraction = tr.inlier_fraction;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(tr.system.JtJ);
-  // Per 160x120 image: more pixels shrink (J^T W J)^-1, but not the uncertainty of a narrow
-  // overlap as much, since the sensor noise is correlated over a fixed share of the image.
-  const double pixels = double(K_.width) * double(K_.height) / (160.0 * 120.0);
-  ev.covariance =
-      eig.eigenvalues().minCoeff() > 0 ? pixels * tr.system.JtJ.inverse().diagonal().maxCoeff() : 1e30;
+  ev.covariance = relativePoseCovariance(tr.system.JtJ);
   if (tr.lost) return reject(tr.lost_reason);
   if (tr.inlier_fraction < config_.loop_min_inlier_fraction) return reject("too few inliers");
   if (tr.rmse_m > config_.loop_max_rmse_m) return reject("residual too large");

@@ -42,6 +42,7 @@ struct LoopEvent {
   double correction_m = 0.0, correction_deg = 0.0;  // of the current pose
   // World frame, the active model onto the inactive one: pose after = correction * pose before.
   Eigen::Isometry3d correction = Eigen::Isometry3d::Identity();
+  // inlier_fraction: of the smaller of the two views' pixels; covariance: relativePoseCovariance.
   double rmse_m = 0.0, inlier_fraction = 0.0, covariance = 0.0;
   double inactive_fraction = 0.0;  // of the image covered by the inactive model's view (or its bound, see close)
   uint32_t constraints = 0;
@@ -50,6 +51,15 @@ struct LoopEvent {
   double ms = 0.0;                // wall time of the whole event (registration, solve, apply)
   LoopCost cost;                  // ms by step
 };
+
+// The registration's pose covariance (J^T W J)^-1 relative to its mean information per
+// direction (the trace of the translation block / 3; ICP normals are unit vectors, so that is
+// the rows' summed weight / 3): the largest diagonal entry, translation in m^2 per m^2,
+// rotation in rad^2 per m^2. 1 when the normals spread evenly over all directions, 1 / f for a
+// direction that gets a fraction f of the mean, infinite for a degenerate scene (a plane, a
+// corridor). Unlike the covariance itself it does not shrink with the pixel count or grow with
+// the noise model's weights at range, neither of which says whether the overlap pins the pose.
+double relativePoseCovariance(const Eigen::Matrix<double, 6, 6>& JtJ);
 
 // Applies a deformation graph to the GPU surfels.
 class SurfelDeformer {

@@ -63,9 +63,12 @@ BenchRun runBench(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& 
       run.event_ms.push_back(r.loop.ms);
       if (r.loop.deformed) run.deformed_ms.push_back(r.loop.ms), run.deformed_cost += r.loop.cost;
       if (!quiet)
-        std::fprintf(stderr, "\n  frame %d: %s loop (%s, correction %.1f mm / %.2f deg, %.0f ms)", r.index,
-                     fusion::loopKindName(r.loop.kind), r.loop.deformed ? "map deformed" : "models agreed",
-                     1e3 * r.loop.correction_m, r.loop.correction_deg, r.loop.ms);
+        std::fprintf(stderr,
+                     "\n  frame %d: %s loop (%s, correction %.1f mm / %.2f deg; inactive view %.2f, inliers %.2f, "
+                     "rmse %.1f mm, covariance %.3g; %.0f ms)",
+                     r.index, fusion::loopKindName(r.loop.kind), r.loop.deformed ? "map deformed" : "models agreed",
+                     1e3 * r.loop.correction_m, r.loop.correction_deg, r.loop.inactive_fraction,
+                     r.loop.inlier_fraction, 1e3 * r.loop.rmse_m, r.loop.covariance, r.loop.ms);
     }
     if (!quiet && (k + 1) % 25 == 0) std::fprintf(stderr, "\r  frame %d/%d", k + 1, frames);
   }

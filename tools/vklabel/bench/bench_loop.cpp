@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
-#include <sstream>
 #include <memory>
 
 #include "core/eval/map_metrics.h"
@@ -154,9 +153,11 @@ void benchRealLoop(gpu::Context& ctx, const BenchLoopOptions& o) {
   // Why the checks that reached a registration were refused (the coverage test ends most others).
   std::map<std::string, std::vector<std::string>> refused;  // reason -> the attempts' full notes
   for (const fusion::FrameResult& r : with.results) {
-    std::stringstream notes(r.loop.rejected);
-    for (std::string note; std::getline(notes, note, ';');) {
-      if (note.starts_with(" ")) note.erase(0, 1);
+    // The local check's note, then the global one's (FusionEngine joins them with " | ").
+    for (size_t begin = 0; begin < r.loop.rejected.size();) {
+      const size_t end = std::min(r.loop.rejected.find(" | ", begin), r.loop.rejected.size());
+      const std::string note = r.loop.rejected.substr(begin, end - begin);
+      begin = end + 3;
       if (note.find("too little of the inactive") == std::string::npos)
         refused[note.substr(0, note.find(" ("))].push_back("frame " + std::to_string(r.index) + ": " + note);
     }
@@ -177,7 +178,8 @@ void benchRealLoop(gpu::Context& ctx, const BenchLoopOptions& o) {
   }
   std::printf("wrong events (pose moved away from the truth by > 30 mm or 3 deg): %d, of them deforming: %d\n", wrong,
               wrong_deformed);
-  for (const JumpRecovery& j : jumpRecoveries(with, order, *truth, size_t(o.stride)))
+  const std::vector<JumpRecovery> jumps = jumpRecoveries(with, order, *truth, size_t(o.stride));
+  for (const JumpRecovery& j : jumps)
     std::printf("jump at frame %d (log frame %zu -> %zu): %s after %d frames; %d frames fused > 10 cm from the "
                 "truth before\n", j.at, order[size_t(j.at) - 1], order[size_t(j.at)],
                 j.frames < 0 ? "never recovered" : "recovered", j.frames, j.fused_wrong);
@@ -200,6 +202,10 @@ void benchRealLoop(gpu::Context& ctx, const BenchLoopOptions& o) {
               percentile(with.gpu_ms, 0.99));
   int closed = 0;
   for (const auto& [kind, count] : with.events) closed += kind.starts_with("relocalised") ? 0 : count;
+  for (const JumpRecovery& j : jumps)
+    std::printf("acceptance (issue #25), jump at frame %d: relocalised within 10 frames: %s; fused nowhere wrong "
+                "(no second map): %s\n", j.at, j.frames >= 0 && j.frames <= 10 ? "yes" : "no",
+                j.fused_wrong == 0 ? "yes" : "no");
   std::printf("acceptance (issue #25): loops closed %d (>= 1: %s); ATE with / without %.0f %% (<= 70 %%: %s); "
               "one surface at the revisit (median <= 5 mm): %s; no wrong event: %s\n", closed,
               closed >= 1 ? "yes" : "no", 100.0 * ate_on / ate_off, ate_on <= 0.7 * ate_off ? "yes" : "no",

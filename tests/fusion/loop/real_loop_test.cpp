@@ -1,0 +1,83 @@
+// Loop closure on real data: 7-Scenes RedKitchen seq-01 played there and back (io::sequenceView,
+// frames 0 -> 499 -> 0, every 4th frame at 160x120, the active window shortened alike). The way
+// back revisits the way out; loops must close there, and every accepted event must move the pose
+// onto the map the way out built, never away from the truth (a wrong loop would deform the map).
+#include <gtest/gtest.h>
+
+#include "core/eval/trajectory_metrics.h"
+#include "core/fusion/fuse_job.h"
+#include "core/fusion/fusion_engine.h"
+#include "core/io/sequence_view.h"
+#include "tests/support/gpu_fixture.h"
+#include "tests/support/test_support.h"
+
+namespace vklabel {
+namespace {
+
+using RealLoopTest = test::GpuTest;
+
+// Error of T (fusion world = the first camera) against the truth, the world of which is G0's.
+double translationError(const Eigen::Isometry3d& G0, const Eigen::Isometry3d& G, const Eigen::Isometry3d& T) {
+  return ((G0.inverse() * G).inverse() * T).translation().norm();
+}
+
+TEST_F(RealLoopTest, ThereAndBackClosesLoopsThatAgreeWithTheTruth) {
+  const auto dir = test::dataPath("7scenes-redkitchen-seq01");
+  if (dir.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  constexpr int kStride = 4, kDownsample = 4;
+  const std::vector<size_t> played = io::parseFrameList("0-499,499-0");
+  std::vector<size_t> order;
+  for (size_t k = 0; k < played.size(); k += kStride) order.push_back(played[k]);
+  auto log = io::sequenceView(io::openLog(dir.string()), order);
+  const Trajectory truth = *log->groundTruth();
+  ASSERT_EQ(truth.size(), order.size());
+  const Intrinsics K = fusion::fusedIntrinsics(*log, kDownsample);
+  const auto downsample = fusion::downsampler(kDownsample);
+
+  struct Run {
+    std::vector<fusion::FrameResult> frames;
+    double ate = 0;
+  };
+  auto run = [&](bool loop_closure) {
+    fusion::FusionConfig c;
+    c.loop_closure = loop_closure;
+    c.active_window = 200 / kStride;  // as many seconds as at the full frame rate
+    c.unstable_window = 20 / kStride;
+    fusion::FusionEngine engine(ctx(), K, c);
+    Run out;
+    for (size_t k = 0; k < order.size(); ++k) out.frames.push_back(engine.processFrame(downsample(log->read(k))));
+    Trajectory estimate;
+    for (size_t k = 0; k < order.size(); ++k) estimate.poses.push_back({truth.poses[k].timestamp, engine.trajectory()[k]});
+    out.ate = eval::computeAte(truth, estimate).translation.rmse;
+    return out;
+  };
+  const Run on = run(true), off = run(false);
+  const Eigen::Isometry3d& G0 = truth.poses[0].T_world_camera;
+  int loops = 0;
+  for (size_t k = 0; k < on.frames.size(); ++k) {
+    const fusion::FrameResult& r = on.frames[k];
+    if (r.loop.kind == fusion::LoopKind::None) continue;
+    loops += r.loop.kind == fusion::LoopKind::Local || r.loop.kind == fusion::LoopKind::Global;
+    // The pose the event gave against the pose before it and the pose of the first visit to the
+    // same log frame (the way out, as tracked then: the map there was built around it).
+    const Eigen::Isometry3d& G = truth.poses[k].T_world_camera;
+    size_t first = 0;
+    while (order[first] != order[k]) ++first;
+    const double after = translationError(G0, G, r.T_world_camera);
+    const double before = translationError(G0, G, r.loop.correction.inverse() * r.T_world_camera);
+    const double visit = translationError(G0, G, on.frames[first].T_world_camera);
+    std::printf("frame %zu (log %zu): %s loop, correction %.1f mm, covariance %.3g, inliers %.2f; pose error %.1f "
+                "mm (before %.1f, first visit %.1f)\n", k, order[k], fusion::loopKindName(r.loop.kind),
+                1e3 * r.loop.correction_m, r.loop.covariance, r.loop.inlier_fraction, 1e3 * after, 1e3 * before,
+                1e3 * visit);
+    EXPECT_LE(after, std::max(before, visit) + 0.03) << "frame " << k << ": a wrong " << loopKindName(r.loop.kind)
+                                                     << " loop moved the pose away from the truth";
+  }
+  std::printf("ATE with / without loop closure: %.1f / %.1f mm, %d loops\n", 1e3 * on.ate, 1e3 * off.ate, loops);
+  EXPECT_GE(loops, 1) << "the revisit closes a loop";
+  // Measured on lavapipe: 25.4 / 36.5 mm (70 %).
+  EXPECT_LE(on.ate, 0.85 * off.ate) << "closing the loop brings the trajectory nearer the truth";
+}
+
+}  // namespace
+}  // namespace vklabel
