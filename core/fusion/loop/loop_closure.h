@@ -55,9 +55,10 @@ struct LoopEvent {
 // The registration's pose covariance (J^T W J)^-1 relative to its mean information per
 // direction (the trace of the translation block / 3; ICP normals are unit vectors, so that is
 // the rows' summed weight / 3): the largest diagonal entry, translation in m^2 per m^2,
-// rotation in rad^2 per m^2. 1 when the normals spread evenly over all directions, 1 / f for a
-// direction that gets a fraction f of the mean, infinite for a degenerate scene (a plane, a
-// corridor). Unlike the covariance itself it does not shrink with the pixel count or grow with
+// rotation in rad^2 per m^2. For translation 1 when the normals spread evenly over all
+// directions and 1 / f for a direction that gets a fraction f of the mean; a rotation counts
+// against the points' spread (about 10 for a metre's spread off the view axis at 2 m); infinite
+// for a degenerate scene (a plane, a corridor). Unlike the covariance itself it does not shrink with the pixel count or grow with
 // the noise model's weights at range, neither of which says whether the overlap pins the pose.
 double relativePoseCovariance(const Eigen::Matrix<double, 6, 6>& JtJ);
 

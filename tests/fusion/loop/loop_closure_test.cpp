@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "core/eval/map_metrics.h"
 #include "core/eval/trajectory_metrics.h"
 #include "core/fusion/fusion_engine.h"
+#include "core/fusion/loop/loop_closure.h"
 #include "core/synth/synth.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
@@ -46,6 +48,32 @@ fusion::FusionConfig loopConfig(bool loop_closure) {
   c.loop_closure = loop_closure;
   fusion::useLoopRoomSettings(c);
   return c;
+}
+
+// The loop gate's covariance says whether the overlap pins the pose, not how many pixels or how
+// much noise weight it has: point-to-plane rows of unit normals at points 2 m away, 1 m off axis.
+TEST(RelativePoseCovariance, IgnoresScaleAndGrowsAsTheOverlapDegenerates) {
+  auto system = [](const std::vector<Eigen::Vector3d>& normals, double weight) {
+    Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+    for (int k = 0; k < 64; ++k)
+      for (const Eigen::Vector3d& n : normals) {
+        const Eigen::Vector3d p(std::cos(k), std::sin(k), 2.0);
+        Eigen::Matrix<double, 6, 1> J;
+        J << n, p.cross(n);
+        A += weight * J * J.transpose();
+      }
+    return A;
+  };
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(), z = Eigen::Vector3d::UnitZ();
+  const double even = fusion::relativePoseCovariance(system({x, y, z}, 1.0));
+  EXPECT_GE(even, 1.0);
+  EXPECT_LT(even, 12.0);  // the rotation about the view axis, from a metre's spread
+  EXPECT_NEAR(fusion::relativePoseCovariance(system({x, y, z}, 1e-3)), even, 1e-6 * even) << "weights cancel";
+  // Mostly one wall: x and y get 1/200 of z's rows.
+  std::vector<Eigen::Vector3d> wall(200, z);
+  wall.push_back(x), wall.push_back(y);
+  EXPECT_GT(fusion::relativePoseCovariance(system(wall, 1.0)), 5 * even);
+  EXPECT_GT(fusion::relativePoseCovariance(system({z}, 1.0)), 1e20) << "a plane";
 }
 
 TEST_F(LoopTest, LoopChecksRunOnEveryNthFrameOnly) {
