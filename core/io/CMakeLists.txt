@@ -13,6 +13,7 @@ add_library(vklabel_io STATIC
   klg.cpp
   frame_ops.cpp
   frame_prefetcher.cpp
+  sequence_view.cpp
 )
 target_link_libraries(vklabel_io
   PUBLIC vklabel::types yaml-cpp::yaml-cpp
