@@ -1,0 +1,165 @@
+#include "core/batch/batch_job.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "core/batch/process.h"
+#include "core/batch/scheduler.h"
+#include "core/types/error.h"
+
+namespace vklabel::batch {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+StageInputs inputsFor(const BatchPlan& plan, const dataset::ManifestScene* scene) {
+  StageInputs in{.manifest = &plan.manifest, .scene = scene, .dataset_out = plan.dataset_out};
+  for (const Stage* s : plan.stages) in.render_in_batch |= s->name == "render";
+  return in;
+}
+
+std::vector<std::string> stageCommand(const BatchPlan& plan, const Stage& s, const dataset::ManifestScene* scene) {
+  std::vector<std::string> argv = {plan.vklabel};
+  if (!plan.device.empty()) argv.insert(argv.end(), {"--device", plan.device});
+  const auto args = s.arguments(inputsFor(plan, scene));
+  argv.insert(argv.end(), args.begin(), args.end());
+  return argv;
+}
+
+std::string joined(const std::vector<std::string>& argv) {
+  std::string s;
+  for (const auto& a : argv) s += (s.empty() ? "" : " ") + shellQuote(a);
+  return s;
+}
+
+// Runs `stages` of one unit in order; a stage that runs invalidates the later stages' markers
+// (their inputs changed).
+int runStages(const BatchPlan& plan, const std::string& unit, const dataset::ManifestScene* scene,
+              const std::vector<const Stage*>& stages, const std::string& log) {
+  const BatchState st(plan.state_dir);
+  for (size_t k = 0; k < stages.size(); ++k) {
+    const Stage& s = *stages[k];
+    if (st.done(unit, s.name)) {
+      std::printf("vklabel batch: %s: %s done already\n", unit.c_str(), s.name.c_str());
+      continue;
+    }
+    const auto argv = stageCommand(plan, s, scene);
+    std::printf("vklabel batch: %s: %s: %s\n", unit.c_str(), s.name.c_str(), joined(argv).c_str());
+    std::fflush(stdout);
+    st.markRunning(unit, s.name);
+    for (size_t later = k; later < stages.size(); ++later) st.clearDone(unit, stages[later]->name);
+    if (scene) {  // the dataset is made from this scene: it must be built again
+      for (const Stage* whole : plan.stages)
+        if (!whole->per_scene) st.clearDone(kDatasetUnit, whole->name);
+    }
+    int status = 0;
+    waitProcess(spawnProcess(argv, log), &status);
+    st.clearRunning(unit);
+    if (status != 0) {
+      st.markFailed(unit, s.name, status);
+      std::printf("vklabel batch: %s: %s failed with status %d\n", unit.c_str(), s.name.c_str(), status);
+      std::fflush(stdout);
+      return status;
+    }
+    st.markDone(unit, s.name);
+  }
+  std::fflush(stdout);
+  return 0;
+}
+
+std::vector<const Stage*> stagesOf(const BatchPlan& plan, bool per_scene) {
+  std::vector<const Stage*> out;
+  for (const Stage* s : plan.stages)
+    if (s->per_scene == per_scene) out.push_back(s);
+  return out;
+}
+
+}  // namespace
+
+BatchPlan makePlan(const BatchOptions& o) {
+  BatchPlan plan;
+  plan.manifest = dataset::loadManifest(o.manifest);
+  plan.stages = parseStages(o.stages);
+  plan.state_dir = o.state_dir.empty() ? defaultStateDir(plan.manifest.path) : fs::absolute(o.state_dir).string();
+  plan.dataset_out = o.dataset_out.empty() ? plan.manifest.output : fs::absolute(o.dataset_out).lexically_normal().string();
+  plan.vklabel = o.vklabel;
+  plan.device = o.device;
+  VKL_CHECK(fs::exists(plan.vklabel)) << "batch: the vklabel executable " << plan.vklabel << " is not there";
+  for (const Stage* s : plan.stages) {
+    if (s->name == "dataset") {
+      VKL_CHECK(!plan.dataset_out.empty())
+          << plan.manifest.path << ": the dataset stage needs a folder: give --out DIR or an 'output:' key";
+    }
+    for (const auto& scene : plan.manifest.scenes)  // every stage's inputs, before anything runs
+      if (s->per_scene) stageCommand(plan, *s, &scene);
+  }
+  return plan;
+}
+
+int runSceneTask(const BatchPlan& plan, int index) {
+  VKL_CHECK(index >= 0 && size_t(index) < plan.manifest.scenes.size())
+      << "batch task: scene " << index << " is not in " << plan.manifest.path << " (it has "
+      << plan.manifest.scenes.size() << " scenes, 0-based)";
+  const dataset::ManifestScene& scene = plan.manifest.scenes[size_t(index)];
+  return runStages(plan, scene.name, &scene, stagesOf(plan, true), "");
+}
+
+int runManifestStages(const BatchPlan& plan, const std::string& log) {
+  return runStages(plan, kDatasetUnit, nullptr, stagesOf(plan, false), log);
+}
+
+std::vector<std::string> taskCommand(const BatchPlan& plan, int index, const std::string& device) {
+  std::vector<std::string> argv = {plan.vklabel};
+  if (!device.empty()) argv.insert(argv.end(), {"--device", device});
+  argv.insert(argv.end(), {"batch", "task", plan.manifest.path, "--stages", stageList(plan.stages), "--state",
+                           plan.state_dir});
+  if (!plan.dataset_out.empty()) argv.insert(argv.end(), {"--out", plan.dataset_out});
+  if (index >= 0) argv.insert(argv.end(), {"--scene", std::to_string(index)});
+  else argv.push_back("--manifest-stages");
+  return argv;
+}
+
+BatchResult runLocal(const BatchPlan& plan, int jobs, const std::vector<std::string>& devices,
+                     const BatchObserver& observer) {
+  const BatchState st(plan.state_dir);
+  st.saveStages(plan.stages);
+  BatchResult r;
+  const std::vector<int> todo = scenesToRun(plan);
+  r.scenes_skipped = int(plan.manifest.scenes.size() - todo.size());
+  Scheduler scheduler(devices, jobs, todo);
+  std::map<pid_t, Assignment> running;
+  auto unit = [&](int index) {
+    return UnitStatus{.name = plan.manifest.scenes[size_t(index)].name, .index = index, .log = st.sceneLog(index)};
+  };
+  while (!scheduler.done()) {
+    while (auto a = scheduler.next()) {
+      // The device given to the batch wins over the scheduler's default entry.
+      const std::string device = a->device.empty() ? plan.device : a->device;
+      const pid_t pid = spawnProcess(taskCommand(plan, a->scene, device), st.sceneLog(a->scene));
+      running[pid] = *a;
+      if (observer.started) observer.started(unit(a->scene));
+    }
+    int status = 0;
+    const pid_t pid = waitProcess(-1, &status);
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    scheduler.finished(it->second.slot);
+    ++r.scenes_run;
+    if (status != 0) ++r.scenes_failed;
+    if (observer.finished) observer.finished(unit(it->second.scene), status);
+    running.erase(it);
+  }
+  if (stagesOf(plan, false).empty() || !scenesToRun(plan).empty()) return r;
+  const UnitStatus whole{.name = "dataset", .log = st.datasetLog()};
+  if (observer.started) observer.started(whole);
+  r.manifest_stages_run = true;
+  r.manifest_stages_status = runManifestStages(plan, st.datasetLog());
+  if (observer.finished) observer.finished(whole, r.manifest_stages_status);
+  return r;
+}
+
+}  // namespace vklabel::batch

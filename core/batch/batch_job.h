@@ -1,0 +1,54 @@
+#pragma once
+// The batch job: a manifest's scenes through the chosen stages, each stage a `vklabel`
+// subcommand in a child process (docs/dataset.md). Local mode runs several scenes at once on one
+// machine (Scheduler); Slurm mode (slurm.h) submits one array task per scene. Both run a scene
+// through runSceneTask, which skips stages with a .done marker (batch_state.h), so a re-run after
+// a kill or failure redoes only what is missing.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/batch/batch_state.h"
+
+namespace vklabel::batch {
+
+struct BatchOptions {
+  std::string manifest;
+  std::string stages = "render,dataset";
+  std::string state_dir;    // empty: defaultStateDir(manifest)
+  std::string dataset_out;  // empty: the manifest's `output:` (needed by the dataset stage)
+  std::string vklabel;      // the executable the workers run (absolute)
+  std::string device;       // --device for the workers
+};
+
+// Reads the manifest and checks the stages and every input they need before anything runs.
+BatchPlan makePlan(const BatchOptions& options);
+
+// Scene `index`'s per-scene stages in order, each as a child whose output goes to this process's
+// stdout/stderr (the task's log). Marks running / done / failed; returns 0 or the failed stage's status.
+int runSceneTask(const BatchPlan& plan, int index);
+// The stages over the whole manifest (dataset), with output to `log` (empty: inherited).
+int runManifestStages(const BatchPlan& plan, const std::string& log);
+
+struct BatchObserver {
+  std::function<void(const UnitStatus&)> started;  // name, index, log
+  std::function<void(const UnitStatus&, int status)> finished;
+};
+
+struct BatchResult {
+  int scenes_run = 0, scenes_failed = 0, scenes_skipped = 0;  // skipped: every stage done already
+  bool manifest_stages_run = false;
+  int manifest_stages_status = 0;
+};
+
+// Local mode: `jobs` scene tasks at a time (`vklabel batch task` processes sharing the one GPU,
+// each with its log STATE/logs/scene-I.log), then the dataset stage once every scene succeeded.
+// `devices` as Scheduler takes them ({""}: the default device).
+BatchResult runLocal(const BatchPlan& plan, int jobs, const std::vector<std::string>& devices,
+                     const BatchObserver& observer = {});
+
+// The arguments of `vklabel batch task` for scene `index` (-1: the manifest's stages), as local
+// workers and Slurm array tasks run it.
+std::vector<std::string> taskCommand(const BatchPlan& plan, int index, const std::string& device);
+
+}  // namespace vklabel::batch
