@@ -296,4 +296,40 @@ void writeEvaluationPlot(const std::string& path, const EvaluationPlot& plot) {
   io::writePngRgb8(path, renderEvaluationPlot(plot));
 }
 
+ImageRgb8 renderBarChart(const BarChart& chart, int width, int height) {
+  VKL_CHECK(!chart.values.empty() && chart.labels.size() == chart.values.size())
+      << "bar chart: need as many labels as values (got " << chart.labels.size() << " and " << chart.values.size() << ")";
+  VKL_CHECK(width >= 300 && height >= 300) << "bar chart: " << width << "x" << height << " is too small";
+  Canvas cv(width, height);
+  cv.text(10, 8, chart.title, kBlack);
+  size_t longest = 0;
+  for (const std::string& l : chart.labels) longest = std::max(longest, l.size());
+  // Labels stand vertically under their bars; the panel leaves them room, up to 20 characters.
+  const std::string::size_type max_chars = 20;
+  const int left = 110, right = width - 20, top = 8 + kTextHeight + 24;
+  const int bottom = height - 24 - textWidth(std::string(std::min(longest, max_chars), 'X'));
+  const double vmax = std::max(*std::max_element(chart.values.begin(), chart.values.end()), 1e-9) * 1.08;
+  const Axes a{left, top, right, bottom, 0.0, double(chart.values.size()), 0.0, vmax};
+  const double ys = niceStep(vmax, 6);
+  for (double y = 0; y <= vmax + 1e-9 * ys; y += ys) {
+    const int p = a.py(y);
+    cv.line(left, p, right, p, kGrid, 1);
+    const std::string label = formatTick(y, ys);
+    cv.text(left - 9 - textWidth(label), p - kTextHeight / 2, label, kBlack);
+  }
+  const int bar = std::max(1, (right - left) / int(chart.values.size()));
+  for (size_t i = 0; i < chart.values.size(); ++i) {
+    const int x0 = a.px(double(i)) + bar / 8, x1 = a.px(double(i + 1)) - bar / 8;
+    if (chart.values[i] > 0) cv.fill(x0, a.py(chart.values[i]), std::max(x0, x1), bottom, kGtColour);
+    std::string label = chart.labels[i];
+    if (label.size() > max_chars) label = label.substr(0, max_chars - 2) + "..";
+    cv.text((x0 + x1) / 2 - kTextHeight / 2, bottom + 8 + textWidth(label), label, kBlack, true);
+  }
+  cv.rect(left, top, right, bottom, kBlack);
+  cv.text(8, (top + bottom + textWidth(chart.y_name)) / 2, chart.y_name, kBlack, true);
+  return cv.take();
+}
+
+void writeBarChart(const std::string& path, const BarChart& chart) { io::writePngRgb8(path, renderBarChart(chart)); }
+
 }  // namespace vklabel::eval

@@ -25,4 +25,14 @@ ImageRgb8 renderEvaluationPlot(const EvaluationPlot& plot, int width = 1000, int
 // Renders and writes a PNG; throws vklabel::Error when it cannot be written.
 void writeEvaluationPlot(const std::string& path, const EvaluationPlot& plot);
 
+// A bar chart: one bar per label (dataset statistics: instances per object, visibility).
+struct BarChart {
+  std::string title;
+  std::vector<std::string> labels;  // under each bar, read bottom to top
+  std::vector<double> values;
+  std::string y_name = "COUNT";
+};
+ImageRgb8 renderBarChart(const BarChart& chart, int width = 1000, int height = 600);
+void writeBarChart(const std::string& path, const BarChart& chart);
+
 }  // namespace vklabel::eval

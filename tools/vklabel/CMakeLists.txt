@@ -19,6 +19,9 @@ add_executable(vklabel
   cmd_fuse.cpp
   cmd_align.cpp
   cmd_library.cpp
+  cmd_dataset.cpp
+  cmd_batch.cpp
+  cmd_stats.cpp
 )
-target_link_libraries(vklabel PRIVATE vklabel::warnings vklabel_cli_options vklabel_bench vklabel::gpu vklabel::kernels vklabel::io vklabel::eval vklabel::eval_scene vklabel::render vklabel::synth vklabel::export nlohmann_json::nlohmann_json vklabel::fusion vklabel::scene vklabel::align vklabel::mesh CLI11::CLI11)
+target_link_libraries(vklabel PRIVATE vklabel::warnings vklabel_cli_options vklabel_bench vklabel::gpu vklabel::kernels vklabel::io vklabel::eval vklabel::eval_scene vklabel::render vklabel::synth vklabel::export nlohmann_json::nlohmann_json vklabel::fusion vklabel::scene vklabel::align vklabel::mesh vklabel::dataset vklabel::batch CLI11::CLI11)
 set_target_properties(vklabel PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

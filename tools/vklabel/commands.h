@@ -23,5 +23,8 @@ void registerRender(CLI::App& app, const GlobalOptions& global);
 void registerFuse(CLI::App& app, const GlobalOptions& global);
 void registerAlign(CLI::App& app, const GlobalOptions& global);
 void registerLibrary(CLI::App& app, const GlobalOptions& global);
+void registerDataset(CLI::App& app, const GlobalOptions& global);
+void registerBatch(CLI::App& app, const GlobalOptions& global);
+void registerStats(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace vklabel::cli

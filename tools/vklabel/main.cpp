@@ -103,6 +103,9 @@ int main(int argc, char** argv) {
   registerFuse(app, global);
   registerAlign(app, global);
   registerLibrary(app, global);
+  registerDataset(app, global);
+  registerBatch(app, global);
+  registerStats(app, global);
   registerBench(app, global);
   hideSentinelDefaults(app);
 
