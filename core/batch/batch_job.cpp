@@ -32,7 +32,10 @@ std::vector<std::string> stageCommand(const BatchPlan& plan, const Stage& s, con
 
 std::string joined(const std::vector<std::string>& argv) {
   std::string s;
-  for (const auto& a : argv) s += (s.empty() ? "" : " ") + shellQuote(a);
+  for (const auto& a : argv) {
+    if (!s.empty()) s += ' ';
+    s += shellQuote(a);
+  }
   return s;
 }
 
@@ -41,14 +44,15 @@ std::string joined(const std::vector<std::string>& argv) {
 int runStages(const BatchPlan& plan, const std::string& unit, const dataset::ManifestScene* scene,
               const std::vector<const Stage*>& stages, const std::string& log) {
   const BatchState st(plan.state_dir);
+  const char* shown = scene ? unit.c_str() : "dataset";
   for (size_t k = 0; k < stages.size(); ++k) {
     const Stage& s = *stages[k];
     if (st.done(unit, s.name)) {
-      std::printf("vklabel batch: %s: %s done already\n", unit.c_str(), s.name.c_str());
+      std::printf("vklabel batch: %s: %s done already\n", shown, s.name.c_str());
       continue;
     }
     const auto argv = stageCommand(plan, s, scene);
-    std::printf("vklabel batch: %s: %s: %s\n", unit.c_str(), s.name.c_str(), joined(argv).c_str());
+    std::printf("vklabel batch: %s: %s: %s\n", shown, s.name.c_str(), joined(argv).c_str());
     std::fflush(stdout);
     st.markRunning(unit, s.name);
     for (size_t later = k; later < stages.size(); ++later) st.clearDone(unit, stages[later]->name);
@@ -61,7 +65,7 @@ int runStages(const BatchPlan& plan, const std::string& unit, const dataset::Man
     st.clearRunning(unit);
     if (status != 0) {
       st.markFailed(unit, s.name, status);
-      std::printf("vklabel batch: %s: %s failed with status %d\n", unit.c_str(), s.name.c_str(), status);
+      std::printf("vklabel batch: %s: %s failed with status %d\n", shown, s.name.c_str(), status);
       std::fflush(stdout);
       return status;
     }

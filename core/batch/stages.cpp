@@ -56,7 +56,10 @@ std::vector<const Stage*> parseStages(const std::string& list) {
 
 std::string stageList(const std::vector<const Stage*>& stages) {
   std::string s;
-  for (const Stage* st : stages) s += (s.empty() ? "" : ",") + st->name;
+  for (const Stage* st : stages) {
+    if (!s.empty()) s += ',';
+    s += st->name;
+  }
   return s;
 }
 

@@ -25,24 +25,33 @@ std::string sceneFolder(const PlacedScene& p) { return p.entry->split + "/" + pa
 }  // namespace
 
 std::vector<SplitSummary> writeCocoSplits(const std::string& out, const std::vector<PlacedScene>& scenes) {
+  // One category list for every split: the union over all scenes, so a class id means one
+  // category in each file.
+  std::vector<Json> cocos;
+  std::map<int, std::pair<Json, std::string>> categories;  // id -> category, where first seen
+  for (const PlacedScene& p : scenes) {
+    cocos.push_back(readJson(p.labels.coco_file));
+    for (const Json& c : cocos.back().at("categories")) {
+      auto [it, inserted] = categories.try_emplace(c.at("id").get<int>(), c, p.entry->where);
+      VKL_CHECK(inserted || it->second.first.at("name") == c.at("name"))
+          << p.entry->where << ": category " << c.at("id") << " is '" << c.at("name").get<std::string>() << "' but '"
+          << it->second.first.at("name").get<std::string>() << "' at " << it->second.second
+          << " (give the scenes one object library)";
+    }
+  }
+  Json category_list = Json::array();
+  for (auto& [id, c] : categories) category_list.push_back(c.first);
+
   std::vector<SplitSummary> summaries;
   for (const std::string& split : splitNames()) {
     SplitSummary sum{.split = split};
-    std::map<int, std::pair<Json, std::string>> categories;  // id -> category, where first seen
     Json images = Json::array(), annotations = Json::array();
     long long next_annotation = 1;
-    for (const PlacedScene& p : scenes) {
+    for (size_t k = 0; k < scenes.size(); ++k) {
+      const PlacedScene& p = scenes[k];
       if (p.entry->split != split) continue;
       ++sum.scenes;
-      const Json coco = readJson(p.labels.coco_file);
-      for (const Json& c : coco.at("categories")) {
-        auto [it, inserted] = categories.try_emplace(c.at("id").get<int>(), c, p.entry->where);
-        VKL_CHECK(inserted || it->second.first.at("name") == c.at("name"))
-            << p.entry->where << ": category " << c.at("id") << " is '" << c.at("name").get<std::string>()
-            << "' but '" << it->second.first.at("name").get<std::string>() << "' at " << it->second.second
-            << " (give the scenes one object library)";
-      }
-      for (const Json& im : coco.at("images")) {
+      for (const Json& im : cocos[k].at("images")) {
         const int im_id = im.at("id").get<int>();
         images.push_back({{"id", p.id * kImagesPerScene + im_id},
                           {"file_name", sceneFolder(p) + "/rgb/" + padded(im_id, 6) + ".png"},
@@ -51,7 +60,7 @@ std::vector<SplitSummary> writeCocoSplits(const std::string& out, const std::vec
                           {"scene_id", p.id},
                           {"im_id", im_id}});
       }
-      for (const Json& a : coco.at("annotations")) {
+      for (const Json& a : cocos[k].at("annotations")) {
         Json entry = a;
         entry["id"] = next_annotation++;
         entry["image_id"] = p.id * kImagesPerScene + a.at("image_id").get<long long>();
@@ -61,11 +70,9 @@ std::vector<SplitSummary> writeCocoSplits(const std::string& out, const std::vec
     if (sum.scenes == 0) continue;
     sum.images = int(images.size());
     sum.annotations = int(annotations.size());
-    Json cats = Json::array();
-    for (auto& [id, c] : categories) cats.push_back(c.first);
     const Json file = {{"info", {{"description", "vklabel dataset build: split " + split}, {"version", "1.0"}}},
                        {"licenses", Json::array()},
-                       {"categories", cats},
+                       {"categories", category_list},
                        {"images", images},
                        {"annotations", annotations}};
     writeJson((fs::path(out) / ("coco_" + split + ".json")).string(), file, 2);

@@ -1,0 +1,18 @@
+# Many-scene datasets: the manifest, the batch scheduler and Slurm scripts (no GPU), and the
+# dataset job, batch runs and stats through the CLI on small synthetic scenes (GPU). The
+# acceptance check with bop_toolkit's loaders and pycocotools runs in the COCO test's venv.
+vklabel_add_test(vklabel_dataset_tests
+  SOURCES manifest_test.cpp
+  LIBS vklabel::dataset)
+vklabel_add_test(vklabel_batch_tests
+  SOURCES scheduler_test.cpp stages_test.cpp
+  LIBS vklabel::batch)
+vklabel_add_test(vklabel_dataset_cli_tests NEEDS_CLI
+  SOURCES dataset_cli_test.cpp batch_cli_test.cpp
+  LIBS vklabel::batch vklabel::dataset nlohmann_json::nlohmann_json)
+
+add_test(NAME dataset_bop_toolkit_pycocotools
+         COMMAND ${PROJECT_BINARY_DIR}/pyvenv/bin/python ${CMAKE_CURRENT_SOURCE_DIR}/check_dataset.py
+                 $<TARGET_FILE:vklabel> ${PROJECT_SOURCE_DIR}/../shared/data /work/.mirror/thodan+bop_toolkit/repo
+                 ${PROJECT_BINARY_DIR}/test-output/dataset-python)
+set_tests_properties(dataset_bop_toolkit_pycocotools PROPERTIES FIXTURES_REQUIRED pyvenv TIMEOUT 300)
