@@ -11,8 +11,11 @@ vklabel_add_test(vklabel_dataset_cli_tests NEEDS_CLI
   SOURCES dataset_cli_test.cpp batch_cli_test.cpp
   LIBS vklabel::batch vklabel::dataset nlohmann_json::nlohmann_json)
 
+# bop_toolkit (github.com/thodan/bop_toolkit): a checkout or a bare git directory; the check is
+# skipped, saying so, when it is not there.
+set(VKLABEL_BOP_TOOLKIT "/work/.mirror/thodan+bop_toolkit/repo" CACHE PATH "bop_toolkit checkout or bare git directory")
 add_test(NAME dataset_bop_toolkit_pycocotools
          COMMAND ${PROJECT_BINARY_DIR}/pyvenv/bin/python ${CMAKE_CURRENT_SOURCE_DIR}/check_dataset.py
-                 $<TARGET_FILE:vklabel> ${PROJECT_SOURCE_DIR}/../shared/data /work/.mirror/thodan+bop_toolkit/repo
+                 $<TARGET_FILE:vklabel> ${PROJECT_SOURCE_DIR}/../shared/data ${VKLABEL_BOP_TOOLKIT}
                  ${PROJECT_BINARY_DIR}/test-output/dataset-python)
 set_tests_properties(dataset_bop_toolkit_pycocotools PROPERTIES FIXTURES_REQUIRED pyvenv TIMEOUT 300)

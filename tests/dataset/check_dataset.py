@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
 """One dataset from three synthetic scenes, checked with bop_toolkit's loaders and pycocotools.
 
-Usage: check_dataset.py VKLABEL DATA_DIR BOP_TOOLKIT_GIT_DIR WORK_DIR. Generates three tiny scenes
+Usage: check_dataset.py VKLABEL DATA_DIR BOP_TOOLKIT WORK_DIR (BOP_TOOLKIT: a checkout of
+github.com/thodan/bop_toolkit or a bare git directory of it). Generates three tiny scenes
 with `vklabel synth`, builds a dataset of them with `vklabel dataset build` (train, val, test),
 then checks:
   * the BOP structure of bop_toolkit's docs/bop_datasets_format.md, read with bop_toolkit_lib's
     own loaders (inout.load_json / load_scene_gt / load_scene_camera / load_cam_params,
-    misc.get_symmetry_transformations) from the snapshot at BOP_TOOLKIT_GIT_DIR;
+    misc.get_symmetry_transformations) from BOP_TOOLKIT;
   * test_targets_bop19.json equals inout.get_im_targets over the test scenes;
   * pycocotools loads each COCO file, image and annotation ids are unique, every file_name
     exists, and COCOeval of the ground truth against itself gives AP 1.0 (bbox and segm);
@@ -19,7 +20,6 @@ import os
 import shutil
 import subprocess
 import sys
-import tarfile
 import types
 import contextlib
 
@@ -44,9 +44,10 @@ def run(cmd):
 
 
 def import_bop_toolkit(git_dir, work):
-    archive = subprocess.run(["git", "--git-dir=" + git_dir, "archive", "HEAD", "bop_toolkit_lib"],
-                             stdout=subprocess.PIPE, check=True).stdout
-    tarfile.open(fileobj=io.BytesIO(archive)).extractall(work)
+    if os.path.isdir(os.path.join(git_dir, "bop_toolkit_lib")):  # a checkout rather than a bare repository
+        work = git_dir
+    else:
+        copy_bop_toolkit(git_dir, work)
     # inout and misc import image and geometry packages at the top (imageio, pypng, scipy) that
     # the test venv does not have; the loaders used here never call them.
     for name in ["imageio", "imageio.v2", "png", "scipy", "scipy.spatial"]:
@@ -60,6 +61,18 @@ def import_bop_toolkit(git_dir, work):
     sys.path.insert(0, work)
     from bop_toolkit_lib import inout, misc
     return inout, misc
+
+
+def copy_bop_toolkit(git_dir, work):
+    # The library's top-level modules only (the snapshot may lack the large test data beside them).
+    listing = subprocess.run(["git", "--git-dir=" + git_dir, "ls-tree", "--name-only", "HEAD", "bop_toolkit_lib/"],
+                             stdout=subprocess.PIPE, check=True, text=True).stdout.split()
+    os.makedirs(os.path.join(work, "bop_toolkit_lib"))
+    for path in [p for p in listing if p.endswith(".py")]:
+        source = subprocess.run(["git", "--git-dir=" + git_dir, "show", "HEAD:" + path], stdout=subprocess.PIPE,
+                                check=True).stdout
+        with open(os.path.join(work, path), "wb") as f:
+            f.write(source)
 
 
 def check_bop(out, scenes, inout, misc):
