@@ -83,7 +83,8 @@ UnitStatus unitStatus(const BatchState& st, const std::string& unit, const std::
   bool all_done = true;
   for (const Stage* s : stages) {
     if (st.done(unit, s->name)) {
-      done += (done.empty() ? "" : ",") + s->name;
+      if (!done.empty()) done += ',';
+      done += s->name;
       continue;
     }
     all_done = false;

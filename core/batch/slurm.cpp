@@ -27,7 +27,10 @@ std::string header(const SlurmOptions& o, const std::string& name, const std::st
 
 std::string command(const std::vector<std::string>& argv) {
   std::string s = "exec";
-  for (const std::string& a : argv) s += " " + (a == "$SLURM_ARRAY_TASK_ID" ? "\"$SLURM_ARRAY_TASK_ID\"" : shellQuote(a));
+  for (const std::string& a : argv) {
+    s += ' ';
+    s += a == "$SLURM_ARRAY_TASK_ID" ? "\"$SLURM_ARRAY_TASK_ID\"" : shellQuote(a);
+  }
   return s + "\n";
 }
 
@@ -57,9 +60,13 @@ SlurmJobs writeSlurmScripts(const BatchPlan& plan, const SlurmOptions& o) {
   SlurmJobs jobs;
   jobs.scenes = scenesToRun(plan);
   const fs::path dir = fs::path(plan.state_dir) / "slurm";
+  fs::create_directories(fs::path(plan.state_dir) / "logs");  // Slurm opens --output there, and cannot make folders
   if (!jobs.scenes.empty()) {
     std::string array;
-    for (int i : jobs.scenes) array += (array.empty() ? "" : ",") + std::to_string(i);
+    for (int i : jobs.scenes) {
+      if (!array.empty()) array += ',';
+      array += std::to_string(i);
+    }
     std::string text = header(o, o.job_name + "-scenes", (fs::path(plan.state_dir) / "logs" / "scene-%a.log").string());
     text += "#SBATCH --array=" + array + "\n";
     auto argv = taskCommand(plan, 0, plan.device);

@@ -19,3 +19,10 @@ add_test(NAME dataset_bop_toolkit_pycocotools
                  $<TARGET_FILE:vklabel> ${PROJECT_SOURCE_DIR}/../shared/data ${VKLABEL_BOP_TOOLKIT}
                  ${PROJECT_BINARY_DIR}/test-output/dataset-python)
 set_tests_properties(dataset_bop_toolkit_pycocotools PROPERTIES FIXTURES_REQUIRED pyvenv TIMEOUT 300)
+
+# `vklabel batch --slurm` on a real Slurm of this machine (tools/slurm-local.sh: munged, slurmctld,
+# slurmd): three scenes as a job array, one task killed, a re-run that redoes only it.
+add_test(NAME dataset_batch_slurm_local
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tools/slurm-local.sh test $<TARGET_FILE:vklabel>
+                 ${PROJECT_SOURCE_DIR}/../shared/data ${PROJECT_BINARY_DIR}/test-output/dataset-slurm)
+set_tests_properties(dataset_batch_slurm_local PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
