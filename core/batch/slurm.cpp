@@ -78,7 +78,10 @@ SlurmJobs writeSlurmScripts(const BatchPlan& plan, const SlurmOptions& o) {
   for (const Stage* s : plan.stages)
     if (!s->per_scene) {
       SlurmOptions whole = o;
-      whole.gres.clear();  // the dataset stage links files; it renders nothing new after the render stage
+      bool renders = false;
+      for (const Stage* r : plan.stages) renders |= r->name == "render";
+      // After the batch's render stage the dataset stage only links files; without it, it renders.
+      if (renders) whole.gres.clear();
       std::string text = header(whole, o.job_name + "-dataset", st.datasetLog());
       text += command(taskCommand(plan, -1, plan.device));
       jobs.dataset_script = (dir / "dataset.sbatch").string();

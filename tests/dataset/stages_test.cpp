@@ -68,7 +68,11 @@ TEST_F(PlanFixture, SbatchScriptsListTheScenesWithWorkLeft) {
     EXPECT_NE(array.find(line), std::string::npos) << "no line " << line << " in\n" << array;
   const std::string whole = io::readTextFile(jobs.dataset_script);
   EXPECT_NE(whole.find("'--manifest-stages'"), std::string::npos) << whole;
-  EXPECT_EQ(whole.find("--gres"), std::string::npos) << "the dataset job needs no GPU:\n" << whole;
+  EXPECT_EQ(whole.find("--gres"), std::string::npos) << "after the render stage the dataset job needs no GPU:\n" << whole;
+  const SlurmJobs alone = writeSlurmScripts(plan("dataset"), {});
+  EXPECT_TRUE(alone.array_script.empty()) << "no per-scene stage";
+  EXPECT_NE(io::readTextFile(alone.dataset_script).find("#SBATCH --gres=gpu:1"), std::string::npos)
+      << "without the render stage the dataset stage renders";
   EXPECT_TRUE(fs::status(jobs.array_script).permissions() != fs::perms::none);
 
   // With every scene done only the dataset job is left.

@@ -55,6 +55,11 @@ void registerDataset(CLI::App& app, const GlobalOptions& global) {
     observer.render.warning = [](const std::string& w) {
       std::fprintf(stderr, "vklabel dataset: render warning: %s\n", w.c_str());
     };
+    auto rendering = std::make_shared<std::string>();
+    observer.rendering = [rendering](const dataset::ManifestScene& s) { *rendering = s.name; };
+    observer.render.start = [rendering](const render::LabelJobProgress& p) {
+      if (p.todo > 0) std::fprintf(stderr, "  scene %s: rendering %d missing frames\n", rendering->c_str(), p.todo);
+    };
     observer.scene = [](const dataset::ManifestScene& s, int id, dataset::SceneOutcome outcome, int images) {
       std::fprintf(stderr, "  scene %06d %-5s %s: %d images, %s\n", id, s.split.c_str(), s.name.c_str(), images,
                    outcomeName(outcome));
