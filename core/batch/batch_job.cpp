@@ -61,7 +61,7 @@ int runStages(const BatchPlan& plan, const std::string& unit, const dataset::Man
         if (!whole->per_scene) st.clearDone(kDatasetUnit, whole->name);
     }
     int status = 0;
-    waitProcess(spawnProcess(argv, log), &status);
+    waitProcess(spawnProcess(argv, log, ProcessGroup::Inherit), &status);
     st.clearRunning(unit);
     if (status != 0) {
       st.markFailed(unit, s.name, status);
@@ -143,7 +143,7 @@ BatchResult runLocal(const BatchPlan& plan, int jobs, const std::vector<std::str
     while (auto a = scheduler.next()) {
       // The device given to the batch wins over the scheduler's default entry.
       const std::string device = a->device.empty() ? plan.device : a->device;
-      const pid_t pid = spawnProcess(taskCommand(plan, a->scene, device), st.sceneLog(a->scene));
+      const pid_t pid = spawnProcess(taskCommand(plan, a->scene, device), st.sceneLog(a->scene), ProcessGroup::Own);
       running[pid] = *a;
       if (observer.started) observer.started(unit(a->scene));
     }

@@ -26,7 +26,7 @@ int exitStatus(int raw) { return WIFEXITED(raw) ? WEXITSTATUS(raw) : WIFSIGNALED
 
 }  // namespace
 
-pid_t spawnProcess(const std::vector<std::string>& argv, const std::string& log) {
+pid_t spawnProcess(const std::vector<std::string>& argv, const std::string& log, ProcessGroup group) {
   VKL_CHECK(!argv.empty()) << "batch: empty command";
   int fd = -1;
   if (!log.empty()) {
@@ -41,7 +41,7 @@ pid_t spawnProcess(const std::vector<std::string>& argv, const std::string& log)
     VKL_FAIL() << "batch: cannot start " << argv[0] << ": " << std::strerror(errno);
   }
   if (pid == 0) {  // child: only async-signal-safe calls until exec
-    ::setpgid(0, 0);
+    if (group == ProcessGroup::Own) ::setpgid(0, 0);
     if (fd >= 0) {
       ::dup2(fd, STDOUT_FILENO);
       ::dup2(fd, STDERR_FILENO);
@@ -51,7 +51,7 @@ pid_t spawnProcess(const std::vector<std::string>& argv, const std::string& log)
     (void)!::write(STDERR_FILENO, msg, sizeof(msg) - 1);
     ::_exit(127);
   }
-  ::setpgid(pid, pid);  // also here, so the group exists before anyone signals it
+  if (group == ProcessGroup::Own) ::setpgid(pid, pid);  // also here, so the group exists before anyone signals it
   if (fd >= 0) ::close(fd);
   return pid;
 }
