@@ -11,7 +11,7 @@ namespace {
 TEST(BatchCli, LocalRunRedoesOnlyTheKilledTask) {
   const fs::path dir = cliScenes("batch-cli");
   if (dir.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
-  const std::string manifest = "'" + (dir / "manifest.yaml").string() + "'";
+  const std::string manifest = quoted(dir / "manifest.yaml");
   const fs::path state = dir / "manifest.batch";
   int rc = 0;
   std::string out = vklabel("batch " + manifest + " --stages render,dataset --jobs 2", &rc);

@@ -44,6 +44,14 @@ inline fs::path cliScenes(const std::string& name) {
   return dir;
 }
 
+// 'PATH' for a shell command line.
+inline std::string quoted(const fs::path& p) {
+  std::string q = "'";
+  q += p.string();
+  q += '\'';
+  return q;
+}
+
 inline std::string readText(const fs::path& p) {
   std::ifstream in(p);
   return std::string(std::istreambuf_iterator<char>(in), {});

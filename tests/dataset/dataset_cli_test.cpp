@@ -14,7 +14,7 @@ json readJson(const fs::path& p) { return json::parse(readText(p)); }
 TEST(DatasetCli, BuildsOneDatasetAndResumes) {
   const fs::path dir = cliScenes("dataset-cli");
   if (dir.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
-  const std::string manifest = "'" + (dir / "manifest.yaml").string() + "'";
+  const std::string manifest = quoted(dir / "manifest.yaml");
   int rc = 0;
   std::string out = vklabel("dataset build " + manifest, &rc);
   ASSERT_EQ(rc, 0) << out;
