@@ -26,5 +26,8 @@ void registerAlign(CLI::App& app, const GlobalOptions& global);
 void registerLibrary(CLI::App& app, const GlobalOptions& global);
 void registerRecord(CLI::App& app, const GlobalOptions& global);
 void registerMesh(CLI::App& app, const GlobalOptions& global);
+void registerDataset(CLI::App& app, const GlobalOptions& global);
+void registerBatch(CLI::App& app, const GlobalOptions& global);
+void registerStats(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace vklabel::cli

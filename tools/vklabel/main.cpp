@@ -124,6 +124,9 @@ int main(int argc, char** argv) {
   registerLibrary(app, global);
   registerRecord(app, global);
   registerMesh(app, global);
+  registerDataset(app, global);
+  registerBatch(app, global);
+  registerStats(app, global);
   registerBench(app, global);
   hideSentinelDefaults(app);
   requireFiniteNumbers(app);
