@@ -7,7 +7,7 @@
 
 #include "core/io/files.h"
 #include "core/io/frame_prefetcher.h"
-#include "core/io/ply.h"
+#include "core/mesh/mesh_io.h"
 #include "core/io/trajectory_io.h"
 #include "core/scene/scene.h"
 #include "core/tsdf/tsdf_engine.h"
@@ -25,46 +25,7 @@ std::string extensionOf(const std::string& path) {
   return e;
 }
 
-void writeObj(const std::string& path, const Mesh& m) {
-  std::ostringstream o;
-  o << "# written by vklabel mesh: metres, world frame, vertex colours after the position\n";
-  char line[160];
-  for (size_t i = 0; i < m.positions.size(); ++i) {
-    const Eigen::Vector3f& p = m.positions[i];
-    const Eigen::Vector3f c = m.colors.empty() ? m.diffuse : m.colors[i];
-    std::snprintf(line, sizeof(line), "v %.6f %.6f %.6f %.4f %.4f %.4f\n", p.x(), p.y(), p.z(), c.x(), c.y(), c.z());
-    o << line;
-  }
-  for (const Eigen::Vector3f& n : m.normals) {
-    std::snprintf(line, sizeof(line), "vn %.5f %.5f %.5f\n", n.x(), n.y(), n.z());
-    o << line;
-  }
-  const bool normals = m.normals.size() == m.positions.size();
-  for (const Eigen::Vector3i& t : m.triangles) {
-    if (normals)
-      std::snprintf(line, sizeof(line), "f %d//%d %d//%d %d//%d\n", t[0] + 1, t[0] + 1, t[1] + 1, t[1] + 1, t[2] + 1,
-                    t[2] + 1);
-    else
-      std::snprintf(line, sizeof(line), "f %d %d %d\n", t[0] + 1, t[1] + 1, t[2] + 1);
-    o << line;
-  }
-  const std::string text = o.str();
-  io::writeFileAtomic(path, text.data(), text.size());
-}
-
 }  // namespace
-
-void writeMeshFile(const std::string& path, const Mesh& m) {
-  const std::string ext = extensionOf(path);
-  if (ext == ".obj") return writeObj(path, m);
-  VKL_CHECK(ext == ".ply") << path << ": unknown mesh format '" << ext << "' (write .ply or .obj)";
-  io::PlyData d;
-  d.positions = m.positions;
-  d.normals = m.normals;
-  d.colors = m.colors;
-  d.triangles = m.triangles;
-  io::writePly(path, d, {.comment = "vklabel mesh: TSDF surface, metres, world frame", .face_element = true});
-}
 
 MeshResult meshScene(const gpu::Context& ctx, const MeshJobOptions& o, MeshObserver* observer) {
   validate(o.config);
@@ -123,7 +84,7 @@ MeshResult meshScene(const gpu::Context& ctx, const MeshJobOptions& o, MeshObser
   if (!o.write) return r;
   VKL_CHECK(!r.mesh.empty()) << o.scene << ": the volume holds no surface (" << r.frames
                              << " frames integrated): check --bounds, --max-depth and the trajectory";
-  writeMeshFile(out, r.mesh);
+  mesh::saveMesh(out, r.mesh);
   r.out = fs::absolute(out).lexically_normal().string();
   if (o.record) {
     sc.files.mesh = r.out;  // saveScene writes it relative to the folder

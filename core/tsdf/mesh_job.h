@@ -54,8 +54,4 @@ class MeshObserver {
 // way that loses surface (hash table full), naming the option that fixes it.
 MeshResult meshScene(const gpu::Context& ctx, const MeshJobOptions& options, MeshObserver* observer = nullptr);
 
-// The mesh as binary PLY (io::writePly: x y z, nx ny nz, red green blue, faces) or OBJ (v with
-// colour, vn, f), by extension; atomic.
-void writeMeshFile(const std::string& path, const Mesh& mesh);
-
 }  // namespace vklabel::tsdf

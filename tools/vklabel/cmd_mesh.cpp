@@ -2,19 +2,21 @@
 // the terminal.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
+#include "core/mesh/mesh_io.h"
 #include "core/render/label_job.h"
+#include "core/scene/scene.h"
 #include "core/tsdf/mesh_job.h"
 #include "tools/vklabel/commands.h"
 #include "tools/vklabel/gpu_options.h"
+#include "tools/vklabel/mesh_object.h"
 
 namespace vklabel::cli {
 
 namespace {
 
-// The command's options, kept together so further modes (an object cut out of the scene) can
-// join them.
 struct MeshOptions {
   tsdf::MeshJobOptions job;
   std::string frames;  // "A:B"
@@ -53,12 +55,15 @@ class TerminalProgress final : public tsdf::MeshObserver {
 
 void registerMesh(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<MeshOptions>();
+  auto object = std::make_shared<MeshObjectOptions>();
   tsdf::TsdfConfig& c = o->job.config;
   CLI::App* sub = app.add_subcommand(
       "mesh",
       "Mesh a scene: integrate the log's depth along the scene's trajectory into a sparse TSDF volume (voxel "
       "blocks on the GPU), then marching cubes with vertex colours. Writes SCENE/mesh.ply (binary PLY, metres, "
-      "world frame) and records it in scene.yaml as 'mesh' (docs/meshing.md).");
+      "world frame) and records it in scene.yaml as 'mesh' (docs/meshing.md). With --object NAME, cuts what "
+      "stands on the table at --click / --box out of the scene mesh (made first if the scene has none) and adds it "
+      "to the object library.");
   sub->add_option("scene", o->job.scene, "Scene folder (with a log and trajectory.txt, e.g. from vklabel fuse)")
       ->required();
   sub->add_option("-o,--out", o->job.out, "Output mesh, .ply or .obj (default SCENE/mesh.ply)");
@@ -71,7 +76,18 @@ void registerMesh(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--bounds", o->bounds, "Integrate only inside xmin,ymin,zmin,xmax,ymax,zmax (metres, world frame)");
   sub->add_option("--frames", o->frames, "Log frames A:B (A..B-1; default: every frame with a pose)");
   sub->add_flag("--quiet", o->quiet, "No progress line");
-  sub->callback([&global, o] {
+  addMeshObjectOptions(*sub, object);
+  sub->callback([&global, o, object] {
+    if (!object->object.empty()) {
+      // An object is cut from the scene's mesh; a scene without one is meshed first.
+      const scene::Scene scene = scene::loadScene(o->job.scene);
+      if (!scene.files.mesh.empty() && std::filesystem::exists(scene.path(scene.files.mesh))) {
+        std::fprintf(stderr, "vklabel mesh: cutting '%s' out of %s\n", object->object.c_str(),
+                     scene.path(scene.files.mesh).c_str());
+        runMeshObject(*object, scene, mesh::loadMesh(scene.path(scene.files.mesh)));
+        return;
+      }
+    }
     tsdf::MeshJobOptions job = o->job;
     if (!o->frames.empty()) render::parseFrameRange(o->frames, &job.first_frame, &job.end_frame);
     if (!o->bounds.empty()) job.config.crop = tsdf::parseBounds(o->bounds);
@@ -95,6 +111,7 @@ void registerMesh(CLI::App& app, const GlobalOptions& global) {
     if (r.unposed) std::printf(" (%d frames without a pose skipped)", r.unposed);
     std::printf(" in %.1f s\nmemory: %u of %u blocks (%.1f MiB of voxels in use), %.1f MiB on the device\n", s,
                 n.blocks, r.capacity, mib(size_t(n.blocks) * 512 * 12), mib(r.device_bytes));
+    if (!object->object.empty()) runMeshObject(*object, scene::loadScene(o->job.scene), r.mesh);
   });
 }
 

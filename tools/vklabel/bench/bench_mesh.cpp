@@ -166,7 +166,7 @@ void registerBenchMesh(CLI::App& bench, const GlobalOptions& global) {
                 r.mesh.triangles.size());
     for (const auto& [kernel, t] : profiler.kernelTimes())
       std::printf("  kernel %-28s %10.2f ms in %llu dispatches\n", kernel.c_str(), t.ms, (unsigned long long)t.dispatches);
-    if (!o->save.empty()) tsdf::writeMeshFile(o->save, r.mesh);
+    if (!o->save.empty()) mesh::saveMesh(o->save, r.mesh);
     const Mesh truth = trueSurface(job.scene, frames, first, end, o->truth_stride, job.config.max_depth_m);
     if (!truth.empty()) printAccuracy("vklabel", r.mesh, truth);
     if (o->python.empty()) return;
