@@ -20,12 +20,15 @@ namespace {
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
-// Generated once per test process: one object, 8 frames at 160x120.
+// Generated once per test process, in a folder of the test's own (ctest runs the tests of this
+// file as parallel processes): one object, 8 frames at 160x120.
 const fs::path& tinyScene() {
   static const fs::path dir = [] {
     const fs::path models = test::dataPath("ycb-models");
     if (models.empty()) return fs::path();
-    const fs::path d = test::freshOutputDir("mesh-cli") / "scene";
+    const fs::path d =
+        test::freshOutputDir(std::string("mesh-cli-") + ::testing::UnitTest::GetInstance()->current_test_info()->name()) /
+        "scene";
     std::string out;
     const int rc = test::runCommand(test::vklabelBinary() + " synth " + d.string() + " --models " + models.string() +
                                         " --objects 003_cracker_box --frames 8 --width 160 --height 120 --seed 3",
