@@ -15,7 +15,9 @@ const std::vector<Stage>& stageTable() {
                  << in.scene->where << ": no 'log:' to fuse (add the RGB-D log's path, or drop fuse from --stages)";
              return std::vector<std::string>{"fuse", in.scene->log, "-o", in.scene->path, "--quiet"};
            }},
-      {.name = "mesh", .unavailable = "there is no 'vklabel mesh' command yet (issue #24)"},
+      {.name = "mesh",
+       .arguments =
+           [](const StageInputs& in) { return std::vector<std::string>{"mesh", in.scene->path, "--quiet"}; }},
       {.name = "render",
        .arguments = [](const StageInputs& in) { return std::vector<std::string>{"render", in.scene->path}; }},
       {.name = "dataset",
@@ -45,8 +47,6 @@ std::vector<const Stage*> parseStages(const std::string& list) {
       for (const Stage& s : table) known += (known.empty() ? "" : ", ") + s.name;
       VKL_FAIL() << "--stages: unknown stage '" << name << "' (known: " << known << ")";
     }
-    VKL_CHECK(it->unavailable.empty()) << "--stages: stage '" << name << "' is not available yet: " << it->unavailable
-                                       << "; leave it out of --stages";
     VKL_CHECK(std::find(chosen.begin(), chosen.end(), &*it) == chosen.end()) << "--stages: '" << name << "' given twice";
     chosen.push_back(&*it);
   }

@@ -21,7 +21,6 @@ struct StageInputs {
 struct Stage {
   std::string name;
   bool per_scene = true;  // false: runs once, after every scene's stages succeeded
-  std::string unavailable;  // non-empty: why the stage cannot run yet (the message --stages gives)
   // Arguments after `vklabel [--device D]`; throws vklabel::Error naming the manifest entry when an
   // input is missing (a scene without `log:` for fuse).
   std::function<std::vector<std::string>(const StageInputs&)> arguments;
@@ -30,7 +29,7 @@ struct Stage {
 // Every stage, in the order a batch runs them.
 const std::vector<Stage>& stageTable();
 
-// "fuse,render,dataset" -> the stages in table order. Unknown, repeated and unavailable names
+// "fuse,render,dataset" -> the stages in table order. Unknown and repeated names
 // throw vklabel::Error naming the stage and what to do.
 std::vector<const Stage*> parseStages(const std::string& list);
 std::string stageList(const std::vector<const Stage*>& stages);  // "fuse,render,dataset"

@@ -55,9 +55,6 @@ TEST(BatchCli, LocalRunRedoesOnlyTheKilledTask) {
   EXPECT_NE(out.find("wrote " + (state / "slurm/dataset.sbatch").string()), std::string::npos) << out;
   EXPECT_EQ(out.find("scenes.sbatch"), std::string::npos) << "no scene has work left:\n" << out;
 
-  out = vklabel("batch " + manifest + " --stages fuse,mesh,render", &rc);
-  EXPECT_EQ(rc, 1);
-  EXPECT_NE(out.find("stage 'mesh' is not available yet"), std::string::npos) << out;
   out = vklabel("batch " + manifest + " --stages fuse,render", &rc);
   EXPECT_EQ(rc, 1);
   EXPECT_NE(out.find("manifest.yaml:3: scene 'kitchen': no 'log:' to fuse"), std::string::npos) << out;

@@ -27,8 +27,7 @@ std::string errorOf(const std::string& stages) {
 TEST(Stages, TableOrderAndRefusals) {
   EXPECT_EQ(stageList(parseStages("dataset,render,fuse")), "fuse,render,dataset");
   EXPECT_EQ(stageList(parseStages("render")), "render");
-  EXPECT_NE(errorOf("fuse,mesh,render").find("stage 'mesh' is not available yet"), std::string::npos)
-      << errorOf("fuse,mesh,render");
+  EXPECT_EQ(stageList(parseStages("render,mesh,fuse")), "fuse,mesh,render");
   EXPECT_NE(errorOf("render,paint").find("unknown stage 'paint' (known: fuse, mesh, render, dataset)"),
             std::string::npos);
   EXPECT_NE(errorOf("render,render").find("'render' given twice"), std::string::npos);
