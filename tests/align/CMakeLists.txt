@@ -25,3 +25,8 @@ vklabel_add_test(vklabel_align_e2e_tests NEEDS_CLI
 vklabel_add_test(vklabel_align_one_click_tests NEEDS_CLI
   SOURCES one_click_test.cpp
   LIBS vklabel::align vklabel::synth vklabel::eval vklabel::mesh vklabel::scene vklabel::io vklabel::gpu)
+# The README's "typical scene" block, read from README.md and run verbatim on the 7-Scenes kitchen.
+vklabel_add_test(vklabel_align_readme_tests NEEDS_CLI
+  SOURCES readme_typical_scene_test.cpp
+  LIBS vklabel::scene nlohmann_json::nlohmann_json)
+target_compile_definitions(vklabel_align_readme_tests PRIVATE VKLABEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
