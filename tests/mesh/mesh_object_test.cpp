@@ -102,7 +102,9 @@ TEST(MeshObject, ErrorsSayWhatIsMissing) {
   const fs::path dir = test::freshOutputDir("mesh_object_errors");
   const ScanScene no_table(dir / "no_table", false);
   const auto o = parse("--object box --click 0.1,0.01,0.8");
-  EXPECT_NE(errorOf([&] { cli::runMeshObject(*o, no_table.scene, no_table.mesh); }).find("run 'vklabel align table"),
+  // The command it names is one that runs: the scene comes before 'table'.
+  EXPECT_NE(errorOf([&] { cli::runMeshObject(*o, no_table.scene, no_table.mesh); })
+                .find("run 'vklabel align " + no_table.scene.folder + " table --frame N --pixel u,v'"),
             std::string::npos);
   const ScanScene s(dir / "scene");
   EXPECT_NE(errorOf([&] { cli::runMeshObject(*o, s.scene, s.mesh); }).find("no object library to add 'box' to; pass --library"),

@@ -49,7 +49,7 @@ std::string libraryFileFor(const MeshObjectOptions& o, const scene::Scene& scene
 void addMeshObjectOptions(CLI::App& app, std::shared_ptr<MeshObjectOptions> o) {
   CLI::Option* object = app.add_option(
       "--object", o->object,
-      "Cut the object at --click or in --box out of the scene mesh (above the table of 'vklabel align table') and "
+      "Cut the object at --click or in --box out of the scene mesh (above the table of 'vklabel align SCENE table') and "
       "add it to the library under this name");
   CLI::Option* click = app.add_option("--click", o->click, "A point on the object, x,y,z (world, metres)");
   app.add_option("--radius", o->radius_m, "Keep the surface within this distance of the click, measured along the table")
@@ -88,7 +88,8 @@ int runMeshObject(const MeshObjectOptions& o, const scene::Scene& scene, const M
       << "x0,y0,z0,x1,y1,z1 (table frame)";
   VKL_CHECK(scene.T_world_table)
       << scene.folder << "/scene.yaml: no table frame (T_world_table), which --object needs to remove the table; "
-      << "run 'vklabel align table " << scene.folder << " --click x,y,z' (a point on the table) first";
+      << "run 'vklabel align " << scene.folder << " table --frame N --pixel u,v' (a table pixel of log frame N) "
+      << "or '... table --click x,y,z' (a point on the table) first";
   mesh::CutoutCrop crop;
   if (!o.click.empty()) crop.click_world = align::parsePoint(o.click, "--click");
   if (!o.box.empty()) crop.box_table = parseBox(o.box);
