@@ -38,6 +38,7 @@ endif()
 add_subdirectory(core)
 add_subdirectory(tools)
 add_subdirectory(gui)
+add_subdirectory(python)
 
 if(VKLABEL_BUILD_TESTS)
   enable_testing()

@@ -54,17 +54,10 @@ struct Digest {
   }
 };
 
-struct LoadedScene {
-  ExportScene scene;
-  std::unique_ptr<io::FrameSource> log;
-  std::string trajectory_path;
-  std::vector<int> pose_of_frame;  // index into scene.trajectory per log frame, -1: no pose
-  int first_posed = 0, end_posed = 0;  // the frames from the first to the last with a pose
-  std::vector<std::shared_ptr<const Mesh>> meshes;  // per object
-};
+}  // namespace
 
-LoadedScene load(const LabelJobOptions& o, const LabelJobObserver& observer) {
-  LoadedScene L;
+LabelScene loadLabelScene(const LabelJobOptions& o, const LabelJobObserver& observer) {
+  LabelScene L;
   const scene::Scene sc = scene::loadScene(o.scene);
   io::LogOptions log_options;
   if (!sc.files.camera.empty()) log_options.camera_file = sc.path(sc.files.camera);
@@ -160,9 +153,11 @@ LoadedScene load(const LabelJobOptions& o, const LabelJobObserver& observer) {
   return L;
 }
 
+namespace {
+
 // The frames to render: the range asked for, or the frames with poses. Every frame of it needs a
 // pose; a range the trajectory does not serve is refused naming the frames without one.
-std::pair<int, int> frameRange(const LabelJobOptions& o, const LoadedScene& L, const LabelJobObserver& observer) {
+std::pair<int, int> frameRange(const LabelJobOptions& o, const LabelScene& L, const LabelJobObserver& observer) {
   const int nframes = int(L.log->size());
   const int first = o.first_frame < 0 ? L.first_posed : o.first_frame;
   const int end = o.end_frame < 0 ? std::max(first + 1, L.end_posed) : o.end_frame;
@@ -211,7 +206,7 @@ void parseFrameRange(const std::string& text, int* first_frame, int* end_frame) 
 
 LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, const LabelJobObserver& observer) {
   const auto t0 = std::chrono::steady_clock::now();
-  LoadedScene L = load(o, observer);
+  LabelScene L = loadLabelScene(o, observer);
   const ExportScene& S = L.scene;
   const auto [first, end] = frameRange(o, L, observer);
 

@@ -17,6 +17,7 @@
 
 #include "core/export/exporter.h"
 #include "core/gpu/context.h"
+#include "core/io/frame_source.h"
 #include "core/render/label_renderer.h"
 #include "core/util/thread_pool.h"
 
@@ -70,6 +71,22 @@ struct LabelJobResult {
   double seconds = 0.0;  // the whole call, loading included
   double gpu_ms = 0.0;  // summed GPU time of the label rasteriser (0 if no timestamps)
 };
+
+// A scene as the label job reads it, after every check: the export scene (intrinsics, the
+// trajectory of the posed frames stamped with the log's times, objects, classes), the open log,
+// which pose each log frame has, and each object's mesh in metres. The Python package loads
+// scenes through it, so it renders what `vklabel render` renders.
+struct LabelScene {
+  exporters::ExportScene scene;
+  std::unique_ptr<io::FrameSource> log;
+  std::string trajectory_path;
+  std::vector<int> pose_of_frame;  // index into scene.trajectory per log frame, -1: no pose
+  int first_posed = 0, end_posed = 0;  // the frames from the first to the last with a pose
+  std::vector<std::shared_ptr<const Mesh>> meshes;  // per object
+};
+// Reads options.scene (and options.out_dir, formats, visibility_delta_m, pixel_centre for the
+// export fingerprint); throws vklabel::Error naming the file and item that is wrong.
+LabelScene loadLabelScene(const LabelJobOptions& options, const LabelJobObserver& observer = {});
 
 LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& options,
                            const LabelJobObserver& observer = {});
