@@ -40,4 +40,6 @@ class CMakeBuild(build_ext):
         subprocess.check_call(command)
 
 
-setup(ext_modules=[Extension(name, sources=[]) for name in TARGETS], cmdclass={"build_ext": CMakeBuild})
+# setuptools' own folders go under build/ beside the CMake build, not into it.
+setup(ext_modules=[Extension(name, sources=[]) for name in TARGETS], cmdclass={"build_ext": CMakeBuild},
+      options={"build": {"build_base": os.path.join("build", "python-setuptools")}})

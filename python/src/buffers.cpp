@@ -1,5 +1,7 @@
 #include "python/src/buffers.h"
 
+#include <pybind11/stl.h>
+
 #include "python/src/bindings.h"
 
 #include <sstream>

@@ -1,7 +1,8 @@
 """numpy when it is installed, the library's own buffers when it is not."""
 try:
     import numpy
-except ImportError:  # the renderer and jobs work without numpy (tools/bench_python_render.py)
+    numpy.ndarray  # an empty folder named numpy on the path is no numpy
+except (ImportError, AttributeError):  # the renderer and jobs work without numpy (tools/bench_python_render.py)
     numpy = None
 
 from vklabel import _core

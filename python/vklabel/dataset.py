@@ -69,9 +69,9 @@ class BopDataset:
             item["bbox_visib"] = np.asarray([i["bbox_visib"] for i in info], dtype=np.int64).reshape(-1, 4)
         if self.masks:
             h, w = item["depth"].shape
-            for key in ("mask", "mask_visib"):
-                item[key + "s"] = np.stack([
-                    np.asarray(_core.read_png_gray8(os.path.join(folder, key, f"{im:06d}_{g:06d}.png"))) // 255
+            for key, sub in (("masks", "mask"), ("masks_visib", "mask_visib")):
+                item[key] = np.stack([
+                    np.asarray(_core.read_png_gray8(os.path.join(folder, sub, f"{im:06d}_{g:06d}.png"))) // 255
                     for g in range(len(gts))]) if gts else np.zeros((0, h, w), np.uint8)
         return item
 

@@ -1,6 +1,8 @@
 """The label, fuse and mesh jobs from Python: progress callbacks, and stopping a job from one."""
 import os
 import shutil
+import signal
+import threading
 
 import pytest
 
@@ -22,13 +24,15 @@ def test_render_job_reports_progress_and_resumes_after_a_stop(device, synth_scen
         vklabel.render_labels(synth_scene, formats="labelfusion", out=out, batch=1, jobs=1,
                               progress=stop_after_the_first_batch, device=device)
     assert calls[0] == (0, FRAMES) and len(calls) == 2
+    images = os.path.join(out, "labelfusion", "images")
+    complete = sum(os.path.isfile(os.path.join(images, f"{n + 1:010d}_utime.txt")) for n in range(FRAMES))
     calls.clear()
     result = vklabel.render_labels(synth_scene, formats="labelfusion", out=out, batch=1, jobs=1,
                                    progress=lambda done, total: calls.append((done, total)), device=device)
-    assert 1 <= result["skipped"] < FRAMES and result["rendered"] == FRAMES - result["skipped"]
+    assert result["skipped"] == complete < FRAMES and result["rendered"] == FRAMES - complete
     assert calls[0] == (0, result["rendered"]) and calls[-1] == (result["rendered"], result["rendered"])
     for n in range(FRAMES):
-        assert os.path.isfile(os.path.join(out, "labelfusion", "images", f"{n + 1:010d}_labels.png"))
+        assert os.path.isfile(os.path.join(images, f"{n + 1:010d}_labels.png"))
 
 
 def test_render_job_errors_name_the_input(device, synth_scene):
@@ -52,6 +56,25 @@ def test_fuse_and_mesh_jobs_call_progress(device, synth_scene, output_dir):
     assert calls[-1] == (FRAMES, FRAMES) and result["triangles"] > 0 and os.path.isfile(result["out"])
 
 
+def trajectory_poses(scene):
+    with open(os.path.join(scene, "trajectory.txt")) as f:
+        return [line for line in f if line.strip() and not line.startswith("#")]
+
+
+def test_ctrl_c_stops_a_running_job(device, synth_scene, output_dir):
+    """A real SIGINT while the fuse job runs without a callback: the job's own check raises it."""
+    fused = os.path.join(output_dir, "fused-ctrl-c")
+    shutil.rmtree(fused, ignore_errors=True)
+    timer = threading.Timer(0.01, os.kill, (os.getpid(), signal.SIGINT))  # runs while the job holds no GIL
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            vklabel.fuse(os.path.join(synth_scene, "log"), fused, device=device)
+    finally:
+        timer.join()
+    assert 1 <= len(trajectory_poses(fused)) < FRAMES  # stopped after a frame, what it fused written
+
+
 def test_a_stopped_fuse_writes_what_it_fused(device, synth_scene, output_dir):
     fused = os.path.join(output_dir, "fused-stopped")
     shutil.rmtree(fused, ignore_errors=True)
@@ -62,6 +85,4 @@ def test_a_stopped_fuse_writes_what_it_fused(device, synth_scene, output_dir):
 
     with pytest.raises(KeyboardInterrupt):
         vklabel.fuse(os.path.join(synth_scene, "log"), fused, progress=stop_at_two, device=device)
-    with open(os.path.join(fused, "trajectory.txt")) as f:
-        poses = [line for line in f if line.strip() and not line.startswith("#")]
-    assert len(poses) == 2
+    assert len(trajectory_poses(fused)) == 2

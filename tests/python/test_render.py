@@ -83,5 +83,5 @@ def test_bad_input_names_the_argument(device, synth_scene):
         r.render(np.eye(4), masks=True)
     with pytest.raises(ValueError, match=r"objects\[0\]: mesh 5 was not added"):
         r.set_objects([(5, np.eye(4), 1, 1)])
-    with pytest.raises(vklabel.Error, match="scene.yaml"):
+    with pytest.raises(vklabel.Error, match="no-such-scene: not a scene folder"):
         vklabel.Scene(os.path.join(synth_scene, "no-such-scene"))
