@@ -68,7 +68,7 @@ py::dict meshScene(const gpu::Context& ctx, const std::string& scene, const std:
   p.rethrow();
   py::dict d;
   d["out"] = r.out, d["frames"] = r.frames, d["unposed"] = r.unposed, d["stopped"] = r.stopped;
-  d["vertices"] = r.mesh.vertices.size(), d["triangles"] = r.mesh.triangles.size();
+  d["vertices"] = r.mesh.positions.size(), d["triangles"] = r.mesh.triangles.size();
   return d;
 }
 
