@@ -121,12 +121,19 @@ class Renderer {
     renderer_ = std::make_unique<LabelRenderer>(ctx, config);
   }
 
+  // The loader's warnings (e.g. a mesh that does not look like metres) become Python warnings.
   uint32_t addMesh(const std::string& path, std::optional<double> scale) {
     std::vector<std::string> warnings;
-    py::gil_scoped_release release;
-    const Mesh m = mesh::loadObjectMesh(ObjectClass{.name = path, .mesh_path = path, .scale = scale}, &warnings);
+    uint32_t id = 0;
+    {
+      py::gil_scoped_release release;
+      const Mesh m = mesh::loadObjectMesh(ObjectClass{.name = path, .mesh_path = path, .scale = scale}, &warnings);
+      id = renderer_->addMesh(m);
+    }
     ++meshes_;
-    return renderer_->addMesh(m);
+    for (const auto& w : warnings)
+      if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) < 0) throw py::error_already_set();
+    return id;
   }
 
   // Every object of the scene with its mesh (each mesh uploaded once) and ids, in the scene's order.

@@ -4,6 +4,7 @@ batch of frames (render_labels); Ctrl-C, or an exception raised by progress, sto
 and mesh then write what they have so far, render_labels keeps the frames written (a re-run
 writes only the rest), and the exception is raised."""
 import os
+import warnings
 
 from vklabel import _core
 
@@ -32,8 +33,12 @@ def mesh(scene, out="", frames="", progress=None, device=None, **config):
 def render_labels(scene, formats="labelfusion,bop,coco", frames="", out="", progress=None, warning=None,
                   device=None, **options):
     """`vklabel render SCENE`: labels for every frame, written as LabelFusion, BOP and COCO under
-    SCENE/labels (or out). options: batch, jobs, visibility_delta_m, pixel_centre ('integer' or
-    'half'), defaults as `vklabel render --help`. Returns out_dir, device, frames_in_range,
-    rendered, skipped, seconds, gpu_ms."""
+    SCENE/labels (or out); warning(text) for each warning, by default warnings.warn. options:
+    batch, jobs, visibility_delta_m, pixel_centre ('integer' or 'half'), defaults as
+    `vklabel render --help`. Returns out_dir, device, frames_in_range, rendered, skipped,
+    seconds, gpu_ms."""
+    if warning is None:
+        def warning(text):
+            warnings.warn(text, stacklevel=3)
     return _core.render_labels(_device(device), os.fspath(scene), formats=formats, frames=frames,
                                out=os.fspath(out), progress=progress, warning=warning, **options)

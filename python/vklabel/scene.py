@@ -1,5 +1,6 @@
 """A scene folder (docs/scene.md) as ``vklabel render`` loads it: the same files, checks and errors."""
 import os
+import warnings
 
 from vklabel import _core
 from vklabel._arrays import asarray
@@ -13,7 +14,7 @@ class Scene:
     ``frames``; metres, camera x right, y down, z forward."""
 
     def __init__(self, folder, warning=None):
-        self._data = _core.load_scene(os.fspath(folder), warning)
+        self._data = _core.load_scene(os.fspath(folder), warning if warning is not None else _warn)
 
     @property
     def folder(self):
@@ -64,5 +65,10 @@ class Scene:
 
 
 def load_scene(folder, warning=None):
-    """Scene(folder); warning(text) is called for each warning (a camera from format defaults...)."""
+    """Scene(folder); warning(text) is called for each warning (a camera from format defaults...),
+    by default warnings.warn."""
     return Scene(folder, warning)
+
+
+def _warn(text):
+    warnings.warn(text, stacklevel=3)

@@ -83,5 +83,9 @@ def test_bad_input_names_the_argument(device, synth_scene):
         r.render(np.eye(4), masks=True)
     with pytest.raises(ValueError, match=r"objects\[0\]: mesh 5 was not added"):
         r.set_objects([(5, np.eye(4), 1, 1)])
+    with pytest.warns(UserWarning, match="looks like millimetres"):
+        r.add_mesh(scene.objects[0]["mesh_path"], scale=100.0)
+    with pytest.raises(vklabel.Error, match="no-such-mesh.obj: no such file"):
+        r.add_mesh(os.path.join(synth_scene, "no-such-mesh.obj"))
     with pytest.raises(vklabel.Error, match="no-such-scene: not a scene folder"):
         vklabel.Scene(os.path.join(synth_scene, "no-such-scene"))
