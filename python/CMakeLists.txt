@@ -3,6 +3,11 @@
 # jobs: fusion and TSDF, kept apart so the renderer does not link them), pybind11, built next to
 # the libraries into build/python/vklabel/ together with the package's .py files,
 # so `PYTHONPATH=build/python` imports the build tree; `pip install .` (setup.py) runs this build.
+# Debian's python3 first, where the Debian packages the tests use (numpy, pytest) are, rather than
+# one earlier on PATH (pyenv); -DPython3_EXECUTABLE=... picks another (setup.py passes pip's).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+endif()
 find_package(Python3 COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG QUIET)
 set(vklabel_python_default OFF)
