@@ -17,5 +17,5 @@ add_library(vklabel_io STATIC
 )
 target_link_libraries(vklabel_io
   PUBLIC vklabel::types yaml-cpp::yaml-cpp
-  PRIVATE vklabel::warnings Threads::Threads PNG::PNG ZLIB::ZLIB PkgConfig::TURBOJPEG nlohmann_json::nlohmann_json)
+  PRIVATE vklabel::warnings Threads::Threads PNG::PNG ZLIB::ZLIB PkgConfig::TURBOJPEG PkgConfig::LIBDEFLATE nlohmann_json::nlohmann_json)
 add_library(vklabel::io ALIAS vklabel_io)

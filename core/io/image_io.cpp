@@ -1,7 +1,7 @@
 #include "core/io/image_io.h"
 
+#include <libdeflate.h>
 #include <png.h>
-#include <zlib.h>
 #include <turbojpeg.h>
 
 #include <cctype>
@@ -31,7 +31,6 @@ struct PngContext {
   const uint8_t* data = nullptr;  // reading: the whole file in memory
   size_t size = 0;
   size_t pos = 0;
-  std::vector<uint8_t>* out = nullptr;  // writing
   std::jmp_buf jump;
   char message[256] = {};
 };
@@ -50,13 +49,6 @@ void pngRead(png_structp png, png_bytep dst, png_size_t n) {
   std::memcpy(dst, ctx->data + ctx->pos, n);
   ctx->pos += n;
 }
-
-void pngWrite(png_structp png, png_bytep src, png_size_t n) {
-  auto* ctx = static_cast<PngContext*>(png_get_io_ptr(png));
-  ctx->out->insert(ctx->out->end(), src, src + n);
-}
-
-void pngFlush(png_structp) {}
 
 enum class PngWant { U16Gray, Rgb8, Gray8 };
 
@@ -169,33 +161,40 @@ ImageT readPngAs(const std::string& path, PngWant want) {
   return img;
 }
 
-// libpng (PngContent::Photo): encodes `height` rows, row(y) giving row y in PNG byte order (16-bit
-// samples big-endian); row must not throw (it runs between libpng's calls). Returns "" or the problem.
-std::string encodePhotoPng(int width, int height, int bit_depth, int color_type,
-                           const std::function<const uint8_t*(int)>& row, std::vector<uint8_t>& out) {
-  PngContext ctx;
-  ctx.out = &out;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &ctx, pngError, pngWarning);
-  if (!png) return "out of memory";
-  png_infop info = png_create_info_struct(png);
-  if (!info) {
-    png_destroy_write_struct(&png, nullptr);
-    return "out of memory";
+// The photo encoder (PngContent::Photo): every row gets the Up filter (one filter, no per-row
+// choice), then the whole image is compressed in one call by libdeflate at level 1. On camera
+// colour and sensor depth that is 4-5x fewer instructions than libpng at zlib level 3 with its
+// filter heuristics, at about the same size (docs/benchmarks.md, "PNG encoder settings").
+// row(y) gives row y in PNG byte order (16-bit samples big-endian) and must not throw.
+struct DeflateScratch {
+  libdeflate_compressor* compressor = libdeflate_alloc_compressor(1);
+  std::vector<uint8_t> prior, filtered, zlib;
+  ~DeflateScratch() { libdeflate_free_compressor(compressor); }
+};
+
+void encodePhotoPng(const std::string& what, int width, int height, int bit_depth, int color_type, int channels,
+                    const std::function<const uint8_t*(int)>& row, std::vector<uint8_t>& out) {
+  thread_local DeflateScratch scratch;  // one compressor per thread, buffers reused
+  VKL_CHECK(scratch.compressor) << what << ": PNG encoding failed: out of memory";
+  const size_t row_bytes = size_t(width) * size_t(channels) * size_t(bit_depth / 8);
+  // row(y)'s pointer may not outlive the next call (a caller's row buffer): the prior row is copied.
+  scratch.prior.assign(row_bytes, 0);  // the first row's prior row is zeros (PNG 1.2, 6.3)
+  std::vector<uint8_t>& f = scratch.filtered;
+  f.resize((row_bytes + 1) * size_t(height));
+  for (int y = 0; y < height; ++y) {
+    uint8_t* dst = f.data() + size_t(y) * (row_bytes + 1);
+    const uint8_t* src = row(y);
+    uint8_t* prior = scratch.prior.data();
+    dst[0] = 2;  // Up
+    for (size_t i = 0; i < row_bytes; ++i) dst[1 + i] = uint8_t(src[i] - prior[i]);
+    std::memcpy(prior, src, row_bytes);
   }
-  if (setjmp(ctx.jump)) {
-    png_destroy_write_struct(&png, &info);
-    return ctx.message;
-  }
-  png_set_write_fn(png, &ctx, pngWrite, pngFlush);
-  png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), bit_depth, color_type,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  // Level 3: much faster than the default on depth maps, files barely larger (docs/benchmarks.md).
-  png_set_compression_level(png, 3);
-  png_write_info(png, info);
-  for (int y = 0; y < height; ++y) png_write_row(png, row(y));
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  return {};
+  std::vector<uint8_t>& z = scratch.zlib;
+  z.resize(libdeflate_zlib_compress_bound(scratch.compressor, f.size()));
+  const size_t n = libdeflate_zlib_compress(scratch.compressor, f.data(), f.size(), z.data(), z.size());
+  VKL_CHECK(n > 0) << what << ": PNG encoding failed: the compressed image exceeds its bound";
+  z.resize(n);
+  detail::writePngChunks(width, height, bit_depth, color_type, z, out);
 }
 
 // Either encoder by content; `out` is replaced. Throws naming `what`.
@@ -207,8 +206,8 @@ void encodePng(const std::string& what, int width, int height, int bit_depth, in
     detail::encodeRunsPng(width, height, bit_depth / 8, row, out);
     return;
   }
-  const std::string problem = encodePhotoPng(width, height, bit_depth, color_type, row, out);
-  VKL_CHECK(problem.empty()) << what << ": PNG encoding failed: " << problem;
+  const int channels = color_type == PNG_COLOR_TYPE_RGB ? 3 : 1;
+  encodePhotoPng(what, width, height, bit_depth, color_type, channels, row, out);
 }
 
 // Rows of 16-bit samples in PNG byte order, each filled by fill(y, values) and swapped in a row
@@ -290,6 +289,18 @@ void encodePngU16(int width, int height, PngContent content, const std::function
   VKL_CHECK(width > 0 && height > 0) << "cannot encode an empty " << width << "x" << height << " PNG";
   thread_local std::vector<uint16_t> buffer;  // one row; kept, so no allocation per image
   encodePng("PNG encode", width, height, 16, PNG_COLOR_TYPE_GRAY, content, bigEndianRows(width, row, buffer), out);
+}
+
+void encodePngGray8(int width, int height, PngContent content, const std::function<void(int, uint8_t*)>& row,
+                    std::vector<uint8_t>& out) {
+  VKL_CHECK(width > 0 && height > 0) << "cannot encode an empty " << width << "x" << height << " PNG";
+  thread_local std::vector<uint8_t> buffer;  // one row; kept, so no allocation per image
+  buffer.resize(size_t(width));
+  const auto rows = [&](int y) {
+    row(y, buffer.data());
+    return static_cast<const uint8_t*>(buffer.data());
+  };
+  encodePng("PNG encode", width, height, 8, PNG_COLOR_TYPE_GRAY, content, rows, out);
 }
 
 std::vector<uint8_t> encodePngRgb8(const ImageRgb8& img) {

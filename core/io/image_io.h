@@ -1,5 +1,5 @@
 #pragma once
-// PNG (libpng) and JPEG (libjpeg-turbo) reading and writing. Every failure throws
+// PNG (read with libpng, written by our encoders) and JPEG (libjpeg-turbo) reading and writing. Every failure throws
 // vklabel::Error naming the file and what was wrong (missing, truncated, wrong bit depth...).
 #include <cstdint>
 #include <functional>
@@ -11,7 +11,8 @@
 namespace vklabel::io {
 
 // What a PNG holds, for the encoder. Both give ordinary PNGs that every reader opens.
-// Photo: anything (colour, sensor depth): libpng at zlib level 3. Runs: single-channel images
+// Photo: anything (colour, sensor depth): the Up filter on every row and libdeflate at level 1 over
+// the whole image (far faster than libpng's zlib with filter heuristics, about the same size). Runs: single-channel images
 // made of runs, such as label ids, masks and rendered depth (zero where no object is, smooth on
 // the objects): the Sub filter and a run-length DEFLATE coder (detail/png_runs.h), far fewer
 // instructions than zlib needs for them at a similar size (docs/benchmarks.md).
@@ -34,6 +35,9 @@ void writePngRgb8(const std::string& path, const ImageRgb8& img);
 // 8-bit single-channel PNG (label images).
 ImageGray8 readPngGray8(const std::string& path);
 void writePngGray8(const std::string& path, const ImageGray8& img, PngContent content = PngContent::Photo);
+// 8-bit single-channel PNG encoded row by row, as encodePngU16 (e.g. a mask from packed bits).
+void encodePngGray8(int width, int height, PngContent content, const std::function<void(int y, uint8_t* values)>& row,
+                    std::vector<uint8_t>& out);
 
 // In-memory PNG encode of an RGB image (used by writers that do their own atomic file handling).
 std::vector<uint8_t> encodePngRgb8(const ImageRgb8& img);

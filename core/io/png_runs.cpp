@@ -299,14 +299,19 @@ void encodeRunsPng(int width, int height, int bytes_per_sample, const std::funct
   bits.flush();
   put32(z, uint32_t(b << 16 | a));
 
+  writePngChunks(width, height, 8 * bytes_per_sample, 0 /* grey */, z, out);
+}
+
+void writePngChunks(int width, int height, int bit_depth, int color_type, const std::vector<uint8_t>& zlib,
+                    std::vector<uint8_t>& out) {
   static constexpr uint8_t kSignature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
   out.assign(kSignature, kSignature + 8);
   const uint32_t w = uint32_t(width), h = uint32_t(height);
   const uint8_t ihdr[13] = {uint8_t(w >> 24), uint8_t(w >> 16), uint8_t(w >> 8), uint8_t(w),
                             uint8_t(h >> 24), uint8_t(h >> 16), uint8_t(h >> 8), uint8_t(h),
-                            uint8_t(8 * bytes_per_sample), 0 /* grey */, 0, 0, 0 /* deflate, adaptive filters, no interlace */};
+                            uint8_t(bit_depth), uint8_t(color_type), 0, 0, 0 /* deflate, adaptive filters, no interlace */};
   chunk(out, "IHDR", ihdr, sizeof ihdr);
-  chunk(out, "IDAT", z.data(), z.size());
+  chunk(out, "IDAT", zlib.data(), zlib.size());
   chunk(out, "IEND", nullptr, 0);
 }
 

@@ -17,4 +17,9 @@ namespace vklabel::io::detail {
 void encodeRunsPng(int width, int height, int bytes_per_sample, const std::function<const uint8_t*(int)>& row,
                    std::vector<uint8_t>& out);
 
+// The PNG around a zlib stream of filtered rows: signature, IHDR, one IDAT, IEND. Replaces `out`'s
+// contents (capacity kept). Shared by both encoders (this one and image_io's photo encoder).
+void writePngChunks(int width, int height, int bit_depth, int color_type, const std::vector<uint8_t>& zlib,
+                    std::vector<uint8_t>& out);
+
 }  // namespace vklabel::io::detail
