@@ -7,6 +7,7 @@ add_library(vklabel_export STATIC
   bop.cpp
   coco.cpp
   exporter.cpp
+  export_times.cpp
 )
 target_link_libraries(vklabel_export
   PUBLIC vklabel::types vklabel::util

@@ -9,7 +9,6 @@
 #include <filesystem>
 
 #include "core/export/output.h"
-#include "core/io/image_io.h"
 #include "core/mesh/geometry.h"
 #include "core/mesh/mesh_io.h"
 #include "core/types/error.h"
@@ -100,9 +99,10 @@ class BopExporter : public Exporter {
 
   void writeFrame(const ExportFrame& f, util::ThreadPool& jobs) override {
     jobs.submit([this, f] {
+      const StageTimer timer(scene_.times, ExportTimes::kRecords);  // the stages below time themselves
       const LabelFrame& L = *f.labels;
       writeColorPng(image("rgb", f.index), f);
-      io::writePngU16(image("depth", f.index), depthUnits(f.frame->depth, kDepthUnitsPerMetre));
+      writeDepthPng(image("depth", f.index), f.frame->depth, kDepthUnitsPerMetre);
       const Intrinsics& K = scene_.intrinsics;
       const Eigen::Isometry3d T_cw = f.T_world_camera.inverse();
       Json camera = {{"cam_K", Json::array({K.fx, 0.0, K.cx, 0.0, K.fy, K.cy, 0.0, 0.0, 1.0})},
@@ -112,8 +112,8 @@ class BopExporter : public Exporter {
       Json gt = Json::array(), gt_info = Json::array();
       for (size_t k = 0; k < L.objects.size(); ++k) {
         const ObjectLabel& o = L.objects[k];
-        io::writePngGray8(mask("mask", f.index, int(k)), mask255(o.mask), io::PngContent::Runs);
-        io::writePngGray8(mask("mask_visib", f.index, int(k)), mask255(o.mask_visib), io::PngContent::Runs);
+        writeMaskPng(mask("mask", f.index, int(k)), f.masks->amodal(k));
+        writeMaskPng(mask("mask_visib", f.index, int(k)), f.masks->visible(k));
         gt.push_back({{"cam_R_m2c", rowMajor(o.T_camera_object.rotation())},
                       {"cam_t_m2c", millimetres(o.T_camera_object.translation())},
                       {"obj_id", int(o.class_id)}});

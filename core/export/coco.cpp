@@ -6,22 +6,57 @@
 //   area          visible pixel count;  iscrowd 0;  ignore = visib_fract < 0.1
 // Objects with an empty visible or amodal mask get no annotation. Image ids are log frame
 // indices; annotation ids count from 1 in image order.
+#include <algorithm>
+#include <array>
 #include <filesystem>
+#include <optional>
 
 #include "core/export/output.h"
-#include "core/io/image_io.h"
 #include "core/types/error.h"
 
 namespace vklabel::exporters {
 
-std::vector<uint32_t> cocoRle(const ImageGray8& mask) {
+namespace {
+
+// [x0, y0, x1, y1] of the set pixels, inclusive; nullopt when none. From the rows' words: a row
+// with no bit set costs its words' OR.
+std::optional<std::array<int, 4>> setPixelBox(const BitMask& m) {
+  int x0 = m.width, y0 = m.height, x1 = -1, y1 = -1;
+  for (int v = 0; v < m.height; ++v) {
+    const uint32_t* words = m.row(v);
+    for (uint32_t k = 0; k < m.words_per_row; ++k) {
+      if (!words[k]) continue;
+      const int first = int(k * 32) + __builtin_ctz(words[k]);
+      x0 = std::min(x0, first);
+      y0 = std::min(y0, v), y1 = v;
+      break;
+    }
+    if (y1 != v) continue;
+    for (uint32_t k = m.words_per_row; k-- > 0;)
+      if (words[k]) {
+        x1 = std::max(x1, int(k * 32) + 31 - __builtin_clz(words[k]));
+        break;
+      }
+  }
+  if (x1 < 0) return std::nullopt;
+  return std::array<int, 4>{x0, y0, x1, y1};
+}
+
+}  // namespace
+
+std::vector<uint32_t> cocoRle(const BitMask& mask) {
+  const int w = mask.width, h = mask.height;
+  if (w <= 0 || h <= 0) return {};
+  const auto box = setPixelBox(mask);
+  if (!box) return {uint32_t(w) * uint32_t(h)};
+  const auto [x0, y0, x1, y1] = *box;
+  // Column-major runs, starting with zeros; only the box is read, the pixels around it are zeros.
   std::vector<uint32_t> counts;
-  if (mask.pixels() == 0) return counts;
-  bool current = false;  // runs alternate, starting with zeros
-  uint32_t run = 0;
-  for (int u = 0; u < mask.width; ++u)
-    for (int v = 0; v < mask.height; ++v) {
-      const bool set = mask.at(u, v) != 0;
+  bool current = false;
+  uint32_t run = uint32_t(x0) * uint32_t(h) + uint32_t(y0);
+  for (int u = x0; u <= x1; ++u) {
+    for (int v = y0; v <= y1; ++v) {
+      const bool set = mask.at(u, v);
       if (set != current) {
         counts.push_back(run);
         current = set;
@@ -29,6 +64,15 @@ std::vector<uint32_t> cocoRle(const ImageGray8& mask) {
       }
       ++run;
     }
+    // Zeros below the box, then above it in the next column or, after the last, the columns right of it.
+    const uint32_t zeros = uint32_t(h - 1 - y1) + (u < x1 ? uint32_t(y0) : uint32_t(w - 1 - x1) * uint32_t(h));
+    if (zeros && current) {
+      counts.push_back(run);
+      current = false;
+      run = 0;
+    }
+    run += zeros;
+  }
   counts.push_back(run);
   return counts;
 }
@@ -42,13 +86,10 @@ namespace fs = std::filesystem;
 constexpr double kIgnoreBelowVisibFract = 0.1;  // calc_gt_coco.py: "objects smaller than 10% visible"
 
 // [x, y, w, h] of the set pixels with inclusive width; nullopt when none.
-std::optional<std::array<int, 4>> inclusiveBox(const ImageGray8& m) {
-  int x0 = m.width, y0 = m.height, x1 = -1, y1 = -1;
-  for (int v = 0; v < m.height; ++v)
-    for (int u = 0; u < m.width; ++u)
-      if (m.at(u, v)) x0 = std::min(x0, u), y0 = std::min(y0, v), x1 = std::max(x1, u), y1 = std::max(y1, v);
-  if (x1 < 0) return std::nullopt;
-  return std::array<int, 4>{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+std::optional<std::array<int, 4>> inclusiveBox(const BitMask& m) {
+  const auto b = setPixelBox(m);
+  if (!b) return std::nullopt;
+  return std::array<int, 4>{(*b)[0], (*b)[1], (*b)[2] - (*b)[0] + 1, (*b)[3] - (*b)[1] + 1};
 }
 
 class CocoExporter : public Exporter {
@@ -77,6 +118,7 @@ class CocoExporter : public Exporter {
 
   void writeFrame(const ExportFrame& f, util::ThreadPool& jobs) override {
     jobs.submit([this, f] {
+      const StageTimer timer(scene_.times, ExportTimes::kRecords);
       const LabelFrame& L = *f.labels;
       if (!images_) writeColorPng(colorImagePath(f.index), f);
       const int w = L.class_ids.width, h = L.class_ids.height;
@@ -85,15 +127,22 @@ class CocoExporter : public Exporter {
                     {"width", w},
                     {"height", h}};
       Json annotations = Json::array();
-      for (const ObjectLabel& o : L.objects) {
-        const auto bbox = inclusiveBox(o.mask);
+      for (size_t k = 0; k < L.objects.size(); ++k) {
+        const ObjectLabel& o = L.objects[k];
+        std::optional<std::array<int, 4>> bbox;
+        std::vector<uint32_t> counts;
+        {
+          const StageTimer coco(nullptr, ExportTimes::kCoco);
+          bbox = inclusiveBox(f.masks->amodal(k));
+          if (o.px_count_visib > 0 && bbox) counts = cocoRle(f.masks->visible(k));
+        }
         if (o.px_count_visib == 0 || !bbox) continue;
         annotations.push_back({{"image_id", f.index},
                                {"category_id", int(o.class_id)},
                                {"iscrowd", 0},
                                {"area", o.px_count_visib},
                                {"bbox", Json::array({(*bbox)[0], (*bbox)[1], (*bbox)[2], (*bbox)[3]})},
-                               {"segmentation", {{"counts", cocoRle(o.mask_visib)}, {"size", Json::array({h, w})}}},
+                               {"segmentation", {{"counts", std::move(counts)}, {"size", Json::array({h, w})}}},
                                {"width", w},
                                {"height", h},
                                {"ignore", o.visib_fract < kIgnoreBelowVisibFract}});

@@ -25,7 +25,10 @@ std::string num(double v) {
 }
 
 const std::vector<uint8_t>& ColorPng::bytes() const {
-  std::call_once(once_, [this] { bytes_ = io::encodePngRgb8(frame_->color); });
+  std::call_once(once_, [this] {
+    const StageTimer timer(nullptr, ExportTimes::kColorPng);
+    bytes_ = io::encodePngRgb8(frame_->color);
+  });
   return bytes_;
 }
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/export/export_times.h"
 #include "core/util/thread_pool.h"
 #include "core/types/frame.h"
 #include "core/types/intrinsics.h"
@@ -55,6 +56,7 @@ struct ExportScene {
   // Digest of everything the labels depend on. A format folder holding frames made from other
   // inputs is emptied before writing, so old and new frames never mix in a per-scene file.
   std::string fingerprint;
+  ExportTimes* times = nullptr;  // collects the exporters' CPU time by stage when set
 };
 
 // One rendered frame. Shared pointers so exporters' jobs can keep the data alive cheaply.
@@ -71,12 +73,41 @@ class ColorPng {
   mutable std::vector<uint8_t> bytes_;
 };
 
+// A 0/1 mask, one bit per pixel as the label rasteriser packs it: pixel (u, v) is bit u % 32 of
+// word v * words_per_row + u / 32. The exporters encode mask PNGs, boxes and COCO RLE straight
+// from the bits, with no image per mask.
+struct BitMask {
+  int width = 0, height = 0;
+  uint32_t words_per_row = 0;
+  const uint32_t* words = nullptr;
+  bool at(int u, int v) const { return words[size_t(v) * words_per_row + size_t(u) / 32] >> (u % 32) & 1u; }
+  const uint32_t* row(int v) const { return words + size_t(v) * words_per_row; }
+};
+
+// A frame's per-object masks (copied out of the renderer's readback memory): per object the
+// amodal mask then the visible mask, in LabelFrame::objects order.
+struct FrameMasks {
+  int width = 0, height = 0;
+  uint32_t words_per_row = 0;
+  std::vector<uint32_t> words;  // [object][amodal, visible][row][word]
+  BitMask amodal(size_t object) const { return plane(2 * object); }
+  BitMask visible(size_t object) const { return plane(2 * object + 1); }
+
+ private:
+  BitMask plane(size_t p) const {
+    return {width, height, words_per_row, words.data() + p * size_t(words_per_row) * size_t(height)};
+  }
+};
+
 struct ExportFrame {
   int index = 0;  // 0-based log frame: BOP im_id, COCO image id; LabelFusion numbers from 1
   double timestamp = 0.0;
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
   std::shared_ptr<const Frame> frame;  // colour (RGB) and sensor depth (metres)
+  // Labels and per-object statistics; the objects' mask images are left empty: the masks are in
+  // `masks` (set when an exporter needsMasks()).
   std::shared_ptr<const LabelFrame> labels;
+  std::shared_ptr<const FrameMasks> masks;
   std::shared_ptr<const ColorPng> color_png;  // of `frame`, shared by the formats; may be null
 };
 
@@ -108,6 +139,6 @@ std::vector<std::unique_ptr<Exporter>> makeExporters(const ExportScene& scene);
 // COCO's uncompressed RLE of a 0/1 mask, exactly as bop_toolkit's
 // pycoco_utils.binary_mask_to_rle: pixels in column-major (Fortran) order, alternating run
 // lengths starting with a run of zeros (0 when the first pixel is set).
-std::vector<uint32_t> cocoRle(const ImageGray8& mask);
+std::vector<uint32_t> cocoRle(const BitMask& mask);
 
 }  // namespace vklabel::exporters

@@ -87,15 +87,24 @@ class LabelFusionExporter : public Exporter {
 
   void writeFrame(const ExportFrame& f, util::ThreadPool& jobs) override {
     jobs.submit([this, f] {
+      const StageTimer timer(scene_.times, ExportTimes::kRecords);  // the stages below time themselves
       const std::string b = base(f.index);
       const LabelFrame& L = *f.labels;
       writeColorPng(b + "_rgb.png", f);
-      io::writePngU16(b + "_depth.png", depthUnits(f.frame->depth, 1000.0));  // uint16 millimetres
-      ImageGray8 labels(L.class_ids.width, L.class_ids.height);
-      // Class ids <= 255: checked in the constructor.
-      for (size_t i = 0; i < labels.data.size(); ++i) labels.data[i] = uint8_t(L.class_ids.data[i]);
-      io::writePngGray8(b + "_labels.png", labels, io::PngContent::Runs);
-      io::writePngRgb8(b + "_color_labels.png", colorLabels(L.class_ids, &f.frame->color));
+      writeDepthPng(b + "_depth.png", f.frame->depth, 1000.0);  // uint16 millimetres
+      std::vector<uint8_t> labels, color_labels;
+      {
+        const StageTimer png(nullptr, ExportTimes::kLabelPng);
+        const ImageU16& ids = L.class_ids;
+        // Class ids <= 255: checked in the constructor.
+        io::encodePngGray8(ids.width, ids.height, io::PngContent::Runs, [&](int y, uint8_t* row) {
+          const uint16_t* src = ids.row(y);
+          for (int x = 0; x < ids.width; ++x) row[x] = uint8_t(src[x]);
+        }, labels);
+        color_labels = io::encodePngRgb8(colorLabels(L.class_ids, &f.frame->color));
+      }
+      writeBytes(b + "_labels.png", labels);
+      writeBytes(b + "_color_labels.png", color_labels);
       writeText(b + "_poses.yaml", posesYaml(L));
       writeText(b + "_utime.txt", std::to_string(utime(f.timestamp)) + "\n");
     });

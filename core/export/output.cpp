@@ -55,7 +55,13 @@ Json readJson(const std::string& path) {
 }
 
 void writeText(const std::string& path, const std::string& text) {
+  const StageTimer timer(nullptr, ExportTimes::kWrites);
   io::writeFileAtomic(path, text.data(), text.size());
+}
+
+void writeBytes(const std::string& path, const std::vector<uint8_t>& bytes) {
+  const StageTimer timer(nullptr, ExportTimes::kWrites);
+  io::writeFileAtomic(path, bytes.data(), bytes.size());
 }
 
 FrameRecords::FrameRecords(const std::string& format_dir) : dir_((fs::path(format_dir) / ".frames").string()) {}
@@ -119,24 +125,37 @@ Json millimetres(const Eigen::Vector3d& t_m) {
 }
 
 void writeColorPng(const std::string& path, const ExportFrame& f) {
-  if (!f.color_png) return io::writePngRgb8(path, f.frame->color);
-  const std::vector<uint8_t>& png = f.color_png->bytes();
-  io::writeFileAtomic(path, png.data(), png.size());
-}
-
-ImageU16 depthUnits(const ImageF32& depth_m, double units_per_metre) {
-  ImageU16 out(depth_m.width, depth_m.height, 0);
-  for (size_t i = 0; i < depth_m.data.size(); ++i) {
-    const double v = std::round(double(depth_m.data[i]) * units_per_metre);
-    out.data[i] = v > 0 && v < 65535.0 ? uint16_t(v) : 0;  // 65535 reads back as "no reading" (docs/formats.md)
+  if (f.color_png) return writeBytes(path, f.color_png->bytes());
+  std::vector<uint8_t> png;
+  {
+    const StageTimer timer(nullptr, ExportTimes::kColorPng);
+    png = io::encodePngRgb8(f.frame->color);
   }
-  return out;
+  writeBytes(path, png);
 }
 
-ImageGray8 mask255(const ImageGray8& mask01) {
-  ImageGray8 out(mask01.width, mask01.height, 0);
-  for (size_t i = 0; i < mask01.data.size(); ++i) out.data[i] = mask01.data[i] ? 255 : 0;
-  return out;
+void writeDepthPng(const std::string& path, const ImageF32& depth_m, double units_per_metre) {
+  const StageTimer timer(nullptr, ExportTimes::kDepthPng);
+  thread_local std::vector<uint8_t> png;  // reused: no allocation per image
+  const size_t w = size_t(depth_m.width);
+  io::encodePngU16(depth_m.width, depth_m.height, io::PngContent::Photo, [&](int y, uint16_t* row) {
+    const float* d = depth_m.row(y);
+    for (size_t x = 0; x < w; ++x) {
+      const double v = std::round(double(d[x]) * units_per_metre);
+      row[x] = v > 0 && v < 65535.0 ? uint16_t(v) : 0;  // 65535 reads back as "no reading" (docs/formats.md)
+    }
+  }, png);
+  writeBytes(path, png);
+}
+
+void writeMaskPng(const std::string& path, const BitMask& mask) {
+  const StageTimer timer(nullptr, ExportTimes::kMaskPng);
+  thread_local std::vector<uint8_t> png;
+  io::encodePngGray8(mask.width, mask.height, io::PngContent::Runs, [&](int y, uint8_t* row) {
+    const uint32_t* words = mask.row(y);
+    for (int x = 0; x < mask.width; ++x) row[x] = words[x / 32] >> (x % 32) & 1u ? 255 : 0;
+  }, png);
+  writeBytes(path, png);
 }
 
 std::string padded(int value, int digits) {

@@ -20,6 +20,7 @@ using Json = nlohmann::ordered_json;  // keeps insertion order: files are reprod
 void writeJson(const std::string& path, const Json& value, int expand = 2);
 Json readJson(const std::string& path);
 void writeText(const std::string& path, const std::string& text);  // atomic
+void writeBytes(const std::string& path, const std::vector<uint8_t>& bytes);  // atomic; timed as kWrites
 
 // The format folder's per-frame records: DIR/.frames/NNNNNN.json.
 class FrameRecords {
@@ -44,14 +45,15 @@ Eigen::Quaterniond canonicalQuaternion(const Eigen::Matrix3d& R);
 Json rowMajor(const Eigen::Matrix3d& R);
 Json millimetres(const Eigen::Vector3d& t_m);
 
-// Depth in metres as integer units (value = round(d * units_per_metre)); 0 stays 0 and a depth
-// beyond 65534 units becomes 0 ("no measurement") rather than a wrong clamped value.
-ImageU16 depthUnits(const ImageF32& depth_m, double units_per_metre);
+// Depth in metres as a 16-bit PNG of integer units at `path` (atomic), converted row by row into
+// the encoder: value = round(d * units_per_metre); 0 stays 0 and a depth beyond 65534 units
+// becomes 0 ("no measurement") rather than a wrong clamped value.
+void writeDepthPng(const std::string& path, const ImageF32& depth_m, double units_per_metre);
 // The frame's colour image as a PNG at `path` (atomic): its shared encoding (ExportFrame::color_png)
 // when there is one, else encoded here.
 void writeColorPng(const std::string& path, const ExportFrame& f);
-// A 0/1 mask as the 0/255 PNG image BOP stores.
-ImageGray8 mask255(const ImageGray8& mask01);
+// A mask as the 0/255 PNG image BOP stores (atomic), straight from its bits.
+void writeMaskPng(const std::string& path, const BitMask& mask);
 // "%06d"-style zero padding.
 std::string padded(int value, int digits);
 

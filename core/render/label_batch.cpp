@@ -42,7 +42,17 @@ LabelView LabelBatch::view(uint32_t f) const {
   return {w, h, s.labels.hostView().data() + f * npix, s.depth.hostView().data() + f * npix};
 }
 
-LabelFrame LabelBatch::frame(uint32_t f) const {
+uint32_t LabelBatch::maskWordsPerRow() const { return detail::wordsPerRow(slot_.image_w); }
+
+const uint32_t* LabelBatch::maskWords(uint32_t f) const {
+  const detail::LabelSlot& s = slot_;
+  VKL_CHECK(f < s.frames) << "label batch: frame " << f << " of " << s.frames;
+  if (!s.full || !s.with_masks) return nullptr;
+  const size_t mask_words = size_t(maskWordsPerRow()) * s.image_h;
+  return s.masks.hostView().data() + size_t(f) * s.items.size() * 2 * mask_words;
+}
+
+LabelFrame LabelBatch::frame(uint32_t f, bool mask_images) const {
   const detail::LabelSlot& s = slot_;
   const LabelView v = view(f);
   const size_t npix = size_t(v.width) * v.height;
@@ -73,7 +83,7 @@ LabelFrame LabelBatch::frame(uint32_t f) const {
     o.visib_fract = o.px_count_all ? double(o.px_count_visib) / o.px_count_all : 0.0;
     o.bbox_obj = toBox(st + VKL_LABEL_STAT_OBJ_BOX, int(s.margin_x), int(s.margin_y));
     o.bbox_visib = toBox(st + VKL_LABEL_STAT_VIS_BOX, 0, 0);
-    if (s.with_masks) {
+    if (s.with_masks && mask_images) {
       const uint32_t* words = s.masks.hostView().data() + slot * 2 * mask_words;
       unpackMask(words, v.width, v.height, o.mask);
       unpackMask(words + mask_words, v.width, v.height, o.mask_visib);

@@ -5,7 +5,10 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <future>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <set>
 
 #include "core/io/frame_source.h"
@@ -57,6 +60,7 @@ struct Digest {
 struct LoadedScene {
   ExportScene scene;
   std::unique_ptr<io::FrameSource> log;
+  io::LogOptions log_options;  // how `log` was opened, for the decoders' own copies (LogReaders)
   std::string trajectory_path;
   std::vector<int> pose_of_frame;  // index into scene.trajectory per log frame, -1: no pose
   int first_posed = 0, end_posed = 0;  // the frames from the first to the last with a pose
@@ -66,9 +70,8 @@ struct LoadedScene {
 LoadedScene load(const LabelJobOptions& o, const LabelJobObserver& observer) {
   LoadedScene L;
   const scene::Scene sc = scene::loadScene(o.scene);
-  io::LogOptions log_options;
-  if (!sc.files.camera.empty()) log_options.camera_file = sc.path(sc.files.camera);
-  L.log = io::openLog(sc.path(sc.files.log), log_options);
+  if (!sc.files.camera.empty()) L.log_options.camera_file = sc.path(sc.files.camera);
+  L.log = io::openLog(sc.path(sc.files.log), L.log_options);
   if (observer.camera) observer.camera(L.log->cameraOrigin());
   if (const std::string w = L.log->cameraWarning(); !w.empty() && observer.warning) observer.warning(w);
   VKL_CHECK(L.log->size() > 0) << L.log->path() << ": the log has no frames";
@@ -148,6 +151,7 @@ LoadedScene load(const LabelJobOptions& o, const LabelJobObserver& observer) {
 
   S.out_dir = o.out_dir.empty() ? (fs::path(sc.folder) / "labels").string() : fs::absolute(o.out_dir).string();
   S.formats = o.formats;
+  S.times = o.times;
   Digest d;
   d << "vklabel render 1" << o.visibility_delta_m << L.log->path() << std::to_string(L.log->size())
     << std::string(o.pixel_centre == PixelCentre::Half ? "half" : "integer");
@@ -193,6 +197,39 @@ std::pair<int, int> frameRange(const LabelJobOptions& o, const LoadedScene& L, c
                      ": rendering those");
   return {first, end};
 }
+
+// Frames decoded on the pool. A FrameSource is read by one thread at a time, so each read
+// borrows one of several copies of the log (opened as reads overlap, at most one per pool thread).
+class LogReaders {
+ public:
+  explicit LogReaders(const LoadedScene& L) : L_(L) {}
+
+  std::shared_ptr<const Frame> read(int index) {
+    std::unique_ptr<io::FrameSource> log;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!free_.empty()) {
+        log = std::move(free_.back());
+        free_.pop_back();
+      }
+    }
+    const exporters::StageTimer timer(L_.scene.times, exporters::ExportTimes::kDecode);
+    if (!log) log = io::openLog(L_.log->path(), L_.log_options);
+    auto f = std::make_shared<Frame>(log->read(size_t(index)));
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      free_.push_back(std::move(log));
+    }
+    VKL_CHECK(!f->color.empty()) << "frame " << index << " of " << L_.log->path()
+                                 << " has no colour image; the exports need RGB";
+    return f;
+  }
+
+ private:
+  const LoadedScene& L_;
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<io::FrameSource>> free_;
+};
 
 }  // namespace
 
@@ -250,40 +287,69 @@ LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, co
   summary.device = ctx.info().name;
   summary.frames_in_range = end - first;
   summary.skipped = summary.frames_in_range - int(todo.size());
-  util::ThreadPool jobs(o.jobs);  // after the renderer: destroyed first, so no job outlives its batch
+  LogReaders readers(L);
+  util::ThreadPool jobs(o.jobs);  // after the renderer and readers: destroyed first, so no job outlives them
   auto since = [](auto t) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count(); };
   const auto t_render = std::chrono::steady_clock::now();
   if (observer.start) observer.start({0, int(todo.size()), 0.0});
-  // The log is read in chunks of as many frames as the renderer keeps in flight; within a chunk
-  // the GPU renders ahead while each frame's job unpacks its labels and runs the exporters.
+  // The log is read in chunks of as many frames as the renderer keeps in flight. A chunk's frames
+  // decode on the pool while the GPU renders the chunk before and each rendered frame's job
+  // unpacks its labels and runs the exporters.
   const size_t chunk = size_t(config.batch) * config.in_flight;
+  using Decoded = std::vector<std::future<std::shared_ptr<const Frame>>>;
+  auto decode = [&](size_t start) {
+    Decoded out;
+    for (size_t j = start; j < std::min(start + chunk, todo.size()); ++j) {
+      auto promise = std::make_shared<std::promise<std::shared_ptr<const Frame>>>();
+      out.push_back(promise->get_future());
+      jobs.submit([&readers, promise, i = todo[j]] {
+        try {
+          promise->set_value(readers.read(i));
+        } catch (...) {
+          promise->set_exception(std::current_exception());
+        }
+      });
+    }
+    return out;
+  };
+  Decoded next = decode(0);
   for (size_t start = 0; start < todo.size(); start += chunk) {
-    const size_t count = std::min(chunk, todo.size() - start);
+    Decoded current = std::move(next);
     std::vector<std::shared_ptr<const Frame>> frames;
+    std::exception_ptr error;  // the first frame that cannot be read: the frames before it are written
+    for (auto& f : current) {
+      try {
+        frames.push_back(f.get());
+      } catch (...) {
+        error = std::current_exception();
+        break;
+      }
+    }
+    if (!error) next = decode(start + chunk);  // read ahead while this chunk renders
     std::vector<Eigen::Isometry3d> poses;
     std::vector<const ImageF32*> depth;
-    for (size_t j = 0; j < count; ++j) {
-      const int i = todo[start + j];
-      auto f = std::make_shared<Frame>(L.log->read(size_t(i)));
-      VKL_CHECK(!f->color.empty()) << "frame " << i << " of " << L.log->path()
-                                   << " has no colour image; the exports need RGB";
-      frames.push_back(f);
-      poses.push_back(S.trajectory.poses[size_t(L.pose_of_frame[size_t(i)])].T_world_camera);
-      depth.push_back(&f->depth);
+    for (size_t j = 0; j < frames.size(); ++j) {
+      poses.push_back(S.trajectory.poses[size_t(L.pose_of_frame[size_t(todo[start + j])])].T_world_camera);
+      depth.push_back(&frames[j]->depth);
     }
-    renderer.renderStream(poses, items, depth, with_masks, [&](std::shared_ptr<const LabelBatch> batch) {
-      const size_t first = batch->first(), n = batch->size();
-      queueExports(std::move(batch), [&](uint32_t f) {
-        ExportFrame ef;
-        ef.index = todo[start + first + f];
-        ef.timestamp = L.log->timestamp(size_t(ef.index));
-        ef.T_world_camera = poses[first + f];
-        ef.frame = frames[first + f];
-        return ef;
-      }, writers, jobs);
-      if (observer.progress) observer.progress({int(start + first + n), int(todo.size()), since(t_render)});
-    });
+    if (!frames.empty())
+      renderer.renderStream(poses, items, depth, with_masks, [&](std::shared_ptr<const LabelBatch> batch) {
+        const size_t first = batch->first(), n = batch->size();
+        queueExports(std::move(batch), [&](uint32_t f) {
+          ExportFrame ef;
+          ef.index = todo[start + first + f];
+          ef.timestamp = L.log->timestamp(size_t(ef.index));
+          ef.T_world_camera = poses[first + f];
+          ef.frame = frames[first + f];
+          return ef;
+        }, writers, jobs, o.times);
+        if (observer.progress) observer.progress({int(start + first + n), int(todo.size()), since(t_render)});
+      });
     summary.gpu_ms += renderer.lastGpuMs();
+    if (error) {
+      jobs.wait();  // the frames before the bad one are complete (and no job still uses the readers)
+      std::rethrow_exception(error);
+    }
   }
   jobs.wait();
   for (const auto& e : writers) e->finish();
@@ -293,12 +359,27 @@ LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, co
 }
 
 void queueExports(std::shared_ptr<const LabelBatch> batch, const std::function<ExportFrame(uint32_t)>& frame,
-                  const std::vector<std::unique_ptr<exporters::Exporter>>& writers, util::ThreadPool& jobs) {
+                  const std::vector<std::unique_ptr<exporters::Exporter>>& writers, util::ThreadPool& jobs,
+                  exporters::ExportTimes* times) {
+  bool with_masks = false;
+  for (const auto& e : writers) with_masks |= e->needsMasks();
   for (uint32_t f = 0; f < batch->size(); ++f)
-    jobs.submit([&writers, &jobs, batch, f, ef = frame(f)]() mutable {
-      ef.labels = std::make_shared<const LabelFrame>(batch->frame(f));
+    jobs.submit([&writers, &jobs, batch, f, with_masks, times, ef = frame(f)]() mutable {
+      std::optional<exporters::StageTimer> timer(std::in_place, times, exporters::ExportTimes::kUnpack);
+      ef.labels = std::make_shared<const LabelFrame>(batch->frame(f, false));
+      if (with_masks) {  // the packed masks are copied (a few % of the unpacked images' bytes)
+        auto masks = std::make_shared<exporters::FrameMasks>();
+        masks->width = ef.labels->class_ids.width;
+        masks->height = ef.labels->class_ids.height;
+        masks->words_per_row = batch->maskWordsPerRow();
+        const uint32_t* words = batch->maskWords(f);
+        VKL_CHECK(words) << "queueExports: the batch was rendered without masks but a format needs them";
+        masks->words.assign(words, words + ef.labels->objects.size() * 2 * masks->words_per_row * size_t(masks->height));
+        ef.masks = std::move(masks);
+      }
       ef.color_png = std::make_shared<const exporters::ColorPng>(ef.frame);
       batch.reset();  // the renderer may reuse the memory once every frame of the batch is unpacked
+      timer.reset();
       for (const auto& e : writers) e->writeFrame(ef, jobs);
     });
 }

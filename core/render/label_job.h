@@ -35,10 +35,11 @@ struct LabelJobOptions {
   int first_frame = -1;  // -1: the first frame with a pose
   int end_frame = -1;    // -1: after the last frame with a pose
   double visibility_delta_m = 0.015;  // BOP's delta (bop_toolkit calc_gt_info: 15 mm)
-  unsigned jobs = 0;    // PNG encode threads, 0 = one per hardware thread
+  unsigned jobs = 0;    // decode and PNG encode threads, 0 = one per hardware thread
   std::string out_dir;  // empty = SCENE/labels
   uint32_t batch = 8;   // frames per GPU submission (LabelRendererConfig::batch)
   PixelCentre pixel_centre = PixelCentre::Integer;  // the written cam_K stays the log's either way
+  exporters::ExportTimes* times = nullptr;  // when set, collects the CPU time by stage (decode, PNGs, writes)
 };
 
 // "A:B" (frames A..B-1), "A:" (A to the last frame with a pose: end_frame -1), ":B" (from 0), or
@@ -77,8 +78,10 @@ LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& optio
 // The job's step per rendered batch (LabelRenderer::renderStream), public so the render benchmark
 // feeds the writers the same way: one pool job per frame unpacks the frame's labels from the
 // batch, lets the batch's memory go, and runs every exporter on it (their writes run on that
-// job's thread). frame(f) gives frame f of the batch without labels or colour PNG.
+// job's thread). frame(f) gives frame f of the batch without labels, masks or colour PNG. The
+// masks stay packed (exporters::FrameMasks); `times` (may be null) gets the unpacking's CPU time.
 void queueExports(std::shared_ptr<const LabelBatch> batch, const std::function<exporters::ExportFrame(uint32_t)>& frame,
-                  const std::vector<std::unique_ptr<exporters::Exporter>>& writers, util::ThreadPool& jobs);
+                  const std::vector<std::unique_ptr<exporters::Exporter>>& writers, util::ThreadPool& jobs,
+                  exporters::ExportTimes* times = nullptr);
 
 }  // namespace vklabel::render

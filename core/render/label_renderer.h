@@ -116,8 +116,14 @@ class LabelBatch {
   size_t first() const;   // index of the batch's first frame among the render call's poses
   uint32_t size() const;  // frames
   LabelView view(uint32_t f) const;
-  // Frame f as owned images with its objects (statistics; masks when rendered with masks).
-  LabelFrame frame(uint32_t f) const;
+  // Frame f as owned images with its objects (statistics; mask images when rendered with masks
+  // and `mask_images`).
+  LabelFrame frame(uint32_t f, bool mask_images = true) const;
+  // Frame f's per-object masks as the GPU packed them, in place: per object (LabelFrame::objects
+  // order) the amodal then the visible mask, each maskWordsPerRow() words per image row, bit u % 32
+  // of a row's word u / 32 for pixel u. Null unless rendered with masks.
+  const uint32_t* maskWords(uint32_t f) const;
+  uint32_t maskWordsPerRow() const;
 
  private:
   const detail::LabelSlot& slot_;

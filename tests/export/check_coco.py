@@ -2,10 +2,11 @@
 """COCO output of `vklabel render` read with pycocotools (the reference decoder).
 
 Usage: check_coco.py VKLABEL DATA_DIR WORK_DIR. Generates a tiny synthetic scene with
-`vklabel synth`, exports it with `vklabel render --format bop,coco`, then checks that every
+`vklabel synth`, exports it with `vklabel render` (all formats), then checks that every
 annotation's RLE decodes (pycocotools) to exactly the BOP mask_visib PNG of that object, that
 area and bbox agree with the masks as bop_toolkit's calc_gt_coco.py computes them, and that
-every visible object has an annotation. Exit status 0 when all hold.
+every visible object has an annotation; and that the colour and depth PNGs open in PIL with the
+right modes, the two formats' depth images agreeing. Exit status 0 when all hold.
 """
 import json
 import os
@@ -38,7 +39,7 @@ def main():
     scene = os.path.join(work, "scene")
     run([vklabel] + device + ["synth", scene, "--models", models, "--objects", "003_cracker_box",
          "005_tomato_soup_can", "025_mug", "--frames", "4", "--width", "160", "--height", "120", "--seed", "5"])
-    run([vklabel] + device + ["render", scene, "--format", "bop,coco"])
+    run([vklabel] + device + ["render", scene])  # all three formats
 
     labels = os.path.join(scene, "labels")
     bop_scene = os.path.join(labels, "bop", "train", "000000")
@@ -82,9 +83,29 @@ def main():
         for gt_id, info in enumerate(infos):
             if info["px_count_visib"] > 0 and (int(im_id), gt_id) not in annotated:
                 failures.append("image %s gt %d is visible but has no annotation" % (im_id, gt_id))
+    # The photo encoder's PNGs (colour, sensor depth) open in PIL with the right modes, and the two
+    # formats' depth images agree (BOP in 0.1 mm, LabelFusion in mm).
+    pngs = 0
+    for im_id in gt_info:
+        i = int(im_id)
+        lf = os.path.join(labels, "labelfusion", "images", "%010d" % (i + 1))
+        rgb, rgb_lf = Image.open(os.path.join(bop_scene, "rgb", "%06d.png" % i)), Image.open(lf + "_rgb.png")
+        colour_labels = Image.open(lf + "_color_labels.png")
+        depth_bop = np.array(Image.open(os.path.join(bop_scene, "depth", "%06d.png" % i))).astype(np.int64)
+        depth_lf = np.array(Image.open(lf + "_depth.png")).astype(np.int64)
+        what = "image %d" % i
+        if rgb.mode != "RGB" or rgb_lf.mode != "RGB" or colour_labels.mode != "RGB":
+            failures.append("%s: colour PNG modes %s %s %s" % (what, rgb.mode, rgb_lf.mode, colour_labels.mode))
+        if not (np.array(rgb) == np.array(rgb_lf)).all() or rgb.size != (160, 120):
+            failures.append("%s: BOP and LabelFusion colour differ" % what)
+        if depth_bop.shape != (120, 160) or (depth_lf > 0).sum() == 0 or \
+                np.abs(depth_bop - 10 * depth_lf).max() > 5:
+            failures.append("%s: BOP depth (0.1 mm) and LabelFusion depth (mm) disagree" % what)
+        pngs += 5
     for f in failures:
         print("FAIL:", f)
-    print("%d annotations checked with pycocotools, %d failures" % (checked, len(failures)))
+    print("%d annotations checked with pycocotools, %d colour/depth PNGs with PIL, %d failures" %
+          (checked, pngs, len(failures)))
     return 1 if failures or checked == 0 else 0
 
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <random>
 #include <set>
 
 #include "core/export/exporter.h"
@@ -68,15 +69,69 @@ TEST(ExportFormats, ParsesFormats) {
   EXPECT_THROW(exporters::parseFormats(""), Error);
 }
 
+// An image's 0/1 pixels packed as the label rasteriser packs masks (exporters::BitMask).
+struct PackedMask {
+  explicit PackedMask(const ImageGray8& m)
+      : words(size_t((m.width + 31) / 32) * size_t(m.height), 0u),
+        mask{m.width, m.height, uint32_t((m.width + 31) / 32), nullptr} {
+    for (int v = 0; v < m.height; ++v)
+      for (int u = 0; u < m.width; ++u)
+        if (m.at(u, v)) words[size_t(v) * mask.words_per_row + size_t(u) / 32] |= 1u << (u % 32);
+    mask.words = words.data();
+  }
+  std::vector<uint32_t> words;
+  exporters::BitMask mask;
+};
+
+std::vector<uint32_t> rle(const ImageGray8& m) { return exporters::cocoRle(PackedMask(m).mask); }
+
+// bop_toolkit's binary_mask_to_rle, pixel by pixel in column-major order: the reference.
+std::vector<uint32_t> referenceRle(const ImageGray8& m) {
+  std::vector<uint32_t> counts;
+  bool current = false;
+  uint32_t run = 0;
+  for (int u = 0; u < m.width; ++u)
+    for (int v = 0; v < m.height; ++v) {
+      if ((m.at(u, v) != 0) != current) {
+        counts.push_back(run);
+        current = !current;
+        run = 0;
+      }
+      ++run;
+    }
+  counts.push_back(run);
+  return counts;
+}
+
 TEST(ExportFormats, CocoRleIsColumnMajorStartingWithZeros) {
   // 2 rows x 3 columns:  0 1 1 / 1 1 0  -> column-major 0 1 | 1 1 | 1 0
   ImageGray8 m(3, 2, 0);
   m.at(1, 0) = m.at(2, 0) = m.at(0, 1) = m.at(1, 1) = 1;
-  EXPECT_EQ(exporters::cocoRle(m), (std::vector<uint32_t>{1, 4, 1}));
+  EXPECT_EQ(rle(m), (std::vector<uint32_t>{1, 4, 1}));
   m.at(0, 0) = 1;  // starts with a set pixel: a leading zero-length run
-  EXPECT_EQ(exporters::cocoRle(m), (std::vector<uint32_t>{0, 5, 1}));
-  EXPECT_EQ(exporters::cocoRle(ImageGray8(3, 2, 0)), (std::vector<uint32_t>{6}));
-  EXPECT_EQ(exporters::cocoRle(ImageGray8(3, 2, 1)), (std::vector<uint32_t>{0, 6}));
+  EXPECT_EQ(rle(m), (std::vector<uint32_t>{0, 5, 1}));
+  EXPECT_EQ(rle(ImageGray8(3, 2, 0)), (std::vector<uint32_t>{6}));
+  EXPECT_EQ(rle(ImageGray8(3, 2, 1)), (std::vector<uint32_t>{0, 6}));
+}
+
+// The RLE reads only the mask's bounding box from the bits: on random blobs, boxes touching each
+// border, single pixels and widths that are not a multiple of 32 it equals the per-pixel reference.
+TEST(ExportFormats, CocoRleFromBitsMatchesThePerPixelReference) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int w = 1 + int(rng() % 70), h = 1 + int(rng() % 40);
+    ImageGray8 m(w, h, 0);
+    const int x0 = int(rng() % uint32_t(w)), y0 = int(rng() % uint32_t(h));
+    const int x1 = x0 + int(rng() % uint32_t(w - x0)), y1 = y0 + int(rng() % uint32_t(h - y0));
+    const int density = int(rng() % 4);  // 0: one pixel; else a blob with holes
+    if (density == 0) m.at(x0, y0) = 1;
+    for (int v = y0; density && v <= y1; ++v)
+      for (int u = x0; u <= x1; ++u) m.at(u, v) = uint8_t(int(rng() % 4) < density);
+    ASSERT_EQ(rle(m), referenceRle(m)) << "trial " << trial << ": " << w << "x" << h;
+    uint32_t total = 0;
+    for (uint32_t c : rle(m)) total += c;
+    EXPECT_EQ(total, uint32_t(w * h));
+  }
 }
 
 TEST_F(LabelSceneTest, LabelFusionFilesAndPosesAreTheGroundTruth) {

@@ -415,6 +415,49 @@ TEST_F(LabelRendererTest, StreamedBatchesMatchRenderAndRecycleTheirMemory) {
   EXPECT_EQ(again.back().instance_ids.data, expected.back().instance_ids.data);
 }
 
+// The packed masks the exporters read (LabelBatch::maskWords, no images) are bit for bit the mask
+// images of LabelBatch::frame, and frame(f, false) has the same statistics without the images.
+TEST_F(LabelRendererTest, PackedMasksAreTheMaskImagesBits) {
+  Scene s;
+  const Intrinsics K = camera();
+  render::LabelRenderer r(ctx(), {.intrinsics = K, .batch = 3, .in_flight = 1});
+  for (const Mesh* m : s.meshes) r.addMesh(*m);
+  std::vector<Eigen::Isometry3d> poses;
+  for (int i = 0; i < 3; ++i) poses.push_back(s.T_world_camera * pose(0.02 * i, 0.01, -0.02 * i, 0, 0.03 * i, 0));
+  size_t set_bits = 0;
+  r.renderStream(poses, s.items, {}, true, [&](std::shared_ptr<const render::LabelBatch> batch) {
+    const uint32_t wpr = batch->maskWordsPerRow();
+    ASSERT_EQ(wpr, uint32_t((K.width + 31) / 32));
+    for (uint32_t f = 0; f < batch->size(); ++f) {
+      const LabelFrame full = batch->frame(f), bare = batch->frame(f, false);
+      const uint32_t* words = batch->maskWords(f);
+      ASSERT_NE(words, nullptr);
+      ASSERT_EQ(bare.objects.size(), full.objects.size());
+      for (size_t k = 0; k < full.objects.size(); ++k) {
+        EXPECT_TRUE(bare.objects[k].mask.data.empty() && bare.objects[k].mask_visib.data.empty());
+        EXPECT_EQ(bare.objects[k].px_count_all, full.objects[k].px_count_all);
+        EXPECT_EQ(bare.objects[k].bbox_visib, full.objects[k].bbox_visib);
+        for (int plane = 0; plane < 2; ++plane) {
+          const ImageGray8& image = plane ? full.objects[k].mask_visib : full.objects[k].mask;
+          const uint32_t* bits = words + (2 * k + size_t(plane)) * wpr * size_t(K.height);
+          for (int v = 0; v < K.height; ++v)
+            for (int u = 0; u < int(wpr * 32); ++u) {
+              const bool bit = bits[size_t(v) * wpr + size_t(u) / 32] >> (u % 32) & 1u;
+              set_bits += bit;
+              // Bits past the row's last pixel stay clear (the exporters' boxes rely on it).
+              ASSERT_EQ(bit, u < K.width && image.at(u, v) != 0) << "frame " << f << " object " << k << " plane " << plane;
+            }
+        }
+      }
+    }
+  });
+  EXPECT_GT(set_bits, 1000u);
+  // Without masks there are no words to read.
+  r.renderStream(poses, s.items, {}, false, [&](std::shared_ptr<const render::LabelBatch> batch) {
+    EXPECT_EQ(batch->maskWords(0), nullptr);
+  });
+}
+
 // The labels + depth mode's atlas (several frames per pass, each in its own rows) gives what one
 // frame per pass gives, also for a last pass with fewer frames; only subpixel snapping at the
 // offset rows may flip a few edge pixels.

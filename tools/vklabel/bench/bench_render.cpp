@@ -21,7 +21,6 @@
 #include <nlohmann/json.hpp>
 
 #include "core/export/exporter.h"
-#include "core/export/label_colors.h"
 #include "core/io/files.h"
 #include "core/io/image_io.h"
 #include "core/mesh/object_library.h"
@@ -51,6 +50,9 @@ struct RenderBenchOptions {
   unsigned in_flight = 3;
   unsigned jobs = 0;
   std::string export_poses;
+  // The full export's colour image (every frame the same, resampled to the bench's size): a camera
+  // photo, since PNG time depends on content.
+  std::string color = "../shared/data/7scenes-redkitchen-seq01/frame-000000.color.jpg";
   std::string pyrender_python;  // empty: no peer
   std::string pyrender_script = "tools/bench_pyrender.py";
   uint32_t seed = 1;
@@ -160,8 +162,8 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
 
   // Frames/s (wall clock) and GPU ms/frame (timestamps) of rendering every frame once. Full: the
   // BOP mode (labels, depth, per-object amodal and visible masks, BOP statistics on the enlarged
-  // canvas), each frame unpacked into owned images on the pool as `vklabel render` does, then
-  // dropped. Otherwise what pyrender produces: labels and depth of the nearest object, in host
+  // canvas), each frame's labels unpacked and its packed masks copied on the pool as `vklabel
+  // render` does (render::queueExports), then dropped. Otherwise what pyrender produces: labels and depth of the nearest object, in host
   // memory (renderStream's batches, read in place). The median of `passes` runs over all poses.
   auto measure = [&](uint32_t batch, bool full, int passes, render::LabelRaster raster = render::LabelRaster::Auto) {
     std::vector<render::RenderItem> items;
@@ -174,7 +176,12 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
       const auto t0 = Clock::now();
       r->renderStream(poses, items, full ? sensorSlice(0, poses.size()) : std::vector<const ImageF32*>{}, full,
                       [&](std::shared_ptr<const render::LabelBatch> b) {
-                        for (uint32_t f = 0; full && f < b->size(); ++f) unpack.submit([b, f] { b->frame(f); });
+                        const size_t mask_words = items.size() * 2 * b->maskWordsPerRow() * size_t(K.height);
+                        for (uint32_t f = 0; full && f < b->size(); ++f)
+                          unpack.submit([b, f, mask_words] {
+                            b->frame(f, false);
+                            const std::vector<uint32_t> masks(b->maskWords(f), b->maskWords(f) + mask_words);
+                          });
                       });
       unpack.wait();
       std::array<double, 4> stages = r->lastGpuStagesMs();
@@ -323,8 +330,18 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
     scene.classes.push_back({ob.class_id, ob.object, ob.object, ob.mesh_path, meshes[k]});
   }
   std::sort(scene.classes.begin(), scene.classes.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
-  // One colour stand-in for every frame (frame 0's label colours), made before the clock starts.
-  auto color = std::make_shared<const ImageRgb8>(exporters::colorLabels(r_full->renderOne(poses[0], items_full).instance_ids));
+  // One colour photo for every frame, read and resampled (nearest pixel) before the clock starts.
+  auto color = std::make_shared<ImageRgb8>(o.width, o.height);
+  {
+    const ImageRgb8 photo = io::readColorImage(o.color);
+    for (int v = 0; v < o.height; ++v)
+      for (int u = 0; u < o.width; ++u)
+        for (int c = 0; c < 3; ++c)
+          color->data[(size_t(v) * size_t(o.width) + size_t(u)) * 3 + size_t(c)] =
+              photo.data[(size_t(v * photo.height / o.height) * size_t(photo.width) + size_t(u * photo.width / o.width)) * 3 + size_t(c)];
+  }
+  exporters::ExportTimes times;
+  scene.times = &times;
   double fps = 0.0;
   try {
     auto writers = exporters::makeExporters(scene);
@@ -343,7 +360,7 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
                              frame->color = *color;
                              ef.frame = frame;
                              return ef;
-                           }, writers, jobs);
+                           }, writers, jobs, &times);
                          });
     jobs.wait();
     for (auto& w : writers) w->finish();
@@ -356,6 +373,16 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   std::printf("written, full export (LabelFusion + BOP + COCO exporters, every file of `vklabel render`; %u "
               "threads, batch %u):\n  %8.1f frames/s\n",
               jobs.threads(), write_batch, fps);
+  double export_ms = 0.0;
+  std::printf("  pool, CPU ms/frame (thread CPU time summed over threads):");
+  for (int st = exporters::ExportTimes::kUnpack; st < exporters::ExportTimes::kStages; ++st) {
+    const double ms = double(times.ns[size_t(st)]) * 1e-6 / n;
+    export_ms += ms;
+    std::printf("%s %s %.3f", st == exporters::ExportTimes::kUnpack ? "" : ",",
+                exporters::ExportTimes::name(exporters::ExportTimes::Stage(st)), ms);
+  }
+  std::printf("; total %.3f (%u threads allow %.0f frames/s)\n", export_ms, jobs.threads(),
+              export_ms > 0 ? jobs.threads() / export_ms * 1e3 : 0.0);
   std::printf("load average after: %s\n", loadAverage().c_str());
 }
 
@@ -379,6 +406,7 @@ void registerBenchRender(CLI::App& bench, const GlobalOptions& global) {
       ->check(CLI::Range(1, 16));
   c->add_option("--jobs", o->jobs, "PNG encoding threads (default: hardware threads)")->check(CLI::Range(1, 256));
   c->add_option("--export-poses", o->export_poses, "Write the scene as JSON for tools/bench_pyrender.py");
+  c->add_option("--color", o->color, "Colour image (JPEG/PNG) every frame of the full export writes");
   c->add_option("--seed", o->seed, "Layout seed (as vklabel synth --seed)");
   c->add_option("--pyrender", o->pyrender_python,
                 "Python with pyrender: also runs tools/bench_pyrender.py on the same poses in this run (the peer)");
