@@ -1,8 +1,11 @@
 #include "core/export/output.h"
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -150,10 +153,29 @@ void writeDepthPng(const std::string& path, const ImageF32& depth_m, double unit
 
 void writeMaskPng(const std::string& path, const BitMask& mask) {
   const StageTimer timer(nullptr, ExportTimes::kMaskPng);
-  thread_local std::vector<uint8_t> png;
+  // 8 bits to 8 bytes of 0/255 in one step; a zero word (most of a mask) is one store.
+  static const std::array<uint64_t, 256> kBytes = [] {
+    std::array<uint64_t, 256> t{};
+    for (int b = 0; b < 256; ++b)
+      for (int i = 0; i < 8; ++i)
+        if (b >> i & 1) t[size_t(b)] |= uint64_t(0xff) << (8 * i);  // little-endian: pixel i is byte i
+    return t;
+  }();
+  static_assert(std::endian::native == std::endian::little);
+  thread_local std::vector<uint8_t> png, row_bytes;
+  row_bytes.resize(size_t(mask.words_per_row) * 32);
   io::encodePngGray8(mask.width, mask.height, io::PngContent::Runs, [&](int y, uint8_t* row) {
     const uint32_t* words = mask.row(y);
-    for (int x = 0; x < mask.width; ++x) row[x] = words[x / 32] >> (x % 32) & 1u ? 255 : 0;
+    uint8_t* out = row_bytes.data();
+    for (uint32_t k = 0; k < mask.words_per_row; ++k, out += 32) {
+      const uint32_t w = words[k];
+      if (!w) {
+        std::memset(out, 0, 32);
+        continue;
+      }
+      for (int b = 0; b < 4; ++b) std::memcpy(out + 8 * b, &kBytes[w >> (8 * b) & 0xffu], 8);
+    }
+    std::memcpy(row, row_bytes.data(), size_t(mask.width));
   }, png);
   writeBytes(path, png);
 }

@@ -2,6 +2,8 @@
 // fail before anything is written.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "core/export/exporter.h"
 #include "core/io/camera_file.h"
 #include "core/render/label_job.h"
@@ -82,6 +84,32 @@ TEST_F(LabelSceneTest, ResumeWritesExactlyTheMissingFrames) {
   // Other inputs (here the visibility delta) invalidate every frame.
   o.visibility_delta_m = 0.03;
   EXPECT_EQ(render::runLabelJob(ctx(), o).rendered, kFrames);
+}
+
+// The log is decoded on the pool ahead of the GPU: a frame that cannot be read stops the run with
+// its file named, after every frame before it is written (so a re-run resumes there).
+TEST_F(LabelSceneTest, UnreadableFrameStopsAfterTheFramesBeforeIt) {
+  const fs::path dir = test::freshOutputDir("export-bad-frame");
+  fs::copy(scene_, dir / "scene", fs::copy_options::recursive);
+  std::ofstream(dir / "scene" / "log" / "rgb" / "000003.png", std::ios::binary | std::ios::trunc) << "not a PNG";
+  render::LabelJobOptions o;
+  o.scene = (dir / "scene").string();
+  o.out_dir = (dir / "out").string();
+  o.jobs = 2;
+  try {
+    render::runLabelJob(ctx(), o);
+    ADD_FAILURE() << "no error for a corrupt colour image";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("000003.png"), std::string::npos) << e.what();
+  }
+  for (int i = 0; i < kFrames; ++i) {
+    const std::string im = std::string(5, '0') + std::to_string(i);
+    for (const fs::path& f : {dir / "out" / "bop" / "train" / "000000" / "rgb" / (im + ".png"),
+                              dir / "out" / "bop" / ".frames" / (im + ".json"),
+                              dir / "out" / "coco" / ".frames" / (im + ".json"),
+                              dir / "out" / "labelfusion" / "images" / ("000000000" + std::to_string(i + 1) + "_poses.yaml")})
+      EXPECT_EQ(fs::exists(f), i < 3) << f;
+  }
 }
 
 TEST_F(LabelSceneTest, FrameRangeAndSingleFormats) {
