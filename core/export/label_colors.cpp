@@ -29,15 +29,21 @@ ImageRgb8 colorLabels(const ImageU16& ids, const ImageRgb8* rgb) {
       << "colorLabels: camera image " << rgb->width << "x" << rgb->height << " vs labels " << ids.width << "x"
       << ids.height;
   ImageRgb8 out(ids.width, ids.height);
-  for (int v = 0; v < ids.height; ++v)
-    for (int u = 0; u < ids.width; ++u) {
-      const uint16_t id = ids.at(u, v);
-      const auto c = labelColor(id);
+  // Ids come in runs: a pixel's colour is computed only where the id changes.
+  uint16_t last = 0;
+  std::array<uint8_t, 3> c = labelColor(0);
+  for (int v = 0; v < ids.height; ++v) {
+    const uint16_t* id = ids.row(v);
+    const uint8_t* base = rgb ? rgb->row(v) : nullptr;
+    uint8_t* dst = out.row(v);
+    for (int u = 0; u < ids.width; ++u, dst += 3) {
+      if (id[u] != last) last = id[u], c = labelColor(last);
       for (int ch = 0; ch < 3; ++ch) {
-        const int base = rgb ? rgb->at(u, v, ch) : 0;
-        out.at(u, v, ch) = id == 0 ? uint8_t(base) : uint8_t(rgb ? (base + c[ch] + 1) / 2 : c[ch]);
+        const int b = base ? base[3 * u + ch] : 0;
+        dst[ch] = id[u] == 0 ? uint8_t(b) : uint8_t(base ? (b + c[size_t(ch)] + 1) / 2 : c[size_t(ch)]);
       }
     }
+  }
   return out;
 }
 
