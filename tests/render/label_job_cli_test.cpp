@@ -48,7 +48,11 @@ TEST(RenderCli, ExportsResumesAndRejectsBadInput) {
   EXPECT_FALSE(fs::exists(labels / "labelfusion" / "images" / "0000000004_labels.png"));
   EXPECT_FALSE(fs::exists(labels / "coco"));
   // Resume: the whole log now; the first three frames are already there.
-  out = run(render + " --format bop,labelfusion", &rc);
+  out = run(render + " --format bop,labelfusion --times", &rc);
+  // --times: the CPU time by stage of the frame this run wrote, decode to file writes.
+  EXPECT_NE(out.find("CPU ms/frame (thread CPU time summed over threads): decode log "), std::string::npos) << out;
+  EXPECT_NE(out.find("mask PNGs "), std::string::npos) << out;
+  EXPECT_NE(out.find("file writes "), std::string::npos) << out;
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("wrote 1 frames"), std::string::npos) << out;
   EXPECT_NE(out.find("(3 of 4 already complete)"), std::string::npos) << out;
