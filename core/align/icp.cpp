@@ -1,6 +1,7 @@
 #include "core/align/icp.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 
 #include "core/align/detail/helpers.h"
@@ -43,12 +44,43 @@ Eigen::Matrix3d expSO3(const Eigen::Vector3d& w) {
   return Eigen::AngleAxisd(th, w / th).toRotationMatrix();
 }
 
+// Gain and offset mapping model luminance to scene luminance, least squares over the matched points
+// (lighting and camera response differ from the texture's); identity when they are too few or the
+// matched model surface is uniform (the colour term then has no edge to use anyway).
+struct Gain {
+  double a = 1.0, b = 0.0;
+};
+Gain fitGain(const std::vector<int64_t>& match, const std::vector<uint32_t>& sel,
+             const std::vector<Eigen::Vector3f>& colors, const ModelCloud& model) {
+  double n = 0, sm = 0, ss = 0, smm = 0, sms = 0;
+  for (size_t k = 0; k < sel.size(); ++k) {
+    if (match[k] < 0) continue;
+    const double m = model.luminance[size_t(match[k])], c = luminance(colors[sel[k]]);
+    n += 1, sm += m, ss += c, smm += m * m, sms += m * c;
+  }
+  Gain g;
+  if (n < 20) return g;
+  const double var = smm / n - (sm / n) * (sm / n);
+  if (var < 1e-4) return g;  // standard deviation below 1 %
+  g.a = std::clamp((sms / n - (sm / n) * (ss / n)) / var, 0.2, 5.0);
+  g.b = ss / n - g.a * sm / n;
+  return g;
+}
+
 }  // namespace
 
 IcpResult icp(const std::vector<Eigen::Vector3f>& scene_points, const ModelCloud& model,
               const Eigen::Isometry3d& T_world_object, const IcpOptions& o) {
+  return icp(scene_points, {}, model, T_world_object, o);
+}
+
+IcpResult icp(const std::vector<Eigen::Vector3f>& scene_points, const std::vector<Eigen::Vector3f>& scene_colors,
+              const ModelCloud& model, const Eigen::Isometry3d& T_world_object, const IcpOptions& o) {
   VKL_CHECK(scene_points.size() >= 6) << "ICP: needs at least 6 scene points, got " << scene_points.size();
   VKL_CHECK(!o.max_distances_m.empty()) << "ICP: no correspondence distances given";
+  VKL_CHECK(scene_colors.empty() || scene_colors.size() == scene_points.size())
+      << "ICP: " << scene_colors.size() << " colours for " << scene_points.size() << " points";
+  const bool colour = o.color_weight_m > 0 && !scene_colors.empty() && !model.luminance_gradients.empty();
   IcpResult res;
   // The unknown is T_object_world: scene points move into the model frame, where the KD-tree is.
   Eigen::Isometry3d T_ow = T_world_object.inverse();
@@ -56,20 +88,26 @@ IcpResult icp(const std::vector<Eigen::Vector3f>& scene_points, const ModelCloud
     const double dmax = o.max_distances_m[level];
     VKL_CHECK(dmax > 0) << "ICP: correspondence distances must be positive";
     const double c = o.kernel_fraction * dmax;
+    // The linear colour model holds within a few mm of the match: only the finest level uses it.
+    const bool colour_level = colour && level + 1 == o.max_distances_m.size();
     const std::vector<uint32_t> sel = detail::randomSubset(scene_points.size(), o.max_points, o.seed + uint32_t(level));
     const int workers = detail::workerCount(o.threads, sel.size(), 1000);
     std::vector<Normal6> part(static_cast<size_t>(workers));
+    std::vector<int64_t> match(sel.size());
     bool converged = false;
     for (int it = 0; it < o.max_iterations; ++it) {
       const Eigen::Isometry3f Tf = T_ow.cast<float>();
+      detail::parallelChunks(sel.size(), workers, [&](size_t b, size_t e, int) {
+        for (size_t k = b; k < e; ++k) match[k] = model.index.nearest(Tf * scene_points[sel[k]], float(dmax));
+      });
+      const Gain gain = colour_level ? fitGain(match, sel, scene_colors, model) : Gain{};
       detail::parallelChunks(sel.size(), workers, [&](size_t b, size_t e, int w) {
         Normal6 acc;
         for (size_t k = b; k < e; ++k) {
-          const Eigen::Vector3f q = Tf * scene_points[sel[k]];
-          const int64_t j = model.index.nearest(q, float(dmax));
-          if (j < 0) continue;
-          const SurfacePoint& m = model.samples[size_t(j)];
-          const Eigen::Vector3d qd = q.cast<double>(), nd = m.normal.cast<double>();
+          if (match[k] < 0) continue;
+          const size_t j = size_t(match[k]);
+          const SurfacePoint& m = model.samples[j];
+          const Eigen::Vector3d qd = (Tf * scene_points[sel[k]]).cast<double>(), nd = m.normal.cast<double>();
           const double r = nd.dot(qd - m.position.cast<double>());
           const double wgt = robustWeight(o.kernel, r, c);
           if (wgt <= 0) continue;
@@ -79,6 +117,19 @@ IcpResult icp(const std::vector<Eigen::Vector3f>& scene_points, const ModelCloud
           acc.g += wgt * r * J;
           acc.sq += r * r;
           ++acc.n;
+          if (!colour_level) continue;
+          // Luminance of the model's colour plane at the point (the gradient lies in the tangent
+          // plane, so the normal offset does not change it), against the scene's.
+          const Eigen::Vector3d dL = model.luminance_gradients[j].cast<double>();
+          const double rc =
+              o.color_weight_m * (gain.a * (model.luminance[j] + dL.dot(qd - m.position.cast<double>())) + gain.b -
+                                  luminance(scene_colors[sel[k]]));
+          const double wc = robustWeight(o.kernel, rc, c);
+          if (wc <= 0) continue;
+          J << qd.cross(dL), dL;
+          J *= o.color_weight_m * gain.a;
+          acc.H.selfadjointView<Eigen::Upper>().rankUpdate(J, wc);
+          acc.g += wc * rc * J;
         }
         part[size_t(w)] = acc;
       });

@@ -25,6 +25,12 @@ struct IcpOptions {
   // A level stops when one step rotates less than this and moves less than that.
   double converged_rotation_rad = 1e-4;   // 0.006 degrees
   double converged_translation_m = 1e-5;  // 0.01 mm
+  // Coloured ICP (Park et al., ICCV 2017) on the finest level, where scene colours are given and
+  // the model has them: each matched point adds the luminance residual against the model's linear
+  // colour model at its match, times this weight (metres per unit of luminance), with the gain and
+  // offset between model and scene luminance fitted each iteration. It pins what the shape leaves
+  // free (a box face slides along itself) by the texture's edges. 0 = geometry only.
+  double color_weight_m = 0.005;
   uint32_t seed = 1;
   int threads = 0;  // 0 = all cores (a second one from 2000 sampled points up)
 };
@@ -41,5 +47,9 @@ struct IcpResult {
 // Throws when there are fewer than 6 points.
 IcpResult icp(const std::vector<Eigen::Vector3f>& scene_points, const ModelCloud& model,
               const Eigen::Isometry3d& T_world_object, const IcpOptions& options = {});
+// The same with the scene points' colours (RGB in [0, 1], one per point; empty = none) for the
+// colour term (IcpOptions::color_weight_m).
+IcpResult icp(const std::vector<Eigen::Vector3f>& scene_points, const std::vector<Eigen::Vector3f>& scene_colors,
+              const ModelCloud& model, const Eigen::Isometry3d& T_world_object, const IcpOptions& options = {});
 
 }  // namespace vklabel::align

@@ -69,7 +69,34 @@ std::vector<Eigen::Vector3f> sampleColors(const Mesh& mesh, const std::vector<Su
   return out;
 }
 
+// Least-squares luminance gradient of each sample in its tangent plane, from its nearest samples
+// (about a 5 mm patch at the default 2 mm spacing: the texture's edges, not its texel noise).
+void luminanceGradients(ModelCloud& m) {
+  m.luminance.reserve(m.colors.size());
+  for (const Eigen::Vector3f& c : m.colors) m.luminance.push_back(luminance(c));
+  m.luminance_gradients.assign(m.samples.size(), Eigen::Vector3f::Zero());
+  std::vector<uint32_t> near;
+  for (size_t i = 0; i < m.samples.size(); ++i) {
+    const Eigen::Vector3f n = m.samples[i].normal, p = m.samples[i].position;
+    const Eigen::Vector3f t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+    m.index.nearestK(p, 12, &near);
+    Eigen::Matrix2f A = Eigen::Matrix2f::Identity() * 1e-9f;
+    Eigen::Vector2f b = Eigen::Vector2f::Zero();
+    for (uint32_t j : near) {
+      const Eigen::Vector3f d = m.samples[j].position - p;
+      if (std::abs(d.dot(n)) > 0.5f * d.norm()) continue;  // across an edge of the shape
+      const Eigen::Vector2f x(d.dot(t1), d.dot(t2));
+      A += x * x.transpose();
+      b += x * (m.luminance[j] - m.luminance[i]);
+    }
+    const Eigen::Vector2f g = A.ldlt().solve(b);
+    m.luminance_gradients[i] = g.x() * t1 + g.y() * t2;
+  }
+}
+
 }  // namespace
+
+float luminance(const Eigen::Vector3f& rgb) { return 0.299f * rgb.x() + 0.587f * rgb.y() + 0.114f * rgb.z(); }
 
 ModelCloud makeModelCloud(const Mesh& mesh, double spacing_m, uint32_t seed) {
   ModelCloud m;
@@ -88,6 +115,7 @@ ModelCloud makeModelCloud(const Mesh& mesh, double spacing_m, uint32_t seed) {
   for (const Eigen::Vector3f& p : pts) m.radius = std::max(m.radius, (p.cast<double>() - m.centroid).norm());
   m.index = PointIndex(std::move(pts));
   m.colors = sampleColors(mesh, m.samples);
+  if (!m.colors.empty()) luminanceGradients(m);
   return m;
 }
 

@@ -18,6 +18,11 @@ struct ModelCloud {
   // Surface colour at each sample (RGB in [0, 1]) from the texture or the vertex colours; empty
   // when the mesh has neither.
   std::vector<Eigen::Vector3f> colors;
+  // Per sample, when there are colours: the luminance (Rec. 601) and its gradient along the
+  // surface (per metre, in the sample's tangent plane), the linear colour model of coloured ICP
+  // (Park et al., ICCV 2017) that lets colour edges pin directions the shape leaves free.
+  std::vector<float> luminance;
+  std::vector<Eigen::Vector3f> luminance_gradients;
   PointIndex index;                                    // over the sample positions
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of the surface (area-weighted)
   double radius = 0.0;                                 // largest distance of a sample from the centroid
@@ -26,6 +31,9 @@ struct ModelCloud {
   // them are one answer to the aligner. Empty from makeModelCloud, set by makeObjectModel.
   ObjectSymmetries symmetries;
 };
+
+// Rec. 601 luma of an RGB colour in [0, 1].
+float luminance(const Eigen::Vector3f& rgb);
 
 // Default 2 mm: a few 10k points for a YCB object, and point-to-plane residuals against the
 // samples' exact triangle normals are then independent of the spacing.

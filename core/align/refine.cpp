@@ -21,16 +21,18 @@ PoseFit refinePose(const AlignTarget& target, const ModelCloud& model, const Eig
                    const RefineOptions& o, const SceneVisibility* visibility) {
   PoseFit fit;
   fit.T_world_object = T_rough;
-  std::vector<Eigen::Vector3f> crop;
+  std::vector<Eigen::Vector3f> crop, crop_colors;
   for (int round = 0; round < std::max(1, o.max_rounds); ++round) {
-    crop = gather(target.points, cropNearModel(target.points, model, fit.T_world_object, o.crop));
+    const std::vector<uint32_t> idx = cropNearModel(target.points, model, fit.T_world_object, o.crop);
+    crop = gather(target.points, idx);
+    crop_colors = target.colors.empty() ? std::vector<Eigen::Vector3f>{} : gather(target.colors, idx);
     VKL_CHECK(crop.size() >= 6) << "align: only " << crop.size() << " scene points within " << o.crop.distance_m * 1000
                                 << " mm of the placed '" << model.name
                                 << "': the rough pose is too far off, or the object is not in the scene cloud";
     IcpOptions icp_options = o.icp;
     if (round > 0 && !icp_options.max_distances_m.empty())
       icp_options.max_distances_m.assign(1, icp_options.max_distances_m.back());
-    const IcpResult r = icp(crop, model, fit.T_world_object, icp_options);
+    const IcpResult r = icp(crop, crop_colors, model, fit.T_world_object, icp_options);
     const Eigen::Isometry3d delta = fit.T_world_object.inverse() * r.T_world_object;
     fit.T_world_object = r.T_world_object;
     fit.icp_iterations += r.iterations;

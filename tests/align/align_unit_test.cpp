@@ -142,6 +142,53 @@ TEST(Icp, RecoversAKnownPoseWithEveryKernel) {
   expectError([&] { align::icp({Eigen::Vector3f::Zero()}, model, start); }, "at least 6 scene points");
 }
 
+// A printed flat face seen away from its edges: the depth leaves the slide along it free, the print
+// (coloured ICP, with a different gain and offset than the model's colours) pins it.
+TEST(Icp, ColourPinsTheSlideAlongAFlatFace) {
+  const auto print = [](float x, float y) {
+    return 0.5f + 0.35f * std::sin(2.0f * float(M_PI) * x / 0.03f) * std::cos(2.0f * float(M_PI) * y / 0.025f);
+  };
+  Mesh mesh;  // 8 x 8 cm in z = 0, 1 mm grid, vertex colours
+  const int n = 81;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const float x = -0.04f + 0.001f * float(i), y = -0.04f + 0.001f * float(j);
+      mesh.positions.emplace_back(x, y, 0.0f);
+      mesh.colors.push_back(Eigen::Vector3f::Constant(print(x, y)));
+    }
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const int a = j * n + i;
+      mesh.triangles.emplace_back(a, a + 1, a + n + 1);
+      mesh.triangles.emplace_back(a, a + n + 1, a + n);
+    }
+  const align::ModelCloud model = align::makeModelCloud(mesh);
+  ASSERT_EQ(model.luminance_gradients.size(), model.samples.size());
+  const Eigen::Isometry3d T = pose(0.1, -0.2, 0.8, 0.6, {0.2, 1, -0.4});
+  std::mt19937 rng(8);
+  std::normal_distribution<float> noise(0.0f, 0.001f);
+  std::vector<Eigen::Vector3f> points, colors;
+  for (const SurfacePoint& s : mesh::sampleSurface(mesh, 0.0015, 9)) {
+    if (s.position.head<2>().cwiseAbs().maxCoeff() > 0.025f) continue;  // 1.5 cm from every edge
+    points.push_back(T.cast<float>() * s.position + noise(rng) * (T.linear().cast<float>() * Eigen::Vector3f::UnitZ()));
+    colors.push_back(Eigen::Vector3f::Constant(0.8f * print(s.position.x(), s.position.y()) + 0.05f));
+  }
+  const Eigen::Isometry3d start = T * pose(0.005, -0.003, 0.0, 0.0, {0, 0, 1});
+  align::IcpOptions geometry;
+  geometry.color_weight_m = 0.0;
+  const double slid = (align::icp(points, colors, model, start, geometry).T_world_object.translation() -
+                       T.translation()).norm();
+  const align::IcpResult coloured = align::icp(points, colors, model, start);
+  const double pinned = (coloured.T_world_object.translation() - T.translation()).norm();
+  std::printf("flat printed face started 5.8 mm off along it: geometry only %.2f mm, coloured ICP %.2f mm off\n",
+              slid * 1000, pinned * 1000);
+  EXPECT_GT(slid, 0.004) << "the slide should be free for the depth (else this tests nothing)";
+  EXPECT_LT(pinned, 0.0005);
+  EXPECT_LT(angleDeg(coloured.T_world_object, T), 0.5);
+  // Without scene colours the term is off: the same result as geometry only.
+  EXPECT_NEAR((align::icp(points, model, start).T_world_object.translation() - T.translation()).norm(), slid, 1e-9);
+}
+
 TEST(Icp, TukeyIgnoresOutliersThatPullLeastSquares) {
   const Mesh mesh = test::makeBox({0.12f, 0.08f, 0.05f});
   const align::ModelCloud model = align::makeModelCloud(mesh);

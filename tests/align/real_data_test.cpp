@@ -7,10 +7,12 @@
 // turn is reported. 1-click (after a table click) must be right whenever it says it is sure.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cstdio>
 
 #include "core/align/cloud.h"
+#include "core/align/crop.h"
 #include "core/align/mesh_to_points.h"
 #include "core/align/one_click.h"
 #include "core/align/refine.h"
@@ -139,14 +141,68 @@ TEST_F(RealData, ThreeNoisyClicksRecoverTheGroundTruth) {
   }
 }
 
-TEST_F(RealData, OneClickIsRightWhenSure) {
-  // As a person would: click the table first (pixel 560, 330 is desk right of the foam brick).
-  const Frame& f = frame_->frame;
-  const align::SceneCloud cloud = align::cloudFromDepth(f, Eigen::Isometry3d::Identity());
+// As a person would: click the table first (pixel 560, 330 is desk right of the foam brick).
+align::TablePlane tablePlane(const Frame& f, const align::SceneCloud& cloud) {
   const double d = f.depth.at(560, 330);
   const Eigen::Vector3d table_click((560 - f.intrinsics.cx) / f.intrinsics.fx * d,
                                     (330 - f.intrinsics.cy) / f.intrinsics.fy * d, d);
-  const align::TablePlane table = align::fitTablePlane(cloud, table_click);
+  return align::fitTablePlane(cloud, table_click);
+}
+
+// The frame's points above the table, as 1-click and the GUI align against after a table click.
+align::AlignTarget tableTarget(const Frame& f) {
+  const align::SceneCloud cloud = align::cloudFromDepth(f, Eigen::Isometry3d::Identity());
+  return align::makeTarget(cloud, tablePlane(f, cloud).T_world_table);
+}
+
+// The direction the depth constrains least: the translation along which the point-to-plane error
+// of the points at the true pose grows slowest (smallest eigenvector of the translation block of
+// the information matrix).
+Eigen::Vector3d weakestTranslation(const std::vector<Eigen::Vector3f>& points, const align::ModelCloud& m,
+                                   const Eigen::Isometry3d& T) {
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3f& p : points) {
+    const int64_t j = m.index.nearest(T.inverse().cast<float>() * p, 0.005f);
+    if (j < 0) continue;
+    const Eigen::Vector3d n = T.linear() * m.samples[size_t(j)].normal.cast<double>();
+    H += n * n.transpose();
+  }
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(H).eigenvectors().col(0);
+}
+
+// Refinement with the frame's colour (coloured ICP) started 5 mm off along the direction the depth
+// constrains least, both ways, lands on the ground truth for the two boxes (the mug is plain red:
+// no print to use). On this frame the boxes' visible edges pin that direction for the depth alone
+// as well (both numbers are printed); the free slide itself is Icp.ColourPinsTheSlideAlongAFlatFace.
+TEST_F(RealData, ColouredRefinementFromFiveMillimetresOff) {
+  const align::AlignTarget target = tableTarget(frame_->frame);
+  ASSERT_FALSE(target.colors.empty());
+  for (const RealObject& r : objects_) {
+    if (r.gt.name == "025_mug") continue;
+    std::vector<Eigen::Vector3f> crop;
+    for (uint32_t i : align::cropNearModel(target.points, r.model, r.T_camera_mesh, {})) crop.push_back(target.points[i]);
+    const Eigen::Vector3d weak = weakestTranslation(crop, r.model, r.T_camera_mesh);
+    for (const double sign : {1.0, -1.0}) {
+      const Eigen::Isometry3d start = Eigen::Translation3d(sign * 0.005 * weak) * r.T_camera_mesh;
+      double add[2];
+      for (const bool colour : {false, true}) {
+        align::RefineOptions o;
+        if (!colour) o.icp.color_weight_m = 0.0;
+        const align::PoseFit fit = align::refinePose(target, r.model, start, o);
+        add[colour] = addError(r.model, fit.T_world_object, r.T_camera_mesh);
+        EXPECT_TRUE(fit.quality.passed) << r.gt.name;
+      }
+      std::printf("%-18s started %+.0f mm along its weakest direction: ADD %.2f mm geometry only, %.2f mm coloured\n",
+                  r.gt.name.c_str(), sign * 5, add[0] * 1000, add[1] * 1000);
+      EXPECT_LE(add[1], 0.001) << r.gt.name;
+    }
+  }
+}
+
+TEST_F(RealData, OneClickIsRightWhenSure) {
+  const Frame& f = frame_->frame;
+  const align::SceneCloud cloud = align::cloudFromDepth(f, Eigen::Isometry3d::Identity());
+  const align::TablePlane table = tablePlane(f, cloud);
   std::printf("table: normal [%.3f %.3f %.3f], %zu inliers, RMS %.2f mm\n", table.normal.x(), table.normal.y(),
               table.normal.z(), table.inliers, table.rms_m * 1000);
   // With colour, and without it (a depth-only sensor; no scene colour means no colour term): none
