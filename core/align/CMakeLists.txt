@@ -14,6 +14,7 @@ add_library(vklabel_align STATIC
   rotations.cpp
   refine.cpp
   one_click.cpp
+  views.cpp
   mesh_to_points.cpp
   scene_objects.cpp
 )

@@ -13,7 +13,10 @@
 #include "core/align/cloud.h"
 #include "core/align/crop.h"
 #include "core/align/one_click.h"
+#include "core/align/views.h"
 #include "core/eval/pose_errors.h"
+#include "core/io/frame_source.h"
+#include "core/io/trajectory_io.h"
 #include "core/mesh/mesh_io.h"
 #include "core/mesh/object_library.h"
 #include "core/scene/scene.h"
@@ -161,6 +164,50 @@ TEST_F(OneClickSymmetry, DeclaredSymmetricObjectsSucceedAndNoneIsSureAndWrong) {
   const std::vector<ObjectInstance> placed = scene::loadObjects(s.path(s.files.objects));
   ASSERT_EQ(placed.size(), 1u);
   EXPECT_LE(add(can, placed[0].T_world_object), 0.005) << out;
+  EXPECT_NE(out.find("8 log frame(s) that see the click"), std::string::npos) << out;
+
+  // 1-click's views are the frames that see the click: on this orbit a click on a box's side face
+  // is hidden from the cameras behind the box, whose depth at the click's pixel is the far face.
+  io::LogOptions log_options;
+  log_options.camera_file = s.path(s.files.camera);
+  const auto log = io::openLog(s.path(s.files.log), log_options);
+  const std::string traj_path = s.path(s.files.trajectory);
+  const Trajectory traj = io::readTrajectory(traj_path);
+  ASSERT_EQ(traj.size(), log->size());
+  const Eigen::Vector3d up = table_->linear().col(2);
+  for (const Placed& p : objects_) {
+    if (p.gt.object != "009_gelatin_box" && p.gt.object != "061_foam_brick") continue;
+    // A side-face point (normal horizontal), well inside the face.
+    const Eigen::Isometry3f T_ow = p.gt.T_world_object.inverse().cast<float>();
+    std::optional<Eigen::Vector3d> c, n;
+    for (size_t k = 0; k < p.visible.size() && !c; k += 7) {
+      const Eigen::Vector3f q = T_ow * cloud_.positions[p.visible[k]];
+      const int64_t j = p.model.index.nearest(q, 0.001f);
+      if (j < 0) continue;
+      const Eigen::Vector3d nw = p.gt.T_world_object.linear() * p.model.samples[size_t(j)].normal.cast<double>();
+      if (std::abs(nw.dot(up)) > 0.1) continue;
+      std::vector<uint32_t> near;  // every sample within 1 cm on the same face: not at an edge
+      p.model.index.withinRadius(q, 0.01f, &near);
+      bool inside = true;
+      for (uint32_t i : near) inside = inside && p.model.samples[i].normal.dot(p.model.samples[size_t(j)].normal) > 0.9f;
+      if (!inside) continue;
+      c = cloud_.positions[p.visible[k]].cast<double>(), n = nw;
+    }
+    ASSERT_TRUE(c) << p.gt.object;
+    const std::vector<size_t> seen = align::framesSeeing(*log, traj, traj_path, *c, {.max_frames = 16});
+    size_t facing = 0;
+    for (size_t f = 0; f < log->size(); ++f)
+      facing += n->dot((traj.poses[f].T_world_camera.translation() - *c).normalized()) > 0;
+    std::printf("%-20s side-face click seen by %zu frames, %zu of %zu face it\n", p.gt.object.c_str(), seen.size(),
+                facing, log->size());
+    EXPECT_GE(seen.size(), 2u) << p.gt.object;
+    for (size_t f : seen)
+      EXPECT_GT(n->dot((traj.poses[f].T_world_camera.translation() - *c).normalized()), 0.0)
+          << p.gt.object << ": frame " << f << " sees the click from behind";
+  }
+  const align::SceneCloud views = align::clickViewCloud(*log, traj, traj_path, cloud_.positions[can.visible[0]].cast<double>(), 0.1);
+  EXPECT_GE(views.viewpoints.size(), 2u);
+  for (const Eigen::Vector3f& q : views.positions) ASSERT_LE((q - cloud_.positions[can.visible[0]]).norm(), 0.1f);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "core/align/refine.h"
 #include "core/align/scene_objects.h"
 #include "core/align/table.h"
+#include "core/align/views.h"
 #include "core/mesh/mesh_io.h"
 #include "core/mesh/object_library.h"
 #include "core/scene/scene.h"
@@ -179,6 +180,7 @@ struct AlignOptions {
     CloudArgs cloud;
     PointArgs click;
     std::string object;
+    align::ClickViewOptions views;
     bool accept_failed = false;
   } one_click;
   int remove_instance = 0;
@@ -308,6 +310,10 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
                   "--pixel", "A pixel u,v on the object");
   one->add_flag("--accept-failed,--accept-unsure", o->one_click.accept_failed,
                 "Store the best pose even when the search is unsure or it fails the quality check");
+  one->add_option("--views", o->one_click.views.max_frames,
+                  "Log frames that see the click added to the cloud around it (depth through the trajectory; 0 = "
+                  "the cloud alone; none with --cloud-frame)")
+      ->capture_default_str();
   addCloudOptions(one, o->one_click.cloud);
   one->callback([o] {
     const scene::Scene s = scene::loadScene(o->folder);
@@ -319,7 +325,14 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
       std::fprintf(stderr,
                    "vklabel align: warning: no table frame yet (run 'align SCENE table'); the search "
                    "then cannot drop the table's points\n");
-    const align::AlignTarget target = align::makeTarget(loadCloud(s, o->one_click.cloud), s.T_world_table);
+    align::SceneCloud cloud = loadCloud(s, o->one_click.cloud);
+    if (o->one_click.views.max_frames > 0 && o->one_click.cloud.frame < 0) {
+      size_t used = 0;
+      cloud = align::addClickViews(s, cloud, click, 2.0 * model.radius + 0.03, o->one_click.cloud.options.voxel_m,
+                                   o->one_click.views, &used);
+      std::fprintf(stderr, "vklabel align: %zu log frame(s) that see the click added around it\n", used);
+    }
+    const align::AlignTarget target = align::makeTarget(cloud, s.T_world_table);
     const align::OneClickResult r = align::alignOneClick(target, model, click);
     std::printf("1-click: %d hypotheses over %zu points; best score %.3f, runner-up %.3f\n", r.hypotheses,
                 r.neighbourhood, r.best_score, r.runner_up_score);
