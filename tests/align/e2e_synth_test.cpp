@@ -8,6 +8,7 @@
 // the results of both (the scissors do not reach the bar yet).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -190,8 +191,12 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
     for (const eval::ObjectPoseErrors& p : poses.objects)
       if (p.instance_id == o.instance_id) e = &p;
     ASSERT_TRUE(s && e) << o.object << ": not rendered or not aligned";
-    std::printf("  %-20s IoU %.4f (precision %.4f, recall %.4f), ADD %.2f mm, ADD-S %.2f mm\n", o.object.c_str(),
-                s->iou, s->precision, s->recall, e->add.mean * 1000, e->add_s.mean * 1000);
+    // ADD per frame: a spread over the frames is the trajectory's, a floor the alignment's.
+    double add_min = 1e9;
+    for (const eval::FramePoseErrors& f : e->frames) add_min = std::min(add_min, f.add);
+    std::printf("  %-20s IoU %.4f (precision %.4f, recall %.4f), ADD %.2f mm (frames %.2f-%.2f), ADD-S %.2f mm\n",
+                o.object.c_str(), s->iou, s->precision, s->recall, e->add.mean * 1000, add_min * 1000,
+                e->add.max * 1000, e->add_s.mean * 1000);
     EXPECT_GE(s->iou, 0.97) << o.object;
   }
 }

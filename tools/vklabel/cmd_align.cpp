@@ -181,6 +181,7 @@ struct AlignOptions {
     PointArgs click;
     std::string object;
     align::ClickViewOptions views;
+    align::OneClickOptions options;
     bool accept_failed = false;
   } one_click;
   int remove_instance = 0;
@@ -272,6 +273,9 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
       ->capture_default_str()->check(CLI::PositiveNumber);
   three->add_flag("--largest-cluster", o->three_point.refine.crop.largest_cluster,
                   "Keep only the largest connected part of the crop");
+  three->add_option("--color-weight", o->three_point.refine.icp.color_weight_m,
+                    "Coloured ICP: metres per unit of luminance difference on the finest level (0 = geometry only)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   three->add_flag("--accept-failed", o->three_point.accept_failed, "Store the pose even when it fails the quality check");
   addCloudOptions(three, o->three_point.cloud);
   three->callback([o] {
@@ -310,6 +314,9 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
                   "--pixel", "A pixel u,v on the object");
   one->add_flag("--accept-failed,--accept-unsure", o->one_click.accept_failed,
                 "Store the best pose even when the search is unsure or it fails the quality check");
+  one->add_option("--color-weight", o->one_click.options.refine.icp.color_weight_m,
+                  "Coloured ICP in the refinement: metres per unit of luminance difference (0 = geometry only)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   one->add_option("--views", o->one_click.views.max_frames,
                   "Log frames that see the click added to the cloud around it (depth through the trajectory; 0 = "
                   "the cloud alone; none with --cloud-frame)")
@@ -333,7 +340,7 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
       std::fprintf(stderr, "vklabel align: %zu log frame(s) that see the click added around it\n", used);
     }
     const align::AlignTarget target = align::makeTarget(cloud, s.T_world_table);
-    const align::OneClickResult r = align::alignOneClick(target, model, click);
+    const align::OneClickResult r = align::alignOneClick(target, model, click, o->one_click.options);
     std::printf("1-click: %d hypotheses over %zu points; best score %.3f, runner-up %.3f\n", r.hypotheses,
                 r.neighbourhood, r.best_score, r.runner_up_score);
     printFit("ICP", r.best.quality);
