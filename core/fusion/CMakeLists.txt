@@ -11,6 +11,7 @@ add_library(vklabel_fusion STATIC
   fuse_job.cpp
   loop/deformation_graph.cpp
   loop/ferns.cpp
+  loop/graph_sampler.cpp
   loop/loop_closure.cpp
 )
 target_link_libraries(vklabel_fusion PUBLIC vklabel::gpu vklabel::kernels vklabel::io PRIVATE vklabel::warnings vklabel::scene Ceres::ceres)
@@ -23,6 +24,8 @@ vklabel_add_shaders(
     shaders/fuse_associate.comp
     shaders/fuse_cleanup.comp
     shaders/fuse_update.comp
+    shaders/graph_constraint_gather.comp
+    shaders/graph_node_sample.comp
     shaders/intensity.comp
     shaders/intensity_gradient.comp
     shaders/map_subsample.comp

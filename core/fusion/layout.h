@@ -161,6 +161,21 @@ VKL_STRUCT(NodeWeightParams) {
   uint candidates;  // nodes nearest in time searched (<= nodes)
   uint pad0;
 };
+// Deformation-graph nodes sampled from the map (graph_node_sample.comp): node k is the surfel
+// of rank ranks[k] in (creation time, position) order.
+VKL_STRUCT(NodeSampleParams) {
+  uint surfels;
+  uint nodes;
+};
+// The surfels under a grid of pixels of the two loop views' index maps (graph_constraint_gather.comp).
+VKL_STRUCT(ConstraintGatherParams) {
+  uint width;    // of the index maps
+  uint step;     // grid spacing in pixels; the first cell centre at step / 2
+  uint columns;  // cells per row
+  uint cells;    // columns x rows
+  uint surfels;
+  uint pad0;
+};
 // Reactivation: inactive surfels on the surface of a registered view become active again.
 VKL_STRUCT(ReactivateParams) {
   float T_camera_world[12];
@@ -191,6 +206,8 @@ static_assert(sizeof(SurfelNodes) == 32);
 static_assert(sizeof(DeformParams) == 8);
 static_assert(sizeof(NodePoint) == 16);
 static_assert(sizeof(NodeWeightParams) == 16);
+static_assert(sizeof(NodeSampleParams) == 8);
+static_assert(sizeof(ConstraintGatherParams) == 24);
 static_assert(sizeof(ReactivateParams) == 88);
 static_assert(sizeof(ViewTransformParams) == 64);
 static_assert(sizeof(PredictParams) == 112);

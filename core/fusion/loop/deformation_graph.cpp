@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <numeric>
-#include <tuple>
 
 #include "core/types/error.h"
 
@@ -75,42 +74,23 @@ struct ConstraintCost {
 
 }  // namespace
 
-DeformationGraph::DeformationGraph(const std::vector<Eigen::Vector3f>& positions, const std::vector<uint32_t>& times,
-                                   const DeformationConfig& config)
-    : config_(config) {
-  VKL_CHECK(positions.size() == times.size()) << "deformation graph: " << positions.size() << " positions but "
-                                              << times.size() << " creation times";
-  VKL_CHECK(positions.size() > size_t(kNodesPerPoint)) << "deformation graph: needs more than " << kNodesPerPoint
-                                                       << " points, got " << positions.size();
+std::vector<uint32_t> nodeSampleRanks(uint32_t count, int max_nodes) {
+  const uint64_t n = std::min<uint64_t>(uint64_t(std::max(max_nodes, 0)), count);
+  std::vector<uint32_t> ranks(n);
+  for (uint64_t k = 0; k < n; ++k) ranks[k] = uint32_t((2 * k + 1) * uint64_t(count) / (2 * n));
+  return ranks;
+}
+
+DeformationGraph::DeformationGraph(std::vector<DeformationNode> nodes, const DeformationConfig& config)
+    : config_(config), nodes_(std::move(nodes)) {
+  VKL_CHECK(nodes_.size() > size_t(kNodesPerPoint)) << "deformation graph: needs more than " << kNodesPerPoint
+                                                    << " nodes, got " << nodes_.size();
   VKL_CHECK(config.max_nodes > kNodesPerPoint && config.node_neighbours >= 1 &&
             config.temporal_candidates > kNodesPerPoint)
       << "deformation graph: max_nodes and temporal_candidates must exceed " << kNodesPerPoint;
-  // Order by creation time, ties (surfels of one frame) by position, so the nodes do not
-  // depend on buffer order. Only the sampled ranks are needed: the points are put in time order
-  // (the map already is, being kept in creation order), then only the runs of equal times that
-  // hold a sampled rank are ordered by position (much cheaper than ordering all on a large map).
-  std::vector<uint32_t> order(positions.size());
-  std::iota(order.begin(), order.end(), 0u);
-  auto earlier = [&](uint32_t a, uint32_t b) { return times[a] < times[b]; };
-  if (!std::is_sorted(order.begin(), order.end(), earlier)) std::stable_sort(order.begin(), order.end(), earlier);
-  auto by_position = [&](uint32_t a, uint32_t b) {
-    const Eigen::Vector3f &pa = positions[a], &pb = positions[b];
-    return std::tie(pa.x(), pa.y(), pa.z()) < std::tie(pb.x(), pb.y(), pb.z());
-  };
-  const size_t n = std::min(size_t(config.max_nodes), positions.size());
-  nodes_.resize(n);
-  size_t ordered_end = 0;  // the runs before this one are ordered by position
-  for (size_t k = 0; k < n; ++k) {
-    const size_t rank = size_t((double(k) + 0.5) * double(positions.size()) / double(n));
-    if (rank >= ordered_end) {
-      const auto [first, last] = std::equal_range(order.begin(), order.end(), order[rank], earlier);
-      std::sort(first, last, by_position);
-      ordered_end = size_t(last - order.begin());
-    }
-    const uint32_t i = order[rank];
-    nodes_[k].position = positions[i].cast<double>();
-    nodes_[k].time = times[i];
-  }
+  VKL_CHECK(std::is_sorted(nodes_.begin(), nodes_.end(),
+                           [](const DeformationNode& a, const DeformationNode& b) { return a.time < b.time; }))
+      << "deformation graph: nodes must be sorted by creation time (the map is kept in creation order)";
 }
 
 std::pair<size_t, size_t> DeformationGraph::temporalRange(uint32_t time) const {

@@ -69,13 +69,16 @@ struct DeformationSolve {
   double max_constraint_error_m = 0.0;  // |phi(source) - target| after the solve, over those used
 };
 
+// The ranks, in the map ordered by (creation time, x, y, z), of the min(max_nodes, count) nodes
+// sampled evenly from `count` surfels: node k is rank floor((2k + 1) count / (2 n)) (the middle of
+// its n-th of the map). GraphSampler::nodes samples them on the GPU.
+std::vector<uint32_t> nodeSampleRanks(uint32_t count, int max_nodes);
+
 class DeformationGraph {
  public:
-  // Samples up to config.max_nodes nodes evenly over the points sorted by (creation time,
-  // position), so the graph depends on when and where surfels were created, not on where they
-  // sit in a buffer. Needs more than kNodesPerPoint points.
-  DeformationGraph(const std::vector<Eigen::Vector3f>& positions, const std::vector<uint32_t>& times,
-                   const DeformationConfig& config = {});
+  // `nodes` (sorted by creation time, more than kNodesPerPoint) as GraphSampler::nodes samples
+  // them from the map, identity transforms.
+  explicit DeformationGraph(std::vector<DeformationNode> nodes, const DeformationConfig& config = {});
 
   NodeWeights weightsFor(const Eigen::Vector3d& p, uint32_t time) const;
   // Optimises the node transforms (starting from identity) for the constraints. Nodes created

@@ -34,15 +34,16 @@ double relativePoseCovariance(const Eigen::Matrix<double, 6, 6>& JtJ) {
 }
 
 LoopCost& LoopCost::operator+=(const LoopCost& o) {
-  inactive += o.inactive, registration += o.registration, map_download += o.map_download, graph += o.graph;
-  solve += o.solve, deform += o.deform, poses += o.poses, reactivate += o.reactivate;
+  inactive += o.inactive, registration += o.registration, sampling += o.sampling, solve += o.solve;
+  weights += o.weights, apply += o.apply, poses += o.poses, reactivate += o.reactivate;
   return *this;
 }
 
-std::vector<L::Surfel> downloadSurfels(const SurfelStore& surfels) {
-  std::vector<L::Surfel> raw(surfels.count);
-  if (!raw.empty()) surfels.map().downloadBytes(raw.data(), raw.size() * sizeof(L::Surfel));
-  return raw;
+std::vector<std::pair<const char*, double>> LoopCost::steps() const {
+  return {{"inactive prediction + readback", inactive}, {"registration (model-to-model ICP)", registration},
+          {"graph sampling (GPU nodes, constraints)", sampling}, {"graph solve (Ceres, CPU)", solve},
+          {"node weights per surfel (GPU)", weights}, {"deformation applied (GPU)", apply},
+          {"trajectory + keyframe poses", poses}, {"reactivation", reactivate}};
 }
 
 SurfelDeformer::SurfelDeformer(const gpu::Context& ctx)
@@ -58,7 +59,7 @@ void SurfelDeformer::computeWeights(const SurfelStore& surfels, const Deformatio
     const DeformationNode& n = graph.nodes()[j];
     points[j] = {float(n.position.x()), float(n.position.y()), float(n.position.z()), n.time};
   }
-  gpu::Buffer<L::NodePoint> node_buffer(ctx_, points.size());
+  gpu::Buffer<L::NodePoint> node_buffer(ctx_, points.size(), 0, gpu::Memory::HostVisible);
   node_buffer.upload(points);
   const L::NodeWeightParams p{surfels.count, uint32_t(points.size()),
                               uint32_t(std::min(points.size(), size_t(graph.config().temporal_candidates))), 0};
@@ -82,8 +83,11 @@ std::vector<NodeWeights> SurfelDeformer::weights(const SurfelStore& surfels, con
   return out;
 }
 
-void SurfelDeformer::apply(const SurfelStore& surfels, const DeformationGraph& graph) const {
-  if (surfels.count == 0) return;
+SurfelDeformer::Times SurfelDeformer::apply(const SurfelStore& surfels, const DeformationGraph& graph) const {
+  using clock = std::chrono::steady_clock;
+  Times times;
+  if (surfels.count == 0) return times;
+  const auto t0 = clock::now();
   std::vector<L::DeformNode> nodes(graph.nodes().size());
   for (size_t j = 0; j < nodes.size(); ++j) {
     const DeformationNode& n = graph.nodes()[j];
@@ -92,15 +96,22 @@ void SurfelDeformer::apply(const SurfelStore& surfels, const DeformationGraph& g
     std::memcpy(nodes[j].R_inv_t, Rit.data(), sizeof(nodes[j].R_inv_t));
     for (int i = 0; i < 3; ++i) nodes[j].g[i] = float(n.position[i]), nodes[j].t[i] = float(n.t[i]);
   }
-  gpu::Buffer<L::DeformNode> node_buffer(ctx_, nodes.size());
-  gpu::Buffer<L::SurfelNodes> weight_buffer(ctx_, surfels.count);
+  // Kept between events, with room to grow: a buffer for millions of surfels is not free to allocate.
+  if (weight_buffer_.size() < surfels.count)
+    weight_buffer_ = gpu::Buffer<L::SurfelNodes>(ctx_, std::min<size_t>(surfels.capacity, surfels.count + surfels.count / 2));
+  computeWeights(surfels, graph, weight_buffer_);
+  const auto t1 = clock::now();
+  gpu::Buffer<L::DeformNode> node_buffer(ctx_, nodes.size(), 0, gpu::Memory::HostVisible);
   node_buffer.upload(nodes);
-  computeWeights(surfels, graph, weight_buffer);
   const L::DeformParams p{surfels.count, 0};
   ctx_.submitAndWait([&](VkCommandBuffer cmd) {
-    deform_.dispatch(cmd, {surfels.map(), weight_buffer, node_buffer}, p, divUp(p.count, 256));
+    deform_.dispatch(cmd, {surfels.map(), weight_buffer_, node_buffer}, p, divUp(p.count, 256));
     gpu::computeBarrier(cmd);
   }, "loop_deform");
+  const auto t2 = clock::now();
+  times.weights_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  times.apply_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
+  return times;
 }
 
 void SurfelDeformer::reactivate(const SurfelStore& surfels, const ModelPrediction& view, const Intrinsics& K,
@@ -124,6 +135,7 @@ LoopCloser::LoopCloser(const gpu::Context& ctx, const FusionConfig& config, cons
       config_(config),
       K_(K),
       deformer_(ctx),
+      sampler_(ctx),
       to_frame_(ctx, desc(shaders::prediction_to_frame_comp, 6, sizeof(L::ViewTransformParams))),
       key_counter_(ctx),
       active_frame_(ctx, K),
@@ -213,30 +225,23 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
   res.accepted = true;
   res.T_world_camera = tr.T_world_camera;
   if (ev.correction_m >= config_.loop_min_correction_m || ev.correction_deg >= config_.loop_min_correction_deg) {
-    const std::vector<L::Surfel> raw = downloadSurfels(surfels);
-    const std::vector<uint32_t> active_ids = active.index_map.download();
-    const std::vector<uint32_t> inactive_ids = inactive_.index_map.download();
-    std::vector<Eigen::Vector3f> positions(raw.size());
-    std::vector<uint32_t> times(raw.size());
-    for (size_t i = 0; i < raw.size(); ++i) positions[i] = {raw[i].x, raw[i].y, raw[i].z}, times[i] = raw[i].init_time;
-    lap(ev.cost.map_download);
-    DeformationGraph graph(positions, times, config_.deformation);
+    // Only the graph's nodes and the surfels under the constraint grid come back from the GPU.
+    std::vector<DeformationNode> nodes = sampler_.nodes(surfels, config_.deformation.max_nodes);
+    const std::vector<GridCell> cells = sampler_.gridSurfels(
+        surfels, active.index_map, inactive_.index_map, ConstraintGrid(K_.width, K_.height, config_.loop_constraint_grid));
+    lap(ev.cost.sampling);
+    if (nodes.size() <= size_t(kNodesPerPoint)) {
+      res.accepted = false;
+      return reject("too few surfels for a deformation graph");
+    }
+    DeformationGraph graph(std::move(nodes), config_.deformation);
     // Constraints on a pixel grid: active surfels go where the registration put them,
     // inactive surfels stay (pins).
     std::vector<DeformationConstraint> constraints;
-    const int step = std::max(1, K_.width / std::max(1, config_.loop_constraint_grid));
-    for (int v = step / 2; v < K_.height; v += step)
-      for (int u = step / 2; u < K_.width; u += step) {
-        const size_t pix = size_t(v) * K_.width + u;
-        auto add = [&](uint32_t id, bool moves) {
-          if (id == VKL_EMPTY_KEY || id >= raw.size()) return;
-          const Eigen::Vector3d p(raw[id].x, raw[id].y, raw[id].z);
-          constraints.push_back({p, raw[id].init_time, moves ? Eigen::Vector3d(correction * p) : p});
-        };
-        add(active_ids[pix], true);
-        add(inactive_ids[pix], false);
-      }
-    lap(ev.cost.graph);
+    for (const GridCell& c : cells) {
+      if (c.active) constraints.push_back({c.active->position, c.active->time, correction * c.active->position});
+      if (c.inactive) constraints.push_back({c.inactive->position, c.inactive->time, c.inactive->position});
+    }
     // A global loop relaxes the whole graph (ElasticFusion: lastDeformTime 0 for fern matches).
     const DeformationSolve solve =
         graph.optimise(constraints, kind == LoopKind::Local ? last_local_deformation_ : std::nullopt);
@@ -249,8 +254,9 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
       res.accepted = false;
       return reject("deformation misses its constraints");
     }
-    deformer_.apply(surfels, graph);
-    lap(ev.cost.deform);
+    const SurfelDeformer::Times times = deformer_.apply(surfels, graph);
+    ev.cost.weights = times.weights_ms, ev.cost.apply = times.apply_ms;
+    last = clock::now();
     const CameraView view{K_, config_.depth_cutoff_m, config_.active_window};
     for (size_t t = 0; t < trajectory.size(); ++t) trajectory[t] = graph.deformPose(trajectory[t], uint32_t(t), view);
     for (FernKeyframe& k : keyframes) k.T_world_camera = graph.deformPose(k.T_world_camera, k.time, view);

@@ -8,10 +8,12 @@
 #include <Eigen/Geometry>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/fusion/loop/deformation_graph.h"
 #include "core/fusion/loop/ferns.h"
+#include "core/fusion/loop/graph_sampler.h"
 #include "core/fusion/maps.h"
 #include "core/fusion/predict.h"
 #include "core/fusion/track.h"
@@ -26,13 +28,15 @@ const char* loopKindName(LoopKind k);
 struct LoopCost {
   double inactive = 0;      // inactive-model prediction, index-map readbacks
   double registration = 0;  // active view as a tracker frame, model-to-model ICP
-  double map_download = 0;  // every surfel to the CPU (graph nodes, constraints)
-  double graph = 0;         // node sampling and constraints
-  double solve = 0;         // Ceres
-  double deform = 0;        // nodes uploaded, surfel_node_weights.comp, surfel_deform.comp
+  double sampling = 0;      // graph nodes and constraint surfels on the GPU, read back (GraphSampler)
+  double solve = 0;         // the graph's optimisation (Ceres, CPU)
+  double weights = 0;       // each surfel's nodes and weights, surfel_node_weights.comp
+  double apply = 0;         // nodes uploaded, surfel_deform.comp
   double poses = 0;         // trajectory and keyframe poses
   double reactivate = 0;    // surfel_reactivate.comp
   LoopCost& operator+=(const LoopCost& o);
+  // (name, ms) of each step above, in order, for printing.
+  std::vector<std::pair<const char*, double>> steps() const;
 };
 
 struct LoopEvent {
@@ -68,8 +72,12 @@ class SurfelDeformer {
   explicit SurfelDeformer(const gpu::Context& ctx);
   // Every surfel of `surfels.map()` moves by the graph: its nodes and weights are chosen on the
   // GPU (shaders/surfel_node_weights.comp; CPU reference DeformationGraph::weightsFor), then
-  // applied (surfel_deform.comp; reference deformPoint, deformNormal).
-  void apply(const SurfelStore& surfels, const DeformationGraph& graph) const;
+  // applied (surfel_deform.comp; reference deformPoint, deformNormal). Returns the wall time of
+  // each of the two passes.
+  struct Times {
+    double weights_ms = 0, apply_ms = 0;
+  };
+  Times apply(const SurfelStore& surfels, const DeformationGraph& graph) const;
   // The nodes and weights surfel_node_weights.comp gives each surfel, in buffer order.
   std::vector<NodeWeights> weights(const SurfelStore& surfels, const DeformationGraph& graph) const;
   // Surfels within depth_window_m of the surface of `view` (predicted at view.T_world_camera
@@ -82,10 +90,8 @@ class SurfelDeformer {
                       gpu::Buffer<fusion::layout::SurfelNodes>& out) const;
   const gpu::Context& ctx_;
   gpu::ComputePipeline weights_, deform_, reactivate_;
+  mutable gpu::Buffer<fusion::layout::SurfelNodes> weight_buffer_;
 };
-
-// The surfels (GPU) as CPU copies of the raw layout, in buffer order.
-std::vector<fusion::layout::Surfel> downloadSurfels(const SurfelStore& surfels);
 
 class LoopCloser {
  public:
@@ -116,6 +122,7 @@ class LoopCloser {
   FusionConfig config_;
   Intrinsics K_;
   SurfelDeformer deformer_;
+  GraphSampler sampler_;
   gpu::ComputePipeline to_frame_;
   kernels::KeyCounter key_counter_;
   PreprocessedFrame active_frame_;  // the active view as a tracker input

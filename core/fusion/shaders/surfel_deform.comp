@@ -1,8 +1,8 @@
 #version 460
 // Loop closure: applies the deformation graph to every surfel (ElasticFusion Sec. 5.1):
 //   v' = sum_j w_j (R_j (v - g_j) + g_j + t_j),  n' = normalize(sum_j w_j R_j^-T n).
-// Node indices and weights per surfel come from the CPU (DeformationGraph::weightsFor), in
-// the same order as the surfel buffer; the CPU reference is DeformationGraph::deformPoint.
+// Node indices and weights per surfel come from surfel_node_weights.comp, in the same order as
+// the surfel buffer; the CPU reference is DeformationGraph::deformPoint.
 #extension GL_GOOGLE_include_directive : require
 #include "core/fusion/layout.h"
 #include "fusion_common.glsl"

@@ -10,6 +10,7 @@
 #include "core/fusion/loop/ferns.h"
 #include "core/fusion/loop/loop_closure.h"
 #include "core/fusion/layout.h"
+#include "tests/fusion/loop/graph_reference.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
 
@@ -40,7 +41,7 @@ struct BentPlank {
 
 TEST(DeformationGraph, BentMapIsStraightenedAndConstraintsAreMet) {
   const BentPlank plank(10.0);
-  DeformationGraph graph(plank.bent, plank.times);
+  DeformationGraph graph = test::graphOf(plank.bent, plank.times);
   ASSERT_EQ(graph.nodes().size(), 256u);
   // Every 7th point says where it belongs; the left half is pinned by the same rule.
   std::vector<DeformationConstraint> constraints;
@@ -67,7 +68,7 @@ TEST(DeformationGraph, NodesUpToTheLastLocalLoopStayFixed) {
   // As a second local loop sees it: the plank up to x = 1.2 m (times <= 120) was made
   // consistent by the first loop and stays; constraints only on its nodes are dropped.
   const BentPlank plank(10.0);
-  DeformationGraph graph(plank.bent, plank.times);
+  DeformationGraph graph = test::graphOf(plank.bent, plank.times);
   std::vector<DeformationConstraint> constraints;
   for (size_t i = 0; i < plank.bent.size(); i += 7)
     constraints.push_back({plank.bent[i].cast<double>(), plank.times[i], plank.straight[i].cast<double>()});
@@ -120,7 +121,7 @@ TEST(DeformationGraph, OverlappingSurfacesFromDifferentTimesMoveIndependently) {
   std::vector<uint32_t> times;
   appendFarScan(pts, times);
   appendWallTwice(pts, times, 0.01f, 0.002f, 0.01f);
-  DeformationGraph graph(pts, times);
+  DeformationGraph graph = test::graphOf(pts, times);
   std::vector<DeformationConstraint> constraints;
   const Eigen::Vector3d shift(0.0, 0.0, 0.02);
   for (size_t i = 0; i < pts.size(); i += 5) {
@@ -170,7 +171,7 @@ double angleDeg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() 
 
 TEST(DeformationGraph, CameraPoseFollowsTheSurfacesItSaw) {
   const HalfTurn scan;
-  DeformationGraph graph(scan.points, scan.times);
+  DeformationGraph graph = test::graphOf(scan.points, scan.times);
   std::vector<DeformationConstraint> constraints;
   for (size_t i = 0; i < scan.points.size(); i += 7) {
     const Eigen::Vector3d p = scan.points[i].cast<double>();
@@ -226,7 +227,7 @@ TEST(DeformationGraph, CameraPoseIgnoresSurfacesItDidNotTrackAgainst) {
   std::vector<uint32_t> times;
   appendFarScan(pts, times);
   appendWallTwice(pts, times, 0.05f, 0.0f, 0.1f);
-  DeformationGraph graph(pts, times);
+  DeformationGraph graph = test::graphOf(pts, times);
   const Eigen::Vector3d shift(0.0, 0.0, 0.02);
   std::vector<DeformationConstraint> constraints;
   for (size_t i = 0; i < pts.size(); i += 5) {
@@ -256,7 +257,7 @@ TEST(DeformationGraph, NodesDoNotDependOnInputOrder) {
   std::vector<Eigen::Vector3f> pts;
   std::vector<uint32_t> times;
   for (size_t i : perm) pts.push_back(plank.bent[i]), times.push_back(plank.times[i]);
-  const DeformationGraph a(plank.bent, plank.times), b(pts, times);
+  const DeformationGraph a = test::graphOf(plank.bent, plank.times), b = test::graphOf(pts, times);
   ASSERT_EQ(a.nodes().size(), b.nodes().size());
   for (size_t j = 0; j < a.nodes().size(); ++j) {
     EXPECT_EQ(a.nodes()[j].position, b.nodes()[j].position);
@@ -264,15 +265,18 @@ TEST(DeformationGraph, NodesDoNotDependOnInputOrder) {
   }
 }
 
-TEST(DeformationGraph, RejectsTooFewPoints) {
-  EXPECT_THROW(DeformationGraph({{0, 0, 0}, {1, 0, 0}}, {0, 1}), Error);
+TEST(DeformationGraph, RejectsTooFewOrUnsortedNodes) {
+  EXPECT_THROW(test::graphOf({{0, 0, 0}, {1, 0, 0}}, {0, 1}), Error);
+  std::vector<fusion::DeformationNode> nodes(8);
+  for (size_t j = 0; j < nodes.size(); ++j) nodes[j].time = uint32_t(nodes.size() - j);
+  EXPECT_THROW(DeformationGraph{nodes}, Error) << "the map is in creation order, so are its nodes";
 }
 
 using DeformationGpuTest = test::GpuTest;
 
 TEST_F(DeformationGpuTest, GpuNodeWeightsAndDeformationMatchCpuReference) {
   const BentPlank plank(8.0);
-  DeformationGraph graph(plank.bent, plank.times);
+  DeformationGraph graph = test::graphOf(plank.bent, plank.times);
   std::vector<DeformationConstraint> constraints;
   for (size_t i = 0; i < plank.bent.size(); i += 11)
     constraints.push_back({plank.bent[i].cast<double>(), plank.times[i], plank.straight[i].cast<double>()});
@@ -341,7 +345,7 @@ TEST_F(DeformationGpuTest, GpuNodeWeightsAndDeformationMatchCpuReference) {
   EXPECT_LT(max_weight, 1e-5);
 
   deformer.apply(store, graph);
-  const auto out = fusion::downloadSurfels(store);
+  const auto out = test::downloadSurfels(store);
   ASSERT_EQ(out.size(), raw.size());
   double max_pos = 0, max_normal = 0, max_moved = 0;
   for (size_t i = 0; i < raw.size(); ++i) {

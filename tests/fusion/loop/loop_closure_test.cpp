@@ -124,6 +124,9 @@ TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
     out.ate = eval::computeAte(asTrajectory(truth), asTrajectory(engine.trajectory())).translation.rmse;
     out.end_error = (engine.trajectory().back().translation() - truth.back().translation()).norm();
     const SurfelMap map = engine.downloadMap();
+    EXPECT_TRUE(std::is_sorted(map.surfels.begin(), map.surfels.end(),
+                               [](const SurfelPoint& a, const SurfelPoint& b) { return a.init_time < b.init_time; }))
+        << "the map stays in creation order (the deformation graph's GPU sampling relies on it)";
     out.to_truth = surfelToTruth(map, scene, engine.config().confidence_threshold);
     // The surface fused on the way back to the start (from frame 70, 280 degrees round; with
     // the confidence tracking uses): a second copy of the start without loop closure.

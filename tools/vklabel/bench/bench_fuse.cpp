@@ -97,12 +97,7 @@ void printLoopEvents(const BenchRun& run, const fusion::FusionConfig& config) {
     const fusion::LoopCost& c = run.deformed_cost;
     std::printf("per deforming event (%zu; wall, mean ms by step; median total %.1f ms):\n", run.deformed_ms.size(),
                 percentile(run.deformed_ms, 0.5));
-    const std::pair<const char*, double> steps[] = {
-        {"inactive prediction + readback", c.inactive}, {"registration (model-to-model ICP)", c.registration},
-        {"map download", c.map_download},               {"graph nodes + constraints", c.graph},
-        {"Ceres solve", c.solve},                       {"GPU node weights + deformation", c.deform},
-        {"trajectory + keyframe poses", c.poses},       {"reactivation", c.reactivate}};
-    for (const auto& [name, ms] : steps) std::printf("  %-36s %9.1f ms\n", name, k * ms);
+    for (const auto& [name, ms] : c.steps()) std::printf("  %-40s %9.1f ms\n", name, k * ms);
   }
   std::printf("loop checks per frame (wall, included above): median %.2f ms, p99 %.2f ms; %d lost frames\n",
               percentile(run.loop_check_ms, 0.5), percentile(run.loop_check_ms, 0.99), run.lost);

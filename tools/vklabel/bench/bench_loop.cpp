@@ -185,12 +185,19 @@ void benchRealLoop(gpu::Context& ctx, const BenchLoopOptions& o) {
                 j.frames < 0 ? "never recovered" : "recovered", j.frames, j.fused_wrong);
   const double ate_on = eval::computeAte(*truth, with.trajectory).translation.rmse;
   const double ate_off = eval::computeAte(*truth, without.trajectory).translation.rmse;
+  const TrajectorySplit split_on = splitTrajectoryError(with, order, *truth, way_out);
+  const TrajectorySplit split_off = splitTrajectoryError(without, order, *truth, way_out);
   const std::vector<double> d_on = revisitSurfaceDistances(with.map, way_out);
   const std::vector<double> d_off = revisitSurfaceDistances(without.map, way_out);
   auto q = [](const std::vector<double>& v, double p) { return v.empty() ? 0.0 : 1e3 * eval::sortedQuantile(v, p); };
   std::printf("%-62s %14s %14s\n", "", "loop closure", "without");
   std::printf("%-62s %14u %14u\n", "surfels at the end", with.surfels, without.surfels);
   std::printf("%-62s %14.2f %14.2f\n", "ATE RMSE (corrected trajectory), mm", 1e3 * ate_on, 1e3 * ate_off);
+  std::printf("%-62s %6.1f / %5.1f %6.1f / %5.1f\n", "  of it the way out / the way back (one alignment), mm",
+              1e3 * split_on.way_out_m, 1e3 * split_on.way_back_m, 1e3 * split_off.way_out_m,
+              1e3 * split_off.way_back_m);
+  std::printf("%-62s %14.2f %14.2f\n", "way back against the first visit of each frame, RMSE mm",
+              1e3 * split_on.revisit_m, 1e3 * split_off.revisit_m);
   std::printf("%-62s %14zu %14zu\n", "surfels of the way back beside a way-out surfel (sampled)", d_on.size(),
               d_off.size());
   std::printf("%-62s %6.1f / %5.1f %6.1f / %5.1f\n", "  distance to the way-out surface, median / 90 %, mm",

@@ -109,6 +109,35 @@ std::vector<JumpRecovery> jumpRecoveries(const BenchRun& run, const std::vector<
   return out;
 }
 
+TrajectorySplit splitTrajectoryError(const BenchRun& run, const std::vector<size_t>& frames, const Trajectory& truth,
+                                     size_t way_out) {
+  const std::vector<Eigen::Isometry3d> G = truthPerFrame(run, truth);
+  TrajectorySplit out;
+  const eval::AteResult ate = eval::computeAte(truth, run.trajectory);
+  auto rms = [](double sum, size_t n) { return n ? std::sqrt(sum / double(n)) : 0.0; };
+  double sum[2] = {0, 0};
+  size_t n[2] = {0, 0};
+  for (size_t i = 0; i < ate.pairs.size(); ++i) {
+    const int back = ate.pairs[i].est >= way_out;
+    sum[back] += ate.errors[i] * ate.errors[i], ++n[back];
+  }
+  out.way_out_m = rms(sum[0], n[0]), out.way_back_m = rms(sum[1], n[1]);
+  std::unordered_map<size_t, size_t> first_visit;
+  double revisit = 0;
+  size_t revisits = 0;
+  const auto& poses = run.trajectory.poses;
+  for (size_t k = 0; k < frames.size() && k < poses.size(); ++k) {
+    const auto [it, first] = first_visit.emplace(frames[k], k);
+    if (first || k < way_out) continue;
+    const size_t v = it->second;
+    const Eigen::Isometry3d want = G[v].inverse() * G[k];
+    const Eigen::Isometry3d got = poses[v].T_world_camera.inverse() * poses[k].T_world_camera;
+    revisit += (want.inverse() * got).translation().squaredNorm(), ++revisits;
+  }
+  out.revisit_m = rms(revisit, revisits);
+  return out;
+}
+
 std::vector<double> revisitSurfaceDistances(const SurfelMap& map, uint32_t way_out, size_t max_queries) {
   constexpr double kCell = 0.05, kAngleCos = 0.7071;
   auto key = [&](const Eigen::Vector3f& p) {

@@ -51,6 +51,17 @@ struct JumpRecovery {
 std::vector<JumpRecovery> jumpRecoveries(const BenchRun& run, const std::vector<size_t>& frames,
                                          const Trajectory& truth, size_t stride = 1);
 
+// Where a loop's ATE comes from. way_out_m / way_back_m: the RMSE of the ATE's position errors
+// (one alignment for the whole run) over the frames before / from `way_out`; loop closure can
+// only fix what the way back adds. revisit_m: each frame of the way back against the first visit
+// of the same log frame, the RMSE of the error of the relative pose (T_first^-1 T_back against the
+// truth's): 0 when the way back tracks where the way out did, whatever the way out's own drift.
+struct TrajectorySplit {
+  double way_out_m = 0, way_back_m = 0, revisit_m = 0;
+};
+TrajectorySplit splitTrajectoryError(const BenchRun& run, const std::vector<size_t>& frames, const Trajectory& truth,
+                                     size_t way_out);
+
 // Duplicated surface at the revisit: for each surfel created on the way back (creation frame >=
 // way_out) with a surfel of the way out within 5 cm whose normal agrees within 45 degrees, the
 // distance to that surfel's plane. Sorted; one surface gives millimetres, a second copy offset by
