@@ -12,9 +12,10 @@ add_library(vklabel_fusion STATIC
   loop/deformation_graph.cpp
   loop/ferns.cpp
   loop/graph_sampler.cpp
+  loop/graph_solver.cpp
   loop/loop_closure.cpp
 )
-target_link_libraries(vklabel_fusion PUBLIC vklabel::gpu vklabel::kernels vklabel::io PRIVATE vklabel::warnings vklabel::scene Ceres::ceres)
+target_link_libraries(vklabel_fusion PUBLIC vklabel::gpu vklabel::kernels vklabel::io PRIVATE vklabel::warnings vklabel::scene)
 vklabel_add_shaders(
   TARGET vklabel_fusion
   NAMESPACE vklabel::fusion::shaders

@@ -6,7 +6,8 @@ vklabel_add_test(vklabel_fusion_parity_tests
   LIBS vklabel::fusion vklabel::fusion_reference vklabel::render vklabel::synth vklabel::kernels_reference)
 
 vklabel_add_test(vklabel_fusion_loop_tests
-  SOURCES loop/deformation_test.cpp loop/graph_reference.cpp loop/graph_sampler_test.cpp loop/loop_closure_test.cpp
+  SOURCES loop/deformation_test.cpp loop/graph_reference.cpp loop/graph_sampler_test.cpp loop/graph_solver_test.cpp
+          loop/loop_closure_test.cpp
           loop/real_loop_test.cpp
   LIBS vklabel::fusion vklabel::render vklabel::synth vklabel::eval vklabel::io)
 

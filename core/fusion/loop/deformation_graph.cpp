@@ -1,78 +1,17 @@
 #include "core/fusion/loop/deformation_graph.h"
 
-#include <ceres/ceres.h>
-
 #include <Eigen/Geometry>
 
 #include <algorithm>
 #include <numeric>
 
+#include "core/fusion/loop/graph_solver.h"
 #include "core/types/error.h"
+
+static_assert(vklabel::fusion::kNodesPerPoint == 4, "graph_solver.h takes 4 nodes per constraint");
 
 namespace vklabel::fusion {
 
-namespace {
-
-// Node parameters: R row-major (9), then t (3).
-constexpr int kNodeParams = 12;
-
-template <typename T>
-void applyNode(const T* x, const Eigen::Vector3d& g, const Eigen::Vector3d& p, T out[3]) {
-  const T d[3] = {T(p.x() - g.x()), T(p.y() - g.y()), T(p.z() - g.z())};
-  for (int r = 0; r < 3; ++r) out[r] = x[3 * r] * d[0] + x[3 * r + 1] * d[1] + x[3 * r + 2] * d[2] + T(g[r]) + x[9 + r];
-}
-
-// E_rot: the columns of R_j orthonormal (Sumner et al. Rot(R)).
-struct RotationCost {
-  double sqrt_w;
-  template <typename T>
-  bool operator()(const T* x, T* r) const {
-    auto col = [&](int c, int i) { return x[3 * i + c]; };
-    auto dot = [&](int a, int b) { return col(a, 0) * col(b, 0) + col(a, 1) * col(b, 1) + col(a, 2) * col(b, 2); };
-    r[0] = T(sqrt_w) * dot(0, 1);
-    r[1] = T(sqrt_w) * dot(0, 2);
-    r[2] = T(sqrt_w) * dot(1, 2);
-    r[3] = T(sqrt_w) * (dot(0, 0) - T(1));
-    r[4] = T(sqrt_w) * (dot(1, 1) - T(1));
-    r[5] = T(sqrt_w) * (dot(2, 2) - T(1));
-    return true;
-  }
-};
-
-// E_reg: node j's transform predicts where its neighbour k goes.
-struct RegularisationCost {
-  Eigen::Vector3d gj, gk;
-  double sqrt_w;
-  template <typename T>
-  bool operator()(const T* xj, const T* xk, T* r) const {
-    T pj[3];
-    applyNode(xj, gj, gk, pj);
-    for (int i = 0; i < 3; ++i) r[i] = T(sqrt_w) * (pj[i] - (T(gk[i]) + xk[9 + i]));
-    return true;
-  }
-};
-
-// E_con: phi(source) = target through the point's kNodesPerPoint nodes.
-struct ConstraintCost {
-  Eigen::Vector3d source, target;
-  std::array<Eigen::Vector3d, kNodesPerPoint> g;
-  std::array<double, kNodesPerPoint> w;
-  double sqrt_w;
-  template <typename T>
-  bool operator()(const T* x0, const T* x1, const T* x2, const T* x3, T* r) const {
-    const T* xs[kNodesPerPoint] = {x0, x1, x2, x3};
-    T sum[3] = {T(0), T(0), T(0)};
-    for (int j = 0; j < kNodesPerPoint; ++j) {
-      T pj[3];
-      applyNode(xs[j], g[size_t(j)], source, pj);
-      for (int i = 0; i < 3; ++i) sum[i] += T(w[size_t(j)]) * pj[i];
-    }
-    for (int i = 0; i < 3; ++i) r[i] = T(sqrt_w) * (sum[i] - T(target[i]));
-    return true;
-  }
-};
-
-}  // namespace
 
 std::vector<uint32_t> nodeSampleRanks(uint32_t count, int max_nodes) {
   const uint64_t n = std::min<uint64_t>(uint64_t(std::max(max_nodes, 0)), count);
@@ -125,63 +64,33 @@ NodeWeights DeformationGraph::weightsFor(const Eigen::Vector3d& p, uint32_t time
 DeformationSolve DeformationGraph::optimise(const std::vector<DeformationConstraint>& constraints,
                                             std::optional<uint32_t> fixed_through) {
   DeformationSolve out;
-  std::vector<std::array<double, kNodeParams>> x(nodes_.size());
-  for (auto& v : x) v = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
-  ceres::Problem problem;
+  GraphTerms terms;
+  terms.w_rot = config_.w_rot, terms.w_reg = config_.w_reg, terms.w_con = config_.w_con;
   for (size_t j = 0; j < nodes_.size(); ++j) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RotationCost, 6, kNodeParams>(
-                                 new RotationCost{std::sqrt(config_.w_rot)}),
-                             nullptr, x[j].data());
+    terms.positions.push_back(nodes_[j].position);
+    terms.fixed.push_back(fixed_through && nodes_[j].time <= *fixed_through);
     // Neighbours in time order: the node_neighbours nearest indices (shifted at the ends).
     const size_t k = std::min(size_t(config_.node_neighbours), nodes_.size() - 1);
     size_t first = j > k / 2 ? j - k / 2 : 0;
     first = std::min(first, nodes_.size() - 1 - k);
-    for (size_t m = first; m <= first + k; ++m) {
-      if (m == j) continue;
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RegularisationCost, 3, kNodeParams, kNodeParams>(
-                                   new RegularisationCost{nodes_[j].position, nodes_[m].position, std::sqrt(config_.w_reg)}),
-                               nullptr, x[j].data(), x[m].data());
-    }
+    for (size_t m = first; m <= first + k; ++m)
+      if (m != j) terms.regularisation.push_back({uint32_t(j), uint32_t(m)});
   }
-  auto fixed = [&](uint32_t j) { return fixed_through && nodes_[j].time <= *fixed_through; };
   std::vector<const DeformationConstraint*> used;
   for (const auto& c : constraints) {
     const NodeWeights w = weightsFor(c.source, c.time);
-    if (std::all_of(w.node.begin(), w.node.end(), fixed)) continue;
+    if (std::all_of(w.node.begin(), w.node.end(), [&](uint32_t j) { return terms.fixed[j]; })) continue;
     used.push_back(&c);
-    auto* cost = new ConstraintCost{c.source, c.target, {}, {}, std::sqrt(config_.w_con)};
-    for (int j = 0; j < kNodesPerPoint; ++j) {
-      cost->g[size_t(j)] = nodes_[w.node[size_t(j)]].position;
-      cost->w[size_t(j)] = w.weight[size_t(j)];
-    }
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<ConstraintCost, 3, kNodeParams, kNodeParams, kNodeParams, kNodeParams>(cost),
-        nullptr, x[w.node[0]].data(), x[w.node[1]].data(), x[w.node[2]].data(), x[w.node[3]].data());
+    GraphTerms::Constraint tc{w.node, {}, c.source, c.target};
+    for (int j = 0; j < kNodesPerPoint; ++j) tc.weight[size_t(j)] = w.weight[size_t(j)];
+    terms.constraints.push_back(tc);
   }
-  for (size_t j = 0; j < nodes_.size(); ++j)
-    if (fixed(uint32_t(j))) problem.SetParameterBlockConstant(x[j].data());
-  ceres::Solver::Options options;
-  options.max_num_iterations = config_.max_iterations;
-  options.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
-                                       ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)
-                                   ? ceres::SPARSE_NORMAL_CHOLESKY
-                                   : ceres::DENSE_QR;
-  options.num_threads = 1;
-  options.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  out.iterations = int(summary.iterations.size());
-  out.initial_cost = summary.initial_cost;
-  out.final_cost = summary.final_cost;
-  bool finite = summary.termination_type != ceres::FAILURE;
-  for (size_t j = 0; j < nodes_.size(); ++j) {
-    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(x[j].data());
-    const Eigen::Vector3d t(x[j][9], x[j][10], x[j][11]);
-    finite = finite && R.allFinite() && t.allFinite();
-    nodes_[j].R = R;
-    nodes_[j].t = t;
-  }
-  out.usable = finite;
+  const GraphSolution solution = solveGraph(terms, config_.max_iterations);
+  out.iterations = solution.iterations;
+  out.initial_cost = solution.initial_cost;
+  out.final_cost = solution.final_cost;
+  for (size_t j = 0; j < nodes_.size(); ++j) nodes_[j].R = solution.R[j], nodes_[j].t = solution.t[j];
+  out.usable = solution.usable;
   out.constraints = used.size();
   for (const DeformationConstraint* c : used)
     out.max_constraint_error_m =

@@ -7,7 +7,7 @@
 // to their neighbours in that order; a point is attached to the nearest nodes among those
 // created closest to it in time, so the surface seen at the start of a loop and the one seen
 // at its end deform independently even where they overlap in space (ElasticFusion Sec. 5.1).
-// The optimisation (Ceres) minimises
+// The optimisation (graph_solver.h, Levenberg-Marquardt) minimises
 //   w_rot E_rot (R_j orthonormal) + w_reg E_reg (neighbours agree) + w_con E_con (constraints).
 #include <Eigen/Geometry>
 #include <array>

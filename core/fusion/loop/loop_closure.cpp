@@ -41,7 +41,7 @@ LoopCost& LoopCost::operator+=(const LoopCost& o) {
 
 std::vector<std::pair<const char*, double>> LoopCost::steps() const {
   return {{"inactive prediction + readback", inactive}, {"registration (model-to-model ICP)", registration},
-          {"graph sampling (GPU nodes, constraints)", sampling}, {"graph solve (Ceres, CPU)", solve},
+          {"graph sampling (GPU nodes, constraints)", sampling}, {"graph solve (CPU)", solve},
           {"node weights per surfel (GPU)", weights}, {"deformation applied (GPU)", apply},
           {"trajectory + keyframe poses", poses}, {"reactivation", reactivate}};
 }

@@ -2,7 +2,7 @@
 // Loop closure for the surfel map (ElasticFusion, Whelan et al. IJRR'16 Sec. 5-6): the active
 // model's view is registered against the inactive model's view (local loop: predicted at the
 // current pose; global loop: at a fern keyframe's pose); an accepted registration becomes
-// constraints on a deformation graph (deformation_graph.h), optimised with Ceres and applied
+// constraints on a deformation graph (deformation_graph.h), optimised on the CPU and applied
 // to the surfels on the GPU, to the camera trajectory and to the keyframe poses. The inactive
 // surfels that were matched are reactivated, so fusion continues on the old surface.
 #include <Eigen/Geometry>
@@ -29,7 +29,7 @@ struct LoopCost {
   double inactive = 0;      // inactive-model prediction, index-map readbacks
   double registration = 0;  // active view as a tracker frame, model-to-model ICP
   double sampling = 0;      // graph nodes and constraint surfels on the GPU, read back (GraphSampler)
-  double solve = 0;         // the graph's optimisation (Ceres, CPU)
+  double solve = 0;         // the graph's optimisation (graph_solver.h, CPU)
   double weights = 0;       // each surfel's nodes and weights, surfel_node_weights.comp
   double apply = 0;         // nodes uploaded, surfel_deform.comp
   double poses = 0;         // trajectory and keyframe poses

@@ -1,4 +1,4 @@
-// Deformation graph (Ceres) on synthetic point sets, its GPU application against the CPU
+// Deformation graph (graph_solver.h) on synthetic point sets, its GPU application against the CPU
 // reference, and the fern keyframe database.
 #include <gtest/gtest.h>
 
