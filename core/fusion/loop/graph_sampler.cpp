@@ -30,6 +30,8 @@ GraphSampler::GraphSampler(const gpu::Context& ctx)
       gather_(ctx, desc(shaders::graph_constraint_gather_comp, 4, sizeof(L::ConstraintGatherParams))) {}
 
 std::vector<DeformationNode> GraphSampler::nodes(const SurfelStore& surfels, int max_nodes) const {
+  VKL_CHECK(max_nodes <= 65535) << "deformation_max_nodes " << max_nodes
+                                 << ": at most 65535 (one GPU workgroup per node); ElasticFusion-sized graphs use a few hundred";
   const std::vector<uint32_t> ranks = nodeSampleRanks(surfels.count, max_nodes);
   if (ranks.empty()) return {};
   gpu::Buffer<uint32_t> rank_buffer(ctx_, ranks.size(), 0, gpu::Memory::HostVisible);

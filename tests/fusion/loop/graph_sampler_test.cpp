@@ -104,6 +104,7 @@ TEST_F(GraphSamplerTest, GpuNodesMatchTheCpuReferenceWhateverTheOrderWithinAFram
   const auto few_want = test::sampleNodesReference(few_positions, few_times, 256);
   ASSERT_EQ(few_nodes.size(), few.size());
   for (size_t k = 0; k < few_nodes.size(); ++k) EXPECT_EQ(few_nodes[k].position, few_want[k].position) << "node " << k;
+  EXPECT_THROW(sampler.nodes(storeOf(ctx(), few), 70000), Error) << "one workgroup per node: at most 65535";
 }
 
 TEST_F(GraphSamplerTest, GridSurfelsMatchTheCpuReference) {
