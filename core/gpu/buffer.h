@@ -79,6 +79,7 @@ class Buffer {
   size_t size() const { return count_; }
   VkBuffer handle() const { return raw_.handle(); }
   const RawBuffer& raw() const { return raw_; }
+  RawBuffer& raw() { return raw_; }  // for byte-wise uploads
 
   void upload(std::span<const T> values, size_t first = 0) {
     VKL_CHECK(first + values.size() <= count_) << "upload of " << values.size() << " elements at " << first

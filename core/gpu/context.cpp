@@ -1,6 +1,7 @@
 #include "core/gpu/context.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cctype>
 #include <cstdlib>
 #include <cstring>
@@ -87,6 +88,31 @@ VkInstance createInstance(bool validation, const std::vector<std::string>& extra
                              << "): is a Vulkan driver installed? (Debian: mesa-vulkan-drivers)"
                              << (extra_extensions.empty() ? "" : "; or an extra instance extension is missing");
   return instance;
+}
+
+// Blocks until `timeline` reaches `value`.
+void waitTimeline(VkDevice device, VkSemaphore timeline, VkPhysicalDeviceType type, uint64_t value) {
+  // A GPU runs a frame's submissions in well under a millisecond; a blocking wait then costs the
+  // thread's sleep and wake-up on top. So on a GPU the CPU first polls the counter for up to
+  // $VKLABEL_WAIT_SPIN_US microseconds (default 1000; 0: block at once). A CPU device never
+  // polls: the polling thread would take a core from the device's own threads.
+  static const long spin_us = [] {
+    const char* env = std::getenv("VKLABEL_WAIT_SPIN_US");
+    return env && *env ? std::max(0L, std::strtol(env, nullptr, 10)) : 1000L;
+  }();
+  if (type != VK_PHYSICAL_DEVICE_TYPE_CPU && spin_us > 0) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(spin_us);
+    uint64_t reached = 0;
+    do {
+      VKL_VK(vkGetSemaphoreCounterValue(device, timeline, &reached));
+      if (reached >= value) return;
+    } while (std::chrono::steady_clock::now() < until);
+  }
+  VkSemaphoreWaitInfo wi{VK_STRUCTURE_TYPE_SEMAPHORE_WAIT_INFO};
+  wi.semaphoreCount = 1;
+  wi.pSemaphores = &timeline;
+  wi.pValues = &value;
+  VKL_VK(vkWaitSemaphores(device, &wi, UINT64_MAX));
 }
 
 int computeQueueFamily(VkPhysicalDevice pd) {
@@ -254,6 +280,7 @@ Context::Context(const ContextOptions& options) {
     want12.scalarBlockLayout = f12.scalarBlockLayout;
     want12.hostQueryReset = f12.hostQueryReset;
     want12.shaderBufferInt64Atomics = f12.shaderBufferInt64Atomics;
+    want12.timelineSemaphore = VK_TRUE;  // required of every Vulkan 1.2 device
     VkPhysicalDeviceFeatures2 want{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
     want.pNext = &want12;
     want.features.shaderInt64 = supported.features.shaderInt64;
@@ -279,6 +306,17 @@ Context::Context(const ContextOptions& options) {
     pi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
     pi.queueFamilyIndex = queue_family_;
     VKL_VK(vkCreateCommandPool(device_, &pi, nullptr, &pool_));
+    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    ai.commandPool = pool_;
+    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    ai.commandBufferCount = 1;
+    VKL_VK(vkAllocateCommandBuffers(device_, &ai, &cmd_));
+    VkSemaphoreTypeCreateInfo ti{VK_STRUCTURE_TYPE_SEMAPHORE_TYPE_CREATE_INFO};
+    ti.semaphoreType = VK_SEMAPHORE_TYPE_TIMELINE;
+    ti.initialValue = 0;
+    VkSemaphoreCreateInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+    si.pNext = &ti;
+    VKL_VK(vkCreateSemaphore(device_, &si, nullptr, &timeline_));
   } catch (...) {
     release();
     throw;
@@ -290,7 +328,8 @@ Context::~Context() { release(); }
 void Context::release() {
   if (device_) {
     vkDeviceWaitIdle(device_);
-    if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);
+    if (timeline_) vkDestroySemaphore(device_, timeline_, nullptr);
+    if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);  // frees cmd_
     vkDestroyDevice(device_, nullptr);
     device_ = VK_NULL_HANDLE;
   }
@@ -325,43 +364,41 @@ VkMemoryPropertyFlags Context::memoryTypeFlags(uint32_t type) const {
 void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record, const char* label) const {
   std::lock_guard<std::mutex> lock(submit_mutex_);
   Profiler* const timing = label && profiler_ && profiler_->supported() ? profiler_ : nullptr;
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = pool_;
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  VkCommandBuffer cmd = VK_NULL_HANDLE;
-  VKL_VK(vkAllocateCommandBuffers(device_, &ai, &cmd));
-  VkFence fence = VK_NULL_HANDLE;
-  auto cleanup = [&] {
-    if (fence) vkDestroyFence(device_, fence, nullptr);
-    vkFreeCommandBuffers(device_, pool_, 1, &cmd);
-  };
+  // The last submission has completed (it was waited for), so its command buffer can be reset.
+  VKL_VK(vkResetCommandBuffer(cmd_, 0));
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  VKL_VK(vkBeginCommandBuffer(cmd_, &bi));
+  if (timing) timing->beginSubmission(cmd_, label);
   try {
-    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    VKL_VK(vkBeginCommandBuffer(cmd, &bi));
-    if (timing) timing->beginSubmission(cmd);
-    try {
-      record(cmd);
-    } catch (...) {
-      if (timing) timing->cancelSubmission();
-      throw;
-    }
-    if (timing) timing->endSubmission(cmd);
-    VKL_VK(vkEndCommandBuffer(cmd));
-    VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    VKL_VK(vkCreateFence(device_, &fi, nullptr, &fence));
-    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-    si.commandBufferCount = 1;
-    si.pCommandBuffers = &cmd;
-    VKL_VK(vkQueueSubmit(queue_, 1, &si, fence));
-    VKL_VK(vkWaitForFences(device_, 1, &fence, VK_TRUE, UINT64_MAX));
-    if (timing) timing->collect(label);
+    record(cmd_);
   } catch (...) {
-    cleanup();
+    if (timing) timing->cancelSubmission();
+    vkEndCommandBuffer(cmd_);
     throw;
   }
-  cleanup();
+  if (timing) timing->endSubmission(cmd_);
+  VKL_VK(vkEndCommandBuffer(cmd_));
+  const uint64_t value = timeline_value_ + 1;
+  VkTimelineSemaphoreSubmitInfo ts{VK_STRUCTURE_TYPE_TIMELINE_SEMAPHORE_SUBMIT_INFO};
+  ts.signalSemaphoreValueCount = 1;
+  ts.pSignalSemaphoreValues = &value;
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.pNext = &ts;
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &cmd_;
+  si.signalSemaphoreCount = 1;
+  si.pSignalSemaphores = &timeline_;
+  VKL_VK(vkQueueSubmit(queue_, 1, &si, VK_NULL_HANDLE));
+  ++submits_;
+  timeline_value_ = value;
+  waitTimeline(device_, timeline_, info_.type, value);
+  ++waits_;
+  if (timing) timing->collect();
+}
+
+void Context::markStage(VkCommandBuffer cmd, const char* label) const {
+  if (profiler_) profiler_->markStage(cmd, label);
 }
 
 void Context::submit(VkCommandBuffer cmd, VkFence fence) const {
@@ -370,6 +407,7 @@ void Context::submit(VkCommandBuffer cmd, VkFence fence) const {
   si.commandBufferCount = 1;
   si.pCommandBuffers = &cmd;
   VKL_VK(vkQueueSubmit(queue_, 1, &si, fence));
+  ++submits_;
 }
 
 InFlightCommands::InFlightCommands(const Context& ctx) : ctx_(&ctx) {
@@ -434,6 +472,7 @@ void InFlightCommands::submit(const std::function<void(VkCommandBuffer)>& record
 void InFlightCommands::wait() const {
   if (!pending_) return;
   VKL_VK(vkWaitForFences(ctx_->device(), 1, &fence_, VK_TRUE, UINT64_MAX));
+  ++ctx_->waits_;
   pending_ = false;
 }
 

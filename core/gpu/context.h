@@ -3,6 +3,7 @@
 // pool, and optional validation. One object owns them all; no globals. Move-only.
 #include <vulkan/vulkan.h>
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -62,12 +63,25 @@ class Context {
                           VkMemoryPropertyFlags preferred = 0) const;
   VkMemoryPropertyFlags memoryTypeFlags(uint32_t type) const;
 
-  // Records commands into a fresh primary command buffer, submits, waits for completion.
-  // With a Profiler attached, the GPU time of the submission is added to `label`.
+  // Records commands into the context's one primary command buffer (reused: nothing is
+  // allocated per submission), submits it signalling the next value of a timeline semaphore and
+  // waits for that value. With a Profiler attached, the GPU time of the submission is added to
+  // `label` (split by markStage).
   void submitAndWait(const std::function<void(VkCommandBuffer)>& record, const char* label = nullptr) const;
+  // Inside a labelled submitAndWait being profiled: the GPU time from this point on counts
+  // toward `label` (one submission holding several stages keeps their times apart). A no-op
+  // otherwise; at most Profiler::kStageMarks stages a submission.
+  void markStage(VkCommandBuffer cmd, const char* label) const;
   // Submits a recorded command buffer that signals `fence` on completion and returns at once
   // (see InFlightCommands). Shares submitAndWait's queue lock.
   void submit(VkCommandBuffer cmd, VkFence fence) const;
+
+  // Queue submissions and CPU waits for the GPU so far (submitAndWait, submit and
+  // InFlightCommands alike), for benchmarks: round trips per frame.
+  struct SubmitCounts {
+    uint64_t submits = 0, waits = 0;
+  };
+  SubmitCounts submitCounts() const { return {submits_.load(), waits_.load()}; }
 
   // The profiler attached to this context (gpu::Profiler attaches itself), or null.
   Profiler* profiler() const { return profiler_; }
@@ -91,6 +105,10 @@ class Context {
   VkQueue queue_ = VK_NULL_HANDLE;
   uint32_t queue_family_ = 0;
   VkCommandPool pool_ = VK_NULL_HANDLE;
+  VkCommandBuffer cmd_ = VK_NULL_HANDLE;    // submitAndWait's, reset before each recording
+  VkSemaphore timeline_ = VK_NULL_HANDLE;   // signalled with ++timeline_value_ by each submitAndWait
+  mutable uint64_t timeline_value_ = 0;     // under submit_mutex_
+  mutable std::atomic<uint64_t> submits_{0}, waits_{0};
   DeviceInfo info_;
   VkPhysicalDeviceLimits limits_{};
   VkPhysicalDeviceMemoryProperties memory_{};
@@ -98,6 +116,7 @@ class Context {
   std::vector<std::string> validation_log_;
   mutable std::mutex submit_mutex_;
   friend class Profiler;
+  friend class InFlightCommands;  // counts its waits
   Profiler* profiler_ = nullptr;
 };
 

@@ -38,7 +38,7 @@ double GpuTimer::elapsedMs(const std::vector<uint64_t>& ticks, uint32_t a, uint3
   return double(ticks[b] - ticks[a]) * ctx_.info().timestamp_period_ns * 1e-6;
 }
 
-Profiler::Profiler(Context& ctx) : ctx_(ctx), submissions_(ctx, 2) {
+Profiler::Profiler(Context& ctx) : ctx_(ctx), submissions_(ctx, kStageMarks + 1) {
   VKL_CHECK(!ctx.profiler_) << "a profiler is already attached to this context";
   ctx.profiler_ = this;
 }
@@ -72,7 +72,7 @@ std::map<std::string, KernelTime> Profiler::kernelTimes() const { return snapsho
 
 void Profiler::resetKernelTimes() { clear(kernel_times_); }
 
-void Profiler::beginSubmission(VkCommandBuffer cmd) {
+void Profiler::beginSubmission(VkCommandBuffer cmd, const char* label) {
   submissions_.reset(cmd);
   if (kernel_timer_ && kernel_timer_->supported()) {
     kernel_timer_->reset(cmd);
@@ -80,22 +80,32 @@ void Profiler::beginSubmission(VkCommandBuffer cmd) {
     dispatch_open_ = false;
     recording_ = cmd;
   }
+  timed_ = cmd;
+  stages_.assign(1, label);
   submissions_.mark(cmd, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
+}
+
+void Profiler::markStage(VkCommandBuffer cmd, const char* label) {
+  if (cmd != timed_ || cmd == VK_NULL_HANDLE || stages_.size() >= kStageMarks) return;
+  submissions_.mark(cmd, uint32_t(stages_.size()));
+  stages_.emplace_back(label);
 }
 
 void Profiler::endSubmission(VkCommandBuffer cmd) {
   recording_ = VK_NULL_HANDLE;
-  submissions_.mark(cmd, 1);
+  timed_ = VK_NULL_HANDLE;
+  submissions_.mark(cmd, uint32_t(stages_.size()));
 }
 
-void Profiler::cancelSubmission() { recording_ = VK_NULL_HANDLE; }
+void Profiler::cancelSubmission() { recording_ = VK_NULL_HANDLE, timed_ = VK_NULL_HANDLE; }
 
-void Profiler::collect(const std::string& label) {
-  const std::vector<uint64_t> ticks = submissions_.read(2);
+void Profiler::collect() {
+  const auto stages = uint32_t(stages_.size());
+  const std::vector<uint64_t> ticks = submissions_.read(stages + 1);
   std::vector<uint64_t> marks;
   if (kernel_timer_ && !marks_.empty()) marks = kernel_timer_->read(uint32_t(2 * marks_.size()));
   std::lock_guard<std::mutex> lock(results_mutex_);
-  submission_ms_[label] += submissions_.elapsedMs(ticks, 0, 1);
+  for (uint32_t k = 0; k < stages; ++k) submission_ms_[stages_[k]] += submissions_.elapsedMs(ticks, k, k + 1);
   for (size_t k = 0; k < marks.size() / 2; ++k) {
     KernelTime& t = kernel_times_[marks_[k]];
     t.ms += kernel_timer_->elapsedMs(marks, uint32_t(2 * k), uint32_t(2 * k + 1));

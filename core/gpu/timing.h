@@ -45,7 +45,8 @@ struct KernelTime {
 };
 
 // While it lives, every labelled Context::submitAndWait is timed (first to last command) and
-// its milliseconds summed by label. With kernel timing on as well, each compute dispatch
+// its milliseconds summed by label; Context::markStage splits a submission into stages with
+// labels of their own. With kernel timing on as well, each compute dispatch
 // recorded inside such a submission is timed on its own and summed by kernel (shader name with
 // its variant). Unlabelled submissions and InFlightCommands are never timed. One profiler per
 // context at a time; results are safe to read from any thread.
@@ -57,6 +58,8 @@ class Profiler {
   Profiler& operator=(const Profiler&) = delete;
 
   bool supported() const { return submissions_.supported(); }
+  // Stages a submission can be split into (Context::markStage); later marks are ignored.
+  static constexpr uint32_t kStageMarks = 16;
 
   std::map<std::string, double> submissionMs() const;  // by label, since resetSubmissions()
   void resetSubmissions();
@@ -69,10 +72,11 @@ class Profiler {
   friend class Context;          // brackets each labelled submission
   friend class ComputePipeline;  // brackets each dispatch
 
-  void beginSubmission(VkCommandBuffer cmd);
+  void beginSubmission(VkCommandBuffer cmd, const char* label);
+  void markStage(VkCommandBuffer cmd, const char* label);  // no-op unless `cmd` is being timed
   void endSubmission(VkCommandBuffer cmd);
-  void cancelSubmission();                 // recording failed: nothing to collect
-  void collect(const std::string& label);  // once the submission has completed
+  void cancelSubmission();  // recording failed: nothing to collect
+  void collect();           // once the submission has completed
   // No-ops unless `cmd` is the submission being timed with kernel timing on.
   void beginDispatch(VkCommandBuffer cmd, const std::string& kernel);
   void endDispatch(VkCommandBuffer cmd);
@@ -87,7 +91,9 @@ class Profiler {
   static constexpr uint32_t kKernelMarks = 4096;
 
   Context& ctx_;
-  GpuTimer submissions_;                   // start and end of the submission being timed
+  GpuTimer submissions_;                   // start, stage marks and end of the submission being timed
+  VkCommandBuffer timed_ = VK_NULL_HANDLE; // the submission being recorded and timed
+  std::vector<std::string> stages_;        // its stages' labels: stage k runs from mark k to k + 1
   std::optional<GpuTimer> kernel_timer_;  // engaged: kernel timing on
   // The submission being recorded, timed per dispatch; read by dispatches recorded on any thread.
   std::atomic<VkCommandBuffer> recording_{VK_NULL_HANDLE};

@@ -120,5 +120,43 @@ TEST_F(Timing, KernelProfilingTimesEachDispatchOfALabelledSubmission) {
   EXPECT_TRUE(profiler.kernelTimes().empty());
 }
 
+// One submission holding several stages (fusion's frame): markStage splits its GPU time by
+// label; a mark outside a profiled submission changes nothing.
+TEST_F(Timing, MarkStageSplitsASubmissionByLabel) {
+  if (!ctx().info().timestamps) GTEST_SKIP() << "device has no timestamp queries";
+  gpu::Buffer<uint32_t> b(ctx(), 1 << 16);
+  gpu::Profiler profiler(ctx());
+  ctx().submitAndWait([&](VkCommandBuffer cmd) {
+    b.recordFill(cmd, 1);
+    gpu::computeBarrier(cmd);
+    ctx().markStage(cmd, "second");
+    b.recordFill(cmd, 2);
+    gpu::computeBarrier(cmd);
+    ctx().markStage(cmd, "third");
+    b.recordFill(cmd, 3);
+  }, "first");
+  const auto ms = profiler.submissionMs();
+  ASSERT_EQ(ms.size(), 3u);
+  for (const char* label : {"first", "second", "third"}) EXPECT_GE(ms.at(label), 0.0) << label;
+  ctx().submitAndWait([&](VkCommandBuffer cmd) { ctx().markStage(cmd, "unprofiled"); });
+  EXPECT_EQ(profiler.submissionMs().count("unprofiled"), 0u);
+  EXPECT_EQ(b.download(1)[0], 3u);
+}
+
+// bench fuse counts the round trips per frame: every queue submission and every wait for the
+// GPU, whichever path made it; one reused command buffer serves many submissions.
+TEST_F(Timing, ContextCountsSubmissionsAndWaits) {
+  gpu::Buffer<uint32_t> b(ctx(), 256);
+  const gpu::Context::SubmitCounts before = ctx().submitCounts();
+  for (uint32_t k = 0; k < 50; ++k) ctx().submitAndWait([&](VkCommandBuffer cmd) { b.recordFill(cmd, k); });
+  gpu::InFlightCommands commands(ctx());
+  commands.submit([&](VkCommandBuffer cmd) { b.recordFill(cmd, 99); });
+  commands.wait();
+  const gpu::Context::SubmitCounts after = ctx().submitCounts();
+  EXPECT_EQ(after.submits - before.submits, 51u);
+  EXPECT_EQ(after.waits - before.waits, 51u);
+  EXPECT_EQ(b.download(1)[0], 99u);
+}
+
 }  // namespace
 }  // namespace vklabel
