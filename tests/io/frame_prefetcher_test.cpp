@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <memory>
+#include <vector>
 #include <string>
 
 #include "core/io/frame_prefetcher.h"
@@ -78,6 +80,30 @@ TEST(FramePrefetcher, ReadsAtMostItsDepthAheadAndStopsEarly) {
   }  // destroyed long before the end: must not hang or read on
   EXPECT_LE(log.reads.load(), 5u);
   EXPECT_THROW(io::FramePrefetcher(log, 5, 2000), Error) << "a span past the log's end";
+}
+
+// Several reader threads, each on its own copy of the log: the frames still come in order, an
+// error still comes in its place after the frames before it, and no thread reads past it.
+TEST(FramePrefetcher, ReaderThreadsOnTheirOwnCopiesKeepTheOrderAndTheErrorsPlace) {
+  CountingLog log(60, 45);
+  std::atomic<size_t> opened{0};
+  io::PrefetchOptions o{.depth = 8, .threads = 4, .transform = {}, .open = [&]() -> std::unique_ptr<io::FrameSource> {
+    return std::make_unique<CountingLog>(60, 45);
+  }};
+  o.open = [&, make = o.open]() {
+    ++opened;
+    return make();
+  };
+  {
+    io::FramePrefetcher frames(log, 5, 60, o);
+    EXPECT_EQ(frames.threads(), 4u);
+    for (int i = 5; i < 45; ++i) EXPECT_EQ(frames.next().index, i);
+    EXPECT_THROW(frames.next(), Error) << "frame 45 cannot be read";
+    EXPECT_THROW(frames.next(), Error) << "and stays the answer";
+  }
+  EXPECT_EQ(opened.load(), 3u) << "the first thread reads the caller's log";
+  o.open = {};
+  EXPECT_THROW(io::FramePrefetcher(log, 0, 10, o), Error) << "extra threads need their own copies";
 }
 
 }  // namespace
