@@ -22,6 +22,7 @@ vklabel_add_shaders(
     shaders/fuse_append.comp
     shaders/fuse_associate.comp
     shaders/fuse_cleanup.comp
+    shaders/frame_unpack.comp
     shaders/fuse_update.comp
     shaders/intensity.comp
     shaders/intensity_gradient.comp

@@ -48,10 +48,20 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
 
 FusionStats Fuser::run(const PreprocessedFrame& frame, const Eigen::Isometry3d& T_world_camera, uint32_t time,
                        const ModelPrediction& index, SurfelStore& surfels) const {
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) { recordFuse(cmd, frame, T_world_camera, time, index, surfels); },
+                     "fuse");
+  FusionStats stats = finishFuse(surfels);
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) { recordCleanup(cmd, frame, surfels); }, "cleanup");
+  finishCleanup(surfels, stats);
+  return stats;
+}
+
+void Fuser::recordFuse(VkCommandBuffer cmd, const PreprocessedFrame& frame, const Eigen::Isometry3d& T_world_camera,
+                       uint32_t time, const ModelPrediction& index, const SurfelStore& surfels) const {
   VKL_CHECK(surfels.capacity <= config_.capacity)
       << "fusion: a map of " << surfels.capacity << " surfels for a fuser set up for " << config_.capacity;
-  FusionStats stats;
-  L::FuseParams p{};
+  L::FuseParams& p = params_;
+  p = {};
   packTransform(T_world_camera, p.T_world_camera);
   p.fx = float(K_.fx), p.fy = float(K_.fy), p.cx = float(K_.cx), p.cy = float(K_.cy);
   p.width = uint32_t(K_.width), p.height = uint32_t(K_.height);
@@ -66,49 +76,57 @@ FusionStats Fuser::run(const PreprocessedFrame& frame, const Eigen::Isometry3d& 
   p.max_depth = config_.depth_cutoff_m;
   const uint32_t npix = p.width * p.height;
   p.count_slot = compaction_.blocks(npix);
-  // Association, update and the new-pixel compaction in one submission.
-  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
-    claims_.recordFill(cmd, VKL_EMPTY_KEY, surfels.count);  // only claims of existing surfels are read
-    gpu::computeBarrier(cmd);
-    associate_.dispatch(cmd,
-                        {surfels.map(), index.index_map, frame.raw_depth, frame.normal[0], claims_, new_flags_, chosen_},
-                        p, divUp(p.width, 16), divUp(p.height, 16));
-    gpu::computeBarrier(cmd);
-    if (surfels.count)
-      update_.dispatch(cmd,
-                       {surfels.map(), frame.raw_depth, frame.normal[0], frame.color, claims_, surfels.map(), chosen_},
-                       p, divUp(npix, 256));
-    compaction_.record(cmd, new_flags_, npix, new_sums_, new_pixels_);
-    append_.dispatch(cmd,
-                     {surfels.map(), frame.raw_depth, frame.normal[0], frame.color, new_pixels_, new_sums_, chosen_},
+  // Association, update and the new-pixel compaction.
+  claims_.recordFill(cmd, VKL_EMPTY_KEY, surfels.count);  // only claims of existing surfels are read
+  gpu::computeBarrier(cmd);
+  associate_.dispatch(cmd,
+                      {surfels.map(), index.index_map, frame.raw_depth, frame.normal[0], claims_, new_flags_, chosen_},
+                      p, divUp(p.width, 16), divUp(p.height, 16));
+  gpu::computeBarrier(cmd);
+  if (surfels.count)
+    update_.dispatch(cmd,
+                     {surfels.map(), frame.raw_depth, frame.normal[0], frame.color, claims_, surfels.map(), chosen_},
                      p, divUp(npix, 256));
-    gpu::computeBarrier(cmd);
-  }, "fuse");
-  const uint32_t new_count = new_sums_.download(1, p.count_slot)[0];
+  compaction_.record(cmd, new_flags_, npix, new_sums_, new_pixels_);
+  append_.dispatch(cmd,
+                   {surfels.map(), frame.raw_depth, frame.normal[0], frame.color, new_pixels_, new_sums_, chosen_},
+                   p, divUp(npix, 256));
+  gpu::computeBarrier(cmd);
+}
+
+FusionStats Fuser::finishFuse(SurfelStore& surfels) const {
+  FusionStats stats;
+  const uint32_t new_count = new_sums_.hostView()[params_.count_slot];
   const uint32_t room = surfels.capacity - surfels.count;
   stats.added = std::min(new_count, room);
   stats.map_full = new_count > room;
   surfels.count += stats.added;
+  return stats;
+}
 
+void Fuser::recordCleanup(VkCommandBuffer cmd, const PreprocessedFrame& frame, SurfelStore& surfels) const {
   // Cleanup: mark, compact stably into the spare buffer, swap.
+  L::FuseParams p = params_;
   p.surfels = surfels.count;
   const uint32_t n = surfels.count;
+  cleanup_count_ = n;
   const L::CompactParams cp{n, compaction_.blocks(n)};
-  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
-    cleanup_.dispatch(cmd, {surfels.map(), frame.raw_depth, keep_}, p, divUp(std::max(n, 1u), 256));
-    gpu::computeBarrier(cmd);
-    compaction_.record(cmd, keep_, n, keep_sums_, keep_indices_);
-    keep_.recordFill(cmd, VKL_EMPTY_KEY, n);  // the flags are spent: keep_ becomes the remap
-    gpu::computeBarrier(cmd);
-    gather_.dispatch(cmd, {surfels.map(), surfels.spare(), keep_indices_, keep_sums_, keep_}, cp,
-                     divUp(std::max(n, 1u), 256));
-    gpu::computeBarrier(cmd);
-  }, "cleanup");
-  const uint32_t kept = keep_sums_.download(1, cp.blocks)[0];
+  cleanup_.dispatch(cmd, {surfels.map(), frame.raw_depth, keep_}, p, divUp(std::max(n, 1u), 256));
+  gpu::computeBarrier(cmd);
+  compaction_.record(cmd, keep_, n, keep_sums_, keep_indices_);
+  keep_.recordFill(cmd, VKL_EMPTY_KEY, n);  // the flags are spent: keep_ becomes the remap
+  gpu::computeBarrier(cmd);
+  gather_.dispatch(cmd, {surfels.map(), surfels.spare(), keep_indices_, keep_sums_, keep_}, cp,
+                   divUp(std::max(n, 1u), 256));
+  gpu::computeBarrier(cmd);
+  surfels.current = 1 - surfels.current;
+}
+
+void Fuser::finishCleanup(SurfelStore& surfels, FusionStats& stats) const {
+  const uint32_t n = cleanup_count_;
+  const uint32_t kept = keep_sums_.hostView()[compaction_.blocks(n)];
   stats.removed = n - kept;
   surfels.count = kept;
-  surfels.current = 1 - surfels.current;
-  return stats;
 }
 
 }  // namespace vklabel::fusion

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 
 #include "core/fusion/fusion_config.h"
+#include "core/fusion/layout.h"
 #include "core/fusion/maps.h"
 #include "core/gpu/pipeline.h"
 #include "core/kernels/reduction.h"
@@ -21,6 +22,17 @@ class Fuser {
   // surfels). Updates surfels in place, appends new ones, removes unstable/violating ones.
   FusionStats run(const PreprocessedFrame& frame, const Eigen::Isometry3d& T_world_camera, uint32_t time,
                   const ModelPrediction& index, SurfelStore& surfels) const;
+  // run() in its steps, for a caller that records more work into the same submissions
+  // (FusionEngine): association, update and append into `cmd`; once that submission has
+  // completed, finishFuse() adds the new surfels to surfels.count. recordCleanup() then records
+  // the cleanup and makes the compacted buffer current (work recorded after it in the same
+  // submission reads the map after cleanup); once that has completed, finishCleanup() sets
+  // surfels.count and the removed count. One frame at a time, in this order.
+  void recordFuse(VkCommandBuffer cmd, const PreprocessedFrame& frame, const Eigen::Isometry3d& T_world_camera,
+                  uint32_t time, const ModelPrediction& index, const SurfelStore& surfels) const;
+  FusionStats finishFuse(SurfelStore& surfels) const;
+  void recordCleanup(VkCommandBuffer cmd, const PreprocessedFrame& frame, SurfelStore& surfels) const;
+  void finishCleanup(SurfelStore& surfels, FusionStats& stats) const;
   // The last run's association, for the kernel parity tests: per surfel the claiming pixel
   // (VKL_EMPTY_KEY: none), per pixel 1 = new surfel. (After run, surfels.spare() still holds
   // the map as it was before cleanup: updated surfels, then the appended ones.)
@@ -40,6 +52,8 @@ class Fuser {
   kernels::StreamCompaction compaction_;
   // keep_: cleanup's keep flags, then (once compacted) the remap.
   mutable gpu::Buffer<uint32_t> claims_, new_flags_, chosen_, new_sums_, new_pixels_, keep_, keep_sums_, keep_indices_;
+  mutable fusion::layout::FuseParams params_{};  // the frame being fused (recordFuse)
+  mutable uint32_t cleanup_count_ = 0;           // the map's size going into cleanup
 };
 
 }  // namespace vklabel::fusion

@@ -253,7 +253,15 @@ FuseResult fuseLog(const gpu::Context& ctx, const FuseJobOptions& o, FuseObserve
                              << " frames";
   const int end = o.frames < 0 ? total : std::min(total, o.start + o.frames);
   {  // the reader thread ends before the files are written
-    io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, downsampler(o.downsample));
+    // Decoding is the wall-time floor of a GPU run, so every core decodes; on a CPU device the
+    // fusion kernels need the cores, and one reader thread keeps out of their way.
+    const bool cpu_device = ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
+    const size_t cores = std::max(1u, std::thread::hardware_concurrency());
+    io::FramePrefetcher frames(*log, size_t(o.start), size_t(end),
+                               {.depth = cpu_device ? 4 : 2 * cores,
+                                .threads = cpu_device ? 1 : cores,
+                                .transform = downsampler(o.downsample),
+                                .open = [&] { return io::openLog(o.log, o.log_options); }});
     int i = o.start;
     fuseFrames(run, [&](Run&) -> std::optional<Input> {
       if (i == end) return std::nullopt;

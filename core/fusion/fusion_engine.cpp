@@ -78,13 +78,21 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
     return code;
   };
   const auto t0 = clock::now();
-  m.preprocessor.run(f, m.frame);
+  // Preprocessing and tracking in one submission: the CPU needs the pose and the lost decision
+  // (which decides whether the frame is fused) before it records fusion.
+  m.ctx.submitAndWait([&](VkCommandBuffer cmd) {
+    m.preprocessor.record(cmd, f, m.frame);
+    if (!m.has_map) return;
+    m.ctx.markStage(cmd, "track");
+    m.tracker.record(cmd, m.frame, m.prediction, m.T_last);
+  }, "preprocess");
+  m.preprocessor.finish(m.frame);
   const auto t1 = clock::now();
   Eigen::Isometry3d T = m.T_last;
   if (!m.has_map) {
     r.status = TrackingStatus::First;
   } else {
-    TrackingResult tr = m.tracker.run(m.frame, m.prediction, m.T_last);
+    TrackingResult tr = m.tracker.result(m.frame, m.T_last);
     r.status = tr.lost ? TrackingStatus::Lost : TrackingStatus::Tracked;
     if (tr.lost && config_.relocalisation && !m.ferns.keyframes().empty()) {
       // Relocalisation (ElasticFusion Sec. 6): the most similar keyframe's pose, verified by
@@ -124,24 +132,35 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
                           m.time > config_.active_window &&
                           m.time % std::max(config_.loop_check_interval, 1u) == 0;
   std::optional<double> inactive_bound;  // the local loop check's coverage test, from fusion's splat
+  const float min_conf = m.time < config_.warmup_frames ? 0.0f : config_.prediction_min_confidence;
+  auto t3 = t2;
   if (fused) {
-    m.predictor.run(m.surfels, T, m.time, 0.0f, m.index, ModelPredictor::Filter::Active,
-                    ModelPredictor::Maps::IndexOnly,
-                    loop_check ? std::optional(config_.prediction_min_confidence) : std::nullopt);
+    // The index prediction and fusion in one submission; the CPU reads the new surfels' count
+    // (the map size cleanup runs over). Cleanup and the tracking prediction in a second.
+    m.ctx.submitAndWait([&](VkCommandBuffer cmd) {
+      m.predictor.record(cmd, m.surfels, T, m.time, 0.0f, m.index, ModelPredictor::Filter::Active,
+                         ModelPredictor::Maps::IndexOnly,
+                         loop_check ? std::optional(config_.prediction_min_confidence) : std::nullopt);
+      m.ctx.markStage(cmd, "fuse");
+      m.fuser.recordFuse(cmd, m.frame, T, m.time, m.index, m.surfels);
+    }, ModelPredictor::profileLabel(ModelPredictor::Maps::IndexOnly));
     if (loop_check) inactive_bound = m.predictor.inactiveCoverageBound(T);
-    const FusionStats fs = m.fuser.run(m.frame, T, m.time, m.index, m.surfels);
+    FusionStats fs = m.fuser.finishFuse(m.surfels);
+    m.ctx.submitAndWait([&](VkCommandBuffer cmd) {
+      m.fuser.recordCleanup(cmd, m.frame, m.surfels);
+      if (!config_.reuse_fusion_splat) return;
+      m.ctx.markStage(cmd, ModelPredictor::profileLabel(ModelPredictor::Maps::All));
+      m.predictor.recordRefresh(cmd, m.surfels, m.index, m.fuser.pixelSurfels(), m.fuser.surfelRemap(), first_new,
+                                min_conf, m.prediction);
+    }, "cleanup");
+    m.fuser.finishCleanup(m.surfels, fs);
     r.added = fs.added;
     r.removed = fs.removed;
     r.map_full = fs.map_full;
     m.has_map = true;
+    t3 = clock::now();
+    if (!config_.reuse_fusion_splat) m.predictor.run(m.surfels, T, m.time, min_conf, m.prediction);
   }
-  const auto t3 = clock::now();
-  const float min_conf = m.time < config_.warmup_frames ? 0.0f : config_.prediction_min_confidence;
-  if (fused && config_.reuse_fusion_splat)
-    m.predictor.refresh(m.surfels, m.index, m.fuser.pixelSurfels(), m.fuser.surfelRemap(), first_new, min_conf,
-                        m.prediction);
-  else if (fused)
-    m.predictor.run(m.surfels, T, m.time, min_conf, m.prediction);
   const auto t4 = clock::now();
   if (loop_check) {
     LoopCloser::Result lr = m.loop.close(LoopKind::Local, m.surfels, m.prediction, T, m.time, m.predictor, m.tracker,

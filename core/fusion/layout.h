@@ -63,6 +63,15 @@ VKL_STRUCT(PredictParams) {
 #define VKL_PREDICT_INACTIVE 1u  // not updated for more than active_window frames
 #define VKL_PREDICT_ALL 2u
 
+// A decoded frame as uploaded (metres as float, RGB8 as 3 bytes a pixel) to raw depth with the
+// cutoff applied, packed colour and the count of pixels with depth (frame_unpack.comp).
+VKL_STRUCT(FrameUnpackParams) {
+  uint pixels;
+  uint run;        // consecutive pixels per invocation (many on a CPU device, 1 on a GPU)
+  uint has_color;  // 0: colour written as 0
+  float max_depth; // depth cutoff in metres; beyond it, at 0 and NaN the pixel has no depth
+};
+
 // The tracking prediction refreshed from fusion's index splat (predict_refresh.comp).
 VKL_STRUCT(PredictRefreshParams) {
   uint pixels;
@@ -199,6 +208,7 @@ static_assert(sizeof(TrackSelectParams) == 16);
 static_assert(sizeof(TrackState) == 192);
 static_assert(sizeof(FuseParams) == 112);
 static_assert(sizeof(PredictRefreshParams) == 12);
+static_assert(sizeof(FrameUnpackParams) == 16);
 }  // namespace vklabel::fusion::layout
 #endif
 #endif

@@ -107,21 +107,35 @@ void ModelPredictor::completeMaps(const SurfelStore& surfels, ModelPrediction& o
 void ModelPredictor::refresh(const SurfelStore& surfels, const ModelPrediction& index,
                              const gpu::Buffer<uint32_t>& pixel_surfels, const gpu::Buffer<uint32_t>& remap,
                              uint32_t first_new, float min_conf, ModelPrediction& out) const {
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    recordRefresh(cmd, surfels, index, pixel_surfels, remap, first_new, min_conf, out);
+  }, profileLabel(Maps::All));
+}
+
+void ModelPredictor::recordRefresh(VkCommandBuffer cmd, const SurfelStore& surfels, const ModelPrediction& index,
+                                   const gpu::Buffer<uint32_t>& pixel_surfels, const gpu::Buffer<uint32_t>& remap,
+                                   uint32_t first_new, float min_conf, ModelPrediction& out) const {
   VKL_CHECK(&out != &index) << "ModelPredictor::refresh: the output must not be the index prediction it reads";
   out.T_world_camera = index.T_world_camera;
   const L::PredictParams p = params(surfels, out.T_world_camera);
   const L::PredictRefreshParams rp{p.width * p.height, first_new, min_conf};
-  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
-    refresh_.dispatch(cmd, {surfels.map(), index.splat_key, pixel_surfels, remap, out.splat_key}, rp,
-                      divUp(rp.pixels, 256));
-    gpu::computeBarrier(cmd);
-    recordMaps(cmd, surfels, p, out, Maps::All);
-  }, profileLabel(Maps::All));
+  refresh_.dispatch(cmd, {surfels.map(), index.splat_key, pixel_surfels, remap, out.splat_key}, rp,
+                    divUp(rp.pixels, 256));
+  gpu::computeBarrier(cmd);
+  recordMaps(cmd, surfels, p, out, Maps::All);
 }
 
 void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time,
                          float min_conf, ModelPrediction& out, Filter filter, Maps maps,
                          std::optional<float> mark_inactive_min_conf) const {
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    record(cmd, surfels, T_world_camera, time, min_conf, out, filter, maps, mark_inactive_min_conf);
+  }, profileLabel(maps));
+}
+
+void ModelPredictor::record(VkCommandBuffer cmd, const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera,
+                            uint32_t time, float min_conf, ModelPrediction& out, Filter filter, Maps maps,
+                            std::optional<float> mark_inactive_min_conf) const {
   VKL_CHECK(!mark_inactive_min_conf || filter == Filter::Active)
       << "ModelPredictor::run: inactive surfels are marked only in a prediction of the active model";
   out.T_world_camera = T_world_camera;
@@ -136,17 +150,14 @@ void ModelPredictor::run(const SurfelStore& surfels, const Eigen::Isometry3d& T_
   p.mark_min_conf = mark_inactive_min_conf.value_or(0.0f);
   p.cells_x = cells_x_;
   marked_T_world_camera_ = mark_inactive_min_conf ? std::optional(T_world_camera) : std::nullopt;
-  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
-    out.splat_key.recordFill(cmd, VKL_EMPTY_KEY);
-    if (p.mark_inactive) inactive_cells_.recordFill(cmd, 0);
+  out.splat_key.recordFill(cmd, VKL_EMPTY_KEY);
+  if (p.mark_inactive) inactive_cells_.recordFill(cmd, 0);
+  gpu::computeBarrier(cmd);
+  if (surfels.count) {
+    splat_.dispatch(cmd, {surfels.map(), out.splat_key, out.splat_key, inactive_cells_}, p, divUp(surfels.count, 256));
     gpu::computeBarrier(cmd);
-    if (surfels.count) {
-      splat_.dispatch(cmd, {surfels.map(), out.splat_key, out.splat_key, inactive_cells_}, p,
-                      divUp(surfels.count, 256));
-      gpu::computeBarrier(cmd);
-    }
-    recordMaps(cmd, surfels, p, out, maps);
-  }, profileLabel(maps));
+  }
+  recordMaps(cmd, surfels, p, out, maps);
 }
 
 double ModelPredictor::inactiveCoverageBound(const Eigen::Isometry3d& T_world_camera) const {

@@ -31,6 +31,11 @@ class ModelPredictor {
   void run(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time, float min_conf,
            ModelPrediction& out, Filter filter = Filter::Active, Maps maps = Maps::All,
            std::optional<float> mark_inactive_min_conf = std::nullopt) const;
+  // run() recorded into a caller's submission (FusionEngine: with fusion); out is complete, and
+  // inactiveCoverageBound readable, once that submission has completed.
+  void record(VkCommandBuffer cmd, const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera, uint32_t time,
+              float min_conf, ModelPrediction& out, Filter filter = Filter::Active, Maps maps = Maps::All,
+              std::optional<float> mark_inactive_min_conf = std::nullopt) const;
   // After a run that marked inactive surfels at T_world_camera: an upper bound on the share of
   // the image an inactive prediction there (Filter::Inactive, the same confidence) covers, for
   // the surfels unchanged or removed since (loop closure rejects most checks on it, without
@@ -49,6 +54,10 @@ class ModelPredictor {
   // surface (often coplanar) rather than letting it through.
   void refresh(const SurfelStore& surfels, const ModelPrediction& index, const gpu::Buffer<uint32_t>& pixel_surfels,
                const gpu::Buffer<uint32_t>& remap, uint32_t first_new, float min_conf, ModelPrediction& out) const;
+  // refresh() recorded into a caller's submission (FusionEngine: after fusion's cleanup).
+  void recordRefresh(VkCommandBuffer cmd, const SurfelStore& surfels, const ModelPrediction& index,
+                     const gpu::Buffer<uint32_t>& pixel_surfels, const gpu::Buffer<uint32_t>& remap,
+                     uint32_t first_new, float min_conf, ModelPrediction& out) const;
 
  private:
   fusion::layout::PredictParams params(const SurfelStore& surfels, const Eigen::Isometry3d& T_world_camera) const;

@@ -51,7 +51,12 @@ Tracker::Tracker(const gpu::Context& ctx, const FusionConfig& c)
 
 TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPrediction& model,
                             const Eigen::Isometry3d& T_init) const {
-  TrackingResult result;
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) { record(cmd, frame, model, T_init); }, "track");
+  return result(frame, T_init);
+}
+
+void Tracker::record(VkCommandBuffer cmd, const PreprocessedFrame& frame, const ModelPrediction& model,
+                     const Eigen::Isometry3d& T_init) const {
   L::TrackState init{};
   packTransform(T_init, init.T_world_camera);
   state_.upload(std::span<const L::TrackState>(&init, 1));
@@ -59,40 +64,42 @@ TrackingResult Tracker::run(const PreprocessedFrame& frame, const ModelPredictio
   terms_groups_.upload(groups);
   const Eigen::Isometry3d T_model_world = model.T_world_camera.inverse();
   const float rgb_weight = frame.has_color ? config_.rgb_weight : 0.0f;
-  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
-    for (int level = kernels::kPyramidLevels - 1; level >= 0; --level) {
-      const Intrinsics& K = frame.K[level];
-      const int iterations = config_.icp_iterations[size_t(level)];
-      for (int it = 0; it < iterations; ++it) {
-        L::TrackParams p{};
-        packTransform(T_model_world, p.T_model_world);
-        p.fx = float(K.fx), p.fy = float(K.fy), p.cx = float(K.cx), p.cy = float(K.cy);
-        p.width = uint32_t(K.width), p.height = uint32_t(K.height);
-        p.dist_threshold = config_.icp_dist_threshold_m;
-        p.cos_angle = float(std::cos(config_.icp_angle_threshold_deg * kDegToRad));
-        p.rgb_weight = rgb_weight;
-        p.intensity_sigma = config_.intensity_sigma;
-        p.min_step = config_.icp_min_step;
-        p.groups = groups_;
-        p.level_end = it + 1 == iterations;
-        p.rgb_count_slot = model.rgb_count_slot[level];
-        p.checkerboard = onCheckerboard(config_, level, K.width, K.height);
-        p.level = uint32_t(level);
-        // Indirect: after a converged step the solve sets 0 workgroups for the rest of the level,
-        // which then costs nothing (on lavapipe even a workgroup that does nothing costs time).
-        terms_[rgb_weight > 0.0f].dispatchIndirect(
-            cmd,
-            {frame.vertex[level], frame.normal[level], frame.intensity_gradient[level], model.vertex[level],
-             model.normal[level], model.intensity[level], state_, partials_, model.rgb_pixels[level],
-             model.rgb_counts[level]},
-            p, terms_groups_.raw());
-        gpu::computeBarrier(cmd);
-        solve_.dispatch(cmd, {partials_, state_, terms_groups_}, p, 1);
-        gpu::computeBarrier(cmd);
-      }
+  for (int level = kernels::kPyramidLevels - 1; level >= 0; --level) {
+    const Intrinsics& K = frame.K[level];
+    const int iterations = config_.icp_iterations[size_t(level)];
+    for (int it = 0; it < iterations; ++it) {
+      L::TrackParams p{};
+      packTransform(T_model_world, p.T_model_world);
+      p.fx = float(K.fx), p.fy = float(K.fy), p.cx = float(K.cx), p.cy = float(K.cy);
+      p.width = uint32_t(K.width), p.height = uint32_t(K.height);
+      p.dist_threshold = config_.icp_dist_threshold_m;
+      p.cos_angle = float(std::cos(config_.icp_angle_threshold_deg * kDegToRad));
+      p.rgb_weight = rgb_weight;
+      p.intensity_sigma = config_.intensity_sigma;
+      p.min_step = config_.icp_min_step;
+      p.groups = groups_;
+      p.level_end = it + 1 == iterations;
+      p.rgb_count_slot = model.rgb_count_slot[level];
+      p.checkerboard = onCheckerboard(config_, level, K.width, K.height);
+      p.level = uint32_t(level);
+      // Indirect: after a converged step the solve sets 0 workgroups for the rest of the level,
+      // which then costs nothing (on lavapipe even a workgroup that does nothing costs time).
+      terms_[rgb_weight > 0.0f].dispatchIndirect(
+          cmd,
+          {frame.vertex[level], frame.normal[level], frame.intensity_gradient[level], model.vertex[level],
+           model.normal[level], model.intensity[level], state_, partials_, model.rgb_pixels[level],
+           model.rgb_counts[level]},
+          p, terms_groups_.raw());
+      gpu::computeBarrier(cmd);
+      solve_.dispatch(cmd, {partials_, state_, terms_groups_}, p, 1);
+      gpu::computeBarrier(cmd);
     }
-  }, "track");
-  const L::TrackState state = state_.download()[0];
+  }
+}
+
+TrackingResult Tracker::result(const PreprocessedFrame& frame, const Eigen::Isometry3d& T_init) const {
+  TrackingResult result;
+  const L::TrackState state = state_.hostView()[0];
   Eigen::Matrix<float, 3, 4> M;
   std::memcpy(M.data(), state.T_world_camera, sizeof(state.T_world_camera));
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

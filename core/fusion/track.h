@@ -33,6 +33,13 @@ class Tracker {
   // the GPU); the photometric term is used when the frame has colour and rgb_weight > 0.
   TrackingResult run(const PreprocessedFrame& frame, const ModelPrediction& model,
                      const Eigen::Isometry3d& T_world_camera_init) const;
+  // run() in two steps, for a caller that records the tracking into a submission with other work
+  // (FusionEngine: after preprocessing): record() sets the initial pose in host-visible memory
+  // and records every iteration; result() reads the outcome once that submission has completed
+  // (frame.valid_pixels set by then). One tracking in flight at a time.
+  void record(VkCommandBuffer cmd, const PreprocessedFrame& frame, const ModelPrediction& model,
+              const Eigen::Isometry3d& T_world_camera_init) const;
+  TrackingResult result(const PreprocessedFrame& frame, const Eigen::Isometry3d& T_world_camera_init) const;
 
  private:
   const gpu::Context& ctx_;

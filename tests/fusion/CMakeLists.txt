@@ -1,6 +1,7 @@
 vklabel_add_test(vklabel_fusion_tests
-  SOURCES fusion_test.cpp tracking_test.cpp
+  SOURCES fusion_test.cpp tracking_test.cpp trajectory_regression_test.cpp
   LIBS vklabel::fusion vklabel::fusion_reference vklabel::render vklabel::synth vklabel::io vklabel::eval)
+target_compile_definitions(vklabel_fusion_tests PRIVATE VKLABEL_FUSION_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/data")
 vklabel_add_test(vklabel_fusion_parity_tests
   SOURCES predict_parity_test.cpp fuse_parity_test.cpp
   LIBS vklabel::fusion vklabel::fusion_reference vklabel::render vklabel::synth vklabel::kernels_reference)

@@ -126,6 +126,7 @@ LoopCloser::LoopCloser(const gpu::Context& ctx, const FusionConfig& config, cons
       deformer_(ctx),
       to_frame_(ctx, desc(shaders::prediction_to_frame_comp, 6, sizeof(L::ViewTransformParams))),
       key_counter_(ctx),
+      key_counts_(ctx, 2, 0, gpu::Memory::HostVisible),
       active_frame_(ctx, K),
       inactive_(ctx, K) {}
 
@@ -164,12 +165,16 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
   // The inactive model with the same confidence as the tracking prediction (EF: its confidence
   // threshold for both).
   // Index map first: most checks end at the coverage test.
-  predictor.run(surfels, T_guess, time, config_.prediction_min_confidence, inactive_, ModelPredictor::Filter::Inactive,
-                ModelPredictor::Maps::IndexOnly);
-  // Only the coverage is needed here (8 bytes back, not both maps); the maps are read only when a
-  // deformation needs their surfels.
+  // Only the coverage is needed here (8 bytes back, not both maps, in the same submission as the
+  // splat); the maps are read only when a deformation needs their surfels.
   const uint32_t npix = uint32_t(K_.width) * uint32_t(K_.height);
-  const auto [n_active, n_inactive] = key_counter_.run(active.index_map, inactive_.index_map, npix);
+  ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+    predictor.record(cmd, surfels, T_guess, time, config_.prediction_min_confidence, inactive_,
+                     ModelPredictor::Filter::Inactive, ModelPredictor::Maps::IndexOnly);
+    ctx_.markStage(cmd, "count_keys");
+    key_counter_.record(cmd, active.index_map, inactive_.index_map, npix, key_counts_);
+  }, ModelPredictor::profileLabel(ModelPredictor::Maps::IndexOnly));
+  const uint32_t n_active = key_counts_.hostView()[0], n_inactive = key_counts_.hostView()[1];
   lap(ev.cost.inactive);
   ev.inactive_fraction = double(n_inactive) / double(npix);
   if (ev.inactive_fraction < config_.loop_min_inactive_fraction)

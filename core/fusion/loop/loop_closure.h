@@ -118,6 +118,7 @@ class LoopCloser {
   SurfelDeformer deformer_;
   gpu::ComputePipeline to_frame_;
   kernels::KeyCounter key_counter_;
+  gpu::Buffer<uint32_t> key_counts_;  // {active, inactive} pixels with a surfel, host-visible
   PreprocessedFrame active_frame_;  // the active view as a tracker input
   std::optional<uint32_t> last_local_deformation_;  // frame of the last deforming local loop
   ModelPrediction inactive_;
