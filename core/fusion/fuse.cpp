@@ -29,7 +29,8 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
                         {K::StorageBuffer, K::TexelFloat, K::TexelVec4, K::TexelUint, K::TexelUint, K::StorageBuffer,
                          K::StorageBuffer},
                         sizeof(L::FuseParams))),
-      cleanup_(ctx, desc(shaders::fuse_cleanup_comp, {K::TexelUvec4, K::TexelFloat, K::StorageBuffer}, sizeof(L::FuseParams))),
+      cleanup_(ctx, desc(shaders::fuse_cleanup_comp, {K::TexelUvec4, K::TexelFloat, K::StorageBuffer, K::StorageBuffer},
+                         sizeof(L::FuseParams))),
       gather_(ctx, desc(shaders::surfel_gather_comp,
                         {K::TexelUvec4, K::StorageBuffer, K::TexelUint, K::StorageBuffer, K::StorageBuffer},
                         sizeof(L::CompactParams))),
@@ -62,6 +63,7 @@ void Fuser::recordFuse(VkCommandBuffer cmd, const PreprocessedFrame& frame, cons
       << "fusion: a map of " << surfels.capacity << " surfels for a fuser set up for " << config_.capacity;
   L::FuseParams& p = params_;
   p = {};
+  fuse_finished_ = false;
   packTransform(T_world_camera, p.T_world_camera);
   p.fx = float(K_.fx), p.fy = float(K_.fy), p.cx = float(K_.cx), p.cy = float(K_.cy);
   p.width = uint32_t(K_.width), p.height = uint32_t(K_.height);
@@ -101,17 +103,20 @@ FusionStats Fuser::finishFuse(SurfelStore& surfels) const {
   stats.added = std::min(new_count, room);
   stats.map_full = new_count > room;
   surfels.count += stats.added;
+  fuse_finished_ = true;
   return stats;
 }
 
 void Fuser::recordCleanup(VkCommandBuffer cmd, const PreprocessedFrame& frame, SurfelStore& surfels) const {
-  // Cleanup: mark, compact stably into the spare buffer, swap.
-  L::FuseParams p = params_;
-  p.surfels = surfels.count;
-  const uint32_t n = surfels.count;
-  cleanup_count_ = n;
-  const L::CompactParams cp{n, compaction_.blocks(n)};
-  cleanup_.dispatch(cmd, {surfels.map(), frame.raw_depth, keep_}, p, divUp(std::max(n, 1u), 256));
+  // Cleanup: mark, compact stably into the spare buffer, swap. Over the map after append when
+  // finishFuse has read its size, else over the largest size it can have reached (the shader
+  // reads the real one and keeps nothing past it).
+  const uint32_t npix = params_.width * params_.height;
+  const uint32_t n = fuse_finished_ ? surfels.count
+                                    : uint32_t(std::min<uint64_t>(surfels.capacity, uint64_t(params_.surfels) + npix));
+  cleanup_slot_ = compaction_.blocks(n);
+  const L::CompactParams cp{n, cleanup_slot_};
+  cleanup_.dispatch(cmd, {surfels.map(), frame.raw_depth, keep_, new_sums_}, params_, divUp(std::max(n, 1u), 256));
   gpu::computeBarrier(cmd);
   compaction_.record(cmd, keep_, n, keep_sums_, keep_indices_);
   keep_.recordFill(cmd, VKL_EMPTY_KEY, n);  // the flags are spent: keep_ becomes the remap
@@ -123,9 +128,9 @@ void Fuser::recordCleanup(VkCommandBuffer cmd, const PreprocessedFrame& frame, S
 }
 
 void Fuser::finishCleanup(SurfelStore& surfels, FusionStats& stats) const {
-  const uint32_t n = cleanup_count_;
-  const uint32_t kept = keep_sums_.hostView()[compaction_.blocks(n)];
-  stats.removed = n - kept;
+  VKL_CHECK(fuse_finished_) << "Fuser::finishCleanup before finishFuse: the map's size after append is not known";
+  const uint32_t kept = keep_sums_.hostView()[cleanup_slot_];
+  stats.removed = surfels.count - kept;
   surfels.count = kept;
 }
 

@@ -23,11 +23,13 @@ class Fuser {
   FusionStats run(const PreprocessedFrame& frame, const Eigen::Isometry3d& T_world_camera, uint32_t time,
                   const ModelPrediction& index, SurfelStore& surfels) const;
   // run() in its steps, for a caller that records more work into the same submissions
-  // (FusionEngine): association, update and append into `cmd`; once that submission has
-  // completed, finishFuse() adds the new surfels to surfels.count. recordCleanup() then records
-  // the cleanup and makes the compacted buffer current (work recorded after it in the same
-  // submission reads the map after cleanup); once that has completed, finishCleanup() sets
-  // surfels.count and the removed count. One frame at a time, in this order.
+  // (FusionEngine): recordFuse() records association, update and append; once that has
+  // completed, finishFuse() adds the new surfels to surfels.count. recordCleanup() records the
+  // cleanup and makes the compacted buffer current (work recorded after it in the same
+  // submission reads the map after cleanup): after finishFuse over the map's size, before it
+  // (in the same submission as recordFuse) over the largest size the map can have reached.
+  // Once all has completed: finishFuse(), then finishCleanup() sets surfels.count and the
+  // removed count. One frame at a time.
   void recordFuse(VkCommandBuffer cmd, const PreprocessedFrame& frame, const Eigen::Isometry3d& T_world_camera,
                   uint32_t time, const ModelPrediction& index, const SurfelStore& surfels) const;
   FusionStats finishFuse(SurfelStore& surfels) const;
@@ -53,7 +55,8 @@ class Fuser {
   // keep_: cleanup's keep flags, then (once compacted) the remap.
   mutable gpu::Buffer<uint32_t> claims_, new_flags_, chosen_, new_sums_, new_pixels_, keep_, keep_sums_, keep_indices_;
   mutable fusion::layout::FuseParams params_{};  // the frame being fused (recordFuse)
-  mutable uint32_t cleanup_count_ = 0;           // the map's size going into cleanup
+  mutable bool fuse_finished_ = false;  // finishFuse ran since recordFuse
+  mutable uint32_t cleanup_slot_ = 0;   // where keep_sums_ holds the kept count
 };
 
 }  // namespace vklabel::fusion

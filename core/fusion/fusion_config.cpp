@@ -58,6 +58,7 @@ std::vector<Named> fields(FusionConfig& c) {
       {"prediction_min_confidence", &c.prediction_min_confidence},
       {"warmup_frames", &c.warmup_frames},
       {"reuse_fusion_splat", &c.reuse_fusion_splat},
+      {"frame_submissions", &c.frame_submissions},
       {"loop_check_interval", &c.loop_check_interval},
       {"loop_min_inlier_fraction", &c.loop_min_inlier_fraction},
       {"loop_max_rmse_m", &c.loop_max_rmse_m},

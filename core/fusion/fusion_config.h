@@ -105,6 +105,12 @@ struct FusionConfig {
   // again after fusion (EF: renders again, i.e. false). A splat is the dearest pass after
   // tracking; docs/fusion.md says what the two differ in, docs/benchmarks.md what it saves.
   bool reuse_fusion_splat = true;
+  // Submissions (GPU round trips) per fused frame, docs/fusion.md "Submissions": 3 waits for
+  // the new surfels' count before recording cleanup; 2 records cleanup with fusion, over the
+  // largest size the map can have reached (compacting up to a frame's pixels more), and reads
+  // both counts after one wait. 0: 2 on a GPU, 3 on a CPU device (where the longer compaction
+  // costs more than the wait).
+  uint32_t frame_submissions = 0;
 
   // Loop closure and relocalisation (docs/fusion.md "Loop closure"). Surfels not updated
   // within active_window frames form the inactive model.

@@ -42,10 +42,13 @@ struct FusionEngine::Impl {
   Eigen::Isometry3d T_last = Eigen::Isometry3d::Identity();
   uint32_t time = 0;
   bool has_map = false;
+  uint32_t submissions;  // per fused frame (FusionConfig::frame_submissions, resolved)
 
   Impl(const gpu::Context& c, const Intrinsics& k, const FusionConfig& cfg)
       : ctx(c), K(k), surfels(c, cfg.capacity), preprocessor(c, cfg), predictor(c, cfg, k), tracker(c, cfg),
-        fuser(c, cfg, k), loop(c, cfg, k), ferns(cfg.ferns), frame(c, k), prediction(c, k), index(c, k) {}
+        fuser(c, cfg, k), loop(c, cfg, k), ferns(cfg.ferns), frame(c, k), prediction(c, k), index(c, k),
+        submissions(cfg.frame_submissions ? cfg.frame_submissions
+                                          : c.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 3u : 2u) {}
 };
 
 FusionEngine::FusionEngine(const gpu::Context& ctx, const Intrinsics& K, const FusionConfig& config)
@@ -55,6 +58,8 @@ FusionEngine::FusionEngine(const gpu::Context& ctx, const Intrinsics& K, const F
   static_assert(FusionConfig::kMaxCapacity == (1u << VKL_SPLAT_INDEX_BITS) - 1);
   VKL_CHECK(config.capacity >= 1 && config.capacity <= FusionConfig::kMaxCapacity)
       << "fusion: capacity must be between 1 and " << FusionConfig::kMaxCapacity << " surfels, got " << config.capacity;
+  VKL_CHECK(config.frame_submissions <= 3 && config.frame_submissions != 1)
+      << "fusion parameter frame_submissions: 2, 3 or 0 (by device), got " << config.frame_submissions;
   impl_ = std::make_unique<Impl>(ctx, K, config);
 }
 
@@ -135,24 +140,28 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
   const float min_conf = m.time < config_.warmup_frames ? 0.0f : config_.prediction_min_confidence;
   auto t3 = t2;
   if (fused) {
-    // The index prediction and fusion in one submission; the CPU reads the new surfels' count
-    // (the map size cleanup runs over). Cleanup and the tracking prediction in a second.
+    // The index prediction and fusion in one submission, then cleanup and the tracking
+    // prediction, in the same one (frame_submissions 2) or, once the CPU has read the new
+    // surfels' count, in a second (3).
+    auto recordCleanup = [&](VkCommandBuffer cmd) {
+      m.ctx.markStage(cmd, "cleanup");
+      m.fuser.recordCleanup(cmd, m.frame, m.surfels);
+      if (!config_.reuse_fusion_splat) return;
+      m.ctx.markStage(cmd, ModelPredictor::profileLabel(ModelPredictor::Maps::All));
+      m.predictor.recordRefresh(cmd, m.surfels, m.index, m.fuser.pixelSurfels(), m.fuser.surfelRemap(), first_new,
+                                min_conf, m.prediction);
+    };
     m.ctx.submitAndWait([&](VkCommandBuffer cmd) {
       m.predictor.record(cmd, m.surfels, T, m.time, 0.0f, m.index, ModelPredictor::Filter::Active,
                          ModelPredictor::Maps::IndexOnly,
                          loop_check ? std::optional(config_.prediction_min_confidence) : std::nullopt);
       m.ctx.markStage(cmd, "fuse");
       m.fuser.recordFuse(cmd, m.frame, T, m.time, m.index, m.surfels);
+      if (m.submissions == 2) recordCleanup(cmd);
     }, ModelPredictor::profileLabel(ModelPredictor::Maps::IndexOnly));
     if (loop_check) inactive_bound = m.predictor.inactiveCoverageBound(T);
     FusionStats fs = m.fuser.finishFuse(m.surfels);
-    m.ctx.submitAndWait([&](VkCommandBuffer cmd) {
-      m.fuser.recordCleanup(cmd, m.frame, m.surfels);
-      if (!config_.reuse_fusion_splat) return;
-      m.ctx.markStage(cmd, ModelPredictor::profileLabel(ModelPredictor::Maps::All));
-      m.predictor.recordRefresh(cmd, m.surfels, m.index, m.fuser.pixelSurfels(), m.fuser.surfelRemap(), first_new,
-                                min_conf, m.prediction);
-    }, "cleanup");
+    if (m.submissions == 3) m.ctx.submitAndWait(recordCleanup, "cleanup");
     m.fuser.finishCleanup(m.surfels, fs);
     r.added = fs.added;
     r.removed = fs.removed;

@@ -36,10 +36,10 @@ struct FrameResult {
   uint32_t surfels = 0;
   uint32_t added = 0, removed = 0;
   bool map_full = false;
-  // Wall time per step. A frame takes three submissions (docs/fusion.md, "Submissions"):
-  // ms_preprocess the one that preprocesses and tracks; ms_track reading its result (and
-  // relocalisation); ms_fuse the index splat with fusion, then cleanup with the tracking
-  // prediction; ms_predict a second splat (reuse_fusion_splat off).
+  // Wall time per step (docs/fusion.md, "Submissions"): ms_preprocess the submission that
+  // preprocesses and tracks; ms_track reading its result (and relocalisation); ms_fuse the
+  // index splat, fusion, cleanup and the tracking prediction; ms_predict a second splat
+  // (reuse_fusion_splat off).
   double ms_preprocess = 0, ms_track = 0, ms_fuse = 0, ms_predict = 0;
   double ms_loop = 0;  // loop-closure checks and events (all attempts of this frame)
   LoopEvent loop;      // kind None: no loop closed (loop.rejected says why an attempt failed)

@@ -1,6 +1,7 @@
-// The engine's frame as few round trips (preprocessing with tracking, fusion, cleanup with the
-// prediction: three submissions) against main's engine before that change (a submission and a
-// wait per stage and upload): on real frames the trajectory and the map size must not move.
+// The engine's frame in few round trips (preprocessing with tracking, then fusion, cleanup and
+// the prediction in one or two submissions: FusionConfig::frame_submissions 2 or 3) against
+// main's engine before that change (a submission and a wait per stage and upload): on real
+// frames the trajectory and the map size must not move.
 // The fixture (tests/fusion/data/redkitchen_main_trajectories.txt) says how it was made.
 #include <gtest/gtest.h>
 
@@ -57,13 +58,15 @@ TEST_F(TrajectoryRegression, FewerRoundTripsKeepMainsTrajectoryAndMap) {
   struct Case {
     int downsample;
     uint32_t active_window, unstable_window;  // short, so that loop checks run within the frames
+    uint32_t submissions;                     // FusionConfig::frame_submissions: both ways
   };
-  for (const Case c : {Case{1, 6, 3}, Case{2, 10, 5}}) {
+  for (const Case c : {Case{1, 6, 3, 3}, Case{2, 10, 5, 2}}) {
     const Intrinsics K = fusion::fusedIntrinsics(*log, c.downsample);
     const std::vector<Reference>& ref = reference.at(K.width);
     fusion::FusionConfig config;
     config.active_window = c.active_window;
     config.unstable_window = c.unstable_window;
+    config.frame_submissions = c.submissions;
     fusion::FusionEngine engine(ctx(), K, config);
     const auto downsample = fusion::downsampler(c.downsample);
     double worst_m = 0, worst_deg = 0;
@@ -78,17 +81,18 @@ TEST_F(TrajectoryRegression, FewerRoundTripsKeepMainsTrajectoryAndMap) {
       const Eigen::Isometry3d d = ref[k].T_world_camera.inverse() * r.T_world_camera;
       worst_m = std::max(worst_m, d.translation().norm());
       worst_deg = std::max(worst_deg, Eigen::AngleAxisd(d.linear()).angle() * 180.0 / 3.14159265358979);
-      // Three submissions, each waited for once; a local loop check that ends on the coverage
-      // bound adds none (the checks here do: the short windows leave no inactive surfels in
-      // view), a global attempt one (the inactive splat at the keyframe with its pixel count).
+      // frame_submissions submissions, each waited for once; a local loop check that ends on the
+      // coverage bound adds none (the checks here do: the short windows leave no inactive
+      // surfels in view), a global attempt one (the inactive splat at the keyframe with its
+      // pixel count).
       const bool global = r.loop.rejected.find("global") != std::string::npos;
-      EXPECT_EQ(after.submits - before.submits, global ? 4u : 3u) << K.width << " frame " << k;
+      EXPECT_EQ(after.submits - before.submits, c.submissions + (global ? 1u : 0u)) << K.width << " frame " << k;
       EXPECT_EQ(after.waits - before.waits, after.submits - before.submits) << K.width << " frame " << k;
     }
     EXPECT_LE(worst_m, 1e-4) << K.width << "x" << K.height << ": the trajectory moved (max over frames)";
     EXPECT_LE(worst_deg, 0.01) << K.width << "x" << K.height;
-    std::printf("%dx%d, %zu frames: largest pose difference to main %.3g mm, %.3g deg\n", K.width, K.height,
-                ref.size(), 1e3 * worst_m, worst_deg);
+    std::printf("%dx%d, %zu frames, %u submissions: largest pose difference to main %.3g mm, %.3g deg\n", K.width,
+                K.height, ref.size(), c.submissions, 1e3 * worst_m, worst_deg);
   }
 }
 

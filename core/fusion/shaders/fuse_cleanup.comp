@@ -13,11 +13,20 @@ layout(local_size_x = 256) in;
 layout(binding = 0) uniform usamplerBuffer surfels;  // Surfel[] read as texels (fetchSurfel)
 layout(binding = 1) uniform samplerBuffer raw_depth;  // metres, 0: none
 layout(std430, binding = 2) writeonly buffer Keep { uint keep[]; };
+layout(std430, binding = 3) readonly buffer NewCount { uint new_count[]; };  // [count_slot]: fuse_append's
 layout(push_constant) uniform Push { FuseParams p; };
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  if (i >= p.surfels) return;
+  // The map after fuse_append (p.surfels: before it); the dispatch may cover more (the largest
+  // size it can have reached, when the CPU recorded cleanup without reading the count first),
+  // and those entries are not kept.
+  uint n = min(p.capacity, p.surfels + new_count[p.count_slot]);
+  if (i >= p.capacity) return;
+  if (i >= n) {
+    keep[i] = 0u;
+    return;
+  }
   Surfel s = fetchSurfel(surfels, i);
   float conf = unpackHalf2x16(s.conf_radius).x;
   bool stable = conf >= p.conf_threshold;
