@@ -175,16 +175,25 @@ TEST_F(FusionTest, StaticSceneConvergesToTheSurface) {
   EXPECT_GT(double(close) / checked, 0.95) << close << " of " << checked << " stable surfels within 2 mm";
 }
 
+// Both ways of recording cleanup (frame_submissions 3: over the map's size; 2: over the largest
+// size it can have reached, here past the capacity).
 TEST_F(FusionTest, FullMapStopsAddingWithoutCrashing) {
   TestScene scene(ctx());
-  fusion::FusionConfig cfg;
-  cfg.capacity = 5000;
-  fusion::FusionEngine engine(ctx(), camera(), cfg);
-  const auto r0 = engine.processFrame(scene.frame(Eigen::Isometry3d::Identity(), 0));
-  EXPECT_TRUE(r0.map_full);
-  EXPECT_EQ(r0.surfels, 5000u);
-  const auto r1 = engine.processFrame(scene.frame(pose(0.01, 0, 0, 0, 0, 0), 1));
-  EXPECT_LE(r1.surfels, 5000u);
+  for (const uint32_t submissions : {3u, 2u}) {
+    fusion::FusionConfig cfg;
+    cfg.capacity = 5000;
+    cfg.frame_submissions = submissions;
+    fusion::FusionEngine engine(ctx(), camera(), cfg);
+    const auto r0 = engine.processFrame(scene.frame(Eigen::Isometry3d::Identity(), 0));
+    EXPECT_TRUE(r0.map_full) << submissions;
+    EXPECT_EQ(r0.surfels, 5000u) << submissions;
+    const auto r1 = engine.processFrame(scene.frame(pose(0.01, 0, 0, 0, 0, 0), 1));
+    EXPECT_LE(r1.surfels, 5000u) << submissions;
+    EXPECT_EQ(r1.surfels, r0.surfels + r1.added - r1.removed) << submissions;
+  }
+  fusion::FusionConfig bad;
+  bad.frame_submissions = 1;
+  EXPECT_THROW(fusion::FusionEngine(ctx(), camera(), bad), Error) << "frame_submissions 1";
 }
 
 TEST_F(FusionTest, GarbageFrameIsLostAndNotFused) {
