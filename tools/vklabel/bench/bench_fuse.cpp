@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <string>
+#include <thread>
 #include <unistd.h>
 
 #include "core/eval/trajectory_metrics.h"
@@ -40,12 +42,28 @@ BenchRun runBench(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& 
   BenchRun run;
   profiler.resetKernelTimes();
   std::vector<double> timestamps;
+  using clock = std::chrono::steady_clock;
+  auto since = [](clock::time_point t) { return std::chrono::duration<double, std::milli>(clock::now() - t).count(); };
+  const auto start = clock::now();
   for (int k = 0; k < frames; ++k) {
+    const auto ti = clock::now();
     const Frame f = frame(k);
+    run.input_ms.push_back(since(ti));
     profiler.resetSubmissions();
-    const auto t0 = std::chrono::steady_clock::now();
+    const gpu::Context::SubmitCounts before = ctx.submitCounts();
+    const auto t0 = clock::now();
     const fusion::FrameResult r = engine.processFrame(f);
-    run.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    run.frame_ms.push_back(since(t0));
+    const gpu::Context::SubmitCounts after = ctx.submitCounts();
+    run.submits.push_back(double(after.submits - before.submits));
+    run.waits.push_back(double(after.waits - before.waits));
+    const std::pair<const char*, double> steps[] = {{"1 preprocess + track submission", r.ms_preprocess},
+                                                    {"2 tracking result, relocalisation", r.ms_track},
+                                                    {"3 fuse, cleanup, prediction", r.ms_fuse},
+                                                    {"4 second splat (reuse off)", r.ms_predict},
+                                                    {"5 loop checks, keyframes", r.ms_loop}};
+    for (const auto& [name, ms] : steps) run.step_ms[name].push_back(ms);
+    run.max_surfels = std::max(run.max_surfels, r.surfels);
     double g = 0;
     for (const auto& [k, v] : profiler.submissionMs()) run.gpu_stage_ms[k].push_back(v), g += v;
     run.gpu_ms.push_back(g);
@@ -72,6 +90,7 @@ BenchRun runBench(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& 
     }
     if (!quiet && (k + 1) % 25 == 0) std::fprintf(stderr, "\r  frame %d/%d", k + 1, frames);
   }
+  run.total_s = since(start) * 1e-3;
   std::fprintf(stderr, "\n");
   VKL_CHECK(!run.frame_ms.empty()) << "bench: no frames";
   const auto& corrected = engine.trajectory();
@@ -235,6 +254,7 @@ void printTurnRatios(const std::vector<InterleavedPeer::Turn>& turns, const Benc
 struct BenchFuseOptions {
   bool kernels = false;  // time every dispatch too
   std::string reader = "auto";  // auto | thread | inline: where frames are decoded
+  int reader_threads = 0;       // with reader threads: how many (0: one per core)
   Open3dPeerOptions open3d;
 };
 
@@ -263,7 +283,8 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   // which would otherwise idle between frames and clock down (docs/benchmarks.md).
   const bool inline_reader =
       bo.reader == "inline" || (bo.reader == "auto" && ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU);
-  const BenchRun run = [&] {  // the reader thread is joined before the peer reads the log again
+  size_t reader_threads = 0;
+  const BenchRun run = [&] {  // the reader threads are joined before the peer reads the log again
     if (inline_reader)
       return runBench(ctx, profiler, K, configFor(o), end - o.start,
                       [&](int k) {
@@ -271,7 +292,13 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
                         return readDownsampled(*log, size_t(o.start + k), o.downsample);
                       },
                       quiet);
-    io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, fusion::downsampler(o.downsample));
+    const size_t cores = std::max(1u, std::thread::hardware_concurrency());
+    io::FramePrefetcher frames(*log, size_t(o.start), size_t(end),
+                               {.depth = 2 * cores,
+                                .threads = size_t(bo.reader_threads),
+                                .transform = fusion::downsampler(o.downsample),
+                                .open = [&] { return io::openLog(o.log, o.log_options); }});
+    reader_threads = frames.threads();
     return runBench(ctx, profiler, K, configFor(o), end - o.start,
                     [&](int k) {
                       beforeFrame(k);
@@ -283,11 +310,27 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
   std::printf("log: %s, %zu frames at %dx%d; frames decoded %s\n", o.log.c_str(), n, K.width, K.height,
               inline_reader ? "before each frame's timers (--frame-reader inline)"
-                            : "on a reader thread during fusion (--frame-reader thread)");
-  std::printf("wall time per frame (upload, GPU work, CPU solves, readbacks): median %.2f ms, p99 %.2f ms\n",
-              percentile(run.frame_ms, 0.5), percentile(run.frame_ms, 0.99));
+                            : ("on " + std::to_string(reader_threads) + " reader threads during fusion (--frame-reader "
+                               "thread)").c_str());
+  std::printf("end to end (frames read and decoded included): %zu frames in %.2f s = %.1f frames/s, %.2f ms/frame\n",
+              n, run.total_s, double(n) / run.total_s, 1e3 * run.total_s / double(n));
+  std::printf("getting each frame (%s): median %.2f ms, p99 %.2f ms\n",
+              inline_reader ? "decoding it" : "waiting for the reader threads", percentile(run.input_ms, 0.5),
+              percentile(run.input_ms, 0.99));
+  std::printf("wall time per frame (the engine: uploads, GPU work, CPU decisions, readbacks): median %.2f ms, p99 "
+              "%.2f ms\n", percentile(run.frame_ms, 0.5), percentile(run.frame_ms, 0.99));
   std::printf("GPU time per frame (timestamps): median %.2f ms, p99 %.2f ms\n", percentile(run.gpu_ms, 0.5),
               percentile(run.gpu_ms, 0.99));
+  std::printf("round trips per frame: queue submissions median %.0f (max %.0f), CPU waits for the GPU median %.0f "
+              "(max %.0f)\n", percentile(run.submits, 0.5), percentile(run.submits, 1.0), percentile(run.waits, 0.5),
+              percentile(run.waits, 1.0));
+  std::printf("engine wall time per step, median / p99 / mean:\n");
+  for (const auto& [k, v] : run.step_ms) {
+    double sum = 0;
+    for (double x : v) sum += x;
+    std::printf("  %-36s %8.3f / %8.3f / %8.3f ms\n", k.c_str() + 2, percentile(v, 0.5), percentile(v, 0.99),
+                sum / double(v.size()));
+  }
   std::printf("GPU time per stage: mean over all frames; median, p99 over the frames it ran in:\n");
   for (const auto& [k, v] : run.gpu_stage_ms) {
     double sum = 0;
@@ -310,8 +353,9 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   }
   printLoopEvents(run, configFor(o));
   if (const auto gt = log->groundTruth(); gt && gt->size() >= 3) printAte("corrected trajectory", *gt, run.trajectory);
-  std::printf("surfels: %u, %zu bytes per surfel, map %.1f MiB (capacity %u surfels = %.1f MiB, x2 buffers)\n",
-              run.surfels, fusion::FusionEngine::kBytesPerSurfel,
+  std::printf("surfels: %u at the end, %u at most, %zu bytes per surfel, map %.1f MiB (capacity %u surfels = %.1f MiB, "
+              "x2 buffers)\n",
+              run.surfels, run.max_surfels, fusion::FusionEngine::kBytesPerSurfel,
               double(run.surfels) * fusion::FusionEngine::kBytesPerSurfel / (1 << 20), o.capacity,
               double(o.capacity) * fusion::FusionEngine::kBytesPerSurfel / (1 << 20));
   if (peer_folder) {
@@ -346,6 +390,11 @@ void registerBenchFuse(CLI::App& bench, const GlobalOptions& global) {
                   "CPU device, whose cores the fusion kernels use; thread on a GPU, which would clock down between "
                   "frames otherwise)")
       ->check(CLI::IsMember({"auto", "thread", "inline"}))
+      ->capture_default_str();
+  sub->add_option("--reader-threads", bo->reader_threads,
+                  "With reader threads: how many decode frames ahead in parallel, each on its own copy of the log "
+                  "(0: one per core)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--open3d", bo->open3d.python,
                   "Python with open3d (pip install open3d): runs tools/bench_open3d.py, Open3D's tensor slam.Model, "

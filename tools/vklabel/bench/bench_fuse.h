@@ -22,6 +22,12 @@ double percentile(std::vector<double> v, double q);
 // One benchmark pass of the engine over the chosen frames.
 struct BenchRun {
   std::vector<double> frame_ms, gpu_ms, loop_check_ms, event_ms, deformed_ms;
+  std::vector<double> input_ms;  // per frame, getting it: decoding it inline or waiting for a reader thread
+  std::vector<double> submits, waits;  // per frame, queue submissions and CPU waits for the GPU
+  // Per frame, the engine's CPU wall time per step (FrameResult::ms_*), by step name.
+  std::map<std::string, std::vector<double>> step_ms;
+  double total_s = 0;  // wall time of the whole pass, frames read included (end to end)
+  uint32_t max_surfels = 0;  // the largest map during the pass
   std::map<std::string, std::vector<double>> gpu_stage_ms;  // per GPU stage, per frame it ran in
   std::map<std::string, gpu::KernelTime> kernels;  // summed over all frames (kernel profiling)
   std::map<std::string, int> events;         // per kind of loop event
@@ -36,7 +42,7 @@ struct BenchRun {
 };
 
 // `frame(k)` gives the k-th of `frames` frames; it is read (decoded, rendered) before the frame's
-// timing starts.
+// timing starts, and its time counted in input_ms and total_s.
 BenchRun runBench(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& K, const fusion::FusionConfig& config, int frames,
                   const std::function<Frame(int)>& frame, bool quiet);
 
