@@ -133,13 +133,18 @@ TEST(BenchFuseCli, FrameReadersFuseTheSameFrames) {
     const size_t a = out.find("ATE (corrected trajectory"), b = out.find(" bytes per surfel");
     return a == std::string::npos || b == std::string::npos ? std::string() : out.substr(a, b - a);
   };
-  std::string inline_out, thread_out, bad_out;
+  std::string inline_out, thread_out, threads_out, bad_out;
   ASSERT_EQ(test::runCommand(bench + " --frame-reader inline", &inline_out), 0) << inline_out;
-  ASSERT_EQ(test::runCommand(bench + " --frame-reader thread", &thread_out), 0) << thread_out;
+  ASSERT_EQ(test::runCommand(bench + " --frame-reader thread --reader-threads 1", &thread_out), 0) << thread_out;
+  ASSERT_EQ(test::runCommand(bench + " --frame-reader thread --reader-threads 3", &threads_out), 0) << threads_out;
   ASSERT_FALSE(result(inline_out).empty()) << inline_out;
   EXPECT_EQ(result(inline_out), result(thread_out));
+  EXPECT_EQ(result(inline_out), result(threads_out)) << "three readers deliver the frames in order";
   EXPECT_TRUE(contains(inline_out, "6 frames at 160x120; frames decoded before each frame's timers")) << inline_out;
-  EXPECT_TRUE(contains(thread_out, "frames decoded on a reader thread")) << thread_out;
+  EXPECT_TRUE(contains(thread_out, "frames decoded on 1 reader threads")) << thread_out;
+  EXPECT_TRUE(contains(threads_out, "frames decoded on 3 reader threads")) << threads_out;
+  EXPECT_TRUE(contains(inline_out, "end to end (frames read and decoded included): 6 frames in")) << inline_out;
+  EXPECT_TRUE(contains(inline_out, "round trips per frame: queue submissions median 3")) << inline_out;
   EXPECT_NE(test::runCommand(bench + " --frame-reader sometimes", &bad_out), 0) << bad_out;
   EXPECT_TRUE(contains(bad_out, "--frame-reader")) << bad_out;
 }
