@@ -141,7 +141,7 @@ TEST(BenchFuseCli, FrameReadersFuseTheSameFrames) {
   EXPECT_EQ(result(inline_out), result(thread_out));
   EXPECT_EQ(result(inline_out), result(threads_out)) << "three readers deliver the frames in order";
   EXPECT_TRUE(contains(inline_out, "6 frames at 160x120; frames decoded before each frame's timers")) << inline_out;
-  EXPECT_TRUE(contains(thread_out, "frames decoded on 1 reader threads")) << thread_out;
+  EXPECT_TRUE(contains(thread_out, "frames decoded on 1 reader thread during")) << thread_out;
   EXPECT_TRUE(contains(threads_out, "frames decoded on 3 reader threads")) << threads_out;
   EXPECT_TRUE(contains(inline_out, "end to end (frames read and decoded included): 6 frames in")) << inline_out;
   EXPECT_TRUE(contains(inline_out, "round trips per frame: queue submissions median 3")) << inline_out;

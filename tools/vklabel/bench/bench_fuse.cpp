@@ -310,8 +310,8 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
   std::printf("log: %s, %zu frames at %dx%d; frames decoded %s\n", o.log.c_str(), n, K.width, K.height,
               inline_reader ? "before each frame's timers (--frame-reader inline)"
-                            : ("on " + std::to_string(reader_threads) + " reader threads during fusion (--frame-reader "
-                               "thread)").c_str());
+                            : ("on " + std::to_string(reader_threads) + (reader_threads == 1 ? " reader thread" : " reader threads") +
+                               " during fusion (--frame-reader thread)").c_str());
   std::printf("end to end (frames read and decoded included): %zu frames in %.2f s = %.1f frames/s, %.2f ms/frame\n",
               n, run.total_s, double(n) / run.total_s, 1e3 * run.total_s / double(n));
   std::printf("getting each frame (%s): median %.2f ms, p99 %.2f ms\n",
