@@ -24,6 +24,7 @@ vklabel_add_shaders(
     shaders/fuse_append.comp
     shaders/fuse_associate.comp
     shaders/fuse_cleanup.comp
+    shaders/frame_unpack.comp
     shaders/fuse_update.comp
     shaders/graph_constraint_gather.comp
     shaders/graph_node_sample.comp

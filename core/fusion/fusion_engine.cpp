@@ -42,10 +42,13 @@ struct FusionEngine::Impl {
   Eigen::Isometry3d T_last = Eigen::Isometry3d::Identity();
   uint32_t time = 0;
   bool has_map = false;
+  uint32_t submissions;  // per fused frame (FusionConfig::frame_submissions, resolved)
 
   Impl(const gpu::Context& c, const Intrinsics& k, const FusionConfig& cfg)
       : ctx(c), K(k), surfels(c, cfg.capacity), preprocessor(c, cfg), predictor(c, cfg, k), tracker(c, cfg),
-        fuser(c, cfg, k), loop(c, cfg, k), ferns(cfg.ferns), frame(c, k), prediction(c, k), index(c, k) {}
+        fuser(c, cfg, k), loop(c, cfg, k), ferns(cfg.ferns), frame(c, k), prediction(c, k), index(c, k),
+        submissions(cfg.frame_submissions ? cfg.frame_submissions
+                                          : c.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 3u : 2u) {}
 };
 
 FusionEngine::FusionEngine(const gpu::Context& ctx, const Intrinsics& K, const FusionConfig& config)
@@ -55,6 +58,8 @@ FusionEngine::FusionEngine(const gpu::Context& ctx, const Intrinsics& K, const F
   static_assert(FusionConfig::kMaxCapacity == (1u << VKL_SPLAT_INDEX_BITS) - 1);
   VKL_CHECK(config.capacity >= 1 && config.capacity <= FusionConfig::kMaxCapacity)
       << "fusion: capacity must be between 1 and " << FusionConfig::kMaxCapacity << " surfels, got " << config.capacity;
+  VKL_CHECK(config.frame_submissions <= 3 && config.frame_submissions != 1)
+      << "fusion parameter frame_submissions: 2, 3 or 0 (by device), got " << config.frame_submissions;
   impl_ = std::make_unique<Impl>(ctx, K, config);
 }
 
@@ -78,13 +83,21 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
     return code;
   };
   const auto t0 = clock::now();
-  m.preprocessor.run(f, m.frame);
+  // Preprocessing and tracking in one submission: the CPU needs the pose and the lost decision
+  // (which decides whether the frame is fused) before it records fusion.
+  m.ctx.submitAndWait([&](VkCommandBuffer cmd) {
+    m.preprocessor.record(cmd, f, m.frame);
+    if (!m.has_map) return;
+    m.ctx.markStage(cmd, "track");
+    m.tracker.record(cmd, m.frame, m.prediction, m.T_last);
+  }, "preprocess");
+  m.preprocessor.finish(m.frame);
   const auto t1 = clock::now();
   Eigen::Isometry3d T = m.T_last;
   if (!m.has_map) {
     r.status = TrackingStatus::First;
   } else {
-    TrackingResult tr = m.tracker.run(m.frame, m.prediction, m.T_last);
+    TrackingResult tr = m.tracker.result(m.frame, m.T_last);
     r.status = tr.lost ? TrackingStatus::Lost : TrackingStatus::Tracked;
     if (tr.lost && config_.relocalisation && !m.ferns.keyframes().empty()) {
       // Relocalisation (ElasticFusion Sec. 6): the most similar keyframe's pose, verified by
@@ -124,24 +137,39 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
                           m.time > config_.active_window &&
                           m.time % std::max(config_.loop_check_interval, 1u) == 0;
   std::optional<double> inactive_bound;  // the local loop check's coverage test, from fusion's splat
+  const float min_conf = m.time < config_.warmup_frames ? 0.0f : config_.prediction_min_confidence;
+  auto t3 = t2;
   if (fused) {
-    m.predictor.run(m.surfels, T, m.time, 0.0f, m.index, ModelPredictor::Filter::Active,
-                    ModelPredictor::Maps::IndexOnly,
-                    loop_check ? std::optional(config_.prediction_min_confidence) : std::nullopt);
+    // The index prediction and fusion in one submission, then cleanup and the tracking
+    // prediction, in the same one (frame_submissions 2) or, once the CPU has read the new
+    // surfels' count, in a second (3).
+    auto recordCleanup = [&](VkCommandBuffer cmd) {
+      m.ctx.markStage(cmd, "cleanup");
+      m.fuser.recordCleanup(cmd, m.frame, m.surfels);
+      if (!config_.reuse_fusion_splat) return;
+      m.ctx.markStage(cmd, ModelPredictor::profileLabel(ModelPredictor::Maps::All));
+      m.predictor.recordRefresh(cmd, m.surfels, m.index, m.fuser.pixelSurfels(), m.fuser.surfelRemap(), first_new,
+                                min_conf, m.prediction);
+    };
+    m.ctx.submitAndWait([&](VkCommandBuffer cmd) {
+      m.predictor.record(cmd, m.surfels, T, m.time, 0.0f, m.index, ModelPredictor::Filter::Active,
+                         ModelPredictor::Maps::IndexOnly,
+                         loop_check ? std::optional(config_.prediction_min_confidence) : std::nullopt);
+      m.ctx.markStage(cmd, "fuse");
+      m.fuser.recordFuse(cmd, m.frame, T, m.time, m.index, m.surfels);
+      if (m.submissions == 2) recordCleanup(cmd);
+    }, ModelPredictor::profileLabel(ModelPredictor::Maps::IndexOnly));
     if (loop_check) inactive_bound = m.predictor.inactiveCoverageBound(T);
-    const FusionStats fs = m.fuser.run(m.frame, T, m.time, m.index, m.surfels);
+    FusionStats fs = m.fuser.finishFuse(m.surfels);
+    if (m.submissions == 3) m.ctx.submitAndWait(recordCleanup, "cleanup");
+    m.fuser.finishCleanup(m.surfels, fs);
     r.added = fs.added;
     r.removed = fs.removed;
     r.map_full = fs.map_full;
     m.has_map = true;
+    t3 = clock::now();
+    if (!config_.reuse_fusion_splat) m.predictor.run(m.surfels, T, m.time, min_conf, m.prediction);
   }
-  const auto t3 = clock::now();
-  const float min_conf = m.time < config_.warmup_frames ? 0.0f : config_.prediction_min_confidence;
-  if (fused && config_.reuse_fusion_splat)
-    m.predictor.refresh(m.surfels, m.index, m.fuser.pixelSurfels(), m.fuser.surfelRemap(), first_new, min_conf,
-                        m.prediction);
-  else if (fused)
-    m.predictor.run(m.surfels, T, m.time, min_conf, m.prediction);
   const auto t4 = clock::now();
   if (loop_check) {
     LoopCloser::Result lr = m.loop.close(LoopKind::Local, m.surfels, m.prediction, T, m.time, m.predictor, m.tracker,
