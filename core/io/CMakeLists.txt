@@ -1,5 +1,6 @@
 add_library(vklabel_io STATIC
   files.cpp
+  generation.cpp
   image_io.cpp
   png_runs.cpp
   ply.cpp

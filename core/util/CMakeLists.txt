@@ -1,5 +1,6 @@
 # Low-level helpers every module may link (no Vulkan, no other vklabel library).
 add_library(vklabel_util STATIC
+  interrupt.cpp
   thread_pool.cpp
 )
 target_include_directories(vklabel_util PUBLIC ${PROJECT_SOURCE_DIR})
