@@ -93,12 +93,9 @@ int writeModels(const std::string& out, const std::vector<PlacedScene>& scenes) 
       const fs::path src = fs::path(p.labels.bop_models) / name, dst = models / name;
       auto [it, inserted] = first.try_emplace(obj_id, p.entry->where);
       if (inserted) {
-        if (!fs::exists(dst) || io::readFileBytes(dst.string()) != io::readFileBytes(src.string())) {
-          fs::remove(dst);
-          std::error_code ec;
-          fs::create_hard_link(src, dst, ec);
-          if (ec) fs::copy_file(src, dst);
-        }
+        std::error_code ec;
+        fs::create_hard_link(src, dst, ec);
+        if (ec) fs::copy_file(src, dst);
         info[obj_id] = entry;
       } else {
         VKL_CHECK(info[obj_id] == entry && io::readFileBytes(dst.string()) == io::readFileBytes(src.string()))
@@ -106,12 +103,6 @@ int writeModels(const std::string& out, const std::vector<PlacedScene>& scenes) 
             << it->second << "; one obj_id must be one mesh in every scene (give the scenes one object library)";
       }
     }
-  }
-  // Models no scene has any more.
-  for (const auto& e : fs::directory_iterator(models)) {
-    const std::string n = e.path().filename().string();
-    if (n.starts_with("obj_") && e.path().extension() == ".ply" && !first.count(std::to_string(std::stoi(n.substr(4)))))
-      fs::remove(e.path());
   }
   Json sorted = Json::object();  // by numeric obj_id, as bop_toolkit writes it
   std::map<int, Json> by_id;

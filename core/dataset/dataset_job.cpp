@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "core/dataset/detail/scene_labels.h"
+#include "core/io/generation.h"
 #include "core/types/error.h"
 
 namespace vklabel::dataset {
@@ -48,13 +49,6 @@ bool filesIntact(const fs::path& out, const Json& files) {
   return true;
 }
 
-// Removes what a record placed: its BOP scene folder and its LabelFusion log.
-void removePlaced(const fs::path& out, int id, const Json& record) {
-  if (!record.is_object()) return;
-  if (record.contains("split")) fs::remove_all(out / record.at("split").get<std::string>() / padded(id, 6));
-  if (record.contains("name")) fs::remove_all(out / "labelfusion" / "logs" / record.at("name").get<std::string>());
-}
-
 }  // namespace
 
 DatasetJobResult buildDataset(const DatasetJobOptions& o, const std::function<const gpu::Context&()>& gpu,
@@ -65,23 +59,12 @@ DatasetJobResult buildDataset(const DatasetJobOptions& o, const std::function<co
   for (const ManifestScene& s : m.scenes)
     VKL_CHECK(fs::is_directory(s.path)) << s.where << ": scene folder " << s.path << " not found";
   const fs::path out(out_dir);
-  fs::create_directories(out / ".scenes");
-
-  // Records of scenes that left the manifest, or whose entry now names another folder or split.
-  for (const auto& e : fs::directory_iterator(out / ".scenes")) {
-    const std::string stem = e.path().stem().string();
-    if (e.path().extension() != ".json" || stem.size() != 6 || stem.find_first_not_of("0123456789") != std::string::npos)
-      continue;
-    const int id = std::stoi(stem);
-    const SceneRecord r = readRecord(out, id);
-    const bool listed = id < int(m.scenes.size()) && r.exists && r.value.value("path", "") == m.scenes[size_t(id)].path &&
-                        r.value.value("split", "") == m.scenes[size_t(id)].split &&
-                        r.value.value("name", "") == m.scenes[size_t(id)].name;
-    if (!listed) {
-      removePlaced(out, id, r.value);
-      fs::remove(r.file);
-    }
-  }
+  // The dataset is one generation of OUT (io/generation.h), built whole in a new folder and
+  // switched in at the end: a kill or full disk leaves the previous dataset. A kept scene's files
+  // are linked from the previous generation, the others from the scene's labels.
+  io::Generation generation(out_dir, io::CarryOver::Nothing);
+  const fs::path next(generation.dir());
+  fs::create_directories(next / ".scenes");
 
   DatasetJobResult result;
   result.out_dir = out_dir;
@@ -102,32 +85,29 @@ DatasetJobResult buildDataset(const DatasetJobOptions& o, const std::function<co
       }
     }
     detail::PlacedScene p{&s, id, detail::inspectLabels(s)};
-    SceneRecord r = readRecord(out, id);
+    const SceneRecord r = readRecord(out, id);
     const Json expected = recordOf(s, p.labels);
     bool kept = r.exists && r.value.contains("files") && filesIntact(out, r.value.at("files"));
     if (kept)
       for (const auto& [k, v] : expected.items()) kept = kept && r.value.contains(k) && r.value.at(k) == v;
-    SceneOutcome outcome = SceneOutcome::Kept;
-    if (!kept) {
-      outcome = r.exists ? SceneOutcome::Replaced : SceneOutcome::Added;
-      fs::remove(r.file);  // first: a run killed while linking leaves no record, so the scene is placed again
-      removePlaced(out, id, r.value);
-      removePlaced(out, id, expected);
-      std::vector<std::string> files;
-      detail::linkTree(p.labels.bop_scene, (out / s.split / padded(id, 6)).string(), out_dir, &files);
-      detail::linkTree(p.labels.labelfusion, (out / "labelfusion" / "logs" / s.name).string(), out_dir, &files);
-      Json record = expected, sizes = Json::object();
-      for (const std::string& f : files) sizes[f] = fs::file_size(out / f);
-      record["files"] = sizes;
-      exporters::detail::writeJson(r.file.string(), record, 1);
-    }
+    const SceneOutcome outcome = kept ? SceneOutcome::Kept : r.exists ? SceneOutcome::Replaced : SceneOutcome::Added;
+    const std::string bop = s.split + "/" + padded(id, 6), labelfusion = "labelfusion/logs/" + s.name;
+    std::vector<std::string> files;
+    detail::linkTree(kept ? (out / bop).string() : p.labels.bop_scene, (next / bop).string(), next.string(), &files);
+    detail::linkTree(kept ? (out / labelfusion).string() : p.labels.labelfusion, (next / labelfusion).string(),
+                     next.string(), &files);
+    Json record = expected, sizes = Json::object();
+    for (const std::string& f : files) sizes[f] = fs::file_size(next / f);
+    record["files"] = sizes;
+    exporters::detail::writeJson((next / ".scenes" / (padded(id, 6) + ".json")).string(), record, 1);
     (outcome == SceneOutcome::Kept ? result.kept : outcome == SceneOutcome::Added ? result.added : result.replaced)++;
     if (observer.scene) observer.scene(s, id, outcome, int(p.labels.im_ids.size()));
     placed.push_back(std::move(p));
   }
-  result.objects = detail::writeModels(out_dir, placed);
-  result.splits = detail::writeCocoSplits(out_dir, placed);
-  detail::writeDatasetFiles(out_dir, placed, observer.warning);
+  result.objects = detail::writeModels(next.string(), placed);
+  result.splits = detail::writeCocoSplits(next.string(), placed);
+  detail::writeDatasetFiles(next.string(), placed, observer.warning);
+  generation.commit();
   return result;
 }
 

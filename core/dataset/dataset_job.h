@@ -9,9 +9,11 @@
 //   OUT/labelfusion/logs/NAME/...                      LabelFusion's layout per log
 //
 // Each scene's labels (SCENE/labels, written by `vklabel render`) are linked into the dataset
-// (hard links, copies across file systems). Resumable: a scene whose record in OUT/.scenes/ matches
-// its labels and whose files are all there with their sizes is kept; the others are (re)placed.
-// The per-dataset files are rebuilt from every scene on each run.
+// (hard links, copies across file systems). The whole dataset is one generation of OUT
+// (io/generation.h), switched in when complete: a kill, a full disk or an error leaves the
+// previous dataset as it was. A scene whose record in OUT/.scenes/ matches its labels and whose
+// files are all there with their sizes is kept (linked from the previous dataset); the others are
+// placed from their labels. The per-dataset files are rebuilt from every scene on each run.
 #include <functional>
 #include <string>
 #include <vector>

@@ -1,6 +1,7 @@
 add_library(vklabel_fusion STATIC
   fusion_config.cpp
   maps.cpp
+  detail/fuse_output.cpp
   detail/pipeline_desc.cpp
   preprocess.cpp
   predict.cpp

@@ -11,11 +11,10 @@
 #include <utility>
 #include <vector>
 
+#include "core/fusion/detail/fuse_output.h"
 #include "core/io/frame_ops.h"
 #include "core/io/frame_prefetcher.h"
-#include "core/io/files.h"
-#include "core/io/trajectory_io.h"
-#include "core/scene/scene.h"
+#include "core/io/generation.h"
 #include "core/types/error.h"
 #include "core/types/trajectory.h"
 
@@ -48,17 +47,6 @@ std::string skippedLine(int index, double timestamp, uint32_t surfels, const cha
   std::snprintf(line, sizeof(line), "%d,%.6f,skipped,0,0,0,0,%u,0,0,0,0,0,0,0,0,,0,0,0,0,0,0,%s,\n", index, timestamp,
                 surfels, why);
   return line;
-}
-
-// scene.yaml: an existing one keeps what later stages wrote; the log, trajectory and library are set.
-void updateScene(const fs::path& dir, const std::string& log, const std::string& library) {
-  scene::Scene s;
-  if (fs::exists(dir / "scene.yaml")) s = scene::loadScene(dir.string());
-  s.folder = fs::absolute(dir).lexically_normal().string();
-  s.files.log = fs::absolute(log).lexically_normal().string();
-  s.files.trajectory = "trajectory.txt";
-  if (!library.empty()) s.files.library = fs::absolute(library).lexically_normal().string();
-  scene::saveScene(s);
 }
 
 Eigen::Isometry3d interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s) {
@@ -101,8 +89,14 @@ class Run {
   size_t fused() const { return fused_; }
   size_t skipped() const { return skipped_; }
 
-  // Writes the scene; rows before the first and after the last fused frame have no pose.
-  void write(const fs::path& dir, const std::string& log, const std::string& library, FuseResult& result) const {
+  // Writes the scene as one new generation of the folder; rows before the first and after the
+  // last fused frame have no pose.
+  void write(const std::string& dir, const std::string& log, const std::string& library, FuseResult& result) const {
+    io::Generation generation(dir);
+    write(generation, log, library, result);
+  }
+  void write(io::Generation& generation, const std::string& log, const std::string& library,
+             FuseResult& result) const {
     const auto& corrected = engine_->trajectory();
     std::vector<size_t> fused_rows;
     for (size_t i = 0; i < rows_.size(); ++i)
@@ -128,13 +122,11 @@ class Run {
     result.lost = lost_;
     result.loops = loops_;
     result.skipped = skipped_;
-    io::writeTumTrajectory((dir / "trajectory.txt").string(), traj);
+    result.first_frame = rows_[fused_rows.front()].index;
     const std::string csv_text = csv.str();
-    io::writeFileAtomic((dir / "fusion_log.csv").string(), csv_text.data(), csv_text.size());
     const SurfelMap map = engine_->downloadMap();
-    writeSurfelPly((dir / "map.ply").string(), map);
+    detail::writeScene(generation, {traj, csv_text, map, log, library});
     result.surfels = map.surfels.size();
-    updateScene(dir, log, library);
   }
 
  private:
@@ -171,6 +163,10 @@ void fuseFrames(Run& run, const std::function<std::optional<Input>(Run&)>& next,
     if (!in) return;
     if (stream && observer && observer->paused()) {
       run.skip(in->frame.index, in->frame.timestamp, "paused");
+      continue;
+    }
+    if (run.fused() == 0 && !detail::canStartMap(in->frame)) {
+      run.skip(in->frame.index, in->frame.timestamp, "no depth to start the map");
       continue;
     }
     const FrameResult& r = run.fuse(in->frame);
@@ -238,21 +234,25 @@ FuseResult fuseLog(const gpu::Context& ctx, const FuseJobOptions& o, FuseObserve
   VKL_CHECK(o.start >= 0) << "--start " << o.start << ": expected a frame number >= 0";
   VKL_CHECK(o.frames > 0 || o.frames == -1)
       << "--frames " << o.frames << ": expected a positive number of frames (leave it out for the whole log)";
+  // Every input is checked before the first frame, and the scene folder locked for writing: an
+  // error found after minutes of fusion would otherwise lose them.
+  detail::checkSceneFile(o.scene);
   auto log = io::openLog(o.log, o.log_options);
   VKL_CHECK(o.library.empty() || fs::is_regular_file(o.library))
       << o.library << ": object library not found (make one with 'vklabel library init')";
+  const int total = int(log->size());
+  VKL_CHECK(o.start < total) << log->path() << ": start frame " << o.start << " but the log has " << total
+                             << " frames";
+  log->read(size_t(o.start));  // the first frame decodes
+  io::Generation generation(o.scene);
   if (observer) observer->logOpened(*log);
   FuseResult result;
   result.K = fusedIntrinsics(*log, o.downsample);
   Run run(ctx, result.K, o.config);
-  fs::create_directories(o.scene);
   if (observer) observer->started(log->size(), result.K);
-  const int total = int(log->size());
   result.log_frames = log->size();
-  VKL_CHECK(o.start < total) << log->path() << ": start frame " << o.start << " but the log has " << total
-                             << " frames";
   const int end = o.frames < 0 ? total : std::min(total, o.start + o.frames);
-  {  // the reader thread ends before the files are written
+  try {  // the reader thread ends before the files are written
     io::FramePrefetcher frames(*log, size_t(o.start), size_t(end), 4, downsampler(o.downsample));
     int i = o.start;
     fuseFrames(run, [&](Run&) -> std::optional<Input> {
@@ -260,8 +260,16 @@ FuseResult fuseLog(const gpu::Context& ctx, const FuseJobOptions& o, FuseObserve
       ++i;
       return Input{frames.next(), std::nullopt};
     }, observer, end - o.start, nullptr, {}, result);
+  } catch (const Error& e) {
+    if (run.fused() == 0) throw;  // the scene stays as it was
+    run.write(generation, o.log, o.library, result);
+    VKL_FAIL() << e.what() << "; " << o.scene << ": saved the " << result.frames << " frames fused before it (log frames "
+               << result.first_frame << ":" << result.first_frame + int(result.frames) << ")";
   }
-  run.write(o.scene, o.log, o.library, result);
+  VKL_CHECK(run.fused() > 0) << log->path() << ": no frame of " << o.start << ":" << end
+                             << " has depth to start a map (each has under 1% valid depth pixels); "
+                                "check the log's depth images and its depth scale";
+  run.write(generation, o.log, o.library, result);
   return result;
 }
 
@@ -269,10 +277,11 @@ FuseResult fuseStream(const gpu::Context& ctx, capture::FrameStream& stream, con
                       FuseObserver* observer, capture::FrameSink* recorder) {
   VKL_CHECK(o.library.empty() || fs::is_regular_file(o.library))
       << o.library << ": object library not found (make one with 'vklabel library init')";
+  detail::checkSceneFile(o.scene);
+  { io::Generation writable(o.scene); }  // each save is a generation of its own: none is held while fusing
   FuseResult result;
   result.K = fusedIntrinsics(stream.camera().intrinsics, o.downsample);
   Run run(ctx, result.K, o.config);
-  fs::create_directories(o.scene);
   if (observer) observer->started(size_t(o.expected_frames), result.K);
   DeliveredFrames delivered(recorder);
   stream.attach(&delivered);

@@ -11,6 +11,9 @@
 //   map.ply         the surfels (writeSurfelPly)
 //   fusion_log.csv  per frame: status, ICP quality, surfels, stage wall times, loop events
 //   scene.yaml      created, or updated with the log, the trajectory and the library (if given)
+// written as one generation of the folder (io/generation.h): a kill, a full disk or an error
+// leaves the old scene or the new one, never a mix. Every input is checked before the first
+// frame; the map starts at the first frame with depth.
 // Progress, pausing, resetting and stopping go through a FuseObserver.
 #include <cstddef>
 #include <functional>
@@ -48,7 +51,8 @@ struct StreamJobOptions {
 
 struct FuseResult {
   Intrinsics K;              // as fused, after downsampling
-  size_t frames = 0;         // the trajectory's poses: log frames start..start + frames - 1 for a log
+  int first_frame = 0;       // the log frame of the first pose (frames before it had no depth to start a map)
+  size_t frames = 0;         // the trajectory's poses: log frames first_frame..first_frame + frames - 1 for a log
   size_t fused = 0;          // frames fused (a log: all of them; a stream: the poses less the interpolated)
   size_t log_frames = 0;     // in the log (a stream: frames it delivered)
   int lost = 0, loops = 0;   // lost frames, loop-closure events
@@ -94,8 +98,10 @@ class FuseObserver {
   virtual bool takeSave() { return false; }
 };
 
-// Runs the job; observer may be null. Throws vklabel::Error on bad input (an unreadable log, a
-// start past its end, an empty range) and when no frame was processed.
+// Runs the job; observer may be null. Throws vklabel::Error on bad input (an unreadable log or
+// scene.yaml, a start past its end, a folder another command is writing) and when no frame has
+// depth. An error at frame N (a frame that cannot be read) writes the frames fused before it as
+// the scene, then throws, saying so.
 FuseResult fuseLog(const gpu::Context& ctx, const FuseJobOptions& options, FuseObserver* observer = nullptr);
 
 // Fuses the stream's frames until it ends (or the observer stops the job: the stream is stopped)

@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 
+#include "core/io/files.h"
 #include "core/io/frame_source.h"
 #include "core/io/trajectory_io.h"
 #include "core/mesh/object_library.h"
@@ -238,10 +239,12 @@ LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, co
 
   for (const auto& e : writers) e->begin();
   std::vector<int> todo;
+  // A frame counts as done when every file of it decodes (io::fileIsComplete): a file cut short
+  // (a disk that filled, a copy interrupted) is rendered again, not trusted for its name.
   for (int i = first; i < end; ++i) {
     bool complete = true;
     for (const auto& e : writers)
-      for (const auto& f : e->frameFiles(i)) complete = complete && fs::exists(f);
+      for (const auto& f : e->frameFiles(i)) complete = complete && io::fileIsComplete(f);
     if (!complete) todo.push_back(i);
   }
 

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/io/files.h"
+#include "core/io/generation.h"
 #include "core/io/yaml_file.h"
 #include "core/types/error.h"
 
@@ -43,13 +44,11 @@ std::string relativeTo(const std::string& path, const std::string& folder) {
 
 // The previous version stays beside the new one as FILE.bak: a save the user did not mean (a GUI
 // session on the wrong scene) can be undone by hand.
-void writeYamlAtomic(const std::string& path, const YAML::Emitter& out) {
-  std::string text = out.c_str();
-  text += "\n";
+void writeYamlAtomic(const std::string& path, const std::string& text) {
   std::error_code ec;
-  if (fs::exists(path, ec)) {
-    fs::copy_file(path, path + ".bak", fs::copy_options::overwrite_existing, ec);
-    VKL_CHECK(!ec) << path << ": cannot keep a backup as " << path << ".bak: " << ec.message();
+  if (fs::exists(path, ec)) {  // by rename too: the backup may be a link into a generation (io/generation.h)
+    const std::vector<uint8_t> previous = io::readFileBytes(path);
+    io::writeFileAtomic(path + ".bak", previous.data(), previous.size());
   }
   io::writeFileAtomic(path, text.data(), text.size());
 }
@@ -118,8 +117,9 @@ Scene loadScene(const std::string& folder) {
   return s;
 }
 
-void saveScene(const Scene& s) {
-  fs::create_directories(s.folder);
+namespace {
+
+std::string sceneYamlText(const Scene& s) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   out << YAML::Comment("vklabel scene (docs/scene.md); paths are relative to this folder");
@@ -136,7 +136,25 @@ void saveScene(const Scene& s) {
         << std::vector<double>(M.data(), M.data() + 16);
   }
   out << YAML::EndMap;
-  writeYamlAtomic((fs::path(s.folder) / "scene.yaml").string(), out);
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace
+
+void saveScene(const Scene& s) {
+  fs::create_directories(s.folder);
+  writeYamlAtomic((fs::path(s.folder) / "scene.yaml").string(), sceneYamlText(s));
+}
+
+void saveScene(const Scene& s, io::Generation& generation) {
+  const std::string current = (fs::path(s.folder) / "scene.yaml").string();
+  std::error_code ec;
+  if (fs::exists(current, ec)) {
+    const std::vector<uint8_t> previous = io::readFileBytes(current);
+    io::writeFileAtomic(generation.path("scene.yaml.bak"), previous.data(), previous.size());
+  }
+  const std::string text = sceneYamlText(s);
+  io::writeFileAtomic(generation.path("scene.yaml"), text.data(), text.size());
 }
 
 std::vector<ObjectInstance> loadObjects(const std::string& path) {
@@ -224,7 +242,7 @@ void saveObjects(const std::string& path, const std::vector<ObjectInstance>& obj
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
-  writeYamlAtomic(path, out);
+  writeYamlAtomic(path, std::string(out.c_str()) + "\n");
 }
 
 }  // namespace vklabel::scene

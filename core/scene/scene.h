@@ -18,6 +18,10 @@
 #include "core/types/object.h"
 #include "core/types/trajectory.h"
 
+namespace vklabel::io {
+class Generation;
+}
+
 namespace vklabel::scene {
 
 struct SceneFiles {
@@ -45,6 +49,9 @@ std::string libraryPath(const Scene& scene);
 Scene loadScene(const std::string& folder);
 // Creates the folder if needed and writes scene.yaml atomically.
 void saveScene(const Scene& scene);
+// For a command that replaces several files of the scene folder as one unit: scene.yaml, and the
+// folder's current one as scene.yaml.bak, into the generation (io/generation.h) it commits.
+void saveScene(const Scene& scene, io::Generation& generation);
 
 // objects.yaml: a list under `objects:`; pose as `T_world_object` 4x4 row-major, metres.
 // Rejects non-rigid poses, ids outside 1..65535 and duplicate instance ids, naming the entry.

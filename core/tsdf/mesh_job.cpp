@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include "core/io/files.h"
 #include "core/io/frame_prefetcher.h"
+#include "core/io/generation.h"
 #include "core/mesh/mesh_io.h"
 #include "core/io/trajectory_io.h"
 #include "core/scene/scene.h"
@@ -53,6 +55,13 @@ MeshResult meshScene(const gpu::Context& ctx, const MeshJobOptions& o, MeshObser
                                      << " (" << n << " frames; its trajectory covers " << first_posed << ":"
                                      << end_posed << ")";
 
+  // The mesh in the scene folder and scene.yaml naming it are one generation of the folder
+  // (io/generation.h), locked and known writable before integrating; a mesh written elsewhere is
+  // one atomic file, written before the scene.yaml that names it.
+  const bool in_scene = fs::weakly_canonical(fs::absolute(out).parent_path()) == fs::weakly_canonical(o.scene);
+  std::optional<io::Generation> generation;
+  if (o.write && (in_scene || o.record)) generation.emplace(o.scene);
+
   MeshResult r;
   r.K = log->camera().intrinsics;
   if (observer) observer->started(*log, first, end);
@@ -84,12 +93,13 @@ MeshResult meshScene(const gpu::Context& ctx, const MeshJobOptions& o, MeshObser
   if (!o.write) return r;
   VKL_CHECK(!r.mesh.empty()) << o.scene << ": the volume holds no surface (" << r.frames
                              << " frames integrated): check --bounds, --max-depth and the trajectory";
-  mesh::saveMesh(out, r.mesh);
+  mesh::saveMesh(in_scene ? generation->path(fs::path(out).filename().string()) : out, r.mesh);
   r.out = fs::absolute(out).lexically_normal().string();
   if (o.record) {
     sc.files.mesh = r.out;  // saveScene writes it relative to the folder
-    scene::saveScene(sc);
+    scene::saveScene(sc, *generation);
   }
+  if (generation) generation->commit();
   return r;
 }
 

@@ -2,7 +2,8 @@
 // The mesh job (`vklabel mesh`, and any caller that needs a surface from a scene folder): the
 // scene's log integrated along its trajectory into a sparse TSDF volume over a range of frames,
 // then marching cubes. Writes the mesh (binary PLY with vertex colours, or OBJ; world frame,
-// metres) and records it in scene.yaml as `mesh`. A caller cropping an object sets
+// metres) and records it in scene.yaml as `mesh`: a mesh in the scene folder and scene.yaml are
+// one generation of the folder (io/generation.h), so a kill leaves the old pair or the new one. A caller cropping an object sets
 // config.crop and write = false, and takes MeshResult::mesh.
 #include <string>
 

@@ -14,7 +14,7 @@ vklabel_add_test(vklabel_fusion_cli_tests NEEDS_CLI
   LIBS vklabel::io)
 
 vklabel_add_test(vklabel_fusion_job_tests NEEDS_CLI
-  SOURCES fuse_job_test.cpp
+  SOURCES fuse_job_test.cpp fuse_output_test.cpp
   LIBS vklabel::fusion vklabel::io vklabel::scene)
 
 vklabel_add_test(vklabel_fusion_scan_tests NEEDS_CLI

@@ -1,12 +1,12 @@
 // vklabel fuse LOG -o SCENE: the fuse job (core/fusion/fuse_job.h) with progress on the terminal.
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <memory>
 
 #include "core/fusion/fuse_job.h"
 #include "core/mesh/object_library.h"
+#include "core/types/error.h"
+#include "core/util/interrupt.h"
 #include "tools/vklabel/commands.h"
 #include "tools/vklabel/fuse_options.h"
 #include "tools/vklabel/gpu_options.h"
@@ -14,10 +14,6 @@
 namespace vklabel::cli {
 
 namespace {
-
-// Set by Ctrl-C; the job stops after the frame in progress and saves what exists.
-std::atomic<bool> interrupted{false};
-void onSigint(int) { interrupted = true; }
 
 // Loop closures, a full map, lost frames and a progress line on stderr.
 class TerminalProgress final : public fusion::FuseObserver {
@@ -33,7 +29,6 @@ class TerminalProgress final : public fusion::FuseObserver {
   void started(size_t log_frames, const Intrinsics& K) override {
     std::fprintf(stderr, "vklabel fuse: %s (%zu frames, %dx%d, camera: %s) on %s\n", o_.log.c_str(), log_frames,
                  K.width, K.height, camera_.c_str(), ctx_.info().name.c_str());
-    std::signal(SIGINT, onSigint);
     t0_ = std::chrono::steady_clock::now();
   }
 
@@ -56,7 +51,7 @@ class TerminalProgress final : public fusion::FuseObserver {
     if (!o_.quiet && (done % 10 == 0 || done == total))
       std::fprintf(stderr, "\r  frame %d/%d  %.1f fps  %u surfels  %d lost  %d loops", done, total, done / s,
                    r.surfels, lost_, loops_);
-    return !interrupted;
+    return util::interruptSignal() == 0;  // Ctrl-C or SIGTERM: the job stops and saves what exists
   }
 
  private:
@@ -74,6 +69,7 @@ void fuse(const GlobalOptions& global, const FuseOptions& o) {
   if (!library.empty()) mesh::ObjectLibrary::load(library);
   gpu::Context ctx(contextOptions(global));
   TerminalProgress progress(o, ctx);
+  const util::InterruptScope interrupt;
   const fusion::FuseResult r = fusion::fuseLog(ctx,
                                                {.log = o.log,
                                                 .log_options = o.log_options,
@@ -85,11 +81,15 @@ void fuse(const GlobalOptions& global, const FuseOptions& o) {
                                                 .config = configFor(o)},
                                                &progress);
   std::fprintf(stderr, "\n");
-  if (r.stopped) std::fprintf(stderr, "vklabel fuse: interrupted: saved the %zu frames fused so far\n", r.frames);
+  if (r.first_frame > o.start)
+    std::fprintf(stderr, "vklabel fuse: frames %d:%d have no depth: the map starts at frame %d\n", o.start,
+                 r.first_frame, r.first_frame);
   // The range in `render --frames` syntax: render renders exactly these frames of the log.
   std::printf("fused %zu frames (frames %d:%zu of the log's %zu; %d lost, %d loop closures) into %s: trajectory.txt, "
-              "map.ply (%zu surfels), fusion_log.csv\n", r.frames, o.start, size_t(o.start) + r.frames, r.log_frames,
-              r.lost, r.loops, o.scene.c_str(), r.surfels);
+              "map.ply (%zu surfels), fusion_log.csv\n", r.frames, r.first_frame, size_t(r.first_frame) + r.frames,
+              r.log_frames, r.lost, r.loops, o.scene.c_str(), r.surfels);
+  VKL_CHECK(!r.stopped) << "interrupted (" << util::signalName(util::interruptSignal()) << "): " << o.scene
+                        << " holds the " << r.frames << " frames fused so far; run fuse again for the whole range";
   if (!library.empty()) std::printf("scene.yaml: library %s\n", library.c_str());
 }
 
@@ -103,7 +103,9 @@ void registerFuse(CLI::App& app, const GlobalOptions& global) {
       "trajectory.txt (TUM, T_world_camera per frame, world = first camera; lost frames keep the last pose and "
       "are marked lost in fusion_log.csv), map.ply (surfels: position, normal, colour, radius, confidence), "
       "fusion_log.csv (per-frame residual, inliers, surfels, status, loop-closure events). Loop closure deforms "
-      "the map and the trajectory; trajectory.txt is the corrected one. Ctrl-C saves what exists.");
+      "the map and the trajectory; trajectory.txt is the corrected one. The scene's files are replaced as one unit "
+      "(docs/reliability.md): an error at frame N, Ctrl-C or SIGTERM saves the frames fused so far and exits 1; a "
+      "kill leaves the previous scene.");
   sub->add_option("log", o->log, "RGB-D log (any format `vklabel info` reads)")->required();
   sub->add_option("-o,--out", o->scene, "Scene folder to write")->required();
   sub->add_option("--library", o->library,

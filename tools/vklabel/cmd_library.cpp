@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "core/io/generation.h"
 #include "core/mesh/geometry.h"
 #include "core/mesh/object_library.h"
 #include "core/scene/scene.h"
@@ -26,11 +27,14 @@ Mesh checkMesh(const ObjectClass& object) {
   return m;
 }
 
+// scene.yaml is replaced as fuse and mesh replace it: one generation of the folder (docs/reliability.md).
 void useLibrary(const std::string& scene_folder, const std::string& library_file) {
   scene::Scene s = scene::loadScene(scene_folder);
   mesh::ObjectLibrary::load(library_file);  // a scene never points at a broken library
   s.files.library = fs::absolute(library_file).lexically_normal().string();
-  scene::saveScene(s);
+  io::Generation generation(s.folder);
+  scene::saveScene(s, generation);
+  generation.commit();
   std::printf("scene %s uses the library %s\n", s.folder.c_str(), s.files.library.c_str());
 }
 

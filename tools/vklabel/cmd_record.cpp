@@ -5,15 +5,16 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
-#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "core/capture/openni2_stream.h"
 #include "core/capture/recorder.h"
 #include "core/types/error.h"
+#include "core/util/interrupt.h"
 #include "tools/vklabel/commands.h"
 
 namespace vklabel::cli {
@@ -27,10 +28,6 @@ struct RecordOptions {
   double seconds = 0;   // 0 = until Ctrl-C
   size_t queue = capture::RecorderOptions{}.queue_frames;
 };
-
-// Set by Ctrl-C (or SIGTERM): the recording stops after the frame in progress and is closed.
-std::atomic<bool> interrupted{false};
-void onSignal(int) { interrupted = true; }
 
 // Passes the first `limit` frames (0 = all) to the recorder, so --frames is exact whatever the
 // consumer of next() keeps up with.
@@ -73,16 +70,15 @@ void runRecord(const RecordOptions& o) {
   auto recorder = capture::openRecorder(o.out, stream.camera(), ro);
   LimitSink sink(*recorder, o.frames);
   stream.attach(&sink);
-  interrupted = false;
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
+  // Ctrl-C or SIGTERM: the recording stops after the frame in progress and is closed.
+  std::optional<util::InterruptScope> interrupt(std::in_place);
 
   const auto t0 = capture::Clock::now();
   auto last_print = t0;
   auto elapsed = [&] { return std::chrono::duration<double>(capture::Clock::now() - t0).count(); };
   std::string failure;
   try {
-    while (!interrupted && !sink.full() && !(o.seconds > 0 && elapsed() >= o.seconds)) {
+    while (util::interruptSignal() == 0 && !sink.full() && !(o.seconds > 0 && elapsed() >= o.seconds)) {
       if (!stream.next()) break;  // a recording played to its end
       if (capture::Clock::now() - last_print >= std::chrono::seconds(1)) {
         printProgress(*recorder, stream, elapsed(), false);
@@ -94,8 +90,7 @@ void runRecord(const RecordOptions& o) {
   }
   stream.attach(nullptr);
   stream.stop();
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  interrupt.reset();
   const capture::RecorderStats r = recorder->close();
   printProgress(*recorder, stream, elapsed(), true);
   if (r.dropped > 0)

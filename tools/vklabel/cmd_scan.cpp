@@ -1,8 +1,6 @@
 // vklabel scan [URI|LOG] -o SCENE: live fusion of a stream (a log replayed as a sensor) into a
 // scene folder, in a window (gui/scan_window.h) or headless with status lines on stdout.
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -14,6 +12,7 @@
 #include "core/fusion/scan_stats.h"
 #include "core/io/files.h"
 #include "core/mesh/object_library.h"
+#include "core/util/interrupt.h"
 #include "gui/replay.h"
 #include "gui/scan_window.h"
 #include "tools/vklabel/commands.h"
@@ -35,10 +34,6 @@ struct ScanOptions : FuseOptions {
   std::string record;  // the recording of what was scanned; empty = none for a log, SCENE/log.klg for a sensor
   int width = 1280, height = 800;
 };
-
-// Set by Ctrl-C; the job stops after the frame in progress and saves what exists.
-std::atomic<bool> interrupted{false};
-void onSigint(int) { interrupted = true; }
 
 // A log on disk is replayed; "first", a .oni recording or anything else that is not on disk names
 // an OpenNI2 sensor (`vklabel devices --sensors`).
@@ -89,7 +84,8 @@ class StatusLines final : public fusion::FuseObserver {
       last_line_ = now;
     }
   }
-  bool frameDone(const fusion::FrameResult&, int, int) override { return !interrupted; }
+  // Ctrl-C or SIGTERM (util::InterruptScope): the job stops after the frame in progress and saves what exists.
+  bool frameDone(const fusion::FrameResult&, int, int) override { return util::interruptSignal() == 0; }
   const fusion::ScanStats& stats() const { return stats_; }
 
  private:
@@ -149,7 +145,7 @@ void scan(const GlobalOptions& global, const ScanOptions& o) {
   if (o.headless) {
     gpu::Context ctx(contextOptions(global));
     StatusLines lines(o);
-    std::signal(SIGINT, onSigint);
+    const util::InterruptScope interrupt;
     fusion::FuseResult r;
     try {
       r = fusion::fuseStream(ctx, *stream, job, &lines, recorder.get());
