@@ -1,5 +1,6 @@
 #include "core/dataset/dataset_job.h"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "core/dataset/detail/scene_labels.h"
@@ -96,6 +97,7 @@ DatasetJobResult buildDataset(const DatasetJobOptions& o, const std::function<co
     detail::linkTree(kept ? (out / bop).string() : p.labels.bop_scene, (next / bop).string(), next.string(), &files);
     detail::linkTree(kept ? (out / labelfusion).string() : p.labels.labelfusion, (next / labelfusion).string(),
                      next.string(), &files);
+    std::sort(files.begin(), files.end());  // the record is the same whatever order the folders list in
     Json record = expected, sizes = Json::object();
     for (const std::string& f : files) sizes[f] = fs::file_size(next / f);
     record["files"] = sizes;

@@ -240,12 +240,23 @@ LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, co
   for (const auto& e : writers) e->begin();
   std::vector<int> todo;
   // A frame counts as done when every file of it decodes (io::fileIsComplete): a file cut short
-  // (a disk that filled, a copy interrupted) is rendered again, not trusted for its name.
-  for (int i = first; i < end; ++i) {
-    bool complete = true;
-    for (const auto& e : writers)
-      for (const auto& f : e->frameFiles(i)) complete = complete && io::fileIsComplete(f);
-    if (!complete) todo.push_back(i);
+  // (a disk that filled, a copy interrupted) is rendered again, not trusted for its name. The
+  // files are read in parallel: a resumed render reads every file it keeps.
+  {
+    std::vector<char> complete(size_t(end - first), 1);
+    util::ThreadPool check(o.jobs);
+    for (int i = first; i < end; ++i)
+      check.submit([&, i] {
+        for (const auto& e : writers)
+          for (const auto& f : e->frameFiles(i))
+            if (!io::fileIsComplete(f)) {
+              complete[size_t(i - first)] = 0;
+              return;
+            }
+      });
+    check.wait();
+    for (int i = first; i < end; ++i)
+      if (!complete[size_t(i - first)]) todo.push_back(i);
   }
 
   LabelJobResult summary;
