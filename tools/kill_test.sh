@@ -52,13 +52,53 @@ vk() {
 failures=0
 fail() { echo "  FAIL: $*" >&2; failures=$((failures + 1)); }
 
+# A mesh PLY's hash that does not depend on the order of its vertices and faces: the TSDF mesher's
+# block order follows GPU thread timing, so two runs give the same surface in another order.
+cat > "$work/mesh_hash.py" <<'PY'
+import hashlib, struct, sys
+SIZES = {'char': 1, 'uchar': 1, 'short': 2, 'ushort': 2, 'int': 4, 'uint': 4, 'float': 4, 'double': 8,
+         'int8': 1, 'uint8': 1, 'int16': 2, 'uint16': 2, 'int32': 4, 'uint32': 4, 'float32': 4, 'float64': 8}
+data = open(sys.argv[1], 'rb').read()
+end = data.index(b'end_header\n') + len(b'end_header\n')
+header = [l.split() for l in data[:end].decode().splitlines()]
+elements = []
+for w in header:
+    if w[0] == 'element':
+        elements.append([w[1], int(w[2]), []])
+    elif w[0] == 'property':
+        elements[-1][2].append(w[1:])
+at, vertices, faces = end, [], []
+for name, count, props in elements:
+    if all(p[0] != 'list' for p in props):
+        size = sum(SIZES[p[0]] for p in props)
+        rows = [data[at + i * size: at + (i + 1) * size] for i in range(count)]
+        at += count * size
+        if name == 'vertex':
+            vertices = rows
+    else:  # faces: list uchar int
+        for _ in range(count):
+            n = data[at]
+            idx = struct.unpack_from('<%di' % n, data, at + 1)
+            at += 1 + 4 * n
+            faces.append(b''.join(sorted(vertices[i] for i in idx)))
+h = hashlib.sha256()
+for w in header:
+    if w[0] != 'comment':
+        h.update(' '.join(w).encode())
+for f in sorted(faces):
+    h.update(f)
+print(h.hexdigest())
+PY
+
 # One line per file readers see ("path hash"), sorted: links followed; the generations' own folder,
-# temporary files (*.tmp-PID, *.link-PID: never read) and fusion_log.csv's wall-time columns left out.
+# temporary files (*.tmp-PID, *.link-PID: never read) and fusion_log.csv's wall-time columns left
+# out; a mesh PLY hashed by its faces (mesh_hash.py).
 listing() {
   (cd "$1" && find -L . -path ./.generations -prune -o -type f ! -name '*.tmp-*' ! -name '*.link-*' -print |
     LC_ALL=C sort | while read -r f; do
       case "$f" in
         */fusion_log.csv) h=$(cut -d, -f1-11,17-21,23- "$f" | sha256sum) ;;
+        */mesh.ply) h=$(python3 "$work/mesh_hash.py" "$f" 2> /dev/null || echo unreadable) ;;
         *) h=$(sha256sum < "$f") ;;
       esac
       echo "$f ${h%% *}"

@@ -65,50 +65,55 @@ DatasetJobResult buildDataset(const DatasetJobOptions& o, const std::function<co
   // are linked from the previous generation, the others from the scene's labels.
   io::Generation generation(out_dir, io::CarryOver::Nothing);
   const fs::path next(generation.dir());
-  fs::create_directories(next / ".scenes");
 
   DatasetJobResult result;
   result.out_dir = out_dir;
   std::vector<detail::PlacedScene> placed;
-  for (size_t i = 0; i < m.scenes.size(); ++i) {
-    const ManifestScene& s = m.scenes[i];
-    const int id = int(i);
-    if (o.render_missing) {
-      if (observer.rendering) observer.rendering(s);
-      render::LabelJobOptions job = o.render;
-      job.scene = s.path;
-      job.formats = exporters::allFormats();
-      job.out_dir.clear();  // SCENE/labels, where the dataset reads them
-      try {
-        result.rendered_frames += render::runLabelJob(gpu(), job, observer.render).rendered;
-      } catch (const Error& e) {
-        VKL_FAIL() << s.where << ": " << e.what();
+  try {
+    fs::create_directories(next / ".scenes");
+    for (size_t i = 0; i < m.scenes.size(); ++i) {
+      const ManifestScene& s = m.scenes[i];
+      const int id = int(i);
+      if (o.render_missing) {
+        if (observer.rendering) observer.rendering(s);
+        render::LabelJobOptions job = o.render;
+        job.scene = s.path;
+        job.formats = exporters::allFormats();
+        job.out_dir.clear();  // SCENE/labels, where the dataset reads them
+        try {
+          result.rendered_frames += render::runLabelJob(gpu(), job, observer.render).rendered;
+        } catch (const Error& e) {
+          VKL_FAIL() << s.where << ": " << e.what();
+        }
       }
+      detail::PlacedScene p{&s, id, detail::inspectLabels(s)};
+      const SceneRecord r = readRecord(out, id);
+      const Json expected = recordOf(s, p.labels);
+      bool kept = r.exists && r.value.contains("files") && filesIntact(out, r.value.at("files"));
+      if (kept)
+        for (const auto& [k, v] : expected.items()) kept = kept && r.value.contains(k) && r.value.at(k) == v;
+      const SceneOutcome outcome = kept ? SceneOutcome::Kept : r.exists ? SceneOutcome::Replaced : SceneOutcome::Added;
+      const std::string bop = s.split + "/" + padded(id, 6), labelfusion = "labelfusion/logs/" + s.name;
+      std::vector<std::string> files;
+      detail::linkTree(kept ? (out / bop).string() : p.labels.bop_scene, (next / bop).string(), next.string(), &files);
+      detail::linkTree(kept ? (out / labelfusion).string() : p.labels.labelfusion, (next / labelfusion).string(),
+                       next.string(), &files);
+      std::sort(files.begin(), files.end());  // the record is the same whatever order the folders list in
+      Json record = expected, sizes = Json::object();
+      for (const std::string& f : files) sizes[f] = fs::file_size(next / f);
+      record["files"] = sizes;
+      exporters::detail::writeJson((next / ".scenes" / (padded(id, 6) + ".json")).string(), record, 1);
+      (outcome == SceneOutcome::Kept ? result.kept : outcome == SceneOutcome::Added ? result.added : result.replaced)++;
+      if (observer.scene) observer.scene(s, id, outcome, int(p.labels.im_ids.size()));
+      placed.push_back(std::move(p));
     }
-    detail::PlacedScene p{&s, id, detail::inspectLabels(s)};
-    const SceneRecord r = readRecord(out, id);
-    const Json expected = recordOf(s, p.labels);
-    bool kept = r.exists && r.value.contains("files") && filesIntact(out, r.value.at("files"));
-    if (kept)
-      for (const auto& [k, v] : expected.items()) kept = kept && r.value.contains(k) && r.value.at(k) == v;
-    const SceneOutcome outcome = kept ? SceneOutcome::Kept : r.exists ? SceneOutcome::Replaced : SceneOutcome::Added;
-    const std::string bop = s.split + "/" + padded(id, 6), labelfusion = "labelfusion/logs/" + s.name;
-    std::vector<std::string> files;
-    detail::linkTree(kept ? (out / bop).string() : p.labels.bop_scene, (next / bop).string(), next.string(), &files);
-    detail::linkTree(kept ? (out / labelfusion).string() : p.labels.labelfusion, (next / labelfusion).string(),
-                     next.string(), &files);
-    std::sort(files.begin(), files.end());  // the record is the same whatever order the folders list in
-    Json record = expected, sizes = Json::object();
-    for (const std::string& f : files) sizes[f] = fs::file_size(next / f);
-    record["files"] = sizes;
-    exporters::detail::writeJson((next / ".scenes" / (padded(id, 6) + ".json")).string(), record, 1);
-    (outcome == SceneOutcome::Kept ? result.kept : outcome == SceneOutcome::Added ? result.added : result.replaced)++;
-    if (observer.scene) observer.scene(s, id, outcome, int(p.labels.im_ids.size()));
-    placed.push_back(std::move(p));
+    result.objects = detail::writeModels(next.string(), placed);
+    result.splits = detail::writeCocoSplits(next.string(), placed);
+    detail::writeDatasetFiles(next.string(), placed, observer.warning);
+  } catch (const fs::filesystem_error& e) {  // linking or copying labels (a full disk): the old dataset stays
+    VKL_FAIL() << (e.path2().empty() ? e.path1() : e.path2()).string() << ": " << e.code().message() << " ("
+               << out_dir << " is left as it was)";
   }
-  result.objects = detail::writeModels(next.string(), placed);
-  result.splits = detail::writeCocoSplits(next.string(), placed);
-  detail::writeDatasetFiles(next.string(), placed, observer.warning);
   generation.commit();
   return result;
 }

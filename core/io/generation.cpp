@@ -146,6 +146,14 @@ std::string Generation::path(const std::string& name) const { return (fs::path(d
 
 void Generation::commit() {
   VKL_CHECK(!committed_) << folder_ << ": generation committed twice";
+  try {
+    switchTo();
+  } catch (const fs::filesystem_error& e) {  // a full disk, a folder made read-only: one line naming the file
+    VKL_FAIL() << e.path1().string() << ": " << e.code().message() << " (writing " << folder_ << ")";
+  }
+}
+
+void Generation::switchTo() {
   const fs::path folder(folder_), gens(generations_), dir(dir_);
   const std::vector<std::string> old_names = live_.empty() ? std::vector<std::string>() : entriesOf(gens / live_);
   std::vector<std::string> names = entriesOf(dir);

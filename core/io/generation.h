@@ -46,6 +46,8 @@ class Generation {
   bool committed() const { return committed_; }
 
  private:
+  void switchTo();  // commit's steps
+
   std::string folder_, generations_, dir_;
   std::string live_;  // the live generation's name (g-NNNNNN), empty when the folder has none
   int next_id_ = 0;
