@@ -92,13 +92,17 @@ PY
 
 # One line per file readers see ("path hash"), sorted: links followed; the generations' own folder,
 # temporary files (*.tmp-PID, *.link-PID: never read) and fusion_log.csv's wall-time columns left
-# out; a mesh PLY hashed by its faces (mesh_hash.py).
+# out; a mesh PLY hashed by its faces (mesh_hash.py), and any whole mesh other than the old output's
+# counted as the new one: the TSDF mesher does not give the same surface on every run (docs/reliability.md).
+old_mesh=""
 listing() {
   (cd "$1" && find -L . -path ./.generations -prune -o -type f ! -name '*.tmp-*' ! -name '*.link-*' -print |
     LC_ALL=C sort | while read -r f; do
       case "$f" in
         */fusion_log.csv) h=$(cut -d, -f1-11,17-21,23- "$f" | sha256sum) ;;
-        */mesh.ply) h=$(python3 "$work/mesh_hash.py" "$f" 2> /dev/null || echo unreadable) ;;
+        */mesh.ply)
+          h=$(python3 "$work/mesh_hash.py" "$f" 2> /dev/null || echo unreadable)
+          if [ -n "$old_mesh" ] && [ "$h" != "$old_mesh" ] && [ "$h" != unreadable ]; then h=a-new-mesh; fi ;;
         *) h=$(sha256sum < "$f") ;;
       esac
       echo "$f ${h%% *}"
@@ -239,6 +243,8 @@ reference() {
   rm -rf "$OUT" "$work/$name.old"
   eval "$setup" > "$work/$name.setup.log" 2>&1 || { cat "$work/$name.setup.log" >&2; exit 1; }
   cp -a "$OUT" "$work/$name.old"
+  old_mesh=""
+  if [ -f "$OUT/mesh.ply" ]; then old_mesh=$(python3 "$work/mesh_hash.py" "$OUT/mesh.ply"); fi
   local t0
   t0=$(now)
   "$new" > "$work/$name.ref.log" 2>&1 || { cat "$work/$name.ref.log" >&2; exit 1; }
@@ -256,7 +262,8 @@ for cmd in ${only//,/ }; do
   case "$cmd" in
     fuse) reference fuse 'vk fuse "$log" -o "$OUT" --frames 6 --quiet' fuse_new ;;
     mesh) reference mesh 'vk fuse "$log" -o "$OUT" --quiet && vk mesh "$OUT" --voxel 0.02 --quiet' mesh_new ;;
-    render) reference render 'cp -a "$work/synth" "$OUT" && rm -rf "$OUT/labels"' render_new ;;
+    render) reference render 'vk synth "$OUT" --models "$data/ycb-models" --objects 003_cracker_box 025_mug --frames 12 \
+      --width 160 --height 120 --seed 3' render_new ;;
     dataset)
       for s in scene_a scene_b; do
         if [ ! -d "$work/$s/labels" ]; then

@@ -35,11 +35,19 @@ YAML::Node loadYaml(const std::string& path) {
   return io::loadYamlFile(path);
 }
 
+// The file's own name is kept, not resolved: a scene file that is a link into the folder's
+// generation (io/generation.h) is recorded by its name, not by the generation it points at now.
 std::string relativeTo(const std::string& path, const std::string& folder) {
   if (path.empty()) return {};
   std::error_code ec;
-  fs::path rel = fs::relative(path, folder, ec);
-  return ec || rel.empty() ? path : rel.string();
+  const fs::path p(path);
+  if (!p.has_filename() || !p.has_parent_path()) {
+    const fs::path rel = fs::relative(p, folder, ec);
+    return ec || rel.empty() ? path : rel.string();
+  }
+  const fs::path dir = fs::relative(p.parent_path(), folder, ec);
+  if (ec || dir.empty()) return path;
+  return (dir == "." ? p.filename() : dir / p.filename()).string();
 }
 
 // The previous version stays beside the new one as FILE.bak: a save the user did not mean (a GUI

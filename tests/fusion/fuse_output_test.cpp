@@ -18,6 +18,7 @@
 #include "core/io/generation.h"
 #include "core/io/image_io.h"
 #include "core/io/trajectory_io.h"
+#include "core/scene/scene.h"
 #include "core/types/error.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
@@ -170,4 +171,23 @@ TEST(FuseCli, SigtermSavesWhatWasFusedAndExitsNonZero) {
   const size_t poses = io::readTumTrajectory((dir / "scene" / "trajectory.txt").string()).size();
   EXPECT_GE(poses, 20u);
   EXPECT_LT(poses, 1000u);
+}
+
+TEST(SceneInGenerations, AFileThatIsALinkIsRecordedByItsNameNotItsGeneration) {
+  // `vklabel mesh` run twice recorded `mesh: .generations/g-000002/mesh.ply` (the link resolved),
+  // a path the next generation removes.
+  const fs::path dir = test::freshOutputDir("scene_link_names");
+  scene::Scene s;
+  s.folder = dir.string();
+  s.files.log = (dir / "log").string();
+  for (int run = 0; run < 2; ++run) {
+    io::Generation g(dir.string());
+    std::ofstream(g.path("mesh.ply")) << "ply " << run;
+    s.files.mesh = (dir / "mesh.ply").string();
+    scene::saveScene(s, g);
+    g.commit();
+  }
+  EXPECT_TRUE(fs::is_symlink(dir / "mesh.ply"));
+  EXPECT_EQ(scene::loadScene(dir.string()).files.mesh, "mesh.ply");
+  EXPECT_NE(readFile(dir / "scene.yaml").find("mesh: mesh.ply\n"), std::string::npos) << readFile(dir / "scene.yaml");
 }
