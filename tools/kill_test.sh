@@ -92,8 +92,9 @@ PY
 
 # One line per file readers see ("path hash"), sorted: links followed; the generations' own folder,
 # temporary files (*.tmp-PID, *.link-PID: never read) and fusion_log.csv's wall-time columns left
-# out; a mesh PLY hashed by its faces (mesh_hash.py), and any whole mesh other than the old output's
-# counted as the new one: the TSDF mesher does not give the same surface on every run (docs/reliability.md).
+# out; a mesh PLY hashed by its faces whatever their order (mesh_hash.py), and any whole mesh other
+# than the old output's counted as the new one (the other files tell old from new, so a mix still
+# shows).
 old_mesh=""
 listing() {
   (cd "$1" && find -L . -path ./.generations -prune -o -type f ! -name '*.tmp-*' ! -name '*.link-*' -print |
