@@ -15,7 +15,6 @@ vklabel_require(nlohmann_json nlohmann-json3-dev)
 vklabel_require(yaml-cpp libyaml-cpp-dev)
 vklabel_require(CLI11 libcli11-dev)
 vklabel_require(Threads libc6-dev)
-vklabel_require(Ceres libceres-dev)
 vklabel_require(nanoflann libnanoflann-dev)
 vklabel_require(meshoptimizer libmeshoptimizer-dev)
 
