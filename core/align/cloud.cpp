@@ -182,8 +182,8 @@ SceneCloud voxelDownsample(const SceneCloud& cloud, double voxel_m) {
 
 SceneCloud mergeClouds(const std::vector<SceneCloud>& clouds) {
   SceneCloud out;
-  if (clouds.empty()) return out;
-  const bool has_color = !clouds.front().colors.empty() || clouds.front().empty();
+  const auto first = std::find_if(clouds.begin(), clouds.end(), [](const SceneCloud& c) { return !c.empty(); });
+  const bool has_color = first != clouds.end() && !first->colors.empty();
   for (const SceneCloud& c : clouds) {
     VKL_CHECK(c.empty() || (!c.colors.empty()) == has_color) << "mergeClouds: some clouds have colours and some not";
     out.positions.insert(out.positions.end(), c.positions.begin(), c.positions.end());

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
+#include <unordered_set>
 
 #include "core/io/frame_source.h"
 #include "core/io/trajectory_io.h"
@@ -12,6 +14,8 @@
 namespace vklabel::align {
 
 namespace {
+
+constexpr double kHoleCell_m = 0.01;  // about two Kinect depth-noise sigmas at 1.5 m
 
 // Up to `count` of `items`, evenly spread, in order.
 std::vector<size_t> spread(const std::vector<size_t>& items, size_t count) {
@@ -91,6 +95,31 @@ std::vector<PosedFrame> posedFramesSeeing(io::FrameSource& log, const Trajectory
   return kept;
 }
 
+// Cell key of a point on a grid of `cell_m` (21 bits per axis: +-10 km at 1 cm).
+int64_t cellKey(const Eigen::Vector3f& p, double cell_m, int dx = 0, int dy = 0, int dz = 0) {
+  auto axis = [&](float x, int d) { return (int64_t(std::floor(x / cell_m)) + d) & 0x1FFFFF; };
+  return (axis(p.x(), dx) << 42) | (axis(p.y(), dy) << 21) | axis(p.z(), dz);
+}
+
+// The points of `views` farther than about one `cell_m` from every point of `map`: where the map
+// has no surface. Raw frame depth is much noisier than the fused map (single Kinect frames: several
+// mm at 1.5 m), so it only fills the map's holes and never sits beside the map's own surface.
+SceneCloud holesOf(const SceneCloud& map, const SceneCloud& views, double cell_m) {
+  std::unordered_set<int64_t> occupied;
+  for (const Eigen::Vector3f& p : map.positions) occupied.insert(cellKey(p, cell_m));
+  SceneCloud out;
+  for (size_t i = 0; i < views.size(); ++i) {
+    bool near_map = false;
+    for (int d = 0; d < 27 && !near_map; ++d)
+      near_map = occupied.count(cellKey(views.positions[i], cell_m, d % 3 - 1, d / 3 % 3 - 1, d / 9 - 1)) > 0;
+    if (near_map) continue;
+    out.positions.push_back(views.positions[i]);
+    out.normals.push_back(views.normals[i]);
+    if (!views.colors.empty()) out.colors.push_back(views.colors[i]);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<size_t> framesSeeing(io::FrameSource& log, const Trajectory& trajectory,
@@ -135,8 +164,8 @@ SceneCloud addClickViews(const scene::Scene& scene, const SceneCloud& cloud, con
   SceneCloud views = clickViewCloud(*log, traj, traj_path, click_world, radius_m, options);
   if (views.empty()) return cloud;
   if (frames_used) *frames_used = views.viewpoints.size();
-  // Near the click, map and views are merged on the grid (one point per voxel, so no surface is
-  // counted twice); the rest of the map stays for visibility reasoning.
+  // Near the click the views fill the map's holes (one point per voxel); the map's own points and
+  // the rest of the map stay as they are, for the fit and the visibility reasoning.
   const bool colours = !cloud.colors.empty() && !views.colors.empty();
   SceneCloud near, rest;
   const Eigen::Vector3f c = click_world.cast<float>();
@@ -149,7 +178,7 @@ SceneCloud addClickViews(const scene::Scene& scene, const SceneCloud& cloud, con
   if (!colours) views.colors.clear();
   const std::vector<Eigen::Vector3d> viewpoints = views.viewpoints;
   views.viewpoints.clear();
-  SceneCloud out = mergeClouds({voxelDownsample(mergeClouds({views, near}), voxel_m), rest});
+  SceneCloud out = mergeClouds({near, voxelDownsample(holesOf(near, views, kHoleCell_m), voxel_m), rest});
   out.viewpoints = cloud.viewpoints;
   out.viewpoints.insert(out.viewpoints.end(), viewpoints.begin(), viewpoints.end());
   return out;

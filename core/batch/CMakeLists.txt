@@ -10,5 +10,5 @@ add_library(vklabel_batch STATIC
 )
 target_link_libraries(vklabel_batch
   PUBLIC vklabel::types vklabel::dataset
-  PRIVATE vklabel::warnings vklabel::io)
+  PRIVATE vklabel::warnings vklabel::io vklabel::util)
 add_library(vklabel::batch ALIAS vklabel_batch)

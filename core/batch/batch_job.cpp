@@ -1,5 +1,6 @@
 #include "core/batch/batch_job.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include "core/batch/process.h"
 #include "core/batch/scheduler.h"
 #include "core/types/error.h"
+#include "core/util/interrupt.h"
 
 namespace vklabel::batch {
 
@@ -131,6 +133,7 @@ BatchResult runLocal(const BatchPlan& plan, int jobs, const std::vector<std::str
                      const BatchObserver& observer) {
   const BatchState st(plan.state_dir);
   st.saveStages(plan.stages);
+  const util::InterruptScope interrupt_scope;
   BatchResult r;
   const std::vector<int> todo = scenesToRun(plan);
   r.scenes_skipped = int(plan.manifest.scenes.size() - todo.size());
@@ -148,7 +151,18 @@ BatchResult runLocal(const BatchPlan& plan, int jobs, const std::vector<std::str
       if (observer.started) observer.started(unit(a->scene));
     }
     int status = 0;
-    const pid_t pid = waitProcess(-1, &status);
+    const pid_t pid = waitProcess(-1, &status, true);
+    if (pid == 0) {  // interrupted: Ctrl-C reaches only our own group, so pass it on to each worker's
+      r.interrupted_by = util::interruptSignal();
+      for (const auto& [worker, a] : running) ::kill(-worker, SIGTERM);
+      for (const auto& [worker, a] : running) {
+        waitProcess(worker, &status);
+        ++r.scenes_run;
+        ++r.scenes_failed;
+        if (observer.finished) observer.finished(unit(a.scene), status);
+      }
+      return r;
+    }
     const auto it = running.find(pid);
     if (it == running.end()) continue;
     scheduler.finished(it->second.slot);

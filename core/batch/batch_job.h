@@ -39,11 +39,14 @@ struct BatchResult {
   int scenes_run = 0, scenes_failed = 0, scenes_skipped = 0;  // skipped: every stage done already
   bool manifest_stages_run = false;
   int manifest_stages_status = 0;
+  int interrupted_by = 0;  // SIGINT / SIGTERM that stopped the batch (its running scenes count as failed)
 };
 
 // Local mode: `jobs` scene tasks at a time (`vklabel batch task` processes sharing the one GPU,
 // each with its log STATE/logs/scene-I.log), then the dataset stage once every scene succeeded.
-// `devices` as Scheduler takes them ({""}: the default device).
+// `devices` as Scheduler takes them ({""}: the default device). SIGINT / SIGTERM stop it: the
+// running workers' process groups get SIGTERM (their stages save and exit), and are waited for;
+// a re-run redoes what they did not finish.
 BatchResult runLocal(const BatchPlan& plan, int jobs, const std::vector<std::string>& devices,
                      const BatchObserver& observer = {});
 

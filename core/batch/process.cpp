@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "core/types/error.h"
+#include "core/util/interrupt.h"
 
 namespace vklabel::batch {
 
@@ -56,12 +57,15 @@ pid_t spawnProcess(const std::vector<std::string>& argv, const std::string& log,
   return pid;
 }
 
-pid_t waitProcess(pid_t pid, int* status) {
+pid_t waitProcess(pid_t pid, int* status, bool interruptible) {
   int raw = 0;
   pid_t got;
+  // Interruptible waits poll: a signal may land on another thread and leave waitpid blocked.
   do {
-    got = ::waitpid(pid, &raw, 0);
-  } while (got < 0 && errno == EINTR);
+    if (interruptible && util::interruptSignal() != 0) return 0;
+    got = ::waitpid(pid, &raw, interruptible ? WNOHANG : 0);
+    if (got == 0) ::usleep(50'000);
+  } while (got == 0 || (got < 0 && errno == EINTR));
   VKL_CHECK(got > 0) << "batch: waitpid failed: " << std::strerror(errno);
   *status = exitStatus(raw);
   return got;

@@ -12,8 +12,9 @@ enum class ProcessGroup { Own, Inherit };
 // folder), or inherited when `log` is empty. Throws vklabel::Error when it cannot start.
 pid_t spawnProcess(const std::vector<std::string>& argv, const std::string& log, ProcessGroup group);
 // Waits for `pid` (-1: any child); returns the child's pid and sets *status to its exit status,
-// 128 + signal when a signal ended it.
-pid_t waitProcess(pid_t pid, int* status);
+// 128 + signal when a signal ended it. With `interruptible`, returns 0 instead once a SIGINT or
+// SIGTERM was noted by a util::InterruptScope (the caller stops its children).
+pid_t waitProcess(pid_t pid, int* status, bool interruptible = false);
 // Runs argv to the end with stdout captured into *out (stderr inherited); returns the exit status.
 int runCaptured(const std::vector<std::string>& argv, std::string* out);
 // Whether a process with this id exists on this machine.

@@ -271,10 +271,12 @@ void Openni2Stream::Impl::capture() {
   auto last_frame = Clock::now();
   try {
     while (!stopping) {
-      VKL_CHECK(!disconnected) << "OpenNI2 device '" << uri << "' was disconnected";
+      // Frames the device sent before it was unplugged are still taken; then the stream ends.
+      const bool unplugged = disconnected;
       int ready = -1;
       const openni::Status rc =
-          openni::OpenNI::waitForAnyStream(streams, has_color ? 2 : 1, &ready, timeout_ms);
+          openni::OpenNI::waitForAnyStream(streams, has_color ? 2 : 1, &ready, unplugged ? 0 : timeout_ms);
+      VKL_CHECK(!unplugged || rc == openni::STATUS_OK) << "OpenNI2 device '" << uri << "' was disconnected";
       if (rc == openni::STATUS_TIME_OUT) {
         const double idle = std::chrono::duration<double>(Clock::now() - last_frame).count();
         // Sensors take a moment to send their first frame after start().

@@ -9,6 +9,7 @@
 #include "core/batch/batch_job.h"
 #include "core/batch/slurm.h"
 #include "core/types/error.h"
+#include "core/util/interrupt.h"
 #include "tools/vklabel/commands.h"
 
 namespace vklabel::cli {
@@ -130,6 +131,9 @@ void registerBatch(CLI::App& app, const GlobalOptions& global) {
       else std::fprintf(stderr, "vklabel batch: %s failed with status %d, see %s\n", u.name.c_str(), status, u.log.c_str());
     };
     const auto r = batch::runLocal(p, o->jobs, {""}, observer);
+    VKL_CHECK(r.interrupted_by == 0) << "batch: interrupted (" << util::signalName(r.interrupted_by) << "): "
+                                     << r.scenes_failed << " running scenes stopped; run the same command again to "
+                                        "redo what they did not finish";
     std::printf("%d scenes run (%d failed), %d done already%s\n", r.scenes_run, r.scenes_failed, r.scenes_skipped,
                 r.manifest_stages_run ? (r.manifest_stages_status == 0 ? "; dataset built" : "; dataset stage failed")
                                       : "");
