@@ -32,7 +32,7 @@ TEST(BatchInterrupt, SigintStopsEveryRunningWorkerAndSaysSo) {
   manifest << "scenes:\n";
   for (const char* name : {"a", "b", "c"}) {
     fs::create_directories(dir / name);
-    manifest << "  - path: " << name << "\n";
+    manifest << "  - path: " << name << "\n    split: train\n";
   }
   manifest.close();
   // Each worker notes its start, and its SIGTERM; it would sleep far longer than the test runs.
