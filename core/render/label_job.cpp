@@ -65,7 +65,8 @@ LabelScene loadLabelScene(const LabelJobOptions& o, const LabelJobObserver& obse
   const scene::Scene sc = scene::loadScene(o.scene);
   if (!sc.files.camera.empty()) L.log_options.camera_file = sc.path(sc.files.camera);
   L.log = io::openLog(sc.path(sc.files.log), L.log_options);
-  if (observer.camera) observer.camera(L.log->cameraOrigin());
+  if (observer.camera)
+    observer.camera(std::string(io::formatName(L.log->format())) + " log, camera: " + L.log->cameraOrigin());
   if (const std::string w = L.log->cameraWarning(); !w.empty() && observer.warning) observer.warning(w);
   VKL_CHECK(L.log->size() > 0) << L.log->path() << ": the log has no frames";
 

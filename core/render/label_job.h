@@ -56,7 +56,8 @@ struct LabelJobProgress {
 struct LabelJobObserver {
   // e.g. a mesh that does not look like metres, a camera from format defaults (cameraWarning)
   std::function<void(const std::string&)> warning;
-  // Where the log's camera came from (the scene's camera file, the log's, format defaults).
+  // The log's format and where its camera came from (the scene's camera file, the log's, format
+  // defaults), e.g. "7-Scenes log, camera: camera-intrinsics.txt".
   std::function<void(const std::string& origin)> camera;
   // After every check passed, before the first frame (done = 0; todo = frames to render).
   std::function<void(const LabelJobProgress&)> start;

@@ -41,6 +41,7 @@ TEST(RenderCli, ExportsResumesAndRejectsBadInput) {
   out = run(render + " --format bop,labelfusion --frames 0:3 --jobs 2", &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("wrote 3 frames"), std::string::npos) << out;
+  EXPECT_NE(out.find("(TUM RGB-D log, camera: "), std::string::npos) << "render names the log's format:\n" << out;
   EXPECT_NE(out.find("frames/s"), std::string::npos) << "progress on stderr:\n" << out;
   const fs::path labels = scene / "labels";
   EXPECT_EQ(readJsonFile(labels / "bop" / "train" / "000000" / "scene_gt.json").size(), 3u);
@@ -78,7 +79,8 @@ TEST(RenderCli, ExportsResumesAndRejectsBadInput) {
   out = run("fuse '" + (scene / "log").string() + "' -o '" + scene.string() + "' --start 1 --frames 2 --quiet", &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("fused 2 frames (frames 1:3 of the log's 4;"), std::string::npos) << out;
-  EXPECT_NE(out.find("camera: camera.yaml"), std::string::npos) << out;
+  EXPECT_NE(out.find("(TUM RGB-D log, camera: camera.yaml, 4 frames"), std::string::npos)
+      << "fuse names the log's format and camera source:\n" << out;
   EXPECT_EQ(out.find("warning"), std::string::npos) << out;
   out = run(render + " --format bop --frames 1:3", &rc);
   ASSERT_EQ(rc, 0) << out;

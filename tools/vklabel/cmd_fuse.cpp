@@ -21,14 +21,14 @@ class TerminalProgress final : public fusion::FuseObserver {
   TerminalProgress(const FuseOptions& o, const gpu::Context& ctx) : o_(o), ctx_(ctx) {}
 
   void logOpened(const io::FrameSource& log) override {
-    camera_ = log.cameraOrigin();
+    source_ = std::string(io::formatName(log.format())) + " log, camera: " + log.cameraOrigin();
     if (const std::string w = log.cameraWarning(); !w.empty())
       std::fprintf(stderr, "vklabel fuse: warning: %s\n", w.c_str());
   }
 
   void started(size_t log_frames, const Intrinsics& K) override {
-    std::fprintf(stderr, "vklabel fuse: %s (%zu frames, %dx%d, camera: %s) on %s\n", o_.log.c_str(), log_frames,
-                 K.width, K.height, camera_.c_str(), ctx_.info().name.c_str());
+    std::fprintf(stderr, "vklabel fuse: %s (%s, %zu frames, %dx%d) on %s\n", o_.log.c_str(), source_.c_str(),
+                 log_frames, K.width, K.height, ctx_.info().name.c_str());
     t0_ = std::chrono::steady_clock::now();
   }
 
@@ -57,7 +57,7 @@ class TerminalProgress final : public fusion::FuseObserver {
  private:
   const FuseOptions& o_;
   const gpu::Context& ctx_;
-  std::string camera_;  // the log's cameraOrigin()
+  std::string source_;  // the log's format and camera origin
   std::chrono::steady_clock::time_point t0_;
   int lost_ = 0, loops_ = 0;
   bool warned_full_ = false;

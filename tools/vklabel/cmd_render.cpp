@@ -75,7 +75,7 @@ void registerRender(CLI::App& app, const GlobalOptions& global) {
     // Printed once the input passed every check, so a bad-input error stays the only line.
     observer.start = [&ctx, &opt, o, camera](const render::LabelJobProgress& p) {
       const unsigned jobs = opt.jobs ? opt.jobs : std::max(1u, std::thread::hardware_concurrency());
-      std::fprintf(stderr, "vklabel render: %s, %d frames to render (camera: %s) on %s, %u encode threads\n",
+      std::fprintf(stderr, "vklabel render: %s, %d frames to render (%s) on %s, %u encode threads\n",
                    o->formats.c_str(), p.todo, camera->c_str(), ctx.info().name.c_str(), jobs);
     };
     observer.warning = [](const std::string& w) { std::fprintf(stderr, "vklabel render: warning: %s\n", w.c_str()); };
