@@ -24,7 +24,6 @@ $VK mesh "$SCENE" --max-depth 2 --quiet                           # TSDF scene m
 $VK align "$SCENE" table --frame 0 --pixel 440,215                # pixels are of the depth image
 mug=$($VK align "$SCENE" pick --frame 0 --pixel 398,180)
 $VK mesh "$SCENE" --object mug --radius 0.08 --library "$OUT/objects" --click "$mug"
-$VK library use "$SCENE" "$OUT/objects"
 $VK align "$SCENE" 1click --object mug --frame 0 --pixel 398,180 --min-confidence 10
 $VK render "$SCENE" --format labelfusion,bop,coco
 $VK stats "$SCENE/labels/bop" --montage "$OUT/montage.png"

@@ -82,6 +82,9 @@ TEST(MeshObject, AddsTheCutOutToTheLibrary) {
   EXPECT_TRUE(mesh::bounds(m).extent().isApprox(Eigen::Vector3f(0.08f, 0.05f, 0.1f), 1e-5f));
   EXPECT_TRUE(mesh::isClosedAndOutward(m));
   EXPECT_EQ(m.colors.size(), m.positions.size());
+  // The scene had no library: it now uses the one its object went into, so 'align' can run next.
+  EXPECT_EQ(fs::path(scene::libraryPath(scene::loadScene((dir / "scene").string()))).lexically_normal(),
+            fs::absolute(file).lexically_normal());
 
   // A second object as OBJ takes the next label; the same name again is refused before writing.
   const auto again = parse("--object box2 --box 0.05,-0.03,0,0.15,0.03,0.2 --object-format obj --library " +
@@ -96,6 +99,17 @@ TEST(MeshObject, AddsTheCutOutToTheLibrary) {
   EXPECT_EQ(m2.colors.size(), m2.positions.size());
   EXPECT_NE(errorOf([&] { cli::runMeshObject(*o, s.scene, s.mesh); }).find("object 'box' exists (label 1)"),
             std::string::npos);
+
+  // A scene with a library keeps it when the object goes into another one.
+  const ScanScene other(dir / "other");
+  cli::runMeshObject(*parse("--object cup --click 0.1,0.01,0.8 --library " + (dir / "lib2").string()), other.scene,
+                     other.mesh);
+  const scene::Scene with_lib = scene::loadScene((dir / "other").string());
+  cli::runMeshObject(*parse("--object cup --click 0.1,0.01,0.8 --library " + (dir / "lib3").string()), with_lib,
+                     other.mesh);
+  EXPECT_EQ(fs::path(scene::libraryPath(scene::loadScene((dir / "other").string()))).lexically_normal(),
+            fs::absolute(dir / "lib2" / "object_data.yaml").lexically_normal());
+  EXPECT_TRUE(fs::exists(dir / "lib3" / "cup" / "cup.ply"));
 }
 
 TEST(MeshObject, ErrorsSayWhatIsMissing) {

@@ -1,5 +1,5 @@
 # Option parsing shared by the commands and the benchmarks.
-add_library(vklabel_cli_options STATIC log_options.cpp fuse_options.cpp mesh_object.cpp)
+add_library(vklabel_cli_options STATIC log_options.cpp fuse_options.cpp mesh_object.cpp scene_library.cpp)
 target_link_libraries(vklabel_cli_options
   PUBLIC CLI11::CLI11 vklabel::fusion vklabel::io vklabel::mesh vklabel::scene
   PRIVATE vklabel::warnings vklabel::align)

@@ -6,12 +6,12 @@
 #include <optional>
 #include <string>
 
-#include "core/io/generation.h"
 #include "core/mesh/geometry.h"
 #include "core/mesh/object_library.h"
 #include "core/scene/scene.h"
 #include "core/types/error.h"
 #include "tools/vklabel/commands.h"
+#include "tools/vklabel/scene_library.h"
 
 namespace vklabel::cli {
 
@@ -25,17 +25,6 @@ Mesh checkMesh(const ObjectClass& object) {
   Mesh m = mesh::loadObjectMesh(object, &warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "vklabel library: warning: %s\n", w.c_str());
   return m;
-}
-
-// scene.yaml is replaced as fuse and mesh replace it: one generation of the folder (docs/reliability.md).
-void useLibrary(const std::string& scene_folder, const std::string& library_file) {
-  scene::Scene s = scene::loadScene(scene_folder);
-  mesh::ObjectLibrary::load(library_file);  // a scene never points at a broken library
-  s.files.library = fs::absolute(library_file).lexically_normal().string();
-  io::Generation generation(s.folder);
-  scene::saveScene(s, generation);
-  generation.commit();
-  std::printf("scene %s uses the library %s\n", s.folder.c_str(), s.files.library.c_str());
 }
 
 struct LibraryOptions {

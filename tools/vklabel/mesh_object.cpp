@@ -10,6 +10,7 @@
 #include "core/mesh/geometry.h"
 #include "core/mesh/object_library.h"
 #include "core/types/error.h"
+#include "tools/vklabel/scene_library.h"
 
 namespace vklabel::cli {
 namespace {
@@ -62,7 +63,7 @@ void addMeshObjectOptions(CLI::App& app, std::shared_ptr<MeshObjectOptions> o) {
   const auto with_object = [&](CLI::Option* opt) { opt->needs(object); };
   with_object(app.add_option("--library", o->library,
                              "Library to add the object to: a folder (object_data.yaml inside) or a .yaml file, "
-                             "created if missing; default: the scene's"));
+                             "created if missing; default: the scene's. A scene with no library records this one"));
   with_object(app.add_option("--triangles", o->triangles, "Simplify the object to about this many triangles (0: keep all)")
                   ->capture_default_str());
   with_object(app.add_option("--simplify-error", o->max_error_m, "Largest surface change simplification may make (m)")
@@ -119,6 +120,12 @@ int runMeshObject(const MeshObjectOptions& o, const scene::Scene& scene, const M
   std::printf("object frame: bottom centre at %.4f,%.4f,%.4f (world), z along the table normal\n", t.x(), t.y(), t.z());
   std::printf("added %s (label %d) to %s: %s\n", o.object.c_str(), added.object.label, library.c_str(),
               added.object.mesh_path.c_str());
+  if (scene.files.library.empty()) {
+    useLibrary(scene.folder, library);
+  } else if (fs::absolute(library).lexically_normal() != fs::absolute(scene::libraryPath(scene)).lexically_normal()) {
+    std::printf("scene %s keeps its library %s ('vklabel library use %s %s' to switch)\n", scene.folder.c_str(),
+                scene::libraryPath(scene).c_str(), scene.folder.c_str(), library.c_str());
+  }
   return 0;
 }
 

@@ -32,7 +32,7 @@ struct MeshObjectOptions {
 void addMeshObjectOptions(CLI::App& app, std::shared_ptr<MeshObjectOptions> options);
 
 // Cuts options.object out of scene_mesh (world frame, metres) using the scene's table frame and
-// adds it to the library; prints what it did. Returns the exit status (0). Throws, naming the
+// adds it to the library (recorded in scene.yaml when the scene has none); prints what it did. Returns the exit status (0). Throws, naming the
 // option or file and the fix, on bad input (no table frame, no crop, no library, a taken name).
 int runMeshObject(const MeshObjectOptions& options, const scene::Scene& scene, const Mesh& scene_mesh);
 
