@@ -39,12 +39,7 @@ py::dict fuse(const gpu::Context& ctx, const std::string& log, const std::string
   if (downsample < 1) throw py::value_error("downsample must be at least 1");
   PythonProgress p(std::move(progress));
   FuseProgress observer(p);
-  fusion::FuseResult r;
-  {
-    py::gil_scoped_release release;
-    r = fusion::fuseLog(ctx, o, &observer);
-  }
-  p.rethrow();
+  const fusion::FuseResult r = runWithoutGil(p, [&] { return fusion::fuseLog(ctx, o, &observer); });
   py::dict d;
   d["frames"] = r.frames, d["fused"] = r.fused, d["log_frames"] = r.log_frames, d["lost"] = r.lost;
   d["loops"] = r.loops, d["surfels"] = r.surfels, d["stopped"] = r.stopped;
@@ -60,12 +55,7 @@ py::dict meshScene(const gpu::Context& ctx, const std::string& scene, const std:
   o.config.voxel_m = voxel_m, o.config.truncation_m = truncation_m, o.config.max_blocks = max_blocks;
   PythonProgress p(std::move(progress));
   MeshProgress observer(p);
-  tsdf::MeshResult r;
-  {
-    py::gil_scoped_release release;
-    r = tsdf::meshScene(ctx, o, &observer);
-  }
-  p.rethrow();
+  const tsdf::MeshResult r = runWithoutGil(p, [&] { return tsdf::meshScene(ctx, o, &observer); });
   py::dict d;
   d["out"] = r.out, d["frames"] = r.frames, d["unposed"] = r.unposed, d["stopped"] = r.stopped;
   d["vertices"] = r.mesh.positions.size(), d["triangles"] = r.mesh.triangles.size();

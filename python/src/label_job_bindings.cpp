@@ -32,13 +32,13 @@ py::dict renderLabels(const gpu::Context& ctx, const std::string& scene, const s
     if (!p(s.done, s.todo)) throw Stopped{};
   };
   observer.progress = observer.start;
-  render::LabelJobResult r;
-  try {
-    py::gil_scoped_release release;
-    r = render::runLabelJob(ctx, o, observer);
-  } catch (const Stopped&) {
-  }
-  p.rethrow();
+  const render::LabelJobResult r = runWithoutGil(p, [&] {
+    try {
+      return render::runLabelJob(ctx, o, observer);
+    } catch (const Stopped&) {
+      return render::LabelJobResult{};
+    }
+  });
   for (const auto& w : warnings)
     if (!warning.is_none()) warning(w);
   py::dict d;

@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 
 #include <exception>
+#include <type_traits>
 #include <utility>
 
 namespace vklabel::python {
@@ -39,5 +40,17 @@ class PythonProgress {
   py::object callback_;
   std::exception_ptr error_;
 };
+
+// Runs job() without the GIL, then (with the GIL held again) raises what stopped it, if anything.
+template <typename Job>
+std::invoke_result_t<Job&> runWithoutGil(PythonProgress& progress, Job&& job) {
+  std::invoke_result_t<Job&> result;
+  {
+    py::gil_scoped_release release;
+    result = job();
+  }
+  progress.rethrow();
+  return result;
+}
 
 }  // namespace vklabel::python
