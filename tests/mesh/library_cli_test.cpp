@@ -138,7 +138,7 @@ std::string readFile(const fs::path& p) {
 // the same masks and BOP models_info as the metre copy, and without the key it is refused.
 TEST(LibraryCli, RenderAppliesTheScale) {
   const fs::path models = test::dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "ycb-models not in the test data";
+  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
   const fs::path dir = test::freshOutputDir("mesh_library_cli_render"), s = dir / "s";
   const char* dev = std::getenv("VKLABEL_TEST_DEVICE");
   const std::string device = "--device '" + std::string(dev ? dev : "llvmpipe") + "' ";

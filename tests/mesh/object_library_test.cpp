@@ -114,7 +114,7 @@ TEST(ObjectLibrary, Errors) {
 TEST(ObjectLibrary, FromFolderMatchesYcbVideoClassIds) {
   const fs::path models = test::dataPath("ycb-models");
   const fs::path meta_path = test::dataPath("ycbv-frames/000001-meta.json");
-  if (models.empty() || meta_path.empty()) GTEST_SKIP() << "ycb-models / ycbv-frames not in the test data";
+  if (models.empty() || meta_path.empty()) GTEST_SKIP() << "needs ../shared/data/ycbv-frames and ycb-models";
   const ObjectLibrary lib = ObjectLibrary::fromFolder(models.string());
   ASSERT_EQ(lib.size(), 21u);
   EXPECT_EQ(lib.get("002_master_chef_can").label, 1);
@@ -143,7 +143,7 @@ TEST(ObjectLibrary, FromFolderMatchesYcbVideoClassIds) {
 // contain "vn nan nan nan" lines, which count as missing normals).
 TEST(MeshCache, AllYcbModels) {
   const fs::path models = test::dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "ycb-models not in the test data";
+  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
   const ObjectLibrary lib = ObjectLibrary::fromFolder(models.string());
   mesh::MeshCache cache;
   for (const ObjectClass& o : lib.objects()) {

@@ -205,7 +205,7 @@ TEST(Vtp, StripsAndComputedNormals) {
 // exactly: positions, normals, triangles.
 TEST(Vtp, YcbMeshRoundTrip) {
   const fs::path obj = test::dataPath("ycb-models/003_cracker_box/textured.obj");
-  if (obj.empty()) GTEST_SKIP() << "ycb-models not in the test data";
+  if (obj.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
   const Mesh m = mesh::loadMesh(obj.string());
   VtpWriter w({.format = "appended", .zlib = true, .header64 = true, .block_size = 32768});
   std::vector<float> points, normals;
