@@ -3,6 +3,7 @@
 add_library(vklabel_batch STATIC
   stages.cpp
   scheduler.cpp
+  devices.cpp
   process.cpp
   batch_state.cpp
   batch_job.cpp

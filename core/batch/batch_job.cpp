@@ -3,12 +3,12 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 
 #include "core/batch/process.h"
-#include "core/batch/scheduler.h"
 #include "core/types/error.h"
 #include "core/util/interrupt.h"
 
@@ -56,7 +56,7 @@ int runStages(const BatchPlan& plan, const std::string& unit, const dataset::Man
     const auto argv = stageCommand(plan, s, scene);
     std::printf("vklabel batch: %s: %s: %s\n", shown, s.name.c_str(), joined(argv).c_str());
     std::fflush(stdout);
-    st.markRunning(unit, s.name);
+    st.markRunning(unit, s.name, plan.device);
     for (size_t later = k; later < stages.size(); ++later) st.clearDone(unit, stages[later]->name);
     if (scene) {  // the dataset is made from this scene: it must be built again
       for (const Stage* whole : plan.stages)
@@ -129,7 +129,7 @@ std::vector<std::string> taskCommand(const BatchPlan& plan, int index, const std
   return argv;
 }
 
-BatchResult runLocal(const BatchPlan& plan, int jobs, const std::vector<std::string>& devices,
+BatchResult runLocal(const BatchPlan& plan, int jobs, const std::vector<WorkerDevice>& devices,
                      const BatchObserver& observer) {
   const BatchState st(plan.state_dir);
   st.saveStages(plan.stages);
@@ -137,46 +137,69 @@ BatchResult runLocal(const BatchPlan& plan, int jobs, const std::vector<std::str
   BatchResult r;
   const std::vector<int> todo = scenesToRun(plan);
   r.scenes_skipped = int(plan.manifest.scenes.size() - todo.size());
-  Scheduler scheduler(devices, jobs, todo);
-  std::map<pid_t, Assignment> running;
-  auto unit = [&](int index) {
-    return UnitStatus{.name = plan.manifest.scenes[size_t(index)].name, .index = index, .log = st.sceneLog(index)};
+  std::vector<std::string> device_args;
+  for (const WorkerDevice& d : devices) device_args.push_back(d.device_arg.empty() ? plan.device : d.device_arg);
+  Scheduler scheduler(device_args, jobs, todo);
+  struct Worker {
+    Assignment a;
+    std::chrono::steady_clock::time_point start;
+  };
+  std::map<pid_t, Worker> running;
+  auto event = [&](const Assignment& a) {
+    return WorkerEvent{
+        .unit = {.name = plan.manifest.scenes[size_t(a.scene)].name, .index = a.scene, .log = st.sceneLog(a.scene)},
+        .device = a.device,
+        .attempt = a.attempt};
+  };
+  auto finish = [&](const Worker& w, int status) {
+    WorkerEvent e = event(w.a);
+    e.status = status;
+    e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w.start).count();
+    e.outcome = scheduler.finished(w.a.slot, status == 0, e.seconds);
+    if (e.outcome == SceneOutcome::Failed) ++r.scenes_failed;
+    if (e.outcome == SceneOutcome::Retry) ++r.scenes_retried;
+    if (observer.finished) observer.finished(e);
   };
   while (!scheduler.done()) {
     while (auto a = scheduler.next()) {
-      // The device given to the batch wins over the scheduler's default entry.
-      const std::string device = a->device.empty() ? plan.device : a->device;
-      const pid_t pid = spawnProcess(taskCommand(plan, a->scene, device), st.sceneLog(a->scene), ProcessGroup::Own);
-      running[pid] = *a;
-      if (observer.started) observer.started(unit(a->scene));
+      const pid_t pid = spawnProcess(taskCommand(plan, a->scene, a->device_arg), st.sceneLog(a->scene), ProcessGroup::Own);
+      running[pid] = {*a, std::chrono::steady_clock::now()};
+      if (a->attempt == 1) ++r.scenes_run;
+      if (observer.started) observer.started(event(*a));
     }
     int status = 0;
     const pid_t pid = waitProcess(-1, &status, true);
     if (pid == 0) {  // interrupted: Ctrl-C reaches only our own group, so pass it on to each worker's
       r.interrupted_by = util::interruptSignal();
-      for (const auto& [worker, a] : running) ::kill(-worker, SIGTERM);
-      for (const auto& [worker, a] : running) {
+      for (const auto& [worker, w] : running) ::kill(-worker, SIGTERM);
+      for (const auto& [worker, w] : running) {
         waitProcess(worker, &status);
-        ++r.scenes_run;
+        WorkerEvent e = event(w.a);
+        e.status = status;
+        e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w.start).count();
+        scheduler.finished(w.a.slot, false, e.seconds);  // stopped, not retried: the batch ends here
+        e.outcome = SceneOutcome::Failed;
         ++r.scenes_failed;
-        if (observer.finished) observer.finished(unit(a.scene), status);
+        if (observer.finished) observer.finished(e);
       }
+      r.devices = scheduler.tallies();
       return r;
     }
     const auto it = running.find(pid);
     if (it == running.end()) continue;
-    scheduler.finished(it->second.slot);
-    ++r.scenes_run;
-    if (status != 0) ++r.scenes_failed;
-    if (observer.finished) observer.finished(unit(it->second.scene), status);
+    finish(it->second, status);
     running.erase(it);
   }
+  r.devices = scheduler.tallies();
   if (stagesOf(plan, false).empty() || !scenesToRun(plan).empty()) return r;
-  const UnitStatus whole{.name = "dataset", .log = st.datasetLog()};
+  const WorkerEvent whole{.unit = {.name = "dataset", .log = st.datasetLog()}};
   if (observer.started) observer.started(whole);
   r.manifest_stages_run = true;
   r.manifest_stages_status = runManifestStages(plan, st.datasetLog());
-  if (observer.finished) observer.finished(whole, r.manifest_stages_status);
+  WorkerEvent end = whole;
+  end.status = r.manifest_stages_status;
+  end.outcome = end.status == 0 ? SceneOutcome::Done : SceneOutcome::Failed;
+  if (observer.finished) observer.finished(end);
   return r;
 }
 

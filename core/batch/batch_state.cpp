@@ -45,8 +45,9 @@ std::string BatchState::marker(const std::string& unit, const std::string& name)
 bool BatchState::done(const std::string& unit, const std::string& stage) const {
   return fs::exists(marker(unit, stage + ".done"));
 }
-void BatchState::markRunning(const std::string& unit, const std::string& stage) const {
-  writeText(marker(unit, "running"), hostName() + " " + std::to_string(::getpid()) + " " + stage + "\n");
+void BatchState::markRunning(const std::string& unit, const std::string& stage, const std::string& device) const {
+  writeText(marker(unit, "running"), hostName() + " " + std::to_string(::getpid()) + " " + stage +
+                                         (device.empty() ? "" : " " + device) + "\n");
 }
 void BatchState::markDone(const std::string& unit, const std::string& stage) const {
   fs::remove(marker(unit, stage + ".failed"));
@@ -96,12 +97,13 @@ UnitStatus unitStatus(const BatchState& st, const std::string& unit, const std::
   }
   if (fs::exists(markers / "running")) {
     std::istringstream in(readLine((markers / "running").string()));
-    std::string host, stage;
+    std::string host, stage, device;
     pid_t pid = 0;
-    in >> host >> pid >> stage;
+    in >> host >> pid >> stage >> device;
     if (host != hostName() || processAlive(pid)) {
       u.state = UnitState::Running;
-      u.detail = stage + " running on " + host + " (pid " + std::to_string(pid) + ")";
+      u.detail = stage + " running on " + host + " (pid " + std::to_string(pid) +
+                 (device.empty() ? "" : ", device " + device) + ")";
     } else {
       u.state = UnitState::Failed;
       u.detail = stage + " was killed (pid " + std::to_string(pid) + " is gone); re-run the batch to redo it";

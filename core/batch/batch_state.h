@@ -5,7 +5,7 @@
 //   STATE/logs/dataset.log                the dataset stage's output
 //   STATE/markers/NAME/STAGE.done         stage finished with status 0
 //   STATE/markers/NAME/STAGE.failed       "status N" of the stage that failed
-//   STATE/markers/NAME/running            "host pid stage" while a task runs
+//   STATE/markers/NAME/running            "host pid stage [device]" while a task runs
 //   STATE/markers/.dataset/...            the same for the dataset stage
 // A killed task leaves `running` with a process that is gone and no .done for its stage, so a
 // re-run redoes exactly that stage and the ones after it.
@@ -41,7 +41,8 @@ class BatchState {
   std::string datasetLog() const;
   // `unit`: a scene's name, or kDatasetUnit for the stages over the whole manifest.
   bool done(const std::string& unit, const std::string& stage) const;
-  void markRunning(const std::string& unit, const std::string& stage) const;  // this process
+  // This process, running `stage` on `device` (its --device; empty: the default one).
+  void markRunning(const std::string& unit, const std::string& stage, const std::string& device = "") const;
   void markDone(const std::string& unit, const std::string& stage) const;
   void markFailed(const std::string& unit, const std::string& stage, int status) const;
   void clearRunning(const std::string& unit) const;
@@ -61,7 +62,7 @@ struct UnitStatus {
   std::string name;  // scene name, or "dataset"
   int index = -1;    // manifest index; -1 for the dataset stage
   UnitState state = UnitState::Pending;
-  std::string detail;  // e.g. "render failed with status 1", "fuse running on host (pid 12)"
+  std::string detail;  // e.g. "render failed with status 1", "fuse running on host (pid 12, device 1)"
   std::string log;
 };
 

@@ -5,7 +5,7 @@ vklabel_add_test(vklabel_dataset_tests
   SOURCES manifest_test.cpp
   LIBS vklabel::dataset)
 vklabel_add_test(vklabel_batch_tests
-  SOURCES scheduler_test.cpp stages_test.cpp batch_interrupt_test.cpp
+  SOURCES scheduler_test.cpp batch_devices_test.cpp stages_test.cpp batch_interrupt_test.cpp
   LIBS vklabel::batch)
 vklabel_add_test(vklabel_dataset_cli_tests NEEDS_CLI
   SOURCES dataset_cli_test.cpp batch_cli_test.cpp

@@ -1,6 +1,10 @@
 // `vklabel batch` in local mode on three synthetic scenes: two workers at once, a killed task
-// redone alone on the next run, status lines, and refused stages.
+// redone alone on the next run, status lines, and refused stages; and two devices (lavapipe
+// listed twice), with a scene that fails on both.
 #include <unistd.h>
+
+#include <sstream>
+#include <vector>
 
 #include "core/batch/process.h"
 #include "tests/dataset/cli_scenes.h"
@@ -58,6 +62,73 @@ TEST(BatchCli, LocalRunRedoesOnlyTheKilledTask) {
   out = vklabel("batch " + manifest + " --stages fuse,render", &rc);
   EXPECT_EQ(rc, 1);
   EXPECT_NE(out.find("manifest.yaml:3: scene 'kitchen': no 'log:' to fuse"), std::string::npos) << out;
+}
+
+
+// The lines of `out` that contain `what`.
+std::vector<std::string> linesWith(const std::string& out, const std::string& what) {
+  std::istringstream in(out);
+  std::vector<std::string> got;
+  for (std::string line; std::getline(in, line);)
+    if (line.find(what) != std::string::npos) got.push_back(line);
+  return got;
+}
+
+// Whether exactly one of two lines names the second device (labels end in " #2").
+bool oneOnEach(const std::vector<std::string>& two, const std::string& second) {
+  return two.size() == 2 && (two[0].find(second) != std::string::npos) != (two[1].find(second) != std::string::npos);
+}
+
+TEST(BatchCli, TwoDevicesShareTheScenesAndAFailedSceneTriesTheOther) {
+  const fs::path dir = cliScenes("batch-cli-devices");
+  if (dir.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  const std::string manifest = quoted(dir / "manifest.yaml");
+  const fs::path objects = dir / "lab/objects.yaml";
+  const std::string good_objects = readText(objects);
+  std::ofstream(objects) << "objects: [this is not a list of objects\n";
+  int rc = 0;
+  const std::string run = "batch " + manifest + " --stages render,dataset --jobs 1 --devices llvmpipe,llvmpipe";
+  std::string out = vklabel(run, &rc);
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("vklabel batch: 1 worker on each of 2 devices (--devices llvmpipe,llvmpipe)"), std::string::npos)
+      << out;
+  // The first two scenes start at once, one per device; lab fails on one, then on the other.
+  std::vector<std::string> first = linesWith(out, "kitchen started on ");
+  for (const std::string& line : linesWith(out, "office started on ")) first.push_back(line);
+  EXPECT_TRUE(oneOnEach(first, " #2 (log")) << out;
+  EXPECT_TRUE(oneOnEach(linesWith(out, "lab failed on "), " #2 with status 1")) << out;
+  EXPECT_EQ(linesWith(out, "lab started on ").size(), 2u) << out;
+  EXPECT_EQ(linesWith(out, "lab started on 0:llvmpipe").size(), 2u) << out;
+  EXPECT_EQ(linesWith(out, ", second try (log").size(), 1u) << out;
+  EXPECT_EQ(linesWith(out, "; trying another device").size(), 1u) << out;
+  EXPECT_NE(out.find("3 scenes run (1 failed, 1 retried on another device), 0 done already"), std::string::npos) << out;
+  EXPECT_EQ(out.find("dataset built"), std::string::npos) << out;
+  // The per-device summary: each ran one good scene and one try of lab.
+  const auto rows = linesWith(out, "0:llvmpipe");
+  int summary_rows = 0;
+  for (const std::string& row : rows) {
+    if (row.rfind("0:llvmpipe", 0) != 0) continue;  // a progress line, not a summary row
+    std::istringstream cols(row.substr(row.find(')') + 1));
+    std::string second;
+    if (row.find(" #2") != std::string::npos) cols >> second;
+    int done = -1, failed = -1, running = -1;
+    double busy = -1;
+    cols >> done >> failed >> running >> busy;
+    EXPECT_EQ(done, 1) << row;
+    EXPECT_EQ(failed, 1) << row;
+    EXPECT_EQ(running, 0) << row;
+    EXPECT_GT(busy, 0) << row;
+    ++summary_rows;
+  }
+  EXPECT_EQ(summary_rows, 2) << out;
+  out = vklabel("batch status " + manifest, &rc);
+  EXPECT_NE(out.find("lab                      failed   render failed with status"), std::string::npos) << out;
+
+  std::ofstream(objects) << good_objects;
+  out = vklabel(run, &rc);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("1 scenes run (0 failed), 2 done already; dataset built"), std::string::npos) << out;
+  EXPECT_TRUE(fs::exists(dir / "dataset/test/000002/scene_gt.json"));
 }
 
 }  // namespace

@@ -54,7 +54,7 @@ TEST(BatchInterrupt, SigintStopsEveryRunningWorkerAndSaysSo) {
     ::kill(self, SIGINT);
   });
   const auto t0 = std::chrono::steady_clock::now();
-  const batch::BatchResult r = batch::runLocal(plan, 2, {""});
+  const batch::BatchResult r = batch::runLocal(plan, 2, {batch::WorkerDevice{}});
   interrupter.join();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

@@ -1,10 +1,12 @@
 // The stage table (--stages) and the sbatch scripts of Slurm mode, without running anything.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "core/batch/batch_job.h"
+#include "core/batch/process.h"
 #include "core/batch/slurm.h"
 #include "core/io/files.h"
 #include "core/types/error.h"
@@ -88,13 +90,14 @@ TEST_F(PlanFixture, StatusReadsTheMarkers) {
   const BatchState st(p.state_dir);
   st.markDone("a", "render");
   st.markFailed("b", "render", 3);
-  st.markRunning("c", "render");  // this process: alive
+  st.markRunning("c", "render", "1");  // this process: alive
   const auto status = batchStatus(p);
   ASSERT_EQ(status.size(), 4u);
   EXPECT_EQ(status[0].state, UnitState::Done);
   EXPECT_EQ(status[1].state, UnitState::Failed);
   EXPECT_EQ(status[1].detail, "render failed with status 3");
   EXPECT_EQ(status[2].state, UnitState::Running);
+  EXPECT_EQ(status[2].detail, "render running on " + hostName() + " (pid " + std::to_string(::getpid()) + ", device 1)");
   EXPECT_EQ(status[3].name, "dataset");
   EXPECT_EQ(status[3].state, UnitState::Pending);
   EXPECT_EQ(status[1].log, (dir / "m.batch/logs/scene-1.log").string());

@@ -1,6 +1,7 @@
 // vklabel batch: a manifest's scenes through fuse / render / dataset, locally in parallel or as a
 // Slurm job array (core/batch, docs/dataset.md).
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -8,6 +9,7 @@
 
 #include "core/batch/batch_job.h"
 #include "core/batch/slurm.h"
+#include "core/gpu/context.h"
 #include "core/types/error.h"
 #include "core/util/interrupt.h"
 #include "tools/vklabel/commands.h"
@@ -19,6 +21,7 @@ namespace {
 struct BatchCommandOptions {
   batch::BatchOptions batch;
   int jobs = 2;
+  std::string devices;
   bool slurm = false, dry_run = false;
   batch::SlurmOptions slurm_options;
   int scene = -1;  // batch task
@@ -29,8 +32,8 @@ std::string selfPath() { return std::filesystem::read_symlink("/proc/self/exe").
 
 void addPlanOptions(CLI::App* sub, BatchCommandOptions& o) {
   sub->add_option("--stages", o.batch.stages,
-                  "Comma-separated stages, run in this order per scene: fuse, render, then dataset once over all "
-                  "scenes (mesh is not available yet)");
+                  "Comma-separated stages, run in this order per scene: fuse, mesh, render, then dataset once over "
+                  "all scenes");
   sub->add_option("--state", o.batch.state_dir, "Folder of logs and completion markers (default: MANIFEST.batch)");
   sub->add_option("-o,--out", o.batch.dataset_out, "Dataset folder of the dataset stage (default: the manifest's output)");
 }
@@ -53,18 +56,51 @@ void printStatus(const batch::BatchPlan& p) {
               counts[int(batch::UnitState::Pending)]);
 }
 
+
+// The devices of a local run: --devices, else --device / $VKLABEL_DEVICE, else every discrete GPU.
+batch::DeviceSelection workerDevices(const BatchCommandOptions& o, const GlobalOptions& global) {
+  std::vector<batch::AvailableDevice> available;
+  for (const gpu::DeviceInfo& d : gpu::listDevices()) {
+    const batch::DeviceKind kind = d.type == VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU     ? batch::DeviceKind::Discrete
+                                   : d.type == VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU ? batch::DeviceKind::Integrated
+                                   : d.type == VK_PHYSICAL_DEVICE_TYPE_CPU            ? batch::DeviceKind::Cpu
+                                                                                      : batch::DeviceKind::Other;
+    available.push_back({.index = d.index, .name = d.name, .kind = kind});
+  }
+  std::string single = global.device;
+  if (const char* env = std::getenv("VKLABEL_DEVICE"); single.empty() && env) single = env;
+  return batch::selectDevices(available, o.devices, single);
+}
+
+// Per device: scenes done / failed / running and its workers' time, as the run ends.
+void printDeviceSummary(const std::vector<batch::WorkerDevice>& devices, const std::vector<batch::DeviceTally>& tallies) {
+  std::printf("%-40s %6s %6s %8s %10s\n", "device", "done", "failed", "running", "busy s");
+  for (size_t k = 0; k < devices.size(); ++k) {
+    const batch::DeviceTally& t = tallies[k];
+    std::printf("%-40s %6d %6d %8d %10.1f%s\n", devices[k].label.c_str(), t.done, t.failed, t.running, t.busy_seconds,
+                t.retired ? "  (retired: its scenes failed in a row)" : "");
+  }
+}
+
 }  // namespace
 
 void registerBatch(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<BatchCommandOptions>();
   CLI::App* sub = app.add_subcommand(
       "batch",
-      "Run the stages of every scene of a manifest (docs/dataset.md): locally, --jobs scenes at a time as worker "
-      "processes sharing the GPU, or with --slurm as an sbatch job array (one task per scene). Each stage of each "
-      "scene leaves a completion marker, so re-running the batch redoes only what is missing.");
+      "Run the stages of every scene of a manifest (docs/dataset.md): locally, --jobs worker processes on each of "
+      "--devices (default: every discrete GPU; the CPU device only when there is no GPU), scenes handed out as "
+      "workers free up; or with --slurm as an sbatch job array (one task per scene). Each stage of each scene "
+      "leaves a completion marker, so re-running the batch redoes only what is missing.");
   sub->add_option("manifest", o->batch.manifest, "Manifest file (scenes with path, split, name, log)");
   addPlanOptions(sub, *o);
-  sub->add_option("--jobs", o->jobs, "Scenes run at once in local mode")->check(CLI::Range(1, 256));
+  sub->add_option("--jobs", o->jobs, "Local mode: worker processes per device (scenes at once = jobs x devices)")
+      ->check(CLI::Range(1, 256));
+  sub->add_option("--devices", o->devices,
+                  "Local mode: Vulkan devices, comma-separated indices or names as 'vklabel devices' lists them "
+                  "(a name takes every device it matches; one named twice runs twice the workers). Default: --device "
+                  "or $VKLABEL_DEVICE when given, else every discrete GPU, else every integrated GPU, else the CPU "
+                  "device (lavapipe)");
   sub->add_flag("--slurm", o->slurm, "Submit an sbatch job array instead of running locally");
   sub->add_flag("--dry-run", o->dry_run, "With --slurm: write the sbatch scripts under STATE/slurm, submit nothing");
   sub->add_option("--gres", o->slurm_options.gres, "With --slurm: generic resources per task ('' for none)");
@@ -104,6 +140,8 @@ void registerBatch(CLI::App& app, const GlobalOptions& global) {
     if (!sub->get_subcommands().empty()) return;
     VKL_CHECK(!o->batch.manifest.empty()) << "batch: give a MANIFEST (vklabel batch --help)";
     VKL_CHECK(o->slurm || !o->dry_run) << "batch: --dry-run only goes with --slurm";
+    VKL_CHECK(!o->slurm || o->devices.empty())
+        << "batch: --devices is for local mode (with --slurm each task gets its GPU from --gres)";
     const batch::BatchPlan p = plan(*o, global);
     if (o->slurm) {
       batch::SlurmJobs jobs = batch::writeSlurmScripts(p, o->slurm_options);
@@ -122,19 +160,36 @@ void registerBatch(CLI::App& app, const GlobalOptions& global) {
                   o->batch.state_dir.empty() ? "" : (" --state " + p.state_dir).c_str());
       return;
     }
+    const batch::DeviceSelection sel = workerDevices(*o, global);
+    std::fprintf(stderr, "vklabel batch: %d worker%s on each of %zu device%s (%s):", o->jobs, o->jobs == 1 ? "" : "s",
+                 sel.devices.size(), sel.devices.size() == 1 ? "" : "s", sel.note.c_str());
+    for (const auto& d : sel.devices) std::fprintf(stderr, " [%s]", d.label.c_str());
+    std::fprintf(stderr, "\n");
+    auto where = [&sel](const batch::WorkerEvent& e) {
+      return e.device < 0 ? std::string("this process") : sel.devices[size_t(e.device)].label;
+    };
     batch::BatchObserver observer;
-    observer.started = [](const batch::UnitStatus& u) {
-      std::fprintf(stderr, "vklabel batch: %s started (log %s)\n", u.name.c_str(), u.log.c_str());
+    observer.started = [&](const batch::WorkerEvent& e) {
+      std::fprintf(stderr, "vklabel batch: %s started on %s%s (log %s)\n", e.unit.name.c_str(), where(e).c_str(),
+                   e.attempt > 1 ? ", second try" : "", e.unit.log.c_str());
     };
-    observer.finished = [](const batch::UnitStatus& u, int status) {
-      if (status == 0) std::fprintf(stderr, "vklabel batch: %s done\n", u.name.c_str());
-      else std::fprintf(stderr, "vklabel batch: %s failed with status %d, see %s\n", u.name.c_str(), status, u.log.c_str());
+    observer.finished = [&](const batch::WorkerEvent& e) {
+      if (e.outcome == batch::SceneOutcome::Done)
+        std::fprintf(stderr, "vklabel batch: %s done on %s in %.1f s\n", e.unit.name.c_str(), where(e).c_str(), e.seconds);
+      else
+        std::fprintf(stderr, "vklabel batch: %s failed on %s with status %d after %.1f s, see %s%s\n",
+                     e.unit.name.c_str(), where(e).c_str(), e.status, e.seconds, e.unit.log.c_str(),
+                     e.outcome == batch::SceneOutcome::Retry ? "; trying another device" : "");
     };
-    const auto r = batch::runLocal(p, o->jobs, {""}, observer);
+    const auto r = batch::runLocal(p, o->jobs, sel.devices, observer);
+    printDeviceSummary(sel.devices, r.devices);
     VKL_CHECK(r.interrupted_by == 0) << "batch: interrupted (" << util::signalName(r.interrupted_by) << "): "
                                      << r.scenes_failed << " running scenes stopped; run the same command again to "
                                         "redo what they did not finish";
-    std::printf("%d scenes run (%d failed), %d done already%s\n", r.scenes_run, r.scenes_failed, r.scenes_skipped,
+    const std::string retried =
+        r.scenes_retried > 0 ? ", " + std::to_string(r.scenes_retried) + " retried on another device" : "";
+    std::printf("%d scenes run (%d failed%s), %d done already%s\n", r.scenes_run, r.scenes_failed, retried.c_str(),
+                r.scenes_skipped,
                 r.manifest_stages_run ? (r.manifest_stages_status == 0 ? "; dataset built" : "; dataset stage failed")
                                       : "");
     VKL_CHECK(r.scenes_failed == 0 && r.manifest_stages_status == 0)
