@@ -63,15 +63,17 @@ int runStages(const BatchPlan& plan, const std::string& unit, const dataset::Man
         if (!whole->per_scene) st.clearDone(kDatasetUnit, whole->name);
     }
     int status = 0;
+    const auto t0 = std::chrono::steady_clock::now();
     waitProcess(spawnProcess(argv, log, ProcessGroup::Inherit), &status);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     st.clearRunning(unit);
     if (status != 0) {
-      st.markFailed(unit, s.name, status);
+      st.markFailed(unit, s.name, status, plan.device);
       std::printf("vklabel batch: %s: %s failed with status %d\n", shown, s.name.c_str(), status);
       std::fflush(stdout);
       return status;
     }
-    st.markDone(unit, s.name);
+    st.markDone(unit, s.name, plan.device, seconds);
   }
   std::fflush(stdout);
   return 0;

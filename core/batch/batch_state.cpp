@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -18,6 +20,16 @@ namespace {
 void writeText(const std::string& path, const std::string& text) {
   fs::create_directories(fs::path(path).parent_path());
   io::writeFileAtomic(path, text.data(), text.size());
+}
+
+std::string onDevice(const std::string& device) { return device.empty() ? "" : " on device " + device; }
+
+// The words after `key` in a marker line ("done on device 1 in 2.5 s": "device" -> "1").
+std::string wordAfter(const std::string& line, const std::string& key) {
+  std::istringstream in(line);
+  for (std::string word; in >> word;)
+    if (word == key && in >> word) return word;
+  return "";
 }
 
 std::string readLine(const std::string& path) {
@@ -49,12 +61,16 @@ void BatchState::markRunning(const std::string& unit, const std::string& stage, 
   writeText(marker(unit, "running"), hostName() + " " + std::to_string(::getpid()) + " " + stage +
                                          (device.empty() ? "" : " " + device) + "\n");
 }
-void BatchState::markDone(const std::string& unit, const std::string& stage) const {
+void BatchState::markDone(const std::string& unit, const std::string& stage, const std::string& device,
+                          double seconds) const {
   fs::remove(marker(unit, stage + ".failed"));
-  writeText(marker(unit, stage + ".done"), "done\n");
+  char took[32];
+  std::snprintf(took, sizeof(took), " in %.1f s", seconds);
+  writeText(marker(unit, stage + ".done"), "done" + onDevice(device) + took + "\n");
 }
-void BatchState::markFailed(const std::string& unit, const std::string& stage, int status) const {
-  writeText(marker(unit, stage + ".failed"), "status " + std::to_string(status) + "\n");
+void BatchState::markFailed(const std::string& unit, const std::string& stage, int status,
+                            const std::string& device) const {
+  writeText(marker(unit, stage + ".failed"), "status " + std::to_string(status) + onDevice(device) + "\n");
 }
 void BatchState::clearRunning(const std::string& unit) const { fs::remove(marker(unit, "running")); }
 void BatchState::clearDone(const std::string& unit, const std::string& stage) const {
@@ -86,12 +102,18 @@ UnitStatus unitStatus(const BatchState& st, const std::string& unit, const std::
     if (st.done(unit, s->name)) {
       if (!done.empty()) done += ',';
       done += s->name;
+      const std::string line = readLine((markers / (s->name + ".done")).string());
+      if (const std::string device = wordAfter(line, "device"); !device.empty()) u.device = device;
+      const std::string seconds = wordAfter(line, "in");
+      u.seconds += seconds.empty() ? 0 : std::strtod(seconds.c_str(), nullptr);
       continue;
     }
     all_done = false;
     if (fs::exists(markers / (s->name + ".failed"))) {
       u.state = UnitState::Failed;
-      u.detail = s->name + " failed with " + readLine((markers / (s->name + ".failed")).string());
+      const std::string line = readLine((markers / (s->name + ".failed")).string());
+      u.detail = s->name + " failed with " + line;
+      if (const std::string device = wordAfter(line, "device"); !device.empty()) u.device = device;
       break;
     }
   }
@@ -100,6 +122,7 @@ UnitStatus unitStatus(const BatchState& st, const std::string& unit, const std::
     std::string host, stage, device;
     pid_t pid = 0;
     in >> host >> pid >> stage >> device;
+    if (!device.empty()) u.device = device;
     if (host != hostName() || processAlive(pid)) {
       u.state = UnitState::Running;
       u.detail = stage + " running on " + host + " (pid " + std::to_string(pid) +

@@ -3,8 +3,8 @@
 //   STATE/stages                          the stages of the last batch run ("fuse,render,dataset")
 //   STATE/logs/scene-I.log                all output of scene I's task (I = manifest index)
 //   STATE/logs/dataset.log                the dataset stage's output
-//   STATE/markers/NAME/STAGE.done         stage finished with status 0
-//   STATE/markers/NAME/STAGE.failed       "status N" of the stage that failed
+//   STATE/markers/NAME/STAGE.done         stage finished with status 0: "done [on device D] in S s"
+//   STATE/markers/NAME/STAGE.failed       "status N [on device D]" of the stage that failed
 //   STATE/markers/NAME/running            "host pid stage [device]" while a task runs
 //   STATE/markers/.dataset/...            the same for the dataset stage
 // A killed task leaves `running` with a process that is gone and no .done for its stage, so a
@@ -43,8 +43,10 @@ class BatchState {
   bool done(const std::string& unit, const std::string& stage) const;
   // This process, running `stage` on `device` (its --device; empty: the default one).
   void markRunning(const std::string& unit, const std::string& stage, const std::string& device = "") const;
-  void markDone(const std::string& unit, const std::string& stage) const;
-  void markFailed(const std::string& unit, const std::string& stage, int status) const;
+  // `device`: the stage's --device (empty: the default one); `seconds`: how long it ran.
+  void markDone(const std::string& unit, const std::string& stage, const std::string& device = "",
+                double seconds = 0) const;
+  void markFailed(const std::string& unit, const std::string& stage, int status, const std::string& device = "") const;
   void clearRunning(const std::string& unit) const;
   void clearDone(const std::string& unit, const std::string& stage) const;
   void saveStages(const std::vector<const Stage*>& stages) const;
@@ -64,6 +66,8 @@ struct UnitStatus {
   UnitState state = UnitState::Pending;
   std::string detail;  // e.g. "render failed with status 1", "fuse running on host (pid 12, device 1)"
   std::string log;
+  std::string device;     // where it runs, failed, or ran its last stage (empty: not recorded)
+  double seconds = 0;     // its done stages' run time
 };
 
 // One line per scene (and the dataset stage when the batch has it).

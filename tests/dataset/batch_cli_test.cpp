@@ -122,7 +122,9 @@ TEST(BatchCli, TwoDevicesShareTheScenesAndAFailedSceneTriesTheOther) {
   }
   EXPECT_EQ(summary_rows, 2) << out;
   out = vklabel("batch status " + manifest, &rc);
-  EXPECT_NE(out.find("lab                      failed   render failed with status"), std::string::npos) << out;
+  EXPECT_NE(out.find("lab                      failed   render failed with status 1 on device 0"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("device 0: 2 done, 1 failed, 0 running; "), std::string::npos) << out;
 
   std::ofstream(objects) << good_objects;
   out = vklabel(run, &rc);

@@ -88,12 +88,14 @@ TEST_F(PlanFixture, SbatchScriptsListTheScenesWithWorkLeft) {
 TEST_F(PlanFixture, StatusReadsTheMarkers) {
   const BatchPlan p = plan("render,dataset");
   const BatchState st(p.state_dir);
-  st.markDone("a", "render");
+  st.markDone("a", "render", "0", 2.5);
   st.markFailed("b", "render", 3);
   st.markRunning("c", "render", "1");  // this process: alive
   const auto status = batchStatus(p);
   ASSERT_EQ(status.size(), 4u);
   EXPECT_EQ(status[0].state, UnitState::Done);
+  EXPECT_EQ(status[0].device, "0");
+  EXPECT_DOUBLE_EQ(status[0].seconds, 2.5);
   EXPECT_EQ(status[1].state, UnitState::Failed);
   EXPECT_EQ(status[1].detail, "render failed with status 3");
   EXPECT_EQ(status[2].state, UnitState::Running);
@@ -102,6 +104,9 @@ TEST_F(PlanFixture, StatusReadsTheMarkers) {
   EXPECT_EQ(status[3].state, UnitState::Pending);
   EXPECT_EQ(status[1].log, (dir / "m.batch/logs/scene-1.log").string());
   EXPECT_EQ(scenesToRun(p), (std::vector<int>{1, 2}));
+  st.markFailed("b", "render", 3, "1");
+  EXPECT_EQ(batchStatus(p)[1].detail, "render failed with status 3 on device 1");
+  EXPECT_EQ(batchStatus(p)[1].device, "1");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -46,14 +47,27 @@ batch::BatchPlan plan(BatchCommandOptions& o, const GlobalOptions& global) {
 
 void printStatus(const batch::BatchPlan& p) {
   int counts[4] = {};
+  struct PerDevice {
+    int counts[4] = {};
+    double seconds = 0;
+  };
+  std::map<std::string, PerDevice> devices;  // scenes by the device of their last stage (local runs)
   for (const batch::UnitStatus& u : batch::batchStatus(p)) {
     ++counts[int(u.state)];
+    if (u.index >= 0 && !u.device.empty()) {
+      ++devices[u.device].counts[int(u.state)];
+      devices[u.device].seconds += u.seconds;
+    }
     std::printf("%-4s %-24s %-8s %s  (log %s)\n", u.index >= 0 ? std::to_string(u.index).c_str() : "-", u.name.c_str(),
                 batch::unitStateName(u.state), u.detail.c_str(), u.log.c_str());
   }
   std::printf("%d done, %d failed, %d running, %d pending\n", counts[int(batch::UnitState::Done)],
               counts[int(batch::UnitState::Failed)], counts[int(batch::UnitState::Running)],
               counts[int(batch::UnitState::Pending)]);
+  for (const auto& [device, d] : devices)
+    std::printf("device %s: %d done, %d failed, %d running; %.1f s in done stages\n", device.c_str(),
+                d.counts[int(batch::UnitState::Done)], d.counts[int(batch::UnitState::Failed)],
+                d.counts[int(batch::UnitState::Running)], d.seconds);
 }
 
 
