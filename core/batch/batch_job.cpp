@@ -153,11 +153,13 @@ BatchResult runLocal(const BatchPlan& plan, int jobs, const std::vector<WorkerDe
         .device = a.device,
         .attempt = a.attempt};
   };
-  auto finish = [&](const Worker& w, int status) {
+  // `stopped`: the batch was interrupted, so the scene counts as failed and is not retried.
+  auto finish = [&](const Worker& w, int status, bool stopped) {
     WorkerEvent e = event(w.a);
     e.status = status;
     e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w.start).count();
-    e.outcome = scheduler.finished(w.a.slot, status == 0, e.seconds);
+    e.outcome = scheduler.finished(w.a.slot, status == 0 && !stopped, e.seconds);
+    if (stopped) e.outcome = SceneOutcome::Failed;
     if (e.outcome == SceneOutcome::Failed) ++r.scenes_failed;
     if (e.outcome == SceneOutcome::Retry) ++r.scenes_retried;
     if (observer.finished) observer.finished(e);
@@ -176,20 +178,14 @@ BatchResult runLocal(const BatchPlan& plan, int jobs, const std::vector<WorkerDe
       for (const auto& [worker, w] : running) ::kill(-worker, SIGTERM);
       for (const auto& [worker, w] : running) {
         waitProcess(worker, &status);
-        WorkerEvent e = event(w.a);
-        e.status = status;
-        e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w.start).count();
-        scheduler.finished(w.a.slot, false, e.seconds);  // stopped, not retried: the batch ends here
-        e.outcome = SceneOutcome::Failed;
-        ++r.scenes_failed;
-        if (observer.finished) observer.finished(e);
+        finish(w, status, true);
       }
       r.devices = scheduler.tallies();
       return r;
     }
     const auto it = running.find(pid);
     if (it == running.end()) continue;
-    finish(it->second, status);
+    finish(it->second, status, false);
     running.erase(it);
   }
   r.devices = scheduler.tallies();
@@ -197,8 +193,10 @@ BatchResult runLocal(const BatchPlan& plan, int jobs, const std::vector<WorkerDe
   const WorkerEvent whole{.unit = {.name = "dataset", .log = st.datasetLog()}};
   if (observer.started) observer.started(whole);
   r.manifest_stages_run = true;
+  const auto t0 = std::chrono::steady_clock::now();
   r.manifest_stages_status = runManifestStages(plan, st.datasetLog());
   WorkerEvent end = whole;
+  end.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   end.status = r.manifest_stages_status;
   end.outcome = end.status == 0 ? SceneOutcome::Done : SceneOutcome::Failed;
   if (observer.finished) observer.finished(end);

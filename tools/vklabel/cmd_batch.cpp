@@ -179,20 +179,21 @@ void registerBatch(CLI::App& app, const GlobalOptions& global) {
                  sel.devices.size(), sel.devices.size() == 1 ? "" : "s", sel.note.c_str());
     for (const auto& d : sel.devices) std::fprintf(stderr, " [%s]", d.label.c_str());
     std::fprintf(stderr, "\n");
-    auto where = [&sel](const batch::WorkerEvent& e) {
-      return e.device < 0 ? std::string("this process") : sel.devices[size_t(e.device)].label;
+    // " on DEVICE", or nothing for the dataset stage (run by this process).
+    auto on = [&sel](const batch::WorkerEvent& e) {
+      return e.device < 0 ? std::string() : " on " + sel.devices[size_t(e.device)].label;
     };
     batch::BatchObserver observer;
     observer.started = [&](const batch::WorkerEvent& e) {
-      std::fprintf(stderr, "vklabel batch: %s started on %s%s (log %s)\n", e.unit.name.c_str(), where(e).c_str(),
+      std::fprintf(stderr, "vklabel batch: %s started%s%s (log %s)\n", e.unit.name.c_str(), on(e).c_str(),
                    e.attempt > 1 ? ", second try" : "", e.unit.log.c_str());
     };
     observer.finished = [&](const batch::WorkerEvent& e) {
       if (e.outcome == batch::SceneOutcome::Done)
-        std::fprintf(stderr, "vklabel batch: %s done on %s in %.1f s\n", e.unit.name.c_str(), where(e).c_str(), e.seconds);
+        std::fprintf(stderr, "vklabel batch: %s done%s in %.1f s\n", e.unit.name.c_str(), on(e).c_str(), e.seconds);
       else
-        std::fprintf(stderr, "vklabel batch: %s failed on %s with status %d after %.1f s, see %s%s\n",
-                     e.unit.name.c_str(), where(e).c_str(), e.status, e.seconds, e.unit.log.c_str(),
+        std::fprintf(stderr, "vklabel batch: %s failed%s with status %d after %.1f s, see %s%s\n", e.unit.name.c_str(),
+                     on(e).c_str(), e.status, e.seconds, e.unit.log.c_str(),
                      e.outcome == batch::SceneOutcome::Retry ? "; trying another device" : "");
     };
     const auto r = batch::runLocal(p, o->jobs, sel.devices, observer);
