@@ -44,7 +44,7 @@ unset VKLABEL_DEVICE  # the runs name their devices
 # The device lists: Vulkan indices of the discrete GPUs, else of the CPU device.
 listing=$("$vklabel" devices)
 pick() {  # TYPE -> comma-separated indices of that type
-  awk -v type="$1" '/^[* ] \[[0-9]+\]/ { idx = $2; gsub(/[][]/, "", idx) }
+  awk -v type="$1" '/^[* ] \[[0-9]+\]/ { match($0, /\[[0-9]+\]/); idx = substr($0, RSTART + 1, RLENGTH - 2) }
                     /^ +type / && index($0, "type " type ",") { printf "%s%s", sep, idx; sep = "," }' <<<"$listing"
 }
 gpus=$(pick "discrete GPU")
