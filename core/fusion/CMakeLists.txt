@@ -10,6 +10,7 @@ add_library(vklabel_fusion STATIC
   surfel_codec.cpp
   fusion_engine.cpp
   fuse_job.cpp
+  refine_poses.cpp
   loop/deformation_graph.cpp
   loop/ferns.cpp
   loop/graph_sampler.cpp

@@ -9,11 +9,16 @@
 //                   pose interpolated between the fused frames around them (marked skipped), so
 //                   `vklabel render` renders every frame of the range
 //   map.ply         the surfels (writeSurfelPly)
-//   fusion_log.csv  per frame: status, ICP quality, surfels, stage wall times, loop events
+//   fusion_log.csv  per frame: status, ICP quality, surfels, stage wall times, loop events, and
+//                   with refine_poses the refinement's outcome (refined, or kept and why) and
+//                   correction
 //   scene.yaml      created, or updated with the log, the trajectory and the library (if given)
 // written as one generation of the folder (io/generation.h): a kill, a full disk or an error
 // leaves the old scene or the new one, never a mix. Every input is checked before the first
 // frame; the map starts at the first frame with depth.
+// With refine_poses (logs only: a stream's frames are gone), a final pass re-reads every fused
+// frame and refines its pose against the finished map (refine_poses.h) before writing; a frame
+// whose refinement fails the tracking gates keeps its fused pose.
 // Progress, pausing, resetting and stopping go through a FuseObserver.
 #include <cstddef>
 #include <functional>
@@ -22,6 +27,7 @@
 #include "core/capture/frame_stream.h"
 #include "core/fusion/fusion_config.h"
 #include "core/fusion/fusion_engine.h"
+#include "core/fusion/refine_poses.h"
 #include "core/gpu/context.h"
 #include "core/io/frame_source.h"
 #include "core/types/frame.h"
@@ -38,6 +44,9 @@ struct FuseJobOptions {
   int frames = -1;     // how many; -1: to the end of the log. `vklabel render` renders the range fused.
   int downsample = 1;  // fuse at 1/N resolution (io::downsampleFrame)
   FusionConfig config;
+  // The final pass against the finished map (`vklabel fuse --refine-poses`, docs/fusion.md).
+  bool refine_poses = false;
+  RefineOptions refine;
 };
 
 struct StreamJobOptions {
@@ -58,6 +67,12 @@ struct FuseResult {
   int lost = 0, loops = 0;   // lost frames, loop-closure events
   size_t skipped = 0;        // stream frames not fused (fusion behind or paused), in trajectory.txt interpolated
   size_t surfels = 0;        // in map.ply
+  // The refinement pass (FuseJobOptions::refine_poses): frames refined, frames that failed the
+  // tracking gates and kept their fused pose, the mean correction of the refined ones, and the
+  // pass's wall time per frame (reading the frame included).
+  bool refined_poses = false;
+  size_t refined = 0, refine_kept = 0;
+  double refine_mean_correction_m = 0.0, refine_ms_per_frame = 0.0;
   bool stopped = false;      // the observer asked to stop
   capture::StreamStats stream;  // a stream's counts at the end
 };
@@ -89,6 +104,14 @@ class FuseObserver {
   // After each fused frame, the done-th of total (-1: unknown); false stops the job, which then
   // writes what was fused so far.
   virtual bool frameDone(const FrameResult& result, int done, int total) = 0;
+  // Logs with refine_poses: after each refined frame, the done-th of total; false stops the job,
+  // which then writes the fused trajectory, none of it refined.
+  virtual bool refineDone(const PoseRefinement& refinement, int done, int total) {
+    (void)refinement;
+    (void)done;
+    (void)total;
+    return true;
+  }
   // Streams, polled before each frame: while paused, frames are taken and not fused (skipped,
   // as when fusion falls behind); reset (read once) starts a new map from the next frame,
   // dropping what was fused.

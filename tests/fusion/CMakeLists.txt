@@ -23,3 +23,7 @@ vklabel_add_test(vklabel_fusion_job_tests NEEDS_CLI
 vklabel_add_test(vklabel_fusion_scan_tests NEEDS_CLI
   SOURCES scan_test.cpp
   LIBS vklabel::fusion vklabel::capture vklabel::io)
+
+vklabel_add_test(vklabel_fusion_refine_tests
+  SOURCES refine_poses_test.cpp
+  LIBS vklabel::fusion vklabel::render vklabel::synth vklabel::io)

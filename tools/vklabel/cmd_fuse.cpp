@@ -54,12 +54,25 @@ class TerminalProgress final : public fusion::FuseObserver {
     return util::interruptSignal() == 0;  // Ctrl-C or SIGTERM: the job stops and saves what exists
   }
 
+  bool refineDone(const fusion::PoseRefinement& r, int done, int total) override {
+    if (done == 1) {
+      std::fprintf(stderr, "\n");
+      t0_ = std::chrono::steady_clock::now();
+    }
+    kept_ += !r.refined;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    if (!o_.quiet && (done % 10 == 0 || done == total))
+      std::fprintf(stderr, "\r  refining poses: frame %d/%d  %.1f fps  %d kept their fused pose", done, total,
+                   done / s, kept_);
+    return util::interruptSignal() == 0;
+  }
+
  private:
   const FuseOptions& o_;
   const gpu::Context& ctx_;
   std::string source_;  // the log's format and camera origin
   std::chrono::steady_clock::time_point t0_;
-  int lost_ = 0, loops_ = 0;
+  int lost_ = 0, loops_ = 0, kept_ = 0;
   bool warned_full_ = false;
 };
 
@@ -78,7 +91,9 @@ void fuse(const GlobalOptions& global, const FuseOptions& o) {
                                                 .start = o.start,
                                                 .frames = o.frames,
                                                 .downsample = o.downsample,
-                                                .config = configFor(o)},
+                                                .config = configFor(o),
+                                               .refine_poses = o.refine_poses,
+                                               .refine = refineOptionsFor(o)},
                                                &progress);
   std::fprintf(stderr, "\n");
   if (r.first_frame > o.start)
@@ -88,6 +103,10 @@ void fuse(const GlobalOptions& global, const FuseOptions& o) {
   std::printf("fused %zu frames (frames %d:%zu of the log's %zu; %d lost, %d loop closures) into %s: trajectory.txt, "
               "map.ply (%zu surfels), fusion_log.csv\n", r.frames, r.first_frame, size_t(r.first_frame) + r.frames,
               r.log_frames, r.lost, r.loops, o.scene.c_str(), r.surfels);
+  if (r.refined_poses)
+    std::printf("refined %zu poses against the final map (mean correction %.2f mm, %.0f ms per frame); %zu failed the "
+                "tracking gates and keep their fused pose (fusion_log.csv: refine)\n",
+                r.refined, 1e3 * r.refine_mean_correction_m, r.refine_ms_per_frame, r.refine_kept);
   VKL_CHECK(!r.stopped) << "interrupted (" << util::signalName(util::interruptSignal()) << "): " << o.scene
                         << " holds the " << r.frames << " frames fused so far; run fuse again for the whole range";
   if (!library.empty()) std::printf("scene.yaml: library %s\n", library.c_str());
@@ -112,6 +131,7 @@ void registerFuse(CLI::App& app, const GlobalOptions& global) {
                   "Object library (object_data.yaml or its folder; see 'vklabel library') to record in scene.yaml, "
                   "so 'align' can run next; default: keep the scene's");
   addFusionOptions(sub, *o);
+  addRefineOptions(sub, *o);
   sub->callback([&global, o] { fuse(global, *o); });
 }
 

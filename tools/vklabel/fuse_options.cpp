@@ -45,6 +45,25 @@ void addFusionOptions(CLI::App* sub, FuseOptions& o) {
   addLogOptions(*sub, o.log_options);
 }
 
+void addRefineOptions(CLI::App* sub, FuseOptions& o) {
+  sub->add_flag("--refine-poses,!--no-refine-poses", o.refine_poses,
+                "After fusing, track every fused frame once more against the finished map (at full resolution, "
+                "without fusing) and write those poses: the labels rendered from the map's object poses then sit "
+                "on the images (docs/fusion.md, 'Pose refinement'). A frame that fails the tracking gates keeps its "
+                "fused pose. Costs about one tracked frame per frame")
+      ->capture_default_str();
+  sub->add_option("--refine-iterations", o.refine_iterations,
+                  "Gauss-Newton iterations of the refinement at the finest pyramid level")
+      ->check(CLI::Range(1, 200))
+      ->capture_default_str();
+}
+
+fusion::RefineOptions refineOptionsFor(const FuseOptions& o) {
+  fusion::RefineOptions r;
+  r.icp_iterations[0] = o.refine_iterations;
+  return r;
+}
+
 fusion::FusionConfig configFor(const FuseOptions& o, void (*scenario)(fusion::FusionConfig&)) {
   fusion::FusionConfig c;
   c.capacity = o.capacity;

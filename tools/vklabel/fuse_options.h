@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/fusion/fusion_config.h"
+#include "core/fusion/refine_poses.h"
 #include "core/io/frame_source.h"
 
 namespace vklabel::cli {
@@ -23,11 +24,18 @@ struct FuseOptions {
   int downsample = 1;
   bool no_loop_closure = false, no_relocalisation = false;
   std::vector<std::string> set;  // NAME=VALUE, applied last
+  // The final pass against the finished map (`fuse`, `bench fuse`; docs/fusion.md).
+  bool refine_poses = true;
+  int refine_iterations = fusion::RefineOptions{}.icp_iterations[0];
 };
 
 // Adds the frame range, the fusion flags, --set and the log flags to `sub`, storing into `o`
 // (which must outlive parsing).
 void addFusionOptions(CLI::App* sub, FuseOptions& o);
+
+// --refine-poses / --no-refine-poses and --refine-iterations (`fuse`, `bench fuse`).
+void addRefineOptions(CLI::App* sub, FuseOptions& o);
+fusion::RefineOptions refineOptionsFor(const FuseOptions& o);
 
 // The flags, then `scenario` (a sequence's own settings), then --set, which wins over both.
 fusion::FusionConfig configFor(const FuseOptions& o, void (*scenario)(fusion::FusionConfig&) = nullptr);

@@ -246,6 +246,29 @@ void printTurnRatios(const std::vector<InterleavedPeer::Turn>& turns, const Benc
               percentile(wall, 0.0), percentile(wall, 1.0));
 }
 
+// --refine-poses: the refinement pass over the run's fused frames (fuse_job.h's final pass), its
+// cost per frame and the refined trajectory's ATE.
+void benchRefine(gpu::Context& ctx, const FuseOptions& o, io::FrameSource& log, const Intrinsics& K,
+                 const BenchRun& run) {
+  const fusion::PoseRefiner refiner(ctx, configFor(o), K, run.map, refineOptionsFor(o));
+  Trajectory refined = run.trajectory;
+  std::vector<double> ms;
+  size_t kept = 0;
+  for (size_t k = 0; k < run.results.size(); ++k) {
+    if (run.results[k].status == fusion::TrackingStatus::Lost) continue;
+    const Frame f = readDownsampled(log, size_t(o.start) + k, o.downsample);
+    const auto t0 = std::chrono::steady_clock::now();
+    const fusion::PoseRefinement r = refiner.run(f, run.trajectory.poses[k].T_world_camera);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    kept += !r.refined;
+    refined.poses[k].T_world_camera = r.T_world_camera;
+  }
+  std::printf("pose refinement against the final map (--refine-poses, %d iterations at the finest level): %zu frames, "
+              "%zu kept their fused pose; wall time per frame (frame decoded before) median %.2f ms, p99 %.2f ms\n",
+              o.refine_iterations, ms.size(), kept, percentile(ms, 0.5), percentile(ms, 0.99));
+  if (const auto gt = log.groundTruth(); gt && gt->size() >= 3) printAte("refined trajectory", *gt, refined);
+}
+
 struct BenchFuseOptions {
   bool kernels = false;  // time every dispatch too
   std::string reader = "auto";  // auto | thread | inline: where frames are decoded
@@ -348,6 +371,7 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   }
   printLoopEvents(run, configFor(o));
   if (const auto gt = log->groundTruth(); gt && gt->size() >= 3) printAte("corrected trajectory", *gt, run.trajectory);
+  if (o.refine_poses) benchRefine(ctx, o, *log, K, run);
   std::printf("surfels: %u at the end, %u at most, %zu bytes per surfel, map %.1f MiB (capacity %u surfels = %.1f MiB, "
               "x2 buffers)\n",
               run.surfels, run.max_surfels, fusion::FusionEngine::kBytesPerSurfel,
@@ -377,6 +401,7 @@ void registerBenchFuse(CLI::App& bench, const GlobalOptions& global) {
               "dense SLAM on the same frames in the same run");
   sub->add_option("log", o->log, "RGB-D log")->required();
   addFusionOptions(sub, *o);
+  addRefineOptions(sub, *o);
   sub->add_flag("--kernels", bo->kernels,
                "Also time every compute dispatch on its own and print GPU time per kernel (adds a little time)");
   sub->add_option("--frame-reader", bo->reader,
