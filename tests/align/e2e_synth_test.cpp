@@ -19,6 +19,7 @@
 #include "core/align/pick.h"
 #include "core/eval/label_images.h"
 #include "core/eval/scene_poses.h"
+#include "core/eval/trajectory_metrics.h"
 #include "core/io/frame_source.h"
 #include "core/io/trajectory_io.h"
 #include "core/scene/scene.h"
@@ -183,6 +184,22 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
   const eval::ScenePoseEvaluation poses =
       eval::evaluateScenePoses(ctx(), {.gt_scene = truth.string(), .est_scene = fused.string()});
   std::printf("%d frames at 640x480, %d-degree orbit:\n", c.frames, int(c.orbit_degrees));
+  {
+    // The fused camera poses against the generator's, rigidly aligned (TUM's ATE alignment), per
+    // frame in the camera: what the trajectory alone contributes to every object's ADD.
+    const Trajectory est = io::readTrajectory((fused / "trajectory.txt").string());
+    const eval::AteResult ate = eval::computeAte(traj, est);
+    std::vector<double> t_mm, r_deg;
+    for (const eval::PosePair& p : ate.pairs) {
+      const Eigen::Isometry3d d =
+          traj.poses[p.gt].T_world_camera.inverse() * ate.alignment.apply(est.poses[p.est].T_world_camera);
+      t_mm.push_back(1e3 * d.translation().norm());
+      r_deg.push_back(eval::rotationAngle(d.linear()) * 180.0 / 3.14159265358979);
+    }
+    const eval::ErrorStats t = eval::errorStats(t_mm), r = eval::errorStats(r_deg);
+    std::printf("  camera poses vs ground truth (rigidly aligned, %zu frames): %.2f mm mean, %.2f max; %.3f deg mean, "
+                "%.3f max (ATE RMSE %.2f mm)\n", t.count, t.mean, t.max, r.mean, r.max, 1e3 * ate.translation.rmse);
+  }
   for (const ObjectInstance& o : objects) {
     const eval::LabelScore* s = nullptr;
     for (const eval::LabelScore& l : labels.overall)

@@ -25,7 +25,7 @@ struct FuseOptions {
   bool no_loop_closure = false, no_relocalisation = false;
   std::vector<std::string> set;  // NAME=VALUE, applied last
   // The final pass against the finished map (`fuse`, `bench fuse`; docs/fusion.md).
-  bool refine_poses = true;
+  bool refine_poses = false;
   int refine_iterations = fusion::RefineOptions{}.icp_iterations[0];
 };
 
