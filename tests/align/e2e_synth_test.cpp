@@ -4,8 +4,8 @@
 // off), `render`; the rendered class labels against the generator's ground truth (gt/).
 // Acceptance: IoU >= 0.97 per object, thin ones included (the banana here). CI runs a short
 // recording; tools/e2e_synth.sh runs a longer one, with the scissors, through the same test
-// ($VKLABEL_E2E_FRAMES, $VKLABEL_E2E_ORBIT_DEG, $VKLABEL_E2E_OBJECTS); docs/alignment.md has
-// the results of both (the scissors do not reach the bar yet).
+// ($VKLABEL_E2E_FRAMES, $VKLABEL_E2E_ORBIT_DEG, $VKLABEL_E2E_OBJECTS, $VKLABEL_E2E_FUSE_ARGS);
+// docs/alignment.md has the results of both (the scissors do not reach the bar yet).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -79,8 +79,10 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
     EXPECT_EQ(rc, 0) << args << "\n" << out;
     return out;
   };
+  // $VKLABEL_E2E_FUSE_ARGS: more `fuse` options (e.g. --refine-poses), to compare their labels.
+  const char* fuse_args = std::getenv("VKLABEL_E2E_FUSE_ARGS");
   vk("fuse " + (truth / "log").string() + " -o " + fused.string() + " --library " +
-     (truth / "object_data.yaml").string() + " --quiet");
+     (truth / "object_data.yaml").string() + " --quiet" + (fuse_args && *fuse_args ? std::string(" ") + fuse_args : ""));
 
   const scene::Scene gt_scene = scene::loadScene(truth.string());
   const auto log = io::openLog(gt_scene.path(gt_scene.files.log));
