@@ -47,10 +47,10 @@ void addFusionOptions(CLI::App* sub, FuseOptions& o) {
 
 void addRefineOptions(CLI::App* sub, FuseOptions& o) {
   sub->add_flag("--refine-poses,!--no-refine-poses", o.refine_poses,
-                "After fusing, track every fused frame once more against the finished map (at full resolution, "
-                "without fusing) and write those poses: the labels rendered from the map's object poses then sit "
-                "on the images (docs/fusion.md, 'Pose refinement'). A frame that fails the tracking gates keeps its "
-                "fused pose. Costs about one tracked frame per frame")
+                "After fusing, track every fused frame once more against the finished map (at the fused "
+                "resolution, without fusing) and write those poses, each then agreeing with the final map; a frame "
+                "that fails the tracking gates keeps its fused pose. Costs about one tracking per frame. Off by "
+                "default: on synthetic scenes it did not raise label IoU (docs/fusion.md, 'Pose refinement')")
       ->capture_default_str();
   sub->add_option("--refine-iterations", o.refine_iterations,
                   "Gauss-Newton iterations of the refinement at the finest pyramid level")
