@@ -87,7 +87,8 @@ class Run {
 
   const FrameResult& fuse(const Frame& frame) {
     last_ = engine_->processFrame(frame);
-    rows_.push_back({last_.index, last_.timestamp, int(fused_++), last_.status == TrackingStatus::Lost, csvLine(last_)});
+    rows_.push_back(
+        {last_.index, last_.timestamp, int(fused_++), last_.status == TrackingStatus::Lost, csvLine(last_)});
     lost_ += last_.status == TrackingStatus::Lost;
     loops_ += last_.loop.kind != LoopKind::None;
     return last_;

@@ -82,7 +82,8 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
   // $VKLABEL_E2E_FUSE_ARGS: more `fuse` options (e.g. --refine-poses), to compare their labels.
   const char* fuse_args = std::getenv("VKLABEL_E2E_FUSE_ARGS");
   vk("fuse " + (truth / "log").string() + " -o " + fused.string() + " --library " +
-     (truth / "object_data.yaml").string() + " --quiet" + (fuse_args && *fuse_args ? std::string(" ") + fuse_args : ""));
+     (truth / "object_data.yaml").string() + " --quiet" +
+     (fuse_args && *fuse_args ? std::string(" ") + fuse_args : ""));
 
   const scene::Scene gt_scene = scene::loadScene(truth.string());
   const auto log = io::openLog(gt_scene.path(gt_scene.files.log));

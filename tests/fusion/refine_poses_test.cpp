@@ -77,8 +77,8 @@ class RefinePoses : public test::GpuTest {
     fusion::ModelPrediction index(ctx(), camera());
     for (int k = 0; k < kFrames; ++k) {
       stages.preprocessor.run(scene.frame(truePose(k), k), frame);
-      stages.predictor.run(stages.surfels, truePose(k), uint32_t(k), 0.0f, index, fusion::ModelPredictor::Filter::Active,
-                           fusion::ModelPredictor::Maps::IndexOnly);
+      stages.predictor.run(stages.surfels, truePose(k), uint32_t(k), 0.0f, index,
+                           fusion::ModelPredictor::Filter::Active, fusion::ModelPredictor::Maps::IndexOnly);
       stages.fuser.run(frame, truePose(k), uint32_t(k), index, stages.surfels);
     }
     std::vector<fusion::layout::Surfel> raw(stages.surfels.count);
@@ -173,7 +173,8 @@ TEST_F(RefinePoses, TheFuseJobWritesRefinedPosesAndCountsTheKeptOnes) {
   ASSERT_EQ(a.size(), size_t(kFrames));
   ASSERT_EQ(b.size(), size_t(kFrames));
   double moved_m = 0;
-  for (int k = 0; k < kFrames; ++k) moved_m = std::max(moved_m, errorM(a.poses[k].T_world_camera, b.poses[k].T_world_camera));
+  for (int k = 0; k < kFrames; ++k)
+    moved_m = std::max(moved_m, errorM(a.poses[k].T_world_camera, b.poses[k].T_world_camera));
   EXPECT_GT(moved_m, 0.0) << "trajectory.txt holds the refined poses";
   EXPECT_LT(moved_m, 0.005);
   EXPECT_TRUE(a.poses.back().T_world_camera.isApprox(b.poses.back().T_world_camera, 1e-9))
