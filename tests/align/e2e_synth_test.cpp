@@ -4,8 +4,8 @@
 // off), `render`; the rendered class labels against the generator's ground truth (gt/).
 // Acceptance: IoU >= 0.97 per object, thin ones included (the banana here). CI runs a short
 // recording; tools/e2e_synth.sh runs a longer one, with the scissors, through the same test
-// ($VKLABEL_E2E_FRAMES, $VKLABEL_E2E_ORBIT_DEG, $VKLABEL_E2E_OBJECTS); docs/alignment.md has
-// the results of both (the scissors do not reach the bar yet).
+// ($VKLABEL_E2E_FRAMES, $VKLABEL_E2E_ORBIT_DEG, $VKLABEL_E2E_OBJECTS, $VKLABEL_E2E_FUSE_ARGS);
+// docs/alignment.md has the results of both (the scissors do not reach the bar yet).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -19,6 +19,7 @@
 #include "core/align/pick.h"
 #include "core/eval/label_images.h"
 #include "core/eval/scene_poses.h"
+#include "core/eval/trajectory_metrics.h"
 #include "core/io/frame_source.h"
 #include "core/io/trajectory_io.h"
 #include "core/scene/scene.h"
@@ -78,8 +79,11 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
     EXPECT_EQ(rc, 0) << args << "\n" << out;
     return out;
   };
+  // $VKLABEL_E2E_FUSE_ARGS: more `fuse` options (e.g. --refine-poses), to compare their labels.
+  const char* fuse_args = std::getenv("VKLABEL_E2E_FUSE_ARGS");
   vk("fuse " + (truth / "log").string() + " -o " + fused.string() + " --library " +
-     (truth / "object_data.yaml").string() + " --quiet");
+     (truth / "object_data.yaml").string() + " --quiet" +
+     (fuse_args && *fuse_args ? std::string(" ") + fuse_args : ""));
 
   const scene::Scene gt_scene = scene::loadScene(truth.string());
   const auto log = io::openLog(gt_scene.path(gt_scene.files.log));
@@ -183,6 +187,22 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
   const eval::ScenePoseEvaluation poses =
       eval::evaluateScenePoses(ctx(), {.gt_scene = truth.string(), .est_scene = fused.string()});
   std::printf("%d frames at 640x480, %d-degree orbit:\n", c.frames, int(c.orbit_degrees));
+  {
+    // The fused camera poses against the generator's, rigidly aligned (TUM's ATE alignment), per
+    // frame in the camera: what the trajectory alone contributes to every object's ADD.
+    const Trajectory est = io::readTrajectory((fused / "trajectory.txt").string());
+    const eval::AteResult ate = eval::computeAte(traj, est);
+    std::vector<double> t_mm, r_deg;
+    for (const eval::PosePair& p : ate.pairs) {
+      const Eigen::Isometry3d d =
+          traj.poses[p.gt].T_world_camera.inverse() * ate.alignment.apply(est.poses[p.est].T_world_camera);
+      t_mm.push_back(1e3 * d.translation().norm());
+      r_deg.push_back(eval::rotationAngle(d.linear()) * 180.0 / 3.14159265358979);
+    }
+    const eval::ErrorStats t = eval::errorStats(t_mm), r = eval::errorStats(r_deg);
+    std::printf("  camera poses vs ground truth (rigidly aligned, %zu frames): %.2f mm mean, %.2f max; %.3f deg mean, "
+                "%.3f max (ATE RMSE %.2f mm)\n", t.count, t.mean, t.max, r.mean, r.max, 1e3 * ate.translation.rmse);
+  }
   for (const ObjectInstance& o : objects) {
     const eval::LabelScore* s = nullptr;
     for (const eval::LabelScore& l : labels.overall)

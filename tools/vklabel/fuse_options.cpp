@@ -45,6 +45,25 @@ void addFusionOptions(CLI::App* sub, FuseOptions& o) {
   addLogOptions(*sub, o.log_options);
 }
 
+void addRefineOptions(CLI::App* sub, FuseOptions& o) {
+  sub->add_flag("--refine-poses,!--no-refine-poses", o.refine_poses,
+                "After fusing, track every fused frame once more against the finished map (at the fused "
+                "resolution, without fusing) and write those poses, each then agreeing with the final map; a frame "
+                "that fails the tracking gates keeps its fused pose. Costs about one tracking per frame. Off by "
+                "default: on synthetic scenes it did not raise label IoU (docs/fusion.md, 'Pose refinement')")
+      ->capture_default_str();
+  sub->add_option("--refine-iterations", o.refine_iterations,
+                  "Gauss-Newton iterations of the refinement at the finest pyramid level")
+      ->check(CLI::Range(1, 200))
+      ->capture_default_str();
+}
+
+fusion::RefineOptions refineOptionsFor(const FuseOptions& o) {
+  fusion::RefineOptions r;
+  r.icp_iterations[0] = o.refine_iterations;
+  return r;
+}
+
 fusion::FusionConfig configFor(const FuseOptions& o, void (*scenario)(fusion::FusionConfig&)) {
   fusion::FusionConfig c;
   c.capacity = o.capacity;
