@@ -94,20 +94,23 @@ PY
 # temporary files (*.tmp-PID, *.link-PID: never read) and fusion_log.csv's wall-time columns left
 # out; a mesh PLY hashed by its faces whatever their order (mesh_hash.py), and any whole mesh other
 # than the old output's counted as the new one (the other files tell old from new, so a mix still
-# shows).
+# shows). The plain files go through one sha256sum: a process per file made a dataset's listing
+# take seconds, most of a trial.
 old_mesh=""
+special='/fusion_log\.csv$|/mesh\.ply$'
 listing() {
-  (cd "$1" && find -L . -path ./.generations -prune -o -type f ! -name '*.tmp-*' ! -name '*.link-*' -print |
-    LC_ALL=C sort | while read -r f; do
-      case "$f" in
-        */fusion_log.csv) h=$(cut -d, -f1-11,17-21,23- "$f" | sha256sum) ;;
-        */mesh.ply)
-          h=$(python3 "$work/mesh_hash.py" "$f" 2> /dev/null || echo unreadable)
-          if [ -n "$old_mesh" ] && [ "$h" != "$old_mesh" ] && [ "$h" != unreadable ]; then h=a-new-mesh; fi ;;
-        *) h=$(sha256sum < "$f") ;;
-      esac
-      echo "$f ${h%% *}"
-    done)
+  (cd "$1" && find -L . -path ./.generations -prune -o -type f ! -name '*.tmp-*' ! -name '*.link-*' -print > "$work/files.lst" &&
+    { awk -v re="$special" '$0 !~ re' "$work/files.lst" | tr '\n' '\0' | xargs -0 -r sha256sum | awk '{ print $2, $1 }'
+      awk -v re="$special" '$0 ~ re' "$work/files.lst" | while read -r f; do
+        case "$f" in
+          */fusion_log.csv) h=$(cut -d, -f1-11,17-21,23- "$f" | sha256sum) ;;
+          *)
+            h=$(python3 "$work/mesh_hash.py" "$f" 2> /dev/null || echo unreadable)
+            if [ -n "$old_mesh" ] && [ "$h" != "$old_mesh" ] && [ "$h" != unreadable ]; then h=a-new-mesh; fi ;;
+        esac
+        echo "$f ${h%% *}"
+      done
+    } | LC_ALL=C sort)
 }
 state() { listing "$1" | sha256sum | cut -c1-16; }
 
