@@ -11,10 +11,10 @@
 #   tools/kill_test.sh [--trials N] [--disk-trials N] [--budget SECONDS] [--bin VKLABEL] [--work DIR]
 #                      [--only fuse,mesh,dataset,render]
 #
-# Default 50 kill trials per command (the documented run; ctest runs 2); --budget stops a
-# command's kill trials after that many seconds (the summary line says how many ran). Needs ../shared/data/ycb-models
-# (or $VKLABEL_DATA); the device is $VKLABEL_TEST_DEVICE (default llvmpipe). Exit status 0 when
-# every trial passed.
+# Default 50 kill trials and 50 full-disk trials per command (the documented run; ctest runs 2
+# and 1); --budget stops a command's kill trials after that many seconds (the summary line says
+# how many ran). Needs ../shared/data/ycb-models (or $VKLABEL_DATA); the device is
+# $VKLABEL_TEST_DEVICE (default llvmpipe). Exit status 0 when every trial passed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -35,7 +35,7 @@ while [ $# -gt 0 ]; do
     *) echo "kill_test.sh: unknown argument '$1' (see the header of $0)" >&2; exit 2 ;;
   esac
 done
-disk_trials=${disk_trials:-$(( trials < 10 ? trials : 10 ))}
+disk_trials=${disk_trials:-$trials}
 data="${VKLABEL_DATA:-$root/../shared/data}"
 device="${VKLABEL_TEST_DEVICE:-llvmpipe}"
 [ -x "$bin" ] || { echo "kill_test.sh: $bin not found: build the vklabel target first or pass --bin" >&2; exit 2; }
