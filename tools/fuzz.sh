@@ -21,7 +21,9 @@ rm -rf "$SEEDS" && mkdir -p "$SEEDS" "$BUILD/corpus" "$BUILD/findings"
 python3 tools/fuzz_seeds.py "$SEEDS" "$DATA"
 
 status=0
-for target in ply image klg mesh text_files; do
+for source in tests/fuzz/fuzz_*.cpp; do
+  target=$(basename "$source" .cpp)
+  target=${target#fuzz_}
   mkdir -p "$BUILD/corpus/$target"
   echo "== fuzz_$target: ${SECONDS_PER_TARGET} s"
   if ! "$BUILD/tests/fuzz/fuzz_$target" "$BUILD/corpus/$target" "$SEEDS/$target" \

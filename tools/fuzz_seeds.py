@@ -76,3 +76,29 @@ put("text_files", "objects.yaml", b"objects:\n  - object: box\n    mesh: box.obj
     b"    T_world_object: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\n    fit: {method: icp, rmse_m: 0.001, passed: true}\n", 5)
 put("text_files", "object_data.yaml", b"box:\n  mesh: box.obj\n  label: 1\n  scale: 0.001\n  symmetry: continuous\n"
     b"  symmetry_axis: [0, 0, 1]\n", 6)
+
+
+def png(width, height, rows, idat_parts=1):
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
+    z = zlib.compress(b"".join(b"\0" + r for r in rows))
+    step = -(-len(z) // idat_parts)
+    idats = b"".join(chunk(b"IDAT", z[i:i + step]) for i in range(0, len(z), step))
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)) + idats +
+            chunk(b"IEND", b""))
+
+
+# render's resume check (io::fileIsComplete): the first byte picks .png, .json, .yaml or another file.
+# A PNG's selector with bit 7 set has the target repair its CRCs, so mutations get past them.
+for sel in [0, 0x80]:
+    put("file_is_complete", "gray.png%d" % sel, png(4, 3, [bytes([16 * y + x for x in range(4)]) for y in range(3)]),
+        sel)
+    put("file_is_complete", "split.png%d" % sel, png(8, 8, [bytes(range(8 * y, 8 * y + 8)) for y in range(8)], 3),
+        sel)
+for rel, sel in [("ycbv-frames/000001-label.png", 0), ("ycbv-frames/000001-label.png", 0x80),
+                 ("ycbv-frames/000001-meta.json", 1), ("ycbv-frames/000001-box.txt", 3)]:
+    b = read(rel)
+    if b:
+        put("file_is_complete", os.path.basename(rel) + str(sel), b, sel)
+put("file_is_complete", "scene_gt.json", b'{"0": [{"cam_R_m2c": [1, 0, 0, 0, 1, 0, 0, 0, 1], "obj_id": 2}]}', 1)
+put("file_is_complete", "scene.yaml", b"log: log.klg\ncamera: camera.yaml\nobjects: objects.yaml\n", 2)
