@@ -173,7 +173,8 @@ kill_trials() {
 
 # disk_full_trials NAME OLD_COPY NEW_LISTING MODE NEED_KB CMD: $OUT on a tmpfs filled to leave a
 # random amount of room (0 .. the new output's size); the command must succeed or fail with exit 1
-# and an error line, leaving the old output (or, for render, a part of the new one).
+# and an error line (kept in NAME.disk-errors.txt), leaving the old output (or, for render, a part
+# of the new one).
 disk_full_trials() {
   local name=$1 old=$2 new_listing=$3 mode=$4 need_kb=$5
   shift 5
@@ -181,6 +182,7 @@ disk_full_trials() {
   old_state=$(state "$old")
   new_state=$(echo "$new_listing" | sha256sum | cut -c1-16)
   local size_kb=$(( $(du -sk "$old" | cut -f1) * 3 + need_kb * 2 + 1024 ))
+  : > "$work/$name.disk-errors.txt"
   for ((i = 1; i <= disk_trials; i++)); do
     umount "$mnt" 2> /dev/null || true
     mkdir -p "$mnt"
@@ -203,6 +205,7 @@ disk_full_trials() {
     elif [ "$s" = "$old_state" ] || { [ "$mode" = part ] &&
       [ -z "$(listing "$OUT" | grep -vxF -f <(echo "$new_listing") || true)" ]; }; then
       n_fail=$((n_fail + 1))
+      grep -m1 "error" "$work/$name.disk.log" >> "$work/$name.disk-errors.txt"
     else
       fail "$name full disk trial $i ($room KiB free): the output is neither the old one nor the new one"
     fi
@@ -214,8 +217,8 @@ disk_full_trials() {
   done
   rm -rf "$mnt"
   mkdir -p "$mnt"
-  printf '%-8s %3d full-disk trials: %d failed cleanly with the old output kept, %d had room\n' \
-    "$name" "$disk_trials" "$n_fail" "$n_ok"
+  printf '%-8s %3d full-disk trials: %d failed cleanly with the old output kept, %d had room (errors: %s)\n' \
+    "$name" "$disk_trials" "$n_fail" "$n_ok" "$work/$name.disk-errors.txt"
 }
 
 can_mount=0
