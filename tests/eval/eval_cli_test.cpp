@@ -108,6 +108,25 @@ TEST(EvalCli, BadInputIsOneLineError) {
   EXPECT_TRUE(contains(out, "--delta-unit")) << out;
 }
 
+// Issue #27: an error too large for a double (an estimate 1e200 m away) was written as bare
+// `inf` / `-nan`, which is not JSON; it is written as null.
+TEST(EvalCli, NonFiniteNumbersAreWrittenAsJsonNull) {
+  const fs::path dir = test::freshOutputDir("eval_cli_non_finite");
+  std::ofstream(dir / "gt.txt") << "0.0 0 0 0 0 0 0 1\n1.0 1 0 0 0 0 0 1\n2.0 0 1 0 0 0 0 1\n";
+  std::ofstream(dir / "est.txt") << "0.0 0 0 0 0 0 0 1\n1.0 1e200 0 0 0 0 0 1\n2.0 0 1 0 0 0 0 1\n";
+  const fs::path json_path = dir / "rpe.json";
+  std::string out;
+  const int rc = test::runCommand(test::vklabelBinary() + " eval rpe '" + (dir / "gt.txt").string() + "' '" +
+                                      (dir / "est.txt").string() + "' --json '" + json_path.string() + "'",
+                                  &out);
+  ASSERT_EQ(rc, 0) << out;
+  const std::string text = readText(json_path);
+  for (const char* bare : {": inf", ": -inf", ": nan", ": -nan"}) EXPECT_FALSE(contains(text, bare)) << text;
+  const nlohmann::json j = nlohmann::json::parse(text);
+  EXPECT_TRUE(j["translation_m"]["rmse"].is_null()) << text;
+  EXPECT_EQ(j["translation_m"]["count"], 2) << text;
+}
+
 TEST(EvalCli, LabelsOfTheYcbVideoFrameAgainstItself) {
   const fs::path label = test::dataPath("ycbv-frames/000001-label.png");
   if (label.empty()) GTEST_SKIP() << "test data missing";
