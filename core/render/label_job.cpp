@@ -269,7 +269,11 @@ LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, co
   bool with_masks = false;
   for (const auto& e : writers) with_masks |= e->needsMasks();
 
-  for (const auto& e : writers) e->begin();
+  try {
+    for (const auto& e : writers) e->begin();
+  } catch (const fs::filesystem_error& e) {  // a folder that cannot be made (read-only, a path through a file)
+    VKL_FAIL() << e.path1().string() << ": cannot create the output folder: " << e.code().message();
+  }
   std::vector<int> todo;
   // A frame counts as done when every file of it decodes (io::fileIsComplete): a file cut short
   // (a disk that filled, a copy interrupted) is rendered again, not trusted for its name. The

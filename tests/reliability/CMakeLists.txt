@@ -5,3 +5,5 @@ add_test(NAME kill_test
          COMMAND ${PROJECT_SOURCE_DIR}/tools/kill_test.sh --trials 2 --disk-trials 1 --bin $<TARGET_FILE:vklabel>
                  --work ${PROJECT_BINARY_DIR}/test-output/kill_test)
 set_tests_properties(kill_test PROPERTIES TIMEOUT 600)
+
+vklabel_add_test(vklabel_reliability_tests NEEDS_CLI SOURCES unwritable_output_test.cpp)
