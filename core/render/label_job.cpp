@@ -249,6 +249,13 @@ LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, co
   const auto [first, end] = frameRange(o, L, observer);
 
   auto writers = exporters::makeExporters(S);  // checks each format's limits; still nothing written
+  // Before the renderer sizes its targets from the camera: the error names the camera file.
+  const VkPhysicalDeviceLimits& limits = ctx.limits();
+  VKL_CHECK(uint32_t(S.intrinsics.width) <= limits.maxFramebufferWidth &&
+            uint32_t(S.intrinsics.height) <= limits.maxFramebufferHeight)
+      << L.log->path() << ": the camera (" << L.log->cameraOrigin() << ") is " << S.intrinsics.width << "x"
+      << S.intrinsics.height << ", larger than the device renders (" << limits.maxFramebufferWidth << "x"
+      << limits.maxFramebufferHeight << ")";
   LabelRendererConfig config;
   config.intrinsics = S.intrinsics;
   if (o.pixel_centre == PixelCentre::Half) {  // the one place the convention acts (label_job.h)

@@ -6,4 +6,4 @@ add_test(NAME kill_test
                  --work ${PROJECT_BINARY_DIR}/test-output/kill_test)
 set_tests_properties(kill_test PROPERTIES TIMEOUT 600)
 
-vklabel_add_test(vklabel_reliability_tests NEEDS_CLI SOURCES unwritable_output_test.cpp)
+vklabel_add_test(vklabel_reliability_tests NEEDS_CLI SOURCES unwritable_output_test.cpp oversized_camera_test.cpp)
