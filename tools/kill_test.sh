@@ -11,10 +11,10 @@
 #   tools/kill_test.sh [--trials N] [--disk-trials N] [--budget SECONDS] [--bin VKLABEL] [--work DIR]
 #                      [--only fuse,mesh,dataset,render]
 #
-# Default 50 kill trials per command (the documented run; ctest runs 2); --budget stops a
-# command's kill trials after that many seconds (the summary line says how many ran). Needs ../shared/data/ycb-models
-# (or $VKLABEL_DATA); the device is $VKLABEL_TEST_DEVICE (default llvmpipe). Exit status 0 when
-# every trial passed.
+# Default 50 kill trials and 50 full-disk trials per command (the documented run; ctest runs 2
+# and 1); --budget stops a command's kill trials after that many seconds (the summary line says
+# how many ran). Needs ../shared/data/ycb-models (or $VKLABEL_DATA); the device is
+# $VKLABEL_TEST_DEVICE (default llvmpipe). Exit status 0 when every trial passed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -35,7 +35,7 @@ while [ $# -gt 0 ]; do
     *) echo "kill_test.sh: unknown argument '$1' (see the header of $0)" >&2; exit 2 ;;
   esac
 done
-disk_trials=${disk_trials:-$(( trials < 10 ? trials : 10 ))}
+disk_trials=${disk_trials:-$trials}
 data="${VKLABEL_DATA:-$root/../shared/data}"
 device="${VKLABEL_TEST_DEVICE:-llvmpipe}"
 [ -x "$bin" ] || { echo "kill_test.sh: $bin not found: build the vklabel target first or pass --bin" >&2; exit 2; }
@@ -94,20 +94,23 @@ PY
 # temporary files (*.tmp-PID, *.link-PID: never read) and fusion_log.csv's wall-time columns left
 # out; a mesh PLY hashed by its faces whatever their order (mesh_hash.py), and any whole mesh other
 # than the old output's counted as the new one (the other files tell old from new, so a mix still
-# shows).
+# shows). The plain files go through one sha256sum: a process per file made a dataset's listing
+# take seconds, most of a trial.
 old_mesh=""
+special='/fusion_log\.csv$|/mesh\.ply$'
 listing() {
-  (cd "$1" && find -L . -path ./.generations -prune -o -type f ! -name '*.tmp-*' ! -name '*.link-*' -print |
-    LC_ALL=C sort | while read -r f; do
-      case "$f" in
-        */fusion_log.csv) h=$(cut -d, -f1-11,17-21,23- "$f" | sha256sum) ;;
-        */mesh.ply)
-          h=$(python3 "$work/mesh_hash.py" "$f" 2> /dev/null || echo unreadable)
-          if [ -n "$old_mesh" ] && [ "$h" != "$old_mesh" ] && [ "$h" != unreadable ]; then h=a-new-mesh; fi ;;
-        *) h=$(sha256sum < "$f") ;;
-      esac
-      echo "$f ${h%% *}"
-    done)
+  (cd "$1" && find -L . -path ./.generations -prune -o -type f ! -name '*.tmp-*' ! -name '*.link-*' -print > "$work/files.lst" &&
+    { awk -v re="$special" '$0 !~ re' "$work/files.lst" | tr '\n' '\0' | xargs -0 -r sha256sum | awk '{ print $2, $1 }'
+      awk -v re="$special" '$0 ~ re' "$work/files.lst" | while read -r f; do
+        case "$f" in
+          */fusion_log.csv) h=$(cut -d, -f1-11,17-21,23- "$f" | sha256sum) ;;
+          *)
+            h=$(python3 "$work/mesh_hash.py" "$f" 2> /dev/null || echo unreadable)
+            if [ -n "$old_mesh" ] && [ "$h" != "$old_mesh" ] && [ "$h" != unreadable ]; then h=a-new-mesh; fi ;;
+        esac
+        echo "$f ${h%% *}"
+      done
+    } | LC_ALL=C sort)
 }
 state() { listing "$1" | sha256sum | cut -c1-16; }
 
@@ -170,7 +173,8 @@ kill_trials() {
 
 # disk_full_trials NAME OLD_COPY NEW_LISTING MODE NEED_KB CMD: $OUT on a tmpfs filled to leave a
 # random amount of room (0 .. the new output's size); the command must succeed or fail with exit 1
-# and an error line, leaving the old output (or, for render, a part of the new one).
+# and an error line (kept in NAME.disk-errors.txt), leaving the old output (or, for render, a part
+# of the new one).
 disk_full_trials() {
   local name=$1 old=$2 new_listing=$3 mode=$4 need_kb=$5
   shift 5
@@ -178,6 +182,7 @@ disk_full_trials() {
   old_state=$(state "$old")
   new_state=$(echo "$new_listing" | sha256sum | cut -c1-16)
   local size_kb=$(( $(du -sk "$old" | cut -f1) * 3 + need_kb * 2 + 1024 ))
+  : > "$work/$name.disk-errors.txt"
   for ((i = 1; i <= disk_trials; i++)); do
     umount "$mnt" 2> /dev/null || true
     mkdir -p "$mnt"
@@ -200,6 +205,7 @@ disk_full_trials() {
     elif [ "$s" = "$old_state" ] || { [ "$mode" = part ] &&
       [ -z "$(listing "$OUT" | grep -vxF -f <(echo "$new_listing") || true)" ]; }; then
       n_fail=$((n_fail + 1))
+      grep -m1 "error" "$work/$name.disk.log" >> "$work/$name.disk-errors.txt"
     else
       fail "$name full disk trial $i ($room KiB free): the output is neither the old one nor the new one"
     fi
@@ -211,8 +217,8 @@ disk_full_trials() {
   done
   rm -rf "$mnt"
   mkdir -p "$mnt"
-  printf '%-8s %3d full-disk trials: %d failed cleanly with the old output kept, %d had room\n' \
-    "$name" "$disk_trials" "$n_fail" "$n_ok"
+  printf '%-8s %3d full-disk trials: %d failed cleanly with the old output kept, %d had room (errors: %s)\n' \
+    "$name" "$disk_trials" "$n_fail" "$n_ok" "$work/$name.disk-errors.txt"
 }
 
 can_mount=0

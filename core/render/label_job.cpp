@@ -249,6 +249,13 @@ LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, co
   const auto [first, end] = frameRange(o, L, observer);
 
   auto writers = exporters::makeExporters(S);  // checks each format's limits; still nothing written
+  // Before the renderer sizes its targets from the camera: the error names the camera file.
+  const VkPhysicalDeviceLimits& limits = ctx.limits();
+  VKL_CHECK(uint32_t(S.intrinsics.width) <= limits.maxFramebufferWidth &&
+            uint32_t(S.intrinsics.height) <= limits.maxFramebufferHeight)
+      << L.log->path() << ": the camera (" << L.log->cameraOrigin() << ") is " << S.intrinsics.width << "x"
+      << S.intrinsics.height << ", larger than the device renders (" << limits.maxFramebufferWidth << "x"
+      << limits.maxFramebufferHeight << ")";
   LabelRendererConfig config;
   config.intrinsics = S.intrinsics;
   if (o.pixel_centre == PixelCentre::Half) {  // the one place the convention acts (label_job.h)
@@ -269,7 +276,11 @@ LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, co
   bool with_masks = false;
   for (const auto& e : writers) with_masks |= e->needsMasks();
 
-  for (const auto& e : writers) e->begin();
+  try {
+    for (const auto& e : writers) e->begin();
+  } catch (const fs::filesystem_error& e) {  // a folder that cannot be made (read-only, a path through a file)
+    VKL_FAIL() << e.path1().string() << ": cannot create the output folder: " << e.code().message();
+  }
   std::vector<int> todo;
   // A frame counts as done when every file of it decodes (io::fileIsComplete): a file cut short
   // (a disk that filled, a copy interrupted) is rendered again, not trusted for its name. The
