@@ -34,7 +34,13 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
       gather_(ctx, desc(shaders::surfel_gather_comp,
                         {K::TexelUvec4, K::StorageBuffer, K::TexelUint, K::StorageBuffer, K::StorageBuffer},
                         sizeof(L::CompactParams))),
-      compaction_(ctx) {
+      compaction_(ctx),
+      // A CPU device pays for every invocation, new pixel or not: a few workgroups stride over
+      // the frame's new pixels (enough for lavapipe's threads to balance on a busy machine; with 4
+      // one late thread held the dispatch up, docs/benchmarks.md). A GPU takes one invocation per
+      // pixel.
+      append_groups_(ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 32u
+                                                                    : divUp(uint32_t(K.width) * uint32_t(K.height), 256)) {
   const size_t n = size_t(K.width) * K.height;
   claims_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
   new_flags_ = gpu::Buffer<uint32_t>(ctx, n);
@@ -92,7 +98,7 @@ void Fuser::recordFuse(VkCommandBuffer cmd, const PreprocessedFrame& frame, cons
   compaction_.record(cmd, new_flags_, npix, new_sums_, new_pixels_);
   append_.dispatch(cmd,
                    {surfels.map(), frame.raw_depth, frame.normal[0], frame.color, new_pixels_, new_sums_, chosen_},
-                   p, divUp(npix, 256));
+                   p, append_groups_);
   gpu::computeBarrier(cmd);
 }
 

@@ -52,6 +52,7 @@ class Fuser {
   Intrinsics K_;
   gpu::ComputePipeline associate_, update_, append_, cleanup_, gather_;
   kernels::StreamCompaction compaction_;
+  uint32_t append_groups_;  // fuse_append's workgroups (its invocations stride over the new pixels)
   // keep_: cleanup's keep flags, then (once compacted) the remap.
   mutable gpu::Buffer<uint32_t> claims_, new_flags_, chosen_, new_sums_, new_pixels_, keep_, keep_sums_, keep_indices_;
   mutable fusion::layout::FuseParams params_{};  // the frame being fused (recordFuse)

@@ -2,6 +2,10 @@
 // Surfel fusion, new surfels: the compacted (order-preserving) list of unexplained pixels is
 // appended after the current map, up to the capacity. Each such pixel records its new surfel in
 // pixel_surfels (where fuse_associate left none), for the refreshed prediction.
+// The dispatch's invocations stride over the list (Fuser: a few workgroups on a CPU device, one
+// invocation per pixel on a GPU): the list is known only on the device, and lavapipe runs every
+// invocation's code whether or not it has a new pixel, so one per pixel there paid for a whole
+// frame each time.
 #extension GL_GOOGLE_include_directive : require
 #include "core/fusion/layout.h"
 #include "fusion_common.glsl"
@@ -16,10 +20,7 @@ layout(std430, binding = 5) readonly buffer NewCount { uint new_count[]; };  // 
 layout(std430, binding = 6) writeonly buffer PixelSurfels { uint pixel_surfels[]; };
 layout(push_constant) uniform Push { FuseParams p; };
 
-void main() {
-  uint k = gl_GlobalInvocationID.x;
-  uint count = new_count[p.count_slot];
-  if (k >= count || p.surfels + k >= p.capacity) return;
+void appendSurfel(uint k) {
   uint pix = texelFetch(new_pixels, int(k)).x;
   vec3 v = rawVertex(texelFetch(raw_depth, int(pix)).x, pix, p.width, p.fx, p.fy, p.cx, p.cy).xyz;
   vec3 n = texelFetch(normals, int(pix)).xyz;
@@ -36,4 +37,10 @@ void main() {
   s.last_seen = p.time;
   surfels[p.surfels + k] = s;
   pixel_surfels[pix] = p.surfels + k;
+}
+
+void main() {
+  uint count = min(new_count[p.count_slot], p.capacity - min(p.surfels, p.capacity));
+  uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
+  for (uint k = gl_GlobalInvocationID.x; k < count; k += stride) appendSurfel(k);
 }
