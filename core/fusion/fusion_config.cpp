@@ -26,7 +26,7 @@ std::vector<Named> fields(FusionConfig& c) {
       {"bilateral_radius", &c.bilateral_radius},
       {"bilateral_sigma_space_px", &c.bilateral_sigma_space_px},
       {"bilateral_sigma_depth_m", &c.bilateral_sigma_depth_m},
-      {"bilateral_checkerboard", &c.bilateral_checkerboard},
+      {"bilateral_lattice", &c.bilateral_lattice},
       {"icp_checkerboard_min_pixels", &c.icp_checkerboard_min_pixels},
       {"icp_iterations_0", &c.icp_iterations[0]},
       {"icp_iterations_1", &c.icp_iterations[1]},

@@ -20,10 +20,12 @@ struct FusionConfig {
   int bilateral_radius = 6;            // EF/KinFu: 6 px
   float bilateral_sigma_space_px = 4.5f;
   float bilateral_sigma_depth_m = 0.03f;
-  // Only the window taps with du + dv even (kernels::BilateralConfig::checkerboard; EF: all):
-  // the same Gaussians on a lattice at half the taps, for a cheaper preprocessing at the same
-  // accuracy (docs/benchmarks.md).
-  bool bilateral_checkerboard = true;
+  // Which window taps the filter evaluates (kernels::BilateralConfig::lattice; EF: all, 1): 2
+  // only those with du + dv even, 4 only those with du and dv even; the same Gaussians on a
+  // lattice at a half or a quarter of the taps, for a cheaper preprocessing at the same accuracy
+  // (docs/benchmarks.md). 0: by device, 2 on a GPU (where the filter is cheap), 4 on a CPU
+  // device (where it was the dearest kernel of a frame).
+  uint32_t bilateral_lattice = 0;
 
   // Tracking
   std::array<int, 3> icp_iterations{10, 5, 4};  // EF: levels 0 (finest), 1, 2

@@ -30,6 +30,13 @@ uint32_t checkedRadius(int radius) {
   VKL_CHECK(radius >= 0 && radius <= 15) << "bilateral filter: radius must be 0..15 px, got " << radius;
   return uint32_t(radius);
 }
+
+uint32_t checkedLattice(uint32_t lattice) {
+  VKL_CHECK(lattice == 1 || lattice == 2 || lattice == 4)
+      << "bilateral filter: the tap lattice must be 1 (every tap), 2 (du + dv even) or 4 (du and dv even), got "
+      << lattice;
+  return lattice;
+}
 }  // namespace
 
 // ---- bilateral filter ----
@@ -40,7 +47,7 @@ BilateralFilter::BilateralFilter(const gpu::Context& ctx, const BilateralConfig&
       pipeline_(ctx, imageKernel(shaders::bilateral_comp, 2, sizeof(L::BilateralParams),
                                  {{VKL_SPEC_BILATERAL_RUN, run_},
                                   {VKL_SPEC_BILATERAL_RADIUS, checkedRadius(config.radius)},
-                                  {VKL_SPEC_BILATERAL_CHECKERBOARD, config.checkerboard ? 1u : 0u}})) {}
+                                  {VKL_SPEC_BILATERAL_LATTICE, checkedLattice(config.lattice)}})) {}
 
 void BilateralFilter::record(VkCommandBuffer cmd, const gpu::Buffer<float>& in, gpu::Buffer<float>& out,
                              int width, int height) const {

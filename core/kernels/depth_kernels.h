@@ -22,9 +22,11 @@ struct BilateralConfig {
   float sigma_depth_m = 0.03f;
   float depth_min_m = 0.0f;   // depth outside [min, max] is treated as missing
   float depth_max_m = 10.0f;  // ElasticFusion's depth cutoff is 3 m by default; set per log
-  // Only the window taps with du + dv even (bilateral.comp): the same Gaussians sampled on a
-  // checkerboard lattice, half the work (ElasticFusion: every tap).
-  bool checkerboard = true;
+  // Which window taps are evaluated (bilateral.comp), as the lattice's index (window taps per
+  // evaluated tap): 1 every tap (ElasticFusion); 2 those with du + dv even (a checkerboard, half
+  // the work); 4 those with du and dv both even (a quarter). The spatial Gaussian (sigma 4.5 px)
+  // is still well sampled on either lattice.
+  uint32_t lattice = 2;
 };
 
 class BilateralFilter {

@@ -12,7 +12,7 @@ using uint = uint32_t;
 
 #define VKL_SPEC_BILATERAL_RUN 3  // pixels per invocation of bilateral.comp (kernels::BilateralFilter)
 #define VKL_SPEC_BILATERAL_RADIUS 4  // its window half-size: constant, so the window loops unroll
-#define VKL_SPEC_BILATERAL_CHECKERBOARD 5  // 1: only the window taps with du + dv even
+#define VKL_SPEC_BILATERAL_LATTICE 5  // kernels::BilateralConfig::lattice: 1, 2 or 4
 
 // Per-pixel rows for the normal-equation reduction: J[6], residual, weight (0 = no data).
 #define VKL_ROW_FLOATS 8

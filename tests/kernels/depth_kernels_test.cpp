@@ -54,14 +54,15 @@ void expectImagesNear(const std::vector<float>& gpu, const ImageF32& cpu, float 
 }
 
 TEST_F(Kernels, BilateralFilterMatchesReference) {
-  // The radius and the checkerboard specialise the shader: the default (6) and others, odd too.
-  for (auto [seed, radius, checkerboard] : {std::tuple{1u, 6, true}, std::tuple{2u, 6, false}, std::tuple{3u, 2, true},
-                                            std::tuple{4u, 3, true}, std::tuple{5u, 3, false}}) {
+  // The radius and the tap lattice specialise the shader: the default (6) and others, odd too.
+  for (auto [seed, radius, lattice] : {std::tuple{1u, 6, 2u}, std::tuple{2u, 6, 1u}, std::tuple{3u, 2, 2u},
+                                       std::tuple{4u, 3, 2u}, std::tuple{5u, 3, 1u}, std::tuple{7u, 6, 4u},
+                                       std::tuple{8u, 3, 4u}}) {
     const int w = 67, h = 45;  // not multiples of the 16x16 tile (or of a CPU device's run of 16)
     const ImageF32 depth = randomDepth(w, h, seed);
     kernels::BilateralConfig cfg;
     cfg.radius = radius;
-    cfg.checkerboard = checkerboard;
+    cfg.lattice = lattice;
     cfg.depth_max_m = 1.2f;  // part of the image is beyond the cutoff
     kernels::BilateralFilter filter(ctx(), cfg);
     gpu::Buffer<float> in(ctx(), depth.pixels()), out(ctx(), depth.pixels());
@@ -69,18 +70,26 @@ TEST_F(Kernels, BilateralFilterMatchesReference) {
     ctx().submitAndWait([&](VkCommandBuffer cmd) { filter.record(cmd, in, out, w, h); });
     expectImagesNear(out.download(), kernels::bilateralFilterReference(depth, cfg), 1e-5f, "bilateral");
   }
-  // The checkerboard is a different filter, but not far from the whole window.
+  // Each lattice is a different filter, but not far from the whole window.
   const ImageF32 depth = randomDepth(67, 45, 6);
   kernels::BilateralConfig full;
-  full.checkerboard = false;
-  const ImageF32 a = kernels::bilateralFilterReference(depth), b = kernels::bilateralFilterReference(depth, full);
-  size_t differ = 0, far = 0;
-  for (size_t i = 0; i < a.data.size(); ++i) {
-    differ += a.data[i] != b.data[i];
-    far += std::abs(a.data[i] - b.data[i]) > 0.01f;
+  full.lattice = 1;
+  const ImageF32 b = kernels::bilateralFilterReference(depth, full);
+  for (uint32_t lattice : {2u, 4u}) {
+    kernels::BilateralConfig sparse;
+    sparse.lattice = lattice;
+    const ImageF32 a = kernels::bilateralFilterReference(depth, sparse);
+    size_t differ = 0, far = 0;
+    for (size_t i = 0; i < a.data.size(); ++i) {
+      differ += a.data[i] != b.data[i];
+      far += std::abs(a.data[i] - b.data[i]) > 0.01f;
+    }
+    EXPECT_GT(differ, a.data.size() / 2) << "lattice " << lattice;
+    EXPECT_LT(far, a.data.size() / 100) << "lattice " << lattice;
   }
-  EXPECT_GT(differ, a.data.size() / 2);
-  EXPECT_LT(far, a.data.size() / 100);
+  kernels::BilateralConfig bad_lattice;
+  bad_lattice.lattice = 3;
+  EXPECT_THROW(kernels::BilateralFilter(ctx(), bad_lattice), std::exception);
   kernels::BilateralConfig too_wide;
   too_wide.radius = 16;
   EXPECT_THROW(kernels::BilateralFilter(ctx(), too_wide), std::exception);

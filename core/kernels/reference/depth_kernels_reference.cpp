@@ -27,7 +27,8 @@ ImageF32 bilateralFilterReference(const ImageF32& depth, const BilateralConfig& 
       float sum = 0.0f, wsum = 0.0f;
       for (int v = std::max(y - c.radius, 0); v <= std::min(y + c.radius, depth.height - 1); ++v)
         for (int u = std::max(x - c.radius, 0); u <= std::min(x + c.radius, depth.width - 1); ++u) {
-          if (c.checkerboard && ((u - x) + (v - y)) % 2 != 0) continue;
+          if (c.lattice == 2 && ((u - x) + (v - y)) % 2 != 0) continue;
+          if (c.lattice == 4 && ((u - x) % 2 != 0 || (v - y) % 2 != 0)) continue;
           const float d = bilateralDepth(depth, u, v, c);
           if (d <= 0.0f) continue;
           const float ds = float((u - x) * (u - x) + (v - y) * (v - y));

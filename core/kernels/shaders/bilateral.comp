@@ -10,8 +10,9 @@
 // the threads). The radius is a specialization constant so that the column loops unroll: a
 // window row then lives in registers and every pixel evaluates only its own 2r+1 taps (lavapipe
 // runs both sides of a branch, so a skipped tap costs as much as one done).
-// CHECKERBOARD keeps only the taps with du + dv even (85 of 169 at r = 6): the spatial Gaussian
-// (sigma 4.5 px) is as well sampled on that lattice, with half the weights to evaluate. Rows go
+// LATTICE 2 keeps only the taps with du + dv even (85 of 169 at r = 6), LATTICE 4 those with du
+// and dv even (49): the spatial Gaussian (sigma 4.5 px) is as well sampled on either lattice,
+// with a half or a quarter of the weights to evaluate (and, at 4, half the rows to load). Rows go
 // in pairs so that each row's parity is a constant and its skipped taps are compiled out.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
@@ -24,7 +25,7 @@ layout(push_constant) uniform Push { BilateralParams p; };
 
 layout(constant_id = VKL_SPEC_BILATERAL_RUN) const int RUN = 1;
 layout(constant_id = VKL_SPEC_BILATERAL_RADIUS) const int R = 6;
-layout(constant_id = VKL_SPEC_BILATERAL_CHECKERBOARD) const int CHECKERBOARD = 1;
+layout(constant_id = VKL_SPEC_BILATERAL_LATTICE) const int LATTICE = 2;
 const int SPAN = RUN + 2 * R;  // the columns a window row of the run covers
 
 float fetch(int u, int v) {
@@ -37,6 +38,7 @@ float centre[RUN], sum[RUN], wsum[RUN];
 // Window row y + dv (all its pixels missing outside the image); parity: dv's, a constant at
 // each call.
 void row(int x0, int y, int dv, int parity) {
+  if (LATTICE == 4 && parity != 0) return;
   int v = y + dv;
   bool inside = v >= 0 && v < int(p.height);
   float dv2 = float(dv * dv), vals[SPAN];
@@ -46,7 +48,8 @@ void row(int x0, int y, int dv, int parity) {
   }
   [[unroll]] for (int j = 0; j < RUN; ++j)
     [[unroll]] for (int du = -R; du <= R; ++du) {
-      if (CHECKERBOARD != 0 && ((du + parity) & 1) != 0) continue;
+      if (LATTICE == 2 && ((du + parity) & 1) != 0) continue;
+      if (LATTICE == 4 && (du & 1) != 0) continue;
       float d = vals[j + du + R], dd = d - centre[j];
       float w = exp(-(float(du * du) + dv2) * p.inv_2sigma_s2 - dd * dd * p.inv_2sigma_d2);
       w = d > 0.0 ? w : 0.0;
