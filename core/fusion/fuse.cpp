@@ -13,14 +13,26 @@ namespace L = fusion::layout;
 using gpu::divUp;
 using K = gpu::BindingKind;
 
+namespace {
+// Pixels per invocation of fuse_associate.comp: a run shares its candidates' fetches on a CPU
+// device; a GPU wants one pixel per thread.
+uint32_t associateRun(const gpu::Context& ctx) { return ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : 1u; }
+
+gpu::ComputePipelineDesc associateDesc(const gpu::Context& ctx) {
+  gpu::ComputePipelineDesc d = desc(shaders::fuse_associate_comp,
+                                    {K::TexelUvec4, K::TexelUint, K::TexelFloat, K::TexelVec4, K::StorageBuffer,
+                                     K::StorageBuffer, K::StorageBuffer},
+                                    sizeof(L::FuseParams));
+  d.spec_constants.push_back({VKL_SPEC_FUSE_RUN, associateRun(ctx)});
+  return d;
+}
+}  // namespace
+
 Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K)
     : ctx_(ctx),
       config_(c),
       K_(K),
-      associate_(ctx, desc(shaders::fuse_associate_comp,
-                           {K::TexelUvec4, K::TexelUint, K::TexelFloat, K::TexelVec4, K::StorageBuffer, K::StorageBuffer,
-                            K::StorageBuffer},
-                           sizeof(L::FuseParams))),
+      associate_(ctx, associateDesc(ctx)),
       update_(ctx, desc(shaders::fuse_update_comp,
                         {K::StorageBuffer, K::TexelFloat, K::TexelVec4, K::TexelUint, K::TexelUint, K::TexelUvec4,
                          K::TexelUint},
@@ -89,7 +101,7 @@ void Fuser::recordFuse(VkCommandBuffer cmd, const PreprocessedFrame& frame, cons
   gpu::computeBarrier(cmd);
   associate_.dispatch(cmd,
                       {surfels.map(), index.index_map, frame.raw_depth, frame.normal[0], claims_, new_flags_, chosen_},
-                      p, divUp(p.width, 16), divUp(p.height, 16));
+                      p, divUp(p.width, 16 * associateRun(ctx_)), divUp(p.height, 16));
   gpu::computeBarrier(cmd);
   if (surfels.count)
     update_.dispatch(cmd,

@@ -62,6 +62,9 @@ VKL_STRUCT(PredictParams) {
 #define VKL_PREDICT_ACTIVE 0u    // updated within active_window frames
 #define VKL_PREDICT_INACTIVE 1u  // not updated for more than active_window frames
 #define VKL_PREDICT_ALL 2u
+// Horizontally adjacent pixels per invocation of fuse_associate.comp (Fuser: many on a CPU
+// device, 1 on a GPU), a specialization constant.
+#define VKL_SPEC_FUSE_RUN 3
 
 // A decoded frame as uploaded (metres as float, RGB8 as 3 bytes a pixel) to raw depth with the
 // cutoff applied, packed colour and the count of pixels with depth (frame_unpack.comp).
