@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "core/fusion/predict.h"
@@ -28,6 +29,7 @@ struct KernelBenchOptions {
   int width = 640;
   int height = 480;
   int repeats = 50;
+  uint32_t bilateral_lattice = 2;  // kernels::BilateralConfig::lattice
 };
 
 // A plausible depth frame: a tilted floor, a sphere, sensor-like noise and holes.
@@ -132,7 +134,7 @@ void benchKernels(const GlobalOptions& global, const KernelBenchOptions& o) {
   const size_t n = size_t(w) * h;
   const Intrinsics K = benchIntrinsics(w, h);
 
-  kernels::BilateralFilter bilateral(ctx);
+  kernels::BilateralFilter bilateral(ctx, {.lattice = o.bilateral_lattice});
   kernels::PyramidDown pyr_down(ctx, kernels::PyramidKind::Depth);
   kernels::VertexNormalMap vnmap(ctx);
   kernels::NormalEquationReducer reducer(ctx);
@@ -160,7 +162,8 @@ void benchKernels(const GlobalOptions& global, const KernelBenchOptions& o) {
       indices(ctx, n);
   flag_buf.upload(flags);
 
-  const char* names[] = {"bilateral filter (r=6)", "pyramid, 2 levels down", "vertex+normal map",
+  const std::string bilateral_name = "bilateral (r=6, lattice " + std::to_string(o.bilateral_lattice) + ")";
+  const char* names[] = {bilateral_name.c_str(), "pyramid, 2 levels down", "vertex+normal map",
                          "normal-equation reduction", "stable stream compaction"};
   constexpr int kKernels = 5;
   std::vector<std::vector<double>> ms(kKernels);
@@ -207,6 +210,11 @@ void registerBenchKernels(CLI::App& bench, const GlobalOptions& global) {
   k->add_option("--width", o->width, "Image width")->check(CLI::Range(16, 8192));
   k->add_option("--height", o->height, "Image height")->check(CLI::Range(16, 8192));
   k->add_option("--repeats", o->repeats, "Timed repetitions (median reported)")->check(CLI::Range(1, 100000));
+  k->add_option("--bilateral-lattice", o->bilateral_lattice,
+                "The bilateral filter's taps: 1 every tap, 2 du + dv even, 4 du and dv even (the fusion parameter "
+                "bilateral_lattice; fusion takes 4 on a CPU device, 2 on a GPU)")
+      ->check(CLI::IsMember({1u, 2u, 4u}))
+      ->capture_default_str();
   k->callback([&global, o] { benchKernels(global, *o); });
 }
 
