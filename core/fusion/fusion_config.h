@@ -24,7 +24,7 @@ struct FusionConfig {
   // only those with du + dv even, 4 only those with du and dv even; the same Gaussians on a
   // lattice at a half or a quarter of the taps, for a cheaper preprocessing at the same accuracy
   // (docs/benchmarks.md). 0: by device, 2 on a GPU (where the filter is cheap), 4 on a CPU
-  // device (where it was the dearest kernel of a frame).
+  // device (where every tap costs: docs/benchmarks.md has the ATE of both).
   uint32_t bilateral_lattice = 0;
 
   // Tracking
