@@ -13,14 +13,26 @@ namespace L = fusion::layout;
 using gpu::divUp;
 using K = gpu::BindingKind;
 
+namespace {
+// Pixels per invocation of fuse_associate.comp: a run shares its candidates' fetches on a CPU
+// device; a GPU wants one pixel per thread.
+uint32_t associateRun(const gpu::Context& ctx) { return ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : 1u; }
+
+gpu::ComputePipelineDesc associateDesc(const gpu::Context& ctx) {
+  gpu::ComputePipelineDesc d = desc(shaders::fuse_associate_comp,
+                                    {K::TexelUvec4, K::TexelUint, K::TexelFloat, K::TexelVec4, K::StorageBuffer,
+                                     K::StorageBuffer, K::StorageBuffer},
+                                    sizeof(L::FuseParams));
+  d.spec_constants.push_back({VKL_SPEC_FUSE_RUN, associateRun(ctx)});
+  return d;
+}
+}  // namespace
+
 Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K)
     : ctx_(ctx),
       config_(c),
       K_(K),
-      associate_(ctx, desc(shaders::fuse_associate_comp,
-                           {K::TexelUvec4, K::TexelUint, K::TexelFloat, K::TexelVec4, K::StorageBuffer, K::StorageBuffer,
-                            K::StorageBuffer},
-                           sizeof(L::FuseParams))),
+      associate_(ctx, associateDesc(ctx)),
       update_(ctx, desc(shaders::fuse_update_comp,
                         {K::StorageBuffer, K::TexelFloat, K::TexelVec4, K::TexelUint, K::TexelUint, K::TexelUvec4,
                          K::TexelUint},
@@ -34,7 +46,13 @@ Fuser::Fuser(const gpu::Context& ctx, const FusionConfig& c, const Intrinsics& K
       gather_(ctx, desc(shaders::surfel_gather_comp,
                         {K::TexelUvec4, K::StorageBuffer, K::TexelUint, K::StorageBuffer, K::StorageBuffer},
                         sizeof(L::CompactParams))),
-      compaction_(ctx) {
+      compaction_(ctx),
+      // A CPU device pays for every invocation, new pixel or not: a few workgroups stride over
+      // the frame's new pixels (enough for lavapipe's threads to balance on a busy machine; with 4
+      // one late thread held the dispatch up, docs/benchmarks.md). A GPU takes one invocation per
+      // pixel.
+      append_groups_(ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 32u
+                                                                    : divUp(uint32_t(K.width) * uint32_t(K.height), 256)) {
   const size_t n = size_t(K.width) * K.height;
   claims_ = gpu::Buffer<uint32_t>(ctx, c.capacity);
   new_flags_ = gpu::Buffer<uint32_t>(ctx, n);
@@ -83,7 +101,7 @@ void Fuser::recordFuse(VkCommandBuffer cmd, const PreprocessedFrame& frame, cons
   gpu::computeBarrier(cmd);
   associate_.dispatch(cmd,
                       {surfels.map(), index.index_map, frame.raw_depth, frame.normal[0], claims_, new_flags_, chosen_},
-                      p, divUp(p.width, 16), divUp(p.height, 16));
+                      p, divUp(p.width, 16 * associateRun(ctx_)), divUp(p.height, 16));
   gpu::computeBarrier(cmd);
   if (surfels.count)
     update_.dispatch(cmd,
@@ -92,7 +110,7 @@ void Fuser::recordFuse(VkCommandBuffer cmd, const PreprocessedFrame& frame, cons
   compaction_.record(cmd, new_flags_, npix, new_sums_, new_pixels_);
   append_.dispatch(cmd,
                    {surfels.map(), frame.raw_depth, frame.normal[0], frame.color, new_pixels_, new_sums_, chosen_},
-                   p, divUp(npix, 256));
+                   p, append_groups_);
   gpu::computeBarrier(cmd);
 }
 
