@@ -1,7 +1,9 @@
 #include "core/tsdf/mc_table.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <map>
+#include <vector>
 
 #include "core/types/error.h"
 
@@ -23,6 +25,24 @@ int edgeBetween(int a, int b) {
 Eigen::Vector3d edgeMidpoint(int e) {
   const int s = edgeStart(e);
   return 0.5 * (cornerPosition(s) + cornerPosition(s + (1 << (e / 4))));
+}
+
+// The two cube faces edge e lies on, as bits (axis * 2 + side).
+int facesOfEdge(int e) {
+  const int axis = e / 4, start = edgeStart(e);
+  int faces = 0;
+  for (int a = 0; a < 3; ++a)
+    if (a != axis) faces |= 1 << (a * 2 + ((start >> a) & 1));
+  return faces;
+}
+
+// Whether the fan of `loop` from loop[start] has a triangle with all three vertices on one face.
+bool fanTouchesAFace(const std::vector<int>& loop, size_t start) {
+  const size_t n = loop.size();
+  for (size_t k = 1; k + 1 < n; ++k)
+    if (facesOfEdge(loop[start]) & facesOfEdge(loop[(start + k) % n]) & facesOfEdge(loop[(start + k + 1) % n]))
+      return true;
+  return false;
 }
 
 McTable build() {
@@ -66,6 +86,13 @@ McTable build() {
       std::vector<int> loop{next.begin()->first};
       for (int e = next.at(loop[0]); e != loop[0]; e = next.at(e)) loop.push_back(e);
       for (int e : loop) next.erase(e);
+      // The fan starts where none of its triangles lies in a cube face: a loop through an
+      // ambiguous face has four vertices on it, and a flat triangle there is also made by the
+      // neighbour cube sharing the face, which joins four triangles at one edge.
+      size_t start = 0;
+      while (start < loop.size() && fanTouchesAFace(loop, start)) ++start;
+      VKL_CHECK(start < loop.size()) << "marching cubes: case " << c << " has no fan off the cube faces";
+      std::rotate(loop.begin(), loop.begin() + std::ptrdiff_t(start), loop.end());
       for (size_t k = 1; k + 1 < loop.size(); ++k, ++n_tri) {
         VKL_CHECK(n_tri < McTable::kMaxTriangles) << "marching cubes: case " << c << " makes more than "
                                                   << McTable::kMaxTriangles << " triangles";

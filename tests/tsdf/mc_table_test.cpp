@@ -39,3 +39,19 @@ TEST(McTable, OneInsideCornerIsCutOffFacingIt) {
   const Eigen::Vector3d a = mid(t.edge(c, 0, 0)), b = mid(t.edge(c, 0, 1)), d = mid(t.edge(c, 0, 2));
   EXPECT_LT((b - a).cross(d - a).dot(Eigen::Vector3d::Ones()), 0.0) << "the normal points to free space";
 }
+
+// A triangle with its three vertices on one cube face would be made by the neighbour cube
+// sharing that face too (same vertices), joining four triangles at an edge: no fan does that.
+TEST(McTable, NoTriangleLiesInACubeFace) {
+  const McTable& t = mcTable();
+  auto faces = [](int e) {
+    int f = 0;
+    for (int a = 0; a < 3; ++a)
+      if (a != e / 4) f |= 1 << (a * 2 + ((edgeStart(e) >> a) & 1));
+    return f;
+  };
+  for (int c = 0; c < 256; ++c)
+    for (int i = 0; i < t.triangles(c); ++i)
+      EXPECT_EQ(faces(t.edge(c, i, 0)) & faces(t.edge(c, i, 1)) & faces(t.edge(c, i, 2)), 0)
+          << "case " << c << " triangle " << i;
+}
