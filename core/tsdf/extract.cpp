@@ -25,8 +25,14 @@ Eigen::Vector3f unpackColor(uint32_t c) {
 
 MeshExtractor::MeshExtractor(const gpu::Context& ctx)
     : ctx_(ctx),
-      vertices_(ctx, {shaders::mc_vertices_comp, std::vector<K>(7, K::StorageBuffer), sizeof(L::ExtractParams)}),
-      triangles_(ctx, {shaders::mc_triangles_comp, std::vector<K>(8, K::StorageBuffer), sizeof(L::ExtractParams)}) {
+      vertices_(ctx, {shaders::mc_vertices_comp,
+                      {K::StorageBuffer, K::StorageBuffer, K::StorageBuffer, K::TexelUint, K::StorageBuffer,
+                       K::StorageBuffer, K::StorageBuffer},
+                      sizeof(L::ExtractParams)}),
+      triangles_(ctx, {shaders::mc_triangles_comp,
+                       {K::StorageBuffer, K::StorageBuffer, K::StorageBuffer, K::TexelUint, K::TexelUint, K::TexelUint,
+                        K::StorageBuffer, K::StorageBuffer},
+                       sizeof(L::ExtractParams)}) {
   const McTable& t = mcTable();
   table_ = gpu::Buffer<int32_t>(ctx, t.cases.size());
   table_.upload(t.cases);

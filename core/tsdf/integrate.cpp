@@ -10,14 +10,15 @@ Integrator::Integrator(const gpu::Context& ctx)
     : args_(ctx, {shaders::tsdf_dispatch_args_comp, {K::StorageBuffer, K::StorageBuffer}, 0}),
       integrate_(ctx, {shaders::tsdf_integrate_comp,
                        {K::StorageBuffer, K::TexelFloat, K::TexelUint, K::StorageBuffer, K::StorageBuffer,
-                        K::StorageBuffer, K::StorageBuffer},
+                        K::StorageBuffer, K::StorageBuffer, K::TexelUint},
                        sizeof(layout::FrameParams)}) {}
 
 void Integrator::record(VkCommandBuffer cmd, const DepthFrame& frame, const layout::FrameParams& p,
                         const TsdfVolume& v) const {
   args_.dispatch(cmd, {v.params(), v.counters()}, static_cast<const void*>(nullptr), 0, 1);
   gpu::computeBarrier(cmd);
-  integrate_.dispatchIndirect(cmd, {v.params(), frame.depth(), frame.color(), v.hash(), v.listed(), v.voxels(), v.counters()},
+  integrate_.dispatchIndirect(cmd, {v.params(), frame.depth(), frame.color(), v.hash(), v.listed(), v.voxels(), v.counters(),
+                               v.voxels()},
                               p,
                               v.counters().raw(), VKL_TSDF_INTEGRATE_ARGS * sizeof(uint32_t));
   gpu::computeBarrier(cmd);

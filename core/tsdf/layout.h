@@ -30,12 +30,16 @@ VKL_STRUCT(HashSlot) {
 };
 
 // Curless & Levoy 1996: the truncated signed distance in units of the truncation (free space
-// positive), its weight, and the running mean colour as RGB8.
+// positive; beyond +-1 where the depth-dependent truncation is wider), its weight (the sum of the
+// observations' inverse-variance weights), and the running mean colour as RGB8 with the number
+// of frames that saw the voxel in the top byte (saturating at 255; the marching cubes threshold).
 VKL_STRUCT(Voxel) {
   float tsdf;
   float weight;
   uint color;
 };
+#define VKL_TSDF_COUNT_SHIFT 24u
+#define VKL_TSDF_RGB_MASK 0xffffffu
 
 // The grey (8-bit level) of surfaces integrated from a log without colour.
 #define VKL_TSDF_NO_COLOR 180.0
@@ -53,7 +57,13 @@ VKL_STRUCT(VolumeParams) {
   uint hash_mask;   // slots - 1 (a power of two)
   uint capacity;    // voxel blocks in the pool
   uint crop;        // 1: integrate only inside the box
-  float min_weight; // marching cubes takes voxels of at least this weight as observed
+  float min_weight; // marching cubes takes voxels seen in at least this many frames as observed
+  // Depth noise sigma(z) = noise_a_m + noise_b_per_m (z - noise_z0_m)^2 (TsdfConfig).
+  float noise_a_m;
+  float noise_b_per_m;
+  float noise_z0_m;
+  float weight_sigma_m;      // sigma at the weight reference depth; 0: every observation weighs 1
+  float truncation_sigmas;   // truncation at depth z: max(truncation_m, truncation_sigmas sigma(z))
 };
 
 // Per frame (push constants).
@@ -104,7 +114,7 @@ VKL_STRUCT(ExtractParams) {
 #ifdef __cplusplus
 static_assert(sizeof(HashSlot) == 16);
 static_assert(sizeof(Voxel) == 12);
-static_assert(sizeof(VolumeParams) == 116);
+static_assert(sizeof(VolumeParams) == 136);
 static_assert(sizeof(FrameParams) == 84);
 static_assert(sizeof(MeshVertex) == 16);
 static_assert(sizeof(ExtractParams) == 16);

@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <charconv>
+#include <cstdio>
 #include <vector>
 
 #include "core/tsdf/layout.h"
@@ -24,6 +25,13 @@ void validate(const TsdfConfig& c) {
   VKL_CHECK(c.max_weight >= 1.0f) << "max weight " << c.max_weight << ": expected at least 1";
   VKL_CHECK(c.max_blocks >= 1 && c.max_blocks <= (1u << 24))
       << "--max-blocks " << c.max_blocks << ": expected 1 to " << (1u << 24) << " blocks (6 KiB each)";
+  VKL_CHECK(c.noise_a_m > 0.0 && c.noise_a_m <= 0.1 && c.noise_b_per_m >= 0.0 && c.noise_b_per_m <= 0.1)
+      << "--depth-noise " << c.noise_a_m << "," << c.noise_b_per_m << "," << c.noise_z0_m
+      << ": expected sigma(z) = a + b (z - z0)^2 with a in (0, 0.1] m and b in [0, 0.1] 1/m (Kinect v1: 0.0012,0.0019,0.4)";
+  VKL_CHECK(c.weight_reference_m >= 0.0 && c.weight_reference_m <= 20.0)
+      << "--weight-reference-depth " << c.weight_reference_m << ": expected 0 (every frame weighs 1) to 20 m";
+  VKL_CHECK(c.truncation_sigmas >= 0.0 && c.truncation_sigmas <= 10.0)
+      << "--truncation-sigmas " << c.truncation_sigmas << ": expected 0 (a fixed truncation) to 10";
   if (c.crop) {
     const auto& b = *c.crop;
     VKL_CHECK((b.max_m.array() > b.min_m.array()).all())
@@ -44,15 +52,18 @@ size_t volumeBytes(const TsdfConfig& c) {
          size_t(hashSlots(c)) * sizeof(layout::HashSlot);
 }
 
-CropBox parseBounds(const std::string& text, const std::string& option) {
+namespace {
+
+// `count` comma-separated numbers; throws naming `option` and `expected` (the format) otherwise.
+std::vector<double> parseNumbers(const std::string& text, const std::string& option, size_t count,
+                                 const char* expected) {
   std::vector<double> v;
   const char* p = text.data();
   const char* end = p + text.size();
   while (p < end) {
     double x = 0;
     const auto r = std::from_chars(p, end, x);
-    VKL_CHECK(r.ec == std::errc()) << option << " '" << text
-                                   << "': expected six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres, world frame)";
+    VKL_CHECK(r.ec == std::errc()) << option << " '" << text << "': expected " << expected;
     v.push_back(x);
     p = r.ptr;
     if (p < end) {
@@ -60,8 +71,30 @@ CropBox parseBounds(const std::string& text, const std::string& option) {
       ++p;
     }
   }
-  VKL_CHECK(v.size() == 6) << option << " '" << text << "': expected six numbers xmin,ymin,zmin,xmax,ymax,zmax, got "
-                           << v.size();
+  VKL_CHECK(v.size() == count) << option << " '" << text << "': expected " << expected << ", got " << v.size()
+                               << " numbers";
+  return v;
+}
+
+}  // namespace
+
+std::string depthNoiseText(const TsdfConfig& c) {
+  char text[96];
+  std::snprintf(text, sizeof(text), "%g,%g,%g", c.noise_a_m, c.noise_b_per_m, c.noise_z0_m);
+  return text;
+}
+
+void parseDepthNoise(const std::string& text, TsdfConfig* config, const std::string& option) {
+  const std::vector<double> v =
+      parseNumbers(text, option, 3, "three numbers a,b,z0 of sigma(z) = a + b (z - z0)^2 (metres; Kinect v1: 0.0012,0.0019,0.4)");
+  config->noise_a_m = v[0];
+  config->noise_b_per_m = v[1];
+  config->noise_z0_m = v[2];
+}
+
+CropBox parseBounds(const std::string& text, const std::string& option) {
+  const std::vector<double> v =
+      parseNumbers(text, option, 6, "six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres, world frame)");
   CropBox b;
   b.min_m = {v[0], v[1], v[2]};
   b.max_m = {v[3], v[4], v[5]};

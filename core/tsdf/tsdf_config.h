@@ -2,6 +2,7 @@
 // Parameters of a sparse TSDF volume (docs/meshing.md): voxel size, truncation, sensor range,
 // the voxel-block pool and an optional crop box.
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -34,8 +35,26 @@ struct TsdfConfig {
   // rounded up to a power of two.
   uint32_t max_blocks = 65536;
   std::optional<CropBox> crop;
+  // The sensor's depth noise, sigma(z) = a + b (z - z0)^2 (Kinect v1: Nguyen, Izadi & Lovell,
+  // 3DIMPVT 2012; vklabel synth's model). It sets the observations' weights and the truncation.
+  double noise_a_m = 0.0012;
+  double noise_b_per_m = 0.0019;
+  double noise_z0_m = 0.4;
+  // Each observation weighs (sigma(reference) / sigma(z))^2, its inverse variance relative to
+  // this depth: a surface seen near and far takes its shape from the near views. 0: weight 1.
+  double weight_reference_m = 1.0;
+  // The truncation at depth z is max(truncation(), truncation_sigmas * sigma(z)): a band
+  // narrower than the noise clips the noisy side of the samples and biases the surface. 0: fixed.
+  double truncation_sigmas = 3.0;
 
   double truncation() const { return truncation_m > 0 ? truncation_m : 4.0 * voxel_m; }
+  double depthSigma(double z_m) const { return noise_a_m + noise_b_per_m * (z_m - noise_z0_m) * (z_m - noise_z0_m); }
+  // The widest truncation over the depth range (sigma grows away from z0, so at one end).
+  double maxTruncation() const {
+    double mu = truncation();
+    for (double z : {min_depth_m, max_depth_m}) mu = std::max(mu, truncation_sigmas * depthSigma(z));
+    return mu;
+  }
   double blockSide() const { return 8.0 * voxel_m; }
 };
 
@@ -56,5 +75,8 @@ size_t volumeBytes(const TsdfConfig& config);
 // "xmin,ymin,zmin,xmax,ymax,zmax" (metres, world frame) as an axis-aligned CropBox; throws,
 // naming `option`, on anything else or on an empty box.
 CropBox parseBounds(const std::string& text, const std::string& option = "--bounds");
+// "a,b,z0" (metres) into config's depth noise model; throws, naming `option`, on anything else.
+std::string depthNoiseText(const TsdfConfig& config);  // "a,b,z0", as parseDepthNoise reads it
+void parseDepthNoise(const std::string& text, TsdfConfig* config, const std::string& option = "--depth-noise");
 
 }  // namespace vklabel::tsdf

@@ -36,11 +36,24 @@ L::VolumeParams volumeParams(const TsdfConfig& c, uint32_t slots) {
   p.hash_mask = slots - 1;
   p.capacity = c.max_blocks;
   p.min_weight = c.min_weight;
+  p.noise_a_m = float(c.noise_a_m);
+  p.noise_b_per_m = float(c.noise_b_per_m);
+  p.noise_z0_m = float(c.noise_z0_m);
+  p.weight_sigma_m = c.weight_reference_m > 0 ? float(c.depthSigma(c.weight_reference_m)) : 0.0f;
+  p.truncation_sigmas = float(c.truncation_sigmas);
   return p;
 }
 
 TsdfVolume::TsdfVolume(const gpu::Context& ctx, const TsdfConfig& config) : config_(config) {
   validate(config);
+  // The stages read the pool (and marching cubes its edge indices) through texel views: three
+  // uints a voxel.
+  const uint64_t texels_per_block = 3ull * VKL_TSDF_BLOCK_VOXELS;
+  const uint64_t most_blocks = ctx.limits().maxTexelBufferElements / texels_per_block;
+  VKL_CHECK(config.max_blocks <= most_blocks)
+      << "--max-blocks " << config.max_blocks << ": device '" << ctx.info().name << "' holds at most " << most_blocks
+      << " blocks (its texel views reach " << ctx.limits().maxTexelBufferElements
+      << " elements); lower --max-blocks, or raise --voxel or narrow --bounds for fewer blocks";
   slots_ = hashSlots(config);
   params_ = gpu::Buffer<L::VolumeParams>(ctx, 1);
   const L::VolumeParams p = volumeParams(config, slots_);

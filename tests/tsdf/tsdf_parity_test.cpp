@@ -15,7 +15,10 @@ using namespace vklabel;
 
 namespace {
 
-class TsdfParity : public test::GpuTest {};
+class TsdfParity : public test::GpuTest {
+ protected:
+  void expectParity(const tsdf::TsdfConfig& config);
+};
 
 // Positions on a 0.1 mm grid, for matching vertices up to float rounding.
 int64_t cell(const Eigen::Vector3f& p, const Eigen::Vector3i& d) {
@@ -23,12 +26,18 @@ int64_t cell(const Eigen::Vector3f& p, const Eigen::Vector3i& d) {
   return (int64_t(q.x() + 100000) << 40) | (int64_t(q.y() + 100000) << 20) | int64_t(q.z() + 100000);
 }
 
+bool sameColor(uint32_t a, uint32_t b) {
+  if ((a >> VKL_TSDF_COUNT_SHIFT) != (b >> VKL_TSDF_COUNT_SHIFT)) return false;
+  for (int shift = 0; shift < 24; shift += 8)
+    if (std::abs(int((a >> shift) & 0xff) - int((b >> shift) & 0xff)) > 1) return false;
+  return true;
+}
+
 }  // namespace
 
-TEST_F(TsdfParity, IntegrationAndMarchingCubesMatchTheReference) {
+void TsdfParity::expectParity(const tsdf::TsdfConfig& config) {
   Intrinsics K = test::centredCamera(80, 60, 70.0);
   K.cx += 0.23, K.cy -= 0.17;  // off the grid's symmetry, as real cameras are
-  tsdf::TsdfConfig config{.voxel_m = 0.01, .min_weight = 1, .max_blocks = 4096};
   test::AnalyticScene sphere;
   tsdf::TsdfEngine gpu(ctx(), K, config);
   tsdf::reference::ReferenceVolume cpu(config);
@@ -49,8 +58,10 @@ TEST_F(TsdfParity, IntegrationAndMarchingCubesMatchTheReference) {
     for (size_t i = 0; i < voxels.size(); ++i) {
       observed += voxels[i].weight > 0;
       // A voxel whose projection lands on a pixel border may round to the other pixel.
-      differ += g[i].weight != voxels[i].weight || std::abs(g[i].tsdf - voxels[i].tsdf) > 1e-4f ||
-                g[i].color != voxels[i].color;
+      // The inverse-variance weights are float quotients, which the device may round differently
+      // by an ulp: weights match relatively, colours to one level, the frame counts exactly.
+      differ += std::abs(g[i].weight - voxels[i].weight) > 1e-5f * voxels[i].weight ||
+                std::abs(g[i].tsdf - voxels[i].tsdf) > 1e-4f || !sameColor(g[i].color, voxels[i].color);
     }
   }
   EXPECT_GT(observed, 5000u);
@@ -71,6 +82,19 @@ TEST_F(TsdfParity, IntegrationAndMarchingCubesMatchTheReference) {
     matched += found;
   }
   EXPECT_GE(matched, gm.positions.size() * 998 / 1000) << matched << " of " << gm.positions.size();
+}
+
+// The default sensor model: at 0.4-0.5 m the observations weigh about 2.4 each (inverse variance
+// relative to 1 m) and the fixed truncation covers the noise.
+TEST_F(TsdfParity, IntegrationAndMarchingCubesMatchTheReference) {
+  expectParity({.voxel_m = 0.01, .min_weight = 1, .max_blocks = 4096});
+}
+
+// A noisier sensor: the truncation grows with depth past the fixed one (6 sigma of 10-11 mm), in
+// allocation and integration alike; and every frame weighing 1.
+TEST_F(TsdfParity, DepthDependentTruncationAndUnitWeightsMatchTheReference) {
+  expectParity({.voxel_m = 0.01, .min_weight = 1, .max_blocks = 4096, .noise_a_m = 0.01, .truncation_sigmas = 6.0});
+  expectParity({.voxel_m = 0.01, .min_weight = 2, .max_blocks = 4096, .weight_reference_m = 0.0});
 }
 
 TEST_F(TsdfParity, ACropKeepsOnlyTheBox) {

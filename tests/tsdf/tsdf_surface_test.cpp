@@ -88,6 +88,14 @@ TEST(TsdfConfig, BadValuesNameTheOption) {
   EXPECT_NE(message({.voxel_m = 0}).find("--voxel 0: expected"), std::string::npos);
   EXPECT_NE(message({.voxel_m = 0.01, .truncation_m = 0.001}).find("--truncation"), std::string::npos);
   EXPECT_NE(message({.max_blocks = 0}).find("--max-blocks"), std::string::npos);
+  EXPECT_NE(message({.noise_a_m = 0}).find("--depth-noise"), std::string::npos);
+  EXPECT_NE(message({.weight_reference_m = -1}).find("--weight-reference-depth"), std::string::npos);
+  EXPECT_NE(message({.truncation_sigmas = 20}).find("--truncation-sigmas"), std::string::npos);
+  tsdf::TsdfConfig noise;
+  EXPECT_THROW(tsdf::parseDepthNoise("0.001,0.002", &noise), Error);
+  tsdf::parseDepthNoise(tsdf::depthNoiseText({.noise_a_m = 0.002, .noise_b_per_m = 0.003, .noise_z0_m = 0.5}), &noise);
+  EXPECT_EQ(noise.noise_a_m, 0.002);
+  EXPECT_EQ(noise.noise_z0_m, 0.5);
   EXPECT_THROW(tsdf::parseBounds("0,0,0,1,1"), Error);
   EXPECT_THROW(tsdf::parseBounds("0,0,0,1,1,-1"), Error);
   EXPECT_THROW(tsdf::parseBounds("a,0,0,1,1,1"), Error);

@@ -21,6 +21,7 @@ struct MeshOptions {
   tsdf::MeshJobOptions job;
   std::string frames;  // "A:B"
   std::string bounds;  // "xmin,ymin,zmin,xmax,ymax,zmax"
+  std::string depth_noise = tsdf::depthNoiseText(tsdf::TsdfConfig{});  // a,b,z0
   bool quiet = false;
 };
 
@@ -70,8 +71,17 @@ void registerMesh(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--voxel", c.voxel_m, "Voxel size, metres")->capture_default_str();
   sub->add_option("--truncation", c.truncation_m, "Truncation distance, metres (0: four voxels)")->capture_default_str();
   sub->add_option("--max-depth", c.max_depth_m, "Depth beyond this is not integrated, metres")->capture_default_str();
-  sub->add_option("--min-weight", c.min_weight, "Marching cubes skips voxels seen in fewer frames")->capture_default_str();
+  sub->add_option("--min-weight", c.min_weight, "Marching cubes skips voxels seen in fewer frames (not weight: frames)")->capture_default_str();
   sub->add_option("--max-blocks", c.max_blocks, "Voxel blocks (8^3 voxels, 6 KiB each) the volume can hold")
+      ->capture_default_str();
+  sub->add_option("--weight-reference-depth", c.weight_reference_m,
+                  "Each frame weighs the inverse variance of its depth noise relative to this depth, metres "
+                  "(0: every frame weighs 1)")
+      ->capture_default_str();
+  sub->add_option("--truncation-sigmas", c.truncation_sigmas,
+                  "The truncation at depth z is at least this many sigma(z) of the depth noise (0: fixed)")
+      ->capture_default_str();
+  sub->add_option("--depth-noise", o->depth_noise, "The sensor's depth noise sigma(z) = a + b (z - z0)^2 as a,b,z0 (metres)")
       ->capture_default_str();
   sub->add_option("--bounds", o->bounds, "Integrate only inside xmin,ymin,zmin,xmax,ymax,zmax (metres, world frame)");
   sub->add_option("--frames", o->frames, "Log frames A:B (A..B-1; default: every frame with a pose)");
@@ -90,6 +100,7 @@ void registerMesh(CLI::App& app, const GlobalOptions& global) {
     }
     tsdf::MeshJobOptions job = o->job;
     if (!o->frames.empty()) render::parseFrameRange(o->frames, &job.first_frame, &job.end_frame);
+    tsdf::parseDepthNoise(o->depth_noise, &job.config);
     if (!o->bounds.empty()) job.config.crop = tsdf::parseBounds(o->bounds);
     tsdf::validate(job.config);
     gpu::Context ctx(contextOptions(global));

@@ -27,6 +27,20 @@ uint32_t pack(const Eigen::Vector3f& c) {
   return uint32_t(v.x()) | (uint32_t(v.y()) << 8) | (uint32_t(v.z()) << 16);
 }
 
+// tsdf_common.glsl's sensor model, in float as there.
+struct SensorModel {
+  float a, b, z0, reference_sigma, trunc, sigmas;
+  explicit SensorModel(const TsdfConfig& c)
+      : a(float(c.noise_a_m)), b(float(c.noise_b_per_m)), z0(float(c.noise_z0_m)),
+        reference_sigma(c.weight_reference_m > 0 ? float(c.depthSigma(c.weight_reference_m)) : 0.0f),
+        trunc(float(c.truncation())), sigmas(float(c.truncation_sigmas)) {}
+  float sigma(float z) const { return a + b * (z - z0) * (z - z0); }
+  float truncation(float sigma) const { return std::max(trunc, sigmas * sigma); }
+  float weight(float sigma) const { return reference_sigma <= 0.0f ? 1.0f : (reference_sigma / sigma) * (reference_sigma / sigma); }
+};
+
+uint32_t seenCount(const L::Voxel& v) { return v.color >> VKL_TSDF_COUNT_SHIFT; }
+
 Eigen::Vector3i cornerOffset(int c) { return {c & 1, (c >> 1) & 1, (c >> 2) & 1}; }
 
 }  // namespace
@@ -37,6 +51,7 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
   const Intrinsics& K = f.intrinsics;
   const Eigen::Isometry3f T = T_world_camera.cast<float>();
   const float voxel = float(config_.voxel_m), trunc = float(config_.truncation());
+  const SensorModel sensor(config_);
   const float min_d = float(config_.min_depth_m), max_d = float(config_.max_depth_m);
   const float block_m = voxel * float(kSide), step = 2.0f * voxel;
   const float fx = float(K.fx), fy = float(K.fy), cx = float(K.cx), cy = float(K.cy);
@@ -47,7 +62,8 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
       const float d = f.depth.at(u, v);
       if (!(d >= min_d && d <= max_d)) continue;
       const Eigen::Vector3f ray((float(u) - cx) / fx, (float(v) - cy) / fy, 1.0f);
-      const float near = std::max(d - trunc, 0.0f), far = d + trunc;
+      const float mu = sensor.truncation(sensor.sigma(d));
+      const float near = std::max(d - mu, 0.0f), far = d + mu;
       const int steps = int(std::ceil((far - near) / step));
       for (int i = 0; i <= steps; ++i) {
         const Eigen::Vector3f q = T * (ray * std::min(near + float(i) * step, far));
@@ -74,15 +90,17 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
           if (pu < 0 || pv < 0 || pu >= K.width || pv >= K.height) continue;
           const float d = f.depth.at(pu, pv);
           if (!(d >= min_d && d <= max_d)) continue;
+          const float sigma = sensor.sigma(d), mu = sensor.truncation(sigma), wi = sensor.weight(sigma);
           const float sdf = d - c.z();
-          if (sdf < -trunc) continue;
+          if (sdf < -mu) continue;
           L::Voxel& vox = it->second[size_t(x + kSide * (y + kSide * z))];
-          const float w1 = vox.weight + 1.0f;
-          vox.tsdf = (vox.tsdf * vox.weight + std::min(1.0f, sdf / trunc)) / w1;
+          const float w1 = vox.weight + wi;
+          vox.tsdf = (vox.tsdf * vox.weight + std::min(mu, sdf) / trunc * wi) / w1;
           const Eigen::Vector3f rgb = f.color.empty() ? Eigen::Vector3f::Constant(float(VKL_TSDF_NO_COLOR))
                                                       : Eigen::Vector3f(f.color.at(pu, pv, 0), f.color.at(pu, pv, 1),
                                                                         f.color.at(pu, pv, 2));
-          vox.color = pack((unpack(vox.color) * vox.weight + rgb) / w1);
+          const uint32_t seen = std::min(seenCount(vox) + 1u, 255u);
+          vox.color = pack((unpack(vox.color) * vox.weight + rgb * wi) / w1) | (seen << VKL_TSDF_COUNT_SHIFT);
           vox.weight = std::min(w1, config_.max_weight);
         }
   }
@@ -130,7 +148,7 @@ Mesh ReferenceVolume::extractMesh() const {
       bool complete = true;
       for (int c = 0; c < 8 && complete; ++c) {
         const L::Voxel* x = voxelAt(g + cornerOffset(c));
-        complete = x && x->weight >= config_.min_weight;
+        complete = x && float(seenCount(*x)) >= config_.min_weight;
         if (complete && x->tsdf < 0.0f) cube |= 1 << c;
       }
       if (!complete) continue;

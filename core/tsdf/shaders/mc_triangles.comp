@@ -11,9 +11,10 @@ layout(local_size_x = 8, local_size_y = 8, local_size_z = 8) in;  // one workgro
 layout(std430, binding = 0) readonly buffer Volume { VolumeParams vol; };
 layout(std430, binding = 1) readonly buffer Slots { HashSlot slots[]; };
 layout(std430, binding = 2) readonly buffer Keys { uint block_keys[]; };
-layout(std430, binding = 3) readonly buffer Voxels { Voxel voxels[]; };
-layout(std430, binding = 4) readonly buffer EdgeVertices { uint edge_vertex[]; };
-layout(std430, binding = 5) readonly buffer Table { int mc_table[]; };  // McTable::cases
+// Gathers at per-invocation indices read texels (fetchVoxel says why).
+layout(binding = 3) uniform usamplerBuffer voxels;
+layout(binding = 4) uniform usamplerBuffer edge_vertex;
+layout(binding = 5) uniform usamplerBuffer mc_table;  // McTable::cases (int32, read as uint)
 layout(std430, binding = 6) writeonly buffer Triangles { uint triangles[]; };  // 3 vertex indices each
 layout(std430, binding = 7) buffer Counters { uint counters[]; };
 layout(push_constant) uniform Push { ExtractParams p; };
@@ -52,19 +53,20 @@ void main() {
   for (int c = 0; c < 8; ++c) {
     uvec2 at = voxelAt(v, cornerOffset(c));
     if (at.x == VKL_TSDF_EMPTY) return;
-    Voxel x = voxels[at.x * VKL_TSDF_BLOCK_VOXELS + at.y];
-    if (!(x.weight >= vol.min_weight)) return;
+    Voxel x = fetchVoxel(voxels, at.x * VKL_TSDF_BLOCK_VOXELS + at.y);
+    if (!(float(x.color >> VKL_TSDF_COUNT_SHIFT) >= vol.min_weight)) return;
     if (x.tsdf < 0.0) cube |= 1 << c;
   }
   int base = cube * int(1u + 3u * p.max_triangles_case);
-  uint n = uint(mc_table[base]);
+  uint n = uint(texelFetch(mc_table, base).x);
   if (n == 0u) return;
   uint first = atomicAdd(counters[VKL_TSDF_TRIANGLES], n);
   for (uint t = 0u; t < n && first + t < p.triangle_capacity; ++t) {
     for (int k = 0; k < 3; ++k) {
-      int e = mc_table[base + 1 + 3 * int(t) + k];
+      int e = int(texelFetch(mc_table, base + 1 + 3 * int(t) + k).x);
       uvec2 at = voxelAt(v, cornerOffset(edgeStart(e)));
-      triangles[3u * (first + t) + uint(k)] = edge_vertex[(at.x * VKL_TSDF_BLOCK_VOXELS + at.y) * 3u + uint(e / 4)];
+      triangles[3u * (first + t) + uint(k)] =
+          texelFetch(edge_vertex, int((at.x * VKL_TSDF_BLOCK_VOXELS + at.y) * 3u + uint(e / 4))).x;
     }
   }
 }

@@ -1,7 +1,7 @@
 #version 460
 // Marching cubes, vertices (Lorensen & Cline 1987): each voxel owns the three edges to its +x,
 // +y and +z neighbours and places a vertex where the TSDF changes sign along one, both ends
-// observed (weight >= min_weight), by linear interpolation of the distance (and the colour). The vertex index is kept
+// observed (seen in at least min_weight frames), by linear interpolation of the distance (and the colour). The vertex index is kept
 // per owned edge, so the triangles of the cubes sharing an edge share its vertex.
 #extension GL_GOOGLE_include_directive : require
 #include "core/tsdf/layout.h"
@@ -11,7 +11,7 @@ layout(local_size_x = 8, local_size_y = 8, local_size_z = 8) in;  // one workgro
 layout(std430, binding = 0) readonly buffer Volume { VolumeParams vol; };
 layout(std430, binding = 1) readonly buffer Slots { HashSlot slots[]; };
 layout(std430, binding = 2) readonly buffer Keys { uint block_keys[]; };
-layout(std430, binding = 3) readonly buffer Voxels { Voxel voxels[]; };
+layout(binding = 3) uniform usamplerBuffer voxels;  // the pool as texels (fetchVoxel)
 layout(std430, binding = 4) writeonly buffer EdgeVertices { uint edge_vertex[]; };  // per block voxel and axis
 layout(std430, binding = 5) writeonly buffer Vertices { MeshVertex vertices[]; };
 layout(std430, binding = 6) buffer Counters { uint counters[]; };
@@ -34,7 +34,7 @@ void main() {
   barrier();
   ivec3 v = ivec3(gl_LocalInvocationID);
   uint i = b * VKL_TSDF_BLOCK_VOXELS + local;
-  Voxel a = voxels[i];
+  Voxel a = fetchVoxel(voxels, i);
   for (int axis = 0; axis < 3; ++axis) {
     uint vertex = VKL_TSDF_EMPTY;
     ivec3 n = v;
@@ -44,9 +44,9 @@ void main() {
       n[axis] = 0;
       nb = neighbour[axis];
     }
-    if (a.weight >= vol.min_weight && nb != VKL_TSDF_EMPTY) {
-      Voxel o = voxels[nb * VKL_TSDF_BLOCK_VOXELS + uint(n.x + 8 * (n.y + 8 * n.z))];
-      if (o.weight >= vol.min_weight && (a.tsdf < 0.0) != (o.tsdf < 0.0)) {
+    if (float(a.color >> VKL_TSDF_COUNT_SHIFT) >= vol.min_weight && nb != VKL_TSDF_EMPTY) {
+      Voxel o = fetchVoxel(voxels, nb * VKL_TSDF_BLOCK_VOXELS + uint(n.x + 8 * (n.y + 8 * n.z)));
+      if (float(o.color >> VKL_TSDF_COUNT_SHIFT) >= vol.min_weight && (a.tsdf < 0.0) != (o.tsdf < 0.0)) {
         float t = a.tsdf / (a.tsdf - o.tsdf);
         vec3 g = vec3(block * int(VKL_TSDF_BLOCK_SIDE) + v);
         g[axis] += t;

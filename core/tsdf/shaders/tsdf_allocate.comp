@@ -1,6 +1,6 @@
 #version 460
 // Block allocation (Niessner et al. 2013, Sec. 4.1): each depth pixel walks its ray through the
-// truncation band [d - mu, d + mu] and inserts the blocks it meets into the hash table, listing
+// truncation band [d - mu(d), d + mu(d)] and inserts the blocks it meets into the hash table, listing
 // each block once per frame for integration. Insertion by compare-and-swap on the key; the pool
 // index is assigned later (tsdf_assign.comp), so no slot is ever read half-written.
 #extension GL_GOOGLE_include_directive : require
@@ -45,7 +45,9 @@ void main() {
   // Steps of two voxels: a block is 8 voxels wide, so no block the band crosses is stepped over
   // by more than a corner.
   float step_m = 2.0 * vol.voxel_m;
-  float near = max(d - vol.truncation_m, 0.0), far = d + vol.truncation_m;
+  float mu = truncationAt(depthSigma(d, vol.noise_a_m, vol.noise_b_per_m, vol.noise_z0_m), vol.truncation_m,
+                          vol.truncation_sigmas);
+  float near = max(d - mu, 0.0), far = d + mu;
   int steps = int(ceil((far - near) / step_m));
   uint last = VKL_TSDF_EMPTY;
   for (int i = 0; i <= steps; ++i) {

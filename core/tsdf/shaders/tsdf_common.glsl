@@ -32,6 +32,28 @@ bool insideCrop(VolumeParams vol, vec3 p_world) {
          all(lessThanEqual(q, vec3(vol.box_max[0], vol.box_max[1], vol.box_max[2])));
 }
 
+// The sensor model of TsdfConfig: depth noise, the truncation that covers it, and an
+// observation's inverse-variance weight relative to the reference depth.
+float depthSigma(float z, float a, float b, float z0) {
+  float e = z - z0;
+  return a + b * e * e;
+}
+float truncationAt(float sigma, float truncation_m, float sigmas) { return max(truncation_m, sigmas * sigma); }
+float observationWeight(float sigma, float reference_sigma) {
+  if (reference_sigma <= 0.0) return 1.0;
+  float r = reference_sigma / sigma;
+  return r * r;
+}
+
+// Voxel i of the pool read through a texel view of it (three uints a voxel): CPU devices fetch
+// texels with vector code, where a storage-buffer load at a per-invocation index is a loop over
+// the SIMD lanes (gpu::BindingKind).
+Voxel fetchVoxel(usamplerBuffer pool, uint i) {
+  int t = int(3u * i);
+  return Voxel(uintBitsToFloat(texelFetch(pool, t).x), uintBitsToFloat(texelFetch(pool, t + 1).x),
+               texelFetch(pool, t + 2).x);
+}
+
 uint packRgb8(vec3 c) {
   uvec3 u = uvec3(clamp(c + 0.5, vec3(0.0), vec3(255.0)));
   return u.r | (u.g << 8) | (u.b << 16);

@@ -2,8 +2,10 @@
 // TSDF integration (Curless & Levoy 1996; Newcombe et al. 2011, KinectFusion Eq. 6-7): each
 // voxel of a listed block projects into the depth image (nearest pixel, centres at integer
 // coordinates), takes the projective signed distance d - z, truncates it to [-mu, mu] (voxels
-// more than mu behind the surface are left alone) and averages it, with weight 1 per frame up to
-// max_weight, into the voxel; the colour of that pixel is averaged alike.
+// more than mu behind the surface are left alone; mu grows with the depth noise at d) and
+// averages it into the voxel, weighted by the inverse variance of the depth (relative to the
+// reference depth) up to max_weight; the colour of that pixel is averaged alike, and the voxel
+// counts the frames that saw it.
 #extension GL_GOOGLE_include_directive : require
 #include "core/tsdf/layout.h"
 #include "tsdf_common.glsl"
@@ -14,7 +16,8 @@ layout(binding = 1) uniform samplerBuffer depth;    // metres, 0: none
 layout(binding = 2) uniform usamplerBuffer colors;  // RGB8 per pixel
 layout(std430, binding = 3) readonly buffer Slots { HashSlot slots[]; };
 layout(std430, binding = 4) readonly buffer Visible { uint visible[]; };
-layout(std430, binding = 5) buffer Voxels { Voxel voxels[]; };
+layout(std430, binding = 5) writeonly buffer Voxels { Voxel voxels[]; };
+layout(binding = 7) uniform usamplerBuffer voxels_in;  // the same pool read as texels (fetchVoxel)
 layout(std430, binding = 6) readonly buffer Counters { uint counters[]; };
 layout(push_constant) uniform Push { FrameParams p; };
 
@@ -36,15 +39,19 @@ void main() {
   int pix = w * int(p.width) + u;
   float d = texelFetch(depth, pix).x;
   if (!(d >= vol.min_depth_m && d <= vol.max_depth_m)) return;
+  float sigma = depthSigma(d, vol.noise_a_m, vol.noise_b_per_m, vol.noise_z0_m);
+  float mu = truncationAt(sigma, vol.truncation_m, vol.truncation_sigmas);
   float sdf = d - c.z;
-  if (sdf < -vol.truncation_m) return;
-  float tsdf = min(1.0, sdf / vol.truncation_m);
+  if (sdf < -mu) return;
+  float tsdf = min(mu, sdf) / vol.truncation_m;
+  float wi = observationWeight(sigma, vol.weight_sigma_m);
   uint i = slot.block * VKL_TSDF_BLOCK_VOXELS + uint(v.x + 8 * (v.y + 8 * v.z));
-  Voxel vox = voxels[i];
-  float w1 = vox.weight + 1.0;
-  vox.tsdf = (vox.tsdf * vox.weight + tsdf) / w1;
+  Voxel vox = fetchVoxel(voxels_in, i);
+  float w1 = vox.weight + wi;
+  vox.tsdf = (vox.tsdf * vox.weight + tsdf * wi) / w1;
   vec3 rgb = p.has_color != 0u ? unpackRgb8(texelFetch(colors, pix).x) : vec3(VKL_TSDF_NO_COLOR);
-  vox.color = packRgb8((unpackRgb8(vox.color) * vox.weight + rgb) / w1);
+  uint seen = min((vox.color >> VKL_TSDF_COUNT_SHIFT) + 1u, 255u);
+  vox.color = packRgb8((unpackRgb8(vox.color) * vox.weight + rgb * wi) / w1) | (seen << VKL_TSDF_COUNT_SHIFT);
   vox.weight = min(w1, vol.max_weight);
   voxels[i] = vox;
 }

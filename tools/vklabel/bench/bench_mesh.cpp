@@ -31,6 +31,7 @@ namespace {
 struct BenchMeshOptions {
   tsdf::MeshJobOptions job;
   std::string frames;
+  std::string depth_noise = tsdf::depthNoiseText(tsdf::TsdfConfig{});  // a,b,z0
   int truth_stride = 5;  // every n-th frame's exact depth makes the true surface
   std::string python;    // --open3d
   std::string script = "tools/bench_open3d_tsdf.py";
@@ -122,6 +123,15 @@ void registerBenchMesh(CLI::App& bench, const GlobalOptions& global) {
   sub->add_option("--max-depth", c.max_depth_m, "Depth cutoff, metres")->capture_default_str();
   sub->add_option("--min-weight", c.min_weight, "Marching cubes skips voxels seen in fewer frames (the peer too)")
       ->capture_default_str();
+  sub->add_option("--weight-reference-depth", c.weight_reference_m,
+                  "Each frame weighs the inverse variance of its depth noise relative to this depth, metres "
+                  "(0: every frame weighs 1)")
+      ->capture_default_str();
+  sub->add_option("--truncation-sigmas", c.truncation_sigmas,
+                  "The truncation at depth z is at least this many sigma(z) of the depth noise (0: fixed)")
+      ->capture_default_str();
+  sub->add_option("--depth-noise", o->depth_noise, "The sensor's depth noise sigma(z) = a + b (z - z0)^2 as a,b,z0 (metres)")
+      ->capture_default_str();
   sub->add_flag("--kernels", o->kernels, "Also GPU time per kernel");
   sub->add_option("--max-blocks", c.max_blocks, "Voxel blocks in the pool")->capture_default_str();
   sub->add_option("--frames", o->frames, "Log frames A:B (default: every frame with a pose)");
@@ -136,6 +146,7 @@ void registerBenchMesh(CLI::App& bench, const GlobalOptions& global) {
     tsdf::MeshJobOptions job = o->job;
     job.write = false;
     if (!o->frames.empty()) render::parseFrameRange(o->frames, &job.first_frame, &job.end_frame);
+    tsdf::parseDepthNoise(o->depth_noise, &job.config);
     gpu::Context ctx(contextOptions(global));
     gpu::Profiler profiler(ctx);
     VKL_CHECK(profiler.supported()) << ctx.info().name << ": no GPU timestamps; bench mesh needs them";
@@ -155,9 +166,11 @@ void registerBenchMesh(CLI::App& bench, const GlobalOptions& global) {
       if (first < 0) first = a;
       if (end < 0) end = b;
     }
-    std::printf("vklabel mesh on %s (%s): %d frames %d:%d at %dx%d, voxel %.1f mm, truncation %.1f mm; load %s\n",
+    std::printf("vklabel mesh on %s (%s): %d frames %d:%d at %dx%d, voxel %.1f mm, truncation %.1f mm (%.1f mm at "
+                "%.1f m), weight reference %.2f m; load %s\n",
                 ctx.info().name.c_str(), ctx.info().driver.c_str(), r.frames, first, end, r.K.width, r.K.height,
-                1e3 * job.config.voxel_m, 1e3 * job.config.truncation(), loadAverage().c_str());
+                1e3 * job.config.voxel_m, 1e3 * job.config.truncation(), 1e3 * job.config.maxTruncation(),
+                job.config.max_depth_m, job.config.weight_reference_m, loadAverage().c_str());
     std::printf("vklabel integration: %.3f ms/frame GPU time (%.0f frames/s); marching cubes %.2f ms GPU time; "
                 "whole job %.2f s wall (reading the log included)\n",
                 integrate_ms / r.frames, 1e3 * r.frames / integrate_ms, mc_ms, wall_s);
