@@ -64,6 +64,8 @@ VKL_STRUCT(VolumeParams) {
   float noise_z0_m;
   float weight_sigma_m;      // sigma at the weight reference depth; 0: every observation weighs 1
   float truncation_sigmas;   // truncation at depth z: max(truncation_m, truncation_sigmas sigma(z))
+  float min_noise_weight;    // marching cubes also needs this weight (TsdfConfig::max_sigma_m); 0: none
+  float max_sample_depth_m;  // depth samples up to here update voxels up to max_depth_m (sampleDepthLimit)
 };
 
 // Per frame (push constants).
@@ -114,7 +116,7 @@ VKL_STRUCT(ExtractParams) {
 #ifdef __cplusplus
 static_assert(sizeof(HashSlot) == 16);
 static_assert(sizeof(Voxel) == 12);
-static_assert(sizeof(VolumeParams) == 136);
+static_assert(sizeof(VolumeParams) == 144);
 static_assert(sizeof(FrameParams) == 84);
 static_assert(sizeof(MeshVertex) == 16);
 static_assert(sizeof(ExtractParams) == 16);

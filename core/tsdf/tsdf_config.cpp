@@ -32,6 +32,10 @@ void validate(const TsdfConfig& c) {
       << "--weight-reference-depth " << c.weight_reference_m << ": expected 0 (every frame weighs 1) to 20 m";
   VKL_CHECK(c.truncation_sigmas >= 0.0 && c.truncation_sigmas <= 10.0)
       << "--truncation-sigmas " << c.truncation_sigmas << ": expected 0 (a fixed truncation) to 10";
+  VKL_CHECK(c.max_sigma_m >= 0.0 && c.minNoiseWeight() <= c.max_weight)
+      << "--max-sigma " << c.max_sigma_m << ": expected 0 (none) or at least "
+      << c.depthSigma(c.weight_reference_m) / std::sqrt(double(c.max_weight))
+      << " m (the noise at the weight reference depth over sqrt(max weight))";
   if (c.crop) {
     const auto& b = *c.crop;
     VKL_CHECK((b.max_m.array() > b.min_m.array()).all())

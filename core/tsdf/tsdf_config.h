@@ -44,8 +44,14 @@ struct TsdfConfig {
   // this depth: a surface seen near and far takes its shape from the near views. 0: weight 1.
   double weight_reference_m = 1.0;
   // The truncation at depth z is max(truncation(), truncation_sigmas * sigma(z)): a band
-  // narrower than the noise clips the noisy side of the samples and biases the surface. 0: fixed.
-  double truncation_sigmas = 3.0;
+  // narrower than the noise clips the noisy side of the samples, a wider one carries each depth
+  // edge further into the surface behind it; on the synthetic room the wider band measured worse
+  // (docs/meshing.md), hence 0: the fixed truncation.
+  double truncation_sigmas = 0.0;
+  // Marching cubes skips voxels whose distance is known worse than this: the noise of their
+  // observations averaged, 1 / sqrt(sum 1 / sigma_i^2), above max_sigma_m. Surface seen only from
+  // far in few frames is left out. 0: none (also when every frame weighs 1).
+  double max_sigma_m = 0.0;
 
   double truncation() const { return truncation_m > 0 ? truncation_m : 4.0 * voxel_m; }
   double depthSigma(double z_m) const { return noise_a_m + noise_b_per_m * (z_m - noise_z0_m) * (z_m - noise_z0_m); }
@@ -54,6 +60,16 @@ struct TsdfConfig {
     double mu = truncation();
     for (double z : {min_depth_m, max_depth_m}) mu = std::max(mu, truncation_sigmas * depthSigma(z));
     return mu;
+  }
+  // Voxels up to max_depth_m take depth samples up to 3 sigma beyond it: were samples cut at
+  // max_depth_m, a surface near it would keep only the samples the noise moved nearer, and
+  // come out biased towards the camera.
+  double sampleDepthLimit() const { return max_depth_m + 3.0 * depthSigma(max_depth_m); }
+  // The weight (sum of (sigma(reference) / sigma_i)^2) that max_sigma_m asks for; 0: none.
+  double minNoiseWeight() const {
+    if (max_sigma_m <= 0.0 || weight_reference_m <= 0.0) return 0.0;
+    const double r = depthSigma(weight_reference_m) / max_sigma_m;
+    return r * r;
   }
   double blockSide() const { return 8.0 * voxel_m; }
 };

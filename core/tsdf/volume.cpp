@@ -41,6 +41,8 @@ L::VolumeParams volumeParams(const TsdfConfig& c, uint32_t slots) {
   p.noise_z0_m = float(c.noise_z0_m);
   p.weight_sigma_m = c.weight_reference_m > 0 ? float(c.depthSigma(c.weight_reference_m)) : 0.0f;
   p.truncation_sigmas = float(c.truncation_sigmas);
+  p.min_noise_weight = float(c.minNoiseWeight());
+  p.max_sample_depth_m = float(c.sampleDepthLimit());
   return p;
 }
 

@@ -97,6 +97,12 @@ TEST_F(TsdfParity, DepthDependentTruncationAndUnitWeightsMatchTheReference) {
   expectParity({.voxel_m = 0.01, .min_weight = 2, .max_blocks = 4096, .weight_reference_m = 0.0});
 }
 
+// The noise threshold: at 0.4-0.5 m a frame weighs about 2.4 and max_sigma 1 mm asks for 3.5,
+// so marching cubes takes voxels seen in two frames or more.
+TEST_F(TsdfParity, TheNoiseThresholdMatchesTheReference) {
+  expectParity({.voxel_m = 0.01, .min_weight = 1, .max_blocks = 4096, .max_sigma_m = 0.001});
+}
+
 TEST_F(TsdfParity, ACropKeepsOnlyTheBox) {
   const Intrinsics K = test::centredCamera(80, 60, 70.0);
   tsdf::CropBox box;

@@ -91,6 +91,7 @@ TEST(TsdfConfig, BadValuesNameTheOption) {
   EXPECT_NE(message({.noise_a_m = 0}).find("--depth-noise"), std::string::npos);
   EXPECT_NE(message({.weight_reference_m = -1}).find("--weight-reference-depth"), std::string::npos);
   EXPECT_NE(message({.truncation_sigmas = 20}).find("--truncation-sigmas"), std::string::npos);
+  EXPECT_NE(message({.max_sigma_m = 1e-5}).find("--max-sigma"), std::string::npos);
   tsdf::TsdfConfig noise;
   EXPECT_THROW(tsdf::parseDepthNoise("0.001,0.002", &noise), Error);
   tsdf::parseDepthNoise(tsdf::depthNoiseText({.noise_a_m = 0.002, .noise_b_per_m = 0.003, .noise_z0_m = 0.5}), &noise);

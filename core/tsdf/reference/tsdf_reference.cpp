@@ -52,7 +52,8 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
   const Eigen::Isometry3f T = T_world_camera.cast<float>();
   const float voxel = float(config_.voxel_m), trunc = float(config_.truncation());
   const SensorModel sensor(config_);
-  const float min_d = float(config_.min_depth_m), max_d = float(config_.max_depth_m);
+  const float min_d = float(config_.min_depth_m), max_d = float(config_.sampleDepthLimit()),
+              max_z = float(config_.max_depth_m);
   const float block_m = voxel * float(kSide), step = 2.0f * voxel;
   const float fx = float(K.fx), fy = float(K.fy), cx = float(K.cx), cy = float(K.cy);
   std::set<BlockCoords, BlockLess> touched;
@@ -85,7 +86,7 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
           const Eigen::Vector3f q = (b * kSide + Eigen::Vector3i(x, y, z)).cast<float>() * voxel;
           if (!insideCrop(config_, q)) continue;
           const Eigen::Vector3f c = T_camera_world * q;
-          if (c.z() <= 0.0f) continue;
+          if (c.z() <= 0.0f || c.z() > max_z) continue;
           const int pu = int(std::floor(fx * c.x() / c.z() + cx + 0.5f)), pv = int(std::floor(fy * c.y() / c.z() + cy + 0.5f));
           if (pu < 0 || pv < 0 || pu >= K.width || pv >= K.height) continue;
           const float d = f.depth.at(pu, pv);
@@ -148,7 +149,7 @@ Mesh ReferenceVolume::extractMesh() const {
       bool complete = true;
       for (int c = 0; c < 8 && complete; ++c) {
         const L::Voxel* x = voxelAt(g + cornerOffset(c));
-        complete = x && float(seenCount(*x)) >= config_.min_weight;
+        complete = x && float(seenCount(*x)) >= config_.min_weight && x->weight >= float(config_.minNoiseWeight());
         if (complete && x->tsdf < 0.0f) cube |= 1 << c;
       }
       if (!complete) continue;

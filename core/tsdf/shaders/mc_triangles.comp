@@ -54,7 +54,7 @@ void main() {
     uvec2 at = voxelAt(v, cornerOffset(c));
     if (at.x == VKL_TSDF_EMPTY) return;
     Voxel x = fetchVoxel(voxels, at.x * VKL_TSDF_BLOCK_VOXELS + at.y);
-    if (!(float(x.color >> VKL_TSDF_COUNT_SHIFT) >= vol.min_weight)) return;
+    if (!observedVoxel(x, vol.min_weight, vol.min_noise_weight)) return;
     if (x.tsdf < 0.0) cube |= 1 << c;
   }
   int base = cube * int(1u + 3u * p.max_triangles_case);

@@ -1,7 +1,7 @@
 #version 460
 // Marching cubes, vertices (Lorensen & Cline 1987): each voxel owns the three edges to its +x,
 // +y and +z neighbours and places a vertex where the TSDF changes sign along one, both ends
-// observed (seen in at least min_weight frames), by linear interpolation of the distance (and the colour). The vertex index is kept
+// observed (observedVoxel), by linear interpolation of the distance (and the colour). The vertex index is kept
 // per owned edge, so the triangles of the cubes sharing an edge share its vertex.
 #extension GL_GOOGLE_include_directive : require
 #include "core/tsdf/layout.h"
@@ -44,9 +44,9 @@ void main() {
       n[axis] = 0;
       nb = neighbour[axis];
     }
-    if (float(a.color >> VKL_TSDF_COUNT_SHIFT) >= vol.min_weight && nb != VKL_TSDF_EMPTY) {
+    if (observedVoxel(a, vol.min_weight, vol.min_noise_weight) && nb != VKL_TSDF_EMPTY) {
       Voxel o = fetchVoxel(voxels, nb * VKL_TSDF_BLOCK_VOXELS + uint(n.x + 8 * (n.y + 8 * n.z)));
-      if (float(o.color >> VKL_TSDF_COUNT_SHIFT) >= vol.min_weight && (a.tsdf < 0.0) != (o.tsdf < 0.0)) {
+      if (observedVoxel(o, vol.min_weight, vol.min_noise_weight) && (a.tsdf < 0.0) != (o.tsdf < 0.0)) {
         float t = a.tsdf / (a.tsdf - o.tsdf);
         vec3 g = vec3(block * int(VKL_TSDF_BLOCK_SIDE) + v);
         g[axis] += t;

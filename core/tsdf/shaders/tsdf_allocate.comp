@@ -39,7 +39,7 @@ void main() {
   uvec2 px = gl_GlobalInvocationID.xy * p.alloc_stride;
   if (px.x >= p.width || px.y >= p.height) return;
   float d = texelFetch(depth, int(px.y * p.width + px.x)).x;
-  if (!(d >= vol.min_depth_m && d <= vol.max_depth_m)) return;
+  if (!(d >= vol.min_depth_m && d <= vol.max_sample_depth_m)) return;
   vec3 ray = vec3((float(px.x) - p.cx) / p.fx, (float(px.y) - p.cy) / p.fy, 1.0);  // per metre of depth
   float block_m = vol.voxel_m * float(VKL_TSDF_BLOCK_SIDE);
   // Steps of two voxels: a block is 8 voxels wide, so no block the band crosses is stepped over

@@ -54,6 +54,11 @@ Voxel fetchVoxel(usamplerBuffer pool, uint i) {
                texelFetch(pool, t + 2).x);
 }
 
+// Marching cubes takes a voxel seen in min_frames frames whose weight reaches min_noise_weight.
+bool observedVoxel(Voxel x, float min_frames, float min_noise_weight) {
+  return float(x.color >> VKL_TSDF_COUNT_SHIFT) >= min_frames && x.weight >= min_noise_weight;
+}
+
 uint packRgb8(vec3 c) {
   uvec3 u = uvec3(clamp(c + 0.5, vec3(0.0), vec3(255.0)));
   return u.r | (u.g << 8) | (u.b << 16);

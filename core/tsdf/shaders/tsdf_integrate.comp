@@ -33,12 +33,12 @@ void main() {
   vec3 q = vec3(blockOfKey(slot.key) * int(VKL_TSDF_BLOCK_SIDE) + v) * vol.voxel_m;
   if (!insideCrop(vol, q)) return;
   vec3 c = inverseTransformPoint(p.T_world_camera, q);
-  if (c.z <= 0.0) return;
+  if (c.z <= 0.0 || c.z > vol.max_depth_m) return;  // samples beyond still count (sampleDepthLimit)
   int u = int(floor(p.fx * c.x / c.z + p.cx + 0.5)), w = int(floor(p.fy * c.y / c.z + p.cy + 0.5));
   if (u < 0 || w < 0 || u >= int(p.width) || w >= int(p.height)) return;
   int pix = w * int(p.width) + u;
   float d = texelFetch(depth, pix).x;
-  if (!(d >= vol.min_depth_m && d <= vol.max_depth_m)) return;
+  if (!(d >= vol.min_depth_m && d <= vol.max_sample_depth_m)) return;
   float sigma = depthSigma(d, vol.noise_a_m, vol.noise_b_per_m, vol.noise_z0_m);
   float mu = truncationAt(sigma, vol.truncation_m, vol.truncation_sigmas);
   float sdf = d - c.z;

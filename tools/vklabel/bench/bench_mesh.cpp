@@ -130,6 +130,9 @@ void registerBenchMesh(CLI::App& bench, const GlobalOptions& global) {
   sub->add_option("--truncation-sigmas", c.truncation_sigmas,
                   "The truncation at depth z is at least this many sigma(z) of the depth noise (0: fixed)")
       ->capture_default_str();
+  sub->add_option("--max-sigma", c.max_sigma_m,
+                  "Marching cubes skips voxels whose averaged depth noise exceeds this, metres (0: none)")
+      ->capture_default_str();
   sub->add_option("--depth-noise", o->depth_noise, "The sensor's depth noise sigma(z) = a + b (z - z0)^2 as a,b,z0 (metres)")
       ->capture_default_str();
   sub->add_flag("--kernels", o->kernels, "Also GPU time per kernel");
