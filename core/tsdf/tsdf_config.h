@@ -50,8 +50,9 @@ struct TsdfConfig {
   double truncation_sigmas = 0.0;
   // Marching cubes skips voxels whose distance is known worse than this: the noise of their
   // observations averaged, 1 / sqrt(sum 1 / sigma_i^2), above max_sigma_m. Surface seen only from
-  // far in few frames is left out. 0: none (also when every frame weighs 1).
-  double max_sigma_m = 0.0;
+  // far in few frames is left out (a wall at 3 m needs about 12 frames, a table at 1 m one).
+  // 0: none (also when every frame weighs 1).
+  double max_sigma_m = 0.004;
 
   double truncation() const { return truncation_m > 0 ? truncation_m : 4.0 * voxel_m; }
   double depthSigma(double z_m) const { return noise_a_m + noise_b_per_m * (z_m - noise_z0_m) * (z_m - noise_z0_m); }
