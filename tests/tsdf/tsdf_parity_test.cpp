@@ -93,7 +93,8 @@ TEST_F(TsdfParity, IntegrationAndMarchingCubesMatchTheReference) {
 // A noisier sensor: the truncation grows with depth past the fixed one (6 sigma of 10-11 mm), in
 // allocation and integration alike; and every frame weighing 1.
 TEST_F(TsdfParity, DepthDependentTruncationAndUnitWeightsMatchTheReference) {
-  expectParity({.voxel_m = 0.01, .min_weight = 1, .max_blocks = 4096, .noise_a_m = 0.01, .truncation_sigmas = 6.0});
+  expectParity({.voxel_m = 0.01, .min_weight = 1, .max_blocks = 4096, .noise_a_m = 0.01, .truncation_sigmas = 6.0,
+                .max_sigma_m = 0.0});  // every voxel is known to 1 cm at best: no noise threshold
   expectParity({.voxel_m = 0.01, .min_weight = 2, .max_blocks = 4096, .weight_reference_m = 0.0});
 }
 
