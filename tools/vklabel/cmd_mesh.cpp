@@ -70,8 +70,8 @@ void registerMesh(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("-o,--out", o->job.out, "Output mesh, .ply or .obj (default SCENE/mesh.ply)");
   sub->add_option("--voxel", c.voxel_m, "Voxel size, metres")->capture_default_str();
   sub->add_option("--truncation", c.truncation_m, "Truncation distance, metres (0: four voxels)")->capture_default_str();
-  sub->add_option("--max-depth", c.max_depth_m, "Depth beyond this is not integrated, metres")->capture_default_str();
-  sub->add_option("--min-weight", c.min_weight, "Marching cubes skips voxels seen in fewer frames (not weight: frames)")->capture_default_str();
+  sub->add_option("--max-depth", c.max_depth_m, "Voxels beyond this depth are not integrated (samples to 3 sigma past it still count), metres")->capture_default_str();
+  sub->add_option("--min-weight", c.min_weight, "Marching cubes skips voxels seen in fewer frames")->capture_default_str();
   sub->add_option("--max-blocks", c.max_blocks, "Voxel blocks (8^3 voxels, 6 KiB each) the volume can hold")
       ->capture_default_str();
   sub->add_option("--weight-reference-depth", c.weight_reference_m,
