@@ -2,6 +2,7 @@
 // Parameters of a sparse TSDF volume (docs/meshing.md): voxel size, truncation, sensor range,
 // the voxel-block pool and an optional crop box.
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -34,8 +35,43 @@ struct TsdfConfig {
   // rounded up to a power of two.
   uint32_t max_blocks = 65536;
   std::optional<CropBox> crop;
+  // The sensor's depth noise, sigma(z) = a + b (z - z0)^2 (Kinect v1: Nguyen, Izadi & Lovell,
+  // 3DIMPVT 2012; vklabel synth's model). It sets the observations' weights and the truncation.
+  double noise_a_m = 0.0012;
+  double noise_b_per_m = 0.0019;
+  double noise_z0_m = 0.4;
+  // Each observation weighs (sigma(reference) / sigma(z))^2, its inverse variance relative to
+  // this depth: a surface seen near and far takes its shape from the near views. 0: weight 1.
+  double weight_reference_m = 1.0;
+  // The truncation at depth z is max(truncation(), truncation_sigmas * sigma(z)): a band
+  // narrower than the noise clips the noisy side of the samples, a wider one carries each depth
+  // edge further into the surface behind it; on the synthetic room the wider band measured worse
+  // (docs/meshing.md), hence 0: the fixed truncation.
+  double truncation_sigmas = 0.0;
+  // Marching cubes skips voxels whose distance is known worse than this: the noise of their
+  // observations averaged, 1 / sqrt(sum 1 / sigma_i^2), above max_sigma_m. Surface seen only from
+  // far in few frames is left out (a wall at 3 m needs about 12 frames, a table at 1 m one).
+  // 0: none (also when every frame weighs 1).
+  double max_sigma_m = 0.004;
 
   double truncation() const { return truncation_m > 0 ? truncation_m : 4.0 * voxel_m; }
+  double depthSigma(double z_m) const { return noise_a_m + noise_b_per_m * (z_m - noise_z0_m) * (z_m - noise_z0_m); }
+  // The widest truncation over the depth range (sigma grows away from z0, so at one end).
+  double maxTruncation() const {
+    double mu = truncation();
+    for (double z : {min_depth_m, max_depth_m}) mu = std::max(mu, truncation_sigmas * depthSigma(z));
+    return mu;
+  }
+  // Voxels up to max_depth_m take depth samples up to 3 sigma beyond it: were samples cut at
+  // max_depth_m, a surface near it would keep only the samples the noise moved nearer, and
+  // come out biased towards the camera.
+  double sampleDepthLimit() const { return max_depth_m + 3.0 * depthSigma(max_depth_m); }
+  // The weight (sum of (sigma(reference) / sigma_i)^2) that max_sigma_m asks for; 0: none.
+  double minNoiseWeight() const {
+    if (max_sigma_m <= 0.0 || weight_reference_m <= 0.0) return 0.0;
+    const double r = depthSigma(weight_reference_m) / max_sigma_m;
+    return r * r;
+  }
   double blockSide() const { return 8.0 * voxel_m; }
 };
 
@@ -56,5 +92,8 @@ size_t volumeBytes(const TsdfConfig& config);
 // "xmin,ymin,zmin,xmax,ymax,zmax" (metres, world frame) as an axis-aligned CropBox; throws,
 // naming `option`, on anything else or on an empty box.
 CropBox parseBounds(const std::string& text, const std::string& option = "--bounds");
+// "a,b,z0" (metres) into config's depth noise model; throws, naming `option`, on anything else.
+std::string depthNoiseText(const TsdfConfig& config);  // "a,b,z0", as parseDepthNoise reads it
+void parseDepthNoise(const std::string& text, TsdfConfig* config, const std::string& option = "--depth-noise");
 
 }  // namespace vklabel::tsdf
