@@ -16,3 +16,8 @@ vklabel_add_test(vklabel_mesh_cutout_tests
 vklabel_add_test(vklabel_mesh_object_tests
   SOURCES mesh_object_test.cpp
   LIBS vklabel_cli_options vklabel::mesh vklabel::scene vklabel::align vklabel::synth)
+# A scanned object end to end (synth orbit, fuse, mesh, cut-out; 1-click in another scene, labels),
+# run as commands; tools/scan_object_check.sh runs it larger.
+vklabel_add_test(vklabel_mesh_scan_tests NEEDS_CLI
+  SOURCES scan_object_test.cpp
+  LIBS vklabel::mesh vklabel::align vklabel::synth vklabel::eval vklabel::scene vklabel::io vklabel::gpu)
