@@ -5,8 +5,10 @@
 # each cut-out is compared with its true mesh (symmetric Chamfer mean, bar 2 mm); then another
 # synthetic scene is fused, each object placed by `align 1click` with its scanned mesh, rendered,
 # and its labels scored against the ground truth (IoU, bar 0.95).
-#   tools/scan_object_check.sh [OBJECTS [SCAN_FRAMES [WIDTH [VOXEL [REUSE_FRAMES]]]]]
-# (default: a box, the mug and the mustard bottle; 96 frames at 640x480, 4 mm voxels; 8 reuse frames)
+#   tools/scan_object_check.sh [OBJECTS [SCAN_FRAMES [WIDTH [MESH_OPTIONS [REUSE_FRAMES]]]]]
+# (default: two boxes, a can, the mustard bottle and the mug, comma-separated, on the orbit
+# docs/benchmarks.md tracks; 400 frames at 640x480; mesh "--voxel 0.004"; 8 frames of the other
+# scene, always 640x480)
 # Needs a build with tests (tools/build.sh) and ../shared/data/ycb-models; the device is
 # $VKLABEL_TEST_DEVICE (default llvmpipe). Prints Chamfer and IoU per object; exits 1 when a bar
 # is missed.
