@@ -101,7 +101,8 @@ Eigen::Vector2i tablePixel(const fs::path& truth, const scene::Scene& gt, io::Fr
       const Eigen::Vector3d p =
           traj.poses[0].T_world_camera * Eigen::Vector3d((u - K.cx) / K.fx * d, (v - K.cy) / K.fy * d, d);
       bool clear = std::abs((gt.T_world_table->inverse() * p).z()) < 0.003;
-      for (const ObjectInstance& o : objects) clear = clear && (o.T_world_object.translation() - p).head<2>().norm() > 0.12;
+      for (const ObjectInstance& o : objects)
+        clear = clear && (o.T_world_object.translation() - p).head<2>().norm() > 0.12;
       if (clear) return {u, v};
     }
   ADD_FAILURE() << "no table pixel in frame 0";
@@ -147,8 +148,12 @@ TEST_F(ScanObject, ScannedObjectsMatchTheirTrueMeshesAndLabelAnotherScene) {
   const fs::path models = test::dataPath("ycb-models");
   if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
   // tools/scan_object_check.sh's runs keep out of CI's folder.
-  const fs::path root = test::freshOutputDir(std::getenv("VKLABEL_SCAN_OBJECTS") ? "mesh-scan-object-check" : "mesh-scan-object");
-  const std::vector<std::string> names = splitList(envString("VKLABEL_SCAN_OBJECTS", "003_cracker_box,004_sugar_box,005_tomato_soup_can,006_mustard_bottle,025_mug"));
+  const fs::path root =
+      test::freshOutputDir(std::getenv("VKLABEL_SCAN_OBJECTS") ? "mesh-scan-object-check" : "mesh-scan-object");
+  // Two boxes, a can, a bottle and a mug: the objects of the orbit docs/benchmarks.md tracks
+  // (with seed 1 below); other layouts lost track at 320x240 (docs/meshing.md).
+  const std::string all = "003_cracker_box,004_sugar_box,005_tomato_soup_can,006_mustard_bottle,025_mug";
+  const std::vector<std::string> names = splitList(envString("VKLABEL_SCAN_OBJECTS", all));
   const int width = std::stoi(envString("VKLABEL_SCAN_WIDTH", "320"));
   const std::string mesh_options = envString("VKLABEL_SCAN_MESH", "--voxel 0.004");
 
@@ -167,7 +172,7 @@ TEST_F(ScanObject, ScannedObjectsMatchTheirTrueMeshesAndLabelAnotherScene) {
   c2.seed = 2;  // a layout where every object is in view of the short orbit
   synth::generate(ctx(), c2, (root / "reuse-truth").string());
 
-  std::string device = "--device " + envString("VKLABEL_TEST_DEVICE", "llvmpipe") + " ";
+  const std::string device = "--device " + envString("VKLABEL_TEST_DEVICE", "llvmpipe") + " ";
   const auto vk = [&](const std::string& args) {
     std::string out;
     std::printf("vklabel %s\n", args.c_str());  // the recipe, to repeat by hand
@@ -180,7 +185,9 @@ TEST_F(ScanObject, ScannedObjectsMatchTheirTrueMeshesAndLabelAnotherScene) {
   // shape is off by up to 3 mm, and the scanned box comes out 5 mm long, which costs label IoU at
   // the edges. A wrong cut-out (tens of mm) or a wrong 1-click (IoU below 0.5) still fails.
   const bool full_size = width >= 640;
-  const auto chamfer_bar = [&](const std::string& name) { return full_size || name != "025_mug" ? 0.002 : 0.0035; };
+  const auto chamfer_bar = [&](const std::string& name) {
+    return full_size || name != "025_mug" ? 0.002 : 0.0035;
+  };
   const double iou_bar = full_size ? 0.95 : 0.80;
   const fs::path lib = root / "objects";
   const float clearance = float(mesh::CutoutOptions{}.table_clearance_m);
@@ -199,7 +206,8 @@ TEST_F(ScanObject, ScannedObjectsMatchTheirTrueMeshesAndLabelAnotherScene) {
   const scene::Scene fused = scene::loadScene(scan.string());
   ASSERT_TRUE(fused.T_world_table) << "the scan has no table";
   const eval::Similarity S = fusedFromTruth(traj, io::readTrajectory(fused.path(fused.files.trajectory)));
-  const mesh::ObjectLibrary reuse_classes = mesh::ObjectLibrary::load((root / "reuse-truth" / "object_data.yaml").string());
+  const mesh::ObjectLibrary reuse_classes =
+      mesh::ObjectLibrary::load((root / "reuse-truth" / "object_data.yaml").string());
   std::map<std::string, Chamfer> scanned;
   for (const ObjectInstance& o : objects) {
     SCOPED_TRACE(o.object);
@@ -207,8 +215,9 @@ TEST_F(ScanObject, ScannedObjectsMatchTheirTrueMeshesAndLabelAnotherScene) {
     const int f = objectPixel(scan_truth, *log, uint16_t(o.instance_id), &px);
     ASSERT_GE(f, 0) << "visible in no frame";
     const std::string pixel = std::to_string(px.x()) + "," + std::to_string(px.y());
-    const Eigen::Vector3d click = pointAfter(vk("align " + scan.string() + " pick --frame " + std::to_string(f) +
-                                                " --pixel " + pixel), "");
+    // `align pick` prints the world point as x,y,z.
+    const Eigen::Vector3d click =
+        pointAfter(vk("align " + scan.string() + " pick --frame " + std::to_string(f) + " --pixel " + pixel), "");
     // The radius a user sets by eye: the object's footprint round the click, plus 1 cm.
     const Mesh truth = mesh::loadMesh(o.mesh_path);
     const Mesh truth_table = test::transformed(truth, gt.T_world_table->inverse() * o.T_world_object);
@@ -231,7 +240,8 @@ TEST_F(ScanObject, ScannedObjectsMatchTheirTrueMeshesAndLabelAnotherScene) {
       std::printf("%s\n", out.substr(w, out.find('\n', w) - w).c_str());
     Eigen::Isometry3d T_world_object = *fused.T_world_table;  // z along the table normal, x, y the table's
     T_world_object.translation() = pointAfter(out, "bottom centre at ");
-    const Mesh cut = mesh::loadObjectMesh(mesh::ObjectLibrary::load((lib / "object_data.yaml").string()).get(o.object));
+    const Mesh cut =
+        mesh::loadObjectMesh(mesh::ObjectLibrary::load((lib / "object_data.yaml").string()).get(o.object));
 
     // The truth in the cut-out's frame, through the trajectories' alignment (the scan's world is
     // fusion's), then refined by rigid ICP of the scan on it: what is left is the shape's error.
