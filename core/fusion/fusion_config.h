@@ -23,9 +23,9 @@ struct FusionConfig {
   // Which window taps the filter evaluates (kernels::BilateralConfig::lattice; EF: all, 1): 2
   // only those with du + dv even, 4 only those with du and dv even; the same Gaussians on a
   // lattice at a half or a quarter of the taps, for a cheaper preprocessing at the same accuracy
-  // (docs/benchmarks.md). 0: by device, 2 on a GPU (where the filter is cheap), 4 on a CPU
-  // device (where every tap costs: docs/benchmarks.md has the ATE of both).
-  uint32_t bilateral_lattice = 0;
+  // (docs/benchmarks.md). 4 halves the filter's cost on a CPU device again, but changes the
+  // map and trajectory there (loops and 1-click on the 7-Scenes tests), so it is not the default.
+  uint32_t bilateral_lattice = 2;
 
   // Tracking
   std::array<int, 3> icp_iterations{10, 5, 4};  // EF: levels 0 (finest), 1, 2

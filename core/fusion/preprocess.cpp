@@ -18,8 +18,7 @@ Preprocessor::Preprocessor(const gpu::Context& ctx, const FusionConfig& c)
                        .sigma_depth_m = c.bilateral_sigma_depth_m,
                        .depth_min_m = 0.0f,
                        .depth_max_m = c.depth_cutoff_m,
-                       .lattice = c.bilateral_lattice ? c.bilateral_lattice
-                                  : ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 4u : 2u}),
+                       .lattice = c.bilateral_lattice}),
       pyramid_(ctx, kernels::PyramidKind::Depth, 3.0f * c.bilateral_sigma_depth_m),
       intensity_pyramid_(ctx, kernels::PyramidKind::Intensity),
       vertex_normal_(ctx),

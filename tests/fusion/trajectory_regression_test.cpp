@@ -67,7 +67,6 @@ TEST_F(TrajectoryRegression, FewerRoundTripsKeepMainsTrajectoryAndMap) {
     config.active_window = c.active_window;
     config.unstable_window = c.unstable_window;
     config.frame_submissions = c.submissions;
-    config.bilateral_lattice = 2;  // the filter main's engine ran on every device (a CPU device's default is 4)
     fusion::FusionEngine engine(ctx(), K, config);
     const auto downsample = fusion::downsampler(c.downsample);
     double worst_m = 0, worst_deg = 0;

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -284,13 +285,23 @@ TEST_F(ScanObject, ScannedObjectsMatchTheirTrueMeshesAndLabelAnotherScene) {
   }
   declared.save((lib / "object_data.yaml").string());
   vk("library use " + reuse.string() + " " + lib.string());
+  // 1-click may answer "unsure" (nothing stored: the user gives 3 clicks), never sure and wrong: a
+  // scanned box is near its own 180-degree twin, and a 320x240 scan's mug handle is a pixel or two
+  // wide. The sure ones are held to the IoU bar below, and most must be sure.
+  std::set<std::string> unsure;
   for (const ObjectInstance& o : objects2) {
     Eigen::Vector2i px;
     const int f = objectPixel(reuse_truth, *log2, uint16_t(o.instance_id), &px);
     ASSERT_GE(f, 0) << o.object << ": visible in no frame";
-    vk("align " + reuse.string() + " 1click --object " + o.object + " --frame " + std::to_string(f) + " --pixel " +
-       std::to_string(px.x()) + "," + std::to_string(px.y()));
+    const std::string args = "align " + reuse.string() + " 1click --object " + o.object + " --frame " +
+                             std::to_string(f) + " --pixel " + std::to_string(px.x()) + "," + std::to_string(px.y());
+    std::printf("vklabel %s\n", args.c_str());
+    std::string out;
+    const int rc = test::runCommand(test::vklabelBinary() + " " + device + args, &out);
+    if (rc != 0 && out.find("refused, nothing stored: unsure") != std::string::npos) unsure.insert(o.object);
+    else EXPECT_EQ(rc, 0) << args << "\n" << out;
   }
+  EXPECT_LE(unsure.size(), objects2.size() / 2) << "most scanned objects are placed by one click";
   vk("render " + reuse.string() + " --format labelfusion");
   const eval::LabelEvaluation labels = eval::evaluateLabels((reuse / "labels" / "labelfusion" / "images").string(),
                                                             (reuse_truth / "gt").string(), eval::LabelKind::Class);
@@ -303,10 +314,10 @@ TEST_F(ScanObject, ScannedObjectsMatchTheirTrueMeshesAndLabelAnotherScene) {
       if (l.label == o.class_id) s = &l;
     ASSERT_TRUE(s) << o.object << ": not rendered";
     const Chamfer& ch = scanned[o.object];
-    std::printf("  %-20s chamfer %.3f mm (truth above %.0f mm: %.3f mm), IoU %.4f (precision %.4f, recall %.4f)\n",
+    std::printf("  %-20s chamfer %.3f mm (truth above %.0f mm: %.3f mm), IoU %.4f (precision %.4f, recall %.4f)%s\n",
                 o.object.c_str(), 1e3 * ch.symmetric(), 1e3 * clearance, 1e3 * ch.seen(), s->iou, s->precision,
-                s->recall);
-    EXPECT_GE(s->iou, iou_bar) << o.object;
+                s->recall, unsure.count(o.object) ? " (1-click unsure: not placed)" : "");
+    if (!unsure.count(o.object)) EXPECT_GE(s->iou, iou_bar) << o.object;
   }
 }
 

@@ -212,7 +212,7 @@ void registerBenchKernels(CLI::App& bench, const GlobalOptions& global) {
   k->add_option("--repeats", o->repeats, "Timed repetitions (median reported)")->check(CLI::Range(1, 100000));
   k->add_option("--bilateral-lattice", o->bilateral_lattice,
                 "The bilateral filter's taps: 1 every tap, 2 du + dv even, 4 du and dv even (the fusion parameter "
-                "bilateral_lattice; fusion takes 4 on a CPU device, 2 on a GPU)")
+                "bilateral_lattice, default 2)")
       ->check(CLI::IsMember({1u, 2u, 4u}))
       ->capture_default_str();
   k->callback([&global, o] { benchKernels(global, *o); });
