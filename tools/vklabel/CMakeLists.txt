@@ -1,7 +1,7 @@
 # Option parsing shared by the commands and the benchmarks.
-add_library(vklabel_cli_options STATIC log_options.cpp fuse_options.cpp mesh_object.cpp scene_library.cpp)
+add_library(vklabel_cli_options STATIC log_options.cpp fuse_options.cpp mesh_object.cpp scene_library.cpp tsdf_options.cpp)
 target_link_libraries(vklabel_cli_options
-  PUBLIC CLI11::CLI11 vklabel::fusion vklabel::io vklabel::mesh vklabel::scene
+  PUBLIC CLI11::CLI11 vklabel::fusion vklabel::io vklabel::mesh vklabel::scene vklabel::tsdf
   PRIVATE vklabel::warnings vklabel::align)
 
 add_subdirectory(bench)

@@ -12,6 +12,7 @@
 #include "tools/vklabel/commands.h"
 #include "tools/vklabel/gpu_options.h"
 #include "tools/vklabel/mesh_object.h"
+#include "tools/vklabel/tsdf_options.h"
 
 namespace vklabel::cli {
 
@@ -68,24 +69,7 @@ void registerMesh(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("scene", o->job.scene, "Scene folder (with a log and trajectory.txt, e.g. from vklabel fuse)")
       ->required();
   sub->add_option("-o,--out", o->job.out, "Output mesh, .ply or .obj (default SCENE/mesh.ply)");
-  sub->add_option("--voxel", c.voxel_m, "Voxel size, metres")->capture_default_str();
-  sub->add_option("--truncation", c.truncation_m, "Truncation distance, metres (0: four voxels)")->capture_default_str();
-  sub->add_option("--max-depth", c.max_depth_m, "Voxels beyond this depth are not integrated (samples to 3 sigma past it still count), metres")->capture_default_str();
-  sub->add_option("--min-weight", c.min_weight, "Marching cubes skips voxels seen in fewer frames")->capture_default_str();
-  sub->add_option("--max-blocks", c.max_blocks, "Voxel blocks (8^3 voxels, 6 KiB each) the volume can hold")
-      ->capture_default_str();
-  sub->add_option("--weight-reference-depth", c.weight_reference_m,
-                  "Each frame weighs the inverse variance of its depth noise relative to this depth, metres "
-                  "(0: every frame weighs 1)")
-      ->capture_default_str();
-  sub->add_option("--truncation-sigmas", c.truncation_sigmas,
-                  "The truncation at depth z is at least this many sigma(z) of the depth noise (0: fixed)")
-      ->capture_default_str();
-  sub->add_option("--max-sigma", c.max_sigma_m,
-                  "Marching cubes skips voxels whose averaged depth noise exceeds this, metres (0: none)")
-      ->capture_default_str();
-  sub->add_option("--depth-noise", o->depth_noise, "The sensor's depth noise sigma(z) = a + b (z - z0)^2 as a,b,z0 (metres)")
-      ->capture_default_str();
+  addTsdfOptions(*sub, c, o->depth_noise);
   sub->add_option("--bounds", o->bounds, "Integrate only inside xmin,ymin,zmin,xmax,ymax,zmax (metres, world frame)");
   sub->add_option("--frames", o->frames, "Log frames A:B (A..B-1; default: every frame with a pose)");
   sub->add_flag("--quiet", o->quiet, "No progress line");

@@ -21,6 +21,7 @@
 #include "tools/vklabel/bench/bench.h"
 #include "tools/vklabel/bench/peer.h"
 #include "tools/vklabel/gpu_options.h"
+#include "tools/vklabel/tsdf_options.h"
 
 namespace vklabel::cli {
 
@@ -118,25 +119,8 @@ void registerBenchMesh(CLI::App& bench, const GlobalOptions& global) {
       "mesh", "TSDF meshing speed (integration frames/s, marching cubes ms, from GPU timestamps) and accuracy against "
               "the true surface (synthetic scenes), optionally beside Open3D on the same frames");
   sub->add_option("scene", o->job.scene, "Scene folder (e.g. from vklabel synth)")->required();
-  sub->add_option("--voxel", c.voxel_m, "Voxel size, metres")->capture_default_str();
-  sub->add_option("--truncation", c.truncation_m, "Truncation, metres (0: four voxels)")->capture_default_str();
-  sub->add_option("--max-depth", c.max_depth_m, "Depth cutoff, metres")->capture_default_str();
-  sub->add_option("--min-weight", c.min_weight, "Marching cubes skips voxels seen in fewer frames (the peer too)")
-      ->capture_default_str();
-  sub->add_option("--weight-reference-depth", c.weight_reference_m,
-                  "Each frame weighs the inverse variance of its depth noise relative to this depth, metres "
-                  "(0: every frame weighs 1)")
-      ->capture_default_str();
-  sub->add_option("--truncation-sigmas", c.truncation_sigmas,
-                  "The truncation at depth z is at least this many sigma(z) of the depth noise (0: fixed)")
-      ->capture_default_str();
-  sub->add_option("--max-sigma", c.max_sigma_m,
-                  "Marching cubes skips voxels whose averaged depth noise exceeds this, metres (0: none)")
-      ->capture_default_str();
-  sub->add_option("--depth-noise", o->depth_noise, "The sensor's depth noise sigma(z) = a + b (z - z0)^2 as a,b,z0 (metres)")
-      ->capture_default_str();
+  addTsdfOptions(*sub, c, o->depth_noise);  // the peer takes --min-weight too
   sub->add_flag("--kernels", o->kernels, "Also GPU time per kernel");
-  sub->add_option("--max-blocks", c.max_blocks, "Voxel blocks in the pool")->capture_default_str();
   sub->add_option("--frames", o->frames, "Log frames A:B (default: every frame with a pose)");
   sub->add_option("--truth-stride", o->truth_stride, "Every n-th frame's exact depth makes the true surface")
       ->capture_default_str()
