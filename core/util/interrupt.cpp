@@ -3,19 +3,37 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <ctime>
 
 namespace vklabel::util {
 
 namespace {
 
 std::atomic<int> received{0};
+std::atomic<long long> received_at_ns{0};
 static_assert(std::atomic<int>::is_always_lock_free, "read and written from a signal handler");
+static_assert(std::atomic<long long>::is_always_lock_free, "read and written from a signal handler");
+
+// One signal can arrive twice: `timeout` and job schedulers send it to the process and then to its
+// process group. A second one within this time is that echo, not a user asking again.
+constexpr long long kEchoNs = 500'000'000;
+
+long long monotonicNs() {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);  // async-signal-safe
+  return (long long)now.tv_sec * 1'000'000'000 + now.tv_nsec;
+}
 
 void onSignal(int signal) {
-  if (received.exchange(signal) != 0) {  // the second one: what the user gets without a scope
-    std::signal(signal, SIG_DFL);
-    std::raise(signal);
+  const long long now = monotonicNs();
+  int expected = 0;
+  if (received.compare_exchange_strong(expected, signal)) {
+    received_at_ns = now;
+    return;
   }
+  if (now - received_at_ns.load() < kEchoNs) return;
+  std::signal(signal, SIG_DFL);  // the second one: what the user gets without a scope
+  std::raise(signal);
 }
 
 struct sigaction previous_int, previous_term;

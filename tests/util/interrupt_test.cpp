@@ -2,7 +2,9 @@
 // ending the process; outside it the previous handlers are back.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <csignal>
+#include <thread>
 
 #include "core/util/interrupt.h"
 
@@ -41,8 +43,22 @@ TEST(InterruptScope, ASecondSignalEndsTheProcessAtOnce) {
       {
         const util::InterruptScope scope;
         std::raise(SIGINT);
+        std::this_thread::sleep_for(std::chrono::milliseconds(600));
         std::raise(SIGINT);
         std::_Exit(0);  // not reached
       },
       testing::KilledBySignal(SIGINT), "");
+}
+
+// `timeout` and schedulers send a signal to the process and then to its group: the echo that comes
+// at once is the same request, and the job still stops on its own.
+TEST(InterruptScope, TheSameSignalEchoedAtOnceIsOneRequest) {
+  EXPECT_EXIT(
+      {
+        const util::InterruptScope scope;
+        std::raise(SIGINT);
+        std::raise(SIGINT);
+        std::_Exit(util::interruptSignal() == SIGINT ? 3 : 4);
+      },
+      testing::ExitedWithCode(3), "");
 }
