@@ -207,14 +207,12 @@ TEST_F(VirtualSensor, DisconnectClosesTheRecordingWithOneMessage) {
 // of fusion recorded to SCENE/log.klg without a gap (skipped ones too), the scene complete and its
 // log the recording.
 TEST_F(VirtualSensor, ScanRecordsTheSensorIntoACompleteScene) {
-  const char* dev = std::getenv("VKLABEL_TEST_DEVICE");
-  const std::string device = std::string("--device '") + (dev ? dev : "llvmpipe") + "' ";
   const fs::path scene = test::freshOutputDir("openni2_scan") / "scene";
   std::string text;
   // The device streams (looping the log) until the scan is interrupted.
   const int rc = test::runCommand("LD_LIBRARY_PATH=" VKLABEL_TEST_OPENNI2_DIR " VKLABEL_VSENSOR_LOG='" + log_.string() +
-                                      "' VKLABEL_VSENSOR_FRAMES=100000 timeout --preserve-status -s INT 12 " + test::vklabelBinary() +
-                                      " " + device + "scan first -o " + scene.string() + " --headless --downsample 4",
+                                      "' VKLABEL_VSENSOR_FRAMES=100000 timeout --preserve-status -s INT 12 " + test::vklabelOnTestDevice() +
+                                      " scan first -o " + scene.string() + " --headless --downsample 4",
                                   &text);
   ASSERT_EQ(rc, 0) << text;
   auto rec = io::openLog((scene / "log.klg").string());

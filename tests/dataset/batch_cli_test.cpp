@@ -18,12 +18,12 @@ TEST(BatchCli, LocalRunRedoesOnlyTheKilledTask) {
   const std::string manifest = quoted(dir / "manifest.yaml");
   const fs::path state = dir / "manifest.batch";
   int rc = 0;
-  std::string out = vklabel("batch " + manifest + " --stages render,dataset --jobs 2", &rc);
+  std::string out = runVklabel("batch " + manifest + " --stages render,dataset --jobs 2", &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("3 scenes run (0 failed), 0 done already; dataset built"), std::string::npos) << out;
   EXPECT_TRUE(fs::exists(dir / "dataset/val/000001/scene_gt.json"));
   for (int k = 0; k < 3; ++k) EXPECT_TRUE(fs::exists(state / ("logs/scene-" + std::to_string(k) + ".log")));
-  out = vklabel("batch status " + manifest, &rc);
+  out = runVklabel("batch status " + manifest, &rc);
   EXPECT_NE(out.find("4 done, 0 failed, 0 running, 0 pending"), std::string::npos) << out;
 
   // What SIGKILL leaves of scene 1's task: its `running` marker with a process that is gone, no
@@ -34,32 +34,32 @@ TEST(BatchCli, LocalRunRedoesOnlyTheKilledTask) {
   std::ofstream(state / "markers/office/running") << batch::hostName() << " " << std::stoi(pid_text) << " render\n";
   const fs::path frame = dir / "office/labels/bop/train/000000/rgb/000002.png";
   fs::remove(frame);
-  out = vklabel("batch status " + manifest, &rc);
+  out = runVklabel("batch status " + manifest, &rc);
   EXPECT_NE(out.find("office                   failed   render was killed"), std::string::npos) << out;
   EXPECT_NE(out.find("(log " + (state / "logs/scene-1.log").string() + ")"), std::string::npos) << out;
 
   const auto log0 = fs::file_size(state / "logs/scene-0.log");
-  out = vklabel("batch " + manifest + " --stages render,dataset --jobs 2", &rc);
+  out = runVklabel("batch " + manifest + " --stages render,dataset --jobs 2", &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("1 scenes run (0 failed), 2 done already; dataset built"), std::string::npos) << out;
   EXPECT_EQ(fs::file_size(state / "logs/scene-0.log"), log0) << "scene 0 ran again";
   EXPECT_NE(readText(state / "logs/scene-1.log").find("wrote 1 frames"), std::string::npos)
       << "scene 1's render did not redo exactly its missing frame:\n" << readText(state / "logs/scene-1.log");
   EXPECT_TRUE(fs::exists(frame));
-  out = vklabel("batch status " + manifest, &rc);
+  out = runVklabel("batch status " + manifest, &rc);
   EXPECT_NE(out.find("4 done, 0 failed, 0 running, 0 pending"), std::string::npos) << out;
 
   // A running task (this process) shows as running; nothing left to do is said so.
   std::ofstream(state / "markers/lab/running") << batch::hostName() << " " << ::getpid() << " render\n";
-  out = vklabel("batch status " + manifest, &rc);
+  out = runVklabel("batch status " + manifest, &rc);
   EXPECT_NE(out.find("lab                      running  render running on"), std::string::npos) << out;
   fs::remove(state / "markers/lab/running");
-  out = vklabel("batch " + manifest + " --stages render,dataset --slurm --dry-run", &rc);
+  out = runVklabel("batch " + manifest + " --stages render,dataset --slurm --dry-run", &rc);
   EXPECT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("wrote " + (state / "slurm/dataset.sbatch").string()), std::string::npos) << out;
   EXPECT_EQ(out.find("scenes.sbatch"), std::string::npos) << "no scene has work left:\n" << out;
 
-  out = vklabel("batch " + manifest + " --stages fuse,render", &rc);
+  out = runVklabel("batch " + manifest + " --stages fuse,render", &rc);
   EXPECT_EQ(rc, 1);
   EXPECT_NE(out.find("manifest.yaml:3: scene 'kitchen': no 'log:' to fuse"), std::string::npos) << out;
 }
@@ -88,7 +88,7 @@ TEST(BatchCli, TwoDevicesShareTheScenesAndAFailedSceneTriesTheOther) {
   std::ofstream(objects) << "objects: [this is not a list of objects\n";
   int rc = 0;
   const std::string run = "batch " + manifest + " --stages render,dataset --jobs 1 --devices llvmpipe,llvmpipe";
-  std::string out = vklabel(run, &rc);
+  std::string out = runVklabel(run, &rc);
   EXPECT_EQ(rc, 1) << out;
   EXPECT_NE(out.find("vklabel batch: 1 worker on each of 2 devices (--devices llvmpipe,llvmpipe)"), std::string::npos)
       << out;
@@ -121,13 +121,13 @@ TEST(BatchCli, TwoDevicesShareTheScenesAndAFailedSceneTriesTheOther) {
     ++summary_rows;
   }
   EXPECT_EQ(summary_rows, 2) << out;
-  out = vklabel("batch status " + manifest, &rc);
+  out = runVklabel("batch status " + manifest, &rc);
   EXPECT_NE(out.find("lab                      failed   render failed with status 1 on device 0"), std::string::npos)
       << out;
   EXPECT_NE(out.find("device 0: 2 done, 1 failed, 0 running; "), std::string::npos) << out;
 
   std::ofstream(objects) << good_objects;
-  out = vklabel(run, &rc);
+  out = runVklabel(run, &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("1 scenes run (0 failed), 2 done already; dataset built"), std::string::npos) << out;
   EXPECT_TRUE(fs::exists(dir / "dataset/test/000002/scene_gt.json"));

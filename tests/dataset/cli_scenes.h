@@ -14,13 +14,6 @@ namespace vklabel::test {
 
 namespace fs = std::filesystem;
 
-inline std::string vklabel(const std::string& args, int* rc) {
-  const char* d = std::getenv("VKLABEL_TEST_DEVICE");
-  std::string out;
-  *rc = runCommand(vklabelBinary() + " --device '" + (d ? d : "llvmpipe") + "' " + args, &out);
-  return out;
-}
-
 // FOLDER/{kitchen,office,lab} (train, val, test), 3 frames at 96x72 each, and FOLDER/manifest.yaml
 // (output: FOLDER/dataset). Empty when the YCB models are not there.
 inline fs::path cliScenes(const std::string& name) {
@@ -34,7 +27,7 @@ inline fs::path cliScenes(const std::string& name) {
   manifest << "output: dataset\nscenes:\n";
   for (int k = 0; k < 3; ++k) {
     int rc = 0;
-    const std::string out = vklabel("synth '" + (dir / names[k]).string() + "' --models '" + models.string() +
+    const std::string out = runVklabel("synth '" + (dir / names[k]).string() + "' --models '" + models.string() +
                                          "' --objects " + objects[k] + " --frames 3 --width 96 --height 72 --seed " +
                                          std::to_string(k + 1),
                                      &rc);

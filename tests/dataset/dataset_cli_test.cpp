@@ -16,7 +16,7 @@ TEST(DatasetCli, BuildsOneDatasetAndResumes) {
   if (dir.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
   const std::string manifest = quoted(dir / "manifest.yaml");
   int rc = 0;
-  std::string out = vklabel("dataset build " + manifest, &rc);
+  std::string out = runVklabel("dataset build " + manifest, &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("3 scenes added, 0 replaced, 0 kept; 3 objects; 9 frames rendered"), std::string::npos) << out;
   const fs::path ds = dir / "dataset";
@@ -47,35 +47,35 @@ TEST(DatasetCli, BuildsOneDatasetAndResumes) {
   EXPECT_FALSE(readJson(ds / "test_targets_bop19.json").empty());
 
   // Resume: everything kept; a dataset file lost replaces its scene only.
-  out = vklabel("dataset build " + manifest + " --no-render", &rc);
+  out = runVklabel("dataset build " + manifest + " --no-render", &rc);
   EXPECT_NE(out.find("0 scenes added, 0 replaced, 3 kept"), std::string::npos) << out;
   fs::remove(ds / "test/000002/rgb/000001.png");
-  out = vklabel("dataset build " + manifest + " --no-render", &rc);
+  out = runVklabel("dataset build " + manifest + " --no-render", &rc);
   EXPECT_NE(out.find("0 scenes added, 1 replaced, 2 kept"), std::string::npos) << out;
   EXPECT_TRUE(fs::exists(ds / "test/000002/rgb/000001.png"));
 
   // A scene whose labels lost a frame: refused with --no-render, rendered again without it.
   const fs::path lost = dir / "office/labels/bop/train/000000/mask/000001_000000.png";
   fs::remove(lost);
-  out = vklabel("dataset build " + manifest + " --no-render", &rc);
+  out = runVklabel("dataset build " + manifest + " --no-render", &rc);
   EXPECT_EQ(rc, 1) << out;
   EXPECT_NE(out.find("manifest.yaml:5: scene 'office': frame 1 is incomplete: " + lost.string() + " is missing; run "
                      "'vklabel render " + (dir / "office").string() + "'"),
             std::string::npos)
       << out;
-  out = vklabel("dataset build " + manifest, &rc);
+  out = runVklabel("dataset build " + manifest, &rc);
   EXPECT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("1 frames rendered"), std::string::npos) << out;
   EXPECT_TRUE(fs::exists(lost));
 
   // Bad manifests name the line.
   std::ofstream(dir / "bad.yaml") << "scenes:\n  - path: kitchen\n    split: train\n  - path: nowhere\n    split: val\n";
-  out = vklabel("dataset build '" + (dir / "bad.yaml").string() + "' -o '" + (dir / "bad").string() + "'", &rc);
+  out = runVklabel("dataset build '" + (dir / "bad.yaml").string() + "' -o '" + (dir / "bad").string() + "'", &rc);
   EXPECT_EQ(rc, 1) << out;
   EXPECT_NE(out.find("bad.yaml:4: scene 'nowhere': scene folder"), std::string::npos) << out;
 
   // Stats of the dataset.
-  out = vklabel("stats '" + ds.string() + "' --json --montage '" + (dir / "montage.png").string() + "' --plots '" +
+  out = runVklabel("stats '" + ds.string() + "' --json --montage '" + (dir / "montage.png").string() + "' --plots '" +
                     (dir / "plots").string() + "'",
                 &rc);
   ASSERT_EQ(rc, 0) << out;
@@ -93,9 +93,9 @@ TEST(DatasetCli, BuildsOneDatasetAndResumes) {
   EXPECT_EQ(histogram, annotations);
   for (const char* f : {"montage.png", "plots/instances_per_object.png", "plots/visibility.png"})
     EXPECT_GT(fs::file_size(dir / f), 1000u) << f;
-  out = vklabel("stats '" + ds.string() + "'", &rc);
+  out = runVklabel("stats '" + ds.string() + "'", &rc);
   EXPECT_NE(out.find("003_cracker_box"), std::string::npos) << out;
-  out = vklabel("stats '" + dir.string() + "'", &rc);
+  out = runVklabel("stats '" + dir.string() + "'", &rc);
   EXPECT_EQ(rc, 1);
   EXPECT_NE(out.find("not a BOP dataset"), std::string::npos) << out;
 }

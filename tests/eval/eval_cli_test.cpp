@@ -25,11 +25,6 @@ std::string readText(const fs::path& p) {
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
-std::string device() {
-  const char* d = std::getenv("VKLABEL_TEST_DEVICE");
-  return std::string(" --device '") + (d ? d : "llvmpipe") + "'";
-}
-
 }  // namespace
 
 TEST(EvalCli, AteWithPlotAndJson) {
@@ -163,12 +158,12 @@ TEST(EvalCli, PosesOfASynthSceneAgainstItself) {
   if (models.empty()) GTEST_SKIP() << "test data missing";
   const fs::path dir = test::freshOutputDir("eval_cli_poses");
   std::string out;
-  int rc = test::runCommand(test::vklabelBinary() + device() + " synth '" + (dir / "gt").string() + "' --models '" +
+  int rc = test::runCommand(test::vklabelOnTestDevice() + " synth '" + (dir / "gt").string() + "' --models '" +
                                 models.string() + "' --frames 3 --width 80 --height 60 --objects 025_mug",
                             &out);
   ASSERT_EQ(rc, 0) << out;
   const fs::path json_path = dir / "poses.json";
-  rc = test::runCommand(test::vklabelBinary() + device() + " eval poses '" + (dir / "gt").string() + "' '" +
+  rc = test::runCommand(test::vklabelOnTestDevice() + " eval poses '" + (dir / "gt").string() + "' '" +
                             (dir / "gt").string() + "' --frames 1:3 --json '" + json_path.string() + "'",
                         &out);
   ASSERT_EQ(rc, 0) << out;
@@ -183,7 +178,7 @@ TEST(EvalCli, PosesOfASynthSceneAgainstItself) {
   EXPECT_EQ(mug.at("frames")[0].at("frame").get<int>(), 1);
   EXPECT_EQ(j.at("vsd_taus").size(), 10u);
 
-  rc = test::runCommand(test::vklabelBinary() + device() + " eval poses '" + (dir / "gt").string() + "' '" +
+  rc = test::runCommand(test::vklabelOnTestDevice() + " eval poses '" + (dir / "gt").string() + "' '" +
                             (dir / "gt").string() + "' --frames 2:9",
                         &out);
   EXPECT_EQ(rc, 1) << out;

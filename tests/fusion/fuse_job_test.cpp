@@ -91,8 +91,7 @@ TEST_F(FuseJobTest, WritesWhatTheCommandWrites) {
   EXPECT_GT(observer.log_frames, 16u);
   EXPECT_GT(r.surfels, 0u);
 
-  const char* dev = std::getenv("VKLABEL_TEST_DEVICE");
-  const std::string cmd = test::vklabelBinary() + " --device '" + (dev ? dev : "llvmpipe") + "' fuse '" +
+  const std::string cmd = test::vklabelOnTestDevice() + " fuse '" +
                           log.string() + "' -o '" + cli_dir.string() + "' --start 10 --frames 6 --downsample 4 --quiet";
   std::string out;
   ASSERT_EQ(test::runCommand(cmd, &out), 0) << out;

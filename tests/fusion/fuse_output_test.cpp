@@ -157,9 +157,8 @@ TEST(FuseCli, SigtermSavesWhatWasFusedAndExitsNonZero) {
   const fs::path log = test::dataPath("7scenes-redkitchen-seq01");
   if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
   const fs::path dir = test::freshOutputDir("fuse_sigterm");
-  const char* dev = std::getenv("VKLABEL_TEST_DEVICE");
   // SIGTERM once the progress line shows frame 20; the job stops after the frame in progress.
-  std::ofstream(dir / "run.sh") << test::vklabelBinary() << " --device '" << (dev ? dev : "llvmpipe") << "' fuse '"
+  std::ofstream(dir / "run.sh") << test::vklabelOnTestDevice() << " fuse '"
                                 << log.string() << "' -o scene --downsample 4 2> err.txt &\n"
                                 << "pid=$!\n"
                                    "for i in $(seq 600); do grep -q 'frame 20/' err.txt && break; sleep 0.1; done\n"

@@ -115,8 +115,7 @@ class ScanTest : public test::GpuTest {
 
 TEST_F(ScanTest, WithoutSkipsScanWritesWhatFuseWrites) {
   const fs::path scan_dir = test::freshOutputDir("scan_cli"), fuse_dir = test::freshOutputDir("scan_cli_fuse");
-  const char* dev = std::getenv("VKLABEL_TEST_DEVICE");
-  const std::string common = test::vklabelBinary() + " --device '" + (dev ? dev : "llvmpipe") + "' ";
+  const std::string common = test::vklabelOnTestDevice() + " ";
   const std::string range = " --start 10 --frames 8 --downsample 4";
   std::string out;
   ASSERT_EQ(test::runCommand(common + "scan '" + log_.string() + "' -o '" + scan_dir.string() + "' --headless" + range, &out), 0)
@@ -150,8 +149,7 @@ TEST_F(ScanTest, AFailingDeviceLeavesTheSceneSoFarAndItsError) {
 }
 
 TEST_F(ScanTest, ASourceThatIsNoLogIsASensorThatMustOpen) {
-  const char* dev = std::getenv("VKLABEL_TEST_DEVICE");
-  const std::string common = test::vklabelBinary() + " --device '" + (dev ? dev : "llvmpipe") + "' scan ";
+  const std::string common = test::vklabelOnTestDevice() + " scan ";
   const fs::path dir = test::freshOutputDir("scan_bad_source");
   std::string out;
   EXPECT_EQ(test::runCommand(common + "1d27/0601@1/5 -o '" + dir.string() + "' --headless", &out), 1);

@@ -79,11 +79,10 @@ ImageRgb8 crop(const ImageRgb8& img, const gui::Rect& r) {
 int runReplay(const std::string& xvfb, const fs::path& scene, const std::string& events, const fs::path& out,
               std::string* log) {
   { std::ofstream(out / "events.txt") << events; }
-  const char* device = std::getenv("VKLABEL_TEST_DEVICE");
   const std::string cmd = xvfb + " -a -s \"-screen 0 " + std::to_string(kWidth) + "x" + std::to_string(kHeight) +
                           "x24\" " + VKLABEL_ANNOTATE_BINARY + " " + scene.string() + " --replay " +
                           (out / "events.txt").string() + " --screenshot-dir " + (out / "shots").string() +
-                          " --validation --device " + (device ? device : "llvmpipe");
+                          " --validation --device '" + test::testDevice() + "'";
   const int rc = test::runCommand(cmd, log);
   { std::ofstream(out / "log.txt") << *log; }
   return rc;

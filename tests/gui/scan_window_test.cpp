@@ -65,9 +65,7 @@ class ScanWindow : public ::testing::Test {
     if (test::runCommand(test::vklabelBinary() + " library init " + lib + " --meshes " + (dir_ / "meshes").string(), out))
       return -1;
     { std::ofstream(dir_ / "events.txt") << "size 960 600\n" << events; }
-    const char* device = std::getenv("VKLABEL_TEST_DEVICE");
-    const std::string cmd = xvfb_ + " -a -s \"-screen 0 960x600x24\" " + test::vklabelBinary() + " --validation --device " +
-                            (device ? device : "llvmpipe") + " scan " + log_.string() + " -o " + (dir_ / "scene").string() +
+    const std::string cmd = xvfb_ + " -a -s \"-screen 0 960x600x24\" " + test::vklabelOnTestDevice() + " --validation scan " + log_.string() + " -o " + (dir_ / "scene").string() +
                              " --frames 20 --downsample 4 --library " + lib + " --replay " + (dir_ / "events.txt").string() +
                             " --screenshot-dir " + (dir_ / "shots").string();
     const int rc = test::runCommand(cmd, out);
@@ -96,9 +94,8 @@ TEST_F(ScanWindow, ShowsTheMapAtAFrameAndLeavesACompleteScene) {
 
   // The annotator opens it (a replay that only waits).
   { std::ofstream(dir_ / "annotate.txt") << "size 960 600\nwait 2\nquit\n"; }
-  const char* device = std::getenv("VKLABEL_TEST_DEVICE");
   const std::string cmd = xvfb_ + " -a " + VKLABEL_ANNOTATE_BINARY + " " + scene.string() + " --replay " +
-                          (dir_ / "annotate.txt").string() + " --device " + (device ? device : "llvmpipe");
+                          (dir_ / "annotate.txt").string() + " --device '" + test::testDevice() + "'";
   std::string annotate_out;
   EXPECT_EQ(test::runCommand(cmd, &annotate_out), 0) << annotate_out;
 }

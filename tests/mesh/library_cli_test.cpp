@@ -119,8 +119,7 @@ TEST(LibraryCli, FuseRecordsTheLibrary) {
   if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
   const fs::path dir = test::freshOutputDir("mesh_library_cli_fuse");
   run("library init " + q(dir / "lib") + " --meshes " + q(meshFolder(dir)) + " --scale 0.001", 0);
-  const char* dev = std::getenv("VKLABEL_TEST_DEVICE");
-  const std::string fuse = "--device '" + std::string(dev ? dev : "llvmpipe") + "' fuse " + q(log) + " -o " +
+  const std::string fuse = "--device '" + test::testDevice() + "' fuse " + q(log) + " -o " +
                            q(dir / "scene") + " --frames 2 --downsample 4 --quiet --library ";
   expectError(fuse + q(dir / "nothing"), {"nothing: no such file"});
   EXPECT_FALSE(fs::exists(dir / "scene" / "trajectory.txt"));  // refused before fusing
@@ -140,8 +139,7 @@ TEST(LibraryCli, RenderAppliesTheScale) {
   const fs::path models = test::dataPath("ycb-models");
   if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
   const fs::path dir = test::freshOutputDir("mesh_library_cli_render"), s = dir / "s";
-  const char* dev = std::getenv("VKLABEL_TEST_DEVICE");
-  const std::string device = "--device '" + std::string(dev ? dev : "llvmpipe") + "' ";
+  const std::string device = "--device '" + test::testDevice() + "' ";
   run(device + "synth " + q(s) + " --models " + q(models) +
           " --objects 003_cracker_box --frames 1 --width 64 --height 48 --no-noise", 0);
   const Mesh box = mesh::loadMesh((models / "003_cracker_box" / "textured.obj").string());

@@ -173,11 +173,10 @@ TEST_F(ScanObject, ScannedObjectsMatchTheirTrueMeshesAndLabelAnotherScene) {
   c2.seed = 2;  // a layout where every object is in view of the short orbit
   synth::generate(ctx(), c2, (root / "reuse-truth").string());
 
-  const std::string device = "--device " + envString("VKLABEL_TEST_DEVICE", "llvmpipe") + " ";
   const auto vk = [&](const std::string& args) {
     std::string out;
     std::printf("vklabel %s\n", args.c_str());  // the recipe, to repeat by hand
-    const int rc = test::runCommand(test::vklabelBinary() + " " + device + args, &out);
+    const int rc = test::runCommand(test::vklabelOnTestDevice() + " " + args, &out);
     EXPECT_EQ(rc, 0) << args << "\n" << out;
     return out;
   };
@@ -297,7 +296,7 @@ TEST_F(ScanObject, ScannedObjectsMatchTheirTrueMeshesAndLabelAnotherScene) {
                              std::to_string(f) + " --pixel " + std::to_string(px.x()) + "," + std::to_string(px.y());
     std::printf("vklabel %s\n", args.c_str());
     std::string out;
-    const int rc = test::runCommand(test::vklabelBinary() + " " + device + args, &out);
+    const int rc = test::runCommand(test::vklabelOnTestDevice() + " " + args, &out);
     if (rc != 0 && out.find("refused, nothing stored: unsure") != std::string::npos) unsure.insert(o.object);
     else EXPECT_EQ(rc, 0) << args << "\n" << out;
   }

@@ -14,19 +14,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string vk(const std::string& args, int* rc) {
-  const char* d = std::getenv("VKLABEL_TEST_DEVICE");
-  std::string out;
-  *rc = runCommand(vklabelBinary() + " --device '" + (d ? d : "llvmpipe") + "' " + args, &out);
-  return out;
-}
-
 TEST(OversizedCamera, RenderRefusesItNamingTheLogAndItsCamera) {
   const fs::path models = dataPath("ycb-models");
   if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
   const fs::path scene = freshOutputDir("reliability_oversized_camera") / "scene";
   int rc = 0;
-  std::string out = vk("synth '" + scene.string() + "' --models '" + models.string() +
+  std::string out = runVklabel("synth '" + scene.string() + "' --models '" + models.string() +
                            "' --objects 003_cracker_box --frames 2 --width 64 --height 48 --seed 1",
                        &rc);
   ASSERT_EQ(rc, 0) << out;
@@ -34,7 +27,7 @@ TEST(OversizedCamera, RenderRefusesItNamingTheLogAndItsCamera) {
   ASSERT_TRUE(fs::exists(camera));
   std::ofstream(camera) << "width: 1000000\nheight: 1000000\nfx: 50\nfy: 50\ncx: 32\ncy: 24\n"
                            "depth_units_per_metre: 5000\n";
-  out = vk("render '" + scene.string() + "'", &rc);
+  out = runVklabel("render '" + scene.string() + "'", &rc);
   EXPECT_EQ(rc, 1) << out;
   EXPECT_NE(out.find("vklabel: error: "), std::string::npos) << out;
   EXPECT_NE(out.find("log: the camera (camera.yaml) is 1000000x1000000"), std::string::npos) << out;

@@ -16,16 +16,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string vk(const std::string& args, int* rc) {
-  const char* d = std::getenv("VKLABEL_TEST_DEVICE");
-  std::string out;
-  *rc = runCommand(vklabelBinary() + " --device '" + (d ? d : "llvmpipe") + "' " + args, &out);
-  return out;
-}
-
 void expectOneLineError(const std::string& what, const std::string& args, const std::string& path) {
   int rc = 0;
-  const std::string out = vk(args, &rc);
+  const std::string out = runVklabel(args, &rc);
   EXPECT_EQ(rc, 1) << what << ": " << out;
   EXPECT_NE(out.find("vklabel: error: "), std::string::npos) << what << ": " << out;
   EXPECT_NE(out.find(path), std::string::npos) << what << " does not name " << path << ": " << out;
@@ -38,11 +31,11 @@ TEST(UnwritableOutputs, AreOneLineErrorsNamingThePath) {
   const fs::path dir = freshOutputDir("reliability_unwritable");
   const std::string scene = (dir / "scene").string();
   int rc = 0;
-  std::string out = vk("synth '" + scene + "' --models '" + models.string() +
+  std::string out = runVklabel("synth '" + scene + "' --models '" + models.string() +
                            "' --objects 003_cracker_box --frames 3 --width 64 --height 48 --seed 1",
                        &rc);
   ASSERT_EQ(rc, 0) << out;
-  out = vk("fuse '" + scene + "/log' -o '" + scene + "' --quiet", &rc);
+  out = runVklabel("fuse '" + scene + "/log' -o '" + scene + "' --quiet", &rc);
   ASSERT_EQ(rc, 0) << out;
   std::ofstream(dir / "a-file") << "not a folder\n";
   std::ofstream(dir / "manifest.yaml") << "scenes:\n  - path: scene\n    split: train\n";

@@ -7,20 +7,10 @@
 namespace vklabel::test {
 namespace {
 
-std::string device() {
-  const char* d = std::getenv("VKLABEL_TEST_DEVICE");
-  return std::string(" --device '") + (d ? d : "llvmpipe") + "'";
-}
-
-std::string run(const std::string& args, int* rc) {
-  std::string out;
-  *rc = runCommand(vklabelBinary() + device() + " " + args, &out);
-  return out;
-}
 
 void expectOneLineError(const std::string& args, const std::string& part) {
   int rc = 0;
-  const std::string out = run(args, &rc);
+  const std::string out = runVklabel(args, &rc);
   EXPECT_EQ(rc, 1) << out;
   EXPECT_EQ(out.rfind("vklabel: error: ", 0), 0u) << out;
   EXPECT_EQ(out.find('\n'), out.size() - 1) << "not one line:\n" << out;
@@ -32,13 +22,13 @@ TEST(RenderCli, ExportsResumesAndRejectsBadInput) {
   if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
   const fs::path scene = freshOutputDir("export-cli") / "scene";
   int rc = 0;
-  std::string out = run("synth '" + scene.string() + "' --models '" + models.string() +
+  std::string out = runVklabel("synth '" + scene.string() + "' --models '" + models.string() +
                             "' --objects 003_cracker_box 005_tomato_soup_can 025_mug --frames 4 --width 160"
                             " --height 120",
                         &rc);
   ASSERT_EQ(rc, 0) << out;
   const std::string render = "render '" + scene.string() + "'";
-  out = run(render + " --format bop,labelfusion --frames 0:3 --jobs 2", &rc);
+  out = runVklabel(render + " --format bop,labelfusion --frames 0:3 --jobs 2", &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("wrote 3 frames"), std::string::npos) << out;
   EXPECT_NE(out.find("(TUM RGB-D log, camera: "), std::string::npos) << "render names the log's format:\n" << out;
@@ -49,7 +39,7 @@ TEST(RenderCli, ExportsResumesAndRejectsBadInput) {
   EXPECT_FALSE(fs::exists(labels / "labelfusion" / "images" / "0000000004_labels.png"));
   EXPECT_FALSE(fs::exists(labels / "coco"));
   // Resume: the whole log now; the first three frames are already there.
-  out = run(render + " --format bop,labelfusion --times", &rc);
+  out = runVklabel(render + " --format bop,labelfusion --times", &rc);
   // --times: the CPU time by stage of the frame this run wrote, decode to file writes.
   EXPECT_NE(out.find("CPU ms/frame (thread CPU time summed over threads): decode log "), std::string::npos) << out;
   EXPECT_NE(out.find("mask PNGs "), std::string::npos) << out;
@@ -66,7 +56,7 @@ TEST(RenderCli, ExportsResumesAndRejectsBadInput) {
   std::string traj = readText(scene / "trajectory.txt");
   traj.erase(traj.rfind('\n', traj.size() - 2) + 1);
   std::ofstream(scene / "trajectory.txt") << traj;
-  out = run(render + " --format bop", &rc);
+  out = runVklabel(render + " --format bop", &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("warning: " + (scene / "trajectory.txt").string() +
                      " has poses for frames 0:3 of the log's 4: rendering those"),
@@ -76,16 +66,16 @@ TEST(RenderCli, ExportsResumesAndRejectsBadInput) {
   expectOneLineError(render + " --frames 2:4", "--frames 2:4: frame 3 has no pose in");
 
   // `fuse --start 1 --frames 2` makes a scene whose two frames render, by default and when asked.
-  out = run("fuse '" + (scene / "log").string() + "' -o '" + scene.string() + "' --start 1 --frames 2 --quiet", &rc);
+  out = runVklabel("fuse '" + (scene / "log").string() + "' -o '" + scene.string() + "' --start 1 --frames 2 --quiet", &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("fused 2 frames (frames 1:3 of the log's 4;"), std::string::npos) << out;
   EXPECT_NE(out.find("(TUM RGB-D log, camera: camera.yaml, 4 frames"), std::string::npos)
       << "fuse names the log's format and camera source:\n" << out;
   EXPECT_EQ(out.find("warning"), std::string::npos) << out;
-  out = run(render + " --format bop --frames 1:3", &rc);
+  out = runVklabel(render + " --format bop --frames 1:3", &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("wrote 2 frames"), std::string::npos) << out;
-  out = run(render + " --format bop", &rc);
+  out = runVklabel(render + " --format bop", &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("(2 of 2 already complete)"), std::string::npos) << out;
   const auto gt = readJsonFile(labels / "bop" / "train" / "000000" / "scene_gt.json");

@@ -7,14 +7,14 @@
 #include <memory>
 
 #include "core/gpu/context.h"
+#include "tests/support/test_support.h"
 
 namespace vklabel::test {
 
 class GpuTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    const char* dev = std::getenv("VKLABEL_TEST_DEVICE");
-    ctx_ = std::make_unique<gpu::Context>(gpu::ContextOptions{.device = dev ? dev : "llvmpipe", .validation = true});
+    ctx_ = std::make_unique<gpu::Context>(gpu::ContextOptions{.device = testDevice(), .validation = true});
   }
   static void TearDownTestSuite() { ctx_.reset(); }
   void TearDown() override {

@@ -45,8 +45,7 @@ inline std::filesystem::path sharedAlignScene(const std::filesystem::path& model
   const bool fresh = fs::exists(dir / "objects.yaml") && !ec && fs::last_write_time(dir / "objects.yaml") > exe_time;
   if (!fresh) {
     fs::remove_all(dir);
-    const char* device = std::getenv("VKLABEL_TEST_DEVICE");
-    const gpu::Context ctx(gpu::ContextOptions{.device = device ? device : "llvmpipe", .validation = true});
+    const gpu::Context ctx(gpu::ContextOptions{.device = testDevice(), .validation = true});
     synth::generate(ctx, alignSceneConfig(models), dir.string());
     for (const std::string& m : ctx.validationMessages()) ADD_FAILURE() << "Vulkan validation: " << m;
   }

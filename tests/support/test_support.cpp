@@ -33,6 +33,19 @@ std::filesystem::path freshOutputDir(const std::string& name) {
 
 std::string vklabelBinary() { return VKLABEL_BINARY; }
 
+std::string testDevice() {
+  const char* device = std::getenv("VKLABEL_TEST_DEVICE");
+  return device && *device ? device : "llvmpipe";
+}
+
+std::string vklabelOnTestDevice() { return vklabelBinary() + " --device '" + testDevice() + "'"; }
+
+std::string runVklabel(const std::string& args, int* rc) {
+  std::string out;
+  *rc = runCommand(vklabelOnTestDevice() + " " + args, &out);
+  return out;
+}
+
 int runCommand(const std::string& command, std::string* output) {
   std::string cmd = command + " 2>&1";
   FILE* pipe = popen(cmd.c_str(), "r");

@@ -15,6 +15,12 @@ std::filesystem::path dataPath(const std::string& relative);
 std::filesystem::path freshOutputDir(const std::string& name);
 // The vklabel executable, for CLI tests.
 std::string vklabelBinary();
+// The Vulkan device the tests run on: $VKLABEL_TEST_DEVICE, default "llvmpipe" (lavapipe, as in CI).
+std::string testDevice();
+// `vklabel --device '<testDevice()>'`: CLI tests' commands on the device of the test's own contexts.
+std::string vklabelOnTestDevice();
+// Runs `vklabelOnTestDevice() ARGS`: its exit status into *rc, stdout and stderr returned.
+std::string runVklabel(const std::string& args, int* rc);
 // Runs a shell command, returns its exit status and captures stdout+stderr into *output.
 int runCommand(const std::string& command, std::string* output);
 
