@@ -13,6 +13,7 @@ void registerBench(CLI::App& app, const GlobalOptions& global) {
   registerBenchRender(*bench, global);
   registerBenchIcp(*bench, global);
   registerBenchMesh(*bench, global);
+  registerBenchGraph(*bench, global);
 }
 
 }  // namespace vklabel::cli

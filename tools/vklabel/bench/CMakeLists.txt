@@ -6,6 +6,7 @@ add_library(vklabel_bench STATIC
   bench_fuse.cpp
   bench_loop.cpp
   bench_mesh.cpp
+  bench_graph.cpp
   loop_sequences.cpp
   peer.cpp
 )

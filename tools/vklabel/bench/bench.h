@@ -20,5 +20,6 @@ void registerBenchLoop(CLI::App& bench, const GlobalOptions& global);
 void registerBenchRender(CLI::App& bench, const GlobalOptions& global);
 void registerBenchIcp(CLI::App& bench, const GlobalOptions& global);
 void registerBenchMesh(CLI::App& bench, const GlobalOptions& global);
+void registerBenchGraph(CLI::App& bench, const GlobalOptions& global);
 
 }  // namespace vklabel::cli
