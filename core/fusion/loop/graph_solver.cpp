@@ -52,22 +52,46 @@ struct Profile {
   }
 };
 
-// S -= A B^T for A, B 12 x k column-major (row panels): the factorisation's inner loop. Written
-// out in 4 x 6 tiles, whose accumulators stay in registers, because a general matrix product
-// spends more on packing and blocking than on the arithmetic of blocks this small.
-void subtractProduct(Block& S, const double* A, const double* B, size_t k) {
-  for (int r0 = 0; r0 < kParams; r0 += 4)
-    for (int c0 = 0; c0 < kParams; c0 += 6) {
-      double acc[6][4] = {};
+// S -= A B^T for A, B 12 x k column-major (row panels), S column-major: the factorisation's
+// inner loop. Written out in tiles whose accumulators stay in registers, because a general
+// matrix product spends more on packing and blocking than on the arithmetic of blocks this small.
+template <int Rows, int Cols>
+[[gnu::always_inline]] inline void subtractProductTiles(double* S, const double* A, const double* B, size_t k) {
+  for (int r0 = 0; r0 < kParams; r0 += Rows)
+    for (int c0 = 0; c0 < kParams; c0 += Cols) {
+      double acc[Cols][Rows] = {};
       for (size_t m = 0; m < k; ++m) {
         const double* a = A + kParams * m + r0;
         const double* b = B + kParams * m + c0;
-        for (int c = 0; c < 6; ++c)
-          for (int r = 0; r < 4; ++r) acc[c][r] += a[r] * b[c];
+        for (int c = 0; c < Cols; ++c)
+          for (int r = 0; r < Rows; ++r) acc[c][r] += a[r] * b[c];
       }
-      for (int c = 0; c < 6; ++c)
-        for (int r = 0; r < 4; ++r) S(r0 + r, c0 + c) -= acc[c][r];
+      for (int c = 0; c < Cols; ++c)
+        for (int r = 0; r < Rows; ++r) S[kParams * (c0 + c) + r0 + r] -= acc[c][r];
     }
+}
+
+#if defined(__GNUC__) && defined(__x86_64__)
+// The build targets baseline x86-64 (SSE2, two doubles a register); where the CPU has AVX2 and
+// FMA (four, and fused multiply-adds) the same loop runs compiled for them, in 12 x 3 tiles that
+// fill its 16 registers.
+[[gnu::target("avx2,fma")]] void subtractProductAvx2(double* S, const double* A, const double* B, size_t k) {
+  subtractProductTiles<12, 3>(S, A, B, k);
+}
+bool hasAvx2() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  }();
+  return has;
+}
+#endif
+
+void subtractProduct(Block& S, const double* A, const double* B, size_t k) {
+#if defined(__GNUC__) && defined(__x86_64__)
+  if (hasAvx2()) return subtractProductAvx2(S.data(), A, B, k);
+#endif
+  subtractProductTiles<4, 6>(S.data(), A, B, k);
 }
 
 // In place: the profile's lower Cholesky factor, row by row (left-looking), each block's update
