@@ -95,9 +95,9 @@ void subtractProduct(Block& S, const double* A, const double* B, size_t k) {
 }
 
 // In place: the profile's lower Cholesky factor, row by row (left-looking), each block's update
-// from the blocks left of it one panel product. The profile is as good as a fill-reducing
-// ordering here: the terms couple nodes close in creation order, and an AMD ordering of the same
-// graphs fills as much or more. False when a pivot block is not positive definite.
+// from the blocks left of it one panel product. The terms couple nodes close in creation
+// order, so a fill-reducing ordering would save little here (at most about a tenth of the block
+// products on the tests' graphs, on some none). False when a pivot block is not positive definite.
 bool factor(Profile& L, std::vector<Vec>& inverse_pivot) {
   const size_t n = L.first.size();
   inverse_pivot.resize(n);
