@@ -156,8 +156,6 @@ void benchGraph(const GraphBenchOptions& o) {
     Problem p = make();
     if (o.problem == "all" || o.problem == p.name) problems.push_back(std::move(p));
   }
-  VKL_CHECK(!problems.empty()) << "bench graph: --problem " << o.problem
-                               << " is not one of all, plank, overlap, halfturn, loop";
   std::string load = "unknown";
   if (std::ifstream f("/proc/loadavg"); f) f >> load;
   std::printf("bench graph: DeformationGraph::optimise on the CPU, %d repeats (median), load average %s\n", o.repeats,
@@ -190,7 +188,8 @@ void registerBenchGraph(CLI::App& bench, const GlobalOptions&) {
   auto o = std::make_shared<GraphBenchOptions>();
   CLI::App* b = bench.add_subcommand(
       "graph", "Time the deformation graph's solve (the CPU step of a loop event) on synthetic loops (CPU only)");
-  b->add_option("--problem", o->problem, "all, plank, overlap, halfturn or loop (a LoopRoom-sized event)")
+  b->add_option("--problem", o->problem, "One problem (loop: a LoopRoom-sized event), or all")
+      ->check(CLI::IsMember({"all", "plank", "overlap", "halfturn", "loop"}))
       ->capture_default_str();
   b->add_option("--repeats", o->repeats, "Timed repetitions (median reported)")
       ->check(CLI::Range(1, 100000))
