@@ -164,7 +164,7 @@ class System {
     pointTerms(identity, [&](const uint32_t* nodes, const Eigen::Vector4d* u, int count, const Eigen::Vector3d&) {
       for (int a = 0; a < count; ++a)
         for (int b = 0; b < count; ++b)
-          if (!terms_.fixed[nodes[a]] && !terms_.fixed[nodes[b]] && nodes[b] < nodes[a] + (a == b ? 1u : 0u))
+          if (!terms_.fixed[nodes[a]] && !terms_.fixed[nodes[b]] && nodes[b] <= nodes[a])
             outer_[factor_.offset[nodes[a]] + (nodes[b] - factor_.first[nodes[a]])].noalias() += u[a] * u[b].transpose();
     });
     points_diagonal_.resize(n_);
