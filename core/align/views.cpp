@@ -122,6 +122,13 @@ SceneCloud holesOf(const SceneCloud& map, const SceneCloud& views, double cell_m
 
 }  // namespace
 
+ViewMerge parseViewMerge(const std::string& text, const std::string& option) {
+  if (text == "holes") return ViewMerge::Holes;
+  if (text == "merge") return ViewMerge::Merge;
+  if (text == "replace") return ViewMerge::Replace;
+  VKL_FAIL() << option << ": '" << text << "' is not a way to add the views; use holes, merge or replace";
+}
+
 std::vector<size_t> framesSeeing(io::FrameSource& log, const Trajectory& trajectory,
                                  const std::string& trajectory_path, const Eigen::Vector3d& click_world,
                                  const ClickViewOptions& options) {
@@ -164,8 +171,8 @@ SceneCloud addClickViews(const scene::Scene& scene, const SceneCloud& cloud, con
   SceneCloud views = clickViewCloud(*log, traj, traj_path, click_world, radius_m, options);
   if (views.empty()) return cloud;
   if (frames_used) *frames_used = views.viewpoints.size();
-  // Near the click the views fill the map's holes (one point per voxel); the map's own points and
-  // the rest of the map stay as they are, for the fit and the visibility reasoning.
+  // Near the click the views join the map (one point per voxel) as options.merge says; the rest of
+  // the map stays as it is, for the fit and the visibility reasoning.
   const bool colours = !cloud.colors.empty() && !views.colors.empty();
   SceneCloud near, rest;
   const Eigen::Vector3f c = click_world.cast<float>();
@@ -178,7 +185,14 @@ SceneCloud addClickViews(const scene::Scene& scene, const SceneCloud& cloud, con
   if (!colours) views.colors.clear();
   const std::vector<Eigen::Vector3d> viewpoints = views.viewpoints;
   views.viewpoints.clear();
-  SceneCloud out = mergeClouds({near, voxelDownsample(holesOf(near, views, kHoleCell_m), voxel_m), rest});
+  SceneCloud out;
+  switch (options.merge) {
+    case ViewMerge::Holes:
+      out = mergeClouds({near, voxelDownsample(holesOf(near, views, kHoleCell_m), voxel_m), rest});
+      break;
+    case ViewMerge::Merge: out = mergeClouds({near, voxelDownsample(views, voxel_m), rest}); break;
+    case ViewMerge::Replace: out = mergeClouds({voxelDownsample(views, voxel_m), rest}); break;
+  }
   out.viewpoints = cloud.viewpoints;
   out.viewpoints.insert(out.viewpoints.end(), viewpoints.begin(), viewpoints.end());
   return out;

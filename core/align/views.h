@@ -13,6 +13,13 @@
 
 namespace vklabel::align {
 
+// How the views join the cloud near the click.
+enum class ViewMerge {
+  Holes,   // only where the map has no surface (raw depth is noisier than the fused map)
+  Merge,   // every view point beside the map's own
+  Replace  // the views alone: the fit then sits on the frames the labels are rendered into
+};
+
 struct ClickViewOptions {
   size_t max_frames = 8;    // frames used, spread over those that see the click
   size_t candidates = 64;   // frames examined, evenly spaced over the log
@@ -20,7 +27,11 @@ struct ClickViewOptions {
   // thickness of thin objects, whose top face hides their far side from cameras behind them.
   double seen_margin_m = 0.01;
   DepthCloudOptions depth;
+  ViewMerge merge = ViewMerge::Holes;
 };
+
+// "holes", "merge", "replace" -> ViewMerge; anything else throws, naming `option`.
+ViewMerge parseViewMerge(const std::string& text, const std::string& option);
 
 // Indices of the frames (of `log`, posed by `trajectory`, named `trajectory_path` in errors) that
 // see `click_world`, at most max_frames, evenly spread over those found, in log order.
@@ -34,7 +45,7 @@ SceneCloud clickViewCloud(io::FrameSource& log, const Trajectory& trajectory, co
                           const Eigen::Vector3d& click_world, double radius_m, const ClickViewOptions& options = {});
 
 // `cloud` (the map, a mesh cloud) with the views added: within radius_m of the click the two are
-// merged on a voxel_m grid, elsewhere the cloud stays as it is. Colours are kept only where both
+// combined as options.merge says (the views on a voxel_m grid), elsewhere the cloud stays as it is. Colours are kept only where both
 // have them. *frames_used receives the number of frames (may be null).
 SceneCloud addClickViews(const scene::Scene& scene, const SceneCloud& cloud, const Eigen::Vector3d& click_world,
                          double radius_m, double voxel_m, const ClickViewOptions& options = {},

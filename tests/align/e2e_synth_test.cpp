@@ -4,7 +4,8 @@
 // off), `render`; the rendered class labels against the generator's ground truth (gt/).
 // Acceptance: IoU >= 0.97 per object, thin ones included (the banana here). CI runs a short
 // recording; tools/e2e_synth.sh runs a longer one, with the scissors, through the same test
-// ($VKLABEL_E2E_FRAMES, $VKLABEL_E2E_ORBIT_DEG, $VKLABEL_E2E_OBJECTS, $VKLABEL_E2E_FUSE_ARGS);
+// ($VKLABEL_E2E_FRAMES, $VKLABEL_E2E_ORBIT_DEG, $VKLABEL_E2E_OBJECTS, $VKLABEL_E2E_SEED,
+// $VKLABEL_E2E_FUSE_ARGS, $VKLABEL_E2E_ALIGN_ARGS);
 // docs/alignment.md has the results of both (the scissors do not reach the bar yet).
 #include <gtest/gtest.h>
 
@@ -65,7 +66,7 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
   c.frames = envInt("VKLABEL_E2E_FRAMES", 8);
   c.orbit_degrees = envInt("VKLABEL_E2E_ORBIT_DEG", 30);
   c.intrinsics = test::centredCamera(640, 480, 525.0);
-  c.seed = 4;  // a layout with every object in every view of the short orbit
+  c.seed = uint32_t(envInt("VKLABEL_E2E_SEED", 4));  // 4: every object in every view of the short orbit
   synth::generate(ctx(), c, truth.string());
 
   const char* device = std::getenv("VKLABEL_TEST_DEVICE");  // the commands run where the test's context does
@@ -139,6 +140,9 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
     out = {a, b, k};
     return best_off * ab.norm();
   };
+  // $VKLABEL_E2E_ALIGN_ARGS: more `align 3point` options (e.g. --views 8), to compare their labels.
+  const char* align_env = std::getenv("VKLABEL_E2E_ALIGN_ARGS");
+  const std::string align_args = align_env && *align_env ? std::string(" ") + align_env : "";
   std::mt19937 rng(11);
   for (const ObjectInstance& o : objects) {
     int best = -1;
@@ -177,7 +181,7 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
       model_arg += point(o.T_world_object.inverse() * p.p_world + test::ballNoise(rng, 0.003));
     }
     vk("align " + fused.string() + " 3point --object " + o.object + " --frame " + std::to_string(best) +
-       " --pixels \"" + pixel_arg + "\" --model-points \"" + model_arg + "\"");
+       " --pixels \"" + pixel_arg + "\" --model-points \"" + model_arg + "\"" + align_args);
   }
 
   vk("render " + fused.string() + " --format labelfusion");

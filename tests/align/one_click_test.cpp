@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <map>
 #include <random>
 
 #include "core/align/cloud.h"
@@ -21,6 +22,7 @@
 #include "core/mesh/object_library.h"
 #include "core/scene/scene.h"
 #include "core/synth/synth.h"
+#include "core/types/error.h"
 #include "tests/support/align_test_util.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
@@ -208,6 +210,48 @@ TEST_F(OneClickSymmetry, DeclaredSymmetricObjectsSucceedAndNoneIsSureAndWrong) {
   const align::SceneCloud views = align::clickViewCloud(*log, traj, traj_path, cloud_.positions[can.visible[0]].cast<double>(), 0.1);
   EXPECT_GE(views.viewpoints.size(), 2u);
   for (const Eigen::Vector3f& q : views.positions) ASSERT_LE((q - cloud_.positions[can.visible[0]]).norm(), 0.1f);
+
+  // How the views join the cloud within the radius: holes only where the cloud has no surface (this
+  // cloud is the frames themselves: hardly any), merge beside it, replace instead of it; beyond the
+  // radius the cloud stays as it is in every case.
+  const Eigen::Vector3f centre = cloud_.positions[can.visible[0]];
+  const float radius = 0.1f;
+  const auto split = [&](const align::SceneCloud& c) {
+    std::pair<size_t, size_t> near_far{0, 0};
+    for (const Eigen::Vector3f& q : c.positions) ++((q - centre).norm() <= radius ? near_far.first : near_far.second);
+    return near_far;
+  };
+  const auto [near, far] = split(cloud_);
+  std::map<align::ViewMerge, std::pair<size_t, size_t>> counts;
+  for (const align::ViewMerge m : {align::ViewMerge::Holes, align::ViewMerge::Merge, align::ViewMerge::Replace}) {
+    align::ClickViewOptions o;
+    o.merge = m;
+    size_t used = 0;
+    const align::SceneCloud c = align::addClickViews(s, cloud_, centre.cast<double>(), radius, 0.003, o, &used);
+    EXPECT_GE(used, 2u);
+    EXPECT_EQ(c.viewpoints.size(), cloud_.viewpoints.size() + used);
+    counts[m] = split(c);
+    EXPECT_EQ(counts[m].second, far);
+  }
+  std::printf("views within %.0f cm: cloud %zu points; holes %zu, merge %zu, replace %zu\n", 100 * radius, near,
+              counts[align::ViewMerge::Holes].first, counts[align::ViewMerge::Merge].first,
+              counts[align::ViewMerge::Replace].first);
+  EXPECT_GE(counts[align::ViewMerge::Holes].first, near);
+  EXPECT_LT(counts[align::ViewMerge::Holes].first, near + near / 10);
+  // merge = the cloud's own points + the views; replace = the views alone (the same frames each time)
+  EXPECT_EQ(counts[align::ViewMerge::Merge].first, near + counts[align::ViewMerge::Replace].first);
+  EXPECT_GT(counts[align::ViewMerge::Replace].first, near / 4);
+  EXPECT_EQ(align::parseViewMerge("replace", "--views-merge"), align::ViewMerge::Replace);
+  EXPECT_THROW(
+      {
+        try {
+          align::parseViewMerge("frames", "--views-merge");
+        } catch (const Error& e) {
+          EXPECT_NE(std::string(e.what()).find("--views-merge: 'frames'"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      Error);
 }
 
 }  // namespace

@@ -142,6 +142,40 @@ align::ModelCloud loadModel(const ObjectClass& object) {
   return align::makeObjectModel(object, m);  // with the library's symmetries
 }
 
+// Log frames that see the object, added to the cloud around it (align::addClickViews).
+struct ViewArgs {
+  align::ClickViewOptions options;
+  std::string merge = "holes";
+  std::string around;  // what the frames see, for messages
+};
+
+void addViewOptions(CLI::App* sub, ViewArgs& a, size_t default_frames, const std::string& around) {
+  a.options.max_frames = default_frames;
+  a.around = around;
+  sub->add_option("--views", a.options.max_frames,
+                  "Log frames that see " + around + " added to the cloud around it (depth through the trajectory; "
+                  "0 = the cloud alone; none with --cloud-frame)")
+      ->capture_default_str();
+  sub->add_option("--views-merge", a.merge,
+                  "How the views join the cloud there: holes (only where it has no surface), merge (beside it), "
+                  "replace (the views alone)")
+      ->capture_default_str();
+}
+
+// `cloud` with the views of ViewArgs around `centre_world` (within the reach of the model from a
+// point on it), or as it is when none are asked for.
+align::SceneCloud withViews(const scene::Scene& s, align::SceneCloud cloud, const CloudArgs& cloud_args,
+                            ViewArgs views, const align::ModelCloud& model, const Eigen::Vector3d& centre_world) {
+  if (views.options.max_frames == 0 || cloud_args.frame >= 0) return cloud;
+  views.options.merge = align::parseViewMerge(views.merge, "--views-merge");
+  size_t used = 0;
+  cloud = align::addClickViews(s, cloud, centre_world, 2.0 * model.radius + 0.03, cloud_args.options.voxel_m,
+                               views.options, &used);
+  std::fprintf(stderr, "vklabel align: %zu log frame(s) that see %s added around it (%s)\n", used,
+               views.around.c_str(), views.merge.c_str());
+  return cloud;
+}
+
 void printFit(const char* what, const align::FitQuality& q) {
   std::printf("%s: RMSE %.2f mm, inliers %.1f %%, overlap %.1f %% -> %s\n", what, q.rmse_m * 1000,
               100 * q.inlier_fraction, 100 * q.overlap,
@@ -173,6 +207,7 @@ struct AlignOptions {
     CloudArgs cloud;
     PointArgs scene_points;
     std::string object, model_points, points_file;
+    ViewArgs views;
     align::RefineOptions refine;
     bool accept_failed = false;
   } three_point;
@@ -180,7 +215,7 @@ struct AlignOptions {
     CloudArgs cloud;
     PointArgs click;
     std::string object;
-    align::ClickViewOptions views;
+    ViewArgs views;
     align::OneClickOptions options;
     bool accept_failed = false;
   } one_click;
@@ -276,6 +311,10 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
   three->add_option("--color-weight", o->three_point.refine.icp.color_weight_m,
                     "Coloured ICP: metres per unit of luminance difference on the finest level (0 = geometry only)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  three->add_option("--table-clearance", o->three_point.refine.quality.table_clearance_m,
+                    "Scene points lower than this above the table (m) are not the object's")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  addViewOptions(three, o->three_point.views, 0, "the landmark nearest their centroid");
   three->add_flag("--accept-failed", o->three_point.accept_failed, "Store the pose even when it fails the quality check");
   addCloudOptions(three, o->three_point.cloud);
   three->callback([o] {
@@ -296,7 +335,17 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
     const mesh::ObjectLibrary lib = loadLibrary(s);
     const ObjectClass& object = lib.get(a.object);
     const align::ModelCloud model = loadModel(object);
-    const align::AlignTarget target = align::makeTarget(loadCloud(s, a.cloud), s.T_world_table);
+    VKL_CHECK(!scene_pts.empty()) << "3point: no landmark pairs given";
+    // A landmark is a surface point (their centroid need not be: it may lie inside the object,
+    // hidden from every camera), so the views are of the one nearest the centroid.
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : scene_pts) centroid += p / double(scene_pts.size());
+    const Eigen::Vector3d* centre = &scene_pts.front();
+    for (const Eigen::Vector3d& p : scene_pts)
+      if ((p - centroid).norm() < (*centre - centroid).norm()) centre = &p;
+    const align::AlignTarget target =
+        align::makeTarget(withViews(s, loadCloud(s, a.cloud), a.cloud, a.views, model, *centre), s.T_world_table,
+                          a.refine.quality.table_clearance_m);
     double landmark_rms = 0.0;
     const align::PoseFit fit = align::alignThreePoint(target, model, scene_pts, model_pts, a.refine, &landmark_rms);
     std::printf("landmarks: %zu pairs, residual %.1f mm after the rigid fit\n", scene_pts.size(), landmark_rms * 1000);
@@ -317,10 +366,7 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
   one->add_option("--color-weight", o->one_click.options.refine.icp.color_weight_m,
                   "Coloured ICP in the refinement: metres per unit of luminance difference (0 = geometry only)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
-  one->add_option("--views", o->one_click.views.max_frames,
-                  "Log frames that see the click added to the cloud around it (depth through the trajectory; 0 = "
-                  "the cloud alone; none with --cloud-frame)")
-      ->capture_default_str();
+  addViewOptions(one, o->one_click.views, align::ClickViewOptions{}.max_frames, "the click");
   addCloudOptions(one, o->one_click.cloud);
   one->callback([o] {
     const scene::Scene s = scene::loadScene(o->folder);
@@ -332,14 +378,9 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
       std::fprintf(stderr,
                    "vklabel align: warning: no table frame yet (run 'align SCENE table'); the search "
                    "then cannot drop the table's points\n");
-    align::SceneCloud cloud = loadCloud(s, o->one_click.cloud);
-    if (o->one_click.views.max_frames > 0 && o->one_click.cloud.frame < 0) {
-      size_t used = 0;
-      cloud = align::addClickViews(s, cloud, click, 2.0 * model.radius + 0.03, o->one_click.cloud.options.voxel_m,
-                                   o->one_click.views, &used);
-      std::fprintf(stderr, "vklabel align: %zu log frame(s) that see the click added around it\n", used);
-    }
-    const align::AlignTarget target = align::makeTarget(cloud, s.T_world_table);
+    const align::AlignTarget target = align::makeTarget(
+        withViews(s, loadCloud(s, o->one_click.cloud), o->one_click.cloud, o->one_click.views, model, click),
+        s.T_world_table);
     const align::OneClickResult r = align::alignOneClick(target, model, click, o->one_click.options);
     std::printf("1-click: %d hypotheses over %zu points; best score %.3f, runner-up %.3f\n", r.hypotheses,
                 r.neighbourhood, r.best_score, r.runner_up_score);
