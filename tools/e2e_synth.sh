@@ -6,6 +6,8 @@
 # (default 48 frames over 90 degrees; OBJECTS comma-separated, default CI's five and the scissors)
 # Needs a build with tests (tools/build.sh) and ../shared/data/ycb-models; the device is
 # $VKLABEL_TEST_DEVICE (default llvmpipe). Prints IoU, precision, recall and ADD per object.
+# $VKLABEL_E2E_SEED (layout, default 4), $VKLABEL_E2E_FUSE_ARGS and $VKLABEL_E2E_ALIGN_ARGS (more
+# options of fuse and of each align 3point) pass through; tools/e2e_diagnose.py reads its output.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export VKLABEL_E2E_FRAMES="${1:-48}" VKLABEL_E2E_ORBIT_DEG="${2:-90}"

@@ -269,6 +269,25 @@ TEST_F(SynthAlign, CommandLine) {
   EXPECT_NE(out.find("vklabel: error: landmarks: the scene points are collinear"), std::string::npos) << out;
   EXPECT_EQ(run("3point --object nothing --scene-points \"" + sp + "\" --model-points \"" + mp + "\"", &out), 1);
   EXPECT_NE(out.find("unknown object 'nothing'"), std::string::npos) << out;
+  EXPECT_EQ(run("3point --object 003_cracker_box --scene-points \"" + sp + "\" --model-points \"" + mp +
+                    "\" --views 4 --views-merge frames",
+                &out),
+            1);
+  EXPECT_NE(out.find("--views-merge: 'frames' is not a way to add the views"), std::string::npos) << out;
+  // 3point on the log frames that see the landmarks instead of the cloud there (then removed again).
+  ASSERT_EQ(run("3point --object 003_cracker_box --scene-points \"" + sp + "\" --model-points \"" + mp +
+                    "\" --views 4 --views-merge replace",
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("log frame(s) that see the landmark nearest their centroid added around it (replace)"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("-> pass"), std::string::npos) << out;
+  const std::vector<ObjectInstance> with_views = scene::loadObjects(s.path(s.files.objects));
+  ASSERT_EQ(with_views.size(), 4u);
+  EXPECT_LE(test::poseError(with_views.back().T_world_object, objects_[0].gt.T_world_object).translation_m, 0.003);
+  ASSERT_EQ(run("remove --instance " + std::to_string(with_views.back().instance_id), &out), 0) << out;
   EXPECT_EQ(run("remove --instance 99", &out), 1);
   EXPECT_NE(out.find("no instance 99"), std::string::npos) << out;
   EXPECT_EQ(scene::loadObjects(s.path(s.files.objects)).size(), 3u);

@@ -1,0 +1,215 @@
+#!/usr/bin/env python3
+"""Diagnostics of the end-to-end labelling check (tools/e2e_synth.sh) on its output folder
+(build/test-output/align-e2e: synth/ is the generator's scene, fused/ the fused, aligned one).
+docs/alignment.md, "End to end at 640x480", has what they found.
+
+  offset  ROOT [--stride N]
+      Per placed object: the frames' depth back-projected through the fused trajectory against the
+      fused map's surfels near the object (mean signed distance along the surfel normal, + towards
+      the camera), and both against the placed model's surface (along its outward normal).
+  poses   ROOT
+      Per placed object, its error in each frame's camera (the fused trajectory and placed pose
+      against synth's): the mean translation in the object frame, and the mean rotation angle and
+      its mean axis-angle vector in the object frame.
+  ceiling ROOT OBJECT [--iterations N]
+      The label IoU of OBJECT at its placed pose through the fused trajectory, and the best any
+      object pose gives (Nelder-Mead over 6 DoF from the placed pose on the IoU summed over the
+      frames against gt/): whether the trajectory or the object's fit limits its labels.
+
+Needs numpy and open3d (tools/setup.sh's venv has both).
+"""
+import argparse
+import re
+
+import numpy as np
+import open3d as o3d
+
+FX = FY = 525.0  # the e2e test's camera (tests/align/e2e_synth_test.cpp), pixel centres at integers
+CX, CY = 319.5, 239.5
+W, H = 640, 480
+
+
+def quat_matrix(x, y, z, w):
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def read_trajectory(path):  # TUM lines: t tx ty tz qx qy qz qw -> T_world_camera
+    poses = []
+    for line in open(path):
+        if line.startswith("#") or not line.strip():
+            continue
+        v = [float(x) for x in line.split()]
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = quat_matrix(*v[4:8]), v[1:4]
+        poses.append(T)
+    return poses
+
+
+def read_objects(path):  # objects.yaml: name -> (instance_id, T_world_object)
+    text = open(path).read()
+    out = {}
+    for block in text.split("- object: ")[1:]:
+        name = block.split()[0]
+        T = re.search(r"T_world_object: \[([^\]]*)\]", block).group(1)
+        out[name] = (int(re.search(r"instance_id: (\d+)", block).group(1)),
+                     np.array([float(x) for x in T.split(",")]).reshape(4, 4))
+    return out
+
+
+def model_mesh(name):
+    return o3d.io.read_triangle_mesh("../shared/data/ycb-models/%s/textured.obj" % name)
+
+
+class Nearest:
+    """Nearest point within a bound, vectorised (Open3D's search)."""
+
+    def __init__(self, points):
+        self.nns = o3d.core.nns.NearestNeighborSearch(o3d.core.Tensor(np.ascontiguousarray(points, np.float64)))
+        self.nns.knn_index()
+
+    def query(self, q, bound):
+        idx, d2 = self.nns.knn_search(o3d.core.Tensor(np.ascontiguousarray(q, np.float64)), 1)
+        d = np.sqrt(d2.numpy()[:, 0])
+        return np.where(d <= bound, d, np.inf), idx.numpy()[:, 0]
+
+
+def offset(root, stride):
+    fused, log = root + "/fused", root + "/synth/log"
+    surfels = o3d.io.read_point_cloud(fused + "/map.ply")
+    P, N = np.asarray(surfels.points), np.asarray(surfels.normals)
+    near_map = Nearest(P)
+    cams = read_trajectory(fused + "/trajectory.txt")
+    depth_files = [l.split()[1] for l in open(log + "/depth.txt") if not l.startswith("#")]
+    models = {}
+    for name, (_, T) in read_objects(fused + "/objects.yaml").items():
+        pc = model_mesh(name).sample_points_uniformly(40000, use_triangle_normal=True)
+        pts = np.asarray(pc.points) @ T[:3, :3].T + T[:3, 3]
+        models[name] = (Nearest(pts), pts, np.asarray(pc.normals) @ T[:3, :3].T, [])
+    v, u = np.mgrid[0:H, 0:W]
+    for i in range(0, len(depth_files), stride):
+        d = np.asarray(o3d.io.read_image(log + "/" + depth_files[i])).astype(np.float64) / 5000.0
+        ok = d > 0
+        X = np.stack([(u[ok] - CX) / FX * d[ok], (v[ok] - CY) / FY * d[ok], d[ok]], 1)
+        Q_all = X @ cams[i][:3, :3].T + cams[i][:3, 3]
+        for near_model, pts, nrm, rows in models.values():
+            dist, j = near_model.query(Q_all, 0.004)
+            sel = np.isfinite(dist)
+            if sel.sum() < 50:
+                continue
+            Q = Q_all[sel]
+            dm, k = near_map.query(Q, 0.003)
+            s = np.isfinite(dm)
+            to_map = np.einsum("ij,ij->i", Q[s] - P[k[s]], N[k[s]])
+            to_model = np.einsum("ij,ij->i", Q - pts[j[sel]], nrm[j[sel]])
+            rows.append((to_map.mean(), to_model.mean()))
+    print("signed distances, mm: frames vs map (mean of the per-frame means, their range), frames vs placed model, "
+          "map surfels vs placed model")
+    for name, (near_model, pts, nrm, rows) in models.items():
+        a = 1e3 * np.array(rows)
+        dist, j = near_model.query(P, 0.004)
+        sel = np.isfinite(dist)
+        map_to_model = 1e3 * np.einsum("ij,ij->i", P[sel] - pts[j[sel]], nrm[j[sel]])
+        print("%-20s %2d frames  frames-map %+.3f (%+.2f..%+.2f)  frames-model %+.3f  map-model %+.3f" %
+              (name, len(a), a[:, 0].mean(), a[:, 0].min(), a[:, 0].max(), a[:, 1].mean(), map_to_model.mean()))
+
+
+def poses(root):
+    cams_est, cams_gt = read_trajectory(root + "/fused/trajectory.txt"), read_trajectory(root + "/synth/trajectory.txt")
+    gt = read_objects(root + "/synth/objects.yaml")
+    for name, (_, T_est) in read_objects(root + "/fused/objects.yaml").items():
+        d = [np.linalg.inv(np.linalg.inv(g) @ gt[name][1]) @ (np.linalg.inv(e) @ T_est) for e, g in zip(cams_est, cams_gt)]
+        t = 1e3 * np.array([x[:3, 3] for x in d])
+        angle = [np.degrees(np.arccos(np.clip((np.trace(x[:3, :3]) - 1) / 2, -1, 1))) for x in d]
+        w = np.degrees(np.mean([[x[2, 1] - x[1, 2], x[0, 2] - x[2, 0], x[1, 0] - x[0, 1]] for x in d], 0) / 2)
+        print("%-20s translation [%+.2f %+.2f %+.2f] mm (std %.2f %.2f %.2f), rotation %.3f deg, axis-angle "
+              "[%+.3f %+.3f %+.3f] deg (object frame)" % (name, *t.mean(0), *t.std(0), np.mean(angle), *w))
+
+
+def ceiling(root, name, iterations):
+    fused, synth = root + "/fused", root + "/synth"
+    cams = read_trajectory(fused + "/trajectory.txt")
+    _, T0 = read_objects(fused + "/objects.yaml")[name]
+    instance = read_objects(synth + "/objects.yaml")[name][0]
+    scene = o3d.t.geometry.RaycastingScene()
+    scene.add_triangles(o3d.t.geometry.TriangleMesh.from_legacy(model_mesh(name)))
+    frames = []  # per frame: T_world_camera, ray directions of a box round the object, its gt mask there
+    for i, T_wc in enumerate(cams):
+        ids = np.asarray(o3d.io.read_image(synth + "/gt/%06d-instance.png" % i))
+        vs, us = np.nonzero(ids == instance)
+        if len(us) == 0:
+            continue
+        v, u = np.mgrid[max(vs.min() - 15, 0):min(vs.max() + 16, H), max(us.min() - 15, 0):min(us.max() + 16, W)]
+        box = ids[v, u]
+        keep = (box == instance) | (box == 0)  # other objects' pixels count for neither mask
+        rays = np.stack([(u - CX) / FX, (v - CY) / FY, np.ones(u.shape)], -1)[keep]
+        frames.append((T_wc, rays.astype(np.float32), (box == instance)[keep]))
+
+    def iou(T_world_object):
+        inter = union = 0
+        for T_wc, rays, gt in frames:
+            T_oc = np.linalg.inv(T_world_object) @ T_wc
+            r = np.concatenate([np.broadcast_to(T_oc[:3, 3], rays.shape), rays @ T_oc[:3, :3].T], 1)
+            hit = np.isfinite(scene.cast_rays(o3d.core.Tensor(r.astype(np.float32)))["t_hit"].numpy())
+            inter, union = inter + np.sum(hit & gt), union + np.sum(hit | gt)
+        return inter / union
+
+    def pose(x):  # rotation vector (rad), translation (m), in the object frame after T0
+        D = np.eye(4)
+        D[:3, :3] = o3d.geometry.get_rotation_matrix_from_axis_angle(x[:3])
+        D[:3, 3] = x[3:]
+        return T0 @ D
+
+    print("%s at the placed pose: IoU %.4f over %d frames" % (name, iou(T0), len(frames)))
+    simplex = [np.zeros(6)] + [np.eye(6)[k] * (np.radians(0.5) if k < 3 else 0.0005) for k in range(6)]
+    f = [-iou(pose(x)) for x in simplex]
+    for _ in range(iterations):
+        order = np.argsort(f)
+        simplex, f = [simplex[k] for k in order], [f[k] for k in order]
+        c = np.mean(simplex[:-1], 0)
+        xr = 2 * c - simplex[-1]
+        fr = -iou(pose(xr))
+        if fr < f[0]:
+            xe = 3 * c - 2 * simplex[-1]
+            fe = -iou(pose(xe))
+            simplex[-1], f[-1] = (xe, fe) if fe < fr else (xr, fr)
+        elif fr < f[-2]:
+            simplex[-1], f[-1] = xr, fr
+        else:
+            xc = (c + simplex[-1]) / 2
+            fc = -iou(pose(xc))
+            if fc < f[-1]:
+                simplex[-1], f[-1] = xc, fc
+            else:
+                simplex = [simplex[0]] + [(s + simplex[0]) / 2 for s in simplex[1:]]
+                f = [f[0]] + [-iou(pose(s)) for s in simplex[1:]]
+    b = int(np.argmin(f))
+    x = simplex[b]
+    print("best IoU %.4f, %.3f deg [%s] and %.2f mm [%s] from the placed pose (object frame), %d iterations" %
+          (-f[b], np.degrees(np.linalg.norm(x[:3])), " ".join("%+.3f" % a for a in np.degrees(x[:3])),
+           1e3 * np.linalg.norm(x[3:]), " ".join("%+.2f" % a for a in 1e3 * x[3:]), iterations))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("offset")
+    p.add_argument("root")
+    p.add_argument("--stride", type=int, default=4, help="every N-th frame (default 4)")
+    sub.add_parser("poses").add_argument("root")
+    p = sub.add_parser("ceiling")
+    p.add_argument("root")
+    p.add_argument("object")
+    p.add_argument("--iterations", type=int, default=300, help="Nelder-Mead iterations (default 300)")
+    a = parser.parse_args()
+    if a.command == "offset":
+        offset(a.root, a.stride)
+    elif a.command == "poses":
+        poses(a.root)
+    else:
+        ceiling(a.root, a.object, a.iterations)
+
+
+if __name__ == "__main__":
+    main()
