@@ -69,14 +69,10 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
   c.seed = uint32_t(envInt("VKLABEL_E2E_SEED", 4));  // 4: every object in every view of the short orbit
   synth::generate(ctx(), c, truth.string());
 
-  const char* device = std::getenv("VKLABEL_TEST_DEVICE");  // the commands run where the test's context does
-  std::string device_arg = "--device ";
-  device_arg += device && *device ? device : "llvmpipe";
-  device_arg += ' ';
   const auto vk = [&](const std::string& args) {
     std::string out;
     std::printf("vklabel %s\n", args.c_str());  // the recipe, to repeat by hand
-    const int rc = test::runCommand(test::vklabelBinary() + " " + device_arg + args, &out);
+    const int rc = test::runCommand(test::vklabelOnTestDevice() + " " + args, &out);
     EXPECT_EQ(rc, 0) << args << "\n" << out;
     return out;
   };

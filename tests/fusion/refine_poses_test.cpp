@@ -29,16 +29,8 @@ namespace fs = std::filesystem;
 
 Intrinsics camera() { return test::centredCamera(160, 120, 140); }
 
-// The tracking test's textured room with a box and a sphere.
 struct Scene : test::RoomScene {
-  explicit Scene(const gpu::Context& ctx)
-      : RoomScene(ctx, camera(),
-                  {.size = {8.0f, 6.0f, 4.0f},
-                   .texture_px = 256,
-                   .texture_seed = 3,
-                   .texture_repeat_m = 1.0f,
-                   .box_z = 1.4,
-                   .sphere_z = 1.2}) {}
+  explicit Scene(const gpu::Context& ctx) : RoomScene(ctx, camera(), test::trackingRoom()) {}
 };
 
 constexpr int kFrames = 10;

@@ -27,6 +27,18 @@ struct RoomLayout {
   bool wall_only = false;              // the room alone, without the box and the sphere
 };
 
+// The tracking tests' room: large, with a fine 2-D texture (stripes would leave an aperture
+// problem), the camera 2 m from the far wall, the box and the sphere in front of it.
+inline RoomLayout trackingRoom(bool wall_only = false) {
+  return {.size = {8.0f, 6.0f, 4.0f},
+          .texture_px = 256,
+          .texture_seed = 3,
+          .texture_repeat_m = 1.0f,
+          .box_z = 1.4,
+          .sphere_z = 1.2,
+          .wall_only = wall_only};
+}
+
 struct RoomScene {
   Mesh room, box = synth::makeBox({0.3f, 0.2f, 0.25f}), sphere = synth::makeSphere(0.15f, 24, 48);
   Intrinsics K;

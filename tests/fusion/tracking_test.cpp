@@ -24,18 +24,8 @@ using fusion::FusionConfig;
 
 Intrinsics camera() { return test::centredCamera(160, 120, 140); }
 
-// A room tiled with a 2-D texture (stripes would leave an aperture problem) with a box and a
-// sphere; the camera looks at the far wall from 2 m.
 struct Scene : test::RoomScene {
-  Scene(const gpu::Context& ctx, bool wall_only)
-      : RoomScene(ctx, camera(),
-                  {.size = {8.0f, 6.0f, 4.0f},
-                   .texture_px = 256,
-                   .texture_seed = 3,
-                   .texture_repeat_m = 1.0f,
-                   .box_z = 1.4,
-                   .sphere_z = 1.2,
-                   .wall_only = wall_only}) {}
+  Scene(const gpu::Context& ctx, bool wall_only) : RoomScene(ctx, camera(), test::trackingRoom(wall_only)) {}
 };
 
 Eigen::Isometry3d shifted(double tx, double ty, double rz_deg) {
