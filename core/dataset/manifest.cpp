@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 
+#include "core/io/yaml_file.h"
 #include "core/types/error.h"
 
 namespace vklabel::dataset {
@@ -36,12 +37,7 @@ std::string resolve(const std::string& value, const fs::path& folder) {
 
 Manifest loadManifest(const std::string& path) {
   VKL_CHECK(fs::is_regular_file(path)) << path << ": manifest not found";
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    VKL_FAIL() << path << ":" << e.mark.line + 1 << ": YAML error: " << e.msg;
-  }
+  const YAML::Node root = io::loadYamlFile(path);
   Manifest m;
   m.path = fs::absolute(path).lexically_normal().string();
   const fs::path folder = fs::path(m.path).parent_path();

@@ -9,22 +9,25 @@ namespace vklabel::io {
 
 namespace {
 
-void refuseDuplicateKeys(const std::string& path, const YAML::Node& node) {
+void refuseBadKeys(const std::string& path, const YAML::Node& node) {
   if (node.IsSequence()) {
-    for (const YAML::Node& item : node) refuseDuplicateKeys(path, item);
+    for (const YAML::Node& item : node) refuseBadKeys(path, item);
     return;
   }
   if (!node.IsMap()) return;
   std::map<std::string, int> first_line;
   for (const auto& kv : node) {
-    if (kv.first.IsScalar()) {
-      const std::string key = kv.first.Scalar();
-      const int line = kv.first.Mark().line + 1;
-      const auto [it, fresh] = first_line.emplace(key, line);
-      VKL_CHECK(fresh) << path << ":" << line << ": duplicate key '" << key << "' (first at line " << it->second
-                       << "); keep one of them";
-    }
-    refuseDuplicateKeys(path, kv.second);
+    const int line = kv.first.Mark().line + 1;
+    // Our files' keys are names; a '?' complex key (a list or map as a key) would reach the readers'
+    // key lookups as a conversion error without a line.
+    VKL_CHECK(kv.first.IsScalar()) << path << ":" << line
+                                   << ": a key that is a list or a mapping (YAML's '? ' key); keys are names, as in "
+                                      "'name: value'";
+    const std::string key = kv.first.Scalar();
+    const auto [it, fresh] = first_line.emplace(key, line);
+    VKL_CHECK(fresh) << path << ":" << line << ": duplicate key '" << key << "' (first at line " << it->second
+                     << "); keep one of them";
+    refuseBadKeys(path, kv.second);
   }
 }
 
@@ -37,7 +40,7 @@ YAML::Node parseYaml(const std::string& path, const std::string& text) {
   } catch (const YAML::Exception& e) {
     VKL_FAIL() << path << ":" << e.mark.line + 1 << ": YAML syntax error: " << e.msg;
   }
-  refuseDuplicateKeys(path, root);
+  refuseBadKeys(path, root);
   return root;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // The one YAML parse of every file vklabel reads (scene.yaml, objects.yaml, object_data.yaml,
 // camera files): errors name the file and line, and a mapping with the same key twice is refused
-// (yaml-cpp keeps both and lookups see only one: a silent misread of the other).
+// (yaml-cpp keeps both and lookups see only one: a silent misread of the other), as is a key that
+// is a list or a mapping.
 #include <string>
 
 #include <yaml-cpp/yaml.h>

@@ -217,8 +217,12 @@ TEST_F(SynthAlign, CommandLine) {
     scene_arg = model_arg = file = "";
     for (const auto& m : picked) {
       const Eigen::Vector3d sp = T * m + test::ballNoise(rng, 0.005);
-      scene_arg += (scene_arg.empty() ? "" : ";") + point(sp);
-      model_arg += (model_arg.empty() ? "" : ";") + point(m);
+      if (!scene_arg.empty()) {
+        scene_arg += ';';
+        model_arg += ';';
+      }
+      scene_arg += point(sp);
+      model_arg += point(m);
       file += point(sp) + " " + point(m) + "\n";
     }
   };

@@ -66,7 +66,9 @@ TEST(LogReplay, RealtimeSkipsWhatASlowConsumerMissesAndTheSinkSeesAll) {
   std::vector<int> taken;
   const auto t0 = std::chrono::steady_clock::now();
   while (auto f = replay.next()) {
-    if (!taken.empty()) EXPECT_GT(f->frame.index, taken.back());
+    if (!taken.empty()) {
+      EXPECT_GT(f->frame.index, taken.back());
+    }
     taken.push_back(f->frame.index);
     std::this_thread::sleep_for(std::chrono::milliseconds(60));  // 3 frame periods
   }

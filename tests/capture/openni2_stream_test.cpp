@@ -220,7 +220,9 @@ TEST_F(VirtualSensor, ScanRecordsTheSensorIntoACompleteScene) {
   EXPECT_NE(text.find("recorded " + std::to_string(rec->size()) + " frames"), std::string::npos) << text;
   for (size_t i = 0; i < rec->size(); ++i) {
     const double t = rec->timestamp(i);
-    if (i > 0) EXPECT_NEAR(t - rec->timestamp(i - 1), 1.0 / 30.0, 1e-4) << "a gap at recorded frame " << i;
+    if (i > 0) {
+      EXPECT_NEAR(t - rec->timestamp(i - 1), 1.0 / 30.0, 1e-4) << "a gap at recorded frame " << i;
+    }
     EXPECT_EQ(depthMm(rec->read(i)).data, sourceDepthMm(size_t(std::lround(t * 30.0)) % source_->size()).data);
   }
   EXPECT_NE(io::readTextFile((scene / "scene.yaml").string()).find("log: log.klg"), std::string::npos);

@@ -67,7 +67,12 @@ TEST(Manifest, ErrorsNameTheLine) {
   EXPECT_NE(e.find("manifest.yaml:4: scene folder " + (dir / "a").string() + " is already listed at"), std::string::npos)
       << e;
   e = errorOf(write(dir, "scenes: [\n"));
-  EXPECT_NE(e.find("YAML error"), std::string::npos) << e;
+  EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
+  // The one YAML parse (io::parseYaml): a key given twice, a key that is a mapping.
+  e = errorOf(write(dir, "scenes:\n  - path: a\n    split: train\n    path: b\n"));
+  EXPECT_NE(e.find("manifest.yaml:4: duplicate key 'path' (first at line 2)"), std::string::npos) << e;
+  e = errorOf(write(dir, "scenes:\n  - path: a\n    split: train\n? {x: 1}\n: 2\n"));
+  EXPECT_NE(e.find("manifest.yaml:4: a key that is a list or a mapping"), std::string::npos) << e;
   e = errorOf((dir / "missing.yaml").string());
   EXPECT_NE(e.find("missing.yaml: manifest not found"), std::string::npos) << e;
 }

@@ -1,5 +1,5 @@
-// The one YAML parse (core/io/yaml_file.h): file and line in every error, duplicate keys refused
-// at any depth (yaml-cpp keeps both and lookups see one: issue #27's "last wins" misread).
+// The one YAML parse (core/io/yaml_file.h): file and line in every error, duplicate keys and keys
+// that are not names refused at any depth (yaml-cpp keeps both and lookups see one: issue #27's "last wins" misread).
 #include "core/io/yaml_file.h"
 
 #include <gtest/gtest.h>
@@ -20,6 +20,13 @@ TEST(YamlFile, DuplicateKeysAreRefusedWithBothLines) {
   const YAML::Node ok = io::parseYaml("objects.yaml", "objects:\n  - name: a\n  - name: b\n");
   EXPECT_EQ(ok["objects"][1]["name"].as<std::string>(), "b");
   expectError([] { io::parseYaml("bad.yaml", "a: [1, 2\n"); }, {"bad.yaml:", "YAML syntax error"});
+}
+
+TEST(YamlFile, KeysThatAreListsOrMappingsAreRefusedWithTheirLine) {
+  expectError([] { io::parseYaml("cam.yaml", "fx: 500\n? [a, b]\n: 1\n"); },
+              {"cam.yaml:2: a key that is a list or a mapping"});
+  expectError([] { io::parseYaml("objects.yaml", "objects:\n  - ? {x: 1}\n    : 2\n"); },
+              {"objects.yaml:2: a key that is a list or a mapping"});
 }
 
 TEST(YamlFile, CameraFilesUseIt) {

@@ -70,7 +70,9 @@ TEST(ObjectCutoutSynth, YcbObjectsOnTheTableComeBackAsTheirTrueMeshes) {
                 cut.bottom_loops, 1e3 * to_truth, 1e3 * from_truth, 1e3 * clearance, 1e3 * from_seen_truth);
     EXPECT_LE(to_truth, 0.002);
     EXPECT_LE(0.5 * (to_truth + from_seen_truth), 0.002);
-    if (names[k] != "024_bowl") EXPECT_LE(0.5 * (to_truth + from_truth), 0.002);
+    if (names[k] != "024_bowl") {
+      EXPECT_LE(0.5 * (to_truth + from_truth), 0.002);
+    }
 
     // Simplified to 2000 triangles (a seventh), the shape holds within the same bar.
     mesh::CutoutOptions small;

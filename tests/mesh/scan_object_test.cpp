@@ -316,7 +316,9 @@ TEST_F(ScanObject, ScannedObjectsMatchTheirTrueMeshesAndLabelAnotherScene) {
     std::printf("  %-20s chamfer %.3f mm (truth above %.0f mm: %.3f mm), IoU %.4f (precision %.4f, recall %.4f)%s\n",
                 o.object.c_str(), 1e3 * ch.symmetric(), 1e3 * clearance, 1e3 * ch.seen(), s->iou, s->precision,
                 s->recall, unsure.count(o.object) ? " (1-click unsure: not placed)" : "");
-    if (!unsure.count(o.object)) EXPECT_GE(s->iou, iou_bar) << o.object;
+    if (!unsure.count(o.object)) {
+      EXPECT_GE(s->iou, iou_bar) << o.object;
+    }
   }
 }
 

@@ -100,8 +100,9 @@ TEST(RasterClusters, CullingIsConservative) {
           }
         }
     }
-    if (pm.clusters.size() > 100)
+    if (pm.clusters.size() > 100) {
       EXPECT_GT(double(culled) / double(tested), 0.3) << "the culling should drop a fair share of the sphere";
+    }
   }
 }
 

@@ -69,6 +69,16 @@ TEST(SceneFiles, UnknownKeysAreRefusedWithTheirLine) {
   EXPECT_NE(obj.find("objects.yaml:7: unknown key 'colour'"), std::string::npos) << obj;
 }
 
+// tools/fuzz.sh's finding (fuzz_text_files): a YAML '? ' key holding a mapping reached the unknown-key
+// check as yaml-cpp's "bad conversion", with no file.
+TEST(SceneFiles, AKeyThatIsAMappingIsRefusedWithItsLine) {
+  const fs::path dir = test::freshOutputDir("scene-complex-key");
+  write(dir / "objects.yaml", "objects:\n  - object: box\n    mesh: box.obj\n    class_id: 1\n    instance_id: 1\n"
+                              "?   T_world_object: V1,0,0,5\n    fit: {method: icp}\n");
+  const std::string e = errorOf([&] { loadObjects((dir / "objects.yaml").string()); });
+  EXPECT_NE(e.find("objects.yaml:6: a key that is a list or a mapping"), std::string::npos) << e;
+}
+
 TEST(SceneFiles, ObjectsWithoutTheTopLevelKeyAreRefusedNotReadAsNone) {
   const fs::path dir = test::freshOutputDir("scene-no-key");
   const std::string path = (dir / "objects.yaml").string();

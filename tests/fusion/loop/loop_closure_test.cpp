@@ -154,7 +154,9 @@ TEST_F(LoopTest, LoopClosureRemovesTheDriftAtTheLoopAndTheDuplicateSurface) {
     const Run on = run(scene, true), off = run(scene, false);
     EXPECT_EQ(off.loops, 0);
     EXPECT_GE(on.deformations, 1) << "the loop was closed";
-    if (seed == 0) EXPECT_LE(on.ate, 0.5 * off.ate) << "loop closure at least halves the ATE";
+    if (seed == 0) {
+      EXPECT_LE(on.ate, 0.5 * off.ate) << "loop closure at least halves the ATE";
+    }
     EXPECT_LE(on.end_error, 0.5 * off.end_error) << "the drift at the loop is at least halved";
     ASSERT_GT(on.loop_to_truth.size(), 500u);
     EXPECT_LE(quantile(on.loop_to_truth, 0.5), 0.005) << "the surface fused at the end of the loop lies on the truth";
