@@ -316,6 +316,18 @@ ImageRgb8 decodeJpeg(const uint8_t* data, size_t size, const std::string& what) 
                                 &colorspace) == 0)
       << what << ": corrupt JPEG header: " << tjGetErrorStr2(tj.h);
   VKL_CHECK(w > 0 && h > 0) << what << ": JPEG has no pixels";
+  // Sequential JPEG spends at least 2 bits on each 8x8 block of each component (a DC and an
+  // end-of-block code), under 256 pixels a byte; progressive and arithmetic coding can do better
+  // only on near-uniform images, which the 4 M pixels of slack cover. So a header declaring more
+  // than the file can hold is refused before the pixels are allocated (a 65280x65280 header in a few
+  // kB took 12 GB), as is one beyond a sane size for a colour frame or a texture.
+  const long long pixels = (long long)w * h;
+  constexpr long long kMaxJpegPixels = 16384LL * 16384, kSlackPixels = 4LL << 20, kPixelsPerByte = 1024;
+  VKL_CHECK(pixels <= kMaxJpegPixels && pixels <= kSlackPixels + kPixelsPerByte * (long long)size)
+      << what << ": the JPEG header declares " << w << "x" << h << " pixels, more than "
+      << (pixels > kMaxJpegPixels ? std::string("the 16384x16384 a colour frame or texture may have")
+                                  : "its " + std::to_string(size) + " bytes can hold")
+      << " (a corrupt or hostile file)";
   ImageRgb8 img(w, h);
   // Warnings ("premature end of JPEG file") count as errors: a half-grey frame is bad data.
   VKL_CHECK(tjDecompress2(tj.h, data, static_cast<unsigned long>(size), img.data.data(), w, 0, h,

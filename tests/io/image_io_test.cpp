@@ -225,6 +225,30 @@ TEST(ImageIoErrors, WrongBitDepthForDepth) {
   expectError([&] { readPngU16(color); }, {color, "8-bit RGB"});
 }
 
+// tools/fuzz.sh's finding (fuzz_image, out of memory): a JPEG header's size was allocated as it came
+// (65280 x 65280 x 3 bytes).
+TEST(ImageIoErrors, JpegHeaderBeyondAColourFrameIsRefused) {
+  const fs::path d = dataPath("7scenes-redkitchen-seq01");
+  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  auto bytes = readBytes(d / "frame-000000.color.jpg");
+  size_t sof = 2;  // the frame header: FF C0..C2, length (2), precision (1), height (2), width (2)
+  while (sof + 9 < bytes.size() && !(bytes[sof] == 0xFF && bytes[sof + 1] >= 0xC0 && bytes[sof + 1] <= 0xC2))
+    sof += 2 + ((size_t(bytes[sof + 2]) << 8) | bytes[sof + 3]);
+  ASSERT_LT(sof + 9, bytes.size()) << "no frame header";
+  for (size_t at : {sof + 5, sof + 7}) {  // 65280 (0xFF00): libjpeg itself refuses more than 65500
+    bytes[at] = 0xFF;
+    bytes[at + 1] = 0x00;
+  }
+  expectError([&] { decodeJpeg(bytes.data(), bytes.size(), "frame 5 of x.klg"); },
+              {"frame 5 of x.klg", "declares 65280x65280 pixels, more than the 16384x16384"});
+  // 16384 x 8192 is a size a texture may have, but not from a file of this size.
+  bytes[sof + 5] = 0x20;
+  bytes[sof + 7] = 0x40;
+  expectError([&] { decodeJpeg(bytes.data(), bytes.size(), "frame 6 of x.klg"); },
+              {"frame 6 of x.klg", "declares 16384x8192 pixels, more than its " + std::to_string(bytes.size()) +
+                                       " bytes can hold"});
+}
+
 TEST(ImageIoErrors, TruncatedJpeg) {
   const fs::path d = dataPath("7scenes-redkitchen-seq01");
   if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
