@@ -17,7 +17,7 @@ add_library(vklabel_fusion STATIC
   loop/graph_solver.cpp
   loop/loop_closure.cpp
 )
-target_link_libraries(vklabel_fusion PUBLIC vklabel::gpu vklabel::kernels vklabel::io PRIVATE vklabel::warnings vklabel::scene)
+target_link_libraries(vklabel_fusion PUBLIC vklabel::gpu vklabel::kernels vklabel::io PRIVATE vklabel::warnings vklabel::scene vklabel::util)
 vklabel_add_shaders(
   TARGET vklabel_fusion
   NAMESPACE vklabel::fusion::shaders

@@ -10,6 +10,7 @@
 #include "core/io/ply.h"
 #include "core/fusion/layout.h"
 #include "core/fusion/surfel_codec.h"
+#include "core/util/thread_pool.h"
 
 namespace vklabel::fusion {
 
@@ -43,6 +44,9 @@ struct FusionEngine::Impl {
   uint32_t time = 0;
   bool has_map = false;
   uint32_t submissions;  // per fused frame (FusionConfig::frame_submissions, resolved)
+  // Encodes the frame's fern code while the GPU preprocesses and tracks: the code needs only the
+  // frame, and its reads of a freshly decoded frame miss the caches (docs/fusion.md, "Ferns").
+  util::ThreadPool fern_worker{1, 1};
 
   Impl(const gpu::Context& c, const Intrinsics& k, const FusionConfig& cfg)
       : ctx(c), K(k), surfels(c, cfg.capacity), preprocessor(c, cfg), predictor(c, cfg, k), tracker(c, cfg),
@@ -77,12 +81,23 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
   r.index = f.index;
   r.timestamp = f.timestamp;
   const bool use_ferns = config_.loop_closure || config_.relocalisation;
-  std::vector<uint8_t> code;  // fern code of this frame, computed when first needed
+  const auto t0 = clock::now();
+  std::vector<uint8_t> code;  // fern code of this frame, from the worker
+  // The job reads f and writes code, both on this stack: every exit waits for it.
+  struct JoinOnExit {
+    util::ThreadPool& pool;
+    ~JoinOnExit() {
+      try {
+        pool.wait();
+      } catch (...) {  // unwinding from an earlier error already; fernCode() reports the job's own
+      }
+    }
+  } join{m.fern_worker};
+  if (use_ferns) m.fern_worker.submit([&] { code = m.ferns.encode(f); });
   auto fernCode = [&]() -> const std::vector<uint8_t>& {
-    if (code.empty()) code = m.ferns.encode(f);
+    m.fern_worker.wait();
     return code;
   };
-  const auto t0 = clock::now();
   // Preprocessing and tracking in one submission: the CPU needs the pose and the lost decision
   // (which decides whether the frame is fused) before it records fusion.
   m.ctx.submitAndWait([&](VkCommandBuffer cmd) {
