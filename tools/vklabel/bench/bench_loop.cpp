@@ -1,6 +1,7 @@
 // vklabel bench loop [SCENE]: loop closure measured on a loop with ground truth, fused with and
 // without it: the synthetic LoopRoom (issue #7's acceptance), a `vklabel synth` scene, or a real
 // log played as a loop (--sequence, issue #25's acceptance).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -207,6 +208,18 @@ void benchRealLoop(gpu::Context& ctx, const BenchLoopOptions& o) {
               percentile(without.frame_ms, 0.99));
   std::printf("GPU time per frame with loop closure: median %.2f ms, p99 %.2f ms\n", percentile(with.gpu_ms, 0.5),
               percentile(with.gpu_ms, 0.99));
+  // Which frames make the p99: those with an event, those whose check reached a registration
+  // and was refused, and the rest (a coverage test at most).
+  std::map<std::string, std::vector<double>> gpu_by_check;
+  for (size_t k = 0; k < with.results.size() && k < with.gpu_ms.size(); ++k) {
+    const fusion::LoopEvent& e = with.results[k].loop;
+    gpu_by_check[e.kind != fusion::LoopKind::None ? "an event"
+                 : e.cost.registration > 0    ? "a registration, refused"
+                                              : "no registration"].push_back(with.gpu_ms[k]);
+  }
+  for (const auto& [what, ms] : gpu_by_check)
+    std::printf("  frames with %s: %zu, GPU median %.2f ms, p99 %.2f ms, max %.2f ms\n", what.c_str(), ms.size(),
+                percentile(ms, 0.5), percentile(ms, 0.99), *std::max_element(ms.begin(), ms.end()));
   int closed = 0;
   for (const auto& [kind, count] : with.events) closed += kind.starts_with("relocalised") ? 0 : count;
   for (const JumpRecovery& j : jumps)
