@@ -87,9 +87,11 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
   struct JoinOnExit {
     util::ThreadPool& pool;
     ~JoinOnExit() {
+      // The job's error surfaces through fernCode(); here (unwinding, or a frame that needed no
+      // code) it is dropped.
       try {
         pool.wait();
-      } catch (...) {  // unwinding from an earlier error already; fernCode() reports the job's own
+      } catch (...) {
       }
     }
   } join{m.fern_worker};
