@@ -41,12 +41,17 @@ vklabel_add_shaders(
 )
 add_library(vklabel::gui_core ALIAS vklabel_gui_core)
 
-# The desktop window both GUIs run on (GLFW, swapchain, Dear ImGui), and the scan window of
+# The desktop window both GUIs run on (GLFW, a swapchain or an X11 copy, Dear ImGui), and the scan window of
 # `vklabel scan`, which observes the fuse job running on its own thread.
-add_library(vklabel_gui_window STATIC window_host.cpp swapchain.cpp frame_image.cpp scan_window.cpp)
+find_package(X11)
+if(NOT X11_FOUND)
+  message(FATAL_ERROR "the window's copy presenter needs Xlib: install the Debian package 'libx11-dev'")
+endif()
+add_library(vklabel_gui_window STATIC
+  window_host.cpp presenter.cpp swapchain.cpp x11_copy.cpp frame_image.cpp scan_window.cpp)
 target_link_libraries(vklabel_gui_window
   PUBLIC vklabel_gui_core vklabel::fusion vklabel::capture glfw PkgConfig::IMGUI
-  PRIVATE vklabel::warnings)
+  PRIVATE vklabel::warnings X11::X11)
 add_library(vklabel::gui_window ALIAS vklabel_gui_window)
 
 add_executable(vklabel-annotate main.cpp window.cpp panel.cpp)

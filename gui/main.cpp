@@ -74,7 +74,7 @@ int bench(const gpu::ContextOptions& copt, size_t surfels, int width, int height
 
 int main(int argc, char** argv) {
   CLI::App app{"vklabel-annotate: align object meshes in a scene by clicking, and review the labels (docs/gui.md)"};
-  std::string scene, replay, shots, device;
+  std::string scene, replay, shots, device, present = "auto";
   bool validation = false, run_bench = false;
   size_t bench_surfels = 1000000;
   int bench_frames = 30, width = 1280, height = 800;
@@ -83,6 +83,9 @@ int main(int argc, char** argv) {
   app.add_option("--screenshot-dir", shots, "Folder for the replay's screenshots");
   app.add_option("--device", device, "Vulkan device (index or name substring)");
   app.add_flag("--validation", validation, "Vulkan validation layer; messages are printed and fail the run");
+  app.add_option("--present", present, gui::kPresentHelp)
+      ->check(CLI::IsMember(gui::presentModeNames()))
+      ->capture_default_str();
   gui::AnnotatorOptions annotator;
   app.add_option("--stable-confidence", annotator.stable_confidence,
                  "map.ply confidence of stable surfels, marked by the confidence view (vklabel fuse --confidence)")
@@ -102,7 +105,8 @@ int main(int argc, char** argv) {
       script = gui::readReplay(replay);
       width = script.width, height = script.height;
     }
-    return gui::runWindow(copt, scene, annotator, width, height, replay.empty() ? nullptr : &script, shots);
+    return gui::runWindow(copt, scene, annotator, width, height, gui::presentModeNames().at(present),
+                          replay.empty() ? nullptr : &script, shots);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vklabel-annotate: error: %s\n", e.what());
     return 1;

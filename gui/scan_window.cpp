@@ -257,7 +257,7 @@ ScanWindowResult runScanWindow(gpu::ContextOptions options, capture::FrameStream
   orbit.pivot_m = 1.0;
   bool follow = true, quit = false;
   Input input{&monitor, &orbit, &follow, &quit};
-  WindowHost host(options, "vklabel scan", o.width, o.height, !replay, [](GLFWwindow* w) {
+  WindowHost host(options, o.present, "vklabel scan", o.width, o.height, !replay, [](GLFWwindow* w) {
     glfwSetKeyCallback(w, onKey);
     glfwSetMouseButtonCallback(w, onMouseButton);
     glfwSetCursorPosCallback(w, onCursor);

@@ -14,6 +14,7 @@
 #include "core/capture/frame_stream.h"
 #include "core/fusion/fuse_job.h"
 #include "core/gpu/context.h"
+#include "gui/presenter.h"
 #include "gui/replay.h"
 
 namespace vklabel::gui {
@@ -24,6 +25,7 @@ struct ScanWindowOptions {
   std::string screenshot_dir;
   double map_refresh_s = 0.25;  // how often the job snapshots the map for the view
   bool close_at_end = false;    // close when the stream ends (benchmarks, scripts); else on Escape
+  PresentMode present = PresentMode::automatic;
 };
 
 struct ScanWindowResult {

@@ -141,7 +141,8 @@ void composeViews(VkCommandBuffer cmd, const Views& views, const gpu::Image2D& f
 }  // namespace
 
 int runWindow(gpu::ContextOptions options, const std::string& scene_folder, const AnnotatorOptions& annotator_options,
-              int width, int height, const ReplayScript* replay, const std::string& screenshot_dir) {
+              int width, int height, PresentMode present, const ReplayScript* replay,
+              const std::string& screenshot_dir) {
   if (replay) {
     const bool shots = std::any_of(replay->events.begin(), replay->events.end(),
                                    [](const ReplayEvent& e) { return e.kind == "screenshot"; });
@@ -149,7 +150,7 @@ int runWindow(gpu::ContextOptions options, const std::string& scene_folder, cons
   }
   if (!screenshot_dir.empty()) fs::create_directories(screenshot_dir);
   // A replay's layout is fixed: not resizable, and it ignores the real mouse and keyboard.
-  WindowHost host(std::move(options), "vklabel-annotate", width, height, !replay, [](GLFWwindow* window) {
+  WindowHost host(std::move(options), present, "vklabel-annotate", width, height, !replay, [](GLFWwindow* window) {
     glfwSetKeyCallback(window, onKey);
     glfwSetMouseButtonCallback(window, onMouseButton);
     glfwSetCursorPosCallback(window, onCursor);

@@ -13,12 +13,11 @@
 #include "core/types/error.h"
 #include "gui/frame_image.h"
 #include "gui/swapchain.h"
+#include "gui/x11_copy.h"
 
 namespace vklabel::gui {
 
 namespace {
-
-constexpr VkImageLayout kSrc = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, kDst = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
 
 void checkVk(VkResult r) {
   if (r != VK_SUCCESS) std::fprintf(stderr, "vklabel: ImGui Vulkan call failed: %s\n", gpu::resultName(r));
@@ -42,50 +41,54 @@ struct WindowHost::Glfw {
 
 struct WindowHost::Impl {
   const gpu::Context& ctx;
-  VkSurfaceKHR surface = VK_NULL_HANDLE;
-  std::unique_ptr<Swapchain> swapchain;
+  PresentMode mode;
+  std::unique_ptr<Presenter> presenter;
   std::unique_ptr<FrameImage> frame;
   VkDescriptorPool pool = VK_NULL_HANDLE;
-  VkFence acquired = VK_NULL_HANDLE;
   bool imgui = false;
 };
 
-WindowHost::WindowHost(gpu::ContextOptions options, const char* title, int width, int height, bool resizable,
-                       const std::function<void(GLFWwindow*)>& install_input)
+WindowHost::WindowHost(gpu::ContextOptions options, PresentMode present, const char* title, int width, int height,
+                       bool resizable, const std::function<void(GLFWwindow*)>& install_input)
     : glfw_(std::make_unique<Glfw>()) {
   try {
-    open(options, title, width, height, resizable, install_input);
+    open(options, present, title, width, height, resizable, install_input);
   } catch (...) {
     release();
     throw;
   }
 }
 
-void WindowHost::open(gpu::ContextOptions& options, const char* title, int width, int height, bool resizable,
-                      const std::function<void(GLFWwindow*)>& install_input) {
-  VKL_CHECK(glfwVulkanSupported()) << "GLFW finds no Vulkan loader/driver for windows";
-  uint32_t count = 0;
-  const char** extensions = glfwGetRequiredInstanceExtensions(&count);
-  VKL_CHECK(extensions) << "GLFW reports no Vulkan surface extensions for this display";
-  options.instance_extensions.assign(extensions, extensions + count);
-  options.device_extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+void WindowHost::open(gpu::ContextOptions& options, PresentMode present, const char* title, int width, int height,
+                      bool resizable, const std::function<void(GLFWwindow*)>& install_input) {
+  const PresentMode mode = usesX11Copy(present) ? PresentMode::x11_copy : PresentMode::swapchain;
+  if (present == PresentMode::automatic && mode == PresentMode::x11_copy)
+    std::fprintf(stderr, "vklabel: the X server has no GPU presentation (no DRI3 or NV-GLX: Xvfb, a remote display): "
+                         "frames are copied to it (--present copy)\n");
+  if (mode == PresentMode::swapchain) {
+    VKL_CHECK(glfwVulkanSupported()) << "GLFW finds no Vulkan loader/driver for windows";
+    uint32_t count = 0;
+    const char** extensions = glfwGetRequiredInstanceExtensions(&count);
+    VKL_CHECK(extensions) << "GLFW reports no Vulkan surface extensions for this display (try --present copy)";
+    options.instance_extensions.assign(extensions, extensions + count);
+    options.device_extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+  }
   ctx_ = std::make_unique<gpu::Context>(options);
   glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
   glfwWindowHint(GLFW_RESIZABLE, resizable ? GLFW_TRUE : GLFW_FALSE);
   window_ = glfwCreateWindow(width, height, title, nullptr, nullptr);
   VKL_CHECK(window_) << "cannot create a " << width << "x" << height << " window";
-  impl_.reset(new Impl{*ctx_});
+  impl_.reset(new Impl{*ctx_, mode});
   Impl& m = *impl_;
-  VKL_VK(glfwCreateWindowSurface(ctx_->instance(), window_, nullptr, &m.surface));
-  VkBool32 present = VK_FALSE;
-  VKL_VK(vkGetPhysicalDeviceSurfaceSupportKHR(ctx_->physicalDevice(), ctx_->queueFamily(), m.surface, &present));
-  VKL_CHECK(present) << "'" << ctx_->info().name << "' cannot present to this window from its compute/graphics queue";
+  if (mode == PresentMode::swapchain)
+    m.presenter = std::make_unique<SwapchainPresenter>(*ctx_, window_);
+  else
+    m.presenter = std::make_unique<X11CopyPresenter>(*ctx_, window_);
   int fb_w, fb_h;
   glfwGetFramebufferSize(window_, &fb_w, &fb_h);
-  m.swapchain.reset(new Swapchain{*ctx_, m.surface});
-  m.swapchain->create(fb_w, fb_h);
+  const VkExtent2D extent = m.presenter->resize(fb_w, fb_h);
   m.frame.reset(new FrameImage{*ctx_});
-  m.frame->create(int(m.swapchain->extent.width), int(m.swapchain->extent.height));
+  m.frame->create(int(extent.width), int(extent.height));
 
   VkDescriptorPoolSize sizes{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 8};
   VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
@@ -115,8 +118,6 @@ void WindowHost::open(gpu::ContextOptions& options, const char* title, int width
   ImGui_ImplVulkan_Init(&ii, m.frame->pass);
   ctx_->submitAndWait([](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
   ImGui_ImplVulkan_DestroyFontUploadObjects();
-  VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VKL_VK(vkCreateFence(ctx_->device(), &fi, nullptr, &m.acquired));
 }
 
 WindowHost::~WindowHost() { release(); }
@@ -125,7 +126,6 @@ void WindowHost::release() {
   if (impl_) {
     Impl& m = *impl_;
     vkDeviceWaitIdle(ctx_->device());
-    if (m.acquired) vkDestroyFence(ctx_->device(), m.acquired, nullptr);
     if (m.imgui) {
       ImGui_ImplVulkan_Shutdown();
       ImGui_ImplGlfw_Shutdown();
@@ -133,8 +133,7 @@ void WindowHost::release() {
     }
     if (m.pool) vkDestroyDescriptorPool(ctx_->device(), m.pool, nullptr);
     m.frame.reset();
-    m.swapchain.reset();
-    if (m.surface) vkDestroySurfaceKHR(ctx_->instance(), m.surface, nullptr);
+    m.presenter.reset();
   }
   impl_.reset();
   if (window_) glfwDestroyWindow(window_);
@@ -145,6 +144,7 @@ void WindowHost::release() {
 int WindowHost::width() const { return int(impl_->frame->image->width()); }
 int WindowHost::height() const { return int(impl_->frame->image->height()); }
 bool WindowHost::shouldClose() const { return glfwWindowShouldClose(window_); }
+PresentMode WindowHost::presentMode() const { return impl_->mode; }
 
 bool WindowHost::beginFrame(bool* resized) {
   *resized = false;
@@ -158,8 +158,8 @@ bool WindowHost::beginFrame(bool* resized) {
   Impl& m = *impl_;
   if (fb_w != width() || fb_h != height()) {
     vkDeviceWaitIdle(ctx_->device());
-    m.swapchain->create(fb_w, fb_h);
-    m.frame->create(int(m.swapchain->extent.width), int(m.swapchain->extent.height));
+    const VkExtent2D extent = m.presenter->resize(fb_w, fb_h);
+    m.frame->create(int(extent.width), int(extent.height));
     *resized = true;
   }
   return true;
@@ -189,34 +189,7 @@ void WindowHost::present(const std::function<void(VkCommandBuffer, const gpu::Im
       },
       "frame");
   if (!screenshot.empty()) writeScreenshot(frame, screenshot);
-
-  uint32_t index = 0;
-  VkResult r = vkAcquireNextImageKHR(ctx_->device(), m.swapchain->handle, UINT64_MAX, VK_NULL_HANDLE, m.acquired, &index);
-  if (r == VK_ERROR_OUT_OF_DATE_KHR) return;  // resized: recreated next frame
-  VKL_CHECK(r == VK_SUCCESS || r == VK_SUBOPTIMAL_KHR) << "vkAcquireNextImageKHR: " << gpu::resultName(r);
-  VKL_VK(vkWaitForFences(ctx_->device(), 1, &m.acquired, VK_TRUE, UINT64_MAX));
-  VKL_VK(vkResetFences(ctx_->device(), 1, &m.acquired));
-  const VkImage target = m.swapchain->images[index], source = frame.handle();
-  const VkExtent2D extent = m.swapchain->extent;
-  ctx_->submitAndWait([&](VkCommandBuffer cmd) {
-    gpu::recordLayoutTransition(cmd, target, VK_IMAGE_LAYOUT_UNDEFINED, kDst);
-    VkImageBlit b{};
-    b.srcSubresource = b.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    b.srcOffsets[1] = {int(frame.width()), int(frame.height()), 1};
-    b.dstOffsets[1] = {int(extent.width), int(extent.height), 1};
-    gpu::recordLayoutTransition(cmd, source, VK_IMAGE_LAYOUT_GENERAL, kSrc);
-    vkCmdBlitImage(cmd, source, kSrc, target, kDst, 1, &b, VK_FILTER_NEAREST);
-    gpu::recordLayoutTransition(cmd, source, kSrc, VK_IMAGE_LAYOUT_GENERAL);
-    gpu::recordLayoutTransition(cmd, target, kDst, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
-  });
-  // The blit has completed (submitAndWait), so presenting needs no semaphore.
-  VkPresentInfoKHR present_info{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
-  present_info.swapchainCount = 1;
-  present_info.pSwapchains = &m.swapchain->handle;
-  present_info.pImageIndices = &index;
-  r = vkQueuePresentKHR(ctx_->queue(), &present_info);
-  VKL_CHECK(r == VK_SUCCESS || r == VK_SUBOPTIMAL_KHR || r == VK_ERROR_OUT_OF_DATE_KHR)
-      << "vkQueuePresentKHR: " << gpu::resultName(r);
+  m.presenter->present(frame);
 }
 
 }  // namespace vklabel::gui

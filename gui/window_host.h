@@ -1,8 +1,8 @@
 #pragma once
-// A desktop window for a gui: GLFW, a Vulkan swapchain on its own gpu::Context (made with the
-// window's surface extensions), Dear ImGui. Each frame the caller composes its views into the
-// window-sized frame image, ImGui draws over it, and the frame is blitted to the swapchain;
-// screenshots read the same frame image. vklabel-annotate and the scan window both run on it.
+// A desktop window for a gui: GLFW, its own gpu::Context, Dear ImGui and a Presenter (a Vulkan
+// swapchain, or a copy through the X server where the GPU cannot present). Each frame the caller
+// composes its views into the window-sized frame image, ImGui draws over it, and the presenter
+// shows it; screenshots read the same frame image. vklabel-annotate and the scan window run on it.
 #include <vulkan/vulkan.h>
 
 #include <functional>
@@ -11,6 +11,7 @@
 
 #include "core/gpu/context.h"
 #include "core/gpu/image.h"
+#include "gui/presenter.h"
 
 struct GLFWwindow;
 
@@ -21,8 +22,8 @@ class WindowHost {
   // Throws vklabel::Error when there is no display or the device cannot present to it. A
   // resizable window takes real input: `install_input` sets the caller's GLFW callbacks before
   // ImGui's, which chain to them.
-  WindowHost(gpu::ContextOptions options, const char* title, int width, int height, bool resizable,
-             const std::function<void(GLFWwindow*)>& install_input = {});
+  WindowHost(gpu::ContextOptions options, PresentMode present, const char* title, int width, int height,
+             bool resizable, const std::function<void(GLFWwindow*)>& install_input = {});
   ~WindowHost();
   WindowHost(const WindowHost&) = delete;
   WindowHost& operator=(const WindowHost&) = delete;
@@ -32,8 +33,9 @@ class WindowHost {
   int width() const;  // of the frame image (the framebuffer)
   int height() const;
   bool shouldClose() const;
+  PresentMode presentMode() const;  // the one in use: never automatic
 
-  // Polls input; after a resize recreates the swapchain and frame image and sets *resized.
+  // Polls input; after a resize resizes the presenter and the frame image and sets *resized.
   // False while minimised: skip this frame.
   bool beginFrame(bool* resized);
   // Starts ImGui's frame: draw the panel between this and present().
@@ -44,7 +46,7 @@ class WindowHost {
                const std::string& screenshot = "");
 
  private:
-  void open(gpu::ContextOptions& options, const char* title, int width, int height, bool resizable,
+  void open(gpu::ContextOptions& options, PresentMode present, const char* title, int width, int height, bool resizable,
             const std::function<void(GLFWwindow*)>& install_input);
   void release();  // also after a failed construction
   struct Glfw;

@@ -16,3 +16,13 @@ add_dependencies(vklabel_gui_scan_tests vklabel-annotate)
 target_compile_definitions(vklabel_gui_scan_tests PRIVATE
   VKLABEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VKLABEL_ANNOTATE_BINARY="$<TARGET_FILE:vklabel-annotate>")
+
+# The window's presenters (swapchain, X11 copy) under Xvfb: what the X server shows is the frame.
+find_package(X11 REQUIRED)
+add_executable(vklabel_present_check present_check.cpp)
+target_link_libraries(vklabel_present_check PRIVATE vklabel::warnings vklabel_gui_window vklabel_test_support X11::X11)
+vklabel_add_test(vklabel_gui_present_tests SOURCES present_test.cpp)
+add_dependencies(vklabel_gui_present_tests vklabel_present_check)
+target_compile_definitions(vklabel_gui_present_tests PRIVATE
+  VKLABEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  VKLABEL_PRESENT_CHECK="$<TARGET_FILE:vklabel_present_check>")

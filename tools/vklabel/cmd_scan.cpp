@@ -33,6 +33,7 @@ struct ScanOptions : FuseOptions {
   std::string replay, screenshot_dir;
   std::string record;  // the recording of what was scanned; empty = none for a log, SCENE/log.klg for a sensor
   int width = 1280, height = 800;
+  std::string present = "auto";
 };
 
 // A log on disk is replayed; "first", a .oni recording or anything else that is not on disk names
@@ -165,6 +166,7 @@ void scan(const GlobalOptions& global, const ScanOptions& o) {
   w.replay = replay ? &*replay : nullptr;
   w.screenshot_dir = o.screenshot_dir;
   w.close_at_end = o.close_at_end;
+  w.present = gui::presentModeNames().at(o.present);
   const gui::ScanWindowResult r = gui::runScanWindow(contextOptions(global), *stream, job, recorder.get(), w);
   closeRecording();
   if (r.fused) printSummary(o, *r.fused, *stream);
@@ -209,6 +211,7 @@ void registerScan(CLI::App& app, const GlobalOptions& global) {
       }, "Window width and height in pixels (default 1280 800)")->expected(2);
   sub->add_flag("--close-at-end", o->close_at_end,
                 "Close the window when the stream ends (benchmarks, scripts); default: keep it open until Escape");
+  sub->add_option("--present", o->present, gui::kPresentHelp)->check(CLI::IsMember(gui::presentModeNames()));
   sub->add_option("--replay", o->replay, "Replay file of keys and waits for the window (docs/capture.md)");
   sub->add_option("--screenshot-dir", o->screenshot_dir, "Where the replay's screenshots go");
   addFusionOptions(sub, *o);
