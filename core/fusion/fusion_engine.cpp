@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstring>
+#include <optional>
 
 #include "core/fusion/fuse.h"
 #include "core/fusion/predict.h"
@@ -46,13 +47,16 @@ struct FusionEngine::Impl {
   uint32_t submissions;  // per fused frame (FusionConfig::frame_submissions, resolved)
   // Encodes the frame's fern code while the GPU preprocesses and tracks: the code needs only the
   // frame, and its reads of a freshly decoded frame miss the caches (docs/fusion.md, "Ferns").
-  util::ThreadPool fern_worker{1, 1};
+  // Only when loop closure or relocalisation uses the ferns.
+  std::optional<util::ThreadPool> fern_worker;
 
   Impl(const gpu::Context& c, const Intrinsics& k, const FusionConfig& cfg)
       : ctx(c), K(k), surfels(c, cfg.capacity), preprocessor(c, cfg), predictor(c, cfg, k), tracker(c, cfg),
         fuser(c, cfg, k), loop(c, cfg, k), ferns(cfg.ferns), frame(c, k), prediction(c, k), index(c, k),
         submissions(cfg.frame_submissions ? cfg.frame_submissions
-                                          : c.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 3u : 2u) {}
+                                          : c.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 3u : 2u) {
+    if (cfg.loop_closure || cfg.relocalisation) fern_worker.emplace(1, 1);
+  }
 };
 
 FusionEngine::FusionEngine(const gpu::Context& ctx, const Intrinsics& K, const FusionConfig& config)
@@ -80,24 +84,24 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
   FrameResult r;
   r.index = f.index;
   r.timestamp = f.timestamp;
-  const bool use_ferns = config_.loop_closure || config_.relocalisation;
+  const bool use_ferns = m.fern_worker.has_value();
   const auto t0 = clock::now();
   std::vector<uint8_t> code;  // fern code of this frame, from the worker
   // The job reads f and writes code, both on this stack: every exit waits for it.
   struct JoinOnExit {
-    util::ThreadPool& pool;
+    std::optional<util::ThreadPool>& pool;
     ~JoinOnExit() {
       // The job's error surfaces through fernCode(); here (unwinding, or a frame that needed no
       // code) it is dropped.
       try {
-        pool.wait();
+        if (pool) pool->wait();
       } catch (...) {
       }
     }
   } join{m.fern_worker};
-  if (use_ferns) m.fern_worker.submit([&] { code = m.ferns.encode(f); });
+  if (use_ferns) m.fern_worker->submit([&] { code = m.ferns.encode(f); });
   auto fernCode = [&]() -> const std::vector<uint8_t>& {
-    m.fern_worker.wait();
+    m.fern_worker->wait();  // only called where loop closure or relocalisation is on
     return code;
   };
   // Preprocessing and tracking in one submission: the CPU needs the pose and the lost decision
