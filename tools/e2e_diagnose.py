@@ -15,6 +15,11 @@ docs/alignment.md, "End to end at 640x480", has what they found.
       The label IoU of OBJECT at its placed pose through the fused trajectory, and the best any
       object pose gives (Nelder-Mead over 6 DoF from the placed pose on the IoU summed over the
       frames against gt/): whether the trajectory or the object's fit limits its labels.
+  silhouette ROOT OBJECT [--cost depth|mask] [--height M] [--stride N] [--iterations N]
+      Whether the frames' depth could correct the placed pose without ground truth: the pose
+      (Nelder-Mead) that best fits the depth of a box round the object (`depth`: object or table
+      depth per pixel; `mask`: the outline against the pixels above the table), and the label IoU
+      against gt/ there.
 
 Needs numpy and open3d (tools/setup.sh's venv has both).
 """
@@ -127,16 +132,69 @@ def poses(root):
               "[%+.3f %+.3f %+.3f] deg (object frame)" % (name, *t.mean(0), *t.std(0), np.mean(angle), *w))
 
 
-def ceiling(root, name, iterations):
-    fused, synth = root + "/fused", root + "/synth"
-    cams = read_trajectory(fused + "/trajectory.txt")
-    _, T0 = read_objects(fused + "/objects.yaml")[name]
-    instance = read_objects(synth + "/objects.yaml")[name][0]
+def nelder_mead(cost, iterations):
+    """Minimises cost(x) over x = (rotation vector, rad; translation, m) from 0."""
+    simplex = [np.zeros(6)] + [np.eye(6)[k] * (np.radians(0.5) if k < 3 else 0.0005) for k in range(6)]
+    f = [cost(x) for x in simplex]
+    for _ in range(iterations):
+        order = np.argsort(f)
+        simplex, f = [simplex[k] for k in order], [f[k] for k in order]
+        c = np.mean(simplex[:-1], 0)
+        xr = 2 * c - simplex[-1]
+        fr = cost(xr)
+        if fr < f[0]:
+            xe = 3 * c - 2 * simplex[-1]
+            fe = cost(xe)
+            simplex[-1], f[-1] = (xe, fe) if fe < fr else (xr, fr)
+        elif fr < f[-2]:
+            simplex[-1], f[-1] = xr, fr
+        else:
+            xc = (c + simplex[-1]) / 2
+            fc = cost(xc)
+            if fc < f[-1]:
+                simplex[-1], f[-1] = xc, fc
+            else:
+                simplex = [simplex[0]] + [(s + simplex[0]) / 2 for s in simplex[1:]]
+                f = [f[0]] + [cost(s) for s in simplex[1:]]
+    b = int(np.argmin(f))
+    return simplex[b], f[b]
+
+
+def moved(T0, x):  # T0 moved by x = (rotation vector, rad; translation, m) in the object frame
+    D = np.eye(4)
+    D[:3, :3] = o3d.geometry.get_rotation_matrix_from_axis_angle(x[:3])
+    D[:3, 3] = x[3:]
+    return T0 @ D
+
+
+def describe(x):
+    return "%.3f deg [%s] and %.2f mm [%s]" % (
+        np.degrees(np.linalg.norm(x[:3])), " ".join("%+.3f" % a for a in np.degrees(x[:3])),
+        1e3 * np.linalg.norm(x[3:]), " ".join("%+.2f" % a for a in 1e3 * x[3:]))
+
+
+def mask_iou(scene, frames, T_world_object):
+    """IoU of the object's ray-cast mask against each frame's target mask, summed over the frames."""
+    inter = union = 0
+    for T_wc, rays, target in frames:
+        T_oc = np.linalg.inv(T_world_object) @ T_wc
+        r = np.concatenate([np.broadcast_to(T_oc[:3, 3], rays.shape), rays @ T_oc[:3, :3].T], 1)
+        hit = np.isfinite(scene.cast_rays(o3d.core.Tensor(r.astype(np.float32)))["t_hit"].numpy())
+        inter, union = inter + np.sum(hit & target), union + np.sum(hit | target)
+    return inter / union
+
+
+def raycast_scene(name):
     scene = o3d.t.geometry.RaycastingScene()
     scene.add_triangles(o3d.t.geometry.TriangleMesh.from_legacy(model_mesh(name)))
-    frames = []  # per frame: T_world_camera, ray directions of a box round the object, its gt mask there
-    for i, T_wc in enumerate(cams):
-        ids = np.asarray(o3d.io.read_image(synth + "/gt/%06d-instance.png" % i))
+    return scene
+
+
+def gt_frames(root, name):  # per frame: T_world_camera (fused), rays of a box round the object, its gt mask there
+    instance = read_objects(root + "/synth/objects.yaml")[name][0]
+    frames = []
+    for i, T_wc in enumerate(read_trajectory(root + "/fused/trajectory.txt")):
+        ids = np.asarray(o3d.io.read_image(root + "/synth/gt/%06d-instance.png" % i))
         vs, us = np.nonzero(ids == instance)
         if len(us) == 0:
             continue
@@ -145,50 +203,76 @@ def ceiling(root, name, iterations):
         keep = (box == instance) | (box == 0)  # other objects' pixels count for neither mask
         rays = np.stack([(u - CX) / FX, (v - CY) / FY, np.ones(u.shape)], -1)[keep]
         frames.append((T_wc, rays.astype(np.float32), (box == instance)[keep]))
+    return frames
 
-    def iou(T_world_object):
-        inter = union = 0
-        for T_wc, rays, gt in frames:
+
+def ceiling(root, name, iterations):
+    _, T0 = read_objects(root + "/fused/objects.yaml")[name]
+    scene, frames = raycast_scene(name), gt_frames(root, name)
+    print("%s at the placed pose: IoU %.4f over %d frames" % (name, mask_iou(scene, frames, T0), len(frames)))
+    x, f = nelder_mead(lambda x: -mask_iou(scene, frames, moved(T0, x)), iterations)
+    print("best IoU %.4f, %s from the placed pose (object frame), %d iterations" % (-f, describe(x), iterations))
+
+
+def silhouette(root, name, iterations, cost_kind, height, stride):
+    """The pose that best explains the frames' depth in a box round the placed object, through the
+    fused cameras, with no ground truth: `mask`, the IoU of the object's ray-cast mask against the
+    pixels whose depth lies more than `height` above the table (scene.yaml's T_world_table);
+    `depth`, the squared difference (truncated at 1 cm) between the measured depth and the depth of
+    the object where it is ray-cast, of the table elsewhere. Pixels of the other placed objects
+    count for neither. The labels' IoU against gt/ is printed at both poses."""
+    placed = read_objects(root + "/fused/objects.yaml")
+    T0 = placed[name][1]
+    T_world_table = np.array([float(v) for v in re.search(
+        r"T_world_table: \[([^\]]*)\]", open(root + "/fused/scene.yaml").read()).group(1).split(",")]).reshape(4, 4)
+    scene, others = raycast_scene(name), o3d.t.geometry.RaycastingScene()
+    for other, (_, T) in placed.items():
+        if other != name:
+            others.add_triangles(o3d.t.geometry.TriangleMesh.from_legacy(model_mesh(other).transform(T)))
+    vertices = np.asarray(model_mesh(name).vertices)
+    depth_files = [l.split()[1] for l in open(root + "/synth/log/depth.txt") if l.strip() and not l.startswith("#")]
+    frames = []  # per frame: T_world_camera, rays, measured depth, the table's depth, foreground
+    for i, T_wc in enumerate(read_trajectory(root + "/fused/trajectory.txt")):
+        if i % stride:
+            continue
+        p = (np.linalg.inv(T_wc) @ T0 @ np.c_[vertices, np.ones(len(vertices))].T)[:3]
+        u, v = FX * p[0] / p[2] + CX, FY * p[1] / p[2] + CY
+        u0, u1 = int(max(u.min() - 15, 0)), int(min(u.max() + 16, W))
+        v0, v1 = int(max(v.min() - 15, 0)), int(min(v.max() + 16, H))
+        if u0 >= u1 or v0 >= v1:
+            continue
+        v, u = np.mgrid[v0:v1, u0:u1]
+        z = np.asarray(o3d.io.read_image(root + "/synth/log/" + depth_files[i]))[v, u] / 5000.0
+        rays = np.stack([(u - CX) / FX, (v - CY) / FY, np.ones(u.shape)], -1).astype(np.float32)
+        r_world = np.concatenate([np.broadcast_to(T_wc[:3, 3], rays.shape), rays @ T_wc[:3, :3].T], -1)
+        other_hit = np.isfinite(others.cast_rays(o3d.core.Tensor(
+            r_world.reshape(-1, 6).astype(np.float32)))["t_hit"].numpy()).reshape(z.shape)
+        T_camera_table = np.linalg.inv(T_wc) @ T_world_table
+        n = T_camera_table[:3, 2]
+        table_depth = (n @ T_camera_table[:3, 3]) / (rays @ n)
+        above = (T_camera_table[:3, 2] @ ((rays * z[..., None]).reshape(-1, 3) - T_camera_table[:3, 3]).T).reshape(z.shape)
+        keep = (z > 0) & ~other_hit
+        frames.append((T_wc, rays[keep], z[keep], table_depth[keep], (above > height)[keep]))
+
+    def cost(T_world_object):
+        total = 0.0
+        for T_wc, rays, z, table_depth, foreground in frames:
             T_oc = np.linalg.inv(T_world_object) @ T_wc
             r = np.concatenate([np.broadcast_to(T_oc[:3, 3], rays.shape), rays @ T_oc[:3, :3].T], 1)
-            hit = np.isfinite(scene.cast_rays(o3d.core.Tensor(r.astype(np.float32)))["t_hit"].numpy())
-            inter, union = inter + np.sum(hit & gt), union + np.sum(hit | gt)
-        return inter / union
-
-    def pose(x):  # rotation vector (rad), translation (m), in the object frame after T0
-        D = np.eye(4)
-        D[:3, :3] = o3d.geometry.get_rotation_matrix_from_axis_angle(x[:3])
-        D[:3, 3] = x[3:]
-        return T0 @ D
-
-    print("%s at the placed pose: IoU %.4f over %d frames" % (name, iou(T0), len(frames)))
-    simplex = [np.zeros(6)] + [np.eye(6)[k] * (np.radians(0.5) if k < 3 else 0.0005) for k in range(6)]
-    f = [-iou(pose(x)) for x in simplex]
-    for _ in range(iterations):
-        order = np.argsort(f)
-        simplex, f = [simplex[k] for k in order], [f[k] for k in order]
-        c = np.mean(simplex[:-1], 0)
-        xr = 2 * c - simplex[-1]
-        fr = -iou(pose(xr))
-        if fr < f[0]:
-            xe = 3 * c - 2 * simplex[-1]
-            fe = -iou(pose(xe))
-            simplex[-1], f[-1] = (xe, fe) if fe < fr else (xr, fr)
-        elif fr < f[-2]:
-            simplex[-1], f[-1] = xr, fr
-        else:
-            xc = (c + simplex[-1]) / 2
-            fc = -iou(pose(xc))
-            if fc < f[-1]:
-                simplex[-1], f[-1] = xc, fc
+            t = scene.cast_rays(o3d.core.Tensor(r.astype(np.float32)))["t_hit"].numpy()  # = camera depth: rays have z 1
+            if cost_kind == "depth":
+                total += np.sum(np.minimum(np.abs(z - np.where(np.isfinite(t), t, table_depth)), 0.01) ** 2)
             else:
-                simplex = [simplex[0]] + [(s + simplex[0]) / 2 for s in simplex[1:]]
-                f = [f[0]] + [-iou(pose(s)) for s in simplex[1:]]
-    b = int(np.argmin(f))
-    x = simplex[b]
-    print("best IoU %.4f, %.3f deg [%s] and %.2f mm [%s] from the placed pose (object frame), %d iterations" %
-          (-f[b], np.degrees(np.linalg.norm(x[:3])), " ".join("%+.3f" % a for a in np.degrees(x[:3])),
-           1e3 * np.linalg.norm(x[3:]), " ".join("%+.2f" % a for a in 1e3 * x[3:]), iterations))
+                hit = np.isfinite(t)
+                total -= np.sum(hit & foreground) / max(np.sum(hit | foreground), 1) / len(frames)
+        return total
+
+    gt = gt_frames(root, name)
+    print("%s at the placed pose: %s cost %.6f over %d frames, label IoU %.4f" %
+          (name, cost_kind, cost(T0), len(frames), mask_iou(scene, gt, T0)))
+    x, f = nelder_mead(lambda x: cost(moved(T0, x)), iterations)
+    print("best %s cost %.6f, %s from the placed pose (object frame), %d iterations: label IoU %.4f" %
+          (cost_kind, f, describe(x), iterations, mask_iou(scene, gt, moved(T0, x))))
 
 
 def main():
@@ -202,13 +286,22 @@ def main():
     p.add_argument("root")
     p.add_argument("object")
     p.add_argument("--iterations", type=int, default=300, help="Nelder-Mead iterations (default 300)")
+    p = sub.add_parser("silhouette")
+    p.add_argument("root")
+    p.add_argument("object")
+    p.add_argument("--iterations", type=int, default=200, help="Nelder-Mead iterations (default 200)")
+    p.add_argument("--cost", choices=["mask", "depth"], default="depth", help="what is fitted (default depth)")
+    p.add_argument("--height", type=float, default=0.004, help="mask: foreground above the table, m (default 0.004)")
+    p.add_argument("--stride", type=int, default=2, help="every N-th frame (default 2)")
     a = parser.parse_args()
     if a.command == "offset":
         offset(a.root, a.stride)
     elif a.command == "poses":
         poses(a.root)
-    else:
+    elif a.command == "ceiling":
         ceiling(a.root, a.object, a.iterations)
+    else:
+        silhouette(a.root, a.object, a.iterations, a.cost, a.height, a.stride)
 
 
 if __name__ == "__main__":
