@@ -15,15 +15,19 @@ docs/alignment.md, "End to end at 640x480", has what they found.
       The label IoU of OBJECT at its placed pose through the fused trajectory, and the best any
       object pose gives (Nelder-Mead over 6 DoF from the placed pose on the IoU summed over the
       frames against gt/): whether the trajectory or the object's fit limits its labels.
-  silhouette ROOT OBJECT [--cost depth|mask] [--height M] [--stride N] [--iterations N]
-      Whether the frames' depth could correct the placed pose without ground truth: the pose
-      (Nelder-Mead) that best fits the depth of a box round the object (`depth`: object or table
-      depth per pixel; `mask`: the outline against the pixels above the table), and the label IoU
-      against gt/ there.
+  silhouette ROOT OBJECT [--cost colour|depth|mask] [--height M] [--stride N] [--iterations N]
+      Whether the frames could correct the placed pose without ground truth: the pose (Nelder-Mead)
+      that best fits a box round the object (`colour`: object and background colour histograms per
+      pixel; `depth`: object or table depth per pixel; `mask`: the outline against the pixels above
+      the table), and the label IoU against gt/ there.
+  ycbv [--iterations N] [--trials N]
+      The colour fit on the shared real YCB-Video frame: each object's ground-truth pose perturbed
+      (1 degree, 2 mm standard deviations per axis), fitted back, label IoU against its label mask.
 
 Needs numpy and open3d (tools/setup.sh's venv has both).
 """
 import argparse
+import json
 import re
 
 import numpy as np
@@ -177,9 +181,7 @@ def mask_iou(scene, frames, T_world_object):
     """IoU of the object's ray-cast mask against each frame's target mask, summed over the frames."""
     inter = union = 0
     for T_wc, rays, target in frames:
-        T_oc = np.linalg.inv(T_world_object) @ T_wc
-        r = np.concatenate([np.broadcast_to(T_oc[:3, 3], rays.shape), rays @ T_oc[:3, :3].T], 1)
-        hit = np.isfinite(scene.cast_rays(o3d.core.Tensor(r.astype(np.float32)))["t_hit"].numpy())
+        hit = np.isfinite(cast_hits(scene, np.linalg.inv(T_world_object) @ T_wc, rays))
         inter, union = inter + np.sum(hit & target), union + np.sum(hit | target)
     return inter / union
 
@@ -214,13 +216,38 @@ def ceiling(root, name, iterations):
     print("best IoU %.4f, %s from the placed pose (object frame), %d iterations" % (-f, describe(x), iterations))
 
 
+BINS = 16  # colour histogram bins per channel
+
+
+def colour_bins(rgb):
+    q = rgb[..., :3].astype(int) * BINS // 256
+    return (q[..., 0] * BINS + q[..., 1]) * BINS + q[..., 2]
+
+
+def colour_log_posteriors(bins, inside):
+    """Per colour bin, log P(object | colour) and log P(background | colour), from the colours
+    inside and outside the object's mask at the starting pose (one histogram each, +1 per bin)."""
+    h_object = 1.0 + np.bincount(bins[inside], minlength=BINS ** 3)
+    h_background = 1.0 + np.bincount(bins[~inside], minlength=BINS ** 3)
+    p_object, p_background = h_object / h_object.sum(), h_background / h_background.sum()
+    return np.log(p_object / (p_object + p_background)), np.log(p_background / (p_object + p_background))
+
+
+def cast_hits(scene, T_object_camera, rays):
+    r = np.concatenate([np.broadcast_to(T_object_camera[:3, 3], rays.shape), rays @ T_object_camera[:3, :3].T], 1)
+    return scene.cast_rays(o3d.core.Tensor(r.astype(np.float32)))["t_hit"].numpy()
+
+
 def silhouette(root, name, iterations, cost_kind, height, stride):
-    """The pose that best explains the frames' depth in a box round the placed object, through the
-    fused cameras, with no ground truth: `mask`, the IoU of the object's ray-cast mask against the
-    pixels whose depth lies more than `height` above the table (scene.yaml's T_world_table);
-    `depth`, the squared difference (truncated at 1 cm) between the measured depth and the depth of
-    the object where it is ray-cast, of the table elsewhere. Pixels of the other placed objects
-    count for neither. The labels' IoU against gt/ is printed at both poses."""
+    """The pose that best explains the frames in a box round the placed object, through the fused
+    cameras, with no ground truth. `colour`: each pixel's colour is scored by the object's and the
+    background's colour histograms (taken inside and outside the mask at the placed pose) as
+    object where the object is ray-cast, background elsewhere (region-based, as PWP3D). `mask`:
+    the IoU of the ray-cast mask against the pixels whose depth lies more than `height` above the
+    table (scene.yaml's T_world_table). `depth`: the squared difference (truncated at 1 cm) between
+    the measured depth and the depth of the object where it is ray-cast, of the table elsewhere.
+    Pixels of the other placed objects count for none. The labels' IoU against gt/ is printed at
+    both poses."""
     placed = read_objects(root + "/fused/objects.yaml")
     T0 = placed[name][1]
     T_world_table = np.array([float(v) for v in re.search(
@@ -230,8 +257,9 @@ def silhouette(root, name, iterations, cost_kind, height, stride):
         if other != name:
             others.add_triangles(o3d.t.geometry.TriangleMesh.from_legacy(model_mesh(other).transform(T)))
     vertices = np.asarray(model_mesh(name).vertices)
-    depth_files = [l.split()[1] for l in open(root + "/synth/log/depth.txt") if l.strip() and not l.startswith("#")]
-    frames = []  # per frame: T_world_camera, rays, measured depth, the table's depth, foreground
+    listed = lambda f: [l.split()[1] for l in open(root + "/synth/log/" + f) if l.strip() and not l.startswith("#")]
+    depth_files, colour_files = listed("depth.txt"), listed("rgb.txt")
+    frames = []  # per frame: T_world_camera, rays, measured depth, the table's depth, foreground, colour bins
     for i, T_wc in enumerate(read_trajectory(root + "/fused/trajectory.txt")):
         if i % stride:
             continue
@@ -252,15 +280,19 @@ def silhouette(root, name, iterations, cost_kind, height, stride):
         table_depth = (n @ T_camera_table[:3, 3]) / (rays @ n)
         above = (T_camera_table[:3, 2] @ ((rays * z[..., None]).reshape(-1, 3) - T_camera_table[:3, 3]).T).reshape(z.shape)
         keep = (z > 0) & ~other_hit
-        frames.append((T_wc, rays[keep], z[keep], table_depth[keep], (above > height)[keep]))
+        bins = colour_bins(np.asarray(o3d.io.read_image(root + "/synth/log/" + colour_files[i]))[v, u])
+        frames.append((T_wc, rays[keep], z[keep], table_depth[keep], (above > height)[keep], bins[keep]))
+    all_bins = np.concatenate([f[5] for f in frames])
+    inside = np.concatenate([np.isfinite(cast_hits(scene, np.linalg.inv(T0) @ f[0], f[1])) for f in frames])
+    log_object, log_background = colour_log_posteriors(all_bins, inside)
 
     def cost(T_world_object):
         total = 0.0
-        for T_wc, rays, z, table_depth, foreground in frames:
-            T_oc = np.linalg.inv(T_world_object) @ T_wc
-            r = np.concatenate([np.broadcast_to(T_oc[:3, 3], rays.shape), rays @ T_oc[:3, :3].T], 1)
-            t = scene.cast_rays(o3d.core.Tensor(r.astype(np.float32)))["t_hit"].numpy()  # = camera depth: rays have z 1
-            if cost_kind == "depth":
+        for T_wc, rays, z, table_depth, foreground, bins in frames:
+            t = cast_hits(scene, np.linalg.inv(T_world_object) @ T_wc, rays)  # = camera depth: rays have z 1
+            if cost_kind == "colour":
+                total -= np.sum(np.where(np.isfinite(t), log_object[bins], log_background[bins]))
+            elif cost_kind == "depth":
                 total += np.sum(np.minimum(np.abs(z - np.where(np.isfinite(t), t, table_depth)), 0.01) ** 2)
             else:
                 hit = np.isfinite(t)
@@ -273,6 +305,53 @@ def silhouette(root, name, iterations, cost_kind, height, stride):
     x, f = nelder_mead(lambda x: cost(moved(T0, x)), iterations)
     print("best %s cost %.6f, %s from the placed pose (object frame), %d iterations: label IoU %.4f" %
           (cost_kind, f, describe(x), iterations, mask_iou(scene, gt, moved(T0, x))))
+
+
+def ycbv(iterations, trials):
+    """The colour fit on ../shared/data/ycbv-frames (one real frame): the google_16k mesh is put in
+    YCB-Video's model frame by ICP to points/<object>.xyz, its ground-truth pose perturbed and
+    fitted back by the colour cost of `silhouette` (histograms from the perturbed pose)."""
+    root = "../shared/data/ycbv-frames/"
+    meta = json.load(open(root + "000001-meta.json"))
+    K = np.array(meta["K"])
+    bins_image = colour_bins(np.asarray(o3d.io.read_image(root + "000001-color.png")))
+    label = np.asarray(o3d.io.read_image(root + "000001-label.png"))
+    v, u = np.mgrid[0:label.shape[0], 0:label.shape[1]]
+    rays_image = np.stack([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], np.ones(u.shape)], -1).astype(np.float32)
+    placed = {}  # name: (mesh, T_camera_mesh, class id)
+    for o in meta["objects"]:
+        mesh = model_mesh(o["name"])
+        points = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.loadtxt(root + "points/%s.xyz" % o["name"])[:, :3]))
+        samples = mesh.sample_points_uniformly(20000)
+        init = np.eye(4)
+        init[:3, 3] = points.get_center() - samples.get_center()
+        T_ycbv_mesh = o3d.pipelines.registration.registration_icp(samples, points, 0.01, init).transformation
+        placed[o["name"]] = (mesh, np.array(o["T_camera_object"]).reshape(4, 4) @ T_ycbv_mesh, o["class_id"])
+    rng = np.random.default_rng(1)
+    for name, (mesh, T_gt, class_id) in placed.items():
+        scene, others = raycast_scene(name), o3d.t.geometry.RaycastingScene()
+        for other, (m, T, _) in placed.items():
+            if other != name:
+                others.add_triangles(o3d.t.geometry.TriangleMesh.from_legacy(o3d.geometry.TriangleMesh(m).transform(T)))
+        vs, us = np.nonzero(np.isfinite(cast_hits(scene, np.linalg.inv(T_gt), rays_image.reshape(-1, 3))).reshape(label.shape))
+        box = (slice(max(vs.min() - 25, 0), vs.max() + 26), slice(max(us.min() - 25, 0), us.max() + 26))
+        keep = ~np.isfinite(cast_hits(others, np.eye(4), rays_image[box].reshape(-1, 3))).reshape(label[box].shape)
+        rays, bins, truth = rays_image[box][keep], bins_image[box][keep], (label[box] == class_id)[keep]
+
+        def iou(T_camera_mesh):
+            hit = np.isfinite(cast_hits(scene, np.linalg.inv(T_camera_mesh), rays))
+            return np.sum(hit & truth) / np.sum(hit | truth)
+
+        print("%s: label IoU %.4f at the ground-truth pose" % (name, iou(T_gt)))
+        for _ in range(trials):
+            x = np.r_[rng.normal(0, np.radians(1.0), 3), rng.normal(0, 0.002, 3)]
+            T0 = moved(T_gt, x)
+            log_object, log_background = colour_log_posteriors(bins, np.isfinite(cast_hits(scene, np.linalg.inv(T0), rays)))
+            cost = lambda y: -np.sum(np.where(np.isfinite(cast_hits(scene, np.linalg.inv(moved(T0, y)), rays)),
+                                              log_object[bins], log_background[bins]))
+            y, _ = nelder_mead(cost, iterations)
+            print("  perturbed by %.2f degrees, %.2f mm: label IoU %.4f, fitted %.4f" %
+                  (np.degrees(np.linalg.norm(x[:3])), 1e3 * np.linalg.norm(x[3:]), iou(T0), iou(moved(T0, y))))
 
 
 def main():
@@ -290,9 +369,12 @@ def main():
     p.add_argument("root")
     p.add_argument("object")
     p.add_argument("--iterations", type=int, default=200, help="Nelder-Mead iterations (default 200)")
-    p.add_argument("--cost", choices=["mask", "depth"], default="depth", help="what is fitted (default depth)")
+    p.add_argument("--cost", choices=["colour", "depth", "mask"], default="colour", help="what is fitted (default colour)")
     p.add_argument("--height", type=float, default=0.004, help="mask: foreground above the table, m (default 0.004)")
     p.add_argument("--stride", type=int, default=2, help="every N-th frame (default 2)")
+    p = sub.add_parser("ycbv")
+    p.add_argument("--iterations", type=int, default=150, help="Nelder-Mead iterations (default 150)")
+    p.add_argument("--trials", type=int, default=3, help="perturbations per object (default 3)")
     a = parser.parse_args()
     if a.command == "offset":
         offset(a.root, a.stride)
@@ -300,6 +382,8 @@ def main():
         poses(a.root)
     elif a.command == "ceiling":
         ceiling(a.root, a.object, a.iterations)
+    elif a.command == "ycbv":
+        ycbv(a.iterations, a.trials)
     else:
         silhouette(a.root, a.object, a.iterations, a.cost, a.height, a.stride)
 
