@@ -20,6 +20,8 @@ ReplayScript readReplay(const std::string& path) {
     ReplayEvent e;
     e.line = n;
     if (!(ls >> e.kind)) continue;
+    e.source = line.substr(line.find_first_not_of(" \t"));
+    e.source.erase(e.source.find_last_not_of(" \t\r") + 1);
     const std::string where = path + ":" + std::to_string(n) + ": ";
     const auto numbers = [&](size_t count) {
       for (size_t i = 0; i < count; ++i) {

@@ -28,6 +28,7 @@ struct ReplayEvent {
   std::vector<double> numbers;    // numeric arguments
   std::string text;               // key / object / screenshot name, drag button
   int line = 0;                   // in the file, for messages
+  std::string source;             // the line as written, without its comment, for the windows' logs
 };
 
 struct ReplayScript {

@@ -304,7 +304,7 @@ ScanWindowResult runScanWindow(gpu::ContextOptions options, capture::FrameStream
           --wait_frames;
         } else if (next_event < replay->events.size()) {
           const ReplayEvent& e = replay->events[next_event++];
-          std::fprintf(stderr, "vklabel scan: replay line %d: %s %s\n", e.line, e.kind.c_str(), e.text.c_str());
+          std::fprintf(stderr, "vklabel scan: replay line %d: %s\n", e.line, e.source.c_str());
           if (e.kind == "key") input.key(e.text);
           else if (e.kind == "wait") wait_frames = int(e.numbers[0]);
           else if (e.kind == "frame") monitor.runTo(int(e.numbers[0]));

@@ -177,7 +177,7 @@ int runWindow(gpu::ContextOptions options, const std::string& scene_folder, cons
           } else if (next_event < replay->events.size()) {
             const ReplayEvent& e = replay->events[next_event++];
             input.redraw_frames = 2;
-            std::fprintf(stderr, "vklabel-annotate: replay line %d: %s %s\n", e.line, e.kind.c_str(), e.text.c_str());
+            std::fprintf(stderr, "vklabel-annotate: replay line %d: %s\n", e.line, e.source.c_str());
             if (!applyReplayEvent(annotator, e, &wait_frames, &screenshot)) break;
           } else {
             break;

@@ -230,6 +230,8 @@ TEST(Replay, ParsesEventsAndNamesBadLines) {
   EXPECT_EQ(s.events[0].kind, "click");
   EXPECT_EQ(s.events[0].numbers, (std::vector<double>{10, 20}));
   EXPECT_EQ(s.events[1].text, "Enter");
+  EXPECT_EQ(s.events[1].source, "key Enter");  // as the windows log it: comment and spaces dropped
+  EXPECT_EQ(s.events[4].source, "wait 2");
   EXPECT_EQ(s.events[2].numbers, (std::vector<double>{3}));
   EXPECT_EQ(s.events[3].text, "middle");
   EXPECT_EQ(s.events[3].line, 6);
