@@ -20,8 +20,13 @@ std::filesystem::path dataPath(const std::string& relative) {
   // Tests skip when data is missing on a developer's machine; CI always has ../shared/data, so
   // there a missing file is a failure, never a silent skip.
   if (const char* ci = std::getenv("CI"); ci && *ci)
-    ADD_FAILURE() << "CI needs the test data, but " << p << " is missing (set VKLABEL_DATA)";
+    ADD_FAILURE() << "CI " << missingDataReason(relative);
   return {};
+}
+
+std::string missingDataReason(const std::string& relative) {
+  const std::filesystem::path p = std::filesystem::absolute(dataDir() / relative).lexically_normal();
+  return "needs test data " + p.string() + " (set VKLABEL_DATA to the shared data folder; see its README.md)";
 }
 
 std::filesystem::path freshOutputDir(const std::string& name) {

@@ -8,9 +8,12 @@ namespace vklabel::test {
 
 // The real test data (../shared/data): $VKLABEL_DATA overrides the default.
 std::filesystem::path dataDir();
-// A data path; the test is skipped (GTEST_SKIP with the reason) by the caller when missing:
-//   auto p = dataPath("tum-trajectories/x.txt"); if (p.empty()) GTEST_SKIP() << "...";
+// A data path, or empty when it is missing (a failure under $CI, where the data must be there).
 std::filesystem::path dataPath(const std::string& relative);
+// The one reason a test gives when it skips for missing data: the full path looked for and the fix,
+// "needs test data /abs/shared/data/ycb-models (set VKLABEL_DATA to the shared data folder; see
+// its README.md)".
+std::string missingDataReason(const std::string& relative);
 // A fresh, empty folder under the build tree for this test's outputs.
 std::filesystem::path freshOutputDir(const std::string& name);
 // The vklabel executable, for CLI tests.
@@ -36,3 +39,11 @@ inline Intrinsics centredCamera(int width, int height, double f) {
 }
 
 }  // namespace vklabel::test
+
+// In a test body or a fixture's SetUp: declares `const std::filesystem::path var` (dataPath) and
+// skips the test with missingDataReason when it is missing. Several in a row skip on the first
+// missing one. Where a macro does not fit (a helper that returns the data, a fixture member):
+//   if (log_.empty()) GTEST_SKIP() << test::missingDataReason("7scenes-redkitchen-seq01");
+#define VKLABEL_REQUIRE_DATA(var, relative)                              \
+  const std::filesystem::path var = ::vklabel::test::dataPath(relative); \
+  if (var.empty()) GTEST_SKIP() << ::vklabel::test::missingDataReason(relative)
