@@ -36,7 +36,7 @@ std::vector<int> range(int first, int end) {
 
 TEST(LogReplay, WithoutRealtimeASlowConsumerGetsEveryFrame) {
   auto log = kitchen();
-  if (!log) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  if (!log) GTEST_SKIP() << test::missingDataReason("7scenes-redkitchen-seq01");
   const double units = log->camera().depth_units_per_metre;
   LogReplay replay(std::move(log), {.first = 5, .end = 13});
   IndexSink sink;
@@ -59,7 +59,7 @@ TEST(LogReplay, WithoutRealtimeASlowConsumerGetsEveryFrame) {
 
 TEST(LogReplay, RealtimeSkipsWhatASlowConsumerMissesAndTheSinkSeesAll) {
   auto log = kitchen();
-  if (!log) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  if (!log) GTEST_SKIP() << test::missingDataReason("7scenes-redkitchen-seq01");
   LogReplay replay(std::move(log), {.first = 0, .end = 20, .realtime = true, .rate_hz = 50});
   IndexSink sink;
   replay.attach(&sink);
@@ -87,7 +87,7 @@ TEST(LogReplay, RealtimeSkipsWhatASlowConsumerMissesAndTheSinkSeesAll) {
 
 TEST(LogReplay, StopEndsABlockedNext) {
   auto log = kitchen();
-  if (!log) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  if (!log) GTEST_SKIP() << test::missingDataReason("7scenes-redkitchen-seq01");
   LogReplay replay(std::move(log), {.first = 0, .end = 100, .realtime = true, .rate_hz = 0.5});
   ASSERT_TRUE(replay.next());  // frame 0 comes at once, frame 1 only after 2 s
   std::thread stopper([&] {
@@ -102,7 +102,7 @@ TEST(LogReplay, StopEndsABlockedNext) {
 
 TEST(LogReplay, AnEmptyRangeIsRefusedNamingTheLog) {
   auto log = kitchen();
-  if (!log) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  if (!log) GTEST_SKIP() << test::missingDataReason("7scenes-redkitchen-seq01");
   const size_t n = log->size();
   try {
     LogReplay replay(std::move(log), {.first = n, .end = n + 5});

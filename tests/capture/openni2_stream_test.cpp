@@ -28,8 +28,8 @@ constexpr int kFrames = 8;
 class VirtualSensor : public ::testing::Test {
  protected:
   void SetUp() override {
-    log_ = test::dataPath("7scenes-redkitchen-seq01");
-    if (log_.empty()) GTEST_SKIP() << "7-Scenes data missing (../shared/data)";
+    VKLABEL_REQUIRE_DATA(kitchen, "7scenes-redkitchen-seq01");
+    log_ = kitchen;
     ::setenv("VKLABEL_VSENSOR_LOG", log_.c_str(), 1);
     ::setenv("VKLABEL_VSENSOR_FRAMES", std::to_string(kFrames).c_str(), 1);
     ::unsetenv("VKLABEL_VSENSOR_DISCONNECT_AFTER");

@@ -42,11 +42,10 @@ TEST(Association, RejectsNegativeWindow) {
 }
 
 TEST(Association, RealTrajectories) {
-  const auto gt1 = test::dataPath("tum-trajectories/freiburg1_xyz-groundtruth.txt");
-  const auto est1 = test::dataPath("tum-trajectories/freiburg1_xyz-rgbdslam.txt");
-  const auto gt2 = test::dataPath("tum-trajectories/fr2_desk_groundtruth.txt");
-  const auto est2 = test::dataPath("tum-trajectories/fr2_desk_ORB.txt");
-  if (gt1.empty() || est1.empty() || gt2.empty() || est2.empty()) GTEST_SKIP() << "test data missing";
+  VKLABEL_REQUIRE_DATA(gt1, "tum-trajectories/freiburg1_xyz-groundtruth.txt");
+  VKLABEL_REQUIRE_DATA(est1, "tum-trajectories/freiburg1_xyz-rgbdslam.txt");
+  VKLABEL_REQUIRE_DATA(gt2, "tum-trajectories/fr2_desk_groundtruth.txt");
+  VKLABEL_REQUIRE_DATA(est2, "tum-trajectories/fr2_desk_ORB.txt");
   // evo finds 786 too. For fr2/desk it finds 2225: across two gaps in the ground truth it pairs
   // one gt pose with two estimates, which the one-use rule does not.
   EXPECT_EQ(eval::associate(io::readTrajectory(gt1.string()), io::readTrajectory(est1.string())).size(), 786u);

@@ -28,9 +28,8 @@ bool contains(const std::string& s, const std::string& part) { return s.find(par
 }  // namespace
 
 TEST(EvalCli, AteWithPlotAndJson) {
-  const fs::path gt = test::dataPath("tum-trajectories/freiburg1_xyz-groundtruth.txt");
-  const fs::path est = test::dataPath("tum-trajectories/freiburg1_xyz-rgbdslam.txt");
-  if (gt.empty() || est.empty()) GTEST_SKIP() << "test data missing";
+  VKLABEL_REQUIRE_DATA(gt, "tum-trajectories/freiburg1_xyz-groundtruth.txt");
+  VKLABEL_REQUIRE_DATA(est, "tum-trajectories/freiburg1_xyz-rgbdslam.txt");
   const fs::path dir = test::freshOutputDir("eval_cli_ate");
   const fs::path png = dir / "out.png", json = dir / "out.json";
   std::string out;
@@ -66,10 +65,9 @@ TEST(EvalCli, AteWithPlotAndJson) {
 }
 
 TEST(EvalCli, RpeAndFormats) {
-  const fs::path gt = test::dataPath("tum-trajectories/freiburg1_xyz-groundtruth.txt");
-  const fs::path est = test::dataPath("tum-trajectories/freiburg1_xyz-rgbdslam.txt");
-  const fs::path seven = test::dataPath("7scenes-redkitchen-seq01");
-  if (gt.empty() || est.empty() || seven.empty()) GTEST_SKIP() << "test data missing";
+  VKLABEL_REQUIRE_DATA(gt, "tum-trajectories/freiburg1_xyz-groundtruth.txt");
+  VKLABEL_REQUIRE_DATA(est, "tum-trajectories/freiburg1_xyz-rgbdslam.txt");
+  VKLABEL_REQUIRE_DATA(seven, "7scenes-redkitchen-seq01");
   std::string out;
   int rc = test::runCommand(test::vklabelBinary() + " eval rpe '" + gt.string() + "' '" + est.string() +
                                 "' --delta 1 --delta-unit f",
@@ -123,8 +121,7 @@ TEST(EvalCli, NonFiniteNumbersAreWrittenAsJsonNull) {
 }
 
 TEST(EvalCli, LabelsOfTheYcbVideoFrameAgainstItself) {
-  const fs::path label = test::dataPath("ycbv-frames/000001-label.png");
-  if (label.empty()) GTEST_SKIP() << "test data missing";
+  VKLABEL_REQUIRE_DATA(label, "ycbv-frames/000001-label.png");
   const fs::path json_path = test::freshOutputDir("eval_cli_labels") / "labels.json";
   std::string out;
   // The file against the folder it lies in: paired as frame 1.
@@ -154,8 +151,7 @@ TEST(EvalCli, LabelsOfTheYcbVideoFrameAgainstItself) {
 }
 
 TEST(EvalCli, PosesOfASynthSceneAgainstItself) {
-  const fs::path models = test::dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "test data missing";
+  VKLABEL_REQUIRE_DATA(models, "ycb-models");
   const fs::path dir = test::freshOutputDir("eval_cli_poses");
   std::string out;
   int rc = test::runCommand(test::vklabelOnTestDevice() + " synth '" + (dir / "gt").string() + "' --models '" +

@@ -32,13 +32,15 @@ void expectStats(const eval::ErrorStats& s, const Expected& e, double tol, const
   std::printf("%s: rmse %.9f (evo %.9f, diff %.3g m)\n", what.c_str(), s.rmse, e.rmse, s.rmse - e.rmse);
 }
 
-bool load(const std::string& gt_name, const std::string& est_name, Trajectory& gt, Trajectory& est) {
+// Reads both trajectories; returns why the test skips when one is missing, else "".
+std::string load(const std::string& gt_name, const std::string& est_name, Trajectory& gt, Trajectory& est) {
   const auto g = test::dataPath("tum-trajectories/" + gt_name);
+  if (g.empty()) return test::missingDataReason("tum-trajectories/" + gt_name);
   const auto e = test::dataPath("tum-trajectories/" + est_name);
-  if (g.empty() || e.empty()) return false;
+  if (e.empty()) return test::missingDataReason("tum-trajectories/" + est_name);
   gt = io::readTrajectory(g.string());
   est = io::readTrajectory(e.string());
-  return true;
+  return {};
 }
 
 const char* kFr1Gt = "freiburg1_xyz-groundtruth.txt";
@@ -48,7 +50,8 @@ const char* kFr2Gt = "fr2_desk_groundtruth.txt";
 
 TEST(EvoAgreement, AteFr1Rgbdslam) {
   Trajectory gt, est;
-  if (!load(kFr1Gt, "freiburg1_xyz-rgbdslam.txt", gt, est)) GTEST_SKIP() << "test data missing";
+  const std::string missing = load(kFr1Gt, "freiburg1_xyz-rgbdslam.txt", gt, est);
+  if (!missing.empty()) GTEST_SKIP() << missing;
   const auto r = eval::computeAte(gt, est);
   EXPECT_EQ(r.pairs.size(), 786u);  // evo: "Compared 786 absolute pose pairs"
   expectStats(r.translation,
@@ -59,7 +62,8 @@ TEST(EvoAgreement, AteFr1Rgbdslam) {
 
 TEST(EvoAgreement, AteFr1RgbdslamDrift) {
   Trajectory gt, est;
-  if (!load(kFr1Gt, "freiburg1_xyz-rgbdslam_drift.txt", gt, est)) GTEST_SKIP() << "test data missing";
+  const std::string missing = load(kFr1Gt, "freiburg1_xyz-rgbdslam_drift.txt", gt, est);
+  if (!missing.empty()) GTEST_SKIP() << missing;
   const auto r = eval::computeAte(gt, est);
   EXPECT_EQ(r.pairs.size(), 786u);
   expectStats(r.translation,
@@ -70,7 +74,8 @@ TEST(EvoAgreement, AteFr1RgbdslamDrift) {
 
 TEST(EvoAgreement, AteFr2DeskOrb) {
   Trajectory gt, est;
-  if (!load(kFr2Gt, "fr2_desk_ORB.txt", gt, est)) GTEST_SKIP() << "test data missing";
+  const std::string missing = load(kFr2Gt, "fr2_desk_ORB.txt", gt, est);
+  if (!missing.empty()) GTEST_SKIP() << missing;
   const auto r = eval::computeAte(gt, est);
   // evo compares 2225 pairs: it lets one gt pose serve two estimates across two gaps in the
   // ground truth; the TUM rule uses each pose once. The statistics still agree to ~2 um.
@@ -83,7 +88,8 @@ TEST(EvoAgreement, AteFr2DeskOrb) {
 
 TEST(EvoAgreement, AteWithScaleMonocular) {
   Trajectory gt, est;
-  if (!load(kFr2Gt, "fr2_desk_ORB_kf_mono.txt", gt, est)) GTEST_SKIP() << "test data missing";
+  const std::string missing = load(kFr2Gt, "fr2_desk_ORB_kf_mono.txt", gt, est);
+  if (!missing.empty()) GTEST_SKIP() << missing;
   const auto rigid = eval::computeAte(gt, est);
   expectStats(rigid.translation,
               {0.9488125495663361, 0.928993806724167, 0.9101943594117605, 0.19291387011490918,
@@ -100,7 +106,8 @@ TEST(EvoAgreement, AteWithScaleMonocular) {
 
 TEST(EvoAgreement, RpeFr1RgbdslamOneFrame) {
   Trajectory gt, est;
-  if (!load(kFr1Gt, "freiburg1_xyz-rgbdslam.txt", gt, est)) GTEST_SKIP() << "test data missing";
+  const std::string missing = load(kFr1Gt, "freiburg1_xyz-rgbdslam.txt", gt, est);
+  if (!missing.empty()) GTEST_SKIP() << missing;
   const auto r = eval::computeRpe(gt, est);
   EXPECT_EQ(r.intervals.size(), 785u);  // evo: "Compared 785 relative pose pairs"
   expectStats(r.translation,
@@ -115,7 +122,8 @@ TEST(EvoAgreement, RpeFr1RgbdslamOneFrame) {
 
 TEST(EvoAgreement, RpeFr1RgbdslamTenFrames) {
   Trajectory gt, est;
-  if (!load(kFr1Gt, "freiburg1_xyz-rgbdslam.txt", gt, est)) GTEST_SKIP() << "test data missing";
+  const std::string missing = load(kFr1Gt, "freiburg1_xyz-rgbdslam.txt", gt, est);
+  if (!missing.empty()) GTEST_SKIP() << missing;
   // Every (i, i + 10): evo needs --all_pairs for that (without it, it steps i by 10).
   const auto r = eval::computeRpe(gt, est, {.delta = 10});
   EXPECT_EQ(r.intervals.size(), 776u);
@@ -131,7 +139,8 @@ TEST(EvoAgreement, RpeFr1RgbdslamTenFrames) {
 
 TEST(EvoAgreement, RpeFr1RgbdslamDrift) {
   Trajectory gt, est;
-  if (!load(kFr1Gt, "freiburg1_xyz-rgbdslam_drift.txt", gt, est)) GTEST_SKIP() << "test data missing";
+  const std::string missing = load(kFr1Gt, "freiburg1_xyz-rgbdslam_drift.txt", gt, est);
+  if (!missing.empty()) GTEST_SKIP() << missing;
   const auto r = eval::computeRpe(gt, est);
   EXPECT_EQ(r.intervals.size(), 785u);
   expectStats(r.translation,
@@ -146,7 +155,8 @@ TEST(EvoAgreement, RpeFr1RgbdslamDrift) {
 
 TEST(EvoAgreement, RpeFr2DeskOrb) {
   Trajectory gt, est;
-  if (!load(kFr2Gt, "fr2_desk_ORB.txt", gt, est)) GTEST_SKIP() << "test data missing";
+  const std::string missing = load(kFr2Gt, "fr2_desk_ORB.txt", gt, est);
+  if (!missing.empty()) GTEST_SKIP() << missing;
   const auto r = eval::computeRpe(gt, est);
   // Here the association matters: evo_rpe's own (2224 intervals) gives translation rmse
   // 0.0035975930748651116 m and rotation rmse 0.2866180875521185 deg, because two of its

@@ -10,8 +10,7 @@ namespace {
 using namespace vklabel::io;
 
 TEST(CameraFile, ReadsOpen3dIntrinsicJson) {
-  const fs::path p = dataPath("open3d-rgbd/camera_primesense.json");
-  if (p.empty()) GTEST_SKIP() << "Open3D data missing";
+  VKLABEL_REQUIRE_DATA(p, "open3d-rgbd/camera_primesense.json");
   const CameraFile c = readCameraFile(p.string());
   EXPECT_EQ(c.width, 640);
   EXPECT_EQ(c.height, 480);
@@ -23,8 +22,7 @@ TEST(CameraFile, ReadsOpen3dIntrinsicJson) {
 }
 
 TEST(CameraFile, ReadsSevenScenesIntrinsicsTxt) {
-  const fs::path p = dataPath("7scenes-redkitchen-seq01/camera-intrinsics.txt");
-  if (p.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(p, "7scenes-redkitchen-seq01/camera-intrinsics.txt");
   const CameraFile c = readCameraFile(p.string());
   EXPECT_FALSE(c.width);  // a K matrix has no resolution
   EXPECT_EQ(c.fx, 585.0);

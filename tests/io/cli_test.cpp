@@ -35,8 +35,7 @@ void expectOneLineError(const std::string& command, std::initializer_list<std::s
 }
 
 TEST(CliInfo, SevenScenes) {
-  const fs::path d = dataPath("7scenes-redkitchen-seq01");
-  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(d, "7scenes-redkitchen-seq01");
   int rc;
   const std::string out = info(d, &rc);
   EXPECT_EQ(rc, 0) << out;
@@ -47,8 +46,7 @@ TEST(CliInfo, SevenScenes) {
 }
 
 TEST(CliInfo, Open3d) {
-  const fs::path d = dataPath("open3d-rgbd");
-  if (d.empty()) GTEST_SKIP() << "Open3D data missing";
+  VKLABEL_REQUIRE_DATA(d, "open3d-rgbd");
   int rc;
   const std::string out = info(d, &rc);
   EXPECT_EQ(rc, 0) << out;
@@ -60,7 +58,8 @@ TEST(CliInfo, TumAndYcbvFoldersBuiltFromRealFrames) {
   const fs::path dir = freshOutputDir("io_cli_folders");
   const fs::path tum = makeTumLog(dir / "tum");
   const fs::path ycbv = makeYcbvFolder(dir / "ycbv");
-  if (tum.empty() || ycbv.empty()) GTEST_SKIP() << "TUM or YCB-Video frame missing";
+  if (tum.empty()) GTEST_SKIP() << missingDataReason("tum-single-frame");
+  if (ycbv.empty()) GTEST_SKIP() << missingDataReason("ycbv-frames");
   int rc;
   std::string out = info(tum, &rc);
   EXPECT_EQ(rc, 0) << out;
@@ -73,8 +72,7 @@ TEST(CliInfo, TumAndYcbvFoldersBuiltFromRealFrames) {
 }
 
 TEST(CliInfo, WarnsWhenNoCameraFileIsFound) {
-  const fs::path d = dataPath("open3d-rgbd");
-  if (d.empty()) GTEST_SKIP() << "Open3D data missing";
+  VKLABEL_REQUIRE_DATA(d, "open3d-rgbd");
   const fs::path dir = freshOutputDir("io_cli_no_camera");
   linkTo(d / "color", dir / "log" / "color");
   linkTo(d / "depth", dir / "log" / "depth");
@@ -86,8 +84,7 @@ TEST(CliInfo, WarnsWhenNoCameraFileIsFound) {
 }
 
 TEST(CliConvert, SevenScenesToKlgAndFolder) {
-  const fs::path d = dataPath("7scenes-redkitchen-seq01");
-  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(d, "7scenes-redkitchen-seq01");
   const fs::path dir = freshOutputDir("io_cli_convert");
   std::string out;
   ASSERT_EQ(runCommand(vklabelBinary() + " convert " + quoted(d) + " " + quoted(dir / "k.klg") +

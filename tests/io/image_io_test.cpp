@@ -122,8 +122,7 @@ TEST(ImageIo, RunLengthPngEncoderRoundTripsEdgeCases) {
 }
 
 TEST(ImageIo, ReadsRealDepthAndColour) {
-  const fs::path d = dataPath("7scenes-redkitchen-seq01");
-  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(d, "7scenes-redkitchen-seq01");
   const ImageU16 depth = readPngU16((d / "frame-000000.depth.png").string());
   ASSERT_EQ(depth.width, 640);
   ASSERT_EQ(depth.height, 480);
@@ -171,8 +170,7 @@ TEST(ImageIoErrors, NotAPng) {
 }
 
 TEST(ImageIoErrors, TruncatedPng) {
-  const fs::path d = dataPath("7scenes-redkitchen-seq01");
-  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(d, "7scenes-redkitchen-seq01");
   const fs::path dir = freshOutputDir("io_trunc_png");
   auto bytes = readBytes(d / "frame-000000.depth.png");
   bytes.resize(bytes.size() / 2);
@@ -181,8 +179,7 @@ TEST(ImageIoErrors, TruncatedPng) {
 }
 
 TEST(ImageIoErrors, CorruptPngData) {
-  const fs::path d = dataPath("7scenes-redkitchen-seq01");
-  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(d, "7scenes-redkitchen-seq01");
   const fs::path dir = freshOutputDir("io_corrupt_png");
   auto bytes = readBytes(d / "frame-000000.depth.png");
   for (size_t i = 200; i < 400; ++i) bytes[i] ^= 0x5A;  // inside the first IDAT chunk
@@ -217,8 +214,7 @@ TEST(ImageIoErrors, HeaderLargerThanTheFileCanHoldIsRefused) {
 }
 
 TEST(ImageIoErrors, WrongBitDepthForDepth) {
-  const fs::path d = dataPath("ycbv-frames");
-  if (d.empty()) GTEST_SKIP() << "YCB-Video frame missing";
+  VKLABEL_REQUIRE_DATA(d, "ycbv-frames");
   const std::string label = (d / "000001-label.png").string();
   expectError([&] { readPngU16(label); }, {label, "16-bit single-channel", "8-bit grey"});
   const std::string color = (d / "000001-color.png").string();
@@ -228,8 +224,7 @@ TEST(ImageIoErrors, WrongBitDepthForDepth) {
 // tools/fuzz.sh's finding (fuzz_image, out of memory): a JPEG header's size was allocated as it came
 // (65280 x 65280 x 3 bytes).
 TEST(ImageIoErrors, JpegHeaderBeyondAColourFrameIsRefused) {
-  const fs::path d = dataPath("7scenes-redkitchen-seq01");
-  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(d, "7scenes-redkitchen-seq01");
   auto bytes = readBytes(d / "frame-000000.color.jpg");
   size_t sof = 2;  // the frame header: FF C0..C2, length (2), precision (1), height (2), width (2)
   while (sof + 9 < bytes.size() && !(bytes[sof] == 0xFF && bytes[sof + 1] >= 0xC0 && bytes[sof + 1] <= 0xC2))
@@ -250,8 +245,7 @@ TEST(ImageIoErrors, JpegHeaderBeyondAColourFrameIsRefused) {
 }
 
 TEST(ImageIoErrors, TruncatedJpeg) {
-  const fs::path d = dataPath("7scenes-redkitchen-seq01");
-  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(d, "7scenes-redkitchen-seq01");
   auto bytes = readBytes(d / "frame-000000.color.jpg");
   bytes.resize(bytes.size() / 2);
   expectError([&] { decodeJpeg(bytes.data(), bytes.size(), "frame 3 of x.klg"); },

@@ -112,7 +112,7 @@ fs::path writeSevenScenesKlg(const fs::path& out, size_t frames, KlgWriterOption
 }
 
 TEST(KlgRoundTrip, SevenScenesKeepJpegIsLossless) {
-  if (dataPath("7scenes-redkitchen-seq01").empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(kitchen, "7scenes-redkitchen-seq01");
   const fs::path dir = freshOutputDir("io_klg_7s_keep");
   std::vector<Frame> source;
   KlgWriterOptions opts;
@@ -134,7 +134,7 @@ TEST(KlgRoundTrip, SevenScenesKeepJpegIsLossless) {
 }
 
 TEST(KlgRoundTrip, SevenScenesElasticFusionChannelOrder) {
-  if (dataPath("7scenes-redkitchen-seq01").empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(kitchen, "7scenes-redkitchen-seq01");
   const fs::path dir = freshOutputDir("io_klg_7s_ef");
   std::vector<Frame> source;
   writeSevenScenesKlg(dir / "kitchen.klg", 3, {}, &source);
@@ -154,7 +154,7 @@ TEST(KlgRoundTrip, SevenScenesElasticFusionChannelOrder) {
 TEST(KlgRoundTrip, PngColourSource) {
   const fs::path dir = freshOutputDir("io_klg_png");
   const fs::path tum = makeTumLog(dir / "tum");
-  if (tum.empty()) GTEST_SKIP() << "TUM frame missing";
+  if (tum.empty()) GTEST_SKIP() << missingDataReason("tum-single-frame");
   auto src = openLog(tum.string());
   {
     KlgWriter w((dir / "tum.klg").string(), src->camera());

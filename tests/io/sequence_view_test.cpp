@@ -27,8 +27,7 @@ TEST(FrameList, MalformedItemsAreNamed) {
 }
 
 TEST(SequenceView, PlaysFramesInOrderWithMonotonicTimeAndTheirTruth) {
-  const auto dir = dataPath("7scenes-redkitchen-seq01");
-  if (dir.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(dir, "7scenes-redkitchen-seq01");
   auto base = openLog(dir.string());
   const Trajectory base_truth = *base->groundTruth();
   const Frame f7 = base->read(7);
@@ -51,8 +50,7 @@ TEST(SequenceView, PlaysFramesInOrderWithMonotonicTimeAndTheirTruth) {
 }
 
 TEST(SequenceView, FramesOutsideTheLogAreRefused) {
-  const auto dir = dataPath("7scenes-redkitchen-seq01");
-  if (dir.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(dir, "7scenes-redkitchen-seq01");
   auto base = openLog(dir.string());
   const size_t n = base->size();
   try {

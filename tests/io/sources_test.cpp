@@ -19,8 +19,7 @@ double validFraction(const ImageF32& depth) {
 }
 
 TEST(SevenScenes, ReadsRealSequence) {
-  const fs::path d = dataPath("7scenes-redkitchen-seq01");
-  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(d, "7scenes-redkitchen-seq01");
   EXPECT_EQ(detectLogFormat(d.string()), LogFormat::SevenScenes);
   auto src = openLog(d.string());
   ASSERT_EQ(src->size(), 500u);
@@ -49,8 +48,7 @@ TEST(SevenScenes, ReadsRealSequence) {
 
 // The same frames without a camera file: the format's defaults, and one warning that says so.
 TEST(Open3d, WarnsWhenDefaultsStandInForTheCamera) {
-  const fs::path d = dataPath("open3d-rgbd");
-  if (d.empty()) GTEST_SKIP() << "Open3D data missing";
+  VKLABEL_REQUIRE_DATA(d, "open3d-rgbd");
   const fs::path dir = freshOutputDir("io_open3d_no_camera");
   linkTo(d / "color", dir / "color");
   linkTo(d / "depth", dir / "depth");
@@ -69,8 +67,7 @@ TEST(Open3d, WarnsWhenDefaultsStandInForTheCamera) {
 }
 
 TEST(Open3d, ReadsRealFolder) {
-  const fs::path d = dataPath("open3d-rgbd");
-  if (d.empty()) GTEST_SKIP() << "Open3D data missing";
+  VKLABEL_REQUIRE_DATA(d, "open3d-rgbd");
   EXPECT_EQ(detectLogFormat(d.string()), LogFormat::Redwood);
   auto src = openLog(d.string());
   ASSERT_EQ(src->size(), 5u);
@@ -88,7 +85,7 @@ TEST(Open3d, ReadsRealFolder) {
 
 TEST(Tum, ReadsFolderBuiltFromRealFrame) {
   const fs::path dir = makeTumLog(freshOutputDir("io_tum") / "log");
-  if (dir.empty()) GTEST_SKIP() << "TUM frame missing";
+  if (dir.empty()) GTEST_SKIP() << missingDataReason("tum-single-frame");
   EXPECT_EQ(detectLogFormat(dir.string()), LogFormat::Tum);
   auto src = openLog(dir.string());
   ASSERT_EQ(src->size(), 3u);
@@ -110,7 +107,7 @@ TEST(Tum, ReadsFolderBuiltFromRealFrame) {
 
 TEST(Tum, CameraFileAndOverrides) {
   const fs::path dir = makeTumLog(freshOutputDir("io_tum_camera") / "log");
-  if (dir.empty()) GTEST_SKIP() << "TUM frame missing";
+  if (dir.empty()) GTEST_SKIP() << missingDataReason("tum-single-frame");
   writeText(dir / "camera.yaml",
             "width: 640\nheight: 480\nfx: 517.3\nfy: 516.5\ncx: 318.6\ncy: 255.3\n");
   LogOptions opts;
@@ -149,7 +146,7 @@ TEST(Tum, AssociationThroughTheReader) {
 
 TEST(PlainFolder, ReadsYcbvFrame) {
   const fs::path dir = makeYcbvFolder(freshOutputDir("io_ycbv") / "log");
-  if (dir.empty()) GTEST_SKIP() << "YCB-Video frame missing";
+  if (dir.empty()) GTEST_SKIP() << missingDataReason("ycbv-frames");
   EXPECT_EQ(detectLogFormat(dir.string()), LogFormat::Folder);
   auto src = openLog(dir.string());
   ASSERT_EQ(src->size(), 1u);
@@ -164,7 +161,7 @@ TEST(PlainFolder, ReadsYcbvFrame) {
 
 TEST(PlainFolder, TimestampsFile) {
   const fs::path dir = makeYcbvFolder(freshOutputDir("io_ycbv_ts") / "log");
-  if (dir.empty()) GTEST_SKIP() << "YCB-Video frame missing";
+  if (dir.empty()) GTEST_SKIP() << missingDataReason("ycbv-frames");
   writeText(dir / "timestamps.txt", "# seconds\n12.5\n");
   EXPECT_DOUBLE_EQ(openLog(dir.string())->timestamp(0), 12.5);
   writeText(dir / "timestamps.txt", "# seconds\n12.5 13\n");
@@ -174,7 +171,7 @@ TEST(PlainFolder, TimestampsFile) {
 TEST(PlainFolder, WriterRoundTripIsExact) {
   const fs::path dir = freshOutputDir("io_folder_writer");
   const fs::path tum = makeTumLog(dir / "tum");
-  if (tum.empty()) GTEST_SKIP() << "TUM frame missing";
+  if (tum.empty()) GTEST_SKIP() << missingDataReason("tum-single-frame");
   auto src = openLog(tum.string());
   {
     FolderWriter w((dir / "out").string(), src->camera());
@@ -205,7 +202,7 @@ TEST(PlainFolder, WriterRoundTripIsExact) {
 // that format's defaults (issue #27: a TUM folder without rgb.txt was Redwood at 1000 units/m).
 TEST(SourceErrors, PartialFoldersAreRefusedNotGuessed) {
   const fs::path tum = makeTumLog(freshOutputDir("io_partial_tum") / "log");
-  if (tum.empty()) GTEST_SKIP() << "TUM frame missing";
+  if (tum.empty()) GTEST_SKIP() << missingDataReason("tum-single-frame");
   fs::remove(tum / "rgb.txt");
   expectError([&] { detectLogFormat(tum.string()); },
               {tum.string(), "a TUM folder needs rgb.txt and depth.txt", "has depth.txt but no rgb.txt"});
@@ -243,15 +240,14 @@ TEST(SourceErrors, DepthOfWrongSize) {
   const fs::path dir = makeYcbvFolder(freshOutputDir("io_wrong_size") / "log",
                                       "width: 320\nheight: 240\nfx: 500\nfy: 500\ncx: 160\n"
                                       "cy: 120\ndepth_units_per_metre: 10000\n");
-  if (dir.empty()) GTEST_SKIP() << "YCB-Video frame missing";
+  if (dir.empty()) GTEST_SKIP() << missingDataReason("ycbv-frames");
   auto src = openLog(dir.string());
   expectError([&] { src->read(0); },
               {(dir / "depth/000001.png").string(), "640x480", "camera is 320x240"});
 }
 
 TEST(SourceErrors, CorruptDepthPngInLog) {
-  const fs::path d = dataPath("open3d-rgbd");
-  if (d.empty()) GTEST_SKIP() << "Open3D data missing";
+  VKLABEL_REQUIRE_DATA(d, "open3d-rgbd");
   const fs::path dir = freshOutputDir("io_corrupt_in_log");
   linkTo(d / "color/00000.jpg", dir / "color/00000.jpg");
   auto bytes = readBytes(d / "depth/00000.png");
@@ -265,14 +261,13 @@ TEST(SourceErrors, PlainFolderNeedsDepthScale) {
   const fs::path dir = makeYcbvFolder(freshOutputDir("io_no_scale") / "log",
                                       "width: 640\nheight: 480\nfx: 1066\nfy: 1067\n"
                                       "cx: 313\ncy: 241\n");
-  if (dir.empty()) GTEST_SKIP() << "YCB-Video frame missing";
+  if (dir.empty()) GTEST_SKIP() << missingDataReason("ycbv-frames");
   expectError([&] { openLog(dir.string()); },
               {(dir / "camera.yaml").string(), "missing key 'depth_units_per_metre'"});
 }
 
 TEST(SourceErrors, SevenScenesGapAndCountMismatch) {
-  const fs::path d = dataPath("7scenes-redkitchen-seq01");
-  if (d.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(d, "7scenes-redkitchen-seq01");
   const fs::path dir = freshOutputDir("io_7s_gap");
   for (const char* n : {"000000", "000002"})
     for (const char* ext : {".color.jpg", ".depth.png"})
@@ -287,8 +282,7 @@ TEST(SourceErrors, SevenScenesGapAndCountMismatch) {
 }
 
 TEST(SourceErrors, FrameOutOfRange) {
-  const fs::path d = dataPath("open3d-rgbd");
-  if (d.empty()) GTEST_SKIP() << "Open3D data missing";
+  VKLABEL_REQUIRE_DATA(d, "open3d-rgbd");
   auto src = openLog(d.string());
   expectError([&] { src->read(5); }, {d.string(), "frame 5 out of range"});
 }

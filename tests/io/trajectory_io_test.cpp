@@ -96,11 +96,10 @@ TEST(TrajectoryIo, RedwoodRoundTrip) {
 }
 
 TEST(TrajectoryIo, RealFiles) {
-  const fs::path tum = test::dataPath("tum-trajectories/freiburg1_xyz-groundtruth.txt");
-  const fs::path log = test::dataPath("open3d-rgbd/trajectory.log");
-  const fs::path odo = test::dataPath("open3d-rgbd/odometry.log");
-  const fs::path seven = test::dataPath("7scenes-redkitchen-seq01");
-  if (tum.empty() || log.empty() || odo.empty() || seven.empty()) GTEST_SKIP() << "test data missing";
+  VKLABEL_REQUIRE_DATA(tum, "tum-trajectories/freiburg1_xyz-groundtruth.txt");
+  VKLABEL_REQUIRE_DATA(log, "open3d-rgbd/trajectory.log");
+  VKLABEL_REQUIRE_DATA(odo, "open3d-rgbd/odometry.log");
+  VKLABEL_REQUIRE_DATA(seven, "7scenes-redkitchen-seq01");
 
   const Trajectory t = io::readTrajectory(tum.string());
   ASSERT_EQ(t.size(), 3000u);
