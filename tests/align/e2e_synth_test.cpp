@@ -48,8 +48,7 @@ std::string point(const Eigen::Vector3d& p) {
 class EndToEnd : public test::GpuTest {};
 
 TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
-  const fs::path models = test::dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  VKLABEL_REQUIRE_DATA(models, "ycb-models");
   const fs::path root = test::freshOutputDir("align-e2e");
   const fs::path truth = root / "synth", fused = root / "fused";
 

@@ -23,8 +23,8 @@ namespace {
 using LabelRenderRealTest = test::GpuTest;
 
 TEST_F(LabelRenderRealTest, MatchesTheYcbVideoLabels) {
-  const auto frames = test::dataPath("ycbv-frames"), models = test::dataPath("ycb-models");
-  if (frames.empty() || models.empty()) GTEST_SKIP() << "needs ../shared/data/ycbv-frames and ycb-models";
+  VKLABEL_REQUIRE_DATA(frames, "ycbv-frames");
+  VKLABEL_REQUIRE_DATA(models, "ycb-models");
   const test::YcbvFrame f = test::loadYcbvFrame(frames, "000001");
   const ImageGray8 truth = io::readPngGray8((frames / "000001-label.png").string());
   render::LabelRenderer renderer(ctx(), {.intrinsics = f.frame.intrinsics});

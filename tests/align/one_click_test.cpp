@@ -84,7 +84,7 @@ class OneClickSymmetry : public test::GpuTest {
     GpuTest::TearDownTestSuite();
   }
   void SetUp() override {
-    if (objects_.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+    if (objects_.empty()) GTEST_SKIP() << test::missingDataReason("ycb-models");
   }
 
   // ADD minimised over the object's declared symmetries, as BOP scores symmetric objects.

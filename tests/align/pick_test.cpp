@@ -71,8 +71,8 @@ TEST(Pick, ErrorsNameFramePixelAndTheNearestDepth) {
 class KitchenPick : public ::testing::Test {
  protected:
   void SetUp() override {
-    data_ = test::dataPath("7scenes-redkitchen-seq01");
-    if (data_.empty()) GTEST_SKIP() << "needs ../shared/data/7scenes-redkitchen-seq01";
+    VKLABEL_REQUIRE_DATA(kitchen, "7scenes-redkitchen-seq01");
+    data_ = kitchen;
     dir_ = test::freshOutputDir("align-pick-kitchen");
     std::ofstream(dir_ / "scene.yaml") << "log: " << data_.string() << "\ntrajectory: " << data_.string() << "\n";
   }

@@ -46,7 +46,7 @@ std::string quoted(const fs::path& p) {
 }  // namespace
 
 TEST(ReadmeTypicalScene, RunsVerbatimOnTheSevenScenesKitchen) {
-  if (test::dataPath("7scenes-redkitchen-seq01").empty()) GTEST_SKIP() << "no 7scenes-redkitchen-seq01 in the data folder";
+  VKLABEL_REQUIRE_DATA(kitchen, "7scenes-redkitchen-seq01");
   const fs::path readme = fs::path(VKLABEL_SOURCE_DIR) / "README.md";
   const std::string block = typicalSceneBlock(readme);
   ASSERT_FALSE(block.empty()) << readme << ": no ```bash block after a line starting 'A typical scene:'";

@@ -56,7 +56,8 @@ class RealData : public ::testing::Test {
     frame_.reset();
   }
   void SetUp() override {
-    if (!frame_) GTEST_SKIP() << "needs ../shared/data/ycbv-frames and ycb-models";
+    if (!frame_)
+      GTEST_SKIP() << test::missingDataReason(test::dataPath("ycbv-frames").empty() ? "ycbv-frames" : "ycb-models");
   }
   static inline std::unique_ptr<test::YcbvFrame> frame_;
   static inline std::vector<RealObject> objects_;

@@ -56,7 +56,7 @@ class SynthAlign : public ::testing::Test {
     scene_.reset();
   }
   void SetUp() override {
-    if (!scene_) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+    if (!scene_) GTEST_SKIP() << test::missingDataReason("ycb-models");
   }
   static inline fs::path dir_;
   static inline std::unique_ptr<scene::Scene> scene_;

@@ -21,8 +21,7 @@ using AnnotatorTest = test::GpuTest;
 // the confidence view every map pixel has the ramp colour of the confidence where it was picked.
 // Without map.ply (frames back-projected, no confidence) the view is refused.
 TEST_F(AnnotatorTest, ConfidenceViewColoursTheMapByItsConfidence) {
-  const fs::path models = test::dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  VKLABEL_REQUIRE_DATA(models, "ycb-models");
   const fs::path dir = test::freshOutputDir("gui-confidence-scene");
   fs::copy(test::sharedAlignScene(models), dir, fs::copy_options::recursive);
   {
@@ -77,8 +76,7 @@ TEST_F(AnnotatorTest, ConfidenceViewColoursTheMapByItsConfidence) {
 // view's centre hits the mesh draw after the placed objects, in its shaded grey; off, the map is
 // back. A scene without a mesh refuses the view.
 TEST_F(AnnotatorTest, SceneMeshIsShownInsteadOfTheMap) {
-  const fs::path models = test::dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  VKLABEL_REQUIRE_DATA(models, "ycb-models");
   const fs::path dir = test::freshOutputDir("gui-scene-mesh");
   fs::copy(test::sharedAlignScene(models), dir, fs::copy_options::recursive);
   {

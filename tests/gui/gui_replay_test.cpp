@@ -98,8 +98,8 @@ class GuiReplay : public ::testing::Test {
       if (const char* ci = std::getenv("CI"); ci && *ci) FAIL() << "CI needs xvfb-run (Debian packages xvfb, xauth)";
       GTEST_SKIP() << "needs xvfb-run (Debian packages xvfb, xauth)";
     }
-    models_ = test::dataPath("ycb-models");
-    if (models_.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+    VKLABEL_REQUIRE_DATA(models, "ycb-models");
+    models_ = models;
   }
   std::string xvfb_;
   fs::path models_;

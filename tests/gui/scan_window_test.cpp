@@ -48,8 +48,8 @@ class ScanWindow : public ::testing::Test {
       if (const char* ci = std::getenv("CI"); ci && *ci) FAIL() << "CI needs xvfb-run (Debian packages xvfb, xauth)";
       GTEST_SKIP() << "needs xvfb-run (Debian packages xvfb, xauth)";
     }
-    log_ = test::dataPath("7scenes-redkitchen-seq01");
-    if (log_.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+    VKLABEL_REQUIRE_DATA(kitchen, "7scenes-redkitchen-seq01");
+    log_ = kitchen;
   }
 
   // `vklabel scan` of the log's first 20 frames at 160x120 in a 960x600 window, with the replay

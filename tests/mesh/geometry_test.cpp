@@ -147,7 +147,7 @@ TEST(MeshSampling, DensityOnSurfaceUnitNormalsDeterministic) {
 
 TEST(MeshSampling, RealMeshDensity) {
   const Mesh* m = ycbCrackerBox();
-  if (!m) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  if (!m) GTEST_SKIP() << test::missingDataReason("ycb-models/003_cracker_box/textured.obj");
   const double area = mesh::surfaceArea(*m);
   EXPECT_NEAR(area, 2 * (0.072 * 0.164 + 0.164 * 0.213 + 0.072 * 0.213), 0.02);  // a box with rounded edges
   const auto pts = mesh::sampleSurface(*m, 0.002, 1);

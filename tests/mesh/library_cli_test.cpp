@@ -115,8 +115,7 @@ TEST(LibraryCli, SceneGetsItsLibraryAndAlignSaysHow) {
 }
 
 TEST(LibraryCli, FuseRecordsTheLibrary) {
-  const fs::path log = test::dataPath("7scenes-redkitchen-seq01");
-  if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  VKLABEL_REQUIRE_DATA(log, "7scenes-redkitchen-seq01");
   const fs::path dir = test::freshOutputDir("mesh_library_cli_fuse");
   run("library init " + q(dir / "lib") + " --meshes " + q(meshFolder(dir)) + " --scale 0.001", 0);
   const std::string fuse = "--device '" + test::testDevice() + "' fuse " + q(log) + " -o " +
@@ -136,8 +135,7 @@ std::string readFile(const fs::path& p) {
 // The label job sees the library's scale: a millimetre copy of a mesh with `scale: 0.001` renders
 // the same masks and BOP models_info as the metre copy, and without the key it is refused.
 TEST(LibraryCli, RenderAppliesTheScale) {
-  const fs::path models = test::dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  VKLABEL_REQUIRE_DATA(models, "ycb-models");
   const fs::path dir = test::freshOutputDir("mesh_library_cli_render"), s = dir / "s";
   const std::string device = "--device '" + test::testDevice() + "' ";
   run(device + "synth " + q(s) + " --models " + q(models) +

@@ -225,8 +225,7 @@ TEST(MeshIo, PlyWriteReadRoundTrip) {
 }
 
 TEST(MeshIo, RealYcbMesh) {
-  const fs::path obj = test::dataPath("ycb-models/003_cracker_box/textured.obj");
-  if (obj.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  VKLABEL_REQUIRE_DATA(obj, "ycb-models/003_cracker_box/textured.obj");
   std::vector<std::string> warnings;
   const auto t0 = std::chrono::steady_clock::now();
   const Mesh m = mesh::loadMesh(obj.string(), &warnings);

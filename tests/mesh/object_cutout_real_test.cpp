@@ -43,8 +43,7 @@ Mesh depthMesh(const Frame& f) {
 }
 
 TEST(ObjectCutoutReal, YcbvMugFromOneDepthFrame) {
-  const auto dir = test::dataPath("ycbv-frames");
-  if (dir.empty()) GTEST_SKIP() << "needs ../shared/data/ycbv-frames";
+  VKLABEL_REQUIRE_DATA(dir, "ycbv-frames");
   const test::YcbvFrame f = test::loadYcbvFrame(dir, "000001");
   const Mesh scene = depthMesh(f.frame);
 

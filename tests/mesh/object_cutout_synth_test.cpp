@@ -16,8 +16,7 @@ namespace vklabel {
 namespace {
 
 TEST(ObjectCutoutSynth, YcbObjectsOnTheTableComeBackAsTheirTrueMeshes) {
-  const auto models = test::dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  VKLABEL_REQUIRE_DATA(models, "ycb-models");
   // A box, a bottle, a mug (handle, recessed bottom) and a bowl (ring foot).
   const std::vector<std::string> names = {"003_cracker_box", "006_mustard_bottle", "025_mug", "024_bowl"};
   std::vector<Mesh> meshes;

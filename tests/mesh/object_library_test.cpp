@@ -112,9 +112,8 @@ TEST(ObjectLibrary, Errors) {
 }
 
 TEST(ObjectLibrary, FromFolderMatchesYcbVideoClassIds) {
-  const fs::path models = test::dataPath("ycb-models");
-  const fs::path meta_path = test::dataPath("ycbv-frames/000001-meta.json");
-  if (models.empty() || meta_path.empty()) GTEST_SKIP() << "needs ../shared/data/ycbv-frames and ycb-models";
+  VKLABEL_REQUIRE_DATA(models, "ycb-models");
+  VKLABEL_REQUIRE_DATA(meta_path, "ycbv-frames/000001-meta.json");
   const ObjectLibrary lib = ObjectLibrary::fromFolder(models.string());
   ASSERT_EQ(lib.size(), 21u);
   EXPECT_EQ(lib.get("002_master_chef_can").label, 1);
@@ -142,8 +141,7 @@ TEST(ObjectLibrary, FromFolderMatchesYcbVideoClassIds) {
 // Every YCB-Video object loads through the cache: sane size, no warnings (their meshes even
 // contain "vn nan nan nan" lines, which count as missing normals).
 TEST(MeshCache, AllYcbModels) {
-  const fs::path models = test::dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  VKLABEL_REQUIRE_DATA(models, "ycb-models");
   const ObjectLibrary lib = ObjectLibrary::fromFolder(models.string());
   mesh::MeshCache cache;
   for (const ObjectClass& o : lib.objects()) {

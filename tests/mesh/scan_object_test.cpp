@@ -146,8 +146,7 @@ Chamfer chamfer(const Mesh& scan, const Mesh& truth_object, float clearance_m) {
 class ScanObject : public test::GpuTest {};
 
 TEST_F(ScanObject, ScannedObjectsMatchTheirTrueMeshesAndLabelAnotherScene) {
-  const fs::path models = test::dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  VKLABEL_REQUIRE_DATA(models, "ycb-models");
   // tools/scan_object_check.sh's runs keep out of CI's folder.
   const fs::path root =
       test::freshOutputDir(std::getenv("VKLABEL_SCAN_OBJECTS") ? "mesh-scan-object-check" : "mesh-scan-object");

@@ -204,8 +204,7 @@ TEST(Vtp, StripsAndComputedNormals) {
 // A YCB mesh written as compressed appended .vtp (what VTK's writer does by default) reads back
 // exactly: positions, normals, triangles.
 TEST(Vtp, YcbMeshRoundTrip) {
-  const fs::path obj = test::dataPath("ycb-models/003_cracker_box/textured.obj");
-  if (obj.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  VKLABEL_REQUIRE_DATA(obj, "ycb-models/003_cracker_box/textured.obj");
   const Mesh m = mesh::loadMesh(obj.string());
   VtpWriter w({.format = "appended", .zlib = true, .header64 = true, .block_size = 32768});
   std::vector<float> points, normals;

@@ -80,8 +80,7 @@ class LabelSceneTest : public GpuTest {
   // test that needs it: ctest runs each test in its own process, in parallel.
   void SetUp() override {
     if (!scene_.empty()) return;
-    const fs::path models = dataPath("ycb-models");
-    if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+    VKLABEL_REQUIRE_DATA(models, "ycb-models");
     const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
     const fs::path dir = freshOutputDir("export-scene-" + name);
     synth::generate(ctx(), tinySceneConfig(models), (dir / "scene").string());
