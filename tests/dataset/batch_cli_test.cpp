@@ -14,7 +14,7 @@ namespace {
 
 TEST(BatchCli, LocalRunRedoesOnlyTheKilledTask) {
   const fs::path dir = cliScenes("batch-cli");
-  if (dir.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  if (dir.empty()) GTEST_SKIP() << missingDataReason("ycb-models");
   const std::string manifest = quoted(dir / "manifest.yaml");
   const fs::path state = dir / "manifest.batch";
   int rc = 0;
@@ -81,7 +81,7 @@ bool oneOnEach(const std::vector<std::string>& two, const std::string& second) {
 
 TEST(BatchCli, TwoDevicesShareTheScenesAndAFailedSceneTriesTheOther) {
   const fs::path dir = cliScenes("batch-cli-devices");
-  if (dir.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  if (dir.empty()) GTEST_SKIP() << missingDataReason("ycb-models");
   const std::string manifest = quoted(dir / "manifest.yaml");
   const fs::path objects = dir / "lab/objects.yaml";
   const std::string good_objects = readText(objects);

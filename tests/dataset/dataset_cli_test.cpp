@@ -13,7 +13,7 @@ json readJson(const fs::path& p) { return json::parse(readText(p)); }
 
 TEST(DatasetCli, BuildsOneDatasetAndResumes) {
   const fs::path dir = cliScenes("dataset-cli");
-  if (dir.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  if (dir.empty()) GTEST_SKIP() << missingDataReason("ycb-models");
   const std::string manifest = quoted(dir / "manifest.yaml");
   int rc = 0;
   std::string out = runVklabel("dataset build " + manifest, &rc);

@@ -56,8 +56,7 @@ fs::path writeStubPeer(const fs::path& dir, const std::string& ms, int exit_code
 }  // namespace
 
 TEST(BenchFuseCli, Open3dPeerRunsOnTheSameFramesAndIsScored) {
-  const fs::path log = test::dataPath("7scenes-redkitchen-seq01");
-  if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  VKLABEL_REQUIRE_DATA(log, "7scenes-redkitchen-seq01");
   const fs::path dir = test::freshOutputDir("bench_fuse_open3d");
   const std::string bench = test::vklabelBinary() + " bench fuse '" + log.string() +
                             "' --start 10 --frames 4 --downsample 4 --no-loop-closure --interleave 0 --open3d python3 "
@@ -90,8 +89,7 @@ TEST(BenchFuseCli, Open3dPeerRunsOnTheSameFramesAndIsScored) {
 // --interleave: the peer waits before its first frame and after each turn of 2 frames for
 // vklabel to fuse them; the ratio per turn is printed.
 TEST(BenchFuseCli, InterleavedPeerTakesTurns) {
-  const fs::path log = test::dataPath("7scenes-redkitchen-seq01");
-  if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  VKLABEL_REQUIRE_DATA(log, "7scenes-redkitchen-seq01");
   const fs::path dir = test::freshOutputDir("bench_fuse_open3d_turns");
   const std::string bench = test::vklabelBinary() + " bench fuse '" + log.string() +
                             "' --start 10 --frames 5 --downsample 4 --no-loop-closure --open3d python3 "
@@ -125,8 +123,7 @@ TEST(BenchFuseCli, InterleavedPeerTakesTurns) {
 // Frames decoded inline or on the reader thread (--frame-reader) are the same frames: the same
 // trajectory and map.
 TEST(BenchFuseCli, FrameReadersFuseTheSameFrames) {
-  const fs::path log = test::dataPath("7scenes-redkitchen-seq01");
-  if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  VKLABEL_REQUIRE_DATA(log, "7scenes-redkitchen-seq01");
   const std::string bench =
       test::vklabelBinary() + " bench fuse '" + log.string() + "' --start 20 --frames 6 --downsample 4 --no-loop-closure";
   auto result = [](const std::string& out) {

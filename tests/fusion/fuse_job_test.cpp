@@ -77,8 +77,7 @@ class FuseJobTest : public test::GpuTest {};
 }  // namespace
 
 TEST_F(FuseJobTest, WritesWhatTheCommandWrites) {
-  const fs::path log = test::dataPath("7scenes-redkitchen-seq01");
-  if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  VKLABEL_REQUIRE_DATA(log, "7scenes-redkitchen-seq01");
   const fs::path job_dir = test::freshOutputDir("fuse_job"), cli_dir = test::freshOutputDir("fuse_job_cli");
   CountingObserver observer(0);
   const fusion::FuseResult r = fusion::fuseLog(ctx(), shortRun(log, job_dir), &observer);
@@ -111,8 +110,7 @@ TEST_F(FuseJobTest, WritesWhatTheCommandWrites) {
 }
 
 TEST_F(FuseJobTest, ObserverStopsTheJobWhichSavesWhatWasFused) {
-  const fs::path log = test::dataPath("7scenes-redkitchen-seq01");
-  if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  VKLABEL_REQUIRE_DATA(log, "7scenes-redkitchen-seq01");
   const fs::path dir = test::freshOutputDir("fuse_job_stopped");
   CountingObserver observer(2);
   const fusion::FuseResult r = fusion::fuseLog(ctx(), shortRun(log, dir), &observer);

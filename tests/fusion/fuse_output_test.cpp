@@ -71,7 +71,7 @@ const char* kSceneFiles[] = {"trajectory.txt", "map.ply", "fusion_log.csv", "sce
 
 TEST_F(FuseOutputs, TheSceneFilesAreOneGenerationSwitchedInTogether) {
   const fs::path log = plainLog("fuse_unit", 6);
-  if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  if (log.empty()) GTEST_SKIP() << test::missingDataReason("7scenes-redkitchen-seq01");
   const fs::path scene = log.parent_path() / "scene";
   fusion::fuseLog(ctx(), run(log, scene, 3));
   const std::string old_map = readFile(scene / "map.ply");
@@ -88,7 +88,7 @@ TEST_F(FuseOutputs, TheSceneFilesAreOneGenerationSwitchedInTogether) {
 
 TEST_F(FuseOutputs, ABrokenSceneYamlIsRefusedBeforeTheFirstFrame) {
   const fs::path log = plainLog("fuse_broken_yaml", 4);
-  if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  if (log.empty()) GTEST_SKIP() << test::missingDataReason("7scenes-redkitchen-seq01");
   const fs::path scene = log.parent_path() / "scene";
   fusion::fuseLog(ctx(), run(log, scene, 2));
   const std::string trajectory = readFile(scene / "trajectory.txt"), map = readFile(scene / "map.ply");
@@ -109,7 +109,7 @@ TEST_F(FuseOutputs, ABrokenSceneYamlIsRefusedBeforeTheFirstFrame) {
 
 TEST_F(FuseOutputs, AnUnreadableFrameSavesTheFramesBeforeItAndFails) {
   const fs::path log = plainLog("fuse_frame_error", 8);
-  if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  if (log.empty()) GTEST_SKIP() << test::missingDataReason("7scenes-redkitchen-seq01");
   io::writePngU16((log / "depth" / "000005.png").string(), ImageU16(64, 48, 1000));  // the wrong size
   const fs::path scene = log.parent_path() / "scene";
   try {
@@ -130,7 +130,7 @@ TEST_F(FuseOutputs, AFirstFrameWithoutDepthStartsTheMapAtTheNextOne) {
   const fs::path log = plainLog("fuse_no_depth_first", 6, [&](Frame& f) {
     if (index++ < 2) std::fill(f.depth.data.begin(), f.depth.data.end(), 0.0f);
   });
-  if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  if (log.empty()) GTEST_SKIP() << test::missingDataReason("7scenes-redkitchen-seq01");
   const fs::path scene = log.parent_path() / "scene";
   const fusion::FuseResult r = fusion::fuseLog(ctx(), run(log, scene));
   EXPECT_EQ(r.first_frame, 2);
@@ -154,8 +154,7 @@ TEST_F(FuseOutputs, AFirstFrameWithoutDepthStartsTheMapAtTheNextOne) {
 }
 
 TEST(FuseCli, SigtermSavesWhatWasFusedAndExitsNonZero) {
-  const fs::path log = test::dataPath("7scenes-redkitchen-seq01");
-  if (log.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+  VKLABEL_REQUIRE_DATA(log, "7scenes-redkitchen-seq01");
   const fs::path dir = test::freshOutputDir("fuse_sigterm");
   // SIGTERM once the progress line shows frame 20; the job stops after the frame in progress.
   std::ofstream(dir / "run.sh") << test::vklabelOnTestDevice() << " fuse '"

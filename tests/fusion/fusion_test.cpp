@@ -213,8 +213,7 @@ TEST_F(FusionTest, GarbageFrameIsLostAndNotFused) {
 TEST_F(FusionTest, RealKinectSliceTracksWithinCentimetres) {
   // Real data, short and downscaled for CI (the full 500-frame figure is in
   // docs/benchmarks.md, from `vklabel fuse` + `vklabel eval ate`).
-  const auto dir = test::dataPath("7scenes-redkitchen-seq01");
-  if (dir.empty()) GTEST_SKIP() << "needs ../shared/data/7scenes-redkitchen-seq01";
+  VKLABEL_REQUIRE_DATA(dir, "7scenes-redkitchen-seq01");
   auto log = io::openLog(dir.string());
   const auto gt = log->groundTruth();
   ASSERT_TRUE(gt.has_value());

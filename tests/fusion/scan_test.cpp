@@ -101,8 +101,8 @@ class FailingStream final : public capture::FrameStream {
 class ScanTest : public test::GpuTest {
  protected:
   void SetUp() override {
-    log_ = test::dataPath("7scenes-redkitchen-seq01");
-    if (log_.empty()) GTEST_SKIP() << "test data missing: 7scenes-redkitchen-seq01";
+    VKLABEL_REQUIRE_DATA(kitchen, "7scenes-redkitchen-seq01");
+    log_ = kitchen;
   }
   fusion::FuseResult scan(const capture::LogReplayOptions& replay, const fs::path& scene, int downsample,
                           fusion::FuseObserver* observer, capture::FrameSink* sink) {

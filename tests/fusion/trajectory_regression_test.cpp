@@ -50,8 +50,7 @@ std::map<int, std::vector<Reference>> readReference() {
 using TrajectoryRegression = test::GpuTest;
 
 TEST_F(TrajectoryRegression, FewerRoundTripsKeepMainsTrajectoryAndMap) {
-  const auto dir = test::dataPath("7scenes-redkitchen-seq01");
-  if (dir.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(dir, "7scenes-redkitchen-seq01");
   const auto reference = readReference();
   ASSERT_EQ(reference.size(), 2u);
   auto log = io::openLog(dir.string());

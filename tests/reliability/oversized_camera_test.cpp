@@ -15,8 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(OversizedCamera, RenderRefusesItNamingTheLogAndItsCamera) {
-  const fs::path models = dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  VKLABEL_REQUIRE_DATA(models, "ycb-models");
   const fs::path scene = freshOutputDir("reliability_oversized_camera") / "scene";
   int rc = 0;
   std::string out = runVklabel("synth '" + scene.string() + "' --models '" + models.string() +

@@ -26,8 +26,7 @@ void expectOneLineError(const std::string& what, const std::string& args, const 
 }
 
 TEST(UnwritableOutputs, AreOneLineErrorsNamingThePath) {
-  const fs::path models = dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  VKLABEL_REQUIRE_DATA(models, "ycb-models");
   const fs::path dir = freshOutputDir("reliability_unwritable");
   const std::string scene = (dir / "scene").string();
   int rc = 0;

@@ -18,8 +18,7 @@ void expectOneLineError(const std::string& args, const std::string& part) {
 }
 
 TEST(RenderCli, ExportsResumesAndRejectsBadInput) {
-  const fs::path models = dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  VKLABEL_REQUIRE_DATA(models, "ycb-models");
   const fs::path scene = freshOutputDir("export-cli") / "scene";
   int rc = 0;
   std::string out = runVklabel("synth '" + scene.string() + "' --models '" + models.string() +

@@ -109,8 +109,7 @@ TEST(DepthNoise, MatchesTheSensorModel) {
 }
 
 TEST_F(SynthTest, GroundTruthAgreesWithRaycastAndIsDeterministic) {
-  const fs::path models = test::dataPath("ycb-models");
-  if (models.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  VKLABEL_REQUIRE_DATA(models, "ycb-models");
   const fs::path out = test::freshOutputDir("synth") / "scene";
   synth::SynthConfig c = test::tinySceneConfig(models);
   c.frames = 4;

@@ -49,7 +49,7 @@ std::string run(const std::string& args, int* rc) {
 
 TEST(MeshCli, WritesAColouredPlyAndRecordsItInTheScene) {
   const fs::path& scene = tinyScene();
-  if (scene.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  if (scene.empty()) GTEST_SKIP() << test::missingDataReason("ycb-models");
   int rc = 0;
   const std::string out = run(scene.string() + " --voxel 0.01 --frames 0:8 --quiet", &rc);
   ASSERT_EQ(rc, 0) << out;
@@ -84,7 +84,7 @@ TEST(MeshCli, WritesAColouredPlyAndRecordsItInTheScene) {
 
 TEST(MeshCli, WritesObjWithinBounds) {
   const fs::path& scene = tinyScene();
-  if (scene.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  if (scene.empty()) GTEST_SKIP() << test::missingDataReason("ycb-models");
   const fs::path obj = scene / "table.obj";
   int rc = 0;
   const std::string out =
@@ -100,7 +100,7 @@ TEST(MeshCli, WritesObjWithinBounds) {
 
 TEST(MeshCli, BadInputIsNamed) {
   const fs::path& scene = tinyScene();
-  if (scene.empty()) GTEST_SKIP() << "needs ../shared/data/ycb-models";
+  if (scene.empty()) GTEST_SKIP() << test::missingDataReason("ycb-models");
   int rc = 0;
   std::string out = run(scene.string() + " --voxel 0", &rc);
   EXPECT_NE(rc, 0);

@@ -22,8 +22,7 @@ double translationError(const Eigen::Isometry3d& G0, const Eigen::Isometry3d& G,
 }
 
 TEST_F(RealLoopTest, ThereAndBackClosesLoopsThatAgreeWithTheTruth) {
-  const auto dir = test::dataPath("7scenes-redkitchen-seq01");
-  if (dir.empty()) GTEST_SKIP() << "7-Scenes data missing";
+  VKLABEL_REQUIRE_DATA(dir, "7scenes-redkitchen-seq01");
   constexpr int kStride = 4, kDownsample = 4;
   const std::vector<size_t> played = io::parseFrameList("0-499,499-0");
   std::vector<size_t> order;
