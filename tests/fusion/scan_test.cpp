@@ -158,6 +158,8 @@ TEST_F(ScanTest, ASourceThatIsNoLogIsASensorThatMustOpen) {
   EXPECT_NE(out.find("vklabel devices --sensors"), std::string::npos) << out;
   EXPECT_EQ(test::runCommand(common + "'" + log_.string() + "' -o '" + dir.string() + "' --headless --rate 10", &out), 1);
   EXPECT_NE(out.find("--rate 10 paces a real-time replay: add --realtime"), std::string::npos) << out;
+  EXPECT_NE(test::runCommand(common + "'" + log_.string() + "' -o '" + dir.string() + "' --headless --present copy", &out), 0);
+  EXPECT_NE(out.find("--headless excludes --present"), std::string::npos) << out;
 }
 
 TEST_F(ScanTest, ARealtimeReplayFusionKeepsUpWithSkipsUnder5Percent) {

@@ -190,7 +190,7 @@ void registerScan(CLI::App& app, const GlobalOptions& global) {
                   "'vklabel devices --sensors', or a .oni recording")
       ->required();
   sub->add_option("-o,--out", o->scene, "Scene folder to write")->required();
-  sub->add_flag("--headless", o->headless, "No window: status lines on stdout");
+  CLI::Option* headless = sub->add_flag("--headless", o->headless, "No window: status lines on stdout");
   sub->add_option("--record", o->record,
                   "Record every frame the stream delivers to X.klg, X.oni (sensors) or a folder; the scene's log is "
                   "then the recording (default: SCENE/log.klg for a sensor, none for a log)");
@@ -211,7 +211,9 @@ void registerScan(CLI::App& app, const GlobalOptions& global) {
       }, "Window width and height in pixels (default 1280 800)")->expected(2);
   sub->add_flag("--close-at-end", o->close_at_end,
                 "Close the window when the stream ends (benchmarks, scripts); default: keep it open until Escape");
-  sub->add_option("--present", o->present, gui::kPresentHelp)->check(CLI::IsMember(gui::presentModeNames()));
+  sub->add_option("--present", o->present, gui::kPresentHelp)
+      ->check(CLI::IsMember(gui::presentModeNames()))
+      ->excludes(headless);
   sub->add_option("--replay", o->replay, "Replay file of keys and waits for the window (docs/capture.md)");
   sub->add_option("--screenshot-dir", o->screenshot_dir, "Where the replay's screenshots go");
   addFusionOptions(sub, *o);
