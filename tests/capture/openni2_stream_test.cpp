@@ -165,13 +165,20 @@ TEST_F(VirtualSensor, OniPlaysBackThroughTheFileDriverWithIdenticalFrames) {
   ASSERT_EQ(vklabel("record " + oni.string() + " " + played.string(), &text), 0) << text;
   EXPECT_NE(text.find("OpenNI2 recording"), std::string::npos) << text;
   auto rec = io::openLog(played.string());
-  ASSERT_GE(rec->size(), size_t(kFrames) - 1) << text;  // OpenNI's recorder stops on its own thread
+  // OpenNI's recorder starts and stops on its own thread: it may miss the first or the last
+  // source frame (not both), and its timestamps then start at the first frame it got. The
+  // frames it has are consecutive source frames, identical.
+  ASSERT_GE(rec->size(), size_t(kFrames) - 1) << text;
+  const ImageU16 first = depthMm(rec->read(0));
+  const size_t k0 = first.data == sourceDepthMm(0).data ? 0 : 1;
+  ASSERT_LE(k0 + rec->size(), size_t(kFrames)) << text;
   for (size_t i = 0; i < rec->size(); ++i) {
     const Frame f = rec->read(i);
-    const size_t k = size_t(std::lround(f.timestamp * 30.0));  // which source frame it is
-    ASSERT_LT(k, size_t(kFrames));
-    EXPECT_EQ(depthMm(f).data, sourceDepthMm(k).data) << "frame " << i;
-    EXPECT_EQ(f.color.data, source_->read(k).color.data) << "frame " << i;
+    EXPECT_EQ(depthMm(f).data, sourceDepthMm(k0 + i).data) << "frame " << i << " (source frame " << k0 + i << ")";
+    EXPECT_EQ(f.color.data, source_->read(k0 + i).color.data) << "frame " << i << " (source frame " << k0 + i << ")";
+    if (i > 0) {
+      EXPECT_NEAR(f.timestamp - rec->read(i - 1).timestamp, 1.0 / 30.0, 2e-3) << "frame " << i;
+    }
   }
 }
 
