@@ -34,6 +34,14 @@ struct X11CopyPresenter::X {
   Visual* visual = nullptr;
   int depth = 0;
   GC gc = nullptr;
+  XImage* image = nullptr;  // wraps pixels_, made per size
+
+  void dropImage() {
+    if (!image) return;
+    image->data = nullptr;  // pixels_ is ours: XDestroyImage would free it
+    XDestroyImage(image);
+    image = nullptr;
+  }
 };
 
 X11CopyPresenter::X11CopyPresenter(const gpu::Context& ctx, GLFWwindow* window) : ctx_(ctx), x_(new X) {
@@ -53,6 +61,7 @@ X11CopyPresenter::X11CopyPresenter(const gpu::Context& ctx, GLFWwindow* window) 
 }
 
 X11CopyPresenter::~X11CopyPresenter() {
+  x_->dropImage();
   if (x_->gc) XFreeGC(x_->display, x_->gc);
 }
 
@@ -60,6 +69,14 @@ VkExtent2D X11CopyPresenter::resize(int width, int height) {
   extent_ = {uint32_t(width), uint32_t(height)};
   readback_ = std::make_unique<gpu::RawBuffer>(ctx_, VkDeviceSize(width) * height * 4, 0, true);
   pixels_.assign(size_t(width) * height, 0);
+  x_->dropImage();
+  x_->image = XCreateImage(x_->display, x_->visual, unsigned(x_->depth), ZPixmap, 0,
+                           reinterpret_cast<char*>(pixels_.data()), extent_.width, extent_.height, 32,
+                           int(extent_.width * 4));
+  VKL_CHECK(x_->image) << "XCreateImage failed for a " << width << "x" << height << " frame";
+  // The words are in host byte order; Xlib swaps them if the server wants the other.
+  x_->image->byte_order = std::endian::native == std::endian::little ? LSBFirst : MSBFirst;
+  XInitImage(x_->image);
   return extent_;
 }
 
@@ -71,16 +88,7 @@ void X11CopyPresenter::present(const gpu::Image2D& frame) {
   const auto* rgba = static_cast<const uint8_t*>(readback_->hostData());
   for (size_t i = 0; i < pixels_.size(); ++i)
     pixels_[i] = uint32_t(rgba[i * 4]) << 16 | uint32_t(rgba[i * 4 + 1]) << 8 | rgba[i * 4 + 2];
-  XImage* image = XCreateImage(x_->display, x_->visual, unsigned(x_->depth), ZPixmap, 0,
-                               reinterpret_cast<char*>(pixels_.data()), extent_.width, extent_.height, 32,
-                               int(extent_.width * 4));
-  VKL_CHECK(image) << "XCreateImage failed for a " << extent_.width << "x" << extent_.height << " frame";
-  // The words are in host byte order; Xlib swaps them if the server wants the other.
-  image->byte_order = std::endian::native == std::endian::little ? LSBFirst : MSBFirst;
-  XInitImage(image);
-  XPutImage(x_->display, x_->window, x_->gc, image, 0, 0, 0, 0, extent_.width, extent_.height);
-  image->data = nullptr;  // ours: XDestroyImage would free it
-  XDestroyImage(image);
+  XPutImage(x_->display, x_->window, x_->gc, x_->image, 0, 0, 0, 0, extent_.width, extent_.height);
   XSync(x_->display, False);  // one frame in flight, as with a FIFO swapchain
 }
 
