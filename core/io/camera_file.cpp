@@ -65,6 +65,8 @@ Fields fieldsFromJson(const std::string& path, const std::string& text) {
       v.text = node.dump();
     } else if (node.is_string()) {
       v.text = node.get<std::string>();
+    } else if (node.is_boolean()) {
+      v.text = node.get<bool>() ? "true" : "false";
     } else if (node.is_array()) {
       std::vector<double> list;
       for (const auto& item : node) {
@@ -110,6 +112,13 @@ class FieldReader {
     VKL_CHECK(it->second.text) << path_ << ": key '" << key << "': expected a string";
     return it->second.text;
   }
+  std::optional<bool> boolean(const std::string& key) const {
+    const std::optional<std::string> t = text(key);
+    if (!t) return std::nullopt;
+    VKL_CHECK(*t == "true" || *t == "false")
+        << path_ << ": key '" << key << "': expected true or false, got '" << *t << "'";
+    return *t == "true";
+  }
   const std::vector<double>* list(const std::string& key) const {
     auto it = fields_.find(key);
     if (it == fields_.end()) return nullptr;
@@ -135,7 +144,7 @@ void checkPositive(const std::string& path, const char* key, double v) {
 
 CameraFile cameraFromFields(const std::string& path, const FieldReader& f) {
   f.rejectUnknown({"width", "height", "fx", "fy", "cx", "cy", "intrinsic_matrix",
-                   "depth_units_per_metre", "depth_scale", "fps", "klg_jpeg_channels"});
+                   "depth_units_per_metre", "depth_scale", "fps", "klg_jpeg_channels", "color_registered"});
   CameraFile cam;
   cam.width = f.positiveInt("width");
   cam.height = f.positiveInt("height");
@@ -179,6 +188,7 @@ CameraFile cameraFromFields(const std::string& path, const FieldReader& f) {
             *cam.klg_jpeg_channels == "rgb")
       << path << ": key 'klg_jpeg_channels': expected 'bgr' or 'rgb', got '"
       << *cam.klg_jpeg_channels << "'";
+  cam.color_registered = f.boolean("color_registered");
   return cam;
 }
 
@@ -226,6 +236,7 @@ CameraFile CameraFile::fromModel(const CameraModel& camera) {
   f.cy = camera.intrinsics.cy;
   f.depth_units_per_metre = camera.depth_units_per_metre;
   f.fps = camera.fps;
+  f.color_registered = camera.color_registered;
   return f;
 }
 
@@ -239,6 +250,7 @@ CameraModel CameraFile::toModel(const CameraModel& defaults) const {
   m.intrinsics.cy = cy;
   m.depth_units_per_metre = depth_units_per_metre.value_or(defaults.depth_units_per_metre);
   m.fps = fps.value_or(defaults.fps);
+  m.color_registered = color_registered.value_or(defaults.color_registered);
   return m;
 }
 
@@ -269,6 +281,7 @@ void writeCameraFile(const std::string& path, const CameraFile& c) {
     os << "depth_units_per_metre: " << formatNumber(*c.depth_units_per_metre) << "\n";
   if (c.fps) os << "fps: " << formatNumber(*c.fps) << "\n";
   if (c.klg_jpeg_channels) os << "klg_jpeg_channels: " << *c.klg_jpeg_channels << "\n";
+  if (c.color_registered) os << "color_registered: " << (*c.color_registered ? "true" : "false") << "\n";
   const std::string text = os.str();
   writeFileAtomic(path, text.data(), text.size());
 }

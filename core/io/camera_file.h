@@ -3,7 +3,7 @@
 //
 // Readable layouts (chosen by extension, then by content; see docs/formats.md):
 //  - vklabel YAML (.yaml/.yml) or JSON (.json): width, height, fx, fy, cx, cy (required),
-//    depth_units_per_metre (alias depth_scale), fps, klg_jpeg_channels (optional).
+//    depth_units_per_metre (alias depth_scale), fps, klg_jpeg_channels, color_registered (optional).
 //  - Open3D PinholeCameraIntrinsic JSON: width, height, intrinsic_matrix (9 values, column-major).
 //  - 7-Scenes camera-intrinsics.txt (.txt): a 3x3 K matrix, row-major; no resolution.
 // Every problem throws vklabel::Error naming the file and the key.
@@ -23,6 +23,7 @@ struct CameraFile {
   // Only meaningful beside a .klg: channel order of the stored JPEGs, "bgr" (ElasticFusion /
   // Logger2, the default) or "rgb" (standard JPEG colours). See klg.h.
   std::optional<std::string> klg_jpeg_channels;
+  std::optional<bool> color_registered;  // see CameraModel
 
   static CameraFile fromModel(const CameraModel& camera);
   // Fills the fields the file left out from `defaults`.

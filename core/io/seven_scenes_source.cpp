@@ -41,6 +41,7 @@ std::unique_ptr<FrameSource> openSevenScenes(const std::string& folder, const Lo
   defaults.intrinsics = Intrinsics{640, 480, 585.0, 585.0, 320.0, 240.0};
   defaults.depth_units_per_metre = 1000.0;
   defaults.fps = 30.0;
+  defaults.color_registered = false;  // the dataset's caveat: colour and depth from two cameras
   ResolvedCamera camera = resolveCamera(
       folder, defaults, "format default (7-Scenes Kinect)",
       {(dir / "camera.yaml").string(), (dir / "camera.json").string(),

@@ -38,6 +38,10 @@ struct CameraModel {
   Intrinsics intrinsics;
   double depth_units_per_metre = 1000.0;  // stored depth value / this = metres (TUM: 5000)
   double fps = 30.0;                      // used when a log has no timestamps
+  // Colour pixel (u, v) sees what depth pixel (u, v) sees (the sensor or the log registered them).
+  // False for 7-Scenes, whose colour comes from another camera: what needs colour on the depth's
+  // pixels (the colour fit of the alignment) is then off.
+  bool color_registered = true;
 };
 
 }  // namespace vklabel

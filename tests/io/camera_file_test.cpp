@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/io/frame_source.h"
 #include "tests/io/io_test_util.h"
 
 namespace vklabel::test {
@@ -41,6 +42,7 @@ TEST(CameraFile, YamlWriteReadIsExact) {
   m.fps = 29.97;
   CameraFile f = CameraFile::fromModel(m);
   f.klg_jpeg_channels = "rgb";
+  f.color_registered = false;
   writeCameraFile((dir / "camera.yaml").string(), f);
   const CameraFile r = readCameraFile((dir / "camera.yaml").string());
   const CameraModel back = r.toModel(CameraModel{});
@@ -53,6 +55,26 @@ TEST(CameraFile, YamlWriteReadIsExact) {
   EXPECT_EQ(back.depth_units_per_metre, 4000.0);
   EXPECT_EQ(back.fps, 29.97);
   EXPECT_EQ(r.klg_jpeg_channels, "rgb");
+  EXPECT_FALSE(back.color_registered);
+}
+
+// Whether colour is registered to depth: a YAML or JSON boolean, else the format's default (true;
+// 7-Scenes false, its colour comes from another camera).
+TEST(CameraFile, ColorRegisteredKeyAndFormatDefaults) {
+  const fs::path dir = freshOutputDir("io_camera_registered");
+  writeText(dir / "camera.json", R"({"width": 640, "height": 480, "fx": 500, "fy": 500, "cx": 320, "cy": 240,
+                                     "color_registered": false})");
+  EXPECT_EQ(readCameraFile((dir / "camera.json").string()).color_registered, false);
+  EXPECT_FALSE(readCameraFile((dir / "camera.json").string()).toModel(CameraModel{}).color_registered);
+  writeText(dir / "camera.yaml", "width: 640\nheight: 480\nfx: 500\nfy: 500\ncx: 320\ncy: 240\n");
+  EXPECT_FALSE(readCameraFile((dir / "camera.yaml").string()).color_registered);
+  EXPECT_TRUE(readCameraFile((dir / "camera.yaml").string()).toModel(CameraModel{}).color_registered);
+  writeText(dir / "bad.yaml", "width: 640\nheight: 480\nfx: 500\nfy: 500\ncx: 320\ncy: 240\ncolor_registered: 1\n");
+  expectError([&] { readCameraFile((dir / "bad.yaml").string()); },
+              {"bad.yaml", "key 'color_registered'", "expected true or false", "'1'"});
+
+  VKLABEL_REQUIRE_DATA(kitchen, "7scenes-redkitchen-seq01");
+  EXPECT_FALSE(openLog(kitchen.string())->camera().color_registered);
 }
 
 TEST(CameraFile, JsonWithDepthScaleAlias) {
