@@ -49,6 +49,20 @@ std::vector<int> weldedPositions(const Mesh& mesh, size_t& count) {
 
 }  // namespace
 
+Mesh weldPositions(const Mesh& mesh) {
+  size_t count = 0;
+  const std::vector<int> id = weldedPositions(mesh, count);
+  Mesh out;
+  out.name = mesh.name;
+  out.positions.resize(count);
+  for (size_t i = 0; i < mesh.positions.size(); ++i) out.positions[size_t(id[i])] = mesh.positions[i];
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3i w(id[size_t(t[0])], id[size_t(t[1])], id[size_t(t[2])]);
+    if (w[0] != w[1] && w[1] != w[2] && w[2] != w[0]) out.triangles.push_back(w);
+  }
+  return out;
+}
+
 bool isClosedAndOutward(const Mesh& mesh) {
   if (mesh.triangles.empty()) return false;
   size_t count = 0;

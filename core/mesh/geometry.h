@@ -21,6 +21,11 @@ double surfaceArea(const Mesh& mesh);
 // (the copies an unwelded OBJ makes along UV seams) share one normal so seams stay smooth.
 void computeVertexNormals(Mesh& mesh);
 
+// Positions and triangles only, with bitwise-identical positions as one vertex (an OBJ's copies
+// along UV seams joined, so simplification keeps the surface closed there); triangles that weld
+// to no area are dropped.
+Mesh weldPositions(const Mesh& mesh);
+
 // True when the surface is closed and consistently wound with outward normals (counter-clockwise
 // seen from outside): after welding bitwise-identical positions every edge joins exactly two
 // triangles that traverse it in opposite directions (triangles with two welded corners, which
