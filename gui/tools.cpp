@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/align/color_refine.h"
 #include "core/align/one_click.h"
 #include "core/align/table.h"
 #include "core/types/error.h"
@@ -54,7 +55,13 @@ std::optional<Eigen::Vector3d> Tools::clickMap(const Pick& pick) {
     }
     if (tool_ == Tool::OneClick) {
       const align::OneClickResult r = align::alignOneClick(document_.target(), document_.model(chosen_), pick.point);
-      propose(r.best, "1-click", r.sure ? "" : "unsure: " + r.reason + " (accept anyway, nudge, or use 3 clicks)");
+      if (!r.sure) {
+        propose(r.best, "1-click", "unsure: " + r.reason + " (accept anyway, nudge, or use 3 clicks)");
+        return std::nullopt;
+      }
+      std::string note;
+      const align::PoseFit fit = polishByColor(r.best, note);
+      propose(fit, "1-click", note);
       return std::nullopt;
     }
     if (tool_ == Tool::ThreeClick) {
@@ -96,10 +103,20 @@ void Tools::runThreeClick() {
     const align::PoseFit fit = align::alignThreePoint(document_.target(), document_.model(chosen_), scene_clicks_,
                                                       model_clicks_, {}, &landmark_rms);
     std::snprintf(buf, sizeof(buf), "landmark residual %.1f mm", landmark_rms * 1000);
-    propose(fit, "3-point", buf);
+    std::string note = buf;
+    const align::PoseFit polished = polishByColor(fit, note);
+    propose(polished, "3-point", note);
   } catch (const Error& e) {
     status_.set(std::string("failed: ") + e.what() + " (U removes the last click, R starts again)");
   }
+}
+
+align::PoseFit Tools::polishByColor(const align::PoseFit& fit, std::string& note) {
+  const align::ColorRefinement r = align::refineByColor(document_.scene(), document_.library(),
+                                                        *document_.mesh(chosen_), document_.target(),
+                                                        document_.model(chosen_), fit, {});
+  note += (note.empty() ? "" : "; ") + std::string("colour fit: ") + r.note;
+  return r.pose;
 }
 
 void Tools::propose(const align::PoseFit& fit, const std::string& method, const std::string& note) {

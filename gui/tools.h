@@ -87,6 +87,9 @@ class Tools {
   std::optional<EditTarget> editTarget() const;
   Eigen::Matrix3d frameAxes() const;
   void propose(const align::PoseFit& fit, const std::string& method, const std::string& note);
+  // `fit` of the chosen object polished by the log's colour (align::refineByColor, as `vklabel
+  // align` does); what the polish did is appended to `note`.
+  align::PoseFit polishByColor(const align::PoseFit& fit, std::string& note);
   void runThreeClick();
 
   Document& document_;

@@ -17,8 +17,11 @@ add_library(vklabel_align STATIC
   views.cpp
   mesh_to_points.cpp
   scene_objects.cpp
+  silhouette.cpp
+  color_fit.cpp
+  color_refine.cpp
 )
 target_link_libraries(vklabel_align
-  PUBLIC vklabel::types vklabel::scene
-  PRIVATE vklabel::warnings nanoflann::nanoflann vklabel::mesh vklabel::eval vklabel::io vklabel::util)
+  PUBLIC vklabel::types vklabel::scene vklabel::mesh
+  PRIVATE vklabel::warnings nanoflann::nanoflann vklabel::eval vklabel::io vklabel::util)
 add_library(vklabel::align ALIAS vklabel_align)

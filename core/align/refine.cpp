@@ -39,10 +39,21 @@ PoseFit refinePose(const AlignTarget& target, const ModelCloud& model, const Eig
     fit.rounds = round + 1;
     if (delta.translation().norm() < 5e-4 && Eigen::AngleAxisd(delta.linear()).angle() < 4e-3) break;
   }
-  crop = gather(target.points, cropNearModel(target.points, model, fit.T_world_object, o.crop));
+  const PoseFit judged = evaluatePose(target, model, fit.T_world_object, o, visibility);
+  fit.cropped = judged.cropped;
+  fit.quality = judged.quality;
+  return fit;
+}
+
+PoseFit evaluatePose(const AlignTarget& target, const ModelCloud& model, const Eigen::Isometry3d& T_world_object,
+                     const RefineOptions& o, const SceneVisibility* visibility) {
+  PoseFit fit;
+  fit.T_world_object = T_world_object;
+  const std::vector<Eigen::Vector3f> crop =
+      gather(target.points, cropNearModel(target.points, model, T_world_object, o.crop));
   fit.cropped = crop.size();
-  fit.quality = visibility ? evaluateFit(crop, model, fit.T_world_object, *visibility, o.quality)
-                           : evaluateFit(crop, model, fit.T_world_object, target, o.quality);
+  fit.quality = visibility ? evaluateFit(crop, model, T_world_object, *visibility, o.quality)
+                           : evaluateFit(crop, model, T_world_object, target, o.quality);
   return fit;
 }
 

@@ -37,6 +37,11 @@ struct PoseFit {
 PoseFit refinePose(const AlignTarget& target, const ModelCloud& model, const Eigen::Isometry3d& T_rough,
                    const RefineOptions& options = {}, const SceneVisibility* visibility = nullptr);
 
+// The quality of a pose as refinePose judges its result: the crop round it, then evaluateFit
+// (rounds and ICP iterations 0).
+PoseFit evaluatePose(const AlignTarget& target, const ModelCloud& model, const Eigen::Isometry3d& T_world_object,
+                     const RefineOptions& options = {}, const SceneVisibility* visibility = nullptr);
+
 // Landmark fit (fitLandmarks) then refinePose. *landmark_rms_m receives the landmark residual.
 PoseFit alignThreePoint(const AlignTarget& target, const ModelCloud& model,
                         const std::vector<Eigen::Vector3d>& scene_points,

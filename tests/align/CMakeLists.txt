@@ -3,6 +3,10 @@
 vklabel_add_test(vklabel_align_unit_tests
   SOURCES align_unit_test.cpp cloud_test.cpp
   LIBS vklabel::align vklabel::mesh vklabel::scene vklabel::io)
+# The colour fit: silhouettes against a reference, the fit on synthetic views.
+vklabel_add_test(vklabel_align_color_tests
+  SOURCES color_fit_test.cpp
+  LIBS vklabel::align vklabel::mesh vklabel::synth)
 vklabel_add_test(vklabel_align_real_tests
   SOURCES real_data_test.cpp
   LIBS vklabel::align vklabel::mesh vklabel::io vklabel::eval nlohmann_json::nlohmann_json)

@@ -6,7 +6,8 @@
 // recording; tools/e2e_synth.sh runs a longer one, with the scissors, through the same test
 // ($VKLABEL_E2E_FRAMES, $VKLABEL_E2E_ORBIT_DEG, $VKLABEL_E2E_OBJECTS, $VKLABEL_E2E_SEED,
 // $VKLABEL_E2E_FUSE_ARGS, $VKLABEL_E2E_ALIGN_ARGS);
-// docs/alignment.md has the results of both (the scissors do not reach the bar yet).
+// docs/alignment.md has the results of both (the scissors reach the bar through the colour fit
+// that `align 3point` runs after ICP).
 #include <gtest/gtest.h>
 
 #include <algorithm>

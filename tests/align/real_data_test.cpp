@@ -10,14 +10,17 @@
 #include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cstdio>
+#include <random>
 
 #include "core/align/cloud.h"
+#include "core/align/color_fit.h"
 #include "core/align/crop.h"
 #include "core/align/mesh_to_points.h"
 #include "core/align/one_click.h"
 #include "core/align/refine.h"
 #include "core/align/table.h"
 #include "core/eval/pose_errors.h"
+#include "core/io/image_io.h"
 #include "core/mesh/mesh_io.h"
 #include "tests/support/align_test_util.h"
 #include "tests/support/test_support.h"
@@ -236,6 +239,62 @@ TEST_F(RealData, OneClickIsRightWhenSure) {
     std::printf("1-click %s: %d of %d answers sure (a single view leaves these three ambiguous or nearly)\n",
                 colour ? "with colour" : "without colour", sure, 2 * int(objects_.size()));
   }
+}
+
+// The colour fit on the real frame (its colour is registered to its depth): each ground-truth
+// pose perturbed by 1 degree and 2 mm (standard deviations per axis) and fitted back from this one
+// view, with histograms taken at the perturbed pose and the other objects' pixels excluded, as
+// `align` does. The label IoU against the dataset's label image must rise on the whole and for
+// almost every pose: the one loss seen (the red foam brick beside a red mug, whose colours the
+// perturbed mask mixes) stays within 0.01.
+TEST_F(RealData, ColorFitMovesPerturbedPosesTowardsTheLabels) {
+  const Frame& f = frame_->frame;
+  const ImageGray8 label = io::readPngGray8((test::dataPath("ycbv-frames") / "000001-label.png").string());
+  std::mt19937 rng(1);
+  std::normal_distribution<double> rotation(0.0, M_PI / 180.0), translation(0.0, 0.002);
+  double before_sum = 0, after_sum = 0;
+  int fits = 0;
+  for (const RealObject& o : objects_) {
+    const align::SilhouetteMesh mesh = align::makeSilhouetteMesh(o.mesh);
+    align::ColorView v{.frame = 0, .T_world_camera = Eigen::Isometry3d::Identity(), .intrinsics = f.intrinsics};
+    v.box = align::projectedBox(mesh, o.T_camera_mesh, f.intrinsics, 25);
+    v.bins = align::colorBins(f.color, v.box, 16);
+    v.excluded.assign(v.box.pixels(), 0);
+    std::vector<uint32_t> stamp, covered;
+    uint32_t pass = 0;
+    for (const RealObject& other : objects_) {
+      if (&other == &o) continue;
+      align::rasterSilhouette(align::makeSilhouetteMesh(other.mesh), other.T_camera_mesh.cast<float>(), f.intrinsics,
+                              v.box, stamp, ++pass, covered);
+      for (uint32_t i : covered) v.excluded[i] = 1;
+    }
+    auto iou = [&](const Eigen::Isometry3d& T_camera_mesh) {
+      std::vector<uint8_t> in(v.box.pixels(), 0);
+      align::rasterSilhouette(mesh, T_camera_mesh.cast<float>(), f.intrinsics, v.box, stamp, ++pass, covered);
+      for (uint32_t i : covered) in[i] = 1;
+      size_t both = 0, either = 0;
+      for (size_t i = 0; i < v.box.pixels(); ++i) {
+        if (v.excluded[i]) continue;
+        const bool truth = label.at(v.box.u0 + int(i % size_t(v.box.width)), v.box.v0 + int(i / size_t(v.box.width))) ==
+                           o.gt.class_id;
+        both += truth && in[i], either += truth || in[i];
+      }
+      return double(both) / double(either);
+    };
+    for (int trial = 0; trial < 3; ++trial) {
+      const Eigen::Vector3d w(rotation(rng), rotation(rng), rotation(rng));
+      const Eigen::Vector3d t(translation(rng), translation(rng), translation(rng));
+      const Eigen::Isometry3d T_start =
+          o.T_camera_mesh * Eigen::Translation3d(t) * Eigen::AngleAxisd(w.norm(), w.normalized());
+      const align::ColorFit fit = align::fitColor(mesh, {v}, T_start);
+      const double before = iou(T_start), after = iou(fit.T_world_object);
+      std::printf("  %-20s IoU %.4f -> %.4f (%d evaluations)\n", o.gt.name.c_str(), before, after, fit.evaluations);
+      EXPECT_GT(after, before - 0.01) << o.gt.name << ", trial " << trial;
+      before_sum += before, after_sum += after, ++fits;
+    }
+  }
+  ASSERT_EQ(fits, 9);
+  EXPECT_GT(after_sum / fits, before_sum / fits + 0.02);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/align/cloud.h"
+#include "core/align/color_refine.h"
 #include "core/align/model.h"
 #include "core/align/one_click.h"
 #include "core/align/pick.h"
@@ -135,12 +136,24 @@ mesh::ObjectLibrary loadLibrary(const scene::Scene& s) {
   return mesh::ObjectLibrary::load(scene::libraryPath(s));
 }
 
-align::ModelCloud loadModel(const ObjectClass& object) {
+Mesh loadMesh(const ObjectClass& object) {
   std::vector<std::string> warnings;
-  const Mesh m = mesh::loadObjectMesh(object, &warnings);
+  Mesh m = mesh::loadObjectMesh(object, &warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "vklabel align: warning: %s\n", w.c_str());
-  return align::makeObjectModel(object, m);  // with the library's symmetries
+  return m;
 }
+
+// The colour fit's options (align::refineByColor) on a subcommand that places an object.
+void addColorFitOptions(CLI::App* sub, align::ColorRefineOptions& o) {
+  sub->add_flag("!--no-color-fit", o.enabled,
+                "Keep the depth fit's pose: no polish against the log's colour images (on by default where the "
+                "colour is registered to the depth)");
+  sub->add_option("--color-fit-views", o.max_views, "Log frames the colour fit uses, evenly spread over those that "
+                                                    "see the object")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+}
+
 
 // Log frames that see the object, added to the cloud around it (align::addClickViews).
 struct ViewArgs {
@@ -188,6 +201,17 @@ void printAdded(const ObjectInstance& p) {
               p.object.c_str(), p.class_id, t.x(), t.y(), t.z());
 }
 
+// `fit` polished by colour, with what the polish did on stderr.
+align::PoseFit polishByColor(const scene::Scene& s, const mesh::ObjectLibrary& lib, const Mesh& mesh,
+                             const align::AlignTarget& target, const align::ModelCloud& model, const align::PoseFit& fit,
+                             const align::RefineOptions& refine, const align::ColorRefineOptions& options) {
+  if (!options.enabled) return fit;
+  const align::ColorRefinement r = align::refineByColor(s, lib, mesh, target, model, fit, refine, options);
+  std::fprintf(stderr, "vklabel align: colour fit: %s\n", r.note.c_str());
+  if (r.moved) printFit("colour fit", r.pose.quality);
+  return r.pose;
+}
+
 // Each subcommand's options, and the scene folder they share.
 struct AlignOptions {
   std::string folder;
@@ -209,6 +233,7 @@ struct AlignOptions {
     std::string object, model_points, points_file;
     ViewArgs views;
     align::RefineOptions refine;
+    align::ColorRefineOptions color;
     bool accept_failed = false;
   } three_point;
   struct {
@@ -217,6 +242,7 @@ struct AlignOptions {
     std::string object;
     ViewArgs views;
     align::OneClickOptions options;
+    align::ColorRefineOptions color;
     bool accept_failed = false;
   } one_click;
   int remove_instance = 0;
@@ -315,6 +341,7 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
                     "Scene points lower than this above the table (m) are not the object's")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   addViewOptions(three, o->three_point.views, 0, "the landmark nearest their centroid");
+  addColorFitOptions(three, o->three_point.color);
   three->add_flag("--accept-failed", o->three_point.accept_failed, "Store the pose even when it fails the quality check");
   addCloudOptions(three, o->three_point.cloud);
   three->callback([o] {
@@ -334,7 +361,8 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
     }
     const mesh::ObjectLibrary lib = loadLibrary(s);
     const ObjectClass& object = lib.get(a.object);
-    const align::ModelCloud model = loadModel(object);
+    const Mesh mesh = loadMesh(object);
+    const align::ModelCloud model = align::makeObjectModel(object, mesh);  // with the library's symmetries
     VKL_CHECK(!scene_pts.empty()) << "3point: no landmark pairs given";
     // A landmark is a surface point (their centroid need not be: it may lie inside the object,
     // hidden from every camera), so the views are of the one nearest the centroid.
@@ -347,9 +375,11 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
         align::makeTarget(withViews(s, loadCloud(s, a.cloud), a.cloud, a.views, model, *centre), s.T_world_table,
                           a.refine.quality.table_clearance_m);
     double landmark_rms = 0.0;
-    const align::PoseFit fit = align::alignThreePoint(target, model, scene_pts, model_pts, a.refine, &landmark_rms);
+    const align::PoseFit depth_fit =
+        align::alignThreePoint(target, model, scene_pts, model_pts, a.refine, &landmark_rms);
     std::printf("landmarks: %zu pairs, residual %.1f mm after the rigid fit\n", scene_pts.size(), landmark_rms * 1000);
-    printFit("ICP", fit.quality);
+    printFit("ICP", depth_fit.quality);
+    const align::PoseFit fit = polishByColor(s, lib, mesh, target, model, depth_fit, a.refine, a.color);
     refuseUnlessAccepted("3point", align::qualityProblems(fit.quality), a.accept_failed);
     printAdded(align::addAlignedObject(s, object, fit.T_world_object, fit.quality, "3-point"));
   });
@@ -367,13 +397,15 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
                   "Coloured ICP in the refinement: metres per unit of luminance difference (0 = geometry only)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   addViewOptions(one, o->one_click.views, align::ClickViewOptions{}.max_frames, "the click");
+  addColorFitOptions(one, o->one_click.color);
   addCloudOptions(one, o->one_click.cloud);
   one->callback([o] {
     const scene::Scene s = scene::loadScene(o->folder);
     const Eigen::Vector3d click = resolveClick(s, o->one_click.click);
     const mesh::ObjectLibrary lib = loadLibrary(s);
     const ObjectClass& object = lib.get(o->one_click.object);
-    const align::ModelCloud model = loadModel(object);
+    const Mesh mesh = loadMesh(object);
+    const align::ModelCloud model = align::makeObjectModel(object, mesh);  // with the library's symmetries
     if (!s.T_world_table)
       std::fprintf(stderr,
                    "vklabel align: warning: no table frame yet (run 'align SCENE table'); the search "
@@ -386,7 +418,9 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
                 r.neighbourhood, r.best_score, r.runner_up_score);
     printFit("ICP", r.best.quality);
     refuseUnlessAccepted("1click", r.sure ? "" : "unsure, use 3 clicks: " + r.reason, o->one_click.accept_failed);
-    printAdded(align::addAlignedObject(s, object, r.best.T_world_object, r.best.quality, "1-click"));
+    const align::PoseFit fit = polishByColor(s, lib, mesh, target, model, r.best, o->one_click.options.refine,
+                                             o->one_click.color);
+    printAdded(align::addAlignedObject(s, object, fit.T_world_object, fit.quality, "1-click"));
   });
 
   // list

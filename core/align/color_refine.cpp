@@ -1,0 +1,159 @@
+#include "core/align/color_refine.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <map>
+
+#include "core/align/cloud.h"
+#include "core/io/frame_source.h"
+#include "core/io/trajectory_io.h"
+#include "core/types/error.h"
+
+namespace vklabel::align {
+
+namespace {
+
+struct Placed {
+  const SilhouetteMesh* mesh;
+  Eigen::Isometry3d T_world_object;
+};
+
+// The share of the mesh's projected bounding box inside the image (0 when a vertex is behind
+// the camera's near plane).
+double shareInImage(const SilhouetteMesh& mesh, const Eigen::Isometry3d& T_camera_object, const Intrinsics& K) {
+  double u0 = std::numeric_limits<double>::infinity(), v0 = u0, u1 = -u0, v1 = -u0;
+  for (const Eigen::Vector3f& p_object : mesh.positions) {
+    const Eigen::Vector3d p = T_camera_object * p_object.cast<double>();
+    if (p.z() < 0.05) return 0.0;
+    const double u = K.fx * p.x() / p.z() + K.cx, v = K.fy * p.y() / p.z() + K.cy;
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+  const double area = (u1 - u0) * (v1 - v0);
+  if (!(area > 0)) return 0.0;
+  const double w = std::min(u1, K.width - 0.5) - std::max(u0, -0.5), h = std::min(v1, K.height - 0.5) - std::max(v0, -0.5);
+  return w > 0 && h > 0 ? w * h / area : 0.0;
+}
+
+std::string describeMove(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to, double* mm, double* deg) {
+  const Eigen::Isometry3d d = from.inverse() * to;
+  *mm = 1000.0 * d.translation().norm();
+  *deg = Eigen::AngleAxisd(d.linear()).angle() * 180.0 / M_PI;
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.2f degrees and %.2f mm", *deg, *mm);
+  return text;
+}
+
+}  // namespace
+
+ColorRefinement refineByColor(const scene::Scene& scene, const mesh::ObjectLibrary& library, const Mesh& object_mesh,
+                              const AlignTarget& target, const ModelCloud& model, const PoseFit& depth_fit,
+                              const RefineOptions& refine, const ColorRefineOptions& o) {
+  ColorRefinement r;
+  r.pose = depth_fit;
+  if (!o.enabled) {
+    r.note = "off";
+    return r;
+  }
+  const std::string traj_path = scene.path(scene.files.trajectory);
+  if (traj_path.empty() || !std::filesystem::exists(traj_path)) {
+    r.note = "not run: the scene has no trajectory to see the log frames through";
+    return r;
+  }
+  io::LogOptions log_options;
+  log_options.camera_file = scene.path(scene.files.camera);
+  const auto log = io::openLog(scene.path(scene.files.log), log_options);
+  if (!log->camera().color_registered) {
+    r.note = "not run: the log's colour is not registered to its depth (" + std::string(io::formatName(log->format())) +
+             "; a camera file with color_registered: true says otherwise)";
+    return r;
+  }
+  const Trajectory traj = io::readTrajectory(traj_path);
+  const Intrinsics& K = log->camera().intrinsics;
+
+  const SilhouetteMesh silhouette = makeSilhouetteMesh(object_mesh, o.max_triangles);
+  std::map<std::string, SilhouetteMesh> meshes;  // of the objects placed before, once per class
+  std::vector<Placed> placed;
+  const std::string objects_path = scene.path(scene.files.objects);
+  if (!objects_path.empty() && std::filesystem::exists(objects_path))
+    for (const ObjectInstance& other : scene::loadObjects(objects_path)) {
+      auto it = meshes.find(other.object);
+      if (it == meshes.end())
+        it = meshes.emplace(other.object, makeSilhouetteMesh(mesh::loadObjectMesh(library.get(other.object)),
+                                                             o.max_triangles)).first;
+      placed.push_back({&it->second, other.T_world_object});
+    }
+
+  // Frames that see the object, evenly spread.
+  std::vector<std::pair<size_t, Eigen::Isometry3d>> seeing;
+  const size_t candidates = std::max<size_t>(1, std::min(o.candidates, log->size()));
+  for (size_t c = 0; c < candidates; ++c) {
+    const size_t i = candidates == 1 ? 0 : c * (log->size() - 1) / (candidates - 1);
+    Eigen::Isometry3d T_world_camera;
+    try {
+      T_world_camera = poseOfFrame(traj, *log, i, traj_path);
+    } catch (const Error&) {
+      continue;  // a trajectory of part of the log
+    }
+    if (shareInImage(silhouette, T_world_camera.inverse() * depth_fit.T_world_object, K) >= o.min_in_image)
+      seeing.emplace_back(i, T_world_camera);
+  }
+  const size_t count = std::min(o.max_views, seeing.size());
+  std::vector<ColorView> views;
+  for (size_t k = 0; k < count; ++k) {
+    const auto& [i, T_world_camera] = seeing[count == 1 ? 0 : k * (seeing.size() - 1) / (count - 1)];
+    const PixelBox box = projectedBox(silhouette, T_world_camera.inverse() * depth_fit.T_world_object, K, o.margin_px);
+    if (box.pixels() == 0) continue;
+    const Frame frame = log->read(i);
+    if (frame.color.empty()) {
+      r.note = "not run: the log has no colour images";
+      return r;
+    }
+    ColorView v{.frame = int(i), .T_world_camera = T_world_camera, .intrinsics = K, .box = box};
+    v.bins = colorBins(frame.color, box, o.fit.bins_per_channel);
+    v.excluded.assign(box.pixels(), 0);
+    std::vector<uint32_t> stamp, covered;
+    uint32_t pass = 0;
+    for (const Placed& p : placed) {
+      rasterSilhouette(*p.mesh, (T_world_camera.inverse() * p.T_world_object).cast<float>(), K, box, stamp, ++pass,
+                       covered);
+      for (uint32_t c : covered) v.excluded[c] = 1;
+    }
+    views.push_back(std::move(v));
+  }
+  r.views = views.size();
+  if (views.size() < o.min_views) {
+    r.note = "not run: " + std::to_string(views.size()) + " log frame(s) see the object whole enough, fewer than " +
+             std::to_string(o.min_views);
+    return r;
+  }
+
+  r.color = fitColor(silhouette, views, depth_fit.T_world_object, o.fit);
+  double mm = 0, deg = 0;
+  const std::string move = describeMove(depth_fit.T_world_object, r.color->T_world_object, &mm, &deg);
+  char cost[160];
+  std::snprintf(cost, sizeof(cost), "%zu views, %d evaluations, cost %.4f -> %.4f per pixel", views.size(),
+                r.color->evaluations, r.color->start_cost, r.color->end_cost);
+  if (mm > o.max_move_m * 1000 || deg > o.max_move_deg) {
+    char limit[96];
+    std::snprintf(limit, sizeof(limit), " (more than %.1f degrees or %.1f mm)", o.max_move_deg, o.max_move_m * 1000);
+    r.note = "not kept: it moved the pose by " + move + limit + "; the depth fit's pose stays (" + cost + ")";
+    return r;
+  }
+  const PoseFit judged = evaluatePose(target, model, r.color->T_world_object, refine);
+  const std::string problems = qualityProblems(judged.quality, refine.quality);
+  if (!problems.empty() && qualityProblems(depth_fit.quality, refine.quality).empty()) {
+    r.note = "not kept: at its pose the depth fit's checks fail (" + problems + "); the depth fit's pose stays";
+    return r;
+  }
+  r.pose = judged;
+  r.pose.rounds = depth_fit.rounds;
+  r.pose.icp_iterations = depth_fit.icp_iterations;
+  r.moved = true;
+  r.note = "moved the pose by " + move + " (" + cost + ")";
+  return r;
+}
+
+}  // namespace vklabel::align
