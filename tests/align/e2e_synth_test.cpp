@@ -176,8 +176,16 @@ TEST_F(EndToEnd, ThreeClicksPerObjectGiveLabelsOfTheGroundTruth) {
       if (!model_arg.empty()) model_arg += ';';
       model_arg += point(o.T_world_object.inverse() * p.p_world + test::ballNoise(rng, 0.003));
     }
-    vk("align " + fused.string() + " 3point --object " + o.object + " --frame " + std::to_string(best) +
-       " --pixels \"" + pixel_arg + "\" --model-points \"" + model_arg + "\"" + align_args);
+    const std::string out = vk("align " + fused.string() + " 3point --object " + o.object + " --frame " +
+                               std::to_string(best) + " --pixels \"" + pixel_arg + "\" --model-points \"" + model_arg +
+                               "\"" + align_args);
+    // The colour fit runs on this log (its colour is registered to its depth) unless switched off.
+    if (align_args.find("--no-color-fit") == std::string::npos) {
+      const size_t line = out.find("colour fit: ");
+      ASSERT_NE(line, std::string::npos) << o.object << ":\n" << out;
+      std::printf("  %s %s\n", o.object.c_str(), out.substr(line, out.find('\n', line) - line).c_str());
+      EXPECT_EQ(out.find("colour fit: not run"), std::string::npos) << o.object << ":\n" << out;
+    }
   }
 
   vk("render " + fused.string() + " --format labelfusion");
