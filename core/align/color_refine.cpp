@@ -37,12 +37,11 @@ double shareInImage(const SilhouetteMesh& mesh, const Eigen::Isometry3d& T_camer
   return w > 0 && h > 0 ? w * h / area : 0.0;
 }
 
-std::string describeMove(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to, double* mm, double* deg) {
+std::string describeMove(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to, double add_m) {
   const Eigen::Isometry3d d = from.inverse() * to;
-  *mm = 1000.0 * d.translation().norm();
-  *deg = Eigen::AngleAxisd(d.linear()).angle() * 180.0 / M_PI;
-  char text[64];
-  std::snprintf(text, sizeof(text), "%.2f degrees and %.2f mm", *deg, *mm);
+  char text[96];
+  std::snprintf(text, sizeof(text), "%.2f degrees and %.2f mm (the surface %.2f mm on average)",
+                Eigen::AngleAxisd(d.linear()).angle() * 180.0 / M_PI, 1000.0 * d.translation().norm(), 1000.0 * add_m);
   return text;
 }
 
@@ -131,14 +130,14 @@ ColorRefinement refineByColor(const scene::Scene& scene, const mesh::ObjectLibra
   }
 
   r.color = fitColor(silhouette, views, depth_fit.T_world_object, o.fit);
-  double mm = 0, deg = 0;
-  const std::string move = describeMove(depth_fit.T_world_object, r.color->T_world_object, &mm, &deg);
+  const double add_m = symmetricAdd(model, depth_fit.T_world_object, r.color->T_world_object);
+  const std::string move = describeMove(depth_fit.T_world_object, r.color->T_world_object, add_m);
   char cost[160];
   std::snprintf(cost, sizeof(cost), "%zu views, %d evaluations, cost %.4f -> %.4f per pixel", views.size(),
                 r.color->evaluations, r.color->start_cost, r.color->end_cost);
-  if (mm > o.max_move_m * 1000 || deg > o.max_move_deg) {
-    char limit[96];
-    std::snprintf(limit, sizeof(limit), " (more than %.1f degrees or %.1f mm)", o.max_move_deg, o.max_move_m * 1000);
+  if (add_m > o.max_move_m) {
+    char limit[64];
+    std::snprintf(limit, sizeof(limit), " (more than %.1f mm)", o.max_move_m * 1000);
     r.note = "not kept: it moved the pose by " + move + limit + "; the depth fit's pose stays (" + cost + ")";
     return r;
   }

@@ -23,8 +23,10 @@ struct ColorRefineOptions {
   // Least share of the object's projected box inside the image for a frame to be a view.
   double min_in_image = 0.5;
   size_t min_views = 3;
-  double max_move_m = 0.004;    // larger moves are not the polish this is for: the pose stays
-  double max_move_deg = 2.0;
+  // Largest move kept: the mean distance the model's surface moves (ADD, minimised over the
+  // library's symmetries, so a can turning about its axis does not count). Larger moves are not
+  // the polish this is for: the pose stays.
+  double max_move_m = 0.003;
   size_t max_triangles = 4000;  // of the silhouette mesh
   ColorFitOptions fit;
 };
