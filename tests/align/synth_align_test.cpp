@@ -16,6 +16,7 @@
 #include "core/align/refine.h"
 #include "core/align/table.h"
 #include "core/eval/pose_errors.h"
+#include "core/io/camera_file.h"
 #include "core/io/frame_source.h"
 #include "core/io/trajectory_io.h"
 #include "core/mesh/object_library.h"
@@ -295,6 +296,30 @@ TEST_F(SynthAlign, CommandLine) {
   EXPECT_EQ(run("remove --instance 99", &out), 1);
   EXPECT_NE(out.find("no instance 99"), std::string::npos) << out;
   EXPECT_EQ(scene::loadObjects(s.path(s.files.objects)).size(), 3u);
+
+  // The colour fit: one line after each placement where it runs; none with --no-color-fit; not
+  // run on a log whose camera file says its colour is not registered to its depth.
+  const std::string cracker = "3point --object 003_cracker_box --points-file " + points_file.string();
+  ASSERT_EQ(run(cracker, &out), 0) << out;
+  EXPECT_NE(out.find("vklabel align: colour fit: "), std::string::npos) << out;
+  EXPECT_EQ(out.find("colour fit: not run"), std::string::npos) << out;
+  const auto removeLast = [&] {
+    ASSERT_EQ(run("remove --instance " + std::to_string(scene::loadObjects(s.path(s.files.objects)).back().instance_id),
+                  &out),
+              0)
+        << out;
+  };
+  removeLast();
+  ASSERT_EQ(run(cracker + " --no-color-fit", &out), 0) << out;
+  EXPECT_EQ(out.find("colour fit"), std::string::npos) << out;
+  removeLast();
+  io::CameraFile camera = io::readCameraFile((dir / "log" / "camera.yaml").string());
+  camera.color_registered = false;
+  io::writeCameraFile((dir / "log" / "camera.yaml").string(), camera);
+  ASSERT_EQ(run(cracker, &out), 0) << out;
+  EXPECT_NE(out.find("colour fit: not run: the log's colour is not registered to its depth"), std::string::npos)
+      << out;
+  removeLast();
 }
 
 // Alignment scripted from images: pixels of one log frame through `pick`, `3point --pixels` and
