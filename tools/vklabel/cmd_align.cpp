@@ -154,7 +154,6 @@ void addColorFitOptions(CLI::App* sub, align::ColorRefineOptions& o) {
       ->check(CLI::Range(1, 1000));
 }
 
-
 // Log frames that see the object, added to the cloud around it (align::addClickViews).
 struct ViewArgs {
   align::ClickViewOptions options;
