@@ -30,8 +30,7 @@ struct ViewCosts {
   std::vector<float> delta;  // 0 where excluded
   double background = 0.0;
   size_t counted = 0;
-  std::vector<uint32_t> stamp, covered;  // rasterSilhouette's buffers
-  uint32_t pass = 0;
+  SilhouetteBuffers silhouette;
 };
 
 class ColorCost {
@@ -98,10 +97,8 @@ class ColorCost {
   // The window pixels of view k the mesh covers at T_world_object.
   const std::vector<uint32_t>& cover(size_t k, const Eigen::Isometry3d& T_world_object) {
     const ColorView& v = views_[k];
-    ViewCosts& c = costs_[k];
     const Eigen::Isometry3f T_camera_object = (v.T_world_camera.inverse() * T_world_object).cast<float>();
-    rasterSilhouette(mesh_, T_camera_object, v.intrinsics, v.box, c.stamp, ++c.pass, c.covered);
-    return c.covered;
+    return rasterSilhouette(mesh_, T_camera_object, v.intrinsics, v.box, costs_[k].silhouette);
   }
 
   const SilhouetteMesh& mesh_;

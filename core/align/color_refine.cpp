@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <limits>
 #include <map>
 
 #include "core/align/cloud.h"
@@ -20,22 +19,6 @@ struct Placed {
   const SilhouetteMesh* mesh;
   Eigen::Isometry3d T_world_object;
 };
-
-// The share of the mesh's projected bounding box inside the image (0 when a vertex is behind
-// the camera's near plane).
-double shareInImage(const SilhouetteMesh& mesh, const Eigen::Isometry3d& T_camera_object, const Intrinsics& K) {
-  double u0 = std::numeric_limits<double>::infinity(), v0 = u0, u1 = -u0, v1 = -u0;
-  for (const Eigen::Vector3f& p_object : mesh.positions) {
-    const Eigen::Vector3d p = T_camera_object * p_object.cast<double>();
-    if (p.z() < 0.05) return 0.0;
-    const double u = K.fx * p.x() / p.z() + K.cx, v = K.fy * p.y() / p.z() + K.cy;
-    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
-  }
-  const double area = (u1 - u0) * (v1 - v0);
-  if (!(area > 0)) return 0.0;
-  const double w = std::min(u1, K.width - 0.5) - std::max(u0, -0.5), h = std::min(v1, K.height - 0.5) - std::max(v0, -0.5);
-  return w > 0 && h > 0 ? w * h / area : 0.0;
-}
 
 std::string describeMove(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to, double add_m) {
   const Eigen::Isometry3d d = from.inverse() * to;
@@ -96,7 +79,9 @@ ColorRefinement refineByColor(const scene::Scene& scene, const mesh::ObjectLibra
     } catch (const Error&) {
       continue;  // a trajectory of part of the log
     }
-    if (shareInImage(silhouette, T_world_camera.inverse() * depth_fit.T_world_object, K) >= o.min_in_image)
+    const std::optional<ProjectedBounds> bounds =
+        projectedBounds(silhouette, T_world_camera.inverse() * depth_fit.T_world_object, K);
+    if (bounds && bounds->shareInImage(K) >= o.min_in_image)
       seeing.emplace_back(i, T_world_camera);
   }
   const size_t count = std::min(o.max_views, seeing.size());
@@ -113,13 +98,11 @@ ColorRefinement refineByColor(const scene::Scene& scene, const mesh::ObjectLibra
     ColorView v{.frame = int(i), .T_world_camera = T_world_camera, .intrinsics = K, .box = box};
     v.bins = colorBins(frame.color, box, o.fit.bins_per_channel);
     v.excluded.assign(box.pixels(), 0);
-    std::vector<uint32_t> stamp, covered;
-    uint32_t pass = 0;
-    for (const Placed& p : placed) {
-      rasterSilhouette(*p.mesh, (T_world_camera.inverse() * p.T_world_object).cast<float>(), K, box, stamp, ++pass,
-                       covered);
-      for (uint32_t c : covered) v.excluded[c] = 1;
-    }
+    SilhouetteBuffers buffers;
+    for (const Placed& p : placed)
+      for (uint32_t c : rasterSilhouette(*p.mesh, (T_world_camera.inverse() * p.T_world_object).cast<float>(), K, box,
+                                         buffers))
+        v.excluded[c] = 1;
     views.push_back(std::move(v));
   }
   r.views = views.size();

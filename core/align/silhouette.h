@@ -5,6 +5,7 @@
 // drawn.
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "core/types/intrinsics.h"
@@ -29,19 +30,37 @@ struct PixelBox {
   size_t pixels() const { return size_t(width) * size_t(height); }
 };
 
-// The window round the mesh's projection at T_camera_object, `margin_px` wider on each side,
-// clipped to the image; empty (width 0) when a vertex is closer than near_m or nothing is in the
-// image.
+// The unclipped bounding box of the mesh's projection at T_camera_object (pixel coordinates);
+// none when a vertex is closer than near_m or the mesh is empty.
+struct ProjectedBounds {
+  double u0 = 0, v0 = 0, u1 = 0, v1 = 0;
+  // The share of the box's area inside the image (0..1).
+  double shareInImage(const Intrinsics& K) const;
+};
+std::optional<ProjectedBounds> projectedBounds(const SilhouetteMesh& mesh, const Eigen::Isometry3d& T_camera_object,
+                                               const Intrinsics& K, double near_m = 0.05);
+
+// The window round the mesh's projection, `margin_px` wider on each side, clipped to the image;
+// empty (width 0) when projectedBounds has none or nothing is in the image.
 PixelBox projectedBox(const SilhouetteMesh& mesh, const Eigen::Isometry3d& T_camera_object, const Intrinsics& K,
                       int margin_px, double near_m = 0.05);
 
+// What rasterSilhouette keeps between calls on one window, so that a fit drawing thousands of
+// outlines neither allocates nor clears per call: a pixel counts when its stamp is not yet the
+// call's pass number.
+struct SilhouetteBuffers {
+  std::vector<uint32_t> stamp;            // per window pixel
+  uint32_t pass = 0;
+  std::vector<Eigen::Vector3f> projected;  // per vertex: window coordinates and camera depth
+  std::vector<uint32_t> covered;           // the last call's result
+};
+
 // The pixels of `box` the mesh covers at T_camera_object, each once, as indices within the window
-// (row * box.width + column), into `covered` (cleared first; in no particular order). `stamp`
-// holds box.pixels() entries kept between calls (new ones start at 0) and `pass` (>= 1) must differ
-// from every earlier call's on that buffer: a pixel counts when its stamp is not yet `pass`, so
-// nothing is cleared per call. Triangles with a vertex closer than near_m are skipped (projectedBox refuses such poses).
-void rasterSilhouette(const SilhouetteMesh& mesh, const Eigen::Isometry3f& T_camera_object, const Intrinsics& K,
-                      const PixelBox& box, std::vector<uint32_t>& stamp, uint32_t pass,
-                      std::vector<uint32_t>& covered, float near_m = 0.05f);
+// (row * box.width + column), in no particular order; the returned vector is buffers.covered.
+// Use one SilhouetteBuffers per window. Triangles with a vertex closer than near_m are skipped
+// (projectedBox refuses such poses).
+const std::vector<uint32_t>& rasterSilhouette(const SilhouetteMesh& mesh, const Eigen::Isometry3f& T_camera_object,
+                                              const Intrinsics& K, const PixelBox& box, SilhouetteBuffers& buffers,
+                                              float near_m = 0.05f);
 
 }  // namespace vklabel::align

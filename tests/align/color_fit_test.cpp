@@ -67,10 +67,9 @@ std::vector<uint8_t> insideHull(std::vector<Eigen::Vector2d> corners, const alig
 
 std::vector<uint8_t> silhouetteMask(const align::SilhouetteMesh& mesh, const Eigen::Isometry3d& T_camera_object,
                                     const Intrinsics& K, const align::PixelBox& box) {
-  std::vector<uint32_t> stamp, covered;
-  align::rasterSilhouette(mesh, T_camera_object.cast<float>(), K, box, stamp, 1, covered);
+  align::SilhouetteBuffers buffers;
   std::vector<uint8_t> mask(box.pixels(), 0);
-  for (uint32_t i : covered) {
+  for (uint32_t i : align::rasterSilhouette(mesh, T_camera_object.cast<float>(), K, box, buffers)) {
     EXPECT_EQ(mask[i], 0) << "pixel " << i << " reported twice";
     mask[i] = 1;
   }

@@ -260,18 +260,17 @@ TEST_F(RealData, ColorFitMovesPerturbedPosesTowardsTheLabels) {
     v.box = align::projectedBox(mesh, o.T_camera_mesh, f.intrinsics, 25);
     v.bins = align::colorBins(f.color, v.box, 16);
     v.excluded.assign(v.box.pixels(), 0);
-    std::vector<uint32_t> stamp, covered;
-    uint32_t pass = 0;
+    align::SilhouetteBuffers buffers;
     for (const RealObject& other : objects_) {
       if (&other == &o) continue;
-      align::rasterSilhouette(align::makeSilhouetteMesh(other.mesh), other.T_camera_mesh.cast<float>(), f.intrinsics,
-                              v.box, stamp, ++pass, covered);
-      for (uint32_t i : covered) v.excluded[i] = 1;
+      for (uint32_t i : align::rasterSilhouette(align::makeSilhouetteMesh(other.mesh), other.T_camera_mesh.cast<float>(),
+                                                f.intrinsics, v.box, buffers))
+        v.excluded[i] = 1;
     }
     auto iou = [&](const Eigen::Isometry3d& T_camera_mesh) {
       std::vector<uint8_t> in(v.box.pixels(), 0);
-      align::rasterSilhouette(mesh, T_camera_mesh.cast<float>(), f.intrinsics, v.box, stamp, ++pass, covered);
-      for (uint32_t i : covered) in[i] = 1;
+      for (uint32_t i : align::rasterSilhouette(mesh, T_camera_mesh.cast<float>(), f.intrinsics, v.box, buffers))
+        in[i] = 1;
       size_t both = 0, either = 0;
       for (size_t i = 0; i < v.box.pixels(); ++i) {
         if (v.excluded[i]) continue;
