@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <exception>
@@ -129,6 +130,14 @@ struct Openni2Stream::Impl : openni::OpenNI::DeviceDisconnectedListener {
     stopping = true;
     if (thread.joinable()) thread.join();
     openni::OpenNI::removeDeviceDisconnectedListener(this);
+    if (is_file) {
+      // OpenNI2's file player walks its stream list without a lock, in a busy loop once the file
+      // has ended, while destroy() unlinks from that list: a rare crash at exit. With no stream
+      // started it walks the list once per 10 ms instead, which makes a collision improbable.
+      depth.stop();
+      color.stop();
+      std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    }
     depth.destroy();
     color.destroy();
     device.close();
