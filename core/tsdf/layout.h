@@ -66,6 +66,7 @@ VKL_STRUCT(VolumeParams) {
   float truncation_sigmas;   // truncation at depth z: max(truncation_m, truncation_sigmas sigma(z))
   float min_noise_weight;    // marching cubes also needs this weight (TsdfConfig::max_sigma_m); 0: none
   float max_sample_depth_m;  // depth samples up to here update voxels up to max_depth_m (sampleDepthLimit)
+  float dropoff_m;           // behind the surface weights fall from here (or 3 sigma) to 0 at the truncation (TsdfConfig::weight_dropoff); 0: none
 };
 
 // Per frame (push constants).
@@ -116,7 +117,7 @@ VKL_STRUCT(ExtractParams) {
 #ifdef __cplusplus
 static_assert(sizeof(HashSlot) == 16);
 static_assert(sizeof(Voxel) == 12);
-static_assert(sizeof(VolumeParams) == 144);
+static_assert(sizeof(VolumeParams) == 148);
 static_assert(sizeof(FrameParams) == 84);
 static_assert(sizeof(MeshVertex) == 16);
 static_assert(sizeof(ExtractParams) == 16);

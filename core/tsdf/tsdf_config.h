@@ -53,6 +53,13 @@ struct TsdfConfig {
   // far in few frames is left out (a wall at 3 m needs about 12 frames, a table at 1 m one).
   // 0: none (also when every frame weighs 1).
   double max_sigma_m = 0.004;
+  // Behind the surface an observation's weight falls linearly from full at one voxel or 3 sigma
+  // of the depth noise behind (whichever is more) to 0 at the truncation (after Voxblox's weight
+  // drop-off, Oleynikova et al. IROS 2017): the band behind a surface seen from one side no
+  // longer outweighs the free space other views see there, which grew lips on rims and
+  // thickened thin walls (docs/meshing.md). Within 3 sigma behind is noise, weighed fully, or
+  // the surface would move away from the camera.
+  bool weight_dropoff = true;
 
   double truncation() const { return truncation_m > 0 ? truncation_m : 4.0 * voxel_m; }
   double depthSigma(double z_m) const { return noise_a_m + noise_b_per_m * (z_m - noise_z0_m) * (z_m - noise_z0_m); }

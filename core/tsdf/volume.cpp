@@ -43,6 +43,7 @@ L::VolumeParams volumeParams(const TsdfConfig& c, uint32_t slots) {
   p.truncation_sigmas = float(c.truncation_sigmas);
   p.min_noise_weight = float(c.minNoiseWeight());
   p.max_sample_depth_m = float(c.sampleDepthLimit());
+  p.dropoff_m = c.weight_dropoff ? float(c.voxel_m) : 0.0f;
   return p;
 }
 

@@ -60,7 +60,9 @@ void TsdfParity::expectParity(const tsdf::TsdfConfig& config) {
       // A voxel whose projection lands on a pixel border may round to the other pixel.
       // The inverse-variance weights are float quotients, which the device may round differently
       // by an ulp: weights match relatively, colours to one level, the frame counts exactly.
-      differ += std::abs(g[i].weight - voxels[i].weight) > 1e-5f * voxels[i].weight ||
+      // Behind the surface the weight drop-off is linear in the signed distance, whose rounding
+      // differs by about 1e-7 m: weights there also match absolutely.
+      differ += std::abs(g[i].weight - voxels[i].weight) > 1e-5f * voxels[i].weight + 2e-5f ||
                 std::abs(g[i].tsdf - voxels[i].tsdf) > 1e-4f || !sameColor(g[i].color, voxels[i].color);
     }
   }

@@ -113,3 +113,27 @@ TEST_F(TsdfSurface, TheWeightThresholdDropsSurfaceSeenInFewerFrames) {
   EXPECT_GT(some.triangles.size(), 0u);
   EXPECT_TRUE(none.empty());
 }
+
+// Behind-surface weights falling to 0 at the truncation (TsdfConfig::weight_dropoff): the band
+// behind a face seen from one side no longer outweighs the free space that views from the
+// other side see beside it, which grew lips along the edges of boxes, cans and rims.
+TEST_F(TsdfSurface, TheWeightDropoffKeepsEdgesWhereTheyAre) {
+  test::AnalyticScene box;
+  box.sphere = false;
+  auto extentError = [&](bool dropoff, double* mean_m) {
+    const Mesh m = meshOf(box, {.voxel_m = 0.008, .min_weight = 1, .max_blocks = 4096, .weight_dropoff = dropoff});
+    double worst = 0, sum = 0;
+    for (const auto& p : m.positions) {
+      worst = std::max(worst, (p.cast<double>().cwiseAbs() - box.half_m).maxCoeff());
+      sum += box.distance(p.cast<double>());
+    }
+    *mean_m = sum / double(m.positions.size());
+    return worst;
+  };
+  double mean_on = 0, mean_off = 0;
+  const double on = extentError(true, &mean_on), off = extentError(false, &mean_off);
+  // Measured: the extent 0.8 voxels out with the drop-off, 1.8 without; mean 1.0 / 2.5 mm.
+  EXPECT_LT(on, 0.008) << "without the drop-off " << off;
+  EXPECT_LT(on, 0.6 * off);
+  EXPECT_LT(mean_on, 0.0015) << "without the drop-off " << mean_off;
+}

@@ -21,6 +21,8 @@ void addTsdfOptions(CLI::App& app, tsdf::TsdfConfig& c, std::string& depth_noise
   app.add_option("--max-sigma", c.max_sigma_m,
                  "Marching cubes skips voxels whose averaged depth noise exceeds this, metres (0: none)")
       ->capture_default_str();
+  app.add_flag_callback("--no-weight-dropoff", [&c] { c.weight_dropoff = false; },
+               "Behind the surface, weigh every observation fully (default: falling to 0 at the truncation)");
   app.add_option("--depth-noise", depth_noise, "The sensor's depth noise sigma(z) = a + b (z - z0)^2 as a,b,z0 (metres)")
       ->capture_default_str();
 }

@@ -29,14 +29,20 @@ uint32_t pack(const Eigen::Vector3f& c) {
 
 // tsdf_common.glsl's sensor model, in float as there.
 struct SensorModel {
-  float a, b, z0, reference_sigma, trunc, sigmas;
+  float a, b, z0, reference_sigma, trunc, sigmas, dropoff;
   explicit SensorModel(const TsdfConfig& c)
       : a(float(c.noise_a_m)), b(float(c.noise_b_per_m)), z0(float(c.noise_z0_m)),
         reference_sigma(c.weight_reference_m > 0 ? float(c.depthSigma(c.weight_reference_m)) : 0.0f),
-        trunc(float(c.truncation())), sigmas(float(c.truncation_sigmas)) {}
+        trunc(float(c.truncation())), sigmas(float(c.truncation_sigmas)),
+        dropoff(c.weight_dropoff ? float(c.voxel_m) : 0.0f) {}
   float sigma(float z) const { return a + b * (z - z0) * (z - z0); }
   float truncation(float sigma) const { return std::max(trunc, sigmas * sigma); }
   float weight(float sigma) const { return reference_sigma <= 0.0f ? 1.0f : (reference_sigma / sigma) * (reference_sigma / sigma); }
+  float dropoffFactor(float sdf, float mu, float sigma) const {
+    if (dropoff <= 0.0f) return 1.0f;
+    const float start = std::max(dropoff, 3.0f * sigma);
+    return mu <= start || sdf >= -start ? 1.0f : (mu + sdf) / (mu - start);
+  }
 };
 
 uint32_t seenCount(const L::Voxel& v) { return v.color >> VKL_TSDF_COUNT_SHIFT; }
@@ -91,9 +97,11 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
           if (pu < 0 || pv < 0 || pu >= K.width || pv >= K.height) continue;
           const float d = f.depth.at(pu, pv);
           if (!(d >= min_d && d <= max_d)) continue;
-          const float sigma = sensor.sigma(d), mu = sensor.truncation(sigma), wi = sensor.weight(sigma);
+          const float sigma = sensor.sigma(d), mu = sensor.truncation(sigma);
           const float sdf = d - c.z();
           if (sdf < -mu) continue;
+          const float wi = sensor.weight(sigma) * sensor.dropoffFactor(sdf, mu, sigma);
+          if (wi <= 0.0f) continue;
           L::Voxel& vox = it->second[size_t(x + kSide * (y + kSide * z))];
           const float w1 = vox.weight + wi;
           vox.tsdf = (vox.tsdf * vox.weight + std::min(mu, sdf) / trunc * wi) / w1;

@@ -39,6 +39,13 @@ float depthSigma(float z, float a, float b, float z0) {
   return a + b * e * e;
 }
 float truncationAt(float sigma, float truncation_m, float sigmas) { return max(truncation_m, sigmas * sigma); }
+// Behind the surface (sdf < -dropoff) the weight falls linearly to 0 at sdf = -mu.
+// `dropoff` is at least 3 sigma of the depth noise: nearer the surface, behind is noise, and
+// weighing it less would push the surface away from the camera.
+float dropoffFactor(float sdf, float mu, float dropoff) {
+  if (dropoff <= 0.0 || mu <= dropoff || sdf >= -dropoff) return 1.0;
+  return (mu + sdf) / (mu - dropoff);
+}
 float observationWeight(float sigma, float reference_sigma) {
   if (reference_sigma <= 0.0) return 1.0;
   float r = reference_sigma / sigma;
