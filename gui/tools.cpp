@@ -56,7 +56,18 @@ std::optional<Eigen::Vector3d> Tools::clickMap(const Pick& pick) {
     if (tool_ == Tool::OneClick) {
       const align::OneClickResult r = align::alignOneClick(document_.target(), document_.model(chosen_), pick.point);
       if (!r.sure) {
-        propose(r.best, "1-click", "unsure: " + r.reason + " (accept anyway, nudge, or use 3 clicks)");
+        std::string colour;
+        if (r.runner_up && r.best.quality.passed) {  // a near tie: the outlines in the colour images may settle it
+          const align::ColorSettlement c =
+              align::settleByColor(document_.scene(), document_.library(), *document_.mesh(chosen_),
+                                   document_.target(), document_.model(chosen_), r.best, *r.runner_up, {});
+          if (c.settled) {
+            propose(c.answer.pose, "1-click", "near tie settled by colour: " + c.note + "; colour fit: " + c.answer.note);
+            return std::nullopt;
+          }
+          colour = "; " + c.note;
+        }
+        propose(r.best, "1-click", "unsure: " + r.reason + colour + " (accept anyway, nudge, or use 3 clicks)");
         return std::nullopt;
       }
       std::string note;

@@ -138,4 +138,41 @@ ColorRefinement refineByColor(const scene::Scene& scene, const mesh::ObjectLibra
   return r;
 }
 
+ColorSettlement settleByColor(const scene::Scene& scene, const mesh::ObjectLibrary& library, const Mesh& object_mesh,
+                              const AlignTarget& target, const ModelCloud& model, const PoseFit& best,
+                              const PoseFit& runner_up, const RefineOptions& refine, const ColorRefineOptions& options,
+                              double margin) {
+  ColorSettlement s;
+  const ColorRefinement a = refineByColor(scene, library, object_mesh, target, model, best, refine, options);
+  if (!a.color) {
+    s.note = "colour cannot tell: " + a.note;
+    return s;
+  }
+  const ColorRefinement b = refineByColor(scene, library, object_mesh, target, model, runner_up, refine, options);
+  if (!b.color) {
+    s.note = "colour cannot tell: " + b.note;
+    return s;
+  }
+  const double ca = a.color->end_cost, cb = b.color->end_cost;
+  char costs[120];
+  std::snprintf(costs, sizeof(costs), "colour cost %.4f (best) vs %.4f (runner-up) per pixel", ca, cb);
+  s.runner_up_won = cb < ca;
+  const ColorRefinement& winner = s.runner_up_won ? b : a;
+  if (std::min(ca, cb) > (1.0 - margin) * std::max(ca, cb)) {
+    char m[64];
+    std::snprintf(m, sizeof(m), " (within %.0f %%)", margin * 100);
+    s.note = costs + std::string(": too close to tell") + m;
+    return s;
+  }
+  if (!qualityProblems(winner.pose.quality, refine.quality).empty()) {
+    s.note = costs + std::string(": the ") + (s.runner_up_won ? "runner-up" : "best") +
+             " pose explains the colour better but fails the depth fit's checks";
+    return s;
+  }
+  s.settled = true;
+  s.answer = winner;
+  s.note = costs + std::string(": the ") + (s.runner_up_won ? "runner-up" : "best") + " pose's outline wins";
+  return s;
+}
+
 }  // namespace vklabel::align

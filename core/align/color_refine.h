@@ -45,4 +45,20 @@ ColorRefinement refineByColor(const scene::Scene& scene, const mesh::ObjectLibra
                               const AlignTarget& target, const ModelCloud& model, const PoseFit& depth_fit,
                               const RefineOptions& refine, const ColorRefineOptions& options = {});
 
+// A 1-click that geometry left unsure between two answers (OneClickResult::best and runner_up,
+// different up to the library's symmetries): each is polished by colour, and the one whose outline
+// explains the colour images better, its cost lower by at least `margin` (relative), is the
+// answer when its pose passes the depth fit's checks. A mug's handle is where two such answers
+// differ: a few points to the depth fit, a whole stretch of outline in every view.
+struct ColorSettlement {
+  bool settled = false;
+  bool runner_up_won = false;
+  ColorRefinement answer;  // the winner's polish (when settled)
+  std::string note;        // one line: the two costs and the verdict, or why it could not tell
+};
+ColorSettlement settleByColor(const scene::Scene& scene, const mesh::ObjectLibrary& library, const Mesh& object_mesh,
+                              const AlignTarget& target, const ModelCloud& model, const PoseFit& best,
+                              const PoseFit& runner_up, const RefineOptions& refine,
+                              const ColorRefineOptions& options = {}, double margin = 0.05);
+
 }  // namespace vklabel::align

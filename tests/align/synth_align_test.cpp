@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/align/cloud.h"
+#include "core/align/color_refine.h"
 #include "core/align/crop.h"
 #include "core/align/one_click.h"
 #include "core/align/refine.h"
@@ -465,6 +466,43 @@ TEST_F(SynthAlign, PixelWorkflow) {
   EXPECT_NE(out.find("--pixel needs --frame N"), std::string::npos) << out;
   EXPECT_EQ(run("1click --object 004_sugar_box --frame 0 --click 0,0,0", &out), 1);
   EXPECT_NE(out.find("with --click give no --frame"), std::string::npos) << out;
+}
+
+// A mug and its twin turned half a turn about the vertical: the depth fit tells them apart only by
+// the handle's few points (1-click's near ties), the outline in the colour images by a stretch of
+// every view. settleByColor names the true one whichever of the two comes first, and its answer
+// lies on the truth.
+TEST_F(SynthAlign, ColourTellsAMugFromItsHalfTurnedTwin) {
+  const fs::path dir = test::freshOutputDir("align-settle");
+  fs::copy(dir_, dir, fs::copy_options::recursive);
+  fs::remove(dir / "objects.yaml");  // no placed object masks the mug's windows
+  const scene::Scene s = scene::loadScene(dir.string());
+  const mesh::ObjectLibrary lib = mesh::ObjectLibrary::load(scene::libraryPath(s));
+  const ObjectClass& object = lib.get("025_mug");
+  const Mesh mesh = mesh::loadObjectMesh(object);
+  const align::ModelCloud model = align::makeObjectModel(object, mesh);
+  const align::AlignTarget target = align::makeTarget(cloud_, std::nullopt);
+  const auto it = std::find_if(objects_.begin(), objects_.end(),
+                               [](const SynthObjectData& o) { return o.gt.object == "025_mug"; });
+  ASSERT_NE(it, objects_.end());
+  const Eigen::Isometry3d& T_gt = it->gt.T_world_object;
+  // The half turn about the vertical through the mug's centroid, then ICP: the twin that geometry
+  // alone settles on.
+  const Eigen::Vector3d centre = T_gt * model.centroid;
+  Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
+  turn.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  turn = Eigen::Translation3d(centre) * turn * Eigen::Translation3d(-centre);
+  const align::PoseFit truth = align::refinePose(target, model, T_gt);
+  const align::PoseFit twin = align::refinePose(target, model, turn * T_gt);
+  ASSERT_GT(align::symmetricAdd(model, twin.T_world_object, T_gt), 0.005) << "the twin is another answer";
+  for (const bool truth_first : {true, false}) {
+    const align::ColorSettlement c = truth_first ? align::settleByColor(s, lib, mesh, target, model, truth, twin, {})
+                                                 : align::settleByColor(s, lib, mesh, target, model, twin, truth, {});
+    ASSERT_TRUE(c.settled) << c.note;
+    EXPECT_EQ(c.runner_up_won, !truth_first) << c.note;
+    EXPECT_LT(align::symmetricAdd(model, c.answer.pose.T_world_object, T_gt), 0.003) << c.note;
+    std::printf("truth %s: %s\n", truth_first ? "first" : "second", c.note.c_str());
+  }
 }
 
 }  // namespace

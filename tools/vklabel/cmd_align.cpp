@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -416,9 +417,24 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
     std::printf("1-click: %d hypotheses over %zu points; best score %.3f, runner-up %.3f\n", r.hypotheses,
                 r.neighbourhood, r.best_score, r.runner_up_score);
     printFit("ICP", r.best.quality);
-    refuseUnlessAccepted("1click", r.sure ? "" : "unsure, use 3 clicks: " + r.reason, o->one_click.accept_failed);
-    const align::PoseFit fit = polishByColor(s, lib, mesh, target, model, r.best, o->one_click.options.refine,
-                                             o->one_click.color);
+    std::string unsure = r.sure ? "" : "unsure, use 3 clicks: " + r.reason;
+    std::optional<align::PoseFit> settled;
+    if (!r.sure && r.runner_up && r.best.quality.passed && o->one_click.color.enabled) {
+      // Two answers the depth fit cannot tell apart: their outlines in the colour images may.
+      const align::ColorSettlement c = align::settleByColor(s, lib, mesh, target, model, r.best, *r.runner_up,
+                                                            o->one_click.options.refine, o->one_click.color);
+      std::fprintf(stderr, "vklabel align: 1-click unsure (%s); %s\n", r.reason.c_str(), c.note.c_str());
+      if (c.settled) {
+        unsure.clear();
+        std::fprintf(stderr, "vklabel align: colour fit: %s\n", c.answer.note.c_str());
+        if (c.answer.moved) printFit("colour fit", c.answer.pose.quality);
+        settled = c.answer.pose;
+      }
+    }
+    refuseUnlessAccepted("1click", unsure, o->one_click.accept_failed);
+    const align::PoseFit fit = settled ? *settled
+                                       : polishByColor(s, lib, mesh, target, model, r.best,
+                                                       o->one_click.options.refine, o->one_click.color);
     printAdded(align::addAlignedObject(s, object, fit.T_world_object, fit.quality, "1-click"));
   });
 
