@@ -68,6 +68,36 @@ class VirtualSensor : public ::testing::Test {
     }
   }
 
+  // `vklabel scan first`: the sensor fused live until Ctrl-C (after `seconds`), every frame it
+  // delivered from the start of fusion recorded to SCENE/log.klg without a gap (skipped ones too),
+  // the scene complete and its log the recording, at least `min_frames` of them.
+  void scanAndCompare(const std::string& name, int seconds, size_t min_frames) {
+    const fs::path scene = test::freshOutputDir(name) / "scene";
+    std::string text;
+    // The device streams (looping the log) until the scan is interrupted.
+    const int rc = test::runCommand("LD_LIBRARY_PATH=" VKLABEL_TEST_OPENNI2_DIR " VKLABEL_VSENSOR_LOG='" + log_.string() +
+                                        "' VKLABEL_VSENSOR_FRAMES=100000 timeout --preserve-status -s INT " +
+                                        std::to_string(seconds) + " " + test::vklabelOnTestDevice() + " scan first -o " +
+                                        scene.string() + " --headless --downsample 4",
+                                    &text);
+    ASSERT_EQ(rc, 0) << text;
+    auto rec = io::openLog((scene / "log.klg").string());
+    ASSERT_GE(rec->size(), min_frames) << text;
+    EXPECT_NE(text.find("recorded " + std::to_string(rec->size()) + " frames"), std::string::npos) << text;
+    for (size_t i = 0; i < rec->size(); ++i) {
+      const double t = rec->timestamp(i);
+      if (i > 0) {
+        EXPECT_NEAR(t - rec->timestamp(i - 1), 1.0 / 30.0, 1e-4) << "a gap at recorded frame " << i;
+      }
+      EXPECT_EQ(depthMm(rec->read(i)).data, sourceDepthMm(size_t(std::lround(t * 30.0)) % source_->size()).data)
+          << "recorded frame " << i;
+    }
+    EXPECT_NE(io::readTextFile((scene / "scene.yaml").string()).find("log: log.klg"), std::string::npos);
+    EXPECT_GT(io::readTumTrajectory((scene / "trajectory.txt").string()).size(), 0u);
+    EXPECT_TRUE(fs::exists(scene / "map.ply"));
+    if (!HasFailure()) std::printf("scan recorded %zu frames while fusing, depth bit-identical to the source\n", rec->size());
+  }
+
   // The source frame's depth in mm, as the sensor sends it.
   ImageU16 sourceDepthMm(size_t index) {
     const Frame f = source_->read(index);
@@ -210,31 +240,13 @@ TEST_F(VirtualSensor, DisconnectClosesTheRecordingWithOneMessage) {
   for (size_t i = 0; i < rec->size(); ++i) EXPECT_EQ(depthMm(rec->read(i)).data, sourceDepthMm(i).data);
 }
 
-// `vklabel scan first`: the sensor fused live until Ctrl-C, every frame it delivered from the start
-// of fusion recorded to SCENE/log.klg without a gap (skipped ones too), the scene complete and its
-// log the recording.
 TEST_F(VirtualSensor, ScanRecordsTheSensorIntoACompleteScene) {
-  const fs::path scene = test::freshOutputDir("openni2_scan") / "scene";
-  std::string text;
-  // The device streams (looping the log) until the scan is interrupted.
-  const int rc = test::runCommand("LD_LIBRARY_PATH=" VKLABEL_TEST_OPENNI2_DIR " VKLABEL_VSENSOR_LOG='" + log_.string() +
-                                      "' VKLABEL_VSENSOR_FRAMES=100000 timeout --preserve-status -s INT 12 " + test::vklabelOnTestDevice() +
-                                      " scan first -o " + scene.string() + " --headless --downsample 4",
-                                  &text);
-  ASSERT_EQ(rc, 0) << text;
-  auto rec = io::openLog((scene / "log.klg").string());
-  ASSERT_GT(rec->size(), 0u) << text;
-  EXPECT_NE(text.find("recorded " + std::to_string(rec->size()) + " frames"), std::string::npos) << text;
-  for (size_t i = 0; i < rec->size(); ++i) {
-    const double t = rec->timestamp(i);
-    if (i > 0) {
-      EXPECT_NEAR(t - rec->timestamp(i - 1), 1.0 / 30.0, 1e-4) << "a gap at recorded frame " << i;
-    }
-    EXPECT_EQ(depthMm(rec->read(i)).data, sourceDepthMm(size_t(std::lround(t * 30.0)) % source_->size()).data);
-  }
-  EXPECT_NE(io::readTextFile((scene / "scene.yaml").string()).find("log: log.klg"), std::string::npos);
-  EXPECT_GT(io::readTumTrajectory((scene / "trajectory.txt").string()).size(), 0u);
-  EXPECT_TRUE(fs::exists(scene / "map.ply"));
+  scanAndCompare("openni2_scan", 12, 1);
+}
+
+// tools/record_check.sh runs it: a 1000-frame replay recorded while fusing (35 s at 30 Hz).
+TEST_F(VirtualSensor, DISABLED_ScanRecords1000FramesEqualToTheSource) {
+  scanAndCompare("openni2_scan_1000", 35, 1000);
 }
 
 }  // namespace
