@@ -66,7 +66,7 @@ VKL_STRUCT(VolumeParams) {
   float truncation_sigmas;   // truncation at depth z: max(truncation_m, truncation_sigmas sigma(z))
   float min_noise_weight;    // marching cubes also needs this weight (TsdfConfig::max_sigma_m); 0: none
   float max_sample_depth_m;  // depth samples up to here update voxels up to max_depth_m (sampleDepthLimit)
-  float dropoff_m;           // behind the surface weights fall from here (or 3 sigma) to 0 at the truncation (TsdfConfig::weight_dropoff); 0: none
+  float dropoff_m;           // weight drop-off from here (or 3 sigma) behind the surface (TsdfConfig); 0: none
 };
 
 // Per frame (push constants).

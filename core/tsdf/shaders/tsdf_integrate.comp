@@ -4,8 +4,9 @@
 // coordinates), takes the projective signed distance d - z, truncates it to [-mu, mu] (voxels
 // more than mu behind the surface are left alone; mu grows with the depth noise at d) and
 // averages it into the voxel, weighted by the inverse variance of the depth (relative to the
-// reference depth) and, behind the surface, falling to 0 at -mu (dropoffFactor), up to max_weight; the colour of that pixel is averaged alike, and the voxel
-// counts the frames that saw it.
+// reference depth) and, behind the surface, falling to 0 at -mu (dropoffFactor), up to
+// max_weight; the colour of that pixel is averaged alike, and the voxel counts the frames that
+// saw it.
 #extension GL_GOOGLE_include_directive : require
 #include "core/tsdf/layout.h"
 #include "tsdf_common.glsl"
@@ -44,7 +45,8 @@ void main() {
   float sdf = d - c.z;
   if (sdf < -mu) return;
   float tsdf = min(mu, sdf) / vol.truncation_m;
-  float wi = observationWeight(sigma, vol.weight_sigma_m) * dropoffFactor(sdf, mu, vol.dropoff_m > 0.0 ? max(vol.dropoff_m, 3.0 * sigma) : 0.0);
+  float dropoff = vol.dropoff_m > 0.0 ? max(vol.dropoff_m, 3.0 * sigma) : 0.0;
+  float wi = observationWeight(sigma, vol.weight_sigma_m) * dropoffFactor(sdf, mu, dropoff);
   if (wi <= 0.0) return;
   uint i = slot.block * VKL_TSDF_BLOCK_VOXELS + uint(v.x + 8 * (v.y + 8 * v.z));
   Voxel vox = fetchVoxel(voxels_in, i);
