@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "core/fusion/scan_stats.h"
@@ -62,13 +63,10 @@ class ScanMonitor final : public fusion::FuseObserver {
     const auto now = std::chrono::steady_clock::now();
     if (hold || now - last_map_ >= std::chrono::duration<double>(refresh_)) {
       lock.unlock();  // the window keeps drawing while the map downloads
-      const SurfelMap map = p.engine.downloadMap();
-      std::vector<layout::ViewSurfel> surfels;
-      surfels.reserve(map.surfels.size());
-      for (const SurfelPoint& s : map.surfels)
-        surfels.push_back(makeSurfel(s.position, s.normal, s.color.cast<float>() / 255.0f, s.radius, s.confidence));
+      // Only the copy here: the window's thread decodes it (read), off fusion's time.
+      fusion::MapSnapshot snapshot = p.engine.snapshotMap();
       lock.lock();
-      surfels_ = std::move(surfels);
+      snapshot_ = std::move(snapshot);
       map_new_ = true;
       last_map_ = now;
     }
@@ -83,7 +81,7 @@ class ScanMonitor final : public fusion::FuseObserver {
   bool takeReset() override {
     if (!reset_.exchange(false)) return false;
     std::lock_guard lock(mutex_);
-    surfels_.clear();
+    snapshot_ = {};
     map_new_ = true;
     return true;
   }
@@ -119,12 +117,26 @@ class ScanMonitor final : public fusion::FuseObserver {
     std::lock_guard lock(mutex_);
     return finished_;
   }
-  // Copies what changed since the last call; returns the stats and pose under the same lock.
+  // Copies what changed since the last call; returns the stats and pose under the same lock. A
+  // new map is decoded here, on the window's thread, outside the lock fusion takes every frame.
   template <typename F>
   void read(F&& f) {
+    std::optional<fusion::MapSnapshot> snapshot;
+    {
+      std::lock_guard lock(mutex_);
+      if (map_new_) snapshot = std::move(snapshot_), snapshot_ = {};
+      map_new_ = false;
+    }
+    if (snapshot) {
+      const SurfelMap map = snapshot->decode();
+      surfels_.clear();
+      surfels_.reserve(map.surfels.size());
+      for (const SurfelPoint& s : map.surfels)
+        surfels_.push_back(makeSurfel(s.position, s.normal, s.color.cast<float>() / 255.0f, s.radius, s.confidence));
+    }
     std::lock_guard lock(mutex_);
-    f(stats_, pose_, map_new_ ? &surfels_ : nullptr, images_new_ ? &color_ : nullptr, images_new_ ? &depth_ : nullptr);
-    map_new_ = images_new_ = false;
+    f(stats_, pose_, snapshot ? &surfels_ : nullptr, images_new_ ? &color_ : nullptr, images_new_ ? &depth_ : nullptr);
+    images_new_ = false;
   }
 
  private:
@@ -135,7 +147,8 @@ class ScanMonitor final : public fusion::FuseObserver {
   Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();
   ImageRgb8 color_;
   ImageF32 depth_;
-  std::vector<layout::ViewSurfel> surfels_;
+  fusion::MapSnapshot snapshot_;             // the newest map, not yet decoded
+  std::vector<layout::ViewSurfel> surfels_;  // the window's thread's (read)
   bool map_new_ = false, images_new_ = false, finished_ = false;
   std::chrono::steady_clock::time_point last_map_{};
   int hold_at_ = -1, held_index_ = -1;

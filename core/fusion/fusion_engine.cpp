@@ -233,14 +233,21 @@ FrameResult FusionEngine::processFrame(const Frame& f) {
 const std::vector<Eigen::Isometry3d>& FusionEngine::trajectory() const { return impl_->trajectory; }
 size_t FusionEngine::keyframes() const { return impl_->ferns.keyframes().size(); }
 
-SurfelMap FusionEngine::downloadMap() const {
+MapSnapshot FusionEngine::snapshotMap() const {
+  static_assert(sizeof(L::Surfel) == MapSnapshot::kWordsPerSurfel * sizeof(uint32_t));
   const Impl& m = *impl_;
+  MapSnapshot snapshot;
+  snapshot.words_.resize(size_t(m.surfels.count) * MapSnapshot::kWordsPerSurfel);
+  if (m.surfels.count > 0) m.surfels.map().downloadBytes(snapshot.words_.data(), m.surfels.count * sizeof(L::Surfel));
+  return snapshot;
+}
+
+SurfelMap MapSnapshot::decode() const {
   SurfelMap map;
-  if (m.surfels.count == 0) return map;
-  std::vector<L::Surfel> raw(m.surfels.count);
-  m.surfels.map().downloadBytes(raw.data(), raw.size() * sizeof(L::Surfel));
-  map.surfels.reserve(raw.size());
-  for (const auto& s : raw) {
+  map.surfels.reserve(size());
+  for (size_t i = 0; i < size(); ++i) {
+    L::Surfel s;
+    std::memcpy(&s, words_.data() + i * kWordsPerSurfel, sizeof(s));
     const SurfelValues v = decodeSurfel(s);
     SurfelPoint p;
     p.position = v.position;

@@ -46,6 +46,20 @@ struct FrameResult {
   bool keyframe = false;  // stored in the fern database
 };
 
+// The map copied off the GPU as it lies there: the cheap part of FusionEngine::downloadMap.
+// decode(), the part that costs (a few ms per 100 k surfels), may run on any thread, so that a
+// live view does not hold up fusion with it.
+class MapSnapshot {
+ public:
+  SurfelMap decode() const;  // in creation order
+  size_t size() const { return words_.size() / kWordsPerSurfel; }
+
+ private:
+  friend class FusionEngine;
+  static constexpr size_t kWordsPerSurfel = 8;  // layout::Surfel, 32 bytes
+  std::vector<uint32_t> words_;
+};
+
 class FusionEngine {
  public:
   FusionEngine(const gpu::Context& ctx, const Intrinsics& K, const FusionConfig& config = {});
@@ -56,7 +70,8 @@ class FusionEngine {
   FrameResult processFrame(const Frame& frame);
 
   uint32_t surfelCount() const;
-  SurfelMap downloadMap() const;  // in creation order
+  SurfelMap downloadMap() const { return snapshotMap().decode(); }  // in creation order
+  MapSnapshot snapshotMap() const;
   // T_world_camera of every processed frame, corrected by all loop closures so far (lost
   // frames hold the last tracked pose, deformed with it).
   const std::vector<Eigen::Isometry3d>& trajectory() const;

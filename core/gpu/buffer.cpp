@@ -1,5 +1,6 @@
 #include "core/gpu/buffer.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "core/gpu/check.h"
@@ -40,7 +41,10 @@ RawBuffer::RawBuffer(const Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags 
 RawBuffer::~RawBuffer() { release(); }
 
 RawBuffer& RawBuffer::staging(VkDeviceSize bytes) const {
-  if (!staging_ || staging_->bytes() < bytes) staging_ = std::make_unique<RawBuffer>(*ctx_, bytes, 0, true);
+  // Grown by half again at least: a growing map read back every few frames (the scan window's)
+  // would otherwise allocate and map new host memory each time.
+  if (!staging_ || staging_->bytes() < bytes)
+    staging_ = std::make_unique<RawBuffer>(*ctx_, staging_ ? std::max(bytes, staging_->bytes() * 3 / 2) : bytes, 0, true);
   return *staging_;
 }
 

@@ -65,6 +65,19 @@ TEST_F(Runtime, BufferRoundTripWithOffsets) {
   EXPECT_THROW(b.download(2, 999), Error);
 }
 
+// Readbacks of a growing prefix (a map downloaded as it grows) through the reused, growing
+// staging buffer: each gets exactly its own bytes.
+TEST_F(Runtime, GrowingReadbacksGetTheirOwnBytes) {
+  std::vector<uint32_t> v(1000);
+  std::iota(v.begin(), v.end(), 3u);
+  gpu::Buffer<uint32_t> b(ctx(), v.size());
+  b.upload(v);
+  for (size_t n : {10, 11, 16, 17, 1000, 12, 999}) {
+    const auto back = b.download(n);
+    EXPECT_EQ(back, std::vector<uint32_t>(v.begin(), v.begin() + long(n))) << n;
+  }
+}
+
 TEST_F(Runtime, FillAndBarrier) {
   gpu::Buffer<uint32_t> b(ctx(), 64);
   ctx().submitAndWait([&](VkCommandBuffer cmd) {
