@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
 
 #include "core/align/cloud.h"
 #include "core/io/frame_source.h"
@@ -28,59 +29,72 @@ std::string describeMove(const Eigen::Isometry3d& from, const Eigen::Isometry3d&
   return text;
 }
 
-}  // namespace
-
-ColorRefinement refineByColor(const scene::Scene& scene, const mesh::ObjectLibrary& library, const Mesh& object_mesh,
-                              const AlignTarget& target, const ModelCloud& model, const PoseFit& depth_fit,
-                              const RefineOptions& refine, const ColorRefineOptions& o) {
-  ColorRefinement r;
-  r.pose = depth_fit;
-  if (!o.enabled) {
-    r.note = "off";
-    return r;
-  }
-  const std::string traj_path = scene.path(scene.files.trajectory);
-  if (traj_path.empty() || !std::filesystem::exists(traj_path)) {
-    r.note = "not run: the scene has no trajectory to see the log frames through";
-    return r;
-  }
-  io::LogOptions log_options;
-  log_options.camera_file = scene.path(scene.files.camera);
-  const auto log = io::openLog(scene.path(scene.files.log), log_options);
-  if (!log->camera().color_registered) {
-    r.note = "not run: the log's colour is not registered to its depth (" + std::string(io::formatName(log->format())) +
-             "; a camera file with color_registered: true says otherwise)";
-    return r;
-  }
-  const Trajectory traj = io::readTrajectory(traj_path);
-  const Intrinsics& K = log->camera().intrinsics;
-
-  const SilhouetteMesh silhouette = makeSilhouetteMesh(object_mesh, o.max_triangles);
+// What the colour fit reads from the scene whatever pose it starts from: the log and its
+// trajectory, the outlines of the object and of those placed before, and the colour images as
+// they are read (a settlement fits two poses that see the same frames).
+struct ColorScene {
+  std::string traj_path;
+  std::unique_ptr<io::FrameSource> log;
+  Trajectory traj;
+  Intrinsics K;
+  SilhouetteMesh silhouette;
   std::map<std::string, SilhouetteMesh> meshes;  // of the objects placed before, once per class
   std::vector<Placed> placed;
+  std::map<size_t, ImageRgb8> colors;  // by log frame
+
+  const ImageRgb8& color(size_t i) {
+    auto it = colors.find(i);
+    if (it == colors.end()) it = colors.emplace(i, log->read(i).color).first;
+    return it->second;
+  }
+};
+
+// Fills `cs`; returns why the fit cannot run on this scene (empty when it can).
+std::string loadColorScene(ColorScene& cs, const scene::Scene& scene, const mesh::ObjectLibrary& library,
+                           const Mesh& object_mesh, const ColorRefineOptions& o) {
+  cs.traj_path = scene.path(scene.files.trajectory);
+  if (cs.traj_path.empty() || !std::filesystem::exists(cs.traj_path))
+    return "not run: the scene has no trajectory to see the log frames through";
+  io::LogOptions log_options;
+  log_options.camera_file = scene.path(scene.files.camera);
+  cs.log = io::openLog(scene.path(scene.files.log), log_options);
+  if (!cs.log->camera().color_registered)
+    return "not run: the log's colour is not registered to its depth (" + std::string(io::formatName(cs.log->format())) +
+           "; a camera file with color_registered: true says otherwise)";
+  cs.traj = io::readTrajectory(cs.traj_path);
+  cs.K = cs.log->camera().intrinsics;
+  cs.silhouette = makeSilhouetteMesh(object_mesh, o.max_triangles);
   const std::string objects_path = scene.path(scene.files.objects);
   if (!objects_path.empty() && std::filesystem::exists(objects_path))
     for (const ObjectInstance& other : scene::loadObjects(objects_path)) {
-      auto it = meshes.find(other.object);
-      if (it == meshes.end())
-        it = meshes.emplace(other.object, makeSilhouetteMesh(mesh::loadObjectMesh(library.get(other.object)),
-                                                             o.max_triangles)).first;
-      placed.push_back({&it->second, other.T_world_object});
+      auto it = cs.meshes.find(other.object);
+      if (it == cs.meshes.end())
+        it = cs.meshes.emplace(other.object, makeSilhouetteMesh(mesh::loadObjectMesh(library.get(other.object)),
+                                                                o.max_triangles)).first;
+      cs.placed.push_back({&it->second, other.T_world_object});
     }
+  return "";
+}
 
+// refineByColor on a loaded scene.
+ColorRefinement refineIn(ColorScene& cs, const AlignTarget& target, const ModelCloud& model, const PoseFit& depth_fit,
+                         const RefineOptions& refine, const ColorRefineOptions& o) {
+  ColorRefinement r;
+  r.pose = depth_fit;
+  const Intrinsics& K = cs.K;
   // Frames that see the object, evenly spread.
   std::vector<std::pair<size_t, Eigen::Isometry3d>> seeing;
-  const size_t candidates = std::max<size_t>(1, std::min(o.candidates, log->size()));
+  const size_t candidates = std::max<size_t>(1, std::min(o.candidates, cs.log->size()));
   for (size_t c = 0; c < candidates; ++c) {
-    const size_t i = candidates == 1 ? 0 : c * (log->size() - 1) / (candidates - 1);
+    const size_t i = candidates == 1 ? 0 : c * (cs.log->size() - 1) / (candidates - 1);
     Eigen::Isometry3d T_world_camera;
     try {
-      T_world_camera = poseOfFrame(traj, *log, i, traj_path);
+      T_world_camera = poseOfFrame(cs.traj, *cs.log, i, cs.traj_path);
     } catch (const Error&) {
       continue;  // a trajectory of part of the log
     }
     const std::optional<ProjectedBounds> bounds =
-        projectedBounds(silhouette, T_world_camera.inverse() * depth_fit.T_world_object, K);
+        projectedBounds(cs.silhouette, T_world_camera.inverse() * depth_fit.T_world_object, K);
     if (bounds && bounds->shareInImage(K) >= o.min_in_image)
       seeing.emplace_back(i, T_world_camera);
   }
@@ -88,18 +102,19 @@ ColorRefinement refineByColor(const scene::Scene& scene, const mesh::ObjectLibra
   std::vector<ColorView> views;
   for (size_t k = 0; k < count; ++k) {
     const auto& [i, T_world_camera] = seeing[count == 1 ? 0 : k * (seeing.size() - 1) / (count - 1)];
-    const PixelBox box = projectedBox(silhouette, T_world_camera.inverse() * depth_fit.T_world_object, K, o.margin_px);
+    const PixelBox box =
+        projectedBox(cs.silhouette, T_world_camera.inverse() * depth_fit.T_world_object, K, o.margin_px);
     if (box.pixels() == 0) continue;
-    const Frame frame = log->read(i);
-    if (frame.color.empty()) {
+    const ImageRgb8& color = cs.color(i);
+    if (color.empty()) {
       r.note = "not run: the log has no colour images";
       return r;
     }
     ColorView v{.frame = int(i), .T_world_camera = T_world_camera, .intrinsics = K, .box = box};
-    v.bins = colorBins(frame.color, box, o.fit.bins_per_channel);
+    v.bins = colorBins(color, box, o.fit.bins_per_channel);
     v.excluded.assign(box.pixels(), 0);
     SilhouetteBuffers buffers;
-    for (const Placed& p : placed)
+    for (const Placed& p : cs.placed)
       for (uint32_t c : rasterSilhouette(*p.mesh, (T_world_camera.inverse() * p.T_world_object).cast<float>(), K, box,
                                          buffers))
         v.excluded[c] = 1;
@@ -112,7 +127,7 @@ ColorRefinement refineByColor(const scene::Scene& scene, const mesh::ObjectLibra
     return r;
   }
 
-  r.color = fitColor(silhouette, views, depth_fit.T_world_object, o.fit);
+  r.color = fitColor(cs.silhouette, views, depth_fit.T_world_object, o.fit);
   const double add_m = symmetricAdd(model, depth_fit.T_world_object, r.color->T_world_object);
   const std::string move = describeMove(depth_fit.T_world_object, r.color->T_world_object, add_m);
   char cost[160];
@@ -138,17 +153,43 @@ ColorRefinement refineByColor(const scene::Scene& scene, const mesh::ObjectLibra
   return r;
 }
 
+}  // namespace
+
+ColorRefinement refineByColor(const scene::Scene& scene, const mesh::ObjectLibrary& library, const Mesh& object_mesh,
+                              const AlignTarget& target, const ModelCloud& model, const PoseFit& depth_fit,
+                              const RefineOptions& refine, const ColorRefineOptions& o) {
+  ColorRefinement r;
+  r.pose = depth_fit;
+  if (!o.enabled) {
+    r.note = "off";
+    return r;
+  }
+  ColorScene cs;
+  r.note = loadColorScene(cs, scene, library, object_mesh, o);
+  if (!r.note.empty()) return r;
+  return refineIn(cs, target, model, depth_fit, refine, o);
+}
+
 ColorSettlement settleByColor(const scene::Scene& scene, const mesh::ObjectLibrary& library, const Mesh& object_mesh,
                               const AlignTarget& target, const ModelCloud& model, const PoseFit& best,
                               const PoseFit& runner_up, const RefineOptions& refine, const ColorRefineOptions& options,
                               double margin) {
   ColorSettlement s;
-  const ColorRefinement a = refineByColor(scene, library, object_mesh, target, model, best, refine, options);
+  if (!options.enabled) {
+    s.note = "colour cannot tell: off";
+    return s;
+  }
+  ColorScene cs;  // read once for both poses
+  if (const std::string why = loadColorScene(cs, scene, library, object_mesh, options); !why.empty()) {
+    s.note = "colour cannot tell: " + why;
+    return s;
+  }
+  const ColorRefinement a = refineIn(cs, target, model, best, refine, options);
   if (!a.color) {
     s.note = "colour cannot tell: " + a.note;
     return s;
   }
-  const ColorRefinement b = refineByColor(scene, library, object_mesh, target, model, runner_up, refine, options);
+  const ColorRefinement b = refineIn(cs, target, model, runner_up, refine, options);
   if (!b.color) {
     s.note = "colour cannot tell: " + b.note;
     return s;
