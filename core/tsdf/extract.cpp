@@ -28,11 +28,13 @@ MeshExtractor::MeshExtractor(const gpu::Context& ctx)
       vertices_(ctx, {shaders::mc_vertices_comp,
                       {K::StorageBuffer, K::StorageBuffer, K::StorageBuffer, K::TexelUint, K::StorageBuffer,
                        K::StorageBuffer, K::StorageBuffer},
-                      sizeof(L::ExtractParams)}),
+                      sizeof(L::ExtractParams),
+                      {{VKL_SPEC_WORKGROUP_X, blockThreads(ctx)}}}),
       triangles_(ctx, {shaders::mc_triangles_comp,
                        {K::StorageBuffer, K::StorageBuffer, K::StorageBuffer, K::TexelUint, K::TexelUint, K::TexelUint,
                         K::StorageBuffer, K::StorageBuffer},
-                       sizeof(L::ExtractParams)}) {
+                       sizeof(L::ExtractParams),
+                       {{VKL_SPEC_WORKGROUP_X, blockThreads(ctx)}}}) {
   const McTable& t = mcTable();
   table_ = gpu::Buffer<int32_t>(ctx, t.cases.size());
   table_.upload(t.cases);

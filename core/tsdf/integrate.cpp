@@ -6,12 +6,20 @@ namespace vklabel::tsdf {
 
 using K = gpu::BindingKind;
 
+namespace {
+// Listed blocks per workgroup: one on a GPU; 8 on a CPU device, where each workgroup also has a
+// fixed cost.
+uint32_t blocksPerGroup(const gpu::Context& ctx) { return ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : 1u; }
+}  // namespace
+
 Integrator::Integrator(const gpu::Context& ctx)
-    : args_(ctx, {shaders::tsdf_dispatch_args_comp, {K::StorageBuffer, K::StorageBuffer}, 0}),
+    : args_(ctx, {shaders::tsdf_dispatch_args_comp, {K::StorageBuffer, K::StorageBuffer}, 0,
+                  {{VKL_SPEC_TSDF_BLOCKS, blocksPerGroup(ctx)}}}),
       integrate_(ctx, {shaders::tsdf_integrate_comp,
                        {K::StorageBuffer, K::TexelFloat, K::TexelUint, K::StorageBuffer, K::StorageBuffer,
                         K::StorageBuffer, K::StorageBuffer, K::TexelUint},
-                       sizeof(layout::FrameParams)}) {}
+                       sizeof(layout::FrameParams),
+                       {{VKL_SPEC_WORKGROUP_X, blockThreads(ctx)}, {VKL_SPEC_TSDF_BLOCKS, blocksPerGroup(ctx)}}}) {}
 
 void Integrator::record(VkCommandBuffer cmd, const DepthFrame& frame, const layout::FrameParams& p,
                         const TsdfVolume& v) const {

@@ -110,6 +110,10 @@ VKL_STRUCT(ExtractParams) {
 #define VKL_TSDF_INTEGRATE_ARGS 7u   // 3 uints: tsdf_integrate's groups (one per listed block)
 #define VKL_TSDF_COUNTERS 10u
 
+// tsdf_integrate.comp's listed blocks per workgroup (Integrator; its invocations per workgroup
+// are VKL_SPEC_WORKGROUP_X).
+#define VKL_SPEC_TSDF_BLOCKS 3
+
 // Per-block dispatches are two-dimensional, VKL_TSDF_GROUPS_X workgroups per row (a dispatch
 // has at most 65535 in x): block = group.x + VKL_TSDF_GROUPS_X * group.y.
 #define VKL_TSDF_GROUPS_X 32768u

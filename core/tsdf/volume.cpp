@@ -47,6 +47,10 @@ L::VolumeParams volumeParams(const TsdfConfig& c, uint32_t slots) {
   return p;
 }
 
+uint32_t blockThreads(const gpu::Context& ctx) {
+  return ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : VKL_TSDF_BLOCK_VOXELS;
+}
+
 TsdfVolume::TsdfVolume(const gpu::Context& ctx, const TsdfConfig& config) : config_(config) {
   validate(config);
   // The stages read the pool (and marching cubes its edge indices) through texel views: three

@@ -68,6 +68,11 @@ class TsdfVolume {
   gpu::Buffer<uint32_t> block_keys_, listed_, counters_;
 };
 
+// Invocations of a per-block workgroup (integration, marching cubes): a voxel each on a GPU
+// (512); on a CPU device one SIMD-wide group (8) that loops over the block's voxels, as each
+// invocation has a fixed cost there (lavapipe; docs/benchmarks.md, "Scene meshes").
+uint32_t blockThreads(const gpu::Context& ctx);
+
 // The VolumeParams the shaders read for `config`.
 layout::VolumeParams volumeParams(const TsdfConfig& config, uint32_t slots);
 

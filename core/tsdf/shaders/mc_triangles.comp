@@ -7,7 +7,7 @@
 #include "core/tsdf/layout.h"
 #include "tsdf_common.glsl"
 
-layout(local_size_x = 8, local_size_y = 8, local_size_z = 8) in;  // one workgroup per block
+layout(local_size_x_id = VKL_SPEC_WORKGROUP_X) in;  // one workgroup per block (MeshExtractor: its size, >= 8)
 layout(std430, binding = 0) readonly buffer Volume { VolumeParams vol; };
 layout(std430, binding = 1) readonly buffer Slots { HashSlot slots[]; };
 layout(std430, binding = 2) readonly buffer Keys { uint block_keys[]; };
@@ -40,21 +40,14 @@ uvec2 voxelAt(ivec3 v, ivec3 offset) {
   return uvec2(nb, uint(n.x + 8 * (n.y + 8 * n.z)));
 }
 
-void main() {
-  uint b = gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y;
-  if (b >= p.blocks) return;  // the whole workgroup: no barrier is skipped by part of it
-  ivec3 block = blockOfKey(block_keys[b]);
-  uint local = gl_LocalInvocationIndex;
-  if (local < 8u)
-    neighbour[local] = local == 0u ? b : lookupBlock(blockKey(block + cornerOffset(int(local))), vol.hash_mask);
-  barrier();
-  ivec3 v = ivec3(gl_LocalInvocationID);
+// The triangles of the cube at voxel v (thresholds as arguments: mc_vertices.comp says why).
+void emitCube(ivec3 v, float min_frames, float min_noise_weight) {
   int cube = 0;
   for (int c = 0; c < 8; ++c) {
     uvec2 at = voxelAt(v, cornerOffset(c));
     if (at.x == VKL_TSDF_EMPTY) return;
     Voxel x = fetchVoxel(voxels, at.x * VKL_TSDF_BLOCK_VOXELS + at.y);
-    if (!observedVoxel(x, vol.min_weight, vol.min_noise_weight)) return;
+    if (!observedVoxel(x, min_frames, min_noise_weight)) return;
     if (x.tsdf < 0.0) cube |= 1 << c;
   }
   int base = cube * int(1u + 3u * p.max_triangles_case);
@@ -69,4 +62,17 @@ void main() {
           texelFetch(edge_vertex, int((at.x * VKL_TSDF_BLOCK_VOXELS + at.y) * 3u + uint(e / 4))).x;
     }
   }
+}
+
+void main() {
+  uint b = gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y;
+  if (b >= p.blocks) return;  // the whole workgroup: no barrier is skipped by part of it
+  ivec3 block = blockOfKey(block_keys[b]);
+  uint local = gl_LocalInvocationIndex;
+  if (local < 8u)
+    neighbour[local] = local == 0u ? b : lookupBlock(blockKey(block + cornerOffset(int(local))), vol.hash_mask);
+  barrier();
+  float min_frames = vol.min_weight, min_noise_weight = vol.min_noise_weight;
+  for (uint k = local; k < VKL_TSDF_BLOCK_VOXELS; k += gl_WorkGroupSize.x)
+    emitCube(ivec3(k & 7u, (k >> 3) & 7u, k >> 6), min_frames, min_noise_weight);
 }

@@ -7,7 +7,7 @@
 #include "core/tsdf/layout.h"
 #include "tsdf_common.glsl"
 
-layout(local_size_x = 8, local_size_y = 8, local_size_z = 8) in;  // one workgroup per block
+layout(local_size_x_id = VKL_SPEC_WORKGROUP_X) in;  // one workgroup per block (MeshExtractor: its size)
 layout(std430, binding = 0) readonly buffer Volume { VolumeParams vol; };
 layout(std430, binding = 1) readonly buffer Slots { HashSlot slots[]; };
 layout(std430, binding = 2) readonly buffer Keys { uint block_keys[]; };
@@ -25,39 +25,44 @@ void main() {
   uint b = gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y;
   if (b >= p.blocks) return;  // the whole workgroup: no barrier is skipped by part of it
   ivec3 block = blockOfKey(block_keys[b]);
-  uint local = gl_LocalInvocationIndex;
-  if (local < 3u) {
+  uint axis = gl_LocalInvocationIndex;
+  if (axis < 3u) {
     ivec3 d = ivec3(0);
-    d[local] = 1;
-    neighbour[local] = lookupBlock(blockKey(block + d), vol.hash_mask);
+    d[axis] = 1;
+    neighbour[axis] = lookupBlock(blockKey(block + d), vol.hash_mask);
   }
   barrier();
-  ivec3 v = ivec3(gl_LocalInvocationID);
-  uint i = b * VKL_TSDF_BLOCK_VOXELS + local;
-  Voxel a = fetchVoxel(voxels, i);
-  for (int axis = 0; axis < 3; ++axis) {
-    uint vertex = VKL_TSDF_EMPTY;
-    ivec3 n = v;
-    n[axis] += 1;
-    uint nb = b;
-    if (n[axis] == int(VKL_TSDF_BLOCK_SIDE)) {
-      n[axis] = 0;
-      nb = neighbour[axis];
-    }
-    if (observedVoxel(a, vol.min_weight, vol.min_noise_weight) && nb != VKL_TSDF_EMPTY) {
-      Voxel o = fetchVoxel(voxels, nb * VKL_TSDF_BLOCK_VOXELS + uint(n.x + 8 * (n.y + 8 * n.z)));
-      if (observedVoxel(o, vol.min_weight, vol.min_noise_weight) && (a.tsdf < 0.0) != (o.tsdf < 0.0)) {
-        float t = a.tsdf / (a.tsdf - o.tsdf);
-        vec3 g = vec3(block * int(VKL_TSDF_BLOCK_SIDE) + v);
-        g[axis] += t;
-        vec3 q = g * vol.voxel_m;
-        uint k = atomicAdd(counters[VKL_TSDF_VERTICES], 1u);
-        if (k < p.vertex_capacity) {
-          vertex = k;
-          vertices[k] = MeshVertex(q.x, q.y, q.z, packRgb8(mix(unpackRgb8(a.color), unpackRgb8(o.color), t)));
+  // The thresholds read once: on CPU devices each storage-buffer load is a loop over the SIMD
+  // lanes (tsdf_integrate.comp).
+  float min_frames = vol.min_weight, min_noise_weight = vol.min_noise_weight, voxel_m = vol.voxel_m;
+  for (uint local = gl_LocalInvocationIndex; local < VKL_TSDF_BLOCK_VOXELS; local += gl_WorkGroupSize.x) {
+    ivec3 v = ivec3(local & 7u, (local >> 3) & 7u, local >> 6);
+    uint i = b * VKL_TSDF_BLOCK_VOXELS + local;
+    Voxel a = fetchVoxel(voxels, i);
+    for (int axis = 0; axis < 3; ++axis) {
+      uint vertex = VKL_TSDF_EMPTY;
+      ivec3 n = v;
+      n[axis] += 1;
+      uint nb = b;
+      if (n[axis] == int(VKL_TSDF_BLOCK_SIDE)) {
+        n[axis] = 0;
+        nb = neighbour[axis];
+      }
+      if (observedVoxel(a, min_frames, min_noise_weight) && nb != VKL_TSDF_EMPTY) {
+        Voxel o = fetchVoxel(voxels, nb * VKL_TSDF_BLOCK_VOXELS + uint(n.x + 8 * (n.y + 8 * n.z)));
+        if (observedVoxel(o, min_frames, min_noise_weight) && (a.tsdf < 0.0) != (o.tsdf < 0.0)) {
+          float t = a.tsdf / (a.tsdf - o.tsdf);
+          vec3 g = vec3(block * int(VKL_TSDF_BLOCK_SIDE) + v);
+          g[axis] += t;
+          vec3 q = g * voxel_m;
+          uint k = atomicAdd(counters[VKL_TSDF_VERTICES], 1u);
+          if (k < p.vertex_capacity) {
+            vertex = k;
+            vertices[k] = MeshVertex(q.x, q.y, q.z, packRgb8(mix(unpackRgb8(a.color), unpackRgb8(o.color), t)));
+          }
         }
       }
+      edge_vertex[i * 3u + uint(axis)] = vertex;
     }
-    edge_vertex[i * 3u + uint(axis)] = vertex;
   }
 }

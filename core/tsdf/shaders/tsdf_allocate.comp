@@ -15,9 +15,9 @@ layout(std430, binding = 3) writeonly buffer Visible { uint visible[]; };
 layout(std430, binding = 4) coherent buffer Counters { uint counters[]; };
 layout(push_constant) uniform Push { FrameParams p; };
 
-void touch(uint key) {
-  uint s = slotOfKey(key, vol.hash_mask);
-  for (uint probe = 0u; probe <= vol.hash_mask; ++probe) {
+void touch(uint key, uint hash_mask, uint capacity) {
+  uint s = slotOfKey(key, hash_mask);
+  for (uint probe = 0u; probe <= hash_mask; ++probe) {
     uint k = slots[s].key;
     if (k == VKL_TSDF_EMPTY) k = atomicCompSwap(slots[s].key, VKL_TSDF_EMPTY, key);
     if (k == VKL_TSDF_EMPTY || k == key) {
@@ -25,41 +25,42 @@ void touch(uint key) {
       // atomic on a contended slot costs far more than a load.
       if (slots[s].frame != p.frame && atomicExchange(slots[s].frame, p.frame) != p.frame) {
         uint i = atomicAdd(counters[VKL_TSDF_VISIBLE], 1u);
-        if (i < vol.capacity) visible[i] = s;
+        if (i < capacity) visible[i] = s;
         else atomicAdd(counters[VKL_TSDF_VISIBLE_DROPPED], 1u);
       }
       return;
     }
-    s = (s + 1u) & vol.hash_mask;
+    s = (s + 1u) & hash_mask;
   }
   atomicAdd(counters[VKL_TSDF_HASH_FULL], 1u);
 }
 
 void main() {
+  VolumeParams params = vol;  // read once: on CPU devices each storage-buffer load is a loop over the lanes
   uvec2 px = gl_GlobalInvocationID.xy * p.alloc_stride;
   if (px.x >= p.width || px.y >= p.height) return;
   float d = texelFetch(depth, int(px.y * p.width + px.x)).x;
-  if (!(d >= vol.min_depth_m && d <= vol.max_sample_depth_m)) return;
+  if (!(d >= params.min_depth_m && d <= params.max_sample_depth_m)) return;
   vec3 ray = vec3((float(px.x) - p.cx) / p.fx, (float(px.y) - p.cy) / p.fy, 1.0);  // per metre of depth
-  float block_m = vol.voxel_m * float(VKL_TSDF_BLOCK_SIDE);
+  float block_m = params.voxel_m * float(VKL_TSDF_BLOCK_SIDE);
   // Steps of two voxels: a block is 8 voxels wide, so no block the band crosses is stepped over
   // by more than a corner.
-  float step_m = 2.0 * vol.voxel_m;
-  float mu = truncationAt(depthSigma(d, vol.noise_a_m, vol.noise_b_per_m, vol.noise_z0_m), vol.truncation_m,
-                          vol.truncation_sigmas);
+  float step_m = 2.0 * params.voxel_m;
+  float mu = truncationAt(depthSigma(d, params.noise_a_m, params.noise_b_per_m, params.noise_z0_m), params.truncation_m,
+                          params.truncation_sigmas);
   float near = max(d - mu, 0.0), far = d + mu;
   int steps = int(ceil((far - near) / step_m));
   uint last = VKL_TSDF_EMPTY;
   for (int i = 0; i <= steps; ++i) {
     float z = min(near + float(i) * step_m, far);
     vec3 q = transformPoint(p.T_world_camera, ray * z);
-    if (!insideCrop(vol, q)) continue;
+    if (!insideCrop(params, q)) continue;
     uint key = blockKey(ivec3(floor(q / block_m)));
     if (key == VKL_TSDF_EMPTY) {
       atomicAdd(counters[VKL_TSDF_OUT_OF_RANGE], 1u);
       continue;
     }
-    if (key != last) touch(key);
+    if (key != last) touch(key, params.hash_mask, params.capacity);
     last = key;
   }
 }

@@ -11,7 +11,12 @@
 #include "core/tsdf/layout.h"
 #include "tsdf_common.glsl"
 
-layout(local_size_x = 8, local_size_y = 8, local_size_z = 8) in;  // one workgroup per listed block
+// A workgroup takes BLOCKS listed blocks, THREADS invocations sharing a block's 512 voxels: a
+// GPU runs a voxel per invocation (THREADS 512, BLOCKS 1); a CPU device one SIMD-wide group per
+// workgroup looping over voxels and blocks (Integrator), as each invocation and each workgroup
+// has a fixed cost there (lavapipe).
+layout(local_size_x_id = VKL_SPEC_WORKGROUP_X) in;
+layout(constant_id = VKL_SPEC_TSDF_BLOCKS) const uint BLOCKS = 1u;
 layout(std430, binding = 0) readonly buffer Volume { VolumeParams vol; };
 layout(binding = 1) uniform samplerBuffer depth;    // metres, 0: none
 layout(binding = 2) uniform usamplerBuffer colors;  // RGB8 per pixel
@@ -22,15 +27,9 @@ layout(binding = 7) uniform usamplerBuffer voxels_in;  // the same pool read as 
 layout(std430, binding = 6) readonly buffer Counters { uint counters[]; };
 layout(push_constant) uniform Push { FrameParams p; };
 
-shared HashSlot slot;  // the workgroup's block, loaded once (a per-invocation load is a loop on CPU devices)
-
-void main() {
-  uint listed = gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y;
-  if (listed >= min(counters[VKL_TSDF_VISIBLE], vol.capacity)) return;  // the whole workgroup
-  if (gl_LocalInvocationIndex == 0u) slot = slots[visible[listed]];
-  barrier();
-  if (slot.block == VKL_TSDF_EMPTY) return;  // the pool was full
-  ivec3 v = ivec3(gl_LocalInvocationID);
+// `vol` comes in as a copy: on CPU devices every storage-buffer load is a loop over the SIMD
+// lanes, so the parameters are read once per invocation, not once per voxel (3.5x on lavapipe).
+void integrateVoxel(VolumeParams vol, HashSlot slot, ivec3 v) {
   vec3 q = vec3(blockOfKey(slot.key) * int(VKL_TSDF_BLOCK_SIDE) + v) * vol.voxel_m;
   if (!insideCrop(vol, q)) return;
   vec3 c = inverseTransformPoint(p.T_world_camera, q);
@@ -57,4 +56,16 @@ void main() {
   vox.color = packRgb8((unpackRgb8(vox.color) * vox.weight + rgb * wi) / w1) | (seen << VKL_TSDF_COUNT_SHIFT);
   vox.weight = min(w1, vol.max_weight);
   voxels[i] = vox;
+}
+
+void main() {
+  VolumeParams params = vol;
+  uint listed = min(counters[VKL_TSDF_VISIBLE], params.capacity);
+  uint first = BLOCKS * (gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y);
+  for (uint b = first; b < min(first + BLOCKS, listed); ++b) {
+    HashSlot slot = slots[visible[b]];
+    if (slot.block == VKL_TSDF_EMPTY) continue;  // the pool was full
+    for (uint k = gl_LocalInvocationIndex; k < VKL_TSDF_BLOCK_VOXELS; k += gl_WorkGroupSize.x)
+      integrateVoxel(params, slot, ivec3(k & 7u, (k >> 3) & 7u, k >> 6));
+  }
 }
