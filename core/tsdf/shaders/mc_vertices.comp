@@ -2,7 +2,9 @@
 // Marching cubes, vertices (Lorensen & Cline 1987): each voxel owns the three edges to its +x,
 // +y and +z neighbours and places a vertex where the TSDF changes sign along one, both ends
 // observed (observedVoxel), by linear interpolation of the distance (and the colour). The vertex index is kept
-// per owned edge, so the triangles of the cubes sharing an edge share its vertex.
+// per owned edge, so the triangles of the cubes sharing an edge share its vertex. Only edges with
+// a vertex are written: those are the only ones mc_triangles.comp reads (same signs, same
+// thresholds); writing every edge cost 40 % of this kernel's time on lavapipe.
 #extension GL_GOOGLE_include_directive : require
 #include "core/tsdf/layout.h"
 #include "tsdf_common.glsl"
@@ -40,7 +42,6 @@ void main() {
     uint i = b * VKL_TSDF_BLOCK_VOXELS + local;
     Voxel a = fetchVoxel(voxels, i);
     for (int axis = 0; axis < 3; ++axis) {
-      uint vertex = VKL_TSDF_EMPTY;
       ivec3 n = v;
       n[axis] += 1;
       uint nb = b;
@@ -56,13 +57,11 @@ void main() {
           g[axis] += t;
           vec3 q = g * voxel_m;
           uint k = atomicAdd(counters[VKL_TSDF_VERTICES], 1u);
-          if (k < p.vertex_capacity) {
-            vertex = k;
+          if (k < p.vertex_capacity)
             vertices[k] = MeshVertex(q.x, q.y, q.z, packRgb8(mix(unpackRgb8(a.color), unpackRgb8(o.color), t)));
-          }
+          edge_vertex[i * 3u + uint(axis)] = k < p.vertex_capacity ? k : VKL_TSDF_EMPTY;
         }
       }
-      edge_vertex[i * 3u + uint(axis)] = vertex;
     }
   }
 }
