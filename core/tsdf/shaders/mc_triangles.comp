@@ -42,19 +42,14 @@ uvec2 voxelAt(ivec3 v, ivec3 offset) {
 
 // The triangles of the cube at voxel v (thresholds as arguments: mc_vertices.comp says why).
 void emitCube(ivec3 v, float min_frames, float min_noise_weight) {
-  // The signs first (one texel a corner): most cubes hold no surface, and only those that do
-  // need their corners' weights and counts.
   int cube = 0;
-  uint corner[8];
   for (int c = 0; c < 8; ++c) {
     uvec2 at = voxelAt(v, cornerOffset(c));
     if (at.x == VKL_TSDF_EMPTY) return;
-    corner[c] = at.x * VKL_TSDF_BLOCK_VOXELS + at.y;
-    if (uintBitsToFloat(texelFetch(voxels, int(3u * corner[c])).x) < 0.0) cube |= 1 << c;
+    Voxel x = fetchVoxel(voxels, at.x * VKL_TSDF_BLOCK_VOXELS + at.y);
+    if (!observedVoxel(x, min_frames, min_noise_weight)) return;
+    if (x.tsdf < 0.0) cube |= 1 << c;
   }
-  if (cube == 0 || cube == 255) return;
-  for (int c = 0; c < 8; ++c)
-    if (!observedVoxel(fetchVoxel(voxels, corner[c]), min_frames, min_noise_weight)) return;
   int base = cube * int(1u + 3u * p.max_triangles_case);
   uint n = uint(texelFetch(mc_table, base).x);
   if (n == 0u) return;

@@ -4,7 +4,7 @@
 // observed (observedVoxel), by linear interpolation of the distance (and the colour). The vertex index is kept
 // per owned edge, so the triangles of the cubes sharing an edge share its vertex. Only edges with
 // a vertex are written: those are the only ones mc_triangles.comp reads (same signs, same
-// thresholds); writing every edge cost 40 % of this kernel's time on lavapipe.
+// thresholds), and on CPU devices each store at a per-invocation index is a loop over the lanes.
 #extension GL_GOOGLE_include_directive : require
 #include "core/tsdf/layout.h"
 #include "tsdf_common.glsl"

@@ -11,8 +11,8 @@
 #include "core/tsdf/layout.h"
 #include "tsdf_common.glsl"
 
-// A workgroup takes BLOCKS listed blocks, THREADS invocations sharing a block's 512 voxels: a
-// GPU runs a voxel per invocation (THREADS 512, BLOCKS 1); a CPU device one SIMD-wide group per
+// A workgroup takes BLOCKS listed blocks, its invocations sharing each block's 512 voxels: a GPU
+// runs a voxel per invocation (512 invocations, BLOCKS 1); a CPU device one SIMD-wide group per
 // workgroup looping over voxels and blocks (Integrator), as each invocation and each workgroup
 // has a fixed cost there (lavapipe).
 layout(local_size_x_id = VKL_SPEC_WORKGROUP_X) in;
@@ -28,7 +28,7 @@ layout(std430, binding = 6) readonly buffer Counters { uint counters[]; };
 layout(push_constant) uniform Push { FrameParams p; };
 
 // `vol` comes in as a copy: on CPU devices every storage-buffer load is a loop over the SIMD
-// lanes, so the parameters are read once per invocation, not once per voxel (3.5x on lavapipe).
+// lanes, so the parameters are read once per invocation, not once per voxel.
 void integrateVoxel(VolumeParams vol, HashSlot slot, ivec3 v) {
   vec3 q = vec3(blockOfKey(slot.key) * int(VKL_TSDF_BLOCK_SIDE) + v) * vol.voxel_m;
   if (!insideCrop(vol, q)) return;
