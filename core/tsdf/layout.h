@@ -107,7 +107,7 @@ VKL_STRUCT(ExtractParams) {
 #define VKL_TSDF_HASH_FULL 4u        // insertions that found no free slot
 #define VKL_TSDF_VISIBLE_DROPPED 5u  // listed blocks beyond the list's size
 #define VKL_TSDF_OUT_OF_RANGE 6u     // samples outside the key range (+-512 blocks)
-#define VKL_TSDF_INTEGRATE_ARGS 7u   // 3 uints: tsdf_integrate's groups (one per listed block)
+#define VKL_TSDF_INTEGRATE_ARGS 7u   // 3 uints: tsdf_integrate's groups (one per VKL_SPEC_TSDF_BLOCKS listed blocks)
 #define VKL_TSDF_COUNTERS 10u
 
 // tsdf_integrate.comp's listed blocks per workgroup (Integrator; its invocations per workgroup
