@@ -27,17 +27,17 @@ void main() {
   uint b = gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y;
   if (b >= p.blocks) return;  // the whole workgroup: no barrier is skipped by part of it
   ivec3 block = blockOfKey(block_keys[b]);
-  uint axis = gl_LocalInvocationIndex;
-  if (axis < 3u) {
+  uint first = gl_LocalInvocationIndex;  // the first voxel of this invocation, and an axis for the lookup
+  if (first < 3u) {
     ivec3 d = ivec3(0);
-    d[axis] = 1;
-    neighbour[axis] = lookupBlock(blockKey(block + d), vol.hash_mask);
+    d[first] = 1;
+    neighbour[first] = lookupBlock(blockKey(block + d), vol.hash_mask);
   }
   barrier();
   // The thresholds read once: on CPU devices each storage-buffer load is a loop over the SIMD
   // lanes (tsdf_integrate.comp).
   float min_frames = vol.min_weight, min_noise_weight = vol.min_noise_weight, voxel_m = vol.voxel_m;
-  for (uint local = gl_LocalInvocationIndex; local < VKL_TSDF_BLOCK_VOXELS; local += gl_WorkGroupSize.x) {
+  for (uint local = first; local < VKL_TSDF_BLOCK_VOXELS; local += gl_WorkGroupSize.x) {
     ivec3 v = ivec3(local & 7u, (local >> 3) & 7u, local >> 6);
     uint i = b * VKL_TSDF_BLOCK_VOXELS + local;
     Voxel a = fetchVoxel(voxels, i);

@@ -27,25 +27,25 @@ layout(binding = 7) uniform usamplerBuffer voxels_in;  // the same pool read as 
 layout(std430, binding = 6) readonly buffer Counters { uint counters[]; };
 layout(push_constant) uniform Push { FrameParams p; };
 
-// `vol` comes in as a copy: on CPU devices every storage-buffer load is a loop over the SIMD
+// `params` is a copy of `vol`: on CPU devices every storage-buffer load is a loop over the SIMD
 // lanes, so the parameters are read once per invocation, not once per voxel.
-void integrateVoxel(VolumeParams vol, HashSlot slot, ivec3 v) {
-  vec3 q = vec3(blockOfKey(slot.key) * int(VKL_TSDF_BLOCK_SIDE) + v) * vol.voxel_m;
-  if (!insideCrop(vol, q)) return;
+void integrateVoxel(VolumeParams params, HashSlot slot, ivec3 v) {
+  vec3 q = vec3(blockOfKey(slot.key) * int(VKL_TSDF_BLOCK_SIDE) + v) * params.voxel_m;
+  if (!insideCrop(params, q)) return;
   vec3 c = inverseTransformPoint(p.T_world_camera, q);
-  if (c.z <= 0.0 || c.z > vol.max_depth_m) return;  // samples beyond still count (sampleDepthLimit)
+  if (c.z <= 0.0 || c.z > params.max_depth_m) return;  // samples beyond still count (sampleDepthLimit)
   int u = int(floor(p.fx * c.x / c.z + p.cx + 0.5)), w = int(floor(p.fy * c.y / c.z + p.cy + 0.5));
   if (u < 0 || w < 0 || u >= int(p.width) || w >= int(p.height)) return;
   int pix = w * int(p.width) + u;
   float d = texelFetch(depth, pix).x;
-  if (!(d >= vol.min_depth_m && d <= vol.max_sample_depth_m)) return;
-  float sigma = depthSigma(d, vol.noise_a_m, vol.noise_b_per_m, vol.noise_z0_m);
-  float mu = truncationAt(sigma, vol.truncation_m, vol.truncation_sigmas);
+  if (!(d >= params.min_depth_m && d <= params.max_sample_depth_m)) return;
+  float sigma = depthSigma(d, params.noise_a_m, params.noise_b_per_m, params.noise_z0_m);
+  float mu = truncationAt(sigma, params.truncation_m, params.truncation_sigmas);
   float sdf = d - c.z;
   if (sdf < -mu) return;
-  float tsdf = min(mu, sdf) / vol.truncation_m;
-  float dropoff = vol.dropoff_m > 0.0 ? max(vol.dropoff_m, 3.0 * sigma) : 0.0;
-  float wi = observationWeight(sigma, vol.weight_sigma_m) * dropoffFactor(sdf, mu, dropoff);
+  float tsdf = min(mu, sdf) / params.truncation_m;
+  float dropoff = params.dropoff_m > 0.0 ? max(params.dropoff_m, 3.0 * sigma) : 0.0;
+  float wi = observationWeight(sigma, params.weight_sigma_m) * dropoffFactor(sdf, mu, dropoff);
   if (wi <= 0.0) return;
   uint i = slot.block * VKL_TSDF_BLOCK_VOXELS + uint(v.x + 8 * (v.y + 8 * v.z));
   Voxel vox = fetchVoxel(voxels_in, i);
@@ -54,7 +54,7 @@ void integrateVoxel(VolumeParams vol, HashSlot slot, ivec3 v) {
   vec3 rgb = p.has_color != 0u ? unpackRgb8(texelFetch(colors, pix).x) : vec3(VKL_TSDF_NO_COLOR);
   uint seen = min((vox.color >> VKL_TSDF_COUNT_SHIFT) + 1u, 255u);
   vox.color = packRgb8((unpackRgb8(vox.color) * vox.weight + rgb * wi) / w1) | (seen << VKL_TSDF_COUNT_SHIFT);
-  vox.weight = min(w1, vol.max_weight);
+  vox.weight = min(w1, params.max_weight);
   voxels[i] = vox;
 }
 
