@@ -39,7 +39,7 @@ def main():
     scene.add_triangles(o3d.t.geometry.TriangleMesh.from_legacy(mesh))
 
     start, stop, step = (int(x) for x in a.frames.split(":"))
-    diffs = []
+    diffs, depths = [], []
     for i in range(start, stop, step):
         stem = os.path.join(a.folder, f"frame-{i:06d}")
         depth_path, pose_path = stem + ".depth.png", stem + ".pose.txt"
@@ -54,7 +54,9 @@ def main():
         origins = np.broadcast_to(T[:3, 3], rays_w.shape)
         hit = scene.cast_rays(o3d.core.Tensor(np.hstack([origins, rays_w]).astype(np.float32)))["t_hit"].numpy()
         diffs.append(hit.astype(np.float64) - z)  # rays have unit z: t is the mesh's depth
+        depths.append(z)
     diff = np.concatenate(diffs)
+    depth = np.concatenate(depths)
     finite = np.isfinite(diff)
     mm = 1000.0
     ad = np.abs(diff[finite])
@@ -64,6 +66,14 @@ def main():
           f"{np.median(diff[finite]) * mm:+.2f} mm (+: the mesh behind)")
     print(f"  mesh > 1 cm in front: {100 * (diff < -0.01).mean():.2f} %; > 1 cm behind: {100 * (diff > 0.01).mean():.2f} %; "
           f"no mesh on the ray: {100 * (~finite).mean():.2f} %")
+    # Single frames are noisy but unbiased about the surface: the signed median by depth shows
+    # whether the mesh sits in front of or behind it where the noise grows.
+    edges = np.arange(0.0, a.max_depth + 0.5, 0.5)
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        sel = finite & (depth > lo) & (depth <= min(hi, a.max_depth))
+        if sel.sum() > 1000:
+            print(f"  measured {lo:.1f}-{min(hi, a.max_depth):.1f} m: {sel.sum()} pixels, signed median "
+                  f"{np.median(diff[sel]) * mm:+.2f} mm, |diff| median {np.median(np.abs(diff[sel])) * mm:.2f} mm")
 
 
 if __name__ == "__main__":

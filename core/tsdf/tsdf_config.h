@@ -44,7 +44,8 @@ struct TsdfConfig {
   // this depth: a surface seen near and far takes its shape from the near views. 0: weight 1.
   double weight_reference_m = 1.0;
   // The truncation at depth z is max(truncation(), truncation_sigmas * sigma(z)): a band
-  // narrower than the noise clips the noisy side of the samples, a wider one carries each depth
+  // narrower than the noise clamps the samples on both sides (behind the surface to one sigma
+  // past it, sampleCounts in tsdf_common.glsl), a wider one carries each depth
   // edge further into the surface behind it; on the synthetic room the wider band measured worse
   // (docs/meshing.md), hence 0: the fixed truncation.
   double truncation_sigmas = 0.0;

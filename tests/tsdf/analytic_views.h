@@ -13,6 +13,7 @@ namespace vklabel::test {
 
 struct AnalyticScene {
   bool sphere = true;
+  bool inside = false;                                      // the cameras inside the sphere, as at a room's walls
   double radius_m = 0.15;                                   // sphere, centred at the origin
   Eigen::Vector3d half_m = Eigen::Vector3d(0.1, 0.075, 0.05);  // box, centred at the origin
   // Distance along the unit ray from o (world), +inf when missed.
@@ -21,7 +22,7 @@ struct AnalyticScene {
     if (sphere) {
       const double b = o.dot(d), c = o.squaredNorm() - radius_m * radius_m, disc = b * b - c;
       if (disc < 0) return inf;
-      const double t = -b - std::sqrt(disc);
+      const double t = inside ? -b + std::sqrt(disc) : -b - std::sqrt(disc);
       return t > 0 ? t : inf;
     }
     double t0 = -inf, t1 = inf;
@@ -40,9 +41,9 @@ struct AnalyticScene {
   }
 };
 
-// A camera at `eye` looking at the origin (z forward, y down, OpenCV), as T_world_camera.
-inline Eigen::Isometry3d lookAtOrigin(const Eigen::Vector3d& eye) {
-  const Eigen::Vector3d z = (-eye).normalized();
+// A camera at `eye` looking at `target` (z forward, y down, OpenCV), as T_world_camera.
+inline Eigen::Isometry3d lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
   const Eigen::Vector3d up = std::abs(z.z()) > 0.99 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d x = z.cross(-up).normalized(), y = z.cross(x);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -50,6 +51,7 @@ inline Eigen::Isometry3d lookAtOrigin(const Eigen::Vector3d& eye) {
   T.translation() = eye;
   return T;
 }
+inline Eigen::Isometry3d lookAtOrigin(const Eigen::Vector3d& eye) { return lookAt(eye, Eigen::Vector3d::Zero()); }
 
 // Views from `rings` elevations and `per_ring` azimuths at `distance` m, plus straight above and
 // below. The azimuths start off the axes, so that no grid plane holds a camera's optical axis

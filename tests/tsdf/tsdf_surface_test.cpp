@@ -9,6 +9,8 @@
 #include "tests/support/test_support.h"
 #include "tests/tsdf/analytic_views.h"
 
+#include <random>
+
 using namespace vklabel;
 
 namespace {
@@ -136,4 +138,36 @@ TEST_F(TsdfSurface, TheWeightDropoffKeepsEdgesWhereTheyAre) {
   EXPECT_LT(on, 0.008) << "without the drop-off " << off;
   EXPECT_LT(on, 0.6 * off);
   EXPECT_LT(mean_on, 0.0015) << "without the drop-off " << mean_off;
+}
+
+// Depth noise near the truncation (a Kinect's 14 mm at 3 m against 16 mm at 4 mm voxels), seen
+// from inside a sphere as a room's walls are: samples to one sigma past -mu behind the surface
+// count, clamped to -mu as those in front are to +mu. Cut at -mu, they pushed the wall away from
+// the cameras.
+TEST_F(TsdfSurface, DepthNoiseNearTheTruncationLeavesTheSurfaceUnbiased) {
+  test::AnalyticScene room;
+  room.inside = true, room.radius_m = 0.8;
+  tsdf::TsdfConfig config{.voxel_m = 0.008, .min_weight = 3, .max_blocks = 16384};
+  config.noise_a_m = 0.025, config.noise_b_per_m = 0.0, config.weight_reference_m = 0.0;  // sigma 25 mm, mu 32 mm
+  const Intrinsics K = test::centredCamera(96, 72, 90.0);
+  tsdf::TsdfEngine engine(ctx(), K, config);
+  std::mt19937 rng(7);
+  std::normal_distribution<float> noise(0.0f, float(config.noise_a_m));
+  // Cameras near the centre looking out along the directions of viewsAround's cameras.
+  std::vector<Eigen::Isometry3d> views;
+  for (const Eigen::Isometry3d& out : test::viewsAround(1.0, 3, 8))
+    views.push_back(test::lookAt(0.1 * out.linear().col(1), out.translation()));
+  for (int pass = 0; pass < 4; ++pass)
+    for (size_t i = 0; i < views.size(); ++i) {
+      Frame f = test::renderView(room, K, views[i], int(i));
+      for (float& d : f.depth.data)
+        if (d > 0) d += noise(rng);
+      engine.integrate(f, views[i]);
+    }
+  const Mesh m = engine.extractMesh();
+  ASSERT_GT(m.positions.size(), 10000u);
+  double signed_sum = 0;
+  for (const auto& p : m.positions) signed_sum += p.cast<double>().norm() - room.radius_m;
+  // Measured: 1.2 mm away from the cameras (0.2 mm with three sigma); 5.1 mm with the cut at -mu.
+  EXPECT_LT(std::abs(signed_sum / double(m.positions.size())), 0.002);
 }

@@ -1,5 +1,6 @@
 #include "core/tsdf/reference/tsdf_reference.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -43,6 +44,7 @@ struct SensorModel {
     const float start = std::max(dropoff, 3.0f * sigma);
     return mu <= start || sdf >= -start ? 1.0f : (mu + sdf) / (mu - start);
   }
+  static bool counts(float sdf, float sigma, float mu) { return sdf >= -mu - sigma; }
 };
 
 uint32_t seenCount(const L::Voxel& v) { return v.color >> VKL_TSDF_COUNT_SHIFT; }
@@ -99,12 +101,12 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
           if (!(d >= min_d && d <= max_d)) continue;
           const float sigma = sensor.sigma(d), mu = sensor.truncation(sigma);
           const float sdf = d - c.z();
-          if (sdf < -mu) continue;
+          if (!SensorModel::counts(sdf, sigma, mu)) continue;
           const float wi = sensor.weight(sigma) * sensor.dropoffFactor(sdf, mu, sigma);
           if (wi <= 0.0f) continue;
           L::Voxel& vox = it->second[size_t(x + kSide * (y + kSide * z))];
           const float w1 = vox.weight + wi;
-          vox.tsdf = (vox.tsdf * vox.weight + std::min(mu, sdf) / trunc * wi) / w1;
+          vox.tsdf = (vox.tsdf * vox.weight + std::clamp(sdf, -mu, mu) / trunc * wi) / w1;
           const Eigen::Vector3f rgb = f.color.empty() ? Eigen::Vector3f::Constant(float(VKL_TSDF_NO_COLOR))
                                                       : Eigen::Vector3f(f.color.at(pu, pv, 0), f.color.at(pu, pv, 1),
                                                                         f.color.at(pu, pv, 2));

@@ -2,8 +2,8 @@
 // TSDF integration (Curless & Levoy 1996; Newcombe et al. 2011, KinectFusion Eq. 6-7): each
 // voxel of a listed block projects into the depth image (nearest pixel, centres at integer
 // coordinates), takes the projective signed distance d - z, truncates it to [-mu, mu] (voxels
-// more than mu behind the surface are left alone; mu grows with the depth noise at d) and
-// averages it into the voxel, weighted by the inverse variance of the depth (relative to the
+// further behind the surface than sampleCounts takes are left alone; mu grows with the depth
+// noise at d) and averages it into the voxel, weighted by the inverse variance of the depth (relative to the
 // reference depth) and, behind the surface, falling to 0 at -mu (dropoffFactor), up to
 // max_weight; the colour of that pixel is averaged alike, and the voxel counts the frames that
 // saw it.
@@ -42,8 +42,8 @@ void integrateVoxel(VolumeParams params, HashSlot slot, ivec3 v) {
   float sigma = depthSigma(d, params.noise_a_m, params.noise_b_per_m, params.noise_z0_m);
   float mu = truncationAt(sigma, params.truncation_m, params.truncation_sigmas);
   float sdf = d - c.z;
-  if (sdf < -mu) return;
-  float tsdf = min(mu, sdf) / params.truncation_m;
+  if (!sampleCounts(sdf, sigma, mu)) return;
+  float tsdf = clamp(sdf, -mu, mu) / params.truncation_m;
   float dropoff = params.dropoff_m > 0.0 ? max(params.dropoff_m, 3.0 * sigma) : 0.0;
   float wi = observationWeight(sigma, params.weight_sigma_m) * dropoffFactor(sdf, mu, dropoff);
   if (wi <= 0.0) return;
