@@ -27,12 +27,12 @@ MeshExtractor::MeshExtractor(const gpu::Context& ctx)
     : ctx_(ctx),
       vertices_(ctx, {shaders::mc_vertices_comp,
                       {K::StorageBuffer, K::StorageBuffer, K::StorageBuffer, K::TexelUint, K::StorageBuffer,
-                       K::StorageBuffer, K::StorageBuffer},
+                       K::StorageBuffer, K::StorageBuffer, K::StorageBuffer},
                       sizeof(L::ExtractParams),
                       {{VKL_SPEC_WORKGROUP_X, blockThreads(ctx)}}}),
       triangles_(ctx, {shaders::mc_triangles_comp,
                        {K::StorageBuffer, K::StorageBuffer, K::StorageBuffer, K::TexelUint, K::TexelUint, K::TexelUint,
-                        K::StorageBuffer, K::StorageBuffer},
+                        K::StorageBuffer, K::StorageBuffer, K::StorageBuffer},
                        sizeof(L::ExtractParams),
                        {{VKL_SPEC_WORKGROUP_X, blockThreads(ctx)}}}) {
   const McTable& t = mcTable();
@@ -43,6 +43,7 @@ MeshExtractor::MeshExtractor(const gpu::Context& ctx)
 void MeshExtractor::reserve(uint32_t blocks, uint32_t vertices, uint32_t triangles) {
   const size_t edges = size_t(blocks) * VKL_TSDF_BLOCK_VOXELS * 3;
   if (edge_vertex_.size() < edges) edge_vertex_ = gpu::Buffer<uint32_t>(ctx_, edges);
+  if (block_has_vertex_.size() < blocks) block_has_vertex_ = gpu::Buffer<uint32_t>(ctx_, blocks);
   if (mesh_vertices_.size() < vertices) mesh_vertices_ = gpu::Buffer<L::MeshVertex>(ctx_, vertices);
   if (triangle_indices_.size() < 3 * size_t(triangles)) triangle_indices_ = gpu::Buffer<uint32_t>(ctx_, 3 * size_t(triangles));
 }
@@ -62,11 +63,12 @@ Mesh MeshExtractor::run(const TsdfVolume& v) {
     ctx_.submitAndWait([&](VkCommandBuffer cmd) {
       v.counters().recordFill(cmd, 0, VKL_TSDF_TRIANGLES + 1);
       gpu::computeBarrier(cmd);
-      vertices_.dispatch(cmd, {v.params(), v.hash(), v.blockKeys(), v.voxels(), edge_vertex_, mesh_vertices_, v.counters()},
+      vertices_.dispatch(cmd, {v.params(), v.hash(), v.blockKeys(), v.voxels(), edge_vertex_, mesh_vertices_, v.counters(),
+                                   block_has_vertex_},
                          p, gx, gy);
       gpu::computeBarrier(cmd);
       triangles_.dispatch(cmd, {v.params(), v.hash(), v.blockKeys(), v.voxels(), edge_vertex_, table_, triangle_indices_,
-                                v.counters()},
+                                v.counters(), block_has_vertex_},
                           p, gx, gy);
       gpu::computeBarrier(cmd);
     }, "marching cubes");

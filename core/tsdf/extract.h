@@ -24,7 +24,7 @@ class MeshExtractor {
   const gpu::Context& ctx_;
   gpu::ComputePipeline vertices_, triangles_;
   gpu::Buffer<int32_t> table_;
-  gpu::Buffer<uint32_t> edge_vertex_, triangle_indices_;
+  gpu::Buffer<uint32_t> edge_vertex_, triangle_indices_, block_has_vertex_;
   gpu::Buffer<layout::MeshVertex> mesh_vertices_;
 };
 

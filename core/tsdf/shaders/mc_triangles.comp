@@ -17,6 +17,7 @@ layout(binding = 4) uniform usamplerBuffer edge_vertex;
 layout(binding = 5) uniform usamplerBuffer mc_table;  // McTable::cases (int32, read as uint)
 layout(std430, binding = 6) writeonly buffer Triangles { uint triangles[]; };  // 3 vertex indices each
 layout(std430, binding = 7) buffer Counters { uint counters[]; };
+layout(std430, binding = 8) readonly buffer HasVertex { uint block_has_vertex[]; };  // mc_vertices.comp's
 layout(push_constant) uniform Push { ExtractParams p; };
 
 #include "tsdf_lookup.glsl"
@@ -72,6 +73,11 @@ void main() {
   if (local < 8u)
     neighbour[local] = local == 0u ? b : lookupBlock(blockKey(block + cornerOffset(int(local))), vol.hash_mask);
   barrier();
+  // A cube's edges belong to its corners' blocks: where none of them owns a vertex, the block has
+  // no triangle (most blocks of a room).
+  bool any = false;
+  for (int c = 0; c < 8; ++c) any = any || (neighbour[c] != VKL_TSDF_EMPTY && block_has_vertex[neighbour[c]] != 0u);
+  if (!any) return;
   float min_frames = vol.min_weight, min_noise_weight = vol.min_noise_weight;
   for (uint k = local; k < VKL_TSDF_BLOCK_VOXELS; k += gl_WorkGroupSize.x)
     emitCube(ivec3(k & 7u, (k >> 3) & 7u, k >> 6), min_frames, min_noise_weight);

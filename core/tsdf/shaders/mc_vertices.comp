@@ -17,11 +17,22 @@ layout(binding = 3) uniform usamplerBuffer voxels;  // the pool as texels (fetch
 layout(std430, binding = 4) writeonly buffer EdgeVertices { uint edge_vertex[]; };  // per block voxel and axis
 layout(std430, binding = 5) writeonly buffer Vertices { MeshVertex vertices[]; };
 layout(std430, binding = 6) buffer Counters { uint counters[]; };
+layout(std430, binding = 7) writeonly buffer HasVertex { uint block_has_vertex[]; };  // per block: 1 when it owns a vertex
 layout(push_constant) uniform Push { ExtractParams p; };
 
 #include "tsdf_lookup.glsl"
 
 shared uint neighbour[3];  // the blocks at +x, +y, +z
+shared uint signs;         // bit 0: a negative distance in the block or its +x/+y/+z faces, bit 1: a positive one
+shared uint owns_vertex;
+
+// The sign bit of a voxel (1: negative, 2: positive) when its weight reaches the noise threshold
+// (a part of observedVoxel that needs two of its three texels), else 0.
+uint signOf(uint block, uint voxel, float min_noise_weight) {
+  int t = int(3u * (block * VKL_TSDF_BLOCK_VOXELS + voxel));
+  if (uintBitsToFloat(texelFetch(voxels, t + 1).x) < max(min_noise_weight, 1e-30)) return 0u;
+  return uintBitsToFloat(texelFetch(voxels, t).x) < 0.0 ? 1u : 2u;
+}
 
 void main() {
   uint b = gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y;
@@ -33,10 +44,31 @@ void main() {
     d[first] = 1;
     neighbour[first] = lookupBlock(blockKey(block + d), vol.hash_mask);
   }
+  if (first == 0u) signs = 0u, owns_vertex = 0u;
   barrier();
   // The thresholds read once: on CPU devices each storage-buffer load is a loop over the SIMD
   // lanes (tsdf_integrate.comp).
   float min_frames = vol.min_weight, min_noise_weight = vol.min_noise_weight, voxel_m = vol.voxel_m;
+  // A vertex needs a sign change between weighed voxels along an edge the block owns, from its
+  // voxels to the first layer of its +x/+y/+z neighbours: two texels a voxel show whether there
+  // can be one, and most blocks of a room (free space, behind surfaces, seen too little) have none.
+  uint seen = 0u;
+  for (uint local = first; local < VKL_TSDF_BLOCK_VOXELS; local += gl_WorkGroupSize.x)
+    seen |= signOf(b, local, min_noise_weight);
+  for (uint k = first; k < 3u * 64u; k += gl_WorkGroupSize.x) {
+    uint axis = k / 64u, nb = neighbour[axis];
+    if (nb == VKL_TSDF_EMPTY) continue;
+    uvec2 j = uvec2(k % 8u, (k / 8u) % 8u);  // the face's two other coordinates
+    uvec3 n = axis == 0u ? uvec3(0u, j) : axis == 1u ? uvec3(j.x, 0u, j.y) : uvec3(j, 0u);
+    seen |= signOf(nb, n.x + 8u * (n.y + 8u * n.z), min_noise_weight);
+  }
+  atomicOr(signs, seen);
+  barrier();
+  if (signs != 3u) {
+    if (first == 0u) block_has_vertex[b] = 0u;
+    return;  // the whole workgroup, after its last barrier
+  }
+  bool owns = false;
   for (uint local = first; local < VKL_TSDF_BLOCK_VOXELS; local += gl_WorkGroupSize.x) {
     ivec3 v = ivec3(local & 7u, (local >> 3) & 7u, local >> 6);
     uint i = b * VKL_TSDF_BLOCK_VOXELS + local;
@@ -60,8 +92,12 @@ void main() {
           if (k < p.vertex_capacity)
             vertices[k] = MeshVertex(q.x, q.y, q.z, packRgb8(mix(unpackRgb8(a.color), unpackRgb8(o.color), t)));
           edge_vertex[i * 3u + uint(axis)] = k < p.vertex_capacity ? k : VKL_TSDF_EMPTY;
+          owns = true;
         }
       }
     }
   }
+  if (owns) atomicOr(owns_vertex, 1u);
+  barrier();
+  if (first == 0u) block_has_vertex[b] = owns_vertex;
 }
