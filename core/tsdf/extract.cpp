@@ -29,12 +29,13 @@ MeshExtractor::MeshExtractor(const gpu::Context& ctx)
                       {K::StorageBuffer, K::StorageBuffer, K::StorageBuffer, K::TexelUint, K::StorageBuffer,
                        K::StorageBuffer, K::StorageBuffer, K::StorageBuffer},
                       sizeof(L::ExtractParams),
-                      {{VKL_SPEC_WORKGROUP_X, blockThreads(ctx)}}}),
+                      {{VKL_SPEC_WORKGROUP_X, blockThreads(ctx)}, {VKL_SPEC_TSDF_BLOCKS, blocksPerGroup(ctx)}}}),
       triangles_(ctx, {shaders::mc_triangles_comp,
                        {K::StorageBuffer, K::StorageBuffer, K::StorageBuffer, K::TexelUint, K::TexelUint, K::TexelUint,
                         K::StorageBuffer, K::StorageBuffer, K::StorageBuffer},
                        sizeof(L::ExtractParams),
-                       {{VKL_SPEC_WORKGROUP_X, blockThreads(ctx)}}}) {
+                       {{VKL_SPEC_WORKGROUP_X, blockThreads(ctx)}, {VKL_SPEC_TSDF_BLOCKS, blocksPerGroup(ctx)}}}),
+      blocks_per_group_(blocksPerGroup(ctx)) {
   const McTable& t = mcTable();
   table_ = gpu::Buffer<int32_t>(ctx, t.cases.size());
   table_.upload(t.cases);
@@ -59,7 +60,8 @@ Mesh MeshExtractor::run(const TsdfVolume& v) {
     reserve(blocks, want_vertices, want_triangles);
     const L::ExtractParams p{blocks, uint32_t(mesh_vertices_.size()), uint32_t(triangle_indices_.size() / 3),
                              uint32_t(McTable::kMaxTriangles)};
-    const uint32_t gx = std::min(blocks, VKL_TSDF_GROUPS_X), gy = divUp(blocks, VKL_TSDF_GROUPS_X);
+    const uint32_t groups = divUp(blocks, blocks_per_group_);
+    const uint32_t gx = std::min(groups, VKL_TSDF_GROUPS_X), gy = divUp(groups, VKL_TSDF_GROUPS_X);
     ctx_.submitAndWait([&](VkCommandBuffer cmd) {
       v.counters().recordFill(cmd, 0, VKL_TSDF_TRIANGLES + 1);
       gpu::computeBarrier(cmd);

@@ -26,6 +26,7 @@ class MeshExtractor {
   gpu::Buffer<int32_t> table_;
   gpu::Buffer<uint32_t> edge_vertex_, triangle_indices_, block_has_vertex_;
   gpu::Buffer<layout::MeshVertex> mesh_vertices_;
+  uint32_t blocks_per_group_;
 };
 
 }  // namespace vklabel::tsdf

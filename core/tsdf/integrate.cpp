@@ -6,12 +6,6 @@ namespace vklabel::tsdf {
 
 using K = gpu::BindingKind;
 
-namespace {
-// Listed blocks per workgroup: one on a GPU; 8 on a CPU device, where each workgroup also has a
-// fixed cost.
-uint32_t blocksPerGroup(const gpu::Context& ctx) { return ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : 1u; }
-}  // namespace
-
 Integrator::Integrator(const gpu::Context& ctx)
     : args_(ctx, {shaders::tsdf_dispatch_args_comp, {K::StorageBuffer, K::StorageBuffer}, 0,
                   {{VKL_SPEC_TSDF_BLOCKS, blocksPerGroup(ctx)}}}),

@@ -110,8 +110,8 @@ VKL_STRUCT(ExtractParams) {
 #define VKL_TSDF_INTEGRATE_ARGS 7u   // 3 uints: tsdf_integrate's groups (one per VKL_SPEC_TSDF_BLOCKS listed blocks)
 #define VKL_TSDF_COUNTERS 10u
 
-// tsdf_integrate.comp's listed blocks per workgroup (Integrator; its invocations per workgroup
-// are VKL_SPEC_WORKGROUP_X).
+// Blocks per workgroup of tsdf_integrate.comp (listed blocks), mc_vertices.comp and
+// mc_triangles.comp (tsdf::blocksPerGroup; their invocations per workgroup are VKL_SPEC_WORKGROUP_X).
 #define VKL_SPEC_TSDF_BLOCKS 3
 
 // Per-block dispatches are two-dimensional, VKL_TSDF_GROUPS_X workgroups per row (a dispatch

@@ -72,6 +72,9 @@ class TsdfVolume {
 // (512); on a CPU device one SIMD-wide group (8) that loops over the block's voxels, as each
 // invocation has a fixed cost there (lavapipe; docs/benchmarks.md, "Scene meshes").
 uint32_t blockThreads(const gpu::Context& ctx);
+// Blocks per workgroup of the per-block kernels (VKL_SPEC_TSDF_BLOCKS): one on a GPU; 8 on a CPU
+// device, where each workgroup also has a fixed cost.
+uint32_t blocksPerGroup(const gpu::Context& ctx);
 
 // The VolumeParams the shaders read for `config`.
 layout::VolumeParams volumeParams(const TsdfConfig& config, uint32_t slots);

@@ -9,7 +9,9 @@
 #include "core/tsdf/layout.h"
 #include "tsdf_common.glsl"
 
-layout(local_size_x_id = VKL_SPEC_WORKGROUP_X) in;  // one workgroup per block (MeshExtractor: its size)
+// A workgroup takes BLOCKS blocks (tsdf_integrate.comp says why: one on a GPU, 8 on a CPU device).
+layout(local_size_x_id = VKL_SPEC_WORKGROUP_X) in;
+layout(constant_id = VKL_SPEC_TSDF_BLOCKS) const uint BLOCKS = 1u;
 layout(std430, binding = 0) readonly buffer Volume { VolumeParams vol; };
 layout(std430, binding = 1) readonly buffer Slots { HashSlot slots[]; };
 layout(std430, binding = 2) readonly buffer Keys { uint block_keys[]; };
@@ -22,9 +24,9 @@ layout(push_constant) uniform Push { ExtractParams p; };
 
 #include "tsdf_lookup.glsl"
 
-shared uint neighbour[3];  // the blocks at +x, +y, +z
-shared uint signs;         // bit 0: a negative distance in the block or its +x/+y/+z faces, bit 1: a positive one
-shared uint owns_vertex;
+shared uint neighbour[BLOCKS * 3u];  // each block's neighbours at +x, +y, +z
+shared uint signs[BLOCKS];           // bit 0: a negative distance in the block or its +x/+y/+z faces, bit 1: a positive one
+shared uint owns_vertex[BLOCKS];
 
 // The sign bit of a voxel (1: negative, 2: positive) when its weight reaches the noise threshold
 // (a part of observedVoxel that needs two of its three texels), else 0.
@@ -34,40 +36,24 @@ uint signOf(uint block, uint voxel, float min_noise_weight) {
   return uintBitsToFloat(texelFetch(voxels, t).x) < 0.0 ? 1u : 2u;
 }
 
-void main() {
-  uint b = gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y;
-  if (b >= p.blocks) return;  // the whole workgroup: no barrier is skipped by part of it
-  ivec3 block = blockOfKey(block_keys[b]);
-  uint first = gl_LocalInvocationIndex;  // the first voxel of this invocation, and an axis for the lookup
-  if (first < 3u) {
-    ivec3 d = ivec3(0);
-    d[first] = 1;
-    neighbour[first] = lookupBlock(blockKey(block + d), vol.hash_mask);
-  }
-  if (first == 0u) signs = 0u, owns_vertex = 0u;
-  barrier();
-  // The thresholds read once: on CPU devices each storage-buffer load is a loop over the SIMD
-  // lanes (tsdf_integrate.comp).
-  float min_frames = vol.min_weight, min_noise_weight = vol.min_noise_weight, voxel_m = vol.voxel_m;
-  // A vertex needs a sign change between weighed voxels along an edge the block owns, from its
-  // voxels to the first layer of its +x/+y/+z neighbours: two texels a voxel show whether there
-  // can be one, and most blocks of a room (free space, behind surfaces, seen too little) have none.
+// Bits of signOf over the block's voxels and the first layer of its +x/+y/+z neighbours.
+uint signsAround(uint b, uint nbase, uint first, float min_noise_weight) {
   uint seen = 0u;
   for (uint local = first; local < VKL_TSDF_BLOCK_VOXELS; local += gl_WorkGroupSize.x)
     seen |= signOf(b, local, min_noise_weight);
   for (uint k = first; k < 3u * 64u; k += gl_WorkGroupSize.x) {
-    uint axis = k / 64u, nb = neighbour[axis];
+    uint axis = k / 64u, nb = neighbour[nbase + axis];
     if (nb == VKL_TSDF_EMPTY) continue;
     uvec2 j = uvec2(k % 8u, (k / 8u) % 8u);  // the face's two other coordinates
     uvec3 n = axis == 0u ? uvec3(0u, j) : axis == 1u ? uvec3(j.x, 0u, j.y) : uvec3(j, 0u);
     seen |= signOf(nb, n.x + 8u * (n.y + 8u * n.z), min_noise_weight);
   }
-  atomicOr(signs, seen);
-  barrier();
-  if (signs != 3u) {
-    if (first == 0u) block_has_vertex[b] = 0u;
-    return;  // the whole workgroup, after its last barrier
-  }
+  return seen;
+}
+
+// The vertices on the edges block b owns; true when there is one.
+bool blockVertices(uint b, uint nbase, uint first, float min_frames, float min_noise_weight, float voxel_m) {
+  ivec3 block = blockOfKey(block_keys[b]);
   bool owns = false;
   for (uint local = first; local < VKL_TSDF_BLOCK_VOXELS; local += gl_WorkGroupSize.x) {
     ivec3 v = ivec3(local & 7u, (local >> 3) & 7u, local >> 6);
@@ -79,7 +65,7 @@ void main() {
       uint nb = b;
       if (n[axis] == int(VKL_TSDF_BLOCK_SIDE)) {
         n[axis] = 0;
-        nb = neighbour[axis];
+        nb = neighbour[nbase + uint(axis)];
       }
       if (observedVoxel(a, min_frames, min_noise_weight) && nb != VKL_TSDF_EMPTY) {
         Voxel o = fetchVoxel(voxels, nb * VKL_TSDF_BLOCK_VOXELS + uint(n.x + 8 * (n.y + 8 * n.z)));
@@ -97,7 +83,32 @@ void main() {
       }
     }
   }
-  if (owns) atomicOr(owns_vertex, 1u);
+  return owns;
+}
+
+void main() {
+  uint b0 = BLOCKS * (gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y);
+  uint count = min(BLOCKS, p.blocks - min(b0, p.blocks));  // the same for the whole workgroup
+  if (count == 0u) return;
+  uint local = gl_LocalInvocationIndex;
+  for (uint j = local; j < 3u * count; j += gl_WorkGroupSize.x) {
+    ivec3 d = ivec3(0);
+    d[j % 3u] = 1;
+    neighbour[j] = lookupBlock(blockKey(blockOfKey(block_keys[b0 + j / 3u]) + d), vol.hash_mask);
+  }
+  if (local < count) signs[local] = 0u, owns_vertex[local] = 0u;
   barrier();
-  if (first == 0u) block_has_vertex[b] = owns_vertex;
+  // The thresholds read once: on CPU devices each storage-buffer load is a loop over the SIMD
+  // lanes (tsdf_integrate.comp).
+  float min_frames = vol.min_weight, min_noise_weight = vol.min_noise_weight, voxel_m = vol.voxel_m;
+  // A vertex needs a sign change between weighed voxels along an edge the block owns: two texels
+  // a voxel show whether there can be one, and most blocks of a room (free space, behind
+  // surfaces, seen too little) have none.
+  for (uint k = 0u; k < count; ++k) atomicOr(signs[k], signsAround(b0 + k, 3u * k, local, min_noise_weight));
+  barrier();
+  for (uint k = 0u; k < count; ++k)
+    if (signs[k] == 3u && blockVertices(b0 + k, 3u * k, local, min_frames, min_noise_weight, voxel_m))
+      atomicOr(owns_vertex[k], 1u);
+  barrier();
+  if (local < count) block_has_vertex[b0 + local] = owns_vertex[local];
 }
