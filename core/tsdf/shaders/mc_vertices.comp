@@ -29,7 +29,8 @@ shared uint signs[BLOCKS];           // bit 0: a negative distance in the block 
 shared uint owns_vertex[BLOCKS];
 
 // The sign bit of a voxel (1: negative, 2: positive) when its weight reaches the noise threshold
-// (a part of observedVoxel that needs two of its three texels), else 0.
+// and is not 0 (a part of observedVoxel that needs two of its three texels: a voxel of weight 0
+// was seen in no frame, and --min-weight is at least one), else 0.
 uint signOf(uint block, uint voxel, float min_noise_weight) {
   int t = int(3u * (block * VKL_TSDF_BLOCK_VOXELS + voxel));
   if (uintBitsToFloat(texelFetch(voxels, t + 1).x) < max(min_noise_weight, 1e-30)) return 0u;
