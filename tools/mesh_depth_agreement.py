@@ -5,7 +5,8 @@ surface (docs/meshing.md, "Real data"): every n-th frame of a 7-Scenes-style fol
 by pixel with the mesh's depth seen from that frame's pose (rays cast through each valid pixel):
 the absolute difference (median, p95, share within 5 mm), the share of pixels where the mesh
 stands more than 1 cm in front of the measured depth (surface the frames do not show, such as
-lips along edges), more than 1 cm behind it, and where the ray meets no mesh.
+lips along edges), more than 1 cm behind it, and where the ray meets no mesh; then, per 0.5 m of
+measured depth, the signed median (whether the mesh sits in front of or behind the frames).
 
   tools/mesh_depth_agreement.py MESH.ply FOLDER [--frames 5:250:20] [--fx 585 --fy 585 --cx 320 --cy 240]
       [--max-depth 2.0]

@@ -49,9 +49,9 @@ float dropoffFactor(float sdf, float mu, float dropoff) {
 // Whether a sample at sdf counts: the truncation clamps both sides, and a voxel further behind
 // the measured surface than mu plus one sigma of its noise is taken as occluded. A cut at -mu
 // alone biases a noisy surface away from the camera, the mean of min(mu, s + n) over the
-// samples above -mu being positive at s = 0 (by 0.28 mu where sigma is 0.9 mu; 0.02 mu with
-// the sigma). Reaching further behind carries each silhouette further onto what stands behind
-// it (docs/meshing.md). Where the drop-off runs (3 sigma < mu) the weight is 0 past -mu anyway.
+// samples above -mu being positive at s = 0; reaching further behind carries each silhouette
+// further onto what stands behind it (docs/meshing.md, "The cut behind the surface"). Where the
+// drop-off runs (3 sigma < mu) the weight is 0 past -mu anyway.
 bool sampleCounts(float sdf, float sigma, float mu) { return sdf >= -mu - sigma; }
 float observationWeight(float sigma, float reference_sigma) {
   if (reference_sigma <= 0.0) return 1.0;

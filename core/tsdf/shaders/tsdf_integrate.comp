@@ -3,10 +3,10 @@
 // voxel of a listed block projects into the depth image (nearest pixel, centres at integer
 // coordinates), takes the projective signed distance d - z, truncates it to [-mu, mu] (voxels
 // further behind the surface than sampleCounts takes are left alone; mu grows with the depth
-// noise at d) and averages it into the voxel, weighted by the inverse variance of the depth (relative to the
-// reference depth) and, behind the surface, falling to 0 at -mu (dropoffFactor), up to
-// max_weight; the colour of that pixel is averaged alike, and the voxel counts the frames that
-// saw it.
+// noise at d) and averages it into the voxel, weighted by the inverse variance of the depth
+// (relative to the reference depth) and, behind the surface, falling to 0 at -mu
+// (dropoffFactor), up to max_weight; the colour of that pixel is averaged alike, and the voxel
+// counts the frames that saw it.
 #extension GL_GOOGLE_include_directive : require
 #include "core/tsdf/layout.h"
 #include "tsdf_common.glsl"
