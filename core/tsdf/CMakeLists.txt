@@ -19,6 +19,7 @@ vklabel_add_shaders(
     shaders/tsdf_assign.comp
     shaders/tsdf_dispatch_args.comp
     shaders/tsdf_integrate.comp
+    shaders/mc_rows.comp
     shaders/mc_vertices.comp
     shaders/mc_triangles.comp
 )

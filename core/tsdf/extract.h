@@ -1,6 +1,6 @@
 #pragma once
 // Stage 3: the volume's zero crossing as a triangle mesh, by marching cubes on the device
-// (mc_vertices.comp, mc_triangles.comp): vertices shared between cubes, so the mesh is welded
+// (mc_rows.comp, mc_vertices.comp, mc_triangles.comp): vertices shared between cubes, so the mesh is welded
 // as it comes; vertex colours from the voxels. Vertices and triangles come in no fixed order
 // (atomic append): nothing downstream relies on it.
 #include <cstdint>
@@ -22,9 +22,9 @@ class MeshExtractor {
   // Sizes the output for `vertices` and `triangles` (grows only).
   void reserve(uint32_t blocks, uint32_t vertices, uint32_t triangles);
   const gpu::Context& ctx_;
-  gpu::ComputePipeline vertices_, triangles_;
+  gpu::ComputePipeline rows_, vertices_, triangles_;
   gpu::Buffer<int32_t> table_;
-  gpu::Buffer<uint32_t> edge_vertex_, triangle_indices_, block_has_vertex_;
+  gpu::Buffer<uint32_t> rows_words_, edge_vertex_, triangle_indices_, block_has_vertex_;
   gpu::Buffer<layout::MeshVertex> mesh_vertices_;
   uint32_t blocks_per_group_;
 };

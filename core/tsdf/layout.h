@@ -12,6 +12,11 @@ using uint = uint32_t;
 // Voxel blocks of 8^3 voxels (InfiniTAM's SDF_BLOCK_SIZE, Open3D's default block resolution).
 #define VKL_TSDF_BLOCK_SIDE 8u
 #define VKL_TSDF_BLOCK_VOXELS 512u
+// Marching cubes reads a block as 64 rows of 8 voxels along x (row y + 8 z), each row one word
+// (mc_rows.comp): bit x of the low byte set where voxel x is observed, of the second byte where it
+// is observed with a negative distance.
+#define VKL_TSDF_BLOCK_ROWS 64u
+#define VKL_TSDF_ROW_NEGATIVE_SHIFT 8u
 // A block key packs the block coordinates, each biased by VKL_TSDF_KEY_BIAS into 10 bits:
 // (x << 20) | (y << 10) | z. Blocks cover [-512, 511] block sides around the world origin
 // (+-20 m at 5 mm voxels); VKL_TSDF_EMPTY has its two top bits set, so it is no key.
@@ -110,8 +115,8 @@ VKL_STRUCT(ExtractParams) {
 #define VKL_TSDF_INTEGRATE_ARGS 7u   // 3 uints: tsdf_integrate's groups (one per VKL_SPEC_TSDF_BLOCKS listed blocks)
 #define VKL_TSDF_COUNTERS 10u
 
-// Blocks per workgroup of tsdf_integrate.comp (listed blocks), mc_vertices.comp and
-// mc_triangles.comp (tsdf::blocksPerGroup; their invocations per workgroup are VKL_SPEC_WORKGROUP_X).
+// Blocks per workgroup of tsdf_integrate.comp (listed blocks) and of the marching cubes kernels
+// (tsdf::blocksPerGroup; their invocations per workgroup are VKL_SPEC_WORKGROUP_X).
 #define VKL_SPEC_TSDF_BLOCKS 3
 
 // Per-block dispatches are two-dimensional, VKL_TSDF_GROUPS_X workgroups per row (a dispatch

@@ -50,6 +50,9 @@ L::VolumeParams volumeParams(const TsdfConfig& c, uint32_t slots) {
 uint32_t blockThreads(const gpu::Context& ctx) {
   return ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : VKL_TSDF_BLOCK_VOXELS;
 }
+uint32_t rowThreads(const gpu::Context& ctx) {
+  return ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : VKL_TSDF_BLOCK_ROWS;
+}
 uint32_t blocksPerGroup(const gpu::Context& ctx) { return ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : 1u; }
 
 TsdfVolume::TsdfVolume(const gpu::Context& ctx, const TsdfConfig& config) : config_(config) {

@@ -68,10 +68,13 @@ class TsdfVolume {
   gpu::Buffer<uint32_t> block_keys_, listed_, counters_;
 };
 
-// Invocations of a per-block workgroup (integration, marching cubes): a voxel each on a GPU
-// (512); on a CPU device one SIMD-wide group (8) that loops over the block's voxels, as each
-// invocation has a fixed cost there (lavapipe; docs/benchmarks.md, "Scene meshes").
+// Invocations of a per-block workgroup of integration: a voxel each on a GPU (512); on a CPU
+// device one SIMD-wide group (8) that loops over the block's voxels, as each invocation has a
+// fixed cost there (lavapipe; docs/benchmarks.md, "Scene meshes").
 uint32_t blockThreads(const gpu::Context& ctx);
+// Invocations of a per-block workgroup of marching cubes, which walks a block by rows of 8 voxels
+// (mc_rows.comp): a row each on a GPU (64), one SIMD-wide group (8) on a CPU device.
+uint32_t rowThreads(const gpu::Context& ctx);
 // Blocks per workgroup of the per-block kernels (VKL_SPEC_TSDF_BLOCKS): one on a GPU; 8 on a CPU
 // device, where each workgroup also has a fixed cost.
 uint32_t blocksPerGroup(const gpu::Context& ctx);

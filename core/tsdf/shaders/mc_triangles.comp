@@ -2,19 +2,21 @@
 // Marching cubes, triangles: each voxel is the lowest corner of a cube; when all eight corners
 // are observed, the sign pattern picks the case (McTable, core/tsdf/mc_table.h) and its
 // triangles take the vertices of the edges from mc_vertices.comp, owned by the cube's corners
-// (some in the +x/+y/+z neighbour blocks).
+// (some in the +x/+y/+z neighbour blocks). An invocation takes the row of 8 cubes along x whose
+// lowest corners are a row of voxels: the row words of mc_rows.comp give the row's complete cubes
+// with both signs at once, and only those read the table and write.
 #extension GL_GOOGLE_include_directive : require
 #include "core/tsdf/layout.h"
 #include "tsdf_common.glsl"
 
-// A workgroup takes BLOCKS blocks (tsdf_integrate.comp says why), its size at least 8.
+// A workgroup takes BLOCKS blocks, an invocation a row at a time (mc_rows.comp).
 layout(local_size_x_id = VKL_SPEC_WORKGROUP_X) in;
 layout(constant_id = VKL_SPEC_TSDF_BLOCKS) const uint BLOCKS = 1u;
 layout(std430, binding = 0) readonly buffer Volume { VolumeParams vol; };
 layout(std430, binding = 1) readonly buffer Slots { HashSlot slots[]; };
 layout(std430, binding = 2) readonly buffer Keys { uint block_keys[]; };
 // Gathers at per-invocation indices read texels (fetchVoxel says why).
-layout(binding = 3) uniform usamplerBuffer voxels;
+layout(binding = 3) uniform usamplerBuffer rows;  // mc_rows.comp's
 layout(binding = 4) uniform usamplerBuffer edge_vertex;
 layout(binding = 5) uniform usamplerBuffer mc_table;  // McTable::cases (int32, read as uint)
 layout(std430, binding = 6) writeonly buffer Triangles { uint triangles[]; };  // 3 vertex indices each
@@ -22,8 +24,8 @@ layout(std430, binding = 7) buffer Counters { uint counters[]; };
 layout(std430, binding = 8) readonly buffer HasVertex { uint block_has_vertex[]; };  // mc_vertices.comp's
 layout(push_constant) uniform Push { ExtractParams p; };
 
+#include "mc_rows.glsl"
 #include "tsdf_lookup.glsl"
-
 shared uint neighbour[BLOCKS * 8u];  // each block's, by offset bits (x | y << 1 | z << 2): the block itself at 0
 
 ivec3 cornerOffset(int c) { return ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1); }
@@ -43,16 +45,8 @@ uvec2 voxelAt(uint nbase, ivec3 v, ivec3 offset) {
   return uvec2(nb, uint(n.x + 8 * (n.y + 8 * n.z)));
 }
 
-// The triangles of the cube at voxel v (thresholds as arguments: mc_vertices.comp says why).
-void emitCube(uint nbase, ivec3 v, float min_frames, float min_noise_weight) {
-  int cube = 0;
-  for (int c = 0; c < 8; ++c) {
-    uvec2 at = voxelAt(nbase, v, cornerOffset(c));
-    if (at.x == VKL_TSDF_EMPTY) return;
-    Voxel x = fetchVoxel(voxels, at.x * VKL_TSDF_BLOCK_VOXELS + at.y);
-    if (!observedVoxel(x, min_frames, min_noise_weight)) return;
-    if (x.tsdf < 0.0) cube |= 1 << c;
-  }
+// The triangles of the cube at voxel v whose corners' signs are `cube` (bit c: corner c negative).
+void emitCube(uint nbase, ivec3 v, int cube) {
   int base = cube * int(1u + 3u * p.max_triangles_case);
   uint n = uint(texelFetch(mc_table, base).x);
   if (n == 0u) return;
@@ -64,6 +58,35 @@ void emitCube(uint nbase, ivec3 v, float min_frames, float min_noise_weight) {
       triangles[3u * (first + t) + uint(k)] =
           texelFetch(edge_vertex, int((at.x * VKL_TSDF_BLOCK_VOXELS + at.y) * 3u + uint(e / 4))).x;
     }
+  }
+}
+
+// The row (y + dy, z + dz) of the cubes' corners, dy and dz in {0, 1}, as 9 bits per byte of a row
+// word: bits 0-7 from the row in its block, bit 8 (bit 0 of the +x neighbour's row) the corner
+// past the last cube. Observed bits in 0-8, negative ones in 16-24.
+uint cornerRow(uint nbase, uint y, uint z, uint dy, uint dz) {
+  uint yy = y + dy, zz = z + dz;
+  uint at = (yy >> 3) << 1 | (zz >> 3) << 2, r = (yy & 7u) + 8u * (zz & 7u);
+  uint row = rowOf(neighbour[nbase + at], r), next = rowOf(neighbour[nbase + (at | 1u)], r);
+  uint obs = (row & 0xffu) | (next & 1u) << 8;
+  uint neg = (row >> VKL_TSDF_ROW_NEGATIVE_SHIFT & 0xffu) | (next >> VKL_TSDF_ROW_NEGATIVE_SHIFT & 1u) << 8;
+  return obs | neg << 16;
+}
+
+// The triangles of the row of cubes r of the block at nbase.
+void emitRow(uint nbase, uint r) {
+  uint y = r & 7u, z = r >> 3;
+  uint c00 = cornerRow(nbase, y, z, 0u, 0u), c10 = cornerRow(nbase, y, z, 1u, 0u);
+  uint c01 = cornerRow(nbase, y, z, 0u, 1u), c11 = cornerRow(nbase, y, z, 1u, 1u);
+  // Per cube x: its corners x and x + 1 of the four rows, all observed, some but not all negative.
+  uint all = c00 & c10 & c01 & c11, any = c00 | c10 | c01 | c11;
+  all &= all >> 1, any |= any >> 1;
+  uint cubes = all & (any >> 16) & ~(all >> 16) & 0xffu;
+  for (; cubes != 0u; cubes &= cubes - 1u) {
+    uint x = uint(findLSB(cubes)), s = 16u + x;
+    int cube = int((c00 >> s & 1u) | (c00 >> s & 2u) | (c10 >> s & 1u) << 2 | (c10 >> s & 2u) << 2 |
+                   (c01 >> s & 1u) << 4 | (c01 >> s & 2u) << 4 | (c11 >> s & 1u) << 6 | (c11 >> s & 2u) << 6);
+    emitCube(nbase, ivec3(x, y, z), cube);
   }
 }
 
@@ -88,10 +111,8 @@ void main() {
     neighbour[j] = c == 0u ? b : lookupBlock(blockKey(blockOfKey(block_keys[b]) + cornerOffset(int(c))), vol.hash_mask);
   }
   barrier();
-  float min_frames = vol.min_weight, min_noise_weight = vol.min_noise_weight;
   for (uint b = 0u; b < count; ++b) {
     if (!anyVertex(8u * b)) continue;
-    for (uint k = local; k < VKL_TSDF_BLOCK_VOXELS; k += gl_WorkGroupSize.x)
-      emitCube(8u * b, ivec3(k & 7u, (k >> 3) & 7u, k >> 6), min_frames, min_noise_weight);
+    for (uint r = local; r < VKL_TSDF_BLOCK_ROWS; r += gl_WorkGroupSize.x) emitRow(8u * b, r);
   }
 }

@@ -1,87 +1,83 @@
 #version 460
 // Marching cubes, vertices (Lorensen & Cline 1987): each voxel owns the three edges to its +x,
 // +y and +z neighbours and places a vertex where the TSDF changes sign along one, both ends
-// observed (observedVoxel), by linear interpolation of the distance (and the colour). The vertex index is kept
-// per owned edge, so the triangles of the cubes sharing an edge share its vertex. Only edges with
-// a vertex are written: those are the only ones mc_triangles.comp reads (same signs, same
-// thresholds), and on CPU devices each store at a per-invocation index is a loop over the lanes.
+// observed (observedVoxel), by linear interpolation of the distance (and the colour). The vertex
+// index is kept per owned edge, so the triangles of the cubes sharing an edge share its vertex.
+// An invocation takes a row of 8 voxels: the row words of mc_rows.comp give the row's edges with
+// a sign change at once, and only those read voxels and write (most rows of a room have none; on
+// CPU devices each load or store at a per-invocation index is a loop over the SIMD lanes).
 #extension GL_GOOGLE_include_directive : require
 #include "core/tsdf/layout.h"
 #include "tsdf_common.glsl"
 
-// A workgroup takes BLOCKS blocks (tsdf_integrate.comp says why: one on a GPU, 8 on a CPU device).
+// A workgroup takes BLOCKS blocks, an invocation a row at a time (mc_rows.comp).
 layout(local_size_x_id = VKL_SPEC_WORKGROUP_X) in;
 layout(constant_id = VKL_SPEC_TSDF_BLOCKS) const uint BLOCKS = 1u;
 layout(std430, binding = 0) readonly buffer Volume { VolumeParams vol; };
 layout(std430, binding = 1) readonly buffer Slots { HashSlot slots[]; };
 layout(std430, binding = 2) readonly buffer Keys { uint block_keys[]; };
 layout(binding = 3) uniform usamplerBuffer voxels;  // the pool as texels (fetchVoxel)
-layout(std430, binding = 4) writeonly buffer EdgeVertices { uint edge_vertex[]; };  // per block voxel and axis
-layout(std430, binding = 5) writeonly buffer Vertices { MeshVertex vertices[]; };
-layout(std430, binding = 6) buffer Counters { uint counters[]; };
-layout(std430, binding = 7) writeonly buffer HasVertex { uint block_has_vertex[]; };  // per block: 1 when it owns a vertex
+layout(binding = 4) uniform usamplerBuffer rows;    // mc_rows.comp's
+layout(std430, binding = 5) writeonly buffer EdgeVertices { uint edge_vertex[]; };  // per block voxel and axis
+layout(std430, binding = 6) writeonly buffer Vertices { MeshVertex vertices[]; };
+layout(std430, binding = 7) buffer Counters { uint counters[]; };
+layout(std430, binding = 8) writeonly buffer HasVertex { uint block_has_vertex[]; };  // per block: 1 when it owns a vertex
 layout(push_constant) uniform Push { ExtractParams p; };
 
+#include "mc_rows.glsl"
 #include "tsdf_lookup.glsl"
 
 shared uint neighbour[BLOCKS * 3u];  // each block's neighbours at +x, +y, +z
-shared uint signs[BLOCKS];           // bit 0: a negative distance in the block or its +x/+y/+z faces, bit 1: a positive one
 shared uint owns_vertex[BLOCKS];
 
-// The sign bit of a voxel (1: negative, 2: positive) when its weight reaches the noise threshold
-// and is not 0 (a part of observedVoxel that needs two of its three texels: a voxel of weight 0
-// was seen in no frame, and --min-weight is at least one), else 0.
-uint signOf(uint block, uint voxel, float min_noise_weight) {
-  int t = int(3u * (block * VKL_TSDF_BLOCK_VOXELS + voxel));
-  if (uintBitsToFloat(texelFetch(voxels, t + 1).x) < max(min_noise_weight, 1e-30)) return 0u;
-  return uintBitsToFloat(texelFetch(voxels, t).x) < 0.0 ? 1u : 2u;
+// The bits x of `row` whose edge to the same bit of `next` (the voxels one step along the axis)
+// has both ends observed and changes sign.
+uint signChanges(uint row, uint next) {
+  return row & next & ((row ^ next) >> VKL_TSDF_ROW_NEGATIVE_SHIFT) & 0xffu;
 }
 
-// Bits of signOf over the block's voxels and the first layer of its +x/+y/+z neighbours.
-uint signsAround(uint b, uint nbase, uint first, float min_noise_weight) {
-  uint seen = 0u;
-  for (uint local = first; local < VKL_TSDF_BLOCK_VOXELS; local += gl_WorkGroupSize.x)
-    seen |= signOf(b, local, min_noise_weight);
-  for (uint k = first; k < 3u * 64u; k += gl_WorkGroupSize.x) {
-    uint axis = k / 64u, nb = neighbour[nbase + axis];
-    if (nb == VKL_TSDF_EMPTY) continue;
-    uvec2 j = uvec2(k % 8u, (k / 8u) % 8u);  // the face's two other coordinates
-    uvec3 n = axis == 0u ? uvec3(0u, j) : axis == 1u ? uvec3(j.x, 0u, j.y) : uvec3(j, 0u);
-    seen |= signOf(nb, n.x + 8u * (n.y + 8u * n.z), min_noise_weight);
-  }
-  return seen;
+// The vertex on the edge from voxel `local` of block b along `axis` to voxel `n` of block nb.
+void emitVertex(uint b, ivec3 block, uint local, uint axis, uint nb, uint n, float voxel_m) {
+  uint i = b * VKL_TSDF_BLOCK_VOXELS + local;
+  Voxel a = fetchVoxel(voxels, i), o = fetchVoxel(voxels, nb * VKL_TSDF_BLOCK_VOXELS + n);
+  float t = a.tsdf / (a.tsdf - o.tsdf);
+  vec3 g = vec3(block * int(VKL_TSDF_BLOCK_SIDE) + ivec3(local & 7u, (local >> 3) & 7u, local >> 6));
+  g[axis] += t;
+  vec3 q = g * voxel_m;
+  uint k = atomicAdd(counters[VKL_TSDF_VERTICES], 1u);
+  if (k < p.vertex_capacity)
+    vertices[k] = MeshVertex(q.x, q.y, q.z, packRgb8(mix(unpackRgb8(a.color), unpackRgb8(o.color), t)));
+  edge_vertex[i * 3u + axis] = k < p.vertex_capacity ? k : VKL_TSDF_EMPTY;
 }
 
 // The vertices on the edges block b owns; true when there is one.
-bool blockVertices(uint b, uint nbase, uint first, float min_frames, float min_noise_weight, float voxel_m) {
+bool blockVertices(uint b, uint nbase, float voxel_m) {
   ivec3 block = blockOfKey(block_keys[b]);
+  uint nx = neighbour[nbase], ny = neighbour[nbase + 1u], nz = neighbour[nbase + 2u];
   bool owns = false;
-  for (uint local = first; local < VKL_TSDF_BLOCK_VOXELS; local += gl_WorkGroupSize.x) {
-    ivec3 v = ivec3(local & 7u, (local >> 3) & 7u, local >> 6);
-    uint i = b * VKL_TSDF_BLOCK_VOXELS + local;
-    Voxel a = fetchVoxel(voxels, i);
-    for (int axis = 0; axis < 3; ++axis) {
-      ivec3 n = v;
-      n[axis] += 1;
-      uint nb = b;
-      if (n[axis] == int(VKL_TSDF_BLOCK_SIDE)) {
-        n[axis] = 0;
-        nb = neighbour[nbase + uint(axis)];
-      }
-      if (observedVoxel(a, min_frames, min_noise_weight) && nb != VKL_TSDF_EMPTY) {
-        Voxel o = fetchVoxel(voxels, nb * VKL_TSDF_BLOCK_VOXELS + uint(n.x + 8 * (n.y + 8 * n.z)));
-        if (observedVoxel(o, min_frames, min_noise_weight) && (a.tsdf < 0.0) != (o.tsdf < 0.0)) {
-          float t = a.tsdf / (a.tsdf - o.tsdf);
-          vec3 g = vec3(block * int(VKL_TSDF_BLOCK_SIDE) + v);
-          g[axis] += t;
-          vec3 q = g * voxel_m;
-          uint k = atomicAdd(counters[VKL_TSDF_VERTICES], 1u);
-          if (k < p.vertex_capacity)
-            vertices[k] = MeshVertex(q.x, q.y, q.z, packRgb8(mix(unpackRgb8(a.color), unpackRgb8(o.color), t)));
-          edge_vertex[i * 3u + uint(axis)] = k < p.vertex_capacity ? k : VKL_TSDF_EMPTY;
-          owns = true;
-        }
-      }
+  for (uint r = gl_LocalInvocationIndex; r < VKL_TSDF_BLOCK_ROWS; r += gl_WorkGroupSize.x) {
+    uint row = rowOf(b, r);
+    if ((row & 0xffu) == 0u) continue;  // no voxel of the row observed
+    uint y = r & 7u, z = r >> 3;
+    // Voxel x + 1 of the row, the last from the first of the +x neighbour's row.
+    uint mx = signChanges(row, ((row >> 1) & 0x7f7fu) | ((rowOf(nx, r) & 0x0101u) << 7));
+    uint my = signChanges(row, y < 7u ? rowOf(b, r + 1u) : rowOf(ny, r - 7u));
+    uint mz = signChanges(row, z < 7u ? rowOf(b, r + 8u) : rowOf(nz, r - 56u));
+    owns = owns || (mx | my | mz) != 0u;
+    for (; mx != 0u; mx &= mx - 1u) {
+      uint x = uint(findLSB(mx)), local = 8u * r + x;
+      if (x < 7u) emitVertex(b, block, local, 0u, b, local + 1u, voxel_m);
+      else emitVertex(b, block, local, 0u, nx, 8u * r, voxel_m);
+    }
+    for (; my != 0u; my &= my - 1u) {
+      uint x = uint(findLSB(my)), local = 8u * r + x;
+      if (y < 7u) emitVertex(b, block, local, 1u, b, local + 8u, voxel_m);
+      else emitVertex(b, block, local, 1u, ny, 8u * (r - 7u) + x, voxel_m);
+    }
+    for (; mz != 0u; mz &= mz - 1u) {
+      uint x = uint(findLSB(mz)), local = 8u * r + x;
+      if (z < 7u) emitVertex(b, block, local, 2u, b, local + 64u, voxel_m);
+      else emitVertex(b, block, local, 2u, nz, 8u * (r - 56u) + x, voxel_m);
     }
   }
   return owns;
@@ -97,19 +93,11 @@ void main() {
     d[j % 3u] = 1;
     neighbour[j] = lookupBlock(blockKey(blockOfKey(block_keys[b0 + j / 3u]) + d), vol.hash_mask);
   }
-  if (local < count) signs[local] = 0u, owns_vertex[local] = 0u;
+  if (local < count) owns_vertex[local] = 0u;
   barrier();
-  // The thresholds read once: on CPU devices each storage-buffer load is a loop over the SIMD
-  // lanes (tsdf_integrate.comp).
-  float min_frames = vol.min_weight, min_noise_weight = vol.min_noise_weight, voxel_m = vol.voxel_m;
-  // A vertex needs a sign change between weighed voxels along an edge the block owns: two texels
-  // a voxel show whether there can be one, and most blocks of a room (free space, behind
-  // surfaces, seen too little) have none.
-  for (uint k = 0u; k < count; ++k) atomicOr(signs[k], signsAround(b0 + k, 3u * k, local, min_noise_weight));
-  barrier();
+  float voxel_m = vol.voxel_m;  // read once (tsdf_integrate.comp says why)
   for (uint k = 0u; k < count; ++k)
-    if (signs[k] == 3u && blockVertices(b0 + k, 3u * k, local, min_frames, min_noise_weight, voxel_m))
-      atomicOr(owns_vertex[k], 1u);
+    if (blockVertices(b0 + k, 3u * k, voxel_m)) atomicOr(owns_vertex[k], 1u);
   barrier();
   if (local < count) block_has_vertex[b0 + local] = owns_vertex[local];
 }
