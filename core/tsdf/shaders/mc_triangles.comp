@@ -24,7 +24,7 @@ layout(std430, binding = 7) buffer Counters { uint counters[]; };
 layout(std430, binding = 8) readonly buffer HasVertex { uint block_has_vertex[]; };  // mc_vertices.comp's
 layout(push_constant) uniform Push { ExtractParams p; };
 
-#include "mc_rows.glsl"
+#include "mc_common.glsl"
 #include "tsdf_lookup.glsl"
 shared uint neighbour[BLOCKS * 8u];  // each block's, by offset bits (x | y << 1 | z << 2): the block itself at 0
 
@@ -45,12 +45,11 @@ uvec2 voxelAt(uint nbase, ivec3 v, ivec3 offset) {
   return uvec2(nb, uint(n.x + 8 * (n.y + 8 * n.z)));
 }
 
-// The triangles of the cube at voxel v whose corners' signs are `cube` (bit c: corner c negative).
-void emitCube(uint nbase, ivec3 v, int cube) {
+// The triangles of the cube at voxel v whose corners' signs are `cube` (bit c: corner c
+// negative), from triangle `first` on; returns the next.
+uint emitCube(uint nbase, ivec3 v, int cube, uint first) {
   int base = cube * int(1u + 3u * p.max_triangles_case);
   uint n = uint(texelFetch(mc_table, base).x);
-  if (n == 0u) return;
-  uint first = atomicAdd(counters[VKL_TSDF_TRIANGLES], n);
   for (uint t = 0u; t < n && first + t < p.triangle_capacity; ++t) {
     for (int k = 0; k < 3; ++k) {
       int e = int(texelFetch(mc_table, base + 1 + 3 * int(t) + k).x);
@@ -59,6 +58,7 @@ void emitCube(uint nbase, ivec3 v, int cube) {
           texelFetch(edge_vertex, int((at.x * VKL_TSDF_BLOCK_VOXELS + at.y) * 3u + uint(e / 4))).x;
     }
   }
+  return first + n;
 }
 
 // The row (y + dy, z + dz) of the cubes' corners, dy and dz in {0, 1}, as 9 bits per byte of a row
@@ -73,6 +73,12 @@ uint cornerRow(uint nbase, uint y, uint z, uint dy, uint dz) {
   return obs | neg << 16;
 }
 
+// The case of cube x of a row (bit c: corner c = (dx, dy, dz) negative) from its corner rows.
+int cubeCase(uint c00, uint c10, uint c01, uint c11, uint x) {
+  uint s = 16u + x;
+  return int((c00 >> s & 3u) | (c10 >> s & 3u) << 2 | (c01 >> s & 3u) << 4 | (c11 >> s & 3u) << 6);
+}
+
 // The triangles of the row of cubes r of the block at nbase.
 void emitRow(uint nbase, uint r) {
   uint y = r & 7u, z = r >> 3;
@@ -82,11 +88,13 @@ void emitRow(uint nbase, uint r) {
   uint all = c00 & c10 & c01 & c11, any = c00 | c10 | c01 | c11;
   all &= all >> 1, any |= any >> 1;
   uint cubes = all & (any >> 16) & ~(all >> 16) & 0xffu;
+  uint n = 0u;
+  for (uint m = cubes; m != 0u; m &= m - 1u)
+    n += uint(texelFetch(mc_table, cubeCase(c00, c10, c01, c11, uint(findLSB(m))) * int(1u + 3u * p.max_triangles_case)).x);
+  uint first = appendIndex(VKL_TSDF_TRIANGLES, n);
   for (; cubes != 0u; cubes &= cubes - 1u) {
-    uint x = uint(findLSB(cubes)), s = 16u + x;
-    int cube = int((c00 >> s & 1u) | (c00 >> s & 2u) | (c10 >> s & 1u) << 2 | (c10 >> s & 2u) << 2 |
-                   (c01 >> s & 1u) << 4 | (c01 >> s & 2u) << 4 | (c11 >> s & 1u) << 6 | (c11 >> s & 2u) << 6);
-    emitCube(nbase, ivec3(x, y, z), cube);
+    uint x = uint(findLSB(cubes));
+    first = emitCube(nbase, ivec3(x, y, z), cubeCase(c00, c10, c01, c11, x), first);
   }
 }
 

@@ -24,7 +24,7 @@ layout(std430, binding = 7) buffer Counters { uint counters[]; };
 layout(std430, binding = 8) writeonly buffer HasVertex { uint block_has_vertex[]; };  // per block: 1 when it owns a vertex
 layout(push_constant) uniform Push { ExtractParams p; };
 
-#include "mc_rows.glsl"
+#include "mc_common.glsl"
 #include "tsdf_lookup.glsl"
 
 shared uint neighbour[BLOCKS * 3u];  // each block's neighbours at +x, +y, +z
@@ -36,15 +36,14 @@ uint signChanges(uint row, uint next) {
   return row & next & ((row ^ next) >> VKL_TSDF_ROW_NEGATIVE_SHIFT) & 0xffu;
 }
 
-// The vertex on the edge from voxel `local` of block b along `axis` to voxel `n` of block nb.
-void emitVertex(uint b, ivec3 block, uint local, uint axis, uint nb, uint n, float voxel_m) {
+// Vertex k, on the edge from voxel `local` of block b along `axis` to voxel `n` of block nb.
+void emitVertex(uint b, ivec3 block, uint local, uint axis, uint nb, uint n, float voxel_m, uint k) {
   uint i = b * VKL_TSDF_BLOCK_VOXELS + local;
   Voxel a = fetchVoxel(voxels, i), o = fetchVoxel(voxels, nb * VKL_TSDF_BLOCK_VOXELS + n);
   float t = a.tsdf / (a.tsdf - o.tsdf);
   vec3 g = vec3(block * int(VKL_TSDF_BLOCK_SIDE) + ivec3(local & 7u, (local >> 3) & 7u, local >> 6));
   g[axis] += t;
   vec3 q = g * voxel_m;
-  uint k = atomicAdd(counters[VKL_TSDF_VERTICES], 1u);
   if (k < p.vertex_capacity)
     vertices[k] = MeshVertex(q.x, q.y, q.z, packRgb8(mix(unpackRgb8(a.color), unpackRgb8(o.color), t)));
   edge_vertex[i * 3u + axis] = k < p.vertex_capacity ? k : VKL_TSDF_EMPTY;
@@ -64,20 +63,21 @@ bool blockVertices(uint b, uint nbase, float voxel_m) {
     uint my = signChanges(row, y < 7u ? rowOf(b, r + 1u) : rowOf(ny, r - 7u));
     uint mz = signChanges(row, z < 7u ? rowOf(b, r + 8u) : rowOf(nz, r - 56u));
     owns = owns || (mx | my | mz) != 0u;
+    uint k = appendIndex(VKL_TSDF_VERTICES, bitCount(mx) + bitCount(my) + bitCount(mz));
     for (; mx != 0u; mx &= mx - 1u) {
       uint x = uint(findLSB(mx)), local = 8u * r + x;
-      if (x < 7u) emitVertex(b, block, local, 0u, b, local + 1u, voxel_m);
-      else emitVertex(b, block, local, 0u, nx, 8u * r, voxel_m);
+      if (x < 7u) emitVertex(b, block, local, 0u, b, local + 1u, voxel_m, k++);
+      else emitVertex(b, block, local, 0u, nx, 8u * r, voxel_m, k++);
     }
     for (; my != 0u; my &= my - 1u) {
       uint x = uint(findLSB(my)), local = 8u * r + x;
-      if (y < 7u) emitVertex(b, block, local, 1u, b, local + 8u, voxel_m);
-      else emitVertex(b, block, local, 1u, ny, 8u * (r - 7u) + x, voxel_m);
+      if (y < 7u) emitVertex(b, block, local, 1u, b, local + 8u, voxel_m, k++);
+      else emitVertex(b, block, local, 1u, ny, 8u * (r - 7u) + x, voxel_m, k++);
     }
     for (; mz != 0u; mz &= mz - 1u) {
       uint x = uint(findLSB(mz)), local = 8u * r + x;
-      if (z < 7u) emitVertex(b, block, local, 2u, b, local + 64u, voxel_m);
-      else emitVertex(b, block, local, 2u, nz, 8u * (r - 56u) + x, voxel_m);
+      if (z < 7u) emitVertex(b, block, local, 2u, b, local + 64u, voxel_m, k++);
+      else emitVertex(b, block, local, 2u, nz, 8u * (r - 56u) + x, voxel_m, k++);
     }
   }
   return owns;
