@@ -27,12 +27,17 @@ layout(binding = 7) uniform usamplerBuffer voxels_in;  // the same pool read as 
 layout(std430, binding = 6) readonly buffer Counters { uint counters[]; };
 layout(push_constant) uniform Push { FrameParams p; };
 
-// `params` is a copy of `vol`: on CPU devices every storage-buffer load is a loop over the SIMD
-// lanes, so the parameters are read once per invocation, not once per voxel.
-void integrateVoxel(VolumeParams params, HashSlot slot, ivec3 v) {
-  vec3 q = vec3(blockOfKey(slot.key) * int(VKL_TSDF_BLOCK_SIDE) + v) * params.voxel_m;
+// `params` is a copy of `vol` and R_cw, t_cw the camera pose, read once per invocation: on CPU
+// devices every storage-buffer load is a loop over the SIMD lanes, and a struct or array handed
+// to a function is copied at each call (once per voxel).
+VolumeParams params;
+mat3 R_cw;
+vec3 t_cw;
+
+void integrateVoxel(uint block, ivec3 origin, ivec3 v) {
+  vec3 q = vec3(origin + v) * params.voxel_m;
   if (!insideCrop(params, q)) return;
-  vec3 c = inverseTransformPoint(p.T_world_camera, q);
+  vec3 c = R_cw * q + t_cw;
   if (c.z <= 0.0 || c.z > params.max_depth_m) return;  // samples beyond still count (sampleDepthLimit)
   int u = int(floor(p.fx * c.x / c.z + p.cx + 0.5)), w = int(floor(p.fy * c.y / c.z + p.cy + 0.5));
   if (u < 0 || w < 0 || u >= int(p.width) || w >= int(p.height)) return;
@@ -47,7 +52,7 @@ void integrateVoxel(VolumeParams params, HashSlot slot, ivec3 v) {
   float dropoff = params.dropoff_m > 0.0 ? max(params.dropoff_m, 3.0 * sigma) : 0.0;
   float wi = observationWeight(sigma, params.weight_sigma_m) * dropoffFactor(sdf, mu, dropoff);
   if (wi <= 0.0) return;
-  uint i = slot.block * VKL_TSDF_BLOCK_VOXELS + uint(v.x + 8 * (v.y + 8 * v.z));
+  uint i = block * VKL_TSDF_BLOCK_VOXELS + uint(v.x + 8 * (v.y + 8 * v.z));
   Voxel vox = fetchVoxel(voxels_in, i);
   float w1 = vox.weight + wi;
   vox.tsdf = (vox.tsdf * vox.weight + tsdf * wi) / w1;
@@ -59,13 +64,16 @@ void integrateVoxel(VolumeParams params, HashSlot slot, ivec3 v) {
 }
 
 void main() {
-  VolumeParams params = vol;
+  params = vol;
+  float T[12] = p.T_world_camera;
+  R_cw = transpose(mat3(T[0], T[1], T[2], T[3], T[4], T[5], T[6], T[7], T[8]));
+  t_cw = -(R_cw * vec3(T[9], T[10], T[11]));
   uint listed = min(counters[VKL_TSDF_VISIBLE], params.capacity);
   uint first = BLOCKS * (gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y);
   for (uint b = first; b < min(first + BLOCKS, listed); ++b) {
     HashSlot slot = slots[visible[b]];
     if (slot.block == VKL_TSDF_EMPTY) continue;  // the pool was full
     for (uint k = gl_LocalInvocationIndex; k < VKL_TSDF_BLOCK_VOXELS; k += gl_WorkGroupSize.x)
-      integrateVoxel(params, slot, ivec3(k & 7u, (k >> 3) & 7u, k >> 6));
+      integrateVoxel(slot.block, blockOfKey(slot.key) * int(VKL_TSDF_BLOCK_SIDE), ivec3(k & 7u, (k >> 3) & 7u, k >> 6));
   }
 }
