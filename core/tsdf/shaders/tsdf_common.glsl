@@ -3,10 +3,6 @@ vec3 transformPoint(float T[12], vec3 p) {
   return vec3(T[0], T[1], T[2]) * p.x + vec3(T[3], T[4], T[5]) * p.y + vec3(T[6], T[7], T[8]) * p.z +
          vec3(T[9], T[10], T[11]);
 }
-vec3 inverseTransformPoint(float T[12], vec3 p) {
-  vec3 d = p - vec3(T[9], T[10], T[11]);
-  return vec3(dot(vec3(T[0], T[1], T[2]), d), dot(vec3(T[3], T[4], T[5]), d), dot(vec3(T[6], T[7], T[8]), d));
-}
 
 // VKL_TSDF_EMPTY when the block lies outside the key range.
 uint blockKey(ivec3 b) {
@@ -25,11 +21,22 @@ uint slotOfKey(uint key, uint mask) {
   return (h ^ (h >> 15)) & mask;
 }
 
-bool insideCrop(VolumeParams vol, vec3 p_world) {
-  if (vol.crop == 0u) return true;
-  vec3 q = transformPoint(vol.T_box_world, p_world);
-  return all(greaterThanEqual(q, vec3(vol.box_min[0], vol.box_min[1], vol.box_min[2]))) &&
-         all(lessThanEqual(q, vec3(vol.box_max[0], vol.box_max[1], vol.box_max[2])));
+// The crop box (VolumeParams::crop): world -> box rotation and translation and the box's corners,
+// made once per invocation (cropOf), as on CPU devices a struct with arrays handed to a function
+// is copied at each call.
+struct Crop {
+  bool on;
+  mat3 R_box_world;
+  vec3 t_box_world, lo, hi;
+};
+Crop cropOf(VolumeParams vol) {
+  float T[12] = vol.T_box_world;
+  return Crop(vol.crop != 0u, mat3(T[0], T[1], T[2], T[3], T[4], T[5], T[6], T[7], T[8]), vec3(T[9], T[10], T[11]),
+              vec3(vol.box_min[0], vol.box_min[1], vol.box_min[2]), vec3(vol.box_max[0], vol.box_max[1], vol.box_max[2]));
+}
+bool insideCrop(Crop crop, vec3 p_world) {
+  vec3 q = crop.R_box_world * p_world + crop.t_box_world;
+  return !crop.on || (all(greaterThanEqual(q, crop.lo)) && all(lessThanEqual(q, crop.hi)));
 }
 
 // The sensor model of TsdfConfig: depth noise, the truncation that covers it, and an

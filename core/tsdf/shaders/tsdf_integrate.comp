@@ -31,12 +31,13 @@ layout(push_constant) uniform Push { FrameParams p; };
 // devices every storage-buffer load is a loop over the SIMD lanes, and a struct or array handed
 // to a function is copied at each call (once per voxel).
 VolumeParams params;
+Crop crop;
 mat3 R_cw;
 vec3 t_cw;
 
 void integrateVoxel(uint block, ivec3 origin, ivec3 v) {
   vec3 q = vec3(origin + v) * params.voxel_m;
-  if (!insideCrop(params, q)) return;
+  if (!insideCrop(crop, q)) return;
   vec3 c = R_cw * q + t_cw;
   if (c.z <= 0.0 || c.z > params.max_depth_m) return;  // samples beyond still count (sampleDepthLimit)
   int u = int(floor(p.fx * c.x / c.z + p.cx + 0.5)), w = int(floor(p.fy * c.y / c.z + p.cy + 0.5));
@@ -65,6 +66,7 @@ void integrateVoxel(uint block, ivec3 origin, ivec3 v) {
 
 void main() {
   params = vol;
+  crop = cropOf(params);
   float T[12] = p.T_world_camera;
   R_cw = transpose(mat3(T[0], T[1], T[2], T[3], T[4], T[5], T[6], T[7], T[8]));
   t_cw = -(R_cw * vec3(T[9], T[10], T[11]));
