@@ -40,7 +40,8 @@ void integrateVoxel(uint block, ivec3 origin, ivec3 v) {
   if (!insideCrop(crop, q)) return;
   vec3 c = R_cw * q + t_cw;
   if (c.z <= 0.0 || c.z > params.max_depth_m) return;  // samples beyond still count (sampleDepthLimit)
-  int u = int(floor(p.fx * c.x / c.z + p.cx + 0.5)), w = int(floor(p.fy * c.y / c.z + p.cy + 0.5));
+  float iz = 1.0 / c.z;  // one division where there were two (a division is slow on CPU devices)
+  int u = int(floor(p.fx * c.x * iz + p.cx + 0.5)), w = int(floor(p.fy * c.y * iz + p.cy + 0.5));
   if (u < 0 || w < 0 || u >= int(p.width) || w >= int(p.height)) return;
   int pix = w * int(p.width) + u;
   float d = texelFetch(depth, pix).x;
@@ -55,11 +56,11 @@ void integrateVoxel(uint block, ivec3 origin, ivec3 v) {
   if (wi <= 0.0) return;
   uint i = block * VKL_TSDF_BLOCK_VOXELS + uint(v.x + 8 * (v.y + 8 * v.z));
   Voxel vox = fetchVoxel(voxels_in, i);
-  float w1 = vox.weight + wi;
-  vox.tsdf = (vox.tsdf * vox.weight + tsdf * wi) / w1;
+  float w1 = vox.weight + wi, iw1 = 1.0 / w1;
+  vox.tsdf = (vox.tsdf * vox.weight + tsdf * wi) * iw1;
   vec3 rgb = p.has_color != 0u ? unpackRgb8(texelFetch(colors, pix).x) : vec3(VKL_TSDF_NO_COLOR);
   uint seen = min((vox.color >> VKL_TSDF_COUNT_SHIFT) + 1u, 255u);
-  vox.color = packRgb8((unpackRgb8(vox.color) * vox.weight + rgb * wi) / w1) | (seen << VKL_TSDF_COUNT_SHIFT);
+  vox.color = packRgb8((unpackRgb8(vox.color) * vox.weight + rgb * wi) * iw1) | (seen << VKL_TSDF_COUNT_SHIFT);
   vox.weight = min(w1, params.max_weight);
   voxels[i] = vox;
 }
