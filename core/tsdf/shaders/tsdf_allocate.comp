@@ -38,6 +38,7 @@ void touch(uint key, uint hash_mask, uint capacity) {
 void main() {
   VolumeParams params = vol;  // read once: on CPU devices each storage-buffer load is a loop over the lanes
   Crop crop = cropOf(params);
+  Pose T_world_camera = poseOf(p.T_world_camera);
   uvec2 px = gl_GlobalInvocationID.xy * p.alloc_stride;
   if (px.x >= p.width || px.y >= p.height) return;
   float d = texelFetch(depth, int(px.y * p.width + px.x)).x;
@@ -54,7 +55,7 @@ void main() {
   uint last = VKL_TSDF_EMPTY;
   for (int i = 0; i <= steps; ++i) {
     float z = min(near + float(i) * step_m, far);
-    vec3 q = transformPoint(p.T_world_camera, ray * z);
+    vec3 q = transformPoint(T_world_camera, ray * z);
     if (!insideCrop(crop, q)) continue;
     uint key = blockKey(ivec3(floor(q / block_m)));
     if (key == VKL_TSDF_EMPTY) {

@@ -1,8 +1,14 @@
-// Shared by the TSDF kernels: transforms (3x4 column-major), block keys and the hash lookup.
-vec3 transformPoint(float T[12], vec3 p) {
-  return vec3(T[0], T[1], T[2]) * p.x + vec3(T[3], T[4], T[5]) * p.y + vec3(T[6], T[7], T[8]) * p.z +
-         vec3(T[9], T[10], T[11]);
-}
+// Shared by the TSDF kernels: transforms, block keys and the hash lookup.
+
+// A rigid transform from a 3x4 column-major array, made once per invocation: on CPU devices an
+// array handed to a function is copied at each call.
+struct Pose {
+  mat3 R;
+  vec3 t;
+};
+Pose poseOf(float T[12]) { return Pose(mat3(T[0], T[1], T[2], T[3], T[4], T[5], T[6], T[7], T[8]), vec3(T[9], T[10], T[11])); }
+Pose inversePose(Pose T) { return Pose(transpose(T.R), -(transpose(T.R) * T.t)); }
+vec3 transformPoint(Pose T, vec3 p) { return T.R * p + T.t; }
 
 // VKL_TSDF_EMPTY when the block lies outside the key range.
 uint blockKey(ivec3 b) {
@@ -21,21 +27,19 @@ uint slotOfKey(uint key, uint mask) {
   return (h ^ (h >> 15)) & mask;
 }
 
-// The crop box (VolumeParams::crop): world -> box rotation and translation and the box's corners,
-// made once per invocation (cropOf), as on CPU devices a struct with arrays handed to a function
-// is copied at each call.
+// The crop box (VolumeParams::crop): world -> box transform and the box's corners, made once per
+// invocation (cropOf; Pose says why).
 struct Crop {
   bool on;
-  mat3 R_box_world;
-  vec3 t_box_world, lo, hi;
+  Pose T_box_world;
+  vec3 lo, hi;
 };
 Crop cropOf(VolumeParams vol) {
-  float T[12] = vol.T_box_world;
-  return Crop(vol.crop != 0u, mat3(T[0], T[1], T[2], T[3], T[4], T[5], T[6], T[7], T[8]), vec3(T[9], T[10], T[11]),
-              vec3(vol.box_min[0], vol.box_min[1], vol.box_min[2]), vec3(vol.box_max[0], vol.box_max[1], vol.box_max[2]));
+  return Crop(vol.crop != 0u, poseOf(vol.T_box_world), vec3(vol.box_min[0], vol.box_min[1], vol.box_min[2]),
+              vec3(vol.box_max[0], vol.box_max[1], vol.box_max[2]));
 }
 bool insideCrop(Crop crop, vec3 p_world) {
-  vec3 q = crop.R_box_world * p_world + crop.t_box_world;
+  vec3 q = transformPoint(crop.T_box_world, p_world);
   return !crop.on || (all(greaterThanEqual(q, crop.lo)) && all(lessThanEqual(q, crop.hi)));
 }
 

@@ -27,18 +27,17 @@ layout(binding = 7) uniform usamplerBuffer voxels_in;  // the same pool read as 
 layout(std430, binding = 6) readonly buffer Counters { uint counters[]; };
 layout(push_constant) uniform Push { FrameParams p; };
 
-// `params` is a copy of `vol` and R_cw, t_cw the camera pose, read once per invocation: on CPU
-// devices every storage-buffer load is a loop over the SIMD lanes, and a struct or array handed
-// to a function is copied at each call (once per voxel).
+// `params` is a copy of `vol`, read once per invocation: on CPU devices every storage-buffer load
+// is a loop over the SIMD lanes, and a struct with arrays handed to a function is copied at each
+// call (once per voxel).
 VolumeParams params;
 Crop crop;
-mat3 R_cw;
-vec3 t_cw;
+Pose T_camera_world;
 
 void integrateVoxel(uint block, ivec3 origin, ivec3 v) {
   vec3 q = vec3(origin + v) * params.voxel_m;
   if (!insideCrop(crop, q)) return;
-  vec3 c = R_cw * q + t_cw;
+  vec3 c = transformPoint(T_camera_world, q);
   if (c.z <= 0.0 || c.z > params.max_depth_m) return;  // samples beyond still count (sampleDepthLimit)
   float iz = 1.0 / c.z;  // one division where there were two (a division is slow on CPU devices)
   int u = int(floor(p.fx * c.x * iz + p.cx + 0.5)), w = int(floor(p.fy * c.y * iz + p.cy + 0.5));
@@ -68,9 +67,7 @@ void integrateVoxel(uint block, ivec3 origin, ivec3 v) {
 void main() {
   params = vol;
   crop = cropOf(params);
-  float T[12] = p.T_world_camera;
-  R_cw = transpose(mat3(T[0], T[1], T[2], T[3], T[4], T[5], T[6], T[7], T[8]));
-  t_cw = -(R_cw * vec3(T[9], T[10], T[11]));
+  T_camera_world = inversePose(poseOf(p.T_world_camera));
   uint listed = min(counters[VKL_TSDF_VISIBLE], params.capacity);
   uint first = BLOCKS * (gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y);
   for (uint b = first; b < min(first + BLOCKS, listed); ++b) {
