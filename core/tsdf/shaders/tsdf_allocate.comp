@@ -1,6 +1,7 @@
 #version 460
 // Block allocation (Niessner et al. 2013, Sec. 4.1): each depth pixel walks its ray through the
-// truncation band [d - mu(d), d + mu(d)] and inserts the blocks it meets into the hash table, listing
+// truncation band [d - mu(d), d + mu(d)], cut at the depth cutoff (voxels beyond it take no sample),
+// and inserts the blocks it meets into the hash table, listing
 // each block once per frame for integration. Insertion by compare-and-swap on the key; the pool
 // index is assigned later (tsdf_assign.comp), so no slot is ever read half-written.
 #extension GL_GOOGLE_include_directive : require
@@ -50,7 +51,7 @@ void main() {
   float step_m = 2.0 * params.voxel_m;
   float mu = truncationAt(depthSigma(d, params.noise_a_m, params.noise_b_per_m, params.noise_z0_m), params.truncation_m,
                           params.truncation_sigmas);
-  float near = max(d - mu, 0.0), far = d + mu;
+  float near = max(d - mu, 0.0), far = min(d + mu, params.max_depth_m);
   int steps = int(ceil((far - near) / step_m));
   uint last = VKL_TSDF_EMPTY;
   for (int i = 0; i <= steps; ++i) {
