@@ -1,7 +1,7 @@
 // Shared by the TSDF kernels: transforms, block keys and the hash lookup.
 
-// A rigid transform from a 3x4 column-major array, made once per invocation: on CPU devices an
-// array handed to a function is copied at each call.
+// A rigid transform from a 3x4 column-major array (push constants, VolumeParams), made once per
+// invocation rather than at every voxel or ray step.
 struct Pose {
   mat3 R;
   vec3 t;
@@ -28,7 +28,8 @@ uint slotOfKey(uint key, uint mask) {
 }
 
 // The crop box (VolumeParams::crop): world -> box transform and the box's corners, made once per
-// invocation (cropOf; Pose says why).
+// invocation (cropOf): handing the whole VolumeParams to insideCrop at every voxel copied its 37
+// fields each time on lavapipe.
 struct Crop {
   bool on;
   Pose T_box_world;

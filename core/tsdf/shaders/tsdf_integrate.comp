@@ -28,8 +28,8 @@ layout(std430, binding = 6) readonly buffer Counters { uint counters[]; };
 layout(push_constant) uniform Push { FrameParams p; };
 
 // `params` is a copy of `vol`, read once per invocation: on CPU devices every storage-buffer load
-// is a loop over the SIMD lanes, and a struct with arrays handed to a function is copied at each
-// call (once per voxel).
+// is a loop over the SIMD lanes, and handed to the per-voxel function the struct (37 fields) was
+// copied at every voxel (docs/benchmarks.md, "integration's per-call copies").
 VolumeParams params;
 Crop crop;
 Pose T_camera_world;
