@@ -72,12 +72,14 @@ Mesh MeshExtractor::run(const TsdfVolume& v) {
       v.counters().recordFill(cmd, 0, VKL_TSDF_TRIANGLES + 1);
       rows_.dispatch(cmd, {v.params(), v.voxels(), rows_words_}, p, gx, gy);
       gpu::computeBarrier(cmd);
-      vertices_.dispatch(cmd, {v.params(), v.hash(), v.blockKeys(), v.voxels(), rows_words_, edge_vertex_, mesh_vertices_,
-                               v.counters(), block_has_vertex_},
+      vertices_.dispatch(cmd,
+                         {v.params(), v.hash(), v.blockKeys(), v.voxels(), rows_words_, edge_vertex_, mesh_vertices_,
+                          v.counters(), block_has_vertex_},
                          p, gx, gy);
       gpu::computeBarrier(cmd);
-      triangles_.dispatch(cmd, {v.params(), v.hash(), v.blockKeys(), rows_words_, edge_vertex_, table_, triangle_indices_,
-                                v.counters(), block_has_vertex_},
+      triangles_.dispatch(cmd,
+                          {v.params(), v.hash(), v.blockKeys(), rows_words_, edge_vertex_, table_, triangle_indices_,
+                           v.counters(), block_has_vertex_},
                           p, gx, gy);
       gpu::computeBarrier(cmd);
     }, "marching cubes");

@@ -27,7 +27,8 @@ void main() {
       uint word = 0u;
       for (uint x = 0u; x < VKL_TSDF_BLOCK_SIDE; ++x) {
         Voxel v = fetchVoxel(voxels, b * VKL_TSDF_BLOCK_VOXELS + r * VKL_TSDF_BLOCK_SIDE + x);
-        if (observedVoxel(v, min_frames, min_noise_weight)) word |= (v.tsdf < 0.0 ? 1u | (1u << VKL_TSDF_ROW_NEGATIVE_SHIFT) : 1u) << x;
+        uint bits = v.tsdf < 0.0 ? 1u | (1u << VKL_TSDF_ROW_NEGATIVE_SHIFT) : 1u;
+        if (observedVoxel(v, min_frames, min_noise_weight)) word |= bits << x;
       }
       rows[b * VKL_TSDF_BLOCK_ROWS + r] = word;
     }

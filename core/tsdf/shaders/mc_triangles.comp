@@ -88,9 +88,10 @@ void emitRow(uint nbase, uint r) {
   uint all = c00 & c10 & c01 & c11, any = c00 | c10 | c01 | c11;
   all &= all >> 1, any |= any >> 1;
   uint cubes = all & (any >> 16) & ~(all >> 16) & 0xffu;
+  int stride = int(1u + 3u * p.max_triangles_case);  // a case's entries in the table
   uint n = 0u;
   for (uint m = cubes; m != 0u; m &= m - 1u)
-    n += uint(texelFetch(mc_table, cubeCase(c00, c10, c01, c11, uint(findLSB(m))) * int(1u + 3u * p.max_triangles_case)).x);
+    n += uint(texelFetch(mc_table, cubeCase(c00, c10, c01, c11, uint(findLSB(m))) * stride).x);
   uint first = appendIndex(VKL_TSDF_TRIANGLES, n);
   for (; cubes != 0u; cubes &= cubes - 1u) {
     uint x = uint(findLSB(cubes));

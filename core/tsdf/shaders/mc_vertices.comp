@@ -18,7 +18,8 @@ layout(std430, binding = 1) readonly buffer Slots { HashSlot slots[]; };
 layout(std430, binding = 2) readonly buffer Keys { uint block_keys[]; };
 layout(binding = 3) uniform usamplerBuffer voxels;  // the pool as texels (fetchVoxel)
 layout(binding = 4) uniform usamplerBuffer rows;    // mc_rows.comp's
-layout(std430, binding = 5) writeonly buffer EdgeVertices { uint edge_vertex[]; };  // per block voxel and axis
+// Per block voxel and axis: the vertex on the edge (written only where there is one).
+layout(std430, binding = 5) writeonly buffer EdgeVertices { uint edge_vertex[]; };
 layout(std430, binding = 6) writeonly buffer Vertices { MeshVertex vertices[]; };
 layout(std430, binding = 7) buffer Counters { uint counters[]; };
 layout(std430, binding = 8) writeonly buffer HasVertex { uint block_has_vertex[]; };  // per block: 1 when it owns a vertex

@@ -6,7 +6,9 @@ struct Pose {
   mat3 R;
   vec3 t;
 };
-Pose poseOf(float T[12]) { return Pose(mat3(T[0], T[1], T[2], T[3], T[4], T[5], T[6], T[7], T[8]), vec3(T[9], T[10], T[11])); }
+Pose poseOf(float T[12]) {
+  return Pose(mat3(T[0], T[1], T[2], T[3], T[4], T[5], T[6], T[7], T[8]), vec3(T[9], T[10], T[11]));
+}
 Pose inversePose(Pose T) { return Pose(transpose(T.R), -(transpose(T.R) * T.t)); }
 vec3 transformPoint(Pose T, vec3 p) { return T.R * p + T.t; }
 
