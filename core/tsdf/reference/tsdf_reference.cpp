@@ -72,7 +72,7 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
       if (!(d >= min_d && d <= max_d)) continue;
       const Eigen::Vector3f ray((float(u) - cx) / fx, (float(v) - cy) / fy, 1.0f);
       const float mu = sensor.truncation(sensor.sigma(d));
-      const float near = std::max(d - mu, 0.0f), far = d + mu;
+      const float near = std::max(d - mu, 0.0f), far = std::min(d + mu, max_z);  // tsdf_allocate.comp
       const int steps = int(std::ceil((far - near) / step));
       for (int i = 0; i <= steps; ++i) {
         const Eigen::Vector3f q = T * (ray * std::min(near + float(i) * step, far));
