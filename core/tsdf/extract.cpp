@@ -49,8 +49,8 @@ void MeshExtractor::reserve(uint32_t blocks, uint32_t vertices, uint32_t triangl
   const size_t edges = size_t(blocks) * VKL_TSDF_BLOCK_VOXELS * 3;
   if (edge_vertex_.size() < edges) edge_vertex_ = gpu::Buffer<uint32_t>(ctx_, edges);
   if (block_has_vertex_.size() < blocks) block_has_vertex_ = gpu::Buffer<uint32_t>(ctx_, blocks);
-  if (rows_words_.size() < size_t(blocks) * VKL_TSDF_BLOCK_ROWS)
-    rows_words_ = gpu::Buffer<uint32_t>(ctx_, size_t(blocks) * VKL_TSDF_BLOCK_ROWS);
+  if (row_words_.size() < size_t(blocks) * VKL_TSDF_BLOCK_ROWS)
+    row_words_ = gpu::Buffer<uint32_t>(ctx_, size_t(blocks) * VKL_TSDF_BLOCK_ROWS);
   if (mesh_vertices_.size() < vertices) mesh_vertices_ = gpu::Buffer<L::MeshVertex>(ctx_, vertices);
   if (triangle_indices_.size() < 3 * size_t(triangles)) triangle_indices_ = gpu::Buffer<uint32_t>(ctx_, 3 * size_t(triangles));
 }
@@ -70,15 +70,15 @@ Mesh MeshExtractor::run(const TsdfVolume& v) {
     const uint32_t gx = std::min(groups, VKL_TSDF_GROUPS_X), gy = divUp(groups, VKL_TSDF_GROUPS_X);
     ctx_.submitAndWait([&](VkCommandBuffer cmd) {
       v.counters().recordFill(cmd, 0, VKL_TSDF_TRIANGLES + 1);
-      rows_.dispatch(cmd, {v.params(), v.voxels(), rows_words_}, p, gx, gy);
+      rows_.dispatch(cmd, {v.params(), v.voxels(), row_words_}, p, gx, gy);
       gpu::computeBarrier(cmd);
       vertices_.dispatch(cmd,
-                         {v.params(), v.hash(), v.blockKeys(), v.voxels(), rows_words_, edge_vertex_, mesh_vertices_,
+                         {v.params(), v.hash(), v.blockKeys(), v.voxels(), row_words_, edge_vertex_, mesh_vertices_,
                           v.counters(), block_has_vertex_},
                          p, gx, gy);
       gpu::computeBarrier(cmd);
       triangles_.dispatch(cmd,
-                          {v.params(), v.hash(), v.blockKeys(), rows_words_, edge_vertex_, table_, triangle_indices_,
+                          {v.params(), v.hash(), v.blockKeys(), row_words_, edge_vertex_, table_, triangle_indices_,
                            v.counters(), block_has_vertex_},
                           p, gx, gy);
       gpu::computeBarrier(cmd);

@@ -24,7 +24,7 @@ class MeshExtractor {
   const gpu::Context& ctx_;
   gpu::ComputePipeline rows_, vertices_, triangles_;
   gpu::Buffer<int32_t> table_;
-  gpu::Buffer<uint32_t> rows_words_, edge_vertex_, triangle_indices_, block_has_vertex_;
+  gpu::Buffer<uint32_t> row_words_, edge_vertex_, triangle_indices_, block_has_vertex_;
   gpu::Buffer<layout::MeshVertex> mesh_vertices_;
   uint32_t blocks_per_group_;
 };

@@ -39,7 +39,7 @@ void integrateVoxel(uint block, ivec3 origin, ivec3 v) {
   if (!insideCrop(crop, q)) return;
   vec3 c = transformPoint(T_camera_world, q);
   if (c.z <= 0.0 || c.z > params.max_depth_m) return;  // samples beyond still count (sampleDepthLimit)
-  float iz = 1.0 / c.z;  // one division where there were two (a division is slow on CPU devices)
+  float iz = 1.0 / c.z;  // one division for both coordinates: divisions are slow on CPU devices
   int u = int(floor(p.fx * c.x * iz + p.cx + 0.5)), w = int(floor(p.fy * c.y * iz + p.cy + 0.5));
   if (u < 0 || w < 0 || u >= int(p.width) || w >= int(p.height)) return;
   int pix = w * int(p.width) + u;
