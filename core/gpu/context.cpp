@@ -151,7 +151,8 @@ DeviceInfo describe(VkPhysicalDevice pd, uint32_t index) {
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
     features.pNext = &f12;
     vkGetPhysicalDeviceFeatures2(pd, &features);
-    info.int64_atomics = features.features.shaderInt64 && f12.shaderBufferInt64Atomics;
+    info.int64 = features.features.shaderInt64;
+    info.int64_atomics = info.int64 && f12.shaderBufferInt64Atomics;
   }
   int fam = computeQueueFamily(pd);
   if (fam >= 0) {

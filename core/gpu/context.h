@@ -24,6 +24,7 @@ struct DeviceInfo {
   uint64_t device_local_bytes = 0;
   float timestamp_period_ns = 1.0f;  // nanoseconds per timestamp tick
   bool timestamps = false;           // compute queue supports timestamp queries
+  bool int64 = false;                // shaderInt64 (enabled when present)
   bool int64_atomics = false;        // shaderInt64 and shaderBufferInt64Atomics (enabled when present)
 };
 

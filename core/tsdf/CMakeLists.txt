@@ -1,5 +1,6 @@
 add_library(vklabel_tsdf STATIC
   tsdf_config.cpp
+  voxel_codec.cpp
   mc_table.cpp
   volume.cpp
   depth_frame.cpp

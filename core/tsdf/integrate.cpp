@@ -1,15 +1,27 @@
 #include "core/tsdf/integrate.h"
 
 #include "core/tsdf/shaders.h"
+#include "core/types/error.h"
 
 namespace vklabel::tsdf {
 
 using K = gpu::BindingKind;
 
+namespace {
+
+// A voxel is stored as one 64-bit word (layout.h).
+const gpu::Context& withInt64(const gpu::Context& ctx) {
+  VKL_CHECK(ctx.info().int64) << "TSDF integration needs a Vulkan device with shaderInt64; '" << ctx.info().name
+                              << "' has not";
+  return ctx;
+}
+
+}  // namespace
+
 Integrator::Integrator(const gpu::Context& ctx)
     : args_(ctx, {shaders::tsdf_dispatch_args_comp, {K::StorageBuffer, K::StorageBuffer}, 0,
                   {{VKL_SPEC_TSDF_BLOCKS, blocksPerGroup(ctx)}}}),
-      integrate_(ctx, {shaders::tsdf_integrate_comp,
+      integrate_(withInt64(ctx), {shaders::tsdf_integrate_comp,
                        {K::StorageBuffer, K::TexelFloat, K::TexelUint, K::StorageBuffer, K::StorageBuffer,
                         K::StorageBuffer, K::StorageBuffer, K::TexelUint},
                        sizeof(layout::FrameParams),

@@ -34,15 +34,20 @@ VKL_STRUCT(HashSlot) {
   uint pad;
 };
 
-// Curless & Levoy 1996: the truncated signed distance in units of the truncation (free space
-// positive; beyond +-1 where the depth-dependent truncation is wider), its weight (the sum of the
-// observations' inverse-variance weights), and the running mean colour as RGB8 with the number
-// of frames that saw the voxel in the top byte (saturating at 255; the marching cubes threshold).
+// Curless & Levoy 1996, in 8 bytes: the low half of `distance_weight` holds the truncated signed
+// distance in units of the truncation (free space positive; beyond +-1 where the depth-dependent
+// truncation is wider) as a signed 16-bit count of VolumeParams::tsdf_per_step, the high half its
+// weight (the sum of the observations' inverse-variance weights) as an unsigned 16-bit count of
+// weight_per_step; `color` the running mean colour as RGB8 with the number of frames that saw the
+// voxel in the top byte (saturating at 255; the marching cubes threshold). Packed (packVoxel in
+// tsdf_common.glsl, VoxelCodec on the host) as integration's store is one per voxel: on CPU devices
+// each field stored at a per-invocation index is a loop over the SIMD lanes.
 VKL_STRUCT(Voxel) {
-  float tsdf;
-  float weight;
+  uint distance_weight;
   uint color;
 };
+#define VKL_TSDF_DISTANCE_STEPS 32767.0  // steps of the distance's magnitude
+#define VKL_TSDF_WEIGHT_STEPS 65535.0
 #define VKL_TSDF_COUNT_SHIFT 24u
 #define VKL_TSDF_RGB_MASK 0xffffffu
 
@@ -72,6 +77,12 @@ VKL_STRUCT(VolumeParams) {
   float min_noise_weight;    // marching cubes also needs this weight (TsdfConfig::max_sigma_m); 0: none
   float max_sample_depth_m;  // depth samples up to here update voxels up to max_depth_m (sampleDepthLimit)
   float dropoff_m;           // weight drop-off from here (or 3 sigma) behind the surface (TsdfConfig); 0: none
+  // The voxel's 16-bit distance and weight (Voxel): the value of one step and the steps of one
+  // unit, computed once on the host (VoxelCodec) so that the device and the CPU reference agree.
+  float tsdf_per_step;
+  float steps_per_tsdf;
+  float weight_per_step;
+  float steps_per_weight;
 };
 
 // Per frame (push constants).
@@ -125,8 +136,8 @@ VKL_STRUCT(ExtractParams) {
 
 #ifdef __cplusplus
 static_assert(sizeof(HashSlot) == 16);
-static_assert(sizeof(Voxel) == 12);
-static_assert(sizeof(VolumeParams) == 148);
+static_assert(sizeof(Voxel) == 8);
+static_assert(sizeof(VolumeParams) == 164);
 static_assert(sizeof(FrameParams) == 84);
 static_assert(sizeof(MeshVertex) == 16);
 static_assert(sizeof(ExtractParams) == 16);

@@ -24,7 +24,7 @@ void validate(const TsdfConfig& c) {
       << "--min-weight " << c.min_weight << ": expected 1 to " << c.max_weight << " frames";
   VKL_CHECK(c.max_weight >= 1.0f) << "max weight " << c.max_weight << ": expected at least 1";
   VKL_CHECK(c.max_blocks >= 1 && c.max_blocks <= (1u << 24))
-      << "--max-blocks " << c.max_blocks << ": expected 1 to " << (1u << 24) << " blocks (6 KiB each)";
+      << "--max-blocks " << c.max_blocks << ": expected 1 to " << (1u << 24) << " blocks (4 KiB each)";
   VKL_CHECK(c.noise_a_m > 0.0 && c.noise_a_m <= 0.1 && c.noise_b_per_m >= 0.0 && c.noise_b_per_m <= 0.1)
       << "--depth-noise " << c.noise_a_m << "," << c.noise_b_per_m << "," << c.noise_z0_m
       << ": expected sigma(z) = a + b (z - z0)^2 with a in (0, 0.1] m and b in [0, 0.1] 1/m (Kinect v1: 0.0012,0.0019,0.4)";
@@ -51,8 +51,10 @@ uint32_t allocationStride(const TsdfConfig& c, const Intrinsics& K) {
 
 uint32_t hashSlots(const TsdfConfig& c) { return std::bit_ceil(2 * c.max_blocks); }
 
+size_t voxelBytes(uint32_t blocks) { return size_t(blocks) * VKL_TSDF_BLOCK_VOXELS * sizeof(layout::Voxel); }
+
 size_t volumeBytes(const TsdfConfig& c) {
-  return size_t(c.max_blocks) * (VKL_TSDF_BLOCK_VOXELS * sizeof(layout::Voxel) + 2 * sizeof(uint32_t)) +
+  return voxelBytes(c.max_blocks) + size_t(c.max_blocks) * 2 * sizeof(uint32_t) +
          size_t(hashSlots(c)) * sizeof(layout::HashSlot);
 }
 

@@ -31,7 +31,7 @@ struct TsdfConfig {
   // fewer frames is mostly noise at grazing angles and depth edges (Open3D's weight_threshold,
   // same default).
   float min_weight = 3.0f;
-  // Voxel blocks (8^3 voxels, 6 KiB each) in the pool; the hash table has twice as many slots,
+  // Voxel blocks (8^3 voxels, 4 KiB each) in the pool; the hash table has twice as many slots,
   // rounded up to a power of two.
   uint32_t max_blocks = 65536;
   std::optional<CropBox> crop;
@@ -96,6 +96,8 @@ void validate(const TsdfConfig& config);
 uint32_t hashSlots(const TsdfConfig& config);
 // Bytes the volume allocates on the device for `config` (pool, hash table, block list).
 size_t volumeBytes(const TsdfConfig& config);
+// Bytes of the voxels of `blocks` blocks.
+size_t voxelBytes(uint32_t blocks);
 
 // "xmin,ymin,zmin,xmax,ymax,zmax" (metres, world frame) as an axis-aligned CropBox; throws,
 // naming `option`, on anything else or on an empty box.

@@ -2,6 +2,7 @@
 
 #include <cstring>
 
+#include "core/tsdf/voxel_codec.h"
 #include "core/types/error.h"
 
 namespace vklabel::tsdf {
@@ -44,6 +45,11 @@ L::VolumeParams volumeParams(const TsdfConfig& c, uint32_t slots) {
   p.min_noise_weight = float(c.minNoiseWeight());
   p.max_sample_depth_m = float(c.sampleDepthLimit());
   p.dropoff_m = c.weight_dropoff ? float(c.voxel_m) : 0.0f;
+  const VoxelCodec codec(c);
+  p.tsdf_per_step = codec.tsdf_per_step;
+  p.steps_per_tsdf = codec.steps_per_tsdf;
+  p.weight_per_step = codec.weight_per_step;
+  p.steps_per_weight = codec.steps_per_weight;
   return p;
 }
 
@@ -57,8 +63,8 @@ uint32_t blocksPerGroup(const gpu::Context& ctx) { return ctx.info().type == VK_
 
 TsdfVolume::TsdfVolume(const gpu::Context& ctx, const TsdfConfig& config) : config_(config) {
   validate(config);
-  // The stages read the pool (and marching cubes its edge indices) through texel views: three
-  // uints a voxel.
+  // The stages read the pool (two uints a voxel) and marching cubes its edge indices (three)
+  // through texel views.
   const uint64_t texels_per_block = 3ull * VKL_TSDF_BLOCK_VOXELS;
   const uint64_t most_blocks = ctx.limits().maxTexelBufferElements / texels_per_block;
   VKL_CHECK(config.max_blocks <= most_blocks)

@@ -7,6 +7,7 @@
 
 #include "core/tsdf/reference/tsdf_reference.h"
 #include "core/tsdf/tsdf_engine.h"
+#include "core/tsdf/voxel_codec.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
 #include "tests/tsdf/analytic_views.h"
@@ -49,21 +50,24 @@ void TsdfParity::expectParity(const tsdf::TsdfConfig& config) {
   }
   const tsdf::BlockVoxels got = gpu.volume().download();
   const tsdf::BlockVoxels& want = cpu.blocks();
+  const tsdf::VoxelCodec codec(config);
   ASSERT_EQ(got.size(), want.size());
   ASSERT_GT(want.size(), 20u);
   size_t observed = 0, differ = 0;
   for (const auto& [b, voxels] : want) {
     ASSERT_TRUE(got.count(b)) << "block " << b.transpose() << " missing on the GPU";
-    const auto& g = got.at(b);
+    const auto& stored = got.at(b);
     for (size_t i = 0; i < voxels.size(); ++i) {
-      observed += voxels[i].weight > 0;
+      const tsdf::VoxelValue g = codec.unpack(stored[i]), w = codec.unpack(voxels[i]);
+      observed += w.weight > 0;
       // A voxel whose projection lands on a pixel border may round to the other pixel.
       // The inverse-variance weights are float quotients, which the device may round differently
       // by an ulp: weights match relatively, colours to one level, the frame counts exactly.
       // Behind the surface the weight drop-off is linear in the signed distance, whose rounding
-      // differs by about 1e-7 m: weights there also match absolutely.
-      differ += std::abs(g[i].weight - voxels[i].weight) > 1e-5f * voxels[i].weight + 2e-5f ||
-                std::abs(g[i].tsdf - voxels[i].tsdf) > 1e-4f || !sameColor(g[i].color, voxels[i].color);
+      // differs by about 1e-7 m: weights there also match absolutely. Each may round to the
+      // neighbouring step of its 16 bits.
+      differ += std::abs(g.weight - w.weight) > 1e-5f * w.weight + 2e-5f + codec.weight_per_step ||
+                std::abs(g.tsdf - w.tsdf) > 1e-4f + codec.tsdf_per_step || !sameColor(g.color, w.color);
     }
   }
   EXPECT_GT(observed, 5000u);

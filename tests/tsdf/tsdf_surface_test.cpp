@@ -5,6 +5,7 @@
 
 #include "core/mesh/geometry.h"
 #include "core/tsdf/tsdf_engine.h"
+#include "core/tsdf/voxel_codec.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
 #include "tests/tsdf/analytic_views.h"
@@ -105,6 +106,30 @@ TEST(TsdfConfig, BadValuesNameTheOption) {
   const tsdf::CropBox b = tsdf::parseBounds("-1,-2,-3,1,2,3.5");
   EXPECT_EQ(b.min_m, Eigen::Vector3d(-1, -2, -3));
   EXPECT_EQ(b.max_m, Eigen::Vector3d(1, 2, 3.5));
+}
+
+// The 8-byte voxel keeps distance and weight to half a step of their 16 bits, the sign of the
+// distance near the surface, and spans the widest truncation a sample can have.
+TEST(VoxelCodec, PacksWithinHalfAStepOverTheWholeRange) {
+  for (const tsdf::TsdfConfig& c : {tsdf::TsdfConfig{}, tsdf::TsdfConfig{.noise_a_m = 0.01, .truncation_sigmas = 6.0}}) {
+    const tsdf::VoxelCodec codec(c);
+    const double range = std::max(c.maxTruncation(), c.truncation_sigmas * c.depthSigma(c.sampleDepthLimit())) /
+                         c.truncation();
+    EXPECT_NEAR(codec.tsdf_per_step * VKL_TSDF_DISTANCE_STEPS, range, 1e-5 * range);
+    for (double t = -range; t <= range; t += range / 997.0)
+      for (float w : {0.0f, 0.37f, 2.4f, c.max_weight}) {
+        const tsdf::VoxelValue v = codec.unpack(codec.pack({float(t), w, 0x12345678u}));
+        EXPECT_NEAR(v.tsdf, t, 0.501 * codec.tsdf_per_step);
+        EXPECT_NEAR(v.weight, w, 0.501 * codec.weight_per_step);
+        EXPECT_EQ(v.color, 0x12345678u);
+      }
+    EXPECT_LT(codec.unpack(codec.pack({-0.6f * codec.tsdf_per_step, 1.0f, 0u})).tsdf, 0.0f);
+    EXPECT_GT(codec.unpack(codec.pack({0.6f * codec.tsdf_per_step, 1.0f, 0u})).tsdf, 0.0f);
+    EXPECT_NEAR(codec.unpack(codec.pack({float(-2 * range), 2 * c.max_weight, 0u})).tsdf, -range, 1e-5 * range);
+    EXPECT_NEAR(codec.unpack(codec.pack({float(2 * range), 2 * c.max_weight, 0u})).weight, c.max_weight, 1e-4);
+  }
+  EXPECT_GT(tsdf::VoxelCodec({.noise_a_m = 0.01, .truncation_sigmas = 6.0}).tsdf_per_step,
+            tsdf::VoxelCodec({}).tsdf_per_step * 2);
 }
 
 TEST_F(TsdfSurface, TheWeightThresholdDropsSurfaceSeenInFewerFrames) {

@@ -108,7 +108,7 @@ void registerMesh(CLI::App& app, const GlobalOptions& global) {
                 r.mesh.triangles.size(), r.frames);
     if (r.unposed) std::printf(" (%d frames without a pose skipped)", r.unposed);
     std::printf(" in %.1f s\nmemory: %u of %u blocks (%.1f MiB of voxels in use), %.1f MiB on the device\n", s,
-                n.blocks, r.capacity, mib(size_t(n.blocks) * 512 * 12), mib(r.device_bytes));
+                n.blocks, r.capacity, mib(tsdf::voxelBytes(n.blocks)), mib(r.device_bytes));
     if (!object->object.empty()) runMeshObject(*object, scene::loadScene(o->job.scene), r.mesh);
   });
 }

@@ -9,7 +9,7 @@ void addTsdfOptions(CLI::App& app, tsdf::TsdfConfig& c, std::string& depth_noise
                  "Voxels beyond this depth are not integrated (samples to 3 sigma past it still count), metres")
       ->capture_default_str();
   app.add_option("--min-weight", c.min_weight, "Marching cubes skips voxels seen in fewer frames")->capture_default_str();
-  app.add_option("--max-blocks", c.max_blocks, "Voxel blocks (8^3 voxels, 6 KiB each) the volume can hold")
+  app.add_option("--max-blocks", c.max_blocks, "Voxel blocks (8^3 voxels, 4 KiB each) the volume can hold")
       ->capture_default_str();
   app.add_option("--weight-reference-depth", c.weight_reference_m,
                  "Each frame weighs the inverse variance of its depth noise relative to this depth, metres "

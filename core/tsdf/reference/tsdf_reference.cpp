@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <set>
 
 #include "core/mesh/geometry.h"
 #include "core/tsdf/mc_table.h"
+#include "core/tsdf/voxel_codec.h"
 
 namespace vklabel::tsdf::reference {
 
@@ -47,7 +49,7 @@ struct SensorModel {
   static bool counts(float sdf, float sigma, float mu) { return sdf >= -mu - sigma; }
 };
 
-uint32_t seenCount(const L::Voxel& v) { return v.color >> VKL_TSDF_COUNT_SHIFT; }
+uint32_t seenCount(const VoxelValue& v) { return v.color >> VKL_TSDF_COUNT_SHIFT; }
 
 Eigen::Vector3i cornerOffset(int c) { return {c & 1, (c >> 1) & 1, (c >> 2) & 1}; }
 
@@ -60,6 +62,7 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
   const Eigen::Isometry3f T = T_world_camera.cast<float>();
   const float voxel = float(config_.voxel_m), trunc = float(config_.truncation());
   const SensorModel sensor(config_);
+  const VoxelCodec codec(config_);
   const float min_d = float(config_.min_depth_m), max_d = float(config_.sampleDepthLimit()),
               max_z = float(config_.max_depth_m);
   const float block_m = voxel * float(kSide), step = 2.0f * voxel;
@@ -80,7 +83,7 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
         const BlockCoords b((q / block_m).array().floor().cast<int>());
         if (blockKey(b) != VKL_TSDF_EMPTY && touched.insert(b).second && !blocks_.count(b) &&
             blocks_.size() < config_.max_blocks)
-          blocks_[b].assign(VKL_TSDF_BLOCK_VOXELS, L::Voxel{0.0f, 0.0f, 0u});
+          blocks_[b].assign(VKL_TSDF_BLOCK_VOXELS, L::Voxel{0u, 0u});
       }
     }
   }
@@ -104,7 +107,8 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
           if (!SensorModel::counts(sdf, sigma, mu)) continue;
           const float wi = sensor.weight(sigma) * sensor.dropoffFactor(sdf, mu, sigma);
           if (wi <= 0.0f) continue;
-          L::Voxel& vox = it->second[size_t(x + kSide * (y + kSide * z))];
+          L::Voxel& stored = it->second[size_t(x + kSide * (y + kSide * z))];
+          VoxelValue vox = codec.unpack(stored);
           const float w1 = vox.weight + wi;
           vox.tsdf = (vox.tsdf * vox.weight + std::clamp(sdf, -mu, mu) / trunc * wi) / w1;
           const Eigen::Vector3f rgb = f.color.empty() ? Eigen::Vector3f::Constant(float(VKL_TSDF_NO_COLOR))
@@ -113,6 +117,7 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
           const uint32_t seen = std::min(seenCount(vox) + 1u, 255u);
           vox.color = pack((unpack(vox.color) * vox.weight + rgb * wi) / w1) | (seen << VKL_TSDF_COUNT_SHIFT);
           vox.weight = std::min(w1, config_.max_weight);
+          stored = codec.pack(vox);
         }
   }
 }
@@ -120,14 +125,15 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
 Mesh ReferenceVolume::extractMesh() const {
   const McTable& table = mcTable();
   const float voxel = float(config_.voxel_m);
-  // The voxel at global coordinates g, null where unallocated.
-  auto voxelAt = [&](const Eigen::Vector3i& g) -> const L::Voxel* {
+  const VoxelCodec codec(config_);
+  // The voxel at global coordinates g, none where unallocated.
+  auto voxelAt = [&](const Eigen::Vector3i& g) -> std::optional<VoxelValue> {
     const Eigen::Vector3i b(int(std::floor(float(g.x()) / kSide)), int(std::floor(float(g.y()) / kSide)),
                             int(std::floor(float(g.z()) / kSide)));
     const auto it = blocks_.find(b);
-    if (it == blocks_.end()) return nullptr;
+    if (it == blocks_.end()) return std::nullopt;
     const Eigen::Vector3i l = g - b * kSide;
-    return &it->second[size_t(l.x() + kSide * (l.y() + kSide * l.z()))];
+    return codec.unpack(it->second[size_t(l.x() + kSide * (l.y() + kSide * l.z()))]);
   };
   Mesh mesh;
   mesh.name = "tsdf reference";
@@ -139,10 +145,10 @@ Mesh ReferenceVolume::extractMesh() const {
   auto vertex = [&](const Eigen::Vector3i& g, int axis) {
     const auto key = std::make_pair(BlockCoords(g), axis);
     if (auto it = vertex_of.find(key); it != vertex_of.end()) return it->second;
-    const L::Voxel& a = *voxelAt(g);
+    const VoxelValue a = *voxelAt(g);
     Eigen::Vector3i n = g;
     n[axis] += 1;
-    const L::Voxel& o = *voxelAt(n);
+    const VoxelValue o = *voxelAt(n);
     const float t = a.tsdf / (a.tsdf - o.tsdf);
     Eigen::Vector3f p = g.cast<float>();
     p[axis] += t;
@@ -158,7 +164,7 @@ Mesh ReferenceVolume::extractMesh() const {
       int cube = 0;
       bool complete = true;
       for (int c = 0; c < 8 && complete; ++c) {
-        const L::Voxel* x = voxelAt(g + cornerOffset(c));
+        const std::optional<VoxelValue> x = voxelAt(g + cornerOffset(c));
         complete = x && float(seenCount(*x)) >= config_.min_weight && x->weight >= float(config_.minNoiseWeight());
         if (complete && x->tsdf < 0.0f) cube |= 1 << c;
       }

@@ -22,11 +22,12 @@ void main() {
   // The thresholds read once: on CPU devices each storage-buffer load is a loop over the SIMD
   // lanes (tsdf_integrate.comp).
   float min_frames = vol.min_weight, min_noise_weight = vol.min_noise_weight;
+  VoxelCodec codec = codecOf(vol);
   for (uint b = b0; b < min(b0 + BLOCKS, p.blocks); ++b) {
     for (uint r = gl_LocalInvocationIndex; r < VKL_TSDF_BLOCK_ROWS; r += gl_WorkGroupSize.x) {
       uint word = 0u;
       for (uint x = 0u; x < VKL_TSDF_BLOCK_SIDE; ++x) {
-        Voxel v = fetchVoxel(voxels, b * VKL_TSDF_BLOCK_VOXELS + r * VKL_TSDF_BLOCK_SIDE + x);
+        VoxelValue v = fetchVoxel(voxels, b * VKL_TSDF_BLOCK_VOXELS + r * VKL_TSDF_BLOCK_SIDE + x, codec);
         uint bits = v.tsdf < 0.0 ? 1u | (1u << VKL_TSDF_ROW_NEGATIVE_SHIFT) : 1u;
         if (observedVoxel(v, min_frames, min_noise_weight)) word |= bits << x;
       }

@@ -30,6 +30,7 @@ layout(push_constant) uniform Push { ExtractParams p; };
 
 shared uint neighbour[BLOCKS * 3u];  // each block's neighbours at +x, +y, +z
 shared uint owns_vertex[BLOCKS];
+VoxelCodec codec;  // read once per invocation (tsdf_integrate.comp says why)
 
 // The bits x of `row` whose edge to the same bit of `next` (the voxels one step along the axis)
 // has both ends observed and changes sign.
@@ -40,7 +41,7 @@ uint signChanges(uint row, uint next) {
 // Vertex k, on the edge from voxel `local` of block b along `axis` to voxel `n` of block nb.
 void emitVertex(uint b, ivec3 block, uint local, uint axis, uint nb, uint n, float voxel_m, uint k) {
   uint i = b * VKL_TSDF_BLOCK_VOXELS + local;
-  Voxel a = fetchVoxel(voxels, i), o = fetchVoxel(voxels, nb * VKL_TSDF_BLOCK_VOXELS + n);
+  VoxelValue a = fetchVoxel(voxels, i, codec), o = fetchVoxel(voxels, nb * VKL_TSDF_BLOCK_VOXELS + n, codec);
   float t = a.tsdf / (a.tsdf - o.tsdf);
   vec3 g = vec3(block * int(VKL_TSDF_BLOCK_SIDE) + ivec3(local & 7u, (local >> 3) & 7u, local >> 6));
   g[axis] += t;
@@ -97,6 +98,7 @@ void main() {
   if (local < count) owns_vertex[local] = 0u;
   barrier();
   float voxel_m = vol.voxel_m;  // read once (tsdf_integrate.comp says why)
+  codec = codecOf(vol);
   for (uint k = 0u; k < count; ++k)
     if (blockVertices(b0 + k, 3u * k, voxel_m)) atomicOr(owns_vertex[k], 1u);
   barrier();

@@ -73,17 +73,39 @@ float observationWeight(float sigma, float reference_sigma) {
   return r * r;
 }
 
-// Voxel i of the pool read through a texel view of it (three uints a voxel): CPU devices fetch
+// A voxel's values (Voxel in layout.h holds them packed) and the scales of its 16-bit distance
+// and weight (VolumeParams), read once per invocation.
+struct VoxelValue {
+  float tsdf;
+  float weight;
+  uint color;
+};
+struct VoxelCodec {
+  float tsdf_per_step, steps_per_tsdf, weight_per_step, steps_per_weight;
+};
+VoxelCodec codecOf(VolumeParams vol) {
+  return VoxelCodec(vol.tsdf_per_step, vol.steps_per_tsdf, vol.weight_per_step, vol.steps_per_weight);
+}
+// Rounding half up, clamped to the 16 bits (core/tsdf/voxel_codec.cpp does the same on the host).
+uvec2 packVoxel(VoxelValue v, VoxelCodec c) {
+  float d = clamp(floor(v.tsdf * c.steps_per_tsdf + 0.5), -VKL_TSDF_DISTANCE_STEPS, VKL_TSDF_DISTANCE_STEPS);
+  float w = clamp(floor(v.weight * c.steps_per_weight + 0.5), 0.0, VKL_TSDF_WEIGHT_STEPS);
+  return uvec2((uint(int(d)) & 0xffffu) | (uint(w) << 16), v.color);
+}
+VoxelValue unpackVoxel(uvec2 v, VoxelCodec c) {
+  return VoxelValue(float(int(v.x << 16) >> 16) * c.tsdf_per_step, float(v.x >> 16) * c.weight_per_step, v.y);
+}
+
+// Voxel i of the pool read through a texel view of it (two uints a voxel): CPU devices fetch
 // texels with vector code, where a storage-buffer load at a per-invocation index is a loop over
 // the SIMD lanes (gpu::BindingKind).
-Voxel fetchVoxel(usamplerBuffer pool, uint i) {
-  int t = int(3u * i);
-  return Voxel(uintBitsToFloat(texelFetch(pool, t).x), uintBitsToFloat(texelFetch(pool, t + 1).x),
-               texelFetch(pool, t + 2).x);
+VoxelValue fetchVoxel(usamplerBuffer pool, uint i, VoxelCodec c) {
+  int t = int(2u * i);
+  return unpackVoxel(uvec2(texelFetch(pool, t).x, texelFetch(pool, t + 1).x), c);
 }
 
 // Marching cubes takes a voxel seen in min_frames frames whose weight reaches min_noise_weight.
-bool observedVoxel(Voxel x, float min_frames, float min_noise_weight) {
+bool observedVoxel(VoxelValue x, float min_frames, float min_noise_weight) {
   return float(x.color >> VKL_TSDF_COUNT_SHIFT) >= min_frames && x.weight >= min_noise_weight;
 }
 

@@ -8,6 +8,7 @@
 // (dropoffFactor), up to max_weight; the colour of that pixel is averaged alike, and the voxel
 // counts the frames that saw it.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #include "core/tsdf/layout.h"
 #include "tsdf_common.glsl"
 
@@ -22,7 +23,8 @@ layout(binding = 1) uniform samplerBuffer depth;    // metres, 0: none
 layout(binding = 2) uniform usamplerBuffer colors;  // RGB8 per pixel
 layout(std430, binding = 3) readonly buffer Slots { HashSlot slots[]; };
 layout(std430, binding = 4) readonly buffer Visible { uint visible[]; };
-layout(std430, binding = 5) writeonly buffer Voxels { Voxel voxels[]; };
+// A voxel stored as one 64-bit word (Voxel in layout.h says why).
+layout(std430, binding = 5) writeonly buffer Voxels { uint64_t voxels[]; };
 layout(binding = 7) uniform usamplerBuffer voxels_in;  // the same pool read as texels (fetchVoxel)
 layout(std430, binding = 6) readonly buffer Counters { uint counters[]; };
 layout(push_constant) uniform Push { FrameParams p; };
@@ -31,6 +33,7 @@ layout(push_constant) uniform Push { FrameParams p; };
 // is a loop over the SIMD lanes, and handed to the per-voxel function the struct (37 fields) was
 // copied at every voxel (docs/benchmarks.md, "integration's per-call copies").
 VolumeParams params;
+VoxelCodec codec;
 Crop crop;
 Pose T_camera_world;
 
@@ -54,18 +57,20 @@ void integrateVoxel(uint block, ivec3 origin, ivec3 v) {
   float wi = observationWeight(sigma, params.weight_sigma_m) * dropoffFactor(sdf, mu, dropoff);
   if (wi <= 0.0) return;
   uint i = block * VKL_TSDF_BLOCK_VOXELS + uint(v.x + 8 * (v.y + 8 * v.z));
-  Voxel vox = fetchVoxel(voxels_in, i);
+  VoxelValue vox = fetchVoxel(voxels_in, i, codec);
   float w1 = vox.weight + wi, iw1 = 1.0 / w1;
   vox.tsdf = (vox.tsdf * vox.weight + tsdf * wi) * iw1;
   vec3 rgb = p.has_color != 0u ? unpackRgb8(texelFetch(colors, pix).x) : vec3(VKL_TSDF_NO_COLOR);
   uint seen = min((vox.color >> VKL_TSDF_COUNT_SHIFT) + 1u, 255u);
   vox.color = packRgb8((unpackRgb8(vox.color) * vox.weight + rgb * wi) * iw1) | (seen << VKL_TSDF_COUNT_SHIFT);
   vox.weight = min(w1, params.max_weight);
-  voxels[i] = vox;
+  uvec2 packed = packVoxel(vox, codec);
+  voxels[i] = uint64_t(packed.x) | (uint64_t(packed.y) << 32);
 }
 
 void main() {
   params = vol;
+  codec = codecOf(params);
   crop = cropOf(params);
   T_camera_world = inversePose(poseOf(p.T_world_camera));
   uint listed = min(counters[VKL_TSDF_VISIBLE], params.capacity);

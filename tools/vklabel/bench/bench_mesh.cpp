@@ -162,7 +162,7 @@ void registerBenchMesh(CLI::App& bench, const GlobalOptions& global) {
                 "whole job %.2f s wall (reading the log included)\n",
                 integrate_ms / r.frames, 1e3 * r.frames / integrate_ms, mc_ms, wall_s);
     std::printf("vklabel volume: %u blocks of %u (%.1f MiB of voxels), %zu vertices, %zu triangles\n", r.counts.blocks,
-                r.capacity, double(r.counts.blocks) * 512 * 12 / (1 << 20), r.mesh.positions.size(),
+                r.capacity, double(tsdf::voxelBytes(r.counts.blocks)) / (1 << 20), r.mesh.positions.size(),
                 r.mesh.triangles.size());
     for (const auto& [kernel, t] : profiler.kernelTimes())
       std::printf("  kernel %-28s %10.2f ms in %llu dispatches\n", kernel.c_str(), t.ms, (unsigned long long)t.dispatches);
