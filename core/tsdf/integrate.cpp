@@ -18,14 +18,16 @@ const gpu::Context& withInt64(const gpu::Context& ctx) {
 
 }  // namespace
 
-Integrator::Integrator(const gpu::Context& ctx)
+Integrator::Integrator(const gpu::Context& ctx, bool cropped)
     : args_(ctx, {shaders::tsdf_dispatch_args_comp, {K::StorageBuffer, K::StorageBuffer}, 0,
                   {{VKL_SPEC_TSDF_BLOCKS, blocksPerGroup(ctx)}}}),
       integrate_(withInt64(ctx), {shaders::tsdf_integrate_comp,
                        {K::StorageBuffer, K::TexelFloat, K::TexelUint, K::StorageBuffer, K::StorageBuffer,
                         K::StorageBuffer, K::StorageBuffer, K::TexelUint},
                        sizeof(layout::FrameParams),
-                       {{VKL_SPEC_WORKGROUP_X, blockThreads(ctx)}, {VKL_SPEC_TSDF_BLOCKS, blocksPerGroup(ctx)}}}) {}
+                       {{VKL_SPEC_WORKGROUP_X, blockThreads(ctx)},
+                        {VKL_SPEC_TSDF_BLOCKS, blocksPerGroup(ctx)},
+                        {VKL_SPEC_VARIANT, cropped ? VKL_TSDF_CROPPED : VKL_TSDF_UNCROPPED}}}) {}
 
 void Integrator::record(VkCommandBuffer cmd, const DepthFrame& frame, const layout::FrameParams& p,
                         const TsdfVolume& v) const {

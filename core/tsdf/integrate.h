@@ -12,7 +12,8 @@ namespace vklabel::tsdf {
 
 class Integrator {
  public:
-  explicit Integrator(const gpu::Context& ctx);
+  // `cropped`: the volume has a crop box (TsdfConfig::crop).
+  Integrator(const gpu::Context& ctx, bool cropped);
   // Records into `cmd`, after BlockAllocator::record: in: frame at params' pose, the volume's
   // block list; out: the listed blocks' voxels.
   void record(VkCommandBuffer cmd, const DepthFrame& frame, const layout::FrameParams& params,

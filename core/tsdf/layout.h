@@ -130,6 +130,11 @@ VKL_STRUCT(ExtractParams) {
 // (tsdf::blocksPerGroup; their invocations per workgroup are VKL_SPEC_WORKGROUP_X).
 #define VKL_SPEC_TSDF_BLOCKS 3
 
+// Integration variants (VKL_SPEC_VARIANT): without a crop box the per-voxel test is compiled
+// out, as CPU devices run every branch for every SIMD lane.
+#define VKL_TSDF_UNCROPPED 0u
+#define VKL_TSDF_CROPPED 1u
+
 // Per-block dispatches are two-dimensional, VKL_TSDF_GROUPS_X workgroups per row (a dispatch
 // has at most 65535 in x): block = group.x + VKL_TSDF_GROUPS_X * group.y.
 #define VKL_TSDF_GROUPS_X 32768u

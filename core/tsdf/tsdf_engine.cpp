@@ -3,7 +3,7 @@
 namespace vklabel::tsdf {
 
 TsdfEngine::TsdfEngine(const gpu::Context& ctx, const Intrinsics& K, const TsdfConfig& config)
-    : ctx_(ctx), volume_(ctx, config), frame_(ctx, K), allocator_(ctx), integrator_(ctx), extractor_(ctx) {}
+    : ctx_(ctx), volume_(ctx, config), frame_(ctx, K), allocator_(ctx), integrator_(ctx, config.crop.has_value()), extractor_(ctx) {}
 
 void TsdfEngine::integrate(const Frame& frame, const Eigen::Isometry3d& T_world_camera) {
   frame_.upload(frame);

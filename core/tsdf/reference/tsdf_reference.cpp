@@ -60,7 +60,7 @@ ReferenceVolume::ReferenceVolume(const TsdfConfig& config) : config_(config) { v
 void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world_camera) {
   const Intrinsics& K = f.intrinsics;
   const Eigen::Isometry3f T = T_world_camera.cast<float>();
-  const float voxel = float(config_.voxel_m), trunc = float(config_.truncation());
+  const float voxel = float(config_.voxel_m), inv_trunc = 1.0f / float(config_.truncation());
   const SensorModel sensor(config_);
   const VoxelCodec codec(config_);
   const float min_d = float(config_.min_depth_m), max_d = float(config_.sampleDepthLimit()),
@@ -110,7 +110,7 @@ void ReferenceVolume::integrate(const Frame& f, const Eigen::Isometry3d& T_world
           L::Voxel& stored = it->second[size_t(x + kSide * (y + kSide * z))];
           VoxelValue vox = codec.unpack(stored);
           const float w1 = vox.weight + wi;
-          vox.tsdf = (vox.tsdf * vox.weight + std::clamp(sdf, -mu, mu) / trunc * wi) / w1;
+          vox.tsdf = (vox.tsdf * vox.weight + std::clamp(sdf, -mu, mu) * inv_trunc * wi) / w1;
           const Eigen::Vector3f rgb = f.color.empty() ? Eigen::Vector3f::Constant(float(VKL_TSDF_NO_COLOR))
                                                       : Eigen::Vector3f(f.color.at(pu, pv, 0), f.color.at(pu, pv, 1),
                                                                         f.color.at(pu, pv, 2));

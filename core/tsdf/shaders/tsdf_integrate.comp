@@ -18,6 +18,7 @@
 // has a fixed cost there (lavapipe).
 layout(local_size_x_id = VKL_SPEC_WORKGROUP_X) in;
 layout(constant_id = VKL_SPEC_TSDF_BLOCKS) const uint BLOCKS = 1u;
+layout(constant_id = VKL_SPEC_VARIANT) const uint VARIANT = VKL_TSDF_UNCROPPED;
 layout(std430, binding = 0) readonly buffer Volume { VolumeParams vol; };
 layout(binding = 1) uniform samplerBuffer depth;    // metres, 0: none
 layout(binding = 2) uniform usamplerBuffer colors;  // RGB8 per pixel
@@ -34,12 +35,13 @@ layout(push_constant) uniform Push { FrameParams p; };
 // copied at every voxel (docs/benchmarks.md, "integration's per-call copies").
 VolumeParams params;
 VoxelCodec codec;
+float inv_truncation;  // divisions are slow on CPU devices
 Crop crop;
 Pose T_camera_world;
 
 void integrateVoxel(uint block, ivec3 origin, ivec3 v) {
   vec3 q = vec3(origin + v) * params.voxel_m;
-  if (!insideCrop(crop, q)) return;
+  if (VARIANT == VKL_TSDF_CROPPED && !insideCrop(crop, q)) return;
   vec3 c = transformPoint(T_camera_world, q);
   if (c.z <= 0.0 || c.z > params.max_depth_m) return;  // samples beyond still count (sampleDepthLimit)
   float iz = 1.0 / c.z;  // one division for both coordinates: divisions are slow on CPU devices
@@ -52,7 +54,7 @@ void integrateVoxel(uint block, ivec3 origin, ivec3 v) {
   float mu = truncationAt(sigma, params.truncation_m, params.truncation_sigmas);
   float sdf = d - c.z;
   if (!sampleCounts(sdf, sigma, mu)) return;
-  float tsdf = clamp(sdf, -mu, mu) / params.truncation_m;
+  float tsdf = clamp(sdf, -mu, mu) * inv_truncation;
   float dropoff = params.dropoff_m > 0.0 ? max(params.dropoff_m, 3.0 * sigma) : 0.0;
   float wi = observationWeight(sigma, params.weight_sigma_m) * dropoffFactor(sdf, mu, dropoff);
   if (wi <= 0.0) return;
@@ -71,6 +73,7 @@ void integrateVoxel(uint block, ivec3 origin, ivec3 v) {
 void main() {
   params = vol;
   codec = codecOf(params);
+  inv_truncation = 1.0 / params.truncation_m;
   crop = cropOf(params);
   T_camera_world = inversePose(poseOf(p.T_world_camera));
   uint listed = min(counters[VKL_TSDF_VISIBLE], params.capacity);
