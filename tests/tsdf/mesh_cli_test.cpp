@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "core/io/image_io.h"
 #include "core/io/ply.h"
@@ -120,4 +121,46 @@ TEST(MeshCli, BadInputIsNamed) {
   out = run(scene.string() + " --bounds 5,5,5,6,6,6", &rc);
   EXPECT_NE(rc, 0);
   EXPECT_TRUE(contains(out, "the volume holds no surface")) << out;
+}
+
+// `bench mesh --open3d --repeats`: vklabel and the peer take turns on the same frames, each run
+// reported and the medians compared. The stand-in peer checks its command line, counts calls and
+// writes a one-triangle mesh.
+TEST(BenchMeshCli, RepeatsAlternateWithThePeerAndReportMedians) {
+  const fs::path& scene = tinyScene();
+  if (scene.empty()) GTEST_SKIP() << test::missingDataReason("ycb-models");
+  const fs::path dir = test::freshOutputDir("bench_mesh_repeats");
+  const fs::path stub = dir / "stub_peer.py", calls = dir / "calls.txt";
+  {
+    std::ofstream f(stub);
+    f << "import os, sys\n"
+         "folder, out = sys.argv[1], sys.argv[sys.argv.index('--out') + 1]\n"
+         "assert sys.argv[sys.argv.index('--voxel') + 1] == '0.01'\n"
+         "assert len(os.listdir(os.path.join(folder, 'depth'))) == 8\n"
+         "n = len(open('" << calls.string() << "').readlines()) if os.path.exists('" << calls.string() << "') else 0\n"
+         "open('" << calls.string() << "', 'a').write('call\\n')\n"
+         "open(out, 'w').write('ply\\nformat ascii 1.0\\nelement vertex 3\\nproperty float x\\nproperty float y\\n"
+         "property float z\\nelement face 1\\nproperty list uchar int vertex_indices\\nend_header\\n"
+         "0 0 1\\n0.1 0 1\\n0 0.1 1\\n3 0 1 2\\n')\n"
+         "print('open3d marching cubes: %.2f ms' % (10.0 * (n + 1)))\n"
+         "print('open3d integration: %.3f ms/frame' % [1000.0, 3000.0, 2000.0][n])\n";
+  }
+  std::string out;
+  const int rc = test::runCommand(test::vklabelBinary() + " bench mesh " + scene.string() +
+                                      " --voxel 0.01 --repeats 3 --open3d python3 --open3d-script " + stub.string(),
+                                  &out);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_TRUE(contains(out, "run 1 of 3: integration vklabel")) << out;
+  EXPECT_TRUE(contains(out, "open3d 1000.000 ms/frame")) << out;
+  EXPECT_TRUE(contains(out, "run 3 of 3: integration vklabel")) << out;
+  EXPECT_TRUE(contains(out, "open3d 2000.000 ms/frame")) << out;
+  // The medians: 2000 ms per frame of integration, 20 ms of marching cubes.
+  EXPECT_TRUE(contains(out, "open3d integration: 2000.000 ms/frame (0 frames/s); marching cubes 20.00 ms (median of the runs)"))
+      << out;
+  EXPECT_TRUE(contains(out, "3 run(s)")) << out;
+  EXPECT_TRUE(contains(out, "open3d mesh vs true surface")) << out;
+  std::ifstream in(calls);
+  int n = 0;
+  for (std::string line; std::getline(in, line);) ++n;
+  EXPECT_EQ(n, 3);
 }

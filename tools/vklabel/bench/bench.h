@@ -2,6 +2,8 @@
 // The benchmarks behind `vklabel bench ...` (docs/benchmarks.md), each added to the `bench`
 // subcommand by registerBench (tools/vklabel/cmd_bench.cpp).
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <vector>
 
 #include "core/types/intrinsics.h"
 #include "tools/vklabel/commands.h"
@@ -12,6 +14,13 @@ namespace vklabel::cli {
 // principal point at the image centre.
 inline Intrinsics benchIntrinsics(int width, int height) {
   return {width, height, 525.0 * width / 640.0, 525.0 * width / 640.0, (width - 1) / 2.0, (height - 1) / 2.0};
+}
+
+// The middle of repeated timings (the upper one of an even count); 0 for none.
+inline double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+  return v[v.size() / 2];
 }
 
 void registerBenchKernels(CLI::App& bench, const GlobalOptions& global);

@@ -145,11 +145,6 @@ double threadCpuMs() {
   return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
 void benchGraph(const GraphBenchOptions& o) {
   std::vector<Problem> problems;
   for (auto make : {plank, overlap, halfTurn, loop}) {

@@ -36,11 +36,6 @@ struct IcpBenchOptions {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
 void benchIcp(const IcpBenchOptions& o) {
   VKL_CHECK(!o.models.empty()) << "bench icp: give --models (the ycb-models folder)";
   const std::string path = (std::filesystem::path(o.models) / o.object / "textured.obj").string();

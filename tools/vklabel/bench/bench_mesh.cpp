@@ -39,6 +39,7 @@ struct BenchMeshOptions {
   std::string open3d_device = "CPU:0";
   std::string save;      // write vklabel's mesh here too
   bool kernels = false;
+  int repeats = 1;
 };
 
 // The scene's log, trajectory and the poses of frames [first, end), as the job reads them.
@@ -120,7 +121,11 @@ void registerBenchMesh(CLI::App& bench, const GlobalOptions& global) {
               "the true surface (synthetic scenes), optionally beside Open3D on the same frames");
   sub->add_option("scene", o->job.scene, "Scene folder (e.g. from vklabel synth)")->required();
   addTsdfOptions(*sub, c, o->depth_noise);  // the peer takes --min-weight too
-  sub->add_flag("--kernels", o->kernels, "Also GPU time per kernel");
+  sub->add_flag("--kernels", o->kernels, "Also GPU time per kernel (of the last run)");
+  sub->add_option("--repeats", o->repeats,
+                  "Runs of the job (each followed by the peer's with --open3d); medians reported")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   sub->add_option("--frames", o->frames, "Log frames A:B (default: every frame with a pose)");
   sub->add_option("--truth-stride", o->truth_stride, "Every n-th frame's exact depth makes the true surface")
       ->capture_default_str()
@@ -139,12 +144,6 @@ void registerBenchMesh(CLI::App& bench, const GlobalOptions& global) {
     VKL_CHECK(profiler.supported()) << ctx.info().name << ": no GPU timestamps; bench mesh needs them";
     profiler.setKernelTiming(o->kernels);
     const SceneFrames frames(job.scene);
-    const auto t0 = std::chrono::steady_clock::now();
-    const tsdf::MeshResult r = tsdf::meshScene(ctx, job);
-    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const auto ms = profiler.submissionMs();
-    const double integrate_ms = ms.count("tsdf integrate") ? ms.at("tsdf integrate") : 0.0;
-    const double mc_ms = ms.count("marching cubes") ? ms.at("marching cubes") : 0.0;
     int first = job.first_frame, end = job.end_frame;
     if (first < 0 || end < 0) {  // the job's defaults: the posed span
       int a = 0, b = int(frames.pose.size());
@@ -153,39 +152,59 @@ void registerBenchMesh(CLI::App& bench, const GlobalOptions& global) {
       if (first < 0) first = a;
       if (end < 0) end = b;
     }
-    std::printf("vklabel mesh on %s (%s): %d frames %d:%d at %dx%d, voxel %.1f mm, truncation %.1f mm (%.1f mm at "
-                "%.1f m), weight reference %.2f m; load %s\n",
-                ctx.info().name.c_str(), ctx.info().driver.c_str(), r.frames, first, end, r.K.width, r.K.height,
-                1e3 * job.config.voxel_m, 1e3 * job.config.truncation(), 1e3 * job.config.maxTruncation(),
-                job.config.max_depth_m, job.config.weight_reference_m, loadAverage().c_str());
-    std::printf("vklabel integration: %.3f ms/frame GPU time (%.0f frames/s); marching cubes %.2f ms GPU time; "
-                "whole job %.2f s wall (reading the log included)\n",
-                integrate_ms / r.frames, 1e3 * r.frames / integrate_ms, mc_ms, wall_s);
-    std::printf("vklabel volume: %u blocks of %u (%.1f MiB of voxels), %zu vertices, %zu triangles\n", r.counts.blocks,
-                r.capacity, double(tsdf::voxelBytes(r.counts.blocks)) / (1 << 20), r.mesh.positions.size(),
-                r.mesh.triangles.size());
-    for (const auto& [kernel, t] : profiler.kernelTimes())
-      std::printf("  kernel %-28s %10.2f ms in %llu dispatches\n", kernel.c_str(), t.ms, (unsigned long long)t.dispatches);
-    if (!o->save.empty()) mesh::saveMesh(o->save, r.mesh);
-    const Mesh truth = trueSurface(job.scene, frames, first, end, o->truth_stride, job.config.max_depth_m);
-    if (!truth.empty()) printAccuracy("vklabel", r.mesh, truth);
-    if (o->python.empty()) return;
-    const PeerFolder folder(frames, first, end);
-    const fs::path peer_mesh = folder.dir / "open3d-mesh.ply";
+    const std::unique_ptr<PeerFolder> folder = o->python.empty() ? nullptr : std::make_unique<PeerFolder>(frames, first, end);
     char args[256];
     std::snprintf(args, sizeof(args), " --voxel %.6g --truncation %.6g --depth-max %.6g --weight-threshold %.6g --device %s --out ",
                   job.config.voxel_m, job.config.truncation(), job.config.max_depth_m, double(job.config.min_weight),
                   o->open3d_device.c_str());
-    PeerProcess peer("open3d", o->python + " " + o->script + " " + folder.dir.string() + args + peer_mesh.string(),
-                     "open3d integration: %lf ms/frame");
-    const double peer_ms = peer.finish();
-    double peer_mc = 0;
-    for (const auto& line : peer.lines()) std::sscanf(line.c_str(), "open3d marching cubes: %lf ms", &peer_mc);
-    std::printf("open3d integration: %.3f ms/frame (%.0f frames/s); marching cubes %.2f ms\n", peer_ms,
-                1e3 / peer_ms, peer_mc);
-    std::printf("vklabel / open3d: integration %.2fx, marching cubes %.2fx the time (below 1: vklabel is faster)\n",
-                integrate_ms / r.frames / peer_ms, peer_mc > 0 ? mc_ms / peer_mc : 0.0);
-    if (!truth.empty()) printAccuracy("open3d", mesh::loadMesh(peer_mesh.string()), truth);
+    // vklabel and the peer take turns, so that both see the machine's drift alike.
+    tsdf::MeshResult r;
+    double wall_s = 0;
+    std::vector<double> ours_ms, ours_mc, peer_ms, peer_mc;
+    for (int k = 0; k < o->repeats; ++k) {
+      profiler.resetSubmissions();
+      profiler.resetKernelTimes();
+      const auto t0 = std::chrono::steady_clock::now();
+      r = tsdf::meshScene(ctx, job);
+      wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const auto ms = profiler.submissionMs();
+      ours_ms.push_back((ms.count("tsdf integrate") ? ms.at("tsdf integrate") : 0.0) / r.frames);
+      ours_mc.push_back(ms.count("marching cubes") ? ms.at("marching cubes") : 0.0);
+      if (!folder) continue;
+      PeerProcess peer("open3d", o->python + " " + o->script + " " + folder->dir.string() + args +
+                                     (folder->dir / "open3d-mesh.ply").string(),
+                       "open3d integration: %lf ms/frame");
+      peer_ms.push_back(peer.finish());
+      double mc = 0;
+      for (const auto& line : peer.lines()) std::sscanf(line.c_str(), "open3d marching cubes: %lf ms", &mc);
+      peer_mc.push_back(mc);
+      if (o->repeats > 1)
+        std::printf("run %d of %d: integration vklabel %.3f ms/frame, open3d %.3f ms/frame (%.2fx)\n", k + 1,
+                    o->repeats, ours_ms.back(), peer_ms.back(), ours_ms.back() / peer_ms.back());
+    }
+    const char* of = o->repeats > 1 ? " (median of the runs)" : "";
+    std::printf("vklabel mesh on %s (%s): %d frames %d:%d at %dx%d, voxel %.1f mm, truncation %.1f mm (%.1f mm at "
+                "%.1f m), weight reference %.2f m; %d run(s); load %s\n",
+                ctx.info().name.c_str(), ctx.info().driver.c_str(), r.frames, first, end, r.K.width, r.K.height,
+                1e3 * job.config.voxel_m, 1e3 * job.config.truncation(), 1e3 * job.config.maxTruncation(),
+                job.config.max_depth_m, job.config.weight_reference_m, o->repeats, loadAverage().c_str());
+    std::printf("vklabel integration: %.3f ms/frame GPU time (%.0f frames/s); marching cubes %.2f ms GPU time%s; "
+                "whole job %.2f s wall (reading the log included)\n",
+                median(ours_ms), 1e3 / median(ours_ms), median(ours_mc), of, wall_s);
+    std::printf("vklabel volume: %u blocks of %u (%.1f MiB of voxels), %zu vertices, %zu triangles\n", r.counts.blocks,
+                r.capacity, double(tsdf::voxelBytes(r.counts.blocks)) / (1 << 20), r.mesh.positions.size(),
+                r.mesh.triangles.size());
+    for (const auto& [kernel, t] : profiler.kernelTimes())  // the last run's
+      std::printf("  kernel %-28s %10.2f ms in %llu dispatches\n", kernel.c_str(), t.ms, (unsigned long long)t.dispatches);
+    if (!o->save.empty()) mesh::saveMesh(o->save, r.mesh);
+    const Mesh truth = trueSurface(job.scene, frames, first, end, o->truth_stride, job.config.max_depth_m);
+    if (!truth.empty()) printAccuracy("vklabel", r.mesh, truth);
+    if (!folder) return;
+    std::printf("open3d integration: %.3f ms/frame (%.0f frames/s); marching cubes %.2f ms%s\n", median(peer_ms),
+                1e3 / median(peer_ms), median(peer_mc), of);
+    std::printf("vklabel / open3d: integration %.2fx, marching cubes %.2fx the time%s (below 1: vklabel is faster)\n",
+                median(ours_ms) / median(peer_ms), median(peer_mc) > 0 ? median(ours_mc) / median(peer_mc) : 0.0, of);
+    if (!truth.empty()) printAccuracy("open3d", mesh::loadMesh((folder->dir / "open3d-mesh.ply").string()), truth);
   });
 }
 
