@@ -170,7 +170,12 @@ void registerBenchMesh(CLI::App& bench, const GlobalOptions& global) {
       const auto ms = profiler.submissionMs();
       ours_ms.push_back((ms.count("tsdf integrate") ? ms.at("tsdf integrate") : 0.0) / r.frames);
       ours_mc.push_back(ms.count("marching cubes") ? ms.at("marching cubes") : 0.0);
-      if (!folder) continue;
+      if (!folder) {
+        if (o->repeats > 1)
+          std::printf("run %d of %d: integration vklabel %.3f ms/frame, marching cubes %.2f ms\n", k + 1, o->repeats,
+                      ours_ms.back(), ours_mc.back());
+        continue;
+      }
       PeerProcess peer("open3d", o->python + " " + o->script + " " + folder->dir.string() + args +
                                      (folder->dir / "open3d-mesh.ply").string(),
                        "open3d integration: %lf ms/frame");
