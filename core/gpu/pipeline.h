@@ -74,6 +74,11 @@ class ComputePipeline {
     bind(cmd, resources, &push, sizeof(P));
     recordIndirect(cmd, args, offset);
   }
+  void dispatchIndirect(VkCommandBuffer cmd, std::initializer_list<Resource> resources, const RawBuffer& args,
+                        VkDeviceSize offset = 0) const {
+    bind(cmd, resources, nullptr, 0);
+    recordIndirect(cmd, args, offset);
+  }
   const std::string& name() const { return name_; }
 
  private:

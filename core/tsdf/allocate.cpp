@@ -11,6 +11,8 @@ BlockAllocator::BlockAllocator(const gpu::Context& ctx)
     : allocate_(ctx, {shaders::tsdf_allocate_comp,
                       {K::StorageBuffer, K::TexelFloat, K::StorageBuffer, K::StorageBuffer, K::StorageBuffer},
                       sizeof(layout::FrameParams)}),
+      args_(ctx, {shaders::tsdf_dispatch_args_comp, {K::StorageBuffer, K::StorageBuffer}, 0,
+                  {{VKL_SPEC_TSDF_BLOCKS, blocksPerGroup(ctx)}}}),
       assign_(ctx, {shaders::tsdf_assign_comp,
                     {K::StorageBuffer, K::StorageBuffer, K::StorageBuffer, K::StorageBuffer, K::StorageBuffer}, 0}) {}
 
@@ -21,10 +23,10 @@ void BlockAllocator::record(VkCommandBuffer cmd, const DepthFrame& frame, const 
   allocate_.dispatch(cmd, {v.params(), frame.depth(), v.hash(), v.listed(), v.counters()}, p,
                      divUp(divUp(p.width, p.alloc_stride), 16), divUp(divUp(p.height, p.alloc_stride), 16));
   gpu::computeBarrier(cmd);
-  // Over the whole list's room: threads past the frame's count return at once, which costs
-  // less than sizing the dispatch on the device.
-  assign_.dispatch(cmd, {v.params(), v.hash(), v.listed(), v.blockKeys(), v.counters()}, static_cast<const void*>(nullptr), 0,
-                   divUp(v.capacity(), 64));
+  args_.dispatch(cmd, {v.params(), v.counters()}, static_cast<const void*>(nullptr), 0, 1);
+  gpu::computeBarrier(cmd);
+  assign_.dispatchIndirect(cmd, {v.params(), v.hash(), v.listed(), v.blockKeys(), v.counters()}, v.counters().raw(),
+                           VKL_TSDF_ASSIGN_ARGS * sizeof(uint32_t));
   gpu::computeBarrier(cmd);
 }
 

@@ -19,9 +19,7 @@ const gpu::Context& withInt64(const gpu::Context& ctx) {
 }  // namespace
 
 Integrator::Integrator(const gpu::Context& ctx, bool cropped)
-    : args_(ctx, {shaders::tsdf_dispatch_args_comp, {K::StorageBuffer, K::StorageBuffer}, 0,
-                  {{VKL_SPEC_TSDF_BLOCKS, blocksPerGroup(ctx)}}}),
-      integrate_(withInt64(ctx), {shaders::tsdf_integrate_comp,
+    : integrate_(withInt64(ctx), {shaders::tsdf_integrate_comp,
                        {K::StorageBuffer, K::TexelFloat, K::TexelUint, K::StorageBuffer, K::StorageBuffer,
                         K::StorageBuffer, K::StorageBuffer, K::TexelUint},
                        sizeof(layout::FrameParams),
@@ -31,8 +29,6 @@ Integrator::Integrator(const gpu::Context& ctx, bool cropped)
 
 void Integrator::record(VkCommandBuffer cmd, const DepthFrame& frame, const layout::FrameParams& p,
                         const TsdfVolume& v) const {
-  args_.dispatch(cmd, {v.params(), v.counters()}, static_cast<const void*>(nullptr), 0, 1);
-  gpu::computeBarrier(cmd);
   integrate_.dispatchIndirect(cmd, {v.params(), frame.depth(), frame.color(), v.hash(), v.listed(), v.voxels(), v.counters(),
                                v.voxels()},
                               p,

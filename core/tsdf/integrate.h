@@ -1,7 +1,7 @@
 #pragma once
 // Stage 2 of integration: every voxel of the frame's listed blocks takes the frame's projective
-// truncated distance and colour into its running average (tsdf_dispatch_args.comp,
-// tsdf_integrate.comp).
+// truncated distance and colour into its running average (tsdf_integrate.comp, sized by
+// BlockAllocator).
 #include <vulkan/vulkan.h>
 
 #include "core/gpu/pipeline.h"
@@ -20,7 +20,7 @@ class Integrator {
               const TsdfVolume& volume) const;
 
  private:
-  gpu::ComputePipeline args_, integrate_;
+  gpu::ComputePipeline integrate_;
 };
 
 }  // namespace vklabel::tsdf

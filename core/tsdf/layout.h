@@ -124,7 +124,9 @@ VKL_STRUCT(ExtractParams) {
 #define VKL_TSDF_VISIBLE_DROPPED 5u  // listed blocks beyond the list's size
 #define VKL_TSDF_OUT_OF_RANGE 6u     // samples outside the key range (+-512 blocks)
 #define VKL_TSDF_INTEGRATE_ARGS 7u   // 3 uints: tsdf_integrate's groups (one per VKL_SPEC_TSDF_BLOCKS listed blocks)
-#define VKL_TSDF_COUNTERS 10u
+#define VKL_TSDF_ASSIGN_ARGS 10u     // 3 uints: tsdf_assign's groups (one per VKL_TSDF_ASSIGN_THREADS listed blocks)
+#define VKL_TSDF_COUNTERS 13u
+#define VKL_TSDF_ASSIGN_THREADS 64u
 
 // Blocks per workgroup of tsdf_integrate.comp (listed blocks) and of the marching cubes kernels
 // (tsdf::blocksPerGroup; their invocations per workgroup are VKL_SPEC_WORKGROUP_X).

@@ -4,7 +4,7 @@
 #extension GL_GOOGLE_include_directive : require
 #include "core/tsdf/layout.h"
 
-layout(local_size_x = 64) in;
+layout(local_size_x = VKL_TSDF_ASSIGN_THREADS) in;
 layout(std430, binding = 0) readonly buffer Volume { VolumeParams vol; };
 layout(std430, binding = 1) buffer Slots { HashSlot slots[]; };
 layout(std430, binding = 2) readonly buffer Visible { uint visible[]; };
@@ -12,7 +12,7 @@ layout(std430, binding = 3) writeonly buffer Keys { uint block_keys[]; };
 layout(std430, binding = 4) buffer Counters { uint counters[]; };
 
 void main() {
-  uint i = gl_GlobalInvocationID.x;
+  uint i = VKL_TSDF_ASSIGN_THREADS * (gl_WorkGroupID.x + VKL_TSDF_GROUPS_X * gl_WorkGroupID.y) + gl_LocalInvocationID.x;
   if (i >= min(counters[VKL_TSDF_VISIBLE], vol.capacity)) return;
   uint s = visible[i];
   if (slots[s].block != VKL_TSDF_EMPTY) return;
