@@ -23,6 +23,9 @@ Eigen::Isometry3d moved(const Eigen::Isometry3d& T, const Vector6d& x) {
   return T * D;
 }
 
+// Which histogram a window pixel feeds.
+constexpr uint8_t kBackground = 0, kObject = 1, kUnused = 2;
+
 // One view's per-pixel costs under a pair of histograms: a pixel adds `background` when the mesh
 // does not cover it and `background + delta` when it does, so a pose costs the constant plus the
 // deltas of the covered pixels.
@@ -39,16 +42,26 @@ class ColorCost {
       : mesh_(mesh), views_(views), options_(o), costs_(views.size()) {}
 
   // Histograms of the colours inside and outside the silhouette at T_world_object, over all
-  // views, as per-pixel costs (negative log posteriors, +1 per bin against empty bins).
+  // views, as per-pixel costs.
   void takeHistograms(const Eigen::Isometry3d& T_world_object) {
+    std::vector<std::vector<uint8_t>> regions(views_.size());
+    for (size_t k = 0; k < views_.size(); ++k) {
+      regions[k].assign(views_[k].box.pixels(), kBackground);
+      for (uint32_t i : cover(k, T_world_object)) regions[k][i] = kObject;
+    }
+    takeHistograms(regions);
+  }
+
+  // The same from a region per window pixel (kObject, kBackground, kUnused), as negative log
+  // posteriors (+1 per bin against empty bins); excluded pixels count for neither.
+  void takeHistograms(const std::vector<std::vector<uint8_t>>& regions) {
     const size_t bins = size_t(options_.bins_per_channel) * options_.bins_per_channel * options_.bins_per_channel;
     std::vector<double> object(bins, 1.0), background(bins, 1.0);
     for (size_t k = 0; k < views_.size(); ++k) {
       const ColorView& v = views_[k];
-      std::vector<uint8_t> inside(v.box.pixels(), 0);
-      for (uint32_t i : cover(k, T_world_object)) inside[i] = 1;
       for (size_t i = 0; i < v.box.pixels(); ++i)
-        if (!v.excluded[i]) (inside[i] ? object : background)[v.bins[i]] += 1.0;
+        if (!v.excluded[i] && regions[k][i] != kUnused)
+          (regions[k][i] == kObject ? object : background)[v.bins[i]] += 1.0;
     }
     const double n_object = std::accumulate(object.begin(), object.end(), 0.0);
     const double n_background = std::accumulate(background.begin(), background.end(), 0.0);
@@ -73,6 +86,34 @@ class ColorCost {
       }
       pixels_ += c.counted;
     }
+  }
+
+  // Which of two poses' outlines the colours favour where they differ (contestOutlines).
+  OutlineContest contest(const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b) {
+    // Region codes per pixel: bit 0 = covered at T_a, bit 1 = covered at T_b.
+    std::vector<std::vector<uint8_t>> covered(views_.size()), regions(views_.size());
+    for (size_t k = 0; k < views_.size(); ++k) {
+      covered[k].assign(views_[k].box.pixels(), 0);
+      for (uint32_t i : cover(k, T_a)) covered[k][i] |= 1;
+      for (uint32_t i : cover(k, T_b)) covered[k][i] |= 2;
+      regions[k].resize(covered[k].size());
+      for (size_t i = 0; i < covered[k].size(); ++i)
+        regions[k][i] = covered[k][i] == 3 ? kObject : covered[k][i] == 0 ? kBackground : kUnused;
+    }
+    takeHistograms(regions);  // from where both agree, so that neither pose's own mask decides
+    OutlineContest c;
+    double sum = 0.0;
+    for (size_t k = 0; k < views_.size(); ++k)
+      for (size_t i = 0; i < covered[k].size(); ++i) {
+        if (views_[k].excluded[i] || covered[k][i] == 0) continue;
+        ++c.covered;
+        if (covered[k][i] == 3) continue;
+        ++c.disputed;
+        // Object at T_a only: cost(b) - cost(a) = background - object = -delta; at T_b only, +delta.
+        sum += covered[k][i] == 1 ? -costs_[k].delta[i] : costs_[k].delta[i];
+      }
+    c.evidence = c.disputed ? sum / double(c.disputed) : 0.0;
+    return c;
   }
 
   // Mean cost per counted pixel at T_world_object.
@@ -154,6 +195,11 @@ std::pair<Vector6d, double> nelderMead(const std::function<double(const Vector6d
   return {x[best], f[best]};
 }
 
+void checkBins(const ColorFitOptions& o) {
+  VKL_CHECK(o.bins_per_channel >= 2 && o.bins_per_channel <= 32)
+      << "color fit: bins per channel must be 2..32, got " << o.bins_per_channel;
+}
+
 }  // namespace
 
 uint16_t colorBin(const uint8_t* rgb, int bins_per_channel) {
@@ -171,8 +217,7 @@ std::vector<uint16_t> colorBins(const ImageRgb8& image, const PixelBox& box, int
 
 ColorFit fitColor(const SilhouetteMesh& mesh, const std::vector<ColorView>& views,
                   const Eigen::Isometry3d& T_world_object_start, const ColorFitOptions& o) {
-  VKL_CHECK(o.bins_per_channel >= 2 && o.bins_per_channel <= 32)
-      << "color fit: bins per channel must be 2..32, got " << o.bins_per_channel;
+  checkBins(o);
   for (const ColorView& v : views)
     VKL_CHECK(v.bins.size() == v.box.pixels() && v.excluded.size() == v.box.pixels())
         << "color fit: frame " << v.frame << ": the window's bins or exclusions do not match its size";
@@ -197,6 +242,13 @@ ColorFit fitColor(const SilhouetteMesh& mesh, const std::vector<ColorView>& view
   fit.pixels = cost.pixels();
   fit.evaluations = cost.evaluations();
   return fit;
+}
+
+OutlineContest contestOutlines(const SilhouetteMesh& mesh, const std::vector<ColorView>& views,
+                               const Eigen::Isometry3d& T_world_object_a, const Eigen::Isometry3d& T_world_object_b,
+                               const ColorFitOptions& options) {
+  checkBins(options);
+  return ColorCost(mesh, views, options).contest(T_world_object_a, T_world_object_b);
 }
 
 }  // namespace vklabel::align

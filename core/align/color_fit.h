@@ -55,4 +55,18 @@ struct ColorFit {
 ColorFit fitColor(const SilhouetteMesh& mesh, const std::vector<ColorView>& views,
                     const Eigen::Isometry3d& T_world_object_start, const ColorFitOptions& options = {});
 
+// Two poses' outlines compared where they differ: the object and background histograms are taken
+// from the pixels both poses cover and those neither covers, and each pixel only one covers
+// scores how much likelier its colour is as the region that pose gives it. A mug's handle on one
+// side or the other is a stretch of such pixels in every view; outlines that differ by a pixel
+// along their edges give little evidence either way.
+struct OutlineContest {
+  size_t disputed = 0;    // window pixels over all views covered by one pose only (excluded ones not counted)
+  size_t covered = 0;     // covered by either
+  double evidence = 0.0;  // mean over the disputed pixels of cost(b) - cost(a), in nats: > 0 favours a
+};
+OutlineContest contestOutlines(const SilhouetteMesh& mesh, const std::vector<ColorView>& views,
+                               const Eigen::Isometry3d& T_world_object_a, const Eigen::Isometry3d& T_world_object_b,
+                               const ColorFitOptions& options = {});
+
 }  // namespace vklabel::align

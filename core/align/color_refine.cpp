@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 
@@ -76,13 +77,12 @@ std::string loadColorScene(ColorScene& cs, const scene::Scene& scene, const mesh
   return "";
 }
 
-// refineByColor on a loaded scene.
-ColorRefinement refineIn(ColorScene& cs, const AlignTarget& target, const ModelCloud& model, const PoseFit& depth_fit,
-                         const RefineOptions& refine, const ColorRefineOptions& o) {
-  ColorRefinement r;
-  r.pose = depth_fit;
+// The views of the object at the given poses: log frames where the first one's projection is
+// inside the image enough, evenly spread, each a window round every pose's projection. Empty, with
+// the reason in `why`, when the log has no colour.
+std::vector<ColorView> viewsOf(ColorScene& cs, const std::vector<Eigen::Isometry3d>& poses, const ColorRefineOptions& o,
+                               std::string& why) {
   const Intrinsics& K = cs.K;
-  // Frames that see the object, evenly spread.
   std::vector<std::pair<size_t, Eigen::Isometry3d>> seeing;
   const size_t candidates = std::max<size_t>(1, std::min(o.candidates, cs.log->size()));
   for (size_t c = 0; c < candidates; ++c) {
@@ -94,21 +94,30 @@ ColorRefinement refineIn(ColorScene& cs, const AlignTarget& target, const ModelC
       continue;  // a trajectory of part of the log
     }
     const std::optional<ProjectedBounds> bounds =
-        projectedBounds(cs.silhouette, T_world_camera.inverse() * depth_fit.T_world_object, K);
-    if (bounds && bounds->shareInImage(K) >= o.min_in_image)
-      seeing.emplace_back(i, T_world_camera);
+        projectedBounds(cs.silhouette, T_world_camera.inverse() * poses.front(), K);
+    if (bounds && bounds->shareInImage(K) >= o.min_in_image) seeing.emplace_back(i, T_world_camera);
   }
   const size_t count = std::min(o.max_views, seeing.size());
   std::vector<ColorView> views;
   for (size_t k = 0; k < count; ++k) {
     const auto& [i, T_world_camera] = seeing[count == 1 ? 0 : k * (seeing.size() - 1) / (count - 1)];
-    const PixelBox box =
-        projectedBox(cs.silhouette, T_world_camera.inverse() * depth_fit.T_world_object, K, o.margin_px);
+    PixelBox box;
+    for (const Eigen::Isometry3d& T_world_object : poses) {
+      const PixelBox b = projectedBox(cs.silhouette, T_world_camera.inverse() * T_world_object, K, o.margin_px);
+      if (b.pixels() == 0) continue;
+      if (box.pixels() == 0) {
+        box = b;
+        continue;
+      }
+      const int u1 = std::max(box.u0 + box.width, b.u0 + b.width), v1 = std::max(box.v0 + box.height, b.v0 + b.height);
+      box.u0 = std::min(box.u0, b.u0), box.v0 = std::min(box.v0, b.v0);
+      box.width = u1 - box.u0, box.height = v1 - box.v0;
+    }
     if (box.pixels() == 0) continue;
     const ImageRgb8& color = cs.color(i);
     if (color.empty()) {
-      r.note = "not run: the log has no colour images";
-      return r;
+      why = "not run: the log has no colour images";
+      return {};
     }
     ColorView v{.frame = int(i), .T_world_camera = T_world_camera, .intrinsics = K, .box = box};
     v.bins = colorBins(color, box, o.fit.bins_per_channel);
@@ -120,12 +129,20 @@ ColorRefinement refineIn(ColorScene& cs, const AlignTarget& target, const ModelC
         v.excluded[c] = 1;
     views.push_back(std::move(v));
   }
+  if (views.size() < o.min_views)
+    why = "not run: " + std::to_string(views.size()) + " log frame(s) see the object whole enough, fewer than " +
+          std::to_string(o.min_views);
+  return views;
+}
+
+// refineByColor on a loaded scene.
+ColorRefinement refineIn(ColorScene& cs, const AlignTarget& target, const ModelCloud& model, const PoseFit& depth_fit,
+                         const RefineOptions& refine, const ColorRefineOptions& o) {
+  ColorRefinement r;
+  r.pose = depth_fit;
+  const std::vector<ColorView> views = viewsOf(cs, {depth_fit.T_world_object}, o, r.note);
   r.views = views.size();
-  if (views.size() < o.min_views) {
-    r.note = "not run: " + std::to_string(views.size()) + " log frame(s) see the object whole enough, fewer than " +
-             std::to_string(o.min_views);
-    return r;
-  }
+  if (!r.note.empty()) return r;
 
   r.color = fitColor(cs.silhouette, views, depth_fit.T_world_object, o.fit);
   const double add_m = symmetricAdd(model, depth_fit.T_world_object, r.color->T_world_object);
@@ -171,48 +188,75 @@ ColorRefinement refineByColor(const scene::Scene& scene, const mesh::ObjectLibra
 }
 
 ColorSettlement settleByColor(const scene::Scene& scene, const mesh::ObjectLibrary& library, const Mesh& object_mesh,
-                              const AlignTarget& target, const ModelCloud& model, const PoseFit& best,
-                              const PoseFit& runner_up, const RefineOptions& refine, const ColorRefineOptions& options,
-                              double margin) {
+                              const AlignTarget& target, const ModelCloud& model, const std::vector<PoseFit>& answers,
+                              const RefineOptions& refine, const ColorRefineOptions& options, const OutlineGate& gate) {
   ColorSettlement s;
+  VKL_CHECK(answers.size() >= 2) << "settleByColor: needs two answers or more, got " << answers.size();
   if (!options.enabled) {
     s.note = "colour cannot tell: off";
     return s;
   }
-  ColorScene cs;  // read once for both poses
+  ColorScene cs;  // read once for every pose
   if (const std::string why = loadColorScene(cs, scene, library, object_mesh, options); !why.empty()) {
     s.note = "colour cannot tell: " + why;
     return s;
   }
-  const ColorRefinement a = refineIn(cs, target, model, best, refine, options);
-  if (!a.color) {
-    s.note = "colour cannot tell: " + a.note;
+  std::vector<ColorRefinement> polished;
+  std::vector<Eigen::Isometry3d> poses;
+  for (const PoseFit& a : answers) {
+    polished.push_back(refineIn(cs, target, model, a, refine, options));
+    if (!polished.back().color) {
+      s.note = "colour cannot tell: " + polished.back().note;
+      return s;
+    }
+    poses.push_back(polished.back().pose.T_world_object);
+  }
+  std::string why;
+  const std::vector<ColorView> views = viewsOf(cs, poses, options, why);
+  if (!why.empty()) {
+    s.note = "colour cannot tell: " + why;
     return s;
   }
-  const ColorRefinement b = refineIn(cs, target, model, runner_up, refine, options);
-  if (!b.color) {
-    s.note = "colour cannot tell: " + b.note;
+  // The answer every contest it enters goes its way: each challenger that beats the holder takes
+  // its place, then the holder must beat every other answer.
+  const auto contest = [&](size_t a, size_t b) {
+    return contestOutlines(cs.silhouette, views, poses[a], poses[b], options.fit);
+  };
+  size_t holder = 0;
+  for (size_t k = 1; k < poses.size(); ++k)
+    if (const OutlineContest c = contest(holder, k);
+        c.disputed >= gate.min_disputed && c.evidence <= -gate.min_evidence)
+      holder = k;
+  OutlineContest weakest{.evidence = std::numeric_limits<double>::infinity()};
+  for (size_t k = 0; k < poses.size(); ++k) {
+    if (k == holder) continue;
+    const OutlineContest c = contest(holder, k);
+    if (c.disputed < gate.min_disputed || c.evidence < weakest.evidence) weakest = c;
+    if (c.disputed < gate.min_disputed) break;
+  }
+  const std::string who = holder == 0 ? "the best pose" : "rival " + std::to_string(holder);
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "outlines of %zu answers: %s's colours likelier by %.2f nats a pixel where it and the closest other "
+                "differ (%zu pixels of %zu, %zu views)",
+                poses.size(), who.c_str(), weakest.evidence, weakest.disputed, weakest.covered, views.size());
+  const std::string verdict = line;
+  if (weakest.disputed < gate.min_disputed || weakest.evidence < gate.min_evidence) {
+    char m[96];
+    std::snprintf(m, sizeof(m), ": too close to tell (the gate: %.2f nats over %zu pixels or more)", gate.min_evidence,
+                  gate.min_disputed);
+    s.note = verdict + m;
     return s;
   }
-  const double ca = a.color->end_cost, cb = b.color->end_cost;
-  char costs[120];
-  std::snprintf(costs, sizeof(costs), "colour cost %.4f (best) vs %.4f (runner-up) per pixel", ca, cb);
-  s.runner_up_won = cb < ca;
-  const ColorRefinement& winner = s.runner_up_won ? b : a;
-  if (std::min(ca, cb) > (1.0 - margin) * std::max(ca, cb)) {
-    char m[64];
-    std::snprintf(m, sizeof(m), " (within %.0f %%)", margin * 100);
-    s.note = costs + std::string(": too close to tell") + m;
-    return s;
-  }
+  const ColorRefinement& winner = polished[holder];
   if (!qualityProblems(winner.pose.quality, refine.quality).empty()) {
-    s.note = costs + std::string(": the ") + (s.runner_up_won ? "runner-up" : "best") +
-             " pose explains the colour better but fails the depth fit's checks";
+    s.note = verdict + ", but it fails the depth fit's checks";
     return s;
   }
   s.settled = true;
+  s.winner = holder;
   s.answer = winner;
-  s.note = costs + std::string(": the ") + (s.runner_up_won ? "runner-up" : "best") + " pose's outline wins";
+  s.note = verdict;
   return s;
 }
 

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/align/color_fit.h"
 #include "core/align/refine.h"
@@ -45,20 +46,27 @@ ColorRefinement refineByColor(const scene::Scene& scene, const mesh::ObjectLibra
                               const AlignTarget& target, const ModelCloud& model, const PoseFit& depth_fit,
                               const RefineOptions& refine, const ColorRefineOptions& options = {});
 
-// A 1-click that geometry left unsure between two answers (OneClickResult::best and runner_up,
-// different up to the library's symmetries): each is polished by colour, and the one whose outline
-// explains the colour images better, its cost lower by at least `margin` (relative), is the
-// answer when its pose passes the depth fit's checks. A mug's handle is where two such answers
-// differ: a few points to the depth fit, a whole stretch of outline in every view.
+// A 1-click that geometry left unsure between different answers (OneClickResult::best and its
+// rivals, different up to the library's symmetries): each is polished by colour, and their
+// outlines are compared pairwise where they differ (contestOutlines). The answer is the one whose
+// colours are likelier than every other's by at least `min_evidence` nats a disputed pixel, over
+// at least `min_disputed` pixels, when its pose passes the depth fit's checks. A mug's handle is
+// where such answers differ: a few points to the depth fit, a patch of every view.
+struct OutlineGate {
+  // Nats per disputed pixel: the winner's labelling of them e^2 = 7.4x likelier. An answer set
+  // without the true pose still has a best of them, only by less (docs/alignment.md).
+  double min_evidence = 2.0;
+  size_t min_disputed = 100;  // pixels over all views: below, outlines that differ by their edges
+};
 struct ColorSettlement {
   bool settled = false;
-  bool runner_up_won = false;
+  size_t winner = 0;       // index into the answers (when settled)
   ColorRefinement answer;  // the winner's polish (when settled)
-  std::string note;        // one line: the two costs and the verdict, or why it could not tell
+  std::string note;        // one line: the closest contest and the verdict, or why it could not tell
 };
 ColorSettlement settleByColor(const scene::Scene& scene, const mesh::ObjectLibrary& library, const Mesh& object_mesh,
-                              const AlignTarget& target, const ModelCloud& model, const PoseFit& best,
-                              const PoseFit& runner_up, const RefineOptions& refine,
-                              const ColorRefineOptions& options = {}, double margin = 0.05);
+                              const AlignTarget& target, const ModelCloud& model, const std::vector<PoseFit>& answers,
+                              const RefineOptions& refine, const ColorRefineOptions& options = {},
+                              const OutlineGate& gate = {});
 
 }  // namespace vklabel::align

@@ -423,17 +423,22 @@ OneClickResult alignOneClick(const AlignTarget& target, const ModelCloud& model,
   // points one of them alone explains can rule it out.
   const OneClickCandidate* rival = nullptr;
   bool competes = false;
+  std::vector<const OneClickCandidate*> answers{&best};  // distinct answers, for the rivals
   for (const OneClickCandidate& c : cands) {
-    if (&c == &best) continue;
-    if (symmetricAdd(model, c.fit.T_world_object, best.fit.T_world_object) <= o.same_answer_m) continue;
+    bool known = false;
+    for (const OneClickCandidate* a : answers)
+      known = known || symmetricAdd(model, c.fit.T_world_object, a->fit.T_world_object) <= o.same_answer_m;
+    if (known) continue;
+    answers.push_back(&c);
     const bool contender = c.score >= o.unsure_ratio * top;
     const bool settled = contender && ((colored && *best.color - *c.color >= o.color_margin) ||
                                        clearlyBetter(nb.points, model, best.fit.T_world_object, c.fit.T_world_object,
                                                      o.score_distance_m));
     if (!rival) rival = &c;
     if (contender && !settled) {
-      rival = &c, competes = true;
-      break;
+      if (!competes) rival = &c;
+      competes = true;
+      res.rivals.push_back(c.fit);
     }
   }
   if (rival) {

@@ -60,6 +60,9 @@ struct OneClickResult {
   std::optional<double> best_color;  // colorAgreement of the best pose
   std::optional<PoseFit> runner_up;  // best pose that is a different answer (symmetricAdd > same_answer_m)
   double runner_up_score = 0.0;
+  // Every different answer that competes with the best and that neither colour nor the sign test
+  // rules out, the runner-up first (distinct up to same_answer_m); empty when sure.
+  std::vector<PoseFit> rivals;
   std::vector<OneClickCandidate> candidates;  // every refined pose, best score first (a GUI can offer them)
   size_t neighbourhood = 0;                   // scene points searched (after downsampling)
   int hypotheses = 0;

@@ -130,14 +130,12 @@ TEST(Silhouette, SimplifiedMeshKeepsTheOutline) {
   }
 }
 
-// Views of a box whose pixels are coloured by the true outline (two object colours, two
-// background colours, 5 % of the pixels of the other region's colours): the fit from a pose 1
-// degree and 2 mm off comes back to the truth.
-TEST(ColorFit, ReturnsToTheTrueOutline) {
-  const align::SilhouetteMesh mesh = align::makeSilhouetteMesh(synth::makeBox({0.15f, 0.08f, 0.05f}));
+// Six views round a box at T_true whose pixels are coloured by the true outline (two object
+// colours, two background colours, `noise` of the pixels of the other region's colours).
+std::vector<align::ColorView> outlineViews(const align::SilhouetteMesh& mesh, const Eigen::Isometry3d& T_true,
+                                           double noise, uint32_t seed) {
   const Intrinsics K{640, 480, 525.0, 525.0, 319.5, 239.5};
-  const Eigen::Isometry3d T_true = Eigen::Translation3d(0.02, -0.01, 0.03) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ());
-  std::mt19937 rng(5);
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   const uint8_t object_colors[2][3] = {{200, 30, 30}, {230, 200, 40}}, background_colors[2][3] = {{90, 90, 95}, {40, 60, 160}};
   std::vector<align::ColorView> views;
@@ -146,15 +144,26 @@ TEST(ColorFit, ReturnsToTheTrueOutline) {
     align::ColorView v{.frame = k, .T_world_camera = lookAt({0.6 * std::cos(a), 0.6 * std::sin(a), 0.45}, Eigen::Vector3d::Zero()),
                        .intrinsics = K};
     const Eigen::Isometry3d T_camera_object = v.T_world_camera.inverse() * T_true;
-    v.box = align::projectedBox(mesh, T_camera_object, K, 15);
+    v.box = align::projectedBox(mesh, T_camera_object, K, 40);
     const std::vector<uint8_t> inside = silhouetteMask(mesh, T_camera_object, K, v.box);
     for (size_t i = 0; i < v.box.pixels(); ++i) {
-      const bool object = (u01(rng) < 0.05) != bool(inside[i]);
+      const bool object = (u01(rng) < noise) != bool(inside[i]);
       v.bins.push_back(align::colorBin((object ? object_colors : background_colors)[u01(rng) < 0.5], 16));
     }
     v.excluded.assign(v.box.pixels(), 0);
     views.push_back(std::move(v));
   }
+  return views;
+}
+
+const Eigen::Isometry3d kBoxPose =
+    Eigen::Translation3d(0.02, -0.01, 0.03) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ());
+
+// The fit from a pose 1 degree and 2 mm off the true outline comes back to the truth.
+TEST(ColorFit, ReturnsToTheTrueOutline) {
+  const align::SilhouetteMesh mesh = align::makeSilhouetteMesh(synth::makeBox({0.15f, 0.08f, 0.05f}));
+  const Eigen::Isometry3d T_true = kBoxPose;
+  const std::vector<align::ColorView> views = outlineViews(mesh, T_true, 0.05, 5);
   const Eigen::Isometry3d T_start =
       T_true * Eigen::Translation3d(Eigen::Vector3d(0.002, -0.002, 0.002) / std::sqrt(3.0)) *
       Eigen::AngleAxisd(M_PI / 180.0, Eigen::Vector3d(1, 1, 0).normalized());
@@ -168,6 +177,42 @@ TEST(ColorFit, ReturnsToTheTrueOutline) {
   std::vector<align::ColorView> bad = views;
   bad[2].excluded.pop_back();
   EXPECT_THROW(align::fitColor(mesh, bad, T_start), Error);
+}
+
+// A contest of the true pose and one 15 mm beside it: the disputed pixels are the two strips where
+// the outlines differ, and their colours side with the truth by (0.95 - 0.05) log(0.95 / 0.05) =
+// 2.65 nats a pixel at 5 % noise; swapping the two negates the evidence; a pose against itself has nothing
+// in dispute; colours that ignore the outline give no evidence either way; excluded pixels count
+// for nothing.
+TEST(ColorFit, OutlineContestSidesWithTheTrueOutline) {
+  const align::SilhouetteMesh mesh = align::makeSilhouetteMesh(synth::makeBox({0.15f, 0.08f, 0.05f}));
+  const Eigen::Isometry3d T_true = kBoxPose, T_off = T_true * Eigen::Translation3d(0.0, 0.015, 0.0);
+  const std::vector<align::ColorView> views = outlineViews(mesh, T_true, 0.05, 7);
+  const align::OutlineContest c = align::contestOutlines(mesh, views, T_true, T_off);
+  std::printf("true against 15 mm off: %zu of %zu pixels disputed, %.3f nats a pixel\n", c.disputed, c.covered,
+              c.evidence);
+  EXPECT_GT(c.disputed, 1000u);
+  EXPECT_LT(c.disputed, c.covered / 2);
+  EXPECT_GT(c.evidence, 2.0);
+  EXPECT_LT(c.evidence, 3.5);
+  const align::OutlineContest swapped = align::contestOutlines(mesh, views, T_off, T_true);
+  EXPECT_EQ(swapped.disputed, c.disputed);
+  EXPECT_NEAR(swapped.evidence, -c.evidence, 1e-9);
+  const align::OutlineContest same = align::contestOutlines(mesh, views, T_true, T_true);
+  EXPECT_EQ(same.disputed, 0u);
+  EXPECT_GT(same.covered, 1000u);
+  EXPECT_EQ(same.evidence, 0.0);
+
+  // Colour independent of the outline.
+  const align::OutlineContest blind = align::contestOutlines(mesh, outlineViews(mesh, T_true, 0.5, 7), T_true, T_off);
+  EXPECT_LT(std::abs(blind.evidence), 0.2);
+
+  std::vector<align::ColorView> masked = views;
+  masked[0].excluded.assign(masked[0].box.pixels(), 1);
+  const align::OutlineContest without_first = align::contestOutlines(mesh, masked, T_true, T_off);
+  EXPECT_LT(without_first.disputed, c.disputed);
+  EXPECT_LT(without_first.covered, c.covered);
+  EXPECT_GT(without_first.evidence, 2.0);
 }
 
 }  // namespace

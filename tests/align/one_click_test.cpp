@@ -12,6 +12,7 @@
 #include <random>
 
 #include "core/align/cloud.h"
+#include "core/align/color_refine.h"
 #include "core/align/crop.h"
 #include "core/align/one_click.h"
 #include "core/align/views.h"
@@ -119,11 +120,20 @@ TEST_F(OneClickSymmetry, DeclaredSymmetricObjectsSucceedAndNoneIsSureAndWrong) {
     EXPECT_LT(d.mean_m, 0.0015) << p.gt.object;  // the scans' noise and seams, not a wrong axis (cm)
   }
 
+  // Near ties are settled by the outlines in the colour images as the command does
+  // (settleByColor), on the scene without its placed objects, which would mask the windows.
+  const fs::path bare = test::freshOutputDir("align-one-click-settle");
+  fs::copy(dir_, bare, fs::copy_options::recursive);
+  fs::remove(bare / "objects.yaml");
+  const scene::Scene bare_scene = scene::loadScene(bare.string());
+  const mesh::ObjectLibrary library = mesh::ObjectLibrary::load(scene::libraryPath(bare_scene));
+  std::map<std::string, Mesh> meshes;
+  for (const Placed& p : objects_) meshes[p.gt.object] = mesh::loadObjectMesh(library.get(p.gt.object));
   std::mt19937 rng(29);
   for (const bool colour : {true, false}) {
     align::AlignTarget target = align::makeTarget(cloud_, table_);
     if (!colour) target.colors.clear();  // a depth-only sensor: no colour term at all
-    int symmetric_runs = 0, symmetric_ok = 0, sure = 0, runs = 0;
+    int symmetric_runs = 0, symmetric_ok = 0, sure = 0, runs = 0, ties = 0, settled = 0;
     for (const Placed& p : objects_) {
       for (int trial = 0; trial < 3; ++trial) {
         const uint32_t i = p.visible[std::uniform_int_distribution<size_t>(0, p.visible.size() - 1)(rng)];
@@ -136,14 +146,29 @@ TEST_F(OneClickSymmetry, DeclaredSymmetricObjectsSucceedAndNoneIsSureAndWrong) {
         sure += r.sure;
         EXPECT_TRUE(!r.sure || e <= 0.010) << p.gt.object << ": sure and wrong, ADD " << e * 1000 << " mm";
         if (declaredSymmetric(p.gt.object)) ++symmetric_runs, symmetric_ok += r.sure && e <= 0.005;
+        if (colour && !r.sure && !r.rivals.empty() && r.best.quality.passed) {
+          std::vector<align::PoseFit> answers{r.best};
+          answers.insert(answers.end(), r.rivals.begin(), r.rivals.end());
+          const align::ColorSettlement c =
+              align::settleByColor(bare_scene, library, meshes[p.gt.object], target, p.model, answers, {});
+          const double ec = add(p, c.answer.pose.T_world_object);
+          std::printf("  settlement: %s%s\n", c.settled ? ("ADD " + std::to_string(ec * 1000) + " mm; ").c_str() : "",
+                      c.note.c_str());
+          ++ties;
+          settled += c.settled;
+          EXPECT_TRUE(!c.settled || ec <= 0.010) << p.gt.object << ": settled and wrong, ADD " << ec * 1000 << " mm";
+        }
       }
     }
-    std::printf("%s: %d of %d sure; declared symmetric: %d of %d sure and right\n", colour ? "colour" : "no colour",
-                sure, runs, symmetric_ok, symmetric_runs);
+    std::printf("%s: %d of %d sure; declared symmetric: %d of %d sure and right; near ties settled by colour: "
+                "%d of %d\n",
+                colour ? "colour" : "no colour", sure, runs, symmetric_ok, symmetric_runs, settled, ties);
     // Without colour a can is unsure: upside down it has nearly the same shape, and the library
-    // declares only the turn.
+    // declares only the turn. With colour the foam brick's near ties include its true pose twice
+    // in three clicks, which the outlines then settle.
     if (colour) {
       EXPECT_GE(symmetric_ok, 0.9 * symmetric_runs);
+      EXPECT_GT(settled, 0) << "no near tie settled by the outlines";
     }
   }
 

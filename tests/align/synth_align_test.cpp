@@ -496,10 +496,10 @@ TEST_F(SynthAlign, ColourTellsAMugFromItsHalfTurnedTwin) {
   const align::PoseFit twin = align::refinePose(target, model, turn * T_gt);
   ASSERT_GT(align::symmetricAdd(model, twin.T_world_object, T_gt), 0.005) << "the twin is another answer";
   for (const bool truth_first : {true, false}) {
-    const align::ColorSettlement c = truth_first ? align::settleByColor(s, lib, mesh, target, model, truth, twin, {})
-                                                 : align::settleByColor(s, lib, mesh, target, model, twin, truth, {});
+    const std::vector<align::PoseFit> answers = truth_first ? std::vector{truth, twin} : std::vector{twin, truth};
+    const align::ColorSettlement c = align::settleByColor(s, lib, mesh, target, model, answers, {});
     ASSERT_TRUE(c.settled) << c.note;
-    EXPECT_EQ(c.runner_up_won, !truth_first) << c.note;
+    EXPECT_EQ(c.winner, truth_first ? 0u : 1u) << c.note;
     EXPECT_LT(align::symmetricAdd(model, c.answer.pose.T_world_object, T_gt), 0.003) << c.note;
     std::printf("truth %s: %s\n", truth_first ? "first" : "second", c.note.c_str());
   }

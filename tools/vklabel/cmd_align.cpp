@@ -419,9 +419,11 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
     printFit("ICP", r.best.quality);
     std::string unsure = r.sure ? "" : "unsure, use 3 clicks: " + r.reason;
     std::optional<align::PoseFit> settled;
-    if (!r.sure && r.runner_up && r.best.quality.passed && o->one_click.color.enabled) {
-      // Two answers the depth fit cannot tell apart: their outlines in the colour images may.
-      const align::ColorSettlement c = align::settleByColor(s, lib, mesh, target, model, r.best, *r.runner_up,
+    if (!r.sure && !r.rivals.empty() && r.best.quality.passed && o->one_click.color.enabled) {
+      // Answers the depth fit cannot tell apart: their outlines in the colour images may.
+      std::vector<align::PoseFit> answers{r.best};
+      answers.insert(answers.end(), r.rivals.begin(), r.rivals.end());
+      const align::ColorSettlement c = align::settleByColor(s, lib, mesh, target, model, answers,
                                                             o->one_click.options.refine, o->one_click.color);
       std::fprintf(stderr, "vklabel align: 1-click unsure (%s); %s\n", r.reason.c_str(), c.note.c_str());
       if (c.settled) {
