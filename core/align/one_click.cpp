@@ -393,6 +393,24 @@ OneClickResult alignOneClick(const AlignTarget& target, const ModelCloud& model,
     }
     if (best_color > -2.0) starts.push_back(best_turn);
   }
+  // A small part may pin that turn (a mug's handle, which the best pose may have put on the wrong
+  // side) where the score barely weighs it: turns all round, each polished by the search's ICP;
+  // those that score nearly as well as the best and end elsewhere are candidates too, for colour
+  // (or the sign test) to tell apart.
+  {
+    const int turns = 36;
+    std::vector<std::pair<double, Eigen::Isometry3d>> swept(turns - 1);
+    detail::parallelChunks(swept.size(), detail::workerCount(o.threads, swept.size(), 4), [&](size_t b, size_t e, int) {
+      for (size_t k = b; k < e; ++k) {
+        const Eigen::Isometry3d T0 = T_best * turnAboutCentroid(model, weak, 2.0 * M_PI * double(k + 1) / turns);
+        const Eigen::Isometry3d T = icp(nb.subset, model, T0, o.search_icp).T_world_object;
+        swept[k] = {scorePose(nb, visibility, target, model, T, o), T};
+      }
+    });
+    for (const auto& [score, T] : swept)
+      if (score >= o.unsure_ratio * cands.front().score && !samePose(T, T_best, 15.0 * M_PI / 180.0, 0.015))
+        starts.push_back(T);
+  }
   refineAll(starts);
 
   // Contenders score within unsure_ratio of the best; colour ranks them when every one has it.
