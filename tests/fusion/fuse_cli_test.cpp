@@ -125,7 +125,7 @@ TEST(BenchFuseCli, InterleavedPeerTakesTurns) {
 TEST(BenchFuseCli, FrameReadersFuseTheSameFrames) {
   VKLABEL_REQUIRE_DATA(log, "7scenes-redkitchen-seq01");
   const std::string bench =
-      test::vklabelBinary() + " bench fuse '" + log.string() + "' --start 20 --frames 6 --downsample 4 --no-loop-closure";
+      test::vklabelBinary() + " bench fuse '" + log.string() + "' --start 20 --frames 8 --downsample 4 --no-loop-closure";
   auto result = [](const std::string& out) {
     const size_t a = out.find("ATE (corrected trajectory"), b = out.find(" bytes per surfel");
     return a == std::string::npos || b == std::string::npos ? std::string() : out.substr(a, b - a);
@@ -137,10 +137,13 @@ TEST(BenchFuseCli, FrameReadersFuseTheSameFrames) {
   ASSERT_FALSE(result(inline_out).empty()) << inline_out;
   EXPECT_EQ(result(inline_out), result(thread_out));
   EXPECT_EQ(result(inline_out), result(threads_out)) << "three readers deliver the frames in order";
-  EXPECT_TRUE(contains(inline_out, "6 frames at 160x120; frames decoded before each frame's timers")) << inline_out;
+  EXPECT_TRUE(contains(inline_out, "8 frames at 160x120; frames decoded before each frame's timers")) << inline_out;
+  // The device's speed over the run, from the same work every frame (the first and last 2 frames).
+  EXPECT_TRUE(contains(inline_out, "device speed over the run: preprocessing (the same work every frame) took "))
+      << inline_out;
   EXPECT_TRUE(contains(thread_out, "frames decoded on 1 reader thread during")) << thread_out;
   EXPECT_TRUE(contains(threads_out, "frames decoded on 3 reader threads")) << threads_out;
-  EXPECT_TRUE(contains(inline_out, "end to end (frames read and decoded included): 6 frames in")) << inline_out;
+  EXPECT_TRUE(contains(inline_out, "end to end (frames read and decoded included): 8 frames in")) << inline_out;
   EXPECT_TRUE(contains(inline_out, "round trips per frame: queue submissions median 3")) << inline_out;
   EXPECT_NE(test::runCommand(bench + " --frame-reader sometimes", &bad_out), 0) << bad_out;
   EXPECT_TRUE(contains(bad_out, "--frame-reader")) << bad_out;

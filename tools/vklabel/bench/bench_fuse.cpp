@@ -100,6 +100,20 @@ BenchRun runBench(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& 
   return run;
 }
 
+void printDeviceSpeed(const BenchRun& run) {
+  const auto stage = run.gpu_stage_ms.find("preprocess");
+  if (stage == run.gpu_stage_ms.end()) return;
+  const gpu::QuarterMedians q = gpu::quarterMedians(stage->second);
+  if (!(q.first_ms > 0)) return;
+  const double ratio = q.last_ms / q.first_ms;
+  std::printf("device speed over the run: preprocessing (the same work every frame) took %.3f ms a frame over the "
+              "first quarter of the frames, %.3f ms over the last (%.2fx)\n", q.first_ms, q.last_ms, ratio);
+  if (ratio > 1.25 || ratio < 0.8)
+    std::printf("warning: the device ran at another speed by the end, so this run's GPU times mix speeds (an NVIDIA "
+                "driver lowers the clock of a GPU that is mostly idle for a few seconds; a CPU device shares its "
+                "cores); compare runs at the same speed (docs/benchmarks.md, \"The GPU's clock\")\n");
+}
+
 void printLoopEvents(const BenchRun& run, const fusion::FusionConfig& config) {
   std::printf("loop closure %s, relocalisation %s: %zu events", config.loop_closure ? "on" : "off",
               config.relocalisation ? "on" : "off", run.event_ms.size());
@@ -339,6 +353,7 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
               "%.2f ms\n", percentile(run.frame_ms, 0.5), percentile(run.frame_ms, 0.99));
   std::printf("GPU time per frame (timestamps): median %.2f ms, p99 %.2f ms\n", percentile(run.gpu_ms, 0.5),
               percentile(run.gpu_ms, 0.99));
+  printDeviceSpeed(run);
   std::printf("round trips per frame: queue submissions median %.0f (max %.0f), CPU waits for the GPU median %.0f "
               "(max %.0f)\n", percentile(run.submits, 0.5), percentile(run.submits, 1.0), percentile(run.waits, 0.5),
               percentile(run.waits, 1.0));

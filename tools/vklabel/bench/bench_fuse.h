@@ -46,6 +46,11 @@ struct BenchRun {
 BenchRun runBench(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& K, const fusion::FusionConfig& config, int frames,
                   const std::function<Frame(int)>& frame, bool quiet);
 
+// Whether the device kept its speed over the run, from the stage whose work is the same every
+// frame (preprocessing, per pixel): a line, and a warning when the last quarter's frames took
+// more than 1.25x or less than 0.8x the first quarter's.
+void printDeviceSpeed(const BenchRun& run);
+
 // The run's loop events and their cost by step, its lost frames and Gauss-Newton steps.
 void printLoopEvents(const BenchRun& run, const fusion::FusionConfig& config);
 

@@ -208,6 +208,7 @@ void benchRealLoop(gpu::Context& ctx, const BenchLoopOptions& o) {
               percentile(without.frame_ms, 0.99));
   std::printf("GPU time per frame with loop closure: median %.2f ms, p99 %.2f ms\n", percentile(with.gpu_ms, 0.5),
               percentile(with.gpu_ms, 0.99));
+  printDeviceSpeed(with);
   // Which frames make the p99: those with an event, those whose check reached a registration
   // and was refused, and the rest (a coverage test at most).
   std::map<std::string, std::vector<double>> gpu_by_check;
