@@ -59,11 +59,9 @@ std::optional<Eigen::Vector3d> Tools::clickMap(const Pick& pick) {
         std::string colour;
         // Near ties: the outlines in the colour images may settle them.
         if (!r.rivals.empty() && r.best.quality.passed) {
-          std::vector<align::PoseFit> answers{r.best};
-          answers.insert(answers.end(), r.rivals.begin(), r.rivals.end());
           const align::ColorSettlement c =
               align::settleByColor(document_.scene(), document_.library(), *document_.mesh(chosen_),
-                                   document_.target(), document_.model(chosen_), answers, {});
+                                   document_.target(), document_.model(chosen_), r.answers(), {});
           if (c.settled) {
             propose(c.answer.pose, "1-click", "near tie settled by colour: " + c.note + "; colour fit: " + c.answer.note);
             return std::nullopt;

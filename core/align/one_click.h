@@ -63,6 +63,12 @@ struct OneClickResult {
   // Every different answer that competes with the best and that neither colour nor the sign test
   // rules out, the runner-up first (distinct up to same_answer_m); empty when sure.
   std::vector<PoseFit> rivals;
+  // The best pose, then the rivals: what settleByColor takes.
+  std::vector<PoseFit> answers() const {
+    std::vector<PoseFit> a{best};
+    a.insert(a.end(), rivals.begin(), rivals.end());
+    return a;
+  }
   std::vector<OneClickCandidate> candidates;  // every refined pose, best score first (a GUI can offer them)
   size_t neighbourhood = 0;                   // scene points searched (after downsampling)
   int hypotheses = 0;

@@ -1,21 +1,9 @@
 #include "core/gpu/timing.h"
 
-#include <algorithm>
-
 #include "core/gpu/check.h"
 #include "core/gpu/context.h"
 
 namespace vklabel::gpu {
-
-QuarterMedians quarterMedians(const std::vector<double>& ms) {
-  if (ms.size() < 8) return {};
-  const auto q = long(ms.size() / 4);
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
-  return {median({ms.begin(), ms.begin() + q}), median({ms.end() - q, ms.end()})};
-}
 
 GpuTimer::GpuTimer(const Context& ctx, uint32_t max_marks) : ctx_(ctx), max_(max_marks) {
   if (!ctx.info().timestamps) return;

@@ -17,15 +17,6 @@ namespace vklabel::gpu {
 
 class Context;
 
-// The median time of the same work over the first and the last quarter of a run's repetitions
-// (zeros for fewer than 8). Timestamps measure the device at whatever speed it runs, and that
-// speed changes: an NVIDIA driver lowers the clock of a GPU kept mostly idle for a few seconds
-// (docs/benchmarks.md, "The GPU's clock"), a CPU device shares its cores.
-struct QuarterMedians {
-  double first_ms = 0, last_ms = 0;
-};
-QuarterMedians quarterMedians(const std::vector<double>& same_work_ms);
-
 // mark() records a timestamp once all prior work has reached `stage`; elapsedMs(a, b) reads two.
 class GpuTimer {
  public:

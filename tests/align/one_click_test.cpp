@@ -147,10 +147,8 @@ TEST_F(OneClickSymmetry, DeclaredSymmetricObjectsSucceedAndNoneIsSureAndWrong) {
         EXPECT_TRUE(!r.sure || e <= 0.010) << p.gt.object << ": sure and wrong, ADD " << e * 1000 << " mm";
         if (declaredSymmetric(p.gt.object)) ++symmetric_runs, symmetric_ok += r.sure && e <= 0.005;
         if (colour && !r.sure && !r.rivals.empty() && r.best.quality.passed) {
-          std::vector<align::PoseFit> answers{r.best};
-          answers.insert(answers.end(), r.rivals.begin(), r.rivals.end());
           const align::ColorSettlement c =
-              align::settleByColor(bare_scene, library, meshes[p.gt.object], target, p.model, answers, {});
+              align::settleByColor(bare_scene, library, meshes[p.gt.object], target, p.model, r.answers(), {});
           const double ec = add(p, c.answer.pose.T_world_object);
           std::printf("  settlement: %s%s\n", c.settled ? ("ADD " + std::to_string(ec * 1000) + " mm; ").c_str() : "",
                       c.note.c_str());

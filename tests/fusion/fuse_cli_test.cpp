@@ -1,12 +1,14 @@
 // `vklabel bench fuse --open3d`: the peer plumbing (frames written as a plain folder, the peer's
 // ms/frame parsed, its trajectory scored, the ratio printed, its failure reported, the turns of
-// --interleave), with a stub in place of Open3D so that the test needs no open3d wheel.
+// --interleave), with a stub in place of Open3D so that the test needs no open3d wheel; and the
+// device-speed yardstick bench fuse prints.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "tests/support/test_support.h"
+#include "tools/vklabel/bench/bench.h"
 
 namespace fs = std::filesystem;
 using namespace vklabel;
@@ -54,6 +56,24 @@ fs::path writeStubPeer(const fs::path& dir, const std::string& ms, int exit_code
 }
 
 }  // namespace
+
+// The yardstick bench fuse and bench loop print: the same work timed over a run whose device
+// slowed down halfway (a GPU clock falling from 1980 to 345 MHz stretches 0.17 ms to 0.43).
+TEST(QuarterMedians, ComparesTheFirstAndTheLastQuarterOfARun) {
+  std::vector<double> ms(40, 0.17);
+  for (size_t i = 20; i < ms.size(); ++i) ms[i] = 0.43;
+  ms[1] = 9.0;   // one slow frame in the first quarter moves no median
+  ms[39] = 0.0;  // nor one fast frame in the last
+  const cli::QuarterMedians q = cli::quarterMedians(ms);
+  EXPECT_DOUBLE_EQ(q.first_ms, 0.17);
+  EXPECT_DOUBLE_EQ(q.last_ms, 0.43);
+  const cli::QuarterMedians steady = cli::quarterMedians(std::vector<double>(8, 0.2));
+  EXPECT_DOUBLE_EQ(steady.first_ms, 0.2);
+  EXPECT_DOUBLE_EQ(steady.last_ms, 0.2);
+  const cli::QuarterMedians few = cli::quarterMedians(std::vector<double>(7, 0.2));  // too few to tell
+  EXPECT_EQ(few.first_ms, 0.0);
+  EXPECT_EQ(few.last_ms, 0.0);
+}
 
 TEST(BenchFuseCli, Open3dPeerRunsOnTheSameFramesAndIsScored) {
   VKLABEL_REQUIRE_DATA(log, "7scenes-redkitchen-seq01");

@@ -16,24 +16,6 @@ namespace {
 
 using Timing = test::GpuTest;
 
-// The yardstick bench fuse and bench loop print: the same work timed over a run whose device
-// slowed down halfway (a GPU clock falling from 1980 to 345 MHz stretches 0.17 ms to 0.43).
-TEST(QuarterMedians, ComparesTheFirstAndTheLastQuarterOfARun) {
-  std::vector<double> ms(40, 0.17);
-  for (size_t i = 20; i < ms.size(); ++i) ms[i] = 0.43;
-  ms[1] = 9.0;   // one slow frame in the first quarter moves no median
-  ms[39] = 0.0;  // nor one fast frame in the last
-  const gpu::QuarterMedians q = gpu::quarterMedians(ms);
-  EXPECT_DOUBLE_EQ(q.first_ms, 0.17);
-  EXPECT_DOUBLE_EQ(q.last_ms, 0.43);
-  const gpu::QuarterMedians steady = gpu::quarterMedians(std::vector<double>(8, 0.2));
-  EXPECT_DOUBLE_EQ(steady.first_ms, 0.2);
-  EXPECT_DOUBLE_EQ(steady.last_ms, 0.2);
-  const gpu::QuarterMedians few = gpu::quarterMedians(std::vector<double>(7, 0.2));  // too few to tell
-  EXPECT_EQ(few.first_ms, 0.0);
-  EXPECT_EQ(few.last_ms, 0.0);
-}
-
 TEST_F(Timing, TimestampsAreMonotonic) {
   if (!ctx().info().timestamps) GTEST_SKIP() << "device has no timestamp queries";
   gpu::GpuTimer timer(ctx(), 2);

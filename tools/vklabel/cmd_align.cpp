@@ -421,9 +421,7 @@ void registerAlign(CLI::App& app, const GlobalOptions&) {
     std::optional<align::PoseFit> settled;
     if (!r.sure && !r.rivals.empty() && r.best.quality.passed && o->one_click.color.enabled) {
       // Answers the depth fit cannot tell apart: their outlines in the colour images may.
-      std::vector<align::PoseFit> answers{r.best};
-      answers.insert(answers.end(), r.rivals.begin(), r.rivals.end());
-      const align::ColorSettlement c = align::settleByColor(s, lib, mesh, target, model, answers,
+      const align::ColorSettlement c = align::settleByColor(s, lib, mesh, target, model, r.answers(),
                                                             o->one_click.options.refine, o->one_click.color);
       std::fprintf(stderr, "vklabel align: 1-click unsure (%s); %s\n", r.reason.c_str(), c.note.c_str());
       if (c.settled) {

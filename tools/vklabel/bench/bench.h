@@ -23,6 +23,20 @@ inline double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// The median time of the same work over the first and the last quarter of a run's repetitions
+// (zeros for fewer than 8). Timestamps measure the device at whatever speed it runs, and that
+// speed changes: an NVIDIA driver lowers the clock of a GPU kept mostly idle for a few seconds
+// (docs/benchmarks.md, "The GPU's clock"), a CPU device shares its cores.
+struct QuarterMedians {
+  double first_ms = 0, last_ms = 0;
+};
+inline QuarterMedians quarterMedians(const std::vector<double>& same_work_ms) {
+  if (same_work_ms.size() < 8) return {};
+  const auto& v = same_work_ms;
+  const auto q = long(v.size() / 4);
+  return {median({v.begin(), v.begin() + q}), median({v.end() - q, v.end()})};
+}
+
 void registerBenchKernels(CLI::App& bench, const GlobalOptions& global);
 void registerBenchFuse(CLI::App& bench, const GlobalOptions& global);
 void registerBenchLoop(CLI::App& bench, const GlobalOptions& global);

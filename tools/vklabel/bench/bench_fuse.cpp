@@ -103,7 +103,7 @@ BenchRun runBench(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& 
 void printDeviceSpeed(const BenchRun& run) {
   const auto stage = run.gpu_stage_ms.find("preprocess");
   if (stage == run.gpu_stage_ms.end()) return;
-  const gpu::QuarterMedians q = gpu::quarterMedians(stage->second);
+  const QuarterMedians q = quarterMedians(stage->second);
   if (!(q.first_ms > 0)) return;
   const double ratio = q.last_ms / q.first_ms;
   std::printf("device speed over the run: preprocessing (the same work every frame) took %.3f ms a frame over the "
