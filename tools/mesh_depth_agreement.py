@@ -20,16 +20,15 @@ import sys
 import numpy as np
 import open3d as o3d
 
+from rgbd_folder import add_camera_arguments, read_depth_m
+
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("mesh")
     ap.add_argument("folder")
     ap.add_argument("--frames", default="0:250:10", help="A:B:STEP (default %(default)s)")
-    ap.add_argument("--fx", type=float, default=585.0)
-    ap.add_argument("--fy", type=float, default=585.0)
-    ap.add_argument("--cx", type=float, default=320.0)
-    ap.add_argument("--cy", type=float, default=240.0)
+    add_camera_arguments(ap)
     ap.add_argument("--max-depth", type=float, default=2.0, help="metres (default %(default)s)")
     a = ap.parse_args()
 
@@ -46,7 +45,7 @@ def main():
         depth_path, pose_path = stem + ".depth.png", stem + ".pose.txt"
         if not os.path.exists(depth_path) or not os.path.exists(pose_path):
             sys.exit(f"{depth_path} or {pose_path}: missing (frames {a.frames})")
-        d = np.asarray(o3d.io.read_image(depth_path)).astype(np.float64) / 1000.0
+        d = read_depth_m(depth_path)
         v, u = np.nonzero((d > 0) & (d <= a.max_depth))
         z = d[v, u]
         T = np.loadtxt(pose_path)

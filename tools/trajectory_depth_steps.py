@@ -10,15 +10,16 @@ trajectory is worse by more than --margin and a summary.
   tools/trajectory_depth_steps.py FOLDER ESTIMATE.txt [--frames 0:500] [--margin 5]
       [--fx 585 --fy 585 --cx 320 --cy 240] [--max-depth 3.0]
 
-ESTIMATE is a TUM file (timestamp tx ty tz qx qy qz qw), one line per frame in frame order, as
-`vklabel fuse` writes trajectory.txt. Needs numpy and Open3D (the peer's virtual environment).
+ESTIMATE is a TUM file (timestamp tx ty tz qx qy qz qw), one line per frame from frame 0 in frame
+order, as `vklabel fuse` writes trajectory.txt for a whole log. Needs numpy and Open3D (the peer's virtual environment).
 """
 import argparse
 import os
 import sys
 
 import numpy as np
-import open3d as o3d
+
+from rgbd_folder import add_camera_arguments, read_depth_m
 
 
 def tum_poses(path):
@@ -45,25 +46,20 @@ def main():
     ap.add_argument("estimate")
     ap.add_argument("--frames", default="0:500", help="A:B, frames A..B-1 (default %(default)s)")
     ap.add_argument("--margin", type=float, default=5.0, help="mm of median disagreement (default %(default)s)")
-    ap.add_argument("--fx", type=float, default=585.0)
-    ap.add_argument("--fy", type=float, default=585.0)
-    ap.add_argument("--cx", type=float, default=320.0)
-    ap.add_argument("--cy", type=float, default=240.0)
+    add_camera_arguments(ap)
     ap.add_argument("--max-depth", type=float, default=3.0, help="metres (default %(default)s)")
     a = ap.parse_args()
 
     start, stop = (int(x) for x in a.frames.split(":"))
     est = tum_poses(a.estimate)
-    if len(est) < stop - start:
-        sys.exit(f"{a.estimate}: {len(est)} poses for frames {a.frames}")
+    if len(est) < stop:
+        sys.exit(f"{a.estimate}: {len(est)} poses, frames {a.frames} need {stop} (one per frame from frame 0)")
 
     def frame(i):
         stem = os.path.join(a.folder, f"frame-{i:06d}")
         if not os.path.exists(stem + ".depth.png") or not os.path.exists(stem + ".pose.txt"):
             sys.exit(f"{stem}.depth.png or .pose.txt: missing (frames {a.frames})")
-        d = np.asarray(o3d.io.read_image(stem + ".depth.png")).astype(np.float64)
-        d[d >= 65535] = 0  # 7-Scenes marks no depth so
-        return d / 1000.0, np.loadtxt(stem + ".pose.txt")
+        return read_depth_m(stem + ".depth.png"), np.loadtxt(stem + ".pose.txt")
 
     def disagreement(z_i, z_j, T_i_j):
         v, u = np.nonzero((z_j > 0) & (z_j <= a.max_depth))
@@ -81,12 +77,11 @@ def main():
     ref_worse, est_worse, rows = [], [], []
     for i in range(start, stop - 1):
         z_next, ref_next = frame(i + 1)
-        k = i - start
         ref = disagreement(z_prev, z_next, np.linalg.inv(ref_prev) @ ref_next)
-        mine = disagreement(z_prev, z_next, np.linalg.inv(est[k]) @ est[k + 1])
+        mine = disagreement(z_prev, z_next, np.linalg.inv(est[i]) @ est[i + 1])
         rows.append((ref[0], mine[0]))
         step_ref = 1000.0 * np.linalg.norm((np.linalg.inv(ref_prev) @ ref_next)[:3, 3])
-        step_est = 1000.0 * np.linalg.norm((np.linalg.inv(est[k]) @ est[k + 1])[:3, 3])
+        step_est = 1000.0 * np.linalg.norm((np.linalg.inv(est[i]) @ est[i + 1])[:3, 3])
         if abs(ref[0] - mine[0]) > a.margin:
             (ref_worse if ref[0] > mine[0] else est_worse).append(i)
             print(f"{i} -> {i + 1}: reference step {step_ref:.1f} mm, depth {ref[0]:.2f} mm median, {ref[1]:.3f} "
