@@ -69,12 +69,13 @@ void LabelRenderer::Impl::recordRaster(VkCommandBuffer cmd, detail::LabelSlot& s
   const Intrinsics& K = c.intrinsics;
   gpu::GpuTimer& timer = s.timer;
   const VkDeviceSize row_bytes = VkDeviceSize(image_w) * sizeof(uint64_t);
+  timer.mark(cmd, LabelRenderer::kClear);  // nothing to upload: the keys are written in host memory
   for (uint32_t f = 0; f < frames; ++f)
     if (const auto& rows = clear_rows[f]; rows[0] <= rows[1])
       vkCmdFillBuffer(cmd, s.labels.handle(), (VkDeviceSize(f) * image_h + rows[0]) * row_bytes,
                       VkDeviceSize(rows[1] - rows[0] + 1) * row_bytes, ~0u);
   gpu::computeBarrier(cmd);
-  timer.mark(cmd, 1);
+  timer.mark(cmd, LabelRenderer::kDraw);
   for (uint32_t k = 0; k < nobj; ++k) {
     const GpuMesh& mesh = meshes[s.items[k].mesh];
     L::LabelRasterParams p{float(K.fx),       float(K.fy),       float(K.cx), float(K.cy),
@@ -86,9 +87,7 @@ void LabelRenderer::Impl::recordRaster(VkCommandBuffer cmd, detail::LabelSlot& s
     if (s.work_cut[k]) raster_clip->dispatch(cmd, {mesh.packed, s.poses, s.work, s.labels}, p, s.work_cut[k]);
   }
   gpu::computeBarrier(cmd);  // host reads
-  timer.mark(cmd, 2);
-  timer.mark(cmd, 3);
-  timer.mark(cmd, 4);
+  for (uint32_t mark = LabelRenderer::kFinish; mark <= LabelRenderer::kStages; ++mark) timer.mark(cmd, mark);
 }
 
 }  // namespace vklabel::render

@@ -229,6 +229,12 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
   return out;
 }
 
+double LabelRenderer::lastGpuMs() const {
+  double ms = 0.0;
+  for (double stage : last_gpu_stages_ms_) ms += stage;
+  return ms;
+}
+
 void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_camera,
                                  const std::vector<RenderItem>& items,
                                  const std::vector<const ImageF32*>& sensor_depth, bool with_masks,
@@ -271,8 +277,8 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
     s.commands.wait();
     addSince(last_stream_times_.gpu_wait_ms, t_wait);
     if (s.timer.supported()) {
-      const auto t = s.timer.read(5);
-      for (int i = 0; i < 4; ++i) last_gpu_stages_ms_[size_t(i)] += s.timer.elapsedMs(t, uint32_t(i), uint32_t(i) + 1);
+      const auto t = s.timer.read(kStages + 1);
+      for (uint32_t i = 0; i < kStages; ++i) last_gpu_stages_ms_[i] += s.timer.elapsedMs(t, i, i + 1);
     }
     {
       std::lock_guard<std::mutex> lock(m.mutex);
@@ -371,19 +377,22 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
         // After the previous batch's use of the working buffers (submission order).
         gpu::computeBarrier(cmd);
         timer.reset(cmd);
-        timer.mark(cmd, 0);
+        timer.mark(cmd, kUpload);
         if (m.raster) return m.recordRaster(cmd, s, config_, ids);  // the labels + depth mode on CPU devices
         if (full) {
           recordCopy(cmd, s.object_ids.handle(), m.object_ids.handle(), nobj * sizeof(uint32_t));
           recordCopy(cmd, s.rects.handle(), m.rects.handle(), size_t(frames) * nobj * 4 * sizeof(uint32_t));
           if (has_sensor) recordCopy(cmd, s.sensor.handle(), m.sensor.handle(), frames * npix * sizeof(float));
+        }
+        timer.mark(cmd, kClear);
+        if (full) {
           m.object_depth.recordFill(cmd, VKL_LABEL_DEPTH_EMPTY);
           m.canvas_bits.recordFill(cmd, 0);
           m.masks.recordFill(cmd, 0);
           recordCopy(cmd, m.stats_init.handle(), m.stats.handle(), m.stats.size() * sizeof(uint32_t));
           gpu::computeBarrier(cmd);
         }
-        timer.mark(cmd, 1);
+        timer.mark(cmd, kDraw);
         auto params = [&](uint32_t f) {
           return [&, f](size_t k, const GpuMesh&) {
             L::LabelDrawParams p{};
@@ -433,9 +442,7 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
             m.ids_target->color(1).recordCopyTo(cmd, s.depth.handle(), offset, n * m.image_h);
             gpu::computeBarrier(cmd);  // the copies finish before the next group's pass clears; host reads
           }
-          timer.mark(cmd, 2);
-          timer.mark(cmd, 3);
-          timer.mark(cmd, 4);
+          for (uint32_t mark = kFinish; mark <= kStages; ++mark) timer.mark(cmd, mark);
           return;
         }
         // One pass for the whole batch: with no attachments, each draw only writes its own slot of
@@ -451,22 +458,23 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
         }
         m.target.end(cmd);
         gpu::computeBarrier(cmd);
-        timer.mark(cmd, 2);
+        timer.mark(cmd, kFinish);
         const L::LabelFinishParams fp{m.image_w, m.image_h, m.canvas_w, m.canvas_h, m.margin_x, m.margin_y, nobj,
                                       has_sensor ? 1u : 0u, config_.visibility_delta_m};
         m.finish.dispatch(cmd, {m.object_depth, m.sensor, m.object_ids, m.labels, m.depth, m.masks, m.stats, m.rects},
                           fp, gpu::divUp(wordsPerRow(m.image_w) * m.image_h, 64), frames);
-        timer.mark(cmd, 3);
+        timer.mark(cmd, kCanvas);
         if (nobj)
           m.canvas.dispatch(cmd, {m.canvas_bits, m.stats, m.rects}, fp, gpu::divUp(max_box_words, 256), nobj, frames);
         gpu::computeBarrier(cmd);
-        timer.mark(cmd, 4);
+        timer.mark(cmd, kReadback);
         recordCopy(cmd, m.labels.handle(), s.labels.handle(), frames * npix * sizeof(uint32_t));
         recordCopy(cmd, m.depth.handle(), s.depth.handle(), frames * npix * sizeof(float));
         recordCopy(cmd, m.stats.handle(), s.stats.handle(), size_t(frames) * nobj * VKL_LABEL_STATS * sizeof(uint32_t));
         if (s.with_masks)
           recordCopy(cmd, m.masks.handle(), s.masks.handle(), size_t(frames) * nobj * 2 * mask_words * sizeof(uint32_t));
         gpu::computeBarrier(cmd);  // host reads
+        timer.mark(cmd, kStages);
       });
       addSince(last_stream_times_.record_ms, t_record);
     }

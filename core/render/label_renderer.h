@@ -159,11 +159,13 @@ class LabelRenderer {
                     const std::vector<const ImageF32*>& sensor_depth, bool with_masks, const BatchConsumer& consume);
 
   // GPU time of the last render() or renderStream() call in milliseconds (timestamps; 0 if unsupported), in total
-  // and per stage: clears, draws, finish pass (labels, masks, image statistics), canvas pass
-  // (px_count_all, bbox_obj).
-  enum Stage { kClear, kDraw, kFinish, kCanvas };
-  double lastGpuMs() const { return last_gpu_stages_ms_[0] + last_gpu_stages_ms_[1] + last_gpu_stages_ms_[2] + last_gpu_stages_ms_[3]; }
-  const std::array<double, 4>& lastGpuStagesMs() const { return last_gpu_stages_ms_; }
+  // and per stage: copies of the batch's inputs from host memory (sensor depth, boxes), clears,
+  // draws, finish pass (labels, masks, image statistics), canvas pass (px_count_all, bbox_obj),
+  // copies of the results into host memory (the labels + depth mode's copies are in kDraw: one
+  // per group of frames, between its passes).
+  enum Stage { kUpload, kClear, kDraw, kFinish, kCanvas, kReadback, kStages };
+  double lastGpuMs() const;
+  const std::array<double, kStages>& lastGpuStagesMs() const { return last_gpu_stages_ms_; }
 
   // Where the calling thread spent the last renderStream() (or render()) call, wall-clock ms:
   // recording and submitting batches, waiting for the GPU to finish the oldest batch, waiting
@@ -178,7 +180,7 @@ class LabelRenderer {
   const gpu::Context& ctx_;
   LabelRendererConfig config_;
   std::unique_ptr<Impl> impl_;
-  std::array<double, 4> last_gpu_stages_ms_{};
+  std::array<double, kStages> last_gpu_stages_ms_{};
   StreamTimes last_stream_times_;
 };
 

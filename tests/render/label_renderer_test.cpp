@@ -197,6 +197,34 @@ TEST_F(LabelRendererTest, BatchesGiveTheSameResultAsSingleFrames) {
   }
 }
 
+// The GPU stages are timed one after another (timestamps between them): none is negative, the
+// total is their sum, and the full mode's draw, finish and readback take time (the labels + depth
+// mode copies inside its draw stage).
+TEST_F(LabelRendererTest, GpuStagesAreTimedOneAfterAnother) {
+  using R = render::LabelRenderer;
+  Scene s;
+  const Intrinsics K = camera();
+  R full(ctx(), {.intrinsics = K, .batch = 2});
+  R fast(ctx(), {.intrinsics = K, .batch = 2, .mode = render::LabelMode::LabelsDepth, .raster = render::LabelRaster::Graphics});
+  for (const Mesh* m : s.meshes) full.addMesh(*m), fast.addMesh(*m);
+  const std::vector<Eigen::Isometry3d> poses(3, s.T_world_camera);
+  const ImageF32 sensor(K.width, K.height, 2.0f);
+  full.render(poses, s.items, {&sensor, &sensor, &sensor});
+  fast.render(poses, s.items);
+  const auto& a = full.lastGpuStagesMs();
+  const auto& b = fast.lastGpuStagesMs();
+  if (a[R::kDraw] == 0.0) GTEST_SKIP() << "no timestamp queries on this device";
+  double sum = 0.0;
+  for (size_t i = 0; i < R::kStages; ++i) {
+    EXPECT_GE(a[i], 0.0) << "stage " << i;
+    EXPECT_GE(b[i], 0.0) << "stage " << i;
+    sum += a[i];
+  }
+  EXPECT_DOUBLE_EQ(full.lastGpuMs(), sum);
+  for (const size_t stage : {R::kDraw, R::kFinish, R::kReadback}) EXPECT_GT(a[stage], 0.0) << "stage " << stage;
+  EXPECT_GT(b[R::kDraw], 0.0);
+}
+
 // Back faces of closed meshes are culled (LabelRendererConfig::cull_closed_meshes): labels,
 // depth and per-object statistics stay those of two-sided drawing, in both modes. A box with
 // one face missing, seen through the hole, keeps its inside (drawn two-sided).

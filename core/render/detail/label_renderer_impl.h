@@ -64,7 +64,7 @@ inline void recordCopy(VkCommandBuffer cmd, VkBuffer src, VkBuffer dst, VkDevice
 // buffers when its commands start) and its results (copied back when they end), its own
 // command buffer, fence and timestamps, and what a LabelBatch needs to read the results.
 struct LabelSlot {
-  explicit LabelSlot(const gpu::Context& ctx) : commands(ctx), timer(ctx, 5) {}
+  explicit LabelSlot(const gpu::Context& ctx) : commands(ctx), timer(ctx, LabelRenderer::kStages + 1) {}
   gpu::InFlightCommands commands;
   gpu::GpuTimer timer;
   gpu::Buffer<float> sensor, depth, poses;  // poses: T_camera_object rows for the compute rasteriser

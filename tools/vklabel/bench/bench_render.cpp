@@ -171,7 +171,12 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
     util::ThreadPool unpack(o.jobs);  // after the renderer: no job outlives its batch
     const size_t warm = std::min<size_t>(batch, poses.size());
     r->render(slice(0, warm), items, sensorSlice(0, warm), full);  // pipeline compilation, buffer allocation
-    std::vector<std::pair<double, std::array<double, 4>>> runs;
+    struct Run {
+      double fps = 0.0;
+      std::array<double, render::LabelRenderer::kStages> gpu{};  // ms/frame by stage
+      render::LabelRenderer::StreamTimes stream;                 // ms/frame
+    };
+    std::vector<Run> runs;
     for (int pass = 0; pass < passes; ++pass) {
       const auto t0 = Clock::now();
       r->renderStream(poses, items, full ? sensorSlice(0, poses.size()) : std::vector<const ImageF32*>{}, full,
@@ -184,24 +189,37 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
                           });
                       });
       unpack.wait();
-      std::array<double, 4> stages = r->lastGpuStagesMs();
-      for (double& x : stages) x /= double(poses.size());
-      runs.emplace_back(double(poses.size()) / seconds(t0), stages);
+      Run run{double(poses.size()) / seconds(t0), r->lastGpuStagesMs(), r->lastStreamTimes()};
+      const double n = double(poses.size());
+      for (double& x : run.gpu) x /= n;
+      for (double* x : {&run.stream.record_ms, &run.stream.gpu_wait_ms, &run.stream.slot_wait_ms, &run.stream.consume_ms})
+        *x /= n;
+      runs.push_back(run);
     }
-    std::sort(runs.begin(), runs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::sort(runs.begin(), runs.end(), [](const Run& a, const Run& b) { return a.fps < b.fps; });
     return runs[runs.size() / 2];
   };
-  auto total = [](const std::array<double, 4>& s) { return s[0] + s[1] + s[2] + s[3]; };
+  auto total = [](const auto& stages) {
+    double ms = 0.0;
+    for (double x : stages) ms += x;
+    return ms;
+  };
   std::printf("load average before: %s\n", loadAverage().c_str());
   std::printf("render only, full BOP mode (labels, depth, per-object amodal+visible masks, BOP stats on the "
               "enlarged canvas; %u batches in flight):\n",
               o.in_flight);
   uint32_t best_batch = 1;
   double best_fps = 0.0;
+  using R = render::LabelRenderer;
   for (unsigned batch : o.batches) {
-    const auto [fps, gpu] = measure(batch, true, 1);
-    std::printf("  batch %3u: %8.1f frames/s   GPU %7.3f ms/frame (clear %.3f, draw %.3f, finish %.3f, canvas %.3f)\n",
-                batch, fps, total(gpu), gpu[0], gpu[1], gpu[2], gpu[3]);
+    const auto [fps, gpu, stream] = measure(batch, true, 1);
+    std::printf("  batch %3u: %8.1f frames/s   GPU %7.3f ms/frame (upload %.3f, clear %.3f, draw %.3f, finish %.3f, "
+                "canvas %.3f, readback %.3f)\n",
+                batch, fps, total(gpu), gpu[R::kUpload], gpu[R::kClear], gpu[R::kDraw], gpu[R::kFinish],
+                gpu[R::kCanvas], gpu[R::kReadback]);
+    std::printf("             render thread, ms/frame: record + submit %.3f, wait for GPU %.3f, wait for a free "
+                "slot %.3f, hand out %.3f\n",
+                stream.record_ms, stream.gpu_wait_ms, stream.slot_wait_ms, stream.consume_ms);
     if (fps > best_fps) best_fps = fps, best_batch = batch;
   }
   const uint32_t write_batch = o.write_batch ? o.write_batch : best_batch;
@@ -214,13 +232,13 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
   uint32_t ld_batch = 1;
   double fps_ld = 0.0;
   for (unsigned batch : o.batches) {
-    const auto [fps, gpu] = measure(batch, false, 5);
+    const auto [fps, gpu, stream] = measure(batch, false, 5);
     std::printf("  batch %3u: %8.1f frames/s   GPU %7.3f ms/frame\n", batch, fps, total(gpu));
     if (fps > fps_ld) fps_ld = fps, ld_batch = batch;
   }
   if (o.write_batch) ld_batch = o.write_batch;
   if (cpu) {
-    const auto [fps_g, gpu_g] = measure(ld_batch, false, 5, render::LabelRaster::Graphics);
+    const auto [fps_g, gpu_g, stream_g] = measure(ld_batch, false, 5, render::LabelRaster::Graphics);
     std::printf("  graphics pipeline instead (LabelRaster::Graphics): %8.1f frames/s   GPU %7.3f ms/frame\n", fps_g,
                 total(gpu_g));
   }
