@@ -25,6 +25,8 @@ std::string num(double v) {
 }
 
 const std::vector<uint8_t>& ColorPng::bytes() const {
+  // A PNG log's own file: its bytes decode to exactly this image, so it is copied, not encoded.
+  if (frame_->color_stored.codec == StoredImage::Codec::Png) return frame_->color_stored.bytes;
   std::call_once(once_, [this] {
     const StageTimer timer(nullptr, ExportTimes::kColorPng);
     bytes_ = io::encodePngRgb8(frame_->color);

@@ -146,9 +146,10 @@ void FolderWriter::write(const Frame& frame) {
   writePngU16((dir / "depth" / name).string() + ".png", raw);
   if (!frame.color.empty()) {
     fs::create_directories(dir / "color");
-    if (!frame.color_jpeg.empty()) {
-      writeFileAtomic((dir / "color" / name).string() + ".jpg", frame.color_jpeg.data(),
-                      frame.color_jpeg.size());
+    const StoredImage& stored = frame.color_stored;
+    if (stored.codec != StoredImage::Codec::None) {
+      const char* ext = stored.codec == StoredImage::Codec::Jpeg ? ".jpg" : ".png";
+      writeFileAtomic((dir / "color" / name).string() + ext, stored.bytes.data(), stored.bytes.size());
     } else {
       writePngRgb8((dir / "color" / name).string() + ".png", frame.color);
     }

@@ -194,7 +194,7 @@ Frame ImageListSource::read(size_t index) {
   checkDepthSize(p.depth, raw.width, raw.height, f.intrinsics);
   f.depth = depthToMetres(raw, camera_.model.depth_units_per_metre);
   if (!p.color.empty()) {
-    f.color = readColorImage(p.color, &f.color_jpeg);
+    f.color = readColorImage(p.color, &f.color_stored);
     VKL_CHECK(f.color.width == raw.width && f.color.height == raw.height)
         << p.color << ": colour image is " << f.color.width << "x" << f.color.height
         << " but the depth image is " << raw.width << "x" << raw.height;

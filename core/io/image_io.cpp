@@ -66,6 +66,7 @@ const char* colorTypeName(int color_type) {
 struct PngHeader {
   png_uint_32 width = 0, height = 0;
   int bit_depth = 0, color_type = 0;
+  bool converted = false;  // the pixels differ from the stored samples (expanded, scaled, stripped)
 };
 
 // Decodes `bytes` into `pixels` (rows packed, `channels` x `bytes_per_sample` per pixel).
@@ -113,6 +114,8 @@ std::string decodePng(const std::vector<uint8_t>& bytes, PngWant want, PngHeader
         png_set_packing(png);
       break;
     case PngWant::Rgb8:
+      hdr.converted = hdr.color_type != PNG_COLOR_TYPE_RGB || hdr.bit_depth != 8 ||
+                      png_get_valid(png, info, PNG_INFO_tRNS);
       if (hdr.color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
       if (gray && hdr.bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
       if (png_get_valid(png, info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(png);
@@ -149,9 +152,7 @@ std::string decodePng(const std::vector<uint8_t>& bytes, PngWant want, PngHeader
 }
 
 template <typename ImageT>
-ImageT readPngAs(const std::string& path, PngWant want) {
-  const std::vector<uint8_t> bytes = readFileBytes(path);
-  PngHeader hdr;
+ImageT decodePngAs(const std::string& path, const std::vector<uint8_t>& bytes, PngWant want, PngHeader& hdr) {
   std::vector<uint8_t> pixels;
   std::vector<png_bytep> rows;
   const std::string problem = decodePng(bytes, want, hdr, pixels, rows);
@@ -159,6 +160,12 @@ ImageT readPngAs(const std::string& path, PngWant want) {
   ImageT img(int(hdr.width), int(hdr.height));
   std::memcpy(img.data.data(), pixels.data(), pixels.size());
   return img;
+}
+
+template <typename ImageT>
+ImageT readPngAs(const std::string& path, PngWant want) {
+  PngHeader hdr;
+  return decodePngAs<ImageT>(path, readFileBytes(path), want, hdr);
 }
 
 // The photo encoder (PngContent::Photo): every row gets the Up filter (one filter, no per-row
@@ -355,15 +362,20 @@ std::vector<uint8_t> encodeJpeg(const ImageRgb8& img, int quality) {
   return {buf, buf + len};
 }
 
-ImageRgb8 readColorImage(const std::string& path, std::vector<uint8_t>* jpeg_bytes) {
+ImageRgb8 readColorImage(const std::string& path, StoredImage* stored) {
   std::string ext = fs::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".png") return readPngRgb8(path);
-  VKL_CHECK(ext == ".jpg" || ext == ".jpeg")
+  const bool png = ext == ".png";
+  VKL_CHECK(png || ext == ".jpg" || ext == ".jpeg")
       << path << ": unsupported colour image type '" << ext << "' (expected .png, .jpg, .jpeg)";
   std::vector<uint8_t> bytes = readFileBytes(path);
-  ImageRgb8 img = decodeJpeg(bytes.data(), bytes.size(), path);
-  if (jpeg_bytes) *jpeg_bytes = std::move(bytes);
+  PngHeader hdr;
+  ImageRgb8 img = png ? decodePngAs<ImageRgb8>(path, bytes, PngWant::Rgb8, hdr)
+                      : decodeJpeg(bytes.data(), bytes.size(), path);
+  if (stored) {
+    *stored = {};
+    if (!png || !hdr.converted) *stored = {png ? StoredImage::Codec::Png : StoredImage::Codec::Jpeg, std::move(bytes)};
+  }
   return img;
 }
 

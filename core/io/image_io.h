@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/types/frame.h"
 #include "core/types/image.h"
 
 namespace vklabel::io {
@@ -47,8 +48,9 @@ ImageRgb8 decodeJpeg(const uint8_t* data, size_t size, const std::string& what);
 ImageRgb8 readJpeg(const std::string& path);
 std::vector<uint8_t> encodeJpeg(const ImageRgb8& img, int quality = 90);
 
-// Colour image by extension (.png, .jpg, .jpeg); keeps the stored JPEG bytes in *jpeg_bytes when
-// that pointer is given and the file is JPEG.
-ImageRgb8 readColorImage(const std::string& path, std::vector<uint8_t>* jpeg_bytes = nullptr);
+// Colour image by extension (.png, .jpg, .jpeg); when `stored` is given, keeps the file's bytes
+// there if they decode to the image unchanged: every JPEG, and PNGs already 8-bit RGB with no
+// transparency (grey, palette, 16-bit or alpha PNGs are converted, so nothing is kept).
+ImageRgb8 readColorImage(const std::string& path, StoredImage* stored = nullptr);
 
 }  // namespace vklabel::io

@@ -158,7 +158,7 @@ class KlgSource final : public FrameSource {
     if (bgr_jpeg_)
       swapRedBlue(f.color);
     else
-      f.color_jpeg.assign(image, image + e.image_size);
+      f.color_stored = {StoredImage::Codec::Jpeg, std::vector<uint8_t>(image, image + e.image_size)};
     return f;
   }
 
@@ -271,9 +271,9 @@ void KlgWriter::write(const Frame& frame) {
     VKL_CHECK(frame.color.width == k.width && frame.color.height == k.height)
         << path_ << ": frame " << frames_ << ": colour image is " << frame.color.width << "x"
         << frame.color.height << " but the camera is " << k.width << "x" << k.height;
-    if (options_.keep_jpeg && !frame.color_jpeg.empty()) {
-      image_data = frame.color_jpeg.data();
-      image_size = frame.color_jpeg.size();
+    if (options_.keep_jpeg && frame.color_stored.codec == StoredImage::Codec::Jpeg) {
+      image_data = frame.color_stored.bytes.data();
+      image_size = frame.color_stored.bytes.size();
     } else if (options_.keep_jpeg) {
       encoded = encodeJpeg(frame.color, options_.jpeg_quality);
     } else {

@@ -30,7 +30,7 @@ std::vector<std::string> klgCameraCandidates(const std::string& klg_path);
 
 struct KlgWriterOptions {
   int jpeg_quality = 90;  // Logger2's quality
-  // Copy Frame::color_jpeg unchanged instead of re-encoding with swapped channels: no second
+  // Copy a stored JPEG (Frame::color_stored) unchanged instead of re-encoding with swapped channels: no second
   // lossy encode, but the JPEGs then hold standard colours, so the camera file beside the log
   // says klg_jpeg_channels: rgb (vklabel honours it; ElasticFusion needs its -f flag).
   bool keep_jpeg = false;

@@ -9,15 +9,23 @@
 
 namespace vklabel {
 
+// An image's bytes exactly as its file stored them, kept only when they decode to the frame's
+// image with no conversion: writers copy them instead of encoding again (no second lossy encode
+// of a JPEG, no PNG encode).
+struct StoredImage {
+  enum class Codec { None, Jpeg, Png };
+  Codec codec = Codec::None;
+  std::vector<uint8_t> bytes;
+};
+
 struct Frame {
   int index = 0;            // 0-based position in the log
   double timestamp = 0.0;   // seconds
   ImageF32 depth;           // metres, 0 = invalid
   ImageRgb8 color;          // RGB, same size as depth (may be empty when a log has no colour)
   Intrinsics intrinsics;
-  // The colour image exactly as stored, when it was JPEG: lets converters copy it without a
-  // second lossy encode. Empty otherwise.
-  std::vector<uint8_t> color_jpeg;
+  // `color` as its file stored it: a JPEG, or an 8-bit RGB PNG (see StoredImage).
+  StoredImage color_stored;
 };
 
 }  // namespace vklabel

@@ -134,11 +134,36 @@ TEST(ImageIo, ReadsRealDepthAndColour) {
   }
   EXPECT_EQ(max, 3493);     // checked with an independent PNG reader
   EXPECT_EQ(zeros, 33257u);  // 10.83 % invalid
-  std::vector<uint8_t> jpeg;
+  StoredImage jpeg;
   const ImageRgb8 color = readColorImage((d / "frame-000000.color.jpg").string(), &jpeg);
   EXPECT_EQ(color.width, 640);
   EXPECT_EQ(color.height, 480);
-  EXPECT_EQ(jpeg, readBytes(d / "frame-000000.color.jpg"));
+  EXPECT_EQ(jpeg.codec, StoredImage::Codec::Jpeg);
+  EXPECT_EQ(jpeg.bytes, readBytes(d / "frame-000000.color.jpg"));
+}
+
+// A colour PNG's bytes are kept only when they decode to the image unchanged: 8-bit RGB. Grey,
+// RGBA and 16-bit PNGs are converted on reading, so a copy of their file would not be the image.
+TEST(ImageIo, ColourPngBytesAreKeptOnlyWhenTheyAreTheImage) {
+  const fs::path dir = freshOutputDir("io_png_stored");
+  ImageRgb8 rgb(9, 4);
+  for (size_t i = 0; i < rgb.data.size(); ++i) rgb.data[i] = uint8_t(i * 37);
+  writePngRgb8((dir / "c.png").string(), rgb);
+  StoredImage stored;
+  EXPECT_EQ(readColorImage((dir / "c.png").string(), &stored).data, rgb.data);
+  EXPECT_EQ(stored.codec, StoredImage::Codec::Png);
+  EXPECT_EQ(stored.bytes, readBytes(dir / "c.png"));
+
+  writePngGray8((dir / "g.png").string(), ImageGray8(3, 3, 7));
+  ImageU16 wide(3, 3);
+  wide.data.assign(9, 4000);
+  writePngU16((dir / "w.png").string(), wide);  // 16-bit grey: scaled down and expanded
+  for (const char* name : {"g.png", "w.png"}) {
+    stored = {StoredImage::Codec::Jpeg, {1, 2, 3}};  // replaced, not left over
+    EXPECT_EQ(readColorImage((dir / name).string(), &stored).width, 3) << name;
+    EXPECT_EQ(stored.codec, StoredImage::Codec::None) << name;
+    EXPECT_TRUE(stored.bytes.empty()) << name;
+  }
 }
 
 TEST(ImageIo, JpegRoundTripIsClose) {

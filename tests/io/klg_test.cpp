@@ -128,7 +128,8 @@ TEST(KlgRoundTrip, SevenScenesKeepJpegIsLossless) {
     const Frame f = klg->read(i);
     EXPECT_NEAR(f.timestamp, source[i].timestamp, 1e-6);
     EXPECT_EQ(f.depth.data, source[i].depth.data) << "frame " << i;
-    EXPECT_EQ(f.color_jpeg, source[i].color_jpeg) << "frame " << i;  // bytes copied
+    EXPECT_EQ(f.color_stored.codec, StoredImage::Codec::Jpeg) << "frame " << i;
+    EXPECT_EQ(f.color_stored.bytes, source[i].color_stored.bytes) << "frame " << i;  // bytes copied
     EXPECT_EQ(f.color.data, source[i].color.data) << "frame " << i;
   }
 }
@@ -142,7 +143,7 @@ TEST(KlgRoundTrip, SevenScenesElasticFusionChannelOrder) {
   ASSERT_EQ(klg->size(), 3u);
   const Frame f = klg->read(2);
   EXPECT_EQ(f.depth.data, source[2].depth.data);
-  EXPECT_TRUE(f.color_jpeg.empty());  // stored bytes do not decode to f.color
+  EXPECT_EQ(f.color_stored.codec, StoredImage::Codec::None);  // stored bytes do not decode to f.color
   EXPECT_LT(meanAbsDiff(f.color, source[2].color), 2.0);  // one more q90 encode
   // As stored, a standard decoder sees red and blue swapped (what ElasticFusion expects).
   const ParsedKlg p = parseKlg(readBytes(dir / "kitchen.klg"));

@@ -39,7 +39,8 @@ TEST(SevenScenes, ReadsRealSequence) {
   EXPECT_EQ(f.index, 0);
   ASSERT_EQ(f.depth.width, 640);
   ASSERT_EQ(f.color.width, 640);
-  EXPECT_FALSE(f.color_jpeg.empty());
+  EXPECT_EQ(f.color_stored.codec, StoredImage::Codec::Jpeg);
+  EXPECT_EQ(f.color_stored.bytes, readBytes(d / "frame-000000.color.jpg"));
   const ImageU16 raw = readPngU16((d / "frame-000000.depth.png").string());
   for (size_t i = 0; i < raw.data.size(); i += 997)
     EXPECT_EQ(f.depth.data[i], float(raw.data[i] / 1000.0));  // millimetres
@@ -101,7 +102,9 @@ TEST(Tum, ReadsFolderBuiltFromRealFrame) {
   const ImageU16 raw = readPngU16(dataPath("tum-single-frame/TUM_depth.png").string());
   for (size_t i = 0; i < raw.data.size(); i += 1009)
     EXPECT_EQ(f.depth.data[i], float(raw.data[i] / 5000.0));
-  EXPECT_TRUE(f.color_jpeg.empty());  // PNG colour
+  // 8-bit RGB PNG colour: its file's bytes, for exporters to copy.
+  EXPECT_EQ(f.color_stored.codec, StoredImage::Codec::Png);
+  EXPECT_EQ(f.color_stored.bytes, readBytes(dataPath("tum-single-frame/TUM_color.png")));
   EXPECT_EQ(f.color.width, 640);
 }
 

@@ -4,9 +4,14 @@
 
 #include <fstream>
 
+#include <zlib.h>
+
 #include "core/export/exporter.h"
 #include "core/io/camera_file.h"
+#include "core/io/files.h"
+#include "core/io/frame_source.h"
 #include "core/render/label_job.h"
+#include "core/scene/scene.h"
 #include "core/types/error.h"
 #include "tests/support/label_scene.h"
 
@@ -33,6 +38,48 @@ TEST(LabelJob, ParsesFrameRanges) {
   EXPECT_EQ(b, 10);
   for (const char* bad : {"5:5", "7:3", "a:b", "-1:4", "1:2:3"})
     EXPECT_THROW(render::parseFrameRange(bad, &a, &b), Error) << bad;
+}
+
+// Inserts a tEXt chunk after the IHDR chunk (the 33 bytes after the signature's 8): the pixels
+// are the same, but no encoder of ours writes such a file.
+void addTextChunk(const fs::path& png) {
+  std::vector<uint8_t> b = io::readFileBytes(png.string());
+  const std::string body = std::string("tEXt") + "Comment" + '\0' + "written by a camera";
+  std::vector<uint8_t> chunk = {0, 0, 0, uint8_t(body.size() - 4)};
+  chunk.insert(chunk.end(), body.begin(), body.end());
+  const uint32_t crc = uint32_t(crc32(0, reinterpret_cast<const Bytef*>(body.data()), uInt(body.size())));
+  for (int k = 3; k >= 0; --k) chunk.push_back(uint8_t(crc >> (8 * k)));
+  b.insert(b.begin() + 33, chunk.begin(), chunk.end());
+  io::writeFileAtomic(png.string(), b.data(), b.size());
+}
+
+// A log that stores 8-bit RGB PNGs: LabelFusion's _rgb.png and BOP's rgb/ are its files, copied
+// byte for byte (chunks and all), not encoded again.
+TEST_F(LabelSceneTest, ColourOfAPngLogIsCopiedNotEncoded) {
+  const fs::path scene = variant("stored-png", [](std::vector<ObjectInstance>&) {});
+  const fs::path log = scene.parent_path() / "log";
+  fs::copy(scene_ / "log", log, fs::copy_options::recursive);
+  for (const auto& e : fs::directory_iterator(log / "rgb")) addTextChunk(e.path());
+  scene::Scene s = scene::loadScene(scene.string());
+  s.files.log = log.string();
+  scene::saveScene(s);
+  render::LabelJobOptions o;
+  o.scene = scene.string();
+  o.out_dir = (scene.parent_path() / "out").string();
+  o.formats = {Format::LabelFusion, Format::Bop};
+  render::runLabelJob(ctx(), o);
+  const auto frames = io::openLog(log.string());
+  for (size_t i = 0; i < frames->size(); ++i) {
+    const Frame f = frames->read(i);
+    ASSERT_EQ(f.color_stored.codec, StoredImage::Codec::Png) << "frame " << i;
+    char lf[32], bop[16];
+    std::snprintf(lf, sizeof(lf), "%010zu_rgb.png", i + 1);
+    std::snprintf(bop, sizeof(bop), "%06zu.png", i);
+    const fs::path out(o.out_dir);
+    EXPECT_EQ(io::readFileBytes((out / "labelfusion" / "images" / lf).string()), f.color_stored.bytes) << "frame " << i;
+    EXPECT_EQ(io::readFileBytes((out / "bop" / "train" / "000000" / "rgb" / bop).string()), f.color_stored.bytes)
+        << "frame " << i;
+  }
 }
 
 TEST_F(LabelSceneTest, ResumeWritesExactlyTheMissingFrames) {

@@ -68,7 +68,7 @@ void runInfo(const InfoOptions& args) {
               f.color.empty() ? "none"
                               : (std::to_string(f.color.width) + "x" +
                                  std::to_string(f.color.height) +
-                                 (f.color_jpeg.empty() ? "" : " (JPEG)"))
+                                 (f.color_stored.codec == StoredImage::Codec::Jpeg ? " (JPEG)" : ""))
                                     .c_str());
 }
 
