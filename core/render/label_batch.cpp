@@ -39,7 +39,7 @@ LabelView LabelBatch::view(uint32_t f) const {
   const size_t npix = size_t(s.image_w) * s.image_h;
   const int w = int(s.image_w), h = int(s.image_h);
   if (s.keys) return {w, h, reinterpret_cast<const uint64_t*>(s.labels.hostView().data()) + f * npix};
-  return {w, h, s.labels.hostView().data() + f * npix, s.depth.hostView().data() + f * npix};
+  return {w, h, s.labels.hostView().data() + f * npix, s.has_depth ? s.depth.hostView().data() + f * npix : nullptr};
 }
 
 uint32_t LabelBatch::maskWordsPerRow() const { return detail::wordsPerRow(slot_.image_w); }
@@ -59,12 +59,14 @@ LabelFrame LabelBatch::frame(uint32_t f, bool mask_images) const {
   LabelFrame lf;
   lf.class_ids = ImageU16(v.width, v.height);
   lf.instance_ids = ImageU16(v.width, v.height);
-  lf.depth = ImageF32(v.width, v.height);
   for (size_t i = 0; i < npix; ++i) {
     const uint32_t id = v.id(i);
     lf.class_ids.data[i] = LabelView::classId(id);
     lf.instance_ids.data[i] = LabelView::instanceId(id);
-    lf.depth.data[i] = v.depth(i);
+  }
+  if (v.hasDepth()) {
+    lf.depth = ImageF32(v.width, v.height);
+    for (size_t i = 0; i < npix; ++i) lf.depth.data[i] = v.depth(i);
   }
   if (!s.full) return lf;
   const size_t nobj = s.items.size();

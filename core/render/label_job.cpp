@@ -264,6 +264,7 @@ LabelJobResult runLabelJob(const gpu::Context& ctx, const LabelJobOptions& o, co
   }
   config.visibility_delta_m = float(o.visibility_delta_m);
   config.batch = std::max(1u, o.batch);
+  config.read_depth = false;  // no format writes the rendered depth
   LabelRenderer renderer(ctx, config);
   std::map<const Mesh*, uint32_t> mesh_ids;
   std::vector<RenderItem> items;

@@ -335,6 +335,7 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
       s.full = full;
       s.with_masks = full && with_masks && nobj;
       s.enlarged_canvas = config_.enlarged_canvas;
+      s.has_depth = !full || config_.read_depth;
       s.keys = m.raster.has_value();
       s.items = items;
       // T_camera_object per frame and object.
@@ -346,7 +347,7 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
         m.prepareRaster(ctx_, config_, s, frames * npix);  // m.clear_rows: rows to clear per frame
       } else {
         ensure(ctx_, s.labels, frames * npix);
-        ensure(ctx_, s.depth, frames * npix);
+        if (s.has_depth) ensure(ctx_, s.depth, frames * npix);
       }
       if (full) {
         ensure(ctx_, s.object_ids, nobj);
@@ -469,7 +470,7 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
         gpu::computeBarrier(cmd);
         timer.mark(cmd, kReadback);
         recordCopy(cmd, m.labels.handle(), s.labels.handle(), frames * npix * sizeof(uint32_t));
-        recordCopy(cmd, m.depth.handle(), s.depth.handle(), frames * npix * sizeof(float));
+        if (s.has_depth) recordCopy(cmd, m.depth.handle(), s.depth.handle(), frames * npix * sizeof(float));
         recordCopy(cmd, m.stats.handle(), s.stats.handle(), size_t(frames) * nobj * VKL_LABEL_STATS * sizeof(uint32_t));
         if (s.with_masks)
           recordCopy(cmd, m.masks.handle(), s.masks.handle(), size_t(frames) * nobj * 2 * mask_words * sizeof(uint32_t));

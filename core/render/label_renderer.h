@@ -7,6 +7,7 @@
 // occluders such as a hand are not labelled) and per-object statistics in BOP's terms.
 #include <Eigen/Geometry>
 #include <array>
+#include <cassert>
 #include <cstdint>
 #include <bit>
 #include <functional>
@@ -61,6 +62,10 @@ struct LabelRendererConfig {
   // Differs only where the camera is inside a closed mesh or the near plane cuts one (its inside
   // is then not drawn).
   bool cull_closed_meshes = true;
+  // Full mode: read the rendered depth back (LabelFrame::depth, LabelView::depth). The exporters
+  // need only labels, masks and statistics: without depth, a third less is copied from the GPU
+  // per frame, and frames come with an empty depth image. The labels + depth mode always reads it.
+  bool read_depth = true;
 };
 
 // One object to draw: a mesh added to the renderer, its pose and its ids.
@@ -84,8 +89,11 @@ class LabelView {
   int width = 0, height = 0;
   // Pixel i, row-major: class_id | instance_id << 16 (0 = background).
   uint32_t id(size_t i) const { return keys_ ? ~uint32_t(keys_[i]) : ids_[i]; }
+  // Whether depth(i) may be called: false in the full mode without LabelRendererConfig::read_depth.
+  bool hasDepth() const { return keys_ || depth_; }
   // Rendered depth of the nearest object at pixel i, metres, 0 = none.
   float depth(size_t i) const {
+    assert(hasDepth());
     if (!keys_) return depth_[i];
     const float inverse = std::bit_cast<float>(~uint32_t(keys_[i] >> 32));
     return inverse > 0.0f ? 1.0f / inverse : 0.0f;

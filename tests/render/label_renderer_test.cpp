@@ -225,6 +225,41 @@ TEST_F(LabelRendererTest, GpuStagesAreTimedOneAfterAnother) {
   EXPECT_GT(b[R::kDraw], 0.0);
 }
 
+// The full mode without reading the depth back (what `vklabel render` uses): the same labels,
+// statistics and masks, and no depth image.
+TEST_F(LabelRendererTest, FullModeWithoutDepthReadbackKeepsEverythingElse) {
+  Scene s;
+  const Intrinsics K = camera();
+  render::LabelRenderer with(ctx(), {.intrinsics = K, .batch = 2});
+  render::LabelRenderer without(ctx(), {.intrinsics = K, .batch = 2, .read_depth = false});
+  for (const Mesh* m : s.meshes) with.addMesh(*m), without.addMesh(*m);
+  std::vector<Eigen::Isometry3d> poses;
+  for (int i = 0; i < 3; ++i) poses.push_back(s.T_world_camera * pose(0.01 * i, 0, -0.02 * i, 0, 0.02 * i, 0));
+  const ImageF32 sensor(K.width, K.height, 0.7f);
+  const auto a = with.render(poses, s.items, {&sensor, &sensor, &sensor});
+  const auto b = without.render(poses, s.items, {&sensor, &sensor, &sensor});
+  ASSERT_EQ(b.size(), 3u);
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].depth.width, K.width);
+    EXPECT_TRUE(b[i].depth.data.empty()) << i;
+    EXPECT_EQ(a[i].instance_ids.data, b[i].instance_ids.data) << i;
+    EXPECT_EQ(a[i].class_ids.data, b[i].class_ids.data) << i;
+    ASSERT_EQ(a[i].objects.size(), b[i].objects.size());
+    size_t visible = 0;
+    for (size_t k = 0; k < a[i].objects.size(); ++k) {
+      const ObjectLabel &x = a[i].objects[k], &y = b[i].objects[k];
+      EXPECT_EQ(x.px_count_all, y.px_count_all);
+      EXPECT_EQ(x.px_count_valid, y.px_count_valid);
+      EXPECT_EQ(x.px_count_visib, y.px_count_visib);
+      EXPECT_EQ(x.bbox_visib, y.bbox_visib);
+      EXPECT_EQ(x.mask.data, y.mask.data);
+      EXPECT_EQ(x.mask_visib.data, y.mask_visib.data);
+      visible += x.px_count_visib;
+    }
+    EXPECT_GT(visible, 100u) << "frame " << i << ": the sensor plane hides nothing";
+  }
+}
+
 // Back faces of closed meshes are culled (LabelRendererConfig::cull_closed_meshes): labels,
 // depth and per-object statistics stay those of two-sided drawing, in both modes. A box with
 // one face missing, seen through the hole, keeps its inside (drawn two-sided).

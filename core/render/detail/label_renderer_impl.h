@@ -78,6 +78,7 @@ struct LabelSlot {
   size_t first = 0;
   uint32_t frames = 0, image_w = 0, image_h = 0, margin_x = 0, margin_y = 0;
   bool full = false, with_masks = false, enlarged_canvas = false;
+  bool has_depth = false;  // `depth` holds the rendered depth (LabelRendererConfig::read_depth in the full mode)
   bool keys = false;  // labels holds the compute rasteriser's 64-bit keys (see LabelView)
   std::vector<RenderItem> items;
   std::vector<Eigen::Isometry3d> T_co;  // [frame][object]

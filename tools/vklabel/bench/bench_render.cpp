@@ -131,7 +131,8 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
                                          .batch = batch,
                                          .in_flight = o.in_flight,
                                          .mode = full ? render::LabelMode::Full : render::LabelMode::LabelsDepth,
-                                         .raster = raster});
+                                         .raster = raster,
+                                         .read_depth = !full});  // as `vklabel render`: no format writes it
     items.clear();
     for (size_t k = 0; k < layout.objects.size(); ++k)
       items.push_back({r->addMesh(*mesh_ptrs[k]), layout.objects[k].T_world_object,
