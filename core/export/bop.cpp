@@ -102,7 +102,7 @@ class BopExporter : public Exporter {
       const StageTimer timer(scene_.times, ExportTimes::kRecords);  // the stages below time themselves
       const LabelFrame& L = *f.labels;
       writeColorPng(image("rgb", f.index), f);
-      writeDepthPng(image("depth", f.index), f.frame->depth, kDepthUnitsPerMetre);
+      writeDepthPng(image("depth", f.index), *f.frame, kDepthUnitsPerMetre);
       const Intrinsics& K = scene_.intrinsics;
       const Eigen::Isometry3d T_cw = f.T_world_camera.inverse();
       Json camera = {{"cam_K", Json::array({K.fx, 0.0, K.cx, 0.0, K.fy, K.cy, 0.0, 0.0, 1.0})},

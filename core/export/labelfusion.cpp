@@ -91,7 +91,7 @@ class LabelFusionExporter : public Exporter {
       const std::string b = base(f.index);
       const LabelFrame& L = *f.labels;
       writeColorPng(b + "_rgb.png", f);
-      writeDepthPng(b + "_depth.png", f.frame->depth, 1000.0);  // uint16 millimetres
+      writeDepthPng(b + "_depth.png", *f.frame, 1000.0);  // uint16 millimetres
       std::vector<uint8_t> labels, color_labels;
       {
         const StageTimer png(nullptr, ExportTimes::kLabelPng);

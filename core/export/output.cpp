@@ -137,8 +137,11 @@ void writeColorPng(const std::string& path, const ExportFrame& f) {
   writeBytes(path, png);
 }
 
-void writeDepthPng(const std::string& path, const ImageF32& depth_m, double units_per_metre) {
+void writeDepthPng(const std::string& path, const Frame& frame, double units_per_metre) {
+  if (frame.depth_stored.codec == StoredImage::Codec::Png && frame.depth_stored_units_per_metre == units_per_metre)
+    return writeBytes(path, frame.depth_stored.bytes);  // the same samples: round(d * units) is the stored value
   const StageTimer timer(nullptr, ExportTimes::kDepthPng);
+  const ImageF32& depth_m = frame.depth;
   thread_local std::vector<uint8_t> png;  // reused: no allocation per image
   const size_t w = size_t(depth_m.width);
   io::encodePngU16(depth_m.width, depth_m.height, io::PngContent::Photo, [&](int y, uint16_t* row) {

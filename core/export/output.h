@@ -45,10 +45,11 @@ Eigen::Quaterniond canonicalQuaternion(const Eigen::Matrix3d& R);
 Json rowMajor(const Eigen::Matrix3d& R);
 Json millimetres(const Eigen::Vector3d& t_m);
 
-// Depth in metres as a 16-bit PNG of integer units at `path` (atomic), converted row by row into
+// The frame's sensor depth as a 16-bit PNG of integer units at `path` (atomic): the log's own
+// file when it is a PNG in these units (Frame::depth_stored), else converted row by row into
 // the encoder: value = round(d * units_per_metre); 0 stays 0 and a depth beyond 65534 units
 // becomes 0 ("no measurement") rather than a wrong clamped value.
-void writeDepthPng(const std::string& path, const ImageF32& depth_m, double units_per_metre);
+void writeDepthPng(const std::string& path, const Frame& frame, double units_per_metre);
 // The frame's colour image as a PNG at `path` (atomic): its shared encoding (ExportFrame::color_png)
 // when there is one, else encoded here.
 void writeColorPng(const std::string& path, const ExportFrame& f);

@@ -1,5 +1,6 @@
 #include "core/io/frame_source.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -190,9 +191,13 @@ Frame ImageListSource::read(size_t index) {
   f.index = int(index);
   f.timestamp = p.timestamp;
   f.intrinsics = camera_.model.intrinsics;
-  const ImageU16 raw = readPngU16(p.depth);
+  const ImageU16 raw = readPngU16(p.depth, &f.depth_stored);
   checkDepthSize(p.depth, raw.width, raw.height, f.intrinsics);
   f.depth = depthToMetres(raw, camera_.model.depth_units_per_metre);
+  if (std::find(raw.data.begin(), raw.data.end(), uint16_t(65535)) == raw.data.end())
+    f.depth_stored_units_per_metre = camera_.model.depth_units_per_metre;
+  else
+    f.depth_stored = {};  // a copy would keep 65535 where a writer puts 0
   if (!p.color.empty()) {
     f.color = readColorImage(p.color, &f.color_stored);
     VKL_CHECK(f.color.width == raw.width && f.color.height == raw.height)

@@ -19,8 +19,9 @@ namespace vklabel::io {
 // instructions than zlib needs for them at a similar size (docs/benchmarks.md).
 enum class PngContent { Photo, Runs };
 
-// 16-bit single-channel PNG (depth). An 8-bit grey PNG is rejected: depth must be uint16.
-ImageU16 readPngU16(const std::string& path);
+// 16-bit single-channel PNG (depth). An 8-bit grey PNG is rejected: depth must be uint16. When
+// `stored` is given, the file's bytes are kept there (its samples are the image).
+ImageU16 readPngU16(const std::string& path, StoredImage* stored = nullptr);
 void writePngU16(const std::string& path, const ImageU16& img, PngContent content = PngContent::Photo);
 
 // 16-bit single-channel PNG encoded row by row: row(y, values) fills the `width` values of row y

@@ -26,6 +26,11 @@ struct Frame {
   Intrinsics intrinsics;
   // `color` as its file stored it: a JPEG, or an 8-bit RGB PNG (see StoredImage).
   StoredImage color_stored;
+  // `depth` as its file stored it, a 16-bit grey PNG in depth_stored_units_per_metre with no
+  // sample of 65535 (which reads as no depth, as 0 does): a writer of depth in those units copies
+  // it instead of encoding.
+  StoredImage depth_stored;
+  double depth_stored_units_per_metre = 0.0;
 };
 
 }  // namespace vklabel

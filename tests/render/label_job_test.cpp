@@ -2,6 +2,7 @@
 // fail before anything is written.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include <zlib.h>
@@ -10,6 +11,7 @@
 #include "core/io/camera_file.h"
 #include "core/io/files.h"
 #include "core/io/frame_source.h"
+#include "core/io/image_io.h"
 #include "core/render/label_job.h"
 #include "core/scene/scene.h"
 #include "core/types/error.h"
@@ -56,13 +58,8 @@ void addTextChunk(const fs::path& png) {
 // A log that stores 8-bit RGB PNGs: LabelFusion's _rgb.png and BOP's rgb/ are its files, copied
 // byte for byte (chunks and all), not encoded again.
 TEST_F(LabelSceneTest, ColourOfAPngLogIsCopiedNotEncoded) {
-  const fs::path scene = variant("stored-png", [](std::vector<ObjectInstance>&) {});
-  const fs::path log = scene.parent_path() / "log";
-  fs::copy(scene_ / "log", log, fs::copy_options::recursive);
+  const auto [scene, log] = variantWithItsOwnLog("stored-png");
   for (const auto& e : fs::directory_iterator(log / "rgb")) addTextChunk(e.path());
-  scene::Scene s = scene::loadScene(scene.string());
-  s.files.log = log.string();
-  scene::saveScene(s);
   render::LabelJobOptions o;
   o.scene = scene.string();
   o.out_dir = (scene.parent_path() / "out").string();
@@ -79,6 +76,63 @@ TEST_F(LabelSceneTest, ColourOfAPngLogIsCopiedNotEncoded) {
     EXPECT_EQ(io::readFileBytes((out / "labelfusion" / "images" / lf).string()), f.color_stored.bytes) << "frame " << i;
     EXPECT_EQ(io::readFileBytes((out / "bop" / "train" / "000000" / "rgb" / bop).string()), f.color_stored.bytes)
         << "frame " << i;
+  }
+}
+
+// A log whose depth files are PNGs in millimetres: LabelFusion's _depth.png is the log's file,
+// chunks and all; BOP's depth, in 0.1 mm, is encoded. A frame with a sample of 65535 (no depth)
+// is encoded in both, with 0 there.
+TEST_F(LabelSceneTest, DepthOfAMillimetrePngLogIsCopiedNotEncoded) {
+  const auto [scene, log] = variantWithItsOwnLog("stored-depth");
+  std::string camera;
+  {
+    std::ifstream in(log / "camera.yaml");
+    camera.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::string units = "depth_units_per_metre: 5000";
+  ASSERT_NE(camera.find(units), std::string::npos) << camera;
+  camera.replace(camera.find(units), units.size(), "depth_units_per_metre: 1000");
+  io::writeFileAtomic((log / "camera.yaml").string(), camera.data(), camera.size());
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(log / "depth")) files.push_back(e.path());
+  std::sort(files.begin(), files.end());  // frame order: the names are timestamps
+  for (size_t i = 0; i < files.size(); ++i) {
+    ImageU16 d = io::readPngU16(files[i].string());
+    for (uint16_t& v : d.data) v = uint16_t((v + 2) / 5);  // 0.2 mm -> mm
+    if (i == 0) d.data[0] = 65535;
+    io::writePngU16(files[i].string(), d);
+    addTextChunk(files[i]);
+  }
+  render::LabelJobOptions o;
+  o.scene = scene.string();
+  o.out_dir = (scene.parent_path() / "out").string();
+  o.formats = {Format::LabelFusion, Format::Bop};
+  render::runLabelJob(ctx(), o);
+  const auto frames = io::openLog(log.string());
+  ASSERT_EQ(frames->size(), files.size());
+  const fs::path out(o.out_dir);
+  for (size_t i = 0; i < frames->size(); ++i) {
+    SCOPED_TRACE("frame " + std::to_string(i));
+    const Frame f = frames->read(i);
+    char lf[32], bop[16];
+    std::snprintf(lf, sizeof(lf), "%010zu_depth.png", i + 1);
+    std::snprintf(bop, sizeof(bop), "%06zu.png", i);
+    const std::string lf_path = (out / "labelfusion" / "images" / lf).string();
+    const std::string bop_path = (out / "bop" / "train" / "000000" / "depth" / bop).string();
+    const ImageU16 source = io::readPngU16(files[i].string());
+    const ImageU16 bop_depth = io::readPngU16(bop_path);
+    for (size_t p = 1; p < source.data.size(); p += 97)
+      ASSERT_EQ(bop_depth.data[p], source.data[p] <= 6553 ? source.data[p] * 10 : 0) << "pixel " << p;
+    EXPECT_NE(io::readFileBytes(bop_path), io::readFileBytes(files[i].string()));
+    if (i == 0) {
+      EXPECT_EQ(f.depth_stored.codec, StoredImage::Codec::None);
+      EXPECT_EQ(io::readPngU16(lf_path).data[0], 0);
+      EXPECT_EQ(bop_depth.data[0], 0);
+      continue;
+    }
+    ASSERT_EQ(f.depth_stored.codec, StoredImage::Codec::Png);
+    EXPECT_EQ(f.depth_stored_units_per_metre, 1000.0);
+    EXPECT_EQ(io::readFileBytes(lf_path), io::readFileBytes(files[i].string()));
   }
 }
 

@@ -119,6 +119,18 @@ class LabelSceneTest : public GpuTest {
     return dir;
   }
 
+  // The scene (variant() with no edit) with a copy of its log beside it, to be edited:
+  // {scene folder, log folder}.
+  static std::pair<fs::path, fs::path> variantWithItsOwnLog(const std::string& name) {
+    const fs::path scene = variant(name, [](std::vector<ObjectInstance>&) {});
+    const fs::path log = scene.parent_path() / "log";
+    scene::Scene s = scene::loadScene(scene.string());
+    fs::copy(s.path(s.files.log), log, fs::copy_options::recursive);
+    s.files.log = log.string();
+    scene::saveScene(s);
+    return {scene, log};
+  }
+
   // Renders `scene` and expects an Error mentioning every part, with no labels folder left.
   void expectBadInput(const fs::path& scene, std::vector<exporters::Format> formats, std::initializer_list<std::string> parts) {
     render::LabelJobOptions o;
