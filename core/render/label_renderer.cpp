@@ -206,25 +206,35 @@ LabelFrame LabelRenderer::renderOne(const Eigen::Isometry3d& T_world_camera, con
   return std::move(render({T_world_camera}, items, sensors, with_masks).front());
 }
 
+util::ThreadPool* LabelRenderer::Impl::hostPool(const LabelRendererConfig& c) {
+  const uint32_t threads = std::min(c.batch, c.host_threads ? c.host_threads : std::max(1u, std::thread::hardware_concurrency()));
+  if (threads <= 1) return nullptr;
+  if (!host_pool) host_pool = std::make_unique<util::ThreadPool>(threads);
+  return host_pool.get();
+}
+
+namespace {
+
+// fn(f) for the frames of a batch, on the host pool when there is one; returns when all are done.
+void forEachFrame(util::ThreadPool* pool, uint32_t frames, const std::function<void(uint32_t)>& fn) {
+  if (!pool || frames <= 1) {
+    for (uint32_t f = 0; f < frames; ++f) fn(f);
+    return;
+  }
+  for (uint32_t f = 0; f < frames; ++f) pool->submit([&fn, f] { fn(f); });
+  pool->wait();
+}
+
+}  // namespace
+
 std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3d>& T_world_camera,
                                               const std::vector<RenderItem>& items,
                                               const std::vector<const ImageF32*>& sensor_depth, bool with_masks) {
   std::vector<LabelFrame> out(T_world_camera.size());
   // Unpacking labels and masks costs more CPU per frame than the GPU spends on it (on real GPUs),
-  // so frames of a batch are assembled on several threads.
-  const uint32_t threads = std::min(
-      config_.batch, config_.unpack_threads ? config_.unpack_threads : std::max(1u, std::thread::hardware_concurrency()));
-  std::optional<util::ThreadPool> pool;
-  if (threads > 1) pool.emplace(threads);
+  // so frames of a batch are assembled on several threads, before the batch's memory goes back.
   renderStream(T_world_camera, items, sensor_depth, with_masks, [&](std::shared_ptr<const LabelBatch> batch) {
-    const uint32_t frames = batch->size();
-    auto assemble = [&](uint32_t f) { out[batch->first() + f] = batch->frame(f); };
-    if (!pool || frames <= 1) {
-      for (uint32_t f = 0; f < frames; ++f) assemble(f);
-      return;
-    }
-    for (uint32_t f = 0; f < frames; ++f) pool->submit([&assemble, f] { assemble(f); });
-    pool->wait();  // before the batch's memory goes back to the renderer
+    forEachFrame(impl_->hostPool(config_), batch->size(), [&](uint32_t f) { out[batch->first() + f] = batch->frame(f); });
   });
   return out;
 }
@@ -370,7 +380,8 @@ void LabelRenderer::renderStream(const std::vector<Eigen::Isometry3d>& T_world_c
         }
         if (!rects.empty()) s.rects.upload(rects);
         if (has_sensor)
-          for (uint32_t f = 0; f < frames; ++f) s.sensor.upload(sensor_depth[first + f]->data, f * npix);
+          forEachFrame(m.hostPool(config_), frames,
+                       [&](uint32_t f) { s.sensor.upload(sensor_depth[first + f]->data, f * npix); });
       }
 
       s.commands.submit([&](VkCommandBuffer cmd) {

@@ -55,7 +55,10 @@ struct LabelRendererConfig {
   // device's largest image holds (at most batch). Bounds the atlas's memory.
   uint32_t frames_per_pass = 0;
   LabelRaster raster = LabelRaster::Auto;
-  uint32_t unpack_threads = 0;  // threads assembling a batch's frames after readback; 0 = hardware threads
+  // Host threads (at most one per frame of a batch; 0 = hardware threads) copying a batch's sensor
+  // depth into its upload memory and, in render(), assembling its frames after readback: one
+  // thread copying 1.2 MB a frame is slower than the GPU's whole full-mode frame (docs/benchmarks.md).
+  uint32_t host_threads = 0;
   // Skip the back faces of meshes that are closed and wound outwards (mesh::isClosedAndOutward):
   // they are hidden behind front faces, so labels, depth and masks are the same for less
   // rasterising (docs/benchmarks.md). Open or inconsistently wound meshes (scans) are drawn two-sided.

@@ -15,6 +15,7 @@
 #include "core/render/draw_items.h"
 #include "core/render/label_renderer.h"
 #include "core/render/raster_clusters.h"
+#include "core/util/thread_pool.h"
 
 namespace vklabel::render {
 
@@ -113,6 +114,9 @@ struct LabelRenderer::Impl {
   // Batches in flight (at most config.in_flight), created as the stream first needs them.
   std::vector<std::unique_ptr<detail::LabelSlot>> slots;
   std::mutex mutex;  // slot states: consumers on other threads release batches
+  // LabelRendererConfig::host_threads, made on first use; null while that is one thread.
+  std::unique_ptr<util::ThreadPool> host_pool;
+  util::ThreadPool* hostPool(const LabelRendererConfig& c);
   std::condition_variable released;
 
   Impl(const gpu::Context& ctx, const LabelRendererConfig& c, uint32_t cw, uint32_t ch);
