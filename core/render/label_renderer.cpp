@@ -207,7 +207,8 @@ LabelFrame LabelRenderer::renderOne(const Eigen::Isometry3d& T_world_camera, con
 }
 
 util::ThreadPool* LabelRenderer::Impl::hostPool(const LabelRendererConfig& c) {
-  const uint32_t threads = std::min(c.batch, c.host_threads ? c.host_threads : std::max(1u, std::thread::hardware_concurrency()));
+  const uint32_t hardware = std::max(1u, std::thread::hardware_concurrency());
+  const uint32_t threads = std::min(c.batch, c.host_threads ? c.host_threads : hardware);
   if (threads <= 1) return nullptr;
   if (!host_pool) host_pool = std::make_unique<util::ThreadPool>(threads);
   return host_pool.get();
@@ -234,7 +235,8 @@ std::vector<LabelFrame> LabelRenderer::render(const std::vector<Eigen::Isometry3
   // Unpacking labels and masks costs more CPU per frame than the GPU spends on it (on real GPUs),
   // so frames of a batch are assembled on several threads, before the batch's memory goes back.
   renderStream(T_world_camera, items, sensor_depth, with_masks, [&](std::shared_ptr<const LabelBatch> batch) {
-    forEachFrame(impl_->hostPool(config_), batch->size(), [&](uint32_t f) { out[batch->first() + f] = batch->frame(f); });
+    forEachFrame(impl_->hostPool(config_), batch->size(),
+                 [&](uint32_t f) { out[batch->first() + f] = batch->frame(f); });
   });
   return out;
 }

@@ -55,16 +55,22 @@ void addTextChunk(const fs::path& png) {
   io::writeFileAtomic(png.string(), b.data(), b.size());
 }
 
+// LabelFusion and BOP of `scene` into the folder beside it; returns that folder.
+fs::path renderLabelFusionAndBop(gpu::Context& ctx, const fs::path& scene) {
+  render::LabelJobOptions o;
+  o.scene = scene.string();
+  o.out_dir = (scene.parent_path() / "out").string();
+  o.formats = {Format::LabelFusion, Format::Bop};
+  render::runLabelJob(ctx, o);
+  return o.out_dir;
+}
+
 // A log that stores 8-bit RGB PNGs: LabelFusion's _rgb.png and BOP's rgb/ are its files, copied
 // byte for byte (chunks and all), not encoded again.
 TEST_F(LabelSceneTest, ColourOfAPngLogIsCopiedNotEncoded) {
   const auto [scene, log] = variantWithItsOwnLog("stored-png");
   for (const auto& e : fs::directory_iterator(log / "rgb")) addTextChunk(e.path());
-  render::LabelJobOptions o;
-  o.scene = scene.string();
-  o.out_dir = (scene.parent_path() / "out").string();
-  o.formats = {Format::LabelFusion, Format::Bop};
-  render::runLabelJob(ctx(), o);
+  const fs::path out = renderLabelFusionAndBop(ctx(), scene);
   const auto frames = io::openLog(log.string());
   for (size_t i = 0; i < frames->size(); ++i) {
     const Frame f = frames->read(i);
@@ -72,8 +78,7 @@ TEST_F(LabelSceneTest, ColourOfAPngLogIsCopiedNotEncoded) {
     char lf[32], bop[16];
     std::snprintf(lf, sizeof(lf), "%010zu_rgb.png", i + 1);
     std::snprintf(bop, sizeof(bop), "%06zu.png", i);
-    const fs::path out(o.out_dir);
-    EXPECT_EQ(io::readFileBytes((out / "labelfusion" / "images" / lf).string()), f.color_stored.bytes) << "frame " << i;
+      EXPECT_EQ(io::readFileBytes((out / "labelfusion" / "images" / lf).string()), f.color_stored.bytes) << "frame " << i;
     EXPECT_EQ(io::readFileBytes((out / "bop" / "train" / "000000" / "rgb" / bop).string()), f.color_stored.bytes)
         << "frame " << i;
   }
@@ -103,14 +108,9 @@ TEST_F(LabelSceneTest, DepthOfAMillimetrePngLogIsCopiedNotEncoded) {
     io::writePngU16(files[i].string(), d);
     addTextChunk(files[i]);
   }
-  render::LabelJobOptions o;
-  o.scene = scene.string();
-  o.out_dir = (scene.parent_path() / "out").string();
-  o.formats = {Format::LabelFusion, Format::Bop};
-  render::runLabelJob(ctx(), o);
+  const fs::path out = renderLabelFusionAndBop(ctx(), scene);
   const auto frames = io::openLog(log.string());
   ASSERT_EQ(frames->size(), files.size());
-  const fs::path out(o.out_dir);
   for (size_t i = 0; i < frames->size(); ++i) {
     SCOPED_TRACE("frame " + std::to_string(i));
     const Frame f = frames->read(i);

@@ -205,7 +205,8 @@ TEST_F(LabelRendererTest, GpuStagesAreTimedOneAfterAnother) {
   Scene s;
   const Intrinsics K = camera();
   R full(ctx(), {.intrinsics = K, .batch = 2});
-  R fast(ctx(), {.intrinsics = K, .batch = 2, .mode = render::LabelMode::LabelsDepth, .raster = render::LabelRaster::Graphics});
+  R fast(ctx(),
+         {.intrinsics = K, .batch = 2, .mode = render::LabelMode::LabelsDepth, .raster = render::LabelRaster::Graphics});
   for (const Mesh* m : s.meshes) full.addMesh(*m), fast.addMesh(*m);
   const std::vector<Eigen::Isometry3d> poses(3, s.T_world_camera);
   const ImageF32 sensor(K.width, K.height, 2.0f);

@@ -193,8 +193,8 @@ void benchRender(const GlobalOptions& global, const RenderBenchOptions& o) {
       Run run{double(poses.size()) / seconds(t0), r->lastGpuStagesMs(), r->lastStreamTimes()};
       const double n = double(poses.size());
       for (double& x : run.gpu) x /= n;
-      for (double* x : {&run.stream.record_ms, &run.stream.gpu_wait_ms, &run.stream.slot_wait_ms, &run.stream.consume_ms})
-        *x /= n;
+      auto& st = run.stream;
+      for (double* x : {&st.record_ms, &st.gpu_wait_ms, &st.slot_wait_ms, &st.consume_ms}) *x /= n;
       runs.push_back(run);
     }
     std::sort(runs.begin(), runs.end(), [](const Run& a, const Run& b) { return a.fps < b.fps; });
