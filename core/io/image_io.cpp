@@ -269,11 +269,10 @@ struct TjHandle {
 }  // namespace
 
 ImageU16 readPngU16(const std::string& path, StoredImage* stored) {
-  if (!stored) return readPngAs<ImageU16>(path, PngWant::U16Gray);
   std::vector<uint8_t> bytes = readFileBytes(path);
   PngHeader hdr;
   ImageU16 img = decodePngAs<ImageU16>(path, bytes, PngWant::U16Gray, hdr);
-  *stored = {StoredImage::Codec::Png, std::move(bytes)};
+  if (stored) *stored = {StoredImage::Codec::Png, std::move(bytes)};
   return img;
 }
 
