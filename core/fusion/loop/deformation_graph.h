@@ -83,8 +83,8 @@ class DeformationGraph {
   NodeWeights weightsFor(const Eigen::Vector3d& p, uint32_t time) const;
   // Optimises the node transforms (starting from identity) for the constraints. Nodes created
   // at or before `fixed_through` keep the identity, and constraints on fixed nodes only are
-  // dropped (ElasticFusion's lastDeformTime: a local loop moves only what was created since
-  // the last one, which already made the older map consistent).
+  // dropped (ElasticFusion's lastDeformTime: a loop moves only what was created since the
+  // last deforming one, which already made the older map consistent).
   DeformationSolve optimise(const std::vector<DeformationConstraint>& constraints,
                             std::optional<uint32_t> fixed_through = std::nullopt);
 

@@ -142,6 +142,18 @@ LoopCloser::LoopCloser(const gpu::Context& ctx, const FusionConfig& config, cons
       active_frame_(ctx, K),
       inactive_(ctx, K) {}
 
+std::vector<DeformationConstraint> loopConstraints(const std::vector<GridCell>& cells,
+                                                   const Eigen::Isometry3d& correction, uint32_t time,
+                                                   uint32_t active_window) {
+  std::vector<DeformationConstraint> out;
+  for (const GridCell& c : cells) {
+    if (c.active && c.active->time <= time && time - c.active->time <= active_window)
+      out.push_back({c.active->position, c.active->time, correction * c.active->position});
+    if (c.inactive) out.push_back({c.inactive->position, c.inactive->time, c.inactive->position});
+  }
+  return out;
+}
+
 LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const ModelPrediction& active,
                                      const Eigen::Isometry3d& T_guess, uint32_t time, const ModelPredictor& predictor,
                                      const Tracker& tracker, std::vector<Eigen::Isometry3d>& trajectory,
@@ -159,10 +171,15 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
   bool bound_only = false;  // ev.inactive_fraction is inactive_bound, not the predicted view's
   auto reject = [&](const char* why) {
     ev.kind = LoopKind::None;
-    char detail[160];
-    std::snprintf(detail, sizeof(detail), " (inactive view %s%.2f; inliers %.2f; rmse %.1f mm; covariance %.2g)",
-                  bound_only ? "at most " : "", ev.inactive_fraction, ev.inlier_fraction, 1e3 * ev.rmse_m,
-                  ev.covariance);
+    char detail[200];
+    int n = std::snprintf(detail, sizeof(detail), " (inactive view %s%.2f; inliers %.2f; rmse %.1f mm; covariance %.2g",
+                          bound_only ? "at most " : "", ev.inactive_fraction, ev.inlier_fraction, 1e3 * ev.rmse_m,
+                          ev.covariance);
+    if (ev.max_constraint_error_m > 0)
+      n += std::snprintf(detail + n, sizeof(detail) - size_t(n),
+                         "; correction %.1f mm, worst constraint missed by %.1f mm", 1e3 * ev.correction_m,
+                         1e3 * ev.max_constraint_error_m);
+    std::snprintf(detail + n, sizeof(detail) - size_t(n), ")");  // the fields above fit in 200
     ev.rejected = std::string(loopKindName(kind)) + ": " + why + detail;
     ev.ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
     return res;
@@ -240,16 +257,13 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
       return reject("too few surfels for a deformation graph");
     }
     DeformationGraph graph(std::move(nodes), config_.deformation);
-    // Constraints on a pixel grid: active surfels go where the registration put them,
-    // inactive surfels stay (pins).
-    std::vector<DeformationConstraint> constraints;
-    for (const GridCell& c : cells) {
-      if (c.active) constraints.push_back({c.active->position, c.active->time, correction * c.active->position});
-      if (c.inactive) constraints.push_back({c.inactive->position, c.inactive->time, c.inactive->position});
-    }
-    // A global loop relaxes the whole graph (ElasticFusion: lastDeformTime 0 for fern matches).
-    const DeformationSolve solve =
-        graph.optimise(constraints, kind == LoopKind::Local ? last_local_deformation_ : std::nullopt);
+    const std::vector<DeformationConstraint> constraints =
+        loopConstraints(cells, correction, time, config_.active_window);
+    // Every loop, local or global, moves only what was created since the last deforming one,
+    // which made the older map consistent. ElasticFusion relaxes the whole graph for a fern
+    // match; on a real there-and-back that spread the correction over the way out, which had
+    // not drifted, and undid the local loops before it (docs/benchmarks.md, issue #25).
+    const DeformationSolve solve = graph.optimise(constraints, last_deformation_);
     lap(ev.cost.solve);
     ev.constraints = uint32_t(solve.constraints);
     ev.graph_nodes = int(graph.nodes().size());
@@ -267,7 +281,7 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
     for (FernKeyframe& k : keyframes) k.T_world_camera = graph.deformPose(k.T_world_camera, k.time, view);
     lap(ev.cost.poses);
     ev.deformed = true;
-    if (kind == LoopKind::Local) last_local_deformation_ = time;
+    last_deformation_ = time;
   }
   // The inactive surfels were pinned, so the view predicted at T_guess still matches them.
   deformer_.reactivate(surfels, inactive_, K_, time, config_.fuse_depth_window_m);

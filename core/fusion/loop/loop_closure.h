@@ -66,6 +66,17 @@ struct LoopEvent {
 // the noise model's weights at range, neither of which says whether the overlap pins the pose.
 double relativePoseCovariance(const Eigen::Matrix<double, 6, 6>& JtJ);
 
+// A loop's constraints on the deformation graph, one pair per constraint-grid cell: the active
+// surfel goes where the registration puts it (correction, world frame), the inactive one stays
+// (a pin). Only active surfels created within active_window frames before `time` are moved: an
+// older one is active because the camera saw it again, and the graph attaches it to the nodes
+// of its creation time, which it shares with the inactive surfels made with it; moving it and
+// pinning those would ask the same nodes to stay and to move, a deformation that misses its
+// constraints (on 7-Scenes it refused almost every registration on the way back).
+std::vector<DeformationConstraint> loopConstraints(const std::vector<GridCell>& cells,
+                                                   const Eigen::Isometry3d& correction, uint32_t time,
+                                                   uint32_t active_window);
+
 // Applies a deformation graph to the GPU surfels.
 class SurfelDeformer {
  public:
@@ -127,7 +138,7 @@ class LoopCloser {
   kernels::KeyCounter key_counter_;
   gpu::Buffer<uint32_t> key_counts_;  // {active, inactive} pixels with a surfel, host-visible
   PreprocessedFrame active_frame_;  // the active view as a tracker input
-  std::optional<uint32_t> last_local_deformation_;  // frame of the last deforming local loop
+  std::optional<uint32_t> last_deformation_;  // frame of the last deforming loop
   ModelPrediction inactive_;
 };
 

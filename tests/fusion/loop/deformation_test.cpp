@@ -139,6 +139,51 @@ TEST(DeformationGraph, OverlappingSurfacesFromDifferentTimesMoveIndependently) {
   }
 }
 
+TEST(DeformationGraph, ALoopMovesOnlyTheActiveSurfelsOfItsWindow) {
+  // The loop of OverlappingSurfacesFromDifferentTimesMoveIndependently closed at frame 1100
+  // (active window 200), as the constraint grid sees it: the late copy of the wall is active,
+  // the early one inactive, and in some cells the active surfel is an early one the camera saw
+  // again (created at times 0-99, kept active, a few mm off by fusing the drifted frames). The
+  // graph attaches it to the nodes of its creation time, the nodes of the pinned early wall.
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<uint32_t> times;
+  appendFarScan(pts, times);
+  appendWallTwice(pts, times, 0.01f, 0.002f, 0.01f);
+  Eigen::Isometry3d correction = Eigen::Isometry3d::Identity();
+  correction.translation() << 0.0, 0.0, 0.02;
+  std::vector<fusion::GridCell> cells;
+  for (size_t i = 0; i < pts.size(); i += 5) {
+    const Eigen::Vector3d p = pts[i].cast<double>();
+    if (times[i] >= 1000) cells.push_back({fusion::SurfelAnchor{p, times[i]}, std::nullopt});
+    if (times[i] >= 100) continue;
+    fusion::GridCell c{std::nullopt, fusion::SurfelAnchor{p, times[i]}};
+    if (i % 3 == 0) c.active = fusion::SurfelAnchor{p - Eigen::Vector3d(0, 0, 0.004), times[i]};
+    cells.push_back(c);
+  }
+  const std::vector<DeformationConstraint> constraints = fusion::loopConstraints(cells, correction, 1100, 200);
+  size_t moved = 0;
+  for (const DeformationConstraint& c : constraints) {
+    const bool pin = c.target == c.source;
+    EXPECT_EQ(pin, c.time < 1000) << "time " << c.time << ": early surfels are pinned, late ones moved";
+    if (pin) continue;
+    EXPECT_LT((c.target - correction * c.source).norm(), 1e-12);
+    ++moved;
+  }
+  EXPECT_GT(moved, 300u);
+  DeformationGraph graph = test::graphOf(pts, times);
+  const auto solve = graph.optimise(constraints);
+  ASSERT_TRUE(solve.usable);
+  EXPECT_LT(solve.max_constraint_error_m, 1e-3) << "the loop's constraints can be met";
+  // Moving the re-observed early surfels too asks their nodes to stay and to move.
+  std::vector<DeformationConstraint> all = constraints;
+  for (const fusion::GridCell& c : cells)
+    if (c.active && c.active->time < 100)
+      all.push_back({c.active->position, c.active->time, correction * c.active->position});
+  DeformationGraph naive = test::graphOf(pts, times);
+  const auto conflict = naive.optimise(all);
+  EXPECT_GT(conflict.max_constraint_error_m, 0.008) << "the same nodes cannot both stay and move 2 cm";
+}
+
 // A camera on the spot turning through half a turn, scanning a cylindrical wall 1.5 m around
 // it: the wall at azimuth a (degrees) was created at frame a. A loop closure found that the
 // wall of frames >= 150 must move by `fix` (1 degree about the vertical through the camera

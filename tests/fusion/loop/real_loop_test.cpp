@@ -1,8 +1,10 @@
 // Loop closure on real data: 7-Scenes RedKitchen seq-01 played there and back (io::sequenceView,
-// frames 0 -> 499 -> 0, every 4th frame at 160x120, the active window shortened alike). The way
+// frames 0 -> 499 -> 0, every 2nd frame at 160x120, the active window shortened alike). The way
 // back revisits the way out; loops must close there, and every accepted event must move the pose
 // onto the map the way out built, never away from the truth (a wrong loop would deform the map).
 #include <gtest/gtest.h>
+
+#include <cstdlib>
 
 #include "core/eval/trajectory_metrics.h"
 #include "core/fusion/fuse_job.h"
@@ -23,7 +25,7 @@ double translationError(const Eigen::Isometry3d& G0, const Eigen::Isometry3d& G,
 
 TEST_F(RealLoopTest, ThereAndBackClosesLoopsThatAgreeWithTheTruth) {
   VKLABEL_REQUIRE_DATA(dir, "7scenes-redkitchen-seq01");
-  constexpr int kStride = 4, kDownsample = 4;
+  constexpr int kStride = 2, kDownsample = 4;
   const std::vector<size_t> played = io::parseFrameList("0-499,499-0");
   std::vector<size_t> order;
   for (size_t k = 0; k < played.size(); k += kStride) order.push_back(played[k]);
@@ -58,10 +60,13 @@ TEST_F(RealLoopTest, ThereAndBackClosesLoopsThatAgreeWithTheTruth) {
     if (r.loop.kind == fusion::LoopKind::None) continue;
     loops += r.loop.kind == fusion::LoopKind::Local || r.loop.kind == fusion::LoopKind::Global;
     // The pose the event gave against the pose before it and the pose of the first visit to the
-    // same log frame (the way out, as tracked then: the map there was built around it).
+    // log frame nearest it (the way out, as tracked then: the map there was built around it; the
+    // stride plays the even frames out and the odd ones back).
     const Eigen::Isometry3d& G = truth.poses[k].T_world_camera;
     size_t first = 0;
-    while (order[first] != order[k]) ++first;
+    for (size_t j = 1; j < k; ++j)
+      if (std::labs(long(order[j]) - long(order[k])) < std::labs(long(order[first]) - long(order[k]))) first = j;
+    ASSERT_LE(std::labs(long(order[first]) - long(order[k])), 1) << "frame " << k << " revisits the way out";
     const double after = translationError(G0, G, r.T_world_camera);
     const double before = translationError(G0, G, r.loop.correction.inverse() * r.T_world_camera);
     const double visit = translationError(G0, G, on.frames[first].T_world_camera);
@@ -74,8 +79,9 @@ TEST_F(RealLoopTest, ThereAndBackClosesLoopsThatAgreeWithTheTruth) {
   }
   std::printf("ATE with / without loop closure: %.1f / %.1f mm, %d loops\n", 1e3 * on.ate, 1e3 * off.ate, loops);
   EXPECT_GE(loops, 1) << "the revisit closes a loop";
-  // Measured on lavapipe: 25.4 / 36.5 mm (70 %).
-  EXPECT_LE(on.ate, 0.85 * off.ate) << "closing the loop brings the trajectory nearer the truth";
+  // Measured on lavapipe: 26.3 / 41.7 mm (63 %); 43.6 mm (104 %) when a loop moved the
+  // re-observed old surfels too and a global loop relaxed the whole graph (docs/benchmarks.md).
+  EXPECT_LE(on.ate, 0.75 * off.ate) << "closing the loop brings the trajectory nearer the truth";
 }
 
 }  // namespace

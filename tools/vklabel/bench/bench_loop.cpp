@@ -168,7 +168,7 @@ void benchRealLoop(gpu::Context& ctx, const BenchLoopOptions& o) {
     if (!f.quiet)
       for (const std::string& n : notes) std::fprintf(stderr, "    %s\n", n.c_str());
   }
-  const std::vector<EventCheck> checks = checkLoopEvents(with, order, *truth);
+  const std::vector<EventCheck> checks = checkLoopEvents(with, order, *truth, size_t(o.stride));
   int wrong = 0, wrong_deformed = 0;
   for (const EventCheck& c : checks) {
     wrong += c.wrong, wrong_deformed += c.wrong && c.deformed;
@@ -186,8 +186,8 @@ void benchRealLoop(gpu::Context& ctx, const BenchLoopOptions& o) {
                 j.frames < 0 ? "never recovered" : "recovered", j.frames, j.fused_wrong);
   const double ate_on = eval::computeAte(*truth, with.trajectory).translation.rmse;
   const double ate_off = eval::computeAte(*truth, without.trajectory).translation.rmse;
-  const TrajectorySplit split_on = splitTrajectoryError(with, order, *truth, way_out);
-  const TrajectorySplit split_off = splitTrajectoryError(without, order, *truth, way_out);
+  const TrajectorySplit split_on = splitTrajectoryError(with, order, *truth, way_out, size_t(o.stride));
+  const TrajectorySplit split_off = splitTrajectoryError(without, order, *truth, way_out, size_t(o.stride));
   const std::vector<double> d_on = revisitSurfaceDistances(with.map, way_out);
   const std::vector<double> d_off = revisitSurfaceDistances(without.map, way_out);
   auto q = [](const std::vector<double>& v, double p) { return v.empty() ? 0.0 : 1e3 * eval::sortedQuantile(v, p); };
@@ -197,8 +197,11 @@ void benchRealLoop(gpu::Context& ctx, const BenchLoopOptions& o) {
   std::printf("%-62s %6.1f / %5.1f %6.1f / %5.1f\n", "  of it the way out / the way back (one alignment), mm",
               1e3 * split_on.way_out_m, 1e3 * split_on.way_back_m, 1e3 * split_off.way_out_m,
               1e3 * split_off.way_back_m);
-  std::printf("%-62s %14.2f %14.2f\n", "way back against the first visit of each frame, RMSE mm",
-              1e3 * split_on.revisit_m, 1e3 * split_off.revisit_m);
+  if (split_on.revisits == 0)
+    std::printf("%-62s %29s\n", "way back against the first visit of each frame, RMSE mm", "n/a (no frame revisited)");
+  else
+    std::printf("%-62s %14.2f %14.2f\n", "way back against the first visit of each frame, RMSE mm",
+                1e3 * split_on.revisit_m, 1e3 * split_off.revisit_m);
   std::printf("%-62s %14zu %14zu\n", "surfels of the way back beside a way-out surfel (sampled)", d_on.size(),
               d_off.size());
   std::printf("%-62s %6.1f / %5.1f %6.1f / %5.1f\n", "  distance to the way-out surface, median / 90 %, mm",

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <unordered_map>
 
 #include "core/eval/trajectory_metrics.h"
@@ -58,16 +59,35 @@ std::vector<Eigen::Isometry3d> truthPerFrame(const BenchRun& run, const Trajecto
   return g;
 }
 
+// Sequence positions of the first play of each log frame, filled as the sequence goes.
+class FirstVisits {
+ public:
+  explicit FirstVisits(size_t reach) : reach_(reach) {}
+  void add(size_t frame, size_t position) { first_.emplace(frame, position); }
+  // The first visit to the log frame nearest `frame` (at most reach away), if one was played.
+  std::optional<size_t> nearest(size_t frame) const {
+    for (size_t d = 0; d <= reach_; ++d)
+      for (const size_t f : {frame - std::min(d, frame), frame + d})
+        if (const auto it = first_.find(f); it != first_.end()) return it->second;
+    return std::nullopt;
+  }
+
+ private:
+  size_t reach_;
+  std::unordered_map<size_t, size_t> first_;
+};
+
 }  // namespace
 
 std::vector<EventCheck> checkLoopEvents(const BenchRun& run, const std::vector<size_t>& frames,
-                                        const Trajectory& truth, double tol_m, double tol_deg) {
+                                        const Trajectory& truth, size_t stride, double tol_m, double tol_deg) {
   const std::vector<Eigen::Isometry3d> G = truthPerFrame(run, truth);
-  std::unordered_map<size_t, size_t> first_visit;
+  FirstVisits first_visits(stride);
   std::vector<EventCheck> out;
   for (size_t k = 0; k < run.results.size(); ++k) {
     const fusion::FrameResult& r = run.results[k];
-    first_visit.emplace(frames[k], k);
+    const std::optional<size_t> earlier = first_visits.nearest(frames[k]);
+    first_visits.add(frames[k], k);
     if (r.loop.kind == fusion::LoopKind::None) continue;
     EventCheck c;
     c.frame = int(k);
@@ -75,7 +95,7 @@ std::vector<EventCheck> checkLoopEvents(const BenchRun& run, const std::vector<s
     c.deformed = r.loop.deformed;
     c.after = poseError(G[0], G[k], r.T_world_camera);
     // The first visit's pose as tracked then: the map there was built around it.
-    const size_t v = first_visit.at(frames[k]);
+    const size_t v = earlier.value_or(k);  // a frame not seen before: its own pose
     c.reference = poseError(G[0], G[v], run.results[v].T_world_camera);
     if (r.loop.kind != fusion::LoopKind::Relocalisation) {
       const PoseError before = poseError(G[0], G[k], r.loop.correction.inverse() * r.T_world_camera);
@@ -110,7 +130,7 @@ std::vector<JumpRecovery> jumpRecoveries(const BenchRun& run, const std::vector<
 }
 
 TrajectorySplit splitTrajectoryError(const BenchRun& run, const std::vector<size_t>& frames, const Trajectory& truth,
-                                     size_t way_out) {
+                                     size_t way_out, size_t stride) {
   const std::vector<Eigen::Isometry3d> G = truthPerFrame(run, truth);
   TrajectorySplit out;
   const eval::AteResult ate = eval::computeAte(truth, run.trajectory);
@@ -122,19 +142,21 @@ TrajectorySplit splitTrajectoryError(const BenchRun& run, const std::vector<size
     sum[back] += ate.errors[i] * ate.errors[i], ++n[back];
   }
   out.way_out_m = rms(sum[0], n[0]), out.way_back_m = rms(sum[1], n[1]);
-  std::unordered_map<size_t, size_t> first_visit;
+  FirstVisits first_visits(stride);
   double revisit = 0;
   size_t revisits = 0;
   const auto& poses = run.trajectory.poses;
   for (size_t k = 0; k < frames.size() && k < poses.size(); ++k) {
-    const auto [it, first] = first_visit.emplace(frames[k], k);
-    if (first || k < way_out) continue;
-    const size_t v = it->second;
+    const std::optional<size_t> earlier = first_visits.nearest(frames[k]);
+    first_visits.add(frames[k], k);
+    if (!earlier || k < way_out) continue;
+    const size_t v = *earlier;
     const Eigen::Isometry3d want = G[v].inverse() * G[k];
     const Eigen::Isometry3d got = poses[v].T_world_camera.inverse() * poses[k].T_world_camera;
     revisit += (want.inverse() * got).translation().squaredNorm(), ++revisits;
   }
   out.revisit_m = rms(revisit, revisits);
+  out.revisits = revisits;
   return out;
 }
 

@@ -30,6 +30,8 @@ PoseError poseError(const Eigen::Isometry3d& G0, const Eigen::Isometry3d& G, con
 // Every accepted loop event (local, global, relocalised) checked against the truth: wrong when the
 // pose it gave is farther from the truth than both the pose before it (local and global loops)
 // and the pose of the first visit to the same frame, by more than tolerance_m or tolerance_deg.
+// "The same frame" is the earlier played frame nearest it, at most `stride` log frames away (a
+// stride over 0-499,499-0 plays the even frames out and the odd ones back).
 struct EventCheck {
   int frame = 0;
   std::string kind;
@@ -38,7 +40,7 @@ struct EventCheck {
   bool wrong = false;
 };
 std::vector<EventCheck> checkLoopEvents(const BenchRun& run, const std::vector<size_t>& frames,
-                                        const Trajectory& truth, double tolerance_m = 0.03,
+                                        const Trajectory& truth, size_t stride = 1, double tolerance_m = 0.03,
                                         double tolerance_deg = 3.0);
 
 // Frames after each jump (frames[k] and frames[k-1] more than stride apart) until the engine
@@ -54,13 +56,15 @@ std::vector<JumpRecovery> jumpRecoveries(const BenchRun& run, const std::vector<
 // Where a loop's ATE comes from. way_out_m / way_back_m: the RMSE of the ATE's position errors
 // (one alignment for the whole run) over the frames before / from `way_out`; loop closure can
 // only fix what the way back adds. revisit_m: each frame of the way back against the first visit
-// of the same log frame, the RMSE of the error of the relative pose (T_first^-1 T_back against the
-// truth's): 0 when the way back tracks where the way out did, whatever the way out's own drift.
+// of the same log frame (as checkLoopEvents finds it), the RMSE of the error of the relative pose
+// (T_first^-1 T_back against the truth's): 0 when the way back tracks where the way out did,
+// whatever the way out's own drift; revisits: how many frames it counts.
 struct TrajectorySplit {
   double way_out_m = 0, way_back_m = 0, revisit_m = 0;
+  size_t revisits = 0;
 };
 TrajectorySplit splitTrajectoryError(const BenchRun& run, const std::vector<size_t>& frames, const Trajectory& truth,
-                                     size_t way_out);
+                                     size_t way_out, size_t stride = 1);
 
 // Duplicated surface at the revisit: for each surfel created on the way back (creation frame >=
 // way_out) with a surfel of the way out within 5 cm whose normal agrees within 45 degrees, the
