@@ -140,6 +140,33 @@ TEST(BenchFuseCli, InterleavedPeerTakesTurns) {
   EXPECT_TRUE(contains(out, "open3d peer failed (exit status 3)")) << out;
 }
 
+// bench loop plays a real log as a loop (--sequence) with its frames decoded inline or on reader
+// threads: the same loop either way, each pass judged against the log's ground truth.
+TEST(BenchLoopCli, ASequenceReadInlineOrOnReaderThreadsIsTheSameLoop) {
+  VKLABEL_REQUIRE_DATA(log, "7scenes-redkitchen-seq01");
+  const std::string bench =
+      test::vklabelBinary() + " bench loop '" + log.string() + "' --sequence 20-29,29-20 --downsample 4 --quiet";
+  auto result = [](const std::string& out) {
+    const size_t a = out.find("ATE RMSE (corrected trajectory)"), b = out.find("wall time per frame with");
+    return a == std::string::npos || b == std::string::npos ? std::string() : out.substr(a, b - a);
+  };
+  std::string inline_out, threads_out, bad_out;
+  ASSERT_EQ(test::runCommand(bench + " --frame-reader inline", &inline_out), 0) << inline_out;
+  ASSERT_EQ(test::runCommand(bench + " --frame-reader thread --reader-threads 3", &threads_out), 0) << threads_out;
+  ASSERT_FALSE(result(inline_out).empty()) << inline_out;
+  EXPECT_EQ(result(inline_out), result(threads_out)) << "three readers deliver the sequence's frames in order";
+  EXPECT_TRUE(contains(inline_out, "20 frames (stride 1; the way out: the first 10) at 160x120; frames decoded "
+                                   "before each frame's timers")) << inline_out;
+  EXPECT_TRUE(contains(threads_out, "frames decoded on 3 reader threads during fusion")) << threads_out;
+  EXPECT_TRUE(contains(threads_out, "end to end (frames read and decoded included) with / without loop closure: "))
+      << threads_out;
+  EXPECT_TRUE(contains(threads_out, "acceptance (issue #25): loops closed ")) << threads_out;
+  // A malformed frame list fails, naming the item.
+  EXPECT_NE(test::runCommand(test::vklabelBinary() + " bench loop '" + log.string() + "' --sequence 0-9,x-3", &bad_out),
+            0);
+  EXPECT_TRUE(contains(bad_out, "x-3")) << bad_out;
+}
+
 // Frames decoded inline or on the reader thread (--frame-reader) are the same frames: the same
 // trajectory and map.
 TEST(BenchFuseCli, FrameReadersFuseTheSameFrames) {

@@ -100,6 +100,53 @@ BenchRun runBench(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& 
   return run;
 }
 
+void addFrameReadingOptions(CLI::App* sub, FrameReading& reading) {
+  sub->add_option("--frame-reader", reading.reader,
+                  "Where frames are decoded: 'thread' (reader threads during fusion, as `vklabel fuse` does), "
+                  "'inline' (each frame before its timers start, as the Open3D peer does) or 'auto' (inline on a "
+                  "CPU device, whose cores the fusion kernels use; thread on a GPU, which would clock down between "
+                  "frames otherwise)")
+      ->check(CLI::IsMember({"auto", "thread", "inline"}))
+      ->capture_default_str();
+  sub->add_option("--reader-threads", reading.threads,
+                  "With reader threads: how many decode frames ahead in parallel, each on its own copy of the log "
+                  "(0: one per core)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+}
+
+BenchRun runBenchOnLog(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& K,
+                       const fusion::FusionConfig& config, io::FrameSource& log, size_t first, size_t end,
+                       int downsample, const std::function<std::unique_ptr<io::FrameSource>()>& open,
+                       const FrameReading& reading, bool quiet, std::string* how,
+                       const std::function<void(int)>& before) {
+  const int frames = int(end - first);
+  const bool inline_reader = reading.reader == "inline" ||
+                             (reading.reader == "auto" && ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU);
+  if (inline_reader) {
+    if (how) *how = "before each frame's timers (--frame-reader inline)";
+    BenchRun run = runBench(ctx, profiler, K, config, frames, [&](int k) {
+      if (before) before(k);
+      return readDownsampled(log, first + size_t(k), downsample);
+    }, quiet);
+    run.inline_reader = true;
+    return run;
+  }
+  const size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  io::FramePrefetcher prefetched(log, first, end,
+                                 {.depth = 2 * cores,
+                                  .threads = size_t(reading.threads),
+                                  .transform = fusion::downsampler(downsample),
+                                  .open = open});
+  if (how)
+    *how = "on " + std::to_string(prefetched.threads()) +
+           (prefetched.threads() == 1 ? " reader thread" : " reader threads") + " during fusion (--frame-reader thread)";
+  return runBench(ctx, profiler, K, config, frames, [&](int k) {
+    if (before) before(k);
+    return prefetched.next();
+  }, quiet);
+}
+
 void printDeviceSpeed(const BenchRun& run) {
   const auto stage = run.gpu_stage_ms.find("preprocess");
   if (stage == run.gpu_stage_ms.end()) return;
@@ -285,8 +332,7 @@ void benchRefine(gpu::Context& ctx, const FuseOptions& o, io::FrameSource& log, 
 
 struct BenchFuseOptions {
   bool kernels = false;  // time every dispatch too
-  std::string reader = "auto";  // auto | thread | inline: where frames are decoded
-  int reader_threads = 0;       // with reader threads: how many (0: one per core)
+  FrameReading reading;
   Open3dPeerOptions open3d;
 };
 
@@ -309,45 +355,19 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   };
   // An interleaved peer's turn lines show the progress; vklabel's own counter would run into them.
   const bool quiet = o.quiet || interleaved.has_value();
-  // inline: each frame is decoded before its timers start and not during fusion, as the Open3D
-  // peer does; the default on a CPU device, where a decoder thread takes cores from the fusion
-  // kernels. thread: on a reader thread during fusion, as `fuse` does; the default on a GPU,
-  // which would otherwise idle between frames and clock down (docs/benchmarks.md).
-  const bool inline_reader =
-      bo.reader == "inline" || (bo.reader == "auto" && ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU);
-  size_t reader_threads = 0;
-  const BenchRun run = [&] {  // the reader threads are joined before the peer reads the log again
-    if (inline_reader)
-      return runBench(ctx, profiler, K, configFor(o), end - o.start,
-                      [&](int k) {
-                        beforeFrame(k);
-                        return readDownsampled(*log, size_t(o.start + k), o.downsample);
-                      },
-                      quiet);
-    const size_t cores = std::max(1u, std::thread::hardware_concurrency());
-    io::FramePrefetcher frames(*log, size_t(o.start), size_t(end),
-                               {.depth = 2 * cores,
-                                .threads = size_t(bo.reader_threads),
-                                .transform = fusion::downsampler(o.downsample),
-                                .open = [&] { return io::openLog(o.log, o.log_options); }});
-    reader_threads = frames.threads();
-    return runBench(ctx, profiler, K, configFor(o), end - o.start,
-                    [&](int k) {
-                      beforeFrame(k);
-                      return frames.next();
-                    },
-                    quiet);
-  }();
+  std::string reading;
+  // The reader threads are joined (runBenchOnLog returns) before the peer reads the log again.
+  const BenchRun run = runBenchOnLog(ctx, profiler, K, configFor(o), *log, size_t(o.start), size_t(end), o.downsample,
+                                     [&] { return io::openLog(o.log, o.log_options); }, bo.reading, quiet, &reading,
+                                     beforeFrame);
   const size_t n = run.frame_ms.size();
   std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
   std::printf("log: %s, %zu frames at %dx%d; frames decoded %s\n", o.log.c_str(), n, K.width, K.height,
-              inline_reader ? "before each frame's timers (--frame-reader inline)"
-                            : ("on " + std::to_string(reader_threads) + (reader_threads == 1 ? " reader thread" : " reader threads") +
-                               " during fusion (--frame-reader thread)").c_str());
+              reading.c_str());
   std::printf("end to end (frames read and decoded included): %zu frames in %.2f s = %.1f frames/s, %.2f ms/frame\n",
               n, run.total_s, double(n) / run.total_s, 1e3 * run.total_s / double(n));
   std::printf("getting each frame (%s): median %.2f ms, p99 %.2f ms\n",
-              inline_reader ? "decoding it" : "waiting for the reader threads", percentile(run.input_ms, 0.5),
+              run.inline_reader ? "decoding it" : "waiting for the reader threads", percentile(run.input_ms, 0.5),
               percentile(run.input_ms, 0.99));
   std::printf("wall time per frame (the engine: uploads, GPU work, CPU decisions, readbacks): median %.2f ms, p99 "
               "%.2f ms\n", percentile(run.frame_ms, 0.5), percentile(run.frame_ms, 0.99));
@@ -419,18 +439,7 @@ void registerBenchFuse(CLI::App& bench, const GlobalOptions& global) {
   addRefineOptions(sub, *o);
   sub->add_flag("--kernels", bo->kernels,
                "Also time every compute dispatch on its own and print GPU time per kernel (adds a little time)");
-  sub->add_option("--frame-reader", bo->reader,
-                  "Where frames are decoded: 'thread' (a reader thread during fusion, as `vklabel fuse` does), "
-                  "'inline' (each frame before its timers start, as the Open3D peer does) or 'auto' (inline on a "
-                  "CPU device, whose cores the fusion kernels use; thread on a GPU, which would clock down between "
-                  "frames otherwise)")
-      ->check(CLI::IsMember({"auto", "thread", "inline"}))
-      ->capture_default_str();
-  sub->add_option("--reader-threads", bo->reader_threads,
-                  "With reader threads: how many decode frames ahead in parallel, each on its own copy of the log "
-                  "(0: one per core)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  addFrameReadingOptions(sub, bo->reading);
   sub->add_option("--open3d", bo->open3d.python,
                   "Python with open3d (pip install open3d): runs tools/bench_open3d.py, Open3D's tensor slam.Model, "
                   "on the same frames (the peer), taking turns with vklabel (--interleave), and prints its ms/frame, "

@@ -3,11 +3,13 @@
 // and its loop-closure report.
 #include <array>
 #include <functional>
+#include <memory>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "core/fusion/fusion_engine.h"
+#include "CLI/CLI.hpp"
 #include "core/gpu/context.h"
 #include "core/gpu/timing.h"
 #include "core/io/frame_source.h"
@@ -27,6 +29,7 @@ struct BenchRun {
   // Per frame, the engine's CPU wall time per step (FrameResult::ms_*), by step name.
   std::map<std::string, std::vector<double>> step_ms;
   double total_s = 0;  // wall time of the whole pass, frames read included (end to end)
+  bool inline_reader = false;  // frames decoded before each frame's timers (runBenchOnLog), not by reader threads
   uint32_t max_surfels = 0;  // the largest map during the pass
   std::map<std::string, std::vector<double>> gpu_stage_ms;  // per GPU stage, per frame it ran in
   std::map<std::string, gpu::KernelTime> kernels;  // summed over all frames (kernel profiling)
@@ -45,6 +48,27 @@ struct BenchRun {
 // timing starts, and its time counted in input_ms and total_s.
 BenchRun runBench(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& K, const fusion::FusionConfig& config, int frames,
                   const std::function<Frame(int)>& frame, bool quiet);
+
+// Where a benchmark decodes a log's frames (--frame-reader, --reader-threads). inline: each frame
+// before its timers start, as the Open3D peer does; the default on a CPU device, where decoder
+// threads take cores from the fusion kernels. thread: on reader threads during fusion, as
+// `vklabel fuse` does; the default on a GPU, which would otherwise idle between frames and clock
+// down (docs/benchmarks.md, "The GPU's clock").
+struct FrameReading {
+  std::string reader = "auto";  // auto | thread | inline
+  int threads = 0;              // reader threads (0: one per core)
+};
+void addFrameReadingOptions(CLI::App* sub, FrameReading& reading);
+
+// runBench over frames [first, end) of `log`, downsampled by `downsample`, read as `reading`
+// says; `open` opens another copy of the log for each reader thread past the first, and
+// before(k), when given, runs before frame k is taken. `how` gets a line saying where frames
+// were decoded.
+BenchRun runBenchOnLog(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& K,
+                       const fusion::FusionConfig& config, io::FrameSource& log, size_t first, size_t end,
+                       int downsample, const std::function<std::unique_ptr<io::FrameSource>()>& open,
+                       const FrameReading& reading, bool quiet, std::string* how = nullptr,
+                       const std::function<void(int)>& before = {});
 
 // Whether the device kept its speed over the run, from the stage whose work is the same every
 // frame (preprocessing, per pixel): a line, and a warning when the last quarter's frames took

@@ -113,6 +113,7 @@ struct BenchLoopOptions {
   uint32_t noise_seed = 0;
   std::string sequence;  // a real log in fuse.log played in this order (loopSequenceFrames)
   int stride = 1;        // every stride-th frame of the sequence
+  FrameReading reading;  // --sequence: where its frames are decoded
 };
 
 // Issue #25's acceptance on a real log played as a loop: loops fired, ATE with and without loop
@@ -126,9 +127,12 @@ void benchRealLoop(gpu::Context& ctx, const BenchLoopOptions& o) {
     for (size_t k = 0; k < order.size(); k += size_t(o.stride)) thinned.push_back(order[k]);
     order = std::move(thinned);
   }
-  auto base = io::openLog(f.log, f.log_options);
-  const double fps = base->camera().fps > 0 ? base->camera().fps : 30.0;
-  auto log = io::sequenceView(std::move(base), order, fps);
+  auto open = [&] {
+    auto base = io::openLog(f.log, f.log_options);
+    const double fps = base->camera().fps > 0 ? base->camera().fps : 30.0;
+    return io::sequenceView(std::move(base), order, fps);
+  };
+  auto log = open();
   const auto truth = log->groundTruth();
   VKL_CHECK(truth && truth->size() == order.size())
       << f.log << ": --sequence needs a ground-truth pose for every frame it plays (" << (truth ? truth->size() : 0)
@@ -142,14 +146,16 @@ void benchRealLoop(gpu::Context& ctx, const BenchLoopOptions& o) {
   std::fprintf(stderr, "vklabel bench loop: %s as '%s' (%d frames, stride %d) at %dx%d on %s, loop closure on, then "
                "off\n", f.log.c_str(), o.sequence.c_str(), n, o.stride, K.width, K.height, ctx.info().name.c_str());
   gpu::Profiler profiler(ctx);
-  auto frame = [&](int k) { return readDownsampled(*log, size_t(k), f.downsample); };
-  const BenchRun with = runBench(ctx, profiler, K, config, n, frame, f.quiet);
-  const BenchRun without = runBench(ctx, profiler, K, off_config, n, frame, f.quiet);
+  std::string reading;
+  const BenchRun with = runBenchOnLog(ctx, profiler, K, config, *log, 0, size_t(n), f.downsample, open, o.reading,
+                                      f.quiet, &reading);
+  const BenchRun without =
+      runBenchOnLog(ctx, profiler, K, off_config, *log, 0, size_t(n), f.downsample, open, o.reading, f.quiet);
   const uint32_t way_out = uint32_t(wayOutLength(order, size_t(o.stride)));
 
   std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
-  std::printf("sequence: %s as '%s', %d frames (stride %d; the way out: the first %u) at %dx%d\n", f.log.c_str(),
-              o.sequence.c_str(), n, o.stride, way_out, K.width, K.height);
+  std::printf("sequence: %s as '%s', %d frames (stride %d; the way out: the first %u) at %dx%d; frames decoded %s\n",
+              f.log.c_str(), o.sequence.c_str(), n, o.stride, way_out, K.width, K.height, reading.c_str());
   printLoopEvents(with, config);
   // Why the checks that reached a registration were refused (the coverage test ends most others).
   std::map<std::string, std::vector<std::string>> refused;  // reason -> the attempts' full notes
@@ -209,6 +215,8 @@ void benchRealLoop(gpu::Context& ctx, const BenchLoopOptions& o) {
   std::printf("wall time per frame with / without loop closure: median %.2f / %.2f ms, p99 %.2f / %.2f ms\n",
               percentile(with.frame_ms, 0.5), percentile(without.frame_ms, 0.5), percentile(with.frame_ms, 0.99),
               percentile(without.frame_ms, 0.99));
+  std::printf("end to end (frames read and decoded included) with / without loop closure: %.1f / %.1f frames/s\n",
+              double(n) / with.total_s, double(n) / without.total_s);
   std::printf("GPU time per frame with loop closure: median %.2f ms, p99 %.2f ms\n", percentile(with.gpu_ms, 0.5),
               percentile(with.gpu_ms, 0.99));
   printDeviceSpeed(with);
@@ -313,6 +321,7 @@ void registerBenchLoop(CLI::App& bench, const GlobalOptions& global) {
   sub->add_option("--noise-seed", o->noise_seed,
                   "LoopRoom: another draw of the depth noise (0: the one the test judges issue #7's ATE bar on)");
   addFusionOptions(sub, o->fuse);
+  addFrameReadingOptions(sub, o->reading);
   sub->callback([&global, o] { benchLoop(global, *o); });
 }
 
