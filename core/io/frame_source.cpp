@@ -154,12 +154,15 @@ ResolvedCamera resolveCamera(const std::string& log, const CameraModel& defaults
   return r;
 }
 
-ImageF32 depthToMetres(const ImageU16& raw, double units_per_metre) {
+ImageF32 depthToMetres(const ImageU16& raw, double units_per_metre, bool* saw_max) {
   ImageF32 out(raw.width, raw.height);
+  bool max = false;
   for (size_t i = 0; i < raw.data.size(); ++i) {
     const uint16_t v = raw.data[i];
+    max |= v == 65535;
     out.data[i] = (v == 0 || v == 65535) ? 0.0f : float(double(v) / units_per_metre);
   }
+  if (saw_max) *saw_max = max;
   return out;
 }
 
@@ -193,8 +196,9 @@ Frame ImageListSource::read(size_t index) {
   f.intrinsics = camera_.model.intrinsics;
   const ImageU16 raw = readPngU16(p.depth, &f.depth_stored);
   checkDepthSize(p.depth, raw.width, raw.height, f.intrinsics);
-  f.depth = depthToMetres(raw, camera_.model.depth_units_per_metre);
-  if (std::find(raw.data.begin(), raw.data.end(), uint16_t(65535)) == raw.data.end())
+  bool saw_max = false;
+  f.depth = depthToMetres(raw, camera_.model.depth_units_per_metre, &saw_max);
+  if (!saw_max)
     f.depth_stored_units_per_metre = camera_.model.depth_units_per_metre;
   else
     f.depth_stored = {};  // a copy would keep 65535 where a writer puts 0

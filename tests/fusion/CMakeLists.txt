@@ -12,6 +12,11 @@ vklabel_add_test(vklabel_fusion_loop_tests
           loop/real_loop_test.cpp
   LIBS vklabel::fusion vklabel::render vklabel::synth vklabel::eval vklabel::io)
 
+# The judgments of `vklabel bench loop --sequence` (tools/vklabel/bench), on hand-made runs.
+vklabel_add_test(vklabel_fusion_loop_bench_tests
+  SOURCES loop/loop_sequences_test.cpp
+  LIBS vklabel_bench vklabel::fusion vklabel::eval)
+
 vklabel_add_test(vklabel_fusion_cli_tests NEEDS_CLI
   SOURCES fuse_cli_test.cpp
   LIBS vklabel::io)

@@ -27,7 +27,8 @@ ResolvedCamera resolveCamera(const std::string& log, const CameraModel& defaults
                              const LogOptions& options);
 
 // Stored depth -> metres; 0 and 65535 (7-Scenes' "no reading") become 0 = invalid.
-ImageF32 depthToMetres(const ImageU16& raw, double units_per_metre);
+// saw_max, when given, is set to whether a sample was 65535 (read as invalid, like 0).
+ImageF32 depthToMetres(const ImageU16& raw, double units_per_metre, bool* saw_max = nullptr);
 // Throws "<what>: depth image is WxH but the camera is WxH" when the sizes differ.
 void checkDepthSize(const std::string& what, int width, int height, const Intrinsics& camera);
 

@@ -66,9 +66,16 @@ class FirstVisits {
   void add(size_t frame, size_t position) { first_.emplace(frame, position); }
   // The first visit to the log frame nearest `frame` (at most reach away), if one was played.
   std::optional<size_t> nearest(size_t frame) const {
-    for (size_t d = 0; d <= reach_; ++d)
-      for (const size_t f : {frame - std::min(d, frame), frame + d})
-        if (const auto it = first_.find(f); it != first_.end()) return it->second;
+    auto find = [&](size_t f) -> std::optional<size_t> {
+      const auto it = first_.find(f);
+      return it == first_.end() ? std::nullopt : std::optional<size_t>(it->second);
+    };
+    for (size_t d = 0; d <= reach_; ++d) {
+      if (d <= frame)
+        if (const auto v = find(frame - d)) return v;
+      if (d > 0)
+        if (const auto v = find(frame + d)) return v;
+    }
     return std::nullopt;
   }
 
