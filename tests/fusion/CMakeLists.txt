@@ -10,7 +10,7 @@ vklabel_add_test(vklabel_fusion_loop_tests
   SOURCES loop/deformation_test.cpp loop/graph_reference.cpp loop/graph_sampler_test.cpp loop/graph_solver_test.cpp
           loop/loop_closure_test.cpp
           loop/real_loop_test.cpp
-  LIBS vklabel::fusion vklabel::render vklabel::synth vklabel::eval vklabel::io)
+  LIBS vklabel::fusion vklabel::render vklabel::synth vklabel::eval vklabel::io vklabel_bench)
 
 # The judgments of `vklabel bench loop --sequence` (tools/vklabel/bench), on hand-made runs.
 vklabel_add_test(vklabel_fusion_loop_bench_tests

@@ -4,7 +4,6 @@
 // onto the map the way out built, never away from the truth (a wrong loop would deform the map).
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 
 #include "core/eval/trajectory_metrics.h"
 #include "core/fusion/fuse_job.h"
@@ -12,16 +11,12 @@
 #include "core/io/sequence_view.h"
 #include "tests/support/gpu_fixture.h"
 #include "tests/support/test_support.h"
+#include "tools/vklabel/bench/loop_sequences.h"
 
 namespace vklabel {
 namespace {
 
 using RealLoopTest = test::GpuTest;
-
-// Error of T (fusion world = the first camera) against the truth, the world of which is G0's.
-double translationError(const Eigen::Isometry3d& G0, const Eigen::Isometry3d& G, const Eigen::Isometry3d& T) {
-  return ((G0.inverse() * G).inverse() * T).translation().norm();
-}
 
 TEST_F(RealLoopTest, ThereAndBackClosesLoopsThatAgreeWithTheTruth) {
   VKLABEL_REQUIRE_DATA(dir, "7scenes-redkitchen-seq01");
@@ -53,29 +48,19 @@ TEST_F(RealLoopTest, ThereAndBackClosesLoopsThatAgreeWithTheTruth) {
     return out;
   };
   const Run on = run(true), off = run(false);
-  const Eigen::Isometry3d& G0 = truth.poses[0].T_world_camera;
+  // Every event against the pose before it and the first visit to the log frame nearest it, as
+  // `bench loop` judges them (the stride plays the even frames out and the odd ones back).
+  cli::BenchRun judged;
+  judged.results = on.frames;
   int loops = 0;
-  for (size_t k = 0; k < on.frames.size(); ++k) {
-    const fusion::FrameResult& r = on.frames[k];
-    if (r.loop.kind == fusion::LoopKind::None) continue;
+  for (const cli::EventCheck& c : cli::checkLoopEvents(judged, order, truth, kStride)) {
+    const fusion::FrameResult& r = on.frames[size_t(c.frame)];
     loops += r.loop.kind == fusion::LoopKind::Local || r.loop.kind == fusion::LoopKind::Global;
-    // The pose the event gave against the pose before it and the pose of the first visit to the
-    // log frame nearest it (the way out, as tracked then: the map there was built around it; the
-    // stride plays the even frames out and the odd ones back).
-    const Eigen::Isometry3d& G = truth.poses[k].T_world_camera;
-    size_t first = 0;
-    for (size_t j = 1; j < k; ++j)
-      if (std::labs(long(order[j]) - long(order[k])) < std::labs(long(order[first]) - long(order[k]))) first = j;
-    ASSERT_LE(std::labs(long(order[first]) - long(order[k])), 1) << "frame " << k << " revisits the way out";
-    const double after = translationError(G0, G, r.T_world_camera);
-    const double before = translationError(G0, G, r.loop.correction.inverse() * r.T_world_camera);
-    const double visit = translationError(G0, G, on.frames[first].T_world_camera);
-    std::printf("frame %zu (log %zu): %s loop, correction %.1f mm, covariance %.3g, inliers %.2f; pose error %.1f "
-                "mm (before %.1f, first visit %.1f)\n", k, order[k], fusion::loopKindName(r.loop.kind),
-                1e3 * r.loop.correction_m, r.loop.covariance, r.loop.inlier_fraction, 1e3 * after, 1e3 * before,
-                1e3 * visit);
-    EXPECT_LE(after, std::max(before, visit) + 0.03) << "frame " << k << ": a wrong " << loopKindName(r.loop.kind)
-                                                     << " loop moved the pose away from the truth";
+    std::printf("frame %d (log %zu): %s loop, correction %.1f mm, covariance %.3g, inliers %.2f; pose error %.1f "
+                "mm / %.2f deg (reference %.1f mm / %.2f deg)\n", c.frame, order[size_t(c.frame)], c.kind.c_str(),
+                1e3 * r.loop.correction_m, r.loop.covariance, r.loop.inlier_fraction, 1e3 * c.after.m, c.after.deg,
+                1e3 * c.reference.m, c.reference.deg);
+    EXPECT_FALSE(c.wrong) << "frame " << c.frame << ": a wrong " << c.kind << " loop moved the pose away from the truth";
   }
   std::printf("ATE with / without loop closure: %.1f / %.1f mm, %d loops\n", 1e3 * on.ate, 1e3 * off.ate, loops);
   EXPECT_GE(loops, 1) << "the revisit closes a loop";
