@@ -4,7 +4,6 @@
 // onto the map the way out built, never away from the truth (a wrong loop would deform the map).
 #include <gtest/gtest.h>
 
-
 #include "core/eval/trajectory_metrics.h"
 #include "core/fusion/fuse_job.h"
 #include "core/fusion/fusion_engine.h"
