@@ -118,33 +118,33 @@ void addFrameReadingOptions(CLI::App* sub, FrameReading& reading) {
 BenchRun runBenchOnLog(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& K,
                        const fusion::FusionConfig& config, io::FrameSource& log, size_t first, size_t end,
                        int downsample, const std::function<std::unique_ptr<io::FrameSource>()>& open,
-                       const FrameReading& reading, bool quiet, std::string* how,
-                       const std::function<void(int)>& before) {
+                       const FrameReading& reading, bool quiet, const std::function<void(int)>& before) {
   const int frames = int(end - first);
   const bool inline_reader = reading.reader == "inline" ||
                              (reading.reader == "auto" && ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU);
-  if (inline_reader) {
-    if (how) *how = "before each frame's timers (--frame-reader inline)";
-    BenchRun run = runBench(ctx, profiler, K, config, frames, [&](int k) {
+  if (inline_reader)
+    return runBench(ctx, profiler, K, config, frames, [&](int k) {
       if (before) before(k);
       return readDownsampled(log, first + size_t(k), downsample);
     }, quiet);
-    run.inline_reader = true;
-    return run;
-  }
   const size_t cores = std::max(1u, std::thread::hardware_concurrency());
   io::FramePrefetcher prefetched(log, first, end,
                                  {.depth = 2 * cores,
                                   .threads = size_t(reading.threads),
                                   .transform = fusion::downsampler(downsample),
                                   .open = open});
-  if (how)
-    *how = "on " + std::to_string(prefetched.threads()) +
-           (prefetched.threads() == 1 ? " reader thread" : " reader threads") + " during fusion (--frame-reader thread)";
-  return runBench(ctx, profiler, K, config, frames, [&](int k) {
+  BenchRun run = runBench(ctx, profiler, K, config, frames, [&](int k) {
     if (before) before(k);
     return prefetched.next();
   }, quiet);
+  run.reader_threads = prefetched.threads();
+  return run;
+}
+
+std::string frameReadingLine(const BenchRun& run) {
+  if (run.reader_threads == 0) return "before each frame's timers (--frame-reader inline)";
+  return "on " + std::to_string(run.reader_threads) + (run.reader_threads == 1 ? " reader thread" : " reader threads") +
+         " during fusion (--frame-reader thread)";
 }
 
 void printDeviceSpeed(const BenchRun& run) {
@@ -355,19 +355,18 @@ void benchFuse(const GlobalOptions& global, const FuseOptions& o, const BenchFus
   };
   // An interleaved peer's turn lines show the progress; vklabel's own counter would run into them.
   const bool quiet = o.quiet || interleaved.has_value();
-  std::string reading;
   // The reader threads are joined (runBenchOnLog returns) before the peer reads the log again.
   const BenchRun run = runBenchOnLog(ctx, profiler, K, configFor(o), *log, size_t(o.start), size_t(end), o.downsample,
-                                     [&] { return io::openLog(o.log, o.log_options); }, bo.reading, quiet, &reading,
+                                     [&] { return io::openLog(o.log, o.log_options); }, bo.reading, quiet,
                                      beforeFrame);
   const size_t n = run.frame_ms.size();
   std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
   std::printf("log: %s, %zu frames at %dx%d; frames decoded %s\n", o.log.c_str(), n, K.width, K.height,
-              reading.c_str());
+              frameReadingLine(run).c_str());
   std::printf("end to end (frames read and decoded included): %zu frames in %.2f s = %.1f frames/s, %.2f ms/frame\n",
               n, run.total_s, double(n) / run.total_s, 1e3 * run.total_s / double(n));
   std::printf("getting each frame (%s): median %.2f ms, p99 %.2f ms\n",
-              run.inline_reader ? "decoding it" : "waiting for the reader threads", percentile(run.input_ms, 0.5),
+              run.reader_threads == 0 ? "decoding it" : "waiting for the reader threads", percentile(run.input_ms, 0.5),
               percentile(run.input_ms, 0.99));
   std::printf("wall time per frame (the engine: uploads, GPU work, CPU decisions, readbacks): median %.2f ms, p99 "
               "%.2f ms\n", percentile(run.frame_ms, 0.5), percentile(run.frame_ms, 0.99));

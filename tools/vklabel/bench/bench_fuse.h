@@ -29,7 +29,7 @@ struct BenchRun {
   // Per frame, the engine's CPU wall time per step (FrameResult::ms_*), by step name.
   std::map<std::string, std::vector<double>> step_ms;
   double total_s = 0;  // wall time of the whole pass, frames read included (end to end)
-  bool inline_reader = false;  // frames decoded before each frame's timers (runBenchOnLog), not by reader threads
+  size_t reader_threads = 0;  // runBenchOnLog's reader threads; 0: each frame decoded before its timers
   uint32_t max_surfels = 0;  // the largest map during the pass
   std::map<std::string, std::vector<double>> gpu_stage_ms;  // per GPU stage, per frame it ran in
   std::map<std::string, gpu::KernelTime> kernels;  // summed over all frames (kernel profiling)
@@ -62,13 +62,13 @@ void addFrameReadingOptions(CLI::App* sub, FrameReading& reading);
 
 // runBench over frames [first, end) of `log`, downsampled by `downsample`, read as `reading`
 // says; `open` opens another copy of the log for each reader thread past the first, and
-// before(k), when given, runs before frame k is taken. `how` gets a line saying where frames
-// were decoded.
+// before(k), when given, runs before frame k is taken.
 BenchRun runBenchOnLog(gpu::Context& ctx, gpu::Profiler& profiler, const Intrinsics& K,
                        const fusion::FusionConfig& config, io::FrameSource& log, size_t first, size_t end,
                        int downsample, const std::function<std::unique_ptr<io::FrameSource>()>& open,
-                       const FrameReading& reading, bool quiet, std::string* how = nullptr,
-                       const std::function<void(int)>& before = {});
+                       const FrameReading& reading, bool quiet, const std::function<void(int)>& before = {});
+// Where the run's frames were decoded, e.g. "on 16 reader threads during fusion (--frame-reader thread)".
+std::string frameReadingLine(const BenchRun& run);
 
 // Whether the device kept its speed over the run, from the stage whose work is the same every
 // frame (preprocessing, per pixel): a line, and a warning when the last quarter's frames took

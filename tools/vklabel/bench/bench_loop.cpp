@@ -146,16 +146,15 @@ void benchRealLoop(gpu::Context& ctx, const BenchLoopOptions& o) {
   std::fprintf(stderr, "vklabel bench loop: %s as '%s' (%d frames, stride %d) at %dx%d on %s, loop closure on, then "
                "off\n", f.log.c_str(), o.sequence.c_str(), n, o.stride, K.width, K.height, ctx.info().name.c_str());
   gpu::Profiler profiler(ctx);
-  std::string reading;
-  const BenchRun with = runBenchOnLog(ctx, profiler, K, config, *log, 0, size_t(n), f.downsample, open, o.reading,
-                                      f.quiet, &reading);
+  const BenchRun with =
+      runBenchOnLog(ctx, profiler, K, config, *log, 0, size_t(n), f.downsample, open, o.reading, f.quiet);
   const BenchRun without =
       runBenchOnLog(ctx, profiler, K, off_config, *log, 0, size_t(n), f.downsample, open, o.reading, f.quiet);
   const uint32_t way_out = uint32_t(wayOutLength(order, size_t(o.stride)));
 
   std::printf("device: %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver.c_str());
   std::printf("sequence: %s as '%s', %d frames (stride %d; the way out: the first %u) at %dx%d; frames decoded %s\n",
-              f.log.c_str(), o.sequence.c_str(), n, o.stride, way_out, K.width, K.height, reading.c_str());
+              f.log.c_str(), o.sequence.c_str(), n, o.stride, way_out, K.width, K.height, frameReadingLine(with).c_str());
   printLoopEvents(with, config);
   // Why the checks that reached a registration were refused (the coverage test ends most others).
   std::map<std::string, std::vector<std::string>> refused;  // reason -> the attempts' full notes
