@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <random>
+#include <thread>
 
 #include "core/io/camera_file.h"
 #include "core/io/files.h"
@@ -103,7 +104,9 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
 
     std::string rgb_txt = "# color images\n# file: vklabel synth\n# timestamp filename\n";
     std::string depth_txt = "# depth maps\n# file: vklabel synth\n# timestamp filename\n";
-    util::ThreadPool writes(2, 1);  // PNG encoding on two threads, one more frame waiting
+    // Depth noise and PNG encoding of a frame on every core, as many frames waiting.
+    const unsigned threads = std::max(2u, std::thread::hardware_concurrency());
+    util::ThreadPool writes(threads, threads);
     std::mt19937 color_rng(c.seed + 7u);
     for (int i = 0; i < c.frames; ++i) {
       const Eigen::Isometry3d& T_wc = layout.trajectory.poses[size_t(i)].T_world_camera;
@@ -119,7 +122,6 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
         }
         for (size_t k = 0; k < acc.size(); ++k) f.rgb.data[k] = uint8_t(acc[k] / uint32_t(c.motion_blur_samples));
       }
-      const ImageF32 noisy = applyDepthNoise(f.depth, f.albedo, K, c.noise, c.seed * 100003u + uint32_t(i));
       if (c.noise.enabled && c.noise.color_sigma > 0) {
         std::normal_distribution<double> g(0.0, c.noise.color_sigma);
         for (auto& px : f.rgb.data) px = uint8_t(std::clamp(double(px) + g(color_rng), 0.0, 255.0));
@@ -135,11 +137,14 @@ void generate(const gpu::Context& ctx, const SynthConfig& c, const std::string& 
       rgb_txt += line;
       std::snprintf(line, sizeof(line), "%.6f depth/%s.png\n", t, name);
       depth_txt += line;
-      writes.submit([dir, name = std::string(name), rgb = std::move(f.rgb), depth = toDepthPng(noisy),
-                     exact = toDepthPng(f.depth), cls = labels.class_ids, inst = labels.instance_ids] {
+      // The depth noise is seeded per frame, so it runs on the pool with the encoding; the colour
+      // noise above draws from one stream over the frames and stays in order here.
+      writes.submit([&K, &c, i, dir, name = std::string(name), rgb = std::move(f.rgb), depth = std::move(f.depth),
+                     albedo = std::move(f.albedo), cls = labels.class_ids, inst = labels.instance_ids] {
+        const ImageF32 noisy = applyDepthNoise(depth, albedo, K, c.noise, c.seed * 100003u + uint32_t(i));
         io::writePngRgb8((dir / "log" / "rgb" / (name + ".png")).string(), rgb);
-        io::writePngU16((dir / "log" / "depth" / (name + ".png")).string(), depth);
-        io::writePngU16((dir / "gt" / (name + "-depth.png")).string(), exact);
+        io::writePngU16((dir / "log" / "depth" / (name + ".png")).string(), toDepthPng(noisy));
+        io::writePngU16((dir / "gt" / (name + "-depth.png")).string(), toDepthPng(depth));
         io::writePngU16((dir / "gt" / (name + "-class.png")).string(), cls);
         io::writePngU16((dir / "gt" / (name + "-instance.png")).string(), inst);
       });
