@@ -171,15 +171,14 @@ LoopCloser::Result LoopCloser::close(LoopKind kind, SurfelStore& surfels, const 
   bool bound_only = false;  // ev.inactive_fraction is inactive_bound, not the predicted view's
   auto reject = [&](const char* why) {
     ev.kind = LoopKind::None;
-    char detail[200];
-    int n = std::snprintf(detail, sizeof(detail), " (inactive view %s%.2f; inliers %.2f; rmse %.1f mm; covariance %.2g",
-                          bound_only ? "at most " : "", ev.inactive_fraction, ev.inlier_fraction, 1e3 * ev.rmse_m,
-                          ev.covariance);
+    // Each part into its own buffer: an oversized value (a diverged solve) only truncates the note.
+    char detail[200], deform[100] = "";
     if (ev.max_constraint_error_m > 0)
-      n += std::snprintf(detail + n, sizeof(detail) - size_t(n),
-                         "; correction %.1f mm, worst constraint missed by %.1f mm", 1e3 * ev.correction_m,
-                         1e3 * ev.max_constraint_error_m);
-    std::snprintf(detail + n, sizeof(detail) - size_t(n), ")");  // the fields above fit in 200
+      std::snprintf(deform, sizeof(deform), "; correction %.1f mm, worst constraint missed by %.1f mm",
+                    1e3 * ev.correction_m, 1e3 * ev.max_constraint_error_m);
+    std::snprintf(detail, sizeof(detail), " (inactive view %s%.2f; inliers %.2f; rmse %.1f mm; covariance %.2g%s)",
+                  bound_only ? "at most " : "", ev.inactive_fraction, ev.inlier_fraction, 1e3 * ev.rmse_m,
+                  ev.covariance, deform);
     ev.rejected = std::string(loopKindName(kind)) + ": " + why + detail;
     ev.ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
     return res;
